@@ -1,0 +1,1 @@
+"""The standard entity library: maths, features, tasks, the stack, the robot model, devices, walking."""

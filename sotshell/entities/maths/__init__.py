@@ -1,0 +1,1 @@
+"""Small maths entities (constants, operators, selections, frame changes) of sot-core."""

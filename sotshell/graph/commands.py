@@ -1,0 +1,300 @@
+"""Commands declared once, with typed arguments: parsing, help, completion and errors all come from here.
+
+    @command("push", Arg("task", EntityArg("Task")), help="Put a task on top of the stack.")
+    def push(self, task): ...
+"""
+
+from __future__ import annotations
+
+import inspect
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from ..errors import ArgError, Loc, SotError, did_you_mean
+from ..language import literals as lit
+
+if TYPE_CHECKING:
+    from ..language.parser import Token
+    from .pool import Pool
+
+_REQUIRED = object()
+
+
+class ArgType:
+    """How one argument is read from a token, shown in help, and completed at the prompt."""
+
+    name = "value"
+
+    def parse(self, tok: Token, pool: Pool) -> Any:
+        return tok.text
+
+    def complete(self, prefix: str, pool: Pool) -> list[str]:
+        return []
+
+    def __repr__(self) -> str:
+        return self.name
+
+
+class Word(ArgType):
+    name = "word"
+
+
+class Text(ArgType):
+    """Any text, quoted or not."""
+
+    name = "text"
+
+
+class Literal(ArgType):
+    """A value whose type only the command knows (the value of `set`, read by the target signal's type):
+    the token itself is passed on."""
+
+    name = "value"
+
+    def parse(self, tok, pool):
+        return tok
+
+
+class PathArg(ArgType):
+    name = "file"
+
+    def complete(self, prefix: str, pool: Pool) -> list[str]:
+        import glob
+
+        return sorted(glob.glob(prefix + "*"))[:50]
+
+
+class Double(ArgType):
+    name = "double"
+
+    def parse(self, tok, pool):
+        return lit.parse_double(tok.text)
+
+
+class Int(ArgType):
+    name = "int"
+
+    def __init__(self, minimum: int | None = None) -> None:
+        self.minimum = minimum
+
+    def parse(self, tok, pool):
+        v = lit.parse_int(tok.text)
+        if self.minimum is not None and v < self.minimum:
+            raise ArgError(f"expected an integer >= {self.minimum}, got {v}")
+        return v
+
+
+class Bool(ArgType):
+    name = "bool"
+
+    def parse(self, tok, pool):
+        return lit.parse_bool(tok.text)
+
+    def complete(self, prefix, pool):
+        return [w for w in ("true", "false") if w.startswith(prefix)]
+
+
+class Vector(ArgType):
+    name = "vector"
+
+    def parse(self, tok, pool):
+        return lit.parse_vector(tok.text)
+
+
+class Matrix(ArgType):
+    name = "matrix"
+
+    def parse(self, tok, pool):
+        return lit.parse_matrix(tok.text)
+
+
+class FlagsArg(ArgType):
+    name = "flags"
+
+    def parse(self, tok, pool):
+        return lit.parse_flags(tok.text)
+
+
+class Choice(ArgType):
+    def __init__(self, *options: str) -> None:
+        self.options = options
+        self.name = "|".join(options)
+
+    def parse(self, tok, pool):
+        word = tok.text
+        for o in self.options:
+            if word.lower() == o.lower():
+                return o
+        raise ArgError(f"expected one of {', '.join(self.options)}, got '{word}'{did_you_mean(word, self.options)}")
+
+    def complete(self, prefix, pool):
+        return [o for o in self.options if o.startswith(prefix)]
+
+
+class EntityArg(ArgType):
+    """An existing entity, optionally of given classes (by class name or by `kind`: 'feature', 'task')."""
+
+    def __init__(self, *kinds: str) -> None:
+        self.kinds = kinds
+        self.name = "|".join(kinds) if kinds else "entity"
+
+    def _fits(self, e: Any) -> bool:
+        return not self.kinds or any(e.is_a(k) for k in self.kinds)
+
+    def parse(self, tok, pool):
+        e = pool.get(tok.text)
+        if not self._fits(e):
+            raise ArgError(f"entity '{e.name}' is a {e.class_name}, but a {' or '.join(self.kinds)} is expected here")
+        return e
+
+    def complete(self, prefix, pool):
+        return [n for n, e in pool.entities.items() if n.startswith(prefix) and self._fits(e)]
+
+
+class SignalArg(ArgType):
+    """`entity.signal`; direction 'in' or 'out' restricts it."""
+
+    def __init__(self, direction: str | None = None) -> None:
+        self.direction = direction
+        self.name = {"in": "entity.input", "out": "entity.output"}.get(direction or "", "entity.signal")
+
+    def parse(self, tok, pool):
+        return pool.signal(tok.text, self.direction)
+
+    def complete(self, prefix, pool):
+        return pool.complete_signal(prefix, self.direction)
+
+
+class ClassArg(ArgType):
+    name = "class"
+
+    def parse(self, tok, pool):
+        if not pool.factory.has(tok.text):
+            raise ArgError(f"unknown entity class '{tok.text}'{did_you_mean(tok.text, pool.factory.names())}"
+                           f" (see 'factory list')")
+        return tok.text
+
+    def complete(self, prefix, pool):
+        return [c for c in pool.factory.names() if c.startswith(prefix)]
+
+
+@dataclass(frozen=True)
+class Arg:
+    """One declared argument; `rest=True` takes every remaining token (as a list)."""
+
+    name: str
+    type: ArgType = field(default_factory=Word)
+    default: Any = _REQUIRED
+    help: str = ""
+    rest: bool = False
+
+    @property
+    def required(self) -> bool:
+        return self.default is _REQUIRED and not self.rest
+
+    def usage(self) -> str:
+        n = self.name.upper()
+        if self.rest:
+            return f"[{n}...]" if self.default is not _REQUIRED else f"{n}..."
+        return n if self.required else f"[{n}]"
+
+
+@dataclass
+class CommandSpec:
+    """A command: its name, its arguments, its help line and the function that runs it."""
+
+    name: str
+    args: tuple[Arg, ...]
+    help: str
+    fn: Callable[..., Any]
+    aliases: tuple[str, ...] = ()
+    raw: bool = False  # gets the tokens themselves (try, chrono: a whole command as arguments)
+
+    def usage(self, prefix: str = "") -> str:
+        return " ".join([prefix + self.name, *(a.usage() for a in self.args)])
+
+    def describe(self, prefix: str = "") -> str:
+        lines = [f"{self.usage(prefix)}\n    {self.help}"]
+        for a in self.args:
+            default = "" if a.default is _REQUIRED or a.default is None else f" (default {a.default})"
+            lines.append(f"    {a.name.upper()}: {a.type.name}{default}{' — ' + a.help if a.help else ''}")
+        return "\n".join(lines)
+
+    def bind(self, tokens: Sequence[Token], pool: Pool, loc: Loc, prefix: str = "") -> list[Any]:
+        """Token list -> argument values; every mistake is located at the token that caused it."""
+        if self.raw:
+            return [list(tokens)]
+        values: list[Any] = []
+        i = 0
+        for a in self.args:
+            if a.rest:
+                rest = tokens[i:]
+                if not rest and a.default is _REQUIRED:
+                    raise SotError(f"{prefix}{self.name}: missing {a.name.upper()}; usage: {self.usage(prefix)}", loc)
+                values.append([self._one(a, t, pool, prefix) for t in rest])
+                i = len(tokens)
+                continue
+            if i >= len(tokens):
+                if a.required:
+                    n_req = sum(1 for x in self.args if x.required)
+                    raise SotError(f"{prefix}{self.name} takes {n_req} argument{'s' if n_req != 1 else ''}, got "
+                                   f"{len(tokens)}: missing {a.name.upper()}; usage: {self.usage(prefix)}", loc)
+                values.append(a.default)
+                continue
+            values.append(self._one(a, tokens[i], pool, prefix))
+            i += 1
+        if i < len(tokens):
+            extra = tokens[i]
+            raise SotError(f"{prefix}{self.name}: too many arguments ('{extra.text}' and after); "
+                           f"usage: {self.usage(prefix)}", extra.loc)
+        return values
+
+    def _one(self, a: Arg, tok: Token, pool: Pool, prefix: str) -> Any:
+        try:
+            return a.type.parse(tok, pool)
+        except SotError as e:
+            if e.loc is None:
+                e.loc = tok.loc
+            raise
+        except (ArgError, ValueError) as e:
+            raise SotError(f"{prefix}{self.name}: argument {a.name.upper()}: {e}", tok.loc) from None
+
+    def complete(self, index: int, prefix: str, pool: Pool) -> list[str]:
+        if not self.args:
+            return []
+        a = self.args[min(index, len(self.args) - 1)]
+        if index >= len(self.args) and not a.rest:
+            return []
+        return a.type.complete(prefix, pool)
+
+
+def command(name: str | None = None, *args: Arg, help: str = "", aliases: Sequence[str] = (),
+            raw: bool = False) -> Callable[[Callable[..., Any]], Callable[..., Any]]:
+    """Declare a method (or a builtin function) as a command with typed arguments."""
+
+    def wrap(fn: Callable[..., Any]) -> Callable[..., Any]:
+        doc = help or (inspect.getdoc(fn) or "").split("\n")[0]
+        fn.__sot_command__ = CommandSpec(name or fn.__name__, tuple(args), doc, fn, tuple(aliases), raw)
+        return fn
+
+    return wrap
+
+
+def collect_commands(cls: type) -> dict[str, CommandSpec]:
+    """Every command declared on a class and its bases (a subclass may redefine one)."""
+    found: dict[str, CommandSpec] = {}
+    for klass in reversed(cls.__mro__):
+        for attr in vars(klass).values():
+            spec = getattr(attr, "__sot_command__", None)
+            if spec is not None:
+                found[spec.name] = spec
+                for al in spec.aliases:
+                    found[al] = spec
+    return found
+
+
+def as_array(value: Any) -> np.ndarray:
+    return np.asarray(value, dtype=float)

@@ -1,0 +1,154 @@
+"""Entities: named nodes that own signals and declared commands."""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from typing import TYPE_CHECKING, Any, ClassVar
+
+from ..errors import ArgError, did_you_mean
+from .commands import Arg, CommandSpec, Int, Word, collect_commands, command
+from .signal import Input, Output, Signal
+from .types import SignalType
+
+if TYPE_CHECKING:
+    from .pool import Pool
+
+# The later spelling of the maths entities' signals (`sin`, `sout`) names the same signals.
+_SIGNAL_SPELLINGS = {"sin": "in", "sin1": "in1", "sin2": "in2", "sout": "out", "in": "sin", "in1": "sin1",
+                     "in2": "sin2", "out": "sout"}
+
+
+class Entity:
+    """Base of every entity class. Subclasses set `class_name`, declare signals in `__init__`
+    with `add_input` / `add_output`, and commands with `@command`."""
+
+    class_name: ClassVar[str] = "Entity"
+    aliases: ClassVar[tuple[str, ...]] = ()
+    kind: ClassVar[str] = ""  # "feature", "task", "sot", "device"... for Pool.listFeature / listTask
+    doc: ClassVar[str] = ""
+    _commands: ClassVar[dict[str, CommandSpec]] = {}
+
+    def __init_subclass__(cls, **kw: Any) -> None:
+        super().__init_subclass__(**kw)
+        cls._commands = collect_commands(cls)
+
+    def __init__(self, name: str, pool: Pool) -> None:
+        self.name = name
+        self.pool = pool
+        self.signals: dict[str, Signal] = {}
+
+    # -- signals -----------------------------------------------------------------------------------------
+    def add_input(self, name: str, stype: SignalType, default: Any = None,
+                  validator: Callable[[Any], Any] | None = None, doc: str = "") -> Input:
+        sig = Input(name, self, stype, default, validator, doc)
+        self.signals[name] = sig
+        return sig
+
+    def add_output(self, name: str, stype: SignalType, fn: Callable[[int], Any] | None,
+                   deps: Sequence[Signal] = (), always: bool = False, doc: str = "") -> Output:
+        sig = Output(name, self, stype, fn, deps, always, doc)
+        self.signals[name] = sig
+        return sig
+
+    def remove_signal(self, name: str) -> None:
+        sig = self.signals.pop(name)
+        self.pool.forget_signal(sig)
+
+    def signal(self, name: str) -> Signal:
+        sig = self.signals.get(name)
+        if sig is None:
+            alt = _SIGNAL_SPELLINGS.get(name)
+            sig = self.signals.get(alt) if alt else None
+        if sig is None:
+            raise ArgError(f"entity '{self.name}' ({self.class_name}) has no signal '{name}'"
+                           f"{did_you_mean(name, self.signals)}")
+        return sig
+
+    def invalidate(self) -> None:
+        """Something an output depends on changed inside the entity: recompute outputs at the next pull."""
+        for s in self.signals.values():
+            if isinstance(s, Output):
+                s.invalidate()
+
+    # -- commands ----------------------------------------------------------------------------------------
+    @classmethod
+    def commands(cls) -> dict[str, CommandSpec]:
+        return cls._commands
+
+    @classmethod
+    def is_a(cls, what: str) -> bool:
+        """True when this class, a base or its kind is named `what` (case-insensitive)."""
+        w = what.lower()
+        return cls.kind.lower() == w or any(getattr(k, "class_name", "").lower() == w for k in cls.__mro__)
+
+    def on_destroy(self) -> None:
+        """Release what the entity holds (threads, files, simulators)."""
+
+    # -- what writegraph draws besides plugs -------------------------------------------------------------
+    def graph_links(self) -> list[tuple[Entity, str]]:
+        """Entities this one uses without a plug (a task's features), as (entity, label)."""
+        return []
+
+    def graph_clusters(self) -> list[tuple[str, list[Entity]]]:
+        """Groups to draw around entities (a stack of tasks, top priority first)."""
+        return []
+
+    def display(self) -> str:
+        """What `e.print` shows."""
+        lines = [f"{self.name} ({self.class_name})"]
+        for s in self.signals.values():
+            lines.append(f"  {s.kind():3} {s.name} ({s.stype.name}){self._signal_state(s)}")
+        return "\n".join(lines)
+
+    @staticmethod
+    def _signal_state(s: Signal) -> str:
+        if isinstance(s, Input):
+            if s.source is not None:
+                return f" <- {s.source.fullname}"
+            return " = constant" if s.is_set else " (not plugged)"
+        return ""
+
+    # -- the built-in commands of every entity -----------------------------------------------------------
+    @command("help", Arg("command", Word(), default=None), help="List this entity's commands, or explain one.")
+    def _help(self, name: str | None = None) -> str:
+        cmds = self.commands()
+        if name is not None:
+            spec = cmds.get(name)
+            if spec is None:
+                raise ArgError(f"{self.class_name} has no command '{name}'{did_you_mean(name, cmds)}")
+            return spec.describe(f"{self.name}.")
+        seen: list[str] = []
+        lines = [f"{self.name} ({self.class_name}){': ' + self.doc if self.doc else ''}", "commands:"]
+        for key, spec in sorted(cmds.items()):
+            if spec.name in seen or key != spec.name:
+                continue
+            seen.append(spec.name)
+            lines.append(f"  {spec.usage(self.name + '.'):48} {spec.help}")
+        lines.append("signals:")
+        for s in self.signals.values():
+            lines.append(f"  {s.kind():3} {s.name:24} {s.stype.name:10} {s.doc}")
+        return "\n".join(lines)
+
+    @command("print", help="Show the entity, its signals and where each input comes from.")
+    def _print(self) -> str:
+        return self.display()
+
+    @command("signals", help="List the signals (in/out, type).")
+    def _signals(self) -> str:
+        return "\n".join(f"{s.kind():3} {s.stype.name:10} {s.fullname}" for s in self.signals.values())
+
+    @command("signalDep", Arg("signal", Word()), Arg("depth", Int(0), default=-1),
+             help="Show the tree of signals a signal depends on.")
+    def _signal_dep(self, name: str, depth: int = -1) -> str:
+        lines: list[str] = []
+
+        def walk(s: Signal, level: int, seen: frozenset[int]) -> None:
+            mark = " (loop)" if id(s) in seen else ""
+            lines.append(f"{'  ' * level}{'`-- ' if level else ''}{s.describe()}{mark}")
+            if mark or (depth >= 0 and level >= depth):
+                return
+            for d in s.dependencies():
+                walk(d, level + 1, seen | {id(s)})
+
+        walk(self.signal(name), 0, frozenset())
+        return "\n".join(lines)

@@ -1,0 +1,123 @@
+"""Plugins: Python modules that register entity classes (`loadPlugin` / `unloadPlugin`).
+
+A plugin module defines `register(factory)` or a list `ENTITY_CLASSES`. It is named as an importable module,
+a `.py` file, or an entry point of the group `sotshell.plugins`. The names of the old shell's shared libraries
+(`sot-core.so`, `dynamic.so`, ...) name the built-in library.
+"""
+
+from __future__ import annotations
+
+import importlib
+import importlib.util
+import sys
+from pathlib import Path
+from types import ModuleType
+
+from ..errors import ArgError
+from .pool import Pool
+
+HISTORICAL = {
+    "shell-functions", "shell-procedure", "sot-core", "sot", "sot-qr", "feature-generic", "feature-point6d",
+    "feature-point6d-relative", "feature-visual-point", "feature-joint-limits", "feature-posture", "feature-vector3",
+    "task", "task-pd", "task-conti", "task-unilateral", "gain-adaptive", "gain-hyperbolic", "dynamic", "dynamic-hrp2",
+    "dynamic-hrp2_10", "dynamic-romeo", "robot-simu", "device", "openhrp", "pattern-generator", "next-step",
+    "tracer", "tracer-real-time", "matrix-constant", "vector-constant", "binary-op", "unary-op", "op-point-modifier",
+    "derivator", "integrator-euler", "integrator-abstract", "selector", "math-small-entities", "sot-dynamic",
+    "zmprefFromCom", "angle-estimator", "waist-attitude-from-sensor", "force-compensation", "mass-apparent",
+    "constraint", "periodic-call", "periodic-call-entity", "clamp-workspace", "motion-period", "visual-point-projecter",
+    "sot-pattern-generator", "stabilizer", "mujoco", "pg", "libsot-core", "libdynamic",
+}
+
+
+def historical_name(name: str) -> str | None:
+    """The stem of an old plugin name (`lib/plugin/sot-core.so` -> `sot-core`) if it is one we know."""
+    stem = Path(name).name
+    for suffix in (".so", ".dll", ".dylib", ".la"):
+        if stem.endswith(suffix):
+            stem = stem[: -len(suffix)]
+    if stem.startswith("lib"):
+        stem = stem[3:] if stem[3:] in HISTORICAL else stem
+    return stem if stem in HISTORICAL else None
+
+
+class PluginRegistry:
+    """What each loaded plugin registered, so that `unloadPlugin` can take it back."""
+
+    def __init__(self, pool: Pool) -> None:
+        self.pool = pool
+        self.loaded: dict[str, list[str]] = {}
+
+    def load(self, name: str, directory: str | None = None) -> str:
+        """Load a plugin; returns a short message of what it added."""
+        hist = historical_name(name)
+        if hist is not None:
+            self.loaded.setdefault(hist, [])
+            return ""
+        if name in self.loaded:
+            return f"plugin '{name}' is already loaded"
+        module = self._import(name, directory)
+        before = set(self.pool.factory.names())
+        register = getattr(module, "register", None)
+        classes = getattr(module, "ENTITY_CLASSES", None)
+        if callable(register):
+            register(self.pool.factory)
+        elif classes:
+            for cls in classes:
+                self.pool.factory.register(cls.class_name, cls, plugin=name)
+                for alias in getattr(cls, "aliases", ()):
+                    self.pool.factory.register(alias, cls, plugin=name)
+        else:
+            raise ArgError(f"plugin '{name}' defines neither register(factory) nor ENTITY_CLASSES")
+        added = sorted(set(self.pool.factory.names()) - before, key=str.lower)
+        for cls_name in added:
+            self.pool.factory.register(cls_name, self.pool.factory.lookup(cls_name), plugin=name)
+        self.loaded[name] = added
+        return f"plugin '{name}': {len(added)} class{'es' if len(added) != 1 else ''} ({', '.join(added)})"
+
+    def _import(self, name: str, directory: str | None) -> ModuleType:
+        path = Path(directory, name) if directory else Path(name)
+        if path.suffix == ".py" or path.is_file():
+            if not path.is_file():
+                raise ArgError(f"plugin file '{path}' does not exist")
+            spec = importlib.util.spec_from_file_location(f"sotshell_plugin_{path.stem}", path)
+            if spec is None or spec.loader is None:
+                raise ArgError(f"cannot load plugin file '{path}'")
+            module = importlib.util.module_from_spec(spec)
+            try:
+                spec.loader.exec_module(module)
+            except Exception as e:  # a broken plugin is a user error, reported with its cause
+                raise ArgError(f"plugin file '{path}' failed to load: {type(e).__name__}: {e}") from None
+            return module
+        from importlib.metadata import entry_points
+
+        for ep in entry_points(group="sotshell.plugins"):
+            if ep.name == name:
+                return ep.load()
+        if directory:
+            sys.path.insert(0, directory)
+        try:
+            return importlib.import_module(name)
+        except ModuleNotFoundError:
+            raise ArgError(f"plugin '{name}' not found: not a known library name, a .py file, an importable module "
+                           f"or an entry point of 'sotshell.plugins'") from None
+        except Exception as e:
+            raise ArgError(f"plugin '{name}' failed to load: {type(e).__name__}: {e}") from None
+        finally:
+            if directory:
+                sys.path.remove(directory)
+
+    def unload(self, name: str) -> str:
+        hist = historical_name(name)
+        key = hist if hist is not None else name
+        if key not in self.loaded:
+            raise ArgError(f"plugin '{name}' is not loaded (loaded: {', '.join(self.loaded) or 'none'})")
+        classes = self.loaded[key]
+        users = [e for e in self.pool.entities.values() if e.class_name in classes or
+                 any(self.pool.factory.has(c) and type(e) is self.pool.factory.lookup(c) for c in classes)]
+        if users:
+            raise ArgError(f"cannot unload plugin '{name}': entities of its classes exist "
+                           f"({', '.join(f'{e.name} ({e.class_name})' for e in users)}); destroy them first")
+        for c in classes:
+            self.pool.factory.unregister(c)
+        del self.loaded[key]
+        return f"plugin '{name}' unloaded" + (f" ({', '.join(classes)} removed)" if classes else "")

@@ -1,0 +1,238 @@
+"""Time-stamped signals: outputs computed lazily from their dependencies, inputs fed by one source.
+
+A pull `sig(t)` is the hot path of every control tick: when `t` is not later than the last evaluation it is
+one comparison; otherwise the dependencies are pulled first and the value is recomputed only if one of
+them changed since (a global version counter says so), so no value is computed twice for the same time.
+"""
+
+from __future__ import annotations
+
+import itertools
+from collections.abc import Callable, Sequence
+from typing import TYPE_CHECKING, Any
+
+from ..errors import ArgError
+from .types import SignalType
+
+if TYPE_CHECKING:
+    from .entity import Entity
+
+_versions = itertools.count(1)
+
+
+class SignalError(ArgError):
+    """A signal that cannot give a value (unplugged input, failed computation)."""
+
+
+class Signal:
+    """A named, typed value of an entity with the time of its last evaluation."""
+
+    __slots__ = ("name", "entity", "stype", "value", "time", "version", "doc")
+    is_input = False
+
+    def __init__(self, name: str, entity: Entity, stype: SignalType, doc: str = "") -> None:
+        self.name = name
+        self.entity = entity
+        self.stype = stype
+        self.value: Any = None
+        self.time = -1
+        self.version = 0
+        self.doc = doc
+
+    @property
+    def fullname(self) -> str:
+        return f"{self.entity.name}.{self.name}"
+
+    def __call__(self, t: int) -> Any:
+        raise NotImplementedError
+
+    def refresh(self, t: int) -> Any:
+        """The value at time t, recomputed even at the same time if a dependency changed (user reads)."""
+        return self(t)
+
+    def dependencies(self) -> Sequence[Signal]:
+        return ()
+
+    def kind(self) -> str:
+        return "in" if self.is_input else "out"
+
+    def describe(self) -> str:
+        return f"{self.fullname} ({self.kind()}, {self.stype.name})"
+
+    def __repr__(self) -> str:
+        return f"<{self.describe()}>"
+
+
+class Output(Signal):
+    """An output: `fn(t)` computes the value from the entity's inputs (declared in `deps`)."""
+
+    __slots__ = ("_fn", "deps", "always", "_seen", "_constant")
+
+    def __init__(self, name: str, entity: Entity, stype: SignalType, fn: Callable[[int], Any] | None,
+                 deps: Sequence[Signal] = (), always: bool = False, doc: str = "") -> None:
+        super().__init__(name, entity, stype, doc)
+        self._fn = fn
+        self.deps: tuple[Signal, ...] = tuple(deps)
+        self.always = always
+        self._seen = -1
+        self._constant = False
+
+    def __call__(self, t: int) -> Any:
+        if t <= self.time:
+            return self.value
+        return self._update(t, False)
+
+    def refresh(self, t: int) -> Any:
+        if t < self.time:
+            return self.value
+        return self._update(t, True)
+
+    def _update(self, t: int, refresh: bool) -> Any:
+        old = self.time
+        self.time = t
+        try:
+            changed = (self.always and t > old) or self._seen < 0
+            seen = self._seen
+            for d in self.deps:
+                if refresh:
+                    d.refresh(t)
+                else:
+                    d(t)
+                if d.version > seen:
+                    changed = True
+            if changed and not self._constant:
+                if self._fn is None:
+                    raise SignalError(f"output signal '{self.fullname}' has no value yet")
+                self.value = self._fn(t)
+                self.version = self._seen = next(_versions)
+        except BaseException:
+            self.time = old
+            raise
+        return self.value
+
+    def set_deps(self, deps: Sequence[Signal]) -> None:
+        """New dependencies (a task gained a feature, a stack changed): recompute at the next pull."""
+        self.deps = tuple(deps)
+        self.invalidate()
+
+    def invalidate(self) -> None:
+        """The entity changed something the value depends on: recompute at the next pull, even at the same time."""
+        self._seen = -1
+
+    def set_constant(self, value: Any, t: int) -> None:
+        """`set` on an output: from now on it holds this value."""
+        self._constant = True
+        self.value = value
+        self.time = t
+        self.version = self._seen = next(_versions)
+
+    def publish(self, value: Any, t: int) -> None:
+        """The entity writes a value it measured itself (a device's state each tick)."""
+        self.value = value
+        self.time = t
+        self.version = self._seen = next(_versions)
+
+    def dependencies(self) -> Sequence[Signal]:
+        return self.deps
+
+
+class Input(Signal):
+    """An input: reads its one source (an output plugged into it) or a constant given by `set`."""
+
+    __slots__ = ("source", "_has_value", "on_change", "validator", "default")
+    is_input = True
+
+    def __init__(self, name: str, entity: Entity, stype: SignalType, default: Any = None,
+                 validator: Callable[[Any], Any] | None = None, doc: str = "") -> None:
+        super().__init__(name, entity, stype, doc)
+        self.source: Signal | None = None
+        self._has_value = default is not None
+        self.value = default
+        self.default = default
+        if default is not None:
+            self.version = next(_versions)
+        self.on_change: Callable[[Input], None] | None = None
+        self.validator = validator
+
+    def __call__(self, t: int) -> Any:
+        src = self.source
+        if src is not None:
+            v = src(t)
+            self.version = src.version
+            return v
+        if self._has_value:
+            return self.value
+        raise SignalError(f"input signal '{self.fullname}' is not plugged and has no value "
+                          f"(plug a source into it or set it)")
+
+    def refresh(self, t: int) -> Any:
+        src = self.source
+        if src is not None:
+            v = src.refresh(t)
+            self.version = src.version
+            return v
+        return self(t)
+
+    @property
+    def is_set(self) -> bool:
+        return self.source is not None or self._has_value
+
+    def check(self, value: Any) -> Any:
+        """Type (and size, where the entity says) check of a value before it is accepted."""
+        value = self.stype.check(value)
+        if self.validator is not None:
+            value = self.validator(value)
+        return value
+
+    def set_value(self, value: Any, t: int) -> None:
+        """`set`: a constant (checked first, so a bad value leaves the input as it was)."""
+        value = self.check(value)
+        self.source = None
+        self.value = value
+        self._has_value = True
+        self.time = t
+        self.version = next(_versions)
+        if self.on_change is not None:
+            self.on_change(self)
+
+    def plug(self, source: Signal) -> None:
+        if not self.stype.accepts(source.stype):
+            raise SignalError(f"cannot plug {source.describe()} into {self.describe()}: types differ")
+        if _reaches(source, self):
+            raise SignalError(f"plugging {source.fullname} into {self.fullname} would make a dependency loop")
+        self.source = source
+        self.version = next(_versions)
+        if self.on_change is not None:
+            self.on_change(self)
+
+    def unplug(self) -> None:
+        """Remove the source; the input falls back to its default value, if it has one."""
+        self.source = None
+        self.value = self.default
+        self._has_value = self.default is not None
+        self.version = next(_versions)
+        if self.on_change is not None:
+            self.on_change(self)
+
+    def forget(self) -> None:
+        """Drop both source and constant (the input's entity of origin was destroyed)."""
+        self.source = None
+        self.version = next(_versions)
+
+    def dependencies(self) -> Sequence[Signal]:
+        return (self.source,) if self.source is not None else ()
+
+
+def _reaches(start: Signal, target: Signal) -> bool:
+    """Whether pulling `start` would pull `target` (a plug target -> source edge would close a loop)."""
+    seen: set[int] = set()
+    stack = [start]
+    while stack:
+        s = stack.pop()
+        if s is target:
+            return True
+        if id(s) in seen:
+            continue
+        seen.add(id(s))
+        stack.extend(s.dependencies())
+    return False

@@ -1,0 +1,1 @@
+"""The SoT script language: grammar, parser and value literals (no graph, no robotics)."""

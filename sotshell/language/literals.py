@@ -1,0 +1,240 @@
+"""Value literals of the SoT language: numbers, booleans, vectors, matrices, flags.
+
+`get` prints values in the same form that `set` reads, so what one prints can be pasted into the other.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+
+import numpy as np
+
+from ..errors import ArgError
+
+_FLOAT_WORDS = {"nan": math.nan, "+nan": math.nan, "-nan": math.nan, "inf": math.inf, "+inf": math.inf,
+                "-inf": -math.inf, "infinity": math.inf, "+infinity": math.inf, "-infinity": -math.inf}
+_VECTOR_RE = re.compile(r"^\[\s*(\d+)\s*\]\s*\((.*)\)$", re.S)
+_MATRIX_RE = re.compile(r"^\[\s*(\d+)\s*,\s*(\d+)\s*\]\s*\((.*)\)$", re.S)
+_ROW_RE = re.compile(r"\(([^()]*)\)")
+
+
+def parse_double(text: str) -> float:
+    """A double: `0.64`, `-1e-3`, `nan`, `inf`, `+inf`, `-inf`."""
+    word = text.strip().lower()
+    if word in _FLOAT_WORDS:
+        return _FLOAT_WORDS[word]
+    try:
+        return float(word)
+    except ValueError:
+        raise ArgError(f"expected a number, got '{text}'") from None
+
+
+def parse_int(text: str) -> int:
+    try:
+        return int(text.strip())
+    except ValueError:
+        raise ArgError(f"expected an integer, got '{text}'") from None
+
+
+def parse_bool(text: str) -> bool:
+    word = text.strip().lower()
+    if word in ("true", "1", "on", "yes"):
+        return True
+    if word in ("false", "0", "off", "no"):
+        return False
+    raise ArgError(f"expected a boolean (true, false, 1 or 0), got '{text}'")
+
+
+def _numbers(body: str, what: str) -> list[float]:
+    body = body.strip()
+    if not body:
+        return []
+    return [parse_double(part) if part.strip() else _empty(what) for part in body.split(",")]
+
+
+def _empty(what: str) -> float:
+    raise ArgError(f"empty entry in {what}")
+
+
+def vector_entries(text: str) -> tuple[int, list[float]]:
+    """The declared size and the entries of `[n](a,b,...)`; checks that they agree."""
+    m = _VECTOR_RE.match(text.strip())
+    if not m:
+        raise ArgError(f"expected a vector such as [3](0,0,0.64), got '{text}'")
+    size = int(m.group(1))
+    values = _numbers(m.group(2), "vector")
+    if len(values) != size:
+        raise ArgError(f"vector literal declares size {size} but has {len(values)} entries")
+    return size, values
+
+
+def parse_vector(text: str) -> np.ndarray:
+    """A vector `[3](0,-0,0.64)`; a plain number is read as a vector of size 1."""
+    stripped = text.strip()
+    if not stripped.startswith("["):
+        try:
+            return np.array([parse_double(stripped)])
+        except ArgError:
+            raise ArgError(f"expected a vector such as [3](0,0,0.64), got '{text}'") from None
+    return np.array(vector_entries(stripped)[1], dtype=float)
+
+
+def matrix_entries(text: str) -> tuple[int, int, list[list[float]]]:
+    m = _MATRIX_RE.match(text.strip())
+    if not m:
+        raise ArgError(f"expected a matrix such as [2,2]((1,0),(0,1)), got '{text}'")
+    rows, cols = int(m.group(1)), int(m.group(2))
+    body = m.group(3)
+    found = _ROW_RE.findall(body)
+    if _ROW_RE.sub("", body).replace(",", "").strip():
+        raise ArgError(f"malformed matrix literal '{text}': rows must be written (a,b,...)")
+    if len(found) != rows:
+        raise ArgError(f"matrix literal declares {rows} rows but has {len(found)}")
+    values = [_numbers(r, "matrix") for r in found]
+    for i, row in enumerate(values):
+        if len(row) != cols:
+            raise ArgError(f"matrix literal declares {cols} columns but row {i} has {len(row)}")
+    return rows, cols, values
+
+
+def parse_matrix(text: str) -> np.ndarray:
+    rows, cols, values = matrix_entries(text)
+    return np.array(values, dtype=float).reshape(rows, cols)
+
+
+def check_homogeneous(m: np.ndarray, tol: float = 1e-6) -> np.ndarray:
+    """A 4x4 rigid transform: orthonormal rotation of determinant 1 and last row (0,0,0,1)."""
+    if m.shape != (4, 4):
+        raise ArgError(f"a homogeneous matrix is 4x4, got {m.shape[0]}x{m.shape[1]}")
+    if not np.allclose(m[3], (0.0, 0.0, 0.0, 1.0), atol=tol):
+        raise ArgError("not a rigid transform: the last row of a homogeneous matrix must be (0,0,0,1)")
+    r = m[:3, :3]
+    if not np.allclose(r @ r.T, np.eye(3), atol=tol) or np.linalg.det(r) < 0:
+        raise ArgError("not a rigid transform: the rotation part is not orthonormal with determinant 1")
+    return m
+
+
+def parse_homogeneous(text: str) -> np.ndarray:
+    return check_homogeneous(parse_matrix(text))
+
+
+class Flags:
+    """A set of bits where the rightmost character of a literal is bit 0.
+
+    Bits at or above `width` all equal `ext`, so `...1` (every bit set) is `Flags(1, 1, True)`.
+    Used to select rows of features and tasks (`selec`, `controlSelec`).
+    """
+
+    __slots__ = ("bits", "width", "ext", "_cache")
+
+    def __init__(self, bits: int = 0, width: int = 0, ext: bool = True) -> None:
+        self.width = width
+        self.bits = bits & ((1 << width) - 1)
+        self.ext = ext
+        self._cache: dict[int, np.ndarray] = {}
+
+    @classmethod
+    def all(cls) -> Flags:
+        return cls(0, 0, True)
+
+    def __call__(self, i: int) -> bool:
+        return bool(self.bits >> i & 1) if i < self.width else self.ext
+
+    def _expand(self, width: int) -> int:
+        extra = ((1 << width) - 1) ^ ((1 << self.width) - 1) if self.ext and width > self.width else 0
+        return self.bits | extra
+
+    def _combine(self, other: Flags, op) -> Flags:
+        w = max(self.width, other.width)
+        return Flags(op(self._expand(w), other._expand(w)), w, bool(op(int(self.ext), int(other.ext))))
+
+    def __and__(self, other: Flags) -> Flags:
+        return self._combine(other, lambda a, b: a & b)
+
+    def __or__(self, other: Flags) -> Flags:
+        return self._combine(other, lambda a, b: a | b)
+
+    def __invert__(self) -> Flags:
+        return Flags(~self.bits, self.width, not self.ext)
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, Flags):
+            return NotImplemented
+        w = max(self.width, other.width)
+        return self.ext == other.ext and self._expand(w) == other._expand(w)
+
+    def __hash__(self) -> int:
+        return hash(str(self))
+
+    def indices(self, n: int) -> np.ndarray:
+        """The selected rows among the first n (cached: called every tick)."""
+        idx = self._cache.get(n)
+        if idx is None:
+            idx = np.array([i for i in range(n) if self(i)], dtype=np.intp)
+            self._cache[n] = idx
+        return idx
+
+    def count(self, n: int) -> int:
+        return len(self.indices(n))
+
+    def __str__(self) -> str:
+        w = self.width
+        while w > 0 and bool(self.bits >> (w - 1) & 1) == self.ext:
+            w -= 1  # leading digits equal to the extension say nothing
+        digits = "".join("1" if self.bits >> i & 1 else "0" for i in reversed(range(w)))
+        if self.ext:
+            return "...1" + digits
+        return digits or "0"
+
+    __repr__ = __str__
+
+
+_FLAG_RANGE = re.compile(r"^#(!?)(\d+):(\d*)$")
+
+
+def parse_flags(text: str) -> Flags:
+    """`000111`, `...1`, `#2:5` (bits 2..5), `#3:` (3 and above), `#!0:2` (all but 0..2)."""
+    t = text.strip()
+    m = _FLAG_RANGE.match(t)
+    if m:
+        neg, a, b = m.group(1) == "!", int(m.group(2)), m.group(3)
+        if b == "":
+            f = Flags(0, a, True)
+        else:
+            hi = int(b)
+            if hi < a:
+                raise ArgError(f"flags range '{text}': the end {hi} is before the start {a}")
+            f = Flags(((1 << (hi + 1)) - 1) ^ ((1 << a) - 1), hi + 1, False)
+        return ~f if neg else f
+    ext = False
+    if t.startswith("..."):
+        t = t[3:]
+        if not t or t[0] not in "01":
+            raise ArgError(f"expected flags such as ...1 after '...', got '{text}'")
+        ext = t[0] == "1"
+    if not t or any(c not in "01" for c in t):
+        raise ArgError(f"expected flags (digits 0/1, '...1', '#a:b' or '#!a:b'), got '{text}'")
+    return Flags(int(t, 2), len(t), ext)
+
+
+def format_double(x: float) -> str:
+    if math.isnan(x):
+        return "nan"
+    if math.isinf(x):
+        return "inf" if x > 0 else "-inf"
+    r = repr(float(x))
+    return r[:-2] if r.endswith(".0") else r
+
+
+def format_vector(v: np.ndarray) -> str:
+    return f"[{len(v)}](" + ",".join(format_double(x) for x in v) + ")"
+
+
+def format_matrix(m: np.ndarray, style: str = "sot") -> str:
+    if style == "matlab":
+        return "[" + ";".join(" ".join(format_double(x) for x in row) for row in m) + "]"
+    if style == "simple":
+        return "\n".join(" ".join(f"{x: .6g}" for x in row) for row in m)
+    rows = ",".join("(" + ",".join(format_double(x) for x in row) + ")" for row in m)
+    return f"[{m.shape[0]},{m.shape[1]}]({rows})"

@@ -1,0 +1,306 @@
+"""Script text -> statements (commands, procedures, for loops), each with its file, line and column.
+
+The grammar (`grammar/sot.lark`) reads lines; this module assembles procedures from the `->` body lines,
+and, after a syntax error, resynchronises at the next line so that `--check` reports every mistake of a file.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+
+from lark import Lark, Token as LarkToken, Transformer
+from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken
+
+from ..errors import ArgError, Loc, SotError
+from .literals import matrix_entries, vector_entries
+
+
+def grammar_path() -> Path:
+    """`grammar/sot.lark` in a checkout, or its copy inside the installed package."""
+    here = Path(__file__).resolve()
+    for candidate in (here.parents[2] / "grammar" / "sot.lark", here.parent / "sot.lark"):
+        if candidate.is_file():
+            return candidate
+    raise FileNotFoundError("the SoT grammar sot.lark was not found next to the sotshell package")
+
+
+@dataclass(frozen=True, slots=True)
+class Token:
+    """One word of a command: kind is word, string, vector, matrix or flags; `text` as written
+    (strings without their quotes)."""
+
+    kind: str
+    text: str
+    loc: Loc
+
+
+@dataclass(frozen=True, slots=True)
+class Command:
+    """`head arg arg ...` — a builtin, a procedure call, or `entity.command` / `entity.signal`."""
+
+    head: Token
+    args: tuple[Token, ...]
+
+    @property
+    def loc(self) -> Loc:
+        return self.head.loc
+
+    def substitute(self, mapping: dict[str, Token]) -> Command:
+        """Replace every token equal to a key (or whose part before the first '.' equals it)."""
+        return Command(_subst(self.head, mapping), tuple(_subst(t, mapping) for t in self.args))
+
+    def __str__(self) -> str:
+        return " ".join([self.head.text, *(f'"{t.text}"' if t.kind == "string" else t.text for t in self.args)])
+
+
+@dataclass(frozen=True, slots=True)
+class ProcDef:
+    name: Token
+    params: tuple[str, ...]
+    body: tuple[Statement, ...]
+
+    @property
+    def loc(self) -> Loc:
+        return self.name.loc
+
+    def substitute(self, mapping: dict[str, Token]) -> ProcDef:
+        inner = {k: v for k, v in mapping.items() if k not in self.params}
+        return replace(self, body=tuple(s.substitute(inner) for s in self.body))
+
+
+@dataclass(frozen=True, slots=True)
+class ForLoop:
+    var: str
+    start: int
+    stop: int
+    body: Command
+    loc: Loc
+
+    def substitute(self, mapping: dict[str, Token]) -> ForLoop:
+        inner = {k: v for k, v in mapping.items() if k != self.var}
+        return replace(self, body=self.body.substitute(inner))
+
+
+Statement = Command | ProcDef | ForLoop
+
+
+@dataclass(slots=True)
+class Script:
+    filename: str
+    lines: list[str]
+    statements: list[Statement] = field(default_factory=list)
+    errors: list[SotError] = field(default_factory=list)
+
+
+def _subst(tok: Token, mapping: dict[str, Token]) -> Token:
+    if tok.kind not in ("word", "string"):
+        return tok
+    new = mapping.get(tok.text)
+    if new is not None:
+        return Token(new.kind, new.text, tok.loc)
+    head, dot, rest = tok.text.partition(".")
+    if dot and head in mapping:
+        return Token(tok.kind, mapping[head].text + "." + rest, tok.loc)
+    return tok
+
+
+# ---------------------------------------------------------------------------------------------------------
+# Lines, as the grammar gives them.
+
+@dataclass(slots=True)
+class _Line:
+    kind: str  # cmd | head | end | for
+    depth: int
+    payload: object
+    loc: Loc
+
+
+_STRING_ESCAPES = re.compile(r"\\(.)")
+_KIND = {"WORD": "word", "STRING": "string", "VECTOR": "vector", "MATRIX": "matrix", "RANGEFLAGS": "flags",
+         "PROC": "word", "ENDPROC": "word", "FOR": "word", "ARROW": "word"}
+_FOR_RE = re.compile(r"^([^=\s]+)=([+-]?\d+):([+-]?\d+)$")
+
+
+class _LineBuilder(Transformer):
+    """Runs inside the LALR parser (no tree is built): one method per grammar rule."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.filename = "<input>"
+        self.line_offset = 0
+
+    def _loc(self, t: LarkToken) -> Loc:
+        return Loc(self.filename, t.line + self.line_offset, t.column)
+
+    def _tok(self, t: LarkToken) -> Token:
+        kind = _KIND[t.type]
+        text = str(t)
+        if kind == "string":
+            text = _STRING_ESCAPES.sub(r"\1", text[1:-1])
+        elif kind == "vector":
+            try:
+                vector_entries(text)
+            except ArgError as e:
+                raise SotError(str(e), self._loc(t)) from None
+        elif kind == "matrix":
+            try:
+                matrix_entries(text)
+            except ArgError as e:
+                raise SotError(str(e), self._loc(t)) from None
+        return Token(kind, text, self._loc(t))
+
+    def start(self, items: list) -> list[_Line]:
+        return items
+
+    def command(self, items: list) -> _Line:
+        head = self._tok(items[0])
+        return _Line("cmd", 0, Command(head, tuple(self._tok(t) for t in items[1:])), head.loc)
+
+    def proc_head(self, items: list) -> _Line:
+        name = self._tok(items[1])
+        params = tuple(str(t) for t in items[2:])
+        return _Line("head", 0, (name, params), self._loc(items[0]))
+
+    def proc_end(self, items: list) -> _Line:
+        return _Line("end", 0, None, self._loc(items[0]))
+
+    def body_line(self, items: list) -> _Line:
+        inner: _Line = items[1]
+        inner.depth += 1
+        if inner.depth == 1:
+            inner.loc = inner.loc  # the body keeps the location of its own first token
+        return inner
+
+    def for_loop(self, items: list) -> _Line:
+        loc = self._loc(items[0])
+        spec = str(items[1])
+        m = _FOR_RE.match(spec)
+        if not m:
+            raise SotError(f"expected 'for VAR=FIRST:LAST command', got 'for {spec}'", self._loc(items[1]))
+        return _Line("for", 0, ForLoop(m.group(1), int(m.group(2)), int(m.group(3)), items[2].payload, loc), loc)
+
+
+_PARSER: Lark | None = None
+_BUILDER = _LineBuilder()
+
+
+def _parser() -> Lark:
+    global _PARSER
+    if _PARSER is None:
+        _PARSER = Lark(grammar_path().read_text(), parser="lalr", lexer="contextual", transformer=_BUILDER,
+                       maybe_placeholders=False, cache=False)
+    return _PARSER
+
+
+def _describe(e: UnexpectedInput, text_lines: list[str], line: int) -> str:
+    src = text_lines[line - 1] if 0 < line <= len(text_lines) else ""
+    if isinstance(e, UnexpectedCharacters):
+        rest = src[e.column - 1:]
+        if rest.startswith('"'):
+            return "unterminated string: a double-quoted string must end on the same line"
+        if rest.startswith("["):
+            word = rest.split()[0] if rest.split() else rest
+            return f"malformed vector or matrix literal '{word}' (expected [3](1,2,3) or [2,2]((1,0),(0,1)))"
+        return f"unexpected character '{rest[:1]}'"
+    if isinstance(e, UnexpectedToken):
+        tok = e.token
+        if tok.type == "$END":
+            return "unexpected end of file"
+        if tok.type == "_NL":
+            return "incomplete line"
+        if tok.type in ("VECTOR", "MATRIX", "STRING", "RANGEFLAGS"):
+            return f"a line must start with a command name, not '{tok}'"
+        return f"unexpected '{tok}'"
+    return "syntax error"
+
+
+def _parse_lines(text: str, filename: str, line_offset: int = 0) -> list[_Line]:
+    _BUILDER.filename = filename
+    _BUILDER.line_offset = line_offset
+    return _parser().parse(text)
+
+
+def _lines_with_recovery(text: str, filename: str, text_lines: list[str], errors: list[SotError]) -> list[_Line]:
+    """Parse the whole text in one go; on an error, parse line by line to find every error."""
+    try:
+        return _parse_lines(text, filename)
+    except (UnexpectedInput, SotError):
+        pass
+    result: list[_Line] = []
+    for i, src in enumerate(text_lines):
+        if not src.strip():
+            continue
+        try:
+            result.extend(_parse_lines(src + "\n", filename, i))
+        except SotError as e:
+            errors.append(SotError(e.message, e.loc, src))
+        except (UnexpectedCharacters, UnexpectedToken, UnexpectedEOF) as e:
+            col = getattr(e, "column", 1) or 1
+            if isinstance(e, UnexpectedToken) and e.token.type in ("_NL", "$END"):
+                col = len(src.rstrip()) + 1
+            errors.append(SotError(_describe(e, [src], 1), Loc(filename, i + 1, col), src))
+    return result
+
+
+def _assemble(lines: list[_Line], text_lines: list[str], errors: list[SotError]) -> list[Statement]:
+    """Group `proc` / `->` body lines / `endproc` into procedures (nested at any depth)."""
+    pos = 0
+
+    def err(message: str, loc: Loc) -> None:
+        errors.append(SotError(message, loc, text_lines[loc.line - 1] if loc.line <= len(text_lines) else None))
+
+    def block(depth: int) -> list[Statement]:
+        nonlocal pos
+        out: list[Statement] = []
+        while pos < len(lines):
+            ln = lines[pos]
+            if ln.depth < depth:
+                return out
+            if ln.depth > depth:
+                err("'->' body line outside a procedure (a procedure starts with 'proc NAME')" if depth == 0
+                    else "'->' body line nested deeper than its procedure", ln.loc)
+                pos += 1
+                continue
+            if ln.kind == "end":
+                if depth == 0:
+                    err("'endproc' without a 'proc' before it", ln.loc)
+                    pos += 1
+                    continue
+                return out
+            pos += 1
+            if ln.kind == "head":
+                name, params = ln.payload
+                body = block(depth + 1)
+                if pos < len(lines) and lines[pos].kind == "end" and lines[pos].depth == depth:
+                    pos += 1
+                else:
+                    err(f"procedure '{name.text}' has no 'endproc'", name.loc)
+                out.append(ProcDef(name, params, tuple(body)))
+            else:
+                out.append(ln.payload)
+        return out
+
+    result = block(0)
+    return result
+
+
+def parse_script(text: str, filename: str = "<input>") -> Script:
+    """Parse a whole script, collecting every syntax error (see `Script.errors`)."""
+    text_lines = text.splitlines()
+    script = Script(filename, text_lines)
+    if not text.endswith("\n"):
+        text += "\n"
+    lines = _lines_with_recovery(text, filename, text_lines, script.errors)
+    script.statements = _assemble(lines, text_lines, script.errors)
+    script.errors.sort(key=lambda e: (e.loc.line, e.loc.column))
+    return script
+
+
+def parse(text: str, filename: str = "<input>") -> list[Statement]:
+    """Parse a script; raise the first syntax error."""
+    script = parse_script(text, filename)
+    if script.errors:
+        raise script.errors[0]
+    return script.statements

@@ -1,0 +1,1 @@
+"""The interpreter, its builtins, the interactive prompt and the command line."""

@@ -1,0 +1,373 @@
+"""The builtin commands of the shell (`new`, `plug`, `set`, `run`, ...), each declared once with typed
+arguments: the interpreter's dispatch, `help` and tab completion all read these declarations."""
+
+from __future__ import annotations
+
+import os
+import time as _time
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+from ..errors import ArgError, SotError, did_you_mean
+from ..graph.commands import (Arg, ClassArg, CommandSpec, Double, EntityArg, Int, Literal, PathArg, SignalArg,
+                              Text, Word, command)
+from ..graph.pool import Pool
+from ..graph.signal import Input, Output, Signal
+from ..graph.writegraph import write_graph
+from ..language.literals import Flags, parse_flags
+
+if TYPE_CHECKING:
+    from ..language.parser import Token
+    from .interpreter import Interpreter
+
+
+def format_value(pool: Pool, sig: Signal, value: Any) -> str:
+    if value is None:
+        return "(no value yet)"
+    if sig.stype.name in ("matrix", "matrixHomo"):
+        return sig.stype.format(value, pool.matrix_style)
+    return sig.stype.format(value)
+
+
+def parse_signal_value(pool: Pool, sig: Signal, tok: Token) -> Any:
+    try:
+        return sig.stype.parse(tok.text, tok.kind, pool)
+    except ArgError as e:
+        raise SotError(f"cannot set {sig.describe()}: {e}", tok.loc) from None
+
+
+# -- entities --------------------------------------------------------------------------------------------
+
+@command("new", Arg("class", ClassArg()), Arg("name", Word()), help="Create an entity of a registered class.")
+def new(it: Interpreter, class_name: str, name: str) -> None:
+    it.pool.create(class_name, name)
+
+
+@command("destroy", Arg("entity", EntityArg()), help="Delete an entity; its signals are unplugged everywhere.")
+def destroy(it: Interpreter, entity) -> None:
+    it.pool.destroy(entity.name)
+
+
+@command("plug", Arg("source", SignalArg()), Arg("input", SignalArg("in")),
+         help="Feed an input from a signal (one source per input; a new plug replaces the old one).")
+def plug(it: Interpreter, source: Signal, target: Input) -> None:
+    target.plug(source)
+
+
+@command("unplug", Arg("input", SignalArg("in")), help="Remove the source of an input.")
+def unplug(it: Interpreter, target: Input) -> None:
+    target.unplug()
+
+
+@command("set", Arg("signal", SignalArg()), Arg("value", Literal()),
+         help="Give a signal a constant value (an input is then autoplugged; an output becomes constant).")
+def set_(it: Interpreter, sig: Signal, tok: Token) -> None:
+    value = parse_signal_value(it.pool, sig, tok)
+    try:
+        if isinstance(sig, Input):
+            sig.set_value(value, it.pool.time)
+        else:
+            assert isinstance(sig, Output)
+            sig.set_constant(sig.stype.check(value), it.pool.time)
+    except ArgError as e:
+        raise SotError(f"cannot set {sig.fullname}: {e}", tok.loc) from None
+
+
+@command("get", Arg("signal", SignalArg()), help="Print the signal's current value (no recompute).")
+def get(it: Interpreter, sig: Signal) -> str:
+    return f"{sig.fullname} = {format_value(it.pool, sig, sig.value)}"
+
+
+@command("compute", Arg("signal", SignalArg()), Arg("time", Int(), default=None),
+         help="Recompute the signal at a time (default: now).")
+def compute(it: Interpreter, sig: Signal, t: int | None) -> None:
+    sig.refresh(it.pool.time if t is None else t)
+
+
+@command("freeze", Arg("input", SignalArg("in")), help="Keep the input's current value as a constant and unplug it.")
+def freeze(it: Interpreter, sig: Input) -> None:
+    value = sig.refresh(it.pool.time)
+    sig.set_value(sig.stype.copy(value), it.pool.time)
+
+
+@command("copy", Arg("source", SignalArg()), Arg("input", SignalArg("in")), help="Copy a value once.")
+def copy(it: Interpreter, src: Signal, dst: Input) -> None:
+    if not dst.stype.accepts(src.stype):
+        raise ArgError(f"cannot copy {src.describe()} into {dst.describe()}: types differ")
+    dst.set_value(src.stype.copy(src.refresh(it.pool.time)), it.pool.time)
+
+
+@command("squeeze", Arg("input", SignalArg("in")), Arg("x_input", SignalArg("in")), Arg("x_output", SignalArg()),
+         help="Insert an entity between an input and its current source.")
+def squeeze(it: Interpreter, main_in: Input, x_in: Input, x_out: Signal) -> None:
+    src = main_in.source
+    if src is None:
+        raise ArgError(f"{main_in.fullname} has no source to squeeze an entity in front of")
+    if not x_in.stype.accepts(src.stype) or not main_in.stype.accepts(x_out.stype):
+        raise ArgError(f"cannot squeeze {x_out.entity.name}: {src.describe()} -> {x_in.describe()} / "
+                       f"{x_out.describe()} -> {main_in.describe()} types differ")
+    x_in.plug(src)
+    try:
+        main_in.plug(x_out)
+    except ArgError:
+        x_in.unplug()
+        raise
+
+
+@command("signalTime", Arg("signal", SignalArg()), help="Print the time of the signal's last evaluation.")
+def signal_time(it: Interpreter, sig: Signal) -> str:
+    return str(sig.time)
+
+
+@command("setflag", Arg("signal", SignalArg()), Arg("flags", Word()),
+         help="Set flags: a literal, or '&bits' / '|bits' combined with the current value.")
+def setflag(it: Interpreter, sig: Signal, expr: str) -> None:
+    if sig.stype.name != "flags":
+        raise ArgError(f"{sig.describe()} does not hold flags")
+    if expr[:1] in "&|":
+        current = sig.refresh(it.pool.time) if (not isinstance(sig, Input) or sig.is_set) else Flags.all()
+        other = parse_flags(expr[1:])
+        value = current & other if expr[0] == "&" else current | other
+    else:
+        value = parse_flags(expr)
+    if isinstance(sig, Input):
+        sig.set_value(value, it.pool.time)
+    else:
+        sig.set_constant(value, it.pool.time)
+
+
+# -- scripts and plugins ---------------------------------------------------------------------------------
+
+def _find_script(it: Interpreter, name: str, extra: list[str]) -> Path:
+    p = Path(name).expanduser()
+    candidates = [p] if p.is_absolute() else [Path(d) / p for d in extra] + [Path(d) / p for d in it.import_paths]
+    for c in list(candidates):
+        candidates.append(c.with_name(c.name + ".sot"))
+    for c in candidates:
+        if c.is_file():
+            return c
+    raise ArgError(f"script '{name}' not found (looked in {', '.join(dict.fromkeys(str(c.parent) for c in candidates))})")
+
+
+def _caller_dirs(it: Interpreter) -> list[str]:
+    current = getattr(it, "current_file", None)
+    return [os.getcwd()] + ([str(Path(current).parent)] if current else [])
+
+
+def _run_path(it: Interpreter, path: Path) -> None:
+    previous = getattr(it, "current_file", None)
+    it.current_file = str(path)
+    try:
+        it._run_text(path.read_text(), str(path))
+    finally:
+        it.current_file = previous
+
+
+@command("run", Arg("file", PathArg()), help="Execute a script file.")
+def run(it: Interpreter, name: str) -> None:
+    _run_path(it, _find_script(it, name, _caller_dirs(it)))
+
+
+@command("import", Arg("name", PathArg()), help="Run a script from the import path, at most once.")
+def import_(it: Interpreter, name: str) -> None:
+    path = _find_script(it, name, _caller_dirs(it)[1:]).resolve()
+    if str(path) in it.imported:
+        return
+    it.imported.add(str(path))
+    _run_path(it, path)
+
+
+@command("pushImportPaths", Arg("dir", PathArg()), help="Add a directory in front of the import path.")
+def push_import_paths(it: Interpreter, d: str) -> None:
+    if not Path(d).is_dir():
+        raise ArgError(f"'{d}' is not a directory")
+    it.import_paths.insert(0, str(Path(d).resolve()))
+
+
+@command("popImportPaths", help="Remove the directory added last to the import path.")
+def pop_import_paths(it: Interpreter) -> None:
+    if len(it.import_paths) <= 1:
+        raise ArgError("the import path has no pushed directory to pop")
+    it.import_paths.pop(0)
+
+
+@command("loadPlugin", Arg("name", PathArg()), Arg("dir", PathArg(), default=None),
+         help="Load a plugin: a Python module or .py file providing entity classes (old .so names: built in).")
+def load_plugin(it: Interpreter, name: str, directory: str | None) -> str:
+    return it.plugins.load(name, directory)
+
+
+@command("unloadPlugin", Arg("name", Word()), help="Unload a plugin (refused while entities of its classes exist).")
+def unload_plugin(it: Interpreter, name: str) -> str:
+    return it.plugins.unload(name)
+
+
+@command("loadPlugins", Arg("listfile", PathArg()), Arg("dir", PathArg(), default=None),
+         help="Load every plugin named in a file (one per line).")
+def load_plugins(it: Interpreter, listfile: str, directory: str | None) -> str:
+    names = [ln.split("#")[0].strip() for ln in Path(listfile).read_text().splitlines()]
+    return "\n".join(m for m in (it.plugins.load(n, directory) for n in names if n) if m)
+
+
+@command("displayPlugins", help="List the loaded plugins.")
+def display_plugins(it: Interpreter) -> str:
+    return "\n".join(f"{n}: {', '.join(c) if c else 'built in'}" for n, c in it.plugins.loaded.items()) \
+        or "no plugin loaded (the built-in library is always there)"
+
+
+@command("clearPlugin", Arg("class", ClassArg()), help="Remove a class from the factory.")
+def clear_plugin(it: Interpreter, class_name: str) -> None:
+    cls = it.pool.factory.lookup(class_name)
+    users = [e.name for e in it.pool.entities.values() if type(e) is cls]
+    if users:
+        raise ArgError(f"cannot remove class '{class_name}': entities of it exist ({', '.join(users)})")
+    it.pool.factory.unregister(class_name)
+
+
+@command("factory", Arg("what", Word(), default="list"), help="factory list: the registered classes.")
+def factory(it: Interpreter, what: str) -> str:
+    if what != "list":
+        raise ArgError(f"factory knows 'list', not '{what}'")
+    return "\n".join(it.pool.factory.names())
+
+
+# -- output and control ----------------------------------------------------------------------------------
+
+@command("echo", Arg("words", Text(), rest=True, default=()), help="Print the words.")
+def echo(it: Interpreter, words: list[str]) -> str:
+    return " ".join(words)
+
+
+@command("try", raw=True, help="Run a command; on error print it and go on.")
+def try_(it: Interpreter, tokens: list[Token]) -> None:
+    from ..language.parser import Command
+
+    if not tokens:
+        raise ArgError("try needs a command after it")
+    try:
+        it.run_command(Command(tokens[0], tuple(tokens[1:])))
+    except SotError as e:
+        it._emit(e.format())
+
+
+@command("chrono", raw=True, help="Run a command and print how long it took.")
+def chrono(it: Interpreter, tokens: list[Token]) -> str:
+    from ..language.parser import Command
+
+    if not tokens:
+        raise ArgError("chrono needs a command after it")
+    t0 = _time.perf_counter()
+    it.run_command(Command(tokens[0], tuple(tokens[1:])))
+    return f"{(_time.perf_counter() - t0) * 1e3:.3f} ms"
+
+
+@command("sleep", Arg("seconds", Double()), help="Wait (a running loop keeps going).")
+def sleep(it: Interpreter, seconds: float) -> None:
+    if seconds < 0:
+        raise ArgError(f"cannot sleep a negative time ({seconds})")
+    lock = it.pool.lock
+    depth = 0
+    while True:  # let a background loop tick while we wait
+        try:
+            lock.release()
+            depth += 1
+        except RuntimeError:
+            break
+    try:
+        _time.sleep(seconds)
+    finally:
+        for _ in range(depth):
+            lock.acquire()
+
+
+@command("prompt", Arg("text", Text()), help="Change the prompt.")
+def prompt(it: Interpreter, text: str) -> None:
+    it.prompt = text if text.endswith(" ") else text + " "
+
+
+@command("dispmat", Arg("style", Word()), help="Matrix print style: sot (literal), matlab or simple.")
+def dispmat(it: Interpreter, style: str) -> None:
+    if style not in ("sot", "matlab", "simple"):
+        raise ArgError(f"dispmat knows sot, matlab and simple, not '{style}'{did_you_mean(style, ['matlab', 'simple'])}")
+    it.pool.matrix_style = style
+
+
+@command("writegraph", Arg("file", PathArg()), help="Write the graph as Graphviz dot (.svg/.png render it).")
+def writegraph(it: Interpreter, path: str) -> str:
+    return write_graph(it.pool, path)
+
+
+@command("help", Arg("name", Word(), default=None), help="List the builtins, or explain a builtin, class or entity.")
+def help_(it: Interpreter, name: str | None) -> str:
+    if name is None:
+        lines = ["builtins:"]
+        for key, spec in sorted(BUILTINS.items(), key=lambda kv: kv[0].lower()):
+            lines.append(f"  {spec.usage() if not spec.raw else spec.name + ' COMMAND...':44} {spec.help}")
+        lines += ["  proc NAME [PARAMS...] / -> body / endproc   define a procedure",
+                  "  for VAR=FIRST:LAST COMMAND...              repeat a command",
+                  "Pool.list, Pool.listFeature, Pool.listTask, Pool.help, Pool.writegraph FILE",
+                  "Type 'help NAME' for a builtin, a class or an entity, and 'ENTITY.help'."]
+        return "\n".join(lines)
+    if name in BUILTINS:
+        return BUILTINS[name].describe()
+    if name in it.pool.entities:
+        return it.pool.entities[name]._help(None)
+    if name in it.procs:
+        p = it.procs[name]
+        return f"procedure {name} {' '.join(p.params)} (defined at {p.loc})"
+    if it.pool.factory.has(name):
+        cls = it.pool.factory.lookup(name)
+        lines = [f"class {name}{': ' + cls.doc if cls.doc else ''}", "commands:"]
+        seen = set()
+        for key, spec in sorted(cls.commands().items()):
+            if spec.name in seen:
+                continue
+            seen.add(spec.name)
+            lines.append(f"  {spec.usage('.'):44} {spec.help}")
+        return "\n".join(lines)
+    cands = list(BUILTINS) + list(it.pool.entities) + it.pool.factory.names()
+    raise ArgError(f"no builtin, entity or class named '{name}'{did_you_mean(name, cands)}")
+
+
+# -- Pool.* ----------------------------------------------------------------------------------------------
+
+@command("list", help="Every entity, as name (Class).")
+def pool_list(it: Interpreter) -> str:
+    return "\n".join(f"{e.name} ({e.class_name})" for e in it.pool.entities.values())
+
+
+@command("listFeature", help="The features.")
+def pool_list_feature(it: Interpreter) -> str:
+    return "\n".join(e.name for e in it.pool.of_kind("feature"))
+
+
+@command("listTask", help="The tasks.")
+def pool_list_task(it: Interpreter) -> str:
+    return "\n".join(e.name for e in it.pool.of_kind("task"))
+
+
+@command("help", help="The commands of the pool.")
+def pool_help(it: Interpreter) -> str:
+    return "\n".join(f"Pool.{s.usage():30} {s.help}" for k, s in POOL_COMMANDS.items() if k == s.name)
+
+
+@command("writegraph", Arg("file", PathArg()), help="Write the graph as Graphviz dot.")
+def pool_writegraph(it: Interpreter, path: str) -> str:
+    return write_graph(it.pool, path)
+
+
+def _specs(*fns) -> dict[str, CommandSpec]:
+    out: dict[str, CommandSpec] = {}
+    for f in fns:
+        spec: CommandSpec = f.__sot_command__
+        out[spec.name] = spec
+    return out
+
+
+BUILTINS: dict[str, CommandSpec] = _specs(
+    new, destroy, plug, unplug, set_, get, compute, freeze, copy, squeeze, signal_time, setflag, run, import_,
+    push_import_paths, pop_import_paths, load_plugin, unload_plugin, load_plugins, display_plugins, clear_plugin,
+    factory, echo, try_, chrono, sleep, prompt, dispmat, writegraph, help_)
+POOL_COMMANDS: dict[str, CommandSpec] = _specs(pool_list, pool_list_feature, pool_list_task, pool_help,
+                                               pool_writegraph)
+POOL_COMMANDS.update({k.lower(): v for k, v in list(POOL_COMMANDS.items())})

@@ -22,9 +22,59 @@ LIBRARY: dict[str, str] = {
     "Multiply<matrixHomo>": _M + "maths.binary:MultiplyMatrixHomo",
     "Multiply<matrix,vector>": _M + "maths.binary:MultiplyMatrixVector",
     "Multiply<vector,matrixHomo>": _M + "maths.binary:MultiplyVectorMatrixHomo",
+    "Selec<vector>": _M + "maths.selection:SelecVector",
+    "Selec<matrix>": _M + "maths.selection:SelecMatrix",
+    "Stack<vector>": _M + "maths.selection:StackVector",
+    "Inverse<matrix>": _M + "maths.unary:InverseMatrix",
+    "Inverse<matrixHomo>": _M + "maths.unary:InverseMatrixHomo",
+    "Compose<R+T>": _M + "maths.frames:ComposeRT",
+    "Compose<RPY+T>": _M + "maths.frames:ComposeRPYT",
+    "MatrixHomoToPoseUTheta": _M + "maths.frames:MatrixHomoToPoseUTheta",
+    "MatrixHomoToPoseRollPitchYaw": _M + "maths.frames:MatrixHomoToPoseRollPitchYaw",
+    "PoseRollPitchYawToMatrixHomo": _M + "maths.frames:PoseRollPitchYawToMatrixHomo",
+    "MatrixHomoToPose": _M + "maths.frames:MatrixHomoToPose",
+    "HomoToRotation": _M + "maths.frames:HomoToRotation",
+    "HomoToTranslation": _M + "maths.frames:HomoToTranslation",
+    "RPYToMatrix": _M + "maths.frames:RPYToMatrix",
+    "MatrixToRPY": _M + "maths.frames:MatrixToRPY",
+    "MatrixToUTheta": _M + "maths.frames:MatrixToUTheta",
+    "Derivator<vector>": _M + "maths.derivator:DerivatorVector",
+    "Derivator<double>": _M + "maths.derivator:DerivatorDouble",
+    "Selector": _M + "maths.selector:Selector",
+    "Tracer": _M + "tracer:Tracer",
+    # kinematic control
+    "Dynamic": _M + "dynamic:Dynamic",
+    "FeatureGeneric": _M + "features.generic:FeatureGeneric",
+    "FeaturePoint6d": _M + "features.point6d:FeaturePoint6d",
+    "FeaturePoint6dRelative": _M + "features.point6d_relative:FeaturePoint6dRelative",
+    "FeatureVisualPoint": _M + "features.visual_point:FeatureVisualPoint",
+    "FeatureJointLimits": _M + "features.joint_limits:FeatureJointLimits",
+    "FeaturePosture": _M + "features.posture:FeaturePosture",
+    "Task": _M + "task:Task",
+    "GainAdaptive": _M + "gain_adaptive:GainAdaptive",
+    "SOT": _M + "sot:SOT",
+    "RobotSimu": _M + "robot_simu:RobotSimu",
+    # the simulated robot and walking
+    "Device": _M + "device:Device",
+    "PatternGenerator": _M + "pattern_generator:PatternGenerator",
+    "Stabilizer": _M + "stabilizer:Stabilizer",
+}
+
+# Other spellings in old scripts.
+ALIASES: dict[str, str] = {
+    "Selec_of_vector": "Selec<vector>",
+    "Sot": "SOT",
+    "SotQr": "SOT",
+    "TaskPD": "Task",
+    "DynamicHrp2": "Dynamic",
+    "Dynamic_hrp2": "Dynamic",
+    "OpenHRP": "Device",
+    "PGManager": "PatternGenerator",
 }
 
 
 def register_library(factory: Factory) -> None:
     for name, target in LIBRARY.items():
         factory.register(name, target, plugin="builtin")
+    for alias, name in ALIASES.items():
+        factory.register(alias, LIBRARY[name], plugin="builtin")

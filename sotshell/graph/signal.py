@@ -80,7 +80,25 @@ class Output(Signal):
     def __call__(self, t: int) -> Any:
         if t <= self.time:
             return self.value
-        return self._update(t, False)
+        # _update(t, False), inlined: this is the hot path of every tick
+        old = self.time
+        self.time = t
+        seen = self._seen
+        changed = self.always or seen < 0
+        try:
+            for d in self.deps:
+                d(t)
+                if d.version > seen:
+                    changed = True
+            if changed and not self._constant and self._fn is not None:
+                self.value = self._fn(t)
+                self.version = self._seen = next(_versions)
+            elif self.value is None and self._fn is None:
+                raise SignalError(f"output signal '{self.fullname}' has no value yet")
+        except BaseException:
+            self.time = old
+            raise
+        return self.value
 
     def refresh(self, t: int) -> Any:
         if t < self.time:
@@ -101,8 +119,10 @@ class Output(Signal):
                 if d.version > seen:
                     changed = True
             if changed and not self._constant:
-                if self._fn is None:
-                    raise SignalError(f"output signal '{self.fullname}' has no value yet")
+                if self._fn is None:  # a value the entity publishes itself (a robot's state)
+                    if self.value is None:
+                        raise SignalError(f"output signal '{self.fullname}' has no value yet")
+                    return self.value
                 self.value = self._fn(t)
                 self.version = self._seen = next(_versions)
         except BaseException:
@@ -157,7 +177,7 @@ class Input(Signal):
     def __call__(self, t: int) -> Any:
         src = self.source
         if src is not None:
-            v = src(t)
+            v = self.value = src(t)  # kept: an entity may read `.value` right after its dependencies are pulled
             self.version = src.version
             return v
         if self._has_value:
@@ -168,7 +188,7 @@ class Input(Signal):
     def refresh(self, t: int) -> Any:
         src = self.source
         if src is not None:
-            v = src.refresh(t)
+            v = self.value = src.refresh(t)
             self.version = src.version
             return v
         return self(t)

@@ -146,7 +146,8 @@ def _find_script(it: Interpreter, name: str, extra: list[str]) -> Path:
     for c in candidates:
         if c.is_file():
             return c
-    raise ArgError(f"script '{name}' not found (looked in {', '.join(dict.fromkeys(str(c.parent) for c in candidates))})")
+    looked = ", ".join(dict.fromkeys(str(c.parent) for c in candidates))
+    raise ArgError(f"script '{name}' not found (looked in {looked})")
 
 
 def _caller_dirs(it: Interpreter) -> list[str]:
@@ -288,7 +289,8 @@ def prompt(it: Interpreter, text: str) -> None:
 @command("dispmat", Arg("style", Word()), help="Matrix print style: sot (literal), matlab or simple.")
 def dispmat(it: Interpreter, style: str) -> None:
     if style not in ("sot", "matlab", "simple"):
-        raise ArgError(f"dispmat knows sot, matlab and simple, not '{style}'{did_you_mean(style, ['matlab', 'simple'])}")
+        hint = did_you_mean(style, ["sot", "matlab", "simple"])
+        raise ArgError(f"dispmat knows sot, matlab and simple, not '{style}'{hint}")
     it.pool.matrix_style = style
 
 
@@ -301,7 +303,7 @@ def writegraph(it: Interpreter, path: str) -> str:
 def help_(it: Interpreter, name: str | None) -> str:
     if name is None:
         lines = ["builtins:"]
-        for key, spec in sorted(BUILTINS.items(), key=lambda kv: kv[0].lower()):
+        for _key, spec in sorted(BUILTINS.items(), key=lambda kv: kv[0].lower()):
             lines.append(f"  {spec.usage() if not spec.raw else spec.name + ' COMMAND...':44} {spec.help}")
         lines += ["  proc NAME [PARAMS...] / -> body / endproc   define a procedure",
                   "  for VAR=FIRST:LAST COMMAND...              repeat a command",
@@ -319,7 +321,7 @@ def help_(it: Interpreter, name: str | None) -> str:
         cls = it.pool.factory.lookup(name)
         lines = [f"class {name}{': ' + cls.doc if cls.doc else ''}", "commands:"]
         seen = set()
-        for key, spec in sorted(cls.commands().items()):
+        for _key, spec in sorted(cls.commands().items()):
             if spec.name in seen:
                 continue
             seen.add(spec.name)

@@ -33,29 +33,27 @@ class _Binary(Entity):
             raise ArgError(f"{self.name}: in1 has shape {np.shape(a)} but in2 has {np.shape(b)}")
 
     def _compute(self, t: int):
-        a = self.in1(t)
-        b = self.in2(t)
+        # both inputs were just pulled as dependencies of `out`: their `.value` is current
+        a = self.in1.value
+        b = self.in2.value
         if self.value_type == "double":
             return self._scalar(a, b)
         buf = self._buf
-        if buf is None or buf.shape != np.shape(a) or np.shape(a) != np.shape(b):
+        shape = a.shape
+        if buf is None or buf.shape != shape or b.shape != shape:
             self._shape_check(a, b)
-            buf = self._buf = np.empty(np.shape(a))
-        self._op(a, b, buf)
+            buf = self._buf = np.empty(shape)
+        self._ufunc(a, b, out=buf)
         return buf
 
     def _scalar(self, a: float, b: float) -> float:
         raise NotImplementedError
 
-    def _op(self, a, b, out) -> None:
-        raise NotImplementedError
 
 
 class _Add(_Binary):
     symbol = "+"
-
-    def _op(self, a, b, out):
-        np.add(a, b, out=out)
+    _ufunc = staticmethod(np.add)
 
     def _scalar(self, a, b):
         return a + b
@@ -63,9 +61,7 @@ class _Add(_Binary):
 
 class _Sub(_Binary):
     symbol = "-"
-
-    def _op(self, a, b, out):
-        np.subtract(a, b, out=out)
+    _ufunc = staticmethod(np.subtract)
 
     def _scalar(self, a, b):
         return a - b

@@ -1,0 +1,140 @@
+"""Graph overhead, parsing speed and start-up (issue targets: <= 1 us per recomputed signal, <= 0.2 us per
+cached read, >= 20,000 parsed lines/s, --check <= 0.5 s, prompt ready <= 1 s).
+
+    python benchmarks/bench_graph.py [--json FILE] [--quick]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from benchmarks.machine import machine, versions  # noqa: E402
+
+
+def chain(n: int = 100):
+    """n Add<vector> entities in a chain, fed by one constant that changes every tick."""
+    from sotshell import Interpreter
+
+    it = Interpreter()
+    lines = ["new VectorConstant src", "src.set [3](1,2,3)", "new VectorConstant one", "one.set [3](1,1,1)"]
+    prev = "src.out"
+    for i in range(n):
+        lines += [f"new Add<vector> add{i}", f"plug {prev} add{i}.in1", f"plug one.out add{i}.in2"]
+        prev = f"add{i}.out"
+    it.execute("\n".join(lines))
+    return it, it.pool.signal(prev), it.pool.entities["src"]
+
+
+def graph_overhead(ticks: int, n: int = 100) -> dict[str, float]:
+    it, tail, src = chain(n)
+    value = np.array([1.0, 2.0, 3.0])
+    recompute: list[float] = []
+    for t in range(1, ticks + 1):
+        src.out.publish(value, t)  # the head changes: every entity of the chain recomputes
+        t0 = time.perf_counter_ns()
+        tail(t)
+        recompute.append((time.perf_counter_ns() - t0) / n)
+    expected = value + n
+    assert np.allclose(tail(ticks), expected)
+    cached: list[float] = []
+    sigs = [it.pool.signal(f"add{i}.out") for i in range(n)]
+    for _ in range(max(ticks // 10, 20)):
+        t0 = time.perf_counter_ns()
+        for s in sigs:
+            s(ticks)
+        cached.append((time.perf_counter_ns() - t0) / n)
+    # numpy's own cost of one 3-vector add into a buffer, for scale
+    a, b, out = np.ones(3), np.ones(3), np.empty(3)
+    t0 = time.perf_counter_ns()
+    for _ in range(10000):
+        np.add(a, b, out=out)
+    numpy_add = (time.perf_counter_ns() - t0) / 10000
+    return {"recompute_ns_median": statistics.median(recompute), "recompute_ns_p99": _p(recompute, 99),
+            "cached_read_ns_median": statistics.median(cached), "cached_read_ns_p99": _p(cached, 99),
+            "numpy_add_ns": numpy_add}
+
+
+def _p(xs: list[float], q: float) -> float:
+    return float(np.percentile(xs, q))
+
+
+def parsing(lines: int) -> dict[str, float]:
+    from sotshell.language.parser import parse
+
+    src = Path(__file__).resolve().parents[1] / "demos"
+    sample = "\n".join(p.read_text() for p in sorted(src.glob("*.sot"))) if src.is_dir() else ""
+    sample = sample or "set featureComDes.errorIN [3](0,-0,0.64)\nsot.push taskCom\n"
+    text = ""
+    while text.count("\n") < lines:
+        text += sample + "\n"
+    parse(text)
+    t0 = time.perf_counter()
+    parse(text)
+    dt = time.perf_counter() - t0
+    return {"lines": text.count("\n"), "lines_per_s": text.count("\n") / dt}
+
+
+def startup(repeats: int) -> dict[str, float]:
+    with tempfile.TemporaryDirectory() as d:
+        f = Path(d) / "thousand.sot"
+        f.write_text("\n".join(f"set featureComDes{i % 7}.errorIN [3](0,-0,0.64)  # line {i}" for i in range(1000)))
+        check, ready = [], []
+        for _ in range(repeats):
+            t0 = time.perf_counter()
+            subprocess.run([sys.executable, "-m", "sotshell.shell.cli", "--check", str(f)], check=True)
+            check.append(time.perf_counter() - t0)
+            t0 = time.perf_counter()
+            subprocess.run([sys.executable, "-m", "sotshell.shell.cli", "-i"], input=b"", check=True,
+                           capture_output=True)
+            ready.append(time.perf_counter() - t0)
+    return {"check_1000_lines_s": statistics.median(check), "prompt_ready_s": statistics.median(ready)}
+
+
+def run(quick: bool = False) -> dict[str, object]:
+    return {"machine": machine(), "versions": versions("numpy", "lark", "sotshell"),
+            "graph_overhead": graph_overhead(200 if quick else 3000),
+            "parsing": parsing(2000 if quick else 20000), "startup": startup(1 if quick else 5)}
+
+
+def table(res: dict) -> None:
+    from rich.console import Console
+    from rich.table import Table
+
+    g, p, s = res["graph_overhead"], res["parsing"], res["startup"]
+    t = Table(title=f"sotshell graph and language — {res['machine']['cpu']}")
+    for col in ("measure", "median", "p99", "target"):
+        t.add_column(col)
+    t.add_row("recomputed signal (chain of 100 Add<vector>)", f"{g['recompute_ns_median']:.0f} ns",
+              f"{g['recompute_ns_p99']:.0f} ns", "<= 1000 ns")
+    t.add_row("cached read", f"{g['cached_read_ns_median']:.0f} ns", f"{g['cached_read_ns_p99']:.0f} ns", "<= 200 ns")
+    t.add_row("numpy add of a 3-vector (for scale)", f"{g['numpy_add_ns']:.0f} ns", "", "")
+    t.add_row("parsing", f"{p['lines_per_s']:.0f} lines/s", "", ">= 20000 lines/s")
+    t.add_row("sotshell --check, 1000 lines", f"{s['check_1000_lines_s']:.3f} s", "", "<= 0.5 s")
+    t.add_row("prompt ready (start, read EOF, exit)", f"{s['prompt_ready_s']:.3f} s", "", "<= 1 s")
+    Console().print(t)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--json")
+    ap.add_argument("--quick", action="store_true")
+    a = ap.parse_args()
+    res = run(a.quick)
+    table(res)
+    if a.json:
+        Path(a.json).write_text(json.dumps(res, indent=2) + "\n")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,77 @@
+"""The `sotshell` command: scripts, -c, --check, exit statuses, the prompt fed from a pipe."""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def sotshell(*args: str, stdin: str | None = None, cwd: Path | None = None) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "sotshell.shell.cli", *args], input=stdin, text=True,
+                          capture_output=True, cwd=cwd or ROOT, timeout=120)
+
+
+def test_check_reports_every_error_and_fails(tmp_path):
+    f = tmp_path / "bad.sot"
+    f.write_text("echo ok\nset a.b [3](1,2)\necho fine\nendproc\n")
+    r = sotshell("--check", str(f))
+    assert r.returncode == 1
+    assert f"{f}:2:9: error: vector literal declares size 3 but has 2 entries" in r.stderr
+    assert f"{f}:4:1: error: 'endproc' without a 'proc'" in r.stderr
+    assert "  set a.b [3](1,2)\n          ^" in r.stderr
+
+
+def test_check_passes_on_good_files_without_importing_robotics(tmp_path):
+    f = tmp_path / "ok.sot"
+    f.write_text("new Dynamic dyn\ndyn.createOpPoint rleg 6\n")
+    code = (f"import sys; from sotshell.shell.cli import main; rc = main(['--check', {str(f)!r}]); "
+            "assert 'pinocchio' not in sys.modules and 'mujoco' not in sys.modules, 'heavy import'; sys.exit(rc)")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+
+
+def test_check_missing_file():
+    r = sotshell("--check", "does/not/exist.sot")
+    assert r.returncode == 1 and "cannot read" in r.stderr
+
+
+def test_script_error_exit_status_and_message(tmp_path):
+    f = tmp_path / "s.sot"
+    f.write_text("new VectorConstant taskCom\necho before\ntaskCon.print\necho after\n")
+    r = sotshell(str(f))
+    assert r.returncode == 1
+    assert "before" in r.stdout and "after" not in r.stdout
+    assert f"{f}:3:1: error: entity 'taskCon' does not exist (did you mean 'taskCom'?)" in r.stderr
+    assert "Traceback" not in r.stderr
+
+
+def test_lines_and_files_in_order(tmp_path):
+    f = tmp_path / "a.sot"
+    f.write_text("new VectorConstant v\nv.set [2](1,2)\n")
+    r = sotshell(str(f), "-c", "v.out", "-c", "echo done")
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.splitlines() == ["[2](1,2)", "done"]
+
+
+def test_prompt_from_a_pipe_goes_on_after_errors():
+    r = sotshell("-i", stdin="new VectorConstant v\nnope\nv.set [1](3)\nv.out\n")
+    assert r.returncode == 0
+    assert "unknown command 'nope'" in r.stderr and r.stdout.strip().endswith("[1](3)")
+
+
+def test_summary_written(tmp_path):
+    out = tmp_path / "s.json"
+    r = sotshell("-c", "echo hi", "--summary", str(out))
+    assert r.returncode == 0, r.stderr
+    data = json.loads(out.read_text())
+    assert data["robot"] == "talos" and data["ticks"] == 0 and "tasks" in data
+
+
+@pytest.mark.parametrize("demo", sorted(p.name for p in (ROOT / "demos").glob("*.sot")))
+def test_every_demo_passes_check(demo):
+    r = sotshell("--check", str(ROOT / "demos" / demo))
+    assert r.returncode == 0, r.stderr

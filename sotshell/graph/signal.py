@@ -29,6 +29,7 @@ class Signal:
 
     __slots__ = ("name", "entity", "stype", "value", "time", "version", "doc")
     is_input = False
+    source: Signal | None = None  # only inputs have one
 
     def __init__(self, name: str, entity: Entity, stype: SignalType, doc: str = "") -> None:
         self.name = name
@@ -87,7 +88,12 @@ class Output(Signal):
         changed = self.always or seen < 0
         try:
             for d in self.deps:
-                d(t)
+                src = d.source
+                if src is not None:  # Input.__call__ inlined for a plugged input
+                    d.value = src(t)
+                    d.version = src.version
+                else:
+                    d(t)
                 if d.version > seen:
                     changed = True
             if changed and not self._constant and self._fn is not None:

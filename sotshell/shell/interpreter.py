@@ -83,8 +83,8 @@ class Interpreter:
             try:
                 sig = self.pool.signal(ref)
                 v = sig.refresh(self.pool.time if time is None else time)
-            except (ArgError, ValueError, np.linalg.LinAlgError) as e:
-                raise SotError(str(e)) from None
+            except Exception as e:
+                raise self.as_sot_error(e, None, ref) from None
         if isinstance(v, np.ndarray):
             return v.copy()
         if isinstance(v, (bool, int)) and not isinstance(v, float):
@@ -120,25 +120,30 @@ class Interpreter:
         """One command, every failure turned into a located SotError."""
         try:
             self._dispatch(cmd)
-        except SotError as e:
+        except Exception as e:
+            raise self.as_sot_error(e, cmd.loc, cmd.head.text) from None
+
+    def as_sot_error(self, e: Exception, loc: Loc | None, what: str = "") -> SotError:
+        """Any failure of a command or a computation, as the located message a user reads."""
+        if isinstance(e, SotError):
             if e.loc is None:
-                e.loc = cmd.loc
+                e.loc = loc
             if e.source_line is None:
                 e.source_line = self.source_line(e.loc)
-            raise
-        except RecursionError:
-            raise self.error("too deep: a procedure calls itself without end, or signals form a loop", cmd.loc) \
-                from None
-        except (ArgError, ValueError, KeyError, IndexError, np.linalg.LinAlgError, OSError) as e:
+            return e
+        if isinstance(e, RecursionError):
+            return self.error("too deep: a procedure calls itself without end, or signals form a loop", loc)
+        if isinstance(e, (ArgError, ValueError, KeyError, IndexError, ArithmeticError, np.linalg.LinAlgError,
+                          OSError)):
             msg = str(e) if not isinstance(e, KeyError) else f"missing {e}"
             if isinstance(e, OSError) and e.filename:
                 msg = f"{e.strerror}: '{e.filename}'"
-            raise self.error(msg, cmd.loc) from None
-        except Exception as e:  # a bug in an entity must not reach the user as a traceback
-            if os.environ.get("SOTSHELL_DEBUG"):
-                traceback.print_exc()
-            raise self.error(f"internal error in '{cmd.head.text}': {type(e).__name__}: {e} "
-                             f"(set SOTSHELL_DEBUG=1 to see where)", cmd.loc) from None
+            return self.error(msg, loc)
+        # a bug in an entity must not reach the user as a traceback
+        if os.environ.get("SOTSHELL_DEBUG"):
+            traceback.print_exception(e)
+        return self.error(f"internal error{f' in {what!r}' if what else ''}: {type(e).__name__}: {e} "
+                          f"(set SOTSHELL_DEBUG=1 to see where)", loc)
 
     def _dispatch(self, cmd: Command) -> None:
         head = cmd.head.text

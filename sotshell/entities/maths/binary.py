@@ -43,7 +43,7 @@ class _Binary(Entity):
         if buf is None or buf.shape != shape or b.shape != shape:
             self._shape_check(a, b)
             buf = self._buf = np.empty(shape)
-        self._ufunc(a, b, out=buf)
+        self._ufunc(a, b, buf)
         return buf
 
     def _scalar(self, a: float, b: float) -> float:

@@ -103,14 +103,23 @@ def parse_matrix(text: str) -> np.ndarray:
     return np.array(values, dtype=float).reshape(rows, cols)
 
 
+_LAST_ROW = np.array([0.0, 0.0, 0.0, 1.0])
+_EYE3 = np.eye(3)
+
+
 def check_homogeneous(m: np.ndarray, tol: float = 1e-6) -> np.ndarray:
-    """A 4x4 rigid transform: orthonormal rotation of determinant 1 and last row (0,0,0,1)."""
+    """A 4x4 rigid transform: orthonormal rotation of determinant 1 and last row (0,0,0,1).
+
+    Cheap (a few microseconds): references are set every tick by some scripts."""
     if m.shape != (4, 4):
-        raise ArgError(f"a homogeneous matrix is 4x4, got {m.shape[0]}x{m.shape[1]}")
-    if not np.allclose(m[3], (0.0, 0.0, 0.0, 1.0), atol=tol):
+        raise ArgError(f"a homogeneous matrix is 4x4, got {m.shape[0]}x{m.shape[1]}" if m.ndim == 2
+                       else f"a homogeneous matrix is 4x4, got an array of shape {m.shape}")
+    if np.abs(m[3] - _LAST_ROW).max() > tol:
         raise ArgError("not a rigid transform: the last row of a homogeneous matrix must be (0,0,0,1)")
     r = m[:3, :3]
-    if not np.allclose(r @ r.T, np.eye(3), atol=tol) or np.linalg.det(r) < 0:
+    (a, b, c), (d, e, f), (g, h, i) = r.tolist()
+    det = a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g)
+    if not np.abs(r @ r.T - _EYE3).max() <= tol or det < 0:
         raise ArgError("not a rigid transform: the rotation part is not orthonormal with determinant 1")
     return m
 

@@ -1,0 +1,116 @@
+"""DAQP's hierarchical mode: strict priorities as a lexicographic QP (Arnström et al.), tasks from Pinocchio.
+
+The hierarchical QP is what DAQP's documentation shows: no cost (H = f = None), the levels stacked in A with
+`break_points` (cumulative row counts), level constraints soft (`sense` 8) so that each level is satisfied
+at best in the null space left by the levels above; joint limits, when the workload has them, are hard
+simple bounds on v (the first `nv` bounds, level 0). Task rows as a Pinocchio user writes them:
+frame poses by log6 in the local frame with `Jlog6`, positions in the world, orientations by log3 with
+`Jlog3`, the CoM by `jacobianCenterOfMass`, the posture on the joint coordinates; every row asks for the
+dead-beat velocity J v = -e / dt. Then q <- q (+) v dt (`pin.integrate`).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import daqp
+import numpy as np
+import pinocchio as pin
+
+from benchmarks.workloads import Reference, Workload
+
+SOFT = 8  # DAQP sense: soft constraint (the hierarchical levels)
+HARD = 0  # DAQP sense: inequality (the joint limits)
+LIMIT_GAIN = 0.95  # fraction of the distance to a position limit allowed in one step (mink's default)
+
+
+class DaqpEngine:
+    """The workload's priority levels (TaskSpec.level) solved by DAQP's hierarchical QP."""
+
+    name = "daqp"
+    strict = True
+
+    def __init__(self, workload: Workload, robot, ref: Reference) -> None:
+        self.workload, self.ref, self.dt = workload, ref, workload.dt
+        self.model = robot.model
+        self.data = self.model.createData()
+        self.q = ref.posture()
+        nv = self.nv = self.model.nv
+        self.tasks = [t for level in workload.levels() for t in level]
+        rows = [t.dim if t.dim > 0 else nv - 6 for t in self.tasks]
+        self.offsets = np.concatenate([[0], np.cumsum(rows)]).astype(int)
+        m = int(self.offsets[-1])
+        self.A = np.zeros((m, nv))
+        self.b = np.zeros(m)
+        nb = nv if workload.limits else 0
+        self.nb = nb
+        self.bu = np.empty(nb + m)
+        self.bl = np.empty(nb + m)
+        self.sense = np.full(nb + m, SOFT, dtype=np.int32)
+        self.sense[:nb] = HARD
+        ends: list[int] = [nb] if nb else []
+        end = 0
+        for level in workload.levels():
+            end += sum(t.dim if t.dim > 0 else nv - 6 for t in level)
+            ends.append(nb + end)
+        self.break_points = np.array(ends, dtype=np.int32)
+        if nb:
+            self.bu[:6], self.bl[:6] = 1e30, -1e30
+            self.vmax = self.model.velocityLimit[6:].copy()
+            self.qmin = self.model.lowerPositionLimit[7:].copy()
+            self.qmax = self.model.upperPositionLimit[7:].copy()
+        self.fids = {t.name: ref.frame_ids[t.name] for t in self.tasks if t.frame is not None}
+        self.rot = {t.name: ref.rotation(t.name) for t in self.tasks if t.kind == "orientation"}
+        for task, r0 in zip(self.tasks, self.offsets[:-1]):
+            if task.kind == "posture":
+                self.A[r0 : r0 + nv - 6, 6:] = np.eye(nv - 6)
+        self.exitflag = 1
+
+    def step(self, k: int) -> None:
+        t = (k + 1) * self.dt
+        m, d, q, ref, A, b, inv_dt = self.model, self.data, self.q, self.ref, self.A, self.b, 1.0 / self.dt
+        pin.computeJointJacobians(m, d, q)
+        pin.updateFramePlacements(m, d)
+        for task, r0, r1 in zip(self.tasks, self.offsets[:-1], self.offsets[1:]):
+            kind = task.kind
+            if kind == "frame6d":
+                fid = self.fids[task.name]
+                err = ref.placement(task.name, t).actInv(d.oMf[fid])
+                A[r0:r1] = pin.Jlog6(err) @ pin.getFrameJacobian(m, d, fid, pin.LOCAL)
+                b[r0:r1] = -inv_dt * pin.log6(err).vector
+            elif kind == "position":
+                fid = self.fids[task.name]
+                A[r0:r1] = pin.getFrameJacobian(m, d, fid, pin.LOCAL_WORLD_ALIGNED)[:3]
+                b[r0:r1] = -inv_dt * (d.oMf[fid].translation - ref.position(task.name, t))
+            elif kind == "orientation":
+                fid = self.fids[task.name]
+                r_err = self.rot[task.name].T @ d.oMf[fid].rotation
+                e = pin.log3(r_err)
+                A[r0:r1] = pin.Jlog3(r_err) @ pin.getFrameJacobian(m, d, fid, pin.LOCAL)[3:]
+                b[r0:r1] = -inv_dt * e
+            elif kind == "com":
+                A[r0:r1] = pin.jacobianCenterOfMass(m, d, False)
+                b[r0:r1] = -inv_dt * (d.com[0] - ref.position(task.name, t))
+            else:  # posture: the identity rows on the joints were written once
+                b[r0:r1] = -inv_dt * (q[7:] - ref.q0[7:])
+        nb = self.nb
+        if nb:
+            self.bu[6:nb] = np.minimum(self.vmax, LIMIT_GAIN * inv_dt * (self.qmax - q[7:]))
+            self.bl[6:nb] = np.maximum(-self.vmax, LIMIT_GAIN * inv_dt * (self.qmin - q[7:]))
+        self.bu[nb:] = b
+        self.bl[nb:] = b
+        v, _, self.exitflag, _ = daqp.solve(None, None, A, self.bu, self.bl, self.sense, self.break_points)
+        if self.exitflag < 0:
+            raise RuntimeError(f"DAQP hierarchical solve failed (exitflag {self.exitflag}) at step {k}")
+        self.q = pin.integrate(m, q, v * self.dt)
+
+    def current_q(self) -> np.ndarray:
+        return self.q.copy()
+
+    def info(self) -> dict[str, Any]:
+        return {
+            "formulation": f"hierarchical QP, {len(self.workload.levels())} task levels"
+            + (" + hard joint-limit bounds" if self.nb else ""),
+            "kinematics": "Pinocchio",
+            "timed_step": "Pinocchio kinematics and Jacobians, the task rows, daqp.solve, pin.integrate",
+        }

@@ -1,0 +1,239 @@
+"""The common base of the features (paper eq. 5-7): s, its desired value s*, and the Jacobian L·M·Jq.
+
+A feature gives `error` e = selected rows of (s − s*), `jacobian` J = ∂e/∂q (same rows; columns are the
+tangent velocity of `Dynamic`, see sotshell/entities/dynamic.py), `dim` (the number of selected rows) and
+`errordot` = ∂e/∂t, the part of ė that does not come from q̇ (a moving reference: for most features
+−ṡ*, read from the `errordotIN` input of the desired feature; zero when nothing is given). `Task` uses it
+as a feed-forward term.
+
+The desired value s* is another feature of the same class given by the `sdes` input
+(`set featureCom.sdes featureComDes`); without one, s* = 0 (for poses: the world frame). When `sdes` changes
+the outputs' dependencies are rebuilt, so a change of any signal of the desired feature triggers a
+recomputation. `selec` (flags, default all) picks rows: flag i is row i of the full feature.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from ...errors import ArgError
+from ...graph import Entity, types
+from ...graph.signal import Input, Signal
+from ...language.literals import Flags
+
+if TYPE_CHECKING:
+    from ...graph.pool import Pool
+
+#: The "not given" value of optional vector inputs (an empty vector means zero / absent).
+EMPTY = np.zeros(0)
+EMPTY.flags.writeable = False
+
+
+class Feature(Entity):
+    """Base of every feature. A subclass declares its inputs, then calls `_outputs(...)`, and implements
+    `_full_error(t, des)` and `_full_jacobian(t, des)` (all rows, before `selec`); `des` is the desired
+    feature or None."""
+
+    kind = "feature"
+
+    def __init__(self, name: str, pool: Pool) -> None:
+        super().__init__(name, pool)
+        self.sdes = self.add_input("sdes", types.ENTITY, validator=self._check_sdes,
+                                   doc=f"the desired feature (a {self.class_name}); none: s* = 0")
+        self.sdes.on_change = self._sdes_changed
+        self._des: Feature | None = None
+        self.selec = self.add_input("selec", types.FLAGS, default=Flags.all(),
+                                    doc="which rows are used (flag i = row i; default all)")
+        self.errordotIN = self.add_input("errordotIN", types.VECTOR, default=EMPTY,
+                                         doc="∂s/∂t not due to q (on a desired feature: ṡ*); default 0")
+        self.errordotIN.on_change = self._feedforward_changed
+        self._sel_flags: Any = None
+        self._sel_n = -1
+        self._sel_idx: slice | np.ndarray | None = None
+        self._ebuf = np.zeros(0)
+        self._jbuf = np.zeros((0, 0))
+        self._zeros: dict[int, np.ndarray] = {}
+        self._full_n = 0
+
+    # -- to be given by subclasses -----------------------------------------------------------------------
+    def _outputs(self, error_deps: Sequence[Signal], jacobian_deps: Sequence[Signal]) -> None:
+        """Declare `error`, `jacobian`, `dim`, `errordot` with the feature's own dependencies."""
+        self._error_deps = tuple(error_deps)
+        self._jacobian_deps = tuple(jacobian_deps)
+        self.error = self.add_output("error", types.VECTOR, self._compute_error, (),
+                                     doc="e = selected rows of (s − s*)")
+        self.jacobian = self.add_output("jacobian", types.MATRIX, self._compute_jacobian, (),
+                                        doc="J = ∂e/∂q (selected rows x nv)")
+        self.dim = self.add_output("dim", types.INT, self._compute_dim, (), doc="number of selected rows")
+        self.errordot = self.add_output("errordot", types.VECTOR, self._compute_errordot, (),
+                                        doc="∂e/∂t (feed-forward of a moving reference; default 0)")
+        self._rebuild_deps()
+
+    def _full_error(self, t: int, des: Feature | None) -> np.ndarray:
+        raise NotImplementedError
+
+    def _full_jacobian(self, t: int, des: Feature | None) -> np.ndarray:
+        raise NotImplementedError
+
+    def _desired_signals(self, des: Feature) -> tuple[Signal, ...]:
+        """The signals of the desired feature that s* is computed from."""
+        return ()
+
+    def _reference_signals(self) -> tuple[Signal, ...]:
+        """The signals s* is computed from when there is no desired feature."""
+        return ()
+
+    #: Whether `_full_jacobian` reads what `_full_error` computed (poses: the rotation between current and
+    #: desired): the jacobian then depends on the error output, which is computed first.
+    jacobian_uses_error = False
+
+    # -- sdes ----------------------------------------------------------------------------------------------
+    def _check_sdes(self, value: Any) -> Any:
+        if value is self:
+            raise ArgError(f"{self.name}.sdes cannot be the feature itself")
+        if not isinstance(value, Feature):
+            raise ArgError(f"{self.name}.sdes must be a feature, got '{value.name}' ({value.class_name})")
+        if not isinstance(value, type(self)) and not isinstance(self, type(value)):
+            raise ArgError(f"{self.name}.sdes must be a {self.class_name}, got '{value.name}' "
+                           f"({value.class_name})")
+        return value
+
+    def desired(self) -> Feature | None:
+        """The desired feature, or None (s* = 0)."""
+        return self._des
+
+    def _sdes_changed(self, _sig: Input) -> None:
+        if self.sdes.source is not None:  # an ENTITY signal plugged: take its value once
+            self.sdes.value = self.sdes.source(self.pool.time)
+        self._des = self.sdes.value if self.sdes.is_set else None
+        self._rebuild_deps()
+        self._feedforward_changed()
+
+    def has_feedforward(self) -> bool:
+        """Whether ∂e/∂t may be non-zero (an errordotIN given here or on the desired feature)."""
+        des = self._des
+        return _given(self.errordotIN) or (des is not None and _given(des.errordotIN))
+
+    def _feedforward_changed(self, _sig: Input | None = None) -> None:
+        """errordotIN (here or on a feature that uses this one as sdes) changed: tasks rebuild their deps."""
+        for e in list(self.pool.entities.values()):
+            if isinstance(e, Feature) and e._des is self and e is not self:
+                e._feedforward_changed()
+            hook = getattr(e, "feature_changed", None)
+            if hook is not None:
+                hook(self)
+
+    def _rebuild_deps(self) -> None:
+        des = self._des
+        dsig = self._desired_signals(des) if des is not None else self._reference_signals()
+        base = (self.selec,)
+        self.error.set_deps(self._error_deps + dsig + base)
+        if self.jacobian_uses_error:  # the error depends on selec already
+            self.jacobian.set_deps((self.error,) + self._jacobian_deps)
+        else:
+            self.jacobian.set_deps(self._jacobian_deps + base)
+        self.dim.set_deps((self.error,))
+        ed = (self.errordotIN,) + ((des.errordotIN,) if des is not None else ())
+        self.errordot.set_deps(ed + (self.error,))
+        for s in (self.error, self.jacobian, self.dim, self.errordot):
+            s.invalidate()
+
+    def on_destroy(self) -> None:
+        for e in list(self.pool.entities.values()):
+            if e is self:
+                continue
+            if isinstance(e, Feature) and e.sdes.is_set and e.sdes.value is self:
+                e.sdes.unplug()
+            forget = getattr(e, "forget_feature", None)
+            if forget is not None:
+                forget(self)
+
+    def graph_links(self) -> list[tuple[Entity, str]]:
+        des = self.desired()
+        return [(des, "sdes")] if des is not None and des.name in self.pool.entities else []
+
+    # -- selection -----------------------------------------------------------------------------------------
+    def _rows(self, t: int, n: int) -> slice | np.ndarray | None:
+        """The selected rows among n: None (all), a slice (one contiguous block: a view, no copy) or an
+        index array; cached per flags and n."""
+        flags = self.selec.value  # pulled with the dependencies of every output that asks
+        if flags is not self._sel_flags or n != self._sel_n:  # identity: Flags.__eq__ is slow
+            self._sel_idx = row_selector(flags, n)
+            self._sel_flags, self._sel_n = flags, n
+        return self._sel_idx
+
+    # -- outputs -------------------------------------------------------------------------------------------
+    def _compute_error(self, t: int) -> np.ndarray:
+        full = self._full_error(t, self._des)
+        self._full_n = full.shape[0]
+        idx = self._rows(t, self._full_n)
+        if idx is None:
+            return full
+        if type(idx) is slice:
+            return full[idx]
+        buf = self._ebuf
+        if buf.shape[0] != len(idx):
+            buf = self._ebuf = np.empty(len(idx))
+        return np.take(full, idx, out=buf)
+
+    def _compute_jacobian(self, t: int) -> np.ndarray:
+        full = self._full_jacobian(t, self._des)
+        idx = self._rows(t, full.shape[0])
+        if idx is None:
+            return full
+        if type(idx) is slice:
+            return full[idx]
+        buf = self._jbuf
+        if buf.shape != (len(idx), full.shape[1]):
+            buf = self._jbuf = np.empty((len(idx), full.shape[1]))
+        return np.take(full, idx, axis=0, out=buf)
+
+    def _compute_dim(self, t: int) -> int:
+        return int(self.error(t).shape[0])
+
+    def _compute_errordot(self, t: int) -> np.ndarray:
+        n = self.error(t).shape[0]
+        own = self.errordotIN(t)
+        des = self._des
+        ref = des.errordotIN(t) if des is not None else EMPTY
+        if own.size == 0 and ref.size == 0:
+            z = self._zeros.get(n)
+            if z is None:
+                z = self._zeros[n] = np.zeros(n)
+                z.flags.writeable = False
+            return z
+        full_n = self._full_n
+        ed = np.zeros(full_n)
+        for v, sign, who in ((own, 1.0, self), (ref, -1.0, des)):
+            if v.size == 0:
+                continue
+            if v.shape != (full_n,):
+                raise ArgError(f"{who.name}.errordotIN has size {v.size} but the feature {self.name} has "
+                               f"{full_n} rows")
+            ed += sign * v
+        idx = self._rows(t, full_n)
+        return ed if idx is None else ed[idx]
+
+    def display(self) -> str:
+        des = self.desired()
+        return super().display() + f"\n  desired: {des.name if des is not None else 'none (s* = 0)'}"
+
+
+def _given(sig: Input) -> bool:
+    """An optional vector input with a source or a non-empty constant."""
+    return sig.source is not None or (sig.value is not None and np.size(sig.value) > 0)
+
+
+def row_selector(flags: Flags, n: int) -> slice | np.ndarray | None:
+    """Rows of `flags` among n: None when all are selected, a slice when they are one block, else indices."""
+    idx = flags.indices(n)
+    if len(idx) == n:
+        return None
+    if len(idx) == 0:
+        return slice(0, 0)
+    if idx[-1] - idx[0] + 1 == len(idx):
+        return slice(int(idx[0]), int(idx[-1]) + 1)
+    return idx

@@ -1,0 +1,205 @@
+"""`FeaturePoint6d`: the pose of a frame (an op-point of `Dynamic`), and the pose maths shared with
+`FeaturePoint6dRelative`.
+
+With oMc the current pose (`position`) and oMd the desired one (the desired feature's `position`, else the
+`reference` input, else the world frame), the error is the pose of the current frame in the desired one,
+dMc = (R, p):
+
+* `frame desired` (default): e = [p; uθ], uθ = log3(R) (`pin.log3`);
+* `frame current`: e = [Rᵀp; uθ] (the same translation expressed in the current frame; uθ is the same).
+
+With ν = Jq·q̇ the twist of the current frame in its own axes (`Dynamic`'s `J<name>` are LOCAL), the exact
+Jacobians are J = [R·Jv; Jlog3(R)·Jω] (desired) and J = [Jv + [Rᵀp]×·Jω; Jlog3(R)·Jω] (current), where Jv,
+Jω are the rows 0-2 and 3-5 of Jq. Flags 0-2 select the translation, 3-5 the rotation.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+import pinocchio as pin
+
+from ...errors import ArgError
+from ...graph import Arg, Entity, command, types
+from ...graph.commands import Choice, EntityArg
+from ...graph.signal import Signal
+from .base import Feature
+
+if TYPE_CHECKING:
+    from ...graph.pool import Pool
+
+_I4 = np.eye(4)
+_I4.flags.writeable = False
+_I3 = np.eye(3)
+_I3.flags.writeable = False
+
+
+def _se3(m: np.ndarray, entity: Entity, signal: str) -> pin.SE3:
+    if m.shape != (4, 4):
+        raise ArgError(f"{entity.name}.{signal} must be a 4x4 homogeneous matrix, got a {m.shape[0]}x"
+                       f"{m.shape[1] if m.ndim > 1 else 1} matrix")
+    return pin.SE3(m)
+
+
+class PoseFeature(Feature):
+    """Common part of the 6-D pose features: the relative pose dMc, its error and Jacobian."""
+
+    def __init__(self, name: str, pool: Pool) -> None:
+        super().__init__(name, pool)
+        self.frame = "desired"
+        self.position = self.add_input("position", types.HOMO, doc="current pose of the frame (world)")
+        self.Jq = self.add_input("Jq", types.MATRIX, doc="its Jacobian, 6 x nv, local frame (dyn.J<name>)")
+
+    def _pose_outputs(self, pose_inputs: tuple[Signal, ...], jac_inputs: tuple[Signal, ...]) -> None:
+        self.reference = self.add_input("reference", types.HOMO, default=_I4,
+                                        doc="desired pose when there is no sdes (default: the world frame)")
+        self._R = np.eye(3)
+        self._p = np.zeros(3)
+        self._e = np.zeros(6)
+        self._dinv_key: tuple[int, ...] = ()
+        self._dinv = np.eye(4)
+        self._parts_key: object = False
+        self._parts_val = (True, True)
+        self._J = np.zeros((6, 0))
+        self._A = np.zeros((6, 6))
+        self._outputs(pose_inputs, jac_inputs)
+
+    def _reference_signals(self) -> tuple[Signal, ...]:
+        return (self.reference,)
+
+    jacobian_uses_error = True  # J needs R = dRc, computed with the error
+
+    # -- hooks (the inputs they read are dependencies of the error: pulled just before) ---------------------
+    def _current(self, t: int) -> np.ndarray:
+        """oMc, the current pose (4x4)."""
+        raise NotImplementedError
+
+    def _desired_pose(self, t: int, des: Feature) -> pin.SE3:
+        """oMd from the desired feature."""
+        raise NotImplementedError
+
+    def _desired_key(self, des: Feature) -> tuple[int, ...]:
+        """Versions of the desired feature's signals: oMd is converted again only when they change."""
+        raise NotImplementedError
+
+    def _twist_jacobian(self, t: int) -> np.ndarray:
+        """ν = J·q̇: the twist of the current frame relative to the reference one, in the current frame."""
+        raise NotImplementedError
+
+    # -- maths ---------------------------------------------------------------------------------------------
+    def _parts(self, t: int) -> tuple[bool, bool]:
+        """Whether the selected rows use the translation (0-2) and the rotation (3-5)."""
+        idx = self._rows(t, 6)
+        if idx is not self._parts_key:
+            if idx is None:
+                rows = range(6)
+            elif type(idx) is slice:
+                rows = range(6)[idx]
+            else:
+                rows = [int(i) for i in idx]
+            self._parts_val = (any(r < 3 for r in rows), any(r >= 3 for r in rows))
+            self._parts_key = idx
+        return self._parts_val
+
+    def _desired_inverse(self, t: int, des: Feature | None) -> np.ndarray:
+        """oMd⁻¹ as a 4x4 matrix (`pin.SE3.inverse`), recomputed only when the desired pose changed."""
+        key = self._desired_key(des) if des is not None else (self.reference.version, -1)
+        if key != self._dinv_key:
+            if des is not None:
+                d = self._desired_pose(t, des)
+            else:
+                d = _se3(self.reference.value, self, "reference")
+            self._dinv = d.inverse().homogeneous
+            self._dinv_key = key
+        return self._dinv
+
+    def _full_error(self, t: int, des: Feature | None) -> np.ndarray:
+        """dMc = oMd⁻¹·oMc = (R, p), uθ = log3(R); e = [p; uθ] (desired) or [Rᵀp; uθ] (current)."""
+        cur = self._current(t)
+        dmc = self._desired_inverse(t, des).dot(cur)  # the composition of the two rigid transforms
+        R = self._R = dmc[:3, :3]
+        p = self._p = dmc[:3, 3]
+        e = self._e
+        if self.frame == "desired":
+            e[:3] = p
+        else:
+            e[:3] = R.T.dot(p)
+        if self._parts(t)[1]:
+            e[3:] = pin.log3(R)
+        return e
+
+    def _full_jacobian(self, t: int, des: Feature | None) -> np.ndarray:
+        """J = A·ν with A = [[R, 0], [0, Jlog3(R)]] (desired) or [[I, [Rᵀp]×], [0, Jlog3(R)]] (current)."""
+        nu = self._twist_jacobian(t)
+        if nu.ndim != 2 or nu.shape[0] != 6:
+            raise ArgError(f"{self.name}.Jq must be a 6 x nv matrix, got {nu.shape[0]}x"
+                           f"{nu.shape[1] if nu.ndim > 1 else 1}")
+        J = self._J
+        if J.shape != nu.shape:
+            J = self._J = np.zeros(nu.shape)
+        A = self._A
+        R = self._R
+        if self.frame == "desired":
+            A[:3, :3] = R
+            A[:3, 3:] = 0.0
+        else:
+            A[:3, :3] = _I3
+            A[:3, 3:] = pin.skew(R.T.dot(self._p))
+        if self._parts(t)[1]:
+            A[3:, 3:] = pin.Jlog3(R)
+        else:
+            A[3:, 3:] = 0.0  # rows not selected
+        return np.dot(A, nu, out=J)
+
+    # -- commands ------------------------------------------------------------------------------------------
+    @command("frame", Arg("frame", Choice("desired", "current"), default=None),
+             help="Express the error in the desired (default) or the current frame; no argument: show it.")
+    def set_frame(self, frame: str | None = None) -> str | None:
+        if frame is None:
+            return self.frame
+        self.frame = frame
+        self.error.invalidate()
+        self.jacobian.invalidate()
+        return None
+
+
+class FeaturePoint6d(PoseFeature):
+    """e(q) = [p; uθ] of oMd⁻¹·oMc(q); J(q) = [R·Jv; Jlog3(R)·Jω] with Jq the local Jacobian of c."""
+
+    class_name = "FeaturePoint6d"
+    doc = "6-D pose of a frame: e = [translation; uθ] of the current pose in the desired one"
+
+    def __init__(self, name: str, pool: Pool) -> None:
+        super().__init__(name, pool)
+        self._pose_outputs((self.position,), (self.Jq,))
+
+    def _current(self, t: int) -> np.ndarray:
+        m = self.position.value
+        if m.shape != (4, 4):
+            _se3(m, self, "position")  # raises the size error
+        return m
+
+    def _desired_pose(self, t: int, des: Feature) -> pin.SE3:
+        assert isinstance(des, FeaturePoint6d)
+        return _se3(des.position.value, des, "position")
+
+    def _desired_key(self, des: Feature) -> tuple[int, ...]:
+        assert isinstance(des, FeaturePoint6d)
+        return (des.position.version, id(des))
+
+    def _desired_signals(self, des: Feature) -> tuple[Signal, ...]:
+        assert isinstance(des, FeaturePoint6d)
+        return (des.position,)
+
+    def _twist_jacobian(self, t: int) -> np.ndarray:
+        return self.Jq.value
+
+    @command("initSdes", Arg("feature", EntityArg("FeaturePoint6d")),
+             help="Make FEATURE the desired one, holding the current pose.")
+    def init_sdes(self, des: FeaturePoint6d) -> None:
+        if des is self:
+            raise ArgError(f"{self.name}.initSdes: the desired feature must be another FeaturePoint6d")
+        m = np.array(self.position.refresh(self.pool.time), dtype=float)
+        des.position.set_value(m, self.pool.time)
+        self.sdes.set_value(des, self.pool.time)

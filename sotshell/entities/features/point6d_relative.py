@@ -1,0 +1,93 @@
+"""`FeaturePoint6dRelative`: the pose of a frame a (`position`, `Jq`) in another frame b (`positionRef`,
+`JqRef`): two feet kept together, a hand held in the other hand (paper III-B.7).
+
+The current value is the relative pose r = bMa = oMb⁻¹·oMa, the desired one the desired feature's relative
+pose (`initSdes feature` sets it to the current one), else `reference`, else the identity. With dMr = (R, p)
+the error and the Jacobian are those of `FeaturePoint6d` applied to the relative twist of a with respect to b,
+expressed in a:  ν = Ja − Ad(aMb)·Jb  (both Jacobians in their local frames, as `Dynamic` gives them).
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+import pinocchio as pin
+
+from ...errors import ArgError
+from ...graph import Arg, command, types
+from ...graph.commands import EntityArg
+from ...graph.signal import Signal
+from .base import Feature
+from .point6d import PoseFeature, _se3
+
+if TYPE_CHECKING:
+    from ...graph.pool import Pool
+
+
+class FeaturePoint6dRelative(PoseFeature):
+    """e(q) = [p; uθ] of d⁻¹·(oMb⁻¹·oMa)(q); J(q) = [R·νv; Jlog3(R)·νω], ν = Ja − Ad(aMb)·Jb."""
+
+    class_name = "FeaturePoint6dRelative"
+    doc = "6-D pose of frame a (position) in frame b (positionRef), e.g. one foot in the other"
+
+    def __init__(self, name: str, pool: Pool) -> None:
+        super().__init__(name, pool)
+        self.positionRef = self.add_input("positionRef", types.HOMO, doc="pose of the reference frame b")
+        self.JqRef = self.add_input("JqRef", types.MATRIX, doc="its Jacobian, 6 x nv, in its local frame")
+        self._rel = pin.SE3.Identity()
+        self._nu = np.zeros((6, 0))
+        self._pose_outputs((self.position, self.positionRef), (self.Jq, self.JqRef))
+
+    def relative_pose(self, t: int) -> pin.SE3:
+        """bMa = oMb⁻¹·oMa from the current inputs."""
+        a = _se3(self.position(t), self, "position")
+        b = _se3(self.positionRef(t), self, "positionRef")
+        return b.actInv(a)
+
+    def _current(self, t: int) -> np.ndarray:
+        a = _se3(self.position.value, self, "position")
+        b = _se3(self.positionRef.value, self, "positionRef")
+        self._rel = b.actInv(a)
+        return self._rel.homogeneous
+
+    def _desired_pose(self, t: int, des: Feature) -> pin.SE3:
+        assert isinstance(des, FeaturePoint6dRelative)
+        a = _se3(des.position.value, des, "position")
+        b = _se3(des.positionRef.value, des, "positionRef")
+        return b.actInv(a)
+
+    def _desired_key(self, des: Feature) -> tuple[int, ...]:
+        assert isinstance(des, FeaturePoint6dRelative)
+        return (des.position.version, des.positionRef.version, id(des))
+
+    def _desired_signals(self, des: Feature) -> tuple[Signal, ...]:
+        assert isinstance(des, FeaturePoint6dRelative)
+        return (des.position, des.positionRef)
+
+    def _twist_jacobian(self, t: int) -> np.ndarray:
+        ja = self.Jq.value
+        jb = self.JqRef.value
+        if ja.shape != jb.shape or ja.ndim != 2 or ja.shape[0] != 6:
+            raise ArgError(f"{self.name}.Jq and JqRef must both be 6 x nv matrices, got {ja.shape} and "
+                           f"{jb.shape}")
+        nu = self._nu
+        if nu.shape != ja.shape:
+            nu = self._nu = np.empty(ja.shape)
+        np.dot(self._rel.inverse().action, jb, out=nu)
+        np.subtract(ja, nu, out=nu)
+        return nu
+
+    @command("initSdes", Arg("feature", EntityArg("FeaturePoint6dRelative")),
+             help="Make FEATURE the desired one, holding the current relative pose.")
+    def init_sdes(self, des: FeaturePoint6dRelative) -> None:
+        if des is self:
+            raise ArgError(f"{self.name}.initSdes: the desired feature must be another "
+                           f"FeaturePoint6dRelative")
+        t = self.pool.time
+        a = _se3(self.position.refresh(t), self, "position")
+        b = _se3(self.positionRef.refresh(t), self, "positionRef")
+        rel = b.actInv(a).homogeneous
+        des.position.set_value(rel, t)
+        des.positionRef.set_value(np.eye(4), t)
+        self.sdes.set_value(des, t)

@@ -1,0 +1,249 @@
+"""`SOT`: the stack of tasks (paper eq. 8-9): tasks by decreasing priority -> the joint velocity q̇.
+
+    new SOT sot
+    sot.push taskTwofeet
+    sot.push taskCom
+    plug sot.control OpenHRP.control
+
+For tasks i = 1..n (top first) with J_i = task.jacobian and ė_i = task.task,
+q̇_i = q̇_{i−1} + (J_i P_{i−1})⁺(ė_i − J_i q̇_{i−1}), q̇_0 = q0 (or 0), P_i the projector onto the null space of
+(J_1 … J_i); the damped solve is `sotshell.solver.HierarchySolver`. Constraints (`addConstraint task`) come
+before every task, with ė = 0: the motion stays in the null space of their Jacobians. Changing the stack
+(push, pop, rm, up, down, clear) rebuilds the dependencies of `control`: the next tick uses the new stack.
+`control` is written into one buffer (a consumer that keeps it copies it).
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from ..errors import ArgError
+from ..graph import Arg, Entity, command, types
+from ..graph.commands import EntityArg, Int
+from ..solver import HierarchySolver
+from .features.base import EMPTY
+
+if TYPE_CHECKING:
+    from ..graph.pool import Pool
+    from .task import Task
+
+
+class SOT(Entity):
+    """q̇ = the prioritised, damped solution of J_i q̇ = ė_i, tasks top first (eq. 8-9)."""
+
+    class_name = "SOT"
+    kind = "sot"
+    doc = "stack of tasks: control = q̇ by strict priorities (push, pop, rm, up, down, display)"
+
+    def __init__(self, name: str, pool: Pool) -> None:
+        super().__init__(name, pool)
+        self.stack: list[Task] = []  # top priority first
+        self.constraints: list[Task] = []
+        self.nb_joints: int | None = None
+        self.damping = self.add_input("damping", types.DOUBLE, default=1e-6,
+                                      doc="damping λ of the pseudo-inverses: σ/(σ²+λ²) (default 1e-6)")
+        self.q0 = self.add_input("q0", types.VECTOR, default=EMPTY, doc="initial velocity q̇_0 (default 0)")
+        self.state = self.add_input("state", types.VECTOR, default=EMPTY,
+                                    doc="the robot state: gives the size nv when the stack is empty")
+        self.control = self.add_output("control", types.VECTOR, self._compute_control, (),
+                                       doc="q̇ (size nv): the joint velocity realising the stack")
+        self._solver: HierarchySolver | None = None
+        self._out = np.zeros(0)
+        self._zeros: dict[int, np.ndarray] = {}
+        self._levels: list[tuple[np.ndarray, np.ndarray] | tuple[np.ndarray, np.ndarray, float]] = []
+        self._rebuild()
+
+    # -- structure -----------------------------------------------------------------------------------------
+    def _rebuild(self) -> None:
+        deps: list = [self.damping, self.q0, self.state]
+        for c in self.constraints:
+            deps.append(c.jacobian)
+        for task in self.stack:
+            deps += [task.jacobian, task.task, task.damping]
+        self.control.set_deps(deps)
+
+    def graph_clusters(self) -> list[tuple[str, list[Entity]]]:
+        tasks = [t for t in self.stack if t.name in self.pool.entities]
+        return [(f"{self.name} (stack)", tasks)] if tasks else []
+
+    def graph_links(self) -> list[tuple[Entity, str]]:
+        live = [t for t in self.stack if t.name in self.pool.entities]
+        return [(c, "constraint") for c in self.constraints if c.name in self.pool.entities] + \
+            ([(live[0], "stack")] if live else [])
+
+    # -- the control law -----------------------------------------------------------------------------------
+    def _size(self, t: int) -> int:
+        if self.nb_joints is not None:
+            return self.nb_joints
+        s = self.state.value
+        if s.size:
+            return int(s.size)
+        for task in self.constraints + self.stack:
+            j = task.jacobian(t)
+            if j.shape[0]:
+                return int(j.shape[1])
+        from .dynamic import robot_of
+
+        return robot_of(self.pool).nv
+
+    def _compute_control(self, t: int) -> np.ndarray:
+        """Collect (J_i, ė_i[, damping_i]) top first and solve eq. 8-9 into the output buffer."""
+        n = self._size(t)
+        levels = self._levels
+        levels.clear()
+        for c in self.constraints:
+            J = c.jacobian.value  # every signal read here is a dependency: pulled just before
+            if J.shape[0]:
+                self._check(c, J, n)
+                z = self._zeros.get(J.shape[0])
+                if z is None:
+                    z = self._zeros[J.shape[0]] = np.zeros(J.shape[0])
+                levels.append((J, z))
+        for task in self.stack:
+            J = task.jacobian.value
+            if not J.shape[0]:
+                continue  # a task of zero rows asks nothing
+            e = task.task.value
+            self._check(task, J, n)
+            if e.shape[0] != J.shape[0]:
+                task.check_rows(t)
+                raise ArgError(f"{self.name}: task {task.name} has a task vector of size {e.size} but a "
+                               f"jacobian of {J.shape[0]} rows")
+            lam = task.damping.value
+            levels.append((J, e, lam) if lam > 0 else (J, e))
+        solver = self._solver
+        if solver is None or solver.n != n:
+            solver = self._solver = HierarchySolver(n)
+            self._out = np.zeros(n)
+        q0 = self.q0.value
+        if q0.size == 0:
+            q0 = None
+        elif q0.shape != (n,):
+            raise ArgError(f"{self.name}.q0 has size {q0.size} but the stack has {n} degrees of freedom")
+        damping = self.damping.value
+        try:
+            return solver.solve(levels, damping, q0, out=self._out)
+        except ValueError as e:
+            msg = str(e)
+            if msg.startswith("level "):  # name the task instead of the level number
+                k = int(msg.split(":")[0].split()[1]) - 1
+                who = _level_name(self, k, levels)
+                msg = f"task {who}: {msg.split(':', 1)[1].strip()}" if who else msg
+            raise ArgError(f"{self.name}: {msg}") from None
+
+    def _check(self, task: Task, J: np.ndarray, n: int) -> None:
+        if J.ndim != 2 or J.shape[1] != n:
+            raise ArgError(f"{self.name}: task {task.name} has a jacobian of {J.shape[1]} columns but the "
+                           f"stack has {n} degrees of freedom"
+                           f"{' (nbJoints)' if self.nb_joints is not None else ''}")
+
+    # -- commands ------------------------------------------------------------------------------------------
+    def _index(self, task: Task) -> int:
+        if task not in self.stack:
+            raise ArgError(f"task {task.name} is not in the stack {self.name} "
+                           f"({', '.join(t.name for t in self.stack) or 'empty'})")
+        return self.stack.index(task)
+
+    @command("push", Arg("task", EntityArg("task")), help="Add a task at the bottom (lowest priority).")
+    def push(self, task: Task) -> None:
+        if task in self.stack:
+            raise ArgError(f"task {task.name} is already in the stack {self.name}")
+        self.stack.append(task)
+        self._rebuild()
+
+    @command("pop", help="Remove the task pushed last (the lowest priority).")
+    def pop(self) -> None:
+        if not self.stack:
+            raise ArgError(f"the stack {self.name} is empty: nothing to pop")
+        self.stack.pop()
+        self._rebuild()
+
+    @command("rm", Arg("task", EntityArg("task")), help="Remove a task from the stack.", aliases=("remove",))
+    def rm(self, task: Task) -> None:
+        del self.stack[self._index(task)]
+        self._rebuild()
+
+    @command("up", Arg("task", EntityArg("task")), help="Raise a task's priority by one.")
+    def up(self, task: Task) -> None:
+        i = self._index(task)
+        if i > 0:
+            self.stack[i - 1], self.stack[i] = self.stack[i], self.stack[i - 1]
+            self._rebuild()
+
+    @command("down", Arg("task", EntityArg("task")), help="Lower a task's priority by one.")
+    def down(self, task: Task) -> None:
+        i = self._index(task)
+        if i < len(self.stack) - 1:
+            self.stack[i + 1], self.stack[i] = self.stack[i], self.stack[i + 1]
+            self._rebuild()
+
+    @command("clear", help="Empty the stack.")
+    def clear(self) -> None:
+        self.stack.clear()
+        self._rebuild()
+
+    @command("addConstraint", Arg("task", EntityArg("task")),
+             help="A constraint above every task: the motion keeps J q̇ = 0 for its jacobian.")
+    def add_constraint(self, task: Task) -> None:
+        if task in self.constraints:
+            raise ArgError(f"{task.name} is already a constraint of {self.name}")
+        self.constraints.append(task)
+        self._rebuild()
+
+    @command("clearConstraint", help="Remove every constraint.")
+    def clear_constraint(self) -> None:
+        self.constraints.clear()
+        self._rebuild()
+
+    @command("nbJoints", Arg("n", Int(1)), help="The size of q̇ (else from state, a jacobian, or the robot).")
+    def set_nb_joints(self, n: int) -> None:
+        self.nb_joints = n
+        self.control.invalidate()
+
+    @command("display", help="The stack, top priority first.")
+    def display_stack(self) -> str:
+        if not self.stack and not self.constraints:
+            return f"{self.name}: empty stack"
+        lines = [f"{self.name}: {len(self.stack)} task{'s' if len(self.stack) != 1 else ''}, top first"]
+        for c in self.constraints:
+            lines.append(f"  constraint {c.name}")
+        for i, task in enumerate(self.stack, 1):
+            try:
+                e = task.error.refresh(self.pool.time)
+                info = f" ({e.shape[0]} rows, |e| = {np.linalg.norm(e):.3g})"
+            except (ArgError, ValueError) as err:  # not computable yet (an unplugged input): say why
+                info = f" (not computable now: {err})"
+            lines.append(f"  {i}. {task.name}{info}")
+        return "\n".join(lines)
+
+    def display(self) -> str:
+        return super().display() + "\n" + self.display_stack()
+
+    def on_destroy(self) -> None:
+        self.stack.clear()
+        self.constraints.clear()
+
+    def forget_task(self, task: Task) -> None:
+        """A task is being destroyed: take it out of the stack."""
+        changed = False
+        if task in self.stack:
+            self.stack.remove(task)
+            changed = True
+        if task in self.constraints:
+            self.constraints.remove(task)
+            changed = True
+        if changed:
+            self._rebuild()
+
+
+def _level_name(sot: SOT, k: int, levels: list) -> str | None:
+    """The task behind solver level k (the levels list as built by `_compute_control`)."""
+    if not 0 <= k < len(levels):
+        return None
+    J = levels[k][0]
+    for task in sot.constraints + sot.stack:
+        if task.jacobian.value is J:
+            return task.name
+    return None

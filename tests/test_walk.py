@@ -1,0 +1,122 @@
+"""Walking in MuJoCo: the demos' stack (pattern generator, stabilizer, feet / CoM / waist / posture tasks) on
+the simulated Talos. The scripts are the demo files themselves, with a shorter footstep plan where it says."""
+
+from __future__ import annotations
+
+import json
+import math
+import re
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from sotshell import Interpreter
+
+DEMOS = Path(__file__).resolve().parent.parent / "demos"
+STEPSEQ = re.compile(r"^pg\.parsecmd :stepseq .*$", re.M)
+
+
+def demo_text(name: str, stepseq: str | None = None, play: int | None = None, before_walk: str = "") -> str:
+    """A demo's text, its footsteps and its walking time replaced; `before_walk` runs just before them."""
+    text = (DEMOS / name).read_text()
+    if stepseq is not None:
+        assert STEPSEQ.search(text), name
+        text = STEPSEQ.sub(lambda m: f"{before_walk}\npg.parsecmd :stepseq {stepseq}", text, count=1)
+    if play is not None:
+        text = re.sub(r"^OpenHRP\.play 3600$", f"OpenHRP.play {play}", text, count=1, flags=re.M)
+    return text
+
+
+def run(text: str, name: str = "walk.sot") -> tuple[Interpreter, dict]:
+    it = Interpreter()
+    it.execute(text, name)
+    pg, dev = it.pool.entities["pg"], it.pool.entities["OpenHRP"]
+    return it, {**pg.summary()["walk"], "device": dev.summary()}
+
+
+FOUR = "0.0 -0.085 0.0  0.2 0.17 0.0  0.2 -0.17 0.0  0.2 0.17 0.0  0.2 -0.17 0.0  0.0 0.17 0.0"
+# 1.6 s still start + 1 s first double support + 5 steps (4.8 s) + 1 s final double support + settling: 11 s
+
+
+TRACE = """new Tracer tr
+tr.add pg.comref comref
+tr.add pg.zmpref zmpref
+tr.add pg.leftfootref leftfootref
+tr.add pg.rightfootref rightfootref
+tr.add OpenHRP.zmp zmp
+tr.add dynMeasured.com com
+tr.open {dir}/
+tr.start"""
+
+
+def test_four_steps_in_mujoco(tmp_path):
+    it, w = run(demo_text("walk.sot", FOUR, play=2200, before_walk=TRACE.format(dir=tmp_path)))
+    assert not w["fell"] and not w["device"]["fell"]
+    assert w["steps"] == 5
+    assert it.value("pg.inprocess") == 0
+    assert w["distance_m"] == pytest.approx(0.8, abs=0.05)
+    assert w["max_foot_slip_m"] < 0.01
+    assert w["zmp_error_rms_m"] < 0.06
+    assert w["com_error_rms_m"] < 0.01
+    base = it.value("OpenHRP.robotState")
+    assert abs(base[1]) < 0.02 and abs(base[5]) < 0.03  # no side drift, no yaw
+    assert base[2] > 0.95
+    # the picture of the walk, from the trace
+    pytest.importorskip("matplotlib")
+    from sotshell.shell.plot_command import main
+
+    it.execute("tr.close")
+    assert main([str(tmp_path), "-o", str(tmp_path / "walk.png")]) == 0
+    png = (tmp_path / "walk.png").read_bytes()
+    assert png[:8] == b"\x89PNG\r\n\x1a\n" and len(png) > 20000
+    from sotshell.walking.plot import footprints, read_trace_dir
+
+    tr = read_trace_dir(tmp_path)
+    assert set(tr) == {"comref", "zmpref", "leftfootref", "rightfootref", "zmp", "com"}
+    # the left foot stands at its start, then after each of its steps (3 of them): 4 footprints
+    assert len(footprints(tr["leftfootref"])) == 4
+
+
+def test_walk_legs_in_mujoco():
+    """The paper's articular mode: taskLegs on pg.legsref, 4 steps."""
+    it, w = run(demo_text("walk-legs.sot", FOUR, play=2200), "walk-legs.sot")
+    assert not w["fell"] and w["steps"] == 5
+    assert w["distance_m"] == pytest.approx(0.8, abs=0.05)
+    assert w["max_foot_slip_m"] < 0.01
+
+
+def test_a_push_at_mid_walk_with_the_stabilizer():
+    """40 N on the chest, sideways, for 0.2 s in the third step's single support."""
+    text = demo_text("walk.sot", FOUR, play=1000)
+    text += "\nOpenHRP.push chest 0 40 0 0.2\nOpenHRP.play 1200\n"
+    it, w = run(text)
+    assert not w["fell"]
+    assert w["steps"] == 5 and it.value("pg.inprocess") == 0
+    assert w["distance_m"] == pytest.approx(0.8, abs=0.06)
+
+
+def test_a_turn_in_mujoco():
+    """walk-turn's footsteps, shortened: 3 steps turning 15 degrees each, then the closing step."""
+    turn = "0.0 0.085 0.0  0.0 -0.17 -15.0  0.0 0.17 -15.0  0.0 -0.17 -15.0  0.0 0.17 0.0"
+    it, w = run(demo_text("walk-turn.sot", turn, play=2000), "walk-turn.sot")
+    assert not w["fell"] and it.value("pg.inprocess") == 0
+    yaw = it.value("OpenHRP.robotState")[5]
+    assert yaw == pytest.approx(math.radians(-45.0), abs=math.radians(5.0))
+    assert w["max_foot_slip_m"] < 0.015
+
+
+@pytest.mark.slow
+def test_the_ten_step_demo(tmp_path):
+    """demos/walk.sot as the CLI runs it: 1.8 m forward, standing at the end, figures in --summary."""
+    from sotshell.shell.cli import main
+
+    out = tmp_path / "walk.json"
+    assert main([str(DEMOS / "walk.sot"), "--summary", str(out)]) == 0
+    data = json.loads(out.read_text())
+    w = data["walk"]
+    assert w["steps"] == 10 and not w["fell"] and not data["fell"]
+    assert data["ticks"] == 100 + 3600  # the whole demo ran: standing again (pg.inprocess 0) at the end
+    assert w["distance_m"] >= 1.5
+    assert w["max_foot_slip_m"] < 0.015
+    assert np.isfinite(w["zmp_error_rms_m"]) and w["com_error_rms_m"] < 0.01

@@ -203,7 +203,8 @@ def test_realtime_play_holds_its_period(shell):
     assert s["paced_ticks"] == 1000
     assert s["late_ticks"] / s["paced_ticks"] < 0.005, f"{s['late_ticks']} late ticks, worst " \
                                                        f"{s['worst_lateness_ms']:.1f} ms"
-    assert 4.99 < wall < 5.15
+    # on schedule: 5 s plus what late ticks lost (a late tick paces the next ones from when it ended)
+    assert 4.99 < wall < 5.05 + s["late_ticks"] * s["worst_lateness_ms"] / 1e3
     assert not s["fell"]
 
 

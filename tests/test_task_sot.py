@@ -347,3 +347,13 @@ def test_benchmark_stack_runs_with_one_kinematics_pass_per_iteration():
     res = run(20, 10)
     assert res["kinematics_passes_per_iteration"] == 1.0
     assert res["median_us"] > 0 and res["tasks"][0].startswith("taskFeet (12 rows)")
+
+
+def test_a_destroyed_feature_leaves_its_task(it):
+    rows = it.value("taskCom.error").shape[0]
+    it.execute("new FeatureGeneric extra\nset extra.errorIN [2](1,2)\nset extra.jacobianIN "
+               "[2,38](" + ",".join(["(" + ",".join(["0"] * 38) + ")"] * 2) + ")\ntaskCom.add extra")
+    assert it.value("taskCom.error").shape[0] == rows + 2
+    it.execute("destroy extra")
+    assert it.value("taskCom.error").shape[0] == rows
+    assert "extra" not in [f.name for f in it.pool.entities["taskCom"].features]

@@ -276,6 +276,7 @@ class Device(RobotBase):
         period = self.dt
         start = _time.perf_counter()
         bar = tick_progress(self.pool.settings, n, f"{self.name}.play", period)
+        late0 = self.late_ticks
         with bar, _Priority(self.realtime):
             for i in range(n):
                 try:
@@ -294,6 +295,29 @@ class Device(RobotBase):
                         start += late
                     else:
                         self._sleep_unlocked(-late)
+        self._report_late(self.late_ticks - late0, n, "play")
+
+    def _report_late(self, late: int, ticks: int, what: str) -> None:
+        """Real-time pacing: say how many ticks missed their deadline (nothing when none did)."""
+        if late:
+            self.pool.emit(f"{self.name}.{what}: {late} of {ticks} ticks late (worst "
+                           f"{1e3 * self.worst_lateness_s:.1f} ms so far)")
+
+    @command("stop", help="Stop the background loop (and say how many of its ticks were late).")
+    def stop(self) -> None:
+        running = self._thread is not None
+        late0, paced0 = self._loop_counts
+        super().stop()
+        if running:
+            self._report_late(self.late_ticks - late0, self.paced_ticks - paced0, "stop")
+
+    @command("start", help="Tick in the background, one tick per period (paced); the prompt stays usable.")
+    def start(self) -> None:
+        self._not_running("start")
+        self._loop_counts = (self.late_ticks, self.paced_ticks)
+        super().start()
+
+    _loop_counts = (0, 0)
 
     def _count_late(self, late: float, t: int) -> None:
         self.late_ticks += 1
@@ -503,7 +527,8 @@ class Device(RobotBase):
             "position_limited_ticks": self.position_limited_ticks,
         }
         if self._record_reports or self.recorder is not None:
-            now = [f"recording {self.recorder.path}"] if self.recorder is not None else []
+            r = self.recorder
+            now = [f"recording {r.path}: {r.frames_taken} frames so far"] if r is not None else []
             data["record"] = self._record_reports + now
         return data
 

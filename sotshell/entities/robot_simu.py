@@ -53,7 +53,7 @@ class PeriodicCall:
             if entities.get(s.entity.name) is not s.entity or s.entity.signals.get(s.name) is not s:
                 self.signals.remove(s)  # its entity was destroyed (or the signal removed)
                 return self.run(t)
-            s(t)
+            s.refresh(t)  # recomputed from what changed this tick (the new state included)
         if self.commands:
             it = self.owner.pool.settings.get("interpreter")
             for line, statements in self.commands:

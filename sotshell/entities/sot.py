@@ -225,14 +225,15 @@ class SOT(Entity):
         self.stack.clear()
         self.constraints.clear()
 
-    def forget_task(self, task: Task) -> None:
-        """A task is being destroyed: take it out of the stack."""
+    def forget(self, other: Entity) -> None:
+        """A destroyed task leaves the stack."""
+        super().forget(other)
         changed = False
-        if task in self.stack:
-            self.stack.remove(task)
+        if other in self.stack:
+            self.stack.remove(other)
             changed = True
-        if task in self.constraints:
-            self.constraints.remove(task)
+        if other in self.constraints:
+            self.constraints.remove(other)
             changed = True
         if changed:
             self._rebuild()

@@ -90,17 +90,12 @@ class Task(Entity):
         if f in self.features:
             self._rebuild()
 
-    def forget_feature(self, f: Feature) -> None:
-        """A feature is being destroyed: take it out of the task."""
-        if f in self.features:
-            self.features.remove(f)
+    def forget(self, other: Entity) -> None:
+        """A destroyed feature leaves the task."""
+        super().forget(other)
+        if other in self.features:
+            self.features.remove(other)
             self._rebuild()
-
-    def on_destroy(self) -> None:
-        for e in list(self.pool.entities.values()):
-            forget = getattr(e, "forget_task", None)
-            if forget is not None and e is not self:
-                forget(self)
 
     def graph_links(self) -> list[tuple[Entity, str]]:
         return [(f, "feature") for f in self.features if f.name in self.pool.entities]

@@ -84,6 +84,15 @@ class Entity:
     def on_destroy(self) -> None:
         """Release what the entity holds (threads, files, simulators)."""
 
+    def forget(self, other: Entity) -> None:
+        """`other` was destroyed: drop every reference to it (the pool calls this on every remaining entity).
+
+        By default, entity-typed inputs that point to it fall back to their default; a task drops a destroyed
+        feature, a stack a destroyed task."""
+        for s in self.signals.values():
+            if isinstance(s, Input) and s.stype.name == "entity" and s.source is None and s.value is other:
+                s.unplug()
+
     # -- what writegraph draws besides plugs -------------------------------------------------------------
     def graph_links(self) -> list[tuple[Entity, str]]:
         """Entities this one uses without a plug (a task's features), as (entity, label)."""

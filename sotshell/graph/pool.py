@@ -109,6 +109,8 @@ class Pool:
         del self.entities[name]
         for sig in entity.signals.values():
             self.forget_signal(sig)
+        for other in list(self.entities.values()):
+            other.forget(entity)
 
     def forget_signal(self, sig: Signal) -> None:
         """Unplug every input that reads `sig` (its entity goes away)."""

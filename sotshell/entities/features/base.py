@@ -141,16 +141,6 @@ class Feature(Entity):
         for s in (self.error, self.jacobian, self.dim, self.errordot):
             s.invalidate()
 
-    def on_destroy(self) -> None:
-        for e in list(self.pool.entities.values()):
-            if e is self:
-                continue
-            if isinstance(e, Feature) and e.sdes.is_set and e.sdes.value is self:
-                e.sdes.unplug()
-            forget = getattr(e, "forget_feature", None)
-            if forget is not None:
-                forget(self)
-
     def graph_links(self) -> list[tuple[Entity, str]]:
         des = self.desired()
         return [(des, "sdes")] if des is not None and des.name in self.pool.entities else []

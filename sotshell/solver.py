@@ -212,6 +212,7 @@ class HierarchySolver:
         self._ebuf = np.empty(0)
         self._v = np.zeros(self.n)
         self._plans: dict[tuple, _Plan] = {}
+        self._prune_first: set[tuple] = set()  # stacks whose exactly-zero rows are dropped before solving
         self.ranks: tuple[int, ...] = ()
         self.nullity: int = self.n
         self.path: str = "fast"
@@ -303,6 +304,11 @@ class HierarchySolver:
 
         lams = own if own is not None else [lam0] * len(rows)
         key = (tuple(rows), lam0 if own is None else tuple(own))
+        if key in self._prune_first:  # this stack had zero rows last time: drop them before trying
+            pruned = _without_zero_rows(levels)
+            if pruned is not None:
+                return self.solve(pruned, damping, q0, out)
+            self._prune_first.discard(key)
         plan = self._plans.get(key)
         if plan is None:
             if len(self._plans) > 64:
@@ -314,6 +320,12 @@ class HierarchySolver:
             if q0 is not None:
                 qd += q0
         except _Decline as why:
+            pruned = _without_zero_rows(levels)
+            if pruned is not None:
+                # Rows whose Jacobian row is exactly zero (a joint-limit feature's inactive joints) act on
+                # nothing: without them the stack is often well-conditioned again and the fast path applies.
+                self._prune_first.add(key)
+                return self.solve(pruned, damping, q0, out)
             self.path = "robust"
             qd = self._solve_robust(jacs, errs, rows, lams, q0, why.args[0] if why.args else None)
         self.lapack_calls += 2  # the two norms of the validation
@@ -534,6 +546,21 @@ class HierarchySolver:
 
 
 _TRIL: dict[tuple[int, int], np.ndarray] = {}
+
+
+def _without_zero_rows(levels: Sequence[Level]) -> list[tuple] | None:
+    """The levels with their all-zero Jacobian rows removed, or None when there is none to remove."""
+    out: list[tuple] = []
+    found = False
+    for lev in levels:
+        J = np.asarray(lev[0], dtype=float)
+        keep = J.any(axis=1) if J.size else np.ones(J.shape[0], dtype=bool)
+        if keep.all():
+            out.append(tuple(lev))
+            continue
+        found = True
+        out.append((J[keep], np.asarray(lev[1], dtype=float)[keep], *lev[2:]))
+    return out if found else None
 
 
 def _tril_mask(m: int, k: int) -> np.ndarray:

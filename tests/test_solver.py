@@ -414,3 +414,21 @@ def test_negative_damping_and_bad_n_are_refused():
         HierarchySolver(3).solve([(np.eye(3), np.zeros(3))], damping=-1e-3)
     with pytest.raises(ValueError, match="n must be a positive integer"):
         HierarchySolver(0)
+
+
+def test_exactly_zero_rows_are_dropped_and_keep_the_fast_path():
+    """A joint-limit level with its inactive rows all zero: the same answer as without those rows, solved by
+    the fast path (and again on the next tick without a failed attempt first)."""
+    rng = np.random.default_rng(7)
+    n = 35
+    limits = np.zeros((29, n))
+    limits[3, 9] = 2.0
+    levels = [(rng.normal(size=(12, n)), rng.normal(size=12)), (limits, rng.normal(size=29)),
+              (rng.normal(size=(9, n)), rng.normal(size=9)), (np.eye(n)[6:], rng.normal(size=29))]
+    pruned = [levels[0], (limits[[3]], levels[1][1][[3]]), levels[2], levels[3]]
+    s = HierarchySolver(n)
+    for _ in range(2):
+        qd = s.solve(levels, 1e-6).copy()
+        assert s.path == "fast"
+    np.testing.assert_allclose(qd, HierarchySolver(n).solve(pruned, 1e-6), atol=1e-12)
+    np.testing.assert_allclose(qd, reference(pruned, n, 1e-6), atol=1e-8)

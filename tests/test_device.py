@@ -109,9 +109,10 @@ def test_stand_demo_stays_up_10s(shell, robot):
     assert np.abs(dev.signals["velocity"](t)).max() < 0.05
 
 
-def test_reach_demo_hands_reach_their_targets(shell):
+@pytest.mark.parametrize("robot", ["talos", "g1"])
+def test_reach_demo_hands_reach_their_targets(shell, robot):
     """Each `play` of demos/reach.sot: every active hand within 2 cm of its target, measured in MuJoCo."""
-    sh = shell("talos")
+    sh = shell(robot)
     text = (DEMOS / "reach.sot").read_text()
     chunks, cur = [], []
     for line in text.splitlines():
@@ -134,7 +135,7 @@ def test_reach_demo_hands_reach_their_targets(shell):
             err = np.linalg.norm(dev.sim.frame_position(frame) - target)
             assert err < 0.02, f"phase {i + 1}: {frame} is {100 * err:.1f} cm from its target"
         assert not dev.fell
-    assert sh.dev.sim.base_height() > 0.9
+    assert sh.dev.sim.base_height() > 0.9 * float(sh.dev.robot.reference_q[2])
 
 
 @pytest.mark.parametrize("robot", ["talos", "g1"])

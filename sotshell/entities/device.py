@@ -539,6 +539,12 @@ class Device(RobotBase):
         return super().display() + (f"\n  {self.robot.name} on MuJoCo: {s['ticks']} ticks, "
                                     f"{s['sim_time_s']:.2f} s simulated, base at {h:.3f} m{fell}")
 
+    def finish(self) -> None:
+        """Stop the loop and write the video, so that the run summary reports them complete."""
+        super().finish()
+        if self.recorder is not None:
+            self.pool.emit(self.stop_record())
+
     def on_destroy(self) -> None:
         super().on_destroy()
         if self.recorder is not None:

@@ -299,6 +299,11 @@ class RobotBase(Entity):
             th.join(timeout=5.0)
         self._thread = None
 
+    def finish(self) -> None:
+        """The session ends: a background loop stops at its next tick."""
+        if self.running:
+            self.stop()
+
     @property
     def running(self) -> bool:
         return self._thread is not None and self._thread.is_alive()

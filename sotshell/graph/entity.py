@@ -84,6 +84,9 @@ class Entity:
     def on_destroy(self) -> None:
         """Release what the entity holds (threads, files, simulators)."""
 
+    def finish(self) -> None:
+        """The session ends: complete what is in flight (a background loop, a video) before the run summary."""
+
     def forget(self, other: Entity) -> None:
         """`other` was destroyed: drop every reference to it (the pool calls this on every remaining entity).
 

@@ -143,6 +143,11 @@ def run_session(args: argparse.Namespace) -> int:
         err.print("interrupted", style="yellow")
         status = 130
     finally:
+        for e in list(it.pool.entities.values()):
+            try:
+                e.finish()
+            except Exception as exc:  # the run's own result must not be hidden by a failure to close
+                err.print(f"warning: finishing {e.name}: {exc}", style="yellow")
         if args.summary:
             try:
                 data = _summary(it, time.perf_counter() - start)

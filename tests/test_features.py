@@ -311,14 +311,21 @@ fjl.setThreshold 0.1
         it.pool.signal("fjl.joint").set_value(robot.q_to_state(qq), 0)
 
     e, J = check_jacobian(it, robot, "fjl", q, before=plug_state)
-    assert e.shape == (robot.nv,)
+    # only the active rows: one per joint near a limit, with its one non-zero column
+    cols = [int(np.flatnonzero(row)[0]) for row in J]
+    assert len(cols) == e.size and all(np.count_nonzero(row) == 1 for row in J)
+    assert 6 in cols and 9 in cols and 6 + 14 not in cols
+    assert min(cols) >= 6  # the free-flyer has no limits
     n0 = 2 * (q[7] - lo[0]) / w[0] - 1
-    assert e[6] == pytest.approx(n0 - 0.8) and e[6] > 0
-    assert e[9] < 0 and e[6 + 14] == 0
-    assert J[6, 6] == pytest.approx(2 / w[0]) and J[6 + 14, 6 + 14] == 0
-    assert np.all(e[:6] == 0)  # the free-flyer has no limits
+    assert e[cols.index(6)] == pytest.approx(n0 - 0.8) and e[cols.index(6)] > 0
+    assert e[cols.index(9)] < 0
+    assert J[cols.index(6), 6] == pytest.approx(2 / w[0])
     it.execute("fjl.actuate")
-    assert it.value("fjl.dim") == robot.nv - 6
+    assert it.value("fjl.dim") == e.size
+    mid = np.array(robot.reference_q)
+    mid[7:] = lo + 0.5 * w  # every joint in the middle of its range: no row at all
+    plug_state(mid)
+    assert it.value("fjl.dim") == 0 and it.value("fjl.jacobian").shape == (0, robot.nv)
     with pytest.raises(SotError, match=r"\[0, 0.5\)"):
         it.execute("fjl.setThreshold 0.7")
 

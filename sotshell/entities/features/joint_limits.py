@@ -10,6 +10,10 @@ b = 1 − 2·threshold:
 so the error is zero inside the allowed zone and the normalised overshoot into the zone near a limit (a
 task on it pushes the joint back, continuously). Joints with an infinite limit (the free-flyer) are never
 active; `actuate` drops the free-flyer's six rows altogether (selec = #6:).
+
+Only the active rows (among the selected ones) are output, so the feature's dimension follows the joints
+that are near a limit: with none near, it has no row and its level costs the solver nothing (the inactive
+rows, all zero, would only make the stack rank-deficient).
 """
 
 from __future__ import annotations
@@ -29,7 +33,7 @@ if TYPE_CHECKING:
 
 
 class FeatureJointLimits(Feature):
-    """e(q) = n(q) − clip(n(q), −b, b), n = 2(q − l)/w − 1; J = diag(2/w) on active rows."""
+    """e(q) = n(q) − clip(n(q), −b, b), n = 2(q − l)/w − 1; J = diag(2/w); the active rows only."""
 
     class_name = "FeatureJointLimits"
     doc = "joint limits: error = normalised overshoot into the zone within threshold·range of a limit"
@@ -43,28 +47,66 @@ class FeatureJointLimits(Feature):
         self._e = np.zeros(0)
         self._J = np.zeros((0, 0))
         self._gain = np.zeros(0)
+        self._act = np.zeros(0, dtype=np.intp)
+        self._limits_key: tuple = ()
+        self._lim: tuple[np.ndarray, np.ndarray, np.ndarray] = (np.zeros(0), np.zeros(0), np.zeros(0, bool))
         self._outputs((self.joint, self.upperJl, self.lowerJl), (self.joint, self.upperJl, self.lowerJl))
+
+    def _limits(self, up: np.ndarray, lo: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Per joint: the lower limit, 2/w and 1 (both 0 where a limit is infinite, so that n = 0 there);
+        recomputed only when the limits change (they are constants of the robot)."""
+        key = (self.upperJl.version, self.lowerJl.version, up.shape)
+        if key != self._limits_key:
+            with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+                w = up - lo
+                g = 2.0 / w
+            finite = np.isfinite(lo) & np.isfinite(up) & np.isfinite(g) & (w > 0)
+            g[~finite] = 0.0
+            self._lim = (np.where(finite, lo, 0.0), g, finite.astype(float))
+            self._limits_key = key
+        return self._lim
 
     def _normalised(self, t: int) -> tuple[np.ndarray, np.ndarray]:
         q, up, lo = self.joint(t), self.upperJl(t), self.lowerJl(t)
         if not q.shape == up.shape == lo.shape:
             raise ArgError(f"{self.name}: joint, upperJl and lowerJl must have one size, got {q.size}, "
                            f"{up.size} and {lo.size}")
-        with np.errstate(invalid="ignore", divide="ignore"):
-            w = up - lo
-            n = 2.0 * (q - lo) / w - 1.0
-            g = 2.0 / w
-        finite = np.isfinite(n) & np.isfinite(g) & (w > 0)
-        n[~finite] = 0.0
-        g[~finite] = 0.0
+        lo0, g, one = self._limits(up, lo)
+        n = (q - lo0) * g
+        n -= one
         return n, g
 
     def _full_error(self, t: int, des: Feature | None) -> np.ndarray:
         n, g = self._normalised(t)
         b = 1.0 - 2.0 * self.threshold
         self._gain = g * (np.abs(n) > b)
-        self._e = n - np.clip(n, -b, b)
-        return self._e
+        e = self._e = np.maximum(n, -b)  # n - clip(n, -b, b), with two ufuncs and no temporary
+        np.minimum(e, b, out=e)
+        np.subtract(n, e, out=e)
+        return e
+
+    def _active(self) -> np.ndarray:
+        """Indices, among the full rows, of the selected rows that are active (after `_full_error`)."""
+        g = self._gain
+        idx = self._rows(0, g.size)
+        if idx is None:
+            return np.flatnonzero(g)
+        rows = np.arange(g.size)[idx]
+        return rows[g[rows] != 0.0]
+
+    def _compute_error(self, t: int) -> np.ndarray:
+        e = self._full_error(t, self._des)
+        self._full_n = e.shape[0]
+        self._act = self._active()
+        return e[self._act]
+
+    def _compute_jacobian(self, t: int) -> np.ndarray:
+        self.error(t)  # the active rows of this time
+        act = self._act
+        n = self._gain.size
+        J = np.zeros((act.size, n))
+        J[np.arange(act.size), act] = self._gain[act]
+        return J
 
     def _full_jacobian(self, t: int, des: Feature | None) -> np.ndarray:
         self.error(t)  # the active rows of this time

@@ -353,25 +353,14 @@ def tables(res: dict[str, Any]) -> list:
                 )
         elif w["kind"] == "graph":
             t = Table(title=f"{name} — chain of 100 Add<vector>", title_justify="left")
-            for col in ("measure", "median ns", "p95 ns", "p99 ns", "target", "status"):
+            for col in ("measure", "median ns", "p95 ns", "p99 ns", "target", "median met"):
                 t.add_column(col)
             if w["status"] == "ok":
-                t.add_row(
-                    "recomputed signal",
-                    _fmt(w["recompute_ns"]["median"], 0),
-                    "—",
-                    _fmt(w["recompute_ns"]["p99"], 0),
-                    "<= 1000 ns",
-                    "ok",
-                )
-                t.add_row(
-                    "cached read",
-                    _fmt(w["cached_read_ns"]["median"], 0),
-                    "—",
-                    _fmt(w["cached_read_ns"]["p99"], 0),
-                    "<= 200 ns",
-                    "ok",
-                )
+                for label, key, target in (("recomputed signal", "recompute_ns", 1000),
+                                           ("cached read", "cached_read_ns", 200)):
+                    med = w[key]["median"]
+                    t.add_row(label, _fmt(med, 0), "—", _fmt(w[key]["p99"], 0), f"<= {target} ns",
+                              "yes" if med <= target else "no")
                 t.add_row("numpy add of a 3-vector (scale)", _fmt(w["numpy_add_ns"], 0), "", "", "", "")
             else:
                 t.add_row("", "", "", "", "", w["status"])

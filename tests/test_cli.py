@@ -75,3 +75,12 @@ def test_summary_written(tmp_path):
 def test_every_demo_passes_check(demo):
     r = sotshell("--check", str(ROOT / "demos" / demo))
     assert r.returncode == 0, r.stderr
+
+
+def test_summary_has_each_task_final_error(tmp_path):
+    out = tmp_path / "s.json"
+    r = sotshell(str(ROOT / "demos" / "reach-kinematic.sot"), "--summary", str(out))
+    assert r.returncode == 0, r.stderr
+    data = json.loads(out.read_text())
+    assert data["tasks"] and all(isinstance(v, float) for v in data["tasks"].values())
+    assert data["ticks"] > 0

@@ -30,7 +30,7 @@ def demo_text(name: str, stepseq: str | None = None, play: int | None = None, be
 
 def run(text: str, name: str = "walk.sot") -> tuple[Interpreter, dict]:
     it = Interpreter()
-    it.execute(text, name)
+    it.execute(text, str(DEMOS / name))  # named as the demo file: its `import walk-graph.sot` is found beside it
     pg, dev = it.pool.entities["pg"], it.pool.entities["OpenHRP"]
     return it, {**pg.summary()["walk"], "device": dev.summary()}
 

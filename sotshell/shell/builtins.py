@@ -151,17 +151,15 @@ def _find_script(it: Interpreter, name: str, extra: list[str]) -> Path:
 
 
 def _caller_dirs(it: Interpreter) -> list[str]:
-    current = getattr(it, "current_file", None)
-    return [os.getcwd()] + ([str(Path(current).parent)] if current else [])
+    """Where a script named by `run` / `import` is looked for first: the directory of the file whose
+    command names it, then the current directory."""
+    cmd = it.current_command
+    here = Path(cmd.loc.filename).parent if cmd is not None and not cmd.loc.filename.startswith("<") else None
+    return ([str(here)] if here is not None else []) + [os.getcwd()]
 
 
 def _run_path(it: Interpreter, path: Path) -> None:
-    previous = getattr(it, "current_file", None)
-    it.current_file = str(path)
-    try:
-        it._run_text(path.read_text(), str(path))
-    finally:
-        it.current_file = previous
+    it._run_text(path.read_text(), str(path))
 
 
 @command("run", Arg("file", PathArg()), help="Execute a script file.")
@@ -171,7 +169,7 @@ def run(it: Interpreter, name: str) -> None:
 
 @command("import", Arg("name", PathArg()), help="Run a script from the import path, at most once.")
 def import_(it: Interpreter, name: str) -> None:
-    path = _find_script(it, name, _caller_dirs(it)[1:]).resolve()
+    path = _find_script(it, name, _caller_dirs(it)[:-1]).resolve()
     if str(path) in it.imported:
         return
     it.imported.add(str(path))

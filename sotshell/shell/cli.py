@@ -119,8 +119,6 @@ def run_session(args: argparse.Namespace) -> int:
     try:
         for f in args.files:
             try:
-                it.current_file = f
-                it.import_paths.append(str(Path(f).resolve().parent))
                 it.run_file(f)
             except SotError as e:
                 err.print(e.format(), style="bold red", markup=False)

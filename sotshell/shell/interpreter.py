@@ -47,6 +47,7 @@ class Interpreter:
         self.imported: set[str] = set()
         self.prompt = "sot> "
         self.sink = sink
+        self.current_command: Command | None = None
         self._out = threading.local()
         self._depth = 0
 
@@ -118,6 +119,7 @@ class Interpreter:
 
     def run_command(self, cmd: Command) -> None:
         """One command, every failure turned into a located SotError."""
+        self.current_command = cmd  # `run` / `import` resolve names next to the file that contains them
         try:
             self._dispatch(cmd)
         except Exception as e:

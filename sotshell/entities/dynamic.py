@@ -234,10 +234,10 @@ class Dynamic(Entity):
             raise ArgError(f"{self.name}: signal names {names} collide")
 
     def _pose_fn(self, fid: int) -> Callable[[int], np.ndarray]:
-        data = self.data
+        oMf = self.data.oMf  # a reference to the placements of `data` (kept: the attribute costs a wrapper)
 
         def pose(t: int) -> np.ndarray:
-            return data.oMf[fid].homogeneous
+            return oMf[fid].homogeneous
 
         return pose
 

@@ -202,11 +202,11 @@ class SOT(Entity):
         self.nb_joints = n
         self.control.invalidate()
 
-    @command("display", help="The stack, top priority first.")
     def stack_tasks(self) -> list[Task]:
         """The constraints then the tasks, top priority first (for the run summary's final errors)."""
         return list(self.constraints) + list(self.stack)
 
+    @command("display", help="The stack, top priority first.")
     def display_stack(self) -> str:
         if not self.stack and not self.constraints:
             return f"{self.name}: empty stack"

@@ -92,8 +92,9 @@ class Output(Signal):
                 if src is not None:  # Input.__call__ inlined for a plugged input
                     d.value = src(t)
                     d.version = src.version
-                else:
+                elif not d.is_input or not d._has_value:  # an output, or an unset input (it raises)
                     d(t)
+                # (an input holding a constant has its value and version already: nothing to pull)
                 if d.version > seen:
                     changed = True
             if changed and not self._constant and self._fn is not None:

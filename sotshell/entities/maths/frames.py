@@ -105,8 +105,8 @@ class _Compose(Entity):
                                    doc="the rigid transform (4x4)")
 
     def _compute(self, t: int) -> np.ndarray:
-        r = self._check1(self.in1(t))
-        p = self._check2(self.in2(t))
+        r = self._check1(self.in1.value)  # both inputs are dependencies: pulled just before
+        p = self._check2(self.in2.value)
         return pin.SE3(type(self).rotation(r), p).homogeneous
 
 

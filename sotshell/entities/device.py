@@ -324,46 +324,18 @@ class Device(RobotBase):
         self.worst_lateness_s = max(self.worst_lateness_s, late)
 
     def _loop(self) -> None:
-        """The background loop of `start`: one tick per period under the pool lock, late ticks counted."""
+        """The background loop of `start`, at a raised priority where allowed."""
         with _Priority(True):
-            self._paced_loop()
+            super()._loop()
 
-    def _paced_loop(self) -> None:
-        lock = self.pool.lock
-        period = self.dt
-        nxt = _time.perf_counter()
-        while not self._stop.is_set():
-            nxt += period
-            delay = nxt - _time.perf_counter()
-            if delay > 0 and self._stop.wait(delay):
-                break
-            if not lock.acquire(timeout=0.05):
-                continue
-            try:
-                if self._stop.is_set():
-                    break
-                t = self.tick()
-                self.paced_ticks += 1
-                late = _time.perf_counter() - (nxt + period)
-                if late > 0:
-                    self._count_late(late, t)
-                    nxt = _time.perf_counter() - period  # do not burst to catch up: go on from now
-            except ArgError as e:
-                self._loop_failed(str(e))
-                break
-            except Exception as e:  # noqa: BLE001 - a bug must not kill the thread silently
-                self._loop_failed(f"internal error: {type(e).__name__}: {e}")
-                break
-            finally:
-                lock.release()
-
-    def _loop_failed(self, message: str) -> None:
-        self.last_error = message
-        self._stop.set()
-        try:
-            self.pool.warn(f"{self.name} stopped: {message}")
-        except Exception:  # noqa: BLE001 - the loop must end cleanly whatever the sink does
-            pass
+    def _paced(self, t: int, deadline: float, period: float) -> float:
+        """Count a tick that ended after its deadline; then go on from now rather than burst to catch up."""
+        self.paced_ticks += 1
+        late = _time.perf_counter() - (deadline + period)
+        if late > 0:
+            self._count_late(late, t)
+            return _time.perf_counter() - period
+        return deadline
 
     # -- commands ------------------------------------------------------------------------------------------
     @command("set", Arg("state", Vector()),

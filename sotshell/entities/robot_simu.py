@@ -228,20 +228,7 @@ class RobotBase(Entity):
                     self._sleep_unlocked(delay)
 
     def _sleep_unlocked(self, seconds: float) -> None:
-        """Wait with the pool lock released, so that another thread may use the shell meanwhile."""
-        lock = self.pool.lock
-        depth = 0
-        while True:
-            try:
-                lock.release()
-                depth += 1
-            except RuntimeError:
-                break
-        try:
-            _time.sleep(seconds)
-        finally:
-            for _ in range(depth):
-                lock.acquire()
+        self.pool.sleep_unlocked(seconds)
 
     @command("timestep", Arg("dt", Double(), default=None),
              help="The control period in seconds (default 0.005); no argument: show it.")
@@ -309,41 +296,45 @@ class RobotBase(Entity):
         return self._thread is not None and self._thread.is_alive()
 
     def _loop(self) -> None:
+        """The background loop of `start`: one tick per period, each under the pool lock, so that a command
+        typed meanwhile runs between two ticks; an error stops the loop with a message."""
         lock = self.pool.lock
         period = self.dt
         nxt = _time.perf_counter()
         while not self._stop.is_set():
             nxt += period
             delay = nxt - _time.perf_counter()
-            if delay > 0:
-                if self._stop.wait(delay):
-                    break
-            elif delay < -10 * period:  # far behind (a long command held the lock): do not catch up
-                nxt = _time.perf_counter()
+            if delay > 0 and self._stop.wait(delay):
+                break
             if not lock.acquire(timeout=0.05):
                 continue
             try:
                 if self._stop.is_set():
                     break
-                self.tick()
+                t = self.tick()
+                nxt = self._paced(t, nxt, period)
             except ArgError as e:
-                self.last_error = str(e)
-                self._stop.set()
-                try:
-                    self.pool.warn(f"{self.name} stopped: {e}")
-                except Exception:  # noqa: BLE001 - the loop must end cleanly whatever the sink does
-                    pass
+                self._loop_failed(str(e))
                 break
             except Exception as e:  # noqa: BLE001 - a bug must not kill the thread silently
-                self.last_error = f"internal error: {type(e).__name__}: {e}"
-                self._stop.set()
-                try:
-                    self.pool.warn(f"{self.name} stopped: {self.last_error}")
-                except Exception:  # noqa: BLE001
-                    pass
+                self._loop_failed(f"internal error: {type(e).__name__}: {e}")
                 break
             finally:
                 lock.release()
+
+    def _paced(self, t: int, deadline: float, period: float) -> float:
+        """After tick t of the background loop, the next deadline: a loop far behind (a long command held the
+        lock) goes on from now instead of catching up."""
+        now = _time.perf_counter()
+        return now - period if now - deadline > 10 * period else deadline
+
+    def _loop_failed(self, message: str) -> None:
+        self.last_error = message
+        self._stop.set()
+        try:
+            self.pool.warn(f"{self.name} stopped: {message}")
+        except Exception:  # noqa: BLE001 - the loop must end cleanly whatever the sink does
+            pass
 
     @command("periodicCall", Arg("what", Choice(*_PERIODIC)), Arg("arg", Text(), rest=True, default=()),
              help="Each tick, after the state: addSignal SIG, addCmd \"line\", rmSignal, rmCmd, clear, print",

@@ -5,6 +5,7 @@ from __future__ import annotations
 import importlib
 import re
 import threading
+import time
 from collections.abc import Callable
 from typing import Any
 
@@ -85,6 +86,22 @@ class Pool:
         self.emit: Callable[[str], None] = print
         self.warn: Callable[[str], None] = lambda text: self.emit("warning: " + text)
         self.matrix_style = "sot"
+
+    def sleep_unlocked(self, seconds: float) -> None:
+        """Wait with the lock released (however deeply this thread holds it), so that a background loop
+        ticks meanwhile."""
+        depth = 0
+        while True:
+            try:
+                self.lock.release()
+                depth += 1
+            except RuntimeError:
+                break
+        try:
+            time.sleep(seconds)
+        finally:
+            for _ in range(depth):
+                self.lock.acquire()
 
     def create(self, class_name: str, name: str) -> Entity:
         if name in self.entities:

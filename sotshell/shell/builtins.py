@@ -264,19 +264,7 @@ def chrono(it: Interpreter, tokens: list[Token]) -> str:
 def sleep(it: Interpreter, seconds: float) -> None:
     if seconds < 0:
         raise ArgError(f"cannot sleep a negative time ({seconds})")
-    lock = it.pool.lock
-    depth = 0
-    while True:  # let a background loop tick while we wait
-        try:
-            lock.release()
-            depth += 1
-        except RuntimeError:
-            break
-    try:
-        _time.sleep(seconds)
-    finally:
-        for _ in range(depth):
-            lock.acquire()
+    it.pool.sleep_unlocked(seconds)  # a background loop keeps ticking meanwhile
 
 
 @command("prompt", Arg("text", Text()), help="Change the prompt.")

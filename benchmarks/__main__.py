@@ -52,12 +52,14 @@ DISTS = (
     "qpsolvers",
 )
 REACH = ROOT / "demos" / "reach.sot"
+ROUNDS = 10  # the timed steps of each engine are run in this many turns, interleaved with the other engines
 SAMPLE_EVERY = 10  # task errors are sampled (untimed) every this many timed steps for the run's maximum
 CONVENTIONS = (
     "kinematic robot; step k aims at the references at t = (k+1) dt, dead-beat gain (pink/mink gain 1, "
     "SoT controlGain = rate); errors by one Pinocchio evaluator on the configuration each engine reaches; "
-    "engines run one after the other in one process; step times are wall-clock per step (perf_counter_ns), "
-    "after the warm-up, with Python's garbage collector left on"
+    "engines run in one process, taking turns of steps/10 timed steps each (each keeps its own state), so "
+    "that a slow spell of the shared machine falls on all of them; step times are wall-clock per step "
+    "(perf_counter_ns), after the warm-up, with Python's garbage collector left on"
 )
 
 
@@ -82,12 +84,25 @@ def _max_errors(errors: dict[str, dict[str, float]]) -> tuple[float, float]:
 
 def run_engine(name: str, workload: Workload, robot, ref: Reference) -> dict[str, Any]:
     """One engine on one workload: warm-up, timed steps, errors at the end. Never raises."""
+    row = new_row(name)
+    for _ in engine_rounds(row, workload, robot, ref, workload.steps):
+        pass
+    return row
+
+
+def new_row(name: str) -> dict[str, Any]:
     info = ENGINES[name]
-    row: dict[str, Any] = {"engine": name, "strict": info.strict, "version": versions(info.dist)[info.dist]}
+    return {"engine": name, "strict": info.strict, "version": versions(info.dist)[info.dist]}
+
+
+def engine_rounds(row: dict[str, Any], workload: Workload, robot, ref: Reference, chunk: int):
+    """Run one engine on a workload, pausing (yield) after every `chunk` timed steps, so that the engines
+    of a workload can take turns and a slow spell of a shared machine falls on all of them; fills `row`."""
+    name = row["engine"]
     absent = missing(name)
     if absent:
         row.update(status="not installed", detail=f"missing module(s): {', '.join(absent)}")
-        return row
+        return
     evaluator = TaskEvaluator(ref)
     try:
         engine = load_engine(name, workload, robot, ref)
@@ -109,6 +124,8 @@ def run_engine(name: str, workload: Workload, robot, ref: Reference) -> dict[str
             t0 = clock()
             engine.step(k)
             times.append((clock() - t0) / 1000.0)
+            if (i + 1) % chunk == 0 and i + 1 < workload.steps:
+                yield
             if sample:
                 q_after = engine.current_q()
                 p, r = _max_errors(evaluator.errors(q_after, (k + 1) * workload.dt))
@@ -140,7 +157,6 @@ def run_engine(name: str, workload: Workload, robot, ref: Reference) -> dict[str
         row.update(
             status="failed", detail=f"{type(e).__name__}: {e}", traceback=traceback.format_exc(limit=4)
         )
-    return row
 
 
 def run_ik_workload(workload: Workload, engines: list[str] | None = None) -> dict[str, Any]:
@@ -150,7 +166,13 @@ def run_ik_workload(workload: Workload, engines: list[str] | None = None) -> dic
     robot = load_robot(workload.robot)
     ref = Reference(workload, robot)
     names = [e for e in workload.engines if engines is None or e in engines]
-    rows = [run_engine(n, workload, robot, ref) for n in names]
+    rows = [new_row(n) for n in names]
+    chunk = max(1, workload.steps // ROUNDS)
+    turns = [engine_rounds(r, workload, robot, ref, chunk) for r in rows]
+    while turns:  # the engines take turns, `chunk` steps each
+        for t in list(turns):
+            if next(t, StopIteration) is StopIteration:
+                turns.remove(t)
     base = next((r for r in rows if r["engine"] == "sotshell" and r["status"] == "ok"), None)
     for r in rows:
         r["ratio_to_sotshell"] = (

@@ -88,6 +88,7 @@ __all__ = [
     "GRAM_RCOND",
     "RTOL",
     "HierarchySolver",
+    "LevelError",
     "solve_hierarchy",
 ]
 
@@ -116,6 +117,19 @@ _LOCAL = threading.local()  # per-thread solvers of solve_hierarchy()
 _F64 = np.dtype(np.float64)
 
 Level = tuple[np.ndarray, np.ndarray] | tuple[np.ndarray, np.ndarray, float]
+
+
+class LevelError(ValueError):
+    """A level given to the solver has a wrong shape, a bad damping or non-finite values.
+
+    ``str(err)`` reads ``level k: reason`` (k from 1); ``level`` (from 0, in the order given) and ``reason``
+    let a caller name the level in its own terms (the SOT names the task) without parsing the text.
+    """
+
+    def __init__(self, level: int, reason: str) -> None:
+        super().__init__(f"level {level + 1}: {reason}")
+        self.level = level
+        self.reason = reason
 
 
 class _Decline(Exception):
@@ -230,8 +244,8 @@ class HierarchySolver:
 
         A level may carry its own damping as a third item ``(J, edot, damping)``. Levels with
         0 rows are skipped; an empty stack gives qdot = q0 (or 0). ``out`` (shape (n,)) receives
-        the result in place and is returned. Raises ValueError naming the level for wrong
-        shapes or non-finite values.
+        the result in place and is returned. Raises LevelError (a ValueError) naming the level
+        for wrong shapes, a bad damping or non-finite values.
         """
         n = self.n
         lam0 = float(damping)
@@ -263,7 +277,7 @@ class HierarchySolver:
             if len(lev) > 2 and lev[2] is not None:
                 lam = float(lev[2])
                 if not (lam >= 0.0 and math.isfinite(lam)):
-                    raise ValueError(f"level {idx + 1}: damping must be finite and >= 0, got {lev[2]!r}")
+                    raise LevelError(idx, f"damping must be finite and >= 0, got {lev[2]!r}")
                 if own is None:
                     own = [lam0] * idx
                 own.append(lam)
@@ -282,6 +296,14 @@ class HierarchySolver:
             self.path = "fast"
             self.lapack_calls = 0
             return _deliver(q0.copy() if q0 is not None else np.zeros(n), out, n)
+
+        lams = own if own is not None else [lam0] * len(rows)
+        key = (tuple(rows), lam0 if own is None else tuple(own))
+        if key in self._prune_first:  # this stack had zero rows last time: drop them before stacking
+            pruned = _without_zero_rows(levels)
+            if pruned is not None:
+                return self.solve(pruned, damping, q0, out)
+            self._prune_first.discard(key)
 
         if total > self._cap:
             self._cap = max(total, 2 * self._cap)
@@ -302,13 +324,6 @@ class HierarchySolver:
             # eq. 8 is affine in qdot: solve for qdot - q0 with edot_i - J_i q0 (one gemv).
             _dgemv(-1.0, jbuf.T, q0, 1.0, ebuf, trans=1, overwrite_y=1)
 
-        lams = own if own is not None else [lam0] * len(rows)
-        key = (tuple(rows), lam0 if own is None else tuple(own))
-        if key in self._prune_first:  # this stack had zero rows last time: drop them before trying
-            pruned = _without_zero_rows(levels)
-            if pruned is not None:
-                return self.solve(pruned, damping, q0, out)
-            self._prune_first.discard(key)
         plan = self._plans.get(key)
         if plan is None:
             if len(self._plans) > 64:
@@ -574,27 +589,25 @@ def _tril_mask(m: int, k: int) -> np.ndarray:
 
 
 def _raise_shape(idx: int, J: np.ndarray, e: np.ndarray, n: int) -> None:
-    """Raise the ValueError for a level whose jacobian or task vector has the wrong shape."""
+    """Raise the LevelError for a level whose jacobian or task vector has the wrong shape."""
     if J.ndim == 2 and J.shape[1] == n:
         m = J.shape[0]
-        raise ValueError(
-            f"level {idx + 1}: task vector has shape {e.shape} but the jacobian has {m} rows "
-            f"(expected shape ({m},))"
-        )
+        raise LevelError(idx, f"task vector has shape {e.shape} but the jacobian has {m} rows "
+                              f"(expected shape ({m},))")
     shape = "x".join(str(s) for s in J.shape) if J.ndim else "a scalar"
     m = e.shape[0] if e.ndim == 1 else (J.shape[0] if J.ndim else 1)  # the rows the task vector asks for
-    raise ValueError(f"level {idx + 1}: jacobian is {shape} but expected {m} rows x {n} columns")
+    raise LevelError(idx, f"jacobian is {shape} but expected {m} rows x {n} columns")
 
 
 def _raise_nonfinite(levels: Sequence[Level], rows: list[int]) -> None:
-    """Raise the ValueError naming the first level whose jacobian or task vector is not finite."""
+    """Raise the LevelError naming the first level whose jacobian or task vector is not finite."""
     for idx, lev in enumerate(levels):
         if rows[idx] == 0:
             continue
         if not np.isfinite(np.asarray(lev[0], dtype=float)).all():
-            raise ValueError(f"level {idx + 1}: jacobian contains NaN or inf")
+            raise LevelError(idx, "jacobian contains NaN or inf")
         if not np.isfinite(np.asarray(lev[1], dtype=float)).all():
-            raise ValueError(f"level {idx + 1}: task vector contains NaN or inf")
+            raise LevelError(idx, "task vector contains NaN or inf")
     raise ValueError("the stacked jacobians or task vectors overflow (values too large)")
 
 

@@ -426,9 +426,8 @@ class Device(RobotBase):
         if r is None:
             raise ArgError(f"{self.name}.stoprecord: nothing is being recorded ({self.name}.record FILE "
                            f"first)")
-        with_lock_released = self._release_all
         self.recorder = None
-        depth = with_lock_released()
+        depth = self._release_all()  # the last frames may take seconds: other threads get the pool meanwhile
         try:
             report = r.close()
         finally:

@@ -26,7 +26,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 import pinocchio as pin
 
-from ..errors import ArgError
+from ..errors import ArgError, did_you_mean
 from ..graph import Arg, Entity, command, types
 from ..graph.commands import Bool, Choice, Word
 from ..graph.signal import Output
@@ -94,17 +94,21 @@ class Dynamic(Entity):
         self._inertia = np.zeros((nv, nv))
         self._momenta = np.zeros(6)
         self.op_points: dict[str, tuple[int, tuple[str, ...]]] = {}
+        # The size checks of `set`, applied again by the outputs to a plugged value (not checked on its way in).
+        self._check_ff = _Size(6, f"{name}.ffposition", empty_ok=True)
+        self._check_v = _Size(nv, f"{name}.velocity")
+        self._check_a = _Size(nv, f"{name}.acceleration")
 
         self.position = self.add_input("position", types.VECTOR, validator=_Size(nv, f"{name}.position"),
                                        doc=f"the state q (size {nv}: xyz, roll-pitch-yaw, joints)")
         self.ffposition = self.add_input("ffposition", types.VECTOR, default=_EMPTY,
-                                         validator=_Size(6, f"{name}.ffposition", empty_ok=True),
+                                         validator=self._check_ff,
                                          doc="free-flyer pose (xyz, roll-pitch-yaw), overrides position[:6]")
         self.velocity = self.add_input("velocity", types.VECTOR, default=self._zero_v,
-                                       validator=_Size(nv, f"{name}.velocity"),
+                                       validator=self._check_v,
                                        doc="q̇, tangent space (base velocity in the base frame); default 0")
         self.acceleration = self.add_input("acceleration", types.VECTOR, default=self._zero_v,
-                                           validator=_Size(nv, f"{name}.acceleration"),
+                                           validator=self._check_a,
                                            doc="q̈ in the tangent space; default 0")
         self.kinematics = self.add_output("kinematics", types.INT, self._compute_kinematics,
                                           (self.position, self.ffposition),
@@ -134,11 +138,8 @@ class Dynamic(Entity):
         if s.shape != (self.nv,):
             raise ArgError(f"{self.name}.position must be a vector of size {self.nv} (the state of "
                            f"{self.robot.name}), got one of size {s.size}")
-        ff = self.ffposition.value
+        ff = self._check_ff(self.ffposition.value)
         if ff.size:
-            if ff.shape != (6,):
-                raise ArgError(f"{self.name}.ffposition must be a vector of size 6, got one of size "
-                               f"{ff.size}")
             st = self._state
             st[:] = s
             st[:6] = ff
@@ -172,17 +173,10 @@ class Dynamic(Entity):
 
     # -- dynamics (own Data) -------------------------------------------------------------------------------
     def _va(self, t: int, accel: bool) -> tuple[np.ndarray, np.ndarray]:
-        v = self.velocity(t)
-        if v.shape != (self.nv,):
-            raise ArgError(f"{self.name}.velocity must be a vector of size {self.nv}, got one of size "
-                           f"{v.size}")
+        v = self._check_v(self.velocity(t))
         if not accel:
             return v, self._zero_v
-        a = self.acceleration(t)
-        if a.shape != (self.nv,):
-            raise ArgError(f"{self.name}.acceleration must be a vector of size {self.nv}, got one of size "
-                           f"{a.size}")
-        return v, a
+        return v, self._check_a(self.acceleration(t))
 
     def _compute_torques(self, t: int) -> np.ndarray:
         """tau = RNEA(q, v, a): the generalised forces, the free-flyer's wrench (base frame) first."""
@@ -290,8 +284,6 @@ class Dynamic(Entity):
     def destroy_op_point(self, name: str) -> None:
         entry = self.op_points.get(name)
         if entry is None:
-            from ..errors import did_you_mean
-
             raise ArgError(f"{self.name} has no op-point '{name}'{did_you_mean(name, self.op_points)}")
         for s in entry[1]:
             self.remove_signal(s)

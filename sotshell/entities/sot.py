@@ -22,8 +22,8 @@ import numpy as np
 from ..errors import ArgError
 from ..graph import Arg, Entity, command, types
 from ..graph.commands import EntityArg, Int
-from ..solver import HierarchySolver
-from .features.base import EMPTY
+from ..solver import HierarchySolver, LevelError
+from .features.base import EMPTY, zeros
 
 if TYPE_CHECKING:
     from ..graph.pool import Pool
@@ -51,7 +51,6 @@ class SOT(Entity):
                                        doc="q̇ (size nv): the joint velocity realising the stack")
         self._solver: HierarchySolver | None = None
         self._out = np.zeros(0)
-        self._zeros: dict[int, np.ndarray] = {}
         self._levels: list[tuple[np.ndarray, np.ndarray] | tuple[np.ndarray, np.ndarray, float]] = []
         self._rebuild()
 
@@ -97,10 +96,7 @@ class SOT(Entity):
             J = c.jacobian.value  # every signal read here is a dependency: pulled just before
             if J.shape[0]:
                 self._check(c, J, n)
-                z = self._zeros.get(J.shape[0])
-                if z is None:
-                    z = self._zeros[J.shape[0]] = np.zeros(J.shape[0])
-                levels.append((J, z))
+                levels.append((J, zeros(J.shape[0])))
         for task in self.stack:
             J = task.jacobian.value
             if not J.shape[0]:
@@ -125,13 +121,11 @@ class SOT(Entity):
         damping = self.damping.value
         try:
             return solver.solve(levels, damping, q0, out=self._out)
+        except LevelError as e:  # name the task instead of the level number
+            who = _level_name(self, e.level, levels)
+            raise ArgError(f"{self.name}: {f'task {who}: {e.reason}' if who else e}") from None
         except ValueError as e:
-            msg = str(e)
-            if msg.startswith("level "):  # name the task instead of the level number
-                k = int(msg.split(":")[0].split()[1]) - 1
-                who = _level_name(self, k, levels)
-                msg = f"task {who}: {msg.split(':', 1)[1].strip()}" if who else msg
-            raise ArgError(f"{self.name}: {msg}") from None
+            raise ArgError(f"{self.name}: {e}") from None
 
     def _check(self, task: Task, J: np.ndarray, n: int) -> None:
         if J.ndim != 2 or J.shape[1] != n:

@@ -78,6 +78,14 @@ def tilt_of(attitude: np.ndarray) -> tuple[float, float]:
     raise ArgError(f"attitude must be a rotation (3x3 or 4x4) or roll-pitch-yaw (3), got shape {a.shape}")
 
 
+def _point(sig: Input, t: int, empty_ok: bool = False) -> np.ndarray:
+    """The value of a 3-D point or velocity input at t (empty when `empty_ok`: not given), size checked."""
+    v = sig(t)
+    if v.shape != (3,) and not (empty_ok and v.size == 0):
+        raise ArgError(f"{sig.fullname} must be a vector of size 3, got one of size {v.size}")
+    return v
+
+
 class Stabilizer(Entity):
     """comrefcorrected = comref + Δ, Δ from the measured ZMP and the base tilt (DCM and ZMP feedback)."""
 
@@ -152,17 +160,9 @@ class Stabilizer(Entity):
         dt = DT * (1 if self._t is None else t - self._t)
         first = self._t is None
         self._t = t
-        c_ref = self.comref(t)
-        if c_ref.shape != (3,):
-            raise ArgError(f"{self.name}.comref must be a vector of size 3, got one of size {c_ref.size}")
-        v_ref = self.comrefvel(t)
-        if v_ref.size == 0:
-            v_ref = np.zeros(3)
-        elif v_ref.shape != (3,):
-            raise ArgError(f"{self.name}.comrefvel must be a vector of size 3, got one of size {v_ref.size}")
-        p_ref = self.zmpref(t)
-        if p_ref.shape != (3,):
-            raise ArgError(f"{self.name}.zmpref must be a vector of size 3, got one of size {p_ref.size}")
+        c_ref = _point(self.comref, t)
+        v_ref = _point(self.comrefvel, t, empty_ok=True)
+        p_ref = _point(self.zmpref, t)
         if not self.active:
             self._delta[:] = 0.0
             self._rate[:] = 0.0
@@ -173,17 +173,15 @@ class Stabilizer(Entity):
             self._feedback(t, dt, first, c_ref, p_ref)
         self._out[:] = c_ref
         self._out[:2] += self._delta
-        self._vel[:] = v_ref
+        self._vel[:] = v_ref if v_ref.size else 0.0
         self._vel[:2] += self._rate
 
     def _feedback(self, t: int, dt: float, first: bool, c_ref: np.ndarray, p_ref: np.ndarray) -> None:
         h = max(float(c_ref[2] - p_ref[2]), 0.1)
         omega = math.sqrt(GRAVITY / h)
         # where the tilt has carried the real CoM from the kinematic one
-        com = self.com(t)
+        com = _point(self.com, t, empty_ok=True)
         if com.size:
-            if com.shape != (3,):
-                raise ArgError(f"{self.name}.com must be a vector of size 3, got one of size {com.size}")
             d = com[:2] - (c_ref[:2] + self._delta)
         else:
             roll, pitch = tilt_of(self.attitude(t))

@@ -20,7 +20,7 @@ from ..errors import ArgError
 from ..graph import Arg, Entity, command, types
 from ..graph.commands import EntityArg, Text
 from ..language.literals import Flags, parse_flags
-from .features.base import Feature, row_selector
+from .features.base import Feature, RowSelection
 
 if TYPE_CHECKING:
     from ..graph.pool import Pool
@@ -67,9 +67,7 @@ class Task(Entity):
         self._tbuf = np.zeros(0)
         self._sbuf = np.zeros(0)
         self._feedforward = False
-        self._sel_flags: Flags | None = None
-        self._sel_n = -1
-        self._sel_idx: slice | np.ndarray | None = None
+        self._sel = RowSelection()
         self._rebuild()
 
     # -- structure -----------------------------------------------------------------------------------------
@@ -101,11 +99,7 @@ class Task(Entity):
         return [(f, "feature") for f in self.features if f.name in self.pool.entities]
 
     def _rows(self, t: int, n: int) -> slice | np.ndarray | None:
-        flags = self.controlSelec.value  # a dependency of every output that asks
-        if flags is not self._sel_flags or n != self._sel_n:  # identity: Flags.__eq__ is slow
-            self._sel_idx = row_selector(flags, n)
-            self._sel_flags, self._sel_n = flags, n
-        return self._sel_idx
+        return self._sel.rows(self.controlSelec.value, n)  # controlSelec: a dependency of every output
 
     # -- outputs -------------------------------------------------------------------------------------------
     def _stack_vectors(self, parts: list[np.ndarray], buf_name: str) -> np.ndarray:

@@ -11,8 +11,6 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
-import numpy as np
-
 from ..errors import ArgError, Loc, SotError, did_you_mean
 from ..language import literals as lit
 
@@ -173,8 +171,7 @@ class ClassArg(ArgType):
 
     def parse(self, tok, pool):
         if not pool.factory.has(tok.text):
-            raise ArgError(f"unknown entity class '{tok.text}'{did_you_mean(tok.text, pool.factory.names())}"
-                           f" (see 'factory list')")
+            raise pool.factory.unknown(tok.text)
         return tok.text
 
     def complete(self, prefix, pool):
@@ -294,7 +291,3 @@ def collect_commands(cls: type) -> dict[str, CommandSpec]:
                 for al in spec.aliases:
                     found[al] = spec
     return found
-
-
-def as_array(value: Any) -> np.ndarray:
-    return np.asarray(value, dtype=float)

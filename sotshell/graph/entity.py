@@ -129,12 +129,10 @@ class Entity:
             if spec is None:
                 raise ArgError(f"{self.class_name} has no command '{name}'{did_you_mean(name, cmds)}")
             return spec.describe(f"{self.name}.")
-        seen: list[str] = []
         lines = [f"{self.name} ({self.class_name}){': ' + self.doc if self.doc else ''}", "commands:"]
         for key, spec in sorted(cmds.items()):
-            if spec.name in seen or key != spec.name:
+            if key != spec.name:  # an alias: listed under its command's own name
                 continue
-            seen.append(spec.name)
             lines.append(f"  {spec.usage(self.name + '.'):48} {spec.help}")
         lines.append("signals:")
         for s in self.signals.values():

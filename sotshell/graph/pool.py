@@ -49,13 +49,17 @@ class Factory:
         key = class_key(name)
         cls = self._classes.get(key)
         if cls is None:
-            raise ArgError(f"unknown entity class '{name}'{did_you_mean(name, self._names.values())}"
-                           f" (see 'factory list')")
+            raise self.unknown(name)
         if isinstance(cls, str):
             module, _, attr = cls.partition(":")
             cls = getattr(importlib.import_module(module), attr)
             self._classes[key] = cls
         return cls
+
+    def unknown(self, name: str) -> ArgError:
+        """The error for a class name that is not registered, with the closest registered one."""
+        return ArgError(f"unknown entity class '{name}'{did_you_mean(name, self._names.values())}"
+                        f" (see 'factory list')")
 
     def has(self, name: str) -> bool:
         return class_key(name) in self._classes
@@ -131,10 +135,8 @@ class Pool:
 
     def forget_signal(self, sig: Signal) -> None:
         """Unplug every input that reads `sig` (its entity goes away)."""
-        for e in self.entities.values():
-            for s in e.signals.values():
-                if isinstance(s, Input) and s.source is sig:
-                    s.unplug()
+        for reader in self.readers_of(sig):
+            reader.unplug()
 
     def signal(self, ref: str, direction: str | None = None) -> Signal:
         """`entity.signal` -> the signal; direction 'in' requires an input."""

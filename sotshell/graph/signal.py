@@ -81,7 +81,7 @@ class Output(Signal):
     def __call__(self, t: int) -> Any:
         if t <= self.time:
             return self.value
-        # _update(t, False), inlined: this is the hot path of every tick
+        # `refresh` for a later time, with plain pulls of the dependencies: the hot path of every tick
         old = self.time
         self.time = t
         seen = self._seen
@@ -110,19 +110,13 @@ class Output(Signal):
     def refresh(self, t: int) -> Any:
         if t < self.time:
             return self.value
-        return self._update(t, True)
-
-    def _update(self, t: int, refresh: bool) -> Any:
         old = self.time
         self.time = t
         try:
             changed = (self.always and t > old) or self._seen < 0
             seen = self._seen
             for d in self.deps:
-                if refresh:
-                    d.refresh(t)
-                else:
-                    d(t)
+                d.refresh(t)
                 if d.version > seen:
                     changed = True
             if changed and not self._constant:
@@ -240,11 +234,6 @@ class Input(Signal):
         self.version = next(_versions)
         if self.on_change is not None:
             self.on_change(self)
-
-    def forget(self) -> None:
-        """Drop both source and constant (the input's entity of origin was destroyed)."""
-        self.source = None
-        self.version = next(_versions)
 
     def dependencies(self) -> Sequence[Signal]:
         return (self.source,) if self.source is not None else ()

@@ -202,5 +202,3 @@ HOMO = _Homo()
 FLAGS = _Flags()
 ENTITY = _Entity()
 STRING = _String()
-
-BY_NAME = {t.name.lower(): t for t in (DOUBLE, INT, BOOL, VECTOR, MATRIX, HOMO, FLAGS, ENTITY, STRING)}

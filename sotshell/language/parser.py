@@ -121,6 +121,7 @@ _STRING_ESCAPES = re.compile(r"\\(.)")
 _KIND = {"WORD": "word", "STRING": "string", "VECTOR": "vector", "MATRIX": "matrix", "RANGEFLAGS": "flags",
          "PROC": "word", "ENDPROC": "word", "FOR": "word", "ARROW": "word"}
 _FOR_RE = re.compile(r"^([^=\s]+)=([+-]?\d+):([+-]?\d+)$")
+_LITERAL_CHECKS = {"vector": vector_entries, "matrix": matrix_entries}
 
 
 class _LineBuilder(Transformer):
@@ -139,14 +140,9 @@ class _LineBuilder(Transformer):
         text = str(t)
         if kind == "string":
             text = _STRING_ESCAPES.sub(r"\1", text[1:-1])
-        elif kind == "vector":
+        elif kind in _LITERAL_CHECKS:  # a size that does not match the entries is a syntax error
             try:
-                vector_entries(text)
-            except ArgError as e:
-                raise SotError(str(e), self._loc(t)) from None
-        elif kind == "matrix":
-            try:
-                matrix_entries(text)
+                _LITERAL_CHECKS[kind](text)
             except ArgError as e:
                 raise SotError(str(e), self._loc(t)) from None
         return Token(kind, text, self._loc(t))
@@ -168,9 +164,7 @@ class _LineBuilder(Transformer):
 
     def body_line(self, items: list) -> _Line:
         inner: _Line = items[1]
-        inner.depth += 1
-        if inner.depth == 1:
-            inner.loc = inner.loc  # the body keeps the location of its own first token
+        inner.depth += 1  # the body keeps the location of its own first token
         return inner
 
     def for_loop(self, items: list) -> _Line:
@@ -194,8 +188,8 @@ def _parser() -> Lark:
     return _PARSER
 
 
-def _describe(e: UnexpectedInput, text_lines: list[str], line: int) -> str:
-    src = text_lines[line - 1] if 0 < line <= len(text_lines) else ""
+def _describe(e: UnexpectedInput, src: str) -> str:
+    """The syntax error `e` of the line `src`, in the words of the language rather than of the parser."""
     if isinstance(e, UnexpectedCharacters):
         rest = src[e.column - 1:]
         if rest.startswith('"'):
@@ -240,7 +234,7 @@ def _lines_with_recovery(text: str, filename: str, text_lines: list[str], errors
             col = getattr(e, "column", 1) or 1
             if isinstance(e, UnexpectedToken) and e.token.type in ("_NL", "$END"):
                 col = len(src.rstrip()) + 1
-            errors.append(SotError(_describe(e, [src], 1), Loc(filename, i + 1, col), src))
+            errors.append(SotError(_describe(e, src), Loc(filename, i + 1, col), src))
     return result
 
 
@@ -282,8 +276,7 @@ def _assemble(lines: list[_Line], text_lines: list[str], errors: list[SotError])
                 out.append(ln.payload)
         return out
 
-    result = block(0)
-    return result
+    return block(0)
 
 
 def parse_script(text: str, filename: str = "<input>") -> Script:

@@ -17,16 +17,14 @@ from ..graph.writegraph import write_graph
 from ..language.literals import Flags, parse_flags
 
 if TYPE_CHECKING:
-    from ..language.parser import Token
+    from ..language.parser import Command, Token
     from .interpreter import Interpreter
 
 
 def format_value(pool: Pool, sig: Signal, value: Any) -> str:
     if value is None:
         return "(no value yet)"
-    if sig.stype.name in ("matrix", "matrixHomo"):
-        return sig.stype.format(value, pool.matrix_style)
-    return sig.stype.format(value)
+    return sig.stype.format(value, pool.matrix_style)  # the style only changes how matrices look
 
 
 def parse_signal_value(pool: Pool, sig: Signal, tok: Token) -> Any:
@@ -106,11 +104,18 @@ def squeeze(it: Interpreter, main_in: Input, x_in: Input, x_out: Signal) -> None
     if not x_in.stype.accepts(src.stype) or not main_in.stype.accepts(x_out.stype):
         raise ArgError(f"cannot squeeze {x_out.entity.name}: {src.describe()} -> {x_in.describe()} / "
                        f"{x_out.describe()} -> {main_in.describe()} types differ")
+    old_source = x_in.source
+    old_value = x_in.value if old_source is None and x_in.is_set else None
     x_in.plug(src)
     try:
-        main_in.plug(x_out)
-    except ArgError:
-        x_in.unplug()
+        main_in.plug(x_out)  # refused when x_out depends on main_in: a loop
+    except ArgError:  # leave x_in as it was: its old source or constant, or unset
+        if old_source is not None:
+            x_in.plug(old_source)
+        elif old_value is not None:
+            x_in.set_value(old_value, it.pool.time)
+        else:
+            x_in.unplug()
         raise
 
 
@@ -237,26 +242,29 @@ def echo(it: Interpreter, words: list[str]) -> str:
     return " ".join(words)
 
 
-@command("try", raw=True, help="Run a command; on error print it and go on.")
-def try_(it: Interpreter, tokens: list[Token]) -> None:
+def _inner_command(builtin: str, tokens: list[Token]) -> Command:
+    """The command that `try` / `chrono` take as their arguments."""
     from ..language.parser import Command
 
     if not tokens:
-        raise ArgError("try needs a command after it")
+        raise ArgError(f"{builtin} needs a command after it")
+    return Command(tokens[0], tuple(tokens[1:]))
+
+
+@command("try", raw=True, help="Run a command; on error print it and go on.")
+def try_(it: Interpreter, tokens: list[Token]) -> None:
+    inner = _inner_command("try", tokens)
     try:
-        it.run_command(Command(tokens[0], tuple(tokens[1:])))
+        it.run_command(inner)
     except SotError as e:
         it._emit(e.format())
 
 
 @command("chrono", raw=True, help="Run a command and print how long it took.")
 def chrono(it: Interpreter, tokens: list[Token]) -> str:
-    from ..language.parser import Command
-
-    if not tokens:
-        raise ArgError("chrono needs a command after it")
+    inner = _inner_command("chrono", tokens)
     t0 = _time.perf_counter()
-    it.run_command(Command(tokens[0], tuple(tokens[1:])))
+    it.run_command(inner)
     return f"{(_time.perf_counter() - t0) * 1e3:.3f} ms"
 
 
@@ -339,11 +347,6 @@ def pool_help(it: Interpreter) -> str:
     return "\n".join(f"Pool.{s.usage():30} {s.help}" for k, s in POOL_COMMANDS.items() if k == s.name)
 
 
-@command("writegraph", Arg("file", PathArg()), help="Write the graph as Graphviz dot.")
-def pool_writegraph(it: Interpreter, path: str) -> str:
-    return write_graph(it.pool, path)
-
-
 def _specs(*fns) -> dict[str, CommandSpec]:
     out: dict[str, CommandSpec] = {}
     for f in fns:
@@ -356,6 +359,5 @@ BUILTINS: dict[str, CommandSpec] = _specs(
     new, destroy, plug, unplug, set_, get, compute, freeze, copy, squeeze, signal_time, setflag, run, import_,
     push_import_paths, pop_import_paths, load_plugin, unload_plugin, load_plugins, display_plugins, clear_plugin,
     factory, echo, try_, chrono, sleep, prompt, dispmat, writegraph, help_)
-POOL_COMMANDS: dict[str, CommandSpec] = _specs(pool_list, pool_list_feature, pool_list_task, pool_help,
-                                               pool_writegraph)
+POOL_COMMANDS: dict[str, CommandSpec] = _specs(pool_list, pool_list_feature, pool_list_task, pool_help, writegraph)
 POOL_COMMANDS.update({k.lower(): v for k, v in list(POOL_COMMANDS.items())})

@@ -34,7 +34,6 @@ def _parser() -> argparse.ArgumentParser:
 
 def check_files(files: list[str]) -> int:
     """Parse only (no entity library, no Pinocchio): print every syntax error; 1 if any."""
-    from ..errors import SotError
     from ..language.parser import parse_script
 
     status = 0
@@ -47,7 +46,6 @@ def check_files(files: list[str]) -> int:
             continue
         script = parse_script(text, f)
         for err in script.errors:
-            assert isinstance(err, SotError)
             print(err.format(), file=sys.stderr)
         if script.errors:
             status = 1
@@ -136,7 +134,6 @@ def run_session(args: argparse.Namespace) -> int:
             from .prompt import interact
 
             interact(it, out, err)
-            status = 0 if status == 0 else status
     except KeyboardInterrupt:
         err.print("interrupted", style="yellow")
         status = 130

@@ -86,11 +86,7 @@ class Interpreter:
                 v = sig.refresh(self.pool.time if time is None else time)
             except Exception as e:
                 raise self.as_sot_error(e, None, ref) from None
-        if isinstance(v, np.ndarray):
-            return v.copy()
-        if isinstance(v, (bool, int)) and not isinstance(v, float):
-            return v
-        return v
+        return v.copy() if isinstance(v, np.ndarray) else v
 
     # -- statements --------------------------------------------------------------------------------------
     def _run_text(self, text: str, filename: str) -> None:
@@ -167,12 +163,10 @@ class Interpreter:
             if spec is not None:
                 args = spec.bind(cmd.args, self.pool, cmd.loc, f"{ename}.")
                 return self._emit_result(spec.fn(entity, *args))
-            sig = entity.signals.get(word)
-            if sig is None and word in ("sin", "sout", "sin1", "sin2", "in", "out", "in1", "in2"):
-                try:
-                    sig = entity.signal(word)
-                except ArgError:
-                    sig = None
+            try:
+                sig = entity.signal(word)  # the old and new spellings of `in`/`sin`, `out`/`sout` included
+            except ArgError:
+                sig = None
             if sig is not None:
                 return self._print_signal(sig, cmd)
             names = list(entity.commands()) + list(entity.signals)
@@ -250,7 +244,6 @@ class Interpreter:
             cands = list(B.BUILTINS) + list(self.procs) + [n + "." for n in self.pool.entities] + ["Pool."]
             return sorted(c for c in cands if c.startswith(word))
         head = words[0]
-        spec = None
         if "." in head:
             ename, _, cmdname = head.partition(".")
             e = self.pool.entities.get(ename)

@@ -42,10 +42,7 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     try:
         path = plot_trace_dir(args.tracedir, out, dt=args.dt, foot_size=(args.foot[0], args.foot[1]))
-    except MissingPlotDependency as e:
-        print(f"sotshell plot: error: {e}", file=sys.stderr)
-        return 1
-    except (OSError, ValueError) as e:
+    except (MissingPlotDependency, OSError, ValueError) as e:
         print(f"sotshell plot: error: {e}", file=sys.stderr)
         return 1
     print(f"wrote {path}")

@@ -8,14 +8,10 @@ actuated joint, force/torque sensors and an IMU. Joint maps Pinocchio <-> MuJoCo
 
 from __future__ import annotations
 
-import os
 import re
 from dataclasses import dataclass
 
-if "MUJOCO_GL" not in os.environ and not os.environ.get("DISPLAY") and not os.environ.get("WAYLAND_DISPLAY"):
-    os.environ["MUJOCO_GL"] = "osmesa"  # headless: must be set before mujoco is first imported
-
-import mujoco
+import mujoco  # sotshell/sim/__init__.py has set the MUJOCO_GL default before this runs
 import numpy as np
 import pinocchio as pin
 

@@ -22,8 +22,6 @@ from sotshell.sim.mujoco_model import MujocoRobot, build_mujoco_model
 
 __all__ = ["Simulation", "write_png"]
 
-WRENCH_NAMES = ("rleg", "lleg", "rarm", "larm")
-
 
 def write_png(path: str | Path, rgb: np.ndarray) -> None:
     """Write an (h, w, 3) uint8 image as PNG (zlib only: no imaging library needed)."""
@@ -145,14 +143,14 @@ class Simulation:
         return v
 
     def wrench(self, name: str) -> np.ndarray:
-        """6-D force + torque of an F/T sensor ("rleg", "lleg", "rarm", "larm") in the sensor frame.
+        """6-D force + torque of an F/T sensor of the description ("rleg", "lleg", ...) in the sensor frame.
 
         Sign as a real F/T sensor reports the load: the force and torque the measured side (sole, hand)
         exerts on the limb, so a standing robot's ankle sensors read +weight along their z axis.
         """
         adr = self.mj.ft_adr.get(name)
         if adr is None:
-            raise ValueError(f"unknown force sensor {name!r}; expected one of {', '.join(WRENCH_NAMES)}")
+            raise ValueError(f"unknown force sensor {name!r}; expected one of {', '.join(self.mj.ft_adr)}")
         s = self.data.sensordata
         w = np.empty(6)
         np.negative(s[adr[0] : adr[0] + 3], out=w[:3])

@@ -56,7 +56,8 @@ LEFT = "left"
 RIGHT = "right"
 
 
-def _other(foot: str) -> str:
+def other_foot(foot: str) -> str:
+    """The foot that is not `foot` (feet alternate: the one that steps next, or that supports)."""
     return RIGHT if foot == LEFT else LEFT
 
 
@@ -87,7 +88,7 @@ class Footstep:
     @property
     def support(self) -> str:
         """The foot that stays on the ground during this step."""
-        return _other(self.foot)
+        return other_foot(self.foot)
 
     @property
     def end(self) -> float:
@@ -198,7 +199,7 @@ def plan_relative(
     t = initial_double_support
     steps: list[Footstep] = []
     for i, (x, y, th) in enumerate(trip):
-        foot = _other(sup)
+        foot = other_foot(sup)
         theta = math.radians(th) if degrees else float(th)
         check_step(foot, float(x), float(y), theta, lim, first_index + i)
         sx, sy, sz, syaw = poses[sup]
@@ -281,5 +282,5 @@ def velocity_triples(
             lateral += 2.0 * abs(vy) * period
         yaw = 2.0 * omega * period if omega * side > 0.0 else 0.0
         out.append((vx * period, side * lateral, math.degrees(yaw)))
-        foot = _other(foot)
+        foot = other_foot(foot)
     return out

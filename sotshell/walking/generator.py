@@ -49,6 +49,7 @@ from .footsteps import (
     StepLimits,
     check_step,
     closing_triple,
+    other_foot,
     plan_relative,
     plan_stepseq,
     planar_pose,
@@ -537,7 +538,7 @@ class WalkingPatternGenerator:
     def _closing_steps(self, feet: np.ndarray, support: str) -> list[Footstep]:
         """A step bringing the other foot beside ``support``, or none if it is already there."""
         p = self._params
-        other = RIGHT if support == LEFT else LEFT
+        other = other_foot(support)
         sp, op = self._planar(feet, support), self._planar(feet, other)
         x, y, th = relative_triple((sp[0], sp[1], sp[3]), (op[0], op[1], op[3]))
         side = 1.0 if other == LEFT else -1.0
@@ -569,7 +570,7 @@ class WalkingPatternGenerator:
                 continue
             feet = tl.pose[b].copy()
             landed = tl.steps[k].foot
-            steps = make_steps(feet, RIGHT if landed == LEFT else LEFT)
+            steps = make_steps(feet, other_foot(landed))
             t_new = first_ds + max(2, _ticks(steps[0].single_support, self.dt)) if steps else 0
             if b + min(t_old, t_new) < horizon:
                 continue
@@ -597,7 +598,7 @@ class WalkingPatternGenerator:
         self._mode = "stopping"
 
         def closing(feet: np.ndarray, next_foot: str) -> list[Footstep]:
-            return self._closing_steps(feet, RIGHT if next_foot == LEFT else LEFT) if next_foot else []
+            return self._closing_steps(feet, other_foot(next_foot)) if next_foot else []
 
         self._replan(closing, restart=False)
 
@@ -613,7 +614,7 @@ class WalkingPatternGenerator:
         for first in (LEFT, RIGHT):
             for k, (x, y, th) in enumerate(velocity_triples(vx, vy, omega, period, 2, first, self._spacing)):
                 try:
-                    check_step(first if k == 0 else (RIGHT if first == LEFT else LEFT), x, y,
+                    check_step(first if k == 0 else other_foot(first), x, y,
                                math.radians(th), lim, k + 1)
                 except ValueError as exc:
                     raise ValueError(
@@ -627,7 +628,7 @@ class WalkingPatternGenerator:
         _, vy, w = self._velocity
         first = next_foot or (RIGHT if (vy < 0.0 or (vy == 0.0 and w < 0.0)) else LEFT)
         trip = velocity_triples(*self._velocity, period, self._horizon_steps(p), first, self._spacing)
-        support = RIGHT if first == LEFT else LEFT
+        support = other_foot(first)
         return plan_relative(self._planar(feet, LEFT), self._planar(feet, RIGHT), support, trip,
                              single_support=p["single_support"], double_support=p["double_support"],
                              limits=self._limits(), degrees=True)

@@ -40,8 +40,8 @@ class MissingPlotDependency(ImportError):
 
 
 def _stem(path: Path) -> str:
-    name = path.name
-    return name.split(".", 1)[0].lower() if "." in name else name.lower()
+    """The file name up to its first dot, lower case (`tr-comref.dat` -> `tr-comref`)."""
+    return path.name.split(".", 1)[0].lower()
 
 
 def _load(path: Path) -> np.ndarray:
@@ -129,6 +129,13 @@ def plot_trace_dir(directory: str | Path, out_png: str | Path, dt: float = 0.005
         "zmpref": ("ZMP reference", "tab:red", "-"),
         "zmp": ("ZMP measured", "tab:red", "--"),
     }
+    curves = {}  # role -> (time, x, y...) rows to draw
+    for role in styles:
+        a = tr.get(role)
+        if a is not None and a.shape[0] and a.shape[1] >= 3:
+            if role == "zmp":  # zeros: no load on the feet (a jump, a fall): not a ZMP
+                a = a[np.any(a[:, 1:3] != 0.0, axis=1)]
+            curves[role] = a
     fig = plt.figure(figsize=(11, 8.5))
     top = fig.add_subplot(2, 1, 1)
     for role, color in (("leftfootref", "tab:green"), ("rightfootref", "tab:orange")):
@@ -138,12 +145,9 @@ def plot_trace_dir(directory: str | Path, out_png: str | Path, dt: float = 0.005
                 _sole(top, x, y, yaw, foot_size, color)
             if prints:
                 top.plot([], [], color=color, lw=6, alpha=0.3, label=f"{role[:-7]} foot steps")
-    for role, (label, color, ls) in styles.items():
-        a = tr.get(role)
-        if a is not None and a.shape[0] and a.shape[1] >= 3:
-            if role == "zmp":  # zeros: no load on the feet (a jump, a fall): not a ZMP
-                a = a[np.any(a[:, 1:3] != 0.0, axis=1)]
-            top.plot(a[:, 1], a[:, 2], ls, color=color, lw=1.0 if "zmp" in role else 1.6, label=label)
+    for role, a in curves.items():
+        label, color, ls = styles[role]
+        top.plot(a[:, 1], a[:, 2], ls, color=color, lw=1.0 if "zmp" in role else 1.6, label=label)
     top.set_aspect("equal", adjustable="datalim")
     top.set_xlabel("x (m)")
     top.set_ylabel("y (m)")
@@ -152,12 +156,9 @@ def plot_trace_dir(directory: str | Path, out_png: str | Path, dt: float = 0.005
     top.legend(loc="best", fontsize=8)
     for k, axis in enumerate(("x", "y")):
         ax = fig.add_subplot(2, 2, 3 + k)
-        for role, (label, color, ls) in styles.items():
-            a = tr.get(role)
-            if a is not None and a.shape[0] and a.shape[1] >= 3:
-                if role == "zmp":
-                    a = a[np.any(a[:, 1:3] != 0.0, axis=1)]
-                ax.plot(a[:, 0] * dt, a[:, 1 + k], ls, color=color, lw=1.0, label=label)
+        for role, a in curves.items():
+            label, color, ls = styles[role]
+            ax.plot(a[:, 0] * dt, a[:, 1 + k], ls, color=color, lw=1.0, label=label)
         ax.set_xlabel("time (s)")
         ax.set_ylabel(f"{axis} (m)")
         ax.set_title(f"CoM and ZMP, {axis}")

@@ -31,6 +31,17 @@ if TYPE_CHECKING:
 EMPTY = np.zeros(0)
 EMPTY.flags.writeable = False
 
+_ZEROS: dict[int, np.ndarray] = {}
+
+
+def zeros(n: int) -> np.ndarray:
+    """A read-only zero vector of size n, made once per size (the feed-forward or task vector of nothing)."""
+    z = _ZEROS.get(n)
+    if z is None:
+        z = _ZEROS[n] = np.zeros(n)
+        z.flags.writeable = False
+    return z
+
 
 class Feature(Entity):
     """Base of every feature. A subclass declares its inputs, then calls `_outputs(...)`, and implements
@@ -50,12 +61,9 @@ class Feature(Entity):
         self.errordotIN = self.add_input("errordotIN", types.VECTOR, default=EMPTY,
                                          doc="∂s/∂t not due to q (on a desired feature: ṡ*); default 0")
         self.errordotIN.on_change = self._feedforward_changed
-        self._sel_flags: Any = None
-        self._sel_n = -1
-        self._sel_idx: slice | np.ndarray | None = None
+        self._sel = RowSelection()
         self._ebuf = np.zeros(0)
         self._jbuf = np.zeros((0, 0))
-        self._zeros: dict[int, np.ndarray] = {}
         self._full_n = 0
 
     # -- to be given by subclasses -----------------------------------------------------------------------
@@ -147,13 +155,8 @@ class Feature(Entity):
 
     # -- selection -----------------------------------------------------------------------------------------
     def _rows(self, t: int, n: int) -> slice | np.ndarray | None:
-        """The selected rows among n: None (all), a slice (one contiguous block: a view, no copy) or an
-        index array; cached per flags and n."""
-        flags = self.selec.value  # pulled with the dependencies of every output that asks
-        if flags is not self._sel_flags or n != self._sel_n:  # identity: Flags.__eq__ is slow
-            self._sel_idx = row_selector(flags, n)
-            self._sel_flags, self._sel_n = flags, n
-        return self._sel_idx
+        """The selected rows among n (see `row_selector`)."""
+        return self._sel.rows(self.selec.value, n)  # selec: pulled with the dependencies of every output
 
     # -- outputs -------------------------------------------------------------------------------------------
     def _compute_error(self, t: int) -> np.ndarray:
@@ -190,11 +193,7 @@ class Feature(Entity):
         des = self._des
         ref = des.errordotIN(t) if des is not None else EMPTY
         if own.size == 0 and ref.size == 0:
-            z = self._zeros.get(n)
-            if z is None:
-                z = self._zeros[n] = np.zeros(n)
-                z.flags.writeable = False
-            return z
+            return zeros(n)
         full_n = self._full_n
         ed = np.zeros(full_n)
         for v, sign, who in ((own, 1.0, self), (ref, -1.0, des)):
@@ -227,3 +226,21 @@ def row_selector(flags: Flags, n: int) -> slice | np.ndarray | None:
     if idx[-1] - idx[0] + 1 == len(idx):
         return slice(int(idx[0]), int(idx[-1]) + 1)
     return idx
+
+
+class RowSelection:
+    """`row_selector` of the last flags and size, kept until either changes (flags compared by identity:
+    `Flags.__eq__` is slow, and a new value is a new object), so a tick costs no index computation."""
+
+    __slots__ = ("_flags", "_n", "_idx")
+
+    def __init__(self) -> None:
+        self._flags: Flags | None = None
+        self._n = -1
+        self._idx: slice | np.ndarray | None = None
+
+    def rows(self, flags: Flags, n: int) -> slice | np.ndarray | None:
+        if flags is not self._flags or n != self._n:
+            self._idx = row_selector(flags, n)
+            self._flags, self._n = flags, n
+        return self._idx

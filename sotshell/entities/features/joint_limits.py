@@ -45,12 +45,14 @@ class FeatureJointLimits(Feature):
         self.upperJl = self.add_input("upperJl", types.VECTOR, doc="upper limits (state layout, dyn.upperJl)")
         self.lowerJl = self.add_input("lowerJl", types.VECTOR, doc="lower limits (state layout, dyn.lowerJl)")
         self._e = np.zeros(0)
-        self._J = np.zeros((0, 0))
         self._gain = np.zeros(0)
         self._act = np.zeros(0, dtype=np.intp)
         self._limits_key: tuple = ()
         self._lim: tuple[np.ndarray, np.ndarray, np.ndarray] = (np.zeros(0), np.zeros(0), np.zeros(0, bool))
         self._outputs((self.joint, self.upperJl, self.lowerJl), (self.joint, self.upperJl, self.lowerJl))
+
+    #: The jacobian keeps the active rows that the error found (and overrides `_compute_jacobian` for that).
+    jacobian_uses_error = True
 
     def _limits(self, up: np.ndarray, lo: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Per joint: the lower limit, 2/w and 1 (both 0 where a limit is infinite, so that n = 0 there);
@@ -101,22 +103,9 @@ class FeatureJointLimits(Feature):
         return e[self._act]
 
     def _compute_jacobian(self, t: int) -> np.ndarray:
-        self.error(t)  # the active rows of this time
-        act = self._act
-        n = self._gain.size
-        J = np.zeros((act.size, n))
+        act = self._act  # the active rows of this time: the error is a dependency, computed just before
+        J = np.zeros((act.size, self._gain.size))
         J[np.arange(act.size), act] = self._gain[act]
-        return J
-
-    def _full_jacobian(self, t: int, des: Feature | None) -> np.ndarray:
-        self.error(t)  # the active rows of this time
-        g = self._gain
-        J = self._J
-        if J.shape != (g.size, g.size):
-            J = self._J = np.zeros((g.size, g.size))
-        else:
-            J[:] = 0.0
-        J.ravel()[:: g.size + 1] = g
         return J
 
     @command("setThreshold", Arg("threshold", Double()),

@@ -25,6 +25,12 @@ if TYPE_CHECKING:
     from ...graph.pool import Pool
 
 
+def _relative(f: FeaturePoint6dRelative, oma: np.ndarray, omb: np.ndarray) -> pin.SE3:
+    """bMa = oMb⁻¹·oMa from f's `position` and `positionRef` values (each size-checked, position first)."""
+    a = _se3(oma, f, "position")
+    return _se3(omb, f, "positionRef").actInv(a)
+
+
 class FeaturePoint6dRelative(PoseFeature):
     """e(q) = [p; uθ] of d⁻¹·(oMb⁻¹·oMa)(q); J(q) = [R·νv; Jlog3(R)·νω], ν = Ja − Ad(aMb)·Jb."""
 
@@ -39,23 +45,13 @@ class FeaturePoint6dRelative(PoseFeature):
         self._nu = np.zeros((6, 0))
         self._pose_outputs((self.position, self.positionRef), (self.Jq, self.JqRef))
 
-    def relative_pose(self, t: int) -> pin.SE3:
-        """bMa = oMb⁻¹·oMa from the current inputs."""
-        a = _se3(self.position(t), self, "position")
-        b = _se3(self.positionRef(t), self, "positionRef")
-        return b.actInv(a)
-
     def _current(self, t: int) -> np.ndarray:
-        a = _se3(self.position.value, self, "position")
-        b = _se3(self.positionRef.value, self, "positionRef")
-        self._rel = b.actInv(a)
+        self._rel = _relative(self, self.position.value, self.positionRef.value)
         return self._rel.homogeneous
 
     def _desired_pose(self, t: int, des: Feature) -> pin.SE3:
         assert isinstance(des, FeaturePoint6dRelative)
-        a = _se3(des.position.value, des, "position")
-        b = _se3(des.positionRef.value, des, "positionRef")
-        return b.actInv(a)
+        return _relative(des, des.position.value, des.positionRef.value)
 
     def _desired_key(self, des: Feature) -> tuple[int, ...]:
         assert isinstance(des, FeaturePoint6dRelative)
@@ -85,9 +81,7 @@ class FeaturePoint6dRelative(PoseFeature):
             raise ArgError(f"{self.name}.initSdes: the desired feature must be another "
                            f"FeaturePoint6dRelative")
         t = self.pool.time
-        a = _se3(self.position.refresh(t), self, "position")
-        b = _se3(self.positionRef.refresh(t), self, "positionRef")
-        rel = b.actInv(a).homogeneous
+        rel = _relative(self, self.position.refresh(t), self.positionRef.refresh(t)).homogeneous
         des.position.set_value(rel, t)
         des.positionRef.set_value(np.eye(4), t)
         self.sdes.set_value(des, t)

@@ -50,7 +50,6 @@ class _Binary(Entity):
         raise NotImplementedError
 
 
-
 class _Add(_Binary):
     symbol = "+"
     _ufunc = staticmethod(np.add)
@@ -68,21 +67,26 @@ class _Sub(_Binary):
 
 
 class _Mul(_Binary):
+    """Entry by entry for vectors and doubles (the common path); the matrix product for matrices."""
+
     symbol = "*"
+    _ufunc = staticmethod(np.multiply)
+
+    def _scalar(self, a, b):
+        return a * b
 
     def _compute(self, t: int):
-        a = self.in1(t)
-        b = self.in2(t)
-        if self.value_type == "double":
-            return a * b
-        if self.value_type == "vector":
-            if np.shape(a) != np.shape(b):
-                self._shape_check(a, b)
-            return np.multiply(a, b)
+        if self.value_type in ("double", "vector"):
+            return super()._compute(t)
+        a = self.in1.value  # pulled as dependencies just before
+        b = self.in2.value
         if a.shape[1] != b.shape[0]:
             raise ArgError(f"{self.name}: cannot multiply a {a.shape[0]}x{a.shape[1]} matrix by a "
                            f"{b.shape[0]}x{b.shape[1]} one")
-        return a @ b
+        buf = self._buf
+        if buf is None or buf.shape != (a.shape[0], b.shape[1]):
+            buf = self._buf = np.empty((a.shape[0], b.shape[1]))
+        return np.matmul(a, b, out=buf)
 
 
 def _make(base: type, op: str, tname: str) -> type:

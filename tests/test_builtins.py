@@ -300,3 +300,12 @@ def test_new_interpreters_are_independent():
     a, b = Interpreter(), Interpreter()
     a.execute("new VectorConstant x")
     assert "x" not in b.pool.entities
+
+
+def test_a_refused_squeeze_leaves_both_inputs_as_they_were(it, err):
+    it.execute(GRAPH)
+    e = err("squeeze s.in1 s.in2 s.out")  # s.out into s.in1 would read itself: refused
+    assert "loop" in e.message
+    assert it.pool.signal("s.in1").source.fullname == "a.out"
+    assert it.pool.signal("s.in2").source.fullname == "b.out"
+    np.testing.assert_array_equal(it.value("s.out"), [11, 22, 33])

@@ -427,26 +427,10 @@ class Device(RobotBase):
             raise ArgError(f"{self.name}.stoprecord: nothing is being recorded ({self.name}.record FILE "
                            f"first)")
         self.recorder = None
-        depth = self._release_all()  # the last frames may take seconds: other threads get the pool meanwhile
-        try:
+        with self.pool.unlocked():  # the last frames may take seconds: other threads get the pool meanwhile
             report = r.close()
-        finally:
-            self._reacquire(depth)
         self._record_reports.append(report)
         return report
-
-    def _release_all(self) -> int:
-        lock, depth = self.pool.lock, 0
-        while True:
-            try:
-                lock.release()
-                depth += 1
-            except RuntimeError:
-                return depth
-
-    def _reacquire(self, depth: int) -> None:
-        for _ in range(depth):
-            self.pool.lock.acquire()
 
     @command("viewer", help="Open MuJoCo's interactive viewer on the simulation (needs a display).")
     def open_viewer(self) -> str | None:

@@ -2,11 +2,12 @@
 
 from __future__ import annotations
 
+import contextlib
 import importlib
 import re
 import threading
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from typing import Any
 
 from ..errors import ArgError, did_you_mean
@@ -91,9 +92,10 @@ class Pool:
         self.warn: Callable[[str], None] = lambda text: self.emit("warning: " + text)
         self.matrix_style = "sot"
 
-    def sleep_unlocked(self, seconds: float) -> None:
-        """Wait with the lock released (however deeply this thread holds it), so that a background loop
-        ticks meanwhile."""
+    @contextlib.contextmanager
+    def unlocked(self) -> Iterator[None]:
+        """Release the lock however deeply this thread holds it, and take it back after: a background loop
+        ticks meanwhile (a `sleep`, real-time pacing, a video being finished)."""
         depth = 0
         while True:
             try:
@@ -102,10 +104,14 @@ class Pool:
             except RuntimeError:
                 break
         try:
-            time.sleep(seconds)
+            yield
         finally:
             for _ in range(depth):
                 self.lock.acquire()
+
+    def sleep_unlocked(self, seconds: float) -> None:
+        with self.unlocked():
+            time.sleep(seconds)
 
     def create(self, class_name: str, name: str) -> Entity:
         if name in self.entities:

@@ -338,3 +338,14 @@ def test_plot_of_a_directory_without_a_walk(tmp_path, capsys):
     assert "no trace directory" in capsys.readouterr().err
     assert main([str(tmp_path)]) == 1
     assert "no CoM trace" in capsys.readouterr().err
+
+
+def test_the_generator_runs_at_the_robots_period():
+    """Made after `OpenHRP.timestep 0.01`, one engine step per tick is 10 ms; a period changed afterwards is
+    refused at initState with a clear message rather than walking at the wrong speed."""
+    it = Interpreter()
+    it.execute("new RobotSimu OpenHRP\nOpenHRP.timestep 0.01\nnew PatternGenerator pg")
+    assert it.pool.entities["pg"].engine.dt == 0.01
+    it.execute("pg.initState\nOpenHRP.timestep 0.005")
+    with pytest.raises(SotError, match="ticks every 0.005 s but pg was made for 0.01 s"):
+        it.execute("pg.initState")

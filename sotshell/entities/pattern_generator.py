@@ -38,14 +38,12 @@ from ..graph.commands import Literal
 from ..language import literals as lit
 from ..walking import WalkingPatternGenerator
 from .dynamic import robot_of
+from .robot_simu import control_period
 
 if TYPE_CHECKING:
     from ..graph.pool import Pool
     from ..language.parser import Token
     from ..robot.model import RobotModel
-
-#: Control period of the devices (5 ms, paper and Device spec).
-DT = 0.005
 
 STEPSEQ_HELP = """\
 :stepseq x0 y0 th0  x1 y1 th1 ...   (metres, metres, degrees; the jrl-walkgen convention)
@@ -187,8 +185,9 @@ class PatternGenerator(Entity):
         # Step limits from the robot's size: Talos (base 1.02 m) steps up to 0.4 m from side by side, a
         # smaller robot proportionally less; the feet keep a centimetre between their soles sideways.
         scale = float(self.robot.reference_q[2]) / 1.02
+        # one engine step per tick: at the robot entity's period (create the robot, and set its timestep, first)
         self.engine = WalkingPatternGenerator(
-            DT, single_support=0.8, double_support=0.2, step_height=0.05,
+            control_period(pool), single_support=0.8, double_support=0.2, step_height=0.05,
             max_step_length=round(0.4 * scale, 3), min_foot_distance=round(desc.feet.sole_size[1] + 0.01, 3))
         self._legs = _LegsIK(self.robot)
         self._mdata = self.robot.model.createData()
@@ -334,6 +333,10 @@ class PatternGenerator(Entity):
     @command("initState", help="Start from the robot now: feet and CoM from the plugged inputs, else the "
              "reference posture; the references become these values.")
     def init_state(self) -> None:
+        period = control_period(self.pool)
+        if abs(period - self.engine.dt) > 1e-12:
+            raise ArgError(f"{self.name}.initState: the robot ticks every {period:g} s but {self.name} was made for "
+                           f"{self.engine.dt:g} s; set the robot's timestep before creating {self.name}")
         t = self.pool.time
         self._advance(t)
         if self.engine.in_process:

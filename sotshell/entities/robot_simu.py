@@ -35,6 +35,12 @@ if TYPE_CHECKING:
     from ..robot.model import RobotModel
 
 DEFAULT_DT = 0.005
+
+
+def control_period(pool: Pool) -> float:
+    """The period of the robot entity's ticks (s): entities that integrate over time (the pattern generator,
+    the stabilizer) read it rather than assume 5 ms."""
+    return float(pool.settings.get("period", DEFAULT_DT))
 _PERIODIC = ("addSignal", "addCmd", "rmSignal", "rmCmd", "clear", "print")
 
 
@@ -229,6 +235,15 @@ class RobotBase(Entity):
 
     def _sleep_unlocked(self, seconds: float) -> None:
         self.pool.sleep_unlocked(seconds)
+
+    @property
+    def dt(self) -> float:
+        return self._dt
+
+    @dt.setter
+    def dt(self, value: float) -> None:
+        self._dt = value
+        self.pool.settings["period"] = value  # see control_period()
 
     @command("timestep", Arg("dt", Double(), default=None),
              help="The control period in seconds (default 0.005); no argument: show it.")

@@ -27,7 +27,8 @@ preview model does not fit). The correction Δ (horizontal, added to `comref`) f
 * comrefcorrectedvel = comrefvel + Δ̇, so the CoM task feeds the correction forward as well.
 
 `stab.stop` makes the output equal to the reference (the open-loop walk); `stab.start` closes the loop again.
-The output is computed once per tick (dt 5 ms; a gap in time is integrated as one longer step).
+The output is computed once per tick (dt: the robot's period, 5 ms by default; a gap in time is integrated
+as one longer step).
 """
 
 from __future__ import annotations
@@ -40,11 +41,11 @@ import numpy as np
 from ..errors import ArgError
 from ..graph import Entity, command, types
 from ..graph.signal import Input
+from .robot_simu import control_period
 
 if TYPE_CHECKING:
     from ..graph.pool import Pool
 
-DT = 0.005
 GRAVITY = 9.81
 _EMPTY = np.zeros(0)
 _EMPTY.flags.writeable = False
@@ -157,7 +158,7 @@ class Stabilizer(Entity):
     def _update(self, t: int) -> None:
         if self._t is not None and t <= self._t:
             return
-        dt = DT * (1 if self._t is None else t - self._t)
+        dt = control_period(self.pool) * (1 if self._t is None else t - self._t)
         first = self._t is None
         self._t = t
         c_ref = _point(self.comref, t)

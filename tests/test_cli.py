@@ -29,7 +29,7 @@ def test_check_passes_on_good_files_without_importing_robotics(tmp_path):
     f = tmp_path / "ok.sot"
     f.write_text("new Dynamic dyn\ndyn.createOpPoint rleg 6\n")
     code = (f"import sys; from sotshell.shell.cli import main; rc = main(['--check', {str(f)!r}]); "
-            "assert 'pinocchio' not in sys.modules and 'mujoco' not in sys.modules, 'heavy import'; sys.exit(rc)")
+            "heavy = {'pinocchio', 'mujoco', 'numpy'} & set(sys.modules); assert not heavy, heavy; sys.exit(rc)")
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
 

@@ -14,7 +14,7 @@ from lark import Lark, Token as LarkToken, Transformer
 from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken
 
 from ..errors import ArgError, Loc, SotError
-from .literals import matrix_entries, vector_entries
+from .numbers import matrix_entries, vector_entries
 
 
 def grammar_path() -> Path:

@@ -369,3 +369,56 @@ def test_selector_reset_and_replace_remove_old_signals_and_their_plugs(it):
     it.execute("sel.reset 4 1")
     assert sorted(it.pool.entities["sel"].signals) == ["selec"]
     assert "types available" in it.execute("sel.typeList")
+
+
+# -- Add, Substract, Multiply ------------------------------------------------------------------------------
+
+def _binary(it, cls, a, b):
+    it.execute(f"new {cls} op\nset op.in1 {a}\nset op.in2 {b}")
+    return it.value("op.out")
+
+
+@pytest.mark.parametrize("cls,a,b,expected", [
+    ("Add<vector>", "[3](1,2,3)", "[3](10,20,30)", [11, 22, 33]),
+    ("Substract<vector>", "[3](1,2,3)", "[3](10,20,30)", [-9, -18, -27]),
+    ("Multiply<vector>", "[3](1,2,3)", "[3](10,20,30)", [10, 40, 90]),
+    ("Add<double>", "1.5", "2", 3.5),
+    ("Substract<double>", "1.5", "2", -0.5),
+    ("Multiply<double>", "1.5", "2", 3.0),
+])
+def test_binary_operators(it, cls, a, b, expected):
+    np.testing.assert_allclose(_binary(it, cls, a, b), expected)
+
+
+def test_matrix_products_and_their_buffer(it):
+    a = np.arange(6.0).reshape(2, 3)
+    b = np.arange(12.0).reshape(3, 4) / 3
+    lit = format_matrix
+    np.testing.assert_allclose(_binary(it, "Multiply<matrix>", lit(a), lit(b)), a @ b)
+    first = it.value("op.out")
+    it.execute(f"set op.in1 {lit(2 * a)}")
+    np.testing.assert_allclose(it.value("op.out"), 2 * a @ b)
+    np.testing.assert_allclose(first, a @ b)  # a value read through the API is a copy, not the buffer
+    with pytest.raises(SotError, match="cannot multiply a 2x3 matrix by a 2x3"):
+        it.execute(f"set op.in2 {lit(a)}\nop.out")
+
+
+def test_multiply_homogeneous_and_a_point(it):
+    m1, m2 = pin.SE3.Random(), pin.SE3.Random()
+
+    def lit(m: pin.SE3) -> str:
+        return format_matrix(m.homogeneous)
+
+    np.testing.assert_allclose(_binary(it, "Multiply<matrixHomo>", lit(m1), lit(m2)), (m1 * m2).homogeneous,
+                               atol=1e-12)
+    it.execute(f"new Multiply<vector,matrixHomo> pt\nset pt.in1 [3](0.1,0.2,0.3)\nset pt.in2 {lit(m1)}")
+    np.testing.assert_allclose(it.value("pt.out"), m1.act(np.array([0.1, 0.2, 0.3])), atol=1e-12)
+    with pytest.raises(SotError, match="must be a 3-D point"):
+        it.execute("set pt.in1 [2](1,2)\npt.out")
+
+
+def test_vector_size_mismatch_is_located(it):
+    with pytest.raises(SotError) as info:
+        it.execute("new Add<vector> add\nset add.in1 [3](1,2,3)\nset add.in2 [2](1,2)\nadd.out", "ops.sot")
+    assert (info.value.line, info.value.column) == (4, 1)
+    assert "in1 has shape (3,) but in2 has (2,)" in info.value.message

@@ -309,3 +309,16 @@ def test_a_refused_squeeze_leaves_both_inputs_as_they_were(it, err):
     assert it.pool.signal("s.in1").source.fullname == "a.out"
     assert it.pool.signal("s.in2").source.fullname == "b.out"
     np.testing.assert_array_equal(it.value("s.out"), [11, 22, 33])
+
+
+def test_load_plugin_from_an_entry_point(it, tmp_path, monkeypatch):
+    """A plugin installed by another distribution, named by its entry point in the group sotshell.plugins."""
+    (tmp_path / "fakeplug_mod.py").write_text((DATA / "myplugin.py").read_text())
+    info = tmp_path / "fakeplug-1.0.dist-info"
+    info.mkdir()
+    (info / "METADATA").write_text("Metadata-Version: 2.1\nName: fakeplug\nVersion: 1.0\n")
+    (info / "entry_points.txt").write_text("[sotshell.plugins]\nfakeplug = fakeplug_mod\n")
+    monkeypatch.syspath_prepend(str(tmp_path))
+    assert "Doubler" in it.execute("loadPlugin fakeplug")
+    it.execute("new Doubler d")
+    assert it.pool.entities["d"].class_name == "Doubler"

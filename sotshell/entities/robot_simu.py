@@ -129,6 +129,8 @@ class RobotBase(Entity):
     def __init__(self, name: str, pool: Pool) -> None:
         super().__init__(name, pool)
         self.dt = DEFAULT_DT
+        self._q: np.ndarray | None = None  # the Pinocchio configuration of `_q_of`, the state published last
+        self._q_of: np.ndarray | None = None
         self.realtime = False
         self.robot: RobotModel | None = self._load_robot()
         self.control = self.add_input("control", types.VECTOR, doc="q̇ (size nv), e.g. from sot.control")
@@ -162,9 +164,14 @@ class RobotBase(Entity):
             return state + control * dt
         import pinocchio as pin
 
-        q = robot.state_to_q(state)
+        # The configuration of the state published last is kept (that state is read-only, so it cannot have
+        # changed): no roll-pitch-yaw -> quaternion conversion per tick.
+        q = self._q if state is self._q_of else robot.state_to_q(state)
         q = pin.integrate(robot.model, q, control * dt)
-        return robot.q_to_state(q)
+        new = robot.q_to_state(q)
+        new.flags.writeable = False
+        self._q, self._q_of = q, new
+        return new
 
     def advance(self, t: int, control: np.ndarray) -> None:
         """One period: integrate the control and publish the new state at time t."""

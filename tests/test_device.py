@@ -450,3 +450,19 @@ def test_progress_bar_only_on_a_terminal():
         for i in range(50):
             bar.update(i + 1)
     assert bar._progress is None
+
+
+def test_measurements_after_a_tick_are_those_of_its_physics():
+    """robotState read after a tick is the simulator after that tick's physics, even when the control read it
+    earlier in the same tick (a stabilizer does): the value does not depend on who pulls it first."""
+    it = Interpreter()
+    it.execute("new Device OpenHRP\nnew Dynamic dynMeasured\nplug OpenHRP.robotState dynMeasured.position\n"
+               "new FeatureGeneric f\nplug dynMeasured.com f.errorIN\nplug dynMeasured.Jcom f.jacobianIN\n"
+               "new Task t\nt.add f\nset t.controlGain 0\nnew SOT sot\nsot.push t\nplug sot.control OpenHRP.control")
+    dev = it.pool.entities["OpenHRP"]
+    dev.sim.push("chest", np.array([0.0, 300.0, 0.0]), 0.05)  # something moves during every tick
+    for _ in range(5):
+        it.execute("OpenHRP.inc")
+        q_now = dev.robot.q_to_state(dev.sim.measured_q())
+        pulled = it.pool.signal("OpenHRP.robotState")(it.pool.time)  # as an entity's after_tick reads it
+        np.testing.assert_allclose(pulled, q_now, atol=1e-12)

@@ -143,6 +143,7 @@ class Device(RobotBase):
                                         (self.state,), doc="base orientation (IMU; 3x3, world from base)")
         self.zmp = self.add_output("zmp", types.VECTOR, lambda t: self.sim.zmp(), (self.state,),
                                    doc="measured ZMP on the floor (from the ankle force sensors)")
+        self._measured = [self.signals[n] for n in ("robotState", "velocity", "attitude", "zmp", *_WRENCHES)]
 
         if pool.settings.get("record"):  # --record: a video that cannot be made is a warning, not a failure
             try:
@@ -166,9 +167,8 @@ class Device(RobotBase):
         return wrench
 
     def _measurements_changed(self) -> None:
-        """The simulator was moved outside a tick (`set`): the next pull reads it again."""
-        for name in ("robotState", "velocity", "attitude", "zmp", *_WRENCHES):
-            s = self.signals[name]
+        """The simulator moved (a tick's physics, `set`): the next pull reads it again."""
+        for s in self._measured:
             s.invalidate()
             s.time = -1
 
@@ -234,6 +234,9 @@ class Device(RobotBase):
         t0 = _time.perf_counter()
         sim.step_tick()
         self.physics_s += _time.perf_counter() - t0
+        # The measurements are now those after this tick's physics, whoever pulled them earlier in the tick
+        # (the control reads the latest ones, those of the tick before): the next pull reads the simulator again.
+        self._measurements_changed()
         h = sim.base_height()
         if h < self.base_height_min:
             self.base_height_min = h

@@ -31,6 +31,7 @@ from ..graph import Arg, Entity, command, types
 from ..graph.commands import Bool, Choice, Word
 from ..graph.signal import Output
 from ..robot.model import RobotModel, load_robot
+from .checks import check_size
 
 if TYPE_CHECKING:
     from ..graph.pool import Pool
@@ -63,9 +64,7 @@ class _Size:
         self.n, self.who, self.empty_ok = n, who, empty_ok
 
     def __call__(self, v: np.ndarray) -> np.ndarray:
-        if v.shape != (self.n,) and not (self.empty_ok and v.size == 0):
-            raise ArgError(f"{self.who} must be a vector of size {self.n}, got one of size {v.size}")
-        return v
+        return check_size(v, self.n, self.who, self.empty_ok)
 
 
 class Dynamic(Entity):

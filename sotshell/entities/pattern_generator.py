@@ -37,6 +37,7 @@ from ..graph import Arg, Entity, command, types
 from ..graph.commands import Literal
 from ..language import literals as lit
 from ..walking import WalkingPatternGenerator
+from .checks import check_size
 from .dynamic import robot_of
 from .robot_simu import control_period
 
@@ -279,8 +280,8 @@ class PatternGenerator(Entity):
         com = self.legscom(t)
         if com.size == 0:
             com = e.com
-        elif com.shape != (3,):
-            raise ArgError(f"{self.name}.legscom must be a vector of size 3, got one of size {com.size}")
+        else:
+            check_size(com, 3, f"{self.name}.legscom")
         return self._legs.solve(e.left_foot, e.right_foot, com, e.waist_attitude).copy()
 
     # -- commands ----------------------------------------------------------------------------------------------
@@ -351,8 +352,7 @@ class PatternGenerator(Entity):
         q = np.array(self.robot.reference_q)
         if all(plugged):
             left, right, com = (np.asarray(s.refresh(t), dtype=float) for s in ins)
-            if com.shape != (3,):
-                raise ArgError(f"{self.name}.comcurrent must be a vector of size 3, got one of size {com.size}")
+            check_size(com, 3, f"{self.name}.comcurrent")
         else:
             m, d = self.robot.model, self._mdata
             pin.framesForwardKinematics(m, d, q)

@@ -41,6 +41,7 @@ import numpy as np
 from ..errors import ArgError
 from ..graph import Entity, command, types
 from ..graph.signal import Input
+from .checks import check_size
 from .robot_simu import control_period
 
 if TYPE_CHECKING:
@@ -81,10 +82,7 @@ def tilt_of(attitude: np.ndarray) -> tuple[float, float]:
 
 def _point(sig: Input, t: int, empty_ok: bool = False) -> np.ndarray:
     """The value of a 3-D point or velocity input at t (empty when `empty_ok`: not given), size checked."""
-    v = sig(t)
-    if v.shape != (3,) and not (empty_ok and v.size == 0):
-        raise ArgError(f"{sig.fullname} must be a vector of size 3, got one of size {v.size}")
-    return v
+    return check_size(sig(t), 3, sig.fullname, empty_ok)
 
 
 class Stabilizer(Entity):

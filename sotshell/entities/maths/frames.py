@@ -19,6 +19,7 @@ import pinocchio as pin
 from ...errors import ArgError
 from ...graph import Entity, types
 from ...graph.types import SignalType
+from ..checks import check_size
 
 if TYPE_CHECKING:
     from ...graph.pool import Pool
@@ -36,13 +37,6 @@ def check_rotation(r: np.ndarray, who: str) -> np.ndarray:
     if np.abs(r @ r.T - _I3).max() > _TOL or np.linalg.det(r) < 0:
         raise ArgError(f"{who} is not a rotation matrix (it must be orthonormal with determinant 1)")
     return r
-
-
-def check_size(v: np.ndarray, n: int, who: str) -> np.ndarray:
-    """`v` if it has `n` entries, else an ArgError that says what was expected and what came."""
-    if v.shape != (n,):
-        raise ArgError(f"{who} must be a vector of size {n}, got one of size {v.shape[0]}")
-    return v
 
 
 class _Check:

@@ -132,6 +132,12 @@ class Workload:
         return self.sized(self.quick_steps, self.quick_warmup)
 
 
+# Both workloads hold both feet where they are, 6-D, at the top of the stack.
+FEET_HELD = (
+    TaskSpec("left_foot", "frame6d", "left_foot", level=0, weight=1.0, tolerance=1e-3, rot_tolerance=2e-3),
+    TaskSpec("right_foot", "frame6d", "right_foot", level=0, weight=1.0, tolerance=1e-3, rot_tolerance=2e-3),
+)
+
 TALOS_PAPER_STACK = Workload(
     name="talos-paper-stack",
     robot="talos",
@@ -142,12 +148,7 @@ TALOS_PAPER_STACK = Workload(
     description="Talos, 200 Hz: feet 6-D > CoM (4 cm sway, 0.5 Hz) > left hand (5 cm circle, 0.8 Hz) "
     "> posture",
     tasks=(
-        TaskSpec(
-            "left_foot", "frame6d", "left_foot", level=0, weight=1.0, tolerance=1e-3, rot_tolerance=2e-3
-        ),
-        TaskSpec(
-            "right_foot", "frame6d", "right_foot", level=0, weight=1.0, tolerance=1e-3, rot_tolerance=2e-3
-        ),
+        *FEET_HELD,
         TaskSpec(
             "com",
             "com",
@@ -180,12 +181,7 @@ G1_8_TASKS = Workload(
     description="Unitree G1, 500 Hz, joint limits: feet > CoM (6 cm squat, 0.5 Hz) + pelvis > hands "
     "(right: 4 cm circle, 0.8 Hz) + torso > posture",
     tasks=(
-        TaskSpec(
-            "left_foot", "frame6d", "left_foot", level=0, weight=1.0, tolerance=1e-3, rot_tolerance=2e-3
-        ),
-        TaskSpec(
-            "right_foot", "frame6d", "right_foot", level=0, weight=1.0, tolerance=1e-3, rot_tolerance=2e-3
-        ),
+        *FEET_HELD,
         TaskSpec(
             "com",
             "com",

@@ -51,10 +51,12 @@ R_ii^T has the inverse R_ii^T + lambda^2 R_ii^{-1}, so all head levels make one 
 
     (R^T + lambda^2 blockdiag(R_ii)^{-1}) y_head = edot_head      (one triangular inverse, one LU).
 
-The first level that does not fit (usually the posture) lives in the r = n - K coordinates left:
-with B^T = (J Q)[:, K:] its damped least squares (B B^T + lambda^2 I) y_r = B (edot - J qdot_head)
-is one Cholesky; the null space is then empty and the levels below are skipped (they cannot act).
-Finally qdot = q0 + Q [y_head; y_r], one application of the reflectors.
+The first level that does not fit (usually the posture) lives in the r = n - K coordinates left.
+One application of the reflectors to [[y_head, 0], [0, I_r]] gives both qdot_head = Q [y_head; 0]
+and the null-space basis Z = Q [0; I_r] (n x (r + 1): cheaper than applying Q to the level's m x n
+Jacobian from the right). With B^T = J Z its damped least squares
+(B B^T + lambda^2 I) y_r = B (edot - J qdot_head) is one Cholesky; the null space is then empty and
+the levels below are skipped (they cannot act). Finally qdot = q0 + qdot_head + Z y_r.
 
 Every rank decision of the fast path is *certified*: sigma_min(R_ii) >= 1 / ||R_ii^{-1}||_F (the
 inverse is at hand) must exceed FAST_MARGIN x the level's threshold, and for the last level
@@ -151,6 +153,8 @@ class _Plan:
         "x_rows",
         "lam_x",
         "eye",
+        "basis",
+        "work",
         "ranks",
         "nullity",
     )
@@ -194,12 +198,18 @@ class _Plan:
         self.x_rows = 0
         self.lam_x = 0.0
         self.eye = np.empty((0, 0))
+        self.basis = self.work = np.empty((0, 0))
         self.nullity = r
         if nhead < len(nonempty) and r > 0:
             self.x = nonempty[nhead]
             self.x_rows = rows[self.x]
             self.lam_x = lams[self.x]
             self.eye = np.asfortranarray(np.eye(r) * (self.lam_x * self.lam_x))
+            if K:
+                # [e_K+1 .. e_n] after a zero column: Q applied to it gives [0, Z], Z the null-space basis
+                self.basis = np.zeros((n, r + 1), order="F")
+                self.basis[K:, 1:] = np.eye(r)
+                self.work = np.empty((n, r + 1), order="F")
             ranks[self.x] = r
             self.nullity = 0
         self.ranks = tuple(ranks)
@@ -211,8 +221,8 @@ class HierarchySolver:
     Create one per controller and call :meth:`solve` every tick; it is not thread-safe (the
     workspace is shared between calls). After a solve, ``ranks`` (rank used per level, in the
     order given, 0 for skipped or empty levels), ``nullity`` (dimension of the null space left
-    by the whole stack), ``path`` ("fast" or "robust") and ``lapack_calls`` (LAPACK and BLAS
-    calls made) describe it.
+    by the whole stack), ``path`` ("fast" or "robust") and ``lapack_calls`` (calls of scipy's
+    LAPACK and BLAS wrappers; numpy's products are not counted) describe it.
     """
 
     def __init__(self, n: int, rtol: float = RTOL, drop: float = DROP) -> None:
@@ -381,18 +391,25 @@ class HierarchySolver:
             if info != 0:
                 raise _Decline
         if p.x >= 0:
-            # The first level that does not fit: damped least squares in the r coordinates left,
-            # with C = J_x Q (m x n): C[:, :K] y is J_x qdot_head and B^T = C[:, K:] is J_x Z.
+            # The first level that does not fit: damped least squares in the r coordinates left. One
+            # application of the reflectors to [[y, 0], [0, I_r]] gives qdot_head = Q [y; 0] and the
+            # null-space basis Z = Q [0; I_r]; then B^T = J_x Z and b = edot_x - J_x qdot_head.
             m = p.x_rows
             lam = p.lam_x
             b = ebuf[K : K + m]
+            jx = jbuf[K : K + m]
             if K:
-                c, _, info = _dormqr("R", "N", qr, tau, jbuf[K : K + m], m)
-                b = _dgemv(-1.0, c[:, :K], y, 1.0, b)
-                bt = c[:, K:]
+                w = p.work
+                w[...] = p.basis
+                w[:K, 0] = y
+                w, _, info = _dormqr("L", "N", qr, tau, w, p.basis.shape[1], overwrite_c=1)
+                qh = w[:, 0]
+                z = w[:, 1:]
+                bt = np.dot(jx, z)
+                b = _dgemv(-1.0, jx, qh, 1.0, b)
                 calls += 2
             else:
-                bt = jbuf[:m]
+                bt = jx
             # G = B B^T + lambda^2 I (upper triangle; the lower one stays 0) in one syrk on lambda^2 I
             g = _dsyrk(1.0, bt, beta=1.0, c=p.eye, trans=1)
             yr = np.dot(b, bt, out=v[K:])  # the right-hand side B b, solved in place in v
@@ -405,13 +422,14 @@ class HierarchySolver:
             sthr = FAST_MARGIN * max(lim, self.drop * lam)
             if not (lmin >= GRAM_RCOND * trace and lmin >= 2.0 * lam * lam + sthr * sthr):
                 raise _Decline(self._resume_state(p, qr, tau, y, K, p.x, calls))
-            v[K:] = yr  # (a no-op copy onto itself when the wrapper solved in place)
             if K:
-                v[:K] = y
+                qd = _dgemv(1.0, z, yr, 1.0, qh)  # qdot = qdot_head + Z y_r
+                calls += 1
+            else:
+                qd = yr.copy()
         elif K:
             v[:K] = y
             v[K:] = 0.0
-        if K:
             qd, _, info = _dormqr("L", "N", qr, tau, v, 1)
             calls += 1
         else:

@@ -215,6 +215,35 @@ set f.selec 000111
     np.testing.assert_allclose(J, Jw[:3], atol=1e-12)
 
 
+@pytest.mark.parametrize("frame", ["desired", "current"])
+@pytest.mark.parametrize("selec", ["000111", "111000", "100101", "111111"])
+@pytest.mark.parametrize("cls", ["FeaturePoint6d", "FeaturePoint6dRelative"])
+def test_pose_selected_rows_are_those_of_the_full_feature(it, robot, cls, frame, selec):
+    """A position or orientation block is computed on its own (3 rows): same values as the full feature."""
+    rel = cls == "FeaturePoint6dRelative"
+    for name in ("f", "full"):
+        it.execute(f"new {cls} {name}\nplug dyn.lh {name}.position\nplug dyn.Jlh {name}.Jq\n{name}.frame {frame}")
+        if rel:
+            it.execute(f"plug dyn.rh {name}.positionRef\nplug dyn.Jrh {name}.JqRef")
+    ref = pin.SE3(pin.rpy.rpyToMatrix(0.3, -0.2, 0.9), np.array([0.4, 0.2, 1.0]))
+    if rel:
+        it.execute("new FeaturePoint6dRelative fdes\nset f.sdes fdes\nset full.sdes fdes")
+        it.pool.signal("fdes.position").set_value(ref.homogeneous, 0)
+        it.pool.signal("fdes.positionRef").set_value(np.eye(4), 0)
+    else:
+        for name in ("f", "full"):
+            it.pool.signal(f"{name}.reference").set_value(ref.homogeneous, 0)
+    it.execute(f"set f.selec {selec}")
+    rows = [i for i in range(6) if selec[5 - i] == "1"]
+    for seed in (6, 7):
+        q = random_q(robot, seed)
+        e, J = check_jacobian(it, robot, "f", q)
+        put(it, robot, q)
+        np.testing.assert_allclose(e, it.value("full.error")[rows], atol=1e-12)
+        np.testing.assert_allclose(J, it.value("full.jacobian")[rows], atol=1e-12)
+        assert it.value("f.dim") == len(rows)
+
+
 # -- FeaturePoint6dRelative --------------------------------------------------------------------------------
 
 @pytest.mark.parametrize("frame", ["desired", "current"])
@@ -322,6 +351,10 @@ fjl.setThreshold 0.1
     assert J[cols.index(6), 6] == pytest.approx(2 / w[0])
     it.execute("fjl.actuate")
     assert it.value("fjl.dim") == e.size
+    it.execute("set fjl.selec #7:")  # the joint near its upper limit (row 6) left out: not active
+    e7, J7 = it.value("fjl.error"), it.value("fjl.jacobian")
+    assert e7.size == e.size - 1 and not J7[:, 6].any() and J7[:, 9].any()
+    it.execute("fjl.actuate")
     mid = np.array(robot.reference_q)
     mid[7:] = lo + 0.5 * w  # every joint in the middle of its range: no row at all
     plug_state(mid)

@@ -125,6 +125,29 @@ def test_task_commands_check_their_arguments(it):
     assert it.value("taskCom.dim") == 6
 
 
+def test_task_features_of_different_widths_and_sizes(it):
+    """A task's stacked buffers follow its features' sizes; jacobians of different widths are refused."""
+    it.execute("""
+new FeatureGeneric fa
+set fa.errorIN [2](1,2)
+set fa.jacobianIN [2,3]((1,0,0),(0,1,0))
+new FeatureGeneric fb
+set fb.errorIN [1](3)
+set fb.jacobianIN [1,3]((0,0,1))
+new Task t
+t.add fa
+t.add fb
+""")
+    np.testing.assert_allclose(it.value("t.task"), [-1, -2, -3])
+    np.testing.assert_allclose(it.value("t.jacobian"), np.eye(3))
+    it.execute("set fb.errorIN [2](3,4)\nset fb.jacobianIN [2,3]((0,0,1),(1,1,1))")  # sizes change
+    np.testing.assert_allclose(it.value("t.task"), [-1, -2, -3, -4])
+    assert it.value("t.jacobian").shape == (4, 3)
+    it.execute("set fb.jacobianIN [2,2]((0,1),(1,1))")
+    with pytest.raises(SotError, match="different widths: fa 3 columns, fb 2"):
+        it.value("t.jacobian")
+
+
 def test_gain_adaptive(it):
     it.execute("""
 new GainAdaptive gain

@@ -20,7 +20,7 @@ from ..errors import ArgError
 from ..graph import Arg, Entity, command, types
 from ..graph.commands import EntityArg, Text
 from ..language.literals import Flags, parse_flags
-from .features.base import Feature, RowSelection
+from .features.base import Feature, RowSelection, zeros
 
 if TYPE_CHECKING:
     from ..graph.pool import Pool
@@ -103,21 +103,20 @@ class Task(Entity):
 
     # -- outputs -------------------------------------------------------------------------------------------
     def _stack_vectors(self, parts: list[np.ndarray], buf_name: str) -> np.ndarray:
-        if len(parts) == 1:
-            return parts[0]
-        n = sum(p.shape[0] for p in parts)
+        if len(parts) <= 1:
+            return parts[0] if parts else zeros(0)
         buf = getattr(self, buf_name)
-        if buf.shape[0] != n:
-            buf = np.empty(n)
+        try:
+            return np.concatenate(parts, out=buf)
+        except ValueError:  # the features' sizes changed (the buffer is resized) or a part is not a vector
+            buf = np.empty(sum(p.shape[0] for p in parts))
             setattr(self, buf_name, buf)
-        if n:
-            np.concatenate(parts, out=buf)
-        return buf
+            return np.concatenate(parts, out=buf)
 
     def _stacked_error(self, t: int, buf_name: str) -> np.ndarray:
         fs = self.features
         e = fs[0].error.value if len(fs) == 1 else self._stack_vectors([f.error.value for f in fs], buf_name)
-        idx = self._rows(t, e.shape[0])
+        idx = self._sel.rows(self.controlSelec.value, e.shape[0])  # controlSelec: a dependency, pulled
         return e if idx is None else e[idx]
 
     def _compute_error(self, t: int) -> np.ndarray:
@@ -130,25 +129,28 @@ class Task(Entity):
 
     def _compute_jacobian(self, t: int) -> np.ndarray:
         fs = self.features
-        if not fs:
-            return np.zeros((0, 0))
         if len(fs) == 1:
             J = fs[0].jacobian.value
+        elif not fs:
+            return np.zeros((0, 0))
         else:
             parts = [f.jacobian.value for f in fs]
-            cols = parts[0].shape[1]
-            n = 0
-            for f, j in zip(fs, parts):
-                if j.shape[1] != cols:
-                    raise ArgError(f"{self.name}: the jacobians of its features have different widths: "
-                                   f"{fs[0].name} {cols} columns, {f.name} {j.shape[1]}")
-                n += j.shape[0]
-            J = self._jbuf
-            if J.shape != (n, cols):
-                J = self._jbuf = np.empty((n, cols))
-            np.concatenate(parts, axis=0, out=J)
-        idx = self._rows(t, J.shape[0])
+            try:
+                J = np.concatenate(parts, axis=0, out=self._jbuf)
+            except ValueError:  # sizes changed: check the widths, then a new buffer
+                J = self._jbuf = self._new_jacobian_buffer(parts)
+                np.concatenate(parts, axis=0, out=J)
+        idx = self._sel.rows(self.controlSelec.value, J.shape[0])
         return J if idx is None else J[idx]
+
+    def _new_jacobian_buffer(self, parts: list[np.ndarray]) -> np.ndarray:
+        fs = self.features
+        cols = parts[0].shape[1]
+        for f, j in zip(fs, parts):
+            if j.ndim != 2 or j.shape[1] != cols:
+                raise ArgError(f"{self.name}: the jacobians of its features have different widths: "
+                               f"{fs[0].name} {cols} columns, {f.name} {j.shape[1] if j.ndim == 2 else 1}")
+        return np.empty((sum(j.shape[0] for j in parts), cols))
 
     def check_rows(self, t: int) -> None:
         """Raise an ArgError naming the feature whose error and jacobian sizes differ."""
@@ -161,11 +163,10 @@ class Task(Entity):
     def _compute_task(self, t: int) -> np.ndarray:
         """ė* = −λ·e − ∂e/∂t, from the features' errors (stacked here, not through `error`)."""
         e = self._stacked_error(t, "_sbuf")
-        lam = self.controlGain.value
         buf = self._tbuf
         if buf.shape != e.shape:
             buf = self._tbuf = np.empty(e.shape)
-        np.multiply(e, -lam, out=buf)
+        np.multiply(e, -self.controlGain.value, out=buf)
         if self._feedforward:
             ed = self.errorTimeDerivative.value
             if ed.shape != e.shape:

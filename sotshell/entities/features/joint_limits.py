@@ -26,7 +26,7 @@ from ...errors import ArgError
 from ...graph import Arg, command, types
 from ...graph.commands import Double
 from ...language.literals import parse_flags
-from .base import Feature
+from .base import Feature, zeros
 
 if TYPE_CHECKING:
     from ...graph.pool import Pool
@@ -44,68 +44,77 @@ class FeatureJointLimits(Feature):
         self.joint = self.add_input("joint", types.VECTOR, doc="the state q (size nv)")
         self.upperJl = self.add_input("upperJl", types.VECTOR, doc="upper limits (state layout, dyn.upperJl)")
         self.lowerJl = self.add_input("lowerJl", types.VECTOR, doc="lower limits (state layout, dyn.lowerJl)")
-        self._e = np.zeros(0)
-        self._gain = np.zeros(0)
+        self._n = np.zeros(0)
+        self._abs = np.zeros(0)
+        self._mask = np.zeros(0, dtype=bool)
         self._act = np.zeros(0, dtype=np.intp)
-        self._limits_key: tuple = ()
-        self._lim: tuple[np.ndarray, np.ndarray, np.ndarray] = (np.zeros(0), np.zeros(0), np.zeros(0, bool))
+        self._none = np.zeros((0, 0))  # the jacobian when no joint is near a limit
+        self._key: tuple = ()
+        self._prep: tuple[np.ndarray, ...] = (np.zeros(0),) * 4
         self._outputs((self.joint, self.upperJl, self.lowerJl), (self.joint, self.upperJl, self.lowerJl))
 
     #: The jacobian keeps the active rows that the error found (and overrides `_compute_jacobian` for that).
     jacobian_uses_error = True
 
-    def _limits(self, up: np.ndarray, lo: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Per joint: the lower limit, 2/w and 1 (both 0 where a limit is infinite, so that n = 0 there);
-        recomputed only when the limits change (they are constants of the robot)."""
-        key = (self.upperJl.version, self.lowerJl.version, up.shape)
-        if key != self._limits_key:
+    def _prepared(self, t: int, up: np.ndarray, lo: np.ndarray) -> tuple[np.ndarray, ...]:
+        """Per joint: g = 2/w and c = g·l + 1 (both 0 where a limit is infinite, so that n = g·q − c = 0
+        there), and the same zeroed on the rows `selec` leaves out (they are never active); recomputed only
+        when the limits or `selec` change (the limits are constants of the robot)."""
+        size = up.shape[0]
+        key = (self.upperJl.version, self.lowerJl.version, size, self.selec.value)
+        if key != self._key:
             with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
                 w = up - lo
                 g = 2.0 / w
             finite = np.isfinite(lo) & np.isfinite(up) & np.isfinite(g) & (w > 0)
             g[~finite] = 0.0
-            self._lim = (np.where(finite, lo, 0.0), g, finite.astype(float))
-            self._limits_key = key
-        return self._lim
+            c = np.where(finite, g * np.where(finite, lo, 0.0) + 1.0, 0.0)
+            selected = np.zeros(size, dtype=bool)
+            idx = self._rows(t, size)
+            selected[slice(None) if idx is None else idx] = True
+            self._prep = (g, c, np.where(selected, g, 0.0), np.where(selected, c, 0.0))
+            self._n, self._abs, self._mask = np.zeros(size), np.zeros(size), np.zeros(size, dtype=bool)
+            self._key = key
+        return self._prep
 
-    def _normalised(self, t: int) -> tuple[np.ndarray, np.ndarray]:
-        q, up, lo = self.joint(t), self.upperJl(t), self.lowerJl(t)
+    def _normalised(self, t: int, selected: bool) -> np.ndarray:
+        """n = 2(q − l)/w − 1 per joint (0 where a limit is infinite and, if `selected`, on the rows left
+        out)."""
+        q, up, lo = self.joint.value, self.upperJl.value, self.lowerJl.value  # dependencies: pulled
         if not q.shape == up.shape == lo.shape:
             raise ArgError(f"{self.name}: joint, upperJl and lowerJl must have one size, got {q.size}, "
                            f"{up.size} and {lo.size}")
-        lo0, g, one = self._limits(up, lo)
-        n = (q - lo0) * g
-        n -= one
-        return n, g
+        prep = self._prepared(t, up, lo)
+        g, c = prep[2:] if selected else prep[:2]
+        n = np.multiply(q, g, out=self._n)
+        n -= c
+        return n
 
     def _full_error(self, t: int, des: Feature | None) -> np.ndarray:
-        n, g = self._normalised(t)
+        """Every row, active or not: n − clip(n, −b, b)."""
+        n = self._normalised(t, False)
         b = 1.0 - 2.0 * self.threshold
-        self._gain = g * (np.abs(n) > b)
-        e = self._e = np.maximum(n, -b)  # n - clip(n, -b, b), with two ufuncs and no temporary
-        np.minimum(e, b, out=e)
-        np.subtract(n, e, out=e)
-        return e
-
-    def _active(self) -> np.ndarray:
-        """Indices, among the full rows, of the selected rows that are active (after `_full_error`)."""
-        g = self._gain
-        idx = self._rows(0, g.size)
-        if idx is None:
-            return np.flatnonzero(g)
-        rows = np.arange(g.size)[idx]
-        return rows[g[rows] != 0.0]
+        return n - np.clip(n, -b, b)
 
     def _compute_error(self, t: int) -> np.ndarray:
-        e = self._full_error(t, self._des)
-        self._full_n = e.shape[0]
-        self._act = self._active()
-        return e[self._act]
+        n = self._normalised(t, True)
+        self._full_n = n.shape[0]
+        b = 1.0 - 2.0 * self.threshold
+        act = self._act = np.greater(np.abs(n, out=self._abs), b, out=self._mask).nonzero()[0]
+        if not act.size:
+            return zeros(0)
+        na = n[act]
+        return na - np.clip(na, -b, b)
 
     def _compute_jacobian(self, t: int) -> np.ndarray:
         act = self._act  # the active rows of this time: the error is a dependency, computed just before
-        J = np.zeros((act.size, self._gain.size))
-        J[np.arange(act.size), act] = self._gain[act]
+        g = self._prep[0]
+        if not act.size:
+            if self._none.shape[1] != g.size:
+                self._none = np.zeros((0, g.size))
+            return self._none
+        J = np.zeros((act.size, g.size))
+        J[np.arange(act.size), act] = g[act]
         return J
 
     @command("setThreshold", Arg("threshold", Double()),

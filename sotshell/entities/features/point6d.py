@@ -35,6 +35,20 @@ _I3 = np.eye(3)
 _I3.flags.writeable = False
 
 
+#: Which rows of the pose a feature selects: all six, the translation, the rotation, or another set.
+BLOCK_FULL, BLOCK_TRANSLATION, BLOCK_ROTATION, BLOCK_OTHER = range(4)
+
+
+def _block_of(rows: list[int]) -> int:
+    if rows == [0, 1, 2, 3, 4, 5]:
+        return BLOCK_FULL
+    if rows == [0, 1, 2]:
+        return BLOCK_TRANSLATION
+    if rows == [3, 4, 5]:
+        return BLOCK_ROTATION
+    return BLOCK_OTHER
+
+
 def _se3(m: np.ndarray, entity: Entity, signal: str) -> pin.SE3:
     if m.shape != (4, 4):
         raise ArgError(f"{entity.name}.{signal} must be a 4x4 homogeneous matrix, got a {m.shape[0]}x"
@@ -54,14 +68,18 @@ class PoseFeature(Feature):
     def _pose_outputs(self, pose_inputs: tuple[Signal, ...], jac_inputs: tuple[Signal, ...]) -> None:
         self.reference = self.add_input("reference", types.HOMO, default=_I4,
                                         doc="desired pose when there is no sdes (default: the world frame)")
-        self._R = np.eye(3)
-        self._p = np.zeros(3)
+        self._dmc = np.eye(4)  # dMc of the last error; R and p are views of it
+        self._R = self._dmc[:3, :3]
+        self._p = self._dmc[:3, 3]
         self._e = np.zeros(6)
+        self._e3 = np.zeros(3)
         self._dinv_key: tuple[int, ...] = ()
         self._dinv = np.eye(4)
         self._parts_key: object = False
         self._parts_val = (True, True)
+        self._block = BLOCK_FULL
         self._J = np.zeros((6, 0))
+        self._J3 = np.zeros((3, 0))
         self._A = np.zeros((6, 6))
         self._outputs(pose_inputs, jac_inputs)
 
@@ -89,7 +107,7 @@ class PoseFeature(Feature):
 
     # -- maths ---------------------------------------------------------------------------------------------
     def _parts(self, t: int) -> tuple[bool, bool]:
-        """Whether the selected rows use the translation (0-2) and the rotation (3-5)."""
+        """Whether the selected rows use the translation (0-2) and the rotation (3-5); sets `_block`."""
         idx = self._rows(t, 6)
         if idx is not self._parts_key:
             if idx is None:
@@ -99,6 +117,7 @@ class PoseFeature(Feature):
             else:
                 rows = [int(i) for i in idx]
             self._parts_val = (any(r < 3 for r in rows), any(r >= 3 for r in rows))
+            self._block = _block_of(list(rows))
             self._parts_key = idx
         return self._parts_val
 
@@ -116,25 +135,20 @@ class PoseFeature(Feature):
 
     def _full_error(self, t: int, des: Feature | None) -> np.ndarray:
         """dMc = oMd⁻¹·oMc = (R, p), uθ = log3(R); e = [p; uθ] (desired) or [Rᵀp; uθ] (current)."""
-        cur = self._current(t)
-        dmc = self._desired_inverse(t, des).dot(cur)  # the composition of the two rigid transforms
-        R = self._R = dmc[:3, :3]
-        p = self._p = dmc[:3, 3]
+        np.dot(self._desired_inverse(t, des), self._current(t), out=self._dmc)  # composition of rigid transforms
+        R = self._R
         e = self._e
         if self.frame == "desired":
-            e[:3] = p
+            e[:3] = self._p
         else:
-            e[:3] = R.T.dot(p)
+            e[:3] = R.T.dot(self._p)
         if self._parts(t)[1]:
             e[3:] = pin.log3(R)
         return e
 
     def _full_jacobian(self, t: int, des: Feature | None) -> np.ndarray:
         """J = A·ν with A = [[R, 0], [0, Jlog3(R)]] (desired) or [[I, [Rᵀp]×], [0, Jlog3(R)]] (current)."""
-        nu = self._twist_jacobian(t)
-        if nu.ndim != 2 or nu.shape[0] != 6:
-            raise ArgError(f"{self.name}.Jq must be a 6 x nv matrix, got {nu.shape[0]}x"
-                           f"{nu.shape[1] if nu.ndim > 1 else 1}")
+        nu = self._checked_twist_jacobian()
         J = self._J
         if J.shape != nu.shape:
             J = self._J = np.zeros(nu.shape)
@@ -151,6 +165,53 @@ class PoseFeature(Feature):
         else:
             A[3:, 3:] = 0.0  # rows not selected
         return np.dot(A, nu, out=J)
+
+    def _checked_twist_jacobian(self) -> np.ndarray:
+        nu = self._twist_jacobian(0)
+        if nu.ndim != 2 or nu.shape[0] != 6:
+            raise ArgError(f"{self.name}.Jq must be a 6 x nv matrix, got {nu.shape[0]}x"
+                           f"{nu.shape[1] if nu.ndim > 1 else 1}")
+        return nu
+
+    # -- the selected block only: a position (rows 0-2) or an orientation (rows 3-5) task computes 3 rows --
+    def _compute_error(self, t: int) -> np.ndarray:
+        self._parts(t)
+        block = self._block
+        if block == BLOCK_OTHER:
+            return super()._compute_error(t)
+        self._full_n = 6
+        np.dot(self._desired_inverse(t, self._des), self._current(t), out=self._dmc)
+        if block == BLOCK_TRANSLATION:
+            if self.frame == "desired":
+                return self._p  # (a view of dMc, rewritten at the next computation like every buffer here)
+            return np.dot(self._p, self._R, out=self._e3)  # Rᵀp
+        if block == BLOCK_ROTATION:
+            return pin.log3(self._R)
+        e = self._e
+        if self.frame == "desired":
+            e[:3] = self._p
+        else:
+            np.dot(self._p, self._R, out=e[:3])
+        e[3:] = pin.log3(self._R)
+        return e
+
+    def _compute_jacobian(self, t: int) -> np.ndarray:
+        block = self._block  # set by the error, a dependency computed just before
+        if block == BLOCK_FULL:
+            return self._full_jacobian(t, self._des)
+        if block == BLOCK_OTHER:
+            return super()._compute_jacobian(t)
+        nu = self._checked_twist_jacobian()
+        J = self._J3
+        if J.shape[1] != nu.shape[1]:
+            J = self._J3 = np.zeros((3, nu.shape[1]))
+        if block == BLOCK_ROTATION:
+            return np.dot(pin.Jlog3(self._R), nu[3:], out=J)
+        if self.frame == "desired":
+            return np.dot(self._R, nu[:3], out=J)
+        np.dot(pin.skew(np.dot(self._p, self._R)), nu[3:], out=J)  # Jv + [Rᵀp]×·Jω
+        J += nu[:3]
+        return J
 
     # -- commands ------------------------------------------------------------------------------------------
     @command("frame", Arg("frame", Choice("desired", "current"), default=None),

@@ -148,6 +148,28 @@ t.add fb
         it.value("t.jacobian")
 
 
+def test_sot_names_the_task_of_a_wrong_size(it):
+    """A task whose jacobian does not fit the stack stops the control with a message naming it; the robot's
+    time and state stay as they were."""
+    it.execute("""
+sot.push taskFeet
+new FeatureGeneric fw
+set fw.errorIN [1](1)
+set fw.jacobianIN [1,3]((1,0,0))
+new Task taskWide
+taskWide.add fw
+sot.push taskWide
+""")
+    state = it.value("OpenHRP.state").copy()
+    with pytest.raises(SotError, match="task taskWide has a jacobian of 3 columns but the stack has 38 degrees"):
+        it.execute("OpenHRP.inc")
+    np.testing.assert_array_equal(it.value("OpenHRP.state"), state)
+    it.execute("sot.rm taskWide\nsot.nbJoints 37")
+    with pytest.raises(SotError, match=r"task taskFeet has a jacobian of 38 columns .* 37 degrees of freedom "
+                                       r"\(nbJoints\)"):
+        it.value("sot.control")
+
+
 def test_gain_adaptive(it):
     it.execute("""
 new GainAdaptive gain

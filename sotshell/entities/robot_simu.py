@@ -208,10 +208,8 @@ class RobotBase(Entity):
         self.ticks += 1
         try:
             self.after.run(t)
-            for e in list(pool.entities.values()):
-                hook = getattr(e, "after_tick", None)
-                if hook is not None:
-                    hook(t)
+            for hook in pool.after_tick_hooks():
+                hook(t)
         except (ArgError, ValueError, ArithmeticError, np.linalg.LinAlgError, OSError) as e:
             raise ArgError(f"{self.name}: tick {t} (after the state was updated): {e}") from None
         return t

@@ -88,27 +88,20 @@ class SOT(Entity):
         return robot_of(self.pool).nv
 
     def _compute_control(self, t: int) -> np.ndarray:
-        """Collect (J_i, ė_i[, damping_i]) top first and solve eq. 8-9 into the output buffer."""
+        """Collect (J_i, ė_i[, damping_i]) top first and solve eq. 8-9 into the output buffer. Sizes are
+        checked by the solver; when it refuses a level, `_explain` names the task and what is wrong."""
         n = self._size(t)
         levels = self._levels
         levels.clear()
         for c in self.constraints:
             J = c.jacobian.value  # every signal read here is a dependency: pulled just before
             if J.shape[0]:
-                self._check(c, J, n)
                 levels.append((J, zeros(J.shape[0])))
         for task in self.stack:
             J = task.jacobian.value
-            if not J.shape[0]:
-                continue  # a task of zero rows asks nothing
-            e = task.task.value
-            self._check(task, J, n)
-            if e.shape[0] != J.shape[0]:
-                task.check_rows(t)
-                raise ArgError(f"{self.name}: task {task.name} has a task vector of size {e.size} but a "
-                               f"jacobian of {J.shape[0]} rows")
-            lam = task.damping.value
-            levels.append((J, e, lam) if lam > 0 else (J, e))
+            if J.shape[0]:  # a task of zero rows asks nothing
+                lam = task.damping.value
+                levels.append((J, task.task.value, lam) if lam > 0 else (J, task.task.value))
         solver = self._solver
         if solver is None or solver.n != n:
             solver = self._solver = HierarchySolver(n)
@@ -118,20 +111,29 @@ class SOT(Entity):
             q0 = None
         elif q0.shape != (n,):
             raise ArgError(f"{self.name}.q0 has size {q0.size} but the stack has {n} degrees of freedom")
-        damping = self.damping.value
         try:
-            return solver.solve(levels, damping, q0, out=self._out)
+            return solver.solve(levels, self.damping.value, q0, out=self._out)
         except LevelError as e:  # name the task instead of the level number
+            self._explain(t, n)
             who = _level_name(self, e.level, levels)
             raise ArgError(f"{self.name}: {f'task {who}: {e.reason}' if who else e}") from None
         except ValueError as e:
             raise ArgError(f"{self.name}: {e}") from None
 
-    def _check(self, task: Task, J: np.ndarray, n: int) -> None:
-        if J.ndim != 2 or J.shape[1] != n:
-            raise ArgError(f"{self.name}: task {task.name} has a jacobian of {J.shape[1]} columns but the "
-                           f"stack has {n} degrees of freedom"
-                           f"{' (nbJoints)' if self.nb_joints is not None else ''}")
+    def _explain(self, t: int, n: int) -> None:
+        """Raise the ArgError for the first task whose jacobian or task vector has the wrong size."""
+        for task in self.constraints + self.stack:
+            J = task.jacobian.value
+            if not J.shape[0]:
+                continue
+            if J.ndim != 2 or J.shape[1] != n:
+                raise ArgError(f"{self.name}: task {task.name} has a jacobian of "
+                               f"{J.shape[1] if J.ndim == 2 else 1} columns but the stack has {n} degrees of "
+                               f"freedom{' (nbJoints)' if self.nb_joints is not None else ''}")
+            if task in self.stack and task.task.value.shape[0] != J.shape[0]:
+                task.check_rows(t)
+                raise ArgError(f"{self.name}: task {task.name} has a task vector of size "
+                               f"{task.task.value.size} but a jacobian of {J.shape[0]} rows")
 
     # -- commands ------------------------------------------------------------------------------------------
     def _index(self, task: Task) -> int:

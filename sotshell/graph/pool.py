@@ -91,6 +91,7 @@ class Pool:
         self.emit: Callable[[str], None] = print
         self.warn: Callable[[str], None] = lambda text: self.emit("warning: " + text)
         self.matrix_style = "sot"
+        self._after_tick: list[Callable[[int], None]] | None = None
 
     @contextlib.contextmanager
     def unlocked(self) -> Iterator[None]:
@@ -122,6 +123,7 @@ class Pool:
         cls = self.factory.lookup(class_name)
         entity = cls(name, self)
         self.entities[name] = entity
+        self._after_tick = None
         return entity
 
     def get(self, name: str) -> Entity:
@@ -134,10 +136,21 @@ class Pool:
         entity = self.get(name)
         entity.on_destroy()
         del self.entities[name]
+        self._after_tick = None
         for sig in entity.signals.values():
             self.forget_signal(sig)
         for other in list(self.entities.values()):
             other.forget(entity)
+
+    def after_tick_hooks(self) -> list[Callable[[int], None]]:
+        """The `after_tick(t)` methods of the entities that have one (a tracer, a pattern generator), in
+        creation order: what a robot calls once its new state is published. Kept until an entity is created
+        or destroyed, so that a tick does not look through every entity."""
+        hooks = self._after_tick
+        if hooks is None:
+            hooks = [h for e in self.entities.values() if (h := getattr(e, "after_tick", None)) is not None]
+            self._after_tick = hooks
+        return hooks
 
     def forget_signal(self, sig: Signal) -> None:
         """Unplug every input that reads `sig` (its entity goes away)."""

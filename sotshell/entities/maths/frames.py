@@ -97,11 +97,22 @@ class _Compose(Entity):
                                   doc="the translation (3)")
         self.out = self.add_output("out", types.HOMO, self._compute, (self.in1, self.in2),
                                    doc="the rigid transform (4x4)")
+        self._out = np.eye(4)
+        self._in1_version = -1  # the rotation block of `_out` is that of in1 at this version
 
     def _compute(self, t: int) -> np.ndarray:
-        r = self._check1(self.in1.value)  # both inputs are dependencies: pulled just before
-        p = self._check2(self.in2.value)
-        return pin.SE3(type(self).rotation(r), p).homogeneous
+        """The rotation is converted (and checked) again only when in1 changed: a reference that moves by
+        its translation costs one copy of 3 numbers."""
+        p = self._check2(self.in2.value)  # both inputs are dependencies: pulled just before
+        out = self._out
+        in1 = self.in1
+        if in1.version != self._in1_version:
+            m = pin.SE3(type(self).rotation(self._check1(in1.value)), p).homogeneous
+            out[...] = m
+            self._in1_version = in1.version
+        else:
+            out[:3, 3] = p
+        return out
 
 
 class ComposeRT(_Compose):

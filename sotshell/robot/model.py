@@ -151,9 +151,13 @@ class RobotModel:
             raise ValueError(f"expected a configuration of size {self.nq}, got shape {qq.shape}")
         s = np.empty(self.nv) if out is None else out
         s[:3] = qq[:3]
-        quat = pin.Quaternion(qq[3:7])
-        quat.normalize()
-        s[3:6] = pin.rpy.matrixToRpy(quat.toRotationMatrix())
+        base = qq[:7]
+        quat = qq[3:7]
+        if abs(quat.dot(quat) - 1.0) > 1e-12:  # (pin.integrate keeps it unit: the common case)
+            base = base.copy()
+            base[3:] /= np.linalg.norm(quat)
+        # (XYZQUATToSE3: the cheapest quaternion -> matrix call of Pinocchio's bindings)
+        s[3:6] = pin.rpy.matrixToRpy(pin.XYZQUATToSE3(base).rotation)
         s[6:] = qq[7:]
         return s
 

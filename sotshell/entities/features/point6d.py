@@ -78,6 +78,7 @@ class PoseFeature(Feature):
         self._parts_key: object = False
         self._parts_val = (True, True)
         self._block = BLOCK_FULL
+        self._block_flags: object = None  # the selec value `_block` was computed for
         self._J = np.zeros((6, 0))
         self._J3 = np.zeros((3, 0))
         self._A = np.zeros((6, 6))
@@ -175,7 +176,9 @@ class PoseFeature(Feature):
 
     # -- the selected block only: a position (rows 0-2) or an orientation (rows 3-5) task computes 3 rows --
     def _compute_error(self, t: int) -> np.ndarray:
-        self._parts(t)
+        if self.selec.value is not self._block_flags:  # (selec is a dependency: pulled just before)
+            self._parts(t)
+            self._block_flags = self.selec.value
         block = self._block
         if block == BLOCK_OTHER:
             return super()._compute_error(t)
@@ -197,21 +200,30 @@ class PoseFeature(Feature):
 
     def _compute_jacobian(self, t: int) -> np.ndarray:
         block = self._block  # set by the error, a dependency computed just before
-        if block == BLOCK_FULL:
-            return self._full_jacobian(t, self._des)
         if block == BLOCK_OTHER:
             return super()._compute_jacobian(t)
         nu = self._checked_twist_jacobian()
+        if block == BLOCK_FULL:
+            J = self._J
+            if J.shape != nu.shape:
+                J = self._J = np.zeros(nu.shape)
+            np.dot(pin.Jlog3(self._R), nu[3:], out=J[3:])
+            self._translation_rows(nu, J[:3])
+            return J
         J = self._J3
         if J.shape[1] != nu.shape[1]:
             J = self._J3 = np.zeros((3, nu.shape[1]))
         if block == BLOCK_ROTATION:
             return np.dot(pin.Jlog3(self._R), nu[3:], out=J)
+        return self._translation_rows(nu, J)
+
+    def _translation_rows(self, nu: np.ndarray, out: np.ndarray) -> np.ndarray:
+        """R·Jv (desired frame) or Jv + [Rᵀp]×·Jω (current frame) into `out` (3 x nv, contiguous)."""
         if self.frame == "desired":
-            return np.dot(self._R, nu[:3], out=J)
-        np.dot(pin.skew(np.dot(self._p, self._R)), nu[3:], out=J)  # Jv + [Rᵀp]×·Jω
-        J += nu[:3]
-        return J
+            return np.dot(self._R, nu[:3], out=out)
+        np.dot(pin.skew(np.dot(self._p, self._R)), nu[3:], out=out)
+        out += nu[:3]
+        return out
 
     # -- commands ------------------------------------------------------------------------------------------
     @command("frame", Arg("frame", Choice("desired", "current"), default=None),

@@ -37,7 +37,7 @@ damping). Nothing n x n is ever formed and no SVD is computed:
 
 The two paths of :meth:`HierarchySolver.solve`
 ----------------------------------------------
-*Fast path* (the common, well-conditioned case: 14 LAPACK/BLAS calls whatever the number of levels,
+*Fast path* (the common, well-conditioned case: 13 LAPACK/BLAS calls whatever the number of levels,
 e.g. the Talos paper stack). The levels that fit (cumulated rows K <= n, the "head") are factored
 together: one unpivoted Householder QR of the stacked J_head^T = Q R. Taking the columns in priority
 order *is* the recursion above: the reflectors of level i act only on the coordinates left free by
@@ -49,7 +49,13 @@ and eq. 8 becomes the block forward substitution y_i = (R_ii^T)^+ (edot_i - sum_
 the R_ii (m_i x m_i) having the singular values of J_i P_{i-1}. The damped inverse of the square
 R_ii^T has the inverse R_ii^T + lambda^2 R_ii^{-1}, so all head levels make one linear system
 
-    (R^T + lambda^2 blockdiag(R_ii)^{-1}) y_head = edot_head      (one triangular inverse, one LU).
+    (R^T + E) y_head = edot_head,   E = blockdiag(lambda_i^2 R_ii^{-1}).
+
+One triangular inverse R^{-1} serves both the certificates below (its diagonal blocks are the
+R_ii^{-1}) and the solve: with F = R^{-T} E, ||F|| <= rho = lambda_max^2 ||R^{-1}||_F^2, and when rho is
+below NEUMANN_RHO (the damping small against every singular value, the usual case) one Neumann
+correction y = (I - F) R^{-T} edot is the solution to rounding (error <= rho^2 / (1 - rho)); otherwise one
+LU of R^T + E.
 
 The first level that does not fit (usually the posture) lives in the r = n - K coordinates left.
 One application of the reflectors to [[y_head, 0], [0, I_r]] gives both qdot_head = Q [y_head; 0]
@@ -59,11 +65,11 @@ Jacobian from the right). With B^T = J Z its damped least squares
 the levels below are skipped (they cannot act). Finally qdot = q0 + qdot_head + Z y_r.
 
 Every rank decision of the fast path is *certified*: sigma_min(R_ii) >= 1 / ||R_ii^{-1}||_F (the
-inverse is at hand) must exceed FAST_MARGIN x the level's threshold, and for the last level
-lambda_min(B B^T + lambda^2 I) >= 1 / ||U^{-1}||_F^2 (U its Cholesky factor) must show B of full
-rank, the damping not dominating and cond <= 1 / GRAM_RCOND (the Gram matrix squares the
-condition number). Otherwise the solve goes on by the robust path, from the first level that is
-not certified (the levels above it are kept).
+inverse is at hand; first through the bound 1 / ||R^{-1}||_F for all levels at once) must exceed
+FAST_MARGIN x the level's threshold, and for the last level lambda_min(B B^T + lambda^2 I) >= 1 /
+||U^{-1}||_F^2 (U its Cholesky factor) must show B of full rank, the damping not dominating and cond
+<= 1 / GRAM_RCOND (the Gram matrix squares the condition number). Otherwise the solve goes on by the
+robust path, from the first level that is not certified (the levels above it are kept).
 
 *Robust path*: the recursion level by level with an explicit basis Z, the column-pivoted QR
 (``dgeqp3``) for the rank, the damped least squares through the stacked QR, and ``dormqr`` to
@@ -88,6 +94,7 @@ __all__ = [
     "DROP",
     "FAST_MARGIN",
     "GRAM_RCOND",
+    "NEUMANN_RHO",
     "RTOL",
     "HierarchySolver",
     "LevelError",
@@ -102,6 +109,9 @@ FAST_MARGIN = 10.0
 """The fast path keeps a level only if a proven lower bound of its sigma_min is FAST_MARGIN x threshold."""
 GRAM_RCOND = 1e-8
 """... and solves the level that exhausts the null space by a Cholesky only if cond(G) <= 1 / GRAM_RCOND."""
+NEUMANN_RHO = 1e-8
+"""The damped head system is solved by one Neumann correction when its bound rho is below this (error rho^2),
+else by an LU."""
 
 _dnrm2 = blas.dnrm2
 _dgemv = blas.dgemv
@@ -149,6 +159,9 @@ class _Plan:
         "lam2min",
         "dthr_max",
         "masks",
+        "rinv",
+        "lam_bd",
+        "lam2max",
         "x",
         "x_rows",
         "lam_x",
@@ -183,6 +196,8 @@ class _Plan:
         # masks of the damped head system (a zero damping is replaced by a negligible one)
         self.lam2 = [max(lam * lam, _TINY2) for lam in head_lams]
         self.lam2min = min(self.lam2, default=1.0)
+        self.lam2max = max(self.lam2, default=0.0)
+        self.rinv = self.lam_bd = np.empty((0, 0))
         self.dthr_max = max((b[2] for b in self.bounds), default=0.0)
         self.masks = (np.empty((0, 0)),) * 4
         if K:
@@ -191,8 +206,10 @@ class _Plan:
             bd = np.zeros((K, K))
             for lo, hi, _ in self.bounds:
                 bd[lo:hi, lo:hi] = 1.0
+            self.lam_bd = bd * lam_rows[:, None]  # picks lambda_i^2 R_ii^{-1} out of R^{-1}
             bd = np.asfortranarray(bd * tri / lam_rows[:, None])
             self.masks = (tri, bd, np.empty((K, K)), np.empty((K, K), order="F"))
+            self.rinv = np.empty((K, K), order="F")
         r = n - K
         self.x = -1  # the level that exhausts the null space (index in `rows`), if any
         self.x_rows = 0
@@ -222,7 +239,8 @@ class HierarchySolver:
     workspace is shared between calls). After a solve, ``ranks`` (rank used per level, in the
     order given, 0 for skipped or empty levels), ``nullity`` (dimension of the null space left
     by the whole stack), ``path`` ("fast" or "robust") and ``lapack_calls`` (calls of scipy's
-    LAPACK and BLAS wrappers; numpy's products are not counted) describe it.
+    LAPACK and BLAS wrappers; numpy's products are not counted) describe it; ``head_solve`` says how the
+    fast path solved its head levels last ("neumann" or "lu", see :data:`NEUMANN_RHO`).
     """
 
     def __init__(self, n: int, rtol: float = RTOL, drop: float = DROP) -> None:
@@ -240,6 +258,7 @@ class HierarchySolver:
         self.ranks: tuple[int, ...] = ()
         self.nullity: int = self.n
         self.path: str = "fast"
+        self.head_solve: str = ""
         self.lapack_calls: int = 0
 
     # ------------------------------------------------------------------ public API
@@ -372,24 +391,36 @@ class HierarchySolver:
         if K:
             # Householder QR of J_head^T, in place in the stacking buffer (n x K, Fortran order).
             qr, tau, _, info = _dgeqrf(jbuf[:K].T, overwrite_a=1)
-            # (R^T + lambda^2 blockdiag(R_ii)^{-1}) y = edot_head. The inverse is taken of the block
-            # diagonal pre-divided by lambda^2 (a cached mask), so it comes out already scaled.
-            tri, bds, rup, dmat = p.masks
+            # (R^T + E) y = edot_head with E = blockdiag(lambda_i^2 R_ii^{-1}). One triangular inverse R^{-1}
+            # gives the certificates (its diagonal blocks are the R_ii^{-1}) and the solution: with
+            # F = R^{-T} E, y = (I + F)^{-1} R^{-T} edot, and ||F|| <= rho = lambda_max^2 ||R^{-1}||_F^2, so
+            # y = (I - F) R^{-T} edot leaves an error <= rho^2 / (1 - rho) |y|: rounding when rho <= NEUMANN_RHO.
+            tri, _, rup, dmat = p.masks
             rblk = qr[:K, :K]
-            np.multiply(rblk, tri, out=rup)
-            np.multiply(rblk, bds, out=dmat)
-            dinv, info = _dtrtri(dmat, overwrite_c=1)
-            # sigma_min(R_ii) >= 1 / ||R_ii^{-1}||_F >= lambda_min^2 / ||dinv||_F, for every level
-            if info != 0 or p.lam2min / _dnrm2(dinv.T.ravel()) <= FAST_MARGIN * max(lim, p.dthr_max):
-                f = self._first_weak_level(p, dinv, lim, info)
+            rinv = np.multiply(rblk, tri, out=p.rinv)  # R, without the reflectors below the diagonal
+            rinv, info = _dtrtri(rinv, overwrite_c=1)
+            nrm = _dnrm2(rinv.T.ravel()) if info == 0 else math.inf
+            # sigma_min(R_ii) >= 1 / ||R_ii^{-1}||_F >= 1 / ||R^{-1}||_F, for every level
+            if not nrm * FAST_MARGIN * max(lim, p.dthr_max) < 1.0:
+                f = self._first_weak_level(p, rinv, lim, info)
                 if f >= 0:
                     raise _Decline(self._resume_at(p, f, qr, tau, ebuf, calls + 3))
-                # (every block passed on its own: the global bound was loose, e.g. mixed dampings)
-            dinv += rup.T
-            _, _, y, info = _dgesv(dinv, ebuf[:K], overwrite_a=1)
-            calls += 4
-            if info != 0:
-                raise _Decline
+                # (every block passed on its own: the bound through the whole inverse was loose)
+            calls += 3
+            e = ebuf[:K]
+            y = np.dot(e, rinv)  # R^{-T} edot
+            ey = np.dot(np.multiply(rinv, p.lam_bd, out=dmat), y)  # E R^{-T} edot
+            if p.lam2max * nrm * nrm <= NEUMANN_RHO:
+                y -= np.dot(ey, rinv)
+                self.head_solve = "neumann"
+            else:  # the damping is not small against every singular value: one LU of R^T + E
+                np.multiply(rblk, tri, out=rup)
+                dmat += rup.T
+                _, _, y, info = _dgesv(dmat, e, overwrite_a=1)
+                self.head_solve = "lu"
+                calls += 1
+                if info != 0:
+                    raise _Decline
         if p.x >= 0:
             # The first level that does not fit: damped least squares in the r coordinates left. One
             # application of the reflectors to [[y, 0], [0, I_r]] gives qdot_head = Q [y; 0] and the
@@ -439,12 +470,13 @@ class HierarchySolver:
         self.lapack_calls = calls
         return qd
 
-    def _first_weak_level(self, p: _Plan, dinv: np.ndarray, lim: float, info: int) -> int:
-        """Index (in the head) of the first level whose sigma_min bound fails, -1 if none does."""
+    def _first_weak_level(self, p: _Plan, rinv: np.ndarray, lim: float, info: int) -> int:
+        """Index (in the head) of the first level whose sigma_min bound 1 / ||R_ii^{-1}||_F fails (R^{-1}
+        given), -1 if none does."""
         if info != 0:
             return 0  # an exact zero on the diagonal: nothing of the inverse can be trusted
         for f, (r0, r1, dthr) in enumerate(p.bounds):
-            if p.lam2[f] / np.linalg.norm(dinv[r0:r1, r0:r1]) <= FAST_MARGIN * max(lim, dthr):
+            if not np.linalg.norm(rinv[r0:r1, r0:r1]) * FAST_MARGIN * max(lim, dthr) < 1.0:
                 return f
         return -1
 

@@ -90,6 +90,27 @@ def test_both_paths_are_exercised_and_agree():
         assert_close(q, reference(levels, n, damping))
 
 
+def test_head_levels_by_neumann_correction_or_lu_agree(monkeypatch):
+    """Small damping: one Neumann correction of R^-T edot; large: an LU. Both are the damped solution."""
+    import sotshell.solver as solver_module
+
+    rng = np.random.default_rng(11)
+    n = 30
+    levels = random_stack(rng, n, [6, 6, 9, 25])
+    for damping, how in ((1e-6, "neumann"), (0.2, "lu")):
+        solver = HierarchySolver(n)
+        q = solver.solve(levels, damping)
+        assert (solver.path, solver.head_solve) == ("fast", how)
+        assert_close(q, reference(levels, n, damping))
+        if how == "neumann":  # the same as the LU to rounding
+            monkeypatch.setattr(solver_module, "NEUMANN_RHO", -1.0)
+            lu = HierarchySolver(n)
+            q_lu = lu.solve(levels, damping)
+            monkeypatch.undo()
+            assert lu.head_solve == "lu"
+            assert np.linalg.norm(q - q_lu) <= 1e-13 * np.linalg.norm(q_lu)
+
+
 def test_per_level_damping_matches_reference():
     rng = np.random.default_rng(3)
     n = 15
@@ -274,7 +295,9 @@ def test_talos_paper_stack_takes_the_fast_path(talos_stack):
     for damping in (0.0, 1e-8, 1e-6, 1e-4):
         q = solver.solve(levels, damping)
         assert solver.path == "fast" and solver.ranks == (6, 6, 3, 3, 20) and solver.nullity == 0
-        assert solver.lapack_calls <= 14  # LAPACK and BLAS calls, whatever the number of levels
+        # LAPACK and BLAS calls, whatever the number of levels (one more for the LU of a large damping)
+        assert solver.head_solve == ("neumann" if damping <= 1e-6 else "lu")
+        assert solver.lapack_calls <= (13 if damping <= 1e-6 else 14)
         assert_close(q, reference(levels, n, damping))
     q = solver.solve(levels, 1e-8)
     for J, e in levels[:4]:  # feet, CoM, hand: 18 independent rows, all met

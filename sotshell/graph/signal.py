@@ -90,9 +90,12 @@ class Output(Signal):
             for d in self.deps:
                 src = d.source
                 if src is not None:  # Input.__call__ inlined for a plugged input
-                    d.value = src(t)
+                    d.value = src.value if t <= src.time else src(t)  # (an output is current up to its time)
                     d.version = src.version
-                elif not d.is_input or not d._has_value:  # an output, or an unset input (it raises)
+                elif not d.is_input:
+                    if t > d.time:  # (the early return of an output already computed at t, inlined)
+                        d(t)
+                elif not d._has_value:  # an unset input: it raises
                     d(t)
                 # (an input holding a constant has its value and version already: nothing to pull)
                 if d.version > seen:

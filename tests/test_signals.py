@@ -123,3 +123,31 @@ def test_factory_spellings(pool):
         assert pool.factory.lookup(name) is Counter
     with pytest.raises(ArgError, match="did you mean 'Counter'"):
         pool.factory.lookup("Countr")
+
+
+class ValueReader(Entity):
+    """out = in + 1, reading the input's value as the entities of the tick do (its dependencies are pulled
+    before the computation)."""
+
+    class_name = "ValueReader"
+
+    def __init__(self, name, pool):
+        super().__init__(name, pool)
+        self.sin = self.add_input("in", types.VECTOR)
+        self.out = self.add_output("out", types.VECTOR, lambda t: self.sin.value + 1, (self.sin,))
+
+
+def test_an_input_plugged_into_an_input_reads_through_to_the_output(pool):
+    """out -> in -> in: the middle input was set at this very time, then plugged; the value read is the
+    output's, at that time and later."""
+    pool.factory.register(ValueReader.class_name, ValueReader)
+    src = pool.create("Counter", "src")
+    mid = pool.create("Counter", "mid")
+    end = pool.create("ValueReader", "end")
+    src.sin.set_value(np.zeros(2), 0)
+    mid.sin.set_value(np.full(2, 10.0), 3)
+    end.sin.plug(mid.sin)
+    mid.sin.plug(src.out)  # mid.sin keeps the time of its `set` (3); its source is what counts
+    np.testing.assert_allclose(end.out(3), [2.0, 2.0])
+    src.sin.set_value(np.ones(2), 4)
+    np.testing.assert_allclose(end.out(4), [3.0, 3.0])

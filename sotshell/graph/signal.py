@@ -90,7 +90,8 @@ class Output(Signal):
             for d in self.deps:
                 src = d.source
                 if src is not None:  # Input.__call__ inlined for a plugged input
-                    d.value = src.value if t <= src.time else src(t)  # (an output is current up to its time)
+                    # (an output is current up to its time; an input source is pulled: its own source may be newer)
+                    d.value = src.value if t <= src.time and not src.is_input else src(t)
                     d.version = src.version
                 elif not d.is_input:
                     if t > d.time:  # (the early return of an output already computed at t, inlined)

@@ -151,3 +151,41 @@ def test_an_input_plugged_into_an_input_reads_through_to_the_output(pool):
     np.testing.assert_allclose(end.out(3), [2.0, 2.0])
     src.sin.set_value(np.ones(2), 4)
     np.testing.assert_allclose(end.out(4), [3.0, 3.0])
+
+
+def test_a_pull_follows_the_wiring_changed_after_its_plan_was_made(pool):
+    """The plan of a pulled output (its dependencies in order) is made again after a plug, an unplug or a
+    plugged input set to a constant; a new plug is a change even when its source's value is older than the
+    reader's."""
+    a = pool.create("Counter", "a")
+    b = pool.create("Counter", "b")
+    pool.factory.register(ValueReader.class_name, ValueReader)
+    end = pool.create("ValueReader", "end")
+    a.sin.set_value(np.zeros(1), 0)
+    b.sin.set_value(np.full(1, 5.0), 0)
+    end.sin.plug(a.out)
+    assert end.out(1)[0] == 2.0  # a.out = 1
+    end.sin.plug(b.out)
+    assert end.out(2)[0] == 7.0
+    b.sin.plug(a.out)
+    assert end.out(3)[0] == 3.0  # b.out = a.out + 1 = 2
+    b.sin.set_value(np.full(1, -1.0), 3)
+    assert end.out(4)[0] == 1.0
+    end.sin.unplug()
+    with pytest.raises(SignalError, match="not plugged"):
+        end.out(5)
+    end.sin.plug(a.out)
+    assert end.out(6)[0] == 2.0 and a.calls == 1  # a computed once: its input never changed
+
+
+def test_a_chain_longer_than_the_recursion_limit_is_pulled(pool):
+    import sys
+
+    n = sys.getrecursionlimit() + 500
+    chain = [pool.create("Counter", f"c{i}") for i in range(n)]
+    chain[0].sin.set_value(np.zeros(1), 0)
+    for prev, nxt in zip(chain, chain[1:]):
+        nxt.sin.plug(prev.out)
+    assert chain[-1].out(1)[0] == n
+    chain[0].sin.set_value(np.ones(1), 1)
+    assert chain[-1].out(2)[0] == n + 1

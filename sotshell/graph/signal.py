@@ -3,6 +3,10 @@
 A pull `sig(t)` is the hot path of every control tick: when `t` is not later than the last evaluation it is
 one comparison; otherwise the dependencies are pulled first and the value is recomputed only if one of
 them changed since (a global version counter says so), so no value is computed twice for the same time.
+
+The pulled output walks its plan: the outputs it depends on, transitively, in dependency order (itself
+last), each brought up to date in one loop instead of a recursion of calls. A plan is kept until the wiring
+changes anywhere (a plug, an unplug, a plugged input set to a constant, an entity's new dependencies).
 """
 
 from __future__ import annotations
@@ -18,6 +22,12 @@ if TYPE_CHECKING:
     from .entity import Entity
 
 _versions = itertools.count(1)
+_wiring = [0]  # bumped at every change of a dependency edge: the plans made before are stale
+
+
+def wiring_changed() -> None:
+    """A dependency edge changed: every output makes its plan again at its next pull."""
+    _wiring[0] += 1
 
 
 class SignalError(ArgError):
@@ -67,7 +77,7 @@ class Signal:
 class Output(Signal):
     """An output: `fn(t)` computes the value from the entity's inputs (declared in `deps`)."""
 
-    __slots__ = ("_fn", "deps", "always", "_seen", "_constant")
+    __slots__ = ("_fn", "deps", "always", "_seen", "_constant", "_plan", "_plan_wiring")
 
     def __init__(self, name: str, entity: Entity, stype: SignalType, fn: Callable[[int], Any] | None,
                  deps: Sequence[Signal] = (), always: bool = False, doc: str = "") -> None:
@@ -77,39 +87,74 @@ class Output(Signal):
         self.always = always
         self._seen = -1
         self._constant = False
+        self._plan: tuple[Output, ...] = ()
+        self._plan_wiring = -1
 
     def __call__(self, t: int) -> Any:
         if t <= self.time:
             return self.value
-        # `refresh` for a later time, with plain pulls of the dependencies: the hot path of every tick
-        old = self.time
-        self.time = t
-        seen = self._seen
-        changed = self.always or seen < 0
-        try:
-            for d in self.deps:
-                src = d.source
-                if src is not None:  # Input.__call__ inlined for a plugged input
-                    # (an output is current up to its time; an input source is pulled: its own source may be newer)
-                    d.value = src.value if t <= src.time and not src.is_input else src(t)
-                    d.version = src.version
-                elif not d.is_input:
-                    if t > d.time:  # (the early return of an output already computed at t, inlined)
+        if self._plan_wiring != _wiring[0]:
+            self._make_plan()
+        # Each output of the plan, dependencies first, as `refresh` for a later time with plain pulls: the
+        # hot path of every tick. An output dependency is earlier in the plan, so already at time t.
+        for o in self._plan:
+            if t <= o.time:
+                continue
+            old = o.time
+            o.time = t
+            seen = o._seen
+            changed = o.always or seen < 0
+            try:
+                for d in o.deps:
+                    src = d.source
+                    if src is not None:  # Input.__call__ inlined for a plugged input
+                        # (an output is current up to its time; an input source is pulled: its own source
+                        # may be newer)
+                        d.value = src.value if t <= src.time and not src.is_input else src(t)
+                        if src.version > d.version:  # (never below its own: a plug is a change)
+                            d.version = src.version
+                    elif d.is_input:
+                        if not d._has_value:  # an unset input: it raises
+                            d(t)
+                    elif t > d.time:  # an output outside the plan (its wiring changed during this pull)
                         d(t)
-                elif not d._has_value:  # an unset input: it raises
-                    d(t)
-                # (an input holding a constant has its value and version already: nothing to pull)
-                if d.version > seen:
-                    changed = True
-            if changed and not self._constant and self._fn is not None:
-                self.value = self._fn(t)
-                self.version = self._seen = next(_versions)
-            elif self.value is None and self._fn is None:
-                raise SignalError(f"output signal '{self.fullname}' has no value yet")
-        except BaseException:
-            self.time = old
-            raise
+                    # (an input holding a constant has its value and version already: nothing to pull)
+                    if d.version > seen:
+                        changed = True
+                if changed and not o._constant and o._fn is not None:
+                    o.value = o._fn(t)
+                    o.version = o._seen = next(_versions)
+                elif o.value is None and o._fn is None:
+                    raise SignalError(f"output signal '{o.fullname}' has no value yet")
+            except BaseException:
+                o.time = old
+                raise
         return self.value
+
+    def _make_plan(self) -> None:
+        """The outputs this one depends on through plugged inputs and output dependencies, each after
+        its own dependencies, this one last."""
+        order: list[Output] = []
+        seen: set[int] = set()
+        stack: list[tuple[Signal, bool]] = [(self, False)]
+        while stack:  # iterative post-order (a long chain would exceed Python's recursion limit)
+            sig, expanded = stack.pop()
+            if expanded:
+                order.append(sig)  # type: ignore[arg-type]
+                continue
+            if id(sig) in seen:
+                continue
+            seen.add(id(sig))
+            if sig.is_input:
+                if sig.source is not None:
+                    stack.append((sig.source, False))
+                continue
+            stack.append((sig, True))
+            for d in reversed(sig.deps):  # type: ignore[attr-defined]
+                if id(d) not in seen:
+                    stack.append((d, False))
+        self._plan = tuple(order)
+        self._plan_wiring = _wiring[0]
 
     def refresh(self, t: int) -> Any:
         if t < self.time:
@@ -138,6 +183,7 @@ class Output(Signal):
     def set_deps(self, deps: Sequence[Signal]) -> None:
         """New dependencies (a task gained a feature, a stack changed): recompute at the next pull."""
         self.deps = tuple(deps)
+        wiring_changed()
         self.invalidate()
 
     def invalidate(self) -> None:
@@ -183,7 +229,8 @@ class Input(Signal):
         src = self.source
         if src is not None:
             v = self.value = src(t)  # kept: an entity may read `.value` right after its dependencies are pulled
-            self.version = src.version
+            if src.version > self.version:  # an input's version never goes back: a new plug is a change
+                self.version = src.version
             return v
         if self._has_value:
             return self.value
@@ -194,7 +241,8 @@ class Input(Signal):
         src = self.source
         if src is not None:
             v = self.value = src.refresh(t)
-            self.version = src.version
+            if src.version > self.version:
+                self.version = src.version
             return v
         return self(t)
 
@@ -212,7 +260,9 @@ class Input(Signal):
     def set_value(self, value: Any, t: int) -> None:
         """`set`: a constant (checked first, so a bad value leaves the input as it was)."""
         value = self.check(value)
-        self.source = None
+        if self.source is not None:
+            self.source = None
+            wiring_changed()
         self.value = value
         self._has_value = True
         self.time = t
@@ -226,6 +276,7 @@ class Input(Signal):
         if _reaches(source, self):
             raise SignalError(f"plugging {source.fullname} into {self.fullname} would make a dependency loop")
         self.source = source
+        wiring_changed()
         self.version = next(_versions)
         if self.on_change is not None:
             self.on_change(self)
@@ -233,6 +284,7 @@ class Input(Signal):
     def unplug(self) -> None:
         """Remove the source; the input falls back to its default value, if it has one."""
         self.source = None
+        wiring_changed()
         self.value = self.default
         self._has_value = self.default is not None
         self.version = next(_versions)

@@ -137,8 +137,9 @@ class Dynamic(Entity):
         if s.shape != (self.nv,):
             raise ArgError(f"{self.name}.position must be a vector of size {self.nv} (the state of "
                            f"{self.robot.name}), got one of size {s.size}")
-        ff = self._check_ff(self.ffposition.value)
+        ff = self.ffposition.value
         if ff.size:
+            ff = self._check_ff(ff)
             st = self._state
             st[:] = s
             st[:6] = ff

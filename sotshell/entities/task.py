@@ -47,7 +47,8 @@ class Task(Entity):
         super().__init__(name, pool)
         self.features: list[Feature] = []
         self.controlGain = self.add_input("controlGain", types.DOUBLE, default=1.0, doc="λ (default 1)")
-        self.controlSelec = self.add_input("controlSelec", types.FLAGS, default=Flags.all(),
+        self._every_row = Flags.all()  # the default selection (compared by identity: no index work per tick)
+        self.controlSelec = self.add_input("controlSelec", types.FLAGS, default=self._every_row,
                                            doc="rows of the stacked error that are used (default all)")
         self.damping = self.add_input("damping", types.DOUBLE, default=0.0,
                                       doc="damping of this task's pseudo-inverse (0: the SOT's)")
@@ -116,7 +117,10 @@ class Task(Entity):
     def _stacked_error(self, t: int, buf_name: str) -> np.ndarray:
         fs = self.features
         e = fs[0].error.value if len(fs) == 1 else self._stack_vectors([f.error.value for f in fs], buf_name)
-        idx = self._sel.rows(self.controlSelec.value, e.shape[0])  # controlSelec: a dependency, pulled
+        sel = self.controlSelec.value  # controlSelec: a dependency, pulled
+        if sel is self._every_row:
+            return e
+        idx = self._sel.rows(sel, e.shape[0])
         return e if idx is None else e[idx]
 
     def _compute_error(self, t: int) -> np.ndarray:
@@ -140,7 +144,10 @@ class Task(Entity):
             except ValueError:  # sizes changed: check the widths, then a new buffer
                 J = self._jbuf = self._new_jacobian_buffer(parts)
                 np.concatenate(parts, axis=0, out=J)
-        idx = self._sel.rows(self.controlSelec.value, J.shape[0])
+        sel = self.controlSelec.value
+        if sel is self._every_row:
+            return J
+        idx = self._sel.rows(sel, J.shape[0])
         return J if idx is None else J[idx]
 
     def _new_jacobian_buffer(self, parts: list[np.ndarray]) -> np.ndarray:

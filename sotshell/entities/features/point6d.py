@@ -23,7 +23,7 @@ import pinocchio as pin
 from ...errors import ArgError
 from ...graph import Arg, Entity, command, types
 from ...graph.commands import Choice, EntityArg
-from ...graph.signal import Signal
+from ...graph.signal import Input, Signal
 from .base import Feature
 
 if TYPE_CHECKING:
@@ -73,7 +73,7 @@ class PoseFeature(Feature):
         self._p = self._dmc[:3, 3]
         self._e = np.zeros(6)
         self._e3 = np.zeros(3)
-        self._dinv_key: tuple[int, ...] = ()
+        self._dinv_key = -1  # the version of the desired pose that _dinv was made from
         self._dinv = np.eye(4)
         self._parts_key: object = False
         self._parts_val = (True, True)
@@ -98,9 +98,14 @@ class PoseFeature(Feature):
         """oMd from the desired feature."""
         raise NotImplementedError
 
-    def _desired_key(self, des: Feature) -> tuple[int, ...]:
-        """Versions of the desired feature's signals: oMd is converted again only when they change."""
+    def _desired_key(self, des: Feature) -> int:
+        """The newest version of the desired feature's signals (versions are one global counter, so it grows
+        when any of them changes): oMd is converted again only then."""
         raise NotImplementedError
+
+    def _sdes_changed(self, sig: Input) -> None:
+        self._dinv_key = -1  # another desired feature: its versions say nothing of the one before
+        super()._sdes_changed(sig)
 
     def _twist_jacobian(self, t: int) -> np.ndarray:
         """ν = J·q̇: the twist of the current frame relative to the reference one, in the current frame."""
@@ -124,7 +129,7 @@ class PoseFeature(Feature):
 
     def _desired_inverse(self, t: int, des: Feature | None) -> np.ndarray:
         """oMd⁻¹ as a 4x4 matrix (`pin.SE3.inverse`), recomputed only when the desired pose changed."""
-        key = self._desired_key(des) if des is not None else (self.reference.version, -1)
+        key = self._desired_key(des) if des is not None else self.reference.version
         if key != self._dinv_key:
             if des is not None:
                 d = self._desired_pose(t, des)
@@ -257,9 +262,8 @@ class FeaturePoint6d(PoseFeature):
         assert isinstance(des, FeaturePoint6d)
         return _se3(des.position.value, des, "position")
 
-    def _desired_key(self, des: Feature) -> tuple[int, ...]:
-        assert isinstance(des, FeaturePoint6d)
-        return (des.position.version, id(des))
+    def _desired_key(self, des: Feature) -> int:
+        return des.position.version  # type: ignore[attr-defined]  (sdes is checked to be a FeaturePoint6d)
 
     def _desired_signals(self, des: Feature) -> tuple[Signal, ...]:
         assert isinstance(des, FeaturePoint6d)

@@ -53,9 +53,9 @@ class FeaturePoint6dRelative(PoseFeature):
         assert isinstance(des, FeaturePoint6dRelative)
         return _relative(des, des.position.value, des.positionRef.value)
 
-    def _desired_key(self, des: Feature) -> tuple[int, ...]:
+    def _desired_key(self, des: Feature) -> int:
         assert isinstance(des, FeaturePoint6dRelative)
-        return (des.position.version, des.positionRef.version, id(des))
+        return max(des.position.version, des.positionRef.version)
 
     def _desired_signals(self, des: Feature) -> tuple[Signal, ...]:
         assert isinstance(des, FeaturePoint6dRelative)

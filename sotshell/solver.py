@@ -255,6 +255,7 @@ class HierarchySolver:
         self._v = np.zeros(self.n)
         self._plans: dict[tuple, _Plan] = {}
         self._prune_first: set[tuple] = set()  # stacks whose exactly-zero rows are dropped before solving
+        self._declined: set[tuple] = set()  # stacks whose last solve the fast path declined
         self.ranks: tuple[int, ...] = ()
         self.nullity: int = self.n
         self.path: str = "fast"
@@ -327,7 +328,7 @@ class HierarchySolver:
             return _deliver(q0.copy() if q0 is not None else np.zeros(n), out, n)
 
         lams = own if own is not None else [lam0] * len(rows)
-        key = (tuple(rows), lam0 if own is None else tuple(own))
+        key = (tuple(rows), tuple(lams))
         if key in self._prune_first:  # this stack had zero rows last time: drop them before stacking
             pruned = _without_zero_rows(levels)
             if pruned is not None:
@@ -361,9 +362,11 @@ class HierarchySolver:
         try:
             qd = self._solve_fast(plan, jbuf, ebuf, self.rtol * scale)
             self.path = "fast"
+            self._declined.discard(key)
             if q0 is not None:
                 qd += q0
         except _Decline as why:
+            self._declined.add(key)
             pruned = _without_zero_rows(levels)
             if pruned is not None:
                 # Rows whose Jacobian row is exactly zero (a joint-limit feature's inactive joints) act on
@@ -373,6 +376,49 @@ class HierarchySolver:
             self.path = "robust"
             qd = self._solve_robust(jacs, errs, rows, lams, q0, why.args[0] if why.args else None)
         self.lapack_calls += 2  # the two norms of the validation
+        return _deliver(qd, out, n)
+
+    def solve_stacked(
+        self,
+        J: np.ndarray,
+        e: np.ndarray,
+        rows: tuple[int, ...],
+        lams: tuple[float, ...],
+        q0: np.ndarray | None = None,
+        out: np.ndarray | None = None,
+    ) -> np.ndarray | None:
+        """The fast path on a stack its caller has already stacked: saves the copies of :meth:`solve`.
+
+        ``J`` (sum(rows) x n, C-contiguous float64) and ``e`` hold the levels one after the other, ``rows``
+        their sizes (0 allowed), ``lams`` their dampings (finite, >= 0), ``q0`` (shape (n,), finite) as in
+        :meth:`solve`; the caller has checked all of that. ``J`` and ``e`` are overwritten. Returns qdot, or
+        None when the stack needs more than the fast path (a level not certified, rows to prune, a value not
+        finite, the fast path declined last time): the caller then calls :meth:`solve` with the levels.
+        """
+        key = (rows, lams)
+        if key in self._prune_first or key in self._declined:
+            return None
+        n = self.n
+        if J.shape[0] == 0:
+            return None
+        scale = _dnrm2(J.ravel())
+        if not (math.isfinite(scale) and math.isfinite(_dnrm2(e))):
+            return None
+        if q0 is not None:
+            _dgemv(-1.0, J.T, q0, 1.0, e, trans=1, overwrite_y=1)
+        plan = self._plans.get(key)
+        if plan is None:
+            if len(self._plans) > 64:
+                self._plans.clear()
+            plan = self._plans[key] = _Plan(n, list(rows), list(lams), self.drop)
+        try:
+            qd = self._solve_fast(plan, J, e, self.rtol * scale)
+        except _Decline:
+            return None
+        self.path = "fast"
+        if q0 is not None:
+            qd += q0
+        self.lapack_calls += 2  # the two norms
         return _deliver(qd, out, n)
 
     # ------------------------------------------------------------------ fast path

@@ -111,6 +111,38 @@ def test_head_levels_by_neumann_correction_or_lu_agree(monkeypatch):
             assert np.linalg.norm(q - q_lu) <= 1e-13 * np.linalg.norm(q_lu)
 
 
+def test_solve_stacked_is_solve_on_a_stacked_buffer_or_hands_back():
+    """The fast path on a caller's stacked buffer: the same qdot as `solve`; None (the caller then calls
+    `solve`) for a stack that needs the robust path, a value that is not finite, and while the last
+    `solve` of that stack declined."""
+    rng = np.random.default_rng(5)
+    n = 25
+    levels = random_stack(rng, n, [6, 0, 4, 30])
+    rows = tuple(J.shape[0] for J, _ in levels)
+    lams = (1e-6,) * len(rows)
+
+    def stacked(lv):
+        return np.concatenate([J for J, _ in lv]), np.concatenate([e for _, e in lv])
+
+    solver = HierarchySolver(n)
+    q0 = rng.standard_normal(n)
+    for start in (None, q0):
+        J, e = stacked(levels)
+        q = solver.solve_stacked(J, e, rows, lams, start)
+        assert q is not None and solver.path == "fast" and solver.ranks == (6, 0, 4, 15)
+        np.testing.assert_allclose(q, HierarchySolver(n).solve(levels, 1e-6, start), atol=1e-12)
+    a = rng.standard_normal((3, n))
+    dup = [levels[0], (np.vstack([a, a]), np.r_[1.0, 2.0, 3.0, 1.0, 2.0, 3.0]), levels[3]]  # rank deficient
+    drows = tuple(J.shape[0] for J, _ in dup)
+    assert solver.solve_stacked(*stacked(dup), drows, lams[:3]) is None
+    solver.solve(dup, 1e-6)
+    assert solver.path == "robust"
+    assert solver.solve_stacked(*stacked(dup), drows, lams[:3]) is None  # declined last time: at once
+    J, e = stacked(levels)
+    J[0, 0] = np.nan
+    assert solver.solve_stacked(J, e, rows, lams) is None
+
+
 def test_per_level_damping_matches_reference():
     rng = np.random.default_rng(3)
     n = 15

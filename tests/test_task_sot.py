@@ -199,6 +199,55 @@ def test_sot_control_is_the_prioritised_solve(it):
     assert "1. taskFeet" in out and "4. taskPosture" in out
 
 
+def _reference_control(it, tasks, damping=1e-6):
+    """eq. 8 from the tasks' own `jacobian` and `task` outputs (what the stack stacks itself)."""
+    levels = [(it.value(f"{t}.jacobian"), it.value(f"{t}.task")) for t in tasks]
+    return solve_hierarchy([lv for lv in levels if lv[0].shape[0]], 38, damping)
+
+
+def test_the_stack_assembles_plain_tasks_itself_and_follows_every_change(it):
+    """A plain task is stacked by the SOT from its features (no copy through the task's outputs); every
+    change that makes it otherwise (selection, feed-forward, a constant output) or changes its features
+    gives the same control as the tasks' own outputs, at the next tick."""
+    it.execute("sot.push taskFeet\nsot.push taskCom\nsot.push taskLH\nsot.push taskPosture")
+    sot = it.pool.entities["sot"]
+    tasks = ["taskFeet", "taskCom", "taskLH", "taskPosture"]
+
+    def check(expect_stackable):
+        it.execute("OpenHRP.inc")
+        qd = control(it).copy()
+        np.testing.assert_allclose(qd, _reference_control(it, tasks), atol=1e-12)
+        assert [s for _, s in sot._stacked] == expect_stackable
+
+    check([True, True, True, True])
+    it.execute("taskCom.add featureRH")  # a feature more, while stacked
+    check([True, True, True, True])
+    it.execute("taskCom.remove featureRH")
+    check([True, True, True, True])
+    it.execute("taskLH.selec 0:1")  # rows chosen: the task's own outputs
+    check([True, True, False, True])
+    it.execute("taskLH.unselec")
+    check([True, True, True, True])
+    it.execute("set featureComDes.errordotIN [3](0.01,0,0)")  # a feed-forward
+    check([True, False, True, True])
+    it.execute("unplug featureComDes.errordotIN")
+    check([True, True, True, True])
+    it.execute("new GainAdaptive gain\ngain.set 40 5 10\nplug taskCom.error gain.error\n"
+               "plug gain.gain taskCom.controlGain")  # a gain that moves: pulled every tick
+    check([True, True, True, True])
+    J = it.value("taskPosture.jacobian")
+    it.execute("set taskPosture.jacobian " + _matrix_literal(0.5 * J))  # a constant output
+    check([True, True, True, False])
+    it.execute("destroy featureLH")  # its task has no feature left: zero rows
+    check([True, True, False, False])
+    assert sot._solver.path == "fast"
+
+
+def _matrix_literal(m):
+    rows = ",".join("(" + ",".join(repr(float(x)) for x in row) + ")" for row in m)
+    return f"[{m.shape[0]},{m.shape[1]}]({rows})"
+
+
 def test_priority_is_strict(it):
     """J_j q̇ of a higher task does not change when lower ones are added, removed or reordered."""
     it.execute("set sot.damping 1e-12\nsot.push taskFeet\nsot.push taskCom")

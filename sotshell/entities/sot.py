@@ -15,6 +15,7 @@ before every task, with ė = 0: the motion stays in the null space of their Jaco
 
 from __future__ import annotations
 
+import math
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -52,16 +53,35 @@ class SOT(Entity):
         self._solver: HierarchySolver | None = None
         self._out = np.zeros(0)
         self._levels: list[tuple[np.ndarray, np.ndarray] | tuple[np.ndarray, np.ndarray, float]] = []
+        self._stacked: list[tuple[Task, bool]] = []  # the stack, each task with whether it is stackable
+        self._jparts: list[np.ndarray] = []
+        self._eparts: list[np.ndarray] = []
+        self._jbuf = np.zeros((0, 0))
+        self._ebuf = np.zeros(0)
         self._rebuild()
 
     # -- structure -----------------------------------------------------------------------------------------
     def _rebuild(self) -> None:
+        """The dependencies of `control`: a stackable task (see `Task.stackable`) through its features'
+        jacobians and errors and its gain, any other through its `jacobian` and `task` outputs."""
         deps: list = [self.damping, self.q0, self.state]
         for c in self.constraints:
             deps.append(c.jacobian)
+        self._stacked = []
         for task in self.stack:
-            deps += [task.jacobian, task.task, task.damping]
+            stackable = task.stackable()
+            self._stacked.append((task, stackable))
+            if stackable:
+                deps += [f.jacobian for f in task.features] + [f.error for f in task.features]
+                deps += [task.controlGain, task.damping]
+            else:
+                deps += [task.jacobian, task.task, task.damping]
         self.control.set_deps(deps)
+
+    def task_changed(self, task: Task) -> None:
+        """A task's features, selection or constants changed (called by the task)."""
+        if task in self.stack or task in self.constraints:
+            self._rebuild()
 
     def graph_clusters(self) -> list[tuple[str, list[Entity]]]:
         tasks = [t for t in self.stack if t.name in self.pool.entities]
@@ -88,20 +108,113 @@ class SOT(Entity):
         return robot_of(self.pool).nv
 
     def _compute_control(self, t: int) -> np.ndarray:
-        """Collect (J_i, ė_i[, damping_i]) top first and solve eq. 8-9 into the output buffer. Sizes are
-        checked by the solver; when it refuses a level, `_explain` names the task and what is wrong."""
+        """Stack (J_i, ė_i) top first into one buffer and solve eq. 8-9 into the output buffer.
+
+        The jacobians and task vectors are stacked here, a stackable task's straight from its features
+        (ė* = −λ·e, computed in the stacked buffer), so a tick makes one copy of them; the solver works in
+        that buffer (`HierarchySolver.solve_stacked`). When it needs more than its fast path, or a size is
+        wrong, the levels are given again from the tasks' own outputs (`solve`, which names the level)."""
         n = self._size(t)
-        levels = self._levels
-        levels.clear()
+        lam0 = self.damping.value
+        jparts = self._jparts
+        eparts = self._eparts
+        jparts.clear()
+        eparts.clear()
+        rows: list[int] = []
+        lams: list[float] = []
+        gains: list[float] = []  # the factor of each level's stacked errors (1: a task vector already)
         for c in self.constraints:
             J = c.jacobian.value  # every signal read here is a dependency: pulled just before
+            m = J.shape[0]
+            if m:
+                jparts.append(J)
+                eparts.append(zeros(m))
+                rows.append(m)
+                lams.append(lam0)
+                gains.append(1.0)
+        for task, stackable in self._stacked:
+            if stackable:
+                mj = me = 0
+                for f in task.features:
+                    J = f.jacobian.value
+                    e = f.error.value
+                    if J.shape[0]:  # (a joint-limit feature far from every limit has no row)
+                        jparts.append(J)
+                        mj += J.shape[0]
+                    if e.shape[0]:
+                        eparts.append(e)
+                        me += e.shape[0]
+                gain = -task.controlGain.value
+            else:
+                J = task.jacobian.value
+                e = task.task.value
+                mj, me = J.shape[0], e.shape[0]
+                if mj:
+                    jparts.append(J)
+                if me:
+                    eparts.append(e)
+                gain = 1.0
+            if mj != me:
+                return self._solve_levels(t, n)  # names the task and what is wrong
+            if mj:  # (a task of zero rows asks nothing)
+                lam = task.damping.value
+                if not math.isfinite(lam):
+                    return self._solve_levels(t, n)
+                rows.append(mj)
+                lams.append(lam if lam > 0 else lam0)
+                gains.append(gain)
+        solver = self._solver
+        if solver is None or solver.n != n:
+            solver = self._solver = HierarchySolver(n)
+            self._out = np.zeros(n)
+        q0 = self.q0.value
+        if q0.size == 0:
+            q0 = None
+        elif q0.shape != (n,):
+            raise ArgError(f"{self.name}.q0 has size {q0.size} but the stack has {n} degrees of freedom")
+        total = sum(rows)
+        if total == 0 or not (lam0 >= 0.0 and math.isfinite(lam0)):
+            return self._solve_levels(t, n)
+        if q0 is not None and not np.isfinite(q0).all():
+            return self._solve_levels(t, n)
+        if self._jbuf.shape[0] < total or self._jbuf.shape[1] != n:
+            self._jbuf = np.empty((max(total, 2 * self._jbuf.shape[0]), n))
+            self._ebuf = np.empty(self._jbuf.shape[0])
+        jb = self._jbuf[:total]
+        eb = self._ebuf[:total]
+        try:
+            np.concatenate(jparts, out=jb)
+            np.concatenate(eparts, out=eb)
+        except ValueError:  # a jacobian of another width, a task vector that is not a vector
+            return self._solve_levels(t, n)
+        r0 = 0
+        for m, g in zip(rows, gains):
+            if g != 1.0:
+                seg = eb[r0 : r0 + m]
+                seg *= g
+            r0 += m
+        qd = solver.solve_stacked(jb, eb, tuple(rows), tuple(lams), q0, out=self._out)
+        if qd is None:
+            return self._solve_levels(t, n)
+        return qd
+
+    def _solve_levels(self, t: int, n: int) -> np.ndarray:
+        """The levels from the tasks' `jacobian` and `task` outputs, solved by `HierarchySolver.solve`
+        (every path; a level it refuses is named by its task)."""
+        levels = self._levels
+        levels.clear()
+        # (refresh: a stackable task's outputs are not dependencies of `control`; brought up to date here as
+        # `control` itself is, whether this is a tick or a user's read at the same time)
+        for c in self.constraints:
+            J = c.jacobian.refresh(t)
             if J.shape[0]:
                 levels.append((J, zeros(J.shape[0])))
         for task in self.stack:
-            J = task.jacobian.value
+            J = task.jacobian.refresh(t)
             if J.shape[0]:  # a task of zero rows asks nothing
+                e = task.task.refresh(t)
                 lam = task.damping.value
-                levels.append((J, task.task.value, lam) if lam > 0 else (J, task.task.value))
+                levels.append((J, e, lam) if lam > 0 else (J, e))
         solver = self._solver
         if solver is None or solver.n != n:
             solver = self._solver = HierarchySolver(n)

@@ -18,6 +18,7 @@ import numpy as np
 
 from ..errors import ArgError
 from ..graph import Arg, Entity, command, types
+from ..graph.signal import Output
 from ..graph.commands import EntityArg, Text
 from ..language.literals import Flags, parse_flags
 from .features.base import Feature, RowSelection, zeros
@@ -50,6 +51,7 @@ class Task(Entity):
         self._every_row = Flags.all()  # the default selection (compared by identity: no index work per tick)
         self.controlSelec = self.add_input("controlSelec", types.FLAGS, default=self._every_row,
                                            doc="rows of the stacked error that are used (default all)")
+        self.controlSelec.on_change = self._structure_changed
         self.damping = self.add_input("damping", types.DOUBLE, default=0.0,
                                       doc="damping of this task's pseudo-inverse (0: the SOT's)")
         self.error = self.add_output("error", types.VECTOR, self._compute_error, (),
@@ -83,6 +85,28 @@ class Task(Entity):
         self._feedforward = any(f.has_feedforward() for f in fs)
         ff = [self.errorTimeDerivative] if self._feedforward else []
         self.task.set_deps(errors + [self.controlSelec, self.controlGain] + ff)
+        self._structure_changed()
+
+    # -- what a stack may compute from the features directly ----------------------------------------------
+    def stackable(self) -> bool:
+        """Whether a stack may assemble this task itself, from its features' jacobians and errors and its
+        gain (J = the jacobians stacked, ė* = −λ·(the errors stacked)), instead of pulling `jacobian` and
+        `task`: the same numbers without the two copies. True for a plain Task: every row, no feed-forward,
+        neither output set to a constant. The stack is told when this changes (`task_changed`)."""
+        sel = self.controlSelec
+        return (type(self) is Task and bool(self.features) and not self._feedforward
+                and sel.source is None and sel.value is self._every_row
+                and not self.jacobian._constant and not self.task._constant)
+
+    def _structure_changed(self, _sig: object = None) -> None:
+        """Features, selection or constants changed: the stacks holding this task rebuild."""
+        for e in list(self.pool.entities.values()):
+            hook = getattr(e, "task_changed", None)
+            if hook is not None:
+                hook(self)
+
+    def output_set(self, sig: Output) -> None:
+        self._structure_changed()
 
     def feature_changed(self, f: Feature) -> None:
         """A feature's feed-forward inputs changed (called by the feature)."""
@@ -215,7 +239,7 @@ class Task(Entity):
              help="Stop using these rows (a:b inclusive, a:, a, flags); no argument: use every row again.")
     def unselec(self, ranges: list[str]) -> None:
         if not ranges:
-            self.controlSelec.set_value(Flags.all(), self.pool.time)
+            self.controlSelec.set_value(self._every_row, self.pool.time)  # (stackable again)
             return
         current = self.controlSelec(self.pool.time)
         self.controlSelec.set_value(current & ~_union(ranges), self.pool.time)

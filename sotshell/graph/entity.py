@@ -87,6 +87,9 @@ class Entity:
     def finish(self) -> None:
         """The session ends: complete what is in flight (a background loop, a video) before the run summary."""
 
+    def output_set(self, sig: Output) -> None:
+        """One of the entity's outputs was given a constant (`set` on an output, `freeze`)."""
+
     def forget(self, other: Entity) -> None:
         """`other` was destroyed: drop every reference to it (the pool calls this on every remaining entity).
 

@@ -196,6 +196,7 @@ class Output(Signal):
         self.value = value
         self.time = t
         self.version = self._seen = next(_versions)
+        self.entity.output_set(self)
 
     def publish(self, value: Any, t: int) -> None:
         """The entity writes a value it measured itself (a device's state each tick)."""

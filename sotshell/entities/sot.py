@@ -94,15 +94,22 @@ class SOT(Entity):
 
     # -- the control law -----------------------------------------------------------------------------------
     def _size(self, t: int) -> int:
+        """nv: `nbJoints`, else the size of `state`, else the width of the first jacobian with rows (read
+        from the dependencies, pulled already), else the robot's."""
         if self.nb_joints is not None:
             return self.nb_joints
         s = self.state.value
         if s.size:
             return int(s.size)
-        for task in self.constraints + self.stack:
-            j = task.jacobian(t)
-            if j.shape[0]:
-                return int(j.shape[1])
+        for c in self.constraints:
+            n = _width(c.jacobian.value)
+            if n:
+                return n
+        for task, stackable in self._stacked:
+            for sig in [f.jacobian for f in task.features] if stackable else (task.jacobian,):
+                n = _width(sig.value)
+                if n:
+                    return n
         from .dynamic import robot_of
 
         return robot_of(self.pool).nv
@@ -350,6 +357,11 @@ class SOT(Entity):
             changed = True
         if changed:
             self._rebuild()
+
+
+def _width(j: np.ndarray | None) -> int:
+    """The number of columns of a jacobian with rows, else 0."""
+    return int(j.shape[1]) if j is not None and j.ndim == 2 and j.shape[0] else 0
 
 
 def _level_name(sot: SOT, k: int, levels: list) -> str | None:

@@ -162,6 +162,7 @@ class _Plan:
         "rinv",
         "lam_bd",
         "lam2max",
+        "tri_f",
         "x",
         "x_rows",
         "lam_x",
@@ -197,7 +198,7 @@ class _Plan:
         self.lam2 = [max(lam * lam, _TINY2) for lam in head_lams]
         self.lam2min = min(self.lam2, default=1.0)
         self.lam2max = max(self.lam2, default=0.0)
-        self.rinv = self.lam_bd = np.empty((0, 0))
+        self.rinv = self.lam_bd = self.tri_f = np.empty((0, 0))
         self.dthr_max = max((b[2] for b in self.bounds), default=0.0)
         self.masks = (np.empty((0, 0)),) * 4
         if K:
@@ -206,7 +207,9 @@ class _Plan:
             bd = np.zeros((K, K))
             for lo, hi, _ in self.bounds:
                 bd[lo:hi, lo:hi] = 1.0
-            self.lam_bd = bd * lam_rows[:, None]  # picks lambda_i^2 R_ii^{-1} out of R^{-1}
+            # (Fortran order, as the QR and R^{-1}: elementwise products of one memory order are the fast ones)
+            self.lam_bd = np.asfortranarray(bd * lam_rows[:, None])  # picks lambda_i^2 R_ii^{-1} out of R^{-1}
+            self.tri_f = np.asfortranarray(tri)
             bd = np.asfortranarray(bd * tri / lam_rows[:, None])
             self.masks = (tri, bd, np.empty((K, K)), np.empty((K, K), order="F"))
             self.rinv = np.empty((K, K), order="F")
@@ -443,7 +446,7 @@ class HierarchySolver:
             # y = (I - F) R^{-T} edot leaves an error <= rho^2 / (1 - rho) |y|: rounding when rho <= NEUMANN_RHO.
             tri, _, rup, dmat = p.masks
             rblk = qr[:K, :K]
-            rinv = np.multiply(rblk, tri, out=p.rinv)  # R, without the reflectors below the diagonal
+            rinv = np.multiply(rblk, p.tri_f, out=p.rinv)  # R, without the reflectors below the diagonal
             rinv, info = _dtrtri(rinv, overwrite_c=1)
             nrm = _dnrm2(rinv.T.ravel()) if info == 0 else math.inf
             # sigma_min(R_ii) >= 1 / ||R_ii^{-1}||_F >= 1 / ||R^{-1}||_F, for every level

@@ -138,6 +138,31 @@ plug zero.out OpenHRP.control
     assert dyn.Jcom.time == -1 and dyn.inertia.time == -1 and dyn.torques.time == -1
 
 
+def test_the_robots_own_configuration_is_used_for_the_state_it_published(robot):
+    """Plugged to a robot, Dynamic takes the configuration the robot keeps beside its state (no roll-pitch-yaw
+    conversion); the poses are those of that state; a state from elsewhere is converted."""
+    it = Interpreter(robot="talos")
+    it.execute("new RobotSimu OpenHRP\nnew Dynamic dyn\nplug OpenHRP.state dyn.position\n"
+               "dyn.createOpPoint lh left_hand\nnew VectorConstant u\nu.resize 38\nplug u.out OpenHRP.control")
+    rng = np.random.default_rng(4)
+    it.pool.signal("u.out").set_constant(rng.normal(scale=0.3, size=38), it.pool.time)
+    robot_simu = it.pool.entities["OpenHRP"]
+    d = robot.model.createData()
+    for _ in range(3):
+        it.execute("OpenHRP.inc")
+        state = robot_simu.state.value
+        assert robot_simu.configuration_of(state) is not None
+        pin.framesForwardKinematics(robot.model, d, robot.state_to_q(state))
+        np.testing.assert_allclose(it.value("dyn.lh"), d.oMf[robot.joint_id("left_hand")].homogeneous,
+                                   atol=1e-12)
+    assert robot_simu.configuration_of(state.copy()) is None  # another array: converted
+    q, s = random_state(robot, 3)
+    it.execute("unplug dyn.position")
+    set_state(it, s)
+    pin.framesForwardKinematics(robot.model, d, q)
+    np.testing.assert_allclose(it.value("dyn.lh"), d.oMf[robot.joint_id("left_hand")].homogeneous, atol=1e-12)
+
+
 def test_ffposition_overrides_the_free_flyer(dyn_it, robot):
     s = np.array(robot.reference_state)
     set_state(dyn_it, s)

@@ -228,7 +228,10 @@ class Device(RobotBase):
             self._limit_warn("position", t, int(np.argmax(out)))
         np.clip(joints, self._lower, self._upper, out=joints)
         state = self.robot.q_to_state(q)
+        state.flags.writeable = False
+        q.flags.writeable = False
         self._q = q
+        self._q_of = state  # (configuration_of: Dynamic reads q instead of converting the state)
         sim = self.sim
         sim.set_targets(q)
         t0 = _time.perf_counter()

@@ -138,16 +138,24 @@ class Dynamic(Entity):
             raise ArgError(f"{self.name}.position must be a vector of size {self.nv} (the state of "
                            f"{self.robot.name}), got one of size {s.size}")
         ff = self.ffposition.value
+        q = self._q
         if ff.size:
             ff = self._check_ff(ff)
             st = self._state
             st[:] = s
             st[:6] = ff
             s = st
-        q = self._q
-        q[:3] = s[:3]
-        q[3:7] = pin.Quaternion(pin.rpy.rpyToMatrix(s[3:6])).coeffs()  # the state's roll-pitch-yaw
-        q[7:] = s[6:]
+            given = None
+        else:
+            src = self.position.source  # a robot that published this state may have its configuration
+            config_of = getattr(src.entity, "configuration_of", None) if src is not None else None
+            given = config_of(s) if config_of is not None else None
+        if given is not None:
+            q[:] = given
+        else:
+            q[:3] = s[:3]
+            q[3:7] = pin.Quaternion(pin.rpy.rpyToMatrix(s[3:6])).coeffs()  # the state's roll-pitch-yaw
+            q[7:] = s[6:]
         pin.computeJointJacobians(self.model, self.data, q)
         pin.updateFramePlacements(self.model, self.data)
         self._count += 1

@@ -170,8 +170,15 @@ class RobotBase(Entity):
         q = pin.integrate(robot.model, q, control * dt)
         new = robot.q_to_state(q)
         new.flags.writeable = False
+        q.flags.writeable = False
         self._q, self._q_of = q, new
         return new
+
+    def configuration_of(self, state: np.ndarray) -> np.ndarray | None:
+        """The Pinocchio configuration (size nq, read-only) of `state` when it is the state this robot
+        published last (kept beside it; that state is read-only), else None: a reader such as `Dynamic`
+        spares the roll-pitch-yaw -> quaternion conversion."""
+        return self._q if state is self._q_of else None
 
     def advance(self, t: int, control: np.ndarray) -> None:
         """One period: integrate the control and publish the new state at time t."""

@@ -262,3 +262,15 @@ def test_bad_frame_in_user_toml_is_named(tmp_path):
     path = _user_toml(tmp_path, replace=('chest = "torso_2_link"', 'chest = "torso_3_link"'))
     with pytest.raises(ValueError, match=r"frames\.chest = 'torso_3_link' is not a frame.*closest: torso_2"):
         RobotModel(load_description(str(path)))
+
+
+def test_unit_q_to_state_and_integrate_are_the_checked_conversions(robot):
+    """The unchecked conversion of the tick gives the same state as `q_to_state` for what `integrate` returns."""
+    rng = np.random.default_rng(8)
+    for _ in range(5):
+        q = pin.randomConfiguration(robot.model)
+        q[:3] = rng.normal(size=3)
+        v = rng.normal(scale=0.1, size=robot.nv)
+        q2 = robot.integrate(q, v)
+        np.testing.assert_allclose(q2, pin.integrate(robot.model, q, v), atol=0)
+        np.testing.assert_allclose(robot.unit_q_to_state(q2), robot.q_to_state(q2), atol=1e-14)

@@ -162,13 +162,11 @@ class RobotBase(Entity):
         robot = self.robot
         if robot is None or state.shape[0] != robot.nv:
             return state + control * dt
-        import pinocchio as pin
-
         # The configuration of the state published last is kept (that state is read-only, so it cannot have
         # changed): no roll-pitch-yaw -> quaternion conversion per tick.
         q = self._q if state is self._q_of else robot.state_to_q(state)
-        q = pin.integrate(robot.model, q, control * dt)
-        new = robot.q_to_state(q)
+        q = robot.integrate(q, control * dt)
+        new = robot.unit_q_to_state(q)
         new.flags.writeable = False
         q.flags.writeable = False
         self._q, self._q_of = q, new

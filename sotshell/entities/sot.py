@@ -121,7 +121,6 @@ class SOT(Entity):
         (ė* = −λ·e, computed in the stacked buffer), so a tick makes one copy of them; the solver works in
         that buffer (`HierarchySolver.solve_stacked`). When it needs more than its fast path, or a size is
         wrong, the levels are given again from the tasks' own outputs (`solve`, which names the level)."""
-        n = self._size(t)
         lam0 = self.damping.value
         jparts = self._jparts
         eparts = self._eparts
@@ -162,14 +161,19 @@ class SOT(Entity):
                     eparts.append(e)
                 gain = 1.0
             if mj != me:
-                return self._solve_levels(t, n)  # names the task and what is wrong
+                return self._solve_levels(t, self._size(t))  # names the task and what is wrong
             if mj:  # (a task of zero rows asks nothing)
                 lam = task.damping.value
                 if not math.isfinite(lam):
-                    return self._solve_levels(t, n)
+                    return self._solve_levels(t, self._size(t))
                 rows.append(mj)
                 lams.append(lam if lam > 0 else lam0)
                 gains.append(gain)
+        # nv as `_size` finds it: the first jacobian with rows is the first part
+        if self.nb_joints is None and not self.state.value.size and jparts and jparts[0].ndim == 2:
+            n = jparts[0].shape[1]
+        else:
+            n = self._size(t)
         solver = self._solver
         if solver is None or solver.n != n:
             solver = self._solver = HierarchySolver(n)
@@ -194,12 +198,17 @@ class SOT(Entity):
             np.concatenate(eparts, out=eb)
         except ValueError:  # a jacobian of another width, a task vector that is not a vector
             return self._solve_levels(t, n)
-        r0 = 0
-        for m, g in zip(rows, gains):
-            if g != 1.0:
-                seg = eb[r0 : r0 + m]
-                seg *= g
-            r0 += m
+        g0 = gains[0]
+        if gains.count(g0) == len(gains):  # one gain for every level (the usual script): one product
+            if g0 != 1.0:
+                eb *= g0
+        else:
+            r0 = 0
+            for m, g in zip(rows, gains):
+                if g != 1.0:
+                    seg = eb[r0 : r0 + m]
+                    seg *= g
+                r0 += m
         qd = solver.solve_stacked(jb, eb, tuple(rows), tuple(lams), q0, out=self._out)
         if qd is None:
             return self._solve_levels(t, n)

@@ -144,6 +144,19 @@ class RobotModel:
         q[7:] = s[6:]
         return q
 
+    def integrate(self, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+        """q ⊕ v (`pin.integrate`: the free-flyer on SE(3)); a new configuration."""
+        return pin.integrate(self.model, q, v)
+
+    def unit_q_to_state(self, q: np.ndarray) -> np.ndarray:
+        """`q_to_state` of a configuration known to be valid (size nq, unit quaternion: what `pin.integrate`
+        returns), without the checks: the integration of every tick."""
+        s = np.empty(self.nv)
+        s[:3] = q[:3]
+        s[3:6] = pin.rpy.matrixToRpy(pin.XYZQUATToSE3(q[:7]).rotation)
+        s[6:] = q[7:]
+        return s
+
     def q_to_state(self, q: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
         """Pinocchio configuration (size nq, quaternion x y z w) -> script state (size nv, roll pitch yaw)."""
         qq = np.asarray(q, dtype=float)

@@ -188,7 +188,10 @@ class PoseFeature(Feature):
         if block == BLOCK_OTHER:
             return super()._compute_error(t)
         self._full_n = 6
-        np.dot(self._desired_inverse(t, self._des), self._current(t), out=self._dmc)
+        des = self._des
+        key = self._desired_key(des) if des is not None else self.reference.version
+        dinv = self._dinv if key == self._dinv_key else self._desired_inverse(t, des)
+        np.dot(dinv, self._current(t), out=self._dmc)
         if block == BLOCK_TRANSLATION:
             if self.frame == "desired":
                 return self._p  # (a view of dMc, rewritten at the next computation like every buffer here)
@@ -207,7 +210,9 @@ class PoseFeature(Feature):
         block = self._block  # set by the error, a dependency computed just before
         if block == BLOCK_OTHER:
             return super()._compute_jacobian(t)
-        nu = self._checked_twist_jacobian()
+        nu = self._twist_jacobian(t)
+        if nu.ndim != 2 or nu.shape[0] != 6:
+            self._checked_twist_jacobian()  # raises the size error
         if block == BLOCK_FULL:
             J = self._J
             if J.shape != nu.shape:
@@ -220,6 +225,8 @@ class PoseFeature(Feature):
             J = self._J3 = np.zeros((3, nu.shape[1]))
         if block == BLOCK_ROTATION:
             return np.dot(pin.Jlog3(self._R), nu[3:], out=J)
+        if self.frame == "desired":
+            return np.dot(self._R, nu[:3], out=J)
         return self._translation_rows(nu, J)
 
     def _translation_rows(self, nu: np.ndarray, out: np.ndarray) -> np.ndarray:

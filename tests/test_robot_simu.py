@@ -84,6 +84,10 @@ def test_an_error_in_a_tick_stops_play_and_keeps_the_state(it):
     it.execute("new VectorConstant bad\nbad.resize 38\nbad.fill nan\nplug bad.out OpenHRP.control")
     with pytest.raises(SotError, match="nan"):
         it.execute("OpenHRP.inc")
+    it.execute("bad.fill -inf")
+    with pytest.raises(SotError, match="control contains nan or inf"):
+        it.execute("OpenHRP.inc")
+    assert it.pool.time == 3
 
 
 def test_set_and_resize(it):

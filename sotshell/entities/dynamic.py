@@ -13,9 +13,10 @@ Conventions (every feature of this package relies on them):
   conventions for hand-built features.
 
 Kinematics is evaluated once per tick however many signals are read: the output `kinematics` (depends on
-`position`, `ffposition`) runs `computeJointJacobians` + `updateFramePlacements` and every op-point, CoM
-and Jacobian output depends on it. Each of those is lazy: the CoM Jacobian is computed only when `Jcom` is
-read, the CRBA only when `inertia` is read, the RNEA only for `torques` / `zmp`.
+`position`, `ffposition`) runs `computeJointJacobians` and every op-point, CoM and Jacobian output depends on
+it (an op-point's placement is then its joint's times the frame's, `updateFramePlacement`). Each of those is
+lazy: the CoM Jacobian is computed only when `Jcom` is read, the CRBA only when `inertia` is read, the RNEA
+only for `torques` / `zmp`.
 """
 
 from __future__ import annotations
@@ -156,8 +157,9 @@ class Dynamic(Entity):
             q[:3] = s[:3]
             q[3:7] = pin.Quaternion(pin.rpy.rpyToMatrix(s[3:6])).coeffs()  # the state's roll-pitch-yaw
             q[7:] = s[6:]
+        # joint placements and Jacobians; a frame's placement is made by the output that reads it (its pose,
+        # or getFrameJacobian, which updates it): not every frame of the model each tick
         pin.computeJointJacobians(self.model, self.data, q)
-        pin.updateFramePlacements(self.model, self.data)
         self._count += 1
         return self._count
 
@@ -236,10 +238,11 @@ class Dynamic(Entity):
             raise ArgError(f"{self.name}: signal names {names} collide")
 
     def _pose_fn(self, fid: int) -> Callable[[int], np.ndarray]:
-        oMf = self.data.oMf  # a reference to the placements of `data` (kept: the attribute costs a wrapper)
+        model, data = self.model, self.data
 
         def pose(t: int) -> np.ndarray:
-            return oMf[fid].homogeneous
+            # the frame's placement from its joint's (cheaper than reading data.oMf through the bindings)
+            return pin.updateFramePlacement(model, data, fid).homogeneous
 
         return pose
 

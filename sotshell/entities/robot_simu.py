@@ -190,7 +190,9 @@ class RobotBase(Entity):
         n = self.state.value.shape[0]
         if u.shape != (n,):
             raise ArgError(f"{self.name}.control has size {u.size} but the state has size {n}")
-        if not np.isfinite(u).all():  # (the method: half the cost of np.all)
+        # (u·u is finite for every finite u below 1e154: one dot instead of an elementwise test, which only
+        # decides when the dot is not finite)
+        if not math.isfinite(u.dot(u)) and not np.isfinite(u).all():
             raise ArgError(f"{self.name}.control contains nan or inf")
         return u
 

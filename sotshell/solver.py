@@ -171,6 +171,8 @@ class _Plan:
         "work",
         "ranks",
         "nullity",
+        "prune_first",
+        "declined",
     )
 
     def __init__(self, n: int, rows: list[int], lams: list[float], drop: float) -> None:
@@ -233,6 +235,8 @@ class _Plan:
             ranks[self.x] = r
             self.nullity = 0
         self.ranks = tuple(ranks)
+        self.prune_first = False  # the stack had exactly-zero rows: `solve` drops them before stacking
+        self.declined = False  # the fast path declined this stack last time
 
 
 class HierarchySolver:
@@ -257,8 +261,6 @@ class HierarchySolver:
         self._ebuf = np.empty(0)
         self._v = np.zeros(self.n)
         self._plans: dict[tuple, _Plan] = {}
-        self._prune_first: set[tuple] = set()  # stacks whose exactly-zero rows are dropped before solving
-        self._declined: set[tuple] = set()  # stacks whose last solve the fast path declined
         self.ranks: tuple[int, ...] = ()
         self.nullity: int = self.n
         self.path: str = "fast"
@@ -332,11 +334,12 @@ class HierarchySolver:
 
         lams = own if own is not None else [lam0] * len(rows)
         key = (tuple(rows), tuple(lams))
-        if key in self._prune_first:  # this stack had zero rows last time: drop them before stacking
+        plan = self._plans.get(key)
+        if plan is not None and plan.prune_first:  # zero rows last time: drop them before stacking
             pruned = _without_zero_rows(levels)
             if pruned is not None:
                 return self.solve(pruned, damping, q0, out)
-            self._prune_first.discard(key)
+            plan.prune_first = False
 
         if total > self._cap:
             self._cap = max(total, 2 * self._cap)
@@ -357,24 +360,21 @@ class HierarchySolver:
             # eq. 8 is affine in qdot: solve for qdot - q0 with edot_i - J_i q0 (one gemv).
             _dgemv(-1.0, jbuf.T, q0, 1.0, ebuf, trans=1, overwrite_y=1)
 
-        plan = self._plans.get(key)
         if plan is None:
-            if len(self._plans) > 64:
-                self._plans.clear()
-            plan = self._plans[key] = _Plan(n, rows, lams, self.drop)
+            plan = self._new_plan(key, rows, lams)
         try:
             qd = self._solve_fast(plan, jbuf, ebuf, self.rtol * scale)
             self.path = "fast"
-            self._declined.discard(key)
+            plan.declined = False
             if q0 is not None:
                 qd += q0
         except _Decline as why:
-            self._declined.add(key)
+            plan.declined = True
             pruned = _without_zero_rows(levels)
             if pruned is not None:
                 # Rows whose Jacobian row is exactly zero (a joint-limit feature's inactive joints) act on
                 # nothing: without them the stack is often well-conditioned again and the fast path applies.
-                self._prune_first.add(key)
+                plan.prune_first = True
                 return self.solve(pruned, damping, q0, out)
             self.path = "robust"
             qd = self._solve_robust(jacs, errs, rows, lams, q0, why.args[0] if why.args else None)
@@ -399,7 +399,10 @@ class HierarchySolver:
         finite, the fast path declined last time): the caller then calls :meth:`solve` with the levels.
         """
         key = (rows, lams)
-        if key in self._prune_first or key in self._declined:
+        plan = self._plans.get(key)
+        if plan is None:
+            plan = self._new_plan(key, list(rows), list(lams))
+        elif plan.prune_first or plan.declined:
             return None
         n = self.n
         if J.shape[0] == 0:
@@ -409,11 +412,6 @@ class HierarchySolver:
             return None
         if q0 is not None:
             _dgemv(-1.0, J.T, q0, 1.0, e, trans=1, overwrite_y=1)
-        plan = self._plans.get(key)
-        if plan is None:
-            if len(self._plans) > 64:
-                self._plans.clear()
-            plan = self._plans[key] = _Plan(n, list(rows), list(lams), self.drop)
         try:
             qd = self._solve_fast(plan, J, e, self.rtol * scale)
         except _Decline:
@@ -423,6 +421,12 @@ class HierarchySolver:
             qd += q0
         self.lapack_calls += 2  # the two norms
         return _deliver(qd, out, n)
+
+    def _new_plan(self, key: tuple, rows: list[int], lams: list[float]) -> _Plan:
+        if len(self._plans) > 64:
+            self._plans.clear()
+        plan = self._plans[key] = _Plan(self.n, rows, lams, self.drop)
+        return plan
 
     # ------------------------------------------------------------------ fast path
     def _solve_fast(self, p: _Plan, jbuf: np.ndarray, ebuf: np.ndarray, lim: float) -> np.ndarray:

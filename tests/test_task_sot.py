@@ -217,7 +217,7 @@ def test_the_stack_assembles_plain_tasks_itself_and_follows_every_change(it):
         it.execute("OpenHRP.inc")
         qd = control(it).copy()
         np.testing.assert_allclose(qd, _reference_control(it, tasks), atol=1e-12)
-        assert [s for _, s in sot._stacked] == expect_stackable
+        assert [s for _, s, _ in sot._stacked] == expect_stackable
 
     check([True, True, True, True])
     it.execute("taskCom.add featureRH")  # a feature more, while stacked

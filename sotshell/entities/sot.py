@@ -23,6 +23,7 @@ import numpy as np
 from ..errors import ArgError
 from ..graph import Arg, Entity, command, types
 from ..graph.commands import EntityArg, Int
+from ..graph.signal import Output
 from ..solver import HierarchySolver, LevelError
 from .features.base import EMPTY, zeros
 
@@ -53,7 +54,8 @@ class SOT(Entity):
         self._solver: HierarchySolver | None = None
         self._out = np.zeros(0)
         self._levels: list[tuple[np.ndarray, np.ndarray] | tuple[np.ndarray, np.ndarray, float]] = []
-        self._stacked: list[tuple[Task, bool]] = []  # the stack, each task with whether it is stackable
+        # the stack: each task, whether it is stackable, and then its features' (jacobian, error) outputs
+        self._stacked: list[tuple[Task, bool, tuple[tuple[Output, Output], ...]]] = []
         self._jparts: list[np.ndarray] = []
         self._eparts: list[np.ndarray] = []
         self._jbuf = np.zeros((0, 0))
@@ -70,7 +72,8 @@ class SOT(Entity):
         self._stacked = []
         for task in self.stack:
             stackable = task.stackable()
-            self._stacked.append((task, stackable))
+            pairs = tuple((f.jacobian, f.error) for f in task.features) if stackable else ()
+            self._stacked.append((task, stackable, pairs))
             if stackable:
                 deps += [f.jacobian for f in task.features] + [f.error for f in task.features]
                 deps += [task.controlGain, task.damping]
@@ -105,8 +108,8 @@ class SOT(Entity):
             n = _width(c.jacobian.value)
             if n:
                 return n
-        for task, stackable in self._stacked:
-            for sig in [f.jacobian for f in task.features] if stackable else (task.jacobian,):
+        for task, stackable, pairs in self._stacked:
+            for sig in [j for j, _ in pairs] if stackable else (task.jacobian,):
                 n = _width(sig.value)
                 if n:
                     return n
@@ -138,12 +141,12 @@ class SOT(Entity):
                 rows.append(m)
                 lams.append(lam0)
                 gains.append(1.0)
-        for task, stackable in self._stacked:
+        for task, stackable, pairs in self._stacked:
             if stackable:
                 mj = me = 0
-                for f in task.features:
-                    J = f.jacobian.value
-                    e = f.error.value
+                for jsig, esig in pairs:
+                    J = jsig.value
+                    e = esig.value
                     if J.shape[0]:  # (a joint-limit feature far from every limit has no row)
                         jparts.append(J)
                         mj += J.shape[0]

@@ -7,8 +7,8 @@ the per-tick split (graph, SOT solve, physics, the device's own work) and what r
     python benchmarks/bench_tick.py [--json FILE] [--quick]
 
 The time split: the device times its control pull (the whole graph, SOT included), its physics sub-steps
-and the whole tick; the SOT's solver is timed by wrapping its `solve` on the instance, so "graph" is the
-control pull less the solve.
+and the whole tick; the SOT's solver is timed by wrapping its `solve` and `solve_stacked` on the instance, so
+"graph" is the control pull less the solve.
 """
 
 from __future__ import annotations
@@ -56,20 +56,24 @@ def reach_phases() -> tuple[str, list[str]]:
 
 
 class _TimedSolve:
-    """Wraps a solver's `solve` (on the instance) and adds up its time."""
+    """Wraps a solver's `solve` and `solve_stacked` (on the instance) and adds up their time."""
 
     def __init__(self, solver: Any) -> None:
-        self.fn = solver.solve
         self.seconds = 0.0
         self.calls = 0
+        for name in ("solve", "solve_stacked"):
+            setattr(solver, name, self._timed(getattr(solver, name)))
 
-    def __call__(self, *args: Any, **kw: Any) -> Any:
-        t0 = time.perf_counter()
-        try:
-            return self.fn(*args, **kw)
-        finally:
-            self.seconds += time.perf_counter() - t0
-            self.calls += 1
+    def _timed(self, fn: Any) -> Any:
+        def call(*args: Any, **kw: Any) -> Any:
+            t0 = time.perf_counter()
+            try:
+                return fn(*args, **kw)
+            finally:
+                self.seconds += time.perf_counter() - t0
+                self.calls += 1
+
+        return call
 
 
 def _session(robot: str = "talos") -> tuple[Any, Any, _TimedSolve]:
@@ -81,7 +85,6 @@ def _session(robot: str = "talos") -> tuple[Any, Any, _TimedSolve]:
     it.execute("OpenHRP.inc")  # the first tick creates the solver
     sot = it.pool.entities["sot"]
     timed = _TimedSolve(sot._solver)
-    sot._solver.solve = timed
     return it, it.pool.entities["OpenHRP"], timed
 
 

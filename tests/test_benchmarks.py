@@ -141,3 +141,14 @@ def test_references_start_at_the_initial_pose() -> None:
     errors = ev.errors(ref.posture(), 0.0)
     assert all(v < 1e-12 for name, e in errors.items() if name != "posture" for v in e.values())
     assert ev.joint_limit_violation(ref.posture()) == 0.0
+
+
+def test_full_tick_split_times_the_solver_whichever_entry_the_stack_uses() -> None:
+    """bench_tick's split: the solver's time (solve or solve_stacked) apart from the rest of the graph."""
+    from benchmarks.bench_tick import fast_mode
+
+    out = fast_mode("talos")
+    split = out["tick_us"]
+    assert out["ticks"] > 0 and not out["fell"]
+    assert split["sot_solve"] > 0 and split["graph"] > 0 and split["physics"] > 0
+    assert split["sot_solve"] + split["graph"] < split["total"]

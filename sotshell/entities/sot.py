@@ -11,6 +11,12 @@ q̇_i = q̇_{i−1} + (J_i P_{i−1})⁺(ė_i − J_i q̇_{i−1}), q̇_0 = q0 (
 before every task, with ė = 0: the motion stays in the null space of their Jacobians. Changing the stack
 (push, pop, rm, up, down, clear) rebuilds the dependencies of `control`: the next tick uses the new stack.
 `control` is written into one buffer (a consumer that keeps it copies it).
+
+The hot path: a plain task (every row, no feed-forward, no output set to a constant: `Task.stackable`) is
+stacked here straight from its features' jacobians and errors, ė = −λ·e computed in the stacked buffer, so
+its own `jacobian` and `task` outputs are not computed each tick (they still are whenever read); the solver
+then works in that one buffer. The numbers are those of the tasks' outputs (a test holds them equal through
+every change), and a task tells its stacks when it stops or starts being plain.
 """
 
 from __future__ import annotations

@@ -329,6 +329,19 @@ def test_selector_follows_a_plugged_index_and_the_selected_source(it):
     assert it.value("sel.x")[0] == 1
 
 
+def test_selector_switch_reaches_a_reader_pulled_each_tick(it):
+    """A reader of the Selector pulled tick after tick (its plan made once) follows every switch."""
+    it.execute("new VectorConstant a\na.set [1](1)\nnew VectorConstant b\nb.set [1](2)\n"
+               "new Selector sel\nsel.reset 2 1\nsel.create vector x\nplug a.out sel.x0\nplug b.out sel.x1\n"
+               "set sel.selec 0\nnew Add<vector> sum\nplug sel.x sum.in1\nset sum.in2 [1](10)")
+    out = it.pool.signal("sum.out")
+    got = []
+    for t, k in enumerate((0, 0, 1, 1, 0, 1), start=1):
+        it.pool.signal("sel.selec").set_value(k, t)
+        got.append(float(out(t)[0]))
+    assert got == [11.0, 11.0, 12.0, 12.0, 11.0, 12.0]
+
+
 def test_selector_needs_only_the_selected_input(it):
     it.execute("new Selector sel\nsel.reset 3 1\nsel.create double x\nset sel.x2 4.5\nset sel.selec 2")
     assert it.value("sel.x") == 4.5

@@ -125,7 +125,7 @@ class Selector(Entity):
             if len(out.deps) < 2 or out.deps[1] is not src:
                 # only the selected input is a dependency: the others need not be plugged, and a change of
                 # the selected one (even at the same time) still triggers a recomputation
-                out.deps = (selec, src)
+                out.set_deps((selec, src))  # (the plans of the outputs that read it are made again)
             return src(t)
 
         return compute

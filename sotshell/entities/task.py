@@ -18,8 +18,8 @@ import numpy as np
 
 from ..errors import ArgError
 from ..graph import Arg, Entity, command, types
-from ..graph.signal import Output
 from ..graph.commands import EntityArg, Text
+from ..graph.signal import Output
 from ..language.literals import Flags, parse_flags
 from .features.base import Feature, RowSelection, zeros
 

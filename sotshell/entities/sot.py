@@ -183,15 +183,7 @@ class SOT(Entity):
             n = jparts[0].shape[1]
         else:
             n = self._size(t)
-        solver = self._solver
-        if solver is None or solver.n != n:
-            solver = self._solver = HierarchySolver(n)
-            self._out = np.zeros(n)
-        q0 = self.q0.value
-        if q0.size == 0:
-            q0 = None
-        elif q0.shape != (n,):
-            raise ArgError(f"{self.name}.q0 has size {q0.size} but the stack has {n} degrees of freedom")
+        solver, q0 = self._solver_and_q0(n)
         total = sum(rows)
         if total == 0 or not (lam0 >= 0.0 and math.isfinite(lam0)):
             return self._solve_levels(t, n)
@@ -223,6 +215,19 @@ class SOT(Entity):
             return self._solve_levels(t, n)
         return qd
 
+    def _solver_and_q0(self, n: int) -> tuple[HierarchySolver, np.ndarray | None]:
+        """The solver for n degrees of freedom (made again when n changes) and q0 (None when not given)."""
+        solver = self._solver
+        if solver is None or solver.n != n:
+            solver = self._solver = HierarchySolver(n)
+            self._out = np.zeros(n)
+        q0 = self.q0.value
+        if q0.size == 0:
+            return solver, None
+        if q0.shape != (n,):
+            raise ArgError(f"{self.name}.q0 has size {q0.size} but the stack has {n} degrees of freedom")
+        return solver, q0
+
     def _solve_levels(self, t: int, n: int) -> np.ndarray:
         """The levels from the tasks' `jacobian` and `task` outputs, solved by `HierarchySolver.solve`
         (every path; a level it refuses is named by its task)."""
@@ -240,15 +245,7 @@ class SOT(Entity):
                 e = task.task.refresh(t)
                 lam = task.damping.value
                 levels.append((J, e, lam) if lam > 0 else (J, e))
-        solver = self._solver
-        if solver is None or solver.n != n:
-            solver = self._solver = HierarchySolver(n)
-            self._out = np.zeros(n)
-        q0 = self.q0.value
-        if q0.size == 0:
-            q0 = None
-        elif q0.shape != (n,):
-            raise ArgError(f"{self.name}.q0 has size {q0.size} but the stack has {n} degrees of freedom")
+        solver, q0 = self._solver_and_q0(n)
         try:
             return solver.solve(levels, self.damping.value, q0, out=self._out)
         except LevelError as e:  # name the task instead of the level number

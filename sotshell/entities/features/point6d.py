@@ -31,8 +31,6 @@ if TYPE_CHECKING:
 
 _I4 = np.eye(4)
 _I4.flags.writeable = False
-_I3 = np.eye(3)
-_I3.flags.writeable = False
 
 
 #: Which rows of the pose a feature selects: all six, the translation, the rotation, or another set.
@@ -81,7 +79,6 @@ class PoseFeature(Feature):
         self._block_flags: object = None  # the selec value `_block` was computed for
         self._J = np.zeros((6, 0))
         self._J3 = np.zeros((3, 0))
-        self._A = np.zeros((6, 6))
         self._outputs(pose_inputs, jac_inputs)
 
     def _reference_signals(self) -> tuple[Signal, ...]:
@@ -139,38 +136,38 @@ class PoseFeature(Feature):
             self._dinv_key = key
         return self._dinv
 
+    def _compose(self, t: int, des: Feature | None) -> None:
+        """dMc = oMd⁻¹·oMc (the composition of the two rigid transforms) into `_dmc`: R and p are its views."""
+        key = self._desired_key(des) if des is not None else self.reference.version
+        dinv = self._dinv if key == self._dinv_key else self._desired_inverse(t, des)
+        np.dot(dinv, self._current(t), out=self._dmc)
+
     def _full_error(self, t: int, des: Feature | None) -> np.ndarray:
-        """dMc = oMd⁻¹·oMc = (R, p), uθ = log3(R); e = [p; uθ] (desired) or [Rᵀp; uθ] (current)."""
-        np.dot(self._desired_inverse(t, des), self._current(t), out=self._dmc)  # composition of rigid transforms
-        R = self._R
+        """e = [p; uθ] (desired) or [Rᵀp; uθ] (current) of dMc = (R, p), uθ = log3(R) (only when a rotation
+        row is selected)."""
+        self._compose(t, des)
         e = self._e
         if self.frame == "desired":
             e[:3] = self._p
         else:
-            e[:3] = R.T.dot(self._p)
-        if self._parts(t)[1]:
-            e[3:] = pin.log3(R)
+            np.dot(self._p, self._R, out=e[:3])  # Rᵀp
+        if self._parts_val[1]:  # (the parts of this selec: `_compute_error` keeps them)
+            e[3:] = pin.log3(self._R)
         return e
 
     def _full_jacobian(self, t: int, des: Feature | None) -> np.ndarray:
-        """J = A·ν with A = [[R, 0], [0, Jlog3(R)]] (desired) or [[I, [Rᵀp]×], [0, Jlog3(R)]] (current)."""
+        """J = [R·Jv; Jlog3(R)·Jω] (desired) or [Jv + [Rᵀp]×·Jω; Jlog3(R)·Jω] (current), ν = Jq·q̇ = (Jv, Jω);
+        the rotation rows only when one of them is selected."""
         nu = self._checked_twist_jacobian()
         J = self._J
         if J.shape != nu.shape:
             J = self._J = np.zeros(nu.shape)
-        A = self._A
-        R = self._R
-        if self.frame == "desired":
-            A[:3, :3] = R
-            A[:3, 3:] = 0.0
+        if self._parts_val[1]:  # (the parts of this selec: `_compute_error` keeps them)
+            np.dot(pin.Jlog3(self._R), nu[3:], out=J[3:])
         else:
-            A[:3, :3] = _I3
-            A[:3, 3:] = pin.skew(R.T.dot(self._p))
-        if self._parts(t)[1]:
-            A[3:, 3:] = pin.Jlog3(R)
-        else:
-            A[3:, 3:] = 0.0  # rows not selected
-        return np.dot(A, nu, out=J)
+            J[3:] = 0.0  # rows not selected
+        self._translation_rows(nu, J[:3])
+        return J
 
     def _checked_twist_jacobian(self) -> np.ndarray:
         nu = self._twist_jacobian(0)
@@ -179,56 +176,6 @@ class PoseFeature(Feature):
                            f"{nu.shape[1] if nu.ndim > 1 else 1}")
         return nu
 
-    # -- the selected block only: a position (rows 0-2) or an orientation (rows 3-5) task computes 3 rows --
-    def _compute_error(self, t: int) -> np.ndarray:
-        if self.selec.value is not self._block_flags:  # (selec is a dependency: pulled just before)
-            self._parts(t)
-            self._block_flags = self.selec.value
-        block = self._block
-        if block == BLOCK_OTHER:
-            return super()._compute_error(t)
-        self._full_n = 6
-        des = self._des
-        key = self._desired_key(des) if des is not None else self.reference.version
-        dinv = self._dinv if key == self._dinv_key else self._desired_inverse(t, des)
-        np.dot(dinv, self._current(t), out=self._dmc)
-        if block == BLOCK_TRANSLATION:
-            if self.frame == "desired":
-                return self._p  # (a view of dMc, rewritten at the next computation like every buffer here)
-            return np.dot(self._p, self._R, out=self._e3)  # Rᵀp
-        if block == BLOCK_ROTATION:
-            return pin.log3(self._R)
-        e = self._e
-        if self.frame == "desired":
-            e[:3] = self._p
-        else:
-            np.dot(self._p, self._R, out=e[:3])
-        e[3:] = pin.log3(self._R)
-        return e
-
-    def _compute_jacobian(self, t: int) -> np.ndarray:
-        block = self._block  # set by the error, a dependency computed just before
-        if block == BLOCK_OTHER:
-            return super()._compute_jacobian(t)
-        nu = self._twist_jacobian(t)
-        if nu.ndim != 2 or nu.shape[0] != 6:
-            self._checked_twist_jacobian()  # raises the size error
-        if block == BLOCK_FULL:
-            J = self._J
-            if J.shape != nu.shape:
-                J = self._J = np.zeros(nu.shape)
-            np.dot(pin.Jlog3(self._R), nu[3:], out=J[3:])
-            self._translation_rows(nu, J[:3])
-            return J
-        J = self._J3
-        if J.shape[1] != nu.shape[1]:
-            J = self._J3 = np.zeros((3, nu.shape[1]))
-        if block == BLOCK_ROTATION:
-            return np.dot(pin.Jlog3(self._R), nu[3:], out=J)
-        if self.frame == "desired":
-            return np.dot(self._R, nu[:3], out=J)
-        return self._translation_rows(nu, J)
-
     def _translation_rows(self, nu: np.ndarray, out: np.ndarray) -> np.ndarray:
         """R·Jv (desired frame) or Jv + [Rᵀp]×·Jω (current frame) into `out` (3 x nv, contiguous)."""
         if self.frame == "desired":
@@ -236,6 +183,40 @@ class PoseFeature(Feature):
         np.dot(pin.skew(np.dot(self._p, self._R)), nu[3:], out=out)
         out += nu[:3]
         return out
+
+    # -- the selected block only: a position (rows 0-2) or an orientation (rows 3-5) task computes 3 rows --
+    def _compute_error(self, t: int) -> np.ndarray:
+        if self.selec.value is not self._block_flags:  # (selec is a dependency: pulled just before)
+            self._parts(t)
+            self._block_flags = self.selec.value
+        block = self._block
+        if block == BLOCK_OTHER:
+            return super()._compute_error(t)  # every row, then the selected ones
+        self._full_n = 6
+        if block == BLOCK_FULL:
+            return self._full_error(t, self._des)
+        self._compose(t, self._des)
+        if block == BLOCK_ROTATION:
+            return pin.log3(self._R)
+        if self.frame == "desired":
+            return self._p  # (a view of dMc, rewritten at the next computation like every buffer here)
+        return np.dot(self._p, self._R, out=self._e3)  # Rᵀp
+
+    def _compute_jacobian(self, t: int) -> np.ndarray:
+        block = self._block  # set by the error, a dependency computed just before
+        if block == BLOCK_OTHER:
+            return super()._compute_jacobian(t)
+        if block == BLOCK_FULL:
+            return self._full_jacobian(t, self._des)
+        nu = self._twist_jacobian(t)
+        if nu.ndim != 2 or nu.shape[0] != 6:
+            self._checked_twist_jacobian()  # raises the size error
+        J = self._J3
+        if J.shape[1] != nu.shape[1]:
+            J = self._J3 = np.zeros((3, nu.shape[1]))
+        if block == BLOCK_ROTATION:
+            return np.dot(pin.Jlog3(self._R), nu[3:], out=J)
+        return self._translation_rows(nu, J)
 
     # -- commands ------------------------------------------------------------------------------------------
     @command("frame", Arg("frame", Choice("desired", "current"), default=None),

@@ -50,54 +50,46 @@ class FeatureJointLimits(Feature):
         self._act = np.zeros(0, dtype=np.intp)
         self._none = np.zeros((0, 0))  # the jacobian when no joint is near a limit
         self._key: tuple = ()
-        self._prep: tuple[np.ndarray, ...] = (np.zeros(0),) * 4
+        self._prep: tuple[np.ndarray, np.ndarray] = (np.zeros(0), np.zeros(0))
         self._outputs((self.joint, self.upperJl, self.lowerJl), (self.joint, self.upperJl, self.lowerJl))
 
     #: The jacobian keeps the active rows that the error found (and overrides `_compute_jacobian` for that).
     jacobian_uses_error = True
 
-    def _prepared(self, t: int, up: np.ndarray, lo: np.ndarray) -> tuple[np.ndarray, ...]:
-        """Per joint: g = 2/w and c = g·l + 1 (both 0 where a limit is infinite, so that n = g·q − c = 0
-        there), and the same zeroed on the rows `selec` leaves out (they are never active); recomputed only
-        when the limits or `selec` change (the limits are constants of the robot)."""
+    def _prepared(self, t: int, up: np.ndarray, lo: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Per joint: g = 2/w and c = g·l + 1, both 0 where a limit is infinite and on the rows `selec` leaves
+        out (so that n = g·q − c = 0 there: never active); recomputed only when the limits or `selec` change
+        (the limits are constants of the robot)."""
         size = up.shape[0]
         key = (self.upperJl.version, self.lowerJl.version, size, self.selec.value)
         if key != self._key:
             with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
                 w = up - lo
                 g = 2.0 / w
-            finite = np.isfinite(lo) & np.isfinite(up) & np.isfinite(g) & (w > 0)
-            g[~finite] = 0.0
-            c = np.where(finite, g * np.where(finite, lo, 0.0) + 1.0, 0.0)
-            selected = np.zeros(size, dtype=bool)
+            keep = np.isfinite(lo) & np.isfinite(up) & np.isfinite(g) & (w > 0)
             idx = self._rows(t, size)
+            selected = np.zeros(size, dtype=bool)
             selected[slice(None) if idx is None else idx] = True
-            self._prep = (g, c, np.where(selected, g, 0.0), np.where(selected, c, 0.0))
+            keep &= selected
+            g = np.where(keep, g, 0.0)
+            self._prep = (g, np.where(keep, g * np.where(keep, lo, 0.0) + 1.0, 0.0))
             self._n, self._abs, self._mask = np.zeros(size), np.zeros(size), np.zeros(size, dtype=bool)
             self._key = key
         return self._prep
 
-    def _normalised(self, t: int, selected: bool) -> np.ndarray:
-        """n = 2(q − l)/w − 1 per joint (0 where a limit is infinite and, if `selected`, on the rows left
-        out)."""
+    def _normalised(self, t: int) -> np.ndarray:
+        """n = 2(q − l)/w − 1 per joint (0 where a limit is infinite or the row is not selected)."""
         q, up, lo = self.joint.value, self.upperJl.value, self.lowerJl.value  # dependencies: pulled
         if not q.shape == up.shape == lo.shape:
             raise ArgError(f"{self.name}: joint, upperJl and lowerJl must have one size, got {q.size}, "
                            f"{up.size} and {lo.size}")
-        prep = self._prepared(t, up, lo)
-        g, c = prep[2:] if selected else prep[:2]
+        g, c = self._prepared(t, up, lo)
         n = np.multiply(q, g, out=self._n)
         n -= c
         return n
 
-    def _full_error(self, t: int, des: Feature | None) -> np.ndarray:
-        """Every row, active or not: n − clip(n, −b, b)."""
-        n = self._normalised(t, False)
-        b = 1.0 - 2.0 * self.threshold
-        return n - np.clip(n, -b, b)
-
     def _compute_error(self, t: int) -> np.ndarray:
-        n = self._normalised(t, True)
+        n = self._normalised(t)
         self._full_n = n.shape[0]
         b = 1.0 - 2.0 * self.threshold
         act = self._act = np.greater(np.abs(n, out=self._abs), b, out=self._mask).nonzero()[0]

@@ -56,7 +56,8 @@ class Feature(Entity):
                                    doc=f"the desired feature (a {self.class_name}); none: s* = 0")
         self.sdes.on_change = self._sdes_changed
         self._des: Feature | None = None
-        self.selec = self.add_input("selec", types.FLAGS, default=Flags.all(),
+        self._every_row = Flags.all()  # the default selection (compared by identity: no index work per tick)
+        self.selec = self.add_input("selec", types.FLAGS, default=self._every_row,
                                     doc="which rows are used (flag i = row i; default all)")
         self.errordotIN = self.add_input("errordotIN", types.VECTOR, default=EMPTY,
                                          doc="∂s/∂t not due to q (on a desired feature: ṡ*); default 0")
@@ -162,6 +163,8 @@ class Feature(Entity):
     def _compute_error(self, t: int) -> np.ndarray:
         full = self._full_error(t, self._des)
         self._full_n = full.shape[0]
+        if self.selec.value is self._every_row:
+            return full
         idx = self._rows(t, self._full_n)
         if idx is None:
             return full
@@ -174,6 +177,8 @@ class Feature(Entity):
 
     def _compute_jacobian(self, t: int) -> np.ndarray:
         full = self._full_jacobian(t, self._des)
+        if self.selec.value is self._every_row:
+            return full
         idx = self._rows(t, full.shape[0])
         if idx is None:
             return full

@@ -189,3 +189,21 @@ def test_a_chain_longer_than_the_recursion_limit_is_pulled(pool):
     assert chain[-1].out(1)[0] == n
     chain[0].sin.set_value(np.ones(1), 1)
     assert chain[-1].out(2)[0] == n + 1
+
+
+def test_the_plan_compares_constant_inputs_and_pulls_the_others(pool):
+    """In a plan an input holding a constant is only compared: a new `set` is a change, nothing else is; an
+    input that had no value when the plan was made is pulled (it raises while it has none)."""
+    s3 = pool.create("Sum3", "s3")
+    src = pool.create("Counter", "src")
+    src.sin.set_value(np.zeros(1), 0)
+    s3.a.plug(src.out)
+    s3.b.set_value(np.ones(1), 0)
+    with pytest.raises(SignalError, match="'s3.c' is not plugged"):
+        s3.out(1)  # the plan is made with c unset
+    s3.c.set_value(np.full(1, 2.0), 1)  # (a set on an unplugged input: the wiring is the same)
+    assert s3.out(2)[0] == 4.0
+    computed = s3.out.version
+    assert s3.out(3)[0] == 4.0 and s3.out.version == computed  # nothing changed: not recomputed
+    s3.b.set_value(np.full(1, 5.0), 3)
+    assert s3.out(4)[0] == 8.0

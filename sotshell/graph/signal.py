@@ -87,7 +87,7 @@ class Output(Signal):
         self.always = always
         self._seen = -1
         self._constant = False
-        self._plan: tuple[Output, ...] = ()
+        self._plan: tuple[tuple[Output, tuple[Signal, ...], tuple[Signal, ...]], ...] = ()
         self._plan_wiring = -1
 
     def __call__(self, t: int) -> Any:
@@ -96,8 +96,10 @@ class Output(Signal):
         if self._plan_wiring != _wiring[0]:
             self._make_plan()
         # Each output of the plan, dependencies first, as `refresh` for a later time with plain pulls: the
-        # hot path of every tick. An output dependency is earlier in the plan, so already at time t.
-        for o in self._plan:
+        # hot path of every tick. An output dependency is earlier in the plan, so already at time t. The
+        # inputs that held a constant when the plan was made are only compared, and only if nothing else
+        # changed (a constant input is the same until a `set`, which gives it a new version).
+        for o, pulled, constants in self._plan:
             if t <= o.time:
                 continue
             old = o.time
@@ -105,7 +107,7 @@ class Output(Signal):
             seen = o._seen
             changed = o.always or seen < 0
             try:
-                for d in o.deps:
+                for d in pulled:
                     src = d.source
                     if src is not None:  # Input.__call__ inlined for a plugged input
                         # (an output is current up to its time; an input source is pulled: its own source
@@ -113,14 +115,17 @@ class Output(Signal):
                         d.value = src.value if t <= src.time and not src.is_input else src(t)
                         if src.version > d.version:  # (never below its own: a plug is a change)
                             d.version = src.version
-                    elif d.is_input:
-                        if not d._has_value:  # an unset input: it raises
-                            d(t)
+                    elif d.is_input:  # an input without a value when the plan was made: it raises if still so
+                        d(t)
                     elif t > d.time:  # an output outside the plan (its wiring changed during this pull)
                         d(t)
-                    # (an input holding a constant has its value and version already: nothing to pull)
                     if d.version > seen:
                         changed = True
+                if not changed:
+                    for d in constants:
+                        if d.version > seen:
+                            changed = True
+                            break
                 if changed and not o._constant and o._fn is not None:
                     o.value = o._fn(t)
                     o.version = o._seen = next(_versions)
@@ -153,7 +158,7 @@ class Output(Signal):
             for d in reversed(sig.deps):  # type: ignore[attr-defined]
                 if id(d) not in seen:
                     stack.append((d, False))
-        self._plan = tuple(order)
+        self._plan = tuple(_plan_entry(o) for o in order)
         self._plan_wiring = _wiring[0]
 
     def refresh(self, t: int) -> Any:
@@ -294,6 +299,13 @@ class Input(Signal):
 
     def dependencies(self) -> Sequence[Signal]:
         return (self.source,) if self.source is not None else ()
+
+
+def _plan_entry(o: Output) -> tuple[Output, tuple[Signal, ...], tuple[Signal, ...]]:
+    """An output of a plan with its dependencies split: those to pull (outputs, plugged or unset inputs) and
+    the inputs holding a constant (only their versions matter; a plug or an unplug makes the plan again)."""
+    constants = tuple(d for d in o.deps if d.is_input and d.source is None and d._has_value)
+    return o, tuple(d for d in o.deps if d not in constants), constants
 
 
 def _reaches(start: Signal, target: Signal) -> bool:

@@ -124,8 +124,9 @@ class PoseFeature(Feature):
             self._parts_key = idx
         return self._parts_val
 
-    def _desired_inverse(self, t: int, des: Feature | None) -> np.ndarray:
-        """oMd⁻¹ as a 4x4 matrix (`pin.SE3.inverse`), recomputed only when the desired pose changed."""
+    def _compose(self, t: int, des: Feature | None) -> None:
+        """dMc = oMd⁻¹·oMc (the composition of the two rigid transforms) into `_dmc`: R and p are its views.
+        oMd⁻¹ (`pin.SE3.inverse`) is made again only when the desired pose changed."""
         key = self._desired_key(des) if des is not None else self.reference.version
         if key != self._dinv_key:
             if des is not None:
@@ -134,13 +135,7 @@ class PoseFeature(Feature):
                 d = _se3(self.reference.value, self, "reference")
             self._dinv = d.inverse().homogeneous
             self._dinv_key = key
-        return self._dinv
-
-    def _compose(self, t: int, des: Feature | None) -> None:
-        """dMc = oMd⁻¹·oMc (the composition of the two rigid transforms) into `_dmc`: R and p are its views."""
-        key = self._desired_key(des) if des is not None else self.reference.version
-        dinv = self._dinv if key == self._dinv_key else self._desired_inverse(t, des)
-        np.dot(dinv, self._current(t), out=self._dmc)
+        np.dot(self._dinv, self._current(t), out=self._dmc)
 
     def _full_error(self, t: int, des: Feature | None) -> np.ndarray:
         """e = [p; uθ] (desired) or [Rᵀp; uθ] (current) of dMc = (R, p), uθ = log3(R) (only when a rotation

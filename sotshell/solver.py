@@ -172,7 +172,6 @@ class _Plan:
         "ranks",
         "nullity",
         "prune_first",
-        "declined",
     )
 
     def __init__(self, n: int, rows: list[int], lams: list[float], drop: float) -> None:
@@ -235,8 +234,7 @@ class _Plan:
             ranks[self.x] = r
             self.nullity = 0
         self.ranks = tuple(ranks)
-        self.prune_first = False  # the stack had exactly-zero rows: `solve` drops them before stacking
-        self.declined = False  # the fast path declined this stack last time
+        self.prune_first = False  # the stack had exactly-zero rows: `solve_stacked` drops them first
 
 
 class HierarchySolver:
@@ -260,6 +258,7 @@ class HierarchySolver:
         self._jbuf = np.empty((0, self.n))
         self._ebuf = np.empty(0)
         self._v = np.zeros(self.n)
+        self._work = np.empty((0, self.n))  # the head of J, factored in place by the fast path
         self._plans: dict[tuple, _Plan] = {}
         self.ranks: tuple[int, ...] = ()
         self.nullity: int = self.n
@@ -333,14 +332,6 @@ class HierarchySolver:
             return _deliver(q0.copy() if q0 is not None else np.zeros(n), out, n)
 
         lams = own if own is not None else [lam0] * len(rows)
-        key = (tuple(rows), tuple(lams))
-        plan = self._plans.get(key)
-        if plan is not None and plan.prune_first:  # zero rows last time: drop them before stacking
-            pruned = _without_zero_rows(levels)
-            if pruned is not None:
-                return self.solve(pruned, damping, q0, out)
-            plan.prune_first = False
-
         if total > self._cap:
             self._cap = max(total, 2 * self._cap)
             self._jbuf = np.empty((self._cap, n))
@@ -353,33 +344,7 @@ class HierarchySolver:
         else:
             np.concatenate(jacs, out=jbuf)
             np.concatenate(errs, out=ebuf)
-        scale = _dnrm2(jbuf.ravel())
-        if not (math.isfinite(scale) and math.isfinite(_dnrm2(ebuf))):
-            _raise_nonfinite(levels, rows)
-        if q0 is not None:
-            # eq. 8 is affine in qdot: solve for qdot - q0 with edot_i - J_i q0 (one gemv).
-            _dgemv(-1.0, jbuf.T, q0, 1.0, ebuf, trans=1, overwrite_y=1)
-
-        if plan is None:
-            plan = self._new_plan(key, rows, lams)
-        try:
-            qd = self._solve_fast(plan, jbuf, ebuf, self.rtol * scale)
-            self.path = "fast"
-            plan.declined = False
-            if q0 is not None:
-                qd += q0
-        except _Decline as why:
-            plan.declined = True
-            pruned = _without_zero_rows(levels)
-            if pruned is not None:
-                # Rows whose Jacobian row is exactly zero (a joint-limit feature's inactive joints) act on
-                # nothing: without them the stack is often well-conditioned again and the fast path applies.
-                plan.prune_first = True
-                return self.solve(pruned, damping, q0, out)
-            self.path = "robust"
-            qd = self._solve_robust(jacs, errs, rows, lams, q0, why.args[0] if why.args else None)
-        self.lapack_calls += 2  # the two norms of the validation
-        return _deliver(qd, out, n)
+        return self.solve_stacked(jbuf, ebuf, tuple(rows), tuple(lams), q0, out)
 
     def solve_stacked(
         self,
@@ -389,34 +354,62 @@ class HierarchySolver:
         lams: tuple[float, ...],
         q0: np.ndarray | None = None,
         out: np.ndarray | None = None,
-    ) -> np.ndarray | None:
-        """The fast path on a stack its caller has already stacked: saves the copies of :meth:`solve`.
+    ) -> np.ndarray:
+        """The one solve: levels already stacked by the caller (a stack of tasks writes its rows in one buffer).
 
         ``J`` (sum(rows) x n, C-contiguous float64) and ``e`` hold the levels one after the other, ``rows``
         their sizes (0 allowed), ``lams`` their dampings (finite, >= 0), ``q0`` (shape (n,), finite) as in
-        :meth:`solve`; the caller has checked all of that. ``J`` and ``e`` are overwritten. Returns qdot, or
-        None when the stack needs more than the fast path (a level not certified, rows to prune, a value not
-        finite, the fast path declined last time): the caller then calls :meth:`solve` with the levels.
+        :meth:`solve`; the caller has checked all of that (:meth:`solve` does it for a list of levels). ``e``
+        is overwritten, ``J`` is not. The fast path first; rows whose Jacobian row is exactly zero are dropped
+        when it cannot certify the stack (remembered for that shape, so the next tick drops them first); then
+        the robust path, resumed from the first level the fast path could not certify. Raises LevelError
+        naming the first level whose values are not finite.
         """
+        n = self.n
+        total = J.shape[0]
+        if total == 0:
+            self.ranks = (0,) * len(rows)
+            self.nullity = n
+            self.path = "fast"
+            self.lapack_calls = 0
+            return _deliver(q0.copy() if q0 is not None else np.zeros(n), out, n)
         key = (rows, lams)
         plan = self._plans.get(key)
         if plan is None:
             plan = self._new_plan(key, list(rows), list(lams))
-        elif plan.prune_first or plan.declined:
-            return None
-        n = self.n
-        if J.shape[0] == 0:
-            return None
+        elif plan.prune_first:  # zero rows last time: drop them before the fast path
+            pruned = _without_zero_rows(J, e, rows)
+            if pruned is not None:
+                return self.solve_stacked(*pruned, lams, q0, out)
+            plan.prune_first = False
         scale = _dnrm2(J.ravel())
         if not (math.isfinite(scale) and math.isfinite(_dnrm2(e))):
-            return None
+            _raise_nonfinite(J, e, rows)
         if q0 is not None:
+            # eq. 8 is affine in qdot: solve for qdot - q0 with edot_i - J_i q0 (one gemv).
             _dgemv(-1.0, J.T, q0, 1.0, e, trans=1, overwrite_y=1)
+        work = self._work
+        if work.shape[0] < plan.K or work.shape[1] != n:
+            work = self._work = np.empty((max(plan.K, 2 * work.shape[0]), n))
+        head = work[: plan.K]
+        np.copyto(head, J[: plan.K])  # the QR works in place: J stays whole for the robust path
         try:
-            qd = self._solve_fast(plan, J, e, self.rtol * scale)
-        except _Decline:
-            return None
-        self.path = "fast"
+            qd = self._solve_fast(plan, head, J, e, self.rtol * scale)
+            self.path = "fast"
+        except _Decline as why:
+            pruned = _without_zero_rows(J, e, rows)
+            if pruned is not None:
+                # Rows whose Jacobian row is exactly zero (a joint-limit feature's inactive joints) act on
+                # nothing: without them the stack is often well-conditioned again and the fast path applies.
+                plan.prune_first = True
+                qd = self.solve_stacked(*pruned, lams)  # (e is already relative to q0 here)
+                if q0 is not None:
+                    qd += q0
+                return _deliver(qd, out, n)
+            self.path = "robust"
+            jacs, errs = _levels_of(J, e, rows)
+            qd = self._solve_robust(jacs, errs, list(rows), list(lams), None,
+                                    why.args[0] if why.args else None)
         if q0 is not None:
             qd += q0
         self.lapack_calls += 2  # the two norms
@@ -429,12 +422,14 @@ class HierarchySolver:
         return plan
 
     # ------------------------------------------------------------------ fast path
-    def _solve_fast(self, p: _Plan, jbuf: np.ndarray, ebuf: np.ndarray, lim: float) -> np.ndarray:
+    def _solve_fast(self, p: _Plan, head: np.ndarray, jbuf: np.ndarray, ebuf: np.ndarray,
+                    lim: float) -> np.ndarray:
         """One QR of the head levels, a block forward substitution, a Cholesky for the next level.
 
         Every rank decision is certified with a margin: a level is accepted only if a rigorous lower
         bound of its smallest singular value exceeds FAST_MARGIN * its threshold (``lim`` is
-        RTOL * ||J_stack||_F >= RTOL * ||J_i||_F). Raises _Decline otherwise, with where the robust
+        RTOL * ||J_stack||_F >= RTOL * ||J_i||_F; ``head``: a copy of the head rows of ``jbuf``, factored in
+        place). Raises _Decline otherwise, with where the robust
         path can resume when the levels above the doubtful one are certified.
         """
         K = p.K
@@ -443,7 +438,7 @@ class HierarchySolver:
         qr = tau = y = None
         if K:
             # Householder QR of J_head^T, in place in the stacking buffer (n x K, Fortran order).
-            qr, tau, _, info = _dgeqrf(jbuf[:K].T, overwrite_a=1)
+            qr, tau, _, info = _dgeqrf(head.T, overwrite_a=1)
             # (R^T + E) y = edot_head with E = blockdiag(lambda_i^2 R_ii^{-1}). One triangular inverse R^{-1}
             # gives the certificates (its diagonal blocks are the R_ii^{-1}) and the solution: with
             # F = R^{-T} E, y = (I + F)^{-1} R^{-T} edot, and ||F|| <= rho = lambda_max^2 ||R^{-1}||_F^2, so
@@ -666,19 +661,32 @@ class HierarchySolver:
 _TRIL: dict[tuple[int, int], np.ndarray] = {}
 
 
-def _without_zero_rows(levels: Sequence[Level]) -> list[tuple] | None:
-    """The levels with their all-zero Jacobian rows removed, or None when there is none to remove."""
-    out: list[tuple] = []
-    found = False
-    for lev in levels:
-        J = np.asarray(lev[0], dtype=float)
-        keep = J.any(axis=1) if J.size else np.ones(J.shape[0], dtype=bool)
-        if keep.all():
-            out.append(tuple(lev))
-            continue
-        found = True
-        out.append((J[keep], np.asarray(lev[1], dtype=float)[keep], *lev[2:]))
-    return out if found else None
+def _without_zero_rows(
+    J: np.ndarray, e: np.ndarray, rows: tuple[int, ...]
+) -> tuple[np.ndarray, np.ndarray, tuple[int, ...]] | None:
+    """The stack with its all-zero Jacobian rows removed (J, e, rows per level), or None when there is none."""
+    keep = J.any(axis=1)
+    if keep.all():
+        return None
+    counts = []
+    r0 = 0
+    for m in rows:
+        counts.append(int(np.count_nonzero(keep[r0 : r0 + m])))
+        r0 += m
+    return np.ascontiguousarray(J[keep]), e[keep], tuple(counts)
+
+
+def _levels_of(J: np.ndarray, e: np.ndarray, rows: tuple[int, ...]) -> tuple[list[np.ndarray], list[np.ndarray]]:
+    """The non-empty levels of a stacked buffer, as views."""
+    jacs: list[np.ndarray] = []
+    errs: list[np.ndarray] = []
+    r0 = 0
+    for m in rows:
+        if m:
+            jacs.append(J[r0 : r0 + m])
+            errs.append(e[r0 : r0 + m])
+        r0 += m
+    return jacs, errs
 
 
 def _tril_mask(m: int, k: int) -> np.ndarray:
@@ -702,15 +710,16 @@ def _raise_shape(idx: int, J: np.ndarray, e: np.ndarray, n: int) -> None:
     raise LevelError(idx, f"jacobian is {shape} but expected {m} rows x {n} columns")
 
 
-def _raise_nonfinite(levels: Sequence[Level], rows: list[int]) -> None:
+def _raise_nonfinite(J: np.ndarray, e: np.ndarray, rows: tuple[int, ...]) -> None:
     """Raise the LevelError naming the first level whose jacobian or task vector is not finite."""
-    for idx, lev in enumerate(levels):
-        if rows[idx] == 0:
-            continue
-        if not np.isfinite(np.asarray(lev[0], dtype=float)).all():
-            raise LevelError(idx, "jacobian contains NaN or inf")
-        if not np.isfinite(np.asarray(lev[1], dtype=float)).all():
-            raise LevelError(idx, "task vector contains NaN or inf")
+    r0 = 0
+    for idx, m in enumerate(rows):
+        if m:
+            if not np.isfinite(J[r0 : r0 + m]).all():
+                raise LevelError(idx, "jacobian contains NaN or inf")
+            if not np.isfinite(e[r0 : r0 + m]).all():
+                raise LevelError(idx, "task vector contains NaN or inf")
+        r0 += m
     raise ValueError("the stacked jacobians or task vectors overflow (values too large)")
 
 

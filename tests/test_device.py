@@ -444,8 +444,9 @@ def test_summary_through_the_command_line(tmp_path, capsys):
 def test_progress_bar_only_on_a_terminal():
     from sotshell.shell.progress import MIN_TICKS, TickProgress, tick_progress
 
-    assert not tick_progress({"progress": True}, 10 * MIN_TICKS, "play", 0.005).enabled  # pytest: no tty
-    assert not tick_progress({"progress": False}, 10 * MIN_TICKS, "play", 0.005).enabled
+    assert not tick_progress(10 * MIN_TICKS, "play", 0.005).enabled  # pytest: no tty
+    it = Interpreter(settings={"progress": False})
+    assert not it.session.progress(10 * MIN_TICKS, "play", 0.005).__enter__().update(1)  # shows nothing
     with TickProgress(50, "play", 0.005, enabled=True) as bar:  # the bar itself runs
         for i in range(50):
             bar.update(i + 1)

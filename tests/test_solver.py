@@ -111,10 +111,9 @@ def test_head_levels_by_neumann_correction_or_lu_agree(monkeypatch):
             assert np.linalg.norm(q - q_lu) <= 1e-13 * np.linalg.norm(q_lu)
 
 
-def test_solve_stacked_is_solve_on_a_stacked_buffer_or_hands_back():
-    """The fast path on a caller's stacked buffer: the same qdot as `solve`; None (the caller then calls
-    `solve`) for a stack that needs the robust path, a value that is not finite, and while the last
-    `solve` of that stack declined."""
+def test_solve_stacked_is_solve_on_a_stacked_buffer():
+    """The one solve entry on a caller's stacked buffer: the same qdot as `solve` on both paths (a rank
+    deficient stack goes on by the robust path by itself), J left whole, a value that is not finite named."""
     rng = np.random.default_rng(5)
     n = 25
     levels = random_stack(rng, n, [6, 0, 4, 30])
@@ -128,19 +127,22 @@ def test_solve_stacked_is_solve_on_a_stacked_buffer_or_hands_back():
     q0 = rng.standard_normal(n)
     for start in (None, q0):
         J, e = stacked(levels)
+        J_before = J.copy()
         q = solver.solve_stacked(J, e, rows, lams, start)
-        assert q is not None and solver.path == "fast" and solver.ranks == (6, 0, 4, 15)
+        assert solver.path == "fast" and solver.ranks == (6, 0, 4, 15)
+        np.testing.assert_array_equal(J, J_before)
         np.testing.assert_allclose(q, HierarchySolver(n).solve(levels, 1e-6, start), atol=1e-12)
     a = rng.standard_normal((3, n))
     dup = [levels[0], (np.vstack([a, a]), np.r_[1.0, 2.0, 3.0, 1.0, 2.0, 3.0]), levels[3]]  # rank deficient
     drows = tuple(J.shape[0] for J, _ in dup)
-    assert solver.solve_stacked(*stacked(dup), drows, lams[:3]) is None
-    solver.solve(dup, 1e-6)
-    assert solver.path == "robust"
-    assert solver.solve_stacked(*stacked(dup), drows, lams[:3]) is None  # declined last time: at once
+    for start in (None, q0):
+        q = solver.solve_stacked(*stacked(dup), drows, lams[:3], start)
+        assert solver.path == "robust"
+        assert_close(q, reference(dup, n, q0=start))
     J, e = stacked(levels)
-    J[0, 0] = np.nan
-    assert solver.solve_stacked(J, e, rows, lams) is None
+    J[7, 0] = np.nan
+    with pytest.raises(ValueError, match="level 3: jacobian contains NaN"):
+        solver.solve_stacked(J, e, rows, lams)
 
 
 def test_per_level_damping_matches_reference():

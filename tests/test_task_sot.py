@@ -90,13 +90,15 @@ def test_task_stacks_its_features(it):
     np.testing.assert_allclose(it.value("taskFeet.jacobian"), np.vstack([J1, J2]))
     np.testing.assert_allclose(it.value("taskFeet.task"), -100 * np.concatenate([e1, e2]))
     assert it.value("taskFeet.dim") == 12
-    it.execute("taskFeet.selec 0:2 6:8")
-    np.testing.assert_allclose(it.value("taskFeet.error"), np.concatenate([e1[:3], e2[:3]]))
-    assert it.value("taskFeet.jacobian").shape == (6, 38)
-    it.execute("taskFeet.unselec 1")
-    assert it.value("taskFeet.dim") == 5
-    it.execute("taskFeet.unselec")
+    # controlSelec selects joints (columns, applied by the stack), not rows: the task's outputs stay whole
+    it.execute("taskFeet.unselec :\ntaskFeet.selec 0:2 6:8")
+    assert it.value("taskFeet.controlSelec").indices(38).tolist() == [0, 1, 2, 6, 7, 8]
+    np.testing.assert_allclose(it.value("taskFeet.error"), np.concatenate([e1, e2]))
     assert it.value("taskFeet.dim") == 12
+    it.execute("taskFeet.unselec 1")
+    assert it.value("taskFeet.controlSelec").indices(38).tolist() == [0, 2, 6, 7, 8]
+    it.execute("taskFeet.unselec")
+    assert it.value("taskFeet.controlSelec").indices(38).tolist() == list(range(38))
     out = it.execute("taskFeet.print")
     assert "featureLf (FeaturePoint6d)" in out and "controlGain = 100" in out
 
@@ -200,47 +202,71 @@ def test_sot_control_is_the_prioritised_solve(it):
 
 
 def _reference_control(it, tasks, damping=1e-6):
-    """eq. 8 from the tasks' own `jacobian` and `task` outputs (what the stack stacks itself)."""
-    levels = [(it.value(f"{t}.jacobian"), it.value(f"{t}.task")) for t in tasks]
-    return solve_hierarchy([lv for lv in levels if lv[0].shape[0]], 38, damping)
+    """eq. 8 from the tasks' own `jacobian` and `task` outputs, each jacobian's unselected joints zeroed."""
+    levels = []
+    for t in tasks:
+        J = it.value(f"{t}.jacobian")
+        if J.shape[0]:
+            mask = np.zeros(J.shape[1])
+            mask[it.value(f"{t}.controlSelec").indices(J.shape[1])] = 1.0
+            levels.append((J * mask, it.value(f"{t}.task")))
+    return solve_hierarchy(levels, 38, damping)
 
 
-def test_the_stack_assembles_plain_tasks_itself_and_follows_every_change(it):
-    """A plain task is stacked by the SOT from its features (no copy through the task's outputs); every
-    change that makes it otherwise (selection, feed-forward, a constant output) or changes its features
-    gives the same control as the tasks' own outputs, at the next tick."""
+def test_every_task_writes_its_rows_and_the_stack_follows_every_change(it):
+    """The stack asks every task for its rows (`write_rows`): through every change (features, joint
+    selection, feed-forward, a gain that moves, a constant output, a feature destroyed) the control is that
+    of the tasks' own outputs, at the next tick."""
     it.execute("sot.push taskFeet\nsot.push taskCom\nsot.push taskLH\nsot.push taskPosture")
     sot = it.pool.entities["sot"]
     tasks = ["taskFeet", "taskCom", "taskLH", "taskPosture"]
 
-    def check(expect_stackable):
+    def check():
         it.execute("OpenHRP.inc")
         qd = control(it).copy()
         np.testing.assert_allclose(qd, _reference_control(it, tasks), atol=1e-12)
-        assert [s for _, s, _ in sot._stacked] == expect_stackable
 
-    check([True, True, True, True])
+    check()
     it.execute("taskCom.add featureRH")  # a feature more, while stacked
-    check([True, True, True, True])
+    check()
     it.execute("taskCom.remove featureRH")
-    check([True, True, True, True])
-    it.execute("taskLH.selec 0:1")  # rows chosen: the task's own outputs
-    check([True, True, False, True])
+    check()
+    it.execute("taskLH.unselec :\ntaskLH.selec 20:30")  # the arm's joints only
+    check()
     it.execute("taskLH.unselec")
-    check([True, True, True, True])
+    check()
     it.execute("set featureComDes.errordotIN [3](0.01,0,0)")  # a feed-forward
-    check([True, False, True, True])
+    check()
     it.execute("unplug featureComDes.errordotIN")
-    check([True, True, True, True])
+    check()
     it.execute("new GainAdaptive gain\ngain.set 40 5 10\nplug taskCom.error gain.error\n"
                "plug gain.gain taskCom.controlGain")  # a gain that moves: pulled every tick
-    check([True, True, True, True])
+    check()
     J = it.value("taskPosture.jacobian")
     it.execute("set taskPosture.jacobian " + _matrix_literal(0.5 * J))  # a constant output
-    check([True, True, True, False])
+    check()
     it.execute("destroy featureLH")  # its task has no feature left: zero rows
-    check([True, True, False, False])
-    assert sot._solver.path == "fast"
+    check()
+    assert sot.solver.path == "fast"
+
+
+def test_controlSelec_selects_joints_as_sot_core_does():
+    """A task with `controlSelec` = joints 0-2 moves only those: q̇ = (J S)⁺ ė with S zeroing the other
+    columns (sot-core's SOT), the task's own error and jacobian whole."""
+    it = Interpreter()
+    J = np.array([[1.0, 0.2, 0.3, 0.5, -0.1, 0.7], [0.0, 1.1, -0.4, 0.2, 0.9, 0.1], [0.3, 0.0, 0.8, -0.6, 0.4, 1.2]])
+    e = np.array([0.5, -0.2, 0.3])
+    it.execute(f"new FeatureGeneric f\nset f.errorIN [3]({e[0]},{e[1]},{e[2]})\n"
+               f"set f.jacobianIN {_matrix_literal(J)}\nnew Task t\nt.add f\nset t.controlGain 2\n"
+               "set t.controlSelec 000111\nnew SOT sot\nsot.nbJoints 6\nsot.push t")
+    qd = it.value("sot.control")
+    expect = np.zeros(6)
+    expect[:3] = np.linalg.solve(J[:, :3], -2 * e)
+    np.testing.assert_allclose(qd, expect, atol=1e-9)
+    assert it.value("t.jacobian").shape == (3, 6) and it.value("t.dim") == 3
+    it.execute("t.unselec :\nt.selec 3:")  # ':' every joint; 'a:' a and after
+    qd = it.value("sot.control")
+    assert np.all(qd[:3] == 0) and np.linalg.norm(J[:, 3:] @ qd[3:] + 2 * e) < 1e-9
 
 
 def _matrix_literal(m):

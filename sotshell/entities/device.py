@@ -99,7 +99,7 @@ class Device(RobotBase):
         assert robot is not None
         self.sim: Simulation = Simulation(robot)
         self.dt = self.sim.tick
-        self.realtime = bool(pool.settings.get("realtime"))
+        self.realtime = pool.session.realtime
         nv = robot.nv
         self._nv = nv
         self._lower = np.array(robot.lower_limits_state[6:])
@@ -145,12 +145,12 @@ class Device(RobotBase):
                                    doc="measured ZMP on the floor (from the ankle force sensors)")
         self._measured = [self.signals[n] for n in ("robotState", "velocity", "attitude", "zmp", *_WRENCHES)]
 
-        if pool.settings.get("record"):  # --record: a video that cannot be made is a warning, not a failure
+        if pool.session.record:  # --record: a video that cannot be made is a warning, not a failure
             try:
-                pool.emit(self.start_record(str(pool.settings["record"])))
+                pool.emit(self.start_record(str(pool.session.record)))
             except ArgError as e:
                 pool.warn(f"no video: {e}")
-        if pool.settings.get("viewer"):
+        if pool.session.viewer:
             self.open_viewer()
 
     # -- measurements (lazy: computed when pulled, once per tick) ------------------------------------------
@@ -276,12 +276,10 @@ class Device(RobotBase):
     @command("play", Arg("ticks", Int(0)),
              help="Run N ticks now (fast, or paced to the clock: realtime true); stops if the robot falls.")
     def play(self, n: int) -> None:
-        from ..shell.progress import tick_progress
-
         self._not_running("play")
         period = self.dt
         start = _time.perf_counter()
-        bar = tick_progress(self.pool.settings, n, f"{self.name}.play", period)
+        bar = self.pool.session.progress(n, f"{self.name}.play", period)
         late0 = self.late_ticks
         with bar, _Priority(self.realtime):
             for i in range(n):

@@ -51,7 +51,7 @@ _PROPERTIES = ("ComputeCoM", "ComputeVelocity", "ComputeAcceleration", "ComputeA
 
 def robot_of(pool: Pool) -> RobotModel:
     """The robot model chosen by `--robot` / `Interpreter(robot=...)` (cached by `load_robot`)."""
-    name = pool.settings.get("robot") or "talos"
+    name = pool.session.robot or "talos"
     try:
         return load_robot(name)
     except ValueError as e:

@@ -20,6 +20,7 @@ from __future__ import annotations
 import math
 import threading
 import time as _time
+from collections.abc import Callable
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -31,7 +32,6 @@ from ..graph.signal import Signal
 
 if TYPE_CHECKING:
     from ..graph.pool import Pool
-    from ..language.parser import Statement
     from ..robot.model import RobotModel
 
 DEFAULT_DT = 0.005
@@ -40,7 +40,7 @@ DEFAULT_DT = 0.005
 def control_period(pool: Pool) -> float:
     """The period of the robot entity's ticks (s): entities that integrate over time (the pattern generator,
     the stabilizer) read it rather than assume 5 ms."""
-    return float(pool.settings.get("period", DEFAULT_DT))
+    return float(pool.session.control_period)
 _PERIODIC = ("addSignal", "addCmd", "rmSignal", "rmCmd", "clear", "print")
 
 
@@ -51,7 +51,7 @@ class PeriodicCall:
         self.owner = owner
         self.label = label
         self.signals: list[Signal] = []
-        self.commands: list[tuple[str, list[Statement]]] = []
+        self.commands: list[tuple[str, Callable[[], None]]] = []
 
     def run(self, t: int) -> None:
         entities = self.owner.pool.entities
@@ -60,14 +60,11 @@ class PeriodicCall:
                 self.signals.remove(s)  # its entity was destroyed (or the signal removed)
                 return self.run(t)
             s.refresh(t)  # recomputed from what changed this tick (the new state included)
-        if self.commands:
-            it = self.owner.pool.settings.get("interpreter")
-            for line, statements in self.commands:
-                try:
-                    for st in statements:
-                        it.run_statement(st)
-                except SotError as e:
-                    raise ArgError(f"periodic command '{line}': {e.message}") from None
+        for line, run in self.commands:
+            try:
+                run()
+            except SotError as e:
+                raise ArgError(f"periodic command '{line}': {e.message}") from None
 
     def command(self, pool: Pool, what: str, args: list[str]) -> str | None:
         if what == "print":
@@ -106,15 +103,11 @@ class PeriodicCall:
         return None
 
     def _add_cmd(self, pool: Pool, line: str) -> None:
-        from ..language.parser import parse
-
-        it = pool.settings.get("interpreter")
-        if it is None:
-            raise ArgError("periodic commands need the interpreter (this pool has none)")
+        compile_line = pool.session.compile_line
+        if compile_line is None:
+            raise ArgError("periodic commands need an interpreter (this pool has none)")
         fname = f"<{self.owner.name}.{self.label} {len(self.commands) + 1}>"
-        statements = parse(line, fname)
-        it.sources[fname] = [line]
-        self.commands.append((line, statements))
+        self.commands.append((line, compile_line(line, fname)))
 
 
 class RobotBase(Entity):
@@ -217,6 +210,8 @@ class RobotBase(Entity):
             self.after.run(t)
             for hook in pool.after_tick_hooks():
                 hook(t)
+            for hook in pool.session.tick_listeners():
+                hook(t)
         except (ArgError, ValueError, ArithmeticError, np.linalg.LinAlgError, OSError) as e:
             raise ArgError(f"{self.name}: tick {t} (after the state was updated): {e}") from None
         return t
@@ -255,7 +250,7 @@ class RobotBase(Entity):
     @dt.setter
     def dt(self, value: float) -> None:
         self._dt = value
-        self.pool.settings["period"] = value  # see control_period()
+        self.pool.session.control_period = value  # see control_period()
 
     @command("timestep", Arg("dt", Double(), default=None),
              help="The control period in seconds (default 0.005); no argument: show it.")

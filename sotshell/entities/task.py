@@ -1,17 +1,26 @@
-"""`Task`: features stacked into one task (paper eq. 3-4 and 10).
+"""`Task`: features stacked into one task (paper eq. 3-4 and 10), and the one place its control law lives.
 
     new Task taskCom
     taskCom.add featureCom
     set taskCom.controlGain 1.0
 
-error e = (e_1; e_2; ...) (the features' errors, eq. 10, then the rows chosen by `controlSelec`),
-jacobian J = (J_1; J_2; ...), errorTimeDerivative ∂e/∂t = (the features' `errordot`), and the desired task
-velocity `task` ė* = −λ·e − ∂e/∂t (eq. 3; the second term feeds a moving reference forward, zero unless a
-feature's `errordot` says otherwise). `damping`, when positive, replaces the SOT's damping for this task.
+error e = (e_1; e_2; ...) (the features' errors, eq. 10), jacobian J = (J_1; J_2; ...), errorTimeDerivative
+∂e/∂t = (the features' `errordot`), and the desired task velocity `task` ė* = −λ·e − ∂e/∂t (eq. 3; the second
+term feeds a moving reference forward, zero unless a feature's `errordot` says otherwise). `controlSelec`
+(flags, default all; commands `selec`/`unselec`) selects JOINTS, as sot-core does: the stack zeroes the
+columns of the other joints before inverting, so the task acts only through the joints it names (selecting
+rows is the feature's `selec`). `damping`, when positive, replaces the SOT's damping for this task.
+
+The law: `apply_law(e)` turns the stacked error into ė* in place, and `write_rows(rows, t)` writes the task's
+rows (J with the unselected joints' columns zeroed, ė*) into the buffer a stack hands it; the `task` output
+and the stack both go through them, so a subclass (TaskPD, a force task, a plugin's task) changes the law in
+one place: override `apply_law` (and `law_signals`, the signals it reads), or `write_rows` and
+`stack_signals` altogether.
 """
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -19,17 +28,20 @@ import numpy as np
 from ..errors import ArgError
 from ..graph import Arg, Entity, command, types
 from ..graph.commands import EntityArg, Text
-from ..graph.signal import Output
+from ..graph.signal import Output, Signal
 from ..language.literals import Flags, parse_flags
-from .features.base import Feature, RowSelection, zeros
+from ..stacked import StackedRows
+from .features.base import Feature, zeros
 
 if TYPE_CHECKING:
     from ..graph.pool import Pool
 
 
 def parse_rows(text: str) -> Flags:
-    """`a:b` (rows a..b, inclusive), `a:` (a and after), `a` (one row), or a flags literal (`000111`)."""
+    """`a:b` (a..b, inclusive), `a:` (a and after), `:` (every one), `a` (one), or a flags literal (`000111`)."""
     t = text.strip()
+    if t == ":":
+        return Flags.all()
     if ":" in t and not t.startswith("#"):
         return parse_flags("#" + t)
     if t.isdigit() and not (set(t) <= {"0", "1"} and len(t) > 1):
@@ -48,10 +60,10 @@ class Task(Entity):
         super().__init__(name, pool)
         self.features: list[Feature] = []
         self.controlGain = self.add_input("controlGain", types.DOUBLE, default=1.0, doc="λ (default 1)")
-        self._every_row = Flags.all()  # the default selection (compared by identity: no index work per tick)
-        self.controlSelec = self.add_input("controlSelec", types.FLAGS, default=self._every_row,
-                                           doc="rows of the stacked error that are used (default all)")
-        self.controlSelec.on_change = self._structure_changed
+        self._every_joint = Flags.all()  # the default selection (compared by identity: no work per tick)
+        self.controlSelec = self.add_input("controlSelec", types.FLAGS, default=self._every_joint,
+                                           doc="joints (columns of the jacobian) the task may move "
+                                               "(default all)")
         self.damping = self.add_input("damping", types.DOUBLE, default=0.0,
                                       doc="damping of this task's pseudo-inverse (0: the SOT's)")
         self.error = self.add_output("error", types.VECTOR, self._compute_error, (),
@@ -68,50 +80,32 @@ class Task(Entity):
         self._jbuf = np.zeros((0, 0))
         self._dbuf = np.zeros(0)
         self._tbuf = np.zeros(0)
-        self._sbuf = np.zeros(0)
         self._feedforward = False
-        self._sel = RowSelection()
+        self._pairs: tuple[tuple[Output, Output], ...] = ()
+        self._mask_key: tuple[object, int] = (None, -1)
+        self._mask: np.ndarray | None = None
         self._rebuild()
 
     # -- structure -----------------------------------------------------------------------------------------
     def _rebuild(self) -> None:
         fs = self.features
         errors = [f.error for f in fs]
-        self.error.set_deps(errors + [self.controlSelec])
-        self.jacobian.set_deps([f.jacobian for f in fs] + [self.controlSelec])
-        self.errorTimeDerivative.set_deps([f.errordot for f in fs] + [self.controlSelec])
-        # The task vector reads the features' errors itself (one output less per tick); the feed-forward
-        # term is pulled only when a feature has one.
+        self._pairs = tuple((f.jacobian, f.error) for f in fs)
+        self.error.set_deps(errors)
+        self.jacobian.set_deps([f.jacobian for f in fs])
+        self.errorTimeDerivative.set_deps([f.errordot for f in fs])
+        # The feed-forward term is pulled only when a feature has one.
         self._feedforward = any(f.has_feedforward() for f in fs)
-        ff = [self.errorTimeDerivative] if self._feedforward else []
-        self.task.set_deps(errors + [self.controlSelec, self.controlGain] + ff)
-        self._structure_changed()
+        self.task.set_deps(errors + list(self.law_signals()))
+        self.notify_changed()
 
-    # -- what a stack may compute from the features directly ----------------------------------------------
-    def stackable(self) -> bool:
-        """Whether a stack may assemble this task itself, from its features' jacobians and errors and its
-        gain (J = the jacobians stacked, ė* = −λ·(the errors stacked)), instead of pulling `jacobian` and
-        `task`: the same numbers without the two copies. True for a plain Task: every row, no feed-forward,
-        neither output set to a constant. The stack is told when this changes (`task_changed`)."""
-        sel = self.controlSelec
-        return (type(self) is Task and bool(self.features) and not self._feedforward
-                and sel.source is None and sel.value is self._every_row
-                and not self.jacobian._constant and not self.task._constant)
-
-    def _structure_changed(self, _sig: object = None) -> None:
-        """Features, selection or constants changed: the stacks holding this task rebuild."""
-        for e in list(self.pool.entities.values()):
-            hook = getattr(e, "task_changed", None)
-            if hook is not None:
-                hook(self)
-
-    def output_set(self, sig: Output) -> None:
-        self._structure_changed()
-
-    def feature_changed(self, f: Feature) -> None:
-        """A feature's feed-forward inputs changed (called by the feature)."""
+    def _feature_changed(self, f: Entity) -> None:
+        """A feature's feed-forward inputs changed (the feature notifies its subscribers)."""
         if f in self.features:
             self._rebuild()
+
+    def output_set(self, sig: Output) -> None:
+        self.notify_changed()  # a constant jacobian or task: the stacks read the outputs from now on
 
     def forget(self, other: Entity) -> None:
         """A destroyed feature leaves the task."""
@@ -123,8 +117,99 @@ class Task(Entity):
     def graph_links(self) -> list[tuple[Entity, str]]:
         return [(f, "feature") for f in self.features if f.name in self.pool.entities]
 
-    def _rows(self, t: int, n: int) -> slice | np.ndarray | None:
-        return self._sel.rows(self.controlSelec.value, n)  # controlSelec: a dependency of every output
+    # -- the control law: the one place it is written -----------------------------------------------------
+    def law_signals(self) -> Sequence[Signal]:
+        """The signals `apply_law` reads besides the error (dependencies of `task` and of a stack's control)."""
+        return (self.controlGain, self.errorTimeDerivative) if self._feedforward else (self.controlGain,)
+
+    def apply_law(self, e: np.ndarray, t: int) -> None:
+        """In place: the stacked error e becomes ė* = −λ·e − ∂e/∂t (the signals of `law_signals` are pulled)."""
+        e *= -self.controlGain.value
+        if self._feedforward:
+            ed = self.errorTimeDerivative.value
+            if ed.shape != e.shape:
+                raise ArgError(f"{self.name}: errorTimeDerivative has size {ed.size} but the error has "
+                               f"{e.size}")
+            e -= ed
+
+    def _from_outputs(self) -> bool:
+        """Whether a stack reads this task's `jacobian` and `task` outputs (one of them set to a constant, or
+        no feature) rather than its features directly."""
+        return not self._pairs or self.jacobian.is_constant or self.task.is_constant
+
+    def stack_signals(self) -> list[Signal]:
+        """The signals `write_rows` reads: what a stack's control depends on for this task."""
+        if self._from_outputs():
+            return [self.jacobian, self.task, self.controlSelec]
+        sigs: list[Signal] = [j for j, _ in self._pairs] + [e for _, e in self._pairs]
+        return sigs + list(self.law_signals()) + [self.controlSelec]
+
+    def write_rows(self, rows: StackedRows, t: int) -> int:
+        """Write this task's rows into the stack's buffer: J (the columns of the joints not in `controlSelec`
+        zeroed) and ė* = `apply_law`(e); the signals of `stack_signals` are pulled. Returns the row count."""
+        pairs = self._pairs
+        if self._from_outputs():
+            Jt = self.jacobian.value
+            et = self.task.value
+            m = et.shape[0]
+            if Jt.shape[0] != m:
+                raise ArgError(f"{self.name}: task vector of size {m} but a jacobian of {Jt.shape[0]} rows")
+            if not m:
+                return 0
+            J, e = rows.take(m, _cols(Jt))
+            np.copyto(J, Jt)
+            np.copyto(e, et)
+        elif len(pairs) == 1:
+            jsig, esig = pairs[0]
+            Jf = jsig.value
+            ef = esig.value
+            m = ef.shape[0]
+            if Jf.shape[0] != m:
+                self.check_rows(t)
+            if not m:  # (a joint-limit feature far from every limit has no row)
+                return 0
+            J, e = rows.take(m, _cols(Jf))
+            np.copyto(J, Jf)
+            np.copyto(e, ef)
+            self.apply_law(e, t)
+        else:
+            m = 0
+            for jsig, esig in pairs:
+                me = esig.value.shape[0]
+                if jsig.value.shape[0] != me:
+                    self.check_rows(t)
+                m += me
+            if not m:
+                return 0
+            cols = 0
+            for jsig, esig in pairs:
+                if esig.value.shape[0]:
+                    cols = _cols(jsig.value)
+                    break
+            J, e = rows.take(m, cols)
+            try:
+                np.concatenate([j.value for j, _ in pairs], out=J)
+            except ValueError:
+                self._new_jacobian_buffer([j.value for j, _ in pairs])  # raises the error naming the feature
+                raise
+            np.concatenate([x.value for _, x in pairs], out=e)
+            self.apply_law(e, t)
+        mask = self._joint_mask(J.shape[1])
+        if mask is not None:
+            J *= mask
+        return m
+
+    def _joint_mask(self, n: int) -> np.ndarray | None:
+        """1 for the joints of `controlSelec`, 0 for the others (None: every joint), kept per flags and n."""
+        sel = self.controlSelec.value
+        if sel is self._every_joint:
+            return None
+        if self._mask_key[0] is not sel or self._mask_key[1] != n:
+            mask = np.zeros(n)
+            mask[sel.indices(n)] = 1.0
+            self._mask = None if mask.all() else mask
+            self._mask_key = (sel, n)
+        return self._mask
 
     # -- outputs -------------------------------------------------------------------------------------------
     def _stack_vectors(self, parts: list[np.ndarray], buf_name: str) -> np.ndarray:
@@ -138,41 +223,24 @@ class Task(Entity):
             setattr(self, buf_name, buf)
             return np.concatenate(parts, out=buf)
 
-    def _stacked_error(self, t: int, buf_name: str) -> np.ndarray:
-        fs = self.features
-        e = fs[0].error.value if len(fs) == 1 else self._stack_vectors([f.error.value for f in fs], buf_name)
-        sel = self.controlSelec.value  # controlSelec: a dependency, pulled
-        if sel is self._every_row:
-            return e
-        idx = self._sel.rows(sel, e.shape[0])
-        return e if idx is None else e[idx]
-
     def _compute_error(self, t: int) -> np.ndarray:
-        return self._stacked_error(t, "_ebuf")
+        return self._stack_vectors([f.error.value for f in self.features], "_ebuf")
 
     def _compute_errordot(self, t: int) -> np.ndarray:
-        e = self._stack_vectors([f.errordot.value for f in self.features], "_dbuf")
-        idx = self._rows(t, e.shape[0])
-        return e if idx is None else e[idx]
+        return self._stack_vectors([f.errordot.value for f in self.features], "_dbuf")
 
     def _compute_jacobian(self, t: int) -> np.ndarray:
         fs = self.features
         if len(fs) == 1:
-            J = fs[0].jacobian.value
-        elif not fs:
+            return fs[0].jacobian.value
+        if not fs:
             return np.zeros((0, 0))
-        else:
-            parts = [f.jacobian.value for f in fs]
-            try:
-                J = np.concatenate(parts, axis=0, out=self._jbuf)
-            except ValueError:  # sizes changed: check the widths, then a new buffer
-                J = self._jbuf = self._new_jacobian_buffer(parts)
-                np.concatenate(parts, axis=0, out=J)
-        sel = self.controlSelec.value
-        if sel is self._every_row:
-            return J
-        idx = self._sel.rows(sel, J.shape[0])
-        return J if idx is None else J[idx]
+        parts = [f.jacobian.value for f in fs]
+        try:
+            return np.concatenate(parts, axis=0, out=self._jbuf)
+        except ValueError:  # sizes changed: check the widths, then a new buffer
+            J = self._jbuf = self._new_jacobian_buffer(parts)
+            return np.concatenate(parts, axis=0, out=J)
 
     def _new_jacobian_buffer(self, parts: list[np.ndarray]) -> np.ndarray:
         fs = self.features
@@ -192,18 +260,14 @@ class Task(Entity):
                                f"{n_j} rows")
 
     def _compute_task(self, t: int) -> np.ndarray:
-        """ė* = −λ·e − ∂e/∂t, from the features' errors (stacked here, not through `error`)."""
-        e = self._stacked_error(t, "_sbuf")
+        """ė* = `apply_law` of the features' errors (stacked here, not through `error`)."""
+        fs = self.features
+        e = fs[0].error.value if len(fs) == 1 else self._stack_vectors([f.error.value for f in fs], "_ebuf")
         buf = self._tbuf
         if buf.shape != e.shape:
             buf = self._tbuf = np.empty(e.shape)
-        np.multiply(e, -self.controlGain.value, out=buf)
-        if self._feedforward:
-            ed = self.errorTimeDerivative.value
-            if ed.shape != e.shape:
-                raise ArgError(f"{self.name}: errorTimeDerivative has size {ed.size} but the error has "
-                               f"{e.size}")
-            buf -= ed
+        np.copyto(buf, e)
+        self.apply_law(buf, t)
         return buf
 
     # -- commands ------------------------------------------------------------------------------------------
@@ -213,6 +277,7 @@ class Task(Entity):
         if f in self.features:
             raise ArgError(f"{self.name} already has the feature {f.name}")
         self.features.append(f)
+        f.subscribe(self._feature_changed)
         self._rebuild()
 
     @command("remove", Arg("feature", EntityArg("feature")), help="Remove a feature.",
@@ -222,24 +287,29 @@ class Task(Entity):
             raise ArgError(f"{self.name} has no feature {f.name} (it has: "
                            f"{', '.join(x.name for x in self.features) or 'none'})")
         self.features.remove(f)
+        f.unsubscribe(self._feature_changed)
         self._rebuild()
 
     @command("clear", help="Remove every feature.")
     def clear(self) -> None:
+        for f in self.features:
+            f.unsubscribe(self._feature_changed)
         self.features.clear()
         self._rebuild()
 
-    @command("selec", Arg("rows", Text(), rest=True),
-             help="Use only these rows of the stacked error: a:b (inclusive), a:, a or flags (union).")
+    @command("selec", Arg("joints", Text(), rest=True),
+             help="Let the task move these joints too (columns of its jacobian): a:b (inclusive), a:, :, a "
+                  "or flags (union with the joints already selected).")
     def selec(self, ranges: list[str]) -> None:
-        flags = _union(ranges)
-        self.controlSelec.set_value(flags, self.pool.time)
+        current = self.controlSelec(self.pool.time)
+        self.controlSelec.set_value(current | _union(ranges), self.pool.time)
 
-    @command("unselec", Arg("rows", Text(), rest=True, default=()),
-             help="Stop using these rows (a:b inclusive, a:, a, flags); no argument: use every row again.")
+    @command("unselec", Arg("joints", Text(), rest=True, default=()),
+             help="Stop the task moving these joints (a:b inclusive, a:, : for every one, a, flags); no "
+                  "argument: every joint selected again.")
     def unselec(self, ranges: list[str]) -> None:
         if not ranges:
-            self.controlSelec.set_value(self._every_row, self.pool.time)  # (stackable again)
+            self.controlSelec.set_value(self._every_joint, self.pool.time)
             return
         current = self.controlSelec(self.pool.time)
         self.controlSelec.set_value(current & ~_union(ranges), self.pool.time)
@@ -258,13 +328,20 @@ class Task(Entity):
         return "\n".join(lines) + "\n" + self.display()
 
 
+def _cols(J: np.ndarray) -> int:
+    """The number of columns of a jacobian (a task's rows must be a matrix)."""
+    if J.ndim != 2:
+        raise ArgError(f"expected a jacobian (a matrix), got an array of shape {J.shape}")
+    return int(J.shape[1])
+
+
 def _union(ranges: list[str]) -> Flags:
     flags: Flags | None = None
     for r in ranges:
         try:
             f = parse_rows(r)
         except ArgError as e:
-            raise ArgError(f"expected rows as a:b, a:, a or flags, got '{r}' ({e})") from None
+            raise ArgError(f"expected joints as a:b, a:, :, a or flags, got '{r}' ({e})") from None
         flags = f if flags is None else flags | f
     assert flags is not None
     return flags

@@ -20,7 +20,13 @@ _SIGNAL_SPELLINGS = {"sin": "in", "sin1": "in1", "sin2": "in2", "sout": "out", "
 
 class Entity:
     """Base of every entity class. Subclasses set `class_name`, declare signals in `__init__`
-    with `add_input` / `add_output`, and commands with `@command`."""
+    with `add_input` / `add_output`, and commands with `@command`.
+
+    What a subclass may override is declared here, each hook with when it is called: `after_tick`,
+    `summary`, `on_destroy`, `finish`, `output_set`, `forget`, `graph_links`, `graph_clusters`, `display`.
+    Entities that hold others (a task its features, a stack its tasks) learn of their changes by
+    `subscribe`; the changed entity calls `notify_changed` (no scan of the pool).
+    """
 
     class_name: ClassVar[str] = "Entity"
     aliases: ClassVar[tuple[str, ...]] = ()
@@ -36,6 +42,7 @@ class Entity:
         self.name = name
         self.pool = pool
         self.signals: dict[str, Signal] = {}
+        self._subscribers: list[Callable[[Entity], None]] = []
 
     # -- signals -----------------------------------------------------------------------------------------
     def add_input(self, name: str, stype: SignalType, default: Any = None,
@@ -81,6 +88,32 @@ class Entity:
         w = what.lower()
         return cls.kind.lower() == w or any(getattr(k, "class_name", "").lower() == w for k in cls.__mro__)
 
+    # -- change notifications ----------------------------------------------------------------------------
+    def subscribe(self, fn: Callable[[Entity], None]) -> None:
+        """Call `fn(self)` whenever this entity's structure changes (`notify_changed`); once per callback."""
+        if fn not in self._subscribers:
+            self._subscribers.append(fn)
+
+    def unsubscribe(self, fn: Callable[[Entity], None]) -> None:
+        if fn in self._subscribers:
+            self._subscribers.remove(fn)
+
+    def notify_changed(self) -> None:
+        """Tell the subscribers that what they read of this entity changed shape (a task's features, its
+        constant outputs, a feature's feed-forward): a stack makes its dependencies again."""
+        for fn in list(self._subscribers):
+            fn(self)
+
+    # -- hooks a subclass may override ------------------------------------------------------------------
+    #: `after_tick(t)`, when a class defines it: called by the robot once per control tick, after the new
+    #: state of tick t is published (a tracer records, a pattern generator gathers its walk figures). Left
+    #: None here so that a robot calls only the entities that have one (`Pool.after_tick_hooks`).
+    after_tick: Callable[[int], None] | None = None
+
+    def summary(self) -> dict[str, Any] | None:
+        """At the end of a run (`--summary`): this entity's figures for the run summary, or None."""
+        return None
+
     def on_destroy(self) -> None:
         """Release what the entity holds (threads, files, simulators)."""
 
@@ -98,6 +131,7 @@ class Entity:
         for s in self.signals.values():
             if isinstance(s, Input) and s.stype.name == "entity" and s.source is None and s.value is other:
                 s.unplug()
+        self._subscribers = [fn for fn in self._subscribers if getattr(fn, "__self__", None) is not other]
 
     # -- what writegraph draws besides plugs -------------------------------------------------------------
     def graph_links(self) -> list[tuple[Entity, str]]:

@@ -8,10 +8,10 @@ import re
 import threading
 import time
 from collections.abc import Callable, Iterator
-from typing import Any
 
 from ..errors import ArgError, did_you_mean
 from .entity import Entity
+from .session import Session
 from .signal import Input, Signal
 
 _TEMPLATE = re.compile(r"^([^<>]+)<(.+)>$")
@@ -76,18 +76,19 @@ class Factory:
 
 
 class Pool:
-    """Every entity by name, the factory, the current time and the lock that keeps a tick whole.
+    """Every entity by name, the factory, the current time (the robot's clock, in ticks) and the lock that
+    keeps a tick whole.
 
-    `settings` carries options from the command line (the robot, pacing) to entity constructors;
-    `emit` is where entities print (the interpreter collects it).
+    `session` is what the shell gives the entities (the robot, the control period, sinks, services: see
+    `graph/session.py`); `emit` is where entities print (the interpreter collects it).
     """
 
-    def __init__(self) -> None:
+    def __init__(self, session: Session | None = None) -> None:
         self.entities: dict[str, Entity] = {}
         self.factory = Factory()
         self.time = 0
         self.lock = threading.RLock()
-        self.settings: dict[str, Any] = {}
+        self.session = session if session is not None else Session()
         self.emit: Callable[[str], None] = print
         self.warn: Callable[[str], None] = lambda text: self.emit("warning: " + text)
         self.matrix_style = "sot"
@@ -148,7 +149,7 @@ class Pool:
         or destroyed, so that a tick does not look through every entity."""
         hooks = self._after_tick
         if hooks is None:
-            hooks = [h for e in self.entities.values() if (h := getattr(e, "after_tick", None)) is not None]
+            hooks = [e.after_tick for e in self.entities.values() if e.after_tick is not None]
             self._after_tick = hooks
         return hooks
 

@@ -185,6 +185,11 @@ class Output(Signal):
             raise
         return self.value
 
+    @property
+    def is_constant(self) -> bool:
+        """Whether `set` (or `freeze`) gave this output a constant: its function is no longer called."""
+        return self._constant
+
     def set_deps(self, deps: Sequence[Signal]) -> None:
         """New dependencies (a task gained a feature, a stack changed): recompute at the next pull."""
         self.deps = tuple(deps)

@@ -52,29 +52,6 @@ def check_files(files: list[str]) -> int:
     return status
 
 
-def _summary(it: Any, wall: float) -> dict[str, Any]:
-    """What the run did: the devices' own figures, and each task's final error norm."""
-    import numpy as np
-
-    from ..errors import SotError
-
-    data: dict[str, Any] = {"robot": it.pool.settings.get("robot"), "ticks": it.pool.time, "wall_time_s": wall}
-    for e in it.pool.entities.values():
-        fn = getattr(e, "summary", None)
-        if callable(fn):
-            data.update(fn())
-    tasks: dict[str, float | None] = {}
-    for e in it.pool.entities.values():
-        for t in getattr(e, "stack_tasks", lambda: [])():
-            try:
-                err = it.value(f"{t.name}.error")
-                tasks[t.name] = float(np.linalg.norm(err))
-            except SotError:
-                tasks[t.name] = None
-    data["tasks"] = tasks
-    return data
-
-
 def main(argv: list[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     if argv and argv[0] == "plot" and not Path("plot").is_file():
@@ -105,13 +82,17 @@ def run_session(args: argparse.Namespace) -> int:
     from rich.console import Console
 
     from ..errors import SotError
+    from ..graph.session import Session
     from .interpreter import Interpreter
+    from .progress import tick_progress
+    from .summary import run_summary
 
     out = Console(highlight=False, soft_wrap=True)
     err = Console(stderr=True, highlight=False, soft_wrap=True)
-    settings = {"viewer": args.viewer, "realtime": args.realtime, "record": args.record,
-                "progress": sys.stdout.isatty()}
-    it = Interpreter(robot=args.robot, sink=lambda text: out.print(text, markup=False), settings=settings)
+    session = Session(viewer=args.viewer, realtime=args.realtime, record=args.record)
+    if sys.stdout.isatty():
+        session.progress = tick_progress
+    it = Interpreter(robot=args.robot, sink=lambda text: out.print(text, markup=False), session=session)
     start = time.perf_counter()
     status = 0
     try:
@@ -145,7 +126,7 @@ def run_session(args: argparse.Namespace) -> int:
                 err.print(f"warning: finishing {e.name}: {exc}", style="yellow")
         if args.summary:
             try:
-                data = _summary(it, time.perf_counter() - start)
+                data = run_summary(it, time.perf_counter() - start)
                 Path(args.summary).write_text(json.dumps(data, indent=2, default=_jsonable) + "\n")
             except OSError as e:
                 err.print(f"error: cannot write the summary '{args.summary}': {e.strerror}", style="bold red")
@@ -155,6 +136,10 @@ def run_session(args: argparse.Namespace) -> int:
                 e.on_destroy()
             except Exception as exc:  # closing must not hide the run's own result
                 err.print(f"warning: closing {e.name}: {exc}", style="yellow")
+        try:
+            it.session.close()
+        except Exception as exc:
+            err.print(f"warning: closing the session's services: {exc}", style="yellow")
     return status
 
 

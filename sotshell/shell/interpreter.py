@@ -18,6 +18,7 @@ import numpy as np
 from ..errors import ArgError, Loc, SotError, did_you_mean
 from ..graph.plugins import PluginRegistry
 from ..graph.pool import Pool
+from ..graph.session import Session
 from ..graph.signal import Signal
 from ..language.parser import Command, ForLoop, ProcDef, Statement, Token, parse_script
 from . import builtins as B
@@ -31,11 +32,23 @@ class Interpreter:
     """
 
     def __init__(self, robot: str | None = None, *, sink: Callable[[str], None] | None = None,
-                 settings: dict[str, Any] | None = None) -> None:
-        self.pool = Pool()
-        self.pool.settings.update(settings or {})
-        self.pool.settings["robot"] = robot or self.pool.settings.get("robot") or "talos"
-        self.pool.settings["interpreter"] = self
+                 settings: dict[str, Any] | None = None, session: Session | None = None) -> None:
+        """`session` (or, the same given as a dictionary, `settings`: realtime, viewer, record, progress)
+        carries the command line's choices to the entities; `robot` names the model."""
+        session = session if session is not None else Session()
+        opts = dict(settings or {})
+        for key in ("realtime", "viewer", "record"):
+            if key in opts:
+                setattr(session, key, opts[key])
+        if opts.get("progress"):
+            from .progress import tick_progress
+
+            session.progress = tick_progress
+        session.robot = robot or opts.get("robot") or session.robot or "talos"
+        session.emit = self._emit
+        session.compile_line = self._compile_line
+        self.session = session
+        self.pool = Pool(session)
         self.pool.emit = self._emit
         self.plugins = PluginRegistry(self.pool)
         from ..entities.library import register_library
@@ -87,6 +100,19 @@ class Interpreter:
             except Exception as e:
                 raise self.as_sot_error(e, None, ref) from None
         return v.copy() if isinstance(v, np.ndarray) else v
+
+    def _compile_line(self, line: str, name: str) -> Callable[[], None]:
+        """A line of script as a callable that runs it (the robot's periodic commands): parsed once, now."""
+        from ..language.parser import parse
+
+        statements = parse(line, name)
+        self.sources[name] = [line]
+
+        def run() -> None:
+            for st in statements:
+                self.run_statement(st)
+
+        return run
 
     # -- statements --------------------------------------------------------------------------------------
     def _run_text(self, text: str, filename: str) -> None:

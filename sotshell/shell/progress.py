@@ -1,6 +1,6 @@
 """A progress bar for long `play` runs: ticks done, simulated time, speed against real time.
 
-Shown only when stdout is a terminal (`pool.settings["progress"]`, set by the CLI) and the run is long
+Shown only when stdout is a terminal (the CLI sets `Session.progress` to `tick_progress`) and the run is long
 enough to be worth it; otherwise every call is a no-op, so scripts piped to a file or run by tests print
 nothing extra. The bar is transient (it disappears when the run ends) and is refreshed by rich's own
 thread at 10 Hz, so one `update` per tick costs a comparison.
@@ -65,8 +65,8 @@ class TickProgress:
             self._progress = None
 
 
-def tick_progress(settings: dict[str, Any], total: int, label: str, dt: float) -> TickProgress:
-    """The bar for a run of `total` ticks: enabled when settings say progress, the run is long and stdout is
-    a terminal."""
-    enabled = bool(settings.get("progress")) and total >= MIN_TICKS and sys.stdout.isatty()
+def tick_progress(total: int, label: str, dt: float) -> TickProgress:
+    """The bar for a run of `total` ticks (the CLI's `Session.progress`): enabled when the run is long and
+    stdout is a terminal."""
+    enabled = total >= MIN_TICKS and sys.stdout.isatty()
     return TickProgress(total, label, dt, enabled)

@@ -117,7 +117,11 @@ class Feature(Entity):
     def _sdes_changed(self, _sig: Input) -> None:
         if self.sdes.source is not None:  # an ENTITY signal plugged: take its value once
             self.sdes.value = self.sdes.source(self.pool.time)
+        if self._des is not None:
+            self._des.unsubscribe(self._desired_changed)
         self._des = self.sdes.value if self.sdes.is_set else None
+        if self._des is not None:
+            self._des.subscribe(self._desired_changed)
         self._rebuild_deps()
         self._feedforward_changed()
 
@@ -127,13 +131,13 @@ class Feature(Entity):
         return _given(self.errordotIN) or (des is not None and _given(des.errordotIN))
 
     def _feedforward_changed(self, _sig: Input | None = None) -> None:
-        """errordotIN (here or on a feature that uses this one as sdes) changed: tasks rebuild their deps."""
-        for e in list(self.pool.entities.values()):
-            if isinstance(e, Feature) and e._des is self and e is not self:
-                e._feedforward_changed()
-            hook = getattr(e, "feature_changed", None)
-            if hook is not None:
-                hook(self)
+        """errordotIN (here or on the desired feature) changed: the subscribers (the tasks holding this
+        feature, the features using it as sdes) make their dependencies again."""
+        self.notify_changed()
+
+    def _desired_changed(self, des: Entity) -> None:
+        if des is self._des:
+            self._feedforward_changed()
 
     def _rebuild_deps(self) -> None:
         des = self._des

@@ -58,6 +58,8 @@ LIBRARY: dict[str, str] = {
     "Device": _M + "device:Device",
     "PatternGenerator": _M + "pattern_generator:PatternGenerator",
     "Stabilizer": _M + "stabilizer:Stabilizer",
+    # the CORBA server (imports omniORB only when started)
+    "ServerCommand": "sotshell.remote.server_command:ServerCommand",
 }
 
 # Other spellings in old scripts.

@@ -29,6 +29,18 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--summary", metavar="FILE.json", help="write a run summary at exit")
     p.add_argument("--record", metavar="FILE.mp4|.gif", help="record a video of the simulated robot")
     p.add_argument("--version", action="store_true", help="print the version and exit")
+    corba = p.add_argument_group("CORBA server and remote shell (the paper's II-C; see docs/server.md)")
+    corba.add_argument("--serve", action="store_true", help="after the scripts, serve until Ctrl-C or SIGTERM "
+                       "(with -i: while the prompt is open)")
+    corba.add_argument("--endpoint", metavar="HOST:PORT", help="where to listen (default 127.0.0.1, a free port)")
+    corba.add_argument("--ior-file", metavar="FILE", help="write the server's IOR there")
+    corba.add_argument("--naming", metavar="URI", help="naming service (corbaloc::HOST:PORT/NameService): the "
+                       "server registers as sot; --connect NAME looks NAME up there")
+    corba.add_argument("--allow-code", action="store_true", help="let remote clients run, import, load plugins "
+                       "and write files (refused otherwise)")
+    corba.add_argument("--connect", metavar="URI", help="run the prompt, -c lines and scripts on a remote server")
+    corba.add_argument("--timeout", type=float, default=30.0, metavar="S",
+                       help="--connect: the longest wait for one answer (default 30 s)")
     return p
 
 
@@ -98,7 +110,20 @@ def main(argv: list[str] | None = None) -> int:
             print("sotshell --check: give the files to check", file=sys.stderr)
             return 2
         return check_files(args.files)
+    if args.connect:
+        return connect_session(args)
     return run_session(args)
+
+
+def connect_session(args: argparse.Namespace) -> int:
+    """--connect: the same prompt, lines and scripts, run by a remote server."""
+    from rich.console import Console
+
+    from ..remote.shell import main as remote_main
+
+    out = Console(highlight=False, soft_wrap=True)
+    err = Console(stderr=True, highlight=False, soft_wrap=True)
+    return remote_main(args.connect, args.files, args.lines, args.interactive, args.timeout, args.naming, out, err)
 
 
 def run_session(args: argparse.Namespace) -> int:
@@ -111,6 +136,10 @@ def run_session(args: argparse.Namespace) -> int:
     err = Console(stderr=True, highlight=False, soft_wrap=True)
     settings = {"viewer": args.viewer, "realtime": args.realtime, "record": args.record,
                 "progress": sys.stdout.isatty()}
+    if args.serve or args.endpoint or args.naming or args.allow_code or args.ior_file:
+        from ..remote.serve import options
+
+        settings["corba"] = options(args)  # read by `ServerCommand.start` too
     it = Interpreter(robot=args.robot, sink=lambda text: out.print(text, markup=False), settings=settings)
     start = time.perf_counter()
     status = 0
@@ -130,7 +159,9 @@ def run_session(args: argparse.Namespace) -> int:
                     err.print(e.format(), style="bold red", markup=False)
                     status = 1
                     break
-        if args.interactive or (not args.files and not args.lines):
+        if status == 0 and args.serve:
+            status = _serve(it, args, out, err)
+        elif args.interactive or (not args.files and not args.lines):
             from .prompt import interact
 
             interact(it, out, err)
@@ -156,6 +187,26 @@ def run_session(args: argparse.Namespace) -> int:
             except Exception as exc:  # closing must not hide the run's own result
                 err.print(f"warning: closing {e.name}: {exc}", style="yellow")
     return status
+
+
+def _serve(it: Any, args: argparse.Namespace, out: Any, err: Any) -> int:
+    """--serve: start the server (or keep the one a script started), then wait or give the prompt."""
+    from ..remote import serve
+
+    try:
+        serve.start(it, it.pool.settings["corba"], lambda text: out.print(text, markup=False))
+    except Exception as e:  # noqa: BLE001 - no port, a bad address, omniORB missing: said, not a traceback
+        err.print(f"error: cannot serve: {e}", style="bold red", markup=False)
+        return 1
+    sys.stdout.flush()
+    if args.interactive:
+        from .prompt import interact
+
+        serve.exit_on_sigterm()
+        interact(it, out, err)
+    else:
+        serve.wait_until_stopped()
+    return 0
 
 
 def _jsonable(x: Any) -> Any:

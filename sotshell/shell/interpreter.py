@@ -6,10 +6,11 @@ session goes on. A failing command leaves the graph as it was (commands check be
 
 from __future__ import annotations
 
+import contextlib
 import os
 import threading
 import traceback
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any
 
@@ -53,10 +54,11 @@ class Interpreter:
 
     # -- output ------------------------------------------------------------------------------------------
     def _emit(self, text: str) -> None:
-        buf = getattr(self._out, "buf", None)
+        out = self._out
+        buf = getattr(out, "buf", None)
         if buf is not None:
             buf.append(text)
-        if self.sink is not None:
+        if self.sink is not None and not getattr(out, "quiet", False):
             self.sink(text)
 
     # -- entry points ------------------------------------------------------------------------------------
@@ -71,6 +73,19 @@ class Interpreter:
         finally:
             if own:
                 self._out.buf = None
+
+    @contextlib.contextmanager
+    def guarded(self, guard: Callable[[Interpreter, Command], None]) -> Iterator[list[str]]:
+        """Within this block, this thread's commands pass `guard(self, cmd)` first (it raises to refuse one,
+        procedure bodies and `try` included) and print only into the list yielded, not to the sink (even
+        what was printed before an error): what a remote client runs."""
+        out = self._out
+        old = getattr(out, "guard", None), getattr(out, "quiet", False), getattr(out, "buf", None)
+        out.guard, out.quiet, out.buf = guard, True, []
+        try:
+            yield out.buf
+        finally:
+            out.guard, out.quiet, out.buf = old
 
     def run_file(self, path: str | os.PathLike[str]) -> str:
         p = Path(path)
@@ -117,6 +132,9 @@ class Interpreter:
         """One command, every failure turned into a located SotError."""
         self.current_command = cmd  # `run` / `import` resolve names next to the file that contains them
         try:
+            guard = getattr(self._out, "guard", None)
+            if guard is not None:
+                guard(self, cmd)
             self._dispatch(cmd)
         except Exception as e:
             raise self.as_sot_error(e, cmd.loc, cmd.head.text) from None

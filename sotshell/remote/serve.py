@@ -1,0 +1,57 @@
+"""`sotshell SCRIPTS --serve`: after the scripts, serve until Ctrl-C or SIGTERM (or, with -i, until the prompt
+is left); the URI is printed as `serving at corbaloc::HOST:PORT/sot`."""
+
+from __future__ import annotations
+
+import signal
+import threading
+from collections.abc import Callable
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from ..shell.interpreter import Interpreter
+    from .server import SotServer
+
+
+def options(args: object) -> dict[str, object]:
+    """The server options of the command line, as the ServerCommand entity reads them from the settings."""
+    return {"endpoint": getattr(args, "endpoint", None), "naming": getattr(args, "naming", None),
+            "allow_code": bool(getattr(args, "allow_code", False)), "ior_file": getattr(args, "ior_file", None)}
+
+
+def start(it: Interpreter, opts: dict[str, object], say: Callable[[str], None]) -> SotServer:
+    """The session's server: the one a script already started (a ServerCommand), or a new one."""
+    from .server import SotServer
+
+    for e in it.pool.of_kind("ServerCommand"):
+        server = getattr(e, "server", None)
+        if server is not None and server.running:
+            say(f"serving at {server.uri}")
+            return server
+    server = SotServer(it, endpoint=opts.get("endpoint"), naming=opts.get("naming"),  # type: ignore[arg-type]
+                       allow_code=bool(opts.get("allow_code")), ior_file=opts.get("ior_file"))  # type: ignore
+    uri = server.start()
+    say(f"serving at {uri}")
+    return server
+
+
+def wait_until_stopped() -> None:
+    """Block until Ctrl-C or SIGTERM."""
+    stop = threading.Event()
+    old = signal.signal(signal.SIGTERM, lambda *_: stop.set())
+    try:
+        while not stop.wait(0.2):
+            pass
+    except KeyboardInterrupt:
+        pass
+    finally:
+        signal.signal(signal.SIGTERM, old)
+
+
+def exit_on_sigterm() -> None:
+    """With the prompt open: SIGTERM ends the session as Ctrl-D would (entities finish, the server stops)."""
+
+    def handler(*_: object) -> None:
+        raise SystemExit(0)
+
+    signal.signal(signal.SIGTERM, handler)

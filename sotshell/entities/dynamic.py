@@ -28,11 +28,12 @@ import numpy as np
 import pinocchio as pin
 
 from ..errors import ArgError, did_you_mean
-from ..graph import Arg, Entity, command, types
+from ..graph import Arg, command, types
 from ..graph.commands import Bool, Choice, Word
 from ..graph.signal import Output
 from ..robot.model import RobotModel, load_robot
 from .checks import check_size
+from .dynamic_2010 import Dynamic2010
 
 if TYPE_CHECKING:
     from ..graph.pool import Pool
@@ -68,7 +69,7 @@ class _Size:
         return check_size(v, self.n, self.who, self.empty_ok)
 
 
-class Dynamic(Entity):
+class Dynamic(Dynamic2010):
     """The robot's kinematics and dynamics: op-points, CoM, Jacobians, inertia, torques, ZMP."""
 
     class_name = "Dynamic"
@@ -130,6 +131,7 @@ class Dynamic(Entity):
         self.lowerJl = self.add_output("lowerJl", types.VECTOR, None, doc="lower joint limits (state layout)")
         self.upperJl.publish(np.array(self.robot.upper_limits_state), pool.time)
         self.lowerJl.publish(np.array(self.robot.lower_limits_state), pool.time)
+        self.add_2010_signals()
 
     # -- the one kinematics pass per tick --------------------------------------------------------------
     def _compute_kinematics(self, t: int) -> int:

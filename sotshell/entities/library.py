@@ -74,7 +74,13 @@ ALIASES: dict[str, str] = {
 
 
 def register_library(factory: Factory) -> None:
-    for name, target in LIBRARY.items():
+    from .library_2010 import ALIASES_2010, DYNAMIC_ALIASES_2010, LIBRARY_2010
+
+    for name, target in {**LIBRARY, **LIBRARY_2010}.items():
         factory.register(name, target, plugin="builtin")
     for alias, name in ALIASES.items():
         factory.register(alias, LIBRARY[name], plugin="builtin")
+    for alias, name in ALIASES_2010.items():
+        factory.register(alias, LIBRARY_2010[name], plugin="builtin")
+    for alias in DYNAMIC_ALIASES_2010:
+        factory.register(alias, LIBRARY["Dynamic"], plugin="builtin")

@@ -25,9 +25,10 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..errors import ArgError, SotError
-from ..graph import Arg, Entity, command, types
+from ..graph import Arg, command, types
 from ..graph.commands import Bool, Choice, Double, Int, Text, Vector
 from ..graph.signal import Signal
+from .hardware import RobotHardware
 
 if TYPE_CHECKING:
     from ..graph.pool import Pool
@@ -117,7 +118,7 @@ class PeriodicCall:
         self.commands.append((line, statements))
 
 
-class RobotBase(Entity):
+class RobotBase(RobotHardware):
     """The loop of a robot device: ticks, `play`, `start`/`stop`, `periodicCall`, `after_tick`.
 
     A subclass overrides `advance(t, control)` (integration, physics; it must publish `state` at time t and
@@ -137,6 +138,7 @@ class RobotBase(Entity):
         self.state = self.add_output("state", types.VECTOR, None,
                                      doc="q: xyz, roll-pitch-yaw, joints (integrated control)")
         self.state.publish(self.initial_state(), pool.time)
+        self.add_hardware_signals()
         self.before = PeriodicCall(self, "periodicCallBefore")
         self.after = PeriodicCall(self, "periodicCall")
         self._thread: threading.Thread | None = None

@@ -14,6 +14,7 @@ from pathlib import Path
 from types import ModuleType
 
 from ..errors import ArgError
+from .plugin_names_2010 import PLUGIN_NAMES_2010
 from .pool import Pool
 
 HISTORICAL = {
@@ -26,7 +27,7 @@ HISTORICAL = {
     "zmprefFromCom", "angle-estimator", "waist-attitude-from-sensor", "force-compensation", "mass-apparent",
     "constraint", "periodic-call", "periodic-call-entity", "clamp-workspace", "motion-period", "visual-point-projecter",
     "sot-pattern-generator", "stabilizer", "mujoco", "pg", "libsot-core", "libdynamic",
-}
+} | PLUGIN_NAMES_2010
 
 
 def historical_name(name: str) -> str | None:

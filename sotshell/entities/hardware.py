@@ -1,0 +1,65 @@
+"""What 2010 scripts asked of HRP-2 and OpenHRP that a simulation has no use for, accepted with one located
+note per command ("HRP-2 hardware: ignored in simulation"), never silently.
+
+`RobotHardware` is mixed into the robot entities (RobotSimu, Device): the commands `withPseudoTorque` and
+`withPreviousControl`, and the signals `ptorque` (joint torques: what the robot measures, zeros on the kinematic
+robot), `motorcontrol` (what is sent to the motors: the state, the joint targets) and `zmppreviouscontroller`
+(the ZMP of HRP-2's own stabiliser, which a simulation does not run: zeros).
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from ..graph import Arg, Entity, command, types
+from ..graph.commands import Bool
+
+if TYPE_CHECKING:
+    from ..graph.pool import Pool
+
+NOTE = "HRP-2 hardware: ignored in simulation"
+
+
+def hardware_note(pool: Pool, what: str) -> None:
+    """Print `file:line:col: note: HRP-2 hardware: ignored in simulation (what)` at the command being run."""
+    it = pool.settings.get("interpreter")
+    cmd = getattr(it, "current_command", None)
+    where = f"{cmd.loc}: " if cmd is not None else ""
+    pool.emit(f"{where}note: {NOTE} ({what})")
+
+
+class RobotHardware(Entity):
+    """HRP-2's extra device signals and switches (mixed into the robot entities)."""
+
+    def add_hardware_signals(self) -> None:
+        """The signals of OpenHRP's SoT plugin; called by the robot once its `state` exists."""
+        state = self.signals["state"]
+        self.ptorque = self.add_output("ptorque", types.VECTOR, self._ptorque, (state,),
+                                       doc="joint torques as measured (zeros where the robot measures none)")
+        self.motorcontrol = self.add_output("motorcontrol", types.VECTOR, lambda t: state.value, (state,),
+                                            doc="what the motors are sent: the joint targets (the state)")
+        self.zmppreviouscontroller = self.add_output("zmppreviouscontroller", types.VECTOR, None,
+                                                     doc="the ZMP of HRP-2's own stabiliser: zeros (none runs)")
+        self.zmppreviouscontroller.publish(np.zeros(3), self.pool.time)
+        self.with_pseudo_torque = False
+        self.with_previous_control = False
+
+    def _ptorque(self, t: int) -> np.ndarray:
+        measured = getattr(self, "measured_torques", None)
+        if callable(measured):
+            return measured()
+        return np.zeros(self.signals["state"].value.shape[0])
+
+    @command("withPseudoTorque", Arg("on", Bool()),
+             help="HRP-2: publish the motors' pseudo-torques (a note: ptorque is always there in simulation).")
+    def with_pseudo_torque_cmd(self, on: bool) -> None:
+        self.with_pseudo_torque = on
+        hardware_note(self.pool, f"{self.name}.withPseudoTorque: ptorque is always published")
+
+    @command("withPreviousControl", Arg("on", Bool()),
+             help="HRP-2: start from the previous controller's command (a note: nothing to hand over here).")
+    def with_previous_control_cmd(self, on: bool) -> None:
+        self.with_previous_control = on
+        hardware_note(self.pool, f"{self.name}.withPreviousControl: no previous controller runs in simulation")

@@ -19,7 +19,7 @@ import numpy as np
 from ...errors import ArgError
 from ...graph import Entity, types
 from ...graph.types import SignalType
-from .frames import check_rotation
+from .frames import _Check, check_rotation
 
 if TYPE_CHECKING:
     from ...graph.pool import Pool
@@ -34,11 +34,16 @@ class _Mixed(Entity):
     in1_doc: ClassVar[str] = ""
     in2_doc: ClassVar[str] = ""
     out_doc: ClassVar[str] = ""
+    in1_check: ClassVar[str | int | None] = None  # checked when set: "rotation" or a vector size
+    in2_check: ClassVar[str | int | None] = None
 
     def __init__(self, name: str, pool: Pool) -> None:
         super().__init__(name, pool)
-        self.in1 = self.add_input("in1", self.in1_type, doc=self.in1_doc)
-        self.in2 = self.add_input("in2", self.in2_type, doc=self.in2_doc)
+        c1, c2 = self.in1_check, self.in2_check
+        self.in1 = self.add_input("in1", self.in1_type, doc=self.in1_doc,
+                                  validator=_Check(c1, "the value") if c1 is not None else None)
+        self.in2 = self.add_input("in2", self.in2_type, doc=self.in2_doc,
+                                  validator=_Check(c2, "the value") if c2 is not None else None)
         self.out = self.add_output("out", self.out_type, self._compute, (self.in1, self.in2), doc=self.out_doc)
 
     def _compute(self, t: int):
@@ -85,6 +90,7 @@ class MultiplyMatrixRotation(_Mixed):
     class_name = "Multiply<matrixrotation>"
     doc = "out = in1 * in2, two rotation matrices (3x3)"
     in1_type = in2_type = out_type = types.MATRIX
+    in1_check = in2_check = "rotation"
     in1_doc = in2_doc = "a rotation (3x3)"
     out_doc = "in1 * in2"
 

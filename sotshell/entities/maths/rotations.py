@@ -98,6 +98,7 @@ class EndomorphismBasis(_Mixed):
     doc = "out = (P R P^T, P p): the transform in1 = (R, p) written in the basis of the rotation in2 = P"
     in1_type = out_type = types.HOMO
     in2_type = types.MATRIX
+    in2_check = "rotation"
     in1_doc = "a rigid transform"
     in2_doc = "the new basis, a rotation (3x3)"
     out_doc = "the transform in the new basis"
@@ -112,6 +113,7 @@ class ComposeVectorRPYT(_Mixed):
 
     class_name = "ComposeVector<RPY+T>"
     doc = "out = in2 (translation, 3) then in1 (roll, pitch, yaw, 3): a 6-D pose vector"
+    in1_check = in2_check = 3
     in1_doc = "roll, pitch, yaw (3)"
     in2_doc = "x, y, z (3)"
     out_doc = "x, y, z, roll, pitch, yaw (6)"

@@ -1,0 +1,143 @@
+"""Tracing and time of the 2010 library: TracerRealTime, PeriodicCallEntity, Sequencer, TimeLine, on the
+kinematic robot's ticks."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from sotshell import Interpreter, SotError
+
+STACK = """
+new RobotSimu OpenHRP
+new Dynamic dyn
+plug OpenHRP.state dyn.position
+new FeaturePosture fp
+plug OpenHRP.state fp.state
+set fp.posture {posture}
+new Task tp
+tp.add fp
+set tp.controlGain 1
+new SOT sot
+plug sot.control OpenHRP.control
+"""
+
+
+def robot(it: Interpreter) -> None:
+    it.execute("new RobotSimu OpenHRP\nnew Dynamic dyn\nplug OpenHRP.state dyn.position")
+    n = it.value("OpenHRP.state").shape[0]
+    it.execute(f"new VectorConstant zero\nzero.resize {n}\nplug zero.out OpenHRP.control")
+
+
+def test_tracer_real_time_keeps_lines_in_memory_until_trace(it: Interpreter, tmp_path: Path) -> None:
+    robot(it)
+    it.execute(f"new TracerRealTime tr\ntr.bufferSize 1000000\ntr.open {tmp_path} jl_ .dat\ntr.add dyn.com com\n"
+               "tr.start\nOpenHRP.play 5")
+    f = tmp_path / "jl_com.dat"
+    assert f.exists() and f.read_text() == ""  # nothing on disk during the run
+    it.execute("tr.stop\ntr.trace")
+    lines = f.read_text().splitlines()
+    assert [int(ln.split()[0]) for ln in lines] == [1, 2, 3, 4, 5]
+    assert np.allclose([float(x) for x in lines[-1].split()[1:]], it.value("dyn.com"))
+    it.execute("tr.start\nOpenHRP.play 2\ntr.dump\ntr.close")
+    assert len(f.read_text().splitlines()) == 7
+    assert it.execute("tr.bufferSize") == "1000000"
+
+
+def test_tracer_real_time_full_buffer_stops_with_one_warning(it: Interpreter, tmp_path: Path) -> None:
+    robot(it)
+    out = it.execute(f"new TracerRealTime tr\ntr.bufferSize 200\ntr.open {tmp_path} a_ .dat\ntr.add dyn.com com\n"
+                     "tr.start\nOpenHRP.play 20\ntr.close")
+    assert out.count("is full") == 1
+    text = (tmp_path / "a_com.dat").read_text()
+    assert 0 < len(text) <= 200 and len(text.splitlines()) < 20
+
+
+def test_tracer_real_time_empty_and_trace_without_files(it: Interpreter) -> None:
+    robot(it)
+    it.execute("new TracerRealTime tr\ntr.add dyn.com\ntr.start\nOpenHRP.play 2")
+    with pytest.raises(SotError, match="no file open"):
+        it.execute("tr.trace")
+    it.execute("tr.empty\ntr.trace")  # nothing left to write: no error
+
+
+def test_periodic_call_entity_runs_when_triggered(it: Interpreter) -> None:
+    robot(it)
+    it.execute("new PeriodicCallEntity pce\npce.addCmd echo hello\npce.addSignal dyn.com\n"
+               "OpenHRP.periodicCall addSignal pce.trigger")
+    out = it.execute("OpenHRP.play 3")
+    assert out.count("hello") == 3
+    assert it.pool.signal("dyn.com").time == it.pool.time
+    it.execute("pce.rmCmd echo hello")
+    assert "hello" not in it.execute("OpenHRP.play 2")
+
+
+def test_sequencer_pushes_and_removes_tasks_at_their_ticks(it: Interpreter) -> None:
+    it.execute("new RobotSimu OpenHRP")
+    q = it.value("OpenHRP.state")
+    target = q.copy()
+    target[6:] += 0.1
+    it.execute(STACK.split("new RobotSimu OpenHRP\n", 1)[1].format(posture=_v(target)))
+    it.execute("new Sequencer seq\nseq.sot sot\nseq.addTask 3 tp\nseq.rmTask 6 tp\n"
+               "seq.addCmd 4 set tp.controlGain 2\nOpenHRP.periodicCall addSignal seq.trigger\nseq.play")
+    sizes = []
+    for _ in range(8):
+        it.execute("OpenHRP.inc")
+        sizes.append(len(it.pool.get("sot").stack_tasks()))
+    assert sizes == [0, 0, 0, 1, 1, 1, 0, 0]  # ticks counted from the first one after play (its tick 0)
+    assert it.value("tp.controlGain") == 2.0
+    assert "t=3" in it.execute("seq.print")
+
+
+def test_sequencer_2010_add_form_and_bad_events(it: Interpreter) -> None:
+    it.execute("new Sequencer seq\nnew Task t1\nseq.add addToSot 10 t1\nseq.add cmd 12 echo x")
+    assert "Add<t1>" in it.execute("seq.print") and "Run: echo x" in it.execute("seq.print")
+    with pytest.raises(SotError, match="task is expected"):
+        it.execute("new Dynamic notatask\nseq.add addToSot 3 notatask")
+    with pytest.raises(SotError):
+        it.execute("seq.addCmd 5 endproc")  # a syntax error is found when the event is given
+
+
+def test_time_line_state_machine_with_protocol_entities(it: Interpreter, tmp_path: Path) -> None:
+    plugin = tmp_path / "steppers.py"
+    plugin.write_text('''
+from sotshell.graph import Entity
+LOG = []
+class Q(Entity):
+    class_name = "TQueue"
+    def startSequence(self): LOG.append(("queue.start",))
+class C(Entity):
+    class_name = "TComputer"
+    def nextStep(self, q, t): LOG.append(("next", t))
+    def changeFirstStep(self, q, t): LOG.append(("change", t))
+class M(Entity):
+    class_name = "TManager"
+    def startSequence(self, q): LOG.append(("pg.start",))
+    def introduceStep(self, q): LOG.append(("introduce",))
+    def changeNextStep(self, q): return 0.775
+    def stopSequence(self, q): LOG.append(("pg.stop",))
+ENTITY_CLASSES = [Q, C, M]
+''')
+    robot(it)
+    it.execute(f"loadPlugin {plugin}\nnew TQueue q\nnew TComputer c\nnew TManager m\nnew TimeLine tl\n"
+               "OpenHRP.periodicCall addSignal tl.trigger")
+    with pytest.raises(SotError, match="no queue"):
+        it.execute("tl.state start")
+    with pytest.raises(SotError, match="has no nextStep"):
+        it.execute("tl.setComputer q")
+    it.execute("tl.setQueue q\ntl.setComputer c\ntl.setPGManager m\ntl.state start\nOpenHRP.play 700")
+    log = type(it.pool.get("q")).startSequence.__globals__["LOG"]
+    nexts = [e[1] for e in log if e[0] == "next"]
+    assert log[:2] == [("queue.start",), ("pg.start",)]
+    assert nexts[:4] == [2, 162, 322, 482]  # every 160 ticks at first
+    assert nexts[4] - nexts[3] == int((0.775 + 0.025) * 200)  # then the changed step's duration
+    it.execute("tl.state stop\nOpenHRP.inc")
+    assert log[-1] == ("pg.stop",) and it.execute("tl.state") == "state = stopped"
+
+
+def _v(x: np.ndarray) -> str:
+    from sotshell.language.literals import format_vector
+
+    return format_vector(x)

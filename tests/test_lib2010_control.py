@@ -1,0 +1,123 @@
+"""The control entities of the 2010 library that are not task or stack internals, against their 2010
+formulas: OpPointModifior (with its Jacobian checked by finite differences on Talos), JointLimitator,
+NeckLimitation, ClampWorkspace, CoMFreezer, GripperControl."""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from sotshell import Interpreter, SotError
+from sotshell.language.literals import format_matrix, format_vector
+
+
+def vec(v) -> str:
+    return format_vector(np.asarray(v, dtype=float))
+
+
+def mat(m) -> str:
+    return format_matrix(np.asarray(m, dtype=float))
+
+
+T_TOOL = pin.SE3(pin.exp3(np.array([0.3, -0.2, 0.5])), np.array([0.05, -0.02, 0.12])).homogeneous
+
+
+def test_op_point_modifier_position_and_exact_jacobian(it: Interpreter) -> None:
+    it.execute("new RobotSimu OpenHRP\nnew Dynamic dyn\nplug OpenHRP.state dyn.position\n"
+               "dyn.createOpPoint rh arm_right_7_joint\nnew OpPointModifior tool\n"
+               f"tool.transfo {mat(T_TOOL)}\nplug dyn.rh tool.positionIN\nplug dyn.Jrh tool.jacobianIN")
+    q0 = it.value("OpenHRP.state")
+    q0[6:] += np.random.default_rng(3).uniform(-0.3, 0.3, q0.shape[0] - 6)
+    it.execute(f"OpenHRP.set {vec(q0)}")
+    m0 = it.value("tool.position")
+    assert np.allclose(m0, it.value("dyn.rh") @ T_TOOL)
+    jac = it.value("tool.jacobian")
+    robot = it.pool.get("OpenHRP")
+    eps = 1e-6
+    for k in (6, 20, 25, q0.shape[0] - 1):  # a few arm and torso joints, through the robot's integration
+        dq = np.zeros(q0.shape[0])
+        dq[k] = 1.0
+        it.execute(f"OpenHRP.set {vec(robot.integrate(q0, dq, eps))}")
+        m1 = it.value("tool.position")
+        fd = pin.log6(pin.SE3(m0).inverse() * pin.SE3(m1)).vector / eps  # local-frame velocity
+        assert np.allclose(jac[:, k], fd, atol=1e-4), k
+    assert "Transformation" in it.execute("tool.getTransfo")
+    with pytest.raises(SotError, match="rigid transform"):
+        it.execute("tool.transfo [4,4]((2,0,0,0),(0,1,0,0),(0,0,1,0),(0,0,0,1))")
+    it.execute("new OpPointModifier later")  # the later spelling
+
+
+def test_op_point_modifier_transfo_signal(it: Interpreter) -> None:
+    it.execute(f"new MatrixConstant m\nm.resize 4 4\nm.eye\nnew OpPointModifior op\nset op.positionIN {mat(T_TOOL)}")
+    it.execute("new Compose<RPY+T> c\nset c.in1 [3](0,0,0.5)\nset c.in2 [3](0.1,0,0)\nop.transfoSignal c.out")
+    assert np.allclose(it.value("op.position"), T_TOOL @ it.value("c.out"))
+
+
+def test_joint_limitator_stops_joints_that_would_leave_their_limits(it: Interpreter) -> None:
+    it.execute("new JointLimitator jl\nset jl.joint [8](0,0,0,0,0,0,0.99,0)\n"
+               "set jl.upperJl [8](9,9,9,9,9,9,1,1)\nset jl.lowerJl [8](-9,-9,-9,-9,-9,-9,-1,-1)\n"
+               "set jl.controlIN [8](100,0,0,0,0,0,3,-3)")
+    # 0.99 + 3*0.005 > 1: the joint is stopped; the free-flyer never is
+    assert np.allclose(it.value("jl.control"), [100, 0, 0, 0, 0, 0, 0, -3])
+    it.execute("set jl.controlIN [2](3,-1)")  # a control without the free-flyer: the last joints
+    assert np.allclose(it.value("jl.control"), [0, -1])
+    assert np.allclose(it.value("jl.widthJl"), [18] * 6 + [2, 2])
+
+
+@pytest.mark.parametrize("pan,tilt,expected", [
+    (0.0, 0.9, 0.6981), (0.0, 0.3, 0.3), (0.5, 0.9, 0.6981 - 0.5 * 25 / 42), (-0.5, 0.9, 0.6981 - 0.5 * 25 / 42),
+    (0.5, 0.1, 0.1)])
+def test_neck_limitation(it: Interpreter, pan: float, tilt: float, expected: float) -> None:
+    it.execute(f"new NeckLimitation n\nn.rank 0 1\nset n.joint [3]({pan},{tilt},7)")
+    assert np.allclose(it.value("n.jointLimited"), [pan, expected, 7])
+
+
+def test_neck_limitation_default_ranks_are_hrp2s(it: Interpreter) -> None:
+    it.execute("new NeckLimitation n\nset n.joint [3](0,1,2)")
+    with pytest.raises(SotError, match="no pan at 14"):
+        it.value("n.jointLimited")
+
+
+def test_clamp_workspace_modes(it: Interpreter) -> None:
+    ref = np.eye(4)
+    hand = pin.SE3(np.eye(3), np.array([0.3, -0.3, 0.35])).homogeneous  # inside the default box
+    it.execute(f"new ClampWorkspace cw\nset cw.positionref {mat(ref)}\nset cw.position {mat(hand)}")
+    assert np.allclose(np.diag(it.value("cw.alpha"))[:3], 1) and np.allclose(np.diag(it.value("cw.alphabar"))[:3], 0)
+    it.execute("cw.mode 0")
+    assert np.allclose(it.value("cw.alpha"), 0)
+    it.execute("cw.mode 2")
+    a = np.diag(it.value("cw.alpha"))
+    assert np.all((a[:3] >= 0) & (a[:3] <= 1))
+    assert np.allclose(np.diag(it.value("cw.alphabar"))[:3], 1 - a[:3])
+    r = it.value("cw.ref")
+    assert np.allclose(r[:3, 3], [0.325, -0.325, 0.35])
+    with pytest.raises(SotError, match="0, 1 or 2"):
+        it.execute("cw.mode 3")
+
+
+def test_com_freezer_holds_the_reference_after_the_walk(it: Interpreter) -> None:
+    it.execute("new CoMFreezer cf\nset cf.PGInProcess 1")
+    values = []
+    for t in range(1, 400):
+        walking = 1 if t < 50 else 0
+        it.execute(f"set cf.PGInProcess {walking}\nset cf.CoMRef [3]({t},0,0.8)")
+        values.append(it.value("cf.freezedCoM", t)[0])
+    assert values[10] == 11  # follows while walking
+    assert values[49 + 150] == 49 + 151  # and 200 ticks after the stop
+    assert values[-1] == values[50 + 200] < 399  # then held
+
+
+def test_gripper_control_backs_off_when_squeezing(it: Interpreter) -> None:
+    it.execute("new GripperControl g\nset g.position [2](0.1,0.1)\nset g.positionDes [2](0.5,0.5)")
+    assert np.allclose(it.value("g.reference", 1), [0.5, 0.5])  # no torque given: straight to the target
+    it.execute("set g.torque [2](10,0)\nset g.torqueLimit [2](5,5)")
+    ref = it.value("g.reference", 2)
+    assert np.isclose(ref[0], 0.1 + 0.9 * 0.4) and np.isclose(ref[1], 0.5)
+    ref = it.value("g.reference", 3)
+    assert np.isclose(ref[0], 0.1 + 0.81 * 0.4)
+    it.execute("new GripperControl g2\nset g2.positionFullIN [4](1,2,3,4)\nset g2.selec 0110\n"
+               "set g2.positionDes [2](2,3)")
+    assert np.allclose(it.value("g2.reference"), [2, 3])
+    with pytest.raises(SotError, match=r"\(0, 1\)"):
+        it.execute("g.offset 1.5")

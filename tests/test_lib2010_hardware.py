@@ -1,0 +1,103 @@
+"""HRP-2 / OpenHRP commands and the small 2010 builtins: each accepted with one located note or doing what it
+did; the 2010 plugin file names name the built-in library, an unknown name is still an error."""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from sotshell import Interpreter, SotError
+from sotshell.graph.plugin_names_2010 import PLUGIN_NAMES_2010
+from sotshell.language.literals import format_vector
+
+
+def test_hardware_commands_give_one_located_note_each(it: Interpreter) -> None:
+    out = it.execute("new RobotSimu OpenHRP\nnew DynamicHrp2 dyn\nplug OpenHRP.state dyn.position\n"
+                     "OpenHRP.withPseudoTorque 1\nOpenHRP.withPreviousControl 1\ndyn.parse\n"
+                     "dyn.setFiles /a/ HRP2.wrl /b/spec.xml\nset dyn.gearRatio [3](1,2,3)\n"
+                     "set dyn.inertiaRotor [2](1e-6,2e-6)", "hrp2.sot")
+    notes = [ln for ln in out.splitlines() if "note: HRP-2 hardware: ignored in simulation" in ln]
+    assert [n.split(":")[1] for n in notes] == ["4", "5", "6", "7", "8", "9"]
+    assert all(n.startswith("hrp2.sot:") for n in notes)
+
+
+def test_robot_hardware_signals(it: Interpreter) -> None:
+    it.execute("new RobotSimu OpenHRP")
+    n = it.value("OpenHRP.state").shape[0]
+    assert np.allclose(it.value("OpenHRP.ptorque"), np.zeros(n))
+    assert np.allclose(it.value("OpenHRP.motorcontrol"), it.value("OpenHRP.state"))
+    assert np.allclose(it.value("OpenHRP.zmppreviouscontroller"), np.zeros(3))
+    it.execute("new GripperControl g\nplug OpenHRP.ptorque g.torqueFullIN")  # as the 2010 teleoperation did
+
+
+def test_set_compute_com_is_compute_com_property(it: Interpreter) -> None:
+    it.execute("new RobotSimu OpenHRP\nnew Dynamic dyn\nplug OpenHRP.state dyn.position")
+    c0 = it.value("dyn.com")
+    it.execute("dyn.setComputeCom 0")
+    assert it.execute("dyn.getProperty ComputeCoM") == "false"
+    q = it.value("OpenHRP.state")
+    q[0] += 0.5
+    it.execute(f"OpenHRP.set {format_vector(q)}")
+    assert np.allclose(it.value("dyn.com"), c0)  # held while off
+    it.execute("dyn.setComputeCom 1")
+    assert np.isclose(it.value("dyn.com")[0], c0[0] + 0.5)
+    for name in ("Zmp", "Velocity", "Acceleration", "AccelerationCoM", "Momentum", "BackwardDynamics"):
+        it.execute(f"dyn.setCompute{name} 0")
+
+
+def test_create_acceleration_is_j_times_qddot_at_rest(it: Interpreter) -> None:
+    it.execute("new RobotSimu OpenHRP\nnew Dynamic dyn\nplug OpenHRP.state dyn.position\n"
+               "dyn.createOpPoint rh arm_right_7_joint\ndyn.createAcceleration arh arm_right_7_joint")
+    nv = it.value("OpenHRP.state").shape[0]
+    a = np.random.default_rng(1).normal(size=nv)
+    it.execute(f"set dyn.acceleration {format_vector(a)}")
+    assert np.allclose(it.value("dyn.arh"), it.value("dyn.Jrh") @ a)
+    with pytest.raises(SotError, match="already has a signal"):
+        it.execute("dyn.createAcceleration arh 3")
+    it.execute("dyn.destroyOpPoint arh")
+
+
+def test_dynamic_hrp2_model_classes_are_the_robot_files_dynamic(it: Interpreter) -> None:
+    for i, cls in enumerate(("DynamicHrp2_10", "DynamicHrp2", "Dynamic_hrp2_10", "DynamicHrp2_14")):
+        it.execute(f"new {cls} d{i}")
+        assert it.pool.get(f"d{i}").class_name == "Dynamic"
+
+
+def test_debugtrace_is_accepted_with_a_note(it: Interpreter) -> None:
+    out = it.execute("debugtrace open /tmp/traces.txt", "d.sot")
+    assert out.startswith("d.sot:1:1: note: debugtrace")
+
+
+@pytest.mark.parametrize("name", sorted(PLUGIN_NAMES_2010))
+def test_every_2010_plugin_name_loads_the_builtin_library(it: Interpreter, name: str) -> None:
+    it.execute(f"loadPlugin {name}.so /opt/openrobots/lib/plugin")
+    assert name in it.plugins.loaded
+
+
+def test_the_2010_plugin_list_file_loads(it: Interpreter, tmp_path) -> None:
+    lst = tmp_path / "plugin.txt"
+    lst.write_text("shell-functions.so\ntracer-real-time.so\nop-point-modifier.so\nstep-time-line.so\n"
+                   "dynamic-hrp2_10.so\nwhich-foot-upper.so\n")
+    it.execute(f"loadPlugins {lst}")
+    assert {"tracer-real-time", "step-time-line", "dynamic-hrp2_10"} <= set(it.plugins.loaded)
+
+
+def test_unknown_plugin_name_is_still_an_error(it: Interpreter) -> None:
+    with pytest.raises(SotError, match="not found"):
+        it.execute("loadPlugin lab-teleoperation-magic.so")
+
+
+def test_frame_acceleration_uses_pinocchio_classical_terms_with_velocity(it: Interpreter) -> None:
+    """With a velocity, the spatial acceleration adds the bias term: checked against Pinocchio directly."""
+    it.execute("new RobotSimu OpenHRP\nnew Dynamic dyn\nplug OpenHRP.state dyn.position\n"
+               "dyn.createAcceleration al leg_left_6_joint")
+    nv = it.value("OpenHRP.state").shape[0]
+    rng = np.random.default_rng(2)
+    v, a = rng.normal(size=nv), rng.normal(size=nv)
+    it.execute(f"set dyn.velocity {format_vector(v)}\nset dyn.acceleration {format_vector(a)}")
+    dyn = it.pool.get("dyn")
+    data = dyn.model.createData()
+    pin.forwardKinematics(dyn.model, data, dyn.q, v, a)
+    fid = dyn.robot.joint_id("leg_left_6_joint")
+    assert np.allclose(it.value("dyn.al"), pin.getFrameAcceleration(dyn.model, data, fid, pin.LOCAL).vector)

@@ -101,3 +101,20 @@ def test_frame_acceleration_uses_pinocchio_classical_terms_with_velocity(it: Int
     pin.forwardKinematics(dyn.model, data, dyn.q, v, a)
     fid = dyn.robot.joint_id("leg_left_6_joint")
     assert np.allclose(it.value("dyn.al"), pin.getFrameAcceleration(dyn.model, data, fid, pin.LOCAL).vector)
+
+
+def test_inertia_real_adds_the_rotors(it: Interpreter) -> None:
+    it.execute("new RobotSimu OpenHRP\nnew Dynamic dyn\nplug OpenHRP.state dyn.position")
+    nv = it.value("OpenHRP.state").shape[0]
+    a = it.value("dyn.inertia")
+    assert np.allclose(it.value("dyn.inertiaReal"), a)  # no motor data: the inertia itself
+    g = np.zeros(nv)
+    ir = np.zeros(nv)
+    g[10], ir[10] = 200.0, 7e-6
+    it.execute(f"set dyn.gearRatio {format_vector(g)}\nset dyn.inertiaRotor {format_vector(ir)}")
+    expected = a.copy()
+    expected[10, 10] += 200.0**2 * 7e-6
+    assert np.allclose(it.value("dyn.inertiaReal"), expected)
+    it.execute("set dyn.gearRatio [3](1,2,3)")
+    with pytest.raises(SotError, match="inertiaReal"):
+        it.value("dyn.inertiaReal")

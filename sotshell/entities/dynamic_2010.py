@@ -5,7 +5,9 @@
                                      # the same as setProperty ComputeXxx true|false
     dyn.createAcceleration accrh 22  # signal accrh: the spatial acceleration of a joint (local frame, 6)
     dyn.parse / dyn.setFiles ...     # HRP-2's model files: a note, the model is the robot file's
-    set dyn.gearRatio [36](...)      # motor data (gearRatio, inertiaRotor): a note, the simulation has no rotor
+    set dyn.gearRatio [36](...)      # motor data (gearRatio, inertiaRotor): a note, the simulation has no rotor;
+    dyn.inertiaReal                  # but the inertia they imply is computed: A(q) + diag(gearRatio² inertiaRotor)
+    dyn.debugInertia ...             # HRP-2 debugging of the rotor inertias: a note
 
 Mixed into `Dynamic` (dynamic.py), which owns the model, the data and the kinematics pass used here.
 """
@@ -17,6 +19,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 import pinocchio as pin
 
+from ..errors import ArgError
 from ..graph import Arg, Entity, command, types
 from ..graph.commands import Int, Text, Word
 from ..graph.signal import Input
@@ -41,6 +44,24 @@ class Dynamic2010(Entity):
         for name, what in (("gearRatio", "the motors' gear ratios"), ("inertiaRotor", "the rotors' inertias")):
             sig = self.add_input(name, types.VECTOR, default=_EMPTY, doc=f"{what} (HRP-2: ignored in simulation)")
             sig.on_change = self._motor_data_set
+        g, ir = self.signals["gearRatio"], self.signals["inertiaRotor"]
+        self.inertiaReal = self.add_output("inertiaReal", types.MATRIX, self._inertia_real, (self.inertia, g, ir),
+                                           doc="inertia + diag(gearRatio^2 inertiaRotor): with the rotors")
+
+    def _inertia_real(self, t: int) -> np.ndarray:
+        """A(q) + diag(r² I_rotor) (a rotor of inertia I_rotor behind a gear of ratio r adds r² I_rotor to its
+        joint's diagonal); vectors of size nv, or nv − 6 (the joints only); none set: A(q)."""
+        a = np.array(self.inertia.value)
+        g, ir = self.signals["gearRatio"].value, self.signals["inertiaRotor"].value
+        if g.size == 0 or ir.size == 0:
+            return a
+        nv = a.shape[0]
+        if g.shape != ir.shape or g.shape[0] not in (nv, nv - 6):
+            raise ArgError(f"{self.name}: gearRatio ({g.shape[0]}) and inertiaRotor ({ir.shape[0]}) must both have "
+                           f"size {nv} (every dof) or {nv - 6} (the joints) to make inertiaReal")
+        off = nv - g.shape[0]
+        a[np.arange(off, nv), np.arange(off, nv)] += g * g * ir
+        return a
 
     def _motor_data_set(self, sig: Input) -> None:
         hardware_note(self.pool, f"{sig.fullname}: the simulated joints have no motor model")
@@ -92,6 +113,11 @@ class Dynamic2010(Entity):
         self.add_output(name, types.VECTOR, acc, (self.kinematics, self.velocity, self.acceleration),
                         doc=f"spatial acceleration of {self.robot.frame_name(fid)} (local frame, 6)")
         self.op_points[name] = (fid, (name,))
+
+    @command("debugInertia", Arg("args", Text(), rest=True, default=()),
+             help="HRP-2: a debugging print of the rotor inertias (a note: see inertiaReal).")
+    def debug_inertia(self, args: list[str]) -> None:
+        hardware_note(self.pool, f"{self.name}.debugInertia: inertiaReal holds the inertia with the rotors")
 
     @command("parse", help="HRP-2: read the VRML model files (a note: the model is the robot file's).")
     def parse(self) -> None:

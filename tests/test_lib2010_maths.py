@@ -141,3 +141,12 @@ def test_fir_filter_and_temporal_convolution_over_ticks(it: Interpreter) -> None
     assert np.allclose(outs[3], [0.5 * 8 + 0.3 * 4 + 0.2 * 2, -(0.5 * 8 + 0.3 * 4 + 0.2 * 2)])
     assert np.allclose(conv[3], [8 + 4, 8 - 4])
     assert it.execute("f.setCoefs") == "0.5 0.3 0.2"
+
+
+def test_derivator_dt_above_one_is_the_2010_rate(it: Interpreter) -> None:
+    """2010 scripts wrote `set d.dt 200` (sot-core multiplied by dt): the same derivative as dt = 0.005."""
+    it.execute("new Derivator<Vector> a\nset a.dt 200\nnew Derivator<vector> b\nset b.dt 0.005")
+    for t, x in enumerate([0.0, 0.01, 0.03]):
+        it.execute(f"set a.in [1]({x})\nset b.in [1]({x})")
+        va, vb = it.value("a.out", t + 1), it.value("b.out", t + 1)
+    assert np.allclose(va, [4.0]) and np.allclose(vb, [4.0])

@@ -3,6 +3,9 @@
     out(t) = (in(t) − in(t′)) / ((t − t′)·dt)
 
 with t′ the previous time the output was computed at and `dt` the period of one tick (input, default 5 ms).
+A `dt` above 1 is read as 2010 scripts meant it: sot-core's Derivator of 2010 multiplied the difference by its
+`dt` (default 1), so they set the control rate there (`set d.dt 200` for 5 ms); no period of a control loop
+is above a second, so out = (in(t) − in(t′))·dt/(t − t′) then (see docs/compat.md).
 Dividing by the ticks elapsed keeps the rate right when the output is not pulled at every tick. The output
 is 0 at the first time (and after the input changes size): there is nothing to differentiate against yet.
 The output is recomputed at every new time even when the input did not change (its derivative is then 0).
@@ -21,6 +24,11 @@ if TYPE_CHECKING:
     from ...graph.pool import Pool
 
 DT_DEFAULT = 0.005
+
+
+def period(dt: float) -> float:
+    """The tick's period in seconds that `dt` stands for: itself, or 1/dt for a 2010 rate above 1 (Hz)."""
+    return 1.0 / dt if dt > 1.0 else dt
 
 
 def _positive(dt: float, who: str = "the value") -> float:
@@ -74,7 +82,7 @@ class DerivatorVector(_Derivator):
             self._buf[:] = 0.0
             return self._buf
         np.subtract(x, self._prev, out=self._buf)
-        self._buf *= 1.0 / ((t - self._t_prev) * dt)
+        self._buf *= 1.0 / ((t - self._t_prev) * period(dt))
         return self._buf
 
 
@@ -98,7 +106,7 @@ class DerivatorDouble(_Derivator):
         self._cur, self._t_cur = x, t
         if self._t_prev is None:
             return 0.0
-        return (x - self._prev) / ((t - self._t_prev) * dt)
+        return (x - self._prev) / ((t - self._t_prev) * period(dt))
 
 
 CLASSES = [DerivatorVector, DerivatorDouble]

@@ -54,5 +54,4 @@ ALIASES_2010: dict[str, str] = {
 }
 
 # DynamicHrp2_10-style model classes: the Dynamic of the robot file (the 2010 HRP-2 variants had their own).
-DYNAMIC_ALIASES_2010 = ("DynamicHrp2_10", "DynamicHrp2_10_old", "Dynamic_hrp2_10", "DynamicHrp2_14",
-                        "DynamicHrp2JRL", "DynamicHrp2Small", "DynamicHrp2_10_Small")
+DYNAMIC_ALIASES_2010 = ("DynamicHrp2_10", "DynamicHrp2_10_old", "Dynamic_hrp2_10", "DynamicHrp2_14")

@@ -58,6 +58,12 @@ LIBRARY: dict[str, str] = {
     "Device": _M + "device:Device",
     "PatternGenerator": _M + "pattern_generator:PatternGenerator",
     "Stabilizer": _M + "stabilizer:Stabilizer",
+    # estimation (sot-dynamic, sot-core)
+    "AngleEstimator": _M + "estimation.angle_estimator:AngleEstimator",
+    "WaistAttitudeFromSensor": _M + "estimation.waist_pose:WaistAttitudeFromSensor",
+    "WaistPoseFromSensorAndContact": _M + "estimation.waist_pose:WaistPoseFromSensorAndContact",
+    "ZmprefFromCom": _M + "estimation.zmpref_from_com:ZmprefFromCom",
+    "Kalman": _M + "estimation.kalman:Kalman",
 }
 
 # Other spellings in old scripts.

@@ -23,6 +23,7 @@ import time as _time
 from typing import TYPE_CHECKING
 
 import numpy as np
+import pinocchio as pin
 
 from ..errors import ArgError, SotError
 from ..graph import Arg, Entity, command, types
@@ -137,6 +138,16 @@ class RobotBase(Entity):
         self.state = self.add_output("state", types.VECTOR, None,
                                      doc="q: xyz, roll-pitch-yaw, joints (integrated control)")
         self.state.publish(self.initial_state(), pool.time)
+        self.previousState = self.add_output("previousState", types.VECTOR, None,
+                                             doc="the state before the last tick (2010: previousState)")
+        self.previousState.publish(self.state.value, pool.time)
+        self.motorcontrol = self.add_output("motorcontrol", types.VECTOR, self._motorcontrol, (self.state,),
+                                            doc="the joints of the state (the motors' command, 2010)")
+        self.previousControl = self.add_output("previousControl", types.VECTOR, self._previous_control,
+                                               (self.previousState,),
+                                               doc="the control applied at the last tick (zeros before)")
+        self._last_u: np.ndarray | None = None
+        self._track_u = False  # the control is kept (copied) each tick once previousControl has been read
         self.before = PeriodicCall(self, "periodicCallBefore")
         self.after = PeriodicCall(self, "periodicCall")
         self._thread: threading.Thread | None = None
@@ -182,6 +193,19 @@ class RobotBase(Entity):
         """One period: integrate the control and publish the new state at time t."""
         self.state.publish(self.integrate(self.state.value, control, self.dt), t)
 
+    def _motorcontrol(self, t: int) -> np.ndarray:
+        s = self.state.value
+        return s[6:].copy() if self.robot is not None and s.shape[0] == self.robot.nv else s.copy()
+
+    def _previous_control(self, t: int) -> np.ndarray:
+        self._track_u = True
+        if self._last_u is None or self._last_u.shape != self.state.value.shape:
+            return np.zeros(self.state.value.shape[0])
+        return self._last_u.copy()
+
+    def after_advance(self, t: int, control: np.ndarray) -> None:
+        """The new state is published: what a device records of the tick (RobotSimu: for its ZMP)."""
+
     # -- one tick ------------------------------------------------------------------------------------------
     def _read_control(self, t: int) -> np.ndarray:
         if not self.control.is_set:
@@ -205,7 +229,11 @@ class RobotBase(Entity):
         try:
             self.before.run(t)
             u = self._read_control(t)
+            before = self.state.value
             self.advance(t, u)
+            self.previousState.publish(before, t)
+            if self._track_u:
+                self._last_u = np.array(u, dtype=float)
         except (ArgError, ValueError, ArithmeticError, np.linalg.LinAlgError) as e:
             pool.time = old
             raise ArgError(f"{self.name}: tick {t}: {e}") from None
@@ -214,6 +242,7 @@ class RobotBase(Entity):
             raise
         self.ticks += 1
         try:
+            self.after_advance(t, u)
             self.after.run(t)
             for hook in pool.after_tick_hooks():
                 hook(t)
@@ -387,4 +416,50 @@ class RobotSimu(RobotBase):
     """The kinematic robot: state ← state ⊕ control·dt each tick (no physics)."""
 
     class_name = "RobotSimu"
-    doc = "kinematic robot: integrates control (q̇) into state each tick; play, start/stop, periodicCall"
+    doc = ("kinematic robot: integrates control (q̇) into state each tick; play, start/stop, periodicCall; "
+           "attitude (a perfect IMU), zmp, previousState, forceRARM/forceLARM (no contact: 0)")
+
+    def __init__(self, name: str, pool: Pool) -> None:
+        super().__init__(name, pool)
+        from .robot_signals import FallbackInput, KinematicZmp
+
+        self._kzmp = KinematicZmp(self.robot) if self.robot is not None else None
+        self.attitude = self.add_output("attitude", types.MATRIX, self._attitude, (self.state,),
+                                        doc="the base orientation (3x3, world from base): a perfect IMU")
+        self.zmp = FallbackInput("zmp", self, types.VECTOR, self._zmp_kinematic, np.zeros(3),
+                                 doc="2010: the ZMP reference sent to the robot (plug pg.zmpref OpenHRP.zmp); "
+                                     "unplugged: the ZMP of the kinematic motion (Newton-Euler)")
+        self.signals["zmp"] = self.zmp
+        self._zmp_last = np.zeros(3)
+        self.zmppreviouscontroller = self.add_output(
+            "zmppreviouscontroller", types.VECTOR, self._zmp_previous, (self.previousState,),
+            doc="the zmp input of the previous tick (2010)")
+        zero = np.zeros(6)
+        zero.flags.writeable = False
+        for sig in ("forceRARM", "forceLARM"):
+            self.add_output(sig, types.VECTOR, None,
+                            doc="the wrist's force/torque: no contact in the kinematic robot, so 0 (6)")
+            self.signals[sig].publish(zero, pool.time)
+
+    def _attitude(self, t: int) -> np.ndarray:
+        s = self.state.value
+        if s.shape[0] < 6:
+            return np.eye(3)
+        return pin.rpy.rpyToMatrix(float(s[3]), float(s[4]), float(s[5]))
+
+    def _zmp_kinematic(self, t: int) -> np.ndarray:
+        if self._kzmp is None:
+            return np.zeros(3)
+        return self._kzmp(self.state.value, self.dt)
+
+    def _zmp_previous(self, t: int) -> np.ndarray:
+        return self._zmp_last.copy()
+
+    def after_advance(self, t: int, control: np.ndarray) -> None:
+        k = self._kzmp
+        if k is not None and k.tracking and control.shape == k.v.shape:
+            k.record(control)
+        if self.zmp.source is not None or self.zmp.is_set:
+            z = self.zmp(t)
+            if z.shape == (3,):
+                self._zmp_last[:] = z

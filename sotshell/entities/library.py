@@ -64,6 +64,14 @@ LIBRARY: dict[str, str] = {
     "WaistPoseFromSensorAndContact": _M + "estimation.waist_pose:WaistPoseFromSensorAndContact",
     "ZmprefFromCom": _M + "estimation.zmpref_from_com:ZmprefFromCom",
     "Kalman": _M + "estimation.kalman:Kalman",
+    # on-line stepping (sot-pattern-generator)
+    "StepQueue": _M + "stepping.queue:StepQueue",
+    "StepObserver": _M + "stepping.hands:StepObserver",
+    "StepComputerPos": _M + "stepping.hands:StepComputerPos",
+    "PGManager": _M + "stepping.online:PGManager",
+    "TimeLine": _M + "stepping.online:TimeLine",
+    "NextStepPgSot": _M + "stepping.online:NextStepPgSot",
+    "WhichFootUpper": _M + "stepping.which_foot:WhichFootUpper",
 }
 
 # Other spellings in old scripts.
@@ -75,7 +83,7 @@ ALIASES: dict[str, str] = {
     "DynamicHrp2": "Dynamic",
     "Dynamic_hrp2": "Dynamic",
     "OpenHRP": "Device",
-    "PGManager": "PatternGenerator",
+    "StepTimeLine": "TimeLine",
 }
 
 

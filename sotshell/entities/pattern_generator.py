@@ -33,12 +33,13 @@ import numpy as np
 import pinocchio as pin
 
 from ..errors import ArgError, SotError, did_you_mean
-from ..graph import Arg, Entity, command, types
+from ..graph import Arg, command, types
 from ..graph.commands import Literal
 from ..language import literals as lit
 from ..walking import WalkingPatternGenerator
 from .checks import check_size
 from .dynamic import robot_of
+from .pattern_generator_2010 import PatternGenerator2010, option_table
 from .robot_simu import control_period
 
 if TYPE_CHECKING:
@@ -95,10 +96,17 @@ _COMMANDS: dict[str, _Cmd] = {c.name.lower(): c for c in (
 )}
 
 
+#: the 2010 options (sot-pattern-generator / jrl-walkgen), declared in pattern_generator_2010
+_OPTIONS_2010 = option_table()
+
+
 def _parsecmd_help() -> str:
     lines = ["pg.parsecmd :command args...   (one command per call)"]
     for c in _COMMANDS.values():
         lines.append(f"  :{c.name} {c.usage}".ljust(40) + c.help)
+    lines.append("2010 options (sot-pattern-generator, jrl-walkgen):")
+    for o in _OPTIONS_2010.values():
+        lines.append(f"  :{o.name} {o.usage}".ljust(40) + o.help)
     return "\n".join(lines) + "\n" + STEPSEQ_HELP
 
 
@@ -172,7 +180,7 @@ class _WalkRecord:
         self.measured = False
 
 
-class PatternGenerator(Entity):
+class PatternGenerator(PatternGenerator2010):
     """Footsteps -> CoM, ZMP and feet references by ZMP preview control (Kajita 2003), one step per tick."""
 
     class_name = "PatternGenerator"
@@ -214,12 +222,16 @@ class PatternGenerator(Entity):
         def out(name: str, stype: types.SignalType, fn: Any, doc: str) -> None:
             self.add_output(name, stype, fn, always=True, doc=doc)
 
-        out("comref", types.VECTOR, lambda t: self._at(t, e.com), "CoM reference (world)")
+        out("comref", types.VECTOR, lambda t: self._framed_point(t, e.com),
+            "CoM reference (world; see FrameReference)")
         out("comrefvel", types.VECTOR, lambda t: self._at(t, e.com_vel), "its velocity (world)")
         out("comrefacc", types.VECTOR, lambda t: self._at(t, e.com_acc), "its acceleration (world)")
-        out("zmpref", types.VECTOR, lambda t: self._at(t, e.zmp), "ZMP reference on the ground (world)")
-        out("leftfootref", types.HOMO, lambda t: self._at(t, e.left_foot), "left sole reference (4x4, world)")
-        out("rightfootref", types.HOMO, lambda t: self._at(t, e.right_foot), "right sole reference (4x4, world)")
+        out("zmpref", types.VECTOR, self._zmp_out,
+            "ZMP reference on the ground (world; see FrameReference, :SetZMPFrame local: the waist frame)")
+        out("leftfootref", types.HOMO, lambda t: self._framed_pose(t, e.left_foot),
+            "left sole reference (4x4, world; see FrameReference)")
+        out("rightfootref", types.HOMO, lambda t: self._framed_pose(t, e.right_foot),
+            "right sole reference (4x4, world; see FrameReference)")
         out("leftfootrefvel", types.VECTOR, lambda t: self._local_twist(t, e.left_foot, e.left_foot_vel),
             "its twist (linear, angular) in its own axes: a FeaturePoint6d desired errordotIN")
         out("rightfootrefvel", types.VECTOR, lambda t: self._local_twist(t, e.right_foot, e.right_foot_vel),
@@ -236,6 +248,7 @@ class PatternGenerator(Entity):
             "0 double support, 1 left support (right foot in the air), -1 right support")
         self.add_output("legsref", types.VECTOR, self._legs_ref, (self.legscom,), always=True,
                         doc="articular mode: the state with the legs solved from the feet references (taskLegs)")
+        self.init_2010()
 
     # -- time ------------------------------------------------------------------------------------------------
     def _advance(self, t: int) -> None:
@@ -243,6 +256,7 @@ class PatternGenerator(Entity):
         n = t - self._t
         if n <= 0:
             return
+        self.read_velocitydes(t)
         step = self.engine.step
         for _ in range(n):
             step()
@@ -296,8 +310,10 @@ class PatternGenerator(Entity):
             raise SotError(f"{self.name}.parsecmd: a command starts with ':' (e.g. :stepseq), got '{word}'",
                            head.loc)
         spec = _COMMANDS.get(word[1:].lower())
+        if spec is None and word[1:].lower() in _OPTIONS_2010:
+            return self._option_2010(_OPTIONS_2010[word[1:].lower()], head, tokens[1:])
         if spec is None:
-            names = [":" + c.name for c in _COMMANDS.values()]
+            names = [":" + c.name for c in (*_COMMANDS.values(), *_OPTIONS_2010.values())]
             raise SotError(f"{self.name}.parsecmd: unknown command '{word}'{did_you_mean(word, names)}; "
                            f"'{self.name}.parsecmd' lists them", head.loc)
         args = tokens[1:]
@@ -331,6 +347,18 @@ class PatternGenerator(Entity):
             raise SotError(f"{label}: {exc}", args[0].loc if args else head.loc) from None
         return None
 
+    def _option_2010(self, opt: Any, head: Token, args: list[Token]) -> None:
+        label = f"{self.name}.parsecmd :{opt.name}"
+        if opt.arity is not None and len(args) != opt.arity:
+            where = args[opt.arity].loc if len(args) > opt.arity else head.loc
+            raise SotError(f"{label} takes {opt.arity} argument{'s' if opt.arity != 1 else ''} "
+                           f"({opt.usage or 'none'}), got {len(args)}", where)
+        self._advance(self.pool.time)
+        try:
+            opt.run(self, args, label, head)
+        except ValueError as exc:
+            raise SotError(f"{label}: {exc}", args[0].loc if args else head.loc) from None
+
     @command("initState", help="Start from the robot now: feet and CoM from the plugged inputs, else the "
              "reference posture; the references become these values.")
     def init_state(self) -> None:
@@ -345,19 +373,29 @@ class PatternGenerator(Entity):
                            f"{self.name}.inprocess to be 0")
         ins = (self.leftfootcurrent, self.rightfootcurrent, self.comcurrent)
         plugged = [s.is_set for s in ins]
-        if any(plugged) and not all(plugged):
+        # 2010: the feet and the CoM from the robot's state (`position`) when it is plugged; the feet from
+        # leftfootcurrent/rightfootcurrent, the CoM from comcurrent (`com`) when those are
+        real = self.init_by_real_state and self.position.is_set and self.position.refresh(t).size > 0
+        if (plugged[0] != plugged[1]) or (plugged[0] and not plugged[2] and not real):
             missing = ", ".join(s.name for s, p in zip(ins, plugged, strict=True) if not p)
             raise ArgError(f"{self.name}.initState: plug all of leftfootcurrent, rightfootcurrent, comcurrent "
-                           f"(or none, for the reference posture); missing: {missing}")
+                           f"(or none, for the reference posture or the plugged position); missing: {missing}")
         q = np.array(self.robot.reference_q)
-        if all(plugged):
-            left, right, com = (np.asarray(s.refresh(t), dtype=float) for s in ins)
-            check_size(com, 3, f"{self.name}.comcurrent")
+        if real:
+            state = np.asarray(self.position.refresh(t), dtype=float)
+            check_size(state, self.robot.nv, f"{self.name}.position")
+            q = self.robot.state_to_q(state)
+        m, d = self.robot.model, self._mdata
+        pin.framesForwardKinematics(m, d, q)
+        if plugged[0]:
+            left, right = (np.asarray(s.refresh(t), dtype=float) for s in ins[:2])
         else:
-            m, d = self.robot.model, self._mdata
-            pin.framesForwardKinematics(m, d, q)
             left = d.oMf[self.robot.joint_id("left_foot")].homogeneous.copy()
             right = d.oMf[self.robot.joint_id("right_foot")].homogeneous.copy()
+        if plugged[2]:
+            com = np.asarray(self.comcurrent.refresh(t), dtype=float)
+            check_size(com, 3, f"{self.name}.comcurrent")
+        else:
             com = pin.centerOfMass(m, d, q, False).copy()
         try:
             self.engine.init_state(left, right, com)
@@ -365,6 +403,7 @@ class PatternGenerator(Entity):
             raise ArgError(f"{self.name}.initState: {exc}") from None
         self._legs.reset(q)
         self._t = t
+        self.set_init_refs()
         for s in self.signals.values():
             if not s.is_input:
                 s.invalidate()

@@ -50,6 +50,7 @@ from .footsteps import (
     check_step,
     closing_triple,
     other_foot,
+    parse_triples,
     plan_relative,
     plan_stepseq,
     planar_pose,
@@ -142,7 +143,7 @@ def _build_timeline(
 ) -> _Timeline:
     """Arrays of a plan from feet ``feet0`` (2, 4) and ZMP reference ``zmp0``; ``hold`` still ticks first."""
     n_ss = [max(2, _ticks(st.single_support, dt)) for st in steps]
-    n_ds = [first_ds] + [_ticks(st.double_support, dt) for st in steps[1:]]
+    n_ds = ([first_ds] + [_ticks(st.double_support, dt) for st in steps[1:]])[:len(steps)]  # none: no step
     m = hold + sum(n_ss) + sum(n_ds) + n_final
     zmp = np.empty((m + 1 + n_pad, 2))
     pose = np.empty((m + 1, 2, 4))
@@ -729,6 +730,76 @@ class WalkingPatternGenerator:
         self.left_foot_vel[:] = 0.0
         self.right_foot_vel[:] = 0.0
         self._publish_com()
+
+    # ------------------------------------------------------------------ on-line steps and preview time (2010)
+    def add_steps(self, triples: Sequence[float] | Sequence[Sequence[float]] | np.ndarray,
+                  degrees: bool = True) -> list[Footstep]:
+        """Append steps after the last footstep of the walk under way (the 2010 PG's ``addStep``).
+
+        Each triple places the next foot relative to the previous footstep, as in ``:stepseq`` (the first
+        relative to the last footstep planned). The steps join the plan at its last touch-down when that
+        touch-down is beyond the preview window (the preview never sees its window change, as in
+        ``_replan``); otherwise they follow the end of the plan after a still hold, as a new start.
+        Standing, they start a walk (the side of the first step names the foot that moves). Invalid steps:
+        ValueError, nothing changes.
+        """
+        trip = parse_triples(triples)
+        if trip.shape[0] == 0:
+            raise ValueError("add_steps: expected at least one step x y theta")
+        if self.in_process and self._mode in ("stopping", "velocity"):
+            what = "stopping" if self._mode == "stopping" else "driven by a velocity"
+            raise ValueError(f"add_steps: the walk is {what}; wait until in_process is False")
+        p = self._params
+        kw: dict[str, Any] = dict(single_support=p["single_support"], double_support=p["double_support"],
+                                  limits=self._limits(), degrees=degrees)
+        first_mover_support = RIGHT if trip[0][1] > 0 else LEFT  # y > 0: the left foot moves
+        n_init = self._ticks_of("initial_double_support")
+        tl = self._tl
+        if not self.in_process or tl is None:
+            feet = self._feet_now()
+            steps = plan_relative(self._planar(feet, LEFT), self._planar(feet, RIGHT), first_mover_support, trip,
+                                  initial_double_support=p["initial_double_support"], **kw)
+            self._start(self._timeline(feet, self.zmp[:2], self._start_hold, n_init, steps), "online")
+            return steps
+        assert self._preview is not None
+        i = self._i
+        horizon = i + self._preview.n_preview
+        if tl.steps and tl.touch[-1] >= max(i, horizon):
+            b = tl.touch[-1]
+            feet = tl.pose[b].copy()
+            first_ds = self._ticks_of("double_support")
+            steps = plan_relative(self._planar(feet, LEFT), self._planar(feet, RIGHT), tl.steps[-1].foot, trip,
+                                  initial_double_support=first_ds * self.dt, **kw)
+            self._splice(b, self._timeline(feet, tl.zmp[b], 0, first_ds, steps))
+        else:
+            end = tl.end
+            feet = tl.pose[end].copy()
+            support = tl.steps[-1].foot if tl.steps else first_mover_support
+            steps = plan_relative(self._planar(feet, LEFT), self._planar(feet, RIGHT), support, trip,
+                                  initial_double_support=p["initial_double_support"], **kw)
+            self._splice(max(end, i), self._timeline(feet, tl.zmp[end], max(0, horizon - end), n_init, steps))
+        self._mode = "online"
+        return steps
+
+    @property
+    def preview_time(self) -> float:
+        """The preview window (s)."""
+        return float(self._preview_args[0])
+
+    def set_preview_time(self, seconds: float) -> None:
+        """The preview window (jrl-walkgen's ``:previewcontroltime``); the still start follows it. Refused
+        while walking (the window under way would change)."""
+        try:
+            v = float(seconds)
+        except (TypeError, ValueError) as exc:
+            raise ValueError(f"preview time: expected a number of seconds, got {seconds!r}") from exc
+        if not (math.isfinite(v) and v >= 2 * self.dt):
+            raise ValueError(f"preview time: expected at least 2 dt = {2 * self.dt:g} s, got {v:g}")
+        if self.in_process:
+            raise ValueError("the preview time cannot change while walking (in_process); stop first")
+        self._preview_args = (v, *self._preview_args[1:])
+        self._rebuild_preview(self.com_height)
+        self._start_hold = _ticks(v, self.dt)
 
     # ------------------------------------------------------------------ inspection
     @property

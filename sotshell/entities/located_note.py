@@ -1,0 +1,16 @@
+"""A located note: what a 2010 command that sotshell accepts does here instead (`file:line:col: note: ...`)."""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from ..graph.pool import Pool
+
+
+def note(pool: Pool, text: str) -> None:
+    """Print `text` as a note located at the command being run (the interpreter's current command)."""
+    it = pool.settings.get("interpreter")
+    cmd = getattr(it, "current_command", None)
+    where = f"{cmd.loc}: " if cmd is not None else ""
+    pool.emit(f"{where}note: {text}")

@@ -329,8 +329,10 @@ class PatternGenerator2010(Entity):
         self.add_output("initcomref", types.VECTOR, lambda t: self._init_com.copy(), doc="the CoM at initState")
         self.add_output("initzmpref", types.VECTOR, lambda t: np.array([*self._init_com[:2], 0.0]),
                         doc="the ZMP at initState (the CoM's projection)")
-        out("walkingerrorposition", types.VECTOR, self._walking_error,
-            f"(legsref joints - motorcontrol) / dt: the joint velocity to the walking posture ({nv - 6})")
+        self.add_output("walkingerrorposition", types.VECTOR, self._walking_error,
+                        (self.motorcontrol, self.position), always=True,
+                        doc=f"(legsref joints - motorcontrol) / dt: the joint velocity to the walking posture "
+                            f"({nv - 6})")
         out("waistattitudeabsolute", types.VECTOR, self._waist_rpy,
             "the waist orientation in the world, roll pitch yaw (as waistattitude)")
         out("waistpositionabsolute", types.VECTOR, lambda t: self._waist(t)[:3, 3].copy(),

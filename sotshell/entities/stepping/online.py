@@ -211,7 +211,8 @@ class NextStepPgSot(Entity):
         self.leftfoot = self.add_input("leftfoot", h, doc="the left foot in the world (4x4)")
         self.rightfoot = self.add_input("rightfoot", h, doc="the right foot in the world (4x4)")
         self.contactfoot = self.add_input("contactfoot", types.INT, default=0,
-                                          doc="the support foot: 0 left, 1 right (WhichFootUpper.whichFoot)")
+                                          doc="the support foot: 0 left, 1 right (WhichFootUpper.whichFoot); "
+                                              "read when the PG has no step planned")
         hands = (self.positionLeft, self.positionRight)
         self.position2handLeft = self.add_output(
             "position2handLeft", h, lambda t: hands_frame(self.positionLeft(t), self.positionRight(t),
@@ -268,8 +269,16 @@ class NextStepPgSot(Entity):
             self.state = "stoped"
 
     def _next_step(self, t: int) -> tuple[float, float, float]:
-        """NextStep::nextStep: the flying foot where the hands' displacement takes it (in its new frame)."""
-        sfoot = int(self.contactfoot(t))
+        """NextStep::nextStep: the flying foot where the hands' displacement takes it (in its new frame).
+
+        The step goes after the last footstep planned, so it moves the other foot than that one: the support
+        foot of the computation is that footstep's (`contactfoot`, 0 left / 1 right, when nothing is planned).
+        """
+        planned = self.pg.engine.planned_footsteps() if self.pg is not None else []  # type: ignore[attr-defined]
+        if planned:
+            sfoot = 0 if planned[-1].foot == "left" else 1
+        else:
+            sfoot = int(self.contactfoot(t))
         if sfoot != 1:
             ff_m_ref, ff_m_ref0 = self.position2handRight(t), self.rf_ref0
         else:

@@ -333,6 +333,9 @@ class PatternGenerator(PatternGenerator2010):
                 values = [_number(a, label) for a in args]
                 if not values:
                     raise SotError(f"{label}: give the footsteps x y th ...\n{STEPSEQ_HELP}", head.loc)
+                if len(values) >= 6 and values[:3] == [0.0, 0.0, 0.0]:
+                    # 2010 scripts wrote 0 0 0 first: the support is the foot the next step does not move
+                    values[1] = -math.copysign(0.5 * self.engine_spacing(), values[4])
                 self.engine.walk_stepseq(values)
                 self._walk_started()
             elif spec.name in ("setVelReference", "HerdtOnline"):

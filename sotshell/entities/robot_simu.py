@@ -424,8 +424,12 @@ class RobotSimu(RobotBase):
         from .robot_signals import FallbackInput, KinematicZmp
 
         self._kzmp = KinematicZmp(self.robot) if self.robot is not None else None
-        self.attitude = self.add_output("attitude", types.MATRIX, self._attitude, (self.state,),
-                                        doc="the base orientation (3x3, world from base): a perfect IMU")
+        self.attitudeIN = self.add_input("attitudeIN", types.VECTOR, default=np.zeros(0),
+                                         doc="2010: the attitude the robot is told (roll, pitch, yaw; e.g. "
+                                             "pg.waistattitude); while given, `attitude` is it")
+        self.attitude = self.add_output("attitude", types.MATRIX, self._attitude, (self.state, self.attitudeIN),
+                                        doc="the base orientation (3x3, world from base): a perfect IMU "
+                                            "(or attitudeIN when given)")
         self.zmp = FallbackInput("zmp", self, types.VECTOR, self._zmp_kinematic, np.zeros(3),
                                  doc="2010: the ZMP reference sent to the robot (plug pg.zmpref OpenHRP.zmp); "
                                      "unplugged: the ZMP of the kinematic motion (Newton-Euler)")
@@ -442,6 +446,11 @@ class RobotSimu(RobotBase):
             self.signals[sig].publish(zero, pool.time)
 
     def _attitude(self, t: int) -> np.ndarray:
+        a = self.attitudeIN.value
+        if a.size == 3:
+            return pin.rpy.rpyToMatrix(float(a[0]), float(a[1]), float(a[2]))
+        if a.size:
+            raise ArgError(f"{self.name}.attitudeIN must be roll, pitch, yaw (3), got a vector of size {a.size}")
         s = self.state.value
         if s.shape[0] < 6:
             return np.eye(3)

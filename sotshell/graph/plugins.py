@@ -26,6 +26,9 @@ HISTORICAL = {
     "zmprefFromCom", "angle-estimator", "waist-attitude-from-sensor", "force-compensation", "mass-apparent",
     "constraint", "periodic-call", "periodic-call-entity", "clamp-workspace", "motion-period", "visual-point-projecter",
     "sot-pattern-generator", "stabilizer", "mujoco", "pg", "libsot-core", "libdynamic",
+    # sot-pattern-generator's and sot-dynamic's estimation and on-line stepping plugins
+    "exception-pg", "next-step-pg-sot", "step-queue", "step-computer", "step-computer-pos", "step-observer",
+    "step-time-line", "step-checker", "pg-manager", "which-foot-upper", "zmpreffromcom", "kalman",
 }
 
 

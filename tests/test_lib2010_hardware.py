@@ -26,7 +26,7 @@ def test_robot_hardware_signals(it: Interpreter) -> None:
     it.execute("new RobotSimu OpenHRP")
     n = it.value("OpenHRP.state").shape[0]
     assert np.allclose(it.value("OpenHRP.ptorque"), np.zeros(n))
-    assert np.allclose(it.value("OpenHRP.motorcontrol"), it.value("OpenHRP.state"))
+    assert np.allclose(it.value("OpenHRP.motorcontrol"), it.value("OpenHRP.state")[6:])  # the joints
     assert np.allclose(it.value("OpenHRP.zmppreviouscontroller"), np.zeros(3))
     it.execute("new GripperControl g\nplug OpenHRP.ptorque g.torqueFullIN")  # as the 2010 teleoperation did
 

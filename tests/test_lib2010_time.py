@@ -1,4 +1,4 @@
-"""Tracing and time of the 2010 library: TracerRealTime, PeriodicCallEntity, Sequencer, TimeLine, on the
+"""Tracing and time of the 2010 library: TracerRealTime, PeriodicCallEntity, Sequencer, on the
 kinematic robot's ticks."""
 
 from __future__ import annotations
@@ -98,43 +98,6 @@ def test_sequencer_2010_add_form_and_bad_events(it: Interpreter) -> None:
         it.execute("new Dynamic notatask\nseq.add addToSot 3 notatask")
     with pytest.raises(SotError):
         it.execute("seq.addCmd 5 endproc")  # a syntax error is found when the event is given
-
-
-def test_time_line_state_machine_with_protocol_entities(it: Interpreter, tmp_path: Path) -> None:
-    plugin = tmp_path / "steppers.py"
-    plugin.write_text('''
-from sotshell.graph import Entity
-LOG = []
-class Q(Entity):
-    class_name = "TQueue"
-    def startSequence(self): LOG.append(("queue.start",))
-class C(Entity):
-    class_name = "TComputer"
-    def nextStep(self, q, t): LOG.append(("next", t))
-    def changeFirstStep(self, q, t): LOG.append(("change", t))
-class M(Entity):
-    class_name = "TManager"
-    def startSequence(self, q): LOG.append(("pg.start",))
-    def introduceStep(self, q): LOG.append(("introduce",))
-    def changeNextStep(self, q): return 0.775
-    def stopSequence(self, q): LOG.append(("pg.stop",))
-ENTITY_CLASSES = [Q, C, M]
-''')
-    robot(it)
-    it.execute(f"loadPlugin {plugin}\nnew TQueue q\nnew TComputer c\nnew TManager m\nnew TimeLine tl\n"
-               "OpenHRP.periodicCall addSignal tl.trigger")
-    with pytest.raises(SotError, match="no queue"):
-        it.execute("tl.state start")
-    with pytest.raises(SotError, match="has no nextStep"):
-        it.execute("tl.setComputer q")
-    it.execute("tl.setQueue q\ntl.setComputer c\ntl.setPGManager m\ntl.state start\nOpenHRP.play 700")
-    log = type(it.pool.get("q")).startSequence.__globals__["LOG"]
-    nexts = [e[1] for e in log if e[0] == "next"]
-    assert log[:2] == [("queue.start",), ("pg.start",)]
-    assert nexts[:4] == [2, 162, 322, 482]  # every 160 ticks at first
-    assert nexts[4] - nexts[3] == int((0.775 + 0.025) * 200)  # then the changed step's duration
-    it.execute("tl.state stop\nOpenHRP.inc")
-    assert log[-1] == ("pg.stop",) and it.execute("tl.state") == "state = stopped"
 
 
 def _v(x: np.ndarray) -> str:

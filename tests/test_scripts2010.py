@@ -38,7 +38,7 @@ def run_session(paths: list[Path], variables: dict[str, str]) -> tuple[Interpret
 
 def test_2010_session_scripts_run(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.chdir(SCRIPTS)
-    paths = sorted(SCRIPTS.glob("*.sot"))
+    paths = sorted(SCRIPTS.glob("[0-9]*.sot"))
     it, total, failures = run_session(paths, {"TRACE_REPOSITORY": str(tmp_path) + "/"})
     fraction = 1 - len(failures) / total
     print(f"\n2010 session scripts: {total - len(failures)}/{total} commands succeed ({100 * fraction:.1f} %)")

@@ -24,10 +24,7 @@ NOTE = "HRP-2 hardware: ignored in simulation"
 
 def hardware_note(pool: Pool, what: str) -> None:
     """Print `file:line:col: note: HRP-2 hardware: ignored in simulation (what)` at the command being run."""
-    it = pool.settings.get("interpreter")
-    cmd = getattr(it, "current_command", None)
-    where = f"{cmd.loc}: " if cmd is not None else ""
-    pool.emit(f"{where}note: {NOTE} ({what})")
+    pool.session.note(f"{NOTE} ({what})")
 
 
 class RobotHardware(Entity):
@@ -38,13 +35,19 @@ class RobotHardware(Entity):
         state = self.signals["state"]
         self.ptorque = self.add_output("ptorque", types.VECTOR, self._ptorque, (state,),
                                        doc="joint torques as measured (zeros where the robot measures none)")
-        self.motorcontrol = self.add_output("motorcontrol", types.VECTOR, lambda t: state.value, (state,),
-                                            doc="what the motors are sent: the joint targets (the state)")
+        self.motorcontrol = self.add_output("motorcontrol", types.VECTOR, self._motorcontrol, (state,),
+                                            doc="what the motors are sent: the joint targets (the state "
+                                                "without its free-flyer)")
         self.zmppreviouscontroller = self.add_output("zmppreviouscontroller", types.VECTOR, None,
                                                      doc="the ZMP of HRP-2's own stabiliser: zeros (none runs)")
         self.zmppreviouscontroller.publish(np.zeros(3), self.pool.time)
         self.with_pseudo_torque = False
         self.with_previous_control = False
+
+    def _motorcontrol(self, t: int) -> np.ndarray:
+        s = self.signals["state"].value
+        robot = getattr(self, "robot", None)
+        return s[6:].copy() if robot is not None and s.shape[0] == robot.nv else s.copy()
 
     def _ptorque(self, t: int) -> np.ndarray:
         measured = getattr(self, "measured_torques", None)

@@ -10,7 +10,6 @@ LIBRARY_2010: dict[str, str] = {
     "TracerRealTime": _M + "tracer_realtime:TracerRealTime",
     "PeriodicCallEntity": _M + "periodic_call_entity:PeriodicCallEntity",
     "Sequencer": _M + "sequencer:Sequencer",
-    "TimeLine": _M + "time_line:TimeLine",
     # maths
     "Multiply<vector,matrix>": _M + "maths.products:MultiplyVectorMatrix",
     "Multiply<vector,double>": _M + "maths.products:MultiplyVectorDouble",
@@ -46,7 +45,6 @@ ALIASES_2010: dict[str, str] = {
     "OpPointModifier": "OpPointModifior",
     "Derivator<sotVectorQuaternion>": "Derivator<VectorQuaternion>",
     "Derivator<quaternion>": "Derivator<VectorQuaternion>",
-    "StepTimeLine": "TimeLine",
     "FIRFilter<vector,double>": "FIRFilter<Vector,double>",
     "Multiply<matrixrot>": "Multiply<matrixrotation>",
     "Inverse<matrixrot>": "Inverse<matrixrotation>",

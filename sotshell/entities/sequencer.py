@@ -14,7 +14,8 @@ like a tracer, and its `trigger` may also be refreshed by `OpenHRP.periodicCall 
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from collections.abc import Callable
+from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 from ..errors import ArgError, SotError
@@ -29,7 +30,7 @@ if TYPE_CHECKING:
 class _Event:
     kind: str  # "add", "rm" or "cmd"
     what: Any  # a task, or the command line
-    statements: list = field(default_factory=list)
+    run: Callable[[], None] | None = None  # the command line, compiled
 
     def describe(self) -> str:
         if self.kind == "cmd":
@@ -73,9 +74,7 @@ class Sequencer(Entity):
 
     def _run(self, ev: _Event) -> None:
         if ev.kind == "cmd":
-            it = self.pool.settings.get("interpreter")
-            for st in ev.statements:
-                it.run_statement(st)
+            ev.run()
             return
         if self.sot is None or self.pool.entities.get(self.sot.name) is not self.sot:
             raise ArgError(f"no stack to {ev.kind} {ev.what.name}: give it with '{self.name}.sot SOTNAME'")
@@ -110,15 +109,11 @@ class Sequencer(Entity):
         self._schedule(t, self._cmd_event(t, " ".join(words)))
 
     def _cmd_event(self, t: int, line: str) -> _Event:
-        from ..language.parser import parse
-
-        it = self.pool.settings.get("interpreter")
-        if it is None:
+        compile_line = self.pool.session.compile_line
+        if compile_line is None:
             raise ArgError("command events need the interpreter (this pool has none)")
-        fname = f"<{self.name} t={t}>"
-        statements = parse(line, fname)  # a syntax error is reported now, not when the tick comes
-        it.sources[fname] = [line]
-        return _Event("cmd", line, list(statements))
+        # a syntax error is reported now, not when the tick comes
+        return _Event("cmd", line, compile_line(line, f"<{self.name} t={t}>"))
 
     @command("add", Arg("event", Choice("addToSot", "rmFromSot", "cmd")), Arg("tick", Int(0)),
              Arg("args", Text(), rest=True),

@@ -89,9 +89,17 @@ class Session:
     compile_line: Callable[[str, str], Callable[[], None]] | None = None
     """`compile_line(text, name)`: a line of script made into a callable that runs it (raises SotError);
     None when no interpreter drives the pool (periodic commands are then refused)."""
+    where: Callable[[], str | None] = lambda: None
+    """`where()`: the location (`file:line:col`) of the command being run, None between commands; what a
+    located note (`file:line:col: note: ...`) of an entity is placed at."""
     services: dict[str, Any] = field(default_factory=dict)
     _listeners: list[Callable[[int], None]] = field(default_factory=list)
     _tick_cache: list[Callable[[int], None]] | None = None
+
+    def note(self, text: str) -> None:
+        """Print `text` as a note located at the command being run."""
+        loc = self.where()
+        self.emit(f"{loc}: note: {text}" if loc else f"note: {text}")
 
     # -- services ------------------------------------------------------------------------------------------
     def add_service(self, name: str, service: Any) -> None:

@@ -48,6 +48,7 @@ class Interpreter:
         session.robot = robot or opts.get("robot") or session.robot or "talos"
         session.emit = self._emit
         session.compile_line = self._compile_line
+        session.where = self._where
         self.session = session
         if "corba" not in session.services:
             from ..remote.service import CorbaService
@@ -119,6 +120,10 @@ class Interpreter:
             except Exception as e:
                 raise self.as_sot_error(e, None, ref) from None
         return v.copy() if isinstance(v, np.ndarray) else v
+
+    def _where(self) -> str | None:
+        cmd = self.current_command
+        return str(cmd.loc) if cmd is not None else None
 
     def _compile_line(self, line: str, name: str) -> Callable[[], None]:
         """A line of script as a callable that runs it (the robot's periodic commands): parsed once, now."""

@@ -34,7 +34,7 @@ import pinocchio as pin
 
 from ..errors import ArgError
 from ..graph import Arg, command, types
-from ..graph.commands import Double, Int, PathArg, Vector, Word
+from ..graph.commands import Bool, Double, Int, PathArg, Vector, Word
 from .robot_simu import RobotBase
 
 if TYPE_CHECKING:
@@ -42,6 +42,7 @@ if TYPE_CHECKING:
     from ..sim.recorder import Recorder
     from ..sim.simulation import Simulation
     from ..sim.viewer import Viewer
+    from .force.interaction import InteractionLog
 
 #: The force/torque signals and the simulator's sensor behind each.
 _WRENCHES = {"forceRLEG": "rleg", "forceLLEG": "lleg", "forceRARM": "rarm", "forceLARM": "larm"}
@@ -131,6 +132,8 @@ class Device(RobotBase):
         self.recorder: Recorder | None = None
         self._record_reports: list[str] = []
         self.viewer: Viewer | None = None
+        self.with_forces = True
+        self.interaction: InteractionLog | None = None  # the person's commands and the robot's answer
 
         self.robotState = self.add_output("robotState", types.VECTOR, self._measured_state, (self.state,),
                                           doc="measured q (simulator): xyz, roll-pitch-yaw, joints")
@@ -240,6 +243,8 @@ class Device(RobotBase):
         # The measurements are now those after this tick's physics, whoever pulled them earlier in the tick
         # (the control reads the latest ones, those of the tick before): the next pull reads the simulator again.
         self._measurements_changed()
+        if self.interaction is not None:
+            self.interaction.sample()
         h = sim.base_height()
         if h < self.base_height_min:
             self.base_height_min = h
@@ -397,6 +402,50 @@ class Device(RobotBase):
         except ValueError as e:
             raise ArgError(f"{self.name}.push: {e}") from None
 
+    # -- a person (sotshell.sim.person): hands that hold, lead, pull and release bodies ---------------------
+    def _person(self, kind: str, body: str, action: Any) -> None:
+        try:
+            action()
+        except ValueError as e:
+            raise ArgError(f"{self.name}.{kind}: {e}") from None
+        if self.interaction is None:
+            from .force.interaction import InteractionLog
+
+            self.interaction = InteractionLog(self.sim)
+        self.interaction.begin(kind, body)
+
+    @command("hold", Arg("body", Word(), help="a named frame (left_hand...) or a MuJoCo body"),
+             Arg("x", Double()), Arg("y", Double()), Arg("z", Double()),
+             Arg("stiffness", Double(), help="N/m"), Arg("damping", Double(), help="N·s/m"),
+             help="A person holds a body: a spring-damper from its grip point to the world point x y z.")
+    def hold(self, body: str, x: float, y: float, z: float, stiffness: float, damping: float) -> None:
+        self._person("hold", body, lambda: self.sim.hold(body, np.array([x, y, z]), stiffness, damping))
+
+    @command("lead", Arg("body", Word()), Arg("vx", Double()), Arg("vy", Double()), Arg("vz", Double()),
+             help="The person holding a body moves the held point at a world velocity (m/s).")
+    def lead(self, body: str, vx: float, vy: float, vz: float) -> None:
+        self._person("lead", body, lambda: self.sim.lead(body, np.array([vx, vy, vz])))
+
+    @command("pull", Arg("body", Word()), Arg("fx", Double()), Arg("fy", Double()), Arg("fz", Double()),
+             Arg("duration", Double(), default=math.inf, help="seconds of simulated time (default: until released)"),
+             help="A person pulls a body at its grip point with a world force (N), for a duration (s) or until "
+                  "released.")
+    def pull(self, body: str, fx: float, fy: float, fz: float, duration: float = math.inf) -> None:
+        self._person("pull", body, lambda: self.sim.pull(body, np.array([fx, fy, fz]), duration))
+
+    @command("release", Arg("body", Word()), help="The person lets a held or pulled body go.")
+    def release(self, body: str) -> None:
+        def go() -> None:
+            if not self.sim.release(body):
+                raise ValueError(f"nobody holds {body!r}")
+
+        self._person("release", body, go)
+
+    @command("withForces", Arg("on", Bool(), default=True),
+             help="For old scripts: the force/torque sensors (always simulated) are read.")
+    def set_with_forces(self, on: bool = True) -> None:
+        self.with_forces = on
+
     @command("snapshot", Arg("file", PathArg()), Arg("width", Int(16), default=640),
              Arg("height", Int(16), default=480),
              help="Render the robot offscreen into a PNG file (headless: MUJOCO_GL=osmesa).")
@@ -487,6 +536,9 @@ class Device(RobotBase):
             "velocity_limited_ticks": self.velocity_limited_ticks,
             "position_limited_ticks": self.position_limited_ticks,
         }
+        if self.interaction is not None:
+            data["force"] = self.interaction.summary(self.pool)
+            data["force"]["fell"] = self.fell
         if self._record_reports or self.recorder is not None:
             r = self.recorder
             now = [f"recording {r.path}: {r.frames_taken} frames so far"] if r is not None else []

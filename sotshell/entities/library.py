@@ -58,6 +58,13 @@ LIBRARY: dict[str, str] = {
     "Device": _M + "device:Device",
     "PatternGenerator": _M + "pattern_generator:PatternGenerator",
     "Stabilizer": _M + "stabilizer:Stabilizer",
+    # force-based control (paper IV, eq. 11-14)
+    "MatrixDiagonal": _M + "maths.diagonal:MatrixDiagonal",
+    "ForceCompensation": _M + "force.compensation:ForceCompensation",
+    "MassApparent": _M + "force.mass_apparent:MassApparent",
+    "IntegratorForceExact": _M + "force.integrator:IntegratorForceExact",
+    "IntegratorForce": _M + "force.integrator:IntegratorForce",
+    "WSOT": _M + "force.wsot:WSOT",
 }
 
 # Other spellings in old scripts.

@@ -19,6 +19,7 @@ import numpy as np
 
 from sotshell.robot.model import RobotModel
 from sotshell.sim.mujoco_model import MujocoRobot, build_mujoco_model
+from sotshell.sim.person import Person
 
 __all__ = ["Simulation", "write_png"]
 
@@ -54,6 +55,8 @@ class Simulation:
         self._upper = np.ascontiguousarray(robot.upper_limits_q[7:])
         self._weight = robot.mass * float(np.linalg.norm(self.model.opt.gravity))
         self._pushes: dict[int, float] = {}  # body id -> simulated time at which the force stops
+        self._push_force: dict[int, np.ndarray] = {}
+        self.person = Person(self.model, self.data)  # hands holding or pulling bodies (sotshell.sim.person)
         self._renderers: dict[tuple[int, int], mujoco.Renderer] = {}
         self._rot = np.empty(9)
         feet = [n for n in ("lleg", "rleg") if n in self.mj.ft_adr]
@@ -64,6 +67,14 @@ class Simulation:
             dtype=np.intp,
         ).reshape(-1)
         self._foot_raw = np.empty(len(feet) * 6)
+        # The wrists' (not the feet's) F/T sensors read the mean over a tick's sub-steps, as a real sensor's
+        # filter would: the servos' motion within a tick is periodic, and one sample per tick, always at the
+        # same phase of it, would read the hand's inertia as a steady force (3 N at 0.1 m/s).
+        arms = [n for n in self.mj.ft_adr if n not in ("lleg", "rleg")]
+        self._avg_adr = np.array([a + i for n in arms for a in self.mj.ft_adr[n] for i in range(3)], np.intp)
+        self._avg_slot = {n: k for k, n in enumerate(arms)}
+        self._avg = np.zeros(self._avg_adr.size)
+        self._avg_valid = False
         self._foot_world = np.empty((len(feet), 3, 2))
         self.reset(robot.reference_q)
 
@@ -99,6 +110,9 @@ class Simulation:
         lowest = float(np.min(d.geom_xpos[g, 2] - np.sum(np.abs(zmat) * m.geom_size[g], axis=1)))
         d.qpos[self.mj.root_qpos + 2] -= lowest
         self._pushes.clear()
+        self._push_force.clear()
+        self.person.clear()
+        self._avg_valid = False
         self.set_targets(q)
         mujoco.mj_forward(m, d)
 
@@ -114,15 +128,40 @@ class Simulation:
     def step_tick(self) -> None:
         """Advance one control tick (the description's sub-steps), ending pushes whose time is over."""
         m, d = self.model, self.data
-        if not self._pushes:
-            mujoco.mj_step(m, d, self.substeps)
+        person = self.person
+        avg = self._avg
+        if not self._pushes and not person.grips:
+            if not avg.size:
+                mujoco.mj_step(m, d, self.substeps)
+                return
+            avg[:] = 0.0
+            for _ in range(self.substeps):
+                mujoco.mj_step(m, d)
+                avg += d.sensordata[self._avg_adr]  # (the sensors at the start of each sub-step)
+            avg *= 1.0 / self.substeps
+            self._avg_valid = True
             return
+        step = float(m.opt.timestep)
+        avg[:] = 0.0
         for _ in range(self.substeps):
+            if person.grips:
+                person.apply(step)
+                for body, f in self._push_force.items():  # a push adds to the person's force on a body
+                    if body in person.grips:
+                        d.xfrc_applied[body, :3] += f
+                    else:
+                        d.xfrc_applied[body, :3] = f
+                        d.xfrc_applied[body, 3:] = 0.0
             mujoco.mj_step(m, d)
+            if avg.size:
+                avg += d.sensordata[self._avg_adr]
             t = d.time + 1e-9
             for body in [b for b, end in self._pushes.items() if t >= end]:
                 d.xfrc_applied[body] = 0.0
                 del self._pushes[body]
+                del self._push_force[body]
+        avg *= 1.0 / self.substeps
+        self._avg_valid = True
 
     # -- measurements --------------------------------------------------------------------------------------
 
@@ -151,8 +190,12 @@ class Simulation:
         adr = self.mj.ft_adr.get(name)
         if adr is None:
             raise ValueError(f"unknown force sensor {name!r}; expected one of {', '.join(self.mj.ft_adr)}")
-        s = self.data.sensordata
         w = np.empty(6)
+        k = self._avg_slot.get(name)
+        if k is not None and self._avg_valid:  # a wrist: the mean over the last tick's sub-steps
+            np.negative(self._avg[6 * k : 6 * k + 6], out=w)
+            return w
+        s = self.data.sensordata
         np.negative(s[adr[0] : adr[0] + 3], out=w[:3])
         np.negative(s[adr[1] : adr[1] + 3], out=w[3:])
         return w
@@ -237,6 +280,49 @@ class Simulation:
         self.data.xfrc_applied[bid, :3] = f
         self.data.xfrc_applied[bid, 3:] = 0.0
         self._pushes[bid] = self.data.time + float(duration_s)
+        self._push_force[bid] = f.copy()
+
+    def grip_site(self, body: str) -> tuple[int, int]:
+        """(body id, site id or -1) of a grip point: a named frame's site, else a MuJoCo body's origin."""
+        bid = self.body_id(body)
+        site = self.mj.frame_sites.get(body, -1)
+        return bid, site
+
+    def hold(self, body: str, anchor: np.ndarray, stiffness: float, damping: float) -> None:
+        """A person holds a body: a spring (N/m) and damper (N·s/m) from its grip point to a world point."""
+        a = np.asarray(anchor, dtype=float)
+        if a.shape != (3,) or not np.all(np.isfinite(a)):
+            raise ValueError(f"expected a finite point of 3 components (x y z), got {anchor!r}")
+        for what, x in (("stiffness", stiffness), ("damping", damping)):
+            if not (math.isfinite(x) and x >= 0):
+                raise ValueError(f"expected a {what} >= 0, got {x!r}")
+        bid, site = self.grip_site(body)
+        self.person.hold(bid, site, a, stiffness, damping)
+
+    def lead(self, body: str, velocity: np.ndarray) -> None:
+        """The person holding a body walks its anchor at a world velocity (m/s)."""
+        v = np.asarray(velocity, dtype=float)
+        if v.shape != (3,) or not np.all(np.isfinite(v)):
+            raise ValueError(f"expected a finite velocity of 3 components (vx vy vz), got {velocity!r}")
+        g = self.person.grips.get(self.body_id(body))
+        if g is None or g.kind != "hold":
+            raise ValueError(f"nobody holds {body!r} (hold it first)")
+        g.anchor_velocity[:] = v
+
+    def pull(self, body: str, force: np.ndarray, duration_s: float) -> None:
+        """A person pulls a body at its grip point with a constant world force (N) for a duration (s; inf: until
+        released)."""
+        f = np.asarray(force, dtype=float)
+        if f.shape != (3,) or not np.all(np.isfinite(f)):
+            raise ValueError(f"expected a finite force of 3 components (fx fy fz), got {force!r}")
+        if not (isinstance(duration_s, (int, float)) and duration_s > 0 and not math.isnan(duration_s)):
+            raise ValueError(f"expected a positive duration in seconds (inf: until released), got {duration_s!r}")
+        bid, site = self.grip_site(body)
+        self.person.pull(bid, site, f, self.data.time + float(duration_s))
+
+    def release(self, body: str) -> bool:
+        """The person lets a body go; False when nobody held it."""
+        return self.person.release(self.body_id(body)) is not None
 
     # -- pictures ------------------------------------------------------------------------------------------
 

@@ -3,6 +3,9 @@
     new FeatureGeneric featureCom
     plug dyn.com featureCom.errorIN
     plug dyn.Jcom featureCom.jacobianIN
+
+`dimDefault n` (2010): the feature's dimension when no errorIN is plugged or set: s = 0 of size n (a force
+task's errorIN is then plugged to an integrator's velocity); 0 (the default) asks for errorIN.
 """
 
 from __future__ import annotations
@@ -12,7 +15,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ...errors import ArgError
-from ...graph import types
+from ...graph import Arg, command, types
+from ...graph.commands import Int
 from .base import Feature
 
 if TYPE_CHECKING:
@@ -32,6 +36,20 @@ class FeatureGeneric(Feature):
         self.jacobianIN = self.add_input("jacobianIN", types.MATRIX, doc="∂s/∂q (rows of s x nv)")
         self._diff = np.zeros(0)
         self._outputs((self.errorIN,), (self.jacobianIN, self.errorIN))
+        self.dim_default = 0
+
+    @command("dimDefault", Arg("n", Int(0), default=None),
+             help="The dimension when errorIN is not plugged (s = 0 of size n); 0: errorIN is needed.")
+    def set_dim_default(self, n: int | None = None) -> str | None:
+        if n is None:
+            return str(self.dim_default)
+        self.dim_default = n
+        zero = np.zeros(n)
+        zero.flags.writeable = False
+        self.errorIN.default = zero if n else None
+        if n and not self.errorIN.is_set:
+            self.errorIN.set_value(zero, self.pool.time)
+        return None
 
     def _desired_signals(self, des: Feature) -> tuple[Signal, ...]:
         assert isinstance(des, FeatureGeneric)

@@ -1,0 +1,146 @@
+"""`ForceCompensation` (sot-dynamic, 2010): the wrench of a wrist's 6-axis sensor without the hand's weight.
+
+    new ForceCompensation compLH
+    plug OpenHRP.forceLARM compLH.torsorIN
+    plug rotLH.out compLH.worldRhand          # the sensor frame's rotation (HomoToRotation of dyn.<op-point>)
+    set compLH.sensorCom [3](0,0,-0.07)       # the hand's CoM in the sensor frame (m)
+    set compLH.gravity [6](0,0,-9.81,0,0,0)   # the hand's weight in the world (m·g, N)
+    set compLH.deadZoneLimit [6](1,1,1,0.1,0.1,0.1)
+
+Outputs, with hXw = F(worldRhandᵀ, sensorCom) (the force transform of the homogeneous matrix (Rᵀ, c):
+[[R, 0], [[c]× R, R]]) and hVs = diag(handRsensor, handRsensor):
+
+    torsor          = hVs · K · (torsorIN + precompensation) − hXw · gravity + momentumIN
+    torsorNullified = the dead zone of torsorNullifiedIN (plugged to torsor), per component with th = |limit|:
+                      0 if |x| < th, x + th if x <= −th, x − th if x >= th
+
+With the Device's sign (a sensor reads what the hand exerts on the arm, so a hand at rest reads its weight),
+`torsor` is the wrench the environment applies to the hand, in the hand frame, at the sensor's origin.
+(The 2010 momentum term from the hand's inertia and acceleration is not computed: `momentumIN` stays 0 unless
+plugged.)
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from ...errors import ArgError
+from ...graph import Entity, types
+
+if TYPE_CHECKING:
+    from ...graph.pool import Pool
+
+
+def _fixed(v: np.ndarray, shape: tuple[int, ...], who: str) -> np.ndarray:
+    if v.shape != shape:
+        want = "x".join(map(str, shape))
+        raise ArgError(f"{who} must be of size {want}, got {'x'.join(map(str, v.shape)) or 'a scalar'}")
+    return v
+
+
+def skew(t: np.ndarray) -> np.ndarray:
+    """[t]×, the cross-product matrix."""
+    return np.array([[0.0, -t[2], t[1]], [t[2], 0.0, -t[0]], [-t[1], t[0], 0.0]])
+
+
+def force_transform(R: np.ndarray, t: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
+    """F(R, t) = [[R, 0], [[t]× R, R]]: a wrench [f; τ] from a frame to another, M = (R, t)."""
+    x = np.zeros((6, 6)) if out is None else out
+    x[:3, :3] = R
+    x[3:, 3:] = R
+    x[3:, :3] = skew(t) @ R
+    x[:3, 3:] = 0.0
+    return x
+
+
+def dead_zone(x: np.ndarray, limit: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
+    """0 inside |x_i| < |limit_i|, else x_i moved towards 0 by |limit_i| (continuous)."""
+    th = np.abs(limit)
+    y = np.empty_like(x) if out is None else out
+    np.subtract(np.abs(x), th, out=y)
+    np.maximum(y, 0.0, out=y)
+    y *= np.sign(x)
+    return y
+
+
+_Z6 = np.zeros(6)
+_Z3 = np.zeros(3)
+_I3 = np.eye(3)
+_I6 = np.eye(6)
+for _a in (_Z6, _Z3, _I3, _I6):
+    _a.flags.writeable = False
+
+
+class ForceCompensation(Entity):
+    """torsor = hVs·K·(torsorIN + precompensation) − F(worldRhandᵀ, sensorCom)·gravity; then a dead zone."""
+
+    class_name = "ForceCompensation"
+    doc = "a wrist sensor's wrench without the hand's weight (torsor), then a dead zone (torsorNullified)"
+
+    def __init__(self, name: str, pool: Pool) -> None:
+        super().__init__(name, pool)
+        v, m = types.VECTOR, types.MATRIX
+        self.torsorIN = self.add_input("torsorIN", v, doc="the raw 6-D wrench of the sensor (sensor frame)")
+        self.worldRhand = self.add_input("worldRhand", m, doc="the hand's (sensor's) rotation in the world (3x3)")
+        self.handRsensor = self.add_input("handRsensor", m, default=_I3,
+                                          doc="the sensor's rotation in the hand frame (3x3; default I)")
+        self.sensorCom = self.add_input("sensorCom", v, default=_Z3,
+                                        doc="the hand's centre of mass in the sensor frame (3, m)")
+        self.gravity = self.add_input("gravity", v, default=_Z6,
+                                      doc="the hand's weight as a world wrench (6: [0,0,-m·g,0,0,0], N)")
+        self.precompensation = self.add_input("precompensation", v, default=_Z6,
+                                              doc="an offset added to the raw wrench (6)")
+        self.gain = self.add_input("gain", m, default=_I6, doc="the calibration matrix K (6x6; default I)")
+        self.deadZoneLimit = self.add_input("deadZoneLimit", v, default=_Z6,
+                                            doc="per component, the magnitude under which the wrench is 0 (6)")
+        self.momentumIN = self.add_input("momentumIN", v, default=_Z6, doc="a dynamic term added (6; default 0)")
+        self.handXworld = self.add_output("handXworld", m, self._hand_x_world,
+                                          (self.worldRhand, self.sensorCom),
+                                          doc="F(worldRhandᵀ, sensorCom): world wrench -> hand frame (6x6)")
+        self.handVsensor = self.add_output("handVsensor", m, self._hand_v_sensor, (self.handRsensor,),
+                                           doc="diag(handRsensor, handRsensor) (6x6)")
+        self.torsor = self.add_output("torsor", v, self._torsor,
+                                      (self.torsorIN, self.precompensation, self.gravity, self.handXworld,
+                                       self.handVsensor, self.gain, self.momentumIN),
+                                      doc="the compensated wrench, hand frame (6)")
+        self.torsorNullifiedIN = self.add_input("torsorNullifiedIN", v,
+                                                doc="the wrench the dead zone applies to (plugged to torsor)")
+        self.torsorNullifiedIN.plug(self.torsor)
+        self.torsorNullified = self.add_output("torsorNullified", v, self._nullified,
+                                               (self.torsorNullifiedIN, self.deadZoneLimit),
+                                               doc="torsor with the dead zone applied (6)")
+        self._hxw = np.zeros((6, 6))
+        self._hvs = np.zeros((6, 6))
+        self._t = np.zeros(6)
+        self._n = np.zeros(6)
+
+    def _hand_x_world(self, t: int) -> np.ndarray:
+        R = _fixed(self.worldRhand.value, (3, 3), f"{self.name}.worldRhand")
+        c = _fixed(self.sensorCom.value, (3,), f"{self.name}.sensorCom")
+        return force_transform(R.T, c, self._hxw)
+
+    def _hand_v_sensor(self, t: int) -> np.ndarray:
+        R = _fixed(self.handRsensor.value, (3, 3), f"{self.name}.handRsensor")
+        return force_transform(R, _Z3, self._hvs)
+
+    def _torsor(self, t: int) -> np.ndarray:
+        raw = _fixed(self.torsorIN.value, (6,), f"{self.name}.torsorIN")
+        pre = _fixed(self.precompensation.value, (6,), f"{self.name}.precompensation")
+        g = _fixed(self.gravity.value, (6,), f"{self.name}.gravity")
+        K = _fixed(self.gain.value, (6, 6), f"{self.name}.gain")
+        mom = _fixed(self.momentumIN.value, (6,), f"{self.name}.momentumIN")
+        r = self._t
+        np.matmul(self.handVsensor.value, K @ (raw + pre), out=r)
+        r -= self.handXworld.value @ g
+        r += mom
+        return r
+
+    def _nullified(self, t: int) -> np.ndarray:
+        x = _fixed(self.torsorNullifiedIN.value, (6,), f"{self.name}.torsorNullifiedIN")
+        lim = _fixed(self.deadZoneLimit.value, (6,), f"{self.name}.deadZoneLimit")
+        return dead_zone(x, lim, self._n)
+
+
+CLASSES = [ForceCompensation]

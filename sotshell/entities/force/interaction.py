@@ -1,0 +1,115 @@
+"""What a person did to the simulated robot and how the robot answered: the `force` section of `--summary`.
+
+The Device opens a phase at each of the person's commands (pull, hold, lead, release) and samples, every tick
+after the physics, the force the person applies and the grip point's position and velocity (MuJoCo's, not
+the controller's). A phase's steady state is its second half: the mean force, the mean velocity, the speed
+along the force. After a release the drift is how far the point moved from where it was let go, over the
+next `drift_window_s`. The feet's slip is the largest distance of a sole from where it was at the first
+person command. With a force integrator in the graph (IntegratorForceExact / IntegratorForce), the expected
+speed f/B uses its translational friction B (the mean of its first three diagonal entries).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+if TYPE_CHECKING:
+    from ...graph.pool import Pool
+    from ...sim.simulation import Simulation
+
+
+@dataclass
+class Phase:
+    kind: str  # pull, hold, lead, release
+    body: str
+    start_s: float
+    times: list[float] = field(default_factory=list)
+    forces: list[np.ndarray] = field(default_factory=list)
+    where: tuple[int, int] = (-1, -1)  # (MuJoCo body, site) of the grip point
+    points: list[np.ndarray] = field(default_factory=list)
+    velocities: list[np.ndarray] = field(default_factory=list)
+
+
+class InteractionLog:
+    """Phases of the person's interaction, sampled once per tick."""
+
+    drift_window_s = 2.0
+
+    def __init__(self, sim: Simulation) -> None:
+        self.sim = sim
+        self.phases: list[Phase] = []
+        self._feet0: dict[str, np.ndarray] = {}
+        self.feet_slip = 0.0
+
+    def begin(self, kind: str, body: str) -> None:
+        if not self._feet0:
+            for f in ("left_foot", "right_foot"):
+                try:
+                    self._feet0[f] = self.sim.frame_position(f)
+                except ValueError:
+                    pass
+        self.phases.append(Phase(kind, body, self.sim.time, where=self.sim.grip_site(body)))
+
+    def sample(self) -> None:
+        """After a tick's physics: the current phase's force, point and velocity; the feet's slip."""
+        if not self.phases:
+            return
+        sim = self.sim
+        ph = self.phases[-1]
+        bid, site = ph.where
+        person = sim.person
+        g = person.grips.get(bid)
+        pt, vel = person.point(bid, site), person.point_velocity(bid, site)
+        f = g.force.copy() if g is not None else np.zeros(3)  # (released, or a pull that ended: none)
+        ph.times.append(sim.time)
+        ph.forces.append(f)
+        ph.points.append(pt)
+        ph.velocities.append(vel)
+        for name, p0 in self._feet0.items():
+            d = float(np.linalg.norm(sim.frame_position(name)[:2] - p0[:2]))
+            if d > self.feet_slip:
+                self.feet_slip = d
+
+    def summary(self, pool: Pool | None = None) -> dict[str, Any]:
+        b = _friction(pool) if pool is not None else None
+        out: list[dict[str, Any]] = []
+        for ph in self.phases:
+            n = len(ph.times)
+            if n == 0:
+                continue
+            half = slice(n // 2, n)
+            f = np.mean(ph.forces[half], axis=0)
+            v = np.mean(ph.velocities[half], axis=0)
+            fn = float(np.linalg.norm(f))
+            item: dict[str, Any] = {"kind": ph.kind, "body": ph.body, "start_s": round(ph.start_s, 3),
+                                    "duration_s": round(ph.times[-1] - ph.start_s, 3)}
+            if ph.kind == "release":
+                p0 = ph.points[0]
+                window = [p for t, p in zip(ph.times, ph.points) if t - ph.times[0] <= self.drift_window_s]
+                item["drift_m"] = round(float(max(np.linalg.norm(p - p0) for p in window)), 5)
+                item["drift_window_s"] = round(min(self.drift_window_s, ph.times[-1] - ph.times[0]), 3)
+            else:
+                item["force_N"] = [round(float(x), 3) for x in f]
+                item["velocity_m_s"] = [round(float(x), 5) for x in v]
+                if fn > 1e-9:
+                    along = float(v @ f) / fn
+                    item["speed_along_force_m_s"] = round(along, 5)
+                    if b:
+                        item["f_over_B_m_s"] = round(fn / b, 5)
+                        item["speed_over_f_over_B"] = round(along / (fn / b), 4)
+            out.append(item)
+        return {"phases": out, "friction_B": b, "feet_slip_m": round(self.feet_slip, 5)}
+
+
+def _friction(pool: Pool) -> float | None:
+    """The translational friction of the first force integrator of the graph (None without one)."""
+    for e in pool.entities.values():
+        if e.class_name in ("IntegratorForceExact", "IntegratorForce"):
+            fr = getattr(e, "friction", None)
+            B = fr.value if fr is not None else None
+            if isinstance(B, np.ndarray) and B.ndim == 2 and B.shape[0] >= 3:
+                return float(np.mean(np.diag(B)[:3]))
+    return None

@@ -74,6 +74,13 @@ LIBRARY: dict[str, str] = {
     "TimeLine": _M + "stepping.online:TimeLine",
     "NextStepPgSot": _M + "stepping.online:NextStepPgSot",
     "WhichFootUpper": _M + "stepping.which_foot:WhichFootUpper",
+    # force-based control (paper IV, eq. 11-14)
+    "MatrixDiagonal": _M + "maths.diagonal:MatrixDiagonal",
+    "ForceCompensation": _M + "force.compensation:ForceCompensation",
+    "MassApparent": _M + "force.mass_apparent:MassApparent",
+    "IntegratorForceExact": _M + "force.integrator:IntegratorForceExact",
+    "IntegratorForce": _M + "force.integrator:IntegratorForce",
+    "WSOT": _M + "force.wsot:WSOT",
 }
 
 # Other spellings in old scripts.

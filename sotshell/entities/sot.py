@@ -150,14 +150,18 @@ class SOT(Entity):
         if solver is None or solver.n != n:
             solver = self._solver = HierarchySolver(n)
             self._out = np.zeros(n)
+        return solver.solve_stacked(J, e, rows, lams, self._q0(n), out=self._out)
+
+    def _q0(self, n: int) -> np.ndarray | None:
+        """The free motion q0 of eq. 9 (None when not given), checked against the stack's size."""
         q0 = self.q0.value
         if q0.size == 0:
-            q0 = None
-        elif q0.shape != (n,):
+            return None
+        if q0.shape != (n,):
             raise ArgError(f"{self.name}.q0 has size {q0.size} but the stack has {n} degrees of freedom")
-        elif not np.isfinite(q0).all():
+        if not np.isfinite(q0).all():
             raise ArgError(f"{self.name}.q0 contains NaN or inf")
-        return solver.solve_stacked(J, e, rows, lams, q0, out=self._out)
+        return q0
 
     @property
     def solver(self) -> HierarchySolver | None:

@@ -64,7 +64,7 @@ def walk_once(stabilizer: bool = True, quick: bool = False, push: str | None = N
     return {
         "stabilizer": stabilizer,
         "push": push,
-        "realtime_factor": dev["realtime_factor"],
+        "realtime_factor": dev["compute_realtime_factor"],
         "tick_us": dev["tick_us"],
         "sim_time_s": dev["sim_time_s"],
         "script_wall_s": wall,

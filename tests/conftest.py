@@ -1,8 +1,17 @@
-import os
-
 import pytest
 
-os.environ.setdefault("MUJOCO_GL", "osmesa")
+import sotshell.sim  # noqa: F401 - chooses MuJoCo's offscreen GL backend (EGL, then OSMesa) before mujoco loads
+
+
+@pytest.fixture
+def renderer():
+    """For a test that makes pictures: skipped, with the message that names what to install, only where no
+    offscreen GL backend works."""
+    from sotshell.sim.gl import gl_problem
+
+    problem = gl_problem()
+    if problem is not None:
+        pytest.skip(problem)
 
 
 @pytest.fixture

@@ -261,7 +261,7 @@ def test_velocity_and_position_limits_before_the_servos(shell):
     assert sh.dev.state.value[j] == upper
     assert sh.dev.sim.data.ctrl[j - 6] == upper
     text = sh.text()
-    assert text.count("velocity limit") == 1 and text.count("position limit") == 1
+    assert text.count("at its velocity limit") == 1 and text.count("at its position limit") == 1
     s = sh.dev.summary()
     assert s["velocity_limited_ticks"] == ticks + 1 and s["position_limited_ticks"] >= 19
 
@@ -341,7 +341,7 @@ def test_set_places_the_robot_at_rest_on_the_floor(shell):
 
 # -- seeing it ---------------------------------------------------------------------------------------------
 
-def test_snapshot_renders_offscreen(shell, tmp_path):
+def test_snapshot_renders_offscreen(shell, tmp_path, renderer):
     sh = shell()
     sh("new Device OpenHRP")
     out = sh(f"OpenHRP.snapshot {tmp_path}/robot.png 160 120")
@@ -352,7 +352,7 @@ def test_snapshot_renders_offscreen(shell, tmp_path):
         sh(f"OpenHRP.snapshot {tmp_path}/robot.jpg")
 
 
-def test_record_mp4(shell, tmp_path):
+def test_record_mp4(shell, tmp_path, renderer):
     imageio_ffmpeg = pytest.importorskip("imageio_ffmpeg")
     sh = shell()
     constant_control(sh)
@@ -367,7 +367,7 @@ def test_record_mp4(shell, tmp_path):
         sh("OpenHRP.stoprecord")
 
 
-def test_record_gif_from_the_command_line_setting(shell, tmp_path):
+def test_record_gif_from_the_command_line_setting(shell, tmp_path, renderer):
     image = pytest.importorskip("PIL.Image")
     f = tmp_path / "run.gif"
     sh = shell(record=str(f))

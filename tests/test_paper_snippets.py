@@ -63,7 +63,8 @@ def test_paper_demo(tmp_path, monkeypatch):
     it = Interpreter(robot="talos")
     out = it.run_file(DEMOS / "paper.sot")
     assert it.pool.time == 400
-    dot = (tmp_path / "paper.dot").read_text()
+    dot = Path("/tmp/sotshell-paper.dot").read_text()
+    assert not (tmp_path / "paper.dot").exists()  # nothing written into the directory it was run from
     assert 'label="sot (stack)"' in dot and '"featureTwofeetDes" -> "featureTwofeet"' in dot
     hand = it.value("dyn.lh")[:3, 3]
     np.testing.assert_allclose(hand, [0.35, 0.3, 0.95], atol=1e-3)

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import ctypes.util
-import os
 import time
 
 import mujoco
@@ -297,18 +295,7 @@ def test_tick_time(sim):
     assert per_tick < 2e-3
 
 
-def _gl_missing() -> str:
-    backend = os.environ.get("MUJOCO_GL", "")
-    lib = {"osmesa": "OSMesa", "egl": "EGL"}.get(backend)
-    if lib and ctypes.util.find_library(lib) is None:
-        return f"MUJOCO_GL={backend} but lib{lib} is not installed (Debian: libosmesa6 / libegl1)"
-    return ""
-
-
-def test_snapshot_writes_a_png(sim, tmp_path):
-    reason = _gl_missing()
-    if reason:
-        pytest.skip(reason)
+def test_snapshot_writes_a_png(sim, tmp_path, renderer):
     sim.reset()
     path = sim.snapshot(tmp_path / "robot.png", width=320, height=240)
     data = path.read_bytes()

@@ -22,11 +22,13 @@ loop with a located message and leaves the time and the state as they were.
 
 from __future__ import annotations
 
+import contextlib
 import math
 import os
 import sys
 import threading
 import time as _time
+from collections.abc import Iterator
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -121,7 +123,8 @@ class Device(RobotBase):
         self.velocity_limited_ticks = 0
         self.position_limited_ticks = 0
         self._warned_limits: set[str] = set()
-        self.wall_s = 0.0
+        self.wall_s = 0.0  # inside the ticks (compute)
+        self.run_wall_s = 0.0  # the wall clock while playing or running, pacing included
         self.control_s = 0.0
         self.physics_s = 0.0
         self.output_s = 0.0
@@ -145,10 +148,12 @@ class Device(RobotBase):
                                    doc="measured ZMP on the floor (from the ankle force sensors)")
         self._measured = [self.signals[n] for n in ("robotState", "velocity", "attitude", "zmp", *_WRENCHES)]
 
-        if pool.settings.get("record"):  # --record: a video that cannot be made is a warning, not a failure
+        self.record_problem: str | None = None  # why the --record video was not made (the exit status says so)
+        if pool.settings.get("record"):  # --record: the run goes on without the video; the exit status is 1
             try:
                 pool.emit(self.start_record(str(pool.settings["record"])))
             except ArgError as e:
+                self.record_problem = str(e)
                 pool.warn(f"no video: {e}")
         if pool.settings.get("viewer"):
             self.open_viewer()
@@ -205,8 +210,9 @@ class Device(RobotBase):
             return
         self._warned_limits.add(kind)
         jname = self.robot.actuated_joint_names[joint]
-        self.pool.warn(f"{self.name}: tick {t}: joint {jname} reached its {kind} limit; the command is "
-                       f"clipped (further clipping is counted in the summary)")
+        # a note, not a warning: the device keeps every joint within its limits, as a robot's servos do
+        self.pool.emit(f"note: {self.name}: tick {t}: joint {jname} is at its {kind} limit; the device holds "
+                       f"it there, as the robot's servos would (the summary counts such ticks)")
 
     def advance(self, t: int, control: np.ndarray) -> None:
         """Limits, integration, servo targets, physics; publishes the state (nothing raises after physics)."""
@@ -283,7 +289,7 @@ class Device(RobotBase):
         start = _time.perf_counter()
         bar = tick_progress(self.pool.settings, n, f"{self.name}.play", period)
         late0 = self.late_ticks
-        with bar, _Priority(self.realtime):
+        with bar, _Priority(self.realtime), self._running_wall():
             for i in range(n):
                 try:
                     t = self.tick()
@@ -331,8 +337,18 @@ class Device(RobotBase):
 
     def _loop(self) -> None:
         """The background loop of `start`, at a raised priority where allowed."""
-        with _Priority(True):
+        with _Priority(True), self._running_wall():
             super()._loop()
+
+    @contextlib.contextmanager
+    def _running_wall(self) -> Iterator[None]:
+        """Count the wall-clock time of a `play` or of a background run, pacing sleeps included (the summary's
+        wall time; the ticks' own time is `compute_time_s`)."""
+        t0 = _time.perf_counter()
+        try:
+            yield
+        finally:
+            self.run_wall_s += _time.perf_counter() - t0
 
     def _paced(self, t: int, deadline: float, period: float) -> float:
         """Count a tick that ended after its deadline; then go on from now rather than burst to catch up."""
@@ -436,6 +452,8 @@ class Device(RobotBase):
         with self.pool.unlocked():  # the last frames may take seconds: other threads get the pool meanwhile
             report = r.close()
         self._record_reports.append(report)
+        if r.error is not None:
+            self.record_problem = report
         return report
 
     @command("viewer", help="Open MuJoCo's interactive viewer on the simulation (needs a display).")
@@ -457,7 +475,10 @@ class Device(RobotBase):
 
     # -- report --------------------------------------------------------------------------------------------
     def summary(self) -> dict[str, Any]:
-        """What the run did, merged into `--summary out.json` (times are the ticks' own, not the shell's)."""
+        """What the run did, merged into `--summary out.json`: `wall_time_s` is the wall clock while the robot
+        played or ran (pacing included) and `realtime_factor` simulated over wall time; `compute_time_s` is the
+        time inside the ticks and `compute_realtime_factor` simulated over it (how far faster than real time
+        the computation goes)."""
         sim_time = self.ticks * self.dt
         per = (1e6 / self.ticks) if self.ticks else 0.0
         base = self.sim.data.qpos[self.sim.mj.root_qpos: self.sim.mj.root_qpos + 2]
@@ -466,8 +487,10 @@ class Device(RobotBase):
             "ticks": self.ticks,
             "dt_s": self.dt,
             "sim_time_s": sim_time,
-            "wall_time_s": self.wall_s,
-            "realtime_factor": sim_time / self.wall_s if self.wall_s > 0 else None,
+            "wall_time_s": self.run_wall_s,
+            "realtime_factor": sim_time / self.run_wall_s if self.run_wall_s > 0 else None,
+            "compute_time_s": self.wall_s,
+            "compute_realtime_factor": sim_time / self.wall_s if self.wall_s > 0 else None,
             "realtime": self.realtime,
             "fell": self.fell,
             "fall_tick": self.fall_tick,

@@ -58,7 +58,8 @@ def _summary(it: Any, wall: float) -> dict[str, Any]:
 
     from ..errors import SotError
 
-    data: dict[str, Any] = {"robot": it.pool.settings.get("robot"), "ticks": it.pool.time, "wall_time_s": wall}
+    data: dict[str, Any] = {"robot": it.pool.settings.get("robot"), "ticks": it.pool.time,
+                            "session_wall_time_s": wall}
     for e in it.pool.entities.values():
         fn = getattr(e, "summary", None)
         if callable(fn):
@@ -150,12 +151,29 @@ def run_session(args: argparse.Namespace) -> int:
             except OSError as e:
                 err.print(f"error: cannot write the summary '{args.summary}': {e.strerror}", style="bold red")
                 status = status or 1
+        if args.record:
+            problem = _record_problem(it, args.record)
+            if problem is not None:
+                err.print(f"error: --record {args.record}: {problem}", style="bold red", markup=False)
+                status = status or 1
         for e in list(it.pool.entities.values()):
             try:
                 e.on_destroy()
             except Exception as exc:  # closing must not hide the run's own result
                 err.print(f"warning: closing {e.name}: {exc}", style="yellow")
     return status
+
+
+def _record_problem(it: Any, path: str) -> str | None:
+    """Why `--record PATH` left no video (a failed start or render, no simulated robot), or None."""
+    for e in it.pool.entities.values():
+        problem = getattr(e, "record_problem", None)
+        if problem:
+            return problem
+    p = Path(path)
+    if not p.is_file() or p.stat().st_size == 0:
+        return "no video was written (only a simulated robot, `new Device NAME`, is recorded)"
+    return None
 
 
 def _jsonable(x: Any) -> Any:

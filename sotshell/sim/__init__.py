@@ -1,17 +1,17 @@
 """MuJoCo simulation of the robots.
 
-Importing this package sets MUJOCO_GL=osmesa when it is unset and no display exists (it must be set before
-mujoco is imported); the modules themselves load lazily.
+Importing this package chooses MuJoCo's offscreen GL backend when MUJOCO_GL is unset and no display exists
+(EGL, then OSMesa: `gl.py`; it must be set before mujoco is imported); the modules themselves load lazily.
 """
 
 from __future__ import annotations
 
 import importlib
-import os
 from typing import Any
 
-if "MUJOCO_GL" not in os.environ and not os.environ.get("DISPLAY") and not os.environ.get("WAYLAND_DISPLAY"):
-    os.environ["MUJOCO_GL"] = "osmesa"
+from .gl import choose_backend
+
+choose_backend()
 
 _EXPORTS = {
     "Simulation": "sotshell.sim.simulation",

@@ -24,6 +24,8 @@ from typing import Any
 import mujoco
 import numpy as np
 
+from .gl import gl_problem, other_hint
+
 __all__ = ["Recorder", "RecordError", "writer_problem"]
 
 #: Frames per second of each format by default (GIF frame delays are multiples of 10 ms: 20 fps is exact).
@@ -119,7 +121,7 @@ class Recorder:
 
     def __init__(self, sim: Any, path: str | Path, fps: float | None = None,
                  width: int | None = None, height: int | None = None) -> None:
-        problem = writer_problem(path)
+        problem = writer_problem(path) or gl_problem()
         if problem is not None:
             raise RecordError(problem)
         self.path = Path(path)
@@ -201,8 +203,9 @@ class Recorder:
             kind = _Mp4 if ext == ".mp4" else _Gif
             writer: _Mp4 | _Gif = kind(self.path, size, self.fps)
         except Exception as e:  # noqa: BLE001 - reported to the caller, in words
-            self.error = f"cannot start rendering ({type(e).__name__}: {e}); headless machines need " \
-                         "MUJOCO_GL=osmesa (Debian's libosmesa6) or MUJOCO_GL=egl"
+            backend = os.environ.get("MUJOCO_GL", "glfw")
+            self.error = f"cannot start rendering with MUJOCO_GL={backend} ({type(e).__name__}: {e}); " \
+                         f"{other_hint(backend)}"
             self._ready.set()
             return
         self._ready.set()

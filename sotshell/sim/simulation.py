@@ -18,6 +18,7 @@ import mujoco  # sotshell/sim/__init__.py has set the MUJOCO_GL default before t
 import numpy as np
 
 from sotshell.robot.model import RobotModel
+from sotshell.sim.gl import gl_problem, other_hint
 from sotshell.sim.mujoco_model import MujocoRobot, build_mujoco_model
 
 __all__ = ["Simulation", "write_png"]
@@ -253,14 +254,15 @@ class Simulation:
         renderer = self._renderers.get(key)
         if renderer is None:
             gc.collect()  # run pending finalizers of old GL contexts now, not inside MuJoCo's context setup
+            problem = gl_problem()
+            if problem is not None:
+                raise RuntimeError(f"cannot render offscreen: {problem}")
             try:
                 renderer = mujoco.Renderer(self.model, height, width)
             except Exception as exc:  # the GL backend (osmesa, egl, glfw) failed to load or start
                 backend = os.environ.get("MUJOCO_GL", "glfw")
-                raise RuntimeError(
-                    f"cannot render offscreen with MUJOCO_GL={backend}: {exc}. Install Debian's libosmesa6 "
-                    "(apt-get install libosmesa6) and set MUJOCO_GL=osmesa, or MUJOCO_GL=egl on a GPU machine"
-                ) from exc
+                raise RuntimeError(f"cannot render offscreen with MUJOCO_GL={backend}: {exc}; "
+                                   f"{other_hint(backend)}") from exc
             self._renderers[key] = renderer
         cam = mujoco.MjvCamera()
         cam.type = mujoco.mjtCamera.mjCAMERA_FREE

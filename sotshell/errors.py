@@ -68,3 +68,11 @@ def did_you_mean(name: str, candidates) -> str:
         lowered = {c.lower(): c for c in cands}
         close = [lowered[name.lower()]] if name.lower() in lowered else []
     return f" (did you mean '{close[0]}'?)" if close else ""
+
+
+class ExitRequest(Exception):
+    """`exit` / `quit`: the session ends (not an error; it passes through the interpreter's error handling)."""
+
+    def __init__(self, status: int = 0) -> None:
+        super().__init__(status)
+        self.status = status

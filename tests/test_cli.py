@@ -59,7 +59,7 @@ def test_lines_and_files_in_order(tmp_path):
 
 def test_prompt_from_a_pipe_goes_on_after_errors():
     r = sotshell("-i", stdin="new VectorConstant v\nnope\nv.set [1](3)\nv.out\n")
-    assert r.returncode == 0
+    assert r.returncode == 1  # the lines after the error ran; the status says one failed
     assert "unknown command 'nope'" in r.stderr and r.stdout.strip().endswith("[1](3)")
 
 

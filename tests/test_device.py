@@ -306,15 +306,21 @@ def test_error_inside_a_tick_is_located_and_leaves_time_and_state(shell):
         sh("OpenHRP.play 5")
     assert sh.pool.time == 0
     np.testing.assert_array_equal(sh.dev.state.value, s0)
-    # the same error in the background loop: it stops with a message, the prompt goes on
+    # the same error in the background loop: it holds (the robot stays in its servos) with one warning
+    # naming it, goes on ticking, and recovers when the control is right
     sh("OpenHRP.start")
     deadline = time.perf_counter() + 2.0
-    while sh.dev.running and time.perf_counter() < deadline:
+    while sh.pool.time < 5 and time.perf_counter() < deadline:
         time.sleep(0.01)
-    assert not sh.dev.running and "control has size 3" in (sh.dev.last_error or "")
-    assert "OpenHRP stopped" in sh.text() and "Traceback" not in sh.text()
-    sh("u.resize 38\nOpenHRP.play 2")
-    assert sh.pool.time == 2
+    assert sh.dev.running and "control has size 3" in (sh.dev.hold_reason or "")
+    assert sh.text().count("holding the last finite command") == 1 and "Traceback" not in sh.text()
+    sh("u.resize 38")
+    t = sh.pool.time
+    while sh.pool.time < t + 3 and time.perf_counter() < deadline + 2:
+        time.sleep(0.01)
+    assert sh.dev.hold_reason is None and "computes again" in sh.text()
+    sh("OpenHRP.stop")
+    assert not sh.dev.fell
 
 
 def test_set_places_the_robot_at_rest_on_the_floor(shell):

@@ -327,7 +327,7 @@ def test_plot_without_matplotlib_says_how_to_install(tmp_path, monkeypatch, caps
     (tmp_path / "comref.dat").write_text("1 0 0 0.87\n2 0.001 0 0.87\n")
     monkeypatch.setitem(sys.modules, "matplotlib", None)
     assert main([str(tmp_path)]) == 1
-    assert "pip install 'sotshell[plot]'" in capsys.readouterr().err
+    assert "pip install -e '.[plot]'" in capsys.readouterr().err
 
 
 def test_plot_of_a_directory_without_a_walk(tmp_path, capsys):

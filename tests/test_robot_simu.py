@@ -63,7 +63,7 @@ def test_play_counts_ticks_and_timestep(it, robot):
     assert it.pool.time == 10
     st = it.value("OpenHRP.state")
     np.testing.assert_allclose(st[6:], robot.reference_state[6:] + 10 * 0.01 * 0.1)  # joints: plain sums
-    with pytest.raises(SotError, match="positive period"):
+    with pytest.raises(SotError, match="expected a period between"):
         it.execute("OpenHRP.timestep -1")
 
 
@@ -163,17 +163,30 @@ def test_start_stop_in_the_background(it):
     assert it.value("OpenHRP.state")[6] == pytest.approx(n * 0.005 * 0.2)
 
 
-def test_background_loop_stops_on_an_error(it):
-    warnings = []
+def test_background_loop_holds_a_fault_and_recovers_by_itself(it):
+    """A loop started on a control of the wrong size does not die: it holds (the state stays), says which
+    signal is wrong, keeps ticking, and follows the control as soon as it is right again."""
+    warnings, printed = [], []
     it.pool.warn = warnings.append
+    it.sink = printed.append
     it.execute("u.resize 3\nOpenHRP.start")
-    deadline = time.time() + 2
     sim = it.pool.entities["OpenHRP"]
-    while sim.running and time.time() < deadline:
-        time.sleep(0.01)
-    assert not sim.running and it.pool.time == 0
-    assert "control has size 3" in sim.last_error and warnings and "stopped" in warnings[0]
-    it.execute("OpenHRP.stop")
+    s0 = it.value("OpenHRP.state")
+    try:
+        deadline = time.time() + 2
+        while it.pool.time < 5 and time.time() < deadline:
+            time.sleep(0.01)
+        assert sim.running and it.pool.time >= 5 and sim.held_ticks >= 5
+        assert "control has size 3" in warnings[0] and "holding" in warnings[0] and len(warnings) == 1
+        np.testing.assert_array_equal(it.value("OpenHRP.state"), s0)
+        it.execute("u.resize 38\nu.[] 6 0.2")
+        t_fix = it.pool.time
+        while it.pool.time < t_fix + 5 and time.time() < deadline + 2:
+            time.sleep(0.01)
+        assert sim.hold_reason is None and any("computes again" in p for p in printed)
+        assert it.value("OpenHRP.state")[6] > s0[6]
+    finally:
+        it.execute("OpenHRP.stop")
 
 
 def test_destroy_stops_the_loop(it):

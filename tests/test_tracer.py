@@ -184,7 +184,7 @@ def test_plot_without_matplotlib_says_how_to_install_it(it, tmp_path, monkeypatc
     graph(it, tmp_path)
     with pytest.raises(SotError) as e:
         it.execute("tr.record\ntr.plot out.png", "p.sot")
-    assert e.value.line == 2 and "pip install 'sotshell[plot]'" in e.value.message
+    assert e.value.line == 2 and "pip install -e '.[plot]'" in e.value.message
 
 
 def test_plot_writes_a_png(it, tmp_path):

@@ -13,3 +13,29 @@ def check_size(v: np.ndarray, n: int, who: str, empty_ok: bool = False) -> np.nd
     if v.shape != (n,) and not (empty_ok and v.size == 0):
         raise ArgError(f"{who} must be a vector of size {n}, got one of size {v.size}")
     return v
+
+
+def in_range(lo: float, hi: float, what: str):
+    """A validator of a double input: finite, within [lo, hi] (a gain, a damping), else an ArgError."""
+    def check(x: float) -> float:
+        if not (lo <= x <= hi):
+            raise ArgError(f"expected {what} between {lo:g} and {hi:g}, got {x:g}")
+        return x
+
+    return check
+
+
+def finite(what: str):
+    """A validator of a vector or matrix input: no nan or inf."""
+    def check(v: np.ndarray) -> np.ndarray:
+        if not np.isfinite(v).all():
+            raise ArgError(f"{what} must be finite, got nan or inf")
+        return v
+
+    return check
+
+
+#: A task's gain λ (1/s): beyond this, one 5 ms tick would overshoot the error by orders of magnitude.
+MAX_GAIN = 1e4
+#: The damping of a pseudo-inverse: beyond this, a task hardly moves at all.
+MAX_DAMPING = 1e3

@@ -23,7 +23,6 @@ loop with a located message and leaves the time and the state as they were.
 from __future__ import annotations
 
 import contextlib
-import math
 import os
 import sys
 import threading
@@ -36,8 +35,8 @@ import pinocchio as pin
 
 from ..errors import ArgError
 from ..graph import Arg, command, types
-from ..graph.commands import Double, Int, PathArg, Vector, Word
-from .robot_simu import RobotBase
+from ..graph.commands import Double, Int, PathArg, Size, Vector, Word
+from .robot_simu import MAX_PERIOD, MIN_PERIOD, RobotBase, check_finite_state
 
 if TYPE_CHECKING:
     from ..graph.pool import Pool
@@ -227,6 +226,7 @@ class Device(RobotBase):
             np.clip(vj, -self._vlim, self._vlim, out=u[6:])
         # integrate on the configuration kept alongside the state (no roll-pitch-yaw round trip)
         q = pin.integrate(self.robot.model, self._q, u * self.dt)
+        check_finite_state(q, self.name)  # (nothing has changed yet)
         joints = q[7:]
         out = (joints < self._lower - _LIMIT_TOL) | (joints > self._upper + _LIMIT_TOL)
         if out.any():  # counted when clearly beyond; a joint resting on its limit is clipped silently
@@ -259,11 +259,11 @@ class Device(RobotBase):
                                   f"{self.robot.description.fall_height:g} m of {self.robot.name}")
         self.state.publish(state, t)
 
-    def tick(self) -> int:
+    def tick(self, hold: bool = False) -> int:
         """One tick, timed; then the video frame and the viewer; FallError once, when the robot falls."""
         t0 = _time.perf_counter()
         try:
-            t = super().tick()
+            t = super().tick(hold)
             t1 = _time.perf_counter()
             if self.recorder is not None:
                 self.recorder.capture(self.ticks * self.dt)
@@ -382,7 +382,7 @@ class Device(RobotBase):
         self._down = self.sim.has_fallen()
         self._measurements_changed()
 
-    @command("resize", Arg("n", Int(1)), help="For old scripts: the simulated robot's state has size nv.")
+    @command("resize", Arg("n", Size(1)), help="For old scripts: the simulated robot's state has size nv.")
     def resize(self, n: int) -> None:
         if n != self._nv:
             raise ArgError(f"{self.name}.resize: the simulated {self.robot.name} has a state of size "
@@ -394,7 +394,10 @@ class Device(RobotBase):
         step = float(self.sim.model.opt.timestep)
         if dt is None:
             return f"{self.dt:g}"
-        k = round(dt / step) if math.isfinite(dt) and dt > 0 else 0
+        if not (MIN_PERIOD <= dt <= MAX_PERIOD):
+            raise ArgError(f"{self.name}.timestep: expected a period between {MIN_PERIOD:g} and {MAX_PERIOD:g} s "
+                           f"(a multiple of the physics step {step:g} s), got {dt:g}")
+        k = round(dt / step)
         if k < 1 or abs(k * step - dt) > 1e-9:
             raise ArgError(f"{self.name}.timestep: the period must be a positive multiple of the physics "
                            f"step {step:g} s, got {dt:g}")

@@ -26,7 +26,7 @@ import numpy as np
 
 from ..errors import ArgError, SotError
 from ..graph import Arg, Entity, command, types
-from ..graph.commands import Bool, Choice, Double, Int, Text, Vector
+from ..graph.commands import Bool, Choice, Double, Int, Size, Text, Vector
 from ..graph.signal import Signal
 
 if TYPE_CHECKING:
@@ -35,6 +35,8 @@ if TYPE_CHECKING:
     from ..robot.model import RobotModel
 
 DEFAULT_DT = 0.005
+#: The control periods a robot accepts (s): a tick of 1 µs to 1 s.
+MIN_PERIOD, MAX_PERIOD = 1e-6, 1.0
 
 
 def control_period(pool: Pool) -> float:
@@ -42,6 +44,26 @@ def control_period(pool: Pool) -> float:
     the stabilizer) read it rather than assume 5 ms."""
     return float(pool.settings.get("period", DEFAULT_DT))
 _PERIODIC = ("addSignal", "addCmd", "rmSignal", "rmCmd", "clear", "print")
+
+
+def check_finite_state(state: np.ndarray, who: str) -> None:
+    """Refuse a state with nan or inf (no non-finite value ever reaches a robot's state)."""
+    # (the dot is finite for every finite state below 1e154: one dot, the elementwise test only to decide)
+    if not math.isfinite(state.dot(state)) and not np.isfinite(state).all():
+        raise ArgError(f"{who}: the new state would contain nan or inf (the control is too large)")
+
+
+def fault_text(e: BaseException) -> str:
+    """A fault of the graph in words, with the signal whose computation raised it where the graph knows it."""
+    where = getattr(e, "sot_signal", None)
+    text = str(e) if isinstance(e, (ArgError, SotError)) else f"{type(e).__name__}: {e}"
+    if isinstance(e, SotError):
+        text = e.message
+    if isinstance(e, RecursionError):
+        text = "the signals form a dependency loop"
+    if where and where not in text:
+        return f"{where} failed: {text}"
+    return text
 
 
 class PeriodicCall:
@@ -143,6 +165,9 @@ class RobotBase(Entity):
         self._stop = threading.Event()
         self.last_error: str | None = None
         self.ticks = 0
+        self.hold_reason: str | None = None  # the fault the background loop holds the robot for, if any
+        self.held_ticks = 0
+        self._zero: np.ndarray | None = None
 
     # -- to be overridden ----------------------------------------------------------------------------------
     def _load_robot(self) -> RobotModel:
@@ -179,8 +204,11 @@ class RobotBase(Entity):
         return self._q if state is self._q_of else None
 
     def advance(self, t: int, control: np.ndarray) -> None:
-        """One period: integrate the control and publish the new state at time t."""
-        self.state.publish(self.integrate(self.state.value, control, self.dt), t)
+        """One period: integrate the control and publish the new state at time t (refused, state unchanged,
+        when the new state would not be finite)."""
+        new = self.integrate(self.state.value, control, self.dt)
+        check_finite_state(new, self.name)
+        self.state.publish(new, t)
 
     # -- one tick ------------------------------------------------------------------------------------------
     def _read_control(self, t: int) -> np.ndarray:
@@ -196,16 +224,23 @@ class RobotBase(Entity):
             raise ArgError(f"{self.name}.control contains nan or inf")
         return u
 
-    def tick(self) -> int:
-        """Advance one control period; returns the new time. Raises ArgError (time and state unchanged)."""
+    def tick(self, hold: bool = False) -> int:
+        """Advance one control period; returns the new time. Raises ArgError (time and state unchanged).
+
+        With `hold` (the background loop), a control that cannot be computed, or that would make the state
+        non-finite, is not an error: the robot holds the last finite command (zero velocity: it stays where
+        it is), a warning names the entity and signal that failed, and the loop goes on; the first tick whose
+        control computes again ends the hold, with a note."""
         pool = self.pool
         old = pool.time
         t = old + 1
         pool.time = t
         try:
             self.before.run(t)
-            u = self._read_control(t)
-            self.advance(t, u)
+            if not hold:
+                self.advance(t, self._read_control(t))
+            else:
+                self._advance_or_hold(t)
         except (ArgError, ValueError, ArithmeticError, np.linalg.LinAlgError) as e:
             pool.time = old
             raise ArgError(f"{self.name}: tick {t}: {e}") from None
@@ -220,6 +255,54 @@ class RobotBase(Entity):
         except (ArgError, ValueError, ArithmeticError, np.linalg.LinAlgError, OSError) as e:
             raise ArgError(f"{self.name}: tick {t} (after the state was updated): {e}") from None
         return t
+
+    def _advance_or_hold(self, t: int) -> None:
+        """One tick of the background loop: the control if it computes and keeps the state finite, else
+        zero (held), with one warning per fault and a note when it is over."""
+        try:
+            u = self._read_control(t)
+            self.advance(t, u)
+        except Exception as e:  # noqa: BLE001 - any fault of the graph is held, a bug of an entity included
+            self.held_ticks += 1
+            if self.hold_reason is None:
+                self.hold_reason = fault_text(e)
+                self.pool.warn(f"{self.name}: tick {t}: {self.hold_reason}; holding the last finite command "
+                               f"(the robot stays where it is) until the control computes again")
+            self.advance(t, self._held_control())
+            return
+        if self.hold_reason is not None:
+            self.hold_reason = None
+            self.pool.emit(f"{self.name}: tick {t}: the control computes again ({self.held_ticks} tick(s) "
+                           f"held so far); the robot follows it")
+
+    def _held_control(self) -> np.ndarray:
+        """What a held tick applies: zero velocity (the last finite command: the joints stay)."""
+        n = self.state.value.shape[0]
+        z = self._zero
+        if z is None or z.shape[0] != n:
+            z = self._zero = np.zeros(n)
+        return z
+
+    def control_problem(self) -> str | None:
+        """Why the next tick's control would fail, or None: the control pulled now, as the next tick will pull
+        it (from the state published last), checked for its size and that it keeps the state finite. The
+        shell asks this after a command while the loop runs, and refuses the command when it breaks it."""
+        if not self.control.is_set:
+            return f"{self.name}.control would be unplugged"
+        try:
+            u = self.control.refresh(self.pool.time)
+            n = self.state.value.shape[0]
+            if not isinstance(u, np.ndarray) or u.shape != (n,):
+                size = u.size if isinstance(u, np.ndarray) else type(u).__name__
+                return f"{self.control.source.fullname if self.control.source else self.control.fullname} " \
+                       f"would have size {size} but {self.name}'s state has size {n}"
+            if not np.isfinite(u).all():
+                return f"{self.name}.control would contain nan or inf"
+            if not np.isfinite(self.state.value + u * self.dt).all():
+                return f"{self.name}.control would make the state non-finite"
+        except Exception as e:  # noqa: BLE001 - whatever the pull raises is the answer
+            return fault_text(e)
+        return None
 
     # -- commands ------------------------------------------------------------------------------------------
     def _not_running(self, what: str) -> None:
@@ -262,8 +345,9 @@ class RobotBase(Entity):
     def timestep(self, dt: float | None = None) -> str | None:
         if dt is None:
             return f"{self.dt:g}"
-        if not (dt > 0 and math.isfinite(dt)):
-            raise ArgError(f"{self.name}.timestep: expected a positive period in seconds, got {dt}")
+        if not (MIN_PERIOD <= dt <= MAX_PERIOD):
+            raise ArgError(f"{self.name}.timestep: expected a period between {MIN_PERIOD:g} and {MAX_PERIOD:g} s, "
+                           f"got {dt:g}")
         self.dt = dt
         return None
 
@@ -271,7 +355,7 @@ class RobotBase(Entity):
     def set_realtime(self, on: bool) -> None:
         self.realtime = on
 
-    @command("resize", Arg("n", Int(1)),
+    @command("resize", Arg("n", Size(1)),
              help="The state size (the robot's nv: its reference posture; another size: zeros, plain Euler).")
     def resize(self, n: int) -> None:
         self._not_running("resize")
@@ -338,7 +422,7 @@ class RobotBase(Entity):
             try:
                 if self._stop.is_set():
                     break
-                t = self.tick()
+                t = self.tick(hold=True)
                 nxt = self._paced(t, nxt, period)
             except ArgError as e:
                 self._loop_failed(str(e))

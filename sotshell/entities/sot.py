@@ -28,9 +28,10 @@ import numpy as np
 
 from ..errors import ArgError
 from ..graph import Arg, Entity, command, types
-from ..graph.commands import EntityArg, Int
+from ..graph.commands import EntityArg, Size
 from ..graph.signal import Output
 from ..solver import HierarchySolver, LevelError
+from .checks import MAX_DAMPING, finite, in_range
 from .features.base import EMPTY, zeros
 
 if TYPE_CHECKING:
@@ -51,8 +52,10 @@ class SOT(Entity):
         self.constraints: list[Task] = []
         self.nb_joints: int | None = None
         self.damping = self.add_input("damping", types.DOUBLE, default=1e-6,
-                                      doc="damping λ of the pseudo-inverses: σ/(σ²+λ²) (default 1e-6)")
-        self.q0 = self.add_input("q0", types.VECTOR, default=EMPTY, doc="initial velocity q̇_0 (default 0)")
+                                      doc="damping λ of the pseudo-inverses: σ/(σ²+λ²) (default 1e-6)",
+                                      validator=in_range(0.0, MAX_DAMPING, "a damping"))
+        self.q0 = self.add_input("q0", types.VECTOR, default=EMPTY, doc="initial velocity q̇_0 (default 0)",
+                                 validator=finite(f"{name}.q0"))
         self.state = self.add_input("state", types.VECTOR, default=EMPTY,
                                     doc="the robot state: gives the size nv when the stack is empty")
         self.control = self.add_output("control", types.VECTOR, self._compute_control, (),
@@ -328,7 +331,7 @@ class SOT(Entity):
         self.constraints.clear()
         self._rebuild()
 
-    @command("nbJoints", Arg("n", Int(1)), help="The size of q̇ (else from state, a jacobian, or the robot).")
+    @command("nbJoints", Arg("n", Size(1)), help="The size of q̇ (else from state, a jacobian, or the robot).")
     def set_nb_joints(self, n: int) -> None:
         self.nb_joints = n
         self.control.invalidate()

@@ -21,6 +21,7 @@ from ..graph import Arg, Entity, command, types
 from ..graph.commands import EntityArg, Text
 from ..graph.signal import Output
 from ..language.literals import Flags, parse_flags
+from .checks import MAX_DAMPING, MAX_GAIN, in_range
 from .features.base import Feature, RowSelection, zeros
 
 if TYPE_CHECKING:
@@ -47,13 +48,15 @@ class Task(Entity):
     def __init__(self, name: str, pool: Pool) -> None:
         super().__init__(name, pool)
         self.features: list[Feature] = []
-        self.controlGain = self.add_input("controlGain", types.DOUBLE, default=1.0, doc="λ (default 1)")
+        self.controlGain = self.add_input("controlGain", types.DOUBLE, default=1.0, doc="λ (default 1)",
+                                          validator=in_range(0.0, MAX_GAIN, "a gain"))
         self._every_row = Flags.all()  # the default selection (compared by identity: no index work per tick)
         self.controlSelec = self.add_input("controlSelec", types.FLAGS, default=self._every_row,
                                            doc="rows of the stacked error that are used (default all)")
         self.controlSelec.on_change = self._structure_changed
         self.damping = self.add_input("damping", types.DOUBLE, default=0.0,
-                                      doc="damping of this task's pseudo-inverse (0: the SOT's)")
+                                      doc="damping of this task's pseudo-inverse (0: the SOT's)",
+                                      validator=in_range(0.0, MAX_DAMPING, "a damping"))
         self.error = self.add_output("error", types.VECTOR, self._compute_error, (),
                                      doc="stacked errors (eq. 10)")
         self.jacobian = self.add_output("jacobian", types.MATRIX, self._compute_jacobian, (),

@@ -189,7 +189,7 @@ class Tracer(Entity):
             from matplotlib.figure import Figure
         except ImportError:
             raise ArgError("plotting needs matplotlib, which is not installed: "
-                           "pip install 'sotshell[plot]'") from None
+                           "pip install -e '.[plot]' in a clone (or pip install matplotlib)") from None
         recorded = [tr for tr in self.traces if tr.path is not None]
         if not recorded:
             raise ArgError(f"{self.name} has recorded nothing: open, add signals and start (or record) first")

@@ -72,17 +72,34 @@ class Double(ArgType):
         return lit.parse_double(tok.text)
 
 
+#: The largest size (of a vector, a matrix side, a robot's state) a command accepts: far above any robot's,
+#: far below what would exhaust memory.
+MAX_SIZE = 100_000
+
+
 class Int(ArgType):
     name = "int"
 
-    def __init__(self, minimum: int | None = None) -> None:
+    def __init__(self, minimum: int | None = None, maximum: int | None = None) -> None:
         self.minimum = minimum
+        self.maximum = maximum
 
     def parse(self, tok, pool):
         v = lit.parse_int(tok.text)
         if self.minimum is not None and v < self.minimum:
             raise ArgError(f"expected an integer >= {self.minimum}, got {v}")
+        if self.maximum is not None and v > self.maximum:
+            raise ArgError(f"expected an integer <= {self.maximum:,}, got {v if v < 10**30 else 'a larger one'}")
         return v
+
+
+class Size(Int):
+    """A size or an index: 0 (or `minimum`) to MAX_SIZE."""
+
+    name = "size"
+
+    def __init__(self, minimum: int = 0) -> None:
+        super().__init__(minimum, MAX_SIZE)
 
 
 class Bool(ArgType):
@@ -155,15 +172,16 @@ class EntityArg(ArgType):
 class SignalArg(ArgType):
     """`entity.signal`; direction 'in' or 'out' restricts it."""
 
-    def __init__(self, direction: str | None = None) -> None:
+    def __init__(self, direction: str | None = None, offer: str | None = None) -> None:
         self.direction = direction
+        self.offer = offer or direction  # what Tab offers (a plug's source: outputs, though an input may be one)
         self.name = {"in": "entity.input", "out": "entity.output"}.get(direction or "", "entity.signal")
 
     def parse(self, tok, pool):
         return pool.signal(tok.text, self.direction)
 
     def complete(self, prefix, pool):
-        return pool.complete_signal(prefix, self.direction)
+        return pool.complete_signal(prefix, self.offer)
 
 
 class ClassArg(ArgType):
@@ -225,6 +243,11 @@ class CommandSpec:
         if self.raw:
             return [list(tokens)]
         values: list[Any] = []
+        n_req = sum(1 for x in self.args if x.required)
+        if len(tokens) < n_req:  # said first: a missing argument, not what is wrong with the ones given
+            missing = [x for x in self.args if x.required][len(tokens)]
+            raise SotError(f"{prefix}{self.name} takes {n_req} argument{'s' if n_req != 1 else ''}, got "
+                           f"{len(tokens)}: missing {missing.name.upper()}; usage: {self.usage(prefix)}", loc)
         i = 0
         for a in self.args:
             if a.rest:

@@ -109,10 +109,17 @@ class Entity:
         return []
 
     def display(self) -> str:
-        """What `e.print` shows."""
+        """What `e.print` shows: each signal, where an input comes from and which inputs read it."""
+        readers: dict[int, list[str]] = {}
+        for e in self.pool.entities.values():
+            for s in e.signals.values():
+                if isinstance(s, Input) and s.source is not None and s.source.entity is self:
+                    readers.setdefault(id(s.source), []).append(s.fullname)
         lines = [f"{self.name} ({self.class_name})"]
         for s in self.signals.values():
-            lines.append(f"  {s.kind():3} {s.name} ({s.stype.name}){self._signal_state(s)}")
+            read = readers.get(id(s))
+            lines.append(f"  {s.kind():3} {s.name} ({s.stype.name}){self._signal_state(s)}"
+                         + (f" -> {', '.join(read)}" if read else ""))
         return "\n".join(lines)
 
     @staticmethod

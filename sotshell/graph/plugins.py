@@ -56,18 +56,26 @@ class PluginRegistry:
         if name in self.loaded:
             return f"plugin '{name}' is already loaded"
         module = self._import(name, directory)
-        before = set(self.pool.factory.names())
+        factory = self.pool.factory
+        saved = factory.snapshot()
+        before = set(factory.names())
         register = getattr(module, "register", None)
         classes = getattr(module, "ENTITY_CLASSES", None)
-        if callable(register):
-            register(self.pool.factory)
-        elif classes:
-            for cls in classes:
-                self.pool.factory.register(cls.class_name, cls, plugin=name)
-                for alias in getattr(cls, "aliases", ()):
-                    self.pool.factory.register(alias, cls, plugin=name)
-        else:
-            raise ArgError(f"plugin '{name}' defines neither register(factory) nor ENTITY_CLASSES")
+        try:
+            if callable(register):
+                register(factory)
+            elif classes:
+                for cls in classes:
+                    factory.register(cls.class_name, cls, plugin=name)
+                    for alias in getattr(cls, "aliases", ()):
+                        factory.register(alias, cls, plugin=name)
+            else:
+                raise ArgError(f"plugin '{name}' defines neither register(factory) nor ENTITY_CLASSES")
+        except BaseException as e:  # the factory as it was: no half-registered plugin (SystemExit included)
+            factory.restore(saved)
+            if isinstance(e, ArgError):
+                raise
+            raise ArgError(f"plugin '{name}': register() failed: {type(e).__name__}: {e}") from None
         added = sorted(set(self.pool.factory.names()) - before, key=str.lower)
         for cls_name in added:
             self.pool.factory.register(cls_name, self.pool.factory.lookup(cls_name), plugin=name)
@@ -85,14 +93,17 @@ class PluginRegistry:
             module = importlib.util.module_from_spec(spec)
             try:
                 spec.loader.exec_module(module)
-            except Exception as e:  # a broken plugin is a user error, reported with its cause
+            except BaseException as e:  # a broken plugin is a user error (SystemExit, Ctrl-C at import too)
                 raise ArgError(f"plugin file '{path}' failed to load: {type(e).__name__}: {e}") from None
             return module
         from importlib.metadata import entry_points
 
         for ep in entry_points(group="sotshell.plugins"):
             if ep.name == name:
-                return ep.load()
+                try:
+                    return ep.load()
+                except BaseException as e:  # noqa: BLE001 - reported, the shell goes on
+                    raise ArgError(f"plugin '{name}' failed to load: {type(e).__name__}: {e}") from None
         if directory:
             sys.path.insert(0, directory)
         try:
@@ -100,7 +111,7 @@ class PluginRegistry:
         except ModuleNotFoundError:
             raise ArgError(f"plugin '{name}' not found: not a known library name, a .py file, an importable module "
                            f"or an entry point of 'sotshell.plugins'") from None
-        except Exception as e:
+        except BaseException as e:  # SystemExit or KeyboardInterrupt raised at import: not the shell's exit
             raise ArgError(f"plugin '{name}' failed to load: {type(e).__name__}: {e}") from None
         finally:
             if directory:

@@ -41,6 +41,13 @@ class Factory:
         self._names[key] = name
         self._plugin_of[key] = plugin
 
+    def snapshot(self) -> tuple[dict, dict, dict]:
+        """The registrations, to put back when a plugin fails half-way."""
+        return dict(self._classes), dict(self._names), dict(self._plugin_of)
+
+    def restore(self, saved: tuple[dict, dict, dict]) -> None:
+        self._classes, self._names, self._plugin_of = (dict(d) for d in saved)
+
     def unregister(self, name: str) -> None:
         key = class_key(name)
         for d in (self._classes, self._names, self._plugin_of):
@@ -179,7 +186,7 @@ class Pool:
         if e is None:
             return []
         return [f"{name}.{s}" for s, sig in e.signals.items()
-                if s.startswith(rest) and (direction != "in" or sig.is_input)]
+                if s.startswith(rest) and (direction is None or sig.is_input == (direction == "in"))]
 
     def of_kind(self, kind: str) -> list[Entity]:
         return [e for e in self.entities.values() if e.is_a(kind)]

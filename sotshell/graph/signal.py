@@ -131,8 +131,9 @@ class Output(Signal):
                     o.version = o._seen = next(_versions)
                 elif o.value is None and o._fn is None:
                     raise SignalError(f"output signal '{o.fullname}' has no value yet")
-            except BaseException:
+            except BaseException as e:
                 o.time = old
+                _blame(e, o)
                 raise
         return self.value
 
@@ -180,8 +181,9 @@ class Output(Signal):
                     return self.value
                 self.value = self._fn(t)
                 self.version = self._seen = next(_versions)
-        except BaseException:
+        except BaseException as e:
             self.time = old
+            _blame(e, self)
             raise
         return self.value
 
@@ -299,6 +301,16 @@ class Input(Signal):
 
     def dependencies(self) -> Sequence[Signal]:
         return (self.source,) if self.source is not None else ()
+
+
+def _blame(e: BaseException, o: Output) -> None:
+    """Name on the exception the output whose computation raised it (the innermost one: set once), so that
+    a robot holding its command can say which signal failed."""
+    if getattr(e, "sot_signal", None) is None:
+        try:
+            e.sot_signal = o.fullname  # type: ignore[attr-defined]
+        except (AttributeError, TypeError):  # an exception type without a __dict__
+            pass
 
 
 def _plan_entry(o: Output) -> tuple[Output, tuple[Signal, ...], tuple[Signal, ...]]:

@@ -118,10 +118,9 @@ class Flags:
         return len(self.indices(n))
 
     def __str__(self) -> str:
-        w = self.width
-        while w > 0 and bool(self.bits >> (w - 1) & 1) == self.ext:
-            w -= 1  # leading digits equal to the extension say nothing
-        digits = "".join("1" if self.bits >> i & 1 else "0" for i in reversed(range(w)))
+        # (one conversion to a string: a per-bit shift is quadratic in the width of `#0:999999`)
+        digits = format(self.bits, "b").zfill(self.width) if self.width else ""
+        digits = digits.lstrip("1" if self.ext else "0")  # leading digits equal to the extension say nothing
         if self.ext:
             return "...1" + digits
         return digits or "0"
@@ -129,6 +128,8 @@ class Flags:
     __repr__ = __str__
 
 
+#: The most bits a flags literal may name (rows of a task: far more than any has).
+MAX_FLAG_BITS = 1_000_000
 _FLAG_RANGE = re.compile(r"^#(!?)(\d+):(\d*)$")
 
 
@@ -137,11 +138,13 @@ def parse_flags(text: str) -> Flags:
     t = text.strip()
     m = _FLAG_RANGE.match(t)
     if m:
-        neg, a, b = m.group(1) == "!", int(m.group(2)), m.group(3)
+        neg, a, b = m.group(1) == "!", parse_int(m.group(2)), m.group(3)
+        if max(a, parse_int(b) if b else 0) >= MAX_FLAG_BITS:
+            raise ArgError(f"flags range '{text}': bits are numbered 0 to {MAX_FLAG_BITS - 1:,}")
         if b == "":
             f = Flags(0, a, True)
         else:
-            hi = int(b)
+            hi = parse_int(b)
             if hi < a:
                 raise ArgError(f"flags range '{text}': the end {hi} is before the start {a}")
             f = Flags(((1 << (hi + 1)) - 1) ^ ((1 << a) - 1), hi + 1, False)

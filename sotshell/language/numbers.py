@@ -28,11 +28,24 @@ def parse_double(text: str) -> float:
         raise ArgError(f"expected a number, got '{text}'") from None
 
 
+#: The most digits an integer of a script may have: 18 fit a 64-bit integer, far beyond any size or tick.
+MAX_DIGITS = 18
+
+
 def parse_int(text: str) -> int:
+    word = text.strip()
+    digits = word.lstrip("+-").lstrip("0")
+    if len(digits) > MAX_DIGITS and digits.isdigit():
+        raise ArgError(f"integer too large: {len(digits)} digits (at most {MAX_DIGITS})")
     try:
-        return int(text.strip())
+        return int(word)
     except ValueError:
-        raise ArgError(f"expected an integer, got '{text}'") from None
+        raise ArgError(f"expected an integer, got '{_short(text)}'") from None
+
+
+def _short(text: str, n: int = 40) -> str:
+    """A word as quoted in a message: at most `n` characters of it."""
+    return text if len(text) <= n else text[:n] + "..."
 
 
 def parse_bool(text: str) -> bool:
@@ -60,7 +73,7 @@ def vector_entries(text: str) -> tuple[int, list[float]]:
     m = _VECTOR_RE.match(text.strip())
     if not m:
         raise ArgError(f"expected a vector such as [3](0,0,0.64), got '{text}'")
-    size = int(m.group(1))
+    size = parse_int(m.group(1))
     values = _numbers(m.group(2), "vector")
     if len(values) != size:
         raise ArgError(f"vector literal declares size {size} but has {len(values)} entries")
@@ -71,7 +84,7 @@ def matrix_entries(text: str) -> tuple[int, int, list[list[float]]]:
     m = _MATRIX_RE.match(text.strip())
     if not m:
         raise ArgError(f"expected a matrix such as [2,2]((1,0),(0,1)), got '{text}'")
-    rows, cols = int(m.group(1)), int(m.group(2))
+    rows, cols = parse_int(m.group(1)), parse_int(m.group(2))
     body = m.group(3)
     found = _ROW_RE.findall(body)
     if _ROW_RE.sub("", body).replace(",", "").strip():

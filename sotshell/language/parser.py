@@ -14,7 +14,7 @@ from lark import Lark, Token as LarkToken, Transformer
 from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken
 
 from ..errors import ArgError, Loc, SotError
-from .numbers import matrix_entries, vector_entries
+from .numbers import matrix_entries, parse_int, vector_entries
 
 
 def grammar_path() -> Path:
@@ -117,6 +117,8 @@ class _Line:
     loc: Loc
 
 
+#: The deepest nesting of procedure definitions (each level is a recursion of the assembler).
+MAX_PROC_DEPTH = 100
 _STRING_ESCAPES = re.compile(r"\\(.)")
 _KIND = {"WORD": "word", "STRING": "string", "VECTOR": "vector", "MATRIX": "matrix", "RANGEFLAGS": "flags",
          "PROC": "word", "ENDPROC": "word", "FOR": "word", "ARROW": "word"}
@@ -172,8 +174,12 @@ class _LineBuilder(Transformer):
         spec = str(items[1])
         m = _FOR_RE.match(spec)
         if not m:
-            raise SotError(f"expected 'for VAR=FIRST:LAST command', got 'for {spec}'", self._loc(items[1]))
-        return _Line("for", 0, ForLoop(m.group(1), int(m.group(2)), int(m.group(3)), items[2].payload, loc), loc)
+            raise SotError(f"expected 'for VAR=FIRST:LAST command', got 'for {spec[:60]}'", self._loc(items[1]))
+        try:
+            first, last = parse_int(m.group(2)), parse_int(m.group(3))
+        except ArgError as e:
+            raise SotError(f"for loop bounds: {e}", self._loc(items[1])) from None
+        return _Line("for", 0, ForLoop(m.group(1), first, last, items[2].payload, loc), loc)
 
 
 _PARSER: Lark | None = None
@@ -197,7 +203,8 @@ def _describe(e: UnexpectedInput, src: str) -> str:
         if rest.startswith("["):
             word = rest.split()[0] if rest.split() else rest
             return f"malformed vector or matrix literal '{word}' (expected [3](1,2,3) or [2,2]((1,0),(0,1)))"
-        return f"unexpected character '{rest[:1]}'"
+        ch = rest[:1]
+        return f"unexpected character '{ch}'" if ch.isprintable() else f"unexpected character U+{ord(ch):04X}"
     if isinstance(e, UnexpectedToken):
         tok = e.token
         if tok.type == "$END":
@@ -252,6 +259,11 @@ def _assemble(lines: list[_Line], text_lines: list[str], errors: list[SotError])
             ln = lines[pos]
             if ln.depth < depth:
                 return out
+            if ln.kind == "head" and depth >= MAX_PROC_DEPTH:
+                err(f"procedures nested deeper than {MAX_PROC_DEPTH} levels", ln.loc)
+                while pos < len(lines) and lines[pos].depth >= depth:  # the rest of this procedure
+                    pos += 1
+                return out
             if ln.depth > depth:
                 err("'->' body line outside a procedure (a procedure starts with 'proc NAME')" if depth == 0
                     else "'->' body line nested deeper than its procedure", ln.loc)
@@ -279,9 +291,51 @@ def _assemble(lines: list[_Line], text_lines: list[str], errors: list[SotError])
     return block(0)
 
 
+def decode_source(data: bytes, filename: str) -> str:
+    """The text of a script file: UTF-8 (a byte order mark skipped); a file in another encoding, or not text
+    at all, is a located error that says so, at the first byte that is not UTF-8 text."""
+    if data.startswith((b"\xff\xfe", b"\xfe\xff")):
+        raise SotError("the file is UTF-16 text; save it as UTF-8", Loc(filename, 1, 1))
+    nul = data.find(b"\x00")
+    try:
+        text = data.decode("utf-8-sig")
+    except UnicodeDecodeError as e:
+        pos = e.start
+        nul = -1 if nul < 0 or nul > pos else nul
+        raise SotError(f"the file is not UTF-8 text (byte 0x{data[pos]:02x}; Latin-1? save it as UTF-8)",
+                       _byte_loc(data, pos if nul < 0 else nul, filename)) from None
+    if nul >= 0:
+        raise SotError("the file is not text (it contains a NUL byte)", _byte_loc(data, nul, filename))
+    return text
+
+
+def _byte_loc(data: bytes, pos: int, filename: str) -> Loc:
+    line_start = data.rfind(b"\n", 0, pos) + 1
+    column = len(data[line_start:pos].decode("utf-8", "replace")) + 1
+    return Loc(filename, data.count(b"\n", 0, pos) + 1, column)
+
+
+def read_source(path: str | Path, filename: str | None = None) -> str:
+    """`decode_source` of a file's bytes."""
+    return decode_source(Path(path).read_bytes(), str(path) if filename is None else filename)
+
+
+def split_lines(text: str) -> list[str]:
+    """The lines of a script as the grammar reads them: ended by a newline (LF or CR LF) only. Python's
+    `splitlines` would also end a line at \v, \f, \x1c-\x1e, \x85, U+2028 and U+2029, characters that
+    the grammar refuses inside a line: splitting there would run half a line as a command."""
+    lines = text.split("\n")
+    if lines and lines[-1] == "":
+        lines.pop()
+    return [ln[:-1] if ln.endswith("\r") else ln for ln in lines]
+
+
 def parse_script(text: str, filename: str = "<input>") -> Script:
-    """Parse a whole script, collecting every syntax error (see `Script.errors`)."""
-    text_lines = text.splitlines()
+    """Parse a whole script, collecting every syntax error (see `Script.errors`). A UTF-8 byte order mark
+    at the start is not part of the first line."""
+    if text.startswith("\ufeff"):
+        text = text[1:]
+    text_lines = split_lines(text)
     script = Script(filename, text_lines)
     if not text.endswith("\n"):
         text += "\n"

@@ -8,13 +8,16 @@ import time as _time
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from ..errors import ArgError, SotError, did_you_mean
+from ..errors import ArgError, ExitRequest, SotError, did_you_mean
 from ..graph.commands import (Arg, ClassArg, CommandSpec, Double, EntityArg, Int, Literal, PathArg, SignalArg,
                               Text, Word, command)
 from ..graph.pool import Pool
 from ..graph.signal import Input, Output, Signal
 from ..graph.writegraph import write_graph
 from ..language.literals import Flags, parse_flags
+from ..language.parser import decode_source, read_source, split_lines
+from .guard import check_destroy
+from .reference import signal_lines
 
 if TYPE_CHECKING:
     from ..language.parser import Command, Token
@@ -41,12 +44,64 @@ def new(it: Interpreter, class_name: str, name: str) -> None:
     it.pool.create(class_name, name)
 
 
-@command("destroy", Arg("entity", EntityArg()), help="Delete an entity; its signals are unplugged everywhere.")
+class EntityOrAll(EntityArg):
+    """An entity, or `all` (when no entity is named so)."""
+
+    name = "entity|all"
+
+    def parse(self, tok, pool):
+        if tok.text == "all" and "all" not in pool.entities:
+            return None
+        return super().parse(tok, pool)
+
+    def complete(self, prefix, pool):
+        return super().complete(prefix, pool) + (["all"] if "all".startswith(prefix) else [])
+
+
+@command("destroy", Arg("entity", EntityOrAll()),
+         help="Delete an entity (its signals are unplugged everywhere); 'destroy all': every entity.")
 def destroy(it: Interpreter, entity) -> None:
+    if entity is None:
+        return destroy_all(it)
+    check_destroy(it.pool, entity)  # not what a running robot's control is computed from
     it.pool.destroy(entity.name)
 
 
-@command("plug", Arg("source", SignalArg()), Arg("input", SignalArg("in")),
+def destroy_all(it: Interpreter) -> None:
+    """Every entity, robots first (their loops stop), then the others, last created first."""
+    entities = list(it.pool.entities.values())
+    for e in sorted(entities, key=lambda e: e.kind != "device"):
+        if e.name in it.pool.entities:
+            it.pool.destroy(e.name)
+
+
+@command("reset", help="Start again: destroy every entity, forget procedures and imports, time back to 0.")
+def reset(it: Interpreter) -> None:
+    destroy_all(it)
+    it.procs.clear()
+    it.imported.clear()
+    it.pool.time = 0
+
+
+@command("exit", Arg("status", Int(0, 255), default=0), aliases=("quit",),
+         help="Leave sotshell (at the prompt, in a script or a -c line), with an exit status (default 0).")
+def exit_(it: Interpreter, status: int) -> None:
+    raise ExitRequest(status)
+
+
+@command("ls", help="Every entity, as name (Class): the same as Pool.list.")
+def ls(it: Interpreter) -> str:
+    return pool_list(it)
+
+
+@command("show", Arg("signal", SignalArg()), Arg("time", Int(), default=None),
+         help="Print a signal's value with the time it is of (recomputed at TIME, default now).")
+def show(it: Interpreter, sig: Signal, t: int | None) -> str:
+    value = sig.refresh(it.pool.time if t is None else t)
+    return f"{sig.fullname} at t = {sig.time}: {format_value(it.pool, sig, value)}"
+
+
+@command("plug", Arg("source", SignalArg(offer="out")), Arg("input", SignalArg("in")),
          help="Feed an input from a signal (one source per input; a new plug replaces the old one).")
 def plug(it: Interpreter, source: Signal, target: Input) -> None:
     target.plug(source)
@@ -144,7 +199,10 @@ def setflag(it: Interpreter, sig: Signal, expr: str) -> None:
 # -- scripts and plugins ---------------------------------------------------------------------------------
 
 def _find_script(it: Interpreter, name: str, extra: list[str]) -> Path:
-    p = Path(name).expanduser()
+    try:
+        p = Path(name).expanduser()
+    except RuntimeError:  # `~nosuchuser/x`: no such home directory
+        raise ArgError(f"script '{name}': no home directory for '{name.split('/')[0]}'") from None
     candidates = [p] if p.is_absolute() else [Path(d) / p for d in extra] + [Path(d) / p for d in it.import_paths]
     for c in list(candidates):
         candidates.append(c.with_name(c.name + ".sot"))
@@ -164,7 +222,7 @@ def _caller_dirs(it: Interpreter) -> list[str]:
 
 
 def _run_path(it: Interpreter, path: Path) -> None:
-    it._run_text(path.read_text(), str(path))
+    it._run_text(read_source(path), str(path))
 
 
 @command("run", Arg("file", PathArg()), help="Execute a script file.")
@@ -206,10 +264,21 @@ def unload_plugin(it: Interpreter, name: str) -> str:
     return it.plugins.unload(name)
 
 
+#: The largest list of plugins `loadPlugins` reads.
+MAX_LIST_BYTES = 1 << 20
+
+
 @command("loadPlugins", Arg("listfile", PathArg()), Arg("dir", PathArg(), default=None),
          help="Load every plugin named in a file (one per line).")
 def load_plugins(it: Interpreter, listfile: str, directory: str | None) -> str:
-    names = [ln.split("#")[0].strip() for ln in Path(listfile).read_text().splitlines()]
+    p = Path(listfile)
+    if not p.is_file():  # (a device such as /dev/full or /dev/zero would be read forever)
+        raise ArgError(f"'{listfile}' is not a file (loadPlugins reads a list of plugin names, one a line)")
+    with p.open("rb") as f:
+        data = f.read(MAX_LIST_BYTES + 1)
+    if len(data) > MAX_LIST_BYTES:
+        raise ArgError(f"'{listfile}' is larger than {MAX_LIST_BYTES // 1024} KB: not a list of plugin names")
+    names = [ln.split("#")[0].strip() for ln in split_lines(decode_source(data, listfile))]
     return "\n".join(m for m in (it.plugins.load(n, directory) for n in names if n) if m)
 
 
@@ -293,11 +362,25 @@ def writegraph(it: Interpreter, path: str) -> str:
     return write_graph(it.pool, path)
 
 
-@command("help", Arg("name", Word(), default=None), help="List the builtins, or explain a builtin, class or entity.")
+class HelpTopic(Word):
+    """What `help` explains: a builtin, a procedure, an entity or a class (Tab completes them)."""
+
+    name = "name"
+
+    def complete(self, prefix: str, pool: Pool) -> list[str]:
+        it = pool.settings.get("interpreter")
+        names = [*BUILTINS, *pool.entities, *pool.factory.names(), *(it.procs if it is not None else ())]
+        return sorted({n for n in names if n.startswith(prefix)})
+
+
+@command("help", Arg("name", HelpTopic(), default=None),
+         help="List the builtins, or explain a builtin, class or entity.")
 def help_(it: Interpreter, name: str | None) -> str:
     if name is None:
         lines = ["builtins:"]
-        for _key, spec in sorted(BUILTINS.items(), key=lambda kv: kv[0].lower()):
+        for key, spec in sorted(BUILTINS.items(), key=lambda kv: kv[0].lower()):
+            if key != spec.name:  # an alias (quit): listed with its command
+                continue
             lines.append(f"  {spec.usage() if not spec.raw else spec.name + ' COMMAND...':44} {spec.help}")
         lines += ["  proc NAME [PARAMS...] / -> body / endproc   define a procedure",
                   "  for VAR=FIRST:LAST COMMAND...              repeat a command",
@@ -320,7 +403,7 @@ def help_(it: Interpreter, name: str | None) -> str:
                 continue
             seen.add(spec.name)
             lines.append(f"  {spec.usage('.'):44} {spec.help}")
-        return "\n".join(lines)
+        return "\n".join(lines + signal_lines(it.pool.factory, name, it.pool.settings.get("robot") or "talos"))
     cands = list(BUILTINS) + list(it.pool.entities) + it.pool.factory.names()
     raise ArgError(f"no builtin, entity or class named '{name}'{did_you_mean(name, cands)}")
 
@@ -352,12 +435,14 @@ def _specs(*fns) -> dict[str, CommandSpec]:
     for f in fns:
         spec: CommandSpec = f.__sot_command__
         out[spec.name] = spec
+        for alias in spec.aliases:
+            out[alias] = spec
     return out
 
 
 BUILTINS: dict[str, CommandSpec] = _specs(
-    new, destroy, plug, unplug, set_, get, compute, freeze, copy, squeeze, signal_time, setflag, run, import_,
-    push_import_paths, pop_import_paths, load_plugin, unload_plugin, load_plugins, display_plugins, clear_plugin,
-    factory, echo, try_, chrono, sleep, prompt, dispmat, writegraph, help_)
+    new, destroy, reset, exit_, ls, show, plug, unplug, set_, get, compute, freeze, copy, squeeze, signal_time,
+    setflag, run, import_, push_import_paths, pop_import_paths, load_plugin, unload_plugin, load_plugins,
+    display_plugins, clear_plugin, factory, echo, try_, chrono, sleep, prompt, dispmat, writegraph, help_)
 POOL_COMMANDS: dict[str, CommandSpec] = _specs(pool_list, pool_list_feature, pool_list_task, pool_help, writegraph)
 POOL_COMMANDS.update({k.lower(): v for k, v in list(POOL_COMMANDS.items())})

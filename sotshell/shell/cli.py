@@ -17,7 +17,9 @@ from typing import Any
 
 def _parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="sotshell", description="The Stack of Tasks shell: build a graph of entities "
-                                "(features, tasks, the stack, the robot) and drive a simulated humanoid.")
+                                "(features, tasks, the stack, the robot) and drive a simulated humanoid.",
+                                epilog="other commands: 'sotshell plot TRACEDIR -o walk.png' plots what a Tracer "
+                                "recorded (needs matplotlib: pip install -e '.[plot]'); 'sotshell plot -h' for more.")
     p.add_argument("files", nargs="*", help="scripts to run in order (.sot)")
     p.add_argument("-c", dest="lines", action="append", default=[], metavar="LINE",
                    help="run a line (repeatable; after the files)")
@@ -34,21 +36,35 @@ def _parser() -> argparse.ArgumentParser:
 
 def check_files(files: list[str]) -> int:
     """Parse only (no entity library, no Pinocchio): print every syntax error; 1 if any."""
-    from ..language.parser import parse_script
+    from ..errors import SotError
+    from ..language.parser import parse_script, read_source
 
     status = 0
+    checked = lines = errors = 0
     for f in files:
         try:
-            text = Path(f).read_text()
+            text = read_source(f)
         except OSError as e:
             print(f"{f}: error: cannot read: {e.strerror}", file=sys.stderr)
+            status = 1
+            continue
+        except SotError as e:
+            print(e.format(), file=sys.stderr)
             status = 1
             continue
         script = parse_script(text, f)
         for err in script.errors:
             print(err.format(), file=sys.stderr)
+        checked += 1
+        lines += len(script.lines)
+        errors += len(script.errors)
         if script.errors:
             status = 1
+    files_word = f"{checked} file{'s' if checked != 1 else ''}"
+    if status == 0:
+        print(f"checked {files_word}, {lines} lines: no error")
+    else:
+        print(f"checked {files_word}, {lines} lines: {errors} error{'s' if errors != 1 else ''}", file=sys.stderr)
     return status
 
 
@@ -105,11 +121,15 @@ def main(argv: list[str] | None = None) -> int:
 def run_session(args: argparse.Namespace) -> int:
     from rich.console import Console
 
-    from ..errors import SotError
+    from ..errors import ExitRequest, SotError
     from .interpreter import Interpreter
 
     out = Console(highlight=False, soft_wrap=True)
     err = Console(stderr=True, highlight=False, soft_wrap=True)
+    problem = _robot_problem(args.robot)
+    if problem is not None:  # said at start, not at the first script line that needs the robot
+        err.print(f"sotshell: error: --robot {args.robot}: {problem}", style="bold red", markup=False)
+        return 2
     settings = {"viewer": args.viewer, "realtime": args.realtime, "record": args.record,
                 "progress": sys.stdout.isatty()}
     it = Interpreter(robot=args.robot, sink=lambda text: out.print(text, markup=False), settings=settings)
@@ -134,7 +154,10 @@ def run_session(args: argparse.Namespace) -> int:
         if args.interactive or (not args.files and not args.lines):
             from .prompt import interact
 
-            interact(it, out, err)
+            if not interact(it, out, err):  # lines piped in, some of which failed
+                status = status or 1
+    except ExitRequest as e:  # `exit` / `quit` in a script, a -c line or at the prompt
+        status = status or e.status
     except KeyboardInterrupt:
         err.print("interrupted", style="yellow")
         status = 130
@@ -162,6 +185,20 @@ def run_session(args: argparse.Namespace) -> int:
             except Exception as exc:  # closing must not hide the run's own result
                 err.print(f"warning: closing {e.name}: {exc}", style="yellow")
     return status
+
+
+def _robot_problem(robot: str | None) -> str | None:
+    """Why `--robot` names no robot (its description cannot be read), or None."""
+    if robot is None:
+        return None
+    from ..robot.description import load_description, robots_dir
+
+    try:
+        load_description(robot)
+    except (ValueError, OSError) as e:
+        known = sorted(p.stem for p in robots_dir().glob("*.toml"))
+        return f"{e} (known robots: {', '.join(known)}, or the path of a robot .toml)"
+    return None
 
 
 def _record_problem(it: Any, path: str) -> str | None:

@@ -15,19 +15,26 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import ArgError, Loc, SotError, did_you_mean
+from ..errors import ArgError, ExitRequest, Loc, SotError, did_you_mean
 from ..graph.plugins import PluginRegistry
 from ..graph.pool import Pool
 from ..graph.signal import Signal
-from ..language.parser import Command, ForLoop, ProcDef, Statement, Token, parse_script
+from ..language.parser import Command, ForLoop, ProcDef, Statement, Token, parse_script, read_source
 from . import builtins as B
+from .guard import run_watched
+
+
+#: With a sink (the command line prints as it goes), what `execute` keeps of the printed text to return it:
+#: its last characters, up to this many (a `for` loop of 10^8 echoes would otherwise keep them all).
+MAX_KEPT_OUTPUT = 1 << 20
 
 
 class Interpreter:
     """A SoT shell session: the pool of entities, the procedures, the import path.
 
     `execute(text)` runs one or many lines and returns what a user would see printed.
-    `sink`, when given, receives each printed text as it comes (the command line prints live).
+    `sink`, when given, receives each printed text as it comes (the command line prints live); `execute` then
+    returns only the last MAX_KEPT_OUTPUT characters of it.
     """
 
     def __init__(self, robot: str | None = None, *, sink: Callable[[str], None] | None = None,
@@ -56,8 +63,22 @@ class Interpreter:
         buf = getattr(self._out, "buf", None)
         if buf is not None:
             buf.append(text)
+            if self.sink is not None:  # printed already: keep only the end of it (a long loop's output)
+                self._out.size += len(text)
+                if self._out.size > MAX_KEPT_OUTPUT:
+                    self._trim(buf)
         if self.sink is not None:
             self.sink(text)
+
+    def _trim(self, buf: list[str]) -> None:
+        """Drop the oldest printed texts, so that what `execute` returns stays under MAX_KEPT_OUTPUT."""
+        size = self._out.size
+        drop = 0
+        while drop < len(buf) - 1 and size > MAX_KEPT_OUTPUT // 2:
+            size -= len(buf[drop])
+            drop += 1
+        del buf[:drop]
+        self._out.size = size
 
     # -- entry points ------------------------------------------------------------------------------------
     def execute(self, text: str, filename: str = "<input>") -> str:
@@ -65,6 +86,7 @@ class Interpreter:
         own = getattr(self._out, "buf", None) is None
         if own:
             self._out.buf = []
+            self._out.size = 0
         try:
             self._run_text(text, filename)
             return "\n".join(self._out.buf)
@@ -76,7 +98,7 @@ class Interpreter:
         p = Path(path)
         if not p.is_file():
             raise SotError(f"script '{path}' does not exist")
-        return self.execute(p.read_text(), str(path))
+        return self.execute(read_source(p), str(path))
 
     def value(self, ref: str, time: int | None = None) -> Any:
         """The value of `entity.signal`, recomputed at `time` (default: now); a float or a numpy array."""
@@ -118,6 +140,8 @@ class Interpreter:
         self.current_command = cmd  # `run` / `import` resolve names next to the file that contains them
         try:
             self._dispatch(cmd)
+        except ExitRequest:
+            raise
         except Exception as e:
             raise self.as_sot_error(e, cmd.loc, cmd.head.text) from None
 
@@ -162,7 +186,7 @@ class Interpreter:
             spec = entity.commands().get(word)
             if spec is not None:
                 args = spec.bind(cmd.args, self.pool, cmd.loc, f"{ename}.")
-                return self._emit_result(spec.fn(entity, *args))
+                return self._emit_result(run_watched(self.pool, head, lambda: spec.fn(entity, *args)))
             try:
                 sig = entity.signal(word)  # the old and new spellings of `in`/`sin`, `out`/`sout` included
             except ArgError:
@@ -177,7 +201,7 @@ class Interpreter:
             raise self.error(f"unknown command '{head}'{did_you_mean(head, list(B.BUILTINS) + list(self.procs))}"
                              f"; type 'help' for the list", cmd.head.loc)
         args = spec.bind(cmd.args, self.pool, cmd.loc)
-        return self._emit_result(spec.fn(self, *args))
+        return self._emit_result(run_watched(self.pool, head, lambda: spec.fn(self, *args)))
 
     def _emit_result(self, result: Any) -> None:
         if result is not None and result != "":

@@ -8,7 +8,7 @@ import sys
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from ..errors import SotError
+from ..errors import ExitRequest, SotError
 
 if TYPE_CHECKING:
     from rich.console import Console
@@ -16,14 +16,46 @@ if TYPE_CHECKING:
     from .interpreter import Interpreter
 
 
+class Block:
+    """Lines typed (or piped) one at a time, grouped into what runs at once: a line alone, or a whole
+    procedure from `proc` to its `endproc` (nested ones included), which cannot be parsed line by line."""
+
+    def __init__(self) -> None:
+        self.lines: list[str] = []
+        self.depth = 0
+        self.first = 0
+
+    @property
+    def open(self) -> bool:
+        return self.depth > 0
+
+    def feed(self, line: str, n: int) -> str | None:
+        """Add line number `n`; the text to run when it completes a block, else None (more to come)."""
+        words = line.split()
+        while words and words[0] == "->":
+            words.pop(0)
+        head = words[0] if words else ""
+        if not self.lines:
+            self.first = n
+        if head == "proc" and len(words) > 1:
+            self.depth += 1
+        elif head == "endproc" and self.depth:
+            self.depth -= 1
+        self.lines.append(line.rstrip("\n"))
+        if self.depth:
+            return None
+        text, self.lines = "\n".join(self.lines), []
+        return text
+
+
 def history_path() -> Path:
     return Path(os.environ.get("SOTSHELL_HISTORY", Path.home() / ".sotshell_history"))
 
 
-def interact(it: Interpreter, out: Console, err: Console) -> None:
+def interact(it: Interpreter, out: Console, err: Console) -> bool:
+    """The prompt, or lines piped in; False when a piped line failed (the exit status says so)."""
     if not sys.stdin.isatty():
-        _read_stdin(it, err)
-        return
+        return _read_stdin(it, err)
     from prompt_toolkit import PromptSession
     from prompt_toolkit.completion import Completer, Completion
     from prompt_toolkit.history import FileHistory
@@ -41,30 +73,58 @@ def interact(it: Interpreter, out: Console, err: Console) -> None:
         history = None
     session: PromptSession = PromptSession(history=history, completer=_Completer(), complete_while_typing=False)
     out.print("sotshell — the Stack of Tasks shell. 'help' lists the commands, Ctrl-D leaves.", style="dim")
+    from prompt_toolkit.patch_stdout import patch_stdout
+
     n = 0
-    while True:
-        try:
-            line = session.prompt(it.prompt)
-        except KeyboardInterrupt:
-            continue
-        except EOFError:
-            break
-        n += 1
-        _run_line(it, line, f"<stdin:{n}>", err)
+    block = Block()
+    with patch_stdout(raw=True):  # what the background loop prints appears above the prompt line
+        while True:
+            try:
+                line = session.prompt(it.prompt if not block.open else "." * (len(it.prompt) - 1) + " ")
+            except KeyboardInterrupt:
+                block = Block()  # Ctrl-C drops a procedure being typed too
+                continue
+            except EOFError:
+                break
+            n += 1
+            text = block.feed(line, n)
+            if text is not None:
+                try:
+                    _run_line(it, text, f"<stdin:{block.first}>", err)
+                except ExitRequest:
+                    break
+    return True
 
 
-def _run_line(it: Interpreter, line: str, name: str, err: Console) -> None:
+def _run_line(it: Interpreter, line: str, name: str, err: Console) -> bool:
+    """Run one line; False when it failed (the error is shown)."""
     if not line.strip():
-        return
+        return True
     try:
         it.execute(line, name)
     except SotError as e:
         err.print(e.format(), style="bold red", markup=False)
+        return False
     except KeyboardInterrupt:
         err.print("interrupted", style="yellow")
+        return False
+    return True
 
 
-def _read_stdin(it: Interpreter, err: Console) -> None:
-    """Lines piped in: each runs like a typed line (an error is shown and the next line runs)."""
+def _read_stdin(it: Interpreter, err: Console) -> bool:
+    """Lines piped in: each runs like a typed line (an error is shown and the next line runs); False if one
+    failed."""
+    ok = True
+    block = Block()
     for n, line in enumerate(sys.stdin, 1):
-        _run_line(it, line, f"<stdin:{n}>", err)
+        text = block.feed(line, n)
+        if text is not None:
+            try:
+                ok = _run_line(it, text, f"<stdin:{block.first}>", err) and ok
+            except ExitRequest:
+                return ok
+    if block.open:
+        err.print(f"<stdin:{block.first}>: error: procedure not closed: 'endproc' is missing at the end of the "
+                  f"input", style="bold red", markup=False)
+        ok = False
+    return ok

@@ -117,7 +117,7 @@ def plot_trace_dir(directory: str | Path, out_png: str | Path, dt: float = 0.005
         import matplotlib.pyplot as plt
     except ImportError as exc:
         raise MissingPlotDependency(
-            "plotting needs matplotlib: pip install 'sotshell[plot]' (or pip install matplotlib)") from exc
+            "plotting needs matplotlib: pip install -e '.[plot]' in a clone (or pip install matplotlib)") from exc
     tr = read_trace_dir(directory)
     out = Path(out_png)
     if not out.parent.is_dir():

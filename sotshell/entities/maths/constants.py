@@ -6,7 +6,10 @@ import numpy as np
 
 from ...errors import ArgError
 from ...graph import Arg, Entity, command, types
-from ...graph.commands import Double, Int, Matrix, Vector
+from ...graph.commands import MAX_SIZE, Double, Matrix, Size, Vector
+
+#: The most entries a constant matrix may have (8 MB of doubles).
+MAX_ENTRIES = 10 * MAX_SIZE
 
 
 class VectorConstant(Entity):
@@ -18,7 +21,7 @@ class VectorConstant(Entity):
         self.out = self.add_output("out", types.VECTOR, None, doc="the constant")
         self.out.publish(np.zeros(0), pool.time)
 
-    @command("resize", Arg("size", Int(0)), help="Resize, keeping the first entries (new ones are 0).")
+    @command("resize", Arg("size", Size()), help="Resize, keeping the first entries (new ones are 0).")
     def resize(self, n: int) -> None:
         v = np.zeros(n)
         old = self.out.value
@@ -34,7 +37,7 @@ class VectorConstant(Entity):
     def set(self, v: np.ndarray) -> None:
         self.out.publish(v, self.pool.time)
 
-    @command("[]", Arg("index", Int(0)), Arg("value", Double()), help="Set one entry.")
+    @command("[]", Arg("index", Size()), Arg("value", Double()), help="Set one entry.")
     def item(self, i: int, x: float) -> None:
         v = self.out.value.copy()
         if i >= len(v):
@@ -52,8 +55,10 @@ class MatrixConstant(Entity):
         self.out = self.add_output("out", types.MATRIX, None, doc="the constant")
         self.out.publish(np.zeros((0, 0)), pool.time)
 
-    @command("resize", Arg("rows", Int(0)), Arg("cols", Int(0)), help="Resize (new entries are 0).")
+    @command("resize", Arg("rows", Size()), Arg("cols", Size()), help="Resize (new entries are 0).")
     def resize(self, r: int, c: int) -> None:
+        if r * c > MAX_ENTRIES:
+            raise ArgError(f"{self.name}.resize: {r}x{c} is more than {MAX_ENTRIES:,} entries")
         m = np.zeros((r, c))
         old = self.out.value
         rr, cc = min(r, old.shape[0]), min(c, old.shape[1])
@@ -72,7 +77,7 @@ class MatrixConstant(Entity):
     def set(self, m: np.ndarray) -> None:
         self.out.publish(m, self.pool.time)
 
-    @command("[]", Arg("row", Int(0)), Arg("col", Int(0)), Arg("value", Double()), help="Set one entry.")
+    @command("[]", Arg("row", Size()), Arg("col", Size()), Arg("value", Double()), help="Set one entry.")
     def item(self, i: int, j: int, x: float) -> None:
         m = self.out.value.copy()
         if i >= m.shape[0] or j >= m.shape[1]:

@@ -14,7 +14,7 @@ import numpy as np
 
 from ...errors import ArgError
 from ...graph import Arg, Entity, command, types
-from ...graph.commands import Int
+from ...graph.commands import Size
 
 if TYPE_CHECKING:
     from ...graph.pool import Pool
@@ -56,7 +56,7 @@ class SelecVector(Entity):
         self.in_ = self.add_input("in", types.VECTOR, doc="the whole vector")
         self.out = self.add_output("out", types.VECTOR, self._compute, (self.in_,), doc="in[min:max]")
 
-    @command("selec", Arg("min", Int(0)), Arg("max", Int(0)),
+    @command("selec", Arg("min", Size()), Arg("max", Size()),
              help="Keep the entries min..max-1 (half-open range [min,max)).")
     def selec(self, lo: int, hi: int) -> None:
         self.range = _check_range(lo, hi, f"{self.name}.selec")
@@ -88,12 +88,12 @@ class SelecMatrix(Entity):
         self.in_ = self.add_input("in", types.MATRIX, doc="the whole matrix")
         self.out = self.add_output("out", types.MATRIX, self._compute, (self.in_,), doc="the selected block")
 
-    @command("iselec", Arg("min", Int(0)), Arg("max", Int(0)), help="Keep the rows [min,max).")
+    @command("iselec", Arg("min", Size()), Arg("max", Size()), help="Keep the rows [min,max).")
     def iselec(self, lo: int, hi: int) -> None:
         self.rows = _check_range(lo, hi, f"{self.name}.iselec")
         self.out.invalidate()
 
-    @command("jselec", Arg("min", Int(0)), Arg("max", Int(0)), help="Keep the columns [min,max).")
+    @command("jselec", Arg("min", Size()), Arg("max", Size()), help="Keep the columns [min,max).")
     def jselec(self, lo: int, hi: int) -> None:
         self.cols = _check_range(lo, hi, f"{self.name}.jselec")
         self.out.invalidate()
@@ -127,12 +127,12 @@ class StackVector(Entity):
         self.out = self.add_output("out", types.VECTOR, self._compute, (self.in1, self.in2),
                                    doc="the two parts stacked")
 
-    @command("selec1", Arg("min", Int(0)), Arg("max", Int(0)), help="The entries [min,max) of in1 go first.")
+    @command("selec1", Arg("min", Size()), Arg("max", Size()), help="The entries [min,max) of in1 go first.")
     def selec1(self, lo: int, hi: int) -> None:
         self.range1 = _check_range(lo, hi, f"{self.name}.selec1")
         self.out.invalidate()
 
-    @command("selec2", Arg("min", Int(0)), Arg("max", Int(0)), help="The entries [min,max) of in2 follow.")
+    @command("selec2", Arg("min", Size()), Arg("max", Size()), help="The entries [min,max) of in2 follow.")
     def selec2(self, lo: int, hi: int) -> None:
         self.range2 = _check_range(lo, hi, f"{self.name}.selec2")
         self.out.invalidate()

@@ -17,7 +17,7 @@ from typing import TYPE_CHECKING, Any
 
 from ...errors import ArgError
 from ...graph import Arg, Entity, command, types
-from ...graph.commands import Choice, Int, Word
+from ...graph.commands import Choice, Size, Word
 from ...graph.signal import Input, Output
 
 if TYPE_CHECKING:
@@ -52,8 +52,8 @@ class Selector(Entity):
         self.groups: list[_Group | None] = []
 
     # -- commands ----------------------------------------------------------------------------------------
-    @command("reset", Arg("nbValues", Int(0), help="how many inputs each output chooses from"),
-             Arg("nbSignals", Int(0), help="how many outputs (groups) may be created"),
+    @command("reset", Arg("nbValues", Size(), help="how many inputs each output chooses from"),
+             Arg("nbSignals", Size(), help="how many outputs (groups) may be created"),
              help="Remove every created signal and make room for nbSignals groups of nbValues inputs each.")
     def reset(self, nb_values: int, nb_signals: int) -> None:
         for g in self.groups:
@@ -63,7 +63,7 @@ class Selector(Entity):
         self.groups = [None] * nb_signals
 
     @command("create", Arg("type", Choice(*_TYPES)), Arg("name", Word()),
-             Arg("id", Int(0), default=None, help="the group (default: the first free one)"),
+             Arg("id", Size(), default=None, help="the group (default: the first free one)"),
              help="Create the inputs NAME0..NAME<nbValues-1> and the output NAME (= the input number selec).")
     def create(self, type_name: str, name: str, sig_id: int | None = None) -> None:
         if not self.groups or self.nb_values == 0:

@@ -177,3 +177,14 @@ def test_the_signal_reference_of_docs_entities_is_in_sync():
     section = reference.markdown(reference.library_factory())
     assert reference.with_reference(doc, section) == doc, "run: python -m sotshell.shell.reference"
     assert "`reference` | in | matrixHomo" in doc
+
+
+def test_values_print_aligned_with_a_precision(it):
+    it.execute("new VectorConstant v\nv.set [3](0.123456789,-12.5,3)")
+    assert it.execute("v.out") == "[3](0.123456789,-12.5,3)"  # scripts: the literal form, every digit
+    it.execute("precision 3")
+    assert it.execute("v.out") == "[3](0.123,-12.5,3)"
+    it.execute("dispmat numpy\nnew MatrixConstant m\nm.resize 2 2\nm.eye")
+    assert it.execute("v.out") == "[  0.123 -12.5     3.   ]"
+    assert it.execute("m.out").splitlines() == ["[[1. 0.]", " [0. 1.]]"]
+    assert it.execute("precision") == "3"

@@ -98,6 +98,7 @@ class Pool:
         self.emit: Callable[[str], None] = print
         self.warn: Callable[[str], None] = lambda text: self.emit("warning: " + text)
         self.matrix_style = "sot"
+        self.precision: int | None = None  # significant digits of printed values (None: all)
         self._after_tick: list[Callable[[int], None]] | None = None
 
     @contextlib.contextmanager

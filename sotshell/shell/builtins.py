@@ -8,6 +8,8 @@ import time as _time
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+import numpy as np
+
 from ..errors import ArgError, ExitRequest, SotError, did_you_mean
 from ..graph.commands import (Arg, ClassArg, CommandSpec, Double, EntityArg, Int, Literal, PathArg, SignalArg,
                               Text, Word, command)
@@ -25,9 +27,20 @@ if TYPE_CHECKING:
 
 
 def format_value(pool: Pool, sig: Signal, value: Any) -> str:
+    """A value as printed: the literal form (`sot`, re-readable; matlab, simple: matrices only), or numpy's
+    aligned columns (`dispmat numpy`, the prompt's default); `precision N` rounds to N significant digits."""
     if value is None:
         return "(no value yet)"
-    return sig.stype.format(value, pool.matrix_style)  # the style only changes how matrices look
+    prec = pool.precision
+    if isinstance(value, np.ndarray) and value.dtype.kind == "f":
+        if pool.matrix_style == "numpy":
+            return np.array2string(value, precision=prec or 6, suppress_small=True, max_line_width=100,
+                                   threshold=10_000, floatmode="maxprec")
+        if prec is not None:  # (rounded to `prec` significant digits, so that repr prints no more)
+            value = np.array([float(f"{x:.{prec}g}") for x in value.ravel()]).reshape(value.shape)
+    elif isinstance(value, float) and prec is not None:
+        value = float(f"{value:.{prec}g}")
+    return sig.stype.format(value, pool.matrix_style if pool.matrix_style != "numpy" else "sot")
 
 
 def parse_signal_value(pool: Pool, sig: Signal, tok: Token) -> Any:
@@ -349,12 +362,26 @@ def prompt(it: Interpreter, text: str) -> None:
     it.prompt = text if text.endswith(" ") else text + " "
 
 
-@command("dispmat", Arg("style", Word()), help="Matrix print style: sot (literal), matlab or simple.")
+_STYLES = ("sot", "matlab", "simple", "numpy")
+
+
+@command("dispmat", Arg("style", Word()),
+         help="Print style: sot (literals), matlab or simple (matrices), numpy (aligned columns; the prompt's).")
 def dispmat(it: Interpreter, style: str) -> None:
-    if style not in ("sot", "matlab", "simple"):
-        hint = did_you_mean(style, ["sot", "matlab", "simple"])
-        raise ArgError(f"dispmat knows sot, matlab and simple, not '{style}'{hint}")
+    if style not in _STYLES:
+        hint = did_you_mean(style, _STYLES)
+        raise ArgError(f"dispmat knows {', '.join(_STYLES)}, not '{style}'{hint}")
     it.pool.matrix_style = style
+
+
+@command("precision", Arg("digits", Int(0, 17), default=None),
+         help="Digits of printed values: significant ones in the literal form, decimals with dispmat numpy "
+              "(1-17; 0: all); no argument: show it.")
+def precision(it: Interpreter, digits: int | None) -> str | None:
+    if digits is None:
+        return str(it.pool.precision or "all")
+    it.pool.precision = digits or None
+    return None
 
 
 @command("writegraph", Arg("file", PathArg()), help="Write the graph as Graphviz dot (.svg/.png render it).")
@@ -443,6 +470,7 @@ def _specs(*fns) -> dict[str, CommandSpec]:
 BUILTINS: dict[str, CommandSpec] = _specs(
     new, destroy, reset, exit_, ls, show, plug, unplug, set_, get, compute, freeze, copy, squeeze, signal_time,
     setflag, run, import_, push_import_paths, pop_import_paths, load_plugin, unload_plugin, load_plugins,
-    display_plugins, clear_plugin, factory, echo, try_, chrono, sleep, prompt, dispmat, writegraph, help_)
+    display_plugins, clear_plugin, factory, echo, try_, chrono, sleep, prompt, dispmat, precision,
+    writegraph, help_)
 POOL_COMMANDS: dict[str, CommandSpec] = _specs(pool_list, pool_list_feature, pool_list_task, pool_help, writegraph)
 POOL_COMMANDS.update({k.lower(): v for k, v in list(POOL_COMMANDS.items())})

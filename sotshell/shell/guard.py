@@ -26,7 +26,8 @@ if TYPE_CHECKING:
 #: Builtins that only read, or that run other commands (each of which is watched on its own).
 UNWATCHED = frozenset({"get", "echo", "help", "signalTime", "compute", "run", "import", "try", "chrono", "sleep",
                        "prompt", "dispmat", "writegraph", "factory", "displayPlugins", "pushImportPaths",
-                       "popImportPaths", "new", "reset", "exit", "quit", "ls", "show"})
+                       "popImportPaths", "new", "reset", "exit", "quit", "ls", "show",
+                       "precision"})
 #: Entity commands that only read.
 READ_ONLY = frozenset({"help", "print", "signals", "signalDep", "display", "stop", "start", "fallen",
                        "snapshot", "list", "listFeature", "listTask"})

@@ -72,6 +72,8 @@ def interact(it: Interpreter, out: Console, err: Console) -> bool:
     except OSError:
         history = None
     session: PromptSession = PromptSession(history=history, completer=_Completer(), complete_while_typing=False)
+    if it.pool.matrix_style == "sot":  # a person reads: aligned columns (dispmat sot: the literal form)
+        it.pool.matrix_style = "numpy"
     out.print("sotshell — the Stack of Tasks shell. 'help' lists the commands, Ctrl-D leaves.", style="dim")
     from prompt_toolkit.patch_stdout import patch_stdout
 

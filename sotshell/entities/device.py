@@ -22,11 +22,13 @@ loop with a located message and leaves the time and the state as they were.
 
 from __future__ import annotations
 
+import contextlib
 import math
 import os
 import sys
 import threading
 import time as _time
+from collections.abc import Iterator
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -34,8 +36,8 @@ import pinocchio as pin
 
 from ..errors import ArgError
 from ..graph import Arg, command, types
-from ..graph.commands import Bool, Double, Int, PathArg, Vector, Word
-from .robot_simu import RobotBase
+from ..graph.commands import Bool, Double, Int, PathArg, Size, Vector, Word
+from .robot_simu import MAX_PERIOD, MIN_PERIOD, RobotBase, check_finite_state
 
 if TYPE_CHECKING:
     from ..graph.pool import Pool
@@ -122,7 +124,8 @@ class Device(RobotBase):
         self.velocity_limited_ticks = 0
         self.position_limited_ticks = 0
         self._warned_limits: set[str] = set()
-        self.wall_s = 0.0
+        self.wall_s = 0.0  # inside the ticks (compute)
+        self.run_wall_s = 0.0  # the wall clock while playing or running, pacing included
         self.control_s = 0.0
         self.physics_s = 0.0
         self.output_s = 0.0
@@ -148,10 +151,12 @@ class Device(RobotBase):
                                    doc="measured ZMP on the floor (from the ankle force sensors)")
         self._measured = [self.signals[n] for n in ("robotState", "velocity", "attitude", "zmp", *_WRENCHES)]
 
-        if pool.session.record:  # --record: a video that cannot be made is a warning, not a failure
+        self.record_problem: str | None = None  # why the --record video was not made (the exit status says so)
+        if pool.session.record:  # --record: the run goes on without the video; the exit status is 1
             try:
                 pool.emit(self.start_record(str(pool.session.record)))
             except ArgError as e:
+                self.record_problem = str(e)
                 pool.warn(f"no video: {e}")
         if pool.session.viewer:
             self.open_viewer()
@@ -208,8 +213,9 @@ class Device(RobotBase):
             return
         self._warned_limits.add(kind)
         jname = self.robot.actuated_joint_names[joint]
-        self.pool.warn(f"{self.name}: tick {t}: joint {jname} reached its {kind} limit; the command is "
-                       f"clipped (further clipping is counted in the summary)")
+        # a note, not a warning: the device keeps every joint within its limits, as a robot's servos do
+        self.pool.emit(f"note: {self.name}: tick {t}: joint {jname} is at its {kind} limit; the device holds "
+                       f"it there, as the robot's servos would (the summary counts such ticks)")
 
     def advance(self, t: int, control: np.ndarray) -> None:
         """Limits, integration, servo targets, physics; publishes the state (nothing raises after physics)."""
@@ -224,6 +230,7 @@ class Device(RobotBase):
             np.clip(vj, -self._vlim, self._vlim, out=u[6:])
         # integrate on the configuration kept alongside the state (no roll-pitch-yaw round trip)
         q = pin.integrate(self.robot.model, self._q, u * self.dt)
+        check_finite_state(q, self.name)  # (nothing has changed yet)
         joints = q[7:]
         out = (joints < self._lower - _LIMIT_TOL) | (joints > self._upper + _LIMIT_TOL)
         if out.any():  # counted when clearly beyond; a joint resting on its limit is clipped silently
@@ -258,11 +265,11 @@ class Device(RobotBase):
                                   f"{self.robot.description.fall_height:g} m of {self.robot.name}")
         self.state.publish(state, t)
 
-    def tick(self) -> int:
+    def tick(self, hold: bool = False) -> int:
         """One tick, timed; then the video frame and the viewer; FallError once, when the robot falls."""
         t0 = _time.perf_counter()
         try:
-            t = super().tick()
+            t = super().tick(hold)
             t1 = _time.perf_counter()
             if self.recorder is not None:
                 self.recorder.capture(self.ticks * self.dt)
@@ -286,7 +293,7 @@ class Device(RobotBase):
         start = _time.perf_counter()
         bar = self.pool.session.progress(n, f"{self.name}.play", period)
         late0 = self.late_ticks
-        with bar, _Priority(self.realtime):
+        with bar, _Priority(self.realtime), self._running_wall():
             for i in range(n):
                 try:
                     t = self.tick()
@@ -334,8 +341,18 @@ class Device(RobotBase):
 
     def _loop(self) -> None:
         """The background loop of `start`, at a raised priority where allowed."""
-        with _Priority(True):
+        with _Priority(True), self._running_wall():
             super()._loop()
+
+    @contextlib.contextmanager
+    def _running_wall(self) -> Iterator[None]:
+        """Count the wall-clock time of a `play` or of a background run, pacing sleeps included (the summary's
+        wall time; the ticks' own time is `compute_time_s`)."""
+        t0 = _time.perf_counter()
+        try:
+            yield
+        finally:
+            self.run_wall_s += _time.perf_counter() - t0
 
     def _paced(self, t: int, deadline: float, period: float) -> float:
         """Count a tick that ended after its deadline; then go on from now rather than burst to catch up."""
@@ -369,7 +386,7 @@ class Device(RobotBase):
         self._down = self.sim.has_fallen()
         self._measurements_changed()
 
-    @command("resize", Arg("n", Int(1)), help="For old scripts: the simulated robot's state has size nv.")
+    @command("resize", Arg("n", Size(1)), help="For old scripts: the simulated robot's state has size nv.")
     def resize(self, n: int) -> None:
         if n != self._nv:
             raise ArgError(f"{self.name}.resize: the simulated {self.robot.name} has a state of size "
@@ -381,7 +398,10 @@ class Device(RobotBase):
         step = float(self.sim.model.opt.timestep)
         if dt is None:
             return f"{self.dt:g}"
-        k = round(dt / step) if math.isfinite(dt) and dt > 0 else 0
+        if not (MIN_PERIOD <= dt <= MAX_PERIOD):
+            raise ArgError(f"{self.name}.timestep: expected a period between {MIN_PERIOD:g} and {MAX_PERIOD:g} s "
+                           f"(a multiple of the physics step {step:g} s), got {dt:g}")
+        k = round(dt / step)
         if k < 1 or abs(k * step - dt) > 1e-9:
             raise ArgError(f"{self.name}.timestep: the period must be a positive multiple of the physics "
                            f"step {step:g} s, got {dt:g}")
@@ -483,6 +503,8 @@ class Device(RobotBase):
         with self.pool.unlocked():  # the last frames may take seconds: other threads get the pool meanwhile
             report = r.close()
         self._record_reports.append(report)
+        if r.error is not None:
+            self.record_problem = report
         return report
 
     @command("viewer", help="Open MuJoCo's interactive viewer on the simulation (needs a display).")
@@ -504,7 +526,10 @@ class Device(RobotBase):
 
     # -- report --------------------------------------------------------------------------------------------
     def summary(self) -> dict[str, Any]:
-        """What the run did, merged into `--summary out.json` (times are the ticks' own, not the shell's)."""
+        """What the run did, merged into `--summary out.json`: `wall_time_s` is the wall clock while the robot
+        played or ran (pacing included) and `realtime_factor` simulated over wall time; `compute_time_s` is the
+        time inside the ticks and `compute_realtime_factor` simulated over it (how far faster than real time
+        the computation goes)."""
         sim_time = self.ticks * self.dt
         per = (1e6 / self.ticks) if self.ticks else 0.0
         base = self.sim.data.qpos[self.sim.mj.root_qpos: self.sim.mj.root_qpos + 2]
@@ -513,8 +538,10 @@ class Device(RobotBase):
             "ticks": self.ticks,
             "dt_s": self.dt,
             "sim_time_s": sim_time,
-            "wall_time_s": self.wall_s,
-            "realtime_factor": sim_time / self.wall_s if self.wall_s > 0 else None,
+            "wall_time_s": self.run_wall_s,
+            "realtime_factor": sim_time / self.run_wall_s if self.run_wall_s > 0 else None,
+            "compute_time_s": self.wall_s,
+            "compute_realtime_factor": sim_time / self.wall_s if self.wall_s > 0 else None,
             "realtime": self.realtime,
             "fell": self.fell,
             "fall_tick": self.fall_tick,

@@ -92,6 +92,8 @@ class Session:
     where: Callable[[], str | None] = lambda: None
     """`where()`: the location (`file:line:col`) of the command being run, None between commands; what a
     located note (`file:line:col: note: ...`) of an entity is placed at."""
+    procedures: Callable[[], list[str]] = list
+    """`procedures()`: the names of the shell's procedures (`proc`), for completion and help."""
     services: dict[str, Any] = field(default_factory=dict)
     _listeners: list[Callable[[int], None]] = field(default_factory=list)
     _tick_cache: list[Callable[[int], None]] | None = None

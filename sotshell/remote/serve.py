@@ -30,17 +30,21 @@ def start(it: Interpreter, say: Callable[[str], None]) -> SotServer:
     return server
 
 
-def wait_until_stopped() -> None:
-    """Block until Ctrl-C or SIGTERM."""
+def stop_on_sigterm() -> threading.Event:
+    """An event that SIGTERM sets: installed before the URI is printed, so that a client or a test that
+    stops the server as soon as it reads the URI is heard."""
     stop = threading.Event()
-    old = signal.signal(signal.SIGTERM, lambda *_: stop.set())
+    signal.signal(signal.SIGTERM, lambda *_: stop.set())
+    return stop
+
+
+def wait_until_stopped(stop: threading.Event) -> None:
+    """Block until Ctrl-C or SIGTERM (`stop`, from `stop_on_sigterm`)."""
     try:
         while not stop.wait(0.2):
             pass
     except KeyboardInterrupt:
         pass
-    finally:
-        signal.signal(signal.SIGTERM, old)
 
 
 def exit_on_sigterm() -> None:

@@ -20,7 +20,8 @@ def run_summary(it: Interpreter, wall: float) -> dict[str, Any]:
     """The summary of the session `it` after `wall` seconds of wall-clock time."""
     from ..entities.sot import SOT
 
-    data: dict[str, Any] = {"robot": it.session.robot, "ticks": it.pool.time, "wall_time_s": wall}
+    data: dict[str, Any] = {"robot": it.session.robot, "ticks": it.pool.time,
+                            "session_wall_time_s": wall}
     for e in it.pool.entities.values():
         part = e.summary()
         if part:

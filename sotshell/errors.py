@@ -54,6 +54,11 @@ class SotError(Exception):
         return text
 
 
+class TimeLimit(SotError):
+    """A run went past the wall-clock deadline it was given (`pool.settings["deadline"]`, a perf_counter time:
+    `sotshell sweep --timeout`): the sweep records it as timed out rather than failed."""
+
+
 class ArgError(ValueError):
     """A value that does not fit what a command or signal expects (turned into a SotError where it is located)."""
 

@@ -32,7 +32,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import pinocchio as pin
 
-from ..errors import ArgError
+from ..errors import ArgError, TimeLimit
 from ..graph import Arg, command, types
 from ..graph.commands import Double, Int, PathArg, Vector, Word
 from .robot_simu import RobotBase
@@ -283,8 +283,11 @@ class Device(RobotBase):
         start = _time.perf_counter()
         bar = tick_progress(self.pool.settings, n, f"{self.name}.play", period)
         late0 = self.late_ticks
+        deadline = self.pool.settings.get("deadline")
         with bar, _Priority(self.realtime):
             for i in range(n):
+                if deadline is not None and i % 50 == 0 and _time.perf_counter() > deadline:
+                    raise TimeLimit(f"{self.name}.play: the run's time limit passed after {i} of {n} ticks")
                 try:
                     t = self.tick()
                 except FallError as e:
@@ -396,6 +399,15 @@ class Device(RobotBase):
             self.sim.push(body, np.array([fx, fy, fz]), duration)
         except ValueError as e:
             raise ArgError(f"{self.name}.push: {e}") from None
+
+    @command("pushdir", Arg("body", Word(), help="a named frame (chest, left_hand...) or a MuJoCo body"),
+             Arg("force", Double(), help="newtons"),
+             Arg("angle", Double(), help="degrees from the world's +x axis toward +y (0 forward, 90 left)"),
+             Arg("duration", Double(), help="seconds of simulated time"),
+             help="Push the robot horizontally: FORCE N toward ANGLE degrees, for a duration (s), from the next tick.")
+    def push_direction(self, body: str, force: float, angle: float, duration: float) -> None:
+        a = math.radians(angle)
+        self.push(body, force * math.cos(a), force * math.sin(a), 0.0, duration)
 
     @command("snapshot", Arg("file", PathArg()), Arg("width", Int(16), default=640),
              Arg("height", Int(16), default=480),

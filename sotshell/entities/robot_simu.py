@@ -24,7 +24,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..errors import ArgError, SotError
+from ..errors import ArgError, SotError, TimeLimit
 from ..graph import Arg, Entity, command, types
 from ..graph.commands import Bool, Choice, Double, Int, Text, Vector
 from ..graph.signal import Signal
@@ -235,7 +235,10 @@ class RobotBase(Entity):
     def play(self, n: int) -> None:
         self._not_running("play")
         start = _time.perf_counter()
+        deadline = self.pool.settings.get("deadline")  # a sweep's time limit per run
         for i in range(n):
+            if deadline is not None and i % 50 == 0 and _time.perf_counter() > deadline:
+                raise TimeLimit(f"{self.name}.play: the run's time limit passed after {i} of {n} ticks")
             try:
                 self.tick()
             except ArgError as e:

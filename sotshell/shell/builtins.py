@@ -237,6 +237,16 @@ def factory(it: Interpreter, what: str) -> str:
 
 # -- output and control ----------------------------------------------------------------------------------
 
+@command("param", Arg("name", Word()), Arg("default", Text()),
+         help="Declare the script variable $name with a default value (--param name=VALUE or a sweep overrides it).")
+def param(it: Interpreter, name: str, default: str) -> None:
+    from ..language.variables import valid_name
+
+    if not valid_name(name):
+        raise ArgError(f"param: '{name}' is not a variable name (letters, digits and _, not starting with a digit)")
+    it.variables.setdefault(name, default)
+
+
 @command("echo", Arg("words", Text(), rest=True, default=()), help="Print the words.")
 def echo(it: Interpreter, words: list[str]) -> str:
     return " ".join(words)
@@ -358,6 +368,6 @@ def _specs(*fns) -> dict[str, CommandSpec]:
 BUILTINS: dict[str, CommandSpec] = _specs(
     new, destroy, plug, unplug, set_, get, compute, freeze, copy, squeeze, signal_time, setflag, run, import_,
     push_import_paths, pop_import_paths, load_plugin, unload_plugin, load_plugins, display_plugins, clear_plugin,
-    factory, echo, try_, chrono, sleep, prompt, dispmat, writegraph, help_)
+    factory, param, echo, try_, chrono, sleep, prompt, dispmat, writegraph, help_)
 POOL_COMMANDS: dict[str, CommandSpec] = _specs(pool_list, pool_list_feature, pool_list_task, pool_help, writegraph)
 POOL_COMMANDS.update({k.lower(): v for k, v in list(POOL_COMMANDS.items())})

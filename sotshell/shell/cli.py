@@ -3,6 +3,7 @@
     sotshell demos/stand.sot --summary out.json
     sotshell --check demos/*.sot
     sotshell plot TRACEDIR -o walk.png
+    sotshell sweep demos/walk-push.sot --param force=0:120:20 --param angle=0:315:45 --plot push.png
 """
 
 from __future__ import annotations
@@ -24,6 +25,8 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("-i", dest="interactive", action="store_true", help="open the prompt after the files and lines")
     p.add_argument("--check", action="store_true", help="parse the files without running them; report every error")
     p.add_argument("--robot", default=None, help="talos (default), g1, or a path to a robot .toml")
+    p.add_argument("--param", action="append", default=[], metavar="NAME=VALUE",
+                   help="give the script variable $NAME a value (repeatable)")
     p.add_argument("--viewer", action="store_true", help="open MuJoCo's interactive viewer (needs a display)")
     p.add_argument("--realtime", action="store_true", help="pace the control loop to the wall clock")
     p.add_argument("--summary", metavar="FILE.json", help="write a run summary at exit")
@@ -81,6 +84,10 @@ def main(argv: list[str] | None = None) -> int:
         from .plot_command import main as plot_main
 
         return plot_main(argv[1:])
+    if argv and argv[0] == "sweep" and not Path("sweep").is_file():
+        from ..sweep.cli import main as sweep_main
+
+        return sweep_main(argv[1:])
     if argv and argv[0] == "bench" and not Path("bench").is_file():
         import runpy
 
@@ -110,7 +117,13 @@ def run_session(args: argparse.Namespace) -> int:
     out = Console(highlight=False, soft_wrap=True)
     err = Console(stderr=True, highlight=False, soft_wrap=True)
     settings = {"viewer": args.viewer, "realtime": args.realtime, "record": args.record,
-                "progress": sys.stdout.isatty()}
+                "progress": sys.stdout.isatty(), "variables": {}}
+    for p in args.param:
+        name, eq, value = p.partition("=")
+        if not eq or not name.strip():
+            err.print(f"sotshell: error: --param '{p}': expected NAME=VALUE", style="bold red", markup=False)
+            return 2
+        settings["variables"][name.strip()] = value
     it = Interpreter(robot=args.robot, sink=lambda text: out.print(text, markup=False), settings=settings)
     start = time.perf_counter()
     status = 0

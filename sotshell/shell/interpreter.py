@@ -20,6 +20,7 @@ from ..graph.plugins import PluginRegistry
 from ..graph.pool import Pool
 from ..graph.signal import Signal
 from ..language.parser import Command, ForLoop, ProcDef, Statement, Token, parse_script
+from ..language.variables import expand
 from . import builtins as B
 
 
@@ -42,6 +43,8 @@ class Interpreter:
 
         register_library(self.pool.factory)
         self.procs: dict[str, ProcDef] = {}
+        # `$name` in a script: given by `--param` / a sweep, or a script's own `param name default`
+        self.variables: dict[str, str] = {k: str(v) for k, v in (self.pool.settings.get("variables") or {}).items()}
         self.sources: dict[str, list[str]] = {}
         self.import_paths: list[str] = [os.getcwd()]
         self.imported: set[str] = set()
@@ -105,6 +108,10 @@ class Interpreter:
                 self.run_statement(st.body.substitute({st.var: Token("word", str(i), st.loc)}))
         else:
             with self.pool.lock:
+                try:
+                    st = expand(st, self.variables)
+                except SotError as e:
+                    raise self.as_sot_error(e, st.loc) from None
                 self.run_command(st)
 
     def _define(self, proc: ProcDef) -> None:

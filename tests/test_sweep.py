@@ -1,0 +1,119 @@
+"""`sotshell sweep`: parameters, rows, JSON/CSV, a local Dask cluster of 2 workers."""
+
+import csv
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from sotshell.sweep.output import flatten, make_row, write_rows
+from sotshell.sweep.params import ParamError, combinations, parse_param, parse_params
+
+ROOT = Path(__file__).resolve().parents[1]
+STAND = ROOT / "tests" / "data" / "sweep-stand.sot"
+
+
+def test_range_is_inclusive_and_clean():
+    p = parse_param("force=0:1:0.1")
+    assert p.values[:4] == ("0", "0.1", "0.2", "0.3") and p.values[-1] == "1" and len(p.values) == 11
+    assert (p.low, p.high) == (0.0, 1.0)
+    assert parse_param("angle=0:315:45").values == ("0", "45", "90", "135", "180", "225", "270", "315")
+
+
+def test_list_and_robot():
+    assert parse_param("robot=talos,g1").values == ("talos", "g1")
+    assert parse_param("gain=2").values == ("2",)
+
+
+@pytest.mark.parametrize("spec, words", [
+    ("force", "NAME="), ("=1,2", "NAME="), ("2x=1", "not a variable name"), ("f=", "no value"),
+    ("f=1:2", "three numbers"), ("f=3:1:1", "FIRST <= LAST"), ("f=0:1:0", "STEP > 0"), ("f=a:b:c", "of numbers"),
+    ("f=1,,2", "empty value")])
+def test_bad_params_say_why(spec, words):
+    with pytest.raises(ParamError, match=words):
+        parse_param(spec)
+
+
+def test_a_param_given_twice():
+    with pytest.raises(ParamError, match="twice"):
+        parse_params(["a=1", "a=2"])
+
+
+def test_grid_and_sample():
+    params = parse_params(["a=1,2", "b=0:20:10"])
+    grid = combinations(params)
+    assert len(grid) == 6 and grid[0] == {"a": "1", "b": "0"} and grid[-1] == {"a": "2", "b": "20"}
+    s1 = combinations(params, samples=5, seed=3)
+    assert s1 == combinations(params, samples=5, seed=3) and len(s1) == 5
+    assert all(r["a"] in ("1", "2") and 0.0 <= float(r["b"]) <= 20.0 for r in s1)
+    assert len({r["b"] for r in s1}) == 5  # drawn in the range, not on the grid
+
+
+def test_rows_flatten_the_summary(tmp_path):
+    result = {"status": "ok", "error": None, "wall_s": 1.0,
+              "summary": {"robot": "g1", "fell": False, "walk": {"distance_m": 1.2}, "tick_us": {"total": 3}}}
+    row = make_row(4, {"force": "60", "angle": "22.5", "robot": "g1"}, "g1", result)
+    assert row["run"] == 4 and row["force"] == 60 and row["angle"] == 22.5 and row["robot"] == "g1"
+    assert row["walk.distance_m"] == 1.2 and "tick_us.total" not in row
+    assert flatten({"a": {"b": {"c": 1}}}) == {"a.b.c": 1}
+    write_rows(str(tmp_path / "r.csv"), [row], {})
+    head, line = (tmp_path / "r.csv").read_text().splitlines()
+    assert head.split(",")[:4] == ["run", "force", "angle", "robot"] and line.startswith("4,60,22.5,g1,ok")
+
+
+def sweep(*args: str, cwd: Path = ROOT) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "sotshell.shell.cli", "sweep", *args], text=True,
+                          capture_output=True, cwd=cwd, timeout=600)
+
+
+def test_a_sweep_of_four_runs_on_two_workers(tmp_path):
+    """Four short MuJoCo runs on a local cluster of 2 workers: three stand, the fourth fails (its $ticks is
+    not a number) and is recorded as failed; the rows, the JSON and the picture come out."""
+    out = tmp_path / "rows.json"
+    png = tmp_path / "map.png"
+    r = sweep(str(STAND), "--param", "ticks=20,40,60,x", "--param", "gain=2", "--robot", "g1", "-c", "echo $ticks",
+              "--workers", "2", "--timeout", "300", "-o", str(out), "--plot", str(png))
+    assert r.returncode == 0, r.stderr + r.stdout
+    data = json.loads(out.read_text())
+    assert data["sweep"]["workers"] == 2 and data["sweep"]["done"] == 4
+    rows = data["rows"]
+    assert [row["run"] for row in rows] == [0, 1, 2, 3]
+    by_ticks = {row["ticks"] if row["status"] == "ok" else "x": row for row in rows}
+    assert set(by_ticks) == {20, 40, 60, "x"}
+    assert by_ticks[40]["sim_time_s"] == pytest.approx(0.2) and by_ticks[40]["robot"] == "g1"
+    assert by_ticks[20]["fell"] is False and by_ticks[20]["tasks.taskPosture"] is not None
+    bad = by_ticks["x"]
+    assert bad["status"] == "failed" and "sweep-stand.sot:17:" in bad["error"] and "integer" in bad["error"]
+    assert "4 runs on 2 workers" in r.stdout and "3 ok, 1 failed" in r.stdout
+    assert png.stat().st_size > 1000
+
+
+def test_a_run_over_its_time_limit_is_recorded_as_timed_out(tmp_path):
+    out = tmp_path / "rows.csv"
+    r = sweep(str(STAND), "--param", "ticks=20,100000", "--robot", "g1", "--workers", "1", "--timeout", "8",
+              "-o", str(out), "-q")
+    assert r.returncode == 0, r.stderr + r.stdout
+    with out.open(newline="") as f:
+        rows = list(csv.DictReader(f))
+    assert [(r["ticks"], r["status"]) for r in rows] == [("20", "ok"), ("100000", "timed out")]
+    assert "time limit" in rows[1]["error"] and rows[0]["error"] == ""
+
+
+def test_sweep_argument_errors():
+    r = sweep(str(STAND), "--param", "ticks=1:2")
+    assert r.returncode == 2 and "three numbers" in r.stderr
+    r = sweep("no/such.sot", "--param", "a=1")
+    assert r.returncode == 2 and "does not exist" in r.stderr
+
+
+def test_the_command_line_gives_variables(tmp_path):
+    f = tmp_path / "v.sot"
+    f.write_text("param b 5\necho $a and $b\n")
+    r = subprocess.run([sys.executable, "-m", "sotshell.shell.cli", str(f), "--param", "a=1", "--param", "b=2"],
+                       text=True, capture_output=True, timeout=120)
+    assert r.returncode == 0 and r.stdout.strip() == "1 and 2", r.stderr
+    r = subprocess.run([sys.executable, "-m", "sotshell.shell.cli", str(f)], text=True, capture_output=True,
+                       timeout=120)
+    assert r.returncode == 1 and f"{f}:2:6: error: undefined variable '$a'" in r.stderr

@@ -34,7 +34,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import pinocchio as pin
 
-from ..errors import ArgError
+from ..errors import ArgError, TimeLimit
 from ..graph import Arg, command, types
 from ..graph.commands import Bool, Double, Int, PathArg, Size, Vector, Word
 from .robot_simu import MAX_PERIOD, MIN_PERIOD, RobotBase, check_finite_state
@@ -293,8 +293,11 @@ class Device(RobotBase):
         start = _time.perf_counter()
         bar = self.pool.session.progress(n, f"{self.name}.play", period)
         late0 = self.late_ticks
+        deadline = self.pool.session.deadline
         with bar, _Priority(self.realtime), self._running_wall():
             for i in range(n):
+                if deadline is not None and i % 50 == 0 and _time.perf_counter() > deadline:
+                    raise TimeLimit(f"{self.name}.play: the run's time limit passed after {i} of {n} ticks")
                 try:
                     t = self.tick()
                 except FallError as e:
@@ -463,6 +466,15 @@ class Device(RobotBase):
              help="For old scripts: the force/torque sensors (always simulated) are read.")
     def set_with_forces(self, on: bool = True) -> None:
         self.with_forces = on
+
+    @command("pushdir", Arg("body", Word(), help="a named frame (chest, left_hand...) or a MuJoCo body"),
+             Arg("force", Double(), help="newtons"),
+             Arg("angle", Double(), help="degrees from the world's +x axis toward +y (0 forward, 90 left)"),
+             Arg("duration", Double(), help="seconds of simulated time"),
+             help="Push the robot horizontally: FORCE N toward ANGLE degrees, for a duration (s), from the next tick.")
+    def push_direction(self, body: str, force: float, angle: float, duration: float) -> None:
+        a = math.radians(angle)
+        self.push(body, force * math.cos(a), force * math.sin(a), 0.0, duration)
 
     @command("snapshot", Arg("file", PathArg()), Arg("width", Int(16), default=640),
              Arg("height", Int(16), default=480),

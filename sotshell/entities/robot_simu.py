@@ -26,7 +26,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 import pinocchio as pin
 
-from ..errors import ArgError, SotError
+from ..errors import ArgError, SotError, TimeLimit
 from ..graph import Arg, command, types
 from ..graph.commands import Bool, Choice, Double, Int, Size, Text, Vector
 from ..graph.signal import Signal
@@ -341,7 +341,10 @@ class RobotBase(RobotHardware):
     def play(self, n: int) -> None:
         self._not_running("play")
         start = _time.perf_counter()
+        deadline = self.pool.session.deadline  # a sweep's time limit per run
         for i in range(n):
+            if deadline is not None and i % 50 == 0 and _time.perf_counter() > deadline:
+                raise TimeLimit(f"{self.name}.play: the run's time limit passed after {i} of {n} ticks")
             try:
                 self.tick()
             except ArgError as e:

@@ -89,6 +89,9 @@ class Session:
     compile_line: Callable[[str, str], Callable[[], None]] | None = None
     """`compile_line(text, name)`: a line of script made into a callable that runs it (raises SotError);
     None when no interpreter drives the pool (periodic commands are then refused)."""
+    deadline: float | None = None
+    """A `time.perf_counter()` instant after which a robot's `play` stops with TimeLimit (a sweep's limit on
+    one run); None: no limit."""
     where: Callable[[], str | None] = lambda: None
     """`where()`: the location (`file:line:col`) of the command being run, None between commands; what a
     located note (`file:line:col: note: ...`) of an entity is placed at."""

@@ -22,6 +22,7 @@ from ..graph.pool import Pool
 from ..graph.session import Session
 from ..graph.signal import Signal
 from ..language.parser import Command, ForLoop, ProcDef, Statement, Token, parse_script, read_source
+from ..language.variables import expand
 from . import builtins as B
 from .guard import run_watched
 
@@ -40,9 +41,11 @@ class Interpreter:
     """
 
     def __init__(self, robot: str | None = None, *, sink: Callable[[str], None] | None = None,
-                 settings: dict[str, Any] | None = None, session: Session | None = None) -> None:
+                 settings: dict[str, Any] | None = None, session: Session | None = None,
+                 variables: dict[str, Any] | None = None) -> None:
         """`session` (or, the same given as a dictionary, `settings`: realtime, viewer, record, progress)
-        carries the command line's choices to the entities; `robot` names the model."""
+        carries the command line's choices to the entities; `robot` names the model; `variables` are the
+        script variables (`$name`: `--param`, a sweep)."""
         session = session if session is not None else Session()
         opts = dict(settings or {})
         for key in ("realtime", "viewer", "record"):
@@ -69,6 +72,8 @@ class Interpreter:
 
         register_library(self.pool.factory)
         self.procs: dict[str, ProcDef] = {}
+        # `$name` in a script: given by `--param` / a sweep, or a script's own `param name default`
+        self.variables: dict[str, str] = {k: str(v) for k, v in (variables or {}).items()}
         self.sources: dict[str, list[str]] = {}
         self.import_paths: list[str] = [os.getcwd()]
         self.imported: set[str] = set()
@@ -179,6 +184,10 @@ class Interpreter:
                 self.run_statement(st.body.substitute({st.var: Token("word", str(i), st.loc)}))
         else:
             with self.pool.lock:
+                try:
+                    st = expand(st, self.variables)
+                except SotError as e:
+                    raise self.as_sot_error(e, st.loc) from None
                 self.run_command(st)
 
     def _define(self, proc: ProcDef) -> None:

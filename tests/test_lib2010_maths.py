@@ -150,3 +150,31 @@ def test_derivator_dt_above_one_is_the_2010_rate(it: Interpreter) -> None:
         it.execute(f"set a.in [1]({x})\nset b.in [1]({x})")
         va, vb = it.value("a.out", t + 1), it.value("b.out", t + 1)
     assert np.allclose(va, [4.0]) and np.allclose(vb, [4.0])
+
+
+def test_further_2010_operators(it: Interpreter) -> None:
+    ut = np.array([0.4, -0.1, 0.9])
+    p = np.array([0.2, 0.1, -0.3])
+    m1, m2 = homo(R1, p), homo(R2, [1.0, 0.0, 0.5])
+    w = np.array([1.0, -2.0, 0.5])
+    skew = np.array([[0, -w[2], w[1]], [w[2], 0, -w[0]], [-w[1], w[0], 0]])
+    it.execute(f"new UThetaToQuaternion uq\nset uq.in {vec(ut)}\nnew QuaternionToMatrix qm\nplug uq.out qm.in\n"
+               f"new SkewSymToVector sv\nset sv.in {mat(skew)}\n"
+               f"new HomoToTwist v1\nset v1.in {mat(m1)}\nnew HomoToTwist v2\nset v2.in {mat(m2)}\n"
+               "new Multiply<matrixtwist> vv\nplug v1.out vv.in1\nplug v2.out vv.in2\n"
+               "new Inverse<matrixtwist> vi\nplug v1.out vi.in\n"
+               f"new HomoToMatrix hm\nset hm.in {mat(m1)}\nnew MatrixToHomo mh\nplug hm.out mh.in\n"
+               "new WeightAdd<vector> wa\nwa.gain1 2\nwa.gain2 -1\nset wa.in1 [2](1,1)\nset wa.in2 [2](3,5)\n"
+               "new VirtualSpring vs\nvs.spring 10\nset vs.in1 [2](1,1)\nset vs.in2 [2](1,0)\n"
+               "new Selec<matrix,column> sc\nset sc.in [3,3]((1,2,3),(4,5,6),(7,8,9))\nsc.iselec 1 3\nsc.jselec 2")
+    assert np.allclose(it.value("uq.out"), wxyz(Rotation.from_rotvec(ut).as_matrix()))
+    assert np.allclose(it.value("qm.out"), Rotation.from_rotvec(ut).as_matrix())
+    assert np.allclose(it.value("sv.out"), w)
+    v1, v2 = it.value("v1.out"), it.value("v2.out")
+    assert np.allclose(it.value("vv.out"), v1 @ v2)
+    assert np.allclose(it.value("vi.out") @ v1, np.eye(6))
+    assert np.allclose(it.value("mh.out"), m1)
+    assert np.allclose(it.value("wa.out"), [-1, -3])
+    assert np.allclose(it.value("vs.out"), [0, -10])  # back onto the x axis
+    assert np.allclose(it.value("sc.out"), [6, 9])
+    assert it.execute("vs.spring") == "spring = 10"

@@ -32,6 +32,17 @@ LIBRARY_2010: dict[str, str] = {
     "FIRFilter<Vector,double>": _M + "maths.filters:FIRFilterVectorDouble",
     "ConvolutionTemporal": _M + "maths.filters:ConvolutionTemporal",
     "DirtyMemory": _M + "maths.filters:DirtyMemory",
+    # further 2010 operators of binary-op / unary-op that the sessions' scripts use
+    "QuaternionToMatrix": _M + "maths.quaternion:QuaternionToMatrix",
+    "UThetaToQuaternion": _M + "maths.quaternion:UThetaToQuaternion",
+    "SkewSymToVector": _M + "maths.rotations:SkewSymToVector",
+    "HomoToMatrix": _M + "maths.rotations:HomoToMatrix",
+    "MatrixToHomo": _M + "maths.rotations:MatrixToHomo",
+    "Inverse<matrixtwist>": _M + "maths.rotations:InverseMatrixTwist",
+    "Multiply<matrixtwist>": _M + "maths.rotations:MultiplyMatrixTwist",
+    "WeightAdd<vector>": _M + "maths.products:WeightAddVector",
+    "VirtualSpring": _M + "maths.products:VirtualSpring",
+    "Selec<matrix,column>": _M + "maths.selec_column:SelecMatrixColumn",
     # control entities
     "OpPointModifior": _M + "op_point_modifier:OpPointModifier",
     "JointLimitator": _M + "joint_limitator:JointLimitator",

@@ -17,7 +17,8 @@ from typing import TYPE_CHECKING, ClassVar
 import numpy as np
 
 from ...errors import ArgError
-from ...graph import Entity, types
+from ...graph import Arg, Entity, command, types
+from ...graph.commands import Double
 from ...graph.types import SignalType
 from .frames import _Check, check_rotation
 
@@ -132,3 +133,63 @@ class Nullificator(_Mixed):
 
 
 CLASSES = [MultiplyVectorMatrix, MultiplyVectorDouble, MultiplyMatrixRotation, WeightDir, Nullificator]
+
+
+class WeightAddVector(_Mixed):
+    """out = gain1·in1 + gain2·in2 (`WeightAdd<vector>`; commands `gain1 g`, `gain2 g`, default 1)."""
+
+    class_name = "WeightAdd<vector>"
+    doc = "out = gain1 * in1 + gain2 * in2 (gain1, gain2: default 1)"
+    out_doc = "gain1 in1 + gain2 in2"
+
+    def __init__(self, name: str, pool: Pool) -> None:
+        self.gain1 = self.gain2 = 1.0
+        super().__init__(name, pool)
+
+    def op(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        if a.shape != b.shape:
+            raise ArgError(f"{self.name}: in1 has size {a.shape[0]} but in2 has {b.shape[0]}")
+        return self.gain1 * a + self.gain2 * b
+
+    @command("gain1", Arg("gain", Double()), help="The weight of in1.")
+    def set_gain1(self, g: float) -> None:
+        self.gain1 = g
+        self.out.invalidate()
+
+    @command("gain2", Arg("gain", Double()), help="The weight of in2.")
+    def set_gain2(self, g: float) -> None:
+        self.gain2 = g
+        self.out.invalidate()
+
+
+class VirtualSpring(_Mixed):
+    """out = k·((⟨ref, pos⟩/⟨ref, ref⟩)·ref − pos): a spring pulling pos onto the line of ref (`spring [k]`)."""
+
+    class_name = "VirtualSpring"
+    doc = "out = spring * (<ref|pos>/<ref|ref> ref - pos), in1 = pos, in2 = ref (spring [k], default 1)"
+    in1_doc = "the position"
+    in2_doc = "the direction of the line"
+    out_doc = "the spring's force"
+
+    def __init__(self, name: str, pool: Pool) -> None:
+        self.spring = 1.0
+        super().__init__(name, pool)
+
+    def op(self, pos: np.ndarray, ref: np.ndarray) -> np.ndarray:
+        rr = float(ref @ ref)
+        if rr == 0.0:
+            raise ArgError(f"{self.name}: in2 (the line's direction) is the zero vector")
+        if pos.shape != ref.shape:
+            raise ArgError(f"{self.name}: in1 has size {pos.shape[0]} but in2 has {ref.shape[0]}")
+        return self.spring * ((float(ref @ pos) / rr) * ref - pos)
+
+    @command("spring", Arg("k", Double(), default=None), help="Set the stiffness, or show it.")
+    def set_spring(self, k: float | None = None) -> str | None:
+        if k is None:
+            return f"spring = {self.spring:g}"
+        self.spring = k
+        self.out.invalidate()
+        return None
+
+
+CLASSES += [WeightAddVector, VirtualSpring]

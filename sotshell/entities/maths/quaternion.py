@@ -122,3 +122,40 @@ class DerivatorVectorQuaternion(DerivatorVector):
 
 CLASSES = [MatrixToQuaternion, MatrixHomoToPoseQuaternion, InverseUnitQuat, MultiplyQuaternion,
            DerivatorVectorQuaternion]
+
+
+class QuaternionToMatrix(_Convert):
+    """out = the rotation of a quaternion (w, x, y, z), normalised first."""
+
+    class_name = "QuaternionToMatrix"
+    doc = "out = the rotation (3x3) of the quaternion in = w, x, y, z"
+    in_type = types.VECTOR
+    out_type = types.MATRIX
+    in_check = 4
+    in_doc = "w, x, y, z (4)"
+    out_doc = "the rotation (3x3)"
+
+    def convert(self, q: np.ndarray) -> np.ndarray:
+        if not np.linalg.norm(q) > 0.0:
+            from ...errors import ArgError
+
+            raise ArgError(f"{self.name}: the zero quaternion is no rotation")
+        return pin_quat(q).normalized().toRotationMatrix()
+
+
+class UThetaToQuaternion(_Convert):
+    """out = the unit quaternion (w, x, y, z) of the rotation vector uθ (exact; 2010's formula was not)."""
+
+    class_name = "UThetaToQuaternion"
+    doc = "out = the quaternion w, x, y, z of the rotation u*theta in (3)"
+    in_type = types.VECTOR
+    in_check = 3
+    in_doc = "u*theta (3)"
+    out_doc = "w, x, y, z (4)"
+    out_shape = (4,)
+
+    def convert(self, ut: np.ndarray) -> np.ndarray:
+        return quat_of_rotation(pin.exp3(ut), self._buf)
+
+
+CLASSES += [QuaternionToMatrix, UThetaToQuaternion]

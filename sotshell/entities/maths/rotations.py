@@ -167,3 +167,84 @@ class VectorToRotation(Entity):
 
 CLASSES = [InverseMatrixRotation, HomoToTwist, PoseUThetaToMatrixHomo, PoseRollPitchYawToPoseUTheta,
            EndomorphismBasis, ComposeVectorRPYT, VectorToRotation]
+
+
+class SkewSymToVector(_Convert):
+    """out = w such that in = [w]x, the vector of a skew-symmetric matrix (Pinocchio's unSkew)."""
+
+    class_name = "SkewSymToVector"
+    doc = "out = the vector w (3) of the skew-symmetric matrix in = [w]x (3x3)"
+    in_type = types.MATRIX
+    in_doc = "a skew-symmetric matrix (3x3)"
+    out_doc = "w (3)"
+
+    def convert(self, m: np.ndarray) -> np.ndarray:
+        if m.shape != (3, 3):
+            raise ArgError(f"{self.name}.in must be 3x3, got {m.shape[0]}x{m.shape[1]}")
+        return pin.unSkew(m)
+
+
+class HomoToMatrix(_Convert):
+    """out = in, a rigid transform as a plain 4x4 matrix (to plug into matrix inputs)."""
+
+    class_name = "HomoToMatrix"
+    doc = "out = the transform in as a plain matrix (4x4)"
+    out_type = types.MATRIX
+    in_doc = "a rigid transform"
+    out_doc = "the same 4x4, typed matrix"
+
+    def convert(self, m: np.ndarray) -> np.ndarray:
+        return np.array(m)
+
+
+class MatrixToHomo(_Convert):
+    """out = in, a 4x4 matrix checked as a rigid transform."""
+
+    class_name = "MatrixToHomo"
+    doc = "out = the 4x4 matrix in as a rigid transform (checked)"
+    in_type = types.MATRIX
+    out_type = types.HOMO
+    in_doc = "a 4x4 rigid transform, typed matrix"
+    out_doc = "the same, typed matrixHomo"
+
+    def convert(self, m: np.ndarray) -> np.ndarray:
+        from ...language.literals import check_homogeneous
+
+        return check_homogeneous(np.array(m, dtype=float))
+
+
+def _twist_se3(v: np.ndarray, who: str) -> pin.SE3:
+    """The rigid transform M of a twist transform V = [[R, [p]x R], [0, R]]."""
+    if v.shape != (6, 6):
+        raise ArgError(f"{who} must be a 6x6 twist transform, got {v.shape[0]}x{v.shape[1]}")
+    r = check_rotation(v[:3, :3], f"{who} (its rotation block)")
+    return pin.SE3(r, pin.unSkew(v[:3, 3:] @ r.T))
+
+
+class InverseMatrixTwist(_Convert):
+    """out = V⁻¹ = the twist transform of M⁻¹ (`Inverse<matrixtwist>`)."""
+
+    class_name = "Inverse<matrixtwist>"
+    doc = "out = the inverse of the twist transform in (6x6)"
+    in_type = out_type = types.MATRIX
+    in_doc = "a twist transform (6x6)"
+    out_doc = "its inverse"
+
+    def convert(self, v: np.ndarray) -> np.ndarray:
+        return _twist_se3(v, f"{self.name}.in").inverse().action
+
+
+class MultiplyMatrixTwist(_Mixed):
+    """out = in1 · in2 of two twist transforms (`Multiply<matrixtwist>`)."""
+
+    class_name = "Multiply<matrixtwist>"
+    doc = "out = in1 * in2, two twist transforms (6x6)"
+    in1_type = in2_type = out_type = types.MATRIX
+    in1_doc = in2_doc = "a twist transform (6x6)"
+    out_doc = "in1 * in2"
+
+    def op(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        return (_twist_se3(a, f"{self.name}.in1") * _twist_se3(b, f"{self.name}.in2")).action
+
+
+CLASSES += [SkewSymToVector, HomoToMatrix, MatrixToHomo, InverseMatrixTwist, MultiplyMatrixTwist]

@@ -118,3 +118,16 @@ def test_inertia_real_adds_the_rotors(it: Interpreter) -> None:
     it.execute("set dyn.gearRatio [3](1,2,3)")
     with pytest.raises(SotError, match="inertiaReal"):
         it.value("dyn.inertiaReal")
+
+
+def test_ptorque_is_mujocos_actuator_torque_on_the_simulated_robot(it: Interpreter) -> None:
+    it.execute("new Device OpenHRP")
+    nv = it.pool.get("OpenHRP").robot.nv
+    it.execute(f"new VectorConstant u\nu.resize {nv}\nplug u.out OpenHRP.control\nOpenHRP.play 20")
+    dev = it.pool.get("OpenHRP")
+    tau = it.value("OpenHRP.ptorque")
+    assert tau.shape == (nv,) and np.all(tau[:6] == 0)
+    assert np.allclose(tau[6:], np.take(dev.sim.data.qfrc_actuator, dev.sim.mj.dof_index)[6:])
+    knee = 6 + 3  # leg_left_4_joint: the knee carries the robot's weight
+    assert abs(tau[knee]) > 1.0
+    dev.on_destroy()

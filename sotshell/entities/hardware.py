@@ -2,9 +2,9 @@
 note per command ("HRP-2 hardware: ignored in simulation"), never silently.
 
 `RobotHardware` is mixed into the robot entities (RobotSimu, Device): the commands `withPseudoTorque` and
-`withPreviousControl`, and the signals `ptorque` (joint torques: what the robot measures, zeros on the kinematic
-robot), `motorcontrol` (what is sent to the motors: the state, the joint targets) and `zmppreviouscontroller`
-(the ZMP of HRP-2's own stabiliser, which a simulation does not run: zeros).
+`withPreviousControl`, and the signals `ptorque` (joint torques: MuJoCo's actuator torques on the simulated
+robot, zeros on the kinematic one), `motorcontrol` (what is sent to the motors: the state, the joint targets)
+and `zmppreviouscontroller` (the ZMP of HRP-2's own stabiliser, which a simulation does not run: zeros).
 """
 
 from __future__ import annotations
@@ -47,10 +47,17 @@ class RobotHardware(Entity):
         self.with_previous_control = False
 
     def _ptorque(self, t: int) -> np.ndarray:
-        measured = getattr(self, "measured_torques", None)
-        if callable(measured):
-            return measured()
-        return np.zeros(self.signals["state"].value.shape[0])
+        """The actuators' joint torques of a simulated robot (MuJoCo's qfrc_actuator, in the tangent layout of
+        the state: the free-flyer's six entries are 0, nothing actuates it); zeros on the kinematic robot."""
+        sim = getattr(self, "sim", None)
+        data, mj = getattr(sim, "data", None), getattr(sim, "mj", None)
+        n = self.signals["state"].value.shape[0]
+        index = getattr(mj, "dof_index", None)
+        if data is None or index is None or len(index) != n:
+            return np.zeros(n)
+        tau = np.take(data.qfrc_actuator, index)
+        tau[:6] = 0.0
+        return tau
 
     @command("withPseudoTorque", Arg("on", Bool()),
              help="HRP-2: publish the motors' pseudo-torques (a note: ptorque is always there in simulation).")

@@ -131,3 +131,19 @@ def test_ptorque_is_mujocos_actuator_torque_on_the_simulated_robot(it: Interpret
     knee = 6 + 3  # leg_left_4_joint: the knee carries the robot's weight
     assert abs(tau[knee]) > 1.0
     dev.on_destroy()
+
+
+def test_ffvelocity_and_ffacceleration_override_the_free_flyer_entries(it: Interpreter) -> None:
+    it.execute("new RobotSimu OpenHRP\nnew Dynamic dyn\nplug OpenHRP.state dyn.position\n"
+               "dyn.createOpPoint rh arm_right_7_joint\ndyn.createAcceleration arh arm_right_7_joint")
+    nv = it.value("OpenHRP.state").shape[0]
+    a = np.zeros(nv)
+    a[:6] = [0.1, 0.2, -0.3, 0.5, -0.2, 0.1]
+    t0 = it.value("dyn.torques")
+    it.execute(f"set dyn.ffacceleration {format_vector(a[:6])}")
+    assert np.allclose(it.value("dyn.arh"), it.value("dyn.Jrh") @ a)  # as if acceleration[:6] were given
+    assert not np.allclose(it.value("dyn.torques"), t0)
+    it.execute("set dyn.ffvelocity [6](0,0,0,0,0,0.3)")
+    assert not np.allclose(it.value("dyn.momenta"), 0)
+    with pytest.raises(SotError, match="6 entries"):
+        it.execute("set dyn.ffvelocity [2](1,2)")

@@ -8,6 +8,8 @@
     set dyn.gearRatio [36](...)      # motor data (gearRatio, inertiaRotor): a note, the simulation has no rotor;
     dyn.inertiaReal                  # but the inertia they imply is computed: A(q) + diag(gearRatio² inertiaRotor)
     dyn.debugInertia ...             # HRP-2 debugging of the rotor inertias: a note
+    plug ffdot.out dyn.ffvelocity    # the free-flyer's velocity / acceleration (6), over velocity[:6] /
+    plug ffddot.out dyn.ffacceleration  # acceleration[:6] as ffposition is over position[:6]
 
 Mixed into `Dynamic` (dynamic.py), which owns the model, the data and the kinematics pass used here.
 """
@@ -44,6 +46,16 @@ class Dynamic2010(Entity):
         for name, what in (("gearRatio", "the motors' gear ratios"), ("inertiaRotor", "the rotors' inertias")):
             sig = self.add_input(name, types.VECTOR, default=_EMPTY, doc=f"{what} (HRP-2: ignored in simulation)")
             sig.on_change = self._motor_data_set
+        ffv = self.add_input("ffvelocity", types.VECTOR, default=_EMPTY, validator=self._check_ff6,
+                             doc="free-flyer velocity (6, linear and angular in the base frame), over velocity[:6]")
+        ffa = self.add_input("ffacceleration", types.VECTOR, default=_EMPTY, validator=self._check_ff6,
+                             doc="free-flyer acceleration (6), over acceleration[:6]")
+        for o in (self.zmp, self.torques, self.momenta):
+            o.set_deps((*o.deps, ffv, ffa))
+        self._va_joints = self._va  # the class's: velocity and acceleration as given
+        self._va = self._va_2010  # type: ignore[method-assign]
+        self._vbuf = np.zeros(self.nv)
+        self._abuf = np.zeros(self.nv)
         g, ir = self.signals["gearRatio"], self.signals["inertiaRotor"]
         self.inertiaReal = self.add_output("inertiaReal", types.MATRIX, self._inertia_real, (self.inertia, g, ir),
                                            doc="inertia + diag(gearRatio^2 inertiaRotor): with the rotors")
@@ -62,6 +74,26 @@ class Dynamic2010(Entity):
         off = nv - g.shape[0]
         a[np.arange(off, nv), np.arange(off, nv)] += g * g * ir
         return a
+
+    def _check_ff6(self, v: np.ndarray) -> np.ndarray:
+        if v.size not in (0, 6):
+            raise ArgError(f"a free-flyer velocity or acceleration has 6 entries, got {v.size}")
+        return v
+
+    def _va_2010(self, t: int, accel: bool) -> tuple[np.ndarray, np.ndarray]:
+        """velocity and acceleration with ffvelocity / ffacceleration, when given, as their first six entries."""
+        v, a = self._va_joints(t, accel)
+        ffv = self._check_ff6(self.signals["ffvelocity"](t))
+        ffa = self._check_ff6(self.signals["ffacceleration"](t)) if accel else _EMPTY
+        if ffv.size:
+            self._vbuf[:] = v
+            self._vbuf[:6] = ffv
+            v = self._vbuf
+        if ffa.size:
+            self._abuf[:] = a
+            self._abuf[:6] = ffa
+            a = self._abuf
+        return v, a
 
     def _motor_data_set(self, sig: Input) -> None:
         hardware_note(self.pool, f"{sig.fullname}: the simulated joints have no motor model")
@@ -110,7 +142,8 @@ class Dynamic2010(Entity):
             pin.forwardKinematics(model, data, self._q, v, a)
             return pin.getFrameAcceleration(model, data, fid, pin.LOCAL).vector
 
-        self.add_output(name, types.VECTOR, acc, (self.kinematics, self.velocity, self.acceleration),
+        self.add_output(name, types.VECTOR, acc, (self.kinematics, self.velocity, self.acceleration,
+                                                  self.signals["ffvelocity"], self.signals["ffacceleration"]),
                         doc=f"spatial acceleration of {self.robot.frame_name(fid)} (local frame, 6)")
         self.op_points[name] = (fid, (name,))
 

@@ -147,3 +147,13 @@ def test_ffvelocity_and_ffacceleration_override_the_free_flyer_entries(it: Inter
     assert not np.allclose(it.value("dyn.momenta"), 0)
     with pytest.raises(SotError, match="6 entries"):
         it.execute("set dyn.ffvelocity [2](1,2)")
+
+
+def test_openhrp_play_without_ticks_starts_and_pause_stops(it: Interpreter) -> None:
+    it.execute("new RobotSimu OpenHRP")
+    n = it.value("OpenHRP.state").shape[0]
+    it.execute(f"new VectorConstant u\nu.resize {n}\nplug u.out OpenHRP.control\nOpenHRP.play")
+    robot = it.pool.get("OpenHRP")
+    assert robot.running
+    it.execute("sleep 0.1\nOpenHRP.pause")
+    assert not robot.running and it.pool.time > 0

@@ -59,6 +59,10 @@ class RobotHardware(Entity):
         tau[:6] = 0.0
         return tau
 
+    @command("pause", help="Stop the background loop (OpenHRP's pause; the same as stop).")
+    def pause(self) -> None:
+        self.commands()["stop"].fn(self)
+
     @command("withPseudoTorque", Arg("on", Bool()),
              help="HRP-2: publish the motors' pseudo-torques (a note: ptorque is always there in simulation).")
     def with_pseudo_torque_cmd(self, on: bool) -> None:

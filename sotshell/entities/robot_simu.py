@@ -233,8 +233,11 @@ class RobotBase(RobotHardware):
         self._not_running("inc")
         self.tick()
 
-    @command("play", Arg("ticks", Int(0)), help="Run N ticks now (as fast as possible unless realtime).")
-    def play(self, n: int) -> None:
+    @command("play", Arg("ticks", Int(0), default=None),
+             help="Run N ticks now (as fast as possible unless realtime); no N: start, as OpenHRP's play did.")
+    def play(self, n: int | None = None) -> None:
+        if n is None:
+            return self.start()
         self._not_running("play")
         start = _time.perf_counter()
         for i in range(n):

@@ -16,9 +16,11 @@ def test_hardware_commands_give_one_located_note_each(it: Interpreter) -> None:
     out = it.execute("new RobotSimu OpenHRP\nnew DynamicHrp2 dyn\nplug OpenHRP.state dyn.position\n"
                      "OpenHRP.withPseudoTorque 1\nOpenHRP.withPreviousControl 1\ndyn.parse\n"
                      "dyn.setFiles /a/ HRP2.wrl /b/spec.xml\nset dyn.gearRatio [3](1,2,3)\n"
-                     "set dyn.inertiaRotor [2](1e-6,2e-6)", "hrp2.sot")
+                     "set dyn.inertiaRotor [2](1e-6,2e-6)\nOpenHRP.reinit from mc\nOpenHRP.refstate mc\n"
+                     "OpenHRP.withPseudoTorque", "hrp2.sot")
     notes = [ln for ln in out.splitlines() if "note: HRP-2 hardware: ignored in simulation" in ln]
-    assert [n.split(":")[1] for n in notes] == ["4", "5", "6", "7", "8", "9"]
+    assert [n.split(":")[1] for n in notes] == ["4", "5", "6", "7", "8", "9", "10", "11"]
+    assert out.splitlines()[-1] == "withPseudoTorque = 1"
     assert all(n.startswith("hrp2.sot:") for n in notes)
 
 
@@ -28,6 +30,7 @@ def test_robot_hardware_signals(it: Interpreter) -> None:
     assert np.allclose(it.value("OpenHRP.ptorque"), np.zeros(n))
     assert np.allclose(it.value("OpenHRP.motorcontrol"), it.value("OpenHRP.state"))
     assert np.allclose(it.value("OpenHRP.zmppreviouscontroller"), np.zeros(3))
+    assert np.allclose(it.value("OpenHRP.previouscontrol"), it.value("OpenHRP.state"))
     it.execute("new GripperControl g\nplug OpenHRP.ptorque g.torqueFullIN")  # as the 2010 teleoperation did
 
 

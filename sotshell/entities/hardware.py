@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..graph import Arg, Entity, command, types
-from ..graph.commands import Bool
+from ..graph.commands import Bool, Choice, Text
 
 if TYPE_CHECKING:
     from ..graph.pool import Pool
@@ -43,6 +43,8 @@ class RobotHardware(Entity):
         self.zmppreviouscontroller = self.add_output("zmppreviouscontroller", types.VECTOR, None,
                                                      doc="the ZMP of HRP-2's own stabiliser: zeros (none runs)")
         self.zmppreviouscontroller.publish(np.zeros(3), self.pool.time)
+        self.previouscontrol = self.add_output("previouscontrol", types.VECTOR, lambda t: state.value, (state,),
+                                               doc="the previous controller's joint command: the state (none runs)")
         self.with_pseudo_torque = False
         self.with_previous_control = False
 
@@ -63,14 +65,34 @@ class RobotHardware(Entity):
     def pause(self) -> None:
         self.commands()["stop"].fn(self)
 
-    @command("withPseudoTorque", Arg("on", Bool()),
-             help="HRP-2: publish the motors' pseudo-torques (a note: ptorque is always there in simulation).")
-    def with_pseudo_torque_cmd(self, on: bool) -> None:
+    @command("withPseudoTorque", Arg("on", Bool(), default=None),
+             help="HRP-2: publish the motors' pseudo-torques (a note: ptorque is always there); no argument: show.")
+    def with_pseudo_torque_cmd(self, on: bool | None = None) -> str | None:
+        if on is None:
+            return f"withPseudoTorque = {int(self.with_pseudo_torque)}"
         self.with_pseudo_torque = on
         hardware_note(self.pool, f"{self.name}.withPseudoTorque: ptorque is always published")
+        return None
 
-    @command("withPreviousControl", Arg("on", Bool()),
-             help="HRP-2: start from the previous controller's command (a note: nothing to hand over here).")
-    def with_previous_control_cmd(self, on: bool) -> None:
+    @command("withPreviousControl", Arg("on", Bool(), default=None),
+             help="HRP-2: publish the previous controller's command (a note: none runs here); no argument: show.")
+    def with_previous_control_cmd(self, on: bool | None = None) -> str | None:
+        if on is None:
+            return f"withPreviousControl = {int(self.with_previous_control)}"
         self.with_previous_control = on
         hardware_note(self.pool, f"{self.name}.withPreviousControl: no previous controller runs in simulation")
+        return None
+
+    @command("reinit", Arg("args", Text(), rest=True, default=()),
+             help="HRP-2: take the current position again from the motor command or the sensors (a note).")
+    def reinit(self, args: list[str]) -> None:
+        hardware_note(self.pool, f"{self.name}.reinit: the state is the simulation's, there is no motor command to "
+                                 f"read back")
+
+    @command("refstate", Arg("source", Choice("rs", "mc"), default=None),
+             help="HRP-2: the state from the sensors (rs) or the motor command (mc) (a note); no argument: show.")
+    def refstate(self, source: str | None = None) -> str | None:
+        if source is None:
+            return "reference state rs"
+        hardware_note(self.pool, f"{self.name}.refstate {source}: the simulated robot's state is both")
+        return None

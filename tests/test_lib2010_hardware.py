@@ -160,3 +160,15 @@ def test_openhrp_play_without_ticks_starts_and_pause_stops(it: Interpreter) -> N
     assert robot.running
     it.execute("sleep 0.1\nOpenHRP.pause")
     assert not robot.running and it.pool.time > 0
+
+
+def test_2010_shell_functions_synchro_beep_completion(it: Interpreter, tmp_path) -> None:
+    it.execute("new RobotSimu OpenHRP\nnew Dynamic dyn")
+    assert "note: synchro dyn.com 10" in it.execute("synchro dyn.com 10", "s.sot")
+    assert it.execute("beep").endswith("Beep!")
+    f = tmp_path / "completion.txt"
+    it.execute(f"completion {f}")
+    names = f.read_text().split()
+    assert "dyn.com" in names and "OpenHRP.play" in names and "dyn" in names
+    with pytest.raises(SotError, match="does not exist"):
+        it.execute("synchro nosuch.sig")

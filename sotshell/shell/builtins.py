@@ -15,7 +15,7 @@ from ..graph.pool import Pool
 from ..graph.signal import Input, Output, Signal
 from ..graph.writegraph import write_graph
 from ..language.literals import Flags, parse_flags
-from .builtins_2010 import debugtrace
+from .builtins_2010 import BUILTINS_2010
 
 if TYPE_CHECKING:
     from ..language.parser import Command, Token
@@ -359,6 +359,6 @@ def _specs(*fns) -> dict[str, CommandSpec]:
 BUILTINS: dict[str, CommandSpec] = _specs(
     new, destroy, plug, unplug, set_, get, compute, freeze, copy, squeeze, signal_time, setflag, run, import_,
     push_import_paths, pop_import_paths, load_plugin, unload_plugin, load_plugins, display_plugins, clear_plugin,
-    factory, echo, try_, chrono, sleep, prompt, dispmat, writegraph, help_, debugtrace)
+    factory, echo, try_, chrono, sleep, prompt, dispmat, writegraph, help_, *BUILTINS_2010)
 POOL_COMMANDS: dict[str, CommandSpec] = _specs(pool_list, pool_list_feature, pool_list_task, pool_help, writegraph)
 POOL_COMMANDS.update({k.lower(): v for k, v in list(POOL_COMMANDS.items())})

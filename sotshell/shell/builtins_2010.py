@@ -1,20 +1,55 @@
-"""Builtins of the 2010 C++ shell that have no object in sotshell, accepted with a located note."""
+"""Builtins of the 2010 C++ shell (dynamic-graph's shell-functions) that sotshell did not have: `debugtrace` and
+`synchro` (accepted with a located note: sotshell has neither a C++ debug trace nor signal periods), `beep`,
+and `completion FILE` (the completion list of the current graph, written to a file)."""
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import TYPE_CHECKING
 
-from ..graph.commands import Arg, Text, command
+from ..graph.commands import Arg, PathArg, SignalArg, Text, command
+from ..graph.signal import Signal
 
 if TYPE_CHECKING:
     from .interpreter import Interpreter
 
 
-@command("debugtrace", Arg("args", Text(), rest=True, default=()),
-         help="2010: the C++ debug trace (on|off|open FILE|close); a note here: SOTSHELL_DEBUG=1 shows tracebacks.")
-def debugtrace(it: Interpreter, args: list[str]) -> str:
+def _note(it: Interpreter, text: str) -> str:
     cmd = it.current_command
     where = f"{cmd.loc}: " if cmd is not None else ""
+    return f"{where}note: {text}"
+
+
+@command("debugtrace", Arg("args", Text(), rest=True, default=()),
+         help="2010: open/close the C++ debug trace (true|false [FILE]); a note here: SOTSHELL_DEBUG=1 shows "
+              "tracebacks.")
+def debugtrace(it: Interpreter, args: list[str]) -> str:
     what = f" {' '.join(args)}" if args else ""
-    return (f"{where}note: debugtrace{what}: sotshell has no C++ debug trace (set SOTSHELL_DEBUG=1 to see where an "
-            f"internal error comes from)")
+    return _note(it, f"debugtrace{what}: sotshell has no C++ debug trace (set SOTSHELL_DEBUG=1 to see where an "
+                     f"internal error comes from)")
+
+
+@command("synchro", Arg("signal", SignalArg()), Arg("period", Text(), rest=True, default=()),
+         help="2010: recompute a signal every PERIOD ticks; a note here: signals are computed when read.")
+def synchro(it: Interpreter, sig: Signal, args: list[str]) -> str:
+    return _note(it, f"synchro {sig.fullname}{' ' + ' '.join(args) if args else ''}: sotshell computes a signal "
+                     f"when it is read, at most once a tick (period 1)")
+
+
+@command("beep", help="Ring the terminal's bell.")
+def beep(it: Interpreter) -> str:
+    return "\aBeep!"
+
+
+@command("completion", Arg("file", PathArg()), help="Write the completion list of the current graph to a file.")
+def completion(it: Interpreter, path: str) -> str:
+    names: list[str] = []
+    for name, e in it.pool.entities.items():
+        names.append(name)
+        names += [f"{name}.{s}" for s in e.signals]
+        names += [f"{name}.{c}" for c in e.commands()]
+    Path(path).write_text("\n".join(sorted(set(names))) + "\n")
+    return f"{len(names)} names written to {path}"
+
+
+BUILTINS_2010 = (debugtrace, synchro, beep, completion)

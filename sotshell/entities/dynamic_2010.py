@@ -50,6 +50,7 @@ class Dynamic2010(Entity):
                              doc="free-flyer velocity (6, linear and angular in the base frame), over velocity[:6]")
         ffa = self.add_input("ffacceleration", types.VECTOR, default=_EMPTY, validator=self._check_ff6,
                              doc="free-flyer acceleration (6), over acceleration[:6]")
+        self._ffv, self._ffa = ffv, ffa
         for o in (self.zmp, self.torques, self.momenta):
             o.set_deps((*o.deps, ffv, ffa))
         self._va_joints = self._va  # the class's: velocity and acceleration as given
@@ -83,8 +84,10 @@ class Dynamic2010(Entity):
     def _va_2010(self, t: int, accel: bool) -> tuple[np.ndarray, np.ndarray]:
         """velocity and acceleration with ffvelocity / ffacceleration, when given, as their first six entries."""
         v, a = self._va_joints(t, accel)
-        ffv = self._check_ff6(self.signals["ffvelocity"](t))
-        ffa = self._check_ff6(self.signals["ffacceleration"](t)) if accel else _EMPTY
+        ffv = self._ffv(t)
+        ffa = self._ffa(t) if accel else _EMPTY
+        if ffv.size not in (0, 6) or ffa.size not in (0, 6):  # a plugged value is not checked on its way in
+            self._check_ff6(ffv if ffv.size not in (0, 6) else ffa)
         if ffv.size:
             self._vbuf[:] = v
             self._vbuf[:6] = ffv

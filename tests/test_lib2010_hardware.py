@@ -172,3 +172,10 @@ def test_2010_shell_functions_synchro_beep_completion(it: Interpreter, tmp_path)
     assert "dyn.com" in names and "OpenHRP.play" in names and "dyn" in names
     with pytest.raises(SotError, match="does not exist"):
         it.execute("synchro nosuch.sig")
+
+
+def test_lab_plugins_are_accepted_with_a_note_their_classes_stay_unknown(it: Interpreter) -> None:
+    out = it.execute("loadPlugin task-learning.so /opt/lib/plugin", "lab.sot")
+    assert out.startswith("lab.sot:1:1: note: HRP-2 hardware: ignored in simulation (plugin 'task-learning'")
+    with pytest.raises(SotError, match="unknown entity class 'TaskLearning'"):
+        it.execute("new TaskLearning tlearn")

@@ -28,3 +28,7 @@ PLUGIN_NAMES_2010 = frozenset({
     # sot-openhrp and the lab's plugins of the HRP-2 sessions
     "sot-openhrp", "exception-dgm", "distant-shell", "server-abstract", "server-command",
 })
+
+# The laboratory's own plugins of the HRP-2 experiments (sot-openhrp-scripts' taskLearning): not libraries of the
+# Stack of Tasks and not in sotshell. Loading one is accepted with a note; their classes stay unknown.
+LAB_PLUGINS_2010 = frozenset({"repro-constraints", "task-learning"})

@@ -14,7 +14,7 @@ from pathlib import Path
 from types import ModuleType
 
 from ..errors import ArgError
-from .plugin_names_2010 import PLUGIN_NAMES_2010
+from .plugin_names_2010 import LAB_PLUGINS_2010, PLUGIN_NAMES_2010
 from .pool import Pool
 
 HISTORICAL = {
@@ -30,15 +30,17 @@ HISTORICAL = {
 } | PLUGIN_NAMES_2010
 
 
-def historical_name(name: str) -> str | None:
-    """The stem of an old plugin name (`lib/plugin/sot-core.so` -> `sot-core`) if it is one we know."""
+def historical_name(name: str, known: frozenset[str] | set[str] | None = None) -> str | None:
+    """The stem of an old plugin name (`lib/plugin/sot-core.so` -> `sot-core`) if it is one we know (of `known`,
+    by default the libraries' names)."""
+    known = HISTORICAL if known is None else known
     stem = Path(name).name
     for suffix in (".so", ".dll", ".dylib", ".la"):
         if stem.endswith(suffix):
             stem = stem[: -len(suffix)]
     if stem.startswith("lib"):
-        stem = stem[3:] if stem[3:] in HISTORICAL else stem
-    return stem if stem in HISTORICAL else None
+        stem = stem[3:] if stem[3:] in known else stem
+    return stem if stem in known else None
 
 
 class PluginRegistry:
@@ -54,6 +56,11 @@ class PluginRegistry:
         if hist is not None:
             self.loaded.setdefault(hist, [])
             return ""
+        lab = historical_name(name, LAB_PLUGINS_2010)
+        if lab is not None:
+            self.loaded.setdefault(lab, [])
+            return (f"note: HRP-2 hardware: ignored in simulation (plugin '{lab}' was the laboratory's own for the "
+                    f"HRP-2 experiments: its classes are not in sotshell)")
         if name in self.loaded:
             return f"plugin '{name}' is already loaded"
         module = self._import(name, directory)
@@ -108,7 +115,7 @@ class PluginRegistry:
                 sys.path.remove(directory)
 
     def unload(self, name: str) -> str:
-        hist = historical_name(name)
+        hist = historical_name(name) or historical_name(name, LAB_PLUGINS_2010)
         key = hist if hist is not None else name
         if key not in self.loaded:
             raise ArgError(f"plugin '{name}' is not loaded (loaded: {', '.join(self.loaded) or 'none'})")

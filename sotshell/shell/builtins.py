@@ -199,7 +199,13 @@ def pop_import_paths(it: Interpreter) -> None:
 @command("loadPlugin", Arg("name", PathArg()), Arg("dir", PathArg(), default=None),
          help="Load a plugin: a Python module or .py file providing entity classes (old .so names: built in).")
 def load_plugin(it: Interpreter, name: str, directory: str | None) -> str:
-    return it.plugins.load(name, directory)
+    return _located(it, it.plugins.load(name, directory))
+
+
+def _located(it: Interpreter, message: str) -> str:
+    """A plugin's note, at the command that loaded it."""
+    cmd = it.current_command
+    return f"{cmd.loc}: {message}" if message.startswith("note:") and cmd is not None else message
 
 
 @command("unloadPlugin", Arg("name", Word()), help="Unload a plugin (refused while entities of its classes exist).")
@@ -211,7 +217,7 @@ def unload_plugin(it: Interpreter, name: str) -> str:
          help="Load every plugin named in a file (one per line).")
 def load_plugins(it: Interpreter, listfile: str, directory: str | None) -> str:
     names = [ln.split("#")[0].strip() for ln in Path(listfile).read_text().splitlines()]
-    return "\n".join(m for m in (it.plugins.load(n, directory) for n in names if n) if m)
+    return "\n".join(m for m in (_located(it, it.plugins.load(n, directory)) for n in names if n) if m)
 
 
 @command("displayPlugins", help="List the loaded plugins.")

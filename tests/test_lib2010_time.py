@@ -141,3 +141,11 @@ def _v(x: np.ndarray) -> str:
     from sotshell.language.literals import format_vector
 
     return format_vector(x)
+
+
+def test_tracer_real_time_record_goes_through_the_buffer_in_order(it: Interpreter, tmp_path: Path) -> None:
+    robot(it)
+    it.execute(f"new TracerRealTime tr\ntr.open {tmp_path} r_ .dat\ntr.add dyn.com com\ntr.start\nOpenHRP.play 2\n"
+               "tr.stop\nOpenHRP.inc\ntr.record\ntr.trace")
+    times = [int(ln.split()[0]) for ln in (tmp_path / "r_com.dat").read_text().splitlines()]
+    assert times == [1, 2, 3]

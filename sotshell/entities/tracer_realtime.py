@@ -121,6 +121,20 @@ class TracerRealTime(Tracer):
             buf.full = False
         return None
 
+    @command("record", help="Record a line per traced signal for the current time, into the buffers.")
+    def record(self) -> None:
+        t = self.pool.time
+        if t == self._last_t:
+            return
+        values = [tr.signal.refresh(t) for tr in self.traces]  # all computed before anything is kept
+        for tr, v in zip(self.traces, values):
+            buf = self._buffer(tr)
+            line = f"{t}{tr.fmt(v)}\n"
+            if not buf.full and buf.size + len(line) <= self.buffer_size:
+                buf.lines.append(line)
+                buf.size += len(line)
+        self._last_t = t
+
     @command("empty", help="Throw away what the buffers hold.")
     def empty(self) -> None:
         self._buffers.clear()

@@ -178,3 +178,13 @@ def test_further_2010_operators(it: Interpreter) -> None:
     assert np.allclose(it.value("vs.out"), [0, -10])  # back onto the x axis
     assert np.allclose(it.value("sc.out"), [6, 9])
     assert it.execute("vs.spring") == "spring = 10"
+
+
+def test_derivator_matrix(it: Interpreter) -> None:
+    it.execute("new Derivator<Matrix> d\nset d.dt 200")
+    for t, k in enumerate([0.0, 1.0, 3.0]):
+        it.execute(f"set d.in [2,2](({k},0),(0,{2 * k}))")
+        out = it.value("d.out", t + 1)
+    assert np.allclose(out, [[400, 0], [0, 800]])  # (3 - 1) per tick at 200 Hz
+    it.execute("set d.in [1,1]((5))")
+    assert np.allclose(it.value("d.out", 10), [[0]])  # a new shape: nothing to differentiate against

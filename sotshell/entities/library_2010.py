@@ -22,6 +22,7 @@ LIBRARY_2010: dict[str, str] = {
     "MatrixHomoToPoseQuaternion": _M + "maths.quaternion:MatrixHomoToPoseQuaternion",
     "Inverse<unitquat>": _M + "maths.quaternion:InverseUnitQuat",
     "Derivator<VectorQuaternion>": _M + "maths.quaternion:DerivatorVectorQuaternion",
+    "Derivator<Matrix>": _M + "maths.derivator_matrix:DerivatorMatrix",
     "Inverse<matrixrotation>": _M + "maths.rotations:InverseMatrixRotation",
     "HomoToTwist": _M + "maths.rotations:HomoToTwist",
     "PoseUThetaToMatrixHomo": _M + "maths.rotations:PoseUThetaToMatrixHomo",

@@ -16,9 +16,11 @@ def test_hardware_commands_give_one_located_note_each(it: Interpreter) -> None:
     out = it.execute("new RobotSimu OpenHRP\nnew DynamicHrp2 dyn\nplug OpenHRP.state dyn.position\n"
                      "OpenHRP.withPseudoTorque 1\nOpenHRP.withPreviousControl 1\ndyn.parse\n"
                      "dyn.setFiles /a/ HRP2.wrl /b/spec.xml\nset dyn.gearRatio [3](1,2,3)\n"
-                     "set dyn.inertiaRotor [2](1e-6,2e-6)", "hrp2.sot")
+                     "set dyn.inertiaRotor [2](1e-6,2e-6)\nOpenHRP.reinit from mc\nOpenHRP.refstate mc\n"
+                     "OpenHRP.withPseudoTorque", "hrp2.sot")
     notes = [ln for ln in out.splitlines() if "note: HRP-2 hardware: ignored in simulation" in ln]
-    assert [n.split(":")[1] for n in notes] == ["4", "5", "6", "7", "8", "9"]
+    assert [n.split(":")[1] for n in notes] == ["4", "5", "6", "7", "8", "9", "10", "11"]
+    assert out.splitlines()[-1] == "withPseudoTorque = 1"
     assert all(n.startswith("hrp2.sot:") for n in notes)
 
 
@@ -28,6 +30,7 @@ def test_robot_hardware_signals(it: Interpreter) -> None:
     assert np.allclose(it.value("OpenHRP.ptorque"), np.zeros(n))
     assert np.allclose(it.value("OpenHRP.motorcontrol"), it.value("OpenHRP.state")[6:])  # the joints
     assert np.allclose(it.value("OpenHRP.zmppreviouscontroller"), np.zeros(3))
+    assert np.allclose(it.value("OpenHRP.previouscontrol"), it.value("OpenHRP.state"))
     it.execute("new GripperControl g\nplug OpenHRP.ptorque g.torqueFullIN")  # as the 2010 teleoperation did
 
 
@@ -118,3 +121,61 @@ def test_inertia_real_adds_the_rotors(it: Interpreter) -> None:
     it.execute("set dyn.gearRatio [3](1,2,3)")
     with pytest.raises(SotError, match="inertiaReal"):
         it.value("dyn.inertiaReal")
+
+
+def test_ptorque_is_mujocos_actuator_torque_on_the_simulated_robot(it: Interpreter) -> None:
+    it.execute("new Device OpenHRP")
+    nv = it.pool.get("OpenHRP").robot.nv
+    it.execute(f"new VectorConstant u\nu.resize {nv}\nplug u.out OpenHRP.control\nOpenHRP.play 20")
+    dev = it.pool.get("OpenHRP")
+    tau = it.value("OpenHRP.ptorque")
+    assert tau.shape == (nv,) and np.all(tau[:6] == 0)
+    assert np.allclose(tau[6:], np.take(dev.sim.data.qfrc_actuator, dev.sim.mj.dof_index)[6:])
+    knee = 6 + 3  # leg_left_4_joint: the knee carries the robot's weight
+    assert abs(tau[knee]) > 1.0
+    dev.on_destroy()
+
+
+def test_ffvelocity_and_ffacceleration_override_the_free_flyer_entries(it: Interpreter) -> None:
+    it.execute("new RobotSimu OpenHRP\nnew Dynamic dyn\nplug OpenHRP.state dyn.position\n"
+               "dyn.createOpPoint rh arm_right_7_joint\ndyn.createAcceleration arh arm_right_7_joint")
+    nv = it.value("OpenHRP.state").shape[0]
+    a = np.zeros(nv)
+    a[:6] = [0.1, 0.2, -0.3, 0.5, -0.2, 0.1]
+    t0 = it.value("dyn.torques")
+    it.execute(f"set dyn.ffacceleration {format_vector(a[:6])}")
+    assert np.allclose(it.value("dyn.arh"), it.value("dyn.Jrh") @ a)  # as if acceleration[:6] were given
+    assert not np.allclose(it.value("dyn.torques"), t0)
+    it.execute("set dyn.ffvelocity [6](0,0,0,0,0,0.3)")
+    assert not np.allclose(it.value("dyn.momenta"), 0)
+    with pytest.raises(SotError, match="6 entries"):
+        it.execute("set dyn.ffvelocity [2](1,2)")
+
+
+def test_openhrp_play_without_ticks_starts_and_pause_stops(it: Interpreter) -> None:
+    it.execute("new RobotSimu OpenHRP")
+    n = it.value("OpenHRP.state").shape[0]
+    it.execute(f"new VectorConstant u\nu.resize {n}\nplug u.out OpenHRP.control\nOpenHRP.play")
+    robot = it.pool.get("OpenHRP")
+    assert robot.running
+    it.execute("sleep 0.1\nOpenHRP.pause")
+    assert not robot.running and it.pool.time > 0
+
+
+def test_2010_shell_functions_synchro_beep_completion(it: Interpreter, tmp_path) -> None:
+    it.execute("new RobotSimu OpenHRP\nnew Dynamic dyn")
+    assert "note: synchro dyn.com 10" in it.execute("synchro dyn.com 10", "s.sot")
+    assert it.execute("beep").endswith("Beep!")
+    f = tmp_path / "completion.txt"
+    it.execute(f"completion {f}")
+    names = f.read_text().split()
+    assert "dyn.com" in names and "OpenHRP.play" in names and "dyn" in names
+    with pytest.raises(SotError, match="does not exist"):
+        it.execute("synchro nosuch.sig")
+
+
+def test_lab_plugins_are_accepted_with_a_note_their_classes_stay_unknown(it: Interpreter) -> None:
+    out = it.execute("loadPlugin task-learning.so /opt/lib/plugin", "lab.sot")
+    assert out.startswith("lab.sot:1:1: note: HRP-2 hardware: ignored in simulation (plugin 'task-learning'")
+    with pytest.raises(SotError, match="unknown entity class 'TaskLearning'"):
+        it.execute("new TaskLearning tlearn")

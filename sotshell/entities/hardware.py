@@ -2,9 +2,9 @@
 note per command ("HRP-2 hardware: ignored in simulation"), never silently.
 
 `RobotHardware` is mixed into the robot entities (RobotSimu, Device): the commands `withPseudoTorque` and
-`withPreviousControl`, and the signals `ptorque` (joint torques: what the robot measures, zeros on the kinematic
-robot), `motorcontrol` (what is sent to the motors: the state, the joint targets) and `zmppreviouscontroller`
-(the ZMP of HRP-2's own stabiliser, which a simulation does not run: zeros).
+`withPreviousControl`, and the signals `ptorque` (joint torques: MuJoCo's actuator torques on the simulated
+robot, zeros on the kinematic one), `motorcontrol` (what is sent to the motors: the state, the joint targets)
+and `zmppreviouscontroller` (the ZMP of HRP-2's own stabiliser, which a simulation does not run: zeros).
 """
 
 from __future__ import annotations
@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..graph import Arg, Entity, command, types
-from ..graph.commands import Bool
+from ..graph.commands import Bool, Choice, Text
 
 if TYPE_CHECKING:
     from ..graph.pool import Pool
@@ -41,6 +41,8 @@ class RobotHardware(Entity):
         self.zmppreviouscontroller = self.add_output("zmppreviouscontroller", types.VECTOR, None,
                                                      doc="the ZMP of HRP-2's own stabiliser: zeros (none runs)")
         self.zmppreviouscontroller.publish(np.zeros(3), self.pool.time)
+        self.previouscontrol = self.add_output("previouscontrol", types.VECTOR, lambda t: state.value, (state,),
+                                               doc="the previous controller's joint command: the state (none runs)")
         self.with_pseudo_torque = False
         self.with_previous_control = False
 
@@ -50,19 +52,50 @@ class RobotHardware(Entity):
         return s[6:].copy() if robot is not None and s.shape[0] == robot.nv else s.copy()
 
     def _ptorque(self, t: int) -> np.ndarray:
-        measured = getattr(self, "measured_torques", None)
-        if callable(measured):
-            return measured()
-        return np.zeros(self.signals["state"].value.shape[0])
+        """The actuators' joint torques of a simulated robot (MuJoCo's qfrc_actuator, in the tangent layout of
+        the state: the free-flyer's six entries are 0, nothing actuates it); zeros on the kinematic robot."""
+        sim = getattr(self, "sim", None)
+        data, mj = getattr(sim, "data", None), getattr(sim, "mj", None)
+        n = self.signals["state"].value.shape[0]
+        index = getattr(mj, "dof_index", None)
+        if data is None or index is None or len(index) != n:
+            return np.zeros(n)
+        tau = np.take(data.qfrc_actuator, index)
+        tau[:6] = 0.0
+        return tau
 
-    @command("withPseudoTorque", Arg("on", Bool()),
-             help="HRP-2: publish the motors' pseudo-torques (a note: ptorque is always there in simulation).")
-    def with_pseudo_torque_cmd(self, on: bool) -> None:
+    @command("pause", help="Stop the background loop (OpenHRP's pause; the same as stop).")
+    def pause(self) -> None:
+        self.commands()["stop"].fn(self)
+
+    @command("withPseudoTorque", Arg("on", Bool(), default=None),
+             help="HRP-2: publish the motors' pseudo-torques (a note: ptorque is always there); no argument: show.")
+    def with_pseudo_torque_cmd(self, on: bool | None = None) -> str | None:
+        if on is None:
+            return f"withPseudoTorque = {int(self.with_pseudo_torque)}"
         self.with_pseudo_torque = on
         hardware_note(self.pool, f"{self.name}.withPseudoTorque: ptorque is always published")
+        return None
 
-    @command("withPreviousControl", Arg("on", Bool()),
-             help="HRP-2: start from the previous controller's command (a note: nothing to hand over here).")
-    def with_previous_control_cmd(self, on: bool) -> None:
+    @command("withPreviousControl", Arg("on", Bool(), default=None),
+             help="HRP-2: publish the previous controller's command (a note: none runs here); no argument: show.")
+    def with_previous_control_cmd(self, on: bool | None = None) -> str | None:
+        if on is None:
+            return f"withPreviousControl = {int(self.with_previous_control)}"
         self.with_previous_control = on
         hardware_note(self.pool, f"{self.name}.withPreviousControl: no previous controller runs in simulation")
+        return None
+
+    @command("reinit", Arg("args", Text(), rest=True, default=()),
+             help="HRP-2: take the current position again from the motor command or the sensors (a note).")
+    def reinit(self, args: list[str]) -> None:
+        hardware_note(self.pool, f"{self.name}.reinit: the state is the simulation's, there is no motor command to "
+                                 f"read back")
+
+    @command("refstate", Arg("source", Choice("rs", "mc"), default=None),
+             help="HRP-2: the state from the sensors (rs) or the motor command (mc) (a note); no argument: show.")
+    def refstate(self, source: str | None = None) -> str | None:
+        if source is None:
+            return "reference state rs"
+        hardware_note(self.pool, f"{self.name}.refstate {source}: the simulated robot's state is both")
+        return None

@@ -18,9 +18,9 @@ from ..graph.signal import Input, Output, Signal
 from ..graph.writegraph import write_graph
 from ..language.literals import Flags, parse_flags
 from ..language.parser import decode_source, read_source, split_lines
+from .builtins_2010 import BUILTINS_2010
 from .guard import check_destroy
 from .reference import signal_lines
-from .builtins_2010 import debugtrace
 
 if TYPE_CHECKING:
     from ..language.parser import Command, Token
@@ -270,7 +270,13 @@ def pop_import_paths(it: Interpreter) -> None:
 @command("loadPlugin", Arg("name", PathArg()), Arg("dir", PathArg(), default=None),
          help="Load a plugin: a Python module or .py file providing entity classes (old .so names: built in).")
 def load_plugin(it: Interpreter, name: str, directory: str | None) -> str:
-    return it.plugins.load(name, directory)
+    return _located(it, it.plugins.load(name, directory))
+
+
+def _located(it: Interpreter, message: str) -> str:
+    """A plugin's note, at the command that loaded it."""
+    cmd = it.current_command
+    return f"{cmd.loc}: {message}" if message.startswith("note:") and cmd is not None else message
 
 
 @command("unloadPlugin", Arg("name", Word()), help="Unload a plugin (refused while entities of its classes exist).")
@@ -293,7 +299,7 @@ def load_plugins(it: Interpreter, listfile: str, directory: str | None) -> str:
     if len(data) > MAX_LIST_BYTES:
         raise ArgError(f"'{listfile}' is larger than {MAX_LIST_BYTES // 1024} KB: not a list of plugin names")
     names = [ln.split("#")[0].strip() for ln in split_lines(decode_source(data, listfile))]
-    return "\n".join(m for m in (it.plugins.load(n, directory) for n in names if n) if m)
+    return "\n".join(m for m in (_located(it, it.plugins.load(n, directory)) for n in names if n) if m)
 
 
 @command("displayPlugins", help="List the loaded plugins.")
@@ -481,6 +487,6 @@ BUILTINS: dict[str, CommandSpec] = _specs(
     new, destroy, reset, exit_, ls, show, plug, unplug, set_, get, compute, freeze, copy, squeeze, signal_time,
     setflag, run, import_, push_import_paths, pop_import_paths, load_plugin, unload_plugin, load_plugins,
     display_plugins, clear_plugin, factory, param, echo, try_, chrono, sleep, prompt, dispmat, precision,
-    writegraph, help_, debugtrace)
+    writegraph, help_, *BUILTINS_2010)
 POOL_COMMANDS: dict[str, CommandSpec] = _specs(pool_list, pool_list_feature, pool_list_task, pool_help, writegraph)
 POOL_COMMANDS.update({k.lower(): v for k, v in list(POOL_COMMANDS.items())})

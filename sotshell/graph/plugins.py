@@ -35,7 +35,7 @@ HISTORICAL = {
 def historical_name(name: str) -> str | None:
     """The stem of an old plugin name (`lib/plugin/sot-core.so` -> `sot-core`) if it is one we know."""
     stem = Path(name).name
-    for suffix in (".so", ".dll", ".dylib", ".la"):
+    for suffix in (".so", ".dll", ".dylib", ".la", "${DYN_LIB_EXT}", "$(DYN_LIB_EXT)"):  # cmake templates
         if stem.endswith(suffix):
             stem = stem[: -len(suffix)]
     if stem.startswith("lib"):

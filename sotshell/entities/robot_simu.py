@@ -20,6 +20,7 @@ from __future__ import annotations
 import math
 import threading
 import time as _time
+from collections.abc import Callable
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -148,6 +149,9 @@ class RobotBase(Entity):
                                                doc="the control applied at the last tick (zeros before)")
         self._last_u: np.ndarray | None = None
         self._track_u = False  # the control is kept (copied) each tick once previousControl has been read
+        # what a device records of each tick once its state is published (RobotSimu, for its ZMP): None
+        # while nothing needs it, so that a tick pays one test
+        self.after_advance: Callable[[int, np.ndarray], None] | None = None
         self.before = PeriodicCall(self, "periodicCallBefore")
         self.after = PeriodicCall(self, "periodicCall")
         self._thread: threading.Thread | None = None
@@ -203,8 +207,6 @@ class RobotBase(Entity):
             return np.zeros(self.state.value.shape[0])
         return self._last_u.copy()
 
-    def after_advance(self, t: int, control: np.ndarray) -> None:
-        """The new state is published: what a device records of the tick (RobotSimu: for its ZMP)."""
 
     # -- one tick ------------------------------------------------------------------------------------------
     def _read_control(self, t: int) -> np.ndarray:
@@ -242,7 +244,8 @@ class RobotBase(Entity):
             raise
         self.ticks += 1
         try:
-            self.after_advance(t, u)
+            if self.after_advance is not None:
+                self.after_advance(t, u)
             self.after.run(t)
             for hook in pool.after_tick_hooks():
                 hook(t)
@@ -434,6 +437,7 @@ class RobotSimu(RobotBase):
                                  doc="2010: the ZMP reference sent to the robot (plug pg.zmpref OpenHRP.zmp); "
                                      "unplugged: the ZMP of the kinematic motion (Newton-Euler)")
         self.signals["zmp"] = self.zmp
+        self.zmp.on_change = self._zmp_needs_recording
         self._zmp_last = np.zeros(3)
         self.zmppreviouscontroller = self.add_output(
             "zmppreviouscontroller", types.VECTOR, self._zmp_previous, (self.previousState,),
@@ -459,16 +463,26 @@ class RobotSimu(RobotBase):
     def _zmp_kinematic(self, t: int) -> np.ndarray:
         if self._kzmp is None:
             return np.zeros(3)
-        return self._kzmp(self.state.value, self.dt)
+        z = self._kzmp(self.state.value, self.dt)
+        if self.after_advance is None:
+            self._zmp_needs_recording()
+        return z
 
     def _zmp_previous(self, t: int) -> np.ndarray:
         return self._zmp_last.copy()
 
-    def after_advance(self, t: int, control: np.ndarray) -> None:
+    def _record_zmp(self, t: int, control: np.ndarray) -> None:
+        """After a tick: the control (for the kinematic ZMP, once read) and the zmp input (for
+        zmppreviouscontroller, while given)."""
         k = self._kzmp
         if k is not None and k.tracking and control.shape == k.v.shape:
             k.record(control)
-        if self.zmp.source is not None or self.zmp.is_set:
+        if self.zmp.is_set:
             z = self.zmp(t)
             if z.shape == (3,):
                 self._zmp_last[:] = z
+
+    def _zmp_needs_recording(self, _sig: object = None) -> None:
+        k = self._kzmp
+        on = self.zmp.is_set or (k is not None and k.tracking)
+        self.after_advance = self._record_zmp if on else None

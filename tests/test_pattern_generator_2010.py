@@ -53,12 +53,17 @@ def test_support_foot_dot_and_init_refs_during_a_walk():
             assert sup == 0
         seen.add((phase, sup))
         lf, dlf = it.value("pg.leftfootref"), it.value("pg.dotleftfootref")
+        if phase:  # the foot in the air
+            swing = "pg.rightfootref" if phase == 1 else "pg.leftfootref"
+            np.testing.assert_array_equal(it.value("pg.flyingfootref"), it.value(swing))
         if prev is not None and phase == -1:  # the left foot swings: d/dt of its pose
             np.testing.assert_allclose(dlf[:3], (lf - prev)[:3] / DT, atol=0.02)
         np.testing.assert_array_equal(dlf[3], [0, 0, 0, 1])  # as sot-pattern-generator fills it
         prev = lf
     assert {(1, 1), (-1, 0)} <= seen
     np.testing.assert_array_equal(it.value("pg.initleftfootref"), init_left)
+    np.testing.assert_allclose(it.value("pg.initwaistposref"), it.value("OpenHRP.state")[:3], atol=1e-9)
+    np.testing.assert_allclose(it.value("pg.initwaistattref"), it.value("OpenHRP.state")[3:6], atol=1e-9)
     assert it.value("pg.leftfootref")[0, 3] > init_left[0, 3] + 0.15
 
 

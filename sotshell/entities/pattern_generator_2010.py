@@ -322,6 +322,7 @@ class PatternGenerator2010(Entity):
             "d/dt of rightfootref: [[w x R, v], [0 0 0 1]] (world axes)")
         self._init_feet = [np.array(e.left_foot), np.array(e.right_foot)]
         self._init_com = np.array(e.com)
+        self._init_waist = np.eye(4)
         self.add_output("initleftfootref", types.HOMO, lambda t: self._framed_pose(t, self._init_feet[0]),
                         doc="the left sole at initState")
         self.add_output("initrightfootref", types.HOMO, lambda t: self._framed_pose(t, self._init_feet[1]),
@@ -333,6 +334,15 @@ class PatternGenerator2010(Entity):
                         (self.motorcontrol, self.position), always=True,
                         doc=f"(legsref joints - motorcontrol) / dt: the joint velocity to the walking posture "
                             f"({nv - 6})")
+        out("flyingfootref", types.HOMO, self._flying_foot,
+            "the foot in the air (in double support: the one that moves next), as leftfootref")
+        out("waistposition", types.VECTOR, lambda t: self._framed_pose(t, self._waist(t))[:3, 3].copy(),
+            "the waist position in the FrameReference frame")
+        self.add_output("initwaistposref", types.VECTOR, lambda t: self._init_waist[:3, 3].copy(),
+                        doc="the waist position at initState")
+        self.add_output("initwaistattref", types.VECTOR,
+                        lambda t: np.asarray(pin.rpy.matrixToRpy(self._init_waist[:3, :3]), dtype=float),
+                        doc="the waist attitude at initState (roll, pitch, yaw)")
         out("waistattitudeabsolute", types.VECTOR, self._waist_rpy,
             "the waist orientation in the world, roll pitch yaw (as waistattitude)")
         out("waistpositionabsolute", types.VECTOR, lambda t: self._waist(t)[:3, 3].copy(),
@@ -462,6 +472,15 @@ class PatternGenerator2010(Entity):
         e = self.engine
         self._init_feet = [np.array(e.left_foot), np.array(e.right_foot)]
         self._init_com = np.array(e.com)
+        self._init_waist = self._waist(self.pool.time).copy()
+
+    def _flying_foot(self: PatternGenerator, t: int) -> np.ndarray:
+        self._advance(t)
+        e = self.engine
+        phase = e.contact_phase
+        if phase == 0:  # the foot that moves next: the other than the support foot named
+            phase = 1 if self._support_foot(t) == 1 else -1
+        return self._framed_pose(t, e.right_foot if phase == 1 else e.left_foot)
 
     # -- the HRP-2 model files ------------------------------------------------------------------------------
     def _file(self, what: str, path: str) -> None:

@@ -23,6 +23,8 @@ def test_attitude_is_a_perfect_imu_and_previous_state_lags_one_tick():
     assert it.value("OpenHRP.previousControl").shape == (38,)
     it.execute("OpenHRP.inc")
     np.testing.assert_allclose(it.value("OpenHRP.previousControl"), 0.01)
+    np.testing.assert_array_equal(it.value("OpenHRP.robotState"), it.value("OpenHRP.state"))
+    np.testing.assert_allclose(it.value("OpenHRP.velocity"), 0.01)
     np.testing.assert_array_equal(it.value("OpenHRP.forceRARM"), np.zeros(6))
     np.testing.assert_array_equal(it.value("OpenHRP.forceLARM"), np.zeros(6))
 

@@ -442,6 +442,11 @@ class RobotSimu(RobotBase):
         self.zmppreviouscontroller = self.add_output(
             "zmppreviouscontroller", types.VECTOR, self._zmp_previous, (self.previousState,),
             doc="the zmp input of the previous tick (2010)")
+        # the Device's measurements, perfect on the kinematic robot: a script written for one runs on the other
+        self.robotState = self.add_output("robotState", types.VECTOR, lambda t: self.state.value, (self.state,),
+                                          doc="the measured state: the state itself (the Device's robotState)")
+        self.velocity = self.add_output("velocity", types.VECTOR, self._previous_control, (self.previousState,),
+                                        doc="the measured q̇: the control of the last tick (the Device's velocity)")
         zero = np.zeros(6)
         zero.flags.writeable = False
         for sig in ("forceRARM", "forceLARM"):

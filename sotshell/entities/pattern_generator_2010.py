@@ -28,6 +28,7 @@ from ..errors import ArgError, SotError, did_you_mean
 from ..graph import Arg, Entity, command, types
 from ..graph.commands import Double, Text, Word
 from ..language import literals as lit
+from .checks import check_size
 from .located_note import note
 
 if TYPE_CHECKING:
@@ -309,6 +310,7 @@ class PatternGenerator2010(Entity):
             "zmppreviouscontroller", types.VECTOR, default=np.zeros(3),
             doc="2010: the ZMP of the previous controller; the ZMP reference starts at the CoM as in 2010")
         self.velocitydes = self.add_input("velocitydes", types.VECTOR, default=np.zeros(0),
+                                          validator=lambda v: check_size(v, 3, "the velocity (vx, vy, w)", True),
                                           doc="walk at (vx, vy, w) while plugged (read each tick)")
 
         def out(name: str, stype: types.SignalType, fn: Any, doc: str) -> None:
@@ -435,7 +437,11 @@ class PatternGenerator2010(Entity):
         if v.size == 0:
             return
         if v.shape != (3,):
-            raise ArgError(f"{self.name}.velocitydes must be (vx, vy, w), got a vector of size {v.size}")
+            if not self._velocity_warned:
+                self._velocity_warned = True
+                self.pool.warn(f"{self.name}.velocitydes must be (vx, vy, w), got a vector of size {v.size}: "
+                               "ignored")
+            return
         key = (float(v[0]), float(v[1]), float(v[2]))
         if key == self._velocity_seen:
             return

@@ -95,7 +95,8 @@ class Kalman(Entity):
     @command("setInitialVariance", Arg("P", Matrix()), help="The initial covariance (n x n).")
     def set_initial_variance(self, p: np.ndarray) -> None:
         if p.ndim != 2 or p.shape[0] != p.shape[1] or (self.x.size and p.shape[0] != self.x.size):
-            raise ArgError(f"{self.name}.setInitialVariance: expected a {self.x.size}x{self.x.size} matrix, "
+            n = f"{self.x.size}x{self.x.size}" if self.x.size else "square"
+            raise ArgError(f"{self.name}.setInitialVariance: expected a {n} matrix (the state's covariance), "
                            f"got {p.shape[0]}x{p.shape[1] if p.ndim > 1 else 1}")
         self.P = np.array(p, dtype=float)
         if self.x.size == 0:

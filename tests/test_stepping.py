@@ -108,3 +108,17 @@ def test_next_step_pg_sot_walks_steps_from_the_hands(tmp_path):
     assert (tmp_path / "s.dat").exists()
     with pytest.raises(SotError, match="a PatternGenerator is expected"):
         it.execute("m.initPg OpenHRP")
+
+
+def test_destroying_a_linked_entity_unlinks_it():
+    it = Interpreter()
+    it.execute("new RobotSimu OpenHRP\nnew PatternGenerator pg\nnew StepQueue stepqueue\nnew PGManager steppg\n"
+               "steppg.initPg\nnew TimeLine tl\ntl.setQueue\ntl.setPGManager")
+    tl = it.pool.entities["tl"]
+    assert [label for _, label in tl.graph_links()] == ["queue", "PG manager"]
+    it.execute("destroy stepqueue")
+    assert tl.queue is None and [label for _, label in tl.graph_links()] == ["PG manager"]
+    it.execute("tl.state start\nOpenHRP.periodicCall addSignal tl.trigger\nnew VectorConstant u\nu.resize 38\n"
+               "plug u.out OpenHRP.control")
+    out = it.execute("OpenHRP.inc")  # the time line stops with a message; the robot goes on
+    assert "no queue set" in out and it.execute("tl.state") == "state = stopped"

@@ -180,5 +180,8 @@ class StepComputerPos(Entity):
         if other is self.observer:
             self.observer = None
 
+    def graph_links(self) -> list[tuple[Entity, str]]:
+        return [(self.observer, "observer")] if self.observer is not None else []
+
 
 CLASSES = [StepObserver, StepComputerPos]

@@ -99,6 +99,9 @@ class PGManager(Entity):
         if other is self.pg:
             self.pg = None
 
+    def graph_links(self) -> list[tuple[Entity, str]]:
+        return [(self.pg, "pg")] if self.pg is not None else []
+
 
 class TimeLine(Entity):
     """Every step period, a step from the computer into the queue and to the pattern generator (StepTimeLine)."""
@@ -193,6 +196,10 @@ class TimeLine(Entity):
         for attr in ("queue", "computer", "manager"):
             if getattr(self, attr) is other:
                 setattr(self, attr, None)
+
+    def graph_links(self) -> list[tuple[Entity, str]]:
+        links = ((self.queue, "queue"), (self.computer, "computer"), (self.manager, "PG manager"))
+        return [(e, label) for e, label in links if e is not None]
 
 
 class NextStepPgSot(Entity):
@@ -370,6 +377,9 @@ class NextStepPgSot(Entity):
         super().forget(other)
         if other is self.pg:
             self.pg = None
+
+    def graph_links(self) -> list[tuple[Entity, str]]:
+        return [(self.pg, "pg")] if self.pg is not None else []
 
 
 CLASSES = [PGManager, TimeLine, NextStepPgSot]

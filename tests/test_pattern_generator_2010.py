@@ -186,7 +186,9 @@ def test_a_step_added_while_walking_is_taken():
     it.execute("pg.parsecmd :StartOnLineStepSequencing 0.0 -0.085 0.0  0.0 0.17 0.0  0.0 -0.17 0.0")
     _play(it, 300)
     assert it.value("pg.inprocess") == 1
-    it.execute("pg.addStep 0.2 0.17 0.0\npg.addStep 0.0 -0.17 0.0")  # the left foot forward, then the right
+    # the left foot forward, then the right (jrl-walkgen's spelling)
+    it.execute("pg.addStep 0.2 0.17 0.0\npg.parsecmd :addstandardonlinestep 0.0 -0.17 0.0")
+    assert ": note: " in it.execute("pg.ChangeNextStep 0.805 0.1 0.0 0.0", "c.sot")
     feet = [(s.foot, round(s.x, 4)) for s in it.pool.entities["pg"].engine.planned_footsteps()]
     x = pytest.approx(0.2 - 0.0088, abs=1e-3)
     assert feet[-2:] == [("left", x), ("right", x)]

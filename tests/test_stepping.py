@@ -122,3 +122,16 @@ def test_destroying_a_linked_entity_unlinks_it():
                "plug u.out OpenHRP.control")
     out = it.execute("OpenHRP.inc")  # the time line stops with a message; the robot goes on
     assert "no queue set" in out and it.execute("tl.state") == "state = stopped"
+
+
+def test_next_step_alone_records_footprints_that_follow_the_hands():
+    it = Interpreter()
+    it.execute("new RobotSimu OpenHRP\nnew VectorConstant u\nu.resize 38\nplug u.out OpenHRP.control\n"
+               f"new NextStep ns\nset ns.leftfoot {mat(pose(0, 0.085))}\nset ns.rightfoot {mat(pose(0, -0.085))}\n"
+               f"set ns.positionLeft {mat(pose(0.3, 0.2, 1.0))}\nset ns.positionRight {mat(pose(0.3, -0.2, 1.0))}\n"
+               "ns.thisIsZero record\nOpenHRP.periodicCall addSignal ns.trigger\nns.state start\n"
+               f"set ns.positionLeft {mat(pose(0.35, 0.2, 1.0))}\nset ns.positionRight {mat(pose(0.35, -0.2, 1.0))}\n"
+               "OpenHRP.play 200")
+    fps = it.pool.entities["ns"].footprints
+    assert len(fps) == 6 and fps[4][0] == pytest.approx(0.05) and fps[5][0] == pytest.approx(0.05)
+    assert fps[4][1] * fps[5][1] < 0  # the feet alternate

@@ -71,6 +71,7 @@ LIBRARY: dict[str, str] = {
     "PGManager": _M + "stepping.online:PGManager",
     "TimeLine": _M + "stepping.online:TimeLine",
     "NextStepPgSot": _M + "stepping.online:NextStepPgSot",
+    "NextStep": _M + "stepping.online:NextStep",
     "WhichFootUpper": _M + "stepping.which_foot:WhichFootUpper",
 }
 

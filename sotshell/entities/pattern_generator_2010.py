@@ -219,6 +219,15 @@ def _start_online(pg: PatternGenerator, args: list[Token], label: str, head: Tok
         raise SotError(f"{label}: {exc}", head.loc) from None
 
 
+def _add_standard(pg: PatternGenerator, args: list[Token], label: str, head: Token) -> None:
+    x, y, th = (_num(a, label) for a in args)
+    pg._advance(pg.pool.time)
+    try:
+        pg.engine.add_steps([x, y, th])
+    except ValueError as exc:
+        raise SotError(f"{label}: {exc}", args[0].loc) from None
+
+
 def _stop_online(pg: PatternGenerator, args: list[Token], label: str, head: Token) -> None:
     pg.stop_online()
 
@@ -268,6 +277,8 @@ OPTIONS: tuple[Option, ...] = (
     Option("finish", 0, "", "walk the step stack", _finish),
     Option("StartOnLineStepSequencing", None, "x y th ...",
            "walk these steps; pg.addStep appends more while walking", _start_online),
+    Option("addstandardonlinestep", 3, "x y th", "append a step while walking on line (as pg.addStep)",
+           _add_standard),
     Option("StopOnLineStepSequencing", 0, "", "finish the steps under way and close (on-line stepping)",
            _stop_online),
     Option("HerdtOnlineStepPos", 3, "vx vy w", "walk at this velocity (as :HerdtOnline; noted)", _herdt_pos),
@@ -605,6 +616,14 @@ class PatternGenerator2010(Entity):
              help="The same as addStep (2010: jrl-walkgen's AddOnLineStep).")
     def add_online_step(self, x: float, y: float, theta: float = 0.0) -> None:
         self.add_step(x, y, theta)
+
+    @command("ChangeNextStep", Arg("time", Double()), Arg("x", Double()), Arg("y", Double()),
+             Arg("theta", Double(), default=0.0),
+             help="2010: change the next step (ChangeOnLineStep); noted: a planned step is not changed.")
+    def change_next_step(self, time: float, x: float, y: float, theta: float = 0.0) -> str:
+        note(self.pool, f"{self.name}.ChangeNextStep: sotshell does not change a step already planned (the "
+                        "preview window would change under way); addStep adds a step after the last one")
+        return "-1"
 
 
 def option_table() -> dict[str, Option]:

@@ -209,6 +209,7 @@ class NextStepPgSot(Entity):
     doc = ("on-line steps from the hands to the PatternGenerator: initPg, state start|stop, thisIsZero record, "
            "yZeroStep, mode1d/mode3d, stepmodificationmode; refresh 'trigger' each tick")
     PERIOD_DEFAULT = 160
+    drives_pg = True
 
     def __init__(self, name: str, pool: Pool) -> None:
         super().__init__(name, pool)
@@ -251,16 +252,23 @@ class NextStepPgSot(Entity):
             self.pool.warn(f"{self.name}: tick {t}: {exc}; the stepper stops")
         return len(self.footprints)
 
+    def _the_pg(self) -> PatternGenerator | None:
+        """The pattern generator driven (NextStepPgSot needs one; NextStep only records the footprints)."""
+        if self.pg is None and self.drives_pg:
+            need(self.pg, "pattern generator", "initPg", self.name)
+        return self.pg
+
     def _run(self, t: int) -> None:
         if self.state == "starting":
-            pg = need(self.pg, "pattern generator", "initPg", self.name)
+            pg = self._the_pg()
             y0 = self.zero_step
             self.footprints = [(0.0, -y0 / 2, 0.0), (0.0, y0, 0.0), (0.0, -y0, 0.0), (0.0, y0, 0.0)]
-            pg.init_state()  # type: ignore[attr-defined]
-            try:
-                pg.start_online([v for fp in self.footprints for v in fp])  # type: ignore[attr-defined]
-            except ValueError as exc:
-                raise ArgError(f":StartOnLineStepSequencing: {exc}") from None
+            if pg is not None:
+                pg.init_state()
+                try:
+                    pg.start_online([v for fp in self.footprints for v in fp])
+                except ValueError as exc:
+                    raise ArgError(f":StartOnLineStepSequencing: {exc}") from None
             self.last_introduction = t - self.period + 1
             self.state = "started"
         elif self.state == "started":
@@ -269,10 +277,14 @@ class NextStepPgSot(Entity):
                 self.footprints.append((x, y, th))
                 if self.verbose:
                     self.pool.emit(f"<T={t}> Introduced a new step: {x:g},{y:g},{th:g}")
-                need(self.pg, "pattern generator", "initPg", self.name).add_step(x, y, th)  # type: ignore[attr-defined]
+                pg = self._the_pg()
+                if pg is not None:
+                    pg.add_step(x, y, th)
                 self.last_introduction = t
         elif self.state == "stoping":
-            need(self.pg, "pattern generator", "initPg", self.name).stop_online()  # type: ignore[attr-defined]
+            pg = self._the_pg()
+            if pg is not None:
+                pg.stop_online()
             self.state = "stoped"
 
     def _next_step(self, t: int) -> tuple[float, float, float]:
@@ -281,9 +293,11 @@ class NextStepPgSot(Entity):
         The step goes after the last footstep planned, so it moves the other foot than that one: the support
         foot of the computation is that footstep's (`contactfoot`, 0 left / 1 right, when nothing is planned).
         """
-        planned = self.pg.engine.planned_footsteps() if self.pg is not None else []  # type: ignore[attr-defined]
+        planned = self.pg.engine.planned_footsteps() if self.pg is not None else []
         if planned:
             sfoot = 0 if planned[-1].foot == "left" else 1
+        elif self.pg is None and len(self.footprints) > 1:  # NextStep alone: the feet alternate
+            sfoot = 0 if self.footprints[-1][1] > 0 else 1
         else:
             sfoot = int(self.contactfoot(t))
         if sfoot != 1:
@@ -382,4 +396,14 @@ class NextStepPgSot(Entity):
         return [(self.pg, "pg")] if self.pg is not None else []
 
 
-CLASSES = [PGManager, TimeLine, NextStepPgSot]
+class NextStep(NextStepPgSot):
+    """NextStepPgSot's base (sot-pattern-generator's NextStep): the footprints that follow the hands, every
+    period, without a pattern generator (`initPg` makes it send them, as NextStepPgSot)."""
+
+    class_name = "NextStep"
+    doc = ("the footprints that follow the hands every period (state start|stop, thisIsZero record, print); "
+           "initPg to send them to a PatternGenerator")
+    drives_pg = False
+
+
+CLASSES = [PGManager, TimeLine, NextStepPgSot, NextStep]

@@ -489,7 +489,11 @@ class PatternGenerator2010(Entity):
         e = self.engine
         self._init_feet = [np.array(e.left_foot), np.array(e.right_foot)]
         self._init_com = np.array(e.com)
-        self._init_waist = self._waist(self.pool.time).copy()
+        # the waist of the legs' IK on the CoM reference (not legscom: nothing else is pulled at initState)
+        state = self._legs.solve(e.left_foot, e.right_foot, e.com, e.waist_attitude)
+        self._init_waist = np.eye(4)
+        self._init_waist[:3, :3] = pin.rpy.rpyToMatrix(float(state[3]), float(state[4]), float(state[5]))
+        self._init_waist[:3, 3] = state[:3]
 
     def _flying_foot(self: PatternGenerator, t: int) -> np.ndarray:
         self._advance(t)

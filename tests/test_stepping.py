@@ -108,3 +108,30 @@ def test_next_step_pg_sot_walks_steps_from_the_hands(tmp_path):
     assert (tmp_path / "s.dat").exists()
     with pytest.raises(SotError, match="a PatternGenerator is expected"):
         it.execute("m.initPg OpenHRP")
+
+
+def test_destroying_a_linked_entity_unlinks_it():
+    it = Interpreter()
+    it.execute("new RobotSimu OpenHRP\nnew PatternGenerator pg\nnew StepQueue stepqueue\nnew PGManager steppg\n"
+               "steppg.initPg\nnew TimeLine tl\ntl.setQueue\ntl.setPGManager")
+    tl = it.pool.entities["tl"]
+    assert [label for _, label in tl.graph_links()] == ["queue", "PG manager"]
+    it.execute("destroy stepqueue")
+    assert tl.queue is None and [label for _, label in tl.graph_links()] == ["PG manager"]
+    it.execute("tl.state start\nOpenHRP.periodicCall addSignal tl.trigger\nnew VectorConstant u\nu.resize 38\n"
+               "plug u.out OpenHRP.control")
+    out = it.execute("OpenHRP.inc")  # the time line stops with a message; the robot goes on
+    assert "no queue set" in out and it.execute("tl.state") == "state = stopped"
+
+
+def test_next_step_alone_records_footprints_that_follow_the_hands():
+    it = Interpreter()
+    it.execute("new RobotSimu OpenHRP\nnew VectorConstant u\nu.resize 38\nplug u.out OpenHRP.control\n"
+               f"new NextStep ns\nset ns.leftfoot {mat(pose(0, 0.085))}\nset ns.rightfoot {mat(pose(0, -0.085))}\n"
+               f"set ns.positionLeft {mat(pose(0.3, 0.2, 1.0))}\nset ns.positionRight {mat(pose(0.3, -0.2, 1.0))}\n"
+               "ns.thisIsZero record\nOpenHRP.periodicCall addSignal ns.trigger\nns.state start\n"
+               f"set ns.positionLeft {mat(pose(0.35, 0.2, 1.0))}\nset ns.positionRight {mat(pose(0.35, -0.2, 1.0))}\n"
+               "OpenHRP.play 200")
+    fps = it.pool.entities["ns"].footprints
+    assert len(fps) == 6 and fps[4][0] == pytest.approx(0.05) and fps[5][0] == pytest.approx(0.05)
+    assert fps[4][1] * fps[5][1] < 0  # the feet alternate

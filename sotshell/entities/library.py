@@ -73,6 +73,7 @@ LIBRARY: dict[str, str] = {
     "PGManager": _M + "stepping.online:PGManager",
     "TimeLine": _M + "stepping.online:TimeLine",
     "NextStepPgSot": _M + "stepping.online:NextStepPgSot",
+    "NextStep": _M + "stepping.online:NextStep",
     "WhichFootUpper": _M + "stepping.which_foot:WhichFootUpper",
     # force-based control (paper IV, eq. 11-14)
     "MatrixDiagonal": _M + "maths.diagonal:MatrixDiagonal",

@@ -28,6 +28,7 @@ from ..errors import ArgError, SotError, did_you_mean
 from ..graph import Arg, Entity, command, types
 from ..graph.commands import Double, Text, Word
 from ..language import literals as lit
+from .checks import check_size
 from .located_note import note
 
 if TYPE_CHECKING:
@@ -218,6 +219,15 @@ def _start_online(pg: PatternGenerator, args: list[Token], label: str, head: Tok
         raise SotError(f"{label}: {exc}", head.loc) from None
 
 
+def _add_standard(pg: PatternGenerator, args: list[Token], label: str, head: Token) -> None:
+    x, y, th = (_num(a, label) for a in args)
+    pg._advance(pg.pool.time)
+    try:
+        pg.engine.add_steps([x, y, th])
+    except ValueError as exc:
+        raise SotError(f"{label}: {exc}", args[0].loc) from None
+
+
 def _stop_online(pg: PatternGenerator, args: list[Token], label: str, head: Token) -> None:
     pg.stop_online()
 
@@ -267,6 +277,8 @@ OPTIONS: tuple[Option, ...] = (
     Option("finish", 0, "", "walk the step stack", _finish),
     Option("StartOnLineStepSequencing", None, "x y th ...",
            "walk these steps; pg.addStep appends more while walking", _start_online),
+    Option("addstandardonlinestep", 3, "x y th", "append a step while walking on line (as pg.addStep)",
+           _add_standard),
     Option("StopOnLineStepSequencing", 0, "", "finish the steps under way and close (on-line stepping)",
            _stop_online),
     Option("HerdtOnlineStepPos", 3, "vx vy w", "walk at this velocity (as :HerdtOnline; noted)", _herdt_pos),
@@ -309,6 +321,7 @@ class PatternGenerator2010(Entity):
             "zmppreviouscontroller", types.VECTOR, default=np.zeros(3),
             doc="2010: the ZMP of the previous controller; the ZMP reference starts at the CoM as in 2010")
         self.velocitydes = self.add_input("velocitydes", types.VECTOR, default=np.zeros(0),
+                                          validator=lambda v: check_size(v, 3, "the velocity (vx, vy, w)", True),
                                           doc="walk at (vx, vy, w) while plugged (read each tick)")
 
         def out(name: str, stype: types.SignalType, fn: Any, doc: str) -> None:
@@ -322,6 +335,7 @@ class PatternGenerator2010(Entity):
             "d/dt of rightfootref: [[w x R, v], [0 0 0 1]] (world axes)")
         self._init_feet = [np.array(e.left_foot), np.array(e.right_foot)]
         self._init_com = np.array(e.com)
+        self._init_waist = np.eye(4)
         self.add_output("initleftfootref", types.HOMO, lambda t: self._framed_pose(t, self._init_feet[0]),
                         doc="the left sole at initState")
         self.add_output("initrightfootref", types.HOMO, lambda t: self._framed_pose(t, self._init_feet[1]),
@@ -333,6 +347,15 @@ class PatternGenerator2010(Entity):
                         (self.motorcontrol, self.position), always=True,
                         doc=f"(legsref joints - motorcontrol) / dt: the joint velocity to the walking posture "
                             f"({nv - 6})")
+        out("flyingfootref", types.HOMO, self._flying_foot,
+            "the foot in the air (in double support: the one that moves next), as leftfootref")
+        out("waistposition", types.VECTOR, lambda t: self._framed_pose(t, self._waist(t))[:3, 3].copy(),
+            "the waist position in the FrameReference frame")
+        self.add_output("initwaistposref", types.VECTOR, lambda t: self._init_waist[:3, 3].copy(),
+                        doc="the waist position at initState")
+        self.add_output("initwaistattref", types.VECTOR,
+                        lambda t: np.asarray(pin.rpy.matrixToRpy(self._init_waist[:3, :3]), dtype=float),
+                        doc="the waist attitude at initState (roll, pitch, yaw)")
         out("waistattitudeabsolute", types.VECTOR, self._waist_rpy,
             "the waist orientation in the world, roll pitch yaw (as waistattitude)")
         out("waistpositionabsolute", types.VECTOR, lambda t: self._waist(t)[:3, 3].copy(),
@@ -425,7 +448,11 @@ class PatternGenerator2010(Entity):
         if v.size == 0:
             return
         if v.shape != (3,):
-            raise ArgError(f"{self.name}.velocitydes must be (vx, vy, w), got a vector of size {v.size}")
+            if not self._velocity_warned:
+                self._velocity_warned = True
+                self.pool.warn(f"{self.name}.velocitydes must be (vx, vy, w), got a vector of size {v.size}: "
+                               "ignored")
+            return
         key = (float(v[0]), float(v[1]), float(v[2]))
         if key == self._velocity_seen:
             return
@@ -462,6 +489,19 @@ class PatternGenerator2010(Entity):
         e = self.engine
         self._init_feet = [np.array(e.left_foot), np.array(e.right_foot)]
         self._init_com = np.array(e.com)
+        # the waist of the legs' IK on the CoM reference (not legscom: nothing else is pulled at initState)
+        state = self._legs.solve(e.left_foot, e.right_foot, e.com, e.waist_attitude)
+        self._init_waist = np.eye(4)
+        self._init_waist[:3, :3] = pin.rpy.rpyToMatrix(float(state[3]), float(state[4]), float(state[5]))
+        self._init_waist[:3, 3] = state[:3]
+
+    def _flying_foot(self: PatternGenerator, t: int) -> np.ndarray:
+        self._advance(t)
+        e = self.engine
+        phase = e.contact_phase
+        if phase == 0:  # the foot that moves next: the other than the support foot named
+            phase = 1 if self._support_foot(t) == 1 else -1
+        return self._framed_pose(t, e.right_foot if phase == 1 else e.left_foot)
 
     # -- the HRP-2 model files ------------------------------------------------------------------------------
     def _file(self, what: str, path: str) -> None:
@@ -580,6 +620,14 @@ class PatternGenerator2010(Entity):
              help="The same as addStep (2010: jrl-walkgen's AddOnLineStep).")
     def add_online_step(self, x: float, y: float, theta: float = 0.0) -> None:
         self.add_step(x, y, theta)
+
+    @command("ChangeNextStep", Arg("time", Double()), Arg("x", Double()), Arg("y", Double()),
+             Arg("theta", Double(), default=0.0),
+             help="2010: change the next step (ChangeOnLineStep); noted: a planned step is not changed.")
+    def change_next_step(self, time: float, x: float, y: float, theta: float = 0.0) -> str:
+        note(self.pool, f"{self.name}.ChangeNextStep: sotshell does not change a step already planned (the "
+                        "preview window would change under way); addStep adds a step after the last one")
+        return "-1"
 
 
 def option_table() -> dict[str, Option]:

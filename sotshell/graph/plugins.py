@@ -38,7 +38,7 @@ def historical_name(name: str, known: frozenset[str] | set[str] | None = None) -
     by default the libraries' names)."""
     known = HISTORICAL if known is None else known
     stem = Path(name).name
-    for suffix in (".so", ".dll", ".dylib", ".la"):
+    for suffix in (".so", ".dll", ".dylib", ".la", "${DYN_LIB_EXT}", "$(DYN_LIB_EXT)"):  # cmake templates
         if stem.endswith(suffix):
             stem = stem[: -len(suffix)]
     if stem.startswith("lib"):

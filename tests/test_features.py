@@ -171,10 +171,11 @@ f.frame {frame}
         e, _ = check_jacobian(it, robot, "f", q)
         d = robot.model.createData()
         pin.framesForwardKinematics(robot.model, d, q)
-        dmc = ref.actInv(d.oMf[robot.joint_id("left_hand")])
-        np.testing.assert_allclose(e[3:], pin.log3(dmc.rotation), atol=1e-12)
-        t = dmc.translation if frame == "desired" else dmc.rotation.T @ dmc.translation
-        np.testing.assert_allclose(e[:3], t, atol=1e-12)
+        omc = d.oMf[robot.joint_id("left_hand")]
+        # sot-core's errors: desired, dMc = oMd⁻¹·oMc; current, cMd = oMc⁻¹·oMd (the desired pose seen from c)
+        m = ref.actInv(omc) if frame == "desired" else omc.actInv(ref)
+        np.testing.assert_allclose(e[3:], pin.log3(m.rotation), atol=1e-12)
+        np.testing.assert_allclose(e[:3], m.translation, atol=1e-12)
     assert it.execute("f.frame") == frame
 
 
@@ -269,7 +270,10 @@ featureTwofeet.frame {frame}
     rel0 = d.oMf[lf].actInv(d.oMf[rf])
     pin.framesForwardKinematics(robot.model, d, q)
     rel = d.oMf[lf].actInv(d.oMf[rf])
-    np.testing.assert_allclose(e[3:], pin.log3(rel0.actInv(rel).rotation), atol=1e-12)
+    # sot-core's Merr = pMpref·pMpref_des⁻¹ with p = rf (position), pref = lf (positionRef), whatever the frame
+    merr = rel.inverse() * rel0
+    np.testing.assert_allclose(e[3:], pin.log3(merr.rotation), atol=1e-12)
+    np.testing.assert_allclose(e[:3], merr.translation, atol=1e-12)
 
 
 def test_relative_moving_the_whole_robot_changes_nothing(it, robot):

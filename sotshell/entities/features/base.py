@@ -44,9 +44,10 @@ def zeros(n: int) -> np.ndarray:
 
 
 class Feature(Entity):
-    """Base of every feature. A subclass declares its inputs, then calls `_outputs(...)`, and implements
-    `_full_error(t, des)` and `_full_jacobian(t, des)` (all rows, before `selec`); `des` is the desired
-    feature or None."""
+    """Base of every feature. A subclass declares its inputs, then calls `declare_outputs(...)`, and
+    implements `full_error(t, des)` and `full_jacobian(t, des)` (all rows, before `selec`; `des` is the
+    desired feature or None); it may override `desired_signals`, `reference_signals`, `has_feedforward` and
+    set `jacobian_uses_error`. These are the hooks of a feature; everything else here is the machinery."""
 
     kind = "feature"
 
@@ -67,9 +68,10 @@ class Feature(Entity):
         self._jbuf = np.zeros((0, 0))
         self._full_n = 0
 
-    # -- to be given by subclasses -----------------------------------------------------------------------
-    def _outputs(self, error_deps: Sequence[Signal], jacobian_deps: Sequence[Signal]) -> None:
-        """Declare `error`, `jacobian`, `dim`, `errordot` with the feature's own dependencies."""
+    # -- the hooks of a feature class --------------------------------------------------------------------
+    def declare_outputs(self, error_deps: Sequence[Signal], jacobian_deps: Sequence[Signal]) -> None:
+        """Declare `error`, `jacobian`, `dim`, `errordot` with the feature's own dependencies: the signals
+        `full_error` and `full_jacobian` read (called once, at the end of the subclass's `__init__`)."""
         self._error_deps = tuple(error_deps)
         self._jacobian_deps = tuple(jacobian_deps)
         self.error = self.add_output("error", types.VECTOR, self._compute_error, (),
@@ -81,21 +83,27 @@ class Feature(Entity):
                                         doc="∂e/∂t (feed-forward of a moving reference; default 0)")
         self._rebuild_deps()
 
-    def _full_error(self, t: int, des: Feature | None) -> np.ndarray:
-        raise NotImplementedError
+    def full_error(self, t: int, des: Feature | None) -> np.ndarray:
+        """e = s − s* over every row (before `selec`), when `error` is computed; the dependencies declared
+        by `declare_outputs` (and `desired_signals` of `des`) are pulled already: read their `.value`."""
+        raise NotImplementedError(f"{type(self).__name__} does not define full_error")
 
-    def _full_jacobian(self, t: int, des: Feature | None) -> np.ndarray:
-        raise NotImplementedError
+    def full_jacobian(self, t: int, des: Feature | None) -> np.ndarray:
+        """J = ∂e/∂q over every row (before `selec`), when `jacobian` is computed (after `error` when
+        `jacobian_uses_error`)."""
+        raise NotImplementedError(f"{type(self).__name__} does not define full_jacobian")
 
-    def _desired_signals(self, des: Feature) -> tuple[Signal, ...]:
+    _outputs = declare_outputs  # (the earlier name, for plugins written against it)
+
+    def desired_signals(self, des: Feature) -> tuple[Signal, ...]:
         """The signals of the desired feature that s* is computed from."""
         return ()
 
-    def _reference_signals(self) -> tuple[Signal, ...]:
+    def reference_signals(self) -> tuple[Signal, ...]:
         """The signals s* is computed from when there is no desired feature."""
         return ()
 
-    #: Whether `_full_jacobian` reads what `_full_error` computed (poses: the rotation between current and
+    #: Whether `full_jacobian` reads what `full_error` computed (poses: the rotation between current and
     #: desired): the jacobian then depends on the error output, which is computed first.
     jacobian_uses_error = False
 
@@ -141,7 +149,7 @@ class Feature(Entity):
 
     def _rebuild_deps(self) -> None:
         des = self._des
-        dsig = self._desired_signals(des) if des is not None else self._reference_signals()
+        dsig = self.desired_signals(des) if des is not None else self.reference_signals()
         base = (self.selec,)
         self.error.set_deps(self._error_deps + dsig + base)
         if self.jacobian_uses_error:  # the error depends on selec already
@@ -165,7 +173,7 @@ class Feature(Entity):
 
     # -- outputs -------------------------------------------------------------------------------------------
     def _compute_error(self, t: int) -> np.ndarray:
-        full = self._full_error(t, self._des)
+        full = self.full_error(t, self._des)
         self._full_n = full.shape[0]
         if self.selec.value is self._every_row:
             return full
@@ -180,7 +188,7 @@ class Feature(Entity):
         return np.take(full, idx, out=buf)
 
     def _compute_jacobian(self, t: int) -> np.ndarray:
-        full = self._full_jacobian(t, self._des)
+        full = self.full_jacobian(t, self._des)
         if self.selec.value is self._every_row:
             return full
         idx = self._rows(t, full.shape[0])

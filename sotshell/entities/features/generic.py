@@ -31,13 +31,13 @@ class FeatureGeneric(Feature):
         self.errorIN = self.add_input("errorIN", types.VECTOR, doc="the current value s")
         self.jacobianIN = self.add_input("jacobianIN", types.MATRIX, doc="∂s/∂q (rows of s x nv)")
         self._diff = np.zeros(0)
-        self._outputs((self.errorIN,), (self.jacobianIN, self.errorIN))
+        self.declare_outputs((self.errorIN,), (self.jacobianIN, self.errorIN))
 
-    def _desired_signals(self, des: Feature) -> tuple[Signal, ...]:
+    def desired_signals(self, des: Feature) -> tuple[Signal, ...]:
         assert isinstance(des, FeatureGeneric)
         return (des.errorIN,)
 
-    def _full_error(self, t: int, des: Feature | None) -> np.ndarray:
+    def full_error(self, t: int, des: Feature | None) -> np.ndarray:
         s = self.errorIN.value  # inputs of the dependencies: pulled just before
         if des is None:
             return s
@@ -51,7 +51,7 @@ class FeatureGeneric(Feature):
             buf = self._diff = np.empty(s.shape)
         return np.subtract(s, sd, out=buf)
 
-    def _full_jacobian(self, t: int, des: Feature | None) -> np.ndarray:
+    def full_jacobian(self, t: int, des: Feature | None) -> np.ndarray:
         j = self.jacobianIN.value
         n = self.errorIN.value.shape[0]
         if j.shape[0] != n:

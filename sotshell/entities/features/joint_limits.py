@@ -51,7 +51,7 @@ class FeatureJointLimits(Feature):
         self._none = np.zeros((0, 0))  # the jacobian when no joint is near a limit
         self._key: tuple = ()
         self._prep: tuple[np.ndarray, np.ndarray] = (np.zeros(0), np.zeros(0))
-        self._outputs((self.joint, self.upperJl, self.lowerJl), (self.joint, self.upperJl, self.lowerJl))
+        self.declare_outputs((self.joint, self.upperJl, self.lowerJl), (self.joint, self.upperJl, self.lowerJl))
 
     #: The jacobian keeps the active rows that the error found (and overrides `_compute_jacobian` for that).
     jacobian_uses_error = True

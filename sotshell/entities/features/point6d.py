@@ -2,15 +2,17 @@
 `FeaturePoint6dRelative`.
 
 With oMc the current pose (`position`) and oMd the desired one (the desired feature's `position`, else the
-`reference` input, else the world frame), the error is the pose of the current frame in the desired one,
-dMc = (R, p):
+`reference` input, else the world frame), and dMc = oMd⁻¹·oMc = (R, p) the pose of the current frame in the
+desired one, the error is sot-core's:
 
-* `frame desired` (default): e = [p; uθ], uθ = log3(R) (`pin.log3`);
-* `frame current`: e = [Rᵀp; uθ] (the same translation expressed in the current frame; uθ is the same).
+* `frame desired` (default): e = [p; uθ], uθ = log3(R) (`pin.log3`): dMc;
+* `frame current`: e = [−Rᵀp; −log3(R)]: the translation and rotation of cMd = dMc⁻¹, the desired pose seen
+  from the current frame (sot-core's wMh⁻¹·wMhd).
 
 With ν = Jq·q̇ the twist of the current frame in its own axes (`Dynamic`'s `J<name>` are LOCAL), the exact
-Jacobians are J = [R·Jv; Jlog3(R)·Jω] (desired) and J = [Jv + [Rᵀp]×·Jω; Jlog3(R)·Jω] (current), where Jv,
-Jω are the rows 0-2 and 3-5 of Jq. Flags 0-2 select the translation, 3-5 the rotation.
+Jacobians are J = [R·Jv; Jlog3(R)·Jω] (desired) and J = −[Jv + [Rᵀp]×·Jω; Jlog3(R)·Jω] (current), where Jv,
+Jω are the rows 0-2 and 3-5 of Jq (sot-core's own are first-order only: see docs/compat.md). Flags 0-2
+select the translation, 3-5 the rotation.
 """
 
 from __future__ import annotations
@@ -79,9 +81,9 @@ class PoseFeature(Feature):
         self._block_flags: object = None  # the selec value `_block` was computed for
         self._J = np.zeros((6, 0))
         self._J3 = np.zeros((3, 0))
-        self._outputs(pose_inputs, jac_inputs)
+        self.declare_outputs(pose_inputs, jac_inputs)
 
-    def _reference_signals(self) -> tuple[Signal, ...]:
+    def reference_signals(self) -> tuple[Signal, ...]:
         return (self.reference,)
 
     jacobian_uses_error = True  # J needs R = dRc, computed with the error
@@ -137,21 +139,29 @@ class PoseFeature(Feature):
             self._dinv_key = key
         np.dot(self._dinv, self._current(t), out=self._dmc)
 
-    def _full_error(self, t: int, des: Feature | None) -> np.ndarray:
-        """e = [p; uθ] (desired) or [Rᵀp; uθ] (current) of dMc = (R, p), uθ = log3(R) (only when a rotation
+    def seen_from_current(self) -> bool:
+        """Whether the error is that of cMd = dMc⁻¹ (sot-core's `frame current`, and its relative feature):
+        e = [−Rᵀp; −log3(R)]; else that of dMc, e = [p; log3(R)]."""
+        return self.frame == "current"
+
+    def full_error(self, t: int, des: Feature | None) -> np.ndarray:
+        """e = [p; uθ] (desired) or [−Rᵀp; −uθ] (current) of dMc = (R, p), uθ = log3(R) (only when a rotation
         row is selected)."""
         self._compose(t, des)
         e = self._e
-        if self.frame == "desired":
+        inv = self.seen_from_current()
+        if not inv:
             e[:3] = self._p
         else:
             np.dot(self._p, self._R, out=e[:3])  # Rᵀp
         if self._parts_val[1]:  # (the parts of this selec: `_compute_error` keeps them)
             e[3:] = pin.log3(self._R)
+        if inv:
+            np.negative(e, out=e)
         return e
 
-    def _full_jacobian(self, t: int, des: Feature | None) -> np.ndarray:
-        """J = [R·Jv; Jlog3(R)·Jω] (desired) or [Jv + [Rᵀp]×·Jω; Jlog3(R)·Jω] (current), ν = Jq·q̇ = (Jv, Jω);
+    def full_jacobian(self, t: int, des: Feature | None) -> np.ndarray:
+        """J = [R·Jv; Jlog3(R)·Jω] (desired) or −[Jv + [Rᵀp]×·Jω; Jlog3(R)·Jω] (current), ν = Jq·q̇ = (Jv, Jω);
         the rotation rows only when one of them is selected."""
         nu = self._checked_twist_jacobian()
         J = self._J
@@ -162,6 +172,8 @@ class PoseFeature(Feature):
         else:
             J[3:] = 0.0  # rows not selected
         self._translation_rows(nu, J[:3])
+        if self.seen_from_current():
+            np.negative(J, out=J)
         return J
 
     def _checked_twist_jacobian(self) -> np.ndarray:
@@ -172,8 +184,8 @@ class PoseFeature(Feature):
         return nu
 
     def _translation_rows(self, nu: np.ndarray, out: np.ndarray) -> np.ndarray:
-        """R·Jv (desired frame) or Jv + [Rᵀp]×·Jω (current frame) into `out` (3 x nv, contiguous)."""
-        if self.frame == "desired":
+        """R·Jv (desired frame) or Jv + [Rᵀp]×·Jω (current frame, before its sign) into `out` (3 x nv)."""
+        if not self.seen_from_current():
             return np.dot(self._R, nu[:3], out=out)
         np.dot(pin.skew(np.dot(self._p, self._R)), nu[3:], out=out)
         out += nu[:3]
@@ -189,20 +201,23 @@ class PoseFeature(Feature):
             return super()._compute_error(t)  # every row, then the selected ones
         self._full_n = 6
         if block == BLOCK_FULL:
-            return self._full_error(t, self._des)
+            return self.full_error(t, self._des)
         self._compose(t, self._des)
+        inv = self.seen_from_current()
         if block == BLOCK_ROTATION:
-            return pin.log3(self._R)
-        if self.frame == "desired":
+            r = pin.log3(self._R)
+            return np.negative(r, out=r) if inv else r
+        if not inv:
             return self._p  # (a view of dMc, rewritten at the next computation like every buffer here)
-        return np.dot(self._p, self._R, out=self._e3)  # Rᵀp
+        e3 = np.dot(self._p, self._R, out=self._e3)  # Rᵀp
+        return np.negative(e3, out=e3)
 
     def _compute_jacobian(self, t: int) -> np.ndarray:
         block = self._block  # set by the error, a dependency computed just before
         if block == BLOCK_OTHER:
             return super()._compute_jacobian(t)
         if block == BLOCK_FULL:
-            return self._full_jacobian(t, self._des)
+            return self.full_jacobian(t, self._des)
         nu = self._twist_jacobian(t)
         if nu.ndim != 2 or nu.shape[0] != 6:
             self._checked_twist_jacobian()  # raises the size error
@@ -210,12 +225,17 @@ class PoseFeature(Feature):
         if J.shape[1] != nu.shape[1]:
             J = self._J3 = np.zeros((3, nu.shape[1]))
         if block == BLOCK_ROTATION:
-            return np.dot(pin.Jlog3(self._R), nu[3:], out=J)
-        return self._translation_rows(nu, J)
+            np.dot(pin.Jlog3(self._R), nu[3:], out=J)
+        else:
+            self._translation_rows(nu, J)
+        if self.seen_from_current():
+            np.negative(J, out=J)
+        return J
 
     # -- commands ------------------------------------------------------------------------------------------
     @command("frame", Arg("frame", Choice("desired", "current"), default=None),
-             help="Express the error in the desired (default) or the current frame; no argument: show it.")
+             help="The error of the current pose in the desired frame (default) or of the desired pose seen "
+                  "from the current frame (sot-core's `current`); no argument: show it.")
     def set_frame(self, frame: str | None = None) -> str | None:
         if frame is None:
             return self.frame
@@ -226,7 +246,8 @@ class PoseFeature(Feature):
 
 
 class FeaturePoint6d(PoseFeature):
-    """e(q) = [p; uθ] of oMd⁻¹·oMc(q); J(q) = [R·Jv; Jlog3(R)·Jω] with Jq the local Jacobian of c."""
+    """e(q) = [p; uθ] of oMd⁻¹·oMc(q) (frame desired) or of oMc(q)⁻¹·oMd (frame current); J(q) = ∂e/∂q with
+    Jq the local Jacobian of c."""
 
     class_name = "FeaturePoint6d"
     doc = "6-D pose of a frame: e = [translation; uθ] of the current pose in the desired one"
@@ -248,7 +269,7 @@ class FeaturePoint6d(PoseFeature):
     def _desired_key(self, des: Feature) -> int:
         return des.position.version  # type: ignore[attr-defined]  (sdes is checked to be a FeaturePoint6d)
 
-    def _desired_signals(self, des: Feature) -> tuple[Signal, ...]:
+    def desired_signals(self, des: Feature) -> tuple[Signal, ...]:
         assert isinstance(des, FeaturePoint6d)
         return (des.position,)
 

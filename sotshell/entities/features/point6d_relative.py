@@ -1,10 +1,13 @@
 """`FeaturePoint6dRelative`: the pose of a frame a (`position`, `Jq`) in another frame b (`positionRef`,
 `JqRef`): two feet kept together, a hand held in the other hand (paper III-B.7).
 
-The current value is the relative pose r = bMa = oMb⁻¹·oMa, the desired one the desired feature's relative
-pose (`initSdes feature` sets it to the current one), else `reference`, else the identity. With dMr = (R, p)
-the error and the Jacobian are those of `FeaturePoint6d` applied to the relative twist of a with respect to b,
-expressed in a:  ν = Ja − Ad(aMb)·Jb  (both Jacobians in their local frames, as `Dynamic` gives them).
+The current value is the relative pose r = bMa = oMb⁻¹·oMa, the desired one d the desired feature's relative
+pose (`initSdes feature` sets it to the current one), else `reference`, else the identity. The error is
+sot-core's: that of Merr = aMb·(aMb_des)⁻¹ = r⁻¹·d, i.e. with dMr = d⁻¹·r = (R, p), e = [−Rᵀp; −log3(R)]
+(`FeaturePoint6d`'s `frame current` error; `frame` does not change it, as in sot-core). The Jacobian is its
+exact derivative, through the relative twist of a with respect to b expressed in a:
+ν = Ja − Ad(aMb)·Jb (both Jacobians in their local frames, as `Dynamic` gives them):
+J = −[νv + [Rᵀp]×·νω; Jlog3(R)·νω].
 """
 
 from __future__ import annotations
@@ -32,7 +35,7 @@ def _relative(f: FeaturePoint6dRelative, oma: np.ndarray, omb: np.ndarray) -> pi
 
 
 class FeaturePoint6dRelative(PoseFeature):
-    """e(q) = [p; uθ] of d⁻¹·(oMb⁻¹·oMa)(q); J(q) = [R·νv; Jlog3(R)·νω], ν = Ja − Ad(aMb)·Jb."""
+    """e(q) = [t; uθ] of (oMb⁻¹·oMa)(q)⁻¹·d (sot-core's Merr); J(q) = ∂e/∂q through ν = Ja − Ad(aMb)·Jb."""
 
     class_name = "FeaturePoint6dRelative"
     doc = "6-D pose of frame a (position) in frame b (positionRef), e.g. one foot in the other"
@@ -44,6 +47,9 @@ class FeaturePoint6dRelative(PoseFeature):
         self._rel = pin.SE3.Identity()
         self._nu = np.zeros((6, 0))
         self._pose_outputs((self.position, self.positionRef), (self.Jq, self.JqRef))
+
+    def seen_from_current(self) -> bool:
+        return True  # sot-core's relative error, whatever `frame` says
 
     def _current(self, t: int) -> np.ndarray:
         self._rel = _relative(self, self.position.value, self.positionRef.value)
@@ -57,7 +63,7 @@ class FeaturePoint6dRelative(PoseFeature):
         assert isinstance(des, FeaturePoint6dRelative)
         return max(des.position.version, des.positionRef.version)
 
-    def _desired_signals(self, des: Feature) -> tuple[Signal, ...]:
+    def desired_signals(self, des: Feature) -> tuple[Signal, ...]:
         assert isinstance(des, FeaturePoint6dRelative)
         return (des.position, des.positionRef)
 

@@ -35,9 +35,9 @@ class FeaturePosture(Feature):
                                       doc="the reference posture q* (size nv or the number of joints)")
         self._e = np.zeros(0)
         self._J = np.zeros((0, 0))
-        self._outputs((self.state, self.posture), (self.state,))
+        self.declare_outputs((self.state, self.posture), (self.state,))
 
-    def _desired_signals(self, des: Feature) -> tuple[Signal, ...]:
+    def desired_signals(self, des: Feature) -> tuple[Signal, ...]:
         assert isinstance(des, FeaturePosture)
         return (des.state,)
 
@@ -48,7 +48,7 @@ class FeaturePosture(Feature):
                            f"{q.size}")
         return q[FREE_FLYER:]
 
-    def _full_error(self, t: int, des: Feature | None) -> np.ndarray:
+    def full_error(self, t: int, des: Feature | None) -> np.ndarray:
         qj = self._joints(t)
         ref = self.posture.value
         if ref.size == 0 and des is not None:
@@ -67,7 +67,7 @@ class FeaturePosture(Feature):
             e = self._e = np.empty(n)
         return np.subtract(qj, ref, out=e)
 
-    def _full_jacobian(self, t: int, des: Feature | None) -> np.ndarray:
+    def full_jacobian(self, t: int, des: Feature | None) -> np.ndarray:
         nv = self.state.value.shape[0]
         if self._J.shape != (nv - FREE_FLYER, nv):
             J = np.zeros((nv - FREE_FLYER, nv))

@@ -39,9 +39,9 @@ class FeatureVisualPoint(Feature):
         self._e = np.zeros(2)
         self._L = np.zeros((2, 6))
         self._J = np.zeros((2, 0))
-        self._outputs((self.xy,), (self.xy, self.Z, self.Jq))
+        self.declare_outputs((self.xy,), (self.xy, self.Z, self.Jq))
 
-    def _desired_signals(self, des: Feature) -> tuple[Signal, ...]:
+    def desired_signals(self, des: Feature) -> tuple[Signal, ...]:
         assert isinstance(des, FeatureVisualPoint)
         return (des.xy,)
 
@@ -51,7 +51,7 @@ class FeatureVisualPoint(Feature):
             raise ArgError(f"{f.name}.xy must be a vector of size 2 (x, y), got one of size {xy.size}")
         return xy
 
-    def _full_error(self, t: int, des: Feature | None) -> np.ndarray:
+    def full_error(self, t: int, des: Feature | None) -> np.ndarray:
         xy = self._point(self, t)
         if des is None:
             return xy
@@ -70,7 +70,7 @@ class FeatureVisualPoint(Feature):
         L[1] = (0.0, -iz, y * iz, 1.0 + y * y, -x * y, -x)
         return L
 
-    def _full_jacobian(self, t: int, des: Feature | None) -> np.ndarray:
+    def full_jacobian(self, t: int, des: Feature | None) -> np.ndarray:
         jq = self.Jq(t)
         if jq.ndim != 2 or jq.shape[0] != 6:
             raise ArgError(f"{self.name}.Jq must be a 6 x nv matrix, got {jq.shape}")

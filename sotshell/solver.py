@@ -392,7 +392,7 @@ class HierarchySolver:
         if work.shape[0] < plan.K or work.shape[1] != n:
             work = self._work = np.empty((max(plan.K, 2 * work.shape[0]), n))
         head = work[: plan.K]
-        np.copyto(head, J[: plan.K])  # the QR works in place: J stays whole for the robust path
+        head[...] = J[: plan.K]  # the QR works in place: J stays whole for the robust path
         try:
             qd = self._solve_fast(plan, head, J, e, self.rtol * scale)
             self.path = "fast"

@@ -95,52 +95,45 @@ class SOT(Entity):
             ([(live[0], "stack")] if live else [])
 
     # -- the control law -----------------------------------------------------------------------------------
-    def _known_size(self) -> int:
-        """nv when it is given (`nbJoints`, else the size of `state`), else 0 (the first task's jacobian)."""
-        if self.nb_joints is not None:
-            return self.nb_joints
-        return int(self.state.value.size)
-
     def _compute_control(self, t: int) -> np.ndarray:
         """Each constraint then each task, top first, writes its rows into one buffer; eq. 8-9 solved there."""
         lam0 = self.damping.value
         if not (lam0 >= 0.0 and math.isfinite(lam0)):
             raise ArgError(f"{self.name}.damping must be finite and >= 0, got {lam0}")
         buf = self._rows
-        buf.reset(self._known_size())
+        buf.top = 0  # (buf.reset, inlined: the hot path)
+        buf.n = self.nb_joints if self.nb_joints is not None else self.state.value.size
         rows: list[int] = []
         lams: list[float] = []
-        for task in self.constraints:
-            r0 = buf.top
-            rows.append(self._write(task, buf, t))
-            buf.e[r0 : buf.top] = 0.0  # a constraint: J q̇ = 0
-            lams.append(lam0)
-        for task in self.stack:
-            rows.append(self._write(task, buf, t))
-            lam = task.damping.value
-            if not math.isfinite(lam):
-                raise ArgError(f"{self.name}: task {task.name} has a damping of {lam}")
-            lams.append(lam if lam > 0 else lam0)
+        task = None
+        try:
+            for task in self.constraints:
+                r0 = buf.top
+                rows.append(task.write_rows(buf, t))
+                buf.e[r0 : buf.top] = 0.0  # a constraint: J q̇ = 0
+                lams.append(lam0)
+            for task in self.stack:
+                rows.append(task.write_rows(buf, t))
+                lam = task.damping.value
+                if not math.isfinite(lam):
+                    raise ArgError(f"{self.name}: task {task.name} has a damping of {lam}")
+                lams.append(lam if lam > 0 else lam0)
+        except WidthError as err:
+            raise ArgError(f"{self.name}: task {task.name} has a jacobian of {err.cols} columns but the stack "
+                           f"has {err.n} degrees of freedom{' (nbJoints)' if self.nb_joints is not None else ''}"
+                           ) from None
         n = buf.n
         if not n:  # nothing written, no size given: the robot's
             from .dynamic import robot_of
 
             n = robot_of(self.pool).nv
-        J, e = buf.rows()
+        top = buf.top
         try:
-            return self.solve_rows(J, e, tuple(rows), tuple(lams), n)
+            return self.solve_rows(buf.J[:top], buf.e[:top], tuple(rows), tuple(lams), n)
         except LevelError as err:  # name the task instead of the level number
             tasks = self.constraints + self.stack
             who = tasks[err.level].name if 0 <= err.level < len(tasks) else None
             raise ArgError(f"{self.name}: {f'task {who}: {err.reason}' if who else err}") from None
-
-    def _write(self, task: Task, buf: StackedRows, t: int) -> int:
-        try:
-            return task.write_rows(buf, t)
-        except WidthError as err:
-            raise ArgError(f"{self.name}: task {task.name} has a jacobian of {err.cols} columns but the stack "
-                           f"has {err.n} degrees of freedom{' (nbJoints)' if self.nb_joints is not None else ''}"
-                           ) from None
 
     def solve_rows(self, J: np.ndarray, e: np.ndarray, rows: tuple[int, ...], lams: tuple[float, ...],
                    n: int) -> np.ndarray:

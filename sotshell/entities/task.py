@@ -11,7 +11,7 @@ term feeds a moving reference forward, zero unless a feature's `errordot` says o
 columns of the other joints before inverting, so the task acts only through the joints it names (selecting
 rows is the feature's `selec`). `damping`, when positive, replaces the SOT's damping for this task.
 
-The law: `apply_law(e)` turns the stacked error into ė* in place, and `write_rows(rows, t)` writes the task's
+The law: `apply_law(e, out)` turns the stacked error into ė*, and `write_rows(rows, t)` writes the task's
 rows (J with the unselected joints' columns zeroed, ė*) into the buffer a stack hands it; the `task` output
 and the stack both go through them, so a subclass (TaskPD, a force task, a plugin's task) changes the law in
 one place: override `apply_law` (and `law_signals`, the signals it reads), or `write_rows` and
@@ -82,6 +82,7 @@ class Task(Entity):
         self._tbuf = np.zeros(0)
         self._feedforward = False
         self._pairs: tuple[tuple[Output, Output], ...] = ()
+        self._outputs_mode = True  # `_from_outputs()`, as of the last `stack_signals`
         self._mask_key: tuple[object, int] = (None, -1)
         self._mask: np.ndarray | None = None
         self._rebuild()
@@ -97,6 +98,7 @@ class Task(Entity):
         # The feed-forward term is pulled only when a feature has one.
         self._feedforward = any(f.has_feedforward() for f in fs)
         self.task.set_deps(errors + list(self.law_signals()))
+        self._outputs_mode = self._from_outputs()
         self.notify_changed()
 
     def _feature_changed(self, f: Entity) -> None:
@@ -105,6 +107,7 @@ class Task(Entity):
             self._rebuild()
 
     def output_set(self, sig: Output) -> None:
+        self._outputs_mode = self._from_outputs()
         self.notify_changed()  # a constant jacobian or task: the stacks read the outputs from now on
 
     def forget(self, other: Entity) -> None:
@@ -122,24 +125,26 @@ class Task(Entity):
         """The signals `apply_law` reads besides the error (dependencies of `task` and of a stack's control)."""
         return (self.controlGain, self.errorTimeDerivative) if self._feedforward else (self.controlGain,)
 
-    def apply_law(self, e: np.ndarray, t: int) -> None:
-        """In place: the stacked error e becomes ė* = −λ·e − ∂e/∂t (the signals of `law_signals` are pulled)."""
-        e *= -self.controlGain.value
+    def apply_law(self, e: np.ndarray, out: np.ndarray, t: int) -> None:
+        """ė* = −λ·e − ∂e/∂t of the stacked error e, written into out (of e's shape; it may be e itself). The
+        signals of `law_signals` are pulled already: read their `.value`."""
+        np.multiply(e, -self.controlGain.value, out=out)
         if self._feedforward:
             ed = self.errorTimeDerivative.value
             if ed.shape != e.shape:
                 raise ArgError(f"{self.name}: errorTimeDerivative has size {ed.size} but the error has "
                                f"{e.size}")
-            e -= ed
+            out -= ed
 
     def _from_outputs(self) -> bool:
         """Whether a stack reads this task's `jacobian` and `task` outputs (one of them set to a constant, or
-        no feature) rather than its features directly."""
+        no feature) rather than its features directly (kept in `_outputs_mode` by `_rebuild`/`output_set`)."""
         return not self._pairs or self.jacobian.is_constant or self.task.is_constant
 
     def stack_signals(self) -> list[Signal]:
         """The signals `write_rows` reads: what a stack's control depends on for this task."""
-        if self._from_outputs():
+        self._outputs_mode = self._from_outputs()
+        if self._outputs_mode:
             return [self.jacobian, self.task, self.controlSelec]
         sigs: list[Signal] = [j for j, _ in self._pairs] + [e for _, e in self._pairs]
         return sigs + list(self.law_signals()) + [self.controlSelec]
@@ -148,7 +153,7 @@ class Task(Entity):
         """Write this task's rows into the stack's buffer: J (the columns of the joints not in `controlSelec`
         zeroed) and ė* = `apply_law`(e); the signals of `stack_signals` are pulled. Returns the row count."""
         pairs = self._pairs
-        if self._from_outputs():
+        if self._outputs_mode:
             Jt = self.jacobian.value
             et = self.task.value
             m = et.shape[0]
@@ -157,8 +162,8 @@ class Task(Entity):
             if not m:
                 return 0
             J, e = rows.take(m, _cols(Jt))
-            np.copyto(J, Jt)
-            np.copyto(e, et)
+            J[...] = Jt
+            e[...] = et
         elif len(pairs) == 1:
             jsig, esig = pairs[0]
             Jf = jsig.value
@@ -168,35 +173,39 @@ class Task(Entity):
                 self.check_rows(t)
             if not m:  # (a joint-limit feature far from every limit has no row)
                 return 0
-            J, e = rows.take(m, _cols(Jf))
-            np.copyto(J, Jf)
-            np.copyto(e, ef)
-            self.apply_law(e, t)
+            J, e = rows.take(m, Jf.shape[1] if Jf.ndim == 2 else _cols(Jf))
+            J[...] = Jf
+            self.apply_law(ef, e, t)
         else:
             m = 0
+            cols = 0
             for jsig, esig in pairs:
                 me = esig.value.shape[0]
                 if jsig.value.shape[0] != me:
                     self.check_rows(t)
+                if me and not cols:
+                    cols = _cols(jsig.value)
                 m += me
             if not m:
                 return 0
-            cols = 0
-            for jsig, esig in pairs:
-                if esig.value.shape[0]:
-                    cols = _cols(jsig.value)
-                    break
             J, e = rows.take(m, cols)
+            r0 = 0
             try:
-                np.concatenate([j.value for j, _ in pairs], out=J)
+                for jsig, esig in pairs:  # each feature's rows straight into the stack's buffer
+                    ef = esig.value
+                    r1 = r0 + ef.shape[0]
+                    if r1 > r0:
+                        J[r0:r1] = jsig.value
+                        e[r0:r1] = ef
+                    r0 = r1
             except ValueError:
                 self._new_jacobian_buffer([j.value for j, _ in pairs])  # raises the error naming the feature
                 raise
-            np.concatenate([x.value for _, x in pairs], out=e)
-            self.apply_law(e, t)
-        mask = self._joint_mask(J.shape[1])
-        if mask is not None:
-            J *= mask
+            self.apply_law(e, e, t)
+        if self.controlSelec.value is not self._every_joint:
+            mask = self._joint_mask(J.shape[1])
+            if mask is not None:
+                J *= mask
         return m
 
     def _joint_mask(self, n: int) -> np.ndarray | None:
@@ -266,8 +275,7 @@ class Task(Entity):
         buf = self._tbuf
         if buf.shape != e.shape:
             buf = self._tbuf = np.empty(e.shape)
-        np.copyto(buf, e)
-        self.apply_law(buf, t)
+        self.apply_law(e, buf, t)
         return buf
 
     # -- commands ------------------------------------------------------------------------------------------

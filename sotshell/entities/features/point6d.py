@@ -62,6 +62,7 @@ class PoseFeature(Feature):
     def __init__(self, name: str, pool: Pool) -> None:
         super().__init__(name, pool)
         self.frame = "desired"
+        self._inverse = self.seen_from_current()
         self.position = self.add_input("position", types.HOMO, doc="current pose of the frame (world)")
         self.Jq = self.add_input("Jq", types.MATRIX, doc="its Jacobian, 6 x nv, local frame (dyn.J<name>)")
 
@@ -141,7 +142,7 @@ class PoseFeature(Feature):
 
     def seen_from_current(self) -> bool:
         """Whether the error is that of cMd = dMc⁻¹ (sot-core's `frame current`, and its relative feature):
-        e = [−Rᵀp; −log3(R)]; else that of dMc, e = [p; log3(R)]."""
+        e = [−Rᵀp; −log3(R)]; else that of dMc, e = [p; log3(R)]. Kept in `_inverse` (read per tick)."""
         return self.frame == "current"
 
     def full_error(self, t: int, des: Feature | None) -> np.ndarray:
@@ -149,7 +150,7 @@ class PoseFeature(Feature):
         row is selected)."""
         self._compose(t, des)
         e = self._e
-        inv = self.seen_from_current()
+        inv = self._inverse
         if not inv:
             e[:3] = self._p
         else:
@@ -172,7 +173,7 @@ class PoseFeature(Feature):
         else:
             J[3:] = 0.0  # rows not selected
         self._translation_rows(nu, J[:3])
-        if self.seen_from_current():
+        if self._inverse:
             np.negative(J, out=J)
         return J
 
@@ -185,7 +186,7 @@ class PoseFeature(Feature):
 
     def _translation_rows(self, nu: np.ndarray, out: np.ndarray) -> np.ndarray:
         """R·Jv (desired frame) or Jv + [Rᵀp]×·Jω (current frame, before its sign) into `out` (3 x nv)."""
-        if not self.seen_from_current():
+        if not self._inverse:
             return np.dot(self._R, nu[:3], out=out)
         np.dot(pin.skew(np.dot(self._p, self._R)), nu[3:], out=out)
         out += nu[:3]
@@ -203,7 +204,7 @@ class PoseFeature(Feature):
         if block == BLOCK_FULL:
             return self.full_error(t, self._des)
         self._compose(t, self._des)
-        inv = self.seen_from_current()
+        inv = self._inverse
         if block == BLOCK_ROTATION:
             r = pin.log3(self._R)
             return np.negative(r, out=r) if inv else r
@@ -228,7 +229,7 @@ class PoseFeature(Feature):
             np.dot(pin.Jlog3(self._R), nu[3:], out=J)
         else:
             self._translation_rows(nu, J)
-        if self.seen_from_current():
+        if self._inverse:
             np.negative(J, out=J)
         return J
 
@@ -240,6 +241,7 @@ class PoseFeature(Feature):
         if frame is None:
             return self.frame
         self.frame = frame
+        self._inverse = self.seen_from_current()
         self.error.invalidate()
         self.jacobian.invalidate()
         return None

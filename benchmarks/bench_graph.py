@@ -54,6 +54,21 @@ def graph_overhead(ticks: int, n: int = 100) -> dict[str, float]:
         for s in sigs:
             s(ticks)
         cached.append((time.perf_counter_ns() - t0) / n)
+    # a user's read of the chain's end through Interpreter.value (name lookup, lock, the read, a copy) and
+    # through the signal's own user read (refresh): one comparison whatever the depth
+    ref = tail.fullname
+    it.value(ref)
+    via_value: list[float] = []
+    via_refresh: list[float] = []
+    for _ in range(max(ticks // 10, 20)):
+        t0 = time.perf_counter_ns()
+        for _ in range(n):
+            tail.refresh(ticks)
+        via_refresh.append((time.perf_counter_ns() - t0) / n)
+        t0 = time.perf_counter_ns()
+        for _ in range(n):
+            it.value(ref)
+        via_value.append((time.perf_counter_ns() - t0) / n)
     # numpy's own cost of one 3-vector add into a buffer, for scale
     a, b, out = np.ones(3), np.ones(3), np.empty(3)
     t0 = time.perf_counter_ns()
@@ -62,6 +77,8 @@ def graph_overhead(ticks: int, n: int = 100) -> dict[str, float]:
     numpy_add = (time.perf_counter_ns() - t0) / 10000
     return {"recompute_ns_median": statistics.median(recompute), "recompute_ns_p99": _p(recompute, 99),
             "cached_read_ns_median": statistics.median(cached), "cached_read_ns_p99": _p(cached, 99),
+            "user_read_ns_median": statistics.median(via_refresh), "user_read_ns_p99": _p(via_refresh, 99),
+            "value_read_ns_median": statistics.median(via_value), "value_read_ns_p99": _p(via_value, 99),
             "numpy_add_ns": numpy_add}
 
 
@@ -118,6 +135,10 @@ def table(res: dict) -> None:
     t.add_row("recomputed signal (chain of 100 Add<vector>)", f"{g['recompute_ns_median']:.0f} ns",
               f"{g['recompute_ns_p99']:.0f} ns", "<= 1000 ns")
     t.add_row("cached read", f"{g['cached_read_ns_median']:.0f} ns", f"{g['cached_read_ns_p99']:.0f} ns", "<= 200 ns")
+    t.add_row("user's cached read (sig.refresh, end of the chain)", f"{g['user_read_ns_median']:.0f} ns",
+              f"{g['user_read_ns_p99']:.0f} ns", "<= 200 ns")
+    t.add_row("cached read through Interpreter.value", f"{g['value_read_ns_median']:.0f} ns",
+              f"{g['value_read_ns_p99']:.0f} ns", "")
     t.add_row("numpy add of a 3-vector (for scale)", f"{g['numpy_add_ns']:.0f} ns", "", "")
     t.add_row("parsing", f"{p['lines_per_s']:.0f} lines/s", "", ">= 20000 lines/s")
     t.add_row("sotshell --check, 1000 lines", f"{s['check_1000_lines_s']:.3f} s", "", "<= 0.5 s")

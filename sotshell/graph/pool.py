@@ -169,8 +169,8 @@ class Pool:
         return s
 
     def readers_of(self, sig: Signal) -> list[Input]:
-        return [s for e in self.entities.values() for s in e.signals.values()
-                if isinstance(s, Input) and s.source is sig]
+        """The inputs plugged into `sig`."""
+        return list(sig.readers)
 
     def complete_signal(self, prefix: str, direction: str | None = None) -> list[str]:
         name, dot, rest = prefix.partition(".")

@@ -7,6 +7,13 @@ them changed since (a global version counter says so), so no value is computed t
 The pulled output walks its plan: the outputs it depends on, transitively, in dependency order (itself
 last), each brought up to date in one loop instead of a recursion of calls. A plan is kept until the wiring
 changes anywhere (a plug, an unplug, a plugged input set to a constant, an entity's new dependencies).
+
+Every read goes through the plan. A tick's pull `sig(t)` trusts a value already computed at t; a user's read
+`sig.refresh(t)` (printing a signal, `compute`, `Interpreter.value`) also sees what changed at the same time
+(a `set` between two ticks), and costs one comparison when nothing anywhere changed since its last read (a
+global count of changes made outside the pulls: sets, plugs, publications, invalidations). A plug that would
+close a loop is refused; a loop made otherwise (an entity's own dependencies) is reported by the pull that
+finds it, naming the signals.
 """
 
 from __future__ import annotations
@@ -23,11 +30,13 @@ if TYPE_CHECKING:
 
 _versions = itertools.count(1)
 _wiring = [0]  # bumped at every change of a dependency edge: the plans made before are stale
+_changes = [0]  # bumped at every change made outside a pull: a user's read is current while it stays
 
 
 def wiring_changed() -> None:
     """A dependency edge changed: every output makes its plan again at its next pull."""
     _wiring[0] += 1
+    _changes[0] += 1
 
 
 class SignalError(ArgError):
@@ -37,7 +46,7 @@ class SignalError(ArgError):
 class Signal:
     """A named, typed value of an entity with the time of its last evaluation."""
 
-    __slots__ = ("name", "entity", "stype", "value", "time", "version", "doc")
+    __slots__ = ("name", "entity", "stype", "value", "time", "version", "doc", "readers")
     is_input = False
     source: Signal | None = None  # only inputs have one
 
@@ -49,6 +58,7 @@ class Signal:
         self.time = -1
         self.version = 0
         self.doc = doc
+        self.readers: list[Input] = []  # the inputs plugged into this signal
 
     @property
     def fullname(self) -> str:
@@ -77,7 +87,7 @@ class Signal:
 class Output(Signal):
     """An output: `fn(t)` computes the value from the entity's inputs (declared in `deps`)."""
 
-    __slots__ = ("_fn", "deps", "always", "_seen", "_constant", "_plan", "_plan_wiring")
+    __slots__ = ("_fn", "deps", "always", "_seen", "_constant", "_plan", "_plan_wiring", "_read_mark")
 
     def __init__(self, name: str, entity: Entity, stype: SignalType, fn: Callable[[int], Any] | None,
                  deps: Sequence[Signal] = (), always: bool = False, doc: str = "") -> None:
@@ -89,23 +99,41 @@ class Output(Signal):
         self._constant = False
         self._plan: tuple[tuple[Output, tuple[Signal, ...], tuple[Signal, ...]], ...] = ()
         self._plan_wiring = -1
+        self._read_mark = -1
 
     def __call__(self, t: int) -> Any:
+        """The value at time t, as a tick pulls it: a value computed at t (or later) is trusted."""
         if t <= self.time:
             return self.value
+        self._walk(t, False)
+        return self.value
+
+    def refresh(self, t: int) -> Any:
+        """The value at time t, as a user reads it: what changed at t since the last computation (a `set`
+        between two ticks) is seen too. One comparison when nothing changed anywhere since the last read at
+        t; at an earlier time than the signal's own, the value it has (signals keep no history)."""
+        if t < self.time or (t == self.time and self._read_mark == _changes[0]):
+            return self.value
+        self._walk(t, True)
+        self._read_mark = _changes[0]
+        return self.value
+
+    def _walk(self, t: int, recheck: bool) -> None:
+        """Bring each output of the plan up to time t, dependencies first (the one pull path). `recheck`: an
+        output already at time t is checked again against its dependencies (a user's read)."""
         if self._plan_wiring != _wiring[0]:
             self._make_plan()
-        # Each output of the plan, dependencies first, as `refresh` for a later time with plain pulls: the
-        # hot path of every tick. An output dependency is earlier in the plan, so already at time t. The
-        # inputs that held a constant when the plan was made are only compared, and only if nothing else
-        # changed (a constant input is the same until a `set`, which gives it a new version).
+        # Each output of the plan, dependencies first: the hot path of every tick. An output dependency is
+        # earlier in the plan, so already at time t. The inputs that held a constant when the plan was made
+        # are only compared, and only if nothing else changed (a constant input is the same until a `set`,
+        # which gives it a new version).
         for o, pulled, constants in self._plan:
-            if t <= o.time:
+            if t <= o.time and (t < o.time or not recheck):
                 continue
             old = o.time
             o.time = t
             seen = o._seen
-            changed = o.always or seen < 0
+            changed = (o.always and t > old) or seen < 0
             try:
                 for d in pulled:
                     src = d.source
@@ -134,20 +162,26 @@ class Output(Signal):
             except BaseException:
                 o.time = old
                 raise
-        return self.value
 
     def _make_plan(self) -> None:
         """The outputs this one depends on through plugged inputs and output dependencies, each after
-        its own dependencies, this one last."""
+        its own dependencies, this one last. Raises SignalError naming the signals of a loop."""
         order: list[Output] = []
         seen: set[int] = set()
+        path: list[Signal] = []  # the outputs being expanded: the current path of the depth-first walk
+        on_path: set[int] = set()
         stack: list[tuple[Signal, bool]] = [(self, False)]
         while stack:  # iterative post-order (a long chain would exceed Python's recursion limit)
             sig, expanded = stack.pop()
             if expanded:
                 order.append(sig)  # type: ignore[arg-type]
+                path.pop()
+                on_path.discard(id(sig))
                 continue
             if id(sig) in seen:
+                if id(sig) in on_path:  # reached again from its own dependencies
+                    loop = path[[id(s) for s in path].index(id(sig)):] + [sig]
+                    raise SignalError("signals form a loop: " + " -> ".join(s.fullname for s in loop))
                 continue
             seen.add(id(sig))
             if sig.is_input:
@@ -155,35 +189,13 @@ class Output(Signal):
                     stack.append((sig.source, False))
                 continue
             stack.append((sig, True))
+            path.append(sig)
+            on_path.add(id(sig))
             for d in reversed(sig.deps):  # type: ignore[attr-defined]
-                if id(d) not in seen:
+                if id(d) not in seen or id(d) in on_path:
                     stack.append((d, False))
         self._plan = tuple(_plan_entry(o) for o in order)
         self._plan_wiring = _wiring[0]
-
-    def refresh(self, t: int) -> Any:
-        if t < self.time:
-            return self.value
-        old = self.time
-        self.time = t
-        try:
-            changed = (self.always and t > old) or self._seen < 0
-            seen = self._seen
-            for d in self.deps:
-                d.refresh(t)
-                if d.version > seen:
-                    changed = True
-            if changed and not self._constant:
-                if self._fn is None:  # a value the entity publishes itself (a robot's state)
-                    if self.value is None:
-                        raise SignalError(f"output signal '{self.fullname}' has no value yet")
-                    return self.value
-                self.value = self._fn(t)
-                self.version = self._seen = next(_versions)
-        except BaseException:
-            self.time = old
-            raise
-        return self.value
 
     @property
     def is_constant(self) -> bool:
@@ -199,6 +211,7 @@ class Output(Signal):
     def invalidate(self) -> None:
         """The entity changed something the value depends on: recompute at the next pull, even at the same time."""
         self._seen = -1
+        _changes[0] += 1
 
     def set_constant(self, value: Any, t: int) -> None:
         """`set` on an output: from now on it holds this value."""
@@ -206,6 +219,7 @@ class Output(Signal):
         self.value = value
         self.time = t
         self.version = self._seen = next(_versions)
+        _changes[0] += 1
         self.entity.output_set(self)
 
     def publish(self, value: Any, t: int) -> None:
@@ -213,6 +227,7 @@ class Output(Signal):
         self.value = value
         self.time = t
         self.version = self._seen = next(_versions)
+        _changes[0] += 1
 
     def dependencies(self) -> Sequence[Signal]:
         return self.deps
@@ -272,12 +287,13 @@ class Input(Signal):
         """`set`: a constant (checked first, so a bad value leaves the input as it was)."""
         value = self.check(value)
         if self.source is not None:
-            self.source = None
+            self._detach()
             wiring_changed()
         self.value = value
         self._has_value = True
         self.time = t
         self.version = next(_versions)
+        _changes[0] += 1
         if self.on_change is not None:
             self.on_change(self)
 
@@ -286,7 +302,9 @@ class Input(Signal):
             raise SignalError(f"cannot plug {source.describe()} into {self.describe()}: types differ")
         if _reaches(source, self):
             raise SignalError(f"plugging {source.fullname} into {self.fullname} would make a dependency loop")
+        self._detach()
         self.source = source
+        source.readers.append(self)
         wiring_changed()
         self.version = next(_versions)
         if self.on_change is not None:
@@ -294,13 +312,20 @@ class Input(Signal):
 
     def unplug(self) -> None:
         """Remove the source; the input falls back to its default value, if it has one."""
-        self.source = None
+        self._detach()
         wiring_changed()
         self.value = self.default
         self._has_value = self.default is not None
         self.version = next(_versions)
         if self.on_change is not None:
             self.on_change(self)
+
+    def _detach(self) -> None:
+        src = self.source
+        if src is not None:
+            self.source = None
+            if self in src.readers:
+                src.readers.remove(self)
 
     def dependencies(self) -> Sequence[Signal]:
         return (self.source,) if self.source is not None else ()
@@ -314,15 +339,22 @@ def _plan_entry(o: Output) -> tuple[Output, tuple[Signal, ...], tuple[Signal, ..
 
 
 def _reaches(start: Signal, target: Signal) -> bool:
-    """Whether pulling `start` would pull `target` (a plug target -> source edge would close a loop)."""
+    """Whether pulling `start` would pull `target` (a plug target -> source edge would close a loop).
+
+    Searched downstream from `target` (what reads it, through the `readers` of each signal and the outputs of
+    its entity that depend on it), which is small when a graph is built from its sources on: a chain of
+    10,000 entities plugs in linear time."""
     seen: set[int] = set()
-    stack = [start]
+    stack = [target]
     while stack:
         s = stack.pop()
-        if s is target:
+        if s is start:
             return True
         if id(s) in seen:
             continue
         seen.add(id(s))
-        stack.extend(s.dependencies())
+        stack.extend(s.readers)
+        for o in s.entity.signals.values():
+            if not o.is_input and s in o.deps:  # type: ignore[attr-defined]
+                stack.append(o)
     return False

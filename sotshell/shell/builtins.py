@@ -79,7 +79,7 @@ def get(it: Interpreter, sig: Signal) -> str:
 @command("compute", Arg("signal", SignalArg()), Arg("time", Int(), default=None),
          help="Recompute the signal at a time (default: now).")
 def compute(it: Interpreter, sig: Signal, t: int | None) -> None:
-    sig.refresh(it.pool.time if t is None else t)
+    it.read(sig, t)
 
 
 @command("freeze", Arg("input", SignalArg("in")), help="Keep the input's current value as a constant and unplug it.")

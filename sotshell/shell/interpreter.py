@@ -96,10 +96,26 @@ class Interpreter:
         with self.pool.lock:
             try:
                 sig = self.pool.signal(ref)
-                v = sig.refresh(self.pool.time if time is None else time)
+                v = self.read(sig, time)
             except Exception as e:
                 raise self.as_sot_error(e, None, ref) from None
         return v.copy() if isinstance(v, np.ndarray) else v
+
+    def read(self, sig: Signal, time: int | None = None) -> Any:
+        """A user's read of `sig` at `time` (default: now), the one path of `value`, printing `e.sig [t]` and
+        `compute`. A time after the robot's clock is refused: a signal computed there would keep that time
+        and ignore its inputs until the robot reaches it. Without a robot, the time read at is the clock:
+        it moves forward to that time."""
+        pool = self.pool
+        t = pool.time if time is None else time
+        if t > pool.time:
+            robots = [e.name for e in pool.entities.values() if e.kind == "device"]
+            if robots:
+                raise ArgError(f"time {t} is after the robot's clock ({robots[0]} is at {pool.time}): a signal "
+                               f"read there would ignore its inputs until the robot gets there; read at a "
+                               f"time <= {pool.time}, or leave the time out")
+            pool.time = t
+        return sig.refresh(t)
 
     def _compile_line(self, line: str, name: str) -> Callable[[], None]:
         """A line of script as a callable that runs it (the robot's periodic commands): parsed once, now."""
@@ -156,7 +172,7 @@ class Interpreter:
                 e.source_line = self.source_line(e.loc)
             return e
         if isinstance(e, RecursionError):
-            return self.error("too deep: a procedure calls itself without end, or signals form a loop", loc)
+            return self.error("too deep: a procedure calls itself without end", loc)
         if isinstance(e, (ArgError, ValueError, KeyError, IndexError, ArithmeticError, np.linalg.LinAlgError,
                           OSError)):
             msg = str(e) if not isinstance(e, KeyError) else f"missing {e}"
@@ -220,7 +236,7 @@ class Interpreter:
             except ValueError:
                 raise self.error(f"expected a time (an integer tick) after {sig.fullname}, got "
                                  f"'{cmd.args[0].text}'", cmd.args[0].loc) from None
-        value = sig.refresh(t)
+        value = self.read(sig, t)
         self._emit(B.format_value(self.pool, sig, value))
 
     def _call(self, proc: ProcDef, cmd: Command) -> None:

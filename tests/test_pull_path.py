@@ -1,0 +1,116 @@
+"""One pull path (issue 10, items 4-5): a user's read walks the same plan as a tick, is one comparison when
+nothing changed, works on chains of 10,000 entities, names the signals of a loop; a read after the robot's
+clock is refused."""
+
+import numpy as np
+import pytest
+
+from sotshell import Interpreter, SotError
+from sotshell.graph import Entity, Pool, SignalError, types
+from sotshell.graph.signal import Output
+
+
+class Counter(Entity):
+    """out = in + 1, counting how often it computes."""
+
+    class_name = "Counter"
+
+    def __init__(self, name, pool):
+        super().__init__(name, pool)
+        self.calls = 0
+        self.sin = self.add_input("in", types.VECTOR)
+        self.out = self.add_output("out", types.VECTOR, self._f, (self.sin,))
+
+    def _f(self, t):
+        self.calls += 1
+        return self.sin.value + 1
+
+
+def chain(n):
+    pool = Pool()
+    pool.factory.register("Counter", Counter)
+    es = [pool.create("Counter", f"c{i}") for i in range(n)]
+    es[0].sin.set_value(np.zeros(1), 0)
+    for a, b in zip(es, es[1:]):
+        b.sin.plug(a.out)
+    return pool, es
+
+
+def test_a_chain_of_10000_entities_is_read_and_a_cached_read_walks_nothing(monkeypatch):
+    pool, es = chain(10_000)
+    tail = es[-1].out
+    assert tail.refresh(0)[0] == 10_000
+    walks = []
+    real = Output._walk
+    monkeypatch.setattr(Output, "_walk", lambda self, t, recheck: walks.append(t) or real(self, t, recheck))
+    assert tail.refresh(0)[0] == 10_000 and walks == []  # cached: one comparison, whatever the depth
+    es[0].sin.set_value(np.ones(1), 0)  # a change at the same time: seen by the next read
+    assert tail.refresh(0)[0] == 10_001 and walks == [0]
+    assert all(e.calls == 2 for e in es)
+    assert tail(1)[0] == 10_001  # the tick's pull: a new time, nothing changed, nothing recomputed
+    assert all(e.calls == 2 for e in es)
+
+
+def test_interpreter_reads_a_long_chain():
+    it = Interpreter()
+    lines = ["new VectorConstant src", "src.set [1](1)"]
+    prev = "src.out"
+    for i in range(2000):
+        lines += [f"new Add<vector> a{i}", f"plug {prev} a{i}.in1", f"plug src.out a{i}.in2"]
+        prev = f"a{i}.out"
+    it.execute("\n".join(lines))
+    assert it.value(prev)[0] == 2001
+    assert it.execute(prev) == "[1](2001)"
+
+
+class Loop(Entity):
+    """Two outputs an entity makes depend on each other (a bug a plug cannot make)."""
+
+    class_name = "Loop"
+
+    def __init__(self, name, pool):
+        super().__init__(name, pool)
+        self.a = self.add_output("a", types.DOUBLE, lambda t: 1.0)
+        self.b = self.add_output("b", types.DOUBLE, lambda t: 2.0, (self.a,))
+        self.a.set_deps((self.b,))
+
+
+def test_a_real_loop_is_named():
+    pool = Pool()
+    pool.factory.register("Loop", Loop)
+    e = pool.create("Loop", "l")
+    with pytest.raises(SignalError, match=r"signals form a loop: l\.a -> l\.b -> l\.a"):
+        e.a(1)
+
+
+def test_a_plug_that_closes_a_loop_is_refused():
+    pool, es = chain(50)
+    with pytest.raises(SignalError, match="would make a dependency loop"):
+        es[0].sin.plug(es[-1].out)
+
+
+def test_a_read_after_the_robots_clock_is_refused_and_the_task_stays_live():
+    it = Interpreter()
+    it.execute("new RobotSimu OpenHRP\nnew Dynamic dyn\nplug OpenHRP.state dyn.position\n"
+               "new FeatureGeneric f\nplug dyn.com f.errorIN\nplug dyn.Jcom f.jacobianIN\n"
+               "new Task t\nt.add f\nnew SOT sot\nsot.push t\nplug sot.control OpenHRP.control\nOpenHRP.play 3")
+    with pytest.raises(SotError, match=r"time 5000 is after the robot's clock \(OpenHRP is at 3\)"):
+        it.execute("t.error 5000")
+    with pytest.raises(SotError, match="after the robot's clock"):
+        it.value("t.error", 5000)
+    with pytest.raises(SotError, match="after the robot's clock"):
+        it.execute("compute t.error 4")
+    assert it.pool.signal("t.error").time <= 3
+    e0 = it.value("t.error")
+    it.execute("new FeatureGeneric fdes\nset fdes.errorIN [3](0,0,0.5)\nset f.sdes fdes")  # a new target
+    np.testing.assert_allclose(it.value("t.error"), e0 - [0, 0, 0.5])  # seen at once, same time
+    it.execute("t.error 2")  # the past: the value it has
+
+
+def test_without_a_robot_the_time_read_at_is_the_clock():
+    it = Interpreter()
+    it.execute("new VectorConstant v\nv.set [1](1)\nnew Add<vector> a\nplug v.out a.in1\nplug v.out a.in2")
+    assert it.execute("a.out 5") == "[1](2)"
+    assert it.pool.time == 5
+    it.execute("v.set [1](3)")
+    assert it.execute("a.out") == "[1](6)"  # not frozen at 5

@@ -64,3 +64,19 @@ def test_lower_layers_do_not_import_the_shell(layer):
             elif isinstance(node, ast.Import):
                 for a in node.names:
                     assert not a.name.startswith("sotshell.shell"), f"{f}: imports {a.name}"
+
+
+def test_sub_commands_are_declared_like_commands():
+    it = Interpreter()
+    it.execute("new RobotSimu OpenHRP")
+    with pytest.raises(SotError, match=r"OpenHRP.periodicCall has no sub-command 'addSignl' \(did you mean "
+                                       r"'addSignal'\?\)") as e:
+        it.execute("OpenHRP.periodicCall addSignl dyn.com")
+    assert e.value.loc.column == 22  # located at the sub-command's word
+    with pytest.raises(SotError, match=r"OpenHRP.periodicCall addSignal takes 1 argument, got 0"):
+        it.execute("OpenHRP.periodicCall addSignal")
+    with pytest.raises(SotError, match=r"too many arguments"):
+        it.execute("OpenHRP.periodicCall clear now")
+    text = it.execute("OpenHRP.help periodicCall")
+    assert "addSignal SIGNAL" in text and "rmCmd COMMAND..." in text
+    assert it.complete("OpenHRP.periodicCall add") == ["addSignal", "addCmd"]

@@ -27,7 +27,8 @@ import numpy as np
 
 from ..errors import ArgError, SotError
 from ..graph import Arg, Entity, command, types
-from ..graph.commands import Bool, Choice, Double, Int, Text, Vector
+from ..graph.commands import (Bool, CommandSpec, Double, Int, SignalArg, SubCommands, Text, Vector,
+                              subcommand)
 from ..graph.signal import Signal
 
 if TYPE_CHECKING:
@@ -41,7 +42,6 @@ def control_period(pool: Pool) -> float:
     """The period of the robot entity's ticks (s): entities that integrate over time (the pattern generator,
     the stabilizer) read it rather than assume 5 ms."""
     return float(pool.session.control_period)
-_PERIODIC = ("addSignal", "addCmd", "rmSignal", "rmCmd", "clear", "print")
 
 
 class PeriodicCall:
@@ -66,48 +66,58 @@ class PeriodicCall:
             except SotError as e:
                 raise ArgError(f"periodic command '{line}': {e.message}") from None
 
-    def command(self, pool: Pool, what: str, args: list[str]) -> str | None:
-        if what == "print":
-            lines = [f"{self.label}: {len(self.signals)} signal(s), {len(self.commands)} command(s)"]
-            lines += [f"  signal {s.fullname}" for s in self.signals]
-            lines += [f"  cmd {line}" for line, _ in self.commands]
-            return "\n".join(lines)
-        if what == "clear":
-            if args:
-                raise ArgError(f"periodicCall clear takes no argument, got '{' '.join(args)}'")
-            self.signals.clear()
-            self.commands.clear()
-            return None
-        if what in ("addCmd", "rmCmd"):
-            if not args:
-                raise ArgError(f"periodicCall {what} needs a command (quote it: addCmd \"sot.display\")")
-            line = " ".join(args)
-            if what == "rmCmd":
-                for i, (ln, _) in enumerate(self.commands):
-                    if ln == line:
-                        del self.commands[i]
-                        return None
-                raise ArgError(f"no periodic command '{line}' (see periodicCall print)")
-            return self._add_cmd(pool, line)
-        if len(args) != 1:
-            raise ArgError(f"periodicCall {what} takes one signal (entity.signal), got {len(args)} arguments")
-        sig = pool.signal(args[0])
-        if what == "addSignal":
-            if sig in self.signals:
-                raise ArgError(f"{sig.fullname} is already refreshed each tick")
-            self.signals.append(sig)
-        else:
-            if sig not in self.signals:
-                raise ArgError(f"{sig.fullname} is not refreshed each tick (see periodicCall print)")
-            self.signals.remove(sig)
-        return None
 
-    def _add_cmd(self, pool: Pool, line: str) -> None:
-        compile_line = pool.session.compile_line
-        if compile_line is None:
-            raise ArgError("periodic commands need an interpreter (this pool has none)")
-        fname = f"<{self.owner.name}.{self.label} {len(self.commands) + 1}>"
-        self.commands.append((line, compile_line(line, fname)))
+#: The sub-commands of `periodicCall` / `periodicCallBefore`, declared like commands.
+PERIODIC = SubCommands()
+
+
+@subcommand(PERIODIC, "addSignal", Arg("signal", SignalArg()), help="Refresh SIGNAL each tick.")
+def _add_signal(calls: PeriodicCall, sig: Signal) -> None:
+    if sig in calls.signals:
+        raise ArgError(f"{sig.fullname} is already refreshed each tick")
+    calls.signals.append(sig)
+
+
+@subcommand(PERIODIC, "rmSignal", Arg("signal", SignalArg()), help="Stop refreshing SIGNAL.")
+def _rm_signal(calls: PeriodicCall, sig: Signal) -> None:
+    if sig not in calls.signals:
+        raise ArgError(f"{sig.fullname} is not refreshed each tick (see periodicCall print)")
+    calls.signals.remove(sig)
+
+
+@subcommand(PERIODIC, "addCmd", Arg("command", Text(), rest=True),
+            help='Run a line of script each tick (quote it: addCmd "sot.display").')
+def _add_cmd(calls: PeriodicCall, words: list[str]) -> None:
+    line = " ".join(words)
+    compile_line = calls.owner.pool.session.compile_line
+    if compile_line is None:
+        raise ArgError("periodic commands need an interpreter (this pool has none)")
+    fname = f"<{calls.owner.name}.{calls.label} {len(calls.commands) + 1}>"
+    calls.commands.append((line, compile_line(line, fname)))
+
+
+@subcommand(PERIODIC, "rmCmd", Arg("command", Text(), rest=True), help="Stop running that line.")
+def _rm_cmd(calls: PeriodicCall, words: list[str]) -> None:
+    line = " ".join(words)
+    for i, (ln, _) in enumerate(calls.commands):
+        if ln == line:
+            del calls.commands[i]
+            return
+    raise ArgError(f"no periodic command '{line}' (see periodicCall print)")
+
+
+@subcommand(PERIODIC, "clear", help="Remove every signal and command.")
+def _clear(calls: PeriodicCall) -> None:
+    calls.signals.clear()
+    calls.commands.clear()
+
+
+@subcommand(PERIODIC, "print", help="List the signals and commands.")
+def _print(calls: PeriodicCall) -> str:
+    lines = [f"{calls.label}: {len(calls.signals)} signal(s), {len(calls.commands)} command(s)"]
+    lines += [f"  signal {s.fullname}" for s in calls.signals]
+    lines += [f"  cmd {line}" for line, _ in calls.commands]
+    return "\n".join(lines)
 
 
 class RobotBase(Entity):
@@ -358,16 +368,15 @@ class RobotBase(Entity):
         except Exception:  # noqa: BLE001 - the loop must end cleanly whatever the sink does
             pass
 
-    @command("periodicCall", Arg("what", Choice(*_PERIODIC)), Arg("arg", Text(), rest=True, default=()),
-             help="Each tick, after the state: addSignal SIG, addCmd \"line\", rmSignal, rmCmd, clear, print",
-             aliases=("periodicCallAfter",))
-    def periodic_call(self, what: str, args: list[str]) -> str | None:
-        return self.after.command(self.pool, what, list(args))
+    @command("periodicCall", subcommands=PERIODIC, aliases=("periodicCallAfter",),
+             help="Each tick, after the state: addSignal SIG, addCmd \"line\", rmSignal, rmCmd, clear, print")
+    def periodic_call(self, spec: CommandSpec, args: list) -> str | None:
+        return spec.fn(self.after, *args)
 
-    @command("periodicCallBefore", Arg("what", Choice(*_PERIODIC)), Arg("arg", Text(), rest=True, default=()),
+    @command("periodicCallBefore", subcommands=PERIODIC,
              help="Each tick, before the control is pulled: the same sub-commands as periodicCall.")
-    def periodic_call_before(self, what: str, args: list[str]) -> str | None:
-        return self.before.command(self.pool, what, list(args))
+    def periodic_call_before(self, spec: CommandSpec, args: list) -> str | None:
+        return spec.fn(self.before, *args)
 
     def on_destroy(self) -> None:
         self.stop()

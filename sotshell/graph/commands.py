@@ -209,8 +209,11 @@ class CommandSpec:
     fn: Callable[..., Any]
     aliases: tuple[str, ...] = ()
     raw: bool = False  # gets the tokens themselves (try, chrono: a whole command as arguments)
+    subcommands: SubCommands | None = None  # the first word names one of these (periodicCall addCmd ...)
 
     def usage(self, prefix: str = "") -> str:
+        if self.subcommands is not None:
+            return f"{prefix}{self.name} {'|'.join(self.subcommands.specs)} ..."
         return " ".join([prefix + self.name, *(a.usage() for a in self.args)])
 
     def describe(self, prefix: str = "") -> str:
@@ -218,12 +221,18 @@ class CommandSpec:
         for a in self.args:
             default = "" if a.default is _REQUIRED or a.default is None else f" (default {a.default})"
             lines.append(f"    {a.name.upper()}: {a.type.name}{default}{' — ' + a.help if a.help else ''}")
+        if self.subcommands is not None:
+            for spec in self.subcommands.specs.values():
+                lines.append(f"    {spec.usage(prefix + self.name + ' '):44} {spec.help}")
         return "\n".join(lines)
 
     def bind(self, tokens: Sequence[Token], pool: Pool, loc: Loc, prefix: str = "") -> list[Any]:
-        """Token list -> argument values; every mistake is located at the token that caused it."""
+        """Token list -> argument values; every mistake is located at the token that caused it. A command
+        with sub-commands binds to [the sub-command's spec, its own argument values]."""
         if self.raw:
             return [list(tokens)]
+        if self.subcommands is not None:
+            return self.subcommands.bind(self, tokens, pool, loc, prefix)
         values: list[Any] = []
         i = 0
         for a in self.args:
@@ -260,6 +269,10 @@ class CommandSpec:
             raise SotError(f"{prefix}{self.name}: argument {a.name.upper()}: {e}", tok.loc) from None
 
     def complete(self, index: int, prefix: str, pool: Pool) -> list[str]:
+        if self.subcommands is not None:
+            if index == 0:
+                return [n for n in self.subcommands.specs if n.startswith(prefix)]
+            return []
         if not self.args:
             return []
         a = self.args[min(index, len(self.args) - 1)]
@@ -268,13 +281,64 @@ class CommandSpec:
         return a.type.complete(prefix, pool)
 
 
-def command(name: str | None = None, *args: Arg, help: str = "", aliases: Sequence[str] = (),
-            raw: bool = False) -> Callable[[Callable[..., Any]], Callable[..., Any]]:
-    """Declare a method (or a builtin function) as a command with typed arguments."""
+class SubCommands:
+    """The sub-commands of a command whose first word names one (`OpenHRP.periodicCall addCmd "..."`,
+    `pg.parsecmd :stepseq ...`), each declared like a command (`subcommand`), so usage, help, completion
+    and located errors come from the declarations.
+
+        PERIODIC = SubCommands()
+
+        @subcommand(PERIODIC, "addSignal", Arg("signal", SignalArg()), help="Refresh SIGNAL each tick.")
+        def add_signal(calls, sig): ...
+
+        @command("periodicCall", subcommands=PERIODIC, help="...")
+        def periodic_call(self, spec, args):
+            return spec.fn(self.after, *args)
+    """
+
+    def __init__(self) -> None:
+        self.specs: dict[str, CommandSpec] = {}
+
+    def add(self, spec: CommandSpec) -> None:
+        self.specs[spec.name] = spec
+        for al in spec.aliases:
+            self.specs[al] = spec
+
+    def bind(self, parent: CommandSpec, tokens: Sequence[Token], pool: Pool, loc: Loc,
+             prefix: str = "") -> list[Any]:
+        where = f"{prefix}{parent.name}"
+        if not tokens:
+            raise SotError(f"{where}: missing the sub-command ({', '.join(self.specs)}); usage: "
+                           f"{parent.usage(prefix)}", loc)
+        word = tokens[0]
+        spec = self.specs.get(word.text)
+        if spec is None:
+            raise SotError(f"{where} has no sub-command '{word.text}'{did_you_mean(word.text, self.specs)} "
+                           f"(it has: {', '.join(self.specs)})", word.loc)
+        return [spec, spec.bind(tokens[1:], pool, word.loc, where + " ")]
+
+
+def subcommand(table: SubCommands, name: str, *args: Arg, help: str = "",
+               aliases: Sequence[str] = ()) -> Callable[[Callable[..., Any]], Callable[..., Any]]:
+    """Declare a function as a sub-command of `table` (see `SubCommands`)."""
 
     def wrap(fn: Callable[..., Any]) -> Callable[..., Any]:
         doc = help or (inspect.getdoc(fn) or "").split("\n")[0]
-        fn.__sot_command__ = CommandSpec(name or fn.__name__, tuple(args), doc, fn, tuple(aliases), raw)
+        table.add(CommandSpec(name, tuple(args), doc, fn, tuple(aliases)))
+        return fn
+
+    return wrap
+
+
+def command(name: str | None = None, *args: Arg, help: str = "", aliases: Sequence[str] = (),
+            raw: bool = False, subcommands: SubCommands | None = None
+            ) -> Callable[[Callable[..., Any]], Callable[..., Any]]:
+    """Declare a method (or a builtin function) as a command with typed arguments (or sub-commands)."""
+
+    def wrap(fn: Callable[..., Any]) -> Callable[..., Any]:
+        doc = help or (inspect.getdoc(fn) or "").split("\n")[0]
+        fn.__sot_command__ = CommandSpec(name or fn.__name__, tuple(args), doc, fn, tuple(aliases), raw,
+                                         subcommands)
         return fn
 
     return wrap

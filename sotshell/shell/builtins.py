@@ -21,6 +21,41 @@ if TYPE_CHECKING:
     from .interpreter import Interpreter
 
 
+#: The builtins and the `Pool.` commands, filled by their declarations below (`@builtin`, `@pool_command`):
+#: the one registry that dispatch, help, completion and `--check` read.
+BUILTINS: dict[str, CommandSpec] = {}
+POOL_COMMANDS: dict[str, CommandSpec] = {}
+
+
+def builtin(name: str, *args: Arg, pool: bool = False, **kw: Any):
+    """Declare a builtin command (as `@command` does for an entity's) and register it; `pool=True` also
+    makes it a `Pool.` command."""
+    declare = command(name, *args, **kw)
+
+    def register(fn):
+        fn = declare(fn)
+        spec: CommandSpec = fn.__sot_command__
+        BUILTINS[spec.name] = spec
+        if pool:
+            POOL_COMMANDS[spec.name] = POOL_COMMANDS[spec.name.lower()] = spec
+        return fn
+
+    return register
+
+
+def pool_command(name: str, *args: Arg, **kw: Any):
+    """Declare a `Pool.NAME` command (looked up as written or in lower case)."""
+    declare = command(name, *args, **kw)
+
+    def register(fn):
+        fn = declare(fn)
+        spec: CommandSpec = fn.__sot_command__
+        POOL_COMMANDS[spec.name] = POOL_COMMANDS[spec.name.lower()] = spec
+        return fn
+
+    return register
+
+
 def format_value(pool: Pool, sig: Signal, value: Any) -> str:
     if value is None:
         return "(no value yet)"
@@ -36,28 +71,28 @@ def parse_signal_value(pool: Pool, sig: Signal, tok: Token) -> Any:
 
 # -- entities --------------------------------------------------------------------------------------------
 
-@command("new", Arg("class", ClassArg()), Arg("name", Word()), help="Create an entity of a registered class.")
+@builtin("new", Arg("class", ClassArg()), Arg("name", Word()), help="Create an entity of a registered class.")
 def new(it: Interpreter, class_name: str, name: str) -> None:
     it.pool.create(class_name, name)
 
 
-@command("destroy", Arg("entity", EntityArg()), help="Delete an entity; its signals are unplugged everywhere.")
+@builtin("destroy", Arg("entity", EntityArg()), help="Delete an entity; its signals are unplugged everywhere.")
 def destroy(it: Interpreter, entity) -> None:
     it.pool.destroy(entity.name)
 
 
-@command("plug", Arg("source", SignalArg()), Arg("input", SignalArg("in")),
+@builtin("plug", Arg("source", SignalArg()), Arg("input", SignalArg("in")),
          help="Feed an input from a signal (one source per input; a new plug replaces the old one).")
 def plug(it: Interpreter, source: Signal, target: Input) -> None:
     target.plug(source)
 
 
-@command("unplug", Arg("input", SignalArg("in")), help="Remove the source of an input.")
+@builtin("unplug", Arg("input", SignalArg("in")), help="Remove the source of an input.")
 def unplug(it: Interpreter, target: Input) -> None:
     target.unplug()
 
 
-@command("set", Arg("signal", SignalArg()), Arg("value", Literal()),
+@builtin("set", Arg("signal", SignalArg()), Arg("value", Literal()),
          help="Give a signal a constant value (an input is then autoplugged; an output becomes constant).")
 def set_(it: Interpreter, sig: Signal, tok: Token) -> None:
     value = parse_signal_value(it.pool, sig, tok)
@@ -71,31 +106,31 @@ def set_(it: Interpreter, sig: Signal, tok: Token) -> None:
         raise SotError(f"cannot set {sig.fullname}: {e}", tok.loc) from None
 
 
-@command("get", Arg("signal", SignalArg()), help="Print the signal's current value (no recompute).")
+@builtin("get", Arg("signal", SignalArg()), help="Print the signal's current value (no recompute).")
 def get(it: Interpreter, sig: Signal) -> str:
     return f"{sig.fullname} = {format_value(it.pool, sig, sig.value)}"
 
 
-@command("compute", Arg("signal", SignalArg()), Arg("time", Int(), default=None),
+@builtin("compute", Arg("signal", SignalArg()), Arg("time", Int(), default=None),
          help="Recompute the signal at a time (default: now).")
 def compute(it: Interpreter, sig: Signal, t: int | None) -> None:
     it.read(sig, t)
 
 
-@command("freeze", Arg("input", SignalArg("in")), help="Keep the input's current value as a constant and unplug it.")
+@builtin("freeze", Arg("input", SignalArg("in")), help="Keep the input's current value as a constant and unplug it.")
 def freeze(it: Interpreter, sig: Input) -> None:
     value = sig.refresh(it.pool.time)
     sig.set_value(sig.stype.copy(value), it.pool.time)
 
 
-@command("copy", Arg("source", SignalArg()), Arg("input", SignalArg("in")), help="Copy a value once.")
+@builtin("copy", Arg("source", SignalArg()), Arg("input", SignalArg("in")), help="Copy a value once.")
 def copy(it: Interpreter, src: Signal, dst: Input) -> None:
     if not dst.stype.accepts(src.stype):
         raise ArgError(f"cannot copy {src.describe()} into {dst.describe()}: types differ")
     dst.set_value(src.stype.copy(src.refresh(it.pool.time)), it.pool.time)
 
 
-@command("squeeze", Arg("input", SignalArg("in")), Arg("x_input", SignalArg("in")), Arg("x_output", SignalArg()),
+@builtin("squeeze", Arg("input", SignalArg("in")), Arg("x_input", SignalArg("in")), Arg("x_output", SignalArg()),
          help="Insert an entity between an input and its current source.")
 def squeeze(it: Interpreter, main_in: Input, x_in: Input, x_out: Signal) -> None:
     src = main_in.source
@@ -119,12 +154,12 @@ def squeeze(it: Interpreter, main_in: Input, x_in: Input, x_out: Signal) -> None
         raise
 
 
-@command("signalTime", Arg("signal", SignalArg()), help="Print the time of the signal's last evaluation.")
+@builtin("signalTime", Arg("signal", SignalArg()), help="Print the time of the signal's last evaluation.")
 def signal_time(it: Interpreter, sig: Signal) -> str:
     return str(sig.time)
 
 
-@command("setflag", Arg("signal", SignalArg()), Arg("flags", Word()),
+@builtin("setflag", Arg("signal", SignalArg()), Arg("flags", Word()),
          help="Set flags: a literal, or '&bits' / '|bits' combined with the current value.")
 def setflag(it: Interpreter, sig: Signal, expr: str) -> None:
     if sig.stype.name != "flags":
@@ -167,12 +202,12 @@ def _run_path(it: Interpreter, path: Path) -> None:
     it._run_text(path.read_text(), str(path))
 
 
-@command("run", Arg("file", PathArg()), help="Execute a script file.")
+@builtin("run", Arg("file", PathArg()), help="Execute a script file.")
 def run(it: Interpreter, name: str) -> None:
     _run_path(it, _find_script(it, name, _caller_dirs(it)))
 
 
-@command("import", Arg("name", PathArg()), help="Run a script from the import path, at most once.")
+@builtin("import", Arg("name", PathArg()), help="Run a script from the import path, at most once.")
 def import_(it: Interpreter, name: str) -> None:
     path = _find_script(it, name, _caller_dirs(it)[:-1]).resolve()
     if str(path) in it.imported:
@@ -181,45 +216,45 @@ def import_(it: Interpreter, name: str) -> None:
     _run_path(it, path)
 
 
-@command("pushImportPaths", Arg("dir", PathArg()), help="Add a directory in front of the import path.")
+@builtin("pushImportPaths", Arg("dir", PathArg()), help="Add a directory in front of the import path.")
 def push_import_paths(it: Interpreter, d: str) -> None:
     if not Path(d).is_dir():
         raise ArgError(f"'{d}' is not a directory")
     it.import_paths.insert(0, str(Path(d).resolve()))
 
 
-@command("popImportPaths", help="Remove the directory added last to the import path.")
+@builtin("popImportPaths", help="Remove the directory added last to the import path.")
 def pop_import_paths(it: Interpreter) -> None:
     if len(it.import_paths) <= 1:
         raise ArgError("the import path has no pushed directory to pop")
     it.import_paths.pop(0)
 
 
-@command("loadPlugin", Arg("name", PathArg()), Arg("dir", PathArg(), default=None),
+@builtin("loadPlugin", Arg("name", PathArg()), Arg("dir", PathArg(), default=None),
          help="Load a plugin: a Python module or .py file providing entity classes (old .so names: built in).")
 def load_plugin(it: Interpreter, name: str, directory: str | None) -> str:
     return it.plugins.load(name, directory)
 
 
-@command("unloadPlugin", Arg("name", Word()), help="Unload a plugin (refused while entities of its classes exist).")
+@builtin("unloadPlugin", Arg("name", Word()), help="Unload a plugin (refused while entities of its classes exist).")
 def unload_plugin(it: Interpreter, name: str) -> str:
     return it.plugins.unload(name)
 
 
-@command("loadPlugins", Arg("listfile", PathArg()), Arg("dir", PathArg(), default=None),
+@builtin("loadPlugins", Arg("listfile", PathArg()), Arg("dir", PathArg(), default=None),
          help="Load every plugin named in a file (one per line).")
 def load_plugins(it: Interpreter, listfile: str, directory: str | None) -> str:
     names = [ln.split("#")[0].strip() for ln in Path(listfile).read_text().splitlines()]
     return "\n".join(m for m in (it.plugins.load(n, directory) for n in names if n) if m)
 
 
-@command("displayPlugins", help="List the loaded plugins.")
+@builtin("displayPlugins", help="List the loaded plugins.")
 def display_plugins(it: Interpreter) -> str:
     return "\n".join(f"{n}: {', '.join(c) if c else 'built in'}" for n, c in it.plugins.loaded.items()) \
         or "no plugin loaded (the built-in library is always there)"
 
 
-@command("clearPlugin", Arg("class", ClassArg()), help="Remove a class from the factory.")
+@builtin("clearPlugin", Arg("class", ClassArg()), help="Remove a class from the factory.")
 def clear_plugin(it: Interpreter, class_name: str) -> None:
     cls = it.pool.factory.lookup(class_name)
     users = [e.name for e in it.pool.entities.values() if type(e) is cls]
@@ -228,7 +263,7 @@ def clear_plugin(it: Interpreter, class_name: str) -> None:
     it.pool.factory.unregister(class_name)
 
 
-@command("factory", Arg("what", Word(), default="list"), help="factory list: the registered classes.")
+@builtin("factory", Arg("what", Word(), default="list"), help="factory list: the registered classes.")
 def factory(it: Interpreter, what: str) -> str:
     if what != "list":
         raise ArgError(f"factory knows 'list', not '{what}'")
@@ -237,7 +272,7 @@ def factory(it: Interpreter, what: str) -> str:
 
 # -- output and control ----------------------------------------------------------------------------------
 
-@command("echo", Arg("words", Text(), rest=True, default=()), help="Print the words.")
+@builtin("echo", Arg("words", Text(), rest=True, default=()), help="Print the words.")
 def echo(it: Interpreter, words: list[str]) -> str:
     return " ".join(words)
 
@@ -251,7 +286,7 @@ def _inner_command(builtin: str, tokens: list[Token]) -> Command:
     return Command(tokens[0], tuple(tokens[1:]))
 
 
-@command("try", raw=True, help="Run a command; on error print it and go on.")
+@builtin("try", raw=True, help="Run a command; on error print it and go on.")
 def try_(it: Interpreter, tokens: list[Token]) -> None:
     inner = _inner_command("try", tokens)
     try:
@@ -260,7 +295,7 @@ def try_(it: Interpreter, tokens: list[Token]) -> None:
         it._emit(e.format())
 
 
-@command("chrono", raw=True, help="Run a command and print how long it took.")
+@builtin("chrono", raw=True, help="Run a command and print how long it took.")
 def chrono(it: Interpreter, tokens: list[Token]) -> str:
     inner = _inner_command("chrono", tokens)
     t0 = _time.perf_counter()
@@ -268,19 +303,19 @@ def chrono(it: Interpreter, tokens: list[Token]) -> str:
     return f"{(_time.perf_counter() - t0) * 1e3:.3f} ms"
 
 
-@command("sleep", Arg("seconds", Double()), help="Wait (a running loop keeps going).")
+@builtin("sleep", Arg("seconds", Double()), help="Wait (a running loop keeps going).")
 def sleep(it: Interpreter, seconds: float) -> None:
     if seconds < 0:
         raise ArgError(f"cannot sleep a negative time ({seconds})")
     it.pool.sleep_unlocked(seconds)  # a background loop keeps ticking meanwhile
 
 
-@command("prompt", Arg("text", Text()), help="Change the prompt.")
+@builtin("prompt", Arg("text", Text()), help="Change the prompt.")
 def prompt(it: Interpreter, text: str) -> None:
     it.prompt = text if text.endswith(" ") else text + " "
 
 
-@command("dispmat", Arg("style", Word()), help="Matrix print style: sot (literal), matlab or simple.")
+@builtin("dispmat", Arg("style", Word()), help="Matrix print style: sot (literal), matlab or simple.")
 def dispmat(it: Interpreter, style: str) -> None:
     if style not in ("sot", "matlab", "simple"):
         hint = did_you_mean(style, ["sot", "matlab", "simple"])
@@ -288,12 +323,12 @@ def dispmat(it: Interpreter, style: str) -> None:
     it.pool.matrix_style = style
 
 
-@command("writegraph", Arg("file", PathArg()), help="Write the graph as Graphviz dot (.svg/.png render it).")
+@builtin("writegraph", Arg("file", PathArg()), pool=True, help="Write the graph as Graphviz dot (.svg/.png render it).")
 def writegraph(it: Interpreter, path: str) -> str:
     return write_graph(it.pool, path)
 
 
-@command("help", Arg("name", Word(), default=None), help="List the builtins, or explain a builtin, class or entity.")
+@builtin("help", Arg("name", Word(), default=None), help="List the builtins, or explain a builtin, class or entity.")
 def help_(it: Interpreter, name: str | None) -> str:
     if name is None:
         lines = ["builtins:"]
@@ -301,7 +336,7 @@ def help_(it: Interpreter, name: str | None) -> str:
             lines.append(f"  {spec.usage() if not spec.raw else spec.name + ' COMMAND...':44} {spec.help}")
         lines += ["  proc NAME [PARAMS...] / -> body / endproc   define a procedure",
                   "  for VAR=FIRST:LAST COMMAND...              repeat a command",
-                  "Pool.list, Pool.listFeature, Pool.listTask, Pool.help, Pool.writegraph FILE",
+                  ", ".join(f"Pool.{spec.usage()}" for k, spec in POOL_COMMANDS.items() if k == spec.name),
                   "Type 'help NAME' for a builtin, a class or an entity, and 'ENTITY.help'."]
         return "\n".join(lines)
     if name in BUILTINS:
@@ -327,37 +362,21 @@ def help_(it: Interpreter, name: str | None) -> str:
 
 # -- Pool.* ----------------------------------------------------------------------------------------------
 
-@command("list", help="Every entity, as name (Class).")
+@pool_command("list", help="Every entity, as name (Class).")
 def pool_list(it: Interpreter) -> str:
     return "\n".join(f"{e.name} ({e.class_name})" for e in it.pool.entities.values())
 
 
-@command("listFeature", help="The features.")
+@pool_command("listFeature", help="The features.")
 def pool_list_feature(it: Interpreter) -> str:
     return "\n".join(e.name for e in it.pool.of_kind("feature"))
 
 
-@command("listTask", help="The tasks.")
+@pool_command("listTask", help="The tasks.")
 def pool_list_task(it: Interpreter) -> str:
     return "\n".join(e.name for e in it.pool.of_kind("task"))
 
 
-@command("help", help="The commands of the pool.")
+@pool_command("help", help="The commands of the pool.")
 def pool_help(it: Interpreter) -> str:
     return "\n".join(f"Pool.{s.usage():30} {s.help}" for k, s in POOL_COMMANDS.items() if k == s.name)
-
-
-def _specs(*fns) -> dict[str, CommandSpec]:
-    out: dict[str, CommandSpec] = {}
-    for f in fns:
-        spec: CommandSpec = f.__sot_command__
-        out[spec.name] = spec
-    return out
-
-
-BUILTINS: dict[str, CommandSpec] = _specs(
-    new, destroy, plug, unplug, set_, get, compute, freeze, copy, squeeze, signal_time, setflag, run, import_,
-    push_import_paths, pop_import_paths, load_plugin, unload_plugin, load_plugins, display_plugins, clear_plugin,
-    factory, echo, try_, chrono, sleep, prompt, dispmat, writegraph, help_)
-POOL_COMMANDS: dict[str, CommandSpec] = _specs(pool_list, pool_list_feature, pool_list_task, pool_help, writegraph)
-POOL_COMMANDS.update({k.lower(): v for k, v in list(POOL_COMMANDS.items())})

@@ -114,3 +114,23 @@ def test_without_a_robot_the_time_read_at_is_the_clock():
     assert it.pool.time == 5
     it.execute("v.set [1](3)")
     assert it.execute("a.out") == "[1](6)"  # not frozen at 5
+
+
+class Buggy(Entity):
+    """An entity whose computation has a bug (a KeyError)."""
+
+    class_name = "Buggy"
+
+    def __init__(self, name, pool):
+        super().__init__(name, pool)
+        self.out = self.add_output("out", types.DOUBLE, lambda t: {}["missing"])
+
+
+def test_a_bug_inside_an_entity_is_an_internal_error_naming_entity_and_signal():
+    it = Interpreter()
+    it.pool.factory.register("Buggy", Buggy)
+    it.execute("new Buggy b")
+    with pytest.raises(SotError, match=r"internal error in entity 'b' \(Buggy\), computing b\.out: KeyError") as e:
+        it.execute("b.out")
+    assert e.value.loc is not None and e.value.loc.line == 1
+    assert it.pool.signal("b.out").time == -1  # nothing marked as done

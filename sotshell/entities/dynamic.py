@@ -149,8 +149,7 @@ class Dynamic(Entity):
             given = None
         else:
             src = self.position.source  # a robot that published this state may have its configuration
-            config_of = getattr(src.entity, "configuration_of", None) if src is not None else None
-            given = config_of(s) if config_of is not None else None
+            given = src.entity.configuration_of(s) if src is not None else None
         if given is not None:
             q[:] = given
         else:

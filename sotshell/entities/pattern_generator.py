@@ -475,6 +475,3 @@ class PatternGenerator(Entity):
             "com_error_rms_m": round(math.sqrt(rec.com_sq / rec.com_n), 5) if rec.com_n else None,
             "fell": rec.fell if rec.measured else None,
         }}
-
-
-CLASSES = [PatternGenerator]

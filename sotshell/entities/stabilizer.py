@@ -243,6 +243,3 @@ class Stabilizer(Entity):
     def status(self) -> str:
         return (f"{self.name}: {'active' if self.active else 'stopped'}, correction "
                 f"({self._delta[0]:+.4f}, {self._delta[1]:+.4f}) m")
-
-
-CLASSES = [Stabilizer]

@@ -265,6 +265,3 @@ def _read_trace(path: Path) -> tuple[np.ndarray, np.ndarray]:
     for i, r in enumerate(rows):
         values[i, :len(r)] = r
     return np.array(times), values
-
-
-CLASSES = [Tracer]

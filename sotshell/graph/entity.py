@@ -23,7 +23,9 @@ class Entity:
     with `add_input` / `add_output`, and commands with `@command`.
 
     What a subclass may override is declared here, each hook with when it is called: `after_tick`,
-    `summary`, `on_destroy`, `finish`, `output_set`, `forget`, `graph_links`, `graph_clusters`, `display`.
+    `summary`, `stack_tasks`, `configuration_of`, `on_destroy`, `finish`, `output_set`, `forget`,
+    `graph_links`, `graph_clusters`, `display`. (A feature's hooks are declared on `Feature`, a task's on
+    `Task`, a robot's on `RobotBase`.)
     Entities that hold others (a task its features, a stack its tasks) learn of their changes by
     `subscribe`; the changed entity calls `notify_changed` (no scan of the pool).
     """
@@ -112,6 +114,17 @@ class Entity:
 
     def summary(self) -> dict[str, Any] | None:
         """At the end of a run (`--summary`): this entity's figures for the run summary, or None."""
+        return None
+
+    def stack_tasks(self) -> list[Entity]:
+        """The tasks this entity stacks, top priority first (a SOT): the run summary gives their final
+        errors. Called once, at the end of a run."""
+        return []
+
+    def configuration_of(self, state: Any) -> Any:
+        """For a robot: the Pinocchio configuration (size nq) of `state` when it is the state it published
+        last, else None. Called by a model entity (`Dynamic`) reading that state, once per tick, to spare the
+        roll-pitch-yaw conversion."""
         return None
 
     def on_destroy(self) -> None:

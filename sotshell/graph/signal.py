@@ -43,6 +43,17 @@ class SignalError(ArgError):
     """A signal that cannot give a value (unplugged input, failed computation)."""
 
 
+class EntityBug(Exception):
+    """A computation raised what only a bug raises (KeyError, IndexError, TypeError, AttributeError): not a
+    user's mistake. Carries the signal whose computation failed and the original exception."""
+
+    def __init__(self, signal: Signal, error: BaseException) -> None:
+        super().__init__(f"internal error in entity '{signal.entity.name}' ({signal.entity.class_name}), "
+                         f"computing {signal.fullname}: {type(error).__name__}: {error}")
+        self.signal = signal
+        self.error = error
+
+
 class Signal:
     """A named, typed value of an entity with the time of its last evaluation."""
 
@@ -159,6 +170,9 @@ class Output(Signal):
                     o.version = o._seen = next(_versions)
                 elif o.value is None and o._fn is None:
                     raise SignalError(f"output signal '{o.fullname}' has no value yet")
+            except (KeyError, IndexError, TypeError, AttributeError) as e:
+                o.time = old
+                raise EntityBug(o, e) from e
             except BaseException:
                 o.time = old
                 raise

@@ -15,8 +15,8 @@ class SignalType:
 
     name = "any"
 
-    def parse(self, text: str, kind: str, pool: Any) -> Any:
-        """A literal of the script (`kind` is the token kind: word, string, vector, matrix, flags)."""
+    def parse(self, text: str, pool: Any) -> Any:
+        """A literal of the script (its text) as a value of this type."""
         raise NotImplementedError
 
     def check(self, value: Any) -> Any:
@@ -40,7 +40,7 @@ class SignalType:
 class _Double(SignalType):
     name = "double"
 
-    def parse(self, text, kind, pool):
+    def parse(self, text, pool):
         return lit.parse_double(text)
 
     def check(self, value):
@@ -59,7 +59,7 @@ class _Double(SignalType):
 class _Int(SignalType):
     name = "int"
 
-    def parse(self, text, kind, pool):
+    def parse(self, text, pool):
         return lit.parse_int(text)
 
     def check(self, value):
@@ -80,7 +80,7 @@ class _Int(SignalType):
 class _Bool(SignalType):
     name = "bool"
 
-    def parse(self, text, kind, pool):
+    def parse(self, text, pool):
         return lit.parse_bool(text)
 
     def check(self, value):
@@ -96,7 +96,7 @@ class _Bool(SignalType):
 class _Vector(SignalType):
     name = "vector"
 
-    def parse(self, text, kind, pool):
+    def parse(self, text, pool):
         return lit.parse_vector(text)
 
     def check(self, value):
@@ -117,7 +117,7 @@ class _Vector(SignalType):
 class _Matrix(SignalType):
     name = "matrix"
 
-    def parse(self, text, kind, pool):
+    def parse(self, text, pool):
         return lit.parse_matrix(text)
 
     def check(self, value):
@@ -139,7 +139,7 @@ class _Matrix(SignalType):
 class _Homo(_Matrix):
     name = "matrixHomo"
 
-    def parse(self, text, kind, pool):
+    def parse(self, text, pool):
         return lit.parse_homogeneous(text)
 
     def check(self, value):
@@ -152,7 +152,7 @@ class _Homo(_Matrix):
 class _Flags(SignalType):
     name = "flags"
 
-    def parse(self, text, kind, pool):
+    def parse(self, text, pool):
         return lit.parse_flags(text)
 
     def check(self, value):
@@ -166,7 +166,7 @@ class _Flags(SignalType):
 class _Entity(SignalType):
     name = "entity"
 
-    def parse(self, text, kind, pool):
+    def parse(self, text, pool):
         return pool.get(text)
 
     def check(self, value):
@@ -183,7 +183,7 @@ class _Entity(SignalType):
 class _String(SignalType):
     name = "string"
 
-    def parse(self, text, kind, pool):
+    def parse(self, text, pool):
         return text
 
     def check(self, value):

@@ -64,7 +64,7 @@ def format_value(pool: Pool, sig: Signal, value: Any) -> str:
 
 def parse_signal_value(pool: Pool, sig: Signal, tok: Token) -> Any:
     try:
-        return sig.stype.parse(tok.text, tok.kind, pool)
+        return sig.stype.parse(tok.text, pool)
     except ArgError as e:
         raise SotError(f"cannot set {sig.describe()}: {e}", tok.loc) from None
 

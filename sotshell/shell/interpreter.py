@@ -19,7 +19,7 @@ from ..errors import ArgError, Loc, SotError, did_you_mean
 from ..graph.plugins import PluginRegistry
 from ..graph.pool import Pool
 from ..graph.session import Session
-from ..graph.signal import Signal
+from ..graph.signal import EntityBug, Signal
 from ..language.parser import Command, ForLoop, ProcDef, Statement, Token, parse_script
 from . import builtins as B
 
@@ -173,9 +173,12 @@ class Interpreter:
             return e
         if isinstance(e, RecursionError):
             return self.error("too deep: a procedure calls itself without end", loc)
-        if isinstance(e, (ArgError, ValueError, KeyError, IndexError, ArithmeticError, np.linalg.LinAlgError,
-                          OSError)):
-            msg = str(e) if not isinstance(e, KeyError) else f"missing {e}"
+        if isinstance(e, EntityBug):  # a bug in an entity's computation: named, not dressed as a mistake
+            if os.environ.get("SOTSHELL_DEBUG"):
+                traceback.print_exception(e.error)
+            return self.error(f"{e} (set SOTSHELL_DEBUG=1 to see where)", loc)
+        if isinstance(e, (ArgError, ValueError, ArithmeticError, np.linalg.LinAlgError, OSError)):
+            msg = str(e)
             if isinstance(e, OSError) and e.filename:
                 msg = f"{e.strerror}: '{e.filename}'"
             return self.error(msg, loc)

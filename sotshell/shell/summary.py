@@ -18,8 +18,6 @@ if TYPE_CHECKING:
 
 def run_summary(it: Interpreter, wall: float) -> dict[str, Any]:
     """The summary of the session `it` after `wall` seconds of wall-clock time."""
-    from ..entities.sot import SOT
-
     data: dict[str, Any] = {"robot": it.session.robot, "ticks": it.pool.time, "wall_time_s": wall}
     for e in it.pool.entities.values():
         part = e.summary()
@@ -27,8 +25,6 @@ def run_summary(it: Interpreter, wall: float) -> dict[str, Any]:
             data.update(part)
     tasks: dict[str, float | None] = {}
     for e in it.pool.entities.values():
-        if not isinstance(e, SOT):
-            continue
         for t in e.stack_tasks():
             try:
                 tasks[t.name] = float(np.linalg.norm(it.value(f"{t.name}.error")))

@@ -144,7 +144,3 @@ class MultiplyVectorMatrixHomo(Entity):
         if p.shape != (3,):
             raise ArgError(f"{self.name}: in1 must be a 3-D point, got a vector of size {p.shape[0]}")
         return m[:3, :3] @ p + m[:3, 3]
-
-
-CLASSES = [AddVector, AddMatrix, AddDouble, SubstractVector, SubstractMatrix, SubstractDouble, MultiplyVector,
-           MultiplyMatrix, MultiplyDouble, MultiplyMatrixHomo, MultiplyMatrixVector, MultiplyVectorMatrixHomo]

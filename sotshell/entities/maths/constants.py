@@ -79,6 +79,3 @@ class MatrixConstant(Entity):
             raise ArgError(f"{self.name}: entry ({i},{j}) is out of range for a {m.shape[0]}x{m.shape[1]} matrix")
         m[i, j] = x
         self.out.publish(m, self.pool.time)
-
-
-CLASSES = [VectorConstant, MatrixConstant]

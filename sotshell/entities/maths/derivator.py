@@ -99,6 +99,3 @@ class DerivatorDouble(_Derivator):
         if self._t_prev is None:
             return 0.0
         return (x - self._prev) / ((t - self._t_prev) * dt)
-
-
-CLASSES = [DerivatorVector, DerivatorDouble]

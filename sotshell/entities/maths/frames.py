@@ -257,8 +257,3 @@ class MatrixToUTheta(_Convert):
 
     def convert(self, r: np.ndarray) -> np.ndarray:
         return pin.log3(r)
-
-
-CLASSES = [ComposeRT, ComposeRPYT, MatrixHomoToPoseUTheta, MatrixHomoToPoseRollPitchYaw,
-           PoseRollPitchYawToMatrixHomo, MatrixHomoToPose, HomoToRotation, HomoToTranslation, RPYToMatrix,
-           MatrixToRPY, MatrixToUTheta]

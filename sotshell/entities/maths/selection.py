@@ -151,6 +151,3 @@ class StackVector(Entity):
 
     def display(self) -> str:
         return super().display() + f"\n  in1 {_fmt(self.range1)}, in2 {_fmt(self.range2)}"
-
-
-CLASSES = [SelecVector, SelecMatrix, StackVector]

@@ -135,6 +135,3 @@ class Selector(Entity):
         for i, g in enumerate(self.groups):
             lines.append(f"  group {i}: " + ("(free)" if g is None else f"{g.type_name} {g.out.name}"))
         return "\n".join(lines)
-
-
-CLASSES = [Selector]

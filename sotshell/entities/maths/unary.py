@@ -73,6 +73,3 @@ class InverseMatrixHomo(Entity):
         # or skewed 4x4 would otherwise be "inverted" as if it were rigid)
         self._check_rotation(m[:3, :3], f"{self.name}: the rotation block of in")
         return self._pin.SE3(m).inverse().homogeneous
-
-
-CLASSES = [InverseMatrix, InverseMatrixHomo]

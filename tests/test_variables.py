@@ -57,11 +57,16 @@ def test_variables_build_entities_and_values():
 
 
 def test_undefined_variable_in_a_script_is_an_error_with_its_line():
-    it = Interpreter()
+    it = Interpreter(variables={"given": "1"})
     with pytest.raises(SotError) as e:
         it.execute("echo ok\necho $missing\n", "s.sot")
     assert str(e.value).startswith("s.sot:2:6: error: undefined variable '$missing'")
     assert e.value.source_line == "echo $missing"
+
+
+def test_without_any_variable_a_dollar_is_text_as_in_2010_scripts():
+    it = Interpreter()
+    assert it.execute("echo dynamic${DYN_LIB_EXT} $HOME_DIR") == "dynamic${DYN_LIB_EXT} $HOME_DIR"
 
 
 def test_param_rejects_a_bad_name():

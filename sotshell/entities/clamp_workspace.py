@@ -137,6 +137,3 @@ class ClampWorkspace(Entity):
     def set_frame(self, f: str) -> None:
         self.frame = f
         self.invalidate()
-
-
-CLASSES = [ClampWorkspace]

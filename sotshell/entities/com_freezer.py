@@ -52,6 +52,3 @@ class CoMFreezer(Entity):
             self._last = np.array(ref, dtype=float)
         self._previous_in_process = walking
         return self._last
-
-
-CLASSES = [CoMFreezer]

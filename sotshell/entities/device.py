@@ -293,10 +293,10 @@ class Device(RobotBase):
         start = _time.perf_counter()
         bar = self.pool.session.progress(n, f"{self.name}.play", period)
         late0 = self.late_ticks
-        deadline = self.pool.session.deadline
+        time_limit = self.pool.session.deadline  # a sweep's limit on one run
         with bar, _Priority(self.realtime), self._running_wall():
             for i in range(n):
-                if deadline is not None and i % 50 == 0 and _time.perf_counter() > deadline:
+                if time_limit is not None and i % 50 == 0 and _time.perf_counter() > time_limit:
                     raise TimeLimit(f"{self.name}.play: the run's time limit passed after {i} of {n} ticks")
                 try:
                     t = self.tick()

@@ -89,6 +89,3 @@ class GripperControl(Entity):
         if not 0.0 < value < 1.0:
             raise ArgError(f"{self.name}.offset: the offset must be in (0, 1), got {value:g}")
         self.offset = value
-
-
-CLASSES = [GripperControl]

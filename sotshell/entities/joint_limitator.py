@@ -53,6 +53,3 @@ class JointLimitator(Entity):
         keep = (nxt < up[offset:]) & (nxt > lo[offset:])
         keep[: max(0, _FREE_FLYER - offset)] = True
         return np.where(keep, u, 0.0)
-
-
-CLASSES = [JointLimitator]

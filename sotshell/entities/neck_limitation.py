@@ -71,6 +71,3 @@ class NeckLimitation(Entity):
     def display(self) -> str:
         return (f"NeckLimitation {self.name}: pan {self.pan_rank}, tilt {self.tilt_rank}, tilt*{self.sign_tilt:g} <= "
                 f"{self.coeff_linear:g}*|pan| + {self.coeff_affine:g}")
-
-
-CLASSES = [NeckLimitation]

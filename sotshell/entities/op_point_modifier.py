@@ -82,6 +82,3 @@ class OpPointModifier(Entity):
     @command("getTransfo", help="Show the transform T.")
     def get_transfo(self) -> str:
         return "Transformation:\n" + lit.format_matrix(self.transformation, self.pool.matrix_style)
-
-
-CLASSES = [OpPointModifier]

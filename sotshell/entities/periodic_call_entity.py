@@ -15,7 +15,7 @@ from typing import TYPE_CHECKING
 from ..graph import Arg, Entity, command, types
 from ..graph.commands import SignalArg, Text
 from ..graph.signal import Signal
-from .robot_simu import PeriodicCall
+from .robot_simu import PERIODIC, PeriodicCall
 
 if TYPE_CHECKING:
     from ..graph.pool import Pool
@@ -39,26 +39,23 @@ class PeriodicCallEntity(Entity):
 
     @command("addSignal", Arg("signal", SignalArg()), help="Refresh a signal at each trigger.")
     def add_signal(self, sig: Signal) -> None:
-        self.calls.command(self.pool, "addSignal", [sig.fullname])
+        PERIODIC.specs["addSignal"].fn(self.calls, sig)
 
     @command("rmSignal", Arg("signal", SignalArg()), help="Stop refreshing a signal.")
     def rm_signal(self, sig: Signal) -> None:
-        self.calls.command(self.pool, "rmSignal", [sig.fullname])
+        PERIODIC.specs["rmSignal"].fn(self.calls, sig)
 
     @command("addCmd", Arg("line", Text(), rest=True), help="Run a command line at each trigger.")
     def add_cmd(self, words: list[str]) -> None:
-        self.calls.command(self.pool, "addCmd", list(words))
+        PERIODIC.specs["addCmd"].fn(self.calls, list(words))
 
     @command("rmCmd", Arg("line", Text(), rest=True), help="Stop running a command line.")
     def rm_cmd(self, words: list[str]) -> None:
-        self.calls.command(self.pool, "rmCmd", list(words))
+        PERIODIC.specs["rmCmd"].fn(self.calls, list(words))
 
     @command("clear", help="Forget every signal and command.")
     def clear(self) -> None:
-        self.calls.command(self.pool, "clear", [])
+        PERIODIC.specs["clear"].fn(self.calls)
 
     def display(self) -> str:
-        return super().display() + "\n" + (self.calls.command(self.pool, "print", []) or "")
-
-
-CLASSES = [PeriodicCallEntity]
+        return super().display() + "\n" + PERIODIC.specs["print"].fn(self.calls)

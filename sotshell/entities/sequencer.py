@@ -174,6 +174,3 @@ class Sequencer(Entity):
 def _stack_of(sot: Entity) -> list[Entity]:
     tasks = getattr(sot, "stack_tasks", None)
     return list(tasks()) if callable(tasks) else []
-
-
-CLASSES = [Sequencer]

@@ -183,6 +183,3 @@ class TracerRealTime(Tracer):
             used = buf.size if buf else 0
             lines.append(f"    {tr.name}: {used}/{self.buffer_size} bytes{' (FULL)' if buf and buf.full else ''}")
         return "\n".join(lines)
-
-
-CLASSES = [TracerRealTime]

@@ -9,6 +9,8 @@ script with other numbers, and the old language has no variables of its own. Exp
 command runs (after a procedure's or a `for` loop's own substitution), word by word, so a value is never
 re-parsed into several words and every error keeps the place of the `$` in the script. A name is letters,
 digits and `_`, starting with a letter or `_`; a `$` not followed by a name (`$`, `$5`) is kept as it is.
+A session with no variable at all (none given, no `param`) expands nothing: scripts of 2010 kept cmake's
+placeholders (`loadPlugin dynamic${DYN_LIB_EXT}`), which the plugin loader understands.
 """
 
 from __future__ import annotations

@@ -89,3 +89,16 @@ def orb(endpoint: str | None = None) -> Any:
         _orb.resolve_initial_references("RootPOA")._get_the_POAManager().activate()
         return _orb
 
+
+
+def shutdown() -> None:
+    """Destroy the process's ORB, if one was made: what a process that served must do before it exits
+    (omniORB's threads otherwise race the interpreter's finalisation, which can abort the process)."""
+    global _orb, _endpoint
+    with _lock:
+        orb, _orb, _endpoint = _orb, None, None
+    if orb is not None:
+        try:
+            orb.destroy()
+        except Exception:  # noqa: BLE001 - exiting anyway: a failure to destroy must not hide the status
+            pass

@@ -174,6 +174,3 @@ class AngleEstimator(FromSensorFlag):
         out = np.array(self.qdot(t), dtype=float)
         out[:6] = self.xff_dot(t)
         return out
-
-
-CLASSES = [AngleEstimator]

@@ -103,6 +103,3 @@ class Kalman(Entity):
             self.x = np.zeros(p.shape[0])
         self._stepped = self.pool.time
         self.invalidate()
-
-
-CLASSES = [Kalman]

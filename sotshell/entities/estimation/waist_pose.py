@@ -77,6 +77,3 @@ class WaistPoseFromSensorAndContact(WaistAttitudeFromSensor):
         else:
             out[3:] = pin.rpy.matrixToRpy(r.T)
         return out
-
-
-CLASSES = [WaistAttitudeFromSensor, WaistPoseFromSensorAndContact]

@@ -69,6 +69,3 @@ class ZmprefFromCom(Entity):
         self.foot_height = h
         self.invalidate()
         return None
-
-
-CLASSES = [ZmprefFromCom]

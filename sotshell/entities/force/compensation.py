@@ -141,6 +141,3 @@ class ForceCompensation(Entity):
         x = _fixed(self.torsorNullifiedIN.value, (6,), f"{self.name}.torsorNullifiedIN")
         lim = _fixed(self.deadZoneLimit.value, (6,), f"{self.name}.deadZoneLimit")
         return dead_zone(x, lim, self._n)
-
-
-CLASSES = [ForceCompensation]

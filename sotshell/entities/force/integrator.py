@@ -139,6 +139,3 @@ class IntegratorForce(_Integrator):
 
     def _derivative(self, t: int) -> np.ndarray:
         return self._vdot if self._vdot.shape == self.v.shape else np.zeros(self.v.shape)
-
-
-CLASSES = [IntegratorForceExact, IntegratorForce]

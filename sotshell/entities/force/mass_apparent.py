@@ -71,6 +71,3 @@ class MassApparent(Entity):
 
     def _mass(self, t: int) -> np.ndarray:
         return invert(self.massInverse.value, f"{self.name}.mass")
-
-
-CLASSES = [MassApparent]

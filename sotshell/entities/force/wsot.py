@@ -74,6 +74,3 @@ class WSOT(SOT):
         except ValueError as err:
             raise ArgError(f"{self.name}.weight: {err}") from None
         return solver.solve_stacked(J, e, rows, lams, self._q0(n), out=self._out)  # type: ignore[return-value]
-
-
-CLASSES = [WSOT]

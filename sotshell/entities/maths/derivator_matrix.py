@@ -42,6 +42,3 @@ class DerivatorMatrix(Entity):
             self._t_prev = None
             return np.zeros_like(x)
         return (x - self._prev) / ((t - self._t_prev) * period(dt))
-
-
-CLASSES = [DerivatorMatrix]

@@ -55,6 +55,3 @@ class MatrixDiagonal(Entity):
     def display(self) -> str:
         size = "n x n" if self.shape is None else f"{self.shape[0]} x {self.shape[1]}"
         return super().display() + f"\n  size {size}"
-
-
-CLASSES = [MatrixDiagonal]

@@ -106,6 +106,3 @@ class DirtyMemory(Entity):
         self.in_ = self.add_input("in", types.VECTOR, doc="a vector")
         self.out = self.add_output("out", types.VECTOR, lambda t: np.array(self.in_.value, dtype=float),
                                    (self.in_,), doc="a copy of in")
-
-
-CLASSES = [FIRFilterVectorDouble, ConvolutionTemporal, DirtyMemory]

@@ -132,9 +132,6 @@ class Nullificator(_Mixed):
         return np.where(v > w, v - w, np.where(v < -w, v + w, 0.0))
 
 
-CLASSES = [MultiplyVectorMatrix, MultiplyVectorDouble, MultiplyMatrixRotation, WeightDir, Nullificator]
-
-
 class WeightAddVector(_Mixed):
     """out = gain1·in1 + gain2·in2 (`WeightAdd<vector>`; commands `gain1 g`, `gain2 g`, default 1)."""
 
@@ -190,6 +187,3 @@ class VirtualSpring(_Mixed):
         self.spring = k
         self.out.invalidate()
         return None
-
-
-CLASSES += [WeightAddVector, VirtualSpring]

@@ -120,10 +120,6 @@ class DerivatorVectorQuaternion(DerivatorVector):
         self.in_.validator = lambda v: check_size(v, 4, "the quaternion")
 
 
-CLASSES = [MatrixToQuaternion, MatrixHomoToPoseQuaternion, InverseUnitQuat, MultiplyQuaternion,
-           DerivatorVectorQuaternion]
-
-
 class QuaternionToMatrix(_Convert):
     """out = the rotation of a quaternion (w, x, y, z), normalised first."""
 
@@ -156,6 +152,3 @@ class UThetaToQuaternion(_Convert):
 
     def convert(self, ut: np.ndarray) -> np.ndarray:
         return quat_of_rotation(pin.exp3(ut), self._buf)
-
-
-CLASSES += [QuaternionToMatrix, UThetaToQuaternion]

@@ -165,10 +165,6 @@ class VectorToRotation(Entity):
         return None
 
 
-CLASSES = [InverseMatrixRotation, HomoToTwist, PoseUThetaToMatrixHomo, PoseRollPitchYawToPoseUTheta,
-           EndomorphismBasis, ComposeVectorRPYT, VectorToRotation]
-
-
 class SkewSymToVector(_Convert):
     """out = w such that in = [w]x, the vector of a skew-symmetric matrix (Pinocchio's unSkew)."""
 
@@ -245,6 +241,3 @@ class MultiplyMatrixTwist(_Mixed):
 
     def op(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
         return (_twist_se3(a, f"{self.name}.in1") * _twist_se3(b, f"{self.name}.in2")).action
-
-
-CLASSES += [SkewSymToVector, HomoToMatrix, MatrixToHomo, InverseMatrixTwist, MultiplyMatrixTwist]

@@ -51,6 +51,3 @@ class SelecMatrixColumn(Entity):
     def jselec(self, j: int) -> None:
         self.col = j
         self.invalidate()
-
-
-CLASSES = [SelecMatrixColumn]

@@ -182,6 +182,3 @@ class StepComputerPos(Entity):
 
     def graph_links(self) -> list[tuple[Entity, str]]:
         return [(self.observer, "observer")] if self.observer is not None else []
-
-
-CLASSES = [StepObserver, StepComputerPos]

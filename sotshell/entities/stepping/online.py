@@ -404,6 +404,3 @@ class NextStep(NextStepPgSot):
     doc = ("the footprints that follow the hands every period (state start|stop, thisIsZero record, print); "
            "initPg to send them to a PatternGenerator")
     drives_pg = False
-
-
-CLASSES = [PGManager, TimeLine, NextStepPgSot, NextStep]

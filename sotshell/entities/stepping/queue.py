@@ -104,6 +104,3 @@ class StepQueue(Entity):
             c = self.first_change
             lines.append(f"first step changed to ({c.x:g} {c.y:g} {c.theta:g})")
         return "\n".join(lines)
-
-
-CLASSES = [StepQueue]

@@ -88,6 +88,3 @@ class WhichFootUpper(Entity):
         except ValueError:
             raise ArgError(f"{self.name}.trigger: expected a number, got '{value}'") from None
         return None
-
-
-CLASSES = [WhichFootUpper]

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import ipaddress
 import socket
+import sys
 import threading
 import time
 from collections.abc import Callable
@@ -28,6 +29,7 @@ if TYPE_CHECKING:
     from .server_command import ServerCommand
 
 KEY = b"sot"
+SWITCH_INTERVAL = 0.0005  # s
 CONTEXT = "sot"
 _running: SotServer | None = None  # one per process: omniORB has one ORB and the INS key is one
 _running_lock = threading.Lock()
@@ -112,6 +114,10 @@ class SotServer:
                 self.port = free_port(self.host)
             host = f"[{self.host}]" if ":" in self.host else self.host
             the_orb = orb(f"{host}:{self.port}")
+            # A thread waiting for the GIL gets it after at most the switch interval (5 ms by default, a whole
+            # tick): with requests served in omniORB's threads, the control loop would wait that long.
+            if sys.getswitchinterval() > SWITCH_INTERVAL:
+                sys.setswitchinterval(SWITCH_INTERVAL)
             if self.entity is None:
                 self.entity = self._make_entity()
             self.entity.server = self

@@ -51,9 +51,13 @@ def _stop(proc):
 @pytest.fixture(scope="module")
 def env(tmp_path_factory):
     cache = tmp_path_factory.mktemp("cache")
+    old = os.environ.get("XDG_CACHE_HOME")
     os.environ["XDG_CACHE_HOME"] = str(cache)  # the stubs are generated afresh, in this process and the servers
-    e = dict(os.environ, PYTHONUNBUFFERED="1")
-    return e
+    yield dict(os.environ, PYTHONUNBUFFERED="1")
+    if old is None:
+        os.environ.pop("XDG_CACHE_HOME", None)
+    else:
+        os.environ["XDG_CACHE_HOME"] = old
 
 
 @pytest.fixture(scope="module")
@@ -261,6 +265,8 @@ def test_naming_service(env, tmp_path):
         _wait_uri(proc)
         with connect("corba", naming=ns, timeout=5) as c:
             assert c.run_and_read("v.out") == "[2](1,2)"
+        with connect(f"corbaname::127.0.0.1:{port}#sot", timeout=5) as c:
+            assert c.run_and_read("v.out") == "[2](1,2)"
         r = subprocess.run([sys.executable, "-m", "sotshell.shell.cli", "--connect", "corba", "--naming", ns,
                             "-c", "v.out"], capture_output=True, text=True, env=env, timeout=60)
         assert r.returncode == 0 and r.stdout.strip() == "[2](1,2)", r.stderr
@@ -280,3 +286,50 @@ def test_connect_to_nothing_is_a_message_not_a_hang(env):
                         "--timeout", "2", "-c", "echo x"], capture_output=True, text=True, env=env, timeout=60)
     assert r.returncode == 1 and "cannot connect" in r.stderr and "not running" in r.stderr
     assert time.monotonic() - t0 < 15
+
+
+def test_serve_with_the_prompt_and_the_server_entity(env):
+    proc = _sotshell("-c", "new VectorConstant v", "-c", "v.set [1](4)", "--serve", "-i", env=env,
+                     stdin=subprocess.PIPE)
+    uri = _wait_uri(proc)
+    from sotshell.remote import connect
+
+    with connect(uri, timeout=5) as c:
+        cid = c.register_client()
+        assert f"client {cid}: registered" in c.run_and_read("corba.clients")
+        assert c.run_and_read(f"corba.ping {cid}") == f"client {cid}: registered"
+        rank = c.create_input_vector_signal("seen")
+        c.run("plug v.out corba.seen\ncorba.buffer seen 5")
+        np.testing.assert_array_equal(c.read_input_vector_signal(rank), [0.0, 4.0])  # no tick yet: the value now
+        assert "no remote input signal 'nope'" in c.run_and_read("corba.buffer nope 5")
+        c.unregister_client()
+        assert "0 registered clients" in c.run_and_read("corba.clients")
+    out, err = proc.communicate("v.out\n", timeout=30)  # the prompt reads the pipe, then leaves at its end
+    assert proc.returncode == 0, err
+    assert "[1](4)" in out
+
+
+def test_endpoints_and_the_policy():
+    from sotshell.remote.policy import refusal
+    from sotshell.remote.server import is_loopback, parse_endpoint
+    from sotshell import Interpreter
+    from sotshell.language.parser import parse_script
+
+    assert parse_endpoint(None) == ("127.0.0.1", 0)
+    assert parse_endpoint("localhost:2809") == ("localhost", 2809)
+    assert parse_endpoint("[::1]:9000") == ("::1", 9000)
+    with pytest.raises(ValueError, match="HOST:PORT"):
+        parse_endpoint("host:port")
+    assert is_loopback("127.0.0.1") and is_loopback("localhost") and is_loopback("::1")
+    assert not is_loopback("0.0.0.0") and not is_loopback("192.168.1.10")
+    it = Interpreter()
+    it.execute("new Tracer tr\nnew VectorConstant v")
+
+    def why(line):
+        return refusal(it, parse_script(line, "t").statements[0])
+
+    for line in ("run a.sot", "import a", "loadPlugins list", "writegraph g.dot", "tr.open /tmp", "tr.plot a.png",
+                 "pushImportPaths /tmp"):
+        assert why(line), line
+    for line in ("new Task t", "plug v.out tr.nothing", "tr.add v.out", "tr.start", "v.set [1](1)", "help"):
+        assert why(line) is None, line

@@ -30,12 +30,12 @@ class CommandFailed(RemoteError):
 
 
 def resolve(uri: str, naming: str | None = None) -> Any:
-    """A URI (corbaloc::, corbaname::, IOR:) or a name in the naming service (`corba`, `sot.context/corba`,
-    looked up under the context `sot`) -> the object reference."""
+    """A URI (corbaloc::, corbaname::, IOR:, file:PATH) or a name in the naming service `naming` (`sot`; an
+    entity's name such as `corba`, looked up as sot.context/corba.servant; or a path `a.kind/b.kind`)."""
     the_orb = orb()
     if "::" not in uri and not uri.startswith(("IOR:", "corbaloc:", "corbaname:", "file:")):
         ns = naming or "corbaloc::127.0.0.1:2809/NameService"
-        name = uri if "/" in uri else f"sot.context/{uri}.servant"
+        name = uri if "/" in uri or uri == "sot" else f"sot.context/{uri}.servant"
         base = ns.replace("corbaloc:", "corbaname:", 1).rsplit("/", 1)[0] if ns.startswith("corbaloc:") else ns
         uri = f"{base}#{name}"
     if uri.startswith("file:"):

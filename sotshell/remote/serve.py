@@ -35,23 +35,24 @@ def start(it: Interpreter, opts: dict[str, object], say: Callable[[str], None]) 
     return server
 
 
-def wait_until_stopped() -> None:
-    """Block until Ctrl-C or SIGTERM."""
+def catch_sigterm(interactive: bool) -> threading.Event:
+    """From now on (before the URI is printed, so that a client's SIGTERM is never lost), SIGTERM ends the
+    session: it sets the event returned (waiting) or leaves the prompt as Ctrl-D would (interactive)."""
     stop = threading.Event()
-    old = signal.signal(signal.SIGTERM, lambda *_: stop.set())
+
+    def handler(*_: object) -> None:
+        stop.set()
+        if interactive:
+            raise SystemExit(0)
+
+    signal.signal(signal.SIGTERM, handler)
+    return stop
+
+
+def wait_until_stopped(stop: threading.Event) -> None:
+    """Block until Ctrl-C or SIGTERM (see catch_sigterm)."""
     try:
         while not stop.wait(0.2):
             pass
     except KeyboardInterrupt:
         pass
-    finally:
-        signal.signal(signal.SIGTERM, old)
-
-
-def exit_on_sigterm() -> None:
-    """With the prompt open: SIGTERM ends the session as Ctrl-D would (entities finish, the server stops)."""
-
-    def handler(*_: object) -> None:
-        raise SystemExit(0)
-
-    signal.signal(signal.SIGTERM, handler)

@@ -5,8 +5,8 @@
     server.stop()
 
 The servant is activated in omniORB's INS POA under the key `sot`, so that the `corbaloc` URI names it; with a
-naming service it is bound there as `sot.context/NAME.servant` (the original's context), NAME being the
-entity that holds the remote signals (a ServerCommand, created as `corba` when the server starts without one).
+naming service it is bound there as `sot.context/NAME.servant` (the original's context) and as `sot`, NAME
+being the entity that holds the remote signals (a ServerCommand, created as `corba` when the server starts without one).
 """
 
 from __future__ import annotations
@@ -59,10 +59,16 @@ def parse_endpoint(text: str | None) -> tuple[str, int]:
 
 
 def is_loopback(host: str) -> bool:
+    """Whether every address `host` names is a loopback one (0.0.0.0, every interface, is not)."""
     try:
-        return ipaddress.ip_address(socket.gethostbyname(host) if host != "localhost" else "127.0.0.1").is_loopback
-    except (OSError, ValueError):
+        return ipaddress.ip_address(host).is_loopback
+    except ValueError:
+        pass
+    try:
+        addrs = {info[4][0] for info in socket.getaddrinfo(host, None)}
+    except OSError:
         return False
+    return bool(addrs) and all(ipaddress.ip_address(a.split("%")[0]).is_loopback for a in addrs)
 
 
 class SotServer:
@@ -85,7 +91,7 @@ class SotServer:
         self.ior: str | None = None
         self.servant: Any = None
         self._poa: Any = None
-        self._bound: Any = None  # (naming context, name) once bound
+        self._bound: Any = None  # [(naming context, name)] once bound
 
     @property
     def running(self) -> bool:
@@ -151,9 +157,8 @@ class SotServer:
     def stop(self) -> None:
         """Unregister and deactivate; calls in flight finish; the ORB stays for a later start."""
         global _running
-        if self._bound is not None:
-            ctx, name = self._bound
-            self._bound = None
+        bound, self._bound = self._bound or [], None
+        for ctx, name in bound:
             try:
                 ctx.unbind(name)
             except Exception:  # noqa: BLE001 - the naming service may be gone; stopping goes on
@@ -219,7 +224,9 @@ class SotServer:
                 ctx = root.resolve(ctx_name)._narrow(CosNaming.NamingContext)
             name = [CosNaming.NameComponent(self.entity.name, "servant")]
             ctx.rebind(name, ref)
+            top = [CosNaming.NameComponent(CONTEXT, "")]  # and plainly `sot` at the root: corbaname::H:P#sot
+            root.rebind(top, ref)
         except Exception as e:  # noqa: BLE001 - CORBA's own exceptions: say where and why
             raise RuntimeError(f"cannot register in the naming service {self.naming}: {type(e).__name__} {e}") \
                 from None
-        self._bound = (ctx, name)
+        self._bound = [(ctx, name), (root, top)]

@@ -193,6 +193,7 @@ def _serve(it: Any, args: argparse.Namespace, out: Any, err: Any) -> int:
     """--serve: start the server (or keep the one a script started), then wait or give the prompt."""
     from ..remote import serve
 
+    stop = serve.catch_sigterm(args.interactive)
     try:
         serve.start(it, it.pool.settings["corba"], lambda text: out.print(text, markup=False))
     except Exception as e:  # noqa: BLE001 - no port, a bad address, omniORB missing: said, not a traceback
@@ -202,10 +203,9 @@ def _serve(it: Any, args: argparse.Namespace, out: Any, err: Any) -> int:
     if args.interactive:
         from .prompt import interact
 
-        serve.exit_on_sigterm()
         interact(it, out, err)
     else:
-        serve.wait_until_stopped()
+        serve.wait_until_stopped(stop)
     return 0
 
 

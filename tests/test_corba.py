@@ -165,6 +165,8 @@ def test_everything_else_is_allowed_and_errors_are_located(client):
     assert client.run_and_read("w.set [3](1,2)").startswith("<remote>:1:7: error: vector literal")  # syntax
     assert client.run_and_read("dyn.createOpPoint x no_such_frame").startswith("<remote>:1:1: error:")  # raises
     assert client.complete("v3.o") == ["v3.out"]
+    assert "OpenHRP." in client.complete("Open")
+    assert client.complete("run ") == [] and client.complete("writegraph /") == []  # no listing of server files
 
 
 def test_size_limits_and_malformed_text(client):
@@ -333,3 +335,37 @@ def test_endpoints_and_the_policy():
         assert why(line), line
     for line in ("new Task t", "plug v.out tr.nothing", "tr.add v.out", "tr.start", "v.set [1](1)", "help"):
         assert why(line) is None, line
+
+
+def test_a_server_that_never_answers_is_a_timeout(env):
+    from sotshell.remote import RemoteError, connect
+
+    with socket.socket() as mute:  # accepts connections (the backlog) and never answers
+        mute.bind(("127.0.0.1", 0))
+        mute.listen(4)
+        port = mute.getsockname()[1]
+        t0 = time.monotonic()
+        with pytest.raises(RemoteError, match="no answer within 1 s"):
+            connect(f"corbaloc::127.0.0.1:{port}/sot", timeout=1)
+        assert time.monotonic() - t0 < 5
+
+
+def test_server_command_in_this_process(env):
+    from sotshell import Interpreter
+    from sotshell.remote import CommandFailed, connect
+
+    it = Interpreter(sink=lambda text: None)
+    out = it.execute("new ServerCommand srv\nsrv.start\nnew VectorConstant v\nv.set [2](3,4)")
+    uri = re.search(r"serving at (\S+)", out).group(1)
+    try:
+        assert it.execute("srv.start").startswith("srv: already serving")
+        with connect(uri, timeout=5) as c:
+            np.testing.assert_array_equal(c.value("v.out"), [3.0, 4.0])
+            with pytest.raises(CommandFailed, match=r"<remote>:1:1: error: entity 'w' does not exist"):
+                c.run("w.out")
+            it.execute("destroy srv")  # the server stops with its entity
+            with pytest.raises(Exception, match="serves nothing|not running"):
+                c.read_vector("v.out")
+    finally:
+        for e in it.pool.of_kind("ServerCommand"):
+            e.on_destroy()

@@ -68,6 +68,7 @@ class Client:
         omniORB.setClientCallTimeout(obj, ms)
         omniORB.setClientConnectTimeout(ms)  # (process-wide)
         self._server = obj._unchecked_narrow(self._cs.SOT_Server_Command)
+        omniORB.setClientCallTimeout(self._server, ms)
         self._client_id: int | None = None
         if self._call("connect", self._server._non_existent):
             raise RemoteError(f"connect on {uri}: the server runs but serves nothing under this name")

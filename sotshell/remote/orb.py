@@ -2,8 +2,8 @@
 
 `cmeel-omniorbpy` (PyPI) ships omniORB under `site-packages/cmeel.prefix`; `import omniORB` only works once
 `libomnithread`, `libomniORB4` and `libomniDynamic4` are loaded with RTLD_GLOBAL (the extension modules do not
-find them otherwise). omniORB allows one ORB per process, initialised with its endpoints: the first server of
-the process chooses where it listens; a client alone listens on a loopback port nobody is told about.
+find them otherwise). omniORB allows one ORB per process, initialised with its endpoints: the first server or
+client of the process chooses where it listens (a client alone: a free loopback port).
 """
 
 from __future__ import annotations
@@ -63,24 +63,24 @@ def free_port(host: str) -> int:
 
 
 def orb(endpoint: str | None = None) -> Any:
-    """The ORB of this process, created at the first call. `endpoint` ("HOST:PORT", port 0: a free one) is
-    where it listens; asking for another endpoint once it exists is an error (omniORB has one ORB)."""
+    """The ORB of this process, created at the first call. `endpoint` ("HOST:PORT") is where it listens;
+    without one, a free loopback port (a server started later with the default endpoint uses it). Asking for
+    another endpoint once the ORB exists is an error: omniORB has one ORB per process."""
     global _orb, _endpoint
     with _lock:
         if _orb is not None:
-            if endpoint is not None and _endpoint is not None and endpoint != _endpoint:
+            if endpoint is not None and endpoint != _endpoint:
                 raise RuntimeError(f"this process's ORB already listens on {_endpoint}; it cannot listen on "
                                    f"{endpoint} too (one ORB per process)")
-            if endpoint is not None and _endpoint is None:
-                raise RuntimeError("this process's ORB was started as a client only; a server cannot be added")
             return _orb
         load_omniorb()
         from omniORB import CORBA
 
-        args = ["sotshell", "-ORBgiopMaxMsgSize", str(MAX_MESSAGE),
-                "-ORBendPoint", f"giop:tcp:{endpoint or '127.0.0.1:0'}",
+        if endpoint is None:
+            endpoint = f"127.0.0.1:{free_port('127.0.0.1')}"
+        args = ["sotshell", "-ORBgiopMaxMsgSize", str(MAX_MESSAGE), "-ORBendPoint", f"giop:tcp:{endpoint}",
                 "-ORBclientConnectTimeOutPeriod", "3000",
-                # an idle connection is closed after a while; a client that went away is forgotten
+                # idle connections are closed after a minute: a client that went away is forgotten
                 "-ORBinConScanPeriod", "60", "-ORBoutConScanPeriod", "60"]
         if os.environ.get("SOTSHELL_ORB_TRACE"):
             args += ["-ORBtraceLevel", os.environ["SOTSHELL_ORB_TRACE"]]
@@ -89,3 +89,7 @@ def orb(endpoint: str | None = None) -> Any:
         _orb.resolve_initial_references("RootPOA")._get_the_POAManager().activate()
         return _orb
 
+
+def endpoint() -> str | None:
+    """Where this process's ORB listens ("HOST:PORT"), None before it exists."""
+    return _endpoint

@@ -24,9 +24,9 @@ MAX_VALUES = 1_000_000  # doubles in one written vector
 MAX_NAME = 1000  # characters of a signal or source name
 
 
-def spec_of(it: Interpreter, cmd: Command) -> CommandSpec | None:
-    """The declaration the interpreter would dispatch `cmd` to (None: a procedure, a signal print, unknown)."""
-    head = cmd.head.text
+def spec_of(it: Interpreter, head: str) -> CommandSpec | None:
+    """The declaration the interpreter would dispatch a command `head` to (None: a procedure, a signal print,
+    an unknown name)."""
     if head in it.procs:
         return None
     ename, dot, word = head.partition(".")
@@ -40,7 +40,7 @@ def spec_of(it: Interpreter, cmd: Command) -> CommandSpec | None:
 
 def refusal(it: Interpreter, cmd: Command) -> str | None:
     """Why a remote client may not run `cmd` (None: it may)."""
-    spec = spec_of(it, cmd)
+    spec = spec_of(it, cmd.head.text)
     if spec is None:
         return None
     if any(isinstance(a.type, PathArg) for a in spec.args):
@@ -48,6 +48,15 @@ def refusal(it: Interpreter, cmd: Command) -> str | None:
     if spec.name in ("periodicCall", "periodicCallBefore") and cmd.args and cmd.args[0].text.lower() == "addcmd":
         return f"'{cmd.head.text} addCmd' would run commands at every tick, outside this check"
     return None
+
+
+def completion_refused(it: Interpreter, line: str) -> bool:
+    """Completing an argument of a command with a file argument would list the server's files."""
+    words = line.split()
+    if len(words) < 2 and not (words and line.endswith(" ")):
+        return False
+    spec = spec_of(it, words[0])
+    return spec is not None and any(isinstance(a.type, PathArg) for a in spec.args)
 
 
 def guard(allow_code: bool):  # -> Callable[[Interpreter, Command], None]

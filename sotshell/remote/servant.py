@@ -133,6 +133,8 @@ class Servant(CorbaServer__POA.SOT_Server_Command):
 
     def complete(self, line: str) -> list[str]:
         text = self._text(line, "line")
+        if not self.server.allow_code and policy.completion_refused(self.it, text):
+            return []
         with self.it.pool.lock:
             try:
                 cands = self.it.complete(text)

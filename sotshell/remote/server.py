@@ -22,6 +22,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from . import policy
+from .orb import endpoint as orb_endpoint
 from .orb import free_port, orb
 
 if TYPE_CHECKING:
@@ -112,10 +113,9 @@ class SotServer:
             if not is_loopback(self.host):
                 self.warn(f"the CORBA server listens on {self.host}, not on loopback: anyone who can reach "
                           f"port {self.port or '(chosen)'} can drive the robot")
-            from .orb import _endpoint  # the ORB may already listen (a server started before in this process)
-
-            if _endpoint is not None and self.port == 0 and parse_endpoint(_endpoint)[0] == self.host:
-                self.port = parse_endpoint(_endpoint)[1]
+            current = orb_endpoint()  # the ORB may listen already (a client, a server stopped before)
+            if current is not None and self.port == 0 and parse_endpoint(current)[0] == self.host:
+                self.port = parse_endpoint(current)[1]
             if self.port == 0:
                 self.port = free_port(self.host)
             host = f"[{self.host}]" if ":" in self.host else self.host

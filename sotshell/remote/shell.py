@@ -92,7 +92,7 @@ def interact(client: Client, out: Console, err: Console) -> None:
     n = 0
     while True:
         try:
-            line = session.prompt("sot@remote> ")
+            line = session.prompt("sot> ")
         except KeyboardInterrupt:
             continue
         except EOFError:

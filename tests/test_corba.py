@@ -1,6 +1,7 @@
 """The CORBA server (paper II-C) on real omniORB, loopback only: a server process ticking a kinematic Talos,
 clients from sotshell.remote, from the IDL file alone, and `sotshell --connect`."""
 
+import json
 import os
 import re
 import signal
@@ -369,3 +370,22 @@ def test_server_command_in_this_process(env):
     finally:
         for e in it.pool.of_kind("ServerCommand"):
             e.on_destroy()
+
+
+@pytest.mark.slow
+def test_the_remote_operator_demo(env, tmp_path):
+    """demos/remote.sot on MuJoCo, served; demos/remote_operator.py moves the hand for 3 s and reads it back."""
+    proc = _sotshell(str(ROOT / "demos" / "remote.sot"), "--serve", env=env)
+    try:
+        uri = _wait_uri(proc, timeout=120)
+        figures = tmp_path / "operator.json"
+        r = subprocess.run([sys.executable, str(ROOT / "demos" / "remote_operator.py"), uri, "--seconds", "3",
+                            "--json", str(figures)], capture_output=True, text=True, env=env, timeout=120)
+        assert r.returncode == 0, r.stderr
+        f = json.loads(figures.read_text())
+        assert f["samples"] == 151 and f["fallen"].strip() == "0"
+        # the hand follows a target moving at 9 cm/s under a gain of 4: a lag of about 24 mm, not more than 10 cm
+        assert 1 < f["error_mean_mm"] < 100, f
+        assert "tracking error over the circle" in r.stdout
+    finally:
+        assert _stop(proc) == 0

@@ -118,8 +118,10 @@ class SotServer:
                 self.port = parse_endpoint(current)[1]
             if self.port == 0:
                 self.port = free_port(self.host)
-            host = f"[{self.host}]" if ":" in self.host else self.host
+            every = self.host in ("0.0.0.0", "::")  # every interface: omniORB's empty host; the URI names this host
+            host = "" if every else f"[{self.host}]" if ":" in self.host else self.host
             the_orb = orb(f"{host}:{self.port}")
+            host = socket.getfqdn() if every else host
             # A thread waiting for the GIL gets it after at most the switch interval (5 ms by default, a whole
             # tick): with requests served in omniORB's threads, the control loop would wait that long.
             if sys.getswitchinterval() > SWITCH_INTERVAL:

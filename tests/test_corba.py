@@ -389,3 +389,33 @@ def test_the_remote_operator_demo(env, tmp_path):
         assert "tracking error over the circle" in r.stdout
     finally:
         assert _stop(proc) == 0
+
+
+def test_random_requests_get_answers_not_failures(client):
+    """Random text and names through every operation (the raw IDL calls): answers, SignalError or Refused only."""
+    import random
+
+    cs = client._cs
+    raw = client._server
+    rng = random.Random(12)
+    alphabet = "ab .#[](),;\"'\n\t\x00\xff-:>=<019xv.outsetplugnewprocendproctryfor\\€"
+    words = ["new", "plug", "set", "proc", "endproc", "->", "for", "try", "v3.out", "v3.set", "coshell.", "help",
+             "[3](1,2,3)", "unplug", "signalDep", "sleep", "Pool.list", "coshell.buffer", "1", "=1:2"]
+    for i in range(300):
+        if i % 2:
+            text = "".join(rng.choice(alphabet) for _ in range(rng.randint(0, 40)))
+        else:
+            text = " ".join(rng.choice(words) for _ in range(rng.randint(1, 6)))
+        chars = text.encode("utf-8", "surrogatepass").decode("latin-1") if i % 3 else text.replace("€", "")
+        answer = raw.runAndRead(chars)
+        assert "internal error" not in answer and "Traceback" not in answer, (text, answer)
+        for op in (raw.readVector, raw.createOutputVectorSignal, raw.createInputVectorSignal, raw.complete):
+            try:
+                op(chars[:30])
+            except (cs.SignalError, cs.Refused):
+                pass
+        try:
+            raw.writeOutputVectorSignal(rng.randint(-1, 2), [rng.choice([1.0, float("nan"), 1e308])] * 3)
+        except (cs.SignalError, cs.Refused):
+            pass
+    assert client.run_and_read("v3.out") == "[3](1,2,3)"

@@ -27,6 +27,19 @@ CorbaServer, CorbaServer__POA = load()
 REMOTE = "<remote>"
 
 
+def _reason(text: str) -> str:
+    """An exception's `reason` is an IDL string: Latin-1, no NUL (a name a client sent may hold anything)."""
+    return text.encode("latin-1", "backslashreplace").decode("latin-1").replace("\x00", "\\x00")
+
+
+def signal_error(text: str) -> Exception:
+    return CorbaServer.SignalError(_reason(text))
+
+
+def refused(text: str) -> Exception:
+    return CorbaServer.Refused(_reason(text))
+
+
 class Servant(CorbaServer__POA.SOT_Server_Command):
     def __init__(self, server: SotServer) -> None:
         self.server = server
@@ -38,18 +51,18 @@ class Servant(CorbaServer__POA.SOT_Server_Command):
     def _text(self, chars: str, what: str = "command text") -> str:
         self._counted()
         if len(chars) > policy.MAX_TEXT:
-            raise CorbaServer.Refused(f"the {what} has {len(chars)} bytes, more than the limit of "
+            raise refused(f"the {what} has {len(chars)} bytes, more than the limit of "
                                       f"{policy.MAX_TEXT} bytes")
         return decode(chars, what)
 
     def _name(self, chars: str) -> str:
         self._counted()
         if len(chars) > policy.MAX_NAME:
-            raise CorbaServer.Refused(f"a signal name of {len(chars)} bytes is over the limit of {policy.MAX_NAME}")
+            raise refused(f"a signal name of {len(chars)} bytes is over the limit of {policy.MAX_NAME}")
         try:
             return decode(chars, "signal name")
         except Malformed as e:
-            raise CorbaServer.SignalError(str(e)) from None
+            raise signal_error(str(e)) from None
 
     def _counted(self) -> None:
         with self._count:
@@ -106,7 +119,7 @@ class Servant(CorbaServer__POA.SOT_Server_Command):
     def writeOutputVectorSignal(self, signalRank: int, value: list[float]) -> None:
         self._counted()
         if len(value) > policy.MAX_VALUES:
-            raise CorbaServer.Refused(f"{len(value)} values, more than the limit of {policy.MAX_VALUES}")
+            raise refused(f"{len(value)} values, more than the limit of {policy.MAX_VALUES}")
         self._signals(lambda s: s.write(signalRank, value))
 
     # -- the original's later additions ------------------------------------------------------------------
@@ -132,7 +145,10 @@ class Servant(CorbaServer__POA.SOT_Server_Command):
         return self._read(self._name(signalName))
 
     def complete(self, line: str) -> list[str]:
-        text = self._text(line, "line")
+        try:
+            text = self._text(line, "line")
+        except Malformed:
+            return []
         if not self.server.allow_code and policy.completion_refused(self.it, text):
             return []
         with self.it.pool.lock:
@@ -146,21 +162,21 @@ class Servant(CorbaServer__POA.SOT_Server_Command):
     def _signals(self, fn: Any) -> Any:
         entity = self.server.entity
         if entity is None:
-            raise CorbaServer.SignalError("the server has no entity to hold remote signals")
+            raise signal_error("the server has no entity to hold remote signals")
         with self.it.pool.lock:
             try:
                 return fn(entity.remote)
             except (ArgError, SotError, ValueError, TypeError, ArithmeticError) as e:
-                raise CorbaServer.SignalError(str(e) if not isinstance(e, SotError) else e.message) from None
+                raise signal_error(str(e) if not isinstance(e, SotError) else e.message) from None
 
     def _read(self, name: str) -> tuple[list[float], list[int]]:
         try:
             v = self.it.value(name)
         except SotError as e:
-            raise CorbaServer.SignalError(e.message) from None
+            raise signal_error(e.message) from None
         try:
             arr = np.asarray(v, dtype=float)
         except (TypeError, ValueError):
-            raise CorbaServer.SignalError(f"'{name}' is not numeric (a {type(v).__name__})") from None
+            raise signal_error(f"'{name}' is not numeric (a {type(v).__name__})") from None
         return arr.ravel().tolist(), list(arr.shape)
 

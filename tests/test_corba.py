@@ -419,3 +419,26 @@ def test_random_requests_get_answers_not_failures(client):
         except (cs.SignalError, cs.Refused):
             pass
     assert client.run_and_read("v3.out") == "[3](1,2,3)"
+
+
+@pytest.mark.slow
+def test_a_cxx_client_generated_from_the_idl_alone(server, tmp_path):
+    """Any language: omniidl's C++ back end and omniORB's C++ library (from the same PyPI package)."""
+    import shutil
+
+    from sotshell.remote.orb import prefix
+
+    cxx = shutil.which("g++") or shutil.which("c++")
+    if cxx is None:
+        pytest.skip("no C++ compiler (apt-get install g++)")
+    p = prefix()
+    subprocess.run([sys.executable, str(p / "bin" / "omniidl"), "-bcxx", "-C", str(tmp_path),
+                    str(ROOT / "idl" / "sot-server.idl")], check=True, timeout=60)
+    exe = tmp_path / "client"
+    subprocess.run([cxx, "-O0", f"-I{tmp_path}", f"-I{p / 'include'}", str(DATA / "idl_client.cc"),
+                    str(tmp_path / "sot-serverSK.cc"), f"-L{p / 'lib'}", "-lomniORB4", "-lomnithread",
+                    "-lomniDynamic4", f"-Wl,-rpath,{p / 'lib'}", "-o", str(exe)], check=True, timeout=300)
+    r = subprocess.run([str(exe), server["uri"]], capture_output=True, text=True, timeout=60)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.splitlines() == ["runAndRead: [3](1,2,3)", "readVector: 1 2 3",
+                                     "SignalError: coshell.cxxOut has size 2; got 3 values"]

@@ -1,6 +1,7 @@
 """The CORBA server (paper II-C) on real omniORB, loopback only: a server process ticking a kinematic Talos,
 clients from sotshell.remote, from the IDL file alone, and `sotshell --connect`."""
 
+import json
 import os
 import re
 import signal
@@ -51,9 +52,13 @@ def _stop(proc):
 @pytest.fixture(scope="module")
 def env(tmp_path_factory):
     cache = tmp_path_factory.mktemp("cache")
+    old = os.environ.get("XDG_CACHE_HOME")
     os.environ["XDG_CACHE_HOME"] = str(cache)  # the stubs are generated afresh, in this process and the servers
-    e = dict(os.environ, PYTHONUNBUFFERED="1")
-    return e
+    yield dict(os.environ, PYTHONUNBUFFERED="1")
+    if old is None:
+        os.environ.pop("XDG_CACHE_HOME", None)
+    else:
+        os.environ["XDG_CACHE_HOME"] = old
 
 
 @pytest.fixture(scope="module")
@@ -161,6 +166,8 @@ def test_everything_else_is_allowed_and_errors_are_located(client):
     assert client.run_and_read("w.set [3](1,2)").startswith("<remote>:1:7: error: vector literal")  # syntax
     assert client.run_and_read("dyn.createOpPoint x no_such_frame").startswith("<remote>:1:1: error:")  # raises
     assert client.complete("v3.o") == ["v3.out"]
+    assert "OpenHRP." in client.complete("Open")
+    assert client.complete("run ") == [] and client.complete("writegraph /") == []  # no listing of server files
 
 
 def test_size_limits_and_malformed_text(client):
@@ -261,6 +268,8 @@ def test_naming_service(env, tmp_path):
         _wait_uri(proc)
         with connect("corba", naming=ns, timeout=5) as c:
             assert c.run_and_read("v.out") == "[2](1,2)"
+        with connect(f"corbaname::127.0.0.1:{port}#sot", timeout=5) as c:
+            assert c.run_and_read("v.out") == "[2](1,2)"
         r = subprocess.run([sys.executable, "-m", "sotshell.shell.cli", "--connect", "corba", "--naming", ns,
                             "-c", "v.out"], capture_output=True, text=True, env=env, timeout=60)
         assert r.returncode == 0 and r.stdout.strip() == "[2](1,2)", r.stderr
@@ -280,3 +289,156 @@ def test_connect_to_nothing_is_a_message_not_a_hang(env):
                         "--timeout", "2", "-c", "echo x"], capture_output=True, text=True, env=env, timeout=60)
     assert r.returncode == 1 and "cannot connect" in r.stderr and "not running" in r.stderr
     assert time.monotonic() - t0 < 15
+
+
+def test_serve_with_the_prompt_and_the_server_entity(env):
+    proc = _sotshell("-c", "new VectorConstant v", "-c", "v.set [1](4)", "--serve", "-i", env=env,
+                     stdin=subprocess.PIPE)
+    uri = _wait_uri(proc)
+    from sotshell.remote import connect
+
+    with connect(uri, timeout=5) as c:
+        cid = c.register_client()
+        assert f"client {cid}: registered" in c.run_and_read("corba.clients")
+        assert c.run_and_read(f"corba.ping {cid}") == f"client {cid}: registered"
+        rank = c.create_input_vector_signal("seen")
+        c.run("plug v.out corba.seen\ncorba.buffer seen 5")
+        np.testing.assert_array_equal(c.read_input_vector_signal(rank), [0.0, 4.0])  # no tick yet: the value now
+        assert "no remote input signal 'nope'" in c.run_and_read("corba.buffer nope 5")
+        c.unregister_client()
+        assert "0 registered clients" in c.run_and_read("corba.clients")
+    out, err = proc.communicate("v.out\n", timeout=30)  # the prompt reads the pipe, then leaves at its end
+    assert proc.returncode == 0, err
+    assert "[1](4)" in out
+
+
+def test_endpoints_and_the_policy():
+    from sotshell.remote.policy import refusal
+    from sotshell.remote.server import is_loopback, parse_endpoint
+    from sotshell import Interpreter
+    from sotshell.language.parser import parse_script
+
+    assert parse_endpoint(None) == ("127.0.0.1", 0)
+    assert parse_endpoint("localhost:2809") == ("localhost", 2809)
+    assert parse_endpoint("[::1]:9000") == ("::1", 9000)
+    with pytest.raises(ValueError, match="HOST:PORT"):
+        parse_endpoint("host:port")
+    assert is_loopback("127.0.0.1") and is_loopback("localhost") and is_loopback("::1")
+    assert not is_loopback("0.0.0.0") and not is_loopback("192.168.1.10")
+    it = Interpreter()
+    it.execute("new Tracer tr\nnew VectorConstant v")
+
+    def why(line):
+        return refusal(it, parse_script(line, "t").statements[0])
+
+    for line in ("run a.sot", "import a", "loadPlugins list", "writegraph g.dot", "tr.open /tmp", "tr.plot a.png",
+                 "pushImportPaths /tmp"):
+        assert why(line), line
+    for line in ("new Task t", "plug v.out tr.nothing", "tr.add v.out", "tr.start", "v.set [1](1)", "help"):
+        assert why(line) is None, line
+
+
+def test_a_server_that_never_answers_is_a_timeout(env):
+    from sotshell.remote import RemoteError, connect
+
+    with socket.socket() as mute:  # accepts connections (the backlog) and never answers
+        mute.bind(("127.0.0.1", 0))
+        mute.listen(4)
+        port = mute.getsockname()[1]
+        t0 = time.monotonic()
+        with pytest.raises(RemoteError, match="no answer within 1 s"):
+            connect(f"corbaloc::127.0.0.1:{port}/sot", timeout=1)
+        assert time.monotonic() - t0 < 5
+
+
+def test_server_command_in_this_process(env):
+    from sotshell import Interpreter
+    from sotshell.remote import CommandFailed, connect
+
+    it = Interpreter(sink=lambda text: None)
+    out = it.execute("new ServerCommand srv\nsrv.start\nnew VectorConstant v\nv.set [2](3,4)")
+    uri = re.search(r"serving at (\S+)", out).group(1)
+    try:
+        assert it.execute("srv.start").startswith("srv: already serving")
+        with connect(uri, timeout=5) as c:
+            np.testing.assert_array_equal(c.value("v.out"), [3.0, 4.0])
+            with pytest.raises(CommandFailed, match=r"<remote>:1:1: error: entity 'w' does not exist"):
+                c.run("w.out")
+            it.execute("destroy srv")  # the server stops with its entity
+            with pytest.raises(Exception, match="serves nothing|not running"):
+                c.read_vector("v.out")
+    finally:
+        for e in it.pool.of_kind("ServerCommand"):
+            e.on_destroy()
+
+
+@pytest.mark.slow
+def test_the_remote_operator_demo(env, tmp_path):
+    """demos/remote.sot on MuJoCo, served; demos/remote_operator.py moves the hand for 3 s and reads it back."""
+    proc = _sotshell(str(ROOT / "demos" / "remote.sot"), "--serve", env=env)
+    try:
+        uri = _wait_uri(proc, timeout=120)
+        figures = tmp_path / "operator.json"
+        r = subprocess.run([sys.executable, str(ROOT / "demos" / "remote_operator.py"), uri, "--seconds", "3",
+                            "--json", str(figures)], capture_output=True, text=True, env=env, timeout=120)
+        assert r.returncode == 0, r.stderr
+        f = json.loads(figures.read_text())
+        assert f["samples"] == 151 and f["fallen"].strip() == "0"
+        # the hand follows a target moving at 9 cm/s under a gain of 4: a lag of about 24 mm, not more than 10 cm
+        assert 1 < f["error_mean_mm"] < 100, f
+        assert "tracking error over the circle" in r.stdout
+    finally:
+        assert _stop(proc) == 0
+
+
+def test_random_requests_get_answers_not_failures(client):
+    """Random text and names through every operation (the raw IDL calls): answers, SignalError or Refused only."""
+    import random
+
+    cs = client._cs
+    raw = client._server
+    rng = random.Random(12)
+    alphabet = "ab .#[](),;\"'\n\t\x00\xff-:>=<019xv.outsetplugnewprocendproctryfor\\€"
+    words = ["new", "plug", "set", "proc", "endproc", "->", "for", "try", "v3.out", "v3.set", "coshell.", "help",
+             "[3](1,2,3)", "unplug", "signalDep", "sleep", "Pool.list", "coshell.buffer", "1", "=1:2"]
+    for i in range(300):
+        if i % 2:
+            text = "".join(rng.choice(alphabet) for _ in range(rng.randint(0, 40)))
+        else:
+            text = " ".join(rng.choice(words) for _ in range(rng.randint(1, 6)))
+        chars = text.encode("utf-8", "surrogatepass").decode("latin-1") if i % 3 else text.replace("€", "")
+        answer = raw.runAndRead(chars)
+        assert "internal error" not in answer and "Traceback" not in answer, (text, answer)
+        for op in (raw.readVector, raw.createOutputVectorSignal, raw.createInputVectorSignal, raw.complete):
+            try:
+                op(chars[:30])
+            except (cs.SignalError, cs.Refused):
+                pass
+        try:
+            raw.writeOutputVectorSignal(rng.randint(-1, 2), [rng.choice([1.0, float("nan"), 1e308])] * 3)
+        except (cs.SignalError, cs.Refused):
+            pass
+    assert client.run_and_read("v3.out") == "[3](1,2,3)"
+
+
+@pytest.mark.slow
+def test_a_cxx_client_generated_from_the_idl_alone(server, tmp_path):
+    """Any language: omniidl's C++ back end and omniORB's C++ library (from the same PyPI package)."""
+    import shutil
+
+    from sotshell.remote.orb import prefix
+
+    cxx = shutil.which("g++") or shutil.which("c++")
+    if cxx is None:
+        pytest.skip("no C++ compiler (apt-get install g++)")
+    p = prefix()
+    subprocess.run([sys.executable, str(p / "bin" / "omniidl"), "-bcxx", "-C", str(tmp_path),
+                    str(ROOT / "idl" / "sot-server.idl")], check=True, timeout=60)
+    exe = tmp_path / "client"
+    subprocess.run([cxx, "-O0", f"-I{tmp_path}", f"-I{p / 'include'}", str(DATA / "idl_client.cc"),
+                    str(tmp_path / "sot-serverSK.cc"), f"-L{p / 'lib'}", "-lomniORB4", "-lomnithread",
+                    "-lomniDynamic4", f"-Wl,-rpath,{p / 'lib'}", "-o", str(exe)], check=True, timeout=300)
+    r = subprocess.run([str(exe), server["uri"]], capture_output=True, text=True, timeout=60)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.splitlines() == ["runAndRead: [3](1,2,3)", "readVector: 1 2 3",
+                                     "SignalError: coshell.cxxOut has size 2; got 3 values"]

@@ -5,14 +5,15 @@
     server.stop()
 
 The servant is activated in omniORB's INS POA under the key `sot`, so that the `corbaloc` URI names it; with a
-naming service it is bound there as `sot.context/NAME.servant` (the original's context), NAME being the
-entity that holds the remote signals (a ServerCommand, created as `corba` when the server starts without one).
+naming service it is bound there as `sot.context/NAME.servant` (the original's context) and as `sot`, NAME
+being the entity that holds the remote signals (a ServerCommand, created as `corba` when the server starts without one).
 """
 
 from __future__ import annotations
 
 import ipaddress
 import socket
+import sys
 import threading
 import time
 from collections.abc import Callable
@@ -21,6 +22,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from . import policy
+from .orb import endpoint as orb_endpoint
 from .orb import free_port, orb
 
 if TYPE_CHECKING:
@@ -28,6 +30,7 @@ if TYPE_CHECKING:
     from .server_command import ServerCommand
 
 KEY = b"sot"
+SWITCH_INTERVAL = 0.0005  # s
 CONTEXT = "sot"
 _running: SotServer | None = None  # one per process: omniORB has one ORB and the INS key is one
 _running_lock = threading.Lock()
@@ -57,10 +60,16 @@ def parse_endpoint(text: str | None) -> tuple[str, int]:
 
 
 def is_loopback(host: str) -> bool:
+    """Whether every address `host` names is a loopback one (0.0.0.0, every interface, is not)."""
     try:
-        return ipaddress.ip_address(socket.gethostbyname(host) if host != "localhost" else "127.0.0.1").is_loopback
-    except (OSError, ValueError):
+        return ipaddress.ip_address(host).is_loopback
+    except ValueError:
+        pass
+    try:
+        addrs = {info[4][0] for info in socket.getaddrinfo(host, None)}
+    except OSError:
         return False
+    return bool(addrs) and all(ipaddress.ip_address(a.split("%")[0]).is_loopback for a in addrs)
 
 
 class SotServer:
@@ -83,7 +92,7 @@ class SotServer:
         self.ior: str | None = None
         self.servant: Any = None
         self._poa: Any = None
-        self._bound: Any = None  # (naming context, name) once bound
+        self._bound: Any = None  # [(naming context, name)] once bound
 
     @property
     def running(self) -> bool:
@@ -104,14 +113,19 @@ class SotServer:
             if not is_loopback(self.host):
                 self.warn(f"the CORBA server listens on {self.host}, not on loopback: anyone who can reach "
                           f"port {self.port or '(chosen)'} can drive the robot")
-            from .orb import _endpoint  # the ORB may already listen (a server started before in this process)
-
-            if _endpoint is not None and self.port == 0 and parse_endpoint(_endpoint)[0] == self.host:
-                self.port = parse_endpoint(_endpoint)[1]
+            current = orb_endpoint()  # the ORB may listen already (a client, a server stopped before)
+            if current is not None and self.port == 0 and parse_endpoint(current)[0] == self.host:
+                self.port = parse_endpoint(current)[1]
             if self.port == 0:
                 self.port = free_port(self.host)
-            host = f"[{self.host}]" if ":" in self.host else self.host
+            every = self.host in ("0.0.0.0", "::")  # every interface: omniORB's empty host; the URI names this host
+            host = "" if every else f"[{self.host}]" if ":" in self.host else self.host
             the_orb = orb(f"{host}:{self.port}")
+            host = socket.getfqdn() if every else host
+            # A thread waiting for the GIL gets it after at most the switch interval (5 ms by default, a whole
+            # tick): with requests served in omniORB's threads, the control loop would wait that long.
+            if sys.getswitchinterval() > SWITCH_INTERVAL:
+                sys.setswitchinterval(SWITCH_INTERVAL)
             if self.entity is None:
                 self.entity = self._make_entity()
             self.entity.server = self
@@ -145,9 +159,8 @@ class SotServer:
     def stop(self) -> None:
         """Unregister and deactivate; calls in flight finish; the ORB stays for a later start."""
         global _running
-        if self._bound is not None:
-            ctx, name = self._bound
-            self._bound = None
+        bound, self._bound = self._bound or [], None
+        for ctx, name in bound:
             try:
                 ctx.unbind(name)
             except Exception:  # noqa: BLE001 - the naming service may be gone; stopping goes on
@@ -213,7 +226,9 @@ class SotServer:
                 ctx = root.resolve(ctx_name)._narrow(CosNaming.NamingContext)
             name = [CosNaming.NameComponent(self.entity.name, "servant")]
             ctx.rebind(name, ref)
+            top = [CosNaming.NameComponent(CONTEXT, "")]  # and plainly `sot` at the root: corbaname::H:P#sot
+            root.rebind(top, ref)
         except Exception as e:  # noqa: BLE001 - CORBA's own exceptions: say where and why
             raise RuntimeError(f"cannot register in the naming service {self.naming}: {type(e).__name__} {e}") \
                 from None
-        self._bound = (ctx, name)
+        self._bound = [(ctx, name), (root, top)]

@@ -229,10 +229,7 @@ def _serve(it: Any, args: argparse.Namespace, out: Any, err: Any) -> int:
     """--serve: start the server (or keep the one a script started), then wait or give the prompt."""
     from ..remote import serve
 
-    if args.interactive:
-        serve.exit_on_sigterm()
-    else:
-        stop = serve.stop_on_sigterm()
+    stop = serve.catch_sigterm(args.interactive)
     try:
         serve.start(it, lambda text: out.print(text, markup=False))
     except Exception as e:  # noqa: BLE001 - no port, a bad address, omniORB missing: said, not a traceback

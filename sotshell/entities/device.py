@@ -441,6 +441,12 @@ class Device(RobotBase):
 
         self._person("release", body, go)
 
+    @command("interaction", help="What the person did and how the robot answered (the summary's force section).")
+    def show_interaction(self) -> str:
+        if self.interaction is None:
+            return f"{self.name}: no person has touched the robot (hold, lead, pull)"
+        return self.interaction.report(self.pool)
+
     @command("withForces", Arg("on", Bool(), default=True),
              help="For old scripts: the force/torque sensors (always simulated) are read.")
     def set_with_forces(self, on: bool = True) -> None:

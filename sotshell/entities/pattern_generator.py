@@ -208,6 +208,12 @@ class PatternGenerator(Entity):
                                             doc="the measured robot (OpenHRP.robotState), for the walk summary")
         self.zmpmeasured = self.add_input("zmpmeasured", types.VECTOR, default=np.zeros(0),
                                           doc="the measured ZMP (OpenHRP.zmp), for the walk summary")
+        self.velocitydes = self.add_input("velocitydes", types.VECTOR, default=np.zeros(0),
+                                          doc="vx vy w (robot frame): plugged, it drives :setVelReference "
+                                              "(a change of 0.01 applied at most once a step; below 0.02: 0)")
+        self._vel_applied = (0.0, 0.0, 0.0)
+        self._vel_tick = -(10**9)
+        self._vel_warned = False
 
         e = self.engine
 
@@ -243,6 +249,8 @@ class PatternGenerator(Entity):
         n = t - self._t
         if n <= 0:
             return
+        if self.velocitydes.source is not None or self.velocitydes.value.size:
+            self._follow_velocity(t)
         step = self.engine.step
         for _ in range(n):
             step()
@@ -283,6 +291,34 @@ class PatternGenerator(Entity):
         else:
             check_size(com, 3, f"{self.name}.legscom")
         return self._legs.solve(e.left_foot, e.right_foot, com, e.waist_attitude).copy()
+
+    def _follow_velocity(self, t: int) -> None:
+        """The velocity mode from the signal `velocitydes` (e.g. a hand's admittance velocity): the walking
+        velocity is changed when it moved by more than 0.01, at most once a step (each change replans the
+        steps, as jrl-walkgen's on-line mode takes one reference per step); below 0.02 it is 0."""
+        v = self.velocitydes(t)
+        if v.size == 0:
+            return
+        check_size(v, 3, f"{self.name}.velocitydes")
+        want = tuple(0.0 if abs(x) < 0.02 else float(x) for x in v)
+        if max(abs(a - b) for a, b in zip(want, self._vel_applied)) < 0.01:
+            return
+        e = self.engine
+        period = float(e.get_parameter("single_support")) + float(e.get_parameter("double_support"))
+        if e.in_process and (t - self._vel_tick) * e.dt < period - 1e-9:
+            return
+        was = self.engine.in_process
+        try:
+            self.engine.set_velocity(*want)
+        except ValueError as e:
+            if not self._vel_warned:
+                self._vel_warned = True
+                self.pool.warn(f"{self.name}.velocitydes: {e}; the walk keeps its velocity")
+            return
+        self._vel_applied = want
+        self._vel_tick = t
+        if self.engine.in_process and not was:
+            self._walk_started()
 
     # -- commands ----------------------------------------------------------------------------------------------
     @command("parsecmd", Arg("command", Literal(), rest=True, default=(), help=_parsecmd_help()),

@@ -2,11 +2,13 @@
 
 The Device opens a phase at each of the person's commands (pull, hold, lead, release) and samples, every tick
 after the physics, the force the person applies and the grip point's position and velocity (MuJoCo's, not
-the controller's). A phase's steady state is its second half: the mean force, the mean velocity, the speed
-along the force. After a release the drift is how far the point moved from where it was let go, over the
-next `drift_window_s`. The feet's slip is the largest distance of a sole from where it was at the first
-person command. With a force integrator in the graph (IntegratorForceExact / IntegratorForce), the expected
-speed f/B uses its translational friction B (the mean of its first three diagonal entries).
+the controller's); each body has its own phases (two hands, two at once). A phase's steady state is its
+second half: the mean force, the mean velocity, the speed along the force. After a release the drift is how
+far the point moved from where it was let go, over the next `drift_window_s`. `feet_moved_m` is the largest
+horizontal distance of a sole from where it was at the first person command: the feet's slip while standing
+(a walk moves them on purpose). With a force integrator in the graph (IntegratorForceExact /
+IntegratorForce), the expected speed f/B uses its translational friction B (the mean of its first three
+diagonal entries).
 """
 
 from __future__ import annotations
@@ -41,6 +43,7 @@ class InteractionLog:
     def __init__(self, sim: Simulation) -> None:
         self.sim = sim
         self.phases: list[Phase] = []
+        self._current: dict[str, Phase] = {}  # each body's phase now (two hands: two phases at once)
         self._feet0: dict[str, np.ndarray] = {}
         self.feet_slip = 0.0
 
@@ -51,23 +54,24 @@ class InteractionLog:
                     self._feet0[f] = self.sim.frame_position(f)
                 except ValueError:
                     pass
-        self.phases.append(Phase(kind, body, self.sim.time, where=self.sim.grip_site(body)))
+        ph = Phase(kind, body, self.sim.time, where=self.sim.grip_site(body))
+        self.phases.append(ph)
+        self._current[body] = ph
 
     def sample(self) -> None:
-        """After a tick's physics: the current phase's force, point and velocity; the feet's slip."""
-        if not self.phases:
+        """After a tick's physics: each body's current phase (force, point, velocity); the feet's slip."""
+        if not self._current:
             return
         sim = self.sim
-        ph = self.phases[-1]
-        bid, site = ph.where
         person = sim.person
-        g = person.grips.get(bid)
-        pt, vel = person.point(bid, site), person.point_velocity(bid, site)
-        f = g.force.copy() if g is not None else np.zeros(3)  # (released, or a pull that ended: none)
-        ph.times.append(sim.time)
-        ph.forces.append(f)
-        ph.points.append(pt)
-        ph.velocities.append(vel)
+        for ph in self._current.values():
+            bid, site = ph.where
+            g = person.grips.get(bid)
+            f = g.force.copy() if g is not None else np.zeros(3)  # (released, or a pull that ended: none)
+            ph.times.append(sim.time)
+            ph.forces.append(f)
+            ph.points.append(person.point(bid, site))
+            ph.velocities.append(person.point_velocity(bid, site))
         for name, p0 in self._feet0.items():
             d = float(np.linalg.norm(sim.frame_position(name)[:2] - p0[:2]))
             if d > self.feet_slip:
@@ -101,7 +105,28 @@ class InteractionLog:
                         item["f_over_B_m_s"] = round(fn / b, 5)
                         item["speed_over_f_over_B"] = round(along / (fn / b), 4)
             out.append(item)
-        return {"phases": out, "friction_B": b, "feet_slip_m": round(self.feet_slip, 5)}
+        return {"phases": out, "friction_B": b, "feet_moved_m": round(self.feet_slip, 5)}
+
+
+    def report(self, pool: Pool | None = None) -> str:
+        """The summary as lines of text, one per phase."""
+        s = self.summary(pool)
+        lines = []
+        for ph in s["phases"]:
+            head = f"{ph['start_s']:6.2f} s  {ph['kind']:7s} {ph['body']} ({ph['duration_s']:.2f} s)"
+            if ph["kind"] == "release":
+                lines.append(f"{head}: drift {1e3 * ph['drift_m']:.1f} mm over {ph['drift_window_s']:.2f} s")
+                continue
+            f = ph["force_N"]
+            line = f"{head}: force ({f[0]:.2f}, {f[1]:.2f}, {f[2]:.2f}) N"
+            if "speed_along_force_m_s" in ph:
+                line += f", speed along it {ph['speed_along_force_m_s']:.4f} m/s"
+            if "f_over_B_m_s" in ph:
+                line += f" against f/B = {ph['f_over_B_m_s']:.4f} (x {ph['speed_over_f_over_B']:.3f})"
+            lines.append(line)
+        lines.append(f"feet moved {1e3 * s['feet_moved_m']:.1f} mm" +
+                     (f", friction B = {s['friction_B']:g} N.s/m" if s["friction_B"] else ""))
+        return "\n".join(lines)
 
 
 def _friction(pool: Pool) -> float | None:

@@ -1,0 +1,344 @@
+"""Force-based control (paper IV, eq. 11-14): the weighted solve, WSOT, the 2010 force entities, the person in
+MuJoCo, and the force demo's figures; real Pinocchio, MuJoCo and Talos."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from scipy.linalg import expm
+
+from sotshell import Interpreter, SotError
+from sotshell.entities.force.compensation import dead_zone, force_transform
+from sotshell.solver import solve_hierarchy
+from sotshell.weighted import WeightedSolver, cholesky_upper, weighted_pinv
+
+ROOT = Path(__file__).resolve().parents[1]
+DEMOS = ROOT / "demos"
+
+
+def _spd(rng: np.random.Generator, n: int) -> np.ndarray:
+    a = rng.standard_normal((n, n))
+    return a @ a.T + 0.1 * np.eye(n)
+
+
+# -- the weighted solve (sotshell/weighted.py) -------------------------------------------------------------
+
+@pytest.mark.parametrize("seed", range(5))
+def test_weighted_pinv_is_eq_12(seed):
+    rng = np.random.default_rng(seed)
+    n, m = 12, 5
+    W = _spd(rng, n)
+    J = rng.standard_normal((m, n))
+    Wi = np.linalg.inv(W)
+    ref = Wi @ J.T @ np.linalg.inv(J @ Wi @ J.T)
+    np.testing.assert_allclose(weighted_pinv(J, W), ref, rtol=1e-9, atol=1e-10)
+    S = cholesky_upper(W)
+    np.testing.assert_allclose(S.T @ S, W, rtol=1e-12, atol=1e-12)
+
+
+def test_weighted_solver_is_the_least_weighted_norm_solution_and_keeps_priorities():
+    rng = np.random.default_rng(7)
+    n = 10
+    W = _spd(rng, n)
+    J1, e1 = rng.standard_normal((3, n)), rng.standard_normal(3)
+    J2, e2 = rng.standard_normal((4, n)), rng.standard_normal(4)
+    s = WeightedSolver(n)
+    s.set_weight(W)
+    # one level: J#_W e
+    np.testing.assert_allclose(s.solve([(J1, e1)], 0.0), weighted_pinv(J1, W) @ e1, atol=1e-10)
+    # two levels: the first exact; the second, in the W-orthogonal null space of the first, least squares
+    q = s.solve([(J1, e1), (J2, e2)], 0.0)
+    np.testing.assert_allclose(J1 @ q, e1, atol=1e-10)
+    # both levels can be met (7 rows, 10 joints): the least W-norm solution of both, eq. 12 on the stack
+    J12, e12 = np.vstack([J1, J2]), np.concatenate([e1, e2])
+    np.testing.assert_allclose(q, weighted_pinv(J12, W) @ e12, atol=1e-9)
+    # a second level that cannot be met: the first still is, exactly
+    J3 = np.vstack([J1[:1] * 2.0, rng.standard_normal((8, n))])
+    q3 = s.solve([(J1, e1), (J3, rng.standard_normal(9))], 0.0)
+    np.testing.assert_allclose(J1 @ q3, e1, atol=1e-9)
+    # the stacked path gives the same
+    Jb = np.ascontiguousarray(np.vstack([J1, J2]))
+    eb = np.concatenate([e1, e2])
+    qs = s.solve_stacked(Jb, eb, (3, 4), (0.0, 0.0))
+    if qs is not None:
+        np.testing.assert_allclose(qs, q, atol=1e-9)
+
+
+def test_weighted_solver_with_identity_is_the_plain_solver_exactly():
+    rng = np.random.default_rng(3)
+    n = 9
+    levels = [(rng.standard_normal((2, n)), rng.standard_normal(2)), (rng.standard_normal((4, n)),
+                                                                      rng.standard_normal(4))]
+    s = WeightedSolver(n)
+    s.set_weight(np.eye(n))
+    assert np.array_equal(s.solve(levels, 1e-6), solve_hierarchy(levels, n, 1e-6))
+
+
+def test_a_weight_that_is_not_positive_definite_is_refused():
+    with pytest.raises(ValueError, match="not positive definite"):
+        cholesky_upper(np.diag([1.0, -1.0, 2.0]))
+    with pytest.raises(ValueError, match="square"):
+        cholesky_upper(np.zeros((2, 3)))
+
+
+# -- WSOT on the Talos model ------------------------------------------------------------------------------
+
+STACK = """
+new RobotSimu OpenHRP
+new Dynamic dyn
+plug OpenHRP.state dyn.position
+dyn.createOpPoint lf left_foot
+dyn.createOpPoint lh left_hand
+new FeaturePoint6d featureLf
+plug dyn.lf featureLf.position
+plug dyn.Jlf featureLf.Jq
+new FeaturePoint6d featureLfDes
+featureLf.initSdes featureLfDes
+new Task taskFeet
+taskFeet.add featureLf
+set taskFeet.controlGain 10
+new FeaturePoint6d featureLH
+plug dyn.lh featureLH.position
+plug dyn.Jlh featureLH.Jq
+set featureLH.reference [4,4]((1,0,0,0.35),(0,1,0,0.3),(0,0,1,0.95),(0,0,0,1))
+set featureLH.selec 000111
+new Task taskLH
+taskLH.add featureLH
+new FeaturePosture featurePosture
+plug OpenHRP.state featurePosture.state
+copy OpenHRP.state featurePosture.posture
+new Task taskPosture
+taskPosture.add featurePosture
+"""
+
+
+def _stacks(it: Interpreter, *names: str) -> None:
+    for s in names:
+        it.execute(f"{s}.push taskFeet\n{s}.push taskLH\n{s}.push taskPosture")
+
+
+def test_wsot_with_identity_equals_sot():
+    it = Interpreter(robot="talos")
+    it.execute(STACK + "new SOT sot\nnew WSOT wsot\nnew WSOT wsotI\nnew MatrixConstant eye\neye.resize 38 38\n"
+               "eye.eye\nplug eye.out wsotI.weight")
+    _stacks(it, "sot", "wsot", "wsotI")
+    ref = it.value("sot.control")
+    assert np.linalg.norm(ref) > 1e-3
+    np.testing.assert_array_equal(it.value("wsot.control"), ref)  # unplugged: W = I
+    np.testing.assert_array_equal(it.value("wsotI.control"), ref)
+
+
+def test_wsot_weighted_by_the_inertia():
+    it = Interpreter(robot="talos")
+    it.execute(STACK + "new WSOT wsot\nplug dyn.inertia wsot.weight\nwsot.push taskLH")
+    A = it.value("dyn.inertia")
+    J, e = it.value("taskLH.jacobian"), it.value("taskLH.task")
+    q = it.value("wsot.control")
+    Ai = np.linalg.inv(A)
+    np.testing.assert_allclose(q, Ai @ J.T @ np.linalg.solve(J @ Ai @ J.T, e), rtol=1e-6, atol=1e-9)
+    # the joints' block alone is completed by the identity on the free-flyer
+    it.execute("new Selec<matrix> Aa\nplug dyn.inertia Aa.in\nAa.iselec 6 38\nAa.jselec 6 38\n"
+               "plug Aa.out wsot.weight")
+    W = np.eye(38)
+    W[6:, 6:] = A[6:, 6:]
+    Wi = np.linalg.inv(W)
+    np.testing.assert_allclose(it.value("wsot.control"), Wi @ J.T @ np.linalg.solve(J @ Wi @ J.T, e),
+                               rtol=1e-6, atol=1e-9)
+
+
+def test_wsot_refuses_a_bad_weight_with_a_located_message():
+    it = Interpreter(robot="talos")
+    it.execute(STACK + "new WSOT wsot\nwsot.push taskLH\nnew MatrixConstant w\nw.resize 3 3\nw.eye\n"
+               "plug w.out wsot.weight")
+    with pytest.raises(SotError, match=r"t.sot:1:1: .*wsot.weight: the weight is 3x3 but the stack has 38"):
+        it.execute("wsot.control", "t.sot")
+
+
+# -- the 2010 entities ------------------------------------------------------------------------------------
+
+@pytest.mark.parametrize("cls", ["IntegratorForceExact", "IntegratorForce"])
+def test_integrator_against_the_closed_form(cls):
+    """M v' + B v = f from v = 0 with f constant: v(t) = (I - e^{-t M^-1 B}) B^-1 f."""
+    it = Interpreter()
+    rng = np.random.default_rng(1)
+    M = _spd(rng, 6) + 2 * np.eye(6)
+    B = np.diag([150.0, 150, 150, 0.7, 0.7, 0.7])
+    f = np.array([15.0, -5, 3, 0.2, 0.1, -0.3])
+    Mi = np.linalg.inv(M)
+    it.execute(f"new {cls} integ\nset integ.force {_vec(f)}\nset integ.massInverse {_mat(Mi)}\n"
+               f"set integ.friction {_mat(B)}")
+    dt, n = 0.005, 40
+    for t in range(1, n + 1):
+        v = it.value("integ.velocity", t)
+    closed = (np.eye(6) - expm(-n * dt * Mi @ B)) @ np.linalg.solve(B, f)
+    if cls == "IntegratorForceExact":
+        np.testing.assert_allclose(v, closed, rtol=1e-9, atol=1e-12)
+    else:  # Euler: first order in dt, and not the exact value
+        err = np.abs(v - closed).max()
+        assert 1e-8 < err < 0.05 * np.abs(closed).max()
+        assert it.value("integ.velocityDerivative", n).shape == (6,)
+
+
+def test_integrator_exact_with_a_free_direction_and_skipped_ticks():
+    """A zero friction (B singular) is integrated exactly too; a pull k ticks later integrates over k·dt."""
+    it = Interpreter()
+    it.execute("new IntegratorForceExact integ\nset integ.force [2](2,4)\nset integ.massInverse "
+               "[2,2]((0.5,0),(0,0.25))\nset integ.friction [2,2]((0,0),(0,1))\ninteg.dt 0.01")
+    v = it.value("integ.velocity", 10)  # first pull: one step
+    np.testing.assert_allclose(v[0], 0.5 * 2 * 0.01, rtol=1e-12)
+    v = it.value("integ.velocity", 110)  # 100 steps at once
+    np.testing.assert_allclose(v[0], 0.5 * 2 * 1.01, rtol=1e-10)
+    np.testing.assert_allclose(v[1], 4 * (1 - np.exp(-0.25 * 1.01)), rtol=1e-10)
+    it.execute("integ.reset")
+    assert it.value("integ.velocity", 110).tolist() == [0.0, 0.0]
+
+
+def test_mass_apparent_is_lambda():
+    it = Interpreter(robot="talos")
+    it.execute("new RobotSimu OpenHRP\nnew Dynamic dyn\nplug OpenHRP.state dyn.position\n"
+               "dyn.createOpPoint lh left_hand\nnew MassApparent m\nplug dyn.Jlh m.jacobian\n"
+               "plug dyn.inertia m.inertia\nnew MassApparent m2\nplug dyn.Jlh m2.jacobian\n"
+               "new Inverse<matrix> Ai\nplug dyn.inertia Ai.in\nplug Ai.out m2.inertiaInverse")
+    J, A = it.value("dyn.Jlh"), it.value("dyn.inertia")
+    lam = np.linalg.inv(J @ np.linalg.solve(A, J.T))
+    np.testing.assert_allclose(it.value("m.mass"), lam, rtol=1e-8)
+    np.testing.assert_allclose(it.value("m2.massInverse"), it.value("m.massInverse"), rtol=1e-8, atol=1e-12)
+
+
+def test_matrix_diagonal_and_dim_default():
+    it = Interpreter()
+    it.execute("new MatrixDiagonal d\nset d.in [3](1,2,3)")
+    np.testing.assert_array_equal(it.value("d.out"), np.diag([1.0, 2, 3]))
+    it.execute("d.resize 2 4")
+    np.testing.assert_array_equal(it.value("d.out"), np.array([[1.0, 0, 0, 0], [0, 2, 0, 0]]))
+    it.execute("new FeatureGeneric f\nf.dimDefault 6\nset f.jacobianIN [6,2]((1,0),(0,1),(0,0),(0,0),(0,0),(0,0))")
+    assert it.value("f.error").tolist() == [0.0] * 6
+    assert it.execute("f.dimDefault").strip() == "6"
+
+
+def test_force_compensation_formula_and_dead_zone():
+    it = Interpreter()
+    R = np.array([[0.0, -1, 0], [1, 0, 0], [0, 0, 1]])
+    Rs = np.array([[1.0, 0, 0], [0, 0, -1], [0, 1, 0]])
+    K = np.diag([1.0, 1.1, 0.9, 1, 1, 1])
+    c = np.array([0.01, -0.02, -0.07])
+    g = np.array([0, 0, -13.5, 0, 0, 0])
+    raw = np.array([3.0, -2, 10, 0.4, -0.1, 0.2])
+    pre = np.array([0.1, 0, 0, 0, 0.01, 0])
+    it.execute(f"new ForceCompensation c\nset c.torsorIN {_vec(raw)}\nset c.worldRhand {_mat(R)}\n"
+               f"set c.handRsensor {_mat(Rs)}\nset c.sensorCom {_vec(c)}\nset c.gravity {_vec(g)}\n"
+               f"set c.precompensation {_vec(pre)}\nset c.gain {_mat(K)}\n"
+               "set c.deadZoneLimit [6](1,1,1,0.1,0.1,0.1)")
+    hvs = np.kron(np.eye(2), Rs)
+    expect = hvs @ K @ (raw + pre) - force_transform(R.T, c) @ g
+    np.testing.assert_allclose(it.value("c.torsor"), expect, rtol=1e-12)
+    th = np.array([1, 1, 1, 0.1, 0.1, 0.1])
+    np.testing.assert_allclose(it.value("c.torsorNullified"), np.sign(expect) * np.maximum(abs(expect) - th, 0))
+    np.testing.assert_array_equal(dead_zone(np.array([0.5, -0.5, 2.0, -2.0]), np.ones(4)), [0, 0, 1, -1])
+    with pytest.raises(SotError, match="c.sensorCom must be of size 3"):
+        it.execute("set c.sensorCom [2](0,0)\nc.torsor")
+
+
+# -- the wrist sensors and the person in MuJoCo -----------------------------------------------------------
+
+HAND_AT_REST = """
+new Device OpenHRP
+new Dynamic dyn
+plug OpenHRP.state dyn.position
+new VectorConstant still
+still.resize 38
+plug still.out OpenHRP.control
+import force-graph.sot
+"""
+
+
+def test_compensation_reads_zero_for_a_hand_at_rest_in_every_orientation():
+    """The wrist sensor reads the hand's weight; ForceCompensation (the demo's calibration) removes it, in
+    hand orientations far apart (elbow and wrist joints moved), the robot standing still."""
+    from sotshell.robot.model import load_robot
+
+    robot = load_robot("talos")
+    names = list(robot.actuated_joint_names)
+    it = Interpreter(robot="talos")
+    it.execute(f"pushImportPaths {DEMOS}\n" + HAND_AT_REST)
+    base = np.array(robot.q_to_state(robot.reference_q))
+    poses = [{}, {"arm_left_7_joint": 1.2}, {"arm_left_7_joint": -1.2, "arm_left_5_joint": 1.5},
+             {"arm_left_4_joint": -1.8, "arm_left_6_joint": 0.5}, {"arm_left_1_joint": 0.8, "arm_left_5_joint": -1.5},
+             {"arm_left_2_joint": 1.0, "arm_left_7_joint": 0.7}]
+    angles = []
+    for pose in poses:
+        s = base.copy()
+        for j, v in pose.items():
+            i = names.index(j)
+            s[6 + i] = np.clip(v, robot.lower_limits_state[6 + i], robot.upper_limits_state[6 + i])
+        it.execute(f"OpenHRP.set {_vec(s)}\nOpenHRP.play 100")
+        raw = it.value("OpenHRP.forceLARM")
+        tor = it.value("compLH.torsor")
+        assert np.linalg.norm(raw[:3]) > 12  # the hand's weight (1.38 kg) is measured ...
+        assert np.linalg.norm(tor[:3]) < 0.3, (pose, tor)  # ... and compensated
+        assert np.linalg.norm(tor[3:]) < 0.03, (pose, tor)
+        angles.append(it.value("lhRot.out")[:, 2])
+    # the orientations tried are far apart (the sensor's z axis turned by more than 45 degrees)
+    spread = max(np.degrees(np.arccos(np.clip(a @ b, -1, 1))) for a in angles for b in angles)
+    assert spread > 45
+
+
+def test_person_commands_and_their_mistakes():
+    it = Interpreter(robot="talos")
+    it.execute("new Device OpenHRP\nnew VectorConstant still\nstill.resize 38\nplug still.out OpenHRP.control")
+    with pytest.raises(SotError, match=r"t.sot:1:1: error: OpenHRP.lead: nobody holds 'left_hand'"):
+        it.execute("OpenHRP.lead left_hand 0.1 0 0", "t.sot")
+    with pytest.raises(SotError, match="OpenHRP.release: nobody holds"):
+        it.execute("OpenHRP.release left_hand")
+    with pytest.raises(SotError, match="unknown body 'lefthand'"):
+        it.execute("OpenHRP.hold lefthand 0 0 1 100 10")
+    with pytest.raises(SotError, match="stiffness >= 0"):
+        it.execute("OpenHRP.hold left_hand 0 0 1 -5 10")
+    dev = it.pool.entities["OpenHRP"]
+    p0 = dev.sim.frame_position("left_hand")
+    it.execute(f"OpenHRP.hold left_hand {p0[0] + 0.05} {p0[1]} {p0[2]} 400 20\nOpenHRP.play 20")
+    g = next(iter(dev.sim.person.grips.values()))
+    assert g.force[0] > 5  # the spring pulls the hand forward
+    it.execute("OpenHRP.lead left_hand 0.1 0 0\nOpenHRP.play 20\nOpenHRP.release left_hand\nOpenHRP.play 5")
+    assert not dev.sim.person.grips and not dev.sim.data.xfrc_applied.any()
+    phases = dev.summary()["force"]["phases"]
+    assert [p["kind"] for p in phases] == ["hold", "lead", "release"]
+    assert "drift" in it.execute("OpenHRP.interaction")
+    it.execute("OpenHRP.withForces true")
+
+
+@pytest.mark.slow
+def test_force_demo_figures(tmp_path):
+    """demos/force.sot: the hand moves at f/B (within 15 %) along the pull, stays where it is let go (<= 1 cm
+    over 2 s), the feet do not slip, the robot stays up."""
+    out = tmp_path / "force.json"
+    r = subprocess.run([sys.executable, "-m", "sotshell.shell.cli", str(DEMOS / "force.sot"), "--summary", str(out)],
+                       capture_output=True, text=True, timeout=900, cwd=ROOT)
+    assert r.returncode == 0, r.stderr
+    s = json.loads(out.read_text())
+    f = s["force"]
+    pulls = [p for p in f["phases"] if p["kind"] == "pull"]
+    assert len(pulls) == 2
+    for p in pulls:
+        assert abs(np.linalg.norm(p["force_N"]) - 15) < 1e-6
+        assert abs(p["speed_over_f_over_B"] - 1) < 0.15, p
+    release = [p for p in f["phases"] if p["kind"] == "release"][0]
+    assert release["drift_m"] <= 0.01 and release["drift_window_s"] >= 1.99
+    assert f["feet_moved_m"] < 0.01
+    assert not s["fell"] and not f["fell"]
+    assert "speed along it" in r.stdout
+
+
+def _vec(v) -> str:
+    return f"[{len(v)}](" + ",".join(repr(float(x)) for x in v) + ")"
+
+
+def _mat(m) -> str:
+    m = np.asarray(m)
+    return f"[{m.shape[0]},{m.shape[1]}](" + ",".join("(" + ",".join(repr(float(x)) for x in r) + ")"
+                                                     for r in m) + ")"

@@ -65,6 +65,8 @@ LIBRARY: dict[str, str] = {
     "IntegratorForceExact": _M + "force.integrator:IntegratorForceExact",
     "IntegratorForce": _M + "force.integrator:IntegratorForce",
     "WSOT": _M + "force.wsot:WSOT",
+    # the CORBA server (imports omniORB only when started)
+    "ServerCommand": "sotshell.remote.server_command:ServerCommand",
 }
 
 # Other spellings in old scripts.

@@ -6,9 +6,9 @@
 
 Every `--period` seconds (1 s, as in the paper) it reads `pg.inprocess`; once the walk has ended it sends
 `sot.rm taskLegs`, `sot.push taskForce`, `sot.push taskForceLH`. Then (unless --no-person) a person pulls
-both wrists 15 N forward for 2 s and lets go, and the program reads what the robot did (`OpenHRP.interaction`,
-`OpenHRP.fallen`). It reports the switch's delay as an upper bound in the robot's time: from the last tick at
-which the walk was seen going on to the tick at which the tasks were switched.
+both wrists apart (15 N each, sideways) for 2 s and lets go, and the program reads what the robot did
+(`OpenHRP.interaction`, `OpenHRP.fallen`). It reports the switch's delay as an upper bound in the robot's
+time: from the last tick at which the walk was seen going on to the tick at which the tasks were switched.
 """
 
 from __future__ import annotations
@@ -26,7 +26,9 @@ from sotshell.remote import RemoteError, connect
 
 DT = 0.005
 SWITCH = "sot.rm taskLegs\nsot.push taskForce\nsot.push taskForceLH"
-HANDS = ("wrist_left_ft_link", "wrist_right_ft_link")
+# the person pulls the wrists apart, 15 N each (left hand to the left, right hand to the right: no net force on
+# the robot, which stands without a CoM task once taskLegs is removed)
+PULLS = (("wrist_left_ft_link", "0 15 0"), ("wrist_right_ft_link", "0 -15 0"))
 
 
 def robot_tick(sot: Any) -> int:
@@ -50,12 +52,12 @@ def wait_for_walk_end(sot: Any, period: float, timeout: float) -> tuple[int, int
 
 
 def person(sot: Any, seconds: float) -> None:
-    """A person pulls both wrists 15 N forward for `seconds` of the robot's time, then lets go."""
-    sot.run("\n".join(f"OpenHRP.pull {h} 15 0 0" for h in HANDS))
+    """A person pulls both wrists apart, 15 N each, for `seconds` of the robot's time, then lets go."""
+    sot.run("\n".join(f"OpenHRP.pull {h} {f}" for h, f in PULLS))
     t0 = robot_tick(sot)
     while (robot_tick(sot) - t0) * DT < seconds:
         time.sleep(0.1)
-    sot.run("\n".join(f"OpenHRP.release {h}" for h in HANDS))
+    sot.run("\n".join(f"OpenHRP.release {h}" for h, _ in PULLS))
     t0 = robot_tick(sot)
     while (robot_tick(sot) - t0) * DT < 2.0:
         time.sleep(0.1)

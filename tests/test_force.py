@@ -342,3 +342,61 @@ def _mat(m) -> str:
     m = np.asarray(m)
     return f"[{m.shape[0]},{m.shape[1]}](" + ",".join("(" + ",".join(repr(float(x)) for x in r) + ")"
                                                      for r in m) + ")"
+
+
+def test_pattern_generator_velocity_from_a_signal():
+    """pg.velocitydes plugged: the velocity mode starts from it (as :setVelReference), 0 below 0.02."""
+    it = Interpreter(robot="talos")
+    it.execute(f"pushImportPaths {DEMOS}\nimport walk-graph.sot\nnew VectorConstant v\nv.set [3](0.01,0,0)\n"
+               "plug v.out pg.velocitydes\nOpenHRP.play 20")
+    assert int(it.value("pg.inprocess")) == 0
+    it.execute("v.set [3](0.1,0,0)\nOpenHRP.play 20")
+    assert int(it.value("pg.inprocess")) == 1
+    it.execute("v.set [2](0.1,0)")
+    with pytest.raises(SotError, match="pg.velocitydes must be a vector of size 3"):
+        it.execute("OpenHRP.play 300")
+
+
+@pytest.mark.slow
+def test_lead_by_hand_walks_after_the_person(tmp_path):
+    """demos/lead-by-hand.sot: led by the wrist at 0.1 m/s for 10 s, Talos walks >= 0.8 m, does not fall,
+    and stands at the end."""
+    out = tmp_path / "lead.json"
+    r = subprocess.run([sys.executable, "-m", "sotshell.shell.cli", str(DEMOS / "lead-by-hand.sot"), "--summary",
+                        str(out)], capture_output=True, text=True, timeout=900, cwd=ROOT)
+    assert r.returncode == 0, r.stderr
+    s = json.loads(out.read_text())
+    assert s["walk"]["distance_m"] >= 0.8 and not s["walk"]["fell"] and not s["fell"]
+    lead = [p for p in s["force"]["phases"] if p["kind"] == "lead"][0]
+    assert lead["speed_along_force_m_s"] > 0.08  # the wrist went with the person (0.1 m/s)
+
+
+@pytest.mark.slow
+def test_case_study_over_corba(tmp_path):
+    """demos/decision.py --spawn: the server runs demos/case-study.sot; over CORBA on loopback the client sees
+    the walk end (pg.inprocess), switches taskLegs for the two force tasks within 1.5 s, a person pulls both
+    wrists apart: they comply (speed within 15 % of f/B), the robot stays up."""
+    out = tmp_path / "case.json"
+    r = subprocess.run([sys.executable, str(DEMOS / "decision.py"), "--spawn", "--json", str(out)],
+                       capture_output=True, text=True, timeout=900, cwd=ROOT)
+    assert r.returncode == 0, r.stdout + r.stderr
+    s = json.loads(out.read_text())
+    assert s["switch_delay_bound_s"] <= 1.5
+    assert s["walk_seen_ended_tick"] > 1000  # (the six steps took their time)
+    stack = "\n".join(s["stack"])
+    assert "taskLegs" not in stack and "taskForce (" in stack and "taskForceLH (" in stack
+    pulls = [ln for ln in s["interaction"] if " pull " in ln]
+    assert len(pulls) == 2
+    for ln in pulls:
+        ratio = float(ln.rsplit("(x ", 1)[1].rstrip(")"))
+        assert abs(ratio - 1) < 0.15, ln
+    assert s["fallen"] == 0
+
+
+@pytest.mark.parametrize("scale", [0.0, 0.01, 0.3, 2.0, 30.0])
+def test_expm_small_is_the_matrix_exponential(scale):
+    from sotshell.entities.force.integrator import expm_small
+
+    a = np.random.default_rng(5).standard_normal((7, 7)) * scale
+    ref = expm(a)
+    np.testing.assert_allclose(expm_small(a), ref, rtol=1e-12, atol=1e-12 * np.abs(ref).max())

@@ -92,6 +92,7 @@ class Dynamic(Entity):
         self._jcom = np.zeros((3, nv))
         self._zmp = np.zeros(3)
         self._inertia = np.zeros((nv, nv))
+        self._lower_idx = np.tril_indices(nv, -1)
         self._momenta = np.zeros(6)
         self.op_points: dict[str, tuple[int, tuple[str, ...]]] = {}
         # The size checks of `set`, applied again by the outputs to a plugged value (not checked on its way in).
@@ -212,8 +213,9 @@ class Dynamic(Entity):
         """A(q) by the CRBA (Pinocchio fills the upper triangle; made symmetric here)."""
         m = pin.crba(self.model, self._ddata, self._q)
         a = self._inertia
-        a[:] = np.triu(m)
-        a += np.triu(m, 1).T
+        a[:] = m
+        low = self._lower_idx
+        a[low] = a.T[low]  # the lower triangle from the upper one (no triangular copies)
         return a
 
     def _compute_momenta(self, t: int) -> np.ndarray:

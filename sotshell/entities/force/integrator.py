@@ -18,7 +18,6 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 import numpy as np
-from scipy.linalg import expm
 
 from ...errors import ArgError
 from ...graph import Arg, Entity, command, types
@@ -26,6 +25,25 @@ from ...graph.commands import Double, Vector
 
 if TYPE_CHECKING:
     from ...graph.pool import Pool
+
+
+def expm_small(a: np.ndarray) -> np.ndarray:
+    """e^a for a small matrix, to rounding: scaling and squaring with a Taylor series of order 12 on a/2^s,
+    ||a/2^s||_1 <= 1/4 (the remainder is below 0.25^13/13! ~ 1e-18). scipy's expm does the same with a Padé
+    approximant, at ~10x the cost on a 7x7 (its checks and dispatch), once per tick here."""
+    n = a.shape[0]
+    norm = float(np.abs(a).sum(axis=0).max()) if n else 0.0
+    s = max(0, int(np.ceil(np.log2(norm / 0.25)))) if norm > 0.25 else 0
+    b = a * (0.5**s)
+    eye = np.eye(n)
+    p = eye.copy()
+    for k in range(12, 0, -1):  # Horner: I + b/1 (I + b/2 (I + ... (I + b/12)))
+        p = b @ p
+        p *= 1.0 / k
+        p += eye
+    for _ in range(s):
+        p = p @ p
+    return p
 
 
 class _Integrator(Entity):
@@ -108,7 +126,7 @@ class IntegratorForceExact(_Integrator):
         a[:m, m] *= h
         if not np.isfinite(a).all():
             raise ArgError(f"{self.name}: the force, massInverse or friction holds nan or inf")
-        e = expm(a)
+        e = expm_small(a)
         v = e[:m, :m] @ self.v
         v += e[:m, m]
         self.v = v

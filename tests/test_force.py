@@ -64,9 +64,9 @@ def test_weighted_solver_is_the_least_weighted_norm_solution_and_keeps_prioritie
     # the stacked path gives the same
     Jb = np.ascontiguousarray(np.vstack([J1, J2]))
     eb = np.concatenate([e1, e2])
-    qs = s.solve_stacked(Jb, eb, (3, 4), (0.0, 0.0))
-    if qs is not None:
-        np.testing.assert_allclose(qs, q, atol=1e-9)
+    qs = s.solve_stacked(Jb, eb, (3, 4), (1e-12, 1e-12))
+    assert qs is not None  # (well conditioned: the fast path)
+    np.testing.assert_allclose(qs, q, atol=1e-9)
 
 
 def test_weighted_solver_with_identity_is_the_plain_solver_exactly():

@@ -4,7 +4,8 @@ The Device opens a phase at each of the person's commands (pull, hold, lead, rel
 after the physics, the force the person applies and the grip point's position and velocity (MuJoCo's, not
 the controller's); each body has its own phases (two hands, two at once). A phase's steady state is its
 second half: the mean force, the mean velocity, the speed along the force. After a release the drift is how
-far the point moved from where it was let go, over the next `drift_window_s`. `feet_moved_m` is the largest
+far the point moved from where it was let go, over the next `drift_window_s` (in the world, and relative to the
+robot's base: a robot that sways or settles carries its hands along). `feet_moved_m` is the largest
 horizontal distance of a sole from where it was at the first person command: the feet's slip while standing
 (a walk moves them on purpose). With a force integrator in the graph (IntegratorForceExact /
 IntegratorForce), the expected speed f/B uses its translational friction B (the mean of its first three
@@ -33,6 +34,7 @@ class Phase:
     where: tuple[int, int] = (-1, -1)  # (MuJoCo body, site) of the grip point
     points: list[np.ndarray] = field(default_factory=list)
     velocities: list[np.ndarray] = field(default_factory=list)
+    bases: list[np.ndarray] = field(default_factory=list)  # the robot's base (free-flyer) position
 
 
 class InteractionLog:
@@ -64,6 +66,8 @@ class InteractionLog:
             return
         sim = self.sim
         person = sim.person
+        rq = sim.mj.root_qpos
+        base = sim.data.qpos[rq : rq + 3].copy()
         for ph in self._current.values():
             bid, site = ph.where
             g = person.grips.get(bid)
@@ -72,6 +76,7 @@ class InteractionLog:
             ph.forces.append(f)
             ph.points.append(person.point(bid, site))
             ph.velocities.append(person.point_velocity(bid, site))
+            ph.bases.append(base)
         for name, p0 in self._feet0.items():
             d = float(np.linalg.norm(sim.frame_position(name)[:2] - p0[:2]))
             if d > self.feet_slip:
@@ -91,9 +96,12 @@ class InteractionLog:
             item: dict[str, Any] = {"kind": ph.kind, "body": ph.body, "start_s": round(ph.start_s, 3),
                                     "duration_s": round(ph.times[-1] - ph.start_s, 3)}
             if ph.kind == "release":
-                p0 = ph.points[0]
-                window = [p for t, p in zip(ph.times, ph.points) if t - ph.times[0] <= self.drift_window_s]
-                item["drift_m"] = round(float(max(np.linalg.norm(p - p0) for p in window)), 5)
+                p0, b0 = ph.points[0], ph.bases[0]
+                k = sum(1 for t in ph.times if t - ph.times[0] <= self.drift_window_s)
+                item["drift_m"] = round(float(max(np.linalg.norm(p - p0) for p in ph.points[:k])), 5)
+                # the same relative to the robot's base (a robot that sways or settles moves its hands too)
+                item["drift_from_base_m"] = round(float(max(np.linalg.norm((p - b) - (p0 - b0)) for p, b in
+                                                            zip(ph.points[:k], ph.bases[:k]))), 5)
                 item["drift_window_s"] = round(min(self.drift_window_s, ph.times[-1] - ph.times[0]), 3)
             else:
                 item["force_N"] = [round(float(x), 3) for x in f]
@@ -115,7 +123,8 @@ class InteractionLog:
         for ph in s["phases"]:
             head = f"{ph['start_s']:6.2f} s  {ph['kind']:7s} {ph['body']} ({ph['duration_s']:.2f} s)"
             if ph["kind"] == "release":
-                lines.append(f"{head}: drift {1e3 * ph['drift_m']:.1f} mm over {ph['drift_window_s']:.2f} s")
+                lines.append(f"{head}: drift {1e3 * ph['drift_m']:.1f} mm over {ph['drift_window_s']:.2f} s "
+                             f"({1e3 * ph['drift_from_base_m']:.1f} mm from the robot's base)")
                 continue
             f = ph["force_N"]
             line = f"{head}: force ({f[0]:.2f}, {f[1]:.2f}, {f[2]:.2f}) N"

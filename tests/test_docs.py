@@ -37,6 +37,10 @@ def kind(lang: str, text: str) -> str:
         return "python"
     if lang == "bash":
         return "shell"
+    if lang == "sot":
+        return "script"
+    if lang == "console":
+        return "commands"
     if text.startswith("$ sotshell"):
         return "transcript"
     if re.match(r"^\S+\.sot:\d+:\d+: error: ", text):
@@ -58,11 +62,40 @@ def _of(k: str) -> list:
     return [pytest.param(b, id=i) for b, i in zip(BLOCKS, IDS) if kind(b[2], b[3]) == k]
 
 
+#: The URI a documentation block's client connects to: a block naming it runs against a real server of
+#: `demos/remote.sot` (on a free port of loopback, put in its place).
+DOC_URI = "corbaloc::127.0.0.1:40411/sot"
+
+
+@contextlib.contextmanager
+def _server_for(text: str):
+    """A running `sotshell demos/remote.sot --serve` when `text` connects to DOC_URI; the text to run."""
+    if DOC_URI not in text:
+        yield text
+        return
+    from sotshell.remote.orb import free_port
+
+    port = free_port("127.0.0.1")
+    proc = subprocess.Popen([sys.executable, "-m", "sotshell.shell.cli", str(ROOT / "demos" / "remote.sot"),
+                             "--serve", "--endpoint", f"127.0.0.1:{port}"], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, cwd=ROOT)
+    try:
+        for _ in range(400):  # the demo's set-up, then `serving at ...`
+            line = proc.stdout.readline()
+            if not line or "serving at" in line:
+                break
+        assert "serving at" in line, proc.stderr.read() if proc.poll() is not None else line
+        yield text.replace(DOC_URI, f"corbaloc::127.0.0.1:{port}/sot")
+    finally:
+        proc.terminate()
+        proc.wait(timeout=30)
+
+
 @pytest.mark.parametrize("block", _of("python"))
 def test_python_blocks_run(block):
     buf = io.StringIO()
-    with contextlib.redirect_stdout(buf):
-        exec(compile(block[3], f"{block[0]}:{block[1]}", "exec"), {})
+    with _server_for(block[3]) as text, contextlib.redirect_stdout(buf):
+        exec(compile(text, f"{block[0]}:{block[1]}", "exec"), {})
     printed = buf.getvalue()
     # what a `print(...)  # comment` line says it prints, where the comment quotes an exact line
     for line in block[3].splitlines():
@@ -126,6 +159,31 @@ def test_the_prompt_transcript_runs(block):
     shape = [re.sub(r"\|e\| = [^)]*", "", x) for x in expected]
     got = [re.sub(r"\|e\| = [^)]*", "", x) for x in "\n".join(printed).splitlines()]
     assert got == shape
+
+
+@pytest.mark.parametrize("block", _of("script"))
+def test_script_blocks_parse(block):
+    """A ```sot block is script text: it parses without an error."""
+    from sotshell.language.parser import parse_script
+
+    script = parse_script(block[3], f"{block[0]}:{block[1]}")
+    assert not script.errors, [e.format() for e in script.errors]
+
+
+@pytest.mark.parametrize("block", _of("commands"))
+def test_command_lists_name_what_exists(block):
+    """A ```console block lists commands to type: each is sotshell's or python's, and every file of the clone
+    it names (a demo, a benchmark) exists."""
+    lines = block[3].splitlines()
+    typed = [ln[2:] for ln in lines if ln.startswith("$ ")]
+    for line in typed or lines:  # (a session: the lines typed after `$ `, the others are what they print)
+        words = line.split("#")[0].split()
+        if not words:
+            continue
+        assert words[0] in ("sotshell", "python", "python3"), line
+        for w in words[1:]:
+            if "/" in w and w.endswith((".sot", ".py")) and not w.startswith("/"):
+                assert (ROOT / w).is_file(), (line, w)
 
 
 @pytest.mark.parametrize("block", _of("error"))

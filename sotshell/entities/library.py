@@ -58,8 +58,6 @@ LIBRARY: dict[str, str] = {
     "Device": _M + "device:Device",
     "PatternGenerator": _M + "pattern_generator:PatternGenerator",
     "Stabilizer": _M + "stabilizer:Stabilizer",
-    # the CORBA server (imports omniORB only when started)
-    "ServerCommand": "sotshell.remote.server_command:ServerCommand",
     # estimation (sot-dynamic, sot-core)
     "AngleEstimator": _M + "estimation.angle_estimator:AngleEstimator",
     "WaistAttitudeFromSensor": _M + "estimation.waist_pose:WaistAttitudeFromSensor",
@@ -82,6 +80,8 @@ LIBRARY: dict[str, str] = {
     "IntegratorForceExact": _M + "force.integrator:IntegratorForceExact",
     "IntegratorForce": _M + "force.integrator:IntegratorForce",
     "WSOT": _M + "force.wsot:WSOT",
+    # the CORBA server (imports omniORB only when started)
+    "ServerCommand": "sotshell.remote.server_command:ServerCommand",
 }
 
 # Other spellings in old scripts.

@@ -28,7 +28,6 @@ from ..errors import ArgError, SotError, did_you_mean
 from ..graph import Arg, Entity, command, types
 from ..graph.commands import Double, Text, Word
 from ..language import literals as lit
-from .checks import check_size
 from .located_note import note
 
 if TYPE_CHECKING:
@@ -309,8 +308,6 @@ class PatternGenerator2010(Entity):
         self.online = False
         self.init_by_real_state = True
         self._support = 1
-        self._velocity_seen: tuple[float, float, float] | None = None
-        self._velocity_warned = False
         nv = self.robot.nv
         self.position = self.add_input("position", types.VECTOR, default=np.zeros(0),
                                        doc="the robot's state (OpenHRP.state): initState starts from it")
@@ -320,9 +317,6 @@ class PatternGenerator2010(Entity):
         self.zmppreviouscontroller = self.add_input(
             "zmppreviouscontroller", types.VECTOR, default=np.zeros(3),
             doc="2010: the ZMP of the previous controller; the ZMP reference starts at the CoM as in 2010")
-        self.velocitydes = self.add_input("velocitydes", types.VECTOR, default=np.zeros(0),
-                                          validator=lambda v: check_size(v, 3, "the velocity (vx, vy, w)", True),
-                                          doc="walk at (vx, vy, w) while plugged (read each tick)")
 
         def out(name: str, stype: types.SignalType, fn: Any, doc: str) -> None:
             self.add_output(name, stype, fn, always=True, doc=doc)
@@ -439,34 +433,6 @@ class PatternGenerator2010(Entity):
             raise ArgError(f"{self.name}.motorcontrol must have the {n} joints (or the state of size {n + 6}), "
                            f"got a vector of size {m.size}")
         return (q - m) / self.engine.dt
-
-    def read_velocitydes(self: PatternGenerator, t: int) -> None:
-        """While `velocitydes` is plugged, walk at its value (2010: read at every step of control)."""
-        if not self.velocitydes.is_set:
-            return
-        v = self.velocitydes(t)
-        if v.size == 0:
-            return
-        if v.shape != (3,):
-            if not self._velocity_warned:
-                self._velocity_warned = True
-                self.pool.warn(f"{self.name}.velocitydes must be (vx, vy, w), got a vector of size {v.size}: "
-                               "ignored")
-            return
-        key = (float(v[0]), float(v[1]), float(v[2]))
-        if key == self._velocity_seen:
-            return
-        self._velocity_seen = key
-        was = self.engine.in_process
-        try:
-            self.engine.set_velocity(*key)
-        except ValueError as exc:
-            if not self._velocity_warned:
-                self._velocity_warned = True
-                self.pool.warn(f"{self.name}.velocitydes: {exc}; the previous velocity is kept")
-            return
-        if self.engine.in_process and not was:
-            self.walk_started()
 
     def walk_started(self: PatternGenerator) -> None:
         self._walk_started()

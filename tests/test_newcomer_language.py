@@ -188,3 +188,16 @@ def test_values_print_aligned_with_a_precision(it):
     assert it.execute("v.out") == "[  0.123 -12.5     3.   ]"
     assert it.execute("m.out").splitlines() == ["[[1. 0.]", " [0. 1.]]"]
     assert it.execute("precision") == "3"
+
+
+@pytest.mark.parametrize("chunk", [1, 2, 3, 5000])
+def test_check_in_chunks_finds_what_the_whole_parse_finds(chunk):
+    from sotshell.language.parser import check_script
+
+    text = ("echo a\nproc p x\n-> echo x\n-> proc q\n-> -> echo q\n-> endproc\nset a.b [3](1,2)\nendproc\n"
+            "-> echo stray\nfor i=1:2 echo i\nproc r\n-> echo r\nnew Task ta\u2029sk\nendproc\n\nendproc\n"
+            "proc open\n-> echo never closed\n")
+    whole = parse_script(text, "c.sot")
+    n, errors = check_script(text, "c.sot", chunk=chunk)
+    assert n == len(whole.lines) and errors
+    assert [e.format() for e in errors] == [e.format() for e in whole.errors]

@@ -223,14 +223,16 @@ def _parse_lines(text: str, filename: str, line_offset: int = 0) -> list[_Line]:
     return _parser().parse(text)
 
 
-def _lines_with_recovery(text: str, filename: str, text_lines: list[str], errors: list[SotError]) -> list[_Line]:
-    """Parse the whole text in one go; on an error, parse line by line to find every error."""
+def _lines_with_recovery(text: str, filename: str, text_lines: list[str], errors: list[SotError],
+                         offset: int = 0) -> list[_Line]:
+    """Parse the whole text in one go; on an error, parse line by line to find every error. `offset`: the
+    number of lines before `text` in its file."""
     try:
-        return _parse_lines(text, filename)
+        return _parse_lines(text, filename, offset)
     except (UnexpectedInput, SotError):
         pass
     result: list[_Line] = []
-    for i, src in enumerate(text_lines):
+    for i, src in enumerate(text_lines, offset):
         if not src.strip():
             continue
         try:
@@ -243,6 +245,30 @@ def _lines_with_recovery(text: str, filename: str, text_lines: list[str], errors
                 col = len(src.rstrip()) + 1
             errors.append(SotError(_describe(e, src), Loc(filename, i + 1, col), src))
     return result
+
+
+#: A top-level command line as `check_script` keeps it: what it says is no longer needed, only that it is one.
+_PLAIN = _Line("cmd", 0, None, Loc())
+
+
+def check_script(text: str, filename: str = "<input>", chunk: int = 5000) -> tuple[int, list[SotError]]:
+    """The number of lines and every syntax error of a script, as `parse_script` finds them, in bounded
+    memory: the text is parsed `chunk` lines at a time and only what assembling procedures needs is kept
+    (`sotshell --check` of a file of millions of lines)."""
+    if text.startswith("\ufeff"):
+        text = text[1:]
+    text_lines = split_lines(text)
+    errors: list[SotError] = []
+    kept: list[_Line] = []
+    for start in range(0, len(text_lines), chunk):
+        part = text_lines[start:start + chunk]
+        for ln in _lines_with_recovery("\n".join(part) + "\n", filename, part, errors, start):
+            if ln.kind == "cmd" or ln.kind == "for":
+                ln = _PLAIN if ln.depth == 0 else _Line("cmd", ln.depth, None, ln.loc)
+            kept.append(ln)
+    _assemble(kept, text_lines, errors)
+    errors.sort(key=lambda e: (e.loc.line, e.loc.column))
+    return len(text_lines), errors
 
 
 def _assemble(lines: list[_Line], text_lines: list[str], errors: list[SotError]) -> list[Statement]:

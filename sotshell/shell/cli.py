@@ -37,7 +37,7 @@ def _parser() -> argparse.ArgumentParser:
 def check_files(files: list[str]) -> int:
     """Parse only (no entity library, no Pinocchio): print every syntax error; 1 if any."""
     from ..errors import SotError
-    from ..language.parser import parse_script, read_source
+    from ..language.parser import check_script, read_source
 
     status = 0
     checked = lines = errors = 0
@@ -52,13 +52,14 @@ def check_files(files: list[str]) -> int:
             print(e.format(), file=sys.stderr)
             status = 1
             continue
-        script = parse_script(text, f)
-        for err in script.errors:
+        n, found = check_script(text, f)
+        del text
+        for err in found:
             print(err.format(), file=sys.stderr)
         checked += 1
-        lines += len(script.lines)
-        errors += len(script.errors)
-        if script.errors:
+        lines += n
+        errors += len(found)
+        if found:
             status = 1
     files_word = f"{checked} file{'s' if checked != 1 else ''}"
     if status == 0:

@@ -63,7 +63,7 @@ REFUSED = [
     ("set OpenHRP.state [3](1,2,3)", "refused while OpenHRP runs"),
     ("set featureCom.jacobianIN [3,2]((1,0),(0,1),(0,0))", "refused while OpenHRP runs"),
     ("sot.nbJoints 5", "refused while OpenHRP runs"),
-    ("sot.nbJoints 99999999999999999999", "expected an integer <="),
+    ("sot.nbJoints 99999999999999999999", "integer too large"),
     ("vc.resize 1000000000", "expected an integer <="),
     ("unplug OpenHRP.control", "unplugged"),
     ("destroy dyn", "computed from 'dyn'"),

@@ -67,3 +67,11 @@ def test_the_judge_sees_what_it_counts(world):
     assert F.fingerprint(it) != before
     it.execute("set add.in2 [3](1,2,3)")
     assert F.fingerprint(it) == before
+
+
+@pytest.mark.parametrize("line", ["plug featureComDes.sdes featureLH.sdes", "plug featureLfDes.sdes featureLH.sdes"])
+def test_what_the_long_run_found(world, line):
+    """An entity that refuses a plug in its on_change (an unset input as a feature's sdes) leaves the input
+    as it was (found by benchmarks/fuzz_lines.py: the plug stayed)."""
+    it, _, _ = world
+    check(it, line)

@@ -271,33 +271,53 @@ class Input(Signal):
         if self.source is not None:
             self.source = None
             wiring_changed()
+        old = self._state()
         self.value = value
         self._has_value = True
         self.time = t
         self.version = next(_versions)
-        if self.on_change is not None:
-            self.on_change(self)
+        self._changed(old)
 
     def plug(self, source: Signal) -> None:
         if not self.stype.accepts(source.stype):
             raise SignalError(f"cannot plug {source.describe()} into {self.describe()}: types differ")
         if _reaches(source, self):
             raise SignalError(f"plugging {source.fullname} into {self.fullname} would make a dependency loop")
+        old = self._state()
         self.source = source
         wiring_changed()
         self.version = next(_versions)
-        if self.on_change is not None:
-            self.on_change(self)
+        self._changed(old)
 
     def unplug(self) -> None:
         """Remove the source; the input falls back to its default value, if it has one."""
+        old = self._state()
         self.source = None
         wiring_changed()
         self.value = self.default
         self._has_value = self.default is not None
         self.version = next(_versions)
-        if self.on_change is not None:
+        self._changed(old)
+
+    def _state(self) -> tuple[Signal | None, Any, bool]:
+        return self.source, self.value, self._has_value
+
+    def _changed(self, old: tuple[Signal | None, Any, bool]) -> None:
+        """Tell the entity (`on_change`); if it refuses the change (raises), the input is put back as it was
+        (and the entity told again), so that a failed command leaves the graph unchanged."""
+        if self.on_change is None:
+            return
+        try:
             self.on_change(self)
+        except BaseException:
+            self.source, self.value, self._has_value = old
+            wiring_changed()
+            self.version = next(_versions)
+            try:
+                self.on_change(self)
+            except Exception:  # noqa: BLE001 - the old state was accepted before; the first error is the one
+                pass
+            raise
 
     def dependencies(self) -> Sequence[Signal]:
         return (self.source,) if self.source is not None else ()

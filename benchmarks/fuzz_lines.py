@@ -14,15 +14,19 @@ Each `--fresh` lines the graph is built again (successful `destroy`s would empty
 from __future__ import annotations
 
 import argparse
+import contextlib
 import hashlib
 import json
+import os
 import random
 import signal
 import sys
+import tempfile
 import time
 from collections import Counter
 from dataclasses import dataclass, field
 from pathlib import Path
+from collections.abc import Iterator
 from typing import Any
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -256,6 +260,15 @@ def judge(it: Interpreter, line: str, res: Result, hang_s: float) -> None:
         res.slowest_s, res.slowest_line = dt, line[:200]
 
 
+def close(it: Interpreter) -> None:
+    """Close every entity (a tracer writes its files then), where the fuzz runs."""
+    for e in list(it.pool.entities.values()):
+        try:
+            e.on_destroy()
+        except Exception:  # noqa: BLE001 - closing a fuzzed graph: what it did is judged already
+            pass
+
+
 def fresh() -> Interpreter:
     it = Interpreter(robot="talos", sink=lambda text: None)
     it.pool.warn = lambda text: None
@@ -264,6 +277,23 @@ def fresh() -> Interpreter:
 
 
 def run(n: int, seed: int = 0, fresh_every: int = 500, hang_s: float = 10.0) -> dict[str, Any]:
+    """`n` lines, run in a temporary directory (what they write, `writegraph x`, `tr.open y`, lands there)."""
+    with tempfile.TemporaryDirectory(prefix="sotshell-fuzz-") as d, in_directory(d):
+        return _run(n, seed, fresh_every, hang_s)
+
+
+@contextlib.contextmanager
+def in_directory(d: str | Path) -> Iterator[None]:
+    """Work in `d`, then back where we were (contextlib.chdir is Python 3.11's)."""
+    old = os.getcwd()
+    os.chdir(d)
+    try:
+        yield
+    finally:
+        os.chdir(old)
+
+
+def _run(n: int, seed: int, fresh_every: int, hang_s: float) -> dict[str, Any]:
     if hang_s > 0:
         signal.signal(signal.SIGALRM, _alarm)
     res = Result()
@@ -273,13 +303,13 @@ def run(n: int, seed: int = 0, fresh_every: int = 500, hang_s: float = 10.0) -> 
     t0 = time.perf_counter()
     for i in range(n):
         if i and i % fresh_every == 0:
-            for e in list(it.pool.entities.values()):
-                e.on_destroy()
+            close(it)
             it = fresh()
         line = next(gen)
         kinds[line.split()[0] if line.split() else "(blank)"] += 1
         judge(it, line, res, hang_s)
     wall = time.perf_counter() - t0
+    close(it)
     from benchmarks.machine import machine, versions
 
     return {"benchmark": "fuzz_lines", "seed": seed, "lines": res.lines, "ran_ok": res.ok, "sot_errors": res.errors,
@@ -313,6 +343,8 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--hang", type=float, default=10.0, help="seconds after which a line counts as a hang")
     p.add_argument("--json", type=Path, help="write the result here")
     a = p.parse_args(argv)
+    if a.json:
+        a.json = a.json.resolve()
     r = run(a.lines, a.seed, a.fresh, a.hang)
     text = table(r)
     print(text)

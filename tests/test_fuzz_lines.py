@@ -12,7 +12,15 @@ from benchmarks import fuzz_lines as F
 
 
 @pytest.fixture(scope="module")
-def world():
+def world(tmp_path_factory):
+    """The graph, in a temporary working directory (fuzzed lines write files: `writegraph x`, `tr.open y`)."""
+    with F.in_directory(tmp_path_factory.mktemp("fuzz")):
+        w = _world()
+        yield w
+        F.close(w[0])  # (a tracer writes its files when closed: here, not where pytest runs)
+
+
+def _world():
     it = F.fresh()
     slow = {"Device", "OpenHRP"}  # (a MuJoCo simulation per `new`: seconds; the benchmark types them)
     return it, [w for w in F.vocabulary(it) if w not in slow], F.corpus()
@@ -55,12 +63,21 @@ def test_mutated_demo_lines(world, data):
     check(it, line)
 
 
-def test_the_judge_sees_what_it_counts(world):
+@pytest.fixture
+def graph(tmp_path):
+    """A graph of its own (the module's one is changed by the lines that succeed: `destroy add`...)."""
+    with F.in_directory(tmp_path):
+        it = F.fresh()
+        yield it
+        F.close(it)
+
+
+def test_the_judge_sees_what_it_counts(graph):
     """The checks could fail: a mislocated error and a graph changed by a failed command are counted."""
     from sotshell import SotError
     from sotshell.errors import Loc
 
-    it, _, _ = world
+    it = graph
     assert not F.located(SotError("x", Loc("fuzz.sot", 1, 99)), it) and not F.located(SotError("x"), it)
     before = F.fingerprint(it)
     it.execute("set add.in2 [3](0,0,7)")
@@ -70,8 +87,9 @@ def test_the_judge_sees_what_it_counts(world):
 
 
 @pytest.mark.parametrize("line", ["plug featureComDes.sdes featureLH.sdes", "plug featureLfDes.sdes featureLH.sdes"])
-def test_what_the_long_run_found(world, line):
+def test_what_the_long_run_found(graph, line):
     """An entity that refuses a plug in its on_change (an unset input as a feature's sdes) leaves the input
     as it was (found by benchmarks/fuzz_lines.py: the plug stayed)."""
-    it, _, _ = world
-    check(it, line)
+    with pytest.raises(Exception):  # noqa: B017 - any refusal; what matters is the graph after it
+        graph.execute(line)
+    check(graph, line)

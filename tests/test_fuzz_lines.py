@@ -90,6 +90,6 @@ def test_the_judge_sees_what_it_counts(graph):
 def test_what_the_long_run_found(graph, line):
     """An entity that refuses a plug in its on_change (an unset input as a feature's sdes) leaves the input
     as it was (found by benchmarks/fuzz_lines.py: the plug stayed)."""
-    with pytest.raises(Exception):  # noqa: B017 - any refusal; what matters is the graph after it
-        graph.execute(line)
-    check(graph, line)
+    res = F.Result()
+    F.judge(graph, line, res, hang_s=0)
+    assert res.errors == 1 and res.changed == 0, res.examples

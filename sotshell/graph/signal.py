@@ -301,6 +301,7 @@ class Input(Signal):
     def set_value(self, value: Any, t: int) -> None:
         """`set`: a constant (checked first, so a bad value leaves the input as it was)."""
         value = self.check(value)
+        old = self._state()
         if self.source is not None:
             self._detach()
             wiring_changed()
@@ -309,31 +310,56 @@ class Input(Signal):
         self.time = t
         self.version = next(_versions)
         _changes[0] += 1
-        if self.on_change is not None:
-            self.on_change(self)
+        self._changed(old)
 
     def plug(self, source: Signal) -> None:
         if not self.stype.accepts(source.stype):
             raise SignalError(f"cannot plug {source.describe()} into {self.describe()}: types differ")
         if _reaches(source, self):
             raise SignalError(f"plugging {source.fullname} into {self.fullname} would make a dependency loop")
-        self._detach()
-        self.source = source
-        source.readers.append(self)
+        old = self._state()
+        self._attach(source)
         wiring_changed()
         self.version = next(_versions)
-        if self.on_change is not None:
-            self.on_change(self)
+        self._changed(old)
 
     def unplug(self) -> None:
         """Remove the source; the input falls back to its default value, if it has one."""
+        old = self._state()
         self._detach()
         wiring_changed()
         self.value = self.default
         self._has_value = self.default is not None
         self.version = next(_versions)
-        if self.on_change is not None:
+        self._changed(old)
+
+    def _state(self) -> tuple[Signal | None, Any, bool]:
+        return self.source, self.value, self._has_value
+
+    def _changed(self, old: tuple[Signal | None, Any, bool]) -> None:
+        """Tell the entity (`on_change`); if it refuses the change (raises), the input is put back as it was
+        (and the entity told again), so that a failed command leaves the graph unchanged."""
+        if self.on_change is None:
+            return
+        try:
             self.on_change(self)
+        except BaseException:
+            source, self.value, self._has_value = old
+            self._attach(source)
+            wiring_changed()
+            self.version = next(_versions)
+            try:
+                self.on_change(self)
+            except Exception:  # noqa: BLE001 - the old state was accepted before; the first error is the one
+                pass
+            raise
+
+    def _attach(self, source: Signal | None) -> None:
+        """`source` feeds this input from now on (None: nothing does); its list of readers says so."""
+        self._detach()
+        if source is not None:
+            self.source = source
+            source.readers.append(self)
 
     def _detach(self) -> None:
         src = self.source

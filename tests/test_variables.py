@@ -41,7 +41,8 @@ def test_param_gives_a_default_that_outside_values_override():
     it = Interpreter(settings={"variables": {"a": "7"}})
     out = it.execute("param a 1\nparam b 2\necho $a $b\n")
     assert out == "7 2"
-    assert it.variables == {"a": "7", "b": "2"}
+    assert it.variables["a"] == "7" and it.variables["b"] == "2"
+    assert it.variables["robot"] == "talos" and it.variables["step_length"] == "0.2"  # the robot's own
 
 
 def test_variables_in_procedures_and_loops():

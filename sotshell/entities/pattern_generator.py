@@ -187,8 +187,10 @@ class PatternGenerator(Entity):
         # smaller robot proportionally less; the feet keep a centimetre between their soles sideways.
         scale = float(self.robot.reference_q[2]) / 1.02
         # one engine step per tick: at the robot entity's period (create the robot, and set its timestep, first)
+        walk = {"single_support": 0.8, "double_support": 0.2, "step_height": 0.05, **dict(desc.walking)}
         self.engine = WalkingPatternGenerator(
-            control_period(pool), single_support=0.8, double_support=0.2, step_height=0.05,
+            control_period(pool), single_support=walk["single_support"], double_support=walk["double_support"],
+            step_height=walk["step_height"],
             max_step_length=round(0.4 * scale, 3), min_foot_distance=round(desc.feet.sole_size[1] + 0.01, 3))
         self._legs = _LegsIK(self.robot)
         self._mdata = self.robot.model.createData()

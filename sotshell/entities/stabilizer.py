@@ -26,7 +26,22 @@ preview model does not fit). The correction Δ (horizontal, added to `comref`) f
   slower than the ZMP's non-minimum-phase response, k_zmp < zmpfilter·ω² (checked when gains are set).
 * comrefcorrectedvel = comrefvel + Δ̇, so the CoM task feeds the correction forward as well.
 
-`stab.stop` makes the output equal to the reference (the open-loop walk); `stab.start` closes the loop again.
+**Foot compliance** (ankle damping control, Kajita 2010 / Caron 2019): plug the feet references and the ankle
+force sensors,
+
+    plug pg.leftfootref stab.leftfootref        plug OpenHRP.forceLLEG stab.forceLLEG
+    plug pg.rightfootref stab.rightfootref      plug OpenHRP.forceRLEG stab.forceRLEG
+    plug pg.contactphase stab.contactphase      (the feet tasks then follow stab.leftfootrefcorrected ...)
+
+and each loaded foot's reference is tilted (roll, pitch about its sole frame) so that its measured centre of
+pressure follows the desired one: θ̇ = ±kfoot·(p_measured − p_desired) − θ/footrecovery, |θ| <= maxfootangle.
+The desired CoP is the ZMP reference in the sole of a single support (both axes, kept inside the sole), and in
+a double support the ZMP reference's offset along each foot, centred across it. A foot pressing on its toe
+turns toe up, so the sole stays flat on the floor instead of rocking on its edge (a stiff position-controlled
+robot on a rigid floor cannot do that by itself), and the CoM feedback above keeps authority over the ZMP.
+The gains of a robot are in its `robots/*.toml` (`[stabilizer]`); `kfoot` 0 turns the compliance off.
+
+`stab.stop` makes the outputs equal to the references (the open-loop walk); `stab.start` closes the loops again.
 The output is computed once per tick (dt: the robot's period, 5 ms by default; a gap in time is integrated
 as one longer step).
 """
@@ -46,6 +61,7 @@ from .robot_simu import control_period
 
 if TYPE_CHECKING:
     from ..graph.pool import Pool
+    from ..robot.description import RobotDescription
 
 GRAVITY = 9.81
 _EMPTY = np.zeros(0)
@@ -80,6 +96,39 @@ def tilt_of(attitude: np.ndarray) -> tuple[float, float]:
     raise ArgError(f"attitude must be a rotation (3x3 or 4x4) or roll-pitch-yaw (3), got shape {a.shape}")
 
 
+def _description(pool: Pool) -> RobotDescription | None:
+    """The robot's description (its stabilizer gains, sole and ankle sensors), None if it cannot be read."""
+    from ..robot.description import load_description
+
+    try:
+        return load_description(pool.settings.get("robot") or "talos")
+    except (ValueError, OSError):
+        return None
+
+
+def _ankle_offsets(desc: RobotDescription | None) -> tuple[tuple[float, float, float], ...]:
+    """Where the left and right ankle sensors sit in their sole frames (their axes are the sole's)."""
+    out = []
+    for name in ("lleg", "rleg"):
+        try:
+            out.append(tuple(desc.ft_sensor(name).offset) if desc is not None else (0.0, 0.0, 0.0))
+        except ValueError:
+            out.append((0.0, 0.0, 0.0))
+    return tuple(out)
+
+
+def _half_sole(desc: RobotDescription | None) -> tuple[float, float]:
+    if desc is None:
+        return (0.1, 0.05)
+    return (0.5 * desc.feet.sole_size[0], 0.5 * desc.feet.sole_size[1])
+
+
+def _roll_pitch(roll: float, pitch: float) -> np.ndarray:
+    """R = Ry(pitch) Rx(roll): a sole's tilt in its own frame."""
+    cr, sr, cp, sp = math.cos(roll), math.sin(roll), math.cos(pitch), math.sin(pitch)
+    return np.array([[cp, sp * sr, sp * cr], [0.0, cr, -sr], [-sp, cp * sr, cp * cr]])
+
+
 def _point(sig: Input, t: int, empty_ok: bool = False) -> np.ndarray:
     """The value of a 3-D point or velocity input at t (empty when `empty_ok`: not given), size checked."""
     return check_size(sig(t), 3, sig.fullname, empty_ok)
@@ -93,6 +142,9 @@ class Stabilizer(Entity):
 
     def __init__(self, name: str, pool: Pool) -> None:
         super().__init__(name, pool)
+        desc = _description(pool)
+        gains = dict(desc.stabilizer) if desc is not None else {}
+        self._sensor_offsets = _ankle_offsets(desc)
         self.comref = self.add_input("comref", types.VECTOR, doc="CoM reference (pg.comref)")
         self.comrefvel = self.add_input("comrefvel", types.VECTOR, default=_EMPTY,
                                         doc="its velocity (pg.comrefvel); default 0")
@@ -109,9 +161,11 @@ class Stabilizer(Entity):
         # term is off by default: every k_zmp > 0 tried made the ZMP error larger (it lags the plan by the
         # swing legs' inertia, which a CoM shift cannot remove); the filter bounds it when it is used.
         # 5 cm of correction at most: a quarter of the sole length, enough for a 40 N push.
-        self.kdcm = self.add_input("kdcm", types.DOUBLE, default=0.5, validator=_positive("kdcm"),
-                                   doc="rate of the DCM correction, 1/s (default 0.5)")
-        self.kzmp = self.add_input("kzmp", types.DOUBLE, default=0.0, validator=_positive("kzmp"),
+        self.kdcm = self.add_input("kdcm", types.DOUBLE, default=gains.get("kdcm", 0.5),
+                                   validator=_positive("kdcm"),
+                                   doc="rate of the DCM correction, 1/s (default 0.5, or the robot's)")
+        self.kzmp = self.add_input("kzmp", types.DOUBLE, default=gains.get("kzmp", 0.0),
+                                   validator=_positive("kzmp"),
                                    doc="gain of the ZMP error on the CoM velocity, 1/s (default 0: off)")
         self.zmpfilter = self.add_input("zmpfilter", types.DOUBLE, default=0.1,
                                         validator=_positive("zmpfilter", strict=True),
@@ -121,9 +175,43 @@ class Stabilizer(Entity):
                                          doc="time constant of the tilt's low-pass filter, s (default 0.02)")
         self.kdot = self.add_input("kdot", types.DOUBLE, default=1.0, validator=_positive("kdot"),
                                    doc="weight of the tilt's rate in the DCM: xi = d + kdot * d' / omega (default 1)")
-        self.maxcorrection = self.add_input("maxcorrection", types.DOUBLE, default=0.05,
+        self.maxcorrection = self.add_input("maxcorrection", types.DOUBLE, default=gains.get("maxcorrection", 0.05),
                                             validator=_positive("maxcorrection"),
                                             doc="largest horizontal correction, m (default 0.05)")
+        # -- the feet: ankle compliance on the measured centres of pressure
+        self.leftfootref = self.add_input("leftfootref", types.HOMO, doc="left sole reference (pg.leftfootref)")
+        self.rightfootref = self.add_input("rightfootref", types.HOMO, doc="right sole reference (pg.rightfootref)")
+        self.forceLLEG = self.add_input("forceLLEG", types.VECTOR, default=_EMPTY,
+                                        doc="left ankle wrench (OpenHRP.forceLLEG); unplugged: no foot compliance")
+        self.forceRLEG = self.add_input("forceRLEG", types.VECTOR, default=_EMPTY,
+                                        doc="right ankle wrench (OpenHRP.forceRLEG)")
+        self.contactphase = self.add_input("contactphase", types.INT, default=0,
+                                           doc="planned support (pg.contactphase): 0 double, 1 left, -1 right")
+        self.kfoot = self.add_input("kfoot", types.DOUBLE, default=gains.get("kfoot", 0.0),
+                                    validator=_positive("kfoot"),
+                                    doc="foot tilt rate per metre of CoP error, rad/(m s) (default: the robot's)")
+        self.footrecovery = self.add_input("footrecovery", types.DOUBLE, default=gains.get("footrecovery", 0.3),
+                                           validator=_positive("footrecovery", strict=True),
+                                           doc="time constant that brings a foot's tilt back to zero, s")
+        self.maxfootangle = self.add_input("maxfootangle", types.DOUBLE, default=gains.get("maxfootangle", 0.1),
+                                           validator=_positive("maxfootangle"), doc="largest foot tilt, rad")
+        self.copfilter = self.add_input("copfilter", types.DOUBLE, default=gains.get("copfilter", 0.01),
+                                        validator=_positive("copfilter", strict=True),
+                                        doc="time constant of the measured CoPs' low-pass filter, s")
+        self.leftfootrefcorrected = self.add_output("leftfootrefcorrected", types.HOMO, self._left_corrected,
+                                                    always=True, doc="the left sole reference, tilted (feet task)")
+        self.rightfootrefcorrected = self.add_output("rightfootrefcorrected", types.HOMO, self._right_corrected,
+                                                     always=True, doc="the right sole reference, tilted (feet task)")
+        self.footangles = self.add_output("footangles", types.VECTOR, self._foot_angles, always=True,
+                                          doc="the feet's tilts: left roll, pitch, right roll, pitch (rad)")
+        self.copmeasured = self.add_output("copmeasured", types.VECTOR, self._cops, always=True,
+                                           doc="the feet's measured CoPs in their soles: left x, y, right x, y (m)")
+        self._half_sole = _half_sole(desc)
+        self._tf: int | None = None
+        self._theta = np.zeros((2, 2))  # foot (left, right) x (roll, pitch)
+        self._cop = np.zeros((2, 2))
+        self._cop_ok = [False, False]
+        self._feet_out = [np.eye(4), np.eye(4)]
         self.comrefcorrected = self.add_output("comrefcorrected", types.VECTOR, self._corrected, always=True,
                                                doc="comref + correction (for the CoM task's desired feature)")
         self.comrefcorrectedvel = self.add_output("comrefcorrectedvel", types.VECTOR, self._corrected_vel,
@@ -213,6 +301,82 @@ class Stabilizer(Entity):
             new *= lim / n
         self._rate[:] = (new - self._delta) / dt
         self._delta[:] = new
+
+    # -- the feet ------------------------------------------------------------------------------------------------
+    def _update_feet(self, t: int) -> None:
+        if self._tf is not None and t <= self._tf:
+            return
+        dt = control_period(self.pool) * (1 if self._tf is None else t - self._tf)
+        self._tf = t
+        refs = (self.leftfootref(t), self.rightfootref(t))
+        wrenches = (self.forceLLEG(t), self.forceRLEG(t))
+        kfoot = self.kfoot(t)
+        on = self.active and kfoot > 0.0 and all(w.shape == (6,) for w in wrenches)
+        if not on:
+            self._theta[:] = 0.0
+            self._cop_ok = [False, False]
+        else:
+            self._feet_feedback(t, dt, refs, wrenches, kfoot)
+        for i in (0, 1):
+            out = self._feet_out[i]
+            out[:] = refs[i]
+            if self._theta[i, 0] != 0.0 or self._theta[i, 1] != 0.0:
+                out[:3, :3] = refs[i][:3, :3] @ _roll_pitch(self._theta[i, 0], self._theta[i, 1])
+
+    def _feet_feedback(self, t: int, dt: float, refs: tuple[np.ndarray, np.ndarray],
+                       wrenches: tuple[np.ndarray, np.ndarray], kfoot: float) -> None:
+        phase = self.contactphase(t)
+        zmp = _point(self.zmpref, t)
+        fz_total = max(wrenches[0][2] + wrenches[1][2], 1e-9)
+        decay = dt / self.footrecovery(t)
+        a = min(1.0, dt / self.copfilter(t))
+        lim = self.maxfootangle(t)
+        hx, hy = self._half_sole
+        for i, (ref, w) in enumerate(zip(refs, wrenches)):
+            planned = phase == 0 or phase == (1 if i == 0 else -1)
+            fz = w[2]
+            if not planned or fz < 0.1 * fz_total or fz <= 0.0:
+                self._cop_ok[i] = False
+                self._theta[i] -= decay * self._theta[i]
+                continue
+            ox, oy, oz = self._sensor_offsets[i]
+            cx = ox - (w[4] + oz * w[0]) / fz
+            cy = oy + (w[3] - oz * w[1]) / fz
+            if self._cop_ok[i]:
+                self._cop[i, 0] += a * (cx - self._cop[i, 0])
+                self._cop[i, 1] += a * (cy - self._cop[i, 1])
+            else:
+                self._cop[i] = (cx, cy)
+                self._cop_ok[i] = True
+            # the desired CoP: the ZMP reference in this sole (single support), its offset along the foot only
+            # (double support), inside the sole
+            r = ref[:3, :3]
+            dx, dy = zmp[0] - ref[0, 3], zmp[1] - ref[1, 3]
+            px = r[0, 0] * dx + r[1, 0] * dy
+            py = r[0, 1] * dx + r[1, 1] * dy if phase != 0 else 0.0
+            px = min(max(px, -0.8 * hx), 0.8 * hx)
+            py = min(max(py, -0.8 * hy), 0.8 * hy)
+            ex, ey = self._cop[i, 0] - px, self._cop[i, 1] - py
+            th = self._theta[i]
+            th[0] += dt * (kfoot * ey) - decay * th[0]  # pressing on the left edge: lift it (roll +)
+            th[1] += dt * (-kfoot * ex) - decay * th[1]  # pressing on the toe: toe up (pitch -)
+            np.clip(th, -lim, lim, out=th)
+
+    def _left_corrected(self, t: int) -> np.ndarray:
+        self._update_feet(t)
+        return self._feet_out[0].copy()
+
+    def _right_corrected(self, t: int) -> np.ndarray:
+        self._update_feet(t)
+        return self._feet_out[1].copy()
+
+    def _foot_angles(self, t: int) -> np.ndarray:
+        self._update_feet(t)
+        return self._theta.reshape(4).copy()
+
+    def _cops(self, t: int) -> np.ndarray:
+        self._update_feet(t)
+        return self._cop.reshape(4).copy()
 
     def _corrected(self, t: int) -> np.ndarray:
         self._update(t)

@@ -36,6 +36,10 @@ __all__ = [
 INTEGRATORS = ("euler", "implicit", "implicitfast", "rk4")
 
 
+#: what a robot's `[walking]` table may give (the pattern generator's defaults)
+WALKING_KEYS = ("single_support", "double_support", "step_height", "step_length", "step_width")
+
+
 @dataclass(frozen=True)
 class ExtraFrame:
     """A frame the URDF lacks (e.g. G1's soles), added to the Pinocchio model and as a MuJoCo site."""
@@ -124,6 +128,10 @@ class RobotDescription:
     feet: FootSpec
     ft_sensors: tuple[ForceSensorSpec, ...]
     imu_frame: str
+    # `[walking]`: the pattern generator's defaults for this robot (single_support, double_support,
+    # step_height, s and m); `[stabilizer]`: the Stabilizer's gains (its input names: kdcm, kfoot, ...)
+    walking: tuple[tuple[str, float], ...] = ()
+    stabilizer: tuple[tuple[str, float], ...] = ()
 
     @property
     def frame_map(self) -> dict[str, str]:
@@ -338,6 +346,13 @@ def _load_cached(source: Path) -> RobotDescription:
         sensors.append(ForceSensorSpec(k, t.get("frame", str), t.vector("offset", 3, [0, 0, 0])))
 
     imu_frame = top.sub("imu", required=False).get("frame", str, top.get("root_link", str))
+    walking_t = top.sub("walking", required=False)
+    unknown = set(walking_t.data) - set(WALKING_KEYS)
+    if unknown:
+        raise ValueError(f"{source}: walking: unknown {', '.join(sorted(unknown))}; known: {', '.join(WALKING_KEYS)}")
+    walking = tuple((k, walking_t.number(k, positive=True)) for k in walking_t.data)
+    stab_t = top.sub("stabilizer", required=False)
+    stabilizer = tuple((k, stab_t.number(k)) for k in stab_t.data)
     return RobotDescription(
         name=top.get("name", str),
         source=source,
@@ -356,4 +371,6 @@ def _load_cached(source: Path) -> RobotDescription:
         feet=feet,
         ft_sensors=tuple(sensors),
         imu_frame=imu_frame,
+        walking=walking,
+        stabilizer=stabilizer,
     )

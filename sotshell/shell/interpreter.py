@@ -44,7 +44,8 @@ class Interpreter:
         register_library(self.pool.factory)
         self.procs: dict[str, ProcDef] = {}
         # `$name` in a script: given by `--param` / a sweep, or a script's own `param name default`
-        self.variables: dict[str, str] = {k: str(v) for k, v in (self.pool.settings.get("variables") or {}).items()}
+        self.variables: dict[str, str] = _robot_variables(self.pool.settings["robot"])
+        self.variables.update({k: str(v) for k, v in (self.pool.settings.get("variables") or {}).items()})
         self.sources: dict[str, list[str]] = {}
         self.import_paths: list[str] = [os.getcwd()]
         self.imported: set[str] = set()
@@ -260,3 +261,19 @@ class Interpreter:
         if spec is None:
             return self.pool.complete_signal(word) if "." in word else []
         return spec.complete(len(words) - 2, word, self.pool)
+
+
+def _robot_variables(robot: str) -> dict[str, str]:
+    """`$robot`, and the step plan of the robot's `[walking]` table (`$step_length`, `$step_width`): a demo
+    that writes its steps with them walks every robot at its own scale."""
+    from ..robot.description import load_description
+
+    out = {"robot": robot}
+    try:
+        walking = dict(load_description(robot).walking)
+    except (ValueError, OSError):  # the robot's own error comes when a robot entity is made
+        return out
+    for key in ("step_length", "step_width"):
+        if key in walking:
+            out[key] = f"{walking[key]:.12g}"
+    return out

@@ -38,7 +38,8 @@ def make_row(index: int, variables: dict[str, str], robot: str | None, result: d
     for k, v in variables.items():
         row[k] = _number_or_text(v)
     summary = flatten(result.get("summary") or {})
-    row["robot"] = summary.pop("robot", None) or robot or variables.get("robot") or "talos"
+    name = summary.pop("robot", None)  # a swept robot keeps the value given (a .toml path stays a path)
+    row["robot"] = variables.get("robot") or robot or name or "talos"
     row["status"] = result["status"]
     row["error"] = result.get("error")
     row["run_wall_s"] = result.get("wall_s")

@@ -117,3 +117,24 @@ def test_the_command_line_gives_variables(tmp_path):
     r = subprocess.run([sys.executable, "-m", "sotshell.shell.cli", str(f)], text=True, capture_output=True,
                        timeout=120)
     assert r.returncode == 1 and f"{f}:2:6: error: undefined variable '$a'" in r.stderr
+
+
+def test_the_benchmark_reads_the_force_a_robot_falls_from():
+    from benchmarks.bench_sweep import falls_from
+
+    rows = [{"robot": "g1", "stabilizer": "start", "angle": a, "force": f, "status": s}
+            for a, f, s in [(0, 15, "ok"), (0, 30, "fell"), (0, 60, "fell"), (90, 15, "ok"), (90, 30, "ok")]]
+    assert falls_from(rows) == {"g1": {"start": {"0": 30.0, "90": None}}}
+
+
+def test_the_picture_of_a_heat_map(tmp_path):
+    from sotshell.sweep.plot import plot_sweep
+
+    rows = [{"run": i, "a": a, "b": b, "status": "fell" if a * b > 2 else "ok", "x": a + b}
+            for i, (a, b) in enumerate((a, b) for a in (1, 2, 3) for b in (0.5, 1.0))]
+    assert "heat map of survived" in plot_sweep(rows, ["a", "b"], str(tmp_path / "h.png"))
+    assert "heat map of x" in plot_sweep(rows, ["a", "b"], str(tmp_path / "x.png"), metric="x")
+    assert (tmp_path / "h.png").stat().st_size > 1000
+    with pytest.raises(ValueError, match="numeric"):
+        plot_sweep([{"run": 0, "c": "u", "status": "ok"}, {"run": 1, "c": "v", "status": "ok"}], ["c"],
+                   str(tmp_path / "n.png"))

@@ -71,9 +71,14 @@ def plot_sweep(rows: list[dict[str, Any]], param_names: list[str], path: str, me
 def _polar(plt: Any, rows: list[dict[str, Any]], angle: str, radius: str, others: list[str]) -> Any:
     panels = _panels(rows, others)
     n = len(panels)
-    fig, axes = plt.subplots(1, n, subplot_kw={"projection": "polar"}, figsize=(4.6 * n, 4.8), squeeze=False)
+    cols = 2 if n == 4 else min(n, 3)
+    nrows = -(-n // cols)
+    fig, axes = plt.subplots(nrows, cols, subplot_kw={"projection": "polar"}, figsize=(4.6 * cols, 4.9 * nrows),
+                             squeeze=False)
+    for ax in axes.flat[n:]:
+        ax.set_visible(False)
     rmax = max(float(r[radius]) for r in rows) * 1.08
-    for ax, (label, group) in zip(axes[0], panels.items()):
+    for ax, (label, group) in zip(axes.flat, panels.items()):
         for status, color in _COLORS.items():
             pts = [r for r in group if r["status"] == status]
             if pts:

@@ -1,0 +1,109 @@
+"""The Stabilizer's foot compliance: each loaded sole tilts so that its measured CoP follows the desired one;
+the gains are the robot's (robots/*.toml [stabilizer], [walking])."""
+
+import numpy as np
+import pytest
+
+from sotshell import Interpreter, SotError
+from sotshell.robot.description import load_description
+
+EYE = "[4,4]((1,0,0,{x}),(0,1,0,{y}),(0,0,1,0),(0,0,0,1))"
+
+
+def stabilizer(robot: str = "g1", kfoot: float = 2.0, phase: int = 0) -> Interpreter:
+    it = Interpreter(robot=robot)
+    it.execute(f"""new Stabilizer stab
+set stab.kfoot {kfoot}
+set stab.footrecovery 1000
+set stab.leftfootref {EYE.format(x=0.0, y=0.1)}
+set stab.rightfootref {EYE.format(x=0.0, y=-0.1)}
+set stab.zmpref [3](0,0,0)
+set stab.contactphase {phase}""")
+    return it
+
+
+def wrench(fz: float, cop_x: float, cop_y: float, offset: tuple[float, float, float]) -> str:
+    """The ankle sensor's reading (force, torque at the sensor, in the sole's axes) of a vertical load fz
+    whose centre of pressure is (cop_x, cop_y) in the sole frame."""
+    ox, oy, oz = offset
+    r = np.array([cop_x - ox, cop_y - oy, -oz])
+    tau = np.cross(r, [0.0, 0.0, fz])
+    return f"[6](0,0,{fz},{tau[0]},{tau[1]},{tau[2]})"
+
+
+def feed(it: Interpreter, left: tuple[float, float, float], right: tuple[float, float, float], ticks: int) -> None:
+    desc = load_description(it.pool.settings["robot"])
+    lo, ro = desc.ft_sensor("lleg").offset, desc.ft_sensor("rleg").offset
+    it.execute(f"set stab.forceLLEG {wrench(*left, lo)}\nset stab.forceRLEG {wrench(*right, ro)}")
+    for t in range(1, ticks + 1):
+        it.value("stab.leftfootrefcorrected", t)
+        it.value("stab.rightfootrefcorrected", t)
+
+
+def test_measured_cops_are_read_from_the_ankle_wrenches():
+    it = stabilizer()
+    feed(it, (160.0, 0.03, -0.01), (160.0, -0.02, 0.005), 40)
+    cop = it.value("stab.copmeasured", 40)
+    assert cop == pytest.approx([0.03, -0.01, -0.02, 0.005], abs=1e-4)
+
+
+def test_a_toe_loaded_foot_turns_toe_up_and_an_edge_loaded_one_lifts_that_edge():
+    it = stabilizer()
+    feed(it, (160.0, 0.03, 0.0), (160.0, 0.0, 0.02), 100)  # left on its toe, right on its left edge
+    roll_l, pitch_l, roll_r, pitch_r = it.value("stab.footangles", 100)
+    assert pitch_l < -1e-3 and abs(roll_l) < 1e-6  # toe up: the sole's x axis points up
+    assert roll_r > 1e-3 and abs(pitch_r) < 1e-6
+    m = it.value("stab.leftfootrefcorrected", 100)
+    assert m[2, 0] > 0 and np.allclose(m[:3, 3], [0.0, 0.1, 0.0])  # rotated about the sole frame, not moved
+    assert np.allclose(m[:3, :3] @ m[:3, :3].T, np.eye(3))
+
+
+def test_double_support_only_corrects_along_the_foot_and_the_angle_is_bounded():
+    it = stabilizer(kfoot=50.0)
+    it.execute("set stab.maxfootangle 0.05")
+    feed(it, (160.0, 0.0, 0.03), (160.0, 0.05, 0.0), 400)
+    roll_l, pitch_l, roll_r, pitch_r = it.value("stab.footangles", 400)
+    assert roll_l > 0  # the side of a foot still follows the centre of the sole
+    assert pitch_r == pytest.approx(-0.05)
+
+
+def test_an_unloaded_or_swinging_foot_is_left_flat():
+    it = stabilizer(phase=1)  # left support: the right foot swings
+    feed(it, (320.0, 0.03, 0.0), (0.0, 0.0, 0.0), 50)
+    _, pitch_l, roll_r, pitch_r = it.value("stab.footangles", 50)
+    assert pitch_l < 0 and roll_r == 0.0 and pitch_r == 0.0
+
+
+def test_off_without_gain_or_sensors_and_when_stopped():
+    it = stabilizer(kfoot=0.0)
+    feed(it, (160.0, 0.03, 0.0), (160.0, 0.03, 0.0), 20)
+    assert np.all(it.value("stab.footangles", 20) == 0.0)
+    it = stabilizer(kfoot=2.0)
+    it.execute("stab.stop")
+    feed(it, (160.0, 0.03, 0.0), (160.0, 0.03, 0.0), 20)
+    assert np.all(it.value("stab.footangles", 20) == 0.0)
+    assert np.allclose(it.value("stab.leftfootrefcorrected", 20)[:3, 3], [0.0, 0.1, 0.0])
+
+
+def test_negative_gain_is_refused():
+    with pytest.raises(SotError, match="kfoot"):
+        stabilizer().execute("set stab.kfoot -1")
+
+
+def test_the_robots_gains_and_step_plan():
+    g1 = Interpreter(robot="g1")
+    g1.execute("new Stabilizer stab")
+    assert g1.value("stab.kfoot") == 0.5 and g1.value("stab.kdcm") == 0.0
+    assert g1.variables["step_length"] == "0.15" and g1.variables["step_width"] == "0.237"
+    talos = Interpreter(robot="talos")
+    talos.execute("new Stabilizer stab")
+    assert talos.value("stab.kfoot") == 0.0 and talos.value("stab.kdcm") == 0.5
+    assert talos.variables["step_width"] == "0.17"
+
+
+def test_a_walking_table_with_an_unknown_key_is_refused(tmp_path):
+    src = load_description("g1").source.read_text().replace("step_height = 0.06", "step_hieght = 0.06")
+    f = tmp_path / "g1x.toml"
+    f.write_text(src)
+    with pytest.raises(ValueError, match="walking: unknown step_hieght"):
+        load_description(str(f))

@@ -138,3 +138,26 @@ def test_the_picture_of_a_heat_map(tmp_path):
     with pytest.raises(ValueError, match="numeric"):
         plot_sweep([{"run": 0, "c": "u", "status": "ok"}, {"run": 1, "c": "v", "status": "ok"}], ["c"],
                    str(tmp_path / "n.png"))
+
+
+def test_ctrl_c_cancels_the_sweep_and_keeps_the_rows(tmp_path):
+    """SIGINT while long runs go: the sweep stops (status 130), says so, and writes what it has."""
+    import signal
+    import time
+
+    out = tmp_path / "rows.json"
+    p = subprocess.Popen([sys.executable, "-m", "sotshell.shell.cli", "sweep", str(STAND), "--param",
+                          "ticks=1000000,1000001", "--robot", "g1", "--workers", "1", "-o", str(out)],
+                         cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        time.sleep(20)  # the cluster up, a run under way (a run of a million ticks takes minutes)
+        assert p.poll() is None
+        p.send_signal(signal.SIGINT)
+        stdout, stderr = p.communicate(timeout=120)
+    finally:
+        if p.poll() is None:
+            p.kill()
+    assert p.returncode == 130, stderr
+    assert "interrupted: 0 of 2 runs done" in stderr
+    data = json.loads(out.read_text())
+    assert data["sweep"]["interrupted"] is True and data["rows"] == []

@@ -37,7 +37,7 @@ INTEGRATORS = ("euler", "implicit", "implicitfast", "rk4")
 
 
 #: what a robot's `[walking]` table may give (the pattern generator's defaults)
-WALKING_KEYS = ("single_support", "double_support", "step_height", "step_length", "step_width")
+WALKING_KEYS = ("single_support", "double_support", "step_height", "step_length", "step_width", "side_step_width")
 
 
 @dataclass(frozen=True)

@@ -264,7 +264,8 @@ class Interpreter:
 
 
 def _robot_variables(robot: str) -> dict[str, str]:
-    """`$robot`, and the step plan of the robot's `[walking]` table (`$step_length`, `$step_width`): a demo
+    """`$robot`, and the step plan of the robot's `[walking]` table (`$step_length`, `$step_width`,
+    `$side_step_width`): a demo
     that writes its steps with them walks every robot at its own scale."""
     from ..robot.description import load_description
 
@@ -273,7 +274,7 @@ def _robot_variables(robot: str) -> dict[str, str]:
         walking = dict(load_description(robot).walking)
     except (ValueError, OSError):  # the robot's own error comes when a robot entity is made
         return out
-    for key in ("step_length", "step_width"):
+    for key in ("step_length", "step_width", "side_step_width"):
         if key in walking:
             out[key] = f"{walking[key]:.12g}"
     return out

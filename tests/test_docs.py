@@ -174,13 +174,13 @@ def test_script_blocks_parse(block):
 def test_command_lists_name_what_exists(block):
     """A ```console block lists commands to type: each is sotshell's or python's, and every file of the clone
     it names (a demo, a benchmark) exists."""
-    lines = block[3].splitlines()
+    lines = block[3].replace("\\\n", " ").splitlines()  # (a line continued with a backslash is one line)
     typed = [ln[2:] for ln in lines if ln.startswith("$ ")]
     for line in typed or lines:  # (a session: the lines typed after `$ `, the others are what they print)
         words = line.split("#")[0].split()
         if not words:
             continue
-        assert words[0] in ("sotshell", "python", "python3"), line
+        assert words[0] in ("sotshell", "python", "python3", "pip"), line
         for w in words[1:]:
             if "/" in w and w.endswith((".sot", ".py")) and not w.startswith("/"):
                 assert (ROOT / w).is_file(), (line, w)

@@ -9,8 +9,8 @@ script with other numbers, and the old language has no variables of its own. Exp
 command runs (after a procedure's or a `for` loop's own substitution), word by word, so a value is never
 re-parsed into several words and every error keeps the place of the `$` in the script. A name is letters,
 digits and `_`, starting with a letter or `_`; a `$` not followed by a name (`$`, `$5`) is kept as it is.
-A session with no variable at all (none given, no `param`) expands nothing: scripts of 2010 kept cmake's
-placeholders (`loadPlugin dynamic${DYN_LIB_EXT}`), which the plugin loader understands.
+Until variables are given from outside or declared (`strict`), an unknown `$name` is kept as written: scripts
+of 2010 kept cmake's placeholders (`loadPlugin dynamic${DYN_LIB_EXT}`), which the plugin loader understands.
 """
 
 from __future__ import annotations
@@ -30,14 +30,17 @@ def valid_name(name: str) -> bool:
     return bool(_NAME.match(name))
 
 
-def expand_text(text: str, variables: Mapping[str, str], loc: Loc) -> str:
-    """`text` with every `$name` / `${name}` replaced; an unknown name is an error located at its `$`."""
+def expand_text(text: str, variables: Mapping[str, str], loc: Loc, strict: bool = True) -> str:
+    """`text` with every `$name` / `${name}` replaced; an unknown name is an error located at its `$`
+    (`strict`) or kept as written."""
     if "$" not in text:
         return text
 
     def repl(m: re.Match[str]) -> str:
         name = m.group(1) or m.group(2)
         value = variables.get(name)
+        if value is None and not strict:
+            return m.group(0)
         if value is None:
             given = ", ".join(f"${k}" for k in variables) or "none"
             raise SotError(f"undefined variable '${name}'{did_you_mean(name, list(variables))} (defined: {given}; "
@@ -48,14 +51,14 @@ def expand_text(text: str, variables: Mapping[str, str], loc: Loc) -> str:
     return _VAR.sub(repl, text)
 
 
-def _token(tok: Token, variables: Mapping[str, str]) -> Token:
+def _token(tok: Token, variables: Mapping[str, str], strict: bool) -> Token:
     if tok.kind not in ("word", "string") or "$" not in tok.text:
         return tok
-    return Token(tok.kind, expand_text(tok.text, variables, tok.loc), tok.loc)
+    return Token(tok.kind, expand_text(tok.text, variables, tok.loc, strict), tok.loc)
 
 
-def expand(cmd: Command, variables: Mapping[str, str]) -> Command:
+def expand(cmd: Command, variables: Mapping[str, str], strict: bool = True) -> Command:
     """The command with its variables replaced (the same object when it has none)."""
     if "$" not in cmd.head.text and not any("$" in t.text for t in cmd.args):
         return cmd
-    return Command(_token(cmd.head, variables), tuple(_token(t, variables) for t in cmd.args))
+    return Command(_token(cmd.head, variables, strict), tuple(_token(t, variables, strict) for t in cmd.args))

@@ -370,6 +370,7 @@ def param(it: Interpreter, name: str, default: str) -> None:
     if not valid_name(name):
         raise ArgError(f"param: '{name}' is not a variable name (letters, digits and _, not starting with a digit)")
     it.variables.setdefault(name, default)
+    it.strict_variables = True  # a script that declares its variables wants a typo in one to be an error
 
 
 @builtin("echo", Arg("words", Text(), rest=True, default=()), help="Print the words.")

@@ -73,7 +73,11 @@ class Interpreter:
         register_library(self.pool.factory)
         self.procs: dict[str, ProcDef] = {}
         # `$name` in a script: given by `--param` / a sweep, or a script's own `param name default`
-        self.variables: dict[str, str] = {k: str(v) for k, v in (variables or {}).items()}
+        self.variables: dict[str, str] = _robot_variables(self.session.robot)
+        self.variables.update({k: str(v) for k, v in (variables or {}).items()})
+        # an unknown `$name` is an error once variables were given or declared (`param`); before, it is text,
+        # as in the 2010 language (its scripts kept cmake's placeholders: `loadPlugin dynamic${DYN_LIB_EXT}`)
+        self.strict_variables = bool(variables)
         self.sources: dict[str, list[str]] = {}
         self.import_paths: list[str] = [os.getcwd()]
         self.imported: set[str] = set()
@@ -201,8 +205,7 @@ class Interpreter:
         else:
             with self.pool.lock:
                 try:
-                    if self.variables:  # (none given or declared: `$` is text, as in the 2010 language, whose
-                        st = expand(st, self.variables)  # scripts kept cmake's ${DYN_LIB_EXT} placeholders)
+                    st = expand(st, self.variables, self.strict_variables)
                 except SotError as e:
                     raise self.as_sot_error(e, st.loc) from None
                 self.run_command(st)
@@ -361,3 +364,20 @@ class Interpreter:
         if spec is None:
             return self.pool.complete_signal(word) if "." in word else []
         return spec.complete(len(words) - 2, word, self.pool)
+
+
+def _robot_variables(robot: str) -> dict[str, str]:
+    """`$robot`, and the step plan of the robot's `[walking]` table (`$step_length`, `$step_width`,
+    `$side_step_width`): a demo
+    that writes its steps with them walks every robot at its own scale."""
+    from ..robot.description import load_description
+
+    out = {"robot": robot}
+    try:
+        walking = dict(load_description(robot).walking)
+    except (ValueError, OSError):  # the robot's own error comes when a robot entity is made
+        return out
+    for key in ("step_length", "step_width", "side_step_width"):
+        if key in walking:
+            out[key] = f"{walking[key]:.12g}"
+    return out

@@ -42,6 +42,7 @@ LIBRARY: dict[str, str] = {
     "Derivator<double>": _M + "maths.derivator:DerivatorDouble",
     "Selector": _M + "maths.selector:Selector",
     "Tracer": _M + "tracer:Tracer",
+    "WebPlot": _M + "web_plot:WebPlot",
     # kinematic control
     "Dynamic": _M + "dynamic:Dynamic",
     "FeatureGeneric": _M + "features.generic:FeatureGeneric",

@@ -92,6 +92,7 @@ class Pool:
         self.warn: Callable[[str], None] = lambda text: self.emit("warning: " + text)
         self.matrix_style = "sot"
         self._after_tick: list[Callable[[int], None]] | None = None
+        self._tick_hooks: list[Callable[[int], None]] = []  # a service's (the --web view), not an entity's
 
     @contextlib.contextmanager
     def unlocked(self) -> Iterator[None]:
@@ -149,8 +150,19 @@ class Pool:
         hooks = self._after_tick
         if hooks is None:
             hooks = [h for e in self.entities.values() if (h := getattr(e, "after_tick", None)) is not None]
+            hooks += self._tick_hooks
             self._after_tick = hooks
         return hooks
+
+    def add_tick_hook(self, hook: Callable[[int], None]) -> None:
+        """Call `hook(t)` after each tick, after the entities' own (a service that is not an entity)."""
+        self._tick_hooks.append(hook)
+        self._after_tick = None
+
+    def remove_tick_hook(self, hook: Callable[[int], None]) -> None:
+        if hook in self._tick_hooks:
+            self._tick_hooks.remove(hook)
+        self._after_tick = None
 
     def forget_signal(self, sig: Signal) -> None:
         """Unplug every input that reads `sig` (its entity goes away)."""

@@ -28,6 +28,12 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--realtime", action="store_true", help="pace the control loop to the wall clock")
     p.add_argument("--summary", metavar="FILE.json", help="write a run summary at exit")
     p.add_argument("--record", metavar="FILE.mp4|.gif", help="record a video of the simulated robot")
+    p.add_argument("--web", action="store_true",
+                   help="show the robot, the tasks' markers and live plots (WebPlot) in a browser; after the "
+                        "scripts, keep serving until Ctrl-C")
+    p.add_argument("--web-port", type=int, default=0, metavar="N", help="the page's port (default: a free one)")
+    p.add_argument("--web-host", default="127.0.0.1", metavar="ADDR",
+                   help="the page's address (default 127.0.0.1; another one lets anyone who reaches it watch)")
     p.add_argument("--version", action="store_true", help="print the version and exit")
     return p
 
@@ -114,7 +120,14 @@ def run_session(args: argparse.Namespace) -> int:
     it = Interpreter(robot=args.robot, sink=lambda text: out.print(text, markup=False), settings=settings)
     start = time.perf_counter()
     status = 0
+    web = None
     try:
+        if args.web:
+            from ..web.session import start_web
+
+            web = start_web(it, args.web_host, args.web_port, out, err)
+            if web is None:
+                return 1
         for f in args.files:
             try:
                 it.run_file(f)
@@ -134,6 +147,10 @@ def run_session(args: argparse.Namespace) -> int:
             from .prompt import interact
 
             interact(it, out, err)
+        elif web is not None:
+            from ..web.session import serve_until_stopped
+
+            serve_until_stopped(web, out)
     except KeyboardInterrupt:
         err.print("interrupted", style="yellow")
         status = 130
@@ -155,6 +172,8 @@ def run_session(args: argparse.Namespace) -> int:
                 e.on_destroy()
             except Exception as exc:  # closing must not hide the run's own result
                 err.print(f"warning: closing {e.name}: {exc}", style="yellow")
+        if web is not None:
+            web.close()
     return status
 
 

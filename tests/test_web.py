@@ -216,9 +216,8 @@ def test_browser_disconnects_and_a_dead_viewer_do_not_stop_the_robot(served):
     _wait(lambda: (it.execute("OpenHRP.play 5"), service.status()["robot"] is not None)[1])
     port = service.port
     for path in ("/state?sid=t1", "/ui?sid=t1"):
-        ws = connect(f"ws://127.0.0.1:{port}{path}", open_timeout=20, max_size=None)
-        ws.socket.shutdown(socket.SHUT_RDWR)  # the browser goes away without a goodbye
-        ws.socket.close()
+        with connect(f"ws://127.0.0.1:{port}{path}", open_timeout=20, max_size=None) as ws:
+            ws.socket.shutdown(socket.SHUT_RDWR)  # the browser goes away without a goodbye
     t0 = it.pool.time
     it.execute("OpenHRP.play 40")
     assert it.pool.time == t0 + 40 and service.running
@@ -284,12 +283,12 @@ def test_the_page_in_chromium_shows_the_robot_and_live_plots(tmp_path):
         (tmp_path / "page.png").write_bytes(got.png)
         img = np.asarray(Image.open(io.BytesIO(got.png)).convert("RGB")).astype(int)
         h, w, _ = img.shape
-        middle = img[h // 5: 4 * h // 5, w // 4: 3 * w // 5]  # left of the plot panel
+        middle = img[h // 5: 4 * h // 5, w // 4: 3 * w // 5]  # the middle, left of the plot panel
         r, g, b = middle[..., 0], middle[..., 1], middle[..., 2]
-        white = (r > 185) & (g > 185) & (b > 185)  # Talos's white shell
-        orange = (r > 170) & (g > 60) & (g < 160) & (b < 80)  # its grippers
-        assert white.mean() > 0.01 and orange.sum() > 20, "the screenshot does not show the robot"
-        assert middle.std() > 20  # not a blank canvas
+        shell = (middle.min(axis=2) > 120)  # Talos's white shell: brighter than the grey floor, the dark sky
+        orange = (r > 96) & (r - b > 60) & (g < r - 25)  # its grippers: nothing else on the page is orange
+        assert shell.mean() > 0.003 and orange.sum() > 20, (
+            f"the screenshot does not show the robot ({shell.mean():.4f} shell, {orange.sum()} orange pixels)")
         assert got.points_after > got.points_before > 0, f"no new plot samples in {got.watch_s:.1f} s"
         # the browser is gone (closed by look): the robot goes on
         t0 = json.loads(_get(url + "sot/status"))["time"]

@@ -8,6 +8,7 @@ fresh profile that is removed afterwards, and is stopped on `close()` (or leavin
 from __future__ import annotations
 
 import base64
+import contextlib
 import json
 import os
 import re
@@ -58,12 +59,14 @@ class Chromium:
              "--remote-debugging-port=0", f"--window-size={width},{height}", "about:blank"],
             stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
         self._id = 0
+        self._stack = contextlib.ExitStack()
         self.console: list[str] = []
         try:
             port = self._devtools_port(timeout)
             pages = json.loads(urllib.request.urlopen(f"http://127.0.0.1:{port}/json/list", timeout=5).read())
             page = next(p for p in pages if p.get("type") == "page")
-            self._ws = connect(page["webSocketDebuggerUrl"], max_size=None, open_timeout=timeout)
+            self._ws = self._stack.enter_context(
+                connect(page["webSocketDebuggerUrl"], max_size=None, open_timeout=timeout))
             self.call("Page.enable")
             self.call("Runtime.enable")
             self.call("Emulation.setDeviceMetricsOverride", width=width, height=height, deviceScaleFactor=1,
@@ -175,12 +178,10 @@ class Chromium:
         return png
 
     def close(self) -> None:
-        ws = getattr(self, "_ws", None)
-        if ws is not None:
-            try:
-                ws.close()
-            except Exception:  # noqa: BLE001 - the browser may be gone already
-                pass
+        try:
+            self._stack.close()
+        except Exception:  # noqa: BLE001 - the browser may be gone already
+            pass
         if self._proc.poll() is None:
             self._proc.terminate()
             try:

@@ -31,7 +31,10 @@ __all__ = ["FrontServer"]
 
 _PANEL_JS = Path(__file__).with_name("panel.js")
 _ISOLATION = (("Cross-Origin-Opener-Policy", "same-origin"), ("Cross-Origin-Embedder-Policy", "require-corp"))
-_MAX_HEAD = 64 * 1024
+#: The page until a robot is there (the viewer's client cannot load the empty scene it starts with).
+_WAITING = (b'<!doctype html><html><head><meta charset="utf-8"><meta http-equiv="refresh" content="1">'
+            b'<title>sotshell</title></head><body style="background:#1a1a2e;color:#ccc;font:16px sans-serif">'
+            b'<p>sotshell: waiting for a robot (new Device / new RobotSimu)&hellip;</p></body></html>')
 
 
 class _Handler(BaseHTTPRequestHandler):
@@ -61,7 +64,8 @@ class _Handler(BaseHTTPRequestHandler):
         service = self.server.service
         try:
             if path in ("/", "/index.html"):
-                self._send(200, self.server.page(), "text/html; charset=utf-8")
+                page = self.server.page() if service.has_model() else _WAITING
+                self._send(200, page, "text/html; charset=utf-8")
             elif path == "/sot/panel.js":
                 self._send(200, _PANEL_JS.read_bytes(), "text/javascript")
             elif path == "/sot/data":

@@ -80,6 +80,8 @@ class WebService:
         self._failed: str | None = None
         self._stop = threading.Event()
         self._idle: threading.Thread | None = None
+        self._empty_model = -1  # the size of the viewer's model before the robot's (its empty scene)
+        self._model_shown = False
         self._layout_key: tuple[Any, ...] = ()
         self._layout = 0
 
@@ -104,6 +106,7 @@ class WebService:
             raise WebError(str(e)) from None
         self._front = front
         self.port = front.server_address[1]
+        self._empty_model = self._model_size()
         if not is_loopback(self.host):
             self.warn(f"the web page listens on {self.host}, not on loopback: anyone who can reach port "
                       f"{self.port} sees the robot and its signals (no password, no encryption)")
@@ -233,6 +236,24 @@ class WebService:
             self.warn(f"the web view cannot show {robot.name}: {type(e).__name__}: {e}")
             mj = None
         self._built = (robot, mj)
+
+    def _model_size(self) -> int:
+        import json
+        import urllib.request
+
+        assert self._front is not None
+        url = f"http://127.0.0.1:{self._front.upstream_port}/model?total_bytes"
+        try:
+            with urllib.request.urlopen(url, timeout=10) as r:
+                return int(json.loads(r.read())["total_bytes"])
+        except (OSError, ValueError, KeyError):
+            return -1
+
+    def has_model(self) -> bool:
+        """Whether the viewer serves the robot's model (not yet its empty scene): the page can load."""
+        if not self._model_shown and self._scene is not None:
+            self._model_shown = self._model_size() not in (-1, self._empty_model)
+        return self._model_shown
 
     # -- the plots' data (the front server's threads) ---------------------------------------------------------
     def _plots(self) -> list[Any]:

@@ -1,8 +1,9 @@
 """The control loop with the `--web` page open: demos/walk.sot's real-time factor and real-time pacing.
 
-Three configurations, each a fresh interpreter in this process, in this order: without the web view (the
-baseline), with the view and no browser connected, and with the view and a headless Chromium showing the
-page (on this same machine: its software rendering competes with the loop for the cores). In each: the walk
+Four configurations, each a fresh interpreter in this process, in this order: without the web view (the
+baseline), with the view and no browser connected, with the view streaming its state to a websocket client
+(what a browser on another machine costs this one), and with the view and a headless Chromium showing the
+page on this same machine (its software rendering competes with the loop for the cores). In each: the walk
 of demos/walk.sot in fast mode (the device's real-time factor: simulated time over the ticks' wall time),
 then the robot standing in real-time mode (`OpenHRP.realtime true`) for 30 s (--quick: 10 s): the share of
 ticks that met their 5 ms deadline. With the view: how many display frames were sent and what each cost
@@ -43,12 +44,14 @@ def _walk_parts() -> tuple[str, str]:
 
 
 def one(mode: str, realtime_s: float) -> dict[str, Any]:
-    """mode: 'off' (no view), 'view' (the view, no browser), 'page' (the view and Chromium on it)."""
+    """mode: 'off' (no view), 'view' (the view, no browser), 'stream' (a websocket client reads the view's
+    state stream), 'page' (the view and Chromium on it)."""
     from sotshell import Interpreter
 
     graph, walk = _walk_parts()
     it = Interpreter()
     service = browser = None
+    reader: _StateReader | None = None
     out: dict[str, Any] = {"mode": mode}
     try:
         if mode != "off":
@@ -71,6 +74,9 @@ def one(mode: str, realtime_s: float) -> dict[str, Any]:
                     raise TimeoutError("the page did not show the robot within 300 s")
                 browser.pump(0.5)
             out["page_ready_s"] = round(time.monotonic() - t0, 1)
+        if mode == "stream":
+            it.execute("OpenHRP.play 1")
+            reader = _StateReader(service.port)
         frames0 = service.frames if service else 0
         cost0 = service.frame_s if service else 0.0
         ticks0, wall0 = dev.ticks, dev.wall_s
@@ -95,7 +101,12 @@ def one(mode: str, realtime_s: float) -> dict[str, Any]:
         out["realtime_worst_late_ms"] = round(1e3 * dev.worst_lateness_s, 2)
         if service is not None:
             out["failed"] = service.status()["failed"]
+        if reader is not None:
+            out["state_messages"] = reader.messages
+            out["state_mb"] = round(reader.bytes / 1e6, 2)
     finally:
+        if reader is not None:
+            reader.close()
         if browser is not None:
             browser.close()
         if service is not None:
@@ -105,10 +116,37 @@ def one(mode: str, realtime_s: float) -> dict[str, Any]:
     return out
 
 
+class _StateReader:
+    """A spectator without a renderer: reads the page's /state websocket (through the front port)."""
+
+    def __init__(self, port: int) -> None:
+        import threading
+
+        from websockets.sync.client import connect
+
+        self.messages = 0
+        self.bytes = 0
+        self._ws = connect(f"ws://127.0.0.1:{port}/state?sid=bench", max_size=None, open_timeout=30).__enter__()
+        self._thread = threading.Thread(target=self._read, daemon=True)
+        self._thread.start()
+
+    def _read(self) -> None:
+        try:
+            for msg in self._ws:
+                self.messages += 1
+                self.bytes += len(msg)
+        except Exception:  # noqa: BLE001 - closed
+            pass
+
+    def close(self) -> None:
+        self._ws.close()
+        self._thread.join(timeout=5)
+
+
 def run(quick: bool = False) -> dict[str, Any]:
     os.environ.setdefault("SOTSHELL_WEB_LIGHT", "1")  # the browser here renders in software
     realtime_s = 10.0 if quick else 30.0
-    runs = [one(mode, realtime_s) for mode in ("off", "view", "page")]
+    runs = [one(mode, realtime_s) for mode in ("off", "view", "stream", "page")]
     page = runs[-1]
     return {
         "benchmark": "web",
@@ -143,7 +181,8 @@ def table(res: dict[str, Any]) -> str:
     rows = ["| configuration | walk real-time factor | tick (µs) | display frames (Hz) | cost per frame (µs) | "
             f"real-time {res['realtime_s']:g} s: on time (late) | worst lateness (ms) |",
             "|---|---|---|---|---|---|---|"]
-    names = {"off": "no view", "view": "view, no browser", "page": "view + Chromium on the page"}
+    names = {"off": "no view", "view": "view, no browser", "stream": "view + a client reading its stream",
+             "page": "view + Chromium on the page, same machine"}
     for r in res["runs"]:
         frames = f"{r['display_frames']} ({r['display_hz']:g})" if "display_frames" in r else "–"
         cost = f"{r['frame_cost_us']:g}" if "frame_cost_us" in r else "–"

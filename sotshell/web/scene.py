@@ -24,6 +24,8 @@ from typing import TYPE_CHECKING, Any
 import mujoco
 import numpy as np
 
+from ..entities.features.generic import FeatureGeneric
+from ..entities.features.point6d import PoseFeature
 from .studio import MARKER_DTYPE
 
 if TYPE_CHECKING:
@@ -49,7 +51,7 @@ _CONTACT = 0.01  # a sole whose lowest corner is below this height (m) touches t
 
 def convex_hull(points: np.ndarray) -> np.ndarray:
     """The convex hull of 2-D points, counter-clockwise (Andrew's monotone chain); a few points only."""
-    pts = sorted(set(map(tuple, np.round(points, 9).tolist())))
+    pts = sorted(map(tuple, points.tolist()))
     if len(pts) <= 2:
         return np.array(pts, dtype=float).reshape(-1, 2)
 
@@ -154,10 +156,7 @@ class Scene:
             self._footsteps(pool)
         finally:
             rows, self._rows = self._rows, []
-        out = np.zeros(len(rows), MARKER_DTYPE)
-        for i, (gtype, size, pos, mat, rgba) in enumerate(rows):
-            out[i] = (gtype, size, pos, mat, rgba)
-        return out
+        return np.array(rows, MARKER_DTYPE)
 
     def _support_polygon(self) -> None:
         d, g = self.data, self.mj.sole_geoms
@@ -192,9 +191,6 @@ class Scene:
                 self._disc(zmp, 0.022, (0.15, 0.25, 0.95, 1), _POLYGON + 0.004)
 
     def _targets(self, pool: Pool) -> None:
-        from ..entities.features.generic import FeatureGeneric
-        from ..entities.features.point6d import PoseFeature
-
         seen: set[str] = set()
         for sot in pool.of_kind("sot"):
             for task in sot.stack_tasks():

@@ -304,3 +304,12 @@ def test_the_page_in_chromium_shows_the_robot_and_live_plots(tmp_path):
         if proc.poll() is None:
             proc.kill()
             proc.communicate(timeout=30)
+
+
+def test_cli_web_with_the_prompt():
+    """--web and -i together: the URL, then the prompt; leaving the prompt ends the session (and the page)."""
+    r = subprocess.run([sys.executable, "-m", "sotshell.shell.cli", "--web", "-i"], input="echo from the prompt\n",
+                       capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
+    assert re.search(r"^web: http://127\.0\.0\.1:\d+/", r.stdout, re.M) and "from the prompt" in r.stdout
+    assert "Traceback" not in r.stderr

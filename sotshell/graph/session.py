@@ -129,7 +129,9 @@ class Session:
         self._tick_cache = None
 
     def remove_after_tick(self, fn: Callable[[int], None]) -> None:
-        self._listeners.remove(fn)
+        """Stop calling `fn` (nothing if it is not called)."""
+        if fn in self._listeners:
+            self._listeners.remove(fn)
         self._tick_cache = None
 
     def tick_listeners(self) -> list[Callable[[int], None]]:

@@ -33,6 +33,12 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--realtime", action="store_true", help="pace the control loop to the wall clock")
     p.add_argument("--summary", metavar="FILE.json", help="write a run summary at exit")
     p.add_argument("--record", metavar="FILE.mp4|.gif", help="record a video of the simulated robot")
+    p.add_argument("--web", action="store_true",
+                   help="show the robot, the tasks' markers and live plots (WebPlot) in a browser; after the "
+                        "scripts, keep serving until Ctrl-C")
+    p.add_argument("--web-port", type=int, default=0, metavar="N", help="the page's port (default: a free one)")
+    p.add_argument("--web-host", default="127.0.0.1", metavar="ADDR",
+                   help="the page's address (default 127.0.0.1; another one lets anyone who reaches it watch)")
     p.add_argument("--version", action="store_true", help="print the version and exit")
     corba = p.add_argument_group("CORBA server and remote shell (the paper's II-C; see docs/server.md)")
     corba.add_argument("--serve", action="store_true", help="after the scripts, serve until Ctrl-C or SIGTERM "
@@ -166,7 +172,14 @@ def run_session(args: argparse.Namespace) -> int:
         it.session.service("corba").options.update(options(args))  # read by `ServerCommand.start` too
     start = time.perf_counter()
     status = 0
+    web = None
     try:
+        if args.web:
+            from ..web.session import start_web
+
+            web = start_web(it, args.web_host, args.web_port, out, err)
+            if web is None:
+                return 1
         for f in args.files:
             try:
                 it.run_file(f)
@@ -189,6 +202,10 @@ def run_session(args: argparse.Namespace) -> int:
 
             if not interact(it, out, err):  # lines piped in, some of which failed
                 status = status or 1
+        elif web is not None:
+            from ..web.session import serve_until_stopped
+
+            serve_until_stopped(web, out)
     except ExitRequest as e:  # `exit` / `quit` in a script, a -c line or at the prompt
         status = status or e.status
     except KeyboardInterrupt:
@@ -217,6 +234,8 @@ def run_session(args: argparse.Namespace) -> int:
                 e.on_destroy()
             except Exception as exc:  # closing must not hide the run's own result
                 err.print(f"warning: closing {e.name}: {exc}", style="yellow")
+        if web is not None:
+            web.close()
         try:
             it.session.close()
         except Exception as exc:

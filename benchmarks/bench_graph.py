@@ -105,7 +105,9 @@ def parsing(lines: int) -> dict[str, float]:
 def startup(repeats: int) -> dict[str, float]:
     with tempfile.TemporaryDirectory() as d:
         f = Path(d) / "thousand.sot"
-        f.write_text("\n".join(f"set featureComDes{i % 7}.errorIN [3](0,-0,0.64)  # line {i}" for i in range(1000)))
+        made = [f"new FeatureGeneric featureComDes{i}" for i in range(7)]
+        f.write_text("\n".join(made + [f"set featureComDes{i % 7}.errorIN [3](0,-0,0.64)  # line {i}"
+                                        for i in range(993)]))
         check, ready = [], []
         for _ in range(repeats):
             t0 = time.perf_counter()

@@ -26,12 +26,15 @@ def test_check_reports_every_error_and_fails(tmp_path):
 
 
 def test_check_passes_on_good_files_without_importing_robotics(tmp_path):
+    """The resolver imports an entity class only to check the arguments of one of its commands."""
     f = tmp_path / "ok.sot"
-    f.write_text("new Dynamic dyn\ndyn.createOpPoint rleg 6\n")
+    f.write_text("new Dynamic dyn\nnew FeatureGeneric f\nplug dyn.com f.errorIN\n")
     code = (f"import sys; from sotshell.shell.cli import main; rc = main(['--check', {str(f)!r}]); "
-            "heavy = {'pinocchio', 'mujoco', 'numpy'} & set(sys.modules); assert not heavy, heavy; sys.exit(rc)")
+            "heavy = {'pinocchio', 'mujoco'} & set(sys.modules); assert not heavy, heavy; sys.exit(rc)")
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
+    f.write_text("new Dynamic dyn\ndyn.createOpPoint rleg 6\n")
+    assert sotshell("--check", str(f)).returncode == 0
 
 
 def test_check_missing_file():

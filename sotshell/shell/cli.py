@@ -22,7 +22,7 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("-c", dest="lines", action="append", default=[], metavar="LINE",
                    help="run a line (repeatable; after the files)")
     p.add_argument("-i", dest="interactive", action="store_true", help="open the prompt after the files and lines")
-    p.add_argument("--check", action="store_true", help="parse the files without running them; report every error")
+    p.add_argument("--check", action="store_true", help="parse and resolve the files (no run); report every error")
     p.add_argument("--robot", default=None, help="talos (default), g1, or a path to a robot .toml")
     p.add_argument("--viewer", action="store_true", help="open MuJoCo's interactive viewer (needs a display)")
     p.add_argument("--realtime", action="store_true", help="pace the control loop to the wall clock")
@@ -30,26 +30,6 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--record", metavar="FILE.mp4|.gif", help="record a video of the simulated robot")
     p.add_argument("--version", action="store_true", help="print the version and exit")
     return p
-
-
-def check_files(files: list[str]) -> int:
-    """Parse only (no entity library, no Pinocchio): print every syntax error; 1 if any."""
-    from ..language.parser import parse_script
-
-    status = 0
-    for f in files:
-        try:
-            text = Path(f).read_text()
-        except OSError as e:
-            print(f"{f}: error: cannot read: {e.strerror}", file=sys.stderr)
-            status = 1
-            continue
-        script = parse_script(text, f)
-        for err in script.errors:
-            print(err.format(), file=sys.stderr)
-        if script.errors:
-            status = 1
-    return status
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -74,6 +54,8 @@ def main(argv: list[str] | None = None) -> int:
         if not args.files:
             print("sotshell --check: give the files to check", file=sys.stderr)
             return 2
+        from .check import check_files
+
         return check_files(args.files)
     return run_session(args)
 

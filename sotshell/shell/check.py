@@ -1,0 +1,215 @@
+"""`sotshell --check`: the parse, then a resolver stage that finds what would fail for certain at run time.
+
+Resolved statically, top level first, in order: builtins (the head of a command), their argument counts (from
+their declarations), the classes of `new` (the built-in library, or a class that a `loadPlugin` before it
+registers; another plugin makes every class possible from there on), the entities a command names (created by
+a `new` before it, here or in a file this one runs), the argument counts of the commands of classes the file
+creates, and `run` / `import` targets (next to the file, in the current directory or on the import path).
+
+Only definite errors are reported. Whatever the resolver cannot follow makes it stop checking the kind of thing
+it could have changed: a procedure call or a run file it cannot read may create entities (entity names are then
+not checked after it), a plugin it does not know may register classes, a procedure body or a `for` body is
+checked only for what does not depend on its parameters. The test suite runs it on every demo and test script:
+it reports nothing on a script that runs.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Iterable
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from ..errors import Loc, SotError, did_you_mean
+from ..graph.commands import CommandSpec
+from ..graph.plugins import historical_name
+from ..graph.pool import Factory
+from ..language.parser import Command, ForLoop, ProcDef, Statement, parse_script
+
+
+@dataclass
+class _State:
+    """What the resolver knows at a point of the script."""
+
+    factory: Factory
+    entities: dict[str, str] = field(default_factory=dict)  # name -> class name
+    procs: set[str] = field(default_factory=set)
+    entities_known: bool = True  # False once something the resolver cannot follow may have created entities
+    classes_known: bool = True  # False once a plugin it cannot follow may have registered classes
+    paths_known: bool = True  # False after pushImportPaths with a path it cannot follow
+    files: set[str] = field(default_factory=set)  # the files being resolved (a run loop)
+    errors: list[SotError] = field(default_factory=list)
+
+
+def check_script(text: str, filename: str, factory: Factory | None = None) -> list[SotError]:
+    """Every error of the script `text` (syntax errors first, then the resolver's), located."""
+    script = parse_script(text, filename)
+    if script.errors:
+        return list(script.errors)
+    if factory is None:
+        from ..entities.library import register_library
+
+        factory = Factory()
+        register_library(factory)
+    st = _State(factory, files={os.path.abspath(filename)})
+    _resolve(script.statements, filename, st, script.lines)
+    return st.errors
+
+
+def _resolve(statements: Iterable[Statement], filename: str, st: _State, lines: list[str]) -> None:
+    from . import builtins as B
+
+    for s in statements:
+        if isinstance(s, ProcDef):
+            st.procs.add(s.name.text)
+            continue
+        if isinstance(s, ForLoop):
+            _check_loop_body(s, st, lines)
+            continue
+        _command(s, filename, st, lines, B.BUILTINS, B.POOL_COMMANDS)
+
+
+def _error(st: _State, message: str, loc: Loc, lines: list[str]) -> None:
+    line = lines[loc.line - 1] if 0 < loc.line <= len(lines) else None
+    st.errors.append(SotError(message, loc, line))
+
+
+def _count_error(spec: CommandSpec, n: int, prefix: str = "") -> str | None:
+    """The message when n arguments cannot fit spec's declaration, else None."""
+    if spec.raw or spec.subcommands is not None:
+        return None
+    required = sum(1 for a in spec.args if a.required)
+    rest = any(a.rest for a in spec.args)
+    most = None if rest else len(spec.args)
+    if n < required:
+        return (f"{prefix}{spec.name} takes {required} argument{'s' if required != 1 else ''}, got {n}; usage: "
+                f"{spec.usage(prefix)}")
+    if most is not None and n > most:
+        return f"{prefix}{spec.name}: too many arguments ({n}, at most {most}); usage: {spec.usage(prefix)}"
+    return None
+
+
+def _command(cmd: Command, filename: str, st: _State, lines: list[str], builtins: dict[str, CommandSpec],
+             pool_commands: dict[str, CommandSpec]) -> None:
+    head = cmd.head.text
+    ename, dot, word = head.partition(".")
+    if dot:
+        if ename.lower() == "pool":
+            spec = pool_commands.get(word) or pool_commands.get(word.lower())
+            if spec is None:
+                _error(st, f"Pool has no command '{word}'{did_you_mean(word, pool_commands)}", cmd.head.loc, lines)
+            return
+        cls_name = st.entities.get(ename)
+        if cls_name is None:
+            if st.entities_known:
+                _error(st, f"entity '{ename}' does not exist here (no 'new' of it before this line)"
+                           f"{did_you_mean(ename, st.entities)}", cmd.head.loc, lines)
+            return
+        spec = _entity_command(st, cls_name, word)
+        if spec is not None:
+            msg = _count_error(spec, len(cmd.args), f"{ename}.")
+            if msg:
+                _error(st, msg, cmd.loc, lines)
+        return
+    if head in st.procs:
+        st.entities_known = False  # a procedure may create entities under names given as arguments
+        return
+    spec = builtins.get(head)
+    if spec is None:
+        _error(st, f"unknown command '{head}'{did_you_mean(head, list(builtins) + list(st.procs))}; type 'help' "
+                   f"for the list", cmd.head.loc, lines)
+        return
+    msg = _count_error(spec, len(cmd.args))
+    if msg:
+        _error(st, msg, cmd.loc, lines)
+        return
+    args = cmd.args
+    if head == "new" and len(args) == 2:
+        cls, name = args[0].text, args[1].text
+        if not st.factory.has(cls):
+            if st.classes_known:
+                _error(st, str(st.factory.unknown(cls)), args[0].loc, lines)
+        st.entities[name] = cls
+    elif head == "destroy" and args:
+        st.entities.pop(args[0].text, None)
+    elif head in ("plug", "unplug", "set", "get", "compute", "freeze", "copy", "signalTime", "setflag", "squeeze"):
+        for tok in args if head in ("plug", "copy", "squeeze") else args[:1]:
+            name, sdot, _ = tok.text.partition(".")
+            if sdot and name.lower() != "pool" and name not in st.entities and st.entities_known:
+                _error(st, f"entity '{name}' does not exist here (no 'new' of it before this line)"
+                           f"{did_you_mean(name, st.entities)}", tok.loc, lines)
+    elif head in ("loadPlugin", "loadPlugins") and args:
+        if head == "loadPlugins" or historical_name(args[0].text) is None:
+            st.classes_known = False  # a plugin of its own: its classes are not known here
+    elif head == "pushImportPaths":
+        st.paths_known = False
+    elif head in ("run", "import") and args:
+        _run_target(args[0].text, args[0].loc, filename, st, lines)
+    elif head in ("try", "chrono"):
+        st.entities_known = False  # the inner command may fail or not: what it creates is not known
+
+
+def _entity_command(st: _State, cls_name: str, word: str) -> CommandSpec | None:
+    """The command `word` of class `cls_name` when the class can be looked up (else None: not checked)."""
+    try:
+        cls = st.factory.lookup(cls_name)
+    except Exception:  # noqa: BLE001 - an unknown or unimportable class: its commands are not checked
+        return None
+    return cls.commands().get(word)
+
+
+def _run_target(name: str, loc: Loc, filename: str, st: _State, lines: list[str]) -> None:
+    candidates = [Path(filename).resolve().parent / name, Path(os.getcwd()) / name]
+    if not name.endswith(".sot"):
+        candidates += [c.with_name(c.name + ".sot") for c in candidates]
+    found = next((c for c in candidates if c.is_file()), None)
+    if found is None:
+        if st.paths_known:
+            _error(st, f"script '{name}' does not exist (looked next to {Path(filename).name} and in the "
+                       f"current directory)", loc, lines)
+        st.entities_known = False
+        return
+    key = str(found.resolve())
+    if key in st.files:
+        return
+    st.files.add(key)
+    try:
+        text = found.read_text()
+    except OSError:
+        st.entities_known = False
+        return
+    script = parse_script(text, str(found))
+    if script.errors:
+        st.errors.extend(script.errors)
+        st.entities_known = False
+        return
+    _resolve(script.statements, str(found), st, script.lines)
+
+
+def _check_loop_body(loop: ForLoop, st: _State, lines: list[str]) -> None:
+    """A `for` body: its head checked when it does not depend on the loop variable."""
+    from . import builtins as B
+
+    head = loop.body.head.text
+    if loop.var in head or any(loop.var in t.text for t in loop.body.args):
+        st.entities_known = False
+        return
+    _command(loop.body, loop.loc.filename, st, lines, B.BUILTINS, B.POOL_COMMANDS)
+
+
+def check_files(files: list[str]) -> int:
+    """Check each file (parse and resolve); print every error; 1 if any."""
+    import sys
+
+    status = 0
+    for f in files:
+        try:
+            text = Path(f).read_text()
+        except OSError as e:
+            print(f"{f}: error: cannot read: {e.strerror}", file=sys.stderr)
+            status = 1
+            continue
+        for err in check_script(text, f):
+            print(err.format(), file=sys.stderr)
+            status = 1
+    return status

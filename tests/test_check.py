@@ -1,0 +1,60 @@
+"""`sotshell --check`: the resolver stage finds the definite errors (unknown builtin, argument counts, unknown
+classes, entities used before `new`, run targets) and reports nothing on a script that runs."""
+
+from pathlib import Path
+
+import pytest
+
+from sotshell.shell.check import check_script
+
+ROOT = Path(__file__).resolve().parents[1]
+SCRIPTS = sorted((ROOT / "demos").glob("*.sot")) + sorted((ROOT / "benchmarks" / "scripts").glob("*.sot"))
+
+
+@pytest.mark.parametrize("path", SCRIPTS, ids=lambda p: p.name)
+def test_no_false_error_on_any_demo_or_benchmark_script(path):
+    assert [e.format() for e in check_script(path.read_text(), str(path))] == []
+
+
+def test_no_false_error_on_the_test_scripts():
+    from tests import test_paper_snippets, test_task_sot
+
+    scripts = [test_task_sot.ROBOT + test_task_sot.FEET + test_task_sot.COM + test_task_sot.HANDS]
+    scripts += [v for k, v in vars(test_paper_snippets).items() if k.isupper() and isinstance(v, str)]
+    for text in scripts:
+        assert [e.format() for e in check_script(text, "<test>")] == []
+
+
+def errors(text, name="<t>"):
+    return [f"{e.loc.line}:{e.loc.column}: {e.message}" for e in check_script(text, name)]
+
+
+def test_definite_errors_are_found_and_located():
+    got = errors("debugtrace on\n"  # an unknown builtin
+                 "new Task t\n"
+                 "plug a.b t.controlGain\n"  # an entity never created
+                 "new NoSuchClass x\n"
+                 "plug t.error\n"  # too few arguments
+                 "t.add\n"  # an entity command's arguments
+                 "taskX.add f\n"
+                 "run nowhere.sot\n")
+    assert got[0].startswith("1:1: unknown command 'debugtrace'")
+    assert got[1].startswith("3:6: entity 'a' does not exist here")
+    assert got[2].startswith("4:5: unknown entity class 'NoSuchClass'")
+    assert got[3].startswith("5:1: plug takes 2 arguments, got 1")
+    assert got[4].startswith("6:1: t.add takes 1 argument, got 0")
+    assert got[5].startswith("7:1: entity 'taskX' does not exist here")
+    assert got[6].startswith("8:5: script 'nowhere.sot' does not exist")
+    assert len(got) == 7
+
+
+def test_what_it_cannot_follow_gives_no_error(tmp_path):
+    assert errors("proc mk N\n-> new Task N\nendproc\nmk t1\nt1.add f\n") == []  # a procedure made it
+    assert errors("loadPlugin ./myplugin.py\nnew MyFeature f\n") == []  # a plugin of its own
+    assert errors("loadPlugin sot-core.so\nnew NoSuch x\n")[0].startswith("2:5: unknown entity class")
+    (tmp_path / "robot.sot").write_text("new RobotSimu OpenHRP\n")
+    main = tmp_path / "main.sot"
+    main.write_text("run robot.sot\nOpenHRP.inc\nOpenHRP.play\n")
+    assert errors(main.read_text(), str(main)) == ["3:1: OpenHRP.play takes 1 argument, got 0; usage: "
+                                                   "OpenHRP.play TICKS"]
+    assert errors("for i=1:3 new Task t$i\nt1.add f\n") == []

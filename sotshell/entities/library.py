@@ -52,6 +52,7 @@ LIBRARY: dict[str, str] = {
     "FeaturePosture": _M + "features.posture:FeaturePosture",
     "Task": _M + "task:Task",
     "TaskPD": _M + "task_pd:TaskPD",
+    "TaskConti": _M + "task_conti:TaskConti",
     "GainAdaptive": _M + "gain_adaptive:GainAdaptive",
     "SOT": _M + "sot:SOT",
     "RobotSimu": _M + "robot_simu:RobotSimu",

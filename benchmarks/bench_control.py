@@ -131,7 +131,7 @@ def run(steps: int = 2000, warmup: int = WARMUP, robot: str = "talos", gc_off: b
                 samples.append(dt_ns / 1e3)
                 cpu.append(cpu_ns / 1e3)
                 advance.append(adv_ns / 1e3)
-                path = sot._solver.path if sot._solver is not None else "?"
+                path = sot.solver.path if sot.solver is not None else "?"
                 paths[path] = paths.get(path, 0) + 1
     finally:
         if gc_was:

@@ -7,7 +7,7 @@ the per-tick split (graph, SOT solve, physics, the device's own work) and what r
     python benchmarks/bench_tick.py [--json FILE] [--quick]
 
 The time split: the device times its control pull (the whole graph, SOT included), its physics sub-steps
-and the whole tick; the SOT's solver is timed by wrapping its `solve` and `solve_stacked` on the instance, so
+and the whole tick; the SOT's solver is timed by wrapping its solve entry `solve_stacked` on the instance, so
 "graph" is the control pull less the solve.
 """
 
@@ -56,13 +56,12 @@ def reach_phases() -> tuple[str, list[str]]:
 
 
 class _TimedSolve:
-    """Wraps a solver's `solve` and `solve_stacked` (on the instance) and adds up their time."""
+    """Wraps a solver's one solve entry, `solve_stacked` (on the instance), and adds up its time."""
 
     def __init__(self, solver: Any) -> None:
         self.seconds = 0.0
         self.calls = 0
-        for name in ("solve", "solve_stacked"):
-            setattr(solver, name, self._timed(getattr(solver, name)))
+        solver.solve_stacked = self._timed(solver.solve_stacked)
 
     def _timed(self, fn: Any) -> Any:
         def call(*args: Any, **kw: Any) -> Any:
@@ -84,7 +83,7 @@ def _session(robot: str = "talos") -> tuple[Any, Any, _TimedSolve]:
     it.execute(setup, str(REACH))
     it.execute("OpenHRP.inc")  # the first tick creates the solver
     sot = it.pool.entities["sot"]
-    timed = _TimedSolve(sot._solver)
+    timed = _TimedSolve(sot.solver)
     return it, it.pool.entities["OpenHRP"], timed
 
 

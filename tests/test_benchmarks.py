@@ -143,8 +143,8 @@ def test_references_start_at_the_initial_pose() -> None:
     assert ev.joint_limit_violation(ref.posture()) == 0.0
 
 
-def test_full_tick_split_times_the_solver_whichever_entry_the_stack_uses() -> None:
-    """bench_tick's split: the solver's time (solve or solve_stacked) apart from the rest of the graph."""
+def test_full_tick_split_times_the_solver() -> None:
+    """bench_tick's split: the solver's time (its one entry, solve_stacked) apart from the rest of the graph."""
     from benchmarks.bench_tick import fast_mode
 
     out = fast_mode("talos")

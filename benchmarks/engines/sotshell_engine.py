@@ -108,7 +108,7 @@ class SotshellEngine:
 
     def info(self) -> dict[str, Any]:
         sot = next(e for e in self.pool.entities.values() if e.class_name == "SOT")
-        solver = getattr(sot, "_solver", None)
+        solver = sot.solver
         return {
             "script": f"benchmarks/scripts/{self.script.name}",
             "timed_step": "set the moving references, OpenHRP.tick(): one pull of sot.control (Dynamic "

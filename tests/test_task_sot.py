@@ -477,3 +477,17 @@ def test_a_destroyed_feature_leaves_its_task(it):
     it.execute("destroy extra")
     assert it.value("taskCom.error").shape[0] == rows
     assert "extra" not in [f.name for f in it.pool.entities["taskCom"].features]
+
+
+def test_constraint_commands_and_recompute_each_time(it):
+    it.execute("sot.addConstraint taskFeet\nsot.push taskCom")
+    assert it.execute("sot.printConstraint") == "sot: constraint taskFeet"
+    qd = control(it)
+    np.testing.assert_allclose(it.value("taskFeet.jacobian") @ qd, 0, atol=1e-9)  # J q̇ = 0
+    it.execute("sot.rmConstraint taskFeet")
+    assert it.execute("sot.printConstraint") == "sot: no constraint"
+    with pytest.raises(SotError, match="taskFeet is not a constraint of sot"):
+        it.execute("sot.rmConstraint taskFeet")
+    assert it.execute("sot.recomputeEachTime") == "false"
+    it.execute("sot.recomputeEachTime true")
+    assert it.pool.signal("sot.control").always

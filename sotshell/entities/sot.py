@@ -28,7 +28,7 @@ import numpy as np
 
 from ..errors import ArgError
 from ..graph import Arg, Entity, command, types
-from ..graph.commands import EntityArg, Int
+from ..graph.commands import Bool, EntityArg, Int
 from ..solver import HierarchySolver, LevelError
 from ..stacked import StackedRows, WidthError
 from .features.base import EMPTY
@@ -211,6 +211,29 @@ class SOT(Entity):
             raise ArgError(f"{task.name} is already a constraint of {self.name}")
         self.constraints.append(task)
         self._hold(task)
+
+    @command("rmConstraint", Arg("task", EntityArg("task")), help="Remove a constraint.")
+    def rm_constraint(self, task: Task) -> None:
+        if task not in self.constraints:
+            raise ArgError(f"{task.name} is not a constraint of {self.name} "
+                           f"({', '.join(c.name for c in self.constraints) or 'none'})")
+        self.constraints.remove(task)
+        self._release(task)
+
+    @command("printConstraint", help="The constraints, in order.")
+    def print_constraint(self) -> str:
+        if not self.constraints:
+            return f"{self.name}: no constraint"
+        return "\n".join(f"{self.name}: constraint {c.name}" for c in self.constraints)
+
+    @command("recomputeEachTime", Arg("on", Bool(), default=None),
+             help="Recompute the control at every new time even if nothing it reads changed (sot-core's); no "
+                  "argument: show it.")
+    def recompute_each_time(self, on: bool | None = None) -> str | None:
+        if on is None:
+            return "true" if self.control.always else "false"
+        self.control.always = bool(on)
+        return None
 
     @command("clearConstraint", help="Remove every constraint.")
     def clear_constraint(self) -> None:

@@ -37,6 +37,8 @@ def kind(lang: str, text: str) -> str:
         return "python"
     if lang == "bash":
         return "shell"
+    if lang == "text":
+        return "diagram"  # a picture in characters (docs/architecture.md): nothing to run
     if lang == "sot":
         return "script"
     if lang == "console":

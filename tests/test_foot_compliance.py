@@ -32,7 +32,7 @@ def wrench(fz: float, cop_x: float, cop_y: float, offset: tuple[float, float, fl
 
 
 def feed(it: Interpreter, left: tuple[float, float, float], right: tuple[float, float, float], ticks: int) -> None:
-    desc = load_description(it.pool.settings["robot"])
+    desc = load_description(it.session.robot)
     lo, ro = desc.ft_sensor("lleg").offset, desc.ft_sensor("rleg").offset
     it.execute(f"set stab.forceLLEG {wrench(*left, lo)}\nset stab.forceRLEG {wrench(*right, ro)}")
     for t in range(1, ticks + 1):

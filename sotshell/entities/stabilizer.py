@@ -101,7 +101,7 @@ def _description(pool: Pool) -> RobotDescription | None:
     from ..robot.description import load_description
 
     try:
-        return load_description(pool.settings.get("robot") or "talos")
+        return load_description(pool.session.robot)
     except (ValueError, OSError):
         return None
 

@@ -25,7 +25,7 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("-c", dest="lines", action="append", default=[], metavar="LINE",
                    help="run a line (repeatable; after the files)")
     p.add_argument("-i", dest="interactive", action="store_true", help="open the prompt after the files and lines")
-    p.add_argument("--check", action="store_true", help="parse the files without running them; report every error")
+    p.add_argument("--check", action="store_true", help="parse and resolve the files (no run); report every error")
     p.add_argument("--robot", default=None, help="talos (default), g1, or a path to a robot .toml")
     p.add_argument("--param", action="append", default=[], metavar="NAME=VALUE",
                    help="give the script variable $NAME a value (repeatable)")
@@ -55,41 +55,6 @@ def _parser() -> argparse.ArgumentParser:
     return p
 
 
-def check_files(files: list[str]) -> int:
-    """Parse only (no entity library, no Pinocchio): print every syntax error; 1 if any."""
-    from ..errors import SotError
-    from ..language.parser import check_script, read_source
-
-    status = 0
-    checked = lines = errors = 0
-    for f in files:
-        try:
-            text = read_source(f)
-        except OSError as e:
-            print(f"{f}: error: cannot read: {e.strerror}", file=sys.stderr)
-            status = 1
-            continue
-        except SotError as e:
-            print(e.format(), file=sys.stderr)
-            status = 1
-            continue
-        n, found = check_script(text, f)
-        del text
-        for err in found:
-            print(err.format(), file=sys.stderr)
-        checked += 1
-        lines += n
-        errors += len(found)
-        if found:
-            status = 1
-    files_word = f"{checked} file{'s' if checked != 1 else ''}"
-    if status == 0:
-        print(f"checked {files_word}, {lines} lines: no error")
-    else:
-        print(f"checked {files_word}, {lines} lines: {errors} error{'s' if errors != 1 else ''}", file=sys.stderr)
-    return status
-
-
 def main(argv: list[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     if argv and argv[0] == "plot" and not Path("plot").is_file():
@@ -116,6 +81,8 @@ def main(argv: list[str] | None = None) -> int:
         if not args.files:
             print("sotshell --check: give the files to check", file=sys.stderr)
             return 2
+        from .check import check_files
+
         return check_files(args.files)
     if args.connect:
         return connect_session(args)

@@ -32,7 +32,7 @@ from sotshell.sweep.output import make_row  # noqa: E402
 from sotshell.sweep.params import combinations, parse_params  # noqa: E402
 
 PUSH = ROOT / "demos" / "walk-push.sot"
-FORCES = "15,30,60,90"
+FORCES = "15,30,60,120"
 ANGLES = "0:315:45"
 # what the README's map command sweeps (the same runs as `sotshell sweep`, see main())
 MAP_PARAMS = ["robot=talos,g1", f"force={FORCES}", f"angle={ANGLES}", "stabilizer=start,stop"]

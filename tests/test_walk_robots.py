@@ -30,6 +30,18 @@ def test_g1_walks_the_ten_step_demo(tmp_path):
     assert w["com_error_rms_m"] < 0.02
 
 
+@pytest.mark.slow
+@pytest.mark.parametrize("demo, steps, distance", [("walk-turn.sot", 10, 0.6), ("walk-velocity.sot", 12, 1.5)])
+def test_g1_turns_and_walks_from_a_velocity(tmp_path, demo, steps, distance):
+    """G1 on walk-turn (a quarter circle, then side steps) and walk-velocity (on-line steps), no fall."""
+    out = tmp_path / "walk.json"
+    assert main(["--robot", "g1", str(DEMOS / demo), "--summary", str(out)]) == 0
+    data = json.loads(out.read_text())
+    w = data["walk"]
+    assert not w["fell"] and not data["fell"] and w["steps"] >= steps
+    assert w["distance_m"] >= distance and w["max_foot_slip_m"] < 0.025
+
+
 def pushes(robot: str, force: float) -> list[dict]:
     runs = [Run(str(DEMOS / "walk-push.sot"), {"robot": robot, "force": str(force), "angle": str(45 * k),
                                                 "aftertick": "300"}, robot, (), 600.0) for k in range(8)]

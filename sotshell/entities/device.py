@@ -283,10 +283,10 @@ class Device(RobotBase):
         start = _time.perf_counter()
         bar = tick_progress(self.pool.settings, n, f"{self.name}.play", period)
         late0 = self.late_ticks
-        deadline = self.pool.settings.get("deadline")
+        time_limit = self.pool.settings.get("deadline")  # a sweep's time limit per run (perf_counter)
         with bar, _Priority(self.realtime):
             for i in range(n):
-                if deadline is not None and i % 50 == 0 and _time.perf_counter() > deadline:
+                if time_limit is not None and i % 50 == 0 and _time.perf_counter() > time_limit:
                     raise TimeLimit(f"{self.name}.play: the run's time limit passed after {i} of {n} ticks")
                 try:
                     t = self.tick()

@@ -235,9 +235,9 @@ class RobotBase(Entity):
     def play(self, n: int) -> None:
         self._not_running("play")
         start = _time.perf_counter()
-        deadline = self.pool.settings.get("deadline")  # a sweep's time limit per run
+        time_limit = self.pool.settings.get("deadline")  # a sweep's time limit per run (perf_counter)
         for i in range(n):
-            if deadline is not None and i % 50 == 0 and _time.perf_counter() > deadline:
+            if time_limit is not None and i % 50 == 0 and _time.perf_counter() > time_limit:
                 raise TimeLimit(f"{self.name}.play: the run's time limit passed after {i} of {n} ticks")
             try:
                 self.tick()

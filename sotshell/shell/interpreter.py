@@ -265,8 +265,7 @@ class Interpreter:
 
 def _robot_variables(robot: str) -> dict[str, str]:
     """`$robot`, and the step plan of the robot's `[walking]` table (`$step_length`, `$step_width`,
-    `$side_step_width`): a demo
-    that writes its steps with them walks every robot at its own scale."""
+    `$side_step_width`): a demo that writes its steps with them walks every robot at its own scale."""
     from ..robot.description import load_description
 
     out = {"robot": robot}

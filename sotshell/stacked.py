@@ -1,62 +1,164 @@
-"""`StackedRows`: the buffer a stack of tasks hands its tasks, each writing its rows (J, ė*) after the others.
+"""`StackedRows`: the buffer a stack of tasks hands its tasks, each adding its rows (J, ė*) after the others.
 
-The SOT resets it once per tick; each task asks `take(m, n)` for its m rows of an n-column Jacobian and writes
-into the two views it gets (no copy of its own, no list of parts); the solver then works on `J[:top]`,
-`e[:top]` (`HierarchySolver.solve_stacked`). The buffer grows (doubling) and keeps its memory from tick to tick.
+A task gives its level in one call, `add_level(jparts, eparts, scale, offset, mask)`: its rows as parts
+(references to its features' values, no copy) and its law, ė* = scale·e + offset on those rows, the Jacobian
+columns where `mask` is 0 zeroed (the joints the task may not move). `assemble()` then copies every part once into one
+buffer (one concatenation for all the Jacobians, one for all the errors, one product when every level has the
+same scale) and the solver works there (`HierarchySolver.solve_stacked`). The buffer keeps its memory from tick
+to tick; `reset()` starts the next tick.
 """
 
 from __future__ import annotations
+
+from collections.abc import Sequence
 
 import numpy as np
 
 
 class WidthError(ValueError):
-    """A task's Jacobian has another number of columns than the rows written before it (or than nv)."""
+    """A level's Jacobian has another number of columns than the rows before it (or than nv)."""
 
-    def __init__(self, cols: int, n: int) -> None:
+    def __init__(self, level: int, cols: int, n: int) -> None:
         super().__init__(f"a jacobian of {cols} columns but the stack has {n} degrees of freedom")
+        self.level = level
         self.cols = cols
         self.n = n
 
 
-class StackedRows:
-    """Levels stacked top first: `J` (capacity x n), `e` (capacity); rows `[0, top)` are written."""
+class RowsError(ValueError):
+    """A level's jacobians have more or fewer rows than its errors."""
 
-    __slots__ = ("J", "e", "n", "top")
+    def __init__(self, level: int) -> None:
+        super().__init__("its jacobian and its error have different numbers of rows")
+        self.level = level
+
+
+class StackedRows:
+    """Levels stacked top first: given by `add_level`, copied by `assemble`."""
+
+    __slots__ = ("J", "e", "n", "jparts", "eparts", "levels", "_scales", "_counts", "_total", "_plain")
 
     def __init__(self) -> None:
         self.J = np.empty((0, 0))
         self.e = np.empty(0)
-        self.n = 0  # 0: not known yet (the first task that writes rows sets it)
-        self.top = 0
+        self.n = 0  # 0: not known yet (the first part with rows sets it)
+        self.jparts: list[np.ndarray] = []
+        self.eparts: list[np.ndarray] = []
+        self.levels: list[tuple[int, float, np.ndarray | None, np.ndarray | None]] = []
+        self._scales: list[float] = []
+        self._counts: list[int] = []
+        self._total = 0
+        self._plain = True  # no level with an offset or a mask
 
     def reset(self, n: int = 0) -> None:
-        """Empty the stack; `n` the number of columns when the caller knows it (else the first task's)."""
-        self.top = 0
+        """Empty the stack; `n` the number of columns when the caller knows it (else the first part's)."""
         self.n = n
+        self.jparts.clear()
+        self.eparts.clear()
+        self.levels.clear()
+        self._scales.clear()
+        self._counts.clear()
+        self._total = 0
+        self._plain = True
 
-    def take(self, m: int, n: int) -> tuple[np.ndarray, np.ndarray]:
-        """The next m rows: views (m x n, m) to write J and ė* into. Raises WidthError for a wrong n."""
-        top = self.top
-        end = top + m
-        if n != self.n:
-            if m == 0:
-                return self.J[top:top], self.e[top:top]
-            if self.n:
-                raise WidthError(n, self.n)
-            self.n = n
+    def add_level(self, jparts: Sequence[np.ndarray], eparts: Sequence[np.ndarray], scale: float,
+                  offset: np.ndarray | None = None, mask: np.ndarray | None = None) -> int:
+        """One level: its rows as parts (the jacobians J_k, m_k x n, and the errors e_k, kept by reference until
+        `assemble`), its law ė* = scale·e + offset, its Jacobian's columns multiplied by `mask` (None: all
+        kept). Returns its number of rows (the errors' sizes; the jacobians must have as many rows)."""
+        m = 0
+        for e in eparts:
+            m += e.shape[0]
+        self.jparts.extend(jparts)
+        self.eparts.extend(eparts)
+        self.levels.append((m, scale, offset, mask))
+        self._scales.append(scale)
+        self._counts.append(m)
+        self._total += m
+        if offset is not None or mask is not None:
+            self._plain = False
+        return m
+
+    def set_constraint(self) -> None:
+        """The last level asks J q̇ = 0 (a constraint of the stack): its law becomes scale 0, no offset."""
+        m, _, _, mask = self.levels[-1]
+        self.levels[-1] = (m, 0.0, None, mask)
+        self._scales[-1] = 0.0
+
+    def row_counts(self) -> tuple[int, ...]:
+        return tuple(self._counts)
+
+    def assemble(self) -> tuple[np.ndarray, np.ndarray]:
+        """Copy the parts into one buffer and apply each level's law: (J, ė*), views of the buffer. Raises
+        WidthError naming the first level whose Jacobian does not fit, ValueError for an offset of a wrong
+        size (with the level's index in `args[1]`)."""
+        jparts = self.jparts
+        total = self._total
+        if not total:
+            return np.empty((0, self.n)), np.empty(0)
+        n = self.n or (jparts[0].shape[1] if jparts[0].ndim == 2 else 0)
         J = self.J
-        if end > J.shape[0] or J.shape[1] != n:
-            rows = max(end, 2 * J.shape[0]) if J.shape[1] == n else end
-            new = np.empty((rows, n))
-            e = np.empty(rows)
-            if top:
-                new[:top] = J[:top]
-                e[:top] = self.e[:top]
-            self.J, self.e, J = new, e, new
-        self.top = end
-        return J[top:end], self.e[top:end]
+        if J.shape[0] < total or J.shape[1] != n:
+            J = self.J = np.empty((max(total, 2 * J.shape[0]) if J.shape[1] == n else total, n))
+            self.e = np.empty(J.shape[0])
+        jb = J[:total]
+        eb = self.e[:total]
+        try:
+            np.concatenate(jparts, out=jb)
+        except ValueError:
+            jparts = [J for J in jparts if J.shape[0]]  # (a part without rows may have no width either)
+            try:
+                np.concatenate(jparts, out=jb)
+            except ValueError:
+                self._width_error(n)
+                raise
+        np.concatenate(self.eparts, out=eb)
+        scales = self._scales
+        s0 = scales[0]
+        uniform = scales.count(s0) == len(scales)
+        if uniform and s0 != 1.0:
+            if s0 == 0.0:
+                eb[:] = 0.0  # (constraints only: J q̇ = 0 whatever the error holds)
+            else:
+                eb *= s0
+        if uniform and self._plain:
+            self.n = n
+            return jb, eb
+        r0 = 0
+        for k, (m, scale, offset, mask) in enumerate(self.levels):
+            r1 = r0 + m
+            if m:
+                if not uniform and scale != 1.0:
+                    seg = eb[r0:r1]
+                    if scale == 0.0:
+                        seg[:] = 0.0
+                    else:
+                        seg *= scale
+                if offset is not None:
+                    if offset.shape != (m,):
+                        raise ValueError(f"a law offset of size {offset.size} for {m} rows", k)
+                    seg = eb[r0:r1]
+                    seg += offset
+                if mask is not None:
+                    seg = jb[r0:r1]
+                    seg *= mask
+            r0 = r1
+        self.n = n
+        return jb, eb
 
-    def rows(self) -> tuple[np.ndarray, np.ndarray]:
-        """J and ė* as written (views)."""
-        return self.J[: self.top], self.e[: self.top]
+    def _width_error(self, n: int) -> None:
+        """Raise the WidthError naming the first level with a part of another width than n (or RowsError for
+        jacobians that have more or fewer rows than their errors)."""
+        parts = iter(self.jparts)
+        for k, (m, *_rest) in enumerate(self.levels):
+            rows = 0
+            while rows < m:
+                J = next(parts, None)
+                if J is None:
+                    raise RowsError(k)
+                cols = J.shape[1] if J.ndim == 2 else 1
+                if J.shape[0] and cols != n:
+                    raise WidthError(k, cols, n)
+                rows += J.shape[0]
+            if rows != m:
+                raise RowsError(k)

@@ -30,7 +30,7 @@ from ..errors import ArgError
 from ..graph import Arg, Entity, command, types
 from ..graph.commands import Bool, EntityArg, Int
 from ..solver import HierarchySolver, LevelError
-from ..stacked import StackedRows, WidthError
+from ..stacked import RowsError, StackedRows, WidthError
 from .features.base import EMPTY
 
 if TYPE_CHECKING:
@@ -101,37 +101,40 @@ class SOT(Entity):
         if not (lam0 >= 0.0 and math.isfinite(lam0)):
             raise ArgError(f"{self.name}.damping must be finite and >= 0, got {lam0}")
         buf = self._rows
-        buf.top = 0  # (buf.reset, inlined: the hot path)
-        buf.n = self.nb_joints if self.nb_joints is not None else self.state.value.size
-        rows: list[int] = []
+        buf.reset(self.nb_joints if self.nb_joints is not None else self.state.value.size)
         lams: list[float] = []
-        task = None
+        for task in self.constraints:
+            task.write_rows(buf, t)
+            buf.set_constraint()  # J q̇ = 0
+            lams.append(lam0)
+        for task in self.stack:
+            task.write_rows(buf, t)
+            lam = task.damping.value
+            if not math.isfinite(lam):
+                raise ArgError(f"{self.name}: task {task.name} has a damping of {lam}")
+            lams.append(lam if lam > 0 else lam0)
+        tasks = self.constraints + self.stack if self.constraints else self.stack
         try:
-            for task in self.constraints:
-                r0 = buf.top
-                rows.append(task.write_rows(buf, t))
-                buf.e[r0 : buf.top] = 0.0  # a constraint: J q̇ = 0
-                lams.append(lam0)
-            for task in self.stack:
-                rows.append(task.write_rows(buf, t))
-                lam = task.damping.value
-                if not math.isfinite(lam):
-                    raise ArgError(f"{self.name}: task {task.name} has a damping of {lam}")
-                lams.append(lam if lam > 0 else lam0)
+            J, e = buf.assemble()
+        except RowsError as err:
+            tasks[err.level].check_rows(t)  # names the feature
+            raise ArgError(f"{self.name}: task {tasks[err.level].name}: {err}") from None
         except WidthError as err:
-            raise ArgError(f"{self.name}: task {task.name} has a jacobian of {err.cols} columns but the stack "
-                           f"has {err.n} degrees of freedom{' (nbJoints)' if self.nb_joints is not None else ''}"
-                           ) from None
+            raise ArgError(f"{self.name}: task {tasks[err.level].name} has a jacobian of {err.cols} columns but "
+                           f"the stack has {err.n} degrees of freedom"
+                           f"{' (nbJoints)' if self.nb_joints is not None else ''}") from None
+        except ValueError as err:
+            if len(err.args) > 1:
+                raise ArgError(f"{self.name}: task {tasks[err.args[1]].name}: {err.args[0]}") from None
+            raise
         n = buf.n
         if not n:  # nothing written, no size given: the robot's
             from .dynamic import robot_of
 
             n = robot_of(self.pool).nv
-        top = buf.top
         try:
-            return self.solve_rows(buf.J[:top], buf.e[:top], tuple(rows), tuple(lams), n)
+            return self.solve_rows(J, e, buf.row_counts(), tuple(lams), n)
         except LevelError as err:  # name the task instead of the level number
-            tasks = self.constraints + self.stack
             who = tasks[err.level].name if 0 <= err.level < len(tasks) else None
             raise ArgError(f"{self.name}: {f'task {who}: {err.reason}' if who else err}") from None
 

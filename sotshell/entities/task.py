@@ -11,11 +11,11 @@ term feeds a moving reference forward, zero unless a feature's `errordot` says o
 columns of the other joints before inverting, so the task acts only through the joints it names (selecting
 rows is the feature's `selec`). `damping`, when positive, replaces the SOT's damping for this task.
 
-The law: `apply_law(e, out)` turns the stacked error into ė*, and `write_rows(rows, t)` writes the task's
-rows (J with the unselected joints' columns zeroed, ė*) into the buffer a stack hands it; the `task` output
-and the stack both go through them, so a subclass (TaskPD, a force task, a plugin's task) changes the law in
-one place: override `apply_law` (and `law_signals`, the signals it reads), or `write_rows` and
-`stack_signals` altogether.
+The law: `law(t)` gives ė* = scale·e + offset (here −λ and −∂e/∂t); `apply_law` makes the `task` output with
+it, and `write_rows(rows, t)` gives the task's rows to the buffer a stack hands it (its features' jacobians and
+errors, the level closed with that law and the mask of its joints). So a subclass (TaskPD, TaskConti, a force
+task, a plugin's task) changes the law in one place: override `law` (and `law_signals`, the signals it
+reads), or `write_rows` and `stack_signals` altogether.
 """
 
 from __future__ import annotations
@@ -83,6 +83,7 @@ class Task(Entity):
         self._feedforward = False
         self._pairs: tuple[tuple[Output, Output], ...] = ()
         self._outputs_mode = True  # `_from_outputs()`, as of the last `stack_signals`
+        self._offbuf = np.zeros(0)
         self._mask_key: tuple[object, int] = (None, -1)
         self._mask: np.ndarray | None = None
         self._rebuild()
@@ -122,19 +123,30 @@ class Task(Entity):
 
     # -- the control law: the one place it is written -----------------------------------------------------
     def law_signals(self) -> Sequence[Signal]:
-        """The signals `apply_law` reads besides the error (dependencies of `task` and of a stack's control)."""
+        """The signals `law` reads besides the error (dependencies of `task` and of a stack's control)."""
         return (self.controlGain, self.errorTimeDerivative) if self._feedforward else (self.controlGain,)
 
+    def law(self, t: int) -> tuple[float, np.ndarray | None]:
+        """The control law, ė* = scale·e + offset: (scale, offset or None) at time t, here (−λ, −∂e/∂t). The
+        signals of `law_signals` are pulled already: read their `.value`. A subclass with another law
+        (TaskPD, TaskConti, a force task) overrides this; the stack and the `task` output both use it."""
+        if not self._feedforward:
+            return -self.controlGain.value, None
+        ed = self.errorTimeDerivative.value
+        off = self._offbuf
+        if off.shape != ed.shape:
+            off = self._offbuf = np.empty(ed.shape)
+        return -self.controlGain.value, np.negative(ed, out=off)
+
     def apply_law(self, e: np.ndarray, out: np.ndarray, t: int) -> None:
-        """ė* = −λ·e − ∂e/∂t of the stacked error e, written into out (of e's shape; it may be e itself). The
-        signals of `law_signals` are pulled already: read their `.value`."""
-        np.multiply(e, -self.controlGain.value, out=out)
-        if self._feedforward:
-            ed = self.errorTimeDerivative.value
-            if ed.shape != e.shape:
-                raise ArgError(f"{self.name}: errorTimeDerivative has size {ed.size} but the error has "
-                               f"{e.size}")
-            out -= ed
+        """ė* = `law`(t) applied to the stacked error e, written into out (of e's shape; it may be e itself)."""
+        scale, offset = self.law(t)
+        np.multiply(e, scale, out=out)
+        if offset is not None:
+            if offset.shape != e.shape:
+                raise ArgError(f"{self.name}: the law's feed-forward term (errorTimeDerivative, errorDot) has size "
+                               f"{offset.size} but the error has {e.size}")
+            out += offset
 
     def _from_outputs(self) -> bool:
         """Whether a stack reads this task's `jacobian` and `task` outputs (one of them set to a constant, or
@@ -150,63 +162,31 @@ class Task(Entity):
         return sigs + list(self.law_signals()) + [self.controlSelec]
 
     def write_rows(self, rows: StackedRows, t: int) -> int:
-        """Write this task's rows into the stack's buffer: J (the columns of the joints not in `controlSelec`
-        zeroed) and ė* = `apply_law`(e); the signals of `stack_signals` are pulled. Returns the row count."""
-        pairs = self._pairs
+        """Give this task's level to the stack's buffer (`StackedRows.add_level`): its features' jacobians and
+        errors as parts (no copy here), its `law`, and the mask of the joints of `controlSelec`; the signals of
+        `stack_signals` are pulled. Returns the row count."""
         if self._outputs_mode:
             Jt = self.jacobian.value
             et = self.task.value
-            m = et.shape[0]
-            if Jt.shape[0] != m:
-                raise ArgError(f"{self.name}: task vector of size {m} but a jacobian of {Jt.shape[0]} rows")
-            if not m:
-                return 0
-            J, e = rows.take(m, _cols(Jt))
-            J[...] = Jt
-            e[...] = et
-        elif len(pairs) == 1:
-            jsig, esig = pairs[0]
-            Jf = jsig.value
-            ef = esig.value
-            m = ef.shape[0]
-            if Jf.shape[0] != m:
-                self.check_rows(t)
-            if not m:  # (a joint-limit feature far from every limit has no row)
-                return 0
-            J, e = rows.take(m, Jf.shape[1] if Jf.ndim == 2 else _cols(Jf))
-            J[...] = Jf
-            self.apply_law(ef, e, t)
+            if Jt.shape[0] != et.shape[0]:
+                raise ArgError(f"{self.name}: task vector of size {et.shape[0]} but a jacobian of {Jt.shape[0]} "
+                               f"rows")
+            js: Sequence[np.ndarray] = (Jt,)
+            es: Sequence[np.ndarray] = (et,)
+            scale, offset = 1.0, None
         else:
-            m = 0
-            cols = 0
-            for jsig, esig in pairs:
-                me = esig.value.shape[0]
-                if jsig.value.shape[0] != me:
-                    self.check_rows(t)
-                if me and not cols:
-                    cols = _cols(jsig.value)
-                m += me
-            if not m:
-                return 0
-            J, e = rows.take(m, cols)
-            r0 = 0
-            try:
-                for jsig, esig in pairs:  # each feature's rows straight into the stack's buffer
-                    ef = esig.value
-                    r1 = r0 + ef.shape[0]
-                    if r1 > r0:
-                        J[r0:r1] = jsig.value
-                        e[r0:r1] = ef
-                    r0 = r1
-            except ValueError:
-                self._new_jacobian_buffer([j.value for j, _ in pairs])  # raises the error naming the feature
-                raise
-            self.apply_law(e, e, t)
-        if self.controlSelec.value is not self._every_joint:
-            mask = self._joint_mask(J.shape[1])
-            if mask is not None:
-                J *= mask
-        return m
+            pairs = self._pairs
+            if len(pairs) == 1:
+                js = (pairs[0][0].value,)
+                es = (pairs[0][1].value,)
+            else:
+                js = [j.value for j, _ in pairs]
+                es = [e.value for _, e in pairs]
+            scale, offset = self.law(t)
+        if self.controlSelec.value is self._every_joint:
+            return rows.add_level(js, es, scale, offset)
+        n = rows.n or next((_cols(j) for j in js if j.shape[0]), 0)
+        return rows.add_level(js, es, scale, offset, self._joint_mask(n) if n else None)
 
     def _joint_mask(self, n: int) -> np.ndarray | None:
         """1 for the joints of `controlSelec`, 0 for the others (None: every joint), kept per flags and n."""

@@ -53,16 +53,14 @@ class TaskConti(Task):
         sigs = super().stack_signals()
         return sigs + [self.task] if self.q0 is not None and self.task not in sigs else sigs
 
-    def apply_law(self, e: np.ndarray, out: np.ndarray, t: int) -> None:
+    def law(self, t: int) -> tuple[float, np.ndarray | None]:
         q0 = self.q0
         if q0 is None:
-            return super().apply_law(e, out, t)
+            return super().law(t)
         if self.time_ref is None or self.time_ref < 0:
             self.time_ref = t
         c = math.exp(-self.mu * (t - self.time_ref) * self.pool.session.control_period)
         J = self.jacobian.value
-        if J.shape[0] != e.shape[0]:
-            raise ArgError(f"{self.name}: jacobian of {J.shape[0]} rows but an error of {e.shape[0]}")
         if q0.shape[0] == J.shape[1]:
             jq = np.dot(J, q0)
         elif q0.shape[0] == J.shape[1] - 6:
@@ -70,8 +68,8 @@ class TaskConti(Task):
         else:
             raise ArgError(f"{self.name}: the touched velocity has size {q0.shape[0]} but the jacobian has "
                            f"{J.shape[1]} columns")
-        np.multiply(e, (c - 1.0) * self.controlGain.value, out=out)
-        out += c * jq
+        jq *= c
+        return (c - 1.0) * self.controlGain.value, jq
 
     @command("touch", Arg("signal", SignalArg()), help="Start from this joint velocity (e.g. sot.control) now.")
     def touch(self, sig: Signal) -> None:

@@ -6,7 +6,7 @@
 
 `errorDotOUT` is sot-core's: the difference of the error between two of its computations (e(t) − e(t')), zero
 the first time or when the size changes; the input `errorDot` is plugged into it at creation (plug another
-estimate of ė there, e.g. a `Derivator`). The law is `Task`'s, with −β·errorDot after it (`apply_law`), so the
+estimate of ė there, e.g. a `Derivator`). The law is `Task`'s with −β·errorDot added to its offset (`law`), so the
 stack and the `task` output both use it.
 """
 
@@ -37,6 +37,7 @@ class TaskPD(Task):
         self.beta = 1.0
         self._previous = np.zeros(0)
         self._edot = np.zeros(0)
+        self._pdbuf = np.zeros(0)
         super().__init__(name, pool)
         self.errorDotOUT = self.add_output("errorDotOUT", types.VECTOR, self._compute_error_dot, (self.error,),
                                            doc="e(t) − e at the previous computation (sot-core's)")
@@ -59,12 +60,18 @@ class TaskPD(Task):
         ed = getattr(self, "errorDot", None)  # (not yet made while Task.__init__ runs)
         return base + (ed,) if ed is not None else base
 
-    def apply_law(self, e: np.ndarray, out: np.ndarray, t: int) -> None:
-        super().apply_law(e, out, t)
+    def law(self, t: int) -> tuple[float, np.ndarray | None]:
+        scale, offset = super().law(t)
         ed = self.errorDot.value
-        if ed.shape != e.shape:
-            raise ArgError(f"{self.name}: errorDot has size {ed.size} but the error has {e.size}")
-        out -= self.beta * ed
+        off = self._pdbuf
+        if off.shape != ed.shape:
+            off = self._pdbuf = np.empty(ed.shape)
+        np.multiply(ed, -self.beta, out=off)
+        if offset is not None:
+            if offset.shape != off.shape:
+                raise ArgError(f"{self.name}: errorDot has size {ed.size} but errorTimeDerivative {offset.size}")
+            off += offset
+        return scale, off
 
     @command("beta", Arg("beta", Double(), default=None), help="The gain β of the derivative term; no argument: "
                                                                 "show it.")

@@ -36,5 +36,7 @@ def test_beta_must_be_finite_and_errordot_sized():
     with pytest.raises(SotError, match="beta must be finite"):
         it.execute("t.beta nan")
     it.execute("set t.errorDot [3](1,1,1)")
-    with pytest.raises(SotError, match="errorDot has size 3 but the error has 2"):
+    with pytest.raises(SotError, match="has size 3 but the error has 2"):
         it.value("t.task")
+    with pytest.raises(SotError, match="task t: a law offset of size 3 for 2 rows"):
+        it.value("sot.control")

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import statistics
 import sys
 import time
@@ -53,12 +54,14 @@ def throughput(workers: int, n_runs: int) -> dict[str, Any]:
     """n_runs pushes (talos, 40 N, directions spread) on `workers` local workers."""
     angles = ",".join(str(45 * (i % 8)) for i in range(n_runs))
     runs = _runs(["robot=talos", "force=40", f"angle={angles}"])[:n_runs]
+    load = os.getloadavg()[0]  # the machine is shared: what else ran says how much of it a worker got
     t0 = time.perf_counter()
     with Engine(workers=workers) as engine:
         start_s = time.perf_counter() - t0
         rows, wall = _sweep(engine, runs)
     sim = sum(float(r.get("sim_time_s") or 0.0) for r in rows)
     return {"workers": workers, "runs": len(rows), "cluster_start_s": start_s, "wall_s": wall, "sim_s": sim,
+            "load_average_1min_before": load,
             "sim_s_per_wall_s": sim / wall, "statuses": [r["status"] for r in rows],
             "run_wall_s": [r["run_wall_s"] for r in rows]}
 
@@ -105,7 +108,7 @@ def map_from_file(path: str) -> dict[str, Any]:
 
 
 def run(quick: bool = False, workers: int = 2, map_rows: str | None = None) -> dict[str, Any]:
-    n = 2 if quick else 4
+    n = 2 if quick else 8
     res: dict[str, Any] = {"benchmark": "sweep", "quick": quick}
     res["throughput"] = [throughput(1, n), throughput(2, n)]
     one, two = res["throughput"]
@@ -119,25 +122,25 @@ def run(quick: bool = False, workers: int = 2, map_rows: str | None = None) -> d
 
 
 def table(res: dict[str, Any]) -> str:
-    lines = ["| workers | runs | wall s | simulated s | simulated s per wall s | cluster start s |",
-             "|---|---|---|---|---|---|"]
+    lines = ["| workers | runs | wall s | simulated s | simulated s per wall s | cluster start s | load before |",
+             "|---|---|---|---|---|---|---|"]
     for t in res["throughput"]:
         lines.append(f"| {t['workers']} | {t['runs']} | {t['wall_s']:.1f} | {t['sim_s']:.1f} | "
-                     f"{t['sim_s_per_wall_s']:.2f} | {t['cluster_start_s']:.1f} |")
+                     f"{t['sim_s_per_wall_s']:.2f} | {t['cluster_start_s']:.1f} | "
+                     f"{t['load_average_1min_before']:.1f} |")
     o = res["overhead"]
     lines.append(f"\nspeed-up 2 over 1 worker: x{res['speedup_2_over_1']:.2f}; overhead per run: first "
                  f"{o['first_run_s']:.2f} s, cached median {o['cached_median_s']:.2f} s (max {o['cached_max_s']:.2f})")
     m = res["push_map"]
     lines.append(f"\npush recovery (0.2 s on the chest mid-walk): the smallest force that made the robot fall, "
                  f"N (- : survived every force of {m['params']})\n")
+    header = False
     for robot, by_stab in m["falls_from_n"].items():
         for stab, dirs in by_stab.items():
-            if not any(True for _ in dirs):
-                continue
-            head = " | ".join(f"{a} deg" for a in dirs)
-            if not lines[-1].startswith("| robot"):
-                lines.append(f"| robot | stabilizer | {head} |")
+            if not header:
+                lines.append("| robot | stabilizer | " + " | ".join(f"{a} deg" for a in dirs) + " |")
                 lines.append("|---|---|" + "---|" * len(dirs))
+                header = True
             cells = " | ".join("-" if v is None else f"{v:g}" for v in dirs.values())
             lines.append(f"| {robot} | {stab} | {cells} |")
     return "\n".join(lines)

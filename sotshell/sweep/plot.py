@@ -62,7 +62,7 @@ def plot_sweep(rows: list[dict[str, Any]], param_names: list[str], path: str, me
     else:
         raise ValueError("a picture needs a numeric parameter (a range or a list of numbers)")
     if title:
-        fig.suptitle(title)
+        fig.suptitle(title, y=1.02)
     fig.savefig(path, dpi=110, bbox_inches="tight")
     plt.close(fig)
     return what

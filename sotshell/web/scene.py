@@ -90,6 +90,8 @@ class Scene:
         self._sole = np.array(feet.sole_size, float) / 2 if feet is not None else np.array([0.1, 0.06, 0.01])
         self._corners = np.array([[sx, sy, -1.0] for sx in (-1, 1) for sy in (-1, 1)], float)
         self._rows: list[tuple[int, Any, Any, Any, Any]] = []
+        self.state_size = mujoco.mj_stateSize(self.model, int(mujoco.mjtState.mjSTATE_QPOS)
+                                              | int(mujoco.mjtState.mjSTATE_TIME))
         self.pose()
 
     @staticmethod

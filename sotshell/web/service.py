@@ -25,7 +25,11 @@ import time
 from collections.abc import Callable
 from typing import TYPE_CHECKING, Any
 
+import mujoco
 import numpy as np
+from mujoco.studio import messages
+
+from .studio import MarkerSnapshot
 
 if TYPE_CHECKING:
     from ..entities.robot_simu import RobotBase
@@ -35,6 +39,8 @@ if TYPE_CHECKING:
 
 __all__ = ["WebService", "WebError", "is_loopback"]
 
+#: What each display frame sends of the robot's state: its pose and the time.
+_POSE = int(mujoco.mjtState.mjSTATE_QPOS) | int(mujoco.mjtState.mjSTATE_TIME)
 #: Longest answer of /sot/data, in rows per WebPlot (the page shows the last seconds only).
 MAX_ROWS = 4000
 
@@ -76,6 +82,7 @@ class WebService:
         self._building: RobotBase | None = None
         self._built: tuple[RobotBase, Any] | None = None
         self._next = 0.0
+        self._next_sync = 0.0
         self._last = 0.0
         self._failed: str | None = None
         self._stop = threading.Event()
@@ -88,10 +95,7 @@ class WebService:
     # -- start and stop --------------------------------------------------------------------------------------
     def start(self) -> str:
         """Start the viewer and the front page; the page's URL. Raises WebError with the reason."""
-        try:
-            from .studio import start_studio
-        except ImportError as e:
-            raise WebError(f"MuJoCo's web viewer is missing ({e}); pip install 'mujoco>=4.1'") from None
+        from .studio import start_studio
         from .front import FrontServer
 
         try:
@@ -172,16 +176,21 @@ class WebService:
             h = self._handle
             if h is None:
                 return
-            if not h.is_running():
-                self._fail("the viewer's thread ended")
-                return
             scene = self._current_scene()
             if scene is None:
                 return
             markers = scene.frame(self.pool, t)
-            h.sync(scene.model, scene.data)
-            from .studio import MarkerSnapshot
-
+            if now >= self._next_sync:
+                # once a second the whole exchange: the viewer's events are read, whether it still runs
+                self._next_sync = now + 1.0
+                if not h.is_running():
+                    self._fail("the viewer's thread ended")
+                    return
+                h.sync(scene.model, scene.data)
+            else:  # the other frames: the pose alone (latest wins), without the handle's bookkeeping
+                state = np.empty(scene.state_size)
+                mujoco.mj_getState(scene.model, scene.data, state, _POSE)
+                h.send_to_viewer(messages.StateSnapshot(state=state, state_sig=_POSE))
             h.send_to_viewer(MarkerSnapshot(markers))
             self.frames += 1
         except Exception as e:  # noqa: BLE001 - the view must never stop the robot

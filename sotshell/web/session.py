@@ -4,9 +4,10 @@ from __future__ import annotations
 
 import signal
 import threading
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-from .service import WebError, WebService
+if TYPE_CHECKING:
+    from .service import WebService
 
 __all__ = ["start_web", "serve_until_stopped"]
 
@@ -17,6 +18,12 @@ def _terminate(signum: int, frame: Any) -> None:
 
 def start_web(it: Any, host: str, port: int, out: Any, err: Any) -> WebService | None:
     """Start the view of the interpreter's pool and print its URL; None (the reason printed) if it cannot."""
+    try:
+        from .service import WebError, WebService
+    except ImportError as e:  # MuJoCo older than 4.1: no mujoco.studio
+        err.print(f"sotshell: --web needs MuJoCo's web viewer ({e}); pip install 'mujoco>=4.1'",
+                  style="bold red", markup=False)
+        return None
     if not 0 <= port <= 65535:
         err.print(f"sotshell: --web-port {port}: a port is in 0..65535", style="bold red", markup=False)
         return None

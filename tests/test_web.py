@@ -10,6 +10,7 @@ import socket
 import subprocess
 import sys
 import time
+import urllib.error
 import urllib.request
 from pathlib import Path
 
@@ -203,6 +204,9 @@ def test_service_shows_a_kinematic_robot_and_serves_the_plots(served):
     assert js == (Path(mujoco_studio_wasm.DIST_DIR) / "web_client.js").read_bytes()
     # the robot's model (meshes: megabytes) replaces the viewer's empty one on the viewer's thread
     assert _wait(lambda: json.loads(_get(base + "model?total_bytes"))["total_bytes"] > 1e6)
+    with pytest.raises(urllib.error.HTTPError) as e:  # no files dropped on a robot being watched
+        _get(base + "drop")
+    assert e.value.code == 403
     # both ports on loopback only
     assert _listening(service.port) == ["127.0.0.1"]
     assert _listening(service._front.upstream_port) == ["127.0.0.1"]

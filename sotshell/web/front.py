@@ -7,7 +7,8 @@ say. It serves
 * `/sot/panel.js`, `/sot/data?layout=L&since=N,N...` (new samples as JSON), `/sot/NAME.csv` (a WebPlot's
   samples), `/sot/status` (JSON: the time, the robot, the plots);
 * everything else (the viewer's client, its model, the `/ui` and `/state` websockets) relayed byte for byte
-  to the viewer, which listens on a loopback port of its own.
+  to the viewer, which listens on a loopback port of its own; but not `/drop` (files dropped on the page,
+  which the viewer would load as a model): the page watches the robot, it does not change it.
 
 So one port carries the whole page (an `ssh -L` of it is enough) and the viewer itself never listens
 beyond loopback.
@@ -84,6 +85,8 @@ class _Handler(BaseHTTPRequestHandler):
                                (("Content-Disposition", f'attachment; filename="{name}"'),))
             elif path.startswith("/sot/"):
                 self._send(404, b"not found\n", "text/plain")
+            elif path == "/drop":  # the viewer loads files dropped on its page: not on a robot being watched
+                self._send(403, b"dropping files on the page is turned off by sotshell\n", "text/plain")
             else:
                 self._relay()
         except (BrokenPipeError, ConnectionResetError):

@@ -83,6 +83,7 @@ LIBRARY: dict[str, str] = {
     "IntegratorForceExact": _M + "force.integrator:IntegratorForceExact",
     "IntegratorForce": _M + "force.integrator:IntegratorForce",
     "WSOT": _M + "force.wsot:WSOT",
+    "Constraint": _M + "constraint:Constraint",
     # the CORBA server (imports omniORB only when started)
     "ServerCommand": "sotshell.remote.server_command:ServerCommand",
 }

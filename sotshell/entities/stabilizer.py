@@ -309,9 +309,10 @@ class Stabilizer(Entity):
         dt = control_period(self.pool) * (1 if self._tf is None else t - self._tf)
         self._tf = t
         refs = (self.leftfootref(t), self.rightfootref(t))
-        wrenches = (self.forceLLEG(t), self.forceRLEG(t))
         kfoot = self.kfoot(t)
-        on = self.active and kfoot > 0.0 and all(w.shape == (6,) for w in wrenches)
+        on = self.active and kfoot > 0.0  # off: the sensors are not even read
+        wrenches = (self.forceLLEG(t), self.forceRLEG(t)) if on else ()
+        on = on and all(w.shape == (6,) for w in wrenches)
         if not on:
             self._theta[:] = 0.0
             self._cop_ok = [False, False]

@@ -57,3 +57,13 @@ def test_its_jacobians_stack_and_bad_ones_are_refused():
         it.execute("foot.addJacobian dyn.Jlleg")
     it.execute("foot.clear")
     assert it.value("foot.jacobian").size == 0
+
+
+def test_a_feature_from_a_task_carries_its_error_and_jacobian():
+    it = Interpreter(robot="talos")
+    it.execute(SETUP + "new FeatureTask fromHand\nfromHand.task taskLH\nnew Task taskBoth\ntaskBoth.add fromHand\n")
+    np.testing.assert_allclose(it.value("taskBoth.error"), it.value("taskLH.error"))
+    np.testing.assert_allclose(it.value("taskBoth.jacobian"), it.value("taskLH.jacobian"))
+    assert "from task taskLH" in it.execute("fromHand.print")
+    with pytest.raises(SotError):
+        it.execute("fromHand.task nosuch")

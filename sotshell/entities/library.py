@@ -46,6 +46,7 @@ LIBRARY: dict[str, str] = {
     # kinematic control
     "Dynamic": _M + "dynamic:Dynamic",
     "FeatureGeneric": _M + "features.generic:FeatureGeneric",
+    "FeatureTask": _M + "features.task_feature:FeatureTask",
     "FeaturePoint6d": _M + "features.point6d:FeaturePoint6d",
     "FeaturePoint6dRelative": _M + "features.point6d_relative:FeaturePoint6dRelative",
     "FeatureVisualPoint": _M + "features.visual_point:FeatureVisualPoint",

@@ -8,6 +8,7 @@ client of the process chooses where it listens (a client alone: a free loopback 
 
 from __future__ import annotations
 
+import atexit
 import ctypes
 import os
 import socket
@@ -86,6 +87,7 @@ def orb(endpoint: str | None = None) -> Any:
             args += ["-ORBtraceLevel", os.environ["SOTSHELL_ORB_TRACE"]]
         _orb = CORBA.ORB_init(args, CORBA.ORB_ID)
         _endpoint = endpoint
+        atexit.register(shutdown)  # before the interpreter's finalisation, which omniORB's threads may race
         _orb.resolve_initial_references("RootPOA")._get_the_POAManager().activate()
         return _orb
 

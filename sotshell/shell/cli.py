@@ -97,13 +97,7 @@ def connect_session(args: argparse.Namespace) -> int:
 
     out = Console(highlight=False, soft_wrap=True)
     err = Console(stderr=True, highlight=False, soft_wrap=True)
-    try:
-        return remote_main(args.connect, args.files, args.lines, args.interactive, args.timeout, args.naming,
-                           out, err)
-    finally:
-        from ..remote.orb import shutdown
-
-        shutdown()
+    return remote_main(args.connect, args.files, args.lines, args.interactive, args.timeout, args.naming, out, err)
 
 
 def run_session(args: argparse.Namespace) -> int:
@@ -207,8 +201,6 @@ def run_session(args: argparse.Namespace) -> int:
             it.session.close()
         except Exception as exc:
             err.print(f"warning: closing the session's services: {exc}", style="yellow")
-        if "sotshell.remote.orb" in sys.modules:  # a server or a client ran: its ORB goes before the process
-            sys.modules["sotshell.remote.orb"].shutdown()
     return status
 
 

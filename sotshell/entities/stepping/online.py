@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -34,6 +34,18 @@ if TYPE_CHECKING:
     from .hands import StepComputerPos
 
 _STATES = ("start", "stop")
+
+
+
+def _state_command(entity: Any, state: str | None, stopping: str) -> str | None:
+    """`state start|stop` of the 2010 stepping entities (the state machine runs it at the next tick); no
+    argument: the state."""
+    if state is None:
+        return f"state = {entity.state}"
+    if state not in _STATES:
+        raise ArgError(f"{entity.name}.state: expected start or stop, got '{state}'")
+    entity.state = "starting" if state == "start" else stopping
+    return None
 
 
 class PGManager(Entity):
@@ -180,12 +192,7 @@ class TimeLine(Entity):
 
     @command("state", Arg("state", Word(), default=None), help="start | stop the time line; no argument: show it.")
     def state_cmd(self, state: str | None = None) -> str | None:
-        if state is None:
-            return f"state = {self.state}"
-        if state not in _STATES:
-            raise ArgError(f"{self.name}.state: expected start or stop, got '{state}'")
-        self.state = "starting" if state == "start" else "stopping"
-        return None
+        return _state_command(self, state, "stopping")
 
     def display(self) -> str:
         return (f"sotStepTimeLine <{self.name}>:\n - timeLastIntroduction: {self.last_introduction}\n"
@@ -318,12 +325,7 @@ class NextStepPgSot(Entity):
 
     @command("state", Arg("state", Word(), default=None), help="start | stop the stepper; no argument: show it.")
     def state_cmd(self, state: str | None = None) -> str | None:
-        if state is None:
-            return f"state = {self.state}"
-        if state not in _STATES:
-            raise ArgError(f"{self.name}.state: expected start or stop, got '{state}'")
-        self.state = "starting" if state == "start" else "stoping"
-        return None
+        return _state_command(self, state, "stoping")  # (2010's spelling of this entity's state)
 
     @command("stepmodificationmode", Arg("mode", Word(), default=None),
              help="add (send each step, the default) | change (noted: sent as add). No argument: show it.")

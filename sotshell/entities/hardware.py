@@ -22,6 +22,9 @@ if TYPE_CHECKING:
 NOTE = "HRP-2 hardware: ignored in simulation"
 
 
+_ZERO3 = np.zeros(3)
+_ZERO3.flags.writeable = False
+
 def hardware_note(pool: Pool, what: str) -> None:
     """Print `file:line:col: note: HRP-2 hardware: ignored in simulation (what)` at the command being run."""
     pool.session.note(f"{NOTE} ({what})")
@@ -38,13 +41,19 @@ class RobotHardware(Entity):
         self.motorcontrol = self.add_output("motorcontrol", types.VECTOR, self._motorcontrol, (state,),
                                             doc="what the motors are sent: the joint targets (the state "
                                                 "without its free-flyer)")
-        self.zmppreviouscontroller = self.add_output("zmppreviouscontroller", types.VECTOR, None,
-                                                     doc="the ZMP of HRP-2's own stabiliser: zeros (none runs)")
-        self.zmppreviouscontroller.publish(np.zeros(3), self.pool.time)
+        self.zmppreviouscontroller = self.add_output(
+            "zmppreviouscontroller", types.VECTOR, self._zmp_previous, (state,),
+            doc="the ZMP of the previous controller: zeros on the Device (HRP-2's own stabiliser does not run), "
+                "the zmp input of the previous tick on the kinematic robot")
         self.previouscontrol = self.add_output("previouscontrol", types.VECTOR, lambda t: state.value, (state,),
                                                doc="the previous controller's joint command: the state (none runs)")
         self.with_pseudo_torque = False
         self.with_previous_control = False
+
+    def _zmp_previous(self, t: int) -> np.ndarray:
+        """zmppreviouscontroller: no previous controller runs in simulation (a robot that keeps its ZMP
+        input, the kinematic one, overrides this)."""
+        return _ZERO3
 
     def _motorcontrol(self, t: int) -> np.ndarray:
         s = self.signals["state"].value

@@ -530,10 +530,7 @@ class RobotSimu(RobotBase):
                                      "unplugged: the ZMP of the kinematic motion (Newton-Euler)")
         self.signals["zmp"] = self.zmp
         self.zmp.on_change = self._zmp_needs_recording
-        self._zmp_last = np.zeros(3)
-        self.zmppreviouscontroller = self.add_output(
-            "zmppreviouscontroller", types.VECTOR, self._zmp_previous, (self.previousState,),
-            doc="the zmp input of the previous tick (2010)")
+        self._zmp_last = np.zeros(3)  # what zmppreviouscontroller (RobotHardware) gives: see _zmp_previous
         # the Device's measurements, perfect on the kinematic robot: a script written for one runs on the other
         self.robotState = self.add_output("robotState", types.VECTOR, lambda t: self.state.value, (self.state,),
                                           doc="the measured state: the state itself (the Device's robotState)")
@@ -566,6 +563,7 @@ class RobotSimu(RobotBase):
         return z
 
     def _zmp_previous(self, t: int) -> np.ndarray:
+        """The zmp input of the previous tick (2010's zmppreviouscontroller)."""
         return self._zmp_last.copy()
 
     def _record_zmp(self, t: int, control: np.ndarray) -> None:

@@ -28,7 +28,6 @@ from ..errors import ArgError, SotError, did_you_mean
 from ..graph import Arg, Entity, command, types
 from ..graph.commands import Double, Text, Word
 from ..language import literals as lit
-from .located_note import note
 
 if TYPE_CHECKING:
     from ..language.parser import Token
@@ -109,7 +108,7 @@ def _noted(text: str, numeric: bool = True) -> Callable[[PatternGenerator, list[
         if numeric:
             for a in args:
                 _num(a, label)
-        note(pg.pool, f"{label}: {text}")
+        pg.pool.session.note(f"{label}: {text}")
 
     return run
 
@@ -121,7 +120,7 @@ def _algo(pg: PatternGenerator, args: list[Token], label: str, head: Token) -> N
                        f"expected one of {', '.join(ALGORITHMS)}", args[0].loc)
     pg.zmp_algorithm = name
     if name != "Kajita":
-        note(pg.pool, f"{label}: sotshell's pattern generator is Kajita's ZMP preview control (2003) whatever "
+        pg.pool.session.note(f"{label}: sotshell's pattern generator is Kajita's ZMP preview control (2003) whatever "
                       f"the algorithm; {name}'s trajectories are not generated")
 
 
@@ -134,7 +133,7 @@ def _sampling(pg: PatternGenerator, args: list[Token], label: str, head: Token) 
     if not dt > 0:
         raise SotError(f"{label}: expected a period > 0 s, got {dt:g}", args[0].loc)
     if abs(dt - pg.engine.dt) > 1e-12:
-        note(pg.pool, f"{label}: the pattern generator runs at the robot's period, {pg.engine.dt:g} s "
+        pg.pool.session.note(f"{label}: the pattern generator runs at the robot's period, {pg.engine.dt:g} s "
                       f"(set the robot's timestep before creating {pg.name}); {dt:g} s is not used")
 
 
@@ -151,7 +150,7 @@ def _change_frame(pg: PatternGenerator, args: list[Token], label: str, head: Tok
     if word not in ("relative", "absolute"):
         raise SotError(f"{label}: expected relative or absolute, got '{word}'", args[0].loc)
     if word == "absolute":
-        note(pg.pool, f"{label}: steps added on line (addStep) are relative to the previous footstep in "
+        pg.pool.session.note(f"{label}: steps added on line (addStep) are relative to the previous footstep in "
                       "sotshell, as with 'relative'")
 
 
@@ -240,7 +239,7 @@ def _herdt_pos(pg: PatternGenerator, args: list[Token], label: str, head: Token)
         raise SotError(f"{label}: {exc}", args[0].loc) from None
     if pg.engine.in_process and not was:
         pg.walk_started()
-    note(pg.pool, f"{label}: walks at this velocity as :HerdtOnline; sotshell places the steps itself "
+    pg.pool.session.note(f"{label}: walks at this velocity as :HerdtOnline; sotshell places the steps itself "
                   "(no step positions are optimised)")
 
 
@@ -473,7 +472,7 @@ class PatternGenerator2010(Entity):
     def _file(self, what: str, path: str) -> None:
         self.files[what] = path
         robot = self.robot  # type: ignore[attr-defined]
-        note(self.pool, f"{self.name}: the model comes from the robot file ({robot.description.source.name}); "
+        self.pool.session.note(f"{self.name}: the model comes from the robot file ({robot.description.source.name}); "
                         f"the {what} '{path}' is not read")
 
     @command("setVrmlDir", Arg("dir", Text()), help="HRP-2's VRML directory: recorded, noted (the model is the "
@@ -497,7 +496,7 @@ class PatternGenerator2010(Entity):
              help="The preview control's parameter file: recorded, noted (the gains are computed).")
     def set_param_preview(self, path: str) -> None:
         self.files["preview control parameters"] = path
-        note(self.pool, f"{self.name}: the preview gains are computed from the CoM height (Kajita 2003), with "
+        self.pool.session.note(f"{self.name}: the preview gains are computed from the CoM height (Kajita 2003), with "
                         f"a {self.engine.preview_time:g} s window (:previewcontroltime); '{path}' is not read")
 
     @command("setFiles", Arg("files", Text(), rest=True),
@@ -509,7 +508,7 @@ class PatternGenerator2010(Entity):
         for what, p in zip(("preview control parameters", "VRML directory", "VRML main file",
                             "XML specificities file", "XML rank file"), paths, strict=True):
             self.files[what] = p
-        note(self.pool, f"{self.name}: the model comes from the robot file and the preview gains are computed; "
+        self.pool.session.note(f"{self.name}: the model comes from the robot file and the preview gains are computed; "
                         "the files are not read")
 
     @command("displayFiles", Arg("which", Word(), default=None), help="The files given (recorded only).")
@@ -527,7 +526,7 @@ class PatternGenerator2010(Entity):
             return "  !! Already parsed."
         self.model_built = True
         robot = self.robot  # type: ignore[attr-defined]
-        note(self.pool, f"{self.name}.buildModel: built on the model of the robot file "
+        self.pool.session.note(f"{self.name}.buildModel: built on the model of the robot file "
                         f"({robot.description.source.name}, {robot.nv - 6} joints); the VRML/XML files are not read")
         return None
 
@@ -554,8 +553,8 @@ class PatternGenerator2010(Entity):
         if not dt > 0:
             raise ArgError(f"{self.name}.timestep: expected a period > 0 s, got {dt:g}")
         if abs(dt - e.dt) > 1e-12:
-            note(self.pool, f"{self.name}.timestep: the pattern generator runs at the robot's period, {e.dt:g} s; "
-                            f"{dt:g} s is not used")
+            self.pool.session.note(f"{self.name}.timestep: the pattern generator runs at the robot's period, "
+                                   f"{e.dt:g} s; {dt:g} s is not used")
         return None
 
     @command("InitPositionByRealState", Arg("on", Word(), default=None),
@@ -591,7 +590,7 @@ class PatternGenerator2010(Entity):
              Arg("theta", Double(), default=0.0),
              help="2010: change the next step (ChangeOnLineStep); noted: a planned step is not changed.")
     def change_next_step(self, time: float, x: float, y: float, theta: float = 0.0) -> str:
-        note(self.pool, f"{self.name}.ChangeNextStep: sotshell does not change a step already planned (the "
+        self.pool.session.note(f"{self.name}.ChangeNextStep: sotshell does not change a step already planned (the "
                         "preview window would change under way); addStep adds a step after the last one")
         return "-1"
 

@@ -23,7 +23,6 @@ import numpy as np
 from ...errors import ArgError
 from ...graph import Arg, Entity, command, types
 from ...graph.commands import Int, PathArg, Word
-from ..located_note import note
 from ._links import linked, need
 from .hands import hands_frame, step_from_hands
 from .queue import FootPrint, StepQueue, feet_spacing
@@ -66,7 +65,7 @@ class PGManager(Entity):
     @command("initPg", Arg("name", Word(), default="pg"), help="The PatternGenerator to drive (default pg).")
     def init_pg(self, name: str = "pg") -> None:
         self.pg = linked(self.pool, name, "PatternGenerator", f"{self.name}.initPg")  # type: ignore[assignment]
-        note(self.pool, f"{self.name}.initPg: a changed step (changeFirstStep) shapes the step sent next; "
+        self.pool.session.note(f"{self.name}.initPg: a changed step (changeFirstStep) shapes the step sent next; "
                         "sotshell does not change a step already planned (ChangeOnLineStep)")
 
     def start_sequence(self, queue: StepQueue) -> None:
@@ -335,7 +334,7 @@ class NextStepPgSot(Entity):
         if mode not in ("add", "change"):
             raise ArgError(f"{self.name}.stepmodificationmode: expected add or change, got '{mode}'")
         if mode == "change":
-            note(self.pool, f"{self.name}: sotshell does not change a step already planned; each step is added")
+            self.pool.session.note(f"{self.name}: sotshell does not change a step already planned; each step is added")
         self.modification = mode
         return None
 

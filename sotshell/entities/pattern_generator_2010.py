@@ -121,7 +121,7 @@ def _algo(pg: PatternGenerator, args: list[Token], label: str, head: Token) -> N
     pg.zmp_algorithm = name
     if name != "Kajita":
         pg.pool.session.note(f"{label}: sotshell's pattern generator is Kajita's ZMP preview control (2003) whatever "
-                      f"the algorithm; {name}'s trajectories are not generated")
+                             f"the algorithm; {name}'s trajectories are not generated")
 
 
 def _preview_time(pg: PatternGenerator, args: list[Token], label: str, head: Token) -> None:
@@ -134,7 +134,7 @@ def _sampling(pg: PatternGenerator, args: list[Token], label: str, head: Token) 
         raise SotError(f"{label}: expected a period > 0 s, got {dt:g}", args[0].loc)
     if abs(dt - pg.engine.dt) > 1e-12:
         pg.pool.session.note(f"{label}: the pattern generator runs at the robot's period, {pg.engine.dt:g} s "
-                      f"(set the robot's timestep before creating {pg.name}); {dt:g} s is not used")
+                             f"(set the robot's timestep before creating {pg.name}); {dt:g} s is not used")
 
 
 def _zmp_frame(pg: PatternGenerator, args: list[Token], label: str, head: Token) -> None:
@@ -151,7 +151,7 @@ def _change_frame(pg: PatternGenerator, args: list[Token], label: str, head: Tok
         raise SotError(f"{label}: expected relative or absolute, got '{word}'", args[0].loc)
     if word == "absolute":
         pg.pool.session.note(f"{label}: steps added on line (addStep) are relative to the previous footstep in "
-                      "sotshell, as with 'relative'")
+                             "sotshell, as with 'relative'")
 
 
 def _support_foot(pg: PatternGenerator, args: list[Token], label: str, head: Token) -> None:
@@ -240,7 +240,7 @@ def _herdt_pos(pg: PatternGenerator, args: list[Token], label: str, head: Token)
     if pg.engine.in_process and not was:
         pg.walk_started()
     pg.pool.session.note(f"{label}: walks at this velocity as :HerdtOnline; sotshell places the steps itself "
-                  "(no step positions are optimised)")
+                         "(no step positions are optimised)")
 
 
 OPTIONS: tuple[Option, ...] = (
@@ -473,7 +473,7 @@ class PatternGenerator2010(Entity):
         self.files[what] = path
         robot = self.robot  # type: ignore[attr-defined]
         self.pool.session.note(f"{self.name}: the model comes from the robot file ({robot.description.source.name}); "
-                        f"the {what} '{path}' is not read")
+                               f"the {what} '{path}' is not read")
 
     @command("setVrmlDir", Arg("dir", Text()), help="HRP-2's VRML directory: recorded, noted (the model is the "
              "robot file's).")
@@ -497,7 +497,7 @@ class PatternGenerator2010(Entity):
     def set_param_preview(self, path: str) -> None:
         self.files["preview control parameters"] = path
         self.pool.session.note(f"{self.name}: the preview gains are computed from the CoM height (Kajita 2003), with "
-                        f"a {self.engine.preview_time:g} s window (:previewcontroltime); '{path}' is not read")
+                               f"a {self.engine.preview_time:g} s window (:previewcontroltime); '{path}' is not read")
 
     @command("setFiles", Arg("files", Text(), rest=True),
              help="The five files (preview parameters, VRML dir, VRML file, specificities, rank): noted.")
@@ -509,7 +509,7 @@ class PatternGenerator2010(Entity):
                             "XML specificities file", "XML rank file"), paths, strict=True):
             self.files[what] = p
         self.pool.session.note(f"{self.name}: the model comes from the robot file and the preview gains are computed; "
-                        "the files are not read")
+                               "the files are not read")
 
     @command("displayFiles", Arg("which", Word(), default=None), help="The files given (recorded only).")
     def display_files(self, which: str | None = None) -> str:
@@ -527,7 +527,8 @@ class PatternGenerator2010(Entity):
         self.model_built = True
         robot = self.robot  # type: ignore[attr-defined]
         self.pool.session.note(f"{self.name}.buildModel: built on the model of the robot file "
-                        f"({robot.description.source.name}, {robot.nv - 6} joints); the VRML/XML files are not read")
+                               f"({robot.description.source.name}, {robot.nv - 6} joints); the VRML/XML files are "
+                               "not read")
         return None
 
     # -- frames and options ---------------------------------------------------------------------------------
@@ -591,7 +592,7 @@ class PatternGenerator2010(Entity):
              help="2010: change the next step (ChangeOnLineStep); noted: a planned step is not changed.")
     def change_next_step(self, time: float, x: float, y: float, theta: float = 0.0) -> str:
         self.pool.session.note(f"{self.name}.ChangeNextStep: sotshell does not change a step already planned (the "
-                        "preview window would change under way); addStep adds a step after the last one")
+                               "preview window would change under way); addStep adds a step after the last one")
         return "-1"
 
 

@@ -66,7 +66,7 @@ class PGManager(Entity):
     def init_pg(self, name: str = "pg") -> None:
         self.pg = linked(self.pool, name, "PatternGenerator", f"{self.name}.initPg")  # type: ignore[assignment]
         self.pool.session.note(f"{self.name}.initPg: a changed step (changeFirstStep) shapes the step sent next; "
-                        "sotshell does not change a step already planned (ChangeOnLineStep)")
+                               "sotshell does not change a step already planned (ChangeOnLineStep)")
 
     def start_sequence(self, queue: StepQueue) -> None:
         pg = self._pg()

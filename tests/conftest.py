@@ -1,13 +1,13 @@
 import pytest
 
-import sotshell.sim  # noqa: F401 - chooses MuJoCo's offscreen GL backend (EGL, then OSMesa) before mujoco loads
+import sotshell.robots.sim  # noqa: F401 - chooses MuJoCo's offscreen GL backend (EGL, then OSMesa) before mujoco loads
 
 
 @pytest.fixture
 def renderer():
     """For a test that makes pictures: skipped, with the message that names what to install, only where no
     offscreen GL backend works."""
-    from sotshell.sim.gl import gl_problem
+    from sotshell.robots.sim.gl import gl_problem
 
     problem = gl_problem()
     if problem is not None:

@@ -14,7 +14,7 @@ import pytest
 from benchmarks import __main__ as bench
 from benchmarks.engines import ENGINES, load_engine, missing
 from benchmarks.workloads import WORKLOADS, Reference, TaskEvaluator, circle, squat, sway_y
-from sotshell.robot.model import load_robot
+from sotshell.robots.model import load_robot
 
 STEPS, WARMUP = 12, 3
 ROW_FIELDS = (

@@ -6,7 +6,7 @@ import re
 from pathlib import Path
 
 from sotshell import Interpreter
-from sotshell.entities.library_2010 import ALIASES_2010, DYNAMIC_ALIASES_2010, LIBRARY_2010
+from sotshell.library import ALIASES_2010, DYNAMIC_ALIASES_2010, LIBRARY_2010
 
 DOC = (Path(__file__).parent.parent / "docs" / "compat.md").read_text()
 

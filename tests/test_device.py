@@ -388,7 +388,7 @@ def test_record_gif_from_the_command_line_setting(shell, tmp_path, renderer):
 
 
 def test_recording_formats_and_missing_encoders(shell, tmp_path, monkeypatch):
-    from sotshell.sim.recorder import writer_problem
+    from sotshell.robots.sim.recorder import writer_problem
 
     assert "mp4 or a .gif" in writer_problem(tmp_path / "x.avi")
     assert "does not exist" in writer_problem(tmp_path / "no" / "x.mp4")
@@ -403,7 +403,7 @@ def test_recording_formats_and_missing_encoders(shell, tmp_path, monkeypatch):
 
 
 def test_viewer_without_display_warns_and_goes_on(shell, monkeypatch):
-    from sotshell.sim.viewer import viewer_problem
+    from sotshell.robots.sim.viewer import viewer_problem
 
     monkeypatch.delenv("DISPLAY", raising=False)
     monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
@@ -419,7 +419,7 @@ def test_viewer_without_display_warns_and_goes_on(shell, monkeypatch):
 
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="X11 display names")
 def test_viewer_with_an_unreachable_display_says_why(monkeypatch):
-    from sotshell.sim.viewer import open_viewer, viewer_problem
+    from sotshell.robots.sim.viewer import open_viewer, viewer_problem
 
     monkeypatch.setenv("MUJOCO_GL", "egl")
     monkeypatch.setenv("DISPLAY", ":99")

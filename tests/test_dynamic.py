@@ -9,7 +9,7 @@ from sotshell import Interpreter, SotError
 
 @pytest.fixture(scope="module")
 def robot():
-    from sotshell.robot.model import load_robot
+    from sotshell.robots.model import load_robot
 
     return load_robot("talos")
 

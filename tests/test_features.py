@@ -26,7 +26,7 @@ def it():
 
 @pytest.fixture(scope="module")
 def robot():
-    from sotshell.robot.model import load_robot
+    from sotshell.robots.model import load_robot
 
     return load_robot("talos")
 

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from sotshell import Interpreter, SotError
-from sotshell.robot.description import load_description
+from sotshell.robots.description import load_description
 
 EYE = "[4,4]((1,0,0,{x}),(0,1,0,{y}),(0,0,1,0),(0,0,0,1))"
 

@@ -13,9 +13,9 @@ import pytest
 from scipy.linalg import expm
 
 from sotshell import Interpreter, SotError
-from sotshell.entities.force.compensation import dead_zone, force_transform
-from sotshell.solver import solve_hierarchy
-from sotshell.weighted import WeightedSolver, cholesky_upper, weighted_pinv
+from sotshell.control.force.compensation import dead_zone, force_transform
+from sotshell.control.solver import solve_hierarchy
+from sotshell.control.weighted import WeightedSolver, cholesky_upper, weighted_pinv
 
 ROOT = Path(__file__).resolve().parents[1]
 DEMOS = ROOT / "demos"
@@ -26,7 +26,7 @@ def _spd(rng: np.random.Generator, n: int) -> np.ndarray:
     return a @ a.T + 0.1 * np.eye(n)
 
 
-# -- the weighted solve (sotshell/weighted.py) -------------------------------------------------------------
+# -- the weighted solve (sotshell/control/weighted.py) -------------------------------------------------------------
 
 @pytest.mark.parametrize("seed", range(5))
 def test_weighted_pinv_is_eq_12(seed):
@@ -260,7 +260,7 @@ import force-graph.sot
 def test_compensation_reads_zero_for_a_hand_at_rest_in_every_orientation():
     """The wrist sensor reads the hand's weight; ForceCompensation (the demo's calibration) removes it, in
     hand orientations far apart (elbow and wrist joints moved), the robot standing still."""
-    from sotshell.robot.model import load_robot
+    from sotshell.robots.model import load_robot
 
     robot = load_robot("talos")
     names = list(robot.actuated_joint_names)
@@ -395,7 +395,7 @@ def test_case_study_over_corba(tmp_path):
 
 @pytest.mark.parametrize("scale", [0.0, 0.01, 0.3, 2.0, 30.0])
 def test_expm_small_is_the_matrix_exponential(scale):
-    from sotshell.entities.force.integrator import expm_small
+    from sotshell.control.force.integrator import expm_small
 
     a = np.random.default_rng(5).standard_normal((7, 7)) * scale
     ref = expm(a)

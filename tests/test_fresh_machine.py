@@ -9,7 +9,7 @@ import json
 import pytest
 
 from sotshell.shell.cli import main
-from sotshell.sim import gl
+from sotshell.robots.sim import gl
 
 
 def test_the_headless_backend_is_the_first_whose_library_is_installed():

@@ -7,7 +7,7 @@ from __future__ import annotations
 import pytest
 
 from sotshell import Interpreter, SotError
-from sotshell.entities.library_2010 import LIBRARY_2010
+from sotshell.library import LIBRARY_2010
 
 BAD_ARGS = ["", "x", "-1", "[2](1,2)", "[3,3]((1,0,0),(0,1,0),(0,0,1))", "1 2 3 4 5 6 7", "nosuch.sig"]
 BAD_VALUES = ["[1](7)", "[7](1,2,3,4,5,6,7)", "[2,2]((1,2),(3,4))", "3"]

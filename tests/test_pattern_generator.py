@@ -299,7 +299,7 @@ def test_stabilizer_correction_is_bounded(it):
 
 def test_stabilizer_tilt_estimate(it):
     """Without a measured CoM: a base pitched forward by 0.02 rad puts the CoM h*0.02 ahead."""
-    from sotshell.entities.stabilizer import tilt_of
+    from sotshell.walking.stabilizer import tilt_of
 
     r = pin.rpy.rpyToMatrix(0.01, 0.02, 1.2)
     assert tilt_of(r) == pytest.approx((0.01, 0.02), abs=2e-4)

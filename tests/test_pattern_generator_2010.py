@@ -8,7 +8,7 @@ import pinocchio as pin
 import pytest
 
 from sotshell import Interpreter, SotError
-from sotshell.entities.pattern_generator_2010 import arc_triples
+from sotshell.walking.pattern_generator_2010 import arc_triples
 
 DT = 0.005
 

@@ -10,8 +10,8 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from sotshell.robot.description import available_robots, example_robot_data_dir, load_description
-from sotshell.robot.model import load_robot
+from sotshell.robots.description import available_robots, example_robot_data_dir, load_description
+from sotshell.robots.model import load_robot
 
 ROBOTS = ["talos", "g1"]
 
@@ -123,7 +123,7 @@ def test_load_robot_is_cached():
 
 
 def test_importing_the_package_does_not_load_pinocchio():
-    code = "import sys, sotshell.robot; assert 'pinocchio' not in sys.modules; print('ok')"
+    code = "import sys, sotshell.robots; assert 'pinocchio' not in sys.modules; print('ok')"
     out = subprocess.run(
         [sys.executable, "-c", code], capture_output=True, text=True, cwd=Path(__file__).resolve().parents[1]
     )
@@ -257,7 +257,7 @@ def test_reference_state_and_limits(robot):
 
 
 def test_bad_frame_in_user_toml_is_named(tmp_path):
-    from sotshell.robot.model import RobotModel
+    from sotshell.robots.model import RobotModel
 
     path = _user_toml(tmp_path, replace=('chest = "torso_2_link"', 'chest = "torso_3_link"'))
     with pytest.raises(ValueError, match=r"frames\.chest = 'torso_3_link' is not a frame.*closest: torso_2"):

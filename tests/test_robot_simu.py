@@ -24,7 +24,7 @@ plug u.out OpenHRP.control
 
 @pytest.fixture(scope="module")
 def robot():
-    from sotshell.robot.model import load_robot
+    from sotshell.robots.model import load_robot
 
     return load_robot("talos")
 

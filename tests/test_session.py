@@ -1,5 +1,5 @@
 """The session object: what the shell hands its entities (robot, period, sinks, services), and the layering
-it allows (nothing under graph/ or entities/ imports the shell)."""
+it allows (layers import downward only; nothing below the shell imports it)."""
 
 import ast
 from pathlib import Path
@@ -53,17 +53,41 @@ def test_periodic_commands_reach_the_robot_as_a_callback():
         it.execute("OpenHRP.inc")
 
 
-@pytest.mark.parametrize("layer", ["graph", "entities", "language", "robot", "sim", "walking"])
-def test_lower_layers_do_not_import_the_shell(layer):
+# The layers, bottom up: a package may import its own layer and the ones below it (docs/architecture.md).
+ENTITY_LAYER = {"control", "maths", "robots", "walking", "tools"}
+ALLOWED = {
+    "language": {"errors"},
+    "graph": {"errors", "language"},
+    **{p: {"errors", "language", "graph"} | ENTITY_LAYER for p in ENTITY_LAYER},
+}
+
+
+def imported_packages(f: Path) -> set[str]:
+    """The sotshell top-level packages (or modules) that file `f` imports, relative imports resolved."""
+    parts = f.relative_to(PKG.parent).with_suffix("").parts
+    pkg = parts[:-1] if parts[-1] != "__init__" else parts
+    out = set()
+    for node in ast.walk(ast.parse(f.read_text())):
+        if isinstance(node, ast.ImportFrom):
+            if node.level:
+                base = list(pkg[: len(pkg) - (node.level - 1)]) + (node.module.split(".") if node.module else [])
+            else:
+                base = (node.module or "").split(".")
+            if base[0] == "sotshell" and len(base) > 1:
+                out.add(base[1])
+            elif base == ["sotshell"]:
+                out.update(a.name for a in node.names)
+        elif isinstance(node, ast.Import):
+            out.update(a.name.split(".")[1] for a in node.names if a.name.startswith("sotshell."))
+    return out
+
+
+@pytest.mark.parametrize("layer", sorted(ALLOWED))
+def test_layers_import_downward_only(layer):
+    assert (PKG / layer).is_dir()
     for f in (PKG / layer).rglob("*.py"):
-        tree = ast.parse(f.read_text())
-        for node in ast.walk(tree):
-            if isinstance(node, ast.ImportFrom):
-                mod = node.module or ""
-                assert "shell" not in mod.split("."), f"{f}: imports {mod}"
-            elif isinstance(node, ast.Import):
-                for a in node.names:
-                    assert not a.name.startswith("sotshell.shell"), f"{f}: imports {a.name}"
+        wrong = imported_packages(f) - ALLOWED[layer] - {layer}
+        assert not wrong, f"{f.relative_to(PKG)} (layer {layer}) imports {sorted(wrong)}"
 
 
 def test_sub_commands_are_declared_like_commands():

@@ -9,8 +9,8 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from sotshell.robot.model import load_robot
-from sotshell.sim.simulation import Simulation
+from sotshell.robots.model import load_robot
+from sotshell.robots.sim.simulation import Simulation
 
 ROBOTS = ["talos", "g1"]
 

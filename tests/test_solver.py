@@ -11,7 +11,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from sotshell.solver import DROP, RTOL, HierarchySolver, solve_hierarchy
+from sotshell.control.solver import DROP, RTOL, HierarchySolver, solve_hierarchy
 
 
 def reference(levels, n, damping=1e-6, q0=None):
@@ -92,7 +92,7 @@ def test_both_paths_are_exercised_and_agree():
 
 def test_head_levels_by_neumann_correction_or_lu_agree(monkeypatch):
     """Small damping: one Neumann correction of R^-T edot; large: an LU. Both are the damped solution."""
-    import sotshell.solver as solver_module
+    import sotshell.control.solver as solver_module
 
     rng = np.random.default_rng(11)
     n = 30

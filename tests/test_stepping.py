@@ -7,7 +7,7 @@ import pinocchio as pin
 import pytest
 
 from sotshell import Interpreter, SotError
-from sotshell.entities.stepping.hands import clip_step, hands_frame, step_from_hands
+from sotshell.walking.stepping.hands import clip_step, hands_frame, step_from_hands
 
 
 def mat(m):

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from sotshell import Interpreter, SotError
-from sotshell.solver import solve_hierarchy
+from sotshell.control.solver import solve_hierarchy
 
 ROBOT = """
 new RobotSimu OpenHRP

@@ -1,7 +1,7 @@
 """The session: what the shell gives the entities it creates, typed (no dictionary of settings).
 
 The shell (`Interpreter`) makes one `Session` and its `Pool` carries it (`entity.pool.session`); nothing
-under `graph/` or `entities/` imports the shell. It holds the command line's choices (the robot, pacing,
+below the shell imports it. It holds the command line's choices (the robot, pacing,
 viewer, video), the control period the robot ticks at, the output and progress sinks, the way to run a line
 of script (what `periodicCall addCmd` needs, handed over as a callback), and the services a session
 runs beside the graph.

@@ -15,7 +15,7 @@ from ..graph.commands import (Arg, ClassArg, CommandSpec, Double, EntityArg, Int
                               Text, Word, command)
 from ..graph.pool import Pool
 from ..graph.signal import Input, Output, Signal
-from ..graph.writegraph import write_graph
+from ..tools.writegraph import write_graph
 from ..language.literals import Flags, parse_flags
 from ..language.parser import decode_source, read_source, split_lines
 from .builtins_2010 import BUILTINS_2010

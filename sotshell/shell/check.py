@@ -56,7 +56,7 @@ def check_script(text: str, filename: str, factory: Factory | None = None) -> tu
         return n, errors
     script = parse_script(text, filename)
     if factory is None:
-        from ..entities.library import register_library
+        from ..library import register_library
 
         factory = Factory()
         register_library(factory)

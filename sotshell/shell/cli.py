@@ -228,7 +228,7 @@ def _robot_problem(robot: str | None) -> str | None:
     """Why `--robot` names no robot (its description cannot be read), or None."""
     if robot is None:
         return None
-    from ..robot.description import load_description, robots_dir
+    from ..robots.description import load_description, robots_dir
 
     try:
         load_description(robot)

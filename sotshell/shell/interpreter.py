@@ -68,7 +68,7 @@ class Interpreter:
         self.pool = Pool(session)
         self.pool.emit = self._emit
         self.plugins = PluginRegistry(self.pool)
-        from ..entities.library import register_library
+        from ..library import register_library
 
         register_library(self.pool.factory)
         self.procs: dict[str, ProcDef] = {}
@@ -369,7 +369,7 @@ class Interpreter:
 def _robot_variables(robot: str) -> dict[str, str]:
     """`$robot`, and the step plan of the robot's `[walking]` table (`$step_length`, `$step_width`,
     `$side_step_width`): a demo that writes its steps with them walks every robot at its own scale."""
-    from ..robot.description import load_description
+    from ..robots.description import load_description
 
     out = {"robot": robot}
     try:

@@ -65,7 +65,7 @@ def markdown(factory: Factory) -> str:
 
 
 def library_factory() -> Factory:
-    from ..entities.library import register_library
+    from ..library import register_library
 
     f = Factory()
     register_library(f)

@@ -1,7 +1,7 @@
 """What the browser shows of the graph: the robot's MuJoCo model posed from a robot entity, and markers.
 
 For a `Device` the pose is the simulation's (`qpos` copied as it ticks); for the kinematic `RobotSimu` the
-MuJoCo model is built from the same robot as `sotshell/sim` builds it and posed from the entity's `state`
+MuJoCo model is built from the same robot as `sotshell/robots/sim` builds it and posed from the entity's `state`
 (no physics). The markers make the SoT visible, read from the signals' values of the last tick:
 
 * each task's target: pose features as small frames (x red, y green, z blue), the CoM target as a yellow
@@ -24,14 +24,14 @@ from typing import TYPE_CHECKING, Any
 import mujoco
 import numpy as np
 
-from ..entities.features.generic import FeatureGeneric
-from ..entities.features.point6d import PoseFeature
+from ..control.features.generic import FeatureGeneric
+from ..control.features.point6d import PoseFeature
 from .studio import MARKER_DTYPE
 
 if TYPE_CHECKING:
-    from ..entities.robot_simu import RobotBase
+    from ..robots.robot_simu import RobotBase
     from ..graph.pool import Pool
-    from ..sim.mujoco_model import MujocoRobot
+    from ..robots.sim.mujoco_model import MujocoRobot
 
 __all__ = ["Scene", "convex_hull"]
 
@@ -103,7 +103,7 @@ class Scene:
             return sim.mj
         if robot.robot is None:
             return None
-        from ..sim.mujoco_model import build_mujoco_model
+        from ..robots.sim.mujoco_model import build_mujoco_model
 
         return build_mujoco_model(robot.robot)
 

@@ -32,7 +32,7 @@ from mujoco.studio import messages
 from .studio import MarkerSnapshot
 
 if TYPE_CHECKING:
-    from ..entities.robot_simu import RobotBase
+    from ..robots.robot_simu import RobotBase
     from ..graph.pool import Pool
     from .front import FrontServer
     from .scene import Scene
@@ -266,7 +266,7 @@ class WebService:
 
     # -- the plots' data (the front server's threads) ---------------------------------------------------------
     def _plots(self) -> list[Any]:
-        from ..entities.web_plot import WebPlot
+        from ..tools.web_plot import WebPlot
 
         return [e for e in list(self.pool.entities.values()) if isinstance(e, WebPlot)]
 
@@ -303,6 +303,6 @@ class WebService:
 
 
 def _period(pool: Pool) -> float:
-    from ..entities.robot_simu import control_period
+    from ..robots.robot_simu import control_period
 
     return control_period(pool)

@@ -1,0 +1,615 @@
+"""`Device`: the simulated robot (the paper's OpenHRP entity) on MuJoCo, under joint position servos.
+
+    new Device OpenHRP                 # the --robot (Talos by default), standing in its reference posture
+    plug sot.control OpenHRP.control
+    plug OpenHRP.state dyn.position
+    OpenHRP.play 2000                  # 10 s at 5 ms
+
+One tick (`RobotBase.tick` does the bookkeeping): time += 1; pull `control` (q̇, size nv) — which evaluates
+the whole graph, SOT included, on the state of the previous tick; the joint part is clipped to the joint
+velocity limits; state ← state ⊕ control·dt (Pinocchio integrate, free-flyer included); the joints are
+clipped to their position limits; the servo targets ← the joints of the state; the physics sub-steps of one
+period; publish `state`. The measurements (`robotState`, `velocity`, `forceRLEG` ... `zmp`) are read from
+the simulator when something pulls them (they depend on `state`, so once per tick at most).
+
+This is the position-controlled robot of the SoT: the controller works on the integrated `state` (open
+loop), the servos make the real robot follow it, and the stack must keep the CoM over the feet for the robot
+to balance. Safety at the device: a control with nan/inf holds the last finite command (the joints stay where
+they are) and warns once; velocity and position limits are enforced before the servo targets; a fall (base
+below the robot's `fall_height`) stops `play` / the loop with a message; an error inside a tick stops the
+loop with a located message and leaves the time and the state as they were.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import math
+import os
+import sys
+import threading
+import time as _time
+from collections.abc import Iterator
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+import pinocchio as pin
+
+from ..errors import ArgError, TimeLimit
+from ..graph import Arg, command, types
+from ..graph.commands import Bool, Double, Int, PathArg, Size, Vector, Word
+from .robot_simu import MAX_PERIOD, MIN_PERIOD, RobotBase, check_finite_state
+
+if TYPE_CHECKING:
+    from ..graph.pool import Pool
+    from .sim.recorder import Recorder
+    from .sim.simulation import Simulation
+    from .sim.viewer import Viewer
+    from .sim.interaction import InteractionLog
+
+#: The force/torque signals and the simulator's sensor behind each.
+_WRENCHES = {"forceRLEG": "rleg", "forceLLEG": "lleg", "forceRARM": "rarm", "forceLARM": "larm"}
+#: A joint further than this beyond a position limit counts as limited (rad); rounding on the limit does not.
+_LIMIT_TOL = 1e-6
+
+
+class _Priority:
+    """While a real-time run lasts, the calling thread runs at a higher priority (nice -10 on Linux) when
+    the process may raise it (root, CAP_SYS_NICE); otherwise nothing changes. Restored on exit."""
+
+    BOOST = 10
+
+    def __init__(self, on: bool) -> None:
+        self.on = on and sys.platform.startswith("linux")
+        self._old: int | None = None
+        self._tid = 0
+
+    def __enter__(self) -> _Priority:
+        if self.on:
+            try:
+                self._tid = threading.get_native_id()
+                old = os.getpriority(os.PRIO_PROCESS, self._tid)
+                os.setpriority(os.PRIO_PROCESS, self._tid, max(-20, old - self.BOOST))
+                self._old = old
+            except (OSError, AttributeError):
+                self._old = None
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        if self._old is not None:
+            try:
+                os.setpriority(os.PRIO_PROCESS, self._tid, self._old)
+            except OSError:
+                pass
+            self._old = None
+
+
+class FallError(ArgError):
+    """The robot fell during a tick (the tick itself completed)."""
+
+
+class Device(RobotBase):
+    """The robot on MuJoCo: integrates q̇ into the state, servos the joints to it, publishes its sensors."""
+
+    class_name = "Device"
+    doc = ("the simulated robot (MuJoCo): state ⊕ control·dt -> joint servos; measured robotState, velocity, "
+           "forces, attitude, zmp; play, start/stop, push, snapshot, record")
+
+    def __init__(self, name: str, pool: Pool) -> None:
+        from .sim.simulation import Simulation
+
+        super().__init__(name, pool)
+        robot = self.robot
+        assert robot is not None
+        self.sim: Simulation = Simulation(robot)
+        self.dt = self.sim.tick
+        self.realtime = pool.session.realtime
+        nv = robot.nv
+        self._nv = nv
+        self._lower = np.array(robot.lower_limits_state[6:])
+        self._upper = np.array(robot.upper_limits_state[6:])
+        vl = np.array(robot.velocity_limits[6:], dtype=float)
+        vl[~(np.isfinite(vl) & (vl > 0))] = np.inf  # a URDF without a limit: none
+        self._vlim = vl
+        self._q = np.array(robot.reference_q)
+        self._u = np.zeros(nv)
+        self._zero_u = np.zeros(nv)
+        self._holding = False
+        # what the summary tells
+        self.fell = False
+        self.fall_tick: int | None = None
+        self._down = False
+        self._fall_pending: str | None = None
+        self.base_height_min = self.sim.base_height()
+        self.nonfinite_ticks = 0
+        self.velocity_limited_ticks = 0
+        self.position_limited_ticks = 0
+        self._warned_limits: set[str] = set()
+        self.wall_s = 0.0  # inside the ticks (compute)
+        self.run_wall_s = 0.0  # the wall clock while playing or running, pacing included
+        self.control_s = 0.0
+        self.physics_s = 0.0
+        self.output_s = 0.0
+        self.paced_ticks = 0
+        self.late_ticks = 0
+        self.worst_lateness_s = 0.0
+        self.recorder: Recorder | None = None
+        self._record_reports: list[str] = []
+        self.viewer: Viewer | None = None
+        self.with_forces = True
+        self.interaction: InteractionLog | None = None  # the person's commands and the robot's answer
+
+        self.robotState = self.add_output("robotState", types.VECTOR, self._measured_state, (self.state,),
+                                          doc="measured q (simulator): xyz, roll-pitch-yaw, joints")
+        self.velocity = self.add_output("velocity", types.VECTOR, self._measured_velocity, (self.state,),
+                                        doc="measured q̇ (base twist in the base frame, then joint rates)")
+        for sig, sensor in _WRENCHES.items():
+            self.add_output(sig, types.VECTOR, self._wrench_fn(sensor), (self.state,),
+                            doc=f"6-D force/torque of the {sensor} sensor (sensor frame; +weight on z)")
+        self.attitude = self.add_output("attitude", types.MATRIX, lambda t: self.sim.attitude(),
+                                        (self.state,), doc="base orientation (IMU; 3x3, world from base)")
+        self.zmp = self.add_output("zmp", types.VECTOR, lambda t: self.sim.zmp(), (self.state,),
+                                   doc="measured ZMP on the floor (from the ankle force sensors)")
+        self._measured = [self.signals[n] for n in ("robotState", "velocity", "attitude", "zmp", *_WRENCHES)]
+
+        self.record_problem: str | None = None  # why the --record video was not made (the exit status says so)
+        if pool.session.record:  # --record: the run goes on without the video; the exit status is 1
+            try:
+                pool.emit(self.start_record(str(pool.session.record)))
+            except ArgError as e:
+                self.record_problem = str(e)
+                pool.warn(f"no video: {e}")
+        if pool.session.viewer:
+            self.open_viewer()
+
+    # -- measurements (lazy: computed when pulled, once per tick) ------------------------------------------
+    def _measured_state(self, t: int) -> np.ndarray:
+        return self.robot.q_to_state(self.sim.measured_q())
+
+    def _measured_velocity(self, t: int) -> np.ndarray:
+        return self.sim.measured_v()
+
+    def _wrench_fn(self, sensor: str) -> Any:
+        def wrench(t: int) -> np.ndarray:
+            return self.sim.wrench(sensor)
+
+        return wrench
+
+    def _measurements_changed(self) -> None:
+        """The simulator moved (a tick's physics, `set`): the next pull reads it again."""
+        for s in self._measured:
+            s.invalidate()
+            s.time = -1
+
+    # -- one tick ------------------------------------------------------------------------------------------
+    def _read_control(self, t: int) -> np.ndarray:
+        """The control, checked; a control with nan/inf is replaced by zero (the last finite command held)."""
+        if not self.control.is_set:
+            raise ArgError(f"{self.name}.control is not plugged (plug sot.control {self.name}.control)")
+        t0 = _time.perf_counter()
+        try:
+            u = self.control(t)
+        finally:
+            self.control_s += _time.perf_counter() - t0
+        n = self._nv
+        if not isinstance(u, np.ndarray) or u.shape != (n,):
+            size = u.size if isinstance(u, np.ndarray) else "?"
+            raise ArgError(f"{self.name}.control has size {size} but the state has size {n}")
+        if not np.isfinite(u).all():
+            self.nonfinite_ticks += 1
+            if not self._holding:
+                self._holding = True
+                bad = int(np.count_nonzero(~np.isfinite(u)))
+                self.pool.warn(f"{self.name}: tick {t}: the control has {bad} nan/inf value(s); holding the "
+                               f"last finite command (the joints stay) until it is finite again")
+            return self._zero_u
+        if self._holding:
+            self._holding = False
+            self.pool.emit(f"{self.name}: tick {t}: the control is finite again "
+                           f"({self.nonfinite_ticks} tick(s) held so far)")
+        return u
+
+    def _limit_warn(self, kind: str, t: int, joint: int) -> None:
+        if kind in self._warned_limits:
+            return
+        self._warned_limits.add(kind)
+        jname = self.robot.actuated_joint_names[joint]
+        # a note, not a warning: the device keeps every joint within its limits, as a robot's servos do
+        self.pool.emit(f"note: {self.name}: tick {t}: joint {jname} is at its {kind} limit; the device holds "
+                       f"it there, as the robot's servos would (the summary counts such ticks)")
+
+    def advance(self, t: int, control: np.ndarray) -> None:
+        """Limits, integration, servo targets, physics; publishes the state (nothing raises after physics)."""
+        u = control
+        vj = u[6:]
+        over = np.abs(vj) > self._vlim
+        if over.any():
+            self.velocity_limited_ticks += 1
+            self._limit_warn("velocity", t, int(np.argmax(over)))
+            u = self._u
+            u[:] = control
+            np.clip(vj, -self._vlim, self._vlim, out=u[6:])
+        # integrate on the configuration kept alongside the state (no roll-pitch-yaw round trip)
+        q = pin.integrate(self.robot.model, self._q, u * self.dt)
+        check_finite_state(q, self.name)  # (nothing has changed yet)
+        joints = q[7:]
+        out = (joints < self._lower - _LIMIT_TOL) | (joints > self._upper + _LIMIT_TOL)
+        if out.any():  # counted when clearly beyond; a joint resting on its limit is clipped silently
+            self.position_limited_ticks += 1
+            self._limit_warn("position", t, int(np.argmax(out)))
+        np.clip(joints, self._lower, self._upper, out=joints)
+        state = self.robot.q_to_state(q)
+        state.flags.writeable = False
+        q.flags.writeable = False
+        self._q = q
+        self._q_of = state  # (configuration_of: Dynamic reads q instead of converting the state)
+        sim = self.sim
+        sim.set_targets(q)
+        t0 = _time.perf_counter()
+        sim.step_tick()
+        self.physics_s += _time.perf_counter() - t0
+        # The measurements are now those after this tick's physics, whoever pulled them earlier in the tick
+        # (the control reads the latest ones, those of the tick before): the next pull reads the simulator again.
+        self._measurements_changed()
+        if self.interaction is not None:
+            self.interaction.sample()
+        h = sim.base_height()
+        if h < self.base_height_min:
+            self.base_height_min = h
+        if not self._down and h < self.robot.description.fall_height:
+            self._down = True
+            self.fell = True
+            if self.fall_tick is None:
+                self.fall_tick = t
+            self._fall_pending = (f"the robot fell at tick {t} (t = {t * self.dt:.2f} s): its base is "
+                                  f"{h:.2f} m above the floor, below the fall height "
+                                  f"{self.robot.description.fall_height:g} m of {self.robot.name}")
+        self.state.publish(state, t)
+
+    def tick(self, hold: bool = False) -> int:
+        """One tick, timed; then the video frame and the viewer; FallError once, when the robot falls."""
+        t0 = _time.perf_counter()
+        try:
+            t = super().tick(hold)
+            t1 = _time.perf_counter()
+            if self.recorder is not None:
+                self.recorder.capture(self.ticks * self.dt)
+            if self.viewer is not None and not self.viewer.sync():
+                self.viewer = None
+                self.pool.emit(f"{self.name}: the viewer window was closed")
+            self.output_s += _time.perf_counter() - t1
+        finally:
+            self.wall_s += _time.perf_counter() - t0
+        if self._fall_pending is not None:
+            msg, self._fall_pending = self._fall_pending, None
+            raise FallError(msg)
+        return t
+
+    # -- the loop: play and the background thread, with lateness counted -----------------------------------
+    @command("play", Arg("ticks", Int(0)),
+             help="Run N ticks now (fast, or paced to the clock: realtime true); stops if the robot falls.")
+    def play(self, n: int) -> None:
+        self._not_running("play")
+        period = self.dt
+        start = _time.perf_counter()
+        bar = self.pool.session.progress(n, f"{self.name}.play", period)
+        late0 = self.late_ticks
+        time_limit = self.pool.session.deadline  # a sweep's limit on one run
+        with bar, _Priority(self.realtime), self._running_wall():
+            for i in range(n):
+                if time_limit is not None and i % 50 == 0 and _time.perf_counter() > time_limit:
+                    raise TimeLimit(f"{self.name}.play: the run's time limit passed after {i} of {n} ticks")
+                try:
+                    t = self.tick()
+                except FallError as e:
+                    raise ArgError(f"{self.name}.play stopped after {i + 1} of {n} ticks: {e}") from None
+                except ArgError as e:
+                    raise ArgError(f"{self.name}.play stopped after {i} of {n} ticks: {e}") from None
+                bar.update(i + 1)
+                if self.realtime:
+                    deadline = start + (i + 1) * period
+                    late = _time.perf_counter() - deadline
+                    self.paced_ticks += 1
+                    if late > 0:  # missed its deadline: count it, and pace the next ones from now
+                        self._count_late(late, t)
+                        start += late
+                    else:
+                        self._sleep_unlocked(-late)
+        self._report_late(self.late_ticks - late0, n, "play")
+
+    def _report_late(self, late: int, ticks: int, what: str) -> None:
+        """Real-time pacing: say how many ticks missed their deadline (nothing when none did)."""
+        if late:
+            self.pool.emit(f"{self.name}.{what}: {late} of {ticks} ticks late (worst "
+                           f"{1e3 * self.worst_lateness_s:.1f} ms so far)")
+
+    @command("stop", help="Stop the background loop (and say how many of its ticks were late).")
+    def stop(self) -> None:
+        running = self._thread is not None
+        late0, paced0 = self._loop_counts
+        super().stop()
+        if running:
+            self._report_late(self.late_ticks - late0, self.paced_ticks - paced0, "stop")
+
+    @command("start", help="Tick in the background, one tick per period (paced); the prompt stays usable.")
+    def start(self) -> None:
+        self._not_running("start")
+        self._loop_counts = (self.late_ticks, self.paced_ticks)
+        super().start()
+
+    _loop_counts = (0, 0)
+
+    def _count_late(self, late: float, t: int) -> None:
+        self.late_ticks += 1
+        self.worst_lateness_s = max(self.worst_lateness_s, late)
+
+    def _loop(self) -> None:
+        """The background loop of `start`, at a raised priority where allowed."""
+        with _Priority(True), self._running_wall():
+            super()._loop()
+
+    @contextlib.contextmanager
+    def _running_wall(self) -> Iterator[None]:
+        """Count the wall-clock time of a `play` or of a background run, pacing sleeps included (the summary's
+        wall time; the ticks' own time is `compute_time_s`)."""
+        t0 = _time.perf_counter()
+        try:
+            yield
+        finally:
+            self.run_wall_s += _time.perf_counter() - t0
+
+    def _paced(self, t: int, deadline: float, period: float) -> float:
+        """Count a tick that ended after its deadline; then go on from now rather than burst to catch up."""
+        self.paced_ticks += 1
+        late = _time.perf_counter() - (deadline + period)
+        if late > 0:
+            self._count_late(late, t)
+            return _time.perf_counter() - period
+        return deadline
+
+    # -- commands ------------------------------------------------------------------------------------------
+    @command("set", Arg("state", Vector()),
+             help="Set the state (size nv: xyz, roll-pitch-yaw, joints); the robot is put there, at rest.")
+    def set_state(self, v: np.ndarray) -> None:
+        self._place(v)
+
+    def _place(self, v: np.ndarray) -> None:
+        self._not_running("set")
+        n = self._nv
+        if v.shape != (n,):
+            raise ArgError(f"{self.name}.set: the state has size {n} (xyz, roll-pitch-yaw and "
+                           f"{n - 6} joints), got a vector of size {v.size}")
+        if not np.all(np.isfinite(v)):
+            raise ArgError(f"{self.name}.set: the state contains nan or inf")
+        state = np.array(v, dtype=float)
+        q = self.robot.state_to_q(state)
+        self.sim.reset(q)
+        self._q = q
+        self.state.publish(state, self.pool.time)
+        self._holding = False
+        self._down = self.sim.has_fallen()
+        self._measurements_changed()
+
+    @command("resize", Arg("n", Size(1)), help="For old scripts: the simulated robot's state has size nv.")
+    def resize(self, n: int) -> None:
+        if n != self._nv:
+            raise ArgError(f"{self.name}.resize: the simulated {self.robot.name} has a state of size "
+                           f"{self._nv} (6 + {self._nv - 6} joints), not {n}")
+
+    @command("timestep", Arg("dt", Double(), default=None),
+             help="The control period in seconds: a multiple of the physics step (default 0.005).")
+    def timestep(self, dt: float | None = None) -> str | None:
+        step = float(self.sim.model.opt.timestep)
+        if dt is None:
+            return f"{self.dt:g}"
+        if not (MIN_PERIOD <= dt <= MAX_PERIOD):
+            raise ArgError(f"{self.name}.timestep: expected a period between {MIN_PERIOD:g} and {MAX_PERIOD:g} s "
+                           f"(a multiple of the physics step {step:g} s), got {dt:g}")
+        k = round(dt / step)
+        if k < 1 or abs(k * step - dt) > 1e-9:
+            raise ArgError(f"{self.name}.timestep: the period must be a positive multiple of the physics "
+                           f"step {step:g} s, got {dt:g}")
+        self._not_running("timestep")
+        self.dt = self.sim.tick = k * step
+        self.sim.substeps = k
+        return None
+
+    @command("push", Arg("body", Word(), help="a named frame (chest, left_hand...) or a MuJoCo body"),
+             Arg("fx", Double()), Arg("fy", Double()), Arg("fz", Double()),
+             Arg("duration", Double(), help="seconds of simulated time"),
+             help="Push the robot: a world-frame force (N) on a body for a duration (s), from the next tick.")
+    def push(self, body: str, fx: float, fy: float, fz: float, duration: float) -> None:
+        try:
+            self.sim.push(body, np.array([fx, fy, fz]), duration)
+        except ValueError as e:
+            raise ArgError(f"{self.name}.push: {e}") from None
+
+    # -- a person (sotshell.robots.sim.person): hands that hold, lead, pull and release bodies ---------------------
+    def _person(self, kind: str, body: str, action: Any) -> None:
+        try:
+            action()
+        except ValueError as e:
+            raise ArgError(f"{self.name}.{kind}: {e}") from None
+        if self.interaction is None:
+            from .sim.interaction import InteractionLog
+
+            self.interaction = InteractionLog(self.sim)
+        self.interaction.begin(kind, body)
+
+    @command("hold", Arg("body", Word(), help="a named frame (left_hand...) or a MuJoCo body"),
+             Arg("x", Double()), Arg("y", Double()), Arg("z", Double()),
+             Arg("stiffness", Double(), help="N/m"), Arg("damping", Double(), help="N·s/m"),
+             help="A person holds a body: a spring-damper from its grip point to the world point x y z.")
+    def hold(self, body: str, x: float, y: float, z: float, stiffness: float, damping: float) -> None:
+        self._person("hold", body, lambda: self.sim.hold(body, np.array([x, y, z]), stiffness, damping))
+
+    @command("lead", Arg("body", Word()), Arg("vx", Double()), Arg("vy", Double()), Arg("vz", Double()),
+             help="The person holding a body moves the held point at a world velocity (m/s).")
+    def lead(self, body: str, vx: float, vy: float, vz: float) -> None:
+        self._person("lead", body, lambda: self.sim.lead(body, np.array([vx, vy, vz])))
+
+    @command("pull", Arg("body", Word()), Arg("fx", Double()), Arg("fy", Double()), Arg("fz", Double()),
+             Arg("duration", Double(), default=math.inf, help="seconds of simulated time (default: until released)"),
+             help="A person pulls a body at its grip point with a world force (N), for a duration (s) or until "
+                  "released.")
+    def pull(self, body: str, fx: float, fy: float, fz: float, duration: float = math.inf) -> None:
+        self._person("pull", body, lambda: self.sim.pull(body, np.array([fx, fy, fz]), duration))
+
+    @command("release", Arg("body", Word()), help="The person lets a held or pulled body go.")
+    def release(self, body: str) -> None:
+        def go() -> None:
+            if not self.sim.release(body):
+                raise ValueError(f"nobody holds {body!r}")
+
+        self._person("release", body, go)
+
+    @command("interaction", help="What the person did and how the robot answered (the summary's force section).")
+    def show_interaction(self) -> str:
+        if self.interaction is None:
+            return f"{self.name}: no person has touched the robot (hold, lead, pull)"
+        return self.interaction.report(self.pool)
+
+    @command("withForces", Arg("on", Bool(), default=True),
+             help="For old scripts: the force/torque sensors (always simulated) are read.")
+    def set_with_forces(self, on: bool = True) -> None:
+        self.with_forces = on
+
+    @command("pushdir", Arg("body", Word(), help="a named frame (chest, left_hand...) or a MuJoCo body"),
+             Arg("force", Double(), help="newtons"),
+             Arg("angle", Double(), help="degrees from the world's +x axis toward +y (0 forward, 90 left)"),
+             Arg("duration", Double(), help="seconds of simulated time"),
+             help="Push the robot horizontally: FORCE N toward ANGLE degrees, for a duration (s), from the next tick.")
+    def push_direction(self, body: str, force: float, angle: float, duration: float) -> None:
+        a = math.radians(angle)
+        self.push(body, force * math.cos(a), force * math.sin(a), 0.0, duration)
+
+    @command("snapshot", Arg("file", PathArg()), Arg("width", Int(16), default=640),
+             Arg("height", Int(16), default=480),
+             help="Render the robot offscreen into a PNG file (headless: MUJOCO_GL=osmesa).")
+    def snapshot(self, path: str, width: int = 640, height: int = 480) -> str:
+        if not path.lower().endswith(".png"):
+            raise ArgError(f"{self.name}.snapshot: give a .png file name, got '{path}'")
+        try:
+            p = self.sim.snapshot(path, width, height)
+        except (ValueError, RuntimeError) as e:
+            raise ArgError(f"{self.name}.snapshot: {e}") from None
+        return f"wrote {p} ({width}x{height})"
+
+    @command("record", Arg("file", PathArg()), Arg("fps", Double(), default=None),
+             Arg("width", Int(16), default=None), Arg("height", Int(16), default=None),
+             help="Record a video of the next ticks into FILE.mp4 (imageio-ffmpeg) or FILE.gif (Pillow).")
+    def start_record(self, path: str, fps: float | None = None, width: int | None = None,
+                     height: int | None = None) -> str:
+        from .sim.recorder import RecordError, Recorder
+
+        if self.recorder is not None:
+            raise ArgError(f"{self.name}.record: already recording {self.recorder.path} "
+                           f"({self.name}.stoprecord first)")
+        try:
+            self.recorder = Recorder(self.sim, path, fps, width, height)
+        except RecordError as e:
+            raise ArgError(f"{self.name}.record: {e}") from None
+        r = self.recorder
+        return f"recording {r.path} at {r.fps:g} fps ({r.width}x{r.height}) until {self.name}.stoprecord"
+
+    @command("stoprecord", help="Finish the video being recorded (waits for the last frames to be drawn).")
+    def stop_record(self) -> str:
+        r = self.recorder
+        if r is None:
+            raise ArgError(f"{self.name}.stoprecord: nothing is being recorded ({self.name}.record FILE "
+                           f"first)")
+        self.recorder = None
+        with self.pool.unlocked():  # the last frames may take seconds: other threads get the pool meanwhile
+            report = r.close()
+        self._record_reports.append(report)
+        if r.error is not None:
+            self.record_problem = report
+        return report
+
+    @command("viewer", help="Open MuJoCo's interactive viewer on the simulation (needs a display).")
+    def open_viewer(self) -> str | None:
+        from .sim.viewer import open_viewer
+
+        if self.viewer is not None and self.viewer.running:
+            return f"{self.name}: the viewer is already open"
+        viewer, problem = open_viewer(self.sim.model, self.sim.data)
+        if viewer is None:
+            self.pool.warn(f"{self.name}: no viewer: {problem}")
+            return None
+        self.viewer = viewer
+        return None
+
+    @command("fallen", help="Print whether the robot is down now (1) or up (0).")
+    def fallen(self) -> str:
+        return "1" if self.sim.has_fallen() else "0"
+
+    # -- report --------------------------------------------------------------------------------------------
+    def summary(self) -> dict[str, Any]:
+        """What the run did, merged into `--summary out.json`: `wall_time_s` is the wall clock while the robot
+        played or ran (pacing included) and `realtime_factor` simulated over wall time; `compute_time_s` is the
+        time inside the ticks and `compute_realtime_factor` simulated over it (how far faster than real time
+        the computation goes)."""
+        sim_time = self.ticks * self.dt
+        per = (1e6 / self.ticks) if self.ticks else 0.0
+        base = self.sim.data.qpos[self.sim.mj.root_qpos: self.sim.mj.root_qpos + 2]
+        data: dict[str, Any] = {
+            "robot": self.robot.name,
+            "ticks": self.ticks,
+            "dt_s": self.dt,
+            "sim_time_s": sim_time,
+            "wall_time_s": self.run_wall_s,
+            "realtime_factor": sim_time / self.run_wall_s if self.run_wall_s > 0 else None,
+            "compute_time_s": self.wall_s,
+            "compute_realtime_factor": sim_time / self.wall_s if self.wall_s > 0 else None,
+            "realtime": self.realtime,
+            "fell": self.fell,
+            "fall_tick": self.fall_tick,
+            "base_height_min_m": self.base_height_min,
+            "base_height_final_m": self.sim.base_height(),
+            "base_xy_final_m": [float(base[0]), float(base[1])],
+            "late_ticks": self.late_ticks,
+            "paced_ticks": self.paced_ticks,
+            "worst_lateness_ms": 1e3 * self.worst_lateness_s,
+            "tick_us": {
+                "total": self.wall_s * per,
+                "graph_and_sot": self.control_s * per,
+                "physics": self.physics_s * per,
+                "video_and_viewer": self.output_s * per,
+            },
+            "nonfinite_control_ticks": self.nonfinite_ticks,
+            "velocity_limited_ticks": self.velocity_limited_ticks,
+            "position_limited_ticks": self.position_limited_ticks,
+        }
+        if self.interaction is not None:
+            data["force"] = self.interaction.summary(self.pool)
+            data["force"]["fell"] = self.fell
+        if self._record_reports or self.recorder is not None:
+            r = self.recorder
+            now = [f"recording {r.path}: {r.frames_taken} frames so far"] if r is not None else []
+            data["record"] = self._record_reports + now
+        return data
+
+    def display(self) -> str:
+        s = self.summary()
+        fell = f", fell at tick {self.fall_tick}" if self.fell else ""
+        h = self.sim.base_height()
+        return super().display() + (f"\n  {self.robot.name} on MuJoCo: {s['ticks']} ticks, "
+                                    f"{s['sim_time_s']:.2f} s simulated, base at {h:.3f} m{fell}")
+
+    def finish(self) -> None:
+        """Stop the loop and write the video, so that the run summary reports them complete."""
+        super().finish()
+        if self.recorder is not None:
+            self.pool.emit(self.stop_record())
+
+    def on_destroy(self) -> None:
+        super().on_destroy()
+        if self.recorder is not None:
+            try:
+                self.pool.emit(self.stop_record())
+            except Exception as e:  # noqa: BLE001 - closing must go on
+                self.pool.warn(f"{self.name}: recording: {e}")
+        if self.viewer is not None:
+            self.viewer.close()
+            self.viewer = None
+        self.sim.close()
+

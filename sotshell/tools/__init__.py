@@ -1,0 +1,1 @@
+"""Tools of the graph: tracers, the sequencer, periodic calls, the web plot and writegraph."""

@@ -1,0 +1,410 @@
+"""`Stabilizer`: closes the walking loop on the measured ZMP and base attitude by correcting the CoM reference.
+
+    new Stabilizer stab
+    plug pg.comref stab.comref
+    plug pg.comrefvel stab.comrefvel
+    plug pg.zmpref stab.zmpref
+    plug OpenHRP.zmp stab.zmp
+    plug OpenHRP.attitude stab.attitude
+    plug stab.comrefcorrected featureComDes.errorIN
+    plug stab.comrefcorrectedvel featureComDes.errordotIN
+
+Why: a position-controlled robot tracks its kinematic CoM exactly, but the real CoM is where the whole robot
+is, and that one moves away from the plan when the robot tilts on its soles (a push, a footstep plan the
+preview model does not fit). The correction Δ (horizontal, added to `comref`) follows, per axis,
+
+    Δ̇ = −k_dcm·(Δ + d + ḋ/ω) − k_zmp·(p̄ − p_ref),     |Δ| <= maxcorrection,
+
+* d: how far the tilt has carried the real CoM from the kinematic one, d = h·(pitch, −roll) of the measured
+  base attitude (h: the CoM height above the ZMP reference), or, when a measured CoM is plugged in `com`,
+  d = com − (comref + Δ). The first term keeps the real *divergent component of motion* ξ = c + ċ/ω
+  (Englsberger 2011; what makes a LIP fall) on the reference one by moving the kinematic CoM the other way:
+  Δ → −(d + ḋ/ω) at the rate k_dcm.
+* p̄: the measured ZMP, low-pass filtered (time constant `zmpfilter`). The second term leans the body
+  against what the preview model missed (an external force, a CoM offset): a ZMP ahead of its reference
+  moves the CoM back. Through the cart-table model (p = c − c̈/ω²) this loop is stable only if the filter is
+  slower than the ZMP's non-minimum-phase response, k_zmp < zmpfilter·ω² (checked when gains are set).
+* comrefcorrectedvel = comrefvel + Δ̇, so the CoM task feeds the correction forward as well.
+
+**Foot compliance** (ankle damping control, Kajita 2010 / Caron 2019): plug the feet references and the ankle
+force sensors,
+
+    plug pg.leftfootref stab.leftfootref        plug OpenHRP.forceLLEG stab.forceLLEG
+    plug pg.rightfootref stab.rightfootref      plug OpenHRP.forceRLEG stab.forceRLEG
+    plug pg.contactphase stab.contactphase      (the feet tasks then follow stab.leftfootrefcorrected ...)
+
+and each loaded foot's reference is tilted (roll, pitch about its sole frame) so that its measured centre of
+pressure follows the desired one: θ̇ = ±kfoot·(p_measured − p_desired) − θ/footrecovery, |θ| <= maxfootangle.
+The desired CoP is the ZMP reference in the sole of a single support (both axes, kept inside the sole), and in
+a double support the ZMP reference's offset along each foot, centred across it. A foot pressing on its toe
+turns toe up, so the sole stays flat on the floor instead of rocking on its edge (a stiff position-controlled
+robot on a rigid floor cannot do that by itself), and the CoM feedback above keeps authority over the ZMP.
+The gains of a robot are in its `robots/*.toml` (`[stabilizer]`); `kfoot` 0 turns the compliance off.
+
+`stab.stop` makes the outputs equal to the references (the open-loop walk); `stab.start` closes the loops again.
+The output is computed once per tick (dt: the robot's period, 5 ms by default; a gap in time is integrated
+as one longer step).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from ..errors import ArgError
+from ..graph import Entity, command, types
+from ..graph.signal import Input
+from ..graph.checks import check_size
+from ..robots.robot_simu import control_period
+
+if TYPE_CHECKING:
+    from ..graph.pool import Pool
+    from ..robots.description import RobotDescription
+
+GRAVITY = 9.81
+_EMPTY = np.zeros(0)
+_EMPTY.flags.writeable = False
+
+
+def _positive(name: str, strict: bool = False):
+    def check(v: float) -> float:
+        if not math.isfinite(v) or v < 0.0 or (strict and v == 0.0):
+            raise ArgError(f"stabilizer {name}: expected a {'positive' if strict else 'non-negative'} number, "
+                           f"got {v}")
+        return v
+    return check
+
+
+def tilt_of(attitude: np.ndarray) -> tuple[float, float]:
+    """(roll, pitch) of a base attitude given as a 3x3 / 4x4 rotation or a roll-pitch-yaw vector.
+
+    Roll and pitch are read in the heading frame (yaw removed): the tilt from upright, whatever the heading.
+    """
+    a = np.asarray(attitude, dtype=float)
+    if a.shape == (3,):
+        return float(a[0]), float(a[1])
+    if a.shape in ((3, 3), (4, 4)):
+        r = a[:3, :3]
+        # z axis of the base in world coordinates, brought into the heading frame
+        yaw = math.atan2(r[1, 0], r[0, 0])
+        c, s = math.cos(yaw), math.sin(yaw)
+        zx, zy, zz = r[0, 2], r[1, 2], r[2, 2]
+        hx, hy = c * zx + s * zy, -s * zx + c * zy
+        return math.atan2(-hy, zz), math.atan2(hx, zz)
+    raise ArgError(f"attitude must be a rotation (3x3 or 4x4) or roll-pitch-yaw (3), got shape {a.shape}")
+
+
+def _description(pool: Pool) -> RobotDescription | None:
+    """The robot's description (its stabilizer gains, sole and ankle sensors), None if it cannot be read."""
+    from ..robots.description import load_description
+
+    try:
+        return load_description(pool.session.robot)
+    except (ValueError, OSError):
+        return None
+
+
+def _ankle_offsets(desc: RobotDescription | None) -> tuple[tuple[float, float, float], ...]:
+    """Where the left and right ankle sensors sit in their sole frames (their axes are the sole's)."""
+    out = []
+    for name in ("lleg", "rleg"):
+        try:
+            out.append(tuple(desc.ft_sensor(name).offset) if desc is not None else (0.0, 0.0, 0.0))
+        except ValueError:
+            out.append((0.0, 0.0, 0.0))
+    return tuple(out)
+
+
+def _half_sole(desc: RobotDescription | None) -> tuple[float, float]:
+    if desc is None:
+        return (0.1, 0.05)
+    return (0.5 * desc.feet.sole_size[0], 0.5 * desc.feet.sole_size[1])
+
+
+def _roll_pitch(roll: float, pitch: float) -> np.ndarray:
+    """R = Ry(pitch) Rx(roll): a sole's tilt in its own frame."""
+    cr, sr, cp, sp = math.cos(roll), math.sin(roll), math.cos(pitch), math.sin(pitch)
+    return np.array([[cp, sp * sr, sp * cr], [0.0, cr, -sr], [-sp, cp * sr, cp * cr]])
+
+
+def _point(sig: Input, t: int, empty_ok: bool = False) -> np.ndarray:
+    """The value of a 3-D point or velocity input at t (empty when `empty_ok`: not given), size checked."""
+    return check_size(sig(t), 3, sig.fullname, empty_ok)
+
+
+class Stabilizer(Entity):
+    """comrefcorrected = comref + Δ, Δ from the measured ZMP and the base tilt (DCM and ZMP feedback)."""
+
+    class_name = "Stabilizer"
+    doc = "CoM reference corrected from the measured ZMP and base attitude: comrefcorrected (+ vel); start/stop"
+
+    def __init__(self, name: str, pool: Pool) -> None:
+        super().__init__(name, pool)
+        desc = _description(pool)
+        gains = dict(desc.stabilizer) if desc is not None else {}
+        self._sensor_offsets = _ankle_offsets(desc)
+        self.comref = self.add_input("comref", types.VECTOR, doc="CoM reference (pg.comref)")
+        self.comrefvel = self.add_input("comrefvel", types.VECTOR, default=_EMPTY,
+                                        doc="its velocity (pg.comrefvel); default 0")
+        self.zmpref = self.add_input("zmpref", types.VECTOR, doc="ZMP reference (pg.zmpref)")
+        self.zmp = self.add_input("zmp", types.VECTOR, default=_EMPTY,
+                                  doc="measured ZMP (OpenHRP.zmp); zeros or unplugged: no ZMP feedback")
+        self.attitude = self.add_input("attitude", types.MATRIX, default=np.eye(3),
+                                       doc="measured base attitude, 3x3 (OpenHRP.attitude); default upright")
+        self.com = self.add_input("com", types.VECTOR, default=_EMPTY,
+                                  doc="measured CoM, if known (else estimated from the attitude)")
+        # Gains, measured on Talos in MuJoCo (10 steps of 0.2 m, 40 N pushes on the chest): k_dcm 1 /s
+        # halves the CoM tracking error and survives the pushes; 2 /s and more excite the soles' toe-heel
+        # rocking (the IK, the servos and the contacts delay the correction) and the robot falls. The ZMP
+        # term is off by default: every k_zmp > 0 tried made the ZMP error larger (it lags the plan by the
+        # swing legs' inertia, which a CoM shift cannot remove); the filter bounds it when it is used.
+        # 5 cm of correction at most: a quarter of the sole length, enough for a 40 N push.
+        self.kdcm = self.add_input("kdcm", types.DOUBLE, default=gains.get("kdcm", 0.5),
+                                   validator=_positive("kdcm"),
+                                   doc="rate of the DCM correction, 1/s (default 0.5, or the robot's)")
+        self.kzmp = self.add_input("kzmp", types.DOUBLE, default=gains.get("kzmp", 0.0),
+                                   validator=_positive("kzmp"),
+                                   doc="gain of the ZMP error on the CoM velocity, 1/s (default 0: off)")
+        self.zmpfilter = self.add_input("zmpfilter", types.DOUBLE, default=0.1,
+                                        validator=_positive("zmpfilter", strict=True),
+                                        doc="time constant of the measured ZMP's low-pass filter, s (default 0.1)")
+        self.tiltfilter = self.add_input("tiltfilter", types.DOUBLE, default=0.02,
+                                         validator=_positive("tiltfilter", strict=True),
+                                         doc="time constant of the tilt's low-pass filter, s (default 0.02)")
+        self.kdot = self.add_input("kdot", types.DOUBLE, default=1.0, validator=_positive("kdot"),
+                                   doc="weight of the tilt's rate in the DCM: xi = d + kdot * d' / omega (default 1)")
+        self.maxcorrection = self.add_input("maxcorrection", types.DOUBLE, default=gains.get("maxcorrection", 0.05),
+                                            validator=_positive("maxcorrection"),
+                                            doc="largest horizontal correction, m (default 0.05)")
+        # -- the feet: ankle compliance on the measured centres of pressure
+        self.leftfootref = self.add_input("leftfootref", types.HOMO, doc="left sole reference (pg.leftfootref)")
+        self.rightfootref = self.add_input("rightfootref", types.HOMO, doc="right sole reference (pg.rightfootref)")
+        self.forceLLEG = self.add_input("forceLLEG", types.VECTOR, default=_EMPTY,
+                                        doc="left ankle wrench (OpenHRP.forceLLEG); unplugged: no foot compliance")
+        self.forceRLEG = self.add_input("forceRLEG", types.VECTOR, default=_EMPTY,
+                                        doc="right ankle wrench (OpenHRP.forceRLEG)")
+        self.contactphase = self.add_input("contactphase", types.INT, default=0,
+                                           doc="planned support (pg.contactphase): 0 double, 1 left, -1 right")
+        self.kfoot = self.add_input("kfoot", types.DOUBLE, default=gains.get("kfoot", 0.0),
+                                    validator=_positive("kfoot"),
+                                    doc="foot tilt rate per metre of CoP error, rad/(m s) (default: the robot's)")
+        self.footrecovery = self.add_input("footrecovery", types.DOUBLE, default=gains.get("footrecovery", 0.3),
+                                           validator=_positive("footrecovery", strict=True),
+                                           doc="time constant that brings a foot's tilt back to zero, s")
+        self.maxfootangle = self.add_input("maxfootangle", types.DOUBLE, default=gains.get("maxfootangle", 0.1),
+                                           validator=_positive("maxfootangle"), doc="largest foot tilt, rad")
+        self.copfilter = self.add_input("copfilter", types.DOUBLE, default=gains.get("copfilter", 0.01),
+                                        validator=_positive("copfilter", strict=True),
+                                        doc="time constant of the measured CoPs' low-pass filter, s")
+        self.leftfootrefcorrected = self.add_output("leftfootrefcorrected", types.HOMO, self._left_corrected,
+                                                    always=True, doc="the left sole reference, tilted (feet task)")
+        self.rightfootrefcorrected = self.add_output("rightfootrefcorrected", types.HOMO, self._right_corrected,
+                                                     always=True, doc="the right sole reference, tilted (feet task)")
+        self.footangles = self.add_output("footangles", types.VECTOR, self._foot_angles, always=True,
+                                          doc="the feet's tilts: left roll, pitch, right roll, pitch (rad)")
+        self.copmeasured = self.add_output("copmeasured", types.VECTOR, self._cops, always=True,
+                                           doc="the feet's measured CoPs in their soles: left x, y, right x, y (m)")
+        self._half_sole = _half_sole(desc)
+        self._tf: int | None = None
+        self._theta = np.zeros((2, 2))  # foot (left, right) x (roll, pitch)
+        self._cop = np.zeros((2, 2))
+        self._cop_ok = [False, False]
+        self._feet_out = [np.eye(4), np.eye(4)]
+        self.comrefcorrected = self.add_output("comrefcorrected", types.VECTOR, self._corrected, always=True,
+                                               doc="comref + correction (for the CoM task's desired feature)")
+        self.comrefcorrectedvel = self.add_output("comrefcorrectedvel", types.VECTOR, self._corrected_vel,
+                                                  always=True, doc="its velocity (the desired feature's errordotIN)")
+        self.correction = self.add_output("correction", types.VECTOR, self._correction, always=True,
+                                          doc="the correction Δ (x, y, 0)")
+        self.dcmerror = self.add_output("dcmerror", types.VECTOR, self._dcm_error, always=True,
+                                        doc="d + ḋ/ω: the real DCM's offset the tilt caused (x, y, 0)")
+        self.active = True
+        self._t: int | None = None
+        self._delta = np.zeros(2)
+        self._rate = np.zeros(2)
+        self._zf: np.ndarray | None = None
+        self._d_prev: np.ndarray | None = None
+        self._xi = np.zeros(2)
+        self._out = np.zeros(3)
+        self._vel = np.zeros(3)
+        for s in (self.kzmp, self.zmpfilter):
+            s.on_change = self._check_stability
+
+    # -- gains -----------------------------------------------------------------------------------------------
+    def _check_stability(self, _sig: Input) -> None:
+        kz, tau = self.kzmp.value, self.zmpfilter.value
+        bound = tau * GRAVITY / 0.9  # omega^2 = g / h, with h = 0.9 m (Talos; smaller robots: larger omega)
+        if kz is not None and tau is not None and kz >= bound:
+            self.pool.warn(f"{self.name}: kzmp {kz:g} >= zmpfilter x omega^2 = {bound:.2f}: the ZMP loop may be "
+                           f"unstable (slow the filter or lower kzmp)")
+
+    # -- the one update per tick -----------------------------------------------------------------------------
+    def _update(self, t: int) -> None:
+        if self._t is not None and t <= self._t:
+            return
+        dt = control_period(self.pool) * (1 if self._t is None else t - self._t)
+        first = self._t is None
+        self._t = t
+        c_ref = _point(self.comref, t)
+        v_ref = _point(self.comrefvel, t, empty_ok=True)
+        p_ref = _point(self.zmpref, t)
+        if not self.active:
+            self._delta[:] = 0.0
+            self._rate[:] = 0.0
+            self._zf = None
+            self._d_prev = None
+            self._xi[:] = 0.0
+        else:
+            self._feedback(t, dt, first, c_ref, p_ref)
+        self._out[:] = c_ref
+        self._out[:2] += self._delta
+        self._vel[:] = v_ref if v_ref.size else 0.0
+        self._vel[:2] += self._rate
+
+    def _feedback(self, t: int, dt: float, first: bool, c_ref: np.ndarray, p_ref: np.ndarray) -> None:
+        h = max(float(c_ref[2] - p_ref[2]), 0.1)
+        omega = math.sqrt(GRAVITY / h)
+        # where the tilt has carried the real CoM from the kinematic one
+        com = _point(self.com, t, empty_ok=True)
+        if com.size:
+            d = com[:2] - (c_ref[:2] + self._delta)
+        else:
+            roll, pitch = tilt_of(self.attitude(t))
+            d = np.array([h * math.sin(pitch), -h * math.sin(roll)])
+        if self._d_prev is None:
+            d_dot = np.zeros(2)
+            self._d_prev = d
+        else:
+            a = min(1.0, dt / self.tiltfilter(t))
+            d = self._d_prev + a * (d - self._d_prev)
+            d_dot = (d - self._d_prev) / dt
+            self._d_prev = d
+        xi = d + self.kdot(t) * d_dot / omega
+        self._xi[:] = xi
+        rate = -self.kdcm(t) * (self._delta + xi)
+        # the measured ZMP, filtered; zeros (no load on the feet) or unplugged: no ZMP term
+        z = self.zmp(t)
+        if z.shape == (3,) and (z[0] != 0.0 or z[1] != 0.0):
+            if self._zf is None:
+                self._zf = z[:2].copy()
+            else:
+                a = min(1.0, dt / self.zmpfilter(t))
+                self._zf += a * (z[:2] - self._zf)
+        if self._zf is not None and not first:
+            rate -= self.kzmp(t) * (self._zf - p_ref[:2])
+        new = self._delta + rate * dt
+        lim = self.maxcorrection(t)
+        n = float(np.hypot(new[0], new[1]))
+        if n > lim:
+            new *= lim / n
+        self._rate[:] = (new - self._delta) / dt
+        self._delta[:] = new
+
+    # -- the feet ------------------------------------------------------------------------------------------------
+    def _update_feet(self, t: int) -> None:
+        if self._tf is not None and t <= self._tf:
+            return
+        dt = control_period(self.pool) * (1 if self._tf is None else t - self._tf)
+        self._tf = t
+        refs = (self.leftfootref(t), self.rightfootref(t))
+        kfoot = self.kfoot(t)
+        on = self.active and kfoot > 0.0  # off: the sensors are not even read
+        wrenches = (self.forceLLEG(t), self.forceRLEG(t)) if on else ()
+        on = on and all(w.shape == (6,) for w in wrenches)
+        if not on:
+            self._theta[:] = 0.0
+            self._cop_ok = [False, False]
+        else:
+            self._feet_feedback(t, dt, refs, wrenches, kfoot)
+        for i in (0, 1):
+            out = self._feet_out[i]
+            out[:] = refs[i]
+            if self._theta[i, 0] != 0.0 or self._theta[i, 1] != 0.0:
+                out[:3, :3] = refs[i][:3, :3] @ _roll_pitch(self._theta[i, 0], self._theta[i, 1])
+
+    def _feet_feedback(self, t: int, dt: float, refs: tuple[np.ndarray, np.ndarray],
+                       wrenches: tuple[np.ndarray, np.ndarray], kfoot: float) -> None:
+        phase = self.contactphase(t)
+        zmp = _point(self.zmpref, t)
+        fz_total = max(wrenches[0][2] + wrenches[1][2], 1e-9)
+        decay = dt / self.footrecovery(t)
+        a = min(1.0, dt / self.copfilter(t))
+        lim = self.maxfootangle(t)
+        hx, hy = self._half_sole
+        for i, (ref, w) in enumerate(zip(refs, wrenches)):
+            planned = phase == 0 or phase == (1 if i == 0 else -1)
+            fz = w[2]
+            if not planned or fz < 0.1 * fz_total or fz <= 0.0:
+                self._cop_ok[i] = False
+                self._theta[i] -= decay * self._theta[i]
+                continue
+            ox, oy, oz = self._sensor_offsets[i]
+            cx = ox - (w[4] + oz * w[0]) / fz
+            cy = oy + (w[3] - oz * w[1]) / fz
+            if self._cop_ok[i]:
+                self._cop[i, 0] += a * (cx - self._cop[i, 0])
+                self._cop[i, 1] += a * (cy - self._cop[i, 1])
+            else:
+                self._cop[i] = (cx, cy)
+                self._cop_ok[i] = True
+            # the desired CoP: the ZMP reference in this sole (single support), its offset along the foot only
+            # (double support), inside the sole
+            r = ref[:3, :3]
+            dx, dy = zmp[0] - ref[0, 3], zmp[1] - ref[1, 3]
+            px = r[0, 0] * dx + r[1, 0] * dy
+            py = r[0, 1] * dx + r[1, 1] * dy if phase != 0 else 0.0
+            px = min(max(px, -0.8 * hx), 0.8 * hx)
+            py = min(max(py, -0.8 * hy), 0.8 * hy)
+            ex, ey = self._cop[i, 0] - px, self._cop[i, 1] - py
+            th = self._theta[i]
+            th[0] += dt * (kfoot * ey) - decay * th[0]  # pressing on the left edge: lift it (roll +)
+            th[1] += dt * (-kfoot * ex) - decay * th[1]  # pressing on the toe: toe up (pitch -)
+            np.clip(th, -lim, lim, out=th)
+
+    def _left_corrected(self, t: int) -> np.ndarray:
+        self._update_feet(t)
+        return self._feet_out[0].copy()
+
+    def _right_corrected(self, t: int) -> np.ndarray:
+        self._update_feet(t)
+        return self._feet_out[1].copy()
+
+    def _foot_angles(self, t: int) -> np.ndarray:
+        self._update_feet(t)
+        return self._theta.reshape(4).copy()
+
+    def _cops(self, t: int) -> np.ndarray:
+        self._update_feet(t)
+        return self._cop.reshape(4).copy()
+
+    def _corrected(self, t: int) -> np.ndarray:
+        self._update(t)
+        return self._out.copy()
+
+    def _corrected_vel(self, t: int) -> np.ndarray:
+        self._update(t)
+        return self._vel.copy()
+
+    def _correction(self, t: int) -> np.ndarray:
+        self._update(t)
+        return np.array([self._delta[0], self._delta[1], 0.0])
+
+    def _dcm_error(self, t: int) -> np.ndarray:
+        self._update(t)
+        return np.array([self._xi[0], self._xi[1], 0.0])
+
+    # -- commands ----------------------------------------------------------------------------------------------
+    @command("start", help="Close the loop: correct the CoM reference (the default).")
+    def start(self) -> None:
+        self.active = True
+
+    @command("stop", help="Open the loop: comrefcorrected = comref (the correction is dropped).")
+    def stop(self) -> None:
+        self.active = False
+
+    @command("status", help="Whether the loop is closed, and the correction now.")
+    def status(self) -> str:
+        return (f"{self.name}: {'active' if self.active else 'stopped'}, correction "
+                f"({self._delta[0]:+.4f}, {self._delta[1]:+.4f}) m")

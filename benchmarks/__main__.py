@@ -161,7 +161,7 @@ def engine_rounds(row: dict[str, Any], workload: Workload, robot, ref: Reference
 
 def run_ik_workload(workload: Workload, engines: list[str] | None = None) -> dict[str, Any]:
     """Every engine of a workload, one after the other, on the same robot model and references."""
-    from sotshell.robot.model import load_robot
+    from sotshell.robots.model import load_robot
 
     robot = load_robot(workload.robot)
     ref = Reference(workload, robot)

@@ -88,8 +88,8 @@ def tick_cost(ticks: int) -> dict[str, Any]:
 
 def _solve_cost(it: Any, n: int = 2000) -> dict[str, float]:
     """The weighted solve alone on the tick's stack (factor W, J S^-1, the hierarchy, S^-1 u) vs the plain one."""
-    from sotshell.solver import HierarchySolver
-    from sotshell.weighted import WeightedSolver
+    from sotshell.control.solver import HierarchySolver
+    from sotshell.control.weighted import WeightedSolver
 
     levels = [(it.value(f"{t}.jacobian"), it.value(f"{t}.task")) for t in
               ("taskFeet", "taskCom", "taskForceLH", "taskPosture")]

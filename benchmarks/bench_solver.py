@@ -121,7 +121,7 @@ def _time_pair(fa, fb, repetitions: int) -> dict[str, float]:
 
 def run(repetitions: int = 2000) -> dict:
     """Time the solver (fast path, other dampings, a singular stack) and the naive loop; check accuracy."""
-    from sotshell.solver import HierarchySolver, solve_hierarchy
+    from sotshell.control.solver import HierarchySolver, solve_hierarchy
 
     load_before = os.getloadavg()[0]  # the 2 cores are shared: a loaded machine slows every number
     levels, n = talos_stack()

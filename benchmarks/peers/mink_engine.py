@@ -1,7 +1,7 @@
 """mink: MuJoCo-based differential IK, tasks as weighted costs of one QP.
 
 Written as mink's documentation and examples show: a `mink.Configuration` on the MuJoCo model (compiled
-by sotshell from the same URDF as the Pinocchio model: `sotshell.sim.mujoco_model`), `FrameTask`s on sites
+by sotshell from the same URDF as the Pinocchio model: `sotshell.robots.sim.mujoco_model`), `FrameTask`s on sites
 at the named frames, a `ComTask`, a `PostureTask`, `mink.solve_ik(configuration, tasks, dt, solver="daqp",
 limits=...)` then `configuration.integrate_inplace(v, dt)`. Joint limits: `ConfigurationLimit` and
 `VelocityLimit` (the URDF's velocities) when the workload has limits, none (`limits=[]`) otherwise.
@@ -15,7 +15,7 @@ import mink
 import numpy as np
 
 from benchmarks.workloads import Reference, Workload
-from sotshell.sim.mujoco_model import FRAME_SITE_PREFIX, build_mujoco_model
+from sotshell.robots.sim.mujoco_model import FRAME_SITE_PREFIX, build_mujoco_model
 
 SOLVER = "daqp"
 

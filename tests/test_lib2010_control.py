@@ -121,3 +121,32 @@ def test_gripper_control_backs_off_when_squeezing(it: Interpreter) -> None:
     assert np.allclose(it.value("g2.reference"), [2, 3])
     with pytest.raises(SotError, match=r"\(0, 1\)"):
         it.execute("g.offset 1.5")
+
+
+# -- the idioms of the 2010 force scripts (sot-openhrp-scripts' scripts-sot/force) --------------------------
+
+def test_a_force_task_jacobian_feeds_its_own_integrator_once_its_dimension_is_given(it: Interpreter) -> None:
+    """`p3.dimDefault 6` then `plug p3.jacobian JRHact.in`: the Jacobian no longer reads errorIN, so the
+    integrator that makes errorIN (through the apparent mass of that Jacobian) is no loop; `set p3.sdes` with
+    no value clears the desired feature; `withForces 2 1` names a sensor."""
+    it.execute("new Device OpenHRP\nOpenHRP.withForces 2 1\nOpenHRP.withForces false\n"
+               "new Dynamic dyn\nplug OpenHRP.state dyn.position\ndyn.createOpPoint 0 arm_right_7_joint\n"
+               "new FeatureGeneric p3\nplug dyn.J0 p3.jacobianIN\nset p3.sdes\n"
+               "new MassApparent massRH\nnew Selec<matrix> JRHact\nJRHact.iselec 0 6\nJRHact.jselec 0 38\n"
+               "plug JRHact.out massRH.jacobian\nnew Inverse<matrix> Ainv\nplug dyn.inertia Ainv.in\n"
+               "plug Ainv.out massRH.inertiaInverse\nnew IntegratorForceExact forceInt\n"
+               "plug massRH.massInverse forceInt.massInverse\nnew MatrixDiagonal friction\n"
+               "set friction.in [6](150,150,150,20,20,20)\nplug friction.out forceInt.friction\n"
+               "set forceInt.force [6](10,0,0,0,0,0)\nplug forceInt.velocity p3.errorIN")
+    with pytest.raises(SotError, match="loop"):  # before the dimension is given, J reads errorIN
+        it.execute("plug p3.jacobian JRHact.in")
+    it.execute("p3.dimDefault 6\nplug p3.jacobian JRHact.in")
+    assert it.value("p3.jacobian").shape == (6, it.value("dyn.J0").shape[1])
+    v = it.value("p3.error")
+    assert v.shape == (6,) and v[0] > 0 and np.allclose(v, it.value("forceInt.velocity"))
+    assert it.pool.get("OpenHRP").with_forces == dict.fromkeys(["forceRLEG", "forceLLEG", "forceRARM",
+                                                                 "forceLARM"], False)
+    with pytest.raises(SotError, match="0 \\(forceRLEG\\)"):
+        it.execute("OpenHRP.withForces 7 1")
+    with pytest.raises(SotError, match="missing VALUE"):
+        it.execute("set friction.in")

@@ -13,6 +13,7 @@ import numpy as np
 from ..errors import ArgError, ExitRequest, SotError, did_you_mean
 from ..graph.commands import (Arg, ClassArg, CommandSpec, Double, EntityArg, Int, Literal, PathArg, SignalArg,
                               Text, Word, command)
+from ..graph import types
 from ..graph.pool import Pool
 from ..graph.signal import Input, Output, Signal
 from ..tools.writegraph import write_graph
@@ -162,9 +163,15 @@ def unplug(it: Interpreter, target: Input) -> None:
     target.unplug()
 
 
-@builtin("set", Arg("signal", SignalArg()), Arg("value", Literal()),
-         help="Give a signal a constant value (an input is then autoplugged; an output becomes constant).")
-def set_(it: Interpreter, sig: Signal, tok: Token) -> None:
+@builtin("set", Arg("signal", SignalArg()), Arg("value", Literal(), default=None),
+         help="Give a signal a constant value (an input is then autoplugged; an output becomes constant). "
+              "An entity input (a feature's sdes) set to nothing is cleared, as 2010's `set p3.sdes` did.")
+def set_(it: Interpreter, sig: Signal, tok: Token | None) -> None:
+    if tok is None:
+        if isinstance(sig, Input) and sig.stype is types.ENTITY:
+            sig.unplug()
+            return
+        raise ArgError(f"set {sig.fullname}: missing VALUE (a {sig.stype.name}); usage: set SIGNAL VALUE")
     value = parse_signal_value(it.pool, sig, tok)
     try:
         if isinstance(sig, Input):

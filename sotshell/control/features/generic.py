@@ -5,7 +5,10 @@
     plug dyn.Jcom featureCom.jacobianIN
 
 `dimDefault n` (2010): the feature's dimension when no errorIN is plugged or set: s = 0 of size n (a force
-task's errorIN is then plugged to an integrator's velocity); 0 (the default) asks for errorIN.
+task's errorIN is then plugged to an integrator's velocity); 0 (the default) asks for errorIN. With a
+dimension given, the Jacobian no longer reads errorIN (as in sot-core, where the dimension was read from
+errorIN only while dimDefault was 0): a force graph can then feed the task's own Jacobian back into the
+integrator that makes errorIN (`plug p3.jacobian JRHact.in` in the 2010 force scripts) without a loop.
 """
 
 from __future__ import annotations
@@ -49,6 +52,8 @@ class FeatureGeneric(Feature):
         self.errorIN.default = zero if n else None
         if n and not self.errorIN.is_set:
             self.errorIN.set_value(zero, self.pool.time)
+        self._jacobian_deps = (self.jacobianIN,) if n else (self.jacobianIN, self.errorIN)
+        self._rebuild_deps()
         return None
 
     def desired_signals(self, des: Feature) -> tuple[Signal, ...]:
@@ -71,6 +76,10 @@ class FeatureGeneric(Feature):
 
     def full_jacobian(self, t: int, des: Feature | None) -> np.ndarray:
         j = self.jacobianIN.value
+        if self.dim_default:
+            if j.shape[0] != self.dim_default:
+                raise ArgError(f"{self.name}.jacobianIN has {j.shape[0]} rows but dimDefault is {self.dim_default}")
+            return j
         n = self.errorIN.value.shape[0]
         if j.shape[0] != n:
             raise ArgError(f"{self.name}.jacobianIN has {j.shape[0]} rows but errorIN has size {n}")

@@ -322,3 +322,15 @@ def test_load_plugin_from_an_entry_point(it, tmp_path, monkeypatch):
     assert "Doubler" in it.execute("loadPlugin fakeplug")
     it.execute("new Doubler d")
     assert it.pool.entities["d"].class_name == "Doubler"
+
+
+def test_help_explains_a_command_or_signal_of_an_entity_or_class() -> None:
+    it = Interpreter()
+    it.execute("new RobotSimu OpenHRP")
+    assert it.execute("help OpenHRP.play").startswith("OpenHRP.play [TICKS]")
+    assert it.execute("help RobotSimu.play").startswith("RobotSimu.play [TICKS]")
+    assert it.execute("help OpenHRP.state").startswith("OpenHRP.state: out vector")
+    with pytest.raises(SotError, match=r"no command 'plya' \(did you mean 'play'\?\)"):
+        it.execute("help OpenHRP.plya")
+    with pytest.raises(SotError, match="no entity or class named 'OpenHPR'"):
+        it.execute("help OpenHPR.play")

@@ -462,7 +462,7 @@ class HelpTopic(Word):
 
 
 @builtin("help", Arg("name", HelpTopic(), default=None),
-         help="List the builtins, or explain a builtin, class or entity.")
+         help="List the builtins, or explain a builtin, class, entity, or ENTITY.COMMAND / ENTITY.SIGNAL.")
 def help_(it: Interpreter, name: str | None) -> str:
     if name is None:
         lines = ["builtins:"]
@@ -482,6 +482,9 @@ def help_(it: Interpreter, name: str | None) -> str:
     if name in it.procs:
         p = it.procs[name]
         return f"procedure {name} {' '.join(p.params)} (defined at {p.loc})"
+    head, dot, member = name.partition(".")
+    if dot and member:  # help ENTITY.COMMAND, help CLASS.COMMAND, help ENTITY.SIGNAL
+        return _help_member(it, head, member)
     if it.pool.factory.has(name):
         cls = it.pool.factory.lookup(name)
         lines = [f"class {name}{': ' + cls.doc if cls.doc else ''}", "commands:"]
@@ -494,6 +497,23 @@ def help_(it: Interpreter, name: str | None) -> str:
         return "\n".join(lines + signal_lines(it.pool.factory, name, it.session.robot))
     cands = list(BUILTINS) + list(it.pool.entities) + it.pool.factory.names()
     raise ArgError(f"no builtin, entity or class named '{name}'{did_you_mean(name, cands)}")
+
+
+def _help_member(it: Interpreter, head: str, member: str) -> str:
+    """A command of an entity or a class, or a signal of an entity, explained."""
+    ent = it.pool.entities.get(head)
+    if ent is not None:
+        if member in ent.signals and member not in ent.commands():
+            s = ent.signals[member]
+            return f"{s.fullname}: {s.kind()} {s.stype.name}{' - ' + s.doc if s.doc else ''}"
+        return ent._help(member)
+    if it.pool.factory.has(head):
+        cmds = it.pool.factory.lookup(head).commands()
+        if member in cmds:
+            return cmds[member].describe(f"{head}.")
+        raise ArgError(f"class {head} has no command '{member}'{did_you_mean(member, cmds)}")
+    cands = list(it.pool.entities) + it.pool.factory.names()
+    raise ArgError(f"no entity or class named '{head}'{did_you_mean(head, cands)}")
 
 
 # -- Pool.* ----------------------------------------------------------------------------------------------

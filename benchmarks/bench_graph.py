@@ -1,7 +1,9 @@
-"""Graph overhead, parsing speed and start-up (issue targets: <= 1 us per recomputed signal, <= 0.2 us per
-cached read, >= 20,000 parsed lines/s, --check <= 0.5 s, prompt ready <= 1 s).
+"""Graph overhead, parsing speed and start-up (issue targets: <= 0.8 us per recomputed signal, <= 0.2 us per
+cached read, also through Interpreter.value; >= 20,000 parsed lines/s, --check <= 0.5 s, prompt ready <= 1 s).
 
-    python benchmarks/bench_graph.py [--json FILE] [--quick]
+    python benchmarks/bench_graph.py [--json FILE] [--quick] [--graph-only]
+
+`--graph-only`: the graph overhead alone (a before/after of the pull path in seconds).
 """
 
 from __future__ import annotations
@@ -54,8 +56,9 @@ def graph_overhead(ticks: int, n: int = 100) -> dict[str, float]:
         for s in sigs:
             s(ticks)
         cached.append((time.perf_counter_ns() - t0) / n)
-    # a user's read of the chain's end through Interpreter.value (name lookup, lock, the read, a copy) and
-    # through the signal's own user read (refresh): one comparison whatever the depth
+    # a user's read of the chain's end through Interpreter.value (its cache of reads: a name lookup and three
+    # comparisons; nothing changed, so its read-only snapshot) and through the signal's own user read
+    # (refresh): one comparison whatever the depth
     ref = tail.fullname
     it.value(ref)
     via_value: list[float] = []
@@ -120,40 +123,49 @@ def startup(repeats: int) -> dict[str, float]:
     return {"check_1000_lines_s": statistics.median(check), "prompt_ready_s": statistics.median(ready)}
 
 
-def run(quick: bool = False) -> dict[str, object]:
-    return {"machine": machine(), "versions": versions("numpy", "lark", "sotshell"),
-            "graph_overhead": graph_overhead(200 if quick else 3000),
-            "parsing": parsing(2000 if quick else 20000), "startup": startup(1 if quick else 5)}
+def run(quick: bool = False, graph_only: bool = False) -> dict[str, object]:
+    res: dict[str, object] = {"machine": machine(), "versions": versions("numpy", "lark", "sotshell"),
+                              "graph_overhead": graph_overhead(200 if quick else 3000)}
+    if not graph_only:
+        res["parsing"] = parsing(2000 if quick else 20000)
+        res["startup"] = startup(1 if quick else 5)
+    return res
 
 
 def table(res: dict) -> None:
     from rich.console import Console
     from rich.table import Table
 
-    g, p, s = res["graph_overhead"], res["parsing"], res["startup"]
+    g, p, s = res["graph_overhead"], res.get("parsing"), res.get("startup")
     t = Table(title=f"sotshell graph and language — {res['machine']['cpu']}")
     for col in ("measure", "median", "p99", "target"):
         t.add_column(col)
     t.add_row("recomputed signal (chain of 100 Add<vector>)", f"{g['recompute_ns_median']:.0f} ns",
-              f"{g['recompute_ns_p99']:.0f} ns", "<= 1000 ns")
+              f"{g['recompute_ns_p99']:.0f} ns", "<= 800 ns")
     t.add_row("cached read", f"{g['cached_read_ns_median']:.0f} ns", f"{g['cached_read_ns_p99']:.0f} ns", "<= 200 ns")
     t.add_row("user's cached read (sig.refresh, end of the chain)", f"{g['user_read_ns_median']:.0f} ns",
               f"{g['user_read_ns_p99']:.0f} ns", "<= 200 ns")
     t.add_row("cached read through Interpreter.value", f"{g['value_read_ns_median']:.0f} ns",
-              f"{g['value_read_ns_p99']:.0f} ns", "")
+              f"{g['value_read_ns_p99']:.0f} ns", "<= 200 ns")
     t.add_row("numpy add of a 3-vector (for scale)", f"{g['numpy_add_ns']:.0f} ns", "", "")
+    if p is not None and s is not None:
+        _language_rows(t, p, s)
+    Console().print(t)
+
+
+def _language_rows(t, p: dict, s: dict) -> None:
     t.add_row("parsing", f"{p['lines_per_s']:.0f} lines/s", "", ">= 20000 lines/s")
     t.add_row("sotshell --check, 1000 lines", f"{s['check_1000_lines_s']:.3f} s", "", "<= 0.5 s")
     t.add_row("prompt ready (start, read EOF, exit)", f"{s['prompt_ready_s']:.3f} s", "", "<= 1 s")
-    Console().print(t)
 
 
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--json")
     ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--graph-only", action="store_true")
     a = ap.parse_args()
-    res = run(a.quick)
+    res = run(a.quick, a.graph_only)
     table(res)
     if a.json:
         Path(a.json).write_text(json.dumps(res, indent=2) + "\n")

@@ -134,3 +134,36 @@ def test_a_bug_inside_an_entity_is_an_internal_error_naming_entity_and_signal():
         it.execute("b.out")
     assert e.value.loc is not None and e.value.loc.line == 1
     assert it.pool.signal("b.out").time == -1  # nothing marked as done
+
+
+def test_value_reads_again_from_its_cache_and_sees_every_change():
+    """Interpreter.value: a read-only snapshot, the same one while nothing changed; a set, a plug, a tick,
+    an entity destroyed and made again under the same name are each seen by the next read."""
+    it = Interpreter()
+    it.execute("new VectorConstant a\na.set [2](1,2)\nnew VectorConstant b\nb.set [2](5,5)\n"
+               "new Add<vector> s\nplug a.out s.in1\nplug b.out s.in2")
+    v = it.value("s.out")
+    np.testing.assert_array_equal(v, [6, 7])
+    with pytest.raises(ValueError):
+        v[0] = 0  # read-only: the snapshot is the caller's to keep, not to write
+    assert it.value("s.out") is v  # nothing changed: the same snapshot, no recomputation
+    it.execute("b.set [2](0,0)")
+    np.testing.assert_array_equal(it.value("s.out"), [1, 2])
+    np.testing.assert_array_equal(v, [6, 7])  # the earlier snapshot is unchanged
+    it.execute("plug a.out s.in2")
+    np.testing.assert_array_equal(it.value("s.out"), [2, 4])
+    it.execute("destroy s\nnew Add<vector> s\nset s.in1 [2](10,10)\nset s.in2 [2](1,1)")
+    np.testing.assert_array_equal(it.value("s.out"), [11, 11])
+    with pytest.raises(SotError, match="does not exist"):
+        it.execute("destroy s") or it.value("s.out")
+
+
+def test_value_sees_each_tick_of_the_robot():
+    it = Interpreter(robot="talos")
+    it.execute("new RobotSimu r\nr.resize 3\nr.set [3](0,0,0)\nnew VectorConstant u\nu.set [3](1,0,0)\n"
+               "plug u.out r.control")
+    assert it.value("r.state")[0] == 0
+    it.execute("r.inc")
+    assert it.value("r.state")[0] == pytest.approx(0.005)
+    it.execute("r.inc")
+    assert it.value("r.state")[0] == pytest.approx(0.010)

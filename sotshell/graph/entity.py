@@ -51,16 +51,19 @@ class Entity:
                   validator: Callable[[Any], Any] | None = None, doc: str = "") -> Input:
         sig = Input(name, self, stype, default, validator, doc)
         self.signals[name] = sig
+        self.pool.names_changed()
         return sig
 
     def add_output(self, name: str, stype: SignalType, fn: Callable[[int], Any] | None,
                    deps: Sequence[Signal] = (), always: bool = False, doc: str = "") -> Output:
         sig = Output(name, self, stype, fn, deps, always, doc)
         self.signals[name] = sig
+        self.pool.names_changed()
         return sig
 
     def remove_signal(self, name: str) -> None:
         sig = self.signals.pop(name)
+        self.pool.names_changed()
         self.pool.forget_signal(sig)
 
     def signal(self, name: str) -> Signal:

@@ -101,6 +101,10 @@ class Pool:
         self.matrix_style = "sot"
         self.precision: int | None = None  # significant digits of printed values (None: all)
         self._after_tick: list[Callable[[int], None]] | None = None
+        #: bumped whenever the names of the graph change (an entity created or destroyed, a signal added or
+        #: removed): what a cache of names -> signals (`signal`, `Interpreter.value`) is valid for
+        self.generation = 0
+        self._by_ref: dict[str, Signal] = {}
 
     @contextlib.contextmanager
     def unlocked(self) -> Iterator[None]:
@@ -133,6 +137,7 @@ class Pool:
         entity = cls(name, self)
         self.entities[name] = entity
         self._after_tick = None
+        self.names_changed()
         return entity
 
     def get(self, name: str) -> Entity:
@@ -146,6 +151,7 @@ class Pool:
         entity.on_destroy()
         del self.entities[name]
         self._after_tick = None
+        self.names_changed()
         for sig in entity.signals.values():
             self.forget_signal(sig)
         for other in list(self.entities.values()):
@@ -161,20 +167,31 @@ class Pool:
             self._after_tick = hooks
         return hooks
 
+    def names_changed(self) -> None:
+        """An entity or a signal came or went: the caches of names -> signals are stale."""
+        self.generation += 1
+        self._by_ref.clear()
+
     def forget_signal(self, sig: Signal) -> None:
         """Unplug every input that reads `sig` (its entity goes away)."""
         for reader in self.readers_of(sig):
             reader.unplug()
 
     def signal(self, ref: str, direction: str | None = None) -> Signal:
-        """`entity.signal` -> the signal; direction 'in' requires an input."""
-        name, dot, sig = ref.partition(".")
-        if not dot or not sig:
-            raise ArgError(f"expected a signal as entity.signal, got '{ref}'")
-        s = self.get(name).signal(sig)
+        """`entity.signal` -> the signal; direction 'in' requires an input. Found names are kept until
+        `names_changed`."""
+        s = self._by_ref.get(ref)
+        if s is None:
+            s = self._by_ref[ref] = self._lookup(ref)
         if direction == "in" and not s.is_input:
             raise ArgError(f"'{ref}' is an output signal; an input signal is expected here")
         return s
+
+    def _lookup(self, ref: str) -> Signal:
+        name, dot, sig = ref.partition(".")
+        if not dot or not sig:
+            raise ArgError(f"expected a signal as entity.signal, got '{ref}'")
+        return self.get(name).signal(sig)
 
     def readers_of(self, sig: Signal) -> list[Input]:
         """The inputs plugged into `sig`."""

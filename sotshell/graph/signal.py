@@ -31,6 +31,9 @@ if TYPE_CHECKING:
 _versions = itertools.count(1)
 _wiring = [0]  # bumped at every change of a dependency edge: the plans made before are stale
 _changes = [0]  # bumped at every change made outside a pull: a user's read is current while it stays
+#: `CHANGES[0]`, the count of changes made outside the pulls (sets, plugs, publications, invalidations):
+#: a value read at time t stays the value at t while it is the same (read it, never write it)
+CHANGES = _changes
 
 
 def wiring_changed() -> None:

@@ -97,6 +97,7 @@ class _Notes:
                 if const or o._fn is None:  # a constant, or a value the entity publishes (a robot's state)
                     o.value = value
         wiring_changed()
+        self.pool.names_changed()  # (an entity's signals may have been put back)
         for e in self.pool.entities.values():
             for name in ("_rebuild_deps", "_rebuild"):  # (a feature's, a task's and a stack's structure)
                 rebuild = getattr(e, name, None)

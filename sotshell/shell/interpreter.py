@@ -20,7 +20,7 @@ from ..errors import ArgError, ExitRequest, Loc, SotError, did_you_mean
 from ..graph.plugins import PluginRegistry
 from ..graph.pool import Pool
 from ..graph.session import Session
-from ..graph.signal import EntityBug, Signal
+from ..graph.signal import CHANGES, EntityBug, Signal
 from ..language.parser import Command, ForLoop, ProcDef, Statement, Token, parse_script, read_source
 from ..language.variables import expand
 from . import builtins as B
@@ -86,6 +86,8 @@ class Interpreter:
         self.current_command: Command | None = None
         self._out = threading.local()
         self._depth = 0
+        # `value`'s reads: ref -> (pool.generation, pool.time, CHANGES[0], value) when it was read
+        self._reads: dict[str, tuple[int, int, int, Any]] = {}
 
     # -- output ------------------------------------------------------------------------------------------
     def _emit(self, text: str) -> None:
@@ -145,14 +147,34 @@ class Interpreter:
         return self.execute(read_source(p), str(path))
 
     def value(self, ref: str, time: int | None = None) -> Any:
-        """The value of `entity.signal`, recomputed at `time` (default: now); a float or a numpy array."""
-        with self.pool.lock:
+        """The value of `entity.signal`, recomputed at `time` (default: now); a float or a numpy array.
+
+        An array is a read-only snapshot, the caller's to keep: no later tick or command changes it (copy it
+        to modify it). Read again while nothing changed (the same clock, no set, plug, tick or entity made
+        since), the same snapshot is returned without the lock: a name lookup and three comparisons. A tick
+        moves the clock first and a command counts its first change before anything else, so a snapshot
+        returned that way is the value at the time of the call even while a background loop runs."""
+        hit = self._reads.get(ref)
+        if (hit is not None and hit[1] == self.pool.time and hit[2] == CHANGES[0]
+                and hit[0] == self.pool.generation and (time is None or time == hit[1])):
+            return hit[3]
+        return self._read_value(ref, time)
+
+    def _read_value(self, ref: str, time: int | None) -> Any:
+        """`value` under the lock: the read, its snapshot, kept for the next read at the same time."""
+        pool = self.pool
+        with pool.lock:
             try:
-                sig = self.pool.signal(ref)
+                sig = pool.signal(ref)
                 v = self.read(sig, time)
             except Exception as e:
                 raise self.as_sot_error(e, None, ref) from None
-        return v.copy() if isinstance(v, np.ndarray) else v
+            if isinstance(v, np.ndarray):
+                v = v.copy()
+                v.flags.writeable = False
+            if time is None or time == pool.time:
+                self._reads[ref] = (pool.generation, pool.time, CHANGES[0], v)
+        return v
 
     def _where(self) -> str | None:
         cmd = self.current_command

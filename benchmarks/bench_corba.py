@@ -103,10 +103,10 @@ class Phase:
 
     def __init__(self, dev: Any) -> None:
         self.dev = dev
-        self.late0, self.paced0, self.t0 = dev.late_ticks, dev.paced_ticks, time.perf_counter()
+        self.late0, self.paced0, self.t0 = dev.loop.late_ticks, dev.loop.paced_ticks, time.perf_counter()
 
     def figures(self) -> dict[str, Any]:
-        late, paced = self.dev.late_ticks - self.late0, self.dev.paced_ticks - self.paced0
+        late, paced = self.dev.loop.late_ticks - self.late0, self.dev.loop.paced_ticks - self.paced0
         return {"ticks": paced, "late_ticks": late, "late_pct": 100.0 * late / paced if paced else None,
                 "wall_s": time.perf_counter() - self.t0}
 
@@ -118,16 +118,16 @@ def faults(uri: str, client: Any, dev: Any) -> dict[str, Any]:
     def still_serving(name: str, before: int, detail: str) -> None:
         time.sleep(0.1)  # 20 ticks' time: the loop must have ticked meanwhile
         ok = client.run_and_read("echo alive") == "alive"
-        out[name] = {"serving": ok, "loop_ticked": dev.paced_ticks > before, "detail": detail}
+        out[name] = {"serving": ok, "loop_ticked": dev.loop.paced_ticks > before, "detail": detail}
 
-    t = dev.paced_ticks
+    t = dev.loop.paced_ticks
     code = f"from sotshell.remote import connect; connect({uri!r}).run_and_read('sleep 3')"
     victim = subprocess.Popen([sys.executable, "-c", code], cwd=ROOT)
     time.sleep(1.5)
     victim.kill()
     victim.wait()
     still_serving("client killed mid-call", t, "killed during a remote 'sleep 3'")
-    t = dev.paced_ticks
+    t = dev.loop.paced_ticks
     host, port = uri.split("::")[1].split("/")[0].rsplit(":", 1)
     s = socket.create_connection((host, int(port)))
     s.sendall(b"GIOP\x01\x02\x01\x00\x00\x00\x10\x00half a request")
@@ -136,19 +136,19 @@ def faults(uri: str, client: Any, dev: Any) -> dict[str, Any]:
     s.close()
     from sotshell.remote import RemoteError
 
-    t = dev.paced_ticks
+    t = dev.loop.paced_ticks
     try:
         client.run_and_read("echo " + "x" * (10 << 20))
         detail = "accepted (!)"
     except RemoteError as e:
         detail = str(e)
     still_serving("10 MB of command text", t, detail)
-    t = dev.paced_ticks
+    t = dev.loop.paced_ticks
     still_serving("malformed UTF-8", t, client._server.runAndRead("echo \xff\xfe").splitlines()[0])
-    t = dev.paced_ticks
+    t = dev.loop.paced_ticks
     still_serving("a command that raises", t, client.run_and_read("dyn.createOpPoint x no_such_frame")
                   .splitlines()[0])
-    t = dev.paced_ticks
+    t = dev.loop.paced_ticks
     still_serving("run of a missing file", t, client.run_and_read("run no/such/file.sot").splitlines()[0])
     return out
 

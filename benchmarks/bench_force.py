@@ -69,11 +69,11 @@ def tick_cost(ticks: int) -> dict[str, Any]:
         graph, whole = [], []
         c0 = time.process_time()
         for _ in range(ticks):
-            g0 = dev.control_s
+            g0 = dev.figures.control_s
             t0 = time.perf_counter()
             dev.tick()
             whole.append(time.perf_counter() - t0)
-            graph.append(dev.control_s - g0)
+            graph.append(dev.figures.control_s - g0)
         cpu = time.process_time() - c0
         g, w = np.array(graph) * 1e6, np.array(whole) * 1e6
         out[stack] = {"graph_us": {"median": float(np.median(g)), "p99": float(np.percentile(g, 99))},

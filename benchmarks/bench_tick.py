@@ -1,8 +1,11 @@
 """The full control tick on the simulated robot: graph + SOT + MuJoCo physics, on Talos `demos/reach.sot`.
 
 Issue targets: real-time factor >= 5 in fast mode (<= 1 ms per 5 ms tick); in real-time mode >= 99.9 % of
-ticks on time over 60 s (--quick: 5 s); peak memory of `sotshell demos/reach.sot` <= 400 MB. Also measured:
-the per-tick split (graph, SOT solve, physics, the device's own work) and what recording a video costs.
+ticks on time over 60 s (--quick: 5 s); a real-time `play 1000` of the standing stack (demos/stand.sot) holds
+its period: < 0.5 % late ticks and 5 s of wall clock plus at most what its late ticks lost (the figure the
+test suite used to time; a timed test flakes under load); peak memory of `sotshell demos/reach.sot` <= 400 MB.
+Also measured: the per-tick split (graph, SOT solve, physics, the device's own work) and what recording a video
+costs.
 
     python benchmarks/bench_tick.py [--json FILE] [--quick]
 
@@ -36,6 +39,8 @@ REACH = ROOT / "demos" / "reach.sot"
 TARGET_RT_FACTOR = 5.0
 TARGET_ON_TIME = 0.999
 TARGET_PEAK_MB = 400.0
+TARGET_STAND_LATE = 0.005
+STAND = ROOT / "demos" / "stand.sot"
 
 
 def reach_phases() -> tuple[str, list[str]]:
@@ -89,9 +94,8 @@ def _session(robot: str = "talos") -> tuple[Any, Any, _TimedSolve]:
 
 def _reset_counters(dev: Any, timed: _TimedSolve) -> None:
     dev.ticks = 0
-    dev.wall_s = dev.control_s = dev.physics_s = dev.output_s = 0.0
-    dev.paced_ticks = dev.late_ticks = 0
-    dev.worst_lateness_s = 0.0
+    dev.figures.reset_times()
+    dev.loop.reset_figures()
     timed.seconds, timed.calls = 0.0, 0
 
 
@@ -108,14 +112,14 @@ def fast_mode(robot: str = "talos") -> dict[str, Any]:
     per = 1e6 / n
     s = dev.summary()
     split = {
-        "total": dev.wall_s * per,
-        "graph": (dev.control_s - timed.seconds) * per,
+        "total": dev.figures.wall_s * per,
+        "graph": (dev.figures.control_s - timed.seconds) * per,
         "sot_solve": timed.seconds * per,
-        "physics": dev.physics_s * per,
-        "device_rest": (dev.wall_s - dev.control_s - dev.physics_s) * per,
+        "physics": dev.figures.physics_s * per,
+        "device_rest": (dev.figures.wall_s - dev.figures.control_s - dev.figures.physics_s) * per,
     }
-    out = {"robot": robot, "ticks": n, "sim_time_s": n * dev.dt, "wall_time_s": dev.wall_s,
-           "script_wall_s": elapsed, "realtime_factor": n * dev.dt / dev.wall_s, "tick_us": split,
+    out = {"robot": robot, "ticks": n, "sim_time_s": n * dev.dt, "wall_time_s": dev.figures.wall_s,
+           "script_wall_s": elapsed, "realtime_factor": n * dev.dt / dev.figures.wall_s, "tick_us": split,
            "fell": s["fell"], "target_realtime_factor": TARGET_RT_FACTOR}
     out["ok"] = bool(out["realtime_factor"] >= TARGET_RT_FACTOR)
     _close(it)
@@ -143,13 +147,40 @@ def realtime_mode(seconds: float, robot: str = "talos") -> dict[str, Any]:
         it.execute(f"OpenHRP.play {n}", str(REACH))
         i += 1
     wall = time.perf_counter() - t0
-    paced = dev.paced_ticks
-    on_time = 1.0 - dev.late_ticks / paced if paced else 0.0
+    paced = dev.loop.paced_ticks
+    on_time = 1.0 - dev.loop.late_ticks / paced if paced else 0.0
     out = {"robot": robot, "seconds": seconds, "ticks": dev.ticks, "wall_s": wall,
-           "drift_ms": 1e3 * (wall - dev.ticks * dev.dt), "late_ticks": dev.late_ticks,
-           "on_time_ratio": on_time, "worst_lateness_ms": 1e3 * dev.worst_lateness_s,
-           "tick_us": 1e6 * dev.wall_s / dev.ticks, "fell": dev.fell, "target_on_time": TARGET_ON_TIME}
+           "drift_ms": 1e3 * (wall - dev.ticks * dev.dt), "late_ticks": dev.loop.late_ticks,
+           "on_time_ratio": on_time, "worst_lateness_ms": 1e3 * dev.loop.worst_lateness_s,
+           "tick_us": 1e6 * dev.figures.wall_s / dev.ticks, "fell": dev.fell, "target_on_time": TARGET_ON_TIME}
     out["ok"] = bool(on_time >= TARGET_ON_TIME)
+    _close(it)
+    return out
+
+
+def realtime_stand(ticks: int = 1000) -> dict[str, Any]:
+    """A real-time `play` of the standing stack (demos/stand.sot's graph, 20 ticks of warm-up first): the
+    share of late ticks and the wall clock over its schedule (N periods, plus what late ticks lost)."""
+    from sotshell import Interpreter
+
+    it = Interpreter(robot="talos", sink=lambda text: None)
+    text = STAND.read_text()
+    it.execute(text[text.index("new Device OpenHRP"): text.index("OpenHRP.play")], str(STAND))
+    it.execute("OpenHRP.play 20\nOpenHRP.realtime true")
+    dev = it.pool.entities["OpenHRP"]
+    dev.loop.reset_figures()
+    t0 = time.perf_counter()
+    it.execute(f"OpenHRP.play {ticks}")
+    wall = time.perf_counter() - t0
+    loop = dev.loop
+    scheduled = ticks * dev.dt
+    late_share = loop.late_ticks / loop.paced_ticks if loop.paced_ticks else 1.0
+    out = {"ticks": ticks, "paced_ticks": loop.paced_ticks, "late_ticks": loop.late_ticks,
+           "late_share": late_share, "worst_lateness_ms": 1e3 * loop.worst_lateness_s, "wall_s": wall,
+           "scheduled_s": scheduled, "over_schedule_ms": 1e3 * (wall - scheduled), "fell": dev.fell,
+           "target_late_share": TARGET_STAND_LATE}
+    allowed = scheduled + 0.05 + loop.late_ticks * loop.worst_lateness_s
+    out["ok"] = bool(late_share < TARGET_STAND_LATE and scheduled - 0.01 < wall < allowed and not dev.fell)
     _close(it)
     return out
 
@@ -234,6 +265,7 @@ def run(quick: bool = False) -> dict[str, Any]:
         "fast": best_of(repeats),
         "fast_g1": best_of(repeats, "g1"),
         "realtime": realtime_mode(5.0 if quick else 60.0),
+        "realtime_stand": realtime_stand(),
         "memory": peak_memory(),
         "recording": recording_cost(0.5 if quick else 2.0),
     }
@@ -253,6 +285,11 @@ def _print(res: dict[str, Any]) -> None:
     print(f"real-time mode, {r['seconds']:g} s: {r['late_ticks']} late of {r['ticks']} ticks, on time "
           f"{100 * r['on_time_ratio']:.2f} %, worst {r['worst_lateness_ms']:.1f} ms late, drift "
           f"{r['drift_ms']:.0f} ms  [target >= {100 * TARGET_ON_TIME:g} %: {'ok' if r['ok'] else 'MISSED'}]")
+    st = res["realtime_stand"]
+    print(f"real-time play {st['ticks']} of the standing stack: {st['late_ticks']} late of {st['paced_ticks']} "
+          f"({100 * st['late_share']:.2f} %, worst {st['worst_lateness_ms']:.1f} ms), wall {st['wall_s']:.3f} s for "
+          f"{st['scheduled_s']:g} s scheduled  [target < {100 * TARGET_STAND_LATE:g} % late, on schedule: "
+          f"{'ok' if st['ok'] else 'MISSED'}]")
     m = res["memory"]
     peak = f"{m['peak_mb']:.0f} MB" if m["peak_mb"] else "unknown"
     print(f"peak memory of {m['command']}: {peak} ({m['measured_with']})  [target <= {TARGET_PEAK_MB:g} MB: "
@@ -276,7 +313,7 @@ def main(argv: list[str] | None = None) -> int:
     _print(res)
     if args.json:
         Path(args.json).write_text(json.dumps(res, indent=2) + "\n")
-    ok = res["fast"]["ok"] and res["realtime"]["ok"] and res["memory"]["ok"]
+    ok = res["fast"]["ok"] and res["realtime"]["ok"] and res["realtime_stand"]["ok"] and res["memory"]["ok"]
     return 0 if ok else 1
 
 

@@ -79,9 +79,9 @@ def one(mode: str, realtime_s: float) -> dict[str, Any]:
             reader = _StateReader(service.port)
         frames0 = service.frames if service else 0
         cost0 = service.frame_s if service else 0.0
-        ticks0, wall0 = dev.ticks, dev.wall_s
+        ticks0, wall0 = dev.ticks, dev.figures.wall_s
         it.execute(walk, str(DEMO))
-        ticks, wall = dev.ticks - ticks0, dev.wall_s - wall0
+        ticks, wall = dev.ticks - ticks0, dev.figures.wall_s - wall0
         out["walk_ticks"] = ticks
         out["walk_realtime_factor"] = round(ticks * dev.dt / wall, 2)
         out["walk_tick_us"] = round(1e6 * wall / ticks, 1)
@@ -91,14 +91,14 @@ def one(mode: str, realtime_s: float) -> dict[str, Any]:
             out["display_hz"] = round(n / wall, 1)
             out["frame_cost_us"] = round(1e6 * (service.frame_s - cost0) / max(n, 1), 1)
             out["view_share_of_tick_time"] = round((service.frame_s - cost0) / wall, 4)
-        late0, paced0 = dev.late_ticks, dev.paced_ticks
+        late0, paced0 = dev.loop.late_ticks, dev.loop.paced_ticks
         n_rt = int(round(realtime_s / dev.dt))
         it.execute(f"OpenHRP.realtime true\nOpenHRP.play {n_rt}")
-        late, paced = dev.late_ticks - late0, dev.paced_ticks - paced0
+        late, paced = dev.loop.late_ticks - late0, dev.loop.paced_ticks - paced0
         out["realtime_ticks"] = paced
         out["realtime_late"] = late
         out["realtime_on_time"] = round(1 - late / max(paced, 1), 5)
-        out["realtime_worst_late_ms"] = round(1e3 * dev.worst_lateness_s, 2)
+        out["realtime_worst_late_ms"] = round(1e3 * dev.loop.worst_lateness_s, 2)
         if service is not None:
             out["failed"] = service.status()["failed"]
         if reader is not None:

@@ -194,3 +194,18 @@ def test_destroy_stops_the_loop(it):
     sim = it.pool.entities["OpenHRP"]
     it.execute("destroy OpenHRP")
     assert not sim.running
+
+
+def test_realtime_play_is_paced_by_the_same_loop_as_the_device(it):
+    """RobotSimu's realtime play runs on the tick loop the Device uses: at least N periods of wall clock, the
+    right end tick, every tick counted as paced (late ones among them)."""
+    from sotshell.entities.tick_loop import TickLoop
+
+    sim = it.pool.entities["OpenHRP"]
+    assert isinstance(sim.loop, TickLoop)
+    it.execute("OpenHRP.realtime true\nu.fill 0.1")
+    t0 = time.perf_counter()
+    it.execute("OpenHRP.play 40")
+    assert time.perf_counter() - t0 >= 40 * 0.005
+    assert it.pool.time == 40 and sim.loop.paced_ticks == 40 and 0 <= sim.loop.late_ticks <= 40
+    assert sim.loop.run_wall_s >= 40 * 0.005

@@ -22,22 +22,19 @@ loop with a located message and leaves the time and the state as they were.
 
 from __future__ import annotations
 
-import contextlib
 import math
-import os
-import sys
-import threading
 import time as _time
-from collections.abc import Iterator
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import pinocchio as pin
 
-from ..errors import ArgError, TimeLimit
+from ..errors import ArgError
 from ..graph import Arg, command, types
 from ..graph.commands import Bool, Double, Int, PathArg, Size, Vector, Word
+from .device_summary import DeviceFigures, device_summary
 from .robot_simu import MAX_PERIOD, MIN_PERIOD, RobotBase, check_finite_state
+from .tick_loop import StopAfterTick
 
 if TYPE_CHECKING:
     from ..graph.pool import Pool
@@ -52,38 +49,7 @@ _WRENCHES = {"forceRLEG": "rleg", "forceLLEG": "lleg", "forceRARM": "rarm", "for
 _LIMIT_TOL = 1e-6
 
 
-class _Priority:
-    """While a real-time run lasts, the calling thread runs at a higher priority (nice -10 on Linux) when
-    the process may raise it (root, CAP_SYS_NICE); otherwise nothing changes. Restored on exit."""
-
-    BOOST = 10
-
-    def __init__(self, on: bool) -> None:
-        self.on = on and sys.platform.startswith("linux")
-        self._old: int | None = None
-        self._tid = 0
-
-    def __enter__(self) -> _Priority:
-        if self.on:
-            try:
-                self._tid = threading.get_native_id()
-                old = os.getpriority(os.PRIO_PROCESS, self._tid)
-                os.setpriority(os.PRIO_PROCESS, self._tid, max(-20, old - self.BOOST))
-                self._old = old
-            except (OSError, AttributeError):
-                self._old = None
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        if self._old is not None:
-            try:
-                os.setpriority(os.PRIO_PROCESS, self._tid, self._old)
-            except OSError:
-                pass
-            self._old = None
-
-
-class FallError(ArgError):
+class FallError(StopAfterTick):
     """The robot fell during a tick (the tick itself completed)."""
 
 
@@ -114,24 +80,11 @@ class Device(RobotBase):
         self._u = np.zeros(nv)
         self._zero_u = np.zeros(nv)
         self._holding = False
-        # what the summary tells
-        self.fell = False
-        self.fall_tick: int | None = None
+        # what the summary tells (the pacing's figures are the tick loop's: self.loop)
+        self.figures = DeviceFigures(base_height_min=self.sim.base_height())
         self._down = False
         self._fall_pending: str | None = None
-        self.base_height_min = self.sim.base_height()
-        self.nonfinite_ticks = 0
-        self.velocity_limited_ticks = 0
-        self.position_limited_ticks = 0
         self._warned_limits: set[str] = set()
-        self.wall_s = 0.0  # inside the ticks (compute)
-        self.run_wall_s = 0.0  # the wall clock while playing or running, pacing included
-        self.control_s = 0.0
-        self.physics_s = 0.0
-        self.output_s = 0.0
-        self.paced_ticks = 0
-        self.late_ticks = 0
-        self.worst_lateness_s = 0.0
         self.recorder: Recorder | None = None
         self._record_reports: list[str] = []
         self.viewer: Viewer | None = None
@@ -189,13 +142,13 @@ class Device(RobotBase):
         try:
             u = self.control(t)
         finally:
-            self.control_s += _time.perf_counter() - t0
+            self.figures.control_s += _time.perf_counter() - t0
         n = self._nv
         if not isinstance(u, np.ndarray) or u.shape != (n,):
             size = u.size if isinstance(u, np.ndarray) else "?"
             raise ArgError(f"{self.name}.control has size {size} but the state has size {n}")
         if not np.isfinite(u).all():
-            self.nonfinite_ticks += 1
+            self.figures.nonfinite_ticks += 1
             if not self._holding:
                 self._holding = True
                 bad = int(np.count_nonzero(~np.isfinite(u)))
@@ -205,7 +158,7 @@ class Device(RobotBase):
         if self._holding:
             self._holding = False
             self.pool.emit(f"{self.name}: tick {t}: the control is finite again "
-                           f"({self.nonfinite_ticks} tick(s) held so far)")
+                           f"({self.figures.nonfinite_ticks} tick(s) held so far)")
         return u
 
     def _limit_warn(self, kind: str, t: int, joint: int) -> None:
@@ -223,7 +176,7 @@ class Device(RobotBase):
         vj = u[6:]
         over = np.abs(vj) > self._vlim
         if over.any():
-            self.velocity_limited_ticks += 1
+            self.figures.velocity_limited_ticks += 1
             self._limit_warn("velocity", t, int(np.argmax(over)))
             u = self._u
             u[:] = control
@@ -234,7 +187,7 @@ class Device(RobotBase):
         joints = q[7:]
         out = (joints < self._lower - _LIMIT_TOL) | (joints > self._upper + _LIMIT_TOL)
         if out.any():  # counted when clearly beyond; a joint resting on its limit is clipped silently
-            self.position_limited_ticks += 1
+            self.figures.position_limited_ticks += 1
             self._limit_warn("position", t, int(np.argmax(out)))
         np.clip(joints, self._lower, self._upper, out=joints)
         state = self.robot.q_to_state(q)
@@ -246,20 +199,21 @@ class Device(RobotBase):
         sim.set_targets(q)
         t0 = _time.perf_counter()
         sim.step_tick()
-        self.physics_s += _time.perf_counter() - t0
+        self.figures.physics_s += _time.perf_counter() - t0
         # The measurements are now those after this tick's physics, whoever pulled them earlier in the tick
         # (the control reads the latest ones, those of the tick before): the next pull reads the simulator again.
         self._measurements_changed()
         if self.interaction is not None:
             self.interaction.sample()
         h = sim.base_height()
-        if h < self.base_height_min:
-            self.base_height_min = h
+        figures = self.figures
+        if h < figures.base_height_min:
+            figures.base_height_min = h
         if not self._down and h < self.robot.description.fall_height:
             self._down = True
-            self.fell = True
-            if self.fall_tick is None:
-                self.fall_tick = t
+            figures.fell = True
+            if figures.fall_tick is None:
+                figures.fall_tick = t
             self._fall_pending = (f"the robot fell at tick {t} (t = {t * self.dt:.2f} s): its base is "
                                   f"{h:.2f} m above the floor, below the fall height "
                                   f"{self.robot.description.fall_height:g} m of {self.robot.name}")
@@ -276,95 +230,24 @@ class Device(RobotBase):
             if self.viewer is not None and not self.viewer.sync():
                 self.viewer = None
                 self.pool.emit(f"{self.name}: the viewer window was closed")
-            self.output_s += _time.perf_counter() - t1
+            self.figures.output_s += _time.perf_counter() - t1
         finally:
-            self.wall_s += _time.perf_counter() - t0
+            self.figures.wall_s += _time.perf_counter() - t0
         if self._fall_pending is not None:
             msg, self._fall_pending = self._fall_pending, None
             raise FallError(msg)
         return t
 
-    # -- the loop: play and the background thread, with lateness counted -----------------------------------
     @command("play", Arg("ticks", Int(0)),
              help="Run N ticks now (fast, or paced to the clock: realtime true); stops if the robot falls.")
     def play(self, n: int) -> None:
         self._not_running("play")
-        period = self.dt
-        start = _time.perf_counter()
-        bar = self.pool.session.progress(n, f"{self.name}.play", period)
-        late0 = self.late_ticks
-        time_limit = self.pool.session.deadline  # a sweep's limit on one run
-        with bar, _Priority(self.realtime), self._running_wall():
-            for i in range(n):
-                if time_limit is not None and i % 50 == 0 and _time.perf_counter() > time_limit:
-                    raise TimeLimit(f"{self.name}.play: the run's time limit passed after {i} of {n} ticks")
-                try:
-                    t = self.tick()
-                except FallError as e:
-                    raise ArgError(f"{self.name}.play stopped after {i + 1} of {n} ticks: {e}") from None
-                except ArgError as e:
-                    raise ArgError(f"{self.name}.play stopped after {i} of {n} ticks: {e}") from None
-                bar.update(i + 1)
-                if self.realtime:
-                    deadline = start + (i + 1) * period
-                    late = _time.perf_counter() - deadline
-                    self.paced_ticks += 1
-                    if late > 0:  # missed its deadline: count it, and pace the next ones from now
-                        self._count_late(late, t)
-                        start += late
-                    else:
-                        self._sleep_unlocked(-late)
-        self._report_late(self.late_ticks - late0, n, "play")
+        self.loop.play(n, self.realtime)
 
-    def _report_late(self, late: int, ticks: int, what: str) -> None:
-        """Real-time pacing: say how many ticks missed their deadline (nothing when none did)."""
-        if late:
-            self.pool.emit(f"{self.name}.{what}: {late} of {ticks} ticks late (worst "
-                           f"{1e3 * self.worst_lateness_s:.1f} ms so far)")
-
-    @command("stop", help="Stop the background loop (and say how many of its ticks were late).")
-    def stop(self) -> None:
-        running = self._thread is not None
-        late0, paced0 = self._loop_counts
-        super().stop()
-        if running:
-            self._report_late(self.late_ticks - late0, self.paced_ticks - paced0, "stop")
-
-    @command("start", help="Tick in the background, one tick per period (paced); the prompt stays usable.")
-    def start(self) -> None:
-        self._not_running("start")
-        self._loop_counts = (self.late_ticks, self.paced_ticks)
-        super().start()
-
-    _loop_counts = (0, 0)
-
-    def _count_late(self, late: float, t: int) -> None:
-        self.late_ticks += 1
-        self.worst_lateness_s = max(self.worst_lateness_s, late)
-
-    def _loop(self) -> None:
-        """The background loop of `start`, at a raised priority where allowed."""
-        with _Priority(True), self._running_wall():
-            super()._loop()
-
-    @contextlib.contextmanager
-    def _running_wall(self) -> Iterator[None]:
-        """Count the wall-clock time of a `play` or of a background run, pacing sleeps included (the summary's
-        wall time; the ticks' own time is `compute_time_s`)."""
-        t0 = _time.perf_counter()
-        try:
-            yield
-        finally:
-            self.run_wall_s += _time.perf_counter() - t0
-
-    def _paced(self, t: int, deadline: float, period: float) -> float:
-        """Count a tick that ended after its deadline; then go on from now rather than burst to catch up."""
-        self.paced_ticks += 1
-        late = _time.perf_counter() - (deadline + period)
-        if late > 0:
-            self._count_late(late, t)
-            return _time.perf_counter() - period
-        return deadline
+    @property
+    def fell(self) -> bool:
+        """Whether the robot fell during the session (the summary's `fell`)."""
+        return self.figures.fell
 
     # -- commands ------------------------------------------------------------------------------------------
     @command("set", Arg("state", Vector()),
@@ -544,41 +427,9 @@ class Device(RobotBase):
 
     # -- report --------------------------------------------------------------------------------------------
     def summary(self) -> dict[str, Any]:
-        """What the run did, merged into `--summary out.json`: `wall_time_s` is the wall clock while the robot
-        played or ran (pacing included) and `realtime_factor` simulated over wall time; `compute_time_s` is the
-        time inside the ticks and `compute_realtime_factor` simulated over it (how far faster than real time
-        the computation goes)."""
-        sim_time = self.ticks * self.dt
-        per = (1e6 / self.ticks) if self.ticks else 0.0
-        base = self.sim.data.qpos[self.sim.mj.root_qpos: self.sim.mj.root_qpos + 2]
-        data: dict[str, Any] = {
-            "robot": self.robot.name,
-            "ticks": self.ticks,
-            "dt_s": self.dt,
-            "sim_time_s": sim_time,
-            "wall_time_s": self.run_wall_s,
-            "realtime_factor": sim_time / self.run_wall_s if self.run_wall_s > 0 else None,
-            "compute_time_s": self.wall_s,
-            "compute_realtime_factor": sim_time / self.wall_s if self.wall_s > 0 else None,
-            "realtime": self.realtime,
-            "fell": self.fell,
-            "fall_tick": self.fall_tick,
-            "base_height_min_m": self.base_height_min,
-            "base_height_final_m": self.sim.base_height(),
-            "base_xy_final_m": [float(base[0]), float(base[1])],
-            "late_ticks": self.late_ticks,
-            "paced_ticks": self.paced_ticks,
-            "worst_lateness_ms": 1e3 * self.worst_lateness_s,
-            "tick_us": {
-                "total": self.wall_s * per,
-                "graph_and_sot": self.control_s * per,
-                "physics": self.physics_s * per,
-                "video_and_viewer": self.output_s * per,
-            },
-            "nonfinite_control_ticks": self.nonfinite_ticks,
-            "velocity_limited_ticks": self.velocity_limited_ticks,
-            "position_limited_ticks": self.position_limited_ticks,
-        }
+        """What the run did, merged into `--summary out.json` (`device_summary`), with the person's
+        interaction and the video reports."""
+        data = device_summary(self)
         if self.interaction is not None:
             data["force"] = self.interaction.summary(self.pool)
             data["force"]["fell"] = self.fell
@@ -590,7 +441,7 @@ class Device(RobotBase):
 
     def display(self) -> str:
         s = self.summary()
-        fell = f", fell at tick {self.fall_tick}" if self.fell else ""
+        fell = f", fell at tick {self.figures.fall_tick}" if self.fell else ""
         h = self.sim.base_height()
         return super().display() + (f"\n  {self.robot.name} on MuJoCo: {s['ticks']} ticks, "
                                     f"{s['sim_time_s']:.2f} s simulated, base at {h:.3f} m{fell}")

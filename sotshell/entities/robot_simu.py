@@ -19,19 +19,19 @@ from __future__ import annotations
 
 import math
 import threading
-import time as _time
 from collections.abc import Callable
 from typing import TYPE_CHECKING
 
 import numpy as np
 import pinocchio as pin
 
-from ..errors import ArgError, SotError, TimeLimit
+from ..errors import ArgError, SotError
 from ..graph import Arg, command, types
 from ..graph.commands import (Bool, CommandSpec, Double, Int, SignalArg, Size, SubCommands, Text, Vector,
                               subcommand)
 from ..graph.signal import Signal
 from .hardware import RobotHardware
+from .tick_loop import TickLoop
 
 if TYPE_CHECKING:
     from ..graph.pool import Pool
@@ -145,7 +145,8 @@ def _print(calls: PeriodicCall) -> str:
 
 
 class RobotBase(RobotHardware):
-    """The loop of a robot device: ticks, `play`, `start`/`stop`, `periodicCall`, `after_tick`.
+    """A robot device: its tick, `periodicCall`, `after_tick`; `play`, `start`/`stop` on its `TickLoop`
+    (`entities/tick_loop.py`: the pacing, the background thread, the pacing's figures).
 
     A subclass overrides `advance(t, control)` (integration, physics; it must publish `state` at time t and
     leave everything unchanged when it raises) and may override `initial_state()`.
@@ -178,9 +179,7 @@ class RobotBase(RobotHardware):
         self.after_advance: Callable[[int, np.ndarray], None] | None = None
         self.before = PeriodicCall(self, "periodicCallBefore")
         self.after = PeriodicCall(self, "periodicCall")
-        self._thread: threading.Thread | None = None
-        self._stop = threading.Event()
-        self.last_error: str | None = None
+        self.loop = TickLoop(self)
         self.ticks = 0
         self.hold_reason: str | None = None  # the fault the background loop holds the robot for, if any
         self.held_ticks = 0
@@ -341,7 +340,7 @@ class RobotBase(RobotHardware):
 
     # -- commands ------------------------------------------------------------------------------------------
     def _not_running(self, what: str) -> None:
-        if self._thread is not None and self._thread.is_alive():
+        if self.loop.running:
             raise ArgError(f"{self.name}.{what}: the loop is running; {self.name}.stop first")
 
     @command("inc", help="One tick: time + 1, pull the control, integrate, publish the state.")
@@ -355,22 +354,7 @@ class RobotBase(RobotHardware):
         if n is None:
             return self.start()
         self._not_running("play")
-        start = _time.perf_counter()
-        time_limit = self.pool.session.deadline  # a sweep's limit on one run
-        for i in range(n):
-            if time_limit is not None and i % 50 == 0 and _time.perf_counter() > time_limit:
-                raise TimeLimit(f"{self.name}.play: the run's time limit passed after {i} of {n} ticks")
-            try:
-                self.tick()
-            except ArgError as e:
-                raise ArgError(f"{self.name}.play stopped after {i} of {n} ticks: {e}") from None
-            if self.realtime:
-                delay = start + (i + 1) * self.dt - _time.perf_counter()
-                if delay > 0:
-                    self._sleep_unlocked(delay)
-
-    def _sleep_unlocked(self, seconds: float) -> None:
-        self.pool.sleep_unlocked(seconds)
+        self.loop.play(n, self.realtime)
 
     @property
     def dt(self) -> float:
@@ -420,23 +404,14 @@ class RobotBase(RobotHardware):
             raise ArgError(f"{self.name}.set: the state contains nan or inf")
         self.state.publish(np.array(v, dtype=float), self.pool.time)
 
-    @command("start", help="Tick in the background, one tick per period; the prompt stays usable.")
+    @command("start", help="Tick in the background, one tick per period (paced); the prompt stays usable.")
     def start(self) -> None:
         self._not_running("start")
-        self._stop.clear()
-        self.last_error = None
-        self._thread = threading.Thread(target=self._loop, name=f"{self.name}-loop", daemon=True)
-        self._thread.start()
+        self.loop.start()
 
-    @command("stop", help="Stop the background loop.")
+    @command("stop", help="Stop the background loop (and say how many of its ticks were late).")
     def stop(self) -> None:
-        th = self._thread
-        if th is None:
-            return
-        self._stop.set()
-        if th is not threading.current_thread():
-            th.join(timeout=5.0)
-        self._thread = None
+        self.loop.stop()
 
     def finish(self) -> None:
         """The session ends: a background loop stops at its next tick."""
@@ -445,48 +420,17 @@ class RobotBase(RobotHardware):
 
     @property
     def running(self) -> bool:
-        return self._thread is not None and self._thread.is_alive()
+        return self.loop.running
 
-    def _loop(self) -> None:
-        """The background loop of `start`: one tick per period, each under the pool lock, so that a command
-        typed meanwhile runs between two ticks; an error stops the loop with a message."""
-        lock = self.pool.lock
-        period = self.dt
-        nxt = _time.perf_counter()
-        while not self._stop.is_set():
-            nxt += period
-            delay = nxt - _time.perf_counter()
-            if delay > 0 and self._stop.wait(delay):
-                break
-            if not lock.acquire(timeout=0.05):
-                continue
-            try:
-                if self._stop.is_set():
-                    break
-                t = self.tick(hold=True)
-                nxt = self._paced(t, nxt, period)
-            except ArgError as e:
-                self._loop_failed(str(e))
-                break
-            except Exception as e:  # noqa: BLE001 - a bug must not kill the thread silently
-                self._loop_failed(f"internal error: {type(e).__name__}: {e}")
-                break
-            finally:
-                lock.release()
+    @property
+    def loop_thread(self) -> threading.Thread | None:
+        """The thread of the background loop (None when it is not running)."""
+        return self.loop.thread
 
-    def _paced(self, t: int, deadline: float, period: float) -> float:
-        """After tick t of the background loop, the next deadline: a loop far behind (a long command held the
-        lock) goes on from now instead of catching up."""
-        now = _time.perf_counter()
-        return now - period if now - deadline > 10 * period else deadline
-
-    def _loop_failed(self, message: str) -> None:
-        self.last_error = message
-        self._stop.set()
-        try:
-            self.pool.warn(f"{self.name} stopped: {message}")
-        except Exception:  # noqa: BLE001 - the loop must end cleanly whatever the sink does
-            pass
+    @property
+    def last_error(self) -> str | None:
+        """Why the background loop stopped, if a tick failed."""
+        return self.loop.last_error
 
     @command("periodicCall", subcommands=PERIODIC, aliases=("periodicCallAfter",),
              help="Each tick, after the state: addSignal SIG, addCmd \"line\", rmSignal, rmCmd, clear, print")

@@ -39,7 +39,7 @@ def running_robots(pool: Pool) -> list[Any]:
     me = threading.current_thread()
     return [e for e in pool.entities.values()
             if getattr(e, "running", False) and getattr(e, "hold_reason", "x") is None
-            and getattr(e, "_thread", None) is not me and callable(getattr(e, "control_problem", None))]
+            and getattr(e, "loop_thread", None) is not me and callable(getattr(e, "control_problem", None))]
 
 
 def watched(head: str) -> bool:

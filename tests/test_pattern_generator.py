@@ -342,10 +342,32 @@ def test_plot_of_a_directory_without_a_walk(tmp_path, capsys):
 
 def test_the_generator_runs_at_the_robots_period():
     """Made after `OpenHRP.timestep 0.01`, one engine step per tick is 10 ms; a period changed afterwards is
-    refused at initState with a clear message rather than walking at the wrong speed."""
+    followed (the next tick, initState) rather than walking at the wrong speed."""
     it = Interpreter()
     it.execute("new RobotSimu OpenHRP\nOpenHRP.timestep 0.01\nnew PatternGenerator pg")
     assert it.pool.entities["pg"].engine.dt == 0.01
-    it.execute("pg.initState\nOpenHRP.timestep 0.005")
-    with pytest.raises(SotError, match="ticks every 0.005 s but pg was made for 0.01 s"):
-        it.execute("pg.initState")
+    it.execute("pg.initState\nOpenHRP.timestep 0.005\npg.initState")
+    assert it.pool.entities["pg"].engine.dt == 0.005
+
+
+def _walk_at(order: list[str]) -> tuple[float, np.ndarray, float]:
+    """A short walk on RobotSimu at a 10 ms period with the generator made in `order`; its period, the CoM
+    reference after 400 ticks and pg.timestep's answer."""
+    it = Interpreter()
+    made = {"robot": "new RobotSimu OpenHRP\nOpenHRP.timestep 0.01\nnew VectorConstant u\nu.resize 38\n"
+                     "plug u.out OpenHRP.control",
+            "pg": "new PatternGenerator pg"}
+    it.execute("\n".join(made[k] for k in order))
+    it.execute(f"pg.initState\npg.parsecmd :stepseq {STEPS4}\nOpenHRP.play 400")
+    pg = it.pool.entities["pg"]
+    return pg.engine.dt, it.value("pg.comref"), it.execute("pg.timestep")
+
+
+def test_the_generators_period_does_not_depend_on_creation_order():
+    """The generator made before the robot (whose timestep is then set) steps at the same period as one made
+    after it: the same walk, the same references."""
+    dt_before, com_before, shown_before = _walk_at(["pg", "robot"])
+    dt_after, com_after, shown_after = _walk_at(["robot", "pg"])
+    assert dt_before == dt_after == 0.01 and shown_before == shown_after == "Timestep: 0.01"
+    np.testing.assert_allclose(com_before, com_after, atol=1e-12)
+    assert com_after[0] > 0.01  # it walked forward (4 s at 10 ms a tick)

@@ -69,7 +69,7 @@ def test_support_foot_dot_and_init_refs_during_a_walk():
 
 def test_init_state_from_the_plugged_position_and_walkingerrorposition():
     it = _pg()
-    state = it.value("OpenHRP.state")
+    state = it.value("OpenHRP.state").copy()  # (value gives a read-only snapshot)
     state[0] += 0.3  # the robot stands elsewhere
     it.execute("OpenHRP.set [38](" + ",".join(f"{v:.17g}" for v in state) + ")\nplug OpenHRP.state pg.position\n"
                "pg.initState")

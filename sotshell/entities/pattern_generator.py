@@ -194,7 +194,8 @@ class PatternGenerator(PatternGenerator2010):
         # Step limits from the robot's size: Talos (base 1.02 m) steps up to 0.4 m from side by side, a
         # smaller robot proportionally less; the feet keep a centimetre between their soles sideways.
         scale = float(self.robot.reference_q[2]) / 1.02
-        # one engine step per tick: at the robot entity's period (create the robot, and set its timestep, first)
+        # one engine step per tick, at the session's control period: read again when the generator ticks
+        # (`_sync_period`), so that a robot made, or its timestep set, after the generator is followed
         walk = {"single_support": 0.8, "double_support": 0.2, "step_height": 0.05, **dict(desc.walking)}
         self.engine = WalkingPatternGenerator(
             control_period(pool), single_support=walk["single_support"], double_support=walk["double_support"],
@@ -264,12 +265,21 @@ class PatternGenerator(PatternGenerator2010):
         n = t - self._t
         if n <= 0:
             return
+        self._sync_period()
         if self.velocitydes.source is not None or self.velocitydes.value.size:
             self._follow_velocity(t)
         step = self.engine.step
         for _ in range(n):
             step()
         self._t = t
+
+    def _sync_period(self) -> None:
+        """Step at the session's control period (whichever robot set it, before or after this generator was
+        made); a walk under way finishes at the period it was planned at, and the new one applies after it."""
+        period = control_period(self.pool)
+        e = self.engine
+        if period != e.dt and not e.in_process:
+            e.set_period(period)
 
     def _at(self, t: int, value: np.ndarray) -> np.ndarray:
         self._advance(t)
@@ -402,12 +412,9 @@ class PatternGenerator(PatternGenerator2010):
     @command("initState", help="Start from the robot now: feet and CoM from the plugged inputs, else the "
              "reference posture; the references become these values.")
     def init_state(self) -> None:
-        period = control_period(self.pool)
-        if abs(period - self.engine.dt) > 1e-12:
-            raise ArgError(f"{self.name}.initState: the robot ticks every {period:g} s but {self.name} was made for "
-                           f"{self.engine.dt:g} s; set the robot's timestep before creating {self.name}")
         t = self.pool.time
         self._advance(t)
+        self._sync_period()
         if self.engine.in_process:
             raise ArgError(f"{self.name}.initState: the robot is walking; {self.name}.stop and wait for "
                            f"{self.name}.inprocess to be 0")

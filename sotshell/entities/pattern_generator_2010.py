@@ -132,9 +132,10 @@ def _sampling(pg: PatternGenerator, args: list[Token], label: str, head: Token) 
     dt = _num(args[0], label)
     if not dt > 0:
         raise SotError(f"{label}: expected a period > 0 s, got {dt:g}", args[0].loc)
+    pg._sync_period()
     if abs(dt - pg.engine.dt) > 1e-12:
         pg.pool.session.note(f"{label}: the pattern generator runs at the robot's period, {pg.engine.dt:g} s "
-                             f"(set the robot's timestep before creating {pg.name}); {dt:g} s is not used")
+                             f"(the robot's timestep); {dt:g} s is not used")
 
 
 def _zmp_frame(pg: PatternGenerator, args: list[Token], label: str, head: Token) -> None:
@@ -548,6 +549,7 @@ class PatternGenerator2010(Entity):
     @command("timestep", Arg("dt", Double(), default=None),
              help="The generator's period (the robot's). No argument: show it.")
     def timestep(self, dt: float | None = None) -> str | None:
+        self._sync_period()  # type: ignore[attr-defined]
         e = self.engine  # type: ignore[attr-defined]
         if dt is None:
             return f"Timestep: {e.dt:g}"

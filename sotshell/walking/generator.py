@@ -801,6 +801,21 @@ class WalkingPatternGenerator:
         self._rebuild_preview(self.com_height)
         self._start_hold = _ticks(v, self.dt)
 
+    def set_period(self, dt: float) -> None:
+        """Step at another period (s): the robot's control period changed. The preview gains are made for
+        it and the still start keeps its length in seconds; refused while walking (the walk under way is
+        planned in ticks of the old period)."""
+        if not (math.isfinite(dt) and dt > 0.0):
+            raise ValueError(f"dt must be a positive number of seconds, got {dt!r}")
+        if dt == self.dt:
+            return
+        if self.in_process:
+            raise ValueError("the period cannot change while walking (in_process); stop first")
+        hold = self._start_hold * self.dt
+        self.dt = float(dt)
+        self._rebuild_preview(self.com_height)
+        self._start_hold = _ticks(hold, self.dt)
+
     # ------------------------------------------------------------------ inspection
     @property
     def velocity(self) -> tuple[float, float, float]:

@@ -200,6 +200,21 @@ def test_help(it):
     assert "v.resize SIZE" in it.execute("help v")
     assert "v.resize SIZE" in it.execute("v.help")
     assert "resize" in it.execute("help VectorConstant")
+    assert it.execute("help v.resize") == it.execute("v.help resize")  # an entity's command
+    assert it.execute("help v.resize").startswith("v.resize SIZE")
+    with pytest.raises(SotError, match="has no command 'resise'"):
+        it.execute("help v.resise")
+
+
+def test_help_of_sub_commands_comes_from_their_declarations(it):
+    """`help pg.parsecmd` and `help OpenHRP.periodicCall` list each declared sub-command with its usage."""
+    it.execute("new RobotSimu OpenHRP\nnew PatternGenerator pg")
+    text = it.execute("help pg.parsecmd")
+    for line in ("pg.parsecmd :stepseq [STEPS...]", "pg.parsecmd :singlesupporttime SECONDS",
+                 "pg.parsecmd :arc X Y DEG S", "pg.parsecmd :SetZMPFrame FRAME", "the first triple only names"):
+        assert line in text
+    assert text == it.execute("pg.parsecmd")  # no argument: the same list
+    assert "OpenHRP.periodicCall addCmd COMMAND..." in it.execute("help OpenHRP.periodicCall")
 
 
 def test_echo_try_chrono_sleep_prompt(it):

@@ -46,7 +46,7 @@ def same(a: tuple, b: tuple) -> bool:
 
 # -- invalid commands leave the generator as it was -----------------------------------------------------------
 @pytest.mark.parametrize("line, words", [
-    ("pg.parsecmd :stepsq 0 -0.085 0", ["unknown command ':stepsq'", "did you mean ':stepseq'"]),
+    ("pg.parsecmd :stepsq 0 -0.085 0", ["has no command ':stepsq'", "did you mean ':stepseq'"]),
     ("pg.parsecmd :singlesupporttime -0.8", ["single_support", "-0.8"]),
     ("pg.parsecmd :doublesupporttime -0.1", ["double_support", ">= 0"]),
     ("pg.parsecmd :stepseq 0.0 -0.085 0.0  0.6 0.17 0.0  0.0 -0.17 0.0", ["step 1", "longer than", "max_step_length"]),

@@ -8,7 +8,9 @@ import pinocchio as pin
 import pytest
 
 from sotshell import Interpreter, SotError
-from sotshell.entities.pattern_generator_2010 import arc_triples
+from sotshell.entities.pattern_generator import PARSECMD
+from sotshell.entities.pattern_generator_2010 import OPTIONS_2010, arc_triples
+from sotshell.walking import PARAMETERS
 
 DT = 0.005
 
@@ -238,3 +240,48 @@ tl.state start""")
     it.execute("tl.state stop")
     _play(it, 2500)
     assert it.value("pg.inprocess") == 0
+
+
+# -- parsecmd on the declared sub-commands (issue 10, item 6) ---------------------------------------------------
+def test_parsecmd_is_one_declaration_with_the_2010_options_and_the_engines_parameters():
+    """Every 2010 option and every engine parameter is a declared parsecmd sub-command; each parameter's
+    spelling (written once, in the engine's table) sets that parameter."""
+    assert set(OPTIONS_2010.names()) <= set(PARSECMD.names())
+    it = _pg()
+    e = it.pool.entities["pg"].engine
+    for name, param in PARAMETERS.items():
+        assert PARSECMD.get(":" + param.spelling) is not None
+        value = "0" if name == "walkmode" else repr(float(e.get_parameter(name)) * 1.1)
+        it.execute(f"pg.parsecmd :{param.spelling.upper()} {value}")  # (case does not matter)
+        assert e.get_parameter(name) == pytest.approx(float(value))
+
+
+@pytest.mark.parametrize("line, column, words", [
+    ("pg.parsecmd :stepsq 0 -0.085 0", 13, ["pg.parsecmd has no command ':stepsq'", "did you mean ':stepseq'"]),
+    ("pg.parsecmd :ZMPShiftParamters 1 2 3 4", 13, ["did you mean ':ZMPShiftParameters'"]),
+    ("pg.parsecmd stepseq 0 -0.085 0", 13, ["starts with ':'", "did you mean ':stepseq'"]),
+    ("pg.parsecmd :arc 0 0.75 30", 13, ["pg.parsecmd :arc takes 4 arguments, got 3", "missing S",
+                                        "usage: pg.parsecmd :arc X Y DEG S"]),
+    ("pg.parsecmd :lastsupport now", 26, ["pg.parsecmd :lastsupport: too many arguments ('now'"]),
+    ("pg.parsecmd :omega 1 2", 22, ["too many arguments ('2'"]),
+    ("pg.parsecmd :stepseq 0 -0.085 x", 31, ["argument STEPS", "expected a number, got 'x'"]),
+    ("pg.parsecmd :SetZMPFrame waist", 26, ["expected world or local, got 'waist'"]),
+    ("pg.parsecmd :supportfoot 2", 13, ["pg.parsecmd :supportfoot: the support foot must be 1", "got 2"]),
+    ("pg.parsecmd :finish", 13, ["pg.parsecmd :finish: the step stack is empty"]),
+])
+def test_parsecmd_errors_are_located_from_the_declaration(line, column, words):
+    it = _pg()
+    err = pytest.raises(SotError, it.execute, line, "w.sot").value
+    assert (err.loc.filename, err.loc.line, err.loc.column) == ("w.sot", 1, column), str(err)
+    for w in words:
+        assert w in err.message
+
+
+def test_parsecmd_completes_its_commands_and_their_arguments():
+    it = _pg()
+    assert it.complete("pg.parsecmd :sto") == [":stop", ":StopOnLineStepSequencing"]  # (case does not matter)
+    assert it.complete("pg.parsecmd :StartOn") == [":StartOnLineStepSequencing"]
+    assert ":singlesupporttime" in it.complete("pg.parsecmd :s")
+    assert it.complete("pg.parsecmd :SetZMPFrame l") == ["local"]
+    assert it.complete("pg.parsecmd :setalgoforzmptrajectory Mor") == ["Morisawa"]
+    assert it.complete("pg.parsecmd :onlinechangestepframe ") == ["relative", "absolute"]

@@ -32,14 +32,13 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import pinocchio as pin
 
-from ..errors import ArgError, SotError, did_you_mean
+from ..errors import ArgError, SotError
 from ..graph import Arg, command, types
-from ..graph.commands import Literal
-from ..language import literals as lit
-from ..walking import WalkingPatternGenerator
+from ..graph.commands import CommandSpec, Double, SubCommands, Word, subcommand
+from ..walking import PARAMETERS, Parameter, WalkingPatternGenerator
 from .checks import check_size
 from .dynamic import robot_of
-from .pattern_generator_2010 import PatternGenerator2010, option_table
+from .pattern_generator_2010 import OPTIONS_2010, PatternGenerator2010
 from .robot_simu import control_period
 
 if TYPE_CHECKING:
@@ -59,55 +58,60 @@ STEPSEQ_HELP = """\
     pg.parsecmd :stepseq 0.0 -0.085 0.0  0.2 0.17 0.0  0.2 -0.17 0.0  0.2 0.17 0.0  0.0 -0.17 0.0"""
 
 
-def _number(tok: Token, what: str) -> float:
-    try:
-        return lit.parse_double(tok.text)
-    except (ArgError, ValueError):
-        raise SotError(f"{what}: expected a number, got '{tok.text}'", tok.loc) from None
+#: `pg.parsecmd :command args...`: the walking commands, declared like commands (help, completion and
+#: located errors come from here); the parameters from the engine's table (`walking.PARAMETERS`: each
+#: spelling written once), then the 2010 options (`OPTIONS_2010`). Each function gets the generator and the
+#: values; what it refuses (ArgError, ValueError) is said as `pg.parsecmd :command: ...` at the command's word.
+PARSECMD = SubCommands(sigil=":", ignore_case=True, optional=True, label="command", epilog=STEPSEQ_HELP)
+_UNIT_ARG = {"s": "seconds", "m": "metres", "deg": "degrees"}
 
 
-class _Cmd:
-    """One `parsecmd` command: its engine parameter (or action), arity and help line."""
+def _parameter(name: str, param: Parameter) -> None:
+    def run(pg: PatternGenerator, value: Any) -> None:
+        pg.engine.set_parameter(name, value)
 
-    __slots__ = ("name", "param", "arity", "usage", "help")
-
-    def __init__(self, name: str, param: str | None, arity: int | None, usage: str, help: str) -> None:
-        self.name, self.param, self.arity, self.usage, self.help = name, param, arity, usage, help
-
-
-_COMMANDS: dict[str, _Cmd] = {c.name.lower(): c for c in (
-    _Cmd("singlesupporttime", "single_support", 1, "s", "duration of a single support (swing), s"),
-    _Cmd("doublesupporttime", "double_support", 1, "s", "duration of a double support between steps, s"),
-    _Cmd("stepheight", "step_height", 1, "m", "swing foot height, m"),
-    _Cmd("comheight", "com_height", 1, "m", "CoM height above the feet for the model and the reference, m"),
-    _Cmd("omega", "omega", 1, "deg", "swing foot pitch: toe down after lift-off, toe up before landing, deg"),
-    _Cmd("walkmode", "walkmode", 1, "m", "0 normal walking, 4 the same (upper body left to the caller)"),
-    _Cmd("maxsteplength", "max_step_length", 1, "m", "longest step accepted (from side by side), m"),
-    _Cmd("maxstepyaw", "max_step_yaw", 1, "deg", "largest turn per step, deg"),
-    _Cmd("minfootdistance", "min_foot_distance", 1, "m", "closest the feet may be (sideways), m"),
-    _Cmd("initialdoublesupporttime", "initial_double_support", 1, "s",
-         "first double support (the ZMP moves onto the support foot), s"),
-    _Cmd("finaldoublesupporttime", "final_double_support", 1, "s", "last double support (ZMP to the middle), s"),
-    _Cmd("stepseq", None, None, "x y th ...", "walk these relative footsteps (see below)"),
-    _Cmd("setVelReference", None, 3, "vx vy w",
-         "walk at vx, vy (m/s, robot frame) turning at w (rad/s), steps planned on line; 0 0 0 stops"),
-    _Cmd("HerdtOnline", None, 3, "vx vy w", "the same as :setVelReference (jrl-walkgen's on-line mode)"),
-    _Cmd("stop", None, 0, "", "finish the current step, close, stand (as pg.stop)"),
-)}
+    arg = Arg(_UNIT_ARG[param.unit], Double()) if param.unit else Arg("mode", Word())  # (walkmode: the engine reads it)
+    PARSECMD.add(CommandSpec(":" + param.spelling, (arg,), param.help, run))
 
 
-#: the 2010 options (sot-pattern-generator / jrl-walkgen), declared in pattern_generator_2010
-_OPTIONS_2010 = option_table()
+for _name, _param in PARAMETERS.items():
+    _parameter(_name, _param)
 
 
-def _parsecmd_help() -> str:
-    lines = ["pg.parsecmd :command args...   (one command per call)"]
-    for c in _COMMANDS.values():
-        lines.append(f"  :{c.name} {c.usage}".ljust(40) + c.help)
-    lines.append("2010 options (sot-pattern-generator, jrl-walkgen):")
-    for o in _OPTIONS_2010.values():
-        lines.append(f"  :{o.name} {o.usage}".ljust(40) + o.help)
-    return "\n".join(lines) + "\n" + STEPSEQ_HELP
+@subcommand(PARSECMD, ":stepseq", Arg("steps", Double(), rest=True, default=(), help="x y th ..."),
+            help="walk these relative footsteps (see below)")
+def _stepseq(pg: PatternGenerator, values: list[float]) -> None:
+    values = list(values)
+    if not values:
+        raise ArgError(f"give the footsteps x y th ...\n{STEPSEQ_HELP}")
+    if len(values) >= 6 and values[:3] == [0.0, 0.0, 0.0]:
+        # 2010 scripts wrote 0 0 0 first: the support is the foot the next step does not move
+        values[1] = -math.copysign(0.5 * pg.engine_spacing(), values[4])
+    pg.engine.walk_stepseq(values)
+    pg._walk_started()
+
+
+def _walk_at(pg: PatternGenerator, vx: float, vy: float, w: float) -> None:
+    was = pg.engine.in_process
+    pg.engine.set_velocity(vx, vy, w)
+    if pg.engine.in_process and not was:
+        pg._walk_started()
+
+
+_VELOCITY = (Arg("vx", Double(), help="m/s"), Arg("vy", Double(), help="m/s"), Arg("w", Double(), help="rad/s"))
+PARSECMD.add(CommandSpec(":setVelReference", _VELOCITY, "walk at vx, vy (m/s, robot frame) turning at w (rad/s), "
+                         "steps planned on line; 0 0 0 stops", _walk_at))
+PARSECMD.add(CommandSpec(":HerdtOnline", _VELOCITY, "the same as :setVelReference (jrl-walkgen's on-line mode)",
+                         _walk_at))
+
+
+@subcommand(PARSECMD, ":stop", help="finish the current step, close, stand (as pg.stop)")
+def _stop(pg: PatternGenerator) -> None:
+    pg.engine.stop()
+
+
+PARSECMD.extend(OPTIONS_2010)
+
 
 
 class _LegsIK:
@@ -346,68 +350,16 @@ class PatternGenerator(PatternGenerator2010):
             self._walk_started()
 
     # -- commands ----------------------------------------------------------------------------------------------
-    @command("parsecmd", Arg("command", Literal(), rest=True, default=(), help=_parsecmd_help()),
+    @command("parsecmd", subcommands=PARSECMD,
              help="A walking command: :stepseq x y th ..., :singlesupporttime s, ... (no argument: the list).")
-    def parsecmd(self, tokens: list[Token]) -> str | None:
-        if not tokens:
-            return _parsecmd_help()
-        head = tokens[0]
-        word = head.text
-        if not word.startswith(":"):
-            raise SotError(f"{self.name}.parsecmd: a command starts with ':' (e.g. :stepseq), got '{word}'",
-                           head.loc)
-        spec = _COMMANDS.get(word[1:].lower())
-        if spec is None and word[1:].lower() in _OPTIONS_2010:
-            return self._option_2010(_OPTIONS_2010[word[1:].lower()], head, tokens[1:])
+    def parsecmd(self, spec: CommandSpec | None, args: list[Any], word: Token | None) -> str | None:
         if spec is None:
-            names = [":" + c.name for c in (*_COMMANDS.values(), *_OPTIONS_2010.values())]
-            raise SotError(f"{self.name}.parsecmd: unknown command '{word}'{did_you_mean(word, names)}; "
-                           f"'{self.name}.parsecmd' lists them", head.loc)
-        args = tokens[1:]
-        label = f"{self.name}.parsecmd :{spec.name}"
-        if spec.arity is not None and len(args) != spec.arity:
-            where = args[spec.arity].loc if len(args) > spec.arity else head.loc
-            raise SotError(f"{label} takes {spec.arity} argument{'s' if spec.arity != 1 else ''} "
-                           f"({spec.usage or 'none'}), got {len(args)}", where)
+            return self.commands()["parsecmd"].describe(f"{self.name}.")
         self._advance(self.pool.time)
         try:
-            if spec.param is not None:
-                if spec.param == "walkmode":
-                    self.engine.set_parameter("walkmode", args[0].text)
-                else:
-                    self.engine.set_parameter(spec.param, _number(args[0], label))
-            elif spec.name == "stepseq":
-                values = [_number(a, label) for a in args]
-                if not values:
-                    raise SotError(f"{label}: give the footsteps x y th ...\n{STEPSEQ_HELP}", head.loc)
-                if len(values) >= 6 and values[:3] == [0.0, 0.0, 0.0]:
-                    # 2010 scripts wrote 0 0 0 first: the support is the foot the next step does not move
-                    values[1] = -math.copysign(0.5 * self.engine_spacing(), values[4])
-                self.engine.walk_stepseq(values)
-                self._walk_started()
-            elif spec.name in ("setVelReference", "HerdtOnline"):
-                v = [_number(a, label) for a in args]
-                was = self.engine.in_process
-                self.engine.set_velocity(*v)
-                if self.engine.in_process and not was:
-                    self._walk_started()
-            elif spec.name == "stop":
-                self.engine.stop()
-        except ValueError as exc:
-            raise SotError(f"{label}: {exc}", args[0].loc if args else head.loc) from None
-        return None
-
-    def _option_2010(self, opt: Any, head: Token, args: list[Token]) -> None:
-        label = f"{self.name}.parsecmd :{opt.name}"
-        if opt.arity is not None and len(args) != opt.arity:
-            where = args[opt.arity].loc if len(args) > opt.arity else head.loc
-            raise SotError(f"{label} takes {opt.arity} argument{'s' if opt.arity != 1 else ''} "
-                           f"({opt.usage or 'none'}), got {len(args)}", where)
-        self._advance(self.pool.time)
-        try:
-            opt.run(self, args, label, head)
-        except ValueError as exc:
-            raise SotError(f"{label}: {exc}", args[0].loc if args else head.loc) from None
+            return spec.fn(self, *args)
+        except ValueError as exc:  # (ArgError included) what the command or the engine refuses, located
+            raise SotError(f"{self.name}.parsecmd {spec.name}: {exc}", word.loc if word else None) from None
 
     @command("initState", help="Start from the robot now: feet and CoM from the plugged inputs, else the "
              "reference posture; the references become these values.")

@@ -2,8 +2,9 @@
 its further signals, its commands, its `parsecmd` options and jrl-walkgen's step stack.
 
 Each 2010 option either does what it did or is accepted with a located note that says what sotshell does
-instead (`OPTIONS`, one declaration per option: name, arity, usage, help, handler; the table can move to a
-parsecmd registry as it is). The HRP-2 model files (`setVrml`, `setVrmlDir`, `setXmlSpec`, `setXmlRank`,
+instead (`OPTIONS_2010`, declared like commands with `@subcommand`: typed arguments, help; the
+PatternGenerator's `parsecmd` sub-commands take them in, so help, completion and located errors come from
+the declarations). The HRP-2 model files (`setVrml`, `setVrmlDir`, `setXmlSpec`, `setXmlRank`,
 `setFiles`, `setParamPreview`) are recorded and noted: the model comes from the robot file, and
 `buildModel` builds the pattern generator from there.
 
@@ -17,20 +18,17 @@ walks the stack. On-line stepping: `:StartOnLineStepSequencing x y th ...` start
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
-from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import pinocchio as pin
 
-from ..errors import ArgError, SotError, did_you_mean
+from ..errors import ArgError, did_you_mean
 from ..graph import Arg, Entity, command, types
-from ..graph.commands import Double, Text, Word
+from ..graph.commands import Choice, CommandSpec, Double, SubCommands, Text, Word, subcommand
 from ..language import literals as lit
 
 if TYPE_CHECKING:
-    from ..language.parser import Token
     from .pattern_generator import PatternGenerator
 
 #: 2010 spellings of the PatternGenerator's signals -> sotshell's
@@ -48,13 +46,6 @@ FRAMES = ("World", "Egocentered", "LeftFootcentered", "Waistcentered")
 ZMP_FRAMES = ("world", "local")
 ALGORITHMS = ("Kajita", "PBW", "Morisawa", "Herdt", "HerdtOnline", "Naveau", "Dimitrov", "Wieber")
 _ARC_STEP = 0.15  # jrl-walkgen's longest step along an arc (m)
-
-
-def _num(tok: Token, label: str) -> float:
-    try:
-        return lit.parse_double(tok.text)
-    except (ArgError, ValueError):
-        raise SotError(f"{label}: expected a number, got '{tok.text}'", tok.loc) from None
 
 
 def arc_triples(x: float, y: float, arc_deg: float, support_foot: int, spacing: float,
@@ -89,199 +80,168 @@ def arc_triples(x: float, y: float, arc_deg: float, support_foot: int, spacing: 
     return out, int(s)
 
 
-@dataclass(frozen=True)
-class Option:
-    """One 2010 `parsecmd` option: its arity (None: any), usage, help and what it does."""
-
-    name: str
-    arity: int | None
-    usage: str
-    help: str
-    run: Callable[[PatternGenerator, list[Token], str, Token], None]
+#: The 2010 `parsecmd` options, declared like commands (the PatternGenerator's `parsecmd` table takes them
+#: in after its own): their arguments typed, so that counts, numbers and choices are checked, located, by
+#: the declaration; each function gets the generator and the values, and raises ArgError / ValueError for
+#: what it refuses (the message is prefixed with `pg.parsecmd :option` and located at the option's word).
+OPTIONS_2010 = SubCommands(sigil=":", ignore_case=True, label="command")
+_NUMBERS = {1: ("value",), 3: ("a", "b", "c"), 4: ("a", "b", "c", "d")}
 
 
-# -- handlers ----------------------------------------------------------------------------------------------
-def _noted(text: str, numeric: bool = True) -> Callable[[PatternGenerator, list[Token], str, Token], None]:
-    """An option accepted with a note (its numbers checked)."""
-
-    def run(pg: PatternGenerator, args: list[Token], label: str, head: Token) -> None:
-        if numeric:
-            for a in args:
-                _num(a, label)
-        pg.pool.session.note(f"{label}: {text}")
-
-    return run
+def _doubles(*names: str) -> tuple[Arg, ...]:
+    return tuple(Arg(n, Double()) for n in names)
 
 
-def _algo(pg: PatternGenerator, args: list[Token], label: str, head: Token) -> None:
-    name = args[0].text
-    if name not in ALGORITHMS:
-        raise SotError(f"{label}: unknown algorithm '{name}'{did_you_mean(name, ALGORITHMS)}; "
-                       f"expected one of {', '.join(ALGORITHMS)}", args[0].loc)
+def _noted(name: str, n: int, help: str, text: str, numeric: bool = True) -> None:
+    """An option accepted with a note (its n arguments numbers, unless `numeric` is False)."""
+    args = _doubles(*_NUMBERS[n]) if numeric else (Arg("value", Word()),)
+
+    def run(pg: PatternGenerator, *values: Any) -> None:
+        pg.pool.session.note(f"{pg.name}.parsecmd :{name}: {text}")
+
+    OPTIONS_2010.add(CommandSpec(":" + name, args, help, run))
+
+
+@subcommand(OPTIONS_2010, ":SetAlgoForZmpTrajectory", Arg("name", Choice(*ALGORITHMS)),
+            help="the ZMP trajectory algorithm (sotshell: Kajita's preview control; the others are accepted "
+                 "with a note)")
+def _algo(pg: PatternGenerator, name: str) -> None:
     pg.zmp_algorithm = name
     if name != "Kajita":
-        pg.pool.session.note(f"{label}: sotshell's pattern generator is Kajita's ZMP preview control (2003) whatever "
-                             f"the algorithm; {name}'s trajectories are not generated")
+        pg.pool.session.note(f"{pg.name}.parsecmd :SetAlgoForZmpTrajectory: sotshell's pattern generator is "
+                             f"Kajita's ZMP preview control (2003) whatever the algorithm; {name}'s trajectories "
+                             f"are not generated")
 
 
-def _preview_time(pg: PatternGenerator, args: list[Token], label: str, head: Token) -> None:
-    pg.engine.set_preview_time(_num(args[0], label))
+@subcommand(OPTIONS_2010, ":previewcontroltime", Arg("seconds", Double()),
+            help="the preview window of the preview control, s")
+def _preview_time(pg: PatternGenerator, seconds: float) -> None:
+    pg.engine.set_preview_time(seconds)
 
 
-def _sampling(pg: PatternGenerator, args: list[Token], label: str, head: Token) -> None:
-    dt = _num(args[0], label)
+@subcommand(OPTIONS_2010, ":samplingperiod", Arg("seconds", Double()),
+            help="the generator's period (sotshell: the robot's; another is noted)")
+def _sampling(pg: PatternGenerator, dt: float) -> None:
     if not dt > 0:
-        raise SotError(f"{label}: expected a period > 0 s, got {dt:g}", args[0].loc)
+        raise ArgError(f"expected a period > 0 s, got {dt:g}")
     pg._sync_period()
     if abs(dt - pg.engine.dt) > 1e-12:
-        pg.pool.session.note(f"{label}: the pattern generator runs at the robot's period, {pg.engine.dt:g} s "
-                             f"(the robot's timestep); {dt:g} s is not used")
+        pg.pool.session.note(f"{pg.name}.parsecmd :samplingperiod: the pattern generator runs at the robot's "
+                             f"period, {pg.engine.dt:g} s (the robot's timestep); {dt:g} s is not used")
 
 
-def _zmp_frame(pg: PatternGenerator, args: list[Token], label: str, head: Token) -> None:
-    word = args[0].text.lower()
-    if word not in ZMP_FRAMES:
-        raise SotError(f"{label}: expected world or local, got '{args[0].text}'", args[0].loc)
-    pg.zmp_frame = word
+@subcommand(OPTIONS_2010, ":SetZMPFrame", Arg("frame", Choice(*ZMP_FRAMES)),
+            help="zmpref in the world (default) or in the waist frame (local)")
+def _zmp_frame(pg: PatternGenerator, frame: str) -> None:
+    pg.zmp_frame = frame
     pg.invalidate()
 
 
-def _change_frame(pg: PatternGenerator, args: list[Token], label: str, head: Token) -> None:
-    word = args[0].text
-    if word not in ("relative", "absolute"):
-        raise SotError(f"{label}: expected relative or absolute, got '{word}'", args[0].loc)
-    if word == "absolute":
-        pg.pool.session.note(f"{label}: steps added on line (addStep) are relative to the previous footstep in "
-                             "sotshell, as with 'relative'")
+_STEP_OVER = "the step-over mode (walk mode 2) does not exist in sotshell: ignored"
+_noted("LimitsFeasibility", 1, "step-over feasibility limit (walk mode 2): noted, ignored", _STEP_OVER)
+_noted("ZMPShiftParameters", 4, "ZMP shifts within the sole during a step: noted, ignored",
+       "sotshell keeps the ZMP reference on the sole centre during single support (no shift)")
+_noted("TimeDistributeParameters", 4, "step-over timing (walk mode 2): noted, ignored", _STEP_OVER)
+_noted("TimeDistributionParameters", 4, "the same (jrl-walkgen's other spelling)", _STEP_OVER)
+_noted("UpperBodyMotionParameters", 3, "step-over upper-body motion: noted, ignored",
+       "no upper-body motion is generated: the upper body follows the script's own tasks")
+_noted("armparameters", 1, "arm swing gain: noted, ignored",
+       "no arm swing is generated: the arms follow the script's own tasks")
 
 
-def _support_foot(pg: PatternGenerator, args: list[Token], label: str, head: Token) -> None:
-    s = _num(args[0], label)
+@subcommand(OPTIONS_2010, ":onlinechangestepframe", Arg("frame", Choice("relative", "absolute")),
+            help="frame of steps changed on line (relative)")
+def _change_frame(pg: PatternGenerator, frame: str) -> None:
+    if frame == "absolute":
+        pg.pool.session.note(f"{pg.name}.parsecmd :onlinechangestepframe: steps added on line (addStep) are "
+                             "relative to the previous footstep in sotshell, as with 'relative'")
+
+
+_noted("SetAutoFirstStep", 1, "automatic first step: noted",
+       "the first step is the one the script gives (no automatic first step)", numeric=False)
+
+
+def _side(s: float, what: str) -> float:
     if s not in (1.0, -1.0):
-        raise SotError(f"{label}: expected 1 (the left foot supports first) or -1 (the right one), got {s:g}",
-                       args[0].loc)
-    pg.step_stack.append((0.0, s * 0.5 * pg.engine_spacing(), 0.0))
+        raise ArgError(f"{what} must be 1 (the left foot supports first) or -1 (the right one), got {s:g}")
+    return s
 
 
-def _arc(pg: PatternGenerator, args: list[Token], label: str, head: Token) -> None:
-    x, y, deg, s = (_num(a, label) for a in args)
-    if s not in (1.0, -1.0):
-        raise SotError(f"{label}: SupportFoot must be 1 or -1, got {s:g}", args[3].loc)
-    try:
-        steps, nxt = arc_triples(x, y, deg, int(s), pg.engine_spacing())
-    except ValueError as exc:
-        raise SotError(f"{label}: {exc}", args[0].loc) from None
+@subcommand(OPTIONS_2010, ":supportfoot", Arg("side", Double(), help="1 left, -1 right"),
+            help="step stack: the initial support foot (1 left, -1 right)")
+def _support_foot(pg: PatternGenerator, s: float) -> None:
+    pg.step_stack.append((0.0, _side(s, "the support foot") * 0.5 * pg.engine_spacing(), 0.0))
+
+
+@subcommand(OPTIONS_2010, ":arc", *_doubles("x", "y", "deg"), Arg("s", Double(), help="1 or -1"),
+            help="step stack: the steps of an arc of radius |(x, y)|, deg degrees, first step's side s")
+def _arc(pg: PatternGenerator, x: float, y: float, deg: float, s: float) -> None:
+    steps, nxt = arc_triples(x, y, deg, int(_side(s, "SupportFoot")), pg.engine_spacing())
     pg.step_stack.extend(steps)
     pg.last_support = nxt
 
 
-def _pstepseq(pg: PatternGenerator, args: list[Token], label: str, head: Token) -> None:
-    values = [_num(a, label) for a in args]
-    if not values or len(values) % 3:
-        raise SotError(f"{label}: expected triples x y theta, got {len(values)} numbers", head.loc)
+@subcommand(OPTIONS_2010, ":pstepseq", Arg("steps", Double(), rest=True, help="x y th ..."),
+            help="step stack: these steps (relative, degrees)")
+def _pstepseq(pg: PatternGenerator, values: list[float]) -> None:
+    if len(values) % 3:
+        raise ArgError(f"expected triples x y theta, got {len(values)} numbers")
     for k in range(0, len(values), 3):
         x, y, th = values[k:k + 3]
         pg.step_stack.append((x, y, th))
         pg.last_support = -1 if y > 0 else 1
 
 
-def _last_support(pg: PatternGenerator, args: list[Token], label: str, head: Token) -> None:
+@subcommand(OPTIONS_2010, ":lastsupport", help="step stack: the step that brings the feet side by side")
+def _last_support(pg: PatternGenerator) -> None:
     pg.step_stack.append((0.0, pg.last_support * pg.engine_spacing(), 0.0))
 
 
-def _finish(pg: PatternGenerator, args: list[Token], label: str, head: Token) -> None:
+@subcommand(OPTIONS_2010, ":finish", help="walk the step stack")
+def _finish(pg: PatternGenerator) -> None:
     stack = list(pg.step_stack)
     if not stack:
-        raise SotError(f"{label}: the step stack is empty (:supportfoot, :arc, :pstepseq, :lastsupport "
-                       "fill it)", head.loc)
+        raise ArgError("the step stack is empty (:supportfoot, :arc, :pstepseq, :lastsupport fill it)")
     x0, y0, th0 = stack[0]
     if not (x0 == 0.0 and th0 == 0.0 and abs(abs(y0) - 0.5 * pg.engine_spacing()) < 1e-9):
         # no :supportfoot: the first step's side names the foot that moves
         stack.insert(0, (0.0, -math.copysign(0.5 * pg.engine_spacing(), y0), 0.0))
-    try:
-        pg.engine.walk_stepseq([v for tr in stack for v in tr])
-    except ValueError as exc:
-        raise SotError(f"{label}: {exc}", head.loc) from None
+    pg.engine.walk_stepseq([v for tr in stack for v in tr])
     pg.step_stack.clear()
     pg.walk_started()
 
 
-def _start_online(pg: PatternGenerator, args: list[Token], label: str, head: Token) -> None:
-    values = [_num(a, label) for a in args]
-    if not values:  # the stack filled before
-        values = [v for tr in pg.step_stack for v in tr]
+@subcommand(OPTIONS_2010, ":StartOnLineStepSequencing", Arg("steps", Double(), rest=True, default=(),
+                                                             help="x y th ..."),
+            help="walk these steps; pg.addStep appends more while walking")
+def _start_online(pg: PatternGenerator, values: list[float]) -> None:
+    values = list(values) or [v for tr in pg.step_stack for v in tr]  # none: the stack filled before
     if not values:
-        raise SotError(f"{label}: give the first steps x y th ... (the first names the support foot)", head.loc)
-    try:
-        pg.start_online(values)
-    except ValueError as exc:
-        raise SotError(f"{label}: {exc}", head.loc) from None
+        raise ArgError("give the first steps x y th ... (the first names the support foot)")
+    pg.start_online(values)
 
 
-def _add_standard(pg: PatternGenerator, args: list[Token], label: str, head: Token) -> None:
-    x, y, th = (_num(a, label) for a in args)
+@subcommand(OPTIONS_2010, ":addstandardonlinestep", *_doubles("x", "y", "th"),
+            help="append a step while walking on line (as pg.addStep)")
+def _add_standard(pg: PatternGenerator, x: float, y: float, th: float) -> None:
     pg._advance(pg.pool.time)
-    try:
-        pg.engine.add_steps([x, y, th])
-    except ValueError as exc:
-        raise SotError(f"{label}: {exc}", args[0].loc) from None
+    pg.engine.add_steps([x, y, th])
 
 
-def _stop_online(pg: PatternGenerator, args: list[Token], label: str, head: Token) -> None:
+@subcommand(OPTIONS_2010, ":StopOnLineStepSequencing", help="finish the steps under way and close (on-line stepping)")
+def _stop_online(pg: PatternGenerator) -> None:
     pg.stop_online()
 
 
-def _herdt_pos(pg: PatternGenerator, args: list[Token], label: str, head: Token) -> None:
-    v = [_num(a, label) for a in args]
+@subcommand(OPTIONS_2010, ":HerdtOnlineStepPos", *_doubles("vx", "vy", "w"),
+            help="walk at this velocity (as :HerdtOnline; noted)")
+def _herdt_pos(pg: PatternGenerator, vx: float, vy: float, w: float) -> None:
     was = pg.engine.in_process
-    try:
-        pg.engine.set_velocity(*v)
-    except ValueError as exc:
-        raise SotError(f"{label}: {exc}", args[0].loc) from None
+    pg.engine.set_velocity(vx, vy, w)
     if pg.engine.in_process and not was:
         pg.walk_started()
-    pg.pool.session.note(f"{label}: walks at this velocity as :HerdtOnline; sotshell places the steps itself "
-                         "(no step positions are optimised)")
-
-
-OPTIONS: tuple[Option, ...] = (
-    Option("SetAlgoForZmpTrajectory", 1, "name", "the ZMP trajectory algorithm (sotshell: Kajita's preview "
-           "control; the others are accepted with a note)", _algo),
-    Option("previewcontroltime", 1, "s", "the preview window of the preview control, s", _preview_time),
-    Option("samplingperiod", 1, "s", "the generator's period (sotshell: the robot's; another is noted)",
-           _sampling),
-    Option("SetZMPFrame", 1, "world|local", "zmpref in the world (default) or in the waist frame (local)",
-           _zmp_frame),
-    Option("LimitsFeasibility", 1, "m", "step-over feasibility limit (walk mode 2): noted, ignored",
-           _noted("the step-over mode (walk mode 2) does not exist in sotshell: ignored")),
-    Option("ZMPShiftParameters", 4, "a b c d", "ZMP shifts within the sole during a step: noted, ignored",
-           _noted("sotshell keeps the ZMP reference on the sole centre during single support (no shift)")),
-    Option("TimeDistributeParameters", 4, "a b c d", "step-over timing (walk mode 2): noted, ignored",
-           _noted("the step-over mode (walk mode 2) does not exist in sotshell: ignored")),
-    Option("TimeDistributionParameters", 4, "a b c d", "the same (jrl-walkgen's other spelling)",
-           _noted("the step-over mode (walk mode 2) does not exist in sotshell: ignored")),
-    Option("UpperBodyMotionParameters", 3, "a b c", "step-over upper-body motion: noted, ignored",
-           _noted("no upper-body motion is generated: the upper body follows the script's own tasks")),
-    Option("armparameters", 1, "gain", "arm swing gain: noted, ignored",
-           _noted("no arm swing is generated: the arms follow the script's own tasks")),
-    Option("onlinechangestepframe", 1, "relative|absolute", "frame of steps changed on line (relative)",
-           _change_frame),
-    Option("SetAutoFirstStep", 1, "bool", "automatic first step: noted",
-           _noted("the first step is the one the script gives (no automatic first step)", numeric=False)),
-    Option("supportfoot", 1, "1|-1", "step stack: the initial support foot (1 left, -1 right)", _support_foot),
-    Option("arc", 4, "x y deg s", "step stack: the steps of an arc of radius |(x, y)|, deg degrees, first "
-           "step's side s", _arc),
-    Option("pstepseq", None, "x y th ...", "step stack: these steps (relative, degrees)", _pstepseq),
-    Option("lastsupport", 0, "", "step stack: the step that brings the feet side by side", _last_support),
-    Option("finish", 0, "", "walk the step stack", _finish),
-    Option("StartOnLineStepSequencing", None, "x y th ...",
-           "walk these steps; pg.addStep appends more while walking", _start_online),
-    Option("addstandardonlinestep", 3, "x y th", "append a step while walking on line (as pg.addStep)",
-           _add_standard),
-    Option("StopOnLineStepSequencing", 0, "", "finish the steps under way and close (on-line stepping)",
-           _stop_online),
-    Option("HerdtOnlineStepPos", 3, "vx vy w", "walk at this velocity (as :HerdtOnline; noted)", _herdt_pos),
-)
+    pg.pool.session.note(f"{pg.name}.parsecmd :HerdtOnlineStepPos: walks at this velocity as :HerdtOnline; "
+                         "sotshell places the steps itself (no step positions are optimised)")
 
 
 def _homo_dot(pose: np.ndarray, vel: np.ndarray) -> np.ndarray:
@@ -597,7 +557,3 @@ class PatternGenerator2010(Entity):
                                "preview window would change under way); addStep adds a step after the last one")
         return "-1"
 
-
-def option_table() -> dict[str, Option]:
-    """The 2010 options by lower-case name."""
-    return {o.name.lower(): o for o in OPTIONS}

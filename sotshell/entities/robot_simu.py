@@ -434,12 +434,12 @@ class RobotBase(RobotHardware):
 
     @command("periodicCall", subcommands=PERIODIC, aliases=("periodicCallAfter",),
              help="Each tick, after the state: addSignal SIG, addCmd \"line\", rmSignal, rmCmd, clear, print")
-    def periodic_call(self, spec: CommandSpec, args: list) -> str | None:
+    def periodic_call(self, spec: CommandSpec, args: list, word: object) -> str | None:
         return spec.fn(self.after, *args)
 
     @command("periodicCallBefore", subcommands=PERIODIC,
              help="Each tick, before the control is pulled: the same sub-commands as periodicCall.")
-    def periodic_call_before(self, spec: CommandSpec, args: list) -> str | None:
+    def periodic_call_before(self, spec: CommandSpec, args: list, word: object) -> str | None:
         return spec.fn(self.before, *args)
 
     def on_destroy(self) -> None:

@@ -143,7 +143,9 @@ class Choice(ArgType):
         for o in self.options:
             if word.lower() == o.lower():
                 return o
-        raise ArgError(f"expected one of {', '.join(self.options)}, got '{word}'{did_you_mean(word, self.options)}")
+        ops = self.options
+        which = f"{ops[0]} or {ops[1]}" if len(ops) == 2 else f"one of {', '.join(ops)}"
+        raise ArgError(f"expected {which}, got '{word}'{did_you_mean(word, ops)}")
 
     def complete(self, prefix, pool):
         return [o for o in self.options if o.startswith(prefix)]
@@ -231,7 +233,7 @@ class CommandSpec:
 
     def usage(self, prefix: str = "") -> str:
         if self.subcommands is not None:
-            return f"{prefix}{self.name} {'|'.join(self.subcommands.specs)} ..."
+            return f"{prefix}{self.name} {self.subcommands.usage()}"
         return " ".join([prefix + self.name, *(a.usage() for a in self.args)])
 
     def describe(self, prefix: str = "") -> str:
@@ -240,8 +242,7 @@ class CommandSpec:
             default = "" if a.default is _REQUIRED or a.default is None else f" (default {a.default})"
             lines.append(f"    {a.name.upper()}: {a.type.name}{default}{' — ' + a.help if a.help else ''}")
         if self.subcommands is not None:
-            for spec in self.subcommands.specs.values():
-                lines.append(f"    {spec.usage(prefix + self.name + ' '):44} {spec.help}")
+            lines += self.subcommands.describe(prefix + self.name + " ")
         return "\n".join(lines)
 
     def bind(self, tokens: Sequence[Token], pool: Pool, loc: Loc, prefix: str = "") -> list[Any]:
@@ -291,11 +292,11 @@ class CommandSpec:
         except (ArgError, ValueError) as e:
             raise SotError(f"{prefix}{self.name}: argument {a.name.upper()}: {e}", tok.loc) from None
 
-    def complete(self, index: int, prefix: str, pool: Pool) -> list[str]:
+    def complete(self, index: int, prefix: str, pool: Pool, previous: Sequence[str] = ()) -> list[str]:
+        """Candidates for argument `index` (from 0) starting with `prefix`; `previous`: the words before it
+        (a sub-command's name is the first)."""
         if self.subcommands is not None:
-            if index == 0:
-                return [n for n in self.subcommands.specs if n.startswith(prefix)]
-            return []
+            return self.subcommands.complete(index, prefix, pool, previous)
         if not self.args:
             return []
         a = self.args[min(index, len(self.args) - 1)]
@@ -315,30 +316,85 @@ class SubCommands:
         def add_signal(calls, sig): ...
 
         @command("periodicCall", subcommands=PERIODIC, help="...")
-        def periodic_call(self, spec, args):
+        def periodic_call(self, spec, args, word):
             return spec.fn(self.after, *args)
+
+    The command's function gets the sub-command's spec, its argument values and the token that named it
+    (for a located error of its own). `sigil`: every name starts with it (`:stepseq`; a word without it is
+    told so); `ignore_case`: `:StepSeq` names `:stepseq`; `optional`: no word at all is allowed (the function
+    then gets None, [], None: `pg.parsecmd` alone lists its commands); `label`: what a sub-command is called
+    in messages; `epilog`: text that help shows after the list.
     """
 
-    def __init__(self) -> None:
+    def __init__(self, sigil: str = "", ignore_case: bool = False, optional: bool = False,
+                 label: str = "sub-command", epilog: str = "") -> None:
         self.specs: dict[str, CommandSpec] = {}
+        self.sigil = sigil
+        self.ignore_case = ignore_case
+        self.optional = optional
+        self.label = label
+        self.epilog = epilog
+        self._folded: dict[str, CommandSpec] = {}
 
     def add(self, spec: CommandSpec) -> None:
-        self.specs[spec.name] = spec
-        for al in spec.aliases:
-            self.specs[al] = spec
+        for name in (spec.name, *spec.aliases):
+            if self.sigil and not name.startswith(self.sigil):
+                raise ValueError(f"sub-command '{name}' must start with '{self.sigil}'")
+            self.specs[name] = spec
+            self._folded[name.lower()] = spec
+
+    def extend(self, other: SubCommands) -> None:
+        """Add every sub-command of `other` (a table declared elsewhere: the 2010 options of parsecmd)."""
+        for name, spec in other.specs.items():
+            if name == spec.name:
+                self.add(spec)
+
+    def get(self, word: str) -> CommandSpec | None:
+        spec = self.specs.get(word)
+        if spec is None and self.ignore_case:
+            spec = self._folded.get(word.lower())
+        return spec
+
+    def names(self) -> list[str]:
+        """The sub-commands' own names (not their aliases), in the order they were declared."""
+        return [n for n, spec in self.specs.items() if n == spec.name]
+
+    def usage(self) -> str:
+        names = self.names()
+        return f"{'|'.join(names)} ..." if len(names) <= 8 else f"{self.sigil or ''}{self.label.upper()} ..."
+
+    def describe(self, prefix: str) -> list[str]:
+        lines = [f"    {self.specs[n].usage(prefix):44} {self.specs[n].help}" for n in self.names()]
+        return lines + ([self.epilog] if self.epilog else [])
 
     def bind(self, parent: CommandSpec, tokens: Sequence[Token], pool: Pool, loc: Loc,
              prefix: str = "") -> list[Any]:
         where = f"{prefix}{parent.name}"
         if not tokens:
-            raise SotError(f"{where}: missing the sub-command ({', '.join(self.specs)}); usage: "
+            if self.optional:
+                return [None, [], None]
+            raise SotError(f"{where}: missing the {self.label} ({', '.join(self.names())}); usage: "
                            f"{parent.usage(prefix)}", loc)
         word = tokens[0]
-        spec = self.specs.get(word.text)
+        spec = self.get(word.text)
         if spec is None:
-            raise SotError(f"{where} has no sub-command '{word.text}'{did_you_mean(word.text, self.specs)} "
-                           f"(it has: {', '.join(self.specs)})", word.loc)
-        return [spec, spec.bind(tokens[1:], pool, word.loc, where + " ")]
+            names = self.names()
+            if self.sigil and not word.text.startswith(self.sigil):
+                example = f" (e.g. {names[0]})" if names else ""
+                raise SotError(f"{where}: a {self.label} starts with '{self.sigil}'{example}, got '{word.text}'"
+                               f"{did_you_mean(self.sigil + word.text, names)}", word.loc)
+            listing = f" (it has: {', '.join(names)})" if len(names) <= 8 else f"; 'help {where}' lists them"
+            raise SotError(f"{where} has no {self.label} '{word.text}'{did_you_mean(word.text, names)}{listing}",
+                           word.loc)
+        return [spec, spec.bind(tokens[1:], pool, word.loc, where + " "), word]
+
+    def complete(self, index: int, prefix: str, pool: Pool, previous: Sequence[str] = ()) -> list[str]:
+        if index == 0:
+            fold = self.ignore_case
+            return [n for n in self.names() if (n.lower().startswith(prefix.lower()) if fold
+                                                  else n.startswith(prefix))]
+        spec = self.get(previous[0]) if previous else None
+        return spec.complete(index - 1, prefix, pool, previous[1:]) if spec is not None else []
 
 
 def subcommand(table: SubCommands, name: str, *args: Arg, help: str = "",

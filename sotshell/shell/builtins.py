@@ -455,7 +455,7 @@ class HelpTopic(Word):
 
 
 @builtin("help", Arg("name", HelpTopic(), default=None),
-         help="List the builtins, or explain a builtin, class or entity.")
+         help="List the builtins, or explain a builtin, class, entity or an entity's command (pg.parsecmd).")
 def help_(it: Interpreter, name: str | None) -> str:
     if name is None:
         lines = ["builtins:"]
@@ -472,6 +472,9 @@ def help_(it: Interpreter, name: str | None) -> str:
         return BUILTINS[name].describe()
     if name in it.pool.entities:
         return it.pool.entities[name]._help(None)
+    ename, dot, cmd = name.partition(".")
+    if dot and ename in it.pool.entities:  # help pg.parsecmd: the entity's command, its sub-commands listed
+        return it.pool.entities[ename]._help(cmd)
     if name in it.procs:
         p = it.procs[name]
         return f"procedure {name} {' '.join(p.params)} (defined at {p.loc})"

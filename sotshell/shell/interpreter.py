@@ -385,7 +385,7 @@ class Interpreter:
             spec = B.BUILTINS.get(head)
         if spec is None:
             return self.pool.complete_signal(word) if "." in word else []
-        return spec.complete(len(words) - 2, word, self.pool)
+        return spec.complete(len(words) - 2, word, self.pool, words[1:-1])
 
 
 def _robot_variables(robot: str) -> dict[str, str]:

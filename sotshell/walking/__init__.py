@@ -16,7 +16,7 @@ from .footsteps import (
     relative_triple,
     velocity_triples,
 )
-from .generator import PARAMETER_NAMES, WalkingPatternGenerator
+from .generator import PARAMETER_NAMES, PARAMETERS, Parameter, WalkingPatternGenerator
 from .preview import PreviewController, PreviewGains, clear_gain_cache, preview_gains
 
 __all__ = [
@@ -30,6 +30,8 @@ __all__ = [
     "relative_triple",
     "velocity_triples",
     "PARAMETER_NAMES",
+    "PARAMETERS",
+    "Parameter",
     "WalkingPatternGenerator",
     "PreviewController",
     "PreviewGains",

@@ -38,7 +38,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -59,28 +59,40 @@ from .footsteps import (
 )
 from .preview import PreviewController
 
-__all__ = ["WalkingPatternGenerator", "PARAMETER_NAMES"]
+__all__ = ["WalkingPatternGenerator", "PARAMETERS", "PARAMETER_NAMES", "Parameter"]
 
 _FOOT_INDEX = {LEFT: 0, RIGHT: 1}
 
-#: accepted parameter names (``parsecmd`` spellings included) -> canonical name
+class Parameter(NamedTuple):
+    """A parameter a script sets: its ``parsecmd`` spelling (jrl-walkgen's), its unit and what it is."""
+
+    spelling: str
+    unit: str
+    help: str
+
+
+#: The engine's parameters by canonical name, each spelling written once: the engine accepts both names
+#: (``set_parameter``), and the PatternGenerator's ``parsecmd`` sub-commands are made from this table.
+PARAMETERS: dict[str, Parameter] = {
+    "single_support": Parameter("singlesupporttime", "s", "duration of a single support (swing), s"),
+    "double_support": Parameter("doublesupporttime", "s", "duration of a double support between steps, s"),
+    "step_height": Parameter("stepheight", "m", "swing foot height, m"),
+    "com_height": Parameter("comheight", "m", "CoM height above the feet for the model and the reference, m"),
+    "omega": Parameter("omega", "deg", "swing foot pitch: toe down after lift-off, toe up before landing, deg"),
+    "walkmode": Parameter("walkmode", "", "0 normal walking, 4 the same (upper body left to the caller)"),
+    "max_step_length": Parameter("maxsteplength", "m", "longest step accepted (from side by side), m"),
+    "max_step_yaw": Parameter("maxstepyaw", "deg", "largest turn per step, deg"),
+    "min_foot_distance": Parameter("minfootdistance", "m", "closest the feet may be (sideways), m"),
+    "initial_double_support": Parameter("initialdoublesupporttime", "s",
+                                        "first double support (the ZMP moves onto the support foot), s"),
+    "final_double_support": Parameter("finaldoublesupporttime", "s", "last double support (ZMP to the middle), s"),
+}
+
+#: accepted parameter names (the ``parsecmd`` spellings included, lower case) -> canonical name
 PARAMETER_NAMES: dict[str, str] = {
-    "single_support": "single_support",
-    "singlesupporttime": "single_support",
-    "double_support": "double_support",
-    "doublesupporttime": "double_support",
-    "step_height": "step_height",
-    "stepheight": "step_height",
-    "com_height": "com_height",
-    "comheight": "com_height",
-    "omega": "omega",
-    "walkmode": "walkmode",
+    **{name: name for name in PARAMETERS},
+    **{p.spelling.lower(): name for name, p in PARAMETERS.items()},
     "walk_mode": "walkmode",
-    "max_step_length": "max_step_length",
-    "max_step_yaw": "max_step_yaw",
-    "min_foot_distance": "min_foot_distance",
-    "initial_double_support": "initial_double_support",
-    "final_double_support": "final_double_support",
 }
 
 _SUPPORTED_WALKMODES = {0: "normal walking", 4: "normal walking, upper body frozen by the caller"}

@@ -53,6 +53,22 @@ def test_definite_errors_are_found_and_located():
     assert len(got) == 7
 
 
+def test_sub_commands_are_checked_from_their_declarations():
+    """pg.parsecmd and OpenHRP.periodicCall: an unknown sub-command (with the closest name) and a wrong
+    argument count are definite errors, located at the sub-command's word; a right one passes."""
+    got = errors("new RobotSimu OpenHRP\nnew PatternGenerator pg\n"
+                 "pg.parsecmd :stepsq 0 -0.085 0\n"
+                 "pg.parsecmd :arc 0 0.75 30\n"
+                 "OpenHRP.periodicCall addSignl pg.comref\n"
+                 "pg.parsecmd :SingleSupportTime 0.8\npg.parsecmd\npg.parsecmd :stepseq 0 -0.085 0 0.2 0.17 0\n"
+                 "OpenHRP.periodicCall addCmd \"pg.parsecmd :stop\"\n")
+    assert got[0].startswith("3:13: pg.parsecmd has no command ':stepsq' (did you mean ':stepseq'?)")
+    assert got[1].startswith("4:13: pg.parsecmd :arc takes 4 arguments, got 3")
+    assert got[2].startswith("5:22: OpenHRP.periodicCall has no sub-command 'addSignl' (did you mean "
+                             "'addSignal'?)")
+    assert len(got) == 3
+
+
 def test_what_it_cannot_follow_gives_no_error(tmp_path):
     assert errors("proc mk N\n-> new Task N\nendproc\nmk t1\nt1.add f\n") == []  # a procedure made it
     assert errors("loadPlugin ./myplugin.py\nnew MyFeature f\n") == []  # a plugin of its own

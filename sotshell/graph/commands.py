@@ -376,6 +376,12 @@ class SubCommands:
             raise SotError(f"{where}: missing the {self.label} ({', '.join(self.names())}); usage: "
                            f"{parent.usage(prefix)}", loc)
         word = tokens[0]
+        spec = self.resolve(word, where)
+        return [spec, spec.bind(tokens[1:], pool, word.loc, where + " "), word]
+
+    def resolve(self, word: Token, where: str) -> CommandSpec:
+        """The sub-command `word` names (`where`: the command, `pg.parsecmd`), or the located error of an
+        unknown one, with the closest name (what `--check` reports too)."""
         spec = self.get(word.text)
         if spec is None:
             names = self.names()
@@ -386,7 +392,7 @@ class SubCommands:
             listing = f" (it has: {', '.join(names)})" if len(names) <= 8 else f"; 'help {where}' lists them"
             raise SotError(f"{where} has no {self.label} '{word.text}'{did_you_mean(word.text, names)}{listing}",
                            word.loc)
-        return [spec, spec.bind(tokens[1:], pool, word.loc, where + " "), word]
+        return spec
 
     def complete(self, index: int, prefix: str, pool: Pool, previous: Sequence[str] = ()) -> list[str]:
         if index == 0:

@@ -4,7 +4,8 @@ Resolved statically, top level first, in order: builtins (the head of a command)
 their declarations), the classes of `new` (the built-in library, or a class that a `loadPlugin` before it
 registers; another plugin makes every class possible from there on), the entities a command names (created by
 a `new` before it, here or in a file this one runs), the argument counts of the commands of classes the file
-creates, and `run` / `import` targets (next to the file, in the current directory or on the import path).
+creates (and of their sub-commands: `pg.parsecmd :stepseq`, `OpenHRP.periodicCall addCmd`, by name and count),
+and `run` / `import` targets (next to the file, in the current directory or on the import path).
 
 Only definite errors are reported. Whatever the resolver cannot follow makes it stop checking the kind of thing
 it could have changed: a procedure call or a run file it cannot read may create entities (entity names are then
@@ -115,7 +116,9 @@ def _command(cmd: Command, filename: str, st: _State, lines: list[str], builtins
                            f"{did_you_mean(ename, st.entities)}", cmd.head.loc, lines)
             return
         spec = _entity_command(st, cls_name, word)
-        if spec is not None:
+        if spec is not None and spec.subcommands is not None:
+            _sub_command(st, spec, cmd, f"{ename}.", lines)
+        elif spec is not None:
             msg = _count_error(spec, len(cmd.args), f"{ename}.")
             if msg:
                 _error(st, msg, cmd.loc, lines)
@@ -156,6 +159,30 @@ def _command(cmd: Command, filename: str, st: _State, lines: list[str], builtins
         _run_target(args[0].text, args[0].loc, filename, st, lines)
     elif head in ("try", "chrono"):
         st.entities_known = False  # the inner command may fail or not: what it creates is not known
+
+
+def _sub_command(st: _State, spec: CommandSpec, cmd: Command, prefix: str, lines: list[str]) -> None:
+    """A command with sub-commands (`pg.parsecmd :stepseq ...`, `OpenHRP.periodicCall addCmd ...`): the
+    sub-command's name and its argument count, from the declarations."""
+    table = spec.subcommands
+    assert table is not None
+    where = prefix + spec.name
+    if not cmd.args:
+        if not table.optional:
+            _error(st, f"{where}: missing the {table.label} ({', '.join(table.names())}); usage: "
+                       f"{spec.usage(prefix)}", cmd.loc, lines)
+        return
+    word = cmd.args[0]
+    if "$" in word.text:  # a variable: known at run time
+        return
+    try:
+        sub = table.resolve(word, where)
+    except SotError as e:
+        _error(st, e.message, word.loc, lines)
+        return
+    msg = _count_error(sub, len(cmd.args) - 1, where + " ")
+    if msg:
+        _error(st, msg, word.loc, lines)
 
 
 def _entity_command(st: _State, cls_name: str, word: str) -> CommandSpec | None:

@@ -66,7 +66,7 @@ def test_angle_estimator_with_a_perfect_imu_gives_the_base_pose():
     flex = rx(0.03) @ ry(-0.02)
     contact = homo(rz(0.4), (0.1, 0.2, 0.0))
     w_m_waist = contact @ homo(flex) @ np.linalg.inv(waist_m_leg)
-    state = it.value("OpenHRP.state")
+    state = it.value("OpenHRP.state").copy()  # (value gives a read-only snapshot)
     state[:3] = w_m_waist[:3, 3]
     state[3:6] = pin.rpy.matrixToRpy(w_m_waist[:3, :3])
     it.execute(f"OpenHRP.set {vec(state)}\nnew AngleEstimator est\n"

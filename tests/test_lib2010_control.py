@@ -27,7 +27,7 @@ def test_op_point_modifier_position_and_exact_jacobian(it: Interpreter) -> None:
     it.execute("new RobotSimu OpenHRP\nnew Dynamic dyn\nplug OpenHRP.state dyn.position\n"
                "dyn.createOpPoint rh arm_right_7_joint\nnew OpPointModifior tool\n"
                f"tool.transfo {mat(T_TOOL)}\nplug dyn.rh tool.positionIN\nplug dyn.Jrh tool.jacobianIN")
-    q0 = it.value("OpenHRP.state")
+    q0 = it.value("OpenHRP.state").copy()  # (value gives a read-only snapshot)
     q0[6:] += np.random.default_rng(3).uniform(-0.3, 0.3, q0.shape[0] - 6)
     it.execute(f"OpenHRP.set {vec(q0)}")
     m0 = it.value("tool.position")

@@ -39,7 +39,7 @@ def test_set_compute_com_is_compute_com_property(it: Interpreter) -> None:
     c0 = it.value("dyn.com")
     it.execute("dyn.setComputeCom 0")
     assert it.execute("dyn.getProperty ComputeCoM") == "false"
-    q = it.value("OpenHRP.state")
+    q = it.value("OpenHRP.state").copy()  # (value gives a read-only snapshot)
     q[0] += 0.5
     it.execute(f"OpenHRP.set {format_vector(q)}")
     assert np.allclose(it.value("dyn.com"), c0)  # held while off

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import statistics
 import subprocess
 import sys
@@ -125,6 +126,7 @@ def startup(repeats: int) -> dict[str, float]:
 
 def run(quick: bool = False, graph_only: bool = False) -> dict[str, object]:
     res: dict[str, object] = {"machine": machine(), "versions": versions("numpy", "lark", "sotshell"),
+                              "load_average_1min": os.getloadavg()[0],  # (a shared machine: the figures scale)
                               "graph_overhead": graph_overhead(200 if quick else 3000)}
     if not graph_only:
         res["parsing"] = parsing(2000 if quick else 20000)
@@ -137,7 +139,9 @@ def table(res: dict) -> None:
     from rich.table import Table
 
     g, p, s = res["graph_overhead"], res.get("parsing"), res.get("startup")
-    t = Table(title=f"sotshell graph and language — {res['machine']['cpu']}")
+    load = res.get("load_average_1min")
+    t = Table(title=f"sotshell graph and language — {res['machine']['cpu']}"
+                    + (f", load average {load:.1f}" if load is not None else ""))
     for col in ("measure", "median", "p99", "target"):
         t.add_column(col)
     t.add_row("recomputed signal (chain of 100 Add<vector>)", f"{g['recompute_ns_median']:.0f} ns",

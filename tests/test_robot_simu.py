@@ -209,3 +209,41 @@ def test_realtime_play_is_paced_by_the_same_loop_as_the_device(it):
     assert time.perf_counter() - t0 >= 40 * 0.005
     assert it.pool.time == 40 and sim.loop.paced_ticks == 40 and 0 <= sim.loop.late_ticks <= 40
     assert sim.loop.run_wall_s >= 40 * 0.005
+
+
+def test_ctrl_c_during_play_leaves_the_robot_at_its_last_whole_tick(it):
+    """Ctrl-C (KeyboardInterrupt) in the middle of a play ends it after the last whole tick: the clock and the
+    state agree, the lock is free, and the robot plays on afterwards."""
+
+    class Interrupting:
+        def __enter__(self):
+            return self
+
+        def __exit__(self, *exc):
+            return None
+
+        def update(self, done):
+            if done == 7:
+                raise KeyboardInterrupt
+
+    it.session.progress = lambda total, label, dt: Interrupting()
+    it.execute("u.fill 0.1")
+    with pytest.raises(KeyboardInterrupt):
+        it.execute("OpenHRP.play 20")
+    assert it.pool.time == 7 and it.pool.signal("OpenHRP.state").time == 7
+    assert it.pool.lock.acquire(blocking=False)
+    it.pool.lock.release()
+    it.session.progress = lambda total, label, dt: _NoBar()
+    it.execute("OpenHRP.play 3")
+    assert it.pool.time == 10
+
+
+class _NoBar:
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        return None
+
+    def update(self, done):
+        return None

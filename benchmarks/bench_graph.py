@@ -57,7 +57,7 @@ def graph_overhead(ticks: int, n: int = 100) -> dict[str, float]:
         for s in sigs:
             s(ticks)
         cached.append((time.perf_counter_ns() - t0) / n)
-    # a user's read of the chain's end through Interpreter.value (its cache of reads: a name lookup and three
+    # a user's read of the chain's end through Interpreter.value (its cache of reads: a name lookup and two
     # comparisons; nothing changed, so its read-only snapshot) and through the signal's own user read
     # (refresh): one comparison whatever the depth
     ref = tail.fullname

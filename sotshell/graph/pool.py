@@ -12,7 +12,7 @@ from collections.abc import Callable, Iterator
 from ..errors import ArgError, did_you_mean
 from .entity import Entity
 from .session import Session
-from .signal import Input, Signal
+from .signal import CHANGES, Input, Signal
 
 _TEMPLATE = re.compile(r"^([^<>]+)<(.+)>$")
 
@@ -168,9 +168,11 @@ class Pool:
         return hooks
 
     def names_changed(self) -> None:
-        """An entity or a signal came or went: the caches of names -> signals are stale."""
+        """An entity or a signal came or went: the caches of names -> signals are stale (and so is what a
+        user read: `CHANGES` counts it as a change)."""
         self.generation += 1
         self._by_ref.clear()
+        CHANGES[0] += 1
 
     def forget_signal(self, sig: Signal) -> None:
         """Unplug every input that reads `sig` (its entity goes away)."""

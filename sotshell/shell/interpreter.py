@@ -86,8 +86,9 @@ class Interpreter:
         self.current_command: Command | None = None
         self._out = threading.local()
         self._depth = 0
-        # `value`'s reads: ref -> (pool.generation, pool.time, CHANGES[0], value) when it was read
-        self._reads: dict[str, tuple[int, int, int, Any]] = {}
+        # `value`'s reads: ref -> (CHANGES[0], pool.time, value) when it was read (an entity or a signal made
+        # or removed counts as a change: `Pool.names_changed`)
+        self._reads: dict[str, tuple[int, int, Any]] = {}
 
     # -- output ------------------------------------------------------------------------------------------
     def _emit(self, text: str) -> None:
@@ -151,13 +152,12 @@ class Interpreter:
 
         An array is a read-only snapshot, the caller's to keep: no later tick or command changes it (copy it
         to modify it). Read again while nothing changed (the same clock, no set, plug, tick or entity made
-        since), the same snapshot is returned without the lock: a name lookup and three comparisons. A tick
+        since), the same snapshot is returned without the lock: a name lookup and two comparisons. A tick
         moves the clock first and a command counts its first change before anything else, so a snapshot
         returned that way is the value at the time of the call even while a background loop runs."""
         hit = self._reads.get(ref)
-        if (hit is not None and hit[1] == self.pool.time and hit[2] == CHANGES[0]
-                and hit[0] == self.pool.generation and (time is None or time == hit[1])):
-            return hit[3]
+        if hit is not None and hit[0] == CHANGES[0] and hit[1] == self.pool.time and (time is None or time == hit[1]):
+            return hit[2]
         return self._read_value(ref, time)
 
     def _read_value(self, ref: str, time: int | None) -> Any:
@@ -173,7 +173,7 @@ class Interpreter:
                 v = v.copy()
                 v.flags.writeable = False
             if time is None or time == pool.time:
-                self._reads[ref] = (pool.generation, pool.time, CHANGES[0], v)
+                self._reads[ref] = (CHANGES[0], pool.time, v)
         return v
 
     def _where(self) -> str | None:

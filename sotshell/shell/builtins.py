@@ -462,7 +462,7 @@ class HelpTopic(Word):
 
 
 @builtin("help", Arg("name", HelpTopic(), default=None),
-         help="List the builtins, or explain a builtin, class, entity, or ENTITY.COMMAND / ENTITY.SIGNAL.")
+         help="List the builtins, or explain a builtin, class, entity, ENTITY.COMMAND (pg.parsecmd) or ENTITY.SIGNAL.")
 def help_(it: Interpreter, name: str | None) -> str:
     if name is None:
         lines = ["builtins:"]

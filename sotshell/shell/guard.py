@@ -39,7 +39,7 @@ def running_robots(pool: Pool) -> list[Any]:
     me = threading.current_thread()
     return [e for e in pool.entities.values()
             if getattr(e, "running", False) and getattr(e, "hold_reason", "x") is None
-            and getattr(e, "_thread", None) is not me and callable(getattr(e, "control_problem", None))]
+            and getattr(e, "loop_thread", None) is not me and callable(getattr(e, "control_problem", None))]
 
 
 def watched(head: str) -> bool:
@@ -97,6 +97,7 @@ class _Notes:
                 if const or o._fn is None:  # a constant, or a value the entity publishes (a robot's state)
                     o.value = value
         wiring_changed()
+        self.pool.names_changed()  # (an entity's signals may have been put back)
         for e in self.pool.entities.values():
             for name in ("_rebuild_deps", "_rebuild"):  # (a feature's, a task's and a stack's structure)
                 rebuild = getattr(e, name, None)

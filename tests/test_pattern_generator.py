@@ -246,7 +246,7 @@ def test_legsref_puts_the_feet_on_their_references(it):
 def test_summary_keys(it):
     pg = pg_of(it)
     assert set(pg.summary()["walk"]) == {"steps", "distance_m", "max_foot_slip_m", "zmp_error_rms_m",
-                                         "com_error_rms_m", "fell"}
+                                         "com_error_rms_m", "fell", "step_adjustment"}
 
 
 def test_g1_limits_come_from_its_size():

@@ -22,6 +22,13 @@ at the posture of `initState`) is on the CoM reference, the free-flyer at that w
 After each tick the entity records the walk (the device calls `after_tick`): plug the measured robot in
 (`plug OpenHRP.robotState pg.measuredstate`, `plug OpenHRP.zmp pg.zmpmeasured`) and `summary()` reports the
 steps, the distance, the stance feet's slip, the ZMP and CoM tracking errors and whether the robot fell.
+
+**Step adjustment** (:mod:`sotshell.walking.step_adjustment`): plug the measured DCM's offset from the plan
+(`plug stab.dcmerror pg.dcmerror`; a stopped stabilizer gives zeros) and, after each tick of a single
+support, the foot in the air is sent where the DCM will be when it lands (a push, a slip), within the step
+limits; an offset toward the stance side lands it early and moves the stance foot's next step outward (no
+crossing). The law's gains are the robot's `[step_adjustment]` table; `pg.stepAdjustment off` turns it off
+(on by default); `--summary` counts the adjusted steps.
 """
 
 from __future__ import annotations
@@ -34,9 +41,9 @@ import pinocchio as pin
 
 from ..errors import ArgError, SotError, did_you_mean
 from ..graph import Arg, command, types
-from ..graph.commands import Literal
+from ..graph.commands import Bool, Literal
 from ..language import literals as lit
-from ..walking import WalkingPatternGenerator
+from ..walking import StepAdjustmentGains, WalkingPatternGenerator, adjust_footstep
 from .checks import check_size
 from .dynamic import robot_of
 from .pattern_generator_2010 import PatternGenerator2010, option_table
@@ -178,6 +185,10 @@ class _WalkRecord:
         self.anchor: list[np.ndarray | None] = [None, None]
         self.prev_phase = 0
         self.measured = False
+        # step adjustment: steps whose footstep moved, those landed early, the largest shift (m)
+        self.adjusted = 0
+        self.early = 0
+        self.max_shift = 0.0
 
 
 class PatternGenerator(PatternGenerator2010):
@@ -224,6 +235,15 @@ class PatternGenerator(PatternGenerator2010):
         self._vel_applied = (0.0, 0.0, 0.0)
         self._vel_tick = -(10**9)
         self._vel_warned = False
+        self.dcmerror = self.add_input("dcmerror", types.VECTOR, default=np.zeros(0),
+                                       doc="the measured DCM's offset from the plan's, world x y (stab.dcmerror): "
+                                           "plugged, the step adjustment moves the footstep in the air")
+        self.adjust_gains = StepAdjustmentGains(**dict(desc.step_adjustment))
+        self.adjust_on = True
+        self._adjust_key: tuple[str, int] | None = None  # the swing adjusted: (foot, lift-off tick)
+        self._adjust_done = np.zeros(2)  # the shift given to that swing so far (world x, y)
+        self._carry_done = np.zeros(2)
+        self._adjust_early = False
 
         e = self.engine
 
@@ -448,6 +468,20 @@ class PatternGenerator(PatternGenerator2010):
             if not s.is_input:
                 s.invalidate()
 
+    @command("stepAdjustment", Arg("on", Bool(), default=None),
+             help="Step adjustment on the measured DCM (pg.dcmerror plugged): on (the default) or off; no "
+                  "argument: show it and what it did.")
+    def step_adjustment_cmd(self, on: bool | None = None) -> str | None:
+        if on is None:
+            r = self._record
+            g = self.adjust_gains
+            plugged = "plugged" if self.dcmerror.is_set else "not plugged: nothing is adjusted"
+            return (f"stepAdjustment = {int(self.adjust_on)} (dcmerror {plugged}; "
+                    f"threshold {g.threshold:g} m, gain {g.gain:g}, max shift {g.max_shift:g} m): "
+                    f"{r.adjusted} steps adjusted, {r.early} landed early, largest shift {r.max_shift:.3f} m")
+        self.adjust_on = on
+        return None
+
     @command("stop", help="Finish the steps under way, bring the feet side by side and stand.")
     def stop(self) -> None:
         self._advance(self.pool.time)
@@ -507,6 +541,8 @@ class PatternGenerator(PatternGenerator2010):
             self._was_walking = False
             return
         self._was_walking = True
+        if self.adjust_on and self.dcmerror.is_set:
+            self._adjust_step(t)
         xy = (com if com is not None else e.com)[:2].copy()
         if rec.start_xy is None:
             rec.start_xy = xy
@@ -540,6 +576,51 @@ class PatternGenerator(PatternGenerator2010):
                 else:
                     rec.slip = max(rec.slip, float(np.linalg.norm(feet[k, :2] - a)))
 
+    def _adjust_step(self, t: int) -> None:
+        """The step-adjustment law on the measured DCM offset, applied to the swing under way."""
+        e = self.engine
+        sw = e.swing()
+        if sw is None:
+            return
+        st, support, remaining, elapsed = sw
+        try:
+            err = self.dcmerror(t)
+        except ArgError:
+            return
+        if err.shape != (3,) and err.shape != (2,):
+            return
+        key = (st.foot, t - int(round(elapsed / e.dt)))
+        if key != self._adjust_key:
+            self._adjust_key = key
+            self._adjust_done[:] = 0.0
+            self._carry_done[:] = 0.0
+            self._adjust_early = False
+        lim = e._limits()
+        # the footstep as planned before this swing's adjustments
+        planned = (st.x - self._adjust_done[0], st.y - self._adjust_done[1], st.theta)
+        omega = math.sqrt(9.81 / e.com_height)
+        law = adjust_footstep(st.foot, support, planned, err[:2], remaining, omega, self.adjust_gains,
+                              lim.min_foot_distance, lim.foot_spacing, lim.max_step_length)
+        if law is None:
+            return
+        shift = np.array(law.shift) - self._adjust_done
+        carry = np.array(law.carry) - self._carry_done
+        early = law.remaining < remaining - 1e-9
+        if float(np.hypot(*shift)) < 0.01 and float(np.hypot(*carry)) < 0.01 and not early:
+            return
+        quick = self.adjust_gains.recovery_swing if early else None
+        e.adjust_swing(shift, law.remaining if early else None, carry, quick,
+                       self.adjust_gains.recovery_double_support if early else math.inf)
+        rec = self._record
+        if not np.any(self._adjust_done) and not np.any(self._carry_done) and not self._adjust_early:
+            rec.adjusted += 1
+        if early and not self._adjust_early:
+            rec.early += 1
+            self._adjust_early = True
+        self._adjust_done += shift
+        self._carry_done += carry
+        rec.max_shift = max(rec.max_shift, float(np.hypot(*self._adjust_done)), float(np.hypot(*self._carry_done)))
+
     def summary(self) -> dict[str, Any]:
         """The walk's figures for `--summary` (None where the measurement was not plugged)."""
         rec = self._record
@@ -553,4 +634,6 @@ class PatternGenerator(PatternGenerator2010):
             "zmp_error_rms_m": round(math.sqrt(rec.zmp_sq / rec.zmp_n), 5) if rec.zmp_n else None,
             "com_error_rms_m": round(math.sqrt(rec.com_sq / rec.com_n), 5) if rec.com_n else None,
             "fell": rec.fell if rec.measured else None,
+            "step_adjustment": {"on": self.adjust_on and self.dcmerror.is_set, "adjusted_steps": rec.adjusted,
+                                "early_landings": rec.early, "max_shift_m": round(rec.max_shift, 4)},
         }}

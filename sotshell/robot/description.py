@@ -38,6 +38,10 @@ INTEGRATORS = ("euler", "implicit", "implicitfast", "rk4")
 
 #: what a robot's `[walking]` table may give (the pattern generator's defaults)
 WALKING_KEYS = ("single_support", "double_support", "step_height", "step_length", "step_width", "side_step_width")
+#: what a robot's `[step_adjustment]` table may give (sotshell.walking.step_adjustment.StepAdjustmentGains)
+STEP_ADJUSTMENT_KEYS = ("threshold", "gain", "max_shift", "max_width", "shortest_swing", "latest", "horizon",
+                        "recovery_swing", "recovery_double_support", "crossover",
+                        "max_speed")
 
 
 @dataclass(frozen=True)
@@ -132,6 +136,8 @@ class RobotDescription:
     # step_height, s and m); `[stabilizer]`: the Stabilizer's gains (its input names: kdcm, kfoot, ...)
     walking: tuple[tuple[str, float], ...] = ()
     stabilizer: tuple[tuple[str, float], ...] = ()
+    # `[step_adjustment]`: the pattern generator's step-adjustment law (threshold, gain, max_shift, ... m and s)
+    step_adjustment: tuple[tuple[str, float], ...] = ()
 
     @property
     def frame_map(self) -> dict[str, str]:
@@ -353,6 +359,12 @@ def _load_cached(source: Path) -> RobotDescription:
     walking = tuple((k, walking_t.number(k, positive=True)) for k in walking_t.data)
     stab_t = top.sub("stabilizer", required=False)
     stabilizer = tuple((k, stab_t.number(k)) for k in stab_t.data)
+    adjust_t = top.sub("step_adjustment", required=False)
+    unknown = set(adjust_t.data) - set(STEP_ADJUSTMENT_KEYS)
+    if unknown:
+        raise ValueError(f"{source}: step_adjustment: unknown {', '.join(sorted(unknown))}; known: "
+                         f"{', '.join(STEP_ADJUSTMENT_KEYS)}")
+    step_adjustment = tuple((k, adjust_t.number(k, positive=True)) for k in adjust_t.data)
     return RobotDescription(
         name=top.get("name", str),
         source=source,
@@ -373,4 +385,5 @@ def _load_cached(source: Path) -> RobotDescription:
         imu_frame=imu_frame,
         walking=walking,
         stabilizer=stabilizer,
+        step_adjustment=step_adjustment,
     )

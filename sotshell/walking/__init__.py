@@ -18,6 +18,7 @@ from .footsteps import (
 )
 from .generator import PARAMETER_NAMES, WalkingPatternGenerator
 from .preview import PreviewController, PreviewGains, clear_gain_cache, preview_gains
+from .step_adjustment import StepAdjustment, StepAdjustmentGains, adjust_footstep
 
 __all__ = [
     "Footstep",
@@ -35,4 +36,7 @@ __all__ = [
     "PreviewGains",
     "clear_gain_cache",
     "preview_gains",
+    "StepAdjustment",
+    "StepAdjustmentGains",
+    "adjust_footstep",
 ]

@@ -731,6 +731,117 @@ class WalkingPatternGenerator:
         self.right_foot_vel[:] = 0.0
         self._publish_com()
 
+    # ------------------------------------------------------------------ step adjustment
+    def swing(self) -> tuple[Footstep, tuple[float, float, float], float, float] | None:
+        """The step in the air now: (its footstep, the support foot's (x, y, yaw), s to touch-down, s since
+        lift-off); None in a double support or standing."""
+        tl, i = self._tl, self._i
+        if tl is None or self.contact_phase == 0:
+            return None
+        for st, a, b in zip(tl.steps, tl.lift, tl.touch, strict=True):
+            if a <= i < b:
+                sp = self._planar(tl.pose[i], st.support)
+                return st, (sp[0], sp[1], sp[3]), (b - i) * self.dt, (i - a) * self.dt
+        return None
+
+    def adjust_swing(self, shift: Sequence[float], remaining: float | None = None,
+                     carry: Sequence[float] = (0.0, 0.0), next_swing: float | None = None,
+                     next_double_support: float = math.inf) -> Footstep:
+        """Move the footstep in the air by ``shift`` (world x, y), land it ``remaining`` s from now (None: as
+        planned; never later), and move the next footstep by ``carry`` more (swinging ``next_swing`` s, None:
+        as planned, after a double support of ``next_double_support`` s at most); the steps after follow,
+        keeping their relative placement (every later footstep moves by the next footstep's shift).
+
+        The swing goes on from the foot's present pose and velocity: the planned swing plus the shift blended
+        in smoothly when it lands on time, a cubic to the new goal (at rest, on the ground) when it lands
+        early. The ZMP reference stays on the support sole until the touch-down and the rest of the plan
+        (double supports, swings, the final double support) is rebuilt from the new footsteps. The preview
+        controller keeps its state: the CoM reference stays continuous and sees the new ZMP reference in its
+        window. ValueError (nothing changed) when no foot is in the air.
+        """
+        tl, i = self._tl, self._i
+        sw = self.swing()
+        if tl is None or sw is None:
+            raise ValueError("adjust_swing: no foot is in the air")
+        k = next(j for j, (a, b) in enumerate(zip(tl.lift, tl.touch, strict=True)) if a <= i < b)
+        st = tl.steps[k]
+        dt = self.dt
+        n_old = tl.touch[k] - i
+        n = n_old if remaining is None else min(n_old, max(1, _ticks(float(remaining), dt)))
+        f = _FOOT_INDEX[st.foot]
+        o = 1 - f
+        sx, sy = float(shift[0]), float(shift[1])
+        cx, cy = sx + float(carry[0]), sy + float(carry[1])
+        goal = tl.pose[tl.touch[k], f].copy()
+        goal[0] += sx
+        goal[1] += sy
+        start = tl.pose[i, f].copy()
+        v0 = tl.vel[i, f]
+        goal[3] = start[3] + math.remainder(goal[3] - start[3], 2 * math.pi)
+        tau = np.arange(n + 1) / n
+        dur = n * dt
+        pose = np.empty((n + 1, 2, 4))
+        pose[:, o] = tl.pose[i, o]
+        vel = np.zeros((n + 1, 2, 6))
+        seg = pose[:, f]
+        if n == n_old:
+            # the planned swing, plus the shift blended in smoothly (zero rate now, complete at touch-down)
+            seg[:] = tl.pose[i:i + n + 1, f]
+            vel[:] = tl.vel[i:i + n + 1]
+            blend, rate = 3 * tau**2 - 2 * tau**3, (6 * tau - 6 * tau**2) / dur
+            seg[:, 0] += blend * sx
+            seg[:, 1] += blend * sy
+            vel[:, f, 0] += rate * sx
+            vel[:, f, 1] += rate * sy
+        else:
+            # landing early: a cubic from the present pose and velocity to the goal, at rest
+            h00, h10, h01 = 2 * tau**3 - 3 * tau**2 + 1, tau**3 - 2 * tau**2 + tau, -2 * tau**3 + 3 * tau**2
+            d00, d10, d01 = (6 * tau**2 - 6 * tau) / dur, 3 * tau**2 - 4 * tau + 1, (-6 * tau**2 + 6 * tau) / dur
+            vstart = np.array([v0[0], v0[1], v0[2], v0[5]])
+            seg[:] = h00[:, None] * start + (h10 * dur)[:, None] * vstart + h01[:, None] * goal
+            np.maximum(seg[:, 2], goal[2], out=seg[:, 2])
+            vseg = d00[:, None] * start + d10[:, None] * vstart + d01[:, None] * goal
+            vel[:, f, 0:3] = vseg[:, 0:3]
+            vel[:, f, 5] = vseg[:, 3]
+        vel[-1] = 0.0
+        seg[-1] = goal
+        sup_sign = 1 if o == 0 else -1
+        phase = np.full(n + 1, sup_sign, dtype=np.int8)
+        phase[0] = tl.phase[i]
+        phase[-1] = 0
+        support = np.full(n + 1, sup_sign, dtype=np.int8)
+        zmp = np.repeat(tl.zmp[i][None], n + 1, axis=0)
+        rot = _yaw_matrices(pose[..., 3]) @ self._tilt[None]
+        tr = np.zeros((n + 1, 2, 4, 4))
+        tr[..., :3, :3] = rot
+        tr[..., :3, 3] = pose[..., :3]
+        tr[..., 3, 3] = 1.0
+        tr[:, o] = tl.T[i, o]
+        if n == n_old:
+            tr[:, f, :3, :3] = tl.T[i:i + n + 1, f, :3, :3]  # the planned swing's rotations (omega's pitch)
+        tr[0] = tl.T[i]
+        yaw_mid = np.arctan2(np.sin(pose[:, 0, 3]) + np.sin(pose[:, 1, 3]),
+                             np.cos(pose[:, 0, 3]) + np.cos(pose[:, 1, 3]))
+        landed = replace(st, x=float(goal[0]), y=float(goal[1]), single_support=(tl.touch[k] - tl.lift[k]
+                                                                                   - (n_old - n)) * dt)
+        swing = _Timeline(zmp[:n], pose[:n], tr[:n], vel[:n], _yaw_matrices(yaw_mid)[:n], phase[:n],
+                          support[:n], [tl.lift[k] - i], [n], [landed], n)
+        rest: list[Footstep] = []
+        for j, later in enumerate(tl.steps[k + 1:]):
+            moved = replace(later, x=later.x + cx, y=later.y + cy)
+            if j == 0 and next_swing is not None:
+                moved = replace(moved, single_support=max(2 * dt, float(next_swing)),
+                                double_support=min(moved.double_support, float(next_double_support)))
+            rest.append(moved)
+        feet = pose[-1].copy()
+        first_ds = _ticks(rest[0].double_support, dt) if rest else 0
+        after = self._timeline(feet, tl.zmp[i], 0, first_ds, rest)
+        self._tl = _concat(swing, after)
+        self._i = 0
+        self._settle = 0
+        self._publish_row(self._tl, 0)
+        return landed
+
     # ------------------------------------------------------------------ on-line steps and preview time (2010)
     def add_steps(self, triples: Sequence[float] | Sequence[Sequence[float]] | np.ndarray,
                   degrees: bool = True) -> list[Footstep]:

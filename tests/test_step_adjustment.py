@@ -1,0 +1,180 @@
+"""Step adjustment: the law (a DCM offset -> a footstep shift, clamped to the step limits), the engine's
+re-plan of the swing under way, and the pattern generator's command and summary (no physics: fast)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from sotshell import Interpreter
+from sotshell.walking import StepAdjustmentGains, WalkingPatternGenerator, adjust_footstep
+
+OMEGA = math.sqrt(9.81 / 0.7)
+GAINS = StepAdjustmentGains(threshold=0.04, gain=1.0, max_shift=0.12, max_width=0.35, shortest_swing=0.12,
+                            latest=0.08, horizon=0.4, crossover=0.03, max_speed=10.0)
+# G1-like: standing on the left foot at (0, 0.118), the right foot swings to (0.15, -0.119)
+SUPPORT, PLANNED = (0.0, 0.118, 0.0), (0.15, -0.119, 0.0)
+LIMITS = dict(min_foot_distance=0.08, foot_spacing=0.237, max_step_length=0.3)
+
+
+def law(offset, remaining=0.3, gains=GAINS, foot="right", support=SUPPORT, planned=PLANNED):
+    return adjust_footstep(foot, support, planned, offset, remaining, OMEGA, gains, **LIMITS)
+
+
+def expected(offset, remaining, gains=GAINS):
+    e = np.array(offset, dtype=float)
+    n = float(np.linalg.norm(e))
+    return e * (1.0 - gains.threshold / n) * math.exp(OMEGA * min(remaining, gains.horizon)) * gains.gain
+
+
+def test_under_the_threshold_or_too_late_nothing_changes():
+    assert law((0.0, -0.039)) is None
+    assert law((0.03, 0.025)) is None  # |e| = 0.039
+    assert law((0.0, -0.2), remaining=0.05) is None  # lands in less than `latest`
+
+
+def test_an_outward_offset_moves_the_swing_foot_by_the_predicted_dcm():
+    a = law((0.0, -0.05), remaining=0.3)
+    want = expected((0.0, -0.05), 0.3)
+    assert a is not None and not a.clamped
+    assert a.shift == pytest.approx(tuple(want), abs=1e-12)
+    assert a.predicted == pytest.approx(tuple(want), abs=1e-12)
+    assert a.remaining == 0.3 and a.carry == (0.0, 0.0)
+    # forward: the step lengthens; the prediction looks at most `horizon` ahead
+    b = law((0.05, 0.0), remaining=0.7)
+    assert b.shift[0] == pytest.approx(expected((0.05, 0.0), 0.4)[0]) and b.shift[1] == pytest.approx(0.0)
+
+
+def test_the_shift_is_clamped_to_the_limits():
+    # a large outward offset: max_shift (0.12), and the feet at most max_width (0.35) apart
+    a = law((0.0, -0.2), remaining=0.3)
+    assert a.clamped
+    assert 0.118 - (PLANNED[1] + a.shift[1]) == pytest.approx(0.35)
+    wide = law((0.0, -0.2), remaining=0.3, gains=StepAdjustmentGains(**{**GAINS.__dict__, "max_width": 1.0}))
+    assert math.hypot(*wide.shift) == pytest.approx(0.12)
+    # what the foot can still reach: max_speed x the time left
+    slow = law((0.0, -0.2), remaining=0.1, gains=StepAdjustmentGains(**{**GAINS.__dict__, "max_speed": 0.3}))
+    assert math.hypot(*slow.shift) == pytest.approx(0.03)
+    # forward: the step stays within max_step_length of the side-by-side placement
+    fwd = law((0.3, 0.0), remaining=0.3, gains=StepAdjustmentGains(**{**GAINS.__dict__, "max_shift": 1.0}))
+    assert PLANNED[0] + fwd.shift[0] == pytest.approx(0.3)
+
+
+def test_an_offset_toward_the_stance_side_lands_early_and_steps_the_stance_foot_outward():
+    """Pushed left while standing on the left foot: the right foot cannot go there without crossing."""
+    a = law((0.0, 0.08), remaining=0.4)
+    want = expected((0.0, 0.08), 0.4)[1]
+    assert a.remaining == pytest.approx(GAINS.shortest_swing)
+    lateral = SUPPORT[1] - (PLANNED[1] + a.shift[1])
+    assert lateral >= LIMITS["min_foot_distance"] - 1e-12  # no crossing, no collision
+    assert a.shift[1] > 0.0 and a.carry[1] > 0.0 and a.carry[0] == 0.0
+    # the swing foot takes what it can, the stance foot's next step the rest (up to max_shift)
+    assert a.shift[1] + a.carry[1] == pytest.approx(min(want, a.shift[1] + GAINS.max_shift))
+    # a small inward offset: only the swing foot moves in, on time
+    b = law((0.0, 0.045), remaining=0.3)
+    assert b.remaining == 0.3 and b.carry == (0.0, 0.0) and 0.0 < b.shift[1] <= GAINS.crossover
+
+
+def test_the_law_works_in_the_support_foot_heading():
+    """The same step turned by 90 degrees: the shift turns with it."""
+    yaw = math.pi / 2
+    rot = np.array([[0.0, -1.0], [1.0, 0.0]])
+    sup = (*(rot @ SUPPORT[:2]), yaw)
+    pl = (*(rot @ PLANNED[:2]), yaw)
+    a = law((0.0, -0.2), remaining=0.3)
+    b = law(tuple(rot @ np.array([0.0, -0.2])), remaining=0.3, support=sup, planned=pl)
+    assert b.shift == pytest.approx(tuple(rot @ np.array(a.shift)), abs=1e-12)
+
+
+def walking(steps=(0.0, -0.085, 0.0, 0.2, 0.17, 0.0, 0.2, -0.17, 0.0, 0.2, 0.17, 0.0, 0.0, -0.17, 0.0)):
+    g = WalkingPatternGenerator(0.005)
+    g.walk_stepseq(list(steps))
+    for _ in range(320 + 200 + 60):  # still start, initial double support, 0.3 s into the first swing
+        g.step()
+    return g
+
+
+def run_out(g: WalkingPatternGenerator) -> np.ndarray:
+    rows = []
+    while g.in_process:
+        g.step()
+        rows.append(np.r_[g.com, g.zmp, g.left_foot[:3, 3], g.right_foot[:3, 3], g.contact_phase])
+    return np.array(rows)
+
+
+def test_a_zero_adjustment_changes_nothing():
+    a, b = walking(), walking()
+    b.adjust_swing((0.0, 0.0))
+    ra, rb = run_out(a), run_out(b)
+    assert ra.shape == rb.shape and np.array_equal(ra, rb)
+
+
+def test_a_shift_moves_the_footstep_and_the_steps_after_it():
+    g = walking()
+    st, support, remaining, elapsed = g.swing()
+    assert st.foot == "left" and remaining == pytest.approx(0.5) and elapsed == pytest.approx(0.3)
+    before = [(s.x, s.y) for s in g.planned_footsteps()]
+    g.adjust_swing((0.0, 0.05))
+    after = [(s.x, s.y) for s in g.planned_footsteps()]
+    assert np.allclose(np.array(after) - np.array(before), [0.0, 0.05])
+    rows = run_out(g)
+    # the left foot lands 5 cm further left, where the single supports on it put the ZMP
+    assert rows[-1, 7] == pytest.approx(before[-2][1] + 0.05)
+    assert np.any(np.isclose(rows[:, 4], before[0][1] + 0.05) & (rows[:, -1] == 1))
+
+
+def test_landing_early_shortens_the_swing_and_the_next_step_carries_the_rest():
+    g = walking()
+    before = g.planned_footsteps()
+    g.adjust_swing((0.0, 0.0), 0.12, carry=(0.0, -0.06), next_swing=0.4, next_double_support=0.05)
+    steps = g.planned_footsteps()
+    assert steps[0].single_support == pytest.approx(0.3 + 0.12)
+    assert steps[1].start == pytest.approx(0.12 + 0.05) and steps[1].single_support == pytest.approx(0.4)
+    assert steps[1].y == pytest.approx(before[1].y - 0.06)
+    z = []
+    for _ in range(24):
+        g.step()
+        z.append(g.left_foot[2, 3])
+    assert z[23] == 0.0 and min(z) >= 0.0  # on the ground 0.12 s from now, never below it
+    assert g.contact_phase == 0
+
+
+def test_no_foot_in_the_air_is_refused():
+    g = WalkingPatternGenerator(0.005)
+    assert g.swing() is None
+    with pytest.raises(ValueError, match="no foot is in the air"):
+        g.adjust_swing((0.0, 0.1))
+
+
+def test_the_pattern_generator_adjusts_on_its_dcmerror_and_reports_it():
+    """Kinematic graph (no physics): a DCM offset written into pg.dcmerror moves the swing foot outward."""
+    it = Interpreter(robot="talos")
+    it.execute("new PatternGenerator pg\npg.initState")
+    pg = it.pool.entities["pg"]
+    assert "stepAdjustment = 1" in it.execute("pg.stepAdjustment")
+    it.execute("pg.parsecmd :stepseq 0.0 -0.085 0.0  0.2 0.17 0.0  0.2 -0.17 0.0  0.0 0.17 0.0")
+    t = it.pool.time
+    for _ in range(320 + 200 + 40):
+        t += 1
+        it.pool.time = t
+        pg.after_tick(t)
+    planned = pg.engine.planned_footsteps()[0]
+    assert planned.foot == "left"
+    it.execute("set pg.dcmerror [3](0.0,0.12,0.0)")
+    t += 1
+    it.pool.time = t
+    pg.after_tick(t)
+    moved = pg.engine.planned_footsteps()[0]
+    assert moved.y > planned.y + 0.05 and moved.x == pytest.approx(planned.x, abs=0.05)
+    walk = pg.summary()["walk"]["step_adjustment"]
+    assert walk["on"] and walk["adjusted_steps"] == 1 and walk["max_shift_m"] > 0.05
+    # off: the offset is ignored
+    it.execute("pg.stepAdjustment off")
+    y = pg.engine.planned_footsteps()[0].y
+    for _ in range(5):
+        t += 1
+        it.pool.time = t
+        pg.after_tick(t)
+    assert pg.engine.planned_footsteps()[0].y == y and not pg.summary()["walk"]["step_adjustment"]["on"]

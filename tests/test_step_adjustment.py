@@ -162,7 +162,7 @@ def test_the_pattern_generator_adjusts_on_its_dcmerror_and_reports_it():
         pg.after_tick(t)
     planned = pg.engine.planned_footsteps()[0]
     assert planned.foot == "left"
-    it.execute("set pg.dcmerror [3](0.0,0.12,0.0)")
+    it.execute("set pg.dcmerror [3](0.0,0.25,0.0)")  # beyond Talos's threshold (0.15 m)
     t += 1
     it.pool.time = t
     pg.after_tick(t)

@@ -49,10 +49,10 @@ def pushes(robot: str, force: float) -> list[dict]:
         return [res for _, res in sorted(engine.map(runs), key=lambda x: x[0])]
 
 
-# The forces: Talos 60 N, G1 30 N. G1 does not take 30 N toward 90 and 135 degrees (pushed to the
-# left while it stands on its left foot, whose outer edge is 3.5 cm from its centre; it falls at 15 N toward
-# 90 degrees): see the README's map. Those two runs must still run to their end (a fall, not a failure).
-NOT_MET = {"talos": set(), "g1": {90, 135}}
+# The forces: Talos 60 N, G1 30 N, from every direction. G1 pushed to its left (90, 135 degrees) while
+# it stands on its left foot (whose outer edge is 3.5 cm from its centre) survives by step adjustment only: it
+# lands its right foot early and steps its left foot outward (sotshell.walking.step_adjustment).
+NOT_MET: dict[str, set[int]] = {"talos": set(), "g1": set()}
 
 
 @pytest.mark.slow

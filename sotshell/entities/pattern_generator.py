@@ -579,23 +579,27 @@ class PatternGenerator(PatternGenerator2010):
     def _adjust_step(self, t: int) -> None:
         """The step-adjustment law on the measured DCM offset, applied to the swing under way."""
         e = self.engine
-        sw = e.swing()
-        if sw is None:
+        if e.contact_phase == 0:
             return
-        st, support, remaining, elapsed = sw
         try:
             err = self.dcmerror(t)
         except ArgError:
             return
         if err.shape != (3,) and err.shape != (2,):
             return
+        if math.hypot(err[0], err[1]) <= self.adjust_gains.threshold:
+            return  # the usual tick: nothing to do, nothing allocated
+        sw = e.swing()
+        if sw is None:
+            return
+        st, support, remaining, elapsed = sw
         key = (st.foot, t - int(round(elapsed / e.dt)))
         if key != self._adjust_key:
             self._adjust_key = key
             self._adjust_done[:] = 0.0
             self._carry_done[:] = 0.0
             self._adjust_early = False
-        lim = e._limits()
+        lim = e.limits
         # the footstep as planned before this swing's adjustments
         planned = (st.x - self._adjust_done[0], st.y - self._adjust_done[1], st.theta)
         omega = math.sqrt(9.81 / e.com_height)

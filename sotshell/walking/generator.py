@@ -412,6 +412,11 @@ class WalkingPatternGenerator:
         p["com_height"] = self.com_height
         return p
 
+    @property
+    def limits(self) -> StepLimits:
+        """What a step may be now (the step adjustment keeps within it)."""
+        return self._limits()
+
     def _limits(self, params: dict[str, Any] | None = None) -> StepLimits:
         p = params or self._params
         return StepLimits(p["max_step_length"], p["min_foot_distance"], math.radians(p["max_step_yaw"]),

@@ -20,6 +20,7 @@ This module is plain numpy/scipy (no entity, no signal): `WSOT` uses it through 
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 
 import numpy as np
@@ -27,7 +28,7 @@ from scipy.linalg import blas, lapack
 
 from .solver import HierarchySolver, Level
 
-__all__ = ["WeightedSolver", "cholesky_upper", "weighted_pinv"]
+__all__ = ["WeightedSolver", "cholesky_shared", "cholesky_upper", "weighted_pinv"]
 
 _dpotrf = lapack.dpotrf
 _dtrsm = blas.dtrsm
@@ -41,12 +42,30 @@ def cholesky_upper(W: np.ndarray) -> np.ndarray:
     W = np.asarray(W, dtype=float)
     if W.ndim != 2 or W.shape[0] != W.shape[1]:
         raise ValueError(f"the weight must be a square matrix, got shape {W.shape}")
-    if not np.isfinite(W).all():
-        raise ValueError("the weight holds nan or inf")
     S, info = _dpotrf(W, lower=0, clean=1, overwrite_a=0)
-    if info != 0:
+    # (a nan or inf of the upper triangle, the one read, ends on the diagonal: one test on success)
+    if info != 0 or not math.isfinite(S.diagonal().sum()):
+        if not np.isfinite(W).all():
+            raise ValueError("the weight holds nan or inf")
         raise ValueError(f"the {W.shape[0]}x{W.shape[0]} weight is not positive definite "
                          f"(Cholesky failed at column {info})")
+    return S
+
+
+_shared: list = [None, 0, None]  # the weight factored last: [the array, its signal version, S]
+
+
+def cholesky_shared(W: np.ndarray, version: int) -> np.ndarray:
+    """`cholesky_upper(W)`, factored once for all the readers of one signal value: the WSOT weighted by
+    `dyn.inertia` and a MassApparent of the same A(q) share the tick's one Cholesky of A. `version` is the
+    version of the reading input (a signal's value gets a new version at each computation or `set`); 0 or
+    less: no sharing. The factor returned is read-only for the caller."""
+    c = _shared
+    if version > 0 and c[0] is W and c[1] == version:
+        return c[2]
+    S = cholesky_upper(W)
+    if version > 0:
+        c[0], c[1], c[2] = W, version, S
     return S
 
 
@@ -76,12 +95,13 @@ class WeightedSolver:
     def path(self) -> str:
         return self.plain.path
 
-    def set_weight(self, W: np.ndarray) -> None:
-        """Factor W (n x n, symmetric positive definite): ValueError otherwise."""
+    def set_weight(self, W: np.ndarray, version: int = 0) -> None:
+        """Factor W (n x n, symmetric positive definite): ValueError otherwise. With the `version` of the
+        signal value W is (> 0), a factor of that value already made this tick is reused (`cholesky_shared`)."""
         if W.shape != (self.n, self.n):
             raise ValueError(f"the weight is {W.shape[0]}x{W.shape[1] if W.ndim == 2 else 1} but the stack "
                              f"has {self.n} degrees of freedom")
-        self.S = cholesky_upper(W)
+        self.S = cholesky_shared(W, version)
 
     def _q0(self, q0: np.ndarray | None) -> np.ndarray | None:
         if q0 is None:

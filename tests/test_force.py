@@ -161,15 +161,20 @@ def test_wsot_refuses_a_bad_weight_with_a_located_message():
 
 # -- the 2010 entities ------------------------------------------------------------------------------------
 
-@pytest.mark.parametrize("cls", ["IntegratorForceExact", "IntegratorForce"])
-def test_integrator_against_the_closed_form(cls):
-    """M v' + B v = f from v = 0 with f constant: v(t) = (I - e^{-t M^-1 B}) B^-1 f."""
+@pytest.mark.parametrize("cls,friction", [("IntegratorForceExact", "diagonal"), ("IntegratorForceExact", "coupled"),
+                                          ("IntegratorForce", "diagonal")])
+def test_integrator_against_the_closed_form(cls, friction):
+    """M v' + B v = f from v = 0 with f constant: v(t) = (I - e^{-t M^-1 B}) B^-1 f. A diagonal B with a
+    symmetric M^-1 takes the exact integrator's eigendecomposition; a coupled B its matrix exponential."""
     it = Interpreter()
     rng = np.random.default_rng(1)
     M = _spd(rng, 6) + 2 * np.eye(6)
     B = np.diag([150.0, 150, 150, 0.7, 0.7, 0.7])
+    if friction == "coupled":
+        B[0, 1] = B[1, 0] = 20.0
     f = np.array([15.0, -5, 3, 0.2, 0.1, -0.3])
     Mi = np.linalg.inv(M)
+    Mi = (Mi + Mi.T) / 2  # (exactly symmetric, as MassApparent's J A^-1 J^T)
     it.execute(f"new {cls} integ\nset integ.force {_vec(f)}\nset integ.massInverse {_mat(Mi)}\n"
                f"set integ.friction {_mat(B)}")
     dt, n = 0.005, 40
@@ -391,12 +396,3 @@ def test_case_study_over_corba(tmp_path):
         ratio = float(ln.rsplit("(x ", 1)[1].rstrip(")"))
         assert abs(ratio - 1) < 0.15, ln
     assert s["fallen"] == 0
-
-
-@pytest.mark.parametrize("scale", [0.0, 0.01, 0.3, 2.0, 30.0])
-def test_expm_small_is_the_matrix_exponential(scale):
-    from sotshell.entities.force.integrator import expm_small
-
-    a = np.random.default_rng(5).standard_normal((7, 7)) * scale
-    ref = expm(a)
-    np.testing.assert_allclose(expm_small(a), ref, rtol=1e-12, atol=1e-12 * np.abs(ref).max())

@@ -92,9 +92,15 @@ class Person:
                 f = g.stiffness * (g.anchor - x) + g.damping * (g.anchor_velocity - xd)
                 g.force = f
                 g.anchor += g.anchor_velocity * dt
-            x = self.point(g.body, g.site)
-            d.xfrc_applied[body, :3] = f
-            d.xfrc_applied[body, 3:] = _cross(x - d.xipos[body], f)
+            x = d.site_xpos[g.site] if g.site >= 0 else d.xpos[body]
+            c = d.xipos[body]
+            rx, ry, rz = x[0] - c[0], x[1] - c[1], x[2] - c[2]
+            fx, fy, fz = f
+            w = d.xfrc_applied[body]
+            w[:3] = f
+            w[3] = ry * fz - rz * fy  # (x − c) × F, in scalars (the hot path: each sub-step)
+            w[4] = rz * fx - rx * fz
+            w[5] = rx * fy - ry * fx
 
 
 def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:

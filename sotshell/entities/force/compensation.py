@@ -102,8 +102,8 @@ class ForceCompensation(Entity):
         self.handVsensor = self.add_output("handVsensor", m, self._hand_v_sensor, (self.handRsensor,),
                                            doc="diag(handRsensor, handRsensor) (6x6)")
         self.torsor = self.add_output("torsor", v, self._torsor,
-                                      (self.torsorIN, self.precompensation, self.gravity, self.handXworld,
-                                       self.handVsensor, self.gain, self.momentumIN),
+                                      (self.torsorIN, self.precompensation, self.gravity, self.worldRhand,
+                                       self.sensorCom, self.handRsensor, self.gain, self.momentumIN),
                                       doc="the compensated wrench, hand frame (6)")
         self.torsorNullifiedIN = self.add_input("torsorNullifiedIN", v,
                                                 doc="the wrench the dead zone applies to (plugged to torsor)")
@@ -114,6 +114,7 @@ class ForceCompensation(Entity):
         self._hxw = np.zeros((6, 6))
         self._hvs = np.zeros((6, 6))
         self._t = np.zeros(6)
+        self._rg = np.zeros((2, 3))
         self._n = np.zeros(6)
 
     def _hand_x_world(self, t: int) -> np.ndarray:
@@ -126,16 +127,35 @@ class ForceCompensation(Entity):
         return force_transform(R, _Z3, self._hvs)
 
     def _torsor(self, t: int) -> np.ndarray:
+        """hVs·K·(raw + pre) − hXw·g + momentum, without forming the 6x6 transforms (the hot path): with
+        R = worldRhand, hXw·g = [Rᵀg_f; c × Rᵀg_f + Rᵀg_τ]."""
         raw = _fixed(self.torsorIN.value, (6,), f"{self.name}.torsorIN")
         pre = _fixed(self.precompensation.value, (6,), f"{self.name}.precompensation")
         g = _fixed(self.gravity.value, (6,), f"{self.name}.gravity")
         K = _fixed(self.gain.value, (6, 6), f"{self.name}.gain")
         mom = _fixed(self.momentumIN.value, (6,), f"{self.name}.momentumIN")
+        R = _fixed(self.worldRhand.value, (3, 3), f"{self.name}.worldRhand")
+        c = _fixed(self.sensorCom.value, (3,), f"{self.name}.sensorCom")
+        hRs = _fixed(self.handRsensor.value, (3, 3), f"{self.name}.handRsensor")
         r = self._t
-        np.matmul(self.handVsensor.value, K @ (raw + pre), out=r)
-        r -= self.handXworld.value @ g
-        r += mom
-        return r
+        np.add(raw, pre, out=r)
+        if K is not _I6:
+            r = K @ r
+        if hRs is not _I3:
+            r = (hRs @ r.reshape(2, 3).T).T.reshape(6)  # (both halves rotated at once)
+        rg = self._rg
+        np.matmul(g.reshape(2, 3), R, out=rg)  # rows: (Rᵀg_f)ᵀ, (Rᵀg_τ)ᵀ
+        gf, gt = rg[0], rg[1]
+        cx, cy, cz = c
+        fx, fy, fz = gf
+        out = self._t
+        out[:3] = r[:3] - gf
+        out[3] = r[3] - (cy * fz - cz * fy) - gt[0]
+        out[4] = r[4] - (cz * fx - cx * fz) - gt[1]
+        out[5] = r[5] - (cx * fy - cy * fx) - gt[2]
+        if mom is not _Z6:
+            out += mom
+        return out
 
     def _nullified(self, t: int) -> np.ndarray:
         x = _fixed(self.torsorNullifiedIN.value, (6,), f"{self.name}.torsorNullifiedIN")

@@ -15,9 +15,11 @@ the previous one integrates over k·dt. `dt` (default 0.005 s) sets the step, `r
 
 from __future__ import annotations
 
+import math
 from typing import TYPE_CHECKING
 
 import numpy as np
+from scipy.linalg import expm, lapack
 
 from ...errors import ArgError
 from ...graph import Arg, Entity, command, types
@@ -26,24 +28,7 @@ from ...graph.commands import Double, Vector
 if TYPE_CHECKING:
     from ...graph.pool import Pool
 
-
-def expm_small(a: np.ndarray) -> np.ndarray:
-    """e^a for a small matrix, to rounding: scaling and squaring with a Taylor series of order 12 on a/2^s,
-    ||a/2^s||_1 <= 1/4 (the remainder is below 0.25^13/13! ~ 1e-18). scipy's expm does the same with a Padé
-    approximant, at ~10x the cost on a 7x7 (its checks and dispatch), once per tick here."""
-    n = a.shape[0]
-    norm = float(np.abs(a).sum(axis=0).max()) if n else 0.0
-    s = max(0, int(np.ceil(np.log2(norm / 0.25)))) if norm > 0.25 else 0
-    b = a * (0.5**s)
-    eye = np.eye(n)
-    p = eye.copy()
-    for k in range(12, 0, -1):  # Horner: I + b/1 (I + b/2 (I + ... (I + b/12)))
-        p = b @ p
-        p *= 1.0 / k
-        p += eye
-    for _ in range(s):
-        p = p @ p
-    return p
+_dsyevd = lapack.dsyevd
 
 
 class _Integrator(Entity):
@@ -109,28 +94,60 @@ class IntegratorForceExact(_Integrator):
     def __init__(self, name: str, pool: Pool) -> None:
         super().__init__(name, pool)
         self._aug = np.zeros((0, 0))
+        self._bf = np.zeros((0, 0))
 
     def _velocity(self, t: int) -> np.ndarray:
         f, minv, b = self._inputs()
         k = self._steps(t)
         if k == 0:
             return self.v
+        h = k * self.dt
         m = f.shape[0]
-        a = self._aug
+        bd = b.diagonal()
+        if m and bd.min() > 0.0 and np.count_nonzero(b) == m and np.array_equal(minv, minv.T):
+            v = self._symmetric(f, minv, bd, h)
+            if v is not None:
+                self.v = v
+                return v
+        a, bf = self._aug, self._bf
         if a.shape != (m + 1, m + 1):
             a = self._aug = np.zeros((m + 1, m + 1))
-        h = k * self.dt
-        np.matmul(minv, b, out=a[:m, :m])
-        a[:m, :m] *= -h
-        np.matmul(minv, f, out=a[:m, m])
-        a[:m, m] *= h
-        if not np.isfinite(a).all():
+            bf = self._bf = np.zeros((m, m + 1))
+        # the augmented [[-hC, hM⁻¹f], [0, 0]] = h M⁻¹ [-B | f] on its first m rows, in one product
+        np.negative(b, out=bf[:, :m])
+        bf[:, m] = f
+        top = a[:m]
+        np.matmul(minv, bf, out=top)
+        top *= h
+        if not math.isfinite(top.sum()):
             raise ArgError(f"{self.name}: the force, massInverse or friction holds nan or inf")
-        e = expm_small(a)
-        v = e[:m, :m] @ self.v
+        e = expm(a)  # (scipy's Padé with scaling and squaring: ~35 µs on the 7x7)
+        v = e[:m, :m] @ self.v  # (a new vector: the value published at the tick before stays as it was)
         v += e[:m, m]
         self.v = v
         return v
+
+    def _symmetric(self, f: np.ndarray, minv: np.ndarray, bd: np.ndarray, h: float) -> np.ndarray | None:
+        """The same exact step when B = diag(b), b > 0, and M⁻¹ is symmetric (MatrixDiagonal's friction,
+        MassApparent's J A⁻¹ Jᵀ): with w = B^½ v and φ = B^-½ f, ẇ = K (φ − w), K = B^½ M⁻¹ B^½ symmetric
+        positive semi-definite, so w⁺ = φ + U e^{−hΛ} Uᵀ (w − φ) from one symmetric eigendecomposition
+        K = U Λ Uᵀ (LAPACK dsyevd) instead of a matrix exponential. None: not finite (the general path
+        then says so)."""
+        r = np.sqrt(bd)
+        K = minv * r[:, None]
+        K *= r
+        lam, U, info = _dsyevd(K, compute_v=1, lower=0)
+        if info != 0 or not math.isfinite(lam.sum()):
+            return None
+        phi = f / r
+        z = (self.v * r - phi) @ U  # Uᵀ (w − φ)
+        z *= np.exp(-h * lam)
+        w = U @ z
+        w += phi
+        w /= r
+        if not math.isfinite(w.sum()):
+            return None
+        return w
 
 
 class IntegratorForce(_Integrator):

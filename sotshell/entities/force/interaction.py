@@ -14,6 +14,7 @@ diagonal entries).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
@@ -46,16 +47,15 @@ class InteractionLog:
         self.sim = sim
         self.phases: list[Phase] = []
         self._current: dict[str, Phase] = {}  # each body's phase now (two hands: two phases at once)
-        self._feet0: dict[str, np.ndarray] = {}
+        self._feet0: dict[str, tuple[int, np.ndarray]] = {}
         self.feet_slip = 0.0
 
     def begin(self, kind: str, body: str) -> None:
         if not self._feet0:
             for f in ("left_foot", "right_foot"):
-                try:
-                    self._feet0[f] = self.sim.frame_position(f)
-                except ValueError:
-                    pass
+                site = self.sim.mj.frame_sites.get(f)
+                if site is not None:  # (the sole's site, and where it was)
+                    self._feet0[f] = (site, self.sim.frame_position(f))
         ph = Phase(kind, body, self.sim.time, where=self.sim.grip_site(body))
         self.phases.append(ph)
         self._current[body] = ph
@@ -77,8 +77,10 @@ class InteractionLog:
             ph.points.append(person.point(bid, site))
             ph.velocities.append(person.point_velocity(bid, site))
             ph.bases.append(base)
-        for name, p0 in self._feet0.items():
-            d = float(np.linalg.norm(sim.frame_position(name)[:2] - p0[:2]))
+        site_xpos = sim.data.site_xpos
+        for site, p0 in self._feet0.values():
+            p = site_xpos[site]
+            d = math.hypot(p[0] - p0[0], p[1] - p0[1])
             if d > self.feet_slip:
                 self.feet_slip = d
 

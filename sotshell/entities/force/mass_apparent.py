@@ -1,12 +1,15 @@
 """`MassApparent` (sot-dynamic, 2010): the apparent inertia Λ = (J A⁻¹ Jᵀ)⁻¹ of an end-effector.
 
     new MassApparent massLH
-    plug JlhAct.out massLH.jacobian           # the actuated columns of the hand's Jacobian
-    plug inertiaInv.out massLH.inertiaInverse # A⁻¹ of the same joints (Inverse<matrix> of Selec<matrix>)
+    plug dyn.Jlh massLH.jacobian              # the hand's Jacobian (m x n)
+    plug dyn.inertia massLH.inertia           # A(q), the weight of the WSOT too
     plug massLH.massInverse integratorLH.massInverse
 
-`inertiaInverse` is A⁻¹ as in 2010; unplugged, `inertia` (A) may be given instead and is solved by a Cholesky
-(no explicit inverse). Outputs: `massInverse` = J A⁻¹ Jᵀ (m x m), `mass` = its inverse (Λ).
+`inertiaInverse` is A⁻¹ as in 2010 (e.g. an Inverse<matrix> of a Selec<matrix> of `dyn.inertia`: the 2010
+scripts' actuated block); unplugged, `inertia` (A) may be given instead: J A⁻¹ Jᵀ = XᵀX with X = S⁻ᵀJᵀ, S the
+upper Cholesky factor of A, no inverse formed, and the factor is the one a WSOT weighted by the same signal
+made this tick (`sotshell.weighted.cholesky_shared`: one Cholesky of A per tick for both). Outputs:
+`massInverse` = J A⁻¹ Jᵀ (m x m), `mass` = its inverse (Λ).
 """
 
 from __future__ import annotations
@@ -14,15 +17,17 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 import numpy as np
-from scipy.linalg import lapack
+from scipy.linalg import blas
 
 from ...errors import ArgError
 from ...graph import Entity, types
+from ...weighted import cholesky_shared
 from ..maths.unary import invert
 
 if TYPE_CHECKING:
     from ...graph.pool import Pool
 
+_dtrsm = blas.dtrsm
 _NONE = np.zeros((0, 0))
 _NONE.flags.writeable = False
 
@@ -61,13 +66,12 @@ class MassApparent(Entity):
             raise ArgError(f"{self.name}: plug inertiaInverse (A⁻¹) or inertia (A)")
         if a.shape != (n, n):
             raise ArgError(f"{self.name}.inertia is {a.shape[0]}x{a.shape[1]} but the jacobian has {n} columns")
-        if not np.isfinite(a).all():
-            raise ArgError(f"{self.name}.inertia holds nan or inf")
-        c, info = lapack.dpotrf(a, lower=0, clean=0)
-        if info != 0:
-            raise ArgError(f"{self.name}.inertia is not positive definite (Cholesky failed at column {info})")
-        x, info = lapack.dpotrs(c, J.T, lower=0)  # A⁻¹ Jᵀ by the Cholesky factor, no inverse
-        return J @ x
+        try:
+            S = cholesky_shared(a, self.inertia.version)  # (the WSOT's factor of the same A this tick)
+        except ValueError as err:
+            raise ArgError(f"{self.name}.inertia: {err.args[0].replace('the weight', 'the inertia')}") from None
+        x = _dtrsm(1.0, S, J.T, side=0, lower=0, trans_a=1)  # X = S⁻ᵀ Jᵀ: J A⁻¹ Jᵀ = XᵀX, no inverse
+        return x.T @ x
 
     def _mass(self, t: int) -> np.ndarray:
         return invert(self.massInverse.value, f"{self.name}.mass")

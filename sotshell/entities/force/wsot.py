@@ -61,16 +61,17 @@ class WSOT(SOT):
             solver = self._solver = WeightedSolver(n)  # type: ignore[assignment]
             self._out = np.zeros(n)
         W = self.weight.value if self.weight is not None else _NO_WEIGHT
+        version = self.weight.version if self.weight is not None else 0
         if W.size == 0:
-            W = np.eye(n)
+            W, version = np.eye(n), 0
         elif W.shape == (n - 6, n - 6):
             full = self._full_w
             if full.shape != (n, n):
                 full = self._full_w = np.eye(n)
             full[6:, 6:] = W
-            W = full
+            W, version = full, 0
         try:
-            solver.set_weight(W)
+            solver.set_weight(W, version)  # (the tick's Cholesky of dyn.inertia, shared with a MassApparent)
         except ValueError as err:
             raise ArgError(f"{self.name}.weight: {err}") from None
         return solver.solve_stacked(J, e, rows, lams, self._q0(n), out=self._out)  # type: ignore[return-value]

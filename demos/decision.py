@@ -7,14 +7,16 @@
 Every `--period` seconds (1 s, as in the paper) it reads `pg.inprocess`; once the walk has ended it sends
 `sot.rm taskLegs`, `sot.push taskForce`, `sot.push taskForceLH`. Then (unless --no-person) a person pulls
 both wrists apart (15 N each, sideways) for 2 s and lets go, and the program reads what the robot did
-(`OpenHRP.interaction`, `OpenHRP.fallen`). It reports the switch's delay as an upper bound in the robot's
-time: from the last tick at which the walk was seen going on to the tick at which the tasks were switched.
+(`OpenHRP.interaction`, `OpenHRP.fallen`) and how far the measured CoM moved from where it was at the
+switch. It reports the switch's delay as an upper bound in the robot's time: from the last tick at which
+the walk was seen going on to the tick at which the tasks were switched.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import math
 import subprocess
 import sys
 import tempfile
@@ -27,7 +29,7 @@ from sotshell.remote import RemoteError, connect
 DT = 0.005
 SWITCH = "sot.rm taskLegs\nsot.push taskForce\nsot.push taskForceLH"
 # the person pulls the wrists apart, 15 N each (left hand to the left, right hand to the right: no net force on
-# the robot, which stands without a CoM task once taskLegs is removed)
+# the robot, which stands without a CoM task once taskLegs is removed: the CoM's drift is measured)
 PULLS = (("wrist_left_ft_link", "0 15 0"), ("wrist_right_ft_link", "0 -15 0"))
 
 
@@ -51,16 +53,37 @@ def wait_for_walk_end(sot: Any, period: float, timeout: float) -> tuple[int, int
         time.sleep(period)
 
 
-def person(sot: Any, seconds: float) -> None:
-    """A person pulls both wrists apart, 15 N each, for `seconds` of the robot's time, then lets go."""
-    sot.run("\n".join(f"OpenHRP.pull {h} {f}" for h, f in PULLS))
-    t0 = robot_tick(sot)
-    while (robot_tick(sot) - t0) * DT < seconds:
-        time.sleep(0.1)
-    sot.run("\n".join(f"OpenHRP.release {h}" for h, _ in PULLS))
-    t0 = robot_tick(sot)
-    while (robot_tick(sot) - t0) * DT < 2.0:
-        time.sleep(0.1)
+def com_sample(sot: Any) -> list[float]:
+    """The measured CoM (MuJoCo's state through dynMeasured) and the base's position, in the world: [6]."""
+    com = [float(x) for x in sot.value("dynMeasured.com")]
+    base = [float(x) for x in sot.value("OpenHRP.robotState")[:3]]
+    return com + base
+
+
+def person(sot: Any, seconds: float) -> list[list[float]]:
+    """A person pulls both wrists apart, 15 N each, for `seconds` of the robot's time, then lets go; the
+    measured CoM and base sampled every 0.1 s of wall time, from the switch to 2 s after the release."""
+    samples = [com_sample(sot)]
+    for lines, span in (("\n".join(f"OpenHRP.pull {h} {f}" for h, f in PULLS), seconds),
+                        ("\n".join(f"OpenHRP.release {h}" for h, _ in PULLS), 2.0)):
+        sot.run(lines)
+        t0 = robot_tick(sot)
+        stuck = time.monotonic() + 30 + 5 * span  # (the robot's loop stopped: say so rather than wait)
+        while (robot_tick(sot) - t0) * DT < span:
+            if time.monotonic() > stuck:
+                raise RemoteError("the robot's time no longer advances (its loop stopped)")
+            time.sleep(0.1)
+            samples.append(com_sample(sot))
+    return samples
+
+
+def com_drift(samples: list[list[float]]) -> dict[str, float]:
+    """The CoM's largest horizontal distance from where it was at the switch: in the world, and relative to
+    the robot's base (m)."""
+    c0, b0 = samples[0][:3], samples[0][3:]
+    world = max(math.hypot(s[0] - c0[0], s[1] - c0[1]) for s in samples)
+    rel = max(math.hypot((s[0] - s[3]) - (c0[0] - b0[0]), (s[1] - s[4]) - (c0[1] - b0[1])) for s in samples)
+    return {"com_drift_world_m": round(world, 4), "com_drift_from_base_m": round(rel, 4)}
 
 
 def study(uri: str, period: float, timeout: float, with_person: bool) -> dict[str, Any]:
@@ -74,7 +97,7 @@ def study(uri: str, period: float, timeout: float, with_person: bool) -> dict[st
         "stack": sot.run_and_read("sot.display").strip().splitlines(),
     }
     if with_person:
-        person(sot, 2.0)
+        out.update(com_drift(person(sot, 2.0)))
         out["interaction"] = sot.run_and_read("OpenHRP.interaction").strip().splitlines()
     out["fallen"] = int(sot.run_and_read("OpenHRP.fallen").strip().split()[-1])
     sot.run("OpenHRP.stop")
@@ -133,6 +156,9 @@ def main(argv: list[str] | None = None) -> int:
     print(f"the walk ended; tasks switched at tick {out['switch_tick']}, at most {out['switch_delay_bound_s']} s "
           f"after the walk was last seen going on")
     print("\n".join(out["stack"] + out.get("interaction", [])))
+    if "com_drift_world_m" in out:
+        print(f"the CoM moved {1e3 * out['com_drift_world_m']:.1f} mm in the world from the switch on "
+              f"({1e3 * out['com_drift_from_base_m']:.1f} mm relative to the base)")
     print(f"fallen: {out['fallen']}")
     if args.json:
         Path(args.json).write_text(json.dumps(out, indent=2) + "\n")

@@ -10,6 +10,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import pinocchio as pin
 from scipy.linalg import expm
 
 from sotshell import Interpreter, SotError
@@ -396,3 +397,96 @@ def test_case_study_over_corba(tmp_path):
         ratio = float(ln.rsplit("(x ", 1)[1].rstrip(")"))
         assert abs(ratio - 1) < 0.15, ln
     assert s["fallen"] == 0
+
+
+# -- the hand's inertia (the 2010 momentum term of ForceCompensation) --------------------------------------
+
+def test_momentum_is_newton_euler_of_the_hand():
+    """momentum = sXh (I a + v x* I v): Pinocchio's spatial inertia and force cross product agree."""
+    rng = np.random.default_rng(3)
+    inertia = pin.Inertia(1.4, np.array([0.01, -0.02, -0.07]), np.diag([0.012, 0.011, 0.004]))
+    v, a, t = rng.standard_normal(6), rng.standard_normal(6), np.array([0.0, 0.0, 0.03])
+    it = Interpreter()
+    it.execute(f"new ForceCompensation c\nset c.velocity {_vec(v)}\nset c.acceleration {_vec(a)}\n"
+               f"set c.inertiaJoint {_mat(inertia.matrix())}\nset c.transSensorJoint {_vec(t)}")
+    f = inertia * pin.Motion(a) + pin.Motion(v).cross(inertia * pin.Motion(v))
+    expect = force_transform(np.eye(3), t) @ f.vector
+    np.testing.assert_allclose(it.value("c.momentum"), expect, rtol=1e-12, atol=1e-12)
+    # not compensated by default (2010); compensateMomentum adds it to torsor, and takes it away again
+    it.execute(f"set c.torsorIN {_vec(np.zeros(6))}\nset c.worldRhand {_mat(np.eye(3))}")
+    assert it.value("c.torsor").tolist() == [0.0] * 6
+    it.execute("c.compensateMomentum true")
+    np.testing.assert_allclose(it.value("c.torsor"), expect, rtol=1e-12, atol=1e-12)
+    it.execute("c.compensateMomentum false")
+    assert it.value("c.torsor").tolist() == [0.0] * 6
+
+
+def _subtree_inertia(model, data, root: int) -> np.ndarray:
+    """The spatial inertia (6x6, at the body's origin, in its frame) of a MuJoCo body and all below it."""
+    import mujoco
+
+    R0, p0 = data.xmat[root].reshape(3, 3), data.xpos[root]
+    total = pin.Inertia.Zero()
+    for b in range(model.nbody):
+        a = b
+        while a > root:
+            a = model.body_parentid[a]
+        if a != root:
+            continue
+        r = np.empty(9)
+        mujoco.mju_quat2Mat(r, model.body_iquat[b])
+        Ri = r.reshape(3, 3)
+        body = pin.Inertia(model.body_mass[b], model.body_ipos[b], Ri @ np.diag(model.body_inertia[b]) @ Ri.T)
+        R, p = data.xmat[b].reshape(3, 3), data.xpos[b]
+        total += pin.SE3(R0.T @ R, R0.T @ (p - p0)).act(body)
+    return total.matrix()
+
+
+HAND_MOVED = HAND_AT_REST + """
+new Dynamic dynM
+plug OpenHRP.robotState dynM.position
+dynM.createOpPoint lh wrist_left_ft_link
+new HomoToRotation lhRotM
+plug dynM.lh lhRotM.in
+plug lhRotM.out compLH.worldRhand
+new Multiply<matrix,vector> twistLH
+plug dynM.Jlh twistLH.in1
+plug OpenHRP.velocity twistLH.in2
+new Derivator<vector> accLH
+plug twistLH.out accLH.in
+plug twistLH.out compLH.velocity
+plug accLH.out compLH.acceleration
+"""
+
+
+@pytest.mark.slow
+def test_a_moving_hand_reads_about_zero_once_its_inertia_is_compensated():
+    """The shoulder and the elbow swing the hand at 1.2 Hz (accelerations of several m/s^2): the compensated
+    wrench without the momentum term reads the hand's inertia (a median of ~15 N); with it (the hand's spatial
+    inertia from the model, its twist J q' measured and differentiated), a third of that or less."""
+    import mujoco
+
+    from sotshell.robot.model import load_robot
+
+    names = list(load_robot("talos").actuated_joint_names)
+    it = Interpreter(robot="talos")
+    it.execute(f"pushImportPaths {DEMOS}\n" + HAND_MOVED)
+    sim = it.pool.entities["OpenHRP"].sim
+    body = mujoco.mj_name2id(sim.model, mujoco.mjtObj.mjOBJ_BODY, "wrist_left_ft_link")
+    it.execute(f"set compLH.inertiaJoint {_mat(_subtree_inertia(sim.model, sim.data, body))}\nOpenHRP.play 100")
+    shoulder, elbow = 6 + names.index("arm_left_1_joint"), 6 + names.index("arm_left_4_joint")
+    w = 2 * np.pi * 1.2
+    off, on = [], []
+    for k in range(200):
+        u = np.zeros(38)
+        u[shoulder] = u[elbow] = -0.35 * w * np.sin(w * k * 0.005)  # (away from both joints' upper limits)
+        it.execute(f"set still.out {_vec(u)}\nOpenHRP.play 1")
+        if k >= 40:
+            it.execute("compLH.compensateMomentum false")
+            off.append(np.linalg.norm(it.value("compLH.torsor")[:3]))
+            it.execute("compLH.compensateMomentum true")
+            on.append(np.linalg.norm(it.value("compLH.torsor")[:3]))
+    assert it.pool.entities["OpenHRP"].position_limited_ticks == 0
+    assert np.median(off) > 8.0  # the hand's inertia is felt ...
+    assert np.median(on) < 0.4 * np.median(off), (np.median(on), np.median(off))  # ... and mostly removed
+    print(f"median |f|: {np.median(off):.1f} N without the momentum term, {np.median(on):.1f} N with it")

@@ -16,8 +16,16 @@ Outputs, with hXw = F(worldRhandᵀ, sensorCom) (the force transform of the homo
 
 With the Device's sign (a sensor reads what the hand exerts on the arm, so a hand at rest reads its weight),
 `torsor` is the wrench the environment applies to the hand, in the hand frame, at the sensor's origin.
-(The 2010 momentum term from the hand's inertia and acceleration is not computed: `momentumIN` stays 0 unless
-plugged.)
+
+The 2010 momentum term: when the hand moves, the sensor also reads the wrench its own inertia takes,
+
+    momentum = sensorXhand · (inertiaJoint · acceleration + velocity ×* (inertiaJoint · velocity))
+
+(Newton-Euler; `velocity` the hand's twist and `acceleration` its spatial acceleration, both in the sensor
+frame, e.g. J_local·q̇ and its Derivator; `inertiaJoint` the hand's 6x6 spatial inertia at the joint frame,
+`transSensorJoint` where that frame is in the sensor frame, 0 when the inertia is given at the sensor).
+As in 2010 it is not compensated by default (`momentumIN` = 0): `compensateMomentum true` (or
+`plug compLH.momentum compLH.momentumIN`) adds it to `torsor`.
 """
 
 from __future__ import annotations
@@ -27,7 +35,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ...errors import ArgError
-from ...graph import Entity, types
+from ...graph import Arg, Entity, command, types
+from ...graph.commands import Bool
 
 if TYPE_CHECKING:
     from ...graph.pool import Pool
@@ -38,6 +47,11 @@ def _fixed(v: np.ndarray, shape: tuple[int, ...], who: str) -> np.ndarray:
         want = "x".join(map(str, shape))
         raise ArgError(f"{who} must be of size {want}, got {'x'.join(map(str, v.shape)) or 'a scalar'}")
     return v
+
+
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """a × b of 3-vectors, in scalars (np.cross costs ~10 µs of axis handling)."""
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
 
 
 def skew(t: np.ndarray) -> np.ndarray:
@@ -69,7 +83,8 @@ _Z6 = np.zeros(6)
 _Z3 = np.zeros(3)
 _I3 = np.eye(3)
 _I6 = np.eye(6)
-for _a in (_Z6, _Z3, _I3, _I6):
+_Z66 = np.zeros((6, 6))
+for _a in (_Z6, _Z3, _I3, _I6, _Z66):
     _a.flags.writeable = False
 
 
@@ -95,7 +110,22 @@ class ForceCompensation(Entity):
         self.gain = self.add_input("gain", m, default=_I6, doc="the calibration matrix K (6x6; default I)")
         self.deadZoneLimit = self.add_input("deadZoneLimit", v, default=_Z6,
                                             doc="per component, the magnitude under which the wrench is 0 (6)")
-        self.momentumIN = self.add_input("momentumIN", v, default=_Z6, doc="a dynamic term added (6; default 0)")
+        self.momentumIN = self.add_input("momentumIN", v, default=_Z6,
+                                         doc="the hand's inertial wrench, added (6; default 0; plug momentum)")
+        # -- the 2010 momentum term: the hand's own inertia when it moves (Newton-Euler at the sensor)
+        self.velocity = self.add_input("velocity", v, default=_Z6,
+                                       doc="the hand's twist [v; w] in the sensor frame (6, e.g. J_local q')")
+        self.acceleration = self.add_input("acceleration", v, default=_Z6,
+                                           doc="the hand's spatial acceleration in the sensor frame (6)")
+        self.inertiaJoint = self.add_input("inertiaJoint", m, default=_Z66,
+                                           doc="the hand's spatial inertia (6x6) at the joint frame's origin")
+        self.transSensorJoint = self.add_input("transSensorJoint", v, default=_Z3,
+                                               doc="the joint frame's origin in the sensor frame (3; default 0)")
+        self.sensorXhand = self.add_output("sensorXhand", m, self._sensor_x_hand, (self.transSensorJoint,),
+                                           doc="F(I, transSensorJoint): joint-frame wrench -> sensor frame (6x6)")
+        self.momentum = self.add_output("momentum", v, self._momentum,
+                                        (self.velocity, self.acceleration, self.sensorXhand, self.inertiaJoint),
+                                        doc="sXh·(I·a + v ×* I·v): the wrench the hand's inertia needs (6)")
         self.handXworld = self.add_output("handXworld", m, self._hand_x_world,
                                           (self.worldRhand, self.sensorCom),
                                           doc="F(worldRhandᵀ, sensorCom): world wrench -> hand frame (6x6)")
@@ -113,6 +143,8 @@ class ForceCompensation(Entity):
                                                doc="torsor with the dead zone applied (6)")
         self._hxw = np.zeros((6, 6))
         self._hvs = np.zeros((6, 6))
+        self._sxh = np.zeros((6, 6))
+        self._mom = np.zeros(6)
         self._t = np.zeros(6)
         self._rg = np.zeros((2, 3))
         self._n = np.zeros(6)
@@ -156,6 +188,35 @@ class ForceCompensation(Entity):
         if mom is not _Z6:
             out += mom
         return out
+
+    def _sensor_x_hand(self, t: int) -> np.ndarray:
+        c = _fixed(self.transSensorJoint.value, (3,), f"{self.name}.transSensorJoint")
+        return force_transform(_I3, c, self._sxh)
+
+    def _momentum(self, t: int) -> np.ndarray:
+        """Newton-Euler for the hand beyond the sensor: f = I·a + v ×* (I·v) (Featherstone's spatial form: the
+        acceleration is the spatial one, d/dt of the body-frame twist), moved to the sensor frame. With the
+        Device's sign it is what the measured wrench lacks for the environment's wrench: torsor += momentum."""
+        vel = _fixed(self.velocity.value, (6,), f"{self.name}.velocity")
+        acc = _fixed(self.acceleration.value, (6,), f"{self.name}.acceleration")
+        inertia = _fixed(self.inertiaJoint.value, (6, 6), f"{self.name}.inertiaJoint")
+        iv = inertia @ vel
+        f = inertia @ acc
+        v, w = vel[:3], vel[3:]
+        f[:3] += _cross(w, iv[:3])  # [v; w] ×* [f; tau] = [w × f; v × f + w × tau]
+        f[3:] += _cross(v, iv[:3]) + _cross(w, iv[3:])
+        return np.matmul(self.sensorXhand.value, f, out=self._mom)
+
+    @command("compensateMomentum", Arg("on", Bool(), default=None),
+             help="Plug momentum into momentumIN (true) or unplug it (false): the hand's inertia removed.")
+    def compensate_momentum(self, on: bool | None = None) -> str | None:
+        if on is None:
+            return "true" if self.momentumIN.source is self.momentum else "false"
+        if on:
+            self.momentumIN.plug(self.momentum)
+        elif self.momentumIN.source is not None:
+            self.momentumIN.unplug()
+        return None
 
     def _nullified(self, t: int) -> np.ndarray:
         x = _fixed(self.torsorNullifiedIN.value, (6,), f"{self.name}.torsorNullifiedIN")

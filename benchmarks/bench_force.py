@@ -2,9 +2,11 @@
 demos/force.sot, and how faithful the admittance is.
 
 * one tick of the force graph: the pull of `OpenHRP.control` in demos/force.sot's graph (Dynamic with the CRBA
-  A(q) of size nv = 38, the wrist's ForceCompensation, MassApparent by a Cholesky of A, IntegratorForceExact, the
-  WSOT weighted by A: a Cholesky of A and triangular solves), while a person pulls the hand; median and p99 over
-  the ticks, the same graph with a plain SOT beside it, and the weighted solve alone;
+  A(q) of size nv = 38, the wrist's ForceCompensation, MassApparent and the WSOT sharing one Cholesky of A per
+  tick, IntegratorForceExact, the WSOT's triangular solves), while a person pulls the hand; median and p99 over
+  the ticks, the same graph with a plain SOT beside it, the same WSOT graph with BLAS on every core (as numpy and
+  scipy start, without sotshell's one-thread limit: on a loaded machine a BLAS thread waiting for a core stalls
+  the tick), and the weighted solve alone;
 * the real-time factor of demos/force.sot as written (simulated time over the ticks' wall time; target >= 5),
   and over the process's CPU time (the machine is shared: its other load shows in wall time only);
 * fidelity: the hand's measured velocity (MuJoCo) along a pull of 5, 15 and 30 N forward, sideways and up,
@@ -19,6 +21,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 import time
 from pathlib import Path
@@ -60,20 +63,24 @@ def _interp(stack: str = "WSOT") -> Any:
 
 def tick_cost(ticks: int) -> dict[str, Any]:
     """Per tick: the graph's pull (control) and the whole tick, standing 0.5 s then pulled 15 N forward."""
+    from threadpoolctl import threadpool_limits
+
     out: dict[str, Any] = {}
-    for stack in ("WSOT", "SOT"):
-        it = _interp(stack)
+    for stack in ("WSOT", "SOT", "WSOT-blas-threads"):
+        it = _interp(stack.split("-")[0])
         dev = it.pool.entities["OpenHRP"]
         it.execute("OpenHRP.play 100")
         it.execute(f"OpenHRP.pull {HAND} 15 0 0")
         graph, whole = [], []
+        threads = os.cpu_count() if stack.endswith("threads") else None  # (None: sotshell's limit, 1)
         c0 = time.process_time()
-        for _ in range(ticks):
-            g0 = dev.control_s
-            t0 = time.perf_counter()
-            dev.tick()
-            whole.append(time.perf_counter() - t0)
-            graph.append(dev.control_s - g0)
+        with threadpool_limits(limits=threads, user_api="blas"):
+            for _ in range(ticks):
+                g0 = dev.control_s
+                t0 = time.perf_counter()
+                dev.tick()
+                whole.append(time.perf_counter() - t0)
+                graph.append(dev.control_s - g0)
         cpu = time.process_time() - c0
         g, w = np.array(graph) * 1e6, np.array(whole) * 1e6
         out[stack] = {"graph_us": {"median": float(np.median(g)), "p99": float(np.percentile(g, 99))},
@@ -171,6 +178,7 @@ def fidelity(forces: tuple[float, ...], pull_s: float) -> list[dict[str, Any]]:
 
 
 def run(quick: bool = False) -> dict[str, Any]:
+    load0 = os.getloadavg()[0]
     ticks = 200 if quick else 600
     cost = tick_cost(ticks)
     rtf = [demo_rtf() for _ in range(1 if quick else 3)]
@@ -185,16 +193,20 @@ def run(quick: bool = False) -> dict[str, Any]:
             "stand_reference": {k: stand[k] for k in ("realtime_factor", "realtime_factor_cpu", "tick_us")},
             "target_realtime_factor": TARGET_RTF,
             "meets_target": bool(rtfs[len(rtfs) // 2] >= TARGET_RTF), "fidelity": fid,
-            "machine": machine(), "versions": versions("numpy", "scipy", "pin", "mujoco")}
+            "load_average_1min": [round(load0, 2), round(os.getloadavg()[0], 2)],
+            "machine": machine(), "versions": versions("numpy", "scipy", "pin", "mujoco", "threadpoolctl")}
 
 
 def table(res: dict[str, Any]) -> str:
     c = res["tick_cost"]
     lines = ["| what | median | p99 |", "|---|---|---|"]
-    for stack in ("WSOT", "SOT"):
+    for stack in ("WSOT", "SOT", "WSOT-blas-threads"):
+        if stack not in c:
+            continue
         g, t = c[stack]["graph_us"], c[stack]["tick_us"]
-        lines.append(f"| force graph, {stack} (pull of control) | {g['median']:.0f} us | {g['p99']:.0f} us |")
-        lines.append(f"| whole tick, {stack} (graph + physics + person) | {t['median']:.0f} us | {t['p99']:.0f} us |")
+        what = "WSOT, BLAS on every core" if stack.endswith("threads") else stack
+        lines.append(f"| force graph, {what} (pull of control) | {g['median']:.0f} us | {g['p99']:.0f} us |")
+        lines.append(f"| whole tick, {what} (graph + physics + person) | {t['median']:.0f} us | {t['p99']:.0f} us |")
     w = c["weighted_solve_us"]
     lines.append(f"| weighted solve alone (Cholesky of A, J S^-1, hierarchy, S^-1 u) | {w['weighted_median_us']:.0f} us"
                  f" | {w['weighted_p99_us']:.0f} us |")
@@ -224,7 +236,8 @@ def main() -> None:
     res = run(args.quick)
     txt = table(res)
     m = res["machine"]
-    print(f"{m['date']} on {m['cpu']} ({m['cores']} cores); {res['versions']}")
+    print(f"{m['date']} on {m['cpu']} ({m['cores']} cores, load average {res['load_average_1min'][0]} at the start, "
+          f"{res['load_average_1min'][1]} at the end); {res['versions']}")
     print(txt)
     if args.json:
         Path(args.json).write_text(json.dumps(res, indent=2) + "\n")

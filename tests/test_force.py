@@ -340,6 +340,24 @@ def test_force_demo_figures(tmp_path):
     assert "speed along it" in r.stdout
 
 
+@pytest.mark.slow
+def test_force_demo_runs_on_g1(tmp_path):
+    """demos/force.sot with --robot g1 (its simulated wrist sensors at the rubber hands, force-hand-g1.sot):
+    the hand moves at f/B within 15 % both ways, stays put when let go, the robot stays up."""
+    out = tmp_path / "force-g1.json"
+    r = subprocess.run([sys.executable, "-m", "sotshell.shell.cli", "--robot", "g1", str(DEMOS / "force.sot"),
+                        "--summary", str(out)], capture_output=True, text=True, timeout=900, cwd=ROOT)
+    assert r.returncode == 0, r.stderr
+    f = json.loads(out.read_text())["force"]
+    pulls = [p for p in f["phases"] if p["kind"] == "pull"]
+    assert len(pulls) == 2 and all(p["body"] == "left_rubber_hand" for p in pulls)
+    for p in pulls:
+        assert abs(p["speed_over_f_over_B"] - 1) < 0.15, p
+    release = [p for p in f["phases"] if p["kind"] == "release"][0]
+    assert release["drift_m"] <= 0.01
+    assert f["feet_moved_m"] < 0.02 and not f["fell"]
+
+
 def _vec(v) -> str:
     return f"[{len(v)}](" + ",".join(repr(float(x)) for x in v) + ")"
 

@@ -5,7 +5,8 @@
     python demos/decision.py --spawn [--json out.json] # starts that server itself, and stops it at the end
 
 Every `--period` seconds (1 s, as in the paper) it reads `pg.inprocess`; once the walk has ended it sends
-`sot.rm taskLegs`, `sot.push taskForce`, `sot.push taskForceLH`. Then (unless --no-person) a person pulls
+`sot.rm taskLegs`, `sot.push taskForce`, `sot.push taskForceLH`, with the feet and CoM tasks above the force
+tasks and a posture below them (SWITCH). Then (unless --no-person) a person pulls
 both wrists apart (15 N each, sideways) for 2 s and lets go, and the program reads what the robot did
 (`OpenHRP.interaction`, `OpenHRP.fallen`) and how far the measured CoM moved from where it was at the
 switch. It reports the switch's delay as an upper bound in the robot's time: from the last tick at which
@@ -27,9 +28,16 @@ from typing import Any
 from sotshell.remote import RemoteError, connect
 
 DT = 0.005
-SWITCH = "sot.rm taskLegs\nsot.push taskForce\nsot.push taskForceLH"
+# The paper's switch (sot.rm taskLegs, sot.push taskForce, sot.push taskForceLH) in the paper's force stack:
+# the feet and the CoM held where the walk left them (references taken now) above the force tasks, the whole
+# body's posture at the switch below them (case-study-graph.sot). The commands run one by one between ticks:
+# for the tick or two in between the stack is empty (the joints hold) or a prefix of the new one.
+SWITCH = "\n".join((
+    "featureLf.initSdes featureLfDes", "featureRf.initSdes featureRfDes", "copy dyn.com featureComDes.errorIN",
+    "copy OpenHRP.state featureRest.posture", "sot.clear", "sot.push taskFeet", "sot.push taskCom",
+    "sot.push taskForce", "sot.push taskForceLH", "sot.push taskRest"))
 # the person pulls the wrists apart, 15 N each (left hand to the left, right hand to the right: no net force on
-# the robot, which stands without a CoM task once taskLegs is removed: the CoM's drift is measured)
+# the robot; the CoM's drift is measured)
 PULLS = (("wrist_left_ft_link", "0 15 0"), ("wrist_right_ft_link", "0 -15 0"))
 
 

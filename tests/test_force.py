@@ -409,6 +409,8 @@ def test_case_study_over_corba(tmp_path):
     assert s["walk_seen_ended_tick"] > 1000  # (the six steps took their time)
     stack = "\n".join(s["stack"])
     assert "taskLegs" not in stack and "taskForce (" in stack and "taskForceLH (" in stack
+    assert stack.index("taskFeet (") < stack.index("taskCom (") < stack.index("taskForce (")  # balance on top
+    assert s["com_drift_world_m"] < 0.01 and s["com_drift_from_base_m"] < 0.01  # (33 mm without the CoM task)
     pulls = [ln for ln in s["interaction"] if " pull " in ln]
     assert len(pulls) == 2
     for ln in pulls:

@@ -510,3 +510,12 @@ def test_a_moving_hand_reads_about_zero_once_its_inertia_is_compensated():
     assert np.median(off) > 8.0  # the hand's inertia is felt ...
     assert np.median(on) < 0.4 * np.median(off), (np.median(on), np.median(off))  # ... and mostly removed
     print(f"median |f|: {np.median(off):.1f} N without the momentum term, {np.median(on):.1f} N with it")
+
+
+def test_the_force_demos_pass_check():
+    """--check reads the force demos without error: `import force-hand-$robot.sot` is known when it runs only
+    (a target with a variable is not looked for)."""
+    demos = [str(DEMOS / n) for n in ("force.sot", "lead-by-hand.sot", "case-study.sot")]
+    r = subprocess.run([sys.executable, "-m", "sotshell.shell.cli", "--check", *demos], capture_output=True,
+                       text=True, timeout=120, cwd=ROOT)
+    assert r.returncode == 0 and "no error" in r.stdout, r.stdout + r.stderr

@@ -168,6 +168,9 @@ def _entity_command(st: _State, cls_name: str, word: str) -> CommandSpec | None:
 
 
 def _run_target(name: str, loc: Loc, filename: str, st: _State, lines: list[str]) -> None:
+    if "$" in name:  # a script variable (`import force-hand-$robot.sot`): the file is known when it runs only
+        st.entities_known = False
+        return
     candidates = [Path(filename).resolve().parent / name, Path(os.getcwd()) / name]
     if not name.endswith(".sot"):
         candidates += [c.with_name(c.name + ".sot") for c in candidates]

@@ -10,6 +10,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import pinocchio as pin
 from scipy.linalg import expm
 
 from sotshell import Interpreter, SotError
@@ -161,15 +162,20 @@ def test_wsot_refuses_a_bad_weight_with_a_located_message():
 
 # -- the 2010 entities ------------------------------------------------------------------------------------
 
-@pytest.mark.parametrize("cls", ["IntegratorForceExact", "IntegratorForce"])
-def test_integrator_against_the_closed_form(cls):
-    """M v' + B v = f from v = 0 with f constant: v(t) = (I - e^{-t M^-1 B}) B^-1 f."""
+@pytest.mark.parametrize("cls,friction", [("IntegratorForceExact", "diagonal"), ("IntegratorForceExact", "coupled"),
+                                          ("IntegratorForce", "diagonal")])
+def test_integrator_against_the_closed_form(cls, friction):
+    """M v' + B v = f from v = 0 with f constant: v(t) = (I - e^{-t M^-1 B}) B^-1 f. A diagonal B with a
+    symmetric M^-1 takes the exact integrator's eigendecomposition; a coupled B its matrix exponential."""
     it = Interpreter()
     rng = np.random.default_rng(1)
     M = _spd(rng, 6) + 2 * np.eye(6)
     B = np.diag([150.0, 150, 150, 0.7, 0.7, 0.7])
+    if friction == "coupled":
+        B[0, 1] = B[1, 0] = 20.0
     f = np.array([15.0, -5, 3, 0.2, 0.1, -0.3])
     Mi = np.linalg.inv(M)
+    Mi = (Mi + Mi.T) / 2  # (exactly symmetric, as MassApparent's J A^-1 J^T)
     it.execute(f"new {cls} integ\nset integ.force {_vec(f)}\nset integ.massInverse {_mat(Mi)}\n"
                f"set integ.friction {_mat(B)}")
     dt, n = 0.005, 40
@@ -334,6 +340,24 @@ def test_force_demo_figures(tmp_path):
     assert "speed along it" in r.stdout
 
 
+@pytest.mark.slow
+def test_force_demo_runs_on_g1(tmp_path):
+    """demos/force.sot with --robot g1 (its simulated wrist sensors at the rubber hands, force-hand-g1.sot):
+    the hand moves at f/B within 15 % both ways, stays put when let go, the robot stays up."""
+    out = tmp_path / "force-g1.json"
+    r = subprocess.run([sys.executable, "-m", "sotshell.shell.cli", "--robot", "g1", str(DEMOS / "force.sot"),
+                        "--summary", str(out)], capture_output=True, text=True, timeout=900, cwd=ROOT)
+    assert r.returncode == 0, r.stderr
+    f = json.loads(out.read_text())["force"]
+    pulls = [p for p in f["phases"] if p["kind"] == "pull"]
+    assert len(pulls) == 2 and all(p["body"] == "left_rubber_hand" for p in pulls)
+    for p in pulls:
+        assert abs(p["speed_over_f_over_B"] - 1) < 0.15, p
+    release = [p for p in f["phases"] if p["kind"] == "release"][0]
+    assert release["drift_m"] <= 0.01
+    assert f["feet_moved_m"] < 0.02 and not f["fell"]
+
+
 def _vec(v) -> str:
     return f"[{len(v)}](" + ",".join(repr(float(x)) for x in v) + ")"
 
@@ -385,6 +409,8 @@ def test_case_study_over_corba(tmp_path):
     assert s["walk_seen_ended_tick"] > 1000  # (the six steps took their time)
     stack = "\n".join(s["stack"])
     assert "taskLegs" not in stack and "taskForce (" in stack and "taskForceLH (" in stack
+    assert stack.index("taskFeet (") < stack.index("taskCom (") < stack.index("taskForce (")  # balance on top
+    assert s["com_drift_world_m"] < 0.01 and s["com_drift_from_base_m"] < 0.01  # (33 mm without the CoM task)
     pulls = [ln for ln in s["interaction"] if " pull " in ln]
     assert len(pulls) == 2
     for ln in pulls:
@@ -393,10 +419,103 @@ def test_case_study_over_corba(tmp_path):
     assert s["fallen"] == 0
 
 
-@pytest.mark.parametrize("scale", [0.0, 0.01, 0.3, 2.0, 30.0])
-def test_expm_small_is_the_matrix_exponential(scale):
-    from sotshell.control.force.integrator import expm_small
+# -- the hand's inertia (the 2010 momentum term of ForceCompensation) --------------------------------------
 
-    a = np.random.default_rng(5).standard_normal((7, 7)) * scale
-    ref = expm(a)
-    np.testing.assert_allclose(expm_small(a), ref, rtol=1e-12, atol=1e-12 * np.abs(ref).max())
+def test_momentum_is_newton_euler_of_the_hand():
+    """momentum = sXh (I a + v x* I v): Pinocchio's spatial inertia and force cross product agree."""
+    rng = np.random.default_rng(3)
+    inertia = pin.Inertia(1.4, np.array([0.01, -0.02, -0.07]), np.diag([0.012, 0.011, 0.004]))
+    v, a, t = rng.standard_normal(6), rng.standard_normal(6), np.array([0.0, 0.0, 0.03])
+    it = Interpreter()
+    it.execute(f"new ForceCompensation c\nset c.velocity {_vec(v)}\nset c.acceleration {_vec(a)}\n"
+               f"set c.inertiaJoint {_mat(inertia.matrix())}\nset c.transSensorJoint {_vec(t)}")
+    f = inertia * pin.Motion(a) + pin.Motion(v).cross(inertia * pin.Motion(v))
+    expect = force_transform(np.eye(3), t) @ f.vector
+    np.testing.assert_allclose(it.value("c.momentum"), expect, rtol=1e-12, atol=1e-12)
+    # not compensated by default (2010); compensateMomentum adds it to torsor, and takes it away again
+    it.execute(f"set c.torsorIN {_vec(np.zeros(6))}\nset c.worldRhand {_mat(np.eye(3))}")
+    assert it.value("c.torsor").tolist() == [0.0] * 6
+    it.execute("c.compensateMomentum true")
+    np.testing.assert_allclose(it.value("c.torsor"), expect, rtol=1e-12, atol=1e-12)
+    it.execute("c.compensateMomentum false")
+    assert it.value("c.torsor").tolist() == [0.0] * 6
+
+
+def _subtree_inertia(model, data, root: int) -> np.ndarray:
+    """The spatial inertia (6x6, at the body's origin, in its frame) of a MuJoCo body and all below it."""
+    import mujoco
+
+    R0, p0 = data.xmat[root].reshape(3, 3), data.xpos[root]
+    total = pin.Inertia.Zero()
+    for b in range(model.nbody):
+        a = b
+        while a > root:
+            a = model.body_parentid[a]
+        if a != root:
+            continue
+        r = np.empty(9)
+        mujoco.mju_quat2Mat(r, model.body_iquat[b])
+        Ri = r.reshape(3, 3)
+        body = pin.Inertia(model.body_mass[b], model.body_ipos[b], Ri @ np.diag(model.body_inertia[b]) @ Ri.T)
+        R, p = data.xmat[b].reshape(3, 3), data.xpos[b]
+        total += pin.SE3(R0.T @ R, R0.T @ (p - p0)).act(body)
+    return total.matrix()
+
+
+HAND_MOVED = HAND_AT_REST + """
+new Dynamic dynM
+plug OpenHRP.robotState dynM.position
+dynM.createOpPoint lh wrist_left_ft_link
+new HomoToRotation lhRotM
+plug dynM.lh lhRotM.in
+plug lhRotM.out compLH.worldRhand
+new Multiply<matrix,vector> twistLH
+plug dynM.Jlh twistLH.in1
+plug OpenHRP.velocity twistLH.in2
+new Derivator<vector> accLH
+plug twistLH.out accLH.in
+plug twistLH.out compLH.velocity
+plug accLH.out compLH.acceleration
+"""
+
+
+@pytest.mark.slow
+def test_a_moving_hand_reads_about_zero_once_its_inertia_is_compensated():
+    """The shoulder and the elbow swing the hand at 1.2 Hz (accelerations of several m/s^2): the compensated
+    wrench without the momentum term reads the hand's inertia (a median of ~15 N); with it (the hand's spatial
+    inertia from the model, its twist J q' measured and differentiated), a third of that or less."""
+    import mujoco
+
+    from sotshell.robots.model import load_robot
+
+    names = list(load_robot("talos").actuated_joint_names)
+    it = Interpreter(robot="talos")
+    it.execute(f"pushImportPaths {DEMOS}\n" + HAND_MOVED)
+    sim = it.pool.entities["OpenHRP"].sim
+    body = mujoco.mj_name2id(sim.model, mujoco.mjtObj.mjOBJ_BODY, "wrist_left_ft_link")
+    it.execute(f"set compLH.inertiaJoint {_mat(_subtree_inertia(sim.model, sim.data, body))}\nOpenHRP.play 100")
+    shoulder, elbow = 6 + names.index("arm_left_1_joint"), 6 + names.index("arm_left_4_joint")
+    w = 2 * np.pi * 1.2
+    off, on = [], []
+    for k in range(200):
+        u = np.zeros(38)
+        u[shoulder] = u[elbow] = -0.35 * w * np.sin(w * k * 0.005)  # (away from both joints' upper limits)
+        it.execute(f"set still.out {_vec(u)}\nOpenHRP.play 1")
+        if k >= 40:
+            it.execute("compLH.compensateMomentum false")
+            off.append(np.linalg.norm(it.value("compLH.torsor")[:3]))
+            it.execute("compLH.compensateMomentum true")
+            on.append(np.linalg.norm(it.value("compLH.torsor")[:3]))
+    assert it.pool.entities["OpenHRP"].position_limited_ticks == 0
+    assert np.median(off) > 8.0  # the hand's inertia is felt ...
+    assert np.median(on) < 0.4 * np.median(off), (np.median(on), np.median(off))  # ... and mostly removed
+    print(f"median |f|: {np.median(off):.1f} N without the momentum term, {np.median(on):.1f} N with it")
+
+
+def test_the_force_demos_pass_check():
+    """--check reads the force demos without error: `import force-hand-$robot.sot` is known when it runs only
+    (a target with a variable is not looked for)."""
+    demos = [str(DEMOS / n) for n in ("force.sot", "lead-by-hand.sot", "case-study.sot")]
+    r = subprocess.run([sys.executable, "-m", "sotshell.shell.cli", "--check", *demos], capture_output=True,
+                       text=True, timeout=120, cwd=ROOT)
+    assert r.returncode == 0 and "no error" in r.stdout, r.stdout + r.stderr

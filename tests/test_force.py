@@ -506,7 +506,7 @@ def test_a_moving_hand_reads_about_zero_once_its_inertia_is_compensated():
             off.append(np.linalg.norm(it.value("compLH.torsor")[:3]))
             it.execute("compLH.compensateMomentum true")
             on.append(np.linalg.norm(it.value("compLH.torsor")[:3]))
-    assert it.pool.entities["OpenHRP"].position_limited_ticks == 0
+    assert it.pool.entities["OpenHRP"].figures.position_limited_ticks == 0
     assert np.median(off) > 8.0  # the hand's inertia is felt ...
     assert np.median(on) < 0.4 * np.median(off), (np.median(on), np.median(off))  # ... and mostly removed
     print(f"median |f|: {np.median(off):.1f} N without the momentum term, {np.median(on):.1f} N with it")

@@ -20,7 +20,6 @@ from ..graph import Arg, Entity, command, types
 from ..graph.commands import Double
 from ..graph.signal import Input
 from ..language.literals import Flags
-from ..robots.robot_simu import control_period
 
 if TYPE_CHECKING:
     from ..graph.pool import Pool
@@ -70,7 +69,7 @@ class GripperControl(Entity):
             raise ArgError(f"{self.name}: no position (set or plug position, or positionFullIN with selec)")
         if qd.shape != q.shape:
             raise ArgError(f"{self.name}: positionDes has size {qd.shape[0]} but the position has {q.shape[0]}")
-        dt = control_period(self.pool)
+        dt = self.pool.session.control_period
         vel = (qd - q) / dt
         tau = self._reduced(self.torque, self.torqueFullIN)
         lim = self._reduced(self.torqueLimit, self.torqueLimitFullIN)

@@ -15,7 +15,6 @@ import numpy as np
 
 from ..errors import ArgError
 from ..graph import Entity, types
-from ..robots.robot_simu import control_period
 
 if TYPE_CHECKING:
     from ..graph.pool import Pool
@@ -49,7 +48,7 @@ class JointLimitator(Entity):
         if up.shape != q.shape or lo.shape != q.shape:
             raise ArgError(f"{self.name}: the limits have sizes {up.shape[0]} and {lo.shape[0]}, the state "
                            f"{q.shape[0]}")
-        nxt = q[offset:] + u * control_period(self.pool)
+        nxt = q[offset:] + u * self.pool.session.control_period
         keep = (nxt < up[offset:]) & (nxt > lo[offset:])
         keep[: max(0, _FREE_FLYER - offset)] = True
         return np.where(keep, u, 0.0)

@@ -43,12 +43,6 @@ DEFAULT_DT = 0.005
 MIN_PERIOD, MAX_PERIOD = 1e-6, 1.0
 
 
-def control_period(pool: Pool) -> float:
-    """The period of the robot entity's ticks (s): entities that integrate over time (the pattern generator,
-    the stabilizer) read it rather than assume 5 ms."""
-    return float(pool.session.control_period)
-
-
 def check_finite_state(state: np.ndarray, who: str) -> None:
     """Refuse a state with nan or inf (no non-finite value ever reaches a robot's state)."""
     # (the dot is finite for every finite state below 1e154: one dot, the elementwise test only to decide)
@@ -394,7 +388,7 @@ class RobotBase(RobotHardware):
     @dt.setter
     def dt(self, value: float) -> None:
         self._dt = value
-        self.pool.session.control_period = value  # see control_period()
+        self.pool.session.control_period = value  # what every entity that integrates over time reads
 
     @command("timestep", Arg("dt", Double(), default=None),
              help="The control period in seconds (default 0.005); no argument: show it.")

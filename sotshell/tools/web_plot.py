@@ -28,7 +28,6 @@ from ..errors import ArgError, SotError
 from ..graph import Arg, Entity, command, types
 from ..graph.commands import Int, PathArg, SignalArg, Word
 from ..graph.signal import Signal
-from ..robots.robot_simu import control_period
 
 if TYPE_CHECKING:
     from ..graph.pool import Pool
@@ -92,7 +91,7 @@ class WebPlot(Entity):
             return
         self._last_t = t
         row = self.buffer[self.count % self.capacity]
-        row[0] = t * control_period(self.pool)
+        row[0] = t * self.pool.session.control_period
         entities = self.pool.entities
         for s in self.series:
             sig = s.signal

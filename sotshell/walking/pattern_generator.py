@@ -46,7 +46,6 @@ from . import PARAMETERS, Parameter, StepAdjustmentGains, WalkingPatternGenerato
 from ..graph.checks import check_size
 from ..robots.dynamic import robot_of
 from .pattern_generator_2010 import OPTIONS_2010, PatternGenerator2010
-from ..robots.robot_simu import control_period
 
 if TYPE_CHECKING:
     from ..graph.pool import Pool
@@ -213,7 +212,7 @@ class PatternGenerator(PatternGenerator2010):
         # (`_sync_period`), so that a robot made, or its timestep set, after the generator is followed
         walk = {"single_support": 0.8, "double_support": 0.2, "step_height": 0.05, **dict(desc.walking)}
         self.engine = WalkingPatternGenerator(
-            control_period(pool), single_support=walk["single_support"], double_support=walk["double_support"],
+            pool.session.control_period, single_support=walk["single_support"], double_support=walk["double_support"],
             step_height=walk["step_height"],
             max_step_length=round(0.4 * scale, 3), min_foot_distance=round(desc.feet.sole_size[1] + 0.01, 3))
         self._legs = _LegsIK(self.robot)
@@ -300,7 +299,7 @@ class PatternGenerator(PatternGenerator2010):
     def _sync_period(self) -> None:
         """Step at the session's control period (whichever robot set it, before or after this generator was
         made); a walk under way finishes at the period it was planned at, and the new one applies after it."""
-        period = control_period(self.pool)
+        period = self.pool.session.control_period
         e = self.engine
         if period != e.dt and not e.in_process:
             e.set_period(period)

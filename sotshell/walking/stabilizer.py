@@ -57,7 +57,6 @@ from ..errors import ArgError
 from ..graph import Entity, command, types
 from ..graph.signal import Input
 from ..graph.checks import check_size
-from ..robots.robot_simu import control_period
 
 if TYPE_CHECKING:
     from ..graph.pool import Pool
@@ -244,7 +243,7 @@ class Stabilizer(Entity):
     def _update(self, t: int) -> None:
         if self._t is not None and t <= self._t:
             return
-        dt = control_period(self.pool) * (1 if self._t is None else t - self._t)
+        dt = self.pool.session.control_period * (1 if self._t is None else t - self._t)
         first = self._t is None
         self._t = t
         c_ref = _point(self.comref, t)
@@ -306,7 +305,7 @@ class Stabilizer(Entity):
     def _update_feet(self, t: int) -> None:
         if self._tf is not None and t <= self._tf:
             return
-        dt = control_period(self.pool) * (1 if self._tf is None else t - self._tf)
+        dt = self.pool.session.control_period * (1 if self._tf is None else t - self._tf)
         self._tf = t
         refs = (self.leftfootref(t), self.rightfootref(t))
         kfoot = self.kfoot(t)

@@ -303,6 +303,4 @@ class WebService:
 
 
 def _period(pool: Pool) -> float:
-    from ..robots.robot_simu import control_period
-
-    return control_period(pool)
+    return pool.session.control_period

@@ -150,3 +150,12 @@ def test_a_force_task_jacobian_feeds_its_own_integrator_once_its_dimension_is_gi
         it.execute("OpenHRP.withForces 7 1")
     with pytest.raises(SotError, match="missing VALUE"):
         it.execute("set friction.in")
+
+
+def test_angle_estimator_without_contact_world_position_puts_the_foot_at_the_origin(it: Interpreter) -> None:
+    # 2010's waistWorldPosition was [flexibility, 0]·waistMleg⁻¹: the support foot is the world's origin
+    leg = pin.SE3(pin.rpy.rpyToMatrix(0.1, -0.2, 0.3), np.array([0.05, -0.1, -0.6])).homogeneous
+    it.execute(f"new AngleEstimator flex\nflex.fromSensor false\nset flex.contactEmbeddedPosition {mat(leg)}")
+    np.testing.assert_allclose(it.value("flex.waistWorldPosition"), np.linalg.inv(leg), atol=1e-9)
+    pose = it.value("flex.waistWorldPoseRPY")
+    np.testing.assert_allclose(pose[:3], np.linalg.inv(leg)[:3, 3], atol=1e-9)

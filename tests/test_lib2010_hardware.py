@@ -179,3 +179,58 @@ def test_lab_plugins_are_accepted_with_a_note_their_classes_stay_unknown(it: Int
     assert out.startswith("lab.sot:1:1: note: HRP-2 hardware: ignored in simulation (plugin 'task-learning'")
     with pytest.raises(SotError, match="unknown entity class 'TaskLearning'"):
         it.execute("new TaskLearning tlearn")
+
+
+def test_with_forces_is_accepted_by_the_kinematic_robot_too(it: Interpreter) -> None:
+    it.execute("new RobotSimu OpenHRP\nOpenHRP.withForces 2 1\nOpenHRP.withForces 3 off")
+    assert it.pool.get("OpenHRP").with_forces == {"forceRLEG": True, "forceLLEG": True, "forceRARM": True,
+                                                   "forceLARM": False}
+    it.execute("OpenHRP.withForces false")
+    assert not any(it.pool.get("OpenHRP").with_forces.values())
+    with pytest.raises(SotError, match="the sensor is 0") as e:
+        it.execute("OpenHRP.withForces 7 1", "w.sot")
+    assert str(e.value.loc).startswith("w.sot:1:")
+    assert np.allclose(it.value("OpenHRP.forceRARM"), np.zeros(6))  # no contact: the signal is there, zero
+
+
+def test_hrp2_state_sizes_keep_the_models_state_with_a_note(it: Interpreter) -> None:
+    it.execute("new RobotSimu OpenHRP")
+    before = it.value("OpenHRP.state").copy()
+    hrp2 = "[46](" + ",".join(["0.1"] * 46) + ")"
+    out = it.execute(f"OpenHRP.resize 46\nOpenHRP.set {hrp2}", "hrp2.sot")
+    notes = [ln for ln in out.splitlines() if ": note:" in ln]
+    assert [n.split(":")[1] for n in notes] == ["1", "2"]
+    assert "HRP-2's state size" in notes[0] and "keeps its size" in notes[0]
+    assert "keeps its posture" in notes[1]
+    np.testing.assert_array_equal(it.value("OpenHRP.state"), before)
+    with pytest.raises(SotError, match="the state has size 38"):
+        it.execute("OpenHRP.set [5](1,2,3,4,5)")  # not HRP-2's size: still a mistake
+    it.execute("OpenHRP.resize 4")  # a robot-less state of another size is still possible (plain Euler)
+    assert it.value("OpenHRP.state").shape == (4,)
+
+
+def test_a_dynamic_reads_hrp2s_zero_vector_as_the_zero_state(it: Interpreter) -> None:
+    it.execute("new Dynamic ref\nnew VectorConstant z38\nz38.resize 38\nplug z38.out ref.position")
+    out = it.execute("new Dynamic dyn2\nnew VectorConstant zero\nzero.resize 46\nplug zero.out dyn2.position\n"
+                     "plug zero.out dyn2.velocity\ndyn2.createOpPoint lh left_hand\ncompute dyn2.lh\n"
+                     "compute dyn2.zmp", "z.sot")
+    notes = [ln for ln in out.splitlines() if "HRP-2's state" in ln]
+    assert len(notes) == 2 and "dyn2.position" in notes[0] and "dyn2.velocity" in notes[1]  # once per input
+    assert "z.sot:" in notes[0]
+    np.testing.assert_allclose(it.value("dyn2.com"), it.value("ref.com"))
+    it.execute("zero.fill 0.5")  # not zero: HRP-2's posture cannot be read on another robot
+    with pytest.raises(SotError, match="dyn2.position must be a vector of size 38"):
+        it.execute("compute dyn2.com")
+
+
+def test_hrp2_nb_joints_and_a_repeated_op_point_are_notes(it: Interpreter) -> None:
+    out = it.execute("new SOT sot\nsot.nbJoints 36\nnew Dynamic dyn2\ndyn2.createOpPoint 0 22\n"
+                     "dyn2.createOpPoint 0 22", "n.sot")
+    notes = [ln for ln in out.splitlines() if ": note:" in ln]
+    assert notes[0].startswith("n.sot:2:") and "HRP-2's size" in notes[0]
+    assert notes[1].startswith("n.sot:5:") and "exists already" in notes[1]
+    assert it.pool.get("sot").nb_joints is None  # the stack's size still comes from its tasks (38 on Talos)
+    it.execute("sot.nbJoints 12")  # any other size is the script's choice
+    assert it.pool.get("sot").nb_joints == 12
+    with pytest.raises(SotError, match="already has a signal '0'"):
+        it.execute("dyn2.createOpPoint 0 left_hand")  # the same name on another joint is still refused

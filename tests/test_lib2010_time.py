@@ -112,3 +112,34 @@ def test_tracer_real_time_record_goes_through_the_buffer_in_order(it: Interprete
                "tr.stop\nOpenHRP.inc\ntr.record\ntr.trace")
     times = [int(ln.split()[0]) for ln in (tmp_path / "r_com.dat").read_text().splitlines()]
     assert times == [1, 2, 3]
+
+
+def test_periodic_call_entity_2010_triger_and_triger_once(it: Interpreter) -> None:
+    robot(it)
+    it.execute("new PeriodicCallEntity every\nevery.addCmd echo each\nOpenHRP.periodicCall addSignal every.triger\n"
+               "new PeriodicCallEntity once\nOpenHRP.periodicCall addSignal once.trigerOnce\n"
+               "once.addCmd echo first")
+    out = it.execute("OpenHRP.play 3")
+    assert out.count("each") == 3 and out.count("first") == 1  # trigerOnce ran its list, then forgot it
+    it.execute("once.addCmd echo second")  # a procedure queueing the next step, as 2010 scripts did
+    out = it.execute("OpenHRP.play 2")
+    assert out.count("second") == 1
+
+
+def test_sequencer_2009_add_event_stop_and_verbose(it: Interpreter) -> None:
+    it.execute("new RobotSimu OpenHRP")
+    target = it.value("OpenHRP.state").copy()
+    target[6:] += 0.1
+    it.execute(STACK.split("new RobotSimu OpenHRP\n", 1)[1].format(posture=_v(target)))
+    it.execute("new Sequencer seq\nseq.sot sot\nseq.stop\nseq.reset\nseq.verbose\nseq.addEvent add 1 tp\n"
+               "seq.addEvent rm 3 tp\nseq.addEvent cmd 2 echo half-way\nseq.play")
+    sizes, out = [], ""
+    for _ in range(5):
+        out += it.execute("OpenHRP.inc")
+        sizes.append(len(it.pool.get("sot").stack_tasks()))
+    assert sizes == [0, 1, 1, 0, 0]
+    assert "seq: tick 1: Add<tp>" in out and "seq: tick 3: Remove<tp>" in out and "half-way" in out
+    it.execute("seq.verbose 0\nseq.stop")
+    assert not it.pool.get("seq").playing
+    with pytest.raises(SotError):
+        it.execute("seq.addEvent push 4 tp")  # add, rm or cmd

@@ -53,3 +53,16 @@ def test_2010_session_scripts_run(tmp_path: Path, monkeypatch: pytest.MonkeyPatc
     assert stack == ["taskHeadWB", "taskPosture"]  # the tool task came (tick 5), went up, and left (tick 40)
     assert it.value("taskTool.controlGain") == 2.0
     assert 0 < float(abs(it.value("taskHeadWB.error")).max()) < 0.59  # the head turned towards its target
+
+
+def test_a_procedure_may_hide_a_builtin_sotshell_added() -> None:
+    it = Interpreter(robot="talos")
+    out = it.execute("proc show\n-> echo my show\nendproc\nshow", "p.sot")
+    assert "p.sot:1:6: note: procedure 'show' hides the builtin 'show'" in out
+    assert out.splitlines()[-1] == "my show"
+    with pytest.raises(SotError, match="name of a builtin"):
+        it.execute("proc plug\n-> echo no\nendproc")  # the language itself cannot be redefined
+    from sotshell.shell.check import check_script
+
+    errors = check_script("proc show\n-> echo x\nendproc\nshow\nproc set\n-> echo y\nendproc\n", "s.sot")[1]
+    assert [e.loc.line for e in errors] == [5] and "name of a builtin" in errors[0].message

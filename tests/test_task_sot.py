@@ -486,8 +486,8 @@ def test_constraint_commands_and_recompute_each_time(it):
     np.testing.assert_allclose(it.value("taskFeet.jacobian") @ qd, 0, atol=1e-9)  # J q̇ = 0
     it.execute("sot.rmConstraint taskFeet")
     assert it.execute("sot.printConstraint") == "sot: no constraint"
-    with pytest.raises(SotError, match="taskFeet is not a constraint of sot"):
-        it.execute("sot.rmConstraint taskFeet")
+    out = it.execute("sot.rmConstraint taskFeet", "c.sot")  # sot-core 2010 ignored it: a note, not a stop
+    assert out.startswith("c.sot:1:1: note: taskFeet is not a constraint of sot (none)")
     assert it.execute("sot.recomputeEachTime") == "false"
     it.execute("sot.recomputeEachTime true")
     assert it.pool.signal("sot.control").always

@@ -222,11 +222,13 @@ class SOT(Entity):
         self.constraints.append(task)
         self._hold(task)
 
-    @command("rmConstraint", Arg("task", EntityArg("task")), help="Remove a constraint.")
+    @command("rmConstraint", Arg("task", EntityArg("task")),
+             help="Remove a constraint (one that is not there: a note, as sot-core ignored it).")
     def rm_constraint(self, task: Task) -> None:
-        if task not in self.constraints:
-            raise ArgError(f"{task.name} is not a constraint of {self.name} "
-                           f"({', '.join(c.name for c in self.constraints) or 'none'})")
+        if task not in self.constraints:  # sot-core's removeConstraint returned when it did not find it
+            self.pool.session.note(f"{task.name} is not a constraint of {self.name} "
+                                   f"({', '.join(c.name for c in self.constraints) or 'none'}): nothing removed")
+            return
         self.constraints.remove(task)
         self._release(task)
 
@@ -255,6 +257,14 @@ class SOT(Entity):
 
     @command("nbJoints", Arg("n", Size(1)), help="The size of q̇ (else from state, a jacobian, or the robot).")
     def set_nb_joints(self, n: int) -> None:
+        from ..robots.dynamic import HRP2_STATE_SIZES, robot_of
+
+        if n in HRP2_STATE_SIZES:
+            robot = robot_of(self.pool)
+            if robot.nv != n:  # a 2010 script written for HRP-2 (`sot.nbJoints 36`) on another robot
+                self.pool.session.note(f"{self.name}.nbJoints: {n} is HRP-2's size; the stack keeps the size of "
+                                       f"{robot.name}'s q̇ ({robot.nv}), from its tasks' jacobians")
+                return
         self.nb_joints = n
         self.control.invalidate()
 

@@ -15,7 +15,9 @@ if TYPE_CHECKING:
 
 # The later spelling of the maths entities' signals (`sin`, `sout`) names the same signals.
 _SIGNAL_SPELLINGS = {"sin": "in", "sin1": "in1", "sin2": "in2", "sout": "out", "in": "sin", "in1": "sin1",
-                     "in2": "sin2", "out": "sout"}
+                     "in2": "sin2", "out": "sout",
+                     "triger": "trigger", "trigger": "triger"}  # sot-core 2010 spelled it 'triger'
+
 
 
 class Entity:

@@ -36,8 +36,7 @@ import pinocchio as pin
 
 from ..errors import ArgError, TimeLimit
 from ..graph import Arg, command, types
-from ..graph.commands import Bool, Double, Int, PathArg, Size, Vector, Word
-from ..language.numbers import parse_bool
+from ..graph.commands import Double, Int, PathArg, Size, Vector, Word
 from .robot_simu import MAX_PERIOD, MIN_PERIOD, RobotBase, check_finite_state
 
 if TYPE_CHECKING:
@@ -136,7 +135,6 @@ class Device(RobotBase):
         self.recorder: Recorder | None = None
         self._record_reports: list[str] = []
         self.viewer: Viewer | None = None
-        self.with_forces = dict.fromkeys(_WRENCHES, True)  # withForces: what an old script asked for
         self.interaction: InteractionLog | None = None  # the person's commands and the robot's answer
 
         self.robotState = self.add_output("robotState", types.VECTOR, self._measured_state, (self.state,),
@@ -371,6 +369,8 @@ class Device(RobotBase):
     @command("set", Arg("state", Vector()),
              help="Set the state (size nv: xyz, roll-pitch-yaw, joints); the robot is put there, at rest.")
     def set_state(self, v: np.ndarray) -> None:
+        if v.shape != (self._nv,) and self._hrp2_size(v.size, "set"):
+            return
         self._place(v)
 
     def _place(self, v: np.ndarray) -> None:
@@ -392,7 +392,7 @@ class Device(RobotBase):
 
     @command("resize", Arg("n", Size(1)), help="For old scripts: the simulated robot's state has size nv.")
     def resize(self, n: int) -> None:
-        if n != self._nv:
+        if n != self._nv and not self._hrp2_size(n, "resize"):
             raise ArgError(f"{self.name}.resize: the simulated {self.robot.name} has a state of size "
                            f"{self._nv} (6 + {self._nv - 6} joints), not {n}")
 
@@ -468,23 +468,6 @@ class Device(RobotBase):
         if self.interaction is None:
             return f"{self.name}: no person has touched the robot (hold, lead, pull)"
         return self.interaction.report(self.pool)
-
-    @command("withForces", Arg("sensor", Word(), default="true",
-                               help="on/off for every sensor, or a sensor's number (0 forceRLEG, 1 forceLLEG, "
-                                    "2 forceRARM, 3 forceLARM)"),
-             Arg("on", Bool(), default=None, help="with a sensor's number: on or off"),
-             help="For old scripts (`withForces 1`, `withForces 2 1`): the force/torque sensors are always "
-                  "simulated and read; this records which ones the script asked for.")
-    def set_with_forces(self, sensor: str = "true", on: bool | None = None) -> None:
-        names = list(_WRENCHES)
-        if on is None:
-            flag = parse_bool(sensor)
-            self.with_forces = dict.fromkeys(names, flag)
-            return
-        if sensor not in ("0", "1", "2", "3"):
-            raise ArgError(f"{self.name}.withForces: the sensor is 0 (forceRLEG), 1 (forceLLEG), 2 (forceRARM) "
-                           f"or 3 (forceLARM), got '{sensor}'")
-        self.with_forces[names[int(sensor)]] = on
 
     @command("pushdir", Arg("body", Word(), help="a named frame (chest, left_hand...) or a MuJoCo body"),
              Arg("force", Double(), help="newtons"),

@@ -59,13 +59,28 @@ def robot_of(pool: Pool) -> RobotModel:
         raise ArgError(f"cannot load robot '{name}': {e}") from None
 
 
-class _Size:
-    """Input validator: a vector of size n."""
+#: HRP-2's state sizes (6 + 30 joints; 6 + 40 with the hands' joints) that 2010 scripts give a Dynamic
+#: (`zero.resize 46`, `plug zero.out dyn2.position`): an all-zero vector of these sizes is read as the zero
+#: state of the robot model, with one note (any other vector of a wrong size is still an error).
+HRP2_STATE_SIZES = (36, 46)
 
-    def __init__(self, n: int, who: str, empty_ok: bool = False) -> None:
+
+class _Size:
+    """Input validator: a vector of size n (and, for a Dynamic's state inputs, HRP-2's zero vector read as
+    the model's zero, with a note given through `on_hrp2_zero`)."""
+
+    def __init__(self, n: int, who: str, empty_ok: bool = False,
+                 on_hrp2_zero: Callable[[str, int], None] | None = None) -> None:
         self.n, self.who, self.empty_ok = n, who, empty_ok
+        self.on_hrp2_zero = on_hrp2_zero
+        self._zero = np.zeros(n)
+        self._zero.flags.writeable = False
 
     def __call__(self, v: np.ndarray) -> np.ndarray:
+        if (self.on_hrp2_zero is not None and v.shape != (self.n,) and v.ndim == 1
+                and v.size in HRP2_STATE_SIZES and not v.any()):
+            self.on_hrp2_zero(self.who, v.size)
+            return self._zero
         return check_size(v, self.n, self.who, self.empty_ok)
 
 
@@ -98,10 +113,12 @@ class Dynamic(Dynamic2010):
         self.op_points: dict[str, tuple[int, tuple[str, ...]]] = {}
         # The size checks of `set`, applied again by the outputs to a plugged value (not checked on its way in).
         self._check_ff = _Size(6, f"{name}.ffposition", empty_ok=True)
-        self._check_v = _Size(nv, f"{name}.velocity")
-        self._check_a = _Size(nv, f"{name}.acceleration")
+        self._hrp2_noted: set[str] = set()
+        self._check_v = _Size(nv, f"{name}.velocity", on_hrp2_zero=self._hrp2_zero)
+        self._check_a = _Size(nv, f"{name}.acceleration", on_hrp2_zero=self._hrp2_zero)
+        self._check_q = _Size(nv, f"{name}.position", on_hrp2_zero=self._hrp2_zero)
 
-        self.position = self.add_input("position", types.VECTOR, validator=_Size(nv, f"{name}.position"),
+        self.position = self.add_input("position", types.VECTOR, validator=self._check_q,
                                        doc=f"the state q (size {nv}: xyz, roll-pitch-yaw, joints)")
         self.ffposition = self.add_input("ffposition", types.VECTOR, default=_EMPTY,
                                          validator=self._check_ff,
@@ -138,7 +155,7 @@ class Dynamic(Dynamic2010):
     def _compute_kinematics(self, t: int) -> int:
         """q from the state (and ffposition); joint Jacobians and frame placements, once per tick."""
         s = self.position.value  # position and ffposition are the dependencies: pulled just before
-        if s.shape != (self.nv,):
+        if s.shape != (self.nv,) and (s := self._check_q_plugged(s)).shape != (self.nv,):
             raise ArgError(f"{self.name}.position must be a vector of size {self.nv} (the state of "
                            f"{self.robot.name}), got one of size {s.size}")
         ff = self.ffposition.value
@@ -164,6 +181,20 @@ class Dynamic(Dynamic2010):
         pin.computeJointJacobians(self.model, self.data, q)
         self._count += 1
         return self._count
+
+    def _check_q_plugged(self, s: np.ndarray) -> np.ndarray:
+        """A plugged state of the wrong size: HRP-2's zero vector is the model's zero state, else `s` itself
+        (the caller says what is wrong)."""
+        try:
+            return self._check_q(s)
+        except ArgError:
+            return s
+
+    def _hrp2_zero(self, who: str, size: int) -> None:
+        if who not in self._hrp2_noted:
+            self._hrp2_noted.add(who)
+            self.pool.session.note(f"{who}: a zero vector of size {size} (HRP-2's state) is read as the zero "
+                                   f"state of {self.robot.name} (size {self.nv})")
 
     @property
     def q(self) -> np.ndarray:
@@ -270,6 +301,10 @@ class Dynamic(Dynamic2010):
              help="Signals NAME (pose in the world) and JNAME (6 x nv Jacobian, local frame) of a joint.")
     def create_op_point(self, name: str, joint: str) -> None:
         fid = self._frame(joint)
+        if self.op_points.get(name, (None,))[0] == fid:  # the same op-point again (two 2010 scripts made it)
+            self.pool.session.note(f"{self.name}.createOpPoint {name}: it exists already, on the same joint: "
+                                   f"kept as it is")
+            return
         self._free(name, "J" + name)
         self._add_pose(name, fid)
         self._add_jac("J" + name, fid, "local")

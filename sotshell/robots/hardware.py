@@ -13,13 +13,18 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from ..errors import ArgError
 from ..graph import Arg, Entity, command, types
-from ..graph.commands import Bool, Choice, Text
+from ..graph.commands import Bool, Choice, Text, Word
+from ..language.numbers import parse_bool
 
 if TYPE_CHECKING:
     from ..graph.pool import Pool
 
 NOTE = "HRP-2 hardware: ignored in simulation"
+
+#: The force/torque sensors of OpenHRP's `withForces SENSOR ON`, in its numbering (0 to 3).
+FORCE_SENSORS = ("forceRLEG", "forceLLEG", "forceRARM", "forceLARM")
 
 
 _ZERO3 = np.zeros(3)
@@ -49,6 +54,7 @@ class RobotHardware(Entity):
                                                doc="the previous controller's joint command: the state (none runs)")
         self.with_pseudo_torque = False
         self.with_previous_control = False
+        self.with_forces = dict.fromkeys(FORCE_SENSORS, True)  # withForces: what an old script asked for
 
     def _zmp_previous(self, t: int) -> np.ndarray:
         """zmppreviouscontroller: no previous controller runs in simulation (a robot that keeps its ZMP
@@ -94,6 +100,22 @@ class RobotHardware(Entity):
         self.with_previous_control = on
         hardware_note(self.pool, f"{self.name}.withPreviousControl: no previous controller runs in simulation")
         return None
+
+    @command("withForces", Arg("sensor", Word(), default="true",
+                               help="on/off for every sensor, or a sensor's number (0 forceRLEG, 1 forceLLEG, "
+                                    "2 forceRARM, 3 forceLARM)"),
+             Arg("on", Bool(), default=None, help="with a sensor's number: on or off"),
+             help="For old scripts (`withForces 1`, `withForces 2 1`): the force/torque signals are always "
+                  "published (measured on the Device, zero on the kinematic robot); this records which ones the "
+                  "script asked for.")
+    def set_with_forces(self, sensor: str = "true", on: bool | None = None) -> None:
+        if on is None:
+            self.with_forces = dict.fromkeys(FORCE_SENSORS, parse_bool(sensor))
+            return
+        if sensor not in ("0", "1", "2", "3"):
+            raise ArgError(f"{self.name}.withForces: the sensor is 0 (forceRLEG), 1 (forceLLEG), 2 (forceRARM) "
+                           f"or 3 (forceLARM), got '{sensor}'")
+        self.with_forces[FORCE_SENSORS[int(sensor)]] = on
 
     @command("reinit", Arg("args", Text(), rest=True, default=()),
              help="HRP-2: take the current position again from the motor command or the sensors (a note).")

@@ -403,6 +403,8 @@ class RobotBase(RobotHardware):
         cur = self.state.value
         if cur.shape[0] == n:
             return
+        if self._hrp2_size(n, "resize"):
+            return
         if self.robot is not None and n == self.robot.nv:
             v = self.initial_state()
         else:
@@ -414,11 +416,25 @@ class RobotBase(RobotHardware):
     @command("set", Arg("state", Vector()), help="Set the state (size nv: xyz, roll-pitch-yaw, joints).")
     def set_state(self, v: np.ndarray) -> None:
         n = self.state.value.shape[0]
+        if v.shape != (n,) and self._hrp2_size(v.size, "set"):
+            return
         if v.shape != (n,):
             raise ArgError(f"{self.name}.set: the state has size {n}, got a vector of size {v.size}")
         if not np.all(np.isfinite(v)):
             raise ArgError(f"{self.name}.set: the state contains nan or inf")
         self.state.publish(np.array(v, dtype=float), self.pool.time)
+
+    def _hrp2_size(self, n: int, what: str) -> bool:
+        """A 2010 script's HRP-2 state size (`resize 46`, `set [46](...)`) on a robot with a model: the state
+        keeps the model's size and posture, with a note (True); another size: False (the caller decides)."""
+        from .dynamic import HRP2_STATE_SIZES
+
+        if self.robot is None or n not in HRP2_STATE_SIZES or self.state.value.shape[0] != self.robot.nv:
+            return False
+        kept = "size" if what == "resize" else "posture"
+        self.pool.session.note(f"{self.name}.{what}: {n} is HRP-2's state size; the state of {self.robot.name} "
+                               f"has size {self.robot.nv} (6 + {self.robot.nv - 6} joints): it keeps its {kept}")
+        return True
 
     @command("start", help="Tick in the background, one tick per period; the prompt stays usable.")
     def start(self) -> None:

@@ -33,6 +33,11 @@ if TYPE_CHECKING:
 BUILTINS: dict[str, CommandSpec] = {}
 POOL_COMMANDS: dict[str, CommandSpec] = {}
 
+#: Builtins sotshell added (the 2010 shell had none of these names): a script's procedure of the same name
+#: hides the builtin, with a note, as 2010 scripts define `proc show` or `proc reset`. The others
+#: (`plug`, `set`, `run`, ...) are the language and cannot be redefined.
+SHADOWABLE = frozenset({"show", "ls", "param", "precision", "writegraph", "factory", "reset"})
+
 
 def builtin(name: str, *args: Arg, pool: bool = False, **kw: Any):
     """Declare a builtin command (as `@command` does for an entity's) and register it; `pool=True` also

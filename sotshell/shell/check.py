@@ -70,7 +70,10 @@ def _resolve(statements: Iterable[Statement], filename: str, st: _State, lines: 
 
     for s in statements:
         if isinstance(s, ProcDef):
-            st.procs.add(s.name.text)
+            name = s.name.text
+            if name in B.BUILTINS and name not in B.SHADOWABLE:
+                _error(st, f"cannot define procedure '{name}': it is the name of a builtin", s.loc, lines)
+            st.procs.add(name)
             continue
         if isinstance(s, ForLoop):
             _check_loop_body(s, st, lines)

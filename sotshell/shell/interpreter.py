@@ -213,7 +213,11 @@ class Interpreter:
     def _define(self, proc: ProcDef) -> None:
         name = proc.name.text
         if name in B.BUILTINS:
-            raise self.error(f"cannot define procedure '{name}': it is the name of a builtin", proc.loc)
+            if name not in B.SHADOWABLE:
+                raise self.error(f"cannot define procedure '{name}': it is the name of a builtin", proc.loc)
+            if name not in self.procs:
+                self._emit(f"{proc.name.loc}: note: procedure '{name}' hides the builtin '{name}' (a sotshell "
+                           f"addition the 2010 shell did not have)")
         self.procs[name] = proc
 
     def run_command(self, cmd: Command) -> None:

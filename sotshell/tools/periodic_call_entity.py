@@ -4,6 +4,7 @@
     pce.addSignal dyn.com            # refreshed at each trigger
     pce.addCmd "echo tick"           # run at each trigger
     OpenHRP.periodicCall addSignal pce.trigger     # as 2010 scripts drove it: once per tick
+    OpenHRP.periodicCall addSignal pce.trigerOnce  # 2010: run what was added, then forget it
 
 The same sub-commands as a robot's `periodicCall` (the class of both lists is the robot's `PeriodicCall`).
 """
@@ -32,9 +33,19 @@ class PeriodicCallEntity(Entity):
         self.calls = PeriodicCall(self, "periodicCall")
         self.trigger = self.add_output("trigger", types.INT, self._run, always=True,
                                        doc="pulling it refreshes the signals and runs the commands")
+        self.trigerOnce = self.add_output("trigerOnce", types.INT, self._run_once, always=True,
+                                          doc="2010: pulling it runs the lists once, then forgets them "
+                                              "(sot-core's trigerOnce)")
 
     def _run(self, t: int) -> int:
         self.calls.run(t)
+        return t
+
+    def _run_once(self, t: int) -> int:
+        """sot-core's trigerOnce: run the signals and commands, then clear both lists (one-shot commands
+        queued by `addCmd`, as a script's `next` procedures did)."""
+        self.calls.run(t)
+        PERIODIC.specs["clear"].fn(self.calls)
         return t
 
     @command("addSignal", Arg("signal", SignalArg()), help="Refresh a signal at each trigger.")

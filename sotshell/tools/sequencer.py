@@ -6,6 +6,7 @@
     seq.rmTask 600 taskLH              # and remove it 2 s later
     seq.addCmd 400 set taskLH.controlGain 2
     seq.play                           # also 2010's `add addToSot T TASK`, `add rmFromSot T TASK`, `add cmd T ...`
+                                       # and 2009's `addEvent add|rm T TASK`, `stop` (= pause), `verbose`
 
 The events of a tick run once, after the robot published its state for that tick (the Sequencer is called
 like a tracer, and its `trigger` may also be refreshed by `OpenHRP.periodicCall addSignal seq.trigger`, as in
@@ -20,7 +21,7 @@ from typing import TYPE_CHECKING, Any
 
 from ..errors import ArgError, SotError
 from ..graph import Arg, Entity, command, types
-from ..graph.commands import Choice, EntityArg, Int, Text
+from ..graph.commands import Bool, Choice, EntityArg, Int, Text
 
 if TYPE_CHECKING:
     from ..graph.pool import Pool
@@ -49,6 +50,7 @@ class Sequencer(Entity):
         self.sot: Entity | None = None
         self.events: dict[int, list[_Event]] = {}
         self.playing = False
+        self.verbose = False
         self.time_init = -1
         self._last_t: int | None = None
         self.trigger = self.add_output("trigger", types.INT, self._trigger, always=True,
@@ -66,6 +68,8 @@ class Sequencer(Entity):
         if self.time_init < 0:
             self.time_init = t
         for ev in list(self.events.get(t - self.time_init, ())):
+            if self.verbose:
+                self.pool.session.emit(f"{self.name}: tick {t - self.time_init}: {ev.describe()}")
             try:
                 self._run(ev)
             except (SotError, ArgError) as e:
@@ -131,6 +135,17 @@ class Sequencer(Entity):
         self._schedule(t, _Event("add" if kind == "addToSot" else "rm", task))
         return None
 
+    @command("addEvent", Arg("event", Choice("add", "rm", "cmd")), Arg("tick", Int(0)),
+             Arg("args", Text(), rest=True),
+             help="The 2009 form: addEvent add T TASK | addEvent rm T TASK | addEvent cmd T LINE.")
+    def add_event(self, kind: str, t: int, args: list[str]) -> None:
+        self.add({"add": "addToSot", "rm": "rmFromSot"}.get(kind, kind), t, args)
+
+    @command("verbose", Arg("on", Bool(), default=True),
+             help="Print each event as it runs (no argument: on).")
+    def set_verbose(self, on: bool = True) -> None:
+        self.verbose = on
+
     @command("rm", Arg("tick", Int(0)), help="Forget the events of a tick.")
     def rm(self, t: int) -> None:
         if self.events.pop(t, None) is None:
@@ -145,7 +160,8 @@ class Sequencer(Entity):
     def play(self) -> None:
         self.playing = True
 
-    @command("pause", help="Stop running events (the count goes on from where it is at the next play).")
+    @command("pause", help="Stop running events (the count goes on from where it is at the next play).",
+             aliases=("stop",))
     def pause(self) -> None:
         self.playing = False
 

@@ -6,7 +6,8 @@
 `angles` = (x, y, z), `flexibility` = Rx(x) Ry(−y) (footRleg), `drift` = Rz(z) (worldRworldest),
 `sensorCorrectedRotation` = drift · worldRchest, `waistWorldRotation` = that · waistRchestᵀ,
 `waistWorldPosition` = contactWorldPosition · [flexibility, 0] · waistMleg⁻¹ (without the flexibility when
-`fromSensor false`), `waistWorldPoseRPY` = its (x, y, z, roll, pitch, yaw), the free-flyer of `dyn.ffposition`.
+`fromSensor false`; contactWorldPosition defaults to the identity, the 2010 formula), `waistWorldPoseRPY` =
+its (x, y, z, roll, pitch, yaw), the free-flyer of `dyn.ffposition`.
 
 On the MuJoCo `Device`, `sensorWorldRotation` is `OpenHRP.attitude` (the IMU on the base, so
 `sensorEmbeddedPosition` defaults to the identity), `contactEmbeddedPosition` the support sole in the waist
@@ -90,7 +91,9 @@ class AngleEstimator(FromSensorFlag):
             "sensorEmbeddedPosition", types.HOMO, default=np.eye(4),
             doc="the IMU in the waist frame, waistMchest (4x4); default identity: the IMU on the base")
         self.contactWorldPosition = self.add_input(
-            "contactWorldPosition", types.HOMO, doc="the support foot in the world (4x4)")
+            "contactWorldPosition", types.HOMO, default=np.eye(4),
+            doc="the support foot in the world (4x4); default identity: the foot is the world's origin, as "
+                "in 2010 (whose waistWorldPosition had no such term)")
         self.contactEmbeddedPosition = self.add_input(
             "contactEmbeddedPosition", types.HOMO, doc="the support leg in the waist frame, waistMleg (4x4)")
         self.jacobian = self.add_input("jacobian", types.MATRIX,

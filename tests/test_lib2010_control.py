@@ -159,3 +159,28 @@ def test_angle_estimator_without_contact_world_position_puts_the_foot_at_the_ori
     np.testing.assert_allclose(it.value("flex.waistWorldPosition"), np.linalg.inv(leg), atol=1e-9)
     pose = it.value("flex.waistWorldPoseRPY")
     np.testing.assert_allclose(pose[:3], np.linalg.inv(leg)[:3, 3], atol=1e-9)
+
+
+def test_point6d_relative_errordot_is_the_rate_of_its_error_from_the_poses_rates(it: Interpreter) -> None:
+    # two moving poses oMa(s), oMb(s); 2010's dotposition / dotpositionRef are their 4x4 derivatives
+    def poses(s: float) -> tuple[np.ndarray, np.ndarray]:
+        a = pin.SE3(pin.exp3(np.array([0.3, -0.2, 0.5]) * (1 + s)),
+                    np.array([0.1, 0.2, 0.3]) + s * np.array([1, -2, 0.5]))
+        b = pin.SE3(pin.exp3(np.array([-0.4, 0.1, 0.2]) + s * np.array([0.2, 0.7, -0.3])),
+                    np.array([0.0, -0.1, 0.8]))
+        return a.homogeneous, b.homogeneous
+
+    h = 1e-6
+    (a0, b0), (a1, b1) = poses(0.0), poses(h)
+    it.execute(f"new FeaturePoint6dRelative f\nset f.position {mat(a0)}\nset f.positionRef {mat(b0)}")
+    e0 = it.value("f.error").copy()
+    np.testing.assert_allclose(it.value("f.errordot"), np.zeros(6))  # no rates given: a still reference
+    it.execute(f"set f.position {mat(a1)}\nset f.positionRef {mat(b1)}")
+    finite_diff = (it.value("f.error") - e0) / h
+    it.execute(f"set f.position {mat(a0)}\nset f.positionRef {mat(b0)}\n"
+               f"set f.dotposition {mat((a1 - a0) / h)}\nset f.dotpositionRef {mat((b1 - b0) / h)}")
+    np.testing.assert_allclose(it.value("f.errordot"), finite_diff, atol=1e-4)
+    it.execute("set f.selec 000111")  # sot-core's flags: the last character is row 0 (the translation)
+    np.testing.assert_allclose(it.value("f.errordot"), finite_diff[:3], atol=1e-4)
+    with pytest.raises(SotError, match="4x4"):
+        it.execute("set f.dotposition [2,2]((1,0),(0,1))\nf.errordot")

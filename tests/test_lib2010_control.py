@@ -184,3 +184,11 @@ def test_point6d_relative_errordot_is_the_rate_of_its_error_from_the_poses_rates
     np.testing.assert_allclose(it.value("f.errordot"), finite_diff[:3], atol=1e-4)
     with pytest.raises(SotError, match="4x4"):
         it.execute("set f.dotposition [2,2]((1,0),(0,1))\nf.errordot")
+
+
+def test_sot_gradient_rm_is_accepted_and_a_gradient_task_is_a_located_refusal(it: Interpreter) -> None:
+    it.execute("new SOT sot\nnew Task tk\nsot.gradient rm\nsot.gradient 0")
+    assert it.execute("sot.gradient") == "gradient = undef."
+    with pytest.raises(SotError, match="push tk") as e:
+        it.execute("sot.gradient tk", "g.sot")
+    assert str(e.value.loc) == "g.sot:1:1"

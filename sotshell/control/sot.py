@@ -28,7 +28,7 @@ import numpy as np
 
 from ..errors import ArgError
 from ..graph import Arg, Entity, command, types
-from ..graph.commands import Bool, EntityArg, Size
+from ..graph.commands import Bool, EntityArg, Size, Word
 from .solver import HierarchySolver, LevelError
 from .stacked import RowsError, StackedRows, WidthError
 from ..graph.checks import MAX_DAMPING, finite, in_range
@@ -231,6 +231,17 @@ class SOT(Entity):
             return
         self.constraints.remove(task)
         self._release(task)
+
+    @command("gradient", Arg("task", Word(), default=None),
+             help="2010: `gradient rm` (or 0) clears the gradient task, no argument shows it; a task as gradient "
+                  "(projected after the whole stack) is not in sotshell: push it at the lowest priority instead.")
+    def gradient(self, task: str | None = None) -> str | None:
+        if task is None:
+            return "gradient = undef."
+        if task in ("rm", "0"):
+            return None  # sotshell never holds a gradient task: there is nothing to clear
+        raise ArgError(f"{self.name}.gradient {task}: a gradient task is not in sotshell (sot-core projected it "
+                       f"after the whole stack); 'sot.push {task}' puts it at the lowest priority instead")
 
     @command("printConstraint", help="The constraints, in order.")
     def print_constraint(self) -> str:

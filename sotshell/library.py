@@ -106,6 +106,7 @@ LIBRARY_2010: dict[str, str] = {
     "TracerRealTime": "sotshell.tools.tracer_realtime:TracerRealTime",
     "PeriodicCallEntity": "sotshell.tools.periodic_call_entity:PeriodicCallEntity",
     "Sequencer": "sotshell.tools.sequencer:Sequencer",
+    "SeqPlay": "sotshell.tools.seq_play:SeqPlay",
     # maths
     "Multiply<vector,matrix>": "sotshell.maths.products:MultiplyVectorMatrix",
     "Multiply<vector,double>": "sotshell.maths.products:MultiplyVectorDouble",

@@ -143,3 +143,27 @@ def test_sequencer_2009_add_event_stop_and_verbose(it: Interpreter) -> None:
     assert not it.pool.get("seq").playing
     with pytest.raises(SotError):
         it.execute("seq.addEvent push 4 tp")  # add, rm or cmd
+
+
+def test_seq_play_gives_one_posture_per_tick_then_holds_the_last(it: Interpreter, tmp_path: Path) -> None:
+    (tmp_path / "m.pos").write_text("0.000 1 2 3\n0.005 4 5 6\n\n0.010 7 8 9\n")
+    robot(it)
+    out = it.execute(f"new SeqPlay sp\nsp.load {tmp_path / 'm.pos'}\nOpenHRP.periodicCall addSignal sp.position")
+    assert "3 postures loaded" in out
+    seen = []
+    for _ in range(5):
+        it.execute("OpenHRP.inc")
+        seen.append(it.value("sp.position").tolist())
+        it.value("sp.position")  # read again at the same time: the same posture, not the next
+    assert seen == [[1, 2, 3], [4, 5, 6], [7, 8, 9], [7, 8, 9], [7, 8, 9]]
+    it.execute("sp.rewind\nOpenHRP.inc")
+    assert it.value("sp.position").tolist() == [1, 2, 3]
+    (tmp_path / "bad.pos").write_text("0 1 2 3\n0.005 1 2 x\n")
+    with pytest.raises(SotError, match="bad.pos:2: not a line of numbers") as e:
+        it.execute(f"sp.load {tmp_path / 'bad.pos'}", "s.sot")
+    assert str(e.value.loc).startswith("s.sot:1:")
+    assert len(it.pool.get("sp").postures) == 3  # the bad file added nothing
+    with pytest.raises(SotError, match="no sequence loaded"):
+        it.execute("new SeqPlay empty\nempty.position")
+    with pytest.raises(SotError):
+        it.execute(f"sp.load {tmp_path / 'missing.pos'}")  # a located message, not a traceback

@@ -66,3 +66,19 @@ def test_a_procedure_may_hide_a_builtin_sotshell_added() -> None:
 
     errors = check_script("proc show\n-> echo x\nendproc\nshow\nproc set\n-> echo y\nendproc\n", "s.sot")[1]
     assert [e.loc.line for e in errors] == [5] and "name of a builtin" in errors[0].message
+
+
+def test_check_of_several_files_resolves_them_as_one_session(tmp_path: Path,
+                                                             capsys: pytest.CaptureFixture[str]) -> None:
+    # a 2010 session: the robot made by a first script, used by the next (`sotshell --check simu traces`)
+    (tmp_path / "robotfile").write_text("new RobotSimu OpenHRP\nproc halt\n-> OpenHRP.stop\nendproc\n")
+    (tmp_path / "usefile").write_text("new Tracer tr\nOpenHRP.periodicCall addSignal tr.triger\nnosuch.cmd\n"
+                                      "halt\n")
+    from sotshell.shell.check import check_files
+
+    assert check_files([str(tmp_path / "robotfile"), str(tmp_path / "usefile")]) == 1
+    err = capsys.readouterr().err
+    assert "usefile:3:1: error: entity 'nosuch' does not exist" in err  # the real mistake is still found
+    assert "OpenHRP" not in err and "halt" not in err  # what the first file made is known to the second
+    assert check_files([str(tmp_path / "usefile")]) == 1
+    assert "usefile:2:" in capsys.readouterr().err  # alone, the second file names an entity nobody made

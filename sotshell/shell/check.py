@@ -46,23 +46,35 @@ class _State:
 RESOLVE_MAX_LINES = 200_000
 
 
-def check_script(text: str, filename: str, factory: Factory | None = None) -> tuple[int, list[SotError]]:
-    """The number of lines and every error of the script `text` (syntax errors first, then the resolver's),
-    located."""
-    from ..language.parser import check_script as check_syntax
-
-    n, errors = check_syntax(text, filename)
-    if errors or n > RESOLVE_MAX_LINES:
-        return n, errors
-    script = parse_script(text, filename)
+def new_session_state(factory: Factory | None = None) -> _State:
+    """What the resolver knows before a session's first file: the built-in library, no entity yet. Pass the
+    same state to `check_script` for each file of `sotshell --check A B C`: the files are one session, as
+    `sotshell A B C` runs them (B sees the entities A created)."""
     if factory is None:
         from ..library import register_library
 
         factory = Factory()
         register_library(factory)
-    st = _State(factory, files={os.path.abspath(filename)})
+    return _State(factory)
+
+
+def check_script(text: str, filename: str, factory: Factory | None = None,
+                 state: _State | None = None) -> tuple[int, list[SotError]]:
+    """The number of lines and every error of the script `text` (syntax errors first, then the resolver's),
+    located; with `state`, the file is checked after the files checked before with it (one session)."""
+    from ..language.parser import check_script as check_syntax
+
+    n, errors = check_syntax(text, filename)
+    if errors or n > RESOLVE_MAX_LINES:
+        if state is not None:
+            state.entities_known = False  # what this file would have created is not known to the next ones
+        return n, errors
+    script = parse_script(text, filename)
+    st = state if state is not None else new_session_state(factory)
+    st.files.add(os.path.abspath(filename))
+    first = len(st.errors)
     _resolve(script.statements, filename, st, script.lines)
-    return n, st.errors
+    return n, st.errors[first:]
 
 
 def _resolve(statements: Iterable[Statement], filename: str, st: _State, lines: list[str]) -> None:
@@ -210,26 +222,30 @@ def _check_loop_body(loop: ForLoop, st: _State, lines: list[str]) -> None:
 
 
 def check_files(files: list[str]) -> int:
-    """Check each file (parse and resolve); print every error and how many files and lines were checked;
-    1 if any error."""
+    """Check each file (parse and resolve) in order, as one session (a file sees the entities, procedures
+    and imports of the files before it, as `sotshell A B C` runs them); print every error and how many files
+    and lines were checked; 1 if any error."""
     import sys
 
     from ..language.parser import read_source
 
     status = 0
     checked = lines = errors = 0
+    session = new_session_state()
     for f in files:
         try:
             text = read_source(f)
         except OSError as e:
             print(f"{f}: error: cannot read: {e.strerror}", file=sys.stderr)
             status = 1
+            session.entities_known = False
             continue
         except SotError as e:  # (not text: binary, an encoding it cannot read)
             print(e.format(), file=sys.stderr)
             status = 1
+            session.entities_known = False
             continue
-        n, found = check_script(text, f)
+        n, found = check_script(text, f, state=session)
         del text
         for err in found:
             print(err.format(), file=sys.stderr)

@@ -107,6 +107,7 @@ LIBRARY_2010: dict[str, str] = {
     "PeriodicCallEntity": "sotshell.tools.periodic_call_entity:PeriodicCallEntity",
     "Sequencer": "sotshell.tools.sequencer:Sequencer",
     "SeqPlay": "sotshell.tools.seq_play:SeqPlay",
+    "DShell": "sotshell.tools.distant_shell:DShell",
     # maths
     "Multiply<vector,matrix>": "sotshell.maths.products:MultiplyVectorMatrix",
     "Multiply<vector,double>": "sotshell.maths.products:MultiplyVectorDouble",

@@ -167,3 +167,24 @@ def test_seq_play_gives_one_posture_per_tick_then_holds_the_last(it: Interpreter
         it.execute("new SeqPlay empty\nempty.position")
     with pytest.raises(SotError):
         it.execute(f"sp.load {tmp_path / 'missing.pos'}")  # a located message, not a traceback
+
+
+def test_dshell_runs_the_lines_appended_to_its_file_after_a_tick(it: Interpreter, tmp_path: Path) -> None:
+    buf = tmp_path / "script.buffer"
+    robot(it)
+    out = it.execute(f"new DShell dshell\ndshell.open {buf}\ndshell.latency 0\ndshell.start", "d.sot")
+    assert "does not exist yet" in out  # followed anyway, as 2010's continuous stream
+    assert it.execute("OpenHRP.inc") == ""
+    buf.write_text("echo first\nset zero.out [38](" + ",".join(["0"] * 38) + ")\nnosuch.cmd\necho sec")
+    out = it.execute("OpenHRP.inc")
+    assert "first" in out and "sec" not in out  # the unfinished last line waits for its end
+    assert f"{buf}:3:" in out and "nosuch" in out  # a failing line is reported with its place; the others ran
+    with buf.open("a") as f:
+        f.write("ond\n")
+    assert "second" in it.execute("OpenHRP.inc")
+    it.execute("dshell.stop")
+    with buf.open("a") as f:
+        f.write("echo third\n")
+    assert "third" not in it.execute("OpenHRP.inc")
+    with pytest.raises(SotError, match="no file to follow"):
+        it.execute("new DShell other\nother.start")

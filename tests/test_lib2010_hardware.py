@@ -234,3 +234,25 @@ def test_hrp2_nb_joints_and_a_repeated_op_point_are_notes(it: Interpreter) -> No
     assert it.pool.get("sot").nb_joints == 12
     with pytest.raises(SotError, match="already has a signal '0'"):
         it.execute("dyn2.createOpPoint 0 left_hand")  # the same name on another joint is still refused
+
+
+def test_kalman_2010_spellings_and_constant_acceleration_model_track_a_ramp(it: Interpreter) -> None:
+    # a measure moving at constant speed; the 2010 set-up reads the measure's current value
+    it.execute("new RobotSimu OpenHRP\nnew VectorConstant z\nz.resize 2\nnew Kalman kf\nplug z.out kf.Ymes\n"
+               "compute z.out\nkf.constantAcceleration 0.0001 1000")
+    f = it.value("kf.A")
+    dt = 0.005
+    np.testing.assert_allclose(f[:2, 2:4], dt * np.eye(2))
+    np.testing.assert_allclose(f[4:, 4:], np.eye(2))  # the acceleration is kept (2010 had dt²/2 here)
+    assert it.value("kf.H").shape == (2, 6) and np.allclose(it.value("kf.R"), 1e-4 * np.eye(2))
+    speed = np.array([0.2, -0.1])
+    for k in range(1, 401):
+        it.execute(f"set z.out {format_vector(speed * k * dt)}")  # the measure of tick k
+        it.pool.time = k
+        x = it.value("kf.Xest", k)
+    np.testing.assert_allclose(x[2:4], speed, atol=2e-3)  # the velocity is estimated
+    np.testing.assert_allclose(x[:2], speed * 400 * dt, atol=1e-3)
+    with pytest.raises(SotError, match="empty.y' is not plugged"):
+        it.execute("new Kalman empty\nempty.constantVelocity 0.1")  # no measure yet: a located message
+    with pytest.raises(SotError, match="noises must be finite"):
+        it.execute("kf.constantVelocity -1")

@@ -65,10 +65,14 @@ class Entity:
         sig = self.signals.pop(name)
         self.pool.forget_signal(sig)
 
+    #: Other names of a class's signals (an old library's spelling -> the signal's name), found by `signal`
+    #: but not listed: e.g. the 2010 Kalman's `Ymes` for `y`.
+    signal_aliases: dict[str, str] = {}
+
     def signal(self, name: str) -> Signal:
         sig = self.signals.get(name)
         if sig is None:
-            alt = _SIGNAL_SPELLINGS.get(name)
+            alt = self.signal_aliases.get(name) or _SIGNAL_SPELLINGS.get(name)
             sig = self.signals.get(alt) if alt else None
         if sig is None:
             raise ArgError(f"entity '{self.name}' ({self.class_name}) has no signal '{name}'"

@@ -82,3 +82,49 @@ def test_check_of_several_files_resolves_them_as_one_session(tmp_path: Path,
     assert "OpenHRP" not in err and "halt" not in err  # what the first file made is known to the second
     assert check_files([str(tmp_path / "usefile")]) == 1
     assert "usefile:2:" in capsys.readouterr().err  # alone, the second file names an entity nobody made
+
+
+def test_an_hrp2_sized_session_runs_on_talos_and_its_hand_task_converges() -> None:
+    # the shape of the 2010 unit sessions: an HRP-2 model of 36 (6 + 30 joints), a zero state for the second
+    # Dynamic, the robot resized and set to HRP-2's posture, the stack sized for HRP-2, then ticks in a loop
+    it = Interpreter(robot="talos")
+    hrp2_posture = "[36](" + ",".join(["0"] * 8 + ["-1.0", "2.0", "-1.0"] + ["0"] * 25) + ")"
+    out = it.execute(f"""new DynamicHrp2 dyn
+new DynamicHrp2 dyn2
+new VectorConstant zero
+zero.resize 36
+plug zero.out dyn2.position
+plug zero.out dyn2.velocity
+dyn2.createOpPoint lleg 12
+dyn.createOpPoint hand 22
+new FeaturePoint6d p6
+new FeaturePoint6d p6d
+set p6.selec 000111
+plug dyn.Jhand p6.Jq
+plug dyn.hand p6.position
+set p6.sdes p6d
+new Task task
+task.add p6
+set task.controlGain 2
+new SOT sot
+sot.nbJoints 36
+sot.push task
+new RobotSimu OpenHRP
+OpenHRP.resize 36
+OpenHRP.set {hrp2_posture}
+plug sot.control OpenHRP.control
+plug OpenHRP.state dyn.position
+compute dyn.hand
+""", "hrp2.sot")
+    notes = [ln.split(":")[1] for ln in out.splitlines() if "HRP-2's" in ln]
+    assert notes == ["19", "22", "23"]  # nbJoints, resize, set: each noted where it was written
+    hand = it.value("dyn.hand").copy()
+    hand[:3, 3] += [0.05, -0.05, 0.05]
+    from sotshell.language.literals import format_matrix
+
+    it.execute(f"set p6d.position {format_matrix(hand)}")
+    e0 = float(abs(it.value("task.error")).max())
+    it.execute("for i=1:200 OpenHRP.inc", "hrp2.sot")
+    assert it.value("OpenHRP.state").shape == (38,)
+    assert float(abs(it.value("task.error")).max()) < 0.05 * e0  # 1 s at gain 2: e^-2 of it, and less
+    assert "HRP-2's state" in it.execute("compute dyn2.lleg")  # the zero vector of 36: the model's zero state

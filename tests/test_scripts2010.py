@@ -126,5 +126,6 @@ compute dyn.hand
     e0 = float(abs(it.value("task.error")).max())
     it.execute("for i=1:200 OpenHRP.inc", "hrp2.sot")
     assert it.value("OpenHRP.state").shape == (38,)
-    assert float(abs(it.value("task.error")).max()) < 0.05 * e0  # 1 s at gain 2: e^-2 of it, and less
+    ratio = float(abs(it.value("task.error")).max()) / e0
+    assert 0.10 < ratio < 0.17  # 1 s at gain 2: the error decays as e^-2 = 0.135
     assert "HRP-2's state" in it.execute("compute dyn2.lleg")  # the zero vector of 36: the model's zero state

@@ -150,3 +150,45 @@ def test_a_force_task_jacobian_feeds_its_own_integrator_once_its_dimension_is_gi
         it.execute("OpenHRP.withForces 7 1")
     with pytest.raises(SotError, match="missing VALUE"):
         it.execute("set friction.in")
+
+
+def test_angle_estimator_without_contact_world_position_puts_the_foot_at_the_origin(it: Interpreter) -> None:
+    # 2010's waistWorldPosition was [flexibility, 0]·waistMleg⁻¹: the support foot is the world's origin
+    leg = pin.SE3(pin.rpy.rpyToMatrix(0.1, -0.2, 0.3), np.array([0.05, -0.1, -0.6])).homogeneous
+    it.execute(f"new AngleEstimator flex\nflex.fromSensor false\nset flex.contactEmbeddedPosition {mat(leg)}")
+    np.testing.assert_allclose(it.value("flex.waistWorldPosition"), np.linalg.inv(leg), atol=1e-9)
+    pose = it.value("flex.waistWorldPoseRPY")
+    np.testing.assert_allclose(pose[:3], np.linalg.inv(leg)[:3, 3], atol=1e-9)
+
+
+def test_point6d_relative_errordot_is_the_rate_of_its_error_from_the_poses_rates(it: Interpreter) -> None:
+    # two moving poses oMa(s), oMb(s); 2010's dotposition / dotpositionRef are their 4x4 derivatives
+    def poses(s: float) -> tuple[np.ndarray, np.ndarray]:
+        a = pin.SE3(pin.exp3(np.array([0.3, -0.2, 0.5]) * (1 + s)),
+                    np.array([0.1, 0.2, 0.3]) + s * np.array([1, -2, 0.5]))
+        b = pin.SE3(pin.exp3(np.array([-0.4, 0.1, 0.2]) + s * np.array([0.2, 0.7, -0.3])),
+                    np.array([0.0, -0.1, 0.8]))
+        return a.homogeneous, b.homogeneous
+
+    h = 1e-6
+    (a0, b0), (a1, b1) = poses(0.0), poses(h)
+    it.execute(f"new FeaturePoint6dRelative f\nset f.position {mat(a0)}\nset f.positionRef {mat(b0)}")
+    e0 = it.value("f.error").copy()
+    np.testing.assert_allclose(it.value("f.errordot"), np.zeros(6))  # no rates given: a still reference
+    it.execute(f"set f.position {mat(a1)}\nset f.positionRef {mat(b1)}")
+    finite_diff = (it.value("f.error") - e0) / h
+    it.execute(f"set f.position {mat(a0)}\nset f.positionRef {mat(b0)}\n"
+               f"set f.dotposition {mat((a1 - a0) / h)}\nset f.dotpositionRef {mat((b1 - b0) / h)}")
+    np.testing.assert_allclose(it.value("f.errordot"), finite_diff, atol=1e-4)
+    it.execute("set f.selec 000111")  # sot-core's flags: the last character is row 0 (the translation)
+    np.testing.assert_allclose(it.value("f.errordot"), finite_diff[:3], atol=1e-4)
+    with pytest.raises(SotError, match="4x4"):
+        it.execute("set f.dotposition [2,2]((1,0),(0,1))\nf.errordot")
+
+
+def test_sot_gradient_rm_is_accepted_and_a_gradient_task_is_a_located_refusal(it: Interpreter) -> None:
+    it.execute("new SOT sot\nnew Task tk\nsot.gradient rm\nsot.gradient 0")
+    assert it.execute("sot.gradient") == "gradient = undef."
+    with pytest.raises(SotError, match="push tk") as e:
+        it.execute("sot.gradient tk", "g.sot")
+    assert str(e.value.loc) == "g.sot:1:1"

@@ -112,3 +112,79 @@ def test_tracer_real_time_record_goes_through_the_buffer_in_order(it: Interprete
                "tr.stop\nOpenHRP.inc\ntr.record\ntr.trace")
     times = [int(ln.split()[0]) for ln in (tmp_path / "r_com.dat").read_text().splitlines()]
     assert times == [1, 2, 3]
+
+
+def test_periodic_call_entity_2010_triger_and_triger_once(it: Interpreter) -> None:
+    robot(it)
+    it.execute("new PeriodicCallEntity every\nevery.addCmd echo each\nOpenHRP.periodicCall addSignal every.triger\n"
+               "new PeriodicCallEntity once\nOpenHRP.periodicCall addSignal once.trigerOnce\n"
+               "once.addCmd echo first")
+    out = it.execute("OpenHRP.play 3")
+    assert out.count("each") == 3 and out.count("first") == 1  # trigerOnce ran its list, then forgot it
+    it.execute("once.addCmd echo second")  # a procedure queueing the next step, as 2010 scripts did
+    out = it.execute("OpenHRP.play 2")
+    assert out.count("second") == 1
+
+
+def test_sequencer_2009_add_event_stop_and_verbose(it: Interpreter) -> None:
+    it.execute("new RobotSimu OpenHRP")
+    target = it.value("OpenHRP.state").copy()
+    target[6:] += 0.1
+    it.execute(STACK.split("new RobotSimu OpenHRP\n", 1)[1].format(posture=_v(target)))
+    it.execute("new Sequencer seq\nseq.sot sot\nseq.stop\nseq.reset\nseq.verbose\nseq.addEvent add 1 tp\n"
+               "seq.addEvent rm 3 tp\nseq.addEvent cmd 2 echo half-way\nseq.play")
+    sizes, out = [], ""
+    for _ in range(5):
+        out += it.execute("OpenHRP.inc")
+        sizes.append(len(it.pool.get("sot").stack_tasks()))
+    assert sizes == [0, 1, 1, 0, 0]
+    assert "seq: tick 1: Add<tp>" in out and "seq: tick 3: Remove<tp>" in out and "half-way" in out
+    it.execute("seq.verbose 0\nseq.stop")
+    assert not it.pool.get("seq").playing
+    with pytest.raises(SotError):
+        it.execute("seq.addEvent push 4 tp")  # add, rm or cmd
+
+
+def test_seq_play_gives_one_posture_per_tick_then_holds_the_last(it: Interpreter, tmp_path: Path) -> None:
+    (tmp_path / "m.pos").write_text("0.000 1 2 3\n0.005 4 5 6\n\n0.010 7 8 9\n")
+    robot(it)
+    out = it.execute(f"new SeqPlay sp\nsp.load {tmp_path / 'm.pos'}\nOpenHRP.periodicCall addSignal sp.position")
+    assert "3 postures loaded" in out
+    seen = []
+    for _ in range(5):
+        it.execute("OpenHRP.inc")
+        seen.append(it.value("sp.position").tolist())
+        it.value("sp.position")  # read again at the same time: the same posture, not the next
+    assert seen == [[1, 2, 3], [4, 5, 6], [7, 8, 9], [7, 8, 9], [7, 8, 9]]
+    it.execute("sp.rewind\nOpenHRP.inc")
+    assert it.value("sp.position").tolist() == [1, 2, 3]
+    (tmp_path / "bad.pos").write_text("0 1 2 3\n0.005 1 2 x\n")
+    with pytest.raises(SotError, match="bad.pos:2: not a line of numbers") as e:
+        it.execute(f"sp.load {tmp_path / 'bad.pos'}", "s.sot")
+    assert str(e.value.loc).startswith("s.sot:1:")
+    assert len(it.pool.get("sp").postures) == 3  # the bad file added nothing
+    with pytest.raises(SotError, match="no sequence loaded"):
+        it.execute("new SeqPlay empty\nempty.position")
+    with pytest.raises(SotError):
+        it.execute(f"sp.load {tmp_path / 'missing.pos'}")  # a located message, not a traceback
+
+
+def test_dshell_runs_the_lines_appended_to_its_file_after_a_tick(it: Interpreter, tmp_path: Path) -> None:
+    buf = tmp_path / "script.buffer"
+    robot(it)
+    out = it.execute(f"new DShell dshell\ndshell.open {buf}\ndshell.latency 0\ndshell.start", "d.sot")
+    assert "does not exist yet" in out  # followed anyway, as 2010's continuous stream
+    assert it.execute("OpenHRP.inc") == ""
+    buf.write_text("echo first\nset zero.out [38](" + ",".join(["0"] * 38) + ")\nnosuch.cmd\necho sec")
+    out = it.execute("OpenHRP.inc")
+    assert "first" in out and "sec" not in out  # the unfinished last line waits for its end
+    assert f"{buf}:3:" in out and "nosuch" in out  # a failing line is reported with its place; the others ran
+    with buf.open("a") as f:
+        f.write("ond\n")
+    assert "second" in it.execute("OpenHRP.inc")
+    it.execute("dshell.stop")
+    with buf.open("a") as f:
+        f.write("echo third\n")
+    assert "third" not in it.execute("OpenHRP.inc")
+    with pytest.raises(SotError, match="no file to follow"):
+        it.execute("new DShell other\nother.start")

@@ -28,7 +28,7 @@ import numpy as np
 
 from ..errors import ArgError
 from ..graph import Arg, Entity, command, types
-from ..graph.commands import Bool, EntityArg, Size
+from ..graph.commands import Bool, EntityArg, Size, Word
 from .solver import HierarchySolver, LevelError
 from .stacked import RowsError, StackedRows, WidthError
 from ..graph.checks import MAX_DAMPING, finite, in_range
@@ -222,13 +222,26 @@ class SOT(Entity):
         self.constraints.append(task)
         self._hold(task)
 
-    @command("rmConstraint", Arg("task", EntityArg("task")), help="Remove a constraint.")
+    @command("rmConstraint", Arg("task", EntityArg("task")),
+             help="Remove a constraint (one that is not there: a note, as sot-core ignored it).")
     def rm_constraint(self, task: Task) -> None:
-        if task not in self.constraints:
-            raise ArgError(f"{task.name} is not a constraint of {self.name} "
-                           f"({', '.join(c.name for c in self.constraints) or 'none'})")
+        if task not in self.constraints:  # sot-core's removeConstraint returned when it did not find it
+            self.pool.session.note(f"{task.name} is not a constraint of {self.name} "
+                                   f"({', '.join(c.name for c in self.constraints) or 'none'}): nothing removed")
+            return
         self.constraints.remove(task)
         self._release(task)
+
+    @command("gradient", Arg("task", Word(), default=None),
+             help="2010: `gradient rm` (or 0) clears the gradient task, no argument shows it; a task as gradient "
+                  "(projected after the whole stack) is not in sotshell: push it at the lowest priority instead.")
+    def gradient(self, task: str | None = None) -> str | None:
+        if task is None:
+            return "gradient = undef."
+        if task in ("rm", "0"):
+            return None  # sotshell never holds a gradient task: there is nothing to clear
+        raise ArgError(f"{self.name}.gradient {task}: a gradient task is not in sotshell (sot-core projected it "
+                       f"after the whole stack); 'sot.push {task}' puts it at the lowest priority instead")
 
     @command("printConstraint", help="The constraints, in order.")
     def print_constraint(self) -> str:
@@ -255,6 +268,14 @@ class SOT(Entity):
 
     @command("nbJoints", Arg("n", Size(1)), help="The size of q̇ (else from state, a jacobian, or the robot).")
     def set_nb_joints(self, n: int) -> None:
+        from ..robots.dynamic import HRP2_STATE_SIZES, robot_of
+
+        if n in HRP2_STATE_SIZES:
+            robot = robot_of(self.pool)
+            if robot.nv != n:  # a 2010 script written for HRP-2 (`sot.nbJoints 36`) on another robot
+                self.pool.session.note(f"{self.name}.nbJoints: {n} is HRP-2's size; the stack keeps the size of "
+                                       f"{robot.name}'s q̇ ({robot.nv}), from its tasks' jacobians")
+                return
         self.nb_joints = n
         self.control.invalidate()
 

@@ -15,7 +15,9 @@ if TYPE_CHECKING:
 
 # The later spelling of the maths entities' signals (`sin`, `sout`) names the same signals.
 _SIGNAL_SPELLINGS = {"sin": "in", "sin1": "in1", "sin2": "in2", "sout": "out", "in": "sin", "in1": "sin1",
-                     "in2": "sin2", "out": "sout"}
+                     "in2": "sin2", "out": "sout",
+                     "triger": "trigger", "trigger": "triger"}  # sot-core 2010 spelled it 'triger'
+
 
 
 class Entity:
@@ -66,10 +68,14 @@ class Entity:
         self.pool.names_changed()
         self.pool.forget_signal(sig)
 
+    #: Other names of a class's signals (an old library's spelling -> the signal's name), found by `signal`
+    #: but not listed: e.g. the 2010 Kalman's `Ymes` for `y`.
+    signal_aliases: dict[str, str] = {}
+
     def signal(self, name: str) -> Signal:
         sig = self.signals.get(name)
         if sig is None:
-            alt = _SIGNAL_SPELLINGS.get(name)
+            alt = self.signal_aliases.get(name) or _SIGNAL_SPELLINGS.get(name)
             sig = self.signals.get(alt) if alt else None
         if sig is None:
             raise ArgError(f"entity '{self.name}' ({self.class_name}) has no signal '{name}'"

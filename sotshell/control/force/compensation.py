@@ -23,7 +23,7 @@ The 2010 momentum term: when the hand moves, the sensor also reads the wrench it
 
 (Newton-Euler; `velocity` the hand's twist and `acceleration` its spatial acceleration, both in the sensor
 frame, e.g. J_local·q̇ and its Derivator; `inertiaJoint` the hand's 6x6 spatial inertia at the joint frame,
-`transSensorJoint` where that frame is in the sensor frame, 0 when the inertia is given at the sensor).
+`sensorJoint` where that frame is in the sensor frame, 0 when the inertia is given at the sensor).
 As in 2010 it is not compensated by default (`momentumIN` = 0): `compensateMomentum true` (or
 `plug compLH.momentum compLH.momentumIN`) adds it to `torsor`.
 """
@@ -94,6 +94,9 @@ class ForceCompensation(Entity):
     class_name = "ForceCompensation"
     doc = "a wrist sensor's wrench without the hand's weight (torsor), then a dead zone (torsorNullified)"
 
+    #: the C++ member's name, as some later scripts spell it
+    signal_aliases = {"transSensorJoint": "sensorJoint"}
+
     def __init__(self, name: str, pool: Pool) -> None:
         super().__init__(name, pool)
         v, m = types.VECTOR, types.MATRIX
@@ -119,10 +122,10 @@ class ForceCompensation(Entity):
                                            doc="the hand's spatial acceleration in the sensor frame (6)")
         self.inertiaJoint = self.add_input("inertiaJoint", m, default=_Z66,
                                            doc="the hand's spatial inertia (6x6) at the joint frame's origin")
-        self.transSensorJoint = self.add_input("transSensorJoint", v, default=_Z3,
+        self.transSensorJoint = self.add_input("sensorJoint", v, default=_Z3,
                                                doc="the joint frame's origin in the sensor frame (3; default 0)")
         self.sensorXhand = self.add_output("sensorXhand", m, self._sensor_x_hand, (self.transSensorJoint,),
-                                           doc="F(I, transSensorJoint): joint-frame wrench -> sensor frame (6x6)")
+                                           doc="F(I, sensorJoint): joint-frame wrench -> sensor frame (6x6)")
         self.momentum = self.add_output("momentum", v, self._momentum,
                                         (self.velocity, self.acceleration, self.sensorXhand, self.inertiaJoint),
                                         doc="sXh·(I·a + v ×* I·v): the wrench the hand's inertia needs (6)")

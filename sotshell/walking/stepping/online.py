@@ -47,7 +47,21 @@ def _state_command(entity: Any, state: str | None, stopping: str) -> str | None:
     return None
 
 
-class PGManager(Entity):
+class _SendsToPg(Entity):
+    """An entity that sends steps to a pattern generator (`initPg`): the link drawn and forgotten with it."""
+
+    pg: Entity | None = None
+
+    def forget(self, other: Entity) -> None:
+        super().forget(other)
+        if other is self.pg:
+            self.pg = None
+
+    def graph_links(self) -> list[tuple[Entity, str]]:
+        return [(self.pg, "pg")] if self.pg is not None else []
+
+
+class PGManager(_SendsToPg):
     """Configures the pattern generator for on-line stepping and sends it the steps of a StepQueue."""
 
     class_name = "PGManager"
@@ -104,14 +118,6 @@ class PGManager(Entity):
             Path(path).write_text("".join(f"{x:g} {y:g} {th:g}\n" for x, y, th in self.sent))
         except OSError as exc:
             raise ArgError(f"{self.name}.savesteps: cannot write '{path}': {exc.strerror}") from None
-
-    def forget(self, other: Entity) -> None:
-        super().forget(other)
-        if other is self.pg:
-            self.pg = None
-
-    def graph_links(self) -> list[tuple[Entity, str]]:
-        return [(self.pg, "pg")] if self.pg is not None else []
 
 
 class TimeLine(Entity):
@@ -208,7 +214,7 @@ class TimeLine(Entity):
         return [(e, label) for e, label in links if e is not None]
 
 
-class NextStepPgSot(Entity):
+class NextStepPgSot(_SendsToPg):
     """The 2007 on-line stepper: every period, the step that follows the hands, sent to the PG (addStep)."""
 
     class_name = "NextStepPgSot"
@@ -387,14 +393,6 @@ class NextStepPgSot(Entity):
         lines = [f"NextStep <{self.name}>:"]
         lines += [f"({x:g},{y:g},{th:g})" for x, y, th in self.footprints[-4:]]
         return "\n".join(lines)
-
-    def forget(self, other: Entity) -> None:
-        super().forget(other)
-        if other is self.pg:
-            self.pg = None
-
-    def graph_links(self) -> list[tuple[Entity, str]]:
-        return [(self.pg, "pg")] if self.pg is not None else []
 
 
 class NextStep(NextStepPgSot):

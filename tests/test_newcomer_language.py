@@ -160,6 +160,9 @@ def test_completion_of_help_topics_and_plug_sources(it):
     sources = it.complete("plug dyn.")
     assert "dyn.com" in sources and "dyn.position" not in sources
     assert "dyn.position" in it.complete("plug dyn.com dyn.")
+    assert "dyn.createOpPoint" in it.complete("help dyn.cr") and "dyn.com" in it.complete("help dyn.c")
+    assert it.complete("help Device.pu") == ["Device.pull", "Device.push", "Device.pushdir"]  # a class's commands
+    assert it.complete("help nosuch.x") == []
 
 
 def test_the_command_line_front_door():

@@ -462,6 +462,16 @@ class HelpTopic(Word):
     name = "name"
 
     def complete(self, prefix: str, pool: Pool) -> list[str]:
+        head, dot, member = prefix.partition(".")
+        if dot:  # help ENTITY.<Tab>, help CLASS.<Tab>: the commands (and an entity's signals)
+            ent = pool.entities.get(head)
+            if ent is not None:
+                names = set(ent.commands()) | set(ent.signals)
+            elif pool.factory.has(head):
+                names = set(pool.factory.lookup(head).commands())
+            else:
+                return []
+            return sorted(f"{head}.{n}" for n in names if n.startswith(member))
         names = [*BUILTINS, *pool.entities, *pool.factory.names(), *pool.session.procedures()]
         return sorted({n for n in names if n.startswith(prefix)})
 

@@ -84,8 +84,8 @@ class Tracer(Entity):
 
     # -- the hot path: called by the device after each tick ----------------------------------------------
     def after_tick(self, t: int) -> None:
-        """Record every traced signal at time t, when started and open (at most one line per time)."""
-        if not self.started or not self.is_open or t == self._last_t:
+        """Record every traced signal at time t, when recording (at most one line per time)."""
+        if not self._recording() or t == self._last_t:
             return
         self._last_t = t
         entities = self.pool.entities
@@ -94,12 +94,26 @@ class Tracer(Entity):
             if sig.entity.signals.get(sig.name) is not sig or entities.get(sig.entity.name) is not sig.entity:
                 self._warn_once(tr, "its entity or signal was destroyed")
                 continue
+            if not self._takes(tr):
+                continue
             try:
                 v = sig(t)
             except _FAILURES as e:
                 self._warn_once(tr, str(e))
                 continue
-            tr.file.write(f"{t}{tr.fmt(v)}\n")
+            self._write(tr, f"{t}{tr.fmt(v)}\n")
+
+    # what a tracer of another kind (TracerRealTime: into memory) changes in the tick above
+    def _recording(self) -> bool:
+        """Whether the tick records at all: started, with the files open."""
+        return self.started and self.is_open
+
+    def _takes(self, tr: _Trace) -> bool:
+        """Whether `tr` takes a line this tick (checked before its signal is computed)."""
+        return True
+
+    def _write(self, tr: _Trace, line: str) -> None:
+        tr.file.write(line)
 
     def _trigger(self, t: int) -> int:
         self.after_tick(t)

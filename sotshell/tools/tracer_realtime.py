@@ -21,7 +21,7 @@ from ..errors import ArgError
 from ..graph import Arg, command
 from ..graph.commands import Int, PathArg, SignalArg, Word
 from ..graph.signal import Signal
-from .tracer import _FAILURES, Tracer, _Trace
+from .tracer import Tracer, _Trace
 
 if TYPE_CHECKING:
     from ..graph.pool import Pool
@@ -58,32 +58,21 @@ class TracerRealTime(Tracer):
         return buf
 
     # -- each tick: into memory ----------------------------------------------------------------------------
-    def after_tick(self, t: int) -> None:
-        if not self.started or t == self._last_t:
+    def _recording(self) -> bool:
+        return self.started  # (no file needs to be open: the lines go to memory)
+
+    def _takes(self, tr: _Trace) -> bool:
+        return not self._buffer(tr).full
+
+    def _write(self, tr: _Trace, line: str) -> None:
+        buf = self._buffer(tr)
+        if buf.size + len(line) > self.buffer_size:
+            buf.full = True
+            self.pool.warn(f"{self.name}: the buffer of {tr.name} is full ({self.buffer_size} bytes): its later "
+                           f"ticks are not recorded until '{self.name}.trace' or '{self.name}.empty'")
             return
-        self._last_t = t
-        entities = self.pool.entities
-        for tr in self.traces:
-            sig = tr.signal
-            if sig.entity.signals.get(sig.name) is not sig or entities.get(sig.entity.name) is not sig.entity:
-                self._warn_once(tr, "its entity or signal was destroyed")
-                continue
-            buf = self._buffer(tr)
-            if buf.full:
-                continue
-            try:
-                v = sig(t)
-            except _FAILURES as e:
-                self._warn_once(tr, str(e))
-                continue
-            line = f"{t}{tr.fmt(v)}\n"
-            if buf.size + len(line) > self.buffer_size:
-                buf.full = True
-                self.pool.warn(f"{self.name}: the buffer of {tr.name} is full ({self.buffer_size} bytes): its later "
-                               f"ticks are not recorded until '{self.name}.trace' or '{self.name}.empty'")
-                continue
-            buf.lines.append(line)
-            buf.size += len(line)
+        buf.lines.append(line)
+        buf.size += len(line)
 
     # -- commands ------------------------------------------------------------------------------------------
     @command("bufferSize", Arg("bytes", Int(1), default=None),

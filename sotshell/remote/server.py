@@ -11,7 +11,6 @@ being the entity that holds the remote signals (a ServerCommand, created as `cor
 
 from __future__ import annotations
 
-import ipaddress
 import socket
 import sys
 import threading
@@ -24,6 +23,7 @@ from typing import TYPE_CHECKING, Any
 from . import policy
 from .orb import endpoint as orb_endpoint
 from .orb import free_port, orb
+from ..hosts import is_loopback
 
 if TYPE_CHECKING:
     from ..shell.interpreter import Interpreter
@@ -57,19 +57,6 @@ def parse_endpoint(text: str | None) -> tuple[str, int]:
     if not 0 <= p < 65536:
         raise ValueError(f"the port {p} is not in 0..65535")
     return host, p
-
-
-def is_loopback(host: str) -> bool:
-    """Whether every address `host` names is a loopback one (0.0.0.0, every interface, is not)."""
-    try:
-        return ipaddress.ip_address(host).is_loopback
-    except ValueError:
-        pass
-    try:
-        addrs = {info[4][0] for info in socket.getaddrinfo(host, None)}
-    except OSError:
-        return False
-    return bool(addrs) and all(ipaddress.ip_address(a.split("%")[0]).is_loopback for a in addrs)
 
 
 class SotServer:

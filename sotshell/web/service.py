@@ -16,7 +16,6 @@ stops, the robot goes on.
 
 from __future__ import annotations
 
-import ipaddress
 import os
 import socket
 import sys
@@ -30,6 +29,7 @@ import numpy as np
 from mujoco.studio import messages
 
 from .studio import MarkerSnapshot
+from ..hosts import is_loopback
 
 if TYPE_CHECKING:
     from ..robots.robot_simu import RobotBase
@@ -47,19 +47,6 @@ MAX_ROWS = 4000
 
 class WebError(RuntimeError):
     """The web view cannot start (port taken, bad address, MuJoCo without its web viewer)."""
-
-
-def is_loopback(host: str) -> bool:
-    """Whether `host` (an address or a name) is this machine only (every address it resolves to)."""
-    try:
-        return ipaddress.ip_address(host).is_loopback
-    except ValueError:
-        pass
-    try:
-        addrs = {info[4][0] for info in socket.getaddrinfo(host, None)}
-        return bool(addrs) and all(ipaddress.ip_address(a.split("%")[0]).is_loopback for a in addrs)
-    except (OSError, ValueError):
-        return False
 
 
 class WebService:

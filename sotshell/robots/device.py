@@ -33,6 +33,7 @@ from ..errors import ArgError
 from ..graph import Arg, command, types
 from ..graph.commands import Double, Int, PathArg, Size, Vector, Word
 from .device_summary import DeviceFigures, device_summary
+from .hardware import FORCE_SENSORS
 from .robot_simu import MAX_PERIOD, MIN_PERIOD, RobotBase, check_finite_state
 from .tick_loop import StopAfterTick
 
@@ -43,8 +44,8 @@ if TYPE_CHECKING:
     from .sim.viewer import Viewer
     from .sim.interaction import InteractionLog
 
-#: The force/torque signals and the simulator's sensor behind each.
-_WRENCHES = {"forceRLEG": "rleg", "forceLLEG": "lleg", "forceRARM": "rarm", "forceLARM": "larm"}
+#: The force/torque signals (OpenHRP's, in its numbering) and the simulator's sensor behind each.
+_WRENCHES = dict(zip(FORCE_SENSORS, ("rleg", "lleg", "rarm", "larm"), strict=True))
 #: A joint further than this beyond a position limit counts as limited (rad); rounding on the limit does not.
 _LIMIT_TOL = 1e-6
 

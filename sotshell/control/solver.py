@@ -325,11 +325,7 @@ class HierarchySolver:
                 total += m
 
         if total == 0:
-            self.ranks = (0,) * len(rows)
-            self.nullity = n
-            self.path = "fast"
-            self.lapack_calls = 0
-            return _deliver(q0.copy() if q0 is not None else np.zeros(n), out, n)
+            return self._nothing_to_solve(len(rows), q0, out)
 
         lams = own if own is not None else [lam0] * len(rows)
         if total > self._cap:
@@ -345,6 +341,14 @@ class HierarchySolver:
             np.concatenate(jacs, out=jbuf)
             np.concatenate(errs, out=ebuf)
         return self.solve_stacked(jbuf, ebuf, tuple(rows), tuple(lams), q0, out)
+
+    def _nothing_to_solve(self, levels: int, q0: np.ndarray | None, out: np.ndarray | None) -> np.ndarray:
+        """No row at any level: the solution is q0 (or 0), every level of rank 0, the whole space free."""
+        self.ranks = (0,) * levels
+        self.nullity = self.n
+        self.path = "fast"
+        self.lapack_calls = 0
+        return _deliver(q0.copy() if q0 is not None else np.zeros(self.n), out, self.n)
 
     def solve_stacked(
         self,
@@ -368,11 +372,7 @@ class HierarchySolver:
         n = self.n
         total = J.shape[0]
         if total == 0:
-            self.ranks = (0,) * len(rows)
-            self.nullity = n
-            self.path = "fast"
-            self.lapack_calls = 0
-            return _deliver(q0.copy() if q0 is not None else np.zeros(n), out, n)
+            return self._nothing_to_solve(len(rows), q0, out)
         key = (rows, lams)
         plan = self._plans.get(key)
         if plan is None:

@@ -284,6 +284,10 @@ def _caller_dirs(it: Interpreter) -> list[str]:
 
 
 def _run_path(it: Interpreter, path: Path) -> None:
+    if path.suffix == ".py":  # a Python script of dynamic-graph-python's API (docs/python.md)
+        from ..dynamic_graph.runner import run_python
+
+        return run_python(it, path)
     it._run_text(read_source(path), str(path))
 
 

@@ -143,7 +143,12 @@ def run_session(args: argparse.Namespace) -> int:
                 return 1
         for f in args.files:
             try:
-                it.run_file(f)
+                if f.endswith(".py"):  # a Python script of dynamic-graph-python's API (docs/python.md)
+                    from ..dynamic_graph.runner import run_python
+
+                    run_python(it, f, variables)
+                else:
+                    it.run_file(f)
             except SotError as e:
                 err.print(e.format(), style="bold red", markup=False)
                 status = 1

@@ -1,0 +1,68 @@
+"""`sotshell script.py`: a Python script of dynamic-graph-python's API run in the shell's session.
+
+The script runs as `__main__` with the import hook installed (`dynamic_graph.*` is sotshell's), in the
+session of the interpreter given (its robot, `--summary`, `--viewer`, the `.sot` files run before it);
+`--param device=mujoco` drives the MuJoCo robot instead of the kinematic one. A mistake in the graph is the
+located SotError at the script's line; a Python error of the script itself (a NameError, a wrong call) is
+said the same way, at the script's deepest line in the traceback (SOTSHELL_DEBUG=1: the traceback too).
+"""
+
+from __future__ import annotations
+
+import linecache
+import os
+import runpy
+import sys
+import traceback
+from pathlib import Path
+from typing import Any
+
+from ..errors import Loc, SotError
+from . import _runtime as R
+from . import hook
+
+
+def run_python(it: Any, path: str | os.PathLike[str], variables: dict[str, str] | None = None) -> None:
+    """Run the Python script `path` in the session of `it`; raises SotError (located) on failure."""
+    p = Path(path)
+    if not p.is_file():
+        raise SotError(f"script '{path}' does not exist")
+    device = (variables or {}).get("device") or it.variables.get("device")
+    if device is not None and device not in R.DEVICES:
+        raise SotError(f"--param device={device}: expected one of {', '.join(R.DEVICES)}")
+    R.configure(device=device, interpreter=it)
+    was_installed = hook.installed()
+    hook.install()
+    argv, path0 = sys.argv, sys.path[0] if sys.path else None
+    sys.argv = [str(p)]
+    sys.path.insert(0, str(p.resolve().parent))
+    try:
+        runpy.run_path(str(p), run_name="__main__")
+    except SystemExit as e:
+        if e.code not in (None, 0):
+            raise SotError(f"{p}: the script exited with status {e.code}") from None
+    except SotError:
+        raise
+    except Exception as e:  # noqa: BLE001 - the script's own Python error, said at its line
+        raise python_error(e, str(p.resolve())) from None
+    finally:
+        sys.argv = argv
+        if sys.path and sys.path[0] == str(p.resolve().parent) and sys.path[0] != path0:
+            sys.path.pop(0)
+        if not was_installed:
+            hook.uninstall()
+
+
+def python_error(e: BaseException, script: str) -> SotError:
+    """A Python exception of a script as a located SotError: at the deepest line of the user's files (not
+    sotshell's) in its traceback."""
+    if os.environ.get("SOTSHELL_DEBUG"):
+        traceback.print_exception(e)
+    frames = [f for f in traceback.extract_tb(e.__traceback__) if not f.filename.startswith(R._SOTSHELL_DIR)
+              and not f.filename.startswith("<frozen")]
+    mine = [f for f in frames if os.path.abspath(f.filename) == script] or frames
+    where = mine[-1] if mine else None
+    loc = Loc(where.filename, where.lineno or 1, (getattr(where, "colno", None) or 0) + 1) if where else None
+    text = f"{type(e).__name__}: {e}"
+    line = linecache.getline(where.filename, where.lineno or 1) if where else ""
+    return SotError(text, loc, line or None)

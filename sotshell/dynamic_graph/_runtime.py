@@ -88,6 +88,10 @@ def reset() -> None:
     it = STATE.interpreter
     STATE.interpreter = None
     STATE.notes_seen = set()
+    STATE.device = "kinematic"
+    from .layout import forget_layouts
+
+    forget_layouts()
     if it is not None:
         for e in list(it.pool.entities.values()):
             try:

@@ -120,10 +120,6 @@ def sot_name(py_name: str) -> str | None:
     for c in candidates:
         if factory.has(c):
             return c
-    folded = {n.lower(): n for n in factory.names()}
-    for c in candidates:
-        if c.lower() in folded:
-            return folded[c.lower()]
     return None
 
 
@@ -183,6 +179,8 @@ def class_module(fullname: str, names: tuple[str, ...], everything: bool = False
             try:
                 cls = py_class(attr)
             except ImportError as e:
+                if attr[:1].isupper():  # `from ... import Name`: the message that names the closest class
+                    raise
                 raise AttributeError(str(e)) from None
             setattr(mod, attr, cls)
             return cls

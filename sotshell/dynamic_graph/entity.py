@@ -97,7 +97,11 @@ class Entity:
         return SignalBase(R.run(f"{self.name}.{name}", lambda: self._sot.signal(name)))  # type: ignore[attr-defined]
 
     def hasSignal(self, name: str) -> bool:
-        return name in self._sot.signals  # type: ignore[attr-defined]
+        try:
+            self._sot.signal(name)  # type: ignore[attr-defined]  (either spelling of in/sin, out/sout)
+        except ValueError:
+            return False
+        return True
 
     def signals(self) -> list[SignalBase]:
         return [SignalBase(s) for s in self._sot.signals.values()]  # type: ignore[attr-defined]

@@ -35,12 +35,18 @@ class ModelLayout:
 _LAYOUTS: dict[int, ModelLayout] = {}
 
 
+def forget_layouts() -> None:
+    """A new session: no script model is known."""
+    _LAYOUTS.clear()
+
+
 def adopt_model(model: Any, dynamic: Any) -> None:
     """`setModel(model)` on the Dynamic `dynamic` (see the module's doc)."""
     robot = dynamic.robot
     names = list(model.names)
     if model.nv == robot.nv and names[2:] == list(robot.actuated_joint_names):
         _LAYOUTS.pop(id(dynamic.pool), None)
+        _note_differences(model, dynamic)
         return
     if len(names) < 2 or names[1] != "root_joint" or model.nq != model.nv + 1:
         raise ArgError(f"{dynamic.name}.setModel: the model given has no free-flyer as its first joint "
@@ -55,10 +61,32 @@ def adopt_model(model: Any, dynamic: Any) -> None:
     index = np.array(list(range(6)) + [6 + where[n] for n in robot.actuated_joint_names])
     dropped = tuple(n for n in joints if n not in set(robot.actuated_joint_names))
     _LAYOUTS[id(dynamic.pool)] = ModelLayout(model.nv, index, dropped)
+    _note_differences(model, dynamic)
     R.note_once("layout", f"{dynamic.name}.setModel: the model given ({model.name or 'a robot'}, nv {model.nv}) "
                 f"runs as the session's {robot.name} (nv {robot.nv}): its {len(dropped)} other joints "
                 f"({', '.join(dropped[:3])}{', ...' if len(dropped) > 3 else ''}) are not moved; a state of size "
                 f"{model.nv} is read through the joint names")
+
+
+def _note_differences(model: Any, dynamic: Any) -> None:
+    """Say which of the given model's joint limits and which mass differ from the session's model (the one
+    sotshell runs)."""
+    import pinocchio as pin
+
+    robot = dynamic.robot
+    own = robot.model
+    differ = []
+    for n in robot.actuated_joint_names:
+        i, j = model.joints[model.getJointId(n)].idx_q, own.joints[own.getJointId(n)].idx_q
+        if (abs(model.lowerPositionLimit[i] - own.lowerPositionLimit[j]) > 1e-9
+                or abs(model.upperPositionLimit[i] - own.upperPositionLimit[j]) > 1e-9):
+            differ.append(n)
+    mass, own_mass = float(pin.computeTotalMass(model)), float(robot.mass)
+    if differ or abs(mass - own_mass) > 1e-6:
+        R.note_once("model-differences", f"{dynamic.name}.setModel: sotshell runs the session's {robot.name} "
+                    f"model: its joint limits differ from the model given for {len(differ)} joints"
+                    f"{' (' + ', '.join(differ[:3]) + (', ...' if len(differ) > 3 else '') + ')' if differ else ''}"
+                    f", its mass is {own_mass:.2f} kg (the model given: {mass:.2f} kg)")
 
 
 def to_session_state(pool: Any, state: np.ndarray) -> np.ndarray:

@@ -22,8 +22,9 @@ from . import _runtime as R
 from . import hook
 
 
-def run_python(it: Any, path: str | os.PathLike[str], variables: dict[str, str] | None = None) -> None:
-    """Run the Python script `path` in the session of `it`; raises SotError (located) on failure."""
+def run_python(it: Any, path: str | os.PathLike[str], variables: dict[str, str] | None = None) -> dict[str, Any]:
+    """Run the Python script `path` in the session of `it`; returns the script's globals (a test may call
+    what it defines); raises SotError (located) on failure."""
     p = Path(path)
     if not p.is_file():
         raise SotError(f"script '{path}' does not exist")
@@ -37,10 +38,11 @@ def run_python(it: Any, path: str | os.PathLike[str], variables: dict[str, str] 
     sys.argv = [str(p)]
     sys.path.insert(0, str(p.resolve().parent))
     try:
-        runpy.run_path(str(p), run_name="__main__")
+        return runpy.run_path(str(p), run_name="__main__")
     except SystemExit as e:
         if e.code not in (None, 0):
             raise SotError(f"{p}: the script exited with status {e.code}") from None
+        return {}
     except SotError:
         raise
     except Exception as e:  # noqa: BLE001 - the script's own Python error, said at its line

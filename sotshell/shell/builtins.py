@@ -287,7 +287,8 @@ def _run_path(it: Interpreter, path: Path) -> None:
     if path.suffix == ".py":  # a Python script of dynamic-graph-python's API (docs/python.md)
         from ..dynamic_graph.runner import run_python
 
-        return run_python(it, path)
+        run_python(it, path)
+        return
     it._run_text(read_source(path), str(path))
 
 

@@ -30,6 +30,8 @@ def __getattr__(name: str) -> Any:
     try:
         cls = py_class(name)
     except ImportError as e:
+        if name[:1].isupper():  # `from ... import Name`: the message that names the closest class
+            raise
         raise AttributeError(str(e)) from None
     globals()[name] = cls
     return cls

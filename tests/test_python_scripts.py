@@ -1,0 +1,128 @@
+"""The Python scripts of the SoT run by sotshell: sot-talos's kinetalos.py (only its URDF lines changed) on
+the kinematic Talos and on MuJoCo, the same graph from Python and from .sot (the same control), and
+`sotshell script.py` / `run script.py` from the command line and from a .sot script."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from sotshell import Interpreter, SotError
+from sotshell.dynamic_graph.runner import run_python
+
+ROOT = Path(__file__).resolve().parents[1]
+KINETALOS = ROOT / "tests" / "data" / "python" / "kinetalos.py"
+TARGET = np.array([0.5, -0.2, 1.0])
+
+
+@pytest.fixture(autouse=True)
+def fresh_face():
+    import sotshell.dynamic_graph as dg
+
+    dg.reset()
+    yield
+    dg.reset()
+
+
+def _kinetalos(device: str, ticks: int = 3000):
+    """kinetalos.py run as it is, then its own `runner(n)` loop (increment + display) for `ticks` ticks."""
+    it = Interpreter(sink=print)
+    g = run_python(it, KINETALOS, {"device": device})
+    feet0 = (it.value("TALOS_dynamic.LF").copy(), it.value("TALOS_dynamic.RF").copy())
+    import sotshell.dynamic_graph as dg
+
+    dg.install()  # (the runner's display: Pinocchio 2's, given under the hook)
+    try:
+        g["runner"](ticks)
+    finally:
+        dg.uninstall()
+    hand = g["taskRH"].feature.position.value[:3, 3]  # the hand with its grip offset (opmodif)
+    feet = (it.value("TALOS_dynamic.LF"), it.value("TALOS_dynamic.RF"))
+    return it, g, hand, max(float(np.abs(a - b).max()) for a, b in zip(feet, feet0))
+
+
+def test_kinetalos_on_the_kinematic_talos(capsys):
+    it, g, hand, feet = _kinetalos("kinematic")
+    assert np.linalg.norm(hand - TARGET) < 1e-3
+    assert feet < 1e-6
+    assert g["robot"].device.className == "RobotSimu"
+    assert it.pool.time == 3000
+    out = capsys.readouterr().out
+    assert "ROS package talos_description: example-robot-data's copy" in out
+    assert "runs as the session's talos (nv 38)" in out  # the 50-DoF model given, read by joint names
+
+
+def test_kinetalos_on_mujoco():
+    it, g, hand, feet = _kinetalos("mujoco")
+    # the controller's state (the position-controlled robot's reference) reaches the target as on the
+    # kinematic robot; the simulated robot follows it under its servos and stays up
+    assert np.linalg.norm(hand - TARGET) < 1e-3
+    assert feet < 1e-6
+    device = it.pool.get("TALOS_device")
+    assert device.class_name == "Device" and not device.fell
+    it.execute("new Dynamic measured\nplug TALOS_device.robotState measured.position\n"
+               "measured.createOpPoint rh arm_right_7_joint")
+    grip = np.eye(4)
+    grip[0, 3] = 0.1
+    measured = (it.value("measured.rh") @ grip)[:3, 3]
+    assert np.linalg.norm(measured - TARGET) < 1e-2
+
+
+# -- the same graph from Python and from .sot -------------------------------------------------------------
+def test_the_same_graph_from_python_and_from_sot_gives_the_same_control(capsys):
+    got = {}
+    for suffix in (".sot", ".py"):
+        it = Interpreter()
+        path = ROOT / "demos" / f"reach-kinematic{suffix}"
+        if suffix == ".py":
+            run_python(it, path)
+        else:
+            it.run_file(path)
+        assert it.pool.time == 1200
+        got[suffix] = (it.value("sot.control"), it.value("OpenHRP.state"), it.value("dyn.lh"))
+    for a, b in zip(got[".sot"], got[".py"]):
+        assert np.abs(a - b).max() <= 1e-12
+    assert np.abs(got[".py"][0]).max() > 1e-6  # a control that still moves the robot: a real comparison
+    assert "left hand: [0.25" in capsys.readouterr().out
+
+
+# -- the command line ---------------------------------------------------------------------------------------
+def _sotshell(*args: str, cwd: Path = ROOT, stdin: str | None = None) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "sotshell.shell.cli", *args], text=True, capture_output=True,
+                          cwd=cwd, timeout=300, input=stdin)
+
+
+def test_sotshell_runs_a_python_script_and_locates_its_errors(tmp_path):
+    good = tmp_path / "good.py"
+    good.write_text("from dynamic_graph.sot.core import RobotSimu\nr = RobotSimu('r')\n"
+                    "r.control.value = [0.0] * 38\nr.increment(0.005)\n"
+                    "print('time', r.state.time, r.className)\n")
+    r = _sotshell(str(good), "--param", "device=mujoco")
+    assert r.returncode == 0, r.stderr
+    assert "time 1 Device" in r.stdout
+    bad = tmp_path / "bad.py"
+    bad.write_text("from dynamic_graph.sot.core import Task\nt = Task('t')\nt.add('noFeature')\n")
+    r = _sotshell(str(bad))
+    assert r.returncode == 1
+    assert f"{bad}:3:1: error: t.add: argument FEATURE: entity 'noFeature' does not exist" in r.stderr
+    assert "Traceback" not in r.stderr
+    r = _sotshell(str(good), "--param", "device=wheels")
+    assert r.returncode == 1 and "device=wheels: expected one of kinematic, mujoco" in r.stderr
+
+
+def test_run_accepts_a_python_script_in_a_sot_script_and_at_the_prompt(tmp_path):
+    py = tmp_path / "make.py"
+    py.write_text("from dynamic_graph.sot.core import VectorConstant\nVectorConstant('v').sout.value = (1, 2)\n")
+    sot = tmp_path / "main.sot"
+    sot.write_text("run make.py\nv.sout\n")
+    r = _sotshell(str(sot))
+    assert r.returncode == 0, r.stderr
+    assert "[2](1,2)" in r.stdout
+    r = _sotshell(stdin=f"run {py}\nv.sout\n")
+    assert "[2](1,2)" in r.stdout
+    with pytest.raises(SotError):
+        run_python(Interpreter(), tmp_path / "missing.py")

@@ -126,3 +126,12 @@ def test_run_accepts_a_python_script_in_a_sot_script_and_at_the_prompt(tmp_path)
     assert "[2](1,2)" in r.stdout
     with pytest.raises(SotError):
         run_python(Interpreter(), tmp_path / "missing.py")
+
+
+def test_the_python_face_benchmark_runs():
+    sys.path.insert(0, str(ROOT))
+    from benchmarks import bench_python_face
+
+    res = bench_python_face.run(quick=True)
+    assert set(res["tick_us_median"]) == {"sot", "python", "python_increment"}
+    assert 0.5 < res["python_over_sot"] < 2.0  # (the 5 % target is the benchmark's, on a quiet machine)

@@ -151,12 +151,18 @@ def _source_line(loc: Loc | None) -> str | None:
     return line if line else None
 
 
+#: The place given to the tokens of a command called from Python: found only if an error needs it (walking the
+#: stack for every call would cost more than the call).
+PYTHON_CALL = Loc("<python call>", 1, 1)
+
+
 def located(e: BaseException, what: str = "", error: type[SotError] = DynamicGraphError) -> SotError:
     """Any failure of a call into the graph as the located SotError a user reads: at the user's Python
     line, with its source line, worded as the shell words it."""
     loc = caller_loc()
     it = session()
-    if isinstance(e, SotError) and e.loc is not None and not e.loc.filename.endswith(".py"):
+    if (isinstance(e, SotError) and e.loc is not None and e.loc is not PYTHON_CALL
+            and not e.loc.filename.endswith(".py")):
         loc = e.loc  # an error inside a .sot line the Python code ran: keep that place
     err = it.as_sot_error(e if not isinstance(e, SotError) else SotError(e.message), loc, what)
     out = error(err.message, err.loc, err.source_line or _source_line(err.loc))
@@ -215,7 +221,7 @@ def flags_text(f: lit.Flags) -> str:
 def call_command(entity: Any, spec: CommandSpec, args: Sequence[Any], prefix: str) -> Any:
     """Bind Python arguments to a declared command (as the tokens a script would give) and run it."""
     it = session()
-    loc = caller_loc() or Loc("<python>", 1, 1)
+    loc = PYTHON_CALL
     try:
         tokens = [Token("word", token_text(a), loc) for a in args]
     except TypeError as e:

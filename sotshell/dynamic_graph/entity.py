@@ -149,6 +149,9 @@ class Entity:
         if name.startswith("__"):
             raise AttributeError(name)
         sot = self._sot  # type: ignore[attr-defined]
+        cached = self._py.get(("command", name))  # type: ignore[attr-defined]
+        if cached is not None:
+            return cached
         cmds = sot.commands()
         spec = cmds.get(self.command_aliases.get(name, name))
         if spec is not None:
@@ -159,6 +162,7 @@ class Entity:
 
             bound.__name__ = name
             bound.__doc__ = spec.describe(prefix)
+            self._py[("command", name)] = bound  # type: ignore[attr-defined]  (a class's commands are fixed)
             return bound
         if name in sot.signals or name in getattr(sot, "signal_aliases", {}):
             return SignalBase(sot.signal(name))

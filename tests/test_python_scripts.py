@@ -72,6 +72,21 @@ def test_kinetalos_on_mujoco():
     assert np.linalg.norm(measured - TARGET) < 1e-2
 
 
+# -- sot-talos's appli.py after the prologue, in one session ------------------------------------------------
+@pytest.mark.parametrize("device", ["kinematic", "mujoco"])
+def test_appli_after_the_prologue_reaches_with_the_feet_held(device):
+    it = Interpreter()
+    run_python(it, KINETALOS.with_name("prologue_talos.py"), {"device": device})
+    g = run_python(it, KINETALOS.with_name("appli_talos.py"))  # `robot` is the prologue's
+    assert g["robot"].device.name == "PYRENE"
+    assert g["robot"].device.className == ("Device" if device == "mujoco" else "RobotSimu")
+    feet0 = it.value("talos_dynamic.LF").copy()
+    it.execute("PYRENE.play 3000")
+    assert np.linalg.norm(g["taskRH"].feature.position.value[:3, 3] - TARGET) < 1e-3
+    assert np.abs(it.value("talos_dynamic.LF") - feet0).max() < 1e-6
+    assert device == "kinematic" or not it.pool.get("PYRENE").fell
+
+
 # -- the same graph from Python and from .sot -------------------------------------------------------------
 def test_the_same_graph_from_python_and_from_sot_gives_the_same_control(capsys):
     got = {}

@@ -293,6 +293,16 @@ class RobotMethods(Entity):
     def getTimeStep(self) -> float:
         return float(self.sot.dt)
 
+    @property
+    def after(self) -> PeriodicCalls:
+        """sot-core's `device.after` (signals refreshed after each tick): sotshell's `periodicCall`."""
+        return PeriodicCalls(self, "periodicCall")
+
+    @property
+    def before(self) -> PeriodicCalls:
+        """sot-core's `device.before`: sotshell's `periodicCallBefore`."""
+        return PeriodicCalls(self, "periodicCallBefore")
+
     def setTimeStep(self, dt: float) -> None:
         self.__getattr__("timestep")(float(dt))
 
@@ -326,6 +336,33 @@ class RobotMethods(Entity):
 
     def setRoot(self, m: Any) -> None:
         raise R.located(ValueError(f"{self.name}.setRoot: not supported (set the state instead)"))
+
+
+class PeriodicCalls:
+    """`device.after` / `device.before`: addSignal, addDownsampledSignal, rmSignal, addCmd on the
+    device's declared `periodicCall` / `periodicCallBefore`."""
+
+    def __init__(self, robot: Entity, command: str) -> None:
+        self.robot = robot
+        self.command = command
+
+    def _do(self, *words: Any) -> Any:
+        return self.robot.__getattr__(self.command)(*words)
+
+    def addSignal(self, name: str) -> None:
+        self._do("addSignal", name)
+
+    def addDownsampledSignal(self, name: str, period: int) -> None:
+        if int(period) != 1:
+            R.note_once(f"downsampled-{name}", f"{self.robot.name}.{self.command}: {name} is refreshed every "
+                        f"tick, not every {int(period)} (sotshell has no downsampling)")
+        self._do("addSignal", name)
+
+    def rmSignal(self, name: str) -> None:
+        self._do("rmSignal", name)
+
+    def addCmd(self, line: str) -> None:
+        self._do("addCmd", line)
 
 
 class OpPointModifierMethods(Entity):

@@ -41,12 +41,28 @@ def package_path(name: str) -> str:
     return str(path)
 
 
+#: Files the ROS packages hold elsewhere or under another name than example-robot-data's copies.
+FILES: dict[str, str] = {
+    "urdf/talos_reduced_v2.urdf": "robots/talos_reduced.urdf",
+    "urdf/talos_reduced.urdf": "robots/talos_reduced.urdf",
+    "urdf/talos_full_v2.urdf": "robots/talos_full_v2.urdf",
+    "robots/talos_full_collision.urdf": "robots/talos_full_v2.urdf",
+    "robots/talos_reduced_v2.urdf": "robots/talos_reduced.urdf",
+}
+
+
 def resolve(url: str) -> str:
-    """`package://PKG/rel/path` -> the file in example-robot-data's copy of PKG; another path unchanged."""
+    """`package://PKG/rel/path` -> the file in example-robot-data's copy of PKG (a ROS package's other
+    spelling of a Talos URDF: its copy there, said in a note); another path unchanged."""
     if not url.startswith("package://"):
         return url
     pkg, _, rel = url[len("package://"):].partition("/")
-    return str(Path(package_path(pkg)) / rel)
+    path = Path(package_path(pkg)) / rel
+    if not path.exists() and rel in FILES:
+        other = Path(package_path(pkg)) / FILES[rel]
+        R.note_once(f"rosfile-{url}", f"{url}: example-robot-data has it as {FILES[rel]}")
+        return str(other)
+    return str(path)
 
 
 class RosPack:

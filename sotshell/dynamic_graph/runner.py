@@ -1,10 +1,12 @@
 """`sotshell script.py`: a Python script of dynamic-graph-python's API run in the shell's session.
 
-The script runs as `__main__` with the import hook installed (`dynamic_graph.*` is sotshell's), in the
-session of the interpreter given (its robot, `--summary`, `--viewer`, the `.sot` files run before it);
-`--param device=mujoco` drives the MuJoCo robot instead of the kinematic one. A mistake in the graph is the
-located SotError at the script's line; a Python error of the script itself (a NameError, a wrong call) is
-said the same way, at the script's deepest line in the traceback (SOTSHELL_DEBUG=1: the traceback too).
+The script runs as `__main__` with the import hook installed (`dynamic_graph.*` is sotshell's), with the
+names the session's earlier Python scripts left (one namespace per session, as dynamic-graph-python's
+interpreter keeps one), in the session of the interpreter given (its robot, `--summary`, `--viewer`, the
+`.sot` files run before it); `--param device=mujoco` drives the MuJoCo robot instead of the kinematic one.
+A mistake in the graph is the located SotError at the script's line; a Python error of the script itself
+(a NameError, a wrong call) is said the same way, at the script's deepest line in the traceback
+(SOTSHELL_DEBUG=1: the traceback too).
 """
 
 from __future__ import annotations
@@ -14,6 +16,7 @@ import os
 import runpy
 import sys
 import traceback
+import weakref
 from pathlib import Path
 from typing import Any
 
@@ -38,7 +41,10 @@ def run_python(it: Any, path: str | os.PathLike[str], variables: dict[str, str] 
     sys.argv = [str(p)]
     sys.path.insert(0, str(p.resolve().parent))
     try:
-        return runpy.run_path(str(p), run_name="__main__")
+        ns = _namespace(it)
+        got = runpy.run_path(str(p), init_globals=ns, run_name="__main__")
+        ns.update({k: v for k, v in got.items() if not k.startswith("__")})
+        return got
     except SystemExit as e:
         if e.code not in (None, 0):
             raise SotError(f"{p}: the script exited with status {e.code}") from None
@@ -53,6 +59,15 @@ def run_python(it: Any, path: str | os.PathLike[str], variables: dict[str, str] 
             sys.path.pop(0)
         if not was_installed:
             hook.uninstall()
+
+
+_NAMESPACES: weakref.WeakKeyDictionary[Any, dict[str, Any]] = weakref.WeakKeyDictionary()
+
+
+def _namespace(it: Any) -> dict[str, Any]:
+    """The names the session's Python scripts left (one namespace per session, as dynamic-graph-python's
+    interpreter keeps one: a prologue's `robot` is the next script's, `sotshell prologue.py appli.py`)."""
+    return _NAMESPACES.setdefault(it, {})
 
 
 def python_error(e: BaseException, script: str) -> SotError:

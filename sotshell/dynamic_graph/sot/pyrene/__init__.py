@@ -1,0 +1,1 @@
+"""`dynamic_graph.sot.pyrene`: sot-talos's Pyrene (the LAAS Talos)."""

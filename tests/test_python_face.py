@@ -155,6 +155,7 @@ def test_a_syntax_error_is_located(tmp_path):
     with pytest.raises(SotError) as e:
         run_python(Interpreter(), p)
     assert "SyntaxError" in e.value.message
+    assert (e.value.loc.filename, e.value.loc.line) == (str(p), 2)
 
 
 # -- sot-core: tests/python/test-matrix-util.py -----------------------------------------------------------
@@ -470,3 +471,24 @@ def test_the_mujoco_device_is_chosen_by_configure(dg):
     robot = RobotSimu("robot")
     assert robot.className == "Device"
     assert robot.getTimeStep() == pytest.approx(0.005)
+
+
+def test_a_tracer_records_what_a_device_refreshes_after_each_tick(dg, tmp_path, capsys):
+    from dynamic_graph.tracer_real_time import TracerRealTime
+
+    robot, dyn, feature, desired, task, gain, sot = _reach_graph()
+    feature.keep()
+    trace = TracerRealTime("trace")
+    trace.setBufferSize(2**20)
+    trace.open(str(tmp_path), "dg_", ".dat")
+    trace.add("dyn.com", "com")
+    robot.after.addDownsampledSignal("trace.triger", 100)  # downsampled-signal
+    trace.start()
+    for _ in range(5):
+        robot.increment(0.005)
+    trace.dump()
+    trace.stop()
+    trace.close()
+    rows = (tmp_path / "dg_com.dat").read_text().split("\n")
+    assert [int(r.split()[0]) for r in rows if r] == [1, 2, 3, 4, 5]
+    assert f"{HERE}:{_line_of('# downsampled-signal')}" in capsys.readouterr().out  # the note, at its line

@@ -28,6 +28,8 @@ if TYPE_CHECKING:
 
 _PACKAGE_DIR = str(Path(__file__).resolve().parent)
 _SOTSHELL_DIR = str(Path(__file__).resolve().parents[1])
+#: Frames that are not the user's code: sotshell's, Python's own and the installed packages' (pytest, runpy).
+_NOT_USERS = tuple(dict.fromkeys([_SOTSHELL_DIR + os.sep, "<frozen", sys.prefix, sys.base_prefix, sys.exec_prefix]))
 
 #: The choices of `configure` (and of `sotshell script.py --param device=mujoco`).
 DEVICES = ("kinematic", "mujoco")
@@ -35,6 +37,7 @@ DEVICES = ("kinematic", "mujoco")
 
 class _State:
     interpreter: Interpreter | None = None
+    calls: int = 0  # the depth of calls into the graph from Python (their notes go to the Python line)
     device: str = "kinematic"
     robot: str | None = None
     notes_seen: set[str] = set()
@@ -106,11 +109,11 @@ def _hook_notes(it: Interpreter) -> None:
     where = it.session.where
 
     def py_where() -> str | None:
-        got = where()
-        if got is not None:
-            return got
-        loc = caller_loc()
-        return str(loc) if loc is not None else None
+        got = None if STATE.calls else where()  # (in a call from Python, the interpreter's is an earlier one)
+        if got is None:
+            loc = caller_loc()
+            got = str(loc) if loc is not None else where()
+        return got
 
     it.session.where = py_where
 
@@ -130,7 +133,7 @@ def caller_loc() -> Loc | None:
     f = sys._getframe(1)
     while f is not None:
         name = f.f_code.co_filename
-        if not name.startswith(_SOTSHELL_DIR) and not name.startswith("<frozen"):
+        if not name.startswith(_NOT_USERS):
             col = 1
             try:
                 positions = list(f.f_code.co_positions())
@@ -175,12 +178,15 @@ def run(what: str, fn: Callable[[], Any]) -> Any:
 
     it = session()
     with it.pool.lock:
+        STATE.calls += 1
         try:
             return run_watched(it.pool, what, fn)
         except SotError as e:
             raise located(e, what) from None
         except Exception as e:  # noqa: BLE001 - turned into the located message, never a traceback
             raise located(e, what) from None
+        finally:
+            STATE.calls -= 1
 
 
 # -- Python values -> the tokens of a declared command -----------------------------------------------------

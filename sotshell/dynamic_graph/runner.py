@@ -75,11 +75,13 @@ def python_error(e: BaseException, script: str) -> SotError:
     sotshell's) in its traceback."""
     if os.environ.get("SOTSHELL_DEBUG"):
         traceback.print_exception(e)
-    frames = [f for f in traceback.extract_tb(e.__traceback__) if not f.filename.startswith(R._SOTSHELL_DIR)
-              and not f.filename.startswith("<frozen")]
+    frames = [f for f in traceback.extract_tb(e.__traceback__) if not f.filename.startswith(R._NOT_USERS)]
     mine = [f for f in frames if os.path.abspath(f.filename) == script] or frames
     where = mine[-1] if mine else None
     loc = Loc(where.filename, where.lineno or 1, (getattr(where, "colno", None) or 0) + 1) if where else None
+    if isinstance(e, SyntaxError) and e.filename:  # the place Python's parser gives
+        line = linecache.getline(e.filename, e.lineno or 1)
+        return SotError(f"SyntaxError: {e.msg}", Loc(e.filename, e.lineno or 1, e.offset or 1), line or None)
     text = f"{type(e).__name__}: {e}"
     line = linecache.getline(where.filename, where.lineno or 1) if where else ""
     return SotError(text, loc, line or None)

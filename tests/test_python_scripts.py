@@ -150,3 +150,17 @@ def test_the_python_face_benchmark_runs():
     res = bench_python_face.run(quick=True)
     assert set(res["tick_us_median"]) == {"sot", "python", "python_increment"}
     assert 0.5 < res["python_over_sot"] < 2.0  # (the 5 % target is the benchmark's, on a quiet machine)
+
+
+def test_check_reads_a_python_script_as_python(tmp_path):
+    r = _sotshell("--check", str(KINETALOS), str(ROOT / "demos" / "reach-kinematic.py"))
+    assert r.returncode == 0, r.stderr
+    bad = tmp_path / "bad.py"
+    bad.write_text("from dynamic_graph.sot.core import SOT, SmoothReach\nimport dynamic_graph.sot.nothing\n")
+    r = _sotshell("--check", str(bad))
+    assert r.returncode == 1
+    assert f"{bad}:1:1: error: ImportError: sotshell has no entity class 'SmoothReach'" in r.stderr
+    assert f"{bad}:2:1: error: ImportError: No module named 'dynamic_graph.sot.nothing'" in r.stderr
+    bad.write_text("x = (\n")
+    r = _sotshell("--check", str(bad))
+    assert r.returncode == 1 and f"{bad}:1:5: error: SyntaxError: '(' was never closed" in r.stderr

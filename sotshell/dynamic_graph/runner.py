@@ -85,3 +85,48 @@ def python_error(e: BaseException, script: str) -> SotError:
     text = f"{type(e).__name__}: {e}"
     line = linecache.getline(where.filename, where.lineno or 1) if where else ""
     return SotError(text, loc, line or None)
+
+
+def check_python(text: str, filename: str) -> tuple[int, list[SotError]]:
+    """`sotshell --check script.py`: the script's syntax, and every `from dynamic_graph... import NAME` of
+    it served by sotshell (a module or a class sotshell lacks is an error at its line). Nothing runs: the
+    graph the script makes is known when it runs. Returns (lines, errors)."""
+    import ast
+
+    lines = text.count("\n") + (0 if text.endswith("\n") else 1)
+    try:
+        tree = ast.parse(text, filename)
+    except SyntaxError as e:
+        return lines, [SotError(f"SyntaxError: {e.msg}", Loc(filename, e.lineno or 1, e.offset or 1),
+                                (text.splitlines() or [""])[(e.lineno or 1) - 1] if e.lineno else None)]
+    errors: list[SotError] = []
+    source = text.splitlines()
+    was_installed = hook.installed()
+    hook.install()
+    try:
+        import importlib
+
+        for node in ast.walk(tree):
+            mods: list[tuple[str, list[str]]] = []
+            if isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
+                mods = [(node.module, [a.name for a in node.names if a.name != "*"])]
+            elif isinstance(node, ast.Import):
+                mods = [(a.name, []) for a in node.names]
+            for mod, names in mods:
+                if mod != hook.PREFIX and not mod.startswith(hook.PREFIX + "."):
+                    continue
+                where = Loc(filename, node.lineno, node.col_offset + 1)
+                try:
+                    m = importlib.import_module(mod)
+                    for name in names:
+                        if not hasattr(m, name):
+                            try:
+                                importlib.import_module(f"{mod}.{name}")
+                            except ImportError:
+                                raise ImportError(f"cannot import {name!r} from {mod!r}") from None
+                except ImportError as e:
+                    errors.append(SotError(f"ImportError: {e}", where, source[node.lineno - 1]))
+    finally:
+        if not was_installed:
+            hook.uninstall()
+    return lines, errors

@@ -143,6 +143,12 @@ def _copy(v: Any) -> Any:
         return np.array(v)
     if isinstance(v, (np.floating,)):
         return float(v)
+    from ..graph.entity import Entity as SotEntity
+
+    if isinstance(v, SotEntity):  # an entity signal (a feature's sdes): its Python object
+        from .classes import wrap
+
+        return wrap(v)
     return v
 
 

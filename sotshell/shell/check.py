@@ -275,7 +275,12 @@ def check_files(files: list[str]) -> int:
             status = 1
             session.entities_known = False
             continue
-        n, found = check_script(text, f, state=session)
+        if f.endswith(".py"):  # a Python script (docs/python.md): its syntax and its dynamic_graph imports
+            from ..dynamic_graph.runner import check_python
+
+            (n, found), session.entities_known = check_python(text, f), False
+        else:
+            n, found = check_script(text, f, state=session)
         del text
         for err in found:
             print(err.format(), file=sys.stderr)

@@ -182,7 +182,9 @@ def test_matrix_util(dg):
 # -- sot-core: tests/python/test-imports.py (the modules sotshell has) -----------------------------------
 IMPORTS = ["dynamic_graph.sot.core.math_small_entities", "dynamic_graph.sot.core.matrix_util",
            "dynamic_graph.sot.core.meta_task_6d", "dynamic_graph.sot.core.meta_task_posture",
-           "dynamic_graph.sot.core.meta_tasks_kine", "dynamic_graph.sot.core.meta_tasks"]
+           "dynamic_graph.sot.core.meta_tasks_kine", "dynamic_graph.sot.core.meta_tasks",
+           "dynamic_graph.sot.core.feature_position", "dynamic_graph.sot.core.feature_position_relative",
+           "dynamic_graph.sot.core.meta_tasks_kine_relative"]
 
 
 @pytest.mark.parametrize("module", IMPORTS)
@@ -492,3 +494,41 @@ def test_a_tracer_records_what_a_device_refreshes_after_each_tick(dg, tmp_path, 
     rows = (tmp_path / "dg_com.dat").read_text().split("\n")
     assert [int(r.split()[0]) for r in rows if r] == [1, 2, 3, 4, 5]
     assert f"{HERE}:{_line_of('# downsampled-signal')}" in capsys.readouterr().out  # the note, at its line
+
+
+def test_feature_position_and_a_relative_task_hold_what_they_keep(dg):
+    from dynamic_graph import plug
+    from dynamic_graph.sot.core import SOT, RobotSimu, Task
+    from dynamic_graph.sot.core.feature_position import FeaturePosition
+    from dynamic_graph.sot.core.meta_tasks_kine_relative import MetaTaskKine6dRel, gotoNdRel
+    from dynamic_graph.sot.dynamic_pinocchio import DynamicPinocchio
+
+    robot = RobotSimu("robot")
+    dyn = DynamicPinocchio("dyn")
+    plug(robot.state, dyn.position)
+    dyn.createOpPoint("lf", "left_foot")
+    feet = FeaturePosition("featureLf", dyn.lf, dyn.Jlf, dyn.lf.value)
+    assert feet.getFrame() == "current" and set(feet.signalMap) == {"position", "reference", "Jq", "error", "selec"}
+    feet.error.recompute(0)
+    assert np.abs(feet.error.value).max() < 1e-12
+    taskFeet = Task("taskLf")
+    taskFeet.add(feet.name)
+    rel = MetaTaskKine6dRel("hands", dyn, "rh", "lh", "right_hand", "left_hand")
+    rel.keep()
+    rel.feature.error.recompute(0)
+    assert np.abs(rel.feature.error.value).max() < 1e-12  # kept: the relative pose is its own target
+    # the right hand 5 cm further along the world's y from the left one than now, the rest as it is
+    rh, lh = dyn.rh.value, dyn.lh.value
+    target = rh.copy()
+    target[1, 3] -= 0.05
+    gotoNdRel(rel, target, lh, "111", 10)
+    sot = SOT("sot")
+    sot.push(taskFeet.name)
+    sot.push(rel.task.name)
+    plug(sot.control, robot.control)
+    robot.play(600)
+    # the right hand's position in the left hand's frame is the target's in the left hand's frame of then
+    relative = np.linalg.inv(dyn.lh.value) @ dyn.rh.value
+    wanted = np.linalg.inv(lh) @ target
+    np.testing.assert_allclose(relative[:3, 3], wanted[:3, 3], atol=1e-4)
+    assert np.linalg.norm(relative[:3, 3] - (np.linalg.inv(lh) @ rh)[:3, 3]) > 0.04  # it moved there

@@ -383,6 +383,7 @@ class TracerMethods(Entity):
 #: The Python methods of a sotshell class (by the class's `is_a`: its own name, a base's, its kind).
 METHODS: tuple[tuple[str, type[Entity]], ...] = (
     ("FeaturePoint6d", FeaturePoint6dMethods),
+    ("FeaturePoint6dRelative", FeaturePoint6dMethods),
     ("feature", FeatureMethods),
     ("GainAdaptive", GainAdaptiveMethods),
     ("SOT", SOTMethods),

@@ -26,7 +26,6 @@ from ..language.parser import Token
 if TYPE_CHECKING:
     from ..shell.interpreter import Interpreter
 
-_PACKAGE_DIR = str(Path(__file__).resolve().parent)
 _SOTSHELL_DIR = str(Path(__file__).resolve().parents[1])
 #: Frames that are not the user's code: sotshell's, Python's own and the installed packages' (pytest, runpy).
 _NOT_USERS = tuple(dict.fromkeys([_SOTSHELL_DIR + os.sep, "<frozen", sys.prefix, sys.base_prefix, sys.exec_prefix]))
@@ -67,6 +66,8 @@ def configure(device: str | None = None, robot: str | None = None,
     if robot is not None:
         STATE.robot = robot
     if interpreter is not None:
+        if interpreter is not STATE.interpreter:
+            STATE.notes_seen = set()  # another session: its notes are said again
         STATE.interpreter = interpreter
         _hook_notes(interpreter)
     elif robot is not None and STATE.interpreter is not None:
@@ -80,7 +81,7 @@ def session() -> Interpreter:
     if it is None:
         from ..shell.interpreter import Interpreter
 
-        it = Interpreter(robot=STATE.robot)
+        it = Interpreter(robot=STATE.robot, sink=print)  # (a notebook's: notes and prints are shown)
         STATE.interpreter = it
         _hook_notes(it)
     return it
@@ -107,6 +108,8 @@ def reset() -> None:
 def _hook_notes(it: Interpreter) -> None:
     """Notes of entities (`session.note`) are placed at the Python line that caused them."""
     where = it.session.where
+    if getattr(where, "python_face", False):
+        return
 
     def py_where() -> str | None:
         got = None if STATE.calls else where()  # (in a call from Python, the interpreter's is an earlier one)
@@ -115,6 +118,7 @@ def _hook_notes(it: Interpreter) -> None:
             got = str(loc) if loc is not None else where()
         return got
 
+    py_where.python_face = True  # type: ignore[attr-defined]
     it.session.where = py_where
 
 

@@ -31,14 +31,18 @@ _HERE = "sotshell.dynamic_graph"
 
 
 class _Loader(importlib.abc.Loader):
+    """Gives the module already made (sotshell's own, or one of entity classes) under the alias name."""
+
     def __init__(self, module: pytypes.ModuleType) -> None:
         self.module = module
+        self.spec = getattr(module, "__spec__", None)  # a sotshell module's own spec, kept as it was
 
     def create_module(self, spec: importlib.machinery.ModuleSpec) -> pytypes.ModuleType:
         return self.module
 
     def exec_module(self, module: pytypes.ModuleType) -> None:
-        return None
+        if self.spec is not None:  # (the import machinery set the alias's spec on it)
+            module.__spec__ = self.spec
 
 
 class DynamicGraphFinder(importlib.abc.MetaPathFinder):

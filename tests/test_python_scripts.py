@@ -148,7 +148,7 @@ def test_the_python_face_benchmark_runs():
     from benchmarks import bench_python_face
 
     res = bench_python_face.run(quick=True)
-    assert set(res["tick_us_median"]) == {"sot", "python", "python_increment"}
+    assert set(res["tick_us_median"]) == {"sot", "sot_again", "python", "python_increment"}
     assert 0.5 < res["python_over_sot"] < 2.0  # (the 5 % target is the benchmark's, on a quiet machine)
 
 

@@ -148,6 +148,36 @@ def test_a_name_error_is_located_at_its_line(tmp_path):
     assert "re.split" in e.value.format()
 
 
+def test_a_new_session_starts_with_a_clean_namespace_and_a_session_keeps_its_own(tmp_path):
+    from sotshell.dynamic_graph.runner import run_python
+
+    p = _script(tmp_path, """\
+        import numpy  # noqa
+        if "var" in locals() or "var" in globals():
+            raise ValueError("Not cleaned")
+        var = "This string should have been deleted."
+        """)
+    for _ in range(3):  # a restarted interpreter: the variable is gone
+        run_python(Interpreter(), p)
+    it = Interpreter()
+    run_python(it, p)
+    with pytest.raises(SotError) as e:  # the same session: its namespace is the one the script left
+        run_python(it, p)
+    assert "ValueError: Not cleaned" in e.value.message and e.value.loc.line == 3
+
+
+def test_the_same_error_each_time_a_file_is_run(tmp_path):
+    from sotshell.dynamic_graph.runner import run_python
+
+    p = _script(tmp_path, "import os\nx = re.split(':', '')\n")
+    messages = set()
+    for _ in range(5):
+        with pytest.raises(SotError) as e:
+            run_python(Interpreter(), p)
+        messages.add(str(e.value))
+    assert messages == {f"{p}:2:5: error: NameError: name 're' is not defined"}
+
+
 def test_a_syntax_error_is_located(tmp_path):
     from sotshell.dynamic_graph.runner import run_python
 

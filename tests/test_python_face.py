@@ -363,6 +363,9 @@ def test_signals_are_attributes_with_value_time_recompute_and_names(dg):
     add.sin1.value = [1.0, 1.0, 1.0]
     np.testing.assert_array_equal(add.sout.value, [11.0, 21.0, 31.0])
     assert add.signal("in1") == add.sin1  # the two spellings of one signal
+    with pytest.raises(SotError):
+        add.sout.time = 7
+    assert add.sout.time == 0
 
 
 def test_a_wrong_value_is_a_located_error_and_changes_nothing(dg):

@@ -33,8 +33,9 @@ class SignalBase:
     def __setattr__(self, name: str, value: Any) -> None:
         if name == "value":
             self._set(value)
-        elif name == "time":
-            self.obj.time = int(value)  # dynamic-graph-python allowed it; sotshell's clock is the robot's
+        elif name == "time":  # dynamic-graph-python allowed it; here the time is the last computation's
+            raise R.located(ValueError(f"{self.obj.fullname}.time is the time of its last computation: the "
+                                       f"robot's clock moves it (recompute(t) to compute it at t)"))
         else:
             raise AttributeError(f"signal {self.obj.fullname} has no attribute {name!r} to set")
 

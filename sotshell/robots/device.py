@@ -31,10 +31,10 @@ import pinocchio as pin
 
 from ..errors import ArgError
 from ..graph import Arg, command, types
-from ..graph.commands import Double, Int, PathArg, Size, Vector, Word
+from ..graph.commands import Double, Int, PathArg, Word
 from .device_summary import DeviceFigures, device_summary
 from .hardware import FORCE_SENSORS
-from .robot_simu import MAX_PERIOD, MIN_PERIOD, RobotBase, check_finite_state
+from .robot_simu import RobotBase, check_finite_state
 from .tick_loop import StopAfterTick
 
 if TYPE_CHECKING:
@@ -79,8 +79,6 @@ class Device(RobotBase):
         self._vlim = vl
         self._q = np.array(robot.reference_q)
         self._u = np.zeros(nv)
-        self._zero_u = np.zeros(nv)
-        self._holding = False
         # what the summary tells (the pacing's figures are the tick loop's: self.loop)
         self.figures = DeviceFigures(base_height_min=self.sim.base_height())
         self._down = False
@@ -134,32 +132,16 @@ class Device(RobotBase):
             s.time = -1
 
     # -- one tick ------------------------------------------------------------------------------------------
-    def _read_control(self, t: int) -> np.ndarray:
-        """The control, checked; a control with nan/inf is replaced by zero (the last finite command held)."""
-        if not self.control.is_set:
-            raise ArgError(f"{self.name}.control is not plugged (plug sot.control {self.name}.control)")
+    #: a control with nan/inf is replaced by zero (the last finite command held: `RobotBase._apply_control`)
+    holds_nonfinite_control = True
+
+    def _pull_control(self, t: int) -> np.ndarray:
+        """The control pulled (the whole graph, SOT included), timed for the summary."""
         t0 = _time.perf_counter()
         try:
-            u = self.control(t)
+            return self.control(t)
         finally:
             self.figures.control_s += _time.perf_counter() - t0
-        n = self._nv
-        if not isinstance(u, np.ndarray) or u.shape != (n,):
-            size = u.size if isinstance(u, np.ndarray) else "?"
-            raise ArgError(f"{self.name}.control has size {size} but the state has size {n}")
-        if not np.isfinite(u).all():
-            self.figures.nonfinite_ticks += 1
-            if not self._holding:
-                self._holding = True
-                bad = int(np.count_nonzero(~np.isfinite(u)))
-                self.pool.warn(f"{self.name}: tick {t}: the control has {bad} nan/inf value(s); holding the "
-                               f"last finite command (the joints stay) until it is finite again")
-            return self._zero_u
-        if self._holding:
-            self._holding = False
-            self.pool.emit(f"{self.name}: tick {t}: the control is finite again "
-                           f"({self.figures.nonfinite_ticks} tick(s) held so far)")
-        return u
 
     def _limit_warn(self, kind: str, t: int, joint: int) -> None:
         if kind in self._warned_limits:
@@ -238,57 +220,34 @@ class Device(RobotBase):
             raise FallError(msg)
         return t
 
-    @command("play", Arg("ticks", Int(0)),
-             help="Run N ticks now (fast, or paced to the clock: realtime true); stops if the robot falls.")
-    def play(self, n: int) -> None:
-        self._not_running("play")
-        self.loop.play(n, self.realtime)
-
     @property
     def fell(self) -> bool:
         """Whether the robot fell during the session (the summary's `fell`)."""
         return self.figures.fell
 
     # -- commands ------------------------------------------------------------------------------------------
-    @command("set", Arg("state", Vector()),
-             help="Set the state (size nv: xyz, roll-pitch-yaw, joints); the robot is put there, at rest.")
-    def set_state(self, v: np.ndarray) -> None:
-        if v.shape != (self._nv,) and self._hrp2_size(v.size, "set"):
-            return
-        self._place(v)
+    # -- set, resize, timestep (declared in RobotBase): the simulator's part -----------------------------------
+    set_needs_stop = True  # the simulator is reset
 
-    def _place(self, v: np.ndarray) -> None:
-        self._not_running("set")
-        n = self._nv
-        if v.shape != (n,):
-            raise ArgError(f"{self.name}.set: the state has size {n} (xyz, roll-pitch-yaw and "
-                           f"{n - 6} joints), got a vector of size {v.size}")
-        if not np.all(np.isfinite(v)):
-            raise ArgError(f"{self.name}.set: the state contains nan or inf")
-        state = np.array(v, dtype=float)
+    def _place(self, state: np.ndarray) -> None:
+        """The robot put at `state` in the simulator, at rest (its measurements read again)."""
         q = self.robot.state_to_q(state)
         self.sim.reset(q)
         self._q = q
         self.state.publish(state, self.pool.time)
-        self._holding = False
+        self.fault_hold.clear()
         self._down = self.sim.has_fallen()
         self._measurements_changed()
 
-    @command("resize", Arg("n", Size(1)), help="For old scripts: the simulated robot's state has size nv.")
-    def resize(self, n: int) -> None:
-        if n != self._nv and not self._hrp2_size(n, "resize"):
-            raise ArgError(f"{self.name}.resize: the simulated {self.robot.name} has a state of size "
-                           f"{self._nv} (6 + {self._nv - 6} joints), not {n}")
+    def _resize_to(self, n: int) -> None:
+        raise ArgError(f"{self.name}.resize: the simulated {self.robot.name} has a state of size "
+                       f"{self._nv} (6 + {self._nv - 6} joints), not {n}")
 
-    @command("timestep", Arg("dt", Double(), default=None),
-             help="The control period in seconds: a multiple of the physics step (default 0.005).")
-    def timestep(self, dt: float | None = None) -> str | None:
+    def _period_rule(self) -> str:
+        return f" (a multiple of the physics step {float(self.sim.model.opt.timestep):g} s)"
+
+    def _set_period(self, dt: float) -> None:
         step = float(self.sim.model.opt.timestep)
-        if dt is None:
-            return f"{self.dt:g}"
-        if not (MIN_PERIOD <= dt <= MAX_PERIOD):
-            raise ArgError(f"{self.name}.timestep: expected a period between {MIN_PERIOD:g} and {MAX_PERIOD:g} s "
-                           f"(a multiple of the physics step {step:g} s), got {dt:g}")
         k = round(dt / step)
         if k < 1 or abs(k * step - dt) > 1e-9:
             raise ArgError(f"{self.name}.timestep: the period must be a positive multiple of the physics "
@@ -296,7 +255,6 @@ class Device(RobotBase):
         self._not_running("timestep")
         self.dt = self.sim.tick = k * step
         self.sim.substeps = k
-        return None
 
     @command("push", Arg("body", Word(), help="a named frame (chest, left_hand...) or a MuJoCo body"),
              Arg("fx", Double()), Arg("fy", Double()), Arg("fz", Double()),

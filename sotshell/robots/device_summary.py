@@ -1,19 +1,30 @@
 """What the simulated robot counts as it ticks, and its part of the run summary (`--summary out.json`).
 
 The `Device` adds to a `DeviceFigures` in its tick (a fall, the lowest base, the ticks whose control was
-held or limited, where the tick's time went); `device_summary` turns it, the device's tick loop's pacing
-figures (`TickLoop`: paced and late ticks, the wall clock) and the simulator's final state into the dict the
-summary merges.
+limited, where the tick's time went; the held ticks are its `FaultHold`'s); `device_summary` turns it, the
+device's tick loop's pacing figures (`TickLoop`: paced and late ticks, the wall clock) and the simulator's
+final state into the dict the summary merges.
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import Any, Protocol
 
-if TYPE_CHECKING:
-    from .device import Device
+
+class Summarised(Protocol):
+    """What `device_summary` reads of the robot it summarises (the Device; no import of it: the Device
+    imports this module)."""
+
+    figures: DeviceFigures
+    loop: Any  # its TickLoop: the pacing's figures
+    ticks: int
+    dt: float
+    sim: Any  # its Simulation
+    robot: Any
+    realtime: bool
+    fault_hold: Any  # its FaultHold: the held ticks per kind
 
 
 @dataclass
@@ -23,7 +34,6 @@ class DeviceFigures:
     fell: bool = False
     fall_tick: int | None = None  # the first tick the robot was down
     base_height_min: float = math.inf  # the lowest base height seen (m)
-    nonfinite_ticks: int = 0  # ticks whose control had nan/inf (zero held instead)
     velocity_limited_ticks: int = 0  # ticks whose joint velocities were clipped
     position_limited_ticks: int = 0  # ticks with a joint clearly beyond a position limit (clipped)
     wall_s: float = 0.0  # inside the ticks (compute)
@@ -36,7 +46,7 @@ class DeviceFigures:
         self.wall_s = self.control_s = self.physics_s = self.output_s = 0.0
 
 
-def device_summary(dev: Device) -> dict[str, Any]:
+def device_summary(dev: Summarised) -> dict[str, Any]:
     """The run figures of `dev`: `wall_time_s` is the wall clock while the robot played or ran (pacing
     included) and `realtime_factor` simulated over wall time; `compute_time_s` is the time inside the ticks
     and `compute_realtime_factor` simulated over it (how far faster than real time the computation goes)."""
@@ -69,7 +79,7 @@ def device_summary(dev: Device) -> dict[str, Any]:
             "physics": f.physics_s * per,
             "video_and_viewer": f.output_s * per,
         },
-        "nonfinite_control_ticks": f.nonfinite_ticks,
+        "nonfinite_control_ticks": dev.fault_hold.ticks["nonfinite"],
         "velocity_limited_ticks": f.velocity_limited_ticks,
         "position_limited_ticks": f.position_limited_ticks,
     }

@@ -168,6 +168,52 @@ def _print(calls: PeriodicCall) -> str:
     return "\n".join(lines)
 
 
+#: The kinds of hold (`FaultHold`): a fault of the graph in the background loop, a control with nan/inf.
+FAULT, NONFINITE = "fault", "nonfinite"
+
+
+class FaultHold:
+    """The one fault hold of a robot (RobotSimu and the MuJoCo Device alike): while the control cannot be
+    applied, the robot holds its last finite command (zero velocity), with one warning when the hold begins
+    and one note when the control is applied again. Two kinds, counted apart: `FAULT` (the background loop
+    holds any fault of the graph, so that a typo does not drop the robot) and `NONFINITE` (a control with
+    nan/inf, which a Device holds even in `play`)."""
+
+    #: per kind: what stays while held, when the hold ends, what the note says then
+    TEXTS = {
+        FAULT: ("the robot stays where it is", "the control computes again",
+                "the control computes again ({n} tick(s) held so far); the robot follows it"),
+        NONFINITE: ("the joints stay", "it is finite again",
+                    "the control is finite again ({n} tick(s) held so far)"),
+    }
+
+    def __init__(self, robot: RobotBase) -> None:
+        self.robot = robot
+        self.reason: str | None = None
+        self.kind: str | None = None
+        self.ticks = {FAULT: 0, NONFINITE: 0}
+
+    def hold(self, t: int, kind: str, reason: str) -> None:
+        """Tick t is held for `reason`: counted, warned when a hold of this kind begins."""
+        self.ticks[kind] += 1
+        if self.kind != kind:
+            self.reason, self.kind = reason, kind
+            stays, until, _ = self.TEXTS[kind]
+            self.robot.pool.warn(f"{self.robot.name}: tick {t}: {reason}; holding the last finite command "
+                                 f"({stays}) until {until}")
+
+    def release(self, t: int) -> None:
+        """Tick t applied its control: a hold ends, with a note."""
+        kind = self.kind
+        if kind is not None:
+            self.reason = self.kind = None
+            self.robot.pool.emit(f"{self.robot.name}: tick {t}: " + self.TEXTS[kind][2].format(n=self.ticks[kind]))
+
+    def clear(self) -> None:
+        """The robot was put somewhere else (`set`): no hold goes on, nothing said."""
+        self.reason = self.kind = None
+
+
 class RobotBase(RobotHardware):
     """A robot device: its tick, `periodicCall`, `after_tick`; `play`, `start`/`stop` on its `TickLoop`
     (`robots/tick_loop.py`: the pacing, the background thread, the pacing's figures).
@@ -206,9 +252,11 @@ class RobotBase(RobotHardware):
         self.after = PeriodicCall(self, "periodicCall")
         self.loop = TickLoop(self)
         self.ticks = 0
-        self.hold_reason: str | None = None  # the fault the background loop holds the robot for, if any
-        self.held_ticks = 0
+        self.fault_hold = FaultHold(self)
         self._zero: np.ndarray | None = None
+        self._applied: np.ndarray | None = None  # the control applied by the last tick (for after_advance)
+        self._after_key: tuple | None = None
+        self._after_list: list[Callable[[int], None]] = []
 
     # -- to be overridden ----------------------------------------------------------------------------------
     def _load_robot(self) -> RobotModel:
@@ -259,18 +307,83 @@ class RobotBase(RobotHardware):
 
 
     # -- one tick ------------------------------------------------------------------------------------------
+    def _pull_control(self, t: int) -> np.ndarray:
+        """The control at time t, pulled (the whole graph under it is evaluated); a Device times it."""
+        return self.control(t)
+
     def _read_control(self, t: int) -> np.ndarray:
+        """The control, pulled and checked: plugged, of the state's size (raises ArgError otherwise)."""
         if not self.control.is_set:
             raise ArgError(f"{self.name}.control is not plugged (plug sot.control {self.name}.control)")
-        u = self.control(t)
+        u = self._pull_control(t)
         n = self.state.value.shape[0]
-        if u.shape != (n,):
-            raise ArgError(f"{self.name}.control has size {u.size} but the state has size {n}")
-        # (u·u is finite for every finite u below 1e154: one dot instead of an elementwise test, which only
-        # decides when the dot is not finite)
-        if not math.isfinite(u.dot(u)) and not np.isfinite(u).all():
-            raise ArgError(f"{self.name}.control contains nan or inf")
+        if not isinstance(u, np.ndarray) or u.shape != (n,):
+            size = u.size if isinstance(u, np.ndarray) else "?"
+            raise ArgError(f"{self.name}.control has size {size} but the state has size {n}")
         return u
+
+    #: Whether a control with nan/inf is held (zero velocity, one warning) even outside the background loop
+    #: (the Device: its servos must never see one) rather than an error of the tick (RobotSimu's `play`).
+    holds_nonfinite_control = False
+
+    def _apply_control(self, t: int, hold: bool) -> np.ndarray:
+        """Read the control and advance with it; the one fault hold of every robot: a control with nan/inf
+        (`holds_nonfinite_control`) and, with `hold` (the background loop), any fault of the graph or of the
+        advance make the robot hold its last finite command instead (`FaultHold`). Returns the control
+        applied."""
+        try:
+            u = self._read_control(t)
+            # (u·u is finite for every finite u below 1e154: one dot instead of an elementwise test, which
+            # only decides when the dot is not finite)
+            if not math.isfinite(u.dot(u)) and not np.isfinite(u).all():
+                if self.holds_nonfinite_control:
+                    bad = int(np.count_nonzero(~np.isfinite(u)))
+                    return self._held(t, NONFINITE, f"the control has {bad} nan/inf value(s)")
+                raise ArgError(f"{self.name}.control contains nan or inf")
+            self.advance(t, u)
+        except Exception as e:  # noqa: BLE001 - any fault of the graph is held, a bug of an entity included
+            if not hold:
+                raise
+            return self._held(t, FAULT, fault_text(e))
+        self.fault_hold.release(t)
+        return u
+
+    def _held(self, t: int, kind: str, reason: str) -> np.ndarray:
+        """A held tick: the hold counted (warned once), the robot advanced by zero velocity."""
+        self.fault_hold.hold(t, kind, reason)
+        u = self._held_control()
+        self.advance(t, u)
+        return u
+
+    @property
+    def hold_reason(self) -> str | None:
+        """Why the robot holds its last finite command now (None: it follows its control)."""
+        return self.fault_hold.reason
+
+    @property
+    def held_ticks(self) -> int:
+        """The ticks held for a fault of the background loop so far."""
+        return self.fault_hold.ticks[FAULT]
+
+    def _after_steps(self) -> list[Callable[[int], None]]:
+        """The one ordered list of what runs after a tick's state is published: the robot's own record
+        (`after_advance`), the `periodicCall` signals and commands, each entity's `after_tick` (tracer,
+        pattern generator: `Pool.after_tick_hooks`), the session's listeners and services. Made again only
+        when one of its sources changed (each is a list kept by its owner: compared by identity)."""
+        hooks = self.pool.after_tick_hooks()
+        listeners = self.pool.session.tick_listeners()
+        own = self.after_advance
+        key = self._after_key
+        if key is None or key[0] is not own or key[1] is not hooks or key[2] is not listeners:
+            steps: list[Callable[[int], None]] = []
+            if own is not None:
+                steps.append(lambda t: own(t, self._applied))
+            steps.append(self.after.run)
+            steps += hooks
+            steps += listeners
+            self._after_list = steps
+            self._after_key = (own, hooks, listeners)
+        return self._after_list
 
     def tick(self, hold: bool = False) -> int:
         """Advance one control period; returns the new time. Raises ArgError (time and state unchanged).
@@ -278,7 +391,7 @@ class RobotBase(RobotHardware):
         With `hold` (the background loop), a control that cannot be computed, or that would make the state
         non-finite, is not an error: the robot holds the last finite command (zero velocity: it stays where
         it is), a warning names the entity and signal that failed, and the loop goes on; the first tick whose
-        control computes again ends the hold, with a note."""
+        control computes again ends the hold, with a note (`_apply_control`, `FaultHold`)."""
         pool = self.pool
         old = pool.time
         t = old + 1
@@ -286,11 +399,7 @@ class RobotBase(RobotHardware):
         try:
             self.before.run(t)
             before = self.state.value
-            if not hold:
-                u = self._read_control(t)
-                self.advance(t, u)
-            else:
-                u = self._advance_or_hold(t)
+            u = self._apply_control(t, hold)
             self.previousState.publish(before, t)
             if self._track_u:
                 self._last_u = np.array(u, dtype=float)
@@ -301,38 +410,13 @@ class RobotBase(RobotHardware):
             pool.time = old
             raise
         self.ticks += 1
+        self._applied = u
         try:
-            if self.after_advance is not None:
-                self.after_advance(t, u)
-            self.after.run(t)
-            for hook in pool.after_tick_hooks():
-                hook(t)
-            for hook in pool.session.tick_listeners():
-                hook(t)
+            for step in self._after_steps():
+                step(t)
         except (ArgError, ValueError, ArithmeticError, np.linalg.LinAlgError, OSError) as e:
             raise ArgError(f"{self.name}: tick {t} (after the state was updated): {e}") from None
         return t
-
-    def _advance_or_hold(self, t: int) -> np.ndarray:
-        """One tick of the background loop: the control if it computes and keeps the state finite, else
-        zero (held), with one warning per fault and a note when it is over; the control applied."""
-        try:
-            u = self._read_control(t)
-            self.advance(t, u)
-        except Exception as e:  # noqa: BLE001 - any fault of the graph is held, a bug of an entity included
-            self.held_ticks += 1
-            if self.hold_reason is None:
-                self.hold_reason = fault_text(e)
-                self.pool.warn(f"{self.name}: tick {t}: {self.hold_reason}; holding the last finite command "
-                               f"(the robot stays where it is) until the control computes again")
-            u = self._held_control()
-            self.advance(t, u)
-            return u
-        if self.hold_reason is not None:
-            self.hold_reason = None
-            self.pool.emit(f"{self.name}: tick {t}: the control computes again ({self.held_ticks} tick(s) "
-                           f"held so far); the robot follows it")
-        return u
 
     def _held_control(self) -> np.ndarray:
         """What a held tick applies: zero velocity (the last finite command: the joints stay)."""
@@ -374,7 +458,8 @@ class RobotBase(RobotHardware):
         self.tick()
 
     @command("play", Arg("ticks", Int(0), default=None),
-             help="Run N ticks now (as fast as possible unless realtime); no N: start, as OpenHRP's play did.")
+             help="Run N ticks now (as fast as possible unless realtime; a Device stops if the robot falls); no N: "
+                  "start, as OpenHRP's play did.")
     def play(self, n: int | None = None) -> None:
         if n is None:
             return self.start()
@@ -390,30 +475,35 @@ class RobotBase(RobotHardware):
         self._dt = value
         self.pool.session.control_period = value  # what every entity that integrates over time reads
 
+    # -- play, timestep, set, resize: declared here once; a robot overrides the hooks below ------------------
+    def _period_rule(self) -> str:
+        """What else a period must be, in words, for the range error (a Device: a multiple of its physics step)."""
+        return ""
+
+    def _set_period(self, dt: float) -> None:
+        """Make dt (checked to be in range) the control period; a Device checks it against its physics."""
+        self.dt = dt
+
     @command("timestep", Arg("dt", Double(), default=None),
-             help="The control period in seconds (default 0.005); no argument: show it.")
+             help="The control period in seconds (default 0.005; on MuJoCo a multiple of the physics step); no "
+                  "argument: show it.")
     def timestep(self, dt: float | None = None) -> str | None:
         if dt is None:
             return f"{self.dt:g}"
         if not (MIN_PERIOD <= dt <= MAX_PERIOD):
-            raise ArgError(f"{self.name}.timestep: expected a period between {MIN_PERIOD:g} and {MAX_PERIOD:g} s, "
-                           f"got {dt:g}")
-        self.dt = dt
+            raise ArgError(f"{self.name}.timestep: expected a period between {MIN_PERIOD:g} and {MAX_PERIOD:g} s"
+                           f"{self._period_rule()}, got {dt:g}")
+        self._set_period(dt)
         return None
 
     @command("realtime", Arg("on", Bool()), help="Pace `play` at one tick per period (start always is).")
     def set_realtime(self, on: bool) -> None:
         self.realtime = on
 
-    @command("resize", Arg("n", Size(1)),
-             help="The state size (the robot's nv: its reference posture; another size: zeros, plain Euler).")
-    def resize(self, n: int) -> None:
-        self._not_running("resize")
+    def _resize_to(self, n: int) -> None:
+        """A state of size n (not the present one, not HRP-2's): the robot's reference posture when n is its
+        nv, else zeros (the present state's first values kept), integrated by plain Euler."""
         cur = self.state.value
-        if cur.shape[0] == n:
-            return
-        if self._hrp2_size(n, "resize"):
-            return
         if self.robot is not None and n == self.robot.nv:
             v = self.initial_state()
         else:
@@ -422,16 +512,40 @@ class RobotBase(RobotHardware):
             v[:k] = cur[:k]
         self.state.publish(v, self.pool.time)
 
-    @command("set", Arg("state", Vector()), help="Set the state (size nv: xyz, roll-pitch-yaw, joints).")
+    @command("resize", Arg("n", Size(1)),
+             help="The state size (the robot's nv: its reference posture; another size: zeros, plain Euler; a "
+                  "Device keeps its robot's size).")
+    def resize(self, n: int) -> None:
+        self._not_running("resize")
+        if self.state.value.shape[0] == n:
+            return
+        if self._hrp2_size(n, "resize"):
+            return
+        self._resize_to(n)
+
+    #: Whether `set` waits for the background loop to be stopped (a Device: the simulator is reset).
+    set_needs_stop = False
+
+    def _place(self, state: np.ndarray) -> None:
+        """Put the robot at `state` (checked: the state's size, finite; a copy): publish it (a Device resets
+        its simulator there, at rest)."""
+        self.state.publish(state, self.pool.time)
+
+    @command("set", Arg("state", Vector()),
+             help="Set the state (size nv: xyz, roll-pitch-yaw, joints); a Device puts the robot there, at rest.")
     def set_state(self, v: np.ndarray) -> None:
         n = self.state.value.shape[0]
         if v.shape != (n,) and self._hrp2_size(v.size, "set"):
             return
+        if self.set_needs_stop:
+            self._not_running("set")
         if v.shape != (n,):
-            raise ArgError(f"{self.name}.set: the state has size {n}, got a vector of size {v.size}")
+            layout = (f" (xyz, roll-pitch-yaw and {n - 6} joints)" if self.robot is not None and n == self.robot.nv
+                      else "")
+            raise ArgError(f"{self.name}.set: the state has size {n}{layout}, got a vector of size {v.size}")
         if not np.all(np.isfinite(v)):
             raise ArgError(f"{self.name}.set: the state contains nan or inf")
-        self.state.publish(np.array(v, dtype=float), self.pool.time)
+        self._place(np.array(v, dtype=float))
 
     def _hrp2_size(self, n: int, what: str) -> bool:
         """A 2010 script's HRP-2 state size (`resize 46`, `set [46](...)`) on a robot with a model: the state

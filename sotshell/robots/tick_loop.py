@@ -18,12 +18,19 @@ import sys
 import threading
 import time as _time
 from collections.abc import Iterator
-from typing import TYPE_CHECKING
+from typing import Any, Protocol
 
 from ..errors import ArgError, TimeLimit
 
-if TYPE_CHECKING:
-    from .robot_simu import RobotBase
+
+class Ticking(Protocol):
+    """What the loop needs of its robot (RobotBase; no import of it: robot_simu imports this module)."""
+
+    name: str
+    pool: Any
+    dt: float
+
+    def tick(self, hold: bool = False) -> int: ...
 
 #: How often `play` looks at the run's time limit (ticks).
 DEADLINE_EVERY = 50
@@ -67,7 +74,7 @@ class Priority:
 class TickLoop:
     """`play(n)`, `start()`, `stop()` of one robot, with the pacing's figures."""
 
-    def __init__(self, robot: RobotBase) -> None:
+    def __init__(self, robot: Ticking) -> None:
         self.robot = robot
         self.thread: threading.Thread | None = None
         self._stop = threading.Event()

@@ -26,9 +26,10 @@ from collections.abc import Sequence
 import numpy as np
 from scipy.linalg import blas, lapack
 
+from ..graph.signal import Input
 from .solver import HierarchySolver, Level
 
-__all__ = ["WeightedSolver", "cholesky_shared", "cholesky_upper", "weighted_pinv"]
+__all__ = ["WeightedSolver", "cholesky_of", "cholesky_upper", "weighted_pinv"]
 
 _dpotrf = lapack.dpotrf
 _dtrsm = blas.dtrsm
@@ -52,21 +53,21 @@ def cholesky_upper(W: np.ndarray) -> np.ndarray:
     return S
 
 
-_shared: list = [None, 0, None]  # the weight factored last: [the array, its signal version, S]
-
-
-def cholesky_shared(W: np.ndarray, version: int) -> np.ndarray:
-    """`cholesky_upper(W)`, factored once for all the readers of one signal value: the WSOT weighted by
-    `dyn.inertia` and a MassApparent of the same A(q) share the tick's one Cholesky of A. `version` is the
-    version of the reading input (a signal's value gets a new version at each computation or `set`); 0 or
-    less: no sharing. The factor returned is read-only for the caller."""
-    c = _shared
-    if version > 0 and c[0] is W and c[1] == version:
-        return c[2]
-    S = cholesky_upper(W)
-    if version > 0:
-        c[0], c[1], c[2] = W, version, S
-    return S
+def cholesky_of(inp: Input) -> np.ndarray:
+    """`cholesky_upper` of the value of `inp`, factored once per value by the entity that computes it: the
+    source's entity, when it offers `cholesky_of(output)` (Dynamic for its `inertia`, once per kinematics
+    pass), gives the factor it made for that value this tick, so that a WSOT weighted by `dyn.inertia` and a
+    MassApparent of the same A(q) share one Cholesky of A, owned by the tick that computed A (no process-wide
+    cache). Otherwise (a constant, another entity) the value is factored here. The factor is read-only for the
+    caller."""
+    src = inp.source
+    if src is not None:
+        own = getattr(src.entity, "cholesky_of", None)
+        if own is not None:
+            S = own(src)
+            if S is not None:
+                return S
+    return cholesky_upper(inp.value)
 
 
 def weighted_pinv(J: np.ndarray, W: np.ndarray, rcond: float = 1e-12) -> np.ndarray:
@@ -95,13 +96,13 @@ class WeightedSolver:
     def path(self) -> str:
         return self.plain.path
 
-    def set_weight(self, W: np.ndarray, version: int = 0) -> None:
-        """Factor W (n x n, symmetric positive definite): ValueError otherwise. With the `version` of the
-        signal value W is (> 0), a factor of that value already made this tick is reused (`cholesky_shared`)."""
+    def set_weight(self, W: np.ndarray, factor: np.ndarray | None = None) -> None:
+        """Factor W (n x n, symmetric positive definite): ValueError otherwise. `factor`: its Cholesky factor,
+        already made this tick by the entity that computed W (`cholesky_of`), used instead."""
         if W.shape != (self.n, self.n):
             raise ValueError(f"the weight is {W.shape[0]}x{W.shape[1] if W.ndim == 2 else 1} but the stack "
                              f"has {self.n} degrees of freedom")
-        self.S = cholesky_shared(W, version)
+        self.S = factor if factor is not None else cholesky_upper(W)
 
     def _q0(self, q0: np.ndarray | None) -> np.ndarray | None:
         if q0 is None:

@@ -109,6 +109,8 @@ class Dynamic(Dynamic2010):
         self._zmp = np.zeros(3)
         self._inertia = np.zeros((nv, nv))
         self._lower_mask = np.tri(nv, nv, -1, dtype=bool)  # strictly below the diagonal
+        self._chol: np.ndarray | None = None  # the Cholesky factor of the inertia of version _chol_version
+        self._chol_version = -1
         self._momenta = np.zeros(6)
         self.op_points: dict[str, tuple[int, tuple[str, ...]]] = {}
         # The size checks of `set`, applied again by the outputs to a plugged value (not checked on its way in).
@@ -248,6 +250,20 @@ class Dynamic(Dynamic2010):
         a[:] = m
         np.copyto(a, a.T, where=self._lower_mask)  # the lower triangle from the upper one (3x cheaper than indices)
         return a
+
+    def cholesky_of(self, sig: Output) -> np.ndarray | None:
+        """The upper Cholesky factor S (SᵀS = A) of the `inertia` value computed last, made once per value: the
+        tick's one factorisation of A, which every reader weighted by A shares (a WSOT, a MassApparent:
+        `control.weighted.cholesky_of`). None for another signal. ValueError when A is not positive definite."""
+        if sig is not self.inertia:
+            return None
+        version = sig.version
+        if self._chol_version != version:
+            from ..control.weighted import cholesky_upper
+
+            self._chol = cholesky_upper(sig.value)
+            self._chol_version = version
+        return self._chol
 
     def _compute_momenta(self, t: int) -> np.ndarray:
         """h_G = A_G(q)·v, the centroidal momentum (linear; angular about the CoM)."""

@@ -8,7 +8,7 @@
 `inertiaInverse` is A⁻¹ as in 2010 (e.g. an Inverse<matrix> of a Selec<matrix> of `dyn.inertia`: the 2010
 scripts' actuated block); unplugged, `inertia` (A) may be given instead: J A⁻¹ Jᵀ = XᵀX with X = S⁻ᵀJᵀ, S the
 upper Cholesky factor of A, no inverse formed, and the factor is the one a WSOT weighted by the same signal
-made this tick (`sotshell.control.weighted.cholesky_shared`: one Cholesky of A per tick for both). Outputs:
+made this tick (`sotshell.control.weighted.cholesky_of`: one Cholesky of A per tick for both). Outputs:
 `massInverse` = J A⁻¹ Jᵀ (m x m), `mass` = its inverse (Λ).
 """
 
@@ -21,7 +21,7 @@ from scipy.linalg import blas
 
 from ...errors import ArgError
 from ...graph import Entity, types
-from ..weighted import cholesky_shared
+from ..weighted import cholesky_of
 from ...maths.unary import invert
 
 if TYPE_CHECKING:
@@ -67,7 +67,7 @@ class MassApparent(Entity):
         if a.shape != (n, n):
             raise ArgError(f"{self.name}.inertia is {a.shape[0]}x{a.shape[1]} but the jacobian has {n} columns")
         try:
-            S = cholesky_shared(a, self.inertia.version)  # (the WSOT's factor of the same A this tick)
+            S = cholesky_of(self.inertia)  # (the tick's factor of A, shared with a WSOT weighted by it)
         except ValueError as err:
             raise ArgError(f"{self.name}.inertia: {err.args[0].replace('the weight', 'the inertia')}") from None
         x = _dtrsm(1.0, S, J.T, side=0, lower=0, trans_a=1)  # X = S⁻ᵀ Jᵀ: J A⁻¹ Jᵀ = XᵀX, no inverse

@@ -23,7 +23,7 @@ import numpy as np
 
 from ...errors import ArgError
 from ...graph import types
-from ..weighted import WeightedSolver
+from ..weighted import WeightedSolver, cholesky_of
 from ..sot import SOT
 
 if TYPE_CHECKING:
@@ -61,17 +61,18 @@ class WSOT(SOT):
             solver = self._solver = WeightedSolver(n)  # type: ignore[assignment]
             self._out = np.zeros(n)
         W = self.weight.value if self.weight is not None else _NO_WEIGHT
-        version = self.weight.version if self.weight is not None else 0
+        shared = W.shape == (n, n)  # the weight as its source computed it: its factor may be made already
         if W.size == 0:
-            W, version = np.eye(n), 0
+            W = np.eye(n)
         elif W.shape == (n - 6, n - 6):
             full = self._full_w
             if full.shape != (n, n):
                 full = self._full_w = np.eye(n)
             full[6:, 6:] = W
-            W, version = full, 0
+            W = full
         try:
-            solver.set_weight(W, version)  # (the tick's Cholesky of dyn.inertia, shared with a MassApparent)
+            # (the tick's Cholesky of dyn.inertia, made once by Dynamic, shared with a MassApparent)
+            solver.set_weight(W, cholesky_of(self.weight) if shared else None)
         except ValueError as err:
             raise ArgError(f"{self.name}.weight: {err}") from None
         return solver.solve_stacked(J, e, rows, lams, self._q0(n), out=self._out)  # type: ignore[return-value]

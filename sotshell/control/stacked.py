@@ -6,6 +6,11 @@ columns where `mask` is 0 zeroed (the joints the task may not move). `assemble()
 buffer (one concatenation for all the Jacobians, one for all the errors, one product when every level has the
 same scale) and the solver works there (`HierarchySolver.solve_stacked`). The buffer keeps its memory from tick
 to tick; `reset()` starts the next tick.
+
+A level may also carry bounds, lo ≤ J q̇ ≤ hi on its rows (`add_level(..., bounds=(lo, hi))`, each of the level's
+size, ±inf where a row is unbounded): the interface an inequality (HQP) solver reads. The strict-priority solver
+of eq. 8-9 solves equalities only and never looks at them; `assemble_bounds()` gives them stacked like the rows
+(or None when no level has any), and `bounded_levels()` which levels have some.
 """
 
 from __future__ import annotations
@@ -36,7 +41,8 @@ class RowsError(ValueError):
 class StackedRows:
     """Levels stacked top first: given by `add_level`, copied by `assemble`."""
 
-    __slots__ = ("J", "e", "n", "jparts", "eparts", "levels", "_scales", "_counts", "_total", "_plain")
+    __slots__ = ("J", "e", "n", "jparts", "eparts", "levels", "_scales", "_counts", "_total", "_plain", "_bounds",
+                 "_lo", "_hi")
 
     def __init__(self) -> None:
         self.J = np.empty((0, 0))
@@ -49,6 +55,9 @@ class StackedRows:
         self._counts: list[int] = []
         self._total = 0
         self._plain = True  # no level with an offset or a mask
+        self._bounds: list[tuple[np.ndarray, np.ndarray] | None] = []  # per level; empty: no level has any
+        self._lo = np.empty(0)
+        self._hi = np.empty(0)
 
     def reset(self, n: int = 0) -> None:
         """Empty the stack; `n` the number of columns when the caller knows it (else the first part's)."""
@@ -60,15 +69,28 @@ class StackedRows:
         self._counts.clear()
         self._total = 0
         self._plain = True
+        if self._bounds:
+            self._bounds.clear()
 
     def add_level(self, jparts: Sequence[np.ndarray], eparts: Sequence[np.ndarray], scale: float,
-                  offset: np.ndarray | None = None, mask: np.ndarray | None = None) -> int:
+                  offset: np.ndarray | None = None, mask: np.ndarray | None = None,
+                  bounds: tuple[np.ndarray, np.ndarray] | None = None) -> int:
         """One level: its rows as parts (the jacobians J_k, m_k x n, and the errors e_k, kept by reference until
         `assemble`), its law ė* = scale·e + offset, its Jacobian's columns multiplied by `mask` (None: all
-        kept). Returns its number of rows (the errors' sizes; the jacobians must have as many rows)."""
+        kept), and optionally `bounds` (lo, hi): lo ≤ J q̇ ≤ hi on its rows, for an inequality solver. Returns
+        its number of rows (the errors' sizes; the jacobians must have as many rows)."""
         m = 0
         for e in eparts:
             m += e.shape[0]
+        if bounds is not None or self._bounds:
+            if not self._bounds:
+                self._bounds.extend([None] * len(self.levels))
+            if bounds is not None:
+                lo, hi = bounds
+                if np.shape(lo) != (m,) or np.shape(hi) != (m,):
+                    raise ValueError(f"bounds of sizes {np.size(lo)} and {np.size(hi)} for a level of {m} rows",
+                                     len(self.levels))
+            self._bounds.append(bounds)
         self.jparts.extend(jparts)
         self.eparts.extend(eparts)
         self.levels.append((m, scale, offset, mask))
@@ -87,6 +109,31 @@ class StackedRows:
 
     def row_counts(self) -> tuple[int, ...]:
         return tuple(self._counts)
+
+    def bounded_levels(self) -> tuple[int, ...]:
+        """The indices of the levels given bounds (empty: an equality-only stack, the usual case)."""
+        return tuple(i for i, b in enumerate(self._bounds) if b is not None)
+
+    def assemble_bounds(self) -> tuple[np.ndarray, np.ndarray] | None:
+        """(lo, hi) stacked like the rows of `assemble` (−inf, +inf on the rows of a level without bounds), or
+        None when no level has any. Views of buffers kept from tick to tick."""
+        if not self._bounds:
+            return None
+        total = self._total
+        if self._lo.shape[0] < total:
+            self._lo = np.empty(total)
+            self._hi = np.empty(total)
+        lo, hi = self._lo[:total], self._hi[:total]
+        r0 = 0
+        for m, b in zip(self._counts, self._bounds):
+            if b is None:
+                lo[r0 : r0 + m] = -np.inf
+                hi[r0 : r0 + m] = np.inf
+            else:
+                lo[r0 : r0 + m] = b[0]
+                hi[r0 : r0 + m] = b[1]
+            r0 += m
+        return lo, hi
 
     def assemble(self) -> tuple[np.ndarray, np.ndarray]:
         """Copy the parts into one buffer and apply each level's law: (J, ė*), views of the buffer. Raises

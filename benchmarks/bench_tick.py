@@ -149,10 +149,38 @@ def realtime_mode(seconds: float, robot: str = "talos") -> dict[str, Any]:
     wall = time.perf_counter() - t0
     paced = dev.loop.paced_ticks
     on_time = 1.0 - dev.loop.late_ticks / paced if paced else 0.0
-    out = {"robot": robot, "seconds": seconds, "ticks": dev.ticks, "wall_s": wall,
+    out = {"robot": robot, "period_s": dev.dt, "seconds": seconds, "ticks": dev.ticks, "wall_s": wall,
            "drift_ms": 1e3 * (wall - dev.ticks * dev.dt), "late_ticks": dev.loop.late_ticks,
            "on_time_ratio": on_time, "worst_lateness_ms": 1e3 * dev.loop.worst_lateness_s,
            "tick_us": 1e6 * dev.figures.wall_s / dev.ticks, "fell": dev.fell, "target_on_time": TARGET_ON_TIME}
+    out["ok"] = bool(on_time >= TARGET_ON_TIME)
+    _close(it)
+    return out
+
+
+G1_500HZ = ROOT / "benchmarks" / "scripts" / "g1-8-tasks.sot"
+
+
+def realtime_g1_500hz(seconds: float) -> dict[str, Any]:
+    """G1 at 500 Hz (`OpenHRP.timestep 0.002`): the g1-8-tasks stack on the kinematic robot (MuJoCo's G1 steps
+    2.5 ms, so its Device ticks at 200 Hz at most), paced to the wall clock for `seconds`."""
+    from sotshell import Interpreter
+
+    it = Interpreter(robot="g1", sink=lambda text: None)
+    it.run_file(G1_500HZ)
+    dev = it.pool.entities["OpenHRP"]
+    it.execute("OpenHRP.play 50\nOpenHRP.realtime true")
+    dev.loop.reset_figures()
+    n = round(seconds / dev.dt)
+    t0 = time.perf_counter()
+    it.execute(f"OpenHRP.play {n}")
+    wall = time.perf_counter() - t0
+    paced = dev.loop.paced_ticks
+    on_time = 1.0 - dev.loop.late_ticks / paced if paced else 0.0
+    out = {"robot": "g1", "script": str(G1_500HZ.relative_to(ROOT)), "period_s": dev.dt, "seconds": seconds,
+           "ticks": n, "wall_s": wall, "drift_ms": 1e3 * (wall - n * dev.dt), "late_ticks": dev.loop.late_ticks,
+           "on_time_ratio": on_time, "worst_lateness_ms": 1e3 * dev.loop.worst_lateness_s,
+           "target_on_time": TARGET_ON_TIME}
     out["ok"] = bool(on_time >= TARGET_ON_TIME)
     _close(it)
     return out
@@ -265,6 +293,7 @@ def run(quick: bool = False) -> dict[str, Any]:
         "fast": best_of(repeats),
         "fast_g1": best_of(repeats, "g1"),
         "realtime": realtime_mode(5.0 if quick else 60.0),
+        "realtime_g1_500hz": realtime_g1_500hz(5.0 if quick else 60.0),
         "realtime_stand": realtime_stand(),
         "memory": peak_memory(),
         "recording": recording_cost(0.5 if quick else 2.0),
@@ -281,10 +310,12 @@ def _print(res: dict[str, Any]) -> None:
               f"{s['physics']:.0f}, device {s['device_rest']:.0f})" + ("" if key != "fast" else
                                                                         f"  [target >= {TARGET_RT_FACTOR:g}: "
                                                                         f"{'ok' if f['ok'] else 'MISSED'}]"))
-    r = res["realtime"]
-    print(f"real-time mode, {r['seconds']:g} s: {r['late_ticks']} late of {r['ticks']} ticks, on time "
-          f"{100 * r['on_time_ratio']:.2f} %, worst {r['worst_lateness_ms']:.1f} ms late, drift "
-          f"{r['drift_ms']:.0f} ms  [target >= {100 * TARGET_ON_TIME:g} %: {'ok' if r['ok'] else 'MISSED'}]")
+    for key in ("realtime", "realtime_g1_500hz"):
+        r = res[key]
+        print(f"real-time mode, {r['robot']} at {1 / r['period_s']:.0f} Hz, {r['seconds']:g} s: {r['late_ticks']} late "
+              f"of {r['ticks']} ticks, on time {100 * r['on_time_ratio']:.2f} %, worst {r['worst_lateness_ms']:.1f} ms "
+              f"late, drift {r['drift_ms']:.0f} ms  [target >= {100 * TARGET_ON_TIME:g} %: "
+              f"{'ok' if r['ok'] else 'MISSED'}]")
     st = res["realtime_stand"]
     print(f"real-time play {st['ticks']} of the standing stack: {st['late_ticks']} late of {st['paced_ticks']} "
           f"({100 * st['late_share']:.2f} %, worst {st['worst_lateness_ms']:.1f} ms), wall {st['wall_s']:.3f} s for "
@@ -313,7 +344,8 @@ def main(argv: list[str] | None = None) -> int:
     _print(res)
     if args.json:
         Path(args.json).write_text(json.dumps(res, indent=2) + "\n")
-    ok = res["fast"]["ok"] and res["realtime"]["ok"] and res["realtime_stand"]["ok"] and res["memory"]["ok"]
+    ok = (res["fast"]["ok"] and res["realtime"]["ok"] and res["realtime_g1_500hz"]["ok"] and res["realtime_stand"]["ok"]
+          and res["memory"]["ok"])
     return 0 if ok else 1
 
 

@@ -349,3 +349,20 @@ def test_help_explains_a_command_or_signal_of_an_entity_or_class() -> None:
         it.execute("help OpenHRP.plya")
     with pytest.raises(SotError, match="no entity or class named 'OpenHPR'"):
         it.execute("help OpenHPR.play")
+
+
+def test_show_at_a_future_time_is_refused_like_every_read():
+    """`show SIGNAL T` reads through `Interpreter.read`: a time after the robot's clock is refused (a signal
+    computed there would ignore its inputs until the robot got there: a new CoM target would not be followed)."""
+    text = (Path(__file__).resolve().parents[1] / "demos" / "stand.sot").read_text()
+    graph = text[text.index("new Device OpenHRP"): text.index("OpenHRP.play")]
+    it = Interpreter(robot="talos")
+    it.execute(graph.replace("new Device OpenHRP", "new RobotSimu OpenHRP") + "OpenHRP.play 2\n", "g.sot")
+    with pytest.raises(SotError, match="after the robot's clock"):
+        it.execute("show taskCom.error 50000", "s.sot")
+    assert "at t = 2:" in it.execute("show taskCom.error 2")
+    com0 = it.value("dyn.com").copy()
+    target = com0 + np.array([0.03, 0.0, 0.0])
+    it.execute(f"set featureComDes.errorIN [3]({','.join(f'{x:.9g}' for x in target)})\nOpenHRP.play 1000")
+    moved = it.value("dyn.com")[0] - com0[0]
+    assert abs(moved - 0.03) < 0.003, moved  # the new target is followed (30 mm)

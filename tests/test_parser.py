@@ -131,3 +131,30 @@ def test_parsing_speed_is_reasonable():
     parse(text)
     rate = text.count("\n") / (time.perf_counter() - t0)
     assert rate > 2000  # the benchmark measures the real figure; this only catches a pathological slowdown
+
+
+def test_two_threads_parsing_erroring_files_each_locate_their_own_errors():
+    """Each parse has its own state (file name, line offset): two threads (the prompt and a CORBA servant's)
+    parsing two files that end in an error, 20 times each, get every error located in their own file."""
+    import threading
+
+    from sotshell.language.parser import parse_script
+
+    body = "".join(f"set e{i}.in [3](1,2,3)\n" for i in range(400))
+    located: dict[str, list[str]] = {"a.sot": [], "b.sot": []}
+    start = threading.Barrier(2)
+
+    def work(name: str) -> None:
+        start.wait()
+        for _ in range(20):
+            script = parse_script(body + "[3](1,2,3) oops\n", name)
+            located[name] += [e.loc.filename for e in script.errors]
+            located[name] += [st.loc.filename for st in script.statements[::50]]
+
+    threads = [threading.Thread(target=work, args=(n,)) for n in located]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    for name, files in located.items():
+        assert len(files) == 20 * 9 and set(files) == {name}, (name, sorted(set(files)))

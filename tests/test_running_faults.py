@@ -202,3 +202,27 @@ def test_no_non_finite_value_reaches_the_state_even_from_play():
         it.execute("OpenHRP.play 3")
     np.testing.assert_array_equal(it.value("OpenHRP.state"), s0)
     assert it.pool.time == 0
+
+
+def test_a_refused_plug_leaves_the_readers_of_both_signals_right():
+    """`plug dyn.Jlh featureCom.jacobianIN` while the robot runs is refused; the rollback goes through the
+    graph's own plug bookkeeping, so dyn.Jcom has its reader back and dyn.Jlh has none it did not have."""
+    it, _, _ = loop_shell("RobotSimu")
+    try:
+        jcom, jlh = it.pool.signal("dyn.Jcom"), it.pool.signal("dyn.Jlh")
+        target = it.pool.signal("featureCom.jacobianIN")
+        readers_jlh = list(jlh.readers)
+        assert target in jcom.readers
+        with pytest.raises(SotError, match="refused while OpenHRP runs"):
+            it.execute("plug dyn.Jlh featureCom.jacobianIN", "fault.sot")
+        with it.pool.lock:
+            assert target.source is jcom
+            assert target in jcom.readers
+            assert target not in jlh.readers and jlh.readers == readers_jlh
+        wait_ticks(it, 3)
+        # the readers drive `destroy`'s unplugging: the rolled-back input still follows dyn.Jcom
+        assert np.array_equal(it.value("featureCom.jacobianIN"), it.value("dyn.Jcom"))
+    finally:
+        it.execute("OpenHRP.stop")
+        for e in list(it.pool.entities.values()):
+            e.on_destroy()

@@ -161,3 +161,18 @@ def test_ctrl_c_cancels_the_sweep_and_keeps_the_rows(tmp_path):
     assert "interrupted: 0 of 2 runs done" in stderr
     data = json.loads(out.read_text())
     assert data["sweep"]["interrupted"] is True and data["rows"] == []
+
+
+def test_a_sweep_run_closes_its_session(tmp_path):
+    """A run's Interpreter is closed as the command line closes its own (`Interpreter.close`): the services
+    its session holds (a server, a viewer) are closed, each run's."""
+    from sotshell.sweep.runner import run_one
+
+    script = tmp_path / "probe.sot"
+    plugin = ROOT / "tests" / "data" / "session_probe.py"
+    script.write_text(f"loadPlugin {plugin}\nnew SessionProbe p\np.marker $marker\n")
+    for i in range(2):
+        marker = tmp_path / f"closed{i}"
+        result = run_one(str(script), {"marker": str(marker)})
+        assert result["status"] == "ok", result
+        assert marker.read_text() == "closed\n"

@@ -66,6 +66,9 @@ class SOT(Entity):
         self._rebuild()
 
     # -- structure -----------------------------------------------------------------------------------------
+    def rebuild(self) -> None:  # (Entity's hook: after a rolled-back command)
+        self._rebuild()
+
     def _rebuild(self) -> None:
         """The dependencies of `control`: what each task reads to write its rows (`Task.stack_signals`)."""
         deps: list = [self.damping, self.q0, self.state]

@@ -94,6 +94,9 @@ class Task(Entity):
         self._rebuild()
 
     # -- structure -----------------------------------------------------------------------------------------
+    def rebuild(self) -> None:  # (Entity's hook: after a rolled-back command)
+        self._rebuild()
+
     def _rebuild(self) -> None:
         fs = self.features
         errors = [f.error for f in fs]

@@ -50,8 +50,10 @@ class Entity:
 
     # -- signals -----------------------------------------------------------------------------------------
     def add_input(self, name: str, stype: SignalType, default: Any = None,
-                  validator: Callable[[Any], Any] | None = None, doc: str = "") -> Input:
-        sig = Input(name, self, stype, default, validator, doc)
+                  validator: Callable[[Any], Any] | None = None, doc: str = "",
+                  fallback: Callable[[int], Any] | None = None) -> Input:
+        """An input; `fallback(t)`: what it reads while neither plugged nor set (see `Input`)."""
+        sig = Input(name, self, stype, default, validator, doc, fallback)
         self.signals[name] = sig
         self.pool.names_changed()
         return sig
@@ -81,6 +83,11 @@ class Entity:
             raise ArgError(f"entity '{self.name}' ({self.class_name}) has no signal '{name}'"
                            f"{did_you_mean(name, self.signals)}")
         return sig
+
+    def rebuild(self) -> None:
+        """Make again what the entity derives from its own lists (a feature's, a task's or a stack's
+        dependencies): called after its attributes were put back by a rolled-back command
+        (`Pool.transaction`). Nothing to do by default."""
 
     def invalidate(self) -> None:
         """Something an output depends on changed inside the entity: recompute outputs at the next pull."""

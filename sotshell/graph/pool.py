@@ -8,11 +8,12 @@ import re
 import threading
 import time
 from collections.abc import Callable, Iterator
+from typing import Any
 
 from ..errors import ArgError, did_you_mean
 from .entity import Entity
 from .session import Session
-from .signal import CHANGES, Input, Signal
+from .signal import CHANGES, Input, Signal, wiring_changed
 
 _TEMPLATE = re.compile(r"^([^<>]+)<(.+)>$")
 
@@ -82,6 +83,34 @@ class Factory:
         return self._plugin_of.get(class_key(name), "")
 
 
+class Transaction:
+    """What a command can change in the graph, noted before it so that it can be rolled back: each signal's
+    plug, constant and dependencies (`Signal.noted`), and the attributes of the entities `keep` names (their
+    lists, dicts and sets copied one level: what commands change). A rollback puts each signal back through
+    the signal itself (`restore`: a plug's readers stay right), then asks each entity to make again what it
+    derives from its lists (`Entity.rebuild`) and to recompute."""
+
+    def __init__(self, pool: Pool, keep: Callable[[Entity], bool]) -> None:
+        self.pool = pool
+        self.signals = [(s, s.noted()) for e in pool.entities.values() for s in e.signals.values()]
+        self.states = [(e, _shallow(vars(e))) for e in pool.entities.values() if keep(e)]
+
+    def rollback(self) -> None:
+        for e, state in self.states:
+            vars(e).update(state)
+        for s, noted in self.signals:
+            s.restore(noted)
+        wiring_changed()
+        self.pool.names_changed()  # (an entity's signals may have been put back)
+        for e in self.pool.entities.values():
+            e.rebuild()
+            e.invalidate()
+
+
+def _shallow(d: dict[str, Any]) -> dict[str, Any]:
+    return {k: (type(v)(v) if type(v) in (list, dict, set) else v) for k, v in d.items()}
+
+
 class Pool:
     """Every entity by name, the factory, the current time (the robot's clock, in ticks) and the lock that
     keeps a tick whole.
@@ -122,6 +151,18 @@ class Pool:
         finally:
             for _ in range(depth):
                 self.lock.acquire()
+
+    @contextlib.contextmanager
+    def transaction(self, keep: Callable[[Entity], bool] = lambda e: True) -> Iterator[Transaction]:
+        """`with pool.transaction() as tx:` — if the block raises, the graph is rolled back to what it was at
+        its start (see `Transaction`; `keep` says which entities' own attributes are noted too) and the
+        exception goes on. Entities made or destroyed inside are not undone."""
+        tx = Transaction(self, keep)
+        try:
+            yield tx
+        except BaseException:
+            tx.rollback()
+            raise
 
     def sleep_unlocked(self, seconds: float) -> None:
         with self.unlocked():

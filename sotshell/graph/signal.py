@@ -250,24 +250,46 @@ class Output(Signal):
     def dependencies(self) -> Sequence[Signal]:
         return self.deps
 
+    def noted(self) -> tuple[bool, Any, tuple[Signal, ...]]:
+        """What a command can change of this output (its constant, its dependencies), for `restore`."""
+        return self._constant, self.value, self.deps
+
+    def restore(self, noted: tuple[bool, Any, tuple[Signal, ...]]) -> None:
+        """Put back what `noted` returned (a rolled-back command): the dependencies through `set_deps`, the
+        value only where it is a constant or one the entity publishes (a computed one is recomputed)."""
+        const, value, deps = noted
+        published = const or self._fn is None  # a constant, or a value the entity publishes (a robot's state)
+        if self._constant == const and self.deps == deps and not (published and self.value is not value):
+            return
+        self._constant = const
+        if published:
+            self.value = value
+        self.set_deps(deps)
+
 
 class Input(Signal):
     """An input: reads its one source (an output plugged into it) or a constant given by `set`."""
 
-    __slots__ = ("source", "_has_value", "on_change", "validator", "default")
+    __slots__ = ("source", "_has_value", "on_change", "validator", "default", "fallback", "_fb_time")
     is_input = True
 
     def __init__(self, name: str, entity: Entity, stype: SignalType, default: Any = None,
-                 validator: Callable[[Any], Any] | None = None, doc: str = "") -> None:
+                 validator: Callable[[Any], Any] | None = None, doc: str = "",
+                 fallback: Callable[[int], Any] | None = None) -> None:
+        """`fallback(t)`: what the input reads while nothing is plugged into it and no value is set (computed
+        once per time: `RobotSimu.zmp` reads the ZMP of its own motion); with one, `default` is only what the
+        input shows before its first read, not a value it holds."""
         super().__init__(name, entity, stype, doc)
         self.source: Signal | None = None
-        self._has_value = default is not None
+        self._has_value = default is not None and fallback is None
         self.value = default
-        self.default = default
+        self.default = default if fallback is None else None
         if default is not None:
             self.version = next(_versions)
         self.on_change: Callable[[Input], None] | None = None
         self.validator = validator
+        self.fallback = fallback
+        self._fb_time = -1
 
     def __call__(self, t: int) -> Any:
         src = self.source
@@ -277,6 +299,12 @@ class Input(Signal):
                 self.version = src.version
             return v
         if self._has_value:
+            return self.value
+        if self.fallback is not None:
+            if t != self._fb_time:
+                self.value = self.fallback(t)
+                self._fb_time = t
+                self.version = next(_versions)
             return self.value
         raise SignalError(f"input signal '{self.fullname}' is not plugged and has no value "
                           f"(plug a source into it or set it)")
@@ -338,6 +366,24 @@ class Input(Signal):
 
     def _state(self) -> tuple[Signal | None, Any, bool]:
         return self.source, self.value, self._has_value
+
+    def noted(self) -> tuple[Signal | None, Any, bool]:
+        """What a command can change of this input (its source or its constant), for `restore`."""
+        return self._state()
+
+    def restore(self, noted: tuple[Signal | None, Any, bool]) -> None:
+        """Put back what `noted` returned (a rolled-back command) through the plug's own bookkeeping: the
+        source's list of readers is right again, and the input counts as changed. The entity is not told
+        (`on_change`): it is put back as a whole (`Pool.transaction`)."""
+        source, value, has = noted
+        if self.source is source and self.value is value and self._has_value == has:
+            return
+        if self.source is not source:
+            self._attach(source)
+            wiring_changed()
+        self.value, self._has_value = value, has
+        self.version = next(_versions)
+        _changes[0] += 1
 
     def _changed(self, old: tuple[Signal | None, Any, bool]) -> None:
         """Tell the entity (`on_change`); if it refuses the change (raises), the input is put back as it was

@@ -6,7 +6,9 @@ and, after a syntax error, resynchronises at the next line so that `--check` rep
 
 from __future__ import annotations
 
+import contextvars
 import re
+import threading
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
@@ -126,16 +128,19 @@ _FOR_RE = re.compile(r"^([^=\s]+)=([+-]?\d+):([+-]?\d+)$")
 _LITERAL_CHECKS = {"vector": vector_entries, "matrix": matrix_entries}
 
 
-class _LineBuilder(Transformer):
-    """Runs inside the LALR parser (no tree is built): one method per grammar rule."""
+#: The state of one parse (the file name, the number of lines before the text in its file): each call of
+#: `_parse_lines` sets its own, so that parses in several threads (the prompt, a CORBA servant's) never
+#: locate a token in another one's file. The Lark parser itself keeps no state between calls.
+_PARSE: contextvars.ContextVar[tuple[str, int]] = contextvars.ContextVar("sotshell_parse", default=("<input>", 0))
 
-    def __init__(self) -> None:
-        super().__init__()
-        self.filename = "<input>"
-        self.line_offset = 0
+
+class _LineBuilder(Transformer):
+    """Runs inside the LALR parser (no tree is built): one method per grammar rule. It holds no state: where
+    the text comes from is the current parse's (`_PARSE`)."""
 
     def _loc(self, t: LarkToken) -> Loc:
-        return Loc(self.filename, t.line + self.line_offset, t.column)
+        filename, offset = _PARSE.get()
+        return Loc(filename, t.line + offset, t.column)
 
     def _tok(self, t: LarkToken) -> Token:
         kind = _KIND[t.type]
@@ -183,14 +188,17 @@ class _LineBuilder(Transformer):
 
 
 _PARSER: Lark | None = None
-_BUILDER = _LineBuilder()
+_PARSER_MADE = threading.Lock()
 
 
 def _parser() -> Lark:
+    """The one LALR parser, made at the first parse (by one thread)."""
     global _PARSER
     if _PARSER is None:
-        _PARSER = Lark(grammar_path().read_text(), parser="lalr", lexer="contextual", transformer=_BUILDER,
-                       maybe_placeholders=False, cache=False)
+        with _PARSER_MADE:
+            if _PARSER is None:
+                _PARSER = Lark(grammar_path().read_text(), parser="lalr", lexer="contextual",
+                               transformer=_LineBuilder(), maybe_placeholders=False, cache=False)
     return _PARSER
 
 
@@ -218,9 +226,11 @@ def _describe(e: UnexpectedInput, src: str) -> str:
 
 
 def _parse_lines(text: str, filename: str, line_offset: int = 0) -> list[_Line]:
-    _BUILDER.filename = filename
-    _BUILDER.line_offset = line_offset
-    return _parser().parse(text)
+    token = _PARSE.set((filename, line_offset))
+    try:
+        return _parser().parse(text)
+    finally:
+        _PARSE.reset(token)
 
 
 def _lines_with_recovery(text: str, filename: str, text_lines: list[str], errors: list[SotError],

@@ -1,47 +1,21 @@
 """Signals of the 2010 robot entities beside `state`: what `RobotSimu` (and the MuJoCo `Device`) give besides
 the integrated state, and the input kind they need.
 
-`FallbackInput`: an input that, while nothing is plugged into it and no value is set, reads a value the
-entity computes itself. `RobotSimu.zmp` is one: `plug pg.zmpref OpenHRP.zmp` (the 2010 scripts send the ZMP
-reference to the robot) passes that reference through; unplugged, it reads the ZMP of the kinematic motion.
+`KinematicZmp`: what `RobotSimu.zmp` reads while nothing is plugged into it (an input with a fallback,
+`add_input(..., fallback=)`): `plug pg.zmpref OpenHRP.zmp` (the 2010 scripts send the ZMP reference to the
+robot) passes that reference through; unplugged, it reads the ZMP of the kinematic motion.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pinocchio as pin
 
-from ..graph.signal import Input, _versions
-from ..graph.types import SignalType
 
 if TYPE_CHECKING:
-    from ..graph.entity import Entity
     from .model import RobotModel
-
-
-class FallbackInput(Input):
-    """An input whose value, when it is neither plugged nor set, is `fallback(t)` (computed once per time)."""
-
-    __slots__ = ("fallback", "_fb_time")
-
-    def __init__(self, name: str, entity: Entity, stype: SignalType, fallback: Callable[[int], Any],
-                 initial: Any = None, doc: str = "") -> None:
-        super().__init__(name, entity, stype, None, None, doc)
-        self.value = initial  # what `get` shows before the first read
-        self.fallback = fallback
-        self._fb_time = -1
-
-    def __call__(self, t: int) -> Any:
-        if self.source is not None or self._has_value:
-            return super().__call__(t)
-        if t != self._fb_time:
-            self.value = self.fallback(t)
-            self._fb_time = t
-            self.version = next(_versions)
-        return self.value
 
 
 class KinematicZmp:

@@ -501,7 +501,7 @@ class RobotSimu(RobotBase):
 
     def __init__(self, name: str, pool: Pool) -> None:
         super().__init__(name, pool)
-        from .robot_signals import FallbackInput, KinematicZmp
+        from .robot_signals import KinematicZmp
 
         self._kzmp = KinematicZmp(self.robot) if self.robot is not None else None
         self.attitudeIN = self.add_input("attitudeIN", types.VECTOR, default=np.zeros(0),
@@ -510,10 +510,9 @@ class RobotSimu(RobotBase):
         self.attitude = self.add_output("attitude", types.MATRIX, self._attitude, (self.state, self.attitudeIN),
                                         doc="the base orientation (3x3, world from base): a perfect IMU "
                                             "(or attitudeIN when given)")
-        self.zmp = FallbackInput("zmp", self, types.VECTOR, self._zmp_kinematic, np.zeros(3),
-                                 doc="2010: the ZMP reference sent to the robot (plug pg.zmpref OpenHRP.zmp); "
-                                     "unplugged: the ZMP of the kinematic motion (Newton-Euler)")
-        self.signals["zmp"] = self.zmp
+        self.zmp = self.add_input("zmp", types.VECTOR, np.zeros(3), fallback=self._zmp_kinematic,
+                                  doc="2010: the ZMP reference sent to the robot (plug pg.zmpref OpenHRP.zmp); "
+                                      "unplugged: the ZMP of the kinematic motion (Newton-Euler)")
         self.zmp.on_change = self._zmp_needs_recording
         self._zmp_last = np.zeros(3)  # what zmppreviouscontroller (RobotHardware) gives: see _zmp_previous
         # the Device's measurements, perfect on the kinematic robot: a script written for one runs on the other

@@ -153,7 +153,7 @@ def ls(it: Interpreter) -> str:
 @builtin("show", Arg("signal", SignalArg()), Arg("time", Int(), default=None),
          help="Print a signal's value with the time it is of (recomputed at TIME, default now).")
 def show(it: Interpreter, sig: Signal, t: int | None) -> str:
-    value = sig.refresh(it.pool.time if t is None else t)
+    value = it.read(sig, t)  # (a time after the robot's clock is refused, as for every read)
     return f"{sig.fullname} at t = {sig.time}: {format_value(it.pool, sig, value)}"
 
 

@@ -173,11 +173,10 @@ def run_session(args: argparse.Namespace) -> int:
         err.print("interrupted", style="yellow")
         status = 130
     finally:
-        for e in list(it.pool.entities.values()):
-            try:
-                e.finish()
-            except Exception as exc:  # the run's own result must not be hidden by a failure to close
-                err.print(f"warning: finishing {e.name}: {exc}", style="yellow")
+        def warn(text: str) -> None:
+            err.print(f"warning: {text}", style="yellow", markup=False)
+
+        it.finish(warn)
         if args.summary:
             try:
                 data = run_summary(it, time.perf_counter() - start)
@@ -190,17 +189,9 @@ def run_session(args: argparse.Namespace) -> int:
             if problem is not None:
                 err.print(f"error: --record {args.record}: {problem}", style="bold red", markup=False)
                 status = status or 1
-        for e in list(it.pool.entities.values()):
-            try:
-                e.on_destroy()
-            except Exception as exc:  # closing must not hide the run's own result
-                err.print(f"warning: closing {e.name}: {exc}", style="yellow")
+        it.close(warn)
         if web is not None:
             web.close()
-        try:
-            it.session.close()
-        except Exception as exc:
-            err.print(f"warning: closing the session's services: {exc}", style="yellow")
     return status
 
 

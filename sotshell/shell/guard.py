@@ -1,10 +1,11 @@
 """A command must not break a graph that is ticking: while a robot's background loop runs, a command that
 would make the next tick's control fail is refused, and the graph is put back as it was.
 
-How: before the command, what a command can change is noted (every input's source and constant, every
-output's constant, each non-robot entity's own lists and values); after it, each running robot is asked
+How: the command runs in a `Pool.transaction()` (the graph notes what a command can change: every signal's
+plug and constant, each non-robot entity's own lists and values); after it, each running robot is asked
 for the control its next tick would pull (`control_problem`). If one that computed before fails now, the
-notes are put back, every output is made to compute again, and the command fails with a located message.
+transaction rolls the graph back through its own plug bookkeeping, and the command fails with a located
+message. This module keeps only the policy: which commands are watched, and when.
 A `destroy` of an entity the control depends on is refused before anything is done (it cannot be undone).
 Commands that only read, and those that run other commands (`run`, `try`, a procedure), are not watched
 themselves: the commands they run are, one by one.
@@ -17,7 +18,7 @@ from collections.abc import Callable
 from typing import TYPE_CHECKING, Any
 
 from ..errors import ArgError
-from ..graph.signal import Input, Output, Signal, wiring_changed
+from ..graph.signal import Signal
 
 if TYPE_CHECKING:
     from ..graph.entity import Entity
@@ -65,58 +66,6 @@ def feeds(sig: Signal, entity: Entity) -> bool:
     return False
 
 
-class _Notes:
-    """What a command can change in the graph, to put it back."""
-
-    def __init__(self, pool: Pool, robots: list[Any]) -> None:
-        self.pool = pool
-        self.entities = dict(pool.entities)
-        self.inputs: list[tuple[Input, Any, Any, bool]] = []
-        self.outputs: list[tuple[Output, bool, Any, tuple]] = []
-        self.states: list[tuple[Entity, dict[str, Any]]] = []
-        robot_ids = {id(r) for r in robots}
-        for e in pool.entities.values():
-            for s in e.signals.values():
-                if isinstance(s, Input):
-                    self.inputs.append((s, s.source, s.value, s._has_value))
-                elif isinstance(s, Output):
-                    self.outputs.append((s, s._constant, s.value, s.deps))
-            if id(e) not in robot_ids and getattr(e, "kind", "") != "device":
-                self.states.append((e, _shallow(vars(e))))
-
-    def restore(self) -> None:
-        for e, state in self.states:
-            vars(e).update(state)
-        for s, source, value, has in self.inputs:
-            if s.source is not source or s.value is not value or s._has_value != has:
-                s.source, s.value, s._has_value = source, value, has
-                s.version = _bump()
-        for o, const, value, deps in self.outputs:
-            if o._constant != const or o.deps != deps or ((const or o._fn is None) and o.value is not value):
-                o._constant, o.deps = const, deps
-                if const or o._fn is None:  # a constant, or a value the entity publishes (a robot's state)
-                    o.value = value
-        wiring_changed()
-        self.pool.names_changed()  # (an entity's signals may have been put back)
-        for e in self.pool.entities.values():
-            for name in ("_rebuild_deps", "_rebuild"):  # (a feature's, a task's and a stack's structure)
-                rebuild = getattr(e, name, None)
-                if callable(rebuild):
-                    rebuild()
-            e.invalidate()
-
-
-def _bump() -> int:
-    from ..graph import signal
-
-    return next(signal._versions)
-
-
-def _shallow(d: dict[str, Any]) -> dict[str, Any]:
-    """The entity's attributes, with its lists, dicts and sets copied one level (what commands change)."""
-    return {k: (type(v)(v) if type(v) in (list, dict, set) else v) for k, v in d.items()}
-
-
 def run_watched(pool: Pool, head: str, action: Callable[[], Any]) -> Any:
     """Run `action` (the command named `head`); refuse it, the graph put back, if it breaks a running loop."""
     if not watched(head):
@@ -126,13 +75,13 @@ def run_watched(pool: Pool, head: str, action: Callable[[], Any]) -> Any:
         return action()
     if head == "destroy":
         return action()  # checked by `check_destroy` before (an entity cannot be brought back)
-    notes = _Notes(pool, robots)
-    result = action()
-    for r in robots:
-        problem = r.control_problem()
-        if problem is not None:
-            notes.restore()
-            raise ArgError(f"refused while {r.name} runs: {problem}; the graph is left as it was")
+    robot_ids = {id(r) for r in robots}
+    with pool.transaction(keep=lambda e: id(e) not in robot_ids and e.kind != "device"):
+        result = action()
+        for r in robots:
+            problem = r.control_problem()
+            if problem is not None:  # (the transaction puts the graph back)
+                raise ArgError(f"refused while {r.name} runs: {problem}; the graph is left as it was")
     return result
 
 

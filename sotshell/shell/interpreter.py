@@ -89,6 +89,7 @@ class Interpreter:
         # `value`'s reads: ref -> (CHANGES[0], pool.time, value) when it was read (an entity or a signal made
         # or removed counts as a change: `Pool.names_changed`)
         self._reads: dict[str, tuple[int, int, Any]] = {}
+        self._closed = False
 
     # -- output ------------------------------------------------------------------------------------------
     def _emit(self, text: str) -> None:
@@ -140,6 +141,36 @@ class Interpreter:
             yield out.buf
         finally:
             out.guard, out.quiet, out.buf = old
+
+    # -- the end of a session ------------------------------------------------------------------------------
+    def finish(self, warn: Callable[[str], None] | None = None) -> None:
+        """The session ends: each entity completes what is in flight (a background loop, a video) before the
+        run summary is read. A failure is said to `warn` (or dropped): it must not hide the run's result."""
+        for e in list(self.pool.entities.values()):
+            try:
+                e.finish()
+            except Exception as exc:  # noqa: BLE001 - the run's own result must not be hidden
+                if warn is not None:
+                    warn(f"finishing {e.name}: {exc}")
+
+    def close(self, warn: Callable[[str], None] | None = None) -> None:
+        """Release what the session holds: each entity's threads, files and simulators (`on_destroy`), then
+        the session's services (a server, a viewer). The one end of a session, the command line's and a
+        sweep run's; a second call does nothing."""
+        if self._closed:
+            return
+        self._closed = True
+        for e in list(self.pool.entities.values()):
+            try:
+                e.on_destroy()
+            except Exception as exc:  # noqa: BLE001 - closing must not hide the run's own result
+                if warn is not None:
+                    warn(f"closing {e.name}: {exc}")
+        try:
+            self.session.close()
+        except Exception as exc:  # noqa: BLE001
+            if warn is not None:
+                warn(f"closing the session's services: {exc}")
 
     def run_file(self, path: str | os.PathLike[str]) -> str:
         p = Path(path)

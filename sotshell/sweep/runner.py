@@ -53,21 +53,13 @@ def _run(script: str, variables: dict[str, str], robot: str | None, lines: tuple
         status, error = FAILED, f"internal error: {type(e).__name__}: {e}"
     finally:
         if it is not None:
-            for e in list(it.pool.entities.values()):
-                try:
-                    e.finish()
-                except Exception:  # noqa: BLE001, S110 - the run's own result must not be hidden
-                    pass
+            it.finish()
             try:
                 summary = run_summary(it, time.perf_counter() - start)
             except Exception as e:  # noqa: BLE001
                 summary = {}
                 error = error or f"summary: {type(e).__name__}: {e}"
-            for e in list(it.pool.entities.values()):
-                try:
-                    e.on_destroy()
-                except Exception:  # noqa: BLE001, S110 - closing must not hide the result
-                    pass
+            it.close()  # the entities' threads and simulators, the session's services: as the command line
     if summary.get("fell") and status != TIMED_OUT:
         status = FELL  # a fall stops `play` with an error: it is the run's outcome, not a failure
     if timeout is not None and status == OK and time.perf_counter() - start > timeout:

@@ -147,6 +147,9 @@ class Feature(Entity):
         if des is self._des:
             self._feedforward_changed()
 
+    def rebuild(self) -> None:  # (Entity's hook: after a rolled-back command)
+        self._rebuild_deps()
+
     def _rebuild_deps(self) -> None:
         des = self._des
         dsig = self.desired_signals(des) if des is not None else self.reference_signals()

@@ -3,6 +3,7 @@ a class's module (and Pinocchio or MuJoCo behind it) is imported when the first 
 
 from __future__ import annotations
 
+from .graph.names_2010 import CLASS_ALIASES, HRP2_MODEL_CLASSES
 from .graph.pool import Factory
 
 LIBRARY: dict[str, str] = {
@@ -87,18 +88,6 @@ LIBRARY: dict[str, str] = {
     "ServerCommand": "sotshell.remote.server_command:ServerCommand",
 }
 
-# Other spellings in old scripts.
-ALIASES: dict[str, str] = {
-    "Selec_of_vector": "Selec<vector>",
-    "Sot": "SOT",
-    "SotQr": "SOT",
-    "DynamicHrp2": "Dynamic",
-    "Dynamic_hrp2": "Dynamic",
-    "OpenHRP": "Device",
-    "StepTimeLine": "TimeLine",
-}
-
-
 # The classes of the 2010 libraries (sot-core, sot-dynamic, sot-pattern-generator, dynamic-graph) added for
 # old scripts.
 LIBRARY_2010: dict[str, str] = {
@@ -150,27 +139,19 @@ LIBRARY_2010: dict[str, str] = {
     "GripperControl": "sotshell.control.gripper_control:GripperControl",
 }
 
-# Other spellings: the later ones, the C++ type names, the HRP-2 model classes (the robot file's model).
-ALIASES_2010: dict[str, str] = {
-    "OpPointModifier": "OpPointModifior",
-    "Derivator<sotVectorQuaternion>": "Derivator<VectorQuaternion>",
-    "Derivator<quaternion>": "Derivator<VectorQuaternion>",
-    "FIRFilter<vector,double>": "FIRFilter<Vector,double>",
-    "Multiply<matrixrot>": "Multiply<matrixrotation>",
-    "Inverse<matrixrot>": "Inverse<matrixrotation>",
-    "GripperControlPlugin": "GripperControl",
-}
-
-# DynamicHrp2_10-style model classes: the Dynamic of the robot file (the 2010 HRP-2 variants had their own).
-DYNAMIC_ALIASES_2010 = ("DynamicHrp2_10", "DynamicHrp2_10_old", "Dynamic_hrp2_10", "DynamicHrp2_14")
+#: The other spellings of these classes, as registered (`graph/names_2010.py` holds them: CLASS_ALIASES, one
+#: table), split by the library their class is in.
+ALIASES: dict[str, str] = {a: n for a, n in CLASS_ALIASES.items() if n in LIBRARY}
+ALIASES_2010: dict[str, str] = {a: n for a, n in CLASS_ALIASES.items() if n in LIBRARY_2010}
+DYNAMIC_ALIASES_2010 = HRP2_MODEL_CLASSES
 
 
 def register_library(factory: Factory) -> None:
-    for name, target in {**LIBRARY, **LIBRARY_2010}.items():
+    """Every class of the library, lazily, and each of its other spellings."""
+    classes = {**LIBRARY, **LIBRARY_2010}
+    for name, target in classes.items():
         factory.register(name, target, plugin="builtin")
-    for alias, name in ALIASES.items():
-        factory.register(alias, LIBRARY[name], plugin="builtin")
-    for alias, name in ALIASES_2010.items():
-        factory.register(alias, LIBRARY_2010[name], plugin="builtin")
-    for alias in DYNAMIC_ALIASES_2010:
+    for alias, name in CLASS_ALIASES.items():
+        factory.register(alias, classes[name], plugin="builtin")
+    for alias in HRP2_MODEL_CLASSES:
         factory.register(alias, LIBRARY["Dynamic"], plugin="builtin")

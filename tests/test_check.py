@@ -79,3 +79,60 @@ def test_what_it_cannot_follow_gives_no_error(tmp_path):
     assert errors(main.read_text(), str(main)) == ["3:1: OpenHRP.play: too many arguments (2, at most 1); "
                                                    "usage: OpenHRP.play [TICKS]"]
     assert errors("for i=1:3 new Task t$i\nt1.add f\n") == []
+
+
+SCRIPTS2010 = sorted((ROOT / "tests" / "data" / "scripts2010").glob("*.sot"))
+
+
+def _check_alone(path, capsys, strict=False):
+    from sotshell.shell.check import check_files
+
+    status = check_files([str(path)], strict=strict)
+    return status, capsys.readouterr().err
+
+
+def test_a_fragment_of_a_session_gets_one_note_and_passes(tmp_path, capsys):
+    """A file that uses entities an earlier script made (a 2010 session's `traces` after its `simu`): one
+    note naming them, exit 0; `--strict`: each use is an error, as before."""
+    f = tmp_path / "traces.sot"
+    f.write_text("new Tracer tr\ntr.add dyn.com com\nOpenHRP.periodicCall addSignal tr.triger\n"
+                 "plug dyn.Jcom tr.in\nset OpenHRP.state [1](0)\n")
+    status, err = _check_alone(f, capsys)
+    assert status == 0
+    notes = [ln for ln in err.splitlines() if ": note: " in ln]
+    assert len(notes) == 1 and "error" not in err, err
+    assert notes[0].startswith(f"{f}:2:8: note: uses dyn, OpenHRP made by an earlier script"), notes
+    assert "sotshell --check" in notes[0]
+    status, err = _check_alone(f, capsys, strict=True)
+    assert status == 1 and err.count("does not exist here") == 4  # each use of dyn and OpenHRP
+
+
+def test_in_a_fragment_a_name_used_before_its_new_or_a_typo_stays_an_error(tmp_path, capsys):
+    f = tmp_path / "frag.sot"
+    f.write_text("featureCom.selec\n"  # used before its own `new` (line 3)
+                 "taskCom.add featureCom\n"
+                 "new FeatureGeneric featureCom\n"
+                 "new Task taskHand\n"
+                 "taskHnad.add featureCom\n"  # a typo of a name the file creates
+                 "dyn.createOpPoint rh right_hand\n"  # made by an earlier script: a note
+                 "new Dynamic dyn2\n"  # another entity, not dyn misspelt
+                 "sot.push taskHand\n")
+    status, err = _check_alone(f, capsys)
+    assert status == 1
+    lines = [ln for ln in err.splitlines() if ": error: " in ln or ": note: " in ln]
+    assert lines[0].startswith(f"{f}:1:1: error: entity 'featureCom' is used here before its 'new' (line 3)")
+    assert lines[1].startswith(f"{f}:2:1: note: uses taskCom, dyn, sot made by an earlier script")
+    assert lines[2].startswith(f"{f}:5:1: error: entity 'taskHnad' does not exist here") and \
+        "did you mean 'taskHand'" in lines[2]
+    assert len(lines) == 3, lines
+
+
+def test_the_2010_scripts_each_checked_alone_have_no_false_error(capsys):
+    """The target of `--check` on session fragments: each 2010 script alone passes (with its note), where
+    `--strict` reports every use of an entity an earlier script made."""
+    strict = 0
+    for path in SCRIPTS2010:
+        status, err = _check_alone(path, capsys)
+        assert status == 0 and "does not exist here" not in err, err
+        strict += _check_alone(path, capsys, strict=True)[1].count("does not exist here")
+    assert strict >= 30  # what a fragment's note replaces

@@ -286,7 +286,7 @@ class SOT(Entity):
         """The constraints then the tasks, top priority first (for the run summary's final errors)."""
         return list(self.constraints) + list(self.stack)
 
-    @command("display", help="The stack, top priority first.")
+    @command("display", reads_only=True, help="The stack, top priority first.")
     def display_stack(self) -> str:
         if not self.stack and not self.constraints:
             return f"{self.name}: empty stack"

@@ -230,6 +230,17 @@ class CommandSpec:
     aliases: tuple[str, ...] = ()
     raw: bool = False  # gets the tokens themselves (try, chrono: a whole command as arguments)
     subcommands: SubCommands | None = None  # the first word names one of these (periodicCall addCmd ...)
+    #: it leaves the graph's signals and wiring as they were (it reads, prints, or sets the shell's own
+    #: settings): a running robot's guard does not watch it
+    reads_only: bool = False
+    #: it runs other commands (`run`, `try`): each of them is watched on its own
+    runs_commands: bool = False
+    #: a script's procedure may take its name (a builtin sotshell added: the 2010 shell had no such name)
+    shadowable: bool = False
+    #: the name of the argument that names the entity it creates (`new NAME`), or None
+    creates: str | None = None
+    #: the name of the argument that names the entity it destroys (`destroy ENTITY`; "*": every entity)
+    destroys: str | None = None
 
     def usage(self, prefix: str = "") -> str:
         if self.subcommands is not None:
@@ -416,14 +427,19 @@ def subcommand(table: SubCommands, name: str, *args: Arg, help: str = "",
 
 
 def command(name: str | None = None, *args: Arg, help: str = "", aliases: Sequence[str] = (),
-            raw: bool = False, subcommands: SubCommands | None = None
-            ) -> Callable[[Callable[..., Any]], Callable[..., Any]]:
-    """Declare a method (or a builtin function) as a command with typed arguments (or sub-commands)."""
+            raw: bool = False, subcommands: SubCommands | None = None, reads_only: bool = False,
+            runs_commands: bool = False, shadowable: bool = False, creates: str | None = None,
+            destroys: str | None = None) -> Callable[[Callable[..., Any]], Callable[..., Any]]:
+    """Declare a method (or a builtin function) as a command with typed arguments (or sub-commands), and
+    what else is known of it (see `CommandSpec`: reads_only, runs_commands, shadowable, creates, destroys)."""
+    for role, arg in (("creates", creates), ("destroys", destroys)):
+        if arg not in (None, "*") and arg not in {a.name for a in args}:
+            raise ValueError(f"command {name}: {role}={arg!r} names no argument")
 
     def wrap(fn: Callable[..., Any]) -> Callable[..., Any]:
         doc = help or (inspect.getdoc(fn) or "").split("\n")[0]
         fn.__sot_command__ = CommandSpec(name or fn.__name__, tuple(args), doc, fn, tuple(aliases), raw,
-                                         subcommands)
+                                         subcommands, reads_only, runs_commands, shadowable, creates, destroys)
         return fn
 
     return wrap

@@ -7,16 +7,13 @@ from typing import TYPE_CHECKING, Any, ClassVar
 
 from ..errors import ArgError, did_you_mean
 from .commands import Arg, CommandSpec, Int, Word, collect_commands, command
+from .names_2010 import SIGNAL_SPELLINGS
 from .signal import Input, Output, Signal
 from .types import SignalType
 
 if TYPE_CHECKING:
     from .pool import Pool
 
-# The later spelling of the maths entities' signals (`sin`, `sout`) names the same signals.
-_SIGNAL_SPELLINGS = {"sin": "in", "sin1": "in1", "sin2": "in2", "sout": "out", "in": "sin", "in1": "sin1",
-                     "in2": "sin2", "out": "sout",
-                     "triger": "trigger", "trigger": "triger"}  # sot-core 2010 spelled it 'triger'
 
 
 
@@ -77,7 +74,7 @@ class Entity:
     def signal(self, name: str) -> Signal:
         sig = self.signals.get(name)
         if sig is None:
-            alt = self.signal_aliases.get(name) or _SIGNAL_SPELLINGS.get(name)
+            alt = self.signal_aliases.get(name) or SIGNAL_SPELLINGS.get(name)
             sig = self.signals.get(alt) if alt else None
         if sig is None:
             raise ArgError(f"entity '{self.name}' ({self.class_name}) has no signal '{name}'"
@@ -194,7 +191,8 @@ class Entity:
         return ""
 
     # -- the built-in commands of every entity -----------------------------------------------------------
-    @command("help", Arg("command", Word(), default=None), help="List this entity's commands, or explain one.")
+    @command("help", Arg("command", Word(), default=None), reads_only=True,
+             help="List this entity's commands, or explain one.")
     def _help(self, name: str | None = None) -> str:
         cmds = self.commands()
         if name is not None:
@@ -212,15 +210,15 @@ class Entity:
             lines.append(f"  {s.kind():3} {s.name:24} {s.stype.name:10} {s.doc}")
         return "\n".join(lines)
 
-    @command("print", help="Show the entity, its signals and where each input comes from.")
+    @command("print", reads_only=True, help="Show the entity, its signals and where each input comes from.")
     def _print(self) -> str:
         return self.display()
 
-    @command("signals", help="List the signals (in/out, type).")
+    @command("signals", reads_only=True, help="List the signals (in/out, type).")
     def _signals(self) -> str:
         return "\n".join(f"{s.kind():3} {s.stype.name:10} {s.fullname}" for s in self.signals.values())
 
-    @command("signalDep", Arg("signal", Word()), Arg("depth", Int(0), default=-1),
+    @command("signalDep", Arg("signal", Word()), Arg("depth", Int(0), default=-1), reads_only=True,
              help="Show the tree of signals a signal depends on.")
     def _signal_dep(self, name: str, depth: int = -1) -> str:
         lines: list[str] = []

@@ -14,23 +14,11 @@ from pathlib import Path
 from types import ModuleType
 
 from ..errors import ArgError
-from .plugin_names_2010 import LAB_PLUGINS_2010, PLUGIN_NAMES_2010
+from .names_2010 import HARDWARE_NOTE, LAB_PLUGINS_2010, LIBRARY_PLUGINS
 from .pool import Pool
 
-HISTORICAL = {
-    "shell-functions", "shell-procedure", "sot-core", "sot", "sot-qr", "feature-generic", "feature-point6d",
-    "feature-point6d-relative", "feature-visual-point", "feature-joint-limits", "feature-posture", "feature-vector3",
-    "task", "task-pd", "task-conti", "task-unilateral", "gain-adaptive", "gain-hyperbolic", "dynamic", "dynamic-hrp2",
-    "dynamic-hrp2_10", "dynamic-romeo", "robot-simu", "device", "openhrp", "pattern-generator", "next-step",
-    "tracer", "tracer-real-time", "matrix-constant", "vector-constant", "binary-op", "unary-op", "op-point-modifier",
-    "derivator", "integrator-euler", "integrator-abstract", "selector", "math-small-entities", "sot-dynamic",
-    "zmprefFromCom", "angle-estimator", "waist-attitude-from-sensor", "force-compensation", "mass-apparent",
-    "constraint", "periodic-call", "periodic-call-entity", "clamp-workspace", "motion-period", "visual-point-projecter",
-    "sot-pattern-generator", "stabilizer", "mujoco", "pg", "libsot-core", "libdynamic",
-    # sot-pattern-generator's and sot-dynamic's estimation and on-line stepping plugins
-    "exception-pg", "next-step-pg-sot", "step-queue", "step-computer", "step-computer-pos", "step-observer",
-    "step-time-line", "step-checker", "pg-manager", "which-foot-upper", "zmpreffromcom", "kalman",
-} | PLUGIN_NAMES_2010
+#: The plugin names that name the built-in library (`graph/names_2010.py`).
+HISTORICAL = LIBRARY_PLUGINS
 
 
 def historical_name(name: str, known: frozenset[str] | set[str] | None = None) -> str | None:
@@ -62,7 +50,7 @@ class PluginRegistry:
         lab = historical_name(name, LAB_PLUGINS_2010)
         if lab is not None:
             self.loaded.setdefault(lab, [])
-            return (f"note: HRP-2 hardware: ignored in simulation (plugin '{lab}' was the laboratory's own for the "
+            return (f"note: {HARDWARE_NOTE} (plugin '{lab}' was the laboratory's own for the "
                     f"HRP-2 experiments: its classes are not in sotshell)")
         if name in self.loaded:
             return f"plugin '{name}' is already loaded"

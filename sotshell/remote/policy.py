@@ -13,7 +13,7 @@ from typing import TYPE_CHECKING
 
 from ..errors import SotError
 from ..graph.commands import CommandSpec, PathArg
-from ..shell import builtins as B
+from ..shell.registry import resolve
 
 if TYPE_CHECKING:
     from ..language.parser import Command
@@ -25,17 +25,9 @@ MAX_NAME = 1000  # characters of a signal or source name
 
 
 def spec_of(it: Interpreter, head: str) -> CommandSpec | None:
-    """The declaration the interpreter would dispatch a command `head` to (None: a procedure, a signal print,
-    an unknown name)."""
-    if head in it.procs:
-        return None
-    ename, dot, word = head.partition(".")
-    if dot:
-        if ename.lower() == "pool":
-            return B.POOL_COMMANDS.get(word) or B.POOL_COMMANDS.get(word.lower())
-        e = it.pool.entities.get(ename)
-        return e.commands().get(word) if e is not None else None
-    return B.BUILTINS.get(head)
+    """The declaration the interpreter would dispatch a command `head` to (`registry.resolve`; None: a
+    procedure, a signal print, an unknown name)."""
+    return resolve(head, it.procs, it.pool.entities).spec
 
 
 def refusal(it: Interpreter, cmd: Command) -> str | None:

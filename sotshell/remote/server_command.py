@@ -69,7 +69,7 @@ class ServerCommand(Entity):
     def init_and_start(self, context: str | None = None) -> str:
         return self.start()
 
-    @command("stop", help="Stop serving (the remote signals stay in the graph).")
+    @command("stop", reads_only=True, help="Stop serving (the remote signals stay in the graph).")
     def stop(self) -> None:
         if self.server is not None:
             self.server.stop()

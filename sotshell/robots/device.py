@@ -363,7 +363,7 @@ class Device(RobotBase):
         self.push(body, force * math.cos(a), force * math.sin(a), 0.0, duration)
 
     @command("snapshot", Arg("file", PathArg()), Arg("width", Int(16), default=640),
-             Arg("height", Int(16), default=480),
+             Arg("height", Int(16), default=480), reads_only=True,
              help="Render the robot offscreen into a PNG file (headless: MUJOCO_GL=osmesa).")
     def snapshot(self, path: str, width: int = 640, height: int = 480) -> str:
         if not path.lower().endswith(".png"):
@@ -418,7 +418,7 @@ class Device(RobotBase):
         self.viewer = viewer
         return None
 
-    @command("fallen", help="Print whether the robot is down now (1) or up (0).")
+    @command("fallen", reads_only=True, help="Print whether the robot is down now (1) or up (0).")
     def fallen(self) -> str:
         return "1" if self.sim.has_fallen() else "0"
 

@@ -30,6 +30,7 @@ import pinocchio as pin
 from ..errors import ArgError, did_you_mean
 from ..graph import Arg, command, types
 from ..graph.commands import Bool, Choice, Word
+from ..graph import names_2010
 from ..graph.signal import Output
 from .model import RobotModel, load_robot
 from ..graph.checks import check_size
@@ -59,10 +60,9 @@ def robot_of(pool: Pool) -> RobotModel:
         raise ArgError(f"cannot load robot '{name}': {e}") from None
 
 
-#: HRP-2's state sizes (6 + 30 joints; 6 + 40 with the hands' joints) that 2010 scripts give a Dynamic
-#: (`zero.resize 46`, `plug zero.out dyn2.position`): an all-zero vector of these sizes is read as the zero
-#: state of the robot model, with one note (any other vector of a wrong size is still an error).
-HRP2_STATE_SIZES = (36, 46)
+#: HRP-2's state sizes (`graph/names_2010.py`, with the other 2010 names): an all-zero vector of these sizes is
+#: read as the zero state of the robot model, with one note.
+HRP2_STATE_SIZES = names_2010.HRP2_STATE_SIZES
 
 
 class _Size:

@@ -16,12 +16,13 @@ import numpy as np
 from ..errors import ArgError
 from ..graph import Arg, Entity, command, types
 from ..graph.commands import Bool, Choice, Text, Word
+from ..graph.names_2010 import HARDWARE_NOTE
 from ..language.numbers import parse_bool
 
 if TYPE_CHECKING:
     from ..graph.pool import Pool
 
-NOTE = "HRP-2 hardware: ignored in simulation"
+NOTE = HARDWARE_NOTE  # (graph/names_2010.py)
 
 #: The force/torque sensors of OpenHRP's `withForces SENSOR ON`, in its numbering (0 to 3).
 FORCE_SENSORS = ("forceRLEG", "forceLLEG", "forceRARM", "forceLARM")

@@ -445,12 +445,13 @@ class RobotBase(RobotHardware):
                                f"has size {self.robot.nv} (6 + {self.robot.nv - 6} joints): it keeps its {kept}")
         return True
 
-    @command("start", help="Tick in the background, one tick per period (paced); the prompt stays usable.")
+    @command("start", help="Tick in the background, one tick per period (paced); the prompt stays usable.",
+             reads_only=True)
     def start(self) -> None:
         self._not_running("start")
         self.loop.start()
 
-    @command("stop", help="Stop the background loop (and say how many of its ticks were late).")
+    @command("stop", help="Stop the background loop (and say how many of its ticks were late).", reads_only=True)
     def stop(self) -> None:
         self.loop.stop()
 

@@ -1,9 +1,10 @@
 """The builtin commands of the shell (`new`, `plug`, `set`, `run`, ...), each declared once with typed
-arguments: the interpreter's dispatch, `help` and tab completion all read these declarations."""
+arguments and its properties (`reads_only`, `shadowable`, `creates`...): they are registered in
+`shell/registry.py`, which the interpreter's dispatch, `help`, tab completion, `--check` and the remote policy
+read. The 2010 shell's own builtins are in `builtins_2010.py`, declared the same way."""
 
 from __future__ import annotations
 
-import os
 import time as _time
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -11,62 +12,22 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from ..errors import ArgError, ExitRequest, SotError, did_you_mean
-from ..graph.commands import (Arg, ClassArg, CommandSpec, Double, EntityArg, Int, Literal, PathArg, SignalArg,
-                              Text, Word, command)
+from ..graph.commands import Arg, ClassArg, Double, EntityArg, Int, Literal, PathArg, SignalArg, Text, Word
 from ..graph import types
 from ..graph.pool import Pool
 from ..graph.signal import Input, Output, Signal
 from ..tools.writegraph import write_graph
 from ..language.literals import Flags, parse_flags
 from ..language.parser import decode_source, read_source, split_lines
-from .builtins_2010 import BUILTINS_2010
+from . import builtins_2010  # noqa: F401 - (the 2010 shell's builtins, declared there with @builtin)
 from .guard import check_destroy
 from .reference import signal_lines
+from . import registry as R
+from .registry import BUILTINS, POOL_COMMANDS, builtin, find_script, pool_command, resolve, script_dirs
 
 if TYPE_CHECKING:
     from ..language.parser import Command, Token
     from .interpreter import Interpreter
-
-
-#: The builtins and the `Pool.` commands, filled by their declarations below (`@builtin`, `@pool_command`):
-#: the one registry that dispatch, help, completion and `--check` read.
-BUILTINS: dict[str, CommandSpec] = {}
-POOL_COMMANDS: dict[str, CommandSpec] = {}
-
-#: Builtins sotshell added (the 2010 shell had none of these names): a script's procedure of the same name
-#: hides the builtin, with a note, as 2010 scripts define `proc show` or `proc reset`. The others
-#: (`plug`, `set`, `run`, ...) are the language and cannot be redefined.
-SHADOWABLE = frozenset({"show", "ls", "param", "precision", "writegraph", "factory", "reset"})
-
-
-def builtin(name: str, *args: Arg, pool: bool = False, **kw: Any):
-    """Declare a builtin command (as `@command` does for an entity's) and register it; `pool=True` also
-    makes it a `Pool.` command."""
-    declare = command(name, *args, **kw)
-
-    def register(fn):
-        fn = declare(fn)
-        spec: CommandSpec = fn.__sot_command__
-        for key in (spec.name, *spec.aliases):
-            BUILTINS[key] = spec
-        if pool:
-            POOL_COMMANDS[spec.name] = POOL_COMMANDS[spec.name.lower()] = spec
-        return fn
-
-    return register
-
-
-def pool_command(name: str, *args: Arg, **kw: Any):
-    """Declare a `Pool.NAME` command (looked up as written or in lower case)."""
-    declare = command(name, *args, **kw)
-
-    def register(fn):
-        fn = declare(fn)
-        spec: CommandSpec = fn.__sot_command__
-        POOL_COMMANDS[spec.name] = POOL_COMMANDS[spec.name.lower()] = spec
-        return fn
-
-    return register
 
 
 def format_value(pool: Pool, sig: Signal, value: Any) -> str:
@@ -95,7 +56,8 @@ def parse_signal_value(pool: Pool, sig: Signal, tok: Token) -> Any:
 
 # -- entities --------------------------------------------------------------------------------------------
 
-@builtin("new", Arg("class", ClassArg()), Arg("name", Word()), help="Create an entity of a registered class.")
+@builtin("new", Arg("class", ClassArg()), Arg("name", Word()), creates="name",
+         help="Create an entity of a registered class.")
 def new(it: Interpreter, class_name: str, name: str) -> None:
     it.pool.create(class_name, name)
 
@@ -114,7 +76,7 @@ class EntityOrAll(EntityArg):
         return super().complete(prefix, pool) + (["all"] if "all".startswith(prefix) else [])
 
 
-@builtin("destroy", Arg("entity", EntityOrAll()),
+@builtin("destroy", Arg("entity", EntityOrAll()), destroys="entity",
          help="Delete an entity (its signals are unplugged everywhere); 'destroy all': every entity.")
 def destroy(it: Interpreter, entity) -> None:
     if entity is None:
@@ -131,7 +93,8 @@ def destroy_all(it: Interpreter) -> None:
             it.pool.destroy(e.name)
 
 
-@builtin("reset", help="Start again: destroy every entity, forget procedures and imports, time back to 0.")
+@builtin("reset", destroys="*", shadowable=True,
+         help="Start again: destroy every entity, forget procedures and imports, time back to 0.")
 def reset(it: Interpreter) -> None:
     destroy_all(it)
     it.procs.clear()
@@ -139,18 +102,18 @@ def reset(it: Interpreter) -> None:
     it.pool.time = 0
 
 
-@builtin("exit", Arg("status", Int(0, 255), default=0), aliases=("quit",),
+@builtin("exit", Arg("status", Int(0, 255), default=0), aliases=("quit",), reads_only=True,
          help="Leave sotshell (at the prompt, in a script or a -c line), with an exit status (default 0).")
 def exit_(it: Interpreter, status: int) -> None:
     raise ExitRequest(status)
 
 
-@builtin("ls", help="Every entity, as name (Class): the same as Pool.list.")
+@builtin("ls", reads_only=True, shadowable=True, help="Every entity, as name (Class): the same as Pool.list.")
 def ls(it: Interpreter) -> str:
     return pool_list(it)
 
 
-@builtin("show", Arg("signal", SignalArg()), Arg("time", Int(), default=None),
+@builtin("show", Arg("signal", SignalArg()), Arg("time", Int(), default=None), reads_only=True, shadowable=True,
          help="Print a signal's value with the time it is of (recomputed at TIME, default now).")
 def show(it: Interpreter, sig: Signal, t: int | None) -> str:
     value = it.read(sig, t)  # (a time after the robot's clock is refused, as for every read)
@@ -188,12 +151,12 @@ def set_(it: Interpreter, sig: Signal, tok: Token | None) -> None:
         raise SotError(f"cannot set {sig.fullname}: {e}", tok.loc) from None
 
 
-@builtin("get", Arg("signal", SignalArg()), help="Print the signal's current value (no recompute).")
+@builtin("get", Arg("signal", SignalArg()), reads_only=True, help="Print the signal's current value (no recompute).")
 def get(it: Interpreter, sig: Signal) -> str:
     return f"{sig.fullname} = {format_value(it.pool, sig, sig.value)}"
 
 
-@builtin("compute", Arg("signal", SignalArg()), Arg("time", Int(), default=None),
+@builtin("compute", Arg("signal", SignalArg()), Arg("time", Int(), default=None), reads_only=True,
          help="Recompute the signal at a time (default: now).")
 def compute(it: Interpreter, sig: Signal, t: int | None) -> None:
     it.read(sig, t)
@@ -236,7 +199,8 @@ def squeeze(it: Interpreter, main_in: Input, x_in: Input, x_out: Signal) -> None
         raise
 
 
-@builtin("signalTime", Arg("signal", SignalArg()), help="Print the time of the signal's last evaluation.")
+@builtin("signalTime", Arg("signal", SignalArg()), reads_only=True,
+         help="Print the time of the signal's last evaluation.")
 def signal_time(it: Interpreter, sig: Signal) -> str:
     return str(sig.time)
 
@@ -260,55 +224,38 @@ def setflag(it: Interpreter, sig: Signal, expr: str) -> None:
 
 # -- scripts and plugins ---------------------------------------------------------------------------------
 
-def _find_script(it: Interpreter, name: str, extra: list[str]) -> Path:
-    try:
-        p = Path(name).expanduser()
-    except RuntimeError:  # `~nosuchuser/x`: no such home directory
-        raise ArgError(f"script '{name}': no home directory for '{name.split('/')[0]}'") from None
-    candidates = [p] if p.is_absolute() else [Path(d) / p for d in extra] + [Path(d) / p for d in it.import_paths]
-    for c in list(candidates):
-        candidates.append(c.with_name(c.name + ".sot"))
-    for c in candidates:
-        if c.is_file():
-            return c
-    looked = ", ".join(dict.fromkeys(str(c.parent) for c in candidates))
-    raise ArgError(f"script '{name}' not found (looked in {looked})")
-
-
-def _caller_dirs(it: Interpreter) -> list[str]:
-    """Where a script named by `run` / `import` is looked for first: the directory of the file whose
-    command names it, then the current directory."""
-    cmd = it.current_command
-    here = Path(cmd.loc.filename).parent if cmd is not None and not cmd.loc.filename.startswith("<") else None
-    return ([str(here)] if here is not None else []) + [os.getcwd()]
-
-
 def _run_path(it: Interpreter, path: Path) -> None:
     it._run_text(read_source(path), str(path))
 
 
-@builtin("run", Arg("file", PathArg()), help="Execute a script file.")
+def _caller_file(it: Interpreter) -> str | None:
+    """The file whose command names the script (`run` / `import` look next to it first)."""
+    cmd = it.current_command
+    return cmd.loc.filename if cmd is not None else None
+
+
+@builtin("run", Arg("file", PathArg()), runs_commands=True, help="Execute a script file.")
 def run(it: Interpreter, name: str) -> None:
-    _run_path(it, _find_script(it, name, _caller_dirs(it)))
+    _run_path(it, find_script(name, script_dirs(_caller_file(it), it.import_paths)))
 
 
-@builtin("import", Arg("name", PathArg()), help="Run a script from the import path, at most once.")
+@builtin("import", Arg("name", PathArg()), runs_commands=True, help="Run a script from the import path, at most once.")
 def import_(it: Interpreter, name: str) -> None:
-    path = _find_script(it, name, _caller_dirs(it)[:-1]).resolve()
+    path = find_script(name, script_dirs(_caller_file(it), it.import_paths, with_cwd=False)).resolve()
     if str(path) in it.imported:
         return
     it.imported.add(str(path))
     _run_path(it, path)
 
 
-@builtin("pushImportPaths", Arg("dir", PathArg()), help="Add a directory in front of the import path.")
+@builtin("pushImportPaths", Arg("dir", PathArg()), reads_only=True, help="Add a directory in front of the import path.")
 def push_import_paths(it: Interpreter, d: str) -> None:
     if not Path(d).is_dir():
         raise ArgError(f"'{d}' is not a directory")
     it.import_paths.insert(0, str(Path(d).resolve()))
 
 
-@builtin("popImportPaths", help="Remove the directory added last to the import path.")
+@builtin("popImportPaths", reads_only=True, help="Remove the directory added last to the import path.")
 def pop_import_paths(it: Interpreter) -> None:
     if len(it.import_paths) <= 1:
         raise ArgError("the import path has no pushed directory to pop")
@@ -350,7 +297,7 @@ def load_plugins(it: Interpreter, listfile: str, directory: str | None) -> str:
     return "\n".join(m for m in (_located(it, it.plugins.load(n, directory)) for n in names if n) if m)
 
 
-@builtin("displayPlugins", help="List the loaded plugins.")
+@builtin("displayPlugins", reads_only=True, help="List the loaded plugins.")
 def display_plugins(it: Interpreter) -> str:
     return "\n".join(f"{n}: {', '.join(c) if c else 'built in'}" for n, c in it.plugins.loaded.items()) \
         or "no plugin loaded (the built-in library is always there)"
@@ -365,7 +312,8 @@ def clear_plugin(it: Interpreter, class_name: str) -> None:
     it.pool.factory.unregister(class_name)
 
 
-@builtin("factory", Arg("what", Word(), default="list"), help="factory list: the registered classes.")
+@builtin("factory", Arg("what", Word(), default="list"), reads_only=True, shadowable=True,
+         help="factory list: the registered classes.")
 def factory(it: Interpreter, what: str) -> str:
     if what != "list":
         raise ArgError(f"factory knows 'list', not '{what}'")
@@ -374,7 +322,7 @@ def factory(it: Interpreter, what: str) -> str:
 
 # -- output and control ----------------------------------------------------------------------------------
 
-@builtin("param", Arg("name", Word()), Arg("default", Text()),
+@builtin("param", Arg("name", Word()), Arg("default", Text()), shadowable=True,
          help="Declare the script variable $name with a default value (--param name=VALUE or a sweep overrides it).")
 def param(it: Interpreter, name: str, default: str) -> None:
     from ..language.variables import valid_name
@@ -385,7 +333,7 @@ def param(it: Interpreter, name: str, default: str) -> None:
     it.strict_variables = True  # a script that declares its variables wants a typo in one to be an error
 
 
-@builtin("echo", Arg("words", Text(), rest=True, default=()), help="Print the words.")
+@builtin("echo", Arg("words", Text(), rest=True, default=()), reads_only=True, help="Print the words.")
 def echo(it: Interpreter, words: list[str]) -> str:
     return " ".join(words)
 
@@ -399,7 +347,7 @@ def _inner_command(builtin: str, tokens: list[Token]) -> Command:
     return Command(tokens[0], tuple(tokens[1:]))
 
 
-@builtin("try", raw=True, help="Run a command; on error print it and go on.")
+@builtin("try", raw=True, runs_commands=True, help="Run a command; on error print it and go on.")
 def try_(it: Interpreter, tokens: list[Token]) -> None:
     inner = _inner_command("try", tokens)
     try:
@@ -408,7 +356,7 @@ def try_(it: Interpreter, tokens: list[Token]) -> None:
         it._emit(e.format())
 
 
-@builtin("chrono", raw=True, help="Run a command and print how long it took.")
+@builtin("chrono", raw=True, runs_commands=True, help="Run a command and print how long it took.")
 def chrono(it: Interpreter, tokens: list[Token]) -> str:
     inner = _inner_command("chrono", tokens)
     t0 = _time.perf_counter()
@@ -416,14 +364,14 @@ def chrono(it: Interpreter, tokens: list[Token]) -> str:
     return f"{(_time.perf_counter() - t0) * 1e3:.3f} ms"
 
 
-@builtin("sleep", Arg("seconds", Double()), help="Wait (a running loop keeps going).")
+@builtin("sleep", Arg("seconds", Double()), reads_only=True, help="Wait (a running loop keeps going).")
 def sleep(it: Interpreter, seconds: float) -> None:
     if seconds < 0:
         raise ArgError(f"cannot sleep a negative time ({seconds})")
     it.pool.sleep_unlocked(seconds)  # a background loop keeps ticking meanwhile
 
 
-@builtin("prompt", Arg("text", Text()), help="Change the prompt.")
+@builtin("prompt", Arg("text", Text()), reads_only=True, help="Change the prompt.")
 def prompt(it: Interpreter, text: str) -> None:
     it.prompt = text if text.endswith(" ") else text + " "
 
@@ -431,7 +379,7 @@ def prompt(it: Interpreter, text: str) -> None:
 _STYLES = ("sot", "matlab", "simple", "numpy")
 
 
-@builtin("dispmat", Arg("style", Word()),
+@builtin("dispmat", Arg("style", Word()), reads_only=True,
          help="Print style: sot (literals), matlab or simple (matrices), numpy (aligned columns; the prompt's).")
 def dispmat(it: Interpreter, style: str) -> None:
     if style not in _STYLES:
@@ -440,7 +388,7 @@ def dispmat(it: Interpreter, style: str) -> None:
     it.pool.matrix_style = style
 
 
-@builtin("precision", Arg("digits", Int(0, 17), default=None),
+@builtin("precision", Arg("digits", Int(0, 17), default=None), reads_only=True, shadowable=True,
          help="Digits of printed values: significant ones in the literal form, decimals with dispmat numpy "
               "(1-17; 0: all); no argument: show it.")
 def precision(it: Interpreter, digits: int | None) -> str | None:
@@ -450,7 +398,7 @@ def precision(it: Interpreter, digits: int | None) -> str | None:
     return None
 
 
-@builtin("writegraph", Arg("file", PathArg()), pool=True,
+@builtin("writegraph", Arg("file", PathArg()), pool=True, reads_only=True, shadowable=True,
          help="Write the graph as Graphviz dot (.svg/.png render it).")
 def writegraph(it: Interpreter, path: str) -> str:
     return write_graph(it.pool, path)
@@ -476,7 +424,7 @@ class HelpTopic(Word):
         return sorted({n for n in names if n.startswith(prefix)})
 
 
-@builtin("help", Arg("name", HelpTopic(), default=None),
+@builtin("help", Arg("name", HelpTopic(), default=None), reads_only=True,
          help="List the builtins, or explain a builtin, class, entity, ENTITY.COMMAND (pg.parsecmd) or ENTITY.SIGNAL.")
 def help_(it: Interpreter, name: str | None) -> str:
     if name is None:
@@ -490,13 +438,14 @@ def help_(it: Interpreter, name: str | None) -> str:
                   ", ".join(f"Pool.{spec.usage()}" for k, spec in POOL_COMMANDS.items() if k == spec.name),
                   "Type 'help NAME' for a builtin, a class or an entity, and 'ENTITY.help'."]
         return "\n".join(lines)
-    if name in BUILTINS:
-        return BUILTINS[name].describe()
-    if name in it.pool.entities:
-        return it.pool.entities[name]._help(None)
-    if name in it.procs:
+    r = resolve(name, it.procs, it.pool.entities)  # what a line of that head would run
+    if r.kind == R.PROCEDURE:
         p = it.procs[name]
         return f"procedure {name} {' '.join(p.params)} (defined at {p.loc})"
+    if r.spec is not None:  # a builtin, Pool.COMMAND, ENTITY.COMMAND
+        return r.spec.describe({R.POOL: "Pool.", R.COMMAND: f"{r.entity}."}.get(r.kind, ""))
+    if name in it.pool.entities:
+        return it.pool.entities[name]._help(None)
     head, dot, member = name.partition(".")
     if dot and member:  # help ENTITY.COMMAND, help CLASS.COMMAND, help ENTITY.SIGNAL
         return _help_member(it, head, member)
@@ -553,5 +502,3 @@ def pool_help(it: Interpreter) -> str:
     return "\n".join(f"Pool.{s.usage():30} {s.help}" for k, s in POOL_COMMANDS.items() if k == s.name)
 
 
-for _fn in BUILTINS_2010:  # (declared in builtins_2010.py with @command: registered here, with the rest)
-    BUILTINS[_fn.__sot_command__.name] = _fn.__sot_command__

@@ -7,8 +7,9 @@ from __future__ import annotations
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from ..graph.commands import Arg, PathArg, SignalArg, Text, command
+from ..graph.commands import Arg, PathArg, SignalArg, Text
 from ..graph.signal import Signal
+from .registry import builtin
 
 if TYPE_CHECKING:
     from .interpreter import Interpreter
@@ -20,7 +21,7 @@ def _note(it: Interpreter, text: str) -> str:
     return f"{where}note: {text}"
 
 
-@command("debugtrace", Arg("args", Text(), rest=True, default=()),
+@builtin("debugtrace", Arg("args", Text(), rest=True, default=()), reads_only=True,
          help="2010: open/close the C++ debug trace (true|false [FILE]); a note here: SOTSHELL_DEBUG=1 shows "
               "tracebacks.")
 def debugtrace(it: Interpreter, args: list[str]) -> str:
@@ -29,19 +30,20 @@ def debugtrace(it: Interpreter, args: list[str]) -> str:
                      f"internal error comes from)")
 
 
-@command("synchro", Arg("signal", SignalArg()), Arg("period", Text(), rest=True, default=()),
+@builtin("synchro", Arg("signal", SignalArg()), Arg("period", Text(), rest=True, default=()), reads_only=True,
          help="2010: recompute a signal every PERIOD ticks; a note here: signals are computed when read.")
 def synchro(it: Interpreter, sig: Signal, args: list[str]) -> str:
     return _note(it, f"synchro {sig.fullname}{' ' + ' '.join(args) if args else ''}: sotshell computes a signal "
                      f"when it is read, at most once a tick (period 1)")
 
 
-@command("beep", help="Ring the terminal's bell.")
+@builtin("beep", reads_only=True, help="Ring the terminal's bell.")
 def beep(it: Interpreter) -> str:
     return "\aBeep!"
 
 
-@command("completion", Arg("file", PathArg()), help="Write the completion list of the current graph to a file.")
+@builtin("completion", Arg("file", PathArg()), reads_only=True,
+         help="Write the completion list of the current graph to a file.")
 def completion(it: Interpreter, path: str) -> str:
     names: list[str] = []
     for name, e in it.pool.entities.items():
@@ -51,5 +53,3 @@ def completion(it: Interpreter, path: str) -> str:
     Path(path).write_text("\n".join(sorted(set(names))) + "\n")
     return f"{len(names)} names written to {path}"
 
-
-BUILTINS_2010 = (debugtrace, synchro, beep, completion)

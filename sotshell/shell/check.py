@@ -7,6 +7,16 @@ a `new` before it, here or in a file this one runs), the argument counts of the 
 creates (and of their sub-commands: `pg.parsecmd :stepseq`, `OpenHRP.periodicCall addCmd`, by name and count),
 and `run` / `import` targets (next to the file, in the current directory or on the import path).
 
+One file checked alone (`sotshell --check FILE`) is read as a fragment of a session, as 2010 scripts are
+written (`simu`, then `dyn`, then `traces`...): the entities it uses and never creates are taken as made by an
+earlier script, with one note naming them; a name used before its own `new` in the file, or close to a name
+the file creates (a typo), is still an error. Several files are checked as one session, in which an entity no
+file creates is an error; `--strict` checks one file that way too.
+
+What the resolver knows of a command it reads from the command's declaration (`shell/registry.py`): the
+argument types (`SignalArg`, `EntityArg`: an entity named; `ClassArg`: a class made; `PathArg` of `run`:
+a script to resolve), `creates` / `destroys`, `runs_commands`.
+
 Only definite errors are reported. Whatever the resolver cannot follow makes it stop checking the kind of thing
 it could have changed: a procedure call or a run file it cannot read may create entities (entity names are then
 not checked after it), a plugin it does not know may register classes, a procedure body or a `for` body is
@@ -17,15 +27,17 @@ it reports nothing on a script that runs.
 from __future__ import annotations
 
 import os
-from collections.abc import Iterable
+from collections.abc import Iterable, Iterator, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
-from ..errors import Loc, SotError, did_you_mean
-from ..graph.commands import CommandSpec
+from ..errors import ArgError, Loc, SotError, did_you_mean
+from ..graph.commands import ClassArg, CommandSpec, EntityArg, PathArg, SignalArg
 from ..graph.plugins import historical_name
 from ..graph.pool import Factory
 from ..language.parser import Command, ForLoop, ProcDef, Statement, parse_script
+from . import registry as R
 
 
 @dataclass
@@ -33,13 +45,53 @@ class _State:
     """What the resolver knows at a point of the script."""
 
     factory: Factory
-    entities: dict[str, str] = field(default_factory=dict)  # name -> class name
+    entities: dict[str, str | None] = field(default_factory=dict)  # name -> class name (None: not known)
     procs: set[str] = field(default_factory=set)
     entities_known: bool = True  # False once something the resolver cannot follow may have created entities
     classes_known: bool = True  # False once a plugin it cannot follow may have registered classes
     paths_known: bool = True  # False after pushImportPaths with a path it cannot follow
     files: set[str] = field(default_factory=set)  # the files being resolved (a run loop)
     errors: list[SotError] = field(default_factory=list)
+    #: a fragment of a session (`sotshell --check FILE` of one file): an entity it uses and never creates
+    #: is taken as made by an earlier script (one note), unless it is made later in the file or is close to
+    #: a name the file creates (a typo): those stay errors
+    fragment: bool = False
+    assumed: dict[str, tuple[Loc, list[str]]] = field(default_factory=dict)  # name -> its first use (fragment)
+    made: dict[str, Loc] = field(default_factory=dict)  # name -> its `new` in this file (fragment)
+    notes: list[SotError] = field(default_factory=list)
+
+
+class CheckNote(SotError):
+    """What `--check` says without it being an error (a fragment's entities made by an earlier script)."""
+
+    def __str__(self) -> str:
+        return f"{self.loc}: note: {self.message}" if self.loc else f"note: {self.message}"
+
+
+class _Scope(Mapping):
+    """The entities the resolver knows, as `registry.resolve` reads them: name -> its class (None when the
+    class cannot be looked up: its commands are not checked)."""
+
+    def __init__(self, st: _State) -> None:
+        self.st = st
+
+    def __getitem__(self, name: str) -> Any:
+        cls_name = self.st.entities[name]
+        if cls_name is None:
+            return None
+        try:
+            return self.st.factory.lookup(cls_name)
+        except Exception:  # noqa: BLE001 - an unknown or unimportable class: its commands are not checked
+            return None
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self.st.entities)
+
+    def __len__(self) -> int:
+        return len(self.st.entities)
+
+    def __contains__(self, name: object) -> bool:
+        return name in self.st.entities
 
 
 #: Beyond this many lines a file is checked for syntax only (in bounded memory): the resolver keeps the parsed
@@ -60,9 +112,11 @@ def new_session_state(factory: Factory | None = None) -> _State:
 
 
 def check_script(text: str, filename: str, factory: Factory | None = None,
-                 state: _State | None = None) -> tuple[int, list[SotError]]:
+                 state: _State | None = None, fragment: bool = False) -> tuple[int, list[SotError]]:
     """The number of lines and every error of the script `text` (syntax errors first, then the resolver's),
-    located; with `state`, the file is checked after the files checked before with it (one session)."""
+    located; with `state`, the file is checked after the files checked before with it (one session).
+    `fragment`: the file is a piece of a session whose earlier scripts are not given (see `_State.fragment`;
+    the note it gets is in `state.notes`)."""
     from ..language.parser import check_script as check_syntax
 
     n, errors = check_syntax(text, filename)
@@ -73,25 +127,60 @@ def check_script(text: str, filename: str, factory: Factory | None = None,
     script = parse_script(text, filename)
     st = state if state is not None else new_session_state(factory)
     st.files.add(os.path.abspath(filename))
+    st.fragment, st.assumed, st.made = fragment, {}, {}
     first = len(st.errors)
     _resolve(script.statements, filename, st, script.lines)
+    if fragment:
+        _fragment_note(st, filename)
+        st.errors[first:] = sorted(st.errors[first:], key=lambda e: (e.loc.filename != filename, e.loc.line,
+                                                                      e.loc.column))
     return n, st.errors[first:]
 
 
-def _resolve(statements: Iterable[Statement], filename: str, st: _State, lines: list[str]) -> None:
-    from . import builtins as B
+def _fragment_note(st: _State, filename: str) -> None:
+    """A fragment's entities used and never made: one note naming them, except a name close to one the file
+    creates (a typo: an error at its first use)."""
+    earlier: list[str] = []
+    for name, (loc, its_lines) in st.assumed.items():
+        if name in st.made:  # (said at its `new`)
+            continue
+        close = _close_name(name, st.made)
+        if close:
+            _error(st, f"entity '{name}' does not exist here (no 'new' of it in this file){close}", loc,
+                   its_lines)
+        else:
+            earlier.append(name)
+    if earlier:
+        loc, its_lines = st.assumed[earlier[0]]
+        st.notes.append(CheckNote(f"uses {', '.join(earlier)} made by an earlier script; check the session: "
+                                  f"`sotshell --check EARLIER.sot ... {Path(filename).name}`", loc,
+                                  its_lines[loc.line - 1] if 0 < loc.line <= len(its_lines) else None))
 
+
+def _close_name(name: str, made: Mapping[str, Loc]) -> str:
+    """` (did you mean 'x'?)` when `name` is a likely typo of a name the file creates: close to it, and not the
+    same stem with another number (`dyn` and `dyn2` are two entities)."""
+    hint = did_you_mean(name, made)
+    if not hint:
+        return ""
+    other = hint.split("'")[1]
+    if other.rstrip("0123456789_") == name.rstrip("0123456789_"):
+        return ""
+    return hint
+
+
+def _resolve(statements: Iterable[Statement], filename: str, st: _State, lines: list[str]) -> None:
     for s in statements:
         if isinstance(s, ProcDef):
             name = s.name.text
-            if name in B.BUILTINS and name not in B.SHADOWABLE:
+            if not R.may_define(name):
                 _error(st, f"cannot define procedure '{name}': it is the name of a builtin", s.loc, lines)
             st.procs.add(name)
             continue
         if isinstance(s, ForLoop):
             _check_loop_body(s, st, lines)
             continue
-        _command(s, filename, st, lines, B.BUILTINS, B.POOL_COMMANDS)
+        _command(s, filename, st, lines)
 
 
 def _error(st: _State, message: str, loc: Loc, lines: list[str]) -> None:
@@ -114,66 +203,99 @@ def _count_error(spec: CommandSpec, n: int, prefix: str = "") -> str | None:
     return None
 
 
-def _command(cmd: Command, filename: str, st: _State, lines: list[str], builtins: dict[str, CommandSpec],
-             pool_commands: dict[str, CommandSpec]) -> None:
-    head = cmd.head.text
-    ename, dot, word = head.partition(".")
-    if dot:
-        if ename.lower() == "pool":
-            spec = pool_commands.get(word) or pool_commands.get(word.lower())
-            if spec is None:
-                _error(st, f"Pool has no command '{word}'{did_you_mean(word, pool_commands)}", cmd.head.loc, lines)
-            return
-        cls_name = st.entities.get(ename)
-        if cls_name is None:
-            if st.entities_known:
-                _error(st, f"entity '{ename}' does not exist here (no 'new' of it before this line)"
-                           f"{did_you_mean(ename, st.entities)}", cmd.head.loc, lines)
-            return
-        spec = _entity_command(st, cls_name, word)
-        if spec is not None and spec.subcommands is not None:
-            _sub_command(st, spec, cmd, f"{ename}.", lines)
-        elif spec is not None:
-            msg = _count_error(spec, len(cmd.args), f"{ename}.")
-            if msg:
-                _error(st, msg, cmd.loc, lines)
-        return
-    if head in st.procs:
+def _command(cmd: Command, filename: str, st: _State, lines: list[str]) -> None:
+    """One command, resolved as the interpreter would (`registry.resolve`), then what its declaration says:
+    its argument count, the entities its arguments name (`SignalArg`, `EntityArg`), the class it makes
+    (`ClassArg`), the entity it creates or destroys (`creates`, `destroys`), the script it runs."""
+    r = R.resolve(cmd.head.text, st.procs, _Scope(st))
+    if r.kind == R.PROCEDURE:
         st.entities_known = False  # a procedure may create entities under names given as arguments
         return
-    spec = builtins.get(head)
-    if spec is None:
-        _error(st, f"unknown command '{head}'{did_you_mean(head, list(builtins) + list(st.procs))}; type 'help' "
-                   f"for the list", cmd.head.loc, lines)
+    if r.kind in (R.NO_POOL_COMMAND, R.NO_BUILTIN):
+        _error(st, r.problem, cmd.head.loc, lines)
         return
-    msg = _count_error(spec, len(cmd.args))
+    if r.kind == R.NO_ENTITY:
+        _unknown_entity(st, r.entity, cmd.head.loc, lines)
+        return
+    spec = r.spec
+    if spec is None or r.kind == R.POOL:  # a signal print, a Pool command
+        return
+    prefix = f"{r.entity}." if r.kind == R.COMMAND else ""
+    if spec.subcommands is not None:
+        _sub_command(st, spec, cmd, prefix, lines)
+        return
+    msg = _count_error(spec, len(cmd.args), prefix)
     if msg:
         _error(st, msg, cmd.loc, lines)
         return
-    args = cmd.args
-    if head == "new" and len(args) == 2:
-        cls, name = args[0].text, args[1].text
-        if not st.factory.has(cls):
-            if st.classes_known:
-                _error(st, str(st.factory.unknown(cls)), args[0].loc, lines)
+    if spec.raw:
+        if spec.runs_commands:
+            st.entities_known = False  # `try`: the inner command may fail or not: what it creates is not known
+        return
+    _arguments(st, spec, cmd, filename, lines)
+
+
+def _arguments(st: _State, spec: CommandSpec, cmd: Command, filename: str, lines: list[str]) -> None:
+    """What the declared argument types of a command (count already checked) say about its tokens."""
+    pairs = []
+    for i, a in enumerate(spec.args):
+        if a.rest:
+            pairs += [(a, t) for t in cmd.args[i:]]
+            break
+        if i < len(cmd.args):
+            pairs.append((a, cmd.args[i]))
+    by_name = {a.name: t for a, t in pairs}
+    for a, tok in pairs:
+        text = tok.text
+        if "$" in text or a.name in (spec.creates, spec.destroys):
+            continue
+        if isinstance(a.type, SignalArg):
+            name, dot, _ = text.partition(".")
+            if dot and name.lower() != "pool" and name not in st.entities:
+                _unknown_entity(st, name, tok.loc, lines)
+        elif isinstance(a.type, EntityArg):
+            if text not in st.entities:
+                _unknown_entity(st, text, tok.loc, lines)
+        elif isinstance(a.type, ClassArg):
+            if not st.factory.has(text) and st.classes_known:
+                _error(st, str(st.factory.unknown(text)), tok.loc, lines)
+        elif isinstance(a.type, PathArg) and spec.runs_commands and spec.name in ("run", "import"):
+            _run_target(text, tok.loc, filename, st, lines, spec.name)
+    if spec.creates is not None and spec.creates in by_name:
+        cls = next((t.text for a, t in pairs if isinstance(a.type, ClassArg)), None)
+        name = by_name[spec.creates].text
+        _made(st, name, by_name[spec.creates].loc, lines)
         st.entities[name] = cls
-    elif head == "destroy" and args:
-        st.entities.pop(args[0].text, None)
-    elif head in ("plug", "unplug", "set", "get", "compute", "freeze", "copy", "signalTime", "setflag", "squeeze"):
-        for tok in args if head in ("plug", "copy", "squeeze") else args[:1]:
-            name, sdot, _ = tok.text.partition(".")
-            if sdot and name.lower() != "pool" and name not in st.entities and st.entities_known:
-                _error(st, f"entity '{name}' does not exist here (no 'new' of it before this line)"
-                           f"{did_you_mean(name, st.entities)}", tok.loc, lines)
-    elif head in ("loadPlugin", "loadPlugins") and args:
-        if head == "loadPlugins" or historical_name(args[0].text) is None:
+    if spec.destroys is not None and spec.destroys in by_name:
+        st.entities.pop(by_name[spec.destroys].text, None)
+    if spec.name in ("loadPlugin", "loadPlugins") and cmd.args:
+        if spec.name == "loadPlugins" or historical_name(cmd.args[0].text) is None:
             st.classes_known = False  # a plugin of its own: its classes are not known here
-    elif head == "pushImportPaths":
+    elif spec.name == "pushImportPaths":
         st.paths_known = False
-    elif head in ("run", "import") and args:
-        _run_target(args[0].text, args[0].loc, filename, st, lines)
-    elif head in ("try", "chrono"):
-        st.entities_known = False  # the inner command may fail or not: what it creates is not known
+
+
+def _unknown_entity(st: _State, name: str, loc: Loc, lines: list[str]) -> None:
+    """An entity used where none of that name was made before: an error, or, in a fragment, an entity taken
+    as made by an earlier script (decided at the end of the file)."""
+    if not st.entities_known:
+        return
+    if st.fragment:
+        st.assumed.setdefault(name, (loc, lines))
+        st.entities[name] = None  # (its class is not known: its commands are not checked)
+        return
+    _error(st, f"entity '{name}' does not exist here (no 'new' of it before this line)"
+               f"{did_you_mean(name, st.entities)}", loc, lines)
+
+
+def _made(st: _State, name: str, loc: Loc, lines: list[str]) -> None:
+    """`new CLASS NAME` in a fragment: a name it used before is an error (used before its own `new`)."""
+    if not st.fragment:
+        return
+    st.made.setdefault(name, loc)
+    used = st.assumed.get(name)
+    if used is not None:
+        _error(st, f"entity '{name}' is used here before its 'new' (line {loc.line})", used[0], used[1])
 
 
 def _sub_command(st: _State, spec: CommandSpec, cmd: Command, prefix: str, lines: list[str]) -> None:
@@ -209,18 +331,17 @@ def _entity_command(st: _State, cls_name: str, word: str) -> CommandSpec | None:
     return cls.commands().get(word)
 
 
-def _run_target(name: str, loc: Loc, filename: str, st: _State, lines: list[str]) -> None:
+def _run_target(name: str, loc: Loc, filename: str, st: _State, lines: list[str], head: str = "run") -> None:
+    """The script `run` / `import` names, found as they find it (`registry.find_script`: next to the file,
+    in the current directory, on the import path as it starts), then resolved as part of this one."""
     if "$" in name:  # a script variable (`import force-hand-$robot.sot`): the file is known when it runs only
         st.entities_known = False
         return
-    candidates = [Path(filename).resolve().parent / name, Path(os.getcwd()) / name]
-    if not name.endswith(".sot"):
-        candidates += [c.with_name(c.name + ".sot") for c in candidates]
-    found = next((c for c in candidates if c.is_file()), None)
-    if found is None:
+    try:
+        found = R.find_script(name, R.script_dirs(filename, [os.getcwd()], with_cwd=head != "import"))
+    except ArgError as e:
         if st.paths_known:
-            _error(st, f"script '{name}' does not exist (looked next to {Path(filename).name} and in the "
-                       f"current directory)", loc, lines)
+            _error(st, str(e).replace("not found", "does not exist", 1), loc, lines)
         st.entities_known = False
         return
     key = str(found.resolve())
@@ -242,25 +363,28 @@ def _run_target(name: str, loc: Loc, filename: str, st: _State, lines: list[str]
 
 def _check_loop_body(loop: ForLoop, st: _State, lines: list[str]) -> None:
     """A `for` body: its head checked when it does not depend on the loop variable."""
-    from . import builtins as B
-
     head = loop.body.head.text
     if loop.var in head or any(loop.var in t.text for t in loop.body.args):
         st.entities_known = False
         return
-    _command(loop.body, loop.loc.filename, st, lines, B.BUILTINS, B.POOL_COMMANDS)
+    _command(loop.body, loop.loc.filename, st, lines)
 
 
-def check_files(files: list[str]) -> int:
+def check_files(files: list[str], strict: bool = False) -> int:
     """Check each file (parse and resolve) in order, as one session (a file sees the entities, procedures
     and imports of the files before it, as `sotshell A B C` runs them); print every error and how many files
-    and lines were checked; 1 if any error."""
+    and lines were checked; 1 if any error.
+
+    One file alone is taken as it is written in a session: a fragment whose entities an earlier script may
+    have made (one note names them, exit 0; a name used before its own `new`, or close to one the file
+    creates, stays an error). Several files are the session: an entity none of them makes is an error.
+    `strict`: one file is a whole session too."""
     import sys
 
     from ..language.parser import read_source
 
     status = 0
-    checked = lines = errors = 0
+    checked = lines = errors = notes = 0
     session = new_session_state()
     for f in files:
         try:
@@ -275,10 +399,15 @@ def check_files(files: list[str]) -> int:
             status = 1
             session.entities_known = False
             continue
-        n, found = check_script(text, f, state=session)
+        n, found = check_script(text, f, state=session, fragment=len(files) == 1 and not strict)
         del text
-        for err in found:
+        said = [*found, *session.notes]
+        if session.notes:  # (one file: the note in line order among its errors)
+            said.sort(key=lambda e: (e.loc.filename != f, e.loc.line, e.loc.column) if e.loc else (True, 0, 0))
+        for err in said:
             print(err.format(), file=sys.stderr)
+        notes += len(session.notes)
+        session.notes.clear()
         checked += 1
         lines += n
         errors += len(found)
@@ -286,7 +415,8 @@ def check_files(files: list[str]) -> int:
             status = 1
     files_word = f"{checked} file{'s' if checked != 1 else ''}"
     if status == 0:
-        print(f"checked {files_word}, {lines} lines: no error")
+        print(f"checked {files_word}, {lines} lines: no error" + (f" ({notes} note{'s' if notes != 1 else ''})"
+                                                                   if notes else ""))
     else:
         print(f"checked {files_word}, {lines} lines: {errors} error{'s' if errors != 1 else ''}", file=sys.stderr)
     return status

@@ -25,7 +25,10 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("-c", dest="lines", action="append", default=[], metavar="LINE",
                    help="run a line (repeatable; after the files)")
     p.add_argument("-i", dest="interactive", action="store_true", help="open the prompt after the files and lines")
-    p.add_argument("--check", action="store_true", help="parse and resolve the files (no run); report every error")
+    p.add_argument("--check", action="store_true", help="parse and resolve the files (no run); report every error "
+                   "(one file alone is a fragment of a session: the entities an earlier script made get a note)")
+    p.add_argument("--strict", action="store_true", help="--check: a file alone is a whole session (an entity it "
+                   "never creates is an error)")
     p.add_argument("--robot", default=None, help="talos (default), g1, or a path to a robot .toml")
     p.add_argument("--param", action="append", default=[], metavar="NAME=VALUE",
                    help="give the script variable $NAME a value (repeatable)")
@@ -83,7 +86,7 @@ def main(argv: list[str] | None = None) -> int:
             return 2
         from .check import check_files
 
-        return check_files(args.files)
+        return check_files(args.files, strict=args.strict)
     if args.connect:
         return connect_session(args)
     return run_session(args)

@@ -7,8 +7,8 @@ for the control its next tick would pull (`control_problem`). If one that comput
 transaction rolls the graph back through its own plug bookkeeping, and the command fails with a located
 message. This module keeps only the policy: which commands are watched, and when.
 A `destroy` of an entity the control depends on is refused before anything is done (it cannot be undone).
-Commands that only read, and those that run other commands (`run`, `try`, a procedure), are not watched
-themselves: the commands they run are, one by one.
+Commands declared `reads_only`, and those that run other commands (`runs_commands`: `run`, `try`; a procedure),
+are not watched themselves: the commands they run are, one by one.
 """
 
 from __future__ import annotations
@@ -18,21 +18,13 @@ from collections.abc import Callable
 from typing import TYPE_CHECKING, Any
 
 from ..errors import ArgError
+from ..graph.commands import CommandSpec
 from ..graph.signal import Signal
+from .registry import is_watched
 
 if TYPE_CHECKING:
     from ..graph.entity import Entity
     from ..graph.pool import Pool
-
-#: Builtins that only read, or that run other commands (each of which is watched on its own).
-UNWATCHED = frozenset({"get", "echo", "help", "signalTime", "compute", "run", "import", "try", "chrono", "sleep",
-                       "prompt", "dispmat", "writegraph", "factory", "displayPlugins", "pushImportPaths",
-                       "popImportPaths", "new", "reset", "exit", "quit", "ls", "show",
-                       "precision"})
-#: Entity commands that only read.
-READ_ONLY = frozenset({"help", "print", "signals", "signalDep", "display", "stop", "start", "fallen",
-                       "snapshot", "list", "listFeature", "listTask"})
-
 
 def running_robots(pool: Pool) -> list[Any]:
     """The robots whose background loop runs and computes its control (not already holding a fault), seen
@@ -41,14 +33,6 @@ def running_robots(pool: Pool) -> list[Any]:
     return [e for e in pool.entities.values()
             if getattr(e, "running", False) and getattr(e, "hold_reason", "x") is None
             and getattr(e, "loop_thread", None) is not me and callable(getattr(e, "control_problem", None))]
-
-
-def watched(head: str) -> bool:
-    """Whether the command named `head` (`set`, `sot.push`, ...) may change the graph."""
-    ename, dot, word = head.partition(".")
-    if dot:
-        return ename.lower() != "pool" and word not in READ_ONLY
-    return head not in UNWATCHED
 
 
 def feeds(sig: Signal, entity: Entity) -> bool:
@@ -66,15 +50,16 @@ def feeds(sig: Signal, entity: Entity) -> bool:
     return False
 
 
-def run_watched(pool: Pool, head: str, action: Callable[[], Any]) -> Any:
-    """Run `action` (the command named `head`); refuse it, the graph put back, if it breaks a running loop."""
-    if not watched(head):
+def run_watched(pool: Pool, spec: CommandSpec, action: Callable[[], Any]) -> Any:
+    """Run `action` (the command declared by `spec`); refuse it, the graph put back, if it breaks a running
+    loop. What is watched is read from the declaration (`registry.is_watched`: not a command that only reads,
+    runs other commands, creates an entity, or destroys one: `destroy` is checked by `check_destroy` before,
+    since an entity cannot be brought back)."""
+    if not is_watched(spec):
         return action()
     robots = running_robots(pool)
     if not robots:
         return action()
-    if head == "destroy":
-        return action()  # checked by `check_destroy` before (an entity cannot be brought back)
     robot_ids = {id(r) for r in robots}
     with pool.transaction(keep=lambda e: id(e) not in robot_ids and e.kind != "device"):
         result = action()

@@ -24,7 +24,9 @@ from ..graph.signal import CHANGES, EntityBug, Signal
 from ..language.parser import Command, ForLoop, ProcDef, Statement, Token, parse_script, read_source
 from ..language.variables import expand
 from . import builtins as B
+from . import registry as R
 from .guard import run_watched
+from .registry import BUILTINS, heads, may_define, resolve
 
 
 #: With a sink (the command line prints as it goes), what `execute` keeps of the printed text to return it:
@@ -265,8 +267,8 @@ class Interpreter:
 
     def _define(self, proc: ProcDef) -> None:
         name = proc.name.text
-        if name in B.BUILTINS:
-            if name not in B.SHADOWABLE:
+        if name in BUILTINS:
+            if not may_define(name):
                 raise self.error(f"cannot define procedure '{name}': it is the name of a builtin", proc.loc)
             if name not in self.procs:
                 self._emit(f"{proc.name.loc}: note: procedure '{name}' hides the builtin '{name}' (a sotshell "
@@ -312,40 +314,32 @@ class Interpreter:
                           f"(set SOTSHELL_DEBUG=1 to see where)", loc)
 
     def _dispatch(self, cmd: Command) -> None:
-        head = cmd.head.text
-        proc = self.procs.get(head)
-        if proc is not None:
-            return self._call(proc, cmd)
-        ename, dot, word = head.partition(".")
-        if dot:
-            if ename.lower() == "pool":
-                spec = B.POOL_COMMANDS.get(word) or B.POOL_COMMANDS.get(word.lower())
-                if spec is None:
-                    raise self.error(f"Pool has no command '{word}'{did_you_mean(word, B.POOL_COMMANDS)}", cmd.loc)
-                return self._emit_result(spec.fn(self, *spec.bind(cmd.args, self.pool, cmd.loc, "Pool.")))
-            entity = self.pool.entities.get(ename)
-            if entity is None:
-                raise self.error(f"entity '{ename}' does not exist{did_you_mean(ename, self.pool.entities)}",
-                                 cmd.head.loc)
-            spec = entity.commands().get(word)
-            if spec is not None:
-                args = spec.bind(cmd.args, self.pool, cmd.loc, f"{ename}.")
-                return self._emit_result(run_watched(self.pool, head, lambda: spec.fn(entity, *args)))
+        r = resolve(cmd.head.text, self.procs, self.pool.entities)
+        if r.kind == R.PROCEDURE:
+            return self._call(self.procs[r.head], cmd)
+        if not r.known:
+            raise self.error(r.problem, cmd.head.loc)
+        spec = r.spec
+        if r.kind == R.POOL:
+            assert spec is not None
+            return self._emit_result(spec.fn(self, *spec.bind(cmd.args, self.pool, cmd.loc, "Pool.")))
+        if r.kind == R.SIGNAL:
+            entity = self.pool.entities[r.entity]
             try:
-                sig = entity.signal(word)  # the old and new spellings of `in`/`sin`, `out`/`sout` included
+                sig = entity.signal(r.member)  # the old and new spellings of `in`/`sin`, `out`/`sout` included
             except ArgError:
-                sig = None
-            if sig is not None:
-                return self._print_signal(sig, cmd)
-            names = list(entity.commands()) + list(entity.signals)
-            raise self.error(f"entity '{ename}' ({entity.class_name}) has no command or signal '{word}'"
-                             f"{did_you_mean(word, names)}; see '{ename}.help'", cmd.head.loc)
-        spec = B.BUILTINS.get(head)
-        if spec is None:
-            raise self.error(f"unknown command '{head}'{did_you_mean(head, list(B.BUILTINS) + list(self.procs))}"
-                             f"; type 'help' for the list", cmd.head.loc)
+                names = list(entity.commands()) + list(entity.signals)
+                raise self.error(f"entity '{r.entity}' ({entity.class_name}) has no command or signal "
+                                 f"'{r.member}'{did_you_mean(r.member, names)}; see '{r.entity}.help'",
+                                 cmd.head.loc) from None
+            return self._print_signal(sig, cmd)
+        assert spec is not None
+        if r.kind == R.COMMAND:
+            entity = self.pool.entities[r.entity]
+            args = spec.bind(cmd.args, self.pool, cmd.loc, f"{r.entity}.")
+            return self._emit_result(run_watched(self.pool, spec, lambda: spec.fn(entity, *args)))
         args = spec.bind(cmd.args, self.pool, cmd.loc)
-        return self._emit_result(run_watched(self.pool, head, lambda: spec.fn(self, *args)))
+        return self._emit_result(run_watched(self.pool, spec, lambda: spec.fn(self, *args)))
 
     def _emit_result(self, result: Any) -> None:
         if result is not None and result != "":
@@ -394,30 +388,15 @@ class Interpreter:
 
     # -- completion (used by the prompt) -----------------------------------------------------------------
     def complete(self, line: str) -> list[str]:
-        """Candidates for the last word of `line`."""
+        """Candidates for the last word of `line`: a head (`registry.heads`), or an argument of the command
+        the head resolves to (from its declaration)."""
         words = line.split()
         if line.endswith(" ") or not words:
             words.append("")
         word = words[-1]
         if len(words) == 1:
-            if "." in word:
-                ename, _, rest = word.partition(".")
-                if ename.lower() == "pool":
-                    return [f"{ename}.{c}" for c in B.POOL_COMMANDS if c.startswith(rest)]
-                e = self.pool.entities.get(ename)
-                if e is None:
-                    return []
-                names = sorted(set(e.commands()) | set(e.signals))
-                return [f"{ename}.{n}" for n in names if n.startswith(rest)]
-            cands = list(B.BUILTINS) + list(self.procs) + [n + "." for n in self.pool.entities] + ["Pool."]
-            return sorted(c for c in cands if c.startswith(word))
-        head = words[0]
-        if "." in head:
-            ename, _, cmdname = head.partition(".")
-            e = self.pool.entities.get(ename)
-            spec = e.commands().get(cmdname) if e is not None else None
-        else:
-            spec = B.BUILTINS.get(head)
+            return heads(word, self.procs, self.pool.entities)
+        spec = resolve(words[0], self.procs, self.pool.entities).spec
         if spec is None:
             return self.pool.complete_signal(word) if "." in word else []
         return spec.complete(len(words) - 2, word, self.pool, words[1:-1])

@@ -104,3 +104,150 @@ def test_sub_commands_are_declared_like_commands():
     text = it.execute("OpenHRP.help periodicCall")
     assert "addSignal SIGNAL" in text and "rmCmd COMMAND..." in text
     assert it.complete("OpenHRP.periodicCall add") == ["addSignal", "addCmd"]
+
+
+# The whole picture, bottom up (docs/architecture.md): each top-level package or module of sotshell sits in one
+# layer and imports only its own layer and those below; the command line (`sotshell/cli.py`) sits above all.
+LAYERS: list[set[str]] = [
+    {"errors", "hosts", "blas"},  # leaves: the located errors, the loopback test, the BLAS policy
+    {"language"},
+    {"graph"},
+    ENTITY_LAYER,
+    {"library"},  # the class registry (names the entity modules as strings, imported when a class is used)
+    {"shell"},
+    {"remote", "web", "sweep"},  # the services of a session
+    {"cli"},  # the entry point
+]
+#: The package's own `__init__` re-exports the Interpreter (lazily) and the errors.
+PACKAGE_INIT = {"errors", "shell"}
+
+
+def _layer_of(name: str) -> int:
+    return next(i for i, group in enumerate(LAYERS) if name in group)
+
+
+def test_every_package_sits_in_a_layer():
+    names = {p.stem for p in PKG.iterdir() if (p.suffix == ".py" and p.stem != "__init__")
+             or (p.is_dir() and (p / "__init__.py").is_file())}
+    placed = set().union(*LAYERS)
+    assert names <= placed, sorted(names - placed)
+
+
+def test_every_layer_imports_downward_only():
+    for f in PKG.rglob("*.py"):
+        rel = f.relative_to(PKG)
+        if rel == Path("__init__.py"):
+            used = {m.split(".")[1] for m in module_imports(f, _modules())}
+            assert used <= PACKAGE_INIT, f"sotshell/__init__.py imports {sorted(used - PACKAGE_INIT)}"
+            continue
+        name = rel.parts[0].removesuffix(".py")
+        if rel == Path("shell", "cli.py"):  # the old module path of the command line: it only forwards to it
+            continue
+        layer = _layer_of(name)
+        imported = imported_packages(f) - {"__version__"}
+        wrong = sorted(p for p in imported if p != name and _layer_of(p) > layer)
+        assert not wrong, f"{rel} (layer {sorted(LAYERS[layer])}) imports {wrong}, above it"
+
+
+#: Import circles that remain, each owned by the engineer of that code (the lead empties this list when the
+#: branches are merged): the robot entity and its tick loop, the Device and its run figures (issue 20's), the
+#: pattern generator and its 2010 base class (issue 21 item 4, the walking split).
+PENDING_CIRCLES = [
+    {"sotshell.robots.robot_simu", "sotshell.robots.tick_loop"},
+    {"sotshell.robots.device", "sotshell.robots.device_summary"},
+    {"sotshell.walking.pattern_generator", "sotshell.walking.pattern_generator_2010"},
+]
+#: The graph's kernel: Signal, Entity, Pool, commands and types know one another (dynamic-graph's core).
+KERNEL = {f"sotshell.graph.{m}" for m in ("commands", "entity", "pool", "signal", "types")}
+
+
+def module_imports(f: Path, modules: set[str]) -> set[str]:
+    """The sotshell modules that file `f` imports, anywhere in it (a function's import and a TYPE_CHECKING one
+    included: each is a dependency of the code's design), relative imports resolved."""
+    parts = f.relative_to(PKG.parent).with_suffix("").parts
+    me = ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+    pkg = list(parts[:-1])
+    out = set()
+    for node in ast.walk(ast.parse(f.read_text())):
+        if isinstance(node, ast.ImportFrom):
+            base = (pkg[: len(pkg) - (node.level - 1)] + (node.module.split(".") if node.module else [])
+                    if node.level else (node.module or "").split("."))
+            name = ".".join(base)
+            for a in node.names:
+                out.add(f"{name}.{a.name}" if f"{name}.{a.name}" in modules else name)
+        elif isinstance(node, ast.Import):
+            out.update(a.name for a in node.names)
+    return {m for m in out if m in modules and m != me}
+
+
+def _files() -> dict[str, Path]:
+    files = {}
+    for f in PKG.rglob("*.py"):
+        parts = f.relative_to(PKG.parent).with_suffix("").parts
+        files[".".join(parts[:-1] if parts[-1] == "__init__" else parts)] = f
+    return files
+
+
+def _modules() -> set[str]:
+    return set(_files())
+
+
+def import_circles() -> list[set[str]]:
+    """The strongly connected components (more than one module) of the import graph of sotshell's modules."""
+    files = _files()
+    graph = {m: module_imports(f, set(files)) for m, f in files.items()}
+    index: dict[str, int] = {}
+    low: dict[str, int] = {}
+    stack: list[str] = []
+    on_stack: set[str] = set()
+    circles: list[set[str]] = []
+    for root in graph:  # Tarjan's algorithm, iterative
+        if root in index:
+            continue
+        work = [(root, iter(sorted(graph[root])))]
+        index[root] = low[root] = len(index)
+        stack.append(root)
+        on_stack.add(root)
+        while work:
+            v, children = work[-1]
+            w = next(children, None)
+            if w is not None:
+                if w not in index:
+                    index[w] = low[w] = len(index)
+                    stack.append(w)
+                    on_stack.add(w)
+                    work.append((w, iter(sorted(graph[w]))))
+                elif w in on_stack:
+                    low[v] = min(low[v], index[w])
+                continue
+            work.pop()
+            if work:
+                low[work[-1][0]] = min(low[work[-1][0]], low[v])
+            if low[v] == index[v]:
+                comp = set()
+                while True:
+                    w = stack.pop()
+                    on_stack.discard(w)
+                    comp.add(w)
+                    if w == v:
+                        break
+                if len(comp) > 1:
+                    circles.append(comp)
+    return circles
+
+
+def test_no_import_circle_above_the_graph_kernel():
+    circles = [c for c in import_circles() if not c <= KERNEL]
+    unexpected = [sorted(c) for c in circles if c not in PENDING_CIRCLES]
+    assert not unexpected, unexpected
+    # a pending circle that is gone must leave the list (so that it cannot come back unseen)
+    gone = [sorted(c) for c in PENDING_CIRCLES if c not in circles]
+    assert not gone, f"no longer circles, remove them from PENDING_CIRCLES: {gone}"
+
+
+def test_the_circle_finder_finds_a_circle(tmp_path):
+    """(The finder itself: a circle made of two modules that import each other is found.)"""
+    a, b = PKG / "graph" / "pool.py", PKG / "graph" / "entity.py"
+    assert "sotshell.graph.entity" in module_imports(a, {"sotshell.graph.entity", "sotshell.graph.pool"})
+    assert "sotshell.graph.pool" in module_imports(b, {"sotshell.graph.entity", "sotshell.graph.pool"})
+    assert any(c >= {"sotshell.graph.pool", "sotshell.graph.entity"} for c in import_circles())

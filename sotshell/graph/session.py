@@ -98,6 +98,9 @@ class Session:
     procedures: Callable[[], list[str]] = list
     """`procedures()`: the names of the shell's procedures (`proc`), for completion and help."""
     services: dict[str, Any] = field(default_factory=dict)
+    shell: Any = None
+    """The interpreter that runs this session's script text (what a server an entity starts serves: see
+    `remote/service.py`); None when no interpreter drives the pool."""
     _listeners: list[Callable[[int], None]] = field(default_factory=list)
     _tick_cache: list[Callable[[int], None]] | None = None
 

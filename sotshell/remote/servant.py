@@ -10,7 +10,8 @@ IDL's SignalError, requests over the limits or refused commands its Refused.
 from __future__ import annotations
 
 import threading
-from typing import TYPE_CHECKING, Any
+from collections.abc import Callable
+from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
 
@@ -20,7 +21,8 @@ from .codec import Malformed, decode, encode
 from .stubs import load
 
 if TYPE_CHECKING:
-    from .server import SotServer
+    from ..graph.entity import Entity
+    from ..shell.interpreter import Interpreter
 
 CorbaServer, CorbaServer__POA = load()
 
@@ -40,8 +42,25 @@ def refused(text: str) -> Exception:
     return CorbaServer.Refused(_reason(text))
 
 
+class Serving(Protocol):
+    """What a servant needs of the server that activated it (`server.SotServer`): named here so that the
+    servant, below the server, does not import it."""
+
+    interpreter: Interpreter
+    allow_code: bool
+    entity: Entity | None
+
+    guard: Callable[[Interpreter, Any], None]
+
+    def period(self) -> float: ...
+
+    def register_client(self, client_id: int) -> int: ...
+
+    def unregister_client(self, client_id: int) -> None: ...
+
+
 class Servant(CorbaServer__POA.SOT_Server_Command):
-    def __init__(self, server: SotServer) -> None:
+    def __init__(self, server: Serving) -> None:
         self.server = server
         self.it = server.interpreter
         self.calls = 0

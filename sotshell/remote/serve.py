@@ -21,7 +21,9 @@ def options(args: object) -> dict[str, object]:
 
 def start(it: Interpreter, say: Callable[[str], None]) -> SotServer:
     """The session's server: the one a script already started (a ServerCommand), or a new one."""
-    service = it.session.service("corba")
+    from .service import corba_service
+
+    service = corba_service(it.session)
     server = service.running()
     if server is None:
         server = service.new_server()

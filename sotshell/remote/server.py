@@ -27,7 +27,7 @@ from ..hosts import is_loopback
 
 if TYPE_CHECKING:
     from ..shell.interpreter import Interpreter
-    from .server_command import ServerCommand
+    from ..graph.entity import Entity
 
 KEY = b"sot"
 SWITCH_INTERVAL = 0.0005  # s
@@ -63,7 +63,7 @@ class SotServer:
     """The CORBA server of an interpreter session (see the module's docstring)."""
 
     def __init__(self, interpreter: Interpreter, *, endpoint: str | None = None, naming: str | None = None,
-                 allow_code: bool = False, ior_file: str | None = None, entity: ServerCommand | None = None,
+                 allow_code: bool = False, ior_file: str | None = None, entity: Entity | None = None,
                  warn: Callable[[str], None] | None = None) -> None:
         self.interpreter = interpreter
         self.host, self.port = parse_endpoint(endpoint)
@@ -189,7 +189,7 @@ class SotServer:
         return "\n".join(lines)
 
     # -- helpers -----------------------------------------------------------------------------------------
-    def _make_entity(self) -> ServerCommand:
+    def _make_entity(self) -> Entity:
         pool = self.interpreter.pool
         name = "corba"
         n = 1
@@ -197,7 +197,7 @@ class SotServer:
             n += 1
             name = f"corba{n}"
         with pool.lock:
-            return pool.entities.get(name) or pool.create("ServerCommand", name)  # type: ignore[return-value]
+            return pool.entities.get(name) or pool.create("ServerCommand", name)
 
     def _bind(self, the_orb: Any, ref: Any) -> None:
         import CosNaming

@@ -51,9 +51,12 @@ class ServerCommand(Entity):
     def start(self, endpoint: str | None = None) -> str:
         if self.server is not None and self.server.running:
             return f"{self.name}: already serving at {self.server.uri}"
-        service = self.pool.session.services.get("corba")
-        if service is None:
-            raise ArgError(f"{self.name}.start: no interpreter session to serve")
+        from .service import corba_service
+
+        try:
+            service = corba_service(self.pool.session)
+        except ValueError as e:
+            raise ArgError(f"{self.name}.start: {e}") from None
         server = service.new_server(entity=self, endpoint=endpoint)
         try:
             with self.pool.unlocked():  # (the ORB may take a moment; a running loop keeps ticking)

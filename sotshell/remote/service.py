@@ -1,9 +1,10 @@
 """The session's CORBA service: what a `ServerCommand` entity or `--serve` asks to start a server.
 
-The interpreter registers one on its session (`session.service("corba")`) so that an entity, which must not
-reach up for the shell, can still start a server that runs script text: the service holds the interpreter
-and the command line's server options (endpoint, naming service, `--allow-code`, IOR file). Nothing of
-omniORB is imported until a server starts.
+The command line (`sotshell/cli.py`) registers one on its session (`corba_service(session)`), with its server
+options (endpoint, naming service, `--allow-code`, IOR file); a session without one (an `Interpreter` made in
+Python) gets one, with no options, when a `ServerCommand` first starts. The service serves the session's
+interpreter (`session.shell`): an entity, which must not reach up for the shell, can still start a server
+that runs script text. Nothing of omniORB is imported until a server starts.
 """
 
 from __future__ import annotations
@@ -11,9 +12,10 @@ from __future__ import annotations
 from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
+    from ..graph.session import Session
     from ..shell.interpreter import Interpreter
     from .server import SotServer
-    from .server_command import ServerCommand
+    from ..graph.entity import Entity
 
 
 class CorbaService:
@@ -25,7 +27,7 @@ class CorbaService:
         """The command line's server options (`remote.serve.options`); empty when none was given."""
         self.servers: list[SotServer] = []
 
-    def new_server(self, entity: ServerCommand | None = None, endpoint: str | None = None) -> SotServer:
+    def new_server(self, entity: Entity | None = None, endpoint: str | None = None) -> SotServer:
         """A server (not started) for this session, with the command line's options unless `endpoint` is given."""
         from .server import SotServer
 
@@ -43,3 +45,14 @@ class CorbaService:
         for s in self.servers:
             if s.running:
                 s.stop()
+
+
+def corba_service(session: Session) -> CorbaService:
+    """The session's CORBA service, registered now if it has none (it serves `session.shell`)."""
+    service = session.services.get("corba")
+    if service is None:
+        if session.shell is None:
+            raise ValueError("no interpreter session to serve")
+        service = CorbaService(session.shell)
+        session.add_service("corba", service)
+    return service

@@ -18,7 +18,6 @@ and leaves time and state as they were before that tick.
 from __future__ import annotations
 
 import math
-import os
 import threading
 from collections.abc import Callable
 from typing import TYPE_CHECKING
@@ -48,35 +47,6 @@ def check_finite_state(state: np.ndarray, who: str) -> None:
     # (the dot is finite for every finite state below 1e154: one dot, the elementwise test only to decide)
     if not math.isfinite(state.dot(state)) and not np.isfinite(state).all():
         raise ArgError(f"{who}: the new state would contain nan or inf (the control is too large)")
-
-
-_blas_limit: list = []  # the process's BLAS thread limit, once set (threadpoolctl keeps it while referenced)
-
-
-def one_blas_thread() -> None:
-    """Run numpy's and scipy's BLAS/LAPACK on one thread from the first robot on, process-wide.
-
-    A tick's matrices are small (tens of rows): OpenBLAS's threads cost more than they give, and on a loaded
-    machine a tick waits milliseconds for a BLAS thread that has no core (demos/force.sot: a tick of 7 ms
-    instead of 1.3 ms at a load of 3 on two cores). SOTSHELL_BLAS_THREADS=n sets another count (0: leave
-    the libraries' own). Without threadpoolctl nothing changes. (The limit covers the libraries loaded when
-    it is set: numpy's and scipy's.)"""
-    if _blas_limit:
-        return
-    try:
-        n = int(os.environ.get("SOTSHELL_BLAS_THREADS", "1"))
-    except ValueError:
-        n = 1
-    _blas_limit.append(None)
-    if n <= 0:
-        return
-    try:
-        from threadpoolctl import threadpool_limits
-    except ImportError:
-        return
-    import scipy.linalg  # noqa: F401  (its own OpenBLAS: loaded now, so that the limit covers it too)
-
-    _blas_limit[0] = threadpool_limits(limits=n, user_api="blas")
 
 
 def fault_text(e: BaseException) -> str:
@@ -180,7 +150,6 @@ class RobotBase(RobotHardware):
 
     def __init__(self, name: str, pool: Pool) -> None:
         super().__init__(name, pool)
-        one_blas_thread()
         self.dt = DEFAULT_DT
         self._q: np.ndarray | None = None  # the Pinocchio configuration of `_q_of`, the state published last
         self._q_of: np.ndarray | None = None

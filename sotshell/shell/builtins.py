@@ -23,11 +23,10 @@ from . import builtins_2010  # noqa: F401 - (the 2010 shell's builtins, declared
 from .guard import check_destroy
 from .reference import signal_lines
 from . import registry as R
-from .registry import BUILTINS, POOL_COMMANDS, builtin, find_script, pool_command, resolve, script_dirs
+from .registry import BUILTINS, POOL_COMMANDS, Shell, builtin, find_script, pool_command, resolve, script_dirs
 
 if TYPE_CHECKING:
     from ..language.parser import Command, Token
-    from .interpreter import Interpreter
 
 
 def format_value(pool: Pool, sig: Signal, value: Any) -> str:
@@ -58,7 +57,7 @@ def parse_signal_value(pool: Pool, sig: Signal, tok: Token) -> Any:
 
 @builtin("new", Arg("class", ClassArg()), Arg("name", Word()), creates="name",
          help="Create an entity of a registered class.")
-def new(it: Interpreter, class_name: str, name: str) -> None:
+def new(it: Shell, class_name: str, name: str) -> None:
     it.pool.create(class_name, name)
 
 
@@ -78,14 +77,14 @@ class EntityOrAll(EntityArg):
 
 @builtin("destroy", Arg("entity", EntityOrAll()), destroys="entity",
          help="Delete an entity (its signals are unplugged everywhere); 'destroy all': every entity.")
-def destroy(it: Interpreter, entity) -> None:
+def destroy(it: Shell, entity) -> None:
     if entity is None:
         return destroy_all(it)
     check_destroy(it.pool, entity)  # not what a running robot's control is computed from
     it.pool.destroy(entity.name)
 
 
-def destroy_all(it: Interpreter) -> None:
+def destroy_all(it: Shell) -> None:
     """Every entity, robots first (their loops stop), then the others, last created first."""
     entities = list(it.pool.entities.values())
     for e in sorted(entities, key=lambda e: e.kind != "device"):
@@ -95,7 +94,7 @@ def destroy_all(it: Interpreter) -> None:
 
 @builtin("reset", destroys="*", shadowable=True,
          help="Start again: destroy every entity, forget procedures and imports, time back to 0.")
-def reset(it: Interpreter) -> None:
+def reset(it: Shell) -> None:
     destroy_all(it)
     it.procs.clear()
     it.imported.clear()
@@ -104,37 +103,37 @@ def reset(it: Interpreter) -> None:
 
 @builtin("exit", Arg("status", Int(0, 255), default=0), aliases=("quit",), reads_only=True,
          help="Leave sotshell (at the prompt, in a script or a -c line), with an exit status (default 0).")
-def exit_(it: Interpreter, status: int) -> None:
+def exit_(it: Shell, status: int) -> None:
     raise ExitRequest(status)
 
 
 @builtin("ls", reads_only=True, shadowable=True, help="Every entity, as name (Class): the same as Pool.list.")
-def ls(it: Interpreter) -> str:
+def ls(it: Shell) -> str:
     return pool_list(it)
 
 
 @builtin("show", Arg("signal", SignalArg()), Arg("time", Int(), default=None), reads_only=True, shadowable=True,
          help="Print a signal's value with the time it is of (recomputed at TIME, default now).")
-def show(it: Interpreter, sig: Signal, t: int | None) -> str:
+def show(it: Shell, sig: Signal, t: int | None) -> str:
     value = it.read(sig, t)  # (a time after the robot's clock is refused, as for every read)
     return f"{sig.fullname} at t = {sig.time}: {format_value(it.pool, sig, value)}"
 
 
 @builtin("plug", Arg("source", SignalArg(offer="out")), Arg("input", SignalArg("in")),
          help="Feed an input from a signal (one source per input; a new plug replaces the old one).")
-def plug(it: Interpreter, source: Signal, target: Input) -> None:
+def plug(it: Shell, source: Signal, target: Input) -> None:
     target.plug(source)
 
 
 @builtin("unplug", Arg("input", SignalArg("in")), help="Remove the source of an input.")
-def unplug(it: Interpreter, target: Input) -> None:
+def unplug(it: Shell, target: Input) -> None:
     target.unplug()
 
 
 @builtin("set", Arg("signal", SignalArg()), Arg("value", Literal(), default=None),
          help="Give a signal a constant value (an input is then autoplugged; an output becomes constant). "
               "An entity input (a feature's sdes) set to nothing is cleared, as 2010's `set p3.sdes` did.")
-def set_(it: Interpreter, sig: Signal, tok: Token | None) -> None:
+def set_(it: Shell, sig: Signal, tok: Token | None) -> None:
     if tok is None:
         if isinstance(sig, Input) and sig.stype is types.ENTITY:
             sig.unplug()
@@ -152,24 +151,24 @@ def set_(it: Interpreter, sig: Signal, tok: Token | None) -> None:
 
 
 @builtin("get", Arg("signal", SignalArg()), reads_only=True, help="Print the signal's current value (no recompute).")
-def get(it: Interpreter, sig: Signal) -> str:
+def get(it: Shell, sig: Signal) -> str:
     return f"{sig.fullname} = {format_value(it.pool, sig, sig.value)}"
 
 
 @builtin("compute", Arg("signal", SignalArg()), Arg("time", Int(), default=None), reads_only=True,
          help="Recompute the signal at a time (default: now).")
-def compute(it: Interpreter, sig: Signal, t: int | None) -> None:
+def compute(it: Shell, sig: Signal, t: int | None) -> None:
     it.read(sig, t)
 
 
 @builtin("freeze", Arg("input", SignalArg("in")), help="Keep the input's current value as a constant and unplug it.")
-def freeze(it: Interpreter, sig: Input) -> None:
+def freeze(it: Shell, sig: Input) -> None:
     value = sig.refresh(it.pool.time)
     sig.set_value(sig.stype.copy(value), it.pool.time)
 
 
 @builtin("copy", Arg("source", SignalArg()), Arg("input", SignalArg("in")), help="Copy a value once.")
-def copy(it: Interpreter, src: Signal, dst: Input) -> None:
+def copy(it: Shell, src: Signal, dst: Input) -> None:
     if not dst.stype.accepts(src.stype):
         raise ArgError(f"cannot copy {src.describe()} into {dst.describe()}: types differ")
     dst.set_value(src.stype.copy(src.refresh(it.pool.time)), it.pool.time)
@@ -177,7 +176,7 @@ def copy(it: Interpreter, src: Signal, dst: Input) -> None:
 
 @builtin("squeeze", Arg("input", SignalArg("in")), Arg("x_input", SignalArg("in")), Arg("x_output", SignalArg()),
          help="Insert an entity between an input and its current source.")
-def squeeze(it: Interpreter, main_in: Input, x_in: Input, x_out: Signal) -> None:
+def squeeze(it: Shell, main_in: Input, x_in: Input, x_out: Signal) -> None:
     src = main_in.source
     if src is None:
         raise ArgError(f"{main_in.fullname} has no source to squeeze an entity in front of")
@@ -201,13 +200,13 @@ def squeeze(it: Interpreter, main_in: Input, x_in: Input, x_out: Signal) -> None
 
 @builtin("signalTime", Arg("signal", SignalArg()), reads_only=True,
          help="Print the time of the signal's last evaluation.")
-def signal_time(it: Interpreter, sig: Signal) -> str:
+def signal_time(it: Shell, sig: Signal) -> str:
     return str(sig.time)
 
 
 @builtin("setflag", Arg("signal", SignalArg()), Arg("flags", Word()),
          help="Set flags: a literal, or '&bits' / '|bits' combined with the current value.")
-def setflag(it: Interpreter, sig: Signal, expr: str) -> None:
+def setflag(it: Shell, sig: Signal, expr: str) -> None:
     if sig.stype.name != "flags":
         raise ArgError(f"{sig.describe()} does not hold flags")
     if expr[:1] in "&|":
@@ -224,23 +223,23 @@ def setflag(it: Interpreter, sig: Signal, expr: str) -> None:
 
 # -- scripts and plugins ---------------------------------------------------------------------------------
 
-def _run_path(it: Interpreter, path: Path) -> None:
+def _run_path(it: Shell, path: Path) -> None:
     it._run_text(read_source(path), str(path))
 
 
-def _caller_file(it: Interpreter) -> str | None:
+def _caller_file(it: Shell) -> str | None:
     """The file whose command names the script (`run` / `import` look next to it first)."""
     cmd = it.current_command
     return cmd.loc.filename if cmd is not None else None
 
 
 @builtin("run", Arg("file", PathArg()), runs_commands=True, help="Execute a script file.")
-def run(it: Interpreter, name: str) -> None:
+def run(it: Shell, name: str) -> None:
     _run_path(it, find_script(name, script_dirs(_caller_file(it), it.import_paths)))
 
 
 @builtin("import", Arg("name", PathArg()), runs_commands=True, help="Run a script from the import path, at most once.")
-def import_(it: Interpreter, name: str) -> None:
+def import_(it: Shell, name: str) -> None:
     path = find_script(name, script_dirs(_caller_file(it), it.import_paths, with_cwd=False)).resolve()
     if str(path) in it.imported:
         return
@@ -249,14 +248,14 @@ def import_(it: Interpreter, name: str) -> None:
 
 
 @builtin("pushImportPaths", Arg("dir", PathArg()), reads_only=True, help="Add a directory in front of the import path.")
-def push_import_paths(it: Interpreter, d: str) -> None:
+def push_import_paths(it: Shell, d: str) -> None:
     if not Path(d).is_dir():
         raise ArgError(f"'{d}' is not a directory")
     it.import_paths.insert(0, str(Path(d).resolve()))
 
 
 @builtin("popImportPaths", reads_only=True, help="Remove the directory added last to the import path.")
-def pop_import_paths(it: Interpreter) -> None:
+def pop_import_paths(it: Shell) -> None:
     if len(it.import_paths) <= 1:
         raise ArgError("the import path has no pushed directory to pop")
     it.import_paths.pop(0)
@@ -264,18 +263,18 @@ def pop_import_paths(it: Interpreter) -> None:
 
 @builtin("loadPlugin", Arg("name", PathArg()), Arg("dir", PathArg(), default=None),
          help="Load a plugin: a Python module or .py file providing entity classes (old .so names: built in).")
-def load_plugin(it: Interpreter, name: str, directory: str | None) -> str:
+def load_plugin(it: Shell, name: str, directory: str | None) -> str:
     return _located(it, it.plugins.load(name, directory))
 
 
-def _located(it: Interpreter, message: str) -> str:
+def _located(it: Shell, message: str) -> str:
     """A plugin's note, at the command that loaded it."""
     cmd = it.current_command
     return f"{cmd.loc}: {message}" if message.startswith("note:") and cmd is not None else message
 
 
 @builtin("unloadPlugin", Arg("name", Word()), help="Unload a plugin (refused while entities of its classes exist).")
-def unload_plugin(it: Interpreter, name: str) -> str:
+def unload_plugin(it: Shell, name: str) -> str:
     return it.plugins.unload(name)
 
 
@@ -285,7 +284,7 @@ MAX_LIST_BYTES = 1 << 20
 
 @builtin("loadPlugins", Arg("listfile", PathArg()), Arg("dir", PathArg(), default=None),
          help="Load every plugin named in a file (one per line).")
-def load_plugins(it: Interpreter, listfile: str, directory: str | None) -> str:
+def load_plugins(it: Shell, listfile: str, directory: str | None) -> str:
     p = Path(listfile)
     if not p.is_file():  # (a device such as /dev/full or /dev/zero would be read forever)
         raise ArgError(f"'{listfile}' is not a file (loadPlugins reads a list of plugin names, one a line)")
@@ -298,13 +297,13 @@ def load_plugins(it: Interpreter, listfile: str, directory: str | None) -> str:
 
 
 @builtin("displayPlugins", reads_only=True, help="List the loaded plugins.")
-def display_plugins(it: Interpreter) -> str:
+def display_plugins(it: Shell) -> str:
     return "\n".join(f"{n}: {', '.join(c) if c else 'built in'}" for n, c in it.plugins.loaded.items()) \
         or "no plugin loaded (the built-in library is always there)"
 
 
 @builtin("clearPlugin", Arg("class", ClassArg()), help="Remove a class from the factory.")
-def clear_plugin(it: Interpreter, class_name: str) -> None:
+def clear_plugin(it: Shell, class_name: str) -> None:
     cls = it.pool.factory.lookup(class_name)
     users = [e.name for e in it.pool.entities.values() if type(e) is cls]
     if users:
@@ -314,7 +313,7 @@ def clear_plugin(it: Interpreter, class_name: str) -> None:
 
 @builtin("factory", Arg("what", Word(), default="list"), reads_only=True, shadowable=True,
          help="factory list: the registered classes.")
-def factory(it: Interpreter, what: str) -> str:
+def factory(it: Shell, what: str) -> str:
     if what != "list":
         raise ArgError(f"factory knows 'list', not '{what}'")
     return "\n".join(it.pool.factory.names())
@@ -324,7 +323,7 @@ def factory(it: Interpreter, what: str) -> str:
 
 @builtin("param", Arg("name", Word()), Arg("default", Text()), shadowable=True,
          help="Declare the script variable $name with a default value (--param name=VALUE or a sweep overrides it).")
-def param(it: Interpreter, name: str, default: str) -> None:
+def param(it: Shell, name: str, default: str) -> None:
     from ..language.variables import valid_name
 
     if not valid_name(name):
@@ -334,7 +333,7 @@ def param(it: Interpreter, name: str, default: str) -> None:
 
 
 @builtin("echo", Arg("words", Text(), rest=True, default=()), reads_only=True, help="Print the words.")
-def echo(it: Interpreter, words: list[str]) -> str:
+def echo(it: Shell, words: list[str]) -> str:
     return " ".join(words)
 
 
@@ -348,7 +347,7 @@ def _inner_command(builtin: str, tokens: list[Token]) -> Command:
 
 
 @builtin("try", raw=True, runs_commands=True, help="Run a command; on error print it and go on.")
-def try_(it: Interpreter, tokens: list[Token]) -> None:
+def try_(it: Shell, tokens: list[Token]) -> None:
     inner = _inner_command("try", tokens)
     try:
         it.run_command(inner)
@@ -357,7 +356,7 @@ def try_(it: Interpreter, tokens: list[Token]) -> None:
 
 
 @builtin("chrono", raw=True, runs_commands=True, help="Run a command and print how long it took.")
-def chrono(it: Interpreter, tokens: list[Token]) -> str:
+def chrono(it: Shell, tokens: list[Token]) -> str:
     inner = _inner_command("chrono", tokens)
     t0 = _time.perf_counter()
     it.run_command(inner)
@@ -365,14 +364,14 @@ def chrono(it: Interpreter, tokens: list[Token]) -> str:
 
 
 @builtin("sleep", Arg("seconds", Double()), reads_only=True, help="Wait (a running loop keeps going).")
-def sleep(it: Interpreter, seconds: float) -> None:
+def sleep(it: Shell, seconds: float) -> None:
     if seconds < 0:
         raise ArgError(f"cannot sleep a negative time ({seconds})")
     it.pool.sleep_unlocked(seconds)  # a background loop keeps ticking meanwhile
 
 
 @builtin("prompt", Arg("text", Text()), reads_only=True, help="Change the prompt.")
-def prompt(it: Interpreter, text: str) -> None:
+def prompt(it: Shell, text: str) -> None:
     it.prompt = text if text.endswith(" ") else text + " "
 
 
@@ -381,7 +380,7 @@ _STYLES = ("sot", "matlab", "simple", "numpy")
 
 @builtin("dispmat", Arg("style", Word()), reads_only=True,
          help="Print style: sot (literals), matlab or simple (matrices), numpy (aligned columns; the prompt's).")
-def dispmat(it: Interpreter, style: str) -> None:
+def dispmat(it: Shell, style: str) -> None:
     if style not in _STYLES:
         hint = did_you_mean(style, _STYLES)
         raise ArgError(f"dispmat knows {', '.join(_STYLES)}, not '{style}'{hint}")
@@ -391,7 +390,7 @@ def dispmat(it: Interpreter, style: str) -> None:
 @builtin("precision", Arg("digits", Int(0, 17), default=None), reads_only=True, shadowable=True,
          help="Digits of printed values: significant ones in the literal form, decimals with dispmat numpy "
               "(1-17; 0: all); no argument: show it.")
-def precision(it: Interpreter, digits: int | None) -> str | None:
+def precision(it: Shell, digits: int | None) -> str | None:
     if digits is None:
         return str(it.pool.precision or "all")
     it.pool.precision = digits or None
@@ -400,7 +399,7 @@ def precision(it: Interpreter, digits: int | None) -> str | None:
 
 @builtin("writegraph", Arg("file", PathArg()), pool=True, reads_only=True, shadowable=True,
          help="Write the graph as Graphviz dot (.svg/.png render it).")
-def writegraph(it: Interpreter, path: str) -> str:
+def writegraph(it: Shell, path: str) -> str:
     return write_graph(it.pool, path)
 
 
@@ -426,7 +425,7 @@ class HelpTopic(Word):
 
 @builtin("help", Arg("name", HelpTopic(), default=None), reads_only=True,
          help="List the builtins, or explain a builtin, class, entity, ENTITY.COMMAND (pg.parsecmd) or ENTITY.SIGNAL.")
-def help_(it: Interpreter, name: str | None) -> str:
+def help_(it: Shell, name: str | None) -> str:
     if name is None:
         lines = ["builtins:"]
         for key, spec in sorted(BUILTINS.items(), key=lambda kv: kv[0].lower()):
@@ -463,7 +462,7 @@ def help_(it: Interpreter, name: str | None) -> str:
     raise ArgError(f"no builtin, entity or class named '{name}'{did_you_mean(name, cands)}")
 
 
-def _help_member(it: Interpreter, head: str, member: str) -> str:
+def _help_member(it: Shell, head: str, member: str) -> str:
     """A command of an entity or a class, or a signal of an entity, explained."""
     ent = it.pool.entities.get(head)
     if ent is not None:
@@ -483,22 +482,22 @@ def _help_member(it: Interpreter, head: str, member: str) -> str:
 # -- Pool.* ----------------------------------------------------------------------------------------------
 
 @pool_command("list", help="Every entity, as name (Class).")
-def pool_list(it: Interpreter) -> str:
+def pool_list(it: Shell) -> str:
     return "\n".join(f"{e.name} ({e.class_name})" for e in it.pool.entities.values())
 
 
 @pool_command("listFeature", help="The features.")
-def pool_list_feature(it: Interpreter) -> str:
+def pool_list_feature(it: Shell) -> str:
     return "\n".join(e.name for e in it.pool.of_kind("feature"))
 
 
 @pool_command("listTask", help="The tasks.")
-def pool_list_task(it: Interpreter) -> str:
+def pool_list_task(it: Shell) -> str:
     return "\n".join(e.name for e in it.pool.of_kind("task"))
 
 
 @pool_command("help", help="The commands of the pool.")
-def pool_help(it: Interpreter) -> str:
+def pool_help(it: Shell) -> str:
     return "\n".join(f"Pool.{s.usage():30} {s.help}" for k, s in POOL_COMMANDS.items() if k == s.name)
 
 

@@ -62,11 +62,8 @@ class Interpreter:
         session.compile_line = self._compile_line
         session.where = self._where
         session.procedures = lambda: list(self.procs)
+        session.shell = self  # (what a server started by an entity serves: the services come from above)
         self.session = session
-        if "corba" not in session.services:
-            from ..remote.service import CorbaService
-
-            session.add_service("corba", CorbaService(self))  # what ServerCommand.start and --serve ask
         self.pool = Pool(session)
         self.pool.emit = self._emit
         self.plugins = PluginRegistry(self.pool)

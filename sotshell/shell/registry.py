@@ -18,10 +18,41 @@ import os
 from collections.abc import Callable, Collection, Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any, Protocol
 
 from ..errors import ArgError, did_you_mean
 from ..graph.commands import Arg, CommandSpec, command
+
+if TYPE_CHECKING:
+    from ..graph.plugins import PluginRegistry
+    from ..graph.pool import Pool
+    from ..graph.session import Session
+    from ..graph.signal import Signal
+    from ..language.parser import Command
+
+class Shell(Protocol):
+    """What a builtin is given (its first argument): the interpreter as the builtins see it. The one shell is
+    `shell/interpreter.py`'s `Interpreter`; the builtins need no more of it than this."""
+
+    pool: Pool
+    session: Session
+    procs: dict[str, Any]
+    plugins: PluginRegistry
+    variables: dict[str, str]
+    strict_variables: bool
+    import_paths: list[str]
+    imported: set[str]
+    prompt: str
+    current_command: Command | None
+
+    def read(self, sig: Signal, time: int | None = None) -> Any: ...
+
+    def run_command(self, cmd: Command) -> None: ...
+
+    def _emit(self, text: str) -> None: ...
+
+    def _run_text(self, text: str, filename: str) -> None: ...
+
 
 #: The builtins and the `Pool.` commands, filled by their declarations (`@builtin`, `@pool_command` in
 #: `shell/builtins.py` and `shell/builtins_2010.py`).
@@ -60,12 +91,6 @@ def pool_command(name: str, *args: Arg, **kw: Any) -> Callable[[Callable[..., An
     return register
 
 
-def _tables() -> None:
-    """The declarations are made when their modules are imported: import them before the first lookup."""
-    if not BUILTINS:
-        from . import builtins  # noqa: F401 - (its import registers every builtin, the 2010 ones included)
-
-
 # what a head is
 PROCEDURE = "procedure"
 POOL = "pool command"
@@ -101,7 +126,6 @@ def resolve(head: str, procs: Collection[str], entities: Mapping[str, Any]) -> R
 
     The order is the language's: a procedure first (it may hide a builtin sotshell added), then ENTITY.WORD,
     then the builtins."""
-    _tables()
     if head in procs:
         return Resolved(PROCEDURE, head)
     ename, dot, word = head.partition(".")
@@ -131,7 +155,6 @@ def resolve(head: str, procs: Collection[str], entities: Mapping[str, Any]) -> R
 def heads(prefix: str, procs: Collection[str], entities: Mapping[str, Any]) -> list[str]:
     """Every head that starts with `prefix` (the first word of a line at the prompt): builtins, procedures,
     `ENTITY.` and `Pool.`; after a dot, the entity's (or the pool's) commands, and an entity's signals."""
-    _tables()
     if "." in prefix:
         ename, _, rest = prefix.partition(".")
         if ename.lower() == "pool":
@@ -153,7 +176,6 @@ def is_watched(spec: CommandSpec) -> bool:
 def may_define(name: str) -> bool:
     """Whether a script's procedure may take the name `name` (a builtin the 2010 shell did not have may be
     hidden, with a note; `plug`, `set`, `run`... are the language)."""
-    _tables()
     spec = BUILTINS.get(name)
     return spec is None or spec.shadowable
 

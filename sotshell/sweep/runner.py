@@ -30,11 +30,13 @@ def run_one(script: str, variables: dict[str, str], robot: str | None = None, li
 
 def _run(script: str, variables: dict[str, str], robot: str | None, lines: tuple[str, ...],
          timeout: float | None) -> dict[str, Any]:
+    from ..blas import one_blas_thread
     from ..errors import SotError, TimeLimit
     from ..graph.session import Session
     from ..shell.summary import run_summary
     from ..shell.interpreter import Interpreter
 
+    one_blas_thread()  # (a worker process is an entry point: the command line's BLAS policy)
     start = time.perf_counter()
     session = Session(deadline=start + timeout if timeout is not None else None)
     status, error = OK, None

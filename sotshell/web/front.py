@@ -22,11 +22,21 @@ import threading
 import urllib.request
 from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import Any, Protocol
 from urllib.parse import parse_qs, unquote, urlsplit
 
-if TYPE_CHECKING:
-    from .service import WebService
+class PageData(Protocol):
+    """What the front server reads of the web service (`service.WebService`) for the page: named here so that
+    the front, below the service that starts it, does not import it."""
+
+    def has_model(self) -> bool: ...
+
+    def data(self, layout: int, since: str) -> dict[str, Any]: ...
+
+    def status(self) -> dict[str, Any]: ...
+
+    def csv(self, name: str) -> str | None: ...
+
 
 __all__ = ["FrontServer"]
 
@@ -160,7 +170,7 @@ class FrontServer(ThreadingHTTPServer):
     daemon_threads = True
     allow_reuse_address = True
 
-    def __init__(self, host: str, port: int, upstream_port: int, service: WebService) -> None:
+    def __init__(self, host: str, port: int, upstream_port: int, service: PageData) -> None:
         self.address_family = socket.AF_INET6 if ":" in host else socket.AF_INET
         super().__init__((host, port), _Handler)
         self.upstream_port = upstream_port

@@ -89,3 +89,21 @@ def test_summary_has_each_task_final_error(tmp_path):
     data = json.loads(out.read_text())
     assert data["tasks"] and all(isinstance(v, float) for v in data["tasks"].values())
     assert data["ticks"] > 0
+
+
+def test_one_prompt_loop_groups_piped_lines_into_blocks(monkeypatch):
+    """`prompt_loop` (the local prompt's and --connect's): piped lines run one block at a time, a procedure
+    from `proc` to `endproc` as one, each named by its first line; a failed block makes it return False."""
+    import io
+
+    from rich.console import Console
+
+    from sotshell.shell.prompt import prompt_loop
+
+    monkeypatch.setattr("sys.stdin", io.StringIO("echo a\nproc p\n-> echo b\nendproc\n\np\n"))
+    ran: list[tuple[str, str]] = []
+    quiet = Console(file=io.StringIO())
+    ok = prompt_loop(lambda text, name: ran.append((text, name)) or name != "<stdin:6>", lambda _: [],
+                     lambda: "sot> ", "banner", quiet, quiet)
+    assert ran == [("echo a", "<stdin:1>"), ("proc p\n-> echo b\nendproc", "<stdin:2>"), ("p", "<stdin:6>")]
+    assert ok is False

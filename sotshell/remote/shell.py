@@ -9,7 +9,6 @@ bounded by --timeout.
 
 from __future__ import annotations
 
-import sys
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -61,52 +60,25 @@ def run_file(client: Client, path: str, out: Console, err: Console) -> bool:
 
 
 def interact(client: Client, out: Console, err: Console) -> None:
-    from ..shell.prompt import history_path
+    """The prompt (the shell's own loop, `shell.prompt.prompt_loop`), its lines run and completed remotely."""
+    from ..shell.prompt import prompt_loop
 
-    if not sys.stdin.isatty():
-        for n, line in enumerate(sys.stdin, 1):
-            if line.strip():
-                _line(client, line, f"<stdin:{n}>", out, err)
-        return
-    from prompt_toolkit import PromptSession
-    from prompt_toolkit.completion import Completer, Completion
-    from prompt_toolkit.history import FileHistory
-
-    class _Completer(Completer):
-        def get_completions(self, document, complete_event):
-            text = document.text_before_cursor
-            word = text.split()[-1] if text.strip() and not text.endswith(" ") else ""
-            try:
-                cands = client.complete(text)
-            except RemoteError:
-                cands = []
-            for cand in cands:
-                yield Completion(cand, start_position=-len(word))
-
-    try:
-        history = FileHistory(str(history_path()))
-    except OSError:
-        history = None
-    session: PromptSession = PromptSession(history=history, completer=_Completer(), complete_while_typing=False)
-    out.print(f"sotshell — connected to {client.uri}. 'help' lists the commands, Ctrl-D leaves.", style="dim")
-    n = 0
-    while True:
+    def complete(text: str) -> list[str]:
         try:
-            line = session.prompt("sot> ")
-        except KeyboardInterrupt:
-            continue
-        except EOFError:
-            break
-        n += 1
-        if line.strip():
-            _line(client, line, f"<stdin:{n}>", out, err)
+            return client.complete(text)
+        except RemoteError:
+            return []
+
+    prompt_loop(lambda text, source: _line(client, text, source, out, err), complete, lambda: "sot> ",
+                f"sotshell — connected to {client.uri}. 'help' lists the commands, Ctrl-D leaves.", out, err)
 
 
-def _line(client: Client, line: str, source: str, out: Console, err: Console) -> None:
+def _line(client: Client, line: str, source: str, out: Console, err: Console) -> bool:
     try:
-        run_text(client, line, source, out, err)
+        return run_text(client, line, source, out, err)
     except RemoteError as e:
         err.print(f"error: {e}", style="bold red", markup=False)
+        return False
 
 
 def main(uri: str, files: list[str], lines: list[str], interactive: bool, timeout: float, naming: str | None,

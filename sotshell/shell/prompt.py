@@ -1,10 +1,12 @@
 """The interactive prompt: line editing, history in ~/.sotshell_history, tab completion from the command
-declarations, rich-coloured errors. Ctrl-C cancels the line, Ctrl-D leaves."""
+declarations, rich-coloured errors. Ctrl-C cancels the line, Ctrl-D leaves. One loop (`prompt_loop`) serves the
+local prompt and the remote one (`sotshell --connect`), which only give it how to run a block and complete."""
 
 from __future__ import annotations
 
 import os
 import sys
+from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -52,19 +54,24 @@ def history_path() -> Path:
     return Path(os.environ.get("SOTSHELL_HISTORY", Path.home() / ".sotshell_history"))
 
 
-def interact(it: Interpreter, out: Console, err: Console) -> bool:
-    """The prompt, or lines piped in; False when a piped line failed (the exit status says so)."""
+def prompt_loop(run: Callable[[str, str], bool], complete: Callable[[str], list[str]],
+                prompt: Callable[[], str], banner: str, out: Console, err: Console) -> bool:
+    """The one prompt loop, of the local prompt and of `--connect`'s: lines typed at a terminal (line editing,
+    history, Tab completion from `complete`) or piped in, grouped into blocks (a procedure from `proc` to its
+    `endproc`), each run by `run(text, name)` (which shows its own error and says whether it succeeded; an
+    ExitRequest ends the loop). False when a piped block failed (the exit status says so)."""
     if not sys.stdin.isatty():
-        return _read_stdin(it, err)
+        return _read_stdin(run, err)
     from prompt_toolkit import PromptSession
     from prompt_toolkit.completion import Completer, Completion
     from prompt_toolkit.history import FileHistory
+    from prompt_toolkit.patch_stdout import patch_stdout
 
     class _Completer(Completer):
         def get_completions(self, document, complete_event):
             text = document.text_before_cursor
             word = text.split()[-1] if text.strip() and not text.endswith(" ") else ""
-            for cand in it.complete(text):
+            for cand in complete(text):
                 yield Completion(cand, start_position=-len(word))
 
     try:
@@ -72,17 +79,14 @@ def interact(it: Interpreter, out: Console, err: Console) -> bool:
     except OSError:
         history = None
     session: PromptSession = PromptSession(history=history, completer=_Completer(), complete_while_typing=False)
-    if it.pool.matrix_style == "sot":  # a person reads: aligned columns (dispmat sot: the literal form)
-        it.pool.matrix_style = "numpy"
-    out.print("sotshell — the Stack of Tasks shell. 'help' lists the commands, Ctrl-D leaves.", style="dim")
-    from prompt_toolkit.patch_stdout import patch_stdout
-
+    out.print(banner, style="dim")
     n = 0
     block = Block()
     with patch_stdout(raw=True):  # what the background loop prints appears above the prompt line
         while True:
+            text_prompt = prompt()
             try:
-                line = session.prompt(it.prompt if not block.open else "." * (len(it.prompt) - 1) + " ")
+                line = session.prompt(text_prompt if not block.open else "." * (len(text_prompt) - 1) + " ")
             except KeyboardInterrupt:
                 block = Block()  # Ctrl-C drops a procedure being typed too
                 continue
@@ -90,12 +94,20 @@ def interact(it: Interpreter, out: Console, err: Console) -> bool:
                 break
             n += 1
             text = block.feed(line, n)
-            if text is not None:
+            if text is not None and text.strip():
                 try:
-                    _run_line(it, text, f"<stdin:{block.first}>", err)
+                    run(text, f"<stdin:{block.first}>")
                 except ExitRequest:
                     break
     return True
+
+
+def interact(it: Interpreter, out: Console, err: Console) -> bool:
+    """The local prompt, or lines piped in; False when a piped line failed (the exit status says so)."""
+    if sys.stdin.isatty() and it.pool.matrix_style == "sot":  # a person reads: aligned columns
+        it.pool.matrix_style = "numpy"  # (dispmat sot: the literal form)
+    return prompt_loop(lambda text, name: _run_line(it, text, name, err), it.complete, lambda: it.prompt,
+                       "sotshell — the Stack of Tasks shell. 'help' lists the commands, Ctrl-D leaves.", out, err)
 
 
 def _run_line(it: Interpreter, line: str, name: str, err: Console) -> bool:
@@ -113,16 +125,16 @@ def _run_line(it: Interpreter, line: str, name: str, err: Console) -> bool:
     return True
 
 
-def _read_stdin(it: Interpreter, err: Console) -> bool:
-    """Lines piped in: each runs like a typed line (an error is shown and the next line runs); False if one
-    failed."""
+def _read_stdin(run: Callable[[str, str], bool], err: Console) -> bool:
+    """Lines piped in: each block runs like a typed one (an error is shown and the next line runs); False if
+    one failed."""
     ok = True
     block = Block()
     for n, line in enumerate(sys.stdin, 1):
         text = block.feed(line, n)
-        if text is not None:
+        if text is not None and text.strip():
             try:
-                ok = _run_line(it, text, f"<stdin:{block.first}>", err) and ok
+                ok = run(text, f"<stdin:{block.first}>") and ok
             except ExitRequest:
                 return ok
     if block.open:

@@ -23,7 +23,8 @@ from . import builtins_2010  # noqa: F401 - (the 2010 shell's builtins, declared
 from .guard import check_destroy
 from .reference import signal_lines
 from . import registry as R
-from .registry import BUILTINS, POOL_COMMANDS, Shell, builtin, find_script, pool_command, resolve, script_dirs
+from .registry import (BUILTINS, POOL_COMMANDS, ImportDirArg, PluginArg, ScriptArg, Shell, builtin, pool_command,
+                       resolve)
 
 if TYPE_CHECKING:
     from ..language.parser import Command, Token
@@ -233,21 +234,26 @@ def _caller_file(it: Shell) -> str | None:
     return cmd.loc.filename if cmd is not None else None
 
 
-@builtin("run", Arg("file", PathArg()), runs_commands=True, help="Execute a script file.")
+_RUN = ScriptArg()
+_IMPORT = ScriptArg(with_cwd=False)
+
+
+@builtin("run", Arg("file", _RUN), runs_commands=True, help="Execute a script file.")
 def run(it: Shell, name: str) -> None:
-    _run_path(it, find_script(name, script_dirs(_caller_file(it), it.import_paths)))
+    _run_path(it, _RUN.find(name, _caller_file(it), it.import_paths))
 
 
-@builtin("import", Arg("name", PathArg()), runs_commands=True, help="Run a script from the import path, at most once.")
+@builtin("import", Arg("name", _IMPORT), runs_commands=True, help="Run a script from the import path, at most once.")
 def import_(it: Shell, name: str) -> None:
-    path = find_script(name, script_dirs(_caller_file(it), it.import_paths, with_cwd=False)).resolve()
+    path = _IMPORT.find(name, _caller_file(it), it.import_paths).resolve()
     if str(path) in it.imported:
         return
     it.imported.add(str(path))
     _run_path(it, path)
 
 
-@builtin("pushImportPaths", Arg("dir", PathArg()), reads_only=True, help="Add a directory in front of the import path.")
+@builtin("pushImportPaths", Arg("dir", ImportDirArg()), reads_only=True,
+         help="Add a directory in front of the import path.")
 def push_import_paths(it: Shell, d: str) -> None:
     if not Path(d).is_dir():
         raise ArgError(f"'{d}' is not a directory")
@@ -261,7 +267,7 @@ def pop_import_paths(it: Shell) -> None:
     it.import_paths.pop(0)
 
 
-@builtin("loadPlugin", Arg("name", PathArg()), Arg("dir", PathArg(), default=None),
+@builtin("loadPlugin", Arg("name", PluginArg()), Arg("dir", PathArg(), default=None),
          help="Load a plugin: a Python module or .py file providing entity classes (old .so names: built in).")
 def load_plugin(it: Shell, name: str, directory: str | None) -> str:
     return _located(it, it.plugins.load(name, directory))
@@ -282,7 +288,7 @@ def unload_plugin(it: Shell, name: str) -> str:
 MAX_LIST_BYTES = 1 << 20
 
 
-@builtin("loadPlugins", Arg("listfile", PathArg()), Arg("dir", PathArg(), default=None),
+@builtin("loadPlugins", Arg("listfile", PluginArg(listed=True)), Arg("dir", PathArg(), default=None),
          help="Load every plugin named in a file (one per line).")
 def load_plugins(it: Shell, listfile: str, directory: str | None) -> str:
     p = Path(listfile)

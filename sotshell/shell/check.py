@@ -14,8 +14,9 @@ the file creates (a typo), is still an error. Several files are checked as one s
 file creates is an error; `--strict` checks one file that way too.
 
 What the resolver knows of a command it reads from the command's declaration (`shell/registry.py`): the
-argument types (`SignalArg`, `EntityArg`: an entity named; `ClassArg`: a class made; `PathArg` of `run`:
-a script to resolve), `creates` / `destroys`, `runs_commands`.
+argument types (`SignalArg`, `EntityArg`: an entity named; `ClassArg`: a class made; `ScriptArg`: a script
+to resolve with this one; `PluginArg`: classes it may register; `ImportDirArg`: a place scripts may then be
+found), `creates` / `destroys`, `runs_commands`. No command is known here by its name.
 
 Only definite errors are reported. Whatever the resolver cannot follow makes it stop checking the kind of thing
 it could have changed: a procedure call or a run file it cannot read may create entities (entity names are then
@@ -33,7 +34,7 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import ArgError, Loc, SotError, did_you_mean
-from ..graph.commands import ClassArg, CommandSpec, EntityArg, PathArg, SignalArg
+from ..graph.commands import ClassArg, CommandSpec, EntityArg, SignalArg
 from ..graph.plugins import historical_name
 from ..graph.pool import Factory
 from ..language.parser import Command, ForLoop, ProcDef, Statement, parse_script
@@ -259,8 +260,13 @@ def _arguments(st: _State, spec: CommandSpec, cmd: Command, filename: str, lines
         elif isinstance(a.type, ClassArg):
             if not st.factory.has(text) and st.classes_known:
                 _error(st, str(st.factory.unknown(text)), tok.loc, lines)
-        elif isinstance(a.type, PathArg) and spec.runs_commands and spec.name in ("run", "import"):
-            _run_target(text, tok.loc, filename, st, lines, spec.name)
+        elif isinstance(a.type, R.ScriptArg):
+            _run_target(text, tok.loc, filename, st, lines, a.type)
+        elif isinstance(a.type, R.PluginArg):
+            if a.type.listed or historical_name(text) is None:
+                st.classes_known = False  # a plugin of its own: its classes are not known here
+        elif isinstance(a.type, R.ImportDirArg):
+            st.paths_known = False
     if spec.creates is not None and spec.creates in by_name:
         cls = next((t.text for a, t in pairs if isinstance(a.type, ClassArg)), None)
         name = by_name[spec.creates].text
@@ -268,11 +274,6 @@ def _arguments(st: _State, spec: CommandSpec, cmd: Command, filename: str, lines
         st.entities[name] = cls
     if spec.destroys is not None and spec.destroys in by_name:
         st.entities.pop(by_name[spec.destroys].text, None)
-    if spec.name in ("loadPlugin", "loadPlugins") and cmd.args:
-        if spec.name == "loadPlugins" or historical_name(cmd.args[0].text) is None:
-            st.classes_known = False  # a plugin of its own: its classes are not known here
-    elif spec.name == "pushImportPaths":
-        st.paths_known = False
 
 
 def _unknown_entity(st: _State, name: str, loc: Loc, lines: list[str]) -> None:
@@ -331,14 +332,14 @@ def _entity_command(st: _State, cls_name: str, word: str) -> CommandSpec | None:
     return cls.commands().get(word)
 
 
-def _run_target(name: str, loc: Loc, filename: str, st: _State, lines: list[str], head: str = "run") -> None:
-    """The script `run` / `import` names, found as they find it (`registry.find_script`: next to the file,
-    in the current directory, on the import path as it starts), then resolved as part of this one."""
+def _run_target(name: str, loc: Loc, filename: str, st: _State, lines: list[str], arg: R.ScriptArg) -> None:
+    """The script `run` / `import` names, found as they find it (`ScriptArg.find`: next to the file, in the
+    current directory, on the import path as it starts), then resolved as part of this one."""
     if "$" in name:  # a script variable (`import force-hand-$robot.sot`): the file is known when it runs only
         st.entities_known = False
         return
     try:
-        found = R.find_script(name, R.script_dirs(filename, [os.getcwd()], with_cwd=head != "import"))
+        found = arg.find(name, filename, [os.getcwd()])
     except ArgError as e:
         if st.paths_known:
             _error(st, str(e).replace("not found", "does not exist", 1), loc, lines)

@@ -21,7 +21,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any, Protocol
 
 from ..errors import ArgError, did_you_mean
-from ..graph.commands import Arg, CommandSpec, command
+from ..graph.commands import Arg, CommandSpec, PathArg, command
 
 if TYPE_CHECKING:
     from ..graph.plugins import PluginRegistry
@@ -188,6 +188,29 @@ def script_dirs(filename: str | None, import_paths: list[str], *, with_cwd: bool
     directory sotshell was started in)."""
     here = [str(Path(filename).resolve().parent)] if filename and not filename.startswith("<") else []
     return list(dict.fromkeys(here + ([os.getcwd()] if with_cwd else []) + import_paths))
+
+
+class ScriptArg(PathArg):
+    """A script a command runs (`run`, `import`): `find` is the one rule of those commands and of `--check`,
+    which resolves the script as part of the file that names it."""
+
+    def __init__(self, with_cwd: bool = True) -> None:
+        self.with_cwd = with_cwd  # (`import` does not look in the current directory before the import path)
+
+    def find(self, name: str, filename: str | None, import_paths: list[str]) -> Path:
+        return find_script(name, script_dirs(filename, import_paths, with_cwd=self.with_cwd))
+
+
+class PluginArg(PathArg):
+    """A plugin to load (a module, a `.py` file, a 2010 library name; `listed`: a file naming plugins): after
+    one that is not the built-in library, `--check` no longer knows which classes exist."""
+
+    def __init__(self, listed: bool = False) -> None:
+        self.listed = listed
+
+
+class ImportDirArg(PathArg):
+    """A directory put on the import path: `--check` no longer knows where a script is found after it."""
 
 
 def find_script(name: str, dirs: list[str]) -> Path:

@@ -1,5 +1,8 @@
 """The built-in entity classes, registered lazily ('module:Class') so that start-up imports nothing heavy:
-a class's module (and Pinocchio or MuJoCo behind it) is imported when the first entity of it is created."""
+a class's module (and Pinocchio or MuJoCo behind it) is imported when the first entity of it is created.
+
+A class's name is its key here; a class that does not set `class_name` itself is given it when it is first
+looked up (a new class writes its name once, here). Its other spellings are in `graph/names_2010.py`."""
 
 from __future__ import annotations
 
@@ -152,6 +155,6 @@ def register_library(factory: Factory) -> None:
     for name, target in classes.items():
         factory.register(name, target, plugin="builtin")
     for alias, name in CLASS_ALIASES.items():
-        factory.register(alias, classes[name], plugin="builtin")
+        factory.register(alias, classes[name], plugin="builtin", own_name=name)
     for alias in HRP2_MODEL_CLASSES:
-        factory.register(alias, LIBRARY["Dynamic"], plugin="builtin")
+        factory.register(alias, LIBRARY["Dynamic"], plugin="builtin", own_name="Dynamic")

@@ -35,23 +35,29 @@ class Factory:
         self._classes: dict[str, type[Entity] | str] = {}
         self._names: dict[str, str] = {}  # key -> the name as registered
         self._plugin_of: dict[str, str] = {}
+        self._own_name: dict[str, str] = {}  # key -> the class's own name (an alias's class), for a lazy class
 
-    def register(self, name: str, cls: type[Entity] | str, plugin: str = "builtin") -> None:
+    def register(self, name: str, cls: type[Entity] | str, plugin: str = "builtin",
+                 own_name: str | None = None) -> None:
+        """`name` -> `cls` (or 'module:Class', imported at the first lookup). `own_name`: the class's own name
+        when `name` is another spelling of it; a lazy class that does not set `class_name` gets that name
+        (the library's key: a class name written once)."""
         key = class_key(name)
         self._classes[key] = cls
         self._names[key] = name
         self._plugin_of[key] = plugin
+        self._own_name[key] = own_name or name
 
-    def snapshot(self) -> tuple[dict, dict, dict]:
+    def snapshot(self) -> tuple[dict, ...]:
         """The registrations, to put back when a plugin fails half-way."""
-        return dict(self._classes), dict(self._names), dict(self._plugin_of)
+        return dict(self._classes), dict(self._names), dict(self._plugin_of), dict(self._own_name)
 
-    def restore(self, saved: tuple[dict, dict, dict]) -> None:
-        self._classes, self._names, self._plugin_of = (dict(d) for d in saved)
+    def restore(self, saved: tuple[dict, ...]) -> None:
+        self._classes, self._names, self._plugin_of, self._own_name = (dict(d) for d in saved)
 
     def unregister(self, name: str) -> None:
         key = class_key(name)
-        for d in (self._classes, self._names, self._plugin_of):
+        for d in (self._classes, self._names, self._plugin_of, self._own_name):
             d.pop(key, None)
 
     def lookup(self, name: str) -> type[Entity]:
@@ -62,6 +68,8 @@ class Factory:
         if isinstance(cls, str):
             module, _, attr = cls.partition(":")
             cls = getattr(importlib.import_module(module), attr)
+            if "class_name" not in vars(cls):  # named by its registration only
+                cls.class_name = self._own_name.get(key, name)
             self._classes[key] = cls
         return cls
 

@@ -66,6 +66,9 @@ class SOT(Entity):
         self._rebuild()
 
     # -- structure -----------------------------------------------------------------------------------------
+    def rebuild(self) -> None:  # (Entity's hook: after a rolled-back command)
+        self._rebuild()
+
     def _rebuild(self) -> None:
         """The dependencies of `control`: what each task reads to write its rows (`Task.stack_signals`)."""
         deps: list = [self.damping, self.q0, self.state]
@@ -283,7 +286,7 @@ class SOT(Entity):
         """The constraints then the tasks, top priority first (for the run summary's final errors)."""
         return list(self.constraints) + list(self.stack)
 
-    @command("display", help="The stack, top priority first.")
+    @command("display", reads_only=True, help="The stack, top priority first.")
     def display_stack(self) -> str:
         if not self.stack and not self.constraints:
             return f"{self.name}: empty stack"

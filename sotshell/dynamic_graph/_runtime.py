@@ -179,12 +179,15 @@ def located(e: BaseException, what: str = "", error: type[SotError] = DynamicGra
 def run(what: str, fn: Callable[[], Any]) -> Any:
     """Run `fn` under the pool's lock as a command of the shell; every failure becomes a located error."""
     from ..shell.guard import run_watched
+    from ..shell.registry import resolve
 
     it = session()
     with it.pool.lock:
         STATE.calls += 1
         try:
-            return run_watched(it.pool, what, fn)
+            # the command's declaration says whether it is watched (a signal's read has none: not watched)
+            spec = resolve(what.split(" ", 1)[0], (), it.pool.entities).spec
+            return fn() if spec is None else run_watched(it.pool, spec, fn)
         except SotError as e:
             raise located(e, what) from None
         except Exception as e:  # noqa: BLE001 - turned into the located message, never a traceback

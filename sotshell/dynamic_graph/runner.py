@@ -21,6 +21,7 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import Loc, SotError
+from ..shell.registry import register_script_language
 from . import _runtime as R
 from . import hook
 
@@ -130,3 +131,6 @@ def check_python(text: str, filename: str) -> tuple[int, list[SotError]]:
         if not was_installed:
             hook.uninstall()
     return lines, errors
+
+
+register_script_language(".py", run_python, check_python)  # `run x.py`, `sotshell x.py`, `--check x.py`

@@ -8,11 +8,12 @@ import re
 import threading
 import time
 from collections.abc import Callable, Iterator
+from typing import Any
 
 from ..errors import ArgError, did_you_mean
 from .entity import Entity
 from .session import Session
-from .signal import CHANGES, Input, Signal
+from .signal import CHANGES, Input, Signal, wiring_changed
 
 _TEMPLATE = re.compile(r"^([^<>]+)<(.+)>$")
 
@@ -34,23 +35,29 @@ class Factory:
         self._classes: dict[str, type[Entity] | str] = {}
         self._names: dict[str, str] = {}  # key -> the name as registered
         self._plugin_of: dict[str, str] = {}
+        self._own_name: dict[str, str] = {}  # key -> the class's own name (an alias's class), for a lazy class
 
-    def register(self, name: str, cls: type[Entity] | str, plugin: str = "builtin") -> None:
+    def register(self, name: str, cls: type[Entity] | str, plugin: str = "builtin",
+                 own_name: str | None = None) -> None:
+        """`name` -> `cls` (or 'module:Class', imported at the first lookup). `own_name`: the class's own name
+        when `name` is another spelling of it; a lazy class that does not set `class_name` gets that name
+        (the library's key: a class name written once)."""
         key = class_key(name)
         self._classes[key] = cls
         self._names[key] = name
         self._plugin_of[key] = plugin
+        self._own_name[key] = own_name or name
 
-    def snapshot(self) -> tuple[dict, dict, dict]:
+    def snapshot(self) -> tuple[dict, ...]:
         """The registrations, to put back when a plugin fails half-way."""
-        return dict(self._classes), dict(self._names), dict(self._plugin_of)
+        return dict(self._classes), dict(self._names), dict(self._plugin_of), dict(self._own_name)
 
-    def restore(self, saved: tuple[dict, dict, dict]) -> None:
-        self._classes, self._names, self._plugin_of = (dict(d) for d in saved)
+    def restore(self, saved: tuple[dict, ...]) -> None:
+        self._classes, self._names, self._plugin_of, self._own_name = (dict(d) for d in saved)
 
     def unregister(self, name: str) -> None:
         key = class_key(name)
-        for d in (self._classes, self._names, self._plugin_of):
+        for d in (self._classes, self._names, self._plugin_of, self._own_name):
             d.pop(key, None)
 
     def lookup(self, name: str) -> type[Entity]:
@@ -61,6 +68,8 @@ class Factory:
         if isinstance(cls, str):
             module, _, attr = cls.partition(":")
             cls = getattr(importlib.import_module(module), attr)
+            if "class_name" not in vars(cls):  # named by its registration only
+                cls.class_name = self._own_name.get(key, name)
             self._classes[key] = cls
         return cls
 
@@ -80,6 +89,34 @@ class Factory:
 
     def plugin_of(self, name: str) -> str:
         return self._plugin_of.get(class_key(name), "")
+
+
+class Transaction:
+    """What a command can change in the graph, noted before it so that it can be rolled back: each signal's
+    plug, constant and dependencies (`Signal.noted`), and the attributes of the entities `keep` names (their
+    lists, dicts and sets copied one level: what commands change). A rollback puts each signal back through
+    the signal itself (`restore`: a plug's readers stay right), then asks each entity to make again what it
+    derives from its lists (`Entity.rebuild`) and to recompute."""
+
+    def __init__(self, pool: Pool, keep: Callable[[Entity], bool]) -> None:
+        self.pool = pool
+        self.signals = [(s, s.noted()) for e in pool.entities.values() for s in e.signals.values()]
+        self.states = [(e, _shallow(vars(e))) for e in pool.entities.values() if keep(e)]
+
+    def rollback(self) -> None:
+        for e, state in self.states:
+            vars(e).update(state)
+        for s, noted in self.signals:
+            s.restore(noted)
+        wiring_changed()
+        self.pool.names_changed()  # (an entity's signals may have been put back)
+        for e in self.pool.entities.values():
+            e.rebuild()
+            e.invalidate()
+
+
+def _shallow(d: dict[str, Any]) -> dict[str, Any]:
+    return {k: (type(v)(v) if type(v) in (list, dict, set) else v) for k, v in d.items()}
 
 
 class Pool:
@@ -122,6 +159,18 @@ class Pool:
         finally:
             for _ in range(depth):
                 self.lock.acquire()
+
+    @contextlib.contextmanager
+    def transaction(self, keep: Callable[[Entity], bool] = lambda e: True) -> Iterator[Transaction]:
+        """`with pool.transaction() as tx:` — if the block raises, the graph is rolled back to what it was at
+        its start (see `Transaction`; `keep` says which entities' own attributes are noted too) and the
+        exception goes on. Entities made or destroyed inside are not undone."""
+        tx = Transaction(self, keep)
+        try:
+            yield tx
+        except BaseException:
+            tx.rollback()
+            raise
 
     def sleep_unlocked(self, seconds: float) -> None:
         with self.unlocked():

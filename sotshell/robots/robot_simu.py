@@ -18,7 +18,6 @@ and leaves time and state as they were before that tick.
 from __future__ import annotations
 
 import math
-import os
 import threading
 from collections.abc import Callable
 from typing import TYPE_CHECKING
@@ -48,35 +47,6 @@ def check_finite_state(state: np.ndarray, who: str) -> None:
     # (the dot is finite for every finite state below 1e154: one dot, the elementwise test only to decide)
     if not math.isfinite(state.dot(state)) and not np.isfinite(state).all():
         raise ArgError(f"{who}: the new state would contain nan or inf (the control is too large)")
-
-
-_blas_limit: list = []  # the process's BLAS thread limit, once set (threadpoolctl keeps it while referenced)
-
-
-def one_blas_thread() -> None:
-    """Run numpy's and scipy's BLAS/LAPACK on one thread from the first robot on, process-wide.
-
-    A tick's matrices are small (tens of rows): OpenBLAS's threads cost more than they give, and on a loaded
-    machine a tick waits milliseconds for a BLAS thread that has no core (demos/force.sot: a tick of 7 ms
-    instead of 1.3 ms at a load of 3 on two cores). SOTSHELL_BLAS_THREADS=n sets another count (0: leave
-    the libraries' own). Without threadpoolctl nothing changes. (The limit covers the libraries loaded when
-    it is set: numpy's and scipy's.)"""
-    if _blas_limit:
-        return
-    try:
-        n = int(os.environ.get("SOTSHELL_BLAS_THREADS", "1"))
-    except ValueError:
-        n = 1
-    _blas_limit.append(None)
-    if n <= 0:
-        return
-    try:
-        from threadpoolctl import threadpool_limits
-    except ImportError:
-        return
-    import scipy.linalg  # noqa: F401  (its own OpenBLAS: loaded now, so that the limit covers it too)
-
-    _blas_limit[0] = threadpool_limits(limits=n, user_api="blas")
 
 
 def fault_text(e: BaseException) -> str:
@@ -226,7 +196,6 @@ class RobotBase(RobotHardware):
 
     def __init__(self, name: str, pool: Pool) -> None:
         super().__init__(name, pool)
-        one_blas_thread()
         self.dt = DEFAULT_DT
         self._q: np.ndarray | None = None  # the Pinocchio configuration of `_q_of`, the state published last
         self._q_of: np.ndarray | None = None
@@ -559,12 +528,13 @@ class RobotBase(RobotHardware):
                                f"has size {self.robot.nv} (6 + {self.robot.nv - 6} joints): it keeps its {kept}")
         return True
 
-    @command("start", help="Tick in the background, one tick per period (paced); the prompt stays usable.")
+    @command("start", help="Tick in the background, one tick per period (paced); the prompt stays usable.",
+             reads_only=True)
     def start(self) -> None:
         self._not_running("start")
         self.loop.start()
 
-    @command("stop", help="Stop the background loop (and say how many of its ticks were late).")
+    @command("stop", help="Stop the background loop (and say how many of its ticks were late).", reads_only=True)
     def stop(self) -> None:
         self.loop.stop()
 
@@ -615,7 +585,7 @@ class RobotSimu(RobotBase):
 
     def __init__(self, name: str, pool: Pool) -> None:
         super().__init__(name, pool)
-        from .robot_signals import FallbackInput, KinematicZmp
+        from .robot_signals import KinematicZmp
 
         self._kzmp = KinematicZmp(self.robot) if self.robot is not None else None
         self.attitudeIN = self.add_input("attitudeIN", types.VECTOR, default=np.zeros(0),
@@ -624,10 +594,9 @@ class RobotSimu(RobotBase):
         self.attitude = self.add_output("attitude", types.MATRIX, self._attitude, (self.state, self.attitudeIN),
                                         doc="the base orientation (3x3, world from base): a perfect IMU "
                                             "(or attitudeIN when given)")
-        self.zmp = FallbackInput("zmp", self, types.VECTOR, self._zmp_kinematic, np.zeros(3),
-                                 doc="2010: the ZMP reference sent to the robot (plug pg.zmpref OpenHRP.zmp); "
-                                     "unplugged: the ZMP of the kinematic motion (Newton-Euler)")
-        self.signals["zmp"] = self.zmp
+        self.zmp = self.add_input("zmp", types.VECTOR, np.zeros(3), fallback=self._zmp_kinematic,
+                                  doc="2010: the ZMP reference sent to the robot (plug pg.zmpref OpenHRP.zmp); "
+                                      "unplugged: the ZMP of the kinematic motion (Newton-Euler)")
         self.zmp.on_change = self._zmp_needs_recording
         self._zmp_last = np.zeros(3)  # what zmppreviouscontroller (RobotHardware) gives: see _zmp_previous
         # the Device's measurements, perfect on the kinematic robot: a script written for one runs on the other

@@ -1,9 +1,10 @@
 """The builtin commands of the shell (`new`, `plug`, `set`, `run`, ...), each declared once with typed
-arguments: the interpreter's dispatch, `help` and tab completion all read these declarations."""
+arguments and its properties (`reads_only`, `shadowable`, `creates`...): they are registered in
+`shell/registry.py`, which the interpreter's dispatch, `help`, tab completion, `--check` and the remote policy
+read. The 2010 shell's own builtins are in `builtins_2010.py`, declared the same way."""
 
 from __future__ import annotations
 
-import os
 import time as _time
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -11,62 +12,22 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from ..errors import ArgError, ExitRequest, SotError, did_you_mean
-from ..graph.commands import (Arg, ClassArg, CommandSpec, Double, EntityArg, Int, Literal, PathArg, SignalArg,
-                              Text, Word, command)
+from ..graph.commands import Arg, ClassArg, Double, EntityArg, Int, Literal, PathArg, SignalArg, Text, Word
 from ..graph import types
 from ..graph.pool import Pool
 from ..graph.signal import Input, Output, Signal
 from ..tools.writegraph import write_graph
 from ..language.literals import Flags, parse_flags
 from ..language.parser import decode_source, read_source, split_lines
-from .builtins_2010 import BUILTINS_2010
+from . import builtins_2010  # noqa: F401 - (the 2010 shell's builtins, declared there with @builtin)
 from .guard import check_destroy
 from .reference import signal_lines
+from . import registry as R
+from .registry import (BUILTINS, POOL_COMMANDS, ImportDirArg, PluginArg, ScriptArg, Shell, builtin, pool_command,
+                       resolve)
 
 if TYPE_CHECKING:
     from ..language.parser import Command, Token
-    from .interpreter import Interpreter
-
-
-#: The builtins and the `Pool.` commands, filled by their declarations below (`@builtin`, `@pool_command`):
-#: the one registry that dispatch, help, completion and `--check` read.
-BUILTINS: dict[str, CommandSpec] = {}
-POOL_COMMANDS: dict[str, CommandSpec] = {}
-
-#: Builtins sotshell added (the 2010 shell had none of these names): a script's procedure of the same name
-#: hides the builtin, with a note, as 2010 scripts define `proc show` or `proc reset`. The others
-#: (`plug`, `set`, `run`, ...) are the language and cannot be redefined.
-SHADOWABLE = frozenset({"show", "ls", "param", "precision", "writegraph", "factory", "reset"})
-
-
-def builtin(name: str, *args: Arg, pool: bool = False, **kw: Any):
-    """Declare a builtin command (as `@command` does for an entity's) and register it; `pool=True` also
-    makes it a `Pool.` command."""
-    declare = command(name, *args, **kw)
-
-    def register(fn):
-        fn = declare(fn)
-        spec: CommandSpec = fn.__sot_command__
-        for key in (spec.name, *spec.aliases):
-            BUILTINS[key] = spec
-        if pool:
-            POOL_COMMANDS[spec.name] = POOL_COMMANDS[spec.name.lower()] = spec
-        return fn
-
-    return register
-
-
-def pool_command(name: str, *args: Arg, **kw: Any):
-    """Declare a `Pool.NAME` command (looked up as written or in lower case)."""
-    declare = command(name, *args, **kw)
-
-    def register(fn):
-        fn = declare(fn)
-        spec: CommandSpec = fn.__sot_command__
-        POOL_COMMANDS[spec.name] = POOL_COMMANDS[spec.name.lower()] = spec
-        return fn
-
-    return register
 
 
 def format_value(pool: Pool, sig: Signal, value: Any) -> str:
@@ -95,8 +56,9 @@ def parse_signal_value(pool: Pool, sig: Signal, tok: Token) -> Any:
 
 # -- entities --------------------------------------------------------------------------------------------
 
-@builtin("new", Arg("class", ClassArg()), Arg("name", Word()), help="Create an entity of a registered class.")
-def new(it: Interpreter, class_name: str, name: str) -> None:
+@builtin("new", Arg("class", ClassArg()), Arg("name", Word()), creates="name",
+         help="Create an entity of a registered class.")
+def new(it: Shell, class_name: str, name: str) -> None:
     it.pool.create(class_name, name)
 
 
@@ -114,16 +76,16 @@ class EntityOrAll(EntityArg):
         return super().complete(prefix, pool) + (["all"] if "all".startswith(prefix) else [])
 
 
-@builtin("destroy", Arg("entity", EntityOrAll()),
+@builtin("destroy", Arg("entity", EntityOrAll()), destroys="entity",
          help="Delete an entity (its signals are unplugged everywhere); 'destroy all': every entity.")
-def destroy(it: Interpreter, entity) -> None:
+def destroy(it: Shell, entity) -> None:
     if entity is None:
         return destroy_all(it)
     check_destroy(it.pool, entity)  # not what a running robot's control is computed from
     it.pool.destroy(entity.name)
 
 
-def destroy_all(it: Interpreter) -> None:
+def destroy_all(it: Shell) -> None:
     """Every entity, robots first (their loops stop), then the others, last created first."""
     entities = list(it.pool.entities.values())
     for e in sorted(entities, key=lambda e: e.kind != "device"):
@@ -131,47 +93,48 @@ def destroy_all(it: Interpreter) -> None:
             it.pool.destroy(e.name)
 
 
-@builtin("reset", help="Start again: destroy every entity, forget procedures and imports, time back to 0.")
-def reset(it: Interpreter) -> None:
+@builtin("reset", destroys="*", shadowable=True,
+         help="Start again: destroy every entity, forget procedures and imports, time back to 0.")
+def reset(it: Shell) -> None:
     destroy_all(it)
     it.procs.clear()
     it.imported.clear()
     it.pool.time = 0
 
 
-@builtin("exit", Arg("status", Int(0, 255), default=0), aliases=("quit",),
+@builtin("exit", Arg("status", Int(0, 255), default=0), aliases=("quit",), reads_only=True,
          help="Leave sotshell (at the prompt, in a script or a -c line), with an exit status (default 0).")
-def exit_(it: Interpreter, status: int) -> None:
+def exit_(it: Shell, status: int) -> None:
     raise ExitRequest(status)
 
 
-@builtin("ls", help="Every entity, as name (Class): the same as Pool.list.")
-def ls(it: Interpreter) -> str:
+@builtin("ls", reads_only=True, shadowable=True, help="Every entity, as name (Class): the same as Pool.list.")
+def ls(it: Shell) -> str:
     return pool_list(it)
 
 
-@builtin("show", Arg("signal", SignalArg()), Arg("time", Int(), default=None),
+@builtin("show", Arg("signal", SignalArg()), Arg("time", Int(), default=None), reads_only=True, shadowable=True,
          help="Print a signal's value with the time it is of (recomputed at TIME, default now).")
-def show(it: Interpreter, sig: Signal, t: int | None) -> str:
-    value = sig.refresh(it.pool.time if t is None else t)
+def show(it: Shell, sig: Signal, t: int | None) -> str:
+    value = it.read(sig, t)  # (a time after the robot's clock is refused, as for every read)
     return f"{sig.fullname} at t = {sig.time}: {format_value(it.pool, sig, value)}"
 
 
 @builtin("plug", Arg("source", SignalArg(offer="out")), Arg("input", SignalArg("in")),
          help="Feed an input from a signal (one source per input; a new plug replaces the old one).")
-def plug(it: Interpreter, source: Signal, target: Input) -> None:
+def plug(it: Shell, source: Signal, target: Input) -> None:
     target.plug(source)
 
 
 @builtin("unplug", Arg("input", SignalArg("in")), help="Remove the source of an input.")
-def unplug(it: Interpreter, target: Input) -> None:
+def unplug(it: Shell, target: Input) -> None:
     target.unplug()
 
 
 @builtin("set", Arg("signal", SignalArg()), Arg("value", Literal(), default=None),
          help="Give a signal a constant value (an input is then autoplugged; an output becomes constant). "
               "An entity input (a feature's sdes) set to nothing is cleared, as 2010's `set p3.sdes` did.")
-def set_(it: Interpreter, sig: Signal, tok: Token | None) -> None:
+def set_(it: Shell, sig: Signal, tok: Token | None) -> None:
     if tok is None:
         if isinstance(sig, Input) and sig.stype is types.ENTITY:
             sig.unplug()
@@ -188,25 +151,25 @@ def set_(it: Interpreter, sig: Signal, tok: Token | None) -> None:
         raise SotError(f"cannot set {sig.fullname}: {e}", tok.loc) from None
 
 
-@builtin("get", Arg("signal", SignalArg()), help="Print the signal's current value (no recompute).")
-def get(it: Interpreter, sig: Signal) -> str:
+@builtin("get", Arg("signal", SignalArg()), reads_only=True, help="Print the signal's current value (no recompute).")
+def get(it: Shell, sig: Signal) -> str:
     return f"{sig.fullname} = {format_value(it.pool, sig, sig.value)}"
 
 
-@builtin("compute", Arg("signal", SignalArg()), Arg("time", Int(), default=None),
+@builtin("compute", Arg("signal", SignalArg()), Arg("time", Int(), default=None), reads_only=True,
          help="Recompute the signal at a time (default: now).")
-def compute(it: Interpreter, sig: Signal, t: int | None) -> None:
+def compute(it: Shell, sig: Signal, t: int | None) -> None:
     it.read(sig, t)
 
 
 @builtin("freeze", Arg("input", SignalArg("in")), help="Keep the input's current value as a constant and unplug it.")
-def freeze(it: Interpreter, sig: Input) -> None:
+def freeze(it: Shell, sig: Input) -> None:
     value = sig.refresh(it.pool.time)
     sig.set_value(sig.stype.copy(value), it.pool.time)
 
 
 @builtin("copy", Arg("source", SignalArg()), Arg("input", SignalArg("in")), help="Copy a value once.")
-def copy(it: Interpreter, src: Signal, dst: Input) -> None:
+def copy(it: Shell, src: Signal, dst: Input) -> None:
     if not dst.stype.accepts(src.stype):
         raise ArgError(f"cannot copy {src.describe()} into {dst.describe()}: types differ")
     dst.set_value(src.stype.copy(src.refresh(it.pool.time)), it.pool.time)
@@ -214,7 +177,7 @@ def copy(it: Interpreter, src: Signal, dst: Input) -> None:
 
 @builtin("squeeze", Arg("input", SignalArg("in")), Arg("x_input", SignalArg("in")), Arg("x_output", SignalArg()),
          help="Insert an entity between an input and its current source.")
-def squeeze(it: Interpreter, main_in: Input, x_in: Input, x_out: Signal) -> None:
+def squeeze(it: Shell, main_in: Input, x_in: Input, x_out: Signal) -> None:
     src = main_in.source
     if src is None:
         raise ArgError(f"{main_in.fullname} has no source to squeeze an entity in front of")
@@ -236,14 +199,15 @@ def squeeze(it: Interpreter, main_in: Input, x_in: Input, x_out: Signal) -> None
         raise
 
 
-@builtin("signalTime", Arg("signal", SignalArg()), help="Print the time of the signal's last evaluation.")
-def signal_time(it: Interpreter, sig: Signal) -> str:
+@builtin("signalTime", Arg("signal", SignalArg()), reads_only=True,
+         help="Print the time of the signal's last evaluation.")
+def signal_time(it: Shell, sig: Signal) -> str:
     return str(sig.time)
 
 
 @builtin("setflag", Arg("signal", SignalArg()), Arg("flags", Word()),
          help="Set flags: a literal, or '&bits' / '|bits' combined with the current value.")
-def setflag(it: Interpreter, sig: Signal, expr: str) -> None:
+def setflag(it: Shell, sig: Signal, expr: str) -> None:
     if sig.stype.name != "flags":
         raise ArgError(f"{sig.describe()} does not hold flags")
     if expr[:1] in "&|":
@@ -260,80 +224,67 @@ def setflag(it: Interpreter, sig: Signal, expr: str) -> None:
 
 # -- scripts and plugins ---------------------------------------------------------------------------------
 
-def _find_script(it: Interpreter, name: str, extra: list[str]) -> Path:
-    try:
-        p = Path(name).expanduser()
-    except RuntimeError:  # `~nosuchuser/x`: no such home directory
-        raise ArgError(f"script '{name}': no home directory for '{name.split('/')[0]}'") from None
-    candidates = [p] if p.is_absolute() else [Path(d) / p for d in extra] + [Path(d) / p for d in it.import_paths]
-    for c in list(candidates):
-        candidates.append(c.with_name(c.name + ".sot"))
-    for c in candidates:
-        if c.is_file():
-            return c
-    looked = ", ".join(dict.fromkeys(str(c.parent) for c in candidates))
-    raise ArgError(f"script '{name}' not found (looked in {looked})")
-
-
-def _caller_dirs(it: Interpreter) -> list[str]:
-    """Where a script named by `run` / `import` is looked for first: the directory of the file whose
-    command names it, then the current directory."""
-    cmd = it.current_command
-    here = Path(cmd.loc.filename).parent if cmd is not None and not cmd.loc.filename.startswith("<") else None
-    return ([str(here)] if here is not None else []) + [os.getcwd()]
-
-
-def _run_path(it: Interpreter, path: Path) -> None:
-    if path.suffix == ".py":  # a Python script of dynamic-graph-python's API (docs/python.md)
-        from ..dynamic_graph.runner import run_python
-
-        run_python(it, path)
+def _run_path(it: Shell, path: Path) -> None:
+    language = R.script_language(path)  # (a `.py` script of dynamic-graph-python's API: docs/python.md)
+    if language is not None:
+        language.run(it, path)
         return
     it._run_text(read_source(path), str(path))
 
 
-@builtin("run", Arg("file", PathArg()), help="Execute a script file.")
-def run(it: Interpreter, name: str) -> None:
-    _run_path(it, _find_script(it, name, _caller_dirs(it)))
+def _caller_file(it: Shell) -> str | None:
+    """The file whose command names the script (`run` / `import` look next to it first)."""
+    cmd = it.current_command
+    return cmd.loc.filename if cmd is not None else None
 
 
-@builtin("import", Arg("name", PathArg()), help="Run a script from the import path, at most once.")
-def import_(it: Interpreter, name: str) -> None:
-    path = _find_script(it, name, _caller_dirs(it)[:-1]).resolve()
+_RUN = ScriptArg()
+_IMPORT = ScriptArg(with_cwd=False)
+
+
+@builtin("run", Arg("file", _RUN), runs_commands=True, help="Execute a script file.")
+def run(it: Shell, name: str) -> None:
+    _run_path(it, _RUN.find(name, _caller_file(it), it.import_paths))
+
+
+@builtin("import", Arg("name", _IMPORT), runs_commands=True, help="Run a script from the import path, at most once.")
+def import_(it: Shell, name: str) -> None:
+    path = _IMPORT.find(name, _caller_file(it), it.import_paths).resolve()
     if str(path) in it.imported:
         return
     it.imported.add(str(path))
     _run_path(it, path)
 
 
-@builtin("pushImportPaths", Arg("dir", PathArg()), help="Add a directory in front of the import path.")
-def push_import_paths(it: Interpreter, d: str) -> None:
+@builtin("pushImportPaths", Arg("dir", ImportDirArg()), reads_only=True,
+         help="Add a directory in front of the import path.")
+def push_import_paths(it: Shell, d: str) -> None:
     if not Path(d).is_dir():
         raise ArgError(f"'{d}' is not a directory")
     it.import_paths.insert(0, str(Path(d).resolve()))
 
 
-@builtin("popImportPaths", help="Remove the directory added last to the import path.")
-def pop_import_paths(it: Interpreter) -> None:
+@builtin("popImportPaths", reads_only=True, help="Remove the directory added last to the import path.")
+def pop_import_paths(it: Shell) -> None:
     if len(it.import_paths) <= 1:
         raise ArgError("the import path has no pushed directory to pop")
     it.import_paths.pop(0)
 
 
-@builtin("loadPlugin", Arg("name", PathArg()), Arg("dir", PathArg(), default=None),
+@builtin("loadPlugin", Arg("name", PluginArg()), Arg("dir", PathArg(), default=None),
          help="Load a plugin: a Python module or .py file providing entity classes (old .so names: built in).")
-def load_plugin(it: Interpreter, name: str, directory: str | None) -> str:
+def load_plugin(it: Shell, name: str, directory: str | None) -> str:
     return _located(it, it.plugins.load(name, directory))
 
 
-def _located(it: Interpreter, message: str) -> str:
+def _located(it: Shell, message: str) -> str:
     """A plugin's note, at the command that loaded it."""
     cmd = it.current_command
     return f"{cmd.loc}: {message}" if message.startswith("note:") and cmd is not None else message
 
 
 @builtin("unloadPlugin", Arg("name", Word()), help="Unload a plugin (refused while entities of its classes exist).")
-def unload_plugin(it: Interpreter, name: str) -> str:
+def unload_plugin(it: Shell, name: str) -> str:
     return it.plugins.unload(name)
 
 
@@ -341,9 +292,9 @@ def unload_plugin(it: Interpreter, name: str) -> str:
 MAX_LIST_BYTES = 1 << 20
 
 
-@builtin("loadPlugins", Arg("listfile", PathArg()), Arg("dir", PathArg(), default=None),
+@builtin("loadPlugins", Arg("listfile", PluginArg(listed=True)), Arg("dir", PathArg(), default=None),
          help="Load every plugin named in a file (one per line).")
-def load_plugins(it: Interpreter, listfile: str, directory: str | None) -> str:
+def load_plugins(it: Shell, listfile: str, directory: str | None) -> str:
     p = Path(listfile)
     if not p.is_file():  # (a device such as /dev/full or /dev/zero would be read forever)
         raise ArgError(f"'{listfile}' is not a file (loadPlugins reads a list of plugin names, one a line)")
@@ -355,14 +306,14 @@ def load_plugins(it: Interpreter, listfile: str, directory: str | None) -> str:
     return "\n".join(m for m in (_located(it, it.plugins.load(n, directory)) for n in names if n) if m)
 
 
-@builtin("displayPlugins", help="List the loaded plugins.")
-def display_plugins(it: Interpreter) -> str:
+@builtin("displayPlugins", reads_only=True, help="List the loaded plugins.")
+def display_plugins(it: Shell) -> str:
     return "\n".join(f"{n}: {', '.join(c) if c else 'built in'}" for n, c in it.plugins.loaded.items()) \
         or "no plugin loaded (the built-in library is always there)"
 
 
 @builtin("clearPlugin", Arg("class", ClassArg()), help="Remove a class from the factory.")
-def clear_plugin(it: Interpreter, class_name: str) -> None:
+def clear_plugin(it: Shell, class_name: str) -> None:
     cls = it.pool.factory.lookup(class_name)
     users = [e.name for e in it.pool.entities.values() if type(e) is cls]
     if users:
@@ -370,8 +321,9 @@ def clear_plugin(it: Interpreter, class_name: str) -> None:
     it.pool.factory.unregister(class_name)
 
 
-@builtin("factory", Arg("what", Word(), default="list"), help="factory list: the registered classes.")
-def factory(it: Interpreter, what: str) -> str:
+@builtin("factory", Arg("what", Word(), default="list"), reads_only=True, shadowable=True,
+         help="factory list: the registered classes.")
+def factory(it: Shell, what: str) -> str:
     if what != "list":
         raise ArgError(f"factory knows 'list', not '{what}'")
     return "\n".join(it.pool.factory.names())
@@ -379,9 +331,9 @@ def factory(it: Interpreter, what: str) -> str:
 
 # -- output and control ----------------------------------------------------------------------------------
 
-@builtin("param", Arg("name", Word()), Arg("default", Text()),
+@builtin("param", Arg("name", Word()), Arg("default", Text()), shadowable=True,
          help="Declare the script variable $name with a default value (--param name=VALUE or a sweep overrides it).")
-def param(it: Interpreter, name: str, default: str) -> None:
+def param(it: Shell, name: str, default: str) -> None:
     from ..language.variables import valid_name
 
     if not valid_name(name):
@@ -390,8 +342,8 @@ def param(it: Interpreter, name: str, default: str) -> None:
     it.strict_variables = True  # a script that declares its variables wants a typo in one to be an error
 
 
-@builtin("echo", Arg("words", Text(), rest=True, default=()), help="Print the words.")
-def echo(it: Interpreter, words: list[str]) -> str:
+@builtin("echo", Arg("words", Text(), rest=True, default=()), reads_only=True, help="Print the words.")
+def echo(it: Shell, words: list[str]) -> str:
     return " ".join(words)
 
 
@@ -404,8 +356,8 @@ def _inner_command(builtin: str, tokens: list[Token]) -> Command:
     return Command(tokens[0], tuple(tokens[1:]))
 
 
-@builtin("try", raw=True, help="Run a command; on error print it and go on.")
-def try_(it: Interpreter, tokens: list[Token]) -> None:
+@builtin("try", raw=True, runs_commands=True, help="Run a command; on error print it and go on.")
+def try_(it: Shell, tokens: list[Token]) -> None:
     inner = _inner_command("try", tokens)
     try:
         it.run_command(inner)
@@ -413,51 +365,51 @@ def try_(it: Interpreter, tokens: list[Token]) -> None:
         it._emit(e.format())
 
 
-@builtin("chrono", raw=True, help="Run a command and print how long it took.")
-def chrono(it: Interpreter, tokens: list[Token]) -> str:
+@builtin("chrono", raw=True, runs_commands=True, help="Run a command and print how long it took.")
+def chrono(it: Shell, tokens: list[Token]) -> str:
     inner = _inner_command("chrono", tokens)
     t0 = _time.perf_counter()
     it.run_command(inner)
     return f"{(_time.perf_counter() - t0) * 1e3:.3f} ms"
 
 
-@builtin("sleep", Arg("seconds", Double()), help="Wait (a running loop keeps going).")
-def sleep(it: Interpreter, seconds: float) -> None:
+@builtin("sleep", Arg("seconds", Double()), reads_only=True, help="Wait (a running loop keeps going).")
+def sleep(it: Shell, seconds: float) -> None:
     if seconds < 0:
         raise ArgError(f"cannot sleep a negative time ({seconds})")
     it.pool.sleep_unlocked(seconds)  # a background loop keeps ticking meanwhile
 
 
-@builtin("prompt", Arg("text", Text()), help="Change the prompt.")
-def prompt(it: Interpreter, text: str) -> None:
+@builtin("prompt", Arg("text", Text()), reads_only=True, help="Change the prompt.")
+def prompt(it: Shell, text: str) -> None:
     it.prompt = text if text.endswith(" ") else text + " "
 
 
 _STYLES = ("sot", "matlab", "simple", "numpy")
 
 
-@builtin("dispmat", Arg("style", Word()),
+@builtin("dispmat", Arg("style", Word()), reads_only=True,
          help="Print style: sot (literals), matlab or simple (matrices), numpy (aligned columns; the prompt's).")
-def dispmat(it: Interpreter, style: str) -> None:
+def dispmat(it: Shell, style: str) -> None:
     if style not in _STYLES:
         hint = did_you_mean(style, _STYLES)
         raise ArgError(f"dispmat knows {', '.join(_STYLES)}, not '{style}'{hint}")
     it.pool.matrix_style = style
 
 
-@builtin("precision", Arg("digits", Int(0, 17), default=None),
+@builtin("precision", Arg("digits", Int(0, 17), default=None), reads_only=True, shadowable=True,
          help="Digits of printed values: significant ones in the literal form, decimals with dispmat numpy "
               "(1-17; 0: all); no argument: show it.")
-def precision(it: Interpreter, digits: int | None) -> str | None:
+def precision(it: Shell, digits: int | None) -> str | None:
     if digits is None:
         return str(it.pool.precision or "all")
     it.pool.precision = digits or None
     return None
 
 
-@builtin("writegraph", Arg("file", PathArg()), pool=True,
+@builtin("writegraph", Arg("file", PathArg()), pool=True, reads_only=True, shadowable=True,
          help="Write the graph as Graphviz dot (.svg/.png render it).")
-def writegraph(it: Interpreter, path: str) -> str:
+def writegraph(it: Shell, path: str) -> str:
     return write_graph(it.pool, path)
 
 
@@ -481,9 +433,9 @@ class HelpTopic(Word):
         return sorted({n for n in names if n.startswith(prefix)})
 
 
-@builtin("help", Arg("name", HelpTopic(), default=None),
+@builtin("help", Arg("name", HelpTopic(), default=None), reads_only=True,
          help="List the builtins, or explain a builtin, class, entity, ENTITY.COMMAND (pg.parsecmd) or ENTITY.SIGNAL.")
-def help_(it: Interpreter, name: str | None) -> str:
+def help_(it: Shell, name: str | None) -> str:
     if name is None:
         lines = ["builtins:"]
         for key, spec in sorted(BUILTINS.items(), key=lambda kv: kv[0].lower()):
@@ -495,13 +447,14 @@ def help_(it: Interpreter, name: str | None) -> str:
                   ", ".join(f"Pool.{spec.usage()}" for k, spec in POOL_COMMANDS.items() if k == spec.name),
                   "Type 'help NAME' for a builtin, a class or an entity, and 'ENTITY.help'."]
         return "\n".join(lines)
-    if name in BUILTINS:
-        return BUILTINS[name].describe()
-    if name in it.pool.entities:
-        return it.pool.entities[name]._help(None)
-    if name in it.procs:
+    r = resolve(name, it.procs, it.pool.entities)  # what a line of that head would run
+    if r.kind == R.PROCEDURE:
         p = it.procs[name]
         return f"procedure {name} {' '.join(p.params)} (defined at {p.loc})"
+    if r.spec is not None:  # a builtin, Pool.COMMAND, ENTITY.COMMAND
+        return r.spec.describe({R.POOL: "Pool.", R.COMMAND: f"{r.entity}."}.get(r.kind, ""))
+    if name in it.pool.entities:
+        return it.pool.entities[name]._help(None)
     head, dot, member = name.partition(".")
     if dot and member:  # help ENTITY.COMMAND, help CLASS.COMMAND, help ENTITY.SIGNAL
         return _help_member(it, head, member)
@@ -519,7 +472,7 @@ def help_(it: Interpreter, name: str | None) -> str:
     raise ArgError(f"no builtin, entity or class named '{name}'{did_you_mean(name, cands)}")
 
 
-def _help_member(it: Interpreter, head: str, member: str) -> str:
+def _help_member(it: Shell, head: str, member: str) -> str:
     """A command of an entity or a class, or a signal of an entity, explained."""
     ent = it.pool.entities.get(head)
     if ent is not None:
@@ -539,24 +492,22 @@ def _help_member(it: Interpreter, head: str, member: str) -> str:
 # -- Pool.* ----------------------------------------------------------------------------------------------
 
 @pool_command("list", help="Every entity, as name (Class).")
-def pool_list(it: Interpreter) -> str:
+def pool_list(it: Shell) -> str:
     return "\n".join(f"{e.name} ({e.class_name})" for e in it.pool.entities.values())
 
 
 @pool_command("listFeature", help="The features.")
-def pool_list_feature(it: Interpreter) -> str:
+def pool_list_feature(it: Shell) -> str:
     return "\n".join(e.name for e in it.pool.of_kind("feature"))
 
 
 @pool_command("listTask", help="The tasks.")
-def pool_list_task(it: Interpreter) -> str:
+def pool_list_task(it: Shell) -> str:
     return "\n".join(e.name for e in it.pool.of_kind("task"))
 
 
 @pool_command("help", help="The commands of the pool.")
-def pool_help(it: Interpreter) -> str:
+def pool_help(it: Shell) -> str:
     return "\n".join(f"Pool.{s.usage():30} {s.help}" for k, s in POOL_COMMANDS.items() if k == s.name)
 
 
-for _fn in BUILTINS_2010:  # (declared in builtins_2010.py with @command: registered here, with the rest)
-    BUILTINS[_fn.__sot_command__.name] = _fn.__sot_command__

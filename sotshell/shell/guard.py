@@ -1,13 +1,14 @@
 """A command must not break a graph that is ticking: while a robot's background loop runs, a command that
 would make the next tick's control fail is refused, and the graph is put back as it was.
 
-How: before the command, what a command can change is noted (every input's source and constant, every
-output's constant, each non-robot entity's own lists and values); after it, each running robot is asked
+How: the command runs in a `Pool.transaction()` (the graph notes what a command can change: every signal's
+plug and constant, each non-robot entity's own lists and values); after it, each running robot is asked
 for the control its next tick would pull (`control_problem`). If one that computed before fails now, the
-notes are put back, every output is made to compute again, and the command fails with a located message.
+transaction rolls the graph back through its own plug bookkeeping, and the command fails with a located
+message. This module keeps only the policy: which commands are watched, and when.
 A `destroy` of an entity the control depends on is refused before anything is done (it cannot be undone).
-Commands that only read, and those that run other commands (`run`, `try`, a procedure), are not watched
-themselves: the commands they run are, one by one.
+Commands declared `reads_only`, and those that run other commands (`runs_commands`: `run`, `try`; a procedure),
+are not watched themselves: the commands they run are, one by one.
 """
 
 from __future__ import annotations
@@ -17,21 +18,13 @@ from collections.abc import Callable
 from typing import TYPE_CHECKING, Any
 
 from ..errors import ArgError
-from ..graph.signal import Input, Output, Signal, wiring_changed
+from ..graph.commands import CommandSpec
+from ..graph.signal import Signal
+from .registry import is_watched
 
 if TYPE_CHECKING:
     from ..graph.entity import Entity
     from ..graph.pool import Pool
-
-#: Builtins that only read, or that run other commands (each of which is watched on its own).
-UNWATCHED = frozenset({"get", "echo", "help", "signalTime", "compute", "run", "import", "try", "chrono", "sleep",
-                       "prompt", "dispmat", "writegraph", "factory", "displayPlugins", "pushImportPaths",
-                       "popImportPaths", "new", "reset", "exit", "quit", "ls", "show",
-                       "precision"})
-#: Entity commands that only read.
-READ_ONLY = frozenset({"help", "print", "signals", "signalDep", "display", "stop", "start", "fallen",
-                       "snapshot", "list", "listFeature", "listTask"})
-
 
 def running_robots(pool: Pool) -> list[Any]:
     """The robots whose background loop runs and computes its control (not already holding a fault), seen
@@ -40,14 +33,6 @@ def running_robots(pool: Pool) -> list[Any]:
     return [e for e in pool.entities.values()
             if getattr(e, "running", False) and getattr(e, "hold_reason", "x") is None
             and getattr(e, "loop_thread", None) is not me and callable(getattr(e, "control_problem", None))]
-
-
-def watched(head: str) -> bool:
-    """Whether the command named `head` (`set`, `sot.push`, ...) may change the graph."""
-    ename, dot, word = head.partition(".")
-    if dot:
-        return ename.lower() != "pool" and word not in READ_ONLY
-    return head not in UNWATCHED
 
 
 def feeds(sig: Signal, entity: Entity) -> bool:
@@ -65,74 +50,23 @@ def feeds(sig: Signal, entity: Entity) -> bool:
     return False
 
 
-class _Notes:
-    """What a command can change in the graph, to put it back."""
-
-    def __init__(self, pool: Pool, robots: list[Any]) -> None:
-        self.pool = pool
-        self.entities = dict(pool.entities)
-        self.inputs: list[tuple[Input, Any, Any, bool]] = []
-        self.outputs: list[tuple[Output, bool, Any, tuple]] = []
-        self.states: list[tuple[Entity, dict[str, Any]]] = []
-        robot_ids = {id(r) for r in robots}
-        for e in pool.entities.values():
-            for s in e.signals.values():
-                if isinstance(s, Input):
-                    self.inputs.append((s, s.source, s.value, s._has_value))
-                elif isinstance(s, Output):
-                    self.outputs.append((s, s._constant, s.value, s.deps))
-            if id(e) not in robot_ids and getattr(e, "kind", "") != "device":
-                self.states.append((e, _shallow(vars(e))))
-
-    def restore(self) -> None:
-        for e, state in self.states:
-            vars(e).update(state)
-        for s, source, value, has in self.inputs:
-            if s.source is not source or s.value is not value or s._has_value != has:
-                s.source, s.value, s._has_value = source, value, has
-                s.version = _bump()
-        for o, const, value, deps in self.outputs:
-            if o._constant != const or o.deps != deps or ((const or o._fn is None) and o.value is not value):
-                o._constant, o.deps = const, deps
-                if const or o._fn is None:  # a constant, or a value the entity publishes (a robot's state)
-                    o.value = value
-        wiring_changed()
-        self.pool.names_changed()  # (an entity's signals may have been put back)
-        for e in self.pool.entities.values():
-            for name in ("_rebuild_deps", "_rebuild"):  # (a feature's, a task's and a stack's structure)
-                rebuild = getattr(e, name, None)
-                if callable(rebuild):
-                    rebuild()
-            e.invalidate()
-
-
-def _bump() -> int:
-    from ..graph import signal
-
-    return next(signal._versions)
-
-
-def _shallow(d: dict[str, Any]) -> dict[str, Any]:
-    """The entity's attributes, with its lists, dicts and sets copied one level (what commands change)."""
-    return {k: (type(v)(v) if type(v) in (list, dict, set) else v) for k, v in d.items()}
-
-
-def run_watched(pool: Pool, head: str, action: Callable[[], Any]) -> Any:
-    """Run `action` (the command named `head`); refuse it, the graph put back, if it breaks a running loop."""
-    if not watched(head):
+def run_watched(pool: Pool, spec: CommandSpec, action: Callable[[], Any]) -> Any:
+    """Run `action` (the command declared by `spec`); refuse it, the graph put back, if it breaks a running
+    loop. What is watched is read from the declaration (`registry.is_watched`: not a command that only reads,
+    runs other commands, creates an entity, or destroys one: `destroy` is checked by `check_destroy` before,
+    since an entity cannot be brought back)."""
+    if not is_watched(spec):
         return action()
     robots = running_robots(pool)
     if not robots:
         return action()
-    if head == "destroy":
-        return action()  # checked by `check_destroy` before (an entity cannot be brought back)
-    notes = _Notes(pool, robots)
-    result = action()
-    for r in robots:
-        problem = r.control_problem()
-        if problem is not None:
-            notes.restore()
-            raise ArgError(f"refused while {r.name} runs: {problem}; the graph is left as it was")
+    robot_ids = {id(r) for r in robots}
+    with pool.transaction(keep=lambda e: id(e) not in robot_ids and e.kind != "device"):
+        result = action()
+        for r in robots:
+            problem = r.control_problem()
+            if problem is not None:  # (the transaction puts the graph back)
+                raise ArgError(f"refused while {r.name} runs: {problem}; the graph is left as it was")
     return result
 
 

@@ -24,7 +24,9 @@ from ..graph.signal import CHANGES, EntityBug, Signal
 from ..language.parser import Command, ForLoop, ProcDef, Statement, Token, parse_script, read_source
 from ..language.variables import expand
 from . import builtins as B
+from . import registry as R
 from .guard import run_watched
+from .registry import BUILTINS, heads, may_define, resolve
 
 
 #: With a sink (the command line prints as it goes), what `execute` keeps of the printed text to return it:
@@ -60,11 +62,8 @@ class Interpreter:
         session.compile_line = self._compile_line
         session.where = self._where
         session.procedures = lambda: list(self.procs)
+        session.shell = self  # (what a server started by an entity serves: the services come from above)
         self.session = session
-        if "corba" not in session.services:
-            from ..remote.service import CorbaService
-
-            session.add_service("corba", CorbaService(self))  # what ServerCommand.start and --serve ask
         self.pool = Pool(session)
         self.pool.emit = self._emit
         self.plugins = PluginRegistry(self.pool)
@@ -89,6 +88,7 @@ class Interpreter:
         # `value`'s reads: ref -> (CHANGES[0], pool.time, value) when it was read (an entity or a signal made
         # or removed counts as a change: `Pool.names_changed`)
         self._reads: dict[str, tuple[int, int, Any]] = {}
+        self._closed = False
 
     # -- output ------------------------------------------------------------------------------------------
     def _emit(self, text: str) -> None:
@@ -140,6 +140,36 @@ class Interpreter:
             yield out.buf
         finally:
             out.guard, out.quiet, out.buf = old
+
+    # -- the end of a session ------------------------------------------------------------------------------
+    def finish(self, warn: Callable[[str], None] | None = None) -> None:
+        """The session ends: each entity completes what is in flight (a background loop, a video) before the
+        run summary is read. A failure is said to `warn` (or dropped): it must not hide the run's result."""
+        for e in list(self.pool.entities.values()):
+            try:
+                e.finish()
+            except Exception as exc:  # noqa: BLE001 - the run's own result must not be hidden
+                if warn is not None:
+                    warn(f"finishing {e.name}: {exc}")
+
+    def close(self, warn: Callable[[str], None] | None = None) -> None:
+        """Release what the session holds: each entity's threads, files and simulators (`on_destroy`), then
+        the session's services (a server, a viewer). The one end of a session, the command line's and a
+        sweep run's; a second call does nothing."""
+        if self._closed:
+            return
+        self._closed = True
+        for e in list(self.pool.entities.values()):
+            try:
+                e.on_destroy()
+            except Exception as exc:  # noqa: BLE001 - closing must not hide the run's own result
+                if warn is not None:
+                    warn(f"closing {e.name}: {exc}")
+        try:
+            self.session.close()
+        except Exception as exc:  # noqa: BLE001
+            if warn is not None:
+                warn(f"closing the session's services: {exc}")
 
     def run_file(self, path: str | os.PathLike[str]) -> str:
         p = Path(path)
@@ -234,8 +264,8 @@ class Interpreter:
 
     def _define(self, proc: ProcDef) -> None:
         name = proc.name.text
-        if name in B.BUILTINS:
-            if name not in B.SHADOWABLE:
+        if name in BUILTINS:
+            if not may_define(name):
                 raise self.error(f"cannot define procedure '{name}': it is the name of a builtin", proc.loc)
             if name not in self.procs:
                 self._emit(f"{proc.name.loc}: note: procedure '{name}' hides the builtin '{name}' (a sotshell "
@@ -281,40 +311,32 @@ class Interpreter:
                           f"(set SOTSHELL_DEBUG=1 to see where)", loc)
 
     def _dispatch(self, cmd: Command) -> None:
-        head = cmd.head.text
-        proc = self.procs.get(head)
-        if proc is not None:
-            return self._call(proc, cmd)
-        ename, dot, word = head.partition(".")
-        if dot:
-            if ename.lower() == "pool":
-                spec = B.POOL_COMMANDS.get(word) or B.POOL_COMMANDS.get(word.lower())
-                if spec is None:
-                    raise self.error(f"Pool has no command '{word}'{did_you_mean(word, B.POOL_COMMANDS)}", cmd.loc)
-                return self._emit_result(spec.fn(self, *spec.bind(cmd.args, self.pool, cmd.loc, "Pool.")))
-            entity = self.pool.entities.get(ename)
-            if entity is None:
-                raise self.error(f"entity '{ename}' does not exist{did_you_mean(ename, self.pool.entities)}",
-                                 cmd.head.loc)
-            spec = entity.commands().get(word)
-            if spec is not None:
-                args = spec.bind(cmd.args, self.pool, cmd.loc, f"{ename}.")
-                return self._emit_result(run_watched(self.pool, head, lambda: spec.fn(entity, *args)))
+        r = resolve(cmd.head.text, self.procs, self.pool.entities)
+        if r.kind == R.PROCEDURE:
+            return self._call(self.procs[r.head], cmd)
+        if not r.known:
+            raise self.error(r.problem, cmd.head.loc)
+        spec = r.spec
+        if r.kind == R.POOL:
+            assert spec is not None
+            return self._emit_result(spec.fn(self, *spec.bind(cmd.args, self.pool, cmd.loc, "Pool.")))
+        if r.kind == R.SIGNAL:
+            entity = self.pool.entities[r.entity]
             try:
-                sig = entity.signal(word)  # the old and new spellings of `in`/`sin`, `out`/`sout` included
+                sig = entity.signal(r.member)  # the old and new spellings of `in`/`sin`, `out`/`sout` included
             except ArgError:
-                sig = None
-            if sig is not None:
-                return self._print_signal(sig, cmd)
-            names = list(entity.commands()) + list(entity.signals)
-            raise self.error(f"entity '{ename}' ({entity.class_name}) has no command or signal '{word}'"
-                             f"{did_you_mean(word, names)}; see '{ename}.help'", cmd.head.loc)
-        spec = B.BUILTINS.get(head)
-        if spec is None:
-            raise self.error(f"unknown command '{head}'{did_you_mean(head, list(B.BUILTINS) + list(self.procs))}"
-                             f"; type 'help' for the list", cmd.head.loc)
+                names = list(entity.commands()) + list(entity.signals)
+                raise self.error(f"entity '{r.entity}' ({entity.class_name}) has no command or signal "
+                                 f"'{r.member}'{did_you_mean(r.member, names)}; see '{r.entity}.help'",
+                                 cmd.head.loc) from None
+            return self._print_signal(sig, cmd)
+        assert spec is not None
+        if r.kind == R.COMMAND:
+            entity = self.pool.entities[r.entity]
+            args = spec.bind(cmd.args, self.pool, cmd.loc, f"{r.entity}.")
+            return self._emit_result(run_watched(self.pool, spec, lambda: spec.fn(entity, *args)))
         args = spec.bind(cmd.args, self.pool, cmd.loc)
-        return self._emit_result(run_watched(self.pool, head, lambda: spec.fn(self, *args)))
+        return self._emit_result(run_watched(self.pool, spec, lambda: spec.fn(self, *args)))
 
     def _emit_result(self, result: Any) -> None:
         if result is not None and result != "":
@@ -363,30 +385,15 @@ class Interpreter:
 
     # -- completion (used by the prompt) -----------------------------------------------------------------
     def complete(self, line: str) -> list[str]:
-        """Candidates for the last word of `line`."""
+        """Candidates for the last word of `line`: a head (`registry.heads`), or an argument of the command
+        the head resolves to (from its declaration)."""
         words = line.split()
         if line.endswith(" ") or not words:
             words.append("")
         word = words[-1]
         if len(words) == 1:
-            if "." in word:
-                ename, _, rest = word.partition(".")
-                if ename.lower() == "pool":
-                    return [f"{ename}.{c}" for c in B.POOL_COMMANDS if c.startswith(rest)]
-                e = self.pool.entities.get(ename)
-                if e is None:
-                    return []
-                names = sorted(set(e.commands()) | set(e.signals))
-                return [f"{ename}.{n}" for n in names if n.startswith(rest)]
-            cands = list(B.BUILTINS) + list(self.procs) + [n + "." for n in self.pool.entities] + ["Pool."]
-            return sorted(c for c in cands if c.startswith(word))
-        head = words[0]
-        if "." in head:
-            ename, _, cmdname = head.partition(".")
-            e = self.pool.entities.get(ename)
-            spec = e.commands().get(cmdname) if e is not None else None
-        else:
-            spec = B.BUILTINS.get(head)
+            return heads(word, self.procs, self.pool.entities)
+        spec = resolve(words[0], self.procs, self.pool.entities).spec
         if spec is None:
             return self.pool.complete_signal(word) if "." in word else []
         return spec.complete(len(words) - 2, word, self.pool, words[1:-1])

@@ -23,7 +23,8 @@ from pathlib import Path
 def _parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="sotshell plot", description="Plot a walk recorded by a Tracer: footprints, "
                                 "CoM and ZMP (reference and measured) from above, and over time, as PNG.")
-    p.add_argument("tracedir", metavar="TRACEDIR", help="the Tracer's directory (one file per signal)")
+    p.add_argument("tracedir", metavar="TRACEDIR", help="the Tracer's directory (one file per signal), or its "
+                   "rosbag2 recording (.mcap file or its directory)")
     p.add_argument("-o", "--output", metavar="OUT.png", default=None, help="the picture (default TRACEDIR/walk.png)")
     p.add_argument("--dt", type=float, default=0.005, help="seconds per traced tick (default 0.005)")
     p.add_argument("--foot", type=float, nargs=2, metavar=("LENGTH", "WIDTH"), default=(0.21, 0.13),
@@ -36,7 +37,8 @@ def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(sys.argv[1:] if argv is None else argv)
     from ..walking.plot import MissingPlotDependency, plot_trace_dir
 
-    out = Path(args.output) if args.output else Path(args.tracedir) / "walk.png"
+    trace = Path(args.tracedir)  # a directory, or a recording's .mcap file
+    out = Path(args.output) if args.output else (trace.parent if trace.is_file() else trace) / "walk.png"
     if not (args.dt > 0):
         print(f"sotshell plot: error: --dt must be a positive number of seconds, got {args.dt}", file=sys.stderr)
         return 2

@@ -5,6 +5,8 @@
     tr.add dyn.com com           # -> /tmp/dg_com.dat, lines "time x y z"
     tr.start                     # from now on every tick is recorded
     tr.plot com.png              # with matplotlib: every traced signal over time
+    tr.open /tmp/ dg_ .mcap      # instead: one rosbag2 (MCAP storage) /tmp/dg_tr/dg_tr.mcap, a topic per
+                                 # signal (tools/ros/bag.py), what Foxglove, PlotJuggler and ros2 bag open
 
 A device calls `after_tick(t)` on every entity that has it, once per tick; the tracer then pulls each signal
 at t and writes `t v1 v2 ...` (a matrix row after row). Writes are buffered and flushed on `stop` and
@@ -53,7 +55,7 @@ def _formatter(stype: SignalType) -> Callable[[Any], str]:
 class _Trace:
     """One traced signal: the file it goes to and how its values are written."""
 
-    __slots__ = ("signal", "name", "fmt", "path", "file", "warned")
+    __slots__ = ("signal", "name", "fmt", "path", "file", "warned", "channel")
 
     def __init__(self, signal: Signal, name: str) -> None:
         self.signal = signal
@@ -62,6 +64,7 @@ class _Trace:
         self.path: Path | None = None
         self.file: IO[str] | None = None
         self.warned = False
+        self.channel: Any = None  # its topic in the recording when the tracer writes a rosbag2 (.mcap)
 
 
 class Tracer(Entity):
@@ -79,6 +82,7 @@ class Tracer(Entity):
         self.prefix = ""
         self.suffix = ".dat"
         self._last_t: int | None = None
+        self.bag: Any = None  # the rosbag2 being written (tools/ros/bag.py) when the suffix is .mcap
         self.triger = self.add_output("triger", types.INT, self._trigger, always=True,
                                       doc="pulling it records the current time (for periodicCall addSignal)")
 
@@ -98,6 +102,10 @@ class Tracer(Entity):
                 continue
             try:
                 v = sig(t)
+                if tr.channel is not None:
+                    ns = self.bag.stamp(t)
+                    self._write_message(tr, ns, tr.channel.encode(v, ns))
+                    continue
             except _FAILURES as e:
                 self._warn_once(tr, str(e))
                 continue
@@ -114,6 +122,10 @@ class Tracer(Entity):
 
     def _write(self, tr: _Trace, line: str) -> None:
         tr.file.write(line)
+
+    def _write_message(self, tr: _Trace, ns: int, data: bytes) -> None:
+        """One message of a rosbag2 recording (its CDR bytes, stamped `ns`)."""
+        self.bag.write(tr.channel, ns, data)
 
     def _trigger(self, t: int) -> int:
         self.after_tick(t)
@@ -133,14 +145,20 @@ class Tracer(Entity):
         if any(tr.name == name for tr in self.traces):
             raise ArgError(f"{self.name} already traces a signal under the name '{name}'; give another name")
         tr = _Trace(sig, name)
-        if self.is_open:
+        if self.is_open and self.bag is not None:
+            self._add_channel(tr)
+        elif self.is_open:
             tr.path, tr.file = self._open_file(name)
         self.traces.append(tr)
 
     @command("open", Arg("dir", PathArg(), default=""), Arg("prefix", Word(), default=""),
              Arg("suffix", Word(), default=".dat"),
-             help="Open a file per traced signal, now and when added: <dir>/<prefix><name><suffix>.")
+             help="Open a file per traced signal, now and when added: <dir>/<prefix><name><suffix>; with the "
+                  "suffix .mcap, one rosbag2 <dir>/<prefix><tracer>/ (MCAP), a topic per signal.")
     def open(self, rootdir: str = "", prefix: str = "", suffix: str = ".dat") -> None:
+        if suffix.lower() == ".mcap":
+            self._open_bag(rootdir, prefix, suffix)
+            return
         old = (self.rootdir, self.prefix, self.suffix)
         self.rootdir, self.prefix, self.suffix = rootdir, prefix, suffix
         opened: list[tuple[Path, IO[str]]] = []
@@ -190,6 +208,16 @@ class Tracer(Entity):
         if t == self._last_t:
             return
         values = [tr.signal.refresh(t) for tr in self.traces]  # all computed before anything is written
+        if self.bag is not None:
+            ns = self.bag.stamp(t)
+            try:
+                data = [tr.channel.encode(v, ns) for tr, v in zip(self.traces, values)]
+            except ValueError as e:
+                raise ArgError(f"{self.name}.record: {e}") from None
+            for tr, d in zip(self.traces, data):
+                self._write_message(tr, ns, d)
+            self._last_t = t
+            return
         lines = [f"{t}{tr.fmt(v)}\n" for tr, v in zip(self.traces, values)]
         for tr, line in zip(self.traces, lines):
             tr.file.write(line)
@@ -204,6 +232,9 @@ class Tracer(Entity):
         except ImportError:
             raise ArgError("plotting needs matplotlib, which is not installed: "
                            "pip install -e '.[plot]' in a clone (or pip install matplotlib)") from None
+        if self.bag is not None:
+            raise ArgError(f"{self.name} records a rosbag2 ({self.bag.file}): close it ('{self.name}.close'), "
+                           f"then 'sotshell plot {self.bag.path}', or open it in Foxglove or PlotJuggler")
         recorded = [tr for tr in self.traces if tr.path is not None]
         if not recorded:
             raise ArgError(f"{self.name} has recorded nothing: open, add signals and start (or record) first")
@@ -247,6 +278,46 @@ class Tracer(Entity):
             if tr.file is not None:
                 tr.file.close()
                 tr.file = None
+            tr.channel = None
+        if self.bag is not None:
+            bag, self.bag = self.bag, None
+            bag.close()
+
+    # -- a rosbag2 recording (MCAP storage) --------------------------------------------------------------
+    def _open_bag(self, rootdir: str, prefix: str, suffix: str) -> None:
+        """`open DIR PREFIX .mcap`: one rosbag2 directory <dir>/<prefix><tracer>/ for every traced signal."""
+        from .ros.bag import BagError, BagWriter
+
+        path = Path(rootdir) / (prefix + self.name) if rootdir else Path(prefix + self.name)
+        if self.bag is not None and self.bag.path == path:
+            self._close_files()  # the same recording again: the one being written is finished first
+            self.is_open = False
+        try:
+            bag = BagWriter(path, self.pool.session.control_period)
+        except ImportError:
+            raise ArgError("MCAP recordings need rosbags: pip install -e '.[ros]' in a clone "
+                           "(or pip install rosbags mcap)") from None
+        except BagError as e:
+            raise ArgError(str(e)) from None
+        self._close_files()
+        self.rootdir, self.prefix, self.suffix = rootdir, prefix, suffix
+        self.bag = bag
+        try:
+            for tr in self.traces:
+                self._add_channel(tr)
+        except ValueError as e:
+            self._close_files()
+            self.is_open = False
+            raise ArgError(f"{self.name}: {e}") from None
+        self.is_open = True
+        self._last_t = None
+
+    def _add_channel(self, tr: _Trace) -> None:
+        try:
+            tr.channel = self.bag.channel(tr.name, tr.signal)
+        except ValueError as e:
+            raise ArgError(f"{self.name} cannot record {tr.signal.fullname} in a rosbag2: {e}") from None
+        tr.path = self.bag.file
 
     def on_destroy(self) -> None:
         self._close_files()

@@ -9,13 +9,18 @@ only when told, so that a real-time loop never waits on a disk.
     tr.trace                     # write every buffer to its file and empty it (also spelled `dump`)
     tr.empty                     # throw the buffers away
 
+With the suffix `.mcap` (`tr.open /tmp/ jl_ .mcap`) the buffers hold each tick's message (its CDR bytes,
+counted against bufferSize) and `trace` writes them into the tracer's rosbag2, every signal's messages merged
+in time order.
+
 As in 2010, a buffer that is full stops taking lines (the tracer says so once, the loop goes on); unlike 2010,
 `close` writes what the buffers hold before closing (2010 closed the files and lost it).
 """
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+import heapq
+from typing import TYPE_CHECKING, Any
 
 from ..errors import ArgError
 from ..graph import Arg, command
@@ -35,7 +40,7 @@ class _Buffer:
     __slots__ = ("lines", "size", "full")
 
     def __init__(self) -> None:
-        self.lines: list[str] = []
+        self.lines: list[Any] = []  # text lines, or (stamp ns, CDR bytes) for a rosbag2 recording
         self.size = 0
         self.full = False
 
@@ -65,14 +70,20 @@ class TracerRealTime(Tracer):
         return not self._buffer(tr).full
 
     def _write(self, tr: _Trace, line: str) -> None:
+        self._keep(tr, line, len(line))
+
+    def _write_message(self, tr: _Trace, ns: int, data: bytes) -> None:
+        self._keep(tr, (ns, data), len(data))
+
+    def _keep(self, tr: _Trace, item: Any, size: int) -> None:
         buf = self._buffer(tr)
-        if buf.size + len(line) > self.buffer_size:
+        if buf.size + size > self.buffer_size:
             buf.full = True
             self.pool.warn(f"{self.name}: the buffer of {tr.name} is full ({self.buffer_size} bytes): its later "
                            f"ticks are not recorded until '{self.name}.trace' or '{self.name}.empty'")
             return
-        buf.lines.append(line)
-        buf.size += len(line)
+        buf.lines.append(item)
+        buf.size += size
 
     # -- commands ------------------------------------------------------------------------------------------
     @command("bufferSize", Arg("bytes", Int(1), default=None),
@@ -99,6 +110,9 @@ class TracerRealTime(Tracer):
                 raise ArgError(f"{self.name} has no file open to write its buffers to: "
                                f"'{self.name}.open DIR PREFIX SUFFIX' first")
             return None
+        if self.bag is not None:
+            self._trace_bag()
+            return None
         for tr in self.traces:
             buf = self._buffers.get(tr.name)
             if buf is None or tr.file is None:
@@ -110,12 +124,41 @@ class TracerRealTime(Tracer):
             buf.full = False
         return None
 
+    def _trace_bag(self) -> None:
+        """Every buffer's messages into the rosbag2, merged in time order (stable: a tick's messages in the
+        order of the traces), then emptied."""
+        runs = []
+        for tr in self.traces:
+            buf = self._buffers.get(tr.name)
+            if buf is not None and tr.channel is not None and buf.lines:
+                ch = tr.channel
+                runs.append([(ns, i, ch, data) for i, (ns, data) in enumerate(buf.lines)])
+        merged = heapq.merge(*runs, key=lambda m: m[0])
+        self.bag.write_many((ns, ch, data) for ns, _, ch, data in merged)
+        for buf in self._buffers.values():
+            buf.lines.clear()
+            buf.size = 0
+            buf.full = False
+
     @command("record", help="Record a line per traced signal for the current time, into the buffers.")
     def record(self) -> None:
         t = self.pool.time
         if t == self._last_t:
             return
         values = [tr.signal.refresh(t) for tr in self.traces]  # all computed before anything is kept
+        if self.bag is not None:
+            ns = self.bag.stamp(t)
+            try:
+                data = [tr.channel.encode(v, ns) for tr, v in zip(self.traces, values)]
+            except ValueError as e:
+                raise ArgError(f"{self.name}.record: {e}") from None
+            for tr, d in zip(self.traces, data):
+                buf = self._buffer(tr)
+                if not buf.full and buf.size + len(d) <= self.buffer_size:
+                    buf.lines.append((ns, d))
+                    buf.size += len(d)
+            self._last_t = t
+            return
         for tr, v in zip(self.traces, values):
             buf = self._buffer(tr)
             line = f"{t}{tr.fmt(v)}\n"

@@ -53,11 +53,20 @@ def _load(path: Path) -> np.ndarray:
 
 
 def read_trace_dir(directory: str | Path) -> dict[str, np.ndarray]:
-    """Role -> array (one row per tick: time then values) for the files of a Tracer directory."""
+    """Role -> array (one row per tick: time then values) for the files of a Tracer directory, or the topics
+    of a Tracer's rosbag2 recording (its directory or its .mcap file: tools/ros/bag.py)."""
+    from ..tools.ros.bag import is_bag, read_bag
+
     d = Path(directory)
-    if not d.is_dir():
+    load = _load
+    if is_bag(d):  # a topic stands for a file: /walk_comref as walk_comref
+        topics = {t.strip("/").replace("/", "_"): a for t, a in read_bag(d).items()}
+        files = [Path(name) for name in sorted(topics)]
+        load = lambda p: topics[p.name]  # noqa: E731
+    elif not d.is_dir():
         raise FileNotFoundError(f"no trace directory {str(d)!r}")
-    files = sorted(p for p in d.iterdir() if p.is_file())
+    else:
+        files = sorted(p for p in d.iterdir() if p.is_file())
     found: dict[str, np.ndarray] = {}
     taken: set[Path] = set()
     for role, endings in ROLES.items():
@@ -66,7 +75,7 @@ def read_trace_dir(directory: str | Path) -> dict[str, np.ndarray]:
                      and not any(_stem(p).endswith(e) for r, es in ROLES.items() if r != role
                                  for e in es if len(e) > len(ending) and e.endswith(ending))]
             if match:
-                found[role] = _load(match[0])
+                found[role] = load(match[0])
                 taken.add(match[0])
                 break
     if "comref" not in found and "com" not in found:

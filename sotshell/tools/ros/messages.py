@@ -1,0 +1,249 @@
+"""The ROS 2 messages a signal travels as, from rosbags' typestore (Jazzy's definitions): no hand-written CDR.
+
+One table (`KINDS`) names, for each of dynamic_graph_bridge's signal kinds (`double`, `unsigned`, `vector`,
+`matrix`, `vector3`, `matrixHomo`, `twist` and the `_stamped` forms), the ROS 2 message type, the graph type of
+the signal and the two conversions (value -> message, message -> value). The recordings (`bag.py`) and the
+topics (`publish.py`, `subscribe.py`) both read it, so a vector is the same `std_msgs/msg/Float64MultiArray` in
+an MCAP file and on the wire.
+
+Vectors and matrices travel as `std_msgs/msg/Float64MultiArray` (a matrix with its two dimensions in the
+layout, row-major), not as the bridge's own `dynamic_graph_bridge_msgs/Vector`/`Matrix`: every ROS 2
+installation and tool (Foxglove, PlotJuggler, `ros2 topic echo`) has the standard type.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from functools import lru_cache
+from typing import Any
+
+import numpy as np
+
+from ...graph import types
+from ...graph.types import SignalType
+
+FRAME_ID = "/dynamic_graph/world"
+"""The frame of the stamped messages (dynamic_graph_bridge's)."""
+
+
+@lru_cache(maxsize=1)
+def typestore() -> Any:
+    """rosbags' typestore of ROS 2 Jazzy (the message classes, their CDR and their RIHS01 hashes)."""
+    from rosbags.typesys import Stores, get_typestore
+
+    return get_typestore(Stores.ROS2_JAZZY)
+
+
+def msg(name: str) -> Any:
+    """The message class `name` (`std_msgs/msg/Float64`)."""
+    return typestore().types[name]
+
+
+def serialize(message: Any) -> bytes:
+    """CDR (little endian, with its 4-byte encapsulation header) of a message object."""
+    return bytes(typestore().serialize_cdr(message, message.__msgtype__))
+
+
+def deserialize(data: bytes | memoryview, msgtype: str) -> Any:
+    return typestore().deserialize_cdr(data, msgtype)
+
+
+def stamp(ns: int) -> Any:
+    """builtin_interfaces/msg/Time of a time in nanoseconds."""
+    sec, nsec = divmod(int(ns), 1_000_000_000)
+    return msg("builtin_interfaces/msg/Time")(sec=sec, nanosec=nsec)
+
+
+def header(ns: int, frame_id: str = FRAME_ID) -> Any:
+    return msg("std_msgs/msg/Header")(stamp=stamp(ns), frame_id=frame_id)
+
+
+def stamp_ns(message: Any) -> int | None:
+    """The header stamp of a message in nanoseconds (None: the message has no header)."""
+    h = getattr(message, "header", None)
+    return None if h is None else h.stamp.sec * 1_000_000_000 + h.stamp.nanosec
+
+
+# -- rotations (a matrixHomo's rotation <-> a quaternion x y z w) ----------------------------------------------
+def quaternion(r: np.ndarray) -> tuple[float, float, float, float]:
+    """The unit quaternion (x, y, z, w) of a rotation matrix (Shepperd's method: the largest pivot)."""
+    m00, m11, m22 = r[0, 0], r[1, 1], r[2, 2]
+    tr = m00 + m11 + m22
+    if tr > 0:
+        s = 2.0 * np.sqrt(tr + 1.0)
+        w, x, y, z = 0.25 * s, (r[2, 1] - r[1, 2]) / s, (r[0, 2] - r[2, 0]) / s, (r[1, 0] - r[0, 1]) / s
+    elif m00 > m11 and m00 > m22:
+        s = 2.0 * np.sqrt(1.0 + m00 - m11 - m22)
+        w, x, y, z = (r[2, 1] - r[1, 2]) / s, 0.25 * s, (r[0, 1] + r[1, 0]) / s, (r[0, 2] + r[2, 0]) / s
+    elif m11 > m22:
+        s = 2.0 * np.sqrt(1.0 + m11 - m00 - m22)
+        w, x, y, z = (r[0, 2] - r[2, 0]) / s, (r[0, 1] + r[1, 0]) / s, 0.25 * s, (r[1, 2] + r[2, 1]) / s
+    else:
+        s = 2.0 * np.sqrt(1.0 + m22 - m00 - m11)
+        w, x, y, z = (r[1, 0] - r[0, 1]) / s, (r[0, 2] + r[2, 0]) / s, (r[1, 2] + r[2, 1]) / s, 0.25 * s
+    n = float(np.sqrt(w * w + x * x + y * y + z * z))
+    return float(x) / n, float(y) / n, float(z) / n, float(w) / n
+
+
+def rotation(x: float, y: float, z: float, w: float) -> np.ndarray:
+    """The rotation matrix of a quaternion (normalised first; the identity for a zero one)."""
+    n = np.sqrt(x * x + y * y + z * z + w * w)
+    if n == 0:
+        return np.eye(3)
+    x, y, z, w = x / n, y / n, z / n, w / n
+    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+                     [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+                     [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+
+
+# -- the conversions -----------------------------------------------------------------------------------------
+def _layout(dims: tuple[tuple[str, int, int], ...] = ()) -> Any:
+    dim = msg("std_msgs/msg/MultiArrayDimension")
+    return msg("std_msgs/msg/MultiArrayLayout")(dim=[dim(label=a, size=b, stride=c) for a, b, c in dims],
+                                               data_offset=0)
+
+
+def _vector_msg(v: Any, ns: int) -> Any:
+    data = np.ascontiguousarray(v, dtype=np.float64).ravel()
+    return msg("std_msgs/msg/Float64MultiArray")(layout=_layout(), data=data)
+
+
+def _matrix_msg(v: Any, ns: int) -> Any:
+    a = np.atleast_2d(np.asarray(v, dtype=np.float64))
+    rows, cols = a.shape
+    return msg("std_msgs/msg/Float64MultiArray")(
+        layout=_layout((("rows", rows, rows * cols), ("cols", cols, cols))), data=np.ascontiguousarray(a).ravel())
+
+
+def _array_value(m: Any) -> np.ndarray:
+    data = np.array(m.data, dtype=float)
+    dims = m.layout.dim
+    if len(dims) == 2 and dims[0].size * dims[1].size == data.size:
+        return data.reshape(dims[0].size, dims[1].size)
+    return data
+
+
+def _vector3(v: Any) -> Any:
+    a = np.asarray(v, dtype=float).ravel()
+    if a.size != 3:
+        raise ValueError(f"a vector3 needs 3 numbers, the signal has {a.size}")
+    return msg("geometry_msgs/msg/Vector3")(x=float(a[0]), y=float(a[1]), z=float(a[2]))
+
+
+def _transform(v: Any) -> Any:
+    m = np.asarray(v, dtype=float)
+    x, y, z, w = quaternion(m[:3, :3])
+    t = msg("geometry_msgs/msg/Vector3")(x=float(m[0, 3]), y=float(m[1, 3]), z=float(m[2, 3]))
+    return msg("geometry_msgs/msg/Transform")(translation=t, rotation=msg("geometry_msgs/msg/Quaternion")(
+        x=x, y=y, z=z, w=w))
+
+
+def _homo_value(tf: Any) -> np.ndarray:
+    out = np.eye(4)
+    q = tf.rotation
+    out[:3, :3] = rotation(q.x, q.y, q.z, q.w)
+    out[:3, 3] = tf.translation.x, tf.translation.y, tf.translation.z
+    return out
+
+
+def _twist(v: Any) -> Any:
+    a = np.asarray(v, dtype=float).ravel()
+    if a.size != 6:
+        raise ValueError(f"a twist needs 6 numbers (linear, angular), the signal has {a.size}")
+    return msg("geometry_msgs/msg/Twist")(linear=_vector3(a[:3]), angular=_vector3(a[3:]))
+
+
+def _twist_value(tw: Any) -> np.ndarray:
+    return np.array([tw.linear.x, tw.linear.y, tw.linear.z, tw.angular.x, tw.angular.y, tw.angular.z])
+
+
+def _v3_value(v: Any) -> np.ndarray:
+    return np.array([v.x, v.y, v.z])
+
+
+@dataclass(frozen=True)
+class Kind:
+    """One of dynamic_graph_bridge's signal kinds: its ROS 2 type, its graph type, both conversions."""
+
+    name: str
+    msgtype: str
+    stype: SignalType
+    to_msg: Callable[[Any, int], Any]
+    """(value, stamp in ns) -> message object"""
+    to_value: Callable[[Any], Any]
+    """message object -> a value of `stype`"""
+
+
+def _stamped(kind: Kind, msgtype: str, field: str, **extra: str) -> Kind:
+    cls_name = msgtype
+
+    def to_msg(v: Any, ns: int) -> Any:
+        return msg(cls_name)(header=header(ns), **{field: kind.to_msg(v, ns)}, **extra)
+
+    return Kind(kind.name + "_stamped", msgtype, kind.stype, to_msg, lambda m: kind.to_value(getattr(m, field)))
+
+
+_BASE = [
+    Kind("double", "std_msgs/msg/Float64", types.DOUBLE, lambda v, ns: msg("std_msgs/msg/Float64")(data=float(v)),
+         lambda m: float(m.data)),
+    Kind("unsigned", "std_msgs/msg/UInt32", types.INT,
+         lambda v, ns: msg("std_msgs/msg/UInt32")(data=int(v) & 0xFFFFFFFF), lambda m: int(m.data)),
+    Kind("vector", "std_msgs/msg/Float64MultiArray", types.VECTOR, _vector_msg, lambda m: _array_value(m).ravel()),
+    Kind("matrix", "std_msgs/msg/Float64MultiArray", types.MATRIX, _matrix_msg,
+         lambda m: np.atleast_2d(_array_value(m))),
+    Kind("vector3", "geometry_msgs/msg/Vector3", types.VECTOR, lambda v, ns: _vector3(v), _v3_value),
+    Kind("matrixHomo", "geometry_msgs/msg/Transform", types.HOMO, lambda v, ns: _transform(v), _homo_value),
+    Kind("twist", "geometry_msgs/msg/Twist", types.VECTOR, lambda v, ns: _twist(v), _twist_value),
+]
+_BY_NAME = {k.name: k for k in _BASE}
+
+KINDS: dict[str, Kind] = {
+    **_BY_NAME,
+    "vector3_stamped": _stamped(_BY_NAME["vector3"], "geometry_msgs/msg/Vector3Stamped", "vector"),
+    "matrixHomo_stamped": _stamped(_BY_NAME["matrixHomo"], "geometry_msgs/msg/TransformStamped", "transform",
+                                   child_frame_id=""),
+    "twist_stamped": _stamped(_BY_NAME["twist"], "geometry_msgs/msg/TwistStamped", "twist"),
+}
+"""The kinds by their name in `add TYPE SIGNAL TOPIC`."""
+
+
+def joint_state(ns: int, names: list[str], position: np.ndarray, velocity: np.ndarray | None = None) -> Any:
+    """sensor_msgs/msg/JointState of the actuated joints (names of the model)."""
+    empty = np.zeros(0)
+    return msg("sensor_msgs/msg/JointState")(
+        header=header(ns, ""), name=names, position=np.ascontiguousarray(position, dtype=np.float64),
+        velocity=empty if velocity is None else np.ascontiguousarray(velocity, dtype=np.float64), effort=empty)
+
+
+def homo_stamped(child_frame_id: str) -> Kind:
+    """matrixHomo_stamped with the child frame named (a TransformStamped from FRAME_ID to it)."""
+    return _stamped(_BY_NAME["matrixHomo"], "geometry_msgs/msg/TransformStamped", "transform",
+                    child_frame_id=child_frame_id)
+
+
+def kind_of_signal(stype: SignalType, name: str = "") -> Kind:
+    """The kind a recording uses for a signal of this graph type (a matrixHomo as a TransformStamped to the
+    frame `name`)."""
+    if stype is types.HOMO:
+        return homo_stamped(name)
+    if stype is types.MATRIX:
+        return KINDS["matrix"]
+    if stype is types.VECTOR:
+        return KINDS["vector"]
+    if stype is types.DOUBLE:
+        return KINDS["double"]
+    if stype in (types.INT, types.BOOL):
+        return Kind("int", "std_msgs/msg/Int64", stype, lambda v, ns: msg("std_msgs/msg/Int64")(data=int(v)),
+                    lambda m: int(m.data))
+    raise ValueError(f"a {stype.name} signal has no ROS 2 message")
+
+
+def ros_name(name: str) -> str:
+    """A ROS 2 topic name from any text: letters, digits, '_' and '/' kept, the rest made '_', a leading '/';
+    a part may not start with a digit."""
+    parts = []
+    for part in name.strip("/").split("/"):
+        clean = "".join(c if c.isascii() and (c.isalnum() or c == "_") else "_" for c in part) or "_"
+        parts.append("_" + clean if clean[0].isdigit() else clean)
+    return "/" + "/".join(parts)

@@ -85,6 +85,10 @@ LIBRARY: dict[str, str] = {
     "Constraint": "sotshell.control.constraint:Constraint",
     # the CORBA server (imports omniORB only when started)
     "ServerCommand": "sotshell.remote.server_command:ServerCommand",
+    # ROS 2 over Zenoh (dynamic_graph_bridge's entities; eclipse-zenoh and rosbags: the ros extra)
+    "RosPublish": "sotshell.tools.ros.publish:RosPublish",
+    "RosSubscribe": "sotshell.tools.ros.subscribe:RosSubscribe",
+    "RosJointState": "sotshell.tools.ros.publish:RosJointState",
 }
 
 # Other spellings in old scripts.

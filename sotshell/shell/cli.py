@@ -40,6 +40,8 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--web-host", default="127.0.0.1", metavar="ADDR",
                    help="the page's address (default 127.0.0.1; another one lets anyone who reaches it watch)")
     p.add_argument("--version", action="store_true", help="print the version and exit")
+    p.add_argument("--ros", nargs="?", const="", default=None, metavar="ENDPOINT", help="a ROS 2 node on Zenoh "
+                   "(rmw_zenoh) with the run_command service; ENDPOINT: listen there, not loopback (docs/ros.md)")
     corba = p.add_argument_group("CORBA server and remote shell (the paper's II-C; see docs/server.md)")
     corba.add_argument("--serve", action="store_true", help="after the scripts, serve until Ctrl-C or SIGTERM "
                        "(with -i: while the prompt is open)")
@@ -140,6 +142,11 @@ def run_session(args: argparse.Namespace) -> int:
 
             web = start_web(it, args.web_host, args.web_port, out, err)
             if web is None:
+                return 1
+        if args.ros is not None:  # the ROS 2 node and its run_command service (remote/ros_command.py)
+            from ..remote.ros_command import cli_start
+
+            if not cli_start(it, args.ros, args.allow_code, out, err):
                 return 1
         for f in args.files:
             try:

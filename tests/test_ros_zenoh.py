@@ -1,0 +1,294 @@
+"""ROS 2 over Zenoh with real parts on loopback: an eclipse-zenoh router in this process (what rmw_zenohd is
+to ROS 2 nodes), the graph's node connecting to it, and the other side written with eclipse-zenoh and rosbags'
+typestore as a ROS 2 program on rmw_zenoh would see it. Every wait is bounded."""
+
+from __future__ import annotations
+
+import json
+import socket
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from sotshell.errors import SotError
+from sotshell.shell.interpreter import Interpreter
+
+zenoh = pytest.importorskip("zenoh")
+pytest.importorskip("rosbags")
+
+from sotshell.tools.ros import messages as M  # noqa: E402
+from sotshell.tools.ros import wire  # noqa: E402
+
+DEMOS = Path(__file__).resolve().parent.parent / "demos"
+
+
+def wait_for(cond: Callable[[], bool], timeout: float = 10.0) -> bool:
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        if cond():
+            return True
+        time.sleep(0.005)
+    return cond()
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+@pytest.fixture(scope="module")
+def router():
+    """A Zenoh router on a free loopback port; the graph's nodes connect to it (ZENOH_CONFIG_OVERRIDE)."""
+    port = _free_port()
+    conf = zenoh.Config()
+    conf.insert_json5("mode", '"router"')
+    conf.insert_json5("listen/endpoints", json.dumps([f"tcp/127.0.0.1:{port}"]))
+    conf.insert_json5("scouting/multicast/enabled", "false")
+    session = zenoh.open(conf)
+    mp = pytest.MonkeyPatch()
+    mp.setenv("ZENOH_CONFIG_OVERRIDE", f'connect/endpoints=["tcp/127.0.0.1:{port}"]')
+    mp.delenv("ROS_DOMAIN_ID", raising=False)
+    mp.delenv("ZENOH_SESSION_CONFIG_URI", raising=False)
+    yield session
+    mp.undo()
+    session.close()
+
+
+class Listener:
+    """A ROS 2 subscriber as rmw_zenoh makes one: a Zenoh subscriber on the topic's key, any hash."""
+
+    def __init__(self, session, topic: str, msgtype: str, domain: int = 0) -> None:
+        self.samples: list[tuple[str, bytes, bytes | None]] = []
+        key = wire.topic_key(domain, topic, wire.dds_type(msgtype), "*")
+        self.msgtype = msgtype
+        self._sub = session.declare_subscriber(key, lambda s: self.samples.append(
+            (str(s.key_expr), s.payload.to_bytes(), s.attachment.to_bytes() if s.attachment is not None else None)))
+
+    def messages(self) -> list:
+        return [M.typestore().deserialize_cdr(p, self.msgtype) for _, p, _ in list(self.samples)]
+
+    def close(self) -> None:
+        self._sub.undeclare()
+
+
+def _stand_graph() -> str:
+    text = (DEMOS / "stand.sot").read_text()
+    return text[: text.index("OpenHRP.play 2000")]
+
+
+def test_the_attachment_is_rmw_zenohs_33_bytes():
+    from zenoh.ext import Int64, z_serialize
+
+    g = bytes(range(16))
+    att = wire.attachment(7, 1_700_000_000_123_456_789, g)
+    assert len(att) == 33 == wire.ATTACHMENT_SIZE
+    # what rmw_zenoh's AttachmentData::serialize_to_zbytes writes: zenoh-ext's serializer of (i64, i64, [u8; 16])
+    assert att == z_serialize((Int64(7), Int64(1_700_000_000_123_456_789), g)).to_bytes()
+    assert wire.read_attachment(att) == (7, 1_700_000_000_123_456_789, g)
+    with pytest.raises(ValueError):
+        wire.read_attachment(att[:-1])
+
+
+def test_key_expressions_and_tokens_are_rmw_zenohs():
+    assert wire.dds_type("sensor_msgs/msg/JointState") == "sensor_msgs::msg::dds_::JointState_"
+    h = wire.type_hash("sensor_msgs/msg/JointState")
+    assert h == "RIHS01_a13ee3a330e346c9d87b5aa18d24e11690752bd33a0350f11c5882bc9179260e"
+    assert wire.topic_key(0, "/joint_states", "sensor_msgs::msg::dds_::JointState_", h) == \
+        f"0/joint_states/sensor_msgs::msg::dds_::JointState_/{h}"
+    # design.md's examples, rebuilt
+    assert wire.node_token(0, "aac3178e146ba6f1fc6e6a4085e77f21", 0, "listener") == \
+        "@ros2_lv/0/aac3178e146ba6f1fc6e6a4085e77f21/0/0/NN/%/%/listener"
+    s = "RIHS01_df668c740482bbd48fb39d76a70dfd4bd59db1288021743503259e948f6b1a18"
+    assert wire.type_hash("std_msgs/msg/String") == s
+    assert wire.endpoint_token(0, "8b20917502ee955ac4476e0266340d5c", 0, 10, wire.PUBLISHER, "talker", "/chatter",
+                               "std_msgs::msg::dds_::String_", s, depth=7) == \
+        f"@ros2_lv/0/8b20917502ee955ac4476e0266340d5c/0/10/MP/%/%/talker/%chatter/std_msgs::msg::dds_::String_/{s}/" \
+        "::,7:,:,:,,"
+
+
+def test_joint_states_and_a_published_vector_reach_a_zenoh_subscriber(router):
+    """The robot in MuJoCo; /joint_states and /com decoded by a subscriber of eclipse-zenoh + rosbags."""
+    js = Listener(router, "/joint_states", "sensor_msgs/msg/JointState")
+    com = Listener(router, "/com", "std_msgs/msg/Float64MultiArray")
+    tokens: list[str] = []
+    lv = router.liveliness().declare_subscriber("@ros2_lv/0/**", lambda s: tokens.append(str(s.key_expr)),
+                                                history=True)
+    it = Interpreter()
+    try:
+        it.execute(_stand_graph() + "new RosPublish ros_publish\nros_publish.add vector dyn.com /com 0\n"
+                   "new RosJointState rosjs\nplug OpenHRP.state rosjs.state\nrosjs.rate 0")
+        zid = it.session.service("ros").zid
+        assert wait_for(lambda: sum(zid in t for t in tokens) >= 3)  # the node and its two publishers
+        it.execute("OpenHRP.play 40")
+        assert wait_for(lambda: len(js.samples) >= 40 and len(com.samples) >= 40)
+        names = list(it.pool.entities["OpenHRP"].robot.actuated_joint_names)
+        last = js.messages()[-1]
+        assert list(last.name) == names and len(names) == 32
+        np.testing.assert_array_equal(last.position, it.value("OpenHRP.state")[6:])
+        np.testing.assert_array_equal(com.messages()[-1].data, it.value("dyn.com"))
+        key, _, att = com.samples[-1]
+        assert key == "0/com/std_msgs::msg::dds_::Float64MultiArray_/" + wire.type_hash(
+            "std_msgs/msg/Float64MultiArray")
+        seqs = [wire.read_attachment(a)[0] for _, _, a in com.samples]
+        assert seqs == list(range(1, len(seqs) + 1))  # from 1, one per message
+        stamp = wire.read_attachment(att)[1]
+        assert abs(stamp - time.time_ns()) < 60e9
+        assert len({wire.read_attachment(a)[2] for _, _, a in com.samples}) == 1
+        # what `ros2 topic list` builds its graph from
+        mine = [t for t in tokens if zid in t]
+        assert f"@ros2_lv/0/{zid}/0/0/NN/%/%/sotshell" in mine
+        assert any(t.startswith(f"@ros2_lv/0/{zid}/0/") and "/MP/%/%/sotshell/%joint_states/sensor_msgs::msg::"
+                   "dds_::JointState_/RIHS01_a13ee3a3" in t for t in mine)
+        assert it.execute("ros_publish.list") == "com vector /com 0"
+    finally:
+        it.session.close()
+        js.close()
+        com.close()
+        lv.undeclare()
+
+
+def test_a_publisher_drives_a_task_reference_through_ros_subscribe(router):
+    """The CoM task's reference from /com_ref while the robot stands in MuJoCo: the CoM goes where told."""
+    it = Interpreter()
+    pub = router.declare_publisher(wire.topic_key(0, "/com_ref", wire.dds_type("std_msgs/msg/Float64MultiArray"),
+                                                  wire.type_hash("std_msgs/msg/Float64MultiArray")))
+    g = wire.gid("test")
+    seq = iter(range(1, 1000))
+
+    def send(v) -> None:
+        data = M.serialize(M.KINDS["vector"].to_msg(np.asarray(v, dtype=float), 0))
+        pub.put(data, attachment=wire.attachment(next(seq), time.time_ns(), g))
+
+    try:
+        it.execute(_stand_graph() + "new RosSubscribe ros_subscribe\nros_subscribe.add vector comref /com_ref\n"
+                   "OpenHRP.play 20")
+        rs = it.pool.entities["ros_subscribe"]
+        rec = rs.topics["comref"]
+        start = it.value("dyn.com").copy()
+        target = start + [0.0, 0.03, 0.0]
+        assert wait_for(lambda: (send(target), time.sleep(0.05), rec.count > 0)[2], timeout=10)
+        it.execute("plug ros_subscribe.comref featureComDes.errorIN\nOpenHRP.play 300")
+        np.testing.assert_allclose(it.value("dyn.com")[:2], target[:2], atol=0.004)
+        target2 = start - [0.0, 0.02, 0.0]
+        n = rec.count
+        send(target2)
+        assert wait_for(lambda: rec.count > n)
+        it.execute("OpenHRP.play 300")
+        np.testing.assert_allclose(it.value("dyn.com")[:2], target2[:2], atol=0.004)
+        assert it.value("OpenHRP.robotState")[2] > 0.9 * it.value("OpenHRP.state")[2]  # still standing
+        assert "comref vector /com_ref" in it.execute("ros_subscribe.list")
+    finally:
+        it.session.close()
+        pub.undeclare()
+
+
+def test_a_bad_sample_is_dropped_with_one_warning_and_the_value_kept(router):
+    it = Interpreter()
+    warnings: list[str] = []
+    it.pool.warn = warnings.append
+    pub = router.declare_publisher(wire.topic_key(0, "/v3", wire.dds_type("geometry_msgs/msg/Vector3"), "x"))
+    try:
+        it.execute("new RosSubscribe rs\nrs.add vector3 v /v3")
+        assert list(it.value("rs.v")) == [0, 0, 0]
+        rec = it.pool.entities["rs"].topics["v"]
+        pub.put(M.serialize(M.KINDS["vector3"].to_msg([1, 2, 3], 0)), attachment=wire.attachment(1, 0, bytes(16)))
+        assert wait_for(lambda: rec.count == 1)
+        it.pool.time += 1
+        assert list(it.value("rs.v")) == [1, 2, 3]
+        pub.put(b"\x00\x01\x00\x00garbage", attachment=wire.attachment(2, 0, bytes(16)))
+        pub.put(b"\x00\x01", attachment=wire.attachment(3, 0, bytes(16)))
+        assert wait_for(lambda: rec.count == 3)
+        it.pool.time += 1
+        assert list(it.value("rs.v")) == [1, 2, 3]
+        assert len([w for w in warnings if "dropped" in w]) == 1
+    finally:
+        it.session.close()
+        pub.undeclare()
+
+
+def test_mistakes_are_located_and_leave_the_graph_as_it_was(router):
+    it = Interpreter()
+    try:
+        it.execute("new VectorConstant c\nc.set [3](1,2,3)\nnew RosPublish p\nnew RosSubscribe s")
+        with pytest.raises(SotError, match=r"expected one of .* got 'vectr' \(did you mean 'vector'\?\)") as e:
+            it.execute("p.add vectr c.out /c", "x.sot")
+        assert (e.value.loc.line, e.value.loc.column) == (1, 7)
+        with pytest.raises(SotError, match=r"'1bad' is not a ROS 2 topic name"):
+            it.execute("p.add vector c.out 1bad")
+        with pytest.raises(SotError, match=r"c.out is a vector signal, a double topic needs a double"):
+            it.execute("p.add double c.out /c")
+        with pytest.raises(SotError, match=r"has no signal"):
+            it.execute("p.add vector c.nosuch /c")
+        assert it.pool.entities["p"].signals == {} and it.execute("p.list") == ""  # nothing added
+        it.execute("p.add vector c.out /c")
+        with pytest.raises(SotError, match=r"publishes on /c already"):
+            it.execute("p.add vector c.out /c")
+        with pytest.raises(SotError, match=r"publishes no signal or topic 'zz'"):
+            it.execute("p.rm zz")
+        with pytest.raises(SotError, match=r"a period is a number of seconds >= 0"):
+            it.execute("p.rate /c -1")
+        it.execute("p.rm /c")
+        assert it.execute("p.list") == "" and "c" not in it.pool.entities["p"].signals
+        with pytest.raises(SotError, match=r"s has no signal or topic 'x'"):
+            it.execute("s.rm x")
+    finally:
+        it.session.close()
+
+
+def test_ros_domain_id_moves_every_key(router, monkeypatch):
+    monkeypatch.setenv("ROS_DOMAIN_ID", "7")
+    got = Listener(router, "/d", "std_msgs/msg/Float64", domain=7)
+    it = Interpreter()
+    try:
+        it.execute("new RobotSimu OpenHRP\nset OpenHRP.control [38](" + ",".join(["0"] * 38) + ")\n"
+                   "new VectorConstant c\nc.set [1](2.5)\nnew Selec<vector> s\nplug c.out s.in\n"
+                   "new RosPublish p\np.add vector c.out /d 0\nOpenHRP.play 3")
+        assert it.session.service("ros").domain == 7
+    finally:
+        it.session.close()
+    monkeypatch.setenv("ROS_DOMAIN_ID", "x")
+    with pytest.raises(ValueError, match="ROS_DOMAIN_ID must be an integer"):
+        wire.domain_id()
+    got.close()
+
+
+def test_run_command_is_the_remote_prompt_with_the_corba_policy(router):
+    from sotshell.remote import ros_command
+
+    it = Interpreter()
+    req, resp = ros_command.service_types()
+    try:
+        it.execute("new VectorConstant c\nc.set [2](1,2)")
+        service = ros_command.start(it, allow_code=False)
+        key = wire.topic_key(0, "/run_command", wire.dds_type(ros_command.SRV_TYPE), ros_command.service_hash())
+
+        def call(text: str):
+            payload = M.serialize(M.msg(req)(input=text))
+            att = wire.attachment(5, time.time_ns(), wire.gid("client"))
+            for _ in range(50):  # the queryable may take a moment to reach the router
+                replies = list(router.get(key, payload=payload, attachment=att, timeout=5.0))
+                ok = [r.ok for r in replies if r.ok is not None]
+                if ok:
+                    assert wire.read_attachment(ok[0].attachment.to_bytes())[0] == 5  # echoed
+                    return M.typestore().deserialize_cdr(ok[0].payload.to_bytes(), resp)
+                time.sleep(0.1)
+            raise AssertionError("no reply")
+
+        r = call("c.sout")
+        assert r.result == "[2](1,2)" and r.standardoutput == r.result and r.standarderror == ""
+        r = call("c.set [2](3,4)\nc.sout")
+        assert r.result == "[2](3,4)"
+        r = call("c.nosuch")
+        assert r.standarderror.startswith("<run_command>:1:1: error:") and r.result == ""
+        r = call("new Tracer tr\ntr.open /tmp/ x .dat")
+        assert "refused" in r.standarderror and "--allow-code" in r.standarderror
+        assert service.calls >= 4
+        tokens = [str(r.ok.key_expr) for r in router.liveliness().get("@ros2_lv/0/**", timeout=5.0) if r.ok]
+        assert any("/SS/%/%/sotshell/%run_command/dynamic_graph_bridge_msgs::srv::dds_::RunCommand_/RIHS01_" in t
+                   for t in tokens)
+    finally:
+        it.session.close()

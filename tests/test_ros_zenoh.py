@@ -4,10 +4,7 @@ typestore as a ROS 2 program on rmw_zenoh would see it. Every wait is bounded.""
 
 from __future__ import annotations
 
-import json
-import socket
 import time
-from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -19,60 +16,17 @@ from sotshell.shell.interpreter import Interpreter
 zenoh = pytest.importorskip("zenoh")
 pytest.importorskip("rosbags")
 
+from ros_loopback import Listener, loopback_router, wait_for  # noqa: E402
+
 from sotshell.tools.ros import messages as M  # noqa: E402
 from sotshell.tools.ros import wire  # noqa: E402
 
 DEMOS = Path(__file__).resolve().parent.parent / "demos"
 
 
-def wait_for(cond: Callable[[], bool], timeout: float = 10.0) -> bool:
-    end = time.monotonic() + timeout
-    while time.monotonic() < end:
-        if cond():
-            return True
-        time.sleep(0.005)
-    return cond()
-
-
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
 @pytest.fixture(scope="module")
 def router():
-    """A Zenoh router on a free loopback port; the graph's nodes connect to it (ZENOH_CONFIG_OVERRIDE)."""
-    port = _free_port()
-    conf = zenoh.Config()
-    conf.insert_json5("mode", '"router"')
-    conf.insert_json5("listen/endpoints", json.dumps([f"tcp/127.0.0.1:{port}"]))
-    conf.insert_json5("scouting/multicast/enabled", "false")
-    session = zenoh.open(conf)
-    mp = pytest.MonkeyPatch()
-    mp.setenv("ZENOH_CONFIG_OVERRIDE", f'connect/endpoints=["tcp/127.0.0.1:{port}"]')
-    mp.delenv("ROS_DOMAIN_ID", raising=False)
-    mp.delenv("ZENOH_SESSION_CONFIG_URI", raising=False)
-    yield session
-    mp.undo()
-    session.close()
-
-
-class Listener:
-    """A ROS 2 subscriber as rmw_zenoh makes one: a Zenoh subscriber on the topic's key, any hash."""
-
-    def __init__(self, session, topic: str, msgtype: str, domain: int = 0) -> None:
-        self.samples: list[tuple[str, bytes, bytes | None]] = []
-        key = wire.topic_key(domain, topic, wire.dds_type(msgtype), "*")
-        self.msgtype = msgtype
-        self._sub = session.declare_subscriber(key, lambda s: self.samples.append(
-            (str(s.key_expr), s.payload.to_bytes(), s.attachment.to_bytes() if s.attachment is not None else None)))
-
-    def messages(self) -> list:
-        return [M.typestore().deserialize_cdr(p, self.msgtype) for _, p, _ in list(self.samples)]
-
-    def close(self) -> None:
-        self._sub.undeclare()
+    yield from loopback_router()
 
 
 def _stand_graph() -> str:
@@ -195,13 +149,18 @@ def test_a_bad_sample_is_dropped_with_one_warning_and_the_value_kept(router):
         it.execute("new RosSubscribe rs\nrs.add vector3 v /v3")
         assert list(it.value("rs.v")) == [0, 0, 0]
         rec = it.pool.entities["rs"].topics["v"]
-        pub.put(M.serialize(M.KINDS["vector3"].to_msg([1, 2, 3], 0)), attachment=wire.attachment(1, 0, bytes(16)))
-        assert wait_for(lambda: rec.count == 1)
+        good = M.serialize(M.KINDS["vector3"].to_msg([1, 2, 3], 0))
+        for _ in range(100):  # until the route from this publisher to the node is there
+            pub.put(good, attachment=wire.attachment(1, 0, bytes(16)))
+            if wait_for(lambda: rec.count > 0, timeout=0.1):
+                break
+        n = rec.count
+        assert n > 0
         it.pool.time += 1
         assert list(it.value("rs.v")) == [1, 2, 3]
         pub.put(b"\x00\x01\x00\x00garbage", attachment=wire.attachment(2, 0, bytes(16)))
         pub.put(b"\x00\x01", attachment=wire.attachment(3, 0, bytes(16)))
-        assert wait_for(lambda: rec.count == 3)
+        assert wait_for(lambda: rec.count == n + 2)
         it.pool.time += 1
         assert list(it.value("rs.v")) == [1, 2, 3]
         assert len([w for w in warnings if "dropped" in w]) == 1

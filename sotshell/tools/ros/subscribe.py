@@ -42,24 +42,29 @@ def _zero(kind_name: str) -> Any:
 class _Received:
     """One subscribed topic: the last sample's bytes (written by Zenoh's thread), its decoded value."""
 
-    __slots__ = ("signal", "kind", "subscription", "raw", "raw_arrival", "value", "taken", "arrival",
-                 "count", "warned")
+    __slots__ = ("signal", "kind", "subscription", "raw", "raw_arrival", "raw_tick", "value", "taken", "arrival",
+                 "arrival_tick", "decoded_tick", "count", "warned", "pool")
 
-    def __init__(self, kind: M.Kind, zero: Any) -> None:
+    def __init__(self, kind: M.Kind, zero: Any, pool: Pool) -> None:
+        self.pool = pool
         self.signal: Output | None = None
         self.kind = kind
         self.subscription: Any = None
         self.raw: bytes | None = None  # a new sample not yet decoded (one reference: swapped atomically)
         self.raw_arrival = 0.0
+        self.raw_tick = 0
         self.value = zero
         self.taken = 0  # samples decoded
         self.arrival = 0.0  # perf_counter() of the decoded sample's arrival
+        self.arrival_tick = 0  # the graph's time when it arrived (the last tick done then)
+        self.decoded_tick = 0  # the tick that read it: arrival_tick + 1 while the robot runs
         self.count = 0  # samples received
         self.warned = False
 
     def on_sample(self, payload: bytes, attachment: bytes | None) -> None:
         """Zenoh's thread: keep the sample (a later one replaces one not yet read)."""
         self.raw_arrival = time.perf_counter()
+        self.raw_tick = self.pool.time
         self.raw = payload
         self.count += 1
 
@@ -74,11 +79,11 @@ class RosSubscribe(Entity):
         super().__init__(name, pool)
         self.topics: dict[str, _Received] = {}
 
-    def _read(self, rec: _Received) -> Any:
+    def _read(self, rec: _Received, t: int) -> Any:
         raw = rec.raw
         if raw is not None:
             rec.raw = None
-            arrival = rec.raw_arrival
+            arrival, tick = rec.raw_arrival, rec.raw_tick
             try:
                 value = rec.signal.stype.check(rec.kind.to_value(M.deserialize(raw, rec.kind.msgtype)))
             except Exception as e:  # noqa: BLE001 - whatever a peer sent, the control loop goes on
@@ -89,7 +94,7 @@ class RosSubscribe(Entity):
                 return rec.value
             rec.value = value
             rec.taken += 1
-            rec.arrival = arrival
+            rec.arrival, rec.arrival_tick, rec.decoded_tick = arrival, tick, t
         return rec.value
 
     @command("add", Arg("type", Choice(*M.KINDS)), Arg("signal", Word(), help="the output to make"),
@@ -101,9 +106,9 @@ class RosSubscribe(Entity):
             raise ArgError(f"{self.name} has a signal '{name}' already; 'rm {name}' first or choose another name")
         if any(r.subscription.topic == topic for r in self.topics.values()):
             raise ArgError(f"{self.name} subscribes to {topic} already")
-        rec = _Received(kind, _zero(kind_name))
+        rec = _Received(kind, _zero(kind_name), self.pool)
         rec.subscription = node_of(self.pool).subscription(topic, kind.msgtype, rec.on_sample)
-        rec.signal = self.add_output(name, kind.stype, lambda t, r=rec: self._read(r), always=True,
+        rec.signal = self.add_output(name, kind.stype, lambda t, r=rec: self._read(r, t), always=True,
                                      doc=f"the last {kind.msgtype} received on {topic}")
         self.topics[name] = rec
 

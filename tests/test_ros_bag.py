@@ -162,3 +162,39 @@ def test_recording_mistakes_are_located_and_change_nothing(tmp_path):
     it.execute("tr.start\nOpenHRP.play 3\ntr.close\ntr.open " + str(tmp_path) + " b .mcap\ntr.close")  # replaced
     from sotshell.tools.ros.bag import read_bag
     assert read_bag(tmp_path / "btr") == {}
+
+
+@pytest.mark.parametrize("kind", ["double", "vector", "matrix", "vector3", "matrixHomo", "twist", "unsigned",
+                                  "vector3_stamped", "matrixHomo_stamped", "twist_stamped"])
+def test_the_encoder_writes_exactly_rosbags_bytes(kind):
+    """The per-topic encoder (rosbags' bytes once per shape, the numbers written in place after) gives, value
+    after value, shape changes and zeros included, what rosbags' serializer gives."""
+    from sotshell.tools.ros import messages as M
+
+    rng = np.random.default_rng(3)
+    k = M.KINDS[kind]
+    enc = M.Encoder(k)
+
+    def value(i: int):
+        if kind == "double":
+            return float(rng.normal()) if i % 5 else 0.0
+        if kind == "unsigned":
+            return int(rng.integers(0, 1000))
+        if kind == "matrix":
+            return rng.normal(size=(3, 4) if i < 6 else (2, 5))
+        if kind.startswith("matrixHomo"):
+            from scipy.spatial.transform import Rotation
+
+            m = np.eye(4)
+            m[:3, :3] = Rotation.from_rotvec(rng.normal(size=3)).as_matrix()
+            m[:3, 3] = rng.normal(size=3)
+            return m
+        n = 3 if kind.startswith("vector3") else 6 if kind.startswith("twist") else (4 if i < 6 else 7)
+        return np.zeros(n) if i in (2, 3) else rng.normal(size=n)
+
+    for i in range(12):
+        v = value(i)
+        ns = 1_000_000_007 * i
+        assert enc(v, ns) == M.serialize(k.to_msg(v, ns)), i
+    if k.numbers is not None:
+        assert enc.offset >= 0  # the fast path was taken at the end

@@ -60,10 +60,7 @@ class Channel:
         else:
             kind = M.kind_of_signal(signal.stype, topic.lstrip("/"))
             self.msgtype = kind.msgtype
-            to_msg = kind.to_msg
-
-            def encode(v: Any, ns: int) -> bytes:
-                return M.serialize(to_msg(v, ns))
+            encode = M.Encoder(kind)  # type: ignore[assignment]
         self.encode = encode
         self.connection: Any = None
 

@@ -173,6 +173,18 @@ class Kind:
     """(value, stamp in ns) -> message object"""
     to_value: Callable[[Any], Any]
     """message object -> a value of `stype`"""
+    numbers: Callable[[Any], np.ndarray] | None = None
+    """value -> the float64s of its message in wire order (its only fields that change with the value, for a
+    given shape), or None: `Encoder` then has rosbags serialize every message"""
+
+
+def _f64(v: Any) -> np.ndarray:
+    return np.ascontiguousarray(v, dtype=np.float64).ravel()
+
+
+def _homo_numbers(v: Any) -> np.ndarray:
+    m = np.asarray(v, dtype=float)
+    return np.array([m[0, 3], m[1, 3], m[2, 3], *quaternion(m[:3, :3])])
 
 
 def _stamped(kind: Kind, msgtype: str, field: str, **extra: str) -> Kind:
@@ -186,15 +198,17 @@ def _stamped(kind: Kind, msgtype: str, field: str, **extra: str) -> Kind:
 
 _BASE = [
     Kind("double", "std_msgs/msg/Float64", types.DOUBLE, lambda v, ns: msg("std_msgs/msg/Float64")(data=float(v)),
-         lambda m: float(m.data)),
+         lambda m: float(m.data), lambda v: np.array([float(v)])),
     Kind("unsigned", "std_msgs/msg/UInt32", types.INT,
          lambda v, ns: msg("std_msgs/msg/UInt32")(data=int(v) & 0xFFFFFFFF), lambda m: int(m.data)),
-    Kind("vector", "std_msgs/msg/Float64MultiArray", types.VECTOR, _vector_msg, lambda m: _array_value(m).ravel()),
+    Kind("vector", "std_msgs/msg/Float64MultiArray", types.VECTOR, _vector_msg, lambda m: _array_value(m).ravel(),
+         _f64),
     Kind("matrix", "std_msgs/msg/Float64MultiArray", types.MATRIX, _matrix_msg,
-         lambda m: np.atleast_2d(_array_value(m))),
-    Kind("vector3", "geometry_msgs/msg/Vector3", types.VECTOR, lambda v, ns: _vector3(v), _v3_value),
-    Kind("matrixHomo", "geometry_msgs/msg/Transform", types.HOMO, lambda v, ns: _transform(v), _homo_value),
-    Kind("twist", "geometry_msgs/msg/Twist", types.VECTOR, lambda v, ns: _twist(v), _twist_value),
+         lambda m: np.atleast_2d(_array_value(m)), lambda v: _f64(np.atleast_2d(np.asarray(v, dtype=float)))),
+    Kind("vector3", "geometry_msgs/msg/Vector3", types.VECTOR, lambda v, ns: _vector3(v), _v3_value, _f64),
+    Kind("matrixHomo", "geometry_msgs/msg/Transform", types.HOMO, lambda v, ns: _transform(v), _homo_value,
+         _homo_numbers),
+    Kind("twist", "geometry_msgs/msg/Twist", types.VECTOR, lambda v, ns: _twist(v), _twist_value, _f64),
 ]
 _BY_NAME = {k.name: k for k in _BASE}
 
@@ -206,6 +220,43 @@ KINDS: dict[str, Kind] = {
     "twist_stamped": _stamped(_BY_NAME["twist"], "geometry_msgs/msg/TwistStamped", "twist"),
 }
 """The kinds by their name in `add TYPE SIGNAL TOPIC`."""
+
+
+class Encoder:
+    """One topic's CDR, made by rosbags: the whole message is serialized by rosbags when the value's shape is
+    new, and the offset of its numbers (the only fields that change for a given shape: a vector's data, a
+    transform's translation and rotation) found in those bytes; later values of that shape are written there
+    (one copy) instead of going through rosbags' serializer again, which in a control tick costs several
+    times more. Kinds without `numbers` (stamped, unsigned), and numbers that cannot be found once in the
+    bytes (e.g. all zeros, which the lengths also spell), go through rosbags every time."""
+
+    __slots__ = ("kind", "shape", "template", "offset", "n")
+
+    def __init__(self, kind: Kind) -> None:
+        self.kind = kind
+        self.shape: tuple[int, ...] | None = None
+        self.template = bytearray()
+        self.offset = -1
+        self.n = 0
+
+    def __call__(self, v: Any, ns: int) -> bytes:
+        numbers = self.kind.numbers
+        if numbers is None:
+            return serialize(self.kind.to_msg(v, ns))
+        x = numbers(v)
+        shape = np.shape(v)
+        if shape == self.shape and self.offset >= 0 and x.size == self.n:
+            buf = self.template
+            buf[self.offset:self.offset + 8 * self.n] = x.tobytes()
+            return bytes(buf)
+        data = serialize(self.kind.to_msg(v, ns))
+        block = x.astype("<f8").tobytes()
+        at = data.find(block) if block else -1
+        unique = at >= 0 and data.find(block, at + 1) < 0
+        self.shape, self.n = shape, x.size
+        self.offset = at if unique else -1
+        self.template = bytearray(data)
+        return data
 
 
 def joint_state(ns: int, names: list[str], position: np.ndarray, velocity: np.ndarray | None = None) -> Any:

@@ -60,11 +60,12 @@ def _ticks(pool: Pool, seconds: float) -> int:
 class _Topic:
     """One published signal: its input, its kind, its publisher and its period (ticks)."""
 
-    __slots__ = ("signal", "kind", "publisher", "every", "next_t", "warned", "seconds")
+    __slots__ = ("signal", "kind", "encode", "publisher", "every", "next_t", "warned", "seconds")
 
     def __init__(self, signal: Input, kind: M.Kind, publisher: Any, every: int, seconds: float) -> None:
         self.signal = signal
         self.kind = kind
+        self.encode = M.Encoder(kind)
         self.publisher = publisher
         self.every = every
         self.seconds = seconds
@@ -95,7 +96,7 @@ class RosPublish(Entity):
                 v = tp.signal(t)
                 if now is None:
                     now = time.time_ns()
-                data = M.serialize(tp.kind.to_msg(v, now))
+                data = tp.encode(v, now)
             except _FAILURES as e:
                 if not tp.warned:
                     tp.warned = True

@@ -3,11 +3,13 @@ and what the recordings weigh.
 
 Two runs of the same 30 s (--quick: 5 s) walk in this process, each a fresh interpreter:
 1. the walk alone: the tick's wall time (the baseline);
-2. the walk with a RosPublish of 10 signals published every tick (8 vectors as Float64MultiArray, the two foot
-   references as Transform) to a subscriber on a Zenoh router in another process (loopback, what rmw_zenohd
-   and a ROS 2 subscriber are to the node), a RosJointState every tick, and two Tracers recording the same 10 signals, one into `.dat`
-   files, one into a rosbag2 with MCAP storage. Each hook's time is measured around its own `after_tick`, so
-   the cost of each is read directly, not as a difference of two noisy runs.
+2. the walk with a RosPublish of 10 signals published every tick (8 vectors as Float64MultiArray, the two
+   foot references as Transform) to a subscriber on a Zenoh router in another process (loopback, what
+   rmw_zenohd and a ROS 2 subscriber are to the node), a RosJointState every tick, and two Tracers recording
+   the same 10 signals, one into `.dat` files, one into a rosbag2 with MCAP storage. Each hook's time is
+   measured around its own `after_tick` (wall: perf_counter; CPU: the control thread's thread_time, which a
+   loaded machine inflates far less), so the cost of each is read directly, not as a difference of two
+   noisy runs.
 
 Reported: the publish cost per tick in µs and as a share of the 5 ms tick (the target: <= 5 %) and of the
 measured tick; the messages the subscriber received; the sizes of the .dat files and of the .mcap; the

@@ -198,3 +198,17 @@ def test_the_encoder_writes_exactly_rosbags_bytes(kind):
         assert enc(v, ns) == M.serialize(k.to_msg(v, ns)), i
     if k.numbers is not None:
         assert enc.offset >= 0  # the fast path was taken at the end
+
+
+def test_a_realtime_tracer_started_before_its_recording_is_opened(tmp_path):
+    """TracerRealTime records into memory before any file is open (as in 2010): lines kept then cannot go
+    into a rosbag2 opened later; it says so once and records the ticks after."""
+    it = Interpreter()
+    warnings: list[str] = []
+    it.pool.warn = warnings.append
+    it.execute(SETUP + f"new TracerRealTime rt\nrt.add dyn.com com\nrt.start\nOpenHRP.play 5\n"
+                       f"rt.open {tmp_path} r .mcap\nOpenHRP.play 7\nrt.close")
+    from sotshell.tools.ros.bag import read_bag
+
+    assert read_bag(tmp_path / "rrt")["/com"].shape == (7, 4)
+    assert [w for w in warnings if "5 lines recorded before the rosbag2 was opened" in w]

@@ -128,13 +128,16 @@ class TracerRealTime(Tracer):
         """Every buffer's messages into the rosbag2, merged in time order (stable: a tick's messages in the
         order of the traces), then emptied."""
         runs = []
+        lines = 0  # text lines kept before the recording was opened: they have no place in it
         for tr in self.traces:
             buf = self._buffers.get(tr.name)
             if buf is not None and tr.channel is not None and buf.lines:
                 ch = tr.channel
-                runs.append([(ns, i, ch, data) for i, (ns, data) in enumerate(buf.lines)])
-        merged = heapq.merge(*runs, key=lambda m: m[0])
-        self.bag.write_many((ns, ch, data) for ns, _, ch, data in merged)
+                runs.append([(m[0], ch, m[1]) for m in buf.lines if isinstance(m, tuple)])
+                lines += sum(1 for m in buf.lines if not isinstance(m, tuple))
+        if lines:
+            self.pool.warn(f"{self.name}: {lines} lines recorded before the rosbag2 was opened are not in it")
+        self.bag.write_many(heapq.merge(*runs, key=lambda m: m[0]))
         for buf in self._buffers.values():
             buf.lines.clear()
             buf.size = 0

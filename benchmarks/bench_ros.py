@@ -131,13 +131,13 @@ def one(ticks: int, ros: bool, where: Path) -> dict[str, Any]:
         if ros:
             lines = ["new RosPublish ros_publish"] + [f"ros_publish.add {k} {s} /{n} 0" for s, k, n in SIGNALS]
             lines += ["new RosJointState rosjs", "plug OpenHRP.robotState rosjs.state", "rosjs.rate 0"]
-            for cls, suffix in (("Tracer", ".dat"), ("Tracer", ".mcap")):
-                name = "dat" if suffix == ".dat" else "bag"
-                lines += [f"new {cls} {name}"] + [f"{name}.add {s} {n}" for s, _, n in SIGNALS]
+            for name, suffix in (("dat", ".dat"), ("bag", ".mcap"), ("zbag", ".mcap")):
+                lines += [f"new Tracer {name}"] + [f"{name}.add {s} {n}" for s, _, n in SIGNALS]
+                lines += [f"{name}.compression zstd"] if name == "zbag" else []
                 lines += [f"{name}.open {where} walk- {suffix}", f"{name}.start"]
             it.execute("\n".join(lines))
             pulled = [it.pool.signal(s) for s, _, _ in SIGNALS]
-            for name in ("ros_publish", "rosjs", "dat", "bag"):
+            for name in ("ros_publish", "rosjs", "dat", "bag", "zbag"):
                 timed[name] = _Timed(it.pool.entities[name], pulled if name == "ros_publish" else ())
             it.pool._after_tick = None  # the hooks are looked up again (the timed ones)
             time.sleep(1.0)  # the router learns the node's publishers
@@ -151,7 +151,7 @@ def one(ticks: int, ros: bool, where: Path) -> dict[str, Any]:
         out["tick_cpu_us"] = round(1e6 * cpu / n, 1)
         out["walked"] = bool(it.value("dyn.com")[0] > 0.5)
         if ros:
-            it.execute("dat.close\nbag.close")
+            it.execute("dat.close\nbag.close\nzbag.close")
             time.sleep(1.0)
             received[:] = json.loads(peer.communicate("", timeout=60)[0].strip())
             peer = None
@@ -176,6 +176,12 @@ def one(ticks: int, ros: bool, where: Path) -> dict[str, Any]:
             out["dat_bytes"] = dat
             out["mcap_bytes"] = mcap.stat().st_size
             out["mcap_over_dat"] = round(mcap.stat().st_size / dat, 3)
+            zmcap = where / "walk-zbag" / "walk-zbag.mcap"
+            out["mcap_zstd_bytes"] = zmcap.stat().st_size
+            out["mcap_zstd_over_dat"] = round(zmcap.stat().st_size / dat, 3)
+            z = _read_back(zmcap, ticks)
+            out["mcap_zstd_read_back"] = {k: z[k] for k in ("rosbags_messages", "rosbags_in_order", "mcap_messages",
+                                                              "mcap_in_order")}
             out.update(_read_back(mcap, ticks))
     finally:
         for e in list(it.pool.entities.values()):
@@ -257,7 +263,7 @@ def table(res: dict[str, Any]) -> str:
     ]
     hooks = [("ros_publish", "RosPublish, 10 signals every tick (messages, CDR, put)"),
              ("rosjs", "RosJointState every tick"), ("dat", "Tracer, 10 signals to .dat"),
-             ("bag", "Tracer, 10 signals to .mcap")]
+             ("bag", "Tracer, 10 signals to .mcap"), ("zbag", "Tracer, 10 signals to .mcap, zstd chunks")]
     for key, label in hooks:
         w, c = ros["hook_us"][key], ros["hook_cpu_us"][key]
         rows.append(f"| {label} | {w} | {w / 5000:.2%} | {c} | {c / 5000:.2%} |")
@@ -274,6 +280,10 @@ def table(res: dict[str, Any]) -> str:
         f"| rosbag2 .mcap (rosbags) | {ros['mcap_bytes']:,} (x{ros['mcap_over_dat']} the .dat) | rosbags "
         f"{ros['rosbags_messages']}, mcap {ros['mcap_messages']} of {ros['expected_messages']} | rosbags "
         f"{ros['rosbags_in_order']}, mcap {ros['mcap_in_order']} |",
+        f"| rosbag2 .mcap, zstd chunks | {ros['mcap_zstd_bytes']:,} (x{ros['mcap_zstd_over_dat']} the .dat) | "
+        f"rosbags {ros['mcap_zstd_read_back']['rosbags_messages']}, mcap {ros['mcap_zstd_read_back']['mcap_messages']}"
+        f" | rosbags {ros['mcap_zstd_read_back']['rosbags_in_order']}, mcap "
+        f"{ros['mcap_zstd_read_back']['mcap_in_order']} |",
     ]
     return "\n".join(rows) + "\n"
 

@@ -212,3 +212,27 @@ def test_a_realtime_tracer_started_before_its_recording_is_opened(tmp_path):
 
     assert read_bag(tmp_path / "rrt")["/com"].shape == (7, 4)
     assert [w for w in warnings if "5 lines recorded before the rosbag2 was opened" in w]
+
+
+def test_a_zstd_recording_is_smaller_and_read_by_both_readers(tmp_path):
+    from mcap.reader import make_reader
+    from rosbags.rosbag2 import Reader
+
+    it = Interpreter()
+    it.execute(SETUP + "new Tracer a\nnew Tracer b\nb.compression zstd\n"
+               + "".join(f"{t}.add {s} {n}\n" for t in "ab" for s, n in TRACED)
+               + f"a.open {tmp_path} x .mcap\nb.open {tmp_path} x .mcap\na.start\nb.start\nOpenHRP.play 150\n"
+                 "a.close\nb.close")
+    assert it.execute("b.compression") == "zstd" and it.execute("a.compression") == "none"
+    plain, packed = (tmp_path / "xa" / "xa.mcap"), (tmp_path / "xb" / "xb.mcap")
+    assert packed.stat().st_size < 0.6 * plain.stat().st_size
+    with Reader(tmp_path / "xb") as r:
+        assert sum(1 for _ in r.messages()) == 600
+    with open(packed, "rb") as f:
+        reader = make_reader(f)
+        assert {c.compression for c in reader.get_summary().chunk_indexes} == {"zstd"}
+        msgs = list(reader.iter_messages())
+    with open(plain, "rb") as f:
+        assert [m.data for _, _, m in msgs] == [m.data for _, _, m in make_reader(f).iter_messages()]
+    with pytest.raises(SotError, match=r"expected none or zstd, got 'lz4'"):
+        it.execute("a.compression lz4")

@@ -26,7 +26,7 @@ import numpy as np
 
 from ..errors import ArgError
 from ..graph import Arg, Entity, command, types
-from ..graph.commands import PathArg, SignalArg, Word
+from ..graph.commands import Choice, PathArg, SignalArg, Word
 from ..graph.signal import Signal
 from ..graph.types import SignalType
 
@@ -83,6 +83,7 @@ class Tracer(Entity):
         self.suffix = ".dat"
         self._last_t: int | None = None
         self.bag: Any = None  # the rosbag2 being written (tools/ros/bag.py) when the suffix is .mcap
+        self.bag_compression = "none"
         self.triger = self.add_output("triger", types.INT, self._trigger, always=True,
                                       doc="pulling it records the current time (for periodicCall addSignal)")
 
@@ -177,6 +178,15 @@ class Tracer(Entity):
             tr.path, tr.file = path, f
         self.is_open = True
         self._last_t = None
+
+    @command("compression", Arg("mode", Choice("none", "zstd"), default=None),
+             help="How the next .mcap recording's chunks are stored: none (default) or zstd (about a quarter of "
+                  "the size; each full chunk is compressed in the tick that fills it). No argument: show it.")
+    def compression(self, mode: str | None = None) -> str | None:
+        if mode is None:
+            return self.bag_compression
+        self.bag_compression = mode
+        return None
 
     @command("start", help="Record at every tick from now on.")
     def start(self) -> None:
@@ -293,7 +303,7 @@ class Tracer(Entity):
             self._close_files()  # the same recording again: the one being written is finished first
             self.is_open = False
         try:
-            bag = BagWriter(path, self.pool.session.control_period)
+            bag = BagWriter(path, self.pool.session.control_period, self.bag_compression)
         except ImportError:
             raise ArgError("MCAP recordings need rosbags: pip install -e '.[ros]' in a clone "
                            "(or pip install rosbags mcap)") from None

@@ -74,8 +74,8 @@ def _is_our_bag(path: Path) -> bool:
 class BagWriter:
     """A rosbag2 (MCAP storage) being written: `channel` per traced signal, `write` per message."""
 
-    def __init__(self, path: Path, period: float) -> None:
-        from rosbags.rosbag2 import StoragePlugin, Writer
+    def __init__(self, path: Path, period: float, compression: str = "none") -> None:
+        from rosbags.rosbag2 import CompressionFormat, CompressionMode, StoragePlugin, Writer
 
         if path.exists():
             if not _is_our_bag(path):
@@ -88,6 +88,8 @@ class BagWriter:
         self.period = period
         self._writer = Writer(path, version=9, storage_plugin=StoragePlugin.MCAP)
         self._writer.set_custom_data(PERIOD_KEY, repr(float(period)))
+        if compression == "zstd":  # MCAP's chunks compressed (what `ros2 bag record --compression-mode storage` does)
+            self._writer.set_compression(CompressionMode.STORAGE, CompressionFormat.ZSTD)
         self._writer.open()
         self.count = 0
         self._topics: set[str] = set()

@@ -76,7 +76,10 @@ def test_joint_states_and_a_published_vector_reach_a_zenoh_subscriber(router):
         it.execute(_stand_graph() + "new RosPublish ros_publish\nros_publish.add vector dyn.com /com 0\n"
                    "new RosJointState rosjs\nplug OpenHRP.state rosjs.state\nrosjs.rate 0")
         zid = it.session.service("ros").zid
-        assert wait_for(lambda: sum(zid in t for t in tokens) >= 3)  # the node and its two publishers
+        assert wait_for(lambda: sum(zid in t for t in tokens) >= 2)  # the node and RosPublish's publisher
+        it.execute("OpenHRP.play 1")  # RosJointState's publisher comes with its first tick
+        assert wait_for(lambda: sum(zid in t for t in tokens) >= 3)
+        js.samples.clear()
         it.execute("OpenHRP.play 40")
         assert wait_for(lambda: len(js.samples) >= 40 and len(com.samples) >= 40)
         names = list(it.pool.entities["OpenHRP"].robot.actuated_joint_names)

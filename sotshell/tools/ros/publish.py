@@ -192,7 +192,7 @@ class RosJointState(Entity):
         self.seconds = JOINT_STATE_PERIOD
         self.every = _ticks(pool, JOINT_STATE_PERIOD)
         self._next_t = -1
-        self._publisher: Any = node_of(pool).publisher(self.topic, "sensor_msgs/msg/JointState")
+        self._publisher: Any = None  # made at the first tick (the node starts with the first one that needs it)
         self._names: list[str] | None = None
         self._warned = False
         self.published = 0
@@ -221,6 +221,8 @@ class RosJointState(Entity):
             dq = self.velocity(t)
             data = M.serialize(M.joint_state(time.time_ns(), names, q[6:],
                                              dq[6:] if dq.shape[0] == 6 + n else None))
+            if self._publisher is None:
+                self._publisher = node_of(self.pool).publisher(self.topic, "sensor_msgs/msg/JointState")
         except _FAILURES as e:
             if not self._warned:
                 self._warned = True
@@ -232,10 +234,9 @@ class RosJointState(Entity):
     @command("topic", Arg("topic", Word()), help="Publish on another topic (default /joint_states).")
     def set_topic(self, topic: str) -> None:
         topic = _ros_topic(topic)
-        publisher = node_of(self.pool).publisher(topic, "sensor_msgs/msg/JointState")
         if self._publisher is not None:
             self._publisher.close()
-        self._publisher = publisher
+            self._publisher = None
         self.topic = topic
 
     @command("rate", Arg("period", Double()), help="Publish every PERIOD seconds (default 0.01; 0: every tick).")

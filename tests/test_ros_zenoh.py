@@ -254,3 +254,28 @@ def test_run_command_is_the_remote_prompt_with_the_corba_policy(router):
                    for t in tokens)
     finally:
         it.session.close()
+
+
+def test_the_node_listens_on_loopback_unless_told_and_says_so(router):
+    from sotshell.tools.ros.node import RosNode, is_loopback_endpoint
+
+    assert is_loopback_endpoint("tcp/127.0.0.1:0") and is_loopback_endpoint("tcp/[::1]:7447")
+    assert is_loopback_endpoint("tcp/localhost:7447") and not is_loopback_endpoint("tcp/0.0.0.0:7448")
+    said: list[str] = []
+    node = RosNode(warn=said.append)
+    node.close()
+    assert said == []
+    node = RosNode(listen=["tcp/0.0.0.0:0"], warn=said.append)
+    node.close()
+    assert len(said) == 1 and "tcp/0.0.0.0:0, not only on loopback" in said[0]
+
+
+def test_the_command_line_starts_the_node_and_its_service(router):
+    import subprocess
+    import sys
+
+    r = subprocess.run([sys.executable, "-m", "sotshell.shell.cli", "--ros", "-c", "echo up"], capture_output=True,
+                       text=True, timeout=120, cwd=Path(__file__).resolve().parent.parent)
+    assert r.returncode == 0, r.stderr
+    assert "ROS 2 node /sotshell on Zenoh (domain 0" in r.stdout and "service /run_command" in r.stdout
+    assert "up" in r.stdout.splitlines()

@@ -1,0 +1,498 @@
+r"""A hierarchy of equalities and inequalities (HQP): strict priorities, every level with bounds.
+
+The problem
+-----------
+Levels k = 1..p by decreasing priority, each a block of rows ``lo_k <= J_k qdot <= hi_k`` (an equality when
+``lo == hi``, a side open when it is -inf / +inf). The slack of a row is its distance to its interval,
+``w_i = J_i qdot - clip(J_i qdot, lo_i, hi_i)``. The solution is lexicographic (Kanoun et al. 2011, Escande,
+Mansard and Wieber 2014): level k minimises ``1/2 |w_k|^2 (+ damping)`` over the qdot that keep every level
+above at its optimum. The optimal slack of a level is unique, so "at its optimum" means: the rows of the
+levels above that ended with a non-zero slack (the equalities, the violated bounds) are fixed at the value
+they reached, and those that ended inside their interval stay constraints ``lo <= J_i qdot <= hi`` for
+every level below. A lower level therefore never degrades what a higher one achieved, equalities or bounds.
+
+Two ways to the same answer
+---------------------------
+*The cascade* (`_cascade`, always correct): level by level, in the coordinates u of the null space Z of the
+rows fixed so far (qdot = x + Z u), a primal active-set method on the level's piecewise-quadratic cost
+with the inequality rows of the levels above as hard constraints. Each iteration: the damped least-squares
+step of the current piece in the null space of the hard rows at a bound (one SVD of a small matrix),
+a ratio test that stops at the first hard row hitting a bound (it joins the working set) or the first
+row of the level crossing its interval's bound (it enters or leaves the least squares); at a full step
+the multipliers of the working set (one least squares), and the row of wrong sign leaves. The damping is
+today's: ``lambda^2 |u|^2`` on the level's own displacement, as in `HierarchySolver`.
+
+*The fast path* (`_guess`, each tick when the previous tick's active set is still right, the usual case of a
+controller): the active set of the last solve says, for every row, whether it is inside its interval,
+in the least squares at one of its bounds (a violated bound, an equality) or held at a bound for the levels
+below. With it the HQP is an equality-only hierarchy (each level's least-squares rows, then the rows it
+holds at a bound as a level of their own, undamped), solved by `HierarchySolver` (the equality solver of
+the stack). The guess is accepted only if it is the cascade's answer: the rows inside are within their
+bounds, the violated ones still violated (same side), the held ones exactly on their bound, and the
+multipliers of the held rows at every level below have the right sign (the lexicographic optimality
+conditions of soth: one least squares per level that has held rows above it). Otherwise the cascade runs
+and its active set is kept for the next tick (`reset_aset` forgets it, as sot-dyninv's `resetAset`).
+
+An equality-only hierarchy never comes here: the stack solves it with `HierarchySolver` as before.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import numpy as np
+from scipy.optimize import nnls
+
+from .solver import HierarchySolver, LevelError
+
+__all__ = ["HQPSolver", "INSIDE", "VIOL_LO", "VIOL_HI", "HELD_LO", "HELD_HI", "EQUALITY", "slacks"]
+
+INSIDE, VIOL_HI, VIOL_LO, HELD_HI, HELD_LO, EQUALITY = 0, 1, -1, 2, -2, 3
+"""Row states of the active set: inside its interval; in the least squares at its upper / lower bound
+(violated); held at its upper / lower bound for the levels below; an equality row."""
+
+FEAS_TOL = 1e-10
+"""A row within this of its interval is inside (the cascade's feasibility tolerance)."""
+SIGN_TOL = 1e-9
+"""A multiplier of the wrong sign by less than this (relative to the gradient) is taken as zero."""
+RTOL = 1e-10
+"""Relative rank tolerance of the least squares and of the null-space updates."""
+
+Bounded = tuple[np.ndarray, np.ndarray, np.ndarray] | tuple[np.ndarray, np.ndarray, np.ndarray, float]
+
+
+def slacks(J: np.ndarray, lo: np.ndarray, hi: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """The slack of every row: its distance to its interval, signed (positive above hi, negative below lo)."""
+    v = J @ x
+    return v - np.clip(v, lo, hi)
+
+
+class HQPSolver:
+    """Solve a strict hierarchy of bounded rows ``lo_k <= J_k qdot <= hi_k`` on ``n`` degrees of freedom.
+
+    One per controller: it keeps the active set of the last solve for the next (`reset_aset` forgets it).
+    After a solve, ``path`` ("fast": the last active set was right; "cascade": it was searched),
+    ``iterations`` (active-set iterations of the cascade), ``states`` (one code per row, see INSIDE ..
+    EQUALITY) describe it.
+    """
+
+    def __init__(self, n: int, rtol: float = RTOL) -> None:
+        if int(n) != n or n < 1:
+            raise ValueError(f"n must be a positive integer, got {n!r}")
+        self.n = int(n)
+        self.rtol = float(rtol)
+        self.eq_solver = HierarchySolver(self.n)
+        self.states: np.ndarray = np.zeros(0, dtype=np.int8)
+        self._layout: tuple[int, ...] | None = None
+        self.path = "cascade"
+        self.iterations = 0
+        self.debug = False  # one solve's trace is kept in `trace` (sot-dyninv's debugOnce)
+        self.trace: list[str] = []
+        self.why = ""  # why the last warm start was rejected
+        self.held_at = np.zeros(0, dtype=int)  # per row: the level from which it is held at a bound
+
+    # ------------------------------------------------------------------ public API
+    def reset_aset(self) -> None:
+        """Forget the active set: the next solve searches it from scratch (sot-dyninv's `resetAset`)."""
+        self._layout = None
+        self.states = np.zeros(0, dtype=np.int8)
+
+    def solve_levels(self, levels: Sequence[Bounded], damping: float = 1e-6,
+                     q0: np.ndarray | None = None) -> np.ndarray:
+        """qdot for ``levels`` = [(J_1, lo_1, hi_1), ...] top first (a fourth item: the level's damping)."""
+        n = self.n
+        js, los, his, rows, lams = [], [], [], [], []
+        for k, lev in enumerate(levels):
+            J = np.asarray(lev[0], dtype=float)
+            lo = np.asarray(lev[1], dtype=float).reshape(-1)
+            hi = np.asarray(lev[2], dtype=float).reshape(-1)
+            if J.ndim != 2 or J.shape[1] != n:
+                raise LevelError(k, f"jacobian of shape {J.shape}, expected (m, {n})")
+            if lo.shape != (J.shape[0],) or hi.shape != (J.shape[0],):
+                raise LevelError(k, f"bounds of sizes {lo.size}, {hi.size} for {J.shape[0]} rows")
+            js.append(J)
+            los.append(lo)
+            his.append(hi)
+            rows.append(J.shape[0])
+            lams.append(float(lev[3]) if len(lev) > 3 else float(damping))
+        if not js:
+            return np.zeros(n) if q0 is None else np.array(q0, dtype=float)
+        return self.solve(np.concatenate(js), np.concatenate(los), np.concatenate(his), tuple(rows),
+                          tuple(lams), q0)
+
+    def solve(self, J: np.ndarray, lo: np.ndarray, hi: np.ndarray, rows: tuple[int, ...],
+              lams: tuple[float, ...], q0: np.ndarray | None = None,
+              out: np.ndarray | None = None) -> np.ndarray:
+        """The one solve: the levels stacked (``J``: sum(rows) x n; ``lo``, ``hi``: its bounds, -inf / +inf
+        for an open side, ``lo == hi`` for an equality), ``rows`` the sizes of the levels top first, ``lams``
+        their dampings. ``q0``: the motion the hierarchy starts from (default 0). Raises LevelError naming a
+        level whose values are not finite or whose bounds cross (lo > hi)."""
+        n = self.n
+        total = J.shape[0]
+        if J.shape != (total, n) or lo.shape != (total,) or hi.shape != (total,) or sum(rows) != total:
+            raise ValueError(f"stacked rows of shapes {J.shape}, {lo.shape}, {hi.shape} for levels {rows} "
+                             f"on {n} degrees of freedom")
+        self._check(J, lo, hi, rows)
+        x0 = np.zeros(n) if q0 is None else np.array(q0, dtype=float)
+        level = np.repeat(np.arange(len(rows)), rows)
+        if self._layout != rows or self.states.shape != (total,):
+            self._layout = None
+        qd = None
+        if self._layout is not None:
+            qd = self._guess(J, lo, hi, rows, lams, level, x0)
+        if qd is None:
+            qd = self._cascade(J, lo, hi, rows, lams, level, x0)
+            self.path = "cascade"
+            self._layout = rows
+        else:
+            self.path = "fast"
+            self.iterations = 0
+        self.debug = False
+        if out is not None:
+            out[...] = qd
+            return out
+        return qd
+
+    # ------------------------------------------------------------------ checks
+    @staticmethod
+    def _check(J: np.ndarray, lo: np.ndarray, hi: np.ndarray, rows: tuple[int, ...]) -> None:
+        if np.isfinite(J).all() and not np.isnan(lo).any() and not np.isnan(hi).any() \
+                and (lo <= hi).all() and not (lo == math.inf).any() and not (hi == -math.inf).any():
+            return
+        r0 = 0
+        for k, m in enumerate(rows):
+            sl = slice(r0, r0 + m)
+            if not np.isfinite(J[sl]).all():
+                raise LevelError(k, "jacobian contains NaN or inf")
+            if np.isnan(lo[sl]).any() or np.isnan(hi[sl]).any():
+                raise LevelError(k, "bounds contain NaN")
+            if (lo[sl] > hi[sl]).any():
+                i = int(np.argmax(lo[sl] > hi[sl]))
+                raise LevelError(k, f"row {i}: lower bound {lo[r0 + i]:g} above upper bound {hi[r0 + i]:g}")
+            if (lo[sl] == math.inf).any() or (hi[sl] == -math.inf).any():
+                raise LevelError(k, "a lower bound of +inf or an upper bound of -inf")
+            r0 += m
+
+    # ------------------------------------------------------------------ fast path
+    def _guess(self, J: np.ndarray, lo: np.ndarray, hi: np.ndarray, rows: tuple[int, ...],
+               lams: tuple[float, ...], level: np.ndarray, x0: np.ndarray) -> np.ndarray | None:
+        """The last active set as an equality hierarchy; its solution if it is the HQP's, else None."""
+        st = self.states
+        eq = lo == hi
+        st = np.where(eq, EQUALITY, np.where(st == EQUALITY, INSIDE, st)).astype(np.int8)
+        target = np.where(st > 0, hi, lo)  # (equalities: lo == hi)
+        ls = (st == EQUALITY) | (st == VIOL_HI) | (st == VIOL_LO)
+        held = (st == HELD_HI) | (st == HELD_LO)
+        order: list[np.ndarray] = []
+        erows: list[int] = []
+        elams: list[float] = []
+        nheld = 0
+        for k in range(len(rows)):
+            # the level's least squares, then the rows it holds at a bound for the levels below (undamped)
+            mine = level == k
+            a = np.flatnonzero(mine & ls)
+            order.append(a)
+            erows.append(a.size)
+            elams.append(lams[k])
+            b = np.flatnonzero(mine & held)
+            if b.size:
+                order.append(b)
+                erows.append(b.size)
+                elams.append(0.0)
+                nheld += b.size
+        idx = np.concatenate(order) if order else np.zeros(0, dtype=int)
+        if idx.size == 0:
+            qd = x0.copy()
+        else:
+            Je = np.ascontiguousarray(J[idx])
+            e = target[idx] - Je @ x0
+            qd = self.eq_solver.solve_stacked(Je, e, tuple(erows), tuple(elams), None) + x0
+        v = J @ qd
+        scale = 1.0 + np.abs(v)
+        tol = FEAS_TOL * scale
+        inside = st == INSIDE
+        if (v[inside] < lo[inside] - tol[inside]).any() or (v[inside] > hi[inside] + tol[inside]).any():
+            return self._no("a row inside its interval is out of it")
+        vh, vl = st == VIOL_HI, st == VIOL_LO
+        if (v[vh] <= hi[vh] + tol[vh]).any() or (v[vl] >= lo[vl] - tol[vl]).any():
+            return self._no("a violated row is not violated any more")
+        if nheld:
+            if (np.abs(v[held] - target[held]) > tol[held]).any():
+                return self._no("a held row cannot reach its bound")
+            if not self._held_multipliers_ok(J, v, target, st, ls, held, level, len(rows)):
+                return self._no("a held row has a multiplier of the wrong sign")
+        self.states = st
+        return qd
+
+    def _no(self, why: str) -> None:
+        """The last active set is not the answer (said in the trace of a debugOnce)."""
+        self.why = why
+        if self.debug:
+            self.trace.append(f"warm start rejected: {why}")
+        return None
+
+    def _held_multipliers_ok(self, J: np.ndarray, v: np.ndarray, target: np.ndarray, st: np.ndarray,
+                             ls: np.ndarray, held: np.ndarray, level: np.ndarray, p: int) -> bool:
+        """At every level below a held row: the level's gradient is a combination of the rows fixed above
+        (any sign) and the held rows above (an upper bound's multiplier >= 0, a lower one's <= 0)."""
+        first = int(level[held].min())
+        for k in range(first + 1, p):
+            mine = (level == k) & ls
+            if not mine.any():
+                continue
+            r = v[mine] - target[mine]
+            g = J[mine].T @ r
+            gn = float(np.linalg.norm(g))
+            if gn <= 1e-9 * (1.0 + float(np.abs(target[mine]).max())):
+                continue  # the level is met exactly: it asks nothing of the held rows
+            above = level < k
+            fixed = np.flatnonzero(above & ls)
+            hold = np.flatnonzero(above & held)
+            if hold.size == 0:
+                continue
+            # in the null space Z of the rows fixed above: -Z^T g = (G Z)^T nu, signs by the held side
+            if fixed.size:
+                _, sv, vt = np.linalg.svd(J[fixed], full_matrices=True)
+                rank = int(np.count_nonzero(sv > RTOL * max(float(sv[0]), 1e-300)))
+                Z = vt[rank:].T
+                if Z.shape[1] == 0:
+                    continue  # no freedom left at this level: nothing to release a held row for
+                gz = Z.T @ g
+                Gz = J[hold] @ Z
+            else:
+                gz, Gz = g, J[hold]
+            gzn = float(np.linalg.norm(gz))
+            if gzn <= 1e-12 * gn:
+                continue
+            # multipliers of the right sign (side * nu >= 0) that cancel the gradient: a non-negative least
+            # squares (the held rows may be more than the freedom left: their multipliers are not unique)
+            side = np.where(st[hold] == HELD_HI, 1.0, -1.0)
+            _, res = nnls(Gz.T * side, -gz)
+            if res > 1e-7 * gn + 1e-10:
+                return False
+        return True
+
+    # ------------------------------------------------------------------ the cascade
+    def _cascade(self, J: np.ndarray, lo: np.ndarray, hi: np.ndarray, rows: tuple[int, ...],
+                 lams: tuple[float, ...], level: np.ndarray, x0: np.ndarray) -> np.ndarray:
+        """Level by level, a primal active-set method in the null space of the rows fixed above."""
+        n = self.n
+        total = J.shape[0]
+        st = np.zeros(total, dtype=np.int8)
+        eq = lo == hi
+        x = x0.copy()
+        Z = np.eye(n)
+        hard = np.zeros(total, dtype=bool)  # inequality rows of the levels above, inside at their optimum
+        work: list[int] = []  # hard rows at a bound (their side in st: HELD_HI / HELD_LO)
+        held_at = np.full(total, len(rows))  # the level from which a row is held at its bound
+        iters = 0
+        trace = self.trace if self.debug else None
+        if trace is not None:
+            trace.clear()
+        r0 = 0
+        for k, m in enumerate(rows):
+            r1 = r0 + m
+            if m == 0 or Z.shape[1] == 0:
+                # nothing to do, or no freedom left: the level's rows get their states at x
+                self._states_at(J, lo, hi, eq, x, st, r0, r1)
+                r0 = r1
+                continue
+            lam = lams[k]
+            mine = np.arange(r0, r1)
+            Jk = J[r0:r1]
+            self._states_at(J, lo, hi, eq, x, st, r0, r1)
+            xs = x.copy()
+            thr = max(self.rtol * float(np.linalg.norm(Jk)), 1e-3 * lam)
+            cap = 20 * (m + int(hard.sum()) + 5)
+            while True:
+                iters += 1
+                if iters > 10 * cap + 1000:
+                    raise RuntimeError("HQP: the active-set search does not converge")
+                sk = st[r0:r1]
+                lsm = sk != INSIDE
+                lsr = mine[lsm]
+                tgt = np.where(sk[lsm] > 0, hi[lsr], lo[lsr])
+                A = J[lsr] @ Z
+                c = tgt - J[lsr] @ x
+                u = Z.T @ (x - xs)
+                if work:
+                    G = J[work] @ Z
+                    N = _null(G, len(work))
+                else:
+                    N = None
+                AN = A if N is None else A @ N
+                r = AN.shape[1]
+                if lam > 0.0:
+                    un = u if N is None else N.T @ u
+                    M = np.vstack((AN, lam * np.eye(r)))
+                    rhs = np.concatenate((c, -lam * un))
+                else:
+                    M, rhs = AN, c
+                if M.shape[0] and r:
+                    y = _lstsq(M, rhs, thr)
+                    p = y if N is None else N @ y
+                    dx = Z @ p
+                else:
+                    dx = np.zeros(n)
+                # ratio test: hard rows off their bound, the level's rows crossing a bound of their interval
+                t, hit, new = 1.0, -1, 0
+                if float(np.abs(dx).max(initial=0.0)) > 0.0:
+                    cand = np.flatnonzero(hard)
+                    if work:
+                        cand = np.setdiff1d(cand, work, assume_unique=True)
+                    ineq = mine[~eq[r0:r1]]
+                    cand = np.concatenate((cand, ineq))
+                    if cand.size:
+                        v = J[cand] @ x
+                        g = J[cand] @ dx
+                        stc = st[cand]
+                        t, hit, new = _ratio(v, g, lo[cand], hi[cand], stc, level[cand] == k, cand)
+                x += t * dx
+                if hit >= 0:
+                    if level[hit] == k:
+                        st[hit] = new  # a row of the level enters or leaves the least squares
+                    else:
+                        st[hit] = new
+                        work.append(hit)
+                        held_at[hit] = k
+                    if trace is not None:
+                        trace.append(f"level {k + 1}: step {t:.3g}, row {hit} -> state {new}")
+                    continue
+                # a full step: the minimum of this piece; the multipliers of the working set
+                if not work:
+                    break
+                sk = st[r0:r1]
+                lsm = sk != INSIDE
+                lsr = mine[lsm]
+                tgt = np.where(sk[lsm] > 0, hi[lsr], lo[lsr])
+                grad = Z.T @ (J[lsr].T @ (J[lsr] @ x - tgt)) + lam * lam * (Z.T @ (x - xs))
+                G = J[work] @ Z
+                gn = float(np.linalg.norm(grad))
+                nu = np.linalg.lstsq(G.T, -grad, rcond=None)[0]
+                side = np.where(st[work] == HELD_HI, 1.0, -1.0)
+                wrong = nu * side
+                j = int(np.argmin(wrong))
+                if gn <= 1e-13 or wrong[j] >= -SIGN_TOL * gn:
+                    break
+                row = work.pop(j)
+                st[row] = INSIDE
+                if trace is not None:
+                    trace.append(f"level {k + 1}: row {row} released (multiplier {nu[j]:.3g})")
+            # the level's least-squares rows are fixed at their value; its inside rows bound the levels below
+            # (a violated row back on its bound, zero slack, is inside: it bounds the levels below, not fixed)
+            self._settle(J, lo, hi, x, st, r0, r1)
+            sk = st[r0:r1]
+            lsr = mine[sk != INSIDE]
+            ins = mine[(sk == INSIDE) & ~eq[r0:r1]]
+            hard[ins] = True
+            if lsr.size:
+                Z = _null_update(J[lsr] @ Z, Z, thr)
+            if work:  # held rows that no freedom can move any more, or that others now imply, are let go
+                G = J[work] @ Z
+                keep = _independent(G)
+                for i in sorted(set(range(len(work))) - set(keep), reverse=True):
+                    work.pop(i)
+            r0 = r1
+        self.iterations = iters
+        # the rows held at a bound for the warm start: the inequality rows inside at their own level that end on
+        # a bound (those of the working set, and those let go only because no freedom is left to move them)
+        hard_rows = np.flatnonzero(hard)
+        v = J[hard_rows] @ x
+        tol = FEAS_TOL * (1.0 + np.abs(v))
+        on_hi = np.abs(v - hi[hard_rows]) <= tol
+        on_lo = np.abs(v - lo[hard_rows]) <= tol
+        was = held_at[hard_rows] < len(rows)
+        st[hard_rows] = np.where(on_hi & was, HELD_HI, np.where(on_lo & was, HELD_LO, INSIDE))
+        self.held_at = held_at
+        self.states = st
+        return x
+
+    @staticmethod
+    def _settle(J: np.ndarray, lo: np.ndarray, hi: np.ndarray, x: np.ndarray, st: np.ndarray, r0: int,
+                r1: int) -> None:
+        """Rows r0:r1 in the least squares at a bound they no longer violate become inside."""
+        v = J[r0:r1] @ x
+        tol = FEAS_TOL * (1.0 + np.abs(v))
+        s = st[r0:r1]
+        s[((s == VIOL_HI) & (v <= hi[r0:r1] + tol)) | ((s == VIOL_LO) & (v >= lo[r0:r1] - tol))] = INSIDE
+
+    @staticmethod
+    def _states_at(J: np.ndarray, lo: np.ndarray, hi: np.ndarray, eq: np.ndarray, x: np.ndarray,
+                   st: np.ndarray, r0: int, r1: int) -> None:
+        """The states of rows r0:r1 where x is: equality, violated (which side) or inside."""
+        v = J[r0:r1] @ x
+        tol = FEAS_TOL * (1.0 + np.abs(v))
+        s = np.where(v > hi[r0:r1] + tol, VIOL_HI, np.where(v < lo[r0:r1] - tol, VIOL_LO, INSIDE))
+        s[eq[r0:r1]] = EQUALITY
+        st[r0:r1] = s
+
+
+def _ratio(v: np.ndarray, g: np.ndarray, lo: np.ndarray, hi: np.ndarray, st: np.ndarray, own: np.ndarray,
+           idx: np.ndarray) -> tuple[float, int, int]:
+    """The first event along x + t dx, t in [0, 1]: (t, row, its new state), row -1 when none.
+
+    A hard row (not `own`) or an inside row of the level meets a bound when it moves towards it; a violated
+    row of the level meets the bound it violates when it moves back."""
+    tiny = 1e-13 * (1.0 + np.abs(v))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        up = np.where(g > tiny, (hi - v) / g, np.inf)
+        down = np.where(g < -tiny, (lo - v) / g, np.inf)
+    inside = st == INSIDE
+    hard = ~own
+    # hard rows and the level's inside rows: the first bound they meet
+    t_up = np.where(inside | hard, up, np.inf)
+    t_dn = np.where(inside | hard, down, np.inf)
+    # violated rows coming back to the bound they violate
+    with np.errstate(divide="ignore", invalid="ignore"):
+        back_hi = np.where(own & (st == VIOL_HI) & (g < -tiny), (hi - v) / g, np.inf)
+        back_lo = np.where(own & (st == VIOL_LO) & (g > tiny), (lo - v) / g, np.inf)
+    t_back = np.minimum(back_hi, back_lo)
+    allt = np.stack((t_up, t_dn, t_back))
+    allt = np.maximum(allt, 0.0)
+    j = int(np.argmin(allt))
+    kind, i = divmod(j, v.size)
+    t = float(allt[kind, i])
+    if not t < 1.0:
+        return 1.0, -1, 0
+    row = int(idx[i])
+    if kind == 2:
+        return t, row, INSIDE
+    if own[i]:
+        return t, row, VIOL_HI if kind == 0 else VIOL_LO
+    return t, row, HELD_HI if kind == 0 else HELD_LO
+
+
+def _null(G: np.ndarray, k: int) -> np.ndarray:
+    """An orthonormal basis of the null space of G (k rows, independent but for rounding)."""
+    _, s, vt = np.linalg.svd(G, full_matrices=True)
+    rank = int(np.count_nonzero(s > 1e-12 * max(float(s[0]) if s.size else 0.0, 1e-300)))
+    return vt[rank:].T
+
+
+def _lstsq(M: np.ndarray, b: np.ndarray, thr: float) -> np.ndarray:
+    """min-norm least squares, singular values at or below thr dropped (the damped solver's rule)."""
+    u, s, vt = np.linalg.svd(M, full_matrices=False)
+    keep = s > thr
+    return vt[keep].T @ ((u[:, keep].T @ b) / s[keep])
+
+
+def _null_update(A: np.ndarray, Z: np.ndarray, thr: float) -> np.ndarray:
+    """Z times a basis of the null space of A (singular values at or below thr are zeros)."""
+    _, s, vt = np.linalg.svd(A, full_matrices=True)
+    rank = int(np.count_nonzero(s > thr))
+    return Z @ vt[rank:].T
+
+
+def _independent(G: np.ndarray) -> list[int]:
+    """Indices of a maximal set of independent rows of G, in order (rows of norm ~0 left out)."""
+    keep: list[int] = []
+    basis = np.zeros((0, G.shape[1]))
+    scale = max(float(np.abs(G).max(initial=0.0)), 1e-300)
+    for i, row in enumerate(G):
+        rest = row - basis.T @ (basis @ row) if basis.size else row.copy()
+        nr = float(np.linalg.norm(rest))
+        if nr > 1e-9 * scale:
+            keep.append(i)
+            basis = np.vstack((basis, rest / nr))
+    return keep

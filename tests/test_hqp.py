@@ -1,0 +1,129 @@
+"""The HQP solver (sotshell.control.hqp): strict hierarchies of equalities and bounds against a level-by-level
+reference solved with a general QP (DAQP's plain QP), cold (the cascade) and warm (the last active set)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from benchmarks.hqp_problems import random_hierarchy, reference, slack
+from sotshell.control.hqp import EQUALITY, INSIDE, HQPSolver
+from sotshell.control.solver import HierarchySolver, LevelError
+
+SEEDS = range(8)
+
+
+def _norms(levels, x):
+    return [float(np.linalg.norm(slack(J, lo, hi, x))) for J, lo, hi in levels]
+
+
+@pytest.fixture(scope="module")
+def problems():
+    out = []
+    for seed in SEEDS:
+        levels = random_hierarchy(seed)
+        out.append((levels, *reference(levels)))
+    return out
+
+
+def _check_against_reference(levels, xref, ref_norms, x):
+    mine = _norms(levels, x)
+    for k, (a, b) in enumerate(zip(mine, ref_norms)):
+        assert abs(a - b) <= 1e-8 * max(1.0, b), f"level {k + 1}: |w| {a} against the reference's {b}"
+    # every row the reference keeps within its interval is within it here too
+    for (J, lo, hi), kept in zip(levels, [np.abs(slack(J, lo, hi, xref)) <= 1e-10 for J, lo, hi in levels]):
+        w = slack(J, lo, hi, x)
+        assert np.abs(w[kept]).max(initial=0.0) <= 1e-9
+
+
+def test_problems_have_active_bounds_and_conflicts(problems):
+    """The random hierarchies are not trivial: lower levels conflict, bounds are held."""
+    conflicted = sum(1 for _, _, norms in problems if norms[-1] > 1.0)
+    assert conflicted >= len(problems) // 2
+    s = HQPSolver(40)
+    s.solve_levels(problems[0][0], damping=0.0)
+    assert (np.abs(s.states) == 2).sum() >= 3  # rows held at a bound for the levels below
+    assert (np.abs(s.states) == 1).sum() >= 3  # bounds violated at their own level (non-zero slack)
+
+
+@pytest.mark.parametrize("i", range(len(SEEDS)))
+def test_random_hierarchy_cold_and_warm(problems, i):
+    levels, xref, ref_norms = problems[i]
+    s = HQPSolver(40)
+    x = s.solve_levels(levels, damping=0.0)
+    assert s.path == "cascade"
+    _check_against_reference(levels, xref, ref_norms, x)
+    x2 = s.solve_levels(levels, damping=0.0)
+    assert s.path == "fast", s.why
+    _check_against_reference(levels, xref, ref_norms, x2)
+
+
+@pytest.mark.parametrize("i", range(4))
+def test_warm_start_after_a_small_change(problems, i):
+    """The next tick: bounds and targets moved a little; the answer is still the reference's."""
+    levels, _, _ = problems[i]
+    s = HQPSolver(40)
+    s.solve_levels(levels, damping=0.0)
+    rng = np.random.default_rng(100 + i)
+    moved = [(J + 1e-4 * rng.normal(size=J.shape), lo + 1e-3, hi + 1e-3) for J, lo, hi in levels]
+    xref, norms = reference(moved)
+    x = s.solve_levels(moved, damping=0.0)
+    _check_against_reference(moved, xref, norms, x)
+
+
+def test_damped_paths_agree(problems):
+    """With today's damping, the fast path gives the cascade's answer (they anchor the damping of a held row
+    at different points: a difference of the order of the damping squared)."""
+    for levels, _, _ in problems[:4]:
+        s = HQPSolver(40)
+        x1 = s.solve_levels(levels, damping=1e-6)
+        x2 = s.solve_levels(levels, damping=1e-6)
+        assert s.path == "fast", s.why
+        assert np.abs(x1 - x2).max() <= 1e-8
+
+
+def test_equalities_only_is_the_equality_solver():
+    rng = np.random.default_rng(3)
+    n = 20
+    eqs = [(rng.normal(size=(m, n)), rng.normal(size=m)) for m in (6, 5, 4, 12)]
+    want = HierarchySolver(n).solve(eqs, damping=1e-6)
+    got = HQPSolver(n).solve_levels([(J, e, e) for J, e in eqs], damping=1e-6)
+    assert np.abs(got - want).max() <= 1e-9
+
+
+def test_joint_limits_hold_against_a_task():
+    """Bounds on the variables at the top, a task below asking too much: held at the bound, the rest free."""
+    n = 6
+    lim = (np.eye(n), -np.ones(n), np.ones(n))
+    task = (np.ones((1, n)), np.array([10.0]), np.array([10.0]))
+    s = HQPSolver(n)
+    x = s.solve_levels([lim, task], damping=0.0)
+    assert np.allclose(x, 1.0)
+    assert (s.states[:n] == 2).all() and s.states[n] == EQUALITY
+    # a reachable target: nothing held
+    x = s.solve_levels([lim, (np.ones((1, n)), np.array([3.0]), np.array([3.0]))], damping=0.0)
+    assert np.allclose(x, 0.5) and (s.states[:n] == INSIDE).all()
+
+
+def test_one_sided_bounds_and_open_sides():
+    n = 3
+    top = (np.array([[1.0, 0, 0]]), np.array([0.5]), np.array([np.inf]))  # x0 >= 0.5
+    below = (np.eye(n), np.zeros(n), np.zeros(n))  # x = 0
+    x = HQPSolver(n).solve_levels([top, below], damping=0.0)
+    assert np.allclose(x, [0.5, 0.0, 0.0])
+
+
+def test_reset_aset_searches_again(problems):
+    s = HQPSolver(40)
+    s.solve_levels(problems[0][0], damping=0.0)
+    s.reset_aset()
+    s.solve_levels(problems[0][0], damping=0.0)
+    assert s.path == "cascade"
+
+
+def test_bad_levels_are_named():
+    s = HQPSolver(2)
+    with pytest.raises(LevelError, match="level 2: row 0: lower bound 1 above upper bound 0"):
+        s.solve_levels([(np.eye(2), -np.ones(2), np.ones(2)), (np.eye(2)[:1], np.ones(1), np.zeros(1))])
+    with pytest.raises(LevelError, match="level 1: jacobian contains NaN"):
+        s.solve_levels([(np.full((1, 2), np.nan), np.zeros(1), np.zeros(1))])

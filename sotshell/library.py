@@ -55,6 +55,11 @@ LIBRARY: dict[str, str] = {
     "TaskConti": "sotshell.control.task_conti:TaskConti",
     "GainAdaptive": "sotshell.control.gain_adaptive:GainAdaptive",
     "SOT": "sotshell.control.sot:SOT",
+    "SOTH": "sotshell.control.inequality:SOTH",
+    "SolverKine": "sotshell.control.inequality:SolverKine",
+    "TaskInequality": "sotshell.control.inequality:TaskInequality",
+    "TaskJointLimits": "sotshell.control.inequality:TaskJointLimits",
+    "TaskUnilateral": "sotshell.control.inequality:TaskUnilateral",
     "RobotSimu": "sotshell.robots.robot_simu:RobotSimu",
     # the simulated robot and walking
     "Device": "sotshell.robots.device:Device",

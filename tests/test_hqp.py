@@ -100,7 +100,10 @@ def test_joint_limits_hold_against_a_task():
     x = s.solve_levels([lim, task], damping=0.0)
     assert np.allclose(x, 1.0)
     assert (s.states[:n] == 2).all() and s.states[n] == EQUALITY
-    # a reachable target: nothing held
+    # a reachable target: met exactly, within the limits (from the last active set or searched again)
+    x = s.solve_levels([lim, (np.ones((1, n)), np.array([3.0]), np.array([3.0]))], damping=0.0)
+    assert abs(x.sum() - 3.0) <= 1e-9 and np.abs(x).max() <= 1.0 + 1e-12
+    s.reset_aset()
     x = s.solve_levels([lim, (np.ones((1, n)), np.array([3.0]), np.array([3.0]))], damping=0.0)
     assert np.allclose(x, 0.5) and (s.states[:n] == INSIDE).all()
 

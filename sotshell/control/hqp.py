@@ -56,6 +56,8 @@ FEAS_TOL = 1e-10
 """A row within this of its interval is inside (the cascade's feasibility tolerance)."""
 SIGN_TOL = 1e-9
 """A multiplier of the wrong sign by less than this (relative to the gradient) is taken as zero."""
+MAX_GUESSES = 10
+"""Guesses of the active set per solve (the last one, then amended) before the search from scratch."""
 RTOL = 1e-10
 """Relative rank tolerance of the least squares and of the null-space updates."""
 
@@ -90,7 +92,10 @@ class HQPSolver:
         self.debug = False  # one solve's trace is kept in `trace` (sot-dyninv's debugOnce)
         self.trace: list[str] = []
         self.why = ""  # why the last warm start was rejected
-        self.held_at = np.zeros(0, dtype=int)  # per row: the level from which it is held at a bound
+        self.guesses = 0  # active sets tried by the last solve before it found the answer (or searched)
+        self._fix: tuple[np.ndarray, object] = (np.zeros(0, dtype=int), INSIDE)
+        # the rows held at a bound: row -> [(side, first level held for, first level not held for), ...]
+        self.holds: dict[int, list[list[int]]] = {}
 
     # ------------------------------------------------------------------ public API
     def reset_aset(self) -> None:
@@ -139,8 +144,15 @@ class HQPSolver:
         if self._layout != rows or self.states.shape != (total,):
             self._layout = None
         qd = None
+        self.guesses = 0
         if self._layout is not None:
-            qd = self._guess(J, lo, hi, rows, lams, level, x0)
+            # the last active set, amended a few times where it proved wrong (rows leaving their interval are
+            # held, violated rows back inside released, ...), before the search from scratch
+            for _ in range(MAX_GUESSES):
+                self.guesses += 1
+                qd = self._guess(J, lo, hi, rows, lams, level, x0)
+                if qd is not None or not self._amend():
+                    break
         if qd is None:
             qd = self._cascade(J, lo, hi, rows, lams, level, x0)
             self.path = "cascade"
@@ -177,53 +189,140 @@ class HQPSolver:
     # ------------------------------------------------------------------ fast path
     def _guess(self, J: np.ndarray, lo: np.ndarray, hi: np.ndarray, rows: tuple[int, ...],
                lams: tuple[float, ...], level: np.ndarray, x0: np.ndarray) -> np.ndarray | None:
-        """The last active set as an equality hierarchy; its solution if it is the HQP's, else None."""
+        """The last active set's solution if it is the HQP's, else None (with what to change in `_fix`).
+
+        Without a held row: the equality hierarchy of the levels' least-squares rows, by `HierarchySolver`.
+        With held rows: the levels one by one (`_levels`), each held row a constraint of the levels it was
+        held for (from the level that met it to the one that let it go)."""
         st = self.states
         eq = lo == hi
         st = np.where(eq, EQUALITY, np.where(st == EQUALITY, INSIDE, st)).astype(np.int8)
         target = np.where(st > 0, hi, lo)  # (equalities: lo == hi)
         ls = (st == EQUALITY) | (st == VIOL_HI) | (st == VIOL_LO)
         held = (st == HELD_HI) | (st == HELD_LO)
-        order: list[np.ndarray] = []
-        erows: list[int] = []
-        elams: list[float] = []
-        nheld = 0
-        for k in range(len(rows)):
-            # the level's least squares, then the rows it holds at a bound for the levels below (undamped)
-            mine = level == k
-            a = np.flatnonzero(mine & ls)
-            order.append(a)
-            erows.append(a.size)
-            elams.append(lams[k])
-            b = np.flatnonzero(mine & held)
-            if b.size:
-                order.append(b)
-                erows.append(b.size)
-                elams.append(0.0)
-                nheld += b.size
-        idx = np.concatenate(order) if order else np.zeros(0, dtype=int)
-        if idx.size == 0:
-            qd = x0.copy()
-        else:
-            Je = np.ascontiguousarray(J[idx])
-            e = target[idx] - Je @ x0
-            qd = self.eq_solver.solve_stacked(Je, e, tuple(erows), tuple(elams), None) + x0
-        v = J @ qd
-        scale = 1.0 + np.abs(v)
-        tol = FEAS_TOL * scale
-        inside = st == INSIDE
-        if (v[inside] < lo[inside] - tol[inside]).any() or (v[inside] > hi[inside] + tol[inside]).any():
-            return self._no("a row inside its interval is out of it")
-        vh, vl = st == VIOL_HI, st == VIOL_LO
-        if (v[vh] <= hi[vh] + tol[vh]).any() or (v[vl] >= lo[vl] - tol[vl]).any():
-            return self._no("a violated row is not violated any more")
-        if nheld:
-            if (np.abs(v[held] - target[held]) > tol[held]).any():
-                return self._no("a held row cannot reach its bound")
-            if not self._held_multipliers_ok(J, v, target, st, ls, held, level, len(rows)):
-                return self._no("a held row has a multiplier of the wrong sign")
         self.states = st
+        self._fix = (np.zeros(0, dtype=int), INSIDE)
+        if self.holds:
+            qd = self._levels(J, lo, hi, target, ls, rows, lams, level, x0)
+            if qd is None:
+                return None
+        else:
+            order: list[np.ndarray] = []
+            for k in range(len(rows)):
+                order.append(np.flatnonzero((level == k) & ls))
+            idx = np.concatenate(order)
+            if idx.size == 0:
+                qd = x0.copy()
+            else:
+                Je = np.ascontiguousarray(J[idx])
+                e = target[idx] - Je @ x0
+                qd = self.eq_solver.solve_stacked(Je, e, tuple(a.size for a in order), lams, None) + x0
+        v = J @ qd
+        tol = FEAS_TOL * (1.0 + np.abs(v))
+        inside = st == INSIDE
+        above, below = inside & (v > hi + tol), inside & (v < lo - tol)
+        if above.any() or below.any():
+            # held for the levels below its own (a row of the last level: violated at its own)
+            out = np.flatnonzero(above | below)
+            last = level[out] == len(rows) - 1
+            self._fix = (out, np.where(above[out], np.where(last, VIOL_HI, HELD_HI),
+                                       np.where(last, VIOL_LO, HELD_LO)))
+            for i, code in zip(out.tolist(), self._fix[1].tolist()):
+                if abs(code) == 2:
+                    self.holds[i] = [[code, int(level[i]) + 1, len(rows)]]
+            return self._no("a row inside its interval is out of it")
+        out = held & ((v > hi + tol) | (v < lo - tol))
+        if out.any():  # let go too early: held to the end
+            rows_out = np.flatnonzero(out)
+            self._fix = (rows_out, st[out])
+            for i in rows_out.tolist():
+                self.holds[i][-1][2] = len(rows)
+            return self._no("a row let go by a level leaves its interval")
+        vh, vl = st == VIOL_HI, st == VIOL_LO
+        back = (vh & (v <= hi + tol)) | (vl & (v >= lo - tol))
+        if back.any():
+            self._fix = (np.flatnonzero(back), INSIDE)
+            return self._no("a violated row is not violated any more")
         return qd
+
+    def _levels(self, J: np.ndarray, lo: np.ndarray, hi: np.ndarray, target: np.ndarray, ls: np.ndarray,
+                rows: tuple[int, ...], lams: tuple[float, ...], level: np.ndarray,
+                x0: np.ndarray) -> np.ndarray | None:
+        """The levels one by one with their held rows: level k minimises its least squares (damped on its own
+        displacement u) under its held rows at their bound, in the null space Z of the rows fixed above; then
+        the multipliers of its held rows (right sign, by a non-negative least squares)."""
+        n = self.n
+        x = x0.copy()
+        Z = np.eye(n)
+        holds = self.holds
+        p = len(rows)
+        for k in range(p):
+            r = Z.shape[1]
+            if r == 0:
+                break
+            pairs = [(row, side) for row, iv in holds.items() for side, a, b in iv if a <= k < b]
+            hk = np.array([r_ for r_, _ in pairs], dtype=int)
+            side = np.array([1.0 if s_ > 0 else -1.0 for _, s_ in pairs])
+            lsr = np.flatnonzero((level == k) & ls)
+            if hk.size == 0 and lsr.size == 0:
+                continue
+            lam = lams[k]
+            u = np.zeros(r)
+            N = None
+            if hk.size:
+                G = J[hk] @ Z
+                bound = np.where(side > 0, hi[hk], lo[hk])
+                g = bound - J[hk] @ x
+                ug, sg, vgt = np.linalg.svd(G, full_matrices=True)
+                rank = int(np.count_nonzero(sg > RTOL * max(float(sg[0]) if sg.size else 0.0, 1e-300)))
+                if rank:
+                    u = vgt[:rank].T @ ((ug[:, :rank].T @ g) / sg[:rank])
+                if np.linalg.norm(G @ u - g) > FEAS_TOL * (1.0 + float(np.abs(bound).max())):
+                    return self._no("a held row cannot reach its bound")
+                N = vgt[rank:].T
+            if lsr.size:
+                Jl = J[lsr]
+                A = Jl @ Z
+                c = target[lsr] - Jl @ x - A @ u
+                AN = A if N is None else A @ N
+                if AN.shape[1]:
+                    thr = max(self.rtol * float(np.linalg.norm(Jl)), 1e-3 * lam)
+                    M = np.vstack((AN, lam * np.eye(AN.shape[1]))) if lam > 0 else AN
+                    rhs = np.concatenate((c, np.zeros(AN.shape[1]))) if lam > 0 else c
+                    y = _lstsq(M, rhs, thr)
+                    u = u + (y if N is None else N @ y)
+            x += Z @ u
+            if hk.size and lsr.size:
+                Jl = J[lsr]
+                grad = Z.T @ (Jl.T @ (Jl @ x - target[lsr])) + lam * lam * u
+                gn = float(np.linalg.norm(grad))
+                if gn > 1e-9 * (1.0 + float(np.abs(target[lsr]).max())):
+                    Gt = (J[hk] @ Z).T
+                    _, res = nnls(Gt * side, -grad)
+                    if res > 1e-7 * gn + 1e-10:
+                        nu = np.linalg.lstsq(Gt, -grad, rcond=None)[0] * side
+                        j = int(np.argmin(nu))
+                        if nu[j] < 0:  # let that row go from this level on
+                            row = int(hk[j])
+                            self._fix = (np.array([row]), self.states[row])
+                            for iv in holds[row]:
+                                if iv[1] <= k < iv[2]:
+                                    iv[2] = k
+                            if not any(a < b for _, a, b in holds[row]):
+                                self._fix = (np.array([row]), INSIDE)
+                                del holds[row]
+                        return self._no("a held row has a multiplier of the wrong sign")
+            if lsr.size:
+                Z = _null_update(J[lsr] @ Z, Z, max(self.rtol * float(np.linalg.norm(J[lsr])), 1e-3 * lam))
+        return x
+
+    def _amend(self) -> bool:
+        """Change the rows the last guess found wrong; False when it named none (search from scratch)."""
+        rows, new = self._fix
+        if rows.size == 0:
+            return False
+        self.states[rows] = new
+        return True
 
     def _no(self, why: str) -> None:
         """The last active set is not the answer (said in the trace of a debugOnce)."""
@@ -231,47 +330,6 @@ class HQPSolver:
         if self.debug:
             self.trace.append(f"warm start rejected: {why}")
         return None
-
-    def _held_multipliers_ok(self, J: np.ndarray, v: np.ndarray, target: np.ndarray, st: np.ndarray,
-                             ls: np.ndarray, held: np.ndarray, level: np.ndarray, p: int) -> bool:
-        """At every level below a held row: the level's gradient is a combination of the rows fixed above
-        (any sign) and the held rows above (an upper bound's multiplier >= 0, a lower one's <= 0)."""
-        first = int(level[held].min())
-        for k in range(first + 1, p):
-            mine = (level == k) & ls
-            if not mine.any():
-                continue
-            r = v[mine] - target[mine]
-            g = J[mine].T @ r
-            gn = float(np.linalg.norm(g))
-            if gn <= 1e-9 * (1.0 + float(np.abs(target[mine]).max())):
-                continue  # the level is met exactly: it asks nothing of the held rows
-            above = level < k
-            fixed = np.flatnonzero(above & ls)
-            hold = np.flatnonzero(above & held)
-            if hold.size == 0:
-                continue
-            # in the null space Z of the rows fixed above: -Z^T g = (G Z)^T nu, signs by the held side
-            if fixed.size:
-                _, sv, vt = np.linalg.svd(J[fixed], full_matrices=True)
-                rank = int(np.count_nonzero(sv > RTOL * max(float(sv[0]), 1e-300)))
-                Z = vt[rank:].T
-                if Z.shape[1] == 0:
-                    continue  # no freedom left at this level: nothing to release a held row for
-                gz = Z.T @ g
-                Gz = J[hold] @ Z
-            else:
-                gz, Gz = g, J[hold]
-            gzn = float(np.linalg.norm(gz))
-            if gzn <= 1e-12 * gn:
-                continue
-            # multipliers of the right sign (side * nu >= 0) that cancel the gradient: a non-negative least
-            # squares (the held rows may be more than the freedom left: their multipliers are not unique)
-            side = np.where(st[hold] == HELD_HI, 1.0, -1.0)
-            _, res = nnls(Gz.T * side, -gz)
-            if res > 1e-7 * gn + 1e-10:
-                return False
-        return True
 
     # ------------------------------------------------------------------ the cascade
     def _cascade(self, J: np.ndarray, lo: np.ndarray, hi: np.ndarray, rows: tuple[int, ...],
@@ -285,7 +343,8 @@ class HQPSolver:
         Z = np.eye(n)
         hard = np.zeros(total, dtype=bool)  # inequality rows of the levels above, inside at their optimum
         work: list[int] = []  # hard rows at a bound (their side in st: HELD_HI / HELD_LO)
-        held_at = np.full(total, len(rows))  # the level from which a row is held at its bound
+        holds: dict[int, list[list[int]]] = {}  # row -> [(side, from level, to level (excluded)), ...]
+        nlev = len(rows)
         iters = 0
         trace = self.trace if self.debug else None
         if trace is not None:
@@ -353,9 +412,13 @@ class HQPSolver:
                     if level[hit] == k:
                         st[hit] = new  # a row of the level enters or leaves the least squares
                     else:
+                        iv = holds.setdefault(hit, [])
+                        if iv and iv[-1][2] == k and iv[-1][0] == new:
+                            iv[-1][2] = nlev  # let go and met again on the same side in one level: as before
+                        else:
+                            iv.append([new, k, nlev])
                         st[hit] = new
                         work.append(hit)
-                        held_at[hit] = k
                     if trace is not None:
                         trace.append(f"level {k + 1}: step {t:.3g}, row {hit} -> state {new}")
                     continue
@@ -376,7 +439,7 @@ class HQPSolver:
                 if gn <= 1e-13 or wrong[j] >= -SIGN_TOL * gn:
                     break
                 row = work.pop(j)
-                st[row] = INSIDE
+                holds[row][-1][2] = k  # held for the levels above this one only
                 if trace is not None:
                     trace.append(f"level {k + 1}: row {row} released (multiplier {nu[j]:.3g})")
             # the level's least-squares rows are fixed at their value; its inside rows bound the levels below
@@ -395,16 +458,19 @@ class HQPSolver:
                     work.pop(i)
             r0 = r1
         self.iterations = iters
-        # the rows held at a bound for the warm start: the inequality rows inside at their own level that end on
-        # a bound (those of the working set, and those let go only because no freedom is left to move them)
-        hard_rows = np.flatnonzero(hard)
-        v = J[hard_rows] @ x
-        tol = FEAS_TOL * (1.0 + np.abs(v))
-        on_hi = np.abs(v - hi[hard_rows]) <= tol
-        on_lo = np.abs(v - lo[hard_rows]) <= tol
-        was = held_at[hard_rows] < len(rows)
-        st[hard_rows] = np.where(on_hi & was, HELD_HI, np.where(on_lo & was, HELD_LO, INSIDE))
-        self.held_at = held_at
+        # the rows held at a bound for the warm start: every hard row that met a bound, with the levels it was held
+        # for (to the end for those of the working set, and those no freedom is left to move)
+        ever = np.zeros(total, dtype=bool)
+        for row, iv in list(holds.items()):
+            iv[:] = [i for i in iv if i[1] < i[2]]
+            if iv:
+                ever[row] = True
+                st[row] = iv[-1][0]
+            else:
+                del holds[row]
+        ever &= hard
+        st[hard & ~ever] = INSIDE
+        self.holds = holds
         self.states = st
         return x
 

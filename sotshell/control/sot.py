@@ -29,6 +29,7 @@ import numpy as np
 from ..errors import ArgError
 from ..graph import Arg, Entity, command, types
 from ..graph.commands import Bool, EntityArg, Size, Word
+from .hqp_stack import hqp_control, is_bounded
 from .solver import HierarchySolver, LevelError
 from .stacked import RowsError, StackedRows, WidthError
 from ..graph.checks import MAX_DAMPING, finite, in_range
@@ -69,6 +70,7 @@ class SOT(Entity):
     def _rebuild(self) -> None:
         """The dependencies of `control`: what each task reads to write its rows (`Task.stack_signals`)."""
         deps: list = [self.damping, self.q0, self.state]
+        self._bounded = getattr(self, "always_hqp", False) or any(map(is_bounded, self.constraints + self.stack))
         for task in self.constraints + self.stack:
             deps += task.stack_signals()
             deps.append(task.damping)
@@ -100,6 +102,8 @@ class SOT(Entity):
     # -- the control law -----------------------------------------------------------------------------------
     def _compute_control(self, t: int) -> np.ndarray:
         """Each constraint then each task, top first, writes its rows into one buffer; eq. 8-9 solved there."""
+        if self._bounded:  # a task with inequalities: the hierarchical QP (control.hqp_stack)
+            return hqp_control(self, t)
         lam0 = self.damping.value
         if not (lam0 >= 0.0 and math.isfinite(lam0)):
             raise ArgError(f"{self.name}.damping must be finite and >= 0, got {lam0}")

@@ -193,6 +193,39 @@ class _String(SignalType):
         return f'"{value}"' if any(c.isspace() for c in value) or not value else value
 
 
+class _MultiBound(SignalType):
+    """sot-core's vector of MultiBound (the `task` of a task with inequalities): [n](1.2,(0,--),(--,1))."""
+
+    name = "vectorMultiBound"
+
+    def parse(self, text, pool):
+        from ..language.multibound import parse_multibound
+
+        return parse_multibound(text)
+
+    def check(self, value):
+        from ..language.multibound import MultiBounds
+
+        if isinstance(value, MultiBounds):
+            return value
+        if isinstance(value, str):
+            return self.parse(value, None)
+        arr = np.asarray(value, dtype=float)
+        if arr.ndim == 1:  # plain values: single bounds (equalities)
+            return MultiBounds.equal(arr)
+        if arr.ndim == 2 and arr.shape[1] == 2:  # rows (inf, sup)
+            return MultiBounds(arr[:, 0], arr[:, 1])
+        raise ArgError(f"expected bounds (a vector of MultiBound), got an array of shape {arr.shape}")
+
+    def format(self, value, style="sot"):
+        from ..language.multibound import format_multibound
+
+        return format_multibound(value)
+
+    def copy(self, value):
+        return value.copy()
+
+
 DOUBLE = _Double()
 INT = _Int()
 BOOL = _Bool()
@@ -202,3 +235,4 @@ HOMO = _Homo()
 FLAGS = _Flags()
 ENTITY = _Entity()
 STRING = _String()
+MULTIBOUND = _MultiBound()

@@ -149,6 +149,10 @@ class Dynamic(Dynamic2010):
         self.lowerJl = self.add_output("lowerJl", types.VECTOR, None, doc="lower joint limits (state layout)")
         self.upperJl.publish(np.array(self.robot.upper_limits_state), pool.time)
         self.lowerJl.publish(np.array(self.robot.lower_limits_state), pool.time)
+        self.upperVl = self.add_output("upperVl", types.VECTOR, None, doc="joint velocity limits (state layout)")
+        self.lowerVl = self.add_output("lowerVl", types.VECTOR, None, doc="minus upperVl (state layout)")
+        self.upperVl.publish(np.array(self.robot.velocity_limits), pool.time)
+        self.lowerVl.publish(-np.array(self.robot.velocity_limits), pool.time)
         self.add_2010_signals()
 
     # -- the one kinematics pass per tick --------------------------------------------------------------

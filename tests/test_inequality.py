@@ -1,0 +1,273 @@
+"""The 2010 tasks with inequalities (TaskInequality, TaskJointLimits, TaskUnilateral), the MultiBound value type,
+SolverKine / SOTH and the SOT solving them, on the real Talos model with RobotSimu."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from sotshell import Interpreter, SotError
+from sotshell.errors import ArgError
+from sotshell.graph import types
+from sotshell.language.multibound import MultiBounds, format_multibound, parse_multibound
+
+ROBOT = """
+new RobotSimu OpenHRP
+new Dynamic dyn
+plug OpenHRP.state dyn.position
+dyn.createOpPoint lf left_foot
+dyn.createOpPoint rf right_foot
+dyn.createOpPoint lh left_hand
+"""
+
+LIMITS = """
+new TaskJointLimits taskLim
+plug dyn.position taskLim.position
+plug dyn.lowerJl taskLim.referenceInf
+plug dyn.upperJl taskLim.referenceSup
+set taskLim.dt 0.005
+"""
+
+FEET = """
+proc holdFoot pose jacobian feature desired task
+-> new FeaturePoint6d feature
+-> plug pose feature.position
+-> plug jacobian feature.Jq
+-> new FeaturePoint6d desired
+-> feature.initSdes desired
+-> new Task task
+-> task.add feature
+-> set task.controlGain 200
+endproc
+holdFoot dyn.lf dyn.Jlf featureLf featureLfDes taskLf
+holdFoot dyn.rf dyn.Jrf featureRf featureRfDes taskRf
+"""
+
+FAR_HAND = """
+new FeaturePoint6d featureLH
+plug dyn.lh featureLH.position
+plug dyn.Jlh featureLH.Jq
+set featureLH.selec 000111
+new Task taskLH
+taskLH.add featureLH
+set taskLH.controlGain 2
+set featureLH.reference [4,4]((1,0,0,1.6),(0,1,0,0.9),(0,0,1,1.0),(0,0,0,1))
+new FeaturePosture featurePosture
+plug OpenHRP.state featurePosture.state
+copy OpenHRP.state featurePosture.posture
+new Task taskPosture
+taskPosture.add featurePosture
+set taskPosture.controlGain 0.5
+"""
+
+
+def _it(*parts: str) -> Interpreter:
+    it = Interpreter(robot="talos")
+    for i, p in enumerate(parts):
+        it.execute(p, f"<part{i}>")
+    return it
+
+
+def _now(it: Interpreter, sig: str):
+    return it.pool.signal(sig).refresh(it.pool.time)
+
+
+# -- MultiBound --------------------------------------------------------------------------------------------
+def test_multibound_text_form_round_trip():
+    text = "[4](1.2,(3.4,--),(--,5.6),(-7.8,9.1))"
+    b = parse_multibound(text)
+    assert b.single.tolist() == [True, False, False, False]
+    assert b.lo.tolist() == [1.2, 3.4, -math.inf, -7.8]
+    assert b.hi.tolist() == [1.2, math.inf, 5.6, 9.1]
+    assert format_multibound(b) == text
+    assert types.MULTIBOUND.parse(" [1]( ( 0 , 1 ) ) ", None) == MultiBounds(np.zeros(1), np.ones(1))
+
+
+@pytest.mark.parametrize("bad", ["[2](1)", "[1]((1,0))", "(1,2)", "[1]((1;2))", "[2](1,2,3)", "[1]((a,--))"])
+def test_multibound_bad_text(bad):
+    with pytest.raises(ArgError):
+        parse_multibound(bad)
+
+
+def test_multibound_from_python_values():
+    assert types.MULTIBOUND.check([1.0, 2.0]).single.all()
+    b = types.MULTIBOUND.check([[0.0, 1.0], [-np.inf, 2.0]])
+    assert b.lo.tolist() == [0.0, -np.inf] and b.hi.tolist() == [1.0, 2.0]
+
+
+# -- the tasks ---------------------------------------------------------------------------------------------
+def test_task_joint_limits_bounds_and_signals():
+    it = _it(ROBOT, LIMITS, "set taskLim.controlGain 2\nplug dyn.upperVl taskLim.velocityLimit")
+    dyn = it.pool.get("dyn")
+    q = _now(it, "dyn.position")
+    lo, hi = np.array(dyn.robot.lower_limits_state), np.array(dyn.robot.upper_limits_state)
+    b = _now(it, "taskLim.task")
+    J = _now(it, "taskLim.jacobian")
+    assert _now(it, "taskLim.activeSize") == dyn.nv - 6 == J.shape[0] == b.size  # the free-flyer has no limits
+    assert np.array_equal(J[:, 6:], np.eye(dyn.nv - 6)) and not J[:, :6].any()
+    k = 1.0 / (0.005 * 2)
+    v = np.array(dyn.robot.velocity_limits)[6:]
+    want_lo = np.minimum(np.maximum((lo[6:] - q[6:]) * k, -v), np.maximum(np.minimum((hi[6:] - q[6:]) * k, v), 0))
+    assert np.allclose(b.lo, want_lo)
+    assert np.allclose(b.hi, np.maximum(np.minimum((hi[6:] - q[6:]) * k, v), want_lo))
+    npos = _now(it, "taskLim.normalizedPosition")
+    assert np.allclose(npos, (q[6:] - lo[6:]) / (hi[6:] - lo[6:]))
+    assert np.allclose(_now(it, "dyn.lowerVl"), -_now(it, "dyn.upperVl"))
+
+
+def test_task_inequality_com_box_like_kinesimple():
+    it = _it(ROBOT, """
+new FeatureGeneric featureCom
+plug dyn.com featureCom.errorIN
+plug dyn.Jcom featureCom.jacobianIN
+new TaskInequality taskComIneq
+taskComIneq.add featureCom
+set taskComIneq.selec 011
+set taskComIneq.referenceInf [3](-0.08,-0.045,0)
+set taskComIneq.referenceSup [3](0.11,0.335,0)
+set taskComIneq.dt 0.005
+set taskComIneq.controlGain 0.5
+""")
+    com = _now(it, "dyn.com")
+    b = _now(it, "taskComIneq.task")
+    k = 0.5 / 0.005
+    # (flags read right to left, as sot-core's: 011 keeps x and y)
+    assert np.allclose(b.lo, (np.array([-0.08, -0.045]) - com[:2]) * k)
+    assert np.allclose(b.hi, (np.array([0.11, 0.335]) - com[:2]) * k)
+    assert np.array_equal(_now(it, "taskComIneq.jacobian"), _now(it, "dyn.Jcom")[:2])
+    assert _now(it, "taskComIneq.size") == 2
+    assert np.allclose(_now(it, "taskComIneq.normalizedPosition")[1], (com[1] + 0.045) / 0.38)
+    # one side only: the other is open
+    it.execute("set taskComIneq.referenceInf [0]()")
+    b = _now(it, "taskComIneq.task")
+    assert np.isinf(b.lo).all() and b.lo[0] < 0 and np.isfinite(b.hi).all()
+
+
+def test_task_unilateral_identity_without_features():
+    it = _it(ROBOT, """
+new TaskUnilateral taskU
+plug dyn.position taskU.position
+plug dyn.lowerJl taskU.referenceInf
+plug dyn.upperJl taskU.referenceSup
+set taskU.dt 0.01
+""")
+    q = _now(it, "dyn.position")
+    dyn = it.pool.get("dyn")
+    b = _now(it, "taskU.task")
+    assert np.array_equal(_now(it, "taskU.jacobian"), np.eye(dyn.nv))
+    assert np.allclose(b.hi[6:], (np.array(dyn.robot.upper_limits_state)[6:] - q[6:]) / 0.01)
+    assert np.isinf(b.lo[:6]).all()
+
+
+def test_bad_inputs_are_located_errors():
+    it = _it(ROBOT, LIMITS, "new SOT sot\nsot.push taskLim")
+    with pytest.raises(SotError, match="taskLim.dt must be a positive period"):
+        it.execute("set taskLim.dt 0\nsot.control", "<bad>")
+    it.execute("set taskLim.dt 0.005")
+    with pytest.raises(SotError, match="position, referenceInf and referenceSup must have one size") as err:
+        it.execute("set taskLim.referenceInf [2](0,0)\nsot.control", "<bad>")
+    assert "<bad>:2:" in str(err.value)
+
+
+# -- the stacks --------------------------------------------------------------------------------------------
+def _run(it: Interpreter, ticks: int) -> float:
+    """Tick and return the largest joint-limit violation seen (rad)."""
+    dev, dyn = it.pool.get("OpenHRP"), it.pool.get("dyn")
+    lo, hi = np.array(dyn.robot.lower_limits_state), np.array(dyn.robot.upper_limits_state)
+    worst = 0.0
+    for _ in range(ticks):
+        dev.tick()
+        s = dev.state.value
+        worst = max(worst, float(np.max(lo - s)), float(np.max(s - hi)))
+    return worst
+
+
+def test_sot_with_joint_limits_keeps_them_against_an_unreachable_hand():
+    it = _it(ROBOT, LIMITS, FEET, FAR_HAND, """
+new SOT sot
+sot.push taskLim
+sot.push taskLf
+sot.push taskRf
+sot.push taskLH
+sot.push taskPosture
+plug sot.control OpenHRP.control
+""")
+    sot = it.pool.get("sot")
+    lf0 = _now(it, "dyn.lf").copy()
+    worst = _run(it, 300)
+    assert worst <= 1e-9
+    assert sot._hqp is not None and sot.solver is None  # the HQP solved it, not the equality solver
+    assert np.abs(_now(it, "dyn.lf") - lf0).max() < 1e-3  # the feet (below the limits) held
+    held = (np.abs(sot._hqp.states[:32]) == 2).sum()
+    assert held >= 1  # the arm is stopped by its limits
+
+
+def test_equality_only_sot_keeps_the_equality_solver():
+    it = _it(ROBOT, FEET, "new SOT sot\nsot.push taskLf\nsot.push taskRf\nplug sot.control OpenHRP.control")
+    it.pool.get("OpenHRP").tick()
+    sot = it.pool.get("sot")
+    assert sot.solver is not None and getattr(sot, "_hqp", None) is None
+
+
+def test_solver_kine_commands():
+    it = _it(ROBOT, LIMITS, FEET, FAR_HAND, """
+new SolverKine sot
+sot.setSize 38
+set sot.damping 1e-6
+sot.push taskLim
+sot.push taskLf
+sot.push taskRf
+sot.push taskLH
+sot.push taskPosture
+plug sot.control OpenHRP.control
+""")
+    sot = it.pool.get("sot")
+    assert it.execute("sot.getSize").strip() == "38"
+    it.execute("sot.down taskLim\nsot.up taskLim\nsot.rm taskPosture")
+    assert [t.name for t in sot.stack] == ["taskLim", "taskLf", "taskRf", "taskLH"]
+    _run(it, 50)
+    out = it.execute("sot.decompo 0")
+    assert "row 0:" in out
+    it.execute("sot.resetAset")
+    assert sot._hqp._layout is None
+    notes: list[str] = []
+    it.pool.session.note = notes.append  # type: ignore[method-assign]
+    it.execute("sot.debugOnce")
+    it.pool.get("OpenHRP").tick()
+    assert notes and "solve at t" in notes[0]
+    it.execute("sot.setControlFreeFloating false")
+    assert _now(it, "sot.control").shape == (32,)
+    it.execute("sot.clear")
+    assert sot.stack == []
+
+
+def test_soth_and_com_inequality_below_feet():
+    """kinesimple's layout: feet, then the CoM kept in a box by a TaskInequality, then the far hand: the CoM
+    stays in its box (within the tolerance of one tick) while the hand pulls."""
+    it = _it(ROBOT, LIMITS, FEET, FAR_HAND, """
+new FeatureGeneric featureCom
+plug dyn.com featureCom.errorIN
+plug dyn.Jcom featureCom.jacobianIN
+new TaskInequality taskComIneq
+taskComIneq.add featureCom
+set taskComIneq.selec 011
+set taskComIneq.dt 0.005
+new SOTH sot
+sot.push taskLim
+sot.push taskLf
+sot.push taskRf
+sot.push taskComIneq
+sot.push taskLH
+sot.push taskPosture
+plug sot.control OpenHRP.control
+""")
+    com0 = _now(it, "dyn.com").copy()
+    it.execute(f"set taskComIneq.referenceInf [3]({com0[0] - 0.03},{com0[1] - 0.03},0)\n"
+               f"set taskComIneq.referenceSup [3]({com0[0] + 0.03},{com0[1] + 0.03},0)")
+    worst = _run(it, 300)
+    com = _now(it, "dyn.com")
+    assert worst <= 1e-9
+    assert np.all(np.abs(com[:2] - com0[:2]) <= 0.03 + 1e-4)
+    assert np.abs(com[:2] - com0[:2]).max() > 0.01  # the hand did pull the CoM to its box

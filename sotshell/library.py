@@ -60,6 +60,8 @@ LIBRARY: dict[str, str] = {
     "TaskInequality": "sotshell.control.inequality:TaskInequality",
     "TaskJointLimits": "sotshell.control.inequality:TaskJointLimits",
     "TaskUnilateral": "sotshell.control.inequality:TaskUnilateral",
+    "TaskSupportPolygon": "sotshell.control.support_polygon:TaskSupportPolygon",
+    "TaskSelfCollision": "sotshell.control.collision:TaskSelfCollision",
     "RobotSimu": "sotshell.robots.robot_simu:RobotSimu",
     # the simulated robot and walking
     "Device": "sotshell.robots.device:Device",

@@ -94,6 +94,7 @@ class HQPSolver:
         self.why = ""  # why the last warm start was rejected
         self.guesses = 0  # active sets tried by the last solve before it found the answer (or searched)
         self._fix: tuple[np.ndarray, object] = (np.zeros(0, dtype=int), INSIDE)
+        self._resume: tuple | None = None  # where the search goes on when the fast path found the levels above
         # the rows held at a bound: row -> [(side, first level held for, first level not held for), ...]
         self.holds: dict[int, list[list[int]]] = {}
 
@@ -145,17 +146,19 @@ class HQPSolver:
             self._layout = None
         qd = None
         self.guesses = 0
+        self._resume = None
         if self._layout is not None:
             # the last active set, amended a few times where it proved wrong (rows leaving their interval are
             # held, violated rows back inside released, ...), before the search from scratch
             for _ in range(MAX_GUESSES):
                 self.guesses += 1
                 qd = self._guess(J, lo, hi, rows, lams, level, x0)
-                if qd is not None or not self._amend():
+                if qd is not None or self._resume is not None or not self._amend():
                     break
         if qd is None:
-            qd = self._cascade(J, lo, hi, rows, lams, level, x0)
-            self.path = "cascade"
+            start, self._resume = self._resume, None
+            qd = self._cascade(J, lo, hi, rows, lams, level, x0, start)
+            self.path = "cascade" if start is None else f"resumed at level {start[0] + 1}"
             self._layout = rows
         else:
             self.path = "fast"
@@ -254,24 +257,33 @@ class HQPSolver:
         n = self.n
         x = x0.copy()
         Z = np.eye(n)
-        holds = self.holds
         p = len(rows)
+        # the held rows of each level (and their side), the least-squares rows of each level: once
+        per: list[list[tuple[int, float]]] = [[] for _ in range(p)]
+        for row, ivs in self.holds.items():
+            for sd, a, b in ivs:
+                for k in range(a, min(b, p)):
+                    per[k].append((row, 1.0 if sd > 0 else -1.0))
+        ls_rows = np.flatnonzero(ls)
+        cuts = np.searchsorted(level[ls_rows], np.arange(p + 1))
         for k in range(p):
             r = Z.shape[1]
             if r == 0:
                 break
-            pairs = [(row, side) for row, iv in holds.items() for side, a, b in iv if a <= k < b]
-            hk = np.array([r_ for r_, _ in pairs], dtype=int)
-            side = np.array([1.0 if s_ > 0 else -1.0 for _, s_ in pairs])
-            lsr = np.flatnonzero((level == k) & ls)
-            if hk.size == 0 and lsr.size == 0:
+            lsr = ls_rows[cuts[k]:cuts[k + 1]]
+            if not per[k] and lsr.size == 0:
                 continue
+            hk = np.fromiter((r_ for r_, _ in per[k]), dtype=int, count=len(per[k]))
+            side = np.fromiter((s_ for _, s_ in per[k]), dtype=float, count=len(per[k]))
             lam = lams[k]
             u = np.zeros(r)
             N = None
+            xs = x.copy()
             if hk.size:
                 G = J[hk] @ Z
                 bound = np.where(side > 0, hi[hk], lo[hk])
+                if not np.isfinite(bound).all():  # (held on an open side: a stale active set)
+                    return self._no("a held row has no bound on its side")
                 g = bound - J[hk] @ x
                 ug, sg, vgt = np.linalg.svd(G, full_matrices=True)
                 rank = int(np.count_nonzero(sg > RTOL * max(float(sg[0]) if sg.size else 0.0, 1e-300)))
@@ -300,21 +312,45 @@ class HQPSolver:
                     Gt = (J[hk] @ Z).T
                     _, res = nnls(Gt * side, -grad)
                     if res > 1e-7 * gn + 1e-10:
-                        nu = np.linalg.lstsq(Gt, -grad, rcond=None)[0] * side
-                        j = int(np.argmin(nu))
-                        if nu[j] < 0:  # let that row go from this level on
-                            row = int(hk[j])
-                            self._fix = (np.array([row]), self.states[row])
-                            for iv in holds[row]:
-                                if iv[1] <= k < iv[2]:
-                                    iv[2] = k
-                            if not any(a < b for _, a, b in holds[row]):
-                                self._fix = (np.array([row]), INSIDE)
-                                del holds[row]
+                        # the levels above are right: the search goes on from this level (if x is feasible)
+                        self._resume = self._resume_state(J, lo, hi, ls, level, k, xs, Z)
                         return self._no("a held row has a multiplier of the wrong sign")
             if lsr.size:
                 Z = _null_update(J[lsr] @ Z, Z, max(self.rtol * float(np.linalg.norm(J[lsr])), 1e-3 * lam))
         return x
+
+    def _resume_state(self, J: np.ndarray, lo: np.ndarray, hi: np.ndarray, ls: np.ndarray, level: np.ndarray,
+                      k: int, x: np.ndarray, Z: np.ndarray) -> tuple | None:
+        """The cascade's state at the start of level k from the fast path's: x, Z, the states, the holds of
+        the levels above (cut at k) and, as working set, the held rows on their bound at x. None when x leaves
+        an interval of the levels above (the primal search needs a feasible start)."""
+        above = (level < k) & ~ls
+        v = J[above] @ x
+        tol = FEAS_TOL * (1.0 + np.abs(v))
+        if (v > hi[above] + tol).any() or (v < lo[above] - tol).any():
+            return None
+        holds: dict[int, list[list[int]]] = {}
+        work: list[int] = []
+        st = self.states.copy()
+        for row, ivs in self.holds.items():
+            kept = [[sd, a, min(b, k)] for sd, a, b in ivs if a < k]
+            kept = [iv for iv in kept if iv[1] < iv[2]]
+            if not kept:
+                continue
+            sd = kept[-1][0]
+            v = float(J[row] @ x)
+            bound = hi[row] if sd > 0 else lo[row]
+            if kept[-1][2] == k and abs(v - bound) <= FEAS_TOL * (1.0 + abs(v)):
+                work.append(row)
+                kept[-1][2] = len(self._layout or ())
+                st[row] = sd
+            holds[row] = kept
+        if work:
+            keep = _independent(J[work] @ Z)
+            for i in sorted(set(range(len(work))) - set(keep), reverse=True):
+                row = work.pop(i)
+                holds[row][-1][2] = k
+        return (k, x.copy(), Z.copy(), st, holds, work)
 
     def _amend(self) -> bool:
         """Change the rows the last guess found wrong; False when it named none (search from scratch)."""
@@ -333,18 +369,27 @@ class HQPSolver:
 
     # ------------------------------------------------------------------ the cascade
     def _cascade(self, J: np.ndarray, lo: np.ndarray, hi: np.ndarray, rows: tuple[int, ...],
-                 lams: tuple[float, ...], level: np.ndarray, x0: np.ndarray) -> np.ndarray:
-        """Level by level, a primal active-set method in the null space of the rows fixed above."""
+                 lams: tuple[float, ...], level: np.ndarray, x0: np.ndarray,
+                 start: tuple | None = None) -> np.ndarray:
+        """Level by level, a primal active-set method in the null space of the rows fixed above.
+
+        ``start`` = (level k0, x, Z, states, holds, working set): go on from level k0 (the fast path found the
+        levels above right), else from the top."""
         n = self.n
         total = J.shape[0]
-        st = np.zeros(total, dtype=np.int8)
         eq = lo == hi
-        x = x0.copy()
-        Z = np.eye(n)
-        hard = np.zeros(total, dtype=bool)  # inequality rows of the levels above, inside at their optimum
-        work: list[int] = []  # hard rows at a bound (their side in st: HELD_HI / HELD_LO)
-        holds: dict[int, list[list[int]]] = {}  # row -> [(side, from level, to level (excluded)), ...]
         nlev = len(rows)
+        if start is None:
+            k0 = 0
+            st = np.zeros(total, dtype=np.int8)
+            x = x0.copy()
+            Z = np.eye(n)
+            work: list[int] = []  # hard rows at a bound (their side in st: HELD_HI / HELD_LO)
+            holds: dict[int, list[list[int]]] = {}  # row -> [(side, from level, to level (excluded)), ...]
+        else:
+            k0, x, Z, st, holds, work = start
+        # inequality rows of the levels above, inside their interval at their optimum
+        hard = (level < k0) & ~eq & (np.abs(st) != 1) & (st != EQUALITY)
         iters = 0
         trace = self.trace if self.debug else None
         if trace is not None:
@@ -352,6 +397,9 @@ class HQPSolver:
         r0 = 0
         for k, m in enumerate(rows):
             r1 = r0 + m
+            if k < k0:
+                r0 = r1
+                continue
             if m == 0 or Z.shape[1] == 0:
                 # nothing to do, or no freedom left: the level's rows get their states at x
                 self._states_at(J, lo, hi, eq, x, st, r0, r1)

@@ -271,3 +271,81 @@ plug sot.control OpenHRP.control
     assert worst <= 1e-9
     assert np.all(np.abs(com[:2] - com0[:2]) <= 0.03 + 1e-4)
     assert np.abs(com[:2] - com0[:2]).max() > 0.01  # the hand did pull the CoM to its box
+
+
+# -- the support polygon and self-collision ----------------------------------------------------------------
+POLYGON = """
+new TaskSupportPolygon taskPolygon
+plug dyn.com taskPolygon.com
+plug dyn.Jcom taskPolygon.Jcom
+plug dyn.lf taskPolygon.leftFoot
+plug dyn.rf taskPolygon.rightFoot
+set taskPolygon.margin 0.02
+set taskPolygon.dt 0.005
+"""
+
+
+def test_convex_hull_of_two_soles():
+    from sotshell.control.support_polygon import convex_hull, edges
+
+    a = np.array([[0.1, 0.2], [-0.1, 0.2], [-0.1, 0.1], [0.1, 0.1]])
+    hull = convex_hull(np.vstack((a, a - [0.0, 0.3])))
+    assert len(hull) == 4 and np.allclose(sorted(hull[:, 1]), [-0.2, -0.2, 0.2, 0.2])
+    n, d = edges(hull)
+    assert np.all(d - n @ [0.0, 0.0] > 0)  # the middle is inside every edge
+    assert np.allclose(np.linalg.norm(n, axis=1), 1.0)
+
+
+def test_support_polygon_from_the_feet_in_contact():
+    it = _it(ROBOT, POLYGON)
+    com = _now(it, "dyn.com")
+    dist = _now(it, "taskPolygon.distance")
+    assert 0.05 < dist < 0.2  # the CoM between the feet, well inside
+    b = _now(it, "taskPolygon.task")
+    J = _now(it, "taskPolygon.jacobian")
+    poly = _now(it, "taskPolygon.polygon")
+    k = poly.shape[0]
+    assert b.size == J.shape[0] == 8 and k >= 4 and np.isinf(b.hi[k:]).all() and not J[k:].any()
+    assert np.isinf(b.lo).all() and (b.hi[:k] > 0).all()
+    # the bound of the nearest edge: (d - margin - n.c) * gain/dt, with n.Jc the row
+    from sotshell.control.support_polygon import edges
+
+    n, d = edges(poly)
+    i = int(np.argmin(d - n @ com[:2]))
+    assert np.isclose(b.hi[i], (d[i] - 0.02 - n[i] @ com[:2]) / 0.005)
+    assert np.allclose(J[i], n[i] @ _now(it, "dyn.Jcom")[:2])
+    # one foot only: its sole alone, the CoM (between the feet) outside
+    it.execute("set taskPolygon.contact [2](1,0)")
+    assert _now(it, "taskPolygon.polygon").shape == (4, 2)
+    assert _now(it, "taskPolygon.distance") < 0
+
+
+def test_self_collision_distance_and_its_jacobian():
+    it = _it(ROBOT, """
+new TaskSelfCollision taskCollision
+plug dyn.position taskCollision.position
+taskCollision.addPair left_hand chest
+taskCollision.addPair arm_left_4_link base_link
+set taskCollision.dt 0.005
+""")
+    task = it.pool.get("taskCollision")
+    d0 = _now(it, "taskCollision.distances").copy()
+    J = _now(it, "taskCollision.jacobian").copy()
+    assert d0.shape == (2,) and (d0 > 0.05).all()
+    # the distances' rate along a motion is the rows' product (hulls: smooth where the witnesses are unique)
+    rng = np.random.default_rng(0)
+    v = rng.normal(size=J.shape[1]) * 0.1
+    s0 = _now(it, "dyn.position").copy()
+    eps = 1e-4
+    import pinocchio as pin
+
+    robot = task.robot
+    q = pin.integrate(robot.model, robot.state_to_q(s0), v * eps)
+    it.pool.signal("taskCollision.position").set_value(robot.q_to_state(q), it.pool.time)
+    d1 = _now(it, "taskCollision.distances")
+    assert np.allclose((d1 - d0) / eps, J @ v, rtol=1e-2, atol=1e-3)
+    b = _now(it, "taskCollision.task")
+    assert np.allclose(b.lo, -(d1 - 0.05) / 0.005) and np.isinf(b.hi).all()
+    assert "left_hand - chest" in it.execute("taskCollision.listPairs")
+    with pytest.raises(SotError, match="did you mean"):
+        it.execute("taskCollision.addPair left_hnd chest", "<bad>")

@@ -10,8 +10,9 @@
 The distances come from Pinocchio's collision library (coal) on the robot's collision geometry (the URDF's
 `<collision>` meshes and primitives; a body is the convex hull of all the geometries on its joint: it contains
 them, so a distance between hulls is a safe under-estimate, and GJK on hulls is fast). For each pair, the
-witness points p1, p2 and the direction n = (p2 − p1)/d give the row J_d = nᵀ(J_p2 − J_p1) (J_p: the world velocity of the point of its body) with the
-bound J_d q̇ >= −(d − safetyDistance)·K, K = controlGain/dt (mink's CollisionAvoidanceLimit, strict here).
+witness points p1, p2 and the direction n = (p2 − p1)/d give the row J_d = nᵀ(J_p2 − J_p1) (J_p: the world
+velocity of the point of its body) with the bound J_d q̇ >= −(d − safetyDistance)·K, K = controlGain/dt
+(mink's CollisionAvoidanceLimit, strict here).
 The smallest distance met over the run is in the run summary (`self_collision_min_distance_m`).
 """
 

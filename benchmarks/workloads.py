@@ -58,6 +58,11 @@ def circle(t: float, radius: float, frequency: float, axis: int = 1, side: float
     return out
 
 
+def far(t: float, offset: tuple[float, float, float]) -> np.ndarray:
+    """A fixed offset from the start (a target out of reach for talos-limits)."""
+    return np.array(offset, dtype=float)
+
+
 def squat(t: float, depth: float, frequency: float) -> np.ndarray:
     """Down by `depth` and back up, once per period: (0, 0, -depth (1 - cos(2 pi f t)) / 2)."""
     return np.array([0.0, 0.0, -depth * (1.0 - math.cos(2 * math.pi * frequency * t)) / 2.0])
@@ -67,7 +72,8 @@ def squat(t: float, depth: float, frequency: float) -> np.ndarray:
 class TaskSpec:
     """One task of a workload.
 
-    kind: "frame6d" (pose), "position" (frame origin), "orientation" (frame rotation), "com", "posture".
+    kind: "frame6d" (pose), "position" (frame origin), "orientation" (frame rotation), "com", "posture",
+    "com_polygon" (the CoM's ground projection inside the feet's support polygon, `POLYGON_MARGIN` inside: bounds).
     frame: a named frame of the robot (robots/<name>.toml: left_foot, right_hand, waist, chest, ...).
     level: strict priority (0 = highest) for the hierarchical engines; weight: cost for the weighted ones.
     motion: offset from the initial value as a function of time (None: the target is the initial value).
@@ -85,7 +91,8 @@ class TaskSpec:
 
     @property
     def dim(self) -> int:
-        return {"frame6d": 6, "position": 3, "orientation": 3, "com": 3}.get(self.kind, -1)
+        return {"frame6d": 6, "position": 3, "orientation": 3, "com": 3, "com_polygon": POLYGON_ROWS}.get(
+            self.kind, -1)
 
 
 @dataclass(frozen=True)
@@ -206,10 +213,36 @@ G1_8_TASKS = Workload(
     ),
 )
 
+POLYGON_MARGIN = 0.02  # m: talos-limits keeps the CoM this far inside every edge of the support polygon
+POLYGON_ROWS = 8  # the most edges of the hull of two soles (rows of a com_polygon task)
+
+TALOS_LIMITS = Workload(
+    name="talos-limits",
+    robot="talos",
+    rate_hz=200.0,
+    steps=1000,
+    warmup=100,
+    limits=True,
+    script="talos-limits.sot",
+    engines=("sotshell", "daqp", "mink"),
+    description="Talos, 200 Hz: joint position + velocity limits > feet 6-D > CoM in the support polygon "
+    "(2 cm) > left hand 1.5 m ahead, 0.6 m out (out of reach) > posture",
+    quick_steps=300,
+    quick_warmup=50,
+    tasks=(
+        *FEET_HELD,
+        TaskSpec("polygon", "com_polygon", level=1, weight=1.0),
+        TaskSpec("left_hand", "position", "left_hand", level=2, weight=1.0,
+                 motion=partial(far, offset=(1.5, 0.6, 0.0))),
+        TaskSpec("posture", "posture", level=3, weight=1e-3),
+    ),
+)
+
 WORKLOADS: dict[str, Workload | None] = {
     "graph-overhead": None,  # the signal graph alone (benchmarks/bench_graph.py)
     "talos-paper-stack": TALOS_PAPER_STACK,
     "g1-8-tasks": G1_8_TASKS,
+    "talos-limits": TALOS_LIMITS,
     "full-tick": None,  # demos/reach.sot on MuJoCo
 }
 GRAPH_OVERHEAD_TICKS = {"full": 3000, "quick": 300}
@@ -274,6 +307,22 @@ class Reference:
         return self.q0.copy()
 
 
+def support_edges(robot, data) -> tuple[np.ndarray, np.ndarray]:
+    """Outward normals and offsets of the support polygon of both soles (the robot file's box soles, at the
+    sole frames of `data`, whose frame placements are up to date)."""
+    from sotshell.control.support_polygon import convex_hull, edges
+
+    feet = robot.description.feet
+    sx, sy = feet.sole_size[0] / 2, feet.sole_size[1] / 2
+    cx, cy = feet.sole_center
+    corners = np.array([[cx + sx, cy + sy], [cx - sx, cy + sy], [cx - sx, cy - sy], [cx + sx, cy - sy]])
+    pts = []
+    for name in ("left_foot", "right_foot"):
+        M = data.oMf[robot.joint_id(name)]
+        pts.append(corners @ M.rotation[:2, :2].T + M.translation[:2])
+    return edges(convex_hull(np.vstack(pts)))
+
+
 class TaskEvaluator:
     """Task errors of a Pinocchio configuration against the workload's references (one evaluator for all)."""
 
@@ -294,6 +343,8 @@ class TaskEvaluator:
                 e["pos"] = float(np.linalg.norm(c - ref.position(spec.name, t)))
             elif spec.kind == "posture":
                 e["joints"] = float(np.linalg.norm(q[7:] - ref.q0[7:]))
+            elif spec.kind == "com_polygon":
+                e["margin"] = self.polygon_margin(q)
             else:
                 oMf = d.oMf[ref.frame_ids[spec.name]]
                 if spec.kind in ("frame6d", "position"):
@@ -316,6 +367,14 @@ class TaskEvaluator:
             if spec.tolerance is not None or spec.rot_tolerance is not None:
                 ok[spec.name] = bool(good)
         return ok
+
+    def polygon_margin(self, q: np.ndarray) -> float:
+        """The CoM's signed distance to the boundary of the support polygon of both soles (m, inside > 0);
+        the frames are those of the last `errors` call's configuration (q)."""
+        m, d = self.model, self.data
+        c = pin.centerOfMass(m, d, q, False)
+        n, off = support_edges(self.ref.robot, d)
+        return float(np.min(off - n @ c[:2]))
 
     def joint_limit_violation(self, q: np.ndarray) -> float:
         """Largest excursion (rad) of a joint beyond its position limits (0 when within)."""

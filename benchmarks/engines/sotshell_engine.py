@@ -69,6 +69,8 @@ class SotshellEngine:
         self.device.set_state(robot.q_to_state(ref.posture()))
         self.moving: list[tuple[str, str, Any]] = []
         for spec in workload.tasks:
+            if spec.kind == "com_polygon":  # no reference: the script's TaskSupportPolygon reads the feet
+                continue
             composer = pool.entities.get(f"ref{camel(spec.name)}")
             if composer is not None:  # a Compose<RPY+T>: roll-pitch-yaw once, translation each step
                 rpy = pin.rpy.matrixToRpy(ref.placement(spec.name, 0.0).rotation)

@@ -17,7 +17,7 @@ import daqp
 import numpy as np
 import pinocchio as pin
 
-from benchmarks.workloads import Reference, Workload
+from benchmarks.workloads import POLYGON_MARGIN, Reference, Workload, support_edges
 
 SOFT = 8  # DAQP sense: soft constraint (the hierarchical levels)
 HARD = 0  # DAQP sense: inequality (the joint limits)
@@ -65,6 +65,9 @@ class DaqpEngine:
             if task.kind == "posture":
                 self.A[r0 : r0 + nv - 6, 6:] = np.eye(nv - 6)
         self.exitflag = 1
+        self.robot = robot
+        self.one_sided = [(int(r0), int(r1)) for t, r0, r1 in zip(self.tasks, self.offsets[:-1], self.offsets[1:])
+                          if t.kind == "com_polygon"]
 
     def step(self, k: int) -> None:
         t = (k + 1) * self.dt
@@ -91,6 +94,14 @@ class DaqpEngine:
             elif kind == "com":
                 A[r0:r1] = pin.jacobianCenterOfMass(m, d, False)
                 b[r0:r1] = -inv_dt * (d.com[0] - ref.position(task.name, t))
+            elif kind == "com_polygon":  # n_i.Jc_xy v <= (d_i - margin - n_i.c) / dt (upper bounds only)
+                n, off = support_edges(self.robot, d)
+                k = n.shape[0]
+                c = pin.centerOfMass(m, d, q, False)
+                A[r0:r1] = 0.0
+                A[r0 : r0 + k] = n @ pin.jacobianCenterOfMass(m, d, False)[:2]
+                b[r0:r1] = 1e30
+                b[r0 : r0 + k] = inv_dt * (off - POLYGON_MARGIN - n @ c[:2])
             else:  # posture: the identity rows on the joints were written once
                 b[r0:r1] = -inv_dt * (q[7:] - ref.q0[7:])
         nb = self.nb
@@ -99,6 +110,8 @@ class DaqpEngine:
             self.bl[6:nb] = np.maximum(-self.vmax, LIMIT_GAIN * inv_dt * (self.qmin - q[7:]))
         self.bu[nb:] = b
         self.bl[nb:] = b
+        for r0, r1 in self.one_sided:
+            self.bl[nb + r0 : nb + r1] = -1e30
         v, _, self.exitflag, _ = daqp.solve(None, None, A, self.bu, self.bl, self.sense, self.break_points)
         if self.exitflag < 0:
             raise RuntimeError(f"DAQP hierarchical solve failed (exitflag {self.exitflag}) at step {k}")

@@ -14,7 +14,7 @@ from typing import Any
 import mink
 import numpy as np
 
-from benchmarks.workloads import Reference, Workload
+from benchmarks.workloads import POLYGON_MARGIN, Reference, Workload
 from sotshell.robots.sim.mujoco_model import FRAME_SITE_PREFIX, build_mujoco_model
 
 SOLVER = "daqp"
@@ -24,6 +24,32 @@ def _se3(placement) -> mink.SE3:
     return mink.SE3.from_rotation_and_translation(
         mink.SO3.from_matrix(placement.rotation), placement.translation
     )
+
+
+class PolygonLimit(mink.Limit):
+    """The CoM inside the support polygon of both soles, POLYGON_MARGIN inside every edge: mink has no such
+    limit, so it is written as its own `Limit` would be (n_iᵀ J_c,xy Δq <= d_i − margin − n_iᵀ c_xy)."""
+
+    def __init__(self, robot, model) -> None:
+        from sotshell.control.support_polygon import convex_hull, edges
+
+        self._hull, self._edges = convex_hull, edges
+        feet = robot.description.feet
+        sx, sy = feet.sole_size[0] / 2, feet.sole_size[1] / 2
+        cx, cy = feet.sole_center
+        self.corners = np.array([[cx + sx, cy + sy], [cx - sx, cy + sy], [cx - sx, cy - sy], [cx + sx, cy - sy]])
+        self.sites = [model.site(FRAME_SITE_PREFIX + f).id for f in ("left_foot", "right_foot")]
+        self.jac = np.empty((3, model.nv))
+
+    def compute_qp_inequalities(self, configuration: mink.Configuration, dt: float) -> mink.Constraint:
+        import mujoco
+
+        data = configuration.data
+        pts = [self.corners @ data.site_xmat[i].reshape(3, 3)[:2, :2].T + data.site_xpos[i][:2] for i in self.sites]
+        n, off = self._edges(self._hull(np.vstack(pts)))
+        mujoco.mj_jacSubtreeCom(configuration.model, data, self.jac, 1)
+        c = data.subtree_com[1]
+        return mink.Constraint(G=n @ self.jac[:2], h=off - POLYGON_MARGIN - n @ c[:2])
 
 
 class MinkEngine:
@@ -41,8 +67,12 @@ class MinkEngine:
         self.configuration = mink.Configuration(model, qpos)
         self.tasks: list[Any] = []
         self.moving: list[tuple[str, Any]] = []
+        polygon = False
         for spec in workload.tasks:
             w = spec.weight
+            if spec.kind == "com_polygon":  # a limit (an inequality of the QP), not a task
+                polygon = True
+                continue
             if spec.kind in ("frame6d", "position", "orientation"):
                 task = mink.FrameTask(
                     FRAME_SITE_PREFIX + spec.frame,
@@ -67,6 +97,8 @@ class MinkEngine:
             vmax = robot.model.velocityLimit[6:]
             velocities = {n: float(v) for n, v in zip(robot.actuated_joint_names, vmax)}
             self.limits = [mink.ConfigurationLimit(model), mink.VelocityLimit(model, velocities)]
+        if polygon:
+            self.limits.append(PolygonLimit(robot, model))
 
     def step(self, k: int) -> None:
         t = (k + 1) * self.dt

@@ -56,6 +56,10 @@ FEAS_TOL = 1e-10
 """A row within this of its interval is inside (the cascade's feasibility tolerance)."""
 SIGN_TOL = 1e-9
 """A multiplier of the wrong sign by less than this (relative to the gradient) is taken as zero."""
+ENGINES = ("exact", "daqp")
+"""The engines of `HQPSolver`: this module's (exact: the cascade and its warm start) or DAQP's hierarchical QP."""
+DAQP_INF = 1e30
+DAQP_SOFT = 8
 MAX_GUESSES = 10
 """Guesses of the active set per solve (the last one, then amended) before the search from scratch."""
 RTOL = 1e-10
@@ -79,9 +83,14 @@ class HQPSolver:
     EQUALITY) describe it.
     """
 
-    def __init__(self, n: int, rtol: float = RTOL) -> None:
+    def __init__(self, n: int, rtol: float = RTOL, engine: str = "exact") -> None:
         if int(n) != n or n < 1:
             raise ValueError(f"n must be a positive integer, got {n!r}")
+        if engine not in ENGINES:
+            raise ValueError(f"engine must be one of {', '.join(ENGINES)}, got {engine!r}")
+        self.engine = engine
+        self._daqp: object | None = None
+        self._daqp_key: tuple = ()
         self.n = int(n)
         self.rtol = float(rtol)
         self.eq_solver = HierarchySolver(self.n)
@@ -140,6 +149,14 @@ class HQPSolver:
             raise ValueError(f"stacked rows of shapes {J.shape}, {lo.shape}, {hi.shape} for levels {rows} "
                              f"on {n} degrees of freedom")
         self._check(J, lo, hi, rows)
+        if self.engine == "daqp":
+            qd = self._solve_daqp(J, lo, hi, rows, q0)
+            if qd is not None:
+                self.debug = False
+                if out is not None:
+                    out[...] = qd
+                    return out
+                return qd
         x0 = np.zeros(n) if q0 is None else np.array(q0, dtype=float)
         level = np.repeat(np.arange(len(rows)), rows)
         if self._layout != rows or self.states.shape != (total,):
@@ -167,6 +184,70 @@ class HQPSolver:
         if out is not None:
             out[...] = qd
             return out
+        return qd
+
+    # ------------------------------------------------------------------ DAQP's hierarchical mode
+    def _solve_daqp(self, J: np.ndarray, lo: np.ndarray, hi: np.ndarray, rows: tuple[int, ...],
+                    q0: np.ndarray | None) -> np.ndarray | None:
+        """One call of DAQP's hierarchical QP (C, `break_points` = the row where each level ends; the top level's
+        rows hard, the others soft so that a level it cannot meet is met at best under the levels above). None
+        when DAQP fails (an infeasible top level, ...): the exact search then runs. No Tikhonov damping: DAQP
+        regularises its least-distance problems itself."""
+        import daqp
+
+        nz = [m for m in rows if m]
+        if not nz:
+            self.path = "daqp"
+            return np.zeros(self.n) if q0 is None else np.array(q0, dtype=float)
+        bu = np.where(hi < math.inf, hi, DAQP_INF)
+        bl = np.where(lo > -math.inf, lo, -DAQP_INF)
+        if q0 is not None:
+            v0 = J @ q0
+            bu = bu - v0
+            bl = bl - v0
+        # the top level's unit rows (joint limits: q̇_j within bounds) become DAQP's simple bounds on the
+        # variables; rows without any coefficient (a polygon's missing edges) are left out
+        nnz = np.count_nonzero(J, axis=1)
+        top = np.zeros(J.shape[0], dtype=bool)
+        top[: nz[0]] = True
+        unit = top & (nnz == 1) & (J.max(axis=1) == 1.0)
+        keep = ~unit & (nnz > 0)
+        n = self.n
+        sbu = np.full(n, DAQP_INF)
+        sbl = np.full(n, -DAQP_INF)
+        if unit.any():
+            cols = J[unit].argmax(axis=1)
+            np.minimum.at(sbu, cols, bu[unit])
+            np.maximum.at(sbl, cols, bl[unit])
+        A = np.ascontiguousarray(J[keep])
+        starts = np.cumsum((0,) + rows[:-1])
+        kept_rows = tuple(int(np.count_nonzero(keep[r0:r0 + m])) for r0, m in zip(starts, rows))
+        levels = [m for m in kept_rows if m]
+        key = (A.shape, kept_rows, int(np.count_nonzero(keep[: nz[0]])))
+        if key != self._daqp_key:  # (daqp.Model cannot set up a problem without a cost: daqp.solve each time)
+            self._daqp_key = key
+            sense = np.full(n + A.shape[0], DAQP_SOFT, dtype=np.int32)
+            sense[: n + key[2]] = 0  # the simple bounds and the top level hard (DAQP fails if they are not feasible)
+            breaks = n + np.cumsum(levels).astype(np.int32) if levels else np.array([n], dtype=np.int32)
+            if key[2] == 0:
+                breaks = np.concatenate(([n], breaks)).astype(np.int32)
+            self._daqp = (sense, breaks.astype(np.int32))
+        sense, breaks = self._daqp
+        x, _, flag, _ = daqp.solve(None, None, A, np.concatenate((sbu, bu[keep])), np.concatenate((sbl, bl[keep])),
+                                   sense, breaks)
+        if flag < 0:
+            self.why = f"DAQP failed (exitflag {flag})"
+            return None
+        qd = np.array(x, dtype=float)
+        if q0 is not None:
+            qd += q0
+        self.path = "daqp"
+        v = J @ qd
+        tol = FEAS_TOL * (1.0 + np.abs(v))
+        self.states = np.where(lo == hi, EQUALITY, np.where(v > hi + tol, VIOL_HI, np.where(
+            v < lo - tol, VIOL_LO, np.where(np.abs(v - hi) <= tol, HELD_HI, np.where(
+                np.abs(v - lo) <= tol, HELD_LO, INSIDE))))).astype(np.int8)
+        self._layout = rows
         return qd
 
     # ------------------------------------------------------------------ checks

@@ -5,7 +5,7 @@
 keeps the equality solver's path. Levels, top first: the constraints (J q̇ = 0), then each task: an equality
 task's rows with lo = hi = its `task` output (ė*), a bounded task's rows with its bounds. A task's joint
 selection (`controlSelec`) zeroes the other joints' columns, its `damping` (when positive) replaces the stack's.
-The solver keeps its active set from tick to tick (the warm start of soth and sot-dyninv's SolverKine).
+The exact engine keeps its active set from tick to tick (the warm start of soth and sot-dyninv's SolverKine).
 """
 
 from __future__ import annotations
@@ -21,6 +21,12 @@ from .solver import LevelError
 
 if TYPE_CHECKING:
     from .sot import SOT
+
+
+DEFAULT_ENGINE = "daqp"
+"""The HQP engine of a stack (SolverKine/SOTH: `setEngine`): DAQP's hierarchical QP, the fastest on robot stacks
+(benchmarks/results/bench_limits.txt); "exact": `control.hqp`'s own search (matches the level-by-level
+reference to 1e-8 on random hierarchies where DAQP 0.11 does not: benchmarks/results/bench_hqp.txt)."""
 
 
 def is_bounded(task: object) -> bool:
@@ -69,8 +75,9 @@ def hqp_control(sot: SOT, t: int) -> np.ndarray:
 
         n = robot_of(sot.pool).nv
     solver: HQPSolver | None = getattr(sot, "_hqp", None)
-    if solver is None or solver.n != n:
-        solver = sot._hqp = HQPSolver(n)
+    engine = getattr(sot, "hqp_engine", DEFAULT_ENGINE)
+    if solver is None or solver.n != n or solver.engine != engine:
+        solver = sot._hqp = HQPSolver(n, engine=engine)
     if getattr(sot, "_debug_next", False):
         solver.debug = True
         sot._debug_next = False

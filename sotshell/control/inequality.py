@@ -44,7 +44,7 @@ import numpy as np
 
 from ..errors import ArgError
 from ..graph import Arg, command, types
-from ..graph.commands import Bool, Size
+from ..graph.commands import Bool, Choice, Size
 from ..graph.signal import Signal
 from ..language.literals import Flags
 from ..language.multibound import MultiBounds
@@ -254,6 +254,8 @@ class TaskJointLimits(_StateBounds):
             "normalizedPosition", types.VECTOR, self._normalized,
             (self.position, self.referenceInf, self.referenceSup, self.selec),
             doc="(q − referenceInf)/(referenceSup − referenceInf) on the joints bounded")
+        self._rows_key: tuple = ()
+        self._rows_cache = np.zeros(0, dtype=int)
         self.activeSize = self.add_output("activeSize", types.INT, lambda t: int(self._rows(t).size),
                                           (self.position, self.selec, self.referenceInf, self.referenceSup),
                                           doc="number of joints bounded")
@@ -271,10 +273,15 @@ class TaskJointLimits(_StateBounds):
         return [self.position, self.referenceInf, self.referenceSup, self.selec]
 
     def _rows(self, t: int) -> np.ndarray:
-        """The joints of selec with at least one finite limit."""
+        """The joints of selec with at least one finite limit (kept while selec and the limits are the same)."""
         q, inf, sup = self._limits(t)
-        rows = _selected(self.selec(t), q.size)
-        return rows[np.isfinite(inf[rows]) | np.isfinite(sup[rows])]
+        sel = self.selec(t)
+        key = (sel, self.referenceInf.version, self.referenceSup.version, q.size)
+        if key != self._rows_key:
+            rows = _selected(sel, q.size)
+            self._rows_cache = rows[np.isfinite(inf[rows]) | np.isfinite(sup[rows])]
+            self._rows_key = key
+        return self._rows_cache
 
     def _compute_jacobian(self, t: int) -> np.ndarray:
         rows = self._rows(t)
@@ -354,8 +361,18 @@ class SolverKine(SOT):
         super().__init__(name, pool)
         self.always_hqp = True
         self.free_floating = True
+        from .hqp_stack import DEFAULT_ENGINE
+
+        self.hqp_engine = DEFAULT_ENGINE
         self.velocity = self.add_input("velocity", types.VECTOR, default=EMPTY,
                                        doc="q̇ (second-order kinematics only: not in sotshell)")
+
+    @command("setEngine", Arg("engine", Choice("daqp", "exact")),
+             help="The HQP engine: daqp (DAQP's hierarchical QP, fast) or exact (sotshell's own active-set "
+                  "search with warm start: the exact lexicographic optimum).")
+    def set_engine(self, engine: str) -> None:
+        self.hqp_engine = engine
+        self.control.invalidate()
 
     @command("setSize", Arg("n", Size(1)), help="The number of degrees of freedom (the size of q̇).")
     def set_size(self, n: int) -> None:

@@ -40,6 +40,7 @@ if TYPE_CHECKING:
     from ..graph.pool import Pool
 
 ROWS = 8  # edges of the hull of two rectangles, at most
+HULL_TOL = 1e-4  # feet that moved less than this (m, and in their rotation entries) keep the last polygon
 
 
 def convex_hull(points: np.ndarray) -> np.ndarray:
@@ -110,6 +111,8 @@ class TaskSupportPolygon(BoundedTask):
         self._d = np.zeros(0)
         self._key: tuple = ()
         self.min_distance = math.inf
+        self._hull: np.ndarray | None = None
+        self._feet: list[np.ndarray] = []
         self._bounded_deps()
 
     def bound_signals(self) -> list[Signal]:
@@ -132,15 +135,18 @@ class TaskSupportPolygon(BoundedTask):
         contact = self.contact(t)
         if contact.shape != (2,):
             raise ArgError(f"{self.name}.contact must be [2](left,right), got a vector of size {contact.size}")
-        for on, foot in zip(contact.tolist(), (self.leftFoot, self.rightFoot)):
-            if on > 0.5:
-                M = foot(t)
-                pts.append(self._corners @ M[:2, :2].T + M[:2, 3])
+        feet = [foot(t) for on, foot in zip(contact.tolist(), (self.leftFoot, self.rightFoot)) if on > 0.5]
+        if self._hull is not None and len(feet) == len(self._feet) and all(
+                np.abs(M - P).max() <= HULL_TOL for M, P in zip(feet, self._feet)):
+            return self._hull  # the feet have not moved (held): the same polygon
+        for M in feet:
+            pts.append(self._corners @ M[:2, :2].T + M[:2, 3])
         if not pts:
             raise ArgError(f"{self.name}: no foot in contact (contact is (0,0)): no support polygon")
         hull = convex_hull(np.vstack(pts))
         n, d = edges(hull)
         self._n, self._d = n, d
+        self._hull, self._feet = hull, [M.copy() for M in feet]
         return hull
 
     def _distance(self, t: int) -> float:

@@ -311,6 +311,12 @@ def run(
             )
         elif name == "full-tick":
             res = run_full_tick(sizes[name][0] if sizes and name in sizes else FULL_TICK_TICKS[size])
+        elif name == "talos-limits":  # its own measures (limits, feet, polygon at every step): bench_limits
+            from benchmarks.bench_limits import run_limits
+
+            assert wl is not None
+            w = wl.sized(*sizes[name]) if sizes and name in sizes else (wl.quick() if quick else wl)
+            res = run_limits(w, engines)
         else:
             assert wl is not None
             w = wl.sized(*sizes[name]) if sizes and name in sizes else (wl.quick() if quick else wl)
@@ -373,6 +379,22 @@ def tables(res: dict[str, Any]) -> list:
                     "—" if ratio is None else f"{ratio:.2f}",
                     f"ok {r['version']}",
                 )
+        elif w["kind"] == "limits":
+            t = Table(title=f"{name} — {w['description']}\n{w['steps']} steps after {w['warmup']} warm-up, "
+                      f"{w['rate_hz']:g} Hz, nv {w['nv']}", title_justify="left")
+            for col in ("engine", "priorities", "median µs", "p95 µs", "× sotshell", "limit viol rad",
+                        "feet err µm", "CoM margin mm", "hand err m", "status"):
+                t.add_column(col)
+            for r in w["engines"]:
+                prio = "strict" if r["strict"] else "weighted"
+                if r["status"] != "ok":
+                    t.add_row(r["engine"], prio, "", "", "", "", "", "", "", r["status"])
+                    notes.append(f"{r['engine']}: {r['status']}: {r.get('detail', '')}")
+                    continue
+                t.add_row(r["engine"], prio, _fmt(r["step_us"]["median"]), _fmt(r["step_us"]["p95"]),
+                          f"{r['ratio_to_sotshell']:.2f}", f"{r['joint_limit_violation_max_rad']:.1e}",
+                          _fmt(r["feet_error_max_m"] * 1e6, 1), _fmt(r["polygon_margin_min_m"] * 1e3, 1),
+                          _fmt(r["hand_error_end_m"], 3), f"ok {r['version']}")
         elif w["kind"] == "graph":
             t = Table(title=f"{name} — chain of 100 Add<vector>", title_justify="left")
             for col in ("measure", "median ns", "p95 ns", "p99 ns", "target", "median met"):

@@ -200,7 +200,7 @@ plug sot.control OpenHRP.control
     assert worst <= 1e-9
     assert sot._hqp is not None and sot.solver is None  # the HQP solved it, not the equality solver
     assert np.abs(_now(it, "dyn.lf") - lf0).max() < 1e-3  # the feet (below the limits) held
-    held = (np.abs(sot._hqp.states[:32]) == 2).sum()
+    held = (np.abs(sot._hqp.states_of_last()[:32]) == 2).sum()
     assert held >= 1  # the arm is stopped by its limits
 
 

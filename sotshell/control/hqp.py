@@ -91,6 +91,7 @@ class HQPSolver:
         self.engine = engine
         self._daqp: object | None = None
         self._daqp_key: tuple = ()
+        self._last: tuple | None = None
         self.n = int(n)
         self.rtol = float(rtol)
         self.eq_solver = HierarchySolver(self.n)
@@ -242,19 +243,28 @@ class HQPSolver:
         if q0 is not None:
             qd += q0
         self.path = "daqp"
-        v = J @ qd
-        tol = FEAS_TOL * (1.0 + np.abs(v))
-        self.states = np.where(lo == hi, EQUALITY, np.where(v > hi + tol, VIOL_HI, np.where(
-            v < lo - tol, VIOL_LO, np.where(np.abs(v - hi) <= tol, HELD_HI, np.where(
-                np.abs(v - lo) <= tol, HELD_LO, INSIDE))))).astype(np.int8)
+        self._last = (J, lo, hi, qd)  # the row states are made from it when asked (`states_of_last`)
         self._layout = rows
         return qd
+
+    def states_of_last(self) -> np.ndarray:
+        """The row states (INSIDE .. EQUALITY) of the last solve: the active set the exact engine keeps, or,
+        after a DAQP solve, where its solution puts each row (on a bound: held; beyond it: violated)."""
+        if self.engine != "daqp" or self._last is None:
+            return self.states
+        J, lo, hi, qd = self._last
+        v = J @ qd
+        tol = FEAS_TOL * (1.0 + np.abs(v))
+        return np.where(lo == hi, EQUALITY, np.where(v > hi + tol, VIOL_HI, np.where(
+            v < lo - tol, VIOL_LO, np.where(np.abs(v - hi) <= tol, HELD_HI, np.where(
+                np.abs(v - lo) <= tol, HELD_LO, INSIDE))))).astype(np.int8)
 
     # ------------------------------------------------------------------ checks
     @staticmethod
     def _check(J: np.ndarray, lo: np.ndarray, hi: np.ndarray, rows: tuple[int, ...]) -> None:
-        if np.isfinite(J).all() and not np.isnan(lo).any() and not np.isnan(hi).any() \
-                and (lo <= hi).all() and not (lo == math.inf).any() and not (hi == -math.inf).any():
+        # (one sum finds a NaN or an inf in J; lo <= hi is false for a NaN; the last two: no empty interval)
+        if math.isfinite(float(J.sum())) and (lo <= hi).all() and lo.max(initial=-math.inf) < math.inf \
+                and hi.min(initial=math.inf) > -math.inf:
             return
         r0 = 0
         for k, m in enumerate(rows):

@@ -406,7 +406,7 @@ class SolverKine(SOT):
         r0 = sum(hq._layout[:level])
         names = {0: "inside", 1: "upper (violated)", -1: "lower (violated)", 2: "held at upper",
                  -2: "held at lower", 3: "equality"}
-        states = hq.states[r0:r0 + hq._layout[level]]
+        states = hq.states_of_last()[r0:r0 + hq._layout[level]]
         return "\n".join(f"  row {i}: {names[int(s)]}" for i, s in enumerate(states))
 
 

@@ -42,7 +42,6 @@ import math
 from collections.abc import Sequence
 
 import numpy as np
-from scipy.optimize import nnls
 
 from .solver import HierarchySolver, LevelError
 
@@ -400,6 +399,8 @@ class HQPSolver:
                 grad = Z.T @ (Jl.T @ (Jl @ x - target[lsr])) + lam * lam * u
                 gn = float(np.linalg.norm(grad))
                 if gn > 1e-9 * (1.0 + float(np.abs(target[lsr]).max())):
+                    from scipy.optimize import nnls  # (imported on first use: scipy.optimize is slow to load)
+
                     Gt = (J[hk] @ Z).T
                     _, res = nnls(Gt * side, -grad)
                     if res > 1e-7 * gn + 1e-10:

@@ -14,6 +14,12 @@ witness points p1, p2 and the direction n = (p2 − p1)/d give the row J_d = n�
 velocity of the point of its body) with the bound J_d q̇ >= −(d − safetyDistance)·K, K = controlGain/dt
 (mink's CollisionAvoidanceLimit, strict here).
 The smallest distance met over the run is in the run summary (`self_collision_min_distance_m`).
+
+A known limit: the distance between convex hulls is not smooth where the closest features change (a point of
+one sliding across a face or an edge of the other), and there the first-order row can be wrong over a single
+tick: a fast approach (a hand driven at a dead-beat gain into the torso, joint limits off) has been seen to
+cross a hull although every tick met its bound. Slow approaches (reach-far's gains) and the safety distance
+cover it; smoother bodies (capsules) or a row per candidate feature would be the remedy.
 """
 
 from __future__ import annotations

@@ -88,8 +88,7 @@ class HQPSolver:
         if engine not in ENGINES:
             raise ValueError(f"engine must be one of {', '.join(ENGINES)}, got {engine!r}")
         self.engine = engine
-        self._daqp: object | None = None
-        self._daqp_key: tuple = ()
+        self._daqp_layout: tuple | None = None
         self._last: tuple | None = None
         self.n = int(n)
         self.rtol = float(rtol)
@@ -199,40 +198,47 @@ class HQPSolver:
         if not nz:
             self.path = "daqp"
             return np.zeros(self.n) if q0 is None else np.array(q0, dtype=float)
-        bu = np.where(hi < math.inf, hi, DAQP_INF)
-        bl = np.where(lo > -math.inf, lo, -DAQP_INF)
+        bu = np.minimum(hi, DAQP_INF)
+        bl = np.maximum(lo, -DAQP_INF)
         if q0 is not None:
             v0 = J @ q0
             bu = bu - v0
             bl = bl - v0
         # the top level's unit rows (joint limits: q̇_j within bounds) become DAQP's simple bounds on the
-        # variables; rows without any coefficient (a polygon's missing edges) are left out
-        nnz = np.count_nonzero(J, axis=1)
-        top = np.zeros(J.shape[0], dtype=bool)
-        top[: nz[0]] = True
-        unit = top & (nnz == 1) & (J.max(axis=1) == 1.0)
-        keep = ~unit & (nnz > 0)
+        # variables; rows without any coefficient (a polygon's missing edges) are left out. The layout is kept
+        # while the rows' patterns and the top level are the same (the usual tick).
         n = self.n
+        nnz = np.count_nonzero(J, axis=1)
+        lay = self._daqp_layout
+        if lay is None or lay[0] != rows or not np.array_equal(lay[1], nnz) or not np.array_equal(lay[2], J[: nz[0]]):
+            top = np.zeros(J.shape[0], dtype=bool)
+            top[: nz[0]] = True
+            unit = top & (nnz == 1) & (J.max(axis=1) == 1.0)
+            keep = ~unit & (nnz > 0)
+            cols = J[unit].argmax(axis=1)
+            starts = np.cumsum((0,) + rows[:-1])
+            kept_rows = tuple(int(np.count_nonzero(keep[r0:r0 + m])) for r0, m in zip(starts, rows))
+            levels = [m for m in kept_rows if m]
+            ntop = int(np.count_nonzero(keep[: nz[0]]))
+            sense = np.full(n + int(keep.sum()), DAQP_SOFT, dtype=np.int32)
+            sense[: n + ntop] = 0  # the simple bounds and the top level hard (DAQP fails if they are not feasible)
+            breaks = n + np.cumsum(levels) if levels else np.array([n])
+            if ntop == 0:
+                breaks = np.concatenate(([n], breaks))
+            dup = np.unique(cols).size != cols.size
+            lay = self._daqp_layout = (rows, nnz, J[: nz[0]].copy(), unit, keep, cols, dup, sense,
+                                       breaks.astype(np.int32))
+        _, _, _, unit, keep, cols, dup, sense, breaks = lay
         sbu = np.full(n, DAQP_INF)
         sbl = np.full(n, -DAQP_INF)
-        if unit.any():
-            cols = J[unit].argmax(axis=1)
-            np.minimum.at(sbu, cols, bu[unit])
-            np.maximum.at(sbl, cols, bl[unit])
-        A = np.ascontiguousarray(J[keep])
-        starts = np.cumsum((0,) + rows[:-1])
-        kept_rows = tuple(int(np.count_nonzero(keep[r0:r0 + m])) for r0, m in zip(starts, rows))
-        levels = [m for m in kept_rows if m]
-        key = (A.shape, kept_rows, int(np.count_nonzero(keep[: nz[0]])))
-        if key != self._daqp_key:  # (daqp.Model cannot set up a problem without a cost: daqp.solve each time)
-            self._daqp_key = key
-            sense = np.full(n + A.shape[0], DAQP_SOFT, dtype=np.int32)
-            sense[: n + key[2]] = 0  # the simple bounds and the top level hard (DAQP fails if they are not feasible)
-            breaks = n + np.cumsum(levels).astype(np.int32) if levels else np.array([n], dtype=np.int32)
-            if key[2] == 0:
-                breaks = np.concatenate(([n], breaks)).astype(np.int32)
-            self._daqp = (sense, breaks.astype(np.int32))
-        sense, breaks = self._daqp
+        if cols.size:
+            if dup:  # (two unit rows on one joint: the tighter bounds)
+                np.minimum.at(sbu, cols, bu[unit])
+                np.maximum.at(sbl, cols, bl[unit])
+            else:
+                sbu[cols] = bu[unit]
+                sbl[cols] = bl[unit]
+        A = J[keep]
         x, _, flag, _ = daqp.solve(None, None, A, np.concatenate((sbu, bu[keep])), np.concatenate((sbl, bl[keep])),
                                    sense, breaks)
         if flag < 0:

@@ -59,6 +59,13 @@ LIBRARY: dict[str, str] = {
     "TaskConti": "sotshell.control.task_conti:TaskConti",
     "GainAdaptive": "sotshell.control.gain_adaptive:GainAdaptive",
     "SOT": "sotshell.control.sot:SOT",
+    "SOTH": "sotshell.control.inequality:SOTH",
+    "SolverKine": "sotshell.control.inequality:SolverKine",
+    "TaskInequality": "sotshell.control.inequality:TaskInequality",
+    "TaskJointLimits": "sotshell.control.inequality:TaskJointLimits",
+    "TaskUnilateral": "sotshell.control.inequality:TaskUnilateral",
+    "TaskSupportPolygon": "sotshell.control.support_polygon:TaskSupportPolygon",
+    "TaskSelfCollision": "sotshell.control.collision:TaskSelfCollision",
     "RobotSimu": "sotshell.robots.robot_simu:RobotSimu",
     # the simulated robot and walking
     "Device": "sotshell.robots.device:Device",

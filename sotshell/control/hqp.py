@@ -1,0 +1,710 @@
+r"""A hierarchy of equalities and inequalities (HQP): strict priorities, every level with bounds.
+
+The problem
+-----------
+Levels k = 1..p by decreasing priority, each a block of rows ``lo_k <= J_k qdot <= hi_k`` (an equality when
+``lo == hi``, a side open when it is -inf / +inf). The slack of a row is its distance to its interval,
+``w_i = J_i qdot - clip(J_i qdot, lo_i, hi_i)``. The solution is lexicographic (Kanoun et al. 2011, Escande,
+Mansard and Wieber 2014): level k minimises ``1/2 |w_k|^2 (+ damping)`` over the qdot that keep every level
+above at its optimum. The optimal slack of a level is unique, so "at its optimum" means: the rows of the
+levels above that ended with a non-zero slack (the equalities, the violated bounds) are fixed at the value
+they reached, and those that ended inside their interval stay constraints ``lo <= J_i qdot <= hi`` for
+every level below. A lower level therefore never degrades what a higher one achieved, equalities or bounds.
+
+Two ways to the same answer
+---------------------------
+*The cascade* (`_cascade`, always correct): level by level, in the coordinates u of the null space Z of the
+rows fixed so far (qdot = x + Z u), a primal active-set method on the level's piecewise-quadratic cost
+with the inequality rows of the levels above as hard constraints. Each iteration: the damped least-squares
+step of the current piece in the null space of the hard rows at a bound (one SVD of a small matrix),
+a ratio test that stops at the first hard row hitting a bound (it joins the working set) or the first
+row of the level crossing its interval's bound (it enters or leaves the least squares); at a full step
+the multipliers of the working set (one least squares), and the row of wrong sign leaves. The damping is
+today's: ``lambda^2 |u|^2`` on the level's own displacement, as in `HierarchySolver`.
+
+*The fast path* (`_guess`, each tick when the previous tick's active set is still right, the usual case of a
+controller): the active set of the last solve says, for every row, whether it is inside its interval,
+in the least squares at one of its bounds (a violated bound, an equality) or held at a bound for the levels
+below. With it the HQP is an equality-only hierarchy (each level's least-squares rows, then the rows it
+holds at a bound as a level of their own, undamped), solved by `HierarchySolver` (the equality solver of
+the stack). The guess is accepted only if it is the cascade's answer: the rows inside are within their
+bounds, the violated ones still violated (same side), the held ones exactly on their bound, and the
+multipliers of the held rows at every level below have the right sign (the lexicographic optimality
+conditions of soth: one least squares per level that has held rows above it). Otherwise the cascade runs
+and its active set is kept for the next tick (`reset_aset` forgets it, as sot-dyninv's `resetAset`).
+
+An equality-only hierarchy never comes here: the stack solves it with `HierarchySolver` as before.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import numpy as np
+
+from .solver import HierarchySolver, LevelError
+
+__all__ = ["HQPSolver", "INSIDE", "VIOL_LO", "VIOL_HI", "HELD_LO", "HELD_HI", "EQUALITY", "slacks"]
+
+INSIDE, VIOL_HI, VIOL_LO, HELD_HI, HELD_LO, EQUALITY = 0, 1, -1, 2, -2, 3
+"""Row states of the active set: inside its interval; in the least squares at its upper / lower bound
+(violated); held at its upper / lower bound for the levels below; an equality row."""
+
+FEAS_TOL = 1e-10
+"""A row within this of its interval is inside (the cascade's feasibility tolerance)."""
+SIGN_TOL = 1e-9
+"""A multiplier of the wrong sign by less than this (relative to the gradient) is taken as zero."""
+ENGINES = ("exact", "daqp")
+"""The engines of `HQPSolver`: this module's (exact: the cascade and its warm start) or DAQP's hierarchical QP."""
+DAQP_INF = 1e30
+DAQP_SOFT = 8
+MAX_GUESSES = 10
+"""Guesses of the active set per solve (the last one, then amended) before the search from scratch."""
+RTOL = 1e-10
+"""Relative rank tolerance of the least squares and of the null-space updates."""
+
+Bounded = tuple[np.ndarray, np.ndarray, np.ndarray] | tuple[np.ndarray, np.ndarray, np.ndarray, float]
+
+
+def slacks(J: np.ndarray, lo: np.ndarray, hi: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """The slack of every row: its distance to its interval, signed (positive above hi, negative below lo)."""
+    v = J @ x
+    return v - np.clip(v, lo, hi)
+
+
+class HQPSolver:
+    """Solve a strict hierarchy of bounded rows ``lo_k <= J_k qdot <= hi_k`` on ``n`` degrees of freedom.
+
+    One per controller: it keeps the active set of the last solve for the next (`reset_aset` forgets it).
+    After a solve, ``path`` ("fast": the last active set was right; "cascade": it was searched),
+    ``iterations`` (active-set iterations of the cascade), ``states`` (one code per row, see INSIDE ..
+    EQUALITY) describe it.
+    """
+
+    def __init__(self, n: int, rtol: float = RTOL, engine: str = "exact") -> None:
+        if int(n) != n or n < 1:
+            raise ValueError(f"n must be a positive integer, got {n!r}")
+        if engine not in ENGINES:
+            raise ValueError(f"engine must be one of {', '.join(ENGINES)}, got {engine!r}")
+        self.engine = engine
+        self._daqp_layout: tuple | None = None
+        self._last: tuple | None = None
+        self.n = int(n)
+        self.rtol = float(rtol)
+        self.eq_solver = HierarchySolver(self.n)
+        self.states: np.ndarray = np.zeros(0, dtype=np.int8)
+        self._layout: tuple[int, ...] | None = None
+        self.path = "cascade"
+        self.iterations = 0
+        self.debug = False  # one solve's trace is kept in `trace` (sot-dyninv's debugOnce)
+        self.trace: list[str] = []
+        self.why = ""  # why the last warm start was rejected
+        self.guesses = 0  # active sets tried by the last solve before it found the answer (or searched)
+        self._fix: tuple[np.ndarray, object] = (np.zeros(0, dtype=int), INSIDE)
+        self._resume: tuple | None = None  # where the search goes on when the fast path found the levels above
+        # the rows held at a bound: row -> [(side, first level held for, first level not held for), ...]
+        self.holds: dict[int, list[list[int]]] = {}
+
+    # ------------------------------------------------------------------ public API
+    def reset_aset(self) -> None:
+        """Forget the active set: the next solve searches it from scratch (sot-dyninv's `resetAset`)."""
+        self._layout = None
+        self.states = np.zeros(0, dtype=np.int8)
+
+    def solve_levels(self, levels: Sequence[Bounded], damping: float = 1e-6,
+                     q0: np.ndarray | None = None) -> np.ndarray:
+        """qdot for ``levels`` = [(J_1, lo_1, hi_1), ...] top first (a fourth item: the level's damping)."""
+        n = self.n
+        js, los, his, rows, lams = [], [], [], [], []
+        for k, lev in enumerate(levels):
+            J = np.asarray(lev[0], dtype=float)
+            lo = np.asarray(lev[1], dtype=float).reshape(-1)
+            hi = np.asarray(lev[2], dtype=float).reshape(-1)
+            if J.ndim != 2 or J.shape[1] != n:
+                raise LevelError(k, f"jacobian of shape {J.shape}, expected (m, {n})")
+            if lo.shape != (J.shape[0],) or hi.shape != (J.shape[0],):
+                raise LevelError(k, f"bounds of sizes {lo.size}, {hi.size} for {J.shape[0]} rows")
+            js.append(J)
+            los.append(lo)
+            his.append(hi)
+            rows.append(J.shape[0])
+            lams.append(float(lev[3]) if len(lev) > 3 else float(damping))
+        if not js:
+            return np.zeros(n) if q0 is None else np.array(q0, dtype=float)
+        return self.solve(np.concatenate(js), np.concatenate(los), np.concatenate(his), tuple(rows),
+                          tuple(lams), q0)
+
+    def solve(self, J: np.ndarray, lo: np.ndarray, hi: np.ndarray, rows: tuple[int, ...],
+              lams: tuple[float, ...], q0: np.ndarray | None = None,
+              out: np.ndarray | None = None) -> np.ndarray:
+        """The one solve: the levels stacked (``J``: sum(rows) x n; ``lo``, ``hi``: its bounds, -inf / +inf
+        for an open side, ``lo == hi`` for an equality), ``rows`` the sizes of the levels top first, ``lams``
+        their dampings. ``q0``: the motion the hierarchy starts from (default 0). Raises LevelError naming a
+        level whose values are not finite or whose bounds cross (lo > hi)."""
+        n = self.n
+        total = J.shape[0]
+        if J.shape != (total, n) or lo.shape != (total,) or hi.shape != (total,) or sum(rows) != total:
+            raise ValueError(f"stacked rows of shapes {J.shape}, {lo.shape}, {hi.shape} for levels {rows} "
+                             f"on {n} degrees of freedom")
+        self._check(J, lo, hi, rows)
+        if self.engine == "daqp":
+            qd = self._solve_daqp(J, lo, hi, rows, q0)
+            if qd is not None:
+                self.debug = False
+                if out is not None:
+                    out[...] = qd
+                    return out
+                return qd
+        x0 = np.zeros(n) if q0 is None else np.array(q0, dtype=float)
+        level = np.repeat(np.arange(len(rows)), rows)
+        if self._layout != rows or self.states.shape != (total,):
+            self._layout = None
+        qd = None
+        self.guesses = 0
+        self._resume = None
+        if self._layout is not None:
+            # the last active set, amended a few times where it proved wrong (rows leaving their interval are
+            # held, violated rows back inside released, ...), before the search from scratch
+            for _ in range(MAX_GUESSES):
+                self.guesses += 1
+                qd = self._guess(J, lo, hi, rows, lams, level, x0)
+                if qd is not None or self._resume is not None or not self._amend():
+                    break
+        if qd is None:
+            start, self._resume = self._resume, None
+            qd = self._cascade(J, lo, hi, rows, lams, level, x0, start)
+            self.path = "cascade" if start is None else f"resumed at level {start[0] + 1}"
+            self._layout = rows
+        else:
+            self.path = "fast"
+            self.iterations = 0
+        self.debug = False
+        if out is not None:
+            out[...] = qd
+            return out
+        return qd
+
+    # ------------------------------------------------------------------ DAQP's hierarchical mode
+    def _solve_daqp(self, J: np.ndarray, lo: np.ndarray, hi: np.ndarray, rows: tuple[int, ...],
+                    q0: np.ndarray | None) -> np.ndarray | None:
+        """One call of DAQP's hierarchical QP (C, `break_points` = the row where each level ends; the top level's
+        rows hard, the others soft so that a level it cannot meet is met at best under the levels above). None
+        when DAQP fails (an infeasible top level, ...): the exact search then runs. No Tikhonov damping: DAQP
+        regularises its least-distance problems itself."""
+        import daqp
+
+        nz = [m for m in rows if m]
+        if not nz:
+            self.path = "daqp"
+            return np.zeros(self.n) if q0 is None else np.array(q0, dtype=float)
+        bu = np.minimum(hi, DAQP_INF)
+        bl = np.maximum(lo, -DAQP_INF)
+        if q0 is not None:
+            v0 = J @ q0
+            bu = bu - v0
+            bl = bl - v0
+        # the top level's unit rows (joint limits: q̇_j within bounds) become DAQP's simple bounds on the
+        # variables; rows without any coefficient (a polygon's missing edges) are left out. The layout is kept
+        # while the rows' patterns and the top level are the same (the usual tick).
+        n = self.n
+        nnz = np.count_nonzero(J, axis=1)
+        lay = self._daqp_layout
+        if lay is None or lay[0] != rows or not np.array_equal(lay[1], nnz) or not np.array_equal(lay[2], J[: nz[0]]):
+            top = np.zeros(J.shape[0], dtype=bool)
+            top[: nz[0]] = True
+            unit = top & (nnz == 1) & (J.max(axis=1) == 1.0)
+            keep = ~unit & (nnz > 0)
+            cols = J[unit].argmax(axis=1)
+            starts = np.cumsum((0,) + rows[:-1])
+            kept_rows = tuple(int(np.count_nonzero(keep[r0:r0 + m])) for r0, m in zip(starts, rows))
+            levels = [m for m in kept_rows if m]
+            ntop = int(np.count_nonzero(keep[: nz[0]]))
+            sense = np.full(n + int(keep.sum()), DAQP_SOFT, dtype=np.int32)
+            sense[: n + ntop] = 0  # the simple bounds and the top level hard (DAQP fails if they are not feasible)
+            breaks = n + np.cumsum(levels) if levels else np.array([n])
+            if ntop == 0:
+                breaks = np.concatenate(([n], breaks))
+            dup = np.unique(cols).size != cols.size
+            lay = self._daqp_layout = (rows, nnz, J[: nz[0]].copy(), unit, keep, cols, dup, sense,
+                                       breaks.astype(np.int32))
+        _, _, _, unit, keep, cols, dup, sense, breaks = lay
+        sbu = np.full(n, DAQP_INF)
+        sbl = np.full(n, -DAQP_INF)
+        if cols.size:
+            if dup:  # (two unit rows on one joint: the tighter bounds)
+                np.minimum.at(sbu, cols, bu[unit])
+                np.maximum.at(sbl, cols, bl[unit])
+            else:
+                sbu[cols] = bu[unit]
+                sbl[cols] = bl[unit]
+        A = J[keep]
+        x, _, flag, _ = daqp.solve(None, None, A, np.concatenate((sbu, bu[keep])), np.concatenate((sbl, bl[keep])),
+                                   sense, breaks)
+        if flag < 0:
+            self.why = f"DAQP failed (exitflag {flag})"
+            return None
+        qd = np.array(x, dtype=float)
+        if q0 is not None:
+            qd += q0
+        self.path = "daqp"
+        self._last = (J, lo, hi, qd)  # the row states are made from it when asked (`states_of_last`)
+        self._layout = rows
+        return qd
+
+    def states_of_last(self) -> np.ndarray:
+        """The row states (INSIDE .. EQUALITY) of the last solve: the active set the exact engine keeps, or,
+        after a DAQP solve, where its solution puts each row (on a bound: held; beyond it: violated)."""
+        if self.engine != "daqp" or self._last is None:
+            return self.states
+        J, lo, hi, qd = self._last
+        v = J @ qd
+        tol = FEAS_TOL * (1.0 + np.abs(v))
+        return np.where(lo == hi, EQUALITY, np.where(v > hi + tol, VIOL_HI, np.where(
+            v < lo - tol, VIOL_LO, np.where(np.abs(v - hi) <= tol, HELD_HI, np.where(
+                np.abs(v - lo) <= tol, HELD_LO, INSIDE))))).astype(np.int8)
+
+    # ------------------------------------------------------------------ checks
+    @staticmethod
+    def _check(J: np.ndarray, lo: np.ndarray, hi: np.ndarray, rows: tuple[int, ...]) -> None:
+        # (one sum finds a NaN or an inf in J; lo <= hi is false for a NaN; the last two: no empty interval)
+        if math.isfinite(float(J.sum())) and (lo <= hi).all() and lo.max(initial=-math.inf) < math.inf \
+                and hi.min(initial=math.inf) > -math.inf:
+            return
+        r0 = 0
+        for k, m in enumerate(rows):
+            sl = slice(r0, r0 + m)
+            if not np.isfinite(J[sl]).all():
+                raise LevelError(k, "jacobian contains NaN or inf")
+            if np.isnan(lo[sl]).any() or np.isnan(hi[sl]).any():
+                raise LevelError(k, "bounds contain NaN")
+            if (lo[sl] > hi[sl]).any():
+                i = int(np.argmax(lo[sl] > hi[sl]))
+                raise LevelError(k, f"row {i}: lower bound {lo[r0 + i]:g} above upper bound {hi[r0 + i]:g}")
+            if (lo[sl] == math.inf).any() or (hi[sl] == -math.inf).any():
+                raise LevelError(k, "a lower bound of +inf or an upper bound of -inf")
+            r0 += m
+
+    # ------------------------------------------------------------------ fast path
+    def _guess(self, J: np.ndarray, lo: np.ndarray, hi: np.ndarray, rows: tuple[int, ...],
+               lams: tuple[float, ...], level: np.ndarray, x0: np.ndarray) -> np.ndarray | None:
+        """The last active set's solution if it is the HQP's, else None (with what to change in `_fix`).
+
+        Without a held row: the equality hierarchy of the levels' least-squares rows, by `HierarchySolver`.
+        With held rows: the levels one by one (`_levels`), each held row a constraint of the levels it was
+        held for (from the level that met it to the one that let it go)."""
+        st = self.states
+        eq = lo == hi
+        st = np.where(eq, EQUALITY, np.where(st == EQUALITY, INSIDE, st)).astype(np.int8)
+        target = np.where(st > 0, hi, lo)  # (equalities: lo == hi)
+        ls = (st == EQUALITY) | (st == VIOL_HI) | (st == VIOL_LO)
+        held = (st == HELD_HI) | (st == HELD_LO)
+        self.states = st
+        self._fix = (np.zeros(0, dtype=int), INSIDE)
+        if self.holds:
+            qd = self._levels(J, lo, hi, target, ls, rows, lams, level, x0)
+            if qd is None:
+                return None
+        else:
+            order: list[np.ndarray] = []
+            for k in range(len(rows)):
+                order.append(np.flatnonzero((level == k) & ls))
+            idx = np.concatenate(order)
+            if idx.size == 0:
+                qd = x0.copy()
+            else:
+                Je = np.ascontiguousarray(J[idx])
+                e = target[idx] - Je @ x0
+                qd = self.eq_solver.solve_stacked(Je, e, tuple(a.size for a in order), lams, None) + x0
+        v = J @ qd
+        tol = FEAS_TOL * (1.0 + np.abs(v))
+        inside = st == INSIDE
+        above, below = inside & (v > hi + tol), inside & (v < lo - tol)
+        if above.any() or below.any():
+            # held for the levels below its own (a row of the last level: violated at its own)
+            out = np.flatnonzero(above | below)
+            last = level[out] == len(rows) - 1
+            self._fix = (out, np.where(above[out], np.where(last, VIOL_HI, HELD_HI),
+                                       np.where(last, VIOL_LO, HELD_LO)))
+            for i, code in zip(out.tolist(), self._fix[1].tolist()):
+                if abs(code) == 2:
+                    self.holds[i] = [[code, int(level[i]) + 1, len(rows)]]
+            return self._no("a row inside its interval is out of it")
+        out = held & ((v > hi + tol) | (v < lo - tol))
+        if out.any():  # let go too early: held to the end
+            rows_out = np.flatnonzero(out)
+            self._fix = (rows_out, st[out])
+            for i in rows_out.tolist():
+                self.holds[i][-1][2] = len(rows)
+            return self._no("a row let go by a level leaves its interval")
+        vh, vl = st == VIOL_HI, st == VIOL_LO
+        back = (vh & (v <= hi + tol)) | (vl & (v >= lo - tol))
+        if back.any():
+            self._fix = (np.flatnonzero(back), INSIDE)
+            return self._no("a violated row is not violated any more")
+        return qd
+
+    def _levels(self, J: np.ndarray, lo: np.ndarray, hi: np.ndarray, target: np.ndarray, ls: np.ndarray,
+                rows: tuple[int, ...], lams: tuple[float, ...], level: np.ndarray,
+                x0: np.ndarray) -> np.ndarray | None:
+        """The levels one by one with their held rows: level k minimises its least squares (damped on its own
+        displacement u) under its held rows at their bound, in the null space Z of the rows fixed above; then
+        the multipliers of its held rows (right sign, by a non-negative least squares)."""
+        n = self.n
+        x = x0.copy()
+        Z = np.eye(n)
+        p = len(rows)
+        # the held rows of each level (and their side), the least-squares rows of each level: once
+        per: list[list[tuple[int, float]]] = [[] for _ in range(p)]
+        for row, ivs in self.holds.items():
+            for sd, a, b in ivs:
+                for k in range(a, min(b, p)):
+                    per[k].append((row, 1.0 if sd > 0 else -1.0))
+        ls_rows = np.flatnonzero(ls)
+        cuts = np.searchsorted(level[ls_rows], np.arange(p + 1))
+        for k in range(p):
+            r = Z.shape[1]
+            if r == 0:
+                break
+            lsr = ls_rows[cuts[k]:cuts[k + 1]]
+            if not per[k] and lsr.size == 0:
+                continue
+            hk = np.fromiter((r_ for r_, _ in per[k]), dtype=int, count=len(per[k]))
+            side = np.fromiter((s_ for _, s_ in per[k]), dtype=float, count=len(per[k]))
+            lam = lams[k]
+            u = np.zeros(r)
+            N = None
+            xs = x.copy()
+            if hk.size:
+                G = J[hk] @ Z
+                bound = np.where(side > 0, hi[hk], lo[hk])
+                if not np.isfinite(bound).all():  # (held on an open side: a stale active set)
+                    return self._no("a held row has no bound on its side")
+                g = bound - J[hk] @ x
+                ug, sg, vgt = np.linalg.svd(G, full_matrices=True)
+                rank = int(np.count_nonzero(sg > RTOL * max(float(sg[0]) if sg.size else 0.0, 1e-300)))
+                if rank:
+                    u = vgt[:rank].T @ ((ug[:, :rank].T @ g) / sg[:rank])
+                if np.linalg.norm(G @ u - g) > FEAS_TOL * (1.0 + float(np.abs(bound).max())):
+                    return self._no("a held row cannot reach its bound")
+                N = vgt[rank:].T
+            if lsr.size:
+                Jl = J[lsr]
+                A = Jl @ Z
+                c = target[lsr] - Jl @ x - A @ u
+                AN = A if N is None else A @ N
+                if AN.shape[1]:
+                    thr = max(self.rtol * float(np.linalg.norm(Jl)), 1e-3 * lam)
+                    M = np.vstack((AN, lam * np.eye(AN.shape[1]))) if lam > 0 else AN
+                    rhs = np.concatenate((c, np.zeros(AN.shape[1]))) if lam > 0 else c
+                    y = _lstsq(M, rhs, thr)
+                    u = u + (y if N is None else N @ y)
+            x += Z @ u
+            if hk.size and lsr.size:
+                Jl = J[lsr]
+                grad = Z.T @ (Jl.T @ (Jl @ x - target[lsr])) + lam * lam * u
+                gn = float(np.linalg.norm(grad))
+                if gn > 1e-9 * (1.0 + float(np.abs(target[lsr]).max())):
+                    from scipy.optimize import nnls  # (imported on first use: scipy.optimize is slow to load)
+
+                    Gt = (J[hk] @ Z).T
+                    _, res = nnls(Gt * side, -grad)
+                    if res > 1e-7 * gn + 1e-10:
+                        # the levels above are right: the search goes on from this level (if x is feasible)
+                        self._resume = self._resume_state(J, lo, hi, ls, level, k, xs, Z)
+                        return self._no("a held row has a multiplier of the wrong sign")
+            if lsr.size:
+                Z = _null_update(J[lsr] @ Z, Z, max(self.rtol * float(np.linalg.norm(J[lsr])), 1e-3 * lam))
+        return x
+
+    def _resume_state(self, J: np.ndarray, lo: np.ndarray, hi: np.ndarray, ls: np.ndarray, level: np.ndarray,
+                      k: int, x: np.ndarray, Z: np.ndarray) -> tuple | None:
+        """The cascade's state at the start of level k from the fast path's: x, Z, the states, the holds of
+        the levels above (cut at k) and, as working set, the held rows on their bound at x. None when x leaves
+        an interval of the levels above (the primal search needs a feasible start)."""
+        above = (level < k) & ~ls
+        v = J[above] @ x
+        tol = FEAS_TOL * (1.0 + np.abs(v))
+        if (v > hi[above] + tol).any() or (v < lo[above] - tol).any():
+            return None
+        holds: dict[int, list[list[int]]] = {}
+        work: list[int] = []
+        st = self.states.copy()
+        for row, ivs in self.holds.items():
+            kept = [[sd, a, min(b, k)] for sd, a, b in ivs if a < k]
+            kept = [iv for iv in kept if iv[1] < iv[2]]
+            if not kept:
+                continue
+            sd = kept[-1][0]
+            v = float(J[row] @ x)
+            bound = hi[row] if sd > 0 else lo[row]
+            if kept[-1][2] == k and abs(v - bound) <= FEAS_TOL * (1.0 + abs(v)):
+                work.append(row)
+                kept[-1][2] = len(self._layout or ())
+                st[row] = sd
+            holds[row] = kept
+        if work:
+            keep = _independent(J[work] @ Z)
+            for i in sorted(set(range(len(work))) - set(keep), reverse=True):
+                row = work.pop(i)
+                holds[row][-1][2] = k
+        return (k, x.copy(), Z.copy(), st, holds, work)
+
+    def _amend(self) -> bool:
+        """Change the rows the last guess found wrong; False when it named none (search from scratch)."""
+        rows, new = self._fix
+        if rows.size == 0:
+            return False
+        self.states[rows] = new
+        return True
+
+    def _no(self, why: str) -> None:
+        """The last active set is not the answer (said in the trace of a debugOnce)."""
+        self.why = why
+        if self.debug:
+            self.trace.append(f"warm start rejected: {why}")
+        return None
+
+    # ------------------------------------------------------------------ the cascade
+    def _cascade(self, J: np.ndarray, lo: np.ndarray, hi: np.ndarray, rows: tuple[int, ...],
+                 lams: tuple[float, ...], level: np.ndarray, x0: np.ndarray,
+                 start: tuple | None = None) -> np.ndarray:
+        """Level by level, a primal active-set method in the null space of the rows fixed above.
+
+        ``start`` = (level k0, x, Z, states, holds, working set): go on from level k0 (the fast path found the
+        levels above right), else from the top."""
+        n = self.n
+        total = J.shape[0]
+        eq = lo == hi
+        nlev = len(rows)
+        if start is None:
+            k0 = 0
+            st = np.zeros(total, dtype=np.int8)
+            x = x0.copy()
+            Z = np.eye(n)
+            work: list[int] = []  # hard rows at a bound (their side in st: HELD_HI / HELD_LO)
+            holds: dict[int, list[list[int]]] = {}  # row -> [(side, from level, to level (excluded)), ...]
+        else:
+            k0, x, Z, st, holds, work = start
+        # inequality rows of the levels above, inside their interval at their optimum
+        hard = (level < k0) & ~eq & (np.abs(st) != 1) & (st != EQUALITY)
+        iters = 0
+        trace = self.trace if self.debug else None
+        if trace is not None:
+            trace.clear()
+        r0 = 0
+        for k, m in enumerate(rows):
+            r1 = r0 + m
+            if k < k0:
+                r0 = r1
+                continue
+            if m == 0 or Z.shape[1] == 0:
+                # nothing to do, or no freedom left: the level's rows get their states at x
+                self._states_at(J, lo, hi, eq, x, st, r0, r1)
+                r0 = r1
+                continue
+            lam = lams[k]
+            mine = np.arange(r0, r1)
+            Jk = J[r0:r1]
+            self._states_at(J, lo, hi, eq, x, st, r0, r1)
+            xs = x.copy()
+            thr = max(self.rtol * float(np.linalg.norm(Jk)), 1e-3 * lam)
+            cap = 20 * (m + int(hard.sum()) + 5)
+            while True:
+                iters += 1
+                if iters > 10 * cap + 1000:
+                    raise RuntimeError("HQP: the active-set search does not converge")
+                sk = st[r0:r1]
+                lsm = sk != INSIDE
+                lsr = mine[lsm]
+                tgt = np.where(sk[lsm] > 0, hi[lsr], lo[lsr])
+                A = J[lsr] @ Z
+                c = tgt - J[lsr] @ x
+                u = Z.T @ (x - xs)
+                if work:
+                    G = J[work] @ Z
+                    N = _null(G, len(work))
+                else:
+                    N = None
+                AN = A if N is None else A @ N
+                r = AN.shape[1]
+                if lam > 0.0:
+                    un = u if N is None else N.T @ u
+                    M = np.vstack((AN, lam * np.eye(r)))
+                    rhs = np.concatenate((c, -lam * un))
+                else:
+                    M, rhs = AN, c
+                if M.shape[0] and r:
+                    y = _lstsq(M, rhs, thr)
+                    p = y if N is None else N @ y
+                    dx = Z @ p
+                else:
+                    dx = np.zeros(n)
+                # ratio test: hard rows off their bound, the level's rows crossing a bound of their interval
+                t, hit, new = 1.0, -1, 0
+                if float(np.abs(dx).max(initial=0.0)) > 0.0:
+                    cand = np.flatnonzero(hard)
+                    if work:
+                        cand = np.setdiff1d(cand, work, assume_unique=True)
+                    ineq = mine[~eq[r0:r1]]
+                    cand = np.concatenate((cand, ineq))
+                    if cand.size:
+                        v = J[cand] @ x
+                        g = J[cand] @ dx
+                        stc = st[cand]
+                        t, hit, new = _ratio(v, g, lo[cand], hi[cand], stc, level[cand] == k, cand)
+                x += t * dx
+                if hit >= 0:
+                    if level[hit] == k:
+                        st[hit] = new  # a row of the level enters or leaves the least squares
+                    else:
+                        iv = holds.setdefault(hit, [])
+                        if iv and iv[-1][2] == k and iv[-1][0] == new:
+                            iv[-1][2] = nlev  # let go and met again on the same side in one level: as before
+                        else:
+                            iv.append([new, k, nlev])
+                        st[hit] = new
+                        work.append(hit)
+                    if trace is not None:
+                        trace.append(f"level {k + 1}: step {t:.3g}, row {hit} -> state {new}")
+                    continue
+                # a full step: the minimum of this piece; the multipliers of the working set
+                if not work:
+                    break
+                sk = st[r0:r1]
+                lsm = sk != INSIDE
+                lsr = mine[lsm]
+                tgt = np.where(sk[lsm] > 0, hi[lsr], lo[lsr])
+                grad = Z.T @ (J[lsr].T @ (J[lsr] @ x - tgt)) + lam * lam * (Z.T @ (x - xs))
+                G = J[work] @ Z
+                gn = float(np.linalg.norm(grad))
+                nu = np.linalg.lstsq(G.T, -grad, rcond=None)[0]
+                side = np.where(st[work] == HELD_HI, 1.0, -1.0)
+                wrong = nu * side
+                j = int(np.argmin(wrong))
+                if gn <= 1e-13 or wrong[j] >= -SIGN_TOL * gn:
+                    break
+                row = work.pop(j)
+                holds[row][-1][2] = k  # held for the levels above this one only
+                if trace is not None:
+                    trace.append(f"level {k + 1}: row {row} released (multiplier {nu[j]:.3g})")
+            # the level's least-squares rows are fixed at their value; its inside rows bound the levels below
+            # (a violated row back on its bound, zero slack, is inside: it bounds the levels below, not fixed)
+            self._settle(J, lo, hi, x, st, r0, r1)
+            sk = st[r0:r1]
+            lsr = mine[sk != INSIDE]
+            ins = mine[(sk == INSIDE) & ~eq[r0:r1]]
+            hard[ins] = True
+            if lsr.size:
+                Z = _null_update(J[lsr] @ Z, Z, thr)
+            if work:  # held rows that no freedom can move any more, or that others now imply, are let go
+                G = J[work] @ Z
+                keep = _independent(G)
+                for i in sorted(set(range(len(work))) - set(keep), reverse=True):
+                    work.pop(i)
+            r0 = r1
+        self.iterations = iters
+        # the rows held at a bound for the warm start: every hard row that met a bound, with the levels it was held
+        # for (to the end for those of the working set, and those no freedom is left to move)
+        ever = np.zeros(total, dtype=bool)
+        for row, iv in list(holds.items()):
+            iv[:] = [i for i in iv if i[1] < i[2]]
+            if iv:
+                ever[row] = True
+                st[row] = iv[-1][0]
+            else:
+                del holds[row]
+        ever &= hard
+        st[hard & ~ever] = INSIDE
+        self.holds = holds
+        self.states = st
+        return x
+
+    @staticmethod
+    def _settle(J: np.ndarray, lo: np.ndarray, hi: np.ndarray, x: np.ndarray, st: np.ndarray, r0: int,
+                r1: int) -> None:
+        """Rows r0:r1 in the least squares at a bound they no longer violate become inside."""
+        v = J[r0:r1] @ x
+        tol = FEAS_TOL * (1.0 + np.abs(v))
+        s = st[r0:r1]
+        s[((s == VIOL_HI) & (v <= hi[r0:r1] + tol)) | ((s == VIOL_LO) & (v >= lo[r0:r1] - tol))] = INSIDE
+
+    @staticmethod
+    def _states_at(J: np.ndarray, lo: np.ndarray, hi: np.ndarray, eq: np.ndarray, x: np.ndarray,
+                   st: np.ndarray, r0: int, r1: int) -> None:
+        """The states of rows r0:r1 where x is: equality, violated (which side) or inside."""
+        v = J[r0:r1] @ x
+        tol = FEAS_TOL * (1.0 + np.abs(v))
+        s = np.where(v > hi[r0:r1] + tol, VIOL_HI, np.where(v < lo[r0:r1] - tol, VIOL_LO, INSIDE))
+        s[eq[r0:r1]] = EQUALITY
+        st[r0:r1] = s
+
+
+def _ratio(v: np.ndarray, g: np.ndarray, lo: np.ndarray, hi: np.ndarray, st: np.ndarray, own: np.ndarray,
+           idx: np.ndarray) -> tuple[float, int, int]:
+    """The first event along x + t dx, t in [0, 1]: (t, row, its new state), row -1 when none.
+
+    A hard row (not `own`) or an inside row of the level meets a bound when it moves towards it; a violated
+    row of the level meets the bound it violates when it moves back."""
+    tiny = 1e-13 * (1.0 + np.abs(v))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        up = np.where(g > tiny, (hi - v) / g, np.inf)
+        down = np.where(g < -tiny, (lo - v) / g, np.inf)
+    inside = st == INSIDE
+    hard = ~own
+    # hard rows and the level's inside rows: the first bound they meet
+    t_up = np.where(inside | hard, up, np.inf)
+    t_dn = np.where(inside | hard, down, np.inf)
+    # violated rows coming back to the bound they violate
+    with np.errstate(divide="ignore", invalid="ignore"):
+        back_hi = np.where(own & (st == VIOL_HI) & (g < -tiny), (hi - v) / g, np.inf)
+        back_lo = np.where(own & (st == VIOL_LO) & (g > tiny), (lo - v) / g, np.inf)
+    t_back = np.minimum(back_hi, back_lo)
+    allt = np.stack((t_up, t_dn, t_back))
+    allt = np.maximum(allt, 0.0)
+    j = int(np.argmin(allt))
+    kind, i = divmod(j, v.size)
+    t = float(allt[kind, i])
+    if not t < 1.0:
+        return 1.0, -1, 0
+    row = int(idx[i])
+    if kind == 2:
+        return t, row, INSIDE
+    if own[i]:
+        return t, row, VIOL_HI if kind == 0 else VIOL_LO
+    return t, row, HELD_HI if kind == 0 else HELD_LO
+
+
+def _null(G: np.ndarray, k: int) -> np.ndarray:
+    """An orthonormal basis of the null space of G (k rows, independent but for rounding)."""
+    _, s, vt = np.linalg.svd(G, full_matrices=True)
+    rank = int(np.count_nonzero(s > 1e-12 * max(float(s[0]) if s.size else 0.0, 1e-300)))
+    return vt[rank:].T
+
+
+def _lstsq(M: np.ndarray, b: np.ndarray, thr: float) -> np.ndarray:
+    """min-norm least squares, singular values at or below thr dropped (the damped solver's rule)."""
+    u, s, vt = np.linalg.svd(M, full_matrices=False)
+    keep = s > thr
+    return vt[keep].T @ ((u[:, keep].T @ b) / s[keep])
+
+
+def _null_update(A: np.ndarray, Z: np.ndarray, thr: float) -> np.ndarray:
+    """Z times a basis of the null space of A (singular values at or below thr are zeros)."""
+    _, s, vt = np.linalg.svd(A, full_matrices=True)
+    rank = int(np.count_nonzero(s > thr))
+    return Z @ vt[rank:].T
+
+
+def _independent(G: np.ndarray) -> list[int]:
+    """Indices of a maximal set of independent rows of G, in order (rows of norm ~0 left out)."""
+    keep: list[int] = []
+    basis = np.zeros((0, G.shape[1]))
+    scale = max(float(np.abs(G).max(initial=0.0)), 1e-300)
+    for i, row in enumerate(G):
+        rest = row - basis.T @ (basis @ row) if basis.size else row.copy()
+        nr = float(np.linalg.norm(rest))
+        if nr > 1e-9 * scale:
+            keep.append(i)
+            basis = np.vstack((basis, rest / nr))
+    return keep

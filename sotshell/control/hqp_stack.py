@@ -20,7 +20,7 @@ from .hqp import HQPSolver
 from .solver import LevelError
 
 if TYPE_CHECKING:
-    from .sot import SOT
+    from ..graph.entity import Entity
 
 
 DEFAULT_ENGINE = "daqp"
@@ -34,8 +34,10 @@ def is_bounded(task: object) -> bool:
     return bool(getattr(task, "bounded", False))
 
 
-def hqp_control(sot: SOT, t: int) -> np.ndarray:
-    """q̇ of the stack's hierarchy of equalities and bounds at time t (into the stack's output buffer)."""
+def hqp_control(sot: Entity, t: int) -> np.ndarray:
+    """q̇ of the stack's hierarchy of equalities and bounds at time t (into the stack's output buffer). `sot` is
+    the SOT entity (control/sot.py, which calls this when a level carries bounds: it is not imported here, so
+    that the stack and its HQP path make no import circle)."""
     lam0 = sot.damping.value
     if not (lam0 >= 0.0 and math.isfinite(lam0)):
         raise ArgError(f"{sot.name}.damping must be finite and >= 0, got {lam0}")

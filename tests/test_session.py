@@ -153,7 +153,6 @@ def test_every_layer_imports_downward_only():
 #: branches are merged): the robot entity and its tick loop, the Device and its run figures (issue 20's), the
 #: pattern generator and its 2010 base class (issue 21 item 4, the walking split).
 PENDING_CIRCLES = [
-    {f"sotshell.dynamic_graph.{m}" for m in ("_runtime", "classes", "entity", "layout", "signal_base", "sot.core")},
     {"sotshell.walking.pattern_generator", "sotshell.walking.pattern_generator_2010"},
 ]
 #: The graph's kernel: Signal, Entity, Pool, commands and types know one another (dynamic-graph's core).

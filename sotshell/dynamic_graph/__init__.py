@@ -23,6 +23,7 @@ from typing import Any
 from ..graph.signal import Input
 from . import _runtime as R
 from ._runtime import DynamicGraphError, DynamicGraphTypeError, configure, reset, session
+from .classes import wrap as _wrap  # (imported here: its registration in `_runtime` is done before any use)
 from .entity import Entity, VerbosityLevel
 from .hook import install, installed, uninstall
 from .signal_base import SignalBase
@@ -46,8 +47,6 @@ def plug(signal_out: Any, signal_in: Any) -> None:
 
 def wrap(entity: Any) -> Entity:
     """The Python object of an entity of the session (`wrap(session().pool.get('dyn'))`)."""
-    from .classes import wrap as _wrap
-
     return _wrap(entity)
 
 

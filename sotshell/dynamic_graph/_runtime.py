@@ -5,6 +5,13 @@ as the line `gain.set 0.1 0.1 125000` would be (one declaration: its help, its e
 
 Nothing here is imported by the layers below the shell; the Python face is one more client of the shell's
 public API (`Interpreter`, `Pool`, `Entity`, the signals and the declared commands).
+
+This module is the bottom of the package: it imports none of its siblings. The order is `_runtime` <
+`flags`, `layout` < `signal_base` < `entity` < `classes` < `sot.core` (and the package's `__init__`, `hook`,
+`runner` above them). Where this module must know an object of an upper one (an `Entity` passed as an
+argument, a layout to forget at `reset`), the upper module registers it here at its import
+(`register_word`, `register_graph_value`, `register_wrap`, `on_reset`): the package's `__init__` imports
+them all, so every registration is done before the first use.
 """
 
 from __future__ import annotations
@@ -43,6 +50,54 @@ class _State:
 
 
 STATE = _State()
+
+
+# -- what the modules above register here (they import this one; this one imports none of them) -----------
+#: (Python class, its word in a command): an `Entity` is its name, a `SignalBase` its full name.
+_WORDS: list[tuple[type, Callable[[Any], str]]] = []
+#: (Python class, the graph's value of it): an `Entity` is its sotshell entity (a signal's value).
+_GRAPH_VALUES: list[tuple[type, Callable[[Any], Any]]] = []
+#: The Python object of a sotshell entity (`classes.wrap`), a signal's value read from Python.
+_WRAP: list[Callable[[Any], Any]] = []
+#: What `reset` forgets besides the session (`layout.forget_layouts`).
+_ON_RESET: list[Callable[[], None]] = []
+
+
+def register_word(cls: type, word: Callable[[Any], str]) -> None:
+    """Objects of `cls` passed to a command are the word `word(obj)` (registered by the class's module)."""
+    _WORDS.append((cls, word))
+
+
+def register_graph_value(cls: type, value: Callable[[Any], Any]) -> None:
+    """Objects of `cls` set as a signal's value are `value(obj)` in the graph (registered by the class's
+    module)."""
+    _GRAPH_VALUES.append((cls, value))
+
+
+def register_wrap(wrap: Callable[[Any], Any]) -> None:
+    """The function that gives a sotshell entity its Python object (`classes.wrap`)."""
+    _WRAP[:] = [wrap]
+
+
+def on_reset(fn: Callable[[], None]) -> None:
+    """Call `fn` at every `reset` (a module's own memory of the session)."""
+    if fn not in _ON_RESET:
+        _ON_RESET.append(fn)
+
+
+def graph_value(value: Any) -> Any:
+    """A Python object of the face as the graph's value (an `Entity`: its sotshell entity), else as it is."""
+    for cls, fn in _GRAPH_VALUES:
+        if isinstance(value, cls):
+            return fn(value)
+    return value
+
+
+def wrap_entity(entity: Any) -> Any:
+    """The Python object of a sotshell entity (as `classes.wrap` makes it)."""
+    if not _WRAP:
+        raise RuntimeError("sotshell.dynamic_graph: no entity wrapper registered (import sotshell.dynamic_graph)")
+    return _WRAP[0](entity)
 
 
 class DynamicGraphError(SotError, RuntimeError):
@@ -93,9 +148,8 @@ def reset() -> None:
     STATE.interpreter = None
     STATE.notes_seen = set()
     STATE.device = "kinematic"
-    from .layout import forget_layouts
-
-    forget_layouts()
+    for forget in _ON_RESET:
+        forget()
     if it is not None:
         for e in list(it.pool.entities.values()):
             try:
@@ -199,13 +253,9 @@ def run(what: str, fn: Callable[[], Any]) -> Any:
 # -- Python values -> the tokens of a declared command -----------------------------------------------------
 def token_text(value: Any) -> str:
     """A Python argument as the word a script would write for it."""
-    from .entity import Entity
-    from .signal_base import SignalBase
-
-    if isinstance(value, Entity):
-        return value.name
-    if isinstance(value, SignalBase):
-        return value.fullname
+    for cls, word in _WORDS:  # an Entity: its name; a SignalBase: its full name
+        if isinstance(value, cls):
+            return word(value)
     if isinstance(value, lit.Flags):
         return flags_text(value)
     if isinstance(value, (bool, np.bool_)):

@@ -162,6 +162,9 @@ def wrap(entity: Any) -> Entity:
     return cls._wrap(entity)
 
 
+R.register_wrap(wrap)  # (a signal's entity value, in `signal_base` below this module)
+
+
 def forget_classes() -> None:
     """A new session: the classes are made again from its factory at the next import."""
     _CLASSES.clear()

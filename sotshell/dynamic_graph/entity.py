@@ -23,6 +23,7 @@ import numpy as np
 from ..graph.entity import Entity as SotEntity
 from ..graph.signal import Input
 from . import _runtime as R
+from .layout import adopt_model, on_the_floor, to_session_state
 from .signal_base import SignalBase
 
 
@@ -199,6 +200,10 @@ def _create(cls_name: str, name: str) -> SotEntity:
     return R.run(f"new {cls_name} {name}", lambda: pool.create(cls_name, name))
 
 
+R.register_word(Entity, lambda e: e.name)  # an entity passed to a command: its name (`_runtime.token_text`)
+R.register_graph_value(Entity, lambda e: e.sot)  # an entity set as a signal's value: its sotshell entity
+
+
 # -- the originals' methods that sotshell spells otherwise ------------------------------------------------
 class FeatureMethods(Entity):
     def setReference(self, reference: Any) -> None:
@@ -264,8 +269,6 @@ class DynamicMethods(Entity):
         """A Pinocchio model for the robot (sot-dynamic-pinocchio): sotshell's Dynamic runs the session's
         robot model; a model with the same joints is that one, a model with more joints (the full Talos
         for the reduced one) is read through its joint names, with a note (`layout.ModelLayout`)."""
-        from .layout import adopt_model
-
         R.run(f"{self.name}.setModel", lambda: adopt_model(model, self.sot))
 
     def setData(self, data: Any) -> None:
@@ -309,8 +312,6 @@ class RobotMethods(Entity):
     def set(self, state: Any) -> None:
         """The state, in the script layout (xyz, roll-pitch-yaw, joints); a state of the layout of a
         model given by `setModel` is read through its joint names."""
-        from .layout import on_the_floor, to_session_state
-
         v = to_session_state(self.sot.pool, np.asarray(state, dtype=float))
         if self.sot.class_name == "Device" and v.shape == (self.sot.robot.nv,):  # the MuJoCo robot
             v = on_the_floor(self.sot, v)

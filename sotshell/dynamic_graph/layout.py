@@ -40,6 +40,9 @@ def forget_layouts() -> None:
     _LAYOUTS.clear()
 
 
+R.on_reset(forget_layouts)  # (`_runtime.reset`, below this module, does not import it)
+
+
 def adopt_model(model: Any, dynamic: Any) -> None:
     """`setModel(model)` on the Dynamic `dynamic` (see the module's doc)."""
     robot = dynamic.robot

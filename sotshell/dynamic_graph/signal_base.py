@@ -20,6 +20,7 @@ from ..graph import types
 from ..graph.signal import Input, Output, Signal
 from ..language import literals as lit
 from . import _runtime as R
+from .flags import Flags
 
 
 class SignalBase:
@@ -88,16 +89,11 @@ class SignalBase:
         sig = self.obj
         if isinstance(value, SignalBase):
             value = value.obj.refresh(it.pool.time)
-        from .entity import Entity
-
-        if isinstance(value, Entity):
-            value = value.sot
+        value = R.graph_value(value)  # an Entity (registered by `entity`, above this module): its sotshell entity
 
         def do() -> None:
             v = value
             if sig.stype is types.FLAGS and not isinstance(v, lit.Flags):
-                from .sot.core import Flags
-
                 v = Flags(v)  # a string as sot-core 4 reads it: its first character is row 0
             if isinstance(sig, Input):
                 sig.set_value(sig.stype.copy(v) if isinstance(v, np.ndarray) else v, it.pool.time)
@@ -146,10 +142,8 @@ def _copy(v: Any) -> Any:
         return float(v)
     from ..graph.entity import Entity as SotEntity
 
-    if isinstance(v, SotEntity):  # an entity signal (a feature's sdes): its Python object
-        from .classes import wrap
-
-        return wrap(v)
+    if isinstance(v, SotEntity):  # an entity signal (a feature's sdes): its Python object (`classes.wrap`)
+        return R.wrap_entity(v)
     return v
 
 
@@ -164,3 +158,6 @@ def tupleToString(vector: Any) -> str:
     from ..language import literals as lit
 
     return lit.format_vector(np.asarray(vector, dtype=float))
+
+
+R.register_word(SignalBase, lambda s: s.fullname)  # a signal passed to a command: its full name

@@ -121,6 +121,8 @@ class WeightedSolver:
     def solve_stacked(self, J: np.ndarray, e: np.ndarray, rows: tuple[int, ...], lams: tuple[float, ...],
                       q0: np.ndarray | None = None, out: np.ndarray | None = None) -> np.ndarray | None:
         """As `HierarchySolver.solve_stacked` (J and e overwritten; None: call `solve`), weighted."""
+        if J.shape[0] == 0:  # no row (every task popped): q0 or 0, as the plain solver; J may have no column
+            return self.plain._nothing_to_solve(len(rows), q0, out)
         # J S^-1 in place: a C-ordered J is the transpose of a Fortran one, so solve S^T Y = J^T instead
         js = _dtrsm(1.0, self.S, J.T, side=0, lower=0, trans_a=1, overwrite_b=1)
         if not np.shares_memory(js, J):  # (the wrapper copied: write the result back)

@@ -51,7 +51,7 @@ class PluginRegistry:
 
     def __init__(self, pool: Pool) -> None:
         self.pool = pool
-        self.loaded: dict[str, list[str]] = {}
+        self.loaded: dict[str, list[str]] = pool.factory.plugins  # (put back with the factory's snapshot)
 
     def load(self, name: str, directory: str | None = None) -> str:
         """Load a plugin; returns a short message of what it added."""

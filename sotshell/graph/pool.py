@@ -34,6 +34,9 @@ class Factory:
         self._classes: dict[str, type[Entity] | str] = {}
         self._names: dict[str, str] = {}  # key -> the name as registered
         self._plugin_of: dict[str, str] = {}
+        #: plugin name -> the classes it added (`PluginRegistry.loaded`): kept here so that a snapshot of the
+        #: factory (a refused command put back) takes the plugin list back with its classes
+        self.plugins: dict[str, list[str]] = {}
 
     def register(self, name: str, cls: type[Entity] | str, plugin: str = "builtin") -> None:
         key = class_key(name)
@@ -41,12 +44,15 @@ class Factory:
         self._names[key] = name
         self._plugin_of[key] = plugin
 
-    def snapshot(self) -> tuple[dict, dict, dict]:
-        """The registrations, to put back when a plugin fails half-way."""
-        return dict(self._classes), dict(self._names), dict(self._plugin_of)
+    def snapshot(self) -> tuple[dict, dict, dict, dict]:
+        """The registrations and the loaded plugins, to put back when a plugin fails half-way (or a command
+        is refused while a robot runs)."""
+        return dict(self._classes), dict(self._names), dict(self._plugin_of), dict(self.plugins)
 
-    def restore(self, saved: tuple[dict, dict, dict]) -> None:
-        self._classes, self._names, self._plugin_of = (dict(d) for d in saved)
+    def restore(self, saved: tuple[dict, dict, dict, dict]) -> None:
+        self._classes, self._names, self._plugin_of = (dict(d) for d in saved[:3])
+        self.plugins.clear()  # (the same dict: PluginRegistry.loaded is it)
+        self.plugins.update(saved[3])
 
     def unregister(self, name: str) -> None:
         key = class_key(name)

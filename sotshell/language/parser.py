@@ -247,6 +247,29 @@ def _lines_with_recovery(text: str, filename: str, text_lines: list[str], errors
     return result
 
 
+#: The longest line the language reads, in characters (docs/language.md). 2010's shell read lines into a
+#: 16,384-byte buffer (dynamic-graph's `run`: a longer line ended the script silently); 64 Ki is four times
+#: that, and a line of that many words still parses in a fraction of a second (Lark's cost is per token).
+MAX_LINE_CHARS = 65_536
+
+
+def _without_long_lines(text_lines: list[str], filename: str, errors: list[SotError], offset: int = 0
+                        ) -> list[str] | None:
+    """`text_lines` with each line longer than MAX_LINE_CHARS blanked (a located error for it), or None
+    when there is none (the common case: one length test per line)."""
+    if not any(len(ln) > MAX_LINE_CHARS for ln in text_lines):
+        return None
+    out = []
+    for i, ln in enumerate(text_lines, offset + 1):
+        if len(ln) > MAX_LINE_CHARS:
+            errors.append(SotError(f"line too long: {len(ln):,} characters, the limit is {MAX_LINE_CHARS:,} "
+                                   f"(one command per line; a value this large belongs in a file)",
+                                   Loc(filename, i, MAX_LINE_CHARS + 1), ln[:200]))
+            ln = ""
+        out.append(ln)
+    return out
+
+
 #: A top-level command line as `check_script` keeps it: what it says is no longer needed, only that it is one.
 _PLAIN = _Line("cmd", 0, None, Loc())
 
@@ -262,6 +285,7 @@ def check_script(text: str, filename: str = "<input>", chunk: int = 5000) -> tup
     kept: list[_Line] = []
     for start in range(0, len(text_lines), chunk):
         part = text_lines[start:start + chunk]
+        part = _without_long_lines(part, filename, errors, start) or part
         for ln in _lines_with_recovery("\n".join(part) + "\n", filename, part, errors, start):
             if ln.kind == "cmd" or ln.kind == "for":
                 ln = _PLAIN if ln.depth == 0 else _Line("cmd", ln.depth, None, ln.loc)
@@ -363,9 +387,12 @@ def parse_script(text: str, filename: str = "<input>") -> Script:
         text = text[1:]
     text_lines = split_lines(text)
     script = Script(filename, text_lines)
+    short = _without_long_lines(text_lines, filename, script.errors)
+    if short is not None:
+        text = "\n".join(short)
     if not text.endswith("\n"):
         text += "\n"
-    lines = _lines_with_recovery(text, filename, text_lines, script.errors)
+    lines = _lines_with_recovery(text, filename, short or text_lines, script.errors)
     script.statements = _assemble(lines, text_lines, script.errors)
     script.errors.sort(key=lambda e: (e.loc.line, e.loc.column))
     return script

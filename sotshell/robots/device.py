@@ -61,6 +61,8 @@ class Device(RobotBase):
     doc = ("the simulated robot (MuJoCo): state ⊕ control·dt -> joint servos; measured robotState, velocity, "
            "forces, attitude, zmp; play, start/stop, push, snapshot, record")
 
+    can_undo_tick = False  # (MuJoCo's step is done)
+
     def __init__(self, name: str, pool: Pool) -> None:
         from .sim.simulation import Simulation
 

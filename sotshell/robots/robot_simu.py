@@ -21,7 +21,7 @@ import math
 import os
 import threading
 from collections.abc import Callable
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import pinocchio as pin
@@ -177,6 +177,9 @@ class RobotBase(RobotHardware):
     """
 
     kind = "device"
+    #: Whether a tick whose periodic commands fail after the step can be taken back (the state is all there
+    #: is: kinematic); a simulator's physics cannot, and says that the state was updated.
+    can_undo_tick = True
 
     def __init__(self, name: str, pool: Pool) -> None:
         super().__init__(name, pool)
@@ -186,7 +189,8 @@ class RobotBase(RobotHardware):
         self._q_of: np.ndarray | None = None
         self.realtime = False
         self.robot: RobotModel | None = self._load_robot()
-        self.control = self.add_input("control", types.VECTOR, doc="q̇ (size nv), e.g. from sot.control")
+        self.control = self.add_input("control", types.VECTOR, validator=self._check_control,
+                                      doc="q̇ (size nv), e.g. from sot.control")
         self.state = self.add_output("state", types.VECTOR, None,
                                      doc="q: xyz, roll-pitch-yaw, joints (integrated control)")
         self.state.publish(self.initial_state(), pool.time)
@@ -258,6 +262,29 @@ class RobotBase(RobotHardware):
         return self._last_u.copy()
 
 
+    # -- the robot's own inputs, checked at the command (stopped or running) -----------------------------
+    def _check_control(self, u: Any) -> Any:
+        """A control given by `set` has the state's size and is finite (a plugged one is checked each tick)."""
+        n = self.state.value.shape[0]
+        if not isinstance(u, np.ndarray) or u.shape != (n,):
+            raise ArgError(f"{self.name}.control is q̇, a vector of size {n} (the state's), got one of size "
+                           f"{np.size(u)}")
+        if not np.isfinite(u).all():
+            raise ArgError(f"{self.name}.control contains nan or inf")
+        return u
+
+    def set_output(self, sig: Signal, value: Any) -> bool:
+        """`set ROBOT.state V` is `ROBOT.set V` (its size and values checked now, not at the next tick)."""
+        if sig is not self.state:
+            return False
+        try:
+            self.set_state(value)
+        except ArgError as e:
+            if self.loop.running:  # (said as the shell's guard says it of every refused command)
+                raise ArgError(f"refused while {self.name} runs: {e}") from None
+            raise
+        return True
+
     # -- one tick ------------------------------------------------------------------------------------------
     def _read_control(self, t: int) -> np.ndarray:
         if not self.control.is_set:
@@ -283,6 +310,7 @@ class RobotBase(RobotHardware):
         old = pool.time
         t = old + 1
         pool.time = t
+        prev = self.previousState.value, self.previousState.time, self._last_u  # (references: no copy)
         try:
             self.before.run(t)
             before = self.state.value
@@ -310,7 +338,17 @@ class RobotBase(RobotHardware):
             for hook in pool.session.tick_listeners():
                 hook(t)
         except (ArgError, ValueError, ArithmeticError, np.linalg.LinAlgError, OSError) as e:
-            raise ArgError(f"{self.name}: tick {t} (after the state was updated): {e}") from None
+            if not self.can_undo_tick:
+                raise ArgError(f"{self.name}: tick {t} (after the state was updated): {e}") from None
+            # A periodic command after the step failed: the tick is taken back (state, clock, counts), so
+            # that a failed `inc` leaves the robot where it was.
+            self.state.publish(before, old)
+            self.previousState.publish(prev[0], prev[1])
+            self._last_u = prev[2]
+            self.ticks -= 1
+            pool.time = old
+            raise ArgError(f"{self.name}: tick {t}: {e} (the tick is undone: the state is that of time "
+                           f"{old})") from None
         return t
 
     def _advance_or_hold(self, t: int) -> np.ndarray:

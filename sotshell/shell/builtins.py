@@ -181,6 +181,8 @@ def set_(it: Interpreter, sig: Signal, tok: Token | None) -> None:
     try:
         if isinstance(sig, Input):
             sig.set_value(value, it.pool.time)
+        elif getattr(sig.entity, "set_output", None) is not None and sig.entity.set_output(sig, value):
+            pass  # an output the entity itself sets (a robot's state: its size and values checked there)
         else:
             assert isinstance(sig, Output)
             sig.set_constant(sig.stype.check(value), it.pool.time)

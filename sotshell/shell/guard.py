@@ -74,6 +74,7 @@ class _Notes:
         self.inputs: list[tuple[Input, Any, Any, bool]] = []
         self.outputs: list[tuple[Output, bool, Any, tuple]] = []
         self.states: list[tuple[Entity, dict[str, Any]]] = []
+        self.factory = pool.factory.snapshot()  # (a refused loadPlugin leaves no class registered)
         robot_ids = {id(r) for r in robots}
         for e in pool.entities.values():
             for s in e.signals.values():
@@ -85,6 +86,7 @@ class _Notes:
                 self.states.append((e, _shallow(vars(e))))
 
     def restore(self) -> None:
+        self.pool.factory.restore(self.factory)
         for e, state in self.states:
             vars(e).update(state)
         for s, source, value, has in self.inputs:

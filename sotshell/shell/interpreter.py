@@ -193,7 +193,12 @@ class Interpreter:
                 raise ArgError(f"time {t} is after the robot's clock ({robots[0]} is at {pool.time}): a signal "
                                f"read there would ignore its inputs until the robot gets there; read at a "
                                f"time <= {pool.time}, or leave the time out")
-            pool.time = t
+            before, pool.time = pool.time, t
+            try:
+                return sig.refresh(t)
+            except BaseException:  # a failed read leaves the clock where it was
+                pool.time = before
+                raise
         return sig.refresh(t)
 
     def _compile_line(self, line: str, name: str) -> Callable[[], None]:

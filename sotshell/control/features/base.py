@@ -116,6 +116,13 @@ class Feature(Entity):
         if not isinstance(value, type(self)) and not isinstance(self, type(value)):
             raise ArgError(f"{self.name}.sdes must be a {self.class_name}, got '{value.name}' "
                            f"({value.class_name})")
+        des, seen = value, set()
+        while des is not None and id(des) not in seen:  # a loop of desired features has no s*
+            if des is self:
+                raise ArgError(f"{self.name}.sdes cannot be '{value.name}': its desired feature leads back to "
+                               f"{self.name} (a loop of desired features)")
+            seen.add(id(des))
+            des = des._des
         return value
 
     def desired(self) -> Feature | None:

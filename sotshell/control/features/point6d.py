@@ -283,6 +283,7 @@ class FeaturePoint6d(PoseFeature):
     def init_sdes(self, des: FeaturePoint6d) -> None:
         if des is self:
             raise ArgError(f"{self.name}.initSdes: the desired feature must be another FeaturePoint6d")
+        self._check_sdes(des)  # (before anything changes: a refused sdes leaves des's position as it was)
         m = np.array(self.position.refresh(self.pool.time), dtype=float)
         des.position.set_value(m, self.pool.time)
         self.sdes.set_value(des, self.pool.time)

@@ -27,7 +27,7 @@ from ...errors import ArgError
 from ...graph import Arg, command, types
 from ...graph.commands import EntityArg
 from ...graph.signal import Signal
-from .base import EMPTY, Feature, _given
+from .base import Feature, _given
 from .point6d import PoseFeature, _se3
 
 if TYPE_CHECKING:
@@ -40,6 +40,12 @@ def _relative(f: FeaturePoint6dRelative, oma: np.ndarray, omb: np.ndarray) -> pi
     return _se3(omb, f, "positionRef").actInv(a)
 
 
+#: The default of the two pose-rate inputs: an empty *matrix* (0 x 0), so that it prints as one
+#: (`fx.dotposition` -> [0,0]()); a 1-D empty vector here broke the matrix formatter.
+_NO_RATE = np.zeros((0, 0))
+_NO_RATE.flags.writeable = False
+
+
 class FeaturePoint6dRelative(PoseFeature):
     """e(q) = [t; uθ] of (oMb⁻¹·oMa)(q)⁻¹·d (sot-core's Merr); J(q) = ∂e/∂q through ν = Ja − Ad(aMb)·Jb."""
 
@@ -50,9 +56,9 @@ class FeaturePoint6dRelative(PoseFeature):
         super().__init__(name, pool)
         self.positionRef = self.add_input("positionRef", types.HOMO, doc="pose of the reference frame b")
         self.JqRef = self.add_input("JqRef", types.MATRIX, doc="its Jacobian, 6 x nv, in its local frame")
-        self.dotposition = self.add_input("dotposition", types.MATRIX, default=EMPTY,
+        self.dotposition = self.add_input("dotposition", types.MATRIX, default=_NO_RATE,
                                           doc="2010: d/dt of position (4x4), for errordot; default 0")
-        self.dotpositionRef = self.add_input("dotpositionRef", types.MATRIX, default=EMPTY,
+        self.dotpositionRef = self.add_input("dotpositionRef", types.MATRIX, default=_NO_RATE,
                                              doc="2010: d/dt of positionRef (4x4), for errordot; default 0")
         self.dotposition.on_change = self.dotpositionRef.on_change = self._feedforward_changed
         self._rel = pin.SE3.Identity()
@@ -138,6 +144,7 @@ class FeaturePoint6dRelative(PoseFeature):
         if des is self:
             raise ArgError(f"{self.name}.initSdes: the desired feature must be another "
                            f"FeaturePoint6dRelative")
+        self._check_sdes(des)  # (before anything changes: a refused sdes leaves des's position as it was)
         t = self.pool.time
         rel = _relative(self, self.position.refresh(t), self.positionRef.refresh(t)).homogeneous
         des.position.set_value(rel, t)

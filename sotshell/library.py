@@ -70,6 +70,8 @@ LIBRARY: dict[str, str] = {
     "StepQueue": "sotshell.walking.stepping.queue:StepQueue",
     "StepObserver": "sotshell.walking.stepping.hands:StepObserver",
     "StepComputerPos": "sotshell.walking.stepping.hands:StepComputerPos",
+    "StepComputerForce": "sotshell.walking.stepping.computers_2010:StepComputerForce",
+    "StepComputerJoystick": "sotshell.walking.stepping.computers_2010:StepComputerJoystick",
     "PGManager": "sotshell.walking.stepping.online:PGManager",
     "TimeLine": "sotshell.walking.stepping.online:TimeLine",
     "NextStepPgSot": "sotshell.walking.stepping.online:NextStepPgSot",

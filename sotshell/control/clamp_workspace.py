@@ -103,14 +103,26 @@ class ClampWorkspace(Entity):
         self.mode = m
         self.invalidate()
 
-    @command("bounds", Arg("axis", Int(0)), Arg("min", Double()), Arg("max", Double()),
-             help="The box's extent along axis 0, 1 or 2 of positionref's frame (m).")
-    def set_bounds(self, i: int, lo: float, hi: float) -> None:
-        if i > 2:
-            raise ArgError(f"{self.name}.bounds: the axis is 0, 1 or 2, got {i}")
-        if not lo < hi:
-            raise ArgError(f"{self.name}.bounds: min {lo:g} must be below max {hi:g}")
-        self.bounds[i] = (lo, hi)
+    @command("bounds", Arg("axis", Double()), Arg("min", Double()), Arg("max", Double()),
+             Arg("ymax", Double(), default=None), Arg("zmin", Double(), default=None),
+             Arg("zmax", Double(), default=None),
+             help="The box's extent along axis 0, 1 or 2 of positionref's frame (m): `bounds AXIS MIN MAX`, or "
+                  "the three at once, `bounds XMIN XMAX YMIN YMAX ZMIN ZMAX` (2010's form).")
+    def set_bounds(self, a: float, b: float, c: float, d: float | None = None, e: float | None = None,
+                   f: float | None = None) -> None:
+        if d is None and e is None and f is None:
+            if a not in (0.0, 1.0, 2.0):
+                raise ArgError(f"{self.name}.bounds: the axis is 0, 1 or 2, got {a:g}")
+            ranges = [(int(a), b, c)]
+        elif d is None or e is None or f is None:
+            raise ArgError(f"{self.name}.bounds: give AXIS MIN MAX, or the six XMIN XMAX YMIN YMAX ZMIN ZMAX")
+        else:
+            ranges = [(0, a, b), (1, c, d), (2, e, f)]
+        for i, lo, hi in ranges:
+            if not lo < hi:
+                raise ArgError(f"{self.name}.bounds: min {lo:g} must be below max {hi:g} (axis {i})")
+        for i, lo, hi in ranges:
+            self.bounds[i] = (lo, hi)
         self.invalidate()
 
     @command("dm", Arg("min", Double()), Arg("max", Double()), help="Distances (m) where the blend starts and ends.")

@@ -45,9 +45,14 @@ class GainAdaptive(Entity):
             return self.c
         return self.a * math.exp(-self.b * float(np.linalg.norm(self.error(t)))) + self.c
 
-    @command("set", Arg("g0", Double()), Arg("ginf", Double()), Arg("tan0", Double()),
-             help="Gain g0 at zero error, ginf for large errors, slope −tan0 at zero.")
-    def set(self, g0: float, ginf: float, tan0: float) -> None:
+    @command("set", Arg("g0", Double()), Arg("ginf", Double(), default=None), Arg("tan0", Double(), default=None),
+             help="Gain g0 at zero error, ginf for large errors, slope −tan0 at zero; `set G` alone: a constant "
+                  "gain G (2010's one-argument form).")
+    def set(self, g0: float, ginf: float | None = None, tan0: float | None = None) -> None:
+        if ginf is None:  # 2010: `gain.set 1`, a constant gain
+            return self.set_constant(g0)
+        if tan0 is None:
+            raise ArgError(f"{self.name}.set: give G alone (a constant gain) or G0 GINF TAN0, not two numbers")
         for n, v in (("g0", g0), ("ginf", ginf), ("tan0", tan0)):
             if not math.isfinite(v):
                 raise ArgError(f"{self.name}.set: {n} must be finite, got {v}")

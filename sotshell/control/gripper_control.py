@@ -33,6 +33,8 @@ class GripperControl(Entity):
 
     class_name = "GripperControl"
     doc = "gripper reference toward positionDes, slowed while |torque| > torqueLimit (offset, selec)"
+    #: 2010 sessions' name of the full-size torque limits (the robot's `upperLimit`-style spelling)
+    signal_aliases = {"upperLimitFullIN": "torqueLimitFullIN"}
 
     def __init__(self, name: str, pool: Pool) -> None:
         super().__init__(name, pool)

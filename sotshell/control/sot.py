@@ -60,6 +60,9 @@ class SOT(Entity):
                                     doc="the robot state: gives the size nv when the stack is empty")
         self.control = self.add_output("control", types.VECTOR, self._compute_control, (),
                                        doc="q̇ (size nv): the joint velocity realising the stack")
+        self.constraint = self.add_output("constraint", types.MATRIX, self._compute_constraint, (),
+                                          doc="2010: the projector I − J⁺J onto the constraints' null space "
+                                              "(nv x nv; the identity without constraint)")
         self._solver: HierarchySolver | None = None
         self._out = np.zeros(0)
         self._rows = StackedRows()
@@ -73,6 +76,7 @@ class SOT(Entity):
             deps += task.stack_signals()
             deps.append(task.damping)
         self.control.set_deps(deps)
+        self.constraint.set_deps([self.state] + [c.jacobian for c in self.constraints])
 
     def _task_changed(self, task: Entity) -> None:
         """A task's features, feed-forward or constants changed (the task notifies its subscribers)."""
@@ -140,6 +144,24 @@ class SOT(Entity):
         except LevelError as err:  # name the task instead of the level number
             who = tasks[err.level].name if 0 <= err.level < len(tasks) else None
             raise ArgError(f"{self.name}: {f'task {who}: {err.reason}' if who else err}") from None
+
+    def _compute_constraint(self, t: int) -> np.ndarray:
+        """sot-core's constraintSOUT: what the constraints leave free, P = I − J⁺J of their stacked Jacobians
+        (read by 2010 scripts; not on the tick's path)."""
+        n = self.nb_joints if self.nb_joints is not None else self.state.value.size
+        if not n:
+            from ..robots.dynamic import robot_of
+
+            n = robot_of(self.pool).nv
+        jacs = [np.asarray(c.jacobian.value, dtype=float) for c in self.constraints]
+        jacs = [j for j in jacs if j.size]
+        if not jacs:
+            return np.eye(n)
+        bad = [c.name for c, j in zip(self.constraints, jacs) if j.ndim != 2 or j.shape[1] != n]
+        if bad:
+            raise ArgError(f"{self.name}.constraint: the jacobian of {bad[0]} does not have {n} columns")
+        J = np.vstack(jacs)
+        return np.eye(n) - np.linalg.pinv(J) @ J
 
     def solve_rows(self, J: np.ndarray, e: np.ndarray, rows: tuple[int, ...], lams: tuple[float, ...],
                    n: int) -> np.ndarray:

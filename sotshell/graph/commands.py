@@ -190,7 +190,9 @@ class ClassArg(ArgType):
     name = "class"
 
     def parse(self, tok, pool):
-        if not pool.factory.has(tok.text):
+        from .plugin_names_2010 import LAB_CLASSES_2010
+
+        if not pool.factory.has(tok.text) and tok.text not in LAB_CLASSES_2010:  # (`new` notes a lab class)
             raise pool.factory.unknown(tok.text)
         return tok.text
 

@@ -130,15 +130,18 @@ class Flags:
 
 #: The most bits a flags literal may name (rows of a task: far more than any has).
 MAX_FLAG_BITS = 1_000_000
-_FLAG_RANGE = re.compile(r"^#(!?)(\d+):(\d*)$")
+_FLAG_RANGE = re.compile(r"^#(!?)(\d+)(:?)(\d*)$")
 
 
 def parse_flags(text: str) -> Flags:
-    """`000111`, `...1`, `#2:5` (bits 2..5), `#3:` (3 and above), `#!0:2` (all but 0..2)."""
+    """`000111`, `...1`, `#2:5` (bits 2..5), `#3:` (3 and above), `#!0:2` (all but 0..2), `#22` (bit 22
+    alone: 2010's single-bit flag, `setflag gripdes.selec #22`)."""
     t = text.strip()
     m = _FLAG_RANGE.match(t)
     if m:
-        neg, a, b = m.group(1) == "!", parse_int(m.group(2)), m.group(3)
+        neg, a, b = m.group(1) == "!", parse_int(m.group(2)), m.group(4)
+        if not m.group(3):  # `#N`: the one bit N
+            b = m.group(2)
         if max(a, parse_int(b) if b else 0) >= MAX_FLAG_BITS:
             raise ArgError(f"flags range '{text}': bits are numbered 0 to {MAX_FLAG_BITS - 1:,}")
         if b == "":

@@ -22,6 +22,9 @@ if TYPE_CHECKING:
     from ..graph.pool import Pool
     from .server import SotServer
 
+REMOTE_OUTPUTS_2010 = ("headSOUT", "connectSOUT", "forceRSOUT")
+REMOTE_INPUTS_2010 = ("posRSIN",)
+
 
 class ServerCommand(Entity):
     """The CORBA server's entity: start/stop, clients, and the remote vector signals."""
@@ -35,6 +38,13 @@ class ServerCommand(Entity):
         self.remote = RemoteSignals(self)
         self.synchro = self.add_output("synchro", types.INT, self._synchro, always=True,
                                        doc="pulled each tick by old scripts: records the remote inputs")
+        # The remote signals the 2010 sessions' ServerCommand had from the start (the teleoperation's head
+        # target, the connection flag, the right hand's force out; the right hand's position in), so that a
+        # script plugs them before a client connects; a client's create call of the same name gets them.
+        for out in REMOTE_OUTPUTS_2010:
+            self.remote.create_output(out)
+        for inp in REMOTE_INPUTS_2010:
+            self.remote.create_input(inp)
 
     def _synchro(self, t: int) -> int:
         self.remote.record(t, self.pool.session.control_period)

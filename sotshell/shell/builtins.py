@@ -96,8 +96,14 @@ def parse_signal_value(pool: Pool, sig: Signal, tok: Token) -> Any:
 # -- entities --------------------------------------------------------------------------------------------
 
 @builtin("new", Arg("class", ClassArg()), Arg("name", Word()), help="Create an entity of a registered class.")
-def new(it: Interpreter, class_name: str, name: str) -> None:
+def new(it: Interpreter, class_name: str, name: str) -> str | None:
+    from ..graph.plugin_names_2010 import LAB_CLASSES_2010
+
+    if class_name in LAB_CLASSES_2010 and not it.pool.factory.has(class_name):
+        return _located(it, f"note: HRP-2 experiments: '{class_name}' was a class of the laboratory's own plugins "
+                            f"(not of the Stack of Tasks): it is not in sotshell, '{name}' is not created")
     it.pool.create(class_name, name)
+    return None
 
 
 class EntityOrAll(EntityArg):

@@ -316,6 +316,10 @@ class Interpreter:
                              f"{did_you_mean(word, names)}; see '{ename}.help'", cmd.head.loc)
         spec = B.BUILTINS.get(head)
         if spec is None:
+            if head.endswith("()") and head[:-2] in self.procs:  # dynamic-graph 2010 failed here too
+                raise self.error(f"unknown command '{head}': a name is looked up whole, parentheses included "
+                                 f"(2010's shell: 'Unknown function'); 'proc {head}' defines '{head}', and the "
+                                 f"procedure here is '{head[:-2]}': call '{head[:-2]}'", cmd.head.loc)
             raise self.error(f"unknown command '{head}'{did_you_mean(head, list(B.BUILTINS) + list(self.procs))}"
                              f"; type 'help' for the list", cmd.head.loc)
         args = spec.bind(cmd.args, self.pool, cmd.loc)
@@ -340,6 +344,8 @@ class Interpreter:
         self._emit(B.format_value(self.pool, sig, value))
 
     def _call(self, proc: ProcDef, cmd: Command) -> None:
+        if not proc.params and len(cmd.args) == 1 and cmd.args[0].text == "()":
+            cmd = Command(cmd.head, ())  # `resettr ()`: 2010 read a procedure's parameters only, ignoring the rest
         if len(cmd.args) != len(proc.params):
             raise self.error(f"procedure '{proc.name.text}' takes {len(proc.params)} argument"
                              f"{'s' if len(proc.params) != 1 else ''} ({' '.join(proc.params) or 'none'}), "

@@ -44,7 +44,8 @@ SIGNAL_ALIASES = {
 
 FRAMES = ("World", "Egocentered", "LeftFootcentered", "Waistcentered")
 ZMP_FRAMES = ("world", "local")
-ALGORITHMS = ("Kajita", "PBW", "Morisawa", "Herdt", "HerdtOnline", "Naveau", "Dimitrov", "Wieber")
+ALGORITHMS = ("Kajita", "PBW", "Morisawa", "Herdt", "HerdtOnline", "HerdtStepPos", "Naveau", "Dimitrov",
+              "Wieber")
 _ARC_STEP = 0.15  # jrl-walkgen's longest step along an arc (m)
 
 
@@ -138,6 +139,8 @@ def _zmp_frame(pg: PatternGenerator, frame: str) -> None:
 
 
 _STEP_OVER = "the step-over mode (walk mode 2) does not exist in sotshell: ignored"
+_noted("numberstepsbeforestop", 1, "steps in place before an on-line walk stops (jrl-walkgen): noted",
+       "sotshell's on-line walk stops after the steps under way (:StopOnLineStepSequencing); the count is not used")
 _noted("LimitsFeasibility", 1, "step-over feasibility limit (walk mode 2): noted, ignored", _STEP_OVER)
 _noted("ZMPShiftParameters", 4, "ZMP shifts within the sole during a step: noted, ignored",
        "sotshell keeps the ZMP reference on the sole centre during single support (no shift)")

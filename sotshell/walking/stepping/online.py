@@ -199,6 +199,20 @@ class TimeLine(Entity):
     def state_cmd(self, state: str | None = None) -> str | None:
         return _state_command(self, state, "stopping")
 
+    @command("stepmodificationmode", Arg("mode", Word(), default=None),
+             help="change (what a time line does: its queue's first step changed, the default) | add (noted). "
+                  "No argument: show it.")
+    def modification_mode(self, mode: str | None = None) -> str | None:
+        if mode is None:
+            return getattr(self, "modification", "change")
+        if mode not in ("add", "change"):
+            raise ArgError(f"{self.name}.stepmodificationmode: expected add or change, got '{mode}'")
+        if mode == "add":
+            self.pool.session.note(f"{self.name}: a time line changes its queue's first step and adds the next; "
+                                   f"'add' changes nothing of that")
+        self.modification = mode
+        return None
+
     def display(self) -> str:
         return (f"sotStepTimeLine <{self.name}>:\n - timeLastIntroduction: {self.last_introduction}\n"
                 f" - period: {self.period}\n - state: {self.state}")

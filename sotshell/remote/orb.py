@@ -25,6 +25,7 @@ MAX_MESSAGE = 16 << 20  # bytes of one GIOP message: 1e6 doubles and the 10 MB t
 _lock = threading.Lock()
 _orb: Any = None
 _endpoint: str | None = None
+made = False  # whether this process ever made an ORB (its threads outlive a destroy's return on some paths)
 
 
 class OrbMissing(RuntimeError):
@@ -67,7 +68,7 @@ def orb(endpoint: str | None = None) -> Any:
     """The ORB of this process, created at the first call. `endpoint` ("HOST:PORT") is where it listens;
     without one, a free loopback port (a server started later with the default endpoint uses it). Asking for
     another endpoint once the ORB exists is an error: omniORB has one ORB per process."""
-    global _orb, _endpoint
+    global _orb, _endpoint, made
     with _lock:
         if _orb is not None:
             if endpoint is not None and endpoint != _endpoint:
@@ -87,6 +88,7 @@ def orb(endpoint: str | None = None) -> Any:
             args += ["-ORBtraceLevel", os.environ["SOTSHELL_ORB_TRACE"]]
         _orb = CORBA.ORB_init(args, CORBA.ORB_ID)
         _endpoint = endpoint
+        made = True
         atexit.register(shutdown)  # before the interpreter's finalisation, which omniORB's threads may race
         _orb.resolve_initial_references("RootPOA")._get_the_POAManager().activate()
         return _orb

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 import time
 from pathlib import Path
@@ -56,6 +57,44 @@ def _parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
+    """The command line; as the program itself (`argv` None), a process that served over CORBA or still runs
+    threads of its own ends with `os._exit` once everything is written (see `_exit_now`)."""
+    status = _main(argv)
+    if argv is None and _threads_left():
+        _exit_now(status)
+    return status
+
+
+def _threads_left() -> bool:
+    """Whether this process made an ORB, or threads other than the main one still run: then the
+    interpreter's finalisation could abort it (exit -6). A daemon thread inside C++ (omniORB's workers, MuJoCo,
+    Pinocchio) that wakes during finalisation is ended by pthread_exit, whose unwinding through C++ frames
+    calls std::terminate; omniORB's static destructors racing its threads do the same."""
+    orb = sys.modules.get("sotshell.remote.orb")
+    if orb is not None and getattr(orb, "made", False):
+        return True
+    import threading
+
+    return any(t is not threading.main_thread() and t.is_alive() for t in threading.enumerate())
+
+
+def _exit_now(status: int) -> None:
+    """The session has written its summary, traces and output: flush, run the process's exit handlers (the
+    ORB's destruction among them), then leave without the interpreter's finalisation."""
+    import atexit
+
+    try:
+        atexit._run_exitfuncs()
+    finally:
+        for stream in (sys.stdout, sys.stderr):
+            try:
+                stream.flush()
+            except Exception:  # noqa: BLE001 - a closed pipe: nothing more can be said anyway
+                pass
+        os._exit(status)
+
+
+def _main(argv: list[str] | None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     if argv and argv[0] == "plot" and not Path("plot").is_file():
         from .plot_command import main as plot_main
@@ -201,6 +240,10 @@ def run_session(args: argparse.Namespace) -> int:
             it.session.close()
         except Exception as exc:
             err.print(f"warning: closing the session's services: {exc}", style="yellow")
+        if args.serve or args.endpoint or args.naming:  # the ORB of a session that served ends with it
+            orb = sys.modules.get("sotshell.remote.orb")
+            if orb is not None:
+                orb.shutdown()
     return status
 
 

@@ -1,0 +1,223 @@
+"""docs/results.md from benchmarks/results/: every measurement, with the machine and date it was taken on, so
+that the figures in the documentation are those of the files and cannot drift from them.
+
+    python -m benchmarks.report            # writes docs/results.md
+    python -m benchmarks.report --check    # exit 1 when docs/results.md is not what this writes
+
+A benchmark whose module renders its JSON (`table(result) -> str`) is rendered from the JSON; the others from
+the table it printed (its `.txt`). A results file no section names gets a section of its own at the end: a new
+benchmark is listed without a change here (give it a title and its command in SECTIONS).
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import json
+import re
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+ROOT = Path(__file__).resolve().parents[1]
+RESULTS = ROOT / "benchmarks" / "results"
+DOC = ROOT / "docs" / "results.md"
+
+
+@dataclass(frozen=True)
+class Section:
+    stem: str  # benchmarks/results/STEM.json and/or STEM.txt
+    title: str
+    what: str
+    command: str
+    module: str | None = None  # a benchmarks module whose table(result) renders the JSON
+
+
+SECTIONS = [
+    Section("latest", "The control step, against pink, mink and DAQP",
+            "µs per control step, median / p99, of whole-body IK through each engine on the same model, targets "
+            "and steps (sotshell and DAQP strict priorities, pink and mink weighted tasks)",
+            "python -m benchmarks --json benchmarks/results/latest.json"),
+    Section("bench_control", "One control iteration through the graph",
+            "Talos {feet, CoM, hand, posture}: the stack's control pulled through the signal graph",
+            "python benchmarks/bench_control.py --json benchmarks/results/bench_control.json"),
+    Section("bench_solver", "The hierarchical solver alone",
+            "the strict-priority solve of eq. 8-9 on the Talos stack, by path, against a naive implementation",
+            "python benchmarks/bench_solver.py --json benchmarks/results/bench_solver.json"),
+    Section("bench_graph", "Signals, parsing and start-up",
+            "a recomputed signal and a cached read, parsing speed, `--check` and the prompt's start",
+            "python benchmarks/bench_graph.py --json benchmarks/results/bench_graph.json"),
+    Section("bench_tick", "The MuJoCo tick, real-time mode, memory",
+            "`demos/reach.sot` in fast mode (Talos, G1), 60 s paced to the clock, peak memory",
+            "python benchmarks/bench_tick.py --json benchmarks/results/bench_tick.json"),
+    Section("bench_walk", "Walking",
+            "`demos/walk.sot`, 10 steps: real-time factor, distance, foot slip, ZMP and CoM errors",
+            "python benchmarks/bench_walk.py --json benchmarks/results/bench_walk.json"),
+    Section("bench_force", "Force control (paper IV)",
+            "the force graph's tick (WSOT weighted by A(q)), `demos/force.sot`'s real-time factor, and how "
+            "closely the wrist follows f/B",
+            "python benchmarks/bench_force.py --json benchmarks/results/bench_force.json", "bench_force"),
+    Section("bench_web", "The `--web` view's cost",
+            "`demos/walk.sot` with and without the page served, a client, a headless Chromium",
+            "python benchmarks/bench_web.py --json benchmarks/results/bench_web.json", "bench_web"),
+    Section("bench_corba", "The CORBA server",
+            "round trips with the MuJoCo loop running in real time; eight clients at once",
+            "python benchmarks/bench_corba.py --json benchmarks/results/bench_corba.json", "bench_corba"),
+    Section("serve_cycles", "Serve/stop cycles",
+            "`sotshell SCRIPT --serve` stopped by SIGTERM, with and without a connected client: exit status and "
+            "summary of each",
+            "python -m benchmarks.serve_cycles --cycles 200 --json benchmarks/results/serve_cycles.json",
+            "serve_cycles"),
+    Section("sweep", "Sweeps on Dask",
+            "`sotshell sweep` throughput on 1 and 2 workers, the overhead per run",
+            "python benchmarks/bench_sweep.py --json benchmarks/results/sweep.json", "bench_sweep"),
+    Section("push-map", "Push recovery, Talos and G1",
+            "0.2 s on the chest mid-walk, 8 directions: the smallest force that made the robot fall",
+            "sotshell sweep demos/walk-push.sot --param robot=talos,g1 --param force=15,30,60,120 "
+            "--param angle=0:315:45 --param stabilizer=start,stop -o benchmarks/results/push-map.json"),
+    Section("push-map-g1-no-step-adjustment", "Push recovery, G1 without step adjustment",
+            "as above, G1, `--param stepadjustment=off`",
+            "sotshell sweep demos/walk-push.sot --param robot=g1 --param force=15,30,60 --param angle=0:315:45 "
+            "--param stepadjustment=off -o benchmarks/results/push-map-g1-no-step-adjustment.json"),
+    Section("fuzz_lines", "Fuzzed command lines",
+            "token soups, commands on the graph's names, mutated demo lines and raw text on a kinematic stack",
+            "python benchmarks/fuzz_lines.py --lines 100000 --json benchmarks/results/fuzz_lines.json",
+            "fuzz_lines"),
+    Section("tick-loop-ab", "Before / after: one tick loop for both robots",
+            "the commit before and the branch, run alternately on one machine", "(see the file)"),
+    Section("value-read-ab", "Before / after: Interpreter.value's cached read",
+            "the commit before and the branch, run alternately on one machine", "(see the file)"),
+    Section("core-v2-ab", "Before / after: core v2", "sotshell's median over DAQP's, the commit before and the "
+            "branch, run alternately on one machine", "(see the file)"),
+]
+
+#: Where a results file does not carry its machine and date: what the commit that recorded it says.
+RECORDED = {
+    "push-map": "2026-12-17, the 2-core shared VM (AMD EPYC), 2 workers (commit d3c40e2)",
+    "push-map-g1-no-step-adjustment": "2026-12-17, the 2-core shared VM (AMD EPYC), 2 workers (commit b1aaee7)",
+}
+
+
+def _load(stem: str) -> tuple[Any, str | None]:
+    j, t = RESULTS / f"{stem}.json", RESULTS / f"{stem}.txt"
+    data = json.loads(j.read_text()) if j.is_file() else None
+    return data, (t.read_text() if t.is_file() else None)
+
+
+def _find(d: Any, key: str) -> Any:
+    """The first value of `key` in nested dicts (breadth first)."""
+    todo = [d]
+    while todo:
+        x = todo.pop(0)
+        if isinstance(x, dict):
+            if key in x:
+                return x[key]
+            todo += list(x.values())
+        elif isinstance(x, list):
+            todo += x[:3]
+    return None
+
+
+def where_and_when(stem: str, data: Any, text: str | None) -> str:
+    """"DATE on CPU (N cores), PLATFORM; load L" from the file, else what its text or RECORDED says."""
+    m = _find(data, "machine") if data is not None else None
+    if isinstance(m, dict) and m.get("date"):
+        out = f"{m['date']} on {m.get('cpu', '?')} ({m.get('cores', '?')} cores), {m.get('platform', '?')}"
+        load = None
+        for k in ("load_average_at_start", "load_average_1min", "load"):
+            v = _find(data, k)
+            if isinstance(v, (int, float)) or (isinstance(v, list) and v and isinstance(v[0], (int, float))):
+                load = v
+                break
+        if load is not None:
+            vals = load if isinstance(load, list) else [load]
+            out += "; load average " + " / ".join(f"{x:.1f}" for x in vals)
+        return out
+    if stem in RECORDED:
+        return RECORDED[stem]
+    if text:
+        mach = re.search(r"^Machine: (.*)$", text, re.M)
+        date = re.search(r"\b(20\d\d-\d\d-\d\d)\b", text)
+        if mach or date:
+            return ", ".join(x for x in ((date.group(1) if date else None), (mach.group(1) if mach else None)) if x)
+    return "not recorded in the file"
+
+
+def push_table(data: dict[str, Any]) -> str:
+    """The smallest force (N) that made the robot fall, per robot, stabilizer, step adjustment and direction."""
+    rows = data["rows"]
+    angles = sorted({int(r["angle"]) for r in rows})
+    groups: dict[tuple[str, str, str], dict[int, list[float]]] = {}
+    for r in rows:
+        key = (str(r.get("robot", "talos")), str(r.get("stabilizer", "start")), str(r.get("stepadjustment", "on")))
+        fell = r.get("status") == "fell" or bool(r.get("fell"))
+        groups.setdefault(key, {}).setdefault(int(r["angle"]), [])
+        if fell:
+            groups[key][int(r["angle"])].append(float(r["force"]))
+    forces = sorted({float(r["force"]) for r in rows})
+    head = "| robot | stabilizer | step adjustment | " + " | ".join(f"{a}°" for a in angles) + " |"
+    out = [f"forces tried: {', '.join(f'{f:g}' for f in forces)} N; — : it took every one", "", head,
+           "|" + "---|" * (3 + len(angles))]
+    for (robot, stab, adj), by_angle in groups.items():
+        cells = [f"{min(by_angle[a]):g}" if by_angle.get(a) else "—" for a in angles]
+        out.append(f"| {robot} | {'on' if stab == 'start' else 'off'} | {adj} | " + " | ".join(cells) + " |")
+    return "\n".join(out)
+
+
+def body(sec: Section, data: Any, text: str | None) -> str:
+    if sec.module is not None and data is not None:
+        return importlib.import_module(f"benchmarks.{sec.module}").table(data).rstrip("\n")
+    if sec.stem.startswith("push-map") and data is not None:
+        return push_table(data)
+    if text is not None:
+        return text.rstrip("\n")
+    return json.dumps(data, indent=1)[:4000]
+
+
+def section(sec: Section) -> str:
+    data, text = _load(sec.stem)
+    files = ", ".join(f"`benchmarks/results/{p.name}`" for p in sorted(RESULTS.glob(f"{sec.stem}.*")))
+    return "\n".join([f"## {sec.title}", "", f"What: {sec.what}.", "",
+                      f"- measured: {where_and_when(sec.stem, data, text)}",
+                      f"- command: `{sec.command}`" if not sec.command.startswith("(") else "- command: in the file",
+                      f"- files: {files}", "", "```text", body(sec, data, text), "```", ""])
+
+
+def render() -> str:
+    stems = {s.stem for s in SECTIONS}
+    extra = sorted({p.stem for p in RESULTS.iterdir() if p.suffix in (".json", ".txt")} - stems)
+    secs = [s for s in SECTIONS if any(RESULTS.glob(f"{s.stem}.*"))]
+    secs += [Section(stem, stem, "a results file without a section in benchmarks/report.py", "(see the file)")
+             for stem in extra]
+    head = ["# Measurements", "",
+            "Generated by `python -m benchmarks.report` from `benchmarks/results/` (edit those, or the benchmarks, "
+            "not this file: `tests/test_results_doc.py` checks it is what the command writes). Each section says",
+            "what was measured, when and on what machine, the command that measured it, and its table as the",
+            "benchmark printed it. Timings on a shared 2-core VM move by tens of percent from run to run: compare",
+            "figures of one section, taken on one machine, rather than across sections.", "",
+            "| section | measured |", "|---|---|"]
+    for s in secs:
+        data, text = _load(s.stem)
+        anchor = re.sub(r"[^a-z0-9 -]", "", s.title.lower()).replace(" ", "-")
+        date = re.search(r"20\d\d-\d\d-\d\d(T[\d:]+)?", where_and_when(s.stem, data, text))
+        head.append(f"| [{s.title}](#{anchor}) | {date.group(0).replace('T', ' ') if date else 'not recorded'} |")
+    return "\n".join(head + [""] + [section(s) for s in secs]).rstrip("\n") + "\n"
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    p.add_argument("--check", action="store_true", help="exit 1 if docs/results.md differs from what is generated")
+    a = p.parse_args(argv)
+    text = render()
+    if a.check:
+        same = DOC.is_file() and DOC.read_text() == text
+        print("docs/results.md is up to date" if same else "docs/results.md differs: run python -m benchmarks.report")
+        return 0 if same else 1
+    DOC.write_text(text)
+    print(f"wrote {DOC.relative_to(ROOT)} ({text.count(chr(10))} lines)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

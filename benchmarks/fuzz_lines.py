@@ -49,6 +49,8 @@ sel.selec 0 2
 new MatrixConstant mc
 mc.resize 2 2
 new Tracer tr
+new WSOT wsot
+new FeaturePoint6dRelative featureRel
 proc twice x
 -> echo x
 -> echo x
@@ -153,7 +155,8 @@ class Lines:
 
 
 def fingerprint(it: Interpreter) -> str:
-    """What a failed command must not change: entities, plugs, constants, stacks, features, procedures."""
+    """What a failed command must not change: entities, plugs, constants, stacks, features, procedures, the
+    clock, the registered classes."""
     h = hashlib.blake2b(digest_size=16)
     for name, e in it.pool.entities.items():
         h.update(f"{name}:{e.class_name};".encode())
@@ -172,6 +175,8 @@ def fingerprint(it: Interpreter) -> str:
             h.update(repr([x.name for x in getattr(e, attr, [])]).encode())
         h.update(repr(getattr(e, "nb_joints", None)).encode())
     h.update(repr(sorted(it.procs)).encode())
+    # the clock (a failed `compute X T` must not move it) and the classes (nor a refused `loadPlugin` add one)
+    h.update(f"t={it.pool.time};{','.join(it.pool.factory.names())}".encode())
     return h.hexdigest()
 
 

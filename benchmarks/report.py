@@ -80,6 +80,9 @@ SECTIONS = [
             "as above, G1, `--param stepadjustment=off`",
             "sotshell sweep demos/walk-push.sot --param robot=g1 --param force=15,30,60 --param angle=0:315:45 "
             "--param stepadjustment=off -o benchmarks/results/push-map-g1-no-step-adjustment.json"),
+    Section("long_lines", "The longest lines",
+            "a line of words at the language's limit parsed, and a 1 MB line refused with its place",
+            "python -m benchmarks.long_lines --json benchmarks/results/long_lines.json", "long_lines"),
     Section("fuzz_lines", "Fuzzed command lines",
             "token soups, commands on the graph's names, mutated demo lines and raw text on a kinematic stack",
             "python benchmarks/fuzz_lines.py --lines 100000 --json benchmarks/results/fuzz_lines.json",

@@ -248,9 +248,9 @@ def _lines_with_recovery(text: str, filename: str, text_lines: list[str], errors
 
 
 #: The longest line the language reads, in characters (docs/language.md). 2010's shell read lines into a
-#: 16,384-byte buffer (dynamic-graph's `run`: a longer line ended the script silently); 64 Ki is four times
+#: 16,384-byte buffer (dynamic-graph's `run`: a longer line ended the script silently); 32 Ki is twice
 #: that, and a line of that many words still parses in a fraction of a second (Lark's cost is per token).
-MAX_LINE_CHARS = 65_536
+MAX_LINE_CHARS = 32_768
 
 
 def _without_long_lines(text_lines: list[str], filename: str, errors: list[SotError], offset: int = 0

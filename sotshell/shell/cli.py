@@ -79,11 +79,16 @@ def _threads_left() -> bool:
 
 
 def _exit_now(status: int) -> None:
-    """The session has written its summary, traces and output: flush, run the process's exit handlers (the
-    ORB's destruction among them), then leave without the interpreter's finalisation."""
+    """The session has written its summary, traces and output: what Python's exit does first (join the
+    threads that are not daemons, run the exit handlers, the ORB's destruction among them), a flush, then the
+    exit without the interpreter's finalisation."""
     import atexit
+    import threading
 
     try:
+        shutdown = getattr(threading, "_shutdown", None)
+        if shutdown is not None:
+            shutdown()
         atexit._run_exitfuncs()
     finally:
         for stream in (sys.stdout, sys.stderr):

@@ -80,6 +80,10 @@ SECTIONS = [
             "as above, G1, `--param stepadjustment=off`",
             "sotshell sweep demos/walk-push.sot --param robot=g1 --param force=15,30,60 --param angle=0:315:45 "
             "--param stepadjustment=off -o benchmarks/results/push-map-g1-no-step-adjustment.json"),
+    Section("sessions2010", "2010 sessions: the share of commands that run",
+            "the repo's 2010-style sessions and the 2010 forms of the real ones, command by command on the "
+            "kinematic Talos (before the forms of issue 24: 554 / 579, 95.7 %)",
+            "python -m benchmarks.sessions2010 --json benchmarks/results/sessions2010.json", "sessions2010"),
     Section("long_lines", "The longest lines",
             "a line of words at the language's limit parsed, and a 1 MB line refused with its place",
             "python -m benchmarks.long_lines --json benchmarks/results/long_lines.json", "long_lines"),

@@ -164,6 +164,8 @@ def fingerprint(it: Interpreter) -> str:
             if isinstance(s, Input):
                 src = s.source.fullname if s.source is not None else None
                 v = s.value if src is None else None
+                if getattr(s, "fallback", None) is not None and not s.is_set:
+                    v = None  # (a FallbackInput neither plugged nor set holds what it computed: OpenHRP.zmp)
             else:
                 src, v = None, s.value if getattr(s, "_constant", False) or s._fn is None else None
             h.update(f"{s.name}<{src}|{s.is_set if isinstance(s, Input) else ''}".encode())

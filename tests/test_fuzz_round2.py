@@ -149,3 +149,17 @@ def test_a_line_at_the_limit_parses():
 def test_the_limit_is_documented():
     text = (Path(__file__).resolve().parents[1] / "docs" / "language.md").read_text()
     assert f"{MAX_LINE_CHARS:,} characters" in text
+
+
+def test_a_computed_fallback_is_not_a_change(graph):
+    """OpenHRP.zmp unplugged holds the kinematic ZMP it computed when read: a failed read that pulled it
+    changed no constant of the graph (found by the second 100,000 lines: the judge counted it)."""
+    it = graph
+    it.execute("plug vc.out dyn.position")
+    before = F.fingerprint(it)
+    z0 = it.pool.get("OpenHRP").zmp.value.copy()
+    it.execute("OpenHRP.zmp")  # the fallback computed: the ZMP of the posture, not the initial zeros
+    assert not np.array_equal(it.pool.get("OpenHRP").zmp.value, z0)
+    assert F.fingerprint(it) == before
+    res = judged(it, "featureCom.errordot")
+    assert res.errors == 1 and res.changed == 0, res.examples

@@ -36,6 +36,9 @@ class Factory:
         self._names: dict[str, str] = {}  # key -> the name as registered
         self._plugin_of: dict[str, str] = {}
         self._own_name: dict[str, str] = {}  # key -> the class's own name (an alias's class), for a lazy class
+        #: plugin name -> the classes it added (`PluginRegistry.loaded`): kept here so that a snapshot of the
+        #: factory (a refused command put back) takes the plugin list back with its classes
+        self.plugins: dict[str, list[str]] = {}
 
     def register(self, name: str, cls: type[Entity] | str, plugin: str = "builtin",
                  own_name: str | None = None) -> None:
@@ -49,11 +52,14 @@ class Factory:
         self._own_name[key] = own_name or name
 
     def snapshot(self) -> tuple[dict, ...]:
-        """The registrations, to put back when a plugin fails half-way."""
-        return dict(self._classes), dict(self._names), dict(self._plugin_of), dict(self._own_name)
+        """The registrations and the loaded plugins, to put back when a plugin fails half-way (or a command
+        is refused while a robot runs)."""
+        return dict(self._classes), dict(self._names), dict(self._plugin_of), dict(self._own_name), dict(self.plugins)
 
     def restore(self, saved: tuple[dict, ...]) -> None:
-        self._classes, self._names, self._plugin_of, self._own_name = (dict(d) for d in saved)
+        self._classes, self._names, self._plugin_of, self._own_name = (dict(d) for d in saved[:4])
+        self.plugins.clear()  # (the same dict: PluginRegistry.loaded is it)
+        self.plugins.update(saved[4])
 
     def unregister(self, name: str) -> None:
         key = class_key(name)
@@ -94,7 +100,8 @@ class Factory:
 class Transaction:
     """What a command can change in the graph, noted before it so that it can be rolled back: each signal's
     plug, constant and dependencies (`Signal.noted`), and the attributes of the entities `keep` names (their
-    lists, dicts and sets copied one level: what commands change). A rollback puts each signal back through
+    lists, dicts and sets copied one level: what commands change), and the factory's classes and plugins.
+    A rollback puts each signal back through
     the signal itself (`restore`: a plug's readers stay right), then asks each entity to make again what it
     derives from its lists (`Entity.rebuild`) and to recompute."""
 
@@ -102,8 +109,10 @@ class Transaction:
         self.pool = pool
         self.signals = [(s, s.noted()) for e in pool.entities.values() for s in e.signals.values()]
         self.states = [(e, _shallow(vars(e))) for e in pool.entities.values() if keep(e)]
+        self.factory = pool.factory.snapshot()  # (a refused loadPlugin leaves no class registered)
 
     def rollback(self) -> None:
+        self.pool.factory.restore(self.factory)
         for e, state in self.states:
             vars(e).update(state)
         for s, noted in self.signals:

@@ -58,8 +58,14 @@ def parse_signal_value(pool: Pool, sig: Signal, tok: Token) -> Any:
 
 @builtin("new", Arg("class", ClassArg()), Arg("name", Word()), creates="name",
          help="Create an entity of a registered class.")
-def new(it: Shell, class_name: str, name: str) -> None:
+def new(it: Shell, class_name: str, name: str) -> str | None:
+    from ..graph.names_2010 import LAB_CLASSES_2010
+
+    if class_name in LAB_CLASSES_2010 and not it.pool.factory.has(class_name):
+        return _located(it, f"note: HRP-2 experiments: '{class_name}' was a class of the laboratory's own plugins "
+                            f"(not of the Stack of Tasks): it is not in sotshell, '{name}' is not created")
     it.pool.create(class_name, name)
+    return None
 
 
 class EntityOrAll(EntityArg):
@@ -144,6 +150,8 @@ def set_(it: Shell, sig: Signal, tok: Token | None) -> None:
     try:
         if isinstance(sig, Input):
             sig.set_value(value, it.pool.time)
+        elif getattr(sig.entity, "set_output", None) is not None and sig.entity.set_output(sig, value):
+            pass  # an output the entity itself sets (a robot's state: its size and values checked there)
         else:
             assert isinstance(sig, Output)
             sig.set_constant(sig.stype.check(value), it.pool.time)

@@ -223,7 +223,12 @@ class Interpreter:
                 raise ArgError(f"time {t} is after the robot's clock ({robots[0]} is at {pool.time}): a signal "
                                f"read there would ignore its inputs until the robot gets there; read at a "
                                f"time <= {pool.time}, or leave the time out")
-            pool.time = t
+            before, pool.time = pool.time, t
+            try:
+                return sig.refresh(t)
+            except BaseException:  # a failed read leaves the clock where it was
+                pool.time = before
+                raise
         return sig.refresh(t)
 
     def _compile_line(self, line: str, name: str) -> Callable[[], None]:
@@ -315,6 +320,11 @@ class Interpreter:
         if r.kind == R.PROCEDURE:
             return self._call(self.procs[r.head], cmd)
         if not r.known:
+            head = r.head
+            if r.kind == R.NO_BUILTIN and head.endswith("()") and head[:-2] in self.procs:  # 2010 failed here too
+                raise self.error(f"unknown command '{head}': a name is looked up whole, parentheses included "
+                                 f"(2010's shell: 'Unknown function'); 'proc {head}' defines '{head}', and the "
+                                 f"procedure here is '{head[:-2]}': call '{head[:-2]}'", cmd.head.loc)
             raise self.error(r.problem, cmd.head.loc)
         spec = r.spec
         if r.kind == R.POOL:
@@ -357,6 +367,8 @@ class Interpreter:
         self._emit(B.format_value(self.pool, sig, value))
 
     def _call(self, proc: ProcDef, cmd: Command) -> None:
+        if not proc.params and len(cmd.args) == 1 and cmd.args[0].text == "()":
+            cmd = Command(cmd.head, ())  # `resettr ()`: 2010 read a procedure's parameters only, ignoring the rest
         if len(cmd.args) != len(proc.params):
             raise self.error(f"procedure '{proc.name.text}' takes {len(proc.params)} argument"
                              f"{'s' if len(proc.params) != 1 else ''} ({' '.join(proc.params) or 'none'}), "

@@ -52,7 +52,8 @@ class GainAdaptive(Entity):
         if ginf is None:  # 2010: `gain.set 1`, a constant gain
             return self.set_constant(g0)
         if tan0 is None:
-            raise ArgError(f"{self.name}.set: give G alone (a constant gain) or G0 GINF TAN0, not two numbers")
+            raise ArgError(f"{self.name}.set: missing TAN0: give G alone (a constant gain) or G0 GINF TAN0, "
+                           f"not two numbers")
         for n, v in (("g0", g0), ("ginf", ginf), ("tan0", tan0)):
             if not math.isfinite(v):
                 raise ArgError(f"{self.name}.set: {n} must be finite, got {v}")

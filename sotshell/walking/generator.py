@@ -6,15 +6,10 @@ velocities, contact phase, waist attitude. ``step()`` then runs one tick of ZMP 
 control (Kajita 2003) and copies one row of each array into the outputs, so a tick costs a
 few tens of microseconds and allocates almost nothing.
 
-Timeline of a walk (ticks of ``dt``): a still start (``start_hold``, by default the preview
-time: the preview window fills with the still reference, as jrl-walkgen does; without it the
-window appears at once and the cart-table model jerks), the initial double support (the ZMP
-moves from the CoM projection onto the first support foot), then per step a single support (the swing foot
-goes from its pose to the footstep: cosine in x, y, yaw, ``step_height * sin(pi tau)`` in z;
-the ZMP stays on the support sole centre) and a double support before the next lift-off
-(the ZMP moves linearly to the next support sole), then a final double support (the ZMP
-moves to the middle of the feet) and a settling time until the CoM is at rest; then
-``in_process`` becomes False and every reference holds still.
+The plan's arrays and the timeline of a walk are :mod:`.timeline`'s (``start_hold`` is its still start);
+after the final double support comes a settling time until the CoM is at rest; then ``in_process``
+becomes False and every reference holds still. The parameters, their defaults and bounds are
+:mod:`.parameters`' table; moving the swing under way is :mod:`.step_adjustment`'s.
 
 Replanning (``stop()``, velocity mode) only changes the plan beyond the preview window
 (cut at the first touch-down after which the ZMP reference stays the same for the whole
@@ -37,8 +32,8 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, replace
-from typing import Any, NamedTuple
+from dataclasses import replace
+from typing import Any
 
 import numpy as np
 
@@ -57,203 +52,14 @@ from .footsteps import (
     relative_triple,
     velocity_triples,
 )
+from .parameters import PARAMETER_NAMES, PARAMETERS, Parameter, parameter_key, validated
 from .preview import PreviewController
+from .step_adjustment import adjusted_swing
+from .timeline import FOOT_INDEX, Timeline, build_timeline, concat, ticks, yaw_matrices
 
 __all__ = ["WalkingPatternGenerator", "PARAMETERS", "PARAMETER_NAMES", "Parameter"]
 
-_FOOT_INDEX = {LEFT: 0, RIGHT: 1}
-
-class Parameter(NamedTuple):
-    """A parameter a script sets: its ``parsecmd`` spelling (jrl-walkgen's), its unit and what it is."""
-
-    spelling: str
-    unit: str
-    help: str
-
-
-#: The engine's parameters by canonical name, each spelling written once: the engine accepts both names
-#: (``set_parameter``), and the PatternGenerator's ``parsecmd`` sub-commands are made from this table.
-PARAMETERS: dict[str, Parameter] = {
-    "single_support": Parameter("singlesupporttime", "s", "duration of a single support (swing), s"),
-    "double_support": Parameter("doublesupporttime", "s", "duration of a double support between steps, s"),
-    "step_height": Parameter("stepheight", "m", "swing foot height, m"),
-    "com_height": Parameter("comheight", "m", "CoM height above the feet for the model and the reference, m"),
-    "omega": Parameter("omega", "deg", "swing foot pitch: toe down after lift-off, toe up before landing, deg"),
-    "walkmode": Parameter("walkmode", "", "0 normal walking, 4 the same (upper body left to the caller)"),
-    "max_step_length": Parameter("maxsteplength", "m", "longest step accepted (from side by side), m"),
-    "max_step_yaw": Parameter("maxstepyaw", "deg", "largest turn per step, deg"),
-    "min_foot_distance": Parameter("minfootdistance", "m", "closest the feet may be (sideways), m"),
-    "initial_double_support": Parameter("initialdoublesupporttime", "s",
-                                        "first double support (the ZMP moves onto the support foot), s"),
-    "final_double_support": Parameter("finaldoublesupporttime", "s", "last double support (ZMP to the middle), s"),
-}
-
-#: accepted parameter names (the ``parsecmd`` spellings included, lower case) -> canonical name
-PARAMETER_NAMES: dict[str, str] = {
-    **{name: name for name in PARAMETERS},
-    **{p.spelling.lower(): name for name, p in PARAMETERS.items()},
-    "walk_mode": "walkmode",
-}
-
-_SUPPORTED_WALKMODES = {0: "normal walking", 4: "normal walking, upper body frozen by the caller"}
-
-
-@dataclass
-class _Timeline:
-    """Per-tick arrays of one plan; row i is the state i ticks after the plan start."""
-
-    zmp: np.ndarray  # (M + 1 + N, 2), padded with the final value
-    pose: np.ndarray  # (M + 1, 2, 4): x, y, z, yaw of [left, right]
-    T: np.ndarray  # (M + 1, 2, 4, 4)
-    vel: np.ndarray  # (M + 1, 2, 6): linear, angular (world frame)
-    waist: np.ndarray  # (M + 1, 3, 3)
-    phase: np.ndarray  # (M + 1,) int8
-    support: np.ndarray  # (M + 1,) int8: +1 left, -1 right, 0 both (closing / standing)
-    lift: list[int]
-    touch: list[int]
-    steps: list[Footstep]
-    end: int  # M: last row of the plan proper
-
-    def sliced(self, start: int, stop: int) -> _Timeline:
-        """Rows [start, stop) (the zmp keeps its padding only if stop is the end)."""
-        keep = [k for k in range(len(self.steps)) if self.touch[k] > start and self.lift[k] < stop]
-        return _Timeline(
-            self.zmp[start:stop], self.pose[start:stop], self.T[start:stop], self.vel[start:stop],
-            self.waist[start:stop], self.phase[start:stop], self.support[start:stop],
-            [self.lift[k] - start for k in keep], [self.touch[k] - start for k in keep],
-            [self.steps[k] for k in keep], stop - start,
-        )
-
-
-def _ticks(seconds: float, dt: float) -> int:
-    return int(round(seconds / dt))
-
-
-def _yaw_matrices(yaw: np.ndarray) -> np.ndarray:
-    c, s = np.cos(yaw), np.sin(yaw)
-    r = np.zeros(yaw.shape + (3, 3))
-    r[..., 0, 0] = c
-    r[..., 0, 1] = -s
-    r[..., 1, 0] = s
-    r[..., 1, 1] = c
-    r[..., 2, 2] = 1.0
-    return r
-
-
-def _build_timeline(
-    feet0: np.ndarray,
-    tilt: np.ndarray,
-    zmp0: np.ndarray,
-    hold: int,
-    first_ds: int,
-    steps: Sequence[Footstep],
-    n_final: int,
-    step_height: float,
-    omega: float,
-    dt: float,
-    n_pad: int,
-) -> _Timeline:
-    """Arrays of a plan from feet ``feet0`` (2, 4) and ZMP reference ``zmp0``; ``hold`` still ticks first."""
-    n_ss = [max(2, _ticks(st.single_support, dt)) for st in steps]
-    n_ds = ([first_ds] + [_ticks(st.double_support, dt) for st in steps[1:]])[:len(steps)]  # none: no step
-    m = hold + sum(n_ss) + sum(n_ds) + n_final
-    zmp = np.empty((m + 1 + n_pad, 2))
-    pose = np.empty((m + 1, 2, 4))
-    vel = np.zeros((m + 1, 2, 6))
-    pitch = np.zeros((m + 1, 2))
-    phase = np.zeros(m + 1, dtype=np.int8)
-    support = np.zeros(m + 1, dtype=np.int8)
-    cur = feet0.copy()
-    z_now = np.asarray(zmp0, dtype=float)[:2].copy()
-    zmp[:hold + 1] = z_now
-    pose[:hold + 1] = cur
-    if steps:
-        support[:hold + 1] = 1 if steps[0].foot == RIGHT else -1
-    idx = hold
-    lift: list[int] = []
-    touch: list[int] = []
-    for st, ss, ds in zip(steps, n_ss, n_ds, strict=True):
-        f = _FOOT_INDEX[st.foot]
-        o = 1 - f
-        sup_sign = 1 if o == 0 else -1
-        target_zmp = cur[o, :2]
-        a, b = idx + ds, idx + ds + ss
-        # double support: ZMP linear to the support sole, feet still
-        k = np.arange(ds + 1)[:, None] / max(ds, 1)
-        zmp[idx:a + 1] = z_now + k * (target_zmp - z_now)
-        pose[idx:a + 1] = cur
-        support[idx:a + 1] = sup_sign
-        # single support: ZMP on the support sole, swing foot moves
-        zmp[a:b + 1] = target_zmp
-        pose[a:b + 1, o] = cur[o]
-        tau = np.arange(ss + 1) / ss
-        s = 0.5 * (1.0 - np.cos(np.pi * tau))
-        sd = (0.5 * np.pi / (ss * dt)) * np.sin(np.pi * tau)
-        start = cur[f].copy()
-        goal = np.array([st.x, st.y, st.z, start[3] + math.remainder(st.theta - start[3], 2 * math.pi)])
-        delta = goal - start
-        seg = pose[a:b + 1, f]
-        seg[:] = start + s[:, None] * delta
-        seg[:, 2] += step_height * np.sin(np.pi * tau)
-        vseg = vel[a:b + 1, f]
-        vseg[:, 0:3] = sd[:, None] * delta[:3]
-        vseg[:, 2] += step_height * np.pi / (ss * dt) * np.cos(np.pi * tau)
-        vseg[:, 5] = sd * delta[3]
-        if omega != 0.0:
-            pitch[a:b + 1, f] = omega * np.sin(2.0 * np.pi * tau)
-            prate = omega * 2.0 * np.pi / (ss * dt) * np.cos(2.0 * np.pi * tau)
-            vseg[:, 3] = -np.sin(seg[:, 3]) * prate
-            vseg[:, 4] = np.cos(seg[:, 3]) * prate
-            pitch[b, f] = 0.0
-        seg[-1] = goal  # exactly on the ground at touch-down
-        vseg[-1] = 0.0
-        phase[a + 1:b] = sup_sign
-        support[a:b + 1] = sup_sign
-        cur[f] = goal
-        z_now = target_zmp.copy()
-        lift.append(a)
-        touch.append(b)
-        idx = b
-    # final double support: ZMP to the middle of the feet, then held
-    mid = 0.5 * (cur[0, :2] + cur[1, :2])
-    k = np.arange(n_final + 1)[:, None] / max(n_final, 1)
-    zmp[idx:m + 1] = z_now + k * (mid - z_now)
-    zmp[m + 1:] = zmp[m]
-    pose[idx:] = cur
-    support[idx:] = 0
-    # homogeneous transforms: Rz(yaw) Ry(pitch) tilt, tilt = the non-yaw part of the initial feet
-    rot = _yaw_matrices(pose[..., 3])
-    if omega != 0.0:
-        cp, sp = np.cos(pitch), np.sin(pitch)
-        ry = np.zeros(pitch.shape + (3, 3))
-        ry[..., 0, 0] = cp
-        ry[..., 0, 2] = sp
-        ry[..., 1, 1] = 1.0
-        ry[..., 2, 0] = -sp
-        ry[..., 2, 2] = cp
-        rot = rot @ ry
-    rot = rot @ tilt[None]
-    tr = np.zeros((m + 1, 2, 4, 4))
-    tr[..., :3, :3] = rot
-    tr[..., :3, 3] = pose[..., :3]
-    tr[..., 3, 3] = 1.0
-    yaw_mid = np.arctan2(np.sin(pose[:, 0, 3]) + np.sin(pose[:, 1, 3]),
-                         np.cos(pose[:, 0, 3]) + np.cos(pose[:, 1, 3]))
-    waist = _yaw_matrices(yaw_mid)
-    return _Timeline(zmp, pose, tr, vel, waist, phase, support, lift, touch, list(steps), m)
-
-
-def _concat(first: _Timeline, second: _Timeline) -> _Timeline:
-    """``first`` (rows before the cut) followed by ``second`` (row 0 = the cut)."""
-    off = first.end
-    return _Timeline(
-        np.concatenate((first.zmp, second.zmp)), np.concatenate((first.pose, second.pose)),
-        np.concatenate((first.T, second.T)), np.concatenate((first.vel, second.vel)),
-        np.concatenate((first.waist, second.waist)), np.concatenate((first.phase, second.phase)),
-        np.concatenate((first.support, second.support)),
-        first.lift + [x + off for x in second.lift], first.touch + [x + off for x in second.touch],
-        first.steps + second.steps, off + second.end,
-    )
+_DEFAULT = {name: p.default for name, p in PARAMETERS.items()}  # the table's defaults (written there once)
 
 
 class WalkingPatternGenerator:
@@ -275,16 +81,16 @@ class WalkingPatternGenerator:
         self,
         dt: float = 0.005,
         com_height: float | None = None,
-        single_support: float = 0.8,
-        double_support: float = 0.2,
-        step_height: float = 0.05,
-        omega: float = 0.0,
-        walkmode: int = 0,
-        max_step_length: float = 0.4,
-        max_step_yaw: float = 30.0,
-        min_foot_distance: float = 0.14,
-        initial_double_support: float = 1.0,
-        final_double_support: float = 1.0,
+        single_support: float = _DEFAULT["single_support"],
+        double_support: float = _DEFAULT["double_support"],
+        step_height: float = _DEFAULT["step_height"],
+        omega: float = _DEFAULT["omega"],
+        walkmode: int = _DEFAULT["walkmode"],
+        max_step_length: float = _DEFAULT["max_step_length"],
+        max_step_yaw: float = _DEFAULT["max_step_yaw"],
+        min_foot_distance: float = _DEFAULT["min_foot_distance"],
+        initial_double_support: float = _DEFAULT["initial_double_support"],
+        final_double_support: float = _DEFAULT["final_double_support"],
         preview_time: float = 1.6,
         qe: float = 1.0,
         r: float = 1e-6,
@@ -308,7 +114,7 @@ class WalkingPatternGenerator:
         hold = preview_time if start_hold is None else start_hold
         if not (np.isfinite(hold) and hold >= 0.0):
             raise ValueError(f"start_hold: expected a time >= 0 s, got {start_hold!r}")
-        self._start_hold = _ticks(hold, self.dt)
+        self._start_hold = ticks(hold, self.dt)
         # outputs (updated in place)
         self.com = np.zeros(3)
         self.com_vel = np.zeros(3)
@@ -325,7 +131,7 @@ class WalkingPatternGenerator:
         self.support_foot = "both"
         self.time = 0.0
         self._preview: PreviewController | None = None
-        self._tl: _Timeline | None = None
+        self._tl: Timeline | None = None
         self._i = 0
         self._mode = "idle"
         self._velocity = (0.0, 0.0, 0.0)
@@ -338,58 +144,12 @@ class WalkingPatternGenerator:
 
     # ------------------------------------------------------------------ parameters
     def _validated(self, name: str, value: Any) -> Any:
-        """The value converted and checked for ``name``; ValueError naming what was expected."""
-        if name == "walkmode":
-            try:
-                mode = int(value)
-            except (TypeError, ValueError) as exc:
-                raise ValueError(f"walkmode: expected an integer, got {value!r}") from exc
-            if mode != value and not (isinstance(value, str) and value.strip() == str(mode)):
-                raise ValueError(f"walkmode: expected an integer, got {value!r}")
-            if mode not in _SUPPORTED_WALKMODES:
-                raise ValueError(
-                    f"walkmode {mode} is not supported; expected one of "
-                    + ", ".join(f"{k} ({v})" for k, v in _SUPPORTED_WALKMODES.items())
-                )
-            return mode
-        try:
-            v = float(value)
-        except (TypeError, ValueError) as exc:
-            raise ValueError(f"{name}: expected a number, got {value!r}") from exc
-        if not math.isfinite(v):
-            raise ValueError(f"{name}: expected a finite number, got {value!r}")
-        if name == "single_support":
-            if v < 2 * self.dt - 1e-12:
-                raise ValueError(f"single_support: expected a time >= 2 dt = {2 * self.dt:g} s, got {v:g}")
-        elif name in ("double_support", "initial_double_support", "final_double_support"):
-            if v < 0.0:
-                raise ValueError(f"{name}: expected a time >= 0 s, got {v:g}")
-        elif name == "step_height":
-            if not 0.0 <= v <= 0.5:
-                raise ValueError(f"step_height: expected 0 <= h <= 0.5 m, got {v:g}")
-        elif name == "com_height":
-            if v <= 0.0:
-                raise ValueError(f"com_height: expected a height > 0 m, got {v:g}")
-        elif name == "omega":
-            if abs(v) > 45.0:
-                raise ValueError(f"omega: expected a foot pitch of at most 45 degrees, got {v:g}")
-        elif name == "max_step_length":
-            if v <= 0.0:
-                raise ValueError(f"max_step_length: expected a length > 0 m, got {v:g}")
-        elif name == "max_step_yaw":
-            if not 0.0 < v <= 90.0:
-                raise ValueError(f"max_step_yaw: expected 0 < angle <= 90 degrees, got {v:g}")
-        elif name == "min_foot_distance":
-            if v <= 0.0:
-                raise ValueError(f"min_foot_distance: expected a distance > 0 m, got {v:g}")
-        return v
+        """The value converted and checked for ``name`` (the table's bounds); ValueError naming what was expected."""
+        return validated(name, value, self.dt)
 
     @staticmethod
     def _key(name: str) -> str:
-        key = PARAMETER_NAMES.get(str(name).lstrip(":").lower())
-        if key is None:
-            raise ValueError(f"unknown parameter {name!r}; expected one of {sorted(PARAMETER_NAMES)}")
-        return key
+        return parameter_key(name)
 
     def set_parameter(self, name: str, value: Any) -> None:
         """Set one parameter (canonical or ``parsecmd`` name); invalid: ValueError, nothing changes.
@@ -470,7 +230,7 @@ class WalkingPatternGenerator:
                 raise ValueError(f"init_state: the CoM must be above the feet, got height {height:g} m")
         tilt = np.empty((2, 3, 3))
         for k, (m, pl) in enumerate(((lf, lp), (rf, rp))):
-            tilt[k] = _yaw_matrices(np.array(pl[3])).T @ m[:3, :3]
+            tilt[k] = yaw_matrices(np.array(pl[3])).T @ m[:3, :3]
         # commit
         self._spacing = float(lateral)
         self._ground = float(ground)
@@ -491,7 +251,7 @@ class WalkingPatternGenerator:
         self.right_foot[:] = rf
         self.left_foot_vel[:] = 0.0
         self.right_foot_vel[:] = 0.0
-        self.waist_attitude[:] = _yaw_matrices(np.array(math.atan2(
+        self.waist_attitude[:] = yaw_matrices(np.array(math.atan2(
             math.sin(lp[3]) + math.sin(rp[3]), math.cos(lp[3]) + math.cos(rp[3]))))
         self.zmp[:2] = c[:2]
         self.contact_phase = 0
@@ -505,18 +265,18 @@ class WalkingPatternGenerator:
 
     @staticmethod
     def _planar(feet: np.ndarray, foot: str) -> tuple[float, float, float, float]:
-        p = feet[_FOOT_INDEX[foot]]
+        p = feet[FOOT_INDEX[foot]]
         return float(p[0]), float(p[1]), float(p[2]), float(p[3])
 
     # ------------------------------------------------------------------ planning
     def _ticks_of(self, name: str) -> int:
-        return _ticks(self._params[name], self.dt)
+        return ticks(self._params[name], self.dt)
 
     def _timeline(self, feet: np.ndarray, zmp0: np.ndarray, hold: int, first_ds: int,
-                  steps: list[Footstep]) -> _Timeline:
+                  steps: list[Footstep]) -> Timeline:
         p = self._params
         assert self._preview is not None
-        return _build_timeline(feet, self._tilt, zmp0, hold, first_ds, steps,
+        return build_timeline(feet, self._tilt, zmp0, hold, first_ds, steps,
                                self._ticks_of("final_double_support"), p["step_height"],
                                math.radians(p["omega"]), self.dt, self._preview.n_preview)
 
@@ -539,17 +299,17 @@ class WalkingPatternGenerator:
         self._start(tl, "stepseq")
         return [replace(st, start=a * self.dt) for st, a in zip(tl.steps, tl.lift, strict=True)]
 
-    def _start(self, tl: _Timeline, mode: str) -> None:
+    def _start(self, tl: Timeline, mode: str) -> None:
         self._tl = tl
         self._i = 0
         self._mode = mode
         self._settle = 0
         self.in_process = True
 
-    def _splice(self, cut: int, new: _Timeline) -> None:
+    def _splice(self, cut: int, new: Timeline) -> None:
         """Keep the current plan up to row ``cut`` (>= now), then follow ``new`` (its row 0 = ``cut``)."""
         assert self._tl is not None
-        self._tl = _concat(self._tl.sliced(self._i, cut), new)
+        self._tl = concat(self._tl.sliced(self._i, cut), new)
         self._i = 0
         self._settle = 0
 
@@ -589,7 +349,7 @@ class WalkingPatternGenerator:
             feet = tl.pose[b].copy()
             landed = tl.steps[k].foot
             steps = make_steps(feet, other_foot(landed))
-            t_new = first_ds + max(2, _ticks(steps[0].single_support, self.dt)) if steps else 0
+            t_new = first_ds + max(2, ticks(steps[0].single_support, self.dt)) if steps else 0
             if b + min(t_old, t_new) < horizon:
                 continue
             self._splice(b, self._timeline(feet, tl.zmp[b], 0, first_ds, steps))
@@ -710,7 +470,7 @@ class WalkingPatternGenerator:
                 return
         self._publish_com()
 
-    def _publish_row(self, tl: _Timeline, i: int) -> None:
+    def _publish_row(self, tl: Timeline, i: int) -> None:
         self.left_foot[:] = tl.T[i, 0]
         self.right_foot[:] = tl.T[i, 1]
         self.left_foot_vel[:] = tl.vel[i, 0]
@@ -780,80 +540,12 @@ class WalkingPatternGenerator:
         sw = self.swing()
         if tl is None or sw is None:
             raise ValueError("adjust_swing: no foot is in the air")
-        k = next(j for j, (a, b) in enumerate(zip(tl.lift, tl.touch, strict=True)) if a <= i < b)
-        st = tl.steps[k]
-        dt = self.dt
-        n_old = tl.touch[k] - i
-        n = n_old if remaining is None else min(n_old, max(1, _ticks(float(remaining), dt)))
-        f = _FOOT_INDEX[st.foot]
-        o = 1 - f
-        sx, sy = float(shift[0]), float(shift[1])
-        cx, cy = sx + float(carry[0]), sy + float(carry[1])
-        goal = tl.pose[tl.touch[k], f].copy()
-        goal[0] += sx
-        goal[1] += sy
-        start = tl.pose[i, f].copy()
-        v0 = tl.vel[i, f]
-        goal[3] = start[3] + math.remainder(goal[3] - start[3], 2 * math.pi)
-        tau = np.arange(n + 1) / n
-        dur = n * dt
-        pose = np.empty((n + 1, 2, 4))
-        pose[:, o] = tl.pose[i, o]
-        vel = np.zeros((n + 1, 2, 6))
-        seg = pose[:, f]
-        if n == n_old:
-            # the planned swing, plus the shift blended in smoothly (zero rate now, complete at touch-down)
-            seg[:] = tl.pose[i:i + n + 1, f]
-            vel[:] = tl.vel[i:i + n + 1]
-            blend, rate = 3 * tau**2 - 2 * tau**3, (6 * tau - 6 * tau**2) / dur
-            seg[:, 0] += blend * sx
-            seg[:, 1] += blend * sy
-            vel[:, f, 0] += rate * sx
-            vel[:, f, 1] += rate * sy
-        else:
-            # landing early: a cubic from the present pose and velocity to the goal, at rest
-            h00, h10, h01 = 2 * tau**3 - 3 * tau**2 + 1, tau**3 - 2 * tau**2 + tau, -2 * tau**3 + 3 * tau**2
-            d00, d10, d01 = (6 * tau**2 - 6 * tau) / dur, 3 * tau**2 - 4 * tau + 1, (-6 * tau**2 + 6 * tau) / dur
-            vstart = np.array([v0[0], v0[1], v0[2], v0[5]])
-            seg[:] = h00[:, None] * start + (h10 * dur)[:, None] * vstart + h01[:, None] * goal
-            np.maximum(seg[:, 2], goal[2], out=seg[:, 2])
-            vseg = d00[:, None] * start + d10[:, None] * vstart + d01[:, None] * goal
-            vel[:, f, 0:3] = vseg[:, 0:3]
-            vel[:, f, 5] = vseg[:, 3]
-        vel[-1] = 0.0
-        seg[-1] = goal
-        sup_sign = 1 if o == 0 else -1
-        phase = np.full(n + 1, sup_sign, dtype=np.int8)
-        phase[0] = tl.phase[i]
-        phase[-1] = 0
-        support = np.full(n + 1, sup_sign, dtype=np.int8)
-        zmp = np.repeat(tl.zmp[i][None], n + 1, axis=0)
-        rot = _yaw_matrices(pose[..., 3]) @ self._tilt[None]
-        tr = np.zeros((n + 1, 2, 4, 4))
-        tr[..., :3, :3] = rot
-        tr[..., :3, 3] = pose[..., :3]
-        tr[..., 3, 3] = 1.0
-        tr[:, o] = tl.T[i, o]
-        if n == n_old:
-            tr[:, f, :3, :3] = tl.T[i:i + n + 1, f, :3, :3]  # the planned swing's rotations (omega's pitch)
-        tr[0] = tl.T[i]
-        yaw_mid = np.arctan2(np.sin(pose[:, 0, 3]) + np.sin(pose[:, 1, 3]),
-                             np.cos(pose[:, 0, 3]) + np.cos(pose[:, 1, 3]))
-        landed = replace(st, x=float(goal[0]), y=float(goal[1]), single_support=(tl.touch[k] - tl.lift[k]
-                                                                                   - (n_old - n)) * dt)
-        swing = _Timeline(zmp[:n], pose[:n], tr[:n], vel[:n], _yaw_matrices(yaw_mid)[:n], phase[:n],
-                          support[:n], [tl.lift[k] - i], [n], [landed], n)
-        rest: list[Footstep] = []
-        for j, later in enumerate(tl.steps[k + 1:]):
-            moved = replace(later, x=later.x + cx, y=later.y + cy)
-            if j == 0 and next_swing is not None:
-                moved = replace(moved, single_support=max(2 * dt, float(next_swing)),
-                                double_support=min(moved.double_support, float(next_double_support)))
-            rest.append(moved)
-        feet = pose[-1].copy()
-        first_ds = _ticks(rest[0].double_support, dt) if rest else 0
-        after = self._timeline(feet, tl.zmp[i], 0, first_ds, rest)
-        self._tl = _concat(swing, after)
+
+        def plan(feet: np.ndarray, zmp0: np.ndarray, first_ds: int, steps: list[Footstep]) -> Timeline:
+            return self._timeline(feet, zmp0, 0, first_ds, steps)
+
+        self._tl, landed = adjusted_swing(tl, i, self.dt, self._tilt, shift, remaining, carry, next_swing,
+                                          next_double_support, plan)
         self._i = 0
         self._settle = 0
         self._publish_row(self._tl, 0)
@@ -927,7 +619,7 @@ class WalkingPatternGenerator:
             raise ValueError("the preview time cannot change while walking (in_process); stop first")
         self._preview_args = (v, *self._preview_args[1:])
         self._rebuild_preview(self.com_height)
-        self._start_hold = _ticks(v, self.dt)
+        self._start_hold = ticks(v, self.dt)
 
     def set_period(self, dt: float) -> None:
         """Step at another period (s): the robot's control period changed. The preview gains are made for
@@ -942,7 +634,7 @@ class WalkingPatternGenerator:
         hold = self._start_hold * self.dt
         self.dt = float(dt)
         self._rebuild_preview(self.com_height)
-        self._start_hold = _ticks(hold, self.dt)
+        self._start_hold = ticks(hold, self.dt)
 
     # ------------------------------------------------------------------ inspection
     @property

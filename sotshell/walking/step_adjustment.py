@@ -24,10 +24,15 @@ Pure functions on plain numbers: the pattern generator entity measures ξ and ap
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
-from dataclasses import dataclass
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, replace
 
-__all__ = ["StepAdjustmentGains", "StepAdjustment", "adjust_footstep", "GAIN_NAMES"]
+import numpy as np
+
+from .footsteps import Footstep
+from .timeline import FOOT_INDEX, Timeline, concat, ticks, yaw_matrices
+
+__all__ = ["StepAdjustmentGains", "StepAdjustment", "adjust_footstep", "adjusted_swing", "GAIN_NAMES"]
 
 
 @dataclass(frozen=True)
@@ -121,3 +126,93 @@ def adjust_footstep(
         carry_y *= gains.max_shift / cn
     wx, wy = c * sx2 - s * sy2, s * sx2 + c * sy2
     return StepAdjustment((wx, wy), t_new, (carry_x, carry_y), (px, py), clamped)
+
+
+def adjusted_swing(tl: Timeline, i: int, dt: float, tilt: np.ndarray, shift: Sequence[float],
+                   remaining: float | None, carry: Sequence[float], next_swing: float | None,
+                   next_double_support: float, plan: Callable[[np.ndarray, np.ndarray, int, list[Footstep]], Timeline],
+                   ) -> tuple[Timeline, Footstep]:
+    """The plan ``tl`` from its row ``i`` (a single support) with the footstep in the air moved by ``shift``
+    (world x, y) and landing ``remaining`` s from now (None: as planned; never later), the next footstep moved by
+    ``carry`` more (swinging ``next_swing`` s, None: as planned, after a double support of
+    ``next_double_support`` s at most); the steps after keep their relative placement. Returns the new plan
+    (row 0 = now) and the footstep as it will land.
+
+    The swing goes on from the foot's present pose and velocity: the planned swing plus the shift blended in
+    smoothly when it lands on time, a cubic to the new goal (at rest, on the ground) when it lands early. The
+    ZMP reference stays on the support sole until the touch-down; ``plan(feet, zmp0, first_ds, steps)`` builds
+    the rest (double supports, swings, the final double support) from the new footsteps.
+    """
+    k = next(j for j, (a, b) in enumerate(zip(tl.lift, tl.touch, strict=True)) if a <= i < b)
+    st = tl.steps[k]
+    n_old = tl.touch[k] - i
+    n = n_old if remaining is None else min(n_old, max(1, ticks(float(remaining), dt)))
+    f = FOOT_INDEX[st.foot]
+    o = 1 - f
+    sx, sy = float(shift[0]), float(shift[1])
+    cx, cy = sx + float(carry[0]), sy + float(carry[1])
+    goal = tl.pose[tl.touch[k], f].copy()
+    goal[0] += sx
+    goal[1] += sy
+    start = tl.pose[i, f].copy()
+    v0 = tl.vel[i, f]
+    goal[3] = start[3] + math.remainder(goal[3] - start[3], 2 * math.pi)
+    tau = np.arange(n + 1) / n
+    dur = n * dt
+    pose = np.empty((n + 1, 2, 4))
+    pose[:, o] = tl.pose[i, o]
+    vel = np.zeros((n + 1, 2, 6))
+    seg = pose[:, f]
+    if n == n_old:
+        # the planned swing, plus the shift blended in smoothly (zero rate now, complete at touch-down)
+        seg[:] = tl.pose[i:i + n + 1, f]
+        vel[:] = tl.vel[i:i + n + 1]
+        blend, rate = 3 * tau**2 - 2 * tau**3, (6 * tau - 6 * tau**2) / dur
+        seg[:, 0] += blend * sx
+        seg[:, 1] += blend * sy
+        vel[:, f, 0] += rate * sx
+        vel[:, f, 1] += rate * sy
+    else:
+        # landing early: a cubic from the present pose and velocity to the goal, at rest
+        h00, h10, h01 = 2 * tau**3 - 3 * tau**2 + 1, tau**3 - 2 * tau**2 + tau, -2 * tau**3 + 3 * tau**2
+        d00, d10, d01 = (6 * tau**2 - 6 * tau) / dur, 3 * tau**2 - 4 * tau + 1, (-6 * tau**2 + 6 * tau) / dur
+        vstart = np.array([v0[0], v0[1], v0[2], v0[5]])
+        seg[:] = h00[:, None] * start + (h10 * dur)[:, None] * vstart + h01[:, None] * goal
+        np.maximum(seg[:, 2], goal[2], out=seg[:, 2])
+        vseg = d00[:, None] * start + d10[:, None] * vstart + d01[:, None] * goal
+        vel[:, f, 0:3] = vseg[:, 0:3]
+        vel[:, f, 5] = vseg[:, 3]
+    vel[-1] = 0.0
+    seg[-1] = goal
+    sup_sign = 1 if o == 0 else -1
+    phase = np.full(n + 1, sup_sign, dtype=np.int8)
+    phase[0] = tl.phase[i]
+    phase[-1] = 0
+    support = np.full(n + 1, sup_sign, dtype=np.int8)
+    zmp = np.repeat(tl.zmp[i][None], n + 1, axis=0)
+    rot = yaw_matrices(pose[..., 3]) @ tilt[None]
+    tr = np.zeros((n + 1, 2, 4, 4))
+    tr[..., :3, :3] = rot
+    tr[..., :3, 3] = pose[..., :3]
+    tr[..., 3, 3] = 1.0
+    tr[:, o] = tl.T[i, o]
+    if n == n_old:
+        tr[:, f, :3, :3] = tl.T[i:i + n + 1, f, :3, :3]  # the planned swing's rotations (omega's pitch)
+    tr[0] = tl.T[i]
+    yaw_mid = np.arctan2(np.sin(pose[:, 0, 3]) + np.sin(pose[:, 1, 3]),
+                         np.cos(pose[:, 0, 3]) + np.cos(pose[:, 1, 3]))
+    landed = replace(st, x=float(goal[0]), y=float(goal[1]), single_support=(tl.touch[k] - tl.lift[k]
+                                                                               - (n_old - n)) * dt)
+    swing = Timeline(zmp[:n], pose[:n], tr[:n], vel[:n], yaw_matrices(yaw_mid)[:n], phase[:n],
+                      support[:n], [tl.lift[k] - i], [n], [landed], n)
+    rest: list[Footstep] = []
+    for j, later in enumerate(tl.steps[k + 1:]):
+        moved = replace(later, x=later.x + cx, y=later.y + cy)
+        if j == 0 and next_swing is not None:
+            moved = replace(moved, single_support=max(2 * dt, float(next_swing)),
+                            double_support=min(moved.double_support, float(next_double_support)))
+        rest.append(moved)
+    feet = pose[-1].copy()
+    first_ds = ticks(rest[0].double_support, dt) if rest else 0
+    after = plan(feet, tl.zmp[i], first_ds, rest)
+    return concat(swing, after), landed

@@ -205,16 +205,13 @@ class PatternGenerator(PatternGenerator2010):
         super().__init__(name, pool)
         self.robot = robot_of(pool)
         desc = self.robot.description
-        # Step limits from the robot's size: Talos (base 1.02 m) steps up to 0.4 m from side by side, a
-        # smaller robot proportionally less; the feet keep a centimetre between their soles sideways.
-        scale = float(self.robot.reference_q[2]) / 1.02
+        # Step limits from the robot's description: its longest step from side by side ([walking]
+        # max_step_length; without it the engine's default); the feet keep a centimetre between their soles.
         # one engine step per tick, at the session's control period: read again when the generator ticks
         # (`_sync_period`), so that a robot made, or its timestep set, after the generator is followed
-        walk = {"single_support": 0.8, "double_support": 0.2, "step_height": 0.05, **dict(desc.walking)}
-        self.engine = WalkingPatternGenerator(
-            pool.session.control_period, single_support=walk["single_support"], double_support=walk["double_support"],
-            step_height=walk["step_height"],
-            max_step_length=round(0.4 * scale, 3), min_foot_distance=round(desc.feet.sole_size[1] + 0.01, 3))
+        walk = {k: v for k, v in desc.walking if k in PARAMETERS and k != "com_height"}
+        self.engine = WalkingPatternGenerator(pool.session.control_period, **walk,
+                                              min_foot_distance=round(desc.feet.sole_size[1] + 0.01, 3))
         self._legs = _LegsIK(self.robot)
         self._mdata = self.robot.model.createData()
         self._mq = np.array(self.robot.reference_q)

@@ -144,6 +144,9 @@ class Stabilizer(Entity):
         desc = _description(pool)
         gains = dict(desc.stabilizer) if desc is not None else {}
         self._sensor_offsets = _ankle_offsets(desc)
+        # the CoM height above the soles (the description's [walking] com_height; then the one the references
+        # give, once the loop has run): omega of the stability check
+        self._height = float(dict(desc.walking).get("com_height", 0.9)) if desc is not None else 0.9
         self.comref = self.add_input("comref", types.VECTOR, doc="CoM reference (pg.comref)")
         self.comrefvel = self.add_input("comrefvel", types.VECTOR, default=_EMPTY,
                                         doc="its velocity (pg.comrefvel); default 0")
@@ -234,7 +237,7 @@ class Stabilizer(Entity):
     # -- gains -----------------------------------------------------------------------------------------------
     def _check_stability(self, _sig: Input) -> None:
         kz, tau = self.kzmp.value, self.zmpfilter.value
-        bound = tau * GRAVITY / 0.9  # omega^2 = g / h, with h = 0.9 m (Talos; smaller robots: larger omega)
+        bound = tau * GRAVITY / self._height  # omega^2 = g / h: the robot's CoM height (smaller robots: larger omega)
         if kz is not None and tau is not None and kz >= bound:
             self.pool.warn(f"{self.name}: kzmp {kz:g} >= zmpfilter x omega^2 = {bound:.2f}: the ZMP loop may be "
                            f"unstable (slow the filter or lower kzmp)")
@@ -264,6 +267,7 @@ class Stabilizer(Entity):
 
     def _feedback(self, t: int, dt: float, first: bool, c_ref: np.ndarray, p_ref: np.ndarray) -> None:
         h = max(float(c_ref[2] - p_ref[2]), 0.1)
+        self._height = h
         omega = math.sqrt(GRAVITY / h)
         # where the tilt has carried the real CoM from the kinematic one
         com = _point(self.com, t, empty_ok=True)

@@ -9,7 +9,7 @@ import pytest
 
 from sotshell import Interpreter, SotError
 from sotshell.walking.pattern_generator import PARSECMD
-from sotshell.walking.pattern_generator_2010 import OPTIONS_2010, arc_triples
+from sotshell.walking.pg.commands import OPTIONS_2010, arc_triples
 from sotshell.walking import PARAMETERS
 
 DT = 0.005

@@ -1,0 +1,69 @@
+"""The step adjustment applied to the engine each tick: the law of :mod:`..step_adjustment` on the measured DCM.
+
+Apart from the entity because it keeps its own state (the swing it adjusts and what it gave that swing so far)
+and reads nothing but the engine and the DCM offset it is handed.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..generator import WalkingPatternGenerator
+from ..step_adjustment import StepAdjustmentGains, adjust_footstep
+from .record import WalkRecord
+
+__all__ = ["StepAdjuster"]
+
+
+class StepAdjuster:
+    """Moves the swing under way where the measured DCM will be (`tick`), counting what it did in a record."""
+
+    def __init__(self, gains: StepAdjustmentGains) -> None:
+        self.gains = gains
+        self._key: tuple[str, int] | None = None  # the swing adjusted: (foot, lift-off tick)
+        self._done = np.zeros(2)  # the shift given to that swing so far (world x, y)
+        self._carry_done = np.zeros(2)
+        self._early = False
+
+    def tick(self, e: WalkingPatternGenerator, t: int, err: np.ndarray, rec: WalkRecord) -> None:
+        """The law on the DCM offset ``err`` (world x, y), applied to the swing under way at tick ``t``."""
+        if e.contact_phase == 0:
+            return
+        if math.hypot(err[0], err[1]) <= self.gains.threshold:
+            return  # the usual tick: nothing to do, nothing allocated
+        sw = e.swing()
+        if sw is None:
+            return
+        st, support, remaining, elapsed = sw
+        key = (st.foot, t - int(round(elapsed / e.dt)))
+        if key != self._key:
+            self._key = key
+            self._done[:] = 0.0
+            self._carry_done[:] = 0.0
+            self._early = False
+        lim = e.limits
+        # the footstep as planned before this swing's adjustments
+        planned = (st.x - self._done[0], st.y - self._done[1], st.theta)
+        omega = math.sqrt(9.81 / e.com_height)
+        law = adjust_footstep(st.foot, support, planned, err[:2], remaining, omega, self.gains,
+                              lim.min_foot_distance, lim.foot_spacing, lim.max_step_length)
+        if law is None:
+            return
+        shift = np.array(law.shift) - self._done
+        carry = np.array(law.carry) - self._carry_done
+        early = law.remaining < remaining - 1e-9
+        if float(np.hypot(*shift)) < 0.01 and float(np.hypot(*carry)) < 0.01 and not early:
+            return
+        quick = self.gains.recovery_swing if early else None
+        e.adjust_swing(shift, law.remaining if early else None, carry, quick,
+                       self.gains.recovery_double_support if early else math.inf)
+        if not np.any(self._done) and not np.any(self._carry_done) and not self._early:
+            rec.adjusted += 1
+        if early and not self._early:
+            rec.early += 1
+            self._early = True
+        self._done += shift
+        self._carry_done += carry
+        rec.max_shift = max(rec.max_shift, float(np.hypot(*self._done)), float(np.hypot(*self._carry_done)))

@@ -178,3 +178,66 @@ def test_the_pattern_generator_adjusts_on_its_dcmerror_and_reports_it():
         it.pool.time = t
         pg.after_tick(t)
     assert pg.engine.planned_footsteps()[0].y == y and not pg.summary()["walk"]["step_adjustment"]["on"]
+
+
+# -- step timing (Khadiv et al. 2016) and the double support cut short ------------------------------------------
+TIMED = StepAdjustmentGains(**{**GAINS.__dict__, "step_timing": 0.1, "shift_cost": 0.05})
+
+
+def residual(a, offset, remaining, gains=TIMED):
+    """The DCM offset at touch-down that the adjusted step leaves (world, m)."""
+    e = np.array(offset, dtype=float)
+    n = float(np.linalg.norm(e))
+    grown = e * (1.0 - gains.threshold / n) * math.exp(OMEGA * min(a.remaining, gains.horizon)) * gains.gain
+    return float(np.linalg.norm(grown - np.array(a.shift)))
+
+
+def test_a_step_that_cannot_reach_the_dcm_lands_earlier_and_leaves_less_offset():
+    """Pushed outward hard: at the planned time the shift is clamped (max_shift); landing earlier the DCM has
+    diverged less, so the same limits absorb more of it."""
+    offset, remaining = (0.0, -0.12), 0.4
+    late = law(offset, remaining=remaining)
+    timed = law(offset, remaining=remaining, gains=TIMED)
+    assert late.clamped and late.remaining == remaining
+    assert timed.remaining < remaining - 0.05
+    assert residual(timed, offset, remaining) < residual(late, offset, remaining) - 0.02
+    # the limits hold whatever the time
+    assert SUPPORT[1] - (PLANNED[1] + timed.shift[1]) <= 0.35 + 1e-12
+    assert math.hypot(*timed.shift) <= TIMED.max_shift + 1e-12
+
+
+def test_a_step_within_the_limits_keeps_its_time():
+    """A small offset the planned step absorbs: shortening the swing would only cost."""
+    a = law((0.0, -0.05), remaining=0.3, gains=TIMED)
+    assert a.remaining == 0.3 and not a.clamped
+    assert a.shift == pytest.approx(tuple(expected((0.0, -0.05), 0.3)), abs=1e-12)
+
+
+def test_the_double_support_is_cut_short_past_its_threshold():
+    from sotshell.walking.step_adjustment import cut_double_support
+
+    g = StepAdjustmentGains(double_support_threshold=0.05, shortest_double_support=0.02)
+    assert cut_double_support((0.03, 0.03), 0.15, g) is None  # |e| = 0.042
+    assert cut_double_support((0.0, 0.06), 0.15, g) == pytest.approx(0.02)
+    assert cut_double_support((0.0, 0.06), 0.015, g) is None  # it ends sooner anyway
+    assert cut_double_support((0.0, 0.5), 0.15, StepAdjustmentGains()) is None  # off by default
+
+
+def test_the_next_step_starts_early_from_a_double_support():
+    g = walking()
+    while g.contact_phase != 0:  # to the double support after the first step
+        g.step()
+    g.step()
+    step, left = g.double_support()
+    before = g.planned_footsteps()
+    assert left == pytest.approx(0.2 - 0.005) and step.foot == before[0].foot
+    assert g.start_next_step(0.05)
+    after = g.planned_footsteps()
+    assert after[0].start == pytest.approx(0.05)
+    assert [(s.foot, s.x, s.y) for s in after] == [(s.foot, s.x, s.y) for s in before]
+    assert after[0].single_support == pytest.approx(before[0].single_support)
+    zmp_target = g.left_foot[:2, 3] if step.foot == "right" else g.right_foot[:2, 3]
+    for _ in range(11):  # lift-off at 10 ticks, in the air after it
+        g.step()
+    assert g.contact_phase != 0 and np.allclose(g.zmp[:2], zmp_target)
+    assert not g.start_next_step(0.05)  # in a single support: nothing to cut

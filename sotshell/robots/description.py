@@ -42,7 +42,8 @@ WALKING_KEYS = ("single_support", "double_support", "step_height", "step_length"
 #: what a robot's `[step_adjustment]` table may give (sotshell.walking.step_adjustment.StepAdjustmentGains)
 STEP_ADJUSTMENT_KEYS = ("threshold", "gain", "max_shift", "max_width", "shortest_swing", "latest", "horizon",
                         "recovery_swing", "recovery_double_support", "crossover",
-                        "max_speed")
+                        "max_speed", "step_timing", "shift_cost", "double_support_threshold",
+                        "shortest_double_support")
 
 
 @dataclass(frozen=True)

@@ -521,6 +521,35 @@ class WalkingPatternGenerator:
                 return st, (sp[0], sp[1], sp[3]), (b - i) * self.dt, (i - a) * self.dt
         return None
 
+    def double_support(self) -> tuple[Footstep, float] | None:
+        """The double support under way between two steps: (the next step's footstep, s to its lift-off); None
+        in a single support, standing, in the first double support of a walk or the last one."""
+        tl, i = self._tl, self._i
+        if tl is None or self.contact_phase != 0:
+            return None
+        for k in range(1, len(tl.steps)):
+            if tl.touch[k - 1] <= i < tl.lift[k]:
+                return tl.steps[k], (tl.lift[k] - i) * self.dt
+        return None
+
+    def start_next_step(self, remaining: float) -> bool:
+        """Bring the next lift-off forward to ``remaining`` s from now (a double support cut short: the ZMP
+        reference reaches the next support sole by then); the steps keep their footsteps and timings. Returns
+        whether the plan changed (False: not in a double support between steps, or it ends sooner anyway)."""
+        ds = self.double_support()
+        tl, i = self._tl, self._i
+        if ds is None or tl is None:
+            return False
+        k = next(j for j in range(1, len(tl.steps)) if tl.touch[j - 1] <= i < tl.lift[j])
+        n = max(1, ticks(float(remaining), self.dt))
+        if n >= tl.lift[k] - i:
+            return False
+        self._tl = self._timeline(tl.pose[i].copy(), tl.zmp[i], 0, n, tl.steps[k:])
+        self._i = 0
+        self._settle = 0
+        self._publish_row(self._tl, 0)
+        return True
+
     def adjust_swing(self, shift: Sequence[float], remaining: float | None = None,
                      carry: Sequence[float] = (0.0, 0.0), next_swing: float | None = None,
                      next_double_support: float = math.inf) -> Footstep:

@@ -32,7 +32,8 @@ import numpy as np
 from .footsteps import Footstep
 from .timeline import FOOT_INDEX, Timeline, concat, ticks, yaw_matrices
 
-__all__ = ["StepAdjustmentGains", "StepAdjustment", "adjust_footstep", "adjusted_swing", "GAIN_NAMES"]
+__all__ = ["StepAdjustmentGains", "StepAdjustment", "adjust_footstep", "adjusted_swing", "cut_double_support",
+           "GAIN_NAMES"]
 
 
 @dataclass(frozen=True)
@@ -50,7 +51,16 @@ class StepAdjustmentGains:
     recovery_double_support: float = 0.1  # s: ... after a double support this long at most
     crossover: float = 0.05  # m: a shift wanted toward the stance side beyond this lands early (about half a sole)
     max_speed: float = 0.5  # m/s: a shift is at most this times the time left (the foot must get there smoothly)
+    # the landing time chosen too (adjust_footstep): the cost of shortening a swing, m²/s² (0: the time is the
+    # planned one), and of the shift itself (per m² of the residual DCM offset's cost)
+    step_timing: float = 0.0
+    shift_cost: float = 0.05
+    # double support: past this DCM offset (m) the next lift-off comes early (0: off), this long from now (s)
+    double_support_threshold: float = 0.0
+    shortest_double_support: float = 0.02
 
+
+_TIMING_STEP = 0.02  # s: the landing times the timing adjustment compares, this far apart
 
 #: the keys a robot's [step_adjustment] table may give
 GAIN_NAMES = tuple(StepAdjustmentGains.__dataclass_fields__)
@@ -67,32 +77,12 @@ class StepAdjustment:
     clamped: bool  # a limit cut the shift
 
 
-def adjust_footstep(
-    foot: str,
-    support: Sequence[float],
-    planned: Sequence[float],
-    dcm_offset: Sequence[float],
-    remaining: float,
-    omega: float,
-    gains: StepAdjustmentGains,
-    min_foot_distance: float,
-    foot_spacing: float,
-    max_step_length: float,
-) -> StepAdjustment | None:
-    """The adjustment of a swing of ``foot`` ('left'/'right') from ``support`` (x, y, yaw) toward ``planned``
-    (x, y, yaw), ``remaining`` s before its planned touch-down, for a measured DCM offset (world x, y).
-
-    None when nothing should change: the offset is under the threshold, or the touch-down is too close.
-    """
-    ex, ey = float(dcm_offset[0]), float(dcm_offset[1])
-    size = math.hypot(ex, ey)
-    if size <= gains.threshold or remaining < gains.latest:
-        return None
-    # what the ankles cannot take (the offset beyond the threshold), as it will have grown at touch-down
-    grow = math.exp(omega * min(remaining, gains.horizon)) * (1.0 - gains.threshold / size)
-    px, py = ex * grow, ey * grow
-    dx, dy = gains.gain * px, gains.gain * py
-    # in the new foot's heading frame (the frame the step limits are written in)
+def _limited(foot: str, support: Sequence[float], planned: Sequence[float], dx: float, dy: float, time_left: float,
+             gains: StepAdjustmentGains, min_foot_distance: float, foot_spacing: float, max_step_length: float,
+             ) -> tuple[float, float, float, float, float, float, float]:
+    """The world shift (dx, dy) of a footstep clamped to what a step may be, in the new foot's heading frame
+    (the frame the step limits are written in): (clamped x, lateral; wanted x, lateral; cos, sin of the heading;
+    the foot's side, +1 left)."""
     yaw = float(planned[2])
     c, s = math.cos(yaw), math.sin(yaw)
     side = 1.0 if foot == "left" else -1.0
@@ -109,15 +99,58 @@ def adjust_footstep(
     fx = min(max(fx, -fx_max), fx_max)
     sx2, sy2 = fx - rx, side * lat - ry
     n = math.hypot(sx2, sy2)
-    largest = min(gains.max_shift, gains.max_speed * remaining)
+    largest = min(gains.max_shift, gains.max_speed * time_left)
     if n > largest:
         sx2 *= largest / n
         sy2 *= largest / n
-    clamped = abs(sx2 - sx) > 1e-9 or abs(sy2 - sy) > 1e-9
+    return sx2, sy2, sx, sy, c, s, side
+
+
+def adjust_footstep(
+    foot: str,
+    support: Sequence[float],
+    planned: Sequence[float],
+    dcm_offset: Sequence[float],
+    remaining: float,
+    omega: float,
+    gains: StepAdjustmentGains,
+    min_foot_distance: float,
+    foot_spacing: float,
+    max_step_length: float,
+    plan_dcm: Sequence[float] | None = None,
+) -> StepAdjustment | None:
+    """The adjustment of a swing of ``foot`` ('left'/'right') from ``support`` (x, y, yaw) toward ``planned``
+    (x, y, yaw), ``remaining`` s before its planned touch-down, for a measured DCM offset (world x, y).
+
+    With ``gains.step_timing`` > 0 the touch-down time is chosen too (Khadiv et al. 2016): among the landing
+    times from ``shortest_swing`` to the planned one, the one whose step (clamped to the limits) leaves the
+    smallest cost ``|r|² + step_timing·ΔT² + shift_cost·|Δu|²``, r the DCM offset no step within the limits
+    absorbs, ΔT the shortening, Δu the shift. Landing at T from now, the step must go where the DCM will be:
+    ``Δu(T) = e·exp(ωT) + (ξ_plan − p)(exp(ωT) − exp(ωT_planned))``, the second term the plan's own DCM motion
+    (``plan_dcm`` = ξ_plan − p, the plan's DCM from the stance ZMP, world; None: not counted) that an early
+    landing does not wait for. The growth is counted at most ``horizon`` s ahead.
+
+    None when nothing should change: the offset is under the threshold, or the touch-down is too close.
+    """
+    ex, ey = float(dcm_offset[0]), float(dcm_offset[1])
+    size = math.hypot(ex, ey)
+    if size <= gains.threshold or remaining < gains.latest:
+        return None
+    lim = (gains, min_foot_distance, foot_spacing, max_step_length)
+    # what the ankles cannot take (the offset beyond the threshold), as it will have grown at touch-down
+    beyond = 1.0 - gains.threshold / size
+    grow = math.exp(omega * min(remaining, gains.horizon)) * beyond
+    px, py = ex * grow, ey * grow
+    dx, dy = gains.gain * px, gains.gain * py
+    sx2, sy2, sx, sy, c, s, side = _limited(foot, support, planned, dx, dy, remaining, *lim)
     # toward the stance side by more than the stance sole can take: no landing of the swing foot catches it
     # (short of crossing); land early, and the stance foot's next step goes outward by the rest
     crossover = -side * sy > gains.crossover
     t_new = min(remaining, max(gains.shortest_swing, gains.latest)) if crossover else remaining
+    if gains.step_timing > 0.0 and not crossover:
+        t_new, sx2, sy2, sx, sy = _best_timing(foot, support, planned, ex, ey, beyond, remaining, omega,
+                                               plan_dcm, lim, (t_new, sx2, sy2, sx, sy))
+    clamped = abs(sx2 - sx) > 1e-9 or abs(sy2 - sy) > 1e-9
     left_over = sy - sy2 if crossover else 0.0
     carry_x, carry_y = -s * left_over, c * left_over
     cn = math.hypot(carry_x, carry_y)
@@ -127,6 +160,41 @@ def adjust_footstep(
     wx, wy = c * sx2 - s * sy2, s * sx2 + c * sy2
     return StepAdjustment((wx, wy), t_new, (carry_x, carry_y), (px, py), clamped)
 
+
+def _best_timing(foot: str, support: Sequence[float], planned: Sequence[float], ex: float, ey: float,
+                 beyond: float, remaining: float, omega: float, plan_dcm: Sequence[float] | None,
+                 lim: tuple[StepAdjustmentGains, float, float, float],
+                 planned_answer: tuple[float, float, float, float, float]) -> tuple[float, float, float, float, float]:
+    """The landing time (and its clamped and wanted shifts, heading frame) of least cost; see adjust_footstep."""
+    gains = lim[0]
+    earliest = min(remaining, max(gains.shortest_swing, gains.latest))
+    px0, py0 = (float(plan_dcm[0]), float(plan_dcm[1])) if plan_dcm is not None else (0.0, 0.0)
+    g_planned = math.exp(omega * min(remaining, gains.horizon))
+    best, best_cost = planned_answer, math.inf
+    n = max(1, int(math.ceil((remaining - earliest) / _TIMING_STEP)))
+    for k in range(n + 1):
+        t = remaining - (remaining - earliest) * k / n
+        g = math.exp(omega * min(t, gains.horizon))
+        dx = gains.gain * (ex * g * beyond + px0 * (g - g_planned))
+        dy = gains.gain * (ey * g * beyond + py0 * (g - g_planned))
+        sx2, sy2, sx, sy, _, _, _ = _limited(foot, support, planned, dx, dy, t, *lim)
+        cost = ((sx - sx2) ** 2 + (sy - sy2) ** 2 + gains.step_timing * (remaining - t) ** 2
+                + gains.shift_cost * (sx2 * sx2 + sy2 * sy2))
+        if cost < best_cost - 1e-12:
+            best, best_cost = (t, sx2, sy2, sx, sy), cost
+    return best
+
+
+def cut_double_support(dcm_offset: Sequence[float], remaining: float, gains: StepAdjustmentGains) -> float | None:
+    """The double support's new remaining time when the DCM offset calls for the next step now (start it early:
+    ``shortest_double_support`` s from now), None when nothing changes (``double_support_threshold`` 0: off)."""
+    if gains.double_support_threshold <= 0.0:
+        return None
+    if math.hypot(float(dcm_offset[0]), float(dcm_offset[1])) <= gains.double_support_threshold:
+        return None
+    if remaining <= gains.shortest_double_support + 1e-9:
+        return None
+    return gains.shortest_double_support
 
 def adjusted_swing(tl: Timeline, i: int, dt: float, tilt: np.ndarray, shift: Sequence[float],
                    remaining: float | None, carry: Sequence[float], next_swing: float | None,

@@ -11,7 +11,7 @@ import math
 import numpy as np
 
 from ..generator import WalkingPatternGenerator
-from ..step_adjustment import StepAdjustmentGains, adjust_footstep
+from ..step_adjustment import StepAdjustmentGains, adjust_footstep, cut_double_support
 from .record import WalkRecord
 
 __all__ = ["StepAdjuster"]
@@ -28,8 +28,14 @@ class StepAdjuster:
         self._early = False
 
     def tick(self, e: WalkingPatternGenerator, t: int, err: np.ndarray, rec: WalkRecord) -> None:
-        """The law on the DCM offset ``err`` (world x, y), applied to the swing under way at tick ``t``."""
+        """The law on the DCM offset ``err`` (world x, y), applied to the swing under way at tick ``t`` (in a
+        double support: the next lift-off brought forward, when the robot's gains say so)."""
         if e.contact_phase == 0:
+            ds = e.double_support()
+            if ds is not None:
+                cut = cut_double_support(err, ds[1], self.gains)
+                if cut is not None and e.start_next_step(cut):
+                    rec.started_early += 1
             return
         if math.hypot(err[0], err[1]) <= self.gains.threshold:
             return  # the usual tick: nothing to do, nothing allocated
@@ -47,8 +53,11 @@ class StepAdjuster:
         # the footstep as planned before this swing's adjustments
         planned = (st.x - self._done[0], st.y - self._done[1], st.theta)
         omega = math.sqrt(9.81 / e.com_height)
+        plan_dcm = None
+        if self.gains.step_timing > 0.0:  # the plan's DCM from the stance ZMP (the timing law counts its motion)
+            plan_dcm = (e.com[0] + e.com_vel[0] / omega - e.zmp[0], e.com[1] + e.com_vel[1] / omega - e.zmp[1])
         law = adjust_footstep(st.foot, support, planned, err[:2], remaining, omega, self.gains,
-                              lim.min_foot_distance, lim.foot_spacing, lim.max_step_length)
+                              lim.min_foot_distance, lim.foot_spacing, lim.max_step_length, plan_dcm)
         if law is None:
             return
         shift = np.array(law.shift) - self._done

@@ -408,7 +408,7 @@ class PatternGenerator(Entity):
         com, feet, base = self._measure(t)
         zmp = None
         if e.in_process:
-            if self.adjust_on and e.contact_phase != 0:
+            if self.adjust_on and (e.contact_phase != 0 or self._adjuster.gains.double_support_threshold > 0.0):
                 err = self._read(self.dcmerror, t)
                 if err is not None and err.shape in ((3,), (2,)):
                     self._adjuster.tick(e, t, err, self._recorder.rec)

@@ -127,5 +127,6 @@ class WalkRecorder:
             "com_error_rms_m": round(math.sqrt(rec.com_sq / rec.com_n), 5) if rec.com_n else None,
             "fell": rec.fell if rec.measured else None,
             "step_adjustment": {"on": adjusting, "adjusted_steps": rec.adjusted,
-                                "early_landings": rec.early, "max_shift_m": round(rec.max_shift, 4)},
+                                "early_landings": rec.early, "max_shift_m": round(rec.max_shift, 4),
+                                "early_lift_offs": rec.started_early},
         }}

@@ -1,0 +1,167 @@
+"""The push map: from the rows of a push sweep over instant × direction × force, the smallest force that made the
+robot fall, per push instant (in the gait cycle) and direction, as a heat map, next to the capturability bound.
+
+    sotshell sweep demos/walk-push.sot --robot g1 --param pushtick=720:1115:25 --param angle=0:315:45 \\
+        --param force=30,45,60 --param aftertick=2100 --workers 1 -o g1-push.json
+    python -m sotshell.sweep.pushmap g1-push.json -o docs/images/push-map-g1.png
+
+Each cell is the smallest force of the sweep that made the robot fall there; a cell where no force fell shows
+the largest force tried, marked ``>``. The bound (:mod:`sotshell.walking.capture`) is printed per cell row: the
+largest push a linear inverted pendulum with the robot's soles and step limits absorbs at that instant.
+Several files (e.g. one per robot, or per switch) give one panel each.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from collections import defaultdict
+from pathlib import Path
+from typing import Any
+
+__all__ = ["smallest_falling_force", "main"]
+
+# demos/walk-push.sot: the steps are given at tick 100; `pushtick` ticks later comes the push. Its walk: a 1.6 s
+# still start and a 1 s initial double support before the first lift-off (the left foot first).
+_FIRST_LIFT_OFF_S = 2.6
+
+
+def smallest_falling_force(rows: list[dict[str, Any]]) -> tuple[list[float], list[float], dict[tuple[float, float],
+                                                                                                 tuple[float, bool]]]:
+    """(instants, directions, {(instant, direction): (force, fell)}): the smallest force that fell, or the largest
+    tried when none did (fell False)."""
+    cells: dict[tuple[float, float], list[tuple[float, str]]] = defaultdict(list)
+    for r in rows:
+        if r.get("status") not in ("ok", "fell"):
+            continue
+        cells[(float(r["pushtick"]), float(r["angle"]) % 360.0)].append((float(r["force"]), r["status"]))
+    out: dict[tuple[float, float], tuple[float, bool]] = {}
+    for key, runs in cells.items():
+        fell = [f for f, s in runs if s == "fell"]
+        out[key] = (min(fell), True) if fell else (max(f for f, _ in runs), False)
+    ticks = sorted({k[0] for k in out})
+    angles = sorted({k[1] for k in out})
+    return ticks, angles, out
+
+
+def _bound(robot: str, ticks: list[float], angles: list[float], duration: float, dt: float) -> list[list[float]]:
+    """The capture bound (N) per instant and direction for the robot of the rows."""
+    import pinocchio as pin
+
+    from ..robots.description import load_description
+    from ..robots.model import RobotModel
+    from ..walking.capture import CaptureModel, capture_force, phase_at
+    from ..walking.step_adjustment import StepAdjustmentGains
+
+    d = load_description(robot)
+    walk = dict(d.walking)
+    g = StepAdjustmentGains(**dict(d.step_adjustment))
+    mass = float(pin.computeTotalMass(RobotModel(d).model))
+    m = CaptureModel(mass, walk.get("com_height", 0.87), d.feet.sole_size[0], d.feet.sole_size[1],
+                     walk.get("step_width", 0.17), g.max_shift, d.feet.sole_size[1] + 0.01, g.shortest_swing,
+                     g.recovery_swing, g.recovery_double_support, g.shortest_double_support)
+    single, double = walk.get("single_support", 0.8), walk.get("double_support", 0.2)
+    return [[capture_force(m, phase_at(t * dt, _FIRST_LIFT_OFF_S, single, double), a, duration) for a in angles]
+            for t in ticks]
+
+
+def _phase_label(tick: float, dt: float, single: float, double: float) -> str:
+    from ..walking.capture import phase_at
+
+    p = phase_at(tick * dt, _FIRST_LIFT_OFF_S, single, double)
+    return f"{tick:g} " + (f"DS {p.left:.2f}" if p.stance == "both" else f"{p.stance[0].upper()}S {p.left:.2f}")
+
+
+def draw(files: list[Path], out: Path, title: str | None = None) -> str:
+    """Draw one panel per rows file into ``out``; returns what was drawn, in words."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    panels = []
+    for f in files:
+        data = json.loads(f.read_text())
+        rows = data["rows"] if isinstance(data, dict) else data
+        if not rows:
+            raise ValueError(f"{f}: no rows")
+        robot = str(rows[0].get("robot") or "talos")
+        duration = float(rows[0].get("duration", 0.2))
+        dt = float(rows[0].get("dt_s") or 0.005)
+        ticks, angles, cells = smallest_falling_force(rows)
+        panels.append((f, robot, duration, dt, ticks, angles, cells))
+    fig, axes = plt.subplots(1, len(panels), figsize=(6.4 * len(panels), 0.32 * max(len(p[4]) for p in panels) + 2.4),
+                             squeeze=False)
+    for ax, (_f, robot, duration, dt, ticks, angles, cells) in zip(axes[0], panels, strict=True):
+        from ..robots.description import load_description
+
+        walk = dict(load_description(robot).walking)
+        single, double = walk.get("single_support", 0.8), walk.get("double_support", 0.2)
+        grid = np.full((len(ticks), len(angles)), np.nan)
+        for (t, a), (force, _) in cells.items():
+            grid[ticks.index(t), angles.index(a)] = force
+        bound = _bound(robot, ticks, angles, duration, dt)
+        im = ax.imshow(grid, origin="upper", aspect="auto", cmap="RdYlGn",
+                       vmin=0.0, vmax=float(np.nanmax(grid)) if np.isfinite(grid).any() else 1.0)
+        for (t, a), (force, fell) in cells.items():
+            i, j = ticks.index(t), angles.index(a)
+            ax.text(j, i, f"{'' if fell else '>'}{force:g}", ha="center", va="center", fontsize=6)
+        ax.set_xticks(range(len(angles)), [f"{a:g}" for a in angles])
+        ax.set_yticks(range(len(ticks)), [_phase_label(t, dt, single, double) for t in ticks], fontsize=6)
+        ax.set_xlabel("push direction (deg from forward, toward the left)")
+        ax.set_ylabel("push instant (pushtick; phase, s to the next event)")
+        lo = min(min(r) for r in bound)
+        ax.set_title(f"{robot}: smallest force that fell (N, {duration:g} s at the chest)\n"
+                     f"'>F': none of the forces tried fell; capture bound {lo:.0f}-{max(max(r) for r in bound):.0f} N",
+                     fontsize=8)
+        fig.colorbar(im, ax=ax, label="N")
+    if title:
+        fig.suptitle(title)
+    fig.tight_layout()
+    fig.savefig(out, dpi=120, bbox_inches="tight")
+    plt.close(fig)
+    return f"push map of {', '.join(p[1] for p in panels)} ({sum(len(p[6]) for p in panels)} cells)"
+
+
+def table(path: Path) -> str:
+    """The map of one rows file as text: per instant, the smallest falling force per direction and the bound."""
+    data = json.loads(path.read_text())
+    rows = data["rows"] if isinstance(data, dict) else data
+    robot = str(rows[0].get("robot") or "talos")
+    duration = float(rows[0].get("duration", 0.2))
+    dt = float(rows[0].get("dt_s") or 0.005)
+    ticks, angles, cells = smallest_falling_force(rows)
+    bound = _bound(robot, ticks, angles, duration, dt)
+    lines = ["pushtick " + " ".join(f"{a:>9g}" for a in angles)]
+    for i, t in enumerate(ticks):
+        parts = []
+        for j, a in enumerate(angles):
+            c = cells.get((t, a))
+            parts.append("        ." if c is None else f"{'' if c[1] else '>'}{c[0]:g}/{bound[i][j]:.0f}".rjust(9))
+        lines.append(f"{t:8g} " + " ".join(parts))
+    return "\n".join(lines) + "\n(cell: smallest falling force / capture bound, N; '>': none fell)"
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(prog="python -m sotshell.sweep.pushmap",
+                                description="The push map of push sweeps (rows of `sotshell sweep -o`).")
+    p.add_argument("rows", nargs="+", type=Path, help="rows files (one panel each)")
+    p.add_argument("-o", "--output", type=Path, default=None, help="the picture (.png/.svg/.pdf)")
+    p.add_argument("--title", default=None)
+    args = p.parse_args(argv)
+    try:
+        for f in args.rows:
+            print(f"{f}:\n{table(f)}")
+        if args.output is not None:
+            print(f"wrote {args.output}: {draw(args.rows, args.output, args.title)}")
+    except (OSError, ValueError, KeyError) as e:
+        print(f"pushmap: error: {e}", file=sys.stderr)
+        return 1
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
+

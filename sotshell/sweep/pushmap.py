@@ -99,12 +99,14 @@ def draw(files: list[Path], out: Path, title: str | None = None) -> str:
 
         walk = dict(load_description(robot).walking)
         single, double = walk.get("single_support", 0.8), walk.get("double_support", 0.2)
-        grid = np.full((len(ticks), len(angles)), np.nan)
-        for (t, a), (force, _) in cells.items():
-            grid[ticks.index(t), angles.index(a)] = force
+        fell = np.full((len(ticks), len(angles)), np.nan)  # the smallest force that fell
+        held = np.full((len(ticks), len(angles)), np.nan)  # no force tried fell: green
+        for (t, a), (force, f) in cells.items():
+            (fell if f else held)[ticks.index(t), angles.index(a)] = force
         bound = _bound(robot, ticks, angles, duration, dt)
-        im = ax.imshow(grid, origin="upper", aspect="auto", cmap="RdYlGn",
-                       vmin=0.0, vmax=float(np.nanmax(grid)) if np.isfinite(grid).any() else 1.0)
+        top = max(force for force, _ in cells.values())
+        ax.imshow(held, origin="upper", aspect="auto", cmap="Greens", vmin=0.0, vmax=top * 1.6)
+        im = ax.imshow(fell, origin="upper", aspect="auto", cmap="YlOrRd_r", vmin=0.0, vmax=top)
         for (t, a), (force, fell) in cells.items():
             i, j = ticks.index(t), angles.index(a)
             ax.text(j, i, f"{'' if fell else '>'}{force:g}", ha="center", va="center", fontsize=6)
@@ -116,7 +118,7 @@ def draw(files: list[Path], out: Path, title: str | None = None) -> str:
         ax.set_title(f"{robot}: smallest force that fell (N, {duration:g} s at the chest)\n"
                      f"'>F': none of the forces tried fell; capture bound {lo:.0f}-{max(max(r) for r in bound):.0f} N",
                      fontsize=8)
-        fig.colorbar(im, ax=ax, label="N")
+        fig.colorbar(im, ax=ax, label="smallest force that fell, N (green: none fell)")
     if title:
         fig.suptitle(title)
     fig.tight_layout()

@@ -17,6 +17,11 @@ crossing; the crossover-free answer is to land it early (``shortest_swing`` s fr
 stance foot's next step go outward by what the swing foot could not take (``carry``), quickly
 (``recovery_swing``).
 
+The landing *time* can be chosen with the place (``step_timing`` > 0, Khadiv et al. 2016: a step that cannot
+reach where ξ will be lands earlier, when ξ has diverged less), and in a double support a DCM offset past
+``double_support_threshold`` brings the next lift-off forward (``cut_double_support``); both are off unless a
+robot's table turns them on (measured on Talos at 90 N and G1 at 30 N they rescued no push that fell).
+
 Pure functions on plain numbers: the pattern generator entity measures ξ and applies the result
 (:meth:`sotshell.walking.WalkingPatternGenerator.adjust_swing`).
 """

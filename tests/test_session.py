@@ -149,12 +149,9 @@ def test_every_layer_imports_downward_only():
         assert not wrong, f"{rel} (layer {sorted(LAYERS[layer])}) imports {wrong}, above it"
 
 
-#: Import circles that remain, each owned by the engineer of that code (the lead empties this list when the
-#: branches are merged): the robot entity and its tick loop, the Device and its run figures (issue 20's), the
-#: pattern generator and its 2010 base class (issue 21 item 4, the walking split).
-PENDING_CIRCLES = [
-    {"sotshell.walking.pattern_generator", "sotshell.walking.pattern_generator_2010"},
-]
+#: Import circles allowed to remain outside the graph's kernel: none (the robot entity and its tick loop, the
+#: Device and its run figures, the pattern generator and its 2010 base class were the last ones).
+PENDING_CIRCLES: list[set[str]] = []
 #: The graph's kernel: Signal, Entity, Pool, commands and types know one another (dynamic-graph's core).
 KERNEL = {f"sotshell.graph.{m}" for m in ("commands", "entity", "pool", "signal", "types")}
 

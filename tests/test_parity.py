@@ -7,6 +7,8 @@ it) and compared figure by figure to 1e-9 relative: a change of the tick that re
 drifts a long simulation, and this is where it shows.
 
     python tests/test_parity.py --record        # write the figures of today's code (names the commit)
+    python tests/test_parity.py --record NAME.. --why TEXT   # re-record those runs only, after a change of
+                                                # behaviour that is meant (the file says which, when and why)
 """
 
 from __future__ import annotations
@@ -109,23 +111,35 @@ def test_the_comparison_sees_a_change():
     assert flatten({"wall_time_s": 1.0, "tick_us": {"total": 3.0}, "x": [1, {"y": 2}]}) == {"/x/0": 1, "/x/1/y": 2}
 
 
-def record() -> None:
+def record(names: list[str] | None = None, why: str | None = None) -> None:
+    """Record every run (a new base), or only `names` (a change of behaviour that is meant: `why` says which
+    change; the file keeps, for each such run, the commit and the reason)."""
     import tempfile
 
     commit = subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True, text=True, cwd=ROOT).stdout.strip()
     dirty = subprocess.run(["git", "status", "--porcelain", "sotshell"], capture_output=True, text=True,
                            cwd=ROOT).stdout.strip()
-    runs = {}
+    if names:
+        unknown = sorted(set(names) - set(RUNS))
+        if unknown or not why:
+            raise SystemExit(f"unknown runs {unknown}" if unknown else "--why TEXT: say which change this records")
+        data = json.loads(FIGURES.read_text())
+    else:
+        data = {"commit": commit, "sotshell_modified": bool(dirty),
+                "note": "every figure of each run's --summary but the wall-clock ones, as this commit's code gave "
+                        "them", "runs": {}}
     with tempfile.TemporaryDirectory() as tmp:
-        for name in RUNS:
+        for name in names or RUNS:
             print(name, flush=True)
-            runs[name] = run_summary(name, Path(tmp))
-    data = {"commit": commit, "sotshell_modified": bool(dirty),
-            "note": "every figure of each run's --summary but the wall-clock ones, as this commit's code gave them",
-            "runs": runs}
+            data["runs"][name] = run_summary(name, Path(tmp))
+            if names:
+                data.setdefault("rerecorded", {})[name] = {"commit": commit, "sotshell_modified": bool(dirty),
+                                                           "why": why}
     FIGURES.write_text(json.dumps(data, indent=1, sort_keys=True) + "\n")
 
 
 if __name__ == "__main__":
     if "--record" in sys.argv:
-        record()
+        args = sys.argv[sys.argv.index("--record") + 1:]
+        cut = args.index("--why") if "--why" in args else len(args)
+        record(args[:cut], " ".join(args[cut + 1:]) or None)

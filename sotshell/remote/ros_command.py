@@ -11,8 +11,8 @@ what the commands printed; on failure `standarderror` holds the located message 
 ...`) and `standardoutput` what was printed before it.
 
 On the wire (rmw_zenoh): a Zenoh queryable on `<domain>/run_command/dynamic_graph_bridge_msgs::srv::dds_::
-RunCommand_/*` (any type hash: the hash of a service type is computed here by rosbags from a construction
-that could not be checked against a ROS 2 installation, see docs/ros.md), its liveliness token `SS`, CDR
+RunCommand_/*` (any type hash: a client built on another definition still reaches it), its liveliness token
+`SS` with the service's RIHS01 hash (computed as rosidl does, `wire.service_hash`), CDR
 request and reply (rosbags), the reply's attachment echoing the request's sequence number and GID.
 """
 
@@ -53,33 +53,9 @@ def service_types() -> tuple[str, str]:
 
 @lru_cache(maxsize=1)
 def service_hash() -> str:
-    """RIHS01 of the service type, as rosidl describes a service (request_message, response_message and
-    event_message fields; the event: ServiceEventInfo info, Request[<=1] request, Response[<=1] response),
-    hashed by rosbags. Not checked against a ROS 2 installation (docs/ros.md)."""
-    from rosbags.typesys import Stores, get_types_from_msg, get_typestore
-
-    ts = get_typestore(Stores.ROS2_JAZZY)  # a store of its own: the names below are renamed in it
-    pkg, _, name = SRV_TYPE.split("/")
-    m = f"{pkg}/msg/{name}"
-    found = {**get_types_from_msg("string input\n", m + "_Request"),
-             **get_types_from_msg("string result\nstring standardoutput\nstring standarderror\n", m + "_Response"),
-             **get_types_from_msg(f"service_msgs/ServiceEventInfo info\n{m}_Request[<=1] request\n"
-                                  f"{m}_Response[<=1] response\n", m + "_Event"),
-             **get_types_from_msg(f"{m}_Request request_message\n{m}_Response response_message\n"
-                                  f"{m}_Event event_message\n", m)}
-    ts.register(found)
-    renamed = {m + s: f"{pkg}/srv/{name}{s}" for s in ("", "_Request", "_Response", "_Event")}
-
-    def rename(x: Any) -> Any:
-        if isinstance(x, str):
-            return renamed.get(x, x)
-        if isinstance(x, (tuple, list)):
-            return type(x)(rename(y) for y in x)
-        return x
-
-    for old, new in renamed.items():
-        ts.fielddefs[new] = rename(ts.fielddefs[old])
-    return ts.hash_rihs01(SRV_TYPE)
+    """RIHS01 of the service type, computed as rosidl does for a service (`wire.service_hash`: the request,
+    the response and the event message, checked against the published hashes of AddTwoInts and Trigger)."""
+    return wire.service_hash(SRV_TYPE, "string input\n", "string result\nstring standardoutput\nstring standarderror\n")
 
 
 def run(it: Interpreter, text: str, allow_code: bool) -> tuple[str, str, str]:

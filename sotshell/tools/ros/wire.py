@@ -3,10 +3,13 @@ as of rmw_zenoh 0.6 / Jazzy, Zenoh 1.x): the names and bytes a ROS 2 node on rmw
 else. The CDR itself is rosbags' (`messages.py`); this module builds strings and one 33-byte attachment.
 
 - Data key expression: `<domain>/<topic without its leading and trailing '/'>/<DDS type>/<RIHS01 hash>`, e.g.
-  `0/joint_states/sensor_msgs::msg::dds_::JointState_/RIHS01_a13e...`.
+  `0/joint_states/sensor_msgs::msg::dds_::JointState_/RIHS01_a13e...`. The hash is REP-2011's RIHS01, computed
+  here (`rihs01`) as rosidl_generator_type_description does, from rosbags' field definitions.
 - Attachment of every sample: the sequence number (int64 LE, from 1 per publisher), the source timestamp
   (int64 LE, ns since the UNIX epoch), the GID's length as zenoh-ext's LEB128 (one byte, 16) and the 16-byte
   GID. rmw_zenoh drops a sample without it.
+- An endpoint's GID: XXH3-128 of its liveliness token, the low 64 bits then the high 64 bits, each little-endian
+  (rmw_zenoh's `Entity` constructor, `liveliness_utils.cpp`, with its `simplified_xxhash3.cpp`).
 - Liveliness tokens: `@ros2_lv/<domain>/<zid>/<nid>/<id>/<NN|MP|MS|SS|SC>/<enclave>/<namespace>/<node>` and for
   an endpoint `.../<mangled topic>/<DDS type>/<hash>/<qos>`; '/' is mangled to '%', an empty part is '%'.
 - The QoS chunk `<reliability>:<durability>:<history>,<depth>:<deadline s>,<ns>:<lifespan s>,<ns>:<liveliness>,
@@ -17,8 +20,12 @@ else. The CDR itself is rosbags' (`messages.py`); this module builds strings and
 from __future__ import annotations
 
 import hashlib
+import json
 import os
 import struct
+from collections.abc import Callable, Sequence
+from functools import cache
+from typing import Any
 
 from . import messages as M
 
@@ -52,9 +59,86 @@ def dds_type(msgtype: str) -> str:
     return f"{pkg}::{sub}::dds_::{name}_"
 
 
+RIHS01_PREFIX = "RIHS01_"
+
+_FIELD_TYPE_ID = {"int8": 2, "uint8": 3, "char": 3, "int16": 4, "uint16": 5, "int32": 6, "uint32": 7, "int64": 8,
+                  "uint64": 9, "float32": 10, "float64": 11, "float128": 12, "bool": 15, "byte": 16, "string": 17}
+"""type_description_interfaces/msg/FieldType's ids of a .msg's basic types. `char` is 3 (UINT8), not 13 (CHAR):
+rosidl_adapter turns a .msg's `char` into IDL's `uint8` before the hash is computed (rosbags' own `hash_rihs01`
+gives 13, hence a wrong hash for every type that holds a char, such as a service's ServiceEventInfo)."""
+_BOUNDED_STRING, _ARRAY, _BOUNDED_SEQUENCE, _SEQUENCE = 21, 48, 96, 144
+
+
+def rihs01(name: str, fields_of: Callable[[str], Sequence[tuple[str, Any]]]) -> str:
+    """REP-2011's RIHS01 hash of type `name`, as rosidl_generator_type_description's `calculate_type_hash`:
+    sha256 of the JSON of {type_description, referenced_type_descriptions (sorted by name)}, each type its
+    name and fields (name; type_id, capacity, string_capacity, nested_type_name), no default values, no
+    constants, an empty structure given rosidl's `uint8 structure_needs_at_least_one_member`, written with
+    separators ', ' and ': '. `fields_of(type)`: the type's fields in rosbags' form (`typestore.fielddefs[t][1]`)."""
+    from rosbags.typesys.store import Nodetype
+
+    seen: dict[str, dict[str, Any] | None] = {}
+
+    def field(fname: str, desc: Any) -> dict[str, Any]:
+        base, capacity, string_capacity, nested = 0, 0, 0, ""
+        if desc[0] == Nodetype.ARRAY:
+            base, capacity, desc = _ARRAY, desc[1][1], desc[1][0]
+        elif desc[0] == Nodetype.SEQUENCE:
+            capacity = desc[1][1]
+            base, desc = (_BOUNDED_SEQUENCE if capacity else _SEQUENCE), desc[1][0]
+        kind, rest = desc
+        if kind == Nodetype.NAME:
+            tid, nested = base + 1, rest
+            describe(rest)
+        elif rest[0] == "string" and rest[1]:
+            tid, string_capacity = base + _BOUNDED_STRING, rest[1]
+        else:
+            tid = base + _FIELD_TYPE_ID[rest[0]]
+        return {"name": fname, "type": {"type_id": tid, "capacity": capacity, "string_capacity": string_capacity,
+                                         "nested_type_name": nested}}
+
+    def describe(t: str) -> None:
+        if t in seen:
+            return
+        seen[t] = None  # before the fields: a type met again while describing is not described twice
+        fields = list(fields_of(t)) or [("structure_needs_at_least_one_member", (Nodetype.BASE, ("uint8", 0)))]
+        seen[t] = {"type_name": t, "fields": [field(n, d) for n, d in fields]}
+
+    describe(name)
+    full = {"type_description": seen[name],
+            "referenced_type_descriptions": [d for t, d in sorted(seen.items()) if t != name]}
+    text = json.dumps(full, ensure_ascii=True, separators=(", ", ": "))
+    return RIHS01_PREFIX + hashlib.sha256(text.encode("utf-8")).hexdigest()
+
+
+@cache
 def type_hash(msgtype: str) -> str:
-    """REP-2016's RIHS01 hash of a message type, from rosbags' typestore (Jazzy's definitions)."""
-    return M.typestore().hash_rihs01(msgtype)
+    """RIHS01 of a message type of rosbags' typestore (ROS 2 Jazzy's definitions)."""
+    ts = M.typestore()
+    return rihs01(msgtype, lambda t: ts.fielddefs[t][1])
+
+
+def service_hash(srvtype: str, request: str, response: str) -> str:
+    """RIHS01 of a service `pkg/srv/Name` whose request and response are the .msg texts given: rosidl
+    describes a service as a type of three fields, `request_message`, `response_message` and `event_message`,
+    the event `Name_Event` being `service_msgs/msg/ServiceEventInfo info`, `Name_Request[<=1] request`,
+    `Name_Response[<=1] response` (rosidl_parser's `Service`). Checked against rmw_zenoh's design.md
+    (example_interfaces/srv/AddTwoInts) and std_srvs/srv/Trigger's published key."""
+    from rosbags.typesys import get_types_from_msg
+    from rosbags.typesys.store import Nodetype as N
+
+    def parse(text: str) -> list[tuple[str, Any]]:
+        (fields,) = (f for _, f in get_types_from_msg(text, "sotshell_srv/msg/Part").values())
+        return list(fields)
+
+    req, resp, event = srvtype + "_Request", srvtype + "_Response", srvtype + "_Event"
+    own = {req: parse(request), resp: parse(response),
+           event: [("info", (N.NAME, "service_msgs/msg/ServiceEventInfo")),
+                   ("request", (N.SEQUENCE, ((N.NAME, req), 1))), ("response", (N.SEQUENCE, ((N.NAME, resp), 1)))],
+           srvtype: [("request_message", (N.NAME, req)), ("response_message", (N.NAME, resp)),
+                     ("event_message", (N.NAME, event))]}
+    ts = M.typestore()
+    return rihs01(srvtype, lambda t: own[t] if t in own else ts.fielddefs[t][1])
 
 
 def topic_key(domain: int, topic: str, dds: str, hash_: str) -> str:
@@ -86,9 +170,11 @@ def endpoint_token(domain: int, zid: str, nid: int, eid: int, kind: str, node: s
 
 
 def gid(token: str) -> bytes:
-    """A 16-byte GID for an endpoint, from its liveliness token (unique as the token is; rmw_zenoh hashes the
-    token too, with XXH3-128: the bytes differ, which only matters for matching a GID to a token)."""
-    return hashlib.blake2b(token.encode(), digest_size=GID_SIZE).digest()
+    """An endpoint's 16-byte GID, as rmw_zenoh makes it: XXH3-128 of its liveliness token, the low 64 bits then
+    the high 64 bits, little-endian (that is, the 128-bit value's 16 bytes little-endian)."""
+    import xxhash
+
+    return xxhash.xxh3_128_intdigest(token.encode()).to_bytes(GID_SIZE, "little")
 
 
 def attachment(sequence: int, timestamp_ns: int, gid_: bytes) -> bytes:

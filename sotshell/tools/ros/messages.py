@@ -14,6 +14,7 @@ installation and tool (Foxglove, PlotJuggler, `ros2 topic echo`) has the standar
 from __future__ import annotations
 
 from collections.abc import Callable
+import math
 from dataclasses import dataclass
 from functools import lru_cache
 from typing import Any
@@ -68,22 +69,28 @@ def stamp_ns(message: Any) -> int | None:
 # -- rotations (a matrixHomo's rotation <-> a quaternion x y z w) ----------------------------------------------
 def quaternion(r: np.ndarray) -> tuple[float, float, float, float]:
     """The unit quaternion (x, y, z, w) of a rotation matrix (Shepperd's method: the largest pivot)."""
-    m00, m11, m22 = r[0, 0], r[1, 1], r[2, 2]
+    return _quaternion(np.asarray(r, dtype=float)[:3, :3].tolist())
+
+
+def _quaternion(rows: list[list[float]]) -> tuple[float, float, float, float]:
+    """`quaternion` of a rotation given as rows of Python floats: the same operations in the same order as on
+    numpy's scalars (the same doubles), a few times faster (the publishing tick calls it)."""
+    (m00, m01, m02), (m10, m11, m12), (m20, m21, m22) = rows[0][:3], rows[1][:3], rows[2][:3]
     tr = m00 + m11 + m22
     if tr > 0:
-        s = 2.0 * np.sqrt(tr + 1.0)
-        w, x, y, z = 0.25 * s, (r[2, 1] - r[1, 2]) / s, (r[0, 2] - r[2, 0]) / s, (r[1, 0] - r[0, 1]) / s
+        s = 2.0 * math.sqrt(tr + 1.0)
+        w, x, y, z = 0.25 * s, (m21 - m12) / s, (m02 - m20) / s, (m10 - m01) / s
     elif m00 > m11 and m00 > m22:
-        s = 2.0 * np.sqrt(1.0 + m00 - m11 - m22)
-        w, x, y, z = (r[2, 1] - r[1, 2]) / s, 0.25 * s, (r[0, 1] + r[1, 0]) / s, (r[0, 2] + r[2, 0]) / s
+        s = 2.0 * math.sqrt(1.0 + m00 - m11 - m22)
+        w, x, y, z = (m21 - m12) / s, 0.25 * s, (m01 + m10) / s, (m02 + m20) / s
     elif m11 > m22:
-        s = 2.0 * np.sqrt(1.0 + m11 - m00 - m22)
-        w, x, y, z = (r[0, 2] - r[2, 0]) / s, (r[0, 1] + r[1, 0]) / s, 0.25 * s, (r[1, 2] + r[2, 1]) / s
+        s = 2.0 * math.sqrt(1.0 + m11 - m00 - m22)
+        w, x, y, z = (m02 - m20) / s, (m01 + m10) / s, 0.25 * s, (m12 + m21) / s
     else:
-        s = 2.0 * np.sqrt(1.0 + m22 - m00 - m11)
-        w, x, y, z = (r[1, 0] - r[0, 1]) / s, (r[0, 2] + r[2, 0]) / s, (r[1, 2] + r[2, 1]) / s, 0.25 * s
-    n = float(np.sqrt(w * w + x * x + y * y + z * z))
-    return float(x) / n, float(y) / n, float(z) / n, float(w) / n
+        s = 2.0 * math.sqrt(1.0 + m22 - m00 - m11)
+        w, x, y, z = (m10 - m01) / s, (m02 + m20) / s, (m12 + m21) / s, 0.25 * s
+    n = math.sqrt(w * w + x * x + y * y + z * z)
+    return x / n, y / n, z / n, w / n
 
 
 def rotation(x: float, y: float, z: float, w: float) -> np.ndarray:
@@ -183,8 +190,8 @@ def _f64(v: Any) -> np.ndarray:
 
 
 def _homo_numbers(v: Any) -> np.ndarray:
-    m = np.asarray(v, dtype=float)
-    return np.array([m[0, 3], m[1, 3], m[2, 3], *quaternion(m[:3, :3])])
+    rows = np.asarray(v, dtype=float).tolist()
+    return np.array([rows[0][3], rows[1][3], rows[2][3], *_quaternion(rows)])
 
 
 def _stamped(kind: Kind, msgtype: str, field: str, **extra: str) -> Kind:
@@ -230,7 +237,7 @@ class Encoder:
     times more. Kinds without `numbers` (stamped, unsigned), and numbers that cannot be found once in the
     bytes (e.g. all zeros, which the lengths also spell), go through rosbags every time."""
 
-    __slots__ = ("kind", "shape", "template", "offset", "n")
+    __slots__ = ("kind", "shape", "template", "offset", "n", "view")
 
     def __init__(self, kind: Kind) -> None:
         self.kind = kind
@@ -238,6 +245,8 @@ class Encoder:
         self.template = bytearray()
         self.offset = -1
         self.n = 0
+        self.view: np.ndarray | None = None
+        """the template's numbers (float64, little-endian) as an array over its bytes: a value is copied in"""
 
     def __call__(self, v: Any, ns: int) -> bytes:
         numbers = self.kind.numbers
@@ -245,10 +254,10 @@ class Encoder:
             return serialize(self.kind.to_msg(v, ns))
         x = numbers(v)
         shape = np.shape(v)
-        if shape == self.shape and self.offset >= 0 and x.size == self.n:
-            buf = self.template
-            buf[self.offset:self.offset + 8 * self.n] = x.tobytes()
-            return bytes(buf)
+        view = self.view
+        if view is not None and shape == self.shape and x.size == self.n:
+            view[:] = x
+            return bytes(self.template)
         data = serialize(self.kind.to_msg(v, ns))
         block = x.astype("<f8").tobytes()
         at = data.find(block) if block else -1
@@ -256,6 +265,7 @@ class Encoder:
         self.shape, self.n = shape, x.size
         self.offset = at if unique else -1
         self.template = bytearray(data)
+        self.view = np.frombuffer(self.template, dtype="<f8", count=self.n, offset=at) if unique else None
         return data
 
 

@@ -88,15 +88,20 @@ class Publisher:
         self.key = wire.topic_key(node.domain, topic, dds, hash_)
         self.token_key = node.endpoint_token(wire.PUBLISHER, topic, dds, hash_, depth)
         self.gid = wire.gid(self.token_key)
+        # declared once and reused: Zenoh resolves the key's routes at declaration, not at every put
         self._pub = node.session.declare_publisher(self.key, congestion_control=zenoh.CongestionControl.DROP)
         self._token = node.session.liveliness().declare_token(self.token_key)
         self.sequence = 0
+        self._attachment = bytearray(wire.attachment(0, 0, self.gid))
+        """the 33 bytes, made once: each put writes its sequence number and time into the first 16"""
         self._node = node
 
     def put(self, data: bytes) -> None:
         """Send one CDR message with rmw_zenoh's attachment (never blocks: a congested link drops it)."""
         self.sequence += 1
-        self._pub.put(data, attachment=wire.attachment(self.sequence, time.time_ns(), self.gid))
+        att = self._attachment
+        wire.ATTACHMENT_HEAD.pack_into(att, 0, self.sequence, time.time_ns())
+        self._pub.put(data, attachment=bytes(att))
 
     def close(self) -> None:
         for z in (self._token, self._pub):

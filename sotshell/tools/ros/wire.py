@@ -34,6 +34,8 @@ NODE, PUBLISHER, SUBSCRIPTION, SERVICE, CLIENT = "NN", "MP", "MS", "SS", "SC"
 GID_SIZE = 16
 _ATTACHMENT = struct.Struct("<qqB16s")
 ATTACHMENT_SIZE = _ATTACHMENT.size  # 33
+ATTACHMENT_HEAD = struct.Struct("<qq")
+"""the attachment's first 16 bytes (sequence number, timestamp): all that changes from one sample to the next"""
 
 DEFAULT_DEPTH = 10
 """The history depth the endpoints announce (rclcpp's usual 10; rmw_zenoh's default, left empty, is 42)."""

@@ -180,18 +180,18 @@ class Kind:
     """(value, stamp in ns) -> message object"""
     to_value: Callable[[Any], Any]
     """message object -> a value of `stype`"""
-    numbers: Callable[[Any], np.ndarray] | None = None
-    """value -> the float64s of its message in wire order (its only fields that change with the value, for a
-    given shape), or None: `Encoder` then has rosbags serialize every message"""
+    numbers: Callable[[Any], np.ndarray | tuple[float, ...]] | None = None
+    """value -> the float64s of its message in wire order, one dimension (its only fields that change with the
+    value, for a given shape), or None: `Encoder` then has rosbags serialize every message"""
 
 
 def _f64(v: Any) -> np.ndarray:
     return np.ascontiguousarray(v, dtype=np.float64).ravel()
 
 
-def _homo_numbers(v: Any) -> np.ndarray:
+def _homo_numbers(v: Any) -> tuple[float, ...]:
     rows = np.asarray(v, dtype=float).tolist()
-    return np.array([rows[0][3], rows[1][3], rows[2][3], *_quaternion(rows)])
+    return (rows[0][3], rows[1][3], rows[2][3], *_quaternion(rows))
 
 
 def _stamped(kind: Kind, msgtype: str, field: str, **extra: str) -> Kind:
@@ -255,10 +255,11 @@ class Encoder:
         x = numbers(v)
         shape = np.shape(v)
         view = self.view
-        if view is not None and shape == self.shape and x.size == self.n:
+        if view is not None and shape == self.shape and len(x) == self.n:
             view[:] = x
             return bytes(self.template)
         data = serialize(self.kind.to_msg(v, ns))
+        x = np.asarray(x, dtype=float)
         block = x.astype("<f8").tobytes()
         at = data.find(block) if block else -1
         unique = at >= 0 and data.find(block, at + 1) < 0

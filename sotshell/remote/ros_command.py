@@ -145,7 +145,7 @@ def cli_start(it: Interpreter, endpoint: str, allow_code: bool, out: Any, err: A
     try:
         service = start(it, allow_code, listen=[endpoint] if endpoint else None)
     except ImportError as e:
-        why = f"--ros needs eclipse-zenoh and rosbags (pip install -e '.[ros]'): {e}"
+        why = f"--ros needs eclipse-zenoh, rosbags and xxhash (pip install -e '.[ros]'): {e}"
     except Exception as e:  # noqa: BLE001 - zenoh's own errors (a bad endpoint, a bad config file)
         why = f"--ros: {type(e).__name__}: {e}"
     else:

@@ -210,7 +210,7 @@ def node_of(pool: Pool) -> RosNode:
         try:
             node = RosNode(warn=pool.warn)
         except ImportError as e:
-            raise ArgError(f"ROS 2 topics need eclipse-zenoh and rosbags: pip install -e '.[ros]' in a clone "
+            raise ArgError(f"ROS 2 topics need eclipse-zenoh, rosbags and xxhash: pip install -e '.[ros]' in a clone "
                            f"({e})") from None
         except ValueError as e:  # ROS_DOMAIN_ID, ZENOH_CONFIG_OVERRIDE
             raise ArgError(str(e)) from None

@@ -236,3 +236,18 @@ def test_a_zstd_recording_is_smaller_and_read_by_both_readers(tmp_path):
         assert [m.data for _, _, m in msgs] == [m.data for _, _, m in make_reader(f).iter_messages()]
     with pytest.raises(SotError, match=r"expected none or zstd, got 'lz4'"):
         it.execute("a.compression lz4")
+
+
+def test_the_joint_state_encoder_writes_exactly_rosbags_bytes():
+    """/joint_states and a recorded robotState: positions and stamp written in place, value after value (zeros
+    first, when the numbers are not yet found once), equal to rosbags' serializer."""
+    from sotshell.tools.ros import messages as M
+
+    names = [f"joint_{i}" for i in range(5)]
+    enc = M.joint_state_encoder(names)
+    rng = np.random.default_rng(5)
+    for i in range(10):
+        q = np.zeros(5) if i < 2 else rng.normal(size=5)
+        ns = 1_700_000_000_000_000_000 + 5_000_007 * i
+        assert enc(q, ns) == M.serialize(M.joint_state(ns, names, q)), i
+    assert enc.offset >= 0

@@ -52,11 +52,13 @@ class Channel:
             n = len(names)
             self.msgtype = "sensor_msgs/msg/JointState"
 
+            positions = M.joint_state_encoder(names)
+
             def encode(v: Any, ns: int) -> bytes:
                 a = np.asarray(v, dtype=float)
                 if a.size != 6 + n:  # a resized state: no joint names for it
                     raise ValueError(f"the state has {a.size} numbers, the model 6 + {n}")
-                return M.serialize(M.joint_state(ns, names, a[6:]))
+                return positions(a[6:], ns)
         else:
             kind = M.kind_of_signal(signal.stype, topic.lstrip("/"))
             self.msgtype = kind.msgtype

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 import math
+import struct
 from dataclasses import dataclass
 from functools import lru_cache
 from typing import Any
@@ -183,6 +184,8 @@ class Kind:
     numbers: Callable[[Any], np.ndarray | tuple[float, ...]] | None = None
     """value -> the float64s of its message in wire order, one dimension (its only fields that change with the
     value, for a given shape), or None: `Encoder` then has rosbags serialize every message"""
+    stamped: bool = False
+    """the message starts with a std_msgs/Header: its stamp (sec, nanosec) changes with every message too"""
 
 
 def _f64(v: Any) -> np.ndarray:
@@ -200,7 +203,8 @@ def _stamped(kind: Kind, msgtype: str, field: str, **extra: str) -> Kind:
     def to_msg(v: Any, ns: int) -> Any:
         return msg(cls_name)(header=header(ns), **{field: kind.to_msg(v, ns)}, **extra)
 
-    return Kind(kind.name + "_stamped", msgtype, kind.stype, to_msg, lambda m: kind.to_value(getattr(m, field)))
+    return Kind(kind.name + "_stamped", msgtype, kind.stype, to_msg, lambda m: kind.to_value(getattr(m, field)),
+                kind.numbers, stamped=True)
 
 
 _BASE = [
@@ -229,13 +233,20 @@ KINDS: dict[str, Kind] = {
 """The kinds by their name in `add TYPE SIGNAL TOPIC`."""
 
 
+_STAMP = struct.Struct("<iI")
+"""builtin_interfaces/Time (int32 sec, uint32 nanosec), little-endian CDR"""
+_STAMP_AT = 4
+"""where a stamped message's stamp is: right after the 4-byte encapsulation header (its header's first field)"""
+
+
 class Encoder:
     """One topic's CDR, made by rosbags: the whole message is serialized by rosbags when the value's shape is
     new, and the offset of its numbers (the only fields that change for a given shape: a vector's data, a
     transform's translation and rotation) found in those bytes; later values of that shape are written there
     (one copy) instead of going through rosbags' serializer again, which in a control tick costs several
-    times more. Kinds without `numbers` (stamped, unsigned), and numbers that cannot be found once in the
-    bytes (e.g. all zeros, which the lengths also spell), go through rosbags every time."""
+    times more; a stamped message's stamp is written at its fixed place too. Kinds without `numbers`
+    (unsigned), and numbers that cannot be found once in the bytes (e.g. all zeros, which the lengths also
+    spell), go through rosbags every time."""
 
     __slots__ = ("kind", "shape", "template", "offset", "n", "view")
 
@@ -257,17 +268,31 @@ class Encoder:
         view = self.view
         if view is not None and shape == self.shape and len(x) == self.n:
             view[:] = x
+            if self.kind.stamped:
+                _STAMP.pack_into(self.template, _STAMP_AT, *divmod(int(ns), 1_000_000_000))
             return bytes(self.template)
         data = serialize(self.kind.to_msg(v, ns))
         x = np.asarray(x, dtype=float)
         block = x.astype("<f8").tobytes()
         at = data.find(block) if block else -1
         unique = at >= 0 and data.find(block, at + 1) < 0
+        if self.kind.stamped and at < _STAMP_AT + _STAMP.size:  # the numbers must not be the stamp's bytes
+            unique = False
         self.shape, self.n = shape, x.size
         self.offset = at if unique else -1
         self.template = bytearray(data)
         self.view = np.frombuffer(self.template, dtype="<f8", count=self.n, offset=at) if unique else None
         return data
+
+
+def joint_state_encoder(names: list[str]) -> Encoder:
+    """An encoder of sensor_msgs/msg/JointState with these joint names, from the positions alone (no velocity,
+    no effort): `encoder(positions, ns)`, rosbags' bytes the first time, the positions and stamp written in
+    place after."""
+    names = list(names)
+    return Encoder(Kind("joint_state", "sensor_msgs/msg/JointState", types.VECTOR,
+                        lambda v, ns: joint_state(ns, names, v), lambda m: np.array(m.position, dtype=float),
+                        _f64, stamped=True))
 
 
 def joint_state(ns: int, names: list[str], position: np.ndarray, velocity: np.ndarray | None = None) -> Any:

@@ -194,6 +194,7 @@ class RosJointState(Entity):
         self._next_t = -1
         self._publisher: Any = None  # made at the first tick (the node starts with the first one that needs it)
         self._names: list[str] | None = None
+        self._encode: M.Encoder | None = None
         self._warned = False
         self.published = 0
 
@@ -219,8 +220,12 @@ class RosJointState(Entity):
             if q.shape[0] != 6 + n:
                 raise ValueError(f"the state has {q.shape[0]} numbers, the model's joints 6 + {n}")
             dq = self.velocity(t)
-            data = M.serialize(M.joint_state(time.time_ns(), names, q[6:],
-                                             dq[6:] if dq.shape[0] == 6 + n else None))
+            if dq.shape[0] == 6 + n:
+                data = M.serialize(M.joint_state(time.time_ns(), names, q[6:], dq[6:]))
+            else:  # the positions alone: written into the bytes of the last message
+                if self._encode is None:
+                    self._encode = M.joint_state_encoder(names)
+                data = self._encode(q[6:], time.time_ns())
             if self._publisher is None:
                 self._publisher = node_of(self.pool).publisher(self.topic, "sensor_msgs/msg/JointState")
         except _FAILURES as e:

@@ -14,6 +14,8 @@ installation and tool (Foxglove, PlotJuggler, `ros2 topic echo`) has the standar
 from __future__ import annotations
 
 from collections.abc import Callable
+import math
+import struct
 from dataclasses import dataclass
 from functools import lru_cache
 from typing import Any
@@ -68,22 +70,28 @@ def stamp_ns(message: Any) -> int | None:
 # -- rotations (a matrixHomo's rotation <-> a quaternion x y z w) ----------------------------------------------
 def quaternion(r: np.ndarray) -> tuple[float, float, float, float]:
     """The unit quaternion (x, y, z, w) of a rotation matrix (Shepperd's method: the largest pivot)."""
-    m00, m11, m22 = r[0, 0], r[1, 1], r[2, 2]
+    return _quaternion(np.asarray(r, dtype=float)[:3, :3].tolist())
+
+
+def _quaternion(rows: list[list[float]]) -> tuple[float, float, float, float]:
+    """`quaternion` of a rotation given as rows of Python floats: the same operations in the same order as on
+    numpy's scalars (the same doubles), a few times faster (the publishing tick calls it)."""
+    (m00, m01, m02), (m10, m11, m12), (m20, m21, m22) = rows[0][:3], rows[1][:3], rows[2][:3]
     tr = m00 + m11 + m22
     if tr > 0:
-        s = 2.0 * np.sqrt(tr + 1.0)
-        w, x, y, z = 0.25 * s, (r[2, 1] - r[1, 2]) / s, (r[0, 2] - r[2, 0]) / s, (r[1, 0] - r[0, 1]) / s
+        s = 2.0 * math.sqrt(tr + 1.0)
+        w, x, y, z = 0.25 * s, (m21 - m12) / s, (m02 - m20) / s, (m10 - m01) / s
     elif m00 > m11 and m00 > m22:
-        s = 2.0 * np.sqrt(1.0 + m00 - m11 - m22)
-        w, x, y, z = (r[2, 1] - r[1, 2]) / s, 0.25 * s, (r[0, 1] + r[1, 0]) / s, (r[0, 2] + r[2, 0]) / s
+        s = 2.0 * math.sqrt(1.0 + m00 - m11 - m22)
+        w, x, y, z = (m21 - m12) / s, 0.25 * s, (m01 + m10) / s, (m02 + m20) / s
     elif m11 > m22:
-        s = 2.0 * np.sqrt(1.0 + m11 - m00 - m22)
-        w, x, y, z = (r[0, 2] - r[2, 0]) / s, (r[0, 1] + r[1, 0]) / s, 0.25 * s, (r[1, 2] + r[2, 1]) / s
+        s = 2.0 * math.sqrt(1.0 + m11 - m00 - m22)
+        w, x, y, z = (m02 - m20) / s, (m01 + m10) / s, 0.25 * s, (m12 + m21) / s
     else:
-        s = 2.0 * np.sqrt(1.0 + m22 - m00 - m11)
-        w, x, y, z = (r[1, 0] - r[0, 1]) / s, (r[0, 2] + r[2, 0]) / s, (r[1, 2] + r[2, 1]) / s, 0.25 * s
-    n = float(np.sqrt(w * w + x * x + y * y + z * z))
-    return float(x) / n, float(y) / n, float(z) / n, float(w) / n
+        s = 2.0 * math.sqrt(1.0 + m22 - m00 - m11)
+        w, x, y, z = (m10 - m01) / s, (m02 + m20) / s, (m12 + m21) / s, 0.25 * s
+    n = math.sqrt(w * w + x * x + y * y + z * z)
+    return x / n, y / n, z / n, w / n
 
 
 def rotation(x: float, y: float, z: float, w: float) -> np.ndarray:
@@ -173,18 +181,20 @@ class Kind:
     """(value, stamp in ns) -> message object"""
     to_value: Callable[[Any], Any]
     """message object -> a value of `stype`"""
-    numbers: Callable[[Any], np.ndarray] | None = None
-    """value -> the float64s of its message in wire order (its only fields that change with the value, for a
-    given shape), or None: `Encoder` then has rosbags serialize every message"""
+    numbers: Callable[[Any], np.ndarray | tuple[float, ...]] | None = None
+    """value -> the float64s of its message in wire order, one dimension (its only fields that change with the
+    value, for a given shape), or None: `Encoder` then has rosbags serialize every message"""
+    stamped: bool = False
+    """the message starts with a std_msgs/Header: its stamp (sec, nanosec) changes with every message too"""
 
 
 def _f64(v: Any) -> np.ndarray:
     return np.ascontiguousarray(v, dtype=np.float64).ravel()
 
 
-def _homo_numbers(v: Any) -> np.ndarray:
-    m = np.asarray(v, dtype=float)
-    return np.array([m[0, 3], m[1, 3], m[2, 3], *quaternion(m[:3, :3])])
+def _homo_numbers(v: Any) -> tuple[float, ...]:
+    rows = np.asarray(v, dtype=float).tolist()
+    return (rows[0][3], rows[1][3], rows[2][3], *_quaternion(rows))
 
 
 def _stamped(kind: Kind, msgtype: str, field: str, **extra: str) -> Kind:
@@ -193,7 +203,8 @@ def _stamped(kind: Kind, msgtype: str, field: str, **extra: str) -> Kind:
     def to_msg(v: Any, ns: int) -> Any:
         return msg(cls_name)(header=header(ns), **{field: kind.to_msg(v, ns)}, **extra)
 
-    return Kind(kind.name + "_stamped", msgtype, kind.stype, to_msg, lambda m: kind.to_value(getattr(m, field)))
+    return Kind(kind.name + "_stamped", msgtype, kind.stype, to_msg, lambda m: kind.to_value(getattr(m, field)),
+                kind.numbers, stamped=True)
 
 
 _BASE = [
@@ -222,15 +233,22 @@ KINDS: dict[str, Kind] = {
 """The kinds by their name in `add TYPE SIGNAL TOPIC`."""
 
 
+_STAMP = struct.Struct("<iI")
+"""builtin_interfaces/Time (int32 sec, uint32 nanosec), little-endian CDR"""
+_STAMP_AT = 4
+"""where a stamped message's stamp is: right after the 4-byte encapsulation header (its header's first field)"""
+
+
 class Encoder:
     """One topic's CDR, made by rosbags: the whole message is serialized by rosbags when the value's shape is
     new, and the offset of its numbers (the only fields that change for a given shape: a vector's data, a
     transform's translation and rotation) found in those bytes; later values of that shape are written there
     (one copy) instead of going through rosbags' serializer again, which in a control tick costs several
-    times more. Kinds without `numbers` (stamped, unsigned), and numbers that cannot be found once in the
-    bytes (e.g. all zeros, which the lengths also spell), go through rosbags every time."""
+    times more; a stamped message's stamp is written at its fixed place too. Kinds without `numbers`
+    (unsigned), and numbers that cannot be found once in the bytes (e.g. all zeros, which the lengths also
+    spell), go through rosbags every time."""
 
-    __slots__ = ("kind", "shape", "template", "offset", "n")
+    __slots__ = ("kind", "shape", "template", "offset", "n", "view")
 
     def __init__(self, kind: Kind) -> None:
         self.kind = kind
@@ -238,6 +256,8 @@ class Encoder:
         self.template = bytearray()
         self.offset = -1
         self.n = 0
+        self.view: np.ndarray | None = None
+        """the template's numbers (float64, little-endian) as an array over its bytes: a value is copied in"""
 
     def __call__(self, v: Any, ns: int) -> bytes:
         numbers = self.kind.numbers
@@ -245,18 +265,34 @@ class Encoder:
             return serialize(self.kind.to_msg(v, ns))
         x = numbers(v)
         shape = np.shape(v)
-        if shape == self.shape and self.offset >= 0 and x.size == self.n:
-            buf = self.template
-            buf[self.offset:self.offset + 8 * self.n] = x.tobytes()
-            return bytes(buf)
+        view = self.view
+        if view is not None and shape == self.shape and len(x) == self.n:
+            view[:] = x
+            if self.kind.stamped:
+                _STAMP.pack_into(self.template, _STAMP_AT, *divmod(int(ns), 1_000_000_000))
+            return bytes(self.template)
         data = serialize(self.kind.to_msg(v, ns))
+        x = np.asarray(x, dtype=float)
         block = x.astype("<f8").tobytes()
         at = data.find(block) if block else -1
         unique = at >= 0 and data.find(block, at + 1) < 0
+        if self.kind.stamped and at < _STAMP_AT + _STAMP.size:  # the numbers must not be the stamp's bytes
+            unique = False
         self.shape, self.n = shape, x.size
         self.offset = at if unique else -1
         self.template = bytearray(data)
+        self.view = np.frombuffer(self.template, dtype="<f8", count=self.n, offset=at) if unique else None
         return data
+
+
+def joint_state_encoder(names: list[str]) -> Encoder:
+    """An encoder of sensor_msgs/msg/JointState with these joint names, from the positions alone (no velocity,
+    no effort): `encoder(positions, ns)`, rosbags' bytes the first time, the positions and stamp written in
+    place after."""
+    names = list(names)
+    return Encoder(Kind("joint_state", "sensor_msgs/msg/JointState", types.VECTOR,
+                        lambda v, ns: joint_state(ns, names, v), lambda m: np.array(m.position, dtype=float),
+                        _f64, stamped=True))
 
 
 def joint_state(ns: int, names: list[str], position: np.ndarray, velocity: np.ndarray | None = None) -> Any:

@@ -88,7 +88,8 @@ class HQPSolver:
         if engine not in ENGINES:
             raise ValueError(f"engine must be one of {', '.join(ENGINES)}, got {engine!r}")
         self.engine = engine
-        self._daqp_layout: tuple | None = None
+        self._daqp_layout: _DaqpLayout | None = None
+        self._daqp = None  # the daqp module (imported on the first DAQP solve)
         self._last: tuple | None = None
         self.n = int(n)
         self.rtol = float(rtol)
@@ -191,64 +192,41 @@ class HQPSolver:
         """One call of DAQP's hierarchical QP (C, `break_points` = the row where each level ends; the top level's
         rows hard, the others soft so that a level it cannot meet is met at best under the levels above). None
         when DAQP fails (an infeasible top level, ...): the exact search then runs. No Tikhonov damping: DAQP
-        regularises its least-distance problems itself."""
-        import daqp
+        regularises its least-distance problems itself.
 
+        The top level's unit rows (joint limits: q̇_j within bounds) become DAQP's simple bounds on the
+        variables; rows without any coefficient (a polygon's missing edges) are left out. What that makes of
+        the rows (`_DaqpLayout`: which row goes where, the buffers DAQP reads) is kept while the levels' sizes,
+        the pattern of the zero rows and the top level's jacobian are the same (the usual tick): then a tick
+        only copies the bounds and the rows into DAQP's buffers."""
+        daqp = self._daqp
+        if daqp is None:
+            import daqp
+
+            self._daqp = daqp
         nz = [m for m in rows if m]
         if not nz:
             self.path = "daqp"
             return np.zeros(self.n) if q0 is None else np.array(q0, dtype=float)
-        bu = np.minimum(hi, DAQP_INF)
-        bl = np.maximum(lo, -DAQP_INF)
-        if q0 is not None:
-            v0 = J @ q0
-            bu = bu - v0
-            bl = bl - v0
-        # the top level's unit rows (joint limits: q̇_j within bounds) become DAQP's simple bounds on the
-        # variables; rows without any coefficient (a polygon's missing edges) are left out. The layout is kept
-        # while the rows' patterns and the top level are the same (the usual tick).
-        n = self.n
-        nnz = np.count_nonzero(J, axis=1)
+        m0 = nz[0]
+        nonzero = J.any(axis=1)
         lay = self._daqp_layout
-        if lay is None or lay[0] != rows or not np.array_equal(lay[1], nnz) or not np.array_equal(lay[2], J[: nz[0]]):
-            top = np.zeros(J.shape[0], dtype=bool)
-            top[: nz[0]] = True
-            unit = top & (nnz == 1) & (J.max(axis=1) == 1.0)
-            keep = ~unit & (nnz > 0)
-            cols = J[unit].argmax(axis=1)
-            starts = np.cumsum((0,) + rows[:-1])
-            kept_rows = tuple(int(np.count_nonzero(keep[r0:r0 + m])) for r0, m in zip(starts, rows))
-            levels = [m for m in kept_rows if m]
-            ntop = int(np.count_nonzero(keep[: nz[0]]))
-            sense = np.full(n + int(keep.sum()), DAQP_SOFT, dtype=np.int32)
-            sense[: n + ntop] = 0  # the simple bounds and the top level hard (DAQP fails if they are not feasible)
-            breaks = n + np.cumsum(levels) if levels else np.array([n])
-            if ntop == 0:
-                breaks = np.concatenate(([n], breaks))
-            dup = np.unique(cols).size != cols.size
-            lay = self._daqp_layout = (rows, nnz, J[: nz[0]].copy(), unit, keep, cols, dup, sense,
-                                       breaks.astype(np.int32))
-        _, _, _, unit, keep, cols, dup, sense, breaks = lay
-        sbu = np.full(n, DAQP_INF)
-        sbl = np.full(n, -DAQP_INF)
-        if cols.size:
-            if dup:  # (two unit rows on one joint: the tighter bounds)
-                np.minimum.at(sbu, cols, bu[unit])
-                np.maximum.at(sbl, cols, bl[unit])
-            else:
-                sbu[cols] = bu[unit]
-                sbl[cols] = bl[unit]
-        A = J[keep]
-        x, _, flag, _ = daqp.solve(None, None, A, np.concatenate((sbu, bu[keep])), np.concatenate((sbl, bl[keep])),
-                                   sense, breaks)
+        if lay is None or not lay.fits(rows, nonzero, J, m0):
+            lay = self._daqp_layout = _DaqpLayout(self.n, J, rows, nonzero, m0)
+        if q0 is None:
+            bu, bl = lay.bounds(lo, hi)
+        else:
+            v0 = J @ q0
+            bu, bl = lay.bounds(lo - v0, hi - v0)
+        x, _, flag, _ = daqp.solve(None, None, lay.A_of(J), bu, bl, lay.sense, lay.breaks)
         if flag < 0:
             self.why = f"DAQP failed (exitflag {flag})"
             return None
-        qd = np.array(x, dtype=float)
+        qd = np.asarray(x, dtype=float)
         if q0 is not None:
-            qd += q0
+            qd = qd + q0
         self.path = "daqp"
-        self._last = (J, lo, hi, qd)  # the row states are made from it when asked (`states_of_last`)
+        self._last = (J, lo, hi, qd)
         self._layout = rows
         return qd
 
@@ -267,9 +245,9 @@ class HQPSolver:
     # ------------------------------------------------------------------ checks
     @staticmethod
     def _check(J: np.ndarray, lo: np.ndarray, hi: np.ndarray, rows: tuple[int, ...]) -> None:
-        # (one sum finds a NaN or an inf in J; lo <= hi is false for a NaN; the last two: no empty interval)
-        if math.isfinite(float(J.sum())) and (lo <= hi).all() and lo.max(initial=-math.inf) < math.inf \
-                and hi.min(initial=math.inf) > -math.inf:
+        # (one sum finds a NaN or an inf in J; hi - lo >= 0 on every row is lo <= hi without a NaN nor an empty
+        # interval at +inf or -inf: inf - inf is a NaN, and a NaN fails the comparison)
+        if math.isfinite(float(J.sum())) and float((hi - lo).min(initial=math.inf)) >= 0.0:
             return
         r0 = 0
         for k, m in enumerate(rows):
@@ -638,6 +616,97 @@ class HQPSolver:
         s = np.where(v > hi[r0:r1] + tol, VIOL_HI, np.where(v < lo[r0:r1] - tol, VIOL_LO, INSIDE))
         s[eq[r0:r1]] = EQUALITY
         st[r0:r1] = s
+
+
+class _DaqpLayout:
+    """How stacked rows go to DAQP's hierarchical QP, and DAQP's buffers, kept from tick to tick.
+
+    The top level's unit rows are simple bounds on the variables (``cols``: their joints), the other rows
+    but the zero ones the rows of A (``runs``: contiguous ranges of kept rows, so that a tick copies slices,
+    or hands J's own rows when they are one range). Made when the levels' sizes, the zero rows or the top
+    level's jacobian change; `fits` says whether it still holds."""
+
+    __slots__ = ("rows", "nonzero", "top", "m0", "unit", "cols", "dup", "runs", "sense", "breaks", "A", "bu",
+                 "bl", "n", "view", "unit_slice")
+
+    def __init__(self, n: int, J: np.ndarray, rows: tuple[int, ...], nonzero: np.ndarray, m0: int) -> None:
+        self.n = n
+        self.rows = rows
+        self.nonzero = nonzero.tobytes()
+        self.m0 = m0
+        self.top = J[:m0].tobytes()
+        nnz = np.count_nonzero(J, axis=1)
+        top = np.zeros(J.shape[0], dtype=bool)
+        top[:m0] = True
+        unit = top & (nnz == 1) & (J.max(axis=1) == 1.0)
+        keep = ~unit & nonzero
+        self.unit = np.flatnonzero(unit)
+        self.cols = J[unit].argmax(axis=1)
+        self.dup = np.unique(self.cols).size != self.cols.size
+        u = self.unit
+        self.unit_slice = slice(int(u[0]), int(u[-1]) + 1) if u.size and u[-1] - u[0] + 1 == u.size else None
+        idx = np.flatnonzero(keep)
+        cuts = np.flatnonzero(np.diff(idx) != 1) + 1
+        self.runs = [(int(r[0]), int(r[-1]) + 1) for r in np.split(idx, cuts) if r.size]
+        nk = int(idx.size)
+        starts = np.cumsum((0,) + rows[:-1])
+        kept_rows = [int(np.count_nonzero(keep[r0:r0 + m])) for r0, m in zip(starts, rows)]
+        levels = [m for m in kept_rows if m]
+        ntop = int(np.count_nonzero(keep[:m0]))
+        sense = np.full(n + nk, DAQP_SOFT, dtype=np.int32)
+        sense[: n + ntop] = 0  # the simple bounds and the top level hard (DAQP fails if they are not feasible)
+        breaks = n + np.cumsum(levels) if levels else np.array([n])
+        if ntop == 0:
+            breaks = np.concatenate(([n], breaks))
+        self.sense = sense
+        self.breaks = breaks.astype(np.int32)
+        self.view = len(self.runs) == 1  # A is a view of J's rows
+        self.A = np.empty((nk, J.shape[1]))
+        self.bu = np.empty(n + nk)
+        self.bl = np.empty(n + nk)
+
+    def fits(self, rows: tuple[int, ...], nonzero: np.ndarray, J: np.ndarray, m0: int) -> bool:
+        return rows == self.rows and m0 == self.m0 and nonzero.tobytes() == self.nonzero and \
+            J[:m0].tobytes() == self.top
+
+    def A_of(self, J: np.ndarray) -> np.ndarray:
+        """The rows of A (J's kept rows): a view of J when they are contiguous, else copied into A's buffer."""
+        if self.view:
+            a, b = self.runs[0]
+            return J[a:b]
+        A = self.A
+        p = 0
+        for a, b in self.runs:
+            A[p:p + b - a] = J[a:b]
+            p += b - a
+        return A
+
+    def bounds(self, lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """DAQP's upper and lower bounds: the simple bounds (±DAQP_INF where no unit row), then the kept rows',
+        clipped to ±DAQP_INF."""
+        n, bu, bl = self.n, self.bu, self.bl
+        sbu, sbl = bu[:n], bl[:n]
+        sbu.fill(DAQP_INF)
+        sbl.fill(-DAQP_INF)
+        cols = self.cols
+        if cols.size:
+            if self.dup:  # (two unit rows on one joint: the tighter bounds)
+                np.minimum.at(sbu, cols, hi[self.unit])
+                np.maximum.at(sbl, cols, lo[self.unit])
+            elif self.unit_slice is not None:
+                sbu[cols] = hi[self.unit_slice]
+                sbl[cols] = lo[self.unit_slice]
+            else:
+                sbu[cols] = hi[self.unit]
+                sbl[cols] = lo[self.unit]
+        p = n
+        for a, b in self.runs:
+            bu[p:p + b - a] = hi[a:b]
+            bl[p:p + b - a] = lo[a:b]
+            p += b - a
+        np.minimum(bu, DAQP_INF, out=bu)
+        np.maximum(bl, -DAQP_INF, out=bl)
+        return bu, bl
 
 
 def _ratio(v: np.ndarray, g: np.ndarray, lo: np.ndarray, hi: np.ndarray, st: np.ndarray, own: np.ndarray,

@@ -18,6 +18,7 @@ import numpy as np
 from ..errors import ArgError
 from .hqp import HQPSolver
 from .solver import LevelError
+from .stacked import RowsError, StackedRows, WidthError
 
 if TYPE_CHECKING:
     from ..graph.entity import Entity
@@ -37,45 +38,75 @@ def is_bounded(task: object) -> bool:
 def hqp_control(sot: Entity, t: int) -> np.ndarray:
     """q̇ of the stack's hierarchy of equalities and bounds at time t (into the stack's output buffer). `sot` is
     the SOT entity (control/sot.py, which calls this when a level carries bounds: it is not imported here, so
-    that the stack and its HQP path make no import circle)."""
+    that the stack and its HQP path make no import circle).
+
+    The rows go through a `StackedRows` buffer of the stack's own (kept from tick to tick, as the equality
+    path's): an equality task writes its rows there (`Task.write_rows`: its features' values and its law, the
+    numbers of its `jacobian` and `task` outputs without computing them), a bounded task its jacobian and
+    bounds; then one copy into the stacked J, lo, hi the solver reads."""
     lam0 = sot.damping.value
     if not (lam0 >= 0.0 and math.isfinite(lam0)):
         raise ArgError(f"{sot.name}.damping must be finite and >= 0, got {lam0}")
     n = sot.nb_joints if sot.nb_joints is not None else sot.state.value.size
-    tasks = sot.constraints + sot.stack
-    js: list[np.ndarray] = []
-    los: list[np.ndarray] = []
-    his: list[np.ndarray] = []
-    rows: list[int] = []
+    tasks = sot.constraints + sot.stack if sot.constraints else sot.stack
+    buf: StackedRows | None = getattr(sot, "_hqp_rows", None)
+    if buf is None:
+        buf = sot._hqp_rows = StackedRows()
+    buf.reset(n)
+    bounds: list[tuple[np.ndarray, np.ndarray] | None] = []
     lams: list[float] = []
     ncons = len(sot.constraints)
     for i, task in enumerate(tasks):
         if is_bounded(task):
             J, lo, hi = task.bounds(t)
+            mask = task._joint_mask(buf.n or J.shape[1]) if J.shape[0] else None
+            buf.add_level((J,), (lo,), 1.0, None, mask)
+            bounds.append((lo, hi))
         else:
-            J = task.jacobian(t)
-            lo = hi = np.zeros(J.shape[0]) if i < ncons else task.task(t)
-            if J.ndim != 2 or lo.shape != (J.shape[0],):
-                raise ArgError(f"{sot.name}: task {task.name}: task vector of size {lo.size} but a jacobian of "
-                               f"shape {J.shape}")
-        if not n and J.shape[0]:
-            n = J.shape[1]
-        if J.shape[0] and J.shape[1] != n:
-            raise ArgError(f"{sot.name}: task {task.name} has a jacobian of {J.shape[1]} columns but the stack has "
-                           f"{n} degrees of freedom{' (nbJoints)' if sot.nb_joints is not None else ''}")
-        mask = task._joint_mask(n) if J.shape[0] else None
-        if mask is not None:
-            J = J * mask
-        js.append(J)
-        los.append(lo)
-        his.append(hi)
-        rows.append(J.shape[0])
-        lam = task.damping.value if i >= ncons else 0.0
-        lams.append(lam if lam > 0 else lam0)
+            task.write_rows(buf, t)
+            if i < ncons:
+                buf.set_constraint()  # J q̇ = 0
+            bounds.append(None)
+        if i >= ncons:
+            lam = task.damping.value
+            lams.append(lam if lam > 0 else lam0)
+        else:
+            lams.append(lam0)
+    try:
+        J, e = buf.assemble()
+    except RowsError as err:
+        task = tasks[err.level]
+        if not is_bounded(task):
+            task.check_rows(t)  # names the feature
+        raise ArgError(f"{sot.name}: task {task.name}: {err}") from None
+    except WidthError as err:
+        raise ArgError(f"{sot.name}: task {tasks[err.level].name} has a jacobian of {err.cols} columns but the "
+                       f"stack has {err.n} degrees of freedom"
+                       f"{' (nbJoints)' if sot.nb_joints is not None else ''}") from None
+    except ValueError as err:
+        if len(err.args) > 1:
+            raise ArgError(f"{sot.name}: task {tasks[err.args[1]].name}: {err.args[0]}") from None
+        raise
+    n = buf.n
     if not n:
         from ..robots.dynamic import robot_of
 
         n = robot_of(sot.pool).nv
+    rows = buf.row_counts()
+    total = J.shape[0]
+    lo, hi = _bound_buffers(sot, total)
+    r0 = 0
+    for m, b in zip(rows, bounds):
+        r1 = r0 + m
+        if b is None:  # an equality level: lo = hi = ė*
+            lo[r0:r1] = e[r0:r1]
+            hi[r0:r1] = e[r0:r1]
+        else:
+            lo[r0:r1] = b[0]
+            hi[r0:r1] = b[1]
+        r0 = r1
+    if not total:
+        J = np.zeros((0, n))
     solver: HQPSolver | None = getattr(sot, "_hqp", None)
     engine = getattr(sot, "hqp_engine", DEFAULT_ENGINE)
     if solver is None or solver.n != n or solver.engine != engine:
@@ -83,25 +114,32 @@ def hqp_control(sot: Entity, t: int) -> np.ndarray:
     if getattr(sot, "_debug_next", False):
         solver.debug = True
         sot._debug_next = False
-    if sum(rows):
-        J = np.concatenate(js) if len(js) > 1 else js[0]
-        lo = np.concatenate(los) if len(los) > 1 else los[0]
-        hi = np.concatenate(his) if len(his) > 1 else his[0]
-    else:
-        J, lo, hi = np.zeros((0, n)), np.zeros(0), np.zeros(0)
     debug = solver.debug
+    free = getattr(sot, "free_floating", True)
+    out = sot._out
+    if free and out.shape != (n,):
+        out = sot._out = np.zeros(n)
     try:
-        qd = solver.solve(J, lo, hi, tuple(rows), tuple(lams), sot._q0(n))
+        qd = solver.solve(J, lo, hi, rows, tuple(lams), sot._q0(n), out=out if free else None)
     except LevelError as err:
         who = tasks[err.level].name if 0 <= err.level < len(tasks) else None
         raise ArgError(f"{sot.name}: {f'task {who}: {err.reason}' if who else err}") from None
     if debug:
         lines = solver.trace or ["(the last active set was right: no search)"]
         sot.pool.session.note(f"{sot.name}: solve at t = {t} ({solver.path}):\n  " + "\n  ".join(lines))
-    out = sot._out
-    if not getattr(sot, "free_floating", True):
-        qd = qd[6:]
+    if free:
+        return out
+    qd = qd[6:]
     if out.shape != qd.shape:
         out = sot._out = np.zeros(qd.shape)
     out[...] = qd
     return out
+
+
+def _bound_buffers(sot: Entity, total: int) -> tuple[np.ndarray, np.ndarray]:
+    """The stack's lo and hi buffers of `total` rows (kept from tick to tick)."""
+    lo = getattr(sot, "_hqp_lo", None)
+    if lo is None or lo.shape[0] != total:
+        lo = sot._hqp_lo = np.empty(total)
+        sot._hqp_hi = np.empty(total)
+    return lo, sot._hqp_hi

@@ -245,9 +245,9 @@ class HQPSolver:
     # ------------------------------------------------------------------ checks
     @staticmethod
     def _check(J: np.ndarray, lo: np.ndarray, hi: np.ndarray, rows: tuple[int, ...]) -> None:
-        # (one sum finds a NaN or an inf in J; hi - lo >= 0 on every row is lo <= hi without a NaN nor an empty
-        # interval at +inf or -inf: inf - inf is a NaN, and a NaN fails the comparison)
-        if math.isfinite(float(J.sum())) and float((hi - lo).min(initial=math.inf)) >= 0.0:
+        # (one sum finds a NaN or an inf in J; lo <= hi is false for a NaN; the last two: no empty interval)
+        if math.isfinite(float(J.sum())) and (lo <= hi).all() and lo.max(initial=-math.inf) < math.inf \
+                and hi.min(initial=math.inf) > -math.inf:
             return
         r0 = 0
         for k, m in enumerate(rows):

@@ -256,6 +256,9 @@ class TaskJointLimits(_StateBounds):
             doc="(q − referenceInf)/(referenceSup − referenceInf) on the joints bounded")
         self._rows_key: tuple = ()
         self._rows_cache = np.zeros(0, dtype=int)
+        self._rows_index: slice | np.ndarray = self._rows_cache
+        self._bounds_value: MultiBounds | None = None  # the bounds, written in place each tick
+        self._tmp = np.zeros(0)
         self.activeSize = self.add_output("activeSize", types.INT, lambda t: int(self._rows(t).size),
                                           (self.position, self.selec, self.referenceInf, self.referenceSup),
                                           doc="number of joints bounded")
@@ -275,11 +278,18 @@ class TaskJointLimits(_StateBounds):
     def _rows(self, t: int) -> np.ndarray:
         """The joints of selec with at least one finite limit (kept while selec and the limits are the same)."""
         q, inf, sup = self._limits(t)
+        return self._rows_of(q, inf, sup, t)
+
+    def _rows_of(self, q: np.ndarray, inf: np.ndarray, sup: np.ndarray, t: int) -> np.ndarray:
         sel = self.selec(t)
         key = (sel, self.referenceInf.version, self.referenceSup.version, q.size)
         if key != self._rows_key:
             rows = _selected(sel, q.size)
-            self._rows_cache = rows[np.isfinite(inf[rows]) | np.isfinite(sup[rows])]
+            rows = rows[np.isfinite(inf[rows]) | np.isfinite(sup[rows])]
+            self._rows_cache = rows
+            # (a contiguous range of joints, the usual case, is read by slices: no copy)
+            self._rows_index = slice(int(rows[0]), int(rows[-1]) + 1) \
+                if rows.size and rows[-1] - rows[0] + 1 == rows.size else rows
             self._rows_key = key
         return self._rows_cache
 
@@ -295,25 +305,36 @@ class TaskJointLimits(_StateBounds):
 
     def _compute_bounds(self, t: int) -> MultiBounds:
         q, inf, sup = self._limits(t)
-        rows = self._rows(t)
+        rows = self._rows_of(q, inf, sup, t)
         gain = self.controlGain(t)
         if gain == 0:
             raise ArgError(f"{self.name}.controlGain is 0: the bounds are (limit - q)/(dt·controlGain)")
         k = 1.0 / (self._dt(t) * gain)
-        qs = q[rows]
-        lo = (inf[rows] - qs) * k
-        hi = (sup[rows] - qs) * k
         vmax = self.velocityLimit(t)
+        if vmax.size and vmax.shape != q.shape:
+            raise ArgError(f"{self.name}.velocityLimit has size {vmax.size} but position has {q.size}")
+        # written in place into buffers kept from tick to tick (the same numbers as the expressions in the
+        # comments, operation for operation)
+        m = rows.size
+        b = self._bounds_value
+        if b is None or b.lo.shape != (m,):
+            b = self._bounds_value = MultiBounds(np.empty(m), np.empty(m))
+            self._tmp = np.empty(m)
+        lo, hi, tmp = b.lo, b.hi, self._tmp
+        ix = self._rows_index
+        qs = q[ix]
+        np.subtract(inf[ix], qs, out=lo)  # lo = (inf - q)·k
+        lo *= k
+        np.subtract(sup[ix], qs, out=hi)  # hi = (sup - q)·k
+        hi *= k
         if vmax.size:
-            if vmax.shape != q.shape:
-                raise ArgError(f"{self.name}.velocityLimit has size {vmax.size} but position has {q.size}")
-            v = vmax[rows]
-            lo = np.maximum(lo, -v)
-            hi = np.minimum(hi, v)
+            v = vmax[ix]
+            np.maximum(lo, np.negative(v, out=tmp), out=lo)  # lo = max(lo, -v)
+            np.minimum(hi, v, out=hi)  # hi = min(hi, v)
         # a joint found beyond its limit: it is only asked to come back (never pushed further out)
-        lo = np.minimum(lo, np.maximum(hi, 0.0))
-        hi = np.maximum(hi, lo)
-        return MultiBounds(lo, hi)
+        np.minimum(lo, np.maximum(hi, 0.0, out=tmp), out=lo)  # lo = min(lo, max(hi, 0))
+        np.maximum(hi, lo, out=hi)  # hi = max(hi, lo)
+        return b
 
     def _normalized(self, t: int) -> np.ndarray:
         q, inf, sup = self._limits(t)

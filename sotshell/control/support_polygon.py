@@ -112,7 +112,16 @@ class TaskSupportPolygon(BoundedTask):
         self._key: tuple = ()
         self.min_distance = math.inf
         self._hull: np.ndarray | None = None
-        self._feet: list[np.ndarray] = []
+        self._feet = np.zeros((0, 4))  # the feet's poses of the last polygon, stacked (4 rows each)
+        self._feet_now = np.zeros((0, 4))
+        self._feet_diff = np.zeros((0, 4))
+        self._nc = np.zeros(0)  # n_iᵀ c_xy of the last bounds
+        self._Jk = 0  # rows of the jacobian written by the last tick
+        # the bounds, kept from tick to tick: the lower ones never change (-inf), the upper ones are written in
+        # place (the rows of missing edges stay +inf)
+        self._lo_b = np.full(ROWS, -math.inf)
+        self._hi_b = np.full(ROWS, math.inf)
+        self._bounds_value = MultiBounds(self._lo_b, self._hi_b)
         self._bounded_deps()
 
     def bound_signals(self) -> list[Signal]:
@@ -131,28 +140,38 @@ class TaskSupportPolygon(BoundedTask):
         return self.com(t)
 
     def _polygon(self, t: int) -> np.ndarray:
-        pts = []
         contact = self.contact(t)
         if contact.shape != (2,):
             raise ArgError(f"{self.name}.contact must be [2](left,right), got a vector of size {contact.size}")
-        feet = [foot(t) for on, foot in zip(contact.tolist(), (self.leftFoot, self.rightFoot)) if on > 0.5]
-        if self._hull is not None and len(feet) == len(self._feet) and all(
-                np.abs(M - P).max() <= HULL_TOL for M, P in zip(feet, self._feet)):
-            return self._hull  # the feet have not moved (held): the same polygon
-        for M in feet:
-            pts.append(self._corners @ M[:2, :2].T + M[:2, 3])
-        if not pts:
+        left, right = contact[0] > 0.5, contact[1] > 0.5
+        feet = (self.leftFoot(t), self.rightFoot(t)) if left and right else \
+            (self.leftFoot(t),) if left else (self.rightFoot(t),) if right else ()
+        if not feet:
             raise ArgError(f"{self.name}: no foot in contact (contact is (0,0)): no support polygon")
+        rows = 4 * len(feet)
+        now = self._feet_now
+        if now.shape[0] != rows:
+            now = self._feet_now = np.empty((rows, 4))
+            self._feet_diff = np.empty((rows, 4))
+        np.concatenate(feet, out=now)
+        if self._hull is not None and self._feet.shape == now.shape:
+            diff = np.subtract(now, self._feet, out=self._feet_diff)
+            if np.abs(diff, out=diff).max() <= HULL_TOL:
+                return self._hull  # the feet have not moved (held): the same polygon
+        pts = [self._corners @ M[:2, :2].T + M[:2, 3] for M in feet]
         hull = convex_hull(np.vstack(pts))
         n, d = edges(hull)
         self._n, self._d = n, d
-        self._hull, self._feet = hull, [M.copy() for M in feet]
+        self._nc = np.empty(n.shape[0])
+        self._hull, self._feet = hull, now.copy()
         return hull
 
     def _distance(self, t: int) -> float:
         c = self.com(t)
         self.polygon(t)
-        dist = float(np.min(self._d - self._n @ c[:2]))
+        return self._track(float(np.min(self._d - self._n @ c[:2])))
+
+    def _track(self, dist: float) -> float:
         if dist < self.min_distance:
             self.min_distance = dist
         return dist
@@ -163,19 +182,28 @@ class TaskSupportPolygon(BoundedTask):
         k = self._n.shape[0]
         if self._J.shape != (ROWS, Jc.shape[1]):
             self._J = np.zeros((ROWS, Jc.shape[1]))
-        self._J[:k] = self._n @ Jc[:2]
-        self._J[k:] = 0.0
+            self._Jk = ROWS
+        if self._Jk > k:
+            self._J[k:] = 0.0
+        self._Jk = k
+        np.matmul(self._n, Jc[:2], out=self._J[:k])
         return self._J
 
     def _compute_bounds(self, t: int) -> MultiBounds:
         c = self.com(t)
         self.polygon(t)
-        self.distance(t)
-        k = self._n.shape[0]
-        gain = self.controlGain(t) / self._dt(t)
-        hi = np.full(ROWS, math.inf)
-        hi[:k] = (self._d - self.margin(t) - self._n @ c[:2]) * gain
-        return MultiBounds(np.full(ROWS, -math.inf), hi)
+        n, nc = self._n, self._nc
+        k = n.shape[0]
+        np.matmul(n, c[:2], out=nc)
+        hi = self._hi_b
+        row = hi[:k]
+        np.subtract(self._d, nc, out=row)  # the distance to each edge
+        self._track(float(row.min()))
+        np.subtract(self._d, self.margin(t), out=row)
+        row -= nc
+        row *= self.controlGain(t) / self._dt(t)
+        hi[k:] = math.inf
+        return self._bounds_value
 
     def summary(self) -> dict[str, Any] | None:
         if not math.isfinite(self.min_distance):

@@ -349,3 +349,31 @@ set taskCollision.dt 0.005
     assert "left_hand - chest" in it.execute("taskCollision.listPairs")
     with pytest.raises(SotError, match="did you mean"):
         it.execute("taskCollision.addPair left_hnd chest", "<bad>")
+
+
+@pytest.mark.parametrize("engine", ["daqp", "exact"])
+def test_no_tick_passes_a_joint_limit(engine):
+    """talos-limits (the hand driven out of reach pins arm joints on their limits): at every tick every joint
+    is within its limits, not even by the solver's tolerance (DAQP's bounds are given tightened by it)."""
+    from benchmarks.engines.sotshell_engine import SotshellEngine
+    from benchmarks.workloads import TALOS_LIMITS, Reference
+    from sotshell.robots.model import load_robot
+
+    robot = load_robot("talos")
+    eng = SotshellEngine(TALOS_LIMITS, robot, Reference(TALOS_LIMITS, robot))
+    eng.pool.get("sot").hqp_engine = engine
+    lo, hi = robot.model.lowerPositionLimit[7:], robot.model.upperPositionLimit[7:]
+    vmax = robot.model.velocityLimit[6:]
+    worst = speed = -math.inf
+    on_limit = 0
+    q_prev = eng.current_q()
+    for k in range(400 if engine == "daqp" else 150):
+        eng.step(k)
+        q = eng.current_q()
+        worst = max(worst, float(np.max(np.maximum(q[7:] - hi, lo - q[7:]))))
+        speed = max(speed, float(np.max(np.abs(q[7:] - q_prev[7:]) / TALOS_LIMITS.dt - vmax)))
+        on_limit = max(on_limit, int(np.count_nonzero(np.minimum(hi - q[7:], q[7:] - lo) < 1e-6)))
+        q_prev = q
+    assert worst <= 0.0, f"a joint {worst:.3g} rad past its limit"
+    assert speed <= 1e-9
+    assert on_limit >= 1  # (the test means something: joints do reach their limits)

@@ -223,6 +223,7 @@ class HQPSolver:
             self.why = f"DAQP failed (exitflag {flag})"
             return None
         qd = np.asarray(x, dtype=float)
+        lay.clip(qd)
         if q0 is not None:
             qd = qd + q0
         self.path = "daqp"
@@ -680,6 +681,14 @@ class _DaqpLayout:
             A[p:p + b - a] = J[a:b]
             p += b - a
         return A
+
+    def clip(self, x: np.ndarray) -> None:
+        """DAQP's solution may leave a simple bound by up to its primal tolerance (1e-6; seen: 5e-9 rad/s on
+        talos-limits, a joint then 5e-11 rad past its limit, and 2e-7 at a dead-beat gain): the variables of the
+        simple bounds (the joint limits) are brought back within them, a change below that tolerance."""
+        cols = self.cols
+        if cols.size:
+            x[cols] = np.clip(x[cols], self.bl[cols], self.bu[cols])
 
     def bounds(self, lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """DAQP's upper and lower bounds: the simple bounds (±DAQP_INF where no unit row), then the kept rows',

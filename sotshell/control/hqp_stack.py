@@ -77,39 +77,41 @@ def hqp_control(sot: Entity, t: int) -> np.ndarray:
             lams.append(lam if lam > 0 else lam0)
         else:
             lams.append(lam0)
-    try:
-        J, e = buf.assemble()
-    except RowsError as err:
-        task = tasks[err.level]
-        if not is_bounded(task):
-            task.check_rows(t)  # names the feature
-        raise ArgError(f"{sot.name}: task {task.name}: {err}") from None
-    except WidthError as err:
-        raise ArgError(f"{sot.name}: task {tasks[err.level].name} has a jacobian of {err.cols} columns but the "
-                       f"stack has {err.n} degrees of freedom"
-                       f"{' (nbJoints)' if sot.nb_joints is not None else ''}") from None
-    except ValueError as err:
-        if len(err.args) > 1:
-            raise ArgError(f"{sot.name}: task {tasks[err.args[1]].name}: {err.args[0]}") from None
-        raise
+    rows = buf.row_counts()
+    total = sum(rows)
+    lo, hi = _bound_buffers(sot, total)
+    J = _assemble(sot, buf, bounds, lo, hi) if total else None
+    if J is None:  # (no rows, or parts that do not fit: the buffer's own assembly names the task)
+        try:
+            J, e = buf.assemble()
+        except RowsError as err:
+            task = tasks[err.level]
+            if not is_bounded(task):
+                task.check_rows(t)  # names the feature
+            raise ArgError(f"{sot.name}: task {task.name}: {err}") from None
+        except WidthError as err:
+            raise ArgError(f"{sot.name}: task {tasks[err.level].name} has a jacobian of {err.cols} columns but "
+                           f"the stack has {err.n} degrees of freedom"
+                           f"{' (nbJoints)' if sot.nb_joints is not None else ''}") from None
+        except ValueError as err:
+            if len(err.args) > 1:
+                raise ArgError(f"{sot.name}: task {tasks[err.args[1]].name}: {err.args[0]}") from None
+            raise
+        r0 = 0
+        for m, b in zip(rows, bounds):
+            r1 = r0 + m
+            if b is None:  # an equality level: lo = hi = ė*
+                lo[r0:r1] = e[r0:r1]
+                hi[r0:r1] = e[r0:r1]
+            else:
+                lo[r0:r1] = b[0]
+                hi[r0:r1] = b[1]
+            r0 = r1
     n = buf.n
     if not n:
         from ..robots.dynamic import robot_of
 
         n = robot_of(sot.pool).nv
-    rows = buf.row_counts()
-    total = J.shape[0]
-    lo, hi = _bound_buffers(sot, total)
-    r0 = 0
-    for m, b in zip(rows, bounds):
-        r1 = r0 + m
-        if b is None:  # an equality level: lo = hi = ė*
-            lo[r0:r1] = e[r0:r1]
-            hi[r0:r1] = e[r0:r1]
-        else:
-            lo[r0:r1] = b[0]
-            hi[r0:r1] = b[1]
-        r0 = r1
     if not total:
         J = np.zeros((0, n))
     engine = getattr(sot, "hqp_engine", DEFAULT_ENGINE)
@@ -159,6 +161,48 @@ def _tighten_top(rows: tuple[int, ...], bounds: list, lo: np.ndarray, hi: np.nda
         mid = 0.5 * (tl[cross] + th[cross])
         tl[cross] = mid
         th[cross] = mid
+
+
+def _assemble(sot: Entity, buf: StackedRows, bounds: list, lo: np.ndarray, hi: np.ndarray) -> np.ndarray | None:
+    """The levels' rows copied once into the stack's J buffer, their ė* (scale·e + offset, as
+    `StackedRows.assemble` computes it) or bounds into lo and hi: the errors are concatenated into lo, then each
+    equality level's law is applied there and copied to hi, each bounded level's bounds written over. None when
+    the parts do not fit (the caller then lets `StackedRows.assemble` say which task)."""
+    jparts = buf.jparts
+    n = buf.n or (jparts[0].shape[1] if jparts[0].ndim == 2 else 0)
+    total = lo.shape[0]
+    Jb = getattr(sot, "_hqp_J", None)
+    if Jb is None or Jb.shape != (total, n):
+        Jb = sot._hqp_J = np.empty((total, n))
+    try:
+        np.concatenate(jparts, out=Jb)
+        np.concatenate(buf.eparts, out=lo)
+    except ValueError:
+        return None
+    r0 = 0
+    for (m, scale, offset, mask), b in zip(buf.levels, bounds):
+        r1 = r0 + m
+        if m:
+            if b is None:
+                seg = lo[r0:r1]
+                if scale == 0.0:
+                    seg[:] = 0.0
+                elif scale != 1.0:
+                    seg *= scale
+                if offset is not None:
+                    if offset.shape != (m,):
+                        return None
+                    seg += offset
+                hi[r0:r1] = seg
+            else:
+                lo[r0:r1] = b[0]
+                hi[r0:r1] = b[1]
+            if mask is not None:
+                seg = Jb[r0:r1]
+                seg *= mask
+        r0 = r1
+    buf.n = n
+    return Jb
 
 
 def _bound_buffers(sot: Entity, total: int) -> tuple[np.ndarray, np.ndarray]:

@@ -628,7 +628,7 @@ class _DaqpLayout:
     level's jacobian change; `fits` says whether it still holds."""
 
     __slots__ = ("rows", "nonzero", "top", "m0", "unit", "cols", "dup", "runs", "sense", "breaks", "A", "bu",
-                 "bl", "n", "view", "unit_slice")
+                 "bl", "n", "view", "unit_slice", "col_slice")
 
     def __init__(self, n: int, J: np.ndarray, rows: tuple[int, ...], nonzero: np.ndarray, m0: int) -> None:
         self.n = n
@@ -646,6 +646,9 @@ class _DaqpLayout:
         self.dup = np.unique(self.cols).size != self.cols.size
         u = self.unit
         self.unit_slice = slice(int(u[0]), int(u[-1]) + 1) if u.size and u[-1] - u[0] + 1 == u.size else None
+        c = self.cols  # (the joints of the unit rows in order, the usual case: read and written by a slice)
+        self.col_slice = slice(int(c[0]), int(c[-1]) + 1) if c.size and not self.dup and \
+            np.array_equal(c, np.arange(c[0], c[0] + c.size)) else None
         idx = np.flatnonzero(keep)
         cuts = np.flatnonzero(np.diff(idx) != 1) + 1
         self.runs = [(int(r[0]), int(r[-1]) + 1) for r in np.split(idx, cuts) if r.size]
@@ -686,8 +689,12 @@ class _DaqpLayout:
         """DAQP's solution may leave a simple bound by up to its primal tolerance (1e-6; seen: 5e-9 rad/s on
         talos-limits, a joint then 5e-11 rad past its limit, and 2e-7 at a dead-beat gain): the variables of the
         simple bounds (the joint limits) are brought back within them, a change below that tolerance."""
-        cols = self.cols
-        if cols.size:
+        cs = self.col_slice
+        if cs is not None:
+            v = x[cs]
+            np.clip(v, self.bl[cs], self.bu[cs], out=v)
+        elif self.cols.size:
+            cols = self.cols
             x[cols] = np.clip(x[cols], self.bl[cols], self.bu[cols])
 
     def bounds(self, lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -703,8 +710,9 @@ class _DaqpLayout:
                 np.minimum.at(sbu, cols, hi[self.unit])
                 np.maximum.at(sbl, cols, lo[self.unit])
             elif self.unit_slice is not None:
-                sbu[cols] = hi[self.unit_slice]
-                sbl[cols] = lo[self.unit_slice]
+                cs = self.col_slice if self.col_slice is not None else cols
+                sbu[cs] = hi[self.unit_slice]
+                sbl[cs] = lo[self.unit_slice]
             else:
                 sbu[cols] = hi[self.unit]
                 sbl[cols] = lo[self.unit]

@@ -295,12 +295,15 @@ class TaskJointLimits(_StateBounds):
 
     def _compute_jacobian(self, t: int) -> np.ndarray:
         rows = self._rows(t)
+        if self._jac_key and self._jac_key[0] is self._rows_key:  # (the same rows as the last jacobian's)
+            return self._jac
         n = self.position.value.size
-        key = (n, rows.tobytes())
-        if key != self._jac_key:
+        key = (self._rows_key, n, rows.tobytes())
+        if key[1:] != self._jac_key[1:]:
             J = np.zeros((rows.size, n))
             J[np.arange(rows.size), rows] = 1.0
-            self._jac, self._jac_key = J, key
+            self._jac = J
+        self._jac_key = key
         return self._jac
 
     def _compute_bounds(self, t: int) -> MultiBounds:

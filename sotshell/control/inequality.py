@@ -281,7 +281,7 @@ class TaskJointLimits(_StateBounds):
         return self._rows_of(q, inf, sup, t)
 
     def _rows_of(self, q: np.ndarray, inf: np.ndarray, sup: np.ndarray, t: int) -> np.ndarray:
-        sel = self.selec(t)
+        sel = self.selec.value
         key = (sel, self.referenceInf.version, self.referenceSup.version, q.size)
         if key != self._rows_key:
             rows = _selected(sel, q.size)
@@ -307,13 +307,17 @@ class TaskJointLimits(_StateBounds):
         return self._jac
 
     def _compute_bounds(self, t: int) -> MultiBounds:
-        q, inf, sup = self._limits(t)
+        # (every signal read here is a dependency of `task`: pulled already, read by its value)
+        q, inf, sup = self.position.value, self.referenceInf.value, self.referenceSup.value
+        if inf.shape != q.shape or sup.shape != q.shape:
+            self._limits(t)  # (raises, naming the sizes)
         rows = self._rows_of(q, inf, sup, t)
-        gain = self.controlGain(t)
+        gain = self.controlGain.value
         if gain == 0:
             raise ArgError(f"{self.name}.controlGain is 0: the bounds are (limit - q)/(dt·controlGain)")
-        k = 1.0 / (self._dt(t) * gain)
-        vmax = self.velocityLimit(t)
+        dt = self.dt.value
+        k = 1.0 / ((dt if dt > 0 and math.isfinite(dt) else self._dt(t)) * gain)
+        vmax = self.velocityLimit.value
         if vmax.size and vmax.shape != q.shape:
             raise ArgError(f"{self.name}.velocityLimit has size {vmax.size} but position has {q.size}")
         # written in place into buffers kept from tick to tick (the same numbers as the expressions in the

@@ -140,12 +140,13 @@ class TaskSupportPolygon(BoundedTask):
         return self.com(t)
 
     def _polygon(self, t: int) -> np.ndarray:
-        contact = self.contact(t)
+        # (every signal read here is a dependency: pulled already, read by its value)
+        contact = self.contact.value
         if contact.shape != (2,):
             raise ArgError(f"{self.name}.contact must be [2](left,right), got a vector of size {contact.size}")
         left, right = contact[0] > 0.5, contact[1] > 0.5
-        feet = (self.leftFoot(t), self.rightFoot(t)) if left and right else \
-            (self.leftFoot(t),) if left else (self.rightFoot(t),) if right else ()
+        feet = (self.leftFoot.value, self.rightFoot.value) if left and right else \
+            (self.leftFoot.value,) if left else (self.rightFoot.value,) if right else ()
         if not feet:
             raise ArgError(f"{self.name}: no foot in contact (contact is (0,0)): no support polygon")
         rows = 4 * len(feet)
@@ -177,8 +178,7 @@ class TaskSupportPolygon(BoundedTask):
         return dist
 
     def _compute_jacobian(self, t: int) -> np.ndarray:
-        Jc = self.Jcom(t)
-        self.polygon(t)
+        Jc = self.Jcom.value  # (a dependency, as the polygon: pulled already)
         k = self._n.shape[0]
         if self._J.shape != (ROWS, Jc.shape[1]):
             self._J = np.zeros((ROWS, Jc.shape[1]))
@@ -190,8 +190,7 @@ class TaskSupportPolygon(BoundedTask):
         return self._J
 
     def _compute_bounds(self, t: int) -> MultiBounds:
-        c = self.com(t)
-        self.polygon(t)
+        c = self.com.value  # (a dependency, as the polygon, margin, dt and controlGain: pulled already)
         n, nc = self._n, self._nc
         k = n.shape[0]
         np.matmul(n, c[:2], out=nc)
@@ -199,9 +198,10 @@ class TaskSupportPolygon(BoundedTask):
         row = hi[:k]
         np.subtract(self._d, nc, out=row)  # the distance to each edge
         self._track(float(row.min()))
-        np.subtract(self._d, self.margin(t), out=row)
+        np.subtract(self._d, self.margin.value, out=row)
         row -= nc
-        row *= self.controlGain(t) / self._dt(t)
+        dt = self.dt.value
+        row *= self.controlGain.value / (dt if dt > 0 and math.isfinite(dt) else self._dt(t))
         hi[k:] = math.inf
         return self._bounds_value
 

@@ -666,8 +666,8 @@ class _DaqpLayout:
         self.breaks = breaks.astype(np.int32)
         self.view = len(self.runs) == 1  # A is a view of J's rows
         self.A = np.empty((nk, J.shape[1]))
-        self.bu = np.empty(n + nk)
-        self.bl = np.empty(n + nk)
+        self.bu = np.full(n + nk, DAQP_INF)  # (the simple bounds of the joints without a unit row stay so)
+        self.bl = np.full(n + nk, -DAQP_INF)
 
     def fits(self, rows: tuple[int, ...], nonzero: np.ndarray, J: np.ndarray, m0: int) -> bool:
         return rows == self.rows and m0 == self.m0 and nonzero.tobytes() == self.nonzero and \
@@ -692,37 +692,37 @@ class _DaqpLayout:
         cs = self.col_slice
         if cs is not None:
             v = x[cs]
-            np.clip(v, self.bl[cs], self.bu[cs], out=v)
+            np.minimum(v, self.bu[cs], out=v)  # (np.clip's own overhead is several ufuncs')
+            np.maximum(v, self.bl[cs], out=v)
         elif self.cols.size:
             cols = self.cols
             x[cols] = np.clip(x[cols], self.bl[cols], self.bu[cols])
 
     def bounds(self, lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """DAQP's upper and lower bounds: the simple bounds (±DAQP_INF where no unit row), then the kept rows',
-        clipped to ±DAQP_INF."""
+        """DAQP's upper and lower bounds: the simple bounds (±DAQP_INF where no unit row: written once, when the
+        layout is made), then the kept rows', clipped to ±DAQP_INF as they are copied."""
         n, bu, bl = self.n, self.bu, self.bl
         sbu, sbl = bu[:n], bl[:n]
-        sbu.fill(DAQP_INF)
-        sbl.fill(-DAQP_INF)
         cols = self.cols
         if cols.size:
             if self.dup:  # (two unit rows on one joint: the tighter bounds)
+                sbu.fill(DAQP_INF)
+                sbl.fill(-DAQP_INF)
                 np.minimum.at(sbu, cols, hi[self.unit])
                 np.maximum.at(sbl, cols, lo[self.unit])
-            elif self.unit_slice is not None:
-                cs = self.col_slice if self.col_slice is not None else cols
-                sbu[cs] = hi[self.unit_slice]
-                sbl[cs] = lo[self.unit_slice]
+            elif self.unit_slice is not None and self.col_slice is not None:
+                cs, us = self.col_slice, self.unit_slice
+                np.minimum(hi[us], DAQP_INF, out=sbu[cs])
+                np.maximum(lo[us], -DAQP_INF, out=sbl[cs])
             else:
-                sbu[cols] = hi[self.unit]
-                sbl[cols] = lo[self.unit]
+                sbu[cols] = np.minimum(hi[self.unit], DAQP_INF)
+                sbl[cols] = np.maximum(lo[self.unit], -DAQP_INF)
         p = n
         for a, b in self.runs:
-            bu[p:p + b - a] = hi[a:b]
-            bl[p:p + b - a] = lo[a:b]
-            p += b - a
-        np.minimum(bu, DAQP_INF, out=bu)
-        np.maximum(bl, -DAQP_INF, out=bl)
+            q = p + b - a
+            np.minimum(hi[a:b], DAQP_INF, out=bu[p:q])
+            np.maximum(lo[a:b], -DAQP_INF, out=bl[p:q])
+            p = q
         return bu, bl
 
 

@@ -30,11 +30,6 @@ DEFAULT_ENGINE = "daqp"
 reference to 1e-8 on random hierarchies where DAQP 0.11 does not: benchmarks/results/bench_hqp.txt)."""
 
 
-ROUND_MARGIN = 1e-12
-"""rad/s (for a joint limit): how much the top level's bounds are tightened (`_tighten_top`): dt·ROUND_MARGIN is
-above the rounding of q + q̇·dt (2.2e-16·|q|)."""
-
-
 def is_bounded(task: object) -> bool:
     """Whether a task gives bounds rather than ė* (the tasks of `control.inequality`)."""
     return bool(getattr(task, "bounded", False))
@@ -115,7 +110,6 @@ def hqp_control(sot: Entity, t: int) -> np.ndarray:
     if not total:
         J = np.zeros((0, n))
     engine = getattr(sot, "hqp_engine", DEFAULT_ENGINE)
-    _tighten_top(rows, bounds, lo, hi)
     solver: HQPSolver | None = getattr(sot, "_hqp", None)
     if solver is None or solver.n != n or solver.engine != engine:
         solver = sot._hqp = HQPSolver(n, engine=engine)
@@ -142,25 +136,6 @@ def hqp_control(sot: Entity, t: int) -> np.ndarray:
         out = sot._out = np.zeros(qd.shape)
     out[...] = qd
     return out
-
-
-def _tighten_top(rows: tuple[int, ...], bounds: list, lo: np.ndarray, hi: np.ndarray) -> None:
-    """A row held on its bound (the exact engine's, DAQP's once `HQPSolver` brings its simple bounds back within
-    them) is met to rounding, and q <- q + q̇·dt may then end one rounding past a joint limit. The top level's
-    bounds (when it has any: the joint limits) are tightened by ROUND_MARGIN on each side (an interval narrower
-    than twice that: its middle), so that no tick ends past them."""
-    top = next((k for k, m in enumerate(rows) if m), None)
-    if top is None or bounds[top] is None:
-        return
-    r0 = sum(rows[:top])
-    tl, th = lo[r0:r0 + rows[top]], hi[r0:r0 + rows[top]]
-    tl += ROUND_MARGIN
-    th -= ROUND_MARGIN
-    cross = tl > th
-    if cross.any():
-        mid = 0.5 * (tl[cross] + th[cross])
-        tl[cross] = mid
-        th[cross] = mid
 
 
 def _assemble(sot: Entity, buf: StackedRows, bounds: list, lo: np.ndarray, hi: np.ndarray) -> np.ndarray | None:

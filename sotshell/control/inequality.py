@@ -130,6 +130,12 @@ class BoundedTask(Task):
         return out[0], out[1]
 
 
+ROUND_MARGIN = 1e-12
+"""rad/s: TaskJointLimits' bounds are this much inside (q_min − q)·K and (q_max − q)·K. A solver holds a joint on
+its bound to rounding (the exact engine; DAQP's after `HQPSolver` brings its q̇ back within its simple bounds),
+and q <- q + q̇·dt may then end a rounding (2.2e-16·|q|) past the limit; dt·ROUND_MARGIN is above it."""
+
+
 def _selected(sel: Flags, m: int) -> np.ndarray:
     return np.asarray(sel.indices(m), dtype=int)
 
@@ -338,7 +344,12 @@ class TaskJointLimits(_StateBounds):
             v = vmax[ix]
             np.maximum(lo, np.negative(v, out=tmp), out=lo)  # lo = max(lo, -v)
             np.minimum(hi, v, out=hi)  # hi = min(hi, v)
-        # a joint found beyond its limit: it is only asked to come back (never pushed further out)
+        # tightened by ROUND_MARGIN: a solver meets a bound to rounding, and q + q̇·dt may then end one rounding
+        # past the limit
+        lo += ROUND_MARGIN
+        hi -= ROUND_MARGIN
+        # a joint found beyond its limit: it is only asked to come back (never pushed further out); (these two
+        # also keep lo <= hi where the margin crossed them)
         np.minimum(lo, np.maximum(hi, 0.0, out=tmp), out=lo)  # lo = min(lo, max(hi, 0))
         np.maximum(hi, lo, out=hi)  # hi = max(hi, lo)
         return b

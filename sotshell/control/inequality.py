@@ -130,6 +130,12 @@ class BoundedTask(Task):
         return out[0], out[1]
 
 
+ROUND_MARGIN = 1e-12
+"""rad/s: TaskJointLimits' bounds are this much inside (q_min − q)·K and (q_max − q)·K. A solver holds a joint on
+its bound to rounding (the exact engine; DAQP's after `HQPSolver` brings its q̇ back within its simple bounds),
+and q <- q + q̇·dt may then end a rounding (2.2e-16·|q|) past the limit; dt·ROUND_MARGIN is above it."""
+
+
 def _selected(sel: Flags, m: int) -> np.ndarray:
     return np.asarray(sel.indices(m), dtype=int)
 
@@ -256,6 +262,9 @@ class TaskJointLimits(_StateBounds):
             doc="(q − referenceInf)/(referenceSup − referenceInf) on the joints bounded")
         self._rows_key: tuple = ()
         self._rows_cache = np.zeros(0, dtype=int)
+        self._rows_index: slice | np.ndarray = self._rows_cache
+        self._bounds_value: MultiBounds | None = None  # the bounds, written in place each tick
+        self._tmp = np.zeros(0)
         self.activeSize = self.add_output("activeSize", types.INT, lambda t: int(self._rows(t).size),
                                           (self.position, self.selec, self.referenceInf, self.referenceSup),
                                           doc="number of joints bounded")
@@ -275,45 +284,75 @@ class TaskJointLimits(_StateBounds):
     def _rows(self, t: int) -> np.ndarray:
         """The joints of selec with at least one finite limit (kept while selec and the limits are the same)."""
         q, inf, sup = self._limits(t)
-        sel = self.selec(t)
+        return self._rows_of(q, inf, sup, t)
+
+    def _rows_of(self, q: np.ndarray, inf: np.ndarray, sup: np.ndarray, t: int) -> np.ndarray:
+        sel = self.selec.value
         key = (sel, self.referenceInf.version, self.referenceSup.version, q.size)
         if key != self._rows_key:
             rows = _selected(sel, q.size)
-            self._rows_cache = rows[np.isfinite(inf[rows]) | np.isfinite(sup[rows])]
+            rows = rows[np.isfinite(inf[rows]) | np.isfinite(sup[rows])]
+            self._rows_cache = rows
+            # (a contiguous range of joints, the usual case, is read by slices: no copy)
+            self._rows_index = slice(int(rows[0]), int(rows[-1]) + 1) \
+                if rows.size and rows[-1] - rows[0] + 1 == rows.size else rows
             self._rows_key = key
         return self._rows_cache
 
     def _compute_jacobian(self, t: int) -> np.ndarray:
         rows = self._rows(t)
+        if self._jac_key and self._jac_key[0] is self._rows_key:  # (the same rows as the last jacobian's)
+            return self._jac
         n = self.position.value.size
-        key = (n, rows.tobytes())
-        if key != self._jac_key:
+        key = (self._rows_key, n, rows.tobytes())
+        if key[1:] != self._jac_key[1:]:
             J = np.zeros((rows.size, n))
             J[np.arange(rows.size), rows] = 1.0
-            self._jac, self._jac_key = J, key
+            self._jac = J
+        self._jac_key = key
         return self._jac
 
     def _compute_bounds(self, t: int) -> MultiBounds:
-        q, inf, sup = self._limits(t)
-        rows = self._rows(t)
-        gain = self.controlGain(t)
+        # (every signal read here is a dependency of `task`: pulled already, read by its value)
+        q, inf, sup = self.position.value, self.referenceInf.value, self.referenceSup.value
+        if inf.shape != q.shape or sup.shape != q.shape:
+            self._limits(t)  # (raises, naming the sizes)
+        rows = self._rows_of(q, inf, sup, t)
+        gain = self.controlGain.value
         if gain == 0:
             raise ArgError(f"{self.name}.controlGain is 0: the bounds are (limit - q)/(dt·controlGain)")
-        k = 1.0 / (self._dt(t) * gain)
-        qs = q[rows]
-        lo = (inf[rows] - qs) * k
-        hi = (sup[rows] - qs) * k
-        vmax = self.velocityLimit(t)
+        dt = self.dt.value
+        k = 1.0 / ((dt if dt > 0 and math.isfinite(dt) else self._dt(t)) * gain)
+        vmax = self.velocityLimit.value
+        if vmax.size and vmax.shape != q.shape:
+            raise ArgError(f"{self.name}.velocityLimit has size {vmax.size} but position has {q.size}")
+        # written in place into buffers kept from tick to tick (the same numbers as the expressions in the
+        # comments, operation for operation)
+        m = rows.size
+        b = self._bounds_value
+        if b is None or b.lo.shape != (m,):
+            b = self._bounds_value = MultiBounds(np.empty(m), np.empty(m))
+            self._tmp = np.empty(m)
+        lo, hi, tmp = b.lo, b.hi, self._tmp
+        ix = self._rows_index
+        qs = q[ix]
+        np.subtract(inf[ix], qs, out=lo)  # lo = (inf - q)·k
+        lo *= k
+        np.subtract(sup[ix], qs, out=hi)  # hi = (sup - q)·k
+        hi *= k
         if vmax.size:
-            if vmax.shape != q.shape:
-                raise ArgError(f"{self.name}.velocityLimit has size {vmax.size} but position has {q.size}")
-            v = vmax[rows]
-            lo = np.maximum(lo, -v)
-            hi = np.minimum(hi, v)
-        # a joint found beyond its limit: it is only asked to come back (never pushed further out)
-        lo = np.minimum(lo, np.maximum(hi, 0.0))
-        hi = np.maximum(hi, lo)
-        return MultiBounds(lo, hi)
+            v = vmax[ix]
+            np.maximum(lo, np.negative(v, out=tmp), out=lo)  # lo = max(lo, -v)
+            np.minimum(hi, v, out=hi)  # hi = min(hi, v)
+        # tightened by ROUND_MARGIN: a solver meets a bound to rounding, and q + q̇·dt may then end one rounding
+        # past the limit
+        lo += ROUND_MARGIN
+        hi -= ROUND_MARGIN
+        # a joint found beyond its limit: it is only asked to come back (never pushed further out); (these two
+        # also keep lo <= hi where the margin crossed them)
+        np.minimum(lo, np.maximum(hi, 0.0, out=tmp), out=lo)  # lo = min(lo, max(hi, 0))
+        np.maximum(hi, lo, out=hi)  # hi = max(hi, lo)
+        return b
 
     def _normalized(self, t: int) -> np.ndarray:
         q, inf, sup = self._limits(t)

@@ -72,6 +72,54 @@ def test_kinetalos_on_mujoco():
     assert np.linalg.norm(measured - TARGET) < 1e-2
 
 
+
+def test_kinetalos_on_mujoco_closed_on_the_measured_robot_brings_the_measured_hand_within_1_mm():
+    """Why the measured hand of kinetalos.py on MuJoCo ends 4.5 mm away, and what brings it within 1 mm.
+
+    The Python face builds the `.sot` demos' graph (demos/reach.sot, stand.sot: `plug OpenHRP.state
+    dyn.position`, nothing in `ffposition`): the controller is open loop on its integrated state, and the
+    simulated robot leans on its compliant soles (each sole tilts 2.5-3.6 mrad under the load), so its hand
+    stays ~4.5 mm off (reach.sot's measured hands end 3.9 and 6.5 mm off the same way). Closing the loop on
+    the measured robot (`robotState` into the Dynamic) with the contacts' references of tick 0 leaves the hand
+    3.6 mm off: the soles cannot reach the pose they had before they settled, and the contacts, above the
+    hand in the stack, fight the floor. With the contacts and the CoM re-taken where the robot settled, the
+    measured hand converges."""
+    it, g, hand, feet = _kinetalos("mujoco", ticks=500)  # kinetalos's own open-loop reach
+    robot = g["robot"]
+    device, dynamic = it.pool.get("TALOS_device"), it.pool.get("TALOS_dynamic")
+    # the graph of the .sot demos: the integrated state into the Dynamic, no base estimate
+    assert dynamic.position.source is device.state
+    assert dynamic.ffposition.source is None and dynamic.ffposition.value.size == 0
+    it.execute("new Dynamic measured\nplug TALOS_device.robotState measured.position\n"
+               "measured.createOpPoint rh arm_right_7_joint\nmeasured.createOpPoint lf leg_left_sole_fix_joint\n"
+               "measured.createOpPoint rf leg_right_sole_fix_joint")
+    grip = np.eye(4)
+    grip[0, 3] = 0.1
+    open_loop = np.linalg.norm((it.value("measured.rh") @ grip)[:3, 3] - TARGET)
+    assert np.linalg.norm(hand - TARGET) < 1e-3 and 3e-3 < open_loop < 6e-3  # the state there, the robot not
+    # closed on the measured robot, contacts and CoM re-taken on it
+    import sotshell.dynamic_graph as dg
+
+    dg.plug(robot.device.robotState, robot.dynamic.position)
+    g["contactLF"].keep()
+    g["contactRF"].keep()
+    robot.dynamic.com.recompute(it.pool.time + 1)
+    g["taskCom"].featureDes.errorIN.value = robot.dynamic.com.value
+    soles0 = (it.value("measured.lf").copy(), it.value("measured.rf").copy())
+    dg.install()
+    try:
+        g["runner"](1000)
+    finally:
+        dg.uninstall()
+    measured = (it.value("measured.rh") @ grip)[:3, 3]
+    assert np.linalg.norm(measured - TARGET) < 1e-3  # (0.1 mm here)
+    # the soles held where they settled: a sole rotation θ moves the hand ~θ·1 m, so 0.5 mrad / 0.5 mm keep
+    # the soles from accounting for the hand's millimetre (0.1 mrad and 0.01 mm here)
+    for m0, m in zip(soles0, (it.value("measured.lf"), it.value("measured.rf"))):
+        assert np.linalg.norm(m[:3, 3] - m0[:3, 3]) < 5e-4
+        assert np.abs(m[:3, :3] - m0[:3, :3]).max() < 5e-4
+    assert not device.fell
+
 # -- sot-talos's appli.py after the prologue, in one session ------------------------------------------------
 @pytest.mark.parametrize("device", ["kinematic", "mujoco"])
 def test_appli_after_the_prologue_reaches_with_the_feet_held(device):

@@ -97,6 +97,9 @@ SECTIONS = [
             "the commit before and the branch, run alternately on one machine", "(see the file)"),
     Section("core-v2-ab", "Before / after: core v2", "sotshell's median over DAQP's, the commit before and the "
             "branch, run alternately on one machine", "(see the file)"),
+    Section("wave3-ab", "Before / after: wave 3 (issues 20-26)", "the wave's start and main after its merges, "
+            "`python -m benchmarks`, `bench_control` and G1's workload alone, in turns on one quiet machine",
+            "(see the file)"),
 ]
 
 #: Where a results file does not carry its machine and date: what the commit that recorded it says.

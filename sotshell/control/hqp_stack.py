@@ -18,7 +18,7 @@ import numpy as np
 from ..errors import ArgError
 from .hqp import HQPSolver
 from .solver import LevelError
-from .stacked import RowsError, StackedRows, WidthError
+from .stacked import StackedRows
 
 if TYPE_CHECKING:
     from ..graph.entity import Entity
@@ -77,21 +77,7 @@ def hqp_control(sot: Entity, t: int) -> np.ndarray:
     lo, hi = _bound_buffers(sot, total)
     J = _assemble(sot, buf, bounds, lo, hi) if total else None
     if J is None:  # (no rows, or parts that do not fit: the buffer's own assembly names the task)
-        try:
-            J, e = buf.assemble()
-        except RowsError as err:
-            task = tasks[err.level]
-            if not is_bounded(task):
-                task.check_rows(t)  # names the feature
-            raise ArgError(f"{sot.name}: task {task.name}: {err}") from None
-        except WidthError as err:
-            raise ArgError(f"{sot.name}: task {tasks[err.level].name} has a jacobian of {err.cols} columns but "
-                           f"the stack has {err.n} degrees of freedom"
-                           f"{' (nbJoints)' if sot.nb_joints is not None else ''}") from None
-        except ValueError as err:
-            if len(err.args) > 1:
-                raise ArgError(f"{sot.name}: task {tasks[err.args[1]].name}: {err.args[0]}") from None
-            raise
+        J, e = sot.assemble_levels(buf, tasks, t)  # (the buffer's errors said with their task)
         r0 = 0
         for m, b in zip(rows, bounds):
             r1 = r0 + m

@@ -107,6 +107,25 @@ class SOT(Entity):
             ([(live[0], "stack")] if live else [])
 
     # -- the control law -----------------------------------------------------------------------------------
+    def assemble_levels(self, buf: StackedRows, tasks: list, t: int) -> tuple[np.ndarray, np.ndarray]:
+        """`buf.assemble()`, its errors said with the task they come from (level i is `tasks[i]`): the one
+        place for both the equality path and the HQP path (control/hqp_stack.py)."""
+        try:
+            return buf.assemble()
+        except RowsError as err:
+            task = tasks[err.level]
+            if not is_bounded(task):
+                task.check_rows(t)  # names the feature
+            raise ArgError(f"{self.name}: task {task.name}: {err}") from None
+        except WidthError as err:
+            raise ArgError(f"{self.name}: task {tasks[err.level].name} has a jacobian of {err.cols} columns but "
+                           f"the stack has {err.n} degrees of freedom"
+                           f"{' (nbJoints)' if self.nb_joints is not None else ''}") from None
+        except ValueError as err:
+            if len(err.args) > 1:
+                raise ArgError(f"{self.name}: task {tasks[err.args[1]].name}: {err.args[0]}") from None
+            raise
+
     def _compute_control(self, t: int) -> np.ndarray:
         """Each constraint then each task, top first, writes its rows into one buffer; eq. 8-9 solved there."""
         if self._bounded:  # a task with inequalities: the hierarchical QP (control.hqp_stack)
@@ -128,19 +147,7 @@ class SOT(Entity):
                 raise ArgError(f"{self.name}: task {task.name} has a damping of {lam}")
             lams.append(lam if lam > 0 else lam0)
         tasks = self.constraints + self.stack if self.constraints else self.stack
-        try:
-            J, e = buf.assemble()
-        except RowsError as err:
-            tasks[err.level].check_rows(t)  # names the feature
-            raise ArgError(f"{self.name}: task {tasks[err.level].name}: {err}") from None
-        except WidthError as err:
-            raise ArgError(f"{self.name}: task {tasks[err.level].name} has a jacobian of {err.cols} columns but "
-                           f"the stack has {err.n} degrees of freedom"
-                           f"{' (nbJoints)' if self.nb_joints is not None else ''}") from None
-        except ValueError as err:
-            if len(err.args) > 1:
-                raise ArgError(f"{self.name}: task {tasks[err.args[1]].name}: {err.args[0]}") from None
-            raise
+        J, e = self.assemble_levels(buf, tasks, t)
         n = buf.n
         if not n:  # nothing written, no size given: the robot's
             from ..robots.dynamic import robot_of

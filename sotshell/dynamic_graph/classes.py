@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import re
 import types as pytypes
+from collections.abc import Callable
 from typing import Any
 
 from . import _runtime as R
@@ -121,6 +122,25 @@ def sot_name(py_name: str) -> str | None:
         if factory.has(c):
             return c
     return None
+
+
+def module_classes(namespace: dict[str, Any]) -> Callable[[str], Any]:
+    """A module's `__getattr__` serving every entity class by its original name (`from dynamic_graph.sot.core
+    import Task`), made on first use and kept in the module's `namespace` (its `globals()`)."""
+
+    def __getattr__(name: str) -> Any:
+        if name.startswith("__"):
+            raise AttributeError(name)
+        try:
+            cls = py_class(name)
+        except ImportError as e:
+            if name[:1].isupper():  # `from ... import Name`: the message that names the closest class
+                raise
+            raise AttributeError(str(e)) from None
+        namespace[name] = cls
+        return cls
+
+    return __getattr__
 
 
 def py_class(py_name: str) -> type[Entity]:

@@ -8,6 +8,8 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
+from ...classes import module_classes
+
 
 def fromSotToPinocchio(q_sot: Any, freeflyer: bool = True) -> np.ndarray:
     """A SoT state (x, y, z, roll, pitch, yaw, joints) -> Pinocchio's configuration (x, y, z, quaternion
@@ -22,16 +24,4 @@ def fromSotToPinocchio(q_sot: Any, freeflyer: bool = True) -> np.ndarray:
     return q
 
 
-def __getattr__(name: str) -> Any:
-    if name.startswith("__"):
-        raise AttributeError(name)
-    from ...classes import py_class
-
-    try:
-        cls = py_class(name)
-    except ImportError as e:
-        if name[:1].isupper():  # `from ... import Name`: the message that names the closest class
-            raise
-        raise AttributeError(str(e)) from None
-    globals()[name] = cls
-    return cls
+__getattr__ = module_classes(globals())  # every entity class by its original name

@@ -43,19 +43,32 @@ class MetaTask6d:
 
     def createOpPoint(self, opPoint: str, opPointRef: str = "right-wrist") -> None:
         self.opPoint = opPoint
+        self._ensure_op_point(opPoint, opPointRef)
+
+    def createOpPointModif(self) -> None:
+        self.opPointModif = self._modifier("opmodif" + self.name, self.opPoint)
+
+    def createFeatures(self) -> None:
+        self._features("FeaturePoint6d", "feature")
+
+    # (shared with MetaTaskKine6dRel, which makes the same entities for its second op-point)
+    def _ensure_op_point(self, opPoint: str, opPointRef: str) -> None:
         if not self.opPointExist(opPoint):
             self.dyn.createOpPoint(opPoint, opPointRef)
 
-    def createOpPointModif(self) -> None:
-        self.opPointModif = cls("OpPointModifier")("opmodif" + self.name)
-        plug(self.dyn.signal(self.opPoint), self.opPointModif.signal("positionIN"))
-        plug(self.dyn.signal("J" + self.opPoint), self.opPointModif.signal("jacobianIN"))
-        self.opPointModif.activ = False
+    def _modifier(self, name: str, opPoint: str) -> Any:
+        """An OpPointModifier `name` fed by the op-point's pose and Jacobian, switched off until a tool is set."""
+        modif = cls("OpPointModifier")(name)
+        plug(self.dyn.signal(opPoint), modif.signal("positionIN"))
+        plug(self.dyn.signal("J" + opPoint), modif.signal("jacobianIN"))
+        modif.activ = False
+        return modif
 
-    def createFeatures(self) -> None:
-        feature = cls("FeaturePoint6d")
-        self.feature = feature("feature" + self.name)
-        self.featureDes = feature("feature" + self.name + "_ref")
+    def _features(self, class_name: str, prefix: str) -> None:
+        """The feature and its desired twin (`<prefix><name>`, `<prefix><name>_ref`), every row, frame current."""
+        feature = cls(class_name)
+        self.feature = feature(prefix + self.name)
+        self.featureDes = feature(prefix + self.name + "_ref")
         self.feature.selec.value = Flags("111111")
         self.feature.frame("current")
 

@@ -7,7 +7,6 @@ from typing import Any
 
 from ... import plug
 from . import Flags
-from ._classes import cls
 from .meta_task_6d import MetaTask6d, toFlags  # noqa: F401
 from .meta_tasks import _reset_jacobian, generic6dReference, setGain
 
@@ -30,21 +29,13 @@ class MetaTaskKine6dRel(MetaTask6d):
 
     def createOpPointBase(self, opPointBase: str, opPointRefBase: str = "left-wrist") -> None:
         self.opPointBase = opPointBase
-        if not self.opPointExist(opPointBase):
-            self.dyn.createOpPoint(opPointBase, opPointRefBase)
+        self._ensure_op_point(opPointBase, opPointRefBase)
 
     def createOpPointModifBase(self) -> None:
-        self.opPointModifBase = cls("OpPointModifier")("opmodifBase" + self.name)
-        plug(self.dyn.signal(self.opPointBase), self.opPointModifBase.signal("positionIN"))
-        plug(self.dyn.signal("J" + self.opPointBase), self.opPointModifBase.signal("jacobianIN"))
-        self.opPointModifBase.activ = False
+        self.opPointModifBase = self._modifier("opmodifBase" + self.name, self.opPointBase)
 
     def createFeatures(self) -> None:
-        rel = cls("FeaturePoint6dRelative")
-        self.feature = rel("featureRel" + self.name)
-        self.featureDes = rel("featureRel" + self.name + "_ref")
-        self.feature.selec.value = Flags("111111")
-        self.feature.frame("current")
+        self._features("FeaturePoint6dRelative", "featureRel")
 
     def plugEverything(self) -> None:
         self.feature.setReference(self.featureDes.name)

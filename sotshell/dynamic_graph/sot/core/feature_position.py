@@ -10,7 +10,46 @@ from . import Flags
 from ._classes import cls
 
 
-class FeaturePosition:
+class WrappedFeature:
+    """What sot-core's feature helpers share: a feature entity (`_feature`) and its desired one, its signals as
+    members (`signalMap`), and the feature's name, frame and `keep` passed through."""
+
+    _feature: Any
+    signalMap: dict[str, Any]
+
+    @property
+    def name(self) -> str:
+        return self._feature.name
+
+    @property
+    def sot(self) -> Any:
+        """The feature entity behind (what a task adds: `task.add(featurePosition.name)`)."""
+        return self._feature.sot
+
+    def signal(self, name: str) -> Any:
+        if name not in self.signalMap:
+            from ... import _runtime as R
+
+            raise R.located(ValueError(f"{self.name}: no signal '{name}' (it has {', '.join(self.signalMap)})"))
+        return self.signalMap[name]
+
+    def signals(self) -> list[Any]:
+        return list(self.signalMap.values())
+
+    def commands(self) -> tuple[str, ...]:
+        return ("frame", "getFrame", "keep")
+
+    def frame(self, f: str) -> Any:
+        return self._feature.frame(f)
+
+    def getFrame(self) -> Any:
+        return self._feature.frame()
+
+    def keep(self) -> None:
+        self._feature.keep()
+
+
+class FeaturePosition(WrappedFeature):
     """`FeaturePosition(name, signalPosition, signalJacobian, referencePosition)`: every row selected, the
     error in the current frame (sot-core's defaults)."""
 
@@ -36,34 +75,3 @@ class FeaturePosition:
         self.selec = self._feature.selec
         self.signalMap = {"position": self.position, "reference": self.reference, "Jq": self.Jq,
                           "error": self.error, "selec": self.selec}
-
-    @property
-    def name(self) -> str:
-        return self._feature.name
-
-    @property
-    def sot(self) -> Any:
-        """The FeaturePoint6d behind (what a task adds: `task.add(featurePosition.name)`)."""
-        return self._feature.sot
-
-    def signal(self, name: str) -> Any:
-        if name not in self.signalMap:
-            from ... import _runtime as R
-
-            raise R.located(ValueError(f"{self.name}: no signal '{name}' (it has {', '.join(self.signalMap)})"))
-        return self.signalMap[name]
-
-    def signals(self) -> list[Any]:
-        return list(self.signalMap.values())
-
-    def commands(self) -> tuple[str, ...]:
-        return ("frame", "getFrame", "keep")
-
-    def frame(self, f: str) -> Any:
-        return self._feature.frame(f)
-
-    def getFrame(self) -> Any:
-        return self._feature.frame()
-
-    def keep(self) -> None:
-        self._feature.keep()

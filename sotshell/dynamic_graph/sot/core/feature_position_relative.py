@@ -11,9 +11,10 @@ from ... import plug
 from ...signal_base import SignalBase
 from . import Flags
 from ._classes import cls
+from .feature_position import WrappedFeature
 
 
-class FeaturePositionRelative:
+class FeaturePositionRelative(WrappedFeature):
     def __init__(self, name: str, basePosition: Any = None, otherPosition: Any = None, baseReference: Any = None,
                  otherReference: Any = None, JqBase: Any = None, JqOther: Any = None) -> None:
         rel = cls("FeaturePoint6dRelative")
@@ -46,25 +47,3 @@ class FeaturePositionRelative:
                           "baseReference": self.baseReference, "otherReference": self.otherReference,
                           "JqBase": self.JqBase, "JqOther": self.JqOther, "error": self.error,
                           "jacobian": self.jacobian, "selec": self.selec}
-
-    @property
-    def name(self) -> str:
-        return self._feature.name
-
-    def signal(self, name: str) -> Any:
-        return self.signalMap[name]
-
-    def signals(self) -> list[Any]:
-        return list(self.signalMap.values())
-
-    def commands(self) -> tuple[str, ...]:
-        return ("frame", "getFrame", "keep")
-
-    def frame(self, f: str) -> Any:
-        return self._feature.frame(f)
-
-    def getFrame(self) -> Any:
-        return self._feature.frame()
-
-    def keep(self) -> None:
-        self._feature.keep()

@@ -10,10 +10,10 @@ import numpy as np
 from ... import plug
 from . import Flags
 from ._classes import cls
-from .meta_tasks import setGain
+from .meta_tasks import GenericFeatureTask, setGain
 
 
-class MetaTaskPosture:
+class MetaTaskPosture(GenericFeatureTask):
     """`gotoq(gain, qdes, limb=values...)`: the limbs named (by the state's ranges of `postureRange`,
     HRP-2's layout, as in sot-core) toward their values."""
 
@@ -27,28 +27,11 @@ class MetaTaskPosture:
     nbDof: int | None = None
 
     def __init__(self, dyn: Any, name: str = "posture") -> None:
-        self.dyn = dyn
-        self.name = name
-        self.feature = cls("FeatureGeneric")("feature" + name)
-        self.featureDes = cls("FeatureGeneric")("featureDes" + name)
-        self.gain = cls("GainAdaptive")("gain" + name)
+        self._make(dyn, name)
         plug(dyn.position, self.feature.errorIN)
         n = len(dyn.position.value)
         self.feature.jacobianIN.value = np.identity(n)
         self.feature.setReference(self.featureDes.name)
-
-    def plugTask(self) -> None:
-        self.task.add(self.feature.name)
-        plug(self.task.error, self.gain.error)
-        plug(self.gain.gain, self.task.controlGain)
-
-    @property
-    def ref(self) -> Any:
-        return self.featureDes.errorIN.value
-
-    @ref.setter
-    def ref(self, v: Any) -> None:
-        self.featureDes.errorIN.value = v
 
     def gotoq(self, gain: Any = None, qdes: Any = None, **limbs: Any) -> None:
         n = len(self.feature.errorIN.value)

@@ -14,18 +14,18 @@ from .matrix_util import rpy2tr
 from .meta_task_6d import toFlags  # noqa: F401  (sot-core exports it from here too)
 
 
-class MetaTaskCom:
-    """`feature<name>` (errorIN: the CoM, jacobianIN: Jcom), `featureDes<name>`, `gain<name>`."""
+class GenericFeatureTask:
+    """What sot-core's CoM and posture helpers share: `feature<name>` and `featureDes<name>` (FeatureGeneric),
+    `gain<name>` (GainAdaptive), the desired value as `ref`, and `plugTask` once the subclass made `task`."""
 
-    def __init__(self, dyn: Any, name: str = "com") -> None:
+    task: Any
+
+    def _make(self, dyn: Any, name: str) -> None:
         self.dyn = dyn
         self.name = name
         self.feature = cls("FeatureGeneric")("feature" + name)
         self.featureDes = cls("FeatureGeneric")("featureDes" + name)
         self.gain = cls("GainAdaptive")("gain" + name)
-        plug(dyn.com, self.feature.errorIN)
-        plug(dyn.Jcom, self.feature.jacobianIN)
-        self.feature.setReference(self.featureDes.name)
 
     def plugTask(self) -> None:
         self.task.add(self.feature.name)
@@ -39,6 +39,16 @@ class MetaTaskCom:
     @ref.setter
     def ref(self, v: Any) -> None:
         self.featureDes.errorIN.value = v
+
+
+class MetaTaskCom(GenericFeatureTask):
+    """`feature<name>` (errorIN: the CoM, jacobianIN: Jcom), `featureDes<name>`, `gain<name>`."""
+
+    def __init__(self, dyn: Any, name: str = "com") -> None:
+        self._make(dyn, name)
+        plug(dyn.com, self.feature.errorIN)
+        plug(dyn.Jcom, self.feature.jacobianIN)
+        self.feature.setReference(self.featureDes.name)
 
 
 def setGain(gain: Any, val: Any) -> None:

@@ -181,3 +181,12 @@ def test_the_force_step_computer_steps_from_the_velocity():
     assert it.value("sf.force").tolist() == pytest.approx([5.0, 0.0, 0.0])
     it.execute(f"set sf.waistMlhand {pose.format(x=0.4)}")
     assert it.value("sf.forceL")[:2].tolist() == pytest.approx([-5.0, 0.0])
+
+
+def test_sot_constraint_names_the_constraint_whose_jacobian_does_not_fit():
+    it, _ = shell()
+    it.execute("new SOT sot\nsot.nbJoints 3\nnew Task t0\nnew FeatureGeneric f\nset f.errorIN [1](0)\n"
+               "set f.jacobianIN [1,2]((1,1))\nnew Task t1\nt1.add f\nsot.addConstraint t0\nsot.addConstraint t1")
+    with pytest.raises(SotError) as e:  # (t0 has no rows: the one that does not fit is t1)
+        it.value("sot.constraint")
+    assert "the jacobian of t1 does not have 3 columns" in e.value.message

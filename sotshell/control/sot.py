@@ -167,14 +167,14 @@ class SOT(Entity):
             from ..robots.dynamic import robot_of
 
             n = robot_of(self.pool).nv
-        jacs = [np.asarray(c.jacobian.value, dtype=float) for c in self.constraints]
-        jacs = [j for j in jacs if j.size]
-        if not jacs:
+        given = [(c.name, np.asarray(c.jacobian.value, dtype=float)) for c in self.constraints]
+        given = [(name, j) for name, j in given if j.size]
+        if not given:
             return np.eye(n)
-        bad = [c.name for c, j in zip(self.constraints, jacs) if j.ndim != 2 or j.shape[1] != n]
+        bad = [name for name, j in given if j.ndim != 2 or j.shape[1] != n]
         if bad:
             raise ArgError(f"{self.name}.constraint: the jacobian of {bad[0]} does not have {n} columns")
-        J = np.vstack(jacs)
+        J = np.vstack([j for _, j in given])
         return np.eye(n) - np.linalg.pinv(J) @ J
 
     def solve_rows(self, J: np.ndarray, e: np.ndarray, rows: tuple[int, ...], lams: tuple[float, ...],

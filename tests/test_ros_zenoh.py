@@ -81,12 +81,17 @@ def test_joint_states_and_a_published_vector_reach_a_zenoh_subscriber(router):
         assert wait_for(lambda: sum(zid in t for t in tokens) >= 3)
         js.samples.clear()
         it.execute("OpenHRP.play 40")
-        assert wait_for(lambda: len(js.samples) >= 40 and len(com.samples) >= 40)
+        # (a sample of the first `play 1` may still arrive after the clear: wait for the last tick's, not for
+        # a count, then check it is the robot's state and CoM exactly)
+        q, c = it.value("OpenHRP.state")[6:], it.value("dyn.com")
+        assert wait_for(lambda: len(js.samples) >= 40 and len(com.samples) >= 40
+                        and np.array_equal(js.messages()[-1].position, q)
+                        and np.array_equal(com.messages()[-1].data, c))
         names = list(it.pool.entities["OpenHRP"].robot.actuated_joint_names)
         last = js.messages()[-1]
         assert list(last.name) == names and len(names) == 32
-        np.testing.assert_array_equal(last.position, it.value("OpenHRP.state")[6:])
-        np.testing.assert_array_equal(com.messages()[-1].data, it.value("dyn.com"))
+        np.testing.assert_array_equal(last.position, q)
+        np.testing.assert_array_equal(com.messages()[-1].data, c)
         key, _, att = com.samples[-1]
         assert key == "0/com/std_msgs::msg::dds_::Float64MultiArray_/" + wire.type_hash(
             "std_msgs/msg/Float64MultiArray")

@@ -114,14 +114,14 @@ def _peer() -> tuple[Any, int]:
     return proc, port
 
 
-def one(ticks: int, ros: bool, where: Path) -> dict[str, Any]:
+def one(ticks: int, ros: bool, where: Path, paced: bool = False) -> dict[str, Any]:
     from sotshell import Interpreter
 
     graph, walk = _walk(ticks)
-    out: dict[str, Any] = {"ros_and_recordings": ros, "ticks": ticks}
+    out: dict[str, Any] = {"ros_and_recordings": ros, "ticks": ticks, "paced": paced}
     peer = None
     received = [0, 0]
-    it = Interpreter()
+    it = Interpreter(settings={"realtime": paced})
     timed: dict[str, _Timed] = {}
     try:
         if ros:
@@ -142,14 +142,18 @@ def one(ticks: int, ros: bool, where: Path) -> dict[str, Any]:
             it.pool._after_tick = None  # the hooks are looked up again (the timed ones)
             time.sleep(1.0)  # the router learns the node's publishers
         dev = it.pool.entities["OpenHRP"]
+        sender = it.session.services["ros"].sender if ros else None
         ticks0, wall0 = dev.ticks, dev.figures.wall_s
         cpu0 = time.thread_time()
+        sender0 = _thread_cpu(sender)
         it.execute(walk, str(DEMO))
         cpu = time.thread_time() - cpu0
+        sender_cpu = _thread_cpu(sender) - sender0
         n, wall = dev.ticks - ticks0, dev.figures.wall_s - wall0
         out["tick_us"] = round(1e6 * wall / n, 1)
         out["tick_cpu_us"] = round(1e6 * cpu / n, 1)
         out["walked"] = bool(it.value("dyn.com")[0] > 0.5)
+        out["late_ticks"] = dev.loop.late_ticks
         if ros:
             it.execute("dat.close\nbag.close\nzbag.close")
             time.sleep(1.0)
@@ -165,6 +169,10 @@ def one(ticks: int, ros: bool, where: Path) -> dict[str, Any]:
             out["publish_us"] = round(per["ros_publish"], 1)
             out["publish_share_of_5ms"] = round(per["ros_publish"] / 5000, 4)
             out["publish_share_of_tick"] = round(per["ros_publish"] / out["tick_us"], 4)
+            out["sender_cpu_us"] = round(1e6 * sender_cpu / n, 1)
+            out["publish_and_sender_cpu_share_of_5ms"] = round((cpu["ros_publish"] + cpu["rosjs"]
+                                                                + 1e6 * sender_cpu / n) / 5000, 4)
+            out["sender_dropped"] = sender.dropped
             out["joint_state_us"] = round(per["rosjs"], 1)
             out["published"] = it.pool.entities["ros_publish"].published + it.pool.entities["rosjs"].published
             out["received"] = received[0]
@@ -191,6 +199,13 @@ def one(ticks: int, ros: bool, where: Path) -> dict[str, Any]:
             peer.kill()
         os.environ.pop("ZENOH_CONFIG_OVERRIDE", None)
     return out
+
+
+def _thread_cpu(sender: Any) -> float:
+    """The CPU seconds the node's sender thread (Zenoh's puts) has used so far (0 without one)."""
+    if sender is None or sender.ident is None:
+        return 0.0
+    return time.clock_gettime(time.pthread_getcpuclockid(sender.ident))
 
 
 def _read_back(mcap: Path, ticks: int) -> dict[str, Any]:
@@ -220,17 +235,26 @@ def _read_back(mcap: Path, ticks: int) -> dict[str, Any]:
 
 
 def run(quick: bool = False) -> dict[str, Any]:
+    """The walk alone and with ROS and the recordings, as fast as it goes, then both paced to the wall clock
+    (`--realtime`, as on a robot: the control thread sleeps between ticks, and the sender thread runs then)."""
     ticks = 1000 if quick else 6000
     with tempfile.TemporaryDirectory() as d:
         base = one(ticks, False, Path(d))
         ros = one(ticks, True, Path(d))
+    with tempfile.TemporaryDirectory() as d:
+        paced_base = one(ticks, False, Path(d), paced=True)
+        paced_ros = one(ticks, True, Path(d), paced=True)
     import zenoh
 
     vers = {**versions(), "eclipse-zenoh": _v("eclipse-zenoh"), "rosbags": _v("rosbags"), "mcap": _v("mcap")}
+    added = paced_ros["tick_us"] - paced_base["tick_us"]
     return {"benchmark": "bench_ros", "machine": machine(), "versions": vers,
-            "load": os.getloadavg(), "quick": quick, "target_publish_share": TARGET_SHARE, "runs": [base, ros],
+            "load": os.getloadavg(), "quick": quick, "target_publish_share": TARGET_SHARE,
+            "runs": [base, ros, paced_base, paced_ros],
             "meets_target_wall": ros["publish_share_of_5ms"] <= TARGET_SHARE,
-            "meets_target_cpu": ros["publish_cpu_share_of_5ms"] <= TARGET_SHARE, "zenoh_module": zenoh.__name__}
+            "meets_target_cpu": ros["publish_cpu_share_of_5ms"] <= TARGET_SHARE,
+            "meets_target_paced": paced_ros["publish_share_of_5ms"] <= TARGET_SHARE,
+            "paced_tick_added_us": round(added, 1), "zenoh_module": zenoh.__name__}
 
 
 def _v(dist: str) -> str:
@@ -243,7 +267,7 @@ def _v(dist: str) -> str:
 
 
 def table(res: dict[str, Any]) -> str:
-    base, ros = res["runs"]
+    base, ros, paced_base, paced_ros = res["runs"]
     secs = ros["ticks"] * 0.005
     rows = [
         f"Walk of demos/walk.sot, {ros['ticks']} ticks ({secs:g} s at 200 Hz); load {res['load'][0]:.2f} "
@@ -261,13 +285,19 @@ def table(res: dict[str, Any]) -> str:
         f"| computing the 10 signals at the tick's time (any reader pays it once) | {ros['signals_us']} | "
         f"{ros['signals_us'] / 5000:.2%} | – | – |",
     ]
-    hooks = [("ros_publish", "RosPublish, 10 signals every tick (messages, CDR, put)"),
+    hooks = [("ros_publish", "RosPublish, 10 signals every tick (messages, CDR, queued for the sender)"),
              ("rosjs", "RosJointState every tick"), ("dat", "Tracer, 10 signals to .dat"),
              ("bag", "Tracer, 10 signals to .mcap"), ("zbag", "Tracer, 10 signals to .mcap, zstd chunks")]
     for key, label in hooks:
         w, c = ros["hook_us"][key], ros["hook_cpu_us"][key]
         rows.append(f"| {label} | {w} | {w / 5000:.2%} | {c} | {c / 5000:.2%} |")
+    rows.append(f"| the node's sender thread: every message's Zenoh put, off the tick (its own CPU) | – | – | "
+                f"{ros['sender_cpu_us']} | {ros['sender_cpu_us'] / 5000:.2%} |")
     rows += [
+        "",
+        f"RosPublish + RosJointState + the sender thread, CPU: {ros['publish_and_sender_cpu_share_of_5ms']:.2%} of "
+        f"the 5 ms tick (on another core than the tick's when one is free); messages dropped by a full queue: "
+        f"{ros['sender_dropped']}.",
         "",
         f"Published {ros['published']} messages, received {ros['received']} by a subscriber on the loopback "
         f"router (another process), {ros['received_mb']} MB. Target: RosPublish <= "
@@ -284,6 +314,19 @@ def table(res: dict[str, Any]) -> str:
         f"rosbags {ros['mcap_zstd_read_back']['rosbags_messages']}, mcap {ros['mcap_zstd_read_back']['mcap_messages']}"
         f" | rosbags {ros['mcap_zstd_read_back']['rosbags_in_order']}, mcap "
         f"{ros['mcap_zstd_read_back']['mcap_in_order']} |",
+        "",
+        "Paced to the wall clock (`--realtime`, 200 Hz, as on a robot): the time inside a tick (wall).",
+        "",
+        "| paced | tick, walk alone (µs) | tick, with everything (µs) | RosPublish in the tick (µs, share of 5 ms) | "
+        "RosJointState (µs) | late ticks (alone / with) |",
+        "|---|---|---|---|---|---|",
+        f"| {paced_ros['ticks']} ticks | {paced_base['tick_us']} | {paced_ros['tick_us']} | "
+        f"{paced_ros['publish_us']} ({paced_ros['publish_share_of_5ms']:.2%}) | {paced_ros['joint_state_us']} | "
+        f"{paced_base['late_ticks']} / {paced_ros['late_ticks']} |",
+        "",
+        f"Target (paced): RosPublish <= {res['target_publish_share']:.0%} of the 5 ms tick: "
+        f"{'met' if res['meets_target_paced'] else 'NOT met'}; everything above added "
+        f"{res['paced_tick_added_us']} µs to the paced tick (the difference of two runs: noisy).",
     ]
     return "\n".join(rows) + "\n"
 

@@ -284,3 +284,65 @@ def test_the_command_line_starts_the_node_and_its_service(router):
     assert r.returncode == 0, r.stderr
     assert "ROS 2 node /sotshell on Zenoh (domain 0" in r.stdout and "service /run_command" in r.stdout
     assert "up" in r.stdout.splitlines()
+
+
+def test_messages_leave_from_the_sender_thread_in_order_and_a_full_queue_drops(router):
+    """The tick only queues: Zenoh's put runs on the node's sender thread (dynamic_graph_bridge's realtime
+    publisher), the messages keep their order across topics, `rm` sends what was queued before undeclaring, and
+    a full queue drops new messages (counted) instead of blocking the control loop."""
+    import threading
+
+    from sotshell.tools.ros.node import Sender
+
+    a = Listener(router, "/a", "std_msgs/msg/Float64MultiArray")
+    b = Listener(router, "/b", "std_msgs/msg/Float64MultiArray")
+    it = Interpreter()
+    try:
+        it.execute("new VectorConstant va\nva.set [1](0)\nnew VectorConstant vb\nvb.set [1](0)\n"
+                   "new RosPublish pub\npub.add vector va.out /a 0\npub.add vector vb.out /b 0")
+        node = it.session.service("ros")
+        threads: set[int] = set()
+        sender = node.sender
+        pubs = [tp.publisher for tp in it.pool.entities["pub"].topics.values()]
+        time.sleep(0.5)  # the router learns the publishers
+        for p in pubs:  # record the thread each Zenoh put runs on
+            class Spy:
+                def put(self, data, attachment=None, zp=p._pub) -> None:
+                    threads.add(threading.get_ident())
+                    zp.put(data, attachment=attachment)
+
+            p._pub = Spy()
+        pub = it.pool.entities["pub"]
+        for t in range(1, 51):
+            it.execute(f"va.set [1]({t})\nvb.set [1]({-t})")
+            pub.after_tick(t)
+        assert sender.flush(5.0)
+        assert threads and threading.get_ident() not in threads  # never on the caller's thread
+        assert wait_for(lambda: len(a.samples) >= 50 and len(b.samples) >= 50)
+        assert [m.data[0] for m in a.messages()] == list(range(1, 51))
+        assert [m.data[0] for m in b.messages()] == [-t for t in range(1, 51)]
+        assert sender.sent >= 100 and sender.dropped == 0 and sender.failed == 0
+        it.execute("va.set [1](99)")
+        pub.after_tick(51)
+        it.execute("pub.rm a")  # the last message of /a is sent before its publisher goes
+        assert wait_for(lambda: len(a.samples) == 51) and a.messages()[-1].data[0] == 99
+    finally:
+        it.session.close()
+        a.close()
+        b.close()
+    # a full queue: the sending side never waits
+    full = Sender(limit=3)
+    gate = threading.Event()
+
+    class Slow:
+        @staticmethod
+        def put(data, attachment=None) -> None:
+            gate.wait(5.0)
+
+    full.send([(Slow, b"x", b"")] * 3)
+    t0 = time.perf_counter()
+    full.send([(Slow, b"y", b"")] * 2)
+    assert time.perf_counter() - t0 < 0.05 and full.dropped == 2
+    gate.set()
+    assert full.flush(5.0) and full.sent == 3
+    full.stop()

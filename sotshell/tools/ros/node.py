@@ -13,6 +13,13 @@ the command line's `--ros`), closed when the session ends. Its Zenoh configurati
   is said in a warning, as `--web-host` does.
 
 The domain is `ROS_DOMAIN_ID` (0 when unset).
+
+Messages leave from the node's sender thread, not from the control loop's: a publisher's `put` stamps the
+message and queues its bytes, and the sender hands them to Zenoh in the order they were queued. This is
+dynamic_graph_bridge's design (its RosPublish fills a `realtime_tools::RealtimePublisher`, whose own thread
+publishes): what Zenoh's `put` costs (its first put of a tick wakes Zenoh's transmission and takes tens of µs)
+is kept off the tick. The queue is bounded (`QUEUE_LIMIT` messages): when the link cannot keep up, new
+messages are dropped and counted (`dropped`), never waited for.
 """
 
 from __future__ import annotations
@@ -20,6 +27,7 @@ from __future__ import annotations
 import itertools
 import json
 import os
+import queue
 import threading
 import time
 from collections.abc import Callable
@@ -34,6 +42,8 @@ if TYPE_CHECKING:
 SERVICE_NAME = "ros"
 ROUTER = "tcp/localhost:7447"
 LOOPBACK_LISTEN = "tcp/127.0.0.1:0"
+QUEUE_LIMIT = 10_000
+"""messages waiting for the sender thread at most (50 s of 10 topics at 20 Hz; 1 s of 50 topics every tick)"""
 
 
 def is_loopback_endpoint(endpoint: str) -> bool:
@@ -95,15 +105,23 @@ class Publisher:
         self._attachment = bytearray(wire.attachment(0, 0, self.gid))
         """the 33 bytes, made once: each put writes its sequence number and time into the first 16"""
         self._node = node
+        self.sender = node.sender
 
     def put(self, data: bytes) -> None:
-        """Send one CDR message with rmw_zenoh's attachment (never blocks: a congested link drops it)."""
+        """Queue one CDR message, stamped now with rmw_zenoh's attachment, for the node's sender thread (never
+        blocks: a full queue or a congested link drops it)."""
+        self.sender.send([self.message(data)])
+
+    def message(self, data: bytes) -> tuple[Any, bytes, bytes]:
+        """One message stamped now (its sequence number and time in rmw_zenoh's attachment), for
+        `Sender.send` with others of the same tick."""
         self.sequence += 1
         att = self._attachment
         wire.ATTACHMENT_HEAD.pack_into(att, 0, self.sequence, time.time_ns())
-        self._pub.put(data, attachment=bytes(att))
+        return self._pub, data, bytes(att)
 
     def close(self) -> None:
+        self._node.sender.flush(1.0)  # its queued messages leave before the publisher is undeclared
         for z in (self._token, self._pub):
             try:
                 z.undeclare()
@@ -141,6 +159,62 @@ class Subscription:
         self._node.forget(self)
 
 
+class Sender:
+    """The node's sender thread: Zenoh puts in the order they were queued, off the control loop's thread."""
+
+    def __init__(self, limit: int = QUEUE_LIMIT) -> None:
+        self._queue: queue.SimpleQueue[list[tuple[Any, bytes, bytes]] | threading.Event | None] = queue.SimpleQueue()
+        self._queued = 0  # messages in the queue (an estimate across the two threads: it only bounds it)
+        self.limit = limit
+        self.sent = 0
+        self.dropped = 0
+        self.failed = 0
+        self._thread = threading.Thread(target=self._run, name="sotshell-ros-sender", daemon=True)
+        self._thread.start()
+
+    @property
+    def ident(self) -> int | None:
+        """The thread's id (`time.pthread_getcpuclockid(ident)` reads its CPU time: the benchmark does)."""
+        return self._thread.ident
+
+    def send(self, messages: list[tuple[Any, bytes, bytes]]) -> None:
+        """Queue a tick's messages (`Publisher.message`) as one item: the sender thread wakes once for them."""
+        if self._queued >= self.limit:
+            self.dropped += len(messages)
+            return
+        self._queued += len(messages)
+        self._queue.put(messages)
+
+    def _run(self) -> None:
+        get = self._queue.get
+        while (item := get()) is not None:
+            if isinstance(item, threading.Event):  # a flush: everything queued before it is sent
+                item.set()
+                continue
+            for pub, data, att in item:
+                try:
+                    pub.put(data, attachment=att)
+                    self.sent += 1
+                except Exception:  # noqa: BLE001 - a publisher undeclared with messages queued, a closed session
+                    self.failed += 1
+            self._queued -= len(item)
+
+    def flush(self, timeout: float = 5.0) -> bool:
+        """Wait until every message queued so far has been handed to Zenoh; False if it took over `timeout` s
+        (or the thread has ended)."""
+        if not self._thread.is_alive():
+            return False
+        done = threading.Event()
+        self._queue.put(done)
+        return done.wait(timeout)
+
+    def stop(self, timeout: float = 5.0) -> None:
+        """Send what is queued, then end the thread."""
+        if self._thread.is_alive():
+            self._queue.put(None)
+            self._thread.join(timeout)
+
+
 class RosNode:
     """A ROS 2 node (`/sotshell` by default) on a Zenoh session: publishers, subscriptions, services."""
 
@@ -159,6 +233,7 @@ class RosNode:
             wire.node_token(self.domain, self.zid, self.nid, name, namespace))
         self._endpoints: list[Any] = []
         self._lock = threading.Lock()
+        self.sender = Sender()
         self.closed = False
 
     def endpoint_token(self, kind: str, topic: str, dds: str, hash_: str, depth: int = wire.DEFAULT_DEPTH) -> str:
@@ -192,6 +267,7 @@ class RosNode:
         if self.closed:
             return
         self.closed = True
+        self.sender.stop()  # what the graph published before the end still goes out
         for e in list(self._endpoints):
             e.close()
         try:

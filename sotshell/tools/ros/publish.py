@@ -14,8 +14,9 @@
 Types (`add TYPE ...`): double, unsigned, vector, matrix, vector3, matrixHomo, twist, and vector3_stamped,
 matrixHomo_stamped, twist_stamped (messages.py names the ROS 2 message of each). The robot calls `after_tick`
 once per tick: each topic whose period has passed reads its signal, makes the message (rosbags' CDR) and
-puts it with rmw_zenoh's attachment. A signal that fails to compute, or a value its type cannot carry, is
-skipped with one warning per topic; the control loop goes on.
+queues it, stamped, with rmw_zenoh's attachment; the node's sender thread puts it on Zenoh (node.py), as
+dynamic_graph_bridge's realtime publisher does, so Zenoh's own cost stays off the tick. A signal that fails
+to compute, or a value its type cannot carry, is skipped with one warning per topic; the control loop goes on.
 """
 
 from __future__ import annotations
@@ -88,6 +89,7 @@ class RosPublish(Entity):
     def after_tick(self, t: int) -> None:
         """Publish every topic whose period has passed (its signal computed at t)."""
         now = None
+        out: list[tuple[Any, bytes, bytes]] = []
         for tp in self.topics.values():
             if t < tp.next_t:
                 continue
@@ -103,8 +105,10 @@ class RosPublish(Entity):
                     self.pool.warn(f"{self.name}: {tp.signal.fullname} is not published on "
                                    f"{tp.publisher.topic}: {e}")
                 continue
-            tp.publisher.put(data)
-            self.published += 1
+            out.append(tp.publisher.message(data))
+        if out:  # one item for the tick's messages: the sender thread wakes once
+            tp.publisher.sender.send(out)
+            self.published += len(out)
 
     # -- commands ----------------------------------------------------------------------------------------
     @command("add", Arg("type", Choice(*M.KINDS)),

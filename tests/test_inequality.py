@@ -320,6 +320,45 @@ def test_support_polygon_from_the_feet_in_contact():
     assert _now(it, "taskPolygon.distance") < 0
 
 
+def test_a_hand_driven_into_the_chest_stays_out_under_the_joint_limits():
+    """The hand's target at the chest's origin, a dead-beat gain, the chest and feet held: under the joint
+    position and velocity limits the collision row keeps the hand out of the chest, to within a millimetre of
+    the 3 cm safety distance (first-order rows over a 5 ms tick)."""
+    it = _it(ROBOT, FEET, LIMITS, """
+plug dyn.upperVl taskLim.velocityLimit
+dyn.createOpPoint chest torso_2_link
+holdFoot dyn.chest dyn.Jchest featureCh featureChDes taskCh
+new TaskSelfCollision taskCollision
+plug dyn.position taskCollision.position
+taskCollision.addPair left_hand chest
+set taskCollision.dt 0.005
+set taskCollision.safetyDistance 0.03
+new FeaturePoint6d featureLH
+plug dyn.lh featureLH.position
+plug dyn.Jlh featureLH.Jq
+set featureLH.selec 000111
+new Task taskLH
+taskLH.add featureLH
+set taskLH.controlGain 200
+new SOT sot
+sot.push taskLim
+sot.push taskCollision
+sot.push taskLf
+sot.push taskRf
+sot.push taskCh
+sot.push taskLH
+plug sot.control OpenHRP.control
+""")
+    x, y, z = (float(v) for v in _now(it, "dyn.chest")[:3, 3])
+    it.execute(f"set featureLH.reference [4,4]((1,0,0,{x!r}),(0,1,0,{y!r}),(0,0,1,{z!r}),(0,0,0,1))")
+    d = []
+    for _ in range(200):
+        it.execute("OpenHRP.inc")
+        d.append(_now(it, "taskCollision.distances")[0])
+    assert d[0] > 0.1  # it starts far
+    assert min(d) > 0.029 and d[-1] < 0.035  # it came to the safety distance and stayed out
+
+
 def test_self_collision_distance_and_its_jacobian():
     it = _it(ROBOT, """
 new TaskSelfCollision taskCollision
@@ -345,7 +384,12 @@ set taskCollision.dt 0.005
     d1 = _now(it, "taskCollision.distances")
     assert np.allclose((d1 - d0) / eps, J @ v, rtol=1e-2, atol=1e-3)
     b = _now(it, "taskCollision.task")
-    assert np.allclose(b.lo, -(d1 - 0.05) / 0.005) and np.isinf(b.hi).all()
+    # the one-tick bound, capped at the approach speed (0.5 m/s by default; inf: the bound alone)
+    assert np.allclose(b.lo, np.maximum(-(d1 - 0.05) / 0.005, -0.5)) and np.isinf(b.hi).all()
+    it.execute("set taskCollision.maxApproachSpeed inf")
+    assert np.allclose(_now(it, "taskCollision.task").lo, -(d1 - 0.05) / 0.005)
+    with pytest.raises(SotError, match="maxApproachSpeed must be > 0"):
+        it.execute("set taskCollision.maxApproachSpeed 0\ntaskCollision.task", "<bad>")
     assert "left_hand - chest" in it.execute("taskCollision.listPairs")
     with pytest.raises(SotError, match="did you mean"):
         it.execute("taskCollision.addPair left_hnd chest", "<bad>")

@@ -11,15 +11,18 @@ The distances come from Pinocchio's collision library (coal) on the robot's coll
 `<collision>` meshes and primitives; a body is the convex hull of all the geometries on its joint: it contains
 them, so a distance between hulls is a safe under-estimate, and GJK on hulls is fast). For each pair, the
 witness points p1, p2 and the direction n = (p2 − p1)/d give the row J_d = nᵀ(J_p2 − J_p1) (J_p: the world
-velocity of the point of its body) with the bound J_d q̇ >= −(d − safetyDistance)·K, K = controlGain/dt
-(mink's CollisionAvoidanceLimit, strict here).
+velocity of the point of its body) with the bound J_d q̇ >= −min((d − safetyDistance)·K, maxApproachSpeed),
+K = controlGain/dt (mink's CollisionAvoidanceLimit, strict here, with the velocity damper's cap on the approach
+speed: 0.5 m/s by default).
 The smallest distance met over the run is in the run summary (`self_collision_min_distance_m`).
 
-A known limit: the distance between convex hulls is not smooth where the closest features change (a point of
-one sliding across a face or an edge of the other), and there the first-order row can be wrong over a single
-tick: a fast approach (a hand driven at a dead-beat gain into the torso, joint limits off) has been seen to
-cross a hull although every tick met its bound. Slow approaches (reach-far's gains) and the safety distance
-cover it; smoother bodies (capsules) or a row per candidate feature would be the remedy.
+A known limit: the distance between convex hulls is not smooth where the closest features change, and a row is
+first order: over one tick it predicts the distance only for a small motion. The rows are meant under the joint
+limits (TaskJointLimits with `velocityLimit`): a hand driven at a dead-beat gain into Talos's chest (the chest
+held) then stays out, 0.3 mm within its 3 cm (tests/test_inequality.py). Without velocity limits that hierarchy
+asked up to 6,900 rad/s of one arm joint in its first tick, a motion no first-order row predicts, and the hand went
+25 cm into the chest although every tick met its bound (the approach-speed cap does not change that: nothing
+bounds the motion along the other directions).
 """
 
 from __future__ import annotations
@@ -40,6 +43,13 @@ from .task import Task
 
 if TYPE_CHECKING:
     from ..graph.pool import Pool
+
+
+DEFAULT_APPROACH_SPEED = 0.5
+"""m/s: how fast a pair may close in (a hand toward the torso). The one-tick bound −(d − d_s)·K alone lets a
+dead-beat task close a 20 cm gap in one tick, a motion the first-order row cannot predict (tens of rad/s on an
+arm): the hand went 25 cm into Talos's chest although every tick met its bound. Capped (the velocity damper of
+Faverjon and Tournassoud, 1987; Kanoun et al., 2011), a tick moves a pair at most 2.5 mm closer at 200 Hz."""
 
 
 def collision_model(robot: Any) -> pin.GeometryModel:
@@ -74,7 +84,8 @@ def _points(obj: pin.GeometryObject) -> np.ndarray:
 
 
 class TaskSelfCollision(BoundedTask):
-    """nᵀ(J_p2 − J_p1) q̇ >= −(d − safetyDistance)·controlGain/dt for each chosen pair of bodies."""
+    """nᵀ(J_p2 − J_p1) q̇ >= −min((d − safetyDistance)·controlGain/dt, maxApproachSpeed) for each chosen pair
+    of bodies (closer than the safety distance: they move apart at up to maxApproachSpeed)."""
 
     class_name = "TaskSelfCollision"
     doc = "self-collision avoidance: chosen body pairs kept a safety distance apart (Pinocchio/coal distances)"
@@ -95,6 +106,10 @@ class TaskSelfCollision(BoundedTask):
         self.safetyDistance = self.add_input("safetyDistance", types.DOUBLE, default=0.05,
                                              doc="the smallest distance allowed between a pair (m)")
         self.dt = self.add_input("dt", types.DOUBLE, doc="the control period (s)")
+        self.maxApproachSpeed = self.add_input(
+            "maxApproachSpeed", types.DOUBLE, default=DEFAULT_APPROACH_SPEED,
+            doc="the fastest two bodies of a pair may come closer (m/s), and move apart when closer than the "
+                "safety distance (the velocity damper's speed; inf: the one-tick bound alone)")
         self.distances = self.add_output("distances", types.VECTOR, self._distances, (self.position,),
                                          doc="the distance of each pair (m)")
         self.task = self.add_output("task", types.MULTIBOUND, self._compute_bounds, (),
@@ -112,7 +127,7 @@ class TaskSelfCollision(BoundedTask):
     def bound_signals(self) -> list[Signal]:
         if self.position is None:
             return []
-        return [self.distances, self.safetyDistance, self.dt, self.controlGain]
+        return [self.distances, self.safetyDistance, self.dt, self.controlGain, self.maxApproachSpeed]
 
     def jacobian_signals(self) -> list[Signal]:
         return [] if self.position is None else [self.distances]
@@ -222,7 +237,10 @@ class TaskSelfCollision(BoundedTask):
     def _compute_bounds(self, t: int) -> MultiBounds:
         d = self.distances(t)
         k = self.controlGain(t) / self._dt(t)
-        lo = -(d - self.safetyDistance(t)) * k
+        vmax = self.maxApproachSpeed(t)
+        if not vmax > 0:
+            raise ArgError(f"{self.name}.maxApproachSpeed must be > 0 (m/s; inf for no cap), got {vmax}")
+        lo = np.clip(-(d - self.safetyDistance(t)) * k, -vmax, vmax)
         return MultiBounds(lo, np.full(d.size, math.inf))
 
     def summary(self) -> dict[str, Any] | None:

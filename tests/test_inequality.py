@@ -45,14 +45,16 @@ holdFoot dyn.lf dyn.Jlf featureLf featureLfDes taskLf
 holdFoot dyn.rf dyn.Jrf featureRf featureRfDes taskRf
 """
 
-FAR_HAND = """
+HAND = """
 new FeaturePoint6d featureLH
 plug dyn.lh featureLH.position
 plug dyn.Jlh featureLH.Jq
 set featureLH.selec 000111
 new Task taskLH
 taskLH.add featureLH
-set taskLH.controlGain 2
+"""
+
+FAR_HAND = HAND + """set taskLH.controlGain 2
 set featureLH.reference [4,4]((1,0,0,1.6),(0,1,0,0.9),(0,0,1,1.0),(0,0,0,1))
 new FeaturePosture featurePosture
 plug OpenHRP.state featurePosture.state
@@ -333,13 +335,7 @@ plug dyn.position taskCollision.position
 taskCollision.addPair left_hand chest
 set taskCollision.dt 0.005
 set taskCollision.safetyDistance 0.03
-new FeaturePoint6d featureLH
-plug dyn.lh featureLH.position
-plug dyn.Jlh featureLH.Jq
-set featureLH.selec 000111
-new Task taskLH
-taskLH.add featureLH
-set taskLH.controlGain 200
+""", HAND, """set taskLH.controlGain 200
 new SOT sot
 sot.push taskLim
 sot.push taskCollision

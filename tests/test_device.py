@@ -477,3 +477,78 @@ def test_measurements_after_a_tick_are_those_of_its_physics():
         q_now = dev.robot.q_to_state(dev.sim.measured_q())
         pulled = it.pool.signal("OpenHRP.robotState")(it.pool.time)  # as an entity's after_tick reads it
         np.testing.assert_allclose(pulled, q_now, atol=1e-12)
+
+
+# -- settle: the robot standing at rest, the state read from it ------------------------------------------
+def test_settle_starts_the_state_from_the_robot_standing_at_rest(shell, robot="talos"):
+    """`settle` runs the physics, the servos holding the state's joints, until the robot is at rest on its
+    feet; the clock does not move; the state is then the measured configuration, and the servos keep their
+    offset from it (their sag under the load), so that a zero control leaves the robot where it stood."""
+    sh = shell(robot)
+    constant_control(sh)
+    dev = sh.dev
+    unsettled = dev.state.value.copy()
+    said = sh("OpenHRP.settle")
+    assert "came to rest on its feet" in said and "the clock stays at 0" in said
+    assert sh.pool.time == 0 and dev.ticks == 0
+    state, measured = sh.it.value("OpenHRP.state"), sh.it.value("OpenHRP.robotState")
+    # the state is the measured configuration (a joint that sagged past its limit: at the limit)
+    lower, upper = dev.robot.lower_limits_state, dev.robot.upper_limits_state
+    assert np.abs(state - np.clip(measured, lower, upper)).max() < 1e-12
+    assert np.abs(sh.it.value("OpenHRP.velocity")).max() < 1e-5  # at rest
+    settled = dev.summary()["settle"]
+    assert settled["physics_s"] > 0 and settled["servo_offset_max_rad"] > 1e-5  # the servos sag a little
+    assert np.abs(state - unsettled).max() > 1e-5  # the robot moved as it settled (the soles, the servos)
+    # bumpless: a second of zero control, and the robot has not moved
+    sh("OpenHRP.play 200")
+    assert np.abs(sh.it.value("OpenHRP.robotState") - measured).max() < 2e-5
+    assert not dev.fell and dev.figures.position_limited_ticks == 0
+
+
+def test_settle_without_the_offset_would_sag_the_robot_again(shell):
+    """What the servo offset is for: the same settled state sent as the servos' targets without it (a
+    `set` there, which places the robot at rest with targets = the joints) has the robot sag again."""
+    sh = shell("talos")
+    constant_control(sh)
+    sh("OpenHRP.settle")
+    measured = sh.it.value("OpenHRP.robotState").copy()
+    sh("OpenHRP.play 200")
+    bumpless = np.abs(sh.it.value("OpenHRP.robotState") - measured).max()
+    sh2 = shell("talos")
+    constant_control(sh2)
+    sh2("OpenHRP.settle")
+    dev2 = sh2.dev
+    dev2.sim.servo_offset = None  # the targets are the settled joints themselves
+    dev2.sim.set_targets(dev2.robot.state_to_q(dev2.state.value))
+    sh2("OpenHRP.play 200")
+    sagged = np.abs(sh2.it.value("OpenHRP.robotState") - measured).max()
+    assert sagged > 20 * bumpless and sagged > 5e-4  # (2 mrad and more at the loaded joints)
+
+
+def test_set_after_settle_is_a_pose_in_the_air_again_and_settle_errors_are_located(shell):
+    sh = shell("talos")
+    constant_control(sh)
+    dev = sh.dev
+    start = dev.state.value.copy()
+    sh("OpenHRP.settle")
+    assert dev.sim.servo_offset is not None and dev.settled is not None
+    sh.it.execute(f"OpenHRP.set [{start.size}]({','.join(repr(float(x)) for x in start)})")
+    assert dev.sim.servo_offset is None and dev.settled is None and "settle" not in dev.summary()
+    with pytest.raises(SotError, match=r"OpenHRP.settle: the longest wait is a positive number of seconds"):
+        sh("OpenHRP.settle 0")
+    with pytest.raises(SotError, match=r"OpenHRP.settle: the robot still moves .* the state is as it was") as e:
+        sh("OpenHRP.settle 0.01")
+    assert e.value.loc is not None and e.value.loc.line == 1
+    assert np.array_equal(dev.state.value, start) and dev.settled is None
+
+
+def test_settle_says_a_robot_that_does_not_come_to_rest_under_its_servos_alone(shell):
+    """G1 on its light feet rocks under its servos alone (its base at 0.02-0.09 m/s after 5 s): `settle`
+    refuses, located, and leaves the state as it was."""
+    sh = shell("g1")
+    constant_control(sh)
+    start = sh.dev.state.value.copy()
+    with pytest.raises(SotError, match=r"OpenHRP.settle: the robot still moves at .* after 5 s"):
+        sh("OpenHRP.settle")
+    assert np.array_equal(sh.dev.state.value, start) and sh.dev.settled is None
+    assert np.abs(sh.it.value("OpenHRP.robotState") - start).max() < 1e-9  # at rest at the state again

@@ -28,10 +28,10 @@ def fresh_face():
     dg.reset()
 
 
-def _kinetalos(device: str, ticks: int = 3000):
+def _kinetalos(device: str, ticks: int = 3000, settle: str = "on"):
     """kinetalos.py run as it is, then its own `runner(n)` loop (increment + display) for `ticks` ticks."""
     it = Interpreter(sink=print)
-    g = run_python(it, KINETALOS, {"device": device})
+    g = run_python(it, KINETALOS, {"device": device, "settle": settle})
     feet0 = (it.value("TALOS_dynamic.LF").copy(), it.value("TALOS_dynamic.RF").copy())
     import sotshell.dynamic_graph as dg
 
@@ -56,21 +56,82 @@ def test_kinetalos_on_the_kinematic_talos(capsys):
     assert "runs as the session's talos (nv 38)" in out  # the 50-DoF model given, read by joint names
 
 
-def test_kinetalos_on_mujoco():
-    it, g, hand, feet = _kinetalos("mujoco")
-    # the controller's state (the position-controlled robot's reference) reaches the target as on the
-    # kinematic robot; the simulated robot follows it under its servos and stays up
-    assert np.linalg.norm(hand - TARGET) < 1e-3
-    assert feet < 1e-6
-    device = it.pool.get("TALOS_device")
-    assert device.class_name == "Device" and not device.fell
+def _measured(it) -> None:
+    """A second Dynamic on the simulated robot's measured configuration: its hand and its soles."""
     it.execute("new Dynamic measured\nplug TALOS_device.robotState measured.position\n"
-               "measured.createOpPoint rh arm_right_7_joint")
-    grip = np.eye(4)
-    grip[0, 3] = 0.1
-    measured = (it.value("measured.rh") @ grip)[:3, 3]
-    assert np.linalg.norm(measured - TARGET) < 1e-2
+               "measured.createOpPoint rh arm_right_7_joint\nmeasured.createOpPoint lf leg_left_sole_fix_joint\n"
+               "measured.createOpPoint rf leg_right_sole_fix_joint")
 
+
+GRIP = np.eye(4)
+GRIP[0, 3] = 0.1  # kinetalos's handMgrip
+
+
+def _measured_hand(it) -> np.ndarray:
+    return (it.value("measured.rh") @ GRIP)[:3, 3]
+
+
+def _soles(it) -> tuple[np.ndarray, np.ndarray]:
+    return it.value("measured.lf").copy(), it.value("measured.rf").copy()
+
+
+def _sole_motion(m0: np.ndarray, m: np.ndarray) -> tuple[float, float]:
+    """How far a measured sole moved (m) and turned (rad) from m0."""
+    import pinocchio as pin
+
+    return float(np.linalg.norm(m[:3, 3] - m0[:3, 3])), float(np.linalg.norm(pin.log3(m0[:3, :3].T @ m[:3, :3])))
+
+
+def test_kinetalos_on_mujoco_starts_from_the_robot_standing_at_rest():
+    """On MuJoCo the Python face starts the script's state where the robot stands at rest on its feet (the
+    device's `settle` after `set`, as a real robot's device starts from its sensors): the contact and CoM
+    references kinetalos.py takes are where the simulated feet and CoM are. The state is then the
+    position-controlled robot's reference: it reaches the target as on the kinematic robot, the model's
+    feet still to 1e-6; the measured hand ends 2.1 mm from the target (4.5 mm from the unsettled start)."""
+    it = Interpreter(sink=print)
+    g = run_python(it, KINETALOS, {"device": "mujoco"})
+    device = it.pool.get("TALOS_device")
+    # the state at the start is the measured configuration, the clock at 0, the robot at rest
+    assert it.pool.time == 0 and device.settled is not None
+    assert np.array_equal(it.value("TALOS_device.robotState"), it.value("TALOS_device.state"))
+    assert np.abs(it.value("TALOS_device.velocity")).max() < 1e-5
+    settled = device.summary()["settle"]
+    assert 1e-3 < settled["base_turned_rad"] < 5e-3  # the soles' compliance: the base tilts as it settles
+    _measured(it)
+    soles0 = _soles(it)
+    feet0 = (it.value("TALOS_dynamic.LF").copy(), it.value("TALOS_dynamic.RF").copy())
+    import sotshell.dynamic_graph as dg
+
+    dg.install()
+    try:
+        g["runner"](3000)
+    finally:
+        dg.uninstall()
+    hand = g["taskRH"].feature.position.value[:3, 3]
+    assert np.linalg.norm(hand - TARGET) < 1e-3  # the controller's (the state's) hand
+    for a, b in zip((it.value("TALOS_dynamic.LF"), it.value("TALOS_dynamic.RF")), feet0):
+        assert np.abs(a - b).max() < 1e-6  # the model's feet held
+    assert not device.fell
+    # the measured robot: its hand within 2.5 mm (2.1 here: not the 1 mm of the target; the soles roll
+    # under the reach's load, 1.8 and 2.2 mrad, and a roll θ moves the hand ~θ · 1 m), its soles held
+    measured = np.linalg.norm(_measured_hand(it) - TARGET)
+    assert measured < 2.5e-3
+    for m0, m in zip(soles0, _soles(it)):
+        moved, turned = _sole_motion(m0, m)
+        assert moved < 3e-4 and turned < 3e-3  # (0.09 / 0.19 mm, 1.9 / 2.3 mrad here)
+
+
+def test_kinetalos_on_mujoco_the_settled_start_halves_the_measured_hand_error():
+    """The same script from the pose given, in the air (`--param settle=off`, the `.sot` demos' start):
+    the robot settles under the controller, which integrates its state open loop from the unsettled
+    pose, and the measured hand ends 4.5 mm off, twice the settled start's."""
+    it, g, hand, feet = _kinetalos("mujoco", settle="off")
+    assert np.linalg.norm(hand - TARGET) < 1e-3 and feet < 1e-6
+    device = it.pool.get("TALOS_device")
+    assert device.settled is None and "settle" not in device.summary() and not device.fell
+    _measured(it)
+    unsettled = np.linalg.norm(_measured_hand(it) - TARGET)
+    assert 3.5e-3 < unsettled < 6e-3  # (4.5 mm)
 
 
 def test_kinetalos_on_mujoco_closed_on_the_measured_robot_brings_the_measured_hand_within_1_mm():
@@ -84,7 +145,7 @@ def test_kinetalos_on_mujoco_closed_on_the_measured_robot_brings_the_measured_ha
     3.6 mm off: the soles cannot reach the pose they had before they settled, and the contacts, above the
     hand in the stack, fight the floor. With the contacts and the CoM re-taken where the robot settled, the
     measured hand converges."""
-    it, g, hand, feet = _kinetalos("mujoco", ticks=500)  # kinetalos's own open-loop reach
+    it, g, hand, feet = _kinetalos("mujoco", ticks=500, settle="off")  # kinetalos's own open-loop reach
     robot = g["robot"]
     device, dynamic = it.pool.get("TALOS_device"), it.pool.get("TALOS_dynamic")
     # the graph of the .sot demos: the integrated state into the Dynamic, no base estimate

@@ -39,12 +39,16 @@ _NOT_USERS = tuple(dict.fromkeys([_SOTSHELL_DIR + os.sep, "<frozen", sys.prefix,
 
 #: The choices of `configure` (and of `sotshell script.py --param device=mujoco`).
 DEVICES = ("kinematic", "mujoco")
+#: `--param settle=on|off` (the MuJoCo robot standing at rest before the script's state starts: `configure`).
+SETTLE_WORDS = {"on": True, "yes": True, "1": True, "true": True, "off": False, "no": False, "0": False,
+                "false": False}
 
 
 class _State:
     interpreter: Interpreter | None = None
     calls: int = 0  # the depth of calls into the graph from Python (their notes go to the Python line)
     device: str = "kinematic"
+    settle: bool = True
     robot: str | None = None
     notes_seen: set[str] = set()
 
@@ -110,14 +114,22 @@ class DynamicGraphTypeError(SotError, TypeError):
 
 
 def configure(device: str | None = None, robot: str | None = None,
-              interpreter: Interpreter | None = None) -> Interpreter:
+              interpreter: Interpreter | None = None, settle: bool | None = None) -> Interpreter:
     """Choose what the Python face drives: `device` 'kinematic' (sot-core's integrating device, sotshell's
     RobotSimu, the default) or 'mujoco' (the simulated robot, sotshell's Device); `robot` talos, g1 or a
-    robot .toml; or an existing `interpreter` (the one `sotshell script.py` made). Returns the session."""
+    robot .toml; or an existing `interpreter` (the one `sotshell script.py` made). Returns the session.
+
+    `settle` (on by default): on MuJoCo, the state a script gives its device (`device.set`, which
+    HumanoidRobot and initializeRobot call) is where the robot stands at rest on its feet, as a real robot's
+    device starts from its sensors: the device's `settle` after its `set` (see `Device.settle`). The
+    Python scripts were written for a robot already standing when they start; off, the device starts
+    from the pose given, in the air, as a `.sot` script's `set` does."""
     if device is not None:
         if device not in DEVICES:
             raise ValueError(f"device must be one of {', '.join(DEVICES)}, got {device!r}")
         STATE.device = device
+    if settle is not None:
+        STATE.settle = bool(settle)
     if robot is not None:
         STATE.robot = robot
     if interpreter is not None:
@@ -148,6 +160,7 @@ def reset() -> None:
     STATE.interpreter = None
     STATE.notes_seen = set()
     STATE.device = "kinematic"
+    STATE.settle = True
     for forget in _ON_RESET:
         forget()
     if it is not None:

@@ -20,6 +20,7 @@ from typing import Any, ClassVar
 
 import numpy as np
 
+from ..errors import SotError
 from ..graph.entity import Entity as SotEntity
 from ..graph.signal import Input
 from . import _runtime as R
@@ -311,11 +312,23 @@ class RobotMethods(Entity):
 
     def set(self, state: Any) -> None:
         """The state, in the script layout (xyz, roll-pitch-yaw, joints); a state of the layout of a
-        model given by `setModel` is read through its joint names."""
+        model given by `setModel` is read through its joint names. On the MuJoCo robot, the robot then
+        settles on its feet and the state starts from where it stands at rest (`configure(settle=...)`,
+        the device's `settle`): the Python scripts were written for a robot standing when they start."""
         v = to_session_state(self.sot.pool, np.asarray(state, dtype=float))
-        if self.sot.class_name == "Device" and v.shape == (self.sot.robot.nv,):  # the MuJoCo robot
+        mujoco = self.sot.class_name == "Device" and v.shape == (self.sot.robot.nv,)
+        if mujoco:
             v = on_the_floor(self.sot, v)
         R.call_command(self.sot, self.sot.commands()["set"], (v,), f"{self.name}.")
+        if mujoco and R.STATE.settle:
+            try:
+                said = R.call_command(self.sot, self.sot.commands()["settle"], (), f"{self.name}.")
+            except SotError as e:  # a robot that does not come to rest under its servos alone (G1 rocks)
+                R.note_once(f"settle-{self.name}", f"{e.message}: the state starts from the pose given, in "
+                            f"the air (the Python face's start on MuJoCo, where the robot comes to rest)")
+                return
+            R.note_once(f"settle-{self.name}", f"{said} (the Python face's start on MuJoCo: a real robot's "
+                        f"device starts from its sensors, the robot standing; --param settle=off: not)")
 
     def _bounds(self, what: str) -> None:
         R.note_once(f"bounds-{what}", f"{self.name}.{what}: sotshell's robot keeps the limits of its model "

@@ -3,7 +3,8 @@
 The script runs as `__main__` with the import hook installed (`dynamic_graph.*` is sotshell's), with the
 names the session's earlier Python scripts left (one namespace per session, as dynamic-graph-python's
 interpreter keeps one), in the session of the interpreter given (its robot, `--summary`, `--viewer`, the
-`.sot` files run before it); `--param device=mujoco` drives the MuJoCo robot instead of the kinematic one.
+`.sot` files run before it); `--param device=mujoco` drives the MuJoCo robot instead of the kinematic one,
+standing at rest on its feet when the script's state starts (`--param settle=off`: the pose given, in the air).
 A mistake in the graph is the located SotError at the script's line; a Python error of the script itself
 (a NameError, a wrong call) is said the same way, at the script's deepest line in the traceback
 (SOTSHELL_DEBUG=1: the traceback too).
@@ -35,7 +36,10 @@ def run_python(it: Any, path: str | os.PathLike[str], variables: dict[str, str] 
     device = (variables or {}).get("device") or it.variables.get("device")
     if device is not None and device not in R.DEVICES:
         raise SotError(f"--param device={device}: expected one of {', '.join(R.DEVICES)}")
-    R.configure(device=device, interpreter=it)
+    settle = (variables or {}).get("settle") or it.variables.get("settle")
+    if settle is not None and settle.lower() not in R.SETTLE_WORDS:
+        raise SotError(f"--param settle={settle}: expected on or off")
+    R.configure(device=device, interpreter=it, settle=None if settle is None else R.SETTLE_WORDS[settle.lower()])
     was_installed = hook.installed()
     hook.install()
     argv, path0 = sys.argv, sys.path[0] if sys.path else None

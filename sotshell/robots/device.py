@@ -48,6 +48,12 @@ if TYPE_CHECKING:
 _WRENCHES = dict(zip(FORCE_SENSORS, ("rleg", "lleg", "rarm", "larm"), strict=True))
 #: A joint further than this beyond a position limit counts as limited (rad); rounding on the limit does not.
 _LIMIT_TOL = 1e-6
+#: `settle`: the robot is at rest once no joint and no base coordinate moves faster than this (rad/s, m/s):
+#: Talos settling on its soles gets there in about 2 s (its speed falls by ten every 0.3 s by then), and a
+#: millimetre of the hand is 1e-5 m/s for 0.1 s.
+SETTLE_SPEED = 1e-5
+#: `settle`'s default longest wait (simulated seconds).
+SETTLE_SECONDS = 5.0
 
 
 class FallError(StopAfterTick):
@@ -90,6 +96,7 @@ class Device(RobotBase):
         self._record_reports: list[str] = []
         self.viewer: Viewer | None = None
         self.interaction: InteractionLog | None = None  # the person's commands and the robot's answer
+        self.settled: dict[str, Any] | None = None  # what the last `settle` measured (the summary's `settle`)
 
         self.robotState = self.add_output("robotState", types.VECTOR, self._measured_state, (self.state,),
                                           doc="measured q (simulator): xyz, roll-pitch-yaw, joints")
@@ -240,6 +247,69 @@ class Device(RobotBase):
         self.fault_hold.clear()
         self._down = self.sim.has_fallen()
         self._measurements_changed()
+        self.settled = None  # (a new pose in the air: not the settled one)
+
+    @command("settle", Arg("seconds", Double(), default=SETTLE_SECONDS,
+                           help="the longest wait, in simulated seconds"),
+             help="Start from the robot standing at rest: the physics runs, the servos holding the state's joints, "
+                  "until the robot is at rest on its feet (the clock does not move); then the state is the "
+                  "measured configuration (base and joints) and the servos keep their offset (a bumpless start).")
+    def settle(self, seconds: float = SETTLE_SECONDS) -> str:
+        """What a real robot's controller starts from: the robot already standing, the state read from its
+        sensors. A state put by `set` is a pose in the air: on the floor the soles sink into their contact
+        and tilt under the load, the base follows, and the servos sag under the joints' loads; a controller
+        that integrates its state open loop from the unsettled pose would keep that difference (for
+        kinetalos.py's Talos, 2.7 mrad of base tilt: 2 mm at the hand). The contact and CoM references a
+        script takes at its start are then where the feet and the CoM really are. The servos keep the
+        offset between their targets and the measured joints (`Simulation.hold_offset`), so that the first
+        tick does not sag the robot again. Said: how long, how far the base moved, the servos' offset."""
+        self._not_running("settle")
+        if not (math.isfinite(seconds) and seconds > 0):
+            raise ArgError(f"{self.name}.settle: the longest wait is a positive number of seconds, got {seconds:g}")
+        sim, robot = self.sim, self.robot
+        if sim.has_fallen():
+            raise ArgError(f"{self.name}.settle: the robot is down ({self.name}.set a standing state first)")
+        before = sim.measured_q().copy()
+        start = self.state.value
+        ticks, most = 0, max(1, math.ceil(seconds / self.dt - 1e-9))
+        speed = math.inf
+        while ticks < most:
+            sim.step_tick()
+            ticks += 1
+            speed = float(np.abs(sim.measured_v()).max())
+            if sim.has_fallen() or speed < SETTLE_SPEED:
+                break
+        if sim.has_fallen() or speed >= SETTLE_SPEED:
+            why = ("the robot fell" if sim.has_fallen() else
+                   f"the robot still moves at {speed:.1e} after {ticks * self.dt:g} s (at rest: {SETTLE_SPEED:g})")
+            self._place(start)  # back at the state, at rest, as before the command
+            raise ArgError(f"{self.name}.settle: {why}; the state is as it was (a longer wait: "
+                           f"{self.name}.settle SECONDS, or a state whose soles carry the robot)")
+        q = sim.measured_q().copy()
+        np.clip(q[7:], self._lower, self._upper, out=q[7:])
+        q[3:7] /= np.linalg.norm(q[3:7])
+        offset = sim.hold_offset(q)
+        state = robot.unit_q_to_state(q)
+        state.flags.writeable = False
+        q.flags.writeable = False
+        self._q, self._q_of = q, state
+        self.state.publish(state, self.pool.time)
+        self.fault_hold.clear()
+        self._measurements_changed()
+        r0 = pin.Quaternion(before[3:7]).toRotationMatrix()
+        r1 = pin.Quaternion(q[3:7]).toRotationMatrix()
+        self.settled = {
+            "physics_s": ticks * self.dt,
+            "base_moved_m": float(np.linalg.norm(q[:3] - before[:3])),
+            "base_turned_rad": float(np.linalg.norm(pin.log3(r0.T @ r1))),
+            "servo_offset_max_rad": float(np.abs(offset).max()) if offset.size else 0.0,
+        }
+        f = self.settled
+        return (f"{self.name}.settle: the robot came to rest on its feet in {f['physics_s']:.2f} s of physics "
+                f"(the clock stays at {self.pool.time}): its base moved {1e3 * f['base_moved_m']:.2f} mm and "
+                f"turned {1e3 * f['base_turned_rad']:.2f} mrad; the state is the measured configuration, the "
+                f"servos keep their offset from it (up to {1e3 * f['servo_offset_max_rad']:.2f} mrad: their "
+                f"sag under the load), so the robot does not move when the control starts")
 
     def _resize_to(self, n: int) -> None:
         raise ArgError(f"{self.name}.resize: the simulated {self.robot.name} has a state of size "
@@ -387,6 +457,8 @@ class Device(RobotBase):
         """What the run did, merged into `--summary out.json` (`device_summary`), with the person's
         interaction and the video reports."""
         data = device_summary(self)
+        if self.settled is not None:
+            data["settle"] = dict(self.settled)
         if self.interaction is not None:
             data["force"] = self.interaction.summary(self.pool)
             data["force"]["fell"] = self.fell

@@ -77,6 +77,8 @@ class Simulation:
         self._avg = np.zeros(self._avg_adr.size)
         self._avg_valid = False
         self._foot_world = np.empty((len(feet), 3, 2))
+        # What the servos add to every target after a bumpless start (`hold_offset`): None, the target itself.
+        self.servo_offset: np.ndarray | None = None
         self.reset(robot.reference_q)
 
     # -- state ---------------------------------------------------------------------------------------------
@@ -114,17 +116,37 @@ class Simulation:
         self._push_force.clear()
         self.person.clear()
         self._avg_valid = False
+        self.servo_offset = None
         self.set_targets(q)
         mujoco.mj_forward(m, d)
 
     def set_targets(self, q_pin: np.ndarray) -> None:
-        """Joint position targets from a Pinocchio configuration (the free-flyer part is ignored), clipped."""
+        """Joint position targets from a Pinocchio configuration (the free-flyer part is ignored), plus the
+        servo offset of a bumpless start (`hold_offset`), clipped to the joint limits."""
         q = np.asarray(q_pin, dtype=float)
         if q.shape != (self.robot.nq,):
             raise ValueError(
                 f"expected a Pinocchio configuration of size {self.robot.nq}, got shape {q.shape}"
             )
-        np.clip(q[7:], self._lower, self._upper, out=self.data.ctrl)
+        ctrl = self.data.ctrl
+        if self.servo_offset is None:
+            np.clip(q[7:], self._lower, self._upper, out=ctrl)
+        else:
+            np.add(q[7:], self.servo_offset, out=ctrl)
+            np.clip(ctrl, self._lower, self._upper, out=ctrl)
+
+    def hold_offset(self, q_pin: np.ndarray) -> np.ndarray:
+        """A bumpless start at the configuration q (the measured one, at rest): the servos keep the offset
+        between their targets now and q's joints, so that the targets of q are the targets they hold now
+        and the robot does not move when a controller starts from q. Returns the offset (rad).
+
+        Position servos of finite stiffness hold a loaded joint a little below its target (a P servo's
+        steady error, its load over its gain); a controller that starts from the measured joints and sends
+        them as targets would have the robot sag that much again at its first tick."""
+        q = np.asarray(q_pin, dtype=float)
+        off = np.array(self.data.ctrl, dtype=float) - q[7:]
+        self.servo_offset = off
+        return off
 
     def step_tick(self) -> None:
         """Advance one control tick (the description's sub-steps), ending pushes whose time is over."""

@@ -565,3 +565,36 @@ def test_feature_position_and_a_relative_task_hold_what_they_keep(dg):
     wanted = np.linalg.inv(lh) @ target
     np.testing.assert_allclose(relative[:3, 3], wanted[:3, 3], atol=1e-4)
     assert np.linalg.norm(relative[:3, 3] - (np.linalg.inv(lh) @ rh)[:3, 3]) > 0.04  # it moved there
+
+
+def test_sot_dyninv_classes_and_what_kinesimple_writes_of_them(dg, tmp_path):
+    """sot-dyninv's classes from `dynamic_graph.sot.dyninv`, and three things its kinesimple.py writes: a
+    `selec` signal that is also a command of sotshell's (the signal as the attribute, the command when
+    called), an entity signal set by the entity's name (`feature.sdes.value = 'featureComDes'`), and a
+    TracerRealTime's `dump` (its buffers written)."""
+    from dynamic_graph.sot.core import FeatureGeneric
+    from dynamic_graph.sot.dyninv import SolverKine, TaskInequality, TaskJointLimits
+    from dynamic_graph.tracer_real_time import TracerRealTime
+
+    ti, jl = TaskInequality("ti"), TaskJointLimits("jl")
+    ti.selec.value = "110"  # sot-core 4's reading: rows 0 and 1
+    sel = dg.session().pool.get("ti").selec.value
+    assert [sel(i) for i in range(3)] == [True, True, False]
+    jl.selec.value = "0000001100"
+    assert [i for i in range(10) if jl.selec.value(i)] == [6, 7]
+    assert callable(jl.selec) and jl.selec.command.__name__ == "selec"  # (sotshell's command, when called)
+    assert SolverKine("solver").className == "SolverKine"
+    f, des = FeatureGeneric("f"), FeatureGeneric("fdes")
+    f.sdes.value = "fdes"
+    assert dg.session().pool.get("f").sdes.value is dg.session().pool.get("fdes")
+    with pytest.raises(SotError, match="entity 'nothing' does not exist"):
+        f.sdes.value = "nothing"
+    des.errorIN.value = (1.0, 2.0)
+    tr = TracerRealTime("tr")
+    tr.open(str(tmp_path) + "/", "t_", ".dat")
+    tr.add("fdes.errorIN", "e")
+    tr.start()
+    dg.session().execute("tr.record")
+    assert (tmp_path / "t_e.dat").read_text() == ""  # in memory until dumped
+    tr.dump()
+    assert [float(x) for x in (tmp_path / "t_e.dat").read_text().split()] == [0.0, 1.0, 2.0]

@@ -273,3 +273,69 @@ def test_check_reads_a_python_script_as_python(tmp_path):
     bad.write_text("x = (\n")
     r = _sotshell("--check", str(bad))
     assert r.returncode == 1 and f"{bad}:1:5: error: SyntaxError: '(' was never closed" in r.stderr
+
+
+# -- sot-dyninv's kinesimple.py, on Talos: the HQP from Python --------------------------------------------
+KINESIMPLE = ROOT / "tests" / "data" / "python" / "kinesimple_talos.py"
+
+
+def test_kinesimple_style_script_holds_the_joint_limits_and_the_support_box_and_reaches():
+    """A script in the style of sot-dyninv's kinesimple.py (TaskJointLimits, TaskInequality on the CoM,
+    SolverKine, GainAdaptive.set(0.1, 0.1, 125e3), TracerRealTime) from `dynamic_graph.sot.dyninv`: the
+    hand reaches its target; the CoM, pulled out of its support box by the task below, stops on the box's
+    sides; a far target brings joints onto their limits, which hold; the feet stay."""
+    it = Interpreter(sink=print)
+    g = run_python(it, KINESIMPLE, {})
+    assert it.pool.get("sot").class_name == "SolverKine"
+    assert type(g["taskJL"]).__name__ == "TaskJointLimits" and type(g["taskSupport"]).__name__ == "TaskInequality"
+    robot = it.pool.get("robot").robot
+    lower, upper = robot.lower_limits_state, robot.upper_limits_state
+    feet0 = (it.value("dyn.lf").copy(), it.value("dyn.rf").copy())
+    import sotshell.dynamic_graph as dg
+
+    def run(n: int) -> float:
+        """n ticks; the furthest any joint went beyond a limit (rad; negative: inside them all)."""
+        worst = -np.inf
+        for _ in range(n):
+            g["inc"]()
+            s = it.value("robot.state")[6:]
+            worst = max(worst, float(np.max(np.maximum(lower[6:] - s, s - upper[6:]))))
+        return worst
+
+    def feet() -> float:
+        return max(float(np.abs(it.value(f"dyn.{f}") - f0).max()) for f, f0 in zip(("lf", "rf"), feet0))
+
+    def hand_error(target) -> tuple[float, float]:
+        m = g["taskRH"].feature.position.value
+        return float(np.linalg.norm(m[:3, 3] - target[:3, 3])), float(np.abs(m[:3, :3] - target[:3, :3]).max())
+
+    dg.install()
+    try:
+        # the script's own reach: 0.35 m forward, 0.45 m to the right, its orientation kept
+        assert run(1200) < 1e-6
+        pos, rot = hand_error(g["rhTarget"])
+        assert pos < 1e-3 and rot < 1e-3  # (0.18 mm)
+        assert feet() < 2e-4  # (the contacts' gain 0.1 of kinesimple: 3e-5 here)
+        # the CoM pulled out of the support box (0.05, 0.06 m) by the CoM task, below the box's inequality
+        g["comref"].value = (0.12, -0.12, 0.87)
+        assert run(1000) < 1e-6
+        com = it.value("dyn.com")
+        assert abs(com[0] - 0.05) < 1e-4 and abs(com[1] + 0.06) < 1e-4  # on the box's sides, not beyond
+        assert abs(com[2] - 0.87) < 1e-3  # z, not bounded, where the task wants it
+        # a far target: joints on their limits (held there), the hand reaching it all the same
+        far = g["rhTarget"].copy()
+        far[:3, 3] = (0.45, -0.6, 1.2)
+        g["taskRH"].ref = far
+        assert run(1500) < 1e-6
+        s = it.value("robot.state")
+        at_limit = [robot.actuated_joint_names[i] for i in np.where(np.minimum(s - lower, upper - s)[6:] < 1e-6)[0]]
+        assert "leg_left_1_joint" in at_limit
+        assert hand_error(far)[0] < 1e-3 and feet() < 2e-4
+        assert np.linalg.norm(it.value("dyn.com")[:2] - (0.05, -0.06)) < 1e-4
+    finally:
+        dg.uninstall()
+    # the real-time tracer's buffers, written by its dump
+    g["dump"]()
+    names = sorted(p.name for p in Path(g["traceDir"]).iterdir())
+    assert names == ["dyn_com.dat", "dyn_comerror.dat", "dyn_qn.dat", "dyn_sot-control.dat", "dyn_state.dat"]
+    assert len((Path(g["traceDir"]) / "dyn_com.dat").read_text().splitlines()) >= 3700

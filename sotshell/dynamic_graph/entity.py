@@ -25,7 +25,7 @@ from ..graph.entity import Entity as SotEntity
 from ..graph.signal import Input
 from . import _runtime as R
 from .layout import adopt_model, on_the_floor, to_session_state
-from .signal_base import SignalBase
+from .signal_base import CommandSignal, SignalBase
 
 
 class VerbosityLevel(enum.Enum):
@@ -164,6 +164,8 @@ class Entity:
 
             bound.__name__ = name
             bound.__doc__ = spec.describe(prefix)
+            if name in sot.signals:  # a signal of the originals that is a command of sotshell's too
+                return CommandSignal(sot.signals[name], bound)
             self._py[("command", name)] = bound  # type: ignore[attr-defined]  (a class's commands are fixed)
             return bound
         if name in sot.signals or name in getattr(sot, "signal_aliases", {}):
@@ -391,7 +393,10 @@ class TracerMethods(Entity):
     command_aliases: ClassVar[dict[str, str]] = {"setBufferSize": "bufferSize"}
 
     def dump(self) -> None:
-        """Accepted: sotshell's tracers write as they go."""
+        """TracerRealTime's `dump` (its buffers written to the files: the declared `trace`); a Tracer
+        writes as it goes."""
+        if "trace" in self.sot.commands():
+            self.__getattr__("trace")()
 
 
 #: The Python methods of a sotshell class (by the class's `is_a`: its own name, a base's, its kind).

@@ -95,6 +95,8 @@ class SignalBase:
             v = value
             if sig.stype is types.FLAGS and not isinstance(v, lit.Flags):
                 v = Flags(v)  # a string as sot-core 4 reads it: its first character is row 0
+            elif sig.stype is types.ENTITY and isinstance(v, str):
+                v = types.ENTITY.parse(v, it.pool)  # an entity by its name (2011's `feature.sdes.value = name`)
             if isinstance(sig, Input):
                 sig.set_value(sig.stype.copy(v) if isinstance(v, np.ndarray) else v, it.pool.time)
             else:
@@ -161,3 +163,19 @@ def tupleToString(vector: Any) -> str:
 
 
 R.register_word(SignalBase, lambda s: s.fullname)  # a signal passed to a command: its full name
+
+
+class CommandSignal(SignalBase):
+    """A signal that shares its name with a command of sotshell's entity (TaskJointLimits' and
+    TaskInequality's `selec`: the signal of the originals, and sotshell's command that sets it from a range
+    of joints): the signal, as in the originals (`task.selec.value = '110'`), that runs the command when
+    called (`task.selec('6:38')`)."""
+
+    __slots__ = ("command",)
+
+    def __init__(self, signal: Signal, command: Any) -> None:
+        super().__init__(signal)
+        object.__setattr__(self, "command", command)
+
+    def __call__(self, *args: Any) -> Any:
+        return self.command(*args)

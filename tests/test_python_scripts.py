@@ -236,6 +236,28 @@ def test_sotshell_runs_a_python_script_and_locates_its_errors(tmp_path):
     assert "Traceback" not in r.stderr
     r = _sotshell(str(good), "--param", "device=wheels")
     assert r.returncode == 1 and "device=wheels: expected one of kinematic, mujoco" in r.stderr
+    r = _sotshell(str(good), "--param", "device=mujoco", "--param", "settle=maybe")
+    assert r.returncode == 1 and "settle=maybe: expected on or off" in r.stderr
+
+
+def test_sotshell_settles_the_mujoco_robot_after_set_and_says_so_in_the_summary(tmp_path):
+    """`device.set` on MuJoCo: the robot settles on its feet (a note at the script's line, the summary's
+    `settle`); `--param settle=off`: the pose given, no `settle` in the summary."""
+    script = tmp_path / "stand.py"
+    script.write_text("from dynamic_graph.sot.core import Device\nd = Device('d')\n"
+                      "d.set(d.state.value)\nd.control.value = [0.0] * 38\nd.increment(0.005)\n")
+    out = tmp_path / "on.json"
+    r = _sotshell(str(script), "--param", "device=mujoco", "--summary", str(out))
+    assert r.returncode == 0, r.stderr
+    assert f"{script}:3:1: note: d.settle: the robot came to rest on its feet" in r.stdout + r.stderr
+    import json
+
+    settled = json.loads(out.read_text())["settle"]
+    assert 0 < settled["physics_s"] < 5 and settled["base_turned_rad"] > 0
+    off = tmp_path / "off.json"
+    r = _sotshell(str(script), "--param", "device=mujoco", "--param", "settle=off", "--summary", str(off))
+    assert r.returncode == 0, r.stderr
+    assert "settle" not in (r.stdout + r.stderr) and "settle" not in json.loads(off.read_text())
 
 
 def test_run_accepts_a_python_script_in_a_sot_script_and_at_the_prompt(tmp_path):

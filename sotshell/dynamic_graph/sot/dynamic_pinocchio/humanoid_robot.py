@@ -9,7 +9,8 @@ Written from what sot-dynamic-pinocchio's classes build: the Dynamic on the mode
 model's size at the initial configuration with its state plugged into the Dynamic's position, zero
 velocity and acceleration, one op-point per entry of `OperationalPoints` (`left-wrist`, `right-wrist`,
 `left-ankle`, `right-ankle`, `gaze`, and for HumanoidRobot `waist`, `chest`) mapped to joints by
-`OperationalPointsMap`. A URDF given by a ROS package path (`package://talos_description/...`) is read from
+`OperationalPointsMap`. On MuJoCo the device's `set` settles the robot on its feet and starts the state
+from where it stands (`RobotMethods.set`, `Device.settle`). A URDF given by a ROS package path (`package://talos_description/...`) is read from
 example-robot-data's copy, with a note.
 """
 

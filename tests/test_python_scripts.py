@@ -54,6 +54,13 @@ def test_kinetalos_on_the_kinematic_talos(capsys):
     out = capsys.readouterr().out
     assert "ROS package talos_description: example-robot-data's copy" in out
     assert "runs as the session's talos (nv 38)" in out  # the 50-DoF model given, read by joint names
+    # kinetalos.py's contacts hold the ankle-pitch frames (its map: 'left-ankle': 'leg_left_5_joint'): the
+    # ankle roll joints below them are free, and the stack rolls the model's soles 20 mrad as it reaches
+    names = it.pool.get("TALOS_device").robot.actuated_joint_names
+    state = it.value("TALOS_device.state")[6:]
+    for side in ("left", "right"):
+        roll = state[names.index(f"leg_{side}_6_joint")]
+        assert 0.01 < abs(roll) < 0.05  # (20 mrad here, from 0)
 
 
 def _measured(it) -> None:
@@ -112,8 +119,9 @@ def test_kinetalos_on_mujoco_starts_from_the_robot_standing_at_rest():
     for a, b in zip((it.value("TALOS_dynamic.LF"), it.value("TALOS_dynamic.RF")), feet0):
         assert np.abs(a - b).max() < 1e-6  # the model's feet held
     assert not device.fell
-    # the measured robot: its hand within 2.5 mm (2.1 here: not the 1 mm of the target; the soles roll
-    # under the reach's load, 1.8 and 2.2 mrad, and a roll θ moves the hand ~θ · 1 m), its soles held
+    # the measured robot: its hand within 2.5 mm (2.1 here: not the 1 mm of the target; the script's contacts
+    # leave the ankle-roll joints free, the stack rolls the soles 20 mrad, the robot tilts on them 2 mrad, and
+    # a tilt θ moves the hand ~θ · 1 m: the next test), its soles held
     measured = np.linalg.norm(_measured_hand(it) - TARGET)
     assert measured < 2.5e-3
     for m0, m in zip(soles0, _soles(it)):
@@ -132,6 +140,47 @@ def test_kinetalos_on_mujoco_the_settled_start_halves_the_measured_hand_error():
     _measured(it)
     unsettled = np.linalg.norm(_measured_hand(it) - TARGET)
     assert 3.5e-3 < unsettled < 6e-3  # (4.5 mm)
+
+
+def test_kinetalos_with_its_contacts_on_the_soles_reaches_within_1_mm_measured_from_the_settled_start(tmp_path):
+    """What is left of the unchanged script's 2.1 mm: its contacts hold the ankle-pitch frames
+    (leg_*_5_joint), so the stack rolls the soles 20 mrad about the free ankle-roll joints; on the floor the
+    soles cannot roll, and the robot above them tilts 2 mrad against their contact. With the two lines of
+    its map on the ankle-roll joints (leg_*_6_joint, as sot-talos's own Talos class maps them), the
+    settled start brings the measured hand within 1 mm (0.53 mm here; 2.25 mm from the pose given)."""
+    text = KINETALOS.read_text()
+    for side in ("left", "right"):
+        line = f'"{side}-ankle": "leg_{side}_5_joint",'
+        assert text.count(line) == 1
+        text = text.replace(line, f'"{side}-ankle": "leg_{side}_6_joint",')
+    script = tmp_path / "kinetalos_soles.py"
+    script.write_text(text)
+    figures = {}
+    for settle in ("on", "off"):
+        import sotshell.dynamic_graph as dg
+
+        dg.reset()
+        it = Interpreter(sink=print)
+        g = run_python(it, script, {"device": "mujoco", "settle": settle})
+        _measured(it)
+        soles0 = _soles(it)
+        feet0 = (it.value("TALOS_dynamic.LF").copy(), it.value("TALOS_dynamic.RF").copy())
+        dg.install()
+        try:
+            g["runner"](3000)
+        finally:
+            dg.uninstall()
+        assert np.linalg.norm(g["taskRH"].feature.position.value[:3, 3] - TARGET) < 1e-3
+        for a, b in zip((it.value("TALOS_dynamic.LF"), it.value("TALOS_dynamic.RF")), feet0):
+            assert np.abs(a - b).max() < 1e-6
+        assert not it.pool.get("TALOS_device").fell
+        figures[settle] = (np.linalg.norm(_measured_hand(it) - TARGET),
+                           [_sole_motion(m0, m) for m0, m in zip(soles0, _soles(it))])
+    hand, soles = figures["on"]
+    assert hand < 1e-3  # the target, on the measured robot
+    for moved, turned in soles:
+        assert moved < 3e-4 and turned < 1.5e-3  # (0.10 / 0.24 mm; 0.86 mrad, in yaw)
+    assert figures["off"][0] > 1.5e-3  # (2.25 mm: the unsettled start's references are not where the feet are)
 
 
 def test_kinetalos_on_mujoco_closed_on_the_measured_robot_brings_the_measured_hand_within_1_mm():

@@ -120,8 +120,8 @@ def test_kinetalos_on_mujoco_starts_from_the_robot_standing_at_rest():
         assert np.abs(a - b).max() < 1e-6  # the model's feet held
     assert not device.fell
     # the measured robot: its hand within 2.5 mm (2.1 here: not the 1 mm of the target; the script's contacts
-    # leave the ankle-roll joints free, the stack rolls the soles 20 mrad, the robot tilts on them 2 mrad, and
-    # a tilt θ moves the hand ~θ · 1 m: the next test), its soles held
+    # leave the ankle-roll joints free, the stack rolls the model's soles 5.4 mrad, the robot tilts 2.5 mrad
+    # on the real ones, and a tilt θ moves the hand ~θ · 1 m: the next test), its soles held
     measured = np.linalg.norm(_measured_hand(it) - TARGET)
     assert measured < 2.5e-3
     for m0, m in zip(soles0, _soles(it)):
@@ -144,8 +144,9 @@ def test_kinetalos_on_mujoco_the_settled_start_halves_the_measured_hand_error():
 
 def test_kinetalos_with_its_contacts_on_the_soles_reaches_within_1_mm_measured_from_the_settled_start(tmp_path):
     """What is left of the unchanged script's 2.1 mm: its contacts hold the ankle-pitch frames
-    (leg_*_5_joint), so the stack rolls the soles 20 mrad about the free ankle-roll joints; on the floor the
-    soles cannot roll, and the robot above them tilts 2 mrad against their contact. With the two lines of
+    (leg_*_5_joint), so the stack rolls the model's soles about the free ankle-roll joints (5.4 mrad from the
+    settled start on MuJoCo, 20 mrad on the kinematic robot); on the floor the soles roll 1.85 mrad into
+    their contact, and the robot above them tilts 2.5 mrad from the model. With the two lines of
     its map on the ankle-roll joints (leg_*_6_joint, as sot-talos's own Talos class maps them), the
     settled start brings the measured hand within 1 mm (0.53 mm here; 2.25 mm from the pose given)."""
     text = KINETALOS.read_text()

@@ -10,8 +10,8 @@ model's size at the initial configuration with its state plugged into the Dynami
 velocity and acceleration, one op-point per entry of `OperationalPoints` (`left-wrist`, `right-wrist`,
 `left-ankle`, `right-ankle`, `gaze`, and for HumanoidRobot `waist`, `chest`) mapped to joints by
 `OperationalPointsMap`. On MuJoCo the device's `set` settles the robot on its feet and starts the state
-from where it stands (`RobotMethods.set`, `Device.settle`). A URDF given by a ROS package path (`package://talos_description/...`) is read from
-example-robot-data's copy, with a note.
+from where it stands (`RobotMethods.set`, `Device.settle`). A URDF given by a ROS package path
+(`package://talos_description/...`) is read from example-robot-data's copy, with a note.
 """
 
 from __future__ import annotations

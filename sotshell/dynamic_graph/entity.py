@@ -20,11 +20,12 @@ from typing import Any, ClassVar
 
 import numpy as np
 
+from ..errors import SotError
 from ..graph.entity import Entity as SotEntity
 from ..graph.signal import Input
 from . import _runtime as R
 from .layout import adopt_model, on_the_floor, to_session_state
-from .signal_base import SignalBase
+from .signal_base import CommandSignal, SignalBase
 
 
 class VerbosityLevel(enum.Enum):
@@ -163,6 +164,8 @@ class Entity:
 
             bound.__name__ = name
             bound.__doc__ = spec.describe(prefix)
+            if name in sot.signals:  # a signal of the originals that is a command of sotshell's too
+                return CommandSignal(sot.signals[name], bound)
             self._py[("command", name)] = bound  # type: ignore[attr-defined]  (a class's commands are fixed)
             return bound
         if name in sot.signals or name in getattr(sot, "signal_aliases", {}):
@@ -311,11 +314,23 @@ class RobotMethods(Entity):
 
     def set(self, state: Any) -> None:
         """The state, in the script layout (xyz, roll-pitch-yaw, joints); a state of the layout of a
-        model given by `setModel` is read through its joint names."""
+        model given by `setModel` is read through its joint names. On the MuJoCo robot, the robot then
+        settles on its feet and the state starts from where it stands at rest (`configure(settle=...)`,
+        the device's `settle`): the Python scripts were written for a robot standing when they start."""
         v = to_session_state(self.sot.pool, np.asarray(state, dtype=float))
-        if self.sot.class_name == "Device" and v.shape == (self.sot.robot.nv,):  # the MuJoCo robot
+        mujoco = self.sot.class_name == "Device" and v.shape == (self.sot.robot.nv,)
+        if mujoco:
             v = on_the_floor(self.sot, v)
         R.call_command(self.sot, self.sot.commands()["set"], (v,), f"{self.name}.")
+        if mujoco and R.STATE.settle:
+            try:
+                said = R.call_command(self.sot, self.sot.commands()["settle"], (), f"{self.name}.")
+            except SotError as e:  # a robot that does not come to rest under its servos alone (G1 rocks)
+                R.note_once(f"settle-{self.name}", f"{e.message}: the state starts from the pose given, in "
+                            f"the air (the Python face's start on MuJoCo, where the robot comes to rest)")
+                return
+            R.note_once(f"settle-{self.name}", f"{said} (the Python face's start on MuJoCo: a real robot's "
+                        f"device starts from its sensors, the robot standing; --param settle=off: not)")
 
     def _bounds(self, what: str) -> None:
         R.note_once(f"bounds-{what}", f"{self.name}.{what}: sotshell's robot keeps the limits of its model "
@@ -378,7 +393,10 @@ class TracerMethods(Entity):
     command_aliases: ClassVar[dict[str, str]] = {"setBufferSize": "bufferSize"}
 
     def dump(self) -> None:
-        """Accepted: sotshell's tracers write as they go."""
+        """TracerRealTime's `dump` (its buffers written to the files: the declared `trace`); a Tracer
+        writes as it goes."""
+        if "trace" in self.sot.commands():
+            self.__getattr__("trace")()
 
 
 #: The Python methods of a sotshell class (by the class's `is_a`: its own name, a base's, its kind).

@@ -51,6 +51,7 @@ from .footsteps import (
     planar_pose,
     relative_triple,
     velocity_triples,
+    wrap_angle,
 )
 from .parameters import PARAMETER_NAMES, PARAMETERS, Parameter, parameter_key, validated
 from .preview import PreviewController
@@ -60,6 +61,13 @@ from .timeline import FOOT_INDEX, Timeline, build_timeline, concat, ticks, yaw_m
 __all__ = ["WalkingPatternGenerator", "PARAMETERS", "PARAMETER_NAMES", "Parameter"]
 
 _DEFAULT = {name: p.default for name, p in PARAMETERS.items()}  # the table's defaults (written there once)
+#: the velocity mode's feet are in place (and a zero command's walk ends) within these of the reference's
+_PLACED_M = 0.005
+_PLACED_RAD = math.radians(1.0)
+#: a velocity-mode step catches up with its reference by at most this fraction of the longest step beyond the
+#: steady step of the command (Talos: 0.1 m a step, so a walk at 0.1 m/s catches up at 0.1 m/s more): a late
+#: start is made up over a few steps rather than by one lunge that doubles the CoM's speed
+_CATCH_UP = 0.25
 
 
 class WalkingPatternGenerator:
@@ -96,6 +104,7 @@ class WalkingPatternGenerator:
         r: float = 1e-6,
         gravity: float = 9.81,
         start_hold: float | None = None,
+        velocity_start: float = 0.6,
     ) -> None:
         if not (np.isfinite(dt) and dt > 0.0):
             raise ValueError(f"dt must be a positive number of seconds, got {dt!r}")
@@ -135,6 +144,10 @@ class WalkingPatternGenerator:
         self._i = 0
         self._mode = "idle"
         self._velocity = (0.0, 0.0, 0.0)
+        self._ref: tuple[float, float, float] | None = None  # the velocity mode's reference stance (x, y, yaw)
+        self._travel = 0.0  # the direction of the last moving command (in its frame), and its forward part
+        self._travel_x = 0.0
+        self._velocity_start = ticks(velocity_start, self.dt)
         self._settle = 0
         left = np.eye(4)
         left[1, 3] = 0.085
@@ -245,6 +258,7 @@ class WalkingPatternGenerator:
         self._i = 0
         self._mode = "idle"
         self._velocity = (0.0, 0.0, 0.0)
+        self._ref = None
         self.in_process = False
         self.time = 0.0
         self.left_foot[:] = lf
@@ -327,8 +341,9 @@ class WalkingPatternGenerator:
                              limits=replace(self._limits(), max_step_length=math.inf,
                                             max_step_yaw=math.pi, min_foot_distance=0.0))
 
-    def _replan(self, make_steps: Callable[[np.ndarray, str], list[Footstep]], restart: bool) -> bool:
-        """Replace the steps beyond the preview window by ``make_steps(feet, next_foot)``.
+    def _replan(self, make_steps: Callable[[np.ndarray, str, int], list[Footstep]], restart: bool) -> bool:
+        """Replace the steps beyond the preview window by ``make_steps(feet, next_foot, lift)`` (``lift``: ticks
+        from now to the new plan's first lift-off, for a plan that depends on when its steps land).
 
         The cut is the first touch-down ``b`` after which the new plan's ZMP reference equals
         the current one over the whole window (``b + min(T_old, T_new) >= now + N``, T = the
@@ -348,7 +363,7 @@ class WalkingPatternGenerator:
                 continue
             feet = tl.pose[b].copy()
             landed = tl.steps[k].foot
-            steps = make_steps(feet, other_foot(landed))
+            steps = make_steps(feet, other_foot(landed), b - i + first_ds)
             t_new = first_ds + max(2, ticks(steps[0].single_support, self.dt)) if steps else 0
             if b + min(t_old, t_new) < horizon:
                 continue
@@ -358,10 +373,10 @@ class WalkingPatternGenerator:
             return False
         end = tl.end
         feet = tl.pose[end].copy()
-        steps = make_steps(feet, "")
         hold = max(0, horizon - end)
-        self._splice(max(end, i), self._timeline(feet, tl.zmp[end], hold,
-                                                 self._ticks_of("initial_double_support"), steps))
+        n_init = self._ticks_of("initial_double_support")
+        steps = make_steps(feet, "", max(end, i) - i + hold + n_init)
+        self._splice(max(end, i), self._timeline(feet, tl.zmp[end], hold, n_init, steps))
         return True
 
     def stop(self) -> None:
@@ -375,7 +390,7 @@ class WalkingPatternGenerator:
             return
         self._mode = "stopping"
 
-        def closing(feet: np.ndarray, next_foot: str) -> list[Footstep]:
+        def closing(feet: np.ndarray, next_foot: str, lift: int) -> list[Footstep]:
             return self._closing_steps(feet, other_foot(next_foot)) if next_foot else []
 
         self._replan(closing, restart=False)
@@ -400,47 +415,209 @@ class WalkingPatternGenerator:
                         f"with a {period:g} s step: {exc}"
                     ) from exc
 
-    def _velocity_steps(self, feet: np.ndarray, next_foot: str) -> list[Footstep]:
+    def _stance(self, feet: np.ndarray) -> tuple[float, float, float]:
+        """The stance frame of ``feet`` (2, 4): the middle of the soles, heading the mean of their yaws."""
+        lf, rf = feet[FOOT_INDEX[LEFT]], feet[FOOT_INDEX[RIGHT]]
+        yaw = math.atan2(math.sin(lf[3]) + math.sin(rf[3]), math.cos(lf[3]) + math.cos(rf[3]))
+        return 0.5 * float(lf[0] + rf[0]), 0.5 * float(lf[1] + rf[1]), yaw
+
+    @staticmethod
+    def _moved(pose: tuple[float, float, float], twist: tuple[float, float, float],
+               t: float) -> tuple[float, float, float]:
+        """``pose`` (x, y, yaw) after ``t`` s at the constant ``twist`` (vx, vy in its own frame, omega): the
+        exact arc, so the reference integrated tick by tick and its extrapolation agree."""
+        x, y, th = pose
+        vx, vy, w = twist
+        th1 = th + w * t
+        if abs(w * t) < 1e-9:
+            mid = th + 0.5 * w * t
+            ic, js = math.cos(mid) * t, math.sin(mid) * t
+        else:
+            ic, js = (math.sin(th1) - math.sin(th)) / w, (math.cos(th) - math.cos(th1)) / w
+        return x + vx * ic - vy * js, y + vx * js + vy * ic, th1
+
+    def _velocity_steps(self, feet: np.ndarray, next_foot: str, lift: int) -> list[Footstep]:
+        """The steps that follow the velocity reference from ``feet``, the first lifting off ``lift`` ticks from
+        now: each foot lands where the reference stance (the integral of the commanded velocity, extrapolated at
+        the command of now) will be when it lands, offset to its side by half the spacing and by half a step's
+        travel (where a foot of a steady walk at that velocity is when the stance passes the reference), turned
+        "open then close" as `velocity_triples` (the foot on the side of the turn leads).
+
+        Clamped to the step limits and to `_CATCH_UP` beyond the steady step: what a step cannot take (a late
+        start, the committed steps of an earlier command) the next steps take. Steps never go against the
+        direction of travel (a command that slows down leaves the robot ahead of its reference rather than
+        stepping back). With a zero command the steps bring the feet side by side at the reference (or beside
+        the leading foot, when the committed steps went past it), then none: the walk ends there."""
         p = self._params
-        period = p["single_support"] + p["double_support"]
-        _, vy, w = self._velocity
-        first = next_foot or (RIGHT if (vy < 0.0 or (vy == 0.0 and w < 0.0)) else LEFT)
-        trip = velocity_triples(*self._velocity, period, self._horizon_steps(p), first, self._spacing)
-        support = other_foot(first)
-        return plan_relative(self._planar(feet, LEFT), self._planar(feet, RIGHT), support, trip,
+        dt = self.dt
+        n_ss, n_ds = max(2, ticks(p["single_support"], dt)), ticks(p["double_support"], dt)
+        period = (n_ss + n_ds) * dt
+        half = 0.5 * period
+        lim = self._limits()
+        v = self._velocity
+        vx, vy, w = v
+        still = v == (0.0, 0.0, 0.0)
+        ref = self._ref if self._ref is not None else self._stance(feet)
+        poses = {LEFT: self._planar(feet, LEFT), RIGHT: self._planar(feet, RIGHT)}
+
+        def goal(foot: str, t: float) -> tuple[float, float, float]:
+            rx, ry, ryaw = self._moved(ref, v, t)
+            side = 1.0 if foot == LEFT else -1.0
+            fx, fy = vx * half, side * (0.5 * self._spacing + abs(vy) * half)
+            c, s = math.cos(ryaw), math.sin(ryaw)
+            return rx + c * fx - s * fy, ry + s * fx + c * fy, ryaw + side * abs(w) * half
+
+        if still:
+            # the committed steps went past the reference: the feet close beside the leading foot (no step back)
+            travel = ref[2] + self._travel
+            ux, uy = math.cos(travel), math.sin(travel)
+            ahead = max((poses[f][0] - goal(f, 0.0)[0]) * ux + (poses[f][1] - goal(f, 0.0)[1]) * uy
+                        for f in (LEFT, RIGHT))
+            if ahead > 0.0:
+                ref = (ref[0] + ahead * ux, ref[1] + ahead * uy, ref[2])
+
+        def placed(foot: str, t: float) -> bool:
+            gx, gy, gyaw = goal(foot, t)
+            fx, fy, _, fyaw = poses[foot]
+            return math.hypot(gx - fx, gy - fy) < _PLACED_M and abs(wrap_angle(gyaw - fyaw)) < _PLACED_RAD
+
+        if next_foot:
+            first = next_foot
+        elif still:  # the foot farther from its place steps first
+            gl, gr = goal(LEFT, 0.0), goal(RIGHT, 0.0)
+            dl = math.hypot(gl[0] - poses[LEFT][0], gl[1] - poses[LEFT][1])
+            dr = math.hypot(gr[0] - poses[RIGHT][0], gr[1] - poses[RIGHT][1])
+            first = LEFT if dl >= dr else RIGHT
+        else:
+            first = RIGHT if (vy < 0.0 or (vy == 0.0 and w < 0.0)) else LEFT
+        spacing = lim.foot_spacing
+        trip: list[tuple[float, float, float]] = []
+        foot = first
+        t = (lift + n_ss) * dt  # the first touch-down, from now
+        for _ in range(self._horizon_steps(p)):
+            support = other_foot(foot)
+            if still and placed(foot, t) and placed(support, t):
+                break
+            gx, gy, gyaw = goal(foot, t)
+            sx, sy, _, syaw = poses[support]
+            side = 1.0 if foot == LEFT else -1.0
+            th = side * min(max(side * wrap_angle(gyaw - syaw), 0.0), lim.max_step_yaw)
+            yaw = syaw + th
+            c, s = math.cos(yaw), math.sin(yaw)
+            dx, dy = gx - sx, gy - sy
+            x, lat = c * dx + s * dy, side * (-s * dx + c * dy)
+            # at most `_CATCH_UP` of the longest step away from the steady step at this command, no step back
+            catch = _CATCH_UP * lim.max_step_length
+            x = min(max(x, vx * period - catch), vx * period + catch)
+            x = max(x, 0.0) if self._travel_x >= 0.0 else min(x, 0.0)
+            nominal = spacing + (2.0 * abs(vy) * period if vy * side > 0.0 else 0.0)
+            lat = min(max(lat, nominal - catch), nominal + catch)
+            lat = max(lat, lim.min_foot_distance)
+            length = math.hypot(x, lat - spacing)
+            if length > lim.max_step_length:
+                k = lim.max_step_length / length * (1.0 - 1e-9)
+                x, lat = x * k, max(spacing + (lat - spacing) * k, lim.min_foot_distance)
+                room = lim.max_step_length * (1.0 - 1e-9)
+                x = math.copysign(min(abs(x), math.sqrt(max(room**2 - (lat - spacing) ** 2, 0.0))), x)
+            y = side * lat
+            trip.append((x, y, math.degrees(th)))
+            poses[foot] = (sx + c * x - s * y, sy + s * x + c * y, poses[foot][2], yaw)
+            foot = support
+            t += (n_ss + n_ds) * dt
+        if not trip:
+            return []
+        return plan_relative(self._planar(feet, LEFT), self._planar(feet, RIGHT), other_foot(first), trip,
                              single_support=p["single_support"], double_support=p["double_support"],
                              limits=self._limits(), degrees=True)
 
     def set_velocity(self, vx: float, vy: float, omega: float) -> None:
         """Walk at (vx, vy) m/s in the robot frame, turning at ``omega`` rad/s, steps planned on the fly.
 
-        Steps already committed to the preview window are kept, so a change shows after about
-        the preview time. All zero: like ``stop()``. Too fast for the step limits: ValueError.
+        The steps follow a reference stance, the integral of the commanded velocity from the stance where the
+        command found the robot (see `_velocity_steps`): the robot ends where the reference went, whatever
+        the delays (the start, the steps already committed to the preview window when the command changes).
+        From standing, the first step lifts off ``velocity_start`` s after the command (no still hold: the
+        reference already moves). Steps already committed to the preview window are kept, so a change shows
+        in the steps after about the preview time. All zero: the steps bring the feet side by side where the
+        reference stopped, then the walk ends (``stop()`` ends it after the committed steps instead). Too fast
+        for the step limits: ValueError.
         """
-        try:
-            v = (float(vx), float(vy), float(omega))
-        except (TypeError, ValueError) as exc:
-            raise ValueError(
-                f"set_velocity: expected three numbers vx vy omega, got {(vx, vy, omega)!r}"
-            ) from exc
-        if not all(math.isfinite(a) for a in v):
-            raise ValueError(f"set_velocity: expected finite numbers, got {v!r}")
+        v = self._velocity_tuple(vx, vy, omega, "set_velocity")
         if v == (0.0, 0.0, 0.0):
             self._velocity = v
             if self.in_process and self._mode == "velocity":
-                self.stop()
+                self._replan(self._velocity_steps, restart=False)
             return
         self._check_velocity(*v, self._params)
-        self._velocity = v
         if not self.in_process:
             feet = self._feet_now()
-            steps = self._velocity_steps(feet, "")
-            n_init = self._ticks_of("initial_double_support")
-            tl = self._timeline(feet, self.zmp[:2], self._start_hold, n_init, steps)
+            self._ref = self._stance(feet)
+            self._command(v)
+            n_init = self._velocity_start
+            steps = self._velocity_steps(feet, "", n_init)
+            tl = self._timeline(feet, self.zmp[:2], 0, n_init, steps)
+            self._balanced_start(tl, n_init)
             self._start(tl, "velocity")
             return
+        if self._mode != "velocity":
+            self._ref = self._stance(self._feet_now())
+        self._command(v)
         self._mode = "velocity"
         self._replan(self._velocity_steps, restart=True)
+
+    def _balanced_start(self, tl: Timeline, n: int) -> None:
+        """Shape the first double support's ZMP reference (rows 0..n of ``tl``) so that the plan can start now.
+
+        Why: with no still hold the preview window shows the plan's first ZMP shift under a second ahead, and
+        the preview controller (nearly free jerk) answers with a jump of its model ZMP far outside the feet.
+        A plan a linear inverted pendulum at rest can follow has the divergent component of motion of now
+        (xi = c + c'/w, the CoM at rest) equal to the future ZMP weighted by w e^(-w t) (Englsberger's DCM):
+        a bump sin^2(pi k / n) times q is added to the ZMP ramp, q solved from that condition (per axis) and
+        kept within the feet (the ZMP first goes toward the foot that will swing, as a person's does). The
+        rows beyond stay as planned, so the walk joins the same gait."""
+        if n < 2 or not tl.steps:
+            return
+        assert self._preview is not None
+        w = math.sqrt(self._preview.gravity / self._preview.com_height)
+        k = np.arange(tl.zmp.shape[0])
+        weight = (1.0 - math.exp(-w * self.dt)) * np.exp(-w * self.dt * k)
+        bump = np.zeros(tl.zmp.shape[0])
+        bump[:n + 1] = np.sin(np.pi * np.arange(n + 1) / n) ** 2
+        xi = self._preview.com[:2] + self._preview.com_vel[:2] / w
+        q = (xi - weight @ tl.zmp) / float(weight @ bump)
+        feet = tl.pose[0, :, :2]
+        lo, hi = feet.min(axis=0) - 0.05, feet.max(axis=0) + 0.05
+        q = np.clip(tl.zmp[n // 2] + q, lo, hi) - tl.zmp[n // 2]
+        tl.zmp[:n + 1] += bump[:n + 1, None] * q[None, :]
+
+    def track_velocity(self, vx: float, vy: float, omega: float) -> None:
+        """The command a walk in the velocity mode integrates from now on, without replanning (the steps beyond
+        the preview window take it at the next touch-down): for a command sampled every tick (a hand's
+        admittance velocity) whose integral the walk must follow. Not walking from a velocity: nothing. Too
+        fast for the step limits: ValueError, the command stays as it was."""
+        v = self._velocity_tuple(vx, vy, omega, "track_velocity")
+        if self.in_process and self._mode == "velocity" and v != self._velocity:
+            if v != (0.0, 0.0, 0.0):
+                self._check_velocity(*v, self._params)
+            self._command(v)
+
+    @staticmethod
+    def _velocity_tuple(vx: float, vy: float, omega: float, what: str) -> tuple[float, float, float]:
+        try:
+            v = (float(vx), float(vy), float(omega))
+        except (TypeError, ValueError) as exc:
+            raise ValueError(f"{what}: expected three numbers vx vy omega, got {(vx, vy, omega)!r}") from exc
+        if not all(math.isfinite(a) for a in v):
+            raise ValueError(f"{what}: expected finite numbers, got {v!r}")
+        return v
+
+    def _command(self, v: tuple[float, float, float]) -> None:
+        """Take the command ``v``; a moving one also sets the direction of travel (in the reference's frame)
+        the steps keep to."""
+        self._velocity = v
+        if v[0] != 0.0 or v[1] != 0.0:
+            self._travel = math.atan2(v[1], v[0])
+            self._travel_x = v[0]
 
     # ------------------------------------------------------------------ tick
     def step(self) -> None:
@@ -449,6 +626,8 @@ class WalkingPatternGenerator:
         tl = self._tl
         if not self.in_process or tl is None:
             return
+        if self._mode == "velocity" and self._ref is not None:
+            self._ref = self._moved(self._ref, self._velocity, self.dt)
         pc = self._preview
         assert pc is not None
         n = pc.n_preview
@@ -459,7 +638,7 @@ class WalkingPatternGenerator:
             self._i = i
             self._publish_row(tl, i)
             if self._mode == "velocity" and i in tl.touch:
-                self._replan(self._velocity_steps, restart=True)
+                self._replan(self._velocity_steps, restart=self._velocity != (0.0, 0.0, 0.0))
         else:
             pc.step(tl.zmp[tl.end:tl.end + n])
             self._settle += 1
@@ -501,6 +680,7 @@ class WalkingPatternGenerator:
         self._tl = None
         self._i = 0
         self._mode = "idle"
+        self._ref = None
         self.in_process = False
         self.contact_phase = 0
         self.support_foot = "both"

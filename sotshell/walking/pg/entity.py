@@ -260,31 +260,36 @@ class PatternGenerator(Entity):
         return self._legs.solve(e.left_foot, e.right_foot, com, e.waist_attitude).copy()
 
     def _follow_velocity(self, t: int) -> None:
-        """The velocity mode from the signal `velocitydes` (e.g. a hand's admittance velocity): the walking
-        velocity is changed when it moved by more than 0.01, at most once a step (each change replans the
-        steps, as jrl-walkgen's on-line mode takes one reference per step); below 0.02 it is 0."""
+        """The velocity mode from the signal `velocitydes` (e.g. a hand's admittance velocity), below 0.02 taken
+        as 0: the walk integrates it every tick (its steps follow that integral: the robot ends where the signal
+        took it, see `WalkingPatternGenerator.set_velocity`); the steps are replanned at once when it moved by
+        more than 0.01, at most once a step (as jrl-walkgen's on-line mode takes one reference per step), and
+        at each touch-down otherwise."""
         v = self.velocitydes(t)
         if v.size == 0:
             return
         check_size(v, 3, f"{self.name}.velocitydes")
         want = tuple(0.0 if abs(x) < 0.02 else float(x) for x in v)
-        if max(abs(a - b) for a, b in zip(want, self._vel_applied)) < 0.01:
-            return
         e = self.engine
         period = float(e.get_parameter("single_support")) + float(e.get_parameter("double_support"))
-        if e.in_process and (t - self._vel_tick) * e.dt < period - 1e-9:
-            return
-        was = self.engine.in_process
+        replan = (max(abs(a - b) for a, b in zip(want, self._vel_applied)) >= 0.01
+                  and not (e.in_process and (t - self._vel_tick) * e.dt < period - 1e-9))
+        was = e.in_process
         try:
-            self.engine.set_velocity(*want)
-        except ValueError as e:
+            if replan:
+                e.set_velocity(*want)
+            else:
+                e.track_velocity(*want)
+        except ValueError as exc:
             if not self._vel_warned:
                 self._vel_warned = True
-                self.pool.warn(f"{self.name}.velocitydes: {e}; the walk keeps its velocity")
+                self.pool.warn(f"{self.name}.velocitydes: {exc}; the walk keeps its velocity")
+            return
+        if not replan:
             return
         self._vel_applied = want
         self._vel_tick = t
-        if self.engine.in_process and not was:
+        if e.in_process and not was:
             self.walk_started()
 
     # -- commands ----------------------------------------------------------------------------------------------

@@ -65,9 +65,13 @@ _DEFAULT = {name: p.default for name, p in PARAMETERS.items()}  # the table's de
 _PLACED_M = 0.005
 _PLACED_RAD = math.radians(1.0)
 #: a velocity-mode step catches up with its reference by at most this fraction of the longest step beyond the
-#: steady step of the command (Talos: 0.1 m a step, so a walk at 0.1 m/s catches up at 0.1 m/s more): a late
-#: start is made up over a few steps rather than by one lunge that doubles the CoM's speed
-_CATCH_UP = 0.25
+#: steady step of the command (Talos: 0.04 m a step, a walk at 0.1 m/s catches up at 0.04 m/s more): a late
+#: start is made up over a few steps rather than by one lunge (0.25 made G1 fall in walk-velocity.sot)
+_CATCH_UP = 0.1
+#: ... and only while the step stays within this fraction of the longest step (or the command's steady step
+#: when that is longer): a robot already walking at the length it walks well (G1 at 0.2 m/s: 0.2 m steps of its
+#: 0.3 m) does not lengthen its steps to catch up, and makes up the distance when the command slows or stops
+_CATCH_UP_LENGTH = 0.5
 
 
 class WalkingPatternGenerator:
@@ -82,7 +86,8 @@ class WalkingPatternGenerator:
     is used for the model and the CoM z reference; a number sets both (the CoM z reference is
     then ground + com_height). ``omega`` (degrees) pitches the swing foot by
     ``omega * sin(2 pi tau)`` (toe down after lift-off, toe up before landing, flat at both ends).
-    ``start_hold`` (s, default the preview time) is the still time before a walk starts.
+    ``start_hold`` (s, default the preview time) is the still time before a walk starts;
+    ``velocity_start_hold`` (s, default 0) the one before a walk from a velocity (`set_velocity`).
     """
 
     def __init__(
@@ -104,7 +109,7 @@ class WalkingPatternGenerator:
         r: float = 1e-6,
         gravity: float = 9.81,
         start_hold: float | None = None,
-        velocity_start: float = 0.6,
+        velocity_start_hold: float = 0.0,
     ) -> None:
         if not (np.isfinite(dt) and dt > 0.0):
             raise ValueError(f"dt must be a positive number of seconds, got {dt!r}")
@@ -124,6 +129,9 @@ class WalkingPatternGenerator:
         if not (np.isfinite(hold) and hold >= 0.0):
             raise ValueError(f"start_hold: expected a time >= 0 s, got {start_hold!r}")
         self._start_hold = ticks(hold, self.dt)
+        if not (np.isfinite(velocity_start_hold) and velocity_start_hold >= 0.0):
+            raise ValueError(f"velocity_start_hold: expected a time >= 0 s, got {velocity_start_hold!r}")
+        self._velocity_hold = ticks(velocity_start_hold, self.dt)
         # outputs (updated in place)
         self.com = np.zeros(3)
         self.com_vel = np.zeros(3)
@@ -147,7 +155,6 @@ class WalkingPatternGenerator:
         self._ref: tuple[float, float, float] | None = None  # the velocity mode's reference stance (x, y, yaw)
         self._travel = 0.0  # the direction of the last moving command (in its frame), and its forward part
         self._travel_x = 0.0
-        self._velocity_start = ticks(velocity_start, self.dt)
         self._settle = 0
         left = np.eye(4)
         left[1, 3] = 0.085
@@ -459,6 +466,18 @@ class WalkingPatternGenerator:
         still = v == (0.0, 0.0, 0.0)
         ref = self._ref if self._ref is not None else self._stance(feet)
         poses = {LEFT: self._planar(feet, LEFT), RIGHT: self._planar(feet, RIGHT)}
+        # the integral is made up, not waited for: across the direction of travel the reference goes through
+        # the stance the plan starts from, and along it never behind that stance (a step moved by the step
+        # adjustment stays moved, the walk is neither pulled back onto the reference's line nor slowed down)
+        # (the stance of the plan's start against the reference at that time: a steady walk's stance is on its
+        # reference at each touch-down)
+        sx, sy, _ = self._stance(feet)
+        cx, cy, _ = self._moved(ref, v, max(lift - n_ds, 0) * dt)
+        travel = ref[2] + self._travel
+        ux, uy = math.cos(travel), math.sin(travel)
+        across = (sx - cx) * -uy + (sy - cy) * ux
+        along = max((sx - cx) * ux + (sy - cy) * uy, 0.0)
+        ref = (ref[0] - across * uy + along * ux, ref[1] + across * ux + along * uy, ref[2])
 
         def goal(foot: str, t: float) -> tuple[float, float, float]:
             rx, ry, ryaw = self._moved(ref, v, t)
@@ -509,6 +528,8 @@ class WalkingPatternGenerator:
             # at most `_CATCH_UP` of the longest step away from the steady step at this command, no step back
             catch = _CATCH_UP * lim.max_step_length
             x = min(max(x, vx * period - catch), vx * period + catch)
+            reach = max(_CATCH_UP_LENGTH * lim.max_step_length, abs(vx) * period)
+            x = min(max(x, -reach), reach)
             x = max(x, 0.0) if self._travel_x >= 0.0 else min(x, 0.0)
             nominal = spacing + (2.0 * abs(vy) * period if vy * side > 0.0 else 0.0)
             lat = min(max(lat, nominal - catch), nominal + catch)
@@ -536,8 +557,9 @@ class WalkingPatternGenerator:
         The steps follow a reference stance, the integral of the commanded velocity from the stance where the
         command found the robot (see `_velocity_steps`): the robot ends where the reference went, whatever
         the delays (the start, the steps already committed to the preview window when the command changes).
-        From standing, the first step lifts off ``velocity_start`` s after the command (no still hold: the
-        reference already moves). Steps already committed to the preview window are kept, so a change shows
+        From standing, the first step lifts off ``initial_double_support`` s after the command (1 s, a step's
+        time; no still hold: the reference already moves, and `_balanced_start` makes the start one the
+        preview controller can follow). Steps already committed to the preview window are kept, so a change shows
         in the steps after about the preview time. All zero: the steps bring the feet side by side where the
         reference stopped, then the walk ends (``stop()`` ends it after the committed steps instead). Too fast
         for the step limits: ValueError.
@@ -553,10 +575,11 @@ class WalkingPatternGenerator:
             feet = self._feet_now()
             self._ref = self._stance(feet)
             self._command(v)
-            n_init = self._velocity_start
-            steps = self._velocity_steps(feet, "", n_init)
-            tl = self._timeline(feet, self.zmp[:2], 0, n_init, steps)
-            self._balanced_start(tl, n_init)
+            n_init = self._ticks_of("initial_double_support")
+            hold = self._velocity_hold
+            steps = self._velocity_steps(feet, "", hold + n_init)
+            tl = self._timeline(feet, self.zmp[:2], hold, n_init, steps)
+            self._balanced_start(tl, hold, n_init)
             self._start(tl, "velocity")
             return
         if self._mode != "velocity":
@@ -565,8 +588,9 @@ class WalkingPatternGenerator:
         self._mode = "velocity"
         self._replan(self._velocity_steps, restart=True)
 
-    def _balanced_start(self, tl: Timeline, n: int) -> None:
-        """Shape the first double support's ZMP reference (rows 0..n of ``tl``) so that the plan can start now.
+    def _balanced_start(self, tl: Timeline, hold: int, n: int) -> None:
+        """Shape the first double support's ZMP reference (rows hold..hold+n of ``tl``, after a still ``hold``)
+        so that the plan can start now.
 
         Why: with no still hold the preview window shows the plan's first ZMP shift under a second ahead, and
         the preview controller (nearly free jerk) answers with a jump of its model ZMP far outside the feet.
@@ -579,16 +603,22 @@ class WalkingPatternGenerator:
             return
         assert self._preview is not None
         w = math.sqrt(self._preview.gravity / self._preview.com_height)
-        k = np.arange(tl.zmp.shape[0])
+        # the future as the preview controller sees it: its window, then the window's last value held
+        m = min(self._preview.n_preview, tl.zmp.shape[0])
+        if hold + 2 > m:
+            return  # the first shift is beyond the window: the preview controller sees it come
+        k = np.arange(m)
         weight = (1.0 - math.exp(-w * self.dt)) * np.exp(-w * self.dt * k)
+        weight[-1] = math.exp(-w * self.dt * (m - 1))
         bump = np.zeros(tl.zmp.shape[0])
-        bump[:n + 1] = np.sin(np.pi * np.arange(n + 1) / n) ** 2
+        bump[hold:hold + n + 1] = np.sin(np.pi * np.arange(n + 1) / n) ** 2
         xi = self._preview.com[:2] + self._preview.com_vel[:2] / w
-        q = (xi - weight @ tl.zmp) / float(weight @ bump)
+        q = (xi - weight @ tl.zmp[:m]) / float(weight @ bump[:m])
         feet = tl.pose[0, :, :2]
         lo, hi = feet.min(axis=0) - 0.05, feet.max(axis=0) + 0.05
-        q = np.clip(tl.zmp[n // 2] + q, lo, hi) - tl.zmp[n // 2]
-        tl.zmp[:n + 1] += bump[:n + 1, None] * q[None, :]
+        mid = hold + n // 2
+        q = np.clip(tl.zmp[mid] + q, lo, hi) - tl.zmp[mid]
+        tl.zmp += bump[:, None] * q[None, :]
 
     def track_velocity(self, vx: float, vy: float, omega: float) -> None:
         """The command a walk in the velocity mode integrates from now on, without replanning (the steps beyond

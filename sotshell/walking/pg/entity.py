@@ -82,7 +82,7 @@ class PatternGenerator(Entity):
         # max_step_length; without it the engine's default); the feet keep a centimetre between their soles.
         # one engine step per tick, at the session's control period: read again when the generator ticks
         # (`_sync_period`), so that a robot made, or its timestep set, after the generator is followed
-        walk = {k: v for k, v in desc.walking if k in PARAMETERS and k != "com_height"}
+        walk = {k: v for k, v in desc.walking if (k in PARAMETERS and k != "com_height") or k == "velocity_start_hold"}
         self.engine = WalkingPatternGenerator(pool.session.control_period, **walk,
                                               min_foot_distance=round(desc.feet.sole_size[1] + 0.01, 3))
         self._legs = LegsIK(self.robot)

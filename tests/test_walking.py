@@ -278,6 +278,94 @@ def test_velocity_mode_walks_then_stops() -> None:
     assert math.degrees(yaw(g.waist_attitude)) > 45.0
 
 
+def _stance_x(g: WalkingPatternGenerator) -> float:
+    return 0.5 * float(g.left_foot[0, 3] + g.right_foot[0, 3])
+
+
+def test_velocity_mode_lifts_off_within_a_step_and_the_preview_follows() -> None:
+    """From standing the first step lifts off initial_double_support (1 s, a step's time) after the command, with
+    no still hold; the balanced first double support keeps the preview's model ZMP on its reference (without it
+    the model ZMP jumped 0.9 m off the feet at the first tick). velocity_start_hold adds a still time first."""
+    for hold, lift in ((0.0, 1.0), (1.6, 2.6)):
+        g = WalkingPatternGenerator(velocity_start_hold=hold)
+        g.set_velocity(0.1, 0.0, 0.0)
+        rec = run(g, on_tick=lambda gen, n: gen.set_velocity(0.0, 0.0, 0.0) if n == 1000 else None)
+        first = rec["t"][np.argmax(rec["phase"] != 0)]
+        assert first == pytest.approx(lift, abs=2 * g.dt)
+        assert np.abs(rec["zmp_model"][:, :2] - rec["zmp"][:, :2]).max() < 0.005
+    with pytest.raises(ValueError, match="velocity_start_hold"):
+        WalkingPatternGenerator(velocity_start_hold=-1.0)
+
+
+def test_velocity_mode_ends_where_the_reference_went() -> None:
+    """A command sampled every tick (track_velocity, as pg.velocitydes), varying, started at 0.02 m/s as a hand
+    starts: the steps make up the late start and the changes the preview window had committed, and with the
+    command at zero the feet come side by side where its integral went (the old velocity mode ended 0.2-0.3 m
+    short: its start waited 2.6 s and it planned each step from the last one). Steps never go back, and never
+    catch up by more than a tenth of the longest step beyond the steady step."""
+    g = WalkingPatternGenerator()
+    g.set_velocity(0.02, 0.0, 0.0)
+    x0 = _stance_x(g)
+    integral = [0.0]
+
+    def command(gen: WalkingPatternGenerator, n: int) -> None:
+        t = n * gen.dt
+        v = 0.0 if t >= 10.0 else min(0.02 + 0.1 * t, 0.1 + 0.04 * math.sin(t))
+        integral[0] += gen.velocity[0] * gen.dt  # what the engine integrated this tick
+        gen.track_velocity(v, 0.0, 0.0)
+
+    rec = run(g, on_tick=command)
+    end = _stance_x(g)
+    assert end >= x0 + integral[0] - 0.01
+    assert end <= x0 + integral[0] + 0.14 * 1.6 + 0.07  # at most the committed steps (fastest command) beyond
+    d = g.left_foot[:3, 3] - g.right_foot[:3, 3]
+    assert d[0] == pytest.approx(0.0, abs=1e-9) and d[1] == pytest.approx(SPACING, abs=1e-9)
+    for k in (0, 1):
+        x = np.array([m[0, 3] for m in rec["left" if k == 0 else "right"]])
+        assert np.all(np.diff(x) >= -1e-12)  # no step back
+    assert g.planned_footsteps() == []
+    # each landed step ahead of its support foot: at most the fastest steady step (0.14 m/s x 1 s) + 0.04 m
+    landed = [i for i in range(1, len(rec["t"])) if rec["phase"][i - 1] != 0 and rec["phase"][i] == 0]
+    ahead = [abs(rec["left"][i][0, 3] - rec["right"][i][0, 3]) for i in landed]
+    assert max(ahead) <= 0.14 + 0.1 * g.limits.max_step_length + 1e-9
+    assert len(landed) >= 10
+    assert np.abs(rec["zmp_model"][:, :2] - rec["zmp"][:, :2]).max() < 0.01
+
+
+def test_velocity_mode_zero_command_walks_to_the_reference_and_stop_does_not() -> None:
+    """A walk started at 0.02 m/s whose command went to 0.15 m/s the next tick lags its reference (the first
+    steps were committed at 0.02); stopped by a zero command 3 s later, the feet come side by side where the
+    reference went (0.45 m), to the millimetre; stop() ends after the committed steps instead, short of it."""
+    ends = {}
+    for how in ("zero", "stop"):
+        g = WalkingPatternGenerator()
+        g.set_velocity(0.02, 0.0, 0.0)
+        x0 = _stance_x(g)
+
+        def halt(gen: WalkingPatternGenerator, n: int, how: str = how) -> None:
+            if n == 1:
+                gen.track_velocity(0.15, 0.0, 0.0)
+            if n == 600:
+                gen.set_velocity(0.0, 0.0, 0.0) if how == "zero" else gen.stop()
+
+        run(g, on_tick=halt)
+        ends[how] = _stance_x(g) - x0
+    assert ends["zero"] == pytest.approx(0.02 * 0.005 + 0.15 * 2.995, abs=0.002)
+    assert ends["stop"] < ends["zero"] - 0.1
+
+
+def test_track_velocity_refuses_what_the_robot_cannot_step() -> None:
+    g = WalkingPatternGenerator()
+    g.track_velocity(0.1, 0.0, 0.0)  # not walking from a velocity: nothing
+    assert g.velocity == (0.0, 0.0, 0.0) and not g.in_process
+    g.set_velocity(0.1, 0.0, 0.0)
+    with pytest.raises(ValueError, match="cannot step that fast"):
+        g.track_velocity(1.0, 0.0, 0.0)
+    with pytest.raises(ValueError, match="finite"):
+        g.track_velocity(float("nan"), 0.0, 0.0)
+    assert g.velocity == (0.1, 0.0, 0.0)
+
+
 def test_stop_finishes_the_committed_steps_and_stands(straight_walk) -> None:
     _, full = straight_walk
     g = WalkingPatternGenerator()

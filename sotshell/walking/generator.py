@@ -348,9 +348,8 @@ class WalkingPatternGenerator:
                              limits=replace(self._limits(), max_step_length=math.inf,
                                             max_step_yaw=math.pi, min_foot_distance=0.0))
 
-    def _replan(self, make_steps: Callable[[np.ndarray, str, int], list[Footstep]], restart: bool) -> bool:
-        """Replace the steps beyond the preview window by ``make_steps(feet, next_foot, lift)`` (``lift``: ticks
-        from now to the new plan's first lift-off, for a plan that depends on when its steps land).
+    def _replan(self, make_steps: Callable[[np.ndarray, str], list[Footstep]], restart: bool) -> bool:
+        """Replace the steps beyond the preview window by ``make_steps(feet, next_foot)``.
 
         The cut is the first touch-down ``b`` after which the new plan's ZMP reference equals
         the current one over the whole window (``b + min(T_old, T_new) >= now + N``, T = the
@@ -370,7 +369,7 @@ class WalkingPatternGenerator:
                 continue
             feet = tl.pose[b].copy()
             landed = tl.steps[k].foot
-            steps = make_steps(feet, other_foot(landed), b - i + first_ds)
+            steps = make_steps(feet, other_foot(landed))
             t_new = first_ds + max(2, ticks(steps[0].single_support, self.dt)) if steps else 0
             if b + min(t_old, t_new) < horizon:
                 continue
@@ -380,10 +379,10 @@ class WalkingPatternGenerator:
             return False
         end = tl.end
         feet = tl.pose[end].copy()
+        steps = make_steps(feet, "")
         hold = max(0, horizon - end)
-        n_init = self._ticks_of("initial_double_support")
-        steps = make_steps(feet, "", max(end, i) - i + hold + n_init)
-        self._splice(max(end, i), self._timeline(feet, tl.zmp[end], hold, n_init, steps))
+        self._splice(max(end, i), self._timeline(feet, tl.zmp[end], hold,
+                                                 self._ticks_of("initial_double_support"), steps))
         return True
 
     def stop(self) -> None:
@@ -397,7 +396,7 @@ class WalkingPatternGenerator:
             return
         self._mode = "stopping"
 
-        def closing(feet: np.ndarray, next_foot: str, lift: int) -> list[Footstep]:
+        def closing(feet: np.ndarray, next_foot: str) -> list[Footstep]:
             return self._closing_steps(feet, other_foot(next_foot)) if next_foot else []
 
         self._replan(closing, restart=False)
@@ -443,12 +442,13 @@ class WalkingPatternGenerator:
             ic, js = (math.sin(th1) - math.sin(th)) / w, (math.cos(th) - math.cos(th1)) / w
         return x + vx * ic - vy * js, y + vx * js + vy * ic, th1
 
-    def _velocity_steps(self, feet: np.ndarray, next_foot: str, lift: int) -> list[Footstep]:
-        """The steps that follow the velocity reference from ``feet``, the first lifting off ``lift`` ticks from
-        now: each foot lands where the reference stance (the integral of the commanded velocity, extrapolated at
-        the command of now) will be when it lands, offset to its side by half the spacing and by half a step's
-        travel (where a foot of a steady walk at that velocity is when the stance passes the reference), turned
-        "open then close" as `velocity_triples` (the foot on the side of the turn leads).
+    def _velocity_steps(self, feet: np.ndarray, next_foot: str) -> list[Footstep]:
+        """The steps that follow the velocity reference from ``feet``: each foot aims at the reference stance of
+        now (the integral of the commanded velocity), offset to its side by half the spacing and by half a
+        step's travel (where a foot of a steady walk at that velocity is when the stance passes the reference),
+        turned "open then close" as `velocity_triples` (the foot on the side of the turn leads). The reference
+        is not extrapolated: the steps committed to the preview window then trail it by about the preview time
+        while the command lasts, and a command that stops leaves no committed step beyond where it went.
 
         Clamped to the step limits and to `_CATCH_UP` beyond the steady step: what a step cannot take (a late
         start, the committed steps of an earlier command) the next steps take. Steps never go against the
@@ -466,21 +466,17 @@ class WalkingPatternGenerator:
         still = v == (0.0, 0.0, 0.0)
         ref = self._ref if self._ref is not None else self._stance(feet)
         poses = {LEFT: self._planar(feet, LEFT), RIGHT: self._planar(feet, RIGHT)}
-        # the integral is made up, not waited for: across the direction of travel the reference goes through
-        # the stance the plan starts from, and along it never behind that stance (a step moved by the step
-        # adjustment stays moved, the walk is neither pulled back onto the reference's line nor slowed down)
-        # (the stance of the plan's start against the reference at that time: a steady walk's stance is on its
-        # reference at each touch-down)
+        # the integral is tracked along the direction of travel: across it the reference goes through the stance
+        # the plan starts from (a step moved sideways by the step adjustment stays moved, the walk is not pulled
+        # back onto the reference's line)
         sx, sy, _ = self._stance(feet)
-        cx, cy, _ = self._moved(ref, v, max(lift - n_ds, 0) * dt)
         travel = ref[2] + self._travel
         ux, uy = math.cos(travel), math.sin(travel)
-        across = (sx - cx) * -uy + (sy - cy) * ux
-        along = max((sx - cx) * ux + (sy - cy) * uy, 0.0)
-        ref = (ref[0] - across * uy + along * ux, ref[1] + across * ux + along * uy, ref[2])
+        across = (sx - ref[0]) * -uy + (sy - ref[1]) * ux
+        ref = (ref[0] - across * uy, ref[1] + across * ux, ref[2])
 
-        def goal(foot: str, t: float) -> tuple[float, float, float]:
-            rx, ry, ryaw = self._moved(ref, v, t)
+        def goal(foot: str) -> tuple[float, float, float]:
+            rx, ry, ryaw = ref
             side = 1.0 if foot == LEFT else -1.0
             fx, fy = vx * half, side * (0.5 * self._spacing + abs(vy) * half)
             c, s = math.cos(ryaw), math.sin(ryaw)
@@ -490,20 +486,20 @@ class WalkingPatternGenerator:
             # the committed steps went past the reference: the feet close beside the leading foot (no step back)
             travel = ref[2] + self._travel
             ux, uy = math.cos(travel), math.sin(travel)
-            ahead = max((poses[f][0] - goal(f, 0.0)[0]) * ux + (poses[f][1] - goal(f, 0.0)[1]) * uy
+            ahead = max((poses[f][0] - goal(f)[0]) * ux + (poses[f][1] - goal(f)[1]) * uy
                         for f in (LEFT, RIGHT))
             if ahead > 0.0:
                 ref = (ref[0] + ahead * ux, ref[1] + ahead * uy, ref[2])
 
-        def placed(foot: str, t: float) -> bool:
-            gx, gy, gyaw = goal(foot, t)
+        def placed(foot: str) -> bool:
+            gx, gy, gyaw = goal(foot)
             fx, fy, _, fyaw = poses[foot]
             return math.hypot(gx - fx, gy - fy) < _PLACED_M and abs(wrap_angle(gyaw - fyaw)) < _PLACED_RAD
 
         if next_foot:
             first = next_foot
         elif still:  # the foot farther from its place steps first
-            gl, gr = goal(LEFT, 0.0), goal(RIGHT, 0.0)
+            gl, gr = goal(LEFT), goal(RIGHT)
             dl = math.hypot(gl[0] - poses[LEFT][0], gl[1] - poses[LEFT][1])
             dr = math.hypot(gr[0] - poses[RIGHT][0], gr[1] - poses[RIGHT][1])
             first = LEFT if dl >= dr else RIGHT
@@ -512,12 +508,11 @@ class WalkingPatternGenerator:
         spacing = lim.foot_spacing
         trip: list[tuple[float, float, float]] = []
         foot = first
-        t = (lift + n_ss) * dt  # the first touch-down, from now
         for _ in range(self._horizon_steps(p)):
             support = other_foot(foot)
-            if still and placed(foot, t) and placed(support, t):
+            if still and placed(foot) and placed(support):
                 break
-            gx, gy, gyaw = goal(foot, t)
+            gx, gy, gyaw = goal(foot)
             sx, sy, _, syaw = poses[support]
             side = 1.0 if foot == LEFT else -1.0
             th = side * min(max(side * wrap_angle(gyaw - syaw), 0.0), lim.max_step_yaw)
@@ -544,7 +539,6 @@ class WalkingPatternGenerator:
             trip.append((x, y, math.degrees(th)))
             poses[foot] = (sx + c * x - s * y, sy + s * x + c * y, poses[foot][2], yaw)
             foot = support
-            t += (n_ss + n_ds) * dt
         if not trip:
             return []
         return plan_relative(self._planar(feet, LEFT), self._planar(feet, RIGHT), other_foot(first), trip,
@@ -577,7 +571,7 @@ class WalkingPatternGenerator:
             self._command(v)
             n_init = self._ticks_of("initial_double_support")
             hold = self._velocity_hold
-            steps = self._velocity_steps(feet, "", hold + n_init)
+            steps = self._velocity_steps(feet, "")
             tl = self._timeline(feet, self.zmp[:2], hold, n_init, steps)
             self._balanced_start(tl, hold, n_init)
             self._start(tl, "velocity")

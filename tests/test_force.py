@@ -386,9 +386,9 @@ def test_lead_by_hand_walks_after_the_person(tmp_path):
     """demos/lead-by-hand.sot: led by the wrist at 0.1 m/s for 10 s, the hand's admittance alone driving the
     velocity mode (no catch-up term, no pg.stop), Talos walks >= 0.85 m (0.89 m; the old velocity mode without
     the catch-up term: 0.79 m), does not fall, and stands at the end having stopped by itself. The issue's
-    0.95 m is not met: the robot yaws 0.22 rad on its feet under the pull, which its controller (the state
+    0.95 m is not met: the robot yaws 0.19 rad on its feet under the pull, which its controller (the state
     integrated from the control, no estimation) does not see, so in its model it ends where its hand went
-    (0.83 m) while the real hand is 0.97 m from where it was taken."""
+    (the hand 0.88 m, the feet 0.87 m) while the real hand went 1.0 m with the person."""
     out = tmp_path / "lead.json"
     r = subprocess.run([sys.executable, "-m", "sotshell.shell.cli", str(DEMOS / "lead-by-hand.sot"), "--summary",
                         str(out)], capture_output=True, text=True, timeout=900, cwd=ROOT)

@@ -66,7 +66,8 @@ _PLACED_M = 0.005
 _PLACED_RAD = math.radians(1.0)
 #: a velocity-mode step catches up with its reference by at most this fraction of the longest step beyond the
 #: steady step of the command (Talos: 0.04 m a step, a walk at 0.1 m/s catches up at 0.04 m/s more): a late
-#: start is made up over a few steps rather than by one lunge (0.25 made G1 fall in walk-velocity.sot)
+#: start is made up over a few steps rather than by one lunge (0.25, in a first version, made G1 fall in
+#: walk-velocity.sot)
 _CATCH_UP = 0.1
 #: ... and only while the step stays within this fraction of the longest step (or the command's steady step
 #: when that is longer): a robot already walking at the length it walks well (G1 at 0.2 m/s: 0.2 m steps of its
@@ -431,7 +432,7 @@ class WalkingPatternGenerator:
     def _moved(pose: tuple[float, float, float], twist: tuple[float, float, float],
                t: float) -> tuple[float, float, float]:
         """``pose`` (x, y, yaw) after ``t`` s at the constant ``twist`` (vx, vy in its own frame, omega): the
-        exact arc, so the reference integrated tick by tick and its extrapolation agree."""
+        exact arc, so that a turning command's reference goes round its circle tick after tick."""
         x, y, th = pose
         vx, vy, w = twist
         th1 = th + w * t
@@ -552,10 +553,11 @@ class WalkingPatternGenerator:
         command found the robot (see `_velocity_steps`): the robot ends where the reference went, whatever
         the delays (the start, the steps already committed to the preview window when the command changes).
         From standing, the first step lifts off ``initial_double_support`` s after the command (1 s, a step's
-        time; no still hold: the reference already moves, and `_balanced_start` makes the start one the
-        preview controller can follow). Steps already committed to the preview window are kept, so a change shows
-        in the steps after about the preview time. All zero: the steps bring the feet side by side where the
-        reference stopped, then the walk ends (``stop()`` ends it after the committed steps instead). Too fast
+        time) after a still ``velocity_start_hold`` (default none: the reference already moves, and
+        `_balanced_start` makes the start one the preview controller can follow). Steps already committed to
+        the preview window are kept, so a change shows in the steps after about the preview time. All zero: the
+        steps bring the feet side by side where the reference stopped, then the walk ends (``stop()`` ends it
+        after the committed steps instead). Too fast
         for the step limits: ValueError.
         """
         v = self._velocity_tuple(vx, vy, omega, "set_velocity")

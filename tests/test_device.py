@@ -106,9 +106,9 @@ def test_stand_demo_stays_up_10s(shell, robot):
     assert abs(zmp[0] - np.mean([f[0] for f in feet])) < 0.05
     measured, commanded = dev.signals["robotState"](t), dev.state(t)
     assert np.abs(measured[6:] - commanded[6:]).max() < 0.03  # the servos follow the integrated state
-    # G1's servos are soft enough to walk (kp 5000, robots/g1.toml): standing, it rocks on its narrow soles at
-    # up to 0.08 rad/s of base pitch rate (0.06 with kp 10000, which walked badly); Talos stands still
-    assert np.abs(dev.signals["velocity"](t)).max() < (0.12 if robot == "g1" else 0.05)
+    # standing still: G1 too (it rocked at 3.5 Hz, up to 0.09 rad/s of base pitch rate, before its servos'
+    # damping was in the contact solve: robots/g1.toml [servo], [simulator])
+    assert np.abs(dev.signals["velocity"](t)).max() < (0.02 if robot == "g1" else 0.05)
 
 
 @pytest.mark.parametrize("robot", ["talos", "g1"])

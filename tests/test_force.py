@@ -355,7 +355,29 @@ def test_force_demo_runs_on_g1(tmp_path):
         assert abs(p["speed_over_f_over_B"] - 1) < 0.15, p
     release = [p for p in f["phases"] if p["kind"] == "release"][0]
     assert release["drift_m"] <= 0.01
-    assert f["feet_moved_m"] < 0.02 and not f["fell"]
+    # the soles stay put (within 2 mm: they crept 12 mm before robots/g1.toml's noslip iterations)
+    assert f["feet_moved_m"] <= 0.002 and not f["fell"]
+
+
+def test_g1_feet_stay_put_while_a_hand_is_pulled_at_15_n():
+    """G1 standing on force.sot's stack (feet, CoM, the compliant left hand, posture): pulled at 15 N where the
+    demo does not pull (its compliant hand backward, then the right hand, held by the posture task, outward and
+    up), its soles move by at most 2 mm (MuJoCo's soft friction let them creep 7-12 mm before
+    robots/g1.toml's noslip iterations), and its base stays still once let go."""
+    it = Interpreter(robot="g1", variables={"robot": "g1"})
+    text = (DEMOS / "force.sot").read_text()
+    it.import_paths.insert(0, str(DEMOS))
+    it.execute(text.split("OpenHRP.play 200")[0] + "OpenHRP.play 200", str(DEMOS / "force.sot"))
+    it.execute("OpenHRP.pull $hand_sensor -15 0 0\nOpenHRP.play 300\nOpenHRP.release $hand_sensor\n"
+               "OpenHRP.pull right_hand 0 -12 9\nOpenHRP.play 300\nOpenHRP.release right_hand\nOpenHRP.play 300")
+    dev = it.pool.entities["OpenHRP"]
+    f = dev.summary()["force"]
+    assert [p["kind"] for p in f["phases"]] == ["pull", "release", "pull", "release"]
+    assert all(abs(np.linalg.norm(p["force_N"]) - 15) < 1e-6 for p in f["phases"] if p["kind"] == "pull")
+    # the compliant hand moved back at about f/B (0.1 m/s): the pull reached the robot
+    assert f["phases"][0]["speed_over_f_over_B"] > 0.8
+    assert f["feet_moved_m"] <= 0.002 and not f["fell"]
+    assert np.abs(dev.sim.measured_v()[:6]).max() < 0.02  # let go 1.5 s ago: the base is still
 
 
 def _vec(v) -> str:

@@ -50,6 +50,8 @@ def test_talos_description_values():
     assert d.simulator.integrator == "implicitfast" and d.simulator.substeps == 2
     assert d.simulator.timestep == pytest.approx(0.0025)
     assert d.contact.condim == 6 and d.feet.sole_size == (0.21, 0.13, 0.02)
+    # no friction options in talos.toml: MuJoCo's defaults (its model, and its figures, as before they existed)
+    assert (d.contact.cone, d.contact.impratio, d.contact.noslip_iterations) == ("pyramidal", 1.0, 0)
     assert {"left_foot", "right_foot", "left_hand", "right_hand", "chest", "head", "waist"} <= set(
         d.frame_map
     )
@@ -97,6 +99,12 @@ def test_missing_key_is_named(tmp_path):
 def test_bad_value_is_explained(tmp_path):
     with pytest.raises(ValueError, match=r"substeps x timestep"):
         load_description(str(_user_toml(tmp_path, replace=("substeps = 2", "substeps = 3"))))
+    with pytest.raises(ValueError, match=r"contact\.cone: expected one of \('pyramidal', 'elliptic'\), got 'round'"):
+        load_description(str(_user_toml(tmp_path, replace=("[contact]\n", '[contact]\ncone = "round"\n'))))
+    with pytest.raises(ValueError, match=r"contact\.noslip_iterations: expected an integer >= 0, got -1"):
+        load_description(str(_user_toml(tmp_path, replace=("[contact]\n", "[contact]\nnoslip_iterations = -1\n"))))
+    with pytest.raises(ValueError, match=r"contact\.impratio': expected a positive number"):
+        load_description(str(_user_toml(tmp_path, replace=("[contact]\n", "[contact]\nimpratio = 0\n"))))
     with pytest.raises(ValueError, match=r"URDF 'nope.urdf' not found"):
         load_description(
             str(

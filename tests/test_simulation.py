@@ -41,7 +41,11 @@ def test_model_matches_description(sim):
     assert (m.nq, m.nv, m.nu) == (robot.nq, robot.nv, robot.njoints)
     assert m.body_mass.sum() == pytest.approx(robot.mass, rel=1e-9)
     assert m.opt.timestep == pytest.approx(d.simulator.timestep)
-    assert m.opt.integrator == mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+    integrators = {"implicitfast": mujoco.mjtIntegrator.mjINT_IMPLICITFAST, "discrete": mujoco.mjtIntegrator.mjINT_DISCRETE}
+    assert m.opt.integrator == integrators[d.simulator.integrator]
+    cones = {"pyramidal": mujoco.mjtCone.mjCONE_PYRAMIDAL, "elliptic": mujoco.mjtCone.mjCONE_ELLIPTIC}
+    assert m.opt.cone == cones[d.contact.cone]
+    assert (m.opt.impratio, m.opt.noslip_iterations) == (d.contact.impratio, d.contact.noslip_iterations)
     np.testing.assert_allclose(m.actuator_gainprm[:, 0], d.servo.kp)
     np.testing.assert_allclose(m.actuator_biasprm[:, 2], -d.servo.kv)
     assert np.all(m.dof_armature[6:] == d.servo.armature)
@@ -122,9 +126,9 @@ def test_stands_with_reference_targets(sim):
     q = sim.measured_q()
     assert np.max(np.abs(q[7:] - sim.robot.reference_q[7:])) < 0.03
     assert np.linalg.norm(q[:2] - sim.robot.reference_q[:2]) < 0.01
-    # G1's servos are soft enough to walk (kp 5000, robots/g1.toml): it rocks on its narrow soles at up to
-    # 0.08 rad/s of base pitch rate while it stands (a limit cycle kp 10000 did not have); Talos stands still
-    assert np.max(np.abs(sim.measured_v())) < (0.12 if sim.robot.name == "g1" else 0.01)
+    # both stand still (G1 rocked at 3.5 Hz, up to 0.09 rad/s of base pitch rate, under implicitfast: its
+    # servos' damping was not in the contact solve, robots/g1.toml [servo])
+    assert np.max(np.abs(sim.measured_v())) < 0.01
 
 
 def test_feet_carry_the_weight_and_zmp_between_feet(sim):
@@ -192,8 +196,7 @@ def test_attitude_and_imu(sim):
     stand(sim, 1.0)  # G1 sways on its ankles at 5 Hz for a while after the reset
     # standing still: the accelerometer reads the floor's support, +g along the upright base's z axis
     np.testing.assert_allclose(sim.accelerometer(), [0.0, 0.0, 9.81], atol=0.1)
-    # G1's walking servos (kp 5000) keep a small rocking (up to 0.08 rad/s of pitch rate, about 2.5 mrad)
-    np.testing.assert_allclose(sim.gyro(), 0.0, atol=0.12 if robot.name == "g1" else 1e-2)
+    np.testing.assert_allclose(sim.gyro(), 0.0, atol=1e-2)
     np.testing.assert_allclose(sim.attitude(), np.eye(3), atol=5e-3)
 
 

@@ -33,7 +33,8 @@ __all__ = [
     "robots_dir",
 ]
 
-INTEGRATORS = ("euler", "implicit", "implicitfast", "rk4")
+INTEGRATORS = ("euler", "implicit", "implicitfast", "discrete", "rk4")
+CONES = ("pyramidal", "elliptic")
 
 
 #: what a robot's `[walking]` table may give (the pattern generator's defaults)
@@ -77,12 +78,18 @@ class SimulatorSettings:
 
 @dataclass(frozen=True)
 class ContactSettings:
-    """Floor contact: MuJoCo condim, friction (sliding, torsional, rolling), which geoms touch the floor."""
+    """Floor contact: MuJoCo condim, friction (sliding, torsional, rolling), which geoms touch the floor, and
+    how hard the friction is: MuJoCo's friction is soft (a foot under a steady tangential load creeps, by
+    millimetres a second on G1), the `elliptic` cone with an `impratio` above 1 makes it harder, `noslip`
+    iterations remove the creep after the main solver (MuJoCo's defaults: pyramidal, 1, 0)."""
 
     condim: int
     friction: tuple[float, float, float]
     only_soles: bool
     fall_contacts: bool
+    cone: str = "pyramidal"
+    impratio: float = 1.0
+    noslip_iterations: int = 0
 
 
 @dataclass(frozen=True)
@@ -331,11 +338,21 @@ def _load_cached(source: Path) -> RobotDescription:
     condim = contact_t.get("condim", int, 6)
     if condim not in (1, 3, 4, 6):
         raise ValueError(f"{source}: contact.condim: expected 1, 3, 4 or 6, got {condim}")
+    cone = contact_t.get("cone", str, "pyramidal").lower()
+    if cone not in CONES:
+        raise ValueError(f"{source}: contact.cone: expected one of {CONES}, got {cone!r}")
+    impratio = contact_t.number("impratio", 1.0, positive=True)
+    noslip = contact_t.get("noslip_iterations", int, 0)
+    if noslip < 0:
+        raise ValueError(f"{source}: contact.noslip_iterations: expected an integer >= 0, got {noslip}")
     contact = ContactSettings(
         condim,
         contact_t.vector("friction", 3),
         contact_t.get("only_soles", bool, True),
         contact_t.get("fall_contacts", bool, True),
+        cone,
+        impratio,
+        noslip,
     )
 
     feet_t = top.sub("feet")

@@ -20,10 +20,12 @@ from sotshell.robots.model import RobotModel
 
 __all__ = ["MujocoRobot", "build_mujoco_model", "urdf_for_mujoco"]
 
+_CONES = {"pyramidal": mujoco.mjtCone.mjCONE_PYRAMIDAL, "elliptic": mujoco.mjtCone.mjCONE_ELLIPTIC}
 _INTEGRATORS = {
     "euler": mujoco.mjtIntegrator.mjINT_EULER,
     "implicit": mujoco.mjtIntegrator.mjINT_IMPLICIT,
     "implicitfast": mujoco.mjtIntegrator.mjINT_IMPLICITFAST,
+    "discrete": mujoco.mjtIntegrator.mjINT_DISCRETE,
     "rk4": mujoco.mjtIntegrator.mjINT_RK4,
 }
 _LINK_RE = re.compile(r"<link\s+name=\"([^\"]*)\".*?</link>", re.S)
@@ -143,6 +145,9 @@ def build_mujoco_model(robot: RobotModel) -> MujocoRobot:
     spec.modelname = d.name
     spec.option.timestep = d.simulator.timestep
     spec.option.integrator = _INTEGRATORS[d.simulator.integrator]
+    spec.option.cone = _CONES[d.contact.cone]
+    spec.option.impratio = d.contact.impratio
+    spec.option.noslip_iterations = d.contact.noslip_iterations
     spec.visual.global_.offwidth = 1920
     spec.visual.global_.offheight = 1080
 

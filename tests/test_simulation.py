@@ -41,11 +41,13 @@ def test_model_matches_description(sim):
     assert (m.nq, m.nv, m.nu) == (robot.nq, robot.nv, robot.njoints)
     assert m.body_mass.sum() == pytest.approx(robot.mass, rel=1e-9)
     assert m.opt.timestep == pytest.approx(d.simulator.timestep)
-    integrators = {"implicitfast": mujoco.mjtIntegrator.mjINT_IMPLICITFAST, "discrete": mujoco.mjtIntegrator.mjINT_DISCRETE}
-    assert m.opt.integrator == integrators[d.simulator.integrator]
+    # Talos: implicitfast; G1: discrete (its servos' damping in the contact solve, robots/g1.toml)
+    integrator = {"talos": mujoco.mjtIntegrator.mjINT_IMPLICITFAST, "g1": mujoco.mjtIntegrator.mjINT_DISCRETE}
+    assert m.opt.integrator == integrator[robot.name]
     cones = {"pyramidal": mujoco.mjtCone.mjCONE_PYRAMIDAL, "elliptic": mujoco.mjtCone.mjCONE_ELLIPTIC}
     assert m.opt.cone == cones[d.contact.cone]
     assert (m.opt.impratio, m.opt.noslip_iterations) == (d.contact.impratio, d.contact.noslip_iterations)
+    assert m.opt.noslip_iterations == (10 if robot.name == "g1" else 0)
     np.testing.assert_allclose(m.actuator_gainprm[:, 0], d.servo.kp)
     np.testing.assert_allclose(m.actuator_biasprm[:, 2], -d.servo.kv)
     assert np.all(m.dof_armature[6:] == d.servo.armature)

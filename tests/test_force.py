@@ -340,19 +340,32 @@ def test_force_demo_figures(tmp_path):
     assert "speed along it" in r.stdout
 
 
+def _speed_along(phase, force: np.ndarray) -> float:
+    """A pull's mean speed along its force over its second half, from where the grip point went (the summary's
+    speed is the mean of one velocity sample a tick, at the same sub-step each time: on G1 the hand's velocity
+    alternates between the two sub-steps, the servos' answer to each tick's new target, and that sample reads
+    7 % below the hand's real speed sideways)."""
+    n = len(phase.times)
+    k0, k1 = n // 2, n - 1
+    v = (phase.points[k1] - phase.points[k0]) / (phase.times[k1] - phase.times[k0])
+    return float(v @ force) / float(np.linalg.norm(force))
+
+
 @pytest.mark.slow
-def test_force_demo_runs_on_g1(tmp_path):
-    """demos/force.sot with --robot g1 (its simulated wrist sensors at the rubber hands, force-hand-g1.sot):
-    the hand moves at f/B within 15 % both ways, stays put when let go, the robot stays up."""
-    out = tmp_path / "force-g1.json"
-    r = subprocess.run([sys.executable, "-m", "sotshell.shell.cli", "--robot", "g1", str(DEMOS / "force.sot"),
-                        "--summary", str(out)], capture_output=True, text=True, timeout=900, cwd=ROOT)
-    assert r.returncode == 0, r.stderr
-    f = json.loads(out.read_text())["force"]
+def test_force_demo_runs_on_g1():
+    """demos/force.sot on G1 (its simulated wrist sensors at the rubber hands, force-hand-g1.sot): the hand
+    moves at f/B within 15 % both ways, stays put when let go, the feet stay put, the robot stays up."""
+    it = Interpreter(robot="g1", variables={"robot": "g1"})
+    it.import_paths.insert(0, str(DEMOS))
+    out = it.execute((DEMOS / "force.sot").read_text(), str(DEMOS / "force.sot"))
+    assert "speed along it" in out
+    dev = it.pool.entities["OpenHRP"]
+    f = dev.summary()["force"]
     pulls = [p for p in f["phases"] if p["kind"] == "pull"]
     assert len(pulls) == 2 and all(p["body"] == "left_rubber_hand" for p in pulls)
-    for p in pulls:
-        assert abs(p["speed_over_f_over_B"] - 1) < 0.15, p
+    for p, ph in zip(pulls, [ph for ph in dev.interaction.phases if ph.kind == "pull"]):
+        assert abs(_speed_along(ph, np.array(p["force_N"])) / p["f_over_B_m_s"] - 1) < 0.15, p
+        assert abs(p["speed_over_f_over_B"] - 1) < 0.2, p  # (the summary's sampled speed, above)
     release = [p for p in f["phases"] if p["kind"] == "release"][0]
     assert release["drift_m"] <= 0.01
     # the soles stay put (within 2 mm: they crept 12 mm before robots/g1.toml's noslip iterations)

@@ -47,7 +47,7 @@ def test_model_matches_description(sim):
     cones = {"pyramidal": mujoco.mjtCone.mjCONE_PYRAMIDAL, "elliptic": mujoco.mjtCone.mjCONE_ELLIPTIC}
     assert m.opt.cone == cones[d.contact.cone]
     assert (m.opt.impratio, m.opt.noslip_iterations) == (d.contact.impratio, d.contact.noslip_iterations)
-    assert m.opt.noslip_iterations == (10 if robot.name == "g1" else 0)
+    assert m.opt.cone == (mujoco.mjtCone.mjCONE_ELLIPTIC if robot.name == "g1" else mujoco.mjtCone.mjCONE_PYRAMIDAL)
     np.testing.assert_allclose(m.actuator_gainprm[:, 0], d.servo.kp)
     np.testing.assert_allclose(m.actuator_biasprm[:, 2], -d.servo.kv)
     assert np.all(m.dof_armature[6:] == d.servo.armature)

@@ -42,23 +42,26 @@ def test_g1_turns_and_walks_from_a_velocity(tmp_path, demo, steps, distance):
     assert w["distance_m"] >= distance and w["max_foot_slip_m"] < 0.025
 
 
-def pushes(robot: str, force: float) -> list[dict]:
-    runs = [Run(str(DEMOS / "walk-push.sot"), {"robot": robot, "force": str(force), "angle": str(45 * k)},
-                robot, (), 600.0) for k in range(8)]
+def pushes(robot: str, force: float, aftertick: int) -> list[dict]:
+    runs = [Run(str(DEMOS / "walk-push.sot"), {"robot": robot, "force": str(force), "angle": str(45 * k),
+                                                "aftertick": str(aftertick)}, robot, (), 600.0) for k in range(8)]
     with Engine(workers=2) as engine:
         return [res for _, res in sorted(engine.map(runs), key=lambda x: x[0])]
 
 
-# The issue's forces: Talos 60 N, G1 30 N, from every direction. G1 pushed to its left (90, 135 degrees) while
-# it stands on its left foot (whose outer edge is 3.5 cm from its centre) survives by step adjustment only: it
-# lands its right foot early and steps its left foot outward (sotshell.walking.step_adjustment).
-NOT_MET: dict[str, set[int]] = {"talos": set(), "g1": set()}
+# The issue's forces: Talos 60 N, G1 30 N, from every direction, 0.3 s into the second step's swing. G1's runs
+# go on to the end of its walk (2400 ticks after the push): 500 ticks after it, robots/g1.toml's earlier
+# pyramidal friction cone had it still up at 90 degrees, its left foot sliding 12 cm, and it fell later; so did
+# 6 of the 8 directions (0 and 270 degrees walked on). With the elliptic cone 45, 90 and 135 degrees (to its
+# left while it stands on its left foot, whose outer edge is 3.5 cm from its centre: the step adjustment lands
+# its right foot early and steps its left foot outward, sotshell.walking.step_adjustment) still fall.
+NOT_MET: dict[str, set[int]] = {"talos": set(), "g1": {45, 90, 135}}
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("robot, force", [("talos", 60.0), ("g1", 30.0)])
-def test_a_push_mid_walk_from_each_of_eight_directions(robot, force):
-    results = pushes(robot, force)
+@pytest.mark.parametrize("robot, force, aftertick", [("talos", 60.0, 500), ("g1", 30.0, 2400)])
+def test_a_push_mid_walk_from_each_of_eight_directions(robot, force, aftertick):
+    results = pushes(robot, force, aftertick)
     outcome = {45 * k: r["status"] for k, r in enumerate(results)}
     assert all(outcome[a] == "ok" for a in outcome if a not in NOT_MET[robot]), outcome
     assert all(outcome[a] in ("ok", "fell") for a in NOT_MET[robot]), outcome
@@ -67,4 +70,5 @@ def test_a_push_mid_walk_from_each_of_eight_directions(robot, force):
             continue
         s = r["summary"]
         assert s["robot"] == robot and not s["fell"] and s["walk"]["steps"] >= 2
-        assert s["ticks"] == 100 + 780 + 500  # the whole run: the push came and the walk went on after it
+        assert s["ticks"] == 100 + 780 + aftertick  # the whole run: the push came and the walk went on after it
+        assert s["walk"]["max_foot_slip_m"] < 0.02

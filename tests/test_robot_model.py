@@ -51,7 +51,8 @@ def test_talos_description_values():
     assert d.simulator.timestep == pytest.approx(0.0025)
     assert d.contact.condim == 6 and d.feet.sole_size == (0.21, 0.13, 0.02)
     # no friction options in talos.toml: MuJoCo's defaults (its model, and its figures, as before they existed)
-    assert (d.contact.cone, d.contact.impratio, d.contact.noslip_iterations) == ("pyramidal", 1.0, 0)
+    assert (d.contact.cone, d.contact.impratio, d.contact.noslip_iterations, d.contact.solimp) == ("pyramidal", 1.0, 0,
+                                                                                                None)
     assert {"left_foot", "right_foot", "left_hand", "right_hand", "chest", "head", "waist"} <= set(
         d.frame_map
     )
@@ -105,6 +106,11 @@ def test_bad_value_is_explained(tmp_path):
         load_description(str(_user_toml(tmp_path, replace=("[contact]\n", "[contact]\nnoslip_iterations = -1\n"))))
     with pytest.raises(ValueError, match=r"contact\.impratio': expected a positive number"):
         load_description(str(_user_toml(tmp_path, replace=("[contact]\n", "[contact]\nimpratio = 0\n"))))
+    with pytest.raises(ValueError, match=r"contact\.solimp: expected \[dmin, dmax, width, midpoint, power\]"):
+        bad = "[contact]\nsolimp = [0.99, 0.9, 0.001, 0.5, 2]\n"  # dmax below dmin
+        load_description(str(_user_toml(tmp_path, replace=("[contact]\n", bad))))
+    with pytest.raises(ValueError, match=r"contact\.solimp': expected 5 numbers"):
+        load_description(str(_user_toml(tmp_path, replace=("[contact]\n", "[contact]\nsolimp = [0.99, 0.999]\n"))))
     with pytest.raises(ValueError, match=r"URDF 'nope.urdf' not found"):
         load_description(
             str(

@@ -47,7 +47,10 @@ def test_model_matches_description(sim):
     cones = {"pyramidal": mujoco.mjtCone.mjCONE_PYRAMIDAL, "elliptic": mujoco.mjtCone.mjCONE_ELLIPTIC}
     assert m.opt.cone == cones[d.contact.cone]
     assert (m.opt.impratio, m.opt.noslip_iterations) == (d.contact.impratio, d.contact.noslip_iterations)
-    assert m.opt.cone == (mujoco.mjtCone.mjCONE_ELLIPTIC if robot.name == "g1" else mujoco.mjtCone.mjCONE_PYRAMIDAL)
+    # the soles and the floor: G1's stiffer contact impedance (its feet do not creep), Talos's MuJoCo's default
+    solimp = d.contact.solimp or (0.9, 0.95, 0.001, 0.5, 2.0)
+    np.testing.assert_allclose(m.geom_solimp[[*sim.mj.sole_geoms, sim.mj.floor_geom]], [solimp] * 3)
+    assert (d.contact.solimp is None) == (robot.name == "talos")
     np.testing.assert_allclose(m.actuator_gainprm[:, 0], d.servo.kp)
     np.testing.assert_allclose(m.actuator_biasprm[:, 2], -d.servo.kv)
     assert np.all(m.dof_armature[6:] == d.servo.armature)

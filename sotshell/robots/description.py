@@ -81,7 +81,9 @@ class ContactSettings:
     """Floor contact: MuJoCo condim, friction (sliding, torsional, rolling), which geoms touch the floor, and
     how hard the friction is: MuJoCo's friction is soft (a foot under a steady tangential load creeps, by
     millimetres a second on G1), the `elliptic` cone with an `impratio` above 1 makes it harder, `noslip`
-    iterations remove the creep after the main solver (MuJoCo's defaults: pyramidal, 1, 0)."""
+    iterations remove the creep after the main solver, a `solimp` (the soles' and the floor's constraint impedance)
+nearer 1 makes the contact stiffer and its creep smaller (MuJoCo's defaults: pyramidal, 1, 0, [0.9, 0.95,
+0.001, 0.5, 2])."""
 
     condim: int
     friction: tuple[float, float, float]
@@ -90,6 +92,7 @@ class ContactSettings:
     cone: str = "pyramidal"
     impratio: float = 1.0
     noslip_iterations: int = 0
+    solimp: tuple[float, float, float, float, float] | None = None  # the soles' and floor's (None: MuJoCo's)
 
 
 @dataclass(frozen=True)
@@ -345,6 +348,10 @@ def _load_cached(source: Path) -> RobotDescription:
     noslip = contact_t.get("noslip_iterations", int, 0)
     if noslip < 0:
         raise ValueError(f"{source}: contact.noslip_iterations: expected an integer >= 0, got {noslip}")
+    solimp = contact_t.vector("solimp", 5) if "solimp" in contact_t.data else None
+    if solimp is not None and not (0 < solimp[0] <= solimp[1] < 1 and solimp[2] > 0):
+        raise ValueError(f"{source}: contact.solimp: expected [dmin, dmax, width, midpoint, power] with "
+                         f"0 < dmin <= dmax < 1 and width > 0, got {list(solimp)}")
     contact = ContactSettings(
         condim,
         contact_t.vector("friction", 3),
@@ -353,6 +360,7 @@ def _load_cached(source: Path) -> RobotDescription:
         cone,
         impratio,
         noslip,
+        solimp,
     )
 
     feet_t = top.sub("feet")

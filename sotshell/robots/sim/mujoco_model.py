@@ -179,6 +179,9 @@ def build_mujoco_model(robot: RobotModel) -> MujocoRobot:
     # ankle force sensors measure exactly what the floor transmits.
     half = [s / 2 for s in d.feet.sole_size]
     cx, cy = d.feet.sole_center
+    # a stiffer contact impedance (robots/<name>.toml [contact] solimp), on the soles and the floor alike (MuJoCo
+    # mixes the two geoms' values)
+    solimp = {} if d.contact.solimp is None else {"solimp": list(d.contact.solimp)}
     for side, frame in (("left", d.feet.left), ("right", d.feet.right)):
         body = spec.body(frame)
         if body is None:
@@ -198,6 +201,7 @@ def build_mujoco_model(robot: RobotModel) -> MujocoRobot:
             rgba=[0.25, 0.25, 0.3, 1.0],
             group=0,
             density=0.0,
+            **solimp,
         )
 
     for alias, frame in robot.named_frames.items():
@@ -272,6 +276,7 @@ def build_mujoco_model(robot: RobotModel) -> MujocoRobot:
         condim=d.contact.condim,
         friction=list(d.contact.friction),
         material="floor",
+        **solimp,
     )
     spec.worldbody.add_light(
         name="sun", pos=[0, 0, 5], dir=[0, 0, -1], diffuse=[0.6, 0.6, 0.6], castshadow=False

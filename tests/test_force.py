@@ -368,15 +368,15 @@ def test_force_demo_runs_on_g1():
         assert abs(p["speed_over_f_over_B"] - 1) < 0.2, p  # (the summary's sampled speed, above)
     release = [p for p in f["phases"] if p["kind"] == "release"][0]
     assert release["drift_m"] <= 0.01
-    # the soles stay put (within 2 mm: they crept 12 mm on MuJoCo's pyramidal friction cone, robots/g1.toml)
+    # the soles stay put (within 2 mm: they crept 12 mm at MuJoCo's default contact impedance, robots/g1.toml)
     assert f["feet_moved_m"] <= 0.002 and not f["fell"]
 
 
 def test_g1_feet_stay_put_while_a_hand_is_pulled_at_15_n():
     """G1 standing on force.sot's stack (feet, CoM, the compliant left hand, posture): pulled at 15 N where the
     demo does not pull (its compliant hand backward, then the right hand, held by the posture task, outward and
-    up), its soles move by at most 2 mm (MuJoCo's soft pyramidal friction cone let them creep 7-12 mm:
-    robots/g1.toml's is elliptic), and its base stays still once let go."""
+    up), its soles move by at most 2 mm (MuJoCo's default, soft contact let them creep 7-12 mm: robots/g1.toml's
+    solimp is stiffer), and its base stays still once let go."""
     it = Interpreter(robot="g1", variables={"robot": "g1"})
     text = (DEMOS / "force.sot").read_text()
     it.import_paths.insert(0, str(DEMOS))

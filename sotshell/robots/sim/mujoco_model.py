@@ -20,10 +20,12 @@ from sotshell.robots.model import RobotModel
 
 __all__ = ["MujocoRobot", "build_mujoco_model", "urdf_for_mujoco"]
 
+_CONES = {"pyramidal": mujoco.mjtCone.mjCONE_PYRAMIDAL, "elliptic": mujoco.mjtCone.mjCONE_ELLIPTIC}
 _INTEGRATORS = {
     "euler": mujoco.mjtIntegrator.mjINT_EULER,
     "implicit": mujoco.mjtIntegrator.mjINT_IMPLICIT,
     "implicitfast": mujoco.mjtIntegrator.mjINT_IMPLICITFAST,
+    "discrete": mujoco.mjtIntegrator.mjINT_DISCRETE,
     "rk4": mujoco.mjtIntegrator.mjINT_RK4,
 }
 _LINK_RE = re.compile(r"<link\s+name=\"([^\"]*)\".*?</link>", re.S)
@@ -143,6 +145,9 @@ def build_mujoco_model(robot: RobotModel) -> MujocoRobot:
     spec.modelname = d.name
     spec.option.timestep = d.simulator.timestep
     spec.option.integrator = _INTEGRATORS[d.simulator.integrator]
+    spec.option.cone = _CONES[d.contact.cone]
+    spec.option.impratio = d.contact.impratio
+    spec.option.noslip_iterations = d.contact.noslip_iterations
     spec.visual.global_.offwidth = 1920
     spec.visual.global_.offheight = 1080
 
@@ -174,6 +179,9 @@ def build_mujoco_model(robot: RobotModel) -> MujocoRobot:
     # ankle force sensors measure exactly what the floor transmits.
     half = [s / 2 for s in d.feet.sole_size]
     cx, cy = d.feet.sole_center
+    # a stiffer contact impedance (robots/<name>.toml [contact] solimp), on the soles and the floor alike (MuJoCo
+    # mixes the two geoms' values)
+    solimp = {} if d.contact.solimp is None else {"solimp": list(d.contact.solimp)}
     for side, frame in (("left", d.feet.left), ("right", d.feet.right)):
         body = spec.body(frame)
         if body is None:
@@ -193,6 +201,7 @@ def build_mujoco_model(robot: RobotModel) -> MujocoRobot:
             rgba=[0.25, 0.25, 0.3, 1.0],
             group=0,
             density=0.0,
+            **solimp,
         )
 
     for alias, frame in robot.named_frames.items():
@@ -267,6 +276,7 @@ def build_mujoco_model(robot: RobotModel) -> MujocoRobot:
         condim=d.contact.condim,
         friction=list(d.contact.friction),
         material="floor",
+        **solimp,
     )
     spec.worldbody.add_light(
         name="sun", pos=[0, 0, 5], dir=[0, 0, -1], diffuse=[0.6, 0.6, 0.6], castshadow=False

@@ -542,13 +542,16 @@ def test_set_after_settle_is_a_pose_in_the_air_again_and_settle_errors_are_locat
     assert np.array_equal(dev.state.value, start) and dev.settled is None
 
 
-def test_settle_says_a_robot_that_does_not_come_to_rest_under_its_servos_alone(shell):
-    """G1 on its light feet rocks under its servos alone (its base at 0.02-0.09 m/s after 5 s): `settle`
-    refuses, located, and leaves the state as it was."""
+def test_settle_says_a_robot_that_does_not_come_to_rest_in_the_time_given(shell):
+    """A robot still moving when the wait is over (G1 dropped onto its feet, 50 ms): `settle` refuses,
+    located, and leaves the state as it was; given its time (G1 stands still on its servos: robots/g1.toml's
+    contact and integrator) it comes to rest."""
     sh = shell("g1")
     constant_control(sh)
     start = sh.dev.state.value.copy()
-    with pytest.raises(SotError, match=r"OpenHRP.settle: the robot still moves at .* after 5 s"):
-        sh("OpenHRP.settle")
+    with pytest.raises(SotError, match=r"OpenHRP.settle: the robot still moves at .* after 0.05 s"):
+        sh("OpenHRP.settle 0.05")
     assert np.array_equal(sh.dev.state.value, start) and sh.dev.settled is None
     assert np.abs(sh.it.value("OpenHRP.robotState") - start).max() < 1e-9  # at rest at the state again
+    sh("OpenHRP.settle")
+    assert sh.dev.settled is not None and sh.dev.settled["physics_s"] < 5.0

@@ -325,7 +325,7 @@ class RobotMethods(Entity):
         if mujoco and R.STATE.settle:
             try:
                 said = R.call_command(self.sot, self.sot.commands()["settle"], (), f"{self.name}.")
-            except SotError as e:  # a robot that does not come to rest under its servos alone (G1 rocks)
+            except SotError as e:  # a robot that does not come to rest in the wait
                 R.note_once(f"settle-{self.name}", f"{e.message}: the state starts from the pose given, in "
                             f"the air (the Python face's start on MuJoCo, where the robot comes to rest)")
                 return

@@ -287,9 +287,10 @@ def test_the_command_line_starts_the_node_and_its_service(router):
 
 
 def test_messages_leave_from_the_sender_thread_in_order_and_a_full_queue_drops(router):
-    """The tick only queues: Zenoh's put runs on the node's sender thread (dynamic_graph_bridge's realtime
-    publisher), the messages keep their order across topics, `rm` sends what was queued before undeclaring, and
-    a full queue drops new messages (counted) instead of blocking the control loop."""
+    """The tick only keeps its messages: at its end they go to the node's sender thread, where Zenoh's put
+    runs (dynamic_graph_bridge's realtime publisher); the messages keep their order across topics, `rm` sends
+    what was queued before undeclaring, and a full queue drops new messages (counted) instead of blocking the
+    control loop."""
     import threading
 
     from sotshell.tools.ros.node import Sender
@@ -313,6 +314,13 @@ def test_messages_leave_from_the_sender_thread_in_order_and_a_full_queue_drops(r
 
             p._pub = Spy()
         pub = it.pool.entities["pub"]
+        pub.after_tick(0)  # a tick's messages wait for its end (the node's after_tick) ...
+        time.sleep(0.05)
+        assert sender.sent == 0 and not threads
+        node.after_tick(0)  # ... then leave
+        assert wait_for(lambda: sender.sent == 2 and len(a.samples) == 1 and len(b.samples) == 1)
+        a.samples.clear()
+        b.samples.clear()
         for t in range(1, 51):
             it.execute(f"va.set [1]({t})\nvb.set [1]({-t})")
             pub.after_tick(t)
@@ -340,6 +348,7 @@ def test_messages_leave_from_the_sender_thread_in_order_and_a_full_queue_drops(r
             gate.wait(5.0)
 
     full.send([(Slow, b"x", b"")] * 3)
+    full.kick()  # the tick's end: the thread takes them (and waits in the first put)
     t0 = time.perf_counter()
     full.send([(Slow, b"y", b"")] * 2)
     assert time.perf_counter() - t0 < 0.05 and full.dropped == 2

@@ -14,8 +14,9 @@ the command line's `--ros`), closed when the session ends. Its Zenoh configurati
 
 The domain is `ROS_DOMAIN_ID` (0 when unset).
 
-Messages leave from the node's sender thread, not from the control loop's: a publisher's `put` stamps the
-message and queues its bytes, and the sender hands them to Zenoh in the order they were queued. This is
+Messages leave from the node's sender thread, not from the control loop's: the entities stamp a tick's
+messages and keep their bytes, the node's `after_tick` (the tick's last step) hands them to the sender thread,
+which puts them on Zenoh in their order while the control thread sleeps until its next tick. This is
 dynamic_graph_bridge's design (its RosPublish fills a `realtime_tools::RealtimePublisher`, whose own thread
 publishes): what Zenoh's `put` costs (its first put of a tick wakes Zenoh's transmission and takes tens of µs)
 is kept off the tick. The queue is bounded (`QUEUE_LIMIT` messages): when the link cannot keep up, new
@@ -111,6 +112,7 @@ class Publisher:
         """Queue one CDR message, stamped now with rmw_zenoh's attachment, for the node's sender thread (never
         blocks: a full queue or a congested link drops it)."""
         self.sender.send([self.message(data)])
+        self.sender.kick()
 
     def message(self, data: bytes) -> tuple[Any, bytes, bytes]:
         """One message stamped now (its sequence number and time in rmw_zenoh's attachment), for
@@ -165,6 +167,7 @@ class Sender:
     def __init__(self, limit: int = QUEUE_LIMIT) -> None:
         self._queue: queue.SimpleQueue[list[tuple[Any, bytes, bytes]] | threading.Event | None] = queue.SimpleQueue()
         self._queued = 0  # messages in the queue (an estimate across the two threads: it only bounds it)
+        self._pending: list[tuple[Any, bytes, bytes]] = []  # this tick's, until `kick`
         self.limit = limit
         self.sent = 0
         self.dropped = 0
@@ -178,12 +181,20 @@ class Sender:
         return self._thread.ident
 
     def send(self, messages: list[tuple[Any, bytes, bytes]]) -> None:
-        """Queue a tick's messages (`Publisher.message`) as one item: the sender thread wakes once for them."""
-        if self._queued >= self.limit:
+        """Keep a tick's messages (`Publisher.message`) for the end of the tick (`kick`): the sender thread
+        then wakes once for all of them, when the control thread has finished its tick and sleeps (woken
+        sooner, it would take the interpreter's lock from the tick at each of the tick's C calls)."""
+        if self._queued + len(self._pending) + len(messages) > self.limit:
             self.dropped += len(messages)
             return
-        self._queued += len(messages)
-        self._queue.put(messages)
+        self._pending.extend(messages)
+
+    def kick(self) -> None:
+        """Hand the messages kept so far to the sender thread (the node's `after_tick`: the tick's last step)."""
+        if self._pending:
+            batch, self._pending = self._pending, []
+            self._queued += len(batch)
+            self._queue.put(batch)
 
     def _run(self) -> None:
         get = self._queue.get
@@ -204,6 +215,7 @@ class Sender:
         (or the thread has ended)."""
         if not self._thread.is_alive():
             return False
+        self.kick()
         done = threading.Event()
         self._queue.put(done)
         return done.wait(timeout)
@@ -211,6 +223,7 @@ class Sender:
     def stop(self, timeout: float = 5.0) -> None:
         """Send what is queued, then end the thread."""
         if self._thread.is_alive():
+            self.kick()
             self._queue.put(None)
             self._thread.join(timeout)
 
@@ -251,6 +264,11 @@ class RosNode:
         with self._lock:
             self._endpoints.append(s)
         return s
+
+    def after_tick(self, t: int) -> None:
+        """The tick's last step (a session service's): what the tick published leaves now, on the sender
+        thread, while the control thread sleeps until the next tick."""
+        self.sender.kick()
 
     def add_endpoint(self, endpoint: Any) -> None:
         """Keep an endpoint made elsewhere (a service server) so that `close` undeclares it."""

@@ -14,9 +14,10 @@
 Types (`add TYPE ...`): double, unsigned, vector, matrix, vector3, matrixHomo, twist, and vector3_stamped,
 matrixHomo_stamped, twist_stamped (messages.py names the ROS 2 message of each). The robot calls `after_tick`
 once per tick: each topic whose period has passed reads its signal, makes the message (rosbags' CDR) and
-queues it, stamped, with rmw_zenoh's attachment; the node's sender thread puts it on Zenoh (node.py), as
-dynamic_graph_bridge's realtime publisher does, so Zenoh's own cost stays off the tick. A signal that fails
-to compute, or a value its type cannot carry, is skipped with one warning per topic; the control loop goes on.
+keeps it, stamped, with rmw_zenoh's attachment; at the tick's end the node's sender thread puts the tick's
+messages on Zenoh (node.py), while the control thread sleeps, as dynamic_graph_bridge's realtime publisher
+does, so Zenoh's own cost stays off the tick. A signal that fails to compute, or a value its type cannot
+carry, is skipped with one warning per topic; the control loop goes on.
 """
 
 from __future__ import annotations
@@ -237,7 +238,7 @@ class RosJointState(Entity):
                 self._warned = True
                 self.pool.warn(f"{self.name}: the joint state is not published on {self.topic}: {e}")
             return
-        self._publisher.put(data)
+        self._publisher.sender.send([self._publisher.message(data)])  # leaves at the tick's end
         self.published += 1
 
     @command("topic", Arg("topic", Word()), help="Publish on another topic (default /joint_states).")

@@ -97,7 +97,7 @@ def test_the_robots_gains_and_step_plan():
     assert g1.variables["step_length"] == "0.15" and g1.variables["step_width"] == "0.237"
     talos = Interpreter(robot="talos")
     talos.execute("new Stabilizer stab")
-    assert talos.value("stab.kfoot") == 0.5 and talos.value("stab.kdcm") == 0.5
+    assert talos.value("stab.kfoot") == 0.25 and talos.value("stab.kdcm") == 0.5
     assert talos.variables["step_width"] == "0.17"
 
 

@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from sotshell import Interpreter
+from sotshell import Interpreter, SotError
 
 DEMOS = Path(__file__).resolve().parent.parent / "demos"
 STEPSEQ = re.compile(r"^pg\.parsecmd :stepseq .*$", re.M)
@@ -94,6 +94,30 @@ def test_a_push_at_mid_walk_with_the_stabilizer():
     assert not w["fell"]
     assert w["steps"] == 5 and it.value("pg.inprocess") == 0
     assert w["distance_m"] == pytest.approx(0.8, abs=0.06)
+
+
+def _pushed_at_the_right_lift_off(kfoot: float | None) -> dict:
+    """demos/walk-push.sot: 60 N forward on the chest for 0.2 s at pushtick 900 (the right foot's lift-off),
+    the walk going on to its end; ``kfoot`` given: the Stabilizer's foot compliance at that gain."""
+    text = (DEMOS / "walk-push.sot").read_text()
+    if kfoot is not None:
+        text = text.replace("stab.$stabilizer\n", f"stab.$stabilizer\nset stab.kfoot {kfoot}\n", 1)
+    it = Interpreter(robot="talos", variables={"pushtick": "900", "angle": "0", "force": "60", "aftertick": "2100"})
+    it.execute(text, str(DEMOS / "walk-push.sot"))
+    return it.pool.entities["pg"].summary()["walk"]
+
+
+@pytest.mark.slow
+def test_a_forward_push_at_the_lift_off_is_taken_by_the_ankles():
+    """Issue 23: pushed forward as the right foot lifts off, Talos used to pivot on its stance toe for a whole step
+    (the DCM 0.1 m ahead, under the step adjustment's threshold) and fell after the next landing. The foot
+    compliance (robots/talos.toml [stabilizer] kfoot) keeps the soles flat: the walk goes on, no slide."""
+    w = _pushed_at_the_right_lift_off(None)
+    assert not w["fell"] and w["steps"] == 10
+    assert w["distance_m"] == pytest.approx(1.8, abs=0.05)
+    assert w["max_foot_slip_m"] < 0.03
+    with pytest.raises(SotError, match="fell"):  # the same push without the ankle damping
+        _pushed_at_the_right_lift_off(0.0)
 
 
 def test_a_turn_in_mujoco():

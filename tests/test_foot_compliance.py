@@ -58,6 +58,21 @@ def test_a_toe_loaded_foot_turns_toe_up_and_an_edge_loaded_one_lifts_that_edge()
     assert np.allclose(m[:3, :3] @ m[:3, :3].T, np.eye(3))
 
 
+def test_footroll_weights_the_roll_axis_and_zero_leaves_it_flat():
+    """footroll 0 (Talos's): an edge-loaded sole stays flat across, a toe-loaded one still turns toe up; 0.5: the
+    roll goes half as fast as with 1."""
+    rolls = []
+    for weight in (0.0, 0.5, 1.0):
+        it = stabilizer()
+        it.execute(f"set stab.footroll {weight}")
+        feed(it, (160.0, 0.03, 0.0), (160.0, 0.0, 0.02), 50)  # left on its toe, right on its left edge
+        _, pitch_l, roll_r, _ = it.value("stab.footangles", 50)
+        assert pitch_l < -1e-3
+        rolls.append(roll_r)
+    assert rolls[0] == 0.0 and rolls[2] > 1e-3
+    assert rolls[1] == pytest.approx(0.5 * rolls[2], rel=1e-9)
+
+
 def test_double_support_only_corrects_along_the_foot_and_the_angle_is_bounded():
     it = stabilizer(kfoot=50.0)
     it.execute("set stab.maxfootangle 0.05")
@@ -97,7 +112,8 @@ def test_the_robots_gains_and_step_plan():
     assert g1.variables["step_length"] == "0.15" and g1.variables["step_width"] == "0.237"
     talos = Interpreter(robot="talos")
     talos.execute("new Stabilizer stab")
-    assert talos.value("stab.kfoot") == 0.25 and talos.value("stab.kdcm") == 0.5
+    assert talos.value("stab.kfoot") == 0.3 and talos.value("stab.kdcm") == 0.5
+    assert talos.value("stab.footroll") == 0.0 and g1.value("stab.footroll") == 1.0  # Talos: pitch only
     assert talos.variables["step_width"] == "0.17"
 
 

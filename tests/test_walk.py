@@ -96,8 +96,8 @@ def test_a_push_at_mid_walk_with_the_stabilizer():
     assert w["distance_m"] == pytest.approx(0.8, abs=0.06)
 
 
-def _pushed_at_the_right_lift_off(kfoot: float | None) -> dict:
-    """demos/walk-push.sot: 60 N forward on the chest for 0.2 s at pushtick 900 (the right foot's lift-off),
+def _pushed_as_the_right_stance_begins(kfoot: float | None) -> dict:
+    """demos/walk-push.sot: 60 N forward on the chest for 0.2 s at pushtick 900 (the left foot's lift-off),
     the walk going on to its end; ``kfoot`` given: the Stabilizer's foot compliance at that gain."""
     text = (DEMOS / "walk-push.sot").read_text()
     if kfoot is not None:
@@ -109,15 +109,15 @@ def _pushed_at_the_right_lift_off(kfoot: float | None) -> dict:
 
 @pytest.mark.slow
 def test_a_forward_push_at_the_lift_off_is_taken_by_the_ankles():
-    """Issue 23: pushed forward as the right foot lifts off, Talos used to pivot on its stance toe for a whole step
+    """Issue 23: pushed forward as the left foot lifts off (the right stance begins), Talos used to pivot on its stance toe for a whole step
     (the DCM 0.1 m ahead, under the step adjustment's threshold) and fell after the next landing. The foot
     compliance (robots/talos.toml [stabilizer] kfoot) keeps the soles flat: the walk goes on, no slide."""
-    w = _pushed_at_the_right_lift_off(None)
+    w = _pushed_as_the_right_stance_begins(None)
     assert not w["fell"] and w["steps"] == 10
     assert w["distance_m"] == pytest.approx(1.8, abs=0.05)
     assert w["max_foot_slip_m"] < 0.03
     with pytest.raises(SotError, match="fell"):  # the same push without the ankle damping
-        _pushed_at_the_right_lift_off(0.0)
+        _pushed_as_the_right_stance_begins(0.0)
 
 
 def test_a_turn_in_mujoco():

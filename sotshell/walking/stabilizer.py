@@ -34,7 +34,9 @@ force sensors,
     plug pg.contactphase stab.contactphase      (the feet tasks then follow stab.leftfootrefcorrected ...)
 
 and each loaded foot's reference is tilted (roll, pitch about its sole frame) so that its measured centre of
-pressure follows the desired one: θ̇ = ±kfoot·(p_measured − p_desired) − θ/footrecovery, |θ| <= maxfootangle.
+pressure follows the desired one: θ̇ = ±kfoot·(p_measured − p_desired) − θ/footrecovery, |θ| <= maxfootangle,
+the roll's rate weighted by `footroll` (1 by default; 0: about the pitch axis only. Talos walks with 0: pushed
+sideways at a lift-off, its roll compliance set off a lateral rocking that grew until a foot slid).
 The desired CoP is the ZMP reference in the sole of a single support (both axes, kept inside the sole), and in
 a double support the ZMP reference's offset along each foot, centred across it. A foot pressing on its toe
 turns toe up, so the sole stays flat on the floor instead of rocking on its edge (a stiff position-controlled
@@ -192,6 +194,10 @@ class Stabilizer(Entity):
         self.kfoot = self.add_input("kfoot", types.DOUBLE, default=gains.get("kfoot", 0.0),
                                     validator=_positive("kfoot"),
                                     doc="foot tilt rate per metre of CoP error, rad/(m s) (default: the robot's)")
+        self.footroll = self.add_input("footroll", types.DOUBLE, default=gains.get("footroll", 1.0),
+                                       validator=_positive("footroll"),
+                                       doc="weight of the roll axis in the foot compliance (1: as pitch, the default; "
+                                           "0: pitch only)")
         self.footrecovery = self.add_input("footrecovery", types.DOUBLE, default=gains.get("footrecovery", 0.3),
                                            validator=_positive("footrecovery", strict=True),
                                            doc="time constant that brings a foot's tilt back to zero, s")
@@ -320,7 +326,7 @@ class Stabilizer(Entity):
             self._theta[:] = 0.0
             self._cop_ok = [False, False]
         else:
-            self._feet_feedback(t, dt, refs, wrenches, kfoot)
+            self._feet_feedback(t, dt, refs, wrenches, kfoot, self.footroll(t))
         for i in (0, 1):
             out = self._feet_out[i]
             out[:] = refs[i]
@@ -328,7 +334,7 @@ class Stabilizer(Entity):
                 out[:3, :3] = refs[i][:3, :3] @ _roll_pitch(self._theta[i, 0], self._theta[i, 1])
 
     def _feet_feedback(self, t: int, dt: float, refs: tuple[np.ndarray, np.ndarray],
-                       wrenches: tuple[np.ndarray, np.ndarray], kfoot: float) -> None:
+                       wrenches: tuple[np.ndarray, np.ndarray], kfoot: float, roll: float) -> None:
         phase = self.contactphase(t)
         zmp = _point(self.zmpref, t)
         fz_total = max(wrenches[0][2] + wrenches[1][2], 1e-9)
@@ -362,7 +368,7 @@ class Stabilizer(Entity):
             py = min(max(py, -0.8 * hy), 0.8 * hy)
             ex, ey = self._cop[i, 0] - px, self._cop[i, 1] - py
             th = self._theta[i]
-            th[0] += dt * (kfoot * ey) - decay * th[0]  # pressing on the left edge: lift it (roll +)
+            th[0] += dt * (roll * kfoot * ey) - decay * th[0]  # pressing on the left edge: lift it (roll +)
             th[1] += dt * (-kfoot * ex) - decay * th[1]  # pressing on the toe: toe up (pitch -)
             np.clip(th, -lim, lim, out=th)
 

@@ -109,9 +109,10 @@ def _pushed_as_the_right_stance_begins(kfoot: float | None) -> dict:
 
 @pytest.mark.slow
 def test_a_forward_push_at_the_lift_off_is_taken_by_the_ankles():
-    """Issue 23: pushed forward as the left foot lifts off (the right stance begins), Talos used to pivot on its stance toe for a whole step
-    (the DCM 0.1 m ahead, under the step adjustment's threshold) and fell after the next landing. The foot
-    compliance (robots/talos.toml [stabilizer] kfoot) keeps the soles flat: the walk goes on, no slide."""
+    """Issue 23: pushed forward as the left foot lifts off (the right stance begins), Talos used to pivot on its
+    stance toe for a whole step (the DCM 0.1 m ahead, under the step adjustment's threshold) and fell after the
+    next landing. The foot compliance (robots/talos.toml [stabilizer] kfoot) keeps the soles flat: the walk goes
+    on, no slide."""
     w = _pushed_as_the_right_stance_begins(None)
     assert not w["fell"] and w["steps"] == 10
     assert w["distance_m"] == pytest.approx(1.8, abs=0.05)

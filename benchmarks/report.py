@@ -80,6 +80,15 @@ SECTIONS = [
             "as above, G1, `--param stepadjustment=off`",
             "sotshell sweep demos/walk-push.sot --param robot=g1 --param force=15,30,60 --param angle=0:315:45 "
             "--param stepadjustment=off -o benchmarks/results/push-map-g1-no-step-adjustment.json"),
+    Section("push-map-talos-cycle", "Push recovery over a gait cycle, Talos",
+            "0.2 s on the chest at 8 instants of one gait cycle (every 250 ms) x 8 directions, 60 and 90 N, the walk "
+            "going on to its end (docs/push-map.md)",
+            "sotshell sweep demos/walk-push.sot --robot talos --param pushtick=720:1070:50 --param angle=0:315:45 "
+            "--param force=60 --param aftertick=2100 --workers 1 (and force=90), the two files' rows together"),
+    Section("push-map-g1-cycle", "Push recovery over a gait cycle, G1",
+            "as above, G1 at 30 N",
+            "sotshell sweep demos/walk-push.sot --robot g1 --param pushtick=720:1070:50 --param angle=0:315:45 "
+            "--param force=30 --param aftertick=2100 --workers 2 -o benchmarks/results/push-map-g1-cycle.json"),
     Section("sessions2010", "2010 sessions: the share of commands that run",
             "the repo's 2010-style sessions and the 2010 forms of the real ones, command by command on the "
             "kinematic Talos (before the forms of issue 24: 554 / 579, 95.7 %)",
@@ -106,6 +115,8 @@ SECTIONS = [
 RECORDED = {
     "push-map": "2026-12-17, the 2-core shared VM (AMD EPYC), 2 workers (commit d3c40e2)",
     "push-map-g1-no-step-adjustment": "2026-12-17, the 2-core shared VM (AMD EPYC), 2 workers (commit b1aaee7)",
+    "push-map-talos-cycle": "2026-12-23, the 2-core shared VM (AMD EPYC), 1 worker, load 2-9 (commit 48d6468)",
+    "push-map-g1-cycle": "2026-12-23, the 2-core shared VM (AMD EPYC), 2 workers, load 0.3 (commit b312081)",
 }
 
 

@@ -105,19 +105,7 @@ def test_kinetalos_on_mujoco_starts_from_the_robot_standing_at_rest():
     settled = device.summary()["settle"]
     assert 1e-3 < settled["base_turned_rad"] < 5e-3  # the soles' compliance: the base tilts as it settles
     _measured(it)
-    soles0 = _soles(it)
-    feet0 = (it.value("TALOS_dynamic.LF").copy(), it.value("TALOS_dynamic.RF").copy())
-    import sotshell.dynamic_graph as dg
-
-    dg.install()
-    try:
-        g["runner"](3000)
-    finally:
-        dg.uninstall()
-    hand = g["taskRH"].feature.position.value[:3, 3]
-    assert np.linalg.norm(hand - TARGET) < 1e-3  # the controller's (the state's) hand
-    for a, b in zip((it.value("TALOS_dynamic.LF"), it.value("TALOS_dynamic.RF")), feet0):
-        assert np.abs(a - b).max() < 1e-6  # the model's feet held
+    soles0 = _reach(it, g)
     assert not device.fell
     # the measured robot: its hand within 2.5 mm (2.1 here: not the 1 mm of the target; the script's contacts
     # leave the ankle-roll joints free, the stack rolls the model's soles 5.4 mrad, the robot tilts 2.5 mrad
@@ -127,6 +115,24 @@ def test_kinetalos_on_mujoco_starts_from_the_robot_standing_at_rest():
     for m0, m in zip(soles0, _soles(it)):
         moved, turned = _sole_motion(m0, m)
         assert moved < 3e-4 and turned < 3e-3  # (0.09 / 0.19 mm, 1.9 / 2.3 mrad here)
+
+
+def _reach(it: Interpreter, g: dict, ticks: int = 3000) -> list:
+    """kinetalos.py's loop run `ticks` times under the hook: the controller's (the state's) hand at the target,
+    the model's feet held to 1e-6. Returns the measured soles before the loop."""
+    import sotshell.dynamic_graph as dg
+
+    soles0 = _soles(it)
+    feet0 = (it.value("TALOS_dynamic.LF").copy(), it.value("TALOS_dynamic.RF").copy())
+    dg.install()
+    try:
+        g["runner"](ticks)
+    finally:
+        dg.uninstall()
+    assert np.linalg.norm(g["taskRH"].feature.position.value[:3, 3] - TARGET) < 1e-3
+    for a, b in zip((it.value("TALOS_dynamic.LF"), it.value("TALOS_dynamic.RF")), feet0):
+        assert np.abs(a - b).max() < 1e-6
+    return soles0
 
 
 def test_kinetalos_on_mujoco_the_settled_start_halves_the_measured_hand_error():
@@ -164,16 +170,7 @@ def test_kinetalos_with_its_contacts_on_the_soles_reaches_within_1_mm_measured_f
         it = Interpreter(sink=print)
         g = run_python(it, script, {"device": "mujoco", "settle": settle})
         _measured(it)
-        soles0 = _soles(it)
-        feet0 = (it.value("TALOS_dynamic.LF").copy(), it.value("TALOS_dynamic.RF").copy())
-        dg.install()
-        try:
-            g["runner"](3000)
-        finally:
-            dg.uninstall()
-        assert np.linalg.norm(g["taskRH"].feature.position.value[:3, 3] - TARGET) < 1e-3
-        for a, b in zip((it.value("TALOS_dynamic.LF"), it.value("TALOS_dynamic.RF")), feet0):
-            assert np.abs(a - b).max() < 1e-6
+        soles0 = _reach(it, g)
         assert not it.pool.get("TALOS_device").fell
         figures[settle] = (np.linalg.norm(_measured_hand(it) - TARGET),
                            [_sole_motion(m0, m) for m0, m in zip(soles0, _soles(it))])

@@ -214,24 +214,34 @@ class Tracer(Entity):
     def record(self) -> None:
         if not self.is_open:
             raise ArgError(f"{self.name} has no file open: use '{self.name}.open DIR PREFIX SUFFIX' first")
+        self._record_now()
+
+    def _record_now(self) -> None:
+        """`record`: every traced signal at the current time, once per time, all computed (and encoded)
+        before anything is written, so that a value that fails leaves no trace written at all."""
         t = self.pool.time
         if t == self._last_t:
             return
-        values = [tr.signal.refresh(t) for tr in self.traces]  # all computed before anything is written
+        values = [tr.signal.refresh(t) for tr in self.traces]
+        items: list[str | tuple[int, bytes]]
         if self.bag is not None:
             ns = self.bag.stamp(t)
             try:
-                data = [tr.channel.encode(v, ns) for tr, v in zip(self.traces, values)]
+                items = [(ns, tr.channel.encode(v, ns)) for tr, v in zip(self.traces, values)]
             except ValueError as e:
                 raise ArgError(f"{self.name}.record: {e}") from None
-            for tr, d in zip(self.traces, data):
-                self._write_message(tr, ns, d)
-            self._last_t = t
-            return
-        lines = [f"{t}{tr.fmt(v)}\n" for tr, v in zip(self.traces, values)]
-        for tr, line in zip(self.traces, lines):
-            tr.file.write(line)
+        else:
+            items = [f"{t}{tr.fmt(v)}\n" for tr, v in zip(self.traces, values)]
+        for tr, item in zip(self.traces, items):
+            self._recorded(tr, item)
         self._last_t = t
+
+    def _recorded(self, tr: _Trace, item: str | tuple[int, bytes]) -> None:
+        """`record`'s write of one trace's line (text) or message (its stamp and CDR bytes)."""
+        if isinstance(item, str):
+            tr.file.write(item)
+        else:
+            self._write_message(tr, *item)
 
     @command("plot", Arg("file", PathArg(), default=None, help="default <dir>/<prefix><tracer>.png"),
              help="Plot every traced signal over time into a PNG (needs matplotlib).")

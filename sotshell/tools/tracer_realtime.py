@@ -145,30 +145,15 @@ class TracerRealTime(Tracer):
 
     @command("record", help="Record a line per traced signal for the current time, into the buffers.")
     def record(self) -> None:
-        t = self.pool.time
-        if t == self._last_t:
-            return
-        values = [tr.signal.refresh(t) for tr in self.traces]  # all computed before anything is kept
-        if self.bag is not None:
-            ns = self.bag.stamp(t)
-            try:
-                data = [tr.channel.encode(v, ns) for tr, v in zip(self.traces, values)]
-            except ValueError as e:
-                raise ArgError(f"{self.name}.record: {e}") from None
-            for tr, d in zip(self.traces, data):
-                buf = self._buffer(tr)
-                if not buf.full and buf.size + len(d) <= self.buffer_size:
-                    buf.lines.append((ns, d))
-                    buf.size += len(d)
-            self._last_t = t
-            return
-        for tr, v in zip(self.traces, values):
-            buf = self._buffer(tr)
-            line = f"{t}{tr.fmt(v)}\n"
-            if not buf.full and buf.size + len(line) <= self.buffer_size:
-                buf.lines.append(line)
-                buf.size += len(line)
-        self._last_t = t
+        self._record_now()
+
+    def _recorded(self, tr: _Trace, item: str | tuple[int, bytes]) -> None:
+        """A recorded line or message kept when its buffer has room (a full buffer skips it, unsaid)."""
+        size = len(item) if isinstance(item, str) else len(item[1])
+        buf = self._buffer(tr)
+        if not buf.full and buf.size + size <= self.buffer_size:
+            buf.lines.append(item)
+            buf.size += size
 
     @command("empty", help="Throw away what the buffers hold.")
     def empty(self) -> None:

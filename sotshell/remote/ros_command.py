@@ -25,6 +25,7 @@ from typing import TYPE_CHECKING, Any
 from ..errors import SotError
 from ..tools.ros import messages as M
 from ..tools.ros import wire
+from ..tools.ros.node import undeclare
 from . import policy
 
 if TYPE_CHECKING:
@@ -116,11 +117,7 @@ class RunCommandService:
         query.reply(query.key_expr, M.serialize(reply), attachment=wire.attachment(seq, time.time_ns(), gid_))
 
     def close(self) -> None:
-        for z in (self._token, self._queryable):
-            try:
-                z.undeclare()
-            except Exception:  # noqa: BLE001 - the session may be closed already
-                pass
+        undeclare(self._token, self._queryable)
         self._node.forget(self)
 
 

@@ -87,6 +87,16 @@ def _config(listen: list[str] | None, connect: list[str] | None, warn: Callable[
     return conf
 
 
+def undeclare(*declared: Any) -> None:
+    """Undeclare Zenoh endpoints (publishers, subscribers, queryables, liveliness tokens), each one the
+    session already dropped skipped."""
+    for z in declared:
+        try:
+            z.undeclare()
+        except Exception:  # noqa: BLE001 - the session may be closed already
+            pass
+
+
 class Publisher:
     """One ROS 2 publisher: a Zenoh publisher on the topic's key, its liveliness token, its sequence."""
 
@@ -124,11 +134,7 @@ class Publisher:
 
     def close(self) -> None:
         self._node.sender.flush(1.0)  # its queued messages leave before the publisher is undeclared
-        for z in (self._token, self._pub):
-            try:
-                z.undeclare()
-            except Exception:  # noqa: BLE001 - the session may be closed already
-                pass
+        undeclare(self._token, self._pub)
         self._node.forget(self)
 
 
@@ -153,11 +159,7 @@ class Subscription:
         self._node = node
 
     def close(self) -> None:
-        for z in (self._token, self._sub):
-            try:
-                z.undeclare()
-            except Exception:  # noqa: BLE001 - the session may be closed already
-                pass
+        undeclare(self._token, self._sub)
         self._node.forget(self)
 
 

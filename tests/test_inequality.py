@@ -76,6 +76,11 @@ def _now(it: Interpreter, sig: str):
     return it.pool.signal(sig).refresh(it.pool.time)
 
 
+def _stack(*tasks: str) -> str:
+    """The lines that push `tasks` into the stack `sot`, the first on top, and plug its control in."""
+    return "".join(f"sot.push {t}\n" for t in tasks) + "plug sot.control OpenHRP.control\n"
+
+
 # -- MultiBound --------------------------------------------------------------------------------------------
 def test_multibound_text_form_round_trip():
     text = "[4](1.2,(3.4,--),(--,5.6),(-7.8,9.1))"
@@ -189,13 +194,7 @@ def _run(it: Interpreter, ticks: int) -> float:
 def test_sot_with_joint_limits_keeps_them_against_an_unreachable_hand():
     it = _it(ROBOT, LIMITS, FEET, FAR_HAND, """
 new SOT sot
-sot.push taskLim
-sot.push taskLf
-sot.push taskRf
-sot.push taskLH
-sot.push taskPosture
-plug sot.control OpenHRP.control
-""")
+""", _stack("taskLim", "taskLf", "taskRf", "taskLH", "taskPosture"))
     sot = it.pool.get("sot")
     lf0 = _now(it, "dyn.lf").copy()
     worst = _run(it, 300)
@@ -207,7 +206,7 @@ plug sot.control OpenHRP.control
 
 
 def test_equality_only_sot_keeps_the_equality_solver():
-    it = _it(ROBOT, FEET, "new SOT sot\nsot.push taskLf\nsot.push taskRf\nplug sot.control OpenHRP.control")
+    it = _it(ROBOT, FEET, "new SOT sot", _stack("taskLf", "taskRf"))
     it.pool.get("OpenHRP").tick()
     sot = it.pool.get("sot")
     assert sot.solver is not None and getattr(sot, "_hqp", None) is None
@@ -218,13 +217,7 @@ def test_solver_kine_commands():
 new SolverKine sot
 sot.setSize 38
 set sot.damping 1e-6
-sot.push taskLim
-sot.push taskLf
-sot.push taskRf
-sot.push taskLH
-sot.push taskPosture
-plug sot.control OpenHRP.control
-""")
+""", _stack("taskLim", "taskLf", "taskRf", "taskLH", "taskPosture"))
     sot = it.pool.get("sot")
     assert it.execute("sot.getSize").strip() == "38"
     it.execute("sot.down taskLim\nsot.up taskLim\nsot.rm taskPosture")
@@ -257,14 +250,7 @@ taskComIneq.add featureCom
 set taskComIneq.selec 011
 set taskComIneq.dt 0.005
 new SOTH sot
-sot.push taskLim
-sot.push taskLf
-sot.push taskRf
-sot.push taskComIneq
-sot.push taskLH
-sot.push taskPosture
-plug sot.control OpenHRP.control
-""")
+""", _stack("taskLim", "taskLf", "taskRf", "taskComIneq", "taskLH", "taskPosture"))
     com0 = _now(it, "dyn.com").copy()
     it.execute(f"set taskComIneq.referenceInf [3]({com0[0] - 0.03},{com0[1] - 0.03},0)\n"
                f"set taskComIneq.referenceSup [3]({com0[0] + 0.03},{com0[1] + 0.03},0)")
@@ -337,14 +323,7 @@ set taskCollision.dt 0.005
 set taskCollision.safetyDistance 0.03
 """, HAND, """set taskLH.controlGain 200
 new SOT sot
-sot.push taskLim
-sot.push taskCollision
-sot.push taskLf
-sot.push taskRf
-sot.push taskCh
-sot.push taskLH
-plug sot.control OpenHRP.control
-""")
+""", _stack("taskLim", "taskCollision", "taskLf", "taskRf", "taskCh", "taskLH"))
     x, y, z = (float(v) for v in _now(it, "dyn.chest")[:3, 3])
     it.execute(f"set featureLH.reference [4,4]((1,0,0,{x!r}),(0,1,0,{y!r}),(0,0,1,{z!r}),(0,0,0,1))")
     d = []

@@ -485,8 +485,6 @@ class WalkingPatternGenerator:
 
         if still:
             # the committed steps went past the reference: the feet close beside the leading foot (no step back)
-            travel = ref[2] + self._travel
-            ux, uy = math.cos(travel), math.sin(travel)
             ahead = max((poses[f][0] - goal(f)[0]) * ux + (poses[f][1] - goal(f)[1]) * uy
                         for f in (LEFT, RIGHT))
             if ahead > 0.0:

@@ -114,15 +114,9 @@ class Publisher:
         self._token = node.session.liveliness().declare_token(self.token_key)
         self.sequence = 0
         self._attachment = bytearray(wire.attachment(0, 0, self.gid))
-        """the 33 bytes, made once: each put writes its sequence number and time into the first 16"""
+        """the 33 bytes, made once: each message writes its sequence number and time into the first 16"""
         self._node = node
         self.sender = node.sender
-
-    def put(self, data: bytes) -> None:
-        """Queue one CDR message, stamped now with rmw_zenoh's attachment, for the node's sender thread (never
-        blocks: a full queue or a congested link drops it)."""
-        self.sender.send([self.message(data)])
-        self.sender.kick()
 
     def message(self, data: bytes) -> tuple[Any, bytes, bytes]:
         """One message stamped now (its sequence number and time in rmw_zenoh's attachment), for

@@ -24,6 +24,7 @@ import argparse
 import json
 import os
 import re
+import statistics
 import sys
 import tempfile
 import time
@@ -64,6 +65,7 @@ class _Timed:
         self.fn = entity.after_tick
         self.first = list(first)
         self.s = self.pull_s = self.cpu_s = 0.0
+        self.each: list[float] = []  # the wall time of every call (s): its median and p99
         self.calls = 0
         entity.after_tick = self
 
@@ -75,7 +77,9 @@ class _Timed:
         c1 = time.thread_time()
         self.fn(t)
         self.cpu_s += time.thread_time() - c1
-        self.s += time.perf_counter() - t1
+        took = time.perf_counter() - t1
+        self.s += took
+        self.each.append(took)
         self.pull_s += t1 - t0
         self.calls += 1
 
@@ -161,6 +165,8 @@ def one(ticks: int, ros: bool, where: Path, paced: bool = False) -> dict[str, An
             peer = None
             per = {k: 1e6 * v.s / max(v.calls, 1) for k, v in timed.items()}
             out["hook_us"] = {k: round(v, 1) for k, v in per.items()}
+            out["hook_median_us"] = {k: round(1e6 * statistics.median(v.each), 1) for k, v in timed.items()}
+            out["hook_p99_us"] = {k: round(1e6 * _p99(v.each), 1) for k, v in timed.items()}
             cpu = {k: 1e6 * v.cpu_s / max(v.calls, 1) for k, v in timed.items()}
             out["hook_cpu_us"] = {k: round(v, 1) for k, v in cpu.items()}
             out["publish_cpu_us"] = round(cpu["ros_publish"], 1)
@@ -199,6 +205,12 @@ def one(ticks: int, ros: bool, where: Path, paced: bool = False) -> dict[str, An
             peer.kill()
         os.environ.pop("ZENOH_CONFIG_OVERRIDE", None)
     return out
+
+
+def _p99(xs: list[float]) -> float:
+    """The 99th percentile (the value 1 % of the calls exceed)."""
+    ordered = sorted(xs)
+    return ordered[min(len(ordered) - 1, int(0.99 * len(ordered)))]
 
 
 def _thread_cpu(sender: Any) -> float:
@@ -323,6 +335,12 @@ def table(res: dict[str, Any]) -> str:
         f"| {paced_ros['ticks']} ticks | {paced_base['tick_us']} | {paced_ros['tick_us']} | "
         f"{paced_ros['publish_us']} ({paced_ros['publish_share_of_5ms']:.2%}) | {paced_ros['joint_state_us']} | "
         f"{paced_base['late_ticks']} / {paced_ros['late_ticks']} |",
+        "",
+        "RosPublish and RosJointState in the tick, wall, per tick: "
+        + "; ".join(f"{label} median {run['hook_median_us'][key]} µs, p99 {run['hook_p99_us'][key]} µs"
+                    for run, how in ((ros, "as fast as it goes"), (paced_ros, "paced"))
+                    for key, label in (("ros_publish", f"RosPublish {how}"), ("rosjs", "RosJointState")))
+        + ".",
         "",
         f"Target (paced): RosPublish <= {res['target_publish_share']:.0%} of the 5 ms tick: "
         f"{'met' if res['meets_target_paced'] else 'NOT met'}; everything above added "

@@ -430,6 +430,22 @@ def test_multiply_homogeneous_and_a_point(it):
         it.execute("set pt.in1 [2](1,2)\npt.out")
 
 
+def test_vector_binaries_follow_their_operands_sizes_and_refuse_a_mismatch_later(it):
+    # the elementwise operators skip the shape check while their operands are the arrays they last checked:
+    # a new array (of another size) is checked again, whether it still fits or not
+    it.execute("new VectorConstant a\na.set [3](1,2,3)\nnew VectorConstant b\nb.set [3](10,20,30)\n"
+               "new Substract<vector> d\nplug a.out d.in1\nplug b.out d.in2")
+    assert np.allclose(it.value("d.out"), [-9, -18, -27])
+    it.execute("a.set [2](1,2)\nb.set [2](5,5)")
+    assert np.allclose(it.value("d.out"), [-4, -3])
+    it.execute("b.set [3](1,1,1)")
+    with pytest.raises(SotError) as info:
+        it.execute("d.out", "ops.sot")
+    assert "in1 has shape (2,) but in2 has (3,)" in info.value.message
+    it.execute("a.set [3](2,2,2)")
+    assert np.allclose(it.value("d.out"), [1, 1, 1])
+
+
 def test_vector_size_mismatch_is_located(it):
     with pytest.raises(SotError) as info:
         it.execute("new Add<vector> add\nset add.in1 [3](1,2,3)\nset add.in2 [2](1,2)\nadd.out", "ops.sot")

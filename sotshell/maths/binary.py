@@ -26,7 +26,31 @@ class _Binary(Entity):
         self.in1 = self.add_input("in1", t, doc="first operand")
         self.in2 = self.add_input("in2", t, doc="second operand")
         self._buf: np.ndarray | None = None
-        self.out = self.add_output("out", t, self._compute, (self.in1, self.in2), doc=f"in1 {self.symbol} in2")
+        fn = self._elementwise() if self.value_type == "vector" else self._compute
+        self.out = self.add_output("out", t, fn, (self.in1, self.in2), doc=f"in1 {self.symbol} in2")
+
+    def _elementwise(self):
+        """`_compute` for vectors, its names bound once: a chain of these is the graph's own benchmark, where
+        the attribute lookups of the general method cost half as much as numpy's add itself."""
+        in1, in2, ufunc, check = self.in1, self.in2, self._ufunc, self._shape_check
+        # the operands last checked and the buffer of their shape: a source that writes into its own buffer
+        # hands the same arrays every tick, and those need no new check
+        cell: list = [None, None, np.empty(0)]
+
+        def compute(t: int) -> np.ndarray:
+            a = in1.value  # (both inputs were just pulled as dependencies of `out`: their `.value` is current)
+            b = in2.value
+            if a is not cell[0] or b is not cell[1]:
+                shape = cell[2].shape
+                if a.shape != shape or b.shape != shape:
+                    check(a, b)
+                    cell[2] = self._buf = np.empty(a.shape)
+                cell[0], cell[1] = a, b
+            buf = cell[2]
+            ufunc(a, b, buf)
+            return buf
+
+        return compute
 
     def _shape_check(self, a, b) -> None:
         if np.shape(a) != np.shape(b):

@@ -35,6 +35,29 @@ def test_under_the_threshold_or_too_late_nothing_changes():
     assert law((0.0, -0.2), remaining=0.05) is None  # lands in less than `latest`
 
 
+def test_along_the_sole_the_forward_threshold_holds_and_between_the_axes_the_ellipse():
+    """A sole is longer than wide: with forward_threshold, a forward offset the ankles take is left alone (it
+    decays by itself) while the same offset sideways moves the foot; what is counted is the part beyond the
+    ellipse of the two thresholds, in the support foot's heading frame."""
+    from dataclasses import replace
+
+    from sotshell.walking.step_adjustment import threshold_along
+
+    g = replace(GAINS, forward_threshold=0.07)
+    assert law((0.06, 0.0), gains=g) is None
+    assert law((0.06, 0.0)) is not None  # (the isotropic threshold acts on it)
+    assert law((0.0, -0.06), gains=g) is not None
+    a = law((0.09, 0.0), gains=g)
+    grow = math.exp(OMEGA * min(0.3, g.horizon))
+    assert a.predicted[0] == pytest.approx((0.09 - 0.07) * grow)
+    assert threshold_along(1.0, 0.0, 0.0, g) == pytest.approx(0.07)
+    assert threshold_along(0.0, 1.0, 0.0, g) == pytest.approx(0.04)
+    assert threshold_along(0.0, 1.0, math.pi / 2, g) == pytest.approx(0.07)  # the support foot turned 90 deg
+    r = threshold_along(1.0, 1.0, 0.0, g)
+    assert (0.5 / 0.07**2 + 0.5 / 0.04**2) * r * r == pytest.approx(1.0)
+    assert threshold_along(1.0, 0.0, 0.0, GAINS) == GAINS.threshold  # 0: the threshold alone
+
+
 def test_an_outward_offset_moves_the_swing_foot_by_the_predicted_dcm():
     a = law((0.0, -0.05), remaining=0.3)
     want = expected((0.0, -0.05), 0.3)

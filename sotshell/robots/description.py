@@ -41,8 +41,8 @@ CONES = ("pyramidal", "elliptic")
 WALKING_KEYS = ("single_support", "double_support", "step_height", "step_length", "step_width", "side_step_width",
                 "max_step_length", "com_height", "velocity_start_hold")
 #: what a robot's `[step_adjustment]` table may give (sotshell.walking.step_adjustment.StepAdjustmentGains)
-STEP_ADJUSTMENT_KEYS = ("threshold", "gain", "max_shift", "max_width", "shortest_swing", "latest", "horizon",
-                        "recovery_swing", "recovery_double_support", "crossover",
+STEP_ADJUSTMENT_KEYS = ("threshold", "forward_threshold", "gain", "max_shift", "max_width", "shortest_swing",
+                        "latest", "horizon", "recovery_swing", "recovery_double_support", "crossover",
                         "max_speed", "step_timing", "shift_cost", "double_support_threshold",
                         "shortest_double_support")
 

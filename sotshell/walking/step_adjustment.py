@@ -46,6 +46,10 @@ class StepAdjustmentGains:
     """A robot's step-adjustment law (``[step_adjustment]`` of robots/*.toml; defaults sized for Talos)."""
 
     threshold: float = 0.05  # m: the DCM offset below which nothing changes (the unpushed walk's noise)
+    # m: the same along the support sole's length, where the ankles take more (a sole is longer than it is wide:
+    # a forward offset within it decays by itself); 0: the threshold. The offset counted is what lies beyond
+    # the ellipse of these two half-axes, in the support foot's heading frame
+    forward_threshold: float = 0.0
     gain: float = 1.0  # footstep shift per metre of predicted DCM offset
     max_shift: float = 0.15  # m: the largest shift of one footstep
     max_width: float = 0.4  # m: the widest the feet may be apart sideways (support frame)
@@ -139,11 +143,12 @@ def adjust_footstep(
     """
     ex, ey = float(dcm_offset[0]), float(dcm_offset[1])
     size = math.hypot(ex, ey)
-    if size <= gains.threshold or remaining < gains.latest:
+    th = threshold_along(ex, ey, float(support[2]), gains)
+    if size <= th or remaining < gains.latest:
         return None
     lim = (gains, min_foot_distance, foot_spacing, max_step_length)
     # what the ankles cannot take (the offset beyond the threshold), as it will have grown at touch-down
-    beyond = 1.0 - gains.threshold / size
+    beyond = 1.0 - th / size
     grow = math.exp(omega * min(remaining, gains.horizon)) * beyond
     px, py = ex * grow, ey * grow
     dx, dy = gains.gain * px, gains.gain * py
@@ -164,6 +169,20 @@ def adjust_footstep(
         carry_y *= gains.max_shift / cn
     wx, wy = c * sx2 - s * sy2, s * sx2 + c * sy2
     return StepAdjustment((wx, wy), t_new, (carry_x, carry_y), (px, py), clamped)
+
+
+def threshold_along(ex: float, ey: float, yaw: float, gains: StepAdjustmentGains) -> float:
+    """The threshold in the direction of the offset (ex, ey) (world): ``threshold`` sideways and
+    ``forward_threshold`` along a support foot heading ``yaw``, the ellipse's radius between them."""
+    tf = gains.forward_threshold
+    if tf <= 0.0 or tf == gains.threshold:
+        return gains.threshold
+    size = math.hypot(ex, ey)
+    if size == 0.0:
+        return min(tf, gains.threshold)
+    c, s = math.cos(yaw), math.sin(yaw)
+    f, lat = (c * ex + s * ey) / size, (-s * ex + c * ey) / size
+    return 1.0 / math.sqrt((f / tf) ** 2 + (lat / gains.threshold) ** 2)
 
 
 def _best_timing(foot: str, support: Sequence[float], planned: Sequence[float], ex: float, ey: float,

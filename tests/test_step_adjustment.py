@@ -264,3 +264,12 @@ def test_the_next_step_starts_early_from_a_double_support():
         g.step()
     assert g.contact_phase != 0 and np.allclose(g.zmp[:2], zmp_target)
     assert not g.start_next_step(0.05)  # in a single support: nothing to cut
+
+
+def test_the_robot_files_know_every_gain_of_the_law():
+    """robots/*.toml's [step_adjustment] keys (checked by the robot layer, which cannot import walking) are the
+    law's own gains, one list kept equal to the other."""
+    from sotshell.robots.description import STEP_ADJUSTMENT_KEYS
+    from sotshell.walking.step_adjustment import GAIN_NAMES
+
+    assert sorted(STEP_ADJUSTMENT_KEYS) == sorted(GAIN_NAMES)

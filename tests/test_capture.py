@@ -67,3 +67,39 @@ def test_the_smallest_falling_force_per_cell(tmp_path, capsys):
     out = capsys.readouterr().out
     assert ">90/" in out and "wrote" in out
     assert main([str(tmp_path / "missing.json")]) == 1
+
+
+def test_toward_the_stance_side_a_step_adds_next_to_nothing_to_the_ankles():
+    """Pushed toward its stance foot, the robot can only step out with that foot, whose weight must first go on
+    the other one, short of the plan's ZMP by the feet's distance: the DCM then diverges further out. So the
+    bound there is the ankles' own (the stance sole's edge), for Talos and for a G1-sized robot, not the
+    two-step bound the LIP would give if the ZMP stayed at the stance sole's edge during that step."""
+    g1 = CaptureModel(mass=33.3, com_height=0.673, sole_length=0.18, sole_width=0.07, foot_spacing=0.237,
+                      max_shift=0.12, min_foot_distance=0.08, shortest_swing=0.12, recovery_swing=0.4,
+                      recovery_double_support=0.05, shortest_double_support=0.02)
+    for m in (TALOS, g1):
+        ss = GaitPhase("left", 0.5, "right")
+        w = m.omega
+        ankles = m.mass * w * w * 0.5 * m.sole_width * math.exp(w * 0.2) / (math.exp(w * 0.2) - 1.0)
+        inward = capture_force(m, ss, 90.0, 0.2)
+        assert ankles <= inward < 1.05 * ankles
+        assert capture_force(m, ss, 270.0, 0.2) > 1.5 * inward  # outward: the foot in the air catches it
+    # a G1 pushed 0.2 s toward its stance side is held by a force of about 32 N at its CoM, no more
+    assert capture_force(g1, GaitPhase("left", 0.5, "right"), 90.0, 0.2) == pytest.approx(31.8, abs=0.5)
+
+
+def test_a_push_above_the_com_is_held_by_less_force():
+    """The bound is of the force at the push point: its moment about the ground is that of a force
+    F·h_push/h_com at the CoM."""
+    ss = GaitPhase("left", 0.5, "right")
+    high = CaptureModel(**{**TALOS.__dict__, "push_height": 1.25})
+    for a in (0, 90, 225):
+        assert capture_force(high, ss, a, 0.2) == pytest.approx(capture_force(TALOS, ss, a, 0.2) * 0.877 / 1.25)
+
+
+def test_the_push_height_of_the_chest_is_its_body_s_centre_of_mass():
+    from sotshell.sweep.pushmap import push_height
+
+    assert 1.1 < push_height("talos") < 1.4
+    assert 0.8 < push_height("g1") < 1.1
+    assert push_height("g1", "no_such_frame") is None

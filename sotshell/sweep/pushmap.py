@@ -20,7 +20,7 @@ from collections import defaultdict
 from pathlib import Path
 from typing import Any
 
-__all__ = ["smallest_falling_force", "main"]
+__all__ = ["smallest_falling_force", "push_height", "main"]
 
 # demos/walk-push.sot: the steps are given at tick 100; `pushtick` ticks later comes the push. Its walk: a 1.6 s
 # still start and a 1 s initial double support before the first lift-off (the left foot first).
@@ -45,8 +45,29 @@ def smallest_falling_force(rows: list[dict[str, Any]]) -> tuple[list[float], lis
     return ticks, angles, out
 
 
-def _bound(robot: str, ticks: list[float], angles: list[float], duration: float, dt: float) -> list[list[float]]:
-    """The capture bound (N) per instant and direction for the robot of the rows."""
+def push_height(robot: str, point: str = "chest") -> float | None:
+    """The height (m) where `OpenHRP.pushdir POINT` pushes the robot in its reference posture: the centre of
+    mass of the body of that named frame (MuJoCo applies the force there); None when the frame is unknown."""
+    import numpy as np
+    import pinocchio as pin
+
+    from ..robots.description import load_description
+    from ..robots.model import RobotModel
+
+    d = load_description(robot)
+    rm = RobotModel(d)
+    model, data = rm.model, rm.model.createData()
+    frame = d.frame_map.get(point, point)
+    if not model.existFrame(frame):
+        return None
+    pin.forwardKinematics(model, data, np.array(rm.reference_q))
+    joint = model.frames[model.getFrameId(frame)].parentJoint
+    return float(data.oMi[joint].act(model.inertias[joint].lever)[2])
+
+
+def _bound(robot: str, ticks: list[float], angles: list[float], duration: float, dt: float,
+           point: str = "chest") -> list[list[float]]:
+    """The capture bound (N) per instant and direction for the robot of the rows, pushed at `point`."""
     import pinocchio as pin
 
     from ..robots.description import load_description
@@ -58,10 +79,11 @@ def _bound(robot: str, ticks: list[float], angles: list[float], duration: float,
     walk = dict(d.walking)
     g = StepAdjustmentGains(**dict(d.step_adjustment))
     mass = float(pin.computeTotalMass(RobotModel(d).model))
+    single, double = walk.get("single_support", 0.8), walk.get("double_support", 0.2)
     m = CaptureModel(mass, walk.get("com_height", 0.87), d.feet.sole_size[0], d.feet.sole_size[1],
                      walk.get("step_width", 0.17), g.max_shift, d.feet.sole_size[1] + 0.01, g.shortest_swing,
-                     g.recovery_swing, g.recovery_double_support, g.shortest_double_support)
-    single, double = walk.get("single_support", 0.8), walk.get("double_support", 0.2)
+                     g.recovery_swing, g.recovery_double_support, g.shortest_double_support, single, double,
+                     push_height(robot, point))
     return [[capture_force(m, phase_at(t * dt, _FIRST_LIFT_OFF_S, single, double), a, duration) for a in angles]
             for t in ticks]
 
@@ -91,10 +113,10 @@ def draw(files: list[Path], out: Path, title: str | None = None) -> str:
         duration = float(rows[0].get("duration", 0.2))
         dt = float(rows[0].get("dt_s") or 0.005)
         ticks, angles, cells = smallest_falling_force(rows)
-        panels.append((f, robot, duration, dt, ticks, angles, cells))
+        panels.append((f, robot, duration, dt, ticks, angles, cells, str(rows[0].get("point") or "chest")))
     fig, axes = plt.subplots(1, len(panels), figsize=(6.4 * len(panels), 0.32 * max(len(p[4]) for p in panels) + 2.4),
                              squeeze=False)
-    for ax, (_f, robot, duration, dt, ticks, angles, cells) in zip(axes[0], panels, strict=True):
+    for ax, (_f, robot, duration, dt, ticks, angles, cells, point) in zip(axes[0], panels, strict=True):
         from ..robots.description import load_description
 
         walk = dict(load_description(robot).walking)
@@ -103,7 +125,7 @@ def draw(files: list[Path], out: Path, title: str | None = None) -> str:
         held = np.full((len(ticks), len(angles)), np.nan)  # no force tried fell: green
         for (t, a), (force, f) in cells.items():
             (fell if f else held)[ticks.index(t), angles.index(a)] = force
-        bound = _bound(robot, ticks, angles, duration, dt)
+        bound = _bound(robot, ticks, angles, duration, dt, point)
         top = max(force for force, _ in cells.values())
         ax.imshow(held, origin="upper", aspect="auto", cmap="Greens", vmin=0.0, vmax=top * 1.6)
         im = ax.imshow(fell, origin="upper", aspect="auto", cmap="YlOrRd_r", vmin=0.0, vmax=top)
@@ -115,7 +137,7 @@ def draw(files: list[Path], out: Path, title: str | None = None) -> str:
         ax.set_xlabel("push direction (deg from forward, toward the left)")
         ax.set_ylabel("push instant (pushtick; phase, s to the next event)")
         lo = min(min(r) for r in bound)
-        ax.set_title(f"{robot}: smallest force that fell (N, {duration:g} s at the chest)\n"
+        ax.set_title(f"{robot}: smallest force that fell (N, {duration:g} s at the {point})\n"
                      f"'>F': none of the forces tried fell; capture bound {lo:.0f}-{max(max(r) for r in bound):.0f} N",
                      fontsize=8)
         fig.colorbar(im, ax=ax, label="smallest force that fell, N (green: none fell)")
@@ -135,7 +157,7 @@ def table(path: Path) -> str:
     duration = float(rows[0].get("duration", 0.2))
     dt = float(rows[0].get("dt_s") or 0.005)
     ticks, angles, cells = smallest_falling_force(rows)
-    bound = _bound(robot, ticks, angles, duration, dt)
+    bound = _bound(robot, ticks, angles, duration, dt, str(rows[0].get("point") or "chest"))
     lines = ["pushtick " + " ".join(f"{a:>9g}" for a in angles)]
     for i, t in enumerate(ticks):
         parts = []

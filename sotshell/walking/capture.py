@@ -49,6 +49,9 @@ class CaptureModel:
     recovery_swing: float  # s, the swing of a step taken to recover
     recovery_double_support: float  # s
     shortest_double_support: float  # s
+    single_support: float = 0.8  # s, the gait's planned swing
+    double_support: float = 0.2  # s, and double support
+    push_height: float | None = None  # m, where the push lands (its moment about the ground); None: the CoM's
 
     @property
     def omega(self) -> float:
@@ -80,37 +83,79 @@ def phase_at(t: float, start: float, single: float, double: float, first_swing: 
     return GaitPhase("both", period - into, other[swing])
 
 
+def _sole_margin(m: CaptureModel, c: float, s: float) -> float:
+    """How far the ZMP can go from a sole's centre toward (c, s) (heading frame) within that one sole."""
+    return abs(c) * 0.5 * m.sole_length + abs(s) * 0.5 * m.sole_width
+
+
 def _ankle_margin(m: CaptureModel, phase: GaitPhase, c: float, s: float) -> float:
     """How far the ZMP can go from the planned one toward (c, s) (heading frame) within the support."""
-    half_l, half_w = 0.5 * m.sole_length, 0.5 * m.sole_width
     if phase.stance == "both":  # the ZMP between the feet: the hull of both soles
-        return abs(c) * half_l + abs(s) * (half_w + 0.5 * m.foot_spacing)
-    return abs(c) * half_l + abs(s) * half_w
+        return _sole_margin(m, c, s) + abs(s) * 0.5 * m.foot_spacing
+    return _sole_margin(m, c, s)
+
+
+def _offset(segments: list[tuple[float, float]], duration: float, k: float, omega: float) -> tuple[float, float]:
+    """The DCM offset at the end of ``segments`` = [(end time, ZMP margin), ...] from the push start, as
+    (A, B): offset = A·F + B for a push F of ``duration`` s. In each segment ė = ω (e − d) + F/(m ω) during the
+    push (``k`` = 1 / (m ω²)), the ZMP held ``d`` beyond the planned one in the push direction (negative: short
+    of it, the support on the other side of the plan's)."""
+    a_f, b = 0.0, 0.0
+    t0 = 0.0
+    cuts = sorted({t for t, _ in segments} | {duration})
+    for t1 in cuts:
+        if t1 <= t0:
+            continue
+        d = next(m for end, m in segments if end >= t1 - 1e-12)
+        kk = k if t1 <= duration + 1e-12 else 0.0
+        g = math.exp(omega * (t1 - t0))
+        a_f = (a_f + kk) * g - kk
+        b = (b - d) * g + d
+        t0 = t1
+    return a_f, b
 
 
 def capture_force(m: CaptureModel, phase: GaitPhase, angle_deg: float, duration: float) -> float:
-    """The largest push (N) of ``duration`` s toward ``angle_deg`` (from the robot's forward axis toward its left)
-    that one step within the limits (or, toward the stance side, two) absorbs, starting in ``phase``."""
+    """The largest push (N, at ``push_height``) of ``duration`` s toward ``angle_deg`` (from the robot's forward
+    axis toward its left) that the ankles, or one step within the limits, absorb, starting in ``phase``.
+
+    Toward the stance side the foot in the air cannot go (it would cross): it lands where it can, and the
+    stance foot, the one that could step out, must first be unloaded, its weight on the other foot, short of
+    the plan's ZMP by the feet's distance, which drives the DCM further out. So the stance foot's recovering
+    step (an early landing, a short double support, ``recovery_swing``) counts with that ZMP during its swing,
+    and its planned step (at its planned time) with the other sole's edge; for both robots' soles and steps
+    these add next to nothing to the ankles' bound: a push there is taken by the stance sole or not at all."""
     w = m.omega
     c, s = math.cos(math.radians(angle_deg)), math.sin(math.radians(angle_deg))
     a = _ankle_margin(m, phase, c, s)
+    k = 1.0 / (m.mass * w * w)
+    scale = m.com_height / (m.push_height or m.com_height)  # a push above the CoM tips more (its moment)
     grow = math.exp(w * duration) - 1.0
-    options: list[tuple[float, float]] = []  # (touch-down from the push start, ZMP gained in the push direction)
+    best = m.mass * w * w * a * (1.0 + 1.0 / grow)  # the ankles alone
+
+    def step(segments: list[tuple[float, float]], r: float, a_land: float) -> None:
+        nonlocal best
+        a_f, b = _offset(segments, duration, k, w)
+        if a_f > 0.0:
+            best = max(best, (r + a_land - b) / a_f)
+
     if phase.stance != "both":
-        first = min(phase.left, m.shortest_swing)
+        first = max(min(phase.left, m.shortest_swing), duration)
         swing_side = 1.0 if phase.stance == "right" else -1.0  # the foot in the air is left (+y) of the stance
         inward = swing_side * s < -0.3  # toward the stance side: the swing foot would cross
         if inward:
-            room = max(0.0, m.foot_spacing - m.min_foot_distance)
-            options.append((first, min(m.max_shift, room / max(abs(s), 1e-9))))
-            options.append((first + m.recovery_double_support + m.recovery_swing, m.max_shift))
+            sole = _sole_margin(m, c, s)
+            # the stance foot's recovering step: its weight on the foot just landed (as close as it may come)
+            # while it swings
+            lift = first + m.recovery_double_support
+            closest = max(m.min_foot_distance, m.foot_spacing - m.max_shift)
+            across = sole - abs(s) * closest  # the ZMP on the other sole, short of the plan's
+            step([(lift, a), (lift + m.recovery_swing, across)], m.max_shift, sole)
+            # its planned step: after the planned landing, double support and swing, the other sole's edge
+            planned = phase.left + m.double_support + m.single_support
+            step([(phase.left + m.double_support, a), (planned, sole)], m.max_shift, sole)
         else:
-            options.append((first, m.max_shift))
+            step([(first, a)], m.max_shift, a)
     else:
-        options.append((min(phase.left, m.shortest_double_support) + m.recovery_swing, m.max_shift))
-    best = m.mass * w * w * a * (1.0 + 1.0 / grow)  # the ankles alone
-    for t_land, r in options:
-        t_land = max(t_land, duration)
-        f = m.mass * w * w * (a + (a + r * math.exp(-w * (t_land - duration))) / grow)
-        best = max(best, f)
-    return best
+        step([(max(min(phase.left, m.shortest_double_support), 0.0) + m.recovery_swing, a)], m.max_shift, a)
+    return best * scale

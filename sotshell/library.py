@@ -77,6 +77,7 @@ LIBRARY: dict[str, str] = {
     "WaistPoseFromSensorAndContact": "sotshell.robots.estimation.waist_pose:WaistPoseFromSensorAndContact",
     "ZmprefFromCom": "sotshell.robots.estimation.zmpref_from_com:ZmprefFromCom",
     "Kalman": "sotshell.robots.estimation.kalman:Kalman",
+    "ContactOdometry": "sotshell.robots.estimation.contact_odometry:ContactOdometry",
     # on-line stepping (sot-pattern-generator)
     "StepQueue": "sotshell.walking.stepping.queue:StepQueue",
     "StepObserver": "sotshell.walking.stepping.hands:StepObserver",

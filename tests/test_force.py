@@ -418,19 +418,18 @@ def test_pattern_generator_velocity_from_a_signal():
 
 @pytest.mark.slow
 def test_lead_by_hand_walks_after_the_person(tmp_path):
-    """demos/lead-by-hand.sot: led by the wrist at 0.1 m/s for 10 s, the hand's admittance alone driving the
-    velocity mode (no catch-up term, no pg.stop), Talos walks >= 0.85 m (0.89 m; the old velocity mode without
-    the catch-up term: 0.79 m), does not fall, and stands at the end having stopped by itself. The issue's
-    0.95 m is not met: the robot yaws 0.19 rad on its feet under the pull, which its controller (the state
-    integrated from the control, no estimation) does not see, so in its model it ends where its hand went
-    (the hand 0.88 m, the feet 0.87 m) while the real hand went 1.0 m with the person."""
+    """demos/lead-by-hand.sot: led by the wrist at 0.1 m/s for 10 s, the hand's admittance driving the velocity
+    mode (no catch-up term, no pg.stop), Talos walks >= 0.95 m of the person's 1 m (0.98 m), does not fall, and
+    stands at the end having stopped by itself. The robot yaws 0.17-0.19 rad on its feet under the pull, which
+    its controller (the state integrated from the control) does not see: the odometry from the loaded soles
+    (ContactOdometry) adds the velocity that this yaw gives the hand about the feet (0.90 m without it)."""
     out = tmp_path / "lead.json"
     r = subprocess.run([sys.executable, "-m", "sotshell.shell.cli", str(DEMOS / "lead-by-hand.sot"), "--summary",
                         str(out)], capture_output=True, text=True, timeout=900, cwd=ROOT)
     assert r.returncode == 0, r.stderr
     assert "catchUp" not in (DEMOS / "lead-by-hand.sot").read_text()
     s = json.loads(out.read_text())
-    assert s["walk"]["distance_m"] >= 0.85 and not s["walk"]["fell"] and not s["fell"]
+    assert s["walk"]["distance_m"] >= 0.95 and not s["walk"]["fell"] and not s["fell"]
     assert s["walk"]["max_foot_slip_m"] < 0.015
     lead = [p for p in s["force"]["phases"] if p["kind"] == "lead"][0]
     assert lead["speed_along_force_m_s"] > 0.08  # the wrist went with the person (0.1 m/s)

@@ -1,6 +1,8 @@
 """Filters over time of the 2010 library: each keeps the inputs of the last times it was computed at.
 
-    FIRFilter<Vector,double>  out(t) = Σ_i c_i · in(t_i), t_0 = t the newest (command `setCoefs c0 c1 ...`)
+    FIRFilter<Vector,double>  out(t) = Σ_i c_i · in(t_i), t_0 = t the newest (command `setCoefs c0 c1 ...`,
+                              or `setAverage n`: the mean of the last n); one product of the coefficients
+                              with a ring of the samples, not a loop over them
     ConvolutionTemporal       out_k(t) = Σ_j in2[k, j] · in1_k(t_j): each entry of the vector in1 filtered by
                               the row k of the matrix in2 (its columns are the taps, newest first)
     DirtyMemory               out = in (a copy kept by the output: a value that later changes in place
@@ -18,7 +20,7 @@ import numpy as np
 
 from ..errors import ArgError
 from ..graph import Arg, Entity, command, types
-from ..graph.commands import Double
+from ..graph.commands import Double, Int
 
 if TYPE_CHECKING:
     from ..graph.pool import Pool
@@ -33,20 +35,30 @@ class FIRFilterVectorDouble(Entity):
     def __init__(self, name: str, pool: Pool) -> None:
         super().__init__(name, pool)
         self.coefs: list[float] = []
-        self._data: deque[np.ndarray] = deque(maxlen=1)
+        self._c = np.zeros(0)  # the coefficients, newest sample first
+        self._ring = np.zeros((0, 0))  # the last len(c) samples, one a row; the newest at row _head
+        self._head = 0
+        self._count = 0  # the samples held (fewer than len(c) at the start: the sum is over those)
         self.in_ = self.add_input("in", types.VECTOR, doc="the signal")
         self.out = self.add_output("out", types.VECTOR, self._compute, (self.in_,), always=True,
                                    doc="the filtered signal")
 
     def _compute(self, t: int) -> np.ndarray:
-        x = np.array(self.in_.value, dtype=float)
-        if self._data and self._data[0].shape != x.shape:
-            self._data.clear()  # the input changed size: the old samples cannot be summed with it
-        self._data.appendleft(x)
-        res = np.zeros_like(x)
-        for c, d in zip(self.coefs, self._data):
-            res += c * d
-        return res
+        x = np.asarray(self.in_.value, dtype=float)
+        n = len(self._c)
+        if n == 0:
+            return np.zeros_like(x)
+        if self._ring.shape != (n, x.shape[0]):
+            self._ring = np.zeros((n, x.shape[0]))  # new coefficients, or the input changed size: start over
+            self._count = 0
+        self._head = (self._head - 1) % n
+        self._ring[self._head] = x
+        self._count = min(self._count + 1, n)
+        # the ring's rows from the newest: the coefficients rolled onto them, those beyond the samples held zero
+        c = np.roll(self._c, self._head)
+        if self._count < n:
+            c[(self._head + np.arange(self._count, n)) % n] = 0.0
+        return c @ self._ring
 
     @command("setCoefs", Arg("coefs", Double(), rest=True, default=()),
              help="Set the coefficients c0 (newest sample) c1 ...; none: show them.")
@@ -54,13 +66,25 @@ class FIRFilterVectorDouble(Entity):
         if not coefs:
             return " ".join(repr(c) for c in self.coefs)
         self.coefs = list(coefs)
-        self._data = deque(maxlen=len(self.coefs))
+        self._c = np.asarray(self.coefs, dtype=float)
+        self._ring = np.zeros((0, 0))
+        self._head = 0
+        self._count = 0
         self.out.invalidate()
         return None
 
+    @command("setAverage", Arg("n", Int()),
+             help="The moving average of the last n samples (n coefficients 1/n), e.g. one gait cycle's ticks.")
+    def set_average(self, n: int) -> None:
+        if n < 1:
+            raise ArgError(f"{self.name}.setAverage: expected a number of samples >= 1, got {n}")
+        self.set_coefs([1.0 / n] * n)
+
     @command("printBuffer", help="Show the samples kept, newest first.")
     def print_buffer(self) -> str:
-        return "\n".join(" ".join(repr(float(v)) for v in d) for d in self._data)
+        n = len(self._c)
+        rows = [self._ring[(self._head + k) % n] for k in range(self._count)] if n else []
+        return "\n".join(" ".join(repr(float(v)) for v in d) for d in rows)
 
 
 class ConvolutionTemporal(Entity):

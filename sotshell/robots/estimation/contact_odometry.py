@@ -17,6 +17,12 @@ change: a foot landing a little off shows as a short rate that adds up to the ju
 yaw rate × (point - the loaded feet's centre). A translation of the feet (a slip) carries the point and the feet
 alike and does not show. Added to a hand's velocity in the model, it gives the hand's velocity relative to the
 feet as it is on the floor (the feet turning under the robot swing the hand that the model keeps in place).
+
+``commodel`` and ``zmpmodel``: the measured CoM (``com``, e.g. a `Dynamic` on the measured state) and ZMP
+(``zmp``, the device's) brought into the controller's world, model = R(yaw)ᵀ (physical - (x, y)): what a
+stabilizer compares with its references, which are in that world (the measured ones are off by the offset
+itself: Talos 0.13 m sideways after a 1 m walk turned 0.19 rad, past a step adjustment's threshold). A zero ZMP
+(no load on the feet) stays zero. ``tomodel``: that transform (4x4).
 """
 
 from __future__ import annotations
@@ -81,6 +87,14 @@ class ContactOdometry(Entity):
         self.pointvelocity = self.add_output("pointvelocity", types.VECTOR, self._point_velocity,
                                              (self.offsetrate, self.point), always=True,
                                              doc="yaw rate x (point - loaded feet centre), model world axes")
+        self.com = self.add_input("com", types.VECTOR, default=np.zeros(3), doc="the measured CoM (physical world)")
+        self.zmp = self.add_input("zmp", types.VECTOR, default=np.zeros(3), doc="the measured ZMP (physical world)")
+        self.tomodel = self.add_output("tomodel", types.HOMO, self._to_model, (self.offset,), always=True,
+                                       doc="the transform from the physical world to the controller's (4x4)")
+        self.commodel = self.add_output("commodel", types.VECTOR, self._com_model, (self.offset, self.com),
+                                        always=True, doc="the measured CoM in the controller's world")
+        self.zmpmodel = self.add_output("zmpmodel", types.VECTOR, self._zmp_model, (self.offset, self.zmp),
+                                        always=True, doc="the measured ZMP in the controller's world (0: no load)")
         self._t: int | None = None
         self._value = np.zeros(3)
         self._filtered = np.zeros(3)
@@ -155,3 +169,29 @@ class ContactOdometry(Entity):
         p = _homo(self.point(t), f"{self.name}.point")
         dx, dy = float(p[0, 3]) - self._centre[0], float(p[1, 3]) - self._centre[1]
         return np.array([-w * dy, w * dx, 0.0])
+
+    # -- the measured points in the controller's world ----------------------------------------------------------
+    def _to_model(self, t: int) -> np.ndarray:
+        x, y, yaw = self.offset(t)
+        c, s = math.cos(yaw), math.sin(yaw)
+        m = np.eye(4)
+        m[0, 0], m[0, 1], m[1, 0], m[1, 1] = c, s, -s, c
+        m[0, 3], m[1, 3] = -(c * x + s * y), -(-s * x + c * y)
+        return m
+
+    def _in_model(self, t: int, p: np.ndarray, who: str) -> np.ndarray:
+        if p.shape != (3,):
+            raise ArgError(f"{who} must be a 3-D point, got a vector of size {p.shape[0]}")
+        x, y, yaw = self.offset(t)
+        c, s = math.cos(yaw), math.sin(yaw)
+        dx, dy = float(p[0]) - x, float(p[1]) - y
+        return np.array([c * dx + s * dy, -s * dx + c * dy, float(p[2])])
+
+    def _com_model(self, t: int) -> np.ndarray:
+        return self._in_model(t, self.com(t), f"{self.name}.com")
+
+    def _zmp_model(self, t: int) -> np.ndarray:
+        z = self.zmp(t)
+        if z.shape == (3,) and z[0] == 0.0 and z[1] == 0.0:
+            return z.copy()
+        return self._in_model(t, z, f"{self.name}.zmp")

@@ -93,3 +93,17 @@ def test_fir_coefficients_apply_newest_first_with_a_ring_of_samples():
         got = it.value("f.out", t + 1)[0]
         hist = xs[:t + 1][::-1][:4]
         assert got == pytest.approx(float(np.dot(c[:len(hist)], hist)))
+
+
+def test_the_measured_com_and_zmp_in_the_controllers_world(it):
+    """A CoM measured in the physical world, the controller's world turned by -0.19 rad and shifted in it: back
+    where the model has it; a zero ZMP (no load) stays zero; tomodel is that transform."""
+    off = (0.03, 0.05, -0.19)
+    _feet(it, off)
+    model_com = (0.9, 0.02, 0.87)
+    x, y, _ = _moved(model_com[0], model_com[1], 0.0, off)
+    it.execute(f"set odo.com [3]({x!r},{y!r},0.87)\nset odo.zmp [3](0,0,0)")
+    assert np.allclose(it.value("odo.commodel", 1), model_com)
+    assert np.allclose(it.value("odo.zmpmodel", 1), 0.0)
+    m = it.value("odo.tomodel", 1)
+    assert np.allclose(m[:3, :3] @ [x, y, 0.87] + m[:3, 3], model_com)

@@ -437,6 +437,21 @@ def test_lead_by_hand_walks_after_the_person(tmp_path):
 
 
 @pytest.mark.slow
+def test_lead_by_hand_walks_after_the_person_on_g1(tmp_path):
+    """The same demo on G1: >= 0.95 m of the person's 1 m (0.994 m), no fall, the walk ended by itself. G1 fell
+    (11.8 s) while its stabilizer compared the measured CoM in the physical world with its reference in the
+    controller's: the world offset read as a DCM error past its 4 cm step-adjustment threshold."""
+    out = tmp_path / "lead-g1.json"
+    r = subprocess.run([sys.executable, "-m", "sotshell.shell.cli", "--robot", "g1", str(DEMOS / "lead-by-hand.sot"),
+                        "--summary", str(out)], capture_output=True, text=True, timeout=900, cwd=ROOT)
+    assert r.returncode == 0, r.stderr
+    s = json.loads(out.read_text())
+    assert s["walk"]["distance_m"] >= 0.95 and not s["walk"]["fell"] and not s["fell"]
+    assert s["walk"]["max_foot_slip_m"] < 0.02
+    assert r.stdout.split("walking (1) or standing (0):")[1].split()[0] == "0"  # the walk ended by itself
+
+
+@pytest.mark.slow
 def test_case_study_over_corba(tmp_path):
     """demos/decision.py --spawn: the server runs demos/case-study.sot; over CORBA on loopback the client sees
     the walk end (pg.inprocess), switches taskLegs for the two force tasks within 1.5 s, a person pulls both

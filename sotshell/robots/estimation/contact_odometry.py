@@ -8,9 +8,9 @@ force each foot carries (``forceLLEG``, ``forceRLEG``, the ankles' sensors; unpl
 
     physical = R(yaw) · model + (x, y)          (in the plane; a foot carrying under 5 % of the load is left out)
 
-``offset`` = (x, y, yaw). Its rate ``offsetrate`` is a first-order filter's (``timeconstant``, default 0.5 s:
-out = (offset - filtered) / tau, the filtered value moving at that rate), whose integral is the offset's
-change: a foot landing a little off shows as a short rate that adds up to the jump.
+``offset`` = (x, y, yaw). Its rate ``offsetrate`` is the rate of a first-order low-pass of it (``timeconstant``,
+default 0.5 s; about (offset - filtered) / tau), whose integral is the offset's change: a foot landing a little
+off shows as a short rate that adds up to the jump.
 
 ``pointvelocity`` (3, world axes of the model, z 0): the velocity that the creep of the feet gives ``point``
 (a 4x4 pose in the model, e.g. ``dyn.lh``) *relative to the loaded feet*, seen in the controller's world:
@@ -21,8 +21,9 @@ feet as it is on the floor (the feet turning under the robot swing the hand that
 ``commodel`` and ``zmpmodel``: the measured CoM (``com``, e.g. a `Dynamic` on the measured state) and ZMP
 (``zmp``, the device's) brought into the controller's world, model = R(yaw)ᵀ (physical - (x, y)): what a
 stabilizer compares with its references, which are in that world (the measured ones are off by the offset
-itself: Talos 0.13 m sideways after a 1 m walk turned 0.19 rad, past a step adjustment's threshold). A zero ZMP
-(no load on the feet) stays zero. ``tomodel``: that transform (4x4).
+itself: Talos's CoM 0.13 m sideways after a 1 m walk turned 0.17 rad; on G1 that offset passed the step
+adjustment's 4 cm threshold and moved its steps until it fell). A zero ZMP (no load on the feet) stays zero.
+``tomodel``: that transform (4x4).
 """
 
 from __future__ import annotations

@@ -88,6 +88,16 @@ def test_toward_the_stance_side_a_step_adds_next_to_nothing_to_the_ankles():
     assert capture_force(g1, GaitPhase("left", 0.5, "right"), 90.0, 0.2) == pytest.approx(31.8, abs=0.5)
 
 
+def test_a_long_push_and_a_late_instant_give_a_bound():
+    """A push longer than the earliest landing (0.4 s, the issue's) and every phase of the cycle: a finite,
+    positive bound, lower for the longer push of the same force."""
+    for t in [2.6 + 0.05 * k for k in range(40)]:
+        p = phase_at(t, 2.6, 0.8, 0.2)
+        for a in range(0, 360, 45):
+            f4 = capture_force(TALOS, p, a, 0.4)
+            assert 0.0 < f4 < capture_force(TALOS, p, a, 0.2) and math.isfinite(f4)
+
+
 def test_a_push_above_the_com_is_held_by_less_force():
     """The bound is of the force at the push point: its moment about the ground is that of a force
     F·h_push/h_com at the CoM."""

@@ -102,11 +102,11 @@ def _offset(segments: list[tuple[float, float]], duration: float, k: float, omeg
     of it, the support on the other side of the plan's)."""
     a_f, b = 0.0, 0.0
     t0 = 0.0
-    cuts = sorted({t for t, _ in segments} | {duration})
+    cuts = sorted({t for t, _ in segments} | {duration})  # (a landing before the push ends: at its end)
     for t1 in cuts:
         if t1 <= t0:
             continue
-        d = next(m for end, m in segments if end >= t1 - 1e-12)
+        d = next((m for end, m in segments if end >= t1 - 1e-12), segments[-1][1])
         kk = k if t1 <= duration + 1e-12 else 0.0
         g = math.exp(omega * (t1 - t0))
         a_f = (a_f + kk) * g - kk

@@ -68,9 +68,9 @@ def breakdown(name: str) -> dict:
     control = sot.control
     plan = control._plan
     flat_steps = []
-    for o, pulled, _ in plan:
-        copies = tuple((d, d.source) for d in pulled if d.is_input and d.source is not None)
-        flat_steps.append((o, o._fn, copies))
+    for o, fn, fed, pulled, _ in plan:
+        copies = fed + tuple((d, d.source) for d in pulled if d.is_input and d.source is not None)
+        flat_steps.append((o, fn, copies))
     versions_ = S._versions
 
     def flat(t):
@@ -104,7 +104,7 @@ def breakdown(name: str) -> dict:
     res["bookkeeping_us"] = res["pull_us"] - res["flat_us"]
     t = pool.time
     outputs = {}
-    for o, _, _ in plan:
+    for o, *_ in plan:
         if o._fn is not None and o is not control:
             outputs[o.fullname] = median_us(lambda fn=o._fn: fn(t), n=1000, warm=50)
     res["outputs_us"] = outputs

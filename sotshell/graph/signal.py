@@ -111,7 +111,8 @@ class Output(Signal):
         self.always = always
         self._seen = -1
         self._constant = False
-        self._plan: tuple[tuple[Output, tuple[Signal, ...], tuple[Signal, ...]], ...] = ()
+        self._plan: tuple[tuple[Output, Callable[[int], Any] | None, tuple[tuple[Signal, Output], ...],
+                                tuple[Signal, ...], tuple[Signal, ...]], ...] = ()
         self._plan_wiring = -1
         self._read_mark = -1
 
@@ -141,7 +142,7 @@ class Output(Signal):
         # earlier in the plan, so already at time t. The inputs that held a constant when the plan was made
         # are only compared, and only if nothing else changed (a constant input is the same until a `set`,
         # which gives it a new version).
-        for o, pulled, constants in self._plan:
+        for o, fn, fed, pulled, constants in self._plan:
             if t <= o.time and (t < o.time or not recheck):
                 continue
             old = o.time
@@ -149,13 +150,22 @@ class Output(Signal):
             seen = o._seen
             changed = (o.always and t > old) or seen < 0
             try:
+                # inputs plugged into an output (the usual dependency): Input.__call__ inlined; an output is
+                # current up to its time, so only one older than t is pulled
+                for d, src in fed:
+                    d.value = src.value if t <= src.time else src(t)
+                    v = src.version
+                    if v > d.version:
+                        d.version = v
+                    else:
+                        v = d.version  # (never below its own: a plug is a change)
+                    if v > seen:
+                        changed = True
                 for d in pulled:
                     src = d.source
-                    if src is not None:  # Input.__call__ inlined for a plugged input
-                        # (an output is current up to its time; an input source is pulled: its own source
-                        # may be newer)
-                        d.value = src.value if t <= src.time and not src.is_input else src(t)
-                        if src.version > d.version:  # (never below its own: a plug is a change)
+                    if src is not None:  # an input plugged into an input: its own source may be newer
+                        d.value = src(t)
+                        if src.version > d.version:
                             d.version = src.version
                     elif d.is_input:  # an input without a value when the plan was made: it raises if still so
                         d(t)
@@ -168,8 +178,8 @@ class Output(Signal):
                         if d.version > seen:
                             changed = True
                             break
-                if changed and not o._constant and o._fn is not None:
-                    o.value = o._fn(t)
+                if changed and fn is not None:
+                    o.value = fn(t)
                     o.version = o._seen = next(_versions)
                 elif o.value is None and o._fn is None:
                     raise SignalError(f"output signal '{o.fullname}' has no value yet")
@@ -237,7 +247,7 @@ class Output(Signal):
         self.value = value
         self.time = t
         self.version = self._seen = next(_versions)
-        _changes[0] += 1
+        wiring_changed()  # (the plans that hold its function make themselves again)
         self.entity.output_set(self)
 
     def publish(self, value: Any, t: int) -> None:
@@ -431,11 +441,17 @@ def _blame(e: BaseException, o: Output) -> None:
             pass
 
 
-def _plan_entry(o: Output) -> tuple[Output, tuple[Signal, ...], tuple[Signal, ...]]:
-    """An output of a plan with its dependencies split: those to pull (outputs, plugged or unset inputs) and
-    the inputs holding a constant (only their versions matter; a plug or an unplug makes the plan again)."""
+def _plan_entry(o: Output) -> tuple[Output, Callable[[int], Any] | None, tuple[tuple[Signal, Output], ...],
+                                     tuple[Signal, ...], tuple[Signal, ...]]:
+    """An output of a plan with its function (None: a constant, or an output its entity publishes) and its
+    dependencies split: the inputs plugged into an output (with that output; a plug or an unplug makes the
+    plan again), the others to pull (outputs, inputs plugged into an input, unset inputs), and the inputs
+    holding a constant (only their versions matter). A `set` of the output makes the plan again."""
     constants = tuple(d for d in o.deps if d.is_input and d.source is None and d._has_value)
-    return o, tuple(d for d in o.deps if d not in constants), constants
+    fed = tuple((d, d.source) for d in o.deps if d.is_input and d.source is not None and not d.source.is_input)
+    fed_ids = {id(d) for d, _ in fed}
+    pulled = tuple(d for d in o.deps if d not in constants and id(d) not in fed_ids)
+    return o, (None if o._constant else o._fn), fed, pulled, constants
 
 
 def _reaches(start: Signal, target: Signal) -> bool:

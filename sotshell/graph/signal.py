@@ -101,12 +101,12 @@ class Signal:
 class Output(Signal):
     """An output: `fn(t)` computes the value from the entity's inputs (declared in `deps`)."""
 
-    __slots__ = ("_fn", "deps", "always", "_seen", "_constant", "_plan", "_plan_wiring", "_read_mark")
+    __slots__ = ("_func", "deps", "always", "_seen", "_constant", "_plan", "_plan_wiring", "_read_mark")
 
     def __init__(self, name: str, entity: Entity, stype: SignalType, fn: Callable[[int], Any] | None,
                  deps: Sequence[Signal] = (), always: bool = False, doc: str = "") -> None:
         super().__init__(name, entity, stype, doc)
-        self._fn = fn
+        self._func = fn
         self.deps: tuple[Signal, ...] = tuple(deps)
         self.always = always
         self._seen = -1
@@ -224,6 +224,17 @@ class Output(Signal):
                     stack.append((d, False))
         self._plan = tuple(_plan_entry(o) for o in order)
         self._plan_wiring = _wiring[0]
+
+    @property
+    def _fn(self) -> Callable[[int], Any] | None:
+        """The function that computes the value (None: the entity publishes it)."""
+        return self._func
+
+    @_fn.setter
+    def _fn(self, fn: Callable[[int], Any] | None) -> None:
+        # the plans hold the function: a new one (an entity that swaps its computation) makes them again
+        self._func = fn
+        wiring_changed()
 
     @property
     def is_constant(self) -> bool:

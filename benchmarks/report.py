@@ -89,6 +89,26 @@ SECTIONS = [
             "as above, G1 at 30 N",
             "sotshell sweep demos/walk-push.sot --robot g1 --param pushtick=720:1070:50 --param angle=0:315:45 "
             "--param force=30 --param aftertick=2100 --workers 2 -o benchmarks/results/push-map-g1-cycle.json"),
+    Section("push-map-talos-25ms", "Push recovery every 25 ms over a gait cycle, Talos",
+            "60 N x 0.2 s on the chest at every 25 ms of one gait cycle (pushticks 720-1115 but 900-945, which "
+            "are in push-map-talos-cycle) x 8 directions, the walk going on to its end",
+            "sotshell sweep demos/walk-push.sot --robot talos --param pushtick=720:895:5 --param angle=0:315:45 "
+            "--param force=60 --param aftertick=2100 --workers 1 (and pushtick=950:1115:5), the rows together"),
+    Section("push-map-g1-pelvis", "Push recovery over a gait cycle, G1 pushed at the pelvis",
+            "as push-map-g1-cycle, 30 N x 0.2 s at the pelvis",
+            "sotshell sweep demos/walk-push.sot --robot g1 --param pushtick=720:1070:50 --param angle=0:315:45 "
+            "--param force=30 --param point=waist --param aftertick=2100 --workers 2 "
+            "-o benchmarks/results/push-map-g1-pelvis.json"),
+    Section("push-map-g1-0.1s", "Push recovery over a gait cycle, G1, 0.1 s pushes",
+            "as push-map-g1-cycle, 60 N x 0.1 s (the same impulse)",
+            "sotshell sweep demos/walk-push.sot --robot g1 --param pushtick=720:1070:50 --param angle=0:315:45 "
+            "--param force=60 --param duration=0.1 --param aftertick=2100 --workers 2 "
+            "-o benchmarks/results/push-map-g1-0.1s.json"),
+    Section("push-map-g1-0.4s", "Push recovery over a gait cycle, G1, 0.4 s pushes",
+            "as push-map-g1-cycle, 15 N x 0.4 s (the same impulse)",
+            "sotshell sweep demos/walk-push.sot --robot g1 --param pushtick=720:1070:50 --param angle=0:315:45 "
+            "--param force=15 --param duration=0.4 --param aftertick=2100 --workers 2 "
+            "-o benchmarks/results/push-map-g1-0.4s.json"),
     Section("sessions2010", "2010 sessions: the share of commands that run",
             "the repo's 2010-style sessions and the 2010 forms of the real ones, command by command on the "
             "kinematic Talos (before the forms of issue 24: 554 / 579, 95.7 %)",
@@ -116,7 +136,13 @@ RECORDED = {
     "push-map": "2026-12-17, the 2-core shared VM (AMD EPYC), 2 workers (commit d3c40e2)",
     "push-map-g1-no-step-adjustment": "2026-12-17, the 2-core shared VM (AMD EPYC), 2 workers (commit b1aaee7)",
     "push-map-talos-cycle": "2026-12-23, the 2-core shared VM (AMD EPYC), 1 worker, load 2-9 (commit 48d6468)",
-    "push-map-g1-cycle": "2026-12-23, the 2-core shared VM (AMD EPYC), 2 workers, load 0.3 (commit b312081)",
+    "push-map-g1-cycle": "2026-12-23, the 2-core shared VM (AMD EPYC), 2 workers, load 0.3 (commit b312081; "
+                         "rerun 2026-12-23 23:55 after forward_threshold, commit 35b1d29)",
+    "push-map-talos-25ms": "2026-12-24, the 2-core VM (AMD EPYC), 1 worker beside one other process (commit "
+                           "35b1d29)",
+    "push-map-g1-pelvis": "2026-12-24, the 2-core VM (AMD EPYC), 2 workers, quiet (commit d59de6e)",
+    "push-map-g1-0.1s": "2026-12-24, the 2-core VM (AMD EPYC), 2 workers, quiet (commit d59de6e)",
+    "push-map-g1-0.4s": "2026-12-24, the 2-core VM (AMD EPYC), 2 workers, quiet (commit d59de6e)",
 }
 
 

@@ -68,6 +68,12 @@ class StepAdjustmentGains:
     double_support_threshold: float = 0.0
     shortest_double_support: float = 0.02
 
+    @property
+    def smallest_threshold(self) -> float:
+        """The smallest offset that can call for a step, whatever its direction (the ellipse's short axis)."""
+        tf = self.forward_threshold
+        return min(tf, self.threshold) if tf > 0.0 else self.threshold
+
 
 _TIMING_STEP = 0.02  # s: the landing times the timing adjustment compares, this far apart
 
@@ -179,7 +185,7 @@ def threshold_along(ex: float, ey: float, yaw: float, gains: StepAdjustmentGains
         return gains.threshold
     size = math.hypot(ex, ey)
     if size == 0.0:
-        return min(tf, gains.threshold)
+        return gains.smallest_threshold
     c, s = math.cos(yaw), math.sin(yaw)
     f, lat = (c * ex + s * ey) / size, (-s * ex + c * ey) / size
     return 1.0 / math.sqrt((f / tf) ** 2 + (lat / gains.threshold) ** 2)

@@ -22,8 +22,6 @@ class StepAdjuster:
 
     def __init__(self, gains: StepAdjustmentGains) -> None:
         self.gains = gains
-        tf = gains.forward_threshold
-        self._smallest_threshold = min(gains.threshold, tf) if tf > 0.0 else gains.threshold
         self._key: tuple[str, int] | None = None  # the swing adjusted: (foot, lift-off tick)
         self._done = np.zeros(2)  # the shift given to that swing so far (world x, y)
         self._carry_done = np.zeros(2)
@@ -39,7 +37,7 @@ class StepAdjuster:
                 if cut is not None and e.start_next_step(cut):
                     rec.started_early += 1
             return
-        if math.hypot(err[0], err[1]) <= self._smallest_threshold:
+        if math.hypot(err[0], err[1]) <= self.gains.smallest_threshold:
             return  # the usual tick: nothing to do, nothing allocated
         sw = e.swing()
         if sw is None:

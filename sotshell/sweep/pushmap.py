@@ -18,7 +18,11 @@ import json
 import sys
 from collections import defaultdict
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from ..robots.description import RobotDescription
+    from ..robots.model import RobotModel
 
 __all__ = ["smallest_falling_force", "push_height", "main"]
 
@@ -45,17 +49,32 @@ def smallest_falling_force(rows: list[dict[str, Any]]) -> tuple[list[float], lis
     return ticks, angles, out
 
 
+def _rows_of(path: Path) -> tuple[list[dict[str, Any]], str, float, float, str]:
+    """A push sweep's rows and what their first row says of them: robot, push duration, tick, push point."""
+    data = json.loads(path.read_text())
+    rows = data["rows"] if isinstance(data, dict) else data
+    if not rows:
+        raise ValueError(f"{path}: no rows")
+    first = rows[0]
+    return (rows, str(first.get("robot") or "talos"), float(first.get("duration", 0.2)),
+            float(first.get("dt_s") or 0.005), str(first.get("point") or "chest"))
+
+
 def push_height(robot: str, point: str = "chest") -> float | None:
     """The height (m) where `OpenHRP.pushdir POINT` pushes the robot in its reference posture: the centre of
     mass of the body of that named frame (MuJoCo applies the force there); None when the frame is unknown."""
-    import numpy as np
-    import pinocchio as pin
-
     from ..robots.description import load_description
     from ..robots.model import RobotModel
 
     d = load_description(robot)
-    rm = RobotModel(d)
+    return _push_height(d, RobotModel(d), point)
+
+
+def _push_height(d: RobotDescription, rm: RobotModel, point: str) -> float | None:
+    """`push_height` for a loaded description `d` and its robot model `rm`."""
+    import numpy as np
+    import pinocchio as pin
+
     model, data = rm.model, rm.model.createData()
     frame = d.frame_map.get(point, point)
     if not model.existFrame(frame):
@@ -78,12 +97,13 @@ def _bound(robot: str, ticks: list[float], angles: list[float], duration: float,
     d = load_description(robot)
     walk = dict(d.walking)
     g = StepAdjustmentGains(**dict(d.step_adjustment))
-    mass = float(pin.computeTotalMass(RobotModel(d).model))
+    rm = RobotModel(d)
+    mass = float(pin.computeTotalMass(rm.model))
     single, double = walk.get("single_support", 0.8), walk.get("double_support", 0.2)
     m = CaptureModel(mass, walk.get("com_height", 0.87), d.feet.sole_size[0], d.feet.sole_size[1],
                      walk.get("step_width", 0.17), g.max_shift, d.feet.sole_size[1] + 0.01, g.shortest_swing,
                      g.recovery_swing, g.recovery_double_support, g.shortest_double_support, single, double,
-                     push_height(robot, point))
+                     _push_height(d, rm, point))
     return [[capture_force(m, phase_at(t * dt, _FIRST_LIFT_OFF_S, single, double), a, duration) for a in angles]
             for t in ticks]
 
@@ -105,15 +125,9 @@ def draw(files: list[Path], out: Path, title: str | None = None) -> str:
 
     panels = []
     for f in files:
-        data = json.loads(f.read_text())
-        rows = data["rows"] if isinstance(data, dict) else data
-        if not rows:
-            raise ValueError(f"{f}: no rows")
-        robot = str(rows[0].get("robot") or "talos")
-        duration = float(rows[0].get("duration", 0.2))
-        dt = float(rows[0].get("dt_s") or 0.005)
+        rows, robot, duration, dt, point = _rows_of(f)
         ticks, angles, cells = smallest_falling_force(rows)
-        panels.append((f, robot, duration, dt, ticks, angles, cells, str(rows[0].get("point") or "chest")))
+        panels.append((f, robot, duration, dt, ticks, angles, cells, point))
     fig, axes = plt.subplots(1, len(panels), figsize=(6.4 * len(panels), 0.32 * max(len(p[4]) for p in panels) + 2.4),
                              squeeze=False)
     for ax, (_f, robot, duration, dt, ticks, angles, cells, point) in zip(axes[0], panels, strict=True):
@@ -151,13 +165,9 @@ def draw(files: list[Path], out: Path, title: str | None = None) -> str:
 
 def table(path: Path) -> str:
     """The map of one rows file as text: per instant, the smallest falling force per direction and the bound."""
-    data = json.loads(path.read_text())
-    rows = data["rows"] if isinstance(data, dict) else data
-    robot = str(rows[0].get("robot") or "talos")
-    duration = float(rows[0].get("duration", 0.2))
-    dt = float(rows[0].get("dt_s") or 0.005)
+    rows, robot, duration, dt, point = _rows_of(path)
     ticks, angles, cells = smallest_falling_force(rows)
-    bound = _bound(robot, ticks, angles, duration, dt, str(rows[0].get("point") or "chest"))
+    bound = _bound(robot, ticks, angles, duration, dt, point)
     lines = ["pushtick " + " ".join(f"{a:>9g}" for a in angles)]
     for i, t in enumerate(ticks):
         parts = []

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from ..errors import ArgError
@@ -21,6 +23,17 @@ def in_range(lo: float, hi: float, what: str):
         if not (lo <= x <= hi):
             raise ArgError(f"expected {what} between {lo:g} and {hi:g}, got {x:g}")
         return x
+
+    return check
+
+
+def positive(what: str, strict: bool = True):
+    """A validator of a double input: finite and > 0 (`strict`: a period, a time constant) or >= 0 (a gain
+    that may be off), else an ArgError naming `what`."""
+    def check(v: float) -> float:
+        if not math.isfinite(v) or v < 0.0 or (strict and v == 0.0):
+            raise ArgError(f"{what}: expected a {'positive' if strict else 'non-negative'} number, got {v}")
+        return v
 
     return check
 

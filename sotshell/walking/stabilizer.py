@@ -58,7 +58,7 @@ import numpy as np
 from ..errors import ArgError
 from ..graph import Entity, command, types
 from ..graph.signal import Input
-from ..graph.checks import check_size
+from ..graph.checks import check_size, positive
 
 if TYPE_CHECKING:
     from ..graph.pool import Pool
@@ -70,12 +70,8 @@ _EMPTY.flags.writeable = False
 
 
 def _positive(name: str, strict: bool = False):
-    def check(v: float) -> float:
-        if not math.isfinite(v) or v < 0.0 or (strict and v == 0.0):
-            raise ArgError(f"stabilizer {name}: expected a {'positive' if strict else 'non-negative'} number, "
-                           f"got {v}")
-        return v
-    return check
+    """The validator of a stabilizer gain (non-negative) or time constant (`strict`: positive)."""
+    return positive(f"stabilizer {name}", strict)
 
 
 def tilt_of(attitude: np.ndarray) -> tuple[float, float]:

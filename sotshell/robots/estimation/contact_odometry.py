@@ -35,6 +35,7 @@ import numpy as np
 
 from ...errors import ArgError
 from ...graph import Entity, types
+from ...graph.checks import positive
 
 if TYPE_CHECKING:
     from ...graph.pool import Pool
@@ -49,12 +50,6 @@ def _homo(m: np.ndarray, who: str) -> np.ndarray:
     return m
 
 
-def _positive(x: float) -> float:
-    if not x > 0.0:
-        raise ArgError(f"the time constant must be positive (s), got {x}")
-    return x
-
-
 class ContactOdometry(Entity):
     """The controller's world in the physical one (x, y, yaw) from the loaded soles, its rate, and the velocity
     the feet's creep gives a point relative to them."""
@@ -66,6 +61,7 @@ class ContactOdometry(Entity):
 
     def __init__(self, name: str, pool: Pool) -> None:
         super().__init__(name, pool)
+        self._check_tau = positive(f"{name}.timeconstant (s)")
         homo = types.HOMO
         self.leftfoot = self.add_input("leftfoot", homo, doc="the left sole in the controller's model (dyn.lf)")
         self.rightfoot = self.add_input("rightfoot", homo, doc="the right sole in the controller's model (dyn.rf)")
@@ -77,7 +73,7 @@ class ContactOdometry(Entity):
                                         doc="the right ankle's wrench (its z: the load); unplugged: feet alike")
         self.point = self.add_input("point", homo, default=np.eye(4),
                                     doc="a pose in the model (e.g. dyn.lh) for pointvelocity")
-        self.timeconstant = self.add_input("timeconstant", types.DOUBLE, default=0.5, validator=_positive,
+        self.timeconstant = self.add_input("timeconstant", types.DOUBLE, default=0.5, validator=self._check_tau,
                                            doc="the rate's filter (s)")
         deps = (self.leftfoot, self.rightfoot, self.leftfootmeasured, self.rightfootmeasured,
                 self.forceLLEG, self.forceRLEG)
@@ -150,7 +146,7 @@ class ContactOdometry(Entity):
             self._filtered[:] = value
             self._rate_value[:] = 0.0
         elif t > self._t:
-            tau = _positive(float(self.timeconstant(t)))
+            tau = self._check_tau(float(self.timeconstant(t)))  # (a plugged one is not validated)
             dt = (t - self._t) * self.pool.session.control_period
             # the exact first-order step over dt: the filtered value moves toward the offset
             k = 1.0 - math.exp(-dt / tau)

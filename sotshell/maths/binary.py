@@ -44,7 +44,7 @@ class _Binary(Entity):
                 shape = cell[2].shape
                 if a.shape != shape or b.shape != shape:
                     check(a, b)
-                    cell[2] = self._buf = np.empty(a.shape)
+                    cell[2] = np.empty(a.shape)
                 cell[0], cell[1] = a, b
             buf = cell[2]
             ufunc(a, b, buf)
@@ -100,7 +100,7 @@ class _Mul(_Binary):
         return a * b
 
     def _compute(self, t: int):
-        if self.value_type in ("double", "vector"):
+        if self.value_type == "double":  # (vectors: `_elementwise`)
             return super()._compute(t)
         a = self.in1.value  # pulled as dependencies just before
         b = self.in2.value

@@ -81,9 +81,9 @@ class ContactSettings:
     """Floor contact: MuJoCo condim, friction (sliding, torsional, rolling), which geoms touch the floor, and
     how hard the friction is: MuJoCo's friction is soft (a foot under a steady tangential load creeps, by
     millimetres a second on G1), the `elliptic` cone with an `impratio` above 1 makes it harder, `noslip`
-    iterations remove the creep after the main solver, a `solimp` (the soles' and the floor's constraint impedance)
-nearer 1 makes the contact stiffer and its creep smaller (MuJoCo's defaults: pyramidal, 1, 0, [0.9, 0.95,
-0.001, 0.5, 2])."""
+    iterations remove the creep after the main solver, a `solimp` (the soles' and the floor's constraint
+    impedance) nearer 1 makes the contact stiffer and its creep smaller (MuJoCo's defaults: pyramidal, 1, 0,
+    [0.9, 0.95, 0.001, 0.5, 2])."""
 
     condim: int
     friction: tuple[float, float, float]

@@ -123,3 +123,75 @@ def test_a_walking_table_with_an_unknown_key_is_refused(tmp_path):
     f.write_text(src)
     with pytest.raises(ValueError, match="walking: unknown step_hieght"):
         load_description(str(f))
+
+
+def tilted(robot: str = "talos", roll: float = 0.04, phase: int = -1) -> Interpreter:
+    """A stabilizer whose base is rolled by `roll` (the robot rocked onto a sole's edge), the feet 0.2 m apart."""
+    it = stabilizer(robot=robot, kfoot=0.0, phase=phase)
+    c, s = np.cos(roll), np.sin(roll)
+    it.execute(f"set stab.attitude [3,3]((1,0,0),(0,{c},{-s}),(0,{s},{c}))\n"
+               "set stab.landingrecovery 0.1\nset stab.landingdeadband 0")
+    return it
+
+
+def corrected(it: Interpreter, t0: int, t1: int) -> tuple[np.ndarray, np.ndarray]:
+    for t in range(t0, t1 + 1):
+        left = it.value("stab.leftfootrefcorrected", t)
+        right = it.value("stab.rightfootrefcorrected", t)
+    return left, right
+
+
+def test_the_swing_foot_lands_on_the_floor_the_tilted_robot_stands_on():
+    """Rolled 0.04 rad on the right sole (its left side up), the left swing foot is brought down and turned about
+    the stance sole so that it meets the real floor; the stance foot is left alone. After touch-down the landed
+    foot lets the tilt go with `landingrecovery` (the double support rights the robot)."""
+    it = tilted()
+    left, right = corrected(it, 1, 400)  # 2 s: 20 time constants
+    assert left[:3, 3] == pytest.approx([0.0, 0.2 * np.cos(0.04) - 0.1, -0.2 * np.sin(0.04)], abs=1e-6)
+    rx = np.array([[1, 0, 0], [0, np.cos(0.04), np.sin(0.04)], [0, -np.sin(0.04), np.cos(0.04)]])
+    assert left[:3, :3] == pytest.approx(rx, abs=1e-6)  # the sole parallel to the real floor
+    assert np.array_equal(right, np.array(EYE_M(0.0, -0.1)))
+    # fades in from lift-off: after one time constant, about 63 % of it
+    it = tilted()
+    left, _ = corrected(it, 1, 20)
+    assert left[2, 3] / (-0.2 * np.sin(0.04)) == pytest.approx(1 - np.exp(-1.0), abs=0.03)
+    # touch-down (double support): released, 37 % left after one time constant
+    it = tilted()
+    corrected(it, 1, 400)
+    it.execute("set stab.contactphase 0")
+    left, _ = corrected(it, 401, 420)
+    assert left[2, 3] / (-0.2 * np.sin(0.04)) == pytest.approx(np.exp(-1.0), abs=0.03)
+    left, _ = corrected(it, 421, 800)
+    assert np.array_equal(left, np.array(EYE_M(0.0, 0.1)))
+
+
+def test_the_landing_tilt_is_off_at_zero_when_stopped_and_refuses_a_negative_weight():
+    it = tilted()
+    it.execute("set stab.landingtilt 0")
+    left, _ = corrected(it, 1, 100)
+    assert np.array_equal(left, np.array(EYE_M(0.0, 0.1)))
+    it = tilted()
+    it.execute("stab.stop")
+    left, _ = corrected(it, 1, 100)
+    assert np.array_equal(left, np.array(EYE_M(0.0, 0.1)))
+    it = tilted()
+    it.execute("set stab.landingtilt 0.5")
+    left, _ = corrected(it, 1, 400)
+    assert left[2, 3] == pytest.approx(-0.2 * np.sin(0.02), abs=1e-6)
+    it = tilted()
+    it.execute("set stab.landingdeadband 0.03")  # only the tilt beyond the walk's own rocking is undone
+    left, _ = corrected(it, 1, 400)
+    assert left[2, 3] == pytest.approx(-0.2 * np.sin(0.01), abs=1e-6)
+    it.execute("set stab.landingdeadband 0.05")
+    left, _ = corrected(it, 401, 800)
+    assert left == pytest.approx(np.array(EYE_M(0.0, 0.1)), abs=1e-10)
+    with pytest.raises(SotError, match="landingtilt"):
+        it.execute("set stab.landingtilt -1")
+    with pytest.raises(SotError, match="landingrecovery"):
+        it.execute("set stab.landingrecovery 0")
+    assert dict(load_description("talos").stabilizer)["landingtilt"] == 1.0  # the robot's gains
+    assert dict(load_description("talos").stabilizer)["landingdeadband"] == 0.01
+
+
+def EYE_M(x: float, y: float) -> list[list[float]]:  # noqa: N802 (the EYE literal's matrix)
+    return [[1.0, 0.0, 0.0, x], [0.0, 1.0, 0.0, y], [0.0, 0.0, 1.0, 0.0], [0.0, 0.0, 0.0, 1.0]]

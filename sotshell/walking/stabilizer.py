@@ -43,6 +43,12 @@ turns toe up, so the sole stays flat on the floor instead of rocking on its edge
 robot on a rigid floor cannot do that by itself), and the CoM feedback above keeps authority over the ZMP.
 The gains of a robot are in its `robots/*.toml` (`[stabilizer]`); `kfoot` 0 turns the compliance off.
 
+**Landing on the real floor** (`landingtilt`, Kajita 2010's foot height control read from the attitude): a robot
+rocked onto a sole's edge is tilted as a whole, and its swing foot, brought down to the kinematic floor, stops short
+of the real one. The swing foot's reference is turned about the stance sole by the inverse of the measured base
+tilt beyond `landingdeadband` (the walk's own rocking), faded in after lift-off; the landed foot lets it go with
+`landingrecovery` after touch-down, so that the double support rights the robot.
+
 `stab.stop` makes the outputs equal to the references (the open-loop walk); `stab.start` closes the loops again.
 The output is computed once per tick (dt: the robot's period, 5 ms by default; a gap in time is integrated
 as one longer step).
@@ -126,6 +132,12 @@ def _roll_pitch(roll: float, pitch: float) -> np.ndarray:
     return np.array([[cp, sp * sr, sp * cr], [0.0, cr, -sr], [-sp, cp * sr, cp * cr]])
 
 
+def _yaw(yaw: float) -> np.ndarray:
+    """Rz(yaw)."""
+    c, s = math.cos(yaw), math.sin(yaw)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
 def _point(sig: Input, t: int, empty_ok: bool = False) -> np.ndarray:
     """The value of a 3-D point or velocity input at t (empty when `empty_ok`: not given), size checked."""
     return check_size(sig(t), 3, sig.fullname, empty_ok)
@@ -202,6 +214,20 @@ class Stabilizer(Entity):
         self.copfilter = self.add_input("copfilter", types.DOUBLE, default=gains.get("copfilter", 0.01),
                                         validator=_positive("copfilter", strict=True),
                                         doc="time constant of the measured CoPs' low-pass filter, s")
+        self.landingtilt = self.add_input("landingtilt", types.DOUBLE, default=gains.get("landingtilt", 0.0),
+                                          validator=_positive("landingtilt"),
+                                          doc="weight of the measured base tilt in the swing foot's landing (1: the "
+                                              "foot lands on the real floor; 0: off; default: the robot's, else 0)")
+        self.landingrecovery = self.add_input("landingrecovery", types.DOUBLE,
+                                              default=gains.get("landingrecovery", 0.3),
+                                              validator=_positive("landingrecovery", strict=True),
+                                              doc="time constant of the landing tilt's fade-in (lift-off) and "
+                                                  "release (after touch-down), s")
+        self.landingdeadband = self.add_input("landingdeadband", types.DOUBLE,
+                                              default=gains.get("landingdeadband", 0.0),
+                                              validator=_positive("landingdeadband"),
+                                              doc="the tilt a walk has by itself, left to the soles: only the tilt "
+                                                  "beyond it is undone, rad (default: the robot's, else 0)")
         self.leftfootrefcorrected = self.add_output("leftfootrefcorrected", types.HOMO, self._left_corrected,
                                                     always=True, doc="the left sole reference, tilted (feet task)")
         self.rightfootrefcorrected = self.add_output("rightfootrefcorrected", types.HOMO, self._right_corrected,
@@ -216,6 +242,10 @@ class Stabilizer(Entity):
         self._cop = np.zeros((2, 2))
         self._cop_ok = [False, False]
         self._feet_out = [np.eye(4), np.eye(4)]
+        # the landing tilt of each foot: (roll, pitch) of the rotation about `_lt_pivot` applied to its reference
+        self._lt = np.zeros((2, 2))
+        self._lt_pivot = np.zeros((2, 3))
+        self._lt_yaw = np.zeros(2)  # the heading the tilt was read in
         self.comrefcorrected = self.add_output("comrefcorrected", types.VECTOR, self._corrected, always=True,
                                                doc="comref + correction (for the CoM task's desired feature)")
         self.comrefcorrectedvel = self.add_output("comrefcorrectedvel", types.VECTOR, self._corrected_vel,
@@ -323,11 +353,54 @@ class Stabilizer(Entity):
             self._cop_ok = [False, False]
         else:
             self._feet_feedback(t, dt, refs, wrenches, kfoot, self.footroll(t))
+        w = self.landingtilt(t) if self.active else 0.0
+        if w > 0.0 or self._lt.any():
+            self._landing_tilt(t, dt, refs, w)
         for i in (0, 1):
             out = self._feet_out[i]
             out[:] = refs[i]
+            lt = self._lt[i]
+            if lt[0] != 0.0 or lt[1] != 0.0:
+                # rotated about the pivot (the stance sole) by the tilt the robot has on the floor, undone
+                rot = _roll_pitch(lt[0], lt[1])
+                if self._lt_yaw[i] != 0.0:
+                    rz = _yaw(self._lt_yaw[i])
+                    rot = rz @ rot @ rz.T
+                piv = self._lt_pivot[i]
+                out[:3, 3] = piv + rot @ (refs[i][:3, 3] - piv)
+                out[:3, :3] = rot @ refs[i][:3, :3]
             if self._theta[i, 0] != 0.0 or self._theta[i, 1] != 0.0:
-                out[:3, :3] = refs[i][:3, :3] @ _roll_pitch(self._theta[i, 0], self._theta[i, 1])
+                out[:3, :3] = out[:3, :3] @ _roll_pitch(self._theta[i, 0], self._theta[i, 1])
+
+    def _landing_tilt(self, t: int, dt: float, refs: tuple[np.ndarray, np.ndarray], w: float) -> None:
+        """The swing foot lands on the floor the robot really stands on (Kajita et al. 2010's foot height control,
+        from the attitude): a robot rocked onto a sole's edge is tilted as a whole, so a swing foot brought down
+        to the kinematic floor stops short of the real one on the raised side (seen: Talos rolled 0.04 rad on its
+        stance edge after a sideways push, the landing foot unloaded for the whole double support, then the weight
+        falling on it at once, a rocking that grew step after step). The swing foot's reference is turned about
+        the stance sole by the inverse of the measured base tilt (weight `landingtilt`), faded in after lift-off;
+        after touch-down the landed foot keeps it and lets it go with the time constant `landingrecovery`, so
+        that the double support rights the robot instead of dropping it. Heading frame: the tilt is roll and pitch
+        about the base's heading, applied to the world-frame references."""
+        phase = self.contactphase(t)
+        a = min(1.0, dt / self.landingrecovery(t))
+        att = self.attitude(t)
+        roll, pitch = tilt_of(att) if w > 0.0 else (0.0, 0.0)
+        yaw = math.atan2(att[1, 0], att[0, 0]) if w > 0.0 and att.ndim == 2 else 0.0
+        # the rotation that undoes the tilt (about the heading axes; the walk's headings change slowly)
+        band = self.landingdeadband(t)
+        target = np.array([-w * math.copysign(max(abs(roll) - band, 0.0), roll),
+                           -w * math.copysign(max(abs(pitch) - band, 0.0), pitch)])
+        for i in (0, 1):
+            swing = phase == (-1 if i == 0 else 1)
+            if swing:
+                self._lt_pivot[i] = refs[1 - i][:3, 3]
+                self._lt_yaw[i] = yaw
+                self._lt[i] += a * (target - self._lt[i])
+            else:
+                self._lt[i] -= a * self._lt[i]
+                if abs(self._lt[i, 0]) < 1e-9 and abs(self._lt[i, 1]) < 1e-9:
+                    self._lt[i] = 0.0
 
     def _feet_feedback(self, t: int, dt: float, refs: tuple[np.ndarray, np.ndarray],
                        wrenches: tuple[np.ndarray, np.ndarray], kfoot: float, roll: float) -> None:

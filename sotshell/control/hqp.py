@@ -43,6 +43,8 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from scipy.linalg.lapack import dormqr as _dormqr
+
 from .solver import HierarchySolver, LevelError
 
 __all__ = ["HQPSolver", "INSIDE", "VIOL_LO", "VIOL_HI", "HELD_LO", "HELD_HI", "EQUALITY", "slacks"]
@@ -61,8 +63,13 @@ DAQP_INF = 1e30
 DAQP_SOFT = 8
 MAX_GUESSES = 10
 """Guesses of the active set per solve (the last one, then amended) before the search from scratch."""
+HISTORY = 3
+"""Active sets of the last ticks tried as they were before the last one is amended."""
 RTOL = 1e-10
 """Relative rank tolerance of the least squares and of the null-space updates."""
+
+_DECLINE = object()
+"""`_segments` cannot decide (the slow path `_levels_slow` does)."""
 
 Bounded = tuple[np.ndarray, np.ndarray, np.ndarray] | tuple[np.ndarray, np.ndarray, np.ndarray, float]
 
@@ -106,6 +113,11 @@ class HQPSolver:
         self._resume: tuple | None = None  # where the search goes on when the fast path found the levels above
         # the rows held at a bound: row -> [(side, first level held for, first level not held for), ...]
         self.holds: dict[int, list[list[int]]] = {}
+        self._hist: list[tuple[np.ndarray, dict[int, list[list[int]]]]] = []  # the last HISTORY (states, holds)
+        self._lag = 1  # the active set that was right last time: that of `_lag` ticks back
+        self.want_resume = True  # a rejected warm start says where the search resumes (`_levels_slow`)
+        self._dual_reject = False
+        self.levels_path = ""  # how the last warm start with held rows solved its levels
 
     # ------------------------------------------------------------------ public API
     def reset_aset(self) -> None:
@@ -164,9 +176,19 @@ class HQPSolver:
         qd = None
         self.guesses = 0
         self._resume = None
-        if self._layout is not None:
+        if self._layout is None:
+            self._hist.clear()
+        elif len(self._hist) > 1:
+            # the active sets of the last ticks as they were, the one that was right last time first (a controller
+            # that chatters between two active sets, one tick each, finds its set two ticks back)
+            qd = self._recent(J, lo, hi, rows, lams, level, x0)
+        if self._layout is not None and qd is None:
             # the last active set, amended a few times where it proved wrong (rows leaving their interval are
             # held, violated rows back inside released, ...), before the search from scratch
+            if self.guesses:
+                self.states = self._hist[-1][0].copy()
+                self.holds = _copy_holds(self._hist[-1][1])
+                self._resume = None
             for _ in range(MAX_GUESSES):
                 self.guesses += 1
                 qd = self._guess(J, lo, hi, rows, lams, level, x0)
@@ -180,6 +202,9 @@ class HQPSolver:
         else:
             self.path = "fast"
             self.iterations = 0
+        self._hist.append((self.states.copy(), _copy_holds(self.holds)))
+        if len(self._hist) > HISTORY:
+            del self._hist[0]
         self.debug = False
         if out is not None:
             out[...] = qd
@@ -265,6 +290,36 @@ class HQPSolver:
             r0 += m
 
     # ------------------------------------------------------------------ fast path
+    def _recent(self, J: np.ndarray, lo: np.ndarray, hi: np.ndarray, rows: tuple[int, ...],
+                lams: tuple[float, ...], level: np.ndarray, x0: np.ndarray) -> np.ndarray | None:
+        """The first of the last ticks' active sets (each tried once, as it was, the one of the lag that was
+        right last time first) that is this tick's answer, else None (the states and holds then are undefined:
+        the caller sets them)."""
+        hist = self._hist
+        lags = [self._lag] + [lag for lag in range(1, len(hist) + 1) if lag != self._lag]
+        seen: list[tuple[bytes, dict]] = []
+        self.want_resume = False
+        try:
+            for lag in lags:
+                if lag > len(hist):
+                    continue
+                st, holds = hist[-lag]
+                key = (st.tobytes(), holds)
+                if any(key[0] == a and key[1] == b for a, b in seen):
+                    continue
+                seen.append(key)
+                self.states = st
+                self.holds = _copy_holds(holds)
+                self.guesses += 1
+                qd = self._guess(J, lo, hi, rows, lams, level, x0)
+                if qd is not None:
+                    self._lag = lag
+                    return qd
+        finally:
+            self.want_resume = True
+        self._lag = 1
+        return None
+
     def _guess(self, J: np.ndarray, lo: np.ndarray, hi: np.ndarray, rows: tuple[int, ...],
                lams: tuple[float, ...], level: np.ndarray, x0: np.ndarray) -> np.ndarray | None:
         """The last active set's solution if it is the HQP's, else None (with what to change in `_fix`).
@@ -326,6 +381,219 @@ class HQPSolver:
     def _levels(self, J: np.ndarray, lo: np.ndarray, hi: np.ndarray, target: np.ndarray, ls: np.ndarray,
                 rows: tuple[int, ...], lams: tuple[float, ...], level: np.ndarray,
                 x0: np.ndarray) -> np.ndarray | None:
+        """The levels with their held rows: by `_segments` (one or two equality hierarchies) when it can decide,
+        else (or, when a rejection should say where the search resumes, `want_resume`) by `_levels_slow`."""
+        qd = self._segments(J, lo, hi, target, ls, rows, lams, level, x0)
+        self.levels_path = "segments"
+        if qd is _DECLINE or (qd is None and self.want_resume and self._dual_reject):
+            self.levels_path = "slow" if qd is _DECLINE else "segments, then slow"
+            return self._levels_slow(J, lo, hi, target, ls, rows, lams, level, x0)
+        return qd
+
+    def _segments(self, J: np.ndarray, lo: np.ndarray, hi: np.ndarray, target: np.ndarray, ls: np.ndarray,
+                  rows: tuple[int, ...], lams: tuple[float, ...], level: np.ndarray,
+                  x0: np.ndarray) -> object:
+        """The levels with their held rows as equality hierarchies solved by `HierarchySolver`, and the
+        multipliers of the held rows from its factorisation: the solution, None (rejected: `why`) or _DECLINE
+        (the fast path of `HierarchySolver` could not certify a segment, or a level has no unique multipliers).
+
+        A row held from level a to level b (excluded) is an undamped level just before level a's least-squares
+        rows (with the right active set the optimum is the same: the held rows are on their bound, and the
+        damping of level a acts on the displacement orthogonal to them). A *segment* runs from a level to the
+        next one where a hold ends; the next segment starts with one undamped level of every row fixed so far
+        (the least-squares rows of the levels above at the value they reached, the rows still held at their
+        bound). In the coordinates y = Q^T qdot of the QR J_head^T = Q R of a segment, a head level i is
+        ``sum_{j<=i} R_ji^T y_j`` and its damping acts on y_i only, so the multipliers mu of the rows above it
+        solve ``R_{<i,<i} mu = -R_{<i,i} r_i`` (r_i: its residual); for the level after the head (the one that
+        exhausts the null space) ``R mu = -(J_x Q_head)^T r_x``. A held row's multiplier has the right sign
+        when the level pushes it out of its interval (HELD_HI: >= 0)."""
+        self._dual_reject = False
+        p = len(rows)
+        n = self.n
+        held: list[dict[int, int]] = [{} for _ in range(p)]
+        for row, ivs in self.holds.items():
+            for sd, a, b in ivs:
+                for k in range(a, min(b, p)):
+                    held[k][row] = sd
+        ls_rows = np.flatnonzero(ls)
+        cuts = np.searchsorted(level[ls_rows], np.arange(p + 1))
+        x = x0.copy()
+        fixed: list[np.ndarray] = []  # the least-squares rows of the segments done
+        eqs = self.eq_solver
+        k = 0
+        while k < p:
+            # the segment: from k to the first level where a row held at the level before is not held (or not
+            # on the same side) any more
+            e = k + 1
+            while e < p and all(held[e].get(r_) == sd for r_, sd in held[e - 1].items()):
+                e += 1
+            idx: list[np.ndarray] = []
+            sizes: list[int] = []
+            dmp: list[float] = []
+            sgn: list[np.ndarray] = []
+            kinds: list[int] = []  # per block: the level of its least-squares rows, -1 for a constraint block
+            if k:
+                prev = held[k - 1]
+                carried = [r_ for r_, sd in held[k].items() if prev.get(r_) == sd]
+                fr = np.concatenate(fixed + [np.asarray(carried, dtype=int)]) if fixed or carried else \
+                    np.zeros(0, dtype=int)
+                if fr.size:
+                    idx.append(fr)
+                    sizes.append(fr.size)
+                    dmp.append(0.0)
+                    s_ = np.zeros(fr.size)
+                    s_[fr.size - len(carried):] = [1.0 if held[k][r_] > 0 else -1.0 for r_ in carried]
+                    sgn.append(s_)
+                    kinds.append(-1)
+            else:
+                prev = {}
+            for lev in range(k, e):
+                before = held[lev - 1] if lev > k else prev
+                new = [r_ for r_, sd in held[lev].items() if before.get(r_) != sd]
+                if new:
+                    idx.append(np.asarray(new, dtype=int))
+                    sizes.append(len(new))
+                    dmp.append(0.0)
+                    sgn.append(np.asarray([1.0 if held[lev][r_] > 0 else -1.0 for r_ in new]))
+                    kinds.append(-1)
+                lsr = ls_rows[cuts[lev]:cuts[lev + 1]]
+                if lsr.size:
+                    idx.append(lsr)
+                    sizes.append(lsr.size)
+                    dmp.append(lams[lev])
+                    sgn.append(np.zeros(lsr.size))
+                    kinds.append(lev)
+            if not idx:
+                k = e
+                continue
+            rows_all = np.concatenate(idx)
+            sg = np.concatenate(sgn)
+            tgt = np.where(sg > 0, hi[rows_all], np.where(sg < 0, lo[rows_all], target[rows_all]))
+            if not np.isfinite(tgt).all():
+                return self._no("a held row has no bound on its side")
+            Js = J[rows_all]
+            v = Js @ x
+            es = tgt - v
+            if k and sizes and kinds[0] == -1:
+                nf = sizes[0] - int(np.count_nonzero(sgn[0]))
+                es[:nf] = 0.0  # the least-squares rows of the levels above: at the value they reached
+            lay = (tuple(sizes), tuple(dmp))
+            dx = eqs.solve_stacked(Js, es, lay[0], lay[1], None)
+            st = eqs.fast_state
+            if st is None or st[0] is not eqs._plans.get(lay):
+                return self._declined(f"segment at level {k + 1}: not by the solver's fast path")
+            plan, qr, tau, rinv = st
+            xn = x + dx
+            # the multipliers of the held rows, for each least-squares block below one
+            bi = {b: f for f, b in enumerate(plan.head)}
+            r0 = 0
+            for b, m in enumerate(sizes):
+                if kinds[b] >= 0 and sg[:r0].any():
+                    res = Js[r0:r0 + m] @ xn - tgt[r0:r0 + m]
+                    if b in bi:
+                        c0 = plan.bounds[bi[b]][0]
+                        if c0 != r0:
+                            return self._declined("a head level not where it was put")
+                        gh = qr[:c0, c0:c0 + m] @ res
+                        mu = rinv[:c0, :c0] @ gh
+                    elif b == plan.x or (plan.x < 0 and plan.K == n):
+                        # the level after the head (it exhausts the null space, or the head did: no freedom)
+                        K = plan.K
+                        if K != r0:
+                            return self._declined("the head does not end above the last level")
+                        g = Js[r0:r0 + m].T @ res
+                        qtg, _, info = _dormqr("L", "T", qr, tau, g, 1)
+                        if info != 0:
+                            return self._declined("dormqr failed")
+                        gh = qtg[:K]
+                        mu = rinv @ gh
+                    elif b == plan.x + 1 and plan.x >= 0 and plan.K + sizes[plan.x] == r0 and \
+                            kinds[plan.x] >= 0:
+                        # the level just below the one that exhausts the null space (no freedom left): the rows
+                        # above are one more than the degrees of freedom or so. In Q's coordinates the gradient g
+                        # and the rows B of the level above: (gh, gz), (Bh, Bz); its multipliers c (free) solve
+                        # Bz c = -gz (c = c0 + N t), then nu = -R^{-1} (gh + Bh c): is there a t with the held
+                        # rows' multipliers of the right sign?
+                        K = plan.K
+                        mx = sizes[plan.x]
+                        W = np.empty((n, mx + 1), order="F")
+                        W[:, 0] = Js[r0:r0 + m].T @ res
+                        W[:, 1:] = Js[K:r0].T
+                        W, _, info = _dormqr("L", "T", qr, tau, W, mx + 1, overwrite_c=1)
+                        if info != 0:
+                            return self._declined("dormqr failed")
+                        gh = W[:K, 0]
+                        u_, sv, vt = np.linalg.svd(W[K:, 1:])
+                        rk = sv.size
+                        if rk == 0 or sv[-1] <= 1e-12 * sv[0]:
+                            return self._declined("the level that exhausts the null space is not of full rank")
+                        c0 = vt[:rk].T @ ((u_[:, :rk].T @ -W[K:, 0]) / sv)
+                        nu0 = -(rinv @ (gh + W[:K, 1:] @ c0))
+                        N1 = -(rinv @ (W[:K, 1:] @ vt[rk:].T))
+                        tol = SIGN_TOL * float(np.linalg.norm(gh))
+                        sgk = sg[:K]
+                        on = sgk != 0.0
+                        a = (N1[on] * sgk[on, None])
+                        bnd = -tol - nu0[on] * sgk[on]
+                        if a.shape[1] == 0:
+                            ok = bool((bnd <= 0.0).all())
+                        elif a.shape[1] == 1:
+                            a = a[:, 0]
+                            big = np.abs(a) > 1e-12 * (1.0 + np.abs(bnd))
+                            ok = bool((bnd[~big] <= 0.0).all())
+                            with np.errstate(divide="ignore"):
+                                q_ = bnd[big] / a[big]
+                            pos = a[big] > 0
+                            t_lo = float(q_[pos].max(initial=-math.inf))
+                            t_hi = float(q_[~pos].min(initial=math.inf))
+                            ok = ok and t_lo <= t_hi
+                        else:
+                            return self._declined("multipliers of more than one free dimension")
+                        if not ok:
+                            self._dual_reject = True
+                            return self._no("a held row has a multiplier of the wrong sign")
+                        r0 += m
+                        continue
+                    else:
+                        # a level below the one that exhausts the null space: no freedom, more active rows
+                        # than degrees of freedom maybe (multipliers not unique): is there one of the right
+                        # signs? (a non-negative least squares, the free rows' multipliers split in two)
+                        g = Js[r0:r0 + m].T @ res
+                        gn = float(np.linalg.norm(g))
+                        if gn > 1e-9 * (1.0 + float(np.abs(tgt[r0:r0 + m]).max())):
+                            from scipy.optimize import nnls
+
+                            C = Js[:r0]
+                            sgc = sg[:r0]
+                            free = sgc == 0.0
+                            Cf = C[free].T
+                            A = np.hstack((C[~free].T * sgc[~free], Cf, -Cf))
+                            _, rn = nnls(A, -g)
+                            if rn > 1e-7 * gn + 1e-10:
+                                self._dual_reject = True
+                                return self._no("a held row has a multiplier of the wrong sign")
+                        r0 += m
+                        continue
+                    # (mu solves R mu = R_{<i,i} r: the multipliers of G^T nu = -grad are nu = -mu)
+                    wrong = -mu * sg[:r0]
+                    if float(wrong.min()) < -SIGN_TOL * float(np.linalg.norm(gh)):
+                        self._dual_reject = True
+                        return self._no("a held row has a multiplier of the wrong sign")
+                r0 += m
+            x = xn
+            for b in range(len(sizes)):
+                if kinds[b] >= 0:
+                    fixed.append(idx[b])
+            k = e
+        return x
+
+    def _declined(self, why: str) -> object:
+        self.why = why
+        return _DECLINE
+
+    def _levels_slow(self, J: np.ndarray, lo: np.ndarray, hi: np.ndarray, target: np.ndarray, ls: np.ndarray,
+                     rows: tuple[int, ...], lams: tuple[float, ...], level: np.ndarray,
+                     x0: np.ndarray) -> np.ndarray | None:
         """The levels one by one with their held rows: level k minimises its least squares (damped on its own
         displacement u) under its held rows at their bound, in the null space Z of the rows fixed above; then
         the multipliers of its held rows (right sign, by a non-negative least squares)."""
@@ -724,6 +992,10 @@ class _DaqpLayout:
             np.maximum(lo[a:b], -DAQP_INF, out=bl[p:q])
             p = q
         return bu, bl
+
+
+def _copy_holds(holds: dict[int, list[list[int]]]) -> dict[int, list[list[int]]]:
+    return {row: [list(iv) for iv in ivs] for row, ivs in holds.items()}
 
 
 def _ratio(v: np.ndarray, g: np.ndarray, lo: np.ndarray, hi: np.ndarray, st: np.ndarray, own: np.ndarray,

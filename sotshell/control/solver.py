@@ -265,6 +265,8 @@ class HierarchySolver:
         self.path: str = "fast"
         self.head_solve: str = ""
         self.lapack_calls: int = 0
+        # after a fast-path solve: (plan, QR of J_head^T, its tau, R^{-1}) for a caller's dual checks (HQPSolver)
+        self.fast_state: tuple | None = None
 
     # ------------------------------------------------------------------ public API
     def solve(
@@ -393,6 +395,7 @@ class HierarchySolver:
             work = self._work = np.empty((max(plan.K, 2 * work.shape[0]), n))
         head = work[: plan.K]
         head[...] = J[: plan.K]  # the QR works in place: J stays whole for the robust path
+        self.fast_state = None
         try:
             qd = self._solve_fast(plan, head, J, e, self.rtol * scale)
             self.path = "fast"
@@ -516,6 +519,7 @@ class HierarchySolver:
         self.ranks = p.ranks
         self.nullity = p.nullity
         self.lapack_calls = calls
+        self.fast_state = (p, qr, tau, p.rinv)
         return qd
 
     def _first_weak_level(self, p: _Plan, rinv: np.ndarray, lim: float, info: int) -> int:

@@ -113,8 +113,10 @@ class HQPSolver:
         self._resume: tuple | None = None  # where the search goes on when the fast path found the levels above
         # the rows held at a bound: row -> [(side, first level held for, first level not held for), ...]
         self.holds: dict[int, list[list[int]]] = {}
-        self._hist: list[tuple[np.ndarray, dict[int, list[list[int]]]]] = []  # the last HISTORY (states, holds)
+        # the last HISTORY (states, holds, the segments of `_seg_layout` for them)
+        self._hist: list[tuple[np.ndarray, dict[int, list[list[int]]], dict]] = []
         self._lag = 1  # the active set that was right last time: that of `_lag` ticks back
+        self._seg_cache: dict | None = None  # `_seg_layout`'s segments of the active set tried
         self.want_resume = True  # a rejected warm start says where the search resumes (`_levels_slow`)
         self._dual_reject = False
         self.levels_path = ""  # how the last warm start with held rows solved its levels
@@ -187,7 +189,7 @@ class HQPSolver:
             # held, violated rows back inside released, ...), before the search from scratch
             if self.guesses:
                 self.states = self._hist[-1][0].copy()
-                self.holds = _copy_holds(self._hist[-1][1])
+                self.holds = self._hist[-1][1]
                 self._resume = None
             for _ in range(MAX_GUESSES):
                 self.guesses += 1
@@ -202,7 +204,9 @@ class HQPSolver:
         else:
             self.path = "fast"
             self.iterations = 0
-        self._hist.append((self.states.copy(), _copy_holds(self.holds)))
+        cache = self._seg_cache if self._seg_cache is not None and self.path == "fast" else {}
+        self._seg_cache = None
+        self._hist.append((self.states.copy(), self.holds, cache))
         if len(self._hist) > HISTORY:
             del self._hist[0]
         self.debug = False
@@ -303,13 +307,14 @@ class HQPSolver:
             for lag in lags:
                 if lag > len(hist):
                     continue
-                st, holds = hist[-lag]
+                st, holds, cache = hist[-lag]
                 key = (st.tobytes(), holds)
                 if any(key[0] == a and key[1] == b for a, b in seen):
                     continue
                 seen.append(key)
                 self.states = st
-                self.holds = _copy_holds(holds)
+                self.holds = holds  # (shared with the history: `_guess` copies it before it changes it)
+                self._seg_cache = cache
                 self.guesses += 1
                 qd = self._guess(J, lo, hi, rows, lams, level, x0)
                 if qd is not None:
@@ -317,6 +322,7 @@ class HQPSolver:
                     return qd
         finally:
             self.want_resume = True
+        self._seg_cache = None
         self._lag = 1
         return None
 
@@ -360,6 +366,7 @@ class HQPSolver:
             last = level[out] == len(rows) - 1
             self._fix = (out, np.where(above[out], np.where(last, VIOL_HI, HELD_HI),
                                        np.where(last, VIOL_LO, HELD_LO)))
+            self.holds = _copy_holds(self.holds)  # (the history's may be shared)
             for i, code in zip(out.tolist(), self._fix[1].tolist()):
                 if abs(code) == 2:
                     self.holds[i] = [[code, int(level[i]) + 1, len(rows)]]
@@ -368,6 +375,7 @@ class HQPSolver:
         if out.any():  # let go too early: held to the end
             rows_out = np.flatnonzero(out)
             self._fix = (rows_out, st[out])
+            self.holds = _copy_holds(self.holds)
             for i in rows_out.tolist():
                 self.holds[i][-1][2] = len(rows)
             return self._no("a row let go by a level leaves its interval")
@@ -408,79 +416,32 @@ class HQPSolver:
         exhausts the null space) ``R mu = -(J_x Q_head)^T r_x``. A held row's multiplier has the right sign
         when the level pushes it out of its interval (HELD_HI: >= 0)."""
         self._dual_reject = False
-        p = len(rows)
         n = self.n
-        held: list[dict[int, int]] = [{} for _ in range(p)]
-        for row, ivs in self.holds.items():
-            for sd, a, b in ivs:
-                for k in range(a, min(b, p)):
-                    held[k][row] = sd
-        ls_rows = np.flatnonzero(ls)
-        cuts = np.searchsorted(level[ls_rows], np.arange(p + 1))
+        cache = self._seg_cache
+        key = (rows, lams, ls.tobytes())
+        segs = cache.get(key) if cache is not None else None
+        if segs is None:
+            segs = self._seg_layout(ls, rows, lams, level)
+            if cache is not None:
+                cache[key] = segs
         x = x0.copy()
-        fixed: list[np.ndarray] = []  # the least-squares rows of the segments done
         eqs = self.eq_solver
-        k = 0
-        while k < p:
-            # the segment: from k to the first level where a row held at the level before is not held (or not
-            # on the same side) any more
-            e = k + 1
-            while e < p and all(held[e].get(r_) == sd for r_, sd in held[e - 1].items()):
-                e += 1
-            idx: list[np.ndarray] = []
-            sizes: list[int] = []
-            dmp: list[float] = []
-            sgn: list[np.ndarray] = []
-            kinds: list[int] = []  # per block: the level of its least-squares rows, -1 for a constraint block
-            if k:
-                prev = held[k - 1]
-                carried = [r_ for r_, sd in held[k].items() if prev.get(r_) == sd]
-                fr = np.concatenate(fixed + [np.asarray(carried, dtype=int)]) if fixed or carried else \
-                    np.zeros(0, dtype=int)
-                if fr.size:
-                    idx.append(fr)
-                    sizes.append(fr.size)
-                    dmp.append(0.0)
-                    s_ = np.zeros(fr.size)
-                    s_[fr.size - len(carried):] = [1.0 if held[k][r_] > 0 else -1.0 for r_ in carried]
-                    sgn.append(s_)
-                    kinds.append(-1)
-            else:
-                prev = {}
-            for lev in range(k, e):
-                before = held[lev - 1] if lev > k else prev
-                new = [r_ for r_, sd in held[lev].items() if before.get(r_) != sd]
-                if new:
-                    idx.append(np.asarray(new, dtype=int))
-                    sizes.append(len(new))
-                    dmp.append(0.0)
-                    sgn.append(np.asarray([1.0 if held[lev][r_] > 0 else -1.0 for r_ in new]))
-                    kinds.append(-1)
-                lsr = ls_rows[cuts[lev]:cuts[lev + 1]]
-                if lsr.size:
-                    idx.append(lsr)
-                    sizes.append(lsr.size)
-                    dmp.append(lams[lev])
-                    sgn.append(np.zeros(lsr.size))
-                    kinds.append(lev)
-            if not idx:
-                k = e
-                continue
-            rows_all = np.concatenate(idx)
-            sg = np.concatenate(sgn)
-            tgt = np.where(sg > 0, hi[rows_all], np.where(sg < 0, lo[rows_all], target[rows_all]))
+        for k, rows_all, sizes, dmp, sg, kinds, nf, sel_hi, sel_lo in segs:
+            tgt = target[rows_all]
+            if sel_hi is not None:
+                tgt[sel_hi] = hi[rows_all[sel_hi]]
+            if sel_lo is not None:
+                tgt[sel_lo] = lo[rows_all[sel_lo]]
             if not np.isfinite(tgt).all():
                 return self._no("a held row has no bound on its side")
             Js = J[rows_all]
             v = Js @ x
             es = tgt - v
-            if k and sizes and kinds[0] == -1:
-                nf = sizes[0] - int(np.count_nonzero(sgn[0]))
+            if nf:
                 es[:nf] = 0.0  # the least-squares rows of the levels above: at the value they reached
-            lay = (tuple(sizes), tuple(dmp))
-            dx = eqs.solve_stacked(Js, es, lay[0], lay[1], None)
+            dx = eqs.solve_stacked(Js, es, sizes, dmp, None)
             st = eqs.fast_state
-            if st is None or st[0] is not eqs._plans.get(lay):
+            if st is None or st[0] is not eqs._plans.get((sizes, dmp)):
                 return self._declined(f"segment at level {k + 1}: not by the solver's fast path")
             plan, qr, tau, rinv = st
             xn = x + dx
@@ -530,7 +491,11 @@ class HQPSolver:
                         c0 = vt[:rk].T @ ((u_[:, :rk].T @ -W[K:, 0]) / sv)
                         nu0 = -(rinv @ (gh + W[:K, 1:] @ c0))
                         N1 = -(rinv @ (W[:K, 1:] @ vt[rk:].T))
-                        tol = SIGN_TOL * float(np.linalg.norm(gh))
+                        gn = float(np.linalg.norm(W[:, 0]))
+                        if gn <= 1e-9 * (1.0 + float(np.abs(tgt[r0:r0 + m]).max())):
+                            r0 += m
+                            continue
+                        tol = SIGN_TOL * (gn + float(np.abs(nu0).max()))
                         sgk = sg[:K]
                         on = sgk != 0.0
                         a = (N1[on] * sgk[on, None])
@@ -576,16 +541,82 @@ class HQPSolver:
                         continue
                     # (mu solves R mu = R_{<i,i} r: the multipliers of G^T nu = -grad are nu = -mu)
                     wrong = -mu * sg[:r0]
-                    if float(wrong.min()) < -SIGN_TOL * float(np.linalg.norm(gh)):
+                    gn = float(np.linalg.norm(gh))
+                    if gn > 1e-9 * (1.0 + float(np.abs(tgt[r0:r0 + m]).max())) and \
+                            float(wrong.min()) < -SIGN_TOL * (gn + float(np.abs(mu).max())):
                         self._dual_reject = True
                         return self._no("a held row has a multiplier of the wrong sign")
                 r0 += m
             x = xn
-            for b in range(len(sizes)):
-                if kinds[b] >= 0:
-                    fixed.append(idx[b])
-            k = e
         return x
+
+    def _seg_layout(self, ls: np.ndarray, rows: tuple[int, ...], lams: tuple[float, ...],
+                    level: np.ndarray) -> list[tuple]:
+        """The segments of `_segments` for the active set (the holds, the least-squares rows `ls`): per segment
+        (first level, its rows in order, the sizes and dampings of its blocks, each row's side (+1 / -1 held,
+        0 free), each block's level (-1: rows held or fixed), the leading rows fixed at their value, where the
+        target is the upper / lower bound (None: nowhere)). The same for every tick with that active set."""
+        p = len(rows)
+        held: list[dict[int, int]] = [{} for _ in range(p)]
+        for row, ivs in self.holds.items():
+            for sd, a, b in ivs:
+                for k in range(a, min(b, p)):
+                    held[k][row] = sd
+        ls_rows = np.flatnonzero(ls)
+        cuts = np.searchsorted(level[ls_rows], np.arange(p + 1))
+        fixed: list[np.ndarray] = []  # the least-squares rows of the segments done
+        segs: list[tuple] = []
+        k = 0
+        while k < p:
+            # the segment: from k to the first level where a row held at the level before is not held (or not
+            # on the same side) any more
+            e = k + 1
+            while e < p and all(held[e].get(r_) == sd for r_, sd in held[e - 1].items()):
+                e += 1
+            idx: list[np.ndarray] = []
+            sizes: list[int] = []
+            dmp: list[float] = []
+            sgn: list[np.ndarray] = []
+            kinds: list[int] = []  # per block: the level of its least-squares rows, -1 for a constraint block
+            nf = 0
+            prev: dict[int, int] = {}
+            if k:
+                prev = held[k - 1]
+                carried = [r_ for r_, sd in held[k].items() if prev.get(r_) == sd]
+                fr = np.concatenate(fixed + [np.asarray(carried, dtype=int)])
+                if fr.size:
+                    idx.append(fr)
+                    sizes.append(fr.size)
+                    dmp.append(0.0)
+                    s_ = np.zeros(fr.size)
+                    s_[fr.size - len(carried):] = [1.0 if held[k][r_] > 0 else -1.0 for r_ in carried]
+                    sgn.append(s_)
+                    kinds.append(-1)
+                    nf = fr.size - len(carried)
+            for lev in range(k, e):
+                before = held[lev - 1] if lev > k else prev
+                new = [r_ for r_, sd in held[lev].items() if before.get(r_) != sd]
+                if new:
+                    idx.append(np.asarray(new, dtype=int))
+                    sizes.append(len(new))
+                    dmp.append(0.0)
+                    sgn.append(np.asarray([1.0 if held[lev][r_] > 0 else -1.0 for r_ in new]))
+                    kinds.append(-1)
+                lsr = ls_rows[cuts[lev]:cuts[lev + 1]]
+                if lsr.size:
+                    idx.append(lsr)
+                    sizes.append(lsr.size)
+                    dmp.append(lams[lev])
+                    sgn.append(np.zeros(lsr.size))
+                    kinds.append(lev)
+                    fixed.append(lsr)
+            if idx:
+                sg = np.concatenate(sgn)
+                hs, ls_ = np.flatnonzero(sg > 0), np.flatnonzero(sg < 0)
+                segs.append((k, np.concatenate(idx), tuple(sizes), tuple(dmp), sg, kinds, nf,
+                             hs if hs.size else None, ls_ if ls_.size else None))
+            k = e
+        return segs
 
     def _declined(self, why: str) -> object:
         self.why = why

@@ -116,9 +116,11 @@ class HQPSolver:
         # the last HISTORY (states, holds, the segments of `_seg_layout` for them)
         self._hist: list[tuple[np.ndarray, dict[int, list[list[int]]], dict]] = []
         self._lag = 1  # the active set that was right last time: that of `_lag` ticks back
+        self._base: tuple | None = None  # the active set `_recent` tried first
         self._seg_cache: dict | None = None  # `_seg_layout`'s segments of the active set tried
         self.want_resume = True  # a rejected warm start says where the search resumes (`_levels_slow`)
         self._dual_reject = False
+        self._fix_dual: tuple[int, int] | None = None  # (row, level): the held row `_segments` found wrong there
         self.levels_path = ""  # how the last warm start with held rows solved its levels
 
     # ------------------------------------------------------------------ public API
@@ -187,14 +189,22 @@ class HQPSolver:
         if self._layout is not None and qd is None:
             # the last active set, amended a few times where it proved wrong (rows leaving their interval are
             # held, violated rows back inside released, ...), before the search from scratch
-            if self.guesses:
-                self.states = self._hist[-1][0].copy()
-                self.holds = self._hist[-1][1]
+            # (first by the fast checks only, a held row of a wrong multiplier let go at that level; then as
+            # before, with the slow checks, which say where the search resumes)
+            base = self._base if self._base is not None else (self.states, self.holds)
+            self._base = None
+            for slow in (False, True):
+                self.states = base[0].copy()
+                self.holds = base[1]
                 self._resume = None
-            for _ in range(MAX_GUESSES):
-                self.guesses += 1
-                qd = self._guess(J, lo, hi, rows, lams, level, x0)
-                if qd is not None or self._resume is not None or not self._amend():
+                self.want_resume = slow
+                for _ in range(MAX_GUESSES):
+                    self.guesses += 1
+                    qd = self._guess(J, lo, hi, rows, lams, level, x0)
+                    if qd is not None or self._resume is not None or not self._amend():
+                        break
+                self.want_resume = True
+                if qd is not None:
                     break
         if qd is None:
             start, self._resume = self._resume, None
@@ -312,6 +322,8 @@ class HQPSolver:
                 if any(key[0] == a and key[1] == b for a, b in seen):
                     continue
                 seen.append(key)
+                if not seen[1:]:
+                    self._base = (st, holds)  # the likeliest: amended if none is right
                 self.states = st
                 self.holds = holds  # (shared with the history: `_guess` copies it before it changes it)
                 self._seg_cache = cache
@@ -341,6 +353,7 @@ class HQPSolver:
         held = (st == HELD_HI) | (st == HELD_LO)
         self.states = st
         self._fix = (np.zeros(0, dtype=int), INSIDE)
+        self._fix_dual = None
         if self.holds:
             qd = self._levels(J, lo, hi, target, ls, rows, lams, level, x0)
             if qd is None:
@@ -534,7 +547,7 @@ class HQPSolver:
                             Cf = C[free].T
                             A = np.hstack((C[~free].T * sgc[~free], Cf, -Cf))
                             _, rn = nnls(A, -g)
-                            if rn > 1e-7 * gn + 1e-10:
+                            if rn > 1e-9 * gn + 1e-12:
                                 self._dual_reject = True
                                 return self._no("a held row has a multiplier of the wrong sign")
                         r0 += m
@@ -544,6 +557,7 @@ class HQPSolver:
                     gn = float(np.linalg.norm(gh))
                     if gn > 1e-9 * (1.0 + float(np.abs(tgt[r0:r0 + m]).max())) and \
                             float(wrong.min()) < -SIGN_TOL * (gn + float(np.abs(mu).max())):
+                        self._fix_dual = (int(rows_all[int(np.argmin(wrong))]), kinds[b])
                         self._dual_reject = True
                         return self._no("a held row has a multiplier of the wrong sign")
                 r0 += m
@@ -687,7 +701,7 @@ class HQPSolver:
 
                     Gt = (J[hk] @ Z).T
                     _, res = nnls(Gt * side, -grad)
-                    if res > 1e-7 * gn + 1e-10:
+                    if res > 1e-9 * gn + 1e-12:
                         # the levels above are right: the search goes on from this level (if x is feasible)
                         self._resume = self._resume_state(J, lo, hi, ls, level, k, xs, Z)
                         return self._no("a held row has a multiplier of the wrong sign")
@@ -732,7 +746,20 @@ class HQPSolver:
         """Change the rows the last guess found wrong; False when it named none (search from scratch)."""
         rows, new = self._fix
         if rows.size == 0:
-            return False
+            if self._fix_dual is None:
+                return False
+            row, k = self._fix_dual  # held for the levels above k only
+            self._fix_dual = None
+            holds = self.holds = _copy_holds(self.holds)
+            ivs = [[sd, a, min(b, k)] if a < k < b else [sd, a, b] for sd, a, b in holds.get(row, []) if
+                   not a == k]
+            if ivs:
+                holds[row] = ivs
+                self.states[row] = ivs[-1][0]
+            else:
+                holds.pop(row, None)
+                self.states[row] = INSIDE
+            return True
         self.states[rows] = new
         return True
 

@@ -43,6 +43,9 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from scipy.linalg.lapack import dgecon as _dgecon
+from scipy.linalg.lapack import dgetrf as _dgetrf
+from scipy.linalg.lapack import dgetrs as _dgetrs
 from scipy.linalg.lapack import dormqr as _dormqr
 
 from .solver import HierarchySolver, LevelError
@@ -63,6 +66,8 @@ DAQP_INF = 1e30
 DAQP_SOFT = 8
 MAX_GUESSES = 10
 """Guesses of the active set per solve (the last one, then amended) before the search from scratch."""
+SQUARE_RCOND = 1e-8
+"""`_segments` solves n fixed rows by an LU when its condition estimate is above this, else by HierarchySolver."""
 HISTORY = 3
 """Active sets of the last ticks tried as they were before the last one is amended."""
 RTOL = 1e-10
@@ -452,6 +457,15 @@ class HQPSolver:
             es = tgt - v
             if nf:
                 es[:nf] = 0.0  # the least-squares rows of the levels above: at the value they reached
+            if k and sizes[0] == n and kinds[0] == -1 and len(sizes) == 2 and kinds[1] >= 0:
+                # the rows fixed so far leave no freedom (n of them, independent): the level below does not
+                # move, its multipliers solve C^T nu = -g with C those rows (one LU)
+                got = self._square(Js, es, tgt, sg, rows_all, kinds[1], x)
+                if got is None:
+                    return None
+                if got is not _DECLINE:
+                    x = got
+                    continue
             dx = eqs.solve_stacked(Js, es, sizes, dmp, None)
             st = eqs.fast_state
             if st is None or st[0] is not eqs._plans.get((sizes, dmp)):
@@ -563,6 +577,35 @@ class HQPSolver:
                 r0 += m
             x = xn
         return x
+
+    def _square(self, Js: np.ndarray, es: np.ndarray, tgt: np.ndarray, sg: np.ndarray, rows_all: np.ndarray,
+                lev: int, x: np.ndarray) -> object:
+        """A segment of n fixed rows (Js[:n], independent) and one level (lev) of least-squares rows below, which
+        cannot move: x (corrected for the fixed rows' rounding), None when a held row's multiplier is of the wrong
+        sign, _DECLINE when the fixed rows are not well conditioned (the general path then)."""
+        n = self.n
+        C = Js[:n]
+        lu, piv, info = _dgetrf(C)
+        if info != 0:
+            return _DECLINE
+        anorm = float(np.abs(C).sum(axis=0).max())
+        rc, info = _dgecon(lu, anorm)
+        if info != 0 or not rc > SQUARE_RCOND:
+            return _DECLINE
+        dx, info = _dgetrs(lu, piv, es[:n])
+        xn = x + dx
+        res = Js[n:] @ xn - tgt[n:]
+        g = Js[n:].T @ res
+        gn = float(np.linalg.norm(g))
+        if gn > 1e-9 * (1.0 + float(np.abs(tgt[n:]).max())):
+            nu, info = _dgetrs(lu, piv, -g, trans=1)
+            wrong = nu * sg[:n]
+            if float(wrong.min()) < -SIGN_TOL * (gn + float(np.abs(nu).max())):
+                j = int(np.argmin(wrong))
+                self._fix_dual = (int(rows_all[j]), lev)
+                self._dual_reject = True
+                return self._no("a held row has a multiplier of the wrong sign")
+        return xn
 
     def _seg_layout(self, ls: np.ndarray, rows: tuple[int, ...], lams: tuple[float, ...],
                     level: np.ndarray) -> list[tuple]:

@@ -126,6 +126,7 @@ class HQPSolver:
         self.want_resume = True  # a rejected warm start says where the search resumes (`_levels_slow`)
         self._dual_reject = False
         self._fix_dual: tuple[int, int] | None = None  # (row, level): the held row `_segments` found wrong there
+        self._flipped: set[int] = set()  # rows `_amend` moved to their other bound in this solve
         self.levels_path = ""  # how the last warm start with held rows solved its levels
 
     # ------------------------------------------------------------------ public API
@@ -202,6 +203,7 @@ class HQPSolver:
                 self.states = base[0].copy()
                 self.holds = base[1]
                 self._resume = None
+                self._flipped: set[int] = set()
                 self.want_resume = slow
                 for _ in range(MAX_GUESSES):
                     self.guesses += 1
@@ -350,13 +352,21 @@ class HQPSolver:
         Without a held row: the equality hierarchy of the levels' least-squares rows, by `HierarchySolver`.
         With held rows: the levels one by one (`_levels`), each held row a constraint of the levels it was
         held for (from the level that met it to the one that let it go)."""
-        st = self.states
         eq = lo == hi
-        st = np.where(eq, EQUALITY, np.where(st == EQUALITY, INSIDE, st)).astype(np.int8)
+        cache = self._seg_cache  # (the masks of a recent active set, for this pattern of equalities: kept)
+        key = eq.tobytes() if cache is not None else b""
+        masks = cache.get(key) if cache is not None else None
+        if masks is None:
+            st = self.states
+            st = np.where(eq, EQUALITY, np.where(st == EQUALITY, INSIDE, st)).astype(np.int8)
+            vh, vl = st == VIOL_HI, st == VIOL_LO
+            masks = (st, (st == EQUALITY) | vh | vl, (st == HELD_HI) | (st == HELD_LO), st == INSIDE, vh, vl,
+                     bool((vh | vl).any()))
+            if cache is not None:
+                cache[key] = masks
+        st, ls, held, inside, vh, vl, viol = masks
         target = np.where(st > 0, hi, lo)  # (equalities: lo == hi)
-        ls = (st == EQUALITY) | (st == VIOL_HI) | (st == VIOL_LO)
-        held = (st == HELD_HI) | (st == HELD_LO)
-        self.states = st
+        st = self.states = st.copy()
         self._fix = (np.zeros(0, dtype=int), INSIDE)
         self._fix_dual = None
         if self.holds:
@@ -376,9 +386,10 @@ class HQPSolver:
                 qd = self.eq_solver.solve_stacked(Je, e, tuple(a.size for a in order), lams, None) + x0
         v = J @ qd
         tol = FEAS_TOL * (1.0 + np.abs(v))
-        inside = st == INSIDE
-        above, below = inside & (v > hi + tol), inside & (v < lo - tol)
-        if above.any() or below.any():
+        up, dn = v > hi + tol, v < lo - tol
+        off = up | dn
+        if (off & inside).any():
+            above, below = inside & up, inside & dn
             # held for the levels below its own (a row of the last level: violated at its own)
             out = np.flatnonzero(above | below)
             last = level[out] == len(rows) - 1
@@ -389,7 +400,7 @@ class HQPSolver:
                 if abs(code) == 2:
                     self.holds[i] = [[code, int(level[i]) + 1, len(rows)]]
             return self._no("a row inside its interval is out of it")
-        out = held & ((v > hi + tol) | (v < lo - tol))
+        out = held & off
         if out.any():  # let go too early: held to the end
             rows_out = np.flatnonzero(out)
             self._fix = (rows_out, st[out])
@@ -397,9 +408,8 @@ class HQPSolver:
             for i in rows_out.tolist():
                 self.holds[i][-1][2] = len(rows)
             return self._no("a row let go by a level leaves its interval")
-        vh, vl = st == VIOL_HI, st == VIOL_LO
-        back = (vh & (v <= hi + tol)) | (vl & (v >= lo - tol))
-        if back.any():
+        back = ((vh & (v <= hi + tol)) | (vl & (v >= lo - tol))) if viol else None
+        if back is not None and back.any():
             self._fix = (np.flatnonzero(back), INSIDE)
             return self._no("a violated row is not violated any more")
         return qd
@@ -794,8 +804,15 @@ class HQPSolver:
             row, k = self._fix_dual  # held for the levels above k only
             self._fix_dual = None
             holds = self.holds = _copy_holds(self.holds)
-            ivs = [[sd, a, min(b, k)] if a < k < b else [sd, a, b] for sd, a, b in holds.get(row, []) if
-                   not a == k]
+            ivs = holds.get(row, [])
+            if row not in self._flipped and any(a == k for _, a, _ in ivs):
+                # met at this level: the level pushes it off its bound, to the other one first (a target out of
+                # reach takes a joint from one limit to the other); let go if that is wrong too
+                self._flipped.add(row)
+                holds[row] = [[-sd, a, b] if a == k else [sd, a, b] for sd, a, b in ivs]
+                self.states[row] = holds[row][-1][0]
+                return True
+            ivs = [[sd, a, min(b, k)] if a < k < b else [sd, a, b] for sd, a, b in ivs if not a == k]
             if ivs:
                 holds[row] = ivs
                 self.states[row] = ivs[-1][0]

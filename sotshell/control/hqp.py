@@ -44,6 +44,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from scipy.linalg.lapack import dgecon as _dgecon
+from scipy.linalg.lapack import dgesdd as _dgesdd
 from scipy.linalg.lapack import dgetrf as _dgetrf
 from scipy.linalg.lapack import dgetrs as _dgetrs
 from scipy.linalg.lapack import dormqr as _dormqr
@@ -454,20 +455,16 @@ class HQPSolver:
                 cache[key] = segs
         x = x0.copy()
         eqs = self.eq_solver
-        for k, rows_all, sizes, dmp, sg, kinds, nf, sel_hi, sel_lo in segs:
-            tgt = target[rows_all]
-            if sel_hi is not None:
-                tgt[sel_hi] = hi[rows_all[sel_hi]]
-            if sel_lo is not None:
-                tgt[sel_lo] = lo[rows_all[sel_lo]]
+        lohi = np.concatenate((lo, hi))
+        for k, rows_all, sizes, dmp, sg, kinds, nf, sel, square, checks in segs:
+            tgt = lohi.take(sel)
             if not np.isfinite(tgt).all():
                 return self._no("a held row has no bound on its side")
-            Js = J[rows_all]
-            v = Js @ x
-            es = tgt - v
+            Js = J.take(rows_all, axis=0)
+            es = tgt - Js @ x
             if nf:
                 es[:nf] = 0.0  # the least-squares rows of the levels above: at the value they reached
-            if k and sizes[0] == n and kinds[0] == -1 and len(sizes) == 2 and kinds[1] >= 0:
+            if square:
                 # the rows fixed so far leave no freedom (n of them, independent): the level below does not
                 # move, its multipliers solve C^T nu = -g with C those rows (one LU)
                 got = self._square(Js, es, tgt, sg, rows_all, kinds[1], x)
@@ -484,107 +481,101 @@ class HQPSolver:
             xn = x + dx
             # the multipliers of the held rows, for each least-squares block below one
             bi = {b: f for f, b in enumerate(plan.head)}
-            r0 = 0
-            for b, m in enumerate(sizes):
-                if kinds[b] >= 0 and sg[:r0].any():
-                    res = Js[r0:r0 + m] @ xn - tgt[r0:r0 + m]
-                    if b in bi:
-                        c0 = plan.bounds[bi[b]][0]
-                        if c0 != r0:
-                            return self._declined("a head level not where it was put")
-                        gh = qr[:c0, c0:c0 + m] @ res
-                        mu = rinv[:c0, :c0] @ gh
-                    elif b == plan.x or (plan.x < 0 and plan.K == n):
-                        # the level after the head (it exhausts the null space, or the head did: no freedom)
-                        K = plan.K
-                        if K != r0:
-                            return self._declined("the head does not end above the last level")
-                        g = Js[r0:r0 + m].T @ res
-                        qtg, _, info = _dormqr("L", "T", qr, tau, g, 1)
-                        if info != 0:
-                            return self._declined("dormqr failed")
-                        gh = qtg[:K]
-                        mu = rinv @ gh
-                    elif b == plan.x + 1 and plan.x >= 0 and plan.K + sizes[plan.x] == r0 and \
-                            kinds[plan.x] >= 0:
-                        # the level just below the one that exhausts the null space (no freedom left): the rows
-                        # above are one more than the degrees of freedom or so. In Q's coordinates the gradient g
-                        # and the rows B of the level above: (gh, gz), (Bh, Bz); its multipliers c (free) solve
-                        # Bz c = -gz (c = c0 + N t), then nu = -R^{-1} (gh + Bh c): is there a t with the held
-                        # rows' multipliers of the right sign?
-                        K = plan.K
-                        mx = sizes[plan.x]
-                        W = np.empty((n, mx + 1), order="F")
-                        W[:, 0] = Js[r0:r0 + m].T @ res
-                        W[:, 1:] = Js[K:r0].T
-                        W, _, info = _dormqr("L", "T", qr, tau, W, mx + 1, overwrite_c=1)
-                        if info != 0:
-                            return self._declined("dormqr failed")
-                        gh = W[:K, 0]
-                        u_, sv, vt = np.linalg.svd(W[K:, 1:])
-                        rk = sv.size
-                        if rk == 0 or sv[-1] <= 1e-12 * sv[0]:
-                            return self._declined("the level that exhausts the null space is not of full rank")
-                        c0 = vt[:rk].T @ ((u_[:, :rk].T @ -W[K:, 0]) / sv)
-                        nu0 = -(rinv @ (gh + W[:K, 1:] @ c0))
-                        N1 = -(rinv @ (W[:K, 1:] @ vt[rk:].T))
-                        gn = float(np.linalg.norm(W[:, 0]))
-                        if gn <= 1e-9 * (1.0 + float(np.abs(tgt[r0:r0 + m]).max())):
-                            r0 += m
-                            continue
-                        tol = SIGN_TOL * (gn + float(np.abs(nu0).max()))
-                        sgk = sg[:K]
-                        on = sgk != 0.0
-                        a = (N1[on] * sgk[on, None])
-                        bnd = -tol - nu0[on] * sgk[on]
-                        if a.shape[1] == 0:
-                            ok = bool((bnd <= 0.0).all())
-                        elif a.shape[1] == 1:
-                            a = a[:, 0]
-                            big = np.abs(a) > 1e-12 * (1.0 + np.abs(bnd))
-                            ok = bool((bnd[~big] <= 0.0).all())
-                            with np.errstate(divide="ignore"):
-                                q_ = bnd[big] / a[big]
-                            pos = a[big] > 0
-                            t_lo = float(q_[pos].max(initial=-math.inf))
-                            t_hi = float(q_[~pos].min(initial=math.inf))
-                            ok = ok and t_lo <= t_hi
-                        else:
-                            return self._declined("multipliers of more than one free dimension")
-                        if not ok:
-                            self._dual_reject = True
-                            return self._no("a held row has a multiplier of the wrong sign")
-                        r0 += m
+            for b, r0, m in checks:
+                res = Js[r0:r0 + m] @ xn - tgt[r0:r0 + m]
+                if b in bi:
+                    c0 = plan.bounds[bi[b]][0]
+                    if c0 != r0:
+                        return self._declined("a head level not where it was put")
+                    gh = qr[:c0, c0:c0 + m] @ res
+                    mu = rinv[:c0, :c0] @ gh
+                elif b == plan.x or (plan.x < 0 and plan.K == n):
+                    # the level after the head (it exhausts the null space, or the head did: no freedom)
+                    K = plan.K
+                    if K != r0:
+                        return self._declined("the head does not end above the last level")
+                    g = Js[r0:r0 + m].T @ res
+                    qtg, _, info = _dormqr("L", "T", qr, tau, g, 1)
+                    if info != 0:
+                        return self._declined("dormqr failed")
+                    gh = qtg[:K]
+                    mu = rinv @ gh
+                elif b == plan.x + 1 and plan.x >= 0 and plan.K + sizes[plan.x] == r0 and \
+                        kinds[plan.x] >= 0:
+                    # the level just below the one that exhausts the null space (no freedom left): the rows
+                    # above are one more than the degrees of freedom or so. In Q's coordinates the gradient g
+                    # and the rows B of the level above: (gh, gz), (Bh, Bz); its multipliers c (free) solve
+                    # Bz c = -gz (c = c0 + N t), then nu = -R^{-1} (gh + Bh c): is there a t with the held
+                    # rows' multipliers of the right sign?
+                    K = plan.K
+                    mx = sizes[plan.x]
+                    W = np.empty((n, mx + 1), order="F")
+                    W[:, 0] = Js[r0:r0 + m].T @ res
+                    W[:, 1:] = Js[K:r0].T
+                    W, _, info = _dormqr("L", "T", qr, tau, W, mx + 1, overwrite_c=1)
+                    if info != 0:
+                        return self._declined("dormqr failed")
+                    gh = W[:K, 0]
+                    u_, sv, vt, info = _dgesdd(W[K:, 1:], full_matrices=1)
+                    rk = sv.size
+                    if info != 0 or rk == 0 or sv[-1] <= 1e-12 * sv[0]:
+                        return self._declined("the level that exhausts the null space is not of full rank")
+                    c0 = vt[:rk].T @ ((u_[:, :rk].T @ -W[K:, 0]) / sv)
+                    nu0 = -(rinv @ (gh + W[:K, 1:] @ c0))
+                    N1 = -(rinv @ (W[:K, 1:] @ vt[rk:].T))
+                    gn = float(np.linalg.norm(W[:, 0]))
+                    if gn <= 1e-9 * (1.0 + float(np.abs(tgt[r0:r0 + m]).max())):
                         continue
+                    tol = SIGN_TOL * (gn + float(np.abs(nu0).max()))
+                    sgk = sg[:K]
+                    on = sgk != 0.0
+                    a = (N1[on] * sgk[on, None])
+                    bnd = -tol - nu0[on] * sgk[on]
+                    if a.shape[1] == 0:
+                        ok = bool((bnd <= 0.0).all())
+                    elif a.shape[1] == 1:
+                        a = a[:, 0]
+                        big = np.abs(a) > 1e-12 * (1.0 + np.abs(bnd))
+                        ok = bool((bnd[~big] <= 0.0).all())
+                        with np.errstate(divide="ignore"):
+                            q_ = bnd[big] / a[big]
+                        pos = a[big] > 0
+                        t_lo = float(q_[pos].max(initial=-math.inf))
+                        t_hi = float(q_[~pos].min(initial=math.inf))
+                        ok = ok and t_lo <= t_hi
                     else:
-                        # a level below the one that exhausts the null space: no freedom, more active rows
-                        # than degrees of freedom maybe (multipliers not unique): is there one of the right
-                        # signs? (a non-negative least squares, the free rows' multipliers split in two)
-                        g = Js[r0:r0 + m].T @ res
-                        gn = float(np.linalg.norm(g))
-                        if gn > 1e-9 * (1.0 + float(np.abs(tgt[r0:r0 + m]).max())):
-                            from scipy.optimize import nnls
-
-                            C = Js[:r0]
-                            sgc = sg[:r0]
-                            free = sgc == 0.0
-                            Cf = C[free].T
-                            A = np.hstack((C[~free].T * sgc[~free], Cf, -Cf))
-                            _, rn = nnls(A, -g)
-                            if rn > 1e-9 * gn + 1e-12:
-                                self._dual_reject = True
-                                return self._no("a held row has a multiplier of the wrong sign")
-                        r0 += m
-                        continue
-                    # (mu solves R mu = R_{<i,i} r: the multipliers of G^T nu = -grad are nu = -mu)
-                    wrong = -mu * sg[:r0]
-                    gn = float(np.linalg.norm(gh))
-                    if gn > 1e-9 * (1.0 + float(np.abs(tgt[r0:r0 + m]).max())) and \
-                            float(wrong.min()) < -SIGN_TOL * (gn + float(np.abs(mu).max())):
-                        self._fix_dual = (int(rows_all[int(np.argmin(wrong))]), kinds[b])
+                        return self._declined("multipliers of more than one free dimension")
+                    if not ok:
                         self._dual_reject = True
                         return self._no("a held row has a multiplier of the wrong sign")
-                r0 += m
+                    continue
+                else:
+                    # a level below the one that exhausts the null space: no freedom, more active rows
+                    # than degrees of freedom maybe (multipliers not unique): is there one of the right
+                    # signs? (a non-negative least squares, the free rows' multipliers split in two)
+                    g = Js[r0:r0 + m].T @ res
+                    gn = float(np.linalg.norm(g))
+                    if gn > 1e-9 * (1.0 + float(np.abs(tgt[r0:r0 + m]).max())):
+                        from scipy.optimize import nnls
+
+                        C = Js[:r0]
+                        sgc = sg[:r0]
+                        free = sgc == 0.0
+                        Cf = C[free].T
+                        A = np.hstack((C[~free].T * sgc[~free], Cf, -Cf))
+                        _, rn = nnls(A, -g)
+                        if rn > 1e-9 * gn + 1e-12:
+                            self._dual_reject = True
+                            return self._no("a held row has a multiplier of the wrong sign")
+                    continue
+                # (mu solves R mu = R_{<i,i} r: the multipliers of G^T nu = -grad are nu = -mu)
+                wrong = -mu * sg[:r0]
+                gn = float(np.linalg.norm(gh))
+                if gn > 1e-9 * (1.0 + float(np.abs(tgt[r0:r0 + m]).max())) and \
+                        float(wrong.min()) < -SIGN_TOL * (gn + float(np.abs(mu).max())):
+                    self._fix_dual = (int(rows_all[int(np.argmin(wrong))]), kinds[b])
+                    self._dual_reject = True
+                    return self._no("a held row has a multiplier of the wrong sign")
             x = xn
         return x
 
@@ -624,6 +615,7 @@ class HQPSolver:
         0 free), each block's level (-1: rows held or fixed), the leading rows fixed at their value, where the
         target is the upper / lower bound (None: nowhere)). The same for every tick with that active set."""
         p = len(rows)
+        total = ls.size
         held: list[dict[int, int]] = [{} for _ in range(p)]
         for row, ivs in self.holds.items():
             for sd, a, b in ivs:
@@ -679,9 +671,19 @@ class HQPSolver:
                     fixed.append(lsr)
             if idx:
                 sg = np.concatenate(sgn)
-                hs, ls_ = np.flatnonzero(sg > 0), np.flatnonzero(sg < 0)
-                segs.append((k, np.concatenate(idx), tuple(sizes), tuple(dmp), sg, kinds, nf,
-                             hs if hs.size else None, ls_ if ls_.size else None))
+                ra = np.concatenate(idx)
+                # the target of each row in (lo, hi) stacked: held rows their side's bound, the others their
+                # state's (upper for an equality or an upper bound violated)
+                up = np.where(sg != 0.0, sg > 0.0, self.states[ra] > 0)
+                sel = ra + total * up
+                square = bool(k) and sizes[0] == self.n and kinds[0] == -1 and len(sizes) == 2 and kinds[1] >= 0
+                checks: list[tuple[int, int, int]] = []  # the least-squares blocks with held rows above
+                r0 = 0
+                for b, m in enumerate(sizes):
+                    if kinds[b] >= 0 and sg[:r0].any():
+                        checks.append((b, r0, m))
+                    r0 += m
+                segs.append((k, ra, tuple(sizes), tuple(dmp), sg, kinds, nf, sel, square, checks))
             k = e
         return segs
 

@@ -206,7 +206,7 @@ class HQPSolver:
                 self._resume = None
                 self._flipped: set[int] = set()
                 self.want_resume = slow
-                for _ in range(MAX_GUESSES):
+                for _ in range(1 if slow else MAX_GUESSES):  # (the slow pass: where the search resumes)
                     self.guesses += 1
                     qd = self._guess(J, lo, hi, rows, lams, level, x0)
                     if qd is not None or self._resume is not None or not self._amend():

@@ -123,6 +123,7 @@ class HQPSolver:
         self._hist: list[tuple[np.ndarray, dict[int, list[list[int]]], dict]] = []
         self._lag = 1  # the active set that was right last time: that of `_lag` ticks back
         self._base: tuple | None = None  # the active set `_recent` tried first
+        self._level: tuple | None = None  # (rows, the level of each row)
         self._seg_cache: dict | None = None  # `_seg_layout`'s segments of the active set tried
         self.want_resume = True  # a rejected warm start says where the search resumes (`_levels_slow`)
         self._dual_reject = False
@@ -181,7 +182,10 @@ class HQPSolver:
                     return out
                 return qd
         x0 = np.zeros(n) if q0 is None else np.array(q0, dtype=float)
-        level = np.repeat(np.arange(len(rows)), rows)
+        lv = self._level
+        if lv is None or lv[0] != rows:
+            lv = self._level = (rows, np.repeat(np.arange(len(rows)), rows))
+        level = lv[1]
         if self._layout != rows or self.states.shape != (total,):
             self._layout = None
         qd = None
@@ -523,7 +527,8 @@ class HQPSolver:
                     c0 = vt[:rk].T @ ((u_[:, :rk].T @ -W[K:, 0]) / sv)
                     nu0 = -(rinv @ (gh + W[:K, 1:] @ c0))
                     N1 = -(rinv @ (W[:K, 1:] @ vt[rk:].T))
-                    gn = float(np.linalg.norm(W[:, 0]))
+                    w0 = W[:, 0]
+                    gn = math.sqrt(float(w0 @ w0))
                     if gn <= 1e-9 * (1.0 + float(np.abs(tgt[r0:r0 + m]).max())):
                         continue
                     tol = SIGN_TOL * (gn + float(np.abs(nu0).max()))
@@ -537,8 +542,7 @@ class HQPSolver:
                         a = a[:, 0]
                         big = np.abs(a) > 1e-12 * (1.0 + np.abs(bnd))
                         ok = bool((bnd[~big] <= 0.0).all())
-                        with np.errstate(divide="ignore"):
-                            q_ = bnd[big] / a[big]
+                        q_ = bnd[big] / a[big]  # (|a| > 0 there)
                         pos = a[big] > 0
                         t_lo = float(q_[pos].max(initial=-math.inf))
                         t_hi = float(q_[~pos].min(initial=math.inf))
@@ -570,9 +574,12 @@ class HQPSolver:
                     continue
                 # (mu solves R mu = R_{<i,i} r: the multipliers of G^T nu = -grad are nu = -mu)
                 wrong = -mu * sg[:r0]
-                gn = float(np.linalg.norm(gh))
+                worst = float(wrong.min())
+                if worst >= 0.0:
+                    continue
+                gn = math.sqrt(float(gh @ gh))
                 if gn > 1e-9 * (1.0 + float(np.abs(tgt[r0:r0 + m]).max())) and \
-                        float(wrong.min()) < -SIGN_TOL * (gn + float(np.abs(mu).max())):
+                        worst < -SIGN_TOL * (gn + float(np.abs(mu).max())):
                     self._fix_dual = (int(rows_all[int(np.argmin(wrong))]), kinds[b])
                     self._dual_reject = True
                     return self._no("a held row has a multiplier of the wrong sign")

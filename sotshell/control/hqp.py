@@ -22,16 +22,23 @@ row of the level crossing its interval's bound (it enters or leaves the least sq
 the multipliers of the working set (one least squares), and the row of wrong sign leaves. The damping is
 today's: ``lambda^2 |u|^2`` on the level's own displacement, as in `HierarchySolver`.
 
-*The fast path* (`_guess`, each tick when the previous tick's active set is still right, the usual case of a
-controller): the active set of the last solve says, for every row, whether it is inside its interval,
-in the least squares at one of its bounds (a violated bound, an equality) or held at a bound for the levels
-below. With it the HQP is an equality-only hierarchy (each level's least-squares rows, then the rows it
-holds at a bound as a level of their own, undamped), solved by `HierarchySolver` (the equality solver of
-the stack). The guess is accepted only if it is the cascade's answer: the rows inside are within their
-bounds, the violated ones still violated (same side), the held ones exactly on their bound, and the
-multipliers of the held rows at every level below have the right sign (the lexicographic optimality
-conditions of soth: one least squares per level that has held rows above it). Otherwise the cascade runs
-and its active set is kept for the next tick (`reset_aset` forgets it, as sot-dyninv's `resetAset`).
+*The fast path* (`_guess`, each tick when a recent active set is still right, the usual case of a
+controller): the active set of a solve says, for every row, whether it is inside its interval, in the least
+squares at one of its bounds (a violated bound, an equality) or held at a bound for some levels below. With
+it the HQP is an equality-only hierarchy, solved by `HierarchySolver` (the equality solver of the stack) in
+`_segments`: the rows held from level a are an undamped level just before level a's least-squares rows,
+and where a hold ends (level b) a new hierarchy (a *segment*) starts with every row fixed so far (one
+undamped level) -- usually one or two `HierarchySolver` calls. The guess is accepted only if it is the
+cascade's answer: the rows inside are within their bounds, the violated ones still violated (same side),
+and the multipliers of the held rows at every level below have the right sign (the lexicographic optimality
+conditions of soth), read off the QR that `HierarchySolver` made (`fast_state`): no least squares of their
+own. Where that QR cannot say (its robust path, rows not independent) the levels are solved one by one
+(`_levels_slow`, SVDs and a non-negative least squares). The active sets of the last HISTORY ticks are
+tried, the one that was right last time first (a controller chattering between two active sets, as
+talos-limits does, finds its set two ticks back); then the likeliest one amended where it proved wrong
+(a row out of its interval held, a held row of a wrong multiplier moved to its other bound or let go);
+otherwise the cascade runs, resumed from the first level found wrong when it can, and its active set is
+kept for the next ticks (`reset_aset` forgets them, as sot-dyninv's `resetAset`).
 
 An equality-only hierarchy never comes here: the stack solves it with `HierarchySolver` as before.
 """

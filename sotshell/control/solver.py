@@ -245,7 +245,9 @@ class HierarchySolver:
     order given, 0 for skipped or empty levels), ``nullity`` (dimension of the null space left
     by the whole stack), ``path`` ("fast" or "robust") and ``lapack_calls`` (calls of scipy's
     LAPACK and BLAS wrappers; numpy's products are not counted) describe it; ``head_solve`` says how the
-    fast path solved its head levels last ("neumann" or "lu", see :data:`NEUMANN_RHO`).
+    fast path solved its head levels last ("neumann" or "lu", see :data:`NEUMANN_RHO`); ``fast_state`` is, after
+    a solve by the fast path, (its plan, the QR of J_head^T in LAPACK's form, its tau, R^{-1}), valid until the
+    next solve (None after any other path): what `HQPSolver` reads the multipliers of its held rows from.
     """
 
     def __init__(self, n: int, rtol: float = RTOL, drop: float = DROP) -> None:

@@ -467,7 +467,7 @@ class HQPSolver:
         x = x0.copy()
         eqs = self.eq_solver
         lohi = np.concatenate((lo, hi))
-        for k, rows_all, sizes, dmp, sg, kinds, nf, sel, square, checks in segs:
+        for k, rows_all, sizes, dmp, sg, kinds, nf, sel, square, checks, holdb in segs:
             tgt = lohi.take(sel)
             if not np.isfinite(tgt).all():
                 return self._no("a held row has no bound on its side")
@@ -492,6 +492,9 @@ class HQPSolver:
             xn = x + dx
             # the multipliers of the held rows, for each least-squares block below one
             bi = {b: f for f, b in enumerate(plan.head)}
+            for b in holdb:
+                if b not in bi:  # (rows held or fixed beyond the head: not exactly on their bound)
+                    return self._declined("held rows beyond the head of a segment")
             for b, r0, m in checks:
                 res = Js[r0:r0 + m] @ xn - tgt[r0:r0 + m]
                 if b in bi:
@@ -697,7 +700,8 @@ class HQPSolver:
                     if kinds[b] >= 0 and sg[:r0].any():
                         checks.append((b, r0, m))
                     r0 += m
-                segs.append((k, ra, tuple(sizes), tuple(dmp), sg, kinds, nf, sel, square, checks))
+                holdb = [b for b, kd in enumerate(kinds) if kd < 0]  # the blocks of held or fixed rows
+                segs.append((k, ra, tuple(sizes), tuple(dmp), sg, kinds, nf, sel, square, checks, holdb))
             k = e
         return segs
 

@@ -493,8 +493,15 @@ class HQPSolver:
             # the multipliers of the held rows, for each least-squares block below one
             bi = {b: f for f, b in enumerate(plan.head)}
             for b in holdb:
-                if b not in bi:  # (rows held or fixed beyond the head: not exactly on their bound)
-                    return self._declined("held rows beyond the head of a segment")
+                if b not in bi:  # rows held or fixed beyond the head: met in least squares, or not moved at all
+                    r0 = sum(sizes[:b])
+                    r1 = r0 + sizes[b]
+                    tb = tgt[r0:r1]
+                    dv = Js[r0:r1] @ xn - tb
+                    if b == 0 and nf:
+                        dv[:nf] = Js[:nf] @ dx  # (the least-squares rows of the levels above: not moved)
+                    if float(np.abs(dv).max()) > FEAS_TOL * (1.0 + float(np.abs(tb).max())):
+                        return self._declined("held rows beyond the head of a segment off their bound")
             for b, r0, m in checks:
                 res = Js[r0:r0 + m] @ xn - tgt[r0:r0 + m]
                 if b in bi:

@@ -536,18 +536,18 @@ class HQPSolver:
                     W, _, info = _dormqr("L", "T", qr, tau, W, mx + 1, overwrite_c=1)
                     if info != 0:
                         return self._declined("dormqr failed")
-                    gh = W[:K, 0]
+                    w0 = W[:, 0]
+                    gn = math.sqrt(float(w0 @ w0))
+                    if gn <= 1e-9 * (1.0 + float(np.abs(tgt[r0:r0 + m]).max())):
+                        continue
                     u_, sv, vt, info = _dgesdd(W[K:, 1:], full_matrices=1)
                     rk = sv.size
                     if info != 0 or rk == 0 or sv[-1] <= 1e-12 * sv[0]:
                         return self._declined("the level that exhausts the null space is not of full rank")
                     c0 = vt[:rk].T @ ((u_[:, :rk].T @ -W[K:, 0]) / sv)
-                    nu0 = -(rinv @ (gh + W[:K, 1:] @ c0))
-                    N1 = -(rinv @ (W[:K, 1:] @ vt[rk:].T))
-                    w0 = W[:, 0]
-                    gn = math.sqrt(float(w0 @ w0))
-                    if gn <= 1e-9 * (1.0 + float(np.abs(tgt[r0:r0 + m]).max())):
-                        continue
+                    P = rinv @ W[:K]  # R^{-1} [gh, Bh]
+                    nu0 = -(P[:, 0] + P[:, 1:] @ c0)
+                    N1 = -(P[:, 1:] @ vt[rk:].T)
                     tol = SIGN_TOL * (gn + float(np.abs(nu0).max()))
                     sgk = sg[:K]
                     on = sgk != 0.0

@@ -22,16 +22,23 @@ row of the level crossing its interval's bound (it enters or leaves the least sq
 the multipliers of the working set (one least squares), and the row of wrong sign leaves. The damping is
 today's: ``lambda^2 |u|^2`` on the level's own displacement, as in `HierarchySolver`.
 
-*The fast path* (`_guess`, each tick when the previous tick's active set is still right, the usual case of a
-controller): the active set of the last solve says, for every row, whether it is inside its interval,
-in the least squares at one of its bounds (a violated bound, an equality) or held at a bound for the levels
-below. With it the HQP is an equality-only hierarchy (each level's least-squares rows, then the rows it
-holds at a bound as a level of their own, undamped), solved by `HierarchySolver` (the equality solver of
-the stack). The guess is accepted only if it is the cascade's answer: the rows inside are within their
-bounds, the violated ones still violated (same side), the held ones exactly on their bound, and the
-multipliers of the held rows at every level below have the right sign (the lexicographic optimality
-conditions of soth: one least squares per level that has held rows above it). Otherwise the cascade runs
-and its active set is kept for the next tick (`reset_aset` forgets it, as sot-dyninv's `resetAset`).
+*The fast path* (`_guess`, each tick when a recent active set is still right, the usual case of a
+controller): the active set of a solve says, for every row, whether it is inside its interval, in the least
+squares at one of its bounds (a violated bound, an equality) or held at a bound for some levels below. With
+it the HQP is an equality-only hierarchy, solved by `HierarchySolver` (the equality solver of the stack) in
+`_segments`: the rows held from level a are an undamped level just before level a's least-squares rows,
+and where a hold ends (level b) a new hierarchy (a *segment*) starts with every row fixed so far (one
+undamped level) -- usually one or two `HierarchySolver` calls. The guess is accepted only if it is the
+cascade's answer: the rows inside are within their bounds, the violated ones still violated (same side),
+and the multipliers of the held rows at every level below have the right sign (the lexicographic optimality
+conditions of soth), read off the QR that `HierarchySolver` made (`fast_state`): no least squares of their
+own. Where that QR cannot say (its robust path, rows not independent) the levels are solved one by one
+(`_levels_slow`, SVDs and a non-negative least squares). The active sets of the last HISTORY ticks are
+tried, the one that was right last time first (a controller chattering between two active sets, as
+talos-limits does, finds its set two ticks back); then the likeliest one amended where it proved wrong
+(a row out of its interval held, a held row of a wrong multiplier moved to its other bound or let go);
+otherwise the cascade runs, resumed from the first level found wrong when it can, and its active set is
+kept for the next ticks (`reset_aset` forgets them, as sot-dyninv's `resetAset`).
 
 An equality-only hierarchy never comes here: the stack solves it with `HierarchySolver` as before.
 """
@@ -42,6 +49,12 @@ import math
 from collections.abc import Sequence
 
 import numpy as np
+
+from scipy.linalg.lapack import dgecon as _dgecon
+from scipy.linalg.lapack import dgesdd as _dgesdd
+from scipy.linalg.lapack import dgetrf as _dgetrf
+from scipy.linalg.lapack import dgetrs as _dgetrs
+from scipy.linalg.lapack import dormqr as _dormqr
 
 from .solver import HierarchySolver, LevelError
 
@@ -61,8 +74,15 @@ DAQP_INF = 1e30
 DAQP_SOFT = 8
 MAX_GUESSES = 10
 """Guesses of the active set per solve (the last one, then amended) before the search from scratch."""
+SQUARE_RCOND = 1e-8
+"""`_segments` solves n fixed rows by an LU when its condition estimate is above this, else by HierarchySolver."""
+HISTORY = 3
+"""Active sets of the last ticks tried as they were before the last one is amended."""
 RTOL = 1e-10
 """Relative rank tolerance of the least squares and of the null-space updates."""
+
+_DECLINE = object()
+"""`_segments` cannot decide (the slow path `_levels_slow` does)."""
 
 Bounded = tuple[np.ndarray, np.ndarray, np.ndarray] | tuple[np.ndarray, np.ndarray, np.ndarray, float]
 
@@ -106,6 +126,17 @@ class HQPSolver:
         self._resume: tuple | None = None  # where the search goes on when the fast path found the levels above
         # the rows held at a bound: row -> [(side, first level held for, first level not held for), ...]
         self.holds: dict[int, list[list[int]]] = {}
+        # the last HISTORY (states, holds, the segments of `_seg_layout` for them)
+        self._hist: list[tuple[np.ndarray, dict[int, list[list[int]]], dict]] = []
+        self._lag = 1  # the active set that was right last time: that of `_lag` ticks back
+        self._base: tuple | None = None  # the active set `_recent` tried first
+        self._level: tuple | None = None  # (rows, the level of each row)
+        self._seg_cache: dict | None = None  # `_seg_layout`'s segments of the active set tried
+        self.want_resume = True  # a rejected warm start says where the search resumes (`_levels_slow`)
+        self._dual_reject = False
+        self._fix_dual: tuple[int, int] | None = None  # (row, level): the held row `_segments` found wrong there
+        self._flipped: set[int] = set()  # rows `_amend` moved to their other bound in this solve
+        self.levels_path = ""  # how the last warm start with held rows solved its levels
 
     # ------------------------------------------------------------------ public API
     def reset_aset(self) -> None:
@@ -158,19 +189,41 @@ class HQPSolver:
                     return out
                 return qd
         x0 = np.zeros(n) if q0 is None else np.array(q0, dtype=float)
-        level = np.repeat(np.arange(len(rows)), rows)
+        lv = self._level
+        if lv is None or lv[0] != rows:
+            lv = self._level = (rows, np.repeat(np.arange(len(rows)), rows))
+        level = lv[1]
         if self._layout != rows or self.states.shape != (total,):
             self._layout = None
         qd = None
         self.guesses = 0
         self._resume = None
-        if self._layout is not None:
+        if self._layout is None:
+            self._hist.clear()
+        elif len(self._hist) > 1:
+            # the active sets of the last ticks as they were, the one that was right last time first (a controller
+            # that chatters between two active sets, one tick each, finds its set two ticks back)
+            qd = self._recent(J, lo, hi, rows, lams, level, x0)
+        if self._layout is not None and qd is None:
             # the last active set, amended a few times where it proved wrong (rows leaving their interval are
             # held, violated rows back inside released, ...), before the search from scratch
-            for _ in range(MAX_GUESSES):
-                self.guesses += 1
-                qd = self._guess(J, lo, hi, rows, lams, level, x0)
-                if qd is not None or self._resume is not None or not self._amend():
+            # (first by the fast checks only, a held row of a wrong multiplier let go at that level; then as
+            # before, with the slow checks, which say where the search resumes)
+            base = self._base if self._base is not None else (self.states, self.holds)
+            self._base = None
+            for slow in (False, True):
+                self.states = base[0].copy()
+                self.holds = base[1]
+                self._resume = None
+                self._flipped: set[int] = set()
+                self.want_resume = slow
+                for _ in range(1 if slow else MAX_GUESSES):  # (the slow pass: where the search resumes)
+                    self.guesses += 1
+                    qd = self._guess(J, lo, hi, rows, lams, level, x0)
+                    if qd is not None or self._resume is not None or not self._amend():
+                        break
+                self.want_resume = True
+                if qd is not None:
                     break
         if qd is None:
             start, self._resume = self._resume, None
@@ -180,6 +233,11 @@ class HQPSolver:
         else:
             self.path = "fast"
             self.iterations = 0
+        cache = self._seg_cache if self._seg_cache is not None and self.path == "fast" else {}
+        self._seg_cache = None
+        self._hist.append((self.states.copy(), self.holds, cache))
+        if len(self._hist) > HISTORY:
+            del self._hist[0]
         self.debug = False
         if out is not None:
             out[...] = qd
@@ -265,6 +323,40 @@ class HQPSolver:
             r0 += m
 
     # ------------------------------------------------------------------ fast path
+    def _recent(self, J: np.ndarray, lo: np.ndarray, hi: np.ndarray, rows: tuple[int, ...],
+                lams: tuple[float, ...], level: np.ndarray, x0: np.ndarray) -> np.ndarray | None:
+        """The first of the last ticks' active sets (each tried once, as it was, the one of the lag that was
+        right last time first) that is this tick's answer, else None (the states and holds then are undefined:
+        the caller sets them)."""
+        hist = self._hist
+        lags = [self._lag] + [lag for lag in range(1, len(hist) + 1) if lag != self._lag]
+        seen: list[tuple[bytes, dict]] = []
+        self.want_resume = False
+        try:
+            for lag in lags:
+                if lag > len(hist):
+                    continue
+                st, holds, cache = hist[-lag]
+                key = (st.tobytes(), holds)
+                if any(key[0] == a and key[1] == b for a, b in seen):
+                    continue
+                seen.append(key)
+                if not seen[1:]:
+                    self._base = (st, holds)  # the likeliest: amended if none is right
+                self.states = st
+                self.holds = holds  # (shared with the history: `_guess` copies it before it changes it)
+                self._seg_cache = cache
+                self.guesses += 1
+                qd = self._guess(J, lo, hi, rows, lams, level, x0)
+                if qd is not None:
+                    self._lag = lag
+                    return qd
+        finally:
+            self.want_resume = True
+        self._seg_cache = None
+        self._lag = 1
+        return None
+
     def _guess(self, J: np.ndarray, lo: np.ndarray, hi: np.ndarray, rows: tuple[int, ...],
                lams: tuple[float, ...], level: np.ndarray, x0: np.ndarray) -> np.ndarray | None:
         """The last active set's solution if it is the HQP's, else None (with what to change in `_fix`).
@@ -272,14 +364,23 @@ class HQPSolver:
         Without a held row: the equality hierarchy of the levels' least-squares rows, by `HierarchySolver`.
         With held rows: the levels one by one (`_levels`), each held row a constraint of the levels it was
         held for (from the level that met it to the one that let it go)."""
-        st = self.states
         eq = lo == hi
-        st = np.where(eq, EQUALITY, np.where(st == EQUALITY, INSIDE, st)).astype(np.int8)
+        cache = self._seg_cache  # (the masks of a recent active set, for this pattern of equalities: kept)
+        key = eq.tobytes() if cache is not None else b""
+        masks = cache.get(key) if cache is not None else None
+        if masks is None:
+            st = self.states
+            st = np.where(eq, EQUALITY, np.where(st == EQUALITY, INSIDE, st)).astype(np.int8)
+            vh, vl = st == VIOL_HI, st == VIOL_LO
+            masks = (st, (st == EQUALITY) | vh | vl, (st == HELD_HI) | (st == HELD_LO), st == INSIDE, vh, vl,
+                     bool((vh | vl).any()))
+            if cache is not None:
+                cache[key] = masks
+        st, ls, held, inside, vh, vl, viol = masks
         target = np.where(st > 0, hi, lo)  # (equalities: lo == hi)
-        ls = (st == EQUALITY) | (st == VIOL_HI) | (st == VIOL_LO)
-        held = (st == HELD_HI) | (st == HELD_LO)
-        self.states = st
+        st = self.states = st.copy()
         self._fix = (np.zeros(0, dtype=int), INSIDE)
+        self._fix_dual = None
         if self.holds:
             qd = self._levels(J, lo, hi, target, ls, rows, lams, level, x0)
             if qd is None:
@@ -297,28 +398,30 @@ class HQPSolver:
                 qd = self.eq_solver.solve_stacked(Je, e, tuple(a.size for a in order), lams, None) + x0
         v = J @ qd
         tol = FEAS_TOL * (1.0 + np.abs(v))
-        inside = st == INSIDE
-        above, below = inside & (v > hi + tol), inside & (v < lo - tol)
-        if above.any() or below.any():
+        up, dn = v > hi + tol, v < lo - tol
+        off = up | dn
+        if (off & inside).any():
+            above, below = inside & up, inside & dn
             # held for the levels below its own (a row of the last level: violated at its own)
             out = np.flatnonzero(above | below)
             last = level[out] == len(rows) - 1
             self._fix = (out, np.where(above[out], np.where(last, VIOL_HI, HELD_HI),
                                        np.where(last, VIOL_LO, HELD_LO)))
+            self.holds = _copy_holds(self.holds)  # (the history's may be shared)
             for i, code in zip(out.tolist(), self._fix[1].tolist()):
                 if abs(code) == 2:
                     self.holds[i] = [[code, int(level[i]) + 1, len(rows)]]
             return self._no("a row inside its interval is out of it")
-        out = held & ((v > hi + tol) | (v < lo - tol))
+        out = held & off
         if out.any():  # let go too early: held to the end
             rows_out = np.flatnonzero(out)
             self._fix = (rows_out, st[out])
+            self.holds = _copy_holds(self.holds)
             for i in rows_out.tolist():
                 self.holds[i][-1][2] = len(rows)
             return self._no("a row let go by a level leaves its interval")
-        vh, vl = st == VIOL_HI, st == VIOL_LO
-        back = (vh & (v <= hi + tol)) | (vl & (v >= lo - tol))
-        if back.any():
+        back = ((vh & (v <= hi + tol)) | (vl & (v >= lo - tol))) if viol else None
+        if back is not None and back.any():
             self._fix = (np.flatnonzero(back), INSIDE)
             return self._no("a violated row is not violated any more")
         return qd
@@ -326,6 +429,296 @@ class HQPSolver:
     def _levels(self, J: np.ndarray, lo: np.ndarray, hi: np.ndarray, target: np.ndarray, ls: np.ndarray,
                 rows: tuple[int, ...], lams: tuple[float, ...], level: np.ndarray,
                 x0: np.ndarray) -> np.ndarray | None:
+        """The levels with their held rows: by `_segments` (one or two equality hierarchies) when it can decide,
+        else (or, when a rejection should say where the search resumes, `want_resume`) by `_levels_slow`."""
+        qd = self._segments(J, lo, hi, target, ls, rows, lams, level, x0)
+        self.levels_path = "segments"
+        if qd is _DECLINE or (qd is None and self.want_resume and self._dual_reject):
+            self.levels_path = "slow" if qd is _DECLINE else "segments, then slow"
+            return self._levels_slow(J, lo, hi, target, ls, rows, lams, level, x0)
+        return qd
+
+    def _segments(self, J: np.ndarray, lo: np.ndarray, hi: np.ndarray, target: np.ndarray, ls: np.ndarray,
+                  rows: tuple[int, ...], lams: tuple[float, ...], level: np.ndarray,
+                  x0: np.ndarray) -> object:
+        """The levels with their held rows as equality hierarchies solved by `HierarchySolver`, and the
+        multipliers of the held rows from its factorisation: the solution, None (rejected: `why`) or _DECLINE
+        (the fast path of `HierarchySolver` could not certify a segment, or a level has no unique multipliers).
+
+        A row held from level a to level b (excluded) is an undamped level just before level a's least-squares
+        rows (with the right active set the optimum is the same: the held rows are on their bound, and the
+        damping of level a acts on the displacement orthogonal to them). A *segment* runs from a level to the
+        next one where a hold ends; the next segment starts with one undamped level of every row fixed so far
+        (the least-squares rows of the levels above at the value they reached, the rows still held at their
+        bound). In the coordinates y = Q^T qdot of the QR J_head^T = Q R of a segment, a head level i is
+        ``sum_{j<=i} R_ji^T y_j`` and its damping acts on y_i only, so the multipliers mu of the rows above it
+        solve ``R_{<i,<i} mu = -R_{<i,i} r_i`` (r_i: its residual); for the level after the head (the one that
+        exhausts the null space) ``R mu = -(J_x Q_head)^T r_x``. A held row's multiplier has the right sign
+        when the level pushes it out of its interval (HELD_HI: >= 0)."""
+        self._dual_reject = False
+        n = self.n
+        cache = self._seg_cache
+        key = (rows, lams, ls.tobytes())
+        segs = cache.get(key) if cache is not None else None
+        if segs is None:
+            segs = self._seg_layout(ls, rows, lams, level)
+            if cache is not None:
+                cache[key] = segs
+        x = x0.copy()
+        eqs = self.eq_solver
+        lohi = np.concatenate((lo, hi))
+        for k, rows_all, sizes, dmp, sg, kinds, nf, sel, square, checks, holdb in segs:
+            tgt = lohi.take(sel)
+            if not np.isfinite(tgt).all():
+                return self._no("a held row has no bound on its side")
+            Js = J.take(rows_all, axis=0)
+            es = tgt - Js @ x
+            if nf:
+                es[:nf] = 0.0  # the least-squares rows of the levels above: at the value they reached
+            if square:
+                # the rows fixed so far leave no freedom (n of them, independent): the level below does not
+                # move, its multipliers solve C^T nu = -g with C those rows (one LU)
+                got = self._square(Js, es, tgt, sg, rows_all, kinds[1], x)
+                if got is None:
+                    return None
+                if got is not _DECLINE:
+                    x = got
+                    continue
+            dx = eqs.solve_stacked(Js, es, sizes, dmp, None)
+            st = eqs.fast_state
+            if st is None or st[0] is not eqs._plans.get((sizes, dmp)):
+                return self._declined(f"segment at level {k + 1}: not by the solver's fast path")
+            plan, qr, tau, rinv = st
+            xn = x + dx
+            # the multipliers of the held rows, for each least-squares block below one
+            bi = {b: f for f, b in enumerate(plan.head)}
+            for b in holdb:
+                if b not in bi:  # rows held or fixed beyond the head: met in least squares, or not moved at all
+                    r0 = sum(sizes[:b])
+                    r1 = r0 + sizes[b]
+                    tb = tgt[r0:r1]
+                    dv = Js[r0:r1] @ xn - tb
+                    if b == 0 and nf:
+                        dv[:nf] = Js[:nf] @ dx  # (the least-squares rows of the levels above: not moved)
+                    if float(np.abs(dv).max()) > FEAS_TOL * (1.0 + float(np.abs(tb).max())):
+                        return self._declined("held rows beyond the head of a segment off their bound")
+            for b, r0, m in checks:
+                res = Js[r0:r0 + m] @ xn - tgt[r0:r0 + m]
+                if b in bi:
+                    c0 = plan.bounds[bi[b]][0]
+                    if c0 != r0:
+                        return self._declined("a head level not where it was put")
+                    gh = qr[:c0, c0:c0 + m] @ res
+                    mu = rinv[:c0, :c0] @ gh
+                elif b == plan.x or (plan.x < 0 and plan.K == n):
+                    # the level after the head (it exhausts the null space, or the head did: no freedom)
+                    K = plan.K
+                    if K != r0:
+                        return self._declined("the head does not end above the last level")
+                    g = Js[r0:r0 + m].T @ res
+                    qtg, _, info = _dormqr("L", "T", qr, tau, g, 1)
+                    if info != 0:
+                        return self._declined("dormqr failed")
+                    gh = qtg[:K]
+                    mu = rinv @ gh
+                elif b == plan.x + 1 and plan.x >= 0 and plan.K + sizes[plan.x] == r0 and \
+                        kinds[plan.x] >= 0:
+                    # the level just below the one that exhausts the null space (no freedom left): the rows
+                    # above are one more than the degrees of freedom or so. In Q's coordinates the gradient g
+                    # and the rows B of the level above: (gh, gz), (Bh, Bz); its multipliers c (free) solve
+                    # Bz c = -gz (c = c0 + N t), then nu = -R^{-1} (gh + Bh c): is there a t with the held
+                    # rows' multipliers of the right sign?
+                    K = plan.K
+                    mx = sizes[plan.x]
+                    W = np.empty((n, mx + 1), order="F")
+                    W[:, 0] = Js[r0:r0 + m].T @ res
+                    W[:, 1:] = Js[K:r0].T
+                    W, _, info = _dormqr("L", "T", qr, tau, W, mx + 1, overwrite_c=1)
+                    if info != 0:
+                        return self._declined("dormqr failed")
+                    w0 = W[:, 0]
+                    gn = math.sqrt(float(w0 @ w0))
+                    if gn <= 1e-9 * (1.0 + float(np.abs(tgt[r0:r0 + m]).max())):
+                        continue
+                    u_, sv, vt, info = _dgesdd(W[K:, 1:], full_matrices=1)
+                    rk = sv.size
+                    if info != 0 or rk == 0 or sv[-1] <= 1e-12 * sv[0]:
+                        return self._declined("the level that exhausts the null space is not of full rank")
+                    c0 = vt[:rk].T @ ((u_[:, :rk].T @ -W[K:, 0]) / sv)
+                    P = rinv @ W[:K]  # R^{-1} [gh, Bh]
+                    nu0 = -(P[:, 0] + P[:, 1:] @ c0)
+                    N1 = -(P[:, 1:] @ vt[rk:].T)
+                    tol = SIGN_TOL * (gn + float(np.abs(nu0).max()))
+                    sgk = sg[:K]
+                    on = sgk != 0.0
+                    a = (N1[on] * sgk[on, None])
+                    bnd = -tol - nu0[on] * sgk[on]
+                    if a.shape[1] == 0:
+                        ok = bool((bnd <= 0.0).all())
+                    elif a.shape[1] == 1:
+                        a = a[:, 0]
+                        big = np.abs(a) > 1e-12 * (1.0 + np.abs(bnd))
+                        ok = bool((bnd[~big] <= 0.0).all())
+                        q_ = bnd[big] / a[big]  # (|a| > 0 there)
+                        pos = a[big] > 0
+                        t_lo = float(q_[pos].max(initial=-math.inf))
+                        t_hi = float(q_[~pos].min(initial=math.inf))
+                        ok = ok and t_lo <= t_hi
+                    else:
+                        return self._declined("multipliers of more than one free dimension")
+                    if not ok:
+                        self._dual_reject = True
+                        return self._no("a held row has a multiplier of the wrong sign")
+                    continue
+                else:
+                    # a level below the one that exhausts the null space: no freedom, more active rows
+                    # than degrees of freedom maybe (multipliers not unique): is there one of the right
+                    # signs? (a non-negative least squares, the free rows' multipliers split in two)
+                    g = Js[r0:r0 + m].T @ res
+                    gn = float(np.linalg.norm(g))
+                    if gn > 1e-9 * (1.0 + float(np.abs(tgt[r0:r0 + m]).max())):
+                        from scipy.optimize import nnls
+
+                        C = Js[:r0]
+                        sgc = sg[:r0]
+                        free = sgc == 0.0
+                        Cf = C[free].T
+                        A = np.hstack((C[~free].T * sgc[~free], Cf, -Cf))
+                        _, rn = nnls(A, -g)
+                        if rn > 1e-9 * gn + 1e-12:
+                            self._dual_reject = True
+                            return self._no("a held row has a multiplier of the wrong sign")
+                    continue
+                # (mu solves R mu = R_{<i,i} r: the multipliers of G^T nu = -grad are nu = -mu)
+                wrong = -mu * sg[:r0]
+                worst = float(wrong.min())
+                if worst >= 0.0:
+                    continue
+                gn = math.sqrt(float(gh @ gh))
+                if gn > 1e-9 * (1.0 + float(np.abs(tgt[r0:r0 + m]).max())) and \
+                        worst < -SIGN_TOL * (gn + float(np.abs(mu).max())):
+                    self._fix_dual = (int(rows_all[int(np.argmin(wrong))]), kinds[b])
+                    self._dual_reject = True
+                    return self._no("a held row has a multiplier of the wrong sign")
+            x = xn
+        return x
+
+    def _square(self, Js: np.ndarray, es: np.ndarray, tgt: np.ndarray, sg: np.ndarray, rows_all: np.ndarray,
+                lev: int, x: np.ndarray) -> object:
+        """A segment of n fixed rows (Js[:n], independent) and one level (lev) of least-squares rows below, which
+        cannot move: x (corrected for the fixed rows' rounding), None when a held row's multiplier is of the wrong
+        sign, _DECLINE when the fixed rows are not well conditioned (the general path then)."""
+        n = self.n
+        C = Js[:n]
+        lu, piv, info = _dgetrf(C)
+        if info != 0:
+            return _DECLINE
+        anorm = float(np.abs(C).sum(axis=0).max())
+        rc, info = _dgecon(lu, anorm)
+        if info != 0 or not rc > SQUARE_RCOND:
+            return _DECLINE
+        dx, info = _dgetrs(lu, piv, es[:n])
+        xn = x + dx
+        res = Js[n:] @ xn - tgt[n:]
+        g = Js[n:].T @ res
+        gn = float(np.linalg.norm(g))
+        if gn > 1e-9 * (1.0 + float(np.abs(tgt[n:]).max())):
+            nu, info = _dgetrs(lu, piv, -g, trans=1)
+            wrong = nu * sg[:n]
+            if float(wrong.min()) < -SIGN_TOL * (gn + float(np.abs(nu).max())):
+                j = int(np.argmin(wrong))
+                self._fix_dual = (int(rows_all[j]), lev)
+                self._dual_reject = True
+                return self._no("a held row has a multiplier of the wrong sign")
+        return xn
+
+    def _seg_layout(self, ls: np.ndarray, rows: tuple[int, ...], lams: tuple[float, ...],
+                    level: np.ndarray) -> list[tuple]:
+        """The segments of `_segments` for the active set (the holds, the least-squares rows `ls`): per segment
+        (first level, its rows in order, the sizes and dampings of its blocks, each row's side (+1 / -1 held,
+        0 free), each block's level (-1: rows held or fixed), the leading rows fixed at their value, where the
+        target is the upper / lower bound (None: nowhere)). The same for every tick with that active set."""
+        p = len(rows)
+        total = ls.size
+        held: list[dict[int, int]] = [{} for _ in range(p)]
+        for row, ivs in self.holds.items():
+            for sd, a, b in ivs:
+                for k in range(a, min(b, p)):
+                    held[k][row] = sd
+        ls_rows = np.flatnonzero(ls)
+        cuts = np.searchsorted(level[ls_rows], np.arange(p + 1))
+        fixed: list[np.ndarray] = []  # the least-squares rows of the segments done
+        segs: list[tuple] = []
+        k = 0
+        while k < p:
+            # the segment: from k to the first level where a row held at the level before is not held (or not
+            # on the same side) any more
+            e = k + 1
+            while e < p and all(held[e].get(r_) == sd for r_, sd in held[e - 1].items()):
+                e += 1
+            idx: list[np.ndarray] = []
+            sizes: list[int] = []
+            dmp: list[float] = []
+            sgn: list[np.ndarray] = []
+            kinds: list[int] = []  # per block: the level of its least-squares rows, -1 for a constraint block
+            nf = 0
+            prev: dict[int, int] = {}
+            if k:
+                prev = held[k - 1]
+                carried = [r_ for r_, sd in held[k].items() if prev.get(r_) == sd]
+                fr = np.concatenate(fixed + [np.asarray(carried, dtype=int)])
+                if fr.size:
+                    idx.append(fr)
+                    sizes.append(fr.size)
+                    dmp.append(0.0)
+                    s_ = np.zeros(fr.size)
+                    s_[fr.size - len(carried):] = [1.0 if held[k][r_] > 0 else -1.0 for r_ in carried]
+                    sgn.append(s_)
+                    kinds.append(-1)
+                    nf = fr.size - len(carried)
+            for lev in range(k, e):
+                before = held[lev - 1] if lev > k else prev
+                new = [r_ for r_, sd in held[lev].items() if before.get(r_) != sd]
+                if new:
+                    idx.append(np.asarray(new, dtype=int))
+                    sizes.append(len(new))
+                    dmp.append(0.0)
+                    sgn.append(np.asarray([1.0 if held[lev][r_] > 0 else -1.0 for r_ in new]))
+                    kinds.append(-1)
+                lsr = ls_rows[cuts[lev]:cuts[lev + 1]]
+                if lsr.size:
+                    idx.append(lsr)
+                    sizes.append(lsr.size)
+                    dmp.append(lams[lev])
+                    sgn.append(np.zeros(lsr.size))
+                    kinds.append(lev)
+                    fixed.append(lsr)
+            if idx:
+                sg = np.concatenate(sgn)
+                ra = np.concatenate(idx)
+                # the target of each row in (lo, hi) stacked: held rows their side's bound, the others their
+                # state's (upper for an equality or an upper bound violated)
+                up = np.where(sg != 0.0, sg > 0.0, self.states[ra] > 0)
+                sel = ra + total * up
+                square = bool(k) and sizes[0] == self.n and kinds[0] == -1 and len(sizes) == 2 and kinds[1] >= 0
+                checks: list[tuple[int, int, int]] = []  # the least-squares blocks with held rows above
+                r0 = 0
+                for b, m in enumerate(sizes):
+                    if kinds[b] >= 0 and sg[:r0].any():
+                        checks.append((b, r0, m))
+                    r0 += m
+                holdb = [b for b, kd in enumerate(kinds) if kd < 0]  # the blocks of held or fixed rows
+                segs.append((k, ra, tuple(sizes), tuple(dmp), sg, kinds, nf, sel, square, checks, holdb))
+            k = e
+        return segs
+
+    def _declined(self, why: str) -> object:
+        self.why = why
+        return _DECLINE
+
+    def _levels_slow(self, J: np.ndarray, lo: np.ndarray, hi: np.ndarray, target: np.ndarray, ls: np.ndarray,
+                     rows: tuple[int, ...], lams: tuple[float, ...], level: np.ndarray,
+                     x0: np.ndarray) -> np.ndarray | None:
         """The levels one by one with their held rows: level k minimises its least squares (damped on its own
         displacement u) under its held rows at their bound, in the null space Z of the rows fixed above; then
         the multipliers of its held rows (right sign, by a non-negative least squares)."""
@@ -388,7 +781,7 @@ class HQPSolver:
 
                     Gt = (J[hk] @ Z).T
                     _, res = nnls(Gt * side, -grad)
-                    if res > 1e-7 * gn + 1e-10:
+                    if res > 1e-9 * gn + 1e-12:
                         # the levels above are right: the search goes on from this level (if x is feasible)
                         self._resume = self._resume_state(J, lo, hi, ls, level, k, xs, Z)
                         return self._no("a held row has a multiplier of the wrong sign")
@@ -433,7 +826,27 @@ class HQPSolver:
         """Change the rows the last guess found wrong; False when it named none (search from scratch)."""
         rows, new = self._fix
         if rows.size == 0:
-            return False
+            if self._fix_dual is None:
+                return False
+            row, k = self._fix_dual  # held for the levels above k only
+            self._fix_dual = None
+            holds = self.holds = _copy_holds(self.holds)
+            ivs = holds.get(row, [])
+            if row not in self._flipped and any(a == k for _, a, _ in ivs):
+                # met at this level: the level pushes it off its bound, to the other one first (a target out of
+                # reach takes a joint from one limit to the other); let go if that is wrong too
+                self._flipped.add(row)
+                holds[row] = [[-sd, a, b] if a == k else [sd, a, b] for sd, a, b in ivs]
+                self.states[row] = holds[row][-1][0]
+                return True
+            ivs = [[sd, a, min(b, k)] if a < k < b else [sd, a, b] for sd, a, b in ivs if not a == k]
+            if ivs:
+                holds[row] = ivs
+                self.states[row] = ivs[-1][0]
+            else:
+                holds.pop(row, None)
+                self.states[row] = INSIDE
+            return True
         self.states[rows] = new
         return True
 
@@ -724,6 +1137,10 @@ class _DaqpLayout:
             np.maximum(lo[a:b], -DAQP_INF, out=bl[p:q])
             p = q
         return bu, bl
+
+
+def _copy_holds(holds: dict[int, list[list[int]]]) -> dict[int, list[list[int]]]:
+    return {row: [list(iv) for iv in ivs] for row, ivs in holds.items()}
 
 
 def _ratio(v: np.ndarray, g: np.ndarray, lo: np.ndarray, hi: np.ndarray, st: np.ndarray, own: np.ndarray,

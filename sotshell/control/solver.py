@@ -245,7 +245,9 @@ class HierarchySolver:
     order given, 0 for skipped or empty levels), ``nullity`` (dimension of the null space left
     by the whole stack), ``path`` ("fast" or "robust") and ``lapack_calls`` (calls of scipy's
     LAPACK and BLAS wrappers; numpy's products are not counted) describe it; ``head_solve`` says how the
-    fast path solved its head levels last ("neumann" or "lu", see :data:`NEUMANN_RHO`).
+    fast path solved its head levels last ("neumann" or "lu", see :data:`NEUMANN_RHO`); ``fast_state`` is, after
+    a solve by the fast path, (its plan, the QR of J_head^T in LAPACK's form, its tau, R^{-1}), valid until the
+    next solve (None after any other path): what `HQPSolver` reads the multipliers of its held rows from.
     """
 
     def __init__(self, n: int, rtol: float = RTOL, drop: float = DROP) -> None:
@@ -265,6 +267,8 @@ class HierarchySolver:
         self.path: str = "fast"
         self.head_solve: str = ""
         self.lapack_calls: int = 0
+        # after a fast-path solve: (plan, QR of J_head^T, its tau, R^{-1}) for a caller's dual checks (HQPSolver)
+        self.fast_state: tuple | None = None
 
     # ------------------------------------------------------------------ public API
     def solve(
@@ -393,6 +397,7 @@ class HierarchySolver:
             work = self._work = np.empty((max(plan.K, 2 * work.shape[0]), n))
         head = work[: plan.K]
         head[...] = J[: plan.K]  # the QR works in place: J stays whole for the robust path
+        self.fast_state = None
         try:
             qd = self._solve_fast(plan, head, J, e, self.rtol * scale)
             self.path = "fast"
@@ -516,6 +521,7 @@ class HierarchySolver:
         self.ranks = p.ranks
         self.nullity = p.nullity
         self.lapack_calls = calls
+        self.fast_state = (p, qr, tau, p.rinv)
         return qd
 
     def _first_weak_level(self, p: _Plan, rinv: np.ndarray, lim: float, info: int) -> int:

@@ -90,10 +90,40 @@ SECTIONS = [
             "sotshell sweep demos/walk-push.sot --robot g1 --param pushtick=720:1070:50 --param angle=0:315:45 "
             "--param force=30 --param aftertick=2100 --workers 2 -o benchmarks/results/push-map-g1-cycle.json"),
     Section("push-map-talos-25ms", "Push recovery every 25 ms over a gait cycle, Talos",
-            "60 N x 0.2 s on the chest at every 25 ms of one gait cycle (pushticks 720-1115 but 900-945, which "
-            "are in push-map-talos-cycle) x 8 directions, the walk going on to its end",
-            "sotshell sweep demos/walk-push.sot --robot talos --param pushtick=720:895:5 --param angle=0:315:45 "
-            "--param force=60 --param aftertick=2100 --workers 1 (and pushtick=950:1115:5), the rows together"),
+            "60 N x 0.2 s on the chest at every 25 ms of one gait cycle (pushticks 720-1115) x 8 directions, the "
+            "walk going on to its end, with the stabilizer's landing tilt",
+            "sotshell sweep demos/walk-push.sot --robot talos --param pushtick=720:1115:5 --param angle=0:315:45 "
+            "--param force=60 --param aftertick=2100 --workers 2 -o benchmarks/results/push-map-talos-25ms.json"),
+    Section("push-map-talos-90n", "Push recovery over a gait cycle, Talos at 90 N",
+            "as push-map-talos-cycle, 90 N, with the landing tilt",
+            "sotshell sweep demos/walk-push.sot --robot talos --param pushtick=720:1070:50 --param angle=0:315:45 "
+            "--param force=90 --param aftertick=2100 --workers 2 "
+            "-o benchmarks/results/push-map-talos-90n.json"),
+    Section("push-map-talos-0.1s", "Push recovery over a gait cycle, Talos, 0.1 s pushes",
+            "as push-map-talos-cycle, 120 N x 0.1 s (the impulse of 60 N x 0.2 s), with the landing tilt",
+            "sotshell sweep demos/walk-push.sot --robot talos --param pushtick=720:1070:50 --param angle=0:315:45 "
+            "--param force=120 --param duration=0.1 --param aftertick=2100 --workers 2 "
+            "-o benchmarks/results/push-map-talos-0.1s.json"),
+    Section("push-map-talos-0.4s", "Push recovery over a gait cycle, Talos, 0.4 s pushes",
+            "as push-map-talos-cycle, 30 N x 0.4 s (the same impulse), with the landing tilt",
+            "sotshell sweep demos/walk-push.sot --robot talos --param pushtick=720:1070:50 --param angle=0:315:45 "
+            "--param force=30 --param duration=0.4 --param aftertick=2100 --workers 2 "
+            "-o benchmarks/results/push-map-talos-0.4s.json"),
+    Section("push-map-talos-pelvis", "Push recovery over a gait cycle, Talos pushed at the pelvis",
+            "as push-map-talos-cycle, 60 N x 0.2 s at the pelvis, with the landing tilt",
+            "sotshell sweep demos/walk-push.sot --robot talos --param pushtick=720:1070:50 --param angle=0:315:45 "
+            "--param force=60 --param point=waist --param aftertick=2100 --workers 2 "
+            "-o benchmarks/results/push-map-talos-pelvis.json"),
+    Section("push-map-talos-no-step-adjustment", "Push recovery over a gait cycle, Talos without step adjustment",
+            "as push-map-talos-cycle at 60 N, the step adjustment off",
+            "sotshell sweep demos/walk-push.sot --robot talos --param pushtick=720:1070:50 --param angle=0:315:45 "
+            "--param force=60 --param stepadjustment=off --param aftertick=2100 --workers 2 "
+            "-o benchmarks/results/push-map-talos-no-step-adjustment.json"),
+    Section("push-map-talos-no-stabilizer", "Push recovery over a gait cycle, Talos with the stabilizer stopped",
+            "as push-map-talos-cycle at 60 N, the stabilizer stopped (no foot compliance, no landing tilt)",
+            "sotshell sweep demos/walk-push.sot --robot talos --param pushtick=720:1070:50 --param angle=0:315:45 "
+            "--param force=60 --param stabilizer=stop --param aftertick=2100 --workers 2 "
+            "-o benchmarks/results/push-map-talos-no-stabilizer.json"),
     Section("push-map-g1-pelvis", "Push recovery over a gait cycle, G1 pushed at the pelvis",
             "as push-map-g1-cycle, 30 N x 0.2 s at the pelvis",
             "sotshell sweep demos/walk-push.sot --robot g1 --param pushtick=720:1070:50 --param angle=0:315:45 "

@@ -175,6 +175,12 @@ def test_the_landing_tilt_is_off_at_zero_when_stopped_and_refuses_a_negative_wei
     left, _ = corrected(it, 1, 100)
     assert np.array_equal(left, np.array(EYE_M(0.0, 0.1)))
     it = tilted()
+    left, _ = corrected(it, 1, 100)
+    assert left[2, 3] < -1e-3
+    it.execute("stab.stop")  # stopped while tilted: the references at once
+    left, _ = corrected(it, 101, 101)
+    assert np.array_equal(left, np.array(EYE_M(0.0, 0.1)))
+    it = tilted()
     it.execute("set stab.landingtilt 0.5")
     left, _ = corrected(it, 1, 400)
     assert left[2, 3] == pytest.approx(-0.2 * np.sin(0.02), abs=1e-6)

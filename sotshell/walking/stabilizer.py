@@ -353,9 +353,12 @@ class Stabilizer(Entity):
             self._cop_ok = [False, False]
         else:
             self._feet_feedback(t, dt, refs, wrenches, kfoot, self.footroll(t))
-        w = self.landingtilt(t) if self.active else 0.0
-        if w > 0.0 or self._lt.any():
-            self._landing_tilt(t, dt, refs, w)
+        if not self.active:
+            self._lt[:] = 0.0  # (stopped: the references as they are, at once)
+        else:
+            w = self.landingtilt(t)
+            if w > 0.0 or self._lt.any():
+                self._landing_tilt(t, dt, refs, w)
         for i in (0, 1):
             out = self._feet_out[i]
             out[:] = refs[i]
@@ -386,7 +389,12 @@ class Stabilizer(Entity):
         a = min(1.0, dt / self.landingrecovery(t))
         att = self.attitude(t)
         roll, pitch = tilt_of(att) if w > 0.0 else (0.0, 0.0)
-        yaw = math.atan2(att[1, 0], att[0, 0]) if w > 0.0 and att.ndim == 2 else 0.0
+        if w <= 0.0:
+            yaw = 0.0
+        elif att.ndim == 2:
+            yaw = math.atan2(att[1, 0], att[0, 0])
+        else:  # (roll, pitch, yaw)
+            yaw = float(att[2])
         # the rotation that undoes the tilt (about the heading axes; the walk's headings change slowly)
         band = self.landingdeadband(t)
         target = np.array([-w * math.copysign(max(abs(roll) - band, 0.0), roll),

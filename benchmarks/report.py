@@ -166,13 +166,25 @@ RECORDED = {
     "push-map": "2026-12-17, the 2-core shared VM (AMD EPYC), 2 workers (commit d3c40e2)",
     "push-map-g1-no-step-adjustment": "2026-12-17, the 2-core shared VM (AMD EPYC), 2 workers (commit b1aaee7)",
     "push-map-talos-cycle": "2026-12-23, the 2-core shared VM (AMD EPYC), 1 worker, load 2-9 (commit 48d6468)",
-    "push-map-g1-cycle": "2026-12-23, the 2-core shared VM (AMD EPYC), 2 workers, load 0.3 (commit b312081; "
-                         "rerun 2026-12-23 23:55 after forward_threshold, commit 35b1d29)",
-    "push-map-talos-25ms": "2026-12-24, the 2-core VM (AMD EPYC), 1 worker beside one other process (commit "
-                           "35b1d29)",
+    "push-map-g1-cycle": "2026-12-24 02:57, the 2-core shared VM (AMD EPYC), 2 workers, load 2-4, with the landing "
+                         "tilt (commit 0dbaa45; before: 2026-12-23 23:55, commit 35b1d29)",
+    "push-map-talos-25ms": "2026-12-24 02:44, the 2-core shared VM (AMD EPYC), 2 workers, load 2-4, with the landing "
+                           "tilt (commit 4bc2e2e)",
     "push-map-g1-pelvis": "2026-12-24, the 2-core VM (AMD EPYC), 2 workers, quiet (commit d59de6e)",
     "push-map-g1-0.1s": "2026-12-24, the 2-core VM (AMD EPYC), 2 workers, quiet (commit d59de6e)",
     "push-map-g1-0.4s": "2026-12-24, the 2-core VM (AMD EPYC), 2 workers, quiet (commit d59de6e)",
+    "push-map-talos-90n": "2026-12-24 02:55, the 2-core shared VM (AMD EPYC), 2 workers, load 2-4, "
+                          "with the landing tilt (commit 0dbaa45)",
+    "push-map-talos-0.1s": "2026-12-24 02:47, the 2-core shared VM (AMD EPYC), 2 workers, load 2-4, "
+                          "with the landing tilt (commit 0dbaa45)",
+    "push-map-talos-0.4s": "2026-12-24 02:52, the 2-core shared VM (AMD EPYC), 2 workers, load 2-4, "
+                          "with the landing tilt (commit 0dbaa45)",
+    "push-map-talos-pelvis": "2026-12-24 02:49, the 2-core shared VM (AMD EPYC), 2 workers, load 2-4, "
+                          "with the landing tilt (commit 0dbaa45)",
+    "push-map-talos-no-step-adjustment": "2026-12-24 03:00, the 2-core shared VM (AMD EPYC), 2 workers, load 2-4, "
+                          "with the landing tilt (commit 0dbaa45)",
+    "push-map-talos-no-stabilizer": "2026-12-24 03:02, the 2-core shared VM (AMD EPYC), 2 workers, load 2-4, "
+                          "with the landing tilt (commit 0dbaa45)",
 }
 
 

@@ -83,6 +83,8 @@ RTOL = 1e-10
 
 _DECLINE = object()
 """`_segments` cannot decide (the slow path `_levels_slow` does)."""
+_PASS = object()
+"""`_fused_checks`: the checks pass."""
 
 Bounded = tuple[np.ndarray, np.ndarray, np.ndarray] | tuple[np.ndarray, np.ndarray, np.ndarray, float]
 
@@ -131,6 +133,7 @@ class HQPSolver:
         self._lag = 1  # the active set that was right last time: that of `_lag` ticks back
         self._base: tuple | None = None  # the active set `_recent` tried first
         self._level: tuple | None = None  # (rows, the level of each row)
+        self._lohi = np.empty(0)  # the bounds stacked (lo, hi): `_segments` takes each row's target from it
         self._seg_cache: dict | None = None  # `_seg_layout`'s segments of the active set tried
         self.want_resume = True  # a rejected warm start says where the search resumes (`_levels_slow`)
         self._dual_reject = False
@@ -466,13 +469,23 @@ class HQPSolver:
                 cache[key] = segs
         x = x0.copy()
         eqs = self.eq_solver
-        lohi = np.concatenate((lo, hi))
-        for k, rows_all, sizes, dmp, sg, kinds, nf, sel, square, checks, holdb in segs:
-            tgt = lohi.take(sel)
+        total = lo.size
+        lohi = self._lohi
+        if lohi.size != 2 * total:
+            lohi = self._lohi = np.empty(2 * total)
+        lohi[:total] = lo
+        lohi[total:] = hi
+        for k, rows_all, sizes, dmp, sg, kinds, nf, sel, square, checks, holdb, aux in segs:
+            bufs = aux.get("bufs")
+            if bufs is None:
+                bufs = aux["bufs"] = (np.empty(sel.size), np.empty((rows_all.size, n)), np.empty(rows_all.size))
+            tgt, Js, es = bufs
+            np.take(lohi, sel, out=tgt)
             if not np.isfinite(tgt).all():
                 return self._no("a held row has no bound on its side")
-            Js = J.take(rows_all, axis=0)
-            es = tgt - Js @ x
+            np.take(J, rows_all, axis=0, out=Js)
+            np.dot(Js, x, out=es)
+            np.subtract(tgt, es, out=es)
             if nf:
                 es[:nf] = 0.0  # the least-squares rows of the levels above: at the value they reached
             if square:
@@ -490,6 +503,15 @@ class HQPSolver:
                 return self._declined(f"segment at level {k + 1}: not by the solver's fast path")
             plan, qr, tau, rinv = st
             xn = x + dx
+            fz = aux.get("fused")
+            if fz is None or fz[0] is not plan:
+                fz = aux["fused"] = (plan, self._fused_layout(plan, sizes, sg, kinds, checks, holdb))
+            if fz[1] is not None:
+                got = self._fused_checks(fz[1], Js, tgt, xn, qr, tau, rinv, rows_all, kinds)
+                if got is not _PASS:
+                    return got
+                x = xn
+                continue
             # the multipliers of the held rows, for each least-squares block below one
             bi = {b: f for f, b in enumerate(plan.head)}
             for b in holdb:
@@ -603,6 +625,85 @@ class HQPSolver:
             x = xn
         return x
 
+    def _fused_layout(self, plan, sizes: tuple[int, ...], sg: np.ndarray, kinds: list[int],
+                      checks: list[tuple[int, int, int]], holdb: list[int]) -> tuple | None:
+        """What `_fused_checks` needs for a segment whose checks are those of the level that exhausts the null
+        space (x) and of the one just below it (x + 1), every held or fixed block in the head (the usual
+        tick of a controller with a target out of reach); None for any other segment (the general checks)."""
+        x = plan.x
+        if x < 0 or any(b not in plan.head for b in holdb) or kinds[x] < 0:
+            return None
+        K = plan.K
+        mx = sizes[x]
+        if len(checks) != 2 or checks[0] != (x, K, mx) or checks[1][:2] != (x + 1, K + mx):
+            return None
+        sgk = sg[:K]
+        on = np.flatnonzero(sgk != 0.0)
+        return (x, K, mx, checks[1][2], on, sgk[on].copy(), -sgk, np.empty((self.n, mx + 2), order="F"))
+
+    def _fused_checks(self, fl: tuple, Js: np.ndarray, tgt: np.ndarray, xn: np.ndarray, qr: np.ndarray,
+                      tau: np.ndarray, rinv: np.ndarray, rows_all: np.ndarray, kinds: list[int]) -> object:
+        """The checks of levels x and x + 1 of `_segments` (the same tests, in the same order), with one
+        application of Q^T and one product with R^{-1} for both: _PASS when they pass, else what `_segments`
+        returns (None: rejected, _DECLINE)."""
+        xl, K, mx, m1, on, sgon, sgneg, W = fl
+        r1 = K + mx
+        r2 = r1 + m1
+        res = Js[K:r2] @ xn
+        res -= tgt[K:r2]
+        np.dot(res[:mx], Js[K:r1], out=W[:, 0])  # the gradient of level x
+        np.dot(res[mx:], Js[r1:r2], out=W[:, 1])  # the gradient of level x + 1
+        W[:, 2:] = Js[K:r1].T  # the rows of level x
+        W, _, info = _dormqr("L", "T", qr, tau, W, mx + 2, overwrite_c=1)
+        if info != 0:
+            return self._declined("dormqr failed")
+        M = rinv @ W[:K]
+        # level x: R mu = (Q^T g)_head, its multipliers nu = -mu
+        mu = M[:, 0]
+        wrong = mu * sgneg
+        worst = float(wrong.min())
+        if worst < 0.0:
+            gh = W[:K, 0]
+            gn = math.sqrt(float(gh @ gh))
+            if gn > 1e-9 * (1.0 + float(np.abs(tgt[K:r1]).max())) and \
+                    worst < -SIGN_TOL * (gn + float(np.abs(mu).max())):
+                self._fix_dual = (int(rows_all[int(np.argmin(wrong))]), kinds[xl])
+                self._dual_reject = True
+                return self._no("a held row has a multiplier of the wrong sign")
+        # level x + 1 (see `_segments`): is there a t with the held rows' multipliers of the right sign?
+        w0 = W[:, 1]
+        gn = math.sqrt(float(w0 @ w0))
+        if gn <= 1e-9 * (1.0 + float(np.abs(tgt[r1:r2]).max())):
+            return _PASS
+        u_, sv, vt, info = _dgesdd(W[K:, 2:], full_matrices=1)
+        rk = sv.size
+        if info != 0 or rk == 0 or sv[-1] <= 1e-12 * sv[0]:
+            return self._declined("the level that exhausts the null space is not of full rank")
+        c0 = vt[:rk].T @ ((u_[:, :rk].T @ -W[K:, 1]) / sv)
+        P = M[:, 1:]  # R^{-1} [gh, Bh]
+        nu0 = -(P[:, 0] + P[:, 1:] @ c0)
+        N1 = -(P[:, 1:] @ vt[rk:].T)
+        tol = SIGN_TOL * (gn + float(np.abs(nu0).max()))
+        a = N1[on] * sgon[:, None]
+        bnd = -tol - nu0[on] * sgon
+        if a.shape[1] == 0:
+            ok = bool((bnd <= 0.0).all())
+        elif a.shape[1] == 1:
+            a = a[:, 0]
+            big = np.abs(a) > 1e-12 * (1.0 + np.abs(bnd))
+            ok = bool((bnd[~big] <= 0.0).all())
+            q_ = bnd[big] / a[big]  # (|a| > 0 there)
+            pos = a[big] > 0
+            t_lo = float(q_[pos].max(initial=-math.inf))
+            t_hi = float(q_[~pos].min(initial=math.inf))
+            ok = ok and t_lo <= t_hi
+        else:
+            return self._declined("multipliers of more than one free dimension")
+        if not ok:
+            self._dual_reject = True
+            return self._no("a held row has a multiplier of the wrong sign")
+        return _PASS
+
     def _square(self, Js: np.ndarray, es: np.ndarray, tgt: np.ndarray, sg: np.ndarray, rows_all: np.ndarray,
                 lev: int, x: np.ndarray) -> object:
         """A segment of n fixed rows (Js[:n], independent) and one level (lev) of least-squares rows below, which
@@ -708,7 +809,8 @@ class HQPSolver:
                         checks.append((b, r0, m))
                     r0 += m
                 holdb = [b for b, kd in enumerate(kinds) if kd < 0]  # the blocks of held or fixed rows
-                segs.append((k, ra, tuple(sizes), tuple(dmp), sg, kinds, nf, sel, square, checks, holdb))
+                # (the last item: what `_segments` keeps for this segment, its buffers and its plan's checks)
+                segs.append((k, ra, tuple(sizes), tuple(dmp), sg, kinds, nf, sel, square, checks, holdb, {}))
             k = e
         return segs
 

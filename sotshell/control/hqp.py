@@ -84,6 +84,11 @@ RTOL = 1e-10
 _DECLINE = object()
 """`_segments` cannot decide (the slow path `_levels_slow` does)."""
 _PASS = object()
+_add_reduce = np.add.reduce
+_minimum_reduce = np.minimum.reduce
+_maximum_reduce = np.maximum.reduce
+_NO_ROWS = np.zeros(0, dtype=int)
+_NO_ROWS.flags.writeable = False
 """`_fused_checks`: the checks pass."""
 
 Bounded = tuple[np.ndarray, np.ndarray, np.ndarray] | tuple[np.ndarray, np.ndarray, np.ndarray, float]
@@ -133,6 +138,7 @@ class HQPSolver:
         self._lag = 1  # the active set that was right last time: that of `_lag` ticks back
         self._base: tuple | None = None  # the active set `_recent` tried first
         self._level: tuple | None = None  # (rows, the level of each row)
+        self._fused_c = np.zeros((0, 2))  # `_fused_checks`' [[1, 0], [c0, N]]
         self._lohi = np.empty(0)  # the bounds stacked (lo, hi): `_segments` takes each row's target from it
         self._seg_cache: dict | None = None  # `_seg_layout`'s segments of the active set tried
         self.want_resume = True  # a rejected warm start says where the search resumes (`_levels_slow`)
@@ -307,9 +313,10 @@ class HQPSolver:
     # ------------------------------------------------------------------ checks
     @staticmethod
     def _check(J: np.ndarray, lo: np.ndarray, hi: np.ndarray, rows: tuple[int, ...]) -> None:
-        # (one sum finds a NaN or an inf in J; lo <= hi is false for a NaN; the last two: no empty interval)
-        if math.isfinite(float(J.sum())) and (lo <= hi).all() and lo.max(initial=-math.inf) < math.inf \
-                and hi.min(initial=math.inf) > -math.inf:
+        # (one sum finds a NaN or an inf in J; hi - lo >= 0 everywhere says lo <= hi, no NaN, and no empty
+        # interval: lo = hi = +inf or -inf gives inf - inf = NaN; the minimum of an array with a NaN is NaN)
+        if math.isfinite(float(_add_reduce(J, axis=None))) and \
+                float(_minimum_reduce(hi - lo, initial=math.inf)) >= 0.0:
             return
         r0 = 0
         for k, m in enumerate(rows):
@@ -375,20 +382,24 @@ class HQPSolver:
             st = self.states
             st = np.where(eq, EQUALITY, np.where(st == EQUALITY, INSIDE, st)).astype(np.int8)
             vh, vl = st == VIOL_HI, st == VIOL_LO
-            masks = (st, (st == EQUALITY) | vh | vl, (st == HELD_HI) | (st == HELD_LO), st == INSIDE, vh, vl,
-                     bool((vh | vl).any()))
+            ls = (st == EQUALITY) | vh | vl
+            # what the primal checks expect of each row (up - down: +1 above its interval, -1 below, 0 within)
+            # and which rows they look at (all but the equalities)
+            expect = vh.view(np.int8) - vl.view(np.int8)
+            masks = (st, ls, (st == HELD_HI) | (st == HELD_LO), st == INSIDE, vh, vl,
+                     bool((vh | vl).any()), expect, st != EQUALITY)
             if cache is not None:
                 cache[key] = masks
-        st, ls, held, inside, vh, vl, viol = masks
-        target = np.where(st > 0, hi, lo)  # (equalities: lo == hi)
+        st, ls, held, inside, vh, vl, viol, expect, care = masks
         st = self.states = st.copy()
-        self._fix = (np.zeros(0, dtype=int), INSIDE)
+        self._fix = (_NO_ROWS, INSIDE)
         self._fix_dual = None
         if self.holds:
-            qd = self._levels(J, lo, hi, target, ls, rows, lams, level, x0)
+            qd = self._levels(J, lo, hi, None, ls, rows, lams, level, x0)
             if qd is None:
                 return None
         else:
+            target = np.where(st > 0, hi, lo)  # (equalities: lo == hi)
             order: list[np.ndarray] = []
             for k in range(len(rows)):
                 order.append(np.flatnonzero((level == k) & ls))
@@ -400,8 +411,16 @@ class HQPSolver:
                 e = target[idx] - Je @ x0
                 qd = self.eq_solver.solve_stacked(Je, e, tuple(a.size for a in order), lams, None) + x0
         v = J @ qd
-        tol = FEAS_TOL * (1.0 + np.abs(v))
-        up, dn = v > hi + tol, v < lo - tol
+        tol = np.abs(v)
+        tol += 1.0
+        tol *= FEAS_TOL  # FEAS_TOL * (1 + |v|)
+        up = v > hi + tol
+        dn = v < lo - tol
+        code = up.view(np.int8) - dn.view(np.int8)
+        bad = code != expect
+        bad &= care
+        if not bad.any():  # (every row where its state says: the tests below all pass)
+            return qd
         off = up | dn
         if (off & inside).any():
             above, below = inside & up, inside & dn
@@ -438,6 +457,8 @@ class HQPSolver:
         self.levels_path = "segments"
         if qd is _DECLINE or (qd is None and self.want_resume and self._dual_reject):
             self.levels_path = "slow" if qd is _DECLINE else "segments, then slow"
+            if target is None:
+                target = np.where(self.states > 0, hi, lo)  # (equalities: lo == hi)
             return self._levels_slow(J, lo, hi, target, ls, rows, lams, level, x0)
         return qd
 
@@ -505,7 +526,8 @@ class HQPSolver:
             xn = x + dx
             fz = aux.get("fused")
             if fz is None or fz[0] is not plan:
-                fz = aux["fused"] = (plan, self._fused_layout(plan, sizes, sg, kinds, checks, holdb))
+                fz = aux["fused"] = (plan, self._fused_layout(plan, sizes, sg, kinds, checks, holdb),
+                                     {b: f for f, b in enumerate(plan.head)})
             if fz[1] is not None:
                 got = self._fused_checks(fz[1], Js, tgt, xn, qr, tau, rinv, rows_all, kinds)
                 if got is not _PASS:
@@ -513,7 +535,7 @@ class HQPSolver:
                 x = xn
                 continue
             # the multipliers of the held rows, for each least-squares block below one
-            bi = {b: f for f, b in enumerate(plan.head)}
+            bi = fz[2]
             for b in holdb:
                 if b not in bi:  # rows held or fixed beyond the head: met in least squares, or not moved at all
                     r0 = sum(sizes[:b])
@@ -639,14 +661,15 @@ class HQPSolver:
             return None
         sgk = sg[:K]
         on = np.flatnonzero(sgk != 0.0)
-        return (x, K, mx, checks[1][2], on, sgk[on].copy(), -sgk, np.empty((self.n, mx + 2), order="F"))
+        return (x, K, mx, checks[1][2], on, sgk[on].copy(), -sgk, np.empty((self.n, mx + 2), order="F"),
+                sgk[on].tolist())
 
     def _fused_checks(self, fl: tuple, Js: np.ndarray, tgt: np.ndarray, xn: np.ndarray, qr: np.ndarray,
                       tau: np.ndarray, rinv: np.ndarray, rows_all: np.ndarray, kinds: list[int]) -> object:
         """The checks of levels x and x + 1 of `_segments` (the same tests, in the same order), with one
         application of Q^T and one product with R^{-1} for both: _PASS when they pass, else what `_segments`
         returns (None: rejected, _DECLINE)."""
-        xl, K, mx, m1, on, sgon, sgneg, W = fl
+        xl, K, mx, m1, on, sgon, sgneg, W = fl[:8]
         r1 = K + mx
         r2 = r1 + m1
         res = Js[K:r2] @ xn
@@ -661,7 +684,7 @@ class HQPSolver:
         # level x: R mu = (Q^T g)_head, its multipliers nu = -mu
         mu = M[:, 0]
         wrong = mu * sgneg
-        worst = float(wrong.min())
+        worst = float(_minimum_reduce(wrong))
         if worst < 0.0:
             gh = W[:K, 0]
             gn = math.sqrt(float(gh @ gh))
@@ -675,12 +698,52 @@ class HQPSolver:
         gn = math.sqrt(float(w0 @ w0))
         if gn <= 1e-9 * (1.0 + float(np.abs(tgt[r1:r2]).max())):
             return _PASS
-        u_, sv, vt, info = _dgesdd(W[K:, 2:], full_matrices=1)
-        rk = sv.size
-        if info != 0 or rk == 0 or sv[-1] <= 1e-12 * sv[0]:
-            return self._declined("the level that exhausts the null space is not of full rank")
-        c0 = vt[:rk].T @ ((u_[:, :rk].T @ -W[K:, 1]) / sv)
         P = M[:, 1:]  # R^{-1} [gh, Bh]
+        got = _min_norm_2x3(W[K:, 1:].tolist()) if mx == 3 and W.shape[0] - K == 2 else None
+        if got is not None:
+            c0, nv = got  # (Bz well conditioned: what the SVD below gives, by two Gram-Schmidt steps)
+            vt = None
+            rk = 2
+        else:
+            u_, sv, vt, info = _dgesdd(W[K:, 2:], full_matrices=1)
+            rk = sv.size
+            if info != 0 or rk == 0 or sv[-1] <= 1e-12 * sv[0]:
+                return self._declined("the level that exhausts the null space is not of full rank")
+            c0 = vt[:rk].T @ ((u_[:, :rk].T @ -W[K:, 1]) / sv)
+            if vt.shape[0] == rk + 1:
+                nv = vt[rk]
+        if vt is None or vt.shape[0] == rk + 1:
+            # one free dimension (the usual case): nu(t) = nu0 + N1 t, -[nu0, N1] = P [[1, 0], [c0, N]] in one
+            # product; then the test below (a t >= bnd for the held rows, a = N1 sg, bnd = -tol - nu0 sg) row
+            # by row in Python floats (a few dozen rows: cheaper than a dozen vector operations)
+            C = self._fused_c
+            if C.shape != (mx + 1, 2):
+                C = self._fused_c = np.zeros((mx + 1, 2))
+                C[0, 0] = 1.0
+            C[1:, 0] = c0
+            C[1:, 1] = nv
+            V = P @ C  # (-nu0, -N1)
+            tol = SIGN_TOL * (gn + float(_maximum_reduce(np.abs(V[:, 0]))))
+            t_lo, t_hi = -math.inf, math.inf
+            for (v0, v1), sd in zip(V[on].tolist(), fl[8]):
+                a_ = -v1 * sd
+                b_ = -tol + v0 * sd
+                if abs(a_) > 1e-12 * (1.0 + abs(b_)):
+                    q_ = b_ / a_
+                    if a_ > 0.0:
+                        if q_ > t_lo:
+                            t_lo = q_
+                    elif q_ < t_hi:
+                        t_hi = q_
+                    if t_lo > t_hi:
+                        break
+                elif not b_ <= 0.0:
+                    t_lo = math.inf  # (a row that cannot move with t, of the wrong sign)
+                    break
+            if t_lo <= t_hi:
+                return _PASS
+            self._dual_reject = True
+            return self._no("a held row has a multiplier of the wrong sign")
         nu0 = -(P[:, 0] + P[:, 1:] @ c0)
         N1 = -(P[:, 1:] @ vt[rk:].T)
         tol = SIGN_TOL * (gn + float(np.abs(nu0).max()))
@@ -722,7 +785,7 @@ class HQPSolver:
         xn = x + dx
         res = Js[n:] @ xn - tgt[n:]
         g = Js[n:].T @ res
-        gn = float(np.linalg.norm(g))
+        gn = math.sqrt(float(g @ g))  # (what np.linalg.norm does for a vector)
         if gn > 1e-9 * (1.0 + float(np.abs(tgt[n:]).max())):
             nu, info = _dgetrs(lu, piv, -g, trans=1)
             wrong = nu * sg[:n]
@@ -1239,6 +1302,30 @@ class _DaqpLayout:
             np.maximum(lo[a:b], -DAQP_INF, out=bl[p:q])
             p = q
         return bu, bl
+
+
+def _min_norm_2x3(wz: list[list[float]]) -> tuple[list[float], list[float]] | None:
+    """For the rows [[g_0, b_00, b_01, b_02], [g_1, b_10, b_11, b_12]] (`_fused_checks`' level below the one that
+    exhausts the null space, in the last two coordinates): the least-norm c of B c = -g and a unit vector of
+    B's null space, by Gram-Schmidt on B's two rows (B^T = [q1 q2] R); None unless B's singular values are
+    within 1e-6 of each other's scale (the SVD then decides, as it does on its own)."""
+    (g0, a0, a1, a2), (g1, b0, b1, b2) = wz
+    na = math.sqrt(a0 * a0 + a1 * a1 + a2 * a2)
+    if not na > 0.0:
+        return None
+    q0, q1, q2 = a0 / na, a1 / na, a2 / na
+    r12 = q0 * b0 + q1 * b1 + q2 * b2
+    p0, p1, p2 = b0 - r12 * q0, b1 - r12 * q1, b2 - r12 * q2
+    r22 = math.sqrt(p0 * p0 + p1 * p1 + p2 * p2)
+    # sigma_min / sigma_max >= det R / ||R||_F^2
+    if not na * r22 > 1e-6 * (na * na + r12 * r12 + r22 * r22):
+        return None
+    p0, p1, p2 = p0 / r22, p1 / r22, p2 / r22
+    # B c = R^T [q1 q2]^T c = -g: the least-norm c is [q1 q2] R^{-T} (-g)
+    z1 = -g0 / na
+    z2 = (-g1 - r12 * z1) / r22
+    c0 = [z1 * q0 + z2 * p0, z1 * q1 + z2 * p1, z1 * q2 + z2 * p2]
+    return c0, [q1 * p2 - q2 * p1, q2 * p0 - q0 * p2, q0 * p1 - q1 * p0]
 
 
 def _copy_holds(holds: dict[int, list[list[int]]]) -> dict[int, list[list[int]]]:

@@ -72,8 +72,9 @@ ENGINES = ("exact", "daqp")
 """The engines of `HQPSolver`: this module's (exact: the cascade and its warm start) or DAQP's hierarchical QP."""
 DAQP_INF = 1e30
 DAQP_SOFT = 8
-MAX_GUESSES = 10
-"""Guesses of the active set per solve (the last one, then amended) before the search from scratch."""
+MAX_GUESSES = 20
+"""Guesses of the active set per solve (the last one, then amended) before the search from scratch (talos-limits:
+10 left 21 of 300 steady ticks to the search, 20 leaves 9; a failed guess costs ~0.3 ms, the search ~15 ms)."""
 SQUARE_RCOND = 1e-8
 """`_segments` solves n fixed rows by an LU when its condition estimate is above this, else by HierarchySolver."""
 HISTORY = 3

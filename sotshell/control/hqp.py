@@ -72,9 +72,11 @@ ENGINES = ("exact", "daqp")
 """The engines of `HQPSolver`: this module's (exact: the cascade and its warm start) or DAQP's hierarchical QP."""
 DAQP_INF = 1e30
 DAQP_SOFT = 8
-MAX_GUESSES = 20
-"""Guesses of the active set per solve (the last one, then amended) before the search from scratch (talos-limits:
-10 left 21 of 300 steady ticks to the search, 20 leaves 9; a failed guess costs ~0.3 ms, the search ~15 ms)."""
+MAX_GUESSES = 10
+"""Guesses of the active set per solve (the last one, then amended) before the search from scratch. (talos-limits:
+20 would leave 9 of 300 steady ticks to the search instead of 21, the mean tick 1.0 ms instead of 1.7, but the
+amended sets accepted after the 10th guess in ticks 86-101 leave the feet 1.6e-10 off, 2e-9 from the cascade's
+answer: kept at 10.)"""
 SQUARE_RCOND = 1e-8
 """`_segments` solves n fixed rows by an LU when its condition estimate is above this, else by HierarchySolver."""
 HISTORY = 3
@@ -88,6 +90,7 @@ _PASS = object()
 _add_reduce = np.add.reduce
 _minimum_reduce = np.minimum.reduce
 _maximum_reduce = np.maximum.reduce
+_logical_or_reduce = np.logical_or.reduce
 _NO_ROWS = np.zeros(0, dtype=int)
 _NO_ROWS.flags.writeable = False
 """`_fused_checks`: the checks pass."""
@@ -420,7 +423,7 @@ class HQPSolver:
         code = up.view(np.int8) - dn.view(np.int8)
         bad = code != expect
         bad &= care
-        if not bad.any():  # (every row where its state says: the tests below all pass)
+        if not _logical_or_reduce(bad):  # (every row where its state says: the tests below all pass)
             return qd
         off = up | dn
         if (off & inside).any():
@@ -489,7 +492,7 @@ class HQPSolver:
             segs = self._seg_layout(ls, rows, lams, level)
             if cache is not None:
                 cache[key] = segs
-        x = x0.copy()
+        x = x0  # (not written to: each segment makes a new x)
         eqs = self.eq_solver
         total = lo.size
         lohi = self._lohi
@@ -636,7 +639,7 @@ class HQPSolver:
                     continue
                 # (mu solves R mu = R_{<i,i} r: the multipliers of G^T nu = -grad are nu = -mu)
                 wrong = -mu * sg[:r0]
-                worst = float(wrong.min())
+                worst = float(_minimum_reduce(wrong))
                 if worst >= 0.0:
                     continue
                 gn = math.sqrt(float(gh @ gh))
@@ -646,7 +649,7 @@ class HQPSolver:
                     self._dual_reject = True
                     return self._no("a held row has a multiplier of the wrong sign")
             x = xn
-        return x
+        return x if x is not x0 else x0.copy()
 
     def _fused_layout(self, plan, sizes: tuple[int, ...], sg: np.ndarray, kinds: list[int],
                       checks: list[tuple[int, int, int]], holdb: list[int]) -> tuple | None:
@@ -778,7 +781,7 @@ class HQPSolver:
         lu, piv, info = _dgetrf(C)
         if info != 0:
             return _DECLINE
-        anorm = float(np.abs(C).sum(axis=0).max())
+        anorm = float(_maximum_reduce(_add_reduce(np.abs(C), axis=0)))  # (C's 1-norm)
         rc, info = _dgecon(lu, anorm)
         if info != 0 or not rc > SQUARE_RCOND:
             return _DECLINE

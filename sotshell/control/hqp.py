@@ -142,6 +142,7 @@ class HQPSolver:
         self._lag = 1  # the active set that was right last time: that of `_lag` ticks back
         self._base: tuple | None = None  # the active set `_recent` tried first
         self._level: tuple | None = None  # (rows, the level of each row)
+        self._x1_why = ""
         self._fused_c = np.zeros((0, 2))  # `_fused_checks`' [[1, 0], [c0, N]]
         self._lohi = np.empty(0)  # the bounds stacked (lo, hi): `_segments` takes each row's target from it
         self._seg_cache: dict | None = None  # `_seg_layout`'s segments of the active set tried
@@ -697,11 +698,22 @@ class HQPSolver:
                 self._fix_dual = (int(rows_all[int(np.argmin(wrong))]), kinds[xl])
                 self._dual_reject = True
                 return self._no("a held row has a multiplier of the wrong sign")
-        # level x + 1 (see `_segments`): is there a t with the held rows' multipliers of the right sign?
+        # level x + 1 (see `_segments`): is there a t with the held rows' multipliers of the right sign? (its gate,
+        # a gradient too small to say, only where the test does not pass: it would pass it anyway)
         w0 = W[:, 1]
         gn = math.sqrt(float(w0 @ w0))
-        if gn <= 1e-9 * (1.0 + float(np.abs(tgt[r1:r2]).max())):
+        verdict = self._fused_x1(fl, W, M, gn)
+        if verdict is _PASS or gn <= 1e-9 * (1.0 + float(_maximum_reduce(np.abs(tgt[r1:r2])))):
             return _PASS
+        if verdict is _DECLINE:
+            return self._declined(self._x1_why)
+        self._dual_reject = True
+        return self._no("a held row has a multiplier of the wrong sign")
+
+    def _fused_x1(self, fl: tuple, W: np.ndarray, M: np.ndarray, gn: float) -> object:
+        """The test of level x + 1 of `_fused_checks`: _PASS, None (a multiplier of the wrong sign) or _DECLINE
+        (why in `_x1_why`); nothing else changed."""
+        K, mx, on, sgon = fl[1], fl[2], fl[4], fl[5]
         P = M[:, 1:]  # R^{-1} [gh, Bh]
         got = _min_norm_2x3(W[K:, 1:].tolist()) if mx == 3 and W.shape[0] - K == 2 else None
         if got is not None:
@@ -712,7 +724,8 @@ class HQPSolver:
             u_, sv, vt, info = _dgesdd(W[K:, 2:], full_matrices=1)
             rk = sv.size
             if info != 0 or rk == 0 or sv[-1] <= 1e-12 * sv[0]:
-                return self._declined("the level that exhausts the null space is not of full rank")
+                self._x1_why = "the level that exhausts the null space is not of full rank"
+                return _DECLINE
             c0 = vt[:rk].T @ ((u_[:, :rk].T @ -W[K:, 1]) / sv)
             if vt.shape[0] == rk + 1:
                 nv = vt[rk]
@@ -744,10 +757,7 @@ class HQPSolver:
                 elif not b_ <= 0.0:
                     t_lo = math.inf  # (a row that cannot move with t, of the wrong sign)
                     break
-            if t_lo <= t_hi:
-                return _PASS
-            self._dual_reject = True
-            return self._no("a held row has a multiplier of the wrong sign")
+            return _PASS if t_lo <= t_hi else None
         nu0 = -(P[:, 0] + P[:, 1:] @ c0)
         N1 = -(P[:, 1:] @ vt[rk:].T)
         tol = SIGN_TOL * (gn + float(np.abs(nu0).max()))
@@ -765,11 +775,9 @@ class HQPSolver:
             t_hi = float(q_[~pos].min(initial=math.inf))
             ok = ok and t_lo <= t_hi
         else:
-            return self._declined("multipliers of more than one free dimension")
-        if not ok:
-            self._dual_reject = True
-            return self._no("a held row has a multiplier of the wrong sign")
-        return _PASS
+            self._x1_why = "multipliers of more than one free dimension"
+            return _DECLINE
+        return _PASS if ok else None
 
     def _square(self, Js: np.ndarray, es: np.ndarray, tgt: np.ndarray, sg: np.ndarray, rows_all: np.ndarray,
                 lev: int, x: np.ndarray) -> object:

@@ -87,13 +87,13 @@ RTOL = 1e-10
 _DECLINE = object()
 """`_segments` cannot decide (the slow path `_levels_slow` does)."""
 _PASS = object()
-_add_reduce = np.add.reduce
+"""`_fused_checks`: the checks pass."""
+_NO_ROWS = np.zeros(0, dtype=int)
+_NO_ROWS.flags.writeable = False
+_add_reduce = np.add.reduce  # (the ufuncs' reduce: what the arrays' sum / min / max / any call, less the wrappers)
 _minimum_reduce = np.minimum.reduce
 _maximum_reduce = np.maximum.reduce
 _logical_or_reduce = np.logical_or.reduce
-_NO_ROWS = np.zeros(0, dtype=int)
-_NO_ROWS.flags.writeable = False
-"""`_fused_checks`: the checks pass."""
 
 Bounded = tuple[np.ndarray, np.ndarray, np.ndarray] | tuple[np.ndarray, np.ndarray, np.ndarray, float]
 
@@ -142,7 +142,7 @@ class HQPSolver:
         self._lag = 1  # the active set that was right last time: that of `_lag` ticks back
         self._base: tuple | None = None  # the active set `_recent` tried first
         self._level: tuple | None = None  # (rows, the level of each row)
-        self._x1_why = ""
+        self._x1_why = ""  # why `_fused_x1` declined
         self._fused_c = np.zeros((0, 2))  # `_fused_checks`' [[1, 0], [c0, N]]
         self._lohi = np.empty(0)  # the bounds stacked (lo, hi): `_segments` takes each row's target from it
         self._seg_cache: dict | None = None  # `_seg_layout`'s segments of the active set tried

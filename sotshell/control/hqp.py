@@ -54,6 +54,7 @@ from scipy.linalg.lapack import dgecon as _dgecon
 from scipy.linalg.lapack import dgesdd as _dgesdd
 from scipy.linalg.lapack import dgetrf as _dgetrf
 from scipy.linalg.lapack import dgetrs as _dgetrs
+from scipy.linalg.lapack import dlange as _dlange
 from scipy.linalg.lapack import dormqr as _dormqr
 
 from .solver import HierarchySolver, LevelError
@@ -789,7 +790,7 @@ class HQPSolver:
         lu, piv, info = _dgetrf(C)
         if info != 0:
             return _DECLINE
-        anorm = float(_maximum_reduce(_add_reduce(np.abs(C), axis=0)))  # (C's 1-norm)
+        anorm = float(_dlange("I", C.T))  # (C's 1-norm: C^T's infinity norm, C^T in Fortran order as it is)
         rc, info = _dgecon(lu, anorm)
         if info != 0 or not rc > SQUARE_RCOND:
             return _DECLINE

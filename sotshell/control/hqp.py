@@ -417,9 +417,7 @@ class HQPSolver:
                 e = target[idx] - Je @ x0
                 qd = self.eq_solver.solve_stacked(Je, e, tuple(a.size for a in order), lams, None) + x0
         v = J @ qd
-        tol = np.abs(v)
-        tol += 1.0
-        tol *= FEAS_TOL  # FEAS_TOL * (1 + |v|)
+        tol = FEAS_TOL * (1.0 + np.abs(v))
         up = v > hi + tol
         dn = v < lo - tol
         code = up.view(np.int8) - dn.view(np.int8)
@@ -503,14 +501,14 @@ class HQPSolver:
         lohi[:total] = lo
         lohi[total:] = hi
         for k, rows_all, sizes, dmp, sg, kinds, nf, sel, square, checks, holdb, aux in segs:
-            bufs = aux.get("bufs")
-            if bufs is None:
-                bufs = aux["bufs"] = (np.empty(sel.size), np.empty((rows_all.size, n)), np.empty(rows_all.size))
-            tgt, Js, es = bufs
-            np.take(lohi, sel, out=tgt)
+            es = aux.get("es")
+            if es is None:
+                es = aux["es"] = np.empty(rows_all.size)
+            # (take without out=: numpy's take into a given array is slower than into a new one)
+            tgt = lohi.take(sel)
             if not np.isfinite(tgt).all():
                 return self._no("a held row has no bound on its side")
-            np.take(J, rows_all, axis=0, out=Js)
+            Js = J.take(rows_all, axis=0)
             np.dot(Js, x, out=es)
             np.subtract(tgt, es, out=es)
             if nf:
@@ -743,7 +741,7 @@ class HQPSolver:
             V = P @ C  # (-nu0, -N1)
             tol = SIGN_TOL * (gn + float(_maximum_reduce(np.abs(V[:, 0]))))
             t_lo, t_hi = -math.inf, math.inf
-            for (v0, v1), sd in zip(V[on].tolist(), fl[8]):
+            for (v0, v1), sd in zip(V.take(on, axis=0).tolist(), fl[8]):
                 a_ = -v1 * sd
                 b_ = -tol + v0 * sd
                 if abs(a_) > 1e-12 * (1.0 + abs(b_)):

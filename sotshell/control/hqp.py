@@ -94,7 +94,6 @@ _NO_ROWS.flags.writeable = False
 _add_reduce = np.add.reduce  # (the ufuncs' reduce: what the arrays' sum / min / max / any call, less the wrappers)
 _minimum_reduce = np.minimum.reduce
 _maximum_reduce = np.maximum.reduce
-_logical_or_reduce = np.logical_or.reduce
 
 Bounded = tuple[np.ndarray, np.ndarray, np.ndarray] | tuple[np.ndarray, np.ndarray, np.ndarray, float]
 
@@ -389,14 +388,14 @@ class HQPSolver:
             st = np.where(eq, EQUALITY, np.where(st == EQUALITY, INSIDE, st)).astype(np.int8)
             vh, vl = st == VIOL_HI, st == VIOL_LO
             ls = (st == EQUALITY) | vh | vl
-            # what the primal checks expect of each row (up - down: +1 above its interval, -1 below, 0 within)
-            # and which rows they look at (all but the equalities)
-            expect = vh.view(np.int8) - vl.view(np.int8)
+            # what the primal checks expect of each row (up - down: +1 above its interval, -1 below, 0 within;
+            # the equalities, which they do not look at, set to 0 on both sides), as bytes
+            expect = (vh.view(np.int8) - vl.view(np.int8)).tobytes()
             masks = (st, ls, (st == HELD_HI) | (st == HELD_LO), st == INSIDE, vh, vl,
-                     bool((vh | vl).any()), expect, st != EQUALITY)
+                     bool((vh | vl).any()), expect, np.flatnonzero(st == EQUALITY))
             if cache is not None:
                 cache[key] = masks
-        st, ls, held, inside, vh, vl, viol, expect, care = masks
+        st, ls, held, inside, vh, vl, viol, expect, eqrows = masks
         st = self.states = st.copy()
         self._fix = (_NO_ROWS, INSIDE)
         self._fix_dual = None
@@ -420,10 +419,9 @@ class HQPSolver:
         tol = FEAS_TOL * (1.0 + np.abs(v))
         up = v > hi + tol
         dn = v < lo - tol
-        code = up.view(np.int8) - dn.view(np.int8)
-        bad = code != expect
-        bad &= care
-        if not _logical_or_reduce(bad):  # (every row where its state says: the tests below all pass)
+        code = np.subtract(up, dn, dtype=np.int8)
+        code.put(eqrows, 0)
+        if code.tobytes() == expect:  # (every row where its state says: the tests below all pass)
             return qd
         off = up | dn
         if (off & inside).any():

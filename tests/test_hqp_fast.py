@@ -118,3 +118,49 @@ def test_chattering_between_two_active_sets_is_found_two_ticks_back() -> None:
         if t >= 3:
             assert s.path == "fast" and s.guesses == 1, (t, s.path, s.guesses)
         assert np.abs(x - _cascade(10, J, a, b, rows)).max() <= 1e-9
+
+
+def test_min_norm_2x3_is_the_svds_answer_or_declines() -> None:
+    """`_fused_checks`' level below the one that exhausts the null space (2 coordinates, 3 rows): the least-norm
+    solution of B c = -g and a unit null vector of B by Gram-Schmidt are the SVD's; a nearly rank-deficient B
+    is left to the SVD (None)."""
+    from sotshell.control.hqp import _min_norm_2x3
+
+    rng = np.random.default_rng(3)
+    for _ in range(20):
+        W = rng.normal(size=(2, 4))
+        c0, nv = _min_norm_2x3(W.tolist())
+        B, g = W[:, 1:], W[:, 0]
+        assert np.abs(np.array(c0) - np.linalg.pinv(B) @ -g).max() <= 1e-12
+        assert abs(np.linalg.norm(nv) - 1.0) <= 1e-14 and np.abs(B @ nv).max() <= 1e-14
+    W = rng.normal(size=(2, 4))
+    W[1, 1:] = W[0, 1:] * 2.0 + 1e-9 * rng.normal(size=3)
+    assert _min_norm_2x3(W.tolist()) is None
+    assert _min_norm_2x3([[1.0, 0.0, 0.0, 0.0], [1.0, 1.0, 0.0, 0.0]]) is None
+
+
+@pytest.mark.parametrize("seed", [1, 2, 8, 9, 13, 24])
+def test_fused_checks_decide_as_the_general_ones(seed: int) -> None:
+    """On 6 or 8 degrees of freedom these talos-like stacks end the head one level above the one that exhausts
+    the null space, with held rows (`_fused_checks`, as talos-limits): tick by tick the same paths, guesses and
+    answers as with the general checks of `_segments`, and the cascade's answer."""
+    n = 8 if seed in (1, 2, 9) else 6
+    base = _talos_like(seed, n)
+    s, g = HQPSolver(n), HQPSolver(n)
+    g._fused_layout = lambda *a: None  # (the general checks only)
+    fused = s._fused_checks
+    calls = []
+
+    def count(*a):
+        calls.append(1)
+        return fused(*a)
+
+    s._fused_checks = count
+    for t in range(20):
+        J, lo, hi, rows = _tick(base, t)
+        x = s.solve(J, lo, hi, rows, LAMS)
+        y = g.solve(J, lo, hi, rows, LAMS)
+        assert (s.path, s.guesses, s.why) == (g.path, g.guesses, g.why), t
+        assert np.abs(x - y).max() <= 1e-12
+        assert np.abs(x - _cascade(n, J, lo, hi, rows)).max() <= 1e-9, (t, s.path)
+    assert calls

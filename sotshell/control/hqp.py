@@ -54,6 +54,7 @@ from scipy.linalg.lapack import dgecon as _dgecon
 from scipy.linalg.lapack import dgesdd as _dgesdd
 from scipy.linalg.lapack import dgetrf as _dgetrf
 from scipy.linalg.lapack import dgetrs as _dgetrs
+from scipy.linalg.lapack import dlange as _dlange
 from scipy.linalg.lapack import dormqr as _dormqr
 
 from .solver import HierarchySolver, LevelError
@@ -73,7 +74,10 @@ ENGINES = ("exact", "daqp")
 DAQP_INF = 1e30
 DAQP_SOFT = 8
 MAX_GUESSES = 10
-"""Guesses of the active set per solve (the last one, then amended) before the search from scratch."""
+"""Guesses of the active set per solve (the last one, then amended) before the search from scratch. (talos-limits:
+20 would leave 9 of 300 steady ticks to the search instead of 21, the mean tick 1.0 ms instead of 1.7, but the
+amended sets accepted after the 10th guess in ticks 86-101 leave the feet 1.6e-10 off, 2e-9 from the cascade's
+answer: kept at 10.)"""
 SQUARE_RCOND = 1e-8
 """`_segments` solves n fixed rows by an LU when its condition estimate is above this, else by HierarchySolver."""
 HISTORY = 3
@@ -83,6 +87,13 @@ RTOL = 1e-10
 
 _DECLINE = object()
 """`_segments` cannot decide (the slow path `_levels_slow` does)."""
+_PASS = object()
+"""`_fused_checks`: the checks pass."""
+_NO_ROWS = np.zeros(0, dtype=int)
+_NO_ROWS.flags.writeable = False
+_add_reduce = np.add.reduce  # (the ufuncs' reduce: what the arrays' sum / min / max / any call, less the wrappers)
+_minimum_reduce = np.minimum.reduce
+_maximum_reduce = np.maximum.reduce
 
 Bounded = tuple[np.ndarray, np.ndarray, np.ndarray] | tuple[np.ndarray, np.ndarray, np.ndarray, float]
 
@@ -131,6 +142,9 @@ class HQPSolver:
         self._lag = 1  # the active set that was right last time: that of `_lag` ticks back
         self._base: tuple | None = None  # the active set `_recent` tried first
         self._level: tuple | None = None  # (rows, the level of each row)
+        self._x1_why = ""  # why `_fused_x1` declined
+        self._fused_c = np.zeros((0, 2))  # `_fused_checks`' [[1, 0], [c0, N]]
+        self._lohi = np.empty(0)  # the bounds stacked (lo, hi): `_segments` takes each row's target from it
         self._seg_cache: dict | None = None  # `_seg_layout`'s segments of the active set tried
         self.want_resume = True  # a rejected warm start says where the search resumes (`_levels_slow`)
         self._dual_reject = False
@@ -304,9 +318,10 @@ class HQPSolver:
     # ------------------------------------------------------------------ checks
     @staticmethod
     def _check(J: np.ndarray, lo: np.ndarray, hi: np.ndarray, rows: tuple[int, ...]) -> None:
-        # (one sum finds a NaN or an inf in J; lo <= hi is false for a NaN; the last two: no empty interval)
-        if math.isfinite(float(J.sum())) and (lo <= hi).all() and lo.max(initial=-math.inf) < math.inf \
-                and hi.min(initial=math.inf) > -math.inf:
+        # (one sum finds a NaN or an inf in J; hi - lo >= 0 everywhere says lo <= hi, no NaN, and no empty
+        # interval: lo = hi = +inf or -inf gives inf - inf = NaN; the minimum of an array with a NaN is NaN)
+        if math.isfinite(float(_add_reduce(J, axis=None))) and \
+                float(_minimum_reduce(hi - lo, initial=math.inf)) >= 0.0:
             return
         r0 = 0
         for k, m in enumerate(rows):
@@ -372,20 +387,24 @@ class HQPSolver:
             st = self.states
             st = np.where(eq, EQUALITY, np.where(st == EQUALITY, INSIDE, st)).astype(np.int8)
             vh, vl = st == VIOL_HI, st == VIOL_LO
-            masks = (st, (st == EQUALITY) | vh | vl, (st == HELD_HI) | (st == HELD_LO), st == INSIDE, vh, vl,
-                     bool((vh | vl).any()))
+            ls = (st == EQUALITY) | vh | vl
+            # what the primal checks expect of each row (up - down: +1 above its interval, -1 below, 0 within;
+            # the equalities, which they do not look at, set to 0 on both sides), as bytes
+            expect = (vh.view(np.int8) - vl.view(np.int8)).tobytes()
+            masks = (st, ls, (st == HELD_HI) | (st == HELD_LO), st == INSIDE, vh, vl,
+                     bool((vh | vl).any()), expect, np.flatnonzero(st == EQUALITY))
             if cache is not None:
                 cache[key] = masks
-        st, ls, held, inside, vh, vl, viol = masks
-        target = np.where(st > 0, hi, lo)  # (equalities: lo == hi)
+        st, ls, held, inside, vh, vl, viol, expect, eqrows = masks
         st = self.states = st.copy()
-        self._fix = (np.zeros(0, dtype=int), INSIDE)
+        self._fix = (_NO_ROWS, INSIDE)
         self._fix_dual = None
         if self.holds:
-            qd = self._levels(J, lo, hi, target, ls, rows, lams, level, x0)
+            qd = self._levels(J, lo, hi, None, ls, rows, lams, level, x0)
             if qd is None:
                 return None
         else:
+            target = np.where(st > 0, hi, lo)  # (equalities: lo == hi)
             order: list[np.ndarray] = []
             for k in range(len(rows)):
                 order.append(np.flatnonzero((level == k) & ls))
@@ -398,7 +417,12 @@ class HQPSolver:
                 qd = self.eq_solver.solve_stacked(Je, e, tuple(a.size for a in order), lams, None) + x0
         v = J @ qd
         tol = FEAS_TOL * (1.0 + np.abs(v))
-        up, dn = v > hi + tol, v < lo - tol
+        up = v > hi + tol
+        dn = v < lo - tol
+        code = np.subtract(up, dn, dtype=np.int8)
+        code.put(eqrows, 0)
+        if code.tobytes() == expect:  # (every row where its state says: the tests below all pass)
+            return qd
         off = up | dn
         if (off & inside).any():
             above, below = inside & up, inside & dn
@@ -435,6 +459,8 @@ class HQPSolver:
         self.levels_path = "segments"
         if qd is _DECLINE or (qd is None and self.want_resume and self._dual_reject):
             self.levels_path = "slow" if qd is _DECLINE else "segments, then slow"
+            if target is None:
+                target = np.where(self.states > 0, hi, lo)  # (equalities: lo == hi)
             return self._levels_slow(J, lo, hi, target, ls, rows, lams, level, x0)
         return qd
 
@@ -464,15 +490,25 @@ class HQPSolver:
             segs = self._seg_layout(ls, rows, lams, level)
             if cache is not None:
                 cache[key] = segs
-        x = x0.copy()
+        x = x0  # (not written to: each segment makes a new x)
         eqs = self.eq_solver
-        lohi = np.concatenate((lo, hi))
-        for k, rows_all, sizes, dmp, sg, kinds, nf, sel, square, checks, holdb in segs:
+        total = lo.size
+        lohi = self._lohi
+        if lohi.size != 2 * total:
+            lohi = self._lohi = np.empty(2 * total)
+        lohi[:total] = lo
+        lohi[total:] = hi
+        for k, rows_all, sizes, dmp, sg, kinds, nf, sel, square, checks, holdb, aux in segs:
+            es = aux.get("es")
+            if es is None:
+                es = aux["es"] = np.empty(rows_all.size)
+            # (take without out=: numpy's take into a given array is slower than into a new one)
             tgt = lohi.take(sel)
             if not np.isfinite(tgt).all():
                 return self._no("a held row has no bound on its side")
             Js = J.take(rows_all, axis=0)
-            es = tgt - Js @ x
+            np.dot(Js, x, out=es)
+            np.subtract(tgt, es, out=es)
             if nf:
                 es[:nf] = 0.0  # the least-squares rows of the levels above: at the value they reached
             if square:
@@ -490,8 +526,18 @@ class HQPSolver:
                 return self._declined(f"segment at level {k + 1}: not by the solver's fast path")
             plan, qr, tau, rinv = st
             xn = x + dx
+            fz = aux.get("fused")
+            if fz is None or fz[0] is not plan:
+                fz = aux["fused"] = (plan, self._fused_layout(plan, sizes, sg, kinds, checks, holdb),
+                                     {b: f for f, b in enumerate(plan.head)})
+            if fz[1] is not None:
+                got = self._fused_checks(fz[1], Js, tgt, xn, qr, tau, rinv, rows_all, kinds)
+                if got is not _PASS:
+                    return got
+                x = xn
+                continue
             # the multipliers of the held rows, for each least-squares block below one
-            bi = {b: f for f, b in enumerate(plan.head)}
+            bi = fz[2]
             for b in holdb:
                 if b not in bi:  # rows held or fixed beyond the head: met in least squares, or not moved at all
                     r0 = sum(sizes[:b])
@@ -591,7 +637,7 @@ class HQPSolver:
                     continue
                 # (mu solves R mu = R_{<i,i} r: the multipliers of G^T nu = -grad are nu = -mu)
                 wrong = -mu * sg[:r0]
-                worst = float(wrong.min())
+                worst = float(_minimum_reduce(wrong))
                 if worst >= 0.0:
                     continue
                 gn = math.sqrt(float(gh @ gh))
@@ -601,7 +647,134 @@ class HQPSolver:
                     self._dual_reject = True
                     return self._no("a held row has a multiplier of the wrong sign")
             x = xn
-        return x
+        return x if x is not x0 else x0.copy()
+
+    def _fused_layout(self, plan, sizes: tuple[int, ...], sg: np.ndarray, kinds: list[int],
+                      checks: list[tuple[int, int, int]], holdb: list[int]) -> tuple | None:
+        """What `_fused_checks` needs for a segment whose checks are those of the level that exhausts the null
+        space (x) and of the one just below it (x + 1), every held or fixed block in the head (the usual
+        tick of a controller with a target out of reach); None for any other segment (the general checks)."""
+        x = plan.x
+        if x < 0 or any(b not in plan.head for b in holdb) or kinds[x] < 0:
+            return None
+        K = plan.K
+        mx = sizes[x]
+        if len(checks) != 2 or checks[0] != (x, K, mx) or checks[1][:2] != (x + 1, K + mx):
+            return None
+        sgk = sg[:K]
+        on = np.flatnonzero(sgk != 0.0)
+        return (x, K, mx, checks[1][2], on, sgk[on].copy(), -sgk, np.empty((self.n, mx + 2), order="F"),
+                sgk[on].tolist())
+
+    def _fused_checks(self, fl: tuple, Js: np.ndarray, tgt: np.ndarray, xn: np.ndarray, qr: np.ndarray,
+                      tau: np.ndarray, rinv: np.ndarray, rows_all: np.ndarray, kinds: list[int]) -> object:
+        """The checks of levels x and x + 1 of `_segments` (the same tests, in the same order), with one
+        application of Q^T and one product with R^{-1} for both: _PASS when they pass, else what `_segments`
+        returns (None: rejected, _DECLINE)."""
+        xl, K, mx, m1, on, sgon, sgneg, W = fl[:8]
+        r1 = K + mx
+        r2 = r1 + m1
+        res = Js[K:r2] @ xn
+        res -= tgt[K:r2]
+        np.dot(res[:mx], Js[K:r1], out=W[:, 0])  # the gradient of level x
+        np.dot(res[mx:], Js[r1:r2], out=W[:, 1])  # the gradient of level x + 1
+        W[:, 2:] = Js[K:r1].T  # the rows of level x
+        W, _, info = _dormqr("L", "T", qr, tau, W, mx + 2, overwrite_c=1)
+        if info != 0:
+            return self._declined("dormqr failed")
+        M = rinv @ W[:K]
+        # level x: R mu = (Q^T g)_head, its multipliers nu = -mu
+        mu = M[:, 0]
+        wrong = mu * sgneg
+        worst = float(_minimum_reduce(wrong))
+        if worst < 0.0:
+            gh = W[:K, 0]
+            gn = math.sqrt(float(gh @ gh))
+            if gn > 1e-9 * (1.0 + float(np.abs(tgt[K:r1]).max())) and \
+                    worst < -SIGN_TOL * (gn + float(np.abs(mu).max())):
+                self._fix_dual = (int(rows_all[int(np.argmin(wrong))]), kinds[xl])
+                self._dual_reject = True
+                return self._no("a held row has a multiplier of the wrong sign")
+        # level x + 1 (see `_segments`): is there a t with the held rows' multipliers of the right sign? (its gate,
+        # a gradient too small to say, only where the test does not pass: it would pass it anyway)
+        w0 = W[:, 1]
+        gn = math.sqrt(float(w0 @ w0))
+        verdict = self._fused_x1(fl, W, M, gn)
+        if verdict is _PASS or gn <= 1e-9 * (1.0 + float(_maximum_reduce(np.abs(tgt[r1:r2])))):
+            return _PASS
+        if verdict is _DECLINE:
+            return self._declined(self._x1_why)
+        self._dual_reject = True
+        return self._no("a held row has a multiplier of the wrong sign")
+
+    def _fused_x1(self, fl: tuple, W: np.ndarray, M: np.ndarray, gn: float) -> object:
+        """The test of level x + 1 of `_fused_checks`: _PASS, None (a multiplier of the wrong sign) or _DECLINE
+        (why in `_x1_why`); nothing else changed."""
+        K, mx, on, sgon = fl[1], fl[2], fl[4], fl[5]
+        P = M[:, 1:]  # R^{-1} [gh, Bh]
+        got = _min_norm_2x3(W[K:, 1:].tolist()) if mx == 3 and W.shape[0] - K == 2 else None
+        if got is not None:
+            c0, nv = got  # (Bz well conditioned: what the SVD below gives, by two Gram-Schmidt steps)
+            vt = None
+            rk = 2
+        else:
+            u_, sv, vt, info = _dgesdd(W[K:, 2:], full_matrices=1)
+            rk = sv.size
+            if info != 0 or rk == 0 or sv[-1] <= 1e-12 * sv[0]:
+                self._x1_why = "the level that exhausts the null space is not of full rank"
+                return _DECLINE
+            c0 = vt[:rk].T @ ((u_[:, :rk].T @ -W[K:, 1]) / sv)
+            if vt.shape[0] == rk + 1:
+                nv = vt[rk]
+        if vt is None or vt.shape[0] == rk + 1:
+            # one free dimension (the usual case): nu(t) = nu0 + N1 t, -[nu0, N1] = P [[1, 0], [c0, N]] in one
+            # product; then the test below (a t >= bnd for the held rows, a = N1 sg, bnd = -tol - nu0 sg) row
+            # by row in Python floats (a few dozen rows: cheaper than a dozen vector operations)
+            C = self._fused_c
+            if C.shape != (mx + 1, 2):
+                C = self._fused_c = np.zeros((mx + 1, 2))
+                C[0, 0] = 1.0
+            C[1:, 0] = c0
+            C[1:, 1] = nv
+            V = P @ C  # (-nu0, -N1)
+            tol = SIGN_TOL * (gn + float(_maximum_reduce(np.abs(V[:, 0]))))
+            t_lo, t_hi = -math.inf, math.inf
+            for (v0, v1), sd in zip(V.take(on, axis=0).tolist(), fl[8]):
+                a_ = -v1 * sd
+                b_ = -tol + v0 * sd
+                if abs(a_) > 1e-12 * (1.0 + abs(b_)):
+                    q_ = b_ / a_
+                    if a_ > 0.0:
+                        if q_ > t_lo:
+                            t_lo = q_
+                    elif q_ < t_hi:
+                        t_hi = q_
+                    if t_lo > t_hi:
+                        break
+                elif not b_ <= 0.0:
+                    t_lo = math.inf  # (a row that cannot move with t, of the wrong sign)
+                    break
+            return _PASS if t_lo <= t_hi else None
+        nu0 = -(P[:, 0] + P[:, 1:] @ c0)
+        N1 = -(P[:, 1:] @ vt[rk:].T)
+        tol = SIGN_TOL * (gn + float(np.abs(nu0).max()))
+        a = N1[on] * sgon[:, None]
+        bnd = -tol - nu0[on] * sgon
+        if a.shape[1] == 0:
+            ok = bool((bnd <= 0.0).all())
+        elif a.shape[1] == 1:
+            a = a[:, 0]
+            big = np.abs(a) > 1e-12 * (1.0 + np.abs(bnd))
+            ok = bool((bnd[~big] <= 0.0).all())
+            q_ = bnd[big] / a[big]  # (|a| > 0 there)
+            pos = a[big] > 0
+            t_lo = float(q_[pos].max(initial=-math.inf))
+            t_hi = float(q_[~pos].min(initial=math.inf))
+            ok = ok and t_lo <= t_hi
+        else:
+            self._x1_why = "multipliers of more than one free dimension"
+            return _DECLINE
+        return _PASS if ok else None
 
     def _square(self, Js: np.ndarray, es: np.ndarray, tgt: np.ndarray, sg: np.ndarray, rows_all: np.ndarray,
                 lev: int, x: np.ndarray) -> object:
@@ -613,7 +786,7 @@ class HQPSolver:
         lu, piv, info = _dgetrf(C)
         if info != 0:
             return _DECLINE
-        anorm = float(np.abs(C).sum(axis=0).max())
+        anorm = float(_dlange("I", C.T))  # (C's 1-norm: C^T's infinity norm, C^T in Fortran order as it is)
         rc, info = _dgecon(lu, anorm)
         if info != 0 or not rc > SQUARE_RCOND:
             return _DECLINE
@@ -621,7 +794,7 @@ class HQPSolver:
         xn = x + dx
         res = Js[n:] @ xn - tgt[n:]
         g = Js[n:].T @ res
-        gn = float(np.linalg.norm(g))
+        gn = math.sqrt(float(g @ g))  # (what np.linalg.norm does for a vector)
         if gn > 1e-9 * (1.0 + float(np.abs(tgt[n:]).max())):
             nu, info = _dgetrs(lu, piv, -g, trans=1)
             wrong = nu * sg[:n]
@@ -708,7 +881,8 @@ class HQPSolver:
                         checks.append((b, r0, m))
                     r0 += m
                 holdb = [b for b, kd in enumerate(kinds) if kd < 0]  # the blocks of held or fixed rows
-                segs.append((k, ra, tuple(sizes), tuple(dmp), sg, kinds, nf, sel, square, checks, holdb))
+                # (the last item: what `_segments` keeps for this segment, its buffers and its plan's checks)
+                segs.append((k, ra, tuple(sizes), tuple(dmp), sg, kinds, nf, sel, square, checks, holdb, {}))
             k = e
         return segs
 
@@ -1137,6 +1311,30 @@ class _DaqpLayout:
             np.maximum(lo[a:b], -DAQP_INF, out=bl[p:q])
             p = q
         return bu, bl
+
+
+def _min_norm_2x3(wz: list[list[float]]) -> tuple[list[float], list[float]] | None:
+    """For the rows [[g_0, b_00, b_01, b_02], [g_1, b_10, b_11, b_12]] (`_fused_checks`' level below the one that
+    exhausts the null space, in the last two coordinates): the least-norm c of B c = -g and a unit vector of
+    B's null space, by Gram-Schmidt on B's two rows (B^T = [q1 q2] R); None unless B's singular values are
+    within 1e-6 of each other's scale (the SVD then decides, as it does on its own)."""
+    (g0, a0, a1, a2), (g1, b0, b1, b2) = wz
+    na = math.sqrt(a0 * a0 + a1 * a1 + a2 * a2)
+    if not na > 0.0:
+        return None
+    q0, q1, q2 = a0 / na, a1 / na, a2 / na
+    r12 = q0 * b0 + q1 * b1 + q2 * b2
+    p0, p1, p2 = b0 - r12 * q0, b1 - r12 * q1, b2 - r12 * q2
+    r22 = math.sqrt(p0 * p0 + p1 * p1 + p2 * p2)
+    # sigma_min / sigma_max >= det R / ||R||_F^2
+    if not na * r22 > 1e-6 * (na * na + r12 * r12 + r22 * r22):
+        return None
+    p0, p1, p2 = p0 / r22, p1 / r22, p2 / r22
+    # B c = R^T [q1 q2]^T c = -g: the least-norm c is [q1 q2] R^{-T} (-g)
+    z1 = -g0 / na
+    z2 = (-g1 - r12 * z1) / r22
+    c0 = [z1 * q0 + z2 * p0, z1 * q1 + z2 * p1, z1 * q2 + z2 * p2]
+    return c0, [q1 * p2 - q2 * p1, q2 * p0 - q0 * p2, q0 * p1 - q1 * p0]
 
 
 def _copy_holds(holds: dict[int, list[list[int]]]) -> dict[int, list[list[int]]]:

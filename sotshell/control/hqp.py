@@ -597,20 +597,8 @@ class HQPSolver:
                     tol = SIGN_TOL * (gn + float(np.abs(nu0).max()))
                     sgk = sg[:K]
                     on = sgk != 0.0
-                    a = (N1[on] * sgk[on, None])
-                    bnd = -tol - nu0[on] * sgk[on]
-                    if a.shape[1] == 0:
-                        ok = bool((bnd <= 0.0).all())
-                    elif a.shape[1] == 1:
-                        a = a[:, 0]
-                        big = np.abs(a) > 1e-12 * (1.0 + np.abs(bnd))
-                        ok = bool((bnd[~big] <= 0.0).all())
-                        q_ = bnd[big] / a[big]  # (|a| > 0 there)
-                        pos = a[big] > 0
-                        t_lo = float(q_[pos].max(initial=-math.inf))
-                        t_hi = float(q_[~pos].min(initial=math.inf))
-                        ok = ok and t_lo <= t_hi
-                    else:
+                    ok = _one_free_multiplier_ok(N1[on] * sgk[on, None], -tol - nu0[on] * sgk[on])
+                    if ok is None:
                         return self._declined("multipliers of more than one free dimension")
                     if not ok:
                         self._dual_reject = True
@@ -758,20 +746,8 @@ class HQPSolver:
         nu0 = -(P[:, 0] + P[:, 1:] @ c0)
         N1 = -(P[:, 1:] @ vt[rk:].T)
         tol = SIGN_TOL * (gn + float(np.abs(nu0).max()))
-        a = N1[on] * sgon[:, None]
-        bnd = -tol - nu0[on] * sgon
-        if a.shape[1] == 0:
-            ok = bool((bnd <= 0.0).all())
-        elif a.shape[1] == 1:
-            a = a[:, 0]
-            big = np.abs(a) > 1e-12 * (1.0 + np.abs(bnd))
-            ok = bool((bnd[~big] <= 0.0).all())
-            q_ = bnd[big] / a[big]  # (|a| > 0 there)
-            pos = a[big] > 0
-            t_lo = float(q_[pos].max(initial=-math.inf))
-            t_hi = float(q_[~pos].min(initial=math.inf))
-            ok = ok and t_lo <= t_hi
-        else:
+        ok = _one_free_multiplier_ok(N1[on] * sgon[:, None], -tol - nu0[on] * sgon)
+        if ok is None:
             self._x1_why = "multipliers of more than one free dimension"
             return _DECLINE
         return _PASS if ok else None
@@ -1336,6 +1312,24 @@ def _min_norm_2x3(wz: list[list[float]]) -> tuple[list[float], list[float]] | No
     c0 = [z1 * q0 + z2 * p0, z1 * q1 + z2 * p1, z1 * q2 + z2 * p2]
     return c0, [q1 * p2 - q2 * p1, q2 * p0 - q0 * p2, q0 * p1 - q1 * p0]
 
+
+
+def _one_free_multiplier_ok(a: np.ndarray, bnd: np.ndarray) -> bool | None:
+    """Whether some t makes every row's signed multiplier right, ``a t >= bnd`` row by row (``a``: m x d, the
+    multipliers' free directions, d <= 1): with d = 0 the multipliers are unique (``0 >= bnd``); with d = 1 the
+    rows bound t from below and above (rows of a negligible coefficient must hold at t = 0). None when d > 1
+    (the caller takes the slow path)."""
+    if a.shape[1] == 0:
+        return bool((bnd <= 0.0).all())
+    if a.shape[1] > 1:
+        return None
+    a = a[:, 0]
+    big = np.abs(a) > 1e-12 * (1.0 + np.abs(bnd))
+    if not bool((bnd[~big] <= 0.0).all()):
+        return False
+    q_ = bnd[big] / a[big]  # (|a| > 0 there)
+    pos = a[big] > 0
+    return float(q_[pos].max(initial=-math.inf)) <= float(q_[~pos].min(initial=math.inf))
 
 def _copy_holds(holds: dict[int, list[list[int]]]) -> dict[int, list[list[int]]]:
     return {row: [list(iv) for iv in ivs] for row, ivs in holds.items()}

@@ -99,9 +99,10 @@ SECTIONS = [
             "sotshell sweep demos/walk-push.sot --robot talos --param pushtick=720:1070:50 --param angle=0:315:45 "
             "--param force=90 --param aftertick=2100 --workers 2 "
             "-o benchmarks/results/push-map-talos-90n.json"),
-    Section("push-map-talos-0.1s", "Push recovery over a gait cycle, Talos, 0.1 s pushes",
-            "as push-map-talos-cycle, 120 N x 0.1 s (the impulse of 60 N x 0.2 s), with the landing tilt",
-            "sotshell sweep demos/walk-push.sot --robot talos --param pushtick=720:1070:50 --param angle=0:315:45 "
+    Section("push-map-talos-0.1s", "Push recovery every 25 ms over a gait cycle, Talos, 0.1 s pushes",
+            "120 N x 0.1 s (the impulse of 60 N x 0.2 s) on the chest at every 25 ms of one gait cycle x 8 "
+            "directions, with the landing tilt",
+            "sotshell sweep demos/walk-push.sot --robot talos --param pushtick=720:1115:5 --param angle=0:315:45 "
             "--param force=120 --param duration=0.1 --param aftertick=2100 --workers 2 "
             "-o benchmarks/results/push-map-talos-0.1s.json"),
     Section("push-map-talos-0.4s", "Push recovery over a gait cycle, Talos, 0.4 s pushes",
@@ -175,8 +176,8 @@ RECORDED = {
     "push-map-g1-0.4s": "2026-12-24, the 2-core VM (AMD EPYC), 2 workers, quiet (commit d59de6e)",
     "push-map-talos-90n": "2026-12-24 02:55, the 2-core shared VM (AMD EPYC), 2 workers, load 2-4, "
                           "with the landing tilt (commit 0dbaa45)",
-    "push-map-talos-0.1s": "2026-12-24 02:47, the 2-core shared VM (AMD EPYC), 2 workers, load 2-4, "
-                          "with the landing tilt (commit 0dbaa45)",
+    "push-map-talos-0.1s": "2026-12-24 03:32, the 2-core shared VM (AMD EPYC), 2 workers, load 2-4, "
+                          "with the landing tilt (commit 4677031)",
     "push-map-talos-0.4s": "2026-12-24 02:52, the 2-core shared VM (AMD EPYC), 2 workers, load 2-4, "
                           "with the landing tilt (commit 0dbaa45)",
     "push-map-talos-pelvis": "2026-12-24 02:49, the 2-core shared VM (AMD EPYC), 2 workers, load 2-4, "

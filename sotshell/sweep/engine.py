@@ -20,6 +20,10 @@ from typing import Any
 from .runner import run_one
 
 
+CLOSE_TIMEOUT_S = 10.0
+"""How long closing the client and the local cluster may wait (a worker still in a run is then killed), so that
+a Ctrl-C never leaves the sweep waiting on a run it dropped."""
+
 class EngineError(RuntimeError):
     """Dask is missing, or the scheduler cannot be reached (the message says what to do)."""
 
@@ -105,7 +109,7 @@ class Engine:
         for thing in (self.client, self.cluster):
             if thing is not None:
                 try:
-                    thing.close()
+                    thing.close(timeout=CLOSE_TIMEOUT_S)
                 except Exception:  # noqa: BLE001, S110 - closing must not hide the sweep's result
                     pass
         self.client = self.cluster = None

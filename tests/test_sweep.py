@@ -146,9 +146,12 @@ def test_ctrl_c_cancels_the_sweep_and_keeps_the_rows(tmp_path):
     import time
 
     out = tmp_path / "rows.json"
+    # (SIGINT as a terminal gives it: a suite started in the background by a shell without job control ignores
+    # SIGINT, and a child would inherit that)
     p = subprocess.Popen([sys.executable, "-m", "sotshell.shell.cli", "sweep", str(STAND), "--param",
                           "ticks=1000000,1000001", "--robot", "g1", "--workers", "1", "-o", str(out)],
-                         cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                         cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                         preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     try:
         time.sleep(20)  # the cluster up, a run under way (a run of a million ticks takes minutes)
         assert p.poll() is None

@@ -24,6 +24,7 @@ CLOSE_TIMEOUT_S = 10.0
 """How long closing the client and the local cluster may wait (a worker still in a run is then killed), so that
 a Ctrl-C never leaves the sweep waiting on a run it dropped."""
 
+
 class EngineError(RuntimeError):
     """Dask is missing, or the scheduler cannot be reached (the message says what to do)."""
 

@@ -65,6 +65,7 @@ from ..errors import ArgError
 from ..graph import Entity, command, types
 from ..graph.signal import Input
 from ..graph.checks import check_size, positive
+from .timeline import yaw_matrices
 
 if TYPE_CHECKING:
     from ..graph.pool import Pool
@@ -130,12 +131,6 @@ def _roll_pitch(roll: float, pitch: float) -> np.ndarray:
     """R = Ry(pitch) Rx(roll): a sole's tilt in its own frame."""
     cr, sr, cp, sp = math.cos(roll), math.sin(roll), math.cos(pitch), math.sin(pitch)
     return np.array([[cp, sp * sr, sp * cr], [0.0, cr, -sr], [-sp, cp * sr, cp * cr]])
-
-
-def _yaw(yaw: float) -> np.ndarray:
-    """Rz(yaw)."""
-    c, s = math.cos(yaw), math.sin(yaw)
-    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
 def _point(sig: Input, t: int, empty_ok: bool = False) -> np.ndarray:
@@ -367,7 +362,7 @@ class Stabilizer(Entity):
                 # rotated about the pivot (the stance sole) by the tilt the robot has on the floor, undone
                 rot = _roll_pitch(lt[0], lt[1])
                 if self._lt_yaw[i] != 0.0:
-                    rz = _yaw(self._lt_yaw[i])
+                    rz = yaw_matrices(self._lt_yaw[i])
                     rot = rz @ rot @ rz.T
                 piv = self._lt_pivot[i]
                 out[:3, 3] = piv + rot @ (refs[i][:3, 3] - piv)

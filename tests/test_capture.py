@@ -32,6 +32,31 @@ def test_the_ankles_alone_match_the_closed_form():
     assert capture_force(m, GaitPhase("left", 0.5, "right"), 0.0, 0.2) == pytest.approx(want)
 
 
+def test_a_diagonal_push_is_held_axis_by_axis():
+    """Pushed along a diagonal, the forward and the sideways parts of the push are each held by their own axis
+    (the LIP's two motions are independent, the sole a box): the bound is the smaller of the two axes' bounds
+    over the push's components, not the sole's extent along the diagonal. With the ankles alone (no step), it
+    is the narrow side's: W/2 over sin 45°, where a ZMP at the sole's corner would claim (L/2 + W/2)·cos 45°."""
+    ankles_only = CaptureModel(**{**TALOS.__dict__, "max_shift": 0.0})
+    ss = GaitPhase("left", 0.5, "right")
+    w = TALOS.omega
+    hold = TALOS.mass * w * w * math.exp(w * 0.2) / (math.exp(w * 0.2) - 1.0)  # N per metre of ZMP room
+    for a in (45, 135, 225, 315):
+        assert capture_force(ankles_only, ss, a, 0.2) == pytest.approx(hold * 0.5 * TALOS.sole_width / math.sqrt(0.5))
+    for p in (ss, GaitPhase("right", 0.2, "left"), GaitPhase("both", 0.1, "left")):
+        for a in (30, 45, 120, 200, 300):
+            c, s = math.cos(math.radians(a)), math.sin(math.radians(a))
+            fx = capture_force(TALOS, p, 0 if c > 0 else 180, 0.2)
+            fy = capture_force(TALOS, p, 90 if s > 0 else 270, 0.2)
+            assert capture_force(TALOS, p, a, 0.2) == pytest.approx(min(fx / abs(c), fy / abs(s)))
+    # toward the stance side's diagonals a G1-sized sole (7 cm wide) holds little more than sideways
+    g1 = CaptureModel(mass=33.3, com_height=0.673, sole_length=0.18, sole_width=0.07, foot_spacing=0.237,
+                      max_shift=0.12, min_foot_distance=0.08, shortest_swing=0.12, recovery_swing=0.4,
+                      recovery_double_support=0.05, shortest_double_support=0.02)
+    side = capture_force(g1, ss, 90.0, 0.2)
+    assert capture_force(g1, ss, 45.0, 0.2) == pytest.approx(side / math.sin(math.radians(45)))
+
+
 def test_a_step_raises_the_bound_and_the_stance_side_is_the_weakest():
     ss = GaitPhase("left", 0.5, "right")  # on the left foot: pushed left (90 deg) is toward the stance side
     f = {a: capture_force(TALOS, ss, a, 0.2) for a in (0, 90, 180, 270)}

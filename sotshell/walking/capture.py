@@ -22,6 +22,15 @@ T_L is the earliest touch-down a step in that direction can have: the foot in th
 side: it would cross), the stance foot's next step (that landing, a double support and a ``recovery_swing``);
 in a double support, the next lift-off (``shortest_double_support``) and a ``recovery_swing``. The bound counts
 no detection delay and no hip strategy (angular momentum): it is the LIP's, not the robot's, limit.
+
+A push in another direction is taken axis by axis, in the heading frame: the LIP's forward and sideways motions
+are independent, and the ZMP's room in a sole (a rectangle aligned with the heading) is a box, L/2 forward and
+W/2 sideways. So a push F toward (cos θ, sin θ) is absorbed only if its forward part F·|cos θ| and its sideways
+part F·|sin θ| each are: the bound is min(F_forward / |cos θ|, F_sideways / |sin θ|), each axis with its own
+best option (the foot in the air may land early forward while the stance foot's later step takes the sideways
+part: one step of each foot). The ZMP at the sole's corner does not hold the DCM's offset along the diagonal:
+the offset's other component diverges (the support function |cos θ|·L/2 + |sin θ|·W/2 that a one-dimensional
+model along the push would use overstates the diagonal bound up to twice on a narrow sole).
 """
 
 from __future__ import annotations
@@ -115,9 +124,26 @@ def _offset(segments: list[tuple[float, float]], duration: float, k: float, omeg
     return a_f, b
 
 
+AXIS_EPS = 1e-9  # a direction component below this is none (cos 90° is 6e-17, not 0)
+
+
 def capture_force(m: CaptureModel, phase: GaitPhase, angle_deg: float, duration: float) -> float:
     """The largest push (N, at ``push_height``) of ``duration`` s toward ``angle_deg`` (from the robot's forward
-    axis toward its left) that the ankles, or one step within the limits, absorb, starting in ``phase``.
+    axis toward its left) that the ankles, or a step of each foot within the limits, absorb, starting in
+    ``phase``: the smaller of what the forward and the sideways axes take of their part of the push (the
+    module's docstring says why)."""
+    c, s = math.cos(math.radians(angle_deg)), math.sin(math.radians(angle_deg))
+    best = math.inf
+    if abs(c) > AXIS_EPS:
+        best = _axis_force(m, phase, 0.0 if c > 0 else 180.0, duration) / abs(c)
+    if abs(s) > AXIS_EPS:
+        best = min(best, _axis_force(m, phase, 90.0 if s > 0 else 270.0, duration) / abs(s))
+    return best
+
+
+def _axis_force(m: CaptureModel, phase: GaitPhase, angle_deg: float, duration: float) -> float:
+    """The largest push along one axis of the heading frame (``angle_deg`` 0, 90, 180 or 270) that the ankles, or
+    one step within the limits, absorb, starting in ``phase``.
 
     Toward the stance side the foot in the air cannot go (it would cross): it lands where it can, and the
     stance foot, the one that could step out, must first be unloaded, its weight on the other foot, short of

@@ -21,8 +21,6 @@ import time
 from pathlib import Path
 from typing import Any
 
-from .shell.registry import script_language
-
 
 def _parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="sotshell", description="The Stack of Tasks shell: build a graph of entities "
@@ -70,8 +68,14 @@ def _parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     """The command line; as the program itself (`argv` None), a process that served over CORBA or still runs
-    threads of its own ends with `os._exit` once everything is written (see `_exit_now`)."""
-    status = _main(argv)
+    threads of its own ends with `os._exit` once everything is written (see `_exit_now`). A Ctrl-C that comes
+    before a command handles its own (while the libraries load: a second or two) ends it with status 130 and a
+    word, not a traceback; this module imports nothing heavy at its top for that reason."""
+    try:
+        status = _main(argv)
+    except KeyboardInterrupt:
+        print("interrupted", file=sys.stderr)
+        status = 130
     if argv is None and _threads_left():
         _exit_now(status)
     return status
@@ -212,6 +216,8 @@ def run_session(args: argparse.Namespace) -> int:
 
             if not cli_start(it, args.ros, args.allow_code, out, err):
                 return 1
+        from .shell.registry import script_language
+
         for f in args.files:
             try:
                 language = script_language(f)  # (a `.py` script: the Python face, docs/python.md)

@@ -166,6 +166,29 @@ def test_ctrl_c_cancels_the_sweep_and_keeps_the_rows(tmp_path):
     assert data["sweep"]["interrupted"] is True and data["rows"] == []
 
 
+@pytest.mark.parametrize("after_s", [0.3, 1.0, 2.0, 3.0, 4.5])
+def test_ctrl_c_while_it_starts_is_a_word_not_a_traceback(tmp_path, after_s):
+    """SIGINT while the libraries load or the local cluster starts (the first seconds): status 130 and a word,
+    never a Python traceback (a half-started cluster is closed and forgotten, so that distributed's own exit
+    handler does not close it again and assert)."""
+    import signal
+    import time
+
+    p = subprocess.Popen([sys.executable, "-c", "import sys; from sotshell.cli import main; sys.exit(main())",
+                          "sweep", str(STAND), "--param", "ticks=1000000,1000001", "--robot", "g1", "--workers", "1"],
+                         cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                         preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    try:
+        time.sleep(after_s)
+        p.send_signal(signal.SIGINT)
+        stdout, stderr = p.communicate(timeout=120)
+    finally:
+        if p.poll() is None:
+            p.kill()
+    assert p.returncode == 130, stderr
+    assert "Traceback" not in stderr + stdout and "interrupted" in stderr, stderr
+
+
 def test_a_sweep_run_closes_its_session(tmp_path):
     """A run's Interpreter is closed as the command line closes its own (`Interpreter.close`): the services
     its session holds (a server, a viewer) are closed, each run's."""

@@ -48,6 +48,20 @@ def _distributed() -> Any:
     return distributed
 
 
+def _close_unfinished_clusters(distributed: Any) -> None:
+    """Close the local clusters a Ctrl-C interrupted in their start, and forget them: else distributed's own exit
+    handler closes them again and prints a traceback (its workers still starting: `AssertionError: Status.init`)."""
+    instances = getattr(getattr(distributed, "SpecCluster", None), "_instances", None)
+    if instances is None:
+        return
+    for cluster in list(instances):
+        try:
+            cluster.close(timeout=CLOSE_TIMEOUT_S)
+        except BaseException:  # noqa: BLE001, S110 - half-started: whatever it raises, it is being dropped
+            pass
+        instances.discard(cluster)
+
+
 class Engine:
     """A Dask client on a local cluster (started here, closed on exit) or on the scheduler given."""
 
@@ -71,6 +85,10 @@ class Engine:
         except (OSError, TimeoutError) as e:
             self.close()
             raise EngineError(f"cannot reach the Dask scheduler {self.scheduler or '(local)'}: {e}") from None
+        except KeyboardInterrupt:  # Ctrl-C while the cluster starts: it was never handed back to be closed
+            self.close()
+            _close_unfinished_clusters(distributed)
+            raise
         return self
 
     def __exit__(self, *exc: object) -> None:

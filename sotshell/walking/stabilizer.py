@@ -86,9 +86,16 @@ def tilt_of(attitude: np.ndarray) -> tuple[float, float]:
 
     Roll and pitch are read in the heading frame (yaw removed): the tilt from upright, whatever the heading.
     """
+    roll, pitch, _ = attitude_angles(attitude)
+    return roll, pitch
+
+
+def attitude_angles(attitude: np.ndarray) -> tuple[float, float, float]:
+    """(roll, pitch, heading) of a base attitude (as `tilt_of` reads it): the tilt in the heading frame and the
+    heading (yaw) itself, one reading for both (the landing tilt turns its rotation by that heading)."""
     a = np.asarray(attitude, dtype=float)
     if a.shape == (3,):
-        return float(a[0]), float(a[1])
+        return float(a[0]), float(a[1]), float(a[2])
     if a.shape in ((3, 3), (4, 4)):
         r = a[:3, :3]
         # z axis of the base in world coordinates, brought into the heading frame
@@ -96,7 +103,7 @@ def tilt_of(attitude: np.ndarray) -> tuple[float, float]:
         c, s = math.cos(yaw), math.sin(yaw)
         zx, zy, zz = r[0, 2], r[1, 2], r[2, 2]
         hx, hy = c * zx + s * zy, -s * zx + c * zy
-        return math.atan2(-hy, zz), math.atan2(hx, zz)
+        return math.atan2(-hy, zz), math.atan2(hx, zz), yaw
     raise ArgError(f"attitude must be a rotation (3x3 or 4x4) or roll-pitch-yaw (3), got shape {a.shape}")
 
 
@@ -382,14 +389,7 @@ class Stabilizer(Entity):
         about the base's heading, applied to the world-frame references."""
         phase = self.contactphase(t)
         a = min(1.0, dt / self.landingrecovery(t))
-        att = self.attitude(t)
-        roll, pitch = tilt_of(att) if w > 0.0 else (0.0, 0.0)
-        if w <= 0.0:
-            yaw = 0.0
-        elif att.ndim == 2:
-            yaw = math.atan2(att[1, 0], att[0, 0])
-        else:  # (roll, pitch, yaw)
-            yaw = float(att[2])
+        roll, pitch, yaw = attitude_angles(self.attitude(t)) if w > 0.0 else (0.0, 0.0, 0.0)
         # the rotation that undoes the tilt (about the heading axes; the walk's headings change slowly)
         band = self.landingdeadband(t)
         target = np.array([-w * math.copysign(max(abs(roll) - band, 0.0), roll),

@@ -10,8 +10,9 @@ Script naming convention (one place, here): for a workload task `left_hand`, the
 `featureLeftHand`, its desired feature `featureLeftHandDes`; references go to
 `featureXDes.position` (6-D poses), `featureX.reference` (position / orientation only),
 `featureXDes.errorIN` (CoM), `featureX.posture` (posture) -- except where the script has a reference entity
-`refX` (a `Compose<RPY+T>` plugged into `featureX.reference`): its roll-pitch-yaw `in1` is set once and its
-translation `in2` each step, a 3-vector instead of a 4x4 matrix that `set` would check for rigidity.
+`refX` (a `Compose<RPY+T>` plugged into `featureX.reference`): its roll-pitch-yaw `in1` is set once (zero for a
+position task: the error and its rows in the world's axes, as the peers write them) and its translation `in2`
+each step, a 3-vector instead of a 4x4 matrix that `set` would check for rigidity.
 """
 
 from __future__ import annotations
@@ -73,7 +74,11 @@ class SotshellEngine:
                 continue
             composer = pool.entities.get(f"ref{camel(spec.name)}")
             if composer is not None:  # a Compose<RPY+T>: roll-pitch-yaw once, translation each step
-                rpy = pin.rpy.matrixToRpy(ref.placement(spec.name, 0.0).rotation)
+                # (a position task's rows are R_dᵀ·J_v, the error in the desired frame: the world's axes, R_d = I,
+                # give the peers' rows, J_v in the world; DAQP takes 100 iterations for rows turned by the
+                # hand's own orientation against 79 for the world's on talos-limits, at the same states)
+                rpy = np.zeros(3) if spec.kind == "position" else \
+                    pin.rpy.matrixToRpy(ref.placement(spec.name, 0.0).rotation)
                 composer.signal("in1").set_value(rpy, pool.time)
                 sig = composer.signal("in2")
                 sig.set_value(ref.position(spec.name, 0.0), pool.time)

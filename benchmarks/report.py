@@ -76,10 +76,16 @@ SECTIONS = [
             "0.2 s on the chest mid-walk, 8 directions: the smallest force that made the robot fall",
             "sotshell sweep demos/walk-push.sot --param robot=talos,g1 --param force=15,30,60,120 "
             "--param angle=0:315:45 --param stabilizer=start,stop -o benchmarks/results/push-map.json"),
-    Section("push-map-g1-no-step-adjustment", "Push recovery, G1 without step adjustment",
-            "as above, G1, `--param stepadjustment=off`",
-            "sotshell sweep demos/walk-push.sot --param robot=g1 --param force=15,30,60 --param angle=0:315:45 "
-            "--param stepadjustment=off -o benchmarks/results/push-map-g1-no-step-adjustment.json"),
+    Section("push-map-g1-no-step-adjustment", "Push recovery over a gait cycle, G1 without step adjustment",
+            "as push-map-g1-cycle, 30 N, the step adjustment off",
+            "sotshell sweep demos/walk-push.sot --robot g1 --param pushtick=720:1070:50 --param angle=0:315:45 "
+            "--param force=30 --param stepadjustment=off --param aftertick=2100 --workers 2 "
+            "-o benchmarks/results/push-map-g1-no-step-adjustment.json"),
+    Section("push-map-g1-no-stabilizer", "Push recovery over a gait cycle, G1 with the stabilizer stopped",
+            "as push-map-g1-cycle, 30 N, the stabilizer stopped (no foot compliance, no landing tilt)",
+            "sotshell sweep demos/walk-push.sot --robot g1 --param pushtick=720:1070:50 --param angle=0:315:45 "
+            "--param force=30 --param stabilizer=stop --param aftertick=2100 --workers 2 "
+            "-o benchmarks/results/push-map-g1-no-stabilizer.json"),
     Section("push-map-talos-cycle", "Push recovery over a gait cycle, Talos",
             "0.2 s on the chest at 8 instants of one gait cycle (every 250 ms) x 8 directions, 60 and 90 N, the walk "
             "going on to its end (docs/push-map.md)",
@@ -165,15 +171,21 @@ SECTIONS = [
 #: Where a results file does not carry its machine and date: what the commit that recorded it says.
 RECORDED = {
     "push-map": "2026-12-17, the 2-core shared VM (AMD EPYC), 2 workers (commit d3c40e2)",
-    "push-map-g1-no-step-adjustment": "2026-12-17, the 2-core shared VM (AMD EPYC), 2 workers (commit b1aaee7)",
+    "push-map-g1-no-step-adjustment": "2026-12-24 05:12, the 2-core shared VM (AMD EPYC), 2 workers, load 4-6, with "
+                                      "the landing tilt (commit 3d98c60)",
+    "push-map-g1-no-stabilizer": "2026-12-24 05:15, the 2-core shared VM (AMD EPYC), 2 workers, load 4-6 (commit "
+                                 "3d98c60)",
     "push-map-talos-cycle": "2026-12-23, the 2-core shared VM (AMD EPYC), 1 worker, load 2-9 (commit 48d6468)",
     "push-map-g1-cycle": "2026-12-24 02:57, the 2-core shared VM (AMD EPYC), 2 workers, load 2-4, with the landing "
                          "tilt (commit 0dbaa45; before: 2026-12-23 23:55, commit 35b1d29)",
     "push-map-talos-25ms": "2026-12-24 02:44, the 2-core shared VM (AMD EPYC), 2 workers, load 2-4, with the landing "
                            "tilt (commit 4bc2e2e)",
-    "push-map-g1-pelvis": "2026-12-24, the 2-core VM (AMD EPYC), 2 workers, quiet (commit d59de6e)",
-    "push-map-g1-0.1s": "2026-12-24, the 2-core VM (AMD EPYC), 2 workers, quiet (commit d59de6e)",
-    "push-map-g1-0.4s": "2026-12-24, the 2-core VM (AMD EPYC), 2 workers, quiet (commit d59de6e)",
+    "push-map-g1-pelvis": "2026-12-24 05:00, the 2-core shared VM (AMD EPYC), 2 workers, load 4-6, with the landing "
+                          "tilt (commit 3d98c60; before it: d59de6e)",
+    "push-map-g1-0.1s": "2026-12-24 05:05, the 2-core shared VM (AMD EPYC), 2 workers, load 4-6, with the landing tilt "
+                          "(commit 3d98c60; before it: d59de6e)",
+    "push-map-g1-0.4s": "2026-12-24 05:11, the 2-core shared VM (AMD EPYC), 2 workers, load 4-6, with the landing tilt "
+                          "(commit 3d98c60; before it: d59de6e)",
     "push-map-talos-90n": "2026-12-24 02:55, the 2-core shared VM (AMD EPYC), 2 workers, load 2-4, "
                           "with the landing tilt (commit 0dbaa45)",
     "push-map-talos-0.1s": "2026-12-24 03:32, the 2-core shared VM (AMD EPYC), 2 workers, load 2-4, "

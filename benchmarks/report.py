@@ -121,6 +121,11 @@ SECTIONS = [
             "sotshell sweep demos/walk-push.sot --robot talos --param pushtick=720:1070:50 --param angle=0:315:45 "
             "--param force=60 --param point=waist --param aftertick=2100 --workers 2 "
             "-o benchmarks/results/push-map-talos-pelvis.json"),
+    Section("push-map-talos-pelvis-25ms", "Push recovery every 25 ms over a gait cycle, Talos pushed at the pelvis",
+            "as push-map-talos-25ms, 60 N x 0.2 s at the pelvis, with the landing tilt",
+            "sotshell sweep demos/walk-push.sot --robot talos --param pushtick=720:1115:5 --param angle=0:315:45 "
+            "--param force=60 --param point=waist --param aftertick=2100 --workers 2 "
+            "-o benchmarks/results/push-map-talos-pelvis-25ms.json"),
     Section("push-map-talos-no-step-adjustment", "Push recovery over a gait cycle, Talos without step adjustment",
             "as push-map-talos-cycle at 60 N, the step adjustment off",
             "sotshell sweep demos/walk-push.sot --robot talos --param pushtick=720:1070:50 --param angle=0:315:45 "
@@ -194,6 +199,8 @@ RECORDED = {
                           "with the landing tilt (commit 0dbaa45)",
     "push-map-talos-pelvis": "2026-12-24 02:49, the 2-core shared VM (AMD EPYC), 2 workers, load 2-4, "
                           "with the landing tilt (commit 0dbaa45)",
+    "push-map-talos-pelvis-25ms": "2026-12-24 05:16, the 2-core shared VM (AMD EPYC), 2 workers, load 2-6, with the "
+                                  "landing tilt (commit 984dc92)",
     "push-map-talos-no-step-adjustment": "2026-12-24 03:00, the 2-core shared VM (AMD EPYC), 2 workers, load 2-4, "
                           "with the landing tilt (commit 0dbaa45)",
     "push-map-talos-no-stabilizer": "2026-12-24 03:02, the 2-core shared VM (AMD EPYC), 2 workers, load 2-4, "

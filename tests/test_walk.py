@@ -126,6 +126,31 @@ def test_a_forward_push_at_the_lift_off_is_taken_by_the_ankles():
         _pushed_as_the_right_stance_begins(0.0, 0.0)
 
 
+def _pushed_in_a_side_step(descent: float | None) -> dict:
+    """demos/walk-turn.sot's plan (a quarter turn, then side steps of 0.1 m), 60 N on the chest for 0.2 s toward
+    world +x (the robot's right, after the turn) at pushtick 2220, as its left foot steps out; ``descent`` given:
+    the Stabilizer's landing descent at that speed."""
+    text = (DEMOS / "walk-turn.sot").read_text()
+    extra = f"set stab.landingdescent {descent}\n" if descent is not None else ""
+    text = text.replace("OpenHRP.play 100\n", f"{extra}OpenHRP.play 100\n", 1)
+    text = text.replace("OpenHRP.play 3600", "OpenHRP.play 2220\nOpenHRP.pushdir chest 60 0 0.2\nOpenHRP.play 2100", 1)
+    it = Interpreter(robot="talos")
+    it.execute(text, str(DEMOS / "walk-turn.sot"))
+    return it.pool.entities["pg"].summary()["walk"]
+
+
+@pytest.mark.slow
+def test_a_foot_that_lands_short_of_the_floor_goes_down_to_it():
+    """Pushed toward its right as its left foot steps out sideways (the feet 0.27 m apart), Talos, tilted on its
+    right foot, set the left one down above the real floor: it carried 0 N for the whole double support, the right
+    foot lifted off on time, the robot dropped onto the left one and fell over it. The landing descent (the foot
+    that should carry weight and carries nothing goes down until it touches, robots/talos.toml) takes it."""
+    w = _pushed_in_a_side_step(None)
+    assert not w["fell"] and w["steps"] == 10 and w["max_foot_slip_m"] < 0.03
+    with pytest.raises(SotError, match="fell"):
+        _pushed_in_a_side_step(0.0)
+
+
 def test_a_turn_in_mujoco():
     """walk-turn's footsteps, shortened: 3 steps turning 15 degrees each, then the closing step."""
     turn = "0.0 0.085 0.0  0.0 -0.17 -15.0  0.0 0.17 -15.0  0.0 -0.17 -15.0  0.0 0.17 0.0"

@@ -49,6 +49,15 @@ of the real one. The swing foot's reference is turned about the stance sole by t
 tilt beyond `landingdeadband` (the walk's own rocking), faded in after lift-off; the landed foot lets it go with
 `landingrecovery` after touch-down, so that the double support rights the robot.
 
+**A landed foot that carries nothing** (`landingdescent`, the same foot height control read from the forces): in a
+double support, a foot that carries almost nothing (under 5 % of the measured weight, for 20 ms) while the ZMP
+reference gives it more than `landingload` of it is still above the real floor (the robot tilted on the other
+foot, a floor lower than the model's); its reference goes down at `landingdescent` m/s, `landingdepth` at most,
+until it touches, and keeps that offset until it lifts off, letting it go in the air with `landingrecovery`.
+Seen: Talos, pushed during a side step (the feet 0.27 m apart), landed a foot that carried 0 N for the whole
+double support; the other foot lifted off on time, the robot dropped onto the landed foot (2.1 kN) and fell over
+it.
+
 `stab.stop` makes the outputs equal to the references (the open-loop walk); `stab.start` closes the loops again.
 The output is computed once per tick (dt: the robot's period, 5 ms by default; a gap in time is integrated
 as one longer step).
@@ -74,6 +83,10 @@ if TYPE_CHECKING:
 GRAVITY = 9.81
 _EMPTY = np.zeros(0)
 _EMPTY.flags.writeable = False
+
+
+UNLOADED_SHARE = 0.05  # a foot under this share of the measured weight is not on the floor (the landing descent)
+UNLOADED_FOR_S = 0.02  # ... when it stays so this long (s): a bounce at a touch-down lasts a tick or two
 
 
 def _positive(name: str, strict: bool = False):
@@ -230,6 +243,20 @@ class Stabilizer(Entity):
                                               validator=_positive("landingdeadband"),
                                               doc="the tilt a walk has by itself, left to the soles: only the tilt "
                                                   "beyond it is undone, rad (default: the robot's, else 0)")
+        self.landingdescent = self.add_input("landingdescent", types.DOUBLE,
+                                             default=gains.get("landingdescent", 0.0),
+                                             validator=_positive("landingdescent"),
+                                             doc="how fast a foot that should carry weight in a double support but "
+                                                 "does not goes down to the real floor, m/s (0: off; default: the "
+                                                 "robot's, else 0)")
+        self.landingdepth = self.add_input("landingdepth", types.DOUBLE, default=gains.get("landingdepth", 0.02),
+                                           validator=_positive("landingdepth"),
+                                           doc="the farthest a landed foot goes down below its reference, m "
+                                               "(default 0.02)")
+        self.landingload = self.add_input("landingload", types.DOUBLE, default=gains.get("landingload", 0.3),
+                                          validator=_positive("landingload"),
+                                          doc="the share of the weight the ZMP reference gives a foot above which "
+                                              "it goes down while it carries nothing (default 0.3)")
         self.leftfootrefcorrected = self.add_output("leftfootrefcorrected", types.HOMO, self._left_corrected,
                                                     always=True, doc="the left sole reference, tilted (feet task)")
         self.rightfootrefcorrected = self.add_output("rightfootrefcorrected", types.HOMO, self._right_corrected,
@@ -248,6 +275,8 @@ class Stabilizer(Entity):
         self._lt = np.zeros((2, 2))
         self._lt_pivot = np.zeros((2, 3))
         self._lt_yaw = np.zeros(2)  # the heading the tilt was read in
+        self._dz = np.zeros(2)  # the landing descent of each foot (m, <= 0), added to its reference's height
+        self._unloaded = np.zeros(2)  # how long (s) each foot has carried nothing it should in this double support
         self.comrefcorrected = self.add_output("comrefcorrected", types.VECTOR, self._corrected, always=True,
                                                doc="comref + correction (for the CoM task's desired feature)")
         self.comrefcorrectedvel = self.add_output("comrefcorrectedvel", types.VECTOR, self._corrected_vel,
@@ -347,9 +376,11 @@ class Stabilizer(Entity):
         self._tf = t
         refs = (self.leftfootref(t), self.rightfootref(t))
         kfoot = self.kfoot(t)
+        descent = self.landingdescent(t) if self.active else 0.0
         on = self.active and kfoot > 0.0  # off: the sensors are not even read
-        wrenches = (self.forceLLEG(t), self.forceRLEG(t)) if on else ()
-        on = on and all(w.shape == (6,) for w in wrenches)
+        wrenches = (self.forceLLEG(t), self.forceRLEG(t)) if on or descent > 0.0 else ()
+        sensed = bool(wrenches) and all(w.shape == (6,) for w in wrenches)
+        on = on and sensed
         if not on:
             self._theta[:] = 0.0
             self._cop_ok = [False, False]
@@ -357,10 +388,13 @@ class Stabilizer(Entity):
             self._feet_feedback(t, dt, refs, wrenches, kfoot, self.footroll(t))
         if not self.active:
             self._lt[:] = 0.0  # (stopped: the references as they are, at once)
+            self._dz[:] = 0.0
         else:
             w = self.landingtilt(t)
             if w > 0.0 or self._lt.any():
                 self._landing_tilt(t, dt, refs, w)
+            if (descent > 0.0 and sensed) or self._dz.any():
+                self._landing_descent(t, dt, refs, wrenches if sensed else None, descent)
         for i in (0, 1):
             out = self._feet_out[i]
             out[:] = refs[i]
@@ -376,6 +410,45 @@ class Stabilizer(Entity):
                 out[:3, :3] = rot @ refs[i][:3, :3]
             if self._theta[i, 0] != 0.0 or self._theta[i, 1] != 0.0:
                 out[:3, :3] = out[:3, :3] @ _roll_pitch(self._theta[i, 0], self._theta[i, 1])
+            if self._dz[i] != 0.0:
+                out[2, 3] += self._dz[i]
+
+    def _landing_descent(self, t: int, dt: float, refs: tuple[np.ndarray, np.ndarray],
+                         wrenches: tuple[np.ndarray, np.ndarray] | None, speed: float) -> None:
+        """The landing descent (the module's docstring): in a double support, a foot that carries under
+        UNLOADED_SHARE of the measured weight for UNLOADED_FOR_S while its planned share (the ZMP reference's place
+        between the two soles) is above `landingload` goes down at ``speed``, to `landingdepth` at most; it keeps its
+        offset while on the floor and lets it go in the air (time constant `landingrecovery`)."""
+        phase = self.contactphase(t)
+        dz = self._dz
+        if phase != 0 or wrenches is None or speed <= 0.0:
+            self._unloaded[:] = 0.0
+            a = min(1.0, dt / self.landingrecovery(t))
+            for i in (0, 1):
+                if phase == (-1 if i == 0 else 1):  # in the air: released
+                    dz[i] -= a * dz[i]
+                    if abs(dz[i]) < 1e-9:
+                        dz[i] = 0.0
+            return
+        fl, fr = max(float(wrenches[0][2]), 0.0), max(float(wrenches[1][2]), 0.0)
+        total = fl + fr
+        if total <= 0.0:
+            return  # nothing on the floor at all (a hop): no share to read
+        zmp = _point(self.zmpref, t)
+        a, b = refs[0][:2, 3], refs[1][:2, 3]
+        seg = b - a
+        den = float(seg @ seg)
+        right = min(max(float((zmp[:2] - a) @ seg) / den, 0.0), 1.0) if den > 0.0 else 0.5
+        planned = (1.0 - right, right)
+        lag = self.landingload(t)
+        depth = self.landingdepth(t)
+        for i, f in enumerate((fl, fr)):
+            if planned[i] > lag and f < UNLOADED_SHARE * total:
+                self._unloaded[i] += dt
+                if self._unloaded[i] >= UNLOADED_FOR_S:  # (a bounce of a tick or two is no missed floor)
+                    dz[i] = max(dz[i] - speed * dt, -depth)
+            else:
+                self._unloaded[i] = 0.0
 
     def _landing_tilt(self, t: int, dt: float, refs: tuple[np.ndarray, np.ndarray], w: float) -> None:
         """The swing foot lands on the floor the robot really stands on (Kajita et al. 2010's foot height control,

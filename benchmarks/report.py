@@ -126,6 +126,17 @@ SECTIONS = [
             "sotshell sweep demos/walk-push.sot --robot talos --param pushtick=720:1115:5 --param angle=0:315:45 "
             "--param force=60 --param point=waist --param aftertick=2100 --workers 2 "
             "-o benchmarks/results/push-map-talos-pelvis-25ms.json"),
+    Section("push-map-talos-0.4s-25ms", "Push recovery every 25 ms over a gait cycle, Talos, 0.4 s pushes",
+            "as push-map-talos-25ms, 30 N x 0.4 s (the same impulse), with the landing tilt",
+            "sotshell sweep demos/walk-push.sot --robot talos --param pushtick=720:1115:5 --param angle=0:315:45 "
+            "--param force=30 --param duration=0.4 --param aftertick=2100 --workers 2 "
+            "-o benchmarks/results/push-map-talos-0.4s-25ms.json"),
+    Section("push-map-talos-turn", "Push recovery during the turn and the side steps, Talos",
+            "demos/walk-turn-push.sot, 60 N x 0.2 s at 15 instants x 8 directions, before and with the landing "
+            "descent (the rows' `landingdescent`)",
+            "sotshell sweep demos/walk-turn-push.sot --robot talos --param pushtick=720:2470:125 "
+            "--param angle=0:315:45 --param force=60 --workers 2 -o benchmarks/results/push-map-talos-turn.json "
+            "(once before the landing descent, once with it; the two files' rows together)"),
     Section("push-map-talos-no-step-adjustment", "Push recovery over a gait cycle, Talos without step adjustment",
             "as push-map-talos-cycle at 60 N, the step adjustment off",
             "sotshell sweep demos/walk-push.sot --robot talos --param pushtick=720:1070:50 --param angle=0:315:45 "
@@ -201,6 +212,10 @@ RECORDED = {
                           "with the landing tilt (commit 0dbaa45)",
     "push-map-talos-pelvis-25ms": "2026-12-24 05:16, the 2-core shared VM (AMD EPYC), 2 workers, load 2-6, with the "
                                   "landing tilt (commit 984dc92)",
+    "push-map-talos-0.4s-25ms": "2026-12-24 05:55, the 2-core shared VM (AMD EPYC), 2 workers, load 2-6, with the "
+                                "landing tilt (commit ab26918)",
+    "push-map-talos-turn": "2026-12-24 05:33 and 05:56, the 2-core shared VM (AMD EPYC), 2 workers, load 2-6 (commits "
+                           "3d98c60 and aab2558)",
     "push-map-talos-no-step-adjustment": "2026-12-24 03:00, the 2-core shared VM (AMD EPYC), 2 workers, load 2-4, "
                           "with the landing tilt (commit 0dbaa45)",
     "push-map-talos-no-stabilizer": "2026-12-24 03:02, the 2-core shared VM (AMD EPYC), 2 workers, load 2-4, "

@@ -204,45 +204,51 @@ def EYE_M(x: float, y: float) -> list[list[float]]:  # noqa: N802 (the EYE liter
 
 
 def descending(robot: str = "talos", speed: float = 0.1) -> Interpreter:
-    """A stabilizer in a double support, the ZMP reference on the left sole, the landing tilt off."""
-    it = stabilizer(robot=robot, kfoot=0.0, phase=0)
+    """A stabilizer whose left foot has just landed (a tick of right stance, then a double support), the ZMP
+    reference on the left sole, the landing tilt off."""
+    it = stabilizer(robot=robot, kfoot=0.0, phase=-1)
     it.execute(f"set stab.landingtilt 0\nset stab.landingdescent {speed}\nset stab.landingrecovery 0.1\n"
                f"set stab.zmpref [3](0,0.1,0)")
+    feed(it, (0.0, 0.0, 0.0), (800.0, 0.0, 0.0), 1)
+    it.execute("set stab.contactphase 0")
     return it
 
 
 def test_a_landed_foot_that_carries_nothing_goes_down_until_it_touches():
-    """In a double support whose ZMP reference gives the left foot the weight, a left foot that carries nothing
-    (above the real floor) goes down at `landingdescent` after 20 ms, `landingdepth` at most; loaded, it keeps
-    its offset; in the air it lets it go. A foot that carries its share, a bounce of a tick, a ZMP reference on
-    the other foot, or a stopped stabilizer: nothing moves."""
+    """In the double support after its swing, a left foot that carries nothing while the ZMP reference gives it
+    the weight (above the real floor) goes down at `landingdescent` after 20 ms, `landingdepth` at most; once it
+    carries weight its offset goes with `landingrecovery`. A foot that carries its share, a bounce of a tick, a
+    ZMP reference on the other foot, the foot that did not swing, or a stopped stabilizer: nothing moves."""
     it = descending()
-    feed(it, (0.0, 0.0, 0.0), (800.0, 0.0, 0.0), 24)  # 4 ticks (20 ms) of nothing, then 20 ticks down
-    left, right = corrected(it, 24, 24)
+    feed_from(it, (0.0, 0.0, 0.0), (800.0, 0.0, 0.0), 2, 25)  # 4 ticks (20 ms) of nothing, then 21 ticks down
+    left, right = corrected(it, 25, 25)
     assert left[2, 3] == pytest.approx(-0.1 * 0.005 * 21, abs=1e-9)
     assert np.array_equal(right, np.array(EYE_M(0.0, -0.1)))
     assert np.array_equal(left[:3, :3], np.eye(3)) and left[:2, 3] == pytest.approx([0.0, 0.1])
-    feed_from(it, (400.0, 0.0, 0.0), (400.0, 0.0, 0.0), 25, 60)  # touched: the offset is kept
-    left, _ = corrected(it, 60, 60)
-    assert left[2, 3] == pytest.approx(-0.1 * 0.005 * 21, abs=1e-9)
-    it.execute("set stab.contactphase -1")  # the left foot in the air: released
-    left, _ = corrected(it, 61, 700)
+    feed_from(it, (400.0, 0.0, 0.0), (400.0, 0.0, 0.0), 26, 45)  # touched: let go, 37 % after 0.1 s
+    left, _ = corrected(it, 45, 45)
+    assert left[2, 3] == pytest.approx(-0.1 * 0.005 * 21 * (1 - 0.05) ** 20, abs=1e-9)
+    left, _ = corrected(it, 46, 700)
     assert np.array_equal(left, np.array(EYE_M(0.0, 0.1)))
     it = descending()
-    feed(it, (0.0, 0.0, 0.0), (800.0, 0.0, 0.0), 400)  # never touching: 2 cm at most
+    feed_from(it, (0.0, 0.0, 0.0), (800.0, 0.0, 0.0), 2, 400)  # never touching: 2 cm at most
     assert corrected(it, 400, 400)[0][2, 3] == pytest.approx(-0.02)
     for loads, zmp in ((((400.0, 0, 0), (400.0, 0, 0)), "0.1"), (((0.0, 0, 0), (800.0, 0, 0)), "-0.1")):
         it = descending()
         it.execute(f"set stab.zmpref [3](0,{zmp},0)")
-        feed(it, *loads, 100)
+        feed_from(it, *loads, 2, 100)
         left, right = corrected(it, 100, 100)
         assert np.array_equal(left, np.array(EYE_M(0.0, 0.1))) and np.array_equal(right, np.array(EYE_M(0.0, -0.1)))
+    it = descending()  # the right foot did not swing: unloaded, it stays (it lifts next)
+    it.execute("set stab.zmpref [3](0,-0.1,0)")
+    feed_from(it, (800.0, 0.0, 0.0), (0.0, 0.0, 0.0), 2, 100)
+    assert np.array_equal(corrected(it, 100, 100)[1], np.array(EYE_M(0.0, -0.1)))
     it = descending()
-    feed(it, (0.0, 0.0, 0.0), (800.0, 0.0, 0.0), 3)  # a bounce of 3 ticks
-    feed_from(it, (400.0, 0.0, 0.0), (400.0, 0.0, 0.0), 4, 50)
+    feed_from(it, (0.0, 0.0, 0.0), (800.0, 0.0, 0.0), 2, 4)  # a bounce of 3 ticks
+    feed_from(it, (400.0, 0.0, 0.0), (400.0, 0.0, 0.0), 5, 50)
     assert np.array_equal(corrected(it, 50, 50)[0], np.array(EYE_M(0.0, 0.1)))
     it = descending()
-    feed(it, (0.0, 0.0, 0.0), (800.0, 0.0, 0.0), 40)
+    feed_from(it, (0.0, 0.0, 0.0), (800.0, 0.0, 0.0), 2, 40)
     it.execute("stab.stop")
     assert np.array_equal(corrected(it, 41, 41)[0], np.array(EYE_M(0.0, 0.1)))
     with pytest.raises(SotError, match="landingdescent"):

@@ -50,13 +50,13 @@ tilt beyond `landingdeadband` (the walk's own rocking), faded in after lift-off;
 `landingrecovery` after touch-down, so that the double support rights the robot.
 
 **A landed foot that carries nothing** (`landingdescent`, the same foot height control read from the forces): in a
-double support, a foot that carries almost nothing (under 5 % of the measured weight, for 20 ms) while the ZMP
-reference gives it more than `landingload` of it is still above the real floor (the robot tilted on the other
-foot, a floor lower than the model's); its reference goes down at `landingdescent` m/s, `landingdepth` at most,
-until it touches, and keeps that offset until it lifts off, letting it go in the air with `landingrecovery`.
-Seen: Talos, pushed during a side step (the feet 0.27 m apart), landed a foot that carried 0 N for the whole
-double support; the other foot lifted off on time, the robot dropped onto the landed foot (2.1 kN) and fell over
-it.
+double support, the foot that has just landed, if it carries almost nothing (under 5 % of the measured weight,
+for 20 ms) while the ZMP reference gives it more than `landingload` of it, is still above the real floor (the
+robot tilted on the other foot, a floor lower than the model's); its reference goes down at `landingdescent` m/s,
+`landingdepth` at most, until it touches; once it carries weight (or the next single support begins) the offset
+goes with `landingrecovery`, as the landing tilt's, so that the double support rights the robot. Seen: Talos,
+pushed during a side step (the feet 0.27 m apart), landed a foot that carried 0 N for the whole double support;
+the other foot lifted off on time, the robot dropped onto the landed foot (2.1 kN) and fell over it.
 
 `stab.stop` makes the outputs equal to the references (the open-loop walk); `stab.start` closes the loops again.
 The output is computed once per tick (dt: the robot's period, 5 ms by default; a gap in time is integrated
@@ -277,6 +277,7 @@ class Stabilizer(Entity):
         self._lt_yaw = np.zeros(2)  # the heading the tilt was read in
         self._dz = np.zeros(2)  # the landing descent of each foot (m, <= 0), added to its reference's height
         self._unloaded = np.zeros(2)  # how long (s) each foot has carried nothing it should in this double support
+        self._swung: int | None = None  # the foot (0 left, 1 right) in the air in the last single support
         self.comrefcorrected = self.add_output("comrefcorrected", types.VECTOR, self._corrected, always=True,
                                                doc="comref + correction (for the CoM task's desired feature)")
         self.comrefcorrectedvel = self.add_output("comrefcorrectedvel", types.VECTOR, self._corrected_vel,
@@ -415,40 +416,43 @@ class Stabilizer(Entity):
 
     def _landing_descent(self, t: int, dt: float, refs: tuple[np.ndarray, np.ndarray],
                          wrenches: tuple[np.ndarray, np.ndarray] | None, speed: float) -> None:
-        """The landing descent (the module's docstring): in a double support, a foot that carries under
-        UNLOADED_SHARE of the measured weight for UNLOADED_FOR_S while its planned share (the ZMP reference's place
-        between the two soles) is above `landingload` goes down at ``speed``, to `landingdepth` at most; it keeps its
-        offset while on the floor and lets it go in the air (time constant `landingrecovery`)."""
+        """The landing descent (the module's docstring): in the double support after a foot's swing, that foot,
+        when it carries under UNLOADED_SHARE of the measured weight for UNLOADED_FOR_S while its planned share (the
+        ZMP reference's place between the two soles) is above `landingload`, goes down at ``speed``, to
+        `landingdepth` at most; otherwise (on the floor, in the air, the other foot) its offset goes with the time
+        constant `landingrecovery`, as the landing tilt's: the double support rights the robot."""
         phase = self.contactphase(t)
         dz = self._dz
-        if phase != 0 or wrenches is None or speed <= 0.0:
+        if phase != 0:
+            self._swung = 0 if phase == -1 else 1  # the foot in the air: the one that lands next
+        down = [False, False]
+        if phase == 0 and wrenches is not None and speed > 0.0 and self._swung is not None:
+            i = self._swung
+            fl, fr = max(float(wrenches[0][2]), 0.0), max(float(wrenches[1][2]), 0.0)
+            total = fl + fr
+            if total > 0.0:  # (nothing on the floor at all, a hop: no share to read)
+                zmp = _point(self.zmpref, t)
+                a, b = refs[0][:2, 3], refs[1][:2, 3]
+                seg = b - a
+                den = float(seg @ seg)
+                right = min(max(float((zmp[:2] - a) @ seg) / den, 0.0), 1.0) if den > 0.0 else 0.5
+                planned = right if i == 1 else 1.0 - right
+                if planned > self.landingload(t) and (fr if i == 1 else fl) < UNLOADED_SHARE * total:
+                    self._unloaded[i] += dt
+                    if self._unloaded[i] >= UNLOADED_FOR_S:  # (a bounce of a tick or two is no missed floor)
+                        dz[i] = max(dz[i] - speed * dt, -self.landingdepth(t))
+                        down[i] = True
+                else:
+                    self._unloaded[i] = 0.0
+        if phase != 0:
             self._unloaded[:] = 0.0
+        if dz.any():
             a = min(1.0, dt / self.landingrecovery(t))
             for i in (0, 1):
-                if phase == (-1 if i == 0 else 1):  # in the air: released
+                if not down[i] and dz[i] != 0.0:
                     dz[i] -= a * dz[i]
                     if abs(dz[i]) < 1e-9:
                         dz[i] = 0.0
-            return
-        fl, fr = max(float(wrenches[0][2]), 0.0), max(float(wrenches[1][2]), 0.0)
-        total = fl + fr
-        if total <= 0.0:
-            return  # nothing on the floor at all (a hop): no share to read
-        zmp = _point(self.zmpref, t)
-        a, b = refs[0][:2, 3], refs[1][:2, 3]
-        seg = b - a
-        den = float(seg @ seg)
-        right = min(max(float((zmp[:2] - a) @ seg) / den, 0.0), 1.0) if den > 0.0 else 0.5
-        planned = (1.0 - right, right)
-        lag = self.landingload(t)
-        depth = self.landingdepth(t)
-        for i, f in enumerate((fl, fr)):
-            if planned[i] > lag and f < UNLOADED_SHARE * total:
-                self._unloaded[i] += dt
-                if self._unloaded[i] >= UNLOADED_FOR_S:  # (a bounce of a tick or two is no missed floor)
-                    dz[i] = max(dz[i] - speed * dt, -depth)
-            else:
-                self._unloaded[i] = 0.0
 
     def _landing_tilt(self, t: int, dt: float, refs: tuple[np.ndarray, np.ndarray], w: float) -> None:
         """The swing foot lands on the floor the robot really stands on (Kajita et al. 2010's foot height control,

@@ -101,7 +101,7 @@ SECTIONS = [
             "sotshell sweep demos/walk-push.sot --robot talos --param pushtick=720:1115:5 --param angle=0:315:45 "
             "--param force=60 --param aftertick=2100 --workers 2 -o benchmarks/results/push-map-talos-25ms.json"),
     Section("push-map-talos-90n", "Push recovery over a gait cycle, Talos at 90 N",
-            "as push-map-talos-cycle, 90 N, with the landing tilt",
+            "as push-map-talos-cycle, 90 N, with the landing tilt and the landing descent",
             "sotshell sweep demos/walk-push.sot --robot talos --param pushtick=720:1070:50 --param angle=0:315:45 "
             "--param force=90 --param aftertick=2100 --workers 2 "
             "-o benchmarks/results/push-map-talos-90n.json"),
@@ -202,8 +202,8 @@ RECORDED = {
                           "(commit 3d98c60; before it: d59de6e)",
     "push-map-g1-0.4s": "2026-12-24 05:11, the 2-core shared VM (AMD EPYC), 2 workers, load 4-6, with the landing tilt "
                           "(commit 3d98c60; before it: d59de6e)",
-    "push-map-talos-90n": "2026-12-24 02:55, the 2-core shared VM (AMD EPYC), 2 workers, load 2-4, "
-                          "with the landing tilt (commit 0dbaa45)",
+    "push-map-talos-90n": "2026-12-24 06:12, the 2-core shared VM (AMD EPYC), 2 workers, load 2-4, "
+                          "with the landing tilt and the landing descent (commit 966937c; before: 0dbaa45, 3 fell)",
     "push-map-talos-0.1s": "2026-12-24 03:32, the 2-core shared VM (AMD EPYC), 2 workers, load 2-4, "
                           "with the landing tilt (commit 4677031)",
     "push-map-talos-0.4s": "2026-12-24 02:52, the 2-core shared VM (AMD EPYC), 2 workers, load 2-4, "

@@ -214,8 +214,8 @@ RECORDED = {
                                   "landing tilt (commit 984dc92)",
     "push-map-talos-0.4s-25ms": "2026-12-24 05:55, the 2-core shared VM (AMD EPYC), 2 workers, load 2-6, with the "
                                 "landing tilt (commit ab26918)",
-    "push-map-talos-turn": "2026-12-24 05:33 and 05:56, the 2-core shared VM (AMD EPYC), 2 workers, load 2-6 (commits "
-                           "3d98c60 and aab2558)",
+    "push-map-talos-turn": "2026-12-24 05:33 and 06:15, the 2-core shared VM (AMD EPYC), 2 workers, load 2-6 (commits "
+                           "3d98c60 and 966937c)",
     "push-map-talos-no-step-adjustment": "2026-12-24 03:00, the 2-core shared VM (AMD EPYC), 2 workers, load 2-4, "
                           "with the landing tilt (commit 0dbaa45)",
     "push-map-talos-no-stabilizer": "2026-12-24 03:02, the 2-core shared VM (AMD EPYC), 2 workers, load 2-4, "

@@ -96,13 +96,14 @@ def test_a_push_at_mid_walk_with_the_stabilizer():
     assert w["distance_m"] == pytest.approx(0.8, abs=0.06)
 
 
-def _pushed_as_the_right_stance_begins(kfoot: float | None, landingtilt: float | None = None) -> dict:
+def _pushed_as_the_right_stance_begins(kfoot: float | None, landingtilt: float | None = None,
+                                      landingdescent: float | None = None) -> dict:
     """demos/walk-push.sot: 60 N forward on the chest for 0.2 s at pushtick 900 (the left foot's lift-off),
-    the walk going on to its end; ``kfoot`` / ``landingtilt`` given: the Stabilizer's foot compliance / landing
-    tilt at that gain."""
+    the walk going on to its end; ``kfoot`` / ``landingtilt`` / ``landingdescent`` given: the Stabilizer's foot
+    compliance / landing tilt / landing descent at that gain."""
     text = (DEMOS / "walk-push.sot").read_text()
-    extra = "".join(f"set stab.{name} {value}\n" for name, value in (("kfoot", kfoot), ("landingtilt", landingtilt))
-                    if value is not None)
+    gains = (("kfoot", kfoot), ("landingtilt", landingtilt), ("landingdescent", landingdescent))
+    extra = "".join(f"set stab.{name} {value}\n" for name, value in gains if value is not None)
     text = text.replace("stab.$stabilizer\n", f"stab.$stabilizer\n{extra}", 1)
     it = Interpreter(robot="talos", variables={"pushtick": "900", "angle": "0", "force": "60", "aftertick": "2100"})
     it.execute(text, str(DEMOS / "walk-push.sot"))
@@ -115,15 +116,18 @@ def test_a_forward_push_at_the_lift_off_is_taken_by_the_ankles():
     stance toe for a whole step (the DCM 0.1 m ahead, under the step adjustment's threshold) and fell after the
     next landing. The foot compliance (robots/talos.toml [stabilizer] kfoot) keeps the soles flat: the walk goes
     on, no slide. The landing tilt (the next foot set down on the floor the pitched robot stands on) takes it
-    by itself too; without either, the robot falls."""
+    by itself too, and so does the landing descent (the landed foot that carries nothing goes down to the floor);
+    without any of them, the robot falls."""
     w = _pushed_as_the_right_stance_begins(None)
     assert not w["fell"] and w["steps"] == 10
     assert w["distance_m"] == pytest.approx(1.8, abs=0.05)
     assert w["max_foot_slip_m"] < 0.03
-    w = _pushed_as_the_right_stance_begins(0.0)  # no ankle damping: the landing tilt alone
+    w = _pushed_as_the_right_stance_begins(0.0, landingdescent=0.0)  # no ankle damping: the landing tilt alone
     assert not w["fell"] and w["steps"] == 10
-    with pytest.raises(SotError, match="fell"):  # neither
-        _pushed_as_the_right_stance_begins(0.0, 0.0)
+    w = _pushed_as_the_right_stance_begins(0.0, 0.0)  # the landing descent alone
+    assert not w["fell"] and w["steps"] == 10
+    with pytest.raises(SotError, match="fell"):  # none
+        _pushed_as_the_right_stance_begins(0.0, 0.0, 0.0)
 
 
 def _pushed_in_a_side_step(descent: float | None) -> dict:

@@ -140,53 +140,49 @@ def test_the_picture_of_a_heat_map(tmp_path):
                    str(tmp_path / "n.png"))
 
 
-def test_ctrl_c_cancels_the_sweep_and_keeps_the_rows(tmp_path):
-    """SIGINT while long runs go: the sweep stops (status 130), says so, and writes what it has."""
+def _interrupted_sweep(after_s: float, *extra: str, alive: bool = False) -> subprocess.CompletedProcess:
+    """A sweep of two endless runs (G1 standing a million ticks) started as `sotshell sweep` starts, sent SIGINT
+    after ``after_s`` s (``alive``: checking it still runs then); its status and output. SIGINT as a terminal
+    gives it: a suite started in the background by a shell without job control ignores SIGINT, and a child
+    would inherit that."""
     import signal
     import time
 
-    out = tmp_path / "rows.json"
-    # (SIGINT as a terminal gives it: a suite started in the background by a shell without job control ignores
-    # SIGINT, and a child would inherit that)
-    p = subprocess.Popen([sys.executable, "-m", "sotshell.shell.cli", "sweep", str(STAND), "--param",
-                          "ticks=1000000,1000001", "--robot", "g1", "--workers", "1", "-o", str(out)],
-                         cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+    p = subprocess.Popen([sys.executable, "-c", "import sys; from sotshell.cli import main; sys.exit(main())",
+                          "sweep", str(STAND), "--param", "ticks=1000000,1000001", "--robot", "g1", "--workers", "1",
+                          *extra], cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                          preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     try:
-        time.sleep(20)  # the cluster up, a run under way (a run of a million ticks takes minutes)
-        assert p.poll() is None
+        time.sleep(after_s)
+        if alive:
+            assert p.poll() is None
         p.send_signal(signal.SIGINT)
         stdout, stderr = p.communicate(timeout=120)
     finally:
         if p.poll() is None:
             p.kill()
-    assert p.returncode == 130, stderr
-    assert "interrupted: 0 of 2 runs done" in stderr
+    return subprocess.CompletedProcess(p.args, p.returncode, stdout, stderr)
+
+
+def test_ctrl_c_cancels_the_sweep_and_keeps_the_rows(tmp_path):
+    """SIGINT while long runs go: the sweep stops (status 130), says so, and writes what it has."""
+    out = tmp_path / "rows.json"
+    # the cluster up, a run under way (a run of a million ticks takes minutes)
+    r = _interrupted_sweep(20, "-o", str(out), alive=True)
+    assert r.returncode == 130, r.stderr
+    assert "interrupted: 0 of 2 runs done" in r.stderr
     data = json.loads(out.read_text())
     assert data["sweep"]["interrupted"] is True and data["rows"] == []
 
 
 @pytest.mark.parametrize("after_s", [0.3, 1.0, 2.0, 3.0, 4.5])
-def test_ctrl_c_while_it_starts_is_a_word_not_a_traceback(tmp_path, after_s):
+def test_ctrl_c_while_it_starts_is_a_word_not_a_traceback(after_s):
     """SIGINT while the libraries load or the local cluster starts (the first seconds): status 130 and a word,
     never a Python traceback (a half-started cluster is closed and forgotten, so that distributed's own exit
     handler does not close it again and assert)."""
-    import signal
-    import time
-
-    p = subprocess.Popen([sys.executable, "-c", "import sys; from sotshell.cli import main; sys.exit(main())",
-                          "sweep", str(STAND), "--param", "ticks=1000000,1000001", "--robot", "g1", "--workers", "1"],
-                         cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                         preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
-    try:
-        time.sleep(after_s)
-        p.send_signal(signal.SIGINT)
-        stdout, stderr = p.communicate(timeout=120)
-    finally:
-        if p.poll() is None:
-            p.kill()
-    assert p.returncode == 130, stderr
-    assert "Traceback" not in stderr + stdout and "interrupted" in stderr, stderr
+    r = _interrupted_sweep(after_s)
+    assert r.returncode == 130, r.stderr
+    assert "Traceback" not in r.stderr + r.stdout and "interrupted" in r.stderr, r.stderr
 
 
 def test_a_sweep_run_closes_its_session(tmp_path):

@@ -96,18 +96,24 @@ def test_a_push_at_mid_walk_with_the_stabilizer():
     assert w["distance_m"] == pytest.approx(0.8, abs=0.06)
 
 
+def _pushed(demo: str, pushtick: int, angle: float, **gains: float | None) -> dict:
+    """A pushing demo (walk-push.sot, walk-turn-push.sot: 60 N on the chest for 0.2 s at ``pushtick`` toward
+    ``angle``), the walk going on to its end; the Stabilizer's ``gains`` given set before the walk (None: the
+    robot's). Its walk summary."""
+    text = (DEMOS / demo).read_text()
+    extra = "".join(f"set stab.{name} {value}\n" for name, value in gains.items() if value is not None)
+    text = text.replace("OpenHRP.play 100\n", f"{extra}OpenHRP.play 100\n", 1)
+    it = Interpreter(robot="talos", variables={"pushtick": str(pushtick), "angle": str(angle), "force": "60",
+                                               "aftertick": "2100"})
+    it.execute(text, str(DEMOS / demo))
+    return it.pool.entities["pg"].summary()["walk"]
+
+
 def _pushed_as_the_right_stance_begins(kfoot: float | None, landingtilt: float | None = None,
                                       landingdescent: float | None = None) -> dict:
-    """demos/walk-push.sot: 60 N forward on the chest for 0.2 s at pushtick 900 (the left foot's lift-off),
-    the walk going on to its end; ``kfoot`` / ``landingtilt`` / ``landingdescent`` given: the Stabilizer's foot
-    compliance / landing tilt / landing descent at that gain."""
-    text = (DEMOS / "walk-push.sot").read_text()
-    gains = (("kfoot", kfoot), ("landingtilt", landingtilt), ("landingdescent", landingdescent))
-    extra = "".join(f"set stab.{name} {value}\n" for name, value in gains if value is not None)
-    text = text.replace("stab.$stabilizer\n", f"stab.$stabilizer\n{extra}", 1)
-    it = Interpreter(robot="talos", variables={"pushtick": "900", "angle": "0", "force": "60", "aftertick": "2100"})
-    it.execute(text, str(DEMOS / "walk-push.sot"))
-    return it.pool.entities["pg"].summary()["walk"]
+    """demos/walk-push.sot pushed forward at pushtick 900 (the left foot's lift-off); ``kfoot`` / ``landingtilt``
+    / ``landingdescent`` given: the Stabilizer's foot compliance / landing tilt / landing descent at that gain."""
+    return _pushed("walk-push.sot", 900, 0, kfoot=kfoot, landingtilt=landingtilt, landingdescent=landingdescent)
 
 
 @pytest.mark.slow
@@ -131,16 +137,10 @@ def test_a_forward_push_at_the_lift_off_is_taken_by_the_ankles():
 
 
 def _pushed_in_a_side_step(descent: float | None) -> dict:
-    """demos/walk-turn.sot's plan (a quarter turn, then side steps of 0.1 m), 60 N on the chest for 0.2 s toward
-    world +x (the robot's right, after the turn) at pushtick 2220, as its left foot steps out; ``descent`` given:
-    the Stabilizer's landing descent at that speed."""
-    text = (DEMOS / "walk-turn.sot").read_text()
-    extra = f"set stab.landingdescent {descent}\n" if descent is not None else ""
-    text = text.replace("OpenHRP.play 100\n", f"{extra}OpenHRP.play 100\n", 1)
-    text = text.replace("OpenHRP.play 3600", "OpenHRP.play 2220\nOpenHRP.pushdir chest 60 0 0.2\nOpenHRP.play 2100", 1)
-    it = Interpreter(robot="talos")
-    it.execute(text, str(DEMOS / "walk-turn.sot"))
-    return it.pool.entities["pg"].summary()["walk"]
+    """demos/walk-turn-push.sot (walk-turn's quarter turn, then side steps of 0.1 m) pushed toward world +x (the
+    robot's right, after the turn) at pushtick 2220, as its left foot steps out; ``descent`` given: the
+    Stabilizer's landing descent at that speed."""
+    return _pushed("walk-turn-push.sot", 2220, 0, landingdescent=descent)
 
 
 @pytest.mark.slow

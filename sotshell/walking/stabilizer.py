@@ -276,7 +276,7 @@ class Stabilizer(Entity):
         self._lt_pivot = np.zeros((2, 3))
         self._lt_yaw = np.zeros(2)  # the heading the tilt was read in
         self._dz = np.zeros(2)  # the landing descent of each foot (m, <= 0), added to its reference's height
-        self._unloaded = np.zeros(2)  # how long (s) each foot has carried nothing it should in this double support
+        self._unloaded = 0.0  # how long (s) the landed foot has carried nothing it should in this double support
         self._swung: int | None = None  # the foot (0 left, 1 right) in the air in the last single support
         self.comrefcorrected = self.add_output("comrefcorrected", types.VECTOR, self._corrected, always=True,
                                                doc="comref + correction (for the CoM task's desired feature)")
@@ -438,14 +438,14 @@ class Stabilizer(Entity):
                 right = min(max(float((zmp[:2] - a) @ seg) / den, 0.0), 1.0) if den > 0.0 else 0.5
                 planned = right if i == 1 else 1.0 - right
                 if planned > self.landingload(t) and (fr if i == 1 else fl) < UNLOADED_SHARE * total:
-                    self._unloaded[i] += dt
-                    if self._unloaded[i] >= UNLOADED_FOR_S:  # (a bounce of a tick or two is no missed floor)
+                    self._unloaded += dt
+                    if self._unloaded >= UNLOADED_FOR_S:  # (a bounce of a tick or two is no missed floor)
                         dz[i] = max(dz[i] - speed * dt, -self.landingdepth(t))
                         down[i] = True
                 else:
-                    self._unloaded[i] = 0.0
+                    self._unloaded = 0.0
         if phase != 0:
-            self._unloaded[:] = 0.0
+            self._unloaded = 0.0
         if dz.any():
             a = min(1.0, dt / self.landingrecovery(t))
             for i in (0, 1):

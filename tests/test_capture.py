@@ -23,6 +23,19 @@ def test_the_phase_of_an_instant():
     assert d.stance == "both" and d.left == pytest.approx(0.1) and d.next_swing == "right"
 
 
+def test_a_walk_of_some_steps_ends_standing():
+    """After the last step's landing the robot stands on both feet for good (no lift-off to come): a push
+    there has the standing robot's bound, not that of the swing an endless walk would have."""
+    last = phase_at(2.6 + 9 * 1.0 + 0.5, 2.6, 0.8, 0.2, steps=10)  # the tenth swing, by the right foot
+    assert last.stance == "left" and last.left == pytest.approx(0.3)
+    for t in (2.6 + 9 * 1.0 + 0.85, 2.6 + 10 * 1.0 + 0.5, 60.0):
+        p = phase_at(t, 2.6, 0.8, 0.2, steps=10)
+        assert p.stance == "both" and p.left == math.inf and p.next_swing == "left"
+    assert phase_at(60.0, 2.6, 0.8, 0.2).left < 1.0  # (without an end: still walking)
+    standing = capture_force(TALOS, phase_at(60.0, 2.6, 0.8, 0.2, steps=10), 90.0, 0.2)
+    assert standing == pytest.approx(capture_force(TALOS, GaitPhase("both", 1.0, "left"), 90.0, 0.2))
+
+
 def test_the_ankles_alone_match_the_closed_form():
     """No step (no time left to land one, no shift): the force whose DCM offset the sole's edge just holds."""
     m = CaptureModel(**{**TALOS.__dict__, "max_shift": 0.0})

@@ -17,6 +17,7 @@ import argparse
 import json
 import sys
 from collections import defaultdict
+import math
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -27,8 +28,10 @@ if TYPE_CHECKING:
 __all__ = ["smallest_falling_force", "push_height", "main"]
 
 # demos/walk-push.sot: the steps are given at tick 100; `pushtick` ticks later comes the push. Its walk: a 1.6 s
-# still start and a 1 s initial double support before the first lift-off (the left foot first).
+# still start and a 1 s initial double support before the first lift-off (the left foot first), then ten steps,
+# and the robot stands on both feet after the last landing.
 _FIRST_LIFT_OFF_S = 2.6
+_STEPS = 10
 
 
 def smallest_falling_force(rows: list[dict[str, Any]]) -> tuple[list[float], list[float], dict[tuple[float, float],
@@ -104,14 +107,16 @@ def _bound(robot: str, ticks: list[float], angles: list[float], duration: float,
                      walk.get("step_width", 0.17), g.max_shift, d.feet.sole_size[1] + 0.01, g.shortest_swing,
                      g.recovery_swing, g.recovery_double_support, g.shortest_double_support, single, double,
                      _push_height(d, rm, point))
-    return [[capture_force(m, phase_at(t * dt, _FIRST_LIFT_OFF_S, single, double), a, duration) for a in angles]
-            for t in ticks]
+    phases = [phase_at(t * dt, _FIRST_LIFT_OFF_S, single, double, steps=_STEPS) for t in ticks]
+    return [[capture_force(m, p, a, duration) for a in angles] for p in phases]
 
 
 def _phase_label(tick: float, dt: float, single: float, double: float) -> str:
     from ..walking.capture import phase_at
 
-    p = phase_at(tick * dt, _FIRST_LIFT_OFF_S, single, double)
+    p = phase_at(tick * dt, _FIRST_LIFT_OFF_S, single, double, steps=_STEPS)
+    if p.left == math.inf:
+        return f"{tick:g} standing"
     return f"{tick:g} " + (f"DS {p.left:.2f}" if p.stance == "both" else f"{p.stance[0].upper()}S {p.left:.2f}")
 
 

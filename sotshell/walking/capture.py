@@ -78,14 +78,19 @@ class GaitPhase:
     next_swing: str
 
 
-def phase_at(t: float, start: float, single: float, double: float, first_swing: str = "left") -> GaitPhase:
+def phase_at(t: float, start: float, single: float, double: float, first_swing: str = "left",
+             steps: int | None = None) -> GaitPhase:
     """The phase ``t`` s after the steps were given, for a walk whose first lift-off comes at ``start`` s, steps
-    of ``single`` s in the air and ``double`` s on both feet, the first swing by ``first_swing``."""
+    of ``single`` s in the air and ``double`` s on both feet, the first swing by ``first_swing``; after the
+    landing of the last of ``steps`` steps (None: a walk without end), a double support for good."""
     other = {"left": "right", "right": "left"}
     if t < start:
         return GaitPhase("both", start - t, first_swing)
     period = single + double
     k, into = divmod(t - start, period)
+    if steps is not None and (k >= steps or (k == steps - 1 and into >= single)):
+        last = first_swing if (steps - 1) % 2 == 0 else other[first_swing]
+        return GaitPhase("both", math.inf, other[last])  # standing: the next step, if any, by the other foot
     swing = first_swing if int(k) % 2 == 0 else other[first_swing]
     if into < single:
         return GaitPhase(other[swing], single - into, swing)

@@ -96,15 +96,16 @@ def test_a_push_at_mid_walk_with_the_stabilizer():
     assert w["distance_m"] == pytest.approx(0.8, abs=0.06)
 
 
-def _pushed(demo: str, pushtick: int, angle: float, **gains: float | None) -> dict:
-    """A pushing demo (walk-push.sot, walk-turn-push.sot: 60 N on the chest for 0.2 s at ``pushtick`` toward
-    ``angle``), the walk going on to its end; the Stabilizer's ``gains`` given set before the walk (None: the
-    robot's). Its walk summary."""
+def _pushed(demo: str, pushtick: int, angle: float, robot: str = "talos", force: float = 60.0,
+            **gains: float | None) -> dict:
+    """A pushing demo (walk-push.sot, walk-turn-push.sot: ``force`` N on the chest for 0.2 s at ``pushtick``
+    toward ``angle``), the walk going on to its end; the Stabilizer's ``gains`` given set before the walk (None:
+    the robot's). Its walk summary."""
     text = (DEMOS / demo).read_text()
     extra = "".join(f"set stab.{name} {value}\n" for name, value in gains.items() if value is not None)
     text = text.replace("OpenHRP.play 100\n", f"{extra}OpenHRP.play 100\n", 1)
-    it = Interpreter(robot="talos", variables={"pushtick": str(pushtick), "angle": str(angle), "force": "60",
-                                               "aftertick": "2100"})
+    it = Interpreter(robot=robot, variables={"pushtick": str(pushtick), "angle": str(angle), "force": f"{force:g}",
+                                             "aftertick": "2100"})
     it.execute(text, str(DEMOS / demo))
     return it.pool.entities["pg"].summary()["walk"]
 
@@ -153,6 +154,18 @@ def test_a_foot_that_lands_short_of_the_floor_goes_down_to_it():
     assert not w["fell"] and w["steps"] == 10 and w["max_foot_slip_m"] < 0.03
     with pytest.raises(SotError, match="fell"):
         _pushed_in_a_side_step(0.0)
+
+
+@pytest.mark.slow
+def test_g1_pushed_forward_at_a_lift_off_sets_its_foot_down_on_the_floor():
+    """G1, pushed forward at 30 N as its right foot lifts off (walk-push.sot, pushtick 720), ended the stance rolled
+    0.04 rad on its right sole's outer edge; the left foot landed above the floor and carried nothing for the
+    whole double support, the weight then fell on it at once and a rocking grew until it fell. The landing
+    descent (robots/g1.toml) sets the foot down: the walk goes on to its end."""
+    w = _pushed("walk-push.sot", 720, 0, robot="g1", force=30)
+    assert not w["fell"] and w["steps"] == 10 and w["max_foot_slip_m"] < 0.03
+    with pytest.raises(SotError, match="fell"):
+        _pushed("walk-push.sot", 720, 0, robot="g1", force=30, landingdescent=0.0)
 
 
 def test_a_turn_in_mujoco():

@@ -137,6 +137,15 @@ SECTIONS = [
             "sotshell sweep demos/walk-turn-push.sot --robot talos --param pushtick=720:2470:125 "
             "--param angle=0:315:45 --param force=60 --workers 2 -o benchmarks/results/push-map-talos-turn.json "
             "(once before the landing descent, once with it; the two files' rows together)"),
+    Section("push-map-talos-whole-walk", "Push recovery over the whole walk, Talos",
+            "demos/walk-push.sot, 60 N x 0.2 s every 100 ticks (0.5 s) from the steps' start to 0.8 s after the "
+            "walk's end x 8 directions: the still start, the initial double support, all ten steps, standing",
+            "sotshell sweep demos/walk-push.sot --robot talos --param pushtick=10:2810:100 --param angle=0:315:45 "
+            "--param force=60 --param aftertick=2100 --workers 2 -o benchmarks/results/push-map-talos-whole-walk.json"),
+    Section("push-map-g1-whole-walk", "Push recovery over the whole walk, G1",
+            "as push-map-talos-whole-walk at 30 N, with the landing descent",
+            "sotshell sweep demos/walk-push.sot --robot g1 --param pushtick=10:2810:100 --param angle=0:315:45 "
+            "--param force=30 --param aftertick=2100 --workers 2 -o benchmarks/results/push-map-g1-whole-walk.json"),
     Section("push-map-talos-no-step-adjustment", "Push recovery over a gait cycle, Talos without step adjustment",
             "as push-map-talos-cycle at 60 N, the step adjustment off",
             "sotshell sweep demos/walk-push.sot --robot talos --param pushtick=720:1070:50 --param angle=0:315:45 "
@@ -186,6 +195,8 @@ SECTIONS = [
 
 #: Where a results file does not carry its machine and date: what the commit that recorded it says.
 RECORDED = {
+    "push-map-talos-whole-walk": "2026-12-24 07:21, the 2-core shared VM (AMD EPYC), 2 workers, load 2-3 (commit "
+                                 "b1454cf)",
     "push-map": "2026-12-17, the 2-core shared VM (AMD EPYC), 2 workers (commit d3c40e2)",
     "push-map-g1-no-step-adjustment": "2026-12-24 05:12, the 2-core shared VM (AMD EPYC), 2 workers, load 4-6, with "
                                       "the landing tilt (commit 3d98c60)",

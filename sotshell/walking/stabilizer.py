@@ -94,6 +94,14 @@ def _positive(name: str, strict: bool = False):
     return positive(f"stabilizer {name}", strict)
 
 
+def _release(x: np.ndarray, a: float) -> None:
+    """An offset let go (x -= a·x, the first-order decay of one tick, a = dt / time constant), zero once all of it
+    is under 1e-9: the landing tilt's and the landing descent's release after touch-down."""
+    x -= a * x
+    if float(np.abs(x).max()) < 1e-9:
+        x[:] = 0.0
+
+
 def tilt_of(attitude: np.ndarray) -> tuple[float, float]:
     """(roll, pitch) of a base attitude given as a 3x3 / 4x4 rotation or a roll-pitch-yaw vector.
 
@@ -450,9 +458,7 @@ class Stabilizer(Entity):
             a = min(1.0, dt / self.landingrecovery(t))
             for i in (0, 1):
                 if not down[i] and dz[i] != 0.0:
-                    dz[i] -= a * dz[i]
-                    if abs(dz[i]) < 1e-9:
-                        dz[i] = 0.0
+                    _release(dz[i:i + 1], a)
 
     def _landing_tilt(self, t: int, dt: float, refs: tuple[np.ndarray, np.ndarray], w: float) -> None:
         """The swing foot lands on the floor the robot really stands on (Kajita et al. 2010's foot height control,
@@ -478,9 +484,7 @@ class Stabilizer(Entity):
                 self._lt_yaw[i] = yaw
                 self._lt[i] += a * (target - self._lt[i])
             else:
-                self._lt[i] -= a * self._lt[i]
-                if abs(self._lt[i, 0]) < 1e-9 and abs(self._lt[i, 1]) < 1e-9:
-                    self._lt[i] = 0.0
+                _release(self._lt[i], a)
 
     def _feet_feedback(self, t: int, dt: float, refs: tuple[np.ndarray, np.ndarray],
                        wrenches: tuple[np.ndarray, np.ndarray], kfoot: float, roll: float) -> None:

@@ -195,24 +195,26 @@ SECTIONS = [
 
 #: Where a results file does not carry its machine and date: what the commit that recorded it says.
 RECORDED = {
+    "push-map-g1-whole-walk": "2026-12-24 07:47, the 2-core shared VM (AMD EPYC), 2 workers, load 2-3, with the "
+                              "landing descent (commit beaa338)",
     "push-map-talos-whole-walk": "2026-12-24 07:21, the 2-core shared VM (AMD EPYC), 2 workers, load 2-3 (commit "
                                  "b1454cf)",
     "push-map": "2026-12-17, the 2-core shared VM (AMD EPYC), 2 workers (commit d3c40e2)",
-    "push-map-g1-no-step-adjustment": "2026-12-24 05:12, the 2-core shared VM (AMD EPYC), 2 workers, load 4-6, with "
-                                      "the landing tilt (commit 3d98c60)",
+    "push-map-g1-no-step-adjustment": "2026-12-24 08:04, the 2-core shared VM (AMD EPYC), 2 workers, load 2-3, "
+                                      "with the landing descent (commit beaa338; the landing tilt alone: 3d98c60)",
     "push-map-g1-no-stabilizer": "2026-12-24 05:15, the 2-core shared VM (AMD EPYC), 2 workers, load 4-6 (commit "
                                  "3d98c60)",
     "push-map-talos-cycle": "2026-12-23, the 2-core shared VM (AMD EPYC), 1 worker, load 2-9 (commit 48d6468)",
-    "push-map-g1-cycle": "2026-12-24 02:57, the 2-core shared VM (AMD EPYC), 2 workers, load 2-4, with the landing "
-                         "tilt (commit 0dbaa45; before: 2026-12-23 23:55, commit 35b1d29)",
+    "push-map-g1-cycle": "2026-12-24 07:56, the 2-core shared VM (AMD EPYC), 2 workers, load 2-3, with the landing "
+                         "descent (commit beaa338; the landing tilt alone: 2026-12-24 02:57, commit 0dbaa45)",
     "push-map-talos-25ms": "2026-12-24 02:44, the 2-core shared VM (AMD EPYC), 2 workers, load 2-4, with the landing "
                            "tilt (commit 4bc2e2e)",
-    "push-map-g1-pelvis": "2026-12-24 05:00, the 2-core shared VM (AMD EPYC), 2 workers, load 4-6, with the landing "
-                          "tilt (commit 3d98c60; before it: d59de6e)",
-    "push-map-g1-0.1s": "2026-12-24 05:05, the 2-core shared VM (AMD EPYC), 2 workers, load 4-6, with the landing tilt "
-                          "(commit 3d98c60; before it: d59de6e)",
-    "push-map-g1-0.4s": "2026-12-24 05:11, the 2-core shared VM (AMD EPYC), 2 workers, load 4-6, with the landing tilt "
-                          "(commit 3d98c60; before it: d59de6e)",
+    "push-map-g1-pelvis": "2026-12-24 07:58, the 2-core shared VM (AMD EPYC), 2 workers, load 2-3, with the landing "
+                          "descent (commit beaa338; the landing tilt alone: 3d98c60)",
+    "push-map-g1-0.1s": "2026-12-24 08:00, the 2-core shared VM (AMD EPYC), 2 workers, load 3-4, with the landing "
+                          "descent (commit beaa338; the landing tilt alone: 3d98c60)",
+    "push-map-g1-0.4s": "2026-12-24 08:02, the 2-core shared VM (AMD EPYC), 2 workers, load 2-3, with the landing "
+                          "descent (commit beaa338; the landing tilt alone: 3d98c60)",
     "push-map-talos-90n": "2026-12-24 06:12, the 2-core shared VM (AMD EPYC), 2 workers, load 2-4, "
                           "with the landing tilt and the landing descent (commit 966937c; before: 0dbaa45, 3 fell)",
     "push-map-talos-0.1s": "2026-12-24 03:32, the 2-core shared VM (AMD EPYC), 2 workers, load 2-4, "

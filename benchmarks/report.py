@@ -146,6 +146,20 @@ SECTIONS = [
             "as push-map-talos-whole-walk at 30 N, with the landing descent",
             "sotshell sweep demos/walk-push.sot --robot g1 --param pushtick=10:2810:100 --param angle=0:315:45 "
             "--param force=30 --param aftertick=2100 --workers 2 -o benchmarks/results/push-map-g1-whole-walk.json"),
+    Section("push-map-g1-whole-walk-20n", "Push recovery over the whole walk, G1 at 20 N",
+            "as push-map-g1-whole-walk at 20 N",
+            "sotshell sweep demos/walk-push.sot --robot g1 --param pushtick=10:2810:100 --param angle=0:315:45 "
+            "--param force=20 --param aftertick=2100 --workers 2 "
+            "-o benchmarks/results/push-map-g1-whole-walk-20n.json"),
+    Section("push-map-talos-velocity", "Push recovery in the velocity mode, Talos",
+            "demos/walk-velocity-push.sot (0.2 m/s forward, steps planned on line), 60 N x 0.2 s every 200 ticks "
+            "(1 s) x 8 directions, the walk going on 7.5 s after the push, then stopping",
+            "sotshell sweep demos/walk-velocity-push.sot --robot talos --param pushtick=150:2950:200 "
+            "--param angle=0:315:45 --param force=60 --workers 2 -o benchmarks/results/push-map-talos-velocity.json"),
+    Section("push-map-g1-velocity", "Push recovery in the velocity mode, G1",
+            "as push-map-talos-velocity, G1 at 30 N",
+            "sotshell sweep demos/walk-velocity-push.sot --robot g1 --param pushtick=150:2950:200 "
+            "--param angle=0:315:45 --param force=30 --workers 2 -o benchmarks/results/push-map-g1-velocity.json"),
     Section("push-map-talos-no-step-adjustment", "Push recovery over a gait cycle, Talos without step adjustment",
             "as push-map-talos-cycle at 60 N, the step adjustment off",
             "sotshell sweep demos/walk-push.sot --robot talos --param pushtick=720:1070:50 --param angle=0:315:45 "
@@ -195,6 +209,11 @@ SECTIONS = [
 
 #: Where a results file does not carry its machine and date: what the commit that recorded it says.
 RECORDED = {
+    "push-map-g1-whole-walk-20n": "2026-12-24 08:10, the 2-core shared VM (AMD EPYC), 2 workers, load 2-3, with the "
+                                  "landing descent (commit b5c817f)",
+    "push-map-talos-velocity": "2026-12-24 08:25, the 2-core shared VM (AMD EPYC), 2 workers, load 2-3 (commit "
+                               "31aed4e)",
+    "push-map-g1-velocity": "2026-12-24 08:31, the 2-core shared VM (AMD EPYC), 2 workers, load 2-3 (commit 31aed4e)",
     "push-map-g1-whole-walk": "2026-12-24 07:47, the 2-core shared VM (AMD EPYC), 2 workers, load 2-3, with the "
                               "landing descent (commit beaa338)",
     "push-map-talos-whole-walk": "2026-12-24 07:21, the 2-core shared VM (AMD EPYC), 2 workers, load 2-3 (commit "

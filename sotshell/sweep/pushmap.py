@@ -15,9 +15,9 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 from collections import defaultdict
-import math
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 

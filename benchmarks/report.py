@@ -146,6 +146,11 @@ SECTIONS = [
             "as push-map-talos-whole-walk at 30 N, with the landing descent",
             "sotshell sweep demos/walk-push.sot --robot g1 --param pushtick=10:2810:100 --param angle=0:315:45 "
             "--param force=30 --param aftertick=2100 --workers 2 -o benchmarks/results/push-map-g1-whole-walk.json"),
+    Section("push-map-talos-whole-walk-90n", "Push recovery over the whole walk, Talos at 90 N",
+            "as push-map-talos-whole-walk at 90 N",
+            "sotshell sweep demos/walk-push.sot --robot talos --param pushtick=10:2810:100 --param angle=0:315:45 "
+            "--param force=90 --param aftertick=2100 --workers 2 "
+            "-o benchmarks/results/push-map-talos-whole-walk-90n.json"),
     Section("push-map-g1-whole-walk-20n", "Push recovery over the whole walk, G1 at 20 N",
             "as push-map-g1-whole-walk at 20 N",
             "sotshell sweep demos/walk-push.sot --robot g1 --param pushtick=10:2810:100 --param angle=0:315:45 "
@@ -209,6 +214,8 @@ SECTIONS = [
 
 #: Where a results file does not carry its machine and date: what the commit that recorded it says.
 RECORDED = {
+    "push-map-talos-whole-walk-90n": "2026-12-24 09:06, the 2-core shared VM (AMD EPYC), 2 workers, load 2 (commit "
+                                     "edaba37)",
     "push-map-g1-whole-walk-20n": "2026-12-24 08:10, the 2-core shared VM (AMD EPYC), 2 workers, load 2-3, with the "
                                   "landing descent (commit b5c817f)",
     "push-map-talos-velocity": "2026-12-24 08:25, the 2-core shared VM (AMD EPYC), 2 workers, load 2-3 (commit "

@@ -32,12 +32,16 @@ def wrench(fz: float, cop_x: float, cop_y: float, offset: tuple[float, float, fl
 
 
 def feed(it: Interpreter, left: tuple[float, float, float], right: tuple[float, float, float], ticks: int) -> None:
+    feed_from(it, left, right, 1, ticks)
+
+
+def feed_from(it: Interpreter, left: tuple[float, float, float], right: tuple[float, float, float],
+              t0: int, t1: int) -> None:
+    """The ankles measure these (Fz, CoP x, y) from tick t0 to t1, the corrected feet read each tick."""
     desc = load_description(it.session.robot)
     lo, ro = desc.ft_sensor("lleg").offset, desc.ft_sensor("rleg").offset
     it.execute(f"set stab.forceLLEG {wrench(*left, lo)}\nset stab.forceRLEG {wrench(*right, ro)}")
-    for t in range(1, ticks + 1):
-        it.value("stab.leftfootrefcorrected", t)
-        it.value("stab.rightfootrefcorrected", t)
+    corrected(it, t0, t1)
 
 
 def test_measured_cops_are_read_from_the_ankle_wrenches():
@@ -255,10 +259,3 @@ def test_a_landed_foot_that_carries_nothing_goes_down_until_it_touches():
         it.execute("set stab.landingdescent -1")
     assert dict(load_description("talos").stabilizer)["landingdescent"] == 0.1  # the robot's gains
 
-
-def feed_from(it: Interpreter, left: tuple[float, float, float], right: tuple[float, float, float],
-              t0: int, t1: int) -> None:
-    desc = load_description(it.session.robot)
-    lo, ro = desc.ft_sensor("lleg").offset, desc.ft_sensor("rleg").offset
-    it.execute(f"set stab.forceLLEG {wrench(*left, lo)}\nset stab.forceRLEG {wrench(*right, ro)}")
-    corrected(it, t0, t1)

@@ -433,6 +433,7 @@ class Stabilizer(Entity):
         dz = self._dz
         if phase != 0:
             self._swung = 0 if phase == -1 else 1  # the foot in the air: the one that lands next
+            self._unloaded = 0.0
         down = [False, False]
         if phase == 0 and wrenches is not None and speed > 0.0 and self._swung is not None:
             i = self._swung
@@ -452,8 +453,6 @@ class Stabilizer(Entity):
                         down[i] = True
                 else:
                     self._unloaded = 0.0
-        if phase != 0:
-            self._unloaded = 0.0
         if dz.any():
             a = min(1.0, dt / self.landingrecovery(t))
             for i in (0, 1):

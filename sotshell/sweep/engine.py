@@ -48,9 +48,18 @@ def _distributed() -> Any:
     return distributed
 
 
+def _after_ctrl_c() -> None:
+    """A Ctrl-C tears the local cluster down half-started or mid-run: a nanny whose worker process was still
+    starting fails its start task ("Nanny failed to start") with nobody left to await it, and asyncio reports each
+    such task as it is collected at exit ("Task exception was never retrieved", with a traceback; seen once in six
+    CI runs of the interrupted start). The sweep has said it was interrupted: those reports are dropped."""
+    logging.getLogger("asyncio").setLevel(logging.CRITICAL)
+
+
 def _close_unfinished_clusters(distributed: Any) -> None:
     """Close the local clusters a Ctrl-C interrupted in their start, and forget them: else distributed's own exit
     handler closes them again and prints a traceback (its workers still starting: `AssertionError: Status.init`)."""
+    _after_ctrl_c()
     instances = getattr(getattr(distributed, "SpecCluster", None), "_instances", None)
     if instances is None:
         return
@@ -91,7 +100,9 @@ class Engine:
             raise
         return self
 
-    def __exit__(self, *exc: object) -> None:
+    def __exit__(self, exc_type: type[BaseException] | None, *exc: object) -> None:
+        if exc_type is not None and issubclass(exc_type, KeyboardInterrupt):
+            _after_ctrl_c()
         self.close()
 
     @property
@@ -118,6 +129,7 @@ class Engine:
 
     def cancel(self) -> None:
         """Drop every run not yet done (Ctrl-C)."""
+        _after_ctrl_c()
         if self.client is not None and self._futures:
             try:
                 self.client.cancel(self._futures, force=True)

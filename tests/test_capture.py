@@ -151,3 +151,31 @@ def test_the_push_height_of_the_chest_is_its_body_s_centre_of_mass():
     assert 1.1 < push_height("talos") < 1.4
     assert 0.8 < push_height("g1") < 1.1
     assert push_height("g1", "no_such_frame") is None
+
+
+def test_a_double_support_has_the_room_that_its_planned_zmp_leaves():
+    """In a double support the plan moves the ZMP across, from the sole of the foot about to swing to the other
+    one: pushed sideways, the room left is the hull's edge on the push's side from where the plan has the ZMP,
+    not from the middle of the feet. Late in a double support the bound toward the next stance foot falls to
+    the single support's (that foot's sole alone: the foot about to swing cannot step across it), and toward
+    the foot about to swing it grows; the first double support starts from the middle, standing ends there."""
+    ds = [phase_at(2.6 + 0.8 + f * 0.2, 2.6, 0.8, 0.2) for f in (0.0, 0.25, 0.5, 0.75, 1.0 - 1e-9)]
+    assert [p.share for p in ds] == pytest.approx([0.0, 0.25, 0.5, 0.75, 1.0])
+    assert all(p.stance == "both" and p.next_swing == "right" for p in ds)  # the right foot swings next
+    toward_stance = [capture_force(TALOS, p, 90.0, 0.2) for p in ds]  # left: the next stance foot's side
+    toward_swing = [capture_force(TALOS, p, 270.0, 0.2) for p in ds]
+    assert all(a > b for a, b in zip(toward_stance, toward_stance[1:]))
+    assert all(a < b for a, b in zip(toward_swing, toward_swing[1:]))
+    assert toward_stance[2] == pytest.approx(toward_swing[2])  # the middle: the same room either way
+    ss_inward = capture_force(TALOS, phase_at(2.6 + 1.0 + 1e-9, 2.6, 0.8, 0.2), 90.0, 0.2)  # just lifted off
+    assert toward_stance[-1] == pytest.approx(ss_inward, rel=0.05)
+    w = TALOS.omega
+    hold = TALOS.mass * w * w * math.exp(w * 0.2) / (math.exp(w * 0.2) - 1.0)  # N per metre of ZMP room
+    assert toward_stance[3] == pytest.approx(hold * (0.5 * TALOS.sole_width + 0.25 * TALOS.foot_spacing))
+    # the first double support: the middle during the still start, then toward the first stance sole
+    assert phase_at(1.0, 2.6, 0.8, 0.2, first_double=1.0).share == pytest.approx(0.5)
+    assert phase_at(2.2, 2.6, 0.8, 0.2, first_double=1.0).share == pytest.approx(0.8)
+    # standing after the last landing: from the last stance sole back to the middle
+    landed = 2.6 + 9 * 1.0 + 0.8
+    assert [phase_at(landed + d, 2.6, 0.8, 0.2, steps=10, last_double=1.0).share for d in (0.0, 0.5, 3.0)] == \
+        pytest.approx([0.0, 0.25, 0.5])

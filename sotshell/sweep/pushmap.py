@@ -24,6 +24,7 @@ from typing import TYPE_CHECKING, Any
 if TYPE_CHECKING:
     from ..robots.description import RobotDescription
     from ..robots.model import RobotModel
+    from ..walking.capture import GaitPhase
 
 __all__ = ["smallest_falling_force", "push_height", "main"]
 
@@ -94,7 +95,7 @@ def _bound(robot: str, ticks: list[float], angles: list[float], duration: float,
 
     from ..robots.description import load_description
     from ..robots.model import RobotModel
-    from ..walking.capture import CaptureModel, capture_force, phase_at
+    from ..walking.capture import CaptureModel, capture_force
     from ..walking.step_adjustment import StepAdjustmentGains
 
     d = load_description(robot)
@@ -107,14 +108,25 @@ def _bound(robot: str, ticks: list[float], angles: list[float], duration: float,
                      walk.get("step_width", 0.17), g.max_shift, d.feet.sole_size[1] + 0.01, g.shortest_swing,
                      g.recovery_swing, g.recovery_double_support, g.shortest_double_support, single, double,
                      _push_height(d, rm, point))
-    phases = [phase_at(t * dt, _FIRST_LIFT_OFF_S, single, double, steps=_STEPS) for t in ticks]
+    phases = [_phase(t * dt, walk) for t in ticks]
     return [[capture_force(m, p, a, duration) for a in angles] for p in phases]
 
 
-def _phase_label(tick: float, dt: float, single: float, double: float) -> str:
+def _phase(t: float, walk: dict[str, Any]) -> GaitPhase:
+    """The gait phase of walk-push.sot's walk ``t`` s after its steps were given (``walk``: the robot's [walking]
+    table; the double supports that move the ZMP from and to the middle of the feet: the engine's defaults)."""
     from ..walking.capture import phase_at
+    from ..walking.parameters import PARAMETERS
 
-    p = phase_at(tick * dt, _FIRST_LIFT_OFF_S, single, double, steps=_STEPS)
+    def get(name: str) -> float:
+        return float(walk.get(name, PARAMETERS[name].default))
+
+    return phase_at(t, _FIRST_LIFT_OFF_S, get("single_support"), get("double_support"), steps=_STEPS,
+                    first_double=get("initial_double_support"), last_double=get("final_double_support"))
+
+
+def _phase_label(tick: float, dt: float, walk: dict[str, Any]) -> str:
+    p = _phase(tick * dt, walk)
     if p.left == math.inf:
         return f"{tick:g} standing"
     return f"{tick:g} " + (f"DS {p.left:.2f}" if p.stance == "both" else f"{p.stance[0].upper()}S {p.left:.2f}")
@@ -139,7 +151,6 @@ def draw(files: list[Path], out: Path, title: str | None = None) -> str:
         from ..robots.description import load_description
 
         walk = dict(load_description(robot).walking)
-        single, double = walk.get("single_support", 0.8), walk.get("double_support", 0.2)
         fell = np.full((len(ticks), len(angles)), np.nan)  # the smallest force that fell
         held = np.full((len(ticks), len(angles)), np.nan)  # no force tried fell: green
         for (t, a), (force, f) in cells.items():
@@ -152,7 +163,7 @@ def draw(files: list[Path], out: Path, title: str | None = None) -> str:
             i, j = ticks.index(t), angles.index(a)
             ax.text(j, i, f"{'' if fell else '>'}{force:g}", ha="center", va="center", fontsize=6)
         ax.set_xticks(range(len(angles)), [f"{a:g}" for a in angles])
-        ax.set_yticks(range(len(ticks)), [_phase_label(t, dt, single, double) for t in ticks], fontsize=6)
+        ax.set_yticks(range(len(ticks)), [_phase_label(t, dt, walk) for t in ticks], fontsize=6)
         ax.set_xlabel("push direction (deg from forward, toward the left)")
         ax.set_ylabel("push instant (pushtick; phase, s to the next event)")
         lo = min(min(r) for r in bound)

@@ -20,7 +20,13 @@ captures the robot if e(T_L) <= r + a, so the largest force absorbed is
 T_L is the earliest touch-down a step in that direction can have: the foot in the air landed early
 (``shortest_swing`` from the push, at the soonest), or, when that foot cannot go there (toward the stance
 side: it would cross), the stance foot's next step (that landing, a double support and a ``recovery_swing``);
-in a double support, the next lift-off (``shortest_double_support``) and a ``recovery_swing``. The bound counts
+in a double support, the next lift-off (``shortest_double_support``) and a ``recovery_swing``. Sideways in a
+double support, the room ``a`` is the hull's edge on the push's side from where the plan has the ZMP then (the
+plan moves it across, `GaitPhase.share`: late in a double support it is nearly on the next stance sole), the
+ankles alone are the lift-off held for as long as it takes, and only the foot on the push's side can step that
+way: toward the next stance foot that foot steps out once its weight is on the other one (as toward a single
+support's stance side). (The ZMP taken in the middle of the feet, either foot free to step, overstates it: G1
+50 ms before a lift-off, pushed toward the next stance foot, 100-110 N instead of 58 N.) The bound counts
 no detection delay and no hip strategy (angular momentum): it is the LIP's, not the robot's, limit.
 
 A push in another direction is taken axis by axis, in the heading frame: the LIP's forward and sideways motions
@@ -71,30 +77,46 @@ class CaptureModel:
 class GaitPhase:
     """Where the gait is at an instant: single support on ``stance`` ('left'/'right'), ``left`` s to the
     touch-down; or a double support (stance 'both') with ``left`` s to the next lift-off, whose foot is
-    ``next_swing``."""
+    ``next_swing``, and the planned ZMP at ``share`` of the way from that foot's sole to the other one's (the plan
+    moves it across during the double support: late in one, the ZMP is nearly on the next stance sole)."""
 
     stance: str
     left: float
     next_swing: str
+    share: float = 0.5  # in a double support: the planned ZMP's place between the soles (0: the next swing foot's
+    #                     sole, 1: the other one's, 0.5: the middle)
 
 
 def phase_at(t: float, start: float, single: float, double: float, first_swing: str = "left",
-             steps: int | None = None) -> GaitPhase:
+             steps: int | None = None, first_double: float | None = None,
+             last_double: float | None = None) -> GaitPhase:
     """The phase ``t`` s after the steps were given, for a walk whose first lift-off comes at ``start`` s, steps
     of ``single`` s in the air and ``double`` s on both feet, the first swing by ``first_swing``; after the
-    landing of the last of ``steps`` steps (None: a walk without end), a double support for good."""
+    landing of the last of ``steps`` steps (None: a walk without end), a double support for good.
+
+    The planned ZMP's place (`GaitPhase.share`) follows the plan's (:mod:`.timeline`): across the double
+    support between two steps, from the sole of the foot about to swing to the other one; in the first one
+    (``first_double`` s before the first lift-off; None: unknown, the middle), from the middle of the feet to
+    the first stance sole; after the last landing, back to the middle in ``last_double`` s (None: at once)."""
     other = {"left": "right", "right": "left"}
     if t < start:
-        return GaitPhase("both", start - t, first_swing)
+        share = 0.5
+        if first_double is not None and first_double > 0.0 and start - t < first_double:
+            share = 0.5 + 0.5 * (1.0 - (start - t) / first_double)
+        return GaitPhase("both", start - t, first_swing, share)
     period = single + double
     k, into = divmod(t - start, period)
     if steps is not None and (k >= steps or (k == steps - 1 and into >= single)):
         last = first_swing if (steps - 1) % 2 == 0 else other[first_swing]
-        return GaitPhase("both", math.inf, other[last])  # standing: the next step, if any, by the other foot
+        since = t - (start + (steps - 1) * period + single)  # since the last landing
+        share = 0.5 if not last_double else 0.5 * min(1.0, since / last_double)
+        # standing: the next step, if any, by the other foot (the last stance foot, where the ZMP was)
+        return GaitPhase("both", math.inf, other[last], share)
     swing = first_swing if int(k) % 2 == 0 else other[first_swing]
     if into < single:
         return GaitPhase(other[swing], single - into, swing)
-    return GaitPhase("both", period - into, other[swing])
+    left = period - into
+    return GaitPhase("both", left, other[swing], 1.0 - left / double if double > 0.0 else 1.0)
 
 
 def _sole_margin(m: CaptureModel, c: float, s: float) -> float:
@@ -102,10 +124,18 @@ def _sole_margin(m: CaptureModel, c: float, s: float) -> float:
     return abs(c) * 0.5 * m.sole_length + abs(s) * 0.5 * m.sole_width
 
 
+def _to_soles(m: CaptureModel, phase: GaitPhase, s: float) -> tuple[float, float]:
+    """In a double support, sideways toward the sign of ``s``: the distances from the planned ZMP to the centre
+    of the sole on that side and to the other sole's (the feet ``foot_spacing`` apart, the ZMP at ``share``)."""
+    to_swing, to_stance = phase.share * m.foot_spacing, (1.0 - phase.share) * m.foot_spacing
+    swing_side = 1.0 if phase.next_swing == "left" else -1.0
+    return (to_swing, to_stance) if swing_side * s > 0.0 else (to_stance, to_swing)
+
+
 def _ankle_margin(m: CaptureModel, phase: GaitPhase, c: float, s: float) -> float:
     """How far the ZMP can go from the planned one toward (c, s) (heading frame) within the support."""
-    if phase.stance == "both":  # the ZMP between the feet: the hull of both soles
-        return _sole_margin(m, c, s) + abs(s) * 0.5 * m.foot_spacing
+    if phase.stance == "both":  # the ZMP between the feet: the hull of both soles, from where the plan has it
+        return _sole_margin(m, c, s) + abs(s) * _to_soles(m, phase, s)[0]
     return _sole_margin(m, c, s)
 
 
@@ -187,6 +217,25 @@ def _axis_force(m: CaptureModel, phase: GaitPhase, angle_deg: float, duration: f
             step([(phase.left + m.double_support, a), (planned, sole)], m.max_shift, sole)
         else:
             step([(first, a)], m.max_shift, a)
-    else:
+    elif abs(s) < 0.5:  # forward or backward from a double support: the next lift-off, then a recovery swing
         step([(max(min(phase.left, m.shortest_double_support), 0.0) + m.recovery_swing, a)], m.max_shift, a)
+    else:
+        # sideways from a double support: only the foot on the push's side can step that way. `best` (the
+        # ankles alone) is the lift-off held: the ZMP at the hull's edge on that side for as long as it takes.
+        sole = _sole_margin(m, c, s)
+        toward_swing = (1.0 if phase.next_swing == "left" else -1.0) * s > 0.0
+        if toward_swing:
+            # the foot about to swing steps out: at the planned lift-off, the ZMP then on the other sole where
+            # the plan has it; or sooner, that ZMP short of the plan's, which has not yet reached that sole
+            if math.isfinite(phase.left):  # (standing: no lift-off planned)
+                step([(phase.left, a), (phase.left + m.recovery_swing, sole)], m.max_shift, sole)
+            lift = min(phase.left, m.shortest_double_support)
+            short = sole - abs(s) * (1.0 - phase.share) * m.foot_spacing
+            step([(lift, a), (lift + m.recovery_swing, short)], m.max_shift, sole)
+        else:
+            # toward the next stance foot: the foot about to swing would cross (as toward a single support's
+            # stance side); the foot on the push's side steps out once its weight is on the other foot, short
+            # of the plan's ZMP (bound for this foot's sole) by the feet's distance
+            lift = m.shortest_double_support
+            step([(lift, a), (lift + m.recovery_swing, sole - abs(s) * m.foot_spacing)], m.max_shift, sole)
     return best * scale

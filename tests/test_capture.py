@@ -179,3 +179,15 @@ def test_a_double_support_has_the_room_that_its_planned_zmp_leaves():
     landed = 2.6 + 9 * 1.0 + 0.8
     assert [phase_at(landed + d, 2.6, 0.8, 0.2, steps=10, last_double=1.0).share for d in (0.0, 0.5, 3.0)] == \
         pytest.approx([0.0, 0.25, 0.5])
+
+
+def test_a_map_of_another_plan_gets_no_bound(tmp_path, capsys):
+    """The bound models walk-push.sot's plan (its still start, steps and timings): a sweep of another script
+    (the velocity mode, the turn) is mapped without one rather than with walk-push.sot's phases."""
+    r = rows([(720, 0, 60, "ok"), (720, 90, 60, "fell")])
+    for script, bounded in (("demos/walk-push.sot", True), ("demos/walk-velocity-push.sot", False)):
+        f = tmp_path / "rows.json"
+        f.write_text(json.dumps({"sweep": {"script": script}, "rows": r}))
+        assert main([str(f), "-o", str(tmp_path / "map.png")]) == 0
+        out = capsys.readouterr().out
+        assert (">60/" in out) == bounded and ("no capture bound" in out) != bounded

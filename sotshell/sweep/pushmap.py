@@ -31,6 +31,7 @@ __all__ = ["smallest_falling_force", "push_height", "main"]
 # demos/walk-push.sot: the steps are given at tick 100; `pushtick` ticks later comes the push. Its walk: a 1.6 s
 # still start and a 1 s initial double support before the first lift-off (the left foot first), then ten steps,
 # and the robot stands on both feet after the last landing.
+_PLAN = "walk-push.sot"
 _FIRST_LIFT_OFF_S = 2.6
 _STEPS = 10
 
@@ -53,15 +54,18 @@ def smallest_falling_force(rows: list[dict[str, Any]]) -> tuple[list[float], lis
     return ticks, angles, out
 
 
-def _rows_of(path: Path) -> tuple[list[dict[str, Any]], str, float, float, str]:
-    """A push sweep's rows and what their first row says of them: robot, push duration, tick, push point."""
+def _rows_of(path: Path) -> tuple[list[dict[str, Any]], str, float, float, str, bool]:
+    """A push sweep's rows and what their first row says of them: robot, push duration, tick, push point; and
+    whether the sweep ran walk-push.sot (the plan whose phases the bound models; rows that do not say: yes)."""
     data = json.loads(path.read_text())
     rows = data["rows"] if isinstance(data, dict) else data
     if not rows:
         raise ValueError(f"{path}: no rows")
     first = rows[0]
+    script = (data.get("sweep") or {}).get("script") if isinstance(data, dict) else None
+    modelled = script is None or Path(str(script)).name == _PLAN
     return (rows, str(first.get("robot") or "talos"), float(first.get("duration", 0.2)),
-            float(first.get("dt_s") or 0.005), str(first.get("point") or "chest"))
+            float(first.get("dt_s") or 0.005), str(first.get("point") or "chest"), modelled)
 
 
 def push_height(robot: str, point: str = "chest") -> float | None:
@@ -142,12 +146,12 @@ def draw(files: list[Path], out: Path, title: str | None = None) -> str:
 
     panels = []
     for f in files:
-        rows, robot, duration, dt, point = _rows_of(f)
+        rows, robot, duration, dt, point, modelled = _rows_of(f)
         ticks, angles, cells = smallest_falling_force(rows)
-        panels.append((f, robot, duration, dt, ticks, angles, cells, point))
+        panels.append((f, robot, duration, dt, ticks, angles, cells, point, modelled))
     fig, axes = plt.subplots(1, len(panels), figsize=(6.4 * len(panels), 0.32 * max(len(p[4]) for p in panels) + 2.4),
                              squeeze=False)
-    for ax, (_f, robot, duration, dt, ticks, angles, cells, point) in zip(axes[0], panels, strict=True):
+    for ax, (_f, robot, duration, dt, ticks, angles, cells, point, modelled) in zip(axes[0], panels, strict=True):
         from ..robots.description import load_description
 
         walk = dict(load_description(robot).walking)
@@ -155,7 +159,6 @@ def draw(files: list[Path], out: Path, title: str | None = None) -> str:
         held = np.full((len(ticks), len(angles)), np.nan)  # no force tried fell: green
         for (t, a), (force, f) in cells.items():
             (fell if f else held)[ticks.index(t), angles.index(a)] = force
-        bound = _bound(robot, ticks, angles, duration, dt, point)
         top = max(force for force, _ in cells.values())
         ax.imshow(held, origin="upper", aspect="auto", cmap="Greens", vmin=0.0, vmax=top * 1.6)
         im = ax.imshow(fell, origin="upper", aspect="auto", cmap="YlOrRd_r", vmin=0.0, vmax=top)
@@ -163,13 +166,17 @@ def draw(files: list[Path], out: Path, title: str | None = None) -> str:
             i, j = ticks.index(t), angles.index(a)
             ax.text(j, i, f"{'' if fell else '>'}{force:g}", ha="center", va="center", fontsize=6)
         ax.set_xticks(range(len(angles)), [f"{a:g}" for a in angles])
-        ax.set_yticks(range(len(ticks)), [_phase_label(t, dt, walk) for t in ticks], fontsize=6)
+        ax.set_yticks(range(len(ticks)), [_phase_label(t, dt, walk) if modelled else f"{t:g}" for t in ticks],
+                      fontsize=6)
         ax.set_xlabel("push direction (deg from forward, toward the left)")
         ax.set_ylabel("push instant (pushtick; phase, s to the next event)")
-        lo = min(min(r) for r in bound)
+        if modelled:
+            bound = _bound(robot, ticks, angles, duration, dt, point)
+            said = f"capture bound {min(min(r) for r in bound):.0f}-{max(max(r) for r in bound):.0f} N"
+        else:
+            said = f"no capture bound ({_PLAN}'s plan only)"
         ax.set_title(f"{robot}: smallest force that fell (N, {duration:g} s at the {point})\n"
-                     f"'>F': none of the forces tried fell; capture bound {lo:.0f}-{max(max(r) for r in bound):.0f} N",
-                     fontsize=8)
+                     f"'>F': none of the forces tried fell; {said}", fontsize=8)
         fig.colorbar(im, ax=ax, label="smallest force that fell, N (green: none fell)")
     if title:
         fig.suptitle(title)
@@ -181,16 +188,20 @@ def draw(files: list[Path], out: Path, title: str | None = None) -> str:
 
 def table(path: Path) -> str:
     """The map of one rows file as text: per instant, the smallest falling force per direction and the bound."""
-    rows, robot, duration, dt, point = _rows_of(path)
+    rows, robot, duration, dt, point, modelled = _rows_of(path)
     ticks, angles, cells = smallest_falling_force(rows)
-    bound = _bound(robot, ticks, angles, duration, dt, point)
+    bound = _bound(robot, ticks, angles, duration, dt, point) if modelled else None
     lines = ["pushtick " + " ".join(f"{a:>9g}" for a in angles)]
     for i, t in enumerate(ticks):
         parts = []
         for j, a in enumerate(angles):
             c = cells.get((t, a))
-            parts.append("        ." if c is None else f"{'' if c[1] else '>'}{c[0]:g}/{bound[i][j]:.0f}".rjust(9))
+            b = "" if bound is None else f"/{bound[i][j]:.0f}"
+            parts.append("        ." if c is None else f"{'' if c[1] else '>'}{c[0]:g}{b}".rjust(9))
         lines.append(f"{t:8g} " + " ".join(parts))
+    if bound is None:  # (the phases of another plan are not modelled: a bound from walk-push.sot's would mislead)
+        return "\n".join(lines) + (f"\n(cell: smallest falling force, N; '>': none fell; no capture bound: the "
+                                   f"bound models the phases of {_PLAN}'s plan only)")
     return "\n".join(lines) + "\n(cell: smallest falling force / capture bound, N; '>': none fell)"
 
 

@@ -78,6 +78,7 @@ LIBRARY: dict[str, str] = {
     "ZmprefFromCom": "sotshell.robots.estimation.zmpref_from_com:ZmprefFromCom",
     "Kalman": "sotshell.robots.estimation.kalman:Kalman",
     "ContactOdometry": "sotshell.robots.estimation.contact_odometry:ContactOdometry",
+    "ExternalForceObserver": "sotshell.robots.estimation.external_force:ExternalForceObserver",
     # on-line stepping (sot-pattern-generator)
     "StepQueue": "sotshell.walking.stepping.queue:StepQueue",
     "StepObserver": "sotshell.walking.stepping.hands:StepObserver",

@@ -266,6 +266,57 @@ def test_the_next_step_starts_early_from_a_double_support():
     assert not g.start_next_step(0.05)  # in a single support: nothing to cut
 
 
+def test_a_lift_off_is_held_while_pushed_toward_the_next_stance_foot():
+    """Past `hold_force` sideways toward the foot that will carry the robot, the double support lasts
+    `hold_time` more: at the first sign of the push, then again only at the lift-off, `longest_hold` in all;
+    a push the other way, a weaker one, or the gain 0 (the default) hold nothing."""
+    from sotshell.walking.step_adjustment import held_lift_off
+
+    g = StepAdjustmentGains(hold_force=8.0, hold_time=0.3, longest_hold=0.6)
+    left = (0.0, 1.0)  # the next stance foot is on the left
+    assert held_lift_off((0.0, 12.0), left, 0.05, 0.0, 0.005, g) == pytest.approx(0.3)
+    assert held_lift_off((20.0, 7.9), left, 0.05, 0.0, 0.005, g) is None  # forward, or too weak sideways
+    assert held_lift_off((0.0, -30.0), left, 0.05, 0.0, 0.005, g) is None  # toward the foot about to swing
+    assert held_lift_off((0.0, 12.0), left, 0.2, 0.3, 0.005, g) is None  # held already, lift-off not yet due
+    assert held_lift_off((0.0, 12.0), left, 0.005, 0.3, 0.005, g) == pytest.approx(0.3)  # still pushed at it
+    assert held_lift_off((0.0, 12.0), left, 0.005, 0.5, 0.005, g) == pytest.approx(0.1)  # the cap
+    assert held_lift_off((0.0, 12.0), left, 0.005, 0.6, 0.005, g) is None
+    assert held_lift_off((0.0, 100.0), left, 0.05, 0.0, 0.005, StepAdjustmentGains()) is None  # off by default
+
+
+def test_a_held_lift_off_keeps_the_steps_and_sends_the_zmp_back_toward_the_middle():
+    g = walking()
+    while g.contact_phase != 0:  # to the double support after the first step
+        g.step()
+    for _ in range(30):  # 0.15 s into it: the ZMP reference three quarters of the way to the next support sole
+        g.step()
+    step, left, feet = g.coming_lift_off()
+    before = g.planned_footsteps()
+    zmp = g.zmp[:2].copy()
+    mid = 0.5 * (feet[0, :2] + feet[1, :2])
+    assert left == pytest.approx(0.05) and step.foot == before[0].foot
+    assert g.hold_lift_off(0.3, zmp_back=0.5)
+    after = g.planned_footsteps()
+    assert after[0].start == pytest.approx(0.35)
+    assert [(s.foot, s.x, s.y, s.single_support) for s in after] == \
+        [(s.foot, s.x, s.y, s.single_support) for s in before]
+    assert np.allclose(g.zmp[:2], zmp)  # continuous now
+    target = feet[0, :2] if step.foot == "right" else feet[1, :2]  # the next support sole
+    for _ in range(35):  # the middle of the held double support: half-way back from the ramp to the middle
+        g.step()
+    ramp = zmp + 0.5 * (target - zmp)
+    assert g.contact_phase == 0 and np.allclose(g.zmp[:2], ramp + 0.5 * (mid - ramp))
+    for _ in range(36):
+        g.step()
+    assert g.contact_phase != 0 and np.allclose(g.zmp[:2], target)  # lifted off, on the support sole
+    assert g.coming_lift_off() is None and not g.hold_lift_off(0.3)  # in a single support: nothing to hold
+    first_ds = WalkingPatternGenerator(0.005)  # the first double support of a walk has a lift-off to come too
+    first_ds.walk_stepseq([0.0, -0.085, 0.0, 0.2, 0.17, 0.0])
+    for _ in range(330):  # the still start, then 10 ticks into the initial double support
+        first_ds.step()
+    assert first_ds.coming_lift_off() is not None
+
+
 def test_the_robot_files_know_every_gain_of_the_law():
     """robots/*.toml's [step_adjustment] keys (checked by the robot layer, which cannot import walking) are the
     law's own gains, one list kept equal to the other."""

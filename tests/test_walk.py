@@ -96,13 +96,13 @@ def test_a_push_at_mid_walk_with_the_stabilizer():
     assert w["distance_m"] == pytest.approx(0.8, abs=0.06)
 
 
-def _pushed(demo: str, pushtick: int, angle: float, robot: str = "talos", force: float = 60.0,
+def _pushed(demo: str, pushtick: int, angle: float, robot: str = "talos", force: float = 60.0, extra: str = "",
             **gains: float | None) -> dict:
     """A pushing demo (walk-push.sot, walk-turn-push.sot: ``force`` N on the chest for 0.2 s at ``pushtick``
     toward ``angle``), the walk going on to its end; the Stabilizer's ``gains`` given set before the walk (None:
-    the robot's). Its walk summary."""
+    the robot's), and the ``extra`` lines. Its walk summary."""
     text = (DEMOS / demo).read_text()
-    extra = "".join(f"set stab.{name} {value}\n" for name, value in gains.items() if value is not None)
+    extra += "".join(f"set stab.{name} {value}\n" for name, value in gains.items() if value is not None)
     text = text.replace("OpenHRP.play 100\n", f"{extra}OpenHRP.play 100\n", 1)
     it = Interpreter(robot=robot, variables={"pushtick": str(pushtick), "angle": str(angle), "force": f"{force:g}",
                                              "aftertick": "2100"})
@@ -166,6 +166,20 @@ def test_g1_pushed_forward_at_a_lift_off_sets_its_foot_down_on_the_floor():
     assert not w["fell"] and w["steps"] == 10 and w["max_foot_slip_m"] < 0.03
     with pytest.raises(SotError, match="fell"):
         _pushed("walk-push.sot", 720, 0, robot="g1", force=30, landingdescent=0.0)
+
+
+@pytest.mark.slow
+def test_g1_pushed_toward_its_next_stance_foot_waits_to_lift_off():
+    """G1 pushed at 20 N toward its left 50 ms before its left foot is to carry it (walk-push.sot, pushtick 710:
+    the double support before the second step) fell: it lifted its right foot on time and the push drove it over
+    its left sole's outer edge. The momentum observer (demos/walk-graph.sot) sees the push within 10 ms; the
+    lift-off waits 0.3 s (robots/g1.toml hold_force), the ZMP reference half-way back to the feet's middle, and
+    the walk goes on to its end. Without the observer's force, it falls."""
+    w = _pushed("walk-push.sot", 710, 90, robot="g1", force=20)
+    assert not w["fell"] and w["steps"] == 10 and w["max_foot_slip_m"] < 0.03
+    assert w["step_adjustment"]["held_lift_offs"] == 1 and w["step_adjustment"]["held_s"] == pytest.approx(0.3)
+    with pytest.raises(SotError, match="fell"):
+        _pushed("walk-push.sot", 710, 90, robot="g1", force=20, extra="unplug pg.externalforce\n")
 
 
 def test_a_turn_in_mujoco():

@@ -46,6 +46,8 @@ if TYPE_CHECKING:
 
 #: The force/torque signals (OpenHRP's, in its numbering) and the simulator's sensor behind each.
 _WRENCHES = dict(zip(FORCE_SENSORS, ("rleg", "lleg", "rarm", "larm"), strict=True))
+#: The ankle sensors' means over a tick's sub-steps (`Simulation.mean_wrench`).
+_MEAN_WRENCHES = {"forceRLEGmean": "rleg", "forceLLEGmean": "lleg"}
 #: A joint further than this beyond a position limit counts as limited (rad); rounding on the limit does not.
 _LIMIT_TOL = 1e-6
 #: `settle`: the robot is at rest once no joint and no base coordinate moves faster than this (rad/s, m/s):
@@ -105,11 +107,16 @@ class Device(RobotBase):
         for sig, sensor in _WRENCHES.items():
             self.add_output(sig, types.VECTOR, self._wrench_fn(sensor), (self.state,),
                             doc=f"6-D force/torque of the {sensor} sensor (sensor frame; +weight on z)")
+        for sig, sensor in _MEAN_WRENCHES.items():
+            self.add_output(sig, types.VECTOR, self._mean_wrench_fn(sensor), (self.state,),
+                            doc=f"the {sensor} sensor's wrench, the mean over the tick's physics sub-steps (what "
+                                f"moved the robot during the tick: ExternalForceObserver)")
         self.attitude = self.add_output("attitude", types.MATRIX, lambda t: self.sim.attitude(),
                                         (self.state,), doc="base orientation (IMU; 3x3, world from base)")
         self.zmp = self.add_output("zmp", types.VECTOR, lambda t: self.sim.zmp(), (self.state,),
                                    doc="measured ZMP on the floor (from the ankle force sensors)")
-        self._measured = [self.signals[n] for n in ("robotState", "velocity", "attitude", "zmp", *_WRENCHES)]
+        self._measured = [self.signals[n] for n in ("robotState", "velocity", "attitude", "zmp", *_WRENCHES,
+                                                     *_MEAN_WRENCHES)]
 
         self.record_problem: str | None = None  # why the --record video was not made (the exit status says so)
         if pool.session.record:  # --record: the run goes on without the video; the exit status is 1
@@ -131,6 +138,12 @@ class Device(RobotBase):
     def _wrench_fn(self, sensor: str) -> Any:
         def wrench(t: int) -> np.ndarray:
             return self.sim.wrench(sensor)
+
+        return wrench
+
+    def _mean_wrench_fn(self, sensor: str) -> Any:
+        def wrench(t: int) -> np.ndarray:
+            return self.sim.mean_wrench(sensor)
 
         return wrench
 

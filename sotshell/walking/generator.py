@@ -754,6 +754,50 @@ class WalkingPatternGenerator:
         self._publish_row(self._tl, 0)
         return True
 
+    def _next_lift(self) -> int | None:
+        """The index of the step whose lift-off comes next, when the robot is in a double support before it (the
+        first one of a plan included); None in a single support, standing or in the last double support."""
+        tl, i = self._tl, self._i
+        if tl is None or self.contact_phase != 0:
+            return None
+        for k, a in enumerate(tl.lift):
+            if i < a:
+                return k if k == 0 or tl.touch[k - 1] <= i else None
+        return None
+
+    def coming_lift_off(self) -> tuple[Footstep, float, np.ndarray] | None:
+        """In a double support with a lift-off to come (the first of a plan's included): (that step's footstep,
+        s to its lift-off, the feet now: (2, 4) x, y, z, yaw of left, right); None otherwise."""
+        k = self._next_lift()
+        if k is None:
+            return None
+        tl = self._tl
+        assert tl is not None
+        return tl.steps[k], (tl.lift[k] - self._i) * self.dt, tl.pose[self._i]
+
+    def hold_lift_off(self, seconds: float, zmp_back: float = 0.0) -> bool:
+        """The next lift-off ``seconds`` later (the double support under way lasts that much longer); meanwhile
+        the ZMP reference goes ``zmp_back`` (0..1) of the way back to the feet's middle and returns (a sin² bump
+        on its ramp to the next support sole). The steps keep their footsteps and timings; the preview controller
+        keeps its state. Returns whether the plan changed (False: no lift-off to come from a double support)."""
+        k = self._next_lift()
+        tl, i = self._tl, self._i
+        if k is None or tl is None:
+            return False
+        n = tl.lift[k] - i + max(1, ticks(float(seconds), self.dt))
+        feet = tl.pose[i].copy()
+        new = self._timeline(feet, tl.zmp[i], 0, n, tl.steps[k:])
+        back = min(max(float(zmp_back), 0.0), 1.0)
+        if back > 0.0:
+            ramp = new.zmp[:n + 1]
+            s = np.sin(np.pi * np.arange(n + 1) / n) ** 2 * back
+            ramp += s[:, None] * (0.5 * (feet[0, :2] + feet[1, :2]) - ramp)
+        self._tl = new
+        self._i = 0
+        self._settle = 0
+        self._publish_row(new, 0)
+        return True
+
     def adjust_swing(self, shift: Sequence[float], remaining: float | None = None,
                      carry: Sequence[float] = (0.0, 0.0), next_swing: float | None = None,
                      next_double_support: float = math.inf) -> Footstep:

@@ -38,7 +38,7 @@ from .footsteps import Footstep
 from .timeline import FOOT_INDEX, Timeline, concat, ticks, yaw_matrices
 
 __all__ = ["StepAdjustmentGains", "StepAdjustment", "adjust_footstep", "adjusted_swing", "cut_double_support",
-           "GAIN_NAMES"]
+           "held_lift_off", "GAIN_NAMES"]
 
 
 @dataclass(frozen=True)
@@ -67,6 +67,14 @@ class StepAdjustmentGains:
     # double support: past this DCM offset (m) the next lift-off comes early (0: off), this long from now (s)
     double_support_threshold: float = 0.0
     shortest_double_support: float = 0.02
+    # a lift-off held while something pushes the robot toward the foot that would carry it (`held_lift_off`,
+    # pg.externalforce plugged): past this sideways force (N; 0: off) in a double support, the lift-off waits
+    # `hold_time` s more (again at the lift-off while the force lasts, `longest_hold` s in all), the ZMP
+    # reference going `hold_zmp_back` of the way back to the feet's middle and returning meanwhile
+    hold_force: float = 0.0
+    hold_time: float = 0.3
+    hold_zmp_back: float = 0.5
+    longest_hold: float = 0.6
 
     @property
     def smallest_threshold(self) -> float:
@@ -213,6 +221,28 @@ def _best_timing(foot: str, support: Sequence[float], planned: Sequence[float], 
         if cost < best_cost - 1e-12:
             best, best_cost = (t, sx2, sy2, sx, sy), cost
     return best
+
+
+def held_lift_off(force: Sequence[float], toward_stance: Sequence[float], remaining: float, held: float, dt: float,
+                  gains: StepAdjustmentGains) -> float | None:
+    """How much longer (s) the double support should last before the next lift-off, None: not at all.
+
+    ``force``: the external force's estimate (world x, y; `ExternalForceObserver`); ``toward_stance``: the unit
+    sideways vector (world) from the foot about to swing toward the one that will carry the robot; ``remaining``:
+    s to the planned lift-off; ``held``: s this double support has been held already.
+
+    Why: pushed toward the next stance foot, a robot that lifts the other foot is left on one sole, the push
+    driving its DCM beyond that sole's outer edge, where the foot in the air cannot go (it would cross). On both
+    feet the push has the whole width of the stance, so the lift-off waits while the push lasts: at the first
+    sign of it (`hold_time` from now), and again at the lift-off if it still pushes, `longest_hold` s in all."""
+    if gains.hold_force <= 0.0 or held >= gains.longest_hold - 1e-9:
+        return None
+    push = float(force[0]) * float(toward_stance[0]) + float(force[1]) * float(toward_stance[1])
+    if push <= gains.hold_force:
+        return None
+    if held > 0.0 and remaining > 1.5 * dt:  # held already: once more only at the lift-off
+        return None
+    return min(gains.hold_time, gains.longest_hold - held)
 
 
 def cut_double_support(dcm_offset: Sequence[float], remaining: float, gains: StepAdjustmentGains) -> float | None:

@@ -70,10 +70,14 @@ class Simulation:
         self._foot_raw = np.empty(len(feet) * 6)
         # The wrists' (not the feet's) F/T sensors read the mean over a tick's sub-steps, as a real sensor's
         # filter would: the servos' motion within a tick is periodic, and one sample per tick, always at the
-        # same phase of it, would read the hand's inertia as a steady force (3 N at 0.1 m/s).
+        # same phase of it, would read the hand's inertia as a steady force (3 N at 0.1 m/s). The feet's mean
+        # is kept too (`mean_wrench`), for a balance of the momentum over the tick; their `wrench` stays the
+        # sample, which the walking controllers were tuned on.
         arms = [n for n in self.mj.ft_adr if n not in ("lleg", "rleg")]
-        self._avg_adr = np.array([a + i for n in arms for a in self.mj.ft_adr[n] for i in range(3)], np.intp)
-        self._avg_slot = {n: k for k, n in enumerate(arms)}
+        self._arms = frozenset(arms)
+        meaned = arms + feet
+        self._avg_adr = np.array([a + i for n in meaned for a in self.mj.ft_adr[n] for i in range(3)], np.intp)
+        self._avg_slot = {n: k for k, n in enumerate(meaned)}
         self._avg = np.zeros(self._avg_adr.size)
         self._avg_valid = False
         self._foot_world = np.empty((len(feet), 3, 2))
@@ -215,12 +219,25 @@ class Simulation:
             raise ValueError(f"unknown force sensor {name!r}; expected one of {', '.join(self.mj.ft_adr)}")
         w = np.empty(6)
         k = self._avg_slot.get(name)
-        if k is not None and self._avg_valid:  # a wrist: the mean over the last tick's sub-steps
+        if k is not None and self._avg_valid and name in self._arms:  # a wrist: the mean over the tick
             np.negative(self._avg[6 * k : 6 * k + 6], out=w)
             return w
         s = self.data.sensordata
         np.negative(s[adr[0] : adr[0] + 3], out=w[:3])
         np.negative(s[adr[1] : adr[1] + 3], out=w[3:])
+        return w
+
+    def mean_wrench(self, name: str) -> np.ndarray:
+        """`wrench` averaged over the last tick's physics sub-steps (the forces that moved the robot during
+        that tick, as a sensor's anti-aliasing filter would give them); the sample before the first tick.
+
+        Why: a balance of momentum over a tick (`ExternalForceObserver`) needs the mean; one sample, always at
+        the same phase of the servos' motion within the tick, leaves a steady error (G1 walking: up to 29 N)."""
+        k = self._avg_slot.get(name)
+        if k is None or not self._avg_valid:
+            return self.wrench(name)
+        w = np.empty(6)
+        np.negative(self._avg[6 * k : 6 * k + 6], out=w)
         return w
 
     def zmp(self) -> np.ndarray:

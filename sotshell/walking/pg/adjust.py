@@ -11,7 +11,7 @@ import math
 import numpy as np
 
 from ..generator import WalkingPatternGenerator
-from ..step_adjustment import StepAdjustmentGains, adjust_footstep, cut_double_support
+from ..step_adjustment import StepAdjustmentGains, adjust_footstep, cut_double_support, held_lift_off
 from .record import WalkRecord
 
 __all__ = ["StepAdjuster"]
@@ -26,6 +26,36 @@ class StepAdjuster:
         self._done = np.zeros(2)  # the shift given to that swing so far (world x, y)
         self._carry_done = np.zeros(2)
         self._early = False
+        self._held = 0.0  # s the double support under way has been held (`hold`)
+        self._hold_key: tuple[str, float, float] | None = None  # its next step (foot, x, y)
+
+    def hold(self, e: WalkingPatternGenerator, force: np.ndarray, rec: WalkRecord) -> None:
+        """In a double support, hold the next lift-off while the external force ``force`` (world; the
+        observer's) pushes the robot toward the foot that will carry it (`held_lift_off`)."""
+        if e.contact_phase != 0:
+            self._hold_key = None
+            return
+        coming = e.coming_lift_off()
+        if coming is None:
+            return
+        st, remaining, feet = coming
+        key = (st.foot, st.x, st.y)
+        if key != self._hold_key:
+            self._hold_key = key
+            self._held = 0.0
+        stance = 1 if st.foot == "left" else 0  # the foot that will carry the robot
+        yaw = 0.5 * (float(feet[0, 3]) + float(feet[1, 3]))
+        side = (-math.sin(yaw), math.cos(yaw))  # the feet's sideways axis, toward the left
+        sign = 1.0 if (feet[stance, 0] - feet[1 - stance, 0]) * side[0] + \
+            (feet[stance, 1] - feet[1 - stance, 1]) * side[1] > 0.0 else -1.0
+        more = held_lift_off(force, (sign * side[0], sign * side[1]), remaining, self._held, e.dt, self.gains)
+        if more is None:
+            return
+        if e.hold_lift_off(more, self.gains.hold_zmp_back if self._held == 0.0 else 0.0):
+            if self._held == 0.0:
+                rec.held_lift_offs += 1
+            self._held += more
+            rec.held_s += more
 
     def tick(self, e: WalkingPatternGenerator, t: int, err: np.ndarray, rec: WalkRecord) -> None:
         """The law on the DCM offset ``err`` (world x, y), applied to the swing under way at tick ``t`` (in a

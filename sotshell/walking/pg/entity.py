@@ -110,6 +110,10 @@ class PatternGenerator(Entity):
         self.dcmerror = self.add_input("dcmerror", types.VECTOR, default=np.zeros(0),
                                        doc="the measured DCM's offset from the plan's, world x y (stab.dcmerror): "
                                            "plugged, the step adjustment moves the footstep in the air")
+        self.externalforce = self.add_input("externalforce", types.VECTOR, default=np.zeros(0),
+                                            doc="the external force on the robot, world (an ExternalForceObserver's "
+                                                "force): plugged, a lift-off waits while the robot is pushed toward "
+                                                "its next stance foot (the robot's hold_force)")
         self._adjuster = StepAdjuster(StepAdjustmentGains(**dict(desc.step_adjustment)))
         self.adjust_on = True
 
@@ -412,7 +416,11 @@ class PatternGenerator(Entity):
         e = self.engine
         com, feet, base = self._measure(t)
         zmp = None
+        # (read every tick: the observer integrates its balance tick by tick)
+        force = self._read(self.externalforce, t) if self.externalforce.is_set else None
         if e.in_process:
+            if self.adjust_on and force is not None and force.shape == (3,):
+                self._adjuster.hold(e, force, self._recorder.rec)
             if self.adjust_on and (e.contact_phase != 0 or self._adjuster.gains.double_support_threshold > 0.0):
                 err = self._read(self.dcmerror, t)
                 if err is not None and err.shape in ((3,), (2,)):

@@ -42,6 +42,9 @@ class WalkRecord:
         self.max_shift = 0.0
         # steps started early from a double support (the next lift-off brought forward)
         self.started_early = 0
+        # lift-offs held while the robot was pushed toward its next stance foot, and the time held (s)
+        self.held_lift_offs = 0
+        self.held_s = 0.0
 
 
 class WalkRecorder:
@@ -128,5 +131,6 @@ class WalkRecorder:
             "fell": rec.fell if rec.measured else None,
             "step_adjustment": {"on": adjusting, "adjusted_steps": rec.adjusted,
                                 "early_landings": rec.early, "max_shift_m": round(rec.max_shift, 4),
-                                "early_lift_offs": rec.started_early},
+                                "early_lift_offs": rec.started_early, "held_lift_offs": rec.held_lift_offs,
+                                "held_s": round(rec.held_s, 3)},
         }}

@@ -268,13 +268,15 @@ def test_the_next_step_starts_early_from_a_double_support():
 
 def test_a_lift_off_is_held_while_pushed_toward_the_next_stance_foot():
     """Past `hold_force` sideways toward the foot that will carry the robot, the double support lasts
-    `hold_time` more: at the first sign of the push, then again only at the lift-off, `longest_hold` in all;
+    `hold_time` more: at the first sign of the push within `hold_window` of the lift-off, then again only at the
+    lift-off, `longest_hold` in all;
     a push the other way, a weaker one, or the gain 0 (the default) hold nothing."""
     from sotshell.walking.step_adjustment import held_lift_off
 
     g = StepAdjustmentGains(hold_force=8.0, hold_time=0.3, longest_hold=0.6)
     left = (0.0, 1.0)  # the next stance foot is on the left
     assert held_lift_off((0.0, 12.0), left, 0.05, 0.0, 0.005, g) == pytest.approx(0.3)
+    assert held_lift_off((0.0, 12.0), left, 0.15, 0.0, 0.005, g) is None  # the lift-off is further than hold_window
     assert held_lift_off((20.0, 7.9), left, 0.05, 0.0, 0.005, g) is None  # forward, or too weak sideways
     assert held_lift_off((0.0, -30.0), left, 0.05, 0.0, 0.005, g) is None  # toward the foot about to swing
     assert held_lift_off((0.0, 12.0), left, 0.2, 0.3, 0.005, g) is None  # held already, lift-off not yet due

@@ -44,7 +44,8 @@ WALKING_KEYS = ("single_support", "double_support", "step_height", "step_length"
 STEP_ADJUSTMENT_KEYS = ("threshold", "forward_threshold", "gain", "max_shift", "max_width", "shortest_swing",
                         "latest", "horizon", "recovery_swing", "recovery_double_support", "crossover",
                         "max_speed", "step_timing", "shift_cost", "double_support_threshold",
-                        "shortest_double_support", "hold_force", "hold_time", "hold_zmp_back", "longest_hold")
+                        "shortest_double_support", "hold_force", "hold_window", "hold_time", "hold_zmp_back",
+                        "longest_hold")
 
 
 @dataclass(frozen=True)

@@ -68,10 +68,11 @@ class StepAdjustmentGains:
     double_support_threshold: float = 0.0
     shortest_double_support: float = 0.02
     # a lift-off held while something pushes the robot toward the foot that would carry it (`held_lift_off`,
-    # pg.externalforce plugged): past this sideways force (N; 0: off) in a double support, the lift-off waits
-    # `hold_time` s more (again at the lift-off while the force lasts, `longest_hold` s in all), the ZMP
-    # reference going `hold_zmp_back` of the way back to the feet's middle and returning meanwhile
+    # pg.externalforce plugged): past this sideways force (N; 0: off) in a double support, within `hold_window` s
+    # of the lift-off, it waits `hold_time` s more (again at the lift-off while the force lasts, `longest_hold` s
+    # in all), the ZMP reference going `hold_zmp_back` of the way back to the feet's middle and returning meanwhile
     hold_force: float = 0.0
+    hold_window: float = 0.1
     hold_time: float = 0.3
     hold_zmp_back: float = 0.5
     longest_hold: float = 0.6
@@ -234,13 +235,19 @@ def held_lift_off(force: Sequence[float], toward_stance: Sequence[float], remain
     Why: pushed toward the next stance foot, a robot that lifts the other foot is left on one sole, the push
     driving its DCM beyond that sole's outer edge, where the foot in the air cannot go (it would cross). On both
     feet the push has the whole width of the stance, so the lift-off waits while the push lasts: at the first
-    sign of it (`hold_time` from now), and again at the lift-off if it still pushes, `longest_hold` s in all."""
+    sign of it within `hold_window` of the lift-off, and again at the lift-off if it still pushes,
+    `longest_hold` s in all. Earlier in a double support the push is left to the ankles and seen again as the
+    lift-off comes: G1 pushed 0.55 s before its first lift-off rocks on its feet, and that lift-off moved 0.3 s
+    later fell; a short push at a landing (60 N for 0.1 s) is over early in the double support that follows,
+    and holding it with the ZMP reference on its way back to the middle made two of them fall."""
     if gains.hold_force <= 0.0 or held >= gains.longest_hold - 1e-9:
         return None
     push = float(force[0]) * float(toward_stance[0]) + float(force[1]) * float(toward_stance[1])
     if push <= gains.hold_force:
         return None
     if held > 0.0 and remaining > 1.5 * dt:  # held already: once more only at the lift-off
+        return None
+    if remaining > gains.hold_window + 1e-9:  # the lift-off is far yet: seen again when it comes
         return None
     return min(gains.hold_time, gains.longest_hold - held)
 

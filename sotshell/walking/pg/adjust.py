@@ -44,7 +44,7 @@ class StepAdjuster:
             self._hold_key = key
             self._held = 0.0
         stance = 1 if st.foot == "left" else 0  # the foot that will carry the robot
-        yaw = 0.5 * (float(feet[0, 3]) + float(feet[1, 3]))
+        yaw = float(feet[0, 3]) + 0.5 * math.remainder(float(feet[1, 3]) - float(feet[0, 3]), 2.0 * math.pi)
         side = (-math.sin(yaw), math.cos(yaw))  # the feet's sideways axis, toward the left
         sign = 1.0 if (feet[stance, 0] - feet[1 - stance, 0]) * side[0] + \
             (feet[stance, 1] - feet[1 - stance, 1]) * side[1] > 0.0 else -1.0

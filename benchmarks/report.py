@@ -143,7 +143,7 @@ SECTIONS = [
             "sotshell sweep demos/walk-push.sot --robot talos --param pushtick=10:2810:100 --param angle=0:315:45 "
             "--param force=60 --param aftertick=2100 --workers 2 -o benchmarks/results/push-map-talos-whole-walk.json"),
     Section("push-map-g1-whole-walk", "Push recovery over the whole walk, G1",
-            "as push-map-talos-whole-walk at 30 N, with the landing descent",
+            "as push-map-talos-whole-walk at 30 N, with the landing descent and the held lift-off",
             "sotshell sweep demos/walk-push.sot --robot g1 --param pushtick=10:2810:100 --param angle=0:315:45 "
             "--param force=30 --param aftertick=2100 --workers 2 -o benchmarks/results/push-map-g1-whole-walk.json"),
     Section("push-map-talos-whole-walk-90n", "Push recovery over the whole walk, Talos at 90 N",
@@ -216,13 +216,17 @@ SECTIONS = [
 RECORDED = {
     "push-map-talos-whole-walk-90n": "2026-12-24 09:06, the 2-core shared VM (AMD EPYC), 2 workers, load 2 (commit "
                                      "edaba37)",
-    "push-map-g1-whole-walk-20n": "2026-12-24 08:10, the 2-core shared VM (AMD EPYC), 2 workers, load 2-3, with the "
-                                  "landing descent (commit b5c817f)",
+    "push-map-g1-whole-walk-20n":
+        "2026-12-24 11:01, the 2-core shared VM (AMD EPYC), 2 workers, load 2-3, with the landing descent and the "
+        "held lift-off (commit 0e2f012; before it: 08:10, commit b5c817f, 23 fell)",
     "push-map-talos-velocity": "2026-12-24 08:25, the 2-core shared VM (AMD EPYC), 2 workers, load 2-3 (commit "
                                "31aed4e)",
-    "push-map-g1-velocity": "2026-12-24 08:31, the 2-core shared VM (AMD EPYC), 2 workers, load 2-3 (commit 31aed4e)",
-    "push-map-g1-whole-walk": "2026-12-24 07:47, the 2-core shared VM (AMD EPYC), 2 workers, load 2-3, with the "
-                              "landing descent (commit beaa338)",
+    "push-map-g1-velocity":
+        "2026-12-24 11:18, the 2-core shared VM (AMD EPYC), 2 workers, load 2-3, with the landing descent and the "
+        "held lift-off (commit 0e2f012; before it: 08:31, commit 31aed4e, the same 37)",
+    "push-map-g1-whole-walk":
+        "2026-12-24 11:10, the 2-core shared VM (AMD EPYC), 2 workers, load 2-3, with the landing descent and the "
+        "held lift-off (commit 0e2f012; before it: 07:47, commit beaa338, 41 fell)",
     "push-map-talos-whole-walk": "2026-12-24 07:21, the 2-core shared VM (AMD EPYC), 2 workers, load 2-3 (commit "
                                  "b1454cf)",
     "push-map": "2026-12-17, the 2-core shared VM (AMD EPYC), 2 workers (commit d3c40e2)",
@@ -231,16 +235,20 @@ RECORDED = {
     "push-map-g1-no-stabilizer": "2026-12-24 05:15, the 2-core shared VM (AMD EPYC), 2 workers, load 4-6 (commit "
                                  "3d98c60)",
     "push-map-talos-cycle": "2026-12-23, the 2-core shared VM (AMD EPYC), 1 worker, load 2-9 (commit 48d6468)",
-    "push-map-g1-cycle": "2026-12-24 07:56, the 2-core shared VM (AMD EPYC), 2 workers, load 2-3, with the landing "
-                         "descent (commit beaa338; the landing tilt alone: 2026-12-24 02:57, commit 0dbaa45)",
+    "push-map-g1-cycle":
+        "2026-12-24 10:50, the 2-core shared VM (AMD EPYC), 2 workers, load 2-3, with the landing descent and the "
+        "held lift-off (commit 0e2f012; before it: 07:56, commit beaa338, the same 12)",
     "push-map-talos-25ms": "2026-12-24 02:44, the 2-core shared VM (AMD EPYC), 2 workers, load 2-4, with the landing "
                            "tilt (commit 4bc2e2e)",
-    "push-map-g1-pelvis": "2026-12-24 07:58, the 2-core shared VM (AMD EPYC), 2 workers, load 2-3, with the landing "
-                          "descent (commit beaa338; the landing tilt alone: 3d98c60)",
-    "push-map-g1-0.1s": "2026-12-24 08:00, the 2-core shared VM (AMD EPYC), 2 workers, load 3-4, with the landing "
-                          "descent (commit beaa338; the landing tilt alone: 3d98c60)",
-    "push-map-g1-0.4s": "2026-12-24 08:02, the 2-core shared VM (AMD EPYC), 2 workers, load 2-3, with the landing "
-                          "descent (commit beaa338; the landing tilt alone: 3d98c60)",
+    "push-map-g1-pelvis":
+        "2026-12-24 10:52, the 2-core shared VM (AMD EPYC), 2 workers, load 2-3, with the landing descent and the "
+        "held lift-off (commit 0e2f012; before it: 07:58, commit beaa338, the same 5)",
+    "push-map-g1-0.1s":
+        "2026-12-24 10:54, the 2-core shared VM (AMD EPYC), 2 workers, load 2-3, with the landing descent and the "
+        "held lift-off (commit 0e2f012; before it: 08:00, commit beaa338, the same 15)",
+    "push-map-g1-0.4s":
+        "2026-12-24 10:56, the 2-core shared VM (AMD EPYC), 2 workers, load 2-3, with the landing descent and the "
+        "held lift-off (commit 0e2f012; before it: 08:02, commit beaa338, 9 fell)",
     "push-map-talos-90n": "2026-12-24 06:12, the 2-core shared VM (AMD EPYC), 2 workers, load 2-4, "
                           "with the landing tilt and the landing descent (commit 966937c; before: 0dbaa45, 3 fell)",
     "push-map-talos-0.1s": "2026-12-24 03:32, the 2-core shared VM (AMD EPYC), 2 workers, load 2-4, "

@@ -17,6 +17,13 @@ def check_size(v: np.ndarray, n: int, who: str, empty_ok: bool = False) -> np.nd
     return v
 
 
+def check_homo(m: np.ndarray, who: str) -> np.ndarray:
+    """`m` if it is 4x4 (a homogeneous matrix, as an estimator reads a pose), else an ArgError saying what came."""
+    if m.shape != (4, 4):
+        raise ArgError(f"{who} must be a 4x4 homogeneous matrix, got a {m.shape[0]}x{m.shape[1]} matrix")
+    return m
+
+
 def in_range(lo: float, hi: float, what: str):
     """A validator of a double input: finite, within [lo, hi] (a gain, a damping), else an ArgError."""
     def check(x: float) -> float:

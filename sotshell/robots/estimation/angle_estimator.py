@@ -24,6 +24,7 @@ import numpy as np
 import pinocchio as pin
 
 from ...errors import ArgError
+from ...graph.checks import check_homo
 from ...graph import types
 from ...maths.frames import check_rotation
 from ._flag import FromSensorFlag
@@ -32,12 +33,6 @@ if TYPE_CHECKING:
     from ...graph.pool import Pool
 
 _TOL = 1e-6
-
-
-def _homo(m: np.ndarray, who: str) -> np.ndarray:
-    if m.shape != (4, 4):
-        raise ArgError(f"{who} must be a 4x4 homogeneous matrix, got a {m.shape[0]}x{m.shape[1]} matrix")
-    return m
 
 
 def factor_angles(r: np.ndarray) -> np.ndarray:
@@ -126,8 +121,8 @@ class AngleEstimator(FromSensorFlag):
 
     def _angles(self, t: int) -> np.ndarray:
         w_r_chest = self.sensorWorldRotation(t)
-        waist_m_chest = _homo(self.sensorEmbeddedPosition(t), f"{self.name}.sensorEmbeddedPosition")
-        waist_m_leg = _homo(self.contactEmbeddedPosition(t), f"{self.name}.contactEmbeddedPosition")
+        waist_m_chest = check_homo(self.sensorEmbeddedPosition(t), f"{self.name}.sensorEmbeddedPosition")
+        waist_m_leg = check_homo(self.contactEmbeddedPosition(t), f"{self.name}.contactEmbeddedPosition")
         r = w_r_chest @ (waist_m_chest[:3, :3].T @ waist_m_leg[:3, :3])
         return factor_angles(r)
 
@@ -142,12 +137,12 @@ class AngleEstimator(FromSensorFlag):
         return self.drift(t) @ self.sensorWorldRotation(t)
 
     def _waist_rot(self, t: int) -> np.ndarray:
-        waist_m_chest = _homo(self.sensorEmbeddedPosition(t), f"{self.name}.sensorEmbeddedPosition")
+        waist_m_chest = check_homo(self.sensorEmbeddedPosition(t), f"{self.name}.sensorEmbeddedPosition")
         return self.sensorCorrectedRotation(t) @ waist_m_chest[:3, :3].T
 
     def _waist_pose(self, t: int) -> np.ndarray:
-        waist_m_leg = _homo(self.contactEmbeddedPosition(t), f"{self.name}.contactEmbeddedPosition")
-        contact = _homo(self.contactWorldPosition(t), f"{self.name}.contactWorldPosition")
+        waist_m_leg = check_homo(self.contactEmbeddedPosition(t), f"{self.name}.contactEmbeddedPosition")
+        contact = check_homo(self.contactWorldPosition(t), f"{self.name}.contactWorldPosition")
         leg_m_waist = _inv(waist_m_leg)
         if self.from_sensor:
             foot_m_leg = np.eye(4)

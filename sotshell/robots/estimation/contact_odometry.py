@@ -35,19 +35,13 @@ import numpy as np
 
 from ...errors import ArgError
 from ...graph import Entity, types
-from ...graph.checks import positive
+from ...graph.checks import check_homo, positive
 
 if TYPE_CHECKING:
     from ...graph.pool import Pool
 
 #: a foot carrying under this fraction of the load is taken as in the air
 _LOADED = 0.05
-
-
-def _homo(m: np.ndarray, who: str) -> np.ndarray:
-    if m.shape != (4, 4):
-        raise ArgError(f"{who} must be a 4x4 homogeneous matrix, got a {m.shape[0]}x{m.shape[1]} matrix")
-    return m
 
 
 class ContactOdometry(Entity):
@@ -115,9 +109,10 @@ class ContactOdometry(Entity):
         return wl / s, wr / s
 
     def _offset(self, t: int) -> np.ndarray:
-        model = (_homo(self.leftfoot(t), f"{self.name}.leftfoot"), _homo(self.rightfoot(t), f"{self.name}.rightfoot"))
-        meas = (_homo(self.leftfootmeasured(t), f"{self.name}.leftfootmeasured"),
-                _homo(self.rightfootmeasured(t), f"{self.name}.rightfootmeasured"))
+        model = (check_homo(self.leftfoot(t), f"{self.name}.leftfoot"),
+                 check_homo(self.rightfoot(t), f"{self.name}.rightfoot"))
+        meas = (check_homo(self.leftfootmeasured(t), f"{self.name}.leftfootmeasured"),
+                check_homo(self.rightfootmeasured(t), f"{self.name}.rightfootmeasured"))
         weights = self._loads(t)
         self._weights = weights
         s = c = 0.0
@@ -163,7 +158,7 @@ class ContactOdometry(Entity):
 
     def _point_velocity(self, t: int) -> np.ndarray:
         w = float(self.offsetrate(t)[2])
-        p = _homo(self.point(t), f"{self.name}.point")
+        p = check_homo(self.point(t), f"{self.name}.point")
         dx, dy = float(p[0, 3]) - self._centre[0], float(p[1, 3]) - self._centre[1]
         return np.array([-w * dy, w * dx, 0.0])
 

@@ -47,7 +47,7 @@ import numpy as np
 
 from ...errors import ArgError
 from ...graph import Entity, types
-from ...graph.checks import positive
+from ...graph.checks import check_homo, positive
 
 if TYPE_CHECKING:
     from ...graph.pool import Pool
@@ -63,10 +63,6 @@ def _wrench(w: np.ndarray, who: str) -> np.ndarray:
     return w
 
 
-def _rotation(m: np.ndarray, who: str) -> np.ndarray:
-    if m.shape != (4, 4):
-        raise ArgError(f"{who} must be a 4x4 homogeneous matrix, got a {m.shape[0]}x{m.shape[1]} matrix")
-    return m[:3, :3]
 
 
 class ExternalForceObserver(Entity):
@@ -114,8 +110,9 @@ class ExternalForceObserver(Entity):
                            f"{h.size}")
         p = h[:3]
         n = self.name
-        floor = _rotation(self.leftfoot(t), f"{n}.leftfoot") @ _wrench(self.forceLLEG(t), f"{n}.forceLLEG")[:3]
-        floor += _rotation(self.rightfoot(t), f"{n}.rightfoot") @ _wrench(self.forceRLEG(t), f"{n}.forceRLEG")[:3]
+        left, right = check_homo(self.leftfoot(t), f"{n}.leftfoot"), check_homo(self.rightfoot(t), f"{n}.rightfoot")
+        floor = left[:3, :3] @ _wrench(self.forceLLEG(t), f"{n}.forceLLEG")[:3]
+        floor += right[:3, :3] @ _wrench(self.forceRLEG(t), f"{n}.forceRLEG")[:3]
         if self._t is None or t != self._t + 1:  # a start or a gap in time: the balance starts again here
             self._p0[:] = p
             self._integral[:] = 0.0

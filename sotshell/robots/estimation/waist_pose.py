@@ -14,19 +14,13 @@ from typing import TYPE_CHECKING
 import numpy as np
 import pinocchio as pin
 
-from ...errors import ArgError
 from ...graph import types
+from ...graph.checks import check_homo
 from ...maths.frames import check_rotation
 from ._flag import FromSensorFlag
 
 if TYPE_CHECKING:
     from ...graph.pool import Pool
-
-
-def _homo(m: np.ndarray, who: str) -> np.ndarray:
-    if m.shape != (4, 4):
-        raise ArgError(f"{who} must be a 4x4 homogeneous matrix, got a {m.shape[0]}x{m.shape[1]} matrix")
-    return m
 
 
 class WaistAttitudeFromSensor(FromSensorFlag):
@@ -48,7 +42,7 @@ class WaistAttitudeFromSensor(FromSensorFlag):
 
     def _attitude(self, t: int) -> np.ndarray:
         w_r_chest = self.attitudeIN(t)
-        waist_m_chest = _homo(self.position(t), f"{self.name}.position")
+        waist_m_chest = check_homo(self.position(t), f"{self.name}.position")
         return np.asarray(pin.rpy.matrixToRpy(w_r_chest @ waist_m_chest[:3, :3].T), dtype=float)
 
 
@@ -68,7 +62,7 @@ class WaistPoseFromSensorAndContact(WaistAttitudeFromSensor):
                                              doc="(x, y, z, roll, pitch, yaw) of the waist in the contact frame")
 
     def _position_waist(self, t: int) -> np.ndarray:
-        waist_m_contact = _homo(self.contact(t), f"{self.name}.contact")
+        waist_m_contact = check_homo(self.contact(t), f"{self.name}.contact")
         r = waist_m_contact[:3, :3]
         out = np.empty(6)
         out[:3] = -r.T @ waist_m_contact[:3, 3]

@@ -28,7 +28,9 @@ steps, the distance, the stance feet's slip, the ZMP and CoM tracking errors and
 support, the foot in the air is sent where the DCM will be when it lands (a push, a slip), within the step
 limits; an offset toward the stance side lands it early and moves the stance foot's next step outward (no
 crossing). The law's gains are the robot's `[step_adjustment]` table; `pg.stepAdjustment off` turns it off
-(on by default); `--summary` counts the adjusted steps.
+(on by default); `--summary` counts the adjusted steps. With an external force plugged (`plug
+pushobserver.force pg.externalforce`, an `ExternalForceObserver`), a lift-off waits while the robot is pushed
+toward its next stance foot (`held_lift_off`: the robot's `hold_force`; `--summary` counts the held lift-offs).
 
 The entity is composed of parts, each in its module: the engine (:mod:`..generator`), the `parsecmd`
 sub-commands (:mod:`.commands`), the frames of the outputs (:mod:`.frames`), the legs' IK (:mod:`.legs`), the

@@ -728,30 +728,25 @@ class WalkingPatternGenerator:
     def double_support(self) -> tuple[Footstep, float] | None:
         """The double support under way between two steps: (the next step's footstep, s to its lift-off); None
         in a single support, standing, in the first double support of a walk or the last one."""
-        tl, i = self._tl, self._i
-        if tl is None or self.contact_phase != 0:
+        k = self._next_lift()
+        if not k:  # (None, or 0: the first double support of a walk)
             return None
-        for k in range(1, len(tl.steps)):
-            if tl.touch[k - 1] <= i < tl.lift[k]:
-                return tl.steps[k], (tl.lift[k] - i) * self.dt
-        return None
+        tl = self._tl
+        assert tl is not None
+        return tl.steps[k], (tl.lift[k] - self._i) * self.dt
 
     def start_next_step(self, remaining: float) -> bool:
         """Bring the next lift-off forward to ``remaining`` s from now (a double support cut short: the ZMP
         reference reaches the next support sole by then); the steps keep their footsteps and timings. Returns
         whether the plan changed (False: not in a double support between steps, or it ends sooner anyway)."""
-        ds = self.double_support()
-        tl, i = self._tl, self._i
-        if ds is None or tl is None:
+        k = self._next_lift()
+        tl = self._tl
+        if not k or tl is None:
             return False
-        k = next(j for j in range(1, len(tl.steps)) if tl.touch[j - 1] <= i < tl.lift[j])
         n = max(1, ticks(float(remaining), self.dt))
-        if n >= tl.lift[k] - i:
+        if n >= tl.lift[k] - self._i:
             return False
-        self._tl = self._timeline(tl.pose[i].copy(), tl.zmp[i], 0, n, tl.steps[k:])
-        self._i = 0
-        self._settle = 0
-        self._publish_row(self._tl, 0)
+        self._replan_double_support(k, n)
         return True
 
     def _next_lift(self) -> int | None:
@@ -781,10 +776,18 @@ class WalkingPatternGenerator:
         on its ramp to the next support sole). The steps keep their footsteps and timings; the preview controller
         keeps its state. Returns whether the plan changed (False: no lift-off to come from a double support)."""
         k = self._next_lift()
-        tl, i = self._tl, self._i
+        tl = self._tl
         if k is None or tl is None:
             return False
-        n = tl.lift[k] - i + max(1, ticks(float(seconds), self.dt))
+        self._replan_double_support(k, tl.lift[k] - self._i + max(1, ticks(float(seconds), self.dt)), zmp_back)
+        return True
+
+    def _replan_double_support(self, k: int, n: int, zmp_back: float = 0.0) -> None:
+        """The plan from now: the double support under way lasting ``n`` ticks (the ZMP reference from where it
+        is to step ``k``'s support sole, ``zmp_back`` of the way back to the feet's middle on its way), then
+        steps ``k``... as planned (`start_next_step`, `hold_lift_off`)."""
+        tl, i = self._tl, self._i
+        assert tl is not None
         feet = tl.pose[i].copy()
         new = self._timeline(feet, tl.zmp[i], 0, n, tl.steps[k:])
         back = min(max(float(zmp_back), 0.0), 1.0)
@@ -796,7 +799,6 @@ class WalkingPatternGenerator:
         self._i = 0
         self._settle = 0
         self._publish_row(new, 0)
-        return True
 
     def adjust_swing(self, shift: Sequence[float], remaining: float | None = None,
                      carry: Sequence[float] = (0.0, 0.0), next_swing: float | None = None,

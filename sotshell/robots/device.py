@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import math
 import time as _time
+from collections.abc import Callable
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -105,10 +106,10 @@ class Device(RobotBase):
         self.velocity = self.add_output("velocity", types.VECTOR, self._measured_velocity, (self.state,),
                                         doc="measured q̇ (base twist in the base frame, then joint rates)")
         for sig, sensor in _WRENCHES.items():
-            self.add_output(sig, types.VECTOR, self._wrench_fn(sensor), (self.state,),
+            self.add_output(sig, types.VECTOR, self._wrench_fn(self.sim.wrench, sensor), (self.state,),
                             doc=f"6-D force/torque of the {sensor} sensor (sensor frame; +weight on z)")
         for sig, sensor in _MEAN_WRENCHES.items():
-            self.add_output(sig, types.VECTOR, self._mean_wrench_fn(sensor), (self.state,),
+            self.add_output(sig, types.VECTOR, self._wrench_fn(self.sim.mean_wrench, sensor), (self.state,),
                             doc=f"the {sensor} sensor's wrench, the mean over the tick's physics sub-steps (what "
                                 f"moved the robot during the tick: ExternalForceObserver)")
         self.attitude = self.add_output("attitude", types.MATRIX, lambda t: self.sim.attitude(),
@@ -135,15 +136,10 @@ class Device(RobotBase):
     def _measured_velocity(self, t: int) -> np.ndarray:
         return self.sim.measured_v()
 
-    def _wrench_fn(self, sensor: str) -> Any:
+    @staticmethod
+    def _wrench_fn(read: Callable[[str], np.ndarray], sensor: str) -> Any:
         def wrench(t: int) -> np.ndarray:
-            return self.sim.wrench(sensor)
-
-        return wrench
-
-    def _mean_wrench_fn(self, sensor: str) -> Any:
-        def wrench(t: int) -> np.ndarray:
-            return self.sim.mean_wrench(sensor)
+            return read(sensor)
 
         return wrench
 

@@ -212,16 +212,16 @@ class Simulation:
         """6-D force + torque of an F/T sensor of the description ("rleg", "lleg", ...) in the sensor frame.
 
         Sign as a real F/T sensor reports the load: the force and torque the measured side (sole, hand)
-        exerts on the limb, so a standing robot's ankle sensors read +weight along their z axis.
+        exerts on the limb, so a standing robot's ankle sensors read +weight along their z axis. A wrist reads
+        its mean over the tick (`mean_wrench`), an ankle its sample at the tick's last sub-step.
         """
+        return self.mean_wrench(name) if name in self._arms else self._sample(name)
+
+    def _sample(self, name: str) -> np.ndarray:
         adr = self.mj.ft_adr.get(name)
         if adr is None:
             raise ValueError(f"unknown force sensor {name!r}; expected one of {', '.join(self.mj.ft_adr)}")
         w = np.empty(6)
-        k = self._avg_slot.get(name)
-        if k is not None and self._avg_valid and name in self._arms:  # a wrist: the mean over the tick
-            np.negative(self._avg[6 * k : 6 * k + 6], out=w)
-            return w
         s = self.data.sensordata
         np.negative(s[adr[0] : adr[0] + 3], out=w[:3])
         np.negative(s[adr[1] : adr[1] + 3], out=w[3:])
@@ -235,7 +235,7 @@ class Simulation:
         the same phase of the servos' motion within the tick, leaves a steady error (G1 walking: up to 29 N)."""
         k = self._avg_slot.get(name)
         if k is None or not self._avg_valid:
-            return self.wrench(name)
+            return self._sample(name)
         w = np.empty(6)
         np.negative(self._avg[6 * k : 6 * k + 6], out=w)
         return w

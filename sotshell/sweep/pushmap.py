@@ -107,7 +107,7 @@ def _bound(robot: str, ticks: list[float], angles: list[float], duration: float,
     g = StepAdjustmentGains(**dict(d.step_adjustment))
     rm = RobotModel(d)
     mass = float(pin.computeTotalMass(rm.model))
-    single, double = walk.get("single_support", 0.8), walk.get("double_support", 0.2)
+    single, double = _timing(walk, "single_support"), _timing(walk, "double_support")
     m = CaptureModel(mass, walk.get("com_height", 0.87), d.feet.sole_size[0], d.feet.sole_size[1],
                      walk.get("step_width", 0.17), g.max_shift, d.feet.sole_size[1] + 0.01, g.shortest_swing,
                      g.recovery_swing, g.recovery_double_support, g.shortest_double_support, single, double,
@@ -116,17 +116,21 @@ def _bound(robot: str, ticks: list[float], angles: list[float], duration: float,
     return [[capture_force(m, p, a, duration) for a in angles] for p in phases]
 
 
+def _timing(walk: dict[str, Any], name: str) -> float:
+    """A walk timing (s): the robot's [walking] table's (``walk``), else the pattern generator's default."""
+    from ..walking.parameters import PARAMETERS
+
+    return float(walk.get(name, PARAMETERS[name].default))
+
+
 def _phase(t: float, walk: dict[str, Any]) -> GaitPhase:
     """The gait phase of walk-push.sot's walk ``t`` s after its steps were given (``walk``: the robot's [walking]
     table; the double supports that move the ZMP from and to the middle of the feet: the engine's defaults)."""
     from ..walking.capture import phase_at
-    from ..walking.parameters import PARAMETERS
 
-    def get(name: str) -> float:
-        return float(walk.get(name, PARAMETERS[name].default))
-
-    return phase_at(t, _FIRST_LIFT_OFF_S, get("single_support"), get("double_support"), steps=_STEPS,
-                    first_double=get("initial_double_support"), last_double=get("final_double_support"))
+    return phase_at(t, _FIRST_LIFT_OFF_S, _timing(walk, "single_support"), _timing(walk, "double_support"),
+                    steps=_STEPS, first_double=_timing(walk, "initial_double_support"),
+                    last_double=_timing(walk, "final_double_support"))
 
 
 def _phase_label(tick: float, dt: float, walk: dict[str, Any]) -> str:

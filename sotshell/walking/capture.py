@@ -124,12 +124,16 @@ def _sole_margin(m: CaptureModel, c: float, s: float) -> float:
     return abs(c) * 0.5 * m.sole_length + abs(s) * 0.5 * m.sole_width
 
 
+def _toward_swing(phase: GaitPhase, s: float) -> bool:
+    """In a double support, whether sideways toward the sign of ``s`` is the side of the foot about to swing."""
+    return (1.0 if phase.next_swing == "left" else -1.0) * s > 0.0
+
+
 def _to_soles(m: CaptureModel, phase: GaitPhase, s: float) -> tuple[float, float]:
     """In a double support, sideways toward the sign of ``s``: the distances from the planned ZMP to the centre
     of the sole on that side and to the other sole's (the feet ``foot_spacing`` apart, the ZMP at ``share``)."""
     to_swing, to_stance = phase.share * m.foot_spacing, (1.0 - phase.share) * m.foot_spacing
-    swing_side = 1.0 if phase.next_swing == "left" else -1.0
-    return (to_swing, to_stance) if swing_side * s > 0.0 else (to_stance, to_swing)
+    return (to_swing, to_stance) if _toward_swing(phase, s) else (to_stance, to_swing)
 
 
 def _ankle_margin(m: CaptureModel, phase: GaitPhase, c: float, s: float) -> float:
@@ -223,14 +227,13 @@ def _axis_force(m: CaptureModel, phase: GaitPhase, angle_deg: float, duration: f
         # sideways from a double support: only the foot on the push's side can step that way. `best` (the
         # ankles alone) is the lift-off held: the ZMP at the hull's edge on that side for as long as it takes.
         sole = _sole_margin(m, c, s)
-        toward_swing = (1.0 if phase.next_swing == "left" else -1.0) * s > 0.0
-        if toward_swing:
+        if _toward_swing(phase, s):
             # the foot about to swing steps out: at the planned lift-off, the ZMP then on the other sole where
             # the plan has it; or sooner, that ZMP short of the plan's, which has not yet reached that sole
             if math.isfinite(phase.left):  # (standing: no lift-off planned)
                 step([(phase.left, a), (phase.left + m.recovery_swing, sole)], m.max_shift, sole)
             lift = min(phase.left, m.shortest_double_support)
-            short = sole - abs(s) * (1.0 - phase.share) * m.foot_spacing
+            short = sole - abs(s) * _to_soles(m, phase, s)[1]
             step([(lift, a), (lift + m.recovery_swing, short)], m.max_shift, sole)
         else:
             # toward the next stance foot: the foot about to swing would cross (as toward a single support's

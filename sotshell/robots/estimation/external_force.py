@@ -129,7 +129,3 @@ class ExternalForceObserver(Entity):
         self._t = t
         return self._estimate.copy()
 
-    def reset(self) -> None:
-        """Start the balance again at the next tick (F̂ = 0 there)."""
-        self._t = None
-

@@ -17,6 +17,7 @@ import pinocchio as pin
 
 from sotshell.robots.description import example_robot_data_dir
 from sotshell.robots.model import RobotModel
+from sotshell.robots.sim.model_cache import cached_model, model_key
 
 __all__ = ["MujocoRobot", "build_mujoco_model", "urdf_for_mujoco"]
 
@@ -139,9 +140,19 @@ class _Placer:
 
 
 def build_mujoco_model(robot: RobotModel) -> MujocoRobot:
-    """Compile the MuJoCo model of `robot` as its description says."""
+    """The MuJoCo model of `robot` as its description says: compiled once, then kept (model_cache.py)."""
     d = robot.description
-    spec = mujoco.MjSpec.from_string(urdf_for_mujoco(robot))
+    urdf = urdf_for_mujoco(robot)
+    parts = repr((d.name, d.root_link, d.servo, d.simulator, d.contact, d.feet, d.ft_sensors, d.imu_frame,
+                  d.frames, d.extra_frames, robot.actuated_joint_names))
+    model = cached_model(d.name, model_key(urdf, parts), lambda: _compile(robot, urdf))
+    return _index(robot, model)
+
+
+def _compile(robot: RobotModel, urdf: str) -> mujoco.MjModel:
+    """Compile the MuJoCo model of `robot` from ``urdf`` (`urdf_for_mujoco`'s text) and its description."""
+    d = robot.description
+    spec = mujoco.MjSpec.from_string(urdf)
     spec.modelname = d.name
     spec.option.timestep = d.simulator.timestep
     spec.option.integrator = _INTEGRATORS[d.simulator.integrator]
@@ -282,8 +293,7 @@ def build_mujoco_model(robot: RobotModel) -> MujocoRobot:
         name="sun", pos=[0, 0, 5], dir=[0, 0, -1], diffuse=[0.6, 0.6, 0.6], castshadow=False
     )
     spec.worldbody.add_light(name="key", pos=[3, -3, 4], dir=[-0.5, 0.5, -0.7], diffuse=[0.4, 0.4, 0.4])
-    model = spec.compile()
-    return _index(robot, model)
+    return spec.compile()
 
 
 def _index(robot: RobotModel, model: mujoco.MjModel) -> MujocoRobot:

@@ -71,7 +71,8 @@ def test_a_changed_input_changes_the_key(cache, tmp_path):
     assert model_cache.model_key(text, "") != k1
 
 
-def test_a_broken_file_is_compiled_again_and_rewritten(cache):
+def test_a_broken_file_is_compiled_again_and_rewritten(cache, monkeypatch):
+    monkeypatch.chdir(cache)  # (MuJoCo writes its warning about the file to MUJOCO_LOG.TXT in the working directory)
     robot = load_robot("talos")
     build_mujoco_model(robot)
     (path,) = cache.glob("mujoco-talos-*.mjb")

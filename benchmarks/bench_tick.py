@@ -245,11 +245,17 @@ def recording_cost(seconds: float = 1.0) -> dict[str, Any]:
     return out
 
 
-def peak_memory(script: Path = REACH) -> dict[str, Any]:
-    """Peak resident memory of `sotshell SCRIPT` in a subprocess (/usr/bin/time -v, else getrusage)."""
-    cmd = [sys.executable, "-m", "sotshell.shell.cli", str(script)]
+def peak_memory(script: Path = REACH, robot: str = "talos", cold: bool = False) -> dict[str, Any]:
+    """Peak resident memory of `sotshell --robot ROBOT SCRIPT` in a subprocess (/usr/bin/time -v, else
+    getrusage). ``cold``: with an empty model cache (the first start on a machine: MuJoCo compiles the robot,
+    robots/sim/model_cache.py); else with the user's cache (filled by the first start)."""
+    cmd = [sys.executable, "-m", "sotshell.shell.cli", "--robot", robot, str(script)]
     gnu_time = shutil.which("time") if Path("/usr/bin/time").exists() else None
     env = dict(os.environ, PYTHONPATH=str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", ""))
+    if cold:
+        with tempfile.TemporaryDirectory() as empty:
+            return peak_memory(script, robot) | _with_cache(env, empty, script, robot)
+    subprocess.run(cmd, capture_output=True, cwd=ROOT, env=env)  # (fills the cache if it is empty)
     if gnu_time:
         r = subprocess.run(["/usr/bin/time", "-v", *cmd], capture_output=True, text=True, cwd=ROOT, env=env)
         m = re.search(r"Maximum resident set size \(kbytes\): (\d+)", r.stderr)
@@ -264,8 +270,19 @@ def peak_memory(script: Path = REACH) -> dict[str, Any]:
         how = "getrusage(RUSAGE_CHILDREN)"
     mb = peak_kb / 1024 if peak_kb else None
     ok = bool(mb is not None and mb <= TARGET_PEAK_MB)
-    return {"command": "sotshell " + str(script.relative_to(ROOT)), "returncode": r.returncode, "peak_mb": mb,
-            "measured_with": how, "target_mb": TARGET_PEAK_MB, "ok": ok}
+    return {"command": f"sotshell --robot {robot} {script.relative_to(ROOT)}", "returncode": r.returncode,
+            "peak_mb": mb, "measured_with": how, "target_mb": TARGET_PEAK_MB, "ok": ok, "model_cache": "warm"}
+
+
+def _with_cache(env: dict[str, str], folder: str, script: Path, robot: str) -> dict[str, Any]:
+    """`peak_memory`'s figures for a start with the model cache in ``folder`` (empty: a cold start)."""
+    cmd = [sys.executable, "-m", "sotshell.shell.cli", "--robot", robot, str(script)]
+    env = dict(env, SOTSHELL_CACHE=folder)
+    r = subprocess.run(["/usr/bin/time", "-v", *cmd], capture_output=True, text=True, cwd=ROOT, env=env)
+    m = re.search(r"Maximum resident set size \(kbytes\): (\d+)", r.stderr)
+    mb = int(m.group(1)) / 1024 if m else None
+    return {"peak_mb": mb, "returncode": r.returncode, "model_cache": "cold (empty)",
+            "ok": bool(mb is not None and mb <= TARGET_PEAK_MB)}
 
 
 def _close(it: Any) -> None:
@@ -296,6 +313,8 @@ def run(quick: bool = False) -> dict[str, Any]:
         "realtime_g1_500hz": realtime_g1_500hz(5.0 if quick else 60.0),
         "realtime_stand": realtime_stand(),
         "memory": peak_memory(),
+        "memory_cold": peak_memory(cold=True) if Path("/usr/bin/time").exists() else None,
+        "memory_g1": peak_memory(robot="g1"),
         "recording": recording_cost(0.5 if quick else 2.0),
     }
 
@@ -321,10 +340,13 @@ def _print(res: dict[str, Any]) -> None:
           f"({100 * st['late_share']:.2f} %, worst {st['worst_lateness_ms']:.1f} ms), wall {st['wall_s']:.3f} s for "
           f"{st['scheduled_s']:g} s scheduled  [target < {100 * TARGET_STAND_LATE:g} % late, on schedule: "
           f"{'ok' if st['ok'] else 'MISSED'}]")
-    m = res["memory"]
-    peak = f"{m['peak_mb']:.0f} MB" if m["peak_mb"] else "unknown"
-    print(f"peak memory of {m['command']}: {peak} ({m['measured_with']})  [target <= {TARGET_PEAK_MB:g} MB: "
-          f"{'ok' if m['ok'] else 'MISSED'}]")
+    for key in ("memory", "memory_cold", "memory_g1"):
+        m = res.get(key)
+        if not m:
+            continue
+        peak = f"{m['peak_mb']:.0f} MB" if m["peak_mb"] else "unknown"
+        print(f"peak memory of {m['command']}, model cache {m['model_cache']}: {peak} ({m['measured_with']})  "
+              f"[target <= {TARGET_PEAK_MB:g} MB: {'ok' if m['ok'] else 'MISSED'}]")
     v = res["recording"]
     if "skipped" in v:
         print(f"recording: skipped, {v['skipped']}")

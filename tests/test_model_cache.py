@@ -71,8 +71,10 @@ def test_a_changed_input_changes_the_key(cache, tmp_path):
     assert model_cache.model_key(text, "") != k1
 
 
-def test_a_broken_file_is_compiled_again_and_rewritten(cache, monkeypatch):
-    monkeypatch.chdir(cache)  # (MuJoCo writes its warning about the file to MUJOCO_LOG.TXT in the working directory)
+def test_a_broken_file_is_compiled_again_and_rewritten(cache, monkeypatch, tmp_path):
+    work = tmp_path / "work"
+    work.mkdir()
+    monkeypatch.chdir(work)
     robot = load_robot("talos")
     build_mujoco_model(robot)
     (path,) = cache.glob("mujoco-talos-*.mjb")
@@ -82,6 +84,7 @@ def test_a_broken_file_is_compiled_again_and_rewritten(cache, monkeypatch):
     model = build_mujoco_model(robot).model
     assert model.nu == robot.njoints
     assert path.stat().st_size == good
+    assert not (work / "MUJOCO_LOG.TXT").exists()  # (MuJoCo's warning about the file kept from its log)
 
 
 def test_off_or_unwritable_the_model_is_compiled_as_before(cache, monkeypatch, tmp_path):

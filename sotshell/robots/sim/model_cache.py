@@ -72,16 +72,27 @@ def cached_model(name: str, key: str, compile_model: Callable[[], mujoco.MjModel
         folder = cache_dir()
         path = folder / f"mujoco-{name}-{key[:KEY_CHARS]}.mjb" if folder is not None else None
         if path is not None and path.is_file():
-            try:
-                model = mujoco.MjModel.from_binary_path(str(path))
-            except Exception:  # (a truncated or foreign file: compiled again and rewritten below)
-                model = None
+            model = _load(path)
         if model is None:
             model = compile_model()
             if path is not None:
                 _save(model, path, name)
         _models[key] = model
     return copy.copy(model)
+
+
+def _load(path: Path) -> mujoco.MjModel | None:
+    """The model in an MJB file, None when it does not load (a foreign or damaged file: compiled again and
+    rewritten). MuJoCo's warning about such a file is kept from its log (MUJOCO_LOG.TXT in the working
+    directory): the cache handles it."""
+    previous = mujoco.get_mju_user_warning()
+    mujoco.set_mju_user_warning(lambda _message: None)
+    try:
+        return mujoco.MjModel.from_binary_path(str(path))
+    except Exception:
+        return None
+    finally:
+        mujoco.set_mju_user_warning(previous)
 
 
 def _mtime(path: Path) -> float:

@@ -1,10 +1,10 @@
 """One run of a sweep, as a Dask worker executes it: a fresh `Interpreter` in the worker's process.
 
 Why in-process: the robot models (Pinocchio's, and MuJoCo's compiled one: robots/sim/model_cache.py) are
-kept per process, so only the first run of a worker pays for loading them; a fresh Interpreter and a fresh simulation per run keep runs
-isolated from each other. Runs of one worker process take turns (a lock), so a worker with several threads
-never shares the cached models between two runs at once. Nothing a script does escapes as an exception: a
-fall, an error, a time limit are the run's result.
+kept per process, so only the first run of a worker pays for loading them; a fresh Interpreter and a fresh
+simulation per run keep runs isolated from each other. Runs of one worker process take turns (a lock), so a
+worker with several threads never shares the cached models between two runs at once. Nothing a script does
+escapes as an exception: a fall, an error, a time limit are the run's result.
 """
 
 from __future__ import annotations

@@ -143,8 +143,10 @@ def build_mujoco_model(robot: RobotModel) -> MujocoRobot:
     """The MuJoCo model of `robot` as its description says: compiled once, then kept (model_cache.py)."""
     d = robot.description
     urdf = urdf_for_mujoco(robot)
+    # (the sites are placed from the Pinocchio model's frames: its own URDF counts too when it is another file)
+    pin_urdf = d.urdf.read_text() if d.urdf != d.mujoco_urdf else ""
     parts = repr((d.name, d.root_link, d.servo, d.simulator, d.contact, d.feet, d.ft_sensors, d.imu_frame,
-                  d.frames, d.extra_frames, robot.actuated_joint_names))
+                  d.frames, d.extra_frames, robot.actuated_joint_names, pin_urdf))
     model = cached_model(d.name, model_key(urdf, parts), lambda: _compile(robot, urdf))
     return _index(robot, model)
 

@@ -156,6 +156,11 @@ SECTIONS = [
             "sotshell sweep demos/walk-push.sot --robot g1 --param pushtick=10:2810:100 --param angle=0:315:45 "
             "--param force=20 --param aftertick=2100 --workers 2 "
             "-o benchmarks/results/push-map-g1-whole-walk-20n.json"),
+    Section("push-map-g1-whole-walk-25n", "Push recovery over the whole walk, G1 at 25 N",
+            "as push-map-g1-whole-walk at 25 N",
+            "sotshell sweep demos/walk-push.sot --robot g1 --param pushtick=10:2810:100 --param angle=0:315:45 "
+            "--param force=25 --param aftertick=2100 --workers 2 "
+            "-o benchmarks/results/push-map-g1-whole-walk-25n.json"),
     Section("push-map-talos-velocity", "Push recovery in the velocity mode, Talos",
             "demos/walk-velocity-push.sot (0.2 m/s forward, steps planned on line), 60 N x 0.2 s every 200 ticks "
             "(1 s) x 8 directions, the walk going on 7.5 s after the push, then stopping",
@@ -214,6 +219,9 @@ SECTIONS = [
 
 #: Where a results file does not carry its machine and date: what the commit that recorded it says.
 RECORDED = {
+    "push-map-g1-whole-walk-25n":
+        "2026-12-24 13:33, the 2-core shared VM (AMD EPYC), 2 workers, alone on the machine, with the landing "
+        "descent and the held lift-off (commit f7da693; the walking as in 0e2f012)",
     "push-map-talos-whole-walk-90n": "2026-12-24 09:06, the 2-core shared VM (AMD EPYC), 2 workers, load 2 (commit "
                                      "edaba37)",
     "push-map-g1-whole-walk-20n":

@@ -62,7 +62,11 @@ def test_a_wrong_input_is_a_located_error_and_the_observer_starts_again():
     it.execute("unplug obs.momenta\nset obs.momenta [2](1,2)\nOpenHRP.play 1")
     with pytest.raises(SotError, match=r"obs\.momenta must start with the linear momentum"):
         it.execute("obs.force")
-    it.execute("plug dynMeasured.momenta obs.momenta\nOpenHRP.play 3")
+    it.execute("plug dynMeasured.momenta obs.momenta\nunplug obs.forceLLEG\nset obs.forceLLEG [3](0,0,300)\n"
+               "OpenHRP.play 1")
+    with pytest.raises(SotError, match=r"obs\.forceLLEG must be a vector of size 6, got one of size 3"):
+        it.execute("obs.force")
+    it.execute("plug OpenHRP.forceLLEGmean obs.forceLLEG\nOpenHRP.play 3")
     assert np.abs(it.value("obs.force")).max() < 0.5  # after the gap the balance starts again: nothing pushes
     with pytest.raises(SotError, match="gain"):
         it.execute("set obs.gain -1")

@@ -95,8 +95,6 @@ def _push_height(d: RobotDescription, rm: RobotModel, point: str) -> float | Non
 def _bound(robot: str, ticks: list[float], angles: list[float], duration: float, dt: float,
            point: str = "chest") -> list[list[float]]:
     """The capture bound (N) per instant and direction for the robot of the rows, pushed at `point`."""
-    import pinocchio as pin
-
     from ..robots.description import load_description
     from ..robots.model import RobotModel
     from ..walking.capture import CaptureModel, capture_force
@@ -106,7 +104,7 @@ def _bound(robot: str, ticks: list[float], angles: list[float], duration: float,
     walk = dict(d.walking)
     g = StepAdjustmentGains(**dict(d.step_adjustment))
     rm = RobotModel(d)
-    mass = float(pin.computeTotalMass(rm.model))
+    mass = rm.mass
     single, double = _timing(walk, "single_support"), _timing(walk, "double_support")
     m = CaptureModel(mass, walk.get("com_height", 0.87), d.feet.sole_size[0], d.feet.sole_size[1],
                      walk.get("step_width", 0.17), g.max_shift, d.feet.sole_size[1] + 0.01, g.shortest_swing,

@@ -47,7 +47,7 @@ import numpy as np
 
 from ...errors import ArgError
 from ...graph import Entity, types
-from ...graph.checks import check_homo, positive
+from ...graph.checks import check_homo, check_size, positive
 
 if TYPE_CHECKING:
     from ...graph.pool import Pool
@@ -55,14 +55,6 @@ if TYPE_CHECKING:
 __all__ = ["ExternalForceObserver"]
 
 GRAVITY = np.array([0.0, 0.0, -9.81])
-
-
-def _wrench(w: np.ndarray, who: str) -> np.ndarray:
-    if w.shape != (6,):
-        raise ArgError(f"{who} must be a 6-D wrench (force, torque), got a vector of size {w.size}")
-    return w
-
-
 
 
 class ExternalForceObserver(Entity):
@@ -80,9 +72,7 @@ class ExternalForceObserver(Entity):
         robot = robot_of(pool)
         if robot is None:
             raise ArgError(f"{name}: ExternalForceObserver needs a robot (its mass): start with --robot")
-        import pinocchio as pin
-
-        self.mass = float(pin.computeTotalMass(robot.model))
+        self.mass = robot.mass
         self.momenta = self.add_input("momenta", types.VECTOR,
                                       doc="the centroidal momentum (dynMeasured.momenta: m·ċ first)")
         self.forceLLEG = self.add_input("forceLLEG", types.VECTOR, doc="the left ankle's wrench, sensor frame")
@@ -111,8 +101,8 @@ class ExternalForceObserver(Entity):
         p = h[:3]
         n = self.name
         left, right = check_homo(self.leftfoot(t), f"{n}.leftfoot"), check_homo(self.rightfoot(t), f"{n}.rightfoot")
-        floor = left[:3, :3] @ _wrench(self.forceLLEG(t), f"{n}.forceLLEG")[:3]
-        floor += right[:3, :3] @ _wrench(self.forceRLEG(t), f"{n}.forceRLEG")[:3]
+        floor = left[:3, :3] @ check_size(self.forceLLEG(t), 6, f"{n}.forceLLEG")[:3]
+        floor += right[:3, :3] @ check_size(self.forceRLEG(t), 6, f"{n}.forceRLEG")[:3]
         if self._t is None or t != self._t + 1:  # a start or a gap in time: the balance starts again here
             self._p0[:] = p
             self._integral[:] = 0.0
@@ -128,4 +118,3 @@ class ExternalForceObserver(Entity):
                 raise ArgError(f"{self.name}: the estimate is not finite (a momentum or a wrench with nan/inf)")
         self._t = t
         return self._estimate.copy()
-

@@ -248,15 +248,20 @@ def recording_cost(seconds: float = 1.0) -> dict[str, Any]:
 def peak_memory(script: Path = REACH, robot: str = "talos", cold: bool = False) -> dict[str, Any]:
     """Peak resident memory of `sotshell --robot ROBOT SCRIPT` in a subprocess (/usr/bin/time -v, else
     getrusage). ``cold``: with an empty model cache (the first start on a machine: MuJoCo compiles the robot,
-    robots/sim/model_cache.py); else with the user's cache (filled by the first start)."""
+    robots/sim/model_cache.py); else with the user's cache (filled by a first start)."""
     cmd = [sys.executable, "-m", "sotshell.shell.cli", "--robot", robot, str(script)]
-    gnu_time = shutil.which("time") if Path("/usr/bin/time").exists() else None
     env = dict(os.environ, PYTHONPATH=str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", ""))
+    command = f"sotshell --robot {robot} {script.relative_to(ROOT)}"
     if cold:
         with tempfile.TemporaryDirectory() as empty:
-            return peak_memory(script, robot) | _with_cache(env, empty, script, robot)
+            return _peak(cmd, dict(env, SOTSHELL_CACHE=empty), command, "cold (empty)")
     subprocess.run(cmd, capture_output=True, cwd=ROOT, env=env)  # (fills the cache if it is empty)
-    if gnu_time:
+    return _peak(cmd, env, command, "warm")
+
+
+def _peak(cmd: list[str], env: dict[str, str], command: str, cache: str) -> dict[str, Any]:
+    """One measured run of ``cmd``: its peak resident memory and how it was read."""
+    if shutil.which("time") and Path("/usr/bin/time").exists():
         r = subprocess.run(["/usr/bin/time", "-v", *cmd], capture_output=True, text=True, cwd=ROOT, env=env)
         m = re.search(r"Maximum resident set size \(kbytes\): (\d+)", r.stderr)
         peak_kb = int(m.group(1)) if m else None
@@ -270,19 +275,8 @@ def peak_memory(script: Path = REACH, robot: str = "talos", cold: bool = False) 
         how = "getrusage(RUSAGE_CHILDREN)"
     mb = peak_kb / 1024 if peak_kb else None
     ok = bool(mb is not None and mb <= TARGET_PEAK_MB)
-    return {"command": f"sotshell --robot {robot} {script.relative_to(ROOT)}", "returncode": r.returncode,
-            "peak_mb": mb, "measured_with": how, "target_mb": TARGET_PEAK_MB, "ok": ok, "model_cache": "warm"}
-
-
-def _with_cache(env: dict[str, str], folder: str, script: Path, robot: str) -> dict[str, Any]:
-    """`peak_memory`'s figures for a start with the model cache in ``folder`` (empty: a cold start)."""
-    cmd = [sys.executable, "-m", "sotshell.shell.cli", "--robot", robot, str(script)]
-    env = dict(env, SOTSHELL_CACHE=folder)
-    r = subprocess.run(["/usr/bin/time", "-v", *cmd], capture_output=True, text=True, cwd=ROOT, env=env)
-    m = re.search(r"Maximum resident set size \(kbytes\): (\d+)", r.stderr)
-    mb = int(m.group(1)) / 1024 if m else None
-    return {"peak_mb": mb, "returncode": r.returncode, "model_cache": "cold (empty)",
-            "ok": bool(mb is not None and mb <= TARGET_PEAK_MB)}
+    return {"command": command, "returncode": r.returncode, "peak_mb": mb, "measured_with": how,
+            "target_mb": TARGET_PEAK_MB, "ok": ok, "model_cache": cache}
 
 
 def _close(it: Any) -> None:

@@ -121,6 +121,11 @@ def test_setflag(it):
     assert str(it.value("f.flags")) == "111"
     it.execute("setflag f.flags &0110")
     assert str(it.value("f.flags")) == "110"
+    # 2010's forms after & and |: an index or a range, not a literal (sot-openhrp-scripts' grip: `|29`)
+    it.execute("setflag f.flags #22\nsetflag f.flags |29")
+    assert it.value("f.flags").indices(36).tolist() == [22, 29]
+    it.execute("setflag f.flags &20:25")
+    assert it.value("f.flags").indices(36).tolist() == [22]
 
 
 def _flag_holder():
@@ -351,15 +356,17 @@ def test_help_explains_a_command_or_signal_of_an_entity_or_class() -> None:
         it.execute("help OpenHPR.play")
 
 
-def test_show_at_a_future_time_is_refused_like_every_read():
-    """`show SIGNAL T` reads through `Interpreter.read`: a time after the robot's clock is refused (a signal
-    computed there would ignore its inputs until the robot got there: a new CoM target would not be followed)."""
+def test_show_at_a_future_time_reads_at_the_clock_like_every_read():
+    """`show SIGNAL T` reads through `Interpreter.read`: a time after the robot's clock is read at the clock, in a
+    note (a signal computed there would ignore its inputs until the robot got there: a new CoM target would not
+    be followed)."""
     text = (Path(__file__).resolve().parents[1] / "demos" / "stand.sot").read_text()
     graph = text[text.index("new Device OpenHRP"): text.index("OpenHRP.play")]
     it = Interpreter(robot="talos")
     it.execute(graph.replace("new Device OpenHRP", "new RobotSimu OpenHRP") + "OpenHRP.play 2\n", "g.sot")
-    with pytest.raises(SotError, match="after the robot's clock"):
-        it.execute("show taskCom.error 50000", "s.sot")
+    out = it.execute("show taskCom.error 50000", "s.sot")
+    assert "s.sot:1:1: note: time 50000 is after the robot's clock (OpenHRP is at 2)" in out
+    assert "taskCom.error at t = 2:" in out
     assert "at t = 2:" in it.execute("show taskCom.error 2")
     com0 = it.value("dyn.com").copy()
     target = com0 + np.array([0.03, 0.0, 0.0])

@@ -89,21 +89,27 @@ def test_a_plug_that_closes_a_loop_is_refused():
         es[0].sin.plug(es[-1].out)
 
 
-def test_a_read_after_the_robots_clock_is_refused_and_the_task_stays_live():
+def test_a_read_after_the_robots_clock_is_read_at_the_clock_and_the_task_stays_live():
+    """`t.error 5000`, `compute t.error 4` (2010 scripts compute ahead of a robot that has not moved): read at the
+    robot's clock, said in a note; no signal takes a time the robot has not reached."""
     it = Interpreter()
     it.execute("new RobotSimu OpenHRP\nnew Dynamic dyn\nplug OpenHRP.state dyn.position\n"
                "new FeatureGeneric f\nplug dyn.com f.errorIN\nplug dyn.Jcom f.jacobianIN\n"
                "new Task t\nt.add f\nnew SOT sot\nsot.push t\nplug sot.control OpenHRP.control\nOpenHRP.play 3")
-    with pytest.raises(SotError, match=r"time 5000 is after the robot's clock \(OpenHRP is at 3\)"):
-        it.execute("t.error 5000")
-    with pytest.raises(SotError, match="after the robot's clock"):
-        it.value("t.error", 5000)
-    with pytest.raises(SotError, match="after the robot's clock"):
-        it.execute("compute t.error 4")
-    assert it.pool.signal("t.error").time <= 3
+    now = it.value("t.error").copy()
+    out = it.execute("t.error 5000", "ahead.sot")
+    assert out.startswith("ahead.sot:1:1: note: time 5000 is after the robot's clock (OpenHRP is at 3): t.error "
+                          "read at 3")
+    np.testing.assert_array_equal(it.value("t.error", 5000), now)
+    out = it.execute("compute t.error 4", "ahead.sot")
+    assert "note: time 4 is after the robot's clock" in out
+    assert it.pool.signal("t.error").time <= 3 and it.pool.time == 3
     e0 = it.value("t.error")
     it.execute("new FeatureGeneric fdes\nset fdes.errorIN [3](0,0,0.5)\nset f.sdes fdes")  # a new target
     np.testing.assert_allclose(it.value("t.error"), e0 - [0, 0, 0.5])  # seen at once, same time
+    it.execute("OpenHRP.play 2")
+    it.value("t.error")
+    assert it.pool.signal("t.error").time == 5  # read at the robot's new time: nothing held it back
     it.execute("t.error 2")  # the past: the value it has
 
 

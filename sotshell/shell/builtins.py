@@ -122,7 +122,7 @@ def ls(it: Shell) -> str:
 @builtin("show", Arg("signal", SignalArg()), Arg("time", Int(), default=None), reads_only=True, shadowable=True,
          help="Print a signal's value with the time it is of (recomputed at TIME, default now).")
 def show(it: Shell, sig: Signal, t: int | None) -> str:
-    value = it.read(sig, t)  # (a time after the robot's clock is refused, as for every read)
+    value = it.read(sig, t)  # (a time after the robot's clock is read at the clock, as for every read)
     return f"{sig.fullname} at t = {sig.time}: {format_value(it.pool, sig, value)}"
 
 
@@ -214,13 +214,19 @@ def signal_time(it: Shell, sig: Signal) -> str:
 
 
 @builtin("setflag", Arg("signal", SignalArg()), Arg("flags", Word()),
-         help="Set flags: a literal, or '&bits' / '|bits' combined with the current value.")
+         help="Set flags: a literal, or '&F' / '|F' combined with the current value (F: a 0/1 literal, or an index "
+              "or range as 2010 read it: '|29', '&2:5', '|!3:').")
 def setflag(it: Shell, sig: Signal, expr: str) -> None:
     if sig.stype.name != "flags":
         raise ArgError(f"{sig.describe()} does not hold flags")
     if expr[:1] in "&|":
         current = sig.refresh(it.pool.time) if (not isinstance(sig, Input) or sig.is_set) else Flags.all()
-        other = parse_flags(expr[1:])
+        rest = expr[1:]
+        # (2010's Flags read an index or a Matlab range after & and |, `setflag gripdes.selec |29`: anything but a
+        # literal of 0s and 1s is read so, as `#29`)
+        if rest and not rest.startswith(("#", "...")) and set(rest) - {"0", "1"}:
+            rest = "#" + rest
+        other = parse_flags(rest)
         value = current & other if expr[0] == "&" else current | other
     else:
         value = parse_flags(expr)

@@ -212,17 +212,19 @@ class Interpreter:
 
     def read(self, sig: Signal, time: int | None = None) -> Any:
         """A user's read of `sig` at `time` (default: now), the one path of `value`, printing `e.sig [t]` and
-        `compute`. A time after the robot's clock is refused: a signal computed there would keep that time
-        and ignore its inputs until the robot reaches it. Without a robot, the time read at is the clock:
-        it moves forward to that time."""
+        `compute`. A time after the robot's clock is read at the clock, said in a note: a signal computed ahead
+        would keep that time and ignore its inputs until the robot reached it (2010 scripts `compute` signals
+        ahead of a robot that has not moved yet). Without a robot, the time read at is the clock: it moves
+        forward to that time."""
         pool = self.pool
         t = pool.time if time is None else time
         if t > pool.time:
             robots = [e.name for e in pool.entities.values() if e.kind == "device"]
             if robots:
-                raise ArgError(f"time {t} is after the robot's clock ({robots[0]} is at {pool.time}): a signal "
-                               f"read there would ignore its inputs until the robot gets there; read at a "
-                               f"time <= {pool.time}, or leave the time out")
+                pool.session.note(f"time {t} is after the robot's clock ({robots[0]} is at {pool.time}): "
+                                  f"{sig.fullname} read at {pool.time} (a signal computed ahead would ignore its "
+                                  f"inputs until the robot got there)")
+                return sig.refresh(pool.time)
             before, pool.time = pool.time, t
             try:
                 return sig.refresh(t)

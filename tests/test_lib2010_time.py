@@ -188,3 +188,14 @@ def test_dshell_runs_the_lines_appended_to_its_file_after_a_tick(it: Interpreter
     assert "third" not in it.execute("OpenHRP.inc")
     with pytest.raises(SotError, match="no file to follow"):
         it.execute("new DShell other\nother.start")
+
+
+def test_a_signal_added_twice_to_periodic_call_is_refreshed_once():
+    """dynamic-graph's PeriodicCall kept its signals by name: a second `addSignal` replaced the first (2010 scripts
+    add the same trigger from two imported files). A note, and one refresh per tick."""
+    it = Interpreter(robot="talos")
+    it.execute("new RobotSimu OpenHRP\nnew Dynamic dyn\nplug OpenHRP.state dyn.position\n"
+               "OpenHRP.periodicCall addSignal dyn.com")
+    out = it.execute("OpenHRP.periodicCall addSignal dyn.com", "twice.sot")
+    assert out.startswith("twice.sot:1:1: note: dyn.com is already refreshed each tick")
+    assert it.execute("OpenHRP.periodicCall print").count("dyn.com") == 1

@@ -319,8 +319,9 @@ def test_sot_commands(it):
     with pytest.raises(SotError, match="empty: nothing to pop"):
         it.execute("sot.pop")
     it.execute("sot.push taskFeet\nsot.push taskCom\nsot.push taskLH")
-    with pytest.raises(SotError, match="already in the stack"):
-        it.execute("sot.push taskCom")
+    out = it.execute("sot.push taskCom", "p.sot")  # (sot-core pushed it again at the bottom: a note, the stack kept)
+    assert out.startswith("p.sot:1:1: note: task taskCom is already in the stack sot (level 2 of 3): kept there")
+    assert [t.name for t in it.pool.entities["sot"].stack] == ["taskFeet", "taskCom", "taskLH"]
     with pytest.raises(SotError, match="not in the stack"):
         it.execute("sot.rm taskRH")
     with pytest.raises(SotError, match="is a FeatureGeneric, but a task"):

@@ -210,10 +210,16 @@ class SOT(Entity):
                            f"({', '.join(t.name for t in self.stack) or 'empty'})")
         return self.stack.index(task)
 
-    @command("push", Arg("task", EntityArg("task")), help="Add a task at the bottom (lowest priority).")
+    @command("push", Arg("task", EntityArg("task")),
+             help="Add a task at the bottom (lowest priority); a task already in the stack stays where it is.")
     def push(self, task: Task) -> None:
         if task in self.stack:
-            raise ArgError(f"task {task.name} is already in the stack {self.name}")
+            # (sot-core's push appended it a second time, at the bottom, where a task already met above can do
+            # nothing: 2010 scripts push a task again after a change of plan, and run on)
+            self.pool.session.note(f"task {task.name} is already in the stack {self.name} (level "
+                                   f"{self.stack.index(task) + 1} of {len(self.stack)}): kept there, not pushed "
+                                   f"again")
+            return
         self.stack.append(task)
         self._hold(task)
 

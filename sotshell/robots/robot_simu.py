@@ -91,8 +91,9 @@ PERIODIC = SubCommands()
 
 @subcommand(PERIODIC, "addSignal", Arg("signal", SignalArg()), help="Refresh SIGNAL each tick.")
 def _add_signal(calls: PeriodicCall, sig: Signal) -> None:
-    if sig in calls.signals:
-        raise ArgError(f"{sig.fullname} is already refreshed each tick")
+    if sig in calls.signals:  # (dynamic-graph's PeriodicCall kept its signals by name: a second add replaced it)
+        calls.owner.pool.session.note(f"{sig.fullname} is already refreshed each tick: refreshed once, as before")
+        return
     calls.signals.append(sig)
 
 

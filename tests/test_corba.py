@@ -139,8 +139,8 @@ def test_remote_signals_both_ways(client):
     assert {tuple(r[1:]) for r in seq} <= {(2.0, 4.0, 6.0), (1.0, 2.0, 0.0)}
     with pytest.raises(RemoteError, match="has size 3; got 2"):
         client.write_output_vector_signal(out, [1.0, 2.0])
-    with pytest.raises(RemoteError, match="rank 7"):
-        client.write_output_vector_signal(7, [1.0])
+    with pytest.raises(RemoteError, match="rank 99"):  # (no such rank: the 2010 signals and offset are 0..7)
+        client.write_output_vector_signal(99, [1.0])
     np.testing.assert_array_equal(client.value("shifted.out"), [1.0, 2.0, 0.0])
     assert client.value("dyn.com").shape == (3,)
     assert client.value("taskPosture.controlGain") == 1.0

@@ -85,18 +85,34 @@ def test_server_command_has_its_2010_signals_before_a_client():
     it, _ = shell()
     it.execute("new ServerCommand coshell\nnew VectorConstant v\nv.resize 3\nplug v.out coshell.posRSIN")
     sc = it.pool.get("coshell")
-    for name in ("headSOUT", "connectSOUT", "forceRSOUT", "posRSIN"):
-        assert name in sc.signals
+    for name in ("headSOUT", "connectSOUT", "forceRSOUT", "forceLSOUT", "gripSOUT", "velRSOUT", "velLSOUT",
+                 "posRSIN", "posLSIN", "velRSIN", "velLSIN", "forceRSIN", "forceLSIN", "ffpositionSIN"):
+        assert name in sc.signals  # (those of sot-openhrp-scripts' teleoperation/initConnec*)
     assert sc.remote.create_output("headSOUT") == 0  # a client creating it gets the same signal
     assert sc.remote.create_input("posRSIN") == 0
     sc.remote.write(0, [0.1, 0.2])
     assert it.value("coshell.headSOUT").tolist() == [0.1, 0.2]
 
 
-def test_gripper_control_upper_limit_full_in_is_the_torque_limits():
+def test_gripper_control_2010_law_holds_within_the_joint_range():
+    """sot-core 2010's GripperControl (sot-openhrp-scripts' grip): `upperLimitFullIN` / `lowerLimitFullIN` are the
+    joints' position limits (`dyn.upperJl` selected by selec); without positionDes the reference holds the grip
+    where it is and opens it toward the middle of the range while it squeezes."""
     it, _ = shell()
-    it.execute("new GripperControl g\nset g.upperLimitFullIN [3](1,2,3)")
-    assert it.value("g.torqueLimitFullIN").tolist() == [1, 2, 3]
+    it.execute("new GripperControl g\nset g.positionFullIN [4](0,0.8,0,0)\nset g.upperLimitFullIN [4](9,1,9,9)\n"
+               "set g.lowerLimitFullIN [4](-9,0,-9,-9)\nset g.selec 0010")
+    assert it.value("g.upperLimitReducedOUT").tolist() == [1.0]
+    assert it.value("g.positionReducedOUT").tolist() == [0.8]
+    assert np.allclose(it.value("g.reference"), [0.8])  # no torque: held where it is
+    it.execute("set g.torque [1](4)\nset g.torqueLimit [1](3)\ng.offset 0.5")  # squeezing toward the upper limit
+    n = 2 * 0.8 - 1  # the normalised position, 0.6
+    assert np.allclose(it.value("g.reference", 1), [(0.5 * n + 1) / 2])  # toward the middle, 0.65
+    assert np.allclose(it.value("g.reference", 2), [(0.25 * n + 1) / 2])
+    it.execute("set g.torque [1](-4)")  # the torque against the closing direction: the factor comes back
+    assert np.allclose(it.value("g.reference", 3), [(0.5 * n + 1) / 2])
+    it.execute("new GripperControl g2\nset g2.position [1](0.5)")
+    with pytest.raises(SotError, match="no positionDes, and no upperLimit and lowerLimit"):
+        it.execute("compute g2.reference")
 
 
 def test_sot_constraint_is_the_projector_of_the_constraints():
@@ -111,11 +127,12 @@ def test_sot_constraint_is_the_projector_of_the_constraints():
 
 
 @pytest.mark.parametrize("name", ["sotShellFunctions.so", "HumanoidRobotSCD.so", "motion.so", "sotFIRFilter.so",
-                                  "sotNextStepOpenHRP.so", "lib/plugin/sotFIRFilter.so"])
+                                  "sotNextStepOpenHRP.so", "lib/plugin/sotFIRFilter.so", "sotSOTH.so",
+                                  "/opt/openrobots/lib/plugin/collision-detector.so", "lead-follow.so"])
 def test_the_2010_plugin_names(name):
     it, out = shell()
     it.execute(f"loadPlugin {name}", "s.sot")
-    lab = any(x in name for x in ("SCD", "motion"))
+    lab = any(x in name for x in ("SCD", "motion", "collision", "lead-follow"))
     assert any("laboratory's own" in line for line in out) == lab
 
 
@@ -137,6 +154,15 @@ def test_pattern_generator_and_time_line_options():
     assert it.execute("tl.stepmodificationmode") == "change"
     with pytest.raises(SotError, match="expected add or change"):
         it.execute("tl.stepmodificationmode sideways")
+    # sot-openhrp-scripts' walking/startherdt and startherdtsteppos: Herdt's MPC settings, accepted with a note
+    it.execute("pg.parsecmd :setfeetconstraint XY 0.04 0.04\n"
+               "pg.parsecmd :setstepspositions 0.1 0.0 0.0  0.2 0.0 0.0")
+    assert any(":setfeetconstraint: margins of Herdt's MPC" in line for line in out)
+    assert any(":setstepspositions: the 2 positions" in line for line in out)
+    with pytest.raises(SotError, match="expected triples"):
+        it.execute("pg.parsecmd :setstepspositions 0.1 0.0")
+    with pytest.raises(SotError, match="margins must be >= 0"):
+        it.execute("pg.parsecmd :setfeetconstraint XY -0.04 0.04")
 
 
 def _queue(it: Interpreter):

@@ -135,3 +135,22 @@ def test_next_step_alone_records_footprints_that_follow_the_hands():
     fps = it.pool.entities["ns"].footprints
     assert len(fps) == 6 and fps[4][0] == pytest.approx(0.05) and fps[5][0] == pytest.approx(0.05)
     assert fps[4][1] * fps[5][1] < 0  # the feet alternate
+
+
+def test_the_steps_follow_posrefleft_and_posrefright_plugged_into_the_hands_frames():
+    """2010's NextStep read the hands' frames through its inputs posrefleft / posrefright, plugged into
+    position2handLeft / Right (sot-openhrp-scripts' walkreact: `compute stepper.posrefleft`); plugged elsewhere,
+    the steps follow that."""
+    it = Interpreter()
+    it.execute("new RobotSimu OpenHRP\nnew VectorConstant u\nu.resize 38\nplug u.out OpenHRP.control\n"
+               f"new NextStep ns\nset ns.leftfoot {mat(pose(0, 0.085))}\nset ns.rightfoot {mat(pose(0, -0.085))}\n"
+               f"set ns.positionLeft {mat(pose(0.3, 0.2, 1.0))}\nset ns.positionRight {mat(pose(0.3, -0.2, 1.0))}\n"
+               "compute ns.posrefleft\ncompute ns.posrefright")
+    np.testing.assert_array_equal(it.value("ns.posrefleft"), it.value("ns.position2handLeft"))
+    np.testing.assert_array_equal(it.value("ns.posrefright"), it.value("ns.position2handRight"))
+    it.execute("ns.thisIsZero record\nOpenHRP.periodicCall addSignal ns.trigger\nns.state start\n"
+               f"set ns.posrefleft {mat(it.value('ns.position2handLeft') @ pose(0.05, 0))}\n"
+               f"set ns.posrefright {mat(it.value('ns.position2handRight') @ pose(0.05, 0))}\n"
+               "OpenHRP.play 200")
+    fps = it.pool.entities["ns"].footprints
+    assert len(fps) == 6 and fps[4][0] == pytest.approx(0.05) and fps[5][0] == pytest.approx(0.05)

@@ -80,15 +80,17 @@ PLUGIN_NAMES_2010 = frozenset({
     # sot-openhrp and the lab's plugins of the HRP-2 sessions
     "sot-openhrp", "exception-dgm", "distant-shell", "server-abstract", "server-command",
     # the 2008-2009 camel-case file names still loaded by 2010 sessions (dynamic-graph's shell functions,
-    # sot-core's FIR filter, sot-pattern-generator's sotNextStepOpenHRP.cpp)
-    "sotShellFunctions", "sotFIRFilter", "sotNextStepOpenHRP",
+    # sot-core's FIR filter and SOTH (sotSOTH.cpp), sot-pattern-generator's sotNextStepOpenHRP.cpp)
+    "sotShellFunctions", "sotFIRFilter", "sotSOTH", "sotNextStepOpenHRP",
 })
 
 #: The laboratory's own plugins of the HRP-2 experiments (sot-openhrp-scripts' taskLearning): not libraries of the
 # Stack of Tasks and not in sotshell. Loading one is accepted with a note; their classes stay unknown.
-LAB_PLUGINS_2010 = frozenset({"repro-constraints", "task-learning", "HumanoidRobotSCD", "motion"})
+LAB_PLUGINS_2010 = frozenset({"repro-constraints", "task-learning", "HumanoidRobotSCD", "motion",
+                              # the human-robot interaction scripts (sot-openhrp-scripts' hri_init, hri/hri)
+                              "collision-detector", "lead-follow"})
 #: Their classes, met in the sessions: `new` of one is accepted with the same note, and makes no entity.
-LAB_CLASSES_2010 = frozenset({"ReproConstraints"})
+LAB_CLASSES_2010 = frozenset({"ReproConstraints", "CollisionDetector", "LeadFollow", "Motion"})
 
 #: Every plugin name that names the built-in library (`loadPlugin sot-core.so`, `lib/plugin/dynamic.so`).
 LIBRARY_PLUGINS = frozenset({

@@ -22,8 +22,11 @@ if TYPE_CHECKING:
     from ..graph.pool import Pool
     from .server import SotServer
 
-REMOTE_OUTPUTS_2010 = ("headSOUT", "connectSOUT", "forceRSOUT")
-REMOTE_INPUTS_2010 = ("posRSIN",)
+#: The remote signals of the 2010 teleoperation sessions (sot-openhrp-scripts' teleoperation/initConnec*): out of
+#: the server into the graph, the head and gripper targets, the connection flag, the hands' forces and velocities;
+#: into the server, the hands' poses, velocities and forces, and the free-flyer's pose.
+REMOTE_OUTPUTS_2010 = ("headSOUT", "connectSOUT", "forceRSOUT", "forceLSOUT", "gripSOUT", "velRSOUT", "velLSOUT")
+REMOTE_INPUTS_2010 = ("posRSIN", "posLSIN", "velRSIN", "velLSIN", "forceRSIN", "forceLSIN", "ffpositionSIN")
 
 
 class ServerCommand(Entity):
@@ -38,9 +41,9 @@ class ServerCommand(Entity):
         self.remote = RemoteSignals(self)
         self.synchro = self.add_output("synchro", types.INT, self._synchro, always=True,
                                        doc="pulled each tick by old scripts: records the remote inputs")
-        # The remote signals the 2010 sessions' ServerCommand had from the start (the teleoperation's head
-        # target, the connection flag, the right hand's force out; the right hand's position in), so that a
-        # script plugs them before a client connects; a client's create call of the same name gets them.
+        # The remote signals the 2010 sessions' ServerCommand had from the start (REMOTE_OUTPUTS_2010 and
+        # REMOTE_INPUTS_2010), so that a script plugs them before a client connects; a client's create call of the
+        # same name gets them.
         for out in REMOTE_OUTPUTS_2010:
             self.remote.create_output(out)
         for inp in REMOTE_INPUTS_2010:

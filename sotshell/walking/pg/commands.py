@@ -330,4 +330,24 @@ def _herdt_pos(pg: Walker, vx: float, vy: float, w: float) -> None:
                          "sotshell places the steps itself (no step positions are optimised)")
 
 
+@subcommand(OPTIONS_2010, ":setfeetconstraint", Arg("axes", Choice("XY", "xy")), *_doubles("x", "y"),
+            help="Herdt's MPC: the security margins of the ZMP inside the soles, m (noted)")
+def _feet_constraint(pg: Walker, axes: str, x: float, y: float) -> None:
+    if x < 0 or y < 0:
+        raise ArgError(f"the margins must be >= 0 m, got {x:g} and {y:g}")
+    pg.pool.session.note(f"{pg.name}.parsecmd :setfeetconstraint: margins of Herdt's MPC (jrl-walkgen); sotshell's "
+                         f"preview control keeps the ZMP reference on the sole centres, and the step adjustment "
+                         f"its own limits (robots/*.toml [step_adjustment]): {x:g} x {y:g} m is not used")
+
+
+@subcommand(OPTIONS_2010, ":setstepspositions", Arg("steps", Double(), rest=True, help="x y th ..."),
+            help="Herdt's StepPos: the step positions to follow on line (noted)")
+def _steps_positions(pg: Walker, values: list[float]) -> None:
+    if not values or len(values) % 3:
+        raise ArgError(f"expected triples x y theta, got {len(values)} numbers")
+    pg.pool.session.note(f"{pg.name}.parsecmd :setstepspositions: the {len(values) // 3} positions of Herdt's "
+                         f"StepPos are not used: the velocity mode (:HerdtOnline, :HerdtOnlineStepPos) places the "
+                         f"steps itself; pg.addStep or :StartOnLineStepSequencing walks given steps")
+
+
 PARSECMD.extend(OPTIONS_2010)

@@ -256,6 +256,14 @@ class NextStepPgSot(_SendsToPg):
             "position2handRight", h, lambda t: hands_frame(self.positionLeft(t), self.positionRight(t),
                                                            self.rightfoot(t)),
             (self.rightfoot, *hands), doc="the hands' frame seen from the right foot")
+        # the frames the steps are computed from, plugged into the two above (2010's NextStep: a script may plug
+        # others, or `compute stepper.posrefleft`)
+        self.posrefleft = self.add_input("posrefleft", h, doc="the hands' frame from the left foot used for the "
+                                                              "steps (plugged into position2handLeft)")
+        self.posrefright = self.add_input("posrefright", h, doc="the same from the right foot (plugged into "
+                                                                "position2handRight)")
+        self.posrefleft.plug(self.position2handLeft)
+        self.posrefright.plug(self.position2handRight)
         self.add_output("trigger", types.INT, self._trigger, always=True,
                         doc="runs the stepper at each new time (refresh it every tick)")
         self.pg: PatternGenerator | None = None
@@ -327,9 +335,9 @@ class NextStepPgSot(_SendsToPg):
         else:
             sfoot = int(self.contactfoot(t))
         if sfoot != 1:
-            ff_m_ref, ff_m_ref0 = self.position2handRight(t), self.rf_ref0
+            ff_m_ref, ff_m_ref0 = self.posrefright(t), self.rf_ref0
         else:
-            ff_m_ref, ff_m_ref0 = self.position2handLeft(t), self.lf_ref0
+            ff_m_ref, ff_m_ref0 = self.posrefleft(t), self.lf_ref0
         x, y, yaw = step_from_hands(sfoot, self.leftfoot(t), self.rightfoot(t), ff_m_ref, ff_m_ref0)
         if self.mode == "1d":
             return x, (-self.zero_step if sfoot != 1 else self.zero_step), 0.0
@@ -376,8 +384,8 @@ class NextStepPgSot(_SendsToPg):
     def this_is_zero(self, what: str) -> str | None:
         if what == "record":
             t = self.pool.time
-            self.rf_ref0 = np.array(self.position2handRight.refresh(t), dtype=float)
-            self.lf_ref0 = np.array(self.position2handLeft.refresh(t), dtype=float)
+            self.rf_ref0 = np.array(self.posrefright.refresh(t), dtype=float)
+            self.lf_ref0 = np.array(self.posrefleft.refresh(t), dtype=float)
             return None
         if what in ("disp_left", "disp_right"):
             m = self.lf_ref0 if what == "disp_left" else self.rf_ref0

@@ -160,6 +160,17 @@ SECTIONS = [
             "sotshell sweep demos/walk-push.sot --robot g1 --param pushtick=10:2810:100 --param angle=0:315:45 "
             "--param force=20 --param aftertick=2100 --workers 2 "
             "-o benchmarks/results/push-map-g1-whole-walk-20n.json"),
+    Section("push-map-talos-whole-walk-offset", "Push recovery over the whole walk, Talos, other instants",
+            "as push-map-talos-whole-walk, the instants 27 ticks later (37, 137, ... 2737: between the map's, which "
+            "the walking was not tuned on)",
+            "sotshell sweep demos/walk-push.sot --robot talos --param pushtick=37:2737:100 --param angle=0:315:45 "
+            "--param force=60 --param aftertick=2100 --workers 2 "
+            "-o benchmarks/results/push-map-talos-whole-walk-offset.json"),
+    Section("push-map-g1-whole-walk-20n-offset", "Push recovery over the whole walk, G1 at 20 N, other instants",
+            "as push-map-g1-whole-walk-20n, the instants 27 ticks later (37, 137, ... 2737)",
+            "sotshell sweep demos/walk-push.sot --robot g1 --param pushtick=37:2737:100 --param angle=0:315:45 "
+            "--param force=20 --param aftertick=2100 --workers 2 "
+            "-o benchmarks/results/push-map-g1-whole-walk-20n-offset.json"),
     Section("push-map-g1-whole-walk-25n", "Push recovery over the whole walk, G1 at 25 N",
             "as push-map-g1-whole-walk at 25 N",
             "sotshell sweep demos/walk-push.sot --robot g1 --param pushtick=10:2810:100 --param angle=0:315:45 "
@@ -223,6 +234,10 @@ SECTIONS = [
 
 #: Where a results file does not carry its machine and date: what the commit that recorded it says.
 RECORDED = {
+    "push-map-talos-whole-walk-offset": "2026-12-24 14:05-14:12, the 2-core shared VM (AMD EPYC), 2 workers, alone on "
+                                        "the machine (commit b9fd481)",
+    "push-map-g1-whole-walk-20n-offset": "2026-12-24 14:21-14:30, the 2-core shared VM (AMD EPYC), 2 workers, with "
+                                         "other work on the machine (commit c46a360; the walking as in b9fd481)",
     "push-map-g1-whole-walk-25n":
         "2026-12-24 13:33, the 2-core shared VM (AMD EPYC), 2 workers, alone on the machine, with the landing "
         "descent and the held lift-off (commit f7da693; the walking as in 0e2f012)",

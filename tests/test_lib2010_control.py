@@ -4,6 +4,8 @@ NeckLimitation, ClampWorkspace, CoMFreezer, GripperControl."""
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -94,6 +96,19 @@ def test_clamp_workspace_modes(it: Interpreter) -> None:
     assert np.allclose(r[:3, 3], [0.325, -0.325, 0.35])
     with pytest.raises(SotError, match="0, 1 or 2"):
         it.execute("cw.mode 3")
+
+
+def test_clamp_workspace_2010_one_value_forms(it: Interpreter) -> None:
+    """sot-openhrp-scripts' clamp-workspace: theta_min / theta_max in degrees (ref's yaw at the box's y bounds),
+    dm_min ... dm_max_yaw one at a time, beta kept and shown as sot-core did."""
+    hand = pin.SE3(np.eye(3), np.array([0.3, -0.4, 0.35])).homogeneous  # at the box's lower y bound
+    it.execute(f"new ClampWorkspace cw\nset cw.positionref {mat(np.eye(4))}\nset cw.position {mat(hand)}\n"
+               "cw.theta_min -20\ncw.theta_max 20\ncw.dm_min 0.01\ncw.dm_max_yaw 0.2")
+    r = it.value("cw.ref")
+    np.testing.assert_allclose(r[:3, :3], pin.rpy.rpyToMatrix(0.0, -math.pi / 2, math.radians(-20)), atol=1e-12)
+    cw = it.pool.get("cw")
+    assert cw.dm == (0.01, 0.025) and cw.dm_yaw == (0.019, 0.2)
+    assert it.execute("cw.beta 1.2") == "beta = 1.2" and it.execute("cw.theta_max").startswith("theta_max = 0.349")
 
 
 def test_com_freezer_holds_the_reference_after_the_walk(it: Interpreter) -> None:

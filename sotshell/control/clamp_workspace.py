@@ -51,6 +51,8 @@ class ClampWorkspace(Entity):
         self.dm_yaw = (0.019, 0.119)
         self.theta = (-30.0 * math.pi / 180.0, 5.0 * math.pi / 180.0)
         self.mode = 1
+        self.beta = 1.0  # (sot-core 2010's beta and scale: settable and shown, used by none of its formulas)
+        self.scale = 0.0
         self.frame = "point"
         self.positionref = self.add_input("positionref", types.HOMO, doc="the frame of the box (4x4)")
         self.position = self.add_input("position", types.HOMO, doc="the hand (4x4)")
@@ -143,6 +145,57 @@ class ClampWorkspace(Entity):
     def set_theta(self, lo: float, hi: float) -> None:
         self.theta = (lo, hi)
         self.invalidate()
+
+    # -- sot-core 2010's one-value forms (sot-openhrp-scripts' clamp-workspace, hri) ------------------------
+    @command("theta_min", Arg("degrees", Double(), default=None),
+             help="2010: the yaw of ref at the box's lower y bound, in degrees; no argument: show it.")
+    def set_theta_min(self, deg: float | None = None) -> str | None:
+        return self._one("theta_min", deg, 0)
+
+    @command("theta_max", Arg("degrees", Double(), default=None),
+             help="2010: the yaw of ref at the box's upper y bound, in degrees; no argument: show it.")
+    def set_theta_max(self, deg: float | None = None) -> str | None:
+        return self._one("theta_max", deg, 1)
+
+    def _one(self, what: str, deg: float | None, i: int) -> str | None:
+        if deg is None:
+            return f"{what} = {self.theta[i]:g}"
+        theta = list(self.theta)
+        theta[i] = math.radians(deg)
+        self.theta = (theta[0], theta[1])
+        self.invalidate()
+        return None
+
+    @command("dm_min", Arg("m", Double()), help="2010: where the blend starts (m), as `dm MIN MAX`'s first.")
+    def set_dm_min(self, v: float) -> None:
+        self.set_dm(v, self.dm[1])
+
+    @command("dm_max", Arg("m", Double()), help="2010: where the blend ends (m), as `dm MIN MAX`'s second.")
+    def set_dm_max(self, v: float) -> None:
+        self.set_dm(self.dm[0], v)
+
+    @command("dm_min_yaw", Arg("m", Double()), help="2010: the same for the yaw (`dmYaw`'s first).")
+    def set_dm_min_yaw(self, v: float) -> None:
+        self.set_dm_yaw(v, self.dm_yaw[1])
+
+    @command("dm_max_yaw", Arg("m", Double()), help="2010: the same for the yaw (`dmYaw`'s second).")
+    def set_dm_max_yaw(self, v: float) -> None:
+        self.set_dm_yaw(self.dm_yaw[0], v)
+
+    @command("beta", Arg("value", Double(), default=None),
+             help="2010: a parameter sot-core kept and showed but used in none of its formulas (nor does this); "
+                  "no argument: show it.")
+    def set_beta(self, v: float | None = None) -> str:
+        if v is not None:
+            self.beta = v
+        return f"beta = {self.beta:g}"
+
+    @command("scale", Arg("value", Double(), default=None),
+             help="2010: the same (kept and shown, used by no formula); no argument: show it.")
+    def set_scale(self, v: float | None = None) -> str:
+        if v is not None:
+            self.scale = v
+        return f"scale = {self.scale:g}"
 
     @command("frame", Arg("frame", Choice("point", "ref")),
              help="Give alpha and alphabar in the hand's frame (point) or in positionref's (ref).")

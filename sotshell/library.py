@@ -71,6 +71,7 @@ LIBRARY: dict[str, str] = {
     "Device": "sotshell.robots.device:Device",
     "PatternGenerator": "sotshell.walking.pattern_generator:PatternGenerator",
     "Stabilizer": "sotshell.walking.stabilizer:Stabilizer",
+    "HipStrategy": "sotshell.walking.hip_strategy:HipStrategy",
     # estimation (sot-dynamic, sot-core)
     "AngleEstimator": "sotshell.robots.estimation.angle_estimator:AngleEstimator",
     "WaistAttitudeFromSensor": "sotshell.robots.estimation.waist_pose:WaistAttitudeFromSensor",

@@ -46,6 +46,8 @@ STEP_ADJUSTMENT_KEYS = ("threshold", "forward_threshold", "gain", "max_shift", "
                         "max_speed", "step_timing", "shift_cost", "double_support_threshold",
                         "shortest_double_support", "hold_force", "hold_window", "hold_time", "hold_zmp_back",
                         "longest_hold")
+#: what a robot's `[hip_strategy]` table may give (sotshell.walking.hip_strategy.HipStrategy)
+HIP_STRATEGY_KEYS = ("joint", "gain", "threshold", "max_angle", "time_constant")
 
 
 @dataclass(frozen=True)
@@ -151,6 +153,9 @@ class RobotDescription:
     stabilizer: tuple[tuple[str, float], ...] = ()
     # `[step_adjustment]`: the pattern generator's step-adjustment law (threshold, gain, max_shift, ... m and s)
     step_adjustment: tuple[tuple[str, float], ...] = ()
+    # `[hip_strategy]`: the torso roll toward a sideways push (sotshell.walking.hip_strategy: joint, gain, threshold,
+    # max_angle, time_constant); none: the strategy never acts
+    hip_strategy: tuple[tuple[str, float | str], ...] = ()
 
     @property
     def frame_map(self) -> dict[str, str]:
@@ -393,6 +398,13 @@ def _load_cached(source: Path) -> RobotDescription:
         raise ValueError(f"{source}: step_adjustment: unknown {', '.join(sorted(unknown))}; known: "
                          f"{', '.join(STEP_ADJUSTMENT_KEYS)}")
     step_adjustment = tuple((k, adjust_t.number(k, positive=True)) for k in adjust_t.data)
+    hip_t = top.sub("hip_strategy", required=False)
+    unknown = set(hip_t.data) - set(HIP_STRATEGY_KEYS)
+    if unknown:
+        raise ValueError(f"{source}: hip_strategy: unknown {', '.join(sorted(unknown))}; known: "
+                         f"{', '.join(HIP_STRATEGY_KEYS)}")
+    hip_strategy: tuple[tuple[str, float | str], ...] = tuple(
+        (k, hip_t.get(k, str) if k == "joint" else hip_t.number(k, positive=k == "time_constant")) for k in hip_t.data)
     return RobotDescription(
         name=top.get("name", str),
         source=source,
@@ -414,4 +426,5 @@ def _load_cached(source: Path) -> RobotDescription:
         walking=walking,
         stabilizer=stabilizer,
         step_adjustment=step_adjustment,
+        hip_strategy=hip_strategy,
     )

@@ -1,0 +1,89 @@
+"""The hip strategy (sotshell/walking/hip_strategy.py): the torso rolled toward a sideways push beyond the ankles,
+one feature row while it acts and none otherwise; G1 pushed toward its stance side early in a single support
+walks on (it fell before), and an unpushed walk never uses it."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from sotshell import Interpreter, SotError
+from sotshell.robots.description import load_description
+from sotshell.shell.cli import main
+
+DEMOS = Path(__file__).resolve().parent.parent / "demos"
+ROBOTS = Path(__file__).resolve().parent.parent / "robots"
+
+
+def _hip(robot: str) -> Interpreter:
+    it = Interpreter(robot=robot)
+    it.execute("new HipStrategy h")
+    it.pool.signal("h.state").set_value(np.zeros(it.pool.get("h").nv), 0)
+    it.pool.signal("h.dcmerror").set_value(np.zeros(3), 0)
+    return it
+
+
+def test_a_robot_without_a_hip_strategy_table_never_uses_it():
+    it = _hip("talos")
+    it.pool.signal("h.dcmerror").set_value(np.array([0.0, 0.3, 0.0]), 0)
+    for t in range(1, 20):
+        assert it.value("h.error", t).shape == (0,) and it.value("h.jacobian", t).shape[0] == 0
+    assert "joint (none), gain 0" in it.execute("h.gains")
+    with pytest.raises(SotError, match="names no torso roll joint"):
+        it.execute("h.gains 10 0.02 0.3 0.05")
+
+
+def test_a_lateral_dcm_offset_rolls_the_torso_toward_it_then_lets_go():
+    it = _hip("g1")
+    h = it.pool.get("h")
+    assert (h.joint_name, h.gain, h.threshold, h.max_angle, h.time_constant) == \
+        ("waist_roll_joint", 20.0, 0.02, 0.3, 0.05)
+    assert it.value("h.error", 1).shape == (0,)  # nothing asked: no row
+    it.pool.signal("h.dcmerror").set_value(np.array([0.0, 0.03, 0.0]), 1)  # 1 cm past the threshold, to the left
+    e = it.value("h.error", 2)
+    # θ* = -20 x 0.01 = -0.2 rad (the head toward +y), filtered: θ = -0.2 x 0.005 / 0.05 after one period
+    np.testing.assert_allclose(e, [0.02])  # q - (q0 + θ), q = q0
+    J = it.value("h.jacobian", 2)
+    assert J.shape == (1, h.nv) and J[0, h.index] == 1.0 and J.sum() == 1.0
+    for t in range(3, 200):
+        it.value("h.error", t)
+    assert h.theta == pytest.approx(-0.2, abs=1e-6)
+    it.pool.signal("h.dcmerror").set_value(np.array([0.0, 0.5, 0.0]), 200)
+    for t in range(200, 400):
+        it.value("h.error", t)
+    assert h.theta == pytest.approx(-0.3, abs=1e-6)  # within max_angle
+    it.pool.signal("h.dcmerror").set_value(np.zeros(3), 400)
+    for t in range(400, 700):
+        rows = it.value("h.error", t).shape[0]
+    assert rows == 0 and h.theta == 0.0  # back within AT_REST: no row, the posture holds the joint again
+    assert h.summary() == {"hip_strategy_activations": 1, "hip_strategy_peak_rad": pytest.approx(0.3)}
+    # in the heading: a DCM offset forward, the walk heading 90 degrees left, is a lateral one to the right
+    it.execute("set h.heading [4,4]((0,-1,0,0),(1,0,0,0),(0,0,1,0),(0,0,0,1))")
+    it.pool.signal("h.dcmerror").set_value(np.array([0.03, 0.0, 0.0]), 700)
+    for t in range(700, 900):
+        it.value("h.error", t)
+    assert h.theta == pytest.approx(0.2, abs=1e-6)
+
+
+def test_the_description_names_its_keys(tmp_path):
+    text = (ROBOTS / "g1.toml").read_text().replace("time_constant = 0.05", "time_constant = 0.05\ndelay = 0.1")
+    (tmp_path / "g1.toml").write_text(text)
+    with pytest.raises(ValueError, match="hip_strategy: unknown delay"):
+        load_description(str(tmp_path / "g1.toml"))
+    assert dict(load_description("g1").hip_strategy)["joint"] == "waist_roll_joint"
+    assert load_description("talos").hip_strategy == ()
+
+
+@pytest.mark.slow
+def test_g1_pushed_toward_its_stance_side_early_in_a_single_support_walks_on(tmp_path):
+    """demos/walk-push.sot, 20 N x 0.2 s toward the stance side (270 deg, on the right foot) 85 ms after a lift-off:
+    G1 fell there before the hip strategy (at tick 1491); now it walks on to the end, the strategy used."""
+    out = tmp_path / "push.json"
+    assert main(["--robot", "g1", str(DEMOS / "walk-push.sot"), "--param", "pushtick=937", "--param", "angle=270",
+                 "--param", "force=20", "--param", "aftertick=2100", "--summary", str(out)]) == 0
+    data = json.loads(out.read_text())
+    assert not data["fell"] and data["ticks"] == 100 + 937 + 2100
+    assert data["hip_strategy_activations"] >= 1 and data["hip_strategy_peak_rad"] <= 0.3 + 1e-9

@@ -171,6 +171,25 @@ SECTIONS = [
             "sotshell sweep demos/walk-push.sot --robot g1 --param pushtick=37:2737:100 --param angle=0:315:45 "
             "--param force=20 --param aftertick=2100 --workers 2 "
             "-o benchmarks/results/push-map-g1-whole-walk-20n-offset.json"),
+    Section("push-map-g1-cycle-hip", "Push recovery over a gait cycle, G1, the hip strategy",
+            "as push-map-g1-cycle (30 N), with the hip strategy (robots/g1.toml [hip_strategy])",
+            "sotshell sweep demos/walk-push.sot --robot g1 --param pushtick=720:1070:50 --param angle=0:315:45 "
+            "--param force=30 --param aftertick=2100 --workers 2 -o benchmarks/results/push-map-g1-cycle-hip.json"),
+    Section("push-map-g1-whole-walk-hip", "Push recovery over the whole walk, G1 at 30 N, the hip strategy",
+            "as push-map-g1-whole-walk (30 N), with the hip strategy (robots/g1.toml [hip_strategy])",
+            "sotshell sweep demos/walk-push.sot --robot g1 --param pushtick=10:2810:100 --param angle=0:315:45 "
+            "--param force=30 --param aftertick=2100 --workers 2 -o benchmarks/results/push-map-g1-whole-walk-hip.json"),
+    Section("push-map-g1-whole-walk-20n-hip", "Push recovery over the whole walk, G1 at 20 N, the hip strategy",
+            "as push-map-g1-whole-walk-20n, with the hip strategy (robots/g1.toml [hip_strategy])",
+            "sotshell sweep demos/walk-push.sot --robot g1 --param pushtick=10:2810:100 --param angle=0:315:45 "
+            "--param force=20 --param aftertick=2100 --workers 2 "
+            "-o benchmarks/results/push-map-g1-whole-walk-20n-hip.json"),
+    Section("push-map-g1-whole-walk-20n-offset-hip", "Push recovery over the whole walk, G1 at 20 N, other "
+            "instants, the hip strategy",
+            "as push-map-g1-whole-walk-20n-offset, with the hip strategy",
+            "sotshell sweep demos/walk-push.sot --robot g1 --param pushtick=37:2737:100 --param angle=0:315:45 "
+            "--param force=20 --param aftertick=2100 --workers 2 "
+            "-o benchmarks/results/push-map-g1-whole-walk-20n-offset-hip.json"),
     Section("push-map-g1-whole-walk-25n", "Push recovery over the whole walk, G1 at 25 N",
             "as push-map-g1-whole-walk at 25 N",
             "sotshell sweep demos/walk-push.sot --robot g1 --param pushtick=10:2810:100 --param angle=0:315:45 "
@@ -234,6 +253,14 @@ SECTIONS = [
 
 #: Where a results file does not carry its machine and date: what the commit that recorded it says.
 RECORDED = {
+    "push-map-g1-whole-walk-hip": "2026-12-24 15:30-15:44, the 2-core shared VM (AMD EPYC), 2 workers, the test "
+                                  "suite beside it at first (commit 741e02e)",
+    "push-map-g1-cycle-hip": "2026-12-24 15:26-15:30, the 2-core shared VM (AMD EPYC), 2 workers, the test suite "
+                             "beside it (commit 741e02e)",
+    "push-map-g1-whole-walk-20n-hip": "2026-12-24 15:15-15:26, the 2-core shared VM (AMD EPYC), 2 workers, unit tests "
+                                      "beside it at times (commit 741e02e)",
+    "push-map-g1-whole-walk-20n-offset-hip": "2026-12-24 15:04-15:13, the 2-core shared VM (AMD EPYC), 2 workers, "
+                                             "other runs beside it at times (the hip strategy of commit 741e02e)",
     "push-map-talos-whole-walk-offset": "2026-12-24 14:05-14:12, the 2-core shared VM (AMD EPYC), 2 workers, alone on "
                                         "the machine (commit b9fd481)",
     "push-map-g1-whole-walk-20n-offset": "2026-12-24 14:21-14:30, the 2-core shared VM (AMD EPYC), 2 workers, with "

@@ -178,7 +178,8 @@ SECTIONS = [
     Section("push-map-g1-whole-walk-hip", "Push recovery over the whole walk, G1 at 30 N, the hip strategy",
             "as push-map-g1-whole-walk (30 N), with the hip strategy (robots/g1.toml [hip_strategy])",
             "sotshell sweep demos/walk-push.sot --robot g1 --param pushtick=10:2810:100 --param angle=0:315:45 "
-            "--param force=30 --param aftertick=2100 --workers 2 -o benchmarks/results/push-map-g1-whole-walk-hip.json"),
+            "--param force=30 --param aftertick=2100 --workers 2 "
+            "-o benchmarks/results/push-map-g1-whole-walk-hip.json"),
     Section("push-map-g1-whole-walk-20n-hip", "Push recovery over the whole walk, G1 at 20 N, the hip strategy",
             "as push-map-g1-whole-walk-20n, with the hip strategy (robots/g1.toml [hip_strategy])",
             "sotshell sweep demos/walk-push.sot --robot g1 --param pushtick=10:2810:100 --param angle=0:315:45 "

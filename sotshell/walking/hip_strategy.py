@@ -32,6 +32,7 @@ from ..graph import Arg, command, types
 from ..graph.checks import check_size
 from ..graph.commands import Double
 from ..control.features.base import Feature
+from .stabilizer import description_of
 
 if TYPE_CHECKING:
     from ..graph.pool import Pool
@@ -49,16 +50,12 @@ class HipStrategy(Feature):
 
     def __init__(self, name: str, pool: Pool) -> None:
         super().__init__(name, pool)
-        from ..robots.description import load_description
         from ..robots.dynamic import robot_of
 
         robot = robot_of(pool)
         self.nv = robot.nv
-        gains: dict[str, Any] = {}
-        try:
-            gains = dict(load_description(pool.session.robot).hip_strategy)
-        except (ValueError, OSError):
-            pass
+        desc = description_of(pool)
+        gains: dict[str, Any] = dict(desc.hip_strategy) if desc is not None else {}
         self.joint_name = str(gains.get("joint", ""))
         self.index: int | None = None
         if self.joint_name:

@@ -128,8 +128,9 @@ def attitude_angles(attitude: np.ndarray) -> tuple[float, float, float]:
     raise ArgError(f"attitude must be a rotation (3x3 or 4x4) or roll-pitch-yaw (3), got shape {a.shape}")
 
 
-def _description(pool: Pool) -> RobotDescription | None:
-    """The robot's description (its stabilizer gains, sole and ankle sensors), None if it cannot be read."""
+def description_of(pool: Pool) -> RobotDescription | None:
+    """The robot's description (its stabilizer and hip-strategy gains, sole and ankle sensors), None if it cannot
+    be read."""
     from ..robots.description import load_description
 
     try:
@@ -174,7 +175,7 @@ class Stabilizer(Entity):
 
     def __init__(self, name: str, pool: Pool) -> None:
         super().__init__(name, pool)
-        desc = _description(pool)
+        desc = description_of(pool)
         gains = dict(desc.stabilizer) if desc is not None else {}
         self._sensor_offsets = _ankle_offsets(desc)
         # the CoM height above the soles (the description's [walking] com_height; then the one the references

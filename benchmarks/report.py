@@ -180,6 +180,11 @@ SECTIONS = [
             "sotshell sweep demos/walk-push.sot --robot g1 --param pushtick=10:2810:100 --param angle=0:315:45 "
             "--param force=30 --param aftertick=2100 --workers 2 "
             "-o benchmarks/results/push-map-g1-whole-walk-hip.json"),
+    Section("push-map-g1-whole-walk-25n-hip", "Push recovery over the whole walk, G1 at 25 N, the hip strategy",
+            "as push-map-g1-whole-walk-25n, with the hip strategy (robots/g1.toml [hip_strategy])",
+            "sotshell sweep demos/walk-push.sot --robot g1 --param pushtick=10:2810:100 --param angle=0:315:45 "
+            "--param force=25 --param aftertick=2100 --workers 2 "
+            "-o benchmarks/results/push-map-g1-whole-walk-25n-hip.json"),
     Section("push-map-g1-whole-walk-20n-hip", "Push recovery over the whole walk, G1 at 20 N, the hip strategy",
             "as push-map-g1-whole-walk-20n, with the hip strategy (robots/g1.toml [hip_strategy])",
             "sotshell sweep demos/walk-push.sot --robot g1 --param pushtick=10:2810:100 --param angle=0:315:45 "
@@ -254,6 +259,8 @@ SECTIONS = [
 
 #: Where a results file does not carry its machine and date: what the commit that recorded it says.
 RECORDED = {
+    "push-map-g1-whole-walk-25n-hip": "2026-12-24 15:47-15:56, the 2-core shared VM (AMD EPYC), 2 workers, alone on "
+                                      "the machine (the hip strategy of commit 741e02e)",
     "push-map-g1-whole-walk-hip": "2026-12-24 15:30-15:44, the 2-core shared VM (AMD EPYC), 2 workers, the test "
                                   "suite beside it at first (commit 741e02e)",
     "push-map-g1-cycle-hip": "2026-12-24 15:26-15:30, the 2-core shared VM (AMD EPYC), 2 workers, the test suite "

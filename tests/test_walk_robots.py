@@ -52,10 +52,12 @@ def pushes(robot: str, force: float, aftertick: int) -> list[dict]:
 # The issue's forces: Talos 60 N, G1 30 N, from every direction, 0.3 s into the second step's swing. G1's runs
 # go on to the end of its walk (2400 ticks after the push): 500 ticks after it, G1's earlier model (implicitfast,
 # MuJoCo's default contact impedance) had it still up at 90 degrees, its left foot sliding 12 cm, and it fell
-# later; so did 6 of the 8 directions (0 and 270 degrees walked on). Now 45, 90 and 135 degrees (to its left
-# while it stands on its left foot, whose outer edge is 3.5 cm from its centre: the step adjustment lands its
-# right foot early and steps its left foot outward, sotshell.walking.step_adjustment) still fall.
-NOT_MET: dict[str, set[int]] = {"talos": set(), "g1": {45, 90, 135}}
+# later; so did 6 of the 8 directions (0 and 270 degrees walked on). 45, 90 and 135 degrees (to its left while it
+# stands on its left foot, whose outer edge is 3.5 cm from its centre: the step adjustment lands its right foot
+# early and steps its left foot outward, sotshell.walking.step_adjustment) fell; with the hip strategy (the torso
+# rolled toward the push, sotshell.walking.hip_strategy) the diagonals walk on, and 90 degrees, beyond the
+# capture bound there (22 N), still falls.
+NOT_MET: dict[str, set[int]] = {"talos": set(), "g1": {90}}
 
 
 @pytest.mark.slow

@@ -78,7 +78,9 @@ class HipStrategy(Feature):
         self._q0 = 0.0
         self._t = -1
         self._rows = np.zeros(1)
-        self._J = np.zeros((1, self.nv))
+        self._J = np.zeros((1, self.nv))  # the joint's unit row: the jacobian while it acts, the same every tick
+        if self.index is not None:
+            self._J[0, self.index] = 1.0
         self._none = np.zeros((0, self.nv))
         self.declare_outputs((self.dcmerror, self.heading, self.state), (self.dcmerror, self.heading, self.state))
         self.error.always = True  # (θ is a filter's state: it moves at every new time, whatever the inputs do)
@@ -121,11 +123,7 @@ class HipStrategy(Feature):
         return self._rows
 
     def _compute_jacobian(self, t: int) -> np.ndarray:
-        if not self._acting:
-            return self._none
-        self._J[0, :] = 0.0
-        self._J[0, self.index] = 1.0
-        return self._J
+        return self._J if self._acting else self._none
 
     def summary(self) -> dict[str, Any] | None:
         if not self.activations:

@@ -186,16 +186,18 @@ class ClampWorkspace(Entity):
              help="2010: a parameter sot-core kept and showed but used in none of its formulas (nor does this); "
                   "no argument: show it.")
     def set_beta(self, v: float | None = None) -> str:
-        if v is not None:
-            self.beta = v
-        return f"beta = {self.beta:g}"
+        return self._kept("beta", v)
 
     @command("scale", Arg("value", Double(), default=None),
              help="2010: the same (kept and shown, used by no formula); no argument: show it.")
     def set_scale(self, v: float | None = None) -> str:
+        return self._kept("scale", v)
+
+    def _kept(self, what: str, v: float | None) -> str:
+        """2010's beta and scale: set when given, shown as sot-core showed them either way."""
         if v is not None:
-            self.scale = v
-        return f"scale = {self.scale:g}"
+            setattr(self, what, v)
+        return f"{what} = {getattr(self, what):g}"
 
     @command("frame", Arg("frame", Choice("point", "ref")),
              help="Give alpha and alphabar in the hand's frame (point) or in positionref's (ref).")

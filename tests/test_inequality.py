@@ -396,3 +396,35 @@ def test_no_tick_passes_a_joint_limit(engine):
     assert worst <= 0.0, f"a joint {worst:.3g} rad past its limit"
     assert speed <= 1e-9
     assert on_limit >= 1  # (the test means something: joints do reach their limits)
+
+
+def test_daqp_bounds_gathered_with_open_sides_as_they_are():
+    """The DAQP layout's usual case gathers DAQP's bounds in one take per side and leaves the open sides at ±inf:
+    the bounds are those the general copy gives (which writes DAQP's own ±1e30), and DAQP's answer is the same
+    bit for bit with either (a DAQP that read inf otherwise than its infinity would fail this)."""
+    import daqp
+
+    from benchmarks.engines.sotshell_engine import SotshellEngine
+    from benchmarks.workloads import TALOS_LIMITS, Reference
+    from sotshell.robots.model import load_robot
+
+    robot = load_robot("talos")
+    eng = SotshellEngine(TALOS_LIMITS, robot, Reference(TALOS_LIMITS, robot))
+    for k in range(150):
+        eng.step(k)
+    sot = eng.pool.get("sot")
+    solver, J, lo, hi = sot._hqp, sot._hqp_J, sot._hqp_lo, sot._hqp_hi
+    lay = solver._daqp_layout
+    assert lay is not None and lay.gather is not None
+    assert np.isinf(hi).any() or np.isinf(lo).any()  # (open sides there are)
+    bu, bl = (b.copy() for b in lay.bounds(lo, hi))
+    assert np.isinf(bu).any() or np.isinf(bl).any()
+    gather, lay.gather = lay.gather, None  # the general copy, row range by row range, clipped to ±1e30
+    bu_ref, bl_ref = (b.copy() for b in lay.bounds(lo, hi))
+    lay.gather = gather
+    assert np.array_equal(np.clip(bu, -1e30, 1e30), bu_ref) and np.array_equal(np.clip(bl, -1e30, 1e30), bl_ref)
+    A = lay.A_of(J)
+    x_inf = daqp.solve(None, None, A, bu, bl, lay.sense, lay.breaks)
+    x_big = daqp.solve(None, None, A, bu_ref, bl_ref, lay.sense, lay.breaks)
+    assert x_inf[2] == x_big[2] and x_inf[2] > 0
+    assert np.array_equal(np.asarray(x_inf[0]), np.asarray(x_big[0]))

@@ -121,6 +121,9 @@ class HQPSolver:
         self.engine = engine
         self._daqp_layout: _DaqpLayout | None = None
         self._daqp = None  # the daqp module (imported on the first DAQP solve)
+        self._abs = np.empty((0, 0))  # `_solve_daqp`'s |J|, ones and row sums (kept while J's shape is)
+        self._ones = np.empty(0)
+        self._rsum = np.empty(0)
         self._last: tuple | None = None
         self.n = int(n)
         self.rtol = float(rtol)
@@ -193,15 +196,16 @@ class HQPSolver:
         if J.shape != (total, n) or lo.shape != (total,) or hi.shape != (total,) or sum(rows) != total:
             raise ValueError(f"stacked rows of shapes {J.shape}, {lo.shape}, {hi.shape} for levels {rows} "
                              f"on {n} degrees of freedom")
-        self._check(J, lo, hi, rows)
         if self.engine == "daqp":
-            qd = self._solve_daqp(J, lo, hi, rows, q0)
+            qd = self._solve_daqp(J, lo, hi, rows, q0)  # (it checks the rows as `_check` does, and more cheaply)
             if qd is not None:
                 self.debug = False
                 if out is not None:
                     out[...] = qd
                     return out
                 return qd
+        else:
+            self._check(J, lo, hi, rows)
         x0 = np.zeros(n) if q0 is None else np.array(q0, dtype=float)
         lv = self._level
         if lv is None or lv[0] != rows:
@@ -281,7 +285,18 @@ class HQPSolver:
             self.path = "daqp"
             return np.zeros(self.n) if q0 is None else np.array(q0, dtype=float)
         m0 = nz[0]
-        nonzero = J.any(axis=1)
+        # |J| summed by rows (one product): its sum is finite only if J is (the check of `_check`, which names the
+        # level when it fails), and its zero rows are J's
+        ab = self._abs
+        if ab.shape != J.shape:
+            ab = self._abs = np.empty(J.shape)
+            self._ones = np.ones(J.shape[1])
+            self._rsum = np.empty(J.shape[0])
+        np.abs(J, out=ab)
+        rs = np.dot(ab, self._ones, out=self._rsum)
+        if not (math.isfinite(float(_add_reduce(rs))) and float(_minimum_reduce(hi - lo, initial=math.inf)) >= 0.0):
+            self._check(J, lo, hi, rows)
+        nonzero = rs > 0.0
         lay = self._daqp_layout
         if lay is None or not lay.fits(rows, nonzero, J, m0):
             lay = self._daqp_layout = _DaqpLayout(self.n, J, rows, nonzero, m0)
@@ -1191,14 +1206,13 @@ class _DaqpLayout:
     level's jacobian change; `fits` says whether it still holds."""
 
     __slots__ = ("rows", "nonzero", "top", "m0", "unit", "cols", "dup", "runs", "sense", "breaks", "A", "bu",
-                 "bl", "n", "view", "unit_slice", "col_slice")
+                 "bl", "n", "view", "unit_slice", "col_slice", "gather", "bu_tail", "bl_tail")
 
     def __init__(self, n: int, J: np.ndarray, rows: tuple[int, ...], nonzero: np.ndarray, m0: int) -> None:
         self.n = n
         self.rows = rows
         self.nonzero = nonzero.tobytes()
         self.m0 = m0
-        self.top = J[:m0].tobytes()
         nnz = np.count_nonzero(J, axis=1)
         top = np.zeros(J.shape[0], dtype=bool)
         top[:m0] = True
@@ -1212,6 +1226,9 @@ class _DaqpLayout:
         c = self.cols  # (the joints of the unit rows in order, the usual case: read and written by a slice)
         self.col_slice = slice(int(c[0]), int(c[-1]) + 1) if c.size and not self.dup and \
             np.array_equal(c, np.arange(c[0], c[0] + c.size)) else None
+        # what the layout takes from the values of J: which of the top level's rows are unit rows, and their joints
+        # (its other rows, a top-level CoM inequality say, change every tick: they are rows of A like any other)
+        self.top = (J[self.unit_slice] if self.unit_slice is not None else J[self.unit]).tobytes()
         idx = np.flatnonzero(keep)
         cuts = np.flatnonzero(np.diff(idx) != 1) + 1
         self.runs = [(int(r[0]), int(r[-1]) + 1) for r in np.split(idx, cuts) if r.size]
@@ -1231,10 +1248,23 @@ class _DaqpLayout:
         self.A = np.empty((nk, J.shape[1]))
         self.bu = np.full(n + nk, DAQP_INF)  # (the simple bounds of the joints without a unit row stay so)
         self.bl = np.full(n + nk, -DAQP_INF)
+        # The usual layout (one unit row per joint, the joints with one the last ones, from some joint d0 on): DAQP's
+        # bounds from d0 on are lo's and hi's entries in one order, `gather` (one take each, into `bu_tail` and
+        # `bl_tail`). Their open sides go as they are (±inf): DAQP gives the same answer as with its own ±1e30 (its
+        # DAQP_INF), bit for bit on the 3600 problems of talos-limits and reach-far that stop 36 compared, and
+        # tests/test_hqp.py holds it to that.
+        self.gather = None
+        dst = np.concatenate((self.cols, n + np.arange(nk)))
+        if not self.dup and dst.size:
+            order = np.argsort(dst, kind="stable")
+            d0 = int(dst[order[0]])
+            if np.array_equal(dst[order], np.arange(d0, n + nk)):
+                self.gather = np.concatenate((self.unit, idx))[order]
+                self.bu_tail, self.bl_tail = self.bu[d0:], self.bl[d0:]
 
     def fits(self, rows: tuple[int, ...], nonzero: np.ndarray, J: np.ndarray, m0: int) -> bool:
         return rows == self.rows and m0 == self.m0 and nonzero.tobytes() == self.nonzero and \
-            J[:m0].tobytes() == self.top
+            (J[self.unit_slice] if self.unit_slice is not None else J[self.unit]).tobytes() == self.top
 
     def A_of(self, J: np.ndarray) -> np.ndarray:
         """The rows of A (J's kept rows): a view of J when they are contiguous, else copied into A's buffer."""
@@ -1265,6 +1295,11 @@ class _DaqpLayout:
         """DAQP's upper and lower bounds: the simple bounds (±DAQP_INF where no unit row: written once, when the
         layout is made), then the kept rows', clipped to ±DAQP_INF as they are copied."""
         n, bu, bl = self.n, self.bu, self.bl
+        g = self.gather
+        if g is not None:
+            np.take(hi, g, out=self.bu_tail)
+            np.take(lo, g, out=self.bl_tail)
+            return bu, bl
         sbu, sbl = bu[:n], bl[:n]
         cols = self.cols
         if cols.size:

@@ -1297,8 +1297,8 @@ class _DaqpLayout:
         n, bu, bl = self.n, self.bu, self.bl
         g = self.gather
         if g is not None:
-            np.take(hi, g, out=self.bu_tail)
-            np.take(lo, g, out=self.bl_tail)
+            hi.take(g, out=self.bu_tail)  # (the method: np.take's wrapper costs as much as the copy)
+            lo.take(g, out=self.bl_tail)
             return bu, bl
         sbu, sbl = bu[:n], bl[:n]
         cols = self.cols

@@ -252,6 +252,17 @@ SECTIONS = [
             "the commit before and the branch, run alternately on one machine", "(see the file)"),
     Section("core-v2-ab", "Before / after: core v2", "sotshell's median over DAQP's, the commit before and the "
             "branch, run alternately on one machine", "(see the file)"),
+    Section("walk-plans-talos", "Other plans, unpushed: Talos",
+            "`demos/walk.sot`'s 10 steps at other step lengths (the robot's 0.2 m, backward too) and timings (single "
+            "support + double support), nothing pushing: which walk to their end",
+            "sotshell sweep demos/walk.sot --robot talos --param step_length=-0.1,0.1,0.3,0.35 "
+            "--param single_support=0.6,0.8,1.0 --param double_support=0.1,0.2,0.3 --workers 2 "
+            "-o benchmarks/results/walk-plans-talos.json"),
+    Section("walk-plans-g1", "Other plans, unpushed: G1",
+            "as walk-plans-talos, G1's steps (its 0.15 m; its longest step 0.299 m)",
+            "sotshell sweep demos/walk.sot --robot g1 --param step_length=-0.1,0.1,0.2,0.25 "
+            "--param single_support=0.6,0.8,1.0 --param double_support=0.1,0.2,0.3 --workers 2 "
+            "-o benchmarks/results/walk-plans-g1.json"),
     Section("wave3-ab", "Before / after: wave 3 (issues 20-26)", "the wave's start and main after its merges, "
             "`python -m benchmarks`, `bench_control` and G1's workload alone, in turns on one quiet machine",
             "(see the file)"),
@@ -259,6 +270,10 @@ SECTIONS = [
 
 #: Where a results file does not carry its machine and date: what the commit that recorded it says.
 RECORDED = {
+    "walk-plans-talos": "2026-12-24 17:12-17:14, the 2-core shared VM (AMD EPYC), 2 workers, alone on the machine "
+                        "(stop 36)",
+    "walk-plans-g1": "2026-12-24 17:14-17:15, the 2-core shared VM (AMD EPYC), 2 workers, alone on the machine "
+                     "(stop 36)",
     "push-map-g1-whole-walk-25n-hip": "2026-12-24 15:47-15:56, the 2-core shared VM (AMD EPYC), 2 workers, alone on "
                                       "the machine (the hip strategy of commit 741e02e)",
     "push-map-g1-whole-walk-hip": "2026-12-24 15:30-15:44, the 2-core shared VM (AMD EPYC), 2 workers, the test "
@@ -398,11 +413,37 @@ def push_table(data: dict[str, Any]) -> str:
     return "\n".join(out)
 
 
+def plan_table(data: dict[str, Any]) -> str:
+    """Unpushed walks of other plans: per step length and timing, whether the walk went on to its end (its
+    largest foot slip, cm) or fell (when, s)."""
+    rows = data["rows"]
+    timings = sorted({(float(r["single_support"]), float(r["double_support"])) for r in rows})
+    lengths = sorted({float(r["step_length"]) for r in rows})
+    cell = {(float(r["step_length"]), float(r["single_support"]), float(r["double_support"])): r for r in rows}
+    out = ["cells: 'ok' and the largest foot slip (cm), or 'fell' and when (s from the start)", "",
+           "| step (m) | " + " | ".join(f"{ss:g} s + {ds:g} s" for ss, ds in timings) + " |",
+           "|" + "---|" * (1 + len(timings))]
+    for sl in lengths:
+        cells = []
+        for ss, ds in timings:
+            r = cell.get((sl, ss, ds))
+            if r is None:
+                cells.append("")
+            elif r.get("status") == "fell" or r.get("fell"):
+                cells.append(f"**fell** {float(r['sim_time_s']):.1f}")
+            else:
+                cells.append(f"ok {100 * float(r['walk.max_foot_slip_m']):.1f}")
+        out.append(f"| {sl:g} | " + " | ".join(cells) + " |")
+    return "\n".join(out)
+
+
 def body(sec: Section, data: Any, text: str | None) -> str:
     if sec.module is not None and data is not None:
         return importlib.import_module(f"benchmarks.{sec.module}").table(data).rstrip("\n")
     if sec.stem.startswith("push-map") and data is not None:
         return push_table(data)
+    if sec.stem.startswith("walk-plans") and data is not None:
+        return plan_table(data)
     if text is not None:
         return text.rstrip("\n")
     return json.dumps(data, indent=1)[:4000]

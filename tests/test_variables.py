@@ -43,6 +43,22 @@ def test_param_gives_a_default_that_outside_values_override():
     assert out == "7 2"
     assert it.variables["a"] == "7" and it.variables["b"] == "2"
     assert it.variables["robot"] == "talos" and it.variables["step_length"] == "0.2"  # the robot's own
+    assert it.variables["single_support"] == "0.8" and it.variables["double_support"] == "0.2"  # its timing
+
+
+def test_a_plan_of_other_timing_walks_at_that_timing():
+    """walk.sot takes the robot's timing from $single_support and $double_support: a sweep's --param changes the
+    pattern generator's (pg.getParameters says so) before the steps are given."""
+    from pathlib import Path
+
+    demos = Path(__file__).resolve().parent.parent / "demos"
+    it = Interpreter(robot="g1", variables={"single_support": "0.6", "double_support": "0.3"})
+    text = (demos / "walk.sot").read_text().split("OpenHRP.play")[0]
+    it.execute(text.replace("import walk-graph.sot", (demos / "walk-graph.sot").read_text()))
+    params = it.execute("pg.getParameters")
+    assert "0.6" in params and "0.3" in params
+    assert it.pool.get("pg").engine._params["single_support"] == 0.6
+    assert it.pool.get("pg").engine._params["double_support"] == 0.3
 
 
 def test_variables_in_procedures_and_loops():

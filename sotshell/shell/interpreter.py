@@ -415,8 +415,11 @@ class Interpreter:
 
 def _robot_variables(robot: str) -> dict[str, str]:
     """`$robot`, and the step plan of the robot's `[walking]` table (`$step_length`, `$step_width`,
-    `$side_step_width`): a demo that writes its steps with them walks every robot at its own scale."""
+    `$side_step_width`, and its timing `$single_support`, `$double_support`, else the pattern generator's
+    defaults): a demo that writes its steps with them walks every robot at its own scale, and a sweep can
+    change them (`--param single_support=0.6`)."""
     from ..robots.description import load_description
+    from ..walking.parameters import PARAMETERS
 
     out = {"robot": robot}
     try:
@@ -426,4 +429,6 @@ def _robot_variables(robot: str) -> dict[str, str]:
     for key in ("step_length", "step_width", "side_step_width"):
         if key in walking:
             out[key] = f"{walking[key]:.12g}"
+    for key in ("single_support", "double_support"):
+        out[key] = f"{walking.get(key, PARAMETERS[key].default):.12g}"
     return out

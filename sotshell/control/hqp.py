@@ -273,7 +273,7 @@ class HQPSolver:
         The top level's unit rows (joint limits: q̇_j within bounds) become DAQP's simple bounds on the
         variables; rows without any coefficient (a polygon's missing edges) are left out. What that makes of
         the rows (`_DaqpLayout`: which row goes where, the buffers DAQP reads) is kept while the levels' sizes,
-        the pattern of the zero rows and the top level's jacobian are the same (the usual tick): then a tick
+        the pattern of the zero rows and the top level's unit rows are the same (the usual tick): then a tick
         only copies the bounds and the rows into DAQP's buffers."""
         daqp = self._daqp
         if daqp is None:
@@ -1203,7 +1203,7 @@ class _DaqpLayout:
     The top level's unit rows are simple bounds on the variables (``cols``: their joints), the other rows
     but the zero ones the rows of A (``runs``: contiguous ranges of kept rows, so that a tick copies slices,
     or hands J's own rows when they are one range). Made when the levels' sizes, the zero rows or the top
-    level's jacobian change; `fits` says whether it still holds."""
+    level's unit rows change; `fits` says whether it still holds."""
 
     __slots__ = ("rows", "nonzero", "top", "m0", "unit", "cols", "dup", "runs", "sense", "breaks", "A", "bu",
                  "bl", "n", "view", "unit_slice", "col_slice", "gather", "bu_tail", "bl_tail")
@@ -1252,7 +1252,7 @@ class _DaqpLayout:
         # bounds from d0 on are lo's and hi's entries in one order, `gather` (one take each, into `bu_tail` and
         # `bl_tail`). Their open sides go as they are (±inf): DAQP gives the same answer as with its own ±1e30 (its
         # DAQP_INF), bit for bit on the 3600 problems of talos-limits and reach-far that stop 36 compared, and
-        # tests/test_hqp.py holds it to that.
+        # tests/test_inequality.py holds it to that.
         self.gather = None
         dst = np.concatenate((self.cols, n + np.arange(nk)))
         if not self.dup and dst.size:
@@ -1293,7 +1293,8 @@ class _DaqpLayout:
 
     def bounds(self, lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """DAQP's upper and lower bounds: the simple bounds (±DAQP_INF where no unit row: written once, when the
-        layout is made), then the kept rows', clipped to ±DAQP_INF as they are copied."""
+        layout is made), then the kept rows'; gathered in one take per side in the usual layout (`gather`, the
+        open sides left at ±inf), else copied row range by row range and clipped to ±DAQP_INF."""
         n, bu, bl = self.n, self.bu, self.bl
         g = self.gather
         if g is not None:

@@ -263,6 +263,33 @@ SECTIONS = [
             "sotshell sweep demos/walk.sot --robot g1 --param step_length=-0.1,0.1,0.2,0.25 "
             "--param single_support=0.6,0.8,1.0 --param double_support=0.1,0.2,0.3 --workers 2 "
             "-o benchmarks/results/walk-plans-g1.json"),
+    Section("bench_limits", "Inequalities: talos-limits against DAQP hierarchical and mink",
+            "Talos with hard joint position and velocity limits > feet > CoM in the support polygon > a hand target "
+            "out of reach > posture: µs per step and how far each engine leaves the limits and the higher tasks",
+            "python benchmarks/bench_limits.py --json benchmarks/results/bench_limits.json"),
+    Section("bench_hqp", "The HQP solver on random hierarchies",
+            "5 levels, 40 variables, mixed equalities and bounds: sotshell's cascade (cold, warm) and DAQP's "
+            "hierarchical mode, each against the level-by-level reference",
+            "python benchmarks/bench_hqp.py --json benchmarks/results/bench_hqp.json"),
+    Section("bench_breakdown", "Where a tick's time goes",
+            "the graph's bookkeeping against each entity's maths, on talos-paper-stack and g1-8-tasks",
+            "python benchmarks/bench_breakdown.py --json benchmarks/results/bench_breakdown.json"),
+    Section("bench_kernel", "The solver's kernel, three ways",
+            "the hierarchy's fast path by LAPACK through scipy, numba and numpy, on the workloads' own stacks",
+            "python benchmarks/bench_kernel.py --json benchmarks/results/bench_kernel.json"),
+    Section("bench_mujoco", "The SoT's tick against MuJoCo's own step",
+            "each demo's whole tick, its control and its physics, against `mj_step` of the same model for the same "
+            "sub-steps, in one process, both robots",
+            "python benchmarks/bench_mujoco.py --json benchmarks/results/bench_mujoco.json"),
+    Section("bench_python_face", "The Python face",
+            "the same graph built from Python and from .sot, ticked in turns, and what driving it from Python costs",
+            "python benchmarks/bench_python_face.py --json benchmarks/results/bench_python_face.json"),
+    Section("bench_ros", "ROS 2 over Zenoh and MCAP recordings",
+            "what publishing, joint states and a rosbag2 (MCAP) recording cost demos/walk.sot's tick, and what the "
+            "recordings weigh",
+            "python benchmarks/bench_ros.py --json benchmarks/results/bench_ros.json"),
+    Section("tick-ab", "Before / after: the tick branch (issue 20)",
+            "figures before and after the compiled-tick branch, in turns in one session", "(see the file)"),
     Section("wave3-ab", "Before / after: wave 3 (issues 20-26)", "the wave's start and main after its merges, "
             "`python -m benchmarks`, `bench_control` and G1's workload alone, in turns on one quiet machine",
             "(see the file)"),

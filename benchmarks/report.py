@@ -297,6 +297,8 @@ SECTIONS = [
 
 #: Where a results file does not carry its machine and date: what the commit that recorded it says.
 RECORDED = {
+    "tick-ab": "2026-12-23 18:06-18:44, the 2-core shared VM (AMD EPYC), in turns in one session, load 2.2-11 "
+               "(the file gives each run's; commit f6e8038)",
     "walk-plans-talos": "2026-12-24 17:12-17:14, the 2-core shared VM (AMD EPYC), 2 workers, alone on the machine "
                         "(stop 36)",
     "walk-plans-g1": "2026-12-24 17:14-17:15, the 2-core shared VM (AMD EPYC), 2 workers, alone on the machine "

@@ -235,6 +235,21 @@ SECTIONS = [
             "sotshell sweep demos/walk-push.sot --robot g1 --param pushtick=720:1070:50 --param angle=0:315:45 "
             "--param force=15 --param duration=0.4 --param aftertick=2100 --workers 2 "
             "-o benchmarks/results/push-map-g1-0.4s.json"),
+    Section("push-map-g1-pelvis-hip", "Push recovery over a gait cycle, G1 pushed at the pelvis, the hip strategy",
+            "as push-map-g1-pelvis, with the hip strategy (robots/g1.toml [hip_strategy])",
+            "sotshell sweep demos/walk-push.sot --robot g1 --param pushtick=720:1070:50 --param angle=0:315:45 "
+            "--param force=30 --param point=waist --param aftertick=2100 --workers 2 "
+            "-o benchmarks/results/push-map-g1-pelvis-hip.json"),
+    Section("push-map-g1-0.1s-hip", "Push recovery over a gait cycle, G1, 0.1 s pushes, the hip strategy",
+            "as push-map-g1-0.1s, with the hip strategy",
+            "sotshell sweep demos/walk-push.sot --robot g1 --param pushtick=720:1070:50 --param angle=0:315:45 "
+            "--param force=60 --param duration=0.1 --param aftertick=2100 --workers 2 "
+            "-o benchmarks/results/push-map-g1-0.1s-hip.json"),
+    Section("push-map-g1-0.4s-hip", "Push recovery over a gait cycle, G1, 0.4 s pushes, the hip strategy",
+            "as push-map-g1-0.4s, with the hip strategy",
+            "sotshell sweep demos/walk-push.sot --robot g1 --param pushtick=720:1070:50 --param angle=0:315:45 "
+            "--param force=15 --param duration=0.4 --param aftertick=2100 --workers 2 "
+            "-o benchmarks/results/push-map-g1-0.4s-hip.json"),
     Section("sessions2010", "2010 sessions: the share of commands that run",
             "the repo's 2010-style sessions and the 2010 forms of the real ones, command by command on the "
             "kinematic Talos (before the forms of issue 24: 554 / 579, 95.7 %)",
@@ -297,6 +312,12 @@ SECTIONS = [
 
 #: Where a results file does not carry its machine and date: what the commit that recorded it says.
 RECORDED = {
+    "push-map-g1-pelvis-hip": "2026-12-24 17:41-17:44, the 2-core shared VM (AMD EPYC), 2 workers, alone on the "
+                              "machine (stop 36)",
+    "push-map-g1-0.1s-hip": "2026-12-24 17:44-17:47, the 2-core shared VM (AMD EPYC), 2 workers, alone on the machine "
+                            "(stop 36)",
+    "push-map-g1-0.4s-hip": "2026-12-24 17:47-17:50, the 2-core shared VM (AMD EPYC), 2 workers, alone on the machine "
+                            "(stop 36)",
     "tick-ab": "2026-12-23 18:06-18:44, the 2-core shared VM (AMD EPYC), in turns in one session, load 2.2-11 "
                "(the file gives each run's; commit f6e8038)",
     "walk-plans-talos": "2026-12-24 17:12-17:14, the 2-core shared VM (AMD EPYC), 2 workers, alone on the machine "

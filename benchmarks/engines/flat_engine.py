@@ -20,9 +20,8 @@ import numpy as np
 import pinocchio as pin
 
 from benchmarks.workloads import Reference, Workload
+from sotshell.control.features.joint_limits import DEFAULT_THRESHOLD as JOINT_LIMIT_THRESHOLD
 from sotshell.control.solver import HierarchySolver
-
-JOINT_LIMIT_THRESHOLD = 0.1  # FeatureJointLimits' default (features/joint_limits.py)
 
 
 class FlatEngine:
@@ -88,6 +87,15 @@ class FlatEngine:
             e[k:k + 3] = pin.log3(R)
             np.dot(pin.Jlog3(R), nu[3:], out=J[k:k + 3])
 
+    def _toward_point(self, name: str, r: int, t: float) -> None:
+        """The 3 rows of a position task toward the workload's moving point for `name`, in the world's axes (the
+        desired orientation the world's: e = p − p*, J = R·Jv), at row r."""
+        m, d = self.model, self.data
+        fid = self.fid[name]
+        M = pin.updateFramePlacement(m, d, fid).homogeneous
+        np.subtract(M[:3, 3], self.ref.position(name, t), out=self.e[r:r + 3])
+        np.dot(M[:3, :3], pin.getFrameJacobian(m, d, fid, pin.LOCAL)[:3], out=self.J[r:r + 3])
+
     def step(self, k: int) -> None:
         t = (k + 1) * self.w.dt
         m, d, q, J, e, ref = self.model, self.data, self.q, self.J, self.e, self.ref
@@ -97,10 +105,7 @@ class FlatEngine:
             self._pose("right_foot", 6, slice(0, 6))
             J[12:15] = pin.jacobianCenterOfMass(m, d, False)
             np.subtract(pin.centerOfMass(m, d, pin.POSITION, False), ref.position("com", t), out=e[12:15])
-            fid = self.fid["left_hand"]  # position toward the moving point, in the world's axes (R_d = I)
-            M = pin.updateFramePlacement(m, d, fid).homogeneous
-            np.subtract(M[:3, 3], ref.position("left_hand", t), out=e[15:18])
-            np.dot(M[:3, :3], pin.getFrameJacobian(m, d, fid, pin.LOCAL)[:3], out=J[15:18])
+            self._toward_point("left_hand", 15, t)
             np.subtract(q[7:], self.post, out=e[18:])
             np.multiply(e, self.gain, out=e)
             v = self.solver.solve_stacked(J, e, self.rows, self.lams, None, out=self.out)
@@ -130,10 +135,7 @@ class FlatEngine:
         self._pose("waist", r + 3, slice(3, 6))
         r += 6
         self._pose("left_hand", r, slice(0, 3))
-        fid = self.fid["right_hand"]  # position toward the moving point, in the world's axes (R_d = I)
-        M = pin.updateFramePlacement(m, d, fid).homogeneous
-        np.subtract(M[:3, 3], ref.position("right_hand", t), out=e[r + 3:r + 6])
-        np.dot(M[:3, :3], pin.getFrameJacobian(m, d, fid, pin.LOCAL)[:3], out=J[r + 3:r + 6])
+        self._toward_point("right_hand", r + 3, t)
         self._pose("chest", r + 6, slice(3, 6))
         r += 9
         if a != self.limit_rows:  # the posture's rows [0 I] move with the joint-limit rows above them

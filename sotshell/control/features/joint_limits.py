@@ -32,6 +32,9 @@ if TYPE_CHECKING:
     from ...graph.pool import Pool
 
 
+#: The share of a joint's range, at each end, where its row is active (`setThreshold` changes it).
+DEFAULT_THRESHOLD = 0.1
+
 class FeatureJointLimits(Feature):
     """e(q) = n(q) − clip(n(q), −b, b), n = 2(q − l)/w − 1; J = diag(2/w); the active rows only."""
 
@@ -40,7 +43,7 @@ class FeatureJointLimits(Feature):
 
     def __init__(self, name: str, pool: Pool) -> None:
         super().__init__(name, pool)
-        self.threshold = 0.1
+        self.threshold = DEFAULT_THRESHOLD
         self.joint = self.add_input("joint", types.VECTOR, doc="the state q (size nv)")
         self.upperJl = self.add_input("upperJl", types.VECTOR, doc="upper limits (state layout, dyn.upperJl)")
         self.lowerJl = self.add_input("lowerJl", types.VECTOR, doc="lower limits (state layout, dyn.lowerJl)")

@@ -60,6 +60,7 @@ LIBRARY: dict[str, str] = {
     "GainAdaptive": "sotshell.control.gain_adaptive:GainAdaptive",
     "SOT": "sotshell.control.sot:SOT",
     "SOTH": "sotshell.control.inequality:SOTH",
+    "MemoryTaskSOTH": "sotshell.control.memory_soth:MemoryTaskSOTH",
     "SolverKine": "sotshell.control.inequality:SolverKine",
     "TaskInequality": "sotshell.control.inequality:TaskInequality",
     "TaskJointLimits": "sotshell.control.inequality:TaskJointLimits",

@@ -428,3 +428,33 @@ def test_daqp_bounds_gathered_with_open_sides_as_they_are():
     x_big = daqp.solve(None, None, A, bu_ref, bl_ref, lay.sense, lay.breaks)
     assert x_inf[2] == x_big[2] and x_inf[2] > 0
     assert np.array_equal(np.asarray(x_inf[0]), np.asarray(x_big[0]))
+
+
+def test_soth_fill_memory_signal_writes_each_task_rows_and_residuals():
+    """sot-core 2010's SOTH.fillMemorySignal: one <task>_memSOTH per task of the stack (pushed before or after
+    the flag), its JK the task's rows as solved and diff the control's residuals: ė* − JK·u on an equality task
+    (the posture, left free at the bottom: not met, so not zero), min(JK·u − lo, hi − JK·u) >= 0 on the bounds."""
+    it = _it(ROBOT, LIMITS, FEET, FAR_HAND, "new SOTH sot\nsot.push taskLim\n")
+    assert it.execute("sot.fillMemorySignal") == "fillMemorySignal = false"
+    it.execute("sot.fillMemorySignal 1")
+    assert it.execute("sot.fillMemorySignal") == "fillMemorySignal = true"
+    assert "taskLim_memSOTH" in it.pool.entities and "taskLf_memSOTH" not in it.pool.entities
+    it.execute(_stack("taskLf", "taskRf", "taskLH", "taskPosture"))  # made at the push while the flag is on
+    _run(it, 20)
+    t = it.pool.time
+    u = _now(it, "sot.control")  # (read now: the control of the state the last tick published, as every value read)
+    lim_jk, lim_diff = (_now(it, f"taskLim_memSOTH.{s}") for s in ("JK", "diff"))
+    assert lim_jk.shape == (u.size - 6, u.size) and (lim_diff >= -1e-9).all()
+    b = it.pool.get("taskLim").bounds(t)
+    assert np.allclose(lim_diff, np.minimum(lim_jk @ u - b[1], b[2] - lim_jk @ u))
+    for task, rows in (("taskLf", 6), ("taskLH", 3), ("taskPosture", u.size - 6)):
+        jk, diff = (_now(it, f"{task}_memSOTH.{s}") for s in ("JK", "diff"))
+        assert jk.shape == (rows, u.size) and diff.shape == (rows,)
+        assert np.allclose(jk, it.pool.signal(f"{task}.jacobian").refresh(t))
+        assert np.allclose(diff, it.pool.signal(f"{task}.task").refresh(t) - jk @ u)
+    assert np.abs(_now(it, "taskLf_memSOTH.diff")).max() < 1e-6  # the feet, on top, are met
+    assert np.abs(_now(it, "taskPosture_memSOTH.diff")).max() > 1e-3  # the posture, below the far hand, is not
+    assert it.pool.signal("taskLH_memSOTH.JK").time == t
+    it.execute("sot.fillMemorySignal 0")
+    _run(it, 1)
+    assert it.pool.signal("taskLH_memSOTH.JK").time == t  # no longer written

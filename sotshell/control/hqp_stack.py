@@ -17,6 +17,7 @@ import numpy as np
 
 from ..errors import ArgError
 from .hqp import HQPSolver
+from .memory_soth import fill_memories
 from .solver import LevelError
 from .stacked import StackedRows
 
@@ -112,6 +113,10 @@ def hqp_control(sot: Entity, t: int) -> np.ndarray:
     except LevelError as err:
         who = tasks[err.level].name if 0 <= err.level < len(tasks) else None
         raise ArgError(f"{sot.name}: {f'task {who}: {err.reason}' if who else err}") from None
+    if getattr(sot, "fill_memory", False):  # SOTH.fillMemorySignal: each task's rows and residuals, for traces
+        r = sum(rows[:ncons])
+        fill_memories(sot.pool, sot.stack, J[r:], lo[r:], hi[r:], rows[ncons:],
+                      [b is not None for b in bounds[ncons:]], out if free else qd, t)
     if debug:
         lines = solver.trace or ["(the last active set was right: no search)"]
         sot.pool.session.note(f"{sot.name}: solve at t = {t} ({solver.path}):\n  " + "\n  ".join(lines))

@@ -49,6 +49,7 @@ from ..graph.signal import Signal
 from ..language.literals import Flags
 from ..language.multibound import MultiBounds
 from .features.base import EMPTY
+from .memory_soth import make_memories
 from .sot import SOT
 from .task import Task
 
@@ -454,3 +455,24 @@ class SOTH(SolverKine):
 
     class_name = "SOTH"
     doc = "stack of tasks with inequalities (soth HQP): push/up/down/rm/clear, setSize, damping, resetAset"
+
+    def __init__(self, name: str, pool: Pool) -> None:
+        super().__init__(name, pool)
+        self.fill_memory = False  # sot-core 2010's fillMemorySignal (read by control.hqp_stack)
+
+    @command("fillMemorySignal", Arg("on", Bool(), default=None),
+             help="Keep, for each task of the stack, an entity <task>_memSOTH whose signals JK (the task's rows "
+                  "as solved) and diff (the control's residual on each row) are written after every control; "
+                  "no argument: show it.")
+    def fill_memory_signal(self, on: bool | None = None) -> str | None:
+        if on is None:
+            return f"fillMemorySignal = {'true' if self.fill_memory else 'false'}"
+        self.fill_memory = bool(on)
+        if self.fill_memory:
+            make_memories(self.pool, self.stack)
+        return None
+
+    def _hold(self, task: Task) -> None:  # (a task pushed, or a constraint added: SOT's commands)
+        super()._hold(task)
+        if self.fill_memory and task in self.stack:
+            make_memories(self.pool, [task])

@@ -16,6 +16,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import platform
 import subprocess
 import sys
 from pathlib import Path
@@ -65,10 +66,19 @@ def flatten(x: Any, prefix: str = "") -> dict[str, Any]:
     return out
 
 
+#: The CPU paths the figures are recorded and compared with, the same on every x86-64 machine with AVX2:
+#: OpenBLAS's Haswell kernels and numpy without its AVX-512 loops. A long simulation drifts past 1e-9 when one
+#: BLAS kernel or one ufunc rounds otherwise: an Intel Xeon with AVX-512 gave the same code other figures than
+#: the AMD EPYC that recorded them (lead-by-hand's final x 0.9373 against 0.9382 m), with these the same bits.
+PINNED_CPU = {"OPENBLAS_CORETYPE": "Haswell", "NPY_DISABLE_CPU_FEATURES": "X86_V4 AVX512_ICL AVX512_SPR"} \
+    if platform.machine().lower() in ("x86_64", "amd64") else {}
+
+
 def run_summary(name: str, tmp: Path) -> dict[str, Any]:
     robot, script, _ = RUNS[name]
     out = tmp / f"{name}.json"
-    env = dict(os.environ, PYTHONPATH=os.pathsep.join(filter(None, (str(ROOT), os.environ.get("PYTHONPATH")))))
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join(filter(None, (str(ROOT), os.environ.get("PYTHONPATH")))),
+               **PINNED_CPU)
     r = subprocess.run([sys.executable, "-m", "sotshell.shell.cli", "--robot", robot, script, "--summary", str(out)],
                        capture_output=True, text=True, timeout=900, cwd=DEMOS, env=env)
     assert r.returncode == 0, r.stdout[-2000:] + r.stderr[-2000:]

@@ -196,6 +196,23 @@ SECTIONS = [
             "sotshell sweep demos/walk-push.sot --robot g1 --param pushtick=37:2737:100 --param angle=0:315:45 "
             "--param force=20 --param aftertick=2100 --workers 2 "
             "-o benchmarks/results/push-map-g1-whole-walk-20n-offset-hip.json"),
+    Section("push-map-g1-cycle-momentum", "Push recovery over a gait cycle, G1, the angular momentum held",
+            "as push-map-g1-cycle-hip (30 N), the angular momentum about the CoM (pitch, yaw) held at zero while "
+            "walking (walk-graph.sot's taskMomentum)",
+            "sotshell sweep demos/walk-push.sot --robot g1 --param pushtick=720:1070:50 --param force=30 "
+            "--param angle=0:315:45 --param aftertick=2100 --workers 2 "
+            "-o benchmarks/results/push-map-g1-cycle-momentum.json"),
+    Section("push-map-g1-whole-walk-momentum",
+            "Push recovery over the whole walk, G1 at 30 N, the angular momentum held",
+            "as push-map-g1-whole-walk-hip, the angular momentum held at zero while walking",
+            "sotshell sweep demos/walk-push.sot --robot g1 --param pushtick=10:2810:100 --param force=30 "
+            "--param angle=0:315:45 --param aftertick=2100 --workers 2 "
+            "-o benchmarks/results/push-map-g1-whole-walk-momentum.json"),
+    Section("push-map-talos-whole-walk-momentum", "Push recovery over the whole walk, Talos, the angular momentum held",
+            "as push-map-talos-whole-walk (60 N), the angular momentum held at zero while walking",
+            "sotshell sweep demos/walk-push.sot --robot talos --param pushtick=10:2810:100 --param force=60 "
+            "--param angle=0:315:45 --param aftertick=2100 --workers 2 "
+            "-o benchmarks/results/push-map-talos-whole-walk-momentum.json"),
     Section("push-map-g1-whole-walk-25n", "Push recovery over the whole walk, G1 at 25 N",
             "as push-map-g1-whole-walk at 25 N",
             "sotshell sweep demos/walk-push.sot --robot g1 --param pushtick=10:2810:100 --param angle=0:315:45 "
@@ -278,6 +295,27 @@ SECTIONS = [
             "sotshell sweep demos/walk.sot --robot g1 --param step_length=-0.1,0.1,0.2,0.25 "
             "--param single_support=0.6,0.8,1.0 --param double_support=0.1,0.2,0.3 --workers 2 "
             "-o benchmarks/results/walk-plans-g1.json"),
+    Section("walk-plans-talos-momentum", "Other plans, unpushed: Talos, the angular momentum held",
+            "as walk-plans-talos, the angular momentum about the CoM (pitch, yaw) held at zero while walking",
+            "sotshell sweep demos/walk.sot --robot talos --param step_length=-0.1,0.1,0.3,0.35 "
+            "--param single_support=0.6,0.8,1.0 --param double_support=0.1,0.2,0.3 --workers 2 "
+            "-o benchmarks/results/walk-plans-talos-momentum.json"),
+    Section("walk-plans-g1-momentum", "Other plans, unpushed: G1, the angular momentum held",
+            "as walk-plans-g1, the angular momentum held at zero while walking",
+            "sotshell sweep demos/walk.sot --robot g1 --param step_length=-0.1,0.1,0.2,0.25 "
+            "--param single_support=0.6,0.8,1.0 --param double_support=0.1,0.2,0.3 --workers 2 "
+            "-o benchmarks/results/walk-plans-g1-momentum.json"),
+    Section("walk-plans-talos-fast", "Faster plans, unpushed: Talos before the angular momentum was held",
+            "Talos's 10 steps of 0.32-0.4 m in 0.55-0.7 s single support and 0.15 or 0.2 s double support, with the "
+            "walk-graph.sot of commit 3edd069 (no angular momentum task)",
+            "sotshell sweep demos/walk.sot --robot talos --param step_length=0.32,0.35,0.38,0.4 "
+            "--param single_support=0.55,0.6,0.65,0.7 --param double_support=0.15,0.2 --workers 2 "
+            "-o benchmarks/results/walk-plans-talos-fast.json   (at commit 3edd069)"),
+    Section("walk-plans-talos-fast-momentum", "Faster plans, unpushed: Talos, the angular momentum held",
+            "as walk-plans-talos-fast, the angular momentum held at zero while walking",
+            "sotshell sweep demos/walk.sot --robot talos --param step_length=0.32,0.35,0.38,0.4 "
+            "--param single_support=0.55,0.6,0.65,0.7 --param double_support=0.15,0.2 --workers 2 "
+            "-o benchmarks/results/walk-plans-talos-fast-momentum.json"),
     Section("bench_limits", "Inequalities: talos-limits against DAQP hierarchical and mink",
             "Talos with hard joint position and velocity limits > feet > CoM in the support polygon > a hand target "
             "out of reach > posture: µs per step and how far each engine leaves the limits and the higher tasks",
@@ -310,8 +348,20 @@ SECTIONS = [
             "(see the file)"),
 ]
 
+#: Stop 37's machine: this project's 2-core VM on an Intel Xeon host with AVX-512 (the earlier stops': AMD EPYC).
+_XEON = "the 2-core shared VM (Intel Xeon, AVX-512), 2 workers"
+
 #: Where a results file does not carry its machine and date: what the commit that recorded it says.
 RECORDED = {
+    "walk-plans-talos-momentum": f"2026-12-24 18:52-18:53, {_XEON}, alone on the machine (stop 37)",
+    "walk-plans-talos-fast": f"2026-12-24 18:53-18:54, {_XEON}, alone on the machine; demos/walk.sot with the "
+                             "walk-graph.sot of commit 3edd069 (copied aside: the file's script path), stop 37",
+    "walk-plans-talos-fast-momentum": f"2026-12-24 18:53, {_XEON}, alone on the machine (stop 37)",
+    "push-map-g1-cycle-momentum": f"2026-12-24 18:56-18:58, {_XEON}, single demo runs beside it (stop 37)",
+    "push-map-talos-whole-walk-momentum": f"2026-12-24 18:58-19:08, {_XEON}, single demo runs beside it at "
+                                          "times (stop 37)",
+    "walk-plans-g1-momentum": f"2026-12-24 19:08-19:09, {_XEON}, alone on the machine (stop 37)",
+    "push-map-g1-whole-walk-momentum": f"2026-12-24 19:09-19:16, {_XEON}, tests beside it at times (stop 37)",
     "push-map-g1-pelvis-hip": "2026-12-24 17:41-17:44, the 2-core shared VM (AMD EPYC), 2 workers, alone on the "
                               "machine (stop 36)",
     "push-map-g1-0.1s-hip": "2026-12-24 17:44-17:47, the 2-core shared VM (AMD EPYC), 2 workers, alone on the machine "

@@ -54,6 +54,7 @@ LIBRARY: dict[str, str] = {
     "FeatureVisualPoint": "sotshell.control.features.visual_point:FeatureVisualPoint",
     "FeatureJointLimits": "sotshell.control.features.joint_limits:FeatureJointLimits",
     "FeaturePosture": "sotshell.control.features.posture:FeaturePosture",
+    "FeatureAngularMomentum": "sotshell.control.features.angular_momentum:FeatureAngularMomentum",
     "Task": "sotshell.control.task:Task",
     "TaskPD": "sotshell.control.task_pd:TaskPD",
     "TaskConti": "sotshell.control.task_conti:TaskConti",

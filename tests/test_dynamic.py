@@ -99,6 +99,20 @@ def test_inertia_torques_momenta(dyn_it, robot):
     np.testing.assert_allclose(dyn_it.value("dyn.momenta"), h.vector, atol=1e-10)
 
 
+def test_centroidal_momentum_matrix_gives_the_momenta(dyn_it, robot):
+    """Jmomenta = A_G(q): A_G·v is the centroidal momentum Pinocchio computes (linear, then angular about the
+    CoM), and its linear rows are the mass times the CoM Jacobian (a check independent of the centroidal map)."""
+    q, s = random_state(robot, 7)
+    v = np.random.default_rng(8).normal(size=robot.nv)
+    set_state(dyn_it, s)
+    dyn_it.pool.signal("dyn.velocity").set_value(v, 0)
+    AG = dyn_it.value("dyn.Jmomenta")
+    assert AG.shape == (6, robot.nv)
+    np.testing.assert_allclose(AG @ v, dyn_it.value("dyn.momenta"), atol=1e-9)
+    mass = pin.computeTotalMass(robot.model)
+    np.testing.assert_allclose(AG[:3], mass * dyn_it.value("dyn.Jcom"), atol=1e-9)
+
+
 def test_zmp_of_a_static_robot_is_under_the_com(dyn_it, robot):
     set_state(dyn_it, np.array(robot.reference_state))
     com = dyn_it.value("dyn.com")

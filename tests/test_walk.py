@@ -96,6 +96,10 @@ def test_a_push_at_mid_walk_with_the_stabilizer():
     assert w["distance_m"] == pytest.approx(0.8, abs=0.06)
 
 
+#: walk-graph.sot's angular momentum task left without rows (its `active` no longer follows pg.inprocess)
+MOMENTUM_OFF = "unplug featureMomentum.active\nset featureMomentum.active 0\n"
+
+
 def _pushed(demo: str, pushtick: int, angle: float, robot: str = "talos", force: float = 60.0, extra: str = "",
             **gains: float | None) -> dict:
     """A pushing demo (walk-push.sot, walk-turn-push.sot: ``force`` N on the chest for 0.2 s at ``pushtick``
@@ -123,8 +127,9 @@ def test_a_forward_push_at_the_lift_off_is_taken_by_the_ankles():
     stance toe for a whole step (the DCM 0.1 m ahead, under the step adjustment's threshold) and fell after the
     next landing. The foot compliance (robots/talos.toml [stabilizer] kfoot) keeps the soles flat: the walk goes
     on, no slide. The landing tilt (the next foot set down on the floor the pitched robot stands on) takes it
-    by itself too, and so does the landing descent (the landed foot that carries nothing goes down to the floor);
-    without any of them, the robot falls."""
+    by itself too, and so does the landing descent (the landed foot that carries nothing goes down to the floor),
+    and since stop 37 the angular momentum held at zero while walking (walk-graph.sot's taskMomentum); without any
+    of them, the robot falls."""
     w = _pushed_as_the_right_stance_begins(None)
     assert not w["fell"] and w["steps"] == 10
     assert w["distance_m"] == pytest.approx(1.8, abs=0.05)
@@ -133,8 +138,10 @@ def test_a_forward_push_at_the_lift_off_is_taken_by_the_ankles():
     assert not w["fell"] and w["steps"] == 10
     w = _pushed_as_the_right_stance_begins(0.0, 0.0)  # the landing descent alone
     assert not w["fell"] and w["steps"] == 10
+    w = _pushed_as_the_right_stance_begins(0.0, 0.0, 0.0)  # the angular momentum held at zero alone
+    assert not w["fell"] and w["steps"] == 10
     with pytest.raises(SotError, match="fell"):  # none
-        _pushed_as_the_right_stance_begins(0.0, 0.0, 0.0)
+        _pushed("walk-push.sot", 900, 0, extra=MOMENTUM_OFF, kfoot=0.0, landingtilt=0.0, landingdescent=0.0)
 
 
 def _pushed_in_a_side_step(descent: float | None) -> dict:
@@ -149,11 +156,14 @@ def test_a_foot_that_lands_short_of_the_floor_goes_down_to_it():
     """Pushed toward its right as its left foot steps out sideways (the feet 0.27 m apart), Talos, tilted on its
     right foot, set the left one down above the real floor: it carried 0 N for the whole double support, the right
     foot lifted off on time, the robot dropped onto the left one and fell over it. The landing descent (the foot
-    that should carry weight and carries nothing goes down until it touches, robots/talos.toml) takes it."""
+    that should carry weight and carries nothing goes down until it touches, robots/talos.toml) takes it; since
+    stop 37 the angular momentum held at zero while walking takes it too; without either, it falls."""
     w = _pushed_in_a_side_step(None)
     assert not w["fell"] and w["steps"] == 10 and w["max_foot_slip_m"] < 0.03
+    w = _pushed_in_a_side_step(0.0)
+    assert not w["fell"] and w["steps"] == 10
     with pytest.raises(SotError, match="fell"):
-        _pushed_in_a_side_step(0.0)
+        _pushed("walk-turn-push.sot", 2220, 0, extra=MOMENTUM_OFF, landingdescent=0.0)
 
 
 @pytest.mark.slow
@@ -162,12 +172,13 @@ def test_g1_pushed_forward_at_a_lift_off_sets_its_foot_down_on_the_floor():
     0.04 rad on its right sole's outer edge; the left foot landed above the floor and carried nothing for the
     whole double support, the weight then fell on it at once and a rocking grew until it fell. The landing
     descent (robots/g1.toml) sets the foot down: the walk goes on to its end. (So does the hip strategy, which
-    rolls the torso against the sideways part of the roll: without either, it falls.)"""
+    rolls the torso against the sideways part of the roll, and the angular momentum held at zero while walking:
+    without any of them, it falls.)"""
     w = _pushed("walk-push.sot", 720, 0, robot="g1", force=30)
     assert not w["fell"] and w["steps"] == 10 and w["max_foot_slip_m"] < 0.03
     no_hip = "featureHip.gains 0 0.02 0.3 0.05\n"
     with pytest.raises(SotError, match="fell"):
-        _pushed("walk-push.sot", 720, 0, robot="g1", force=30, extra=no_hip, landingdescent=0.0)
+        _pushed("walk-push.sot", 720, 0, robot="g1", force=30, extra=no_hip + MOMENTUM_OFF, landingdescent=0.0)
     w = _pushed("walk-push.sot", 720, 0, robot="g1", force=30, landingdescent=0.0)
     assert not w["fell"] and w["steps"] == 10
 
@@ -209,4 +220,5 @@ def test_the_ten_step_demo(tmp_path):
     assert data["ticks"] == 100 + 3600  # the whole demo ran: standing again (pg.inprocess 0) at the end
     assert w["distance_m"] >= 1.5
     assert w["max_foot_slip_m"] < 0.015
-    assert np.isfinite(w["zmp_error_rms_m"]) and w["com_error_rms_m"] < 0.01
+    # (9.0 mm before the angular momentum was held at zero while walking, 10.2 with it: docs/push-map.md)
+    assert np.isfinite(w["zmp_error_rms_m"]) and w["com_error_rms_m"] < 0.011

@@ -112,6 +112,7 @@ class Dynamic(Dynamic2010):
         self._chol: np.ndarray | None = None  # the Cholesky factor of the inertia of version _chol_version
         self._chol_version = -1
         self._momenta = np.zeros(6)
+        self._jmomenta = np.zeros((6, nv))
         self.op_points: dict[str, tuple[int, tuple[str, ...]]] = {}
         # The size checks of `set`, applied again by the outputs to a plugged value (not checked on its way in).
         self._check_ff = _Size(6, f"{name}.ffposition", empty_ok=True)
@@ -145,6 +146,8 @@ class Dynamic(Dynamic2010):
         self.momenta = self.add_output("momenta", types.VECTOR, self._compute_momenta,
                                        (self.kinematics, self.velocity),
                                        doc="centroidal momentum (linear; angular about the CoM), world axes")
+        self.Jmomenta = self.add_output("Jmomenta", types.MATRIX, self._compute_jmomenta, k,
+                                        doc="the centroidal momentum matrix A_G(q) (6 x nv): momenta = A_G·q̇")
         self.torques = self.add_output("torques", types.VECTOR, self._compute_torques, dyn,
                                        doc="inverse dynamics tau = RNEA(q, v, a) (free-flyer wrench first)")
         self.upperJl = self.add_output("upperJl", types.VECTOR, None, doc="upper joint limits (state layout)")
@@ -275,6 +278,13 @@ class Dynamic(Dynamic2010):
         h = pin.computeCentroidalMomentum(self.model, self._ddata, self._q, v)
         self._momenta[:] = h.vector
         return self._momenta
+
+    def _compute_jmomenta(self, t: int) -> np.ndarray:
+        """A_G(q), the centroidal momentum matrix (Pinocchio's centroidal map: linear rows first, angular about
+        the CoM, world axes): a task on its angular rows regulates the angular momentum (resolved momentum)."""
+        a = self._jmomenta
+        a[:] = pin.computeCentroidalMap(self.model, self._ddata, self._q)
+        return a
 
     # -- op-points -----------------------------------------------------------------------------------------
     def _frame(self, joint: str) -> int:

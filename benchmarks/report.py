@@ -208,6 +208,33 @@ SECTIONS = [
             "sotshell sweep demos/walk-push.sot --robot g1 --param pushtick=10:2810:100 --param force=30 "
             "--param angle=0:315:45 --param aftertick=2100 --workers 2 "
             "-o benchmarks/results/push-map-g1-whole-walk-momentum.json"),
+    Section("push-map-g1-whole-walk-20n-offset-momentum",
+            "Push recovery over the whole walk, G1 at 20 N, other instants, the angular momentum held",
+            "as push-map-g1-whole-walk-20n-offset-hip, the angular momentum held at zero while walking",
+            "sotshell sweep demos/walk-push.sot --robot g1 --param pushtick=37:2737:100 --param force=20 "
+            "--param angle=0:315:45 --param aftertick=2100 --workers 2 "
+            "-o benchmarks/results/push-map-g1-whole-walk-20n-offset-momentum.json"),
+    Section("push-map-g1-pelvis-momentum",
+            "Push recovery over a gait cycle, G1 at the pelvis, the angular momentum held",
+            "as push-map-g1-pelvis-hip, the angular momentum held at zero while walking",
+            "sotshell sweep demos/walk-push.sot --robot g1 --param pushtick=720:1070:50 "
+            "--param force=30 --param point=waist "
+            "--param angle=0:315:45 --param aftertick=2100 --workers 2 "
+            "-o benchmarks/results/push-map-g1-pelvis-momentum.json"),
+    Section("push-map-g1-0.1s-momentum",
+            "Push recovery over a gait cycle, G1, 60 N x 0.1 s, the angular momentum held",
+            "as push-map-g1-0.1s-hip, the angular momentum held at zero while walking",
+            "sotshell sweep demos/walk-push.sot --robot g1 --param pushtick=720:1070:50 "
+            "--param force=60 --param duration=0.1 "
+            "--param angle=0:315:45 --param aftertick=2100 --workers 2 "
+            "-o benchmarks/results/push-map-g1-0.1s-momentum.json"),
+    Section("push-map-g1-0.4s-momentum",
+            "Push recovery over a gait cycle, G1, 15 N x 0.4 s, the angular momentum held",
+            "as push-map-g1-0.4s-hip, the angular momentum held at zero while walking",
+            "sotshell sweep demos/walk-push.sot --robot g1 --param pushtick=720:1070:50 "
+            "--param force=15 --param duration=0.4 "
+            "--param angle=0:315:45 --param aftertick=2100 --workers 2 "
+            "-o benchmarks/results/push-map-g1-0.4s-momentum.json"),
     Section("push-map-talos-whole-walk-momentum", "Push recovery over the whole walk, Talos, the angular momentum held",
             "as push-map-talos-whole-walk (60 N), the angular momentum held at zero while walking",
             "sotshell sweep demos/walk-push.sot --robot talos --param pushtick=10:2810:100 --param force=60 "
@@ -361,6 +388,11 @@ RECORDED = {
     "push-map-talos-whole-walk-momentum": f"2026-12-24 18:58-19:08, {_XEON}, single demo runs beside it at "
                                           "times (stop 37)",
     "walk-plans-g1-momentum": f"2026-12-24 19:08-19:09, {_XEON}, alone on the machine (stop 37)",
+    "push-map-g1-whole-walk-20n-offset-momentum": f"2026-12-24 19:17-19:24, {_XEON}, tests beside it at times "
+                                                  "(stop 37)",
+    "push-map-g1-pelvis-momentum": f"2026-12-24 19:24-19:26, {_XEON}, tests beside it at times (stop 37)",
+    "push-map-g1-0.1s-momentum": f"2026-12-24 19:26-19:29, {_XEON}, tests beside it at times (stop 37)",
+    "push-map-g1-0.4s-momentum": f"2026-12-24 19:29-19:31, {_XEON}, alone on the machine (stop 37)",
     "push-map-g1-whole-walk-momentum": f"2026-12-24 19:09-19:16, {_XEON}, tests beside it at times (stop 37)",
     "push-map-g1-pelvis-hip": "2026-12-24 17:41-17:44, the 2-core shared VM (AMD EPYC), 2 workers, alone on the "
                               "machine (stop 36)",

@@ -8,11 +8,12 @@
     taskMomentum.add featureMomentum
 
 Why: the cart-table model behind the pattern generator lumps the robot in its CoM. A swing leg moved forward
-fast has an angular momentum about the CoM that the model does not see, and its rate moves the real ZMP away
-from the planned one (about 5 cm on Talos for a 0.35 m step in 0.6 s). A task J q̇ = 0 on the angular rows of
-the centroidal momentum matrix A_G (Kajita et al., "Resolved momentum control", IROS 2003, with a zero
-reference), below the feet, the CoM and the waist, makes the free joints (the arms, the torso) carry the opposite
-momentum, so the multibody's ZMP follows the plan's.
+fast has an angular momentum about the CoM that the model does not see, and its rate is a moment on the body
+that the plan does not count. A task J q̇ = 0 on the angular rows of the centroidal momentum matrix A_G (Kajita
+et al., "Resolved momentum control", IROS 2003, with a zero reference), below the feet, the CoM and the waist,
+makes the free joints (the arms, the torso) carry the opposite momentum. Measured in MuJoCo on Talos's 0.35 m
+steps in 0.8 + 0.2 s (demos/walk.sot, docs/push-map.md "The angular momentum held at zero"): the pitch momentum
+4.45 -> 1.28 kg m²/s RMS, the base's pitch range 0.044 -> 0.026 rad, and the walk that fell goes to its end.
 
 The error is zero (the rows ask q̇ for zero angular momentum, whatever the gain), the jacobian the angular rows
 3-5 of `Jmomenta` (Pinocchio's centroidal map: world axes, about the CoM) chosen by `selec`. While `active` is

@@ -399,7 +399,7 @@ RECORDED = {
     "push-map-g1-pelvis-momentum": f"2026-12-24 19:24-19:26, {_XEON}, tests beside it at times (stop 37)",
     "push-map-g1-0.1s-momentum": f"2026-12-24 19:26-19:29, {_XEON}, tests beside it at times (stop 37)",
     "push-map-g1-0.4s-momentum": f"2026-12-24 19:29-19:31, {_XEON}, alone on the machine (stop 37)",
-    "push-map-talos-25ms-momentum": f"2026-12-24 19:36-19:56, {_XEON}, alone on the machine but for a commit "
+    "push-map-talos-25ms-momentum": f"2026-12-24 19:32-19:56, {_XEON}, alone on the machine but for a commit "
                                     "and a fuzz run (stop 37)",
     "push-map-g1-whole-walk-momentum": f"2026-12-24 19:09-19:16, {_XEON}, tests beside it at times (stop 37)",
     "push-map-g1-pelvis-hip": "2026-12-24 17:41-17:44, the 2-core shared VM (AMD EPYC), 2 workers, alone on the "

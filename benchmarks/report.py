@@ -247,6 +247,20 @@ SECTIONS = [
             "sotshell sweep demos/walk-push.sot --robot talos --param pushtick=720:1115:5 --param force=60 "
             "--param point=waist --param angle=0:315:45 --param aftertick=2100 --workers 2 "
             "-o benchmarks/results/push-map-talos-pelvis-25ms-momentum.json"),
+    Section("push-map-talos-0.1s-50ms-momentum",
+            "Push recovery over a gait cycle every 50 ms, Talos, 120 N x 0.1 s, the angular momentum held",
+            "as push-map-talos-0.1s (the chest's 60 N x 0.2 s impulse in 0.1 s) every 50 ms, the angular momentum "
+            "held at zero while walking",
+            "sotshell sweep demos/walk-push.sot --robot talos --param pushtick=720:1115:10 --param force=120 "
+            "--param duration=0.1 --param angle=0:315:45 --param aftertick=2100 --workers 2 "
+            "-o benchmarks/results/push-map-talos-0.1s-50ms-momentum.json"),
+    Section("push-map-talos-0.4s-50ms-momentum",
+            "Push recovery over a gait cycle every 50 ms, Talos, 30 N x 0.4 s, the angular momentum held",
+            "as push-map-talos-0.4s-25ms (the same impulse in 0.4 s) every 50 ms, the angular momentum held at zero "
+            "while walking",
+            "sotshell sweep demos/walk-push.sot --robot talos --param pushtick=720:1115:10 --param force=30 "
+            "--param duration=0.4 --param angle=0:315:45 --param aftertick=2100 --workers 2 "
+            "-o benchmarks/results/push-map-talos-0.4s-50ms-momentum.json"),
     Section("push-map-talos-whole-walk-momentum", "Push recovery over the whole walk, Talos, the angular momentum held",
             "as push-map-talos-whole-walk (60 N), the angular momentum held at zero while walking",
             "sotshell sweep demos/walk-push.sot --robot talos --param pushtick=10:2810:100 --param force=60 "
@@ -406,6 +420,8 @@ RECORDED = {
     "push-map-g1-0.1s-momentum": f"2026-12-24 19:26-19:29, {_XEON}, tests beside it at times (stop 37)",
     "push-map-g1-0.4s-momentum": f"2026-12-24 19:29-19:31, {_XEON}, alone on the machine (stop 37)",
     "push-map-talos-pelvis-25ms-momentum": f"2026-12-24 19:56-20:17, {_XEON}, alone on the machine (stop 37)",
+    "push-map-talos-0.1s-50ms-momentum": f"2026-12-24 20:30-20:40, {_XEON}, alone on the machine (stop 37)",
+    "push-map-talos-0.4s-50ms-momentum": f"2026-12-24 20:40-20:49, {_XEON}, alone on the machine (stop 37)",
     "push-map-talos-25ms-momentum": f"2026-12-24 19:32-19:56, {_XEON}, alone on the machine but for a commit "
                                     "and a fuzz run (stop 37)",
     "push-map-g1-whole-walk-momentum": f"2026-12-24 19:09-19:16, {_XEON}, tests beside it at times (stop 37)",

@@ -6,25 +6,9 @@ import numpy as np
 import pytest
 
 from sotshell import Interpreter, SotError
+from tests.test_inequality import FEET, ROBOT  # (the robot, its op-points and both feet held)
 
-GRAPH = """
-new RobotSimu OpenHRP
-new Dynamic dyn
-plug OpenHRP.state dyn.position
-dyn.createOpPoint lf left_foot
-dyn.createOpPoint rf right_foot
-proc holdFoot pose jacobian feature desired task
--> new FeaturePoint6d feature
--> plug pose feature.position
--> plug jacobian feature.Jq
--> new FeaturePoint6d desired
--> feature.initSdes desired
--> new Task task
--> task.add feature
--> set task.controlGain 200
-endproc
-holdFoot dyn.lf dyn.Jlf featureLf featureLfDes taskLf
-holdFoot dyn.rf dyn.Jrf featureRf featureRfDes taskRf
+GRAPH = ROBOT + FEET + """
 new FeatureGeneric featureCom
 plug dyn.com featureCom.errorIN
 plug dyn.Jcom featureCom.jacobianIN

@@ -1228,7 +1228,7 @@ class _DaqpLayout:
             np.array_equal(c, np.arange(c[0], c[0] + c.size)) else None
         # what the layout takes from the values of J: which of the top level's rows are unit rows, and their joints
         # (its other rows, a top-level CoM inequality say, change every tick: they are rows of A like any other)
-        self.top = (J[self.unit_slice] if self.unit_slice is not None else J[self.unit]).tobytes()
+        self.top = self._unit_bytes(J)
         idx = np.flatnonzero(keep)
         cuts = np.flatnonzero(np.diff(idx) != 1) + 1
         self.runs = [(int(r[0]), int(r[-1]) + 1) for r in np.split(idx, cuts) if r.size]
@@ -1264,7 +1264,11 @@ class _DaqpLayout:
 
     def fits(self, rows: tuple[int, ...], nonzero: np.ndarray, J: np.ndarray, m0: int) -> bool:
         return rows == self.rows and m0 == self.m0 and nonzero.tobytes() == self.nonzero and \
-            (J[self.unit_slice] if self.unit_slice is not None else J[self.unit]).tobytes() == self.top
+            self._unit_bytes(J) == self.top
+
+    def _unit_bytes(self, J: np.ndarray) -> bytes:
+        """The bytes of the top level's unit rows of J (what the layout takes from J's values)."""
+        return (J[self.unit_slice] if self.unit_slice is not None else J[self.unit]).tobytes()
 
     def A_of(self, J: np.ndarray) -> np.ndarray:
         """The rows of A (J's kept rows): a view of J when they are contiguous, else copied into A's buffer."""

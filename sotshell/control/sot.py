@@ -31,6 +31,7 @@ from ..graph import Arg, Entity, command, types
 from ..graph.commands import Bool, EntityArg, Size, Word
 from .hqp_stack import hqp_control, is_bounded
 from .solver import HierarchySolver, LevelError
+from .stack_program import StackProgram, program_inputs
 from .stacked import RowsError, StackedRows, WidthError
 from ..graph.checks import MAX_DAMPING, finite, in_range
 from .features.base import EMPTY
@@ -67,6 +68,14 @@ class SOT(Entity):
         self._solver: HierarchySolver | None = None
         self._out = np.zeros(0)
         self._rows = StackedRows()
+        self.compiles = True  # `compile`: whether a program may be made
+        self._watched: list = []  # the features' outputs whose invalidation invalidates `control` (`_watch`)
+        self._program: StackProgram | None = None  # the compiled stack (control/stack_program.py), when made
+        self._program_deps = False  # whether `control` depends on the features' inputs (a program may run)
+        self._program_wait = 1  # general ticks before the next program is made
+        self._program_backoff = 1
+        self._program_start = 0  # program_ticks when the program was made
+        self.program_ticks = 0  # ticks the compiled stack computed (the others took the general path)
         self._rebuild()
 
     # -- structure -----------------------------------------------------------------------------------------
@@ -77,11 +86,29 @@ class SOT(Entity):
         """The dependencies of `control`: what each task reads to write its rows (`Task.stack_signals`)."""
         deps: list = [self.damping, self.q0, self.state]
         self._bounded = getattr(self, "always_hqp", False) or any(map(is_bounded, self.constraints + self.stack))
-        for task in self.constraints + self.stack:
-            deps += task.stack_signals()
-            deps.append(task.damping)
+        self._drop_program(rewired=True)
+        inputs = None if self._bounded or not self.compiles else program_inputs(self)
+        self._program_deps = inputs is not None
+        self._watch(inputs is not None)
+        if inputs is not None:  # what the features read: a tick then pulls no feature output (stack_program.py)
+            deps += inputs
+        else:
+            for task in self.constraints + self.stack:
+                deps += task.stack_signals()
+                deps.append(task.damping)
         self.control.set_deps(deps)
         self.constraint.set_deps([self.state] + [c.jacobian for c in self.constraints])
+
+    def _watch(self, on: bool) -> None:
+        """Watch the outputs of the stacked features (while `control` reads their inputs instead): a feature that
+        invalidates them (a command that changes its maths, e.g. `frame`) invalidates the control too."""
+        for o in self._watched:
+            if self.control in o.watchers:
+                o.watchers.remove(self.control)
+        self._watched = [o for task in self.constraints + self.stack for f in task.features
+                         for o in (f.error, f.jacobian)] if on else []
+        for o in self._watched:
+            o.watchers.append(self.control)
 
     def _task_changed(self, task: Entity) -> None:
         """A task's features, feed-forward or constants changed (the task notifies its subscribers)."""
@@ -127,12 +154,62 @@ class SOT(Entity):
             raise
 
     def _compute_control(self, t: int) -> np.ndarray:
-        """Each constraint then each task, top first, writes its rows into one buffer; eq. 8-9 solved there."""
+        """Each constraint then each task, top first, writes its rows into one buffer; eq. 8-9 solved there: by
+        the compiled stack once the graph under it has held for a tick, else by the general path."""
         if self._bounded:  # a task with inequalities: the hierarchical QP (control.hqp_stack)
             return hqp_control(self, t)
         lam0 = self.damping.value
         if not (lam0 >= 0.0 and math.isfinite(lam0)):
             raise ArgError(f"{self.name}.damping must be finite and >= 0, got {lam0}")
+        program = self._program
+        if program is not None:
+            try:
+                u = program.run(t, lam0)
+            except Exception:  # noqa: BLE001 - stale, or an error that the general path names as it always did
+                self._drop_program(not program.holds())
+            else:
+                self.program_ticks += 1
+                return u
+        if not self._program_deps:
+            return self._general_control(t, lam0)
+        tasks = self.constraints + self.stack
+        for task in tasks:  # (control depends on the features' inputs: their outputs are pulled here, as a
+            for sig in task.stack_signals():  # user's read does: checked against their inputs even at time t)
+                sig.refresh(t)
+        u = self._general_control(t, lam0)
+        self._program_wait -= 1
+        if self._program_wait <= 0:
+            self._make_program()
+        return u
+
+    def _make_program(self) -> None:
+        """The compiled stack for the graph as it is now (none while the stack has no row)."""
+        self._program_wait = self._program_backoff
+        n = self._rows.n
+        if n:
+            try:
+                program = StackProgram(self, n)
+            except Exception:  # noqa: BLE001 - a feature's kernel could not be made: the general path goes on
+                self._program_backoff = min(2 * self._program_backoff, 1024)
+                return
+            if program.J.shape[0]:
+                self._program = program
+                self._program_start = self.program_ticks
+
+    def _drop_program(self, rewired: bool) -> None:
+        """The compiled stack no longer fits (the graph changed, or a check or an error of the tick): the general
+        path until it is made again, after one general tick (more, doubling, while programs last under 2 ticks:
+        a graph that changes every tick is not compiled for nothing)."""
+        program = self._program
+        self._program = None
+        if program is not None and self.program_ticks - self._program_start < 2:
+            self._program_backoff = min(2 * self._program_backoff, 1024)
+        elif program is not None or rewired:
+            self._program_backoff = 1
+        self._program_wait = 1 if rewired and self._program_backoff == 1 else self._program_backoff
+
+    def _general_control(self, t: int, lam0: float) -> np.ndarray:
+        """The general path: each task's `write_rows` into `StackedRows`, `assemble`, the solve."""
         buf = self._rows
         buf.reset(self.nb_joints if self.nb_joints is not None else self.state.value.size)
         lams: list[float] = []
@@ -291,6 +368,19 @@ class SOT(Entity):
             return f"{self.name}: no constraint"
         return "\n".join(f"{self.name}: constraint {c.name}" for c in self.constraints)
 
+    @command("compile", Arg("on", Bool(), default=None),
+             help="Whether the stack runs as one compiled program once the graph under it holds for a tick "
+                  "(default true: the same control, faster); no argument: show it and the ticks it computed.")
+    def set_compile(self, on: bool | None = None) -> str | None:
+        if on is None:
+            state = "running" if self._program is not None else "not made" if self._program_deps else \
+                "not possible for this stack (an inequality, or a task that writes its own rows)"
+            on_off = "true" if self.compiles else "false"
+            return f"{on_off} (program {state}; {self.program_ticks} ticks computed by it)"
+        self.compiles = on
+        self._rebuild()
+        return None
+
     @command("recomputeEachTime", Arg("on", Bool(), default=None),
              help="Recompute the control at every new time even if nothing it reads changed (sot-core's); no "
                   "argument: show it.")
@@ -347,6 +437,7 @@ class SOT(Entity):
     def on_destroy(self) -> None:
         self.stack.clear()
         self.constraints.clear()
+        self._watch(False)
 
     def forget(self, other: Entity) -> None:
         """A destroyed task leaves the stack."""

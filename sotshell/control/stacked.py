@@ -38,6 +38,42 @@ class RowsError(ValueError):
         self.level = level
 
 
+def apply_laws(jb: np.ndarray, eb: np.ndarray, levels: Sequence[tuple[int, float, np.ndarray | None,
+               np.ndarray | None]], scales: Sequence[float], plain: bool) -> None:
+    """Each level's law on the rows stacked in (jb, eb), top first: ė* = scale·e + offset on its `m` rows, its
+    Jacobian's columns multiplied by its mask (levels: (m, scale, offset, mask)); one product when every level has
+    the same scale. The one place of it for `StackedRows.assemble` and the compiled stack (control/stack_program.py),
+    so both give the solver the same bits. Raises ValueError for an offset of a wrong size (the level in args[1])."""
+    s0 = scales[0]
+    uniform = scales.count(s0) == len(scales)
+    if uniform and s0 != 1.0:
+        if s0 == 0.0:
+            eb[:] = 0.0  # (constraints only: J q̇ = 0 whatever the error holds)
+        else:
+            eb *= s0
+    if uniform and plain:
+        return
+    r0 = 0
+    for k, (m, scale, offset, mask) in enumerate(levels):
+        r1 = r0 + m
+        if m:
+            if not uniform and scale != 1.0:
+                seg = eb[r0:r1]
+                if scale == 0.0:
+                    seg[:] = 0.0
+                else:
+                    seg *= scale
+            if offset is not None:
+                if offset.shape != (m,):
+                    raise ValueError(f"a law offset of size {offset.size} for {m} rows", k)
+                seg = eb[r0:r1]
+                seg += offset
+            if mask is not None:
+                seg = jb[r0:r1]
+                seg *= mask
+        r0 = r1
+
+
 class StackedRows:
     """Levels stacked top first: given by `add_level`, copied by `assemble`."""
 
@@ -160,36 +196,7 @@ class StackedRows:
                 self._width_error(n)
                 raise
         np.concatenate(self.eparts, out=eb)
-        scales = self._scales
-        s0 = scales[0]
-        uniform = scales.count(s0) == len(scales)
-        if uniform and s0 != 1.0:
-            if s0 == 0.0:
-                eb[:] = 0.0  # (constraints only: J q̇ = 0 whatever the error holds)
-            else:
-                eb *= s0
-        if uniform and self._plain:
-            self.n = n
-            return jb, eb
-        r0 = 0
-        for k, (m, scale, offset, mask) in enumerate(self.levels):
-            r1 = r0 + m
-            if m:
-                if not uniform and scale != 1.0:
-                    seg = eb[r0:r1]
-                    if scale == 0.0:
-                        seg[:] = 0.0
-                    else:
-                        seg *= scale
-                if offset is not None:
-                    if offset.shape != (m,):
-                        raise ValueError(f"a law offset of size {offset.size} for {m} rows", k)
-                    seg = eb[r0:r1]
-                    seg += offset
-                if mask is not None:
-                    seg = jb[r0:r1]
-                    seg *= mask
-            r0 = r1
+        apply_laws(jb, eb, self.levels, self._scales, self._plain)
         self.n = n
         return jb, eb
 

@@ -34,6 +34,9 @@ _changes = [0]  # bumped at every change made outside a pull: a user's read is c
 #: `CHANGES[0]`, the count of changes made outside the pulls (sets, plugs, publications, invalidations):
 #: a value read at time t stays the value at t while it is the same (read it, never write it)
 CHANGES = _changes
+#: `WIRING[0]`, the count of changes of dependency edges (plugs, new dependencies, outputs set to constants): what
+#: was derived from the graph's shape (a plan, a compiled stack) holds while it is the same (read it only)
+WIRING = _wiring
 
 
 def wiring_changed() -> None:
@@ -101,7 +104,7 @@ class Signal:
 class Output(Signal):
     """An output: `fn(t)` computes the value from the entity's inputs (declared in `deps`)."""
 
-    __slots__ = ("_func", "deps", "always", "_seen", "_constant", "_plan", "_plan_wiring", "_read_mark")
+    __slots__ = ("_func", "deps", "always", "_seen", "_constant", "_plan", "_plan_wiring", "_read_mark", "watchers")
 
     def __init__(self, name: str, entity: Entity, stype: SignalType, fn: Callable[[int], Any] | None,
                  deps: Sequence[Signal] = (), always: bool = False, doc: str = "") -> None:
@@ -115,6 +118,9 @@ class Output(Signal):
                                 tuple[Signal, ...], tuple[Signal, ...]], ...] = ()
         self._plan_wiring = -1
         self._read_mark = -1
+        #: outputs computed from what this one reads by a path that skips it (a compiled stack reads a feature's
+        #: inputs, not its outputs): invalidated with it
+        self.watchers: list[Output] = []
 
     def __call__(self, t: int) -> Any:
         """The value at time t, as a tick pulls it: a value computed at t (or later) is trusted."""
@@ -248,9 +254,12 @@ class Output(Signal):
         self.invalidate()
 
     def invalidate(self) -> None:
-        """The entity changed something the value depends on: recompute at the next pull, even at the same time."""
+        """The entity changed something the value depends on: recompute at the next pull, even at the same time
+        (and so do its `watchers`)."""
         self._seen = -1
         _changes[0] += 1
+        for w in self.watchers:
+            w.invalidate()
 
     def set_constant(self, value: Any, t: int) -> None:
         """`set` on an output: from now on it holds this value."""

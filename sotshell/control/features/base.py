@@ -26,6 +26,7 @@ from ...language.literals import Flags
 
 if TYPE_CHECKING:
     from ...graph.pool import Pool
+    from ..row_kernel import RowKernel
 
 #: The "not given" value of optional vector inputs (an empty vector means zero / absent).
 EMPTY = np.zeros(0)
@@ -106,6 +107,26 @@ class Feature(Entity):
     #: Whether `full_jacobian` reads what `full_error` computed (poses: the rotation between current and
     #: desired): the jacobian then depends on the error output, which is computed first.
     jacobian_uses_error = False
+
+    def row_kernel(self, n: int) -> RowKernel | None:
+        """This feature's rows, for its configuration now, as a kernel a compiled stack of n columns calls
+        (control/row_kernel.py); None (here): the stack reads its `error` and `jacobian` outputs instead."""
+        return None
+
+    def kernel_inputs(self) -> tuple[Signal, ...]:
+        """What the `error` and `jacobian` outputs read, the feature's own outputs left out: what a compiled stack
+        depends on for this feature (it computes the rows from them, or pulls the outputs)."""
+        out: dict[int, Signal] = {}
+        seen: set[int] = set()
+        todo = list(self.error.deps + self.jacobian.deps)
+        while todo:
+            d = todo.pop(0)
+            if d.is_input or d.entity is not self:
+                out.setdefault(id(d), d)
+            elif id(d) not in seen:  # an output of the feature's own: what it reads
+                seen.add(id(d))
+                todo.extend(d.deps)  # type: ignore[attr-defined]
+        return tuple(out.values())
 
     # -- sdes ----------------------------------------------------------------------------------------------
     def _check_sdes(self, value: Any) -> Any:

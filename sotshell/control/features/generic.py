@@ -20,6 +20,7 @@ import numpy as np
 from ...errors import ArgError
 from ...graph import Arg, command, types
 from ...graph.commands import Int
+from ..row_kernel import RowKernel, Stale, keeps_methods
 from .base import Feature
 
 if TYPE_CHECKING:
@@ -74,6 +75,17 @@ class FeatureGeneric(Feature):
             buf = self._diff = np.empty(s.shape)
         return np.subtract(s, sd, out=buf)
 
+    def row_kernel(self, n: int) -> RowKernel | None:
+        """Every row (the default selection) as rows of a compiled stack, of the sizes errorIN and jacobianIN
+        have now; None for another selection or a subclass that computes its rows otherwise."""
+        if self.selec.value is not self._every_row or not keeps_methods(
+                self, FeatureGeneric, "_compute_error", "_compute_jacobian", "full_error", "full_jacobian"):
+            return None
+        s, j = self.errorIN.value, self.jacobianIN.value
+        if s is None or j is None or s.ndim != 1 or j.shape != (s.shape[0], n):
+            return None
+        return _GenericRows(self, s.shape[0])
+
     def full_jacobian(self, t: int, des: Feature | None) -> np.ndarray:
         j = self.jacobianIN.value
         if self.dim_default:
@@ -84,3 +96,26 @@ class FeatureGeneric(Feature):
         if j.shape[0] != n:
             raise ArgError(f"{self.name}.jacobianIN has {j.shape[0]} rows but errorIN has size {n}")
         return j
+
+
+class _GenericRows(RowKernel):
+    """A FeatureGeneric in a compiled stack: `full_error` (errorIN − sdes.errorIN) and `full_jacobian`
+    (jacobianIN) copied into the stack's rows, as its task's level would copy its outputs."""
+
+    __slots__ = ("des", "dim_default")
+
+    def __init__(self, f: FeatureGeneric, rows: int) -> None:
+        super().__init__(f, rows)
+        self.des = f._des
+        self.dim_default = f.dim_default
+
+    def write(self, t: int) -> None:
+        f: FeatureGeneric = self.feature  # type: ignore[assignment]
+        if f.selec.value is not f._every_row or f._des is not self.des or f.dim_default != self.dim_default:
+            raise Stale
+        e = f.full_error(t, self.des)
+        J = f.full_jacobian(t, self.des)
+        if e.shape != self.e.shape or J.shape != self.J.shape:
+            raise Stale
+        self.e[...] = e
+        self.J[...] = J

@@ -26,6 +26,7 @@ from ...errors import ArgError
 from ...graph import Arg, Entity, command, types
 from ...graph.commands import Choice, EntityArg
 from ...graph.signal import Input, Signal
+from ..row_kernel import RowKernel, Stale, keeps_methods
 from .base import Feature
 
 if TYPE_CHECKING:
@@ -149,17 +150,10 @@ class PoseFeature(Feature):
         """e = [p; uθ] (desired) or [−Rᵀp; −uθ] (current) of dMc = (R, p), uθ = log3(R) (only when a rotation
         row is selected)."""
         self._compose(t, des)
-        e = self._e
-        inv = self._inverse
-        if not inv:
-            e[:3] = self._p
-        else:
-            np.dot(self._p, self._R, out=e[:3])  # Rᵀp
         if self._parts_val[1]:  # (the parts of this selec: `_compute_error` keeps them)
-            e[3:] = pin.log3(self._R)
-        if inv:
-            np.negative(e, out=e)
-        return e
+            return self._error_rows(BLOCK_FULL, self._e)
+        self._error_rows(BLOCK_TRANSLATION, self._e[:3])
+        return self._e
 
     def full_jacobian(self, t: int, des: Feature | None) -> np.ndarray:
         """J = [R·Jv; Jlog3(R)·Jω] (desired) or −[Jv + [Rᵀp]×·Jω; Jlog3(R)·Jω] (current), ν = Jq·q̇ = (Jv, Jω);
@@ -169,13 +163,38 @@ class PoseFeature(Feature):
         if J.shape != nu.shape:
             J = self._J = np.zeros(nu.shape)
         if self._parts_val[1]:  # (the parts of this selec: `_compute_error` keeps them)
-            np.dot(pin.Jlog3(self._R), nu[3:], out=J[3:])
-        else:
-            J[3:] = 0.0  # rows not selected
-        self._translation_rows(nu, J[:3])
-        if self._inverse:
-            np.negative(J, out=J)
+            return self._jacobian_rows(BLOCK_FULL, nu, J)
+        J[3:] = 0.0  # rows not selected
+        self._jacobian_rows(BLOCK_TRANSLATION, nu, J[:3])
         return J
+
+    def _error_rows(self, block: int, out: np.ndarray) -> np.ndarray:
+        """The error rows of `block` (BLOCK_FULL: 6, BLOCK_TRANSLATION / BLOCK_ROTATION: 3) of the dMc composed
+        last, into out: [p; log3 R], or [−Rᵀp; −log3 R] seen from the current frame. The one place of the pose
+        error: the `error` output and the compiled stack's kernel both write through it."""
+        inv = self._inverse
+        if block != BLOCK_ROTATION:
+            if not inv:
+                out[:3] = self._p
+            else:
+                np.dot(self._p, self._R, out=out[:3])  # Rᵀp
+        if block != BLOCK_TRANSLATION:
+            out[-3:] = pin.log3(self._R)
+        if inv:
+            np.negative(out, out=out)
+        return out
+
+    def _jacobian_rows(self, block: int, nu: np.ndarray, out: np.ndarray) -> np.ndarray:
+        """The Jacobian rows of `block` for the twist Jacobian ν (6 x nv) and the R composed last, into out:
+        [R·Jv; Jlog3(R)·Jω] (desired) or −[Jv + [Rᵀp]×·Jω; Jlog3(R)·Jω] (current). The one place of the pose
+        Jacobian (the `jacobian` output and the compiled stack's kernel)."""
+        if block != BLOCK_TRANSLATION:
+            np.dot(pin.Jlog3(self._R), nu[3:], out=out[-3:])
+        if block != BLOCK_ROTATION:
+            self._translation_rows(nu, out[:3])
+        if self._inverse:
+            np.negative(out, out=out)
+        return out
 
     def _checked_twist_jacobian(self) -> np.ndarray:
         nu = self._twist_jacobian(0)
@@ -201,37 +220,36 @@ class PoseFeature(Feature):
         if block == BLOCK_OTHER:
             return super()._compute_error(t)  # every row, then the selected ones
         self._full_n = 6
-        if block == BLOCK_FULL:
-            return self.full_error(t, self._des)
         self._compose(t, self._des)
-        inv = self._inverse
-        if block == BLOCK_ROTATION:
-            r = pin.log3(self._R)
-            return np.negative(r, out=r) if inv else r
-        if not inv:
-            return self._p  # (a view of dMc, rewritten at the next computation like every buffer here)
-        e3 = np.dot(self._p, self._R, out=self._e3)  # Rᵀp
-        return np.negative(e3, out=e3)
+        return self._error_rows(block, self._e if block == BLOCK_FULL else self._e3)
 
     def _compute_jacobian(self, t: int) -> np.ndarray:
         block = self._block  # set by the error, a dependency computed just before
         if block == BLOCK_OTHER:
             return super()._compute_jacobian(t)
-        if block == BLOCK_FULL:
-            return self.full_jacobian(t, self._des)
         nu = self._twist_jacobian(t)
         if nu.ndim != 2 or nu.shape[0] != 6:
             self._checked_twist_jacobian()  # raises the size error
-        J = self._J3
-        if J.shape[1] != nu.shape[1]:
-            J = self._J3 = np.zeros((3, nu.shape[1]))
-        if block == BLOCK_ROTATION:
-            np.dot(pin.Jlog3(self._R), nu[3:], out=J)
+        if block == BLOCK_FULL:
+            J = self._J
+            if J.shape != nu.shape:
+                J = self._J = np.zeros(nu.shape)
         else:
-            self._translation_rows(nu, J)
-        if self._inverse:
-            np.negative(J, out=J)
-        return J
+            J = self._J3
+            if J.shape[1] != nu.shape[1]:
+                J = self._J3 = np.zeros((3, nu.shape[1]))
+        return self._jacobian_rows(block, nu, J)
+
+    def row_kernel(self, n: int) -> RowKernel | None:
+        """The selected block (every row, the translation or the rotation) as rows of a compiled stack; None for
+        another selection, or for a subclass that computes its rows otherwise."""
+        if not keeps_methods(self, PoseFeature, "_compute_error", "_compute_jacobian", "_compose", "_error_rows",
+                             "_jacobian_rows", "_translation_rows"):
+            return None
+        self._parts(self.pool.time)
+        if self._block == BLOCK_OTHER:
+            return None
+        return _PoseRows(self, self._block)
 
     # -- commands ------------------------------------------------------------------------------------------
     @command("frame", Arg("frame", Choice("desired", "current"), default=None),
@@ -245,6 +263,31 @@ class PoseFeature(Feature):
         self.error.invalidate()
         self.jacobian.invalidate()
         return None
+
+
+class _PoseRows(RowKernel):
+    """A pose feature's selected block in a compiled stack: dMc composed, then `_error_rows` and `_jacobian_rows`
+    (the feature's own) into the stack's rows."""
+
+    __slots__ = ("block", "flags", "inverse", "des")
+
+    def __init__(self, f: PoseFeature, block: int) -> None:
+        super().__init__(f, 6 if block == BLOCK_FULL else 3)
+        self.block = block
+        self.flags = f.selec.value
+        self.inverse = f._inverse
+        self.des = f._des
+
+    def write(self, t: int) -> None:
+        f: PoseFeature = self.feature  # type: ignore[assignment]
+        if f.selec.value is not self.flags or f._inverse != self.inverse or f._des is not self.des:
+            raise Stale
+        f._compose(t, self.des)
+        nu = f._twist_jacobian(t)
+        if nu.shape != (6, self.J.shape[1]):
+            raise Stale  # (the general path names the size)
+        f._error_rows(self.block, self.e)
+        f._jacobian_rows(self.block, nu, self.J)
 
 
 class FeaturePoint6d(PoseFeature):

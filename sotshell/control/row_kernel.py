@@ -1,0 +1,53 @@
+"""`RowKernel`: a feature's rows written straight into a stack's buffer, for the compiled stack.
+
+Why: a tick of a stack of plain tasks spends most of its time outside the maths, in the signals between the
+features and the stack (each feature's `error` and `jacobian` outputs pulled, then copied into the stack's buffer
+by its task). A feature class that can, gives the stack (`Feature.row_kernel`) a kernel for its configuration of
+that moment: the same numpy and Pinocchio calls as its outputs (one method of the feature serves both: the same
+bits), writing its rows into the views of the stack's buffer given by `bind`, no output computed. The stack is
+then one flat program (control/stack_program.py). A kernel checks, each tick, the few things it was made for (its
+row selection, its desired feature, the sizes of what it reads) and raises `Stale` when they no longer hold: the
+stack then takes its general path for that tick (which names any error as it always did) and makes its program
+again.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from ..graph.entity import Entity
+
+
+class Stale(Exception):
+    """The compiled stack no longer matches the graph: the general path for this tick, a new program next."""
+
+
+class RowKernel:
+    """The rows of one feature in a compiled stack: `rows` of them, written by `write(t)` into `J`, `e`."""
+
+    __slots__ = ("feature", "rows", "J", "e")
+
+    def __init__(self, feature: Entity, rows: int) -> None:
+        self.feature = feature
+        self.rows = rows
+        self.J = np.zeros((rows, 0))
+        self.e = np.zeros(rows)
+
+    def bind(self, J: np.ndarray, e: np.ndarray) -> None:
+        """The views of the stack's buffer (rows x n, and rows) this kernel writes from now on."""
+        self.J, self.e = J, e
+
+    def write(self, t: int) -> None:
+        """The feature's error and Jacobian rows at time t (its inputs pulled already) into `e` and `J`; raises
+        Stale when the configuration it was made for changed, and whatever the feature's own outputs would
+        raise for a bad input."""
+        raise NotImplementedError
+
+
+def keeps_methods(obj: Any, cls: type, *names: str) -> bool:
+    """Whether obj's class uses cls's own methods `names` (a subclass that overrides one computes something
+    else: a kernel written for cls would not be its maths)."""
+    kind = type(obj)
+    return all(getattr(kind, n) is getattr(cls, n) for n in names)

@@ -1,0 +1,203 @@
+"""The compiled stack: a SOT's levels as one flat program, its features' rows written straight into one buffer.
+
+Why (issue 20): the general path of a tick pulls each feature's `error` and `jacobian` outputs through the graph,
+each task hands them to a `StackedRows` and `assemble` copies them into the solver's buffer. Once the graph
+under the stack has stayed the same for a tick, `SOT` makes a `StackProgram` instead: for each level, the rows
+of each feature, by the feature's own `RowKernel` (control/row_kernel.py: its maths, written into the views of
+the buffer this program owns) or, for a feature without one, its outputs pulled and copied; then each level's
+law (`stacked.apply_laws`, the general path's own) and the solve. The answer is the general path's to the bit
+(the same calls on the same values; tests/test_stack_program.py holds it).
+
+What keeps it right: the SOT's `control` then depends on what the features read (`Feature.kernel_inputs`), not
+on their outputs, so that a tick pulls Dynamic's op-points and the references but no feature output; a feature's
+outputs are computed only when someone reads them (a tracer, the web view, `get`), from the same inputs. The
+program holds while the graph's wiring count (`signal.WIRING`) is the one it was made at, and each kernel checks
+what a `set` can change without rewiring (a row selection, sizes); anything else, or any error, and the tick
+takes the general path (which names the error as it always did) and the program is made again.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from ..errors import ArgError
+from ..graph.entity import Entity
+from ..graph.signal import WIRING, Output
+from .row_kernel import RowKernel, Stale, keeps_methods
+from .stacked import apply_laws
+from .task import Task
+
+if TYPE_CHECKING:
+    from .features.base import Feature
+
+
+def compilable(task: Task) -> bool:
+    """Whether a task's level can be written by a program: a `Task` whose rows are its features' (or its own
+    outputs') as `Task.write_rows` gives them; another law (`law`) is fine, another `write_rows` is not."""
+    return isinstance(task, Task) and keeps_methods(task, Task, "write_rows", "stack_signals")
+
+
+class _OutputRows(RowKernel):
+    """A feature without a kernel (or a task read through its outputs): its outputs pulled, then copied."""
+
+    __slots__ = ("jac", "err", "jv", "ev")
+
+    def __init__(self, feature: Feature | Task, jac: Output, err: Output) -> None:
+        e = err.value  # (computed by the general tick before the program is made; its size may change)
+        super().__init__(feature, e.shape[0] if isinstance(e, np.ndarray) and e.ndim == 1 else 0)  # type: ignore
+        self.jac, self.err = jac, err
+        self.jv = self.ev = None
+
+    def pull(self, t: int, n: int) -> int:
+        """Pull the two outputs (as a user's read does: a value at time t is checked against its inputs, for
+        `control` may be read again after the tick); their row count (Stale when they do not fit)."""
+        J, e = self.jac.refresh(t), self.err.refresh(t)
+        if not isinstance(J, np.ndarray) or not isinstance(e, np.ndarray) or e.ndim != 1 or J.ndim != 2 or \
+                J.shape[0] != e.shape[0] or (J.shape[1] != n and e.shape[0]):
+            raise Stale  # (a part without rows may have no width: a task without features)
+        self.jv, self.ev = J, e
+        return e.shape[0]
+
+    def write(self, t: int) -> None:
+        if self.rows:
+            self.J[...] = self.jv
+            self.e[...] = self.ev
+
+
+class _Level:
+    """One level of the program: its task (a constraint of the SOT: law ė = 0) and its row writers."""
+
+    __slots__ = ("task", "constraint", "kernels", "rows", "outputs_mode", "flags", "mask")
+
+    def __init__(self, task: Task, constraint: bool, kernels: list[RowKernel], outputs_mode: bool, n: int) -> None:
+        self.task = task
+        self.constraint = constraint
+        self.kernels = kernels
+        self.rows = 0
+        self.outputs_mode = outputs_mode
+        self.flags = task.controlSelec.value
+        self.mask = task._joint_mask(n)
+
+
+class StackProgram:
+    """A SOT's levels, made once for the graph as it is: `run(t, lam0)` is the control at time t."""
+
+    def __init__(self, sot: Entity, n: int) -> None:
+        self.sot = sot
+        self.n = n
+        self.wiring = WIRING[0]
+        self.levels: list[_Level] = []
+        self.pulled: list[_OutputRows] = []
+        for constraint, task in [(True, c) for c in sot.constraints] + [(False, t) for t in sot.stack]:
+            outputs_mode = task._from_outputs()
+            if outputs_mode:
+                kernels: list[RowKernel] = [_OutputRows(task, task.jacobian, task.task)]
+            else:
+                kernels = [f.row_kernel(n) or _OutputRows(f, f.jacobian, f.error) for f in task.features]
+            self.pulled += [k for k in kernels if isinstance(k, _OutputRows)]
+            self.levels.append(_Level(task, constraint, kernels, outputs_mode, n))
+        self.kernels = [k for lv in self.levels for k in lv.kernels]
+        self.J = np.zeros((0, n))
+        self.e = np.zeros(0)
+        self.counts: tuple[int, ...] = ()
+        self._layout()
+
+    def _layout(self) -> None:
+        """Each kernel's rows in the buffer, level after level (again when a pulled feature's size changed)."""
+        rows = [k.rows for k in self.kernels]
+        total = sum(rows)
+        if self.J.shape[0] != total:
+            self.J = np.zeros((total, self.n))
+            self.e = np.zeros(total)
+        r = 0
+        counts = []
+        for lv in self.levels:
+            r0 = r
+            for k in lv.kernels:
+                k.bind(self.J[r : r + k.rows], self.e[r : r + k.rows])
+                r += k.rows
+            lv.rows = r - r0
+            counts.append(lv.rows)
+        self.counts = tuple(counts)
+
+    def holds(self) -> bool:
+        """Whether the graph's wiring is still the one the program was made for."""
+        return WIRING[0] == self.wiring
+
+    def run(self, t: int, lam0: float) -> np.ndarray:
+        """The control at t: every level's rows, their laws, the solve (`SOT.solve_rows`). Raises Stale when
+        the program no longer fits the graph, or what a kernel or the solve raises: the caller then takes the
+        general path, which says it as it always did."""
+        if WIRING[0] != self.wiring:
+            raise Stale
+        n = self.n
+        sot = self.sot
+        if (sot.nb_joints if sot.nb_joints is not None else sot.state.value.shape[0] or n) != n:
+            raise Stale  # (the stack's size as the general path takes it: nbJoints, else the state's)
+        resized = False
+        for k in self.pulled:
+            m = k.pull(t, n)
+            if m != k.rows:
+                k.rows = m
+                resized = True
+        if resized:
+            self._layout()
+        for k in self.kernels:
+            k.write(t)
+        levels = []
+        scales = []
+        lams = []
+        plain = True
+        for lv in self.levels:
+            task = lv.task
+            if task.controlSelec.value is not lv.flags:
+                raise Stale
+            if lv.outputs_mode:
+                scale, offset = 1.0, None
+            else:
+                scale, offset = task.law(t)
+            if lv.constraint:
+                scale, offset = 0.0, None
+                lams.append(lam0)
+            else:
+                lam = task.damping.value
+                if not math.isfinite(lam):
+                    raise Stale
+                lams.append(lam if lam > 0 else lam0)
+            if offset is not None or lv.mask is not None:
+                plain = False
+            levels.append((lv.rows, scale, offset, lv.mask))
+            scales.append(scale)
+        J, e = self.J, self.e
+        if scales:
+            try:
+                apply_laws(J, e, levels, scales, plain)
+            except ValueError:
+                raise Stale from None
+        if J.shape[0] == 0:
+            raise Stale  # (no row: the general path's answer, q0 or zero, and its size rules)
+        return self.sot.solve_rows(J, e, self.counts, tuple(lams), n)
+
+
+def program_inputs(sot: Entity) -> list | None:
+    """The signals a SOT's control reads when it runs a program (`control`'s dependencies then), or None when a
+    task of its stack cannot be compiled (the general path's dependencies stay)."""
+    deps: list = []
+    for task in sot.constraints + sot.stack:
+        if not compilable(task):
+            return None
+        if task._from_outputs():
+            deps += task.stack_signals()
+        else:
+            task.stack_signals()  # (keeps the task's mode)
+            for f in task.features:
+                deps += f.kernel_inputs()
+            deps += list(task.law_signals()) + [task.controlSelec]
+        deps.append(task.damping)
+    return deps
+
+
+__all__ = ["StackProgram", "Stale", "compilable", "program_inputs", "ArgError"]

@@ -1,0 +1,135 @@
+"""The compiled stack (sotshell/control/stack_program.py): once the graph under a SOT holds for a tick, the stack
+runs as one program whose control is the general path's to the bit, through every change of the graph, and
+whose errors are the general path's."""
+
+import numpy as np
+import pytest
+
+from sotshell import Interpreter, SotError
+from tests.test_task_sot import COM, FEET, HANDS, ROBOT, _matrix_literal
+
+STACK = "sot.push taskFeet\nsot.push taskCom\nsot.push taskLH\nsot.push taskPosture"
+
+
+def _twins():
+    """Two interpreters with the same graph: `a` compiles its stack (the default), `b` keeps the general path."""
+    out = []
+    for compiled in ("true", "false"):
+        it = Interpreter(robot="talos")
+        it.execute(ROBOT + FEET + COM + HANDS + f"new SOT sot\nsot.compile {compiled}\n"
+                   "plug sot.control OpenHRP.control\n" + STACK)
+        out.append(it)
+    return out
+
+
+def _both(a, b, script: str) -> None:
+    a.execute(script)
+    b.execute(script)
+
+
+def _ticks_agree(a, b, n: int = 3, after: str = "") -> None:
+    """n ticks of each: the same control and state, bit for bit (the control read after each tick too: a user's
+    read, checked against the state the tick published)."""
+    for k in range(n):
+        _both(a, b, "OpenHRP.inc")
+        np.testing.assert_array_equal(a.value("sot.control"), b.value("sot.control"), err_msg=f"{after} ({k})")
+    np.testing.assert_array_equal(a.value("OpenHRP.state"), b.value("OpenHRP.state"), err_msg=after)
+
+
+def test_the_program_gives_the_general_control_through_every_change():
+    a, b = _twins()
+    sa, sb = a.pool.entities["sot"], b.pool.entities["sot"]
+    _ticks_agree(a, b, 4)
+    assert sa.program_ticks >= 2 and sb.program_ticks == 0
+    changes = [
+        "taskCom.add featureRH",  # a feature more while stacked
+        "taskCom.remove featureRH",
+        "set featureLH.selec 000011",  # a selection that is no block: the feature's outputs are copied
+        "set featureLH.selec 111000",  # the rotation block
+        "set featureLH.selec 000111",
+        "featureLf.frame current",  # the error of the desired pose seen from the current frame
+        "featureLf.frame desired",
+        "taskLH.unselec :\ntaskLH.selec 20:30",  # joints masked
+        "taskLH.unselec",
+        "set featureComDes.errordotIN [3](0.01,0,0)",  # a feed-forward: the law's offset
+        "unplug featureComDes.errordotIN",
+        "set featureComDes.errorIN [3](0.03,0.0,0.84)",  # a reference moved by a set (no rewiring)
+        "new GainAdaptive gain\ngain.set 40 5 10\nplug taskCom.error gain.error\nplug gain.gain taskCom.controlGain",
+        "set taskCom.damping 0.01",
+        "set featurePosture.posture " + "[38](" + ",".join(["0"] * 38) + ")",
+        "sot.addConstraint taskRH",  # a constraint above every task
+        "sot.rmConstraint taskRH",
+        "sot.up taskLH",
+        "sot.rm taskCom",
+        "destroy featureLH",  # its task has no feature left: zero rows
+    ]
+    for change in changes:
+        before = sa.program_ticks
+        _both(a, b, change)
+        _ticks_agree(a, b, 4, after=change)
+        assert sa.program_ticks > before, f"no tick by the program after: {change}"
+    J = b.value("taskPosture.jacobian")
+    before = sa.program_ticks
+    _both(a, b, "set taskPosture.jacobian " + _matrix_literal(0.5 * J))  # a task read through its outputs
+    _ticks_agree(a, b, 4)
+    assert sa.program_ticks > before
+    assert "ticks computed by it" in a.execute("sot.compile")
+
+
+def test_reads_between_ticks_see_what_the_graph_computes():
+    """The program computes no feature output: a read of one (a tracer, `get`) is computed from the same
+    inputs, and gives what the general path's tick left."""
+    a, b = _twins()
+    _ticks_agree(a, b, 5)
+    assert a.pool.entities["sot"].program_ticks >= 3
+    for sig in ("featureLf.error", "featureLf.jacobian", "featureCom.error", "featureLH.error", "taskFeet.task",
+                "taskPosture.error"):
+        np.testing.assert_array_equal(a.value(sig), b.value(sig))
+
+
+def test_an_error_under_the_program_is_the_general_paths_and_the_program_comes_back():
+    a, b = _twins()
+    sa = a.pool.entities["sot"]
+    _ticks_agree(a, b, 4)
+    _both(a, b, "unplug featureRH.Jq")  # (featureRH is in no task: add it to one, with a wrong Jacobian)
+    _both(a, b, "set featureRH.Jq [2,2]((1,0),(0,1))\ntaskCom.add featureRH")
+    messages = []
+    for it in (a, b):
+        with pytest.raises(SotError) as err:
+            it.execute("OpenHRP.inc")
+        messages.append(str(err.value))
+    assert messages[0] == messages[1] and "featureRH.Jq" in messages[0]
+    np.testing.assert_array_equal(a.value("OpenHRP.state"), b.value("OpenHRP.state"))
+    _both(a, b, "plug dyn.Jrh featureRH.Jq")
+    before = sa.program_ticks
+    _ticks_agree(a, b, 4)
+    assert sa.program_ticks > before
+    # a wrong size that a `set` brings (no rewiring): the program's own check hands the tick to the general path
+    _both(a, b, "set featureComDes.errorIN [2](0.0,0.8)")
+    messages = []
+    for it in (a, b):
+        with pytest.raises(SotError) as err:
+            it.execute("OpenHRP.inc")
+        messages.append(str(err.value))
+    assert messages[0] == messages[1] and "featureComDes.errorIN" in messages[0]
+
+
+def test_the_g1_benchmark_stack_with_its_joint_limit_rows():
+    """G1's eight tasks (benchmarks/scripts/g1-8-tasks.sot): joint-limit rows that come and go (a feature
+    without a kernel, its outputs copied), pelvis and torso orientation blocks, the hands; 300 ticks compiled
+    and not, bit for bit."""
+    from benchmarks.engines import load_engine
+    from benchmarks.workloads import WORKLOADS, Reference
+    from sotshell.robots.model import load_robot
+
+    w = WORKLOADS["g1-8-tasks"]
+    robot = load_robot(w.robot)
+    ref = Reference(w, robot)
+    a, b = load_engine("sotshell", w, robot, ref), load_engine("sotshell", w, robot, ref)
+    b.it.execute("sot.compile false")
+    sots = [next(e for e in x.pool.entities.values() if e.class_name == "SOT") for x in (a, b)]
+    for k in range(300):
+        a.step(k)
+        b.step(k)
+    np.testing.assert_array_equal(a.current_q(), b.current_q())
+    assert sots[0].program_ticks >= 290 and sots[1].program_ticks == 0

@@ -1,7 +1,9 @@
 """The floor of the control step: sotshell's graph against its own control written out by hand (no graph), and
 the peers, on the equality workloads, in turns in one process.
 
-Why: issue 20 asks for DAQP / sotshell >= 1.7 and mink, pink / sotshell >= 3. The `flat` engine
+Why: issue 20 asks for DAQP / sotshell >= 1.7 and mink, pink / sotshell >= 3. `sotshell-general` is the same
+script with the stack's compiled program off (`sot.compile false`): the two give the same configuration to the bit
+(reported), so their ratio is what the compiled stack (sotshell/control/stack_program.py) saves. The `flat` engine
 (benchmarks/engines/flat_engine.py) is the same control as the graph's (the same Pinocchio calls, feature maths
 and solver; its configuration is compared with the graph's at every step and the largest difference reported)
 without entities, signals or time stamps: the best a compiled plan that keeps Pinocchio's Python bindings and
@@ -16,7 +18,6 @@ from __future__ import annotations
 import argparse
 import gc
 import json
-import math
 import os
 import statistics
 import sys
@@ -33,7 +34,7 @@ from benchmarks.engines import load_engine, missing  # noqa: E402
 from benchmarks.machine import machine, versions  # noqa: E402
 
 WORKLOADS = ("talos-paper-stack", "g1-8-tasks")
-ENGINES = ("sotshell", "flat", "daqp", "mink", "pink")
+ENGINES = ("sotshell", "sotshell-general", "flat", "daqp", "mink", "pink")
 ROUNDS = 10
 
 
@@ -76,7 +77,7 @@ def run(name: str, steps: int) -> dict:
         for k in range(w.warmup):
             eng.step(k)
     times: dict[str, list[int]] = {e: [] for e in engines}
-    worst = 0.0
+    worst = paths = 0.0
     chunk = steps // ROUNDS
     clock = time.perf_counter_ns
     gc.collect()
@@ -90,31 +91,40 @@ def run(name: str, steps: int) -> dict:
                 ts.append(clock() - t0)
         k0 += chunk
         worst = max(worst, float(np.abs(engines["flat"].current_q() - engines["sotshell"].current_q()).max()))
+        if "sotshell-general" in engines:  # (the compiled stack and the general path: the same bits)
+            paths = max(paths, float(np.abs(engines["sotshell-general"].current_q() -
+                                            engines["sotshell"].current_q()).max()))
     med = {e: statistics.median(v) / 1e3 for e, v in times.items()}
     p95 = {e: float(np.percentile(v, 95)) / 1e3 for e, v in times.items()}
+    p99 = {e: float(np.percentile(v, 99)) / 1e3 for e, v in times.items()}
     solve = _solve_alone(engines["flat"])
-    return {"workload": name, "steps": chunk * ROUNDS, "median_us": med, "p95_us": p95,
+    return {"workload": name, "steps": chunk * ROUNDS, "median_us": med, "p95_us": p95, "p99_us": p99,
             "over_sotshell": {e: med[e] / med["sotshell"] for e in med},
             "over_flat": {e: med[e] / med["flat"] for e in med},
-            "flat_solve_alone_us": solve, "flat_vs_graph_max_dq": worst,
+            "flat_solve_alone_us": solve, "flat_vs_graph_max_dq": worst, "compiled_vs_general_max_dq": paths,
             "load": " ".join(f"{x:.2f}" for x in os.getloadavg())}
 
 
 def table(result: dict) -> str:
     info = result["machine"]
     out = [f"The floor of the control step — {info['cpu']}, {info['cores']} cores, {info['date']}", "",
-           "`flat`: the graph's own control written out by hand (no entity, no signal), the same solver; its "
-           "configuration is the graph's to the figure in the last column. Medians (µs), in turns, one process.",
-           "", "| workload | sotshell | flat (floor) | daqp | mink | pink | daqp / sotshell | daqp / flat | "
-           "mink / flat | pink / flat | flat / sotshell | flat's solve alone | max abs(q_flat - q_graph) | load |",
-           "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+           "`sotshell`: the scripts through the graph, the stack compiled (the default); `general`: the same with "
+           "`sot.compile false` (each feature's outputs pulled, stacked by its task); `flat`: the graph's own control "
+           "written out by hand (no entity, no signal), the same solver. Medians (µs), in turns, one process; the "
+           "ratios are the peers' medians over sotshell's (issue 20: daqp >= 1.7, mink and pink >= 3).",
+           "", "| workload | sotshell | general | flat (floor) | daqp | mink | pink | general / sotshell | "
+           "daqp / sotshell | mink / sotshell | pink / sotshell | flat / sotshell | daqp / flat | flat's solve alone | "
+           "max abs(q_sotshell - q_general) | max abs(q_flat - q_sotshell) | load |",
+           "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in result["rows"]:
         med, over, flat = r["median_us"], r["over_sotshell"], r["over_flat"]
         us = [f"{med[e]:.0f}" if e in med else "—" for e in ENGINES]
-        ratios = [f"{over.get('daqp', math.nan):.2f}"] + \
-            [f"{flat[e]:.2f}" if e in flat else "—" for e in ("daqp", "mink", "pink")] + [f"{over['flat']:.2f}"]
+        ratios = [f"{over[e]:.2f}" if e in over else "—" for e in ("sotshell-general", "daqp", "mink", "pink", "flat")]
+        ratios.append(f"{flat['daqp']:.2f}" if "daqp" in flat else "—")
+        paths = r.get("compiled_vs_general_max_dq")
         out.append(f"| {r['workload']} | " + " | ".join(us + ratios) +
-                   f" | {r['flat_solve_alone_us']:.0f} | {r['flat_vs_graph_max_dq']:.1e} | {r['load']} |")
+                   f" | {r['flat_solve_alone_us']:.0f} | {'—' if paths is None else f'{paths:.1e}'} | "
+                   f"{r['flat_vs_graph_max_dq']:.1e} | {r['load']} |")
     return "\n".join(out) + "\n"
 
 

@@ -133,7 +133,8 @@ def table(res: dict, info: dict) -> str:
     lines = [f"SoT tick over MuJoCo's mj_step (same model, same sub-steps, same process) — {info['cpu']}, "
              f"{info['cores']} cores, {info['date']}",
              "",
-             "Medians over the ticks of the run (means in parentheses); mj_step alone: the median of 400 periods.",
+             "Medians over the ticks of the run (means in parentheses); mj_step alone: the median of 400 periods. "
+             f"The stacks: {info.get('stack_path', 'compiled (the default)')}.",
              "",
              "| robot | demo | ticks | whole tick µs | control µs (mean) | physics in tick µs | mj_step period µs "
              "| tick / mj_step | target | load (1, 5, 15 min) |",
@@ -154,11 +155,18 @@ def main() -> None:
     ap.add_argument("--quick", action="store_true", help="stand and reach only, Talos only")
     ap.add_argument("--robots", default=",".join(ROBOTS))
     ap.add_argument("--demos", default=",".join(DEMOS))
+    ap.add_argument("--general", action="store_true",
+                    help="every stack on its general path (`sot.compile false`): the tick before the compiled stack")
     a = ap.parse_args()
     robots = ("talos",) if a.quick else tuple(a.robots.split(","))
     demos = ("stand", "reach") if a.quick else tuple(a.demos.split(","))
+    if a.general:
+        from sotshell.control.sot import SOT
+
+        SOT.compile_default = False
     res = run(robots, demos, 200 if a.quick else 400)
     info = machine()
+    info["stack_path"] = "general (sot.compile false)" if a.general else "compiled (the default)"
     text = table(res, info)
     print(text)
     if a.json:

@@ -42,9 +42,10 @@ SECTIONS = [
     Section("bench_control", "One control iteration through the graph",
             "Talos {feet, CoM, hand, posture}: the stack's control pulled through the signal graph",
             "python benchmarks/bench_control.py --json benchmarks/results/bench_control.json"),
-    Section("bench_floor", "The floor: the graph's control written out by hand",
-            "sotshell's step against the same control as one flat program (no entity, no signal; the same "
-            "Pinocchio calls and solver) and the peers, in turns: what a compiled plan could at best reach",
+    Section("bench_floor", "The compiled stack, its general path and the floor",
+            "sotshell's step (the stack compiled) against the same script on the stack's general path, the same "
+            "control as one flat program (no entity, no signal; the same Pinocchio calls and solver) and the peers, "
+            "in turns: what the compiled stack saves and what a compiled plan could at best reach",
             "python benchmarks/bench_floor.py --json benchmarks/results/bench_floor.json", "bench_floor"),
     Section("bench_solver", "The hierarchical solver alone",
             "the strict-priority solve of eq. 8-9 on the Talos stack, by path, against a naive implementation",

@@ -44,6 +44,10 @@ ENGINES: dict[str, EngineInfo] = {
     "sotshell": EngineInfo(
         "sotshell", "benchmarks.engines.sotshell_engine:SotshellEngine", "sotshell", ("sotshell",), True
     ),
+    # the same scripts through the stack's general path (`sot.compile false`; bench_floor.py, not in the default runs)
+    "sotshell-general": EngineInfo(
+        "sotshell-general", "benchmarks.engines.sotshell_engine:SotshellGeneralEngine", "sotshell", ("sotshell",), True
+    ),
     # the floor: the scripts' control written out by hand, no graph (bench_floor.py; not in the default runs)
     "flat": EngineInfo("flat", "benchmarks.engines.flat_engine:FlatEngine", "sotshell", ("sotshell",), True),
     "daqp": EngineInfo("daqp", "benchmarks.peers.daqp_engine:DaqpEngine", "daqp", ("daqp",), True),

@@ -124,3 +124,17 @@ class SotshellEngine:
             f"{len(sot.constraints)} constraint(s)",
             "solver_path": getattr(solver, "path", None),
         }
+
+
+class SotshellGeneralEngine(SotshellEngine):
+    """The same script with the stack's general path only (`sot.compile false`): each feature's outputs pulled,
+    each task's rows stacked by `StackedRows`. Against `sotshell` in the same run it measures the compiled stack
+    (control/stack_program.py); the two give the same configuration to the bit."""
+
+    name = "sotshell-general"
+
+    def __init__(self, workload: Workload, robot, ref: Reference) -> None:
+        super().__init__(workload, robot, ref)
+        for e in self.pool.entities.values():
+            if e.class_name in ("SOT", "WSOT"):
+                e.set_compile(False)

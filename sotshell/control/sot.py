@@ -46,6 +46,8 @@ class SOT(Entity):
 
     class_name = "SOT"
     kind = "sot"
+    #: whether a new stack compiles (`compile`): a benchmark sets it False to time the general path alone
+    compile_default = True
     doc = "stack of tasks: control = q̇ by strict priorities (push, pop, rm, up, down, display)"
 
     def __init__(self, name: str, pool: Pool) -> None:
@@ -68,7 +70,7 @@ class SOT(Entity):
         self._solver: HierarchySolver | None = None
         self._out = np.zeros(0)
         self._rows = StackedRows()
-        self.compiles = True  # `compile`: whether a program may be made
+        self.compiles = self.compile_default  # `compile`: whether a program may be made
         self._watched: list = []  # the features' outputs whose invalidation invalidates `control` (`_watch`)
         self._program: StackProgram | None = None  # the compiled stack (control/stack_program.py), when made
         self._program_deps = False  # whether `control` depends on the features' inputs (a program may run)

@@ -25,13 +25,22 @@ import numpy as np
 
 from ..errors import ArgError
 from ..graph.entity import Entity
-from ..graph.signal import WIRING, Output
+from ..graph.signal import WIRING, Output, Signal
 from .row_kernel import RowKernel, Stale, keeps_methods
 from .stacked import apply_laws
 from .task import Task
 
 if TYPE_CHECKING:
     from .features.base import Feature
+
+
+def inlined_source(d: Signal) -> Output | None:
+    """The output whose function a program calls in place of pulling it into the input d (a `pure` one, not
+    set to a constant: an op-point of Dynamic), or None."""
+    src = d.source if d.is_input else None
+    if isinstance(src, Output) and src.pure and not src.is_constant:
+        return src
+    return None
 
 
 def compilable(task: Task) -> bool:
@@ -91,6 +100,7 @@ class StackProgram:
         self.wiring = WIRING[0]
         self.levels: list[_Level] = []
         self.pulled: list[_OutputRows] = []
+        self.inlined: list = []  # (input, its source's function): the op-points a kernel reads, called in place
         for constraint, task in [(True, c) for c in sot.constraints] + [(False, t) for t in sot.stack]:
             outputs_mode = task._from_outputs()
             if outputs_mode:
@@ -98,6 +108,12 @@ class StackProgram:
             else:
                 kernels = [f.row_kernel(n) or _OutputRows(f, f.jacobian, f.error) for f in task.features]
             self.pulled += [k for k in kernels if isinstance(k, _OutputRows)]
+            for k in kernels:
+                if not isinstance(k, _OutputRows):
+                    for d in k.feature.kernel_inputs():  # type: ignore[attr-defined]
+                        src = inlined_source(d)
+                        if src is not None:
+                            self.inlined.append((d, src._fn))
             self.levels.append(_Level(task, constraint, kernels, outputs_mode, n))
         self.kernels = [k for lv in self.levels for k in lv.kernels]
         self.J = np.zeros((0, n))
@@ -145,6 +161,8 @@ class StackProgram:
                 resized = True
         if resized:
             self._layout()
+        for d, fn in self.inlined:  # (the input as a pull would set it: its source computed at t)
+            d.value = fn(t)
         for k in self.kernels:
             k.write(t)
         levels = []
@@ -194,7 +212,9 @@ def program_inputs(sot: Entity) -> list | None:
         else:
             task.stack_signals()  # (keeps the task's mode)
             for f in task.features:
-                deps += f.kernel_inputs()
+                for d in f.kernel_inputs():
+                    src = inlined_source(d)
+                    deps += src.deps if src is not None else (d,)
             deps += list(task.law_signals()) + [task.controlSelec]
         deps.append(task.damping)
     return deps

@@ -104,7 +104,8 @@ class Signal:
 class Output(Signal):
     """An output: `fn(t)` computes the value from the entity's inputs (declared in `deps`)."""
 
-    __slots__ = ("_func", "deps", "always", "_seen", "_constant", "_plan", "_plan_wiring", "_read_mark", "watchers")
+    __slots__ = ("_func", "deps", "always", "_seen", "_constant", "_plan", "_plan_wiring", "_read_mark", "watchers",
+                 "pure")
 
     def __init__(self, name: str, entity: Entity, stype: SignalType, fn: Callable[[int], Any] | None,
                  deps: Sequence[Signal] = (), always: bool = False, doc: str = "") -> None:
@@ -112,6 +113,10 @@ class Output(Signal):
         self._func = fn
         self.deps: tuple[Signal, ...] = tuple(deps)
         self.always = always
+        #: its value is a cheap function of its dependencies alone, with no effect (an op-point of a kinematics
+        #: pass): a compiled reader may call its function where it reads it instead of pulling it (it then stays
+        #: as it was until someone pulls it)
+        self.pure = False
         self._seen = -1
         self._constant = False
         self._plan: tuple[tuple[Output, Callable[[int], Any] | None, tuple[tuple[Signal, Output], ...],

@@ -318,12 +318,16 @@ class Dynamic(Dynamic2010):
         return jac
 
     def _add_pose(self, name: str, fid: int) -> Output:
-        return self.add_output(name, types.HOMO, self._pose_fn(fid), (self.kinematics,),
-                               doc=f"pose of {self.robot.frame_name(fid)} in the world (4x4)")
+        out = self.add_output(name, types.HOMO, self._pose_fn(fid), (self.kinematics,),
+                              doc=f"pose of {self.robot.frame_name(fid)} in the world (4x4)")
+        out.pure = True  # (one Pinocchio call on the kinematics pass: a compiled stack calls it in place)
+        return out
 
     def _add_jac(self, name: str, fid: int, frame: str) -> Output:
-        return self.add_output(name, types.MATRIX, self._jac_fn(fid, _FRAMES[frame]), (self.kinematics,),
-                               doc=f"Jacobian of {self.robot.frame_name(fid)} ({frame} frame, 6 x nv)")
+        out = self.add_output(name, types.MATRIX, self._jac_fn(fid, _FRAMES[frame]), (self.kinematics,),
+                              doc=f"Jacobian of {self.robot.frame_name(fid)} ({frame} frame, 6 x nv)")
+        out.pure = True
+        return out
 
     @command("createOpPoint", Arg("name", Word()),
              Arg("joint", Word(), help="rank (free-flyer 0) or joint/frame name"),

@@ -88,7 +88,8 @@ def run_limits(workload: Workload = TALOS_LIMITS, engines: list[str] | None = No
 
     robot = load_robot(workload.robot)
     ref = Reference(workload, robot)
-    names = [e for e in workload.engines if engines is None or e in engines]
+    # (the workload's engines, or those asked: `sotshell-general` too, the stack's general path beside the compiled one)
+    names = list(workload.engines) if engines is None else [e for e in engines if e in ENGINES]
     rows = [{"engine": n, "strict": ENGINES[n].strict, "version": versions(ENGINES[n].dist)[ENGINES[n].dist]}
             for n in names]
     chunk = max(1, workload.steps // ROUNDS)
@@ -129,7 +130,8 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--quick", action="store_true", help="reduced step counts")
     ap.add_argument("--json", help="write the results here (default benchmarks/results/bench_limits.json)")
-    ap.add_argument("--engines", help="comma-separated subset")
+    ap.add_argument("--engines", help="comma-separated engines (default: the workload's; sotshell-general: the "
+                                      "stack's general path)")
     args = ap.parse_args(argv)
     wl = TALOS_LIMITS.quick() if args.quick else TALOS_LIMITS
     res = run_limits(wl, args.engines.split(",") if args.engines else None)

@@ -125,11 +125,31 @@ def test_the_g1_benchmark_stack_with_its_joint_limit_rows():
     w = WORKLOADS["g1-8-tasks"]
     robot = load_robot(w.robot)
     ref = Reference(w, robot)
-    a, b = load_engine("sotshell", w, robot, ref), load_engine("sotshell", w, robot, ref)
-    b.it.execute("sot.compile false")
+    a, b = load_engine("sotshell", w, robot, ref), load_engine("sotshell-general", w, robot, ref)
     sots = [next(e for e in x.pool.entities.values() if e.class_name == "SOT") for x in (a, b)]
     for k in range(300):
         a.step(k)
         b.step(k)
     np.testing.assert_array_equal(a.current_q(), b.current_q())
     assert sots[0].program_ticks >= 290 and sots[1].program_ticks == 0
+
+
+def test_a_stack_with_inequalities_compiles_too():
+    """talos-limits (benchmarks/scripts/talos-limits.sot): joint position and velocity bounds, the CoM in the
+    support polygon, above the feet, a hand out of reach and the posture, solved by the HQP: the program copies the
+    bounded tasks' rows and bounds, writes the others' by their kernels; 200 ticks compiled and not, bit for bit."""
+    from benchmarks.engines import load_engine
+    from benchmarks.workloads import WORKLOADS, Reference
+    from sotshell.robots.model import load_robot
+
+    w = WORKLOADS["talos-limits"]
+    robot = load_robot(w.robot)
+    ref = Reference(w, robot)
+    a, b = load_engine("sotshell", w, robot, ref), load_engine("sotshell-general", w, robot, ref)
+    sots = [next(e for e in x.pool.entities.values() if e.class_name == "SOT") for x in (a, b)]
+    assert sots[0]._bounded
+    for k in range(200):
+        a.step(k)
+        b.step(k)
+    np.testing.assert_array_equal(a.current_q(), b.current_q())
+    assert sots[0].program_ticks >= 190 and sots[1].program_ticks == 0

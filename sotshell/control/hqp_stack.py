@@ -96,6 +96,16 @@ def hqp_control(sot: Entity, t: int) -> np.ndarray:
         n = robot_of(sot.pool).nv
     if not total:
         J = np.zeros((0, n))
+    return hqp_solve(sot, t, J, lo, hi, rows, tuple(lams), n, [b is not None for b in bounds])
+
+
+def hqp_solve(sot: Entity, t: int, J: np.ndarray, lo: np.ndarray, hi: np.ndarray, rows: tuple[int, ...],
+              lams: tuple[float, ...], n: int, bounded: list[bool]) -> np.ndarray:
+    """The HQP of the stacked levels (J, lo ≤ J q̇ ≤ hi: lo = hi = ė* on an equality level; `rows[i]` rows each,
+    damping `lams[i]`, `bounded[i]` whether level i gives bounds) on n degrees of freedom, into the stack's output
+    buffer: the one solve of `hqp_control` and of the compiled stack (control/stack_program.py)."""
+    tasks = sot.constraints + sot.stack if sot.constraints else sot.stack
+    ncons = len(sot.constraints)
     engine = getattr(sot, "hqp_engine", DEFAULT_ENGINE)
     solver: HQPSolver | None = getattr(sot, "_hqp", None)
     if solver is None or solver.n != n or solver.engine != engine:
@@ -109,14 +119,14 @@ def hqp_control(sot: Entity, t: int) -> np.ndarray:
     if free and out.shape != (n,):
         out = sot._out = np.zeros(n)
     try:
-        qd = solver.solve(J, lo, hi, rows, tuple(lams), sot._q0(n), out=out if free else None)
+        qd = solver.solve(J, lo, hi, rows, lams, sot._q0(n), out=out if free else None)
     except LevelError as err:
         who = tasks[err.level].name if 0 <= err.level < len(tasks) else None
         raise ArgError(f"{sot.name}: {f'task {who}: {err.reason}' if who else err}") from None
     if getattr(sot, "fill_memory", False):  # SOTH.fillMemorySignal: each task's rows and residuals, for traces
         r = sum(rows[:ncons])
-        fill_memories(sot.pool, sot.stack, J[r:], lo[r:], hi[r:], rows[ncons:],
-                      [b is not None for b in bounds[ncons:]], out if free else qd, t)
+        fill_memories(sot.pool, sot.stack, J[r:], lo[r:], hi[r:], rows[ncons:], bounded[ncons:],
+                      out if free else qd, t)
     if debug:
         lines = solver.trace or ["(the last active set was right: no search)"]
         sot.pool.session.note(f"{sot.name}: solve at t = {t} ({solver.path}):\n  " + "\n  ".join(lines))

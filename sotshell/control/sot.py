@@ -89,7 +89,7 @@ class SOT(Entity):
         deps: list = [self.damping, self.q0, self.state]
         self._bounded = getattr(self, "always_hqp", False) or any(map(is_bounded, self.constraints + self.stack))
         self._drop_program(rewired=True)
-        inputs = None if self._bounded or not self.compiles else program_inputs(self)
+        inputs = program_inputs(self) if self.compiles else None
         self._program_deps = inputs is not None
         self._watch(inputs is not None)
         if inputs is not None:  # what the features read: a tick then pulls no feature output (stack_program.py)
@@ -158,8 +158,6 @@ class SOT(Entity):
     def _compute_control(self, t: int) -> np.ndarray:
         """Each constraint then each task, top first, writes its rows into one buffer; eq. 8-9 solved there: by
         the compiled stack once the graph under it has held for a tick, else by the general path."""
-        if self._bounded:  # a task with inequalities: the hierarchical QP (control.hqp_stack)
-            return hqp_control(self, t)
         lam0 = self.damping.value
         if not (lam0 >= 0.0 and math.isfinite(lam0)):
             raise ArgError(f"{self.name}.damping must be finite and >= 0, got {lam0}")
@@ -172,22 +170,28 @@ class SOT(Entity):
             else:
                 self.program_ticks += 1
                 return u
+        # a task with inequalities: the hierarchical QP (control.hqp_stack); else the equality solver
+        general = self._hqp_control if self._bounded else self._general_control
         if not self._program_deps:
-            return self._general_control(t, lam0)
+            return general(t, lam0)
         tasks = self.constraints + self.stack
         for task in tasks:  # (control depends on the features' inputs: their outputs are pulled here, as a
             for sig in task.stack_signals():  # user's read does: checked against their inputs even at time t)
                 sig.refresh(t)
-        u = self._general_control(t, lam0)
+        u = general(t, lam0)
         self._program_wait -= 1
         if self._program_wait <= 0:
             self._make_program()
         return u
 
+    def _hqp_control(self, t: int, lam0: float) -> np.ndarray:
+        return hqp_control(self, t)
+
     def _make_program(self) -> None:
         """The compiled stack for the graph as it is now (none while the stack has no row)."""
         self._program_wait = self._program_backoff
-        n = self._rows.n
+        rows = getattr(self, "_hqp_rows", None) if self._bounded else self._rows
+        n = rows.n if rows is not None else 0
         if n:
             try:
                 program = StackProgram(self, n)

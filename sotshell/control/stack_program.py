@@ -5,8 +5,9 @@ each task hands them to a `StackedRows` and `assemble` copies them into the solv
 under the stack has stayed the same for a tick, `SOT` makes a `StackProgram` instead: for each level, the rows
 of each feature, by the feature's own `RowKernel` (control/row_kernel.py: its maths, written into the views of
 the buffer this program owns) or, for a feature without one, its outputs pulled and copied; then each level's
-law (`stacked.apply_laws`, the general path's own) and the solve. The answer is the general path's to the bit
-(the same calls on the same values; tests/test_stack_program.py holds it).
+law (`stacked.apply_laws`, the general path's own) and the solve: the equality solver, or the HQP
+(`hqp_stack.hqp_solve`) when a level gives bounds (a bounded task's Jacobian and bounds are its outputs, copied).
+The answer is the general path's to the bit (the same calls on the same values; tests/test_stack_program.py).
 
 What keeps it right: the SOT's `control` then depends on what the features read (`Feature.kernel_inputs`), not
 on their outputs, so that a tick pulls Dynamic's op-points and the references but no feature output; a feature's
@@ -26,6 +27,7 @@ import numpy as np
 from ..errors import ArgError
 from ..graph.entity import Entity
 from ..graph.signal import WIRING, Output, Signal
+from .hqp_stack import hqp_solve, is_bounded
 from .row_kernel import RowKernel, Stale, keeps_methods
 from .stacked import apply_laws
 from .task import Task
@@ -76,14 +78,38 @@ class _OutputRows(RowKernel):
             self.e[...] = self.ev
 
 
+class _BoundRows(RowKernel):
+    """A task with bounds (control/inequality.py): its Jacobian and bounds (`bounds(t)`, its outputs) pulled, the
+    Jacobian copied into the stack's rows, lo and hi kept for the HQP."""
+
+    __slots__ = ("jv", "lo", "hi")
+
+    def __init__(self, task: Task) -> None:
+        J = task.jacobian.value
+        super().__init__(task, J.shape[0] if isinstance(J, np.ndarray) and J.ndim == 2 else 0)
+        self.jv = self.lo = self.hi = None
+
+    def pull(self, t: int, n: int) -> int:
+        J, lo, hi = self.feature.bounds(t)  # type: ignore[attr-defined]
+        if J.ndim != 2 or (J.shape[1] != n and J.shape[0]):
+            raise Stale
+        self.jv, self.lo, self.hi = J, lo, hi
+        return J.shape[0]
+
+    def write(self, t: int) -> None:
+        if self.rows:
+            self.J[...] = self.jv
+
+
 class _Level:
     """One level of the program: its task (a constraint of the SOT: law ė = 0) and its row writers."""
 
-    __slots__ = ("task", "constraint", "kernels", "rows", "outputs_mode", "flags", "mask")
+    __slots__ = ("task", "constraint", "kernels", "rows", "outputs_mode", "flags", "mask", "bounded")
 
     def __init__(self, task: Task, constraint: bool, kernels: list[RowKernel], outputs_mode: bool, n: int) -> None:
         self.task = task
-        self.constraint = constraint
+        self.bounded = is_bounded(task)  # (its law is its bounds: scale 1, lo and hi written over)
+        self.constraint = constraint and not self.bounded
         self.kernels = kernels
         self.rows = 0
         self.outputs_mode = outputs_mode
@@ -99,17 +125,20 @@ class StackProgram:
         self.n = n
         self.wiring = WIRING[0]
         self.levels: list[_Level] = []
-        self.pulled: list[_OutputRows] = []
+        self.pulled: list[_OutputRows | _BoundRows] = []
+        self.hqp = bool(sot._bounded)  # (a level with bounds, or a stack that always solves the HQP)
         self.inlined: list = []  # (input, its source's function): the op-points a kernel reads, called in place
         for constraint, task in [(True, c) for c in sot.constraints] + [(False, t) for t in sot.stack]:
-            outputs_mode = task._from_outputs()
-            if outputs_mode:
-                kernels: list[RowKernel] = [_OutputRows(task, task.jacobian, task.task)]
+            outputs_mode = not is_bounded(task) and task._from_outputs()
+            if is_bounded(task):
+                kernels: list[RowKernel] = [_BoundRows(task)]
+            elif outputs_mode:
+                kernels = [_OutputRows(task, task.jacobian, task.task)]
             else:
                 kernels = [f.row_kernel(n) or _OutputRows(f, f.jacobian, f.error) for f in task.features]
-            self.pulled += [k for k in kernels if isinstance(k, _OutputRows)]
+            self.pulled += [k for k in kernels if isinstance(k, (_OutputRows, _BoundRows))]
             for k in kernels:
-                if not isinstance(k, _OutputRows):
+                if not isinstance(k, (_OutputRows, _BoundRows)):
                     for d in k.feature.kernel_inputs():  # type: ignore[attr-defined]
                         src = inlined_source(d)
                         if src is not None:
@@ -117,7 +146,7 @@ class StackProgram:
             self.levels.append(_Level(task, constraint, kernels, outputs_mode, n))
         self.kernels = [k for lv in self.levels for k in lv.kernels]
         self.J = np.zeros((0, n))
-        self.e = np.zeros(0)
+        self.e = self.lo = self.hi = np.zeros(0)
         self.counts: tuple[int, ...] = ()
         self._layout()
 
@@ -128,6 +157,8 @@ class StackProgram:
         if self.J.shape[0] != total:
             self.J = np.zeros((total, self.n))
             self.e = np.zeros(total)
+            self.lo = np.zeros(total)
+            self.hi = np.zeros(total)
         r = 0
         counts = []
         for lv in self.levels:
@@ -173,7 +204,7 @@ class StackProgram:
             task = lv.task
             if task.controlSelec.value is not lv.flags:
                 raise Stale
-            if lv.outputs_mode:
+            if lv.outputs_mode or lv.bounded:
                 scale, offset = 1.0, None
             else:
                 scale, offset = task.law(t)
@@ -197,7 +228,19 @@ class StackProgram:
                 raise Stale from None
         if J.shape[0] == 0:
             raise Stale  # (no row: the general path's answer, q0 or zero, and its size rules)
-        return self.sot.solve_rows(J, e, self.counts, tuple(lams), n)
+        if not self.hqp:
+            return sot.solve_rows(J, e, self.counts, tuple(lams), n)
+        lo, hi = self.lo, self.hi  # lo = hi = ė* on the equality rows, the bounds on the others
+        lo[...] = e
+        hi[...] = e
+        r = 0
+        for lv in self.levels:
+            if lv.bounded and lv.rows:
+                k = lv.kernels[0]
+                lo[r : r + lv.rows] = k.lo  # type: ignore[attr-defined]
+                hi[r : r + lv.rows] = k.hi  # type: ignore[attr-defined]
+            r += lv.rows
+        return hqp_solve(sot, t, J, lo, hi, self.counts, tuple(lams), n, [lv.bounded for lv in self.levels])
 
 
 def program_inputs(sot: Entity) -> list | None:
@@ -205,6 +248,10 @@ def program_inputs(sot: Entity) -> list | None:
     task of its stack cannot be compiled (the general path's dependencies stay)."""
     deps: list = []
     for task in sot.constraints + sot.stack:
+        if is_bounded(task):  # (its Jacobian and bounds: its outputs)
+            deps += task.stack_signals()
+            deps.append(task.damping)
+            continue
         if not compilable(task):
             return None
         if task._from_outputs():

@@ -114,19 +114,25 @@ def test_an_error_under_the_program_is_the_general_paths_and_the_program_comes_b
     assert messages[0] == messages[1] and "featureComDes.errorIN" in messages[0]
 
 
-def test_the_g1_benchmark_stack_with_its_joint_limit_rows():
-    """G1's eight tasks (benchmarks/scripts/g1-8-tasks.sot): joint-limit rows that come and go (a feature
-    without a kernel, its outputs copied), pelvis and torso orientation blocks, the hands; 300 ticks compiled
-    and not, bit for bit."""
+def _benchmark_pair(name: str):
+    """A benchmark workload's script (benchmarks/scripts/) twice: compiled (`sotshell`) and on the general path
+    (`sotshell-general`), with their SOTs."""
     from benchmarks.engines import load_engine
     from benchmarks.workloads import WORKLOADS, Reference
     from sotshell.robots.model import load_robot
 
-    w = WORKLOADS["g1-8-tasks"]
+    w = WORKLOADS[name]
     robot = load_robot(w.robot)
     ref = Reference(w, robot)
     a, b = load_engine("sotshell", w, robot, ref), load_engine("sotshell-general", w, robot, ref)
-    sots = [next(e for e in x.pool.entities.values() if e.class_name == "SOT") for x in (a, b)]
+    return a, b, [next(e for e in x.pool.entities.values() if e.class_name == "SOT") for x in (a, b)]
+
+
+def test_the_g1_benchmark_stack_with_its_joint_limit_rows():
+    """G1's eight tasks (benchmarks/scripts/g1-8-tasks.sot): joint-limit rows that come and go (a feature
+    without a kernel, its outputs copied), pelvis and torso orientation blocks, the hands; 300 ticks compiled
+    and not, bit for bit."""
+    a, b, sots = _benchmark_pair("g1-8-tasks")
     for k in range(300):
         a.step(k)
         b.step(k)
@@ -138,15 +144,7 @@ def test_a_stack_with_inequalities_compiles_too():
     """talos-limits (benchmarks/scripts/talos-limits.sot): joint position and velocity bounds, the CoM in the
     support polygon, above the feet, a hand out of reach and the posture, solved by the HQP: the program copies the
     bounded tasks' rows and bounds, writes the others' by their kernels; 200 ticks compiled and not, bit for bit."""
-    from benchmarks.engines import load_engine
-    from benchmarks.workloads import WORKLOADS, Reference
-    from sotshell.robots.model import load_robot
-
-    w = WORKLOADS["talos-limits"]
-    robot = load_robot(w.robot)
-    ref = Reference(w, robot)
-    a, b = load_engine("sotshell", w, robot, ref), load_engine("sotshell-general", w, robot, ref)
-    sots = [next(e for e in x.pool.entities.values() if e.class_name == "SOT") for x in (a, b)]
+    a, b, sots = _benchmark_pair("talos-limits")
     assert sots[0]._bounded
     for k in range(200):
         a.step(k)

@@ -27,13 +27,20 @@ class Stale(Exception):
 class RowKernel:
     """The rows of one feature in a compiled stack: `rows` of them, written by `write(t)` into `J`, `e`."""
 
-    __slots__ = ("feature", "rows", "J", "e")
+    __slots__ = ("feature", "rows", "J", "e", "full_n")
 
     def __init__(self, feature: Entity, rows: int) -> None:
         self.feature = feature
         self.rows = rows
         self.J = np.zeros((rows, 0))
         self.e = np.zeros(rows)
+        self.full_n = None
+
+    def errordot_from(self, full_n: int, base: type) -> None:
+        """Let `errordot` compute ∂e/∂t itself (`Feature.errordot_rows` on full_n rows) when the feature computes
+        it as `base` does (else its output is pulled)."""
+        if keeps_methods(self.feature, base, "_compute_errordot", "errordot_rows"):
+            self.full_n = full_n
 
     def bind(self, J: np.ndarray, e: np.ndarray) -> None:
         """The views of the stack's buffer (rows x n, and rows) this kernel writes from now on."""
@@ -44,6 +51,15 @@ class RowKernel:
         Stale when the configuration it was made for changed, and whatever the feature's own outputs would
         raise for a bad input."""
         raise NotImplementedError
+
+    def errordot(self, t: int) -> np.ndarray:
+        """∂e/∂t of the kernel's rows (a task's feed-forward): `Feature.errordot_rows` when the feature computes it
+        the base way and the kernel knows its sizes, else its `errordot` output (pulled as a user's read)."""
+        f = self.feature
+        full = self.full_n
+        if full is not None:
+            return f.errordot_rows(t, self.rows, full)  # type: ignore[attr-defined]
+        return f.errordot.refresh(t)  # type: ignore[attr-defined]
 
 
 def keeps_methods(obj: Any, cls: type, *names: str) -> bool:

@@ -108,7 +108,7 @@ class SOT(Entity):
             if self.control in o.watchers:
                 o.watchers.remove(self.control)
         self._watched = [o for task in self.constraints + self.stack for f in task.features
-                         for o in (f.error, f.jacobian)] if on else []
+                         for o in (f.error, f.jacobian, f.errordot)] if on else []
         for o in self._watched:
             o.watchers.append(self.control)
 

@@ -45,6 +45,11 @@ def inlined_source(d: Signal) -> Output | None:
     return None
 
 
+def own_feedforward(task: Task) -> bool:
+    """Whether a program makes a task's feed-forward itself: `Task.law` with ∂e/∂t (its features' errordot)."""
+    return task._feedforward and keeps_methods(task, Task, "law", "law_signals")
+
+
 def compilable(task: Task) -> bool:
     """Whether a task's level can be written by a program: a `Task` whose rows are its features' (or its own
     outputs') as `Task.write_rows` gives them; another law (`law`) is fine, another `write_rows` is not."""
@@ -104,7 +109,8 @@ class _BoundRows(RowKernel):
 class _Level:
     """One level of the program: its task (a constraint of the SOT: law ė = 0) and its row writers."""
 
-    __slots__ = ("task", "constraint", "kernels", "rows", "outputs_mode", "flags", "mask", "bounded")
+    __slots__ = ("task", "constraint", "kernels", "rows", "outputs_mode", "flags", "mask", "bounded", "own_ff",
+                 "off")
 
     def __init__(self, task: Task, constraint: bool, kernels: list[RowKernel], outputs_mode: bool, n: int) -> None:
         self.task = task
@@ -115,6 +121,9 @@ class _Level:
         self.outputs_mode = outputs_mode
         self.flags = task.controlSelec.value
         self.mask = task._joint_mask(n)
+        # a task whose law is Task's with a feed-forward: its offset −∂e/∂t made here from the kernels' errordot
+        self.own_ff = not outputs_mode and not self.bounded and own_feedforward(task)
+        self.off = np.zeros(0)
 
 
 class StackProgram:
@@ -167,6 +176,8 @@ class StackProgram:
                 k.bind(self.J[r : r + k.rows], self.e[r : r + k.rows])
                 r += k.rows
             lv.rows = r - r0
+            if lv.own_ff and lv.off.shape[0] != lv.rows:
+                lv.off = np.zeros(lv.rows)
             counts.append(lv.rows)
         self.counts = tuple(counts)
 
@@ -206,6 +217,16 @@ class StackProgram:
                 raise Stale
             if lv.outputs_mode or lv.bounded:
                 scale, offset = 1.0, None
+            elif lv.own_ff:  # (Task.law: −λ, −∂e/∂t, the features' errordot stacked)
+                scale = -task.controlGain.value
+                offset = lv.off
+                r = 0
+                for k in lv.kernels:
+                    ed = k.errordot(t)
+                    if ed.shape != (k.rows,):
+                        raise Stale  # (the general path names the size)
+                    np.negative(ed, out=offset[r : r + k.rows])
+                    r += k.rows
             else:
                 scale, offset = task.law(t)
             if lv.constraint:
@@ -258,11 +279,13 @@ def program_inputs(sot: Entity) -> list | None:
             deps += task.stack_signals()
         else:
             task.stack_signals()  # (keeps the task's mode)
+            own_ff = own_feedforward(task)  # (then what the features' errordot read, not the task's stacked output)
             for f in task.features:
-                for d in f.kernel_inputs():
+                for d in f.inputs_of(f.error, f.jacobian, f.errordot) if own_ff else f.kernel_inputs():
                     src = inlined_source(d)
                     deps += src.deps if src is not None else (d,)
-            deps += list(task.law_signals()) + [task.controlSelec]
+            deps += [task.controlGain] if own_ff else list(task.law_signals())
+            deps.append(task.controlSelec)
         deps.append(task.damping)
     return deps
 

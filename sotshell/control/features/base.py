@@ -116,9 +116,13 @@ class Feature(Entity):
     def kernel_inputs(self) -> tuple[Signal, ...]:
         """What the `error` and `jacobian` outputs read, the feature's own outputs left out: what a compiled stack
         depends on for this feature (it computes the rows from them, or pulls the outputs)."""
+        return self.inputs_of(self.error, self.jacobian)
+
+    def inputs_of(self, *outputs: Signal) -> tuple[Signal, ...]:
+        """What these outputs of the feature read, its own outputs replaced by what they read in turn."""
         out: dict[int, Signal] = {}
         seen: set[int] = set()
-        todo = list(self.error.deps + self.jacobian.deps)
+        todo = [d for o in outputs for d in o.deps]  # type: ignore[attr-defined]
         while todo:
             d = todo.pop(0)
             if d.is_input or d.entity is not self:
@@ -236,13 +240,16 @@ class Feature(Entity):
         return int(self.error(t).shape[0])
 
     def _compute_errordot(self, t: int) -> np.ndarray:
-        n = self.error(t).shape[0]
+        return self.errordot_rows(t, self.error(t).shape[0], self._full_n)
+
+    def errordot_rows(self, t: int, n: int, full_n: int) -> np.ndarray:
+        """∂e/∂t on the n selected rows of the feature's full_n (zeros when no errordotIN is given): the
+        `errordot` output, for a reader that knows the sizes without the error (a compiled stack's kernel)."""
         own = self.errordotIN(t)
         des = self._des
         ref = des.errordotIN(t) if des is not None else EMPTY
         if own.size == 0 and ref.size == 0:
             return zeros(n)
-        full_n = self._full_n
         ed = np.zeros(full_n)
         for v, sign, who in ((own, 1.0, self), (ref, -1.0, des)):
             if v.size == 0:

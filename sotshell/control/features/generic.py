@@ -106,6 +106,7 @@ class _GenericRows(RowKernel):
 
     def __init__(self, f: FeatureGeneric, rows: int) -> None:
         super().__init__(f, rows)
+        self.errordot_from(rows, Feature)
         self.des = f._des
         self.dim_default = f.dim_default
 

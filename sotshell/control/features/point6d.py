@@ -273,6 +273,7 @@ class _PoseRows(RowKernel):
 
     def __init__(self, f: PoseFeature, block: int) -> None:
         super().__init__(f, 6 if block == BLOCK_FULL else 3)
+        self.errordot_from(6, Feature)
         self.block = block
         self.flags = f.selec.value
         self.inverse = f._inverse

@@ -96,6 +96,7 @@ class _PostureRows(RowKernel):
 
     def __init__(self, f: FeaturePosture, rows: int) -> None:
         super().__init__(f, rows)
+        self.errordot_from(rows, Feature)
         self.des = f._des
 
     def write(self, t: int) -> None:

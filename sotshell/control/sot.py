@@ -12,11 +12,14 @@ before every task, with ė = 0: the motion stays in the null space of their Jaco
 (push, pop, rm, up, down, clear) rebuilds the dependencies of `control`: the next tick uses the new stack.
 `control` is written into one buffer (a consumer that keeps it copies it).
 
-The hot path: a plain task (every row, no feed-forward, no output set to a constant: `Task.stackable`) is
-stacked here straight from its features' jacobians and errors, ė = −λ·e computed in the stacked buffer, so
-its own `jacobian` and `task` outputs are not computed each tick (they still are whenever read); the solver
-then works in that one buffer. The numbers are those of the tasks' outputs (a test holds them equal through
-every change), and a task tells its stacks when it stops or starts being plain.
+The hot path: once the graph under the stack has held for a tick, `control` is the compiled stack
+(control/stack_program.py): each feature's rows written straight into one buffer by its kernel (or its outputs
+copied), the laws, the solve, the same bits as the general path below; `compile false` keeps the general path. On
+the general path a plain task (every row, no output set to a constant: `Task.stackable`) is stacked here straight
+from its features' jacobians and errors, ė = −λ·e computed in the stacked buffer, so its own `jacobian` and `task`
+outputs are not computed each tick (they still are whenever read); the solver then works in that one buffer. The
+numbers are those of the tasks' outputs (a test holds them equal through every change), and a task tells its
+stacks when it stops or starts being plain.
 """
 
 from __future__ import annotations

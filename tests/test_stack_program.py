@@ -151,3 +151,30 @@ def test_a_stack_with_inequalities_compiles_too():
         b.step(k)
     np.testing.assert_array_equal(a.current_q(), b.current_q())
     assert sots[0].program_ticks >= 190 and sots[1].program_ticks == 0
+
+
+def test_a_plugin_pose_feature_with_its_own_full_error_keeps_it():
+    """A subclass of FeaturePoint6d that overrides the feature hooks `full_error` / `full_jacobian` gets no kernel
+    (its rows are its own) and its outputs go through its hooks, on every row as before."""
+    from sotshell.control.features.point6d import FeaturePoint6d
+
+    class Doubled(FeaturePoint6d):
+        class_name = "Doubled"
+
+        def full_error(self, t, des):
+            return 2.0 * super().full_error(t, des)
+
+        def full_jacobian(self, t, des):
+            return 2.0 * super().full_jacobian(t, des)
+
+    it = Interpreter(robot="talos")
+    it.pool.factory.register("Doubled", Doubled)
+    reference = "[4,4]((1,0,0,0.3),(0,1,0,0.3),(0,0,1,0.9),(0,0,0,1))"
+    it.execute(ROBOT + f"new Doubled featureD\nplug dyn.lh featureD.position\nplug dyn.Jlh featureD.Jq\n"
+               f"set featureD.reference {reference}\nnew FeaturePoint6d featureP\nplug dyn.lh featureP.position\n"
+               f"plug dyn.Jlh featureP.Jq\nset featureP.reference {reference}")
+    f, plain = it.pool.entities["featureD"], it.pool.entities["featureP"]
+    assert f.row_kernel(38) is None and plain.row_kernel(38) is not None
+    t = it.pool.time
+    np.testing.assert_array_equal(f.error(t), 2.0 * plain.error(t))
+    np.testing.assert_array_equal(f.jacobian(t), 2.0 * plain.jacobian(t))

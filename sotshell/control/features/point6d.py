@@ -64,6 +64,8 @@ class PoseFeature(Feature):
         super().__init__(name, pool)
         self.frame = "desired"
         self._inverse = self.seen_from_current()
+        # a subclass with its own `full_error` / `full_jacobian` (the hooks of a feature): every row goes through them
+        self._own_full = not keeps_methods(self, PoseFeature, "full_error", "full_jacobian")
         self.position = self.add_input("position", types.HOMO, doc="current pose of the frame (world)")
         self.Jq = self.add_input("Jq", types.MATRIX, doc="its Jacobian, 6 x nv, local frame (dyn.J<name>)")
 
@@ -217,15 +219,15 @@ class PoseFeature(Feature):
             self._parts(t)
             self._block_flags = self.selec.value
         block = self._block
-        if block == BLOCK_OTHER:
-            return super()._compute_error(t)  # every row, then the selected ones
+        if block == BLOCK_OTHER or (block == BLOCK_FULL and self._own_full):
+            return super()._compute_error(t)  # every row (`full_error`), then the selected ones
         self._full_n = 6
         self._compose(t, self._des)
         return self._error_rows(block, self._e if block == BLOCK_FULL else self._e3)
 
     def _compute_jacobian(self, t: int) -> np.ndarray:
         block = self._block  # set by the error, a dependency computed just before
-        if block == BLOCK_OTHER:
+        if block == BLOCK_OTHER or (block == BLOCK_FULL and self._own_full):
             return super()._compute_jacobian(t)
         nu = self._twist_jacobian(t)
         if nu.ndim != 2 or nu.shape[0] != 6:
@@ -243,8 +245,8 @@ class PoseFeature(Feature):
     def row_kernel(self, n: int) -> RowKernel | None:
         """The selected block (every row, the translation or the rotation) as rows of a compiled stack; None for
         another selection, or for a subclass that computes its rows otherwise."""
-        if not keeps_methods(self, PoseFeature, "_compute_error", "_compute_jacobian", "_compose", "_error_rows",
-                             "_jacobian_rows", "_translation_rows"):
+        if self._own_full or not keeps_methods(self, PoseFeature, "_compute_error", "_compute_jacobian", "_compose",
+                                               "_error_rows", "_jacobian_rows", "_translation_rows"):
             return None
         self._parts(self.pool.time)
         if self._block == BLOCK_OTHER:

@@ -262,6 +262,20 @@ SECTIONS = [
             "sotshell sweep demos/walk-push.sot --robot talos --param pushtick=720:1115:10 --param force=30 "
             "--param duration=0.4 --param angle=0:315:45 --param aftertick=2100 --workers 2 "
             "-o benchmarks/results/push-map-talos-0.4s-50ms-momentum.json"),
+    Section("push-map-talos-0.1s-between-momentum",
+            "Push recovery at the instants between, Talos, 120 N x 0.1 s, the angular momentum held",
+            "push-map-talos-0.1s-50ms-momentum's cycle at the 40 instants 25 ms after each of its own (with it: the "
+            "cycle every 25 ms, 640 pairs), on the compiled stack (stop 38: the same bits as the general path)",
+            "sotshell sweep demos/walk-push.sot --robot talos --param pushtick=725:1120:10 --param force=120 "
+            "--param duration=0.1 --param angle=0:315:45 --param aftertick=2100 --workers 2 "
+            "-o benchmarks/results/push-map-talos-0.1s-between-momentum.json"),
+    Section("push-map-talos-0.4s-between-momentum",
+            "Push recovery at the instants between, Talos, 30 N x 0.4 s, the angular momentum held",
+            "push-map-talos-0.4s-50ms-momentum's cycle at the 40 instants 25 ms after each of its own (with it: the "
+            "cycle every 25 ms, 640 pairs), on the compiled stack",
+            "sotshell sweep demos/walk-push.sot --robot talos --param pushtick=725:1120:10 --param force=30 "
+            "--param duration=0.4 --param angle=0:315:45 --param aftertick=2100 --workers 2 "
+            "-o benchmarks/results/push-map-talos-0.4s-between-momentum.json"),
     Section("push-map-talos-whole-walk-momentum", "Push recovery over the whole walk, Talos, the angular momentum held",
             "as push-map-talos-whole-walk (60 N), the angular momentum held at zero while walking",
             "sotshell sweep demos/walk-push.sot --robot talos --param pushtick=10:2810:100 --param force=60 "
@@ -423,6 +437,8 @@ RECORDED = {
     "push-map-talos-pelvis-25ms-momentum": f"2026-12-24 19:56-20:17, {_XEON}, alone on the machine (stop 37)",
     "push-map-talos-0.1s-50ms-momentum": f"2026-12-24 20:30-20:40, {_XEON}, alone on the machine (stop 37)",
     "push-map-talos-0.4s-50ms-momentum": f"2026-12-24 20:40-20:49, {_XEON}, alone on the machine (stop 37)",
+    "push-map-talos-0.1s-between-momentum": f"2026-12-24 22:19-22:28, {_XEON}, alone on the machine (stop 38)",
+    "push-map-talos-0.4s-between-momentum": f"2026-12-24 22:28-22:37, {_XEON}, a one-minute test run beside it (stop 38)",
     "push-map-talos-25ms-momentum": f"2026-12-24 19:32-19:56, {_XEON}, alone on the machine but for a commit "
                                     "and a fuzz run (stop 37)",
     "push-map-g1-whole-walk-momentum": f"2026-12-24 19:09-19:16, {_XEON}, tests beside it at times (stop 37)",

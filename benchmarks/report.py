@@ -438,7 +438,7 @@ RECORDED = {
     "push-map-talos-0.1s-50ms-momentum": f"2026-12-24 20:30-20:40, {_XEON}, alone on the machine (stop 37)",
     "push-map-talos-0.4s-50ms-momentum": f"2026-12-24 20:40-20:49, {_XEON}, alone on the machine (stop 37)",
     "push-map-talos-0.1s-between-momentum": f"2026-12-24 22:19-22:28, {_XEON}, alone on the machine (stop 38)",
-    "push-map-talos-0.4s-between-momentum": f"2026-12-24 22:28-22:37, {_XEON}, a one-minute test run beside it (stop 38)",
+    "push-map-talos-0.4s-between-momentum": f"2026-12-24 22:28-22:37, {_XEON}, a one-minute test run beside (stop 38)",
     "push-map-talos-25ms-momentum": f"2026-12-24 19:32-19:56, {_XEON}, alone on the machine but for a commit "
                                     "and a fuzz run (stop 37)",
     "push-map-g1-whole-walk-momentum": f"2026-12-24 19:09-19:16, {_XEON}, tests beside it at times (stop 37)",

@@ -215,7 +215,7 @@ class SOT(Entity):
             self._program_backoff = min(2 * self._program_backoff, 1024)
         elif program is not None or rewired:
             self._program_backoff = 1
-        self._program_wait = 1 if rewired and self._program_backoff == 1 else self._program_backoff
+        self._program_wait = self._program_backoff
 
     def _general_control(self, t: int, lam0: float) -> np.ndarray:
         """The general path: each task's `write_rows` into `StackedRows`, `assemble`, the solve."""
@@ -382,8 +382,8 @@ class SOT(Entity):
                   "(default true: the same control, faster); no argument: show it and the ticks it computed.")
     def set_compile(self, on: bool | None = None) -> str | None:
         if on is None:
-            state = "running" if self._program is not None else "not made" if self._program_deps else \
-                "not possible for this stack (an inequality, or a task that writes its own rows)"
+            state = "running" if self._program is not None else "not made yet" if self._program_deps else \
+                "off" if not self.compiles else "not possible for this stack (a task that writes its own rows)"
             on_off = "true" if self.compiles else "false"
             return f"{on_off} (program {state}; {self.program_ticks} ticks computed by it)"
         self.compiles = on

@@ -24,7 +24,6 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..errors import ArgError
 from ..graph.entity import Entity
 from ..graph.signal import WIRING, Output, Signal
 from .hqp_stack import hqp_solve, is_bounded
@@ -290,4 +289,4 @@ def program_inputs(sot: Entity) -> list | None:
     return deps
 
 
-__all__ = ["StackProgram", "Stale", "compilable", "program_inputs", "ArgError"]
+__all__ = ["StackProgram", "Stale", "compilable", "program_inputs"]

@@ -276,6 +276,24 @@ SECTIONS = [
             "sotshell sweep demos/walk-push.sot --robot talos --param pushtick=725:1120:10 --param force=30 "
             "--param duration=0.4 --param angle=0:315:45 --param aftertick=2100 --workers 2 "
             "-o benchmarks/results/push-map-talos-0.4s-between-momentum.json"),
+    Section("push-map-talos-turn-momentum", "Push recovery during the turn and the side steps, Talos, the angular "
+            "momentum held", "as push-map-talos-turn (60 N x 0.2 s, 15 instants x 8 directions), the angular momentum "
+            "held at zero while walking (stop 38, on the compiled stack)",
+            "sotshell sweep demos/walk-turn-push.sot --robot talos --param pushtick=720:2470:125 "
+            "--param angle=0:315:45 --param force=60 --workers 2 "
+            "-o benchmarks/results/push-map-talos-turn-momentum.json"),
+    Section("push-map-talos-90n-momentum", "Push recovery at 90 N, Talos, the angular momentum held",
+            "as push-map-talos-90n (90 N x 0.2 s, one cycle every 250 ms), the angular momentum held at zero while "
+            "walking (stop 38)",
+            "sotshell sweep demos/walk-push.sot --robot talos --param pushtick=720:1070:50 --param angle=0:315:45 "
+            "--param force=90 --param aftertick=2100 --workers 2 "
+            "-o benchmarks/results/push-map-talos-90n-momentum.json"),
+    Section("push-map-talos-velocity-momentum", "Push recovery walking from a velocity command, Talos, the angular "
+            "momentum held", "as push-map-talos-velocity (60 N x 0.2 s over the velocity walk), the angular momentum "
+            "held at zero while walking (stop 38)",
+            "sotshell sweep demos/walk-velocity-push.sot --robot talos --param pushtick=150:2950:200 "
+            "--param angle=0:315:45 --param force=60 --workers 2 "
+            "-o benchmarks/results/push-map-talos-velocity-momentum.json"),
     Section("push-map-talos-whole-walk-momentum", "Push recovery over the whole walk, Talos, the angular momentum held",
             "as push-map-talos-whole-walk (60 N), the angular momentum held at zero while walking",
             "sotshell sweep demos/walk-push.sot --robot talos --param pushtick=10:2810:100 --param force=60 "
@@ -439,6 +457,9 @@ RECORDED = {
     "push-map-talos-0.4s-50ms-momentum": f"2026-12-24 20:40-20:49, {_XEON}, alone on the machine (stop 37)",
     "push-map-talos-0.1s-between-momentum": f"2026-12-24 22:19-22:28, {_XEON}, alone on the machine (stop 38)",
     "push-map-talos-0.4s-between-momentum": f"2026-12-24 22:28-22:37, {_XEON}, a one-minute test run beside (stop 38)",
+    "push-map-talos-turn-momentum": f"2026-12-24 22:39-22:43, {_XEON}, alone on the machine (stop 38)",
+    "push-map-talos-90n-momentum": f"2026-12-24 22:43-22:44, {_XEON}, alone on the machine (stop 38)",
+    "push-map-talos-velocity-momentum": f"2026-12-24 22:44-22:49, {_XEON}, alone on the machine (stop 38)",
     "push-map-talos-25ms-momentum": f"2026-12-24 19:32-19:56, {_XEON}, alone on the machine but for a commit "
                                     "and a fuzz run (stop 37)",
     "push-map-g1-whole-walk-momentum": f"2026-12-24 19:09-19:16, {_XEON}, tests beside it at times (stop 37)",

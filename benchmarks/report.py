@@ -191,6 +191,18 @@ SECTIONS = [
             "sotshell sweep demos/walk-push.sot --robot g1 --param pushtick=10:2810:100 --param angle=0:315:45 "
             "--param force=20 --param aftertick=2100 --workers 2 "
             "-o benchmarks/results/push-map-g1-whole-walk-20n-hip.json"),
+    Section("push-map-g1-whole-walk-25n-momentum", "Push recovery over the whole walk, G1 at 25 N, the angular "
+            "momentum held",
+            "as push-map-g1-whole-walk-25n-hip, the angular momentum held at zero while walking (stop 38)",
+            "sotshell sweep demos/walk-push.sot --robot g1 --param pushtick=10:2810:100 --param angle=0:315:45 "
+            "--param force=25 --param aftertick=2100 --workers 2 "
+            "-o benchmarks/results/push-map-g1-whole-walk-25n-momentum.json"),
+    Section("push-map-g1-whole-walk-20n-momentum", "Push recovery over the whole walk, G1 at 20 N, the angular "
+            "momentum held",
+            "as push-map-g1-whole-walk-20n-hip, the angular momentum held at zero while walking (stop 38)",
+            "sotshell sweep demos/walk-push.sot --robot g1 --param pushtick=10:2810:100 --param angle=0:315:45 "
+            "--param force=20 --param aftertick=2100 --workers 2 "
+            "-o benchmarks/results/push-map-g1-whole-walk-20n-momentum.json"),
     Section("push-map-g1-whole-walk-20n-offset-hip", "Push recovery over the whole walk, G1 at 20 N, other "
             "instants, the hip strategy",
             "as push-map-g1-whole-walk-20n-offset, with the hip strategy",
@@ -460,6 +472,8 @@ RECORDED = {
     "push-map-talos-turn-momentum": f"2026-12-24 22:39-22:43, {_XEON}, alone on the machine (stop 38)",
     "push-map-talos-90n-momentum": f"2026-12-24 22:43-22:44, {_XEON}, alone on the machine (stop 38)",
     "push-map-talos-velocity-momentum": f"2026-12-24 22:44-22:49, {_XEON}, alone on the machine (stop 38)",
+    "push-map-g1-whole-walk-20n-momentum": f"2026-12-24 22:59-23:07, {_XEON}, alone on the machine (stop 38)",
+    "push-map-g1-whole-walk-25n-momentum": f"2026-12-24 23:07-23:14, {_XEON}, alone on the machine (stop 38)",
     "push-map-talos-25ms-momentum": f"2026-12-24 19:32-19:56, {_XEON}, alone on the machine but for a commit "
                                     "and a fuzz run (stop 37)",
     "push-map-g1-whole-walk-momentum": f"2026-12-24 19:09-19:16, {_XEON}, tests beside it at times (stop 37)",

@@ -36,6 +36,16 @@ def _ticks_agree(a, b, n: int = 3, after: str = "") -> None:
     np.testing.assert_array_equal(a.value("OpenHRP.state"), b.value("OpenHRP.state"), err_msg=after)
 
 
+def _ticks_fail(a, b) -> list[str]:
+    """A tick of each that must fail: the two messages."""
+    messages = []
+    for it in (a, b):
+        with pytest.raises(SotError) as err:
+            it.execute("OpenHRP.inc")
+        messages.append(str(err.value))
+    return messages
+
+
 def test_the_program_gives_the_general_control_through_every_change():
     a, b = _twins()
     sa, sb = a.pool.entities["sot"], b.pool.entities["sot"]
@@ -93,11 +103,7 @@ def test_an_error_under_the_program_is_the_general_paths_and_the_program_comes_b
     _ticks_agree(a, b, 4)
     _both(a, b, "unplug featureRH.Jq")  # (featureRH is in no task: add it to one, with a wrong Jacobian)
     _both(a, b, "set featureRH.Jq [2,2]((1,0),(0,1))\ntaskCom.add featureRH")
-    messages = []
-    for it in (a, b):
-        with pytest.raises(SotError) as err:
-            it.execute("OpenHRP.inc")
-        messages.append(str(err.value))
+    messages = _ticks_fail(a, b)
     assert messages[0] == messages[1] and "featureRH.Jq" in messages[0]
     np.testing.assert_array_equal(a.value("OpenHRP.state"), b.value("OpenHRP.state"))
     _both(a, b, "plug dyn.Jrh featureRH.Jq")
@@ -106,11 +112,7 @@ def test_an_error_under_the_program_is_the_general_paths_and_the_program_comes_b
     assert sa.program_ticks > before
     # a wrong size that a `set` brings (no rewiring): the program's own check hands the tick to the general path
     _both(a, b, "set featureComDes.errorIN [2](0.0,0.8)")
-    messages = []
-    for it in (a, b):
-        with pytest.raises(SotError) as err:
-            it.execute("OpenHRP.inc")
-        messages.append(str(err.value))
+    messages = _ticks_fail(a, b)
     assert messages[0] == messages[1] and "featureComDes.errorIN" in messages[0]
 
 
@@ -128,16 +130,21 @@ def _benchmark_pair(name: str):
     return a, b, [next(e for e in x.pool.entities.values() if e.class_name == "SOT") for x in (a, b)]
 
 
+def _steps_agree(a, b, sots, steps: int) -> None:
+    """`steps` steps of each engine: the same configuration to the bit, and the first SOT's ticks by its program
+    (all but the first few), the second's none."""
+    for k in range(steps):
+        a.step(k)
+        b.step(k)
+    np.testing.assert_array_equal(a.current_q(), b.current_q())
+    assert sots[0].program_ticks >= steps - 10 and sots[1].program_ticks == 0
+
+
 def test_the_g1_benchmark_stack_with_its_joint_limit_rows():
     """G1's eight tasks (benchmarks/scripts/g1-8-tasks.sot): joint-limit rows that come and go (a feature
     without a kernel, its outputs copied), pelvis and torso orientation blocks, the hands; 300 ticks compiled
     and not, bit for bit."""
-    a, b, sots = _benchmark_pair("g1-8-tasks")
-    for k in range(300):
-        a.step(k)
-        b.step(k)
-    np.testing.assert_array_equal(a.current_q(), b.current_q())
-    assert sots[0].program_ticks >= 290 and sots[1].program_ticks == 0
+    _steps_agree(*_benchmark_pair("g1-8-tasks"), 300)
 
 
 def test_a_stack_with_inequalities_compiles_too():
@@ -146,11 +153,7 @@ def test_a_stack_with_inequalities_compiles_too():
     bounded tasks' rows and bounds, writes the others' by their kernels; 200 ticks compiled and not, bit for bit."""
     a, b, sots = _benchmark_pair("talos-limits")
     assert sots[0]._bounded
-    for k in range(200):
-        a.step(k)
-        b.step(k)
-    np.testing.assert_array_equal(a.current_q(), b.current_q())
-    assert sots[0].program_ticks >= 190 and sots[1].program_ticks == 0
+    _steps_agree(a, b, sots, 200)
 
 
 def test_a_plugin_pose_feature_with_its_own_full_error_keeps_it():

@@ -134,7 +134,9 @@ class SotshellGeneralEngine(SotshellEngine):
     name = "sotshell-general"
 
     def __init__(self, workload: Workload, robot, ref: Reference) -> None:
+        from sotshell.control.sot import SOT
+
         super().__init__(workload, robot, ref)
         for e in self.pool.entities.values():
-            if e.class_name in ("SOT", "WSOT"):
+            if isinstance(e, SOT):  # (WSOT, SolverKine, SOTH too)
                 e.set_compile(False)

@@ -44,6 +44,12 @@ def inlined_source(d: Signal) -> Output | None:
     return None
 
 
+def feature_reads(task: Task, f: Feature) -> tuple[Signal, ...]:
+    """The inputs a program reads for a feature of a task: what its error and Jacobian read, and what its errordot
+    reads when the program makes the task's feed-forward itself (`own_feedforward`)."""
+    return f.inputs_of(f.error, f.jacobian, f.errordot) if own_feedforward(task) else f.kernel_inputs()
+
+
 def own_feedforward(task: Task) -> bool:
     """Whether a program makes a task's feed-forward itself: `Task.law` with ∂e/∂t (its features' errordot)."""
     return task._feedforward and keeps_methods(task, Task, "law", "law_signals")
@@ -147,12 +153,13 @@ class StackProgram:
             self.pulled += [k for k in kernels if isinstance(k, (_OutputRows, _BoundRows))]
             for k in kernels:
                 if not isinstance(k, (_OutputRows, _BoundRows)):
-                    for d in k.feature.kernel_inputs():  # type: ignore[attr-defined]
+                    for d in feature_reads(task, k.feature):  # type: ignore[arg-type]
                         src = inlined_source(d)
                         if src is not None:
                             self.inlined.append((d, src._fn))
             self.levels.append(_Level(task, constraint, kernels, outputs_mode, n))
         self.kernels = [k for lv in self.levels for k in lv.kernels]
+        self.bounded = [lv.bounded for lv in self.levels]  # (for the HQP: which levels give bounds)
         self.J = np.zeros((0, n))
         self.e = self.lo = self.hi = np.zeros(0)
         self.counts: tuple[int, ...] = ()
@@ -188,7 +195,7 @@ class StackProgram:
         """The control at t: every level's rows, their laws, the solve (`SOT.solve_rows`). Raises Stale when
         the program no longer fits the graph, or what a kernel or the solve raises: the caller then takes the
         general path, which says it as it always did."""
-        if WIRING[0] != self.wiring:
+        if not self.holds():
             raise Stale
         n = self.n
         sot = self.sot
@@ -260,7 +267,7 @@ class StackProgram:
                 lo[r : r + lv.rows] = k.lo  # type: ignore[attr-defined]
                 hi[r : r + lv.rows] = k.hi  # type: ignore[attr-defined]
             r += lv.rows
-        return hqp_solve(sot, t, J, lo, hi, self.counts, tuple(lams), n, [lv.bounded for lv in self.levels])
+        return hqp_solve(sot, t, J, lo, hi, self.counts, tuple(lams), n, self.bounded)
 
 
 def program_inputs(sot: Entity) -> list | None:
@@ -278,12 +285,12 @@ def program_inputs(sot: Entity) -> list | None:
             deps += task.stack_signals()
         else:
             task.stack_signals()  # (keeps the task's mode)
-            own_ff = own_feedforward(task)  # (then what the features' errordot read, not the task's stacked output)
             for f in task.features:
-                for d in f.inputs_of(f.error, f.jacobian, f.errordot) if own_ff else f.kernel_inputs():
+                for d in feature_reads(task, f):
                     src = inlined_source(d)
                     deps += src.deps if src is not None else (d,)
-            deps += [task.controlGain] if own_ff else list(task.law_signals())
+            # (a feed-forward made by the program: what the errordots read, not the task's stacked output)
+            deps += [task.controlGain] if own_feedforward(task) else list(task.law_signals())
             deps.append(task.controlSelec)
         deps.append(task.damping)
     return deps

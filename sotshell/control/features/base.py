@@ -24,9 +24,10 @@ from ...graph import Entity, types
 from ...graph.signal import Input, Signal
 from ...language.literals import Flags
 
+from ..row_kernel import RowKernel, Stale, keeps_methods
+
 if TYPE_CHECKING:
     from ...graph.pool import Pool
-    from ..row_kernel import RowKernel
 
 #: The "not given" value of optional vector inputs (an empty vector means zero / absent).
 EMPTY = np.zeros(0)
@@ -112,6 +113,12 @@ class Feature(Entity):
         """This feature's rows, for its configuration now, as a kernel a compiled stack of n columns calls
         (control/row_kernel.py); None (here): the stack reads its `error` and `jacobian` outputs instead."""
         return None
+
+    def _copies_full_rows(self, cls: type) -> bool:
+        """Whether this feature's rows can be `FullRows` of a compiled stack: every row selected (the default) and
+        cls's own outputs and hooks (a subclass that overrides one computes something else)."""
+        return self.selec.value is self._every_row and keeps_methods(
+            self, cls, "_compute_error", "_compute_jacobian", "full_error", "full_jacobian")
 
     def kernel_inputs(self) -> tuple[Signal, ...]:
         """What the `error` and `jacobian` outputs read, the feature's own outputs left out: what a compiled stack
@@ -299,3 +306,32 @@ class RowSelection:
             self._idx = row_selector(flags, n)
             self._flags, self._n = flags, n
         return self._idx
+
+
+class FullRows(RowKernel):
+    """A feature with every row selected, in a compiled stack: its `full_error` and `full_jacobian` (the hooks its
+    outputs call) copied into the stack's rows, as its task's level copies its outputs (FeatureGeneric,
+    FeaturePosture); ∂e/∂t by `errordot_rows`. Stale when the selection, the desired feature or a size changed."""
+
+    __slots__ = ("des",)
+
+    def __init__(self, f: Feature, rows: int) -> None:
+        super().__init__(f, rows)
+        self.errordot_from(rows, Feature)
+        self.des = f._des
+
+    def holds(self) -> bool:
+        """Whether the configuration the kernel was made for still holds (a subclass adds its own)."""
+        f: Feature = self.feature  # type: ignore[assignment]
+        return f.selec.value is f._every_row and f._des is self.des
+
+    def write(self, t: int) -> None:
+        if not self.holds():
+            raise Stale
+        f: Feature = self.feature  # type: ignore[assignment]
+        e = f.full_error(t, self.des)  # (raises for an input of a wrong size: the general path says it)
+        J = f.full_jacobian(t, self.des)
+        if e.shape != self.e.shape or J.shape != self.J.shape:
+            raise Stale
+        self.e[...] = e
+        self.J[...] = J

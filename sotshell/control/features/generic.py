@@ -20,8 +20,8 @@ import numpy as np
 from ...errors import ArgError
 from ...graph import Arg, command, types
 from ...graph.commands import Int
-from ..row_kernel import RowKernel, Stale, keeps_methods
-from .base import Feature
+from ..row_kernel import RowKernel
+from .base import Feature, FullRows
 
 if TYPE_CHECKING:
     from ...graph.pool import Pool
@@ -78,8 +78,7 @@ class FeatureGeneric(Feature):
     def row_kernel(self, n: int) -> RowKernel | None:
         """Every row (the default selection) as rows of a compiled stack, of the sizes errorIN and jacobianIN
         have now; None for another selection or a subclass that computes its rows otherwise."""
-        if self.selec.value is not self._every_row or not keeps_methods(
-                self, FeatureGeneric, "_compute_error", "_compute_jacobian", "full_error", "full_jacobian"):
+        if not self._copies_full_rows(FeatureGeneric):
             return None
         s, j = self.errorIN.value, self.jacobianIN.value
         if s is None or j is None or s.ndim != 1 or j.shape != (s.shape[0], n):
@@ -98,25 +97,14 @@ class FeatureGeneric(Feature):
         return j
 
 
-class _GenericRows(RowKernel):
-    """A FeatureGeneric in a compiled stack: `full_error` (errorIN − sdes.errorIN) and `full_jacobian`
-    (jacobianIN) copied into the stack's rows, as its task's level would copy its outputs."""
+class _GenericRows(FullRows):
+    """A FeatureGeneric in a compiled stack (errorIN − sdes.errorIN, jacobianIN), for its dimDefault of then."""
 
-    __slots__ = ("des", "dim_default")
+    __slots__ = ("dim_default",)
 
     def __init__(self, f: FeatureGeneric, rows: int) -> None:
         super().__init__(f, rows)
-        self.errordot_from(rows, Feature)
-        self.des = f._des
         self.dim_default = f.dim_default
 
-    def write(self, t: int) -> None:
-        f: FeatureGeneric = self.feature  # type: ignore[assignment]
-        if f.selec.value is not f._every_row or f._des is not self.des or f.dim_default != self.dim_default:
-            raise Stale
-        e = f.full_error(t, self.des)
-        J = f.full_jacobian(t, self.des)
-        if e.shape != self.e.shape or J.shape != self.J.shape:
-            raise Stale
-        self.e[...] = e
-        self.J[...] = J
+    def holds(self) -> bool:
+        return super().holds() and self.feature.dim_default == self.dim_default  # type: ignore[attr-defined]

@@ -14,8 +14,8 @@ import numpy as np
 from ...errors import ArgError
 from ...graph import types
 from ...graph.signal import Signal
-from ..row_kernel import RowKernel, Stale, keeps_methods
-from .base import EMPTY, Feature
+from ..row_kernel import RowKernel
+from .base import EMPTY, Feature, FullRows
 
 if TYPE_CHECKING:
     from ...graph.pool import Pool
@@ -77,35 +77,12 @@ class FeaturePosture(Feature):
         return self._J
 
     def row_kernel(self, n: int) -> RowKernel | None:
-        """Every joint (the default selection) as rows of a compiled stack; None for another selection or a
-        subclass that computes its rows otherwise."""
-        if self.selec.value is not self._every_row or not keeps_methods(
-                self, FeaturePosture, "_compute_error", "_compute_jacobian", "full_error", "full_jacobian"):
+        """Every joint (the default selection) as rows of a compiled stack (`FullRows`: e = q_joints − q*_joints
+        and J = [0 I] copied, J each tick too: a weighted solver works in the stack's buffer); None for another
+        selection or a subclass that computes its rows otherwise."""
+        if not self._copies_full_rows(FeaturePosture):
             return None
         q = self.state.value
         if q is None or q.shape != (n,) or n <= FREE_FLYER:
             return None
-        return _PostureRows(self, n - FREE_FLYER)
-
-
-class _PostureRows(RowKernel):
-    """A FeaturePosture in a compiled stack: e = q_joints − q*_joints and J = [0 I] (`full_error`,
-    `full_jacobian`), copied (J each tick too: a weighted solver works in the stack's buffer)."""
-
-    __slots__ = ("des",)
-
-    def __init__(self, f: FeaturePosture, rows: int) -> None:
-        super().__init__(f, rows)
-        self.errordot_from(rows, Feature)
-        self.des = f._des
-
-    def write(self, t: int) -> None:
-        f: FeaturePosture = self.feature  # type: ignore[assignment]
-        if f.selec.value is not f._every_row or f._des is not self.des:
-            raise Stale
-        e = f.full_error(t, self.des)  # (raises for a posture of a wrong size: the general path says it)
-        J = f.full_jacobian(t, self.des)
-        if e.shape != self.e.shape or J.shape != self.J.shape:
-            raise Stale
-        self.e[...] = e
-        self.J[...] = J
+        return FullRows(self, n - FREE_FLYER)

@@ -430,6 +430,53 @@ def test_daqp_bounds_gathered_with_open_sides_as_they_are():
     assert np.array_equal(np.asarray(x_inf[0]), np.asarray(x_big[0]))
 
 
+def test_daqp_warm_start_from_the_last_working_set():
+    """talos-limits' HQP (joint limits hard, feet, CoM in the polygon, a hand out of reach, posture) solved by DAQP
+    from the last tick's working set and from scratch, on the same rows tick after tick: the same optimum to
+    DAQP's tolerances, in fewer iterations (5738 against 9166 when written); `reset_aset` forgets the working set,
+    and a working set that cannot be right (every row marked active) still ends at the optimum."""
+    from benchmarks.engines.sotshell_engine import SotshellEngine
+    from benchmarks.workloads import TALOS_LIMITS, Reference
+    from sotshell.control.hqp import HQPSolver
+    from sotshell.robots.model import load_robot
+
+    robot = load_robot("talos")
+    eng = SotshellEngine(TALOS_LIMITS, robot, Reference(TALOS_LIMITS, robot))
+    eng.step(0)
+    stack_solver = eng.pool.get("sot")._hqp
+    assert stack_solver.engine == "daqp" and stack_solver.warm
+    seen = []
+    real = stack_solver.solve
+
+    def capture(J, lo, hi, rows, lams, q0=None, out=None):
+        seen.append((J.copy(), lo.copy(), hi.copy(), rows, lams))
+        return real(J, lo, hi, rows, lams, q0, out)
+
+    stack_solver.solve = capture
+    for k in range(1, 121):
+        eng.step(k)
+    warm, cold = HQPSolver(38, engine="daqp"), HQPSolver(38, engine="daqp")
+    cold.warm = False
+    it_warm = it_cold = 0
+    worst = 0.0
+    for J, lo, hi, rows, lams in seen:
+        a = warm.solve(J, lo, hi, rows, lams)
+        it_warm += warm.iterations
+        b = cold.solve(J, lo, hi, rows, lams)
+        it_cold += cold.iterations
+        worst = max(worst, float(np.max(np.abs(a - b))))
+    assert worst < 1e-6, worst  # (DAQP's primal tolerance)
+    assert it_warm < 0.75 * it_cold, (it_warm, it_cold)
+    assert warm._daqp_layout.lam is not None
+    warm.reset_aset()
+    assert warm._daqp_layout.lam is None
+    # every row marked active (more rows than variables): DAQP drops what does not hold
+    lay = warm._daqp_layout
+    lay.lam = np.ones_like(lay.sense, dtype=float)
+    c = warm.solve(J, lo, hi, rows, lams)
+    assert np.max(np.abs(c - cold.solve(J, lo, hi, rows, lams))) < 1e-6
+
+
 def test_soth_fill_memory_signal_writes_each_task_rows_and_residuals():
     """sot-core 2010's SOTH.fillMemorySignal: one <task>_memSOTH per task of the stack (pushed before or after
     the flag), its JK the task's rows as solved and diff the control's residuals: ė* − JK·u on an equality task

@@ -65,6 +65,7 @@ class DaqpEngine:
             if task.kind == "posture":
                 self.A[r0 : r0 + nv - 6, 6:] = np.eye(nv - 6)
         self.exitflag = 1
+        self.lam: np.ndarray | None = None  # the last solve's multipliers
         self.robot = robot
         self.one_sided = [(int(r0), int(r1)) for t, r0, r1 in zip(self.tasks, self.offsets[:-1], self.offsets[1:])
                           if t.kind == "com_polygon"]
@@ -112,10 +113,16 @@ class DaqpEngine:
         self.bl[nb:] = b
         for r0, r1 in self.one_sided:
             self.bl[nb + r0 : nb + r1] = -1e30
-        v, _, self.exitflag, _ = daqp.solve(None, None, A, self.bu, self.bl, self.sense, self.break_points)
+        v, _, self.exitflag, info = daqp.solve(None, None, A, self.bu, self.bl, self._sense(), self.break_points)
+        self.lam = info["lam"]
         if self.exitflag < 0:
             raise RuntimeError(f"DAQP hierarchical solve failed (exitflag {self.exitflag}) at step {k}")
         self.q = pin.integrate(m, q, v * self.dt)
+
+    def _sense(self) -> np.ndarray:
+        """The senses DAQP starts from: the levels' and the hard bounds' (every solve from scratch, as in DAQP's
+        documentation)."""
+        return self.sense
 
     def current_q(self) -> np.ndarray:
         return self.q.copy()
@@ -127,3 +134,28 @@ class DaqpEngine:
             "kinematics": "Pinocchio",
             "timed_step": "Pinocchio kinematics and Jacobians, the task rows, daqp.solve, pin.integrate",
         }
+
+
+class DaqpWarmEngine(DaqpEngine):
+    """The same, each solve started from the last one's working set: the rows of nonzero multiplier marked
+    active in `sense` (bit 1), those of negative multiplier at their lower bound (bit 2), as DAQP's `sense`
+    documents for a warm start. What sotshell's HQP stack does with DAQP (sotshell/control/hqp.py), so that the
+    two are compared with the same solver doing the same work."""
+
+    name = "daqp-warm"
+
+    def __init__(self, workload: Workload, robot, ref: Reference) -> None:
+        super().__init__(workload, robot, ref)
+        self.warm = np.empty_like(self.sense)
+
+    def _sense(self) -> np.ndarray:
+        if self.lam is None:
+            return self.sense
+        w = self.warm
+        w[...] = self.sense
+        w[self.lam != 0.0] |= 1
+        w[self.lam < 0.0] |= 2
+        return w
+
+    def info(self) -> dict[str, Any]:
+        return dict(super().info(), warm_start="the last solve's working set, through sense")

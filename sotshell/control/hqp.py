@@ -73,6 +73,8 @@ ENGINES = ("exact", "daqp")
 """The engines of `HQPSolver`: this module's (exact: the cascade and its warm start) or DAQP's hierarchical QP."""
 DAQP_INF = 1e30
 DAQP_SOFT = 8
+DAQP_ACTIVE, DAQP_LOWER = 1, 2
+"""DAQP's sense bits: a row in the starting working set, and at its lower bound (a negative multiplier)."""
 MAX_GUESSES = 10
 """Guesses of the active set per solve (the last one, then amended) before the search from scratch. (talos-limits:
 20 would leave 9 of 300 steady ticks to the search instead of 21, the mean tick 1.0 ms instead of 1.7, but the
@@ -119,6 +121,8 @@ class HQPSolver:
         if engine not in ENGINES:
             raise ValueError(f"engine must be one of {', '.join(ENGINES)}, got {engine!r}")
         self.engine = engine
+        #: DAQP starts from the last solve's working set (`_DaqpLayout.warm_sense`); off, every solve from scratch
+        self.warm = True
         self._daqp_layout: _DaqpLayout | None = None
         self._daqp = None  # the daqp module (imported on the first DAQP solve)
         self._abs = np.empty((0, 0))  # `_solve_daqp`'s |J|, ones and row sums (kept while J's shape is)
@@ -160,6 +164,8 @@ class HQPSolver:
         """Forget the active set: the next solve searches it from scratch (sot-dyninv's `resetAset`)."""
         self._layout = None
         self.states = np.zeros(0, dtype=np.int8)
+        if self._daqp_layout is not None:
+            self._daqp_layout.lam = None
 
     def solve_levels(self, levels: Sequence[Bounded], damping: float = 1e-6,
                      q0: np.ndarray | None = None) -> np.ndarray:
@@ -305,10 +311,17 @@ class HQPSolver:
         else:
             v0 = J @ q0
             bu, bl = lay.bounds(lo - v0, hi - v0)
-        x, _, flag, _ = daqp.solve(None, None, lay.A_of(J), bu, bl, lay.sense, lay.breaks)
+        A = lay.A_of(J)
+        sense = lay.warm_sense() if self.warm else lay.sense
+        x, _, flag, info = daqp.solve(None, None, A, bu, bl, sense, lay.breaks)
+        if flag < 0 and sense is not lay.sense:  # (the last tick's working set did not serve: from scratch)
+            x, _, flag, info = daqp.solve(None, None, A, bu, bl, lay.sense, lay.breaks)
+        self.iterations = info["iterations"]
         if flag < 0:
+            lay.lam = None
             self.why = f"DAQP failed (exitflag {flag})"
             return None
+        lay.lam = info["lam"]
         qd = np.asarray(x, dtype=float)
         lay.clip(qd)
         if q0 is not None:
@@ -1206,7 +1219,8 @@ class _DaqpLayout:
     level's unit rows change; `fits` says whether it still holds."""
 
     __slots__ = ("rows", "nonzero", "top", "m0", "unit", "cols", "dup", "runs", "sense", "breaks", "A", "bu",
-                 "bl", "n", "view", "unit_slice", "col_slice", "gather", "bu_tail", "bl_tail")
+                 "bl", "n", "view", "unit_slice", "col_slice", "gather", "bu_tail", "bl_tail", "lam", "warm",
+                 "mask")
 
     def __init__(self, n: int, J: np.ndarray, rows: tuple[int, ...], nonzero: np.ndarray, m0: int) -> None:
         self.n = n
@@ -1244,6 +1258,9 @@ class _DaqpLayout:
             breaks = np.concatenate(([n], breaks))
         self.sense = sense
         self.breaks = breaks.astype(np.int32)
+        self.lam = None  # the last solve's multipliers (DAQP's order), the next one's working set
+        self.warm = np.empty_like(sense)
+        self.mask = np.empty(sense.shape, dtype=bool)
         self.view = len(self.runs) == 1  # A is a view of J's rows
         self.A = np.empty((nk, J.shape[1]))
         self.bu = np.full(n + nk, DAQP_INF)  # (the simple bounds of the joints without a unit row stay so)
@@ -1281,6 +1298,23 @@ class _DaqpLayout:
             A[p:p + b - a] = J[a:b]
             p += b - a
         return A
+
+    def warm_sense(self) -> np.ndarray:
+        """The senses with the last solve's working set marked (DAQP_ACTIVE where its multiplier is not zero,
+        DAQP_LOWER where it is negative): DAQP starts from it instead of from nothing. On a tick close to the last
+        one that is most of the answer (talos-limits: 36 iterations instead of 83). The answer is the same
+        optimum to DAQP's tolerances, not to the bit: another path of pivots. The plain senses while there is
+        no last solve in this layout."""
+        lam = self.lam
+        if lam is None:
+            return self.sense
+        w, mask = self.warm, self.mask
+        w[...] = self.sense
+        np.not_equal(lam, 0.0, out=mask)
+        np.bitwise_or(w, DAQP_ACTIVE, out=w, where=mask)
+        np.less(lam, 0.0, out=mask)
+        np.bitwise_or(w, DAQP_LOWER, out=w, where=mask)
+        return w
 
     def clip(self, x: np.ndarray) -> None:
         """DAQP's solution may leave a simple bound by up to its primal tolerance (1e-6; seen: 5e-9 rad/s on

@@ -224,7 +224,8 @@ TALOS_LIMITS = Workload(
     warmup=100,
     limits=True,
     script="talos-limits.sot",
-    engines=("sotshell", "daqp", "mink"),
+    # daqp-warm: DAQP started from the last solve's working set, as sotshell's HQP stack starts it
+    engines=("sotshell", "daqp", "daqp-warm", "mink"),
     description="Talos, 200 Hz: joint position + velocity limits > feet 6-D > CoM in the support polygon "
     "(2 cm) > left hand 1.5 m ahead, 0.6 m out (out of reach) > posture",
     quick_steps=300,

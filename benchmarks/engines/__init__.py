@@ -51,7 +51,7 @@ ENGINES: dict[str, EngineInfo] = {
     # the floor: the scripts' control written out by hand, no graph (bench_floor.py; not in the default runs)
     "flat": EngineInfo("flat", "benchmarks.engines.flat_engine:FlatEngine", "sotshell", ("sotshell",), True),
     "daqp": EngineInfo("daqp", "benchmarks.peers.daqp_engine:DaqpEngine", "daqp", ("daqp",), True),
-    # DAQP started from the last solve's working set, as sotshell's HQP stack starts it (bench_limits; not by default)
+    # DAQP started from the last solve's working set, as sotshell's HQP stack starts it (talos-limits)
     "daqp-warm": EngineInfo("daqp-warm", "benchmarks.peers.daqp_engine:DaqpWarmEngine", "daqp", ("daqp",), True),
     "pink": EngineInfo(
         "pink", "benchmarks.peers.pink_engine:PinkEngine", "pin-pink", ("pink", "qpsolvers"), False

@@ -6,7 +6,13 @@ the equality solver, the optimality checks), a warm start on a perturbed problem
 controller), and `daqp.solve` with `break_points` (DAQP 0.11 has no warm start across calls in hierarchical
 mode). Accuracy: the largest difference of a level's optimal |w| from the reference.
 
-    python benchmarks/bench_hqp.py [--json FILE] [--seeds N]
+Then a robot's problems: the HQPs talos-limits' stack solves tick after tick (joint limits > feet > CoM in the
+support polygon > a hand out of reach > posture; `tests/test_inequality.py` captures them the same way), solved
+in their order by each engine as a stack would (DAQP from the last solve's working set: the stacks' default;
+DAQP from scratch; sotshell's exact engine from its last active set), each timed, and every `--every`-th one
+against the level-by-level reference: the largest excess of a level's |w| over the reference's, relative.
+
+    python benchmarks/bench_hqp.py [--json FILE] [--seeds N] [--ticks N] [--every K]
 """
 
 from __future__ import annotations
@@ -93,6 +99,71 @@ def run(seeds: int, reps: int = 5) -> dict:
     return {"machine": machine(), "versions": versions(), "load": os.getloadavg(), "problems": rows}
 
 
+def talos_limits_problems(ticks: int) -> list[tuple]:
+    """The HQPs (J, lo, hi, rows, lams) of talos-limits' stack over `ticks` ticks, as it solved them."""
+    from benchmarks.engines.sotshell_engine import SotshellEngine
+    from benchmarks.workloads import TALOS_LIMITS, Reference
+    from sotshell.robots.model import load_robot
+
+    robot = load_robot(TALOS_LIMITS.robot)
+    eng = SotshellEngine(TALOS_LIMITS, robot, Reference(TALOS_LIMITS, robot))
+    eng.step(0)
+    solver = eng.pool.get("sot")._hqp
+    seen: list[tuple] = []
+    real = solver.solve
+
+    def capture(J, lo, hi, rows, lams, q0=None, out=None):
+        seen.append((J.copy(), lo.copy(), hi.copy(), rows, lams))
+        return real(J, lo, hi, rows, lams, q0, out)
+
+    solver.solve = capture
+    for k in range(1, ticks + 1):
+        eng.step(k)
+    return seen
+
+
+ROBOT_ENGINES = (("daqp, warm (the stacks' default)", "daqp", True), ("daqp, from scratch", "daqp", False),
+                 ("exact, warm", "exact", True))
+
+
+def run_robot(ticks: int, every: int) -> dict:
+    """Each engine on talos-limits' problems in their order: time per solve, and the relative excess of each
+    level's |w| over the level-by-level reference on every `every`-th problem."""
+    problems = talos_limits_problems(ticks)
+    checked = list(range(every - 1, len(problems), every))
+    refs = {}
+    for i in checked:
+        J, lo, hi, rows, _ = problems[i]
+        refs[i] = reference(_levels(J, lo, hi, rows))[1]
+    out = []
+    for label, engine, warm in ROBOT_ENGINES:
+        s = HQPSolver(problems[0][0].shape[1], engine=engine)
+        s.warm = warm
+        times, excess = [], None
+        for i, (J, lo, hi, rows, lams) in enumerate(problems):
+            if not warm:
+                s.reset_aset()
+            t0 = time.perf_counter()
+            x = s.solve(J, lo, hi, rows, lams)
+            times.append((time.perf_counter() - t0) * 1e6)
+            if i in refs:
+                levels = _levels(J, lo, hi, rows)
+                gap = [(float(np.linalg.norm(slack(Jk, lk, hk, x))) - n) / max(1.0, n)
+                       for (Jk, lk, hk), n in zip(levels, refs[i])]
+                excess = gap if excess is None else [max(a, b) for a, b in zip(excess, gap)]
+        steady = times[len(times) // 4:]
+        out.append({"engine": label, "median_us": statistics.median(steady),
+                    "p95_us": float(np.percentile(steady, 95)), "level_excess": excess})
+    levels = ["limits", "feet", "CoM polygon", "hand", "posture"]
+    return {"ticks": ticks, "checked": len(checked), "levels": levels,
+            "reference_norms_last": refs[checked[-1]], "engines": out}
+
+
+def _levels(J: np.ndarray, lo: np.ndarray, hi: np.ndarray, rows: tuple[int, ...]) -> list:
+    starts = np.cumsum((0,) + tuple(rows))
+    return [(J[a:b], lo[a:b], hi[a:b]) for a, b in zip(starts[:-1], starts[1:])]
+
+
 def table(res: dict) -> str:
     head = (f"{'seed':>4} {'rows':>4} {'cascade µs':>11} {'it':>4} {'err':>8} {'warm µs':>8} {'err':>8} "
             f"{'next µs':>8} {'path':>8} {'err':>8} {'daqp µs':>8} {'daqp err':>9} {'(hard rows)':>11}")
@@ -103,6 +174,17 @@ def table(res: dict) -> str:
                      f"{r['cascade_err']:>8.1e} {r['warm_us']:>8.0f} {r['warm_err']:>8.1e} "
                      f"{r['next_tick_us']:>8.0f} {r['next_tick_path']:>8} {r['next_tick_err']:>8.1e} "
                      f"{r['daqp_us']:>8.0f} {r['daqp_err']:>9.1e} {r['daqp_hard_rows_err']:>11.1e}")
+    robot = res.get("talos_limits")
+    if robot:
+        lines += ["", f"HQP: talos-limits' own problems, {robot['ticks']} ticks solved in order (µs: the last three "
+                  f"quarters), {robot['checked']} checked against the level-by-level reference (the excess of each "
+                  "level's |w| over the reference's, relative to max(1, |w_ref|))",
+                  f"{'engine':<34} {'median µs':>9} {'p95 µs':>8} " + " ".join(f"{n:>12}" for n in robot["levels"])]
+        for e in robot["engines"]:
+            lines.append(f"{e['engine']:<34} {e['median_us']:>9.1f} {e['p95_us']:>8.1f} "
+                         + " ".join(f"{v:>12.1e}" for v in e["level_excess"]))
+        lines.append("reference |w| per level at the last one checked: "
+                     + ", ".join(f"{v:.4g}" for v in robot["reference_norms_last"]))
     return "\n".join(lines)
 
 
@@ -110,8 +192,12 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--json", help="write the results here (default benchmarks/results/bench_hqp.json)")
     ap.add_argument("--seeds", type=int, default=8)
+    ap.add_argument("--ticks", type=int, default=400, help="talos-limits' ticks captured (0: none)")
+    ap.add_argument("--every", type=int, default=20, help="check every K-th of them against the reference")
     args = ap.parse_args(argv)
     res = run(args.seeds)
+    if args.ticks > 0:
+        res["talos_limits"] = run_robot(args.ticks, args.every)
     text = table(res)
     print(text)
     out = Path(args.json) if args.json else RESULTS / "bench_hqp.json"

@@ -418,9 +418,10 @@ SECTIONS = [
             "Talos with hard joint position and velocity limits > feet > CoM in the support polygon > a hand target "
             "out of reach > posture: µs per step and how far each engine leaves the limits and the higher tasks",
             "python benchmarks/bench_limits.py --json benchmarks/results/bench_limits.json"),
-    Section("bench_hqp", "The HQP solver on random hierarchies",
+    Section("bench_hqp", "The HQP solver on random hierarchies and on talos-limits' problems",
             "5 levels, 40 variables, mixed equalities and bounds: sotshell's cascade (cold, warm) and DAQP's "
-            "hierarchical mode, each against the level-by-level reference",
+            "hierarchical mode, each against the level-by-level reference; then the HQPs talos-limits' stack "
+            "solves, tick after tick, by DAQP (warm, cold) and the exact engine, against the same reference",
             "python benchmarks/bench_hqp.py --json benchmarks/results/bench_hqp.json"),
     Section("bench_breakdown", "Where a tick's time goes",
             "the graph's bookkeeping against each entity's maths, on talos-paper-stack and g1-8-tasks",

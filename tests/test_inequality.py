@@ -477,6 +477,35 @@ def test_daqp_warm_start_from_the_last_working_set():
     assert np.max(np.abs(c - cold.solve(J, lo, hi, rows, lams))) < 1e-6
 
 
+def test_talos_limits_problems_exact_engine_is_the_strict_optimum():
+    """talos-limits' own HQPs (limits > feet > CoM in the polygon > a hand out of reach > posture), as its stack
+    solved them: the exact engine's answer is the level-by-level reference's optimum on every level (1e-8);
+    DAQP's hierarchical mode (the stacks' default) keeps the levels above the hand at theirs to its tolerance
+    (1e-6 a row), but not the hand's: its |w| there is above the strict optimum (2.6 % when written;
+    docs/inequalities.md)."""
+    from benchmarks.bench_hqp import _levels, talos_limits_problems
+    from benchmarks.hqp_problems import reference, slack
+    from sotshell.control.hqp import HQPSolver
+
+    problems = talos_limits_problems(60)
+    exact, daqp = HQPSolver(38, engine="exact"), HQPSolver(38, engine="daqp")
+    worst_daqp_hand = 0.0
+    for i, (J, lo, hi, rows, lams) in enumerate(problems):
+        x = exact.solve(J, lo, hi, rows, lams)
+        d = daqp.solve(J, lo, hi, rows, lams)
+        if i % 12 != 11:
+            continue
+        levels = _levels(J, lo, hi, rows)
+        ref = reference(levels)[1]
+        assert ref[3] > 100.0  # (the hand is out of reach: its level cannot be met)
+        for k, ((Jk, lk, hk), n) in enumerate(zip(levels, ref)):
+            assert abs(float(np.linalg.norm(slack(Jk, lk, hk, x))) - n) <= 1e-8 * max(1.0, n), (i, k)
+            if k < 3:
+                assert float(np.abs(slack(Jk, lk, hk, d)).max()) <= n + 1e-6, (i, k)  # (per row: DAQP's tolerance)
+        worst_daqp_hand = max(worst_daqp_hand, float(np.linalg.norm(slack(*levels[3], d))) / ref[3] - 1.0)
+    assert worst_daqp_hand > 1e-3, worst_daqp_hand  # (if DAQP becomes exact here, the docs say otherwise)
+
+
 def test_soth_fill_memory_signal_writes_each_task_rows_and_residuals():
     """sot-core 2010's SOTH.fillMemorySignal: one <task>_memSOTH per task of the stack (pushed before or after
     the flag), its JK the task's rows as solved and diff the control's residuals: ė* − JK·u on an equality task

@@ -433,8 +433,9 @@ def test_daqp_bounds_gathered_with_open_sides_as_they_are():
 def test_daqp_warm_start_from_the_last_working_set():
     """talos-limits' HQP (joint limits hard, feet, CoM in the polygon, a hand out of reach, posture) solved by DAQP
     from the last tick's working set and from scratch, on the same rows tick after tick: the same optimum to
-    DAQP's tolerances, in fewer iterations (5738 against 9166 when written); `reset_aset` forgets the working set,
-    and a working set that cannot be right (every row marked active) still ends at the optimum."""
+    DAQP's tolerances, in fewer iterations (7585 against 9390 when written, with the hand's level turned to rows
+    of one norm; 5738 against 9166 before, when the stack followed DAQP's own metric there); `reset_aset` forgets
+    the working set, and a working set that cannot be right (every row marked active) still ends at the optimum."""
     from benchmarks.engines.sotshell_engine import SotshellEngine
     from benchmarks.workloads import TALOS_LIMITS, Reference
     from sotshell.control.hqp import HQPSolver
@@ -466,7 +467,7 @@ def test_daqp_warm_start_from_the_last_working_set():
         it_cold += cold.iterations
         worst = max(worst, float(np.max(np.abs(a - b))))
     assert worst < 1e-6, worst  # (DAQP's primal tolerance)
-    assert it_warm < 0.75 * it_cold, (it_warm, it_cold)
+    assert it_warm < 0.9 * it_cold, (it_warm, it_cold)
     assert warm._daqp_layout.lam is not None
     warm.reset_aset()
     assert warm._daqp_layout.lam is None
@@ -477,22 +478,25 @@ def test_daqp_warm_start_from_the_last_working_set():
     assert np.max(np.abs(c - cold.solve(J, lo, hi, rows, lams))) < 1e-6
 
 
-def test_talos_limits_problems_exact_engine_is_the_strict_optimum():
+def test_talos_limits_problems_are_solved_to_the_strict_optimum():
     """talos-limits' own HQPs (limits > feet > CoM in the polygon > a hand out of reach > posture), as its stack
-    solved them: the exact engine's answer is the level-by-level reference's optimum on every level (1e-8);
-    DAQP's hierarchical mode (the stacks' default) keeps the levels above the hand at theirs to its tolerance
-    (1e-6 a row), but not the hand's: its |w| there is above the strict optimum (2.6 % when written;
-    docs/inequalities.md)."""
+    solved them: the exact engine's answer is the level-by-level reference's optimum on every level (1e-8), and so
+    is DAQP's (the stacks' default) to its tolerance (1e-6 a row where a level is met, 1e-6 relative where not):
+    the hand's level, which cannot be met, is solved with its rows turned to rows of one norm. Without that
+    (`turn_levels` off) DAQP meets the levels above the hand as well, but ends the hand above its strict optimum
+    (2.6 % when written): DAQP measures a least squares in rows of unit norm."""
     from benchmarks.bench_hqp import _levels, talos_limits_problems
     from benchmarks.hqp_problems import reference, slack
     from sotshell.control.hqp import HQPSolver
 
     problems = talos_limits_problems(60)
-    exact, daqp = HQPSolver(38, engine="exact"), HQPSolver(38, engine="daqp")
-    worst_daqp_hand = 0.0
+    exact, daqp, plain = (HQPSolver(38, engine=e) for e in ("exact", "daqp", "daqp"))
+    plain.turn_levels = False
+    worst_plain_hand = 0.0
     for i, (J, lo, hi, rows, lams) in enumerate(problems):
         x = exact.solve(J, lo, hi, rows, lams)
         d = daqp.solve(J, lo, hi, rows, lams)
+        p = plain.solve(J, lo, hi, rows, lams)
         if i % 12 != 11:
             continue
         levels = _levels(J, lo, hi, rows)
@@ -500,10 +504,15 @@ def test_talos_limits_problems_exact_engine_is_the_strict_optimum():
         assert ref[3] > 100.0  # (the hand is out of reach: its level cannot be met)
         for k, ((Jk, lk, hk), n) in enumerate(zip(levels, ref)):
             assert abs(float(np.linalg.norm(slack(Jk, lk, hk, x))) - n) <= 1e-8 * max(1.0, n), (i, k)
-            if k < 3:
-                assert float(np.abs(slack(Jk, lk, hk, d)).max()) <= n + 1e-6, (i, k)  # (per row: DAQP's tolerance)
-        worst_daqp_hand = max(worst_daqp_hand, float(np.linalg.norm(slack(*levels[3], d))) / ref[3] - 1.0)
-    assert worst_daqp_hand > 1e-3, worst_daqp_hand  # (if DAQP becomes exact here, the docs say otherwise)
+            for y in (d, p) if k < 3 else (d,):
+                w = slack(Jk, lk, hk, y)
+                if n < 1e-6:  # (met: each row within DAQP's tolerance)
+                    assert float(np.abs(w).max()) <= 1e-6, (i, k)
+                else:
+                    assert abs(float(np.linalg.norm(w)) - n) <= 1e-6 * n, (i, k, float(np.linalg.norm(w)), n)
+        worst_plain_hand = max(worst_plain_hand, float(np.linalg.norm(slack(*levels[3], p))) / ref[3] - 1.0)
+    assert 2 in daqp._daqp_layout.turned and not plain._daqp_layout.turned  # (the hand: 3rd below the top)
+    assert worst_plain_hand > 1e-3, worst_plain_hand
 
 
 def test_soth_fill_memory_signal_writes_each_task_rows_and_residuals():

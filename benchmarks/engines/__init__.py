@@ -53,6 +53,10 @@ ENGINES: dict[str, EngineInfo] = {
     "daqp": EngineInfo("daqp", "benchmarks.peers.daqp_engine:DaqpEngine", "daqp", ("daqp",), True),
     # DAQP started from the last solve's working set, as sotshell's HQP stack starts it (talos-limits)
     "daqp-warm": EngineInfo("daqp-warm", "benchmarks.peers.daqp_engine:DaqpWarmEngine", "daqp", ("daqp",), True),
+    # ... and its unmet levels of equalities turned to rows of one norm: the strict optimum, as sotshell's
+    # (talos-limits)
+    "daqp-one-norm": EngineInfo("daqp-one-norm", "benchmarks.peers.daqp_engine:DaqpOneNormEngine", "daqp",
+                                ("daqp",), True),
     "pink": EngineInfo(
         "pink", "benchmarks.peers.pink_engine:PinkEngine", "pin-pink", ("pink", "qpsolvers"), False
     ),

@@ -113,11 +113,14 @@ class DaqpEngine:
         self.bl[nb:] = b
         for r0, r1 in self.one_sided:
             self.bl[nb + r0 : nb + r1] = -1e30
-        v, _, self.exitflag, info = daqp.solve(None, None, A, self.bu, self.bl, self._sense(), self.break_points)
+        v, _, self.exitflag, info = self._solve(A)
         self.lam = info["lam"]
         if self.exitflag < 0:
             raise RuntimeError(f"DAQP hierarchical solve failed (exitflag {self.exitflag}) at step {k}")
         self.q = pin.integrate(m, q, v * self.dt)
+
+    def _solve(self, A: np.ndarray) -> tuple:
+        return daqp.solve(None, None, A, self.bu, self.bl, self._sense(), self.break_points)
 
     def _sense(self) -> np.ndarray:
         """The senses DAQP starts from: the levels' and the hard bounds' (every solve from scratch, as in DAQP's
@@ -159,3 +162,55 @@ class DaqpWarmEngine(DaqpEngine):
 
     def info(self) -> dict[str, Any]:
         return dict(super().info(), warm_start="the last solve's working set, through sense")
+
+
+class DaqpOneNormEngine(DaqpWarmEngine):
+    """The same again, and a task level of equalities that the answer does not meet solved with its rows turned to
+    rows of one norm (an orthogonal turn: the same least squares), as sotshell's HQP stack solves it: DAQP measures
+    a level's least squares in rows of unit norm, so that without it the level it cannot meet is met in that
+    metric, not the hierarchy's (talos-limits' hand out of reach: 2.6 % further, docs/inequalities.md). A level is
+    turned from the step it is first unmet on (solved again then) and stays so."""
+
+    name = "daqp-one-norm"
+
+    def __init__(self, workload: Workload, robot, ref: Reference) -> None:
+        super().__init__(workload, robot, ref)
+        self.levels = []  # the equality task levels of two rows or more: (first row, end) in A
+        r = 0
+        for level in workload.levels():
+            m = sum(t.dim if t.dim > 0 else self.nv - 6 for t in level)
+            if m > 1 and all(t.kind != "com_polygon" for t in level):
+                self.levels.append((r, r + m))
+            r += m
+        self.turned: set[int] = set()
+        self.At = np.empty_like(self.A)
+
+    def _solve(self, A: np.ndarray) -> tuple:
+        from sotshell.control.hqp import UNMET_TOL, _equalize_rows
+
+        At, nb = self.At, self.nb
+        At[...] = A
+        for k in self.turned:
+            a, b = self.levels[k]
+            _equalize_rows(At[a:b], self.bu[nb + a:nb + b])
+            self.bl[nb + a:nb + b] = self.bu[nb + a:nb + b]
+        out = daqp.solve(None, None, At, self.bu, self.bl, self._sense(), self.break_points)
+        v = np.asarray(out[0])
+        unmet = []
+        for k, (a, b) in enumerate(self.levels):
+            e = self.bu[nb + a:nb + b]
+            if k not in self.turned and np.any(np.abs(At[a:b] @ v - e) > UNMET_TOL * (1.0 + np.abs(e))):
+                norms = np.einsum("ij,ij->i", At[a:b], At[a:b])
+                if norms.max() - norms.min() > 1e-12 * norms.max():
+                    unmet.append(k)
+        if not unmet:
+            return out
+        for k in unmet:
+            self.turned.add(k)
+            a, b = self.levels[k]
+            _equalize_rows(At[a:b], self.bu[nb + a:nb + b])
+            self.bl[nb + a:nb + b] = self.bu[nb + a:nb + b]
+        return daqp.solve(None, None, At, self.bu, self.bl, self.sense, self.break_points)
+
+    def info(self) -> dict[str, Any]:
+        return dict(super().info(), unmet_levels="turned to rows of one norm, as sotshell's stack does")

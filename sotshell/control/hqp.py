@@ -46,7 +46,7 @@ An equality-only hierarchy never comes here: the stack solves it with `Hierarchy
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 
 import numpy as np
 
@@ -75,6 +75,13 @@ DAQP_INF = 1e30
 DAQP_SOFT = 8
 DAQP_ACTIVE, DAQP_LOWER = 1, 2
 """DAQP's sense bits: a row in the starting working set, and at its lower bound (a negative multiplier)."""
+UNMET_TOL = 1e-5
+"""An equality level of DAQP's answer is unmet when a row is off by more than this (relative to 1 + its target):
+ten times DAQP's primal tolerance, below which the metric DAQP measures a least squares in changes nothing."""
+TURN_RELEASE = 100
+"""A level turned to rows of one norm goes back to its own rows after it has been met this many solves in a row."""
+EVEN_RECHECK = 50
+"""An unmet level found with rows of one norm (nothing to turn) is looked at again after this many solves."""
 MAX_GUESSES = 10
 """Guesses of the active set per solve (the last one, then amended) before the search from scratch. (talos-limits:
 20 would leave 9 of 300 steady ticks to the search instead of 21, the mean tick 1.0 ms instead of 1.7, but the
@@ -123,6 +130,10 @@ class HQPSolver:
         self.engine = engine
         #: DAQP starts from the last solve's working set (`_DaqpLayout.warm_sense`); off, every solve from scratch
         self.warm = True
+        #: a level of equalities DAQP's answer does not meet is solved again with its rows turned to rows of one norm
+        #: (`_DaqpLayout.turn`), and so while it stays unmet: DAQP measures a least squares in rows of unit norm, the
+        #: hierarchy as it is; off, DAQP's own metric (the levels it can meet are the same)
+        self.turn_levels = True
         self._daqp_layout: _DaqpLayout | None = None
         self._daqp = None  # the daqp module (imported on the first DAQP solve)
         self._abs = np.empty((0, 0))  # `_solve_daqp`'s |J|, ones and row sums (kept while J's shape is)
@@ -312,10 +323,24 @@ class HQPSolver:
             v0 = J @ q0
             bu, bl = lay.bounds(lo - v0, hi - v0)
         A = lay.A_of(J)
+        turn = self.turn_levels
+        if lay.turned and turn:
+            A = lay.turn(A, bu, bl, lay.turned)
         sense = lay.warm_sense() if self.warm else lay.sense
         x, _, flag, info = daqp.solve(None, None, A, bu, bl, sense, lay.breaks)
         if flag < 0 and sense is not lay.sense:  # (the last tick's working set did not serve: from scratch)
             x, _, flag, info = daqp.solve(None, None, A, bu, bl, lay.sense, lay.breaks)
+        if flag >= 0 and lay.soft and turn:
+            # DAQP measures a level's least squares in rows of unit norm (it scales every row): a level of
+            # equalities that cannot be met is then met in that metric, not the hierarchy's (talos-limits' hand
+            # out of reach: 2.6 % further). Its rows turned by an orthogonal matrix to rows of one norm are the same
+            # least squares, which DAQP then measures as it is: solved again so, and from now on while it is unmet
+            unmet = lay.unmet(A, bu, bl, np.asarray(x))
+            if unmet:
+                A = lay.turn(A, bu, bl, unmet)  # (the levels turned before are so already, and their bounds)
+                for k in unmet:
+                    lay.turned[k] = 0
+                x, _, flag, info = daqp.solve(None, None, A, bu, bl, lay.sense, lay.breaks)
         self.iterations = info["iterations"]
         if flag < 0:
             lay.lam = None
@@ -1220,7 +1245,7 @@ class _DaqpLayout:
 
     __slots__ = ("rows", "nonzero", "top", "m0", "unit", "cols", "dup", "runs", "sense", "breaks", "A", "bu",
                  "bl", "n", "view", "unit_slice", "col_slice", "gather", "bu_tail", "bl_tail", "lam", "warm",
-                 "mask")
+                 "mask", "soft", "starts", "turned", "even", "Ar")
 
     def __init__(self, n: int, J: np.ndarray, rows: tuple[int, ...], nonzero: np.ndarray, m0: int) -> None:
         self.n = n
@@ -1259,6 +1284,13 @@ class _DaqpLayout:
         self.sense = sense
         self.breaks = breaks.astype(np.int32)
         self.lam = None  # the last solve's multipliers (DAQP's order), the next one's working set
+        # the levels below the top as ranges of A's rows, and those of them turned to rows of one norm (`turn`):
+        # level -> the ticks since it was last met (it goes back to its own rows after TURN_RELEASE of them)
+        self.soft = [(int(a) - n, int(b) - n) for a, b in zip(breaks[:-1], breaks[1:]) if b > a]
+        self.starts = np.array([a for a, _ in self.soft], dtype=np.intp)
+        self.turned: dict[int, int] = {}
+        self.even: dict[int, int] = {}  # unmet levels of rows of one norm: solves until they are looked at again
+        self.Ar = np.empty((nk, J.shape[1]))
         self.warm = np.empty_like(sense)
         self.mask = np.empty(sense.shape, dtype=bool)
         self.view = len(self.runs) == 1  # A is a view of J's rows
@@ -1298,6 +1330,54 @@ class _DaqpLayout:
             A[p:p + b - a] = J[a:b]
             p += b - a
         return A
+
+    def turn(self, A: np.ndarray, bu: np.ndarray, bl: np.ndarray, levels: Iterable[int]) -> np.ndarray:
+        """A with the rows of each of `levels` turned to rows of one norm (`_equalize_rows`), in the layout's own
+        copy when A is a view of J (which stays as it is); the same turn on those levels' targets in bu and bl.
+        A level whose rows are not all equalities this tick (lo < hi somewhere) is left as it is."""
+        if self.view and A is not self.Ar:
+            self.Ar[...] = A
+            A = self.Ar
+        n = self.n
+        for k in levels:
+            a, b = self.soft[k]
+            up = bu[n + a:n + b]
+            if up.tobytes() == bl[n + a:n + b].tobytes():
+                _equalize_rows(A[a:b], up)
+                bl[n + a:n + b] = up
+        return A
+
+    def unmet(self, A: np.ndarray, bu: np.ndarray, bl: np.ndarray, x: np.ndarray) -> list[int]:
+        """The equality levels below the top, of two rows or more and not turned, that x does not meet beyond
+        DAQP's tolerance and whose rows are not of one norm: DAQP measured their least squares in its own metric
+        (each row's residual over its norm), not the hierarchy's. Counts the turned levels' met solves too."""
+        n = self.n
+        tail = bu[n:]
+        r = np.abs(A @ x - tail)
+        # (an open side, +inf, is never unmet: inf > inf is false, and nothing subtracts infinities)
+        off = np.logical_or.reduceat(r > UNMET_TOL * (1.0 + np.abs(tail)), self.starts).tolist()
+        out = []
+        turned = self.turned
+        for k, (a, b) in enumerate(self.soft):
+            met = not off[k]
+            if k in turned:
+                turned[k] = turned[k] + 1 if met else 0
+                if turned[k] >= TURN_RELEASE:
+                    del turned[k]
+            elif not met and b - a > 1:
+                even = self.even.get(k, 0)
+                if even > 0:  # (rows of one norm lately: a posture's unit rows, say; looked at again now and then)
+                    self.even[k] = even - 1
+                    continue
+                if tail[a:b].tobytes() != bl[n + a:n + b].tobytes():
+                    continue
+                norms = np.einsum("ij,ij->i", A[a:b], A[a:b])
+                top = float(_maximum_reduce(norms))
+                if top - float(_minimum_reduce(norms)) > 1e-12 * top:
+                    out.append(k)
+                else:
+                    self.even[k] = EVEN_RECHECK
+        return out
 
     def warm_sense(self) -> np.ndarray:
         """The senses with the last solve's working set marked (DAQP_ACTIVE where its multiplier is not zero,
@@ -1361,6 +1441,54 @@ class _DaqpLayout:
             np.maximum(lo[a:b], -DAQP_INF, out=bl[p:q])
             p = q
         return bu, bl
+
+
+def _equalize_rows(R: np.ndarray, b: np.ndarray) -> None:
+    """Turn the rows of an equality level R x = b (in place, both) by an orthogonal matrix Q into rows of one
+    norm: the same least squares (|Q (R x - b)| = |R x - b|) and the same row space, but a solver that measures
+    each row's residual over its norm (DAQP) then measures the level's as it is, up to one factor. Q: at most
+    m - 1 Givens rotations, each bringing one more row to the mean squared norm (Bendel and Mickey 1978), found
+    on the m x m Gram matrix R R^T in plain floats (a level has a few rows: only the entries between the rows
+    still to bring are kept up to date), then one product."""
+    m = R.shape[0]
+    M = np.dot(R, R.T).tolist()
+    d = [M[k][k] for k in range(m)]
+    mu = sum(d) / m
+    Q = [[0.0] * m for _ in range(m)]
+    for k in range(m):
+        Q[k][k] = 1.0
+    free = list(range(m))
+    for _ in range(m - 1):
+        i = j = free[0]
+        for k in free:
+            if d[k] < d[i]:
+                i = k
+            elif d[k] > d[j]:
+                j = k
+        di, dj, mij = d[i], d[j], M[i][j]
+        if not dj - di > 1e-15 * mu:
+            break
+        # |c r_i + s r_j|^2 = mu: (dj - mu) t^2 + 2 mij t + (di - mu) = 0 in t = s / c, roots of opposite signs
+        # (di < mu < dj); the smaller one, written so that nothing cancels
+        disc = math.sqrt(max(mij * mij - (dj - mu) * (di - mu), 0.0))
+        den = mij + math.copysign(disc, mij)
+        t = -(di - mu) / den if den != 0.0 else 0.0
+        c = 1.0 / math.sqrt(1.0 + t * t)
+        sn = t * c
+        free.remove(i)
+        mi, mj = M[i], M[j]
+        for k in free:  # row j against the rows still free (the Gram matrix is symmetric: one side kept)
+            if k != j:
+                v = c * mj[k] - sn * mi[k]
+                mj[k] = v
+                M[k][j] = v
+        d[j] = di + dj - mu
+        qi, qj = Q[i], Q[j]
+        Q[i] = [c * a + sn * e for a, e in zip(qi, qj)]
+        Q[j] = [c * e - sn * a for a, e in zip(qi, qj)]
+    q = np.array(Q)
+    R[...] = np.dot(q, R)
+    b[...] = np.dot(q, b)
 
 
 def _min_norm_2x3(wz: list[list[float]]) -> tuple[list[float], list[float]] | None:

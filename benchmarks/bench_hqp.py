@@ -85,6 +85,12 @@ def run(seeds: int, reps: int = 5) -> dict:
         t_daqp = _time(d.solve, reps)
         d.sense[:] = 0  # the rows as hard inequalities (DAQP still relaxes the levels it cannot meet)
         x_hard = d.solve()
+        # the stacks' engine: DAQP, with the levels it cannot meet given slack variables or turned (found on the
+        # first solve, which solves again; the second is a tick's)
+        sd = HQPSolver(40, engine="daqp")
+        sd.solve_levels(levels, damping=0.0)
+        x_stack = sd.solve_levels(levels, damping=0.0)
+        t_stack = _time(lambda sd=sd, levels=levels: sd.solve_levels(levels, damping=0.0), reps)
         rows.append({
             "seed": seed,
             "rows": int(sum(J.shape[0] for J, _, _ in levels)),
@@ -95,6 +101,7 @@ def run(seeds: int, reps: int = 5) -> dict:
             "next_tick_err": _err(moved, x_next, norms_moved),
             "daqp_us": t_daqp, "daqp_err": _err(levels, x_daqp, norms),
             "daqp_hard_rows_err": _err(levels, x_hard, norms),
+            "stack_daqp_us": t_stack, "stack_daqp_err": _err(levels, x_stack, norms),
         })
     return {"machine": machine(), "versions": versions(), "load": os.getloadavg(), "problems": rows}
 
@@ -166,14 +173,17 @@ def _levels(J: np.ndarray, lo: np.ndarray, hi: np.ndarray, rows: tuple[int, ...]
 
 def table(res: dict) -> str:
     head = (f"{'seed':>4} {'rows':>4} {'cascade µs':>11} {'it':>4} {'err':>8} {'warm µs':>8} {'err':>8} "
-            f"{'next µs':>8} {'path':>8} {'err':>8} {'daqp µs':>8} {'daqp err':>9} {'(hard rows)':>11}")
+            f"{'next µs':>8} {'path':>8} {'err':>8} {'daqp µs':>8} {'daqp err':>9} {'(hard rows)':>11} "
+            f"{'stack µs':>9} {'stack err':>9}")
     lines = ["HQP: random hierarchies, 5 levels, 40 variables (errors: largest |w_k| difference from the "
-             "level-by-level reference)", f"load {res['load'][0]:.2f}", head]
+             "level-by-level reference; stack: engine daqp as the stacks solve, its unmet levels given slack "
+             "variables or turned to rows of one norm)", f"load {res['load'][0]:.2f}", head]
     for r in res["problems"]:
         lines.append(f"{r['seed']:>4} {r['rows']:>4} {r['cascade_us']:>11.0f} {r['cascade_iterations']:>4} "
                      f"{r['cascade_err']:>8.1e} {r['warm_us']:>8.0f} {r['warm_err']:>8.1e} "
                      f"{r['next_tick_us']:>8.0f} {r['next_tick_path']:>8} {r['next_tick_err']:>8.1e} "
-                     f"{r['daqp_us']:>8.0f} {r['daqp_err']:>9.1e} {r['daqp_hard_rows_err']:>11.1e}")
+                     f"{r['daqp_us']:>8.0f} {r['daqp_err']:>9.1e} {r['daqp_hard_rows_err']:>11.1e} "
+                     f"{r['stack_daqp_us']:>9.0f} {r['stack_daqp_err']:>9.1e}")
     robot = res.get("talos_limits")
     if robot:
         lines += ["", f"HQP: talos-limits' own problems, {robot['ticks']} ticks solved in order (µs: the last three "

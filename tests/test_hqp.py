@@ -130,3 +130,27 @@ def test_bad_levels_are_named():
         s.solve_levels([(np.eye(2), -np.ones(2), np.ones(2)), (np.eye(2)[:1], np.ones(1), np.zeros(1))])
     with pytest.raises(LevelError, match="level 1: jacobian contains NaN"):
         s.solve_levels([(np.full((1, 2), np.nan), np.zeros(1), np.zeros(1))])
+
+
+def test_daqp_engine_meets_levels_it_cannot_meet_as_the_hierarchy_measures_them():
+    """engine="daqp" on random hierarchies (levels of equalities and bounds that conflict): DAQP alone measures a
+    level it cannot meet in rows of unit norm (2e-3 to 8e-2 relative off the reference's |w| on these seeds);
+    with the levels' slacks as variables of their own (and a level of equalities turned to rows of one norm)
+    every level is the reference's to 1e-6 (4e-8 at most when written), and a second solve too."""
+    for seed in (0, 3, 7, 11):
+        levels = random_hierarchy(seed)
+        _, norms = reference(levels)
+        J = np.vstack([lv[0] for lv in levels])
+        lo = np.concatenate([lv[1] for lv in levels])
+        hi = np.concatenate([lv[2] for lv in levels])
+        rows = tuple(lv[0].shape[0] for lv in levels)
+        plain, daqp = HQPSolver(40, engine="daqp"), HQPSolver(40, engine="daqp")
+        plain.turn_levels = False
+        off = max(abs(a - b) / max(1.0, b) for a, b in zip(_norms(levels, plain.solve(J, lo, hi, rows, (0.0,) * 5)),
+                                                          norms))
+        assert off > 1e-3, (seed, off)
+        for _ in range(2):
+            x = daqp.solve(J, lo, hi, rows, (0.0,) * 5)
+            err = max(abs(a - b) / max(1.0, b) for a, b in zip(_norms(levels, x), norms))
+            assert err < 1e-6, (seed, err)
+        assert daqp._daqp_layout.slacked

@@ -47,6 +47,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterable, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -326,27 +327,38 @@ class HQPSolver:
         turn = self.turn_levels
         if lay.turned and turn:
             A = lay.turn(A, bu, bl, lay.turned)
-        sense = lay.warm_sense() if self.warm else lay.sense
-        x, _, flag, info = daqp.solve(None, None, A, bu, bl, sense, lay.breaks)
-        if flag < 0 and sense is not lay.sense:  # (the last tick's working set did not serve: from scratch)
-            x, _, flag, info = daqp.solve(None, None, A, bu, bl, lay.sense, lay.breaks)
-        if flag >= 0 and lay.soft and turn:
-            # DAQP measures a level's least squares in rows of unit norm (it scales every row): a level of
-            # equalities that cannot be met is then met in that metric, not the hierarchy's (talos-limits' hand
-            # out of reach: 2.6 % further). Its rows turned by an orthogonal matrix to rows of one norm are the same
-            # least squares, which DAQP then measures as it is: solved again so, and from now on while it is unmet
-            unmet = lay.unmet(A, bu, bl, np.asarray(x))
-            if unmet:
-                A = lay.turn(A, bu, bl, unmet)  # (the levels turned before are so already, and their bounds)
-                for k in unmet:
-                    lay.turned[k] = 0
+        if lay.slacked and turn:
+            x, flag, info = lay.solve_with_slacks(daqp, A, bu, bl)
+        else:
+            sense = lay.warm_sense() if self.warm else lay.sense
+            x, _, flag, info = daqp.solve(None, None, A, bu, bl, sense, lay.breaks)
+            if flag < 0 and sense is not lay.sense:  # (the last tick's working set did not serve: from scratch)
                 x, _, flag, info = daqp.solve(None, None, A, bu, bl, lay.sense, lay.breaks)
+        if flag >= 0 and lay.soft and turn:
+            # DAQP measures a level's least squares in rows of unit norm (it scales every row): a level that cannot
+            # be met is then met in that metric, not the hierarchy's (talos-limits' hand out of reach: 2.6 %
+            # further). A level of equalities: its rows turned by an orthogonal matrix to rows of one norm are the
+            # same least squares, which DAQP then measures as it is; a level with bounds: its rows' slacks as
+            # variables of their own, the rows hard at the top and the slacks' unit rows the level. Solved again
+            # so, and from now on while the level is unmet
+            turn_more, slack_more = lay.unmet(A, bu, bl, np.asarray(x))
+            if turn_more or slack_more:
+                if turn_more:
+                    A = lay.turn(A, bu, bl, turn_more)  # (the levels turned before are so already, and their bounds)
+                for k in turn_more:
+                    lay.turned[k] = 0
+                for k in slack_more:
+                    lay.slacked[k] = 0
+                if lay.slacked:
+                    x, flag, info = lay.solve_with_slacks(daqp, A, bu, bl)
+                else:
+                    x, _, flag, info = daqp.solve(None, None, A, bu, bl, lay.sense, lay.breaks)
         self.iterations = info["iterations"]
         if flag < 0:
             lay.lam = None
             self.why = f"DAQP failed (exitflag {flag})"
             return None
-        lay.lam = info["lam"]
+        lay.lam = info["lam"] if not lay.slacked else None
         qd = np.asarray(x, dtype=float)
         lay.clip(qd)
         if q0 is not None:
@@ -1245,7 +1257,7 @@ class _DaqpLayout:
 
     __slots__ = ("rows", "nonzero", "top", "m0", "unit", "cols", "dup", "runs", "sense", "breaks", "A", "bu",
                  "bl", "n", "view", "unit_slice", "col_slice", "gather", "bu_tail", "bl_tail", "lam", "warm",
-                 "mask", "soft", "starts", "turned", "even", "Ar")
+                 "mask", "soft", "starts", "turned", "slacked", "even", "Ar")
 
     def __init__(self, n: int, J: np.ndarray, rows: tuple[int, ...], nonzero: np.ndarray, m0: int) -> None:
         self.n = n
@@ -1289,6 +1301,7 @@ class _DaqpLayout:
         self.soft = [(int(a) - n, int(b) - n) for a, b in zip(breaks[:-1], breaks[1:]) if b > a]
         self.starts = np.array([a for a, _ in self.soft], dtype=np.intp)
         self.turned: dict[int, int] = {}
+        self.slacked: dict[int, int] = {}  # levels with bounds given slack variables (`solve_with_slacks`), as turned
         self.even: dict[int, int] = {}  # unmet levels of rows of one norm: solves until they are looked at again
         self.Ar = np.empty((nk, J.shape[1]))
         self.warm = np.empty_like(sense)
@@ -1347,37 +1360,91 @@ class _DaqpLayout:
                 bl[n + a:n + b] = up
         return A
 
-    def unmet(self, A: np.ndarray, bu: np.ndarray, bl: np.ndarray, x: np.ndarray) -> list[int]:
-        """The equality levels below the top, of two rows or more and not turned, that x does not meet beyond
-        DAQP's tolerance and whose rows are not of one norm: DAQP measured their least squares in its own metric
-        (each row's residual over its norm), not the hierarchy's. Counts the turned levels' met solves too."""
+    def unmet(self, A: np.ndarray, bu: np.ndarray, bl: np.ndarray, x: np.ndarray) -> tuple[list[int], list[int]]:
+        """The levels below the top, of two rows or more whose rows are not of one norm, that x leaves unmet beyond
+        DAQP's tolerance (DAQP measured them in its own metric: each row's residual over its norm), not yet turned
+        or given slack variables: (the levels of equalities, to turn; the others, to solve with slack variables).
+        Counts the met solves of those turned or given slacks, and lets them go after TURN_RELEASE."""
         n = self.n
-        tail = bu[n:]
-        r = np.abs(A @ x - tail)
-        # (an open side, +inf, is never unmet: inf > inf is false, and nothing subtracts infinities)
-        off = np.logical_or.reduceat(r > UNMET_TOL * (1.0 + np.abs(tail)), self.starts).tolist()
-        out = []
-        turned = self.turned
+        up, low = bu[n:], bl[n:]
+        v = A @ x
+        # the distance of each row to its interval (an open side, ±inf, is never passed), against the tolerance
+        far = np.maximum(v - up, low - v)
+        off = np.logical_or.reduceat(far > UNMET_TOL * (1.0 + np.abs(v)), self.starts).tolist()
+        turn: list[int] = []
+        slack: list[int] = []
         for k, (a, b) in enumerate(self.soft):
             met = not off[k]
-            if k in turned:
-                turned[k] = turned[k] + 1 if met else 0
-                if turned[k] >= TURN_RELEASE:
-                    del turned[k]
-            elif not met and b - a > 1:
+            for held in (self.turned, self.slacked):
+                if k in held:
+                    held[k] = held[k] + 1 if met else 0
+                    if held[k] >= TURN_RELEASE:
+                        del held[k]
+                    break
+            else:
+                if met or b - a < 2:
+                    continue
                 even = self.even.get(k, 0)
                 if even > 0:  # (rows of one norm lately: a posture's unit rows, say; looked at again now and then)
                     self.even[k] = even - 1
                     continue
-                if tail[a:b].tobytes() != bl[n + a:n + b].tobytes():
-                    continue
                 norms = np.einsum("ij,ij->i", A[a:b], A[a:b])
                 top = float(_maximum_reduce(norms))
-                if top - float(_minimum_reduce(norms)) > 1e-12 * top:
-                    out.append(k)
-                else:
+                if top - float(_minimum_reduce(norms)) <= 1e-12 * top:
                     self.even[k] = EVEN_RECHECK
-        return out
+                elif up[a:b].tobytes() == low[a:b].tobytes():
+                    turn.append(k)
+                else:
+                    slack.append(k)
+        return turn, slack
+
+    def solve_with_slacks(self, daqp: Any, A: np.ndarray, bu: np.ndarray, bl: np.ndarray) -> tuple:
+        """DAQP's hierarchical QP with the levels of `slacked` given slack variables w of their own: their rows
+        lo <= J q̇ - w <= hi hard at the top (always feasible), and at their own level the unit rows w = 0, whose
+        least squares DAQP measures as the hierarchy does (rows of one norm). The same lexicographic optimum in
+        q̇ (at that level's optimum a row of nonzero slack is at its bound plus w); from scratch each time (a
+        level that cannot be met is rare in a robot's stack). Returns (q̇, exitflag, info)."""
+        n = self.n
+        levels = sorted(self.slacked)
+        sizes = [self.soft[k][1] - self.soft[k][0] for k in levels]
+        E = sum(sizes)
+        N = n + E
+        nk = A.shape[0]
+        t0 = self.soft[0][0]  # (A's rows above the first level below the top: the top level's own)
+        A2 = np.zeros((nk + E, N))
+        b_up = np.empty(N + nk + E)
+        b_lo = np.empty(N + nk + E)
+        sense = np.zeros(N + nk + E, dtype=np.int32)
+        b_up[:n], b_lo[:n], sense[:n] = bu[:n], bl[:n], self.sense[:n]
+        b_up[n:N], b_lo[n:N] = DAQP_INF, -DAQP_INF
+        A2[:t0, :n] = A[:t0]
+        b_up[N:N + t0], b_lo[N:N + t0], sense[N:N + t0] = bu[n:n + t0], bl[n:n + t0], self.sense[n:n + t0]
+        r, c = t0, n
+        for k, m in zip(levels, sizes):  # the slacked levels' rows with their slacks, hard at the top
+            a, b = self.soft[k]
+            A2[r:r + m, :n] = A[a:b]
+            A2[r:r + m, c:c + m] = -np.eye(m)
+            b_up[N + r:N + r + m], b_lo[N + r:N + r + m] = bu[n + a:n + b], bl[n + a:n + b]
+            r += m
+            c += m
+        A2[r:, :n] = A[t0:]  # the levels below the top as they are, but the slacked ones: w = 0
+        b_up[N + r:], b_lo[N + r:], sense[N + r:] = bu[n + t0:], bl[n + t0:], self.sense[n + t0:]
+        c = n
+        for k, m in zip(levels, sizes):
+            a, b = self.soft[k]
+            rows = slice(r + a - t0, r + b - t0)
+            A2[rows] = 0.0
+            A2[rows, c:c + m] = np.eye(m)
+            b_up[N + r + a - t0:N + r + b - t0] = 0.0
+            b_lo[N + r + a - t0:N + r + b - t0] = 0.0
+            c += m
+        breaks = self.breaks + 2 * E
+        # (a tighter primal tolerance than DAQP's 1e-6: the random hierarchies' levels 1e-6 -> 1e-8 of the reference;
+        # DAQP may find a tight tolerance infeasible, then its own)
+        x, _, flag, info = daqp.solve(None, None, A2, b_up, b_lo, sense, breaks, primal_tol=1e-9)
+        if flag < 0:
+            x, _, flag, info = daqp.solve(None, None, A2, b_up, b_lo, sense, breaks)
+        return np.asarray(x)[:n], flag, info
 
     def warm_sense(self) -> np.ndarray:
         """The senses with the last solve's working set marked (DAQP_ACTIVE where its multiplier is not zero,

@@ -248,6 +248,54 @@ SECTIONS = [
             "--param force=15 --param duration=0.4 "
             "--param angle=0:315:45 --param aftertick=2100 --workers 2 "
             "-o benchmarks/results/push-map-g1-0.4s-momentum.json"),
+    Section("push-map-g1-cycle-momentum-epyc",
+            "Push recovery over a gait cycle, G1, the angular momentum held (AMD EPYC)",
+            "push-map-g1-cycle-momentum again on stop 40's machine, the baseline of the yaw-only maps",
+            "sotshell sweep demos/walk-push.sot --robot g1 --param pushtick=720:1070:50 --param force=30 "
+            "--param angle=0:315:45 --param aftertick=2100 --workers 2 "
+            "-o benchmarks/results/push-map-g1-cycle-momentum-epyc.json"),
+    Section("push-map-g1-cycle-yaw-only",
+            "Push recovery over a gait cycle, G1, the yaw momentum alone held",
+            "as push-map-g1-cycle-momentum-epyc, the angular momentum task on its yaw row only (selec 100)",
+            "sotshell sweep demos/walk-push.sot --robot g1 --param pushtick=720:1070:50 --param force=30 "
+            "--param angle=0:315:45 --param aftertick=2100 --param momentumselec=100 --workers 2 "
+            "-o benchmarks/results/push-map-g1-cycle-yaw-only.json"),
+    Section("push-map-g1-0.1s-momentum-epyc",
+            "Push recovery over a gait cycle, G1, 60 N x 0.1 s, the angular momentum held (AMD EPYC)",
+            "push-map-g1-0.1s-momentum again on stop 40's machine",
+            "sotshell sweep demos/walk-push.sot --robot g1 --param pushtick=720:1070:50 --param force=60 "
+            "--param duration=0.1 --param angle=0:315:45 --param aftertick=2100 --workers 2 "
+            "-o benchmarks/results/push-map-g1-0.1s-momentum-epyc.json"),
+    Section("push-map-g1-0.1s-yaw-only",
+            "Push recovery over a gait cycle, G1, 60 N x 0.1 s, the yaw momentum alone held",
+            "as push-map-g1-0.1s-momentum-epyc, the yaw row only",
+            "sotshell sweep demos/walk-push.sot --robot g1 --param pushtick=720:1070:50 --param force=60 "
+            "--param duration=0.1 --param angle=0:315:45 --param aftertick=2100 --param momentumselec=100 "
+            "--workers 2 -o benchmarks/results/push-map-g1-0.1s-yaw-only.json"),
+    Section("push-map-g1-0.4s-momentum-epyc",
+            "Push recovery over a gait cycle, G1, 15 N x 0.4 s, the angular momentum held (AMD EPYC)",
+            "push-map-g1-0.4s-momentum again on stop 40's machine",
+            "sotshell sweep demos/walk-push.sot --robot g1 --param pushtick=720:1070:50 --param force=15 "
+            "--param duration=0.4 --param angle=0:315:45 --param aftertick=2100 --workers 2 "
+            "-o benchmarks/results/push-map-g1-0.4s-momentum-epyc.json"),
+    Section("push-map-g1-0.4s-yaw-only",
+            "Push recovery over a gait cycle, G1, 15 N x 0.4 s, the yaw momentum alone held",
+            "as push-map-g1-0.4s-momentum-epyc, the yaw row only",
+            "sotshell sweep demos/walk-push.sot --robot g1 --param pushtick=720:1070:50 --param force=15 "
+            "--param duration=0.4 --param angle=0:315:45 --param aftertick=2100 --param momentumselec=100 "
+            "--workers 2 -o benchmarks/results/push-map-g1-0.4s-yaw-only.json"),
+    Section("push-map-g1-pelvis-momentum-epyc",
+            "Push recovery over a gait cycle, G1 at the pelvis, the angular momentum held (AMD EPYC)",
+            "push-map-g1-pelvis-momentum again on stop 40's machine",
+            "sotshell sweep demos/walk-push.sot --robot g1 --param pushtick=720:1070:50 --param force=30 "
+            "--param point=waist --param angle=0:315:45 --param aftertick=2100 --workers 2 "
+            "-o benchmarks/results/push-map-g1-pelvis-momentum-epyc.json"),
+    Section("push-map-g1-pelvis-yaw-only",
+            "Push recovery over a gait cycle, G1 at the pelvis, the yaw momentum alone held",
+            "as push-map-g1-pelvis-momentum-epyc, the yaw row only",
+            "sotshell sweep demos/walk-push.sot --robot g1 --param pushtick=720:1070:50 --param force=30 "
+            "--param point=waist --param angle=0:315:45 --param aftertick=2100 --param momentumselec=100 "
+            "--workers 2 -o benchmarks/results/push-map-g1-pelvis-yaw-only.json"),
     Section("push-map-talos-25ms-momentum",
             "Push recovery over a gait cycle every 25 ms, Talos, the angular momentum held",
             "as push-map-talos-25ms (60 N at the chest), the angular momentum held at zero while walking",
@@ -451,7 +499,17 @@ SECTIONS = [
 _XEON = "the 2-core shared VM (Intel Xeon, AVX-512), 2 workers"
 
 #: Where a results file does not carry its machine and date: what the commit that recorded it says.
+_EPYC = "the 2-core shared VM (AMD EPYC), 2 workers"
+
 RECORDED = {
+    "push-map-g1-cycle-momentum-epyc": f"2026-12-25 00:39:45-00:41:09, {_EPYC}, alone on the machine (stop 40)",
+    "push-map-g1-0.1s-momentum-epyc": f"2026-12-25 00:41:09-00:42:29, {_EPYC}, alone on the machine (stop 40)",
+    "push-map-g1-cycle-yaw-only": f"2026-12-25 01:28:29-01:30:01, {_EPYC}, alone on the machine (stop 40)",
+    "push-map-g1-0.1s-yaw-only": f"2026-12-25 01:30:01-01:31:23, {_EPYC}, alone on the machine (stop 40)",
+    "push-map-g1-0.4s-yaw-only": f"2026-12-25 01:31:23-01:32:56, {_EPYC}, alone on the machine (stop 40)",
+    "push-map-g1-pelvis-yaw-only": f"2026-12-25 01:32:56-01:35:17, {_EPYC}, alone on the machine (stop 40)",
+    "push-map-g1-0.4s-momentum-epyc": f"2026-12-25 01:35:17-01:36:39, {_EPYC}, alone on the machine (stop 40)",
+    "push-map-g1-pelvis-momentum-epyc": f"2026-12-25 01:36:39-01:38:07, {_EPYC}, alone on the machine (stop 40)",
     "walk-plans-talos-momentum": f"2026-12-24 18:52-18:53, {_XEON}, alone on the machine (stop 37)",
     "walk-plans-talos-fast": f"2026-12-24 18:53-18:54, {_XEON}, alone on the machine; demos/walk.sot with the "
                              "walk-graph.sot of commit 3edd069 (copied aside: the file's script path), stop 37",

@@ -225,11 +225,16 @@ def test_browser_disconnects_and_a_dead_viewer_do_not_stop_the_robot(served):
     t0 = it.pool.time
     it.execute("OpenHRP.play 40")
     assert it.pool.time == t0 + 40 and service.running
-    # the viewer's thread ends under the loop's feet: one warning, the robot goes on
+    # the viewer's thread ends under the loop's feet: one warning, the robot goes on (the service looks at the
+    # viewer's thread once a second of wall-clock time: the robot ticks until it has)
     service._handle.close()
     it.execute("OpenHRP.play 40")
     assert it.pool.time == t0 + 80
-    assert not service.running and len(warnings) == 1 and "the robot goes on" in warnings[0]
+    assert _wait(lambda: (it.execute("OpenHRP.play 5"), not service.running)[1], timeout=10.0)
+    t1 = it.pool.time
+    it.execute("OpenHRP.play 40")
+    assert it.pool.time == t1 + 40
+    assert len(warnings) == 1 and "the robot goes on" in warnings[0]
 
 
 def test_a_port_in_use_is_a_clear_error(kin):

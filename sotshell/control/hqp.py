@@ -77,10 +77,11 @@ DAQP_SOFT = 8
 DAQP_ACTIVE, DAQP_LOWER = 1, 2
 """DAQP's sense bits: a row in the starting working set, and at its lower bound (a negative multiplier)."""
 UNMET_TOL = 1e-5
-"""An equality level of DAQP's answer is unmet when a row is off by more than this (relative to 1 + its target):
+"""A level of DAQP's answer is unmet when a row is further than this from its interval (relative to 1 + its value):
 ten times DAQP's primal tolerance, below which the metric DAQP measures a least squares in changes nothing."""
 TURN_RELEASE = 100
-"""A level turned to rows of one norm goes back to its own rows after it has been met this many solves in a row."""
+"""A level turned to rows of one norm, or given slack variables, goes back to its own rows after it has been met this
+many solves in a row."""
 EVEN_RECHECK = 50
 """An unmet level found with rows of one norm (nothing to turn) is looked at again after this many solves."""
 MAX_GUESSES = 10
@@ -1297,7 +1298,7 @@ class _DaqpLayout:
         self.breaks = breaks.astype(np.int32)
         self.lam = None  # the last solve's multipliers (DAQP's order), the next one's working set
         # the levels below the top as ranges of A's rows, and those of them turned to rows of one norm (`turn`):
-        # level -> the ticks since it was last met (it goes back to its own rows after TURN_RELEASE of them)
+        # level -> the solves since it was last unmet (it goes back to its own rows after TURN_RELEASE of them)
         self.soft = [(int(a) - n, int(b) - n) for a, b in zip(breaks[:-1], breaks[1:]) if b > a]
         self.starts = np.array([a for a, _ in self.soft], dtype=np.intp)
         self.turned: dict[int, int] = {}

@@ -186,31 +186,35 @@ class DaqpOneNormEngine(DaqpWarmEngine):
         self.At = np.empty_like(self.A)
 
     def _solve(self, A: np.ndarray) -> tuple:
-        from sotshell.control.hqp import UNMET_TOL, _equalize_rows
+        from sotshell.control.hqp import UNMET_TOL, of_one_norm
 
         At, nb = self.At, self.nb
         At[...] = A
         for k in self.turned:
-            a, b = self.levels[k]
-            _equalize_rows(At[a:b], self.bu[nb + a:nb + b])
-            self.bl[nb + a:nb + b] = self.bu[nb + a:nb + b]
+            self._turn(k)
         out = daqp.solve(None, None, At, self.bu, self.bl, self._sense(), self.break_points)
         v = np.asarray(out[0])
         unmet = []
         for k, (a, b) in enumerate(self.levels):
             e = self.bu[nb + a:nb + b]
-            if k not in self.turned and np.any(np.abs(At[a:b] @ v - e) > UNMET_TOL * (1.0 + np.abs(e))):
-                norms = np.einsum("ij,ij->i", At[a:b], At[a:b])
-                if norms.max() - norms.min() > 1e-12 * norms.max():
-                    unmet.append(k)
+            if k not in self.turned and np.any(np.abs(At[a:b] @ v - e) > UNMET_TOL * (1.0 + np.abs(e))) \
+                    and not of_one_norm(At[a:b]):
+                unmet.append(k)
         if not unmet:
             return out
         for k in unmet:
             self.turned.add(k)
-            a, b = self.levels[k]
-            _equalize_rows(At[a:b], self.bu[nb + a:nb + b])
-            self.bl[nb + a:nb + b] = self.bu[nb + a:nb + b]
+            self._turn(k)
         return daqp.solve(None, None, At, self.bu, self.bl, self.sense, self.break_points)
+
+    def _turn(self, k: int) -> None:
+        """Level k's rows (in At) and targets turned to rows of one norm (sotshell's `_equalize_rows`)."""
+        from sotshell.control.hqp import _equalize_rows
+
+        a, b = self.levels[k]
+        nb = self.nb
+        _equalize_rows(self.At[a:b], self.bu[nb + a:nb + b])
+        self.bl[nb + a:nb + b] = self.bu[nb + a:nb + b]
 
     def info(self) -> dict[str, Any]:
         return dict(super().info(), unmet_levels="turned to rows of one norm, as sotshell's stack does")

@@ -1389,9 +1389,7 @@ class _DaqpLayout:
                 if even > 0:  # (rows of one norm lately: a posture's unit rows, say; looked at again now and then)
                     self.even[k] = even - 1
                     continue
-                norms = np.einsum("ij,ij->i", A[a:b], A[a:b])
-                top = float(_maximum_reduce(norms))
-                if top - float(_minimum_reduce(norms)) <= 1e-12 * top:
+                if of_one_norm(A[a:b]):
                     self.even[k] = EVEN_RECHECK
                 elif up[a:b].tobytes() == low[a:b].tobytes():
                     turn.append(k)
@@ -1509,6 +1507,13 @@ class _DaqpLayout:
             np.maximum(lo[a:b], -DAQP_INF, out=bl[p:q])
             p = q
         return bu, bl
+
+
+def of_one_norm(R: np.ndarray) -> bool:
+    """Whether the rows of R have one norm (to 1e-12 relative): a level DAQP measures as the hierarchy does."""
+    norms = np.einsum("ij,ij->i", R, R)
+    top = float(_maximum_reduce(norms))
+    return top - float(_minimum_reduce(norms)) <= 1e-12 * top
 
 
 def _equalize_rows(R: np.ndarray, b: np.ndarray) -> None:

@@ -104,8 +104,6 @@ def hqp_solve(sot: Entity, t: int, J: np.ndarray, lo: np.ndarray, hi: np.ndarray
     """The HQP of the stacked levels (J, lo ≤ J q̇ ≤ hi: lo = hi = ė* on an equality level; `rows[i]` rows each,
     damping `lams[i]`, `bounded[i]` whether level i gives bounds) on n degrees of freedom, into the stack's output
     buffer: the one solve of `hqp_control` and of the compiled stack (control/stack_program.py)."""
-    tasks = sot.constraints + sot.stack if sot.constraints else sot.stack
-    ncons = len(sot.constraints)
     engine = getattr(sot, "hqp_engine", DEFAULT_ENGINE)
     solver: HQPSolver | None = getattr(sot, "_hqp", None)
     if solver is None or solver.n != n or solver.engine != engine:
@@ -121,9 +119,11 @@ def hqp_solve(sot: Entity, t: int, J: np.ndarray, lo: np.ndarray, hi: np.ndarray
     try:
         qd = solver.solve(J, lo, hi, rows, lams, sot._q0(n), out=out if free else None)
     except LevelError as err:
+        tasks = sot.constraints + sot.stack
         who = tasks[err.level].name if 0 <= err.level < len(tasks) else None
         raise ArgError(f"{sot.name}: {f'task {who}: {err.reason}' if who else err}") from None
     if getattr(sot, "fill_memory", False):  # SOTH.fillMemorySignal: each task's rows and residuals, for traces
+        ncons = len(sot.constraints)
         r = sum(rows[:ncons])
         fill_memories(sot.pool, sot.stack, J[r:], lo[r:], hi[r:], rows[ncons:], bounded[ncons:],
                       out if free else qd, t)

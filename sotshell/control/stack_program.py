@@ -117,9 +117,10 @@ class _Level:
     __slots__ = ("task", "constraint", "kernels", "rows", "outputs_mode", "flags", "mask", "bounded", "own_ff",
                  "off")
 
-    def __init__(self, task: Task, constraint: bool, kernels: list[RowKernel], outputs_mode: bool, n: int) -> None:
+    def __init__(self, task: Task, constraint: bool, bounded: bool, kernels: list[RowKernel], outputs_mode: bool,
+                 n: int) -> None:
         self.task = task
-        self.bounded = is_bounded(task)  # (its law is its bounds: scale 1, lo and hi written over)
+        self.bounded = bounded  # (its law is its bounds: scale 1, lo and hi written over)
         self.constraint = constraint and not self.bounded
         self.kernels = kernels
         self.rows = 0
@@ -143,8 +144,9 @@ class StackProgram:
         self.hqp = bool(sot._bounded)  # (a level with bounds, or a stack that always solves the HQP)
         self.inlined: list = []  # (input, its source's function): the op-points a kernel reads, called in place
         for constraint, task in [(True, c) for c in sot.constraints] + [(False, t) for t in sot.stack]:
-            outputs_mode = not is_bounded(task) and task._from_outputs()
-            if is_bounded(task):
+            bounded = is_bounded(task)
+            outputs_mode = not bounded and task._from_outputs()
+            if bounded:
                 kernels: list[RowKernel] = [_BoundRows(task)]
             elif outputs_mode:
                 kernels = [_OutputRows(task, task.jacobian, task.task)]
@@ -157,7 +159,7 @@ class StackProgram:
                         src = inlined_source(d)
                         if src is not None:
                             self.inlined.append((d, src._fn))
-            self.levels.append(_Level(task, constraint, kernels, outputs_mode, n))
+            self.levels.append(_Level(task, constraint, bounded, kernels, outputs_mode, n))
         self.kernels = [k for lv in self.levels for k in lv.kernels]
         self.bounded = [lv.bounded for lv in self.levels]  # (for the HQP: which levels give bounds)
         self.J = np.zeros((0, n))

@@ -108,6 +108,11 @@ def run(seeds: int, reps: int = 5) -> dict:
 
 def talos_limits_problems(ticks: int) -> list[tuple]:
     """The HQPs (J, lo, hi, rows, lams) of talos-limits' stack over `ticks` ticks, as it solved them."""
+    return talos_limits_stack(ticks)[0]
+
+
+def talos_limits_stack(ticks: int) -> tuple[list[tuple], HQPSolver]:
+    """`talos_limits_problems`, and the stack's own solver that solved them."""
     from benchmarks.engines.sotshell_engine import SotshellEngine
     from benchmarks.workloads import TALOS_LIMITS, Reference
     from sotshell.robots.model import load_robot
@@ -126,7 +131,7 @@ def talos_limits_problems(ticks: int) -> list[tuple]:
     solver.solve = capture
     for k in range(1, ticks + 1):
         eng.step(k)
-    return seen
+    return seen, solver
 
 
 ROBOT_ENGINES = (("daqp, warm (the stacks' default)", "daqp", True), ("daqp, from scratch", "daqp", False),

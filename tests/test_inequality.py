@@ -436,26 +436,11 @@ def test_daqp_warm_start_from_the_last_working_set():
     DAQP's tolerances, in fewer iterations (7585 against 9390 when written, with the hand's level turned to rows
     of one norm; 5738 against 9166 before, when the stack followed DAQP's own metric there); `reset_aset` forgets
     the working set, and a working set that cannot be right (every row marked active) still ends at the optimum."""
-    from benchmarks.engines.sotshell_engine import SotshellEngine
-    from benchmarks.workloads import TALOS_LIMITS, Reference
+    from benchmarks.bench_hqp import talos_limits_stack
     from sotshell.control.hqp import HQPSolver
-    from sotshell.robots.model import load_robot
 
-    robot = load_robot("talos")
-    eng = SotshellEngine(TALOS_LIMITS, robot, Reference(TALOS_LIMITS, robot))
-    eng.step(0)
-    stack_solver = eng.pool.get("sot")._hqp
+    seen, stack_solver = talos_limits_stack(120)
     assert stack_solver.engine == "daqp" and stack_solver.warm
-    seen = []
-    real = stack_solver.solve
-
-    def capture(J, lo, hi, rows, lams, q0=None, out=None):
-        seen.append((J.copy(), lo.copy(), hi.copy(), rows, lams))
-        return real(J, lo, hi, rows, lams, q0, out)
-
-    stack_solver.solve = capture
-    for k in range(1, 121):
-        eng.step(k)
     warm, cold = HQPSolver(38, engine="daqp"), HQPSolver(38, engine="daqp")
     cold.warm = False
     it_warm = it_cold = 0

@@ -48,6 +48,11 @@ ENGINES: dict[str, EngineInfo] = {
     "sotshell-general": EngineInfo(
         "sotshell-general", "benchmarks.engines.sotshell_engine:SotshellGeneralEngine", "sotshell", ("sotshell",), True
     ),
+    # ... and with the solver's fast path in Python, not its compiled kernel (bench_floor.py, not in the default runs)
+    "sotshell-python-solve": EngineInfo(
+        "sotshell-python-solve", "benchmarks.engines.sotshell_engine:SotshellPythonSolveEngine", "sotshell",
+        ("sotshell",), True
+    ),
     # the floor: the scripts' control written out by hand, no graph (bench_floor.py; not in the default runs)
     "flat": EngineInfo("flat", "benchmarks.engines.flat_engine:FlatEngine", "sotshell", ("sotshell",), True),
     "daqp": EngineInfo("daqp", "benchmarks.peers.daqp_engine:DaqpEngine", "daqp", ("daqp",), True),

@@ -140,3 +140,23 @@ class SotshellGeneralEngine(SotshellEngine):
         for e in self.pool.entities.values():
             if isinstance(e, SOT):  # (WSOT, SolverKine, SOTH too)
                 e.set_compile(False)
+
+
+class SotshellPythonSolveEngine(SotshellEngine):
+    """The same script with the hierarchy solver's fast path in Python (`HierarchySolver.compiled = False`), not
+    by its compiled kernel (sotshell/control/compiled): against `sotshell` in the same run it measures the
+    kernel. Set at the first (warm-up) step, when the stack has made its solver."""
+
+    name = "sotshell-python-solve"
+
+    def __init__(self, workload: Workload, robot, ref: Reference) -> None:
+        super().__init__(workload, robot, ref)
+        self._sot = next(e for e in self.pool.entities.values() if e.class_name == "SOT")
+        self._pending = True
+
+    def step(self, k: int) -> None:
+        super().step(k)
+        if self._pending and self._sot._solver is not None:
+            self._sot._solver.compiled = False
+            self._sot._solver.reset_plans()
+            self._pending = False

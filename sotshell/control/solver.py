@@ -86,9 +86,12 @@ from __future__ import annotations
 import math
 import threading
 from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 from scipy.linalg import blas, lapack
+
+from . import compiled
 
 __all__ = [
     "DROP",
@@ -123,6 +126,7 @@ _dtrtri = lapack.dtrtri
 _dgesv = lapack.dgesv
 _dposv = lapack.dposv
 _dsyrk = blas.dsyrk
+_dgemm = blas.dgemm
 _TINY2 = 1e-200  # a damping whose square is below this is treated as zero
 _NDARRAY = np.ndarray
 _LOCAL = threading.local()  # per-thread solvers of solve_hierarchy()
@@ -172,9 +176,12 @@ class _Plan:
         "ranks",
         "nullity",
         "prune_first",
+        "native",
+        "tau",
+        "calls",
     )
 
-    def __init__(self, n: int, rows: list[int], lams: list[float], drop: float) -> None:
+    def __init__(self, n: int, rows: list[int], lams: list[float], drop: float, kernel: Any = None) -> None:
         nonempty = [i for i, m in enumerate(rows) if m]
         K = 0
         sizes: list[int] = []
@@ -235,6 +242,19 @@ class _Plan:
             self.nullity = 0
         self.ranks = tuple(ranks)
         self.prune_first = False  # the stack had exactly-zero rows: `solve_stacked` drops them first
+        # the compiled fast path (control/compiled), when it can be had: its plan, the tau of its QR, and the
+        # LAPACK/BLAS calls it makes (the Python path's count: 3 for the head, 1 more for an LU, ...)
+        self.native = None
+        self.tau = np.empty(K)
+        head_calls = 3 if K else 0
+        if self.x >= 0:
+            self.calls = head_calls + 5 + (3 if K else 0)
+        else:
+            self.calls = head_calls + (1 if K else 0)
+        if kernel is not None and (self.x >= 0 or K):
+            self.native = (kernel.solve, kernel.plan(
+                n, K, self.x_rows, self.lam_x, self.lam2max, self.dthr_max, drop, FAST_MARGIN, GRAM_RCOND,
+                NEUMANN_RHO, sizes, self.lam2, [b[2] for b in self.bounds], self.rinv, self.tau))
 
 
 class HierarchySolver:
@@ -269,6 +289,13 @@ class HierarchySolver:
         self.lapack_calls: int = 0
         # after a fast-path solve: (plan, QR of J_head^T, its tau, R^{-1}) for a caller's dual checks (HQPSolver)
         self.fast_state: tuple | None = None
+        #: the fast path by its compiled kernel (control/compiled) when the machine has one; False: the Python
+        #: path (the same algorithm; for comparisons). Read when a stack's shape is first met (`reset_plans`).
+        self.compiled = True
+
+    def reset_plans(self) -> None:
+        """Forget the plans made for each stack shape (after `compiled` changed, say)."""
+        self._plans.clear()
 
     # ------------------------------------------------------------------ public API
     def solve(
@@ -398,8 +425,26 @@ class HierarchySolver:
         head = work[: plan.K]
         head[...] = J[: plan.K]  # the QR works in place: J stays whole for the robust path
         self.fast_state = None
+        lim = self.rtol * scale
+        native = plan.native
+        if native is not None:  # the same fast path, compiled: one call
+            direct = q0 is None and out is not None and out.shape == (n,) and out.flags.c_contiguous
+            res = out if direct else np.empty(n)
+            declined, lu = native[0](native[1], J, e, head, res, lim)
+            if not declined:
+                self.path = "fast"
+                if plan.K:
+                    self.head_solve = "lu" if lu else "neumann"
+                self.ranks = plan.ranks
+                self.nullity = plan.nullity
+                self.lapack_calls = plan.calls + lu + 2
+                self.fast_state = (plan, head.T, plan.tau, plan.rinv)
+                if q0 is not None:
+                    res += q0
+                return res if direct else _deliver(res, out, n)
+            head[...] = J[: plan.K]  # (declined: the Python path again, which says where the robust one resumes)
         try:
-            qd = self._solve_fast(plan, head, J, e, self.rtol * scale)
+            qd = self._solve_fast(plan, head, J, e, lim)
             self.path = "fast"
         except _Decline as why:
             pruned = _without_zero_rows(J, e, rows)
@@ -423,7 +468,8 @@ class HierarchySolver:
     def _new_plan(self, key: tuple, rows: list[int], lams: list[float]) -> _Plan:
         if len(self._plans) > 64:
             self._plans.clear()
-        plan = self._plans[key] = _Plan(self.n, rows, lams, self.drop)
+        kernel = compiled.hierarchy_fast() if self.compiled else None
+        plan = self._plans[key] = _Plan(self.n, rows, lams, self.drop, kernel)
         return plan
 
     # ------------------------------------------------------------------ fast path
@@ -461,10 +507,11 @@ class HierarchySolver:
                 # (every block passed on its own: the bound through the whole inverse was loose)
             calls += 3
             e = ebuf[:K]
-            y = np.dot(e, rinv)  # R^{-T} edot
-            ey = np.dot(np.multiply(rinv, p.lam_bd, out=dmat), y)  # E R^{-T} edot
+            # (the products by scipy's BLAS, as the compiled kernel makes them: the two paths agree to the bit)
+            y = _dgemv(1.0, rinv, e, trans=1)  # R^{-T} edot
+            ey = _dgemv(1.0, np.multiply(rinv, p.lam_bd, out=dmat), y)  # E R^{-T} edot
             if p.lam2max * nrm * nrm <= NEUMANN_RHO:
-                y -= np.dot(ey, rinv)
+                y = _dgemv(-1.0, rinv, ey, 1.0, y, trans=1, overwrite_y=1)
                 self.head_solve = "neumann"
             else:  # the damping is not small against every singular value: one LU of R^T + E
                 np.multiply(rblk, tri, out=rup)
@@ -489,14 +536,15 @@ class HierarchySolver:
                 w, _, info = _dormqr("L", "N", qr, tau, w, p.basis.shape[1], overwrite_c=1)
                 qh = w[:, 0]
                 z = w[:, 1:]
-                bt = np.dot(jx, z)
-                b = _dgemv(-1.0, jx, qh, 1.0, b)
+                bt = _dgemm(1.0, jx.T, z, trans_a=1)  # (m x r, Fortran order)
+                b = _dgemv(-1.0, jx.T, qh, 1.0, b, trans=1)
                 calls += 2
-            else:
-                bt = jx
-            # G = B B^T + lambda^2 I (upper triangle; the lower one stays 0) in one syrk on lambda^2 I
-            g = _dsyrk(1.0, bt, beta=1.0, c=p.eye, trans=1)
-            yr = np.dot(b, bt, out=v[K:])  # the right-hand side B b, solved in place in v
+                # G = B B^T + lambda^2 I (upper triangle; the lower one stays 0) in one syrk on lambda^2 I
+                g = _dsyrk(1.0, bt, beta=1.0, c=p.eye, trans=1)
+                yr = _dgemv(1.0, bt, b, trans=1)  # the right-hand side B b
+            else:  # (B^T = J_x, the whole space)
+                g = _dsyrk(1.0, jx.T, beta=1.0, c=p.eye)
+                yr = _dgemv(1.0, jx.T, b)
             ufac, yr, info = _dposv(g, yr, overwrite_a=1, overwrite_b=1)
             trace = _dnrm2(ufac.T.ravel()) ** 2  # ||U||_F^2 = trace(G) >= lambda_max(G)
             uinv, info2 = _dtrtri(ufac, overwrite_c=1)
@@ -510,7 +558,7 @@ class HierarchySolver:
                 qd = _dgemv(1.0, z, yr, 1.0, qh)  # qdot = qdot_head + Z y_r
                 calls += 1
             else:
-                qd = yr.copy()
+                qd = yr
         elif K:
             v[:K] = y
             v[K:] = 0.0

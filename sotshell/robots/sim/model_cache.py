@@ -27,6 +27,8 @@ from pathlib import Path
 
 import mujoco
 
+from ...disk_cache import cache_dir
+
 __all__ = ["cache_dir", "cached_model", "model_key"]
 
 _MESH_RE = re.compile(r"filename=\"([^\"]+)\"")
@@ -34,17 +36,6 @@ KEY_CHARS = 20  # of the key's hex digest in a file's name
 KEEP = 3  # the newest MJB files kept per robot name (each fresh install of the meshes makes a new key)
 _BUILDER = Path(__file__).with_name("mujoco_model.py")
 _models: dict[str, mujoco.MjModel] = {}  # key -> the model compiled or loaded in this process (copied out)
-
-
-def cache_dir() -> Path | None:
-    """Where the compiled models are kept on disk (None: the disk cache is off)."""
-    env = os.environ.get("SOTSHELL_CACHE", "")
-    if env.lower() in ("off", "0", "no", "none"):
-        return None
-    if env:
-        return Path(env)
-    base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
-    return Path(base) / "sotshell"
 
 
 def model_key(urdf_text: str, parts: str) -> str:

@@ -1,0 +1,156 @@
+"""The control layer's compiled kernels: C sources built on first use with the machine's C compiler, kept in the
+disk cache, loaded in every later process.
+
+Why (issue 20): the hierarchy solver's fast path is 13 LAPACK/BLAS calls and a dozen numpy products on matrices
+of tens of rows; through their Python wrappers they cost about as much again as their arithmetic.
+`hierarchy_fast.c` makes the same calls from C, through the function pointers scipy exports for Cython (its own
+LAPACK and BLAS: nothing to link, no BLAS of another build), so a solve is one call.
+
+Why built here and not at install: `pip install` of the project needs no compiler (the issue's constraint), and
+numba, measured for the same kernel (benchmarks/bench_kernel.py), compiled for 23 s and took the reach demo over
+its 350 MB. The build takes about a second with gcc, once per machine and source (the key: the C source, the
+Python version and the compiler); a machine without a compiler or Python's headers, or ``SOTSHELL_COMPILED=off``,
+solves with the Python path, the same algorithm to rounding. ``status()`` says which, why and what the build cost.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import importlib.machinery
+import importlib.util
+import os
+import shlex
+import shutil
+import subprocess
+import sys
+import sysconfig
+import tempfile
+import threading
+import time
+from pathlib import Path
+from types import ModuleType
+from typing import Any
+
+from ...disk_cache import cache_dir
+
+__all__ = ["hierarchy_fast", "status"]
+
+SOURCE = Path(__file__).with_name("hierarchy_fast.c")
+MODULE = "_hierarchy_fast"
+BUILD_TIMEOUT_S = 120.0
+
+_lock = threading.Lock()
+_state: dict[str, Any] = {}
+
+
+def status() -> dict[str, Any]:
+    """What the kernel is: {"available", "why" (when not), "path", "built_s" (this process built it: seconds, else
+    None), "load_s"}; loads (or builds) it first."""
+    hierarchy_fast()
+    return dict(_state)
+
+
+def hierarchy_fast() -> ModuleType | None:
+    """The compiled fast path of the hierarchy solver, initialised with scipy's LAPACK and BLAS; None when it
+    cannot be had here (`status()` says why)."""
+    mod = _state.get("module")
+    if mod is not None or "available" in _state:
+        return mod
+    with _lock:
+        if "available" not in _state:
+            _state.update(_load())
+    return _state.get("module")
+
+
+def _off() -> bool:
+    return os.environ.get("SOTSHELL_COMPILED", "").lower() in ("off", "0", "no", "none")
+
+
+def _compiler() -> list[str] | None:
+    cc = os.environ.get("CC") or sysconfig.get_config_var("CC") or "cc"
+    cmd = shlex.split(cc)
+    if not cmd or shutil.which(cmd[0]) is None:
+        for alt in ("cc", "gcc", "clang"):
+            if shutil.which(alt):
+                return [alt]
+        return None
+    return cmd
+
+
+def _key(cc: list[str]) -> str:
+    h = hashlib.sha256(SOURCE.read_bytes())
+    h.update(repr((sys.version, sys.platform, importlib.machinery.EXTENSION_SUFFIXES[0], cc)).encode())
+    return h.hexdigest()[:20]
+
+
+def _load() -> dict[str, Any]:
+    if _off():
+        return {"available": False, "why": "SOTSHELL_COMPILED=off", "module": None}
+    suffix = importlib.machinery.EXTENSION_SUFFIXES[0]
+    cc = _compiler()
+    folder = cache_dir()
+    built = None
+    t0 = time.perf_counter()
+    path = None
+    if folder is not None and cc is not None:
+        path = folder / "compiled" / _key(cc) / (MODULE + suffix)
+    if path is None or not path.exists():
+        if cc is None:
+            return {"available": False, "why": "no C compiler (cc, gcc or clang) on the PATH", "module": None}
+        include = Path(sysconfig.get_paths()["include"])
+        if not (include / "Python.h").exists():
+            return {"available": False, "why": f"Python's headers are not installed ({include / 'Python.h'})",
+                    "module": None}
+        if path is None:  # the disk cache is off: built for this process only
+            path = Path(tempfile.mkdtemp(prefix="sotshell-compiled-")) / (MODULE + suffix)
+        why = _build(cc, include, path)
+        if why is not None:
+            return {"available": False, "why": why, "module": None}
+        built = time.perf_counter() - t0
+    t1 = time.perf_counter()
+    try:
+        mod = _import(path)
+        _init(mod)
+    except Exception as e:  # noqa: BLE001 - a kernel that does not load is not used (said by status())
+        return {"available": False, "why": f"{path}: {type(e).__name__}: {e}", "module": None}
+    return {"available": True, "module": mod, "path": str(path), "built_s": built, "load_s": time.perf_counter() - t1}
+
+
+def _build(cc: list[str], include: Path, path: Path) -> str | None:
+    """Compile the source into path (written whole or not at all: a sweep's workers may build at once)."""
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(suffix=path.suffix, dir=path.parent)
+        os.close(fd)
+    except OSError as e:
+        return f"cannot write {path.parent}: {e}"
+    cmd = [*cc, "-O2", "-fPIC", "-shared", f"-I{include}", str(SOURCE), "-o", tmp, "-lm"]
+    try:
+        run = subprocess.run(cmd, capture_output=True, text=True, timeout=BUILD_TIMEOUT_S)
+        if run.returncode != 0:
+            return f"{' '.join(cmd)} failed: {(run.stderr or run.stdout).strip()[-400:]}"
+        os.replace(tmp, path)
+        return None
+    except (OSError, subprocess.SubprocessError) as e:
+        return f"{' '.join(cmd)}: {e}"
+    finally:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+
+
+def _import(path: Path) -> ModuleType:
+    loader = importlib.machinery.ExtensionFileLoader(MODULE, str(path))
+    spec = importlib.util.spec_from_file_location(MODULE, path, loader=loader)
+    assert spec is not None
+    mod = importlib.util.module_from_spec(spec)
+    loader.exec_module(mod)
+    return mod
+
+
+def _init(mod: ModuleType) -> None:
+    """Hand the kernel scipy's LAPACK and BLAS routines (the capsules of scipy.linalg.cython_lapack / _blas)."""
+    from scipy.linalg import cython_blas, cython_lapack
+
+    lapack, blas = cython_lapack.__pyx_capi__, cython_blas.__pyx_capi__
+    mod.init(lapack["dgeqrf"], lapack["dtrtri"], lapack["dormqr"], lapack["dposv"], lapack["dgesv"],
+             blas["dsyrk"], blas["dgemv"], blas["dgemm"], blas["dnrm2"])

@@ -77,19 +77,29 @@ def test_the_description_names_its_keys(tmp_path):
     assert load_description("talos").hip_strategy == ()
 
 
-@pytest.mark.slow
-def test_g1_pushed_toward_its_stance_side_early_in_a_single_support_walks_on(tmp_path):
-    """demos/walk-push.sot, 20 N x 0.2 s toward the stance side (270 deg, on the right foot) 85 ms after a lift-off:
-    G1 fell there before the hip strategy (at tick 1491); with it, it walks on to the end, the strategy used. (The
-    angular momentum task of stop 37 is left without rows here: with it this instant falls again, at tick 1592,
-    one of 3 of the 224 pushes of docs/push-map.md's 20 N map at these instants, against 1 without it.)"""
-    out = tmp_path / "push.json"
+def _walk_pushed(tmp_path: Path, tick: int, force: float, before_play: str = "") -> dict:
+    """demos/walk-push.sot on G1, pushed toward 270 deg at `tick`, with the angular momentum task left without
+    rows (it changes which of these instants fall: docs/push-map.md), `before_play` run before the walk."""
+    out = tmp_path / f"push-{tick}.json"
     walk_push = tmp_path / "walk-push.sot"  # walk-push.sot with taskMomentum off (next to walk-graph.sot's copy)
     walk_push.write_text((DEMOS / "walk-push.sot").read_text().replace(
-        "OpenHRP.play 100\n", "unplug featureMomentum.active\nset featureMomentum.active 0\nOpenHRP.play 100\n", 1))
+        "OpenHRP.play 100\n", "unplug featureMomentum.active\nset featureMomentum.active 0\n" + before_play +
+        "OpenHRP.play 100\n", 1))
     (tmp_path / "walk-graph.sot").write_text((DEMOS / "walk-graph.sot").read_text())
-    assert main(["--robot", "g1", str(walk_push), "--param", "pushtick=937", "--param", "angle=270",
-                 "--param", "force=20", "--param", "aftertick=2100", "--summary", str(out)]) == 0
-    data = json.loads(out.read_text())
-    assert not data["fell"] and data["ticks"] == 100 + 937 + 2100
-    assert data["hip_strategy_activations"] >= 1 and data["hip_strategy_peak_rad"] <= 0.3 + 1e-9
+    main(["--robot", "g1", str(walk_push), "--param", f"pushtick={tick}", "--param", "angle=270",
+          "--param", f"force={force}", "--param", "aftertick=2100", "--summary", str(out)])
+    return json.loads(out.read_text())
+
+
+@pytest.mark.slow
+def test_g1_pushed_toward_its_stance_side_early_in_a_single_support_walks_on(tmp_path):
+    """demos/walk-push.sot, 18 N x 0.2 s toward the stance side (270 deg, on the right foot) 75-95 ms after a
+    lift-off (82 % of the LIP's 22 N bound there): with the hip strategy G1 walks on to the end at each of these
+    instants, the strategy used; without it (gain 0) it falls. At 20 N (91 % of the bound) the outcome flips from
+    one instant to the next 5 ms later (927 and 937 fall, 932, 942 and 947 walk on) and with the rounding of the
+    control: this test held at 937 alone until the solver's products moved to scipy's BLAS (issue 20)."""
+    for tick in (927, 937, 947):
+        data = _walk_pushed(tmp_path, tick, 18)
+        assert not data["fell"] and data["ticks"] == 100 + tick + 2100, tick
+        assert data["hip_strategy_activations"] >= 1 and data["hip_strategy_peak_rad"] <= 0.3 + 1e-9
+    assert _walk_pushed(tmp_path, 937, 18, "featureHip.gains 0 0.02 0.3 0.05\n")["fell"]

@@ -58,7 +58,8 @@ ENTITY_LAYER = {"control", "maths", "robots", "walking", "tools"}
 ALLOWED = {
     "language": {"errors"},
     "graph": {"errors", "language"},
-    **{p: {"errors", "language", "graph"} | ENTITY_LAYER for p in ENTITY_LAYER},
+    # (disk_cache: where the compiled MuJoCo models and kernels are kept, a leaf)
+    **{p: {"errors", "disk_cache", "language", "graph"} | ENTITY_LAYER for p in ENTITY_LAYER},
 }
 
 
@@ -109,7 +110,8 @@ def test_sub_commands_are_declared_like_commands():
 # The whole picture, bottom up (docs/architecture.md): each top-level package or module of sotshell sits in one
 # layer and imports only its own layer and those below; the command line (`sotshell/cli.py`) sits above all.
 LAYERS: list[set[str]] = [
-    {"errors", "hosts", "blas"},  # leaves: the located errors, the loopback test, the BLAS policy
+    {"errors", "hosts", "blas", "disk_cache"},  # leaves: the located errors, the loopback test, the BLAS policy, the
+    # disk cache's directory
     {"language"},
     {"graph"},
     ENTITY_LAYER,

@@ -81,7 +81,7 @@ def kernel_status() -> str:
         return f"not available ({st['why']})"
     built = st["built_s"]
     return (f"built in this run in {built:.2f} s" if built is not None else "loaded from the disk cache") + \
-        f", loaded in {st["load_s"] * 1e3:.2f} ms"
+        f", loaded in {st['load_s'] * 1e3:.2f} ms"
 
 
 def run(name: str, steps: int) -> dict:

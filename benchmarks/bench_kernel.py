@@ -1,4 +1,4 @@
-"""The solver's kernel, three ways: which mechanism the hierarchy's fast path should run on (issue 20, item 2).
+"""The solver's kernel, four ways: which mechanism the hierarchy's fast path should run on (issue 20, item 2).
 
 The stacks are the benchmark workloads' own (`talos-paper-stack`, `g1-8-tasks`: J and ė* of one tick, captured
 from sotshell's SOT after 100 steps; both take the fast path). Each mechanism computes the fast path of eq. 8-9
@@ -6,7 +6,11 @@ from sotshell's SOT after 100 steps; both take the fast path). Each mechanism co
 certificate), the damped block forward substitution by one Neumann correction, the null-space basis Z, the last
 level's damped least squares by a Cholesky of B B^T + λ² I (and its inverse's norm: the certificate):
 
-* `lapack`: today's `HierarchySolver.solve_stacked` (scipy.linalg.lapack / blas called directly, 13 calls);
+* `lapack`: `HierarchySolver.solve_stacked`'s Python path (`compiled = False`: scipy.linalg.lapack / blas called
+  directly, 13 calls);
+* `C`: the same calls from C (sotshell/control/compiled/hierarchy_fast.c, scipy's routines through their Cython
+  capsules, one call a solve: the solver's default where a C compiler is), the same answer to the bit; its build
+  (an empty disk cache) and its load in a new process are timed, and the reach demo's peak memory with it;
 * `numpy`: the same algorithm through numpy's and scipy's high-level functions (np.linalg.qr, solve_triangular,
   cho_factor ...);
 * `numba`: the same algorithm compiled by numba (`@njit(cache=True)`, Householder QR and the triangular
@@ -223,15 +227,39 @@ def numba_module(cache_dir: Path):
     return importlib.import_module("sot_kernel_numba")
 
 
-def time_us(fn, n: int = 3000) -> float:
-    for _ in range(200):
-        fn()
-    ts = []
-    for _ in range(n):
-        t0 = time.perf_counter_ns()
-        fn()
-        ts.append(time.perf_counter_ns() - t0)
-    return statistics.median(ts) / 1e3
+def time_us(fns: dict, n: int = 3000, rounds: int = 10) -> dict:
+    """The median time (us) of each function, timed in turns (n / rounds calls of each, then the next), so that a
+    slow spell of the shared machine falls on all of them."""
+    ts: dict = {k: [] for k in fns}
+    for fn in fns.values():
+        for _ in range(200):
+            fn()
+    for _ in range(rounds):
+        for k, fn in fns.items():
+            for _ in range(n // rounds):
+                t0 = time.perf_counter_ns()
+                fn()
+                ts[k].append(time.perf_counter_ns() - t0)
+    return {k: statistics.median(v) / 1e3 for k, v in ts.items()}
+
+
+def c_kernel_costs(cache: Path) -> dict:
+    """The C kernel's build (an empty disk cache), its load and first solve in a new process, and the reach demo's
+    peak memory with it and with `SOTSHELL_COMPILED=off`."""
+    code = ("import time, json, numpy as np\nt0 = time.perf_counter()\nfrom sotshell.control import compiled\n"
+            "from sotshell.control.solver import HierarchySolver\ns = compiled.status()\n"
+            "HierarchySolver(38).solve([(np.random.rand(20, 38), np.random.rand(20))])\n"
+            "print(json.dumps({'available': s['available'], 'why': s.get('why'), 'built_s': s.get('built_s'), "
+            "'first_solve_s': time.perf_counter() - t0}))")
+    env = dict(os.environ, SOTSHELL_CACHE=str(cache / "c-cache"), PYTHONPATH=str(ROOT))
+    runs = [json.loads(subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env,
+                                      check=True).stdout.split("\n")[-2]) for _ in range(2)]
+    out = {"available": runs[0]["available"], "why": runs[0]["why"], "build_s": runs[0]["built_s"],
+           "new_process_import_and_first_solve_s": runs[1]["first_solve_s"]}
+    if out["available"]:
+        out["reach_peak_mb_with"] = reach_peak_mb(dict(os.environ), False)
+        out["reach_peak_mb_off"] = reach_peak_mb(dict(os.environ, SOTSHELL_COMPILED="off"), False)
+    return out
 
 
 def reach_peak_mb(env: dict, with_kernel: bool) -> float:
@@ -249,7 +277,7 @@ def reach_peak_mb(env: dict, with_kernel: bool) -> float:
 
 
 def measure(name: str, nb, first: bool) -> tuple[dict, float | None]:
-    """The three mechanisms on one workload's stack: times (us) and differences to `lapack`; the numba
+    """The four mechanisms on one workload's stack: times (us, in turns) and differences to `lapack`; the numba
     kernel's first call (compile) time when `first`."""
     from sotshell.control.solver import HierarchySolver
 
@@ -259,16 +287,25 @@ def measure(name: str, nb, first: bool) -> tuple[dict, float | None]:
     bd = lam_blocks(rows, lams, K)
     lam_x = lams[rows.index(x1 - x0, len([m for m in rows if m]) - 1)] if x1 > x0 else 0.0
     solver = HierarchySolver(n)
+    solver.compiled = False
+    kernel = HierarchySolver(n)
     out = np.zeros(n)
+    out_c = np.zeros(n)
 
     def lapack_solve():
         return solver.solve_stacked(J, e.copy(), rows, lams, None, out=out)
 
+    def c_solve():
+        return kernel.solve_stacked(J, e.copy(), rows, lams, None, out=out_c)
+
     ref = lapack_solve().copy()
+    qc = c_solve().copy()
     row = {"n": n, "rows": list(rows), "K": K, "path": solver.path, "head_solve": solver.head_solve,
-           "lapack_us": time_us(lapack_solve), "lapack_calls": solver.lapack_calls}
+           "lapack_calls": solver.lapack_calls,
+           "c_kernel": next(iter(kernel._plans.values())).native is not None}
+    if row["c_kernel"]:
+        row["c_max_rel_diff"] = float(np.abs(qc - ref).max() / np.abs(ref).max())
     qn, _ = fast_path_numpy(J, e, K, x0, x1, bd, lam_x)
-    row["numpy_us"] = time_us(lambda: fast_path_numpy(J, e, K, x0, x1, bd, lam_x))
     row["numpy_max_rel_diff"] = float(np.abs(qn - ref).max() / np.abs(ref).max())
     secs = None
     if nb is not None:
@@ -276,8 +313,13 @@ def measure(name: str, nb, first: bool) -> tuple[dict, float | None]:
         qb, _ = nb.fast_path(J, e, K, x0, x1, bd, lam_x)
         if first:
             secs = time.perf_counter() - t0
-        row["numba_us"] = time_us(lambda: nb.fast_path(J, e, K, x0, x1, bd, lam_x))
         row["numba_max_rel_diff"] = float(np.abs(qb - ref).max() / np.abs(ref).max())
+    fns = {"lapack_us": lapack_solve, "numpy_us": lambda: fast_path_numpy(J, e, K, x0, x1, bd, lam_x)}
+    if row["c_kernel"]:
+        fns["c_us"] = c_solve
+    if nb is not None:
+        fns["numba_us"] = lambda: nb.fast_path(J, e, K, x0, x1, bd, lam_x)
+    row.update(time_us(fns))
     return row, secs
 
 
@@ -294,6 +336,7 @@ def run() -> dict:
         except ImportError as e:
             nb, import_s = None, 0.0
             res["numba"] = f"not installed ({e})"
+        res["c"] = c_kernel_costs(cache)
         compile_s = None
         for name in WORKLOADS:
             row, secs = measure(name, nb, compile_s is None)
@@ -318,15 +361,26 @@ def run() -> dict:
 
 
 def table(res: dict, info: dict) -> str:
-    lines = [f"The hierarchy's fast path, three mechanisms — {info['cpu']}, {info['cores']} cores, {info['date']}, "
+    lines = [f"The hierarchy's fast path, four mechanisms — {info['cpu']}, {info['cores']} cores, {info['date']}, "
              f"load {' '.join(f'{x:.2f}' for x in os.getloadavg())}", "",
-             "| workload | n | rows | lapack (today) µs | numpy µs | numba µs | numpy / numba: max rel. diff to "
-             "lapack |",
-             "|---|---|---|---|---|---|---|"]
+             "| workload | n | rows | lapack (Python path) µs | C kernel µs | numpy µs | numba µs | C / numpy / numba: "
+             "max rel. diff to lapack |",
+             "|---|---|---|---|---|---|---|---|"]
+    nan = float("nan")
     for name, r in res["workloads"].items():
         lines.append(f"| {name} | {r['n']} | {r['rows']} | {r['lapack_us']:.1f} ({r['lapack_calls']} calls) | "
-                     f"{r['numpy_us']:.1f} | {r.get('numba_us', float('nan')):.1f} | "
-                     f"{r['numpy_max_rel_diff']:.1e} / {r.get('numba_max_rel_diff', float('nan')):.1e} |")
+                     f"{r.get('c_us', nan):.1f} | {r['numpy_us']:.1f} | {r.get('numba_us', nan):.1f} | "
+                     f"{r.get('c_max_rel_diff', nan):.1e} / {r['numpy_max_rel_diff']:.1e} / "
+                     f"{r.get('numba_max_rel_diff', nan):.1e} |")
+    c = res.get("c", {})
+    if c.get("available"):
+        first = c["new_process_import_and_first_solve_s"]
+        lines += ["", f"C kernel (gcc, on first use): build {c['build_s']:.2f} s (an empty disk cache), a new process "
+                      f"importing the solver, loading the kernel and solving once {first:.2f} s; "
+                      f"peak memory of demos/reach.sot with it: {c['reach_peak_mb_with']:.0f} MB, with "
+                      f"SOTSHELL_COMPILED=off: {c['reach_peak_mb_off']:.0f} MB (limit 350 MB)"]
+    elif c:
+        lines += ["", f"C kernel: not available ({c['why']})"]
     nb = res.get("numba")
     if isinstance(nb, dict):
         lines += ["", f"numba {nb['version']}: import {nb['import_s']:.2f} s, first compile "

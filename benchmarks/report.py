@@ -474,8 +474,10 @@ SECTIONS = [
     Section("bench_breakdown", "Where a tick's time goes",
             "the graph's bookkeeping against each entity's maths, on talos-paper-stack and g1-8-tasks",
             "python benchmarks/bench_breakdown.py --json benchmarks/results/bench_breakdown.json"),
-    Section("bench_kernel", "The solver's kernel, three ways",
-            "the hierarchy's fast path by LAPACK through scipy, numba and numpy, on the workloads' own stacks",
+    Section("bench_kernel", "The solver's kernel, four ways",
+            "the hierarchy's fast path by LAPACK through scipy from Python, the same calls from C (the solver's "
+            "compiled kernel), numba and numpy, on the workloads' own stacks, in turns; what building and loading "
+            "each costs",
             "python benchmarks/bench_kernel.py --json benchmarks/results/bench_kernel.json"),
     Section("bench_mujoco", "The SoT's tick against MuJoCo's own step",
             "each demo's whole tick, its control and its physics, against `mj_step` of the same model for the same "

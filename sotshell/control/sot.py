@@ -101,7 +101,7 @@ class SOT(Entity):
             for task in self.constraints + self.stack:
                 deps += task.stack_signals()
                 deps.append(task.damping)
-        self.control.set_deps(deps)
+        self.control.set_deps(list(dict.fromkeys(deps)))  # (each once: op-points of one Dynamic share its kinematics)
         self.constraint.set_deps([self.state] + [c.jacobian for c in self.constraints])
 
     def _watch(self, on: bool) -> None:

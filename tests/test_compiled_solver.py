@@ -128,3 +128,31 @@ def test_turned_off_it_says_so_and_the_solver_still_solves(tmp_path):
                        env=dict(os.environ, PYTHONPATH=str(ROOT), SOTSHELL_COMPILED="off"))
     assert r.returncode == 0, r.stderr
     assert r.stdout.split() == ["True", "fast"]
+
+
+@needs_kernel
+def test_arrays_the_kernel_cannot_read_are_solved_by_the_python_path():
+    """A Fortran-ordered J, a read-only one, a float32 or Fortran `out`: the kernel refuses to read them (it
+    never misreads memory) and the Python path solves them, the same answer as the C-ordered case."""
+    rng = np.random.default_rng(5)
+    J = rng.standard_normal((9, 12))
+    e = rng.standard_normal(9)
+    rows, lams = (3, 6), (1e-6, 1e-6)
+    want = HierarchySolver(12).solve_stacked(J.copy(), e.copy(), rows, lams)
+    readonly = J.copy()
+    readonly.flags.writeable = False
+    for Jx in (np.asfortranarray(J), readonly, J[:, ::1]):
+        got = HierarchySolver(12).solve_stacked(Jx, e.copy(), rows, lams)
+        assert np.array_equal(got, want)
+    for out in (np.zeros(12, dtype=np.float32), np.zeros((12, 2))[:, 0]):
+        got = HierarchySolver(12).solve_stacked(J.copy(), e.copy(), rows, lams, out=out)
+        assert got is out and np.allclose(out, want, rtol=1e-6, atol=1e-6)
+    kernel = compiled.hierarchy_fast()
+    plan = HierarchySolver(12)
+    plan.solve_stacked(J.copy(), e.copy(), rows, lams)
+    fn, cap = next(iter(plan._plans.values())).native
+    with pytest.raises(ValueError, match="float64"):
+        fn(cap, J.astype(np.float32), e, np.zeros((9, 12)), np.zeros(12), 1e-12)
+    with pytest.raises(ValueError, match="needed"):
+        fn(cap, J[:2], e, np.zeros((9, 12)), np.zeros(12), 1e-12)
+    assert kernel is not None

@@ -428,9 +428,13 @@ class HierarchySolver:
         lim = self.rtol * scale
         native = plan.native
         if native is not None:  # the same fast path, compiled: one call
-            direct = q0 is None and out is not None and out.shape == (n,) and out.flags.c_contiguous
+            direct = q0 is None and out is not None and out.shape == (n,) and out.dtype is _F64 and \
+                out.flags.c_contiguous and out.flags.writeable
             res = out if direct else np.empty(n)
-            declined, lu = native[0](native[1], J, e, head, res, lim)
+            try:
+                declined, lu = native[0](native[1], J, e, head, res, lim)
+            except ValueError:  # (arrays the kernel does not read: not C-contiguous float64; the Python path does)
+                declined, lu = True, 0
             if not declined:
                 self.path = "fast"
                 if plan.K:

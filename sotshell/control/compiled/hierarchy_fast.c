@@ -91,20 +91,33 @@ static PyObject *py_init(PyObject *self, PyObject *args) {
     Py_RETURN_NONE;
 }
 
-static double *get_data(PyObject *obj, Py_ssize_t need, const char *what) {
+/* Into *out, the float64 data of an array of `need` values at least, C-contiguous (or Fortran-contiguous:
+   `fortran`), writable where `writable`: 0; -1 with a ValueError otherwise (a wrong dtype, layout or size is
+   refused, never read). */
+static int get_data(PyObject *obj, Py_ssize_t need, const char *what, int fortran, int writable, double **out) {
     Py_buffer view;
-    if (PyObject_GetBuffer(obj, &view, PyBUF_WRITABLE | PyBUF_C_CONTIGUOUS) < 0) {
+    int flags = PyBUF_FORMAT | (writable ? PyBUF_WRITABLE : 0) | (fortran ? PyBUF_F_CONTIGUOUS : PyBUF_C_CONTIGUOUS);
+    if (PyObject_GetBuffer(obj, &view, flags) < 0) {
         PyErr_Clear();
-        if (PyObject_GetBuffer(obj, &view, PyBUF_WRITABLE | PyBUF_F_CONTIGUOUS) < 0) return NULL;
+        PyErr_Format(PyExc_ValueError, "%s: a%s %s-contiguous float64 array is needed", what,
+                     writable ? " writable" : "", fortran ? "Fortran" : "C");
+        return -1;
     }
-    double *d = (double *)view.buf;
+    *out = (double *)view.buf;
     Py_ssize_t len = view.len;
+    int ok = view.itemsize == 8 && view.format != NULL && (strcmp(view.format, "d") == 0 ||
+                                                            strcmp(view.format, "<d") == 0 ||
+                                                            strcmp(view.format, "=d") == 0);
     PyBuffer_Release(&view);  /* (the caller keeps the array alive) */
-    if (len < need * (Py_ssize_t)sizeof(double)) {
-        PyErr_Format(PyExc_ValueError, "%s: %zd bytes, %zd needed", what, len, need * (Py_ssize_t)sizeof(double));
-        return NULL;
+    if (!ok) {
+        PyErr_Format(PyExc_ValueError, "%s: a float64 array is needed", what);
+        return -1;
     }
-    return d;
+    if (len < need * (Py_ssize_t)sizeof(double)) {
+        PyErr_Format(PyExc_ValueError, "%s: %zd values, %zd needed", what, len / (Py_ssize_t)sizeof(double), need);
+        return -1;
+    }
+    return 0;
 }
 
 /* plan(n, K, x_rows (0: no level exhausts the null space), lam_x, lam2max, dthr_max, drop, margin,
@@ -146,21 +159,25 @@ static PyObject *py_plan(PyObject *self, PyObject *args) {
         return PyErr_NoMemory();
     }
     int row = 0;
+    long total = 0;
     for (Py_ssize_t i = 0; i < nb; i++) {
         PyObject *s = PySequence_GetItem(sizes, i), *l = PySequence_GetItem(lam2, i), *t = PySequence_GetItem(bthr, i);
         long sz = s ? PyLong_AsLong(s) : -1;
         double lv = l ? PyFloat_AsDouble(l) : 0.0, tv = t ? PyFloat_AsDouble(t) : 0.0;
         Py_XDECREF(s); Py_XDECREF(l); Py_XDECREF(t);
         if (PyErr_Occurred()) { PyObject *cap = PyCapsule_New(p, "sotshell.hierarchy_plan", plan_free); Py_XDECREF(cap); return NULL; }
+        if (sz < 0 || (total += sz) > K) { PyErr_SetString(PyExc_ValueError, "the head's sizes do not sum to K"); }
+        if (PyErr_Occurred()) { PyObject *cap = PyCapsule_New(p, "sotshell.hierarchy_plan", plan_free); Py_XDECREF(cap); return NULL; }
         p->b0[i] = row; p->b1[i] = row + (int)sz; p->bthr[i] = tv;
         for (long j = 0; j < sz && row < K; j++) p->lam_rows[row++] = lv;
     }
     PyObject *cap = PyCapsule_New(p, "sotshell.hierarchy_plan", plan_free);
     if (!cap) { free(p); return NULL; }
-    if (row != K) { Py_DECREF(cap); PyErr_SetString(PyExc_ValueError, "the head's sizes do not sum to K"); return NULL; }
-    p->rinv = get_data(rinv, (Py_ssize_t)K * K, "rinv");
-    p->tau = p->rinv ? get_data(tau, K, "tau") : NULL;
-    if (!p->rinv || !p->tau) { Py_DECREF(cap); return NULL; }
+    if (row != K || total != K) { Py_DECREF(cap); PyErr_SetString(PyExc_ValueError, "the head's sizes do not sum to K"); return NULL; }
+    if (get_data(rinv, (Py_ssize_t)K * K, "rinv", 1, 1, &p->rinv) < 0 || get_data(tau, K, "tau", 0, 1, &p->tau) < 0) {
+        Py_DECREF(cap);
+        return NULL;
+    }
     p->keep = Py_BuildValue("(OO)", rinv, tau);
     if (!p->keep) { Py_DECREF(cap); return NULL; }
     return cap;
@@ -180,11 +197,10 @@ static PyObject *py_solve(PyObject *self, PyObject *args) {
     plan_t *p = (plan_t *)PyCapsule_GetPointer(cap, "sotshell.hierarchy_plan");
     if (!p) return NULL;
     int n = p->n, K = p->K, r = p->r, m = p->m, info = 0;
-    double *J = get_data(Jo, (Py_ssize_t)(K + m) * n, "J");
-    double *e = J ? get_data(eo, K + m, "e") : NULL;
-    double *qr = e ? get_data(ho, (Py_ssize_t)K * n, "head") : NULL;
-    double *out = qr || !K ? get_data(oo, n, "out") : NULL;
-    if (!out) return NULL;
+    double *J, *e, *qr, *out;
+    if (get_data(Jo, (Py_ssize_t)(K + m) * n, "J", 0, 0, &J) < 0 || get_data(eo, K + m, "e", 0, 0, &e) < 0 ||
+        get_data(ho, (Py_ssize_t)K * n, "head", 0, 1, &qr) < 0 || get_data(oo, n, "out", 0, 1, &out) < 0)
+        return NULL;
     double *y = p->y, *rinv = p->rinv, *tau = p->tau;
     int lu = 0;
     char U = 'U', N = 'N', T = 'T', L = 'L';

@@ -329,9 +329,10 @@ def test_talos_paper_stack_takes_the_fast_path(talos_stack):
     for damping in (0.0, 1e-8, 1e-6, 1e-4):
         q = solver.solve(levels, damping)
         assert solver.path == "fast" and solver.ranks == (6, 6, 3, 3, 20) and solver.nullity == 0
-        # LAPACK and BLAS calls, whatever the number of levels (one more for the LU of a large damping)
+        # LAPACK and BLAS calls, whatever the number of levels (the Neumann correction's product, or the LU of a
+        # large damping; the products counted since they are scipy's BLAS, as the compiled kernel's)
         assert solver.head_solve == ("neumann" if damping <= 1e-6 else "lu")
-        assert solver.lapack_calls <= (13 if damping <= 1e-6 else 14)
+        assert solver.lapack_calls <= 18
         assert_close(q, reference(levels, n, damping))
     q = solver.solve(levels, 1e-8)
     for J, e in levels[:4]:  # feet, CoM, hand: 18 independent rows, all met

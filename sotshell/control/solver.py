@@ -37,7 +37,7 @@ damping). Nothing n x n is ever formed and no SVD is computed:
 
 The two paths of :meth:`HierarchySolver.solve`
 ----------------------------------------------
-*Fast path* (the common, well-conditioned case: 13 LAPACK/BLAS calls whatever the number of levels,
+*Fast path* (the common, well-conditioned case: 18 LAPACK/BLAS calls whatever the number of levels,
 e.g. the Talos paper stack). The levels that fit (cumulated rows K <= n, the "head") are factored
 together: one unpivoted Householder QR of the stacked J_head^T = Q R. Taking the columns in priority
 order *is* the recursion above: the reflectors of level i act only on the coordinates left free by
@@ -76,9 +76,13 @@ robust path, from the first level that is not certified (the levels above it are
 update Z. It handles rank-deficient and singular tasks and damping comparable to the singular
 values, and stops as soon as the null space is empty.
 
-All LAPACK/BLAS routines are called through ``scipy.linalg.lapack`` / ``scipy.linalg.blas``
-directly: on small matrices the wrapper overhead, not the flops, is the cost, so the number of
-calls per solve is what is kept small (see :attr:`HierarchySolver.lapack_calls`).
+All LAPACK/BLAS routines are called through ``scipy.linalg.lapack`` / ``scipy.linalg.blas`` directly: on small
+matrices the wrapper overhead, not the flops, is the cost, so the number of calls per solve is what is kept small
+(see :attr:`HierarchySolver.lapack_calls`). The fast path's products too (not numpy's BLAS, another build), with
+the layouts its compiled kernel uses: where the machine has a C compiler, `control/compiled/hierarchy_fast.c` makes
+the same calls to the same routines (scipy's, through their Cython capsules) in one call, so the two give the same
+answer to the bit, and a decline of the kernel is answered by the Python path, which says where the robust one
+resumes (`HierarchySolver.compiled`).
 """
 
 from __future__ import annotations
@@ -246,9 +250,9 @@ class _Plan:
         # LAPACK/BLAS calls it makes (the Python path's count: 3 for the head, 1 more for an LU, ...)
         self.native = None
         self.tau = np.empty(K)
-        head_calls = 3 if K else 0
+        head_calls = 6 if K else 0  # (QR, inverse, norm, two products, the Neumann product or the LU)
         if self.x >= 0:
-            self.calls = head_calls + 5 + (3 if K else 0)
+            self.calls = head_calls + 6 + (4 if K else 0)
         else:
             self.calls = head_calls + (1 if K else 0)
         if kernel is not None and (self.x >= 0 or K):
@@ -264,7 +268,8 @@ class HierarchySolver:
     workspace is shared between calls). After a solve, ``ranks`` (rank used per level, in the
     order given, 0 for skipped or empty levels), ``nullity`` (dimension of the null space left
     by the whole stack), ``path`` ("fast" or "robust") and ``lapack_calls`` (calls of scipy's
-    LAPACK and BLAS wrappers; numpy's products are not counted) describe it; ``head_solve`` says how the
+    LAPACK and BLAS routines, made from Python or from the compiled kernel; numpy's products, which only the
+    robust path makes, are not counted) describe it; ``head_solve`` says how the
     fast path solved its head levels last ("neumann" or "lu", see :data:`NEUMANN_RHO`); ``fast_state`` is, after
     a solve by the fast path, (its plan, the QR of J_head^T in LAPACK's form, its tau, R^{-1}), valid until the
     next solve (None after any other path): what `HQPSolver` reads the multipliers of its held rows from.
@@ -441,7 +446,7 @@ class HierarchySolver:
                     self.head_solve = "lu" if lu else "neumann"
                 self.ranks = plan.ranks
                 self.nullity = plan.nullity
-                self.lapack_calls = plan.calls + lu + 2
+                self.lapack_calls = plan.calls + 2
                 self.fast_state = (plan, head.T, plan.tau, plan.rinv)
                 if q0 is not None:
                     res += q0
@@ -509,7 +514,7 @@ class HierarchySolver:
                 if f >= 0:
                     raise _Decline(self._resume_at(p, f, qr, tau, ebuf, calls + 3))
                 # (every block passed on its own: the bound through the whole inverse was loose)
-            calls += 3
+            calls += 5
             e = ebuf[:K]
             # (the products by scipy's BLAS, as the compiled kernel makes them: the two paths agree to the bit)
             y = _dgemv(1.0, rinv, e, trans=1)  # R^{-T} edot
@@ -517,6 +522,7 @@ class HierarchySolver:
             if p.lam2max * nrm * nrm <= NEUMANN_RHO:
                 y = _dgemv(-1.0, rinv, ey, 1.0, y, trans=1, overwrite_y=1)
                 self.head_solve = "neumann"
+                calls += 1
             else:  # the damping is not small against every singular value: one LU of R^T + E
                 np.multiply(rblk, tri, out=rup)
                 dmat += rup.T
@@ -542,7 +548,7 @@ class HierarchySolver:
                 z = w[:, 1:]
                 bt = _dgemm(1.0, jx.T, z, trans_a=1)  # (m x r, Fortran order)
                 b = _dgemv(-1.0, jx.T, qh, 1.0, b, trans=1)
-                calls += 2
+                calls += 3
                 # G = B B^T + lambda^2 I (upper triangle; the lower one stays 0) in one syrk on lambda^2 I
                 g = _dsyrk(1.0, bt, beta=1.0, c=p.eye, trans=1)
                 yr = _dgemv(1.0, bt, b, trans=1)  # the right-hand side B b
@@ -552,7 +558,7 @@ class HierarchySolver:
             ufac, yr, info = _dposv(g, yr, overwrite_a=1, overwrite_b=1)
             trace = _dnrm2(ufac.T.ravel()) ** 2  # ||U||_F^2 = trace(G) >= lambda_max(G)
             uinv, info2 = _dtrtri(ufac, overwrite_c=1)
-            calls += 5
+            calls += 6
             # lambda_min(G) >= 1 / ||U^{-1}||_F^2; B has full rank with margin and G is well conditioned
             lmin = 1.0 / _dnrm2(uinv.T.ravel()) ** 2 if info == 0 and info2 == 0 else 0.0
             sthr = FAST_MARGIN * max(lim, self.drop * lam)

@@ -1,16 +1,18 @@
 """The control layer's compiled kernels: C sources built on first use with the machine's C compiler, kept in the
 disk cache, loaded in every later process.
 
-Why (issue 20): the hierarchy solver's fast path is 13 LAPACK/BLAS calls and a dozen numpy products on matrices
-of tens of rows; through their Python wrappers they cost about as much again as their arithmetic.
-`hierarchy_fast.c` makes the same calls from C, through the function pointers scipy exports for Cython (its own
-LAPACK and BLAS: nothing to link, no BLAS of another build), so a solve is one call.
+Why (issue 20): the hierarchy solver's fast path is 18 LAPACK/BLAS calls on matrices of tens of rows; through
+their Python wrappers they cost about as much again as their arithmetic. `hierarchy_fast.c` makes the same calls
+from C, through the function pointers scipy exports for Cython (its own LAPACK and BLAS: nothing to link, the
+routines the Python path calls), so a solve is one call: 1.6 times faster on the benchmark workloads' stacks
+(benchmarks/bench_kernel.py, in turns).
 
 Why built here and not at install: `pip install` of the project needs no compiler (the issue's constraint), and
-numba, measured for the same kernel (benchmarks/bench_kernel.py), compiled for 23 s and took the reach demo over
-its 350 MB. The build takes about a second with gcc, once per machine and source (the key: the C source, the
-Python version and the compiler); a machine without a compiler or Python's headers, or ``SOTSHELL_COMPILED=off``,
-solves with the Python path, the same algorithm to rounding. ``status()`` says which, why and what the build cost.
+numba, measured for the same kernel, compiled for 6-23 s, was no faster than the Python path on one stack and 1.1
+times on the other, and took the reach demo to 321-377 MB of its 350. The build takes a quarter of a second with gcc, once per machine and
+source (the key: the C source, the Python version and the compiler); a machine without a compiler or Python's
+headers, or ``SOTSHELL_COMPILED=off``, solves with the Python path, the same answer to the bit. ``status()`` says
+which, why and what the build cost.
 """
 
 from __future__ import annotations

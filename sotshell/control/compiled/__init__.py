@@ -9,10 +9,10 @@ routines the Python path calls), so a solve is one call: 1.6 times faster on the
 
 Why built here and not at install: `pip install` of the project needs no compiler (the issue's constraint), and
 numba, measured for the same kernel, compiled for 6-23 s, was no faster than the Python path on one stack and 1.1
-times on the other, and took the reach demo to 321-377 MB of its 350. The build takes a quarter of a second with gcc, once per machine and
-source (the key: the C source, the Python version and the compiler); a machine without a compiler or Python's
-headers, or ``SOTSHELL_COMPILED=off``, solves with the Python path, the same answer to the bit. ``status()`` says
-which, why and what the build cost.
+times on the other, and took the reach demo to 321-377 MB of its 350. The build takes a quarter of a second with
+gcc, once per machine and source (the key: the C source, the Python version and the compiler); a machine without a
+compiler or Python's headers, or ``SOTSHELL_COMPILED=off``, solves with the Python path, the same answer to the bit.
+``status()`` says which, why and what the build cost.
 """
 
 from __future__ import annotations

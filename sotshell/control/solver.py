@@ -247,7 +247,7 @@ class _Plan:
         self.ranks = tuple(ranks)
         self.prune_first = False  # the stack had exactly-zero rows: `solve_stacked` drops them first
         # the compiled fast path (control/compiled), when it can be had: its plan, the tau of its QR, and the
-        # LAPACK/BLAS calls it makes (the Python path's count: 3 for the head, 1 more for an LU, ...)
+        # LAPACK/BLAS calls the fast path makes (the Python path counts the same ones as it goes)
         self.native = None
         self.tau = np.empty(K)
         head_calls = 6 if K else 0  # (QR, inverse, norm, two products, the Neumann product or the LU)
@@ -258,7 +258,7 @@ class _Plan:
         if kernel is not None and (self.x >= 0 or K):
             self.native = (kernel.solve, kernel.plan(
                 n, K, self.x_rows, self.lam_x, self.lam2max, self.dthr_max, drop, FAST_MARGIN, GRAM_RCOND,
-                NEUMANN_RHO, sizes, self.lam2, [b[2] for b in self.bounds], self.rinv, self.tau))
+                NEUMANN_RHO, sizes, self.lam2, self.rinv, self.tau))
 
 
 class HierarchySolver:

@@ -48,7 +48,6 @@ static double D0 = 0.0, D1 = 1.0, DM1 = -1.0;
 typedef struct {
     int n, K, nb, has_x, m, r;
     int *b0, *b1;          /* the head levels' rows [b0, b1) */
-    double *bthr;          /* and their drop thresholds (drop x damping) */
     double lam_x, lam2max, dthr_max, drop, margin, gram_rcond, neumann_rho;
     double *lam_rows;      /* lambda_i^2 of each head row's level (zero damping: a negligible one) */
     double *rinv, *tau;    /* the caller's arrays (fast_state): R^{-1} (K x K, column-major), tau (K) */
@@ -61,7 +60,7 @@ typedef struct {
 static void plan_free(PyObject *cap) {
     plan_t *p = (plan_t *)PyCapsule_GetPointer(cap, "sotshell.hierarchy_plan");
     if (!p) return;
-    free(p->b0); free(p->b1); free(p->bthr); free(p->lam_rows);
+    free(p->b0); free(p->b1); free(p->lam_rows);
     free(p->y); free(p->ey); free(p->dmat); free(p->G); free(p->w); free(p->bt); free(p->b); free(p->work);
     free(p->ipiv);
     Py_XDECREF(p->keep);
@@ -121,18 +120,18 @@ static int get_data(PyObject *obj, Py_ssize_t need, const char *what, int fortra
 }
 
 /* plan(n, K, x_rows (0: no level exhausts the null space), lam_x, lam2max, dthr_max, drop, margin,
-        gram_rcond, neumann_rho, sizes (head levels' rows), lam2 (theirs), bthr (their drop thresholds),
+        gram_rcond, neumann_rho, sizes (head levels' rows), lam2 (theirs),
         rinv (K x K, Fortran), tau (K)) */
 static PyObject *py_plan(PyObject *self, PyObject *args) {
     int n, K, m;
     double lam_x, lam2max, dthr_max, drop, margin, gram_rcond, neumann_rho;
-    PyObject *sizes, *lam2, *bthr, *rinv, *tau;
-    if (!PyArg_ParseTuple(args, "iiidddddddOOOOO", &n, &K, &m, &lam_x, &lam2max, &dthr_max, &drop, &margin,
-                          &gram_rcond, &neumann_rho, &sizes, &lam2, &bthr, &rinv, &tau))
+    PyObject *sizes, *lam2, *rinv, *tau;
+    if (!PyArg_ParseTuple(args, "iiidddddddOOOO", &n, &K, &m, &lam_x, &lam2max, &dthr_max, &drop, &margin,
+                          &gram_rcond, &neumann_rho, &sizes, &lam2, &rinv, &tau))
         return NULL;
     Py_ssize_t nb = PySequence_Length(sizes);
-    if (nb < 0 || PySequence_Length(lam2) != nb || PySequence_Length(bthr) != nb) {
-        PyErr_SetString(PyExc_ValueError, "sizes, lam2 and bthr differ in length");
+    if (nb < 0 || PySequence_Length(lam2) != nb) {
+        PyErr_SetString(PyExc_ValueError, "sizes and lam2 differ in length");
         return NULL;
     }
     plan_t *p = (plan_t *)calloc(1, sizeof(plan_t));
@@ -142,7 +141,7 @@ static PyObject *py_plan(PyObject *self, PyObject *args) {
     p->gram_rcond = gram_rcond; p->neumann_rho = neumann_rho;
     int r = p->r, kk = K > 0 ? K : 1, rr = r > 0 ? r : 1, mm = m > 0 ? m : 1;
     p->b0 = malloc(sizeof(int) * (nb + 1)); p->b1 = malloc(sizeof(int) * (nb + 1));
-    p->bthr = malloc(sizeof(double) * (nb + 1)); p->lam_rows = malloc(sizeof(double) * kk);
+    p->lam_rows = malloc(sizeof(double) * kk);
     p->y = malloc(sizeof(double) * kk); p->ey = malloc(sizeof(double) * kk);
     p->dmat = malloc(sizeof(double) * kk * kk); p->ipiv = malloc(sizeof(int) * kk);
     p->G = malloc(sizeof(double) * (size_t)n * n);
@@ -152,7 +151,7 @@ static PyObject *py_plan(PyObject *self, PyObject *args) {
     p->lwork_qr = 3 * K > 1 ? 3 * K : 1;  /* scipy's dgeqrf default */
     int lw = p->lwork_qr > rr + 1 ? p->lwork_qr : rr + 1;
     p->work = malloc(sizeof(double) * (lw + n));
-    if (!p->b0 || !p->b1 || !p->bthr || !p->lam_rows || !p->y || !p->ey || !p->dmat || !p->ipiv || !p->G || !p->w ||
+    if (!p->b0 || !p->b1 || !p->lam_rows || !p->y || !p->ey || !p->dmat || !p->ipiv || !p->G || !p->w ||
         !p->bt || !p->b || !p->work) {
         PyObject *cap = PyCapsule_New(p, "sotshell.hierarchy_plan", plan_free);
         Py_XDECREF(cap);
@@ -161,14 +160,14 @@ static PyObject *py_plan(PyObject *self, PyObject *args) {
     int row = 0;
     long total = 0;
     for (Py_ssize_t i = 0; i < nb; i++) {
-        PyObject *s = PySequence_GetItem(sizes, i), *l = PySequence_GetItem(lam2, i), *t = PySequence_GetItem(bthr, i);
+        PyObject *s = PySequence_GetItem(sizes, i), *l = PySequence_GetItem(lam2, i);
         long sz = s ? PyLong_AsLong(s) : -1;
-        double lv = l ? PyFloat_AsDouble(l) : 0.0, tv = t ? PyFloat_AsDouble(t) : 0.0;
-        Py_XDECREF(s); Py_XDECREF(l); Py_XDECREF(t);
+        double lv = l ? PyFloat_AsDouble(l) : 0.0;
+        Py_XDECREF(s); Py_XDECREF(l);
         if (PyErr_Occurred()) { PyObject *cap = PyCapsule_New(p, "sotshell.hierarchy_plan", plan_free); Py_XDECREF(cap); return NULL; }
         if (sz < 0 || (total += sz) > K) { PyErr_SetString(PyExc_ValueError, "the head's sizes do not sum to K"); }
         if (PyErr_Occurred()) { PyObject *cap = PyCapsule_New(p, "sotshell.hierarchy_plan", plan_free); Py_XDECREF(cap); return NULL; }
-        p->b0[i] = row; p->b1[i] = row + (int)sz; p->bthr[i] = tv;
+        p->b0[i] = row; p->b1[i] = row + (int)sz;
         for (long j = 0; j < sz && row < K; j++) p->lam_rows[row++] = lv;
     }
     PyObject *cap = PyCapsule_New(p, "sotshell.hierarchy_plan", plan_free);
@@ -217,23 +216,9 @@ static PyObject *py_solve(PyObject *self, PyObject *args) {
         if (info != 0) return Py_BuildValue("(ii)", 1, 0);
         double nrm = fnorm(K * K, rinv);
         double thr = lim > p->dthr_max ? lim : p->dthr_max;
-        if (!(nrm * p->margin * thr < 1.0)) {
-            /* the bound through the whole inverse failed: each level's own block */
-            for (int f = 0; f < p->nb; f++) {
-                int a = p->b0[f], b = p->b1[f];
-                double s = 0.0, sc = 0.0;
-                /* ||rinv[a:b, a:b]||_F, scaled as LAPACK's nrm2 (no overflow) */
-                for (int j = a; j < b; j++)
-                    for (int i = a; i < b; i++) {
-                        double v = fabs(rinv[i + j * K]);
-                        if (v > sc) { s = 1.0 + s * (sc / v) * (sc / v); sc = v; }
-                        else if (v > 0) s += (v / sc) * (v / sc);
-                    }
-                double bn = sc * sqrt(s);
-                double bt = lim > p->bthr[f] ? lim : p->bthr[f];
-                if (!(bn * p->margin * bt < 1.0)) return Py_BuildValue("(ii)", 1, 0);
-            }
-        }
+        /* the bound through the whole inverse failed: the Python path looks at each level's own block (numpy's
+           norm of it, which this file does not compute to the bit) and says where the robust path resumes */
+        if (!(nrm * p->margin * thr < 1.0)) return Py_BuildValue("(ii)", 1, 0);
         /* y = R^{-T} e_head; ey = E R^{-T} e_head with E's blocks lambda_i^2 R_ii^{-1} */
         dgemv_(&T, &K, &K, &D1, rinv, &K, e, &ONE, &D0, y, &ONE);
         double *dmat = p->dmat;
@@ -318,7 +303,7 @@ static PyObject *py_solve(PyObject *self, PyObject *args) {
 static PyMethodDef methods[] = {
     {"init", py_init, METH_VARARGS, "init(dgeqrf, dtrtri, dormqr, dposv, dgesv, dsyrk, dgemv, dgemm, dnrm2)"},
     {"plan", py_plan, METH_VARARGS, "plan(n, K, x_rows, lam_x, lam2max, dthr_max, drop, margin, gram_rcond, "
-                                    "neumann_rho, sizes, lam2, bthr, rinv, tau) -> plan"},
+                                    "neumann_rho, sizes, lam2, rinv, tau) -> plan"},
     {"solve", py_solve, METH_VARARGS, "solve(plan, J, e, head, out, lim) -> (status, lu)"},
     {NULL, NULL, 0, NULL}};
 

@@ -156,3 +156,12 @@ def test_arrays_the_kernel_cannot_read_are_solved_by_the_python_path():
     with pytest.raises(ValueError, match="needed"):
         fn(cap, J[:2], e, np.zeros((9, 12)), np.zeros(12), 1e-12)
     assert kernel is not None
+
+
+@pytest.mark.skipif(not CAN_BUILD, reason="no C compiler or no Python headers: nothing to build")
+def test_a_cached_kernel_that_does_not_load_is_built_again(tmp_path):
+    env = {"SOTSHELL_CACHE": str(tmp_path), "SOTSHELL_COMPILED": "on"}
+    first = _status_in_a_new_process(env)
+    Path(first["path"]).write_bytes(b"not a shared object")  # (a file cut short, say)
+    again = _status_in_a_new_process(env)
+    assert again["available"] and again["built_s"] is not None and again["path"] == first["path"]

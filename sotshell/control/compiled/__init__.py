@@ -91,24 +91,31 @@ def _load() -> dict[str, Any]:
     suffix = importlib.machinery.EXTENSION_SUFFIXES[0]
     cc = _compiler()
     folder = cache_dir()
-    built = None
-    t0 = time.perf_counter()
     path = None
     if folder is not None and cc is not None:
         path = folder / "compiled" / _key(cc) / (MODULE + suffix)
-    if path is None or not path.exists():
-        if cc is None:
-            return {"available": False, "why": "no C compiler (cc, gcc or clang) on the PATH", "module": None}
-        include = Path(sysconfig.get_paths()["include"])
-        if not (include / "Python.h").exists():
-            return {"available": False, "why": f"Python's headers are not installed ({include / 'Python.h'})",
-                    "module": None}
-        if path is None:  # the disk cache is off: built for this process only
-            path = Path(tempfile.mkdtemp(prefix="sotshell-compiled-")) / (MODULE + suffix)
-        why = _build(cc, include, path)
-        if why is not None:
-            return {"available": False, "why": why, "module": None}
-        built = time.perf_counter() - t0
+        if path.exists():
+            got = _loaded(path, None)
+            if got["available"]:
+                return got
+            # (a cached file that does not load, cut short say: built again)
+    if cc is None:
+        return {"available": False, "why": "no C compiler (cc, gcc or clang) on the PATH", "module": None}
+    include = Path(sysconfig.get_paths()["include"])
+    if not (include / "Python.h").exists():
+        return {"available": False, "why": f"Python's headers are not installed ({include / 'Python.h'})",
+                "module": None}
+    if path is None:  # the disk cache is off: built for this process only
+        path = Path(tempfile.mkdtemp(prefix="sotshell-compiled-")) / (MODULE + suffix)
+    t0 = time.perf_counter()
+    why = _build(cc, include, path)
+    if why is not None:
+        return {"available": False, "why": why, "module": None}
+    return _loaded(path, time.perf_counter() - t0)
+
+
+def _loaded(path: Path, built: float | None) -> dict[str, Any]:
+    """The kernel at path imported and handed scipy's routines, or why not."""
     t1 = time.perf_counter()
     try:
         mod = _import(path)

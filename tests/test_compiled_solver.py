@@ -150,11 +150,16 @@ def test_arrays_the_kernel_cannot_read_are_solved_by_the_python_path():
     kernel = compiled.hierarchy_fast()
     plan = HierarchySolver(12)
     plan.solve_stacked(J.copy(), e.copy(), rows, lams)
-    fn, cap = next(iter(plan._plans.values())).native
+    fn, cap, rows_fn = next(iter(plan._plans.values())).native
     with pytest.raises(ValueError, match="float64"):
         fn(cap, J.astype(np.float32), e, np.zeros((9, 12)), np.zeros(12), 1e-12)
     with pytest.raises(ValueError, match="needed"):
         fn(cap, J[:2], e, np.zeros((9, 12)), np.zeros(12), 1e-12)
+    with pytest.raises(ValueError, match="needed"):
+        rows_fn(cap, J, e, np.zeros((9, 12)), np.zeros(12), 1e-10, 2)
+    bad = J.copy()
+    bad[4, 5] = np.nan
+    assert rows_fn(cap, bad, e, np.zeros((9, 12)), np.zeros(12), 1e-10, 9) == (2, 0)  # (not finite: nothing done)
     assert kernel is not None
 
 

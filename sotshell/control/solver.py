@@ -258,7 +258,7 @@ class _Plan:
         if kernel is not None and (self.x >= 0 or K):
             self.native = (kernel.solve, kernel.plan(
                 n, K, self.x_rows, self.lam_x, self.lam2max, self.dthr_max, drop, FAST_MARGIN, GRAM_RCOND,
-                NEUMANN_RHO, sizes, self.lam2, self.rinv, self.tau))
+                NEUMANN_RHO, sizes, self.lam2, self.rinv, self.tau), kernel.solve_rows)
 
 
 class HierarchySolver:
@@ -418,39 +418,44 @@ class HierarchySolver:
             if pruned is not None:
                 return self.solve_stacked(*pruned, lams, q0, out)
             plan.prune_first = False
+        native = plan.native
+        if native is not None and q0 is None:
+            # the compiled fast path, with the norms and the head's copy below (one call): the same answer
+            head = self._head(plan.K)
+            direct = out is not None and out.shape == (n,) and out.dtype is _F64 and out.flags.c_contiguous and \
+                out.flags.writeable
+            res = out if direct else np.empty(n)
+            self.fast_state = None
+            try:
+                status, lu = native[2](native[1], J, e, head, res, self.rtol, total)
+            except ValueError:  # (arrays the kernel does not read: not C-contiguous float64; the Python path does)
+                status, lu = 1, 0
+            if status == 0:
+                self._solved_natively(plan, head, lu)
+                return res if direct else _deliver(res, out, n)
+            if status == 2:
+                _raise_nonfinite(J, e, rows)
+            native = None  # (declined: the Python path, which says where the robust one resumes)
         scale = _dnrm2(J.ravel())
         if not (math.isfinite(scale) and math.isfinite(_dnrm2(e))):
             _raise_nonfinite(J, e, rows)
         if q0 is not None:
             # eq. 8 is affine in qdot: solve for qdot - q0 with edot_i - J_i q0 (one gemv).
             _dgemv(-1.0, J.T, q0, 1.0, e, trans=1, overwrite_y=1)
-        work = self._work
-        if work.shape[0] < plan.K or work.shape[1] != n:
-            work = self._work = np.empty((max(plan.K, 2 * work.shape[0]), n))
-        head = work[: plan.K]
+        head = self._head(plan.K)
         head[...] = J[: plan.K]  # the QR works in place: J stays whole for the robust path
         self.fast_state = None
         lim = self.rtol * scale
-        native = plan.native
-        if native is not None:  # the same fast path, compiled: one call
-            direct = q0 is None and out is not None and out.shape == (n,) and out.dtype is _F64 and \
-                out.flags.c_contiguous and out.flags.writeable
-            res = out if direct else np.empty(n)
+        if native is not None:  # the same fast path, compiled: one call (q0 taken out of e above)
+            res = np.empty(n)
             try:
                 declined, lu = native[0](native[1], J, e, head, res, lim)
-            except ValueError:  # (arrays the kernel does not read: not C-contiguous float64; the Python path does)
+            except ValueError:
                 declined, lu = True, 0
             if not declined:
-                self.path = "fast"
-                if plan.K:
-                    self.head_solve = "lu" if lu else "neumann"
-                self.ranks = plan.ranks
-                self.nullity = plan.nullity
-                self.lapack_calls = plan.calls + 2
-                self.fast_state = (plan, head.T, plan.tau, plan.rinv)
-                if q0 is not None:
-                    res += q0
-                return res if direct else _deliver(res, out, n)
+                self._solved_natively(plan, head, lu)
+                res += q0
+                return _deliver(res, out, n)
             head[...] = J[: plan.K]  # (declined: the Python path again, which says where the robust one resumes)
         try:
             qd = self._solve_fast(plan, head, J, e, lim)
@@ -473,6 +478,23 @@ class HierarchySolver:
             qd += q0
         self.lapack_calls += 2  # the two norms
         return _deliver(qd, out, n)
+
+    def _head(self, K: int) -> np.ndarray:
+        """The buffer the fast path factors the head's rows in (K x n, C order)."""
+        work = self._work
+        if work.shape[0] < K or work.shape[1] != self.n:
+            work = self._work = np.empty((max(K, 2 * work.shape[0]), self.n))
+        return work[:K]
+
+    def _solved_natively(self, plan: _Plan, head: np.ndarray, lu: int) -> None:
+        """What a solve by the compiled kernel leaves, as the Python fast path leaves it."""
+        self.path = "fast"
+        if plan.K:
+            self.head_solve = "lu" if lu else "neumann"
+        self.ranks = plan.ranks
+        self.nullity = plan.nullity
+        self.lapack_calls = plan.calls + 2
+        self.fast_state = (plan, head.T, plan.tau, plan.rinv)
 
     def _new_plan(self, key: tuple, rows: list[int], lams: list[float]) -> _Plan:
         if len(self._plans) > 64:

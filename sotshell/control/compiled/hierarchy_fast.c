@@ -188,6 +188,8 @@ static double fnorm(int len, double *a) { return dnrm2_(&len, a, &ONE); }
    were solved by an LU (the damping not small against every singular value), else 0 (one Neumann correction).
    J: the stacked rows (rows x n, C order), e: their targets (not written), head: J's first K rows copied (K x
    n, C order = the n x K column-major J_head^T: factored in place), out: qdot (n). */
+static PyObject *run(plan_t *p, double *J, double *e, double *qr, double *out, double lim);
+
 static PyObject *py_solve(PyObject *self, PyObject *args) {
     PyObject *cap, *Jo, *eo, *ho, *oo;
     double lim;
@@ -195,11 +197,42 @@ static PyObject *py_solve(PyObject *self, PyObject *args) {
     if (!ready) { PyErr_SetString(PyExc_RuntimeError, "init() first"); return NULL; }
     plan_t *p = (plan_t *)PyCapsule_GetPointer(cap, "sotshell.hierarchy_plan");
     if (!p) return NULL;
-    int n = p->n, K = p->K, r = p->r, m = p->m, info = 0;
+    int n = p->n, K = p->K, m = p->m;
     double *J, *e, *qr, *out;
     if (get_data(Jo, (Py_ssize_t)(K + m) * n, "J", 0, 0, &J) < 0 || get_data(eo, K + m, "e", 0, 0, &e) < 0 ||
         get_data(ho, (Py_ssize_t)K * n, "head", 0, 1, &qr) < 0 || get_data(oo, n, "out", 0, 1, &out) < 0)
         return NULL;
+    return run(p, J, e, qr, out, lim);
+}
+
+/* solve_rows(plan, J, e, head, out, rtol, total) -> (status, lu): `solve` with what `solve_stacked` does before
+   it when there is no q0: the norms of J (total x n) and e (total) -- status 2 when one is not finite (nothing
+   else done) --, J's head copied into head, lim = rtol |J|. */
+static PyObject *py_solve_rows(PyObject *self, PyObject *args) {
+    PyObject *cap, *Jo, *eo, *ho, *oo;
+    double rtol;
+    int total;
+    if (!PyArg_ParseTuple(args, "OOOOOdi", &cap, &Jo, &eo, &ho, &oo, &rtol, &total)) return NULL;
+    if (!ready) { PyErr_SetString(PyExc_RuntimeError, "init() first"); return NULL; }
+    plan_t *p = (plan_t *)PyCapsule_GetPointer(cap, "sotshell.hierarchy_plan");
+    if (!p) return NULL;
+    int n = p->n, K = p->K, m = p->m;
+    if (total < K + m) {
+        PyErr_Format(PyExc_ValueError, "total: %d rows, %d needed", total, K + m);
+        return NULL;
+    }
+    double *J, *e, *qr, *out;
+    if (get_data(Jo, (Py_ssize_t)total * n, "J", 0, 0, &J) < 0 || get_data(eo, total, "e", 0, 0, &e) < 0 ||
+        get_data(ho, (Py_ssize_t)K * n, "head", 0, 1, &qr) < 0 || get_data(oo, n, "out", 0, 1, &out) < 0)
+        return NULL;
+    double scale = fnorm(total * n, J);
+    if (!(isfinite(scale) && isfinite(fnorm(total, e)))) return Py_BuildValue("(ii)", 2, 0);
+    memcpy(qr, J, sizeof(double) * (size_t)K * n);
+    return run(p, J, e, qr, out, rtol * scale);
+}
+
+static PyObject *run(plan_t *p, double *J, double *e, double *qr, double *out, double lim) {
+    int n = p->n, K = p->K, r = p->r, m = p->m, info = 0;
     double *y = p->y, *rinv = p->rinv, *tau = p->tau;
     int lu = 0;
     char U = 'U', N = 'N', T = 'T', L = 'L';
@@ -305,6 +338,7 @@ static PyMethodDef methods[] = {
     {"plan", py_plan, METH_VARARGS, "plan(n, K, x_rows, lam_x, lam2max, dthr_max, drop, margin, gram_rcond, "
                                     "neumann_rho, sizes, lam2, rinv, tau) -> plan"},
     {"solve", py_solve, METH_VARARGS, "solve(plan, J, e, head, out, lim) -> (status, lu)"},
+    {"solve_rows", py_solve_rows, METH_VARARGS, "solve_rows(plan, J, e, head, out, rtol, total) -> (status, lu)"},
     {NULL, NULL, 0, NULL}};
 
 static struct PyModuleDef module = {PyModuleDef_HEAD_INIT, "_hierarchy_fast", NULL, -1, methods};

@@ -170,3 +170,11 @@ def test_a_cached_kernel_that_does_not_load_is_built_again(tmp_path):
     Path(first["path"]).write_bytes(b"not a shared object")  # (a file cut short, say)
     again = _status_in_a_new_process(env)
     assert again["available"] and again["built_s"] is not None and again["path"] == first["path"]
+
+
+@pytest.mark.skipif(not CAN_BUILD, reason="no C compiler or no Python headers: nothing to build")
+def test_a_cache_that_cannot_be_written_still_gives_the_kernel(tmp_path):
+    blocked = tmp_path / "file"
+    blocked.write_text("a file where the cache's directory would be")
+    st = _status_in_a_new_process({"SOTSHELL_CACHE": str(blocked), "SOTSHELL_COMPILED": "on"})
+    assert st["available"] and st["built_s"] is not None and not Path(st["path"]).is_relative_to(blocked)

@@ -109,6 +109,9 @@ def _load() -> dict[str, Any]:
         path = Path(tempfile.mkdtemp(prefix="sotshell-compiled-")) / (MODULE + suffix)
     t0 = time.perf_counter()
     why = _build(cc, include, path)
+    if why is not None and why.startswith("cannot write"):  # (a cache that cannot be written: this process's own)
+        path = Path(tempfile.mkdtemp(prefix="sotshell-compiled-")) / (MODULE + suffix)
+        why = _build(cc, include, path)
     if why is not None:
         return {"available": False, "why": why, "module": None}
     return _loaded(path, time.perf_counter() - t0)

@@ -105,13 +105,10 @@ def _load() -> dict[str, Any]:
     if not (include / "Python.h").exists():
         return {"available": False, "why": f"Python's headers are not installed ({include / 'Python.h'})",
                 "module": None}
-    if path is None:  # the disk cache is off: built for this process only
-        path = Path(tempfile.mkdtemp(prefix="sotshell-compiled-")) / (MODULE + suffix)
+    # (the disk cache off, or one that cannot be written: built for this process only)
+    path = _writable(path.parent if path is not None else None) / (MODULE + suffix)
     t0 = time.perf_counter()
     why = _build(cc, include, path)
-    if why is not None and why.startswith("cannot write"):  # (a cache that cannot be written: this process's own)
-        path = Path(tempfile.mkdtemp(prefix="sotshell-compiled-")) / (MODULE + suffix)
-        why = _build(cc, include, path)
     if why is not None:
         return {"available": False, "why": why, "module": None}
     return _loaded(path, time.perf_counter() - t0)
@@ -128,10 +125,21 @@ def _loaded(path: Path, built: float | None) -> dict[str, Any]:
     return {"available": True, "module": mod, "path": str(path), "built_s": built, "load_s": time.perf_counter() - t1}
 
 
+def _writable(folder: Path | None) -> Path:
+    """`folder`, made if need be, when it can be written; else a temporary directory of this process's own."""
+    if folder is not None:
+        try:
+            folder.mkdir(parents=True, exist_ok=True)
+            if os.access(folder, os.W_OK):
+                return folder
+        except OSError:
+            pass
+    return Path(tempfile.mkdtemp(prefix="sotshell-compiled-"))
+
+
 def _build(cc: list[str], include: Path, path: Path) -> str | None:
     """Compile the source into path (written whole or not at all: a sweep's workers may build at once)."""
     try:
-        path.parent.mkdir(parents=True, exist_ok=True)
         fd, tmp = tempfile.mkstemp(suffix=path.suffix, dir=path.parent)
         os.close(fd)
     except OSError as e:

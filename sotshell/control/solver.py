@@ -426,12 +426,8 @@ class HierarchySolver:
                 out.flags.writeable
             res = out if direct else np.empty(n)
             self.fast_state = None
-            try:
-                status, lu = native[2](native[1], J, e, head, res, self.rtol, total)
-            except ValueError:  # (arrays the kernel does not read: not C-contiguous float64; the Python path does)
-                status, lu = 1, 0
+            status = self._native(plan, head, native[2], native[1], J, e, head, res, self.rtol, total)
             if status == 0:
-                self._solved_natively(plan, head, lu)
                 return res if direct else _deliver(res, out, n)
             if status == 2:
                 _raise_nonfinite(J, e, rows)
@@ -448,12 +444,7 @@ class HierarchySolver:
         lim = self.rtol * scale
         if native is not None:  # the same fast path, compiled: one call (q0 taken out of e above)
             res = np.empty(n)
-            try:
-                declined, lu = native[0](native[1], J, e, head, res, lim)
-            except ValueError:
-                declined, lu = True, 0
-            if not declined:
-                self._solved_natively(plan, head, lu)
+            if self._native(plan, head, native[0], native[1], J, e, head, res, lim) == 0:
                 res += q0
                 return _deliver(res, out, n)
             head[...] = J[: plan.K]  # (declined: the Python path again, which says where the robust one resumes)
@@ -486,8 +477,15 @@ class HierarchySolver:
             work = self._work = np.empty((max(K, 2 * work.shape[0]), self.n))
         return work[:K]
 
-    def _solved_natively(self, plan: _Plan, head: np.ndarray, lu: int) -> None:
-        """What a solve by the compiled kernel leaves, as the Python fast path leaves it."""
+    def _native(self, plan: _Plan, head: np.ndarray, call: Any, *args: Any) -> int:
+        """One call of the compiled kernel: 0 when it solved (the solver then says what the Python fast path would
+        say of it), 1 when it declined, 2 when the rows are not finite (`solve_rows`, nothing done)."""
+        try:
+            status, lu = call(*args)
+        except ValueError:  # (arrays the kernel does not read: not C-contiguous float64; the Python path does)
+            return 1
+        if status != 0:
+            return status
         self.path = "fast"
         if plan.K:
             self.head_solve = "lu" if lu else "neumann"
@@ -495,6 +493,7 @@ class HierarchySolver:
         self.nullity = plan.nullity
         self.lapack_calls = plan.calls + 2
         self.fast_state = (plan, head.T, plan.tau, plan.rinv)
+        return 0
 
     def _new_plan(self, key: tuple, rows: list[int], lams: list[float]) -> _Plan:
         if len(self._plans) > 64:

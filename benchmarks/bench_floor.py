@@ -114,7 +114,7 @@ def run(name: str, steps: int) -> dict:
         if "sotshell-general" in engines:  # (the compiled stack and the general path: the same bits)
             paths = max(paths, float(np.abs(engines["sotshell-general"].current_q() -
                                             engines["sotshell"].current_q()).max()))
-        if "sotshell-python-solve" in engines:  # (the solver's kernel and its Python path: the same to rounding)
+        if "sotshell-python-solve" in engines:  # (the solver's kernel and its Python path: the same bits)
             kernel = max(kernel, float(np.abs(engines["sotshell-python-solve"].current_q() -
                                               engines["sotshell"].current_q()).max()))
     med = {e: statistics.median(v) / 1e3 for e, v in times.items()}

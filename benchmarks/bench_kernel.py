@@ -7,7 +7,7 @@ certificate), the damped block forward substitution by one Neumann correction, t
 level's damped least squares by a Cholesky of B B^T + λ² I (and its inverse's norm: the certificate):
 
 * `lapack`: `HierarchySolver.solve_stacked`'s Python path (`compiled = False`: scipy.linalg.lapack / blas called
-  directly, 13 calls);
+  directly, 18 calls);
 * `C`: the same calls from C (sotshell/control/compiled/hierarchy_fast.c, scipy's routines through their Cython
   capsules, one call a solve: the solver's default where a C compiler is), the same answer to the bit; its build
   (an empty disk cache) and its load in a new process are timed, and the reach demo's peak memory with it;

@@ -77,18 +77,19 @@ def test_the_description_names_its_keys(tmp_path):
     assert load_description("talos").hip_strategy == ()
 
 
-def _walk_pushed(tmp_path: Path, tick: int, force: float, before_play: str = "") -> dict:
+def _walk_pushed(tmp_path: Path, tick: int, force: float, before_play: str = "") -> tuple[int, dict]:
     """demos/walk-push.sot on G1, pushed toward 270 deg at `tick`, with the angular momentum task left without
-    rows (it changes which of these instants fall: docs/push-map.md), `before_play` run before the walk."""
+    rows (it changes which of these instants fall: docs/push-map.md), `before_play` run before the walk: the exit
+    status and the run's summary."""
     out = tmp_path / f"push-{tick}.json"
     walk_push = tmp_path / "walk-push.sot"  # walk-push.sot with taskMomentum off (next to walk-graph.sot's copy)
     walk_push.write_text((DEMOS / "walk-push.sot").read_text().replace(
         "OpenHRP.play 100\n", "unplug featureMomentum.active\nset featureMomentum.active 0\n" + before_play +
         "OpenHRP.play 100\n", 1))
     (tmp_path / "walk-graph.sot").write_text((DEMOS / "walk-graph.sot").read_text())
-    main(["--robot", "g1", str(walk_push), "--param", f"pushtick={tick}", "--param", "angle=270",
-          "--param", f"force={force}", "--param", "aftertick=2100", "--summary", str(out)])
-    return json.loads(out.read_text())
+    code = main(["--robot", "g1", str(walk_push), "--param", f"pushtick={tick}", "--param", "angle=270",
+                 "--param", f"force={force}", "--param", "aftertick=2100", "--summary", str(out)])
+    return code, json.loads(out.read_text())
 
 
 @pytest.mark.slow
@@ -99,7 +100,7 @@ def test_g1_pushed_toward_its_stance_side_early_in_a_single_support_walks_on(tmp
     one instant to the next 5 ms later (927 and 937 fall, 932, 942 and 947 walk on) and with the rounding of the
     control: this test held at 937 alone until the solver's products moved to scipy's BLAS (issue 20)."""
     for tick in (927, 937, 947):
-        data = _walk_pushed(tmp_path, tick, 18)
-        assert not data["fell"] and data["ticks"] == 100 + tick + 2100, tick
+        code, data = _walk_pushed(tmp_path, tick, 18)
+        assert code == 0 and not data["fell"] and data["ticks"] == 100 + tick + 2100, tick
         assert data["hip_strategy_activations"] >= 1 and data["hip_strategy_peak_rad"] <= 0.3 + 1e-9
-    assert _walk_pushed(tmp_path, 937, 18, "featureHip.gains 0 0.02 0.3 0.05\n")["fell"]
+    assert _walk_pushed(tmp_path, 937, 18, "featureHip.gains 0 0.02 0.3 0.05\n")[1]["fell"]

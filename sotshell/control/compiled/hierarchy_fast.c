@@ -1,17 +1,17 @@
 /* The fast path of the hierarchy solver (sotshell/control/solver.py, HierarchySolver._solve_fast) as one call.
 
-Why: on a robot's stack (tens of rows, 30-40 columns) the fast path's 13 LAPACK/BLAS calls and its numpy
-products cost more in their Python wrappers than in their arithmetic. This is the same sequence of the same
-routines -- LAPACK and BLAS from scipy's own library, whose function pointers scipy exports for Cython
-(scipy.linalg.cython_lapack / cython_blas): nothing is linked here -- with the same workspace sizes, so the
-same algorithms (unblocked QR and ORMQR at these sizes), the same certificates and the same declines. Only the
-products numpy made (its own BLAS) are made by scipy's here: the answers agree to rounding (tests/
-test_compiled_solver.py). A decline returns 1 and changes nothing the caller reads: the Python fast path then
-runs again and says where the robust path resumes.
+Why: on a robot's stack (tens of rows, 30-40 columns) the fast path's 18 LAPACK/BLAS calls cost about as much in
+their Python wrappers as in their arithmetic. This is the same sequence of the same routines -- LAPACK and BLAS
+from scipy's own library, whose function pointers scipy exports for Cython (scipy.linalg.cython_lapack /
+cython_blas): nothing is linked here -- with the same arguments and workspace sizes as the Python path's calls, so
+the same algorithms, the same certificates, the same declines and the same answer to the bit
+(tests/test_compiled_solver.py). A decline changes nothing the caller reads but the head's buffer: the Python fast
+path then runs again and says where the robust path resumes.
 
-Module `_hierarchy_fast`: init(capsules...) once, plan(...) -> a plan capsule per stack shape,
-solve(plan, J, e, head, out, lim) -> 0 (solved: out is qdot, head holds the QR, plan's tau and rinv set),
-1 (declined). Built on first use by sotshell/control/compiled/__init__.py and kept in the disk cache.
+Module `_hierarchy_fast`: init(capsules...) once, plan(...) -> a plan capsule per stack shape;
+solve(plan, J, e, head, out, lim) and solve_rows(plan, J, e, head, out, rtol, total) -> (status, lu): 0 solved
+(out is qdot, head holds the QR, the plan's tau and rinv are set), 1 declined, 2 (solve_rows) rows not finite.
+Built on first use by sotshell/control/compiled/__init__.py and kept in the disk cache.
 */
 #define PY_SSIZE_T_CLEAN
 #include <Python.h>

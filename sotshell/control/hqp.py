@@ -56,8 +56,12 @@ from scipy.linalg.lapack import dgesdd as _dgesdd
 from scipy.linalg.lapack import dgetrf as _dgetrf
 from scipy.linalg.lapack import dgetrs as _dgetrs
 from scipy.linalg.lapack import dlange as _dlange
+from scipy.linalg.blas import dgemm as _dgemm
+from scipy.linalg.blas import dgemv as _dgemv
+from scipy.linalg.blas import dsyrk as _dsyrk
 from scipy.linalg.lapack import dormqr as _dormqr
 
+from . import compiled
 from .solver import HierarchySolver, LevelError
 
 __all__ = ["HQPSolver", "INSIDE", "VIOL_LO", "VIOL_HI", "HELD_LO", "HELD_HI", "EQUALITY", "slacks"]
@@ -1368,10 +1372,18 @@ class _DaqpLayout:
         Counts the met solves of those turned or given slacks, and lets them go after TURN_RELEASE."""
         n = self.n
         up, low = bu[n:], bl[n:]
-        v = A @ x
-        # the distance of each row to its interval (an open side, ±inf, is never passed), against the tolerance
-        far = np.maximum(v - up, low - v)
-        off = np.logical_or.reduceat(far > UNMET_TOL * (1.0 + np.abs(v)), self.starts).tolist()
+        off = None
+        kernel = _hqp_kernel()
+        if kernel is not None:
+            try:
+                off = kernel.unmet(A, x, up, low, self.starts, A.shape[0], A.shape[1], UNMET_TOL)
+            except ValueError:  # (arrays it cannot read: the same check below)
+                pass
+        if off is None:
+            v = _dgemv(1.0, A.T, x, trans=1)  # (A x by scipy's BLAS, as the kernel)
+            # the distance of each row to its interval (an open side, ±inf, is never passed), against the tolerance
+            far = np.maximum(v - up, low - v)
+            off = np.logical_or.reduceat(far > UNMET_TOL * (1.0 + np.abs(v)), self.starts).tolist()
         turn: list[int] = []
         slack: list[int] = []
         for k, (a, b) in enumerate(self.soft):
@@ -1455,6 +1467,13 @@ class _DaqpLayout:
         if lam is None:
             return self.sense
         w, mask = self.warm, self.mask
+        kernel = _hqp_kernel()
+        if kernel is not None:
+            try:
+                kernel.warm_sense(lam, self.sense, w)
+                return w
+            except ValueError:  # (a multiplier array it cannot read: the same senses below)
+                pass
         w[...] = self.sense
         np.not_equal(lam, 0.0, out=mask)
         np.bitwise_or(w, DAQP_ACTIVE, out=w, where=mask)
@@ -1522,11 +1541,27 @@ def _equalize_rows(R: np.ndarray, b: np.ndarray) -> None:
     each row's residual over its norm (DAQP) then measures the level's as it is, up to one factor. Q: at most
     m - 1 Givens rotations, each bringing one more row to the mean squared norm (Bendel and Mickey 1978), found
     on the m x m Gram matrix R R^T in plain floats (a level has a few rows: only the entries between the rows
-    still to bring are kept up to date), then one product."""
-    m = R.shape[0]
-    M = np.dot(R, R.T).tolist()
+    still to bring are kept up to date), then one product. The Gram matrix and the products by scipy's BLAS, as
+    the compiled kernel (control/compiled/hqp_daqp.c) makes them: the two give the same bits, and the kernel is
+    the one used where it can be had (R and b C-contiguous float64)."""
+    m, n = R.shape
+    kernel = _hqp_kernel()
+    if kernel is not None and m and n:
+        try:
+            kernel.equalize_rows(R, b, m, n)
+            return
+        except ValueError:  # (arrays it cannot read: the same turn below)
+            pass
+    G = _dsyrk(1.0, R.T, trans=1)  # (the upper triangle of R R^T)
+    M = G.tolist()
+    for i in range(m):
+        for j in range(i):
+            M[i][j] = M[j][i]
     d = [M[k][k] for k in range(m)]
-    mu = sum(d) / m
+    mu = 0.0
+    for v in d:  # (in order, as the kernel sums: Python 3.12's sum() of floats compensates)
+        mu += v
+    mu = mu / m
     Q = [[0.0] * m for _ in range(m)]
     for k in range(m):
         Q[k][k] = 1.0
@@ -1560,8 +1595,13 @@ def _equalize_rows(R: np.ndarray, b: np.ndarray) -> None:
         Q[i] = [c * a + sn * e for a, e in zip(qi, qj)]
         Q[j] = [c * e - sn * a for a, e in zip(qi, qj)]
     q = np.array(Q)
-    R[...] = np.dot(q, R)
-    b[...] = np.dot(q, b)
+    R[...] = _dgemm(1.0, R.T, q.T).T  # ((Q R)^T = R^T Q^T, in the column-major layouts BLAS reads)
+    b[...] = _dgemv(1.0, q.T, b, trans=1)
+
+
+def _hqp_kernel() -> Any:
+    """The compiled bookkeeping of the DAQP engine (control/compiled/hqp_daqp.c), None where it cannot be had."""
+    return compiled.hqp_daqp()
 
 
 def _min_norm_2x3(wz: list[list[float]]) -> tuple[list[float], list[float]] | None:

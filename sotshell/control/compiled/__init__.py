@@ -5,14 +5,16 @@ Why (issue 20): the hierarchy solver's fast path is 18 LAPACK/BLAS calls on matr
 their Python wrappers they cost about as much again as their arithmetic. `hierarchy_fast.c` makes the same calls
 from C, through the function pointers scipy exports for Cython (its own LAPACK and BLAS: nothing to link, the
 routines the Python path calls), so a solve is one call: 1.6 times faster on the benchmark workloads' stacks
-(benchmarks/bench_kernel.py, in turns).
+(benchmarks/bench_kernel.py, in turns). `hqp_daqp.c` (issue 22) is the HQP's bookkeeping around DAQP in the same
+way: the turn of a level to rows of one norm, the unmet check and the warm start's senses, a few microseconds of
+arithmetic that cost tens through numpy's and Python's calls.
 
 Why built here and not at install: `pip install` of the project needs no compiler (the issue's constraint), and
 numba, measured for the same kernel, compiled for 6-23 s, was no faster than the Python path on one stack and 1.1
-times on the other, and took the reach demo to 321-377 MB of its 350. The build takes a quarter of a second with
-gcc, once per machine and source (the key: the C source, the Python version and the compiler); a machine without a
-compiler or Python's headers, or ``SOTSHELL_COMPILED=off``, solves with the Python path, the same answer to the bit.
-``status()`` says which, why and what the build cost.
+times on the other, and took the reach demo to 321-377 MB of its 350. A build takes a quarter of a second with
+gcc, once per machine and source (the key: the C source, the flags, the Python version and the compiler); a machine
+without a compiler or Python's headers, or ``SOTSHELL_COMPILED=off``, computes with the Python paths, the same
+answer to the bit. ``status(name)`` says which, why and what the build cost.
 """
 
 from __future__ import annotations
@@ -31,37 +33,73 @@ import threading
 import time
 from pathlib import Path
 from types import ModuleType
+from collections.abc import Callable
 from typing import Any
 
 from ...disk_cache import cache_dir
 
-__all__ = ["hierarchy_fast", "status"]
+__all__ = ["KERNELS", "hierarchy_fast", "hqp_daqp", "kernel", "status"]
 
-SOURCE = Path(__file__).with_name("hierarchy_fast.c")
-MODULE = "_hierarchy_fast"
+HERE = Path(__file__).parent
+FLAGS = ("-O2", "-fPIC", "-shared", "-ffp-contract=off")
+"""(no fused multiply-add where the compiler would contract one: the C arithmetic the Python paths' to the bit)"""
 BUILD_TIMEOUT_S = 120.0
 
+
+def _init_hierarchy(mod: ModuleType) -> None:
+    """Hand the kernel scipy's LAPACK and BLAS routines (the capsules of scipy.linalg.cython_lapack / _blas)."""
+    from scipy.linalg import cython_blas, cython_lapack
+
+    lapack, blas = cython_lapack.__pyx_capi__, cython_blas.__pyx_capi__
+    mod.init(lapack["dgeqrf"], lapack["dtrtri"], lapack["dormqr"], lapack["dposv"], lapack["dgesv"],
+             blas["dsyrk"], blas["dgemv"], blas["dgemm"], blas["dnrm2"])
+
+
+def _init_hqp(mod: ModuleType) -> None:
+    """Hand the kernel scipy's BLAS products (those the Python path calls)."""
+    from scipy.linalg import cython_blas
+
+    blas = cython_blas.__pyx_capi__
+    mod.init(blas["dsyrk"], blas["dgemv"], blas["dgemm"])
+
+
+KERNELS: dict[str, tuple[Path, Callable[[ModuleType], None]]] = {
+    "hierarchy_fast": (HERE / "hierarchy_fast.c", _init_hierarchy),
+    "hqp_daqp": (HERE / "hqp_daqp.c", _init_hqp),
+}
+"""Each kernel: its C source (module `_<name>`) and what hands it scipy's routines once loaded."""
+
 _lock = threading.Lock()
-_state: dict[str, Any] = {}
+_states: dict[str, dict[str, Any]] = {}
 
 
-def status() -> dict[str, Any]:
-    """What the kernel is: {"available", "why" (when not), "path", "built_s" (this process built it: seconds, else
+def status(name: str = "hierarchy_fast") -> dict[str, Any]:
+    """What a kernel is: {"available", "why" (when not), "path", "built_s" (this process built it: seconds, else
     None), "load_s"}; loads (or builds) it first."""
-    hierarchy_fast()
-    return dict(_state)
+    kernel(name)
+    return dict(_states[name])
+
+
+def kernel(name: str) -> ModuleType | None:
+    """The compiled kernel `name` (one of KERNELS), initialised with scipy's routines; None when it cannot be had
+    here (`status(name)` says why)."""
+    st = _states.get(name)
+    if st is not None:
+        return st["module"]
+    with _lock:
+        if name not in _states:
+            _states[name] = _load(name)
+    return _states[name]["module"]
 
 
 def hierarchy_fast() -> ModuleType | None:
-    """The compiled fast path of the hierarchy solver, initialised with scipy's LAPACK and BLAS; None when it
-    cannot be had here (`status()` says why)."""
-    mod = _state.get("module")
-    if mod is not None or "available" in _state:
-        return mod
-    with _lock:
-        if "available" not in _state:
-            _state.update(_load())
-    return _state.get("module")
+    """The compiled fast path of the hierarchy solver (sotshell/control/solver.py)."""
+    return kernel("hierarchy_fast")
+
+
+def hqp_daqp() -> ModuleType | None:
+    """The compiled bookkeeping of the HQP's DAQP engine (sotshell/control/hqp.py)."""
+    return kernel("hqp_daqp")
 
 
 def _off() -> bool:
@@ -79,23 +117,25 @@ def _compiler() -> list[str] | None:
     return cmd
 
 
-def _key(cc: list[str]) -> str:
-    h = hashlib.sha256(SOURCE.read_bytes())
-    h.update(repr((sys.version, sys.platform, importlib.machinery.EXTENSION_SUFFIXES[0], cc)).encode())
+def _key(cc: list[str], source: Path) -> str:
+    h = hashlib.sha256(source.read_bytes())
+    h.update(repr((FLAGS, sys.version, sys.platform, importlib.machinery.EXTENSION_SUFFIXES[0], cc)).encode())
     return h.hexdigest()[:20]
 
 
-def _load() -> dict[str, Any]:
+def _load(name: str) -> dict[str, Any]:
     if _off():
         return {"available": False, "why": "SOTSHELL_COMPILED=off", "module": None}
+    source, init = KERNELS[name]
+    module = "_" + name
     suffix = importlib.machinery.EXTENSION_SUFFIXES[0]
     cc = _compiler()
     folder = cache_dir()
     path = None
     if folder is not None and cc is not None:
-        path = folder / "compiled" / _key(cc) / (MODULE + suffix)
+        path = folder / "compiled" / _key(cc, source) / (module + suffix)
         if path.exists():
-            got = _loaded(path, None)
+            got = _loaded(path, module, init, None)
             if got["available"]:
                 return got
             # (a cached file that does not load, cut short say: built again)
@@ -106,20 +146,20 @@ def _load() -> dict[str, Any]:
         return {"available": False, "why": f"Python's headers are not installed ({include / 'Python.h'})",
                 "module": None}
     # (the disk cache off, or one that cannot be written: built for this process only)
-    path = _writable(path.parent if path is not None else None) / (MODULE + suffix)
+    path = _writable(path.parent if path is not None else None) / (module + suffix)
     t0 = time.perf_counter()
-    why = _build(cc, include, path)
+    why = _build(cc, include, source, path)
     if why is not None:
         return {"available": False, "why": why, "module": None}
-    return _loaded(path, time.perf_counter() - t0)
+    return _loaded(path, module, init, time.perf_counter() - t0)
 
 
-def _loaded(path: Path, built: float | None) -> dict[str, Any]:
+def _loaded(path: Path, module: str, init: Callable[[ModuleType], None], built: float | None) -> dict[str, Any]:
     """The kernel at path imported and handed scipy's routines, or why not."""
     t1 = time.perf_counter()
     try:
-        mod = _import(path)
-        _init(mod)
+        mod = _import(path, module)
+        init(mod)
     except Exception as e:  # noqa: BLE001 - a kernel that does not load is not used (said by status())
         return {"available": False, "why": f"{path}: {type(e).__name__}: {e}", "module": None}
     return {"available": True, "module": mod, "path": str(path), "built_s": built, "load_s": time.perf_counter() - t1}
@@ -137,14 +177,14 @@ def _writable(folder: Path | None) -> Path:
     return Path(tempfile.mkdtemp(prefix="sotshell-compiled-"))
 
 
-def _build(cc: list[str], include: Path, path: Path) -> str | None:
+def _build(cc: list[str], include: Path, source: Path, path: Path) -> str | None:
     """Compile the source into path (written whole or not at all: a sweep's workers may build at once)."""
     try:
         fd, tmp = tempfile.mkstemp(suffix=path.suffix, dir=path.parent)
         os.close(fd)
     except OSError as e:
         return f"cannot write {path.parent}: {e}"
-    cmd = [*cc, "-O2", "-fPIC", "-shared", f"-I{include}", str(SOURCE), "-o", tmp, "-lm"]
+    cmd = [*cc, *FLAGS, f"-I{include}", str(source), "-o", tmp, "-lm"]
     try:
         run = subprocess.run(cmd, capture_output=True, text=True, timeout=BUILD_TIMEOUT_S)
         if run.returncode != 0:
@@ -158,19 +198,11 @@ def _build(cc: list[str], include: Path, path: Path) -> str | None:
             os.unlink(tmp)
 
 
-def _import(path: Path) -> ModuleType:
-    loader = importlib.machinery.ExtensionFileLoader(MODULE, str(path))
-    spec = importlib.util.spec_from_file_location(MODULE, path, loader=loader)
+def _import(path: Path, module: str) -> ModuleType:
+    loader = importlib.machinery.ExtensionFileLoader(module, str(path))
+    spec = importlib.util.spec_from_file_location(module, path, loader=loader)
     assert spec is not None
     mod = importlib.util.module_from_spec(spec)
     loader.exec_module(mod)
     return mod
 
-
-def _init(mod: ModuleType) -> None:
-    """Hand the kernel scipy's LAPACK and BLAS routines (the capsules of scipy.linalg.cython_lapack / _blas)."""
-    from scipy.linalg import cython_blas, cython_lapack
-
-    lapack, blas = cython_lapack.__pyx_capi__, cython_blas.__pyx_capi__
-    mod.init(lapack["dgeqrf"], lapack["dtrtri"], lapack["dormqr"], lapack["dposv"], lapack["dgesv"],
-             blas["dsyrk"], blas["dgemv"], blas["dgemm"], blas["dnrm2"])

@@ -1545,8 +1545,10 @@ def _equalize_rows(R: np.ndarray, b: np.ndarray) -> None:
     the compiled kernel (control/compiled/hqp_daqp.c) makes them: the two give the same bits, and the kernel is
     the one used where it can be had (R and b C-contiguous float64)."""
     m, n = R.shape
+    if not m or not n:
+        return  # (nothing to turn)
     kernel = _hqp_kernel()
-    if kernel is not None and m and n:
+    if kernel is not None:
         try:
             kernel.equalize_rows(R, b, m, n)
             return

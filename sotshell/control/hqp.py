@@ -51,14 +51,14 @@ from typing import Any
 
 import numpy as np
 
+from scipy.linalg.blas import dgemm as _dgemm
+from scipy.linalg.blas import dgemv as _dgemv
+from scipy.linalg.blas import dsyrk as _dsyrk
 from scipy.linalg.lapack import dgecon as _dgecon
 from scipy.linalg.lapack import dgesdd as _dgesdd
 from scipy.linalg.lapack import dgetrf as _dgetrf
 from scipy.linalg.lapack import dgetrs as _dgetrs
 from scipy.linalg.lapack import dlange as _dlange
-from scipy.linalg.blas import dgemm as _dgemm
-from scipy.linalg.blas import dgemv as _dgemv
-from scipy.linalg.blas import dsyrk as _dsyrk
 from scipy.linalg.lapack import dormqr as _dormqr
 
 from . import compiled

@@ -31,9 +31,9 @@ import sysconfig
 import tempfile
 import threading
 import time
+from collections.abc import Callable
 from pathlib import Path
 from types import ModuleType
-from collections.abc import Callable
 from typing import Any
 
 from ...disk_cache import cache_dir
@@ -42,7 +42,8 @@ __all__ = ["KERNELS", "hierarchy_fast", "hqp_daqp", "kernel", "status"]
 
 HERE = Path(__file__).parent
 FLAGS = ("-O2", "-fPIC", "-shared", "-ffp-contract=off")
-"""(no fused multiply-add where the compiler would contract one: the C arithmetic the Python paths' to the bit)"""
+"""(no multiply and add fused where a compiler would contract them: the C arithmetic stays the Python paths', to the
+bit)"""
 BUILD_TIMEOUT_S = 120.0
 
 

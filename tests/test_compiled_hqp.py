@@ -113,8 +113,8 @@ def test_the_warm_senses_and_the_unmet_check_are_the_python_paths():
 
 @needs_kernel
 def test_the_daqp_engine_gives_the_same_bits_with_or_without_the_kernel():
-    """Random hierarchies whose levels conflict (so that a level is turned, or given slacks), each solved twice
-    (the second from the first's working set), and a sequence of nearby problems: the same bits both ways."""
+    """Random hierarchies whose levels conflict (so that a level is turned, or given slacks), each followed by five
+    nearby problems (every solve after the first from the last one's working set): the same bits both ways."""
     used: list[bool] = []
     for seed in (0, 3, 7, 11):
         levels = random_hierarchy(seed)

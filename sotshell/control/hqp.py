@@ -1372,14 +1372,8 @@ class _DaqpLayout:
         Counts the met solves of those turned or given slacks, and lets them go after TURN_RELEASE."""
         n = self.n
         up, low = bu[n:], bl[n:]
-        off = None
-        kernel = _hqp_kernel()
-        if kernel is not None:
-            try:
-                off = kernel.unmet(A, x, up, low, self.starts, A.shape[0], A.shape[1], UNMET_TOL)
-            except ValueError:  # (arrays it cannot read: the same check below)
-                pass
-        if off is None:
+        off = _compiled_call("unmet", A, x, up, low, self.starts, A.shape[0], A.shape[1], UNMET_TOL)
+        if off is _NOT_DONE:
             v = _dgemv(1.0, A.T, x, trans=1)  # (A x by scipy's BLAS, as the kernel)
             # the distance of each row to its interval (an open side, ±inf, is never passed), against the tolerance
             far = np.maximum(v - up, low - v)
@@ -1467,13 +1461,8 @@ class _DaqpLayout:
         if lam is None:
             return self.sense
         w, mask = self.warm, self.mask
-        kernel = _hqp_kernel()
-        if kernel is not None:
-            try:
-                kernel.warm_sense(lam, self.sense, w)
-                return w
-            except ValueError:  # (a multiplier array it cannot read: the same senses below)
-                pass
+        if _compiled_call("warm_sense", lam, self.sense, w) is not _NOT_DONE:
+            return w
         w[...] = self.sense
         np.not_equal(lam, 0.0, out=mask)
         np.bitwise_or(w, DAQP_ACTIVE, out=w, where=mask)
@@ -1547,13 +1536,8 @@ def _equalize_rows(R: np.ndarray, b: np.ndarray) -> None:
     m, n = R.shape
     if not m or not n:
         return  # (nothing to turn)
-    kernel = _hqp_kernel()
-    if kernel is not None:
-        try:
-            kernel.equalize_rows(R, b, m, n)
-            return
-        except ValueError:  # (arrays it cannot read: the same turn below)
-            pass
+    if _compiled_call("equalize_rows", R, b, m, n) is not _NOT_DONE:
+        return
     G = _dsyrk(1.0, R.T, trans=1)  # (the upper triangle of R R^T)
     M = G.tolist()
     for i in range(m):
@@ -1604,6 +1588,22 @@ def _equalize_rows(R: np.ndarray, b: np.ndarray) -> None:
 def _hqp_kernel() -> Any:
     """The compiled bookkeeping of the DAQP engine (control/compiled/hqp_daqp.c), None where it cannot be had."""
     return compiled.hqp_daqp()
+
+
+_NOT_DONE = object()
+"""`_compiled_call`: the kernel did not compute (the caller's Python path does, to the same bits)."""
+
+
+def _compiled_call(name: str, *args: Any) -> Any:
+    """The HQP kernel's `name(*args)`; _NOT_DONE where there is no kernel here or it refuses the arrays (not
+    C-contiguous float64, too short, ...: it raises ValueError and reads nothing)."""
+    kernel = _hqp_kernel()
+    if kernel is None:
+        return _NOT_DONE
+    try:
+        return getattr(kernel, name)(*args)
+    except ValueError:
+        return _NOT_DONE
 
 
 def _min_norm_2x3(wz: list[list[float]]) -> tuple[list[float], list[float]] | None:

@@ -36,7 +36,8 @@ own. Where that QR cannot say (its robust path, rows not independent) the levels
 (`_levels_slow`, SVDs and a non-negative least squares). The active sets of the last HISTORY ticks are
 tried, the one that was right last time first (a controller chattering between two active sets, as
 talos-limits does, finds its set two ticks back); then the likeliest one amended where it proved wrong
-(a row out of its interval held, a held row of a wrong multiplier moved to its other bound or let go);
+(the rows out of their interval held, the held rows of a wrong multiplier at a level moved to their other bound
+or let go, all of them at once);
 otherwise the cascade runs, resumed from the first level found wrong when it can, and its active set is
 kept for the next ticks (`reset_aset` forgets them, as sot-dyninv's `resetAset`).
 
@@ -172,7 +173,7 @@ class HQPSolver:
         self._seg_cache: dict | None = None  # `_seg_layout`'s segments of the active set tried
         self.want_resume = True  # a rejected warm start says where the search resumes (`_levels_slow`)
         self._dual_reject = False
-        self._fix_dual: tuple[int, int] | None = None  # (row, level): the held row `_segments` found wrong there
+        self._fix_dual: tuple[list[int], int] | None = None  # (rows, level): held rows found wrong there
         self._flipped: set[int] = set()  # rows `_amend` moved to their other bound in this solve
         self.levels_path = ""  # how the last warm start with held rows solved its levels
 
@@ -699,9 +700,9 @@ class HQPSolver:
                 if worst >= 0.0:
                     continue
                 gn = math.sqrt(float(gh @ gh))
-                if gn > 1e-9 * (1.0 + float(np.abs(tgt[r0:r0 + m]).max())) and \
-                        worst < -SIGN_TOL * (gn + float(np.abs(mu).max())):
-                    self._fix_dual = (int(rows_all[int(np.argmin(wrong))]), kinds[b])
+                thr = -SIGN_TOL * (gn + float(np.abs(mu).max()))
+                if gn > 1e-9 * (1.0 + float(np.abs(tgt[r0:r0 + m]).max())) and worst < thr:
+                    self._fix_dual = (_wrong_rows(rows_all, wrong, thr), kinds[b])
                     self._dual_reject = True
                     return self._no("a held row has a multiplier of the wrong sign")
             x = xn
@@ -748,9 +749,9 @@ class HQPSolver:
         if worst < 0.0:
             gh = W[:K, 0]
             gn = math.sqrt(float(gh @ gh))
-            if gn > 1e-9 * (1.0 + float(np.abs(tgt[K:r1]).max())) and \
-                    worst < -SIGN_TOL * (gn + float(np.abs(mu).max())):
-                self._fix_dual = (int(rows_all[int(np.argmin(wrong))]), kinds[xl])
+            thr = -SIGN_TOL * (gn + float(np.abs(mu).max()))
+            if gn > 1e-9 * (1.0 + float(np.abs(tgt[K:r1]).max())) and worst < thr:
+                self._fix_dual = (_wrong_rows(rows_all, wrong, thr), kinds[xl])
                 self._dual_reject = True
                 return self._no("a held row has a multiplier of the wrong sign")
         # level x + 1 (see `_segments`): is there a t with the held rows' multipliers of the right sign? (its gate,
@@ -844,9 +845,9 @@ class HQPSolver:
         if gn > 1e-9 * (1.0 + float(np.abs(tgt[n:]).max())):
             nu, info = _dgetrs(lu, piv, -g, trans=1)
             wrong = nu * sg[:n]
-            if float(wrong.min()) < -SIGN_TOL * (gn + float(np.abs(nu).max())):
-                j = int(np.argmin(wrong))
-                self._fix_dual = (int(rows_all[j]), lev)
+            thr = -SIGN_TOL * (gn + float(np.abs(nu).max()))
+            if float(wrong.min()) < thr:
+                self._fix_dual = (_wrong_rows(rows_all, wrong, thr), lev)
                 self._dual_reject = True
                 return self._no("a held row has a multiplier of the wrong sign")
         return xn
@@ -1048,24 +1049,25 @@ class HQPSolver:
         if rows.size == 0:
             if self._fix_dual is None:
                 return False
-            row, k = self._fix_dual  # held for the levels above k only
+            wrong, k = self._fix_dual  # held for the levels above k only
             self._fix_dual = None
             holds = self.holds = _copy_holds(self.holds)
-            ivs = holds.get(row, [])
-            if row not in self._flipped and any(a == k for _, a, _ in ivs):
-                # met at this level: the level pushes it off its bound, to the other one first (a target out of
-                # reach takes a joint from one limit to the other); let go if that is wrong too
-                self._flipped.add(row)
-                holds[row] = [[-sd, a, b] if a == k else [sd, a, b] for sd, a, b in ivs]
-                self.states[row] = holds[row][-1][0]
-                return True
-            ivs = [[sd, a, min(b, k)] if a < k < b else [sd, a, b] for sd, a, b in ivs if not a == k]
-            if ivs:
-                holds[row] = ivs
-                self.states[row] = ivs[-1][0]
-            else:
-                holds.pop(row, None)
-                self.states[row] = INSIDE
+            for row in wrong:
+                ivs = holds.get(row, [])
+                if row not in self._flipped and any(a == k for _, a, _ in ivs):
+                    # met at this level: the level pushes it off its bound, to the other one first (a target out of
+                    # reach takes a joint from one limit to the other); let go if that is wrong too
+                    self._flipped.add(row)
+                    holds[row] = [[-sd, a, b] if a == k else [sd, a, b] for sd, a, b in ivs]
+                    self.states[row] = holds[row][-1][0]
+                    continue
+                ivs = [[sd, a, min(b, k)] if a < k < b else [sd, a, b] for sd, a, b in ivs if not a == k]
+                if ivs:
+                    holds[row] = ivs
+                    self.states[row] = ivs[-1][0]
+                else:
+                    holds.pop(row, None)
+                    self.states[row] = INSIDE
             return True
         self.states[rows] = new
         return True
@@ -1647,6 +1649,12 @@ def _one_free_multiplier_ok(a: np.ndarray, bnd: np.ndarray) -> bool | None:
     q_ = bnd[big] / a[big]  # (|a| > 0 there)
     pos = a[big] > 0
     return float(q_[pos].max(initial=-math.inf)) <= float(q_[~pos].min(initial=math.inf))
+
+def _wrong_rows(rows_all: np.ndarray, wrong: np.ndarray, thr: float) -> list[int]:
+    """The held rows whose multiplier is of the wrong sign beyond thr (the worst first): `_amend` changes them all."""
+    bad = np.flatnonzero(wrong < thr)
+    return [int(rows_all[j]) for j in bad[np.argsort(wrong[bad], kind="stable")]]
+
 
 def _copy_holds(holds: dict[int, list[list[int]]]) -> dict[int, list[list[int]]]:
     return {row: [list(iv) for iv in ivs] for row, ivs in holds.items()}

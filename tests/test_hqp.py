@@ -154,3 +154,44 @@ def test_daqp_engine_meets_levels_it_cannot_meet_as_the_hierarchy_measures_them(
             err = max(abs(a - b) / max(1.0, b) for a, b in zip(_norms(levels, x), norms))
             assert err < 1e-6, (seed, err)
         assert daqp._daqp_layout.slacked
+
+
+def test_hybrid_engine_is_the_reference_without_the_search(problems):
+    """engine="hybrid": the exact engine's warm start, and where it fails DAQP's answer, the active set read off
+    it and checked on the same tick. On the random hierarchies (a first solve: no warm start) and a second solve,
+    every level the reference's to 1e-8 (relative), and the search from scratch never run."""
+    for levels, _, norms in problems:
+        s = HQPSolver(40, engine="hybrid")
+        for _ in range(2):
+            x = s.solve_levels([(J, lo, hi, 0.0) for J, lo, hi in levels])
+            assert s.path in ("fast", "daqp, seeded", "daqp", "daqp, backing off"), s.path
+            got = _norms(levels, x)
+            assert max(abs(a - b) / max(1.0, b) for a, b in zip(got, norms)) < 1e-8
+        assert s.path == "fast"  # (the second solve: the first one's set)
+
+
+def test_hybrid_engine_backs_off_to_daqp_where_its_sets_keep_failing():
+    """Joint bounds over a posture whose targets sit 5e-8 inside a bound, other joints each solve (the active set
+    read off DAQP's answer then holds them at the bound: found wrong on the tick itself): DAQP answers, and alone
+    for the next 1, 3, 7, ... solves (`HYBRID_BACKOFF` at most); every answer the clipped target to DAQP's
+    tolerance; `reset_aset` forgets the back-off."""
+    from sotshell.control.hqp import HYBRID_BACKOFF
+
+    rng = np.random.default_rng(2)
+    n, rows = 8, (8, 8)
+    J = np.vstack((np.eye(n), np.eye(n)))
+    hyb = HQPSolver(n, engine="hybrid")
+    paths = []
+    for _ in range(60):
+        hi = 0.1 + rng.random(n)
+        lo = -hi
+        target = 2.0 * rng.standard_normal(n)
+        near = rng.random(n) < 0.5
+        target[near] = hi[near] - 5e-8
+        x = hyb.solve(J, np.concatenate((lo, target)), np.concatenate((hi, target)), rows, (0.0, 0.0))
+        paths.append(hyb.path)
+        assert np.allclose(x, np.clip(target, lo, hi), atol=1e-6), hyb.path
+        assert hyb._daqp_only <= HYBRID_BACKOFF
+    assert "daqp" in paths and "daqp, backing off" in paths
+    hyb.reset_aset()
+    assert hyb._daqp_only == 0 and hyb._seed_misses == 0

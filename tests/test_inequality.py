@@ -223,6 +223,11 @@ set sot.damping 1e-6
     it.execute("sot.down taskLim\nsot.up taskLim\nsot.rm taskPosture")
     assert [t.name for t in sot.stack] == ["taskLim", "taskLf", "taskRf", "taskLH"]
     _run(it, 50)
+    it.execute("sot.setEngine hybrid")
+    _run(it, 20)
+    assert sot._hqp.engine == "hybrid" and sot._hqp.path in ("fast", "daqp, seeded", "daqp", "daqp, backing off")
+    with pytest.raises(SotError, match="hybrid"):
+        it.execute("sot.setEngine fastest", "<bad>")
     out = it.execute("sot.decompo 0")
     assert "row 0:" in out
     it.execute("sot.resetAset")
@@ -370,7 +375,7 @@ set taskCollision.dt 0.005
         it.execute("taskCollision.addPair left_hnd chest", "<bad>")
 
 
-@pytest.mark.parametrize("engine", ["daqp", "exact"])
+@pytest.mark.parametrize("engine", ["daqp", "exact", "hybrid"])
 def test_no_tick_passes_a_joint_limit(engine):
     """talos-limits (the hand driven out of reach pins arm joints on their limits): at every tick every joint
     is within its limits, not even by the solver's tolerance (DAQP's bounds are given tightened by it)."""
@@ -386,7 +391,7 @@ def test_no_tick_passes_a_joint_limit(engine):
     worst = speed = -math.inf
     on_limit = 0
     q_prev = eng.current_q()
-    for k in range(400 if engine == "daqp" else 150):
+    for k in range(150 if engine == "exact" else 400):
         eng.step(k)
         q = eng.current_q()
         worst = max(worst, float(np.max(np.maximum(q[7:] - hi, lo - q[7:]))))

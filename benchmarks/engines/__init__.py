@@ -53,6 +53,10 @@ ENGINES: dict[str, EngineInfo] = {
         "sotshell-python-solve", "benchmarks.engines.sotshell_engine:SotshellPythonSolveEngine", "sotshell",
         ("sotshell",), True
     ),
+    # ... and with the HQP engine "hybrid" (the exact engine's warm start, DAQP where it fails; talos-limits)
+    "sotshell-hybrid": EngineInfo(
+        "sotshell-hybrid", "benchmarks.engines.sotshell_engine:SotshellHybridEngine", "sotshell", ("sotshell",), True
+    ),
     # the floor: the scripts' control written out by hand, no graph (bench_floor.py; not in the default runs)
     "flat": EngineInfo("flat", "benchmarks.engines.flat_engine:FlatEngine", "sotshell", ("sotshell",), True),
     "daqp": EngineInfo("daqp", "benchmarks.peers.daqp_engine:DaqpEngine", "daqp", ("daqp",), True),

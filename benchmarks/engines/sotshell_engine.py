@@ -160,3 +160,19 @@ class SotshellPythonSolveEngine(SotshellEngine):
             self._sot._solver.compiled = False
             self._sot._solver.reset_plans()
             self._pending = False
+
+
+class SotshellHybridEngine(SotshellEngine):
+    """The same script with the stack's HQP engine "hybrid" (`control/hqp.py`: the exact engine's warm start, DAQP
+    where it fails, the active set read off DAQP's answer for the next ticks) in place of the default DAQP: the
+    strict optimum of the exact engine at about the warm start's time (talos-limits)."""
+
+    name = "sotshell-hybrid"
+
+    def __init__(self, workload: Workload, robot, ref: Reference) -> None:
+        from sotshell.control.sot import SOT
+
+        super().__init__(workload, robot, ref)
+        for e in self.pool.entities.values():
+            if isinstance(e, SOT):
+                e.hqp_engine = "hybrid"

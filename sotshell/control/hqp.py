@@ -75,8 +75,18 @@ FEAS_TOL = 1e-10
 """A row within this of its interval is inside (the cascade's feasibility tolerance)."""
 SIGN_TOL = 1e-9
 """A multiplier of the wrong sign by less than this (relative to the gradient) is taken as zero."""
-ENGINES = ("exact", "daqp")
-"""The engines of `HQPSolver`: this module's (exact: the cascade and its warm start) or DAQP's hierarchical QP."""
+ENGINES = ("exact", "daqp", "hybrid")
+"""The engines of `HQPSolver`: this module's (exact: the cascade and its warm start), DAQP's hierarchical QP, or the
+two (hybrid: the warm start, and DAQP where it fails, its answer seeding the next ticks' warm start)."""
+HYBRID_GUESSES = 2
+"""The hybrid engine's guesses of the active set per solve (the last ones, then amended) before DAQP answers."""
+HYBRID_SEED_AMENDS = 0
+HYBRID_BACKOFF = 31
+"""The most ticks the hybrid engine leaves to DAQP alone after the active sets read off its answers proved wrong
+(1, 3, 7, ... after 1, 2, 3, ... such ticks in a row): a stack whose active set changes every tick costs DAQP's
+time, not the failed guesses'."""
+SEED_TOL = 1e-7
+"""`_seeded`: a row of DAQP's answer within this of a bound (relative to 1 + its value) is at it."""
 DAQP_INF = 1e30
 DAQP_SOFT = 8
 DAQP_ACTIVE, DAQP_LOWER = 1, 2
@@ -142,6 +152,9 @@ class HQPSolver:
         #: hierarchy as it is; off, DAQP's own metric (the levels it can meet are the same)
         self.turn_levels = True
         self._daqp_layout: _DaqpLayout | None = None
+        self._daqp_solver: HQPSolver | None = None  # engine="hybrid": DAQP where the warm start fails
+        self._seed_misses = 0  # hybrid: the active sets read off DAQP's answer found wrong in a row
+        self._daqp_only = 0  # hybrid: the ticks DAQP answers alone before the warm start is tried again
         self._daqp = None  # the daqp module (imported on the first DAQP solve)
         self._abs = np.empty((0, 0))  # `_solve_daqp`'s |J|, ones and row sums (kept while J's shape is)
         self._ones = np.empty(0)
@@ -184,6 +197,9 @@ class HQPSolver:
         self.states = np.zeros(0, dtype=np.int8)
         if self._daqp_layout is not None:
             self._daqp_layout.lam = None
+        if self._daqp_solver is not None:
+            self._daqp_solver.reset_aset()
+        self._seed_misses = self._daqp_only = 0
 
     def solve_levels(self, levels: Sequence[Bounded], damping: float = 1e-6,
                      q0: np.ndarray | None = None) -> np.ndarray:
@@ -242,6 +258,17 @@ class HQPSolver:
         self._resume = None
         if self._layout is None:
             self._hist.clear()
+        elif self._daqp_only > 0 and self.engine == "hybrid":
+            # (the active set read off DAQP's answer was wrong lately: DAQP alone for a few ticks, the warm start
+            # tried again after them)
+            self._daqp_only -= 1
+            qd = self._daqp_solver.solve(J, lo, hi, rows, lams, q0)
+            self.iterations = self._daqp_solver.iterations
+            self.path = "daqp, backing off"
+            if out is not None:
+                out[...] = qd
+                return out
+            return qd
         elif len(self._hist) > 1:
             # the active sets of the last ticks as they were, the one that was right last time first (a controller
             # that chatters between two active sets, one tick each, finds its set two ticks back)
@@ -253,13 +280,15 @@ class HQPSolver:
             # before, with the slow checks, which say where the search resumes)
             base = self._base if self._base is not None else (self.states, self.holds)
             self._base = None
-            for slow in (False, True):
+            hybrid = self.engine == "hybrid"  # (no search after: no slow pass to say where it resumes)
+            for slow in (False,) if hybrid else (False, True):
                 self.states = base[0].copy()
                 self.holds = base[1]
                 self._resume = None
                 self._flipped: set[int] = set()
                 self.want_resume = slow
-                for _ in range(1 if slow else MAX_GUESSES):  # (the slow pass: where the search resumes)
+                for _ in range(1 if slow else HYBRID_GUESSES if hybrid else MAX_GUESSES):
+                    # (the slow pass: where the search resumes)
                     self.guesses += 1
                     qd = self._guess(J, lo, hi, rows, lams, level, x0)
                     if qd is not None or self._resume is not None or not self._amend():
@@ -267,7 +296,10 @@ class HQPSolver:
                 self.want_resume = True
                 if qd is not None:
                     break
-        if qd is None:
+        if qd is None and self.engine == "hybrid":
+            qd = self._from_daqp(J, lo, hi, rows, lams, level, x0, q0)
+            self._layout = rows
+        elif qd is None:
             start, self._resume = self._resume, None
             qd = self._cascade(J, lo, hi, rows, lams, level, x0, start)
             self.path = "cascade" if start is None else f"resumed at level {start[0] + 1}"
@@ -285,6 +317,38 @@ class HQPSolver:
             out[...] = qd
             return out
         return qd
+
+    # ------------------------------------------------------------------ the hybrid engine's fallback
+    def _from_daqp(self, J: np.ndarray, lo: np.ndarray, hi: np.ndarray, rows: tuple[int, ...],
+                   lams: tuple[float, ...], level: np.ndarray, x0: np.ndarray,
+                   q0: np.ndarray | None) -> np.ndarray:
+        """engine="hybrid", where the warm start found no answer: DAQP's hierarchical QP solves this tick (a
+        tenth of the search's time), and the active set is read off its answer (`_seeded`) for the next ticks.
+        That set is tried at once on this tick: accepted by the checks (the usual case), its answer is the
+        exact engine's (DAQP's to its tolerance, 1e-6, otherwise) and the next ticks start from it."""
+        dq = self._daqp_solver
+        if dq is None:
+            dq = self._daqp_solver = HQPSolver(self.n, self.rtol, engine="daqp")
+        x = dq.solve(J, lo, hi, rows, lams, q0)
+        self.iterations = dq.iterations
+        self.states, self.holds = _seeded(J, lo, hi, level, len(rows), x)
+        self._resume = None
+        self._flipped = set()
+        self.want_resume = False
+        for _ in range(1 + HYBRID_SEED_AMENDS):  # (amended where it proved wrong, as the warm start's guesses)
+            self.guesses += 1
+            qs = self._guess(J, lo, hi, rows, lams, level, x0)
+            if qs is not None or not self._amend():
+                break
+        self.want_resume = True
+        if qs is None:  # (its set stays the next tick's first guess, amended there)
+            self._seed_misses += 1
+            self._daqp_only = min(2 ** self._seed_misses - 1, HYBRID_BACKOFF)
+            self.path = "daqp"
+            return x
+        self._seed_misses = 0
+        self.path = "daqp, seeded"
+        return qs
 
     # ------------------------------------------------------------------ DAQP's hierarchical mode
     def _solve_daqp(self, J: np.ndarray, lo: np.ndarray, hi: np.ndarray, rows: tuple[int, ...],
@@ -1649,6 +1713,31 @@ def _one_free_multiplier_ok(a: np.ndarray, bnd: np.ndarray) -> bool | None:
     q_ = bnd[big] / a[big]  # (|a| > 0 there)
     pos = a[big] > 0
     return float(q_[pos].max(initial=-math.inf)) <= float(q_[~pos].min(initial=math.inf))
+
+def _seeded(J: np.ndarray, lo: np.ndarray, hi: np.ndarray, level: np.ndarray, nlev: int,
+            x: np.ndarray) -> tuple[np.ndarray, dict[int, list[list[int]]]]:
+    """The active set read off a solution x (DAQP's): equalities, rows beyond a bound (in the least squares at it),
+    rows at a bound held from the first level below their own that x leaves unmet (a level met exactly has no
+    multiplier to give them: the hold matters where a level is not met) to the last; the last level's rows
+    are its own least squares. The warm start's checks say whether it is the answer."""
+    v = J @ x
+    tol = SEED_TOL * (1.0 + np.abs(v))
+    eq = lo == hi
+    up, down = v > hi + tol, v < lo - tol
+    st = np.zeros(J.shape[0], dtype=np.int8)
+    st[up], st[down], st[eq] = VIOL_HI, VIOL_LO, EQUALITY
+    at_hi = ~eq & ~up & (np.abs(v - hi) <= tol)
+    at_lo = ~eq & ~down & (np.abs(v - lo) <= tol)
+    far = np.maximum(v - hi, lo - v) > 10.0 * tol
+    unmet = sorted({int(k) for k in level[far]})
+    holds: dict[int, list[list[int]]] = {}
+    for i in np.flatnonzero((at_hi | at_lo) & (level < nlev - 1)).tolist():
+        code = HELD_HI if at_hi[i] else HELD_LO
+        start = next((k for k in unmet if k > level[i]), nlev - 1)
+        st[i] = code
+        holds[i] = [[code, start, nlev]]
+    return st, holds
+
 
 def _wrong_rows(rows_all: np.ndarray, wrong: np.ndarray, thr: float) -> list[int]:
     """The held rows whose multiplier is of the wrong sign beyond thr (the worst first): `_amend` changes them all."""

@@ -49,6 +49,7 @@ from ..graph.signal import Signal
 from ..language.literals import Flags
 from ..language.multibound import MultiBounds
 from .features.base import EMPTY
+from .hqp import ENGINES
 from .memory_soth import make_memories
 from .sot import SOT
 from .task import Task
@@ -407,9 +408,10 @@ class SolverKine(SOT):
         self.velocity = self.add_input("velocity", types.VECTOR, default=EMPTY,
                                        doc="q̇ (second-order kinematics only: not in sotshell)")
 
-    @command("setEngine", Arg("engine", Choice("daqp", "exact")),
-             help="The HQP engine: daqp (DAQP's hierarchical QP, fast) or exact (sotshell's own active-set "
-                  "search with warm start: the exact lexicographic optimum).")
+    @command("setEngine", Arg("engine", Choice(*ENGINES)),
+             help="The HQP engine: daqp (DAQP's hierarchical QP, fast), exact (sotshell's own active-set "
+                  "search with warm start: the exact lexicographic optimum) or hybrid (that warm start, and DAQP "
+                  "where it fails).")
     def set_engine(self, engine: str) -> None:
         self.hqp_engine = engine
         self.control.invalidate()

@@ -80,7 +80,6 @@ ENGINES = ("exact", "daqp", "hybrid")
 two (hybrid: the warm start, and DAQP where it fails, its answer seeding the next ticks' warm start)."""
 HYBRID_GUESSES = 2
 """The hybrid engine's guesses of the active set per solve (the last ones, then amended) before DAQP answers."""
-HYBRID_SEED_AMENDS = 0
 HYBRID_BACKOFF = 31
 """The most ticks the hybrid engine leaves to DAQP alone after the active sets read off its answers proved wrong
 (1, 3, 7, ... after 1, 2, 3, ... such ticks in a row): a stack whose active set changes every tick costs DAQP's
@@ -335,13 +334,11 @@ class HQPSolver:
         self._resume = None
         self._flipped = set()
         self.want_resume = False
-        for _ in range(1 + HYBRID_SEED_AMENDS):  # (amended where it proved wrong, as the warm start's guesses)
-            self.guesses += 1
-            qs = self._guess(J, lo, hi, rows, lams, level, x0)
-            if qs is not None or not self._amend():
-                break
+        self.guesses += 1
+        qs = self._guess(J, lo, hi, rows, lams, level, x0)
         self.want_resume = True
-        if qs is None:  # (its set stays the next tick's first guess, amended there)
+        if qs is None:  # (its set, amended where it proved wrong, is the next tick's first guess)
+            self._amend()
             self._seed_misses += 1
             self._daqp_only = min(2 ** self._seed_misses - 1, HYBRID_BACKOFF)
             self.path = "daqp"
@@ -1713,6 +1710,7 @@ def _one_free_multiplier_ok(a: np.ndarray, bnd: np.ndarray) -> bool | None:
     q_ = bnd[big] / a[big]  # (|a| > 0 there)
     pos = a[big] > 0
     return float(q_[pos].max(initial=-math.inf)) <= float(q_[~pos].min(initial=math.inf))
+
 
 def _seeded(J: np.ndarray, lo: np.ndarray, hi: np.ndarray, level: np.ndarray, nlev: int,
             x: np.ndarray) -> tuple[np.ndarray, dict[int, list[list[int]]]]:

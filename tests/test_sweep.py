@@ -48,7 +48,11 @@ def test_grid_and_sample():
     s1 = combinations(params, samples=5, seed=3)
     assert s1 == combinations(params, samples=5, seed=3) and len(s1) == 5
     assert all(r["a"] in ("1", "2") and 0.0 <= float(r["b"]) <= 20.0 for r in s1)
-    assert len({r["b"] for r in s1}) == 5  # drawn in the range, not on the grid
+    assert all(float(r["b"]) == int(r["b"]) for r in s1)  # a range of whole numbers draws whole numbers
+    c = combinations(parse_params(["c=0:2:0.5", "t=720:1115:5"]), samples=40, seed=3)
+    assert all(0.0 <= float(r["c"]) <= 2.0 and 720 <= int(r["t"]) <= 1115 for r in c)
+    assert len({r["c"] for r in c}) == 40  # drawn in the range, not on the grid
+    assert len({int(r["t"]) % 5 for r in c}) > 1  # nor on a whole range's grid: between its steps too
 
 
 def test_rows_flatten_the_summary(tmp_path):

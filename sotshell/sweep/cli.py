@@ -30,7 +30,9 @@ def _parser() -> argparse.ArgumentParser:
                    help="a swept variable: a range (A to B inclusive) or a list; 'robot' picks the robot")
     p.add_argument("-c", dest="lines", action="append", default=[], metavar="LINE",
                    help="a line run after the script, in every run ($name works there too)")
-    p.add_argument("--samples", type=int, default=None, metavar="N", help="N random combinations instead of the grid")
+    p.add_argument("--samples", type=int, default=None, metavar="N",
+                   help="N random combinations instead of the grid (a range drawn uniformly between its bounds, "
+                        "whole numbers for a range of whole numbers; a list value picked at random)")
     p.add_argument("--seed", type=int, default=None, help="the random sample's seed")
     p.add_argument("--robot", default=None, help="the robot when no 'robot' parameter is swept (default talos)")
     p.add_argument("--scheduler", default=None, metavar="tcp://HOST:8786",

@@ -24,12 +24,14 @@ class ParamError(ValueError):
 
 @dataclass(frozen=True)
 class ParamSpec:
-    """One swept parameter: its grid values, and for a range its bounds (a random sample draws in them)."""
+    """One swept parameter: its grid values, and for a range its bounds (a random sample draws in them;
+    `whole`: a range of whole numbers, whose draws are whole numbers too, as a tick count must be)."""
 
     name: str
     values: tuple[str, ...]
     low: float | None = None
     high: float | None = None
+    whole: bool = False
 
     @property
     def is_range(self) -> bool:
@@ -67,7 +69,8 @@ def parse_param(spec: str) -> ParamSpec:
         n = int(math.floor((b - a) / step + 1e-9)) + 1
         if n > 100_000:
             raise ParamError(f"--param '{spec}': {n} values are too many for one parameter")
-        return ParamSpec(name, tuple(number_text(a + i * step) for i in range(n)), a, b)
+        whole = all(v == int(v) for v in (a, b, step))
+        return ParamSpec(name, tuple(number_text(a + i * step) for i in range(n)), a, b, whole)
     values = tuple(v.strip() for v in rest.split(","))
     if any(not v for v in values):
         raise ParamError(f"--param '{spec}': an empty value in the list")
@@ -85,7 +88,8 @@ def parse_params(specs: list[str]) -> list[ParamSpec]:
 
 def combinations(params: list[ParamSpec], samples: int | None = None, seed: int | None = None) -> list[dict[str, str]]:
     """Every combination (the grid), or `samples` random ones: a range is drawn uniformly between its
-    bounds, a list value is picked at random (`seed` makes the draw repeatable)."""
+    bounds (a range of whole numbers, `pushtick=720:1115:5`, draws whole numbers: a script's integer argument
+    takes no 812.37), a list value is picked at random (`seed` makes the draw repeatable)."""
     if samples is None:
         names = [p.name for p in params]
         return [dict(zip(names, combo)) for combo in itertools.product(*(p.values for p in params))]
@@ -96,7 +100,9 @@ def combinations(params: list[ParamSpec], samples: int | None = None, seed: int 
     for _ in range(samples):
         run: dict[str, str] = {}
         for p in params:
-            if p.is_range:
+            if p.is_range and p.whole:
+                run[p.name] = number_text(float(rng.integers(int(p.low), int(p.high), endpoint=True)))
+            elif p.is_range:
                 run[p.name] = number_text(float(rng.uniform(p.low, p.high)))
             else:
                 run[p.name] = p.values[int(rng.integers(len(p.values)))]

@@ -195,3 +195,18 @@ def test_hybrid_engine_backs_off_to_daqp_where_its_sets_keep_failing():
     assert "daqp" in paths and "daqp, backing off" in paths
     hyb.reset_aset()
     assert hyb._daqp_only == 0 and hyb._seed_misses == 0
+
+
+def test_the_solver_loads_its_libraries_when_it_is_made():
+    """scipy.optimize (nnls, for a held row's multipliers where a level has no freedom left) and daqp are imported
+    when an HQPSolver is made, not on the tick that first needs them (reach-far stalled 130-146 ms on one tick
+    mid-run): in a fresh interpreter, neither is loaded by importing the solver, both are after making one."""
+    import subprocess
+    import sys
+
+    code = ("import sys; import sotshell.control.hqp as H\n"
+            "before = [m in sys.modules for m in ('scipy.optimize', 'daqp')]\n"
+            "H.HQPSolver(3, engine='exact'); exact = [m in sys.modules for m in ('scipy.optimize', 'daqp')]\n"
+            "H.HQPSolver(3, engine='hybrid'); print(before, exact, 'daqp' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert out.stdout.split() == ["[False,", "False]", "[True,", "False]", "True"], out.stdout + out.stderr

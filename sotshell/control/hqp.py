@@ -154,7 +154,16 @@ class HQPSolver:
         self._daqp_solver: HQPSolver | None = None  # engine="hybrid": DAQP where the warm start fails
         self._seed_misses = 0  # hybrid: the active sets read off DAQP's answer found wrong in a row
         self._daqp_only = 0  # hybrid: the ticks DAQP answers alone before the warm start is tried again
-        self._daqp = None  # the daqp module (imported on the first DAQP solve)
+        self._daqp = None  # the daqp module (imported here for the engines that call it)
+        # The solver's own libraries, loaded when it is made rather than in the middle of a run: scipy.optimize (its
+        # nnls, which the checks of a held row's multipliers reach the first time a level has no freedom left)
+        # takes 0.15-0.5 s to import, and a reach-far run stalled 130-146 ms on the tick that first needed it
+        import scipy.optimize  # noqa: F401
+
+        if engine != "exact":
+            import daqp  # (75 ms)
+
+            self._daqp = daqp
         self._abs = np.empty((0, 0))  # `_solve_daqp`'s |J|, ones and row sums (kept while J's shape is)
         self._ones = np.empty(0)
         self._rsum = np.empty(0)

@@ -1,4 +1,4 @@
-"""The HQP's compiled bookkeeping around DAQP (sotshell/control/compiled/hqp_daqp.c): the turn of a level to rows of
+"""The HQP's compiled bookkeeping around DAQP (sotshell/control/compiled/hqp_kernel.c): the turn of a level to rows of
 one norm, the unmet check and the warm start's senses, the Python path's answer to the bit, and a clear refusal of
 arrays it cannot read (the Python path then computes).
 
@@ -17,8 +17,8 @@ from benchmarks.hqp_problems import random_hierarchy
 from sotshell.control import compiled, hqp
 from sotshell.control.hqp import UNMET_TOL, HQPSolver
 
-needs_kernel = pytest.mark.skipif(not compiled.status("hqp_daqp")["available"],
-                                  reason=f"no compiled kernel here: {compiled.status('hqp_daqp').get('why')}")
+needs_kernel = pytest.mark.skipif(not compiled.status("hqp")["available"],
+                                  reason=f"no compiled kernel here: {compiled.status('hqp').get('why')}")
 
 
 class _python_path:
@@ -33,7 +33,7 @@ class _python_path:
 
 
 def test_the_hqp_kernel_is_built_where_the_solver_kernel_is():
-    a, b = compiled.status("hierarchy_fast"), compiled.status("hqp_daqp")
+    a, b = compiled.status("hierarchy_fast"), compiled.status("hqp")
     assert a["available"] == b["available"]
     assert b["available"] or b["why"]
 
@@ -67,7 +67,7 @@ def test_arrays_the_hqp_kernel_cannot_read_are_turned_by_the_python_path():
     R, b = rng.standard_normal((3, 10)), rng.standard_normal(3)
     want_R, want_b = R.copy(), b.copy()
     hqp._equalize_rows(want_R, want_b)
-    kernel = compiled.hqp_daqp()
+    kernel = compiled.hqp()
     with pytest.raises(ValueError, match="C-contiguous"):
         kernel.equalize_rows(np.asfortranarray(R), b.copy(), 3, 10)
     with pytest.raises(ValueError, match="float64"):
@@ -87,7 +87,7 @@ def test_arrays_the_hqp_kernel_cannot_read_are_turned_by_the_python_path():
 @needs_kernel
 def test_the_warm_senses_and_the_unmet_check_are_the_python_paths():
     rng = np.random.default_rng(5)
-    kernel = compiled.hqp_daqp()
+    kernel = compiled.hqp()
     for trial in range(300):
         nk, n = int(rng.integers(1, 40)), int(rng.integers(1, 40))
         lam = rng.standard_normal(n + nk) * (rng.random(n + nk) < 0.5)

@@ -1603,7 +1603,7 @@ def _equalize_rows(R: np.ndarray, b: np.ndarray) -> None:
     m - 1 Givens rotations, each bringing one more row to the mean squared norm (Bendel and Mickey 1978), found
     on the m x m Gram matrix R R^T in plain floats (a level has a few rows: only the entries between the rows
     still to bring are kept up to date), then one product. The Gram matrix and the products by scipy's BLAS, as
-    the compiled kernel (control/compiled/hqp_daqp.c) makes them: the two give the same bits, and the kernel is
+    the compiled kernel (control/compiled/hqp_kernel.c) makes them: the two give the same bits, and the kernel is
     the one used where it can be had (R and b C-contiguous float64)."""
     m, n = R.shape
     if not m or not n:
@@ -1658,8 +1658,8 @@ def _equalize_rows(R: np.ndarray, b: np.ndarray) -> None:
 
 
 def _hqp_kernel() -> Any:
-    """The compiled bookkeeping of the DAQP engine (control/compiled/hqp_daqp.c), None where it cannot be had."""
-    return compiled.hqp_daqp()
+    """The compiled bookkeeping of the DAQP engine (control/compiled/hqp_kernel.c), None where it cannot be had."""
+    return compiled.hqp()
 
 
 _NOT_DONE = object()

@@ -5,7 +5,7 @@ Why (issue 20): the hierarchy solver's fast path is 18 LAPACK/BLAS calls on matr
 their Python wrappers they cost about as much again as their arithmetic. `hierarchy_fast.c` makes the same calls
 from C, through the function pointers scipy exports for Cython (its own LAPACK and BLAS: nothing to link, the
 routines the Python path calls), so a solve is one call: 1.6 times faster on the benchmark workloads' stacks
-(benchmarks/bench_kernel.py, in turns). `hqp_daqp.c` (issue 22) is the HQP's bookkeeping around DAQP in the same
+(benchmarks/bench_kernel.py, in turns). `hqp_kernel.c` (issue 22) is the HQP's bookkeeping around DAQP in the same
 way: the turn of a level to rows of one norm, the unmet check and the warm start's senses, a few microseconds of
 arithmetic that cost tens through numpy's and Python's calls.
 
@@ -38,7 +38,7 @@ from typing import Any
 
 from ...disk_cache import cache_dir
 
-__all__ = ["KERNELS", "hierarchy_fast", "hqp_daqp", "kernel", "status"]
+__all__ = ["KERNELS", "hierarchy_fast", "hqp", "kernel", "status"]
 
 HERE = Path(__file__).parent
 FLAGS = ("-O2", "-fPIC", "-shared", "-ffp-contract=off")
@@ -66,7 +66,7 @@ def _init_hqp(mod: ModuleType) -> None:
 
 KERNELS: dict[str, tuple[Path, Callable[[ModuleType], None]]] = {
     "hierarchy_fast": (HERE / "hierarchy_fast.c", _init_hierarchy),
-    "hqp_daqp": (HERE / "hqp_daqp.c", _init_hqp),
+    "hqp": (HERE / "hqp_kernel.c", _init_hqp),
 }
 """Each kernel: its C source (module `_<name>`) and what hands it scipy's routines once loaded."""
 
@@ -98,9 +98,10 @@ def hierarchy_fast() -> ModuleType | None:
     return kernel("hierarchy_fast")
 
 
-def hqp_daqp() -> ModuleType | None:
-    """The compiled bookkeeping of the HQP's DAQP engine (sotshell/control/hqp.py)."""
-    return kernel("hqp_daqp")
+def hqp() -> ModuleType | None:
+    """The HQP's compiled helpers (sotshell/control/hqp.py): the DAQP engine's bookkeeping, the exact engine's
+    checks of a warm start."""
+    return kernel("hqp")
 
 
 def _off() -> bool:

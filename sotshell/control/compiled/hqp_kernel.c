@@ -7,7 +7,7 @@ are the same operations in the same order -- the products by scipy's own BLAS (t
 for Cython, as hierarchy_fast.c), the rotations' arithmetic as the Python floats do it (built without fused
 multiply-adds) -- so the same answer to the bit as the Python path (tests/test_compiled_hqp.py).
 
-Module `_hqp_daqp`: init(dsyrk, dgemv, dgemm) once; equalize_rows(R, b); warm_sense(lam, sense, out);
+Module `_hqp`: init(dsyrk, dgemv, dgemm) once; equalize_rows(R, b); warm_sense(lam, sense, out);
 unmet(A, x, up, low, starts, tol) -> [bool per level]. Arrays it cannot read (a wrong dtype, layout or size) are
 refused with a ValueError, never misread: the caller then takes the Python path.
 Built on first use by sotshell/control/compiled/__init__.py and kept in the disk cache.
@@ -260,6 +260,6 @@ static PyMethodDef methods[] = {
     {"unmet", py_unmet, METH_VARARGS, "unmet(A, x, up, low, starts, nk, n, tol) -> [bool per level]"},
     {NULL, NULL, 0, NULL}};
 
-static struct PyModuleDef module = {PyModuleDef_HEAD_INIT, "_hqp_daqp", NULL, -1, methods};
+static struct PyModuleDef module = {PyModuleDef_HEAD_INIT, "_hqp", NULL, -1, methods};
 
-PyMODINIT_FUNC PyInit__hqp_daqp(void) { return PyModule_Create(&module); }
+PyMODINIT_FUNC PyInit__hqp(void) { return PyModule_Create(&module); }

@@ -1,5 +1,6 @@
-"""The HQP's compiled bookkeeping around DAQP (sotshell/control/compiled/hqp_kernel.c): the turn of a level to rows of
-one norm, the unmet check and the warm start's senses, the Python path's answer to the bit, and a clear refusal of
+"""The HQP's compiled helpers (sotshell/control/compiled/hqp_kernel.c): the bookkeeping around DAQP (the turn of a
+level to rows of one norm, the unmet check and the warm start's senses), the Python path's answer to the bit; the
+exact and hybrid engines' checks of a warm start's multipliers, the Python path's verdicts; and a clear refusal of
 arrays it cannot read (the Python path then computes).
 
 The kernel makes the products by scipy's BLAS and the rotations' arithmetic as the Python floats do, so the two are
@@ -155,3 +156,71 @@ def test_talos_limits_stack_the_same_bits_with_or_without_the_kernel():
         assert s._daqp_layout.turned
     for i, (a, b) in enumerate(zip(*answers)):
         assert np.array_equal(a, b), i
+
+
+def _fused_case(rng: np.random.Generator, mx: int = 3) -> tuple:
+    """A segment as `HQPSolver._fused_checks` meets it: K held or fixed rows (the head, its QR), the level x of mx
+    rows that exhausts the null space (n - K = 2 left) and a level below of m1 rows; random sides, scales, targets."""
+    from types import SimpleNamespace
+
+    from scipy.linalg.lapack import dgeqrf
+
+    n = int(rng.integers(6, 41))
+    K, m1 = n - 2, int(rng.integers(1, 12))
+    Js = rng.standard_normal((K + mx + m1, n)) * 10.0 ** rng.uniform(-1, 1)
+    qr, tau, _, _ = dgeqrf(np.asfortranarray(Js[:K].T))
+    rinv = np.asfortranarray(np.linalg.inv(np.triu(qr[:K, :K])))
+    sgk = np.zeros(K)
+    held = rng.choice(K, size=int(rng.integers(0, 4)), replace=False)
+    sgk[held] = rng.choice([-1.0, 1.0], size=held.size)
+    sg = np.concatenate((sgk, np.zeros(mx + m1)))
+    plan = SimpleNamespace(x=1, K=K, head=(0,))
+    s = HQPSolver(n, engine="exact")
+    fl = s._fused_layout(plan, (K, mx, m1), sg, [-1, 0, 1], [(1, K, mx), (2, K + mx, m1)], [0])
+    tgt = rng.standard_normal(K + mx + m1) * 10.0 ** rng.uniform(-3, 1)
+    xn = rng.standard_normal(n) * 0.1
+    return s, fl, Js, tgt, xn, qr, tau, rinv, np.arange(K + mx + m1), [-1, 0, 1]
+
+
+@needs_kernel
+def test_the_warm_starts_checks_are_the_python_paths():
+    """`fused_checks` (the exact and hybrid engines' test of a warm start's multipliers, levels x and x + 1 of a
+    segment): on 3000 random segments the Python path's verdict (pass, a held row of level x of the wrong sign and
+    which rows, no multipliers of the right sign at level x + 1); every verdict met. Where level x has other than
+    3 rows (the SVD case) the kernel declines (code 3) and the Python path decides."""
+    verdicts = {"pass": 0, "level x": 0, "level x + 1": 0}
+    for trial in range(3000):
+        rng = np.random.default_rng(trial)
+        s, fl, *args = _fused_case(rng)
+        got = s._fused_checks(fl, *args)
+        fix = s._fix_dual
+        s._fix_dual = None
+        with _python_path():
+            want = s._fused_checks(fl, *args)
+        assert got is want and fix == s._fix_dual, trial
+        verdicts["pass" if want is hqp._PASS else "level x" if fix is not None else "level x + 1"] += 1
+    assert min(verdicts.values()) >= 50, verdicts
+    s, fl, *args = _fused_case(np.random.default_rng(1), mx=4)
+    Js, tgt, xn, qr, tau, rinv = args[:6]
+    code, _ = compiled.hqp().fused_checks(Js, tgt, xn, qr.T, tau, rinv.T, fl[7].T, fl[10], fl[1], 4, fl[3], fl[9],
+                                          fl[5], fl[6], hqp.SIGN_TOL)
+    assert code == 3
+
+
+@needs_kernel
+def test_arrays_the_checks_kernel_cannot_read_are_refused():
+    """Fortran-ordered rows, a buffer of the wrong size, int64 held rows, a held row outside the head: a ValueError,
+    nothing read (`_fused_checks` then decides in Python)."""
+    s, fl, Js, tgt, xn, qr, tau, rinv, *_ = _fused_case(np.random.default_rng(5))
+    K, mx, m1 = fl[1], fl[2], fl[3]
+    good = [Js, tgt, xn, qr.T, tau, rinv.T, fl[7].T, fl[10], K, mx, m1, fl[9], fl[5], fl[6], hqp.SIGN_TOL]
+    assert compiled.hqp().fused_checks(*good)[0] in (0, 1, 2)
+    bad = {0: np.asfortranarray(Js), 5: np.ascontiguousarray(np.ones((K + 1, K + 1))), 6: np.empty((mx + 1, xn.size)),
+           11: fl[9].astype(np.int64), 3: np.asfortranarray(qr.T)}
+    if fl[9].size:
+        bad[11] = np.full_like(fl[9], K)
+    for i, arr in bad.items():
+        args = list(good)
+        args[i] = arr
+        with pytest.raises(ValueError):
+            compiled.hqp().fused_checks(*args)

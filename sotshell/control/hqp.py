@@ -793,14 +793,25 @@ class HQPSolver:
         sgk = sg[:K]
         on = np.flatnonzero(sgk != 0.0)
         return (x, K, mx, checks[1][2], on, sgk[on].copy(), -sgk, np.empty((self.n, mx + 2), order="F"),
-                sgk[on].tolist())
+                sgk[on].tolist(), on.astype(np.int32), np.empty(K))
 
     def _fused_checks(self, fl: tuple, Js: np.ndarray, tgt: np.ndarray, xn: np.ndarray, qr: np.ndarray,
                       tau: np.ndarray, rinv: np.ndarray, rows_all: np.ndarray, kinds: list[int]) -> object:
         """The checks of levels x and x + 1 of `_segments` (the same tests, in the same order), with one
         application of Q^T and one product with R^{-1} for both: _PASS when they pass, else what `_segments`
-        returns (None: rejected, _DECLINE)."""
+        returns (None: rejected, _DECLINE). By the HQP kernel where it is built (`fused_checks`, the same tests in
+        C: the usual case, level x + 1's multipliers free in one dimension), else here."""
         xl, K, mx, m1, on, sgon, sgneg, W = fl[:8]
+        got = _compiled_call("fused_checks", Js, tgt, xn, qr.T, tau, rinv.T, W.T, fl[10], K, mx, m1, fl[9], sgon,
+                             sgneg, SIGN_TOL)
+        if got is not _NOT_DONE and got[0] != 3:
+            code, thr = got
+            if code == 0:
+                return _PASS
+            if code == 1:
+                self._fix_dual = (_wrong_rows(rows_all, fl[10], thr), kinds[xl])
+            self._dual_reject = True
+            return self._no("a held row has a multiplier of the wrong sign")
         r1 = K + mx
         r2 = r1 + m1
         res = Js[K:r2] @ xn

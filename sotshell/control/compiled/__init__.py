@@ -57,11 +57,11 @@ def _init_hierarchy(mod: ModuleType) -> None:
 
 
 def _init_hqp(mod: ModuleType) -> None:
-    """Hand the kernel scipy's BLAS products (those the Python path calls)."""
-    from scipy.linalg import cython_blas
+    """Hand the kernel scipy's BLAS products and dormqr (those the Python path calls)."""
+    from scipy.linalg import cython_blas, cython_lapack
 
     blas = cython_blas.__pyx_capi__
-    mod.init(blas["dsyrk"], blas["dgemv"], blas["dgemm"])
+    mod.init(blas["dsyrk"], blas["dgemv"], blas["dgemm"], cython_lapack.__pyx_capi__["dormqr"])
 
 
 KERNELS: dict[str, tuple[Path, Callable[[ModuleType], None]]] = {

@@ -1,4 +1,5 @@
-/* The HQP's bookkeeping around DAQP (sotshell/control/hqp.py, `_DaqpLayout` and `_equalize_rows`), as C calls.
+/* The HQP's helpers (sotshell/control/hqp.py) as C calls: the bookkeeping around DAQP (`_DaqpLayout` and
+`_equalize_rows`), and the exact and hybrid engines' checks of a warm start (`HQPSolver._fused_checks`).
 
 Why: on talos-limits a tick's DAQP solve is ~150 us, and around it the turn of the unreachable hand's level to rows
 of one norm (Givens rotations on a 3 x 3 Gram matrix in Python floats), the check of which levels DAQP left unmet and
@@ -7,9 +8,17 @@ are the same operations in the same order -- the products by scipy's own BLAS (t
 for Cython, as hierarchy_fast.c), the rotations' arithmetic as the Python floats do it (built without fused
 multiply-adds) -- so the same answer to the bit as the Python path (tests/test_compiled_hqp.py).
 
-Module `_hqp`: init(dsyrk, dgemv, dgemm) once; equalize_rows(R, b); warm_sense(lam, sense, out);
-unmet(A, x, up, low, starts, tol) -> [bool per level]. Arrays it cannot read (a wrong dtype, layout or size) are
-refused with a ValueError, never misread: the caller then takes the Python path.
+The checks of a warm start (issue 22): a talos-limits tick that the exact or hybrid engine's warm start answers spent
+39 of its 110 us of solve in `_fused_checks`' numpy calls (two products, Q^T by dormqr, R^-1 W, a 2 x 3 least norm
+and a test on each held row). They are the same tests here; their products are not bound to the Python path's bits
+(a check's verdict, not the answer, comes out: the answer is the segment's solve, computed before), and the
+verdicts are the Python path's on random segments and on every tick of talos-limits and reach-far measured.
+
+Module `_hqp`: init(dsyrk, dgemv, dgemm, dormqr) once; equalize_rows(R, b); warm_sense(lam, sense, out);
+unmet(A, x, up, low, starts, tol) -> [bool per level]; and, for the exact and hybrid engines' warm start,
+fused_checks(...) -> (code, thr): `HQPSolver._fused_checks`' tests of the multipliers (see there). Arrays it cannot
+read (a wrong dtype, layout or size) are refused with a ValueError, never misread: the caller then takes the Python
+path.
 Built on first use by sotshell/control/compiled/__init__.py and kept in the disk cache.
 */
 #define PY_SSIZE_T_CLEAN
@@ -22,10 +31,13 @@ typedef void (*syrk_t)(char *, char *, int *, int *, double *, double *, int *, 
 typedef void (*gemv_t)(char *, int *, int *, double *, double *, int *, double *, int *, double *, double *, int *);
 typedef void (*gemm_t)(char *, char *, int *, int *, int *, double *, double *, int *, double *, int *, double *,
                        double *, int *);
+typedef void (*ormqr_t)(char *, char *, int *, int *, int *, double *, int *, double *, double *, int *, double *,
+                        int *, int *);
 
 static syrk_t dsyrk_;
 static gemv_t dgemv_;
 static gemm_t dgemm_;
+static ormqr_t dormqr_;
 static int ready = 0;
 static int ONE = 1;
 static double D0 = 0.0, D1 = 1.0;
@@ -36,16 +48,16 @@ static void *routine(PyObject *cap) {
     return PyCapsule_GetPointer(cap, name);
 }
 
-/* init(dsyrk, dgemv, dgemm): scipy's capsules. */
+/* init(dsyrk, dgemv, dgemm, dormqr): scipy's capsules. */
 static PyObject *py_init(PyObject *self, PyObject *args) {
-    PyObject *c[3];
-    if (!PyArg_ParseTuple(args, "OOO", &c[0], &c[1], &c[2])) return NULL;
-    void *f[3];
-    for (int i = 0; i < 3; i++) {
+    PyObject *c[4];
+    if (!PyArg_ParseTuple(args, "OOOO", &c[0], &c[1], &c[2], &c[3])) return NULL;
+    void *f[4];
+    for (int i = 0; i < 4; i++) {
         f[i] = routine(c[i]);
         if (f[i] == NULL) return NULL;
     }
-    dsyrk_ = (syrk_t)f[0]; dgemv_ = (gemv_t)f[1]; dgemm_ = (gemm_t)f[2];
+    dsyrk_ = (syrk_t)f[0]; dgemv_ = (gemv_t)f[1]; dgemm_ = (gemm_t)f[2]; dormqr_ = (ormqr_t)f[3];
     ready = 1;
     Py_RETURN_NONE;
 }
@@ -253,11 +265,179 @@ static PyObject *py_unmet(PyObject *self, PyObject *args) {
     return res;
 }
 
+
+/* The least-norm c of B c = -g and a unit vector of B's null space for the rows [[g0, a0, a1, a2], [g1, b0, b1,
+   b2]], by Gram-Schmidt on B's rows: hqp._min_norm_2x3, the same arithmetic in the same order; 0 where it declines
+   (B's singular values not within 1e-6 of each other's scale). */
+static int min_norm_2x3(const double *r0, const double *r1, double *c0, double *nv) {
+    double g0 = r0[0], a0 = r0[1], a1 = r0[2], a2 = r0[3], g1 = r1[0], b0 = r1[1], b1 = r1[2], b2 = r1[3];
+    double na = sqrt(a0 * a0 + a1 * a1 + a2 * a2);
+    if (!(na > 0.0)) return 0;
+    double q0 = a0 / na, q1 = a1 / na, q2 = a2 / na;
+    double r12 = q0 * b0 + q1 * b1 + q2 * b2;
+    double p0 = b0 - r12 * q0, p1 = b1 - r12 * q1, p2 = b2 - r12 * q2;
+    double r22 = sqrt(p0 * p0 + p1 * p1 + p2 * p2);
+    if (!(na * r22 > 1e-6 * (na * na + r12 * r12 + r22 * r22))) return 0;
+    p0 = p0 / r22; p1 = p1 / r22; p2 = p2 / r22;
+    double z1 = -g0 / na;
+    double z2 = (-g1 - r12 * z1) / r22;
+    c0[0] = z1 * q0 + z2 * p0; c0[1] = z1 * q1 + z2 * p1; c0[2] = z1 * q2 + z2 * p2;
+    nv[0] = q1 * p2 - q2 * p1; nv[1] = q2 * p0 - q0 * p2; nv[2] = q0 * p1 - q1 * p0;
+    return 1;
+}
+
+/* fused_checks(Js, tgt, xn, qrT, tau, rinvT, WT, wrong, K, mx, m1, on, sgon, sgneg, sign_tol) -> (code, thr):
+   HQPSolver._fused_checks and _fused_x1 (hqp.py: the tests, their tolerances and their order), for a segment whose
+   checks are those of the level x that exhausts the null space (mx rows from row K of Js) and of the level below it
+   (m1 rows), the least-squares level x + 1 having one free dimension of multipliers in 2 coordinates (mx = 3,
+   n - K = 2: the usual tick of a controller whose target is out of reach).
+   Js: the segment's rows (C order, rows x n); tgt: their targets; xn: the segment's answer; qrT, tau: the QR of the
+   head (qrT: K x n C order, the n x K factor in LAPACK's layout); rinvT: R^-1 transposed (C order); WT: a buffer of
+   (mx + 2) x n (C order: W, n x (mx + 2), in LAPACK's layout), overwritten; wrong: K values written (code 1);
+   on (int32), sgon: the held rows of the head and their sides; sgneg: minus every head row's side.
+   code 0: the checks pass; 1: a held row of level x has a multiplier of the wrong sign (wrong = mu * sgneg, below
+   thr); 2: no multipliers of level x + 1 of the right signs; 3: not decided here (the SVD case: the Python path). */
+static PyObject *py_fused_checks(PyObject *self, PyObject *args) {
+    PyObject *Jo, *to, *xo, *qo, *tao, *ro, *wo, *wro, *ono, *sgo, *sno;
+    int K, mx, m1;
+    double stol;
+    if (!PyArg_ParseTuple(args, "OOOOOOOOiiiOOOd", &Jo, &to, &xo, &qo, &tao, &ro, &wo, &wro, &K, &mx, &m1, &ono, &sgo,
+                          &sno, &stol))
+        return NULL;
+    if (not_ready()) return NULL;
+    double *Js, *tgt, *xn, *qr, *tau, *rinv, *W, *wrong, *sgon, *sgneg;
+    int *on;
+    Py_ssize_t n, nJ, nq, nr, nw, non;
+    if (get_data(xo, 1, "xn", 'd', 0, (void **)&xn, &n) < 0) return NULL;
+    if (K < 1 || mx < 1 || m1 < 1 || n <= K || n > 100000) {
+        PyErr_SetString(PyExc_ValueError, "fused_checks: a wrong shape");
+        return NULL;
+    }
+    int r1 = K + mx, r2 = r1 + m1, nc = mx + 2, ni = (int)n;
+    if (get_data(Jo, (Py_ssize_t)r2 * n, "Js", 'd', 0, (void **)&Js, &nJ) < 0) return NULL;
+    if (get_data(to, r2, "tgt", 'd', 0, (void **)&tgt, NULL) < 0) return NULL;
+    if (get_data(qo, (Py_ssize_t)K * n, "qrT", 'd', 0, (void **)&qr, &nq) < 0) return NULL;
+    if (get_data(tao, K, "tau", 'd', 0, (void **)&tau, NULL) < 0) return NULL;
+    if (get_data(ro, (Py_ssize_t)K * K, "rinvT", 'd', 0, (void **)&rinv, &nr) < 0) return NULL;
+    if (get_data(wo, (Py_ssize_t)nc * n, "WT", 'd', 1, (void **)&W, &nw) < 0) return NULL;
+    if (get_data(wro, K, "wrong", 'd', 1, (void **)&wrong, NULL) < 0) return NULL;
+    if (get_data(ono, 0, "on", 'i', 0, (void **)&on, &non) < 0) return NULL;
+    if (get_data(sgo, non, "sgon", 'd', 0, (void **)&sgon, NULL) < 0) return NULL;
+    if (get_data(sno, K, "sgneg", 'd', 0, (void **)&sgneg, NULL) < 0) return NULL;
+    /* (exact sizes where a larger array would be read wrong: its rows of another length) */
+    if (nJ % n != 0 || nq != (Py_ssize_t)K * n || nr != (Py_ssize_t)K * K || nw != (Py_ssize_t)nc * n) {
+        PyErr_SetString(PyExc_ValueError, "fused_checks: arrays of other shapes than K, n, mx say");
+        return NULL;
+    }
+    for (Py_ssize_t i = 0; i < non; i++)
+        if (on[i] < 0 || on[i] >= K) {
+            PyErr_SetString(PyExc_ValueError, "fused_checks: a held row outside the head");
+            return NULL;
+        }
+    if (!(mx == 3 && n - K == 2)) return Py_BuildValue("id", 3, 0.0);
+    int m = mx + m1;
+    double *res = malloc((size_t)m * sizeof(double)), *M = malloc((size_t)K * nc * sizeof(double));
+    double *work = malloc((size_t)nc * sizeof(double));
+    if (!res || !M || !work) {
+        free(res); free(M); free(work);
+        return PyErr_NoMemory();
+    }
+    int code = 0, info = 0, lwork = nc;
+    double thr = 0.0;
+    /* res = Js[K:r2] xn - tgt[K:r2]; Js (C order) is its transpose in LAPACK's layout */
+    dgemv_("T", &ni, &m, &D1, Js + (size_t)K * n, &ni, xn, &ONE, &D0, res, &ONE);
+    for (int i = 0; i < m; i++) res[i] -= tgt[K + i];
+    /* W[:, 0] = Js[K:r1]^T res[:mx], W[:, 1] = Js[r1:r2]^T res[mx:], W[:, 2:] = Js[K:r1]^T */
+    dgemv_("N", &ni, &mx, &D1, Js + (size_t)K * n, &ni, res, &ONE, &D0, W, &ONE);
+    dgemv_("N", &ni, &m1, &D1, Js + (size_t)r1 * n, &ni, res + mx, &ONE, &D0, W + n, &ONE);
+    memcpy(W + 2 * n, Js + (size_t)K * n, (size_t)mx * n * sizeof(double));
+    dormqr_("L", "T", &ni, &nc, &K, qr, &ni, tau, W, &ni, work, &lwork, &info);
+    if (info != 0) {
+        code = 3;
+        goto done;
+    }
+    /* M = R^-1 W[:K] (K x nc) */
+    dgemm_("N", "N", &K, &nc, &K, &D1, rinv, &K, W, &ni, &D0, M, &K);
+    {
+        /* level x: its multipliers nu = -mu, mu = M[:, 0]; a held row's of the wrong sign beyond the tolerance */
+        double worst = INFINITY, mumax = 0.0, gh2 = 0.0, tmax = 0.0;
+        for (int i = 0; i < K; i++) {
+            double w = M[i] * sgneg[i];
+            wrong[i] = w;
+            if (w < worst) worst = w;
+            if (fabs(M[i]) > mumax) mumax = fabs(M[i]);
+            gh2 += W[i] * W[i];
+        }
+        if (worst < 0.0) {
+            double gn = sqrt(gh2);
+            thr = -stol * (gn + mumax);
+            for (int i = 0; i < mx; i++)
+                if (fabs(tgt[K + i]) > tmax) tmax = fabs(tgt[K + i]);
+            if (gn > 1e-9 * (1.0 + tmax) && worst < thr) {
+                code = 1;
+                goto done;
+            }
+        }
+    }
+    {
+        /* level x + 1: is there a t with nu(t) = nu0 + N1 t of the right sign on the held rows? */
+        double w02 = 0.0, c0[3], nv[3], tmax = 0.0;
+        for (int i = 0; i < ni; i++) w02 += W[n + i] * W[n + i];
+        double gn = sqrt(w02);
+        for (int i = 0; i < m1; i++)
+            if (fabs(tgt[r1 + i]) > tmax) tmax = fabs(tgt[r1 + i]);
+        int small = gn <= 1e-9 * (1.0 + tmax);
+        /* W[K:, 1:] in rows: row r of it is W[K + r, 1 + j] = W[(1 + j) n + K + r] */
+        double z0[4], z1[4];
+        for (int j = 0; j < 4; j++) {
+            z0[j] = W[(size_t)(1 + j) * n + K];
+            z1[j] = W[(size_t)(1 + j) * n + K + 1];
+        }
+        if (!min_norm_2x3(z0, z1, c0, nv)) {
+            code = small ? 0 : 3;
+            goto done;
+        }
+        /* V = P [[1, 0], [c0, nv]], P = M[:, 1:] (-nu0, -N1) */
+        double vmax = 0.0, t_lo = -INFINITY, t_hi = INFINITY;
+        double *P = M + K;
+        for (int i = 0; i < K; i++) {
+            double v0 = P[i] + P[K + i] * c0[0] + P[2 * K + i] * c0[1] + P[3 * K + i] * c0[2];
+            if (fabs(v0) > vmax) vmax = fabs(v0);
+        }
+        double tol = stol * (gn + vmax);
+        for (Py_ssize_t a = 0; a < non; a++) {
+            int i = on[a];
+            double sd = sgon[a];
+            double v0 = P[i] + P[K + i] * c0[0] + P[2 * K + i] * c0[1] + P[3 * K + i] * c0[2];
+            double v1 = P[K + i] * nv[0] + P[2 * K + i] * nv[1] + P[3 * K + i] * nv[2];
+            double a_ = -v1 * sd, b_ = -tol + v0 * sd;
+            if (fabs(a_) > 1e-12 * (1.0 + fabs(b_))) {
+                double q = b_ / a_;
+                if (a_ > 0.0) {
+                    if (q > t_lo) t_lo = q;
+                } else if (q < t_hi) {
+                    t_hi = q;
+                }
+                if (t_lo > t_hi) break;
+            } else if (!(b_ <= 0.0)) {
+                t_lo = INFINITY;
+                break;
+            }
+        }
+        code = (t_lo <= t_hi || small) ? 0 : 2;
+    }
+done:
+    free(res); free(M); free(work);
+    return Py_BuildValue("id", code, thr);
+}
+
 static PyMethodDef methods[] = {
     {"init", py_init, METH_VARARGS, "init(dsyrk, dgemv, dgemm)"},
     {"equalize_rows", py_equalize_rows, METH_VARARGS, "equalize_rows(R, b, m, n): R and b turned in place"},
     {"warm_sense", py_warm_sense, METH_VARARGS, "warm_sense(lam, sense, out)"},
     {"unmet", py_unmet, METH_VARARGS, "unmet(A, x, up, low, starts, nk, n, tol) -> [bool per level]"},
+    {"fused_checks", py_fused_checks, METH_VARARGS,
+     "fused_checks(Js, tgt, xn, qrT, tau, rinvT, WT, wrong, K, mx, m1, on, sgon, sgneg, sign_tol) -> (code, thr)"},
     {NULL, NULL, 0, NULL}};
 
 static struct PyModuleDef module = {PyModuleDef_HEAD_INIT, "_hqp", NULL, -1, methods};

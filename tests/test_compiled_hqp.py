@@ -224,3 +224,42 @@ def test_arrays_the_checks_kernel_cannot_read_are_refused():
         args[i] = arr
         with pytest.raises(ValueError):
             compiled.hqp().fused_checks(*args)
+
+
+@needs_kernel
+def test_the_warm_starts_primal_test_is_the_python_paths():
+    """`primal_ok` (a warm start's rows against their intervals, the equalities not looked at): on 2000 random cases,
+    rows placed on their bounds to within the tolerance's own size, the Python path's verdict (`expect` from the
+    Python path's codes: true; one code changed: false); arrays it cannot read refused."""
+    from scipy.linalg.blas import dgemv
+
+    kernel = compiled.hqp()
+    rng = np.random.default_rng(11)
+    seen = set()
+    for trial in range(2000):
+        m, n = int(rng.integers(1, 80)), int(rng.integers(1, 45))
+        J = rng.standard_normal((m, n))
+        x = rng.standard_normal(n)
+        v = dgemv(1.0, J.T, x, trans=1)
+        # (bounds at v, a tolerance's size either side of it, or far: rows inside, on the edge, outside)
+        lo = v - rng.standard_normal(m) * rng.choice([0.0, 1e-10, 1.0], size=m, p=[0.2, 0.4, 0.4])
+        hi = np.maximum(lo, v + rng.standard_normal(m) * rng.choice([0.0, 1e-10, 1.0], size=m, p=[0.2, 0.4, 0.4]))
+        lo[rng.random(m) < 0.2] = -np.inf
+        eq = np.flatnonzero(rng.random(m) < 0.3).astype(np.int32)
+        tol = hqp.FEAS_TOL * (1.0 + np.abs(v))
+        code = np.subtract(v > hi + tol, v < lo - tol, dtype=np.int8)
+        code.put(eq, 0)
+        want = trial % 2 == 0
+        expect = code.copy()
+        if not want:
+            expect[int(rng.integers(m))] += 1
+        got = kernel.primal_ok(J, x, lo, hi, eq, expect.tobytes(), hqp.FEAS_TOL)
+        assert got is want, trial
+        seen.add(bool(code.any()))
+    assert seen == {True, False}  # (cases with rows out of their interval, and without)
+    J, x = rng.standard_normal((4, 3)), rng.standard_normal(3)
+    lo, hi, eq, ex = -np.ones(4), np.ones(4), np.zeros(1, dtype=np.int32), bytes(4)
+    for args in ((np.asfortranarray(J), x, lo, hi, eq, ex), (J, x, lo[:3], hi, eq, ex), (J, x, lo, hi, eq, bytes(5)),
+                 (J, x, lo, hi, eq.astype(np.int64), ex), (J, x, lo, hi, np.array([4], dtype=np.int32), ex)):
+        with pytest.raises(ValueError):
+            kernel.primal_ok(*args, hqp.FEAS_TOL)

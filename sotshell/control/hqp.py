@@ -532,11 +532,12 @@ class HQPSolver:
             # what the primal checks expect of each row (up - down: +1 above its interval, -1 below, 0 within;
             # the equalities, which they do not look at, set to 0 on both sides), as bytes
             expect = (vh.view(np.int8) - vl.view(np.int8)).tobytes()
+            eqrows = np.flatnonzero(st == EQUALITY)
             masks = (st, ls, (st == HELD_HI) | (st == HELD_LO), st == INSIDE, vh, vl,
-                     bool((vh | vl).any()), expect, np.flatnonzero(st == EQUALITY))
+                     bool((vh | vl).any()), expect, eqrows, eqrows.astype(np.int32))
             if cache is not None:
                 cache[key] = masks
-        st, ls, held, inside, vh, vl, viol, expect, eqrows = masks
+        st, ls, held, inside, vh, vl, viol, expect, eqrows, eqrows32 = masks
         st = self.states = st.copy()
         self._fix = (_NO_ROWS, INSIDE)
         self._fix_dual = None
@@ -556,13 +557,17 @@ class HQPSolver:
                 Je = np.ascontiguousarray(J[idx])
                 e = target[idx] - Je @ x0
                 qd = self.eq_solver.solve_stacked(Je, e, tuple(a.size for a in order), lams, None) + x0
-        v = J @ qd
+        # (every row where its state says: the tests below all pass; by the HQP kernel where it is built, the same
+        # product by the same BLAS routine and the same tests)
+        if _compiled_call("primal_ok", J, qd, lo, hi, eqrows32, expect, FEAS_TOL) is True:
+            return qd
+        v = _dgemv(1.0, J.T, qd, trans=1)  # (J qdot, as the kernel makes it)
         tol = FEAS_TOL * (1.0 + np.abs(v))
         up = v > hi + tol
         dn = v < lo - tol
         code = np.subtract(up, dn, dtype=np.int8)
         code.put(eqrows, 0)
-        if code.tobytes() == expect:  # (every row where its state says: the tests below all pass)
+        if code.tobytes() == expect:
             return qd
         off = up | dn
         if (off & inside).any():

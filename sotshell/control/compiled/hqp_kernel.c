@@ -16,7 +16,8 @@ verdicts are the Python path's on random segments and on every tick of talos-lim
 
 Module `_hqp`: init(dsyrk, dgemv, dgemm, dormqr) once; equalize_rows(R, b); warm_sense(lam, sense, out);
 unmet(A, x, up, low, starts, tol) -> [bool per level]; and, for the exact and hybrid engines' warm start,
-fused_checks(...) -> (code, thr): `HQPSolver._fused_checks`' tests of the multipliers (see there). Arrays it cannot
+fused_checks(...) -> (code, thr): `HQPSolver._fused_checks`' tests of the multipliers (see there), and
+primal_ok(...): `_guess`'s test of the rows against their intervals. Arrays it cannot
 read (a wrong dtype, layout or size) are refused with a ValueError, never misread: the caller then takes the Python
 path.
 Built on first use by sotshell/control/compiled/__init__.py and kept in the disk cache.
@@ -431,11 +432,67 @@ done:
     return Py_BuildValue("id", code, thr);
 }
 
+
+/* primal_ok(J, x, lo, hi, eqrows, expect, feas_tol) -> bool: HQPSolver._guess's primal test of a warm start. v = J x
+   (dgemv, as the Python path's), per row +1 above hi + tol, -1 below lo - tol, 0 within (tol = feas_tol (1 + |v|)),
+   0 on the rows `eqrows` (int32: the equalities, which it does not look at); whether that is `expect` (bytes, one
+   int8 a row). */
+static PyObject *py_primal_ok(PyObject *self, PyObject *args) {
+    PyObject *Jo, *xo, *lo_, *ho, *eo;
+    const char *expect;
+    Py_ssize_t ne;
+    double ftol;
+    if (!PyArg_ParseTuple(args, "OOOOOy#d", &Jo, &xo, &lo_, &ho, &eo, &expect, &ne, &ftol)) return NULL;
+    if (not_ready()) return NULL;
+    double *J, *x, *lo, *hi;
+    int *eq;
+    Py_ssize_t n, nJ, neq;
+    if (get_data(xo, 1, "x", 'd', 0, (void **)&x, &n) < 0) return NULL;
+    Py_ssize_t m = ne;
+    if (m < 1 || n > 100000 || m > 10000000 / n) {
+        PyErr_SetString(PyExc_ValueError, "primal_ok: a wrong shape");
+        return NULL;
+    }
+    if (get_data(Jo, m * n, "J", 'd', 0, (void **)&J, &nJ) < 0) return NULL;
+    if (get_data(lo_, m, "lo", 'd', 0, (void **)&lo, NULL) < 0) return NULL;
+    if (get_data(ho, m, "hi", 'd', 0, (void **)&hi, NULL) < 0) return NULL;
+    if (get_data(eo, 0, "eqrows", 'i', 0, (void **)&eq, &neq) < 0) return NULL;
+    if (nJ != m * n) {
+        PyErr_SetString(PyExc_ValueError, "primal_ok: J is not rows x len(x), one row an expected code");
+        return NULL;
+    }
+    signed char *code = malloc((size_t)m);
+    double *v = malloc((size_t)m * sizeof(double));
+    if (!code || !v) {
+        free(code); free(v);
+        return PyErr_NoMemory();
+    }
+    int ni = (int)n, mi = (int)m;
+    dgemv_("T", &ni, &mi, &D1, J, &ni, x, &ONE, &D0, v, &ONE);
+    for (Py_ssize_t r = 0; r < m; r++) {
+        double t = ftol * (1.0 + fabs(v[r]));
+        code[r] = (signed char)((v[r] > hi[r] + t) - (v[r] < lo[r] - t));
+    }
+    int bad = 0;
+    for (Py_ssize_t i = 0; i < neq; i++) {
+        if (eq[i] < 0 || eq[i] >= m) bad = 1;
+        else code[eq[i]] = 0;
+    }
+    int same = !bad && memcmp(code, expect, (size_t)m) == 0;
+    free(code); free(v);
+    if (bad) {
+        PyErr_SetString(PyExc_ValueError, "primal_ok: an equality row outside J");
+        return NULL;
+    }
+    return PyBool_FromLong(same);
+}
+
 static PyMethodDef methods[] = {
     {"init", py_init, METH_VARARGS, "init(dsyrk, dgemv, dgemm)"},
     {"equalize_rows", py_equalize_rows, METH_VARARGS, "equalize_rows(R, b, m, n): R and b turned in place"},
     {"warm_sense", py_warm_sense, METH_VARARGS, "warm_sense(lam, sense, out)"},
     {"unmet", py_unmet, METH_VARARGS, "unmet(A, x, up, low, starts, nk, n, tol) -> [bool per level]"},
+    {"primal_ok", py_primal_ok, METH_VARARGS, "primal_ok(J, x, lo, hi, eqrows, expect, feas_tol) -> bool"},
     {"fused_checks", py_fused_checks, METH_VARARGS,
      "fused_checks(Js, tgt, xn, qrT, tau, rinvT, WT, wrong, K, mx, m1, on, sgon, sgneg, sign_tol) -> (code, thr)"},
     {NULL, NULL, 0, NULL}};

@@ -8,7 +8,7 @@ mode). Accuracy: the largest difference of a level's optimal |w| from the refere
 
 Then a robot's problems: the HQPs talos-limits' stack solves tick after tick (joint limits > feet > CoM in the
 support polygon > a hand out of reach > posture; `tests/test_inequality.py` captures them the same way), solved
-in their order by each engine as a stack would (DAQP from the last solve's working set: the stacks' default;
+in their order by each engine as a stack would (DAQP from the last solve's working set, as the DAQP engine does;
 DAQP from scratch; sotshell's exact engine from its last active set), each timed, and every `--every`-th one
 against the level-by-level reference: the largest excess of a level's |w| over the reference's, relative.
 
@@ -106,12 +106,13 @@ def run(seeds: int, reps: int = 5) -> dict:
     return {"machine": machine(), "versions": versions(), "load": os.getloadavg(), "problems": rows}
 
 
-def talos_limits_problems(ticks: int) -> list[tuple]:
-    """The HQPs (J, lo, hi, rows, lams) of talos-limits' stack over `ticks` ticks, as it solved them."""
-    return talos_limits_stack(ticks)[0]
+def talos_limits_problems(ticks: int, engine: str = "daqp") -> list[tuple]:
+    """The HQPs (J, lo, hi, rows, lams) of talos-limits' stack over `ticks` ticks, as it solved them with its HQP
+    engine `engine` (DAQP's: the trajectory the figures here were measured on, the stacks' default until stop 43)."""
+    return talos_limits_stack(ticks, engine)[0]
 
 
-def talos_limits_stack(ticks: int) -> tuple[list[tuple], HQPSolver]:
+def talos_limits_stack(ticks: int, engine: str = "daqp") -> tuple[list[tuple], HQPSolver]:
     """`talos_limits_problems`, and the stack's own solver that solved them."""
     from benchmarks.engines.sotshell_engine import SotshellEngine
     from benchmarks.workloads import TALOS_LIMITS, Reference
@@ -119,6 +120,7 @@ def talos_limits_stack(ticks: int) -> tuple[list[tuple], HQPSolver]:
 
     robot = load_robot(TALOS_LIMITS.robot)
     eng = SotshellEngine(TALOS_LIMITS, robot, Reference(TALOS_LIMITS, robot))
+    eng.pool.get("sot").hqp_engine = engine
     eng.step(0)
     solver = eng.pool.get("sot")._hqp
     seen: list[tuple] = []
@@ -134,7 +136,7 @@ def talos_limits_stack(ticks: int) -> tuple[list[tuple], HQPSolver]:
     return seen, solver
 
 
-ROBOT_ENGINES = (("daqp, warm (the stacks' default)", "daqp", True), ("daqp, from scratch", "daqp", False),
+ROBOT_ENGINES = (("daqp, warm", "daqp", True), ("daqp, from scratch", "daqp", False),
                  ("exact, warm", "exact", True))
 
 

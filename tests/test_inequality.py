@@ -415,9 +415,10 @@ def test_daqp_bounds_gathered_with_open_sides_as_they_are():
 
     robot = load_robot("talos")
     eng = SotshellEngine(TALOS_LIMITS, robot, Reference(TALOS_LIMITS, robot))
+    sot = eng.pool.get("sot")
+    sot.hqp_engine = "daqp"
     for k in range(150):
         eng.step(k)
-    sot = eng.pool.get("sot")
     solver, J, lo, hi = sot._hqp, sot._hqp_J, sot._hqp_lo, sot._hqp_hi
     lay = solver._daqp_layout
     assert lay is not None and lay.gather is not None

@@ -173,16 +173,18 @@ def test_hybrid_engine_is_the_reference_without_the_search(problems):
 def test_hybrid_engine_backs_off_to_daqp_where_its_sets_keep_failing():
     """Joint bounds over a posture whose targets sit 5e-8 inside a bound, other joints each solve (the active set
     read off DAQP's answer then holds them at the bound: found wrong on the tick itself): DAQP answers, and alone
-    for the next 1, 3, 7, ... solves (`HYBRID_BACKOFF` at most); every answer the clipped target to DAQP's
-    tolerance; `reset_aset` forgets the back-off."""
+    for the next 1, 3, 7, ... solves (`HYBRID_BACKOFF` at most); the solve after a back-off makes one guess, the set
+    read off the last back-off tick's answer, and, wrong, DAQP answers without a check of its own set; every answer
+    the clipped target to DAQP's tolerance; `reset_aset` forgets the back-off."""
     from sotshell.control.hqp import HYBRID_BACKOFF
 
     rng = np.random.default_rng(2)
     n, rows = 8, (8, 8)
     J = np.vstack((np.eye(n), np.eye(n)))
     hyb = HQPSolver(n, engine="hybrid")
-    paths = []
+    paths, retries = [], []
     for _ in range(60):
+        retry = hyb._retry
         hi = 0.1 + rng.random(n)
         lo = -hi
         target = 2.0 * rng.standard_normal(n)
@@ -192,9 +194,13 @@ def test_hybrid_engine_backs_off_to_daqp_where_its_sets_keep_failing():
         paths.append(hyb.path)
         assert np.allclose(x, np.clip(target, lo, hi), atol=1e-6), hyb.path
         assert hyb._daqp_only <= HYBRID_BACKOFF
+        if retry:
+            retries.append((hyb.guesses, hyb.path))
     assert "daqp" in paths and "daqp, backing off" in paths
+    assert retries and all(g == 1 and p in ("fast", "daqp") for g, p in retries), retries
+    assert any(p == "daqp" for _, p in retries)
     hyb.reset_aset()
-    assert hyb._daqp_only == 0 and hyb._seed_misses == 0
+    assert hyb._daqp_only == 0 and hyb._seed_misses == 0 and not hyb._retry
 
 
 def test_the_solver_loads_its_libraries_when_it_is_made():

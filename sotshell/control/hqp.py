@@ -83,7 +83,8 @@ HYBRID_GUESSES = 2
 HYBRID_BACKOFF = 31
 """The most ticks the hybrid engine leaves to DAQP alone after the active sets read off its answers proved wrong
 (1, 3, 7, ... after 1, 2, 3, ... such ticks in a row): a stack whose active set changes every tick costs DAQP's
-time, not the failed guesses'."""
+time, not the failed guesses'. The tick after a back-off makes one guess, the set read off the last DAQP answer
+(reach-far, Talos: 1055 -> 857 guesses over the run, 76 -> 18 of them by the level-by-level path)."""
 SEED_TOL = 1e-7
 """`_seeded`: a row of DAQP's answer within this of a bound (relative to 1 + its value) is at it."""
 DAQP_INF = 1e30
@@ -154,6 +155,7 @@ class HQPSolver:
         self._daqp_solver: HQPSolver | None = None  # engine="hybrid": DAQP where the warm start fails
         self._seed_misses = 0  # hybrid: the active sets read off DAQP's answer found wrong in a row
         self._daqp_only = 0  # hybrid: the ticks DAQP answers alone before the warm start is tried again
+        self._retry = False  # hybrid: this tick follows a back-off (one guess, then DAQP without a check)
         self._daqp = None  # the daqp module (imported here for the engines that call it)
         # The solver's own libraries, loaded when it is made rather than in the middle of a run: scipy.optimize (its
         # nnls, which the checks of a held row's multipliers reach the first time a level has no freedom left)
@@ -208,6 +210,7 @@ class HQPSolver:
         if self._daqp_solver is not None:
             self._daqp_solver.reset_aset()
         self._seed_misses = self._daqp_only = 0
+        self._retry = False
 
     def solve_levels(self, levels: Sequence[Bounded], damping: float = 1e-6,
                      q0: np.ndarray | None = None) -> np.ndarray:
@@ -273,6 +276,12 @@ class HQPSolver:
             qd = self._daqp_solver.solve(J, lo, hi, rows, lams, q0)
             self.iterations = self._daqp_solver.iterations
             self.path = "daqp, backing off"
+            if self._daqp_only == 0:
+                # the next tick tries again, from the active set read off this tick's answer (the sets of the
+                # ticks before the back-off are up to 31 ticks old), once (`_retry`)
+                self.states, self.holds = _seeded(J, lo, hi, level, len(rows), qd)
+                self._hist.clear()
+                self._retry = True
             if out is not None:
                 out[...] = qd
                 return out
@@ -289,13 +298,14 @@ class HQPSolver:
             base = self._base if self._base is not None else (self.states, self.holds)
             self._base = None
             hybrid = self.engine == "hybrid"  # (no search after: no slow pass to say where it resumes)
+            tries = (1 if self._retry else HYBRID_GUESSES) if hybrid else MAX_GUESSES
             for slow in (False,) if hybrid else (False, True):
                 self.states = base[0].copy()
                 self.holds = base[1]
                 self._resume = None
                 self._flipped: set[int] = set()
                 self.want_resume = slow
-                for _ in range(1 if slow else HYBRID_GUESSES if hybrid else MAX_GUESSES):
+                for _ in range(1 if slow else tries):
                     # (the slow pass: where the search resumes)
                     self.guesses += 1
                     qd = self._guess(J, lo, hi, rows, lams, level, x0)
@@ -305,7 +315,7 @@ class HQPSolver:
                 if qd is not None:
                     break
         if qd is None and self.engine == "hybrid":
-            qd = self._from_daqp(J, lo, hi, rows, lams, level, x0, q0)
+            qd = self._from_daqp(J, lo, hi, rows, lams, level, x0, q0, check=not self._retry)
             self._layout = rows
         elif qd is None:
             start, self._resume = self._resume, None
@@ -315,6 +325,9 @@ class HQPSolver:
         else:
             self.path = "fast"
             self.iterations = 0
+            if self._retry:  # (the set read off DAQP's answer was right: back-offs start again from one tick)
+                self._seed_misses = 0
+        self._retry = False
         cache = self._seg_cache if self._seg_cache is not None and self.path == "fast" else {}
         self._seg_cache = None
         self._hist.append((self.states.copy(), self.holds, cache))
@@ -329,17 +342,24 @@ class HQPSolver:
     # ------------------------------------------------------------------ the hybrid engine's fallback
     def _from_daqp(self, J: np.ndarray, lo: np.ndarray, hi: np.ndarray, rows: tuple[int, ...],
                    lams: tuple[float, ...], level: np.ndarray, x0: np.ndarray,
-                   q0: np.ndarray | None) -> np.ndarray:
+                   q0: np.ndarray | None, check: bool = True) -> np.ndarray:
         """engine="hybrid", where the warm start found no answer: DAQP's hierarchical QP solves this tick (a
         tenth of the search's time), and the active set is read off its answer (`_seeded`) for the next ticks.
         That set is tried at once on this tick: accepted by the checks (the usual case), its answer is the
-        exact engine's (DAQP's to its tolerance, 1e-6, otherwise) and the next ticks start from it."""
+        exact engine's (DAQP's to its tolerance, 1e-6, otherwise) and the next ticks start from it. Not tried
+        (`check` false: the tick after a back-off, whose one guess, a set read off DAQP's answer, was wrong):
+        DAQP's answer, and a longer back-off."""
         dq = self._daqp_solver
         if dq is None:
             dq = self._daqp_solver = HQPSolver(self.n, self.rtol, engine="daqp")
         x = dq.solve(J, lo, hi, rows, lams, q0)
         self.iterations = dq.iterations
         self.states, self.holds = _seeded(J, lo, hi, level, len(rows), x)
+        if not check:
+            self._seed_misses += 1
+            self._daqp_only = min(2 ** self._seed_misses - 1, HYBRID_BACKOFF)
+            self.path = "daqp"
+            return x
         self._resume = None
         self._flipped = set()
         self.want_resume = False

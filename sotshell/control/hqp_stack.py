@@ -26,9 +26,11 @@ if TYPE_CHECKING:
 
 
 DEFAULT_ENGINE = "daqp"
-"""The HQP engine of a stack (SolverKine/SOTH: `setEngine`): DAQP's hierarchical QP, the fastest on robot stacks
-(benchmarks/results/bench_limits.txt); "exact": `control.hqp`'s own search (matches the level-by-level
-reference to 1e-8 on random hierarchies where DAQP 0.11 does not: benchmarks/results/bench_hqp.txt)."""
+"""The HQP engine of a stack (SolverKine/SOTH: `setEngine`): DAQP's hierarchical QP, the shortest tails where the
+active set changes every few ticks (reach-far); "exact": `control.hqp`'s own search (matches the level-by-level
+reference to 1e-8 on random hierarchies where DAQP 0.11 does not: benchmarks/results/bench_hqp.txt); "hybrid":
+the exact engine's warm start and DAQP where it fails, the strict optimum and the fastest where the active set is
+steady (talos-limits: benchmarks/results/bench_limits.txt; docs/inequalities.md says why it is not the default)."""
 
 
 def is_bounded(task: object) -> bool:

@@ -159,8 +159,8 @@ def connect_session(args: argparse.Namespace) -> int:
 
     from .remote.shell import main as remote_main
 
-    out = Console(highlight=False, soft_wrap=True)
-    err = Console(stderr=True, highlight=False, soft_wrap=True)
+    out = Console(highlight=False, soft_wrap=True, emoji=False)
+    err = Console(stderr=True, highlight=False, soft_wrap=True, emoji=False)
     return remote_main(args.connect, args.files, args.lines, args.interactive, args.timeout, args.naming, out, err)
 
 
@@ -187,8 +187,8 @@ def run_session(args: argparse.Namespace) -> int:
     from .errors import ExitRequest, SotError
     from .shell.summary import run_summary
 
-    out = Console(highlight=False, soft_wrap=True)
-    err = Console(stderr=True, highlight=False, soft_wrap=True)
+    out = Console(highlight=False, soft_wrap=True, emoji=False)
+    err = Console(stderr=True, highlight=False, soft_wrap=True, emoji=False)
     problem = _robot_problem(args.robot)
     if problem is not None:  # said at start, not at the first script line that needs the robot
         err.print(f"sotshell: error: --robot {args.robot}: {problem}", style="bold red", markup=False)

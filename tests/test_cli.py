@@ -107,3 +107,15 @@ def test_one_prompt_loop_groups_piped_lines_into_blocks(monkeypatch):
                      lambda: "sot> ", "banner", quiet, quiet)
     assert ran == [("echo a", "<stdin:1>"), ("proc p\n-> echo b\nendproc", "<stdin:2>"), ("p", "<stdin:6>")]
     assert ok is False
+
+
+def test_text_is_printed_as_written_not_as_emoji(tmp_path):
+    """rich turns ':warning:' into an emoji unless told not to: the user's text (an echo, a located error, a line
+    from the prompt) comes out as written, so that a message, its caret and a grep of the output stay right."""
+    f = tmp_path / "colons.sot"
+    f.write_text("echo a :warning: b :thumbs_up:\nnew :smile: x\n")
+    r = sotshell(str(f))
+    assert r.stdout.splitlines()[0] == "a :warning: b :thumbs_up:"
+    assert f"{f}:2:" in r.stderr and ":smile:" in r.stderr
+    r = sotshell(stdin="echo :rocket:\n")
+    assert ":rocket:" in r.stdout

@@ -96,12 +96,14 @@ def test_a_sweep_of_four_runs_on_two_workers(tmp_path):
 
 def test_a_run_over_its_time_limit_is_recorded_as_timed_out(tmp_path):
     out = tmp_path / "rows.csv"
-    r = sweep(str(STAND), "--param", "ticks=20,100000", "--robot", "g1", "--workers", "1", "--timeout", "8",
+    # (10 million ticks, 14 simulated hours, cannot end within 8 s; 100000 once did in CI: G1 standing on its posture
+    # task ticks in about 80 us here, and the run ended "ok" before its limit)
+    r = sweep(str(STAND), "--param", "ticks=20,10000000", "--robot", "g1", "--workers", "1", "--timeout", "8",
               "-o", str(out), "-q")
     assert r.returncode == 0, r.stderr + r.stdout
     with out.open(newline="") as f:
         rows = list(csv.DictReader(f))
-    assert [(r["ticks"], r["status"]) for r in rows] == [("20", "ok"), ("100000", "timed out")]
+    assert [(r["ticks"], r["status"]) for r in rows] == [("20", "ok"), ("10000000", "timed out")]
     assert "time limit" in rows[1]["error"] and rows[0]["error"] == ""
 
 

@@ -200,7 +200,7 @@ def test_hybrid_engine_backs_off_to_daqp_where_its_sets_keep_failing():
     assert retries and all(g == 1 and p in ("fast", "daqp") for g, p in retries), retries
     assert any(p == "daqp" for _, p in retries)
     hyb.reset_aset()
-    assert hyb._daqp_only == 0 and hyb._seed_misses == 0 and not hyb._retry
+    assert hyb._daqp_only == 0 and hyb._backoffs == 0 and not hyb._retry
 
 
 def test_the_solver_loads_its_libraries_when_it_is_made():

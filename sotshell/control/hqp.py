@@ -80,11 +80,12 @@ ENGINES = ("exact", "daqp", "hybrid")
 two (hybrid: the warm start, and DAQP where it fails, its answer seeding the next ticks' warm start)."""
 HYBRID_GUESSES = 2
 """The hybrid engine's guesses of the active set per solve (the last ones, then amended) before DAQP answers."""
-HYBRID_BACKOFF = 31
+HYBRID_BACKOFF = 255
 """The most ticks the hybrid engine leaves to DAQP alone after the active sets read off its answers proved wrong
 (1, 3, 7, ... after 1, 2, 3, ... such ticks in a row): a stack whose active set changes every tick costs DAQP's
 time, not the failed guesses'. The tick after a back-off makes one guess, the set read off the last DAQP answer
-(reach-far, Talos: 1055 -> 857 guesses over the run, 76 -> 18 of them by the level-by-level path)."""
+(reach-far, Talos: 1055 -> 857 guesses over the run, 76 -> 18 of them by the level-by-level path); wrong, it backs
+off again at once, for longer. (31 until stop 44: reach-far's retries failed, 1.5 ms each, 45 us a tick.)"""
 SEED_TOL = 1e-7
 """`_seeded`: a row of DAQP's answer within this of a bound (relative to 1 + its value) is at it."""
 DAQP_INF = 1e30
@@ -153,7 +154,7 @@ class HQPSolver:
         self.turn_levels = True
         self._daqp_layout: _DaqpLayout | None = None
         self._daqp_solver: HQPSolver | None = None  # engine="hybrid": DAQP where the warm start fails
-        self._seed_misses = 0  # hybrid: the active sets read off DAQP's answer found wrong in a row
+        self._backoffs = 0  # hybrid: back-offs in a row (the next lasts 2 ** this - 1 ticks, HYBRID_BACKOFF at most)
         self._daqp_only = 0  # hybrid: the ticks DAQP answers alone before the warm start is tried again
         self._retry = False  # hybrid: this tick follows a back-off (one guess, then DAQP without a check)
         self._daqp = None  # the daqp module (imported here for the engines that call it)
@@ -209,7 +210,7 @@ class HQPSolver:
             self._daqp_layout.lam = None
         if self._daqp_solver is not None:
             self._daqp_solver.reset_aset()
-        self._seed_misses = self._daqp_only = 0
+        self._backoffs = self._daqp_only = 0
         self._retry = False
 
     def solve_levels(self, levels: Sequence[Bounded], damping: float = 1e-6,
@@ -255,6 +256,8 @@ class HQPSolver:
                     out[...] = qd
                     return out
                 return qd
+        elif self._daqp_only > 0 and self._layout == rows and self.states.shape == (total,):
+            return self._backing_off(J, lo, hi, rows, lams, q0, out)  # (engine="hybrid"; DAQP checks the rows)
         else:
             self._check(J, lo, hi, rows)
         x0 = np.zeros(n) if q0 is None else np.array(q0, dtype=float)
@@ -269,23 +272,6 @@ class HQPSolver:
         self._resume = None
         if self._layout is None:
             self._hist.clear()
-        elif self._daqp_only > 0 and self.engine == "hybrid":
-            # (the active set read off DAQP's answer was wrong lately: DAQP alone for a few ticks, the warm start
-            # tried again after them)
-            self._daqp_only -= 1
-            qd = self._daqp_solver.solve(J, lo, hi, rows, lams, q0)
-            self.iterations = self._daqp_solver.iterations
-            self.path = "daqp, backing off"
-            if self._daqp_only == 0:
-                # the next tick tries again, from the active set read off this tick's answer (the sets of the
-                # ticks before the back-off are up to 31 ticks old), once (`_retry`)
-                self.states, self.holds = _seeded(J, lo, hi, level, len(rows), qd)
-                self._hist.clear()
-                self._retry = True
-            if out is not None:
-                out[...] = qd
-                return out
-            return qd
         elif len(self._hist) > 1:
             # the active sets of the last ticks as they were, the one that was right last time first (a controller
             # that chatters between two active sets, one tick each, finds its set two ticks back)
@@ -326,7 +312,7 @@ class HQPSolver:
             self.path = "fast"
             self.iterations = 0
             if self._retry:  # (the set read off DAQP's answer was right: back-offs start again from one tick)
-                self._seed_misses = 0
+                self._backoffs = 0
         self._retry = False
         cache = self._seg_cache if self._seg_cache is not None and self.path == "fast" else {}
         self._seg_cache = None
@@ -340,6 +326,29 @@ class HQPSolver:
         return qd
 
     # ------------------------------------------------------------------ the hybrid engine's fallback
+    def _backing_off(self, J: np.ndarray, lo: np.ndarray, hi: np.ndarray, rows: tuple[int, ...],
+                     lams: tuple[float, ...], q0: np.ndarray | None, out: np.ndarray | None) -> np.ndarray:
+        """engine="hybrid" while it backs off (the active sets read off DAQP's answers were wrong lately): DAQP alone,
+        the warm start tried again after `_daqp_only` ticks."""
+        self._daqp_only -= 1
+        self.guesses = 0
+        qd = self._daqp_solver.solve(J, lo, hi, rows, lams, q0)
+        self.iterations = self._daqp_solver.iterations
+        self.path = "daqp, backing off"
+        if self._daqp_only == 0:
+            # the next tick tries again, from the active set read off this tick's answer (the sets of the ticks
+            # before the back-off are up to 255 ticks old), once (`_retry`)
+            lv = self._level
+            if lv is None or lv[0] != rows:
+                lv = self._level = (rows, np.repeat(np.arange(len(rows)), rows))
+            self.states, self.holds = _seeded(J, lo, hi, lv[1], len(rows), qd)
+            self._hist.clear()
+            self._retry = True
+        if out is not None:
+            out[...] = qd
+            return out
+        return qd
+
     def _from_daqp(self, J: np.ndarray, lo: np.ndarray, hi: np.ndarray, rows: tuple[int, ...],
                    lams: tuple[float, ...], level: np.ndarray, x0: np.ndarray,
                    q0: np.ndarray | None, check: bool = True) -> np.ndarray:
@@ -356,8 +365,7 @@ class HQPSolver:
         self.iterations = dq.iterations
         self.states, self.holds = _seeded(J, lo, hi, level, len(rows), x)
         if not check:
-            self._seed_misses += 1
-            self._daqp_only = min(2 ** self._seed_misses - 1, HYBRID_BACKOFF)
+            self._back_off()
             self.path = "daqp"
             return x
         self._resume = None
@@ -368,13 +376,18 @@ class HQPSolver:
         self.want_resume = True
         if qs is None:  # (its set, amended where it proved wrong, is the next tick's first guess)
             self._amend()
-            self._seed_misses += 1
-            self._daqp_only = min(2 ** self._seed_misses - 1, HYBRID_BACKOFF)
+            self._back_off()
             self.path = "daqp"
             return x
-        self._seed_misses = 0
+        self._backoffs = 0
         self.path = "daqp, seeded"
         return qs
+
+    def _back_off(self) -> None:
+        """DAQP alone for the next 1, 3, 7, ... ticks (`HYBRID_BACKOFF` at most), longer after each back-off in a
+        row: the warm start is tried again after them."""
+        self._backoffs += 1
+        self._daqp_only = min(2 ** self._backoffs - 1, HYBRID_BACKOFF)
 
     # ------------------------------------------------------------------ DAQP's hierarchical mode
     def _solve_daqp(self, J: np.ndarray, lo: np.ndarray, hi: np.ndarray, rows: tuple[int, ...],

@@ -122,6 +122,8 @@ class TaskSelfCollision(BoundedTask):
         import coal
 
         self._req = coal.DistanceRequest()
+        self._res = coal.DistanceResult()  # (cleared before each pair's query)
+        self._w = np.zeros(6)  # a pair's row in a body's jacobian: (n, (p - o) x n)
         self._bounded_deps()
 
     def bound_signals(self) -> list[Signal]:
@@ -206,29 +208,33 @@ class TaskSelfCollision(BoundedTask):
 
         pin.computeJointJacobians(m, data, q)
         req = self._req
+        res = self._res
+        w = self._w
         for r, (a, b) in enumerate(self.pairs):
             ja, ha, _ = self._hulls[a]
             jb, hb, _ = self._hulls[b]
             Ma, Mb = data.oMi[ja], data.oMi[jb]
-            res = coal.DistanceResult()
+            res.clear()
             d = coal.distance(ha, coal.Transform3s(Ma.rotation, Ma.translation),
                               hb, coal.Transform3s(Mb.rotation, Mb.translation), req, res)
-            p1, p2 = np.array(res.getNearestPoint1()), np.array(res.getNearestPoint2())
+            p1, p2 = res.getNearestPoint1(), res.getNearestPoint2()
             gap = p2 - p1
-            norm = float(np.linalg.norm(gap))
+            norm = math.sqrt(float(gap @ gap))
             n = gap / norm if norm > 1e-9 else np.array(res.normal)
             self._d[r] = d
-            self._J[r] = n @ (self._point_jacobian(jb, p2) - self._point_jacobian(ja, p1))
+            # the row n^T (J_p2 - J_p1), J_p = J_v - [p - o]x J_w the world velocity of a point p of a body whose
+            # joint is at o: n^T J_p = n^T J_v + ((p - o) x n)^T J_w (three products, no 3 x nv cross product)
+            row = self._J[r]
+            w[:3] = n
+            w[3:] = _cross(p2 - Mb.translation, n)
+            np.dot(w, pin.getJointJacobian(m, data, jb, pin.LOCAL_WORLD_ALIGNED), out=row)
+            w[:3] = -n
+            w[3:] = _cross(n, p1 - Ma.translation)
+            row += w @ pin.getJointJacobian(m, data, ja, pin.LOCAL_WORLD_ALIGNED)
         low = float(self._d.min())
         if low < self.min_distance:
             self.min_distance = low
         return self._d
-
-    def _point_jacobian(self, joint: int, p: np.ndarray) -> np.ndarray:
-        """The world velocity of the point p (world coordinates) of joint's body: J_v − [p − o]× J_ω."""
-        J = pin.getJointJacobian(self.model, self.data, joint, pin.LOCAL_WORLD_ALIGNED)
-        r = p - self.data.oMi[joint].translation
-        return J[:3] - np.cross(r, J[3:].T).T
 
     def _compute_jacobian(self, t: int) -> np.ndarray:
         self.distances(t)
@@ -248,3 +254,10 @@ class TaskSelfCollision(BoundedTask):
             return None
         return {"self_collision_min_distance_m": self.min_distance,
                 "self_collision_safety_distance_m": float(self.safetyDistance.value)}
+
+
+def _cross(a: np.ndarray, b: np.ndarray) -> tuple[float, float, float]:
+    """a x b of two 3-vectors (np.cross takes 10 us on them: it is written for arrays of vectors)."""
+    a0, a1, a2 = a.tolist()
+    b0, b1, b2 = b.tolist()
+    return (a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0)

@@ -65,12 +65,13 @@ class WalkRecorder:
         self.rec.anchor = [None, None]
 
     def measure(self, state: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
-        """Measured CoM, soles' positions (2, 3) and base height of the state (size nv)."""
+        """Measured CoM, soles' positions (2, 3) and base height of the state (size nv): one kinematics pass
+        (the CoM from its placements: `centerOfMass` given q would make a second one)."""
         m, d, q = self.robot.model, self.data, self.q
         self.robot.state_to_q(state, out=q)
         pin.forwardKinematics(m, d, q)
         feet = np.array([pin.updateFramePlacement(m, d, fid).translation for fid in self.fids])
-        com = pin.centerOfMass(m, d, q, False)
+        com = pin.centerOfMass(m, d, pin.KinematicLevel.POSITION, False)
         return com, feet, float(state[2])
 
     def tick(self, e: WalkingPatternGenerator, com: np.ndarray | None, feet: np.ndarray | None,

@@ -87,9 +87,12 @@ class Engine:
             if self.scheduler:
                 self.client = distributed.Client(self.scheduler, timeout="10s")
             else:
+                # (the workers' own log lines silenced below CRITICAL: a run's failure is the sweep's result, said
+                # with its run; what Dask logs is its teardown, e.g. a worker whose scheduler a Ctrl-C closed first
+                # logs "Failed to communicate with scheduler during heartbeat" with a traceback, seen once in CI)
                 self.cluster = distributed.LocalCluster(
                     n_workers=self.workers, threads_per_worker=1, processes=True, host="127.0.0.1",
-                    dashboard_address="127.0.0.1:0", silence_logs=logging.ERROR)
+                    dashboard_address="127.0.0.1:0", silence_logs=logging.CRITICAL)
                 self.client = distributed.Client(self.cluster)
         except (OSError, TimeoutError) as e:
             self.close()

@@ -259,3 +259,37 @@ def test_a_landed_foot_that_carries_nothing_goes_down_until_it_touches():
         it.execute("set stab.landingdescent -1")
     assert dict(load_description("talos").stabilizer)["landingdescent"] == 0.1  # the robot's gains
 
+
+
+def test_the_feet_heights_part_on_their_loads_in_a_double_support():
+    """Foot force difference control (`forcedifference`, G1's 0.05 m/s): in a double support whose ZMP reference
+    is between the soles, the foot that carries more than the plan gives it goes up and the other down, each by
+    half of gain x dt x (the loads' difference over their sum, less the plan's) a tick, within `landingdepth`;
+    loads as planned, a single support or a stopped stabilizer: the offset goes back with
+    `forcedifferencerecovery`. Off (Talos: 0), nothing moves."""
+    it = stabilizer(kfoot=0.0)
+    it.execute("set stab.landingtilt 0\nset stab.landingdescent 0\nset stab.forcedifferencerecovery 1000")
+    assert dict(load_description("g1").stabilizer)["forcedifference"] == 0.05  # the robot's gain
+    feed(it, (600.0, 0.0, 0.0), (200.0, 0.0, 0.0), 11)  # the left foot carries 3/4, the plan 1/2
+    left, right = corrected(it, 11, 11)
+    step = 0.05 * 0.005 * 0.5  # a tick: gain x dt x ((600 - 200) / 800 - 0) ...
+    rec = 1.0 - 0.005 / 1000  # ... less the decay of the offset
+    z = sum(step * rec ** k for k in range(11))  # (left - right, half on each foot)
+    assert left[2, 3] == pytest.approx(0.5 * z, rel=1e-9) and right[2, 3] == pytest.approx(-0.5 * z, rel=1e-9)
+    assert np.array_equal(left[:3, :3], np.eye(3)) and left[:2, 3] == pytest.approx([0.0, 0.1])
+    feed_from(it, (600.0, 0.0, 0.0), (200.0, 0.0, 0.0), 12, 2000)  # never levelled: 2 cm apart at most
+    left, right = corrected(it, 2000, 2000)
+    assert left[2, 3] - right[2, 3] == pytest.approx(0.02)
+    it.execute("set stab.contactphase 1\nset stab.forcedifferencerecovery 0.1")  # a single support: let go
+    left, right = corrected(it, 2001, 3000)
+    assert left[2, 3] == 0.0 and right[2, 3] == 0.0
+    it = stabilizer(kfoot=0.0)
+    it.execute("set stab.landingtilt 0\nset stab.landingdescent 0\nset stab.zmpref [3](0,0.05,0)")
+    feed(it, (600.0, 0.0, 0.0), (200.0, 0.0, 0.0), 100)  # the plan gives the left foot 3/4 too: nothing
+    assert np.array_equal(corrected(it, 100, 100)[0], np.array(EYE_M(0.0, 0.1)))
+    talos = stabilizer(robot="talos", kfoot=0.0)
+    talos.execute("set stab.landingtilt 0\nset stab.landingdescent 0")
+    feed(talos, (600.0, 0.0, 0.0), (200.0, 0.0, 0.0), 100)
+    assert np.array_equal(corrected(talos, 100, 100)[0], np.array(EYE_M(0.0, 0.1)))
+    with pytest.raises(SotError, match="forcedifference"):
+        it.execute("set stab.forcedifference -1")

@@ -172,13 +172,17 @@ def test_g1_pushed_forward_at_a_lift_off_sets_its_foot_down_on_the_floor():
     0.04 rad on its right sole's outer edge; the left foot landed above the floor and carried nothing for the
     whole double support, the weight then fell on it at once and a rocking grew until it fell. The landing
     descent (robots/g1.toml) sets the foot down: the walk goes on to its end. (So does the hip strategy, which
-    rolls the torso against the sideways part of the roll, and the angular momentum held at zero while walking:
+    rolls the torso against the sideways part of the roll, the angular momentum held at zero while walking, and,
+    since stop 44, the foot force difference control, which levels the robot onto both feet in the double support:
     without any of them, it falls.)"""
     w = _pushed("walk-push.sot", 720, 0, robot="g1", force=30)
     assert not w["fell"] and w["steps"] == 10 and w["max_foot_slip_m"] < 0.03
     no_hip = "featureHip.gains 0 0.02 0.3 0.05\n"
+    w = _pushed("walk-push.sot", 720, 0, robot="g1", force=30, extra=no_hip + MOMENTUM_OFF, landingdescent=0.0)
+    assert not w["fell"] and w["steps"] == 10  # the force difference control alone
     with pytest.raises(SotError, match="fell"):
-        _pushed("walk-push.sot", 720, 0, robot="g1", force=30, extra=no_hip + MOMENTUM_OFF, landingdescent=0.0)
+        _pushed("walk-push.sot", 720, 0, robot="g1", force=30, extra=no_hip + MOMENTUM_OFF, landingdescent=0.0,
+                forcedifference=0.0)
     w = _pushed("walk-push.sot", 720, 0, robot="g1", force=30, landingdescent=0.0)
     assert not w["fell"] and w["steps"] == 10
 

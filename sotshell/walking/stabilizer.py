@@ -266,6 +266,18 @@ class Stabilizer(Entity):
                                           validator=_positive("landingload"),
                                           doc="the share of the weight the ZMP reference gives a foot above which "
                                               "it goes down while it carries nothing (default 0.3)")
+        self.forcedifference = self.add_input("forcedifference", types.DOUBLE,
+                                              default=gains.get("forcedifference", 0.0),
+                                              validator=_positive("forcedifference"),
+                                              doc="foot force difference control in the double supports (Kajita et "
+                                                  "al. 2010): the feet's heights part at this rate, m/s, per unit "
+                                                  "of the weight's share that the feet carry off the plan's (0: off; "
+                                                  "default: the robot's, else 0)")
+        self.forcedifferencerecovery = self.add_input("forcedifferencerecovery", types.DOUBLE,
+                                                      default=gains.get("forcedifferencerecovery", 0.5),
+                                                      validator=_positive("forcedifferencerecovery", strict=True),
+                                                      doc="time constant that brings the feet's height difference "
+                                                          "back to zero, s (default 0.5)")
         self.leftfootrefcorrected = self.add_output("leftfootrefcorrected", types.HOMO, self._left_corrected,
                                                     always=True, doc="the left sole reference, tilted (feet task)")
         self.rightfootrefcorrected = self.add_output("rightfootrefcorrected", types.HOMO, self._right_corrected,
@@ -285,6 +297,7 @@ class Stabilizer(Entity):
         self._lt_pivot = np.zeros((2, 3))
         self._lt_yaw = np.zeros(2)  # the heading the tilt was read in
         self._dz = np.zeros(2)  # the landing descent of each foot (m, <= 0), added to its reference's height
+        self._fdz = 0.0  # the force difference control's left-minus-right height offset (m), half on each foot
         self._unloaded = 0.0  # how long (s) the landed foot has carried nothing it should in this double support
         self._swung: int | None = None  # the foot (0 left, 1 right) in the air in the last single support
         self.comrefcorrected = self.add_output("comrefcorrected", types.VECTOR, self._corrected, always=True,
@@ -387,8 +400,9 @@ class Stabilizer(Entity):
         refs = (self.leftfootref(t), self.rightfootref(t))
         kfoot = self.kfoot(t)
         descent = self.landingdescent(t) if self.active else 0.0
+        kfd = self.forcedifference(t) if self.active else 0.0
         on = self.active and kfoot > 0.0  # off: the sensors are not even read
-        wrenches = (self.forceLLEG(t), self.forceRLEG(t)) if on or descent > 0.0 else ()
+        wrenches = (self.forceLLEG(t), self.forceRLEG(t)) if on or descent > 0.0 or kfd > 0.0 else ()
         sensed = bool(wrenches) and all(w.shape == (6,) for w in wrenches)
         on = on and sensed
         if not on:
@@ -399,7 +413,10 @@ class Stabilizer(Entity):
         if not self.active:
             self._lt[:] = 0.0  # (stopped: the references as they are, at once)
             self._dz[:] = 0.0
+            self._fdz = 0.0
         else:
+            if (kfd > 0.0 and sensed) or self._fdz != 0.0:
+                self._force_difference(t, dt, refs, wrenches if sensed else None, kfd)
             w = self.landingtilt(t)
             if w > 0.0 or self._lt.any():
                 self._landing_tilt(t, dt, refs, w)
@@ -422,6 +439,8 @@ class Stabilizer(Entity):
                 out[:3, :3] = out[:3, :3] @ _roll_pitch(self._theta[i, 0], self._theta[i, 1])
             if self._dz[i] != 0.0:
                 out[2, 3] += self._dz[i]
+            if self._fdz != 0.0:
+                out[2, 3] += 0.5 * self._fdz if i == 0 else -0.5 * self._fdz
 
     def _landing_descent(self, t: int, dt: float, refs: tuple[np.ndarray, np.ndarray],
                          wrenches: tuple[np.ndarray, np.ndarray] | None, speed: float) -> None:
@@ -459,6 +478,30 @@ class Stabilizer(Entity):
             for i in (0, 1):
                 if not down[i] and dz[i] != 0.0:
                     _release(dz[i:i + 1], a)
+
+    def _force_difference(self, t: int, dt: float, refs: tuple[np.ndarray, np.ndarray],
+                          wrenches: tuple[np.ndarray, np.ndarray] | None, gain: float) -> None:
+        """Foot force difference control (Kajita et al. 2010): in a double support the difference of the feet's
+        measured vertical forces is brought to the plan's (the ZMP reference's place between the soles) by parting
+        their heights, the overloaded foot raised and the other lowered, each by half, at ``gain`` m/s per unit of
+        the weight's share off the plan; the offset decays with `forcedifferencerecovery` and stays within
+        `landingdepth`. A robot rocking from one sole's edge to the other's in a double support (G1 after a push:
+        the whole weight on one foot, then on the other) is levelled onto both feet."""
+        a = min(1.0, dt / self.forcedifferencerecovery(t))
+        z = self._fdz - a * self._fdz
+        if wrenches is not None and self.contactphase(t) == 0 and gain > 0.0:
+            fl, fr = max(float(wrenches[0][2]), 0.0), max(float(wrenches[1][2]), 0.0)
+            total = fl + fr
+            if total > 0.0:
+                zmp = _point(self.zmpref, t)
+                a_, b_ = refs[0][:2, 3], refs[1][:2, 3]
+                seg = b_ - a_
+                den = float(seg @ seg)
+                right = min(max(float((zmp[:2] - a_) @ seg) / den, 0.0), 1.0) if den > 0.0 else 0.5
+                # (fl - fr) / total against the plan's (1 - right) - right: > 0, the left foot carries too much
+                z += gain * dt * ((fl - fr) / total - (1.0 - 2.0 * right))
+        lim = self.landingdepth(t)
+        self._fdz = min(max(z, -lim), lim) if abs(z) >= 1e-9 else 0.0
 
     def _landing_tilt(self, t: int, dt: float, refs: tuple[np.ndarray, np.ndarray], w: float) -> None:
         """The swing foot lands on the floor the robot really stands on (Kajita et al. 2010's foot height control,

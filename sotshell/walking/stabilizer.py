@@ -58,6 +58,13 @@ goes with `landingrecovery`, as the landing tilt's, so that the double support r
 pushed during a side step (the feet 0.27 m apart), landed a foot that carried 0 N for the whole double support;
 the other foot lifted off on time, the robot dropped onto the landed foot (2.1 kN) and fell over it.
 
+**Both feet loaded as planned** (`forcedifference`, Kajita 2010's foot force difference control): in a double
+support the feet's heights part on their measured vertical loads, the foot that carries more than the ZMP
+reference gives it raised and the other lowered, each by half of `forcedifference` m/s times the loads' difference
+over their sum less the plan's, `landingdepth` apart at most, let go with `forcedifferencerecovery`. Seen: G1,
+pushed late in a double support, took the push and went on rocking from one sole's edge to the other (the whole
+weight on one foot even with both down) until it tipped over an outer edge.
+
 `stab.stop` makes the outputs equal to the references (the open-loop walk); `stab.start` closes the loops again.
 The output is computed once per tick (dt: the robot's period, 5 ms by default; a gap in time is integrated
 as one longer step).
@@ -160,6 +167,15 @@ def _roll_pitch(roll: float, pitch: float) -> np.ndarray:
     """R = Ry(pitch) Rx(roll): a sole's tilt in its own frame."""
     cr, sr, cp, sp = math.cos(roll), math.sin(roll), math.cos(pitch), math.sin(pitch)
     return np.array([[cp, sp * sr, sp * cr], [0.0, cr, -sr], [-sp, cp * sr, cp * cr]])
+
+
+def _planned_right_share(zmp: np.ndarray, refs: tuple[np.ndarray, np.ndarray]) -> float:
+    """The share of the weight a double support's plan gives the right foot: the ZMP reference's place along the
+    segment from the left sole to the right one (0 on the left sole, 1 on the right, 0.5 for feet at one place)."""
+    a, b = refs[0][:2, 3], refs[1][:2, 3]
+    seg = b - a
+    den = float(seg @ seg)
+    return min(max(float((zmp[:2] - a) @ seg) / den, 0.0), 1.0) if den > 0.0 else 0.5
 
 
 def _point(sig: Input, t: int, empty_ok: bool = False) -> np.ndarray:
@@ -460,11 +476,7 @@ class Stabilizer(Entity):
             fl, fr = max(float(wrenches[0][2]), 0.0), max(float(wrenches[1][2]), 0.0)
             total = fl + fr
             if total > 0.0:  # (nothing on the floor at all, a hop: no share to read)
-                zmp = _point(self.zmpref, t)
-                a, b = refs[0][:2, 3], refs[1][:2, 3]
-                seg = b - a
-                den = float(seg @ seg)
-                right = min(max(float((zmp[:2] - a) @ seg) / den, 0.0), 1.0) if den > 0.0 else 0.5
+                right = _planned_right_share(_point(self.zmpref, t), refs)
                 planned = right if i == 1 else 1.0 - right
                 if planned > self.landingload(t) and (fr if i == 1 else fl) < UNLOADED_SHARE * total:
                     self._unloaded += dt
@@ -493,11 +505,7 @@ class Stabilizer(Entity):
             fl, fr = max(float(wrenches[0][2]), 0.0), max(float(wrenches[1][2]), 0.0)
             total = fl + fr
             if total > 0.0:
-                zmp = _point(self.zmpref, t)
-                a_, b_ = refs[0][:2, 3], refs[1][:2, 3]
-                seg = b_ - a_
-                den = float(seg @ seg)
-                right = min(max(float((zmp[:2] - a_) @ seg) / den, 0.0), 1.0) if den > 0.0 else 0.5
+                right = _planned_right_share(_point(self.zmpref, t), refs)
                 # (fl - fr) / total against the plan's (1 - right) - right: > 0, the left foot carries too much
                 z += gain * dt * ((fl - fr) / total - (1.0 - 2.0 * right))
         lim = self.landingdepth(t)

@@ -14,6 +14,7 @@ from __future__ import annotations
 import argparse
 import importlib
 import json
+import math
 import re
 import sys
 from dataclasses import dataclass
@@ -172,6 +173,13 @@ SECTIONS = [
             "sotshell sweep demos/walk-push.sot --robot g1 --param pushtick=37:2737:100 --param angle=0:315:45 "
             "--param force=20 --param aftertick=2100 --workers 2 "
             "-o benchmarks/results/push-map-g1-whole-walk-20n-offset.json"),
+    Section("push-map-g1-random-30n", "Push recovery at random instants and directions, G1 at 30 N",
+            "demos/walk-push.sot, 160 pushes of 30 N x 0.2 s at random instants of the whole walk (10-2700 ticks), "
+            "random directions (0-359 deg), on the chest or the pelvis, with the foot force difference control "
+            "(stop 44; the same sample before it: 12 fell, docs/push-map.md)",
+            "sotshell sweep demos/walk-push.sot --robot g1 --samples 160 --seed 44 --param pushtick=10:2700:1 "
+            "--param angle=0:359:1 --param force=30 --param point=chest,waist --param aftertick=2700 --workers 2 "
+            "-o benchmarks/results/push-map-g1-random-30n.json"),
     Section("push-map-g1-cycle-hip", "Push recovery over a gait cycle, G1, the hip strategy",
             "as push-map-g1-cycle (30 N), with the hip strategy (robots/g1.toml [hip_strategy])",
             "sotshell sweep demos/walk-push.sot --robot g1 --param pushtick=720:1070:50 --param angle=0:315:45 "
@@ -504,6 +512,7 @@ _XEON = "the 2-core shared VM (Intel Xeon, AVX-512), 2 workers"
 _EPYC = "the 2-core shared VM (AMD EPYC), 2 workers"
 
 RECORDED = {
+    "push-map-g1-random-30n": f"2026-12-25 07:52-07:56, {_EPYC}, alone on the machine (stop 44)",
     "push-map-g1-cycle-momentum-epyc": f"2026-12-25 00:39:45-00:41:09, {_EPYC}, alone on the machine (stop 40)",
     "push-map-g1-0.1s-momentum-epyc": f"2026-12-25 00:41:09-00:42:29, {_EPYC}, alone on the machine (stop 40)",
     "push-map-g1-cycle-yaw-only": f"2026-12-25 01:28:29-01:30:01, {_EPYC}, alone on the machine (stop 40)",
@@ -689,6 +698,20 @@ def push_table(data: dict[str, Any]) -> str:
     return "\n".join(out)
 
 
+def sample_table(data: dict[str, Any]) -> str:
+    """A random sample of pushes (`sweep --samples`): how many fell, the falls (instant, direction, point) and the
+    survivors' largest slip."""
+    rows = data["rows"]
+    fell = sorted((r for r in rows if r.get("status") == "fell" or r.get("fell")), key=lambda r: float(r["pushtick"]))
+    ok = [r for r in rows if r.get("status") == "ok"]
+    slip = max((float(r.get("walk.max_foot_slip_m") or 0.0) for r in ok), default=math.nan)
+    forces = sorted({float(r["force"]) for r in rows})
+    out = [f"{len(rows)} pushes of {', '.join(f'{f:g}' for f in forces)} N: {len(fell)} fell; the survivors' largest "
+           f"slip {100 * slip:.2f} cm", "", "| fell: tick | direction | point |", "|---|---|---|"]
+    out += [f"| {float(r['pushtick']):g} | {float(r['angle']):g}° | {r.get('point', 'chest')} |" for r in fell]
+    return "\n".join(out)
+
+
 def plan_table(data: dict[str, Any]) -> str:
     """Unpushed walks of other plans: per step length and timing, whether the walk went on to its end (its
     largest foot slip, cm) or fell (when, s)."""
@@ -717,7 +740,7 @@ def body(sec: Section, data: Any, text: str | None) -> str:
     if sec.module is not None and data is not None:
         return importlib.import_module(f"benchmarks.{sec.module}").table(data).rstrip("\n")
     if sec.stem.startswith("push-map") and data is not None:
-        return push_table(data)
+        return sample_table(data) if data.get("sweep", {}).get("samples") else push_table(data)
     if sec.stem.startswith("walk-plans") and data is not None:
         return plan_table(data)
     if text is not None:

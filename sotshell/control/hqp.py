@@ -261,10 +261,7 @@ class HQPSolver:
         else:
             self._check(J, lo, hi, rows)
         x0 = np.zeros(n) if q0 is None else np.array(q0, dtype=float)
-        lv = self._level
-        if lv is None or lv[0] != rows:
-            lv = self._level = (rows, np.repeat(np.arange(len(rows)), rows))
-        level = lv[1]
+        level = self._level_of(rows)
         if self._layout != rows or self.states.shape != (total,):
             self._layout = None
         qd = None
@@ -325,6 +322,13 @@ class HQPSolver:
             return out
         return qd
 
+    def _level_of(self, rows: tuple[int, ...]) -> np.ndarray:
+        """The level of each stacked row for levels of sizes `rows` (kept while the sizes are)."""
+        lv = self._level
+        if lv is None or lv[0] != rows:
+            lv = self._level = (rows, np.repeat(np.arange(len(rows)), rows))
+        return lv[1]
+
     # ------------------------------------------------------------------ the hybrid engine's fallback
     def _backing_off(self, J: np.ndarray, lo: np.ndarray, hi: np.ndarray, rows: tuple[int, ...],
                      lams: tuple[float, ...], q0: np.ndarray | None, out: np.ndarray | None) -> np.ndarray:
@@ -338,10 +342,7 @@ class HQPSolver:
         if self._daqp_only == 0:
             # the next tick tries again, from the active set read off this tick's answer (the sets of the ticks
             # before the back-off are up to 255 ticks old), once (`_retry`)
-            lv = self._level
-            if lv is None or lv[0] != rows:
-                lv = self._level = (rows, np.repeat(np.arange(len(rows)), rows))
-            self.states, self.holds = _seeded(J, lo, hi, lv[1], len(rows), qd)
+            self.states, self.holds = _seeded(J, lo, hi, self._level_of(rows), len(rows), qd)
             self._hist.clear()
             self._retry = True
         if out is not None:
@@ -1707,7 +1708,8 @@ def _equalize_rows(R: np.ndarray, b: np.ndarray) -> None:
 
 
 def _hqp_kernel() -> Any:
-    """The compiled bookkeeping of the DAQP engine (control/compiled/hqp_kernel.c), None where it cannot be had."""
+    """The HQP kernel (control/compiled/hqp_kernel.c: the DAQP engine's bookkeeping, the exact engine's checks of a
+    warm start), None where it cannot be had."""
     return compiled.hqp()
 
 

@@ -155,12 +155,9 @@ def _main(argv: list[str] | None) -> int:
 
 def connect_session(args: argparse.Namespace) -> int:
     """--connect: the same prompt, lines and scripts, run by a remote server."""
-    from rich.console import Console
-
     from .remote.shell import main as remote_main
 
-    out = Console(highlight=False, soft_wrap=True, emoji=False)
-    err = Console(stderr=True, highlight=False, soft_wrap=True, emoji=False)
+    out, err = _consoles()
     return remote_main(args.connect, args.files, args.lines, args.interactive, args.timeout, args.naming, out, err)
 
 
@@ -181,14 +178,20 @@ def build_session(args: argparse.Namespace, variables: dict[str, str], sink: Any
     return it
 
 
-def run_session(args: argparse.Namespace) -> int:
+def _consoles() -> tuple[Any, Any]:
+    """The command line's stdout and stderr consoles: text printed as written (no highlighting, no emoji codes:
+    `echo a :warning: b` and a located error's line stay what the user typed), long lines not cut."""
     from rich.console import Console
 
+    return (Console(highlight=False, soft_wrap=True, emoji=False),
+            Console(stderr=True, highlight=False, soft_wrap=True, emoji=False))
+
+
+def run_session(args: argparse.Namespace) -> int:
     from .errors import ExitRequest, SotError
     from .shell.summary import run_summary
 
-    out = Console(highlight=False, soft_wrap=True, emoji=False)
-    err = Console(stderr=True, highlight=False, soft_wrap=True, emoji=False)
+    out, err = _consoles()
     problem = _robot_problem(args.robot)
     if problem is not None:  # said at start, not at the first script line that needs the robot
         err.print(f"sotshell: error: --robot {args.robot}: {problem}", style="bold red", markup=False)

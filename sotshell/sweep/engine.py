@@ -89,7 +89,8 @@ class Engine:
             else:
                 # (the workers' own log lines silenced below CRITICAL: a run's failure is the sweep's result, said
                 # with its run; what Dask logs is its teardown, e.g. a worker whose scheduler a Ctrl-C closed first
-                # logs "Failed to communicate with scheduler during heartbeat" with a traceback, seen once in CI)
+                # logs "Failed to communicate with scheduler during heartbeat" with a traceback, seen once in a full
+                # run of the test suite)
                 self.cluster = distributed.LocalCluster(
                     n_workers=self.workers, threads_per_worker=1, processes=True, host="127.0.0.1",
                     dashboard_address="127.0.0.1:0", silence_logs=logging.CRITICAL)

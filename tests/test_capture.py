@@ -33,7 +33,11 @@ def test_a_walk_of_some_steps_ends_standing():
         assert p.stance == "both" and p.left == math.inf and p.next_swing == "left"
     assert phase_at(60.0, 2.6, 0.8, 0.2).left < 1.0  # (without an end: still walking)
     standing = capture_force(TALOS, phase_at(60.0, 2.6, 0.8, 0.2, steps=10), 90.0, 0.2)
-    assert standing == pytest.approx(capture_force(TALOS, GaitPhase("both", 1.0, "left"), 90.0, 0.2))
+    assert standing == pytest.approx(capture_force(TALOS, GaitPhase("both", math.inf, "left"), 90.0, 0.2))
+    # standing, the DCM is where the ZMP is (the middle): the ankles hold the room to the sole's edge from there
+    w = TALOS.omega
+    hold = TALOS.mass * w * w * math.exp(w * 0.2) / (math.exp(w * 0.2) - 1.0)  # N per metre of ZMP room
+    assert standing >= hold * (0.5 * TALOS.sole_width + 0.5 * TALOS.foot_spacing) - 1e-9
 
 
 def test_the_ankles_alone_match_the_closed_form():
@@ -153,12 +157,13 @@ def test_the_push_height_of_the_chest_is_its_body_s_centre_of_mass():
     assert push_height("g1", "no_such_frame") is None
 
 
-def test_a_double_support_has_the_room_that_its_planned_zmp_leaves():
+def test_a_double_support_has_the_room_that_its_planned_dcm_leaves():
     """In a double support the plan moves the ZMP across, from the sole of the foot about to swing to the other
-    one: pushed sideways, the room left is the hull's edge on the push's side from where the plan has the ZMP,
-    not from the middle of the feet. Late in a double support the bound toward the next stance foot falls to
-    the single support's (that foot's sole alone: the foot about to swing cannot step across it), and toward
-    the foot about to swing it grows; the first double support starts from the middle, standing ends there."""
+    one, and its DCM leads it (50 ms before the lift-off the ZMP is 3/4 of the way, the DCM nearly on the next
+    stance sole). Pushed sideways, the lift-off held for as long as it takes leaves the plan: the room is the
+    hull's edge on the push's side from where the plan's DCM is (the LIP's ξ(Δ) <= edge), not from the plan's
+    ZMP. So along the double support the bound toward the next stance foot falls, toward the foot about to
+    swing it grows, and late in it the first is little above the single support's on that foot's sole alone."""
     ds = [phase_at(2.6 + 0.8 + f * 0.2, 2.6, 0.8, 0.2) for f in (0.0, 0.25, 0.5, 0.75, 1.0 - 1e-9)]
     assert [p.share for p in ds] == pytest.approx([0.0, 0.25, 0.5, 0.75, 1.0])
     assert all(p.stance == "both" and p.next_swing == "right" for p in ds)  # the right foot swings next
@@ -166,12 +171,24 @@ def test_a_double_support_has_the_room_that_its_planned_zmp_leaves():
     toward_swing = [capture_force(TALOS, p, 270.0, 0.2) for p in ds]
     assert all(a > b for a, b in zip(toward_stance, toward_stance[1:]))
     assert all(a < b for a, b in zip(toward_swing, toward_swing[1:]))
-    assert toward_stance[2] == pytest.approx(toward_swing[2])  # the middle: the same room either way
     ss_inward = capture_force(TALOS, phase_at(2.6 + 1.0 + 1e-9, 2.6, 0.8, 0.2), 90.0, 0.2)  # just lifted off
-    assert toward_stance[-1] == pytest.approx(ss_inward, rel=0.05)
+    assert ss_inward < toward_stance[-1] < 1.2 * ss_inward
     w = TALOS.omega
     hold = TALOS.mass * w * w * math.exp(w * 0.2) / (math.exp(w * 0.2) - 1.0)  # N per metre of ZMP room
-    assert toward_stance[3] == pytest.approx(hold * (0.5 * TALOS.sole_width + 0.25 * TALOS.foot_spacing))
+    for p, f in zip(ds, toward_stance):
+        # the plan's DCM: the LIP's bounded solution under the plan's ZMP, a Riemann sum of ω ∫ exp(-ω s) p(s) ds
+        # over the double support's ramp, then swings on alternate soles and ramps across (2 ms, 8 s)
+        def zmp(s, p=p):
+            if s < p.left:
+                return p.share + (1.0 - p.share) * s / p.left
+            k, into = divmod(s - p.left, 1.0)
+            side = 1.0 if int(k) % 2 == 0 else 0.0
+            return side if into < 0.8 else side + (1.0 - 2.0 * side) * (into - 0.8) / 0.2
+        h = 0.002
+        u = sum(w * math.exp(-w * (i + 0.5) * h) * zmp((i + 0.5) * h) * h for i in range(4000))
+        assert f == pytest.approx(hold * (0.5 * TALOS.sole_width + (1.0 - u) * TALOS.foot_spacing), rel=1e-5)
+        if p.share < 0.9:  # (the DCM ahead of the ZMP, toward the next stance foot; at the lift-off the ZMP is on
+            assert 1.0 - u < 1.0 - p.share  # that sole and the DCM already turns toward the next landing)
     # the first double support: the middle during the still start, then toward the first stance sole
     assert phase_at(1.0, 2.6, 0.8, 0.2, first_double=1.0).share == pytest.approx(0.5)
     assert phase_at(2.2, 2.6, 0.8, 0.2, first_double=1.0).share == pytest.approx(0.8)
@@ -191,3 +208,34 @@ def test_a_map_of_another_plan_gets_no_bound(tmp_path, capsys):
         assert main([str(f), "-o", str(tmp_path / "map.png")]) == 0
         out = capsys.readouterr().out
         assert (">60/" in out) == bounded and ("no capture bound" in out) != bounded
+
+
+def test_the_planned_dcm_is_the_pattern_generator_s():
+    """The bound's plan of the DCM in a double support (`_planned_dcm_share`) is the pattern generator's own:
+    G1's timings and steps, its planned CoM and CoM velocity at instants across the double supports between
+    steps, ξ = c + ċ/ω placed between the feet, against the model's share for the same instant (to 0.005 of the
+    feet's distance: the preview controller's CoM is not exactly the LIP's). The model walks on without end: the
+    double supports before the last two steps (there the plan's DCM turns toward the final stop, 0.02 off)."""
+    from sotshell.walking.capture import _planned_dcm_share
+    from sotshell.walking.generator import WalkingPatternGenerator
+
+    g1 = CaptureModel(mass=33.3, com_height=0.673, sole_length=0.18, sole_width=0.07, foot_spacing=0.237,
+                      max_shift=0.12, min_foot_distance=0.08, shortest_swing=0.12, recovery_swing=0.4,
+                      recovery_double_support=0.05, shortest_double_support=0.02)
+    e = WalkingPatternGenerator(0.005, com_height=0.673, single_support=0.8, double_support=0.2)
+    e.walk_stepseq([0.0, -0.1185, 0.0] + [0.12, 0.237, 0.0, 0.12, -0.237, 0.0] * 4 + [0.0, 0.237, 0.0])
+    w = g1.omega
+    seen = 0
+    for _ in range(2000):
+        e.step()
+        ds = e.double_support()
+        if ds is None or e.contact_phase != 0 or ds[1] > 0.2 - 1e-9:  # (the landing's tick: the swing's last)
+            continue
+        step, left = ds
+        feet = (e.left_foot[1, 3], e.right_foot[1, 3])
+        swing, stance = (feet[0], feet[1]) if step.foot == "left" else (feet[1], feet[0])
+        u = (e.com[1] + e.com_vel[1] / w - swing) / (stance - swing)
+        share = 1.0 - left / 0.2
+        assert u == pytest.approx(_planned_dcm_share(g1, GaitPhase("both", left, step.foot, share)), abs=0.005)
+        seen += 1
+    assert seen > 100

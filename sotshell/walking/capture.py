@@ -22,12 +22,16 @@ T_L is the earliest touch-down a step in that direction can have: the foot in th
 side: it would cross), the stance foot's next step (that landing, a double support and a ``recovery_swing``);
 in a double support, the next lift-off (``shortest_double_support``) and a ``recovery_swing``. Sideways in a
 double support, the room ``a`` is the hull's edge on the push's side from where the plan has the ZMP then (the
-plan moves it across, `GaitPhase.share`: late in a double support it is nearly on the next stance sole), the
-ankles alone are the lift-off held for as long as it takes, and only the foot on the push's side can step that
-way: toward the next stance foot that foot steps out once its weight is on the other one (as toward a single
-support's stance side). (The ZMP taken in the middle of the feet, either foot free to step, overstates it: G1
-50 ms before a lift-off, pushed toward the next stance foot, 100-110 N instead of 58 N.) The bound counts
-no detection delay and no hip strategy (angular momentum): it is the LIP's, not the robot's, limit.
+plan moves it across, `GaitPhase.share`: late in a double support it is nearly on the next stance sole), and
+only the foot on the push's side can step that way: toward the next stance foot that foot steps out once its
+weight is on the other one (as toward a single support's stance side). The ankles alone are there the lift-off
+held for as long as it takes, which leaves the plan: their room is from the plan's DCM, which leads its ZMP
+across the feet, to the hull's edge (the LIP's ξ(Δ) <= edge; `_planned_dcm_share`, the pattern generator's own
+plan to 0.001 of the feet's distance). (The ZMP taken in the middle of the feet, either foot free to step,
+overstated it: G1 50 ms before a lift-off, pushed toward the next stance foot, 100-110 N; the room from the
+plan's ZMP, stops 36-44, 58 N; from its DCM, 29 N, that of the single support which follows, 22 N, and a
+little more.) The bound counts no detection delay and no hip strategy (angular momentum): it is the LIP's, not
+the robot's, limit.
 
 A push in another direction is taken axis by axis, in the heading frame: the LIP's forward and sideways motions
 are independent, and the ZMP's room in a sole (a rectangle aligned with the heading) is a box, L/2 forward and
@@ -143,6 +147,40 @@ def _ankle_margin(m: CaptureModel, phase: GaitPhase, c: float, s: float) -> floa
     return _sole_margin(m, c, s)
 
 
+def _planned_dcm_share(m: CaptureModel, phase: GaitPhase) -> float:
+    """In a double support, the plan's DCM sideways as a share of the way from the next swing foot's sole (0) to
+    the other one's (1), as `GaitPhase.share` places the plan's ZMP: the bounded solution of the LIP under the
+    plan's ZMP, ξ(0) = ω ∫ exp(−ω s) p(s) ds, with p linear to the next stance sole until the lift-off, then the
+    steps of the walk (a swing on that sole, a double support across, a swing on the other, ...; a walk without
+    end: e^(-ω·period) of each further step). Standing (no lift-off planned): the ZMP's place.
+
+    Why: the DCM leads the ZMP across a double support (50 ms before G1's lift-off the plan's ZMP is at 0.75 of
+    the way, its DCM at 0.95), and a lift-off held for as long as it takes leaves the plan: what holds the robot
+    then is the hull's edge against where its DCM is, not against where the plan's ZMP was."""
+    if not math.isfinite(phase.left):
+        return phase.share
+    w = m.omega
+    total = 0.0
+    s0 = 0.0
+
+    def segment(length: float, u0: float, u1: float) -> None:
+        # ω ∫ exp(−ω s) u(s) ds over [s0, s0 + length], u linear from u0 to u1
+        nonlocal total, s0
+        if length <= 0.0:
+            return
+        e0, e1 = math.exp(-w * s0), math.exp(-w * (s0 + length))
+        total += u0 * (e0 - e1) + (u1 - u0) / length * e0 * (1.0 - math.exp(-w * length) * (1.0 + w * length)) / w
+        s0 += length
+
+    segment(phase.left, phase.share, 1.0)
+    side = 1.0
+    while math.exp(-w * s0) > 1e-9 and m.single_support + m.double_support > 0.0:
+        segment(m.single_support, side, side)
+        segment(m.double_support, side, 1.0 - side)
+        side = 1.0 - side
+    return total + side * math.exp(-w * s0)
+
+
 def _offset(segments: list[tuple[float, float]], duration: float, k: float, omega: float) -> tuple[float, float]:
     """The DCM offset at the end of ``segments`` = [(end time, ZMP margin), ...] from the push start, as
     (A, B): offset = A·F + B for a push F of ``duration`` s. In each segment ė = ω (e − d) + F/(m ω) during the
@@ -224,9 +262,14 @@ def _axis_force(m: CaptureModel, phase: GaitPhase, angle_deg: float, duration: f
     elif abs(s) < 0.5:  # forward or backward from a double support: the next lift-off, then a recovery swing
         step([(max(min(phase.left, m.shortest_double_support), 0.0) + m.recovery_swing, a)], m.max_shift, a)
     else:
-        # sideways from a double support: only the foot on the push's side can step that way. `best` (the
-        # ankles alone) is the lift-off held: the ZMP at the hull's edge on that side for as long as it takes.
+        # sideways from a double support: only the foot on the push's side can step that way. The ankles alone
+        # are the lift-off held: the ZMP at the hull's edge on that side for as long as it takes, which leaves
+        # the plan, so that the room is from the plan's DCM at the push to that edge (`_planned_dcm_share`),
+        # not from the plan's ZMP (a plan's offset e holds with the ZMP at a from a plan that goes on)
         sole = _sole_margin(m, c, s)
+        u = _planned_dcm_share(m, phase)
+        held = sole + abs(s) * m.foot_spacing * (u if _toward_swing(phase, s) else 1.0 - u)
+        best = m.mass * w * w * held * (1.0 + 1.0 / grow)
         if _toward_swing(phase, s):
             # the foot about to swing steps out: at the planned lift-off, the ZMP then on the other sole where
             # the plan has it; or sooner, that ZMP short of the plan's, which has not yet reached that sole

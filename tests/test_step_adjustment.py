@@ -286,6 +286,25 @@ def test_a_lift_off_is_held_while_pushed_toward_the_next_stance_foot():
     assert held_lift_off((0.0, 100.0), left, 0.05, 0.0, 0.005, StepAdjustmentGains()) is None  # off by default
 
 
+def test_a_lift_off_waits_while_the_dcm_is_still_beyond_the_plan_s_toward_the_next_stance_foot():
+    """The push over (no force), the DCM it drove still beyond the plan's toward the foot that will carry the robot
+    alone: at the lift-off (not before) it waits `hold_time` more, within `longest_hold`; toward the other foot,
+    under `hold_dcm`, or with `hold_dcm` 0 (the default), it lifts off."""
+    from sotshell.walking.step_adjustment import held_lift_off
+
+    g = StepAdjustmentGains(hold_force=8.0, hold_time=0.3, longest_hold=0.6, hold_dcm=0.02)
+    left = (0.0, 1.0)
+    assert held_lift_off(None, left, 0.005, 0.0, 0.005, g, (0.0, 0.03)) == pytest.approx(0.3)
+    assert held_lift_off((0.0, 0.0), left, 0.005, 0.3, 0.005, g, (0.01, 0.05)) == pytest.approx(0.3)
+    assert held_lift_off((0.0, 0.0), left, 0.005, 0.5, 0.005, g, (0.0, 0.05)) == pytest.approx(0.1)  # the cap
+    assert held_lift_off(None, left, 0.05, 0.0, 0.005, g, (0.0, 0.05)) is None  # the lift-off not yet due
+    assert held_lift_off(None, left, 0.005, 0.0, 0.005, g, (0.0, 0.015)) is None  # under hold_dcm
+    assert held_lift_off(None, left, 0.005, 0.0, 0.005, g, (0.0, -0.05)) is None  # toward the foot about to swing
+    assert held_lift_off(None, left, 0.005, 0.0, 0.005, g, None) is None  # no DCM measured
+    off = StepAdjustmentGains(hold_force=8.0)
+    assert held_lift_off(None, left, 0.005, 0.0, 0.005, off, (0.0, 0.05)) is None
+
+
 def test_a_held_lift_off_keeps_the_steps_and_sends_the_zmp_back_toward_the_middle():
     g = walking()
     while g.contact_phase != 0:  # to the double support after the first step

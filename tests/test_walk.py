@@ -173,16 +173,21 @@ def test_g1_pushed_forward_at_a_lift_off_sets_its_foot_down_on_the_floor():
     whole double support, the weight then fell on it at once and a rocking grew until it fell. The landing
     descent (robots/g1.toml) sets the foot down: the walk goes on to its end. (So does the hip strategy, which
     rolls the torso against the sideways part of the roll, the angular momentum held at zero while walking, and,
-    since stop 44, the foot force difference control, which levels the robot onto both feet in the double support:
-    without any of them, it falls.)"""
+    since stop 44, the foot force difference control, which levels the robot onto both feet in the double support,
+    and since stop 45 the lift-off held while the DCM is beyond the plan's (hold_dcm): without any of them, it
+    falls.)"""
     w = _pushed("walk-push.sot", 720, 0, robot="g1", force=30)
     assert not w["fell"] and w["steps"] == 10 and w["max_foot_slip_m"] < 0.03
     no_hip = "featureHip.gains 0 0.02 0.3 0.05\n"
     w = _pushed("walk-push.sot", 720, 0, robot="g1", force=30, extra=no_hip + MOMENTUM_OFF, landingdescent=0.0)
     assert not w["fell"] and w["steps"] == 10  # the force difference control alone
-    with pytest.raises(SotError, match="fell"):
-        _pushed("walk-push.sot", 720, 0, robot="g1", force=30, extra=no_hip + MOMENTUM_OFF, landingdescent=0.0,
+    no_dcm_hold = "pg.stepAdjustmentGain hold_dcm 0\n"
+    w = _pushed("walk-push.sot", 720, 0, robot="g1", force=30, extra=no_hip + MOMENTUM_OFF, landingdescent=0.0,
                 forcedifference=0.0)
+    assert not w["fell"] and w["steps"] == 10  # the lift-off held on the DCM alone
+    with pytest.raises(SotError, match="fell"):
+        _pushed("walk-push.sot", 720, 0, robot="g1", force=30, extra=no_hip + MOMENTUM_OFF + no_dcm_hold,
+                landingdescent=0.0, forcedifference=0.0)
     w = _pushed("walk-push.sot", 720, 0, robot="g1", force=30, landingdescent=0.0)
     assert not w["fell"] and w["steps"] == 10
 
@@ -193,12 +198,30 @@ def test_g1_pushed_toward_its_next_stance_foot_waits_to_lift_off():
     the double support before the second step) fell: it lifted its right foot on time and the push drove it over
     its left sole's outer edge. The momentum observer (demos/walk-graph.sot) sees the push within 10 ms; the
     lift-off waits 0.3 s (robots/g1.toml hold_force), the ZMP reference half-way back to the feet's middle, and
-    the walk goes on to its end. Without the observer's force, it falls."""
+    the walk goes on to its end (since stop 45 held 0.3 s more at the lift-off: the DCM still beyond the plan's,
+    hold_dcm). Without the observer's force, it falls."""
     w = _pushed("walk-push.sot", 710, 90, robot="g1", force=20)
     assert not w["fell"] and w["steps"] == 10 and w["max_foot_slip_m"] < 0.03
-    assert w["step_adjustment"]["held_lift_offs"] == 1 and w["step_adjustment"]["held_s"] == pytest.approx(0.3)
+    assert w["step_adjustment"]["held_lift_offs"] == 1 and w["step_adjustment"]["held_s"] == pytest.approx(0.6)
+    w = _pushed("walk-push.sot", 710, 90, robot="g1", force=20, extra="pg.stepAdjustmentGain hold_dcm 0\n")
+    assert not w["fell"] and w["step_adjustment"]["held_s"] == pytest.approx(0.3)  # the force's hold alone
     with pytest.raises(SotError, match="fell"):
         _pushed("walk-push.sot", 710, 90, robot="g1", force=20, extra="unplug pg.externalforce\n")
+
+
+@pytest.mark.slow
+def test_g1_waits_to_lift_off_while_its_dcm_is_beyond_the_plan_s():
+    """G1 pushed at 30 N toward its right in the right single support (walk-push.sot, pushtick 1010: beyond the
+    capture bound there, 22 N, and yet taken): its left foot lands, its right one steps 9 cm out, and the double
+    support after that step begins with the DCM 15 cm beyond the plan's toward the right foot, which is to carry
+    it next. Lifting the left foot on time, it fell over the right sole's outer edge. Held at the lift-off while
+    the DCM is 2 cm beyond the plan's toward that foot (robots/g1.toml hold_dcm; 0.6 s in all), the ZMP at that
+    edge brings the DCM back to 3 cm and the walk goes on; without it, it falls."""
+    w = _pushed("walk-push.sot", 1010, 270, robot="g1", force=30)
+    assert not w["fell"] and w["steps"] == 10 and w["max_foot_slip_m"] < 0.03
+    assert w["step_adjustment"]["held_lift_offs"] >= 1
+    with pytest.raises(SotError, match="fell"):
+        _pushed("walk-push.sot", 1010, 270, robot="g1", force=30, extra="pg.stepAdjustmentGain hold_dcm 0\n")
 
 
 def test_a_turn_in_mujoco():

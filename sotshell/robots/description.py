@@ -45,7 +45,7 @@ STEP_ADJUSTMENT_KEYS = ("threshold", "forward_threshold", "gain", "max_shift", "
                         "latest", "horizon", "recovery_swing", "recovery_double_support", "crossover",
                         "max_speed", "step_timing", "shift_cost", "double_support_threshold",
                         "shortest_double_support", "hold_force", "hold_window", "hold_time", "hold_zmp_back",
-                        "longest_hold")
+                        "longest_hold", "hold_dcm")
 #: what a robot's `[hip_strategy]` table may give (sotshell.walking.hip_strategy.HipStrategy)
 HIP_STRATEGY_KEYS = ("joint", "gain", "threshold", "max_angle", "time_constant")
 

@@ -76,6 +76,9 @@ class StepAdjustmentGains:
     hold_time: float = 0.3
     hold_zmp_back: float = 0.5
     longest_hold: float = 0.6
+    # ... and at the lift-off while the measured DCM is this far (m; 0: off) beyond the plan's toward that foot
+    # (the push over, the DCM not yet back inside the sole that will carry it alone)
+    hold_dcm: float = 0.0
 
     @property
     def smallest_threshold(self) -> float:
@@ -224,13 +227,14 @@ def _best_timing(foot: str, support: Sequence[float], planned: Sequence[float], 
     return best
 
 
-def held_lift_off(force: Sequence[float], toward_stance: Sequence[float], remaining: float, held: float, dt: float,
-                  gains: StepAdjustmentGains) -> float | None:
+def held_lift_off(force: Sequence[float] | None, toward_stance: Sequence[float], remaining: float, held: float,
+                  dt: float, gains: StepAdjustmentGains, dcm_offset: Sequence[float] | None = None) -> float | None:
     """How much longer (s) the double support should last before the next lift-off, None: not at all.
 
-    ``force``: the external force's estimate (world x, y; `ExternalForceObserver`); ``toward_stance``: the unit
-    sideways vector (world) from the foot about to swing toward the one that will carry the robot; ``remaining``:
-    s to the planned lift-off; ``held``: s this double support has been held already.
+    ``force``: the external force's estimate (world x, y; `ExternalForceObserver`; None: none);
+    ``toward_stance``: the unit sideways vector (world) from the foot about to swing toward the one that will
+    carry the robot; ``remaining``: s to the planned lift-off; ``held``: s this double support has been held
+    already.
 
     Why: pushed toward the next stance foot, a robot that lifts the other foot is left on one sole, the push
     driving its DCM beyond that sole's outer edge, where the foot in the air cannot go (it would cross). On both
@@ -239,8 +243,19 @@ def held_lift_off(force: Sequence[float], toward_stance: Sequence[float], remain
     `longest_hold` s in all. Earlier in a double support the push is left to the ankles and seen again as the
     lift-off comes: G1 pushed 0.55 s before its first lift-off rocks on its feet, and that lift-off moved 0.3 s
     later fell; a short push at a landing (60 N for 0.1 s) is over early in the double support that follows,
-    and holding it with the ZMP reference on its way back to the middle made two of them fall."""
-    if gains.hold_force <= 0.0 or held >= gains.longest_hold - 1e-9:
+    and holding it with the ZMP reference on its way back to the middle made two of them fall.
+
+    ``dcm_offset`` (the measured DCM's offset from the plan's, world x, y): at the lift-off, past `hold_dcm`
+    toward the next stance foot, the lift-off waits too (the push is over, but the DCM it drove is still beyond
+    the plan's, at the sole's edge: on that sole alone the robot would tip over it; on both feet the ZMP at that
+    edge brings it back)."""
+    if (gains.hold_force <= 0.0 and gains.hold_dcm <= 0.0) or held >= gains.longest_hold - 1e-9:
+        return None
+    if gains.hold_dcm > 0.0 and dcm_offset is not None and remaining <= 1.5 * dt:
+        off = float(dcm_offset[0]) * float(toward_stance[0]) + float(dcm_offset[1]) * float(toward_stance[1])
+        if off > gains.hold_dcm:
+            return min(gains.hold_time, gains.longest_hold - held)
+    if force is None or gains.hold_force <= 0.0:
         return None
     push = float(force[0]) * float(toward_stance[0]) + float(force[1]) * float(toward_stance[1])
     if push <= gains.hold_force:

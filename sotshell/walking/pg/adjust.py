@@ -29,9 +29,11 @@ class StepAdjuster:
         self._held = 0.0  # s the double support under way has been held (`hold`)
         self._hold_key: tuple[str, float, float] | None = None  # its next step (foot, x, y)
 
-    def hold(self, e: WalkingPatternGenerator, force: np.ndarray, rec: WalkRecord) -> None:
+    def hold(self, e: WalkingPatternGenerator, force: np.ndarray | None, rec: WalkRecord,
+             dcm_offset: np.ndarray | None = None) -> None:
         """In a double support, hold the next lift-off while the external force ``force`` (world; the
-        observer's) pushes the robot toward the foot that will carry it (`held_lift_off`)."""
+        observer's) pushes the robot toward the foot that will carry it, or, at the lift-off, while the DCM
+        offset ``dcm_offset`` (world; stab.dcmerror) is beyond the plan's toward it (`held_lift_off`)."""
         if e.contact_phase != 0:
             self._hold_key = None
             return
@@ -48,7 +50,8 @@ class StepAdjuster:
         side = (-math.sin(yaw), math.cos(yaw))  # the feet's sideways axis, toward the left
         sign = 1.0 if (feet[stance, 0] - feet[1 - stance, 0]) * side[0] + \
             (feet[stance, 1] - feet[1 - stance, 1]) * side[1] > 0.0 else -1.0
-        more = held_lift_off(force, (sign * side[0], sign * side[1]), remaining, self._held, e.dt, self.gains)
+        more = held_lift_off(force, (sign * side[0], sign * side[1]), remaining, self._held, e.dt, self.gains,
+                             dcm_offset)
         if more is None:
             return
         if e.hold_lift_off(more, self.gains.hold_zmp_back if self._held == 0.0 else 0.0):

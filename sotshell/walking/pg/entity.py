@@ -40,6 +40,7 @@ commands (sot-pattern-generator's) are declared here with the others.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from typing import TYPE_CHECKING, Any
 
@@ -49,13 +50,13 @@ import pinocchio as pin
 from ...errors import ArgError, SotError, did_you_mean
 from ...graph import Arg, Entity, command, types
 from ...graph.checks import check_size
-from ...graph.commands import Bool, CommandSpec, Double, Text, Word
+from ...graph.commands import Bool, Choice, CommandSpec, Double, Text, Word
 from ...graph.signal import Input
 from ...language import literals as lit
 from ...robots.dynamic import robot_of
 from ..generator import WalkingPatternGenerator
 from ..parameters import PARAMETERS
-from ..step_adjustment import StepAdjustmentGains
+from ..step_adjustment import GAIN_NAMES, StepAdjustmentGains
 from .adjust import StepAdjuster
 from .commands import PARSECMD, SIGNAL_ALIASES
 from .frames import FRAMES, Frames, homo_dot
@@ -370,6 +371,23 @@ class PatternGenerator(Entity):
         self.adjust_on = on
         return None
 
+    @command("stepAdjustmentGain", Arg("name", Choice(*GAIN_NAMES)), Arg("value", Double(), default=None),
+             help="A gain of the step adjustment's law (the robot's [step_adjustment] table, robots/*.toml): "
+                  "its value, or set it (from the next tick on; > 0, or 0 for the switches that are off by "
+                  "default: forward_threshold, step_timing, double_support_threshold, hold_force, hold_dcm).")
+    def step_adjustment_gain(self, name: str, value: float | None = None) -> str | None:
+        """Why a command: a sweep or a test compares a gain's values on the same script (``-c "pg.stepAdjustmentGain
+        hold_dcm 0"``) without a robot file of its own."""
+        g = self._adjuster.gains
+        if value is None:
+            return f"{name} = {getattr(g, name):g}"
+        switch = getattr(StepAdjustmentGains(), name) == 0.0  # (0: off, its default)
+        if not math.isfinite(value) or value < 0.0 or (value == 0.0 and not switch):
+            want = ">= 0" if switch else "> 0"
+            raise ArgError(f"{self.name}.stepAdjustmentGain {name}: expected a finite value {want}, got {value:g}")
+        self._adjuster.gains = dataclasses.replace(g, **{name: value})
+        return None
+
     @command("stop", help="Finish the steps under way, bring the feet side by side and stand.")
     def stop(self) -> None:
         self.advance(self.pool.time)
@@ -421,12 +439,19 @@ class PatternGenerator(Entity):
         # (read every tick: the observer integrates its balance tick by tick)
         force = self._read(self.externalforce, t) if self.externalforce.is_set else None
         if e.in_process:
-            if self.adjust_on and force is not None and force.shape == (3,):
-                self._adjuster.hold(e, force, self._recorder.rec)
-            if self.adjust_on and (e.contact_phase != 0 or self._adjuster.gains.double_support_threshold > 0.0):
+            gains = self._adjuster.gains
+            err = None
+            if self.adjust_on and (e.contact_phase != 0 or gains.double_support_threshold > 0.0 or
+                                   gains.hold_dcm > 0.0):
                 err = self._read(self.dcmerror, t)
-                if err is not None and err.shape in ((3,), (2,)):
-                    self._adjuster.tick(e, t, err, self._recorder.rec)
+                if err is not None and err.shape not in ((3,), (2,)):
+                    err = None
+            if force is not None and force.shape != (3,):
+                force = None
+            if self.adjust_on and (force is not None or (err is not None and gains.hold_dcm > 0.0)):
+                self._adjuster.hold(e, force, self._recorder.rec, err)
+            if err is not None and (e.contact_phase != 0 or gains.double_support_threshold > 0.0):
+                self._adjuster.tick(e, t, err, self._recorder.rec)
             zmp = self._read(self.zmpmeasured, t)
         self._recorder.tick(e, com, feet, base, zmp)
 

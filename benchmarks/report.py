@@ -180,6 +180,34 @@ SECTIONS = [
             "sotshell sweep demos/walk-push.sot --robot g1 --samples 160 --seed 44 --param pushtick=10:2700:1 "
             "--param angle=0:359:1 --param force=30 --param point=chest,waist --param aftertick=2700 --workers 2 "
             "-o benchmarks/results/push-map-g1-random-30n.json"),
+    Section("push-map-g1-random-30n-hold-dcm", "Push recovery at random instants and directions, G1 at 30 N, the "
+            "lift-off held on the DCM",
+            "as push-map-g1-random-30n (the same sample: seed 44), with the lift-off held at the lift-off while the "
+            "measured DCM is beyond the plan's toward the next stance foot (robots/g1.toml hold_dcm, stop 45; "
+            "without it: 10 fell)",
+            "sotshell sweep demos/walk-push.sot --robot g1 --samples 160 --seed 44 --param pushtick=10:2700:1 "
+            "--param angle=0:359:1 --param force=30 --param point=chest,waist --param aftertick=2700 --workers 2 "
+            "-o benchmarks/results/push-map-g1-random-30n-hold-dcm.json"),
+    Section("push-map-g1-whole-walk-hold-dcm", "Push recovery over the whole walk, G1 at 30 N, the lift-off held on "
+            "the DCM",
+            "as push-map-g1-whole-walk-momentum, with the foot force difference control (stop 44) and the lift-off "
+            "held on the DCM (hold_dcm, stop 45; without it: 14 fell, 1010/270 the one exchanged)",
+            "sotshell sweep demos/walk-push.sot --robot g1 --param pushtick=10:2810:100 --param force=30 "
+            "--param angle=0:315:45 --param aftertick=2100 --workers 2 "
+            "-o benchmarks/results/push-map-g1-whole-walk-hold-dcm.json"),
+    Section("push-map-g1-whole-walk-25n-hold-dcm", "Push recovery over the whole walk, G1 at 25 N, the lift-off held "
+            "on the DCM",
+            "as push-map-g1-whole-walk-25n-momentum, with the foot force difference control (stop 44) and the "
+            "lift-off held on the DCM (hold_dcm, stop 45; without it the same: 1 fell)",
+            "sotshell sweep demos/walk-push.sot --robot g1 --param pushtick=10:2810:100 --param force=25 "
+            "--param angle=0:315:45 --param aftertick=2100 --workers 2 "
+            "-o benchmarks/results/push-map-g1-whole-walk-25n-hold-dcm.json"),
+    Section("push-map-g1-cycle-hold-dcm", "Push recovery over a gait cycle, G1 at 30 N, the lift-off held on the DCM",
+            "as push-map-g1-cycle-momentum, with the foot force difference control (stop 44) and the lift-off held "
+            "on the DCM (hold_dcm, stop 45): the same 8 cells fall",
+            "sotshell sweep demos/walk-push.sot --robot g1 --param pushtick=720:1070:50 --param force=30 "
+            "--param angle=0:315:45 --param aftertick=2100 --workers 2 "
+            "-o benchmarks/results/push-map-g1-cycle-hold-dcm.json"),
     Section("push-map-g1-cycle-hip", "Push recovery over a gait cycle, G1, the hip strategy",
             "as push-map-g1-cycle (30 N), with the hip strategy (robots/g1.toml [hip_strategy])",
             "sotshell sweep demos/walk-push.sot --robot g1 --param pushtick=720:1070:50 --param angle=0:315:45 "
@@ -513,6 +541,10 @@ _EPYC = "the 2-core shared VM (AMD EPYC), 2 workers"
 
 RECORDED = {
     "push-map-g1-random-30n": f"2026-12-25 07:52-07:56, {_EPYC}, alone on the machine (stop 44)",
+    "push-map-g1-whole-walk-25n-hold-dcm": f"2026-12-25 08:55:53-08:59:24, {_EPYC}, alone on the machine (stop 45)",
+    "push-map-g1-random-30n-hold-dcm": f"2026-12-25 08:59:25-09:02:09, {_EPYC}, alone on the machine (stop 45)",
+    "push-map-g1-whole-walk-hold-dcm": f"2026-12-25 09:02:10-09:05:39, {_EPYC}, alone on the machine (stop 45)",
+    "push-map-g1-cycle-hold-dcm": f"2026-12-25 09:11:10-09:12:01, {_EPYC}, alone on the machine (stop 45)",
     "push-map-g1-cycle-momentum-epyc": f"2026-12-25 00:39:45-00:41:09, {_EPYC}, alone on the machine (stop 40)",
     "push-map-g1-0.1s-momentum-epyc": f"2026-12-25 00:41:09-00:42:29, {_EPYC}, alone on the machine (stop 40)",
     "push-map-g1-cycle-yaw-only": f"2026-12-25 01:28:29-01:30:01, {_EPYC}, alone on the machine (stop 40)",

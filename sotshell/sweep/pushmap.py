@@ -164,17 +164,20 @@ def draw(files: list[Path], out: Path, title: str | None = None) -> str:
         top = max(force for force, _ in cells.values())
         ax.imshow(held, origin="upper", aspect="auto", cmap="Greens", vmin=0.0, vmax=top * 1.6)
         im = ax.imshow(fell, origin="upper", aspect="auto", cmap="YlOrRd_r", vmin=0.0, vmax=top)
+        bound = _bound(robot, ticks, angles, duration, dt, point) if modelled else None
         for (t, a), (force, fell) in cells.items():
             i, j = ticks.index(t), angles.index(a)
-            ax.text(j, i, f"{'' if fell else '>'}{force:g}", ha="center", va="center", fontsize=6)
+            # a fall's cell says the bound there too: whether the LIP with the robot's steps could have taken it
+            label = f"{force:g}/{bound[i][j]:.0f}" if fell and bound is not None else f"{'' if fell else '>'}{force:g}"
+            ax.text(j, i, label, ha="center", va="center", fontsize=6)
         ax.set_xticks(range(len(angles)), [f"{a:g}" for a in angles])
         ax.set_yticks(range(len(ticks)), [_phase_label(t, dt, walk) if modelled else f"{t:g}" for t in ticks],
                       fontsize=6)
         ax.set_xlabel("push direction (deg from forward, toward the left)")
         ax.set_ylabel("push instant (pushtick; phase, s to the next event)")
-        if modelled:
-            bound = _bound(robot, ticks, angles, duration, dt, point)
-            said = f"capture bound {min(min(r) for r in bound):.0f}-{max(max(r) for r in bound):.0f} N"
+        if bound is not None:
+            said = (f"capture bound {min(min(r) for r in bound):.0f}-{max(max(r) for r in bound):.0f} N; "
+                    f"'F/B': fell at F N, bound B N")
         else:
             said = f"no capture bound ({_PLAN}'s plan only)"
         ax.set_title(f"{robot}: smallest force that fell (N, {duration:g} s at the {point})\n"

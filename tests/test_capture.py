@@ -52,14 +52,19 @@ def test_the_ankles_alone_match_the_closed_form():
 def test_a_diagonal_push_is_held_axis_by_axis():
     """Pushed along a diagonal, the forward and the sideways parts of the push are each held by their own axis
     (the LIP's two motions are independent, the sole a box): the bound is the smaller of the two axes' bounds
-    over the push's components, not the sole's extent along the diagonal. With the ankles alone (no step), it
-    is the narrow side's: W/2 over sin 45°, where a ZMP at the sole's corner would claim (L/2 + W/2)·cos 45°."""
+    over the push's components, not the sole's extent along the diagonal. With the ankles alone (no step),
+    toward the stance side, it is the narrow side's: (W/2 + the plan's DCM in from the sole's centre) over
+    sin 45°, where a ZMP at the sole's corner would claim (L/2 + W/2)·cos 45°."""
+    from sotshell.walking.capture import _planned_dcm_share
+
     ankles_only = CaptureModel(**{**TALOS.__dict__, "max_shift": 0.0})
     ss = GaitPhase("left", 0.5, "right")
     w = TALOS.omega
     hold = TALOS.mass * w * w * math.exp(w * 0.2) / (math.exp(w * 0.2) - 1.0)  # N per metre of ZMP room
-    for a in (45, 135, 225, 315):
-        assert capture_force(ankles_only, ss, a, 0.2) == pytest.approx(hold * 0.5 * TALOS.sole_width / math.sqrt(0.5))
+    lead = (1.0 - _planned_dcm_share(TALOS, ss)) * TALOS.foot_spacing
+    for a in (45, 135):  # (left: the stance side)
+        assert capture_force(ankles_only, ss, a, 0.2) == pytest.approx(hold * (0.5 * TALOS.sole_width + lead) /
+                                                                        math.sqrt(0.5))
     for p in (ss, GaitPhase("right", 0.2, "left"), GaitPhase("both", 0.1, "left")):
         for a in (30, 45, 120, 200, 300):
             c, s = math.cos(math.radians(a)), math.sin(math.radians(a))
@@ -114,20 +119,27 @@ def test_the_smallest_falling_force_per_cell(tmp_path, capsys):
 def test_toward_the_stance_side_a_step_adds_next_to_nothing_to_the_ankles():
     """Pushed toward its stance foot, the robot can only step out with that foot, whose weight must first go on
     the other one, short of the plan's ZMP by the feet's distance: the DCM then diverges further out. So the
-    bound there is the ankles' own (the stance sole's edge), for Talos and for a G1-sized robot, not the
-    two-step bound the LIP would give if the ZMP stayed at the stance sole's edge during that step."""
+    bound there is the ankles' own (the stance sole's edge against the plan's DCM, which is in from the sole's
+    centre toward where the foot in the air lands), for Talos and for a G1-sized robot, not the two-step bound
+    the LIP would give if the ZMP stayed at the stance sole's edge during that step."""
+    from sotshell.walking.capture import _planned_dcm_share
+
     g1 = CaptureModel(mass=33.3, com_height=0.673, sole_length=0.18, sole_width=0.07, foot_spacing=0.237,
                       max_shift=0.12, min_foot_distance=0.08, shortest_swing=0.12, recovery_swing=0.4,
                       recovery_double_support=0.05, shortest_double_support=0.02)
     for m in (TALOS, g1):
         ss = GaitPhase("left", 0.5, "right")
         w = m.omega
-        ankles = m.mass * w * w * 0.5 * m.sole_width * math.exp(w * 0.2) / (math.exp(w * 0.2) - 1.0)
+        lead = (1.0 - _planned_dcm_share(m, ss)) * m.foot_spacing  # (0.5 s before the touch-down: 2.2-2.4 cm)
+        assert 0.02 < lead < 0.03
+        ankles = m.mass * w * w * (0.5 * m.sole_width + lead) * math.exp(w * 0.2) / (math.exp(w * 0.2) - 1.0)
         inward = capture_force(m, ss, 90.0, 0.2)
         assert ankles <= inward < 1.05 * ankles
         assert capture_force(m, ss, 270.0, 0.2) > 1.5 * inward  # outward: the foot in the air catches it
-    # a G1 pushed 0.2 s toward its stance side is held by a force of about 32 N at its CoM, no more
-    assert capture_force(g1, GaitPhase("left", 0.5, "right"), 90.0, 0.2) == pytest.approx(31.8, abs=0.5)
+    # a G1 pushed 0.2 s toward its stance side 0.5 s before the touch-down is held by a force of about 54 N at its
+    # CoM, no more; just after the lift-off, its DCM nearly on the sole's centre, by 39 N
+    assert capture_force(g1, GaitPhase("left", 0.5, "right"), 90.0, 0.2) == pytest.approx(53.7, abs=0.5)
+    assert capture_force(g1, GaitPhase("left", 0.8, "right"), 90.0, 0.2) == pytest.approx(38.8, abs=0.5)
 
 
 def test_a_long_push_and_a_late_instant_give_a_bound():
@@ -172,7 +184,7 @@ def test_a_double_support_has_the_room_that_its_planned_dcm_leaves():
     assert all(a > b for a, b in zip(toward_stance, toward_stance[1:]))
     assert all(a < b for a, b in zip(toward_swing, toward_swing[1:]))
     ss_inward = capture_force(TALOS, phase_at(2.6 + 1.0 + 1e-9, 2.6, 0.8, 0.2), 90.0, 0.2)  # just lifted off
-    assert ss_inward < toward_stance[-1] < 1.2 * ss_inward
+    assert toward_stance[-1] == pytest.approx(ss_inward, rel=1e-6)  # (the DCM's room the same across the lift-off)
     w = TALOS.omega
     hold = TALOS.mass * w * w * math.exp(w * 0.2) / (math.exp(w * 0.2) - 1.0)  # N per metre of ZMP room
     for p, f in zip(ds, toward_stance):
@@ -211,9 +223,10 @@ def test_a_map_of_another_plan_gets_no_bound(tmp_path, capsys):
 
 
 def test_the_planned_dcm_is_the_pattern_generator_s():
-    """The bound's plan of the DCM in a double support (`_planned_dcm_share`) is the pattern generator's own:
-    G1's timings and steps, its planned CoM and CoM velocity at instants across the double supports between
-    steps, ξ = c + ċ/ω placed between the feet, against the model's share for the same instant (to 0.005 of the
+    """The bound's plan of the DCM (`_planned_dcm_share`) is the pattern generator's own: G1's timings and steps,
+    its planned CoM and CoM velocity at instants across the double supports between steps and the single supports,
+    ξ = c + ċ/ω placed between the feet (a single support: the stance sole and the landing), against the model's
+    share for the same instant (to 0.005 of the
     feet's distance: the preview controller's CoM is not exactly the LIP's). The model walks on without end: the
     double supports before the last two steps (there the plan's DCM turns toward the final stop, 0.02 off)."""
     from sotshell.walking.capture import _planned_dcm_share
@@ -226,8 +239,16 @@ def test_the_planned_dcm_is_the_pattern_generator_s():
     e.walk_stepseq([0.0, -0.1185, 0.0] + [0.12, 0.237, 0.0, 0.12, -0.237, 0.0] * 4 + [0.0, 0.237, 0.0])
     w = g1.omega
     seen = 0
+    swings = 0
     for _ in range(2000):
         e.step()
+        sw = e.swing()
+        if sw is not None and seen:  # a single support after the first step: stance sole 1, landing 0
+            st, support, remaining, _ = sw
+            u = (e.com[1] + e.com_vel[1] / w - st.y) / (support[1] - st.y)
+            stance = "left" if st.foot == "right" else "right"
+            assert u == pytest.approx(_planned_dcm_share(g1, GaitPhase(stance, remaining, st.foot)), abs=0.005)
+            swings += 1
         ds = e.double_support()
         if ds is None or e.contact_phase != 0 or ds[1] > 0.2 - 1e-9:  # (the landing's tick: the swing's last)
             continue
@@ -238,4 +259,4 @@ def test_the_planned_dcm_is_the_pattern_generator_s():
         share = 1.0 - left / 0.2
         assert u == pytest.approx(_planned_dcm_share(g1, GaitPhase("both", left, step.foot, share)), abs=0.005)
         seen += 1
-    assert seen > 100
+    assert seen > 100 and swings > 500

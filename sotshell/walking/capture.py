@@ -29,9 +29,16 @@ held for as long as it takes, which leaves the plan: their room is from the plan
 across the feet, to the hull's edge (the LIP's ξ(Δ) <= edge; `_planned_dcm_share`, the pattern generator's own
 plan to 0.001 of the feet's distance). (The ZMP taken in the middle of the feet, either foot free to step,
 overstated it: G1 50 ms before a lift-off, pushed toward the next stance foot, 100-110 N; the room from the
-plan's ZMP, stops 36-44, 58 N; from its DCM, 29 N, that of the single support which follows, 22 N, and a
-little more.) The bound counts no detection delay and no hip strategy (angular momentum): it is the LIP's, not
-the robot's, limit.
+plan's ZMP, stops 36-44, 58 N; from its DCM, 29 N.) So are the ankles alone sideways in a single support (the
+robot caught on its stance sole, 0-step capturable: ξ(Δ) within that sole): their room is from the plan's DCM,
+which leaves the sole's centre toward where the foot in the air lands, more toward the stance side than the
+sole's half width (G1: 0.8 cm more at the lift-off, 3.5 cm 0.4 s before the touch-down), less toward the other
+(none late in the swing, where the step decides); the same across the lift-off as in the double support's end.
+(From the plan's ZMP, stops 34-44, G1's bound toward its stance foot was 22 N all through the swing; from its
+DCM, 26 N at the lift-off, 32 N 0.6 s before the touch-down, 43 N 0.4 s before, pushed at the chest.) The
+steps' options stay counted from the plan's (e at the landing against the shift and the new sole's room): a
+DCM that leads the ZMP toward the new foot makes them conservative. The bound counts no detection delay and no
+hip strategy (angular momentum): it is the LIP's, not the robot's, limit.
 
 A push in another direction is taken axis by axis, in the heading frame: the LIP's forward and sideways motions
 are independent, and the ZMP's room in a sole (a rectangle aligned with the heading) is a box, L/2 forward and
@@ -148,15 +155,19 @@ def _ankle_margin(m: CaptureModel, phase: GaitPhase, c: float, s: float) -> floa
 
 
 def _planned_dcm_share(m: CaptureModel, phase: GaitPhase) -> float:
-    """In a double support, the plan's DCM sideways as a share of the way from the next swing foot's sole (0) to
-    the other one's (1), as `GaitPhase.share` places the plan's ZMP: the bounded solution of the LIP under the
-    plan's ZMP, ξ(0) = ω ∫ exp(−ω s) p(s) ds, with p linear to the next stance sole until the lift-off, then the
-    steps of the walk (a swing on that sole, a double support across, a swing on the other, ...; a walk without
-    end: e^(-ω·period) of each further step). Standing (no lift-off planned): the ZMP's place.
+    """The plan's DCM sideways as a share of the way between the feet, 1 at the sole that carries the robot next
+    (a double support: the next stance foot's; a single support: the stance foot's) and 0 at the other one's (in a
+    double support the next swing foot's, as `GaitPhase.share` places the plan's ZMP; in a single support where
+    the foot in the air lands): the bounded solution of the LIP under the plan's ZMP, ξ(0) = ω ∫ exp(−ω s) p(s)
+    ds, with p linear to the next stance sole until the lift-off (a double support) or on the stance sole until
+    the touch-down (a single support), then the steps of the walk (a double support across, a swing on the other
+    sole, ...; a walk without end: e^(-ω·period) of each further step). Standing (no lift-off planned): the ZMP's
+    place.
 
-    Why: the DCM leads the ZMP across a double support (50 ms before G1's lift-off the plan's ZMP is at 0.75 of
-    the way, its DCM at 0.95), and a lift-off held for as long as it takes leaves the plan: what holds the robot
-    then is the hull's edge against where its DCM is, not against where the plan's ZMP was."""
+    Why: the DCM leads the ZMP across the feet (50 ms before G1's lift-off the plan's ZMP is at 0.75 of the way,
+    its DCM at 0.95; 0.4 s before a touch-down the DCM is 3.5 cm in from the stance sole's centre), and the ankles
+    alone (the ZMP at a sole's edge while the robot stays on its feet) hold the robot while its DCM is inside that
+    edge: their room is from where the DCM is, not from where the plan's ZMP is."""
     if not math.isfinite(phase.left):
         return phase.share
     w = m.omega
@@ -172,8 +183,13 @@ def _planned_dcm_share(m: CaptureModel, phase: GaitPhase) -> float:
         total += u0 * (e0 - e1) + (u1 - u0) / length * e0 * (1.0 - math.exp(-w * length) * (1.0 + w * length)) / w
         s0 += length
 
-    segment(phase.left, phase.share, 1.0)
-    side = 1.0
+    if phase.stance == "both":
+        segment(phase.left, phase.share, 1.0)
+        side = 1.0  # (on the next stance sole: its swing comes next)
+    else:
+        segment(phase.left, 1.0, 1.0)
+        segment(m.double_support, 1.0, 0.0)
+        side = 0.0
     while math.exp(-w * s0) > 1e-9 and m.single_support + m.double_support > 0.0:
         segment(m.single_support, side, side)
         segment(m.double_support, side, 1.0 - side)
@@ -235,6 +251,13 @@ def _axis_force(m: CaptureModel, phase: GaitPhase, angle_deg: float, duration: f
     scale = m.com_height / (m.push_height or m.com_height)  # a push above the CoM tips more (its moment)
     grow = math.exp(w * duration) - 1.0
     best = m.mass * w * w * a * (1.0 + 1.0 / grow)  # the ankles alone
+    if phase.stance != "both" and abs(s) > 0.5:
+        # sideways on one foot, the ankles alone hold the DCM inside the stance sole's edge: their room is from the
+        # plan's DCM, which leaves the sole's centre toward where the foot in the air lands (0-step capturable:
+        # ξ(Δ) <= edge), more toward the stance side, less (none, late in the swing) toward the other
+        lead = (1.0 - _planned_dcm_share(m, phase)) * m.foot_spacing
+        away = (1.0 if phase.stance == "right" else -1.0) * s < 0.0  # toward the stance side
+        best = m.mass * w * w * max(_sole_margin(m, c, s) + (lead if away else -lead), 0.0) * (1.0 + 1.0 / grow)
 
     def step(segments: list[tuple[float, float]], r: float, a_land: float) -> None:
         nonlocal best

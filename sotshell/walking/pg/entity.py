@@ -376,8 +376,8 @@ class PatternGenerator(Entity):
                   "its value, or set it (from the next tick on; > 0, or 0 for the switches that are off by "
                   "default: forward_threshold, step_timing, double_support_threshold, hold_force, hold_dcm).")
     def step_adjustment_gain(self, name: str, value: float | None = None) -> str | None:
-        """Why a command: a sweep or a test compares a gain's values on the same script (``-c "pg.stepAdjustmentGain
-        hold_dcm 0"``) without a robot file of its own."""
+        """Why a command: a script or a test compares a gain's values on the same walk (``pg.stepAdjustmentGain
+        hold_dcm 0`` before the steps; ``$name`` for a sweep's parameter) without a robot file of its own."""
         g = self._adjuster.gains
         if value is None:
             return f"{name} = {getattr(g, name):g}"

@@ -409,6 +409,12 @@ SECTIONS = [
             "as push-map-talos-velocity, G1 at 30 N",
             "sotshell sweep demos/walk-velocity-push.sot --robot g1 --param pushtick=150:2950:200 "
             "--param angle=0:315:45 --param force=30 --workers 2 -o benchmarks/results/push-map-g1-velocity.json"),
+    Section("push-map-g1-velocity-hold-dcm", "Push recovery in the velocity mode, G1, stop 45",
+            "as push-map-g1-velocity (30 N), with what stop 45 has: the hip strategy, the angular momentum held, "
+            "the foot force difference control, the lift-off held on the force and on the DCM (37 fell at stop 35)",
+            "sotshell sweep demos/walk-velocity-push.sot --robot g1 --param pushtick=150:2950:200 "
+            "--param angle=0:315:45 --param force=30 --workers 2 "
+            "-o benchmarks/results/push-map-g1-velocity-hold-dcm.json"),
     Section("push-map-talos-no-step-adjustment", "Push recovery over a gait cycle, Talos without step adjustment",
             "as push-map-talos-cycle at 60 N, the step adjustment off",
             "sotshell sweep demos/walk-push.sot --robot talos --param pushtick=720:1070:50 --param angle=0:315:45 "
@@ -545,6 +551,7 @@ RECORDED = {
     "push-map-g1-random-30n-hold-dcm": f"2026-12-25 08:59:25-09:02:09, {_EPYC}, alone on the machine (stop 45)",
     "push-map-g1-whole-walk-hold-dcm": f"2026-12-25 09:02:10-09:05:39, {_EPYC}, alone on the machine (stop 45)",
     "push-map-g1-cycle-hold-dcm": f"2026-12-25 09:11:10-09:12:01, {_EPYC}, alone on the machine (stop 45)",
+    "push-map-g1-velocity-hold-dcm": f"2026-12-25 09:51:26-09:54:18, {_EPYC}, alone on the machine (stop 45)",
     "push-map-g1-cycle-momentum-epyc": f"2026-12-25 00:39:45-00:41:09, {_EPYC}, alone on the machine (stop 40)",
     "push-map-g1-0.1s-momentum-epyc": f"2026-12-25 00:41:09-00:42:29, {_EPYC}, alone on the machine (stop 40)",
     "push-map-g1-cycle-yaw-only": f"2026-12-25 01:28:29-01:30:01, {_EPYC}, alone on the machine (stop 40)",

@@ -208,6 +208,33 @@ SECTIONS = [
             "sotshell sweep demos/walk-push.sot --robot g1 --param pushtick=720:1070:50 --param force=30 "
             "--param angle=0:315:45 --param aftertick=2100 --workers 2 "
             "-o benchmarks/results/push-map-g1-cycle-hold-dcm.json"),
+    Section("push-map-g1-whole-walk-step-timing", "Push recovery over the whole walk, G1 at 30 N, the landing time "
+            "chosen",
+            "as push-map-g1-whole-walk-hold-dcm, with the landing time chosen on the DCM's whole divergence "
+            "(robots/g1.toml step_timing 0.03, stop 45; without it: 13 fell)",
+            "sotshell sweep demos/walk-push.sot --robot g1 --param pushtick=10:2810:100 --param force=30 "
+            "--param angle=0:315:45 --param aftertick=2100 --workers 2 "
+            "-o benchmarks/results/push-map-g1-whole-walk-step-timing.json"),
+    Section("push-map-g1-random-30n-step-timing", "Push recovery at random instants and directions, G1 at 30 N, the "
+            "landing time chosen",
+            "as push-map-g1-random-30n-hold-dcm (seed 44), with the landing time chosen (step_timing 0.03, stop 45; "
+            "without it: 9 fell)",
+            "sotshell sweep demos/walk-push.sot --robot g1 --samples 160 --seed 44 --param pushtick=10:2700:1 "
+            "--param angle=0:359:1 --param force=30 --param point=chest,waist --param aftertick=2700 --workers 2 "
+            "-o benchmarks/results/push-map-g1-random-30n-step-timing.json"),
+    Section("push-map-g1-cycle-step-timing", "Push recovery over a gait cycle, G1 at 30 N, the landing time chosen",
+            "as push-map-g1-cycle-hold-dcm, with the landing time chosen (step_timing 0.03, stop 45; without it: 8 "
+            "fell)",
+            "sotshell sweep demos/walk-push.sot --robot g1 --param pushtick=720:1070:50 --param force=30 "
+            "--param angle=0:315:45 --param aftertick=2100 --workers 2 "
+            "-o benchmarks/results/push-map-g1-cycle-step-timing.json"),
+    Section("push-map-g1-velocity-step-timing", "Push recovery in the velocity mode, G1 at 30 N, the landing time "
+            "chosen",
+            "as push-map-g1-velocity-hold-dcm, with the landing time chosen (step_timing 0.03, stop 45; without it: "
+            "20 fell)",
+            "sotshell sweep demos/walk-velocity-push.sot --robot g1 --param pushtick=150:2950:200 "
+            "--param angle=0:315:45 --param force=30 --workers 2 "
+            "-o benchmarks/results/push-map-g1-velocity-step-timing.json"),
     Section("push-map-g1-cycle-hip", "Push recovery over a gait cycle, G1, the hip strategy",
             "as push-map-g1-cycle (30 N), with the hip strategy (robots/g1.toml [hip_strategy])",
             "sotshell sweep demos/walk-push.sot --robot g1 --param pushtick=720:1070:50 --param angle=0:315:45 "
@@ -552,6 +579,11 @@ RECORDED = {
     "push-map-g1-whole-walk-hold-dcm": f"2026-12-25 09:02:10-09:05:39, {_EPYC}, alone on the machine (stop 45)",
     "push-map-g1-cycle-hold-dcm": f"2026-12-25 09:11:10-09:12:01, {_EPYC}, alone on the machine (stop 45)",
     "push-map-g1-velocity-hold-dcm": f"2026-12-25 09:51:26-09:54:18, {_EPYC}, alone on the machine (stop 45)",
+    "push-map-g1-whole-walk-step-timing": f"2026-12-25 10:13:01-10:17:37, {_EPYC}, four unpushed demo runs beside "
+                                          "it at its start (stop 45)",
+    "push-map-g1-random-30n-step-timing": f"2026-12-25 10:17:37-10:21:10, {_EPYC}, alone on the machine (stop 45)",
+    "push-map-g1-cycle-step-timing": f"2026-12-25 10:24:24-10:25:26, {_EPYC}, alone on the machine (stop 45)",
+    "push-map-g1-velocity-step-timing": f"2026-12-25 10:38:24-10:42:07, {_EPYC}, alone on the machine (stop 45)",
     "push-map-g1-cycle-momentum-epyc": f"2026-12-25 00:39:45-00:41:09, {_EPYC}, alone on the machine (stop 40)",
     "push-map-g1-0.1s-momentum-epyc": f"2026-12-25 00:41:09-00:42:29, {_EPYC}, alone on the machine (stop 40)",
     "push-map-g1-cycle-yaw-only": f"2026-12-25 01:28:29-01:30:01, {_EPYC}, alone on the machine (stop 40)",

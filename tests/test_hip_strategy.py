@@ -97,14 +97,15 @@ def test_g1_pushed_toward_its_stance_side_early_in_a_single_support_walks_on(tmp
     """demos/walk-push.sot, 18 N x 0.2 s toward the stance side (270 deg, on the right foot) 75-95 ms after a
     lift-off (64-67 % of the LIP's bound there, 27-29 N: stop 45's, counted from the plan's DCM; 82 % of the 22 N
     counted from the sole's centre before): with the hip strategy G1 walks on to the end at each of these
-    instants, the strategy used; without it (gain 0) and without the lift-off held on the DCM at the next double
-    support (hold_dcm, stop 45: it takes this push too) it falls. At 20 N (before stop 45) the outcome flipped
+    instants, the strategy used; without it (gain 0), the landing time chosen on the DCM off (step_timing, stop
+    45) and without the lift-off held on the DCM at the next double support (hold_dcm, stop 45: that hold alone
+    takes it) it falls. At 20 N (before stop 45) the outcome flipped
     from one instant to the next 5 ms later (927 and 937 fell, 932, 942 and 947 walked on) and with the rounding
     of the control: this test held at 937 alone until the solver's products moved to scipy's BLAS (issue 20)."""
     for tick in (927, 937, 947):
         code, data = _walk_pushed(tmp_path, tick, 18)
         assert code == 0 and not data["fell"] and data["ticks"] == 100 + tick + 2100, tick
         assert data["hip_strategy_activations"] >= 1 and data["hip_strategy_peak_rad"] <= 0.3 + 1e-9
-    no_hip = "featureHip.gains 0 0.02 0.3 0.05\n"
+    no_hip = "featureHip.gains 0 0.02 0.3 0.05\npg.stepAdjustmentGain step_timing 0\n"
     assert not _walk_pushed(tmp_path, 937, 18, no_hip)[1]["fell"]  # the lift-off held on the DCM alone
     assert _walk_pushed(tmp_path, 937, 18, no_hip + "pg.stepAdjustmentGain hold_dcm 0\n")[1]["fell"]

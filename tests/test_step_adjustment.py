@@ -229,6 +229,23 @@ def test_a_step_that_cannot_reach_the_dcm_lands_earlier_and_leaves_less_offset()
     assert math.hypot(*timed.shift) <= TIMED.max_shift + 1e-12
 
 
+def test_a_long_swing_s_landing_time_counts_the_whole_divergence():
+    """0.7 s before its touch-down (beyond the shift's `horizon`, 0.4 s), a foot that steps out for a 6 cm DCM
+    offset: the shift, counted to the horizon, fits the limits, but the DCM goes on diverging for the whole swing.
+    The landing time is chosen on the whole divergence to each candidate touch-down (what a LIP does, the ZMP at
+    the sole's edge meanwhile): the swing is shortened, so that the step lands where the DCM will be (G1 traced,
+    784/67 at 30 N: the outward step in the plan's 0.8 s swing let the offset grow from 6 to 20 cm)."""
+    gains = StepAdjustmentGains(**{**GAINS.__dict__, "step_timing": 0.03, "shift_cost": 0.05})
+    offset = (0.0, -0.06)  # outward: the right foot swings on the right
+    a = law(offset, remaining=0.7, gains=gains)
+    assert not law(offset, remaining=0.7).clamped  # (without timing: within the limits at the horizon)
+    assert a.remaining < 0.7 - 0.15
+    # where the DCM will be at the new touch-down, against where the step lands
+    e = np.array(offset) * (1.0 - gains.threshold / 0.06) * math.exp(OMEGA * a.remaining)
+    assert abs(e[1] - a.shift[1]) < 0.03
+    assert law((0.0, -0.045), remaining=0.7, gains=gains).remaining > 0.65  # a small one, little shortened
+
+
 def test_a_step_within_the_limits_keeps_its_time():
     """A small offset the planned step absorbs: shortening the swing would only cost."""
     a = law((0.0, -0.05), remaining=0.3, gains=TIMED)

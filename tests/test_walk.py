@@ -199,14 +199,18 @@ def test_g1_pushed_toward_its_next_stance_foot_waits_to_lift_off():
     its left sole's outer edge. The momentum observer (demos/walk-graph.sot) sees the push within 10 ms; the
     lift-off waits 0.3 s (robots/g1.toml hold_force), the ZMP reference half-way back to the feet's middle, and
     the walk goes on to its end (since stop 45 held 0.3 s more at the lift-off: the DCM still beyond the plan's,
-    hold_dcm). Without the observer's force, it falls."""
+    hold_dcm). Without the observer's force the landing time chosen on the DCM (step_timing, stop 45) takes it
+    too: the next step lands early; without either, it falls."""
     w = _pushed("walk-push.sot", 710, 90, robot="g1", force=20)
     assert not w["fell"] and w["steps"] == 10 and w["max_foot_slip_m"] < 0.03
     assert w["step_adjustment"]["held_lift_offs"] == 1 and w["step_adjustment"]["held_s"] == pytest.approx(0.6)
     w = _pushed("walk-push.sot", 710, 90, robot="g1", force=20, extra="pg.stepAdjustmentGain hold_dcm 0\n")
     assert not w["fell"] and w["step_adjustment"]["held_s"] == pytest.approx(0.3)  # the force's hold alone
+    w = _pushed("walk-push.sot", 710, 90, robot="g1", force=20, extra="unplug pg.externalforce\n")
+    assert not w["fell"] and w["step_adjustment"]["early_landings"] >= 1
     with pytest.raises(SotError, match="fell"):
-        _pushed("walk-push.sot", 710, 90, robot="g1", force=20, extra="unplug pg.externalforce\n")
+        _pushed("walk-push.sot", 710, 90, robot="g1", force=20,
+                extra="unplug pg.externalforce\npg.stepAdjustmentGain step_timing 0\n")
 
 
 @pytest.mark.slow
@@ -216,12 +220,17 @@ def test_g1_waits_to_lift_off_while_its_dcm_is_beyond_the_plan_s():
     support after that step begins with the DCM 15 cm beyond the plan's toward the right foot, which is to carry
     it next. Lifting the left foot on time, it fell over the right sole's outer edge. Held at the lift-off while
     the DCM is 2 cm beyond the plan's toward that foot (robots/g1.toml hold_dcm; 0.6 s in all), the ZMP at that
-    edge brings the DCM back to 3 cm and the walk goes on; without it, it falls."""
-    w = _pushed("walk-push.sot", 1010, 270, robot="g1", force=30)
+    edge brings the DCM back to 3 cm and the walk goes on; without it, it falls. (The landing time chosen on the
+    DCM, step_timing, takes it as well, without a hold: it is off in the first two runs.)"""
+    no_timing = "pg.stepAdjustmentGain step_timing 0\n"
+    w = _pushed("walk-push.sot", 1010, 270, robot="g1", force=30, extra=no_timing)
     assert not w["fell"] and w["steps"] == 10 and w["max_foot_slip_m"] < 0.03
     assert w["step_adjustment"]["held_lift_offs"] >= 1
     with pytest.raises(SotError, match="fell"):
-        _pushed("walk-push.sot", 1010, 270, robot="g1", force=30, extra="pg.stepAdjustmentGain hold_dcm 0\n")
+        _pushed("walk-push.sot", 1010, 270, robot="g1", force=30,
+                extra=no_timing + "pg.stepAdjustmentGain hold_dcm 0\n")
+    w = _pushed("walk-push.sot", 1010, 270, robot="g1", force=30)
+    assert not w["fell"] and w["steps"] == 10 and w["max_foot_slip_m"] < 0.03
 
 
 def test_a_turn_in_mujoco():

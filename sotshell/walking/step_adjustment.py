@@ -155,7 +155,10 @@ def adjust_footstep(
     absorbs, ΔT the shortening, Δu the shift. Landing at T from now, the step must go where the DCM will be:
     ``Δu(T) = e·exp(ωT) + (ξ_plan − p)(exp(ωT) − exp(ωT_planned))``, the second term the plan's own DCM motion
     (``plan_dcm`` = ξ_plan − p, the plan's DCM from the stance ZMP, world; None: not counted) that an early
-    landing does not wait for. The growth is counted at most ``horizon`` s ahead.
+    landing does not wait for. Without timing the growth is counted at most ``horizon`` s ahead (the ankles act
+    meanwhile); the timing counts it in full to each candidate touch-down, so that a long swing's step sees what
+    the DCM will have diverged by its end (stop 45: counted to the horizon, an outward step in G1's 0.8 s swing
+    kept its time while the offset grew from 6 to 20 cm).
 
     None when nothing should change: the offset is under the threshold, or the touch-down is too close.
     """
@@ -211,12 +214,12 @@ def _best_timing(foot: str, support: Sequence[float], planned: Sequence[float], 
     gains = lim[0]
     earliest = min(remaining, max(gains.shortest_swing, gains.latest))
     px0, py0 = (float(plan_dcm[0]), float(plan_dcm[1])) if plan_dcm is not None else (0.0, 0.0)
-    g_planned = math.exp(omega * min(remaining, gains.horizon))
+    g_planned = math.exp(omega * remaining)
     best, best_cost = planned_answer, math.inf
     n = max(1, int(math.ceil((remaining - earliest) / _TIMING_STEP)))
     for k in range(n + 1):
         t = remaining - (remaining - earliest) * k / n
-        g = math.exp(omega * min(t, gains.horizon))
+        g = math.exp(omega * t)
         dx = gains.gain * (ex * g * beyond + px0 * (g - g_planned))
         dy = gains.gain * (ey * g * beyond + py0 * (g - g_planned))
         sx2, sy2, sx, sy, _, _, _ = _limited(foot, support, planned, dx, dy, t, *lim)

@@ -197,6 +197,23 @@ def _planned_dcm_share(m: CaptureModel, phase: GaitPhase) -> float:
     return total + side * math.exp(-w * s0)
 
 
+def _dcm_room(m: CaptureModel, phase: GaitPhase, c: float, s: float) -> float:
+    """Sideways, how far the DCM can go from the plan's toward (c, s) before it leaves the support (the ankles
+    alone, 0-step capturable: ξ(Δ) <= edge): from the plan's DCM (`_planned_dcm_share`) to the edge on the push's
+    side. Toward the outside of the sole that carries the robot (next), that sole's edge; toward the other side,
+    in a double support the other sole's edge (a lift-off held for as long as it takes), in a single support the
+    carrying sole's inner edge (none once the DCM has left that sole, late in a swing)."""
+    sole = _sole_margin(m, c, s)
+    u = _planned_dcm_share(m, phase)
+    past = abs(s) * m.foot_spacing * (1.0 - u)  # the DCM in from the carrying sole's centre
+    if phase.stance == "both":
+        if _toward_swing(phase, s):
+            return sole + abs(s) * m.foot_spacing * u
+        return sole + past
+    outward = (1.0 if phase.stance == "right" else -1.0) * s < 0.0  # toward the stance side
+    return sole + past if outward else max(sole - past, 0.0)
+
+
 def _offset(segments: list[tuple[float, float]], duration: float, k: float, omega: float) -> tuple[float, float]:
     """The DCM offset at the end of ``segments`` = [(end time, ZMP margin), ...] from the push start, as
     (A, B): offset = A·F + B for a push F of ``duration`` s. In each segment ė = ω (e − d) + F/(m ω) during the
@@ -250,14 +267,8 @@ def _axis_force(m: CaptureModel, phase: GaitPhase, angle_deg: float, duration: f
     k = 1.0 / (m.mass * w * w)
     scale = m.com_height / (m.push_height or m.com_height)  # a push above the CoM tips more (its moment)
     grow = math.exp(w * duration) - 1.0
-    best = m.mass * w * w * a * (1.0 + 1.0 / grow)  # the ankles alone
-    if phase.stance != "both" and abs(s) > 0.5:
-        # sideways on one foot, the ankles alone hold the DCM inside the stance sole's edge: their room is from the
-        # plan's DCM, which leaves the sole's centre toward where the foot in the air lands (0-step capturable:
-        # ξ(Δ) <= edge), more toward the stance side, less (none, late in the swing) toward the other
-        lead = (1.0 - _planned_dcm_share(m, phase)) * m.foot_spacing
-        away = (1.0 if phase.stance == "right" else -1.0) * s < 0.0  # toward the stance side
-        best = m.mass * w * w * max(_sole_margin(m, c, s) + (lead if away else -lead), 0.0) * (1.0 + 1.0 / grow)
+    # the ankles alone: sideways their room is from the plan's DCM (`_dcm_room`), along the sole from its ZMP
+    best = m.mass * w * w * (_dcm_room(m, phase, c, s) if abs(s) > 0.5 else a) * (1.0 + 1.0 / grow)
 
     def step(segments: list[tuple[float, float]], r: float, a_land: float) -> None:
         nonlocal best
@@ -285,14 +296,9 @@ def _axis_force(m: CaptureModel, phase: GaitPhase, angle_deg: float, duration: f
     elif abs(s) < 0.5:  # forward or backward from a double support: the next lift-off, then a recovery swing
         step([(max(min(phase.left, m.shortest_double_support), 0.0) + m.recovery_swing, a)], m.max_shift, a)
     else:
-        # sideways from a double support: only the foot on the push's side can step that way. The ankles alone
-        # are the lift-off held: the ZMP at the hull's edge on that side for as long as it takes, which leaves
-        # the plan, so that the room is from the plan's DCM at the push to that edge (`_planned_dcm_share`),
-        # not from the plan's ZMP (a plan's offset e holds with the ZMP at a from a plan that goes on)
+        # sideways from a double support: only the foot on the push's side can step that way (the ankles alone,
+        # `best`, are the lift-off held: the ZMP at the hull's edge on that side for as long as it takes)
         sole = _sole_margin(m, c, s)
-        u = _planned_dcm_share(m, phase)
-        held = sole + abs(s) * m.foot_spacing * (u if _toward_swing(phase, s) else 1.0 - u)
-        best = m.mass * w * w * held * (1.0 + 1.0 / grow)
         if _toward_swing(phase, s):
             # the foot about to swing steps out: at the planned lift-off, the ZMP then on the other sole where
             # the plan has it; or sooner, that ZMP short of the plan's, which has not yet reached that sole

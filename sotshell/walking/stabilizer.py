@@ -329,7 +329,7 @@ class Stabilizer(Entity):
         self._delta = np.zeros(2)
         self._rate = np.zeros(2)
         self._zf: np.ndarray | None = None
-        self._d_prev: np.ndarray | None = None
+        self._d_prev: tuple[float, float] | None = None  # the filtered tilt offset of the last tick
         self._xi = np.zeros(2)
         self._out = np.zeros(3)
         self._vel = np.zeros(3)
@@ -368,27 +368,36 @@ class Stabilizer(Entity):
         self._vel[:2] += self._rate
 
     def _feedback(self, t: int, dt: float, first: bool, c_ref: np.ndarray, p_ref: np.ndarray) -> None:
+        # (the arithmetic on plain floats: the 2-vectors' numpy operations, one by one, cost more than the
+        # numbers; the same operations in the same order, so the same results to the bit)
         h = max(float(c_ref[2] - p_ref[2]), 0.1)
         self._height = h
         omega = math.sqrt(GRAVITY / h)
+        dl0, dl1 = self._delta.tolist()
         # where the tilt has carried the real CoM from the kinematic one
         com = _point(self.com, t, empty_ok=True)
         if com.size:
-            d = com[:2] - (c_ref[:2] + self._delta)
+            cr0, cr1 = float(c_ref[0]), float(c_ref[1])
+            d0, d1 = float(com[0]) - (cr0 + dl0), float(com[1]) - (cr1 + dl1)
         else:
             roll, pitch = tilt_of(self.attitude(t))
-            d = np.array([h * math.sin(pitch), -h * math.sin(roll)])
-        if self._d_prev is None:
-            d_dot = np.zeros(2)
-            self._d_prev = d
+            d0, d1 = h * math.sin(pitch), -h * math.sin(roll)
+        prev = self._d_prev
+        if prev is None:
+            dd0 = dd1 = 0.0
+            self._d_prev = (d0, d1)
         else:
             a = min(1.0, dt / self.tiltfilter(t))
-            d = self._d_prev + a * (d - self._d_prev)
-            d_dot = (d - self._d_prev) / dt
-            self._d_prev = d
-        xi = d + self.kdot(t) * d_dot / omega
-        self._xi[:] = xi
-        rate = -self.kdcm(t) * (self._delta + xi)
+            p0, p1 = prev
+            d0, d1 = p0 + a * (d0 - p0), p1 + a * (d1 - p1)
+            dd0, dd1 = (d0 - p0) / dt, (d1 - p1) / dt
+            self._d_prev = (d0, d1)
+        kdot = self.kdot(t)
+        x0, x1 = d0 + kdot * dd0 / omega, d1 + kdot * dd1 / omega
+        xi = self._xi
+        xi[0], xi[1] = x0, x1
+        kdcm = self.kdcm(t)
+        r0, r1 = -kdcm * (dl0 + x0), -kdcm * (dl1 + x1)
         # the measured ZMP, filtered; zeros (no load on the feet) or unplugged: no ZMP term
         z = self.zmp(t)
         if z.shape == (3,) and (z[0] != 0.0 or z[1] != 0.0):
@@ -398,14 +407,19 @@ class Stabilizer(Entity):
                 a = min(1.0, dt / self.zmpfilter(t))
                 self._zf += a * (z[:2] - self._zf)
         if self._zf is not None and not first:
-            rate -= self.kzmp(t) * (self._zf - p_ref[:2])
-        new = self._delta + rate * dt
+            kz = self.kzmp(t)
+            zf0, zf1 = self._zf.tolist()
+            r0 -= kz * (zf0 - float(p_ref[0]))
+            r1 -= kz * (zf1 - float(p_ref[1]))
+        n0, n1 = dl0 + r0 * dt, dl1 + r1 * dt
         lim = self.maxcorrection(t)
-        n = float(np.hypot(new[0], new[1]))
+        n = float(np.hypot(n0, n1))
         if n > lim:
-            new *= lim / n
-        self._rate[:] = (new - self._delta) / dt
-        self._delta[:] = new
+            f = lim / n
+            n0, n1 = n0 * f, n1 * f
+        rate = self._rate
+        rate[0], rate[1] = (n0 - dl0) / dt, (n1 - dl1) / dt
+        self._delta[0], self._delta[1] = n0, n1
 
     # -- the feet ------------------------------------------------------------------------------------------------
     def _update_feet(self, t: int) -> None:
@@ -419,7 +433,7 @@ class Stabilizer(Entity):
         kfd = self.forcedifference(t) if self.active else 0.0
         on = self.active and kfoot > 0.0  # off: the sensors are not even read
         wrenches = (self.forceLLEG(t), self.forceRLEG(t)) if on or descent > 0.0 or kfd > 0.0 else ()
-        sensed = bool(wrenches) and all(w.shape == (6,) for w in wrenches)
+        sensed = bool(wrenches) and wrenches[0].shape == (6,) and wrenches[1].shape == (6,)
         on = on and sensed
         if not on:
             self._theta[:] = 0.0
@@ -438,23 +452,25 @@ class Stabilizer(Entity):
                 self._landing_tilt(t, dt, refs, w)
             if (descent > 0.0 and sensed) or self._dz.any():
                 self._landing_descent(t, dt, refs, wrenches if sensed else None, descent)
+        lts, yaws, thetas, dzs = self._lt.tolist(), self._lt_yaw.tolist(), self._theta.tolist(), self._dz.tolist()
         for i in (0, 1):
             out = self._feet_out[i]
             out[:] = refs[i]
-            lt = self._lt[i]
-            if lt[0] != 0.0 or lt[1] != 0.0:
+            l0, l1 = lts[i]
+            if l0 != 0.0 or l1 != 0.0:
                 # rotated about the pivot (the stance sole) by the tilt the robot has on the floor, undone
-                rot = _roll_pitch(lt[0], lt[1])
-                if self._lt_yaw[i] != 0.0:
+                rot = _roll_pitch(l0, l1)
+                if yaws[i] != 0.0:
                     rz = yaw_matrices(self._lt_yaw[i])
                     rot = rz @ rot @ rz.T
                 piv = self._lt_pivot[i]
                 out[:3, 3] = piv + rot @ (refs[i][:3, 3] - piv)
                 out[:3, :3] = rot @ refs[i][:3, :3]
-            if self._theta[i, 0] != 0.0 or self._theta[i, 1] != 0.0:
-                out[:3, :3] = out[:3, :3] @ _roll_pitch(self._theta[i, 0], self._theta[i, 1])
-            if self._dz[i] != 0.0:
-                out[2, 3] += self._dz[i]
+            th0, th1 = thetas[i]
+            if th0 != 0.0 or th1 != 0.0:
+                out[:3, :3] = out[:3, :3] @ _roll_pitch(th0, th1)
+            if dzs[i] != 0.0:
+                out[2, 3] += dzs[i]
             if self._fdz != 0.0:
                 out[2, 3] += 0.5 * self._fdz if i == 0 else -0.5 * self._fdz
 
@@ -526,55 +542,67 @@ class Stabilizer(Entity):
         roll, pitch, yaw = attitude_angles(self.attitude(t)) if w > 0.0 else (0.0, 0.0, 0.0)
         # the rotation that undoes the tilt (about the heading axes; the walk's headings change slowly)
         band = self.landingdeadband(t)
-        target = np.array([-w * math.copysign(max(abs(roll) - band, 0.0), roll),
-                           -w * math.copysign(max(abs(pitch) - band, 0.0), pitch)])
+        g0 = -w * math.copysign(max(abs(roll) - band, 0.0), roll)
+        g1 = -w * math.copysign(max(abs(pitch) - band, 0.0), pitch)
+        lt = self._lt
         for i in (0, 1):
             swing = phase == (-1 if i == 0 else 1)
+            l0, l1 = lt[i].tolist()
             if swing:
                 self._lt_pivot[i] = refs[1 - i][:3, 3]
                 self._lt_yaw[i] = yaw
-                self._lt[i] += a * (target - self._lt[i])
-            else:
-                _release(self._lt[i], a)
+                lt[i, 0], lt[i, 1] = l0 + a * (g0 - l0), l1 + a * (g1 - l1)
+            elif l0 != 0.0 or l1 != 0.0:  # (the float form of `_release`)
+                l0, l1 = l0 - a * l0, l1 - a * l1
+                lt[i, 0], lt[i, 1] = (l0, l1) if max(abs(l0), abs(l1)) >= 1e-9 else (0.0, 0.0)
 
     def _feet_feedback(self, t: int, dt: float, refs: tuple[np.ndarray, np.ndarray],
                        wrenches: tuple[np.ndarray, np.ndarray], kfoot: float, roll: float) -> None:
+        # (on plain floats, the same operations in the same order as numpy's on the arrays: the same bits)
         phase = self.contactphase(t)
         zmp = _point(self.zmpref, t)
-        fz_total = max(wrenches[0][2] + wrenches[1][2], 1e-9)
+        z0, z1 = float(zmp[0]), float(zmp[1])
+        ws = (wrenches[0].tolist(), wrenches[1].tolist())
+        fz_total = max(ws[0][2] + ws[1][2], 1e-9)
         decay = dt / self.footrecovery(t)
         a = min(1.0, dt / self.copfilter(t))
         lim = self.maxfootangle(t)
         hx, hy = self._half_sole
-        for i, (ref, w) in enumerate(zip(refs, wrenches)):
+        cop, theta = self._cop, self._theta
+        for i in (0, 1):
+            ref, w = refs[i], ws[i]
             planned = phase == 0 or phase == (1 if i == 0 else -1)
             fz = w[2]
             if not planned or fz < 0.1 * fz_total or fz <= 0.0:
                 self._cop_ok[i] = False
-                self._theta[i] -= decay * self._theta[i]
+                th0, th1 = theta[i].tolist()
+                theta[i, 0], theta[i, 1] = th0 - decay * th0, th1 - decay * th1
                 continue
             ox, oy, oz = self._sensor_offsets[i]
             cx = ox - (w[4] + oz * w[0]) / fz
             cy = oy + (w[3] - oz * w[1]) / fz
             if self._cop_ok[i]:
-                self._cop[i, 0] += a * (cx - self._cop[i, 0])
-                self._cop[i, 1] += a * (cy - self._cop[i, 1])
+                c0, c1 = cop[i].tolist()
+                c0 += a * (cx - c0)
+                c1 += a * (cy - c1)
             else:
-                self._cop[i] = (cx, cy)
+                c0, c1 = cx, cy
                 self._cop_ok[i] = True
+            cop[i, 0], cop[i, 1] = c0, c1
             # the desired CoP: the ZMP reference in this sole (single support), its offset along the foot only
             # (double support), inside the sole
-            r = ref[:3, :3]
-            dx, dy = zmp[0] - ref[0, 3], zmp[1] - ref[1, 3]
-            px = r[0, 0] * dx + r[1, 0] * dy
-            py = r[0, 1] * dx + r[1, 1] * dy if phase != 0 else 0.0
+            (r00, r01, _, x), (r10, r11, _, y) = ref[:2].tolist()
+            dx, dy = z0 - x, z1 - y
+            px = r00 * dx + r10 * dy
+            py = r01 * dx + r11 * dy if phase != 0 else 0.0
             px = min(max(px, -0.8 * hx), 0.8 * hx)
             py = min(max(py, -0.8 * hy), 0.8 * hy)
-            ex, ey = self._cop[i, 0] - px, self._cop[i, 1] - py
-            th = self._theta[i]
-            th[0] += dt * (roll * kfoot * ey) - decay * th[0]  # pressing on the left edge: lift it (roll +)
-            th[1] += dt * (-kfoot * ex) - decay * th[1]  # pressing on the toe: toe up (pitch -)
-            np.clip(th, -lim, lim, out=th)
+            ex, ey = c0 - px, c1 - py
+            th0, th1 = theta[i].tolist()
+            th0 += dt * (roll * kfoot * ey) - decay * th0  # pressing on the left edge: lift it (roll +)
+            th1 += dt * (-kfoot * ex) - decay * th1  # pressing on the toe: toe up (pitch -)
+            theta[i, 0] = min(max(th0, -lim), lim)
+            theta[i, 1] = min(max(th1, -lim), lim)
 
     def _left_corrected(self, t: int) -> np.ndarray:
         self._update_feet(t)

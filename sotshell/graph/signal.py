@@ -302,6 +302,18 @@ class Output(Signal):
         self.set_deps(deps)
 
 
+def invalidate_all(outputs: Sequence[Output]) -> None:
+    """`invalidate` each output and forget its time (a device's measurements after its physics: the next pull
+    computes them again, even at the same time), in one pass: a tick does it for a dozen signals."""
+    for o in outputs:
+        o._seen = -1
+        o.time = -1
+        if o.watchers:
+            for w in o.watchers:
+                w.invalidate()
+    _changes[0] += 1
+
+
 class Input(Signal):
     """An input: reads its one source (an output plugged into it) or a constant given by `set`."""
 

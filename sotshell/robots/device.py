@@ -33,6 +33,7 @@ import pinocchio as pin
 from ..errors import ArgError
 from ..graph import Arg, command, types
 from ..graph.commands import Double, Int, PathArg, Word
+from ..graph.signal import invalidate_all
 from .device_summary import DeviceFigures, device_summary
 from .hardware import FORCE_SENSORS
 from .robot_simu import RobotBase, check_finite_state
@@ -85,6 +86,9 @@ class Device(RobotBase):
         self._nv = nv
         self._lower = np.array(robot.lower_limits_state[6:])
         self._upper = np.array(robot.upper_limits_state[6:])
+        # (the limits widened by the tolerance of the count, made once: the tick only compares)
+        self._lower_tol = self._lower - _LIMIT_TOL
+        self._upper_tol = self._upper + _LIMIT_TOL
         vl = np.array(robot.velocity_limits[6:], dtype=float)
         vl[~(np.isfinite(vl) & (vl > 0))] = np.inf  # a URDF without a limit: none
         self._vlim = vl
@@ -145,9 +149,7 @@ class Device(RobotBase):
 
     def _measurements_changed(self) -> None:
         """The simulator moved (a tick's physics, `set`): the next pull reads it again."""
-        for s in self._measured:
-            s.invalidate()
-            s.time = -1
+        invalidate_all(self._measured)
 
     # -- one tick ------------------------------------------------------------------------------------------
     #: a control with nan/inf is replaced by zero (the last finite command held: `RobotBase._apply_control`)
@@ -185,11 +187,12 @@ class Device(RobotBase):
         q = pin.integrate(self.robot.model, self._q, u * self.dt)
         check_finite_state(q, self.name)  # (nothing has changed yet)
         joints = q[7:]
-        out = (joints < self._lower - _LIMIT_TOL) | (joints > self._upper + _LIMIT_TOL)
+        out = (joints < self._lower_tol) | (joints > self._upper_tol)
         if out.any():  # counted when clearly beyond; a joint resting on its limit is clipped silently
             self.figures.position_limited_ticks += 1
             self._limit_warn("position", t, int(np.argmax(out)))
-        np.clip(joints, self._lower, self._upper, out=joints)
+        np.maximum(joints, self._lower, out=joints)  # (np.clip's, in two ufuncs without its own overhead)
+        np.minimum(joints, self._upper, out=joints)
         state = self.robot.q_to_state(q)
         state.flags.writeable = False
         q.flags.writeable = False

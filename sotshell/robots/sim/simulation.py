@@ -134,10 +134,11 @@ class Simulation:
             )
         ctrl = self.data.ctrl
         if self.servo_offset is None:
-            np.clip(q[7:], self._lower, self._upper, out=ctrl)
+            np.maximum(q[7:], self._lower, out=ctrl)  # (np.clip's, in two ufuncs without its own overhead)
         else:
             np.add(q[7:], self.servo_offset, out=ctrl)
-            np.clip(ctrl, self._lower, self._upper, out=ctrl)
+            np.maximum(ctrl, self._lower, out=ctrl)
+        np.minimum(ctrl, self._upper, out=ctrl)
 
     def hold_offset(self, q_pin: np.ndarray) -> np.ndarray:
         """A bumpless start at the configuration q (the measured one, at rest): the servos keep the offset

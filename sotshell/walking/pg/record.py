@@ -33,7 +33,7 @@ class WalkRecord:
         self.fell = False
         self.start_xy: np.ndarray | None = None
         self.last_xy: np.ndarray | None = None
-        self.anchor: list[np.ndarray | None] = [None, None]
+        self.anchor: list[tuple[float, float] | None] = [None, None]  # each stance foot's place (x, y)
         self.prev_phase = 0
         self.measured = False
         # step adjustment: steps whose footstep moved, those landed early, the largest shift (m)
@@ -97,12 +97,18 @@ class WalkRecorder:
         if rec.prev_phase != 0 and phase == 0:
             rec.steps += 1
         rec.prev_phase = phase
+        # (the sums on plain floats: a tick's few numbers cost less so than through numpy's small arrays)
         if com is not None:
-            rec.com_sq += float(np.sum((com - e.com) ** 2))
+            (c0, c1, c2), (r0, r1, r2) = com.tolist(), e.com.tolist()
+            d0, d1, d2 = c0 - r0, c1 - r1, c2 - r2
+            rec.com_sq += d0 * d0 + d1 * d1 + d2 * d2
             rec.com_n += 1
-        if zmp is not None and zmp.shape == (3,) and np.any(zmp[:2] != 0.0):
-            rec.zmp_sq += float(np.sum((zmp[:2] - e.zmp[:2]) ** 2))
-            rec.zmp_n += 1
+        if zmp is not None and zmp.shape == (3,):
+            z0, z1 = float(zmp[0]), float(zmp[1])
+            if z0 != 0.0 or z1 != 0.0:
+                d0, d1 = z0 - float(e.zmp[0]), z1 - float(e.zmp[1])
+                rec.zmp_sq += d0 * d0 + d1 * d1
+                rec.zmp_n += 1
         if feet is not None:
             # a foot is in stance unless it is the swing foot of a single support
             swing = 1 if phase == 1 else (0 if phase == -1 else -1)
@@ -111,10 +117,13 @@ class WalkRecorder:
                     rec.anchor[k] = None
                     continue
                 a = rec.anchor[k]
+                x, y = float(feet[k, 0]), float(feet[k, 1])
                 if a is None:
-                    rec.anchor[k] = feet[k, :2].copy()
+                    rec.anchor[k] = (x, y)
                 else:
-                    rec.slip = max(rec.slip, float(np.linalg.norm(feet[k, :2] - a)))
+                    slip = math.hypot(x - a[0], y - a[1])
+                    if slip > rec.slip:
+                        rec.slip = slip
 
     def summary(self, adjusting: bool) -> dict[str, Any]:
         """The walk's figures (None where the measurement was not plugged); ``adjusting``: the step adjustment

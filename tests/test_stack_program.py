@@ -86,6 +86,27 @@ def test_the_program_gives_the_general_control_through_every_change():
     assert "ticks computed by it" in a.execute("sot.compile")
 
 
+def test_a_generic_or_posture_feature_s_chosen_rows_are_written_by_its_kernel():
+    """A CoM's x and y (`selec 011`, the 2010 scripts' way) and some joints of a posture: their rows copied by the
+    features' kernels (no output pulled), the general path's control to the bit, through a change of the rows."""
+    from sotshell.control.features.base import FullRows
+
+    a, b = _twins()
+    sa = a.pool.entities["sot"]
+    for change in ("set featureCom.selec 011", "set featurePosture.selec 1111111111110000000000", "",
+                   "set featureCom.selec 101", "set featurePosture.selec 111"):
+        if change:
+            _both(a, b, change)
+        before = sa.program_ticks
+        _ticks_agree(a, b, 4, after=change)
+        assert sa.program_ticks > before, change
+        kinds = {k.feature.name: type(k) for k in sa._program.kernels}
+        assert issubclass(kinds["featureCom"], FullRows) and issubclass(kinds["featurePosture"], FullRows), kinds
+    rows = {k.feature.name: k.rows for k in sa._program.kernels}
+    assert rows["featureCom"] == 2 and rows["featurePosture"] == 3, rows
+    np.testing.assert_array_equal(a.value("featureCom.error"), b.value("featureCom.error"))
+
+
 def test_reads_between_ticks_see_what_the_graph_computes():
     """The program computes no feature output: a read of one (a tracer, `get`) is computed from the same
     inputs, and gives what the general path's tick left."""

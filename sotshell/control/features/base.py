@@ -115,10 +115,9 @@ class Feature(Entity):
         return None
 
     def _copies_full_rows(self, cls: type) -> bool:
-        """Whether this feature's rows can be `FullRows` of a compiled stack: every row selected (the default) and
-        cls's own outputs and hooks (a subclass that overrides one computes something else)."""
-        return self.selec.value is self._every_row and keeps_methods(
-            self, cls, "_compute_error", "_compute_jacobian", "full_error", "full_jacobian")
+        """Whether this feature's rows can be `FullRows` of a compiled stack: cls's own outputs and hooks (a subclass
+        that overrides one computes something else), whatever rows `selec` chooses (`FullRows.of` takes them)."""
+        return keeps_methods(self, cls, "_compute_error", "_compute_jacobian", "full_error", "full_jacobian")
 
     def kernel_inputs(self) -> tuple[Signal, ...]:
         """What the `error` and `jacobian` outputs read, the feature's own outputs left out: what a compiled stack
@@ -309,21 +308,34 @@ class RowSelection:
 
 
 class FullRows(RowKernel):
-    """A feature with every row selected, in a compiled stack: its `full_error` and `full_jacobian` (the hooks its
-    outputs call) copied into the stack's rows, as its task's level copies its outputs (FeatureGeneric,
-    FeaturePosture); ∂e/∂t by `errordot_rows`. Stale when the selection, the desired feature or a size changed."""
+    """A feature's rows in a compiled stack: its `full_error` and `full_jacobian` (the hooks its outputs call), the
+    rows of its `selec` (every row, the default; a block; other rows) copied into the stack's rows, as its task's
+    level copies its outputs (FeatureGeneric, FeaturePosture: a CoM's x and y, some joints of a posture); ∂e/∂t by
+    `errordot_rows`. Stale when the selection, the desired feature or a size changed."""
 
-    __slots__ = ("des",)
+    __slots__ = ("des", "flags", "full", "idx")
 
-    def __init__(self, f: Feature, rows: int) -> None:
+    def __init__(self, f: Feature, rows: int, full: int | None = None) -> None:
+        """`rows` of the feature's `full` (default: rows, every row selected), those its selec chooses now."""
+        full = rows if full is None else full
         super().__init__(f, rows)
-        self.errordot_from(rows, Feature)
+        self.flags = f.selec.value
+        self.full = full
+        self.idx = f._rows(f.pool.time, full) if self.flags is not f._every_row else None
+        self.errordot_from(full, Feature)
         self.des = f._des
+
+    @classmethod
+    def of(cls, f: Feature, full: int, *args: Any) -> FullRows | None:
+        """The kernel of the rows f's selec chooses among `full` now; None when it chooses none."""
+        idx = f._rows(f.pool.time, full) if f.selec.value is not f._every_row else None
+        rows = full if idx is None else len(range(full)[idx]) if type(idx) is slice else len(idx)
+        return cls(f, rows, full, *args) if rows else None
 
     def holds(self) -> bool:
         """Whether the configuration the kernel was made for still holds (a subclass adds its own)."""
         f: Feature = self.feature  # type: ignore[assignment]
-        return f.selec.value is f._every_row and f._des is self.des
+        return f.selec.value is self.flags and f._des is self.des
 
     def write(self, t: int) -> None:
         if not self.holds():
@@ -331,7 +343,18 @@ class FullRows(RowKernel):
         f: Feature = self.feature  # type: ignore[assignment]
         e = f.full_error(t, self.des)  # (raises for an input of a wrong size: the general path says it)
         J = f.full_jacobian(t, self.des)
-        if e.shape != self.e.shape or J.shape != self.J.shape:
+        idx = self.idx
+        if idx is None:
+            if e.shape != self.e.shape or J.shape != self.J.shape:
+                raise Stale
+            self.e[...] = e
+            self.J[...] = J
+            return
+        if e.shape != (self.full,) or J.shape != (self.full, self.J.shape[1]):
             raise Stale
-        self.e[...] = e
-        self.J[...] = J
+        if type(idx) is slice:
+            self.e[...] = e[idx]
+            self.J[...] = J[idx]
+        else:
+            np.take(e, idx, out=self.e)
+            np.take(J, idx, axis=0, out=self.J)

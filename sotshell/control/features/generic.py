@@ -76,14 +76,14 @@ class FeatureGeneric(Feature):
         return np.subtract(s, sd, out=buf)
 
     def row_kernel(self, n: int) -> RowKernel | None:
-        """Every row (the default selection) as rows of a compiled stack, of the sizes errorIN and jacobianIN
-        have now; None for another selection or a subclass that computes its rows otherwise."""
+        """The rows of selec (every row by default) as rows of a compiled stack, of the sizes errorIN and
+        jacobianIN have now; None for a subclass that computes its rows otherwise."""
         if not self._copies_full_rows(FeatureGeneric):
             return None
         s, j = self.errorIN.value, self.jacobianIN.value
         if s is None or j is None or s.ndim != 1 or j.shape != (s.shape[0], n):
             return None
-        return _GenericRows(self, s.shape[0])
+        return _GenericRows.of(self, s.shape[0])
 
     def full_jacobian(self, t: int, des: Feature | None) -> np.ndarray:
         j = self.jacobianIN.value
@@ -102,8 +102,8 @@ class _GenericRows(FullRows):
 
     __slots__ = ("dim_default",)
 
-    def __init__(self, f: FeatureGeneric, rows: int) -> None:
-        super().__init__(f, rows)
+    def __init__(self, f: FeatureGeneric, rows: int, full: int | None = None) -> None:
+        super().__init__(f, rows, full)
         self.dim_default = f.dim_default
 
     def holds(self) -> bool:

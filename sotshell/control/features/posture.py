@@ -77,12 +77,12 @@ class FeaturePosture(Feature):
         return self._J
 
     def row_kernel(self, n: int) -> RowKernel | None:
-        """Every joint (the default selection) as rows of a compiled stack (`FullRows`: e = q_joints − q*_joints
-        and J = [0 I] copied, J each tick too: a weighted solver works in the stack's buffer); None for another
-        selection or a subclass that computes its rows otherwise."""
+        """The joints of selec (every joint by default) as rows of a compiled stack (`FullRows`: e = q_joints −
+        q*_joints and J = [0 I] copied, J each tick too: a weighted solver works in the stack's buffer); None for
+        a subclass that computes its rows otherwise."""
         if not self._copies_full_rows(FeaturePosture):
             return None
         q = self.state.value
         if q is None or q.shape != (n,) or n <= FREE_FLYER:
             return None
-        return FullRows(self, n - FREE_FLYER)
+        return FullRows.of(self, n - FREE_FLYER)

@@ -107,6 +107,24 @@ def test_a_generic_or_posture_feature_s_chosen_rows_are_written_by_its_kernel():
     np.testing.assert_array_equal(a.value("featureCom.error"), b.value("featureCom.error"))
 
 
+def test_the_angular_momentum_s_rows_by_its_kernel_as_it_turns_on_and_off():
+    """FeatureAngularMomentum (no row while `active` is 0, as the walk's before its first step): its kernel writes
+    A_G's chosen rows while active and none otherwise; each change of `active` makes the program again; the
+    general path's control to the bit all along."""
+    a, b = _twins()
+    _both(a, b, "new FeatureAngularMomentum featureMomentum\nplug dyn.Jmomenta featureMomentum.Jmomenta\n"
+                "set featureMomentum.selec 110\nset featureMomentum.active 0\nnew Task taskMomentum\n"
+                "taskMomentum.add featureMomentum\nset taskMomentum.controlGain 1\nsot.push taskMomentum")
+    sa = a.pool.entities["sot"]
+    for active, rows in ((0, 0), (1, 2), (0, 0), (1, 2)):
+        _both(a, b, f"set featureMomentum.active {active}")
+        before = sa.program_ticks
+        _ticks_agree(a, b, 4, after=f"active {active}")
+        assert sa.program_ticks > before
+        k = next(k for k in sa._program.kernels if k.feature.name == "featureMomentum")
+        assert type(k).__name__ == "_MomentumRows" and k.rows == rows, (type(k), k.rows)
+
+
 def test_reads_between_ticks_see_what_the_graph_computes():
     """The program computes no feature output: a read of one (a tracer, `get`) is computed from the same
     inputs, and gives what the general path's tick left."""

@@ -29,7 +29,8 @@ import numpy as np
 
 from ...errors import ArgError
 from ...graph import types
-from .base import Feature
+from ..row_kernel import RowKernel, Stale
+from .base import Feature, FullRows
 
 if TYPE_CHECKING:
     from ...graph.pool import Pool
@@ -77,3 +78,35 @@ class FeatureAngularMomentum(Feature):
                 self._none = np.zeros((0, n))
             return self._none
         return super()._compute_jacobian(t)
+
+    def row_kernel(self, n: int) -> RowKernel | None:
+        """The rows of selec as rows of a compiled stack (the zero error and A_G's angular rows copied, no output
+        pulled), or no row while inactive; the kernel goes Stale when `active` changes (the stack then makes its
+        program again: twice a walk). None for a subclass that computes its rows otherwise."""
+        if not self._copies_full_rows(FeatureAngularMomentum):
+            return None
+        a = self.Jmomenta.value
+        if a is None or a.shape != (6, n):
+            return None
+        if not self.active.value:
+            return _MomentumRows(self, 0, 3)
+        return _MomentumRows.of(self, 3)
+
+
+class _MomentumRows(FullRows):
+    """A FeatureAngularMomentum in a compiled stack, active (its rows) or not (none), Stale once that changes."""
+
+    __slots__ = ("acting",)
+
+    def __init__(self, f: FeatureAngularMomentum, rows: int, full: int | None = None) -> None:
+        super().__init__(f, rows, full)
+        self.acting = bool(f.active.value)
+
+    def holds(self) -> bool:
+        return super().holds() and bool(self.feature.active.value) == self.acting  # type: ignore[attr-defined]
+
+    def write(self, t: int) -> None:
+        if self.acting:
+            super().write(t)
+        elif not self.holds():
+            raise Stale

@@ -41,6 +41,8 @@ adjustment's ``hold_force``): a foot that lifts while the robot is pushed toward
 
 from __future__ import annotations
 
+import math
+
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -108,12 +110,16 @@ class ExternalForceObserver(Entity):
             self._integral[:] = 0.0
             self._estimate[:] = 0.0
         else:
+            # (on plain floats, the numpy expressions' operations in their order: the same bits, fewer calls)
             dt = self.pool.session.control_period
-            self._integral += (floor + self._weight + self._estimate) * dt
-            np.subtract(p, self._p0, out=self._estimate)
-            self._estimate -= self._integral
-            self._estimate *= self.gain(t)
-            if not np.isfinite(self._estimate).all():
+            k = self.gain(t)
+            f, w, est, i0, p0, pp = floor.tolist(), self._weight.tolist(), self._estimate.tolist(), \
+                self._integral.tolist(), self._p0.tolist(), p.tolist()
+            integral = [i0[j] + (f[j] + w[j] + est[j]) * dt for j in range(3)]
+            est = [(pp[j] - p0[j] - integral[j]) * k for j in range(3)]
+            self._integral[:] = integral
+            self._estimate[:] = est
+            if not (math.isfinite(est[0]) and math.isfinite(est[1]) and math.isfinite(est[2])):
                 self._t = None
                 raise ArgError(f"{self.name}: the estimate is not finite (a momentum or a wrench with nan/inf)")
         self._t = t

@@ -81,6 +81,7 @@ class Simulation:
         self._avg = np.zeros(self._avg_adr.size)
         self._avg_valid = False
         self._foot_world = np.empty((len(feet), 3, 2))
+        self._foot_rot = np.empty((len(feet), 9))  # the soles' site rotations, gathered each tick (`zmp`)
         # What the servos add to every target after a bumpless start (`hold_offset`): None, the target itself.
         self.servo_offset: np.ndarray | None = None
         self.reset(robot.reference_q)
@@ -250,8 +251,8 @@ class Simulation:
         d = self.data
         # what each leg exerts on its (massless) sole plate, world frame: the floor's reaction is its opposite
         np.take(d.sensordata, self._foot_adr, out=self._foot_raw)
-        rot = d.site_xmat[self._foot_sites].reshape(-1, 3, 3)
-        np.matmul(rot, self._foot_raw.reshape(-1, 3, 2), out=self._foot_world)
+        d.site_xmat.take(self._foot_sites, axis=0, out=self._foot_rot)  # (the method: np.take's wrapper costs more)
+        np.matmul(self._foot_rot.reshape(-1, 3, 3), self._foot_raw.reshape(-1, 3, 2), out=self._foot_world)
         fz = mx = my = 0.0
         for (f, t), p in zip(
             self._foot_world.transpose(0, 2, 1).tolist(), d.site_xpos[self._foot_sites].tolist()

@@ -182,13 +182,12 @@ class PreviewController:
         self._publish()
 
     def _publish(self) -> None:
-        x = self._x
-        self.com[:2] = x[0]
-        self.com[2] = self.com_height
-        self.com_vel[:2] = x[1]
-        self.com_acc[:2] = x[2]
-        self.zmp[0] = x[0, 0] - self._c2 * x[2, 0]
-        self.zmp[1] = x[0, 1] - self._c2 * x[2, 1]
+        (c0, c1), (v0, v1), (a0, a1) = self._x.tolist()  # (plain floats: six numbers, the same bits)
+        com, vel, acc, zmp, c2 = self.com, self.com_vel, self.com_acc, self.zmp, self._c2
+        com[0], com[1], com[2] = c0, c1, self.com_height
+        vel[0], vel[1] = v0, v1
+        acc[0], acc[1] = a0, a1
+        zmp[0], zmp[1] = c0 - c2 * a0, c1 - c2 * a1
 
     def step(self, zmp_ref_window: np.ndarray) -> None:
         """Advance one tick following the reference window of shape ``(n_preview, 2)``."""
@@ -198,8 +197,10 @@ class PreviewController:
                 f"PreviewController.step: window must have shape ({self.n_preview}, 2), got {w.shape}"
             )
         x = self._x
-        self._esum[0] += self.zmp[0] - w[0, 0]
-        self._esum[1] += self.zmp[1] - w[0, 1]
+        esum, zmp = self._esum, self.zmp
+        w00, w01 = w[0].tolist()
+        esum[0] += float(zmp[0]) - w00
+        esum[1] += float(zmp[1]) - w01
         u = self._u
         np.dot(self._gd, w[1:], out=u)
         u += self._gx @ x

@@ -110,3 +110,6 @@ class _MomentumRows(FullRows):
             super().write(t)
         elif not self.holds():
             raise Stale
+
+    def errordot(self, t: int) -> np.ndarray:
+        return super().errordot(t) if self.acting else _NO_ROWS

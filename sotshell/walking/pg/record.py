@@ -97,7 +97,7 @@ class WalkRecorder:
         if rec.prev_phase != 0 and phase == 0:
             rec.steps += 1
         rec.prev_phase = phase
-        # (the sums on plain floats: a tick's few numbers cost less so than through numpy's small arrays)
+        # (the sums on plain floats: a tick's few numbers cost less that way than through numpy's small arrays)
         if com is not None:
             (c0, c1, c2), (r0, r1, r2) = com.tolist(), e.com.tolist()
             d0, d1, d2 = c0 - r0, c1 - r1, c2 - r2

@@ -226,7 +226,10 @@ def run_graph_overhead(ticks: int) -> dict[str, Any]:
         "recompute_ns": {"median": g["recompute_ns_median"], "p99": g["recompute_ns_p99"]},
         "cached_read_ns": {"median": g["cached_read_ns_median"], "p99": g["cached_read_ns_p99"]},
         "numpy_add_ns": g["numpy_add_ns"],
+        "numpy_add_paired_ns": g["numpy_add_paired_ns"],
+        "recompute_over_numpy_add": g["recompute_over_numpy_add"],
         "targets_ns": {"recompute": 1000, "cached_read": 200},
+        "target_ratio": 2.0,
     }
 
 
@@ -406,6 +409,10 @@ def tables(res: dict[str, Any]) -> list:
                     t.add_row(label, _fmt(med, 0), "—", _fmt(w[key]["p99"], 0), f"<= {target} ns",
                               "yes" if med <= target else "no")
                 t.add_row("numpy add of a 3-vector (scale)", _fmt(w["numpy_add_ns"], 0), "", "", "", "")
+                if "recompute_over_numpy_add" in w:
+                    r = w["recompute_over_numpy_add"]
+                    t.add_row("recomputed / numpy add timed after each pull", f"{r:.2f}",
+                              f"(add {_fmt(w['numpy_add_paired_ns'], 0)} ns)", "", "<= 2", "yes" if r <= 2.0 else "no")
             else:
                 t.add_row("", "", "", "", "", w["status"])
                 notes.append(w.get("detail", ""))

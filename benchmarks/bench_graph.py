@@ -43,11 +43,20 @@ def graph_overhead(ticks: int, n: int = 100) -> dict[str, float]:
     it, tail, src = chain(n)
     value = np.array([1.0, 2.0, 3.0])
     recompute: list[float] = []
+    # numpy's own 3-vector add, n of them timed right after each pull (paired: a machine whose speed changes
+    # during the run, as this VM's does, then slows both alike; the ratio is the measure)
+    a, b, out = np.ones(3), np.ones(3), np.empty(3)
+    add = np.add
+    paired: list[float] = []
     for t in range(1, ticks + 1):
         src.out.publish(value, t)  # the head changes: every entity of the chain recomputes
         t0 = time.perf_counter_ns()
         tail(t)
         recompute.append((time.perf_counter_ns() - t0) / n)
+        t0 = time.perf_counter_ns()
+        for _ in range(n):
+            add(a, b, out)
+        paired.append((time.perf_counter_ns() - t0) / n)
     expected = value + n
     assert np.allclose(tail(ticks), expected)
     cached: list[float] = []
@@ -79,7 +88,10 @@ def graph_overhead(ticks: int, n: int = 100) -> dict[str, float]:
     for _ in range(10000):
         np.add(a, b, out=out)
     numpy_add = (time.perf_counter_ns() - t0) / 10000
+    paired_add = statistics.median(paired)
     return {"recompute_ns_median": statistics.median(recompute), "recompute_ns_p99": _p(recompute, 99),
+            "numpy_add_paired_ns": paired_add,
+            "recompute_over_numpy_add": statistics.median(recompute) / paired_add,
             "cached_read_ns_median": statistics.median(cached), "cached_read_ns_p99": _p(cached, 99),
             "user_read_ns_median": statistics.median(via_refresh), "user_read_ns_p99": _p(via_refresh, 99),
             "value_read_ns_median": statistics.median(via_value), "value_read_ns_p99": _p(via_value, 99),
@@ -152,6 +164,8 @@ def table(res: dict) -> None:
     t.add_row("cached read through Interpreter.value", f"{g['value_read_ns_median']:.0f} ns",
               f"{g['value_read_ns_p99']:.0f} ns", "<= 200 ns")
     t.add_row("numpy add of a 3-vector (for scale)", f"{g['numpy_add_ns']:.0f} ns", "", "")
+    t.add_row("  the same, timed after each pull (paired)", f"{g['numpy_add_paired_ns']:.0f} ns", "", "")
+    t.add_row("recomputed signal / paired numpy add", f"{g['recompute_over_numpy_add']:.2f}", "", "<= 2")
     if p is not None and s is not None:
         _language_rows(t, p, s)
     Console().print(t)

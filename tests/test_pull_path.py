@@ -173,3 +173,83 @@ def test_value_sees_each_tick_of_the_robot():
     assert it.value("r.state")[0] == pytest.approx(0.005)
     it.execute("r.inc")
     assert it.value("r.state")[0] == pytest.approx(0.010)
+
+
+class _Flaky(Entity):
+    """out = in·2, raising what it is told to (a bug's KeyError, a user's ValueError) when in[0] < 0."""
+
+    class_name = "Flaky"
+
+    def __init__(self, name, pool):
+        super().__init__(name, pool)
+        self.sin = self.add_input("in", types.VECTOR)
+        self.k = self.add_input("k", types.DOUBLE, default=2.0)
+        self.out = self.add_output("out", types.VECTOR, self._f, (self.sin, self.k))
+        self.always_out = self.add_output("tick", types.INT, self._tick, (), always=True)
+        self.n = 0
+
+    def _f(self, t):
+        v = self.sin.value
+        if v[0] < -1:
+            raise KeyError("a bug")
+        if v[0] < 0:
+            raise ValueError("negative")
+        return v * self.k.value
+
+    def _tick(self, t):
+        self.n += 1
+        return self.n
+
+
+def _pull_log(native: bool) -> list:
+    """A graph read tick by tick with changes between, through the compiled loop or the Python one: every value,
+    time and version read, and every error (its type, message and blamed signal)."""
+    from sotshell.graph import signal
+
+    saved = signal._native[0]
+    if native:
+        signal._load_native()
+        if signal._native[0] is None:
+            pytest.skip("no C compiler here: only the Python loop")
+    else:
+        signal._native[0] = None
+    try:
+        pool = Pool()
+        pool.factory.register("Counter", Counter)
+        pool.factory.register("Flaky", _Flaky)
+        a, b, c = pool.create("Counter", "a"), pool.create("Flaky", "b"), pool.create("Counter", "c")
+        a.sin.set_value(np.zeros(2), 0)
+        b.sin.plug(a.out)
+        c.sin.plug(b.sin)  # an input plugged into an input
+        log = []
+        steps = [None, ("a", np.zeros(2)), ("k", 3.0), ("a", np.full(2, -1.5)), ("a", np.full(2, -3.0)),
+                 ("a", np.ones(2)), None, ("unplug", None), ("a", np.ones(2))]
+        for t, step in enumerate(steps, start=1):
+            if step is not None:
+                what, v = step
+                if what == "a":
+                    a.sin.set_value(v, t)
+                elif what == "k":
+                    b.k.set_value(v, t)
+                else:
+                    c.sin.unplug()
+            for sig in (b.out, c.out, b.always_out):
+                try:
+                    val = sig(t)
+                    log.append((t, sig.fullname, np.array(val).tolist(), sig.time, sig.version > 0))
+                except Exception as e:  # noqa: BLE001 - the errors are what is compared
+                    log.append((t, sig.fullname, type(e).__name__, str(e), getattr(e, "sot_signal", None),
+                                sig.time))
+        return log
+    finally:
+        signal._native[0] = saved
+
+
+def test_the_compiled_pull_loop_is_the_python_loop():
+    """graph/pull_walk.c against Output._walk's own loop on one scenario: the same values, times and counts of
+    computation, the same errors (a bug's EntityBug naming its signal, a user's error blamed on it, an unset
+    input), the time of a failed output put back."""
+    with_c, without = _pull_log(True), _pull_log(False)
+    assert with_c == without
+    kinds = {row[2] for row in without if isinstance(row[2], str)}
+    assert {"EntityBug", "ValueError", "SignalError"} <= kinds, kinds

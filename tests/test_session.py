@@ -57,9 +57,10 @@ def test_periodic_commands_reach_the_robot_as_a_callback():
 ENTITY_LAYER = {"control", "maths", "robots", "walking", "tools"}
 ALLOWED = {
     "language": {"errors"},
-    "graph": {"errors", "language"},
+    # (native: the compiled kernels' builder and loader, a leaf over disk_cache: the graph's pull loop is one)
+    "graph": {"errors", "language", "native"},
     # (disk_cache: where the compiled MuJoCo models and kernels are kept, a leaf)
-    **{p: {"errors", "disk_cache", "language", "graph"} | ENTITY_LAYER for p in ENTITY_LAYER},
+    **{p: {"errors", "disk_cache", "native", "language", "graph"} | ENTITY_LAYER for p in ENTITY_LAYER},
 }
 
 
@@ -110,8 +111,8 @@ def test_sub_commands_are_declared_like_commands():
 # The whole picture, bottom up (docs/architecture.md): each top-level package or module of sotshell sits in one
 # layer and imports only its own layer and those below; the command line (`sotshell/cli.py`) sits above all.
 LAYERS: list[set[str]] = [
-    {"errors", "hosts", "blas", "disk_cache"},  # leaves: the located errors, the loopback test, the BLAS policy, the
-    # disk cache's directory
+    {"errors", "hosts", "blas", "disk_cache", "native"},  # leaves: the located errors, the loopback test, the BLAS
+    # policy, the disk cache's directory, the compiled kernels' builder (over disk_cache)
     {"language"},
     {"graph"},
     ENTITY_LAYER,

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import itertools
 from collections.abc import Callable, Sequence
+from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from ..errors import ArgError
@@ -149,6 +150,24 @@ class Output(Signal):
         output already at time t is checked again against its dependencies (a user's read)."""
         if self._plan_wiring != _wiring[0]:
             self._make_plan()
+        native = _native[0]
+        if native is not None:  # (the same loop in C: pull_walk.c; the errors mapped here as below)
+            if native is _UNLOADED:
+                native = _load_native()
+            if native is not None:
+                try:
+                    missing = native.walk(self._plan, t, recheck)
+                except (KeyError, IndexError, TypeError, AttributeError) as e:
+                    raise EntityBug(native.failed(), e) from e
+                except BaseException as e:
+                    _blame(e, native.failed())
+                    raise
+                if missing:
+                    o = native.failed()
+                    err = SignalError(f"output signal '{o.fullname}' has no value yet")
+                    _blame(err, o)
+                    raise err
+                return
         # Each output of the plan, dependencies first: the hot path of every tick. An output dependency is
         # earlier in the plan, so already at time t. The inputs that held a constant when the plan was made
         # are only compared, and only if nothing else changed (a constant input is the same until a `set`,
@@ -466,6 +485,36 @@ class Input(Signal):
 
     def dependencies(self) -> Sequence[Signal]:
         return (self.source,) if self.source is not None else ()
+
+
+_UNLOADED = object()
+_native: list[Any] = [_UNLOADED]
+"""The pull loop compiled (`pull_walk.c` built by `sotshell.native`), None where it cannot be had (no compiler,
+SOTSHELL_COMPILED=off): `Output._walk` then runs its own Python loop, which gives the same values, times,
+versions and errors."""
+
+
+def _load_native() -> Any:
+    """The compiled pull loop, initialised with the signals' classes and the version counter (or None)."""
+    from .. import native
+
+    def init(mod: Any) -> None:
+        mod.init(Output, Input, _versions)
+
+    state = native.load("pull_walk", Path(__file__).with_name("pull_walk.c"), init)
+    _native[0] = state["module"]
+    _native_state.update(state)
+    return _native[0]
+
+
+_native_state: dict[str, Any] = {}
+
+
+def native_status() -> dict[str, Any]:
+    """Whether the pull loop is the compiled one: {"available", "why" (when not), "path", "built_s", "load_s"}."""
+    if _native[0] is _UNLOADED:
+        _load_native()
+    return {k: v for k, v in _native_state.items() if k != "module"}
 
 
 def _blame(e: BaseException, o: Output) -> None:

@@ -210,7 +210,7 @@ def _pull_log(native: bool) -> list:
     if native:
         signal._load_native()
         if signal._native[0] is None:
-            pytest.skip("no C compiler here: only the Python loop")
+            pytest.skip("the compiled loop is not available here (no C compiler, or SOTSHELL_COMPILED=off)")
     else:
         signal._native[0] = None
     try:

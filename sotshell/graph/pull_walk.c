@@ -8,7 +8,8 @@ nested pulls are called as Python calls, as before: every value, time and versio
 
 Module `_pull_walk`: init(Output, Input, versions) once; walk(plan, t, recheck) -> 0 done, 1 an output has no
 value and no function (the caller raises SignalError); on an exception the output being brought up to t has its
-time put back and failed() names it (the caller maps the exception as the Python loop does).
+time put back and is named on the exception (`_sot_walk_failed`) and by failed() (the caller maps the exception as
+the Python loop does).
 Built on first use by sotshell/native.py and kept in the disk cache; without it the Python loop runs.
 */
 #define PY_SSIZE_T_CLEAN
@@ -19,6 +20,7 @@ static Py_ssize_t off_value = -1, off_time, off_version, off_seen, off_always, o
 static PyTypeObject *input_type = NULL;
 static PyObject *versions = NULL;
 static PyObject *failed = NULL;
+static PyObject *s_failed_attr = NULL; /* "_sot_walk_failed": the failed output, named on the exception */
 
 #define SLOT(o, off) (*(PyObject **)((char *)(o) + (off)))
 
@@ -53,6 +55,7 @@ static PyObject *init(PyObject *self, PyObject *args) {
         slot_offset(out_cls, "always", &off_always) || slot_offset(out_cls, "_func", &off_func) ||
         slot_offset(in_cls, "source", &off_source))
         return NULL;
+    if (s_failed_attr == NULL && (s_failed_attr = PyUnicode_InternFromString("_sot_walk_failed")) == NULL) return NULL;
     Py_XSETREF(input_type, (PyTypeObject *)Py_NewRef(in_cls));
     Py_XSETREF(versions, Py_NewRef(counter));
     Py_RETURN_NONE;
@@ -208,9 +211,13 @@ static PyObject *walk(PyObject *self, PyObject *args) {
         {
             PyObject *et, *ev, *tb;
             PyErr_Fetch(&et, &ev, &tb);
+            PyErr_NormalizeException(&et, &ev, &tb);
             set(o, off_time, old);
             Py_DECREF(old);
             Py_XSETREF(failed, Py_NewRef(o));
+            /* the output named on the exception too (another thread's walk may fail before the caller reads
+               failed()); an exception without a __dict__ keeps failed() alone */
+            if (ev != NULL && PyObject_SetAttr(ev, s_failed_attr, o) < 0) PyErr_Clear();
             PyErr_Restore(et, ev, tb);
         }
         return NULL;

@@ -158,9 +158,9 @@ class Output(Signal):
                 try:
                     missing = native.walk(self._plan, t, recheck)
                 except (KeyError, IndexError, TypeError, AttributeError) as e:
-                    raise EntityBug(native.failed(), e) from e
+                    raise EntityBug(getattr(e, "_sot_walk_failed", None) or native.failed(), e) from e
                 except BaseException as e:
-                    _blame(e, native.failed())
+                    _blame(e, getattr(e, "_sot_walk_failed", None) or native.failed())
                     raise
                 if missing:
                     o = native.failed()

@@ -235,6 +235,61 @@ SECTIONS = [
             "sotshell sweep demos/walk-velocity-push.sot --robot g1 --param pushtick=150:2950:200 "
             "--param angle=0:315:45 --param force=30 --workers 2 "
             "-o benchmarks/results/push-map-g1-velocity-step-timing.json"),
+    Section("push-map-g1-cycle-footroll", "Push recovery over a gait cycle, G1 at 30 N, the foot compliance about "
+            "the pitch axis only",
+            "as push-map-g1-cycle-step-timing, with G1's foot compliance about the pitch axis only (robots/g1.toml "
+            "footroll 0, stop 46; with the roll axis: 7 fell)",
+            "sotshell sweep demos/walk-push.sot --robot g1 --param pushtick=720:1070:50 --param force=30 "
+            "--param angle=0:315:45 --param aftertick=2100 --workers 2 "
+            "-o benchmarks/results/push-map-g1-cycle-footroll.json"),
+    Section("push-map-g1-whole-walk-footroll", "Push recovery over the whole walk, G1 at 30 N, the foot compliance "
+            "about the pitch axis only",
+            "as push-map-g1-whole-walk-step-timing, with footroll 0 (stop 46; with the roll axis: 11 fell)",
+            "sotshell sweep demos/walk-push.sot --robot g1 --param pushtick=10:2810:100 --param force=30 "
+            "--param angle=0:315:45 --param aftertick=2100 --workers 2 "
+            "-o benchmarks/results/push-map-g1-whole-walk-footroll.json"),
+    Section("push-map-g1-random-30n-footroll", "Push recovery at random instants and directions, G1 at 30 N, the foot "
+            "compliance about the pitch axis only",
+            "as push-map-g1-random-30n-step-timing (seed 44), with footroll 0 (stop 46; with the roll axis: 7 fell)",
+            "sotshell sweep demos/walk-push.sot --robot g1 --samples 160 --seed 44 --param pushtick=10:2700:1 "
+            "--param angle=0:359:1 --param force=30 --param point=chest,waist --param aftertick=2700 --workers 2 "
+            "-o benchmarks/results/push-map-g1-random-30n-footroll.json"),
+    Section("push-map-g1-random-30n-seed45-footroll", "Push recovery at random instants and directions, G1 at 30 N "
+            "(seed 45), the foot compliance about the pitch axis only",
+            "the seed-45 sample of stop 45 (2 fell with the roll axis; one survivor slid 9.3 cm), with footroll 0 "
+            "(stop 46): none falls, the largest slip 1.8 cm",
+            "sotshell sweep demos/walk-push.sot --robot g1 --samples 160 --seed 45 --param pushtick=10:2700:1 "
+            "--param angle=0:359:1 --param force=30 --param point=chest,waist --param aftertick=2700 --workers 2 "
+            "-o benchmarks/results/push-map-g1-random-30n-seed45-footroll.json"),
+    Section("push-map-g1-velocity-footroll", "Push recovery in the velocity mode, G1 at 30 N, the foot compliance "
+            "about the pitch axis only",
+            "as push-map-g1-velocity-step-timing, with footroll 0 (stop 46; with the roll axis: 13 fell)",
+            "sotshell sweep demos/walk-velocity-push.sot --robot g1 --param pushtick=150:2950:200 "
+            "--param angle=0:315:45 --param force=30 --workers 2 "
+            "-o benchmarks/results/push-map-g1-velocity-footroll.json"),
+    Section("push-map-g1-pelvis-footroll", "Push recovery over a gait cycle at the pelvis, G1 at 30 N, the foot "
+            "compliance about the pitch axis only",
+            "stop 45's pelvis map (2 fell), with footroll 0 (stop 46): 1 falls",
+            "sotshell sweep demos/walk-push.sot --robot g1 --param pushtick=720:1070:50 --param angle=0:315:45 "
+            "--param force=30 --param point=waist --param aftertick=2100 --workers 2 "
+            "-o benchmarks/results/push-map-g1-pelvis-footroll.json"),
+    Section("push-map-g1-0.1s-footroll", "Push recovery over a gait cycle in 0.1 s, G1 at 60 N, the foot "
+            "compliance about the pitch axis only",
+            "stop 45's 0.1 s map (8 fell), with footroll 0 (stop 46): the same 8 cells",
+            "sotshell sweep demos/walk-push.sot --robot g1 --param pushtick=720:1070:50 --param angle=0:315:45 "
+            "--param force=60 --param duration=0.1 --param aftertick=2100 --workers 2 "
+            "-o benchmarks/results/push-map-g1-0.1s-footroll.json"),
+    Section("push-map-g1-0.4s-footroll", "Push recovery over a gait cycle in 0.4 s, G1 at 15 N, the foot "
+            "compliance about the pitch axis only",
+            "stop 45's 0.4 s map (2 fell), with footroll 0 (stop 46): the same 2 cells",
+            "sotshell sweep demos/walk-push.sot --robot g1 --param pushtick=720:1070:50 --param angle=0:315:45 "
+            "--param force=15 --param duration=0.4 --param aftertick=2100 --workers 2 "
+            "-o benchmarks/results/push-map-g1-0.4s-footroll.json"),
+    Section("walk-plans-g1-footroll", "Other plans, unpushed, G1, the foot compliance about the pitch axis only",
+            "as walk-plans-g1-momentum (36 plans of walk.sot), with footroll 0 (stop 46): all walk",
+            "sotshell sweep demos/walk.sot --robot g1 --param step_length=-0.1,0.1,0.2,0.25 "
+            "--param single_support=0.6,0.8,1.0 --param double_support=0.1,0.2,0.3 --workers 2 "
+            "-o benchmarks/results/walk-plans-g1-footroll.json"),
     Section("push-map-g1-cycle-hip", "Push recovery over a gait cycle, G1, the hip strategy",
             "as push-map-g1-cycle (30 N), with the hip strategy (robots/g1.toml [hip_strategy])",
             "sotshell sweep demos/walk-push.sot --robot g1 --param pushtick=720:1070:50 --param angle=0:315:45 "
@@ -584,6 +639,17 @@ RECORDED = {
     "push-map-g1-random-30n-step-timing": f"2026-12-25 10:17:37-10:21:10, {_EPYC}, alone on the machine (stop 45)",
     "push-map-g1-cycle-step-timing": f"2026-12-25 10:24:24-10:25:26, {_EPYC}, alone on the machine (stop 45)",
     "push-map-g1-velocity-step-timing": f"2026-12-25 10:38:24-10:42:07, {_EPYC}, alone on the machine (stop 45)",
+    "push-map-g1-cycle-footroll": f"2026-12-25 13:17:11-13:18:11, {_EPYC}, alone on the machine (stop 46)",
+    "push-map-g1-whole-walk-footroll": f"2026-12-25 13:18:20-13:23:00, {_EPYC}, four unpushed demo runs and the "
+                                       "parity test beside it (stop 46)",
+    "push-map-g1-random-30n-footroll": f"2026-12-25 13:23:00-13:26:14, {_EPYC}, alone on the machine (stop 46)",
+    "push-map-g1-random-30n-seed45-footroll": f"2026-12-25 13:34:36-13:38:41, {_EPYC}, alone on the machine "
+                                              "(stop 46)",
+    "push-map-g1-velocity-footroll": f"2026-12-25 13:26:14-13:29:30, {_EPYC}, alone on the machine (stop 46)",
+    "push-map-g1-pelvis-footroll": f"2026-12-25 13:30:23-13:31:53, {_EPYC}, the parity test beside it (stop 46)",
+    "push-map-g1-0.1s-footroll": f"2026-12-25 13:31:54-13:33:11, {_EPYC}, alone on the machine (stop 46)",
+    "push-map-g1-0.4s-footroll": f"2026-12-25 13:33:12-13:34:33, {_EPYC}, alone on the machine (stop 46)",
+    "walk-plans-g1-footroll": f"2026-12-25 13:29:31-13:30:22, {_EPYC}, alone on the machine (stop 46)",
     "push-map-g1-cycle-momentum-epyc": f"2026-12-25 00:39:45-00:41:09, {_EPYC}, alone on the machine (stop 40)",
     "push-map-g1-0.1s-momentum-epyc": f"2026-12-25 00:41:09-00:42:29, {_EPYC}, alone on the machine (stop 40)",
     "push-map-g1-cycle-yaw-only": f"2026-12-25 01:28:29-01:30:01, {_EPYC}, alone on the machine (stop 40)",

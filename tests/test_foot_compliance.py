@@ -10,10 +10,13 @@ from sotshell.robots.description import load_description
 EYE = "[4,4]((1,0,0,{x}),(0,1,0,{y}),(0,0,1,0),(0,0,0,1))"
 
 
-def stabilizer(robot: str = "g1", kfoot: float = 2.0, phase: int = 0) -> Interpreter:
+def stabilizer(robot: str = "g1", kfoot: float = 2.0, phase: int = 0, footroll: float = 1.0) -> Interpreter:
+    """A Stabilizer alone, its feet fed by hand; the compliance about both axes (footroll 1) unless told: the law
+    under test, whatever the robot walks with (G1 and Talos: the pitch axis only)."""
     it = Interpreter(robot=robot)
     it.execute(f"""new Stabilizer stab
 set stab.kfoot {kfoot}
+set stab.footroll {footroll}
 set stab.footrecovery 1000
 set stab.leftfootref {EYE.format(x=0.0, y=0.1)}
 set stab.rightfootref {EYE.format(x=0.0, y=-0.1)}
@@ -117,7 +120,9 @@ def test_the_robots_gains_and_step_plan():
     talos = Interpreter(robot="talos")
     talos.execute("new Stabilizer stab")
     assert talos.value("stab.kfoot") == 0.3 and talos.value("stab.kdcm") == 0.5
-    assert talos.value("stab.footroll") == 0.0 and g1.value("stab.footroll") == 1.0  # Talos: pitch only
+    # both robots' soles comply about the pitch axis only (G1 since stop 46: about the roll axis it rolled over its
+    # stance sole's outer edge when pushed toward it)
+    assert talos.value("stab.footroll") == 0.0 and g1.value("stab.footroll") == 0.0
     assert talos.variables["step_width"] == "0.17"
 
 

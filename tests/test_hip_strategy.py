@@ -106,6 +106,10 @@ def test_g1_pushed_toward_its_stance_side_early_in_a_single_support_walks_on(tmp
         code, data = _walk_pushed(tmp_path, tick, 18)
         assert code == 0 and not data["fell"] and data["ticks"] == 100 + tick + 2100, tick
         assert data["hip_strategy_activations"] >= 1 and data["hip_strategy_peak_rad"] <= 0.3 + 1e-9
-    no_hip = "featureHip.gains 0 0.02 0.3 0.05\npg.stepAdjustmentGain step_timing 0\n"
+    # (and with the soles' compliance about the roll axis too, as before stop 46: without it, robots/g1.toml's
+    # footroll 0, the ankles take this push by themselves)
+    no_hip = "featureHip.gains 0 0.02 0.3 0.05\npg.stepAdjustmentGain step_timing 0\nset stab.footroll 1\n"
     assert not _walk_pushed(tmp_path, 937, 18, no_hip)[1]["fell"]  # the lift-off held on the DCM alone
     assert _walk_pushed(tmp_path, 937, 18, no_hip + "pg.stepAdjustmentGain hold_dcm 0\n")[1]["fell"]
+    assert not _walk_pushed(tmp_path, 937, 18, no_hip.replace("footroll 1", "footroll 0") +
+                            "pg.stepAdjustmentGain hold_dcm 0\n")[1]["fell"]  # the pitch-only ankles alone

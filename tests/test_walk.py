@@ -185,9 +185,9 @@ def test_g1_pushed_forward_at_a_lift_off_sets_its_foot_down_on_the_floor():
     w = _pushed("walk-push.sot", 720, 0, robot="g1", force=30, extra=no_hip + MOMENTUM_OFF, landingdescent=0.0,
                 forcedifference=0.0)
     assert not w["fell"] and w["steps"] == 10  # the lift-off held on the DCM alone
-    with pytest.raises(SotError, match="fell"):
+    with pytest.raises(SotError, match="fell"):  # (with the soles' roll compliance of before stop 46 too)
         _pushed("walk-push.sot", 720, 0, robot="g1", force=30, extra=no_hip + MOMENTUM_OFF + no_dcm_hold,
-                landingdescent=0.0, forcedifference=0.0)
+                landingdescent=0.0, forcedifference=0.0, footroll=1.0)
     w = _pushed("walk-push.sot", 720, 0, robot="g1", force=30, landingdescent=0.0)
     assert not w["fell"] and w["steps"] == 10
 
@@ -226,9 +226,9 @@ def test_g1_waits_to_lift_off_while_its_dcm_is_beyond_the_plan_s():
     w = _pushed("walk-push.sot", 1010, 270, robot="g1", force=30, extra=no_timing)
     assert not w["fell"] and w["steps"] == 10 and w["max_foot_slip_m"] < 0.03
     assert w["step_adjustment"]["held_lift_offs"] >= 1
-    with pytest.raises(SotError, match="fell"):
+    with pytest.raises(SotError, match="fell"):  # (with the soles' roll compliance of before stop 46 too)
         _pushed("walk-push.sot", 1010, 270, robot="g1", force=30,
-                extra=no_timing + "pg.stepAdjustmentGain hold_dcm 0\n")
+                extra=no_timing + "pg.stepAdjustmentGain hold_dcm 0\n", footroll=1.0)
     w = _pushed("walk-push.sot", 1010, 270, robot="g1", force=30)
     assert not w["fell"] and w["steps"] == 10 and w["max_foot_slip_m"] < 0.03
 

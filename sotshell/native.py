@@ -19,6 +19,7 @@ import subprocess
 import sys
 import sysconfig
 import tempfile
+import threading
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -27,7 +28,7 @@ from typing import Any
 
 from .disk_cache import cache_dir
 
-__all__ = ["FLAGS", "load"]
+__all__ = ["FLAGS", "load", "loaded"]
 
 FLAGS = ("-O2", "-fPIC", "-shared", "-ffp-contract=off")
 """(no multiply and add fused where a compiler would contract them: the C arithmetic stays the Python paths', to the
@@ -54,6 +55,21 @@ def _key(cc: list[str], source: Path) -> str:
     h = hashlib.sha256(source.read_bytes())
     h.update(repr((FLAGS, sys.version, sys.platform, importlib.machinery.EXTENSION_SUFFIXES[0], cc)).encode())
     return h.hexdigest()[:20]
+
+
+_lock = threading.Lock()
+_states: dict[str, dict[str, Any]] = {}
+
+
+def loaded(name: str, source: Path, init: Callable[[ModuleType], None]) -> dict[str, Any]:
+    """`load`'s state of kernel `name`, loaded once per process (locked: two threads' first use build it once)."""
+    st = _states.get(name)
+    if st is None:
+        with _lock:
+            st = _states.get(name)
+            if st is None:
+                st = _states[name] = load(name, source, init)
+    return st
 
 
 def load(name: str, source: Path, init: Callable[[ModuleType], None]) -> dict[str, Any]:

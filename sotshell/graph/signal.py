@@ -496,25 +496,22 @@ versions and errors."""
 
 def _load_native() -> Any:
     """The compiled pull loop, initialised with the signals' classes and the version counter (or None)."""
+    _native[0] = _native_state()["module"]
+    return _native[0]
+
+
+def _native_state() -> dict[str, Any]:
     from .. import native
 
     def init(mod: Any) -> None:
         mod.init(Output, Input, _versions)
 
-    state = native.load("pull_walk", Path(__file__).with_name("pull_walk.c"), init)
-    _native[0] = state["module"]
-    _native_state.update(state)
-    return _native[0]
-
-
-_native_state: dict[str, Any] = {}
+    return native.loaded("pull_walk", Path(__file__).with_name("pull_walk.c"), init)
 
 
 def native_status() -> dict[str, Any]:
     """Whether the pull loop is the compiled one: {"available", "why" (when not), "path", "built_s", "load_s"}."""
-    if _native[0] is _UNLOADED:
-        _load_native()
-    return {k: v for k, v in _native_state.items() if k != "module"}
+    return {k: v for k, v in _native_state().items() if k != "module"}
 
 
 def _blame(e: BaseException, o: Output) -> None:

@@ -17,7 +17,6 @@ build cost.
 
 from __future__ import annotations
 
-import threading
 from collections.abc import Callable
 from pathlib import Path
 from types import ModuleType
@@ -53,27 +52,16 @@ KERNELS: dict[str, tuple[Path, Callable[[ModuleType], None]]] = {
 }
 """Each kernel: its C source (module `_<name>`) and what hands it scipy's routines once loaded."""
 
-_lock = threading.Lock()
-_states: dict[str, dict[str, Any]] = {}
-
-
 def status(name: str = "hierarchy_fast") -> dict[str, Any]:
     """What a kernel is: {"available", "why" (when not), "path", "built_s" (this process built it: seconds, else
     None), "load_s"}; loads (or builds) it first."""
-    kernel(name)
-    return dict(_states[name])
+    return dict(native.loaded(name, *KERNELS[name]))
 
 
 def kernel(name: str) -> ModuleType | None:
     """The compiled kernel `name` (one of KERNELS), initialised with scipy's routines; None when it cannot be had
     here (`status(name)` says why)."""
-    st = _states.get(name)
-    if st is not None:
-        return st["module"]
-    with _lock:
-        if name not in _states:
-            _states[name] = native.load(name, *KERNELS[name])
-    return _states[name]["module"]
+    return native.loaded(name, *KERNELS[name])["module"]
 
 
 def hierarchy_fast() -> ModuleType | None:

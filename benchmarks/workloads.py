@@ -226,7 +226,7 @@ TALOS_LIMITS = Workload(
     script="talos-limits.sot",
     # daqp-warm: DAQP started from the last solve's working set, as sotshell's HQP stack starts it; daqp-one-norm:
     # and the level it cannot meet (the hand) turned to rows of one norm, as sotshell's: the strict optimum
-    engines=("sotshell", "sotshell-hybrid", "daqp", "daqp-warm", "daqp-one-norm", "mink"),
+    engines=("sotshell", "sotshell-daqp", "daqp", "daqp-warm", "daqp-one-norm", "mink"),
     description="Talos, 200 Hz: joint position + velocity limits > feet 6-D > CoM in the support polygon "
     "(2 cm) > left hand 1.5 m ahead, 0.6 m out (out of reach) > posture",
     quick_steps=300,

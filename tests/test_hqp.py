@@ -173,10 +173,11 @@ def test_hybrid_engine_is_the_reference_without_the_search(problems):
 def test_hybrid_engine_backs_off_to_daqp_where_its_sets_keep_failing():
     """Joint bounds over a posture whose targets sit 5e-8 inside a bound, other joints each solve (the active set
     read off DAQP's answer then holds them at the bound: found wrong on the tick itself): DAQP answers, and alone
-    for the next 1, 3, 7, ... solves (`HYBRID_BACKOFF` at most); the solve after a back-off makes one guess, the set
-    read off the last back-off tick's answer, and, wrong, DAQP answers without a check of its own set; every answer
-    the clipped target to DAQP's tolerance; `reset_aset` forgets the back-off."""
-    from sotshell.control.hqp import HYBRID_BACKOFF
+    for the next 1, 3, 7, ... solves (`HYBRID_BACKOFF` at most); the solve after a back-off makes its guesses
+    (`HYBRID_RETRY_GUESSES`: the set read off the last back-off tick's answer, then amended), and, wrong, DAQP answers
+    without a check of its own set; every answer the clipped target to DAQP's tolerance; `reset_aset` forgets the
+    back-off."""
+    from sotshell.control.hqp import HYBRID_BACKOFF, HYBRID_RETRY_GUESSES
 
     rng = np.random.default_rng(2)
     n, rows = 8, (8, 8)
@@ -197,10 +198,42 @@ def test_hybrid_engine_backs_off_to_daqp_where_its_sets_keep_failing():
         if retry:
             retries.append((hyb.guesses, hyb.path))
     assert "daqp" in paths and "daqp, backing off" in paths
-    assert retries and all(g == 1 and p in ("fast", "daqp") for g, p in retries), retries
+    assert retries and all(1 <= g <= HYBRID_RETRY_GUESSES and p in ("fast", "daqp") for g, p in retries), retries
     assert any(p == "daqp" for _, p in retries)
     hyb.reset_aset()
     assert hyb._daqp_only == 0 and hyb._backoffs == 0 and not hyb._retry
+
+
+def test_hybrid_engine_backs_off_where_its_active_set_moves_every_tick():
+    """Joint bounds over a posture whose targets change every solve, some beyond a bound (the active set moves on every
+    tick, as a hand reaching through the limits moves it): the warm start fails and the set read off DAQP's answer is
+    right, tick after tick; after `HYBRID_CHURN` such ticks in a row the engine backs off to DAQP alone instead of
+    failing its guesses again (stop 46's engine never did: 1-1.2 ms a tick on talos-limits' first 130 ticks); every
+    answer the clipped target; once the set holds again (the same target), `HYBRID_CALM` fast ticks shorten the
+    next back-off by one step."""
+    from sotshell.control.hqp import HYBRID_CALM, HYBRID_CHURN
+
+    rng = np.random.default_rng(5)
+    n, rows = 8, (8, 8)
+    J = np.vstack((np.eye(n), np.eye(n)))
+    hyb = HQPSolver(n, engine="hybrid")
+    hi = 0.2 + rng.random(n)
+    lo = -hi
+    paths, run = [], 0
+    for _ in range(40):
+        target = 2.0 * rng.standard_normal(n)
+        x = hyb.solve(J, np.concatenate((lo, target)), np.concatenate((hi, target)), rows, (0.0, 0.0))
+        assert np.allclose(x, np.clip(target, lo, hi), atol=1e-6), hyb.path
+        paths.append(hyb.path)
+        run = run + 1 if hyb.path == "daqp, seeded" and hyb.guesses > 1 else 0
+        assert run <= HYBRID_CHURN, paths
+    assert paths.count("daqp, backing off") > paths.count("daqp, seeded"), paths
+    backoffs = hyb._backoffs
+    assert backoffs >= 2
+    target = np.clip(2.0 * rng.standard_normal(n), lo, hi)  # one target from now on: the set holds
+    for _ in range(2 ** backoffs + 2 * HYBRID_CALM + 2):
+        hyb.solve(J, np.concatenate((lo, target)), np.concatenate((hi, target)), rows, (0.0, 0.0))
+    assert hyb.path == "fast" and hyb._backoffs == backoffs - 2
 
 
 def test_the_solver_loads_its_libraries_when_it_is_made():

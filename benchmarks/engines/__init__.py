@@ -53,9 +53,9 @@ ENGINES: dict[str, EngineInfo] = {
         "sotshell-python-solve", "benchmarks.engines.sotshell_engine:SotshellPythonSolveEngine", "sotshell",
         ("sotshell",), True
     ),
-    # ... and with the HQP engine "hybrid" (the exact engine's warm start, DAQP where it fails; talos-limits)
-    "sotshell-hybrid": EngineInfo(
-        "sotshell-hybrid", "benchmarks.engines.sotshell_engine:SotshellHybridEngine", "sotshell", ("sotshell",), True
+    # ... and with the HQP engine "daqp" (DAQP alone, the default until stop 47; talos-limits)
+    "sotshell-daqp": EngineInfo(
+        "sotshell-daqp", "benchmarks.engines.sotshell_engine:SotshellDaqpEngine", "sotshell", ("sotshell",), True
     ),
     # the floor: the scripts' control written out by hand, no graph (bench_floor.py; not in the default runs)
     "flat": EngineInfo("flat", "benchmarks.engines.flat_engine:FlatEngine", "sotshell", ("sotshell",), True),

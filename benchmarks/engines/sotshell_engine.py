@@ -162,12 +162,12 @@ class SotshellPythonSolveEngine(SotshellEngine):
             self._pending = False
 
 
-class SotshellHybridEngine(SotshellEngine):
-    """The same script with the stack's HQP engine "hybrid" (`control/hqp.py`: the exact engine's warm start, DAQP
-    where it fails, the active set read off DAQP's answer for the next ticks) in place of the default DAQP: the
-    strict optimum of the exact engine at about the warm start's time (talos-limits)."""
+class SotshellDaqpEngine(SotshellEngine):
+    """The same script with the stack's HQP engine "daqp" (`control/hqp.py`: DAQP's hierarchical QP alone, the levels
+    it cannot meet solved again as the hierarchy measures them) in place of the default "hybrid" (the exact engine's
+    warm start, DAQP where it fails): the default until stop 47 (talos-limits)."""
 
-    name = "sotshell-hybrid"
+    name = "sotshell-daqp"
 
     def __init__(self, workload: Workload, robot, ref: Reference) -> None:
         from sotshell.control.sot import SOT
@@ -175,4 +175,4 @@ class SotshellHybridEngine(SotshellEngine):
         super().__init__(workload, robot, ref)
         for e in self.pool.entities.values():
             if isinstance(e, SOT):
-                e.hqp_engine = "hybrid"
+                e.hqp_engine = "daqp"

@@ -78,14 +78,30 @@ SIGN_TOL = 1e-9
 ENGINES = ("exact", "daqp", "hybrid")
 """The engines of `HQPSolver`: this module's (exact: the cascade and its warm start), DAQP's hierarchical QP, or the
 two (hybrid: the warm start, and DAQP where it fails, its answer seeding the next ticks' warm start)."""
-HYBRID_GUESSES = 2
-"""The hybrid engine's guesses of the active set per solve (the last ones, then amended) before DAQP answers."""
+HYBRID_RECENT = 2
+"""The hybrid engine's guesses of the last ticks' active sets (the one right last time, then one more) before DAQP
+answers: no amended set (stop 47: on talos-limits and reach-far a guess that fails costs 50-700 us, DAQP 140-330,
+and the sets after the second were right on 1-2 % of the ticks; three sets and an amended one made a failing tick
+4-6 guesses, 1-2 ms). The exact engine tries them all (`HISTORY`) and amends (`MAX_GUESSES`)."""
+HYBRID_RETRY_GUESSES = 2
+"""The hybrid engine's guesses on the tick after a back-off: the set read off the last DAQP answer, then that set
+amended where it proved wrong. (One until stop 47: on talos-limits the set read off DAQP's answer was wrong by a
+row on every retry, and the engine backed off for the whole run once its active set had changed.)"""
 HYBRID_BACKOFF = 255
 """The most ticks the hybrid engine leaves to DAQP alone after the active sets read off its answers proved wrong
-(1, 3, 7, ... after 1, 2, 3, ... such ticks in a row): a stack whose active set changes every tick costs DAQP's
-time, not the failed guesses'. The tick after a back-off makes one guess, the set read off the last DAQP answer
-(reach-far, Talos: 1055 -> 857 guesses over the run, 76 -> 18 of them by the level-by-level path); wrong, it backs
-off again at once, for longer. (31 until stop 44: reach-far's retries failed, 1.5 ms each, 45 us a tick.)"""
+(1, 3, 7, ... after 1, 2, 3, ... such ticks without `HYBRID_CALM` fast ones between): a stack whose active set
+changes every tick costs DAQP's time, not the failed guesses'. The tick after a back-off guesses from the set read
+off the last DAQP answer (`HYBRID_RETRY_GUESSES`); wrong, it backs off again at once, for longer. (31 until stop 44:
+reach-far's retries failed, 1.5 ms each, 45 us a tick.)"""
+HYBRID_CHURN = 2
+"""Ticks in a row whose warm start failed while the set read off DAQP's answer was right (the active set moving on
+every tick: a hand reaching through the joint limits) after which the hybrid engine backs off too. (Not counted
+until stop 47: talos-limits' first 130 ticks cost 1-1.2 ms each, its guesses failing on every one.)"""
+HYBRID_CALM = 16
+"""Fast ticks in a row after which the hybrid engine's next back-off is one step shorter (2 ** k - 1 ticks, k one
+less). (Until stop 47 one right retry made it one tick again: reach-far's moving target, right for a few ticks and
+wrong again, failed 4-6 guesses every 3-10 ticks, its p99 tick 2-3 x DAQP's; a reset after 50 fast ticks instead
+kept a long back-off after talos-limits' first 130 ticks for isolated failures later.)"""
 SEED_TOL = 1e-7
 """`_seeded`: a row of DAQP's answer within this of a bound (relative to 1 + its value) is at it."""
 DAQP_INF = 1e30
@@ -156,7 +172,13 @@ class HQPSolver:
         self._daqp_solver: HQPSolver | None = None  # engine="hybrid": DAQP where the warm start fails
         self._backoffs = 0  # hybrid: back-offs in a row (the next lasts 2 ** this - 1 ticks, HYBRID_BACKOFF at most)
         self._daqp_only = 0  # hybrid: the ticks DAQP answers alone before the warm start is tried again
-        self._retry = False  # hybrid: this tick follows a back-off (one guess, then DAQP without a check)
+        self._retry = False  # hybrid: this tick follows a back-off (`HYBRID_RETRY_GUESSES`, then DAQP without a check)
+        self._calm = 0  # hybrid: fast ticks in a row since the last failure or shortening (`HYBRID_CALM`)
+        self._churns = 0  # hybrid: ticks in a row whose warm start failed and the set read off DAQP's answer was right
+        # whether a guess may take the slow path where the fast checks cannot decide (the hybrid engine: its first
+        # guess of a tick, the set right last time, and the set read off DAQP's answer; its others ask DAQP instead,
+        # whose answer costs less than the level-by-level path)
+        self._slow_ok = True
         self._daqp = None  # the daqp module (imported here for the engines that call it)
         # The solver's own libraries, loaded when it is made rather than in the middle of a run: scipy.optimize (its
         # nnls, which the checks of a held row's multipliers reach the first time a level has no freedom left)
@@ -190,6 +212,7 @@ class HQPSolver:
         self._hist: list[tuple[np.ndarray, dict[int, list[list[int]]], dict]] = []
         self._lag = 1  # the active set that was right last time: that of `_lag` ticks back
         self._base: tuple | None = None  # the active set `_recent` tried first
+        self._base_after: tuple | None = None  # what `_recent`'s guess of it found wrong: (states, holds, the fixes)
         self._level: tuple | None = None  # (rows, the level of each row)
         self._x1_why = ""  # why `_fused_x1` declined
         self._fused_c = np.zeros((0, 2))  # `_fused_checks`' [[1, 0], [c0, N]]
@@ -210,7 +233,7 @@ class HQPSolver:
             self._daqp_layout.lam = None
         if self._daqp_solver is not None:
             self._daqp_solver.reset_aset()
-        self._backoffs = self._daqp_only = 0
+        self._backoffs = self._daqp_only = self._calm = self._churns = 0
         self._retry = False
 
     def solve_levels(self, levels: Sequence[Bounded], damping: float = 1e-6,
@@ -267,6 +290,8 @@ class HQPSolver:
         qd = None
         self.guesses = 0
         self._resume = None
+        self._base_after = None
+        hybrid = self.engine == "hybrid"
         if self._layout is None:
             self._hist.clear()
         elif len(self._hist) > 1:
@@ -280,24 +305,33 @@ class HQPSolver:
             # before, with the slow checks, which say where the search resumes)
             base = self._base if self._base is not None else (self.states, self.holds)
             self._base = None
-            hybrid = self.engine == "hybrid"  # (no search after: no slow pass to say where it resumes)
-            tries = (1 if self._retry else HYBRID_GUESSES) if hybrid else MAX_GUESSES
+            # (hybrid: no search after, so no slow pass to say where it resumes; after `_recent`, no amended set)
+            tries = (HYBRID_RETRY_GUESSES if self._retry else 1) if hybrid else MAX_GUESSES
             for slow in (False,) if hybrid else (False, True):
                 self.states = base[0].copy()
                 self.holds = base[1]
                 self._resume = None
                 self._flipped: set[int] = set()
                 self.want_resume = slow
-                for _ in range(1 if slow else tries):
+                after = None if slow else self._base_after
+                if after is not None:
+                    # `_recent` tried the base as it was: its verdict amended, not made again (the same guess)
+                    self.states, self.holds, self._fix, self._fix_dual = after[0].copy(), after[1], after[2], after[3]
+                    n_try = tries - 1 if tries > 1 and self._amend() else 0
+                else:
+                    n_try = 1 if slow else tries
+                for _ in range(n_try):
                     # (the slow pass: where the search resumes)
                     self.guesses += 1
+                    self._slow_ok = not hybrid or self.guesses == 1
                     qd = self._guess(J, lo, hi, rows, lams, level, x0)
                     if qd is not None or self._resume is not None or not self._amend():
                         break
                 self.want_resume = True
                 if qd is not None:
                     break
-        if qd is None and self.engine == "hybrid":
+        self._slow_ok = True
+        if qd is None and hybrid:
             qd = self._from_daqp(J, lo, hi, rows, lams, level, x0, q0, check=not self._retry)
             self._layout = rows
         elif qd is None:
@@ -308,8 +342,13 @@ class HQPSolver:
         else:
             self.path = "fast"
             self.iterations = 0
-            if self._retry:  # (the set read off DAQP's answer was right: back-offs start again from one tick)
-                self._backoffs = 0
+            self._churns = 0
+            self._calm += 1
+            if self._calm >= HYBRID_CALM:  # (calm: the next back-off one step shorter)
+                self._calm = 0
+                self._backoffs = max(0, self._backoffs - 1)
+        if self.path != "fast":
+            self._calm = 0
         self._retry = False
         cache = self._seg_cache if self._seg_cache is not None and self.path == "fast" else {}
         self._seg_cache = None
@@ -357,7 +396,7 @@ class HQPSolver:
         tenth of the search's time), and the active set is read off its answer (`_seeded`) for the next ticks.
         That set is tried at once on this tick: accepted by the checks (the usual case), its answer is the
         exact engine's (DAQP's to its tolerance, 1e-6, otherwise) and the next ticks start from it. Not tried
-        (`check` false: the tick after a back-off, whose one guess, a set read off DAQP's answer, was wrong):
+        (`check` false: the tick after a back-off, whose guesses from a set read off DAQP's answer were wrong):
         DAQP's answer, and a longer back-off."""
         dq = self._daqp_solver
         if dq is None:
@@ -380,8 +419,11 @@ class HQPSolver:
             self._back_off()
             self.path = "daqp"
             return x
-        self._backoffs = 0
         self.path = "daqp, seeded"
+        if self.guesses > 1:  # (the warm start had failed: the active set moves)
+            self._churns += 1
+            if self._churns >= HYBRID_CHURN:
+                self._back_off()
         return qs
 
     def _back_off(self) -> None:
@@ -520,6 +562,8 @@ class HQPSolver:
         the caller sets them)."""
         hist = self._hist
         lags = [self._lag] + [lag for lag in range(1, len(hist) + 1) if lag != self._lag]
+        if self.engine == "hybrid":
+            lags = lags[:HYBRID_RECENT]
         seen: list[tuple[bytes, dict]] = []
         self.want_resume = False
         try:
@@ -537,10 +581,13 @@ class HQPSolver:
                 self.holds = holds  # (shared with the history: `_guess` copies it before it changes it)
                 self._seg_cache = cache
                 self.guesses += 1
+                self._slow_ok = self.engine != "hybrid" or self.guesses == 1
                 qd = self._guess(J, lo, hi, rows, lams, level, x0)
                 if qd is not None:
                     self._lag = lag
                     return qd
+                if not seen[1:]:  # (the base: what its guess found wrong, for the amended guesses)
+                    self._base_after = (self.states, self.holds, self._fix, self._fix_dual)
         finally:
             self.want_resume = True
         self._seg_cache = None
@@ -637,6 +684,8 @@ class HQPSolver:
         else (or, when a rejection should say where the search resumes, `want_resume`) by `_levels_slow`."""
         qd = self._segments(J, lo, hi, target, ls, rows, lams, level, x0)
         self.levels_path = "segments"
+        if qd is _DECLINE and not self._slow_ok:
+            return self._no("the segments cannot decide (the hybrid engine asks DAQP rather than the slow path)")
         if qd is _DECLINE or (qd is None and self.want_resume and self._dual_reject):
             self.levels_path = "slow" if qd is _DECLINE else "segments, then slow"
             if target is None:

@@ -25,12 +25,15 @@ if TYPE_CHECKING:
     from ..graph.entity import Entity
 
 
-DEFAULT_ENGINE = "daqp"
-"""The HQP engine of a stack (SolverKine/SOTH: `setEngine`): DAQP's hierarchical QP, the shortest tails where the
-active set changes every few ticks (reach-far); "exact": `control.hqp`'s own search (matches the level-by-level
-reference to 1e-8 on random hierarchies where DAQP 0.11 does not: benchmarks/results/bench_hqp.txt); "hybrid":
-the exact engine's warm start and DAQP where it fails, the strict optimum and the fastest where the active set is
-steady (talos-limits: benchmarks/results/bench_limits.txt; docs/inequalities.md says why it is not the default)."""
+DEFAULT_ENGINE = "hybrid"
+"""The HQP engine of a stack (SolverKine/SOTH: `setEngine`): "hybrid", the exact engine's warm start and DAQP where
+it fails (the strict optimum where the warm start holds, DAQP's to its tolerance on the other ticks); "daqp": DAQP's
+hierarchical QP alone (with the levels it cannot meet solved again as the hierarchy measures them); "exact":
+`control.hqp`'s own search (matches the level-by-level reference to 1e-8 on random hierarchies where DAQP 0.11 does
+not: benchmarks/results/bench_hqp.txt). The default since stop 47, when the hybrid's back-offs were made to follow
+the failures (`control.hqp`'s HYBRID_*): ticked in turns, its median tick 0.66-0.81 of DAQP's on talos-limits and
+0.93-0.95 on reach-far, its p99 1.1-1.2 x (docs/inequalities.md). Until then "daqp", whose tails were the shorter
+where the active set changes every few ticks."""
 
 
 def is_bounded(task: object) -> bool:

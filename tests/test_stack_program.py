@@ -125,6 +125,23 @@ def test_the_angular_momentum_s_rows_by_its_kernel_as_it_turns_on_and_off():
         assert type(k).__name__ == "_MomentumRows" and k.rows == rows, (type(k), k.rows)
 
 
+def test_the_angular_momentum_s_feed_forward_waits_while_it_has_no_row():
+    """A FeatureAngularMomentum given an errordotIN (a momentum to follow, 3 rows) while inactive has no row and no
+    ∂e/∂t (stop 46 said "errordotIN has size 3 but the feature has 0 rows" and the tick failed); active, its chosen
+    rows follow −errordotIN: the general path's control to the bit, through the toggles, and the rows' momentum
+    A_G q̇ the asked one (the task's gain on a zero error: the feed-forward alone)."""
+    a, b = _twins()
+    _both(a, b, "new FeatureAngularMomentum featureMomentum\nplug dyn.Jmomenta featureMomentum.Jmomenta\n"
+                "set featureMomentum.selec 110\nset featureMomentum.active 0\n"
+                "set featureMomentum.errordotIN [3](0.0,-0.02,0.03)\nnew Task taskMomentum\n"
+                "taskMomentum.add featureMomentum\nset taskMomentum.controlGain 1\nsot.push taskMomentum")
+    for active in (0, 1, 0, 1):
+        _both(a, b, f"set featureMomentum.active {active}")
+        _ticks_agree(a, b, 3, after=f"active {active}")
+        assert a.value("featureMomentum.errordot").shape == ((2,) if active else (0,))
+    np.testing.assert_allclose(a.value("featureMomentum.errordot"), [-0.02, 0.03])
+
+
 def test_reads_between_ticks_see_what_the_graph_computes():
     """The program computes no feature output: a read of one (a tracer, `get`) is computed from the same
     inputs, and gives what the general path's tick left."""

@@ -71,6 +71,11 @@ class FeatureAngularMomentum(Feature):
             return _NO_ROWS
         return super()._compute_error(t)
 
+    def _compute_errordot(self, t: int) -> np.ndarray:
+        if not self.active.value:  # (no row: an errordotIN given, of the 3 rows, waits for the rows to come back)
+            return _NO_ROWS
+        return super()._compute_errordot(t)
+
     def _compute_jacobian(self, t: int) -> np.ndarray:
         if not self.active.value:
             n = self.Jmomenta.value.shape[-1]
@@ -101,6 +106,7 @@ class _MomentumRows(FullRows):
     def __init__(self, f: FeatureAngularMomentum, rows: int, full: int | None = None) -> None:
         super().__init__(f, rows, full)
         self.acting = bool(f.active.value)
+        self.errordot_from(3, FeatureAngularMomentum)  # (its own `_compute_errordot`: none while inactive)
 
     def holds(self) -> bool:
         return super().holds() and bool(self.feature.active.value) == self.acting  # type: ignore[attr-defined]

@@ -267,6 +267,13 @@ SECTIONS = [
             "sotshell sweep demos/walk-velocity-push.sot --robot g1 --param pushtick=150:2950:200 "
             "--param angle=0:315:45 --param force=30 --workers 2 "
             "-o benchmarks/results/push-map-g1-velocity-footroll.json"),
+    Section("push-map-g1-turn", "Push recovery during the turn and the side steps, G1 at 30 N",
+            "demos/walk-turn-push.sot (walk-turn.sot's plan: a quarter turn of 6 steps, then side steps), 30 N x 0.2 s "
+            "at 15 instants x 8 directions (world axes), first measured at stop 47: 11 fall, 2 during the first swing "
+            "toward the stance side, 2 in the turn, 7 in the side steps pushed toward the robot's left (the way it "
+            "steps) or its diagonals; the survivors' slip up to 11.1 cm (docs/push-map.md)",
+            "sotshell sweep demos/walk-turn-push.sot --robot g1 --param pushtick=720:2470:125 "
+            "--param angle=0:315:45 --param force=30 --workers 2 -o benchmarks/results/push-map-g1-turn.json"),
     Section("push-map-g1-pelvis-footroll", "Push recovery over a gait cycle at the pelvis, G1 at 30 N, the foot "
             "compliance about the pitch axis only",
             "stop 45's pelvis map (2 fell), with footroll 0 (stop 46): 1 falls",
@@ -647,6 +654,7 @@ RECORDED = {
                                               "(stop 46)",
     "push-map-g1-velocity-footroll": f"2026-12-25 13:26:14-13:29:30, {_EPYC}, alone on the machine (stop 46)",
     "push-map-g1-pelvis-footroll": f"2026-12-25 13:30:23-13:31:53, {_EPYC}, the parity test beside it (stop 46)",
+    "push-map-g1-turn": f"2026-12-25 15:00:40-15:03:59, {_EPYC}, alone on the machine (stop 47)",
     "push-map-g1-0.1s-footroll": f"2026-12-25 13:31:54-13:33:11, {_EPYC}, alone on the machine (stop 46)",
     "push-map-g1-0.4s-footroll": f"2026-12-25 13:33:12-13:34:33, {_EPYC}, alone on the machine (stop 46)",
     "walk-plans-g1-footroll": f"2026-12-25 13:29:31-13:30:22, {_EPYC}, alone on the machine (stop 46)",

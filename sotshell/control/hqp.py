@@ -308,8 +308,6 @@ class HQPSolver:
             # (hybrid: no search after, so no slow pass to say where it resumes; after `_recent`, no amended set)
             tries = (HYBRID_RETRY_GUESSES if self._retry else 1) if hybrid else MAX_GUESSES
             for slow in (False,) if hybrid else (False, True):
-                self.states = base[0].copy()
-                self.holds = base[1]
                 self._resume = None
                 self._flipped: set[int] = set()
                 self.want_resume = slow
@@ -319,6 +317,8 @@ class HQPSolver:
                     self.states, self.holds, self._fix, self._fix_dual = after[0].copy(), after[1], after[2], after[3]
                     n_try = tries - 1 if tries > 1 and self._amend() else 0
                 else:
+                    self.states = base[0].copy()
+                    self.holds = base[1]
                     n_try = 1 if slow else tries
                 for _ in range(n_try):
                     # (the slow pass: where the search resumes)

@@ -104,9 +104,8 @@ class _MomentumRows(FullRows):
     __slots__ = ("acting",)
 
     def __init__(self, f: FeatureAngularMomentum, rows: int, full: int | None = None) -> None:
-        super().__init__(f, rows, full)
+        super().__init__(f, rows, full, FeatureAngularMomentum)  # (its own `_compute_errordot`: none while inactive)
         self.acting = bool(f.active.value)
-        self.errordot_from(3, FeatureAngularMomentum)  # (its own `_compute_errordot`: none while inactive)
 
     def holds(self) -> bool:
         return super().holds() and bool(self.feature.active.value) == self.acting  # type: ignore[attr-defined]

@@ -315,14 +315,15 @@ class FullRows(RowKernel):
 
     __slots__ = ("des", "flags", "full", "idx")
 
-    def __init__(self, f: Feature, rows: int, full: int | None = None) -> None:
-        """`rows` of the feature's `full` (default: rows, every row selected), those its selec chooses now."""
+    def __init__(self, f: Feature, rows: int, full: int | None = None, errordot_of: type = Feature) -> None:
+        """`rows` of the feature's `full` (default: rows, every row selected), those its selec chooses now; ∂e/∂t
+        computed here when the feature computes it as `errordot_of` does."""
         full = rows if full is None else full
         super().__init__(f, rows)
         self.flags = f.selec.value
         self.full = full
         self.idx = f._rows(f.pool.time, full) if self.flags is not f._every_row else None
-        self.errordot_from(full, Feature)
+        self.errordot_from(full, errordot_of)
         self.des = f._des
 
     @classmethod

@@ -205,11 +205,69 @@ def test_the_g1_benchmark_stack_with_its_joint_limit_rows():
 
 def test_a_stack_with_inequalities_compiles_too():
     """talos-limits (benchmarks/scripts/talos-limits.sot): joint position and velocity bounds, the CoM in the
-    support polygon, above the feet, a hand out of reach and the posture, solved by the HQP: the program copies the
-    bounded tasks' rows and bounds, writes the others' by their kernels; 200 ticks compiled and not, bit for bit."""
+    support polygon, above the feet, a hand out of reach and the posture, solved by the HQP: the program writes the
+    bounded tasks' rows and bounds by their own kernels (from their inputs: no output of theirs pulled), the others'
+    by their features' kernels; 200 ticks compiled and not, bit for bit."""
+    from sotshell.control.row_kernel import BoundKernel
+
     a, b, sots = _benchmark_pair("talos-limits")
     assert sots[0]._bounded
     _steps_agree(a, b, sots, 200)
+    program = sots[0]._program
+    kinds = {lv.task.name: type(lv.kernels[0]) for lv in program.levels if lv.bounded}
+    assert set(kinds) == {"taskLimits", "taskPolygon"} and all(issubclass(k, BoundKernel) for k in kinds.values())
+    deps = {f"{d.entity.name}.{d.name}" for d in sots[0].control.deps}
+    assert not deps & {"taskLimits.task", "taskLimits.jacobian", "taskPolygon.task", "taskPolygon.polygon"}
+
+
+def _bounded_twins():
+    """talos-limits' script twice: `a` compiles its stack, `b` keeps the general path."""
+    from pathlib import Path
+
+    script = (Path(__file__).parents[1] / "benchmarks" / "scripts" / "talos-limits.sot").read_text()
+    out = []
+    for compiled in ("true", "false"):
+        it = Interpreter(robot="talos")
+        it.execute(script + f"\nsot.compile {compiled}\nset refLeftHand.in2 [3](0.9,0.8,0.9)")
+        out.append(it)
+    return out
+
+
+def test_the_bounded_tasks_kernels_follow_every_set_and_name_the_general_paths_errors():
+    """The joint limits' and the polygon's kernels through the changes a `set` makes without rewiring (fewer joints
+    bounded, other velocity limits, a foot lifted from the polygon, another margin, another gain),
+    bit for bit with the general path; a wrong dt and a wrong limits' size fail with the general path's messages,
+    leave the state as it was, and the program comes back when they are mended."""
+    a, b = _bounded_twins()
+    sa = a.pool.entities["sot"]
+    _ticks_agree(a, b, 4)
+    assert sa.program_ticks >= 2
+    nv = a.value("OpenHRP.state").size
+    vl = f"[{nv}]({','.join(['0.3'] * nv)})"
+    for change in ["set taskLimits.selec 11111111111111111111111111111111000000",
+                   f"set taskLimits.velocityLimit {vl}",
+                   "set taskPolygon.contact [2](1,0)",
+                   "set taskPolygon.margin 0.05",
+                   "set taskPolygon.contact [2](1,1)",
+                   "set taskLimits.controlGain 2"]:
+        _both(a, b, change)
+        before = sa.program_ticks
+        _ticks_agree(a, b, 4, after=change)
+        assert sa.program_ticks > before, change
+    assert a.pool.entities["taskPolygon"].min_distance == b.pool.entities["taskPolygon"].min_distance
+    for wrong, mend, named in [("set taskPolygon.dt 0", "set taskPolygon.dt 0.005", "taskPolygon.dt"),
+                               ("set taskLimits.dt -1", "set taskLimits.dt 0.005", "taskLimits.dt"),
+                               ("unplug taskLimits.referenceSup\nset taskLimits.referenceSup [3](1,2,3)",
+                                "plug dyn.upperJl taskLimits.referenceSup", "taskLimits")]:
+        state = a.value("OpenHRP.state").copy()
+        _both(a, b, wrong)
+        messages = _ticks_fail(a, b)
+        assert messages[0] == messages[1] and named in messages[0], wrong
+        np.testing.assert_array_equal(a.value("OpenHRP.state"), state)
+        _both(a, b, mend)
+        before = sa.program_ticks
+        _ticks_agree(a, b, 4, after=mend)
+        assert sa.program_ticks > before, mend
 
 
 def test_a_plugin_pose_feature_with_its_own_full_error_keeps_it():

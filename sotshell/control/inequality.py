@@ -49,8 +49,10 @@ from ..graph.signal import Signal
 from ..language.literals import Flags
 from ..language.multibound import MultiBounds
 from .features.base import EMPTY
+from . import compiled
 from .hqp import ENGINES
 from .memory_soth import make_memories
+from .row_kernel import BoundKernel, Stale, inputs_of, keeps_methods
 from .sot import SOT
 from .task import Task
 
@@ -93,6 +95,27 @@ class BoundedTask(Task):
 
     def law_signals(self) -> list[Signal]:
         return [self.controlGain]
+
+    def bound_kernel(self, n: int) -> BoundKernel | None:
+        """This task's rows, for its configuration now, as a kernel a compiled stack of n columns calls
+        (`BoundKernel`: its Jacobian and bounds from its inputs); None (here, and for a subclass that computes them
+        otherwise, or outputs set to constants): the stack pulls its `jacobian` and `task` outputs."""
+        return None
+
+    def kernel_inputs(self) -> tuple[Signal, ...] | None:
+        """What `bound_kernel` reads (the stack's control depends on them then, not on this task's outputs); None
+        when it gives no kernel."""
+        if not self._own_kernel():
+            return None
+        return inputs_of(self, self.jacobian, self.task)
+
+    def _own_kernel(self) -> bool:
+        """Whether `bound_kernel` gives one (a subclass that has one says when)."""
+        return False
+
+    def _outputs_free(self) -> bool:
+        """Neither output set to a constant (a kernel computes what the outputs would)."""
+        return not (self.jacobian.is_constant or self.task.is_constant)
 
     def bounds(self, t: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(J, lo, hi) at time t, for a stack's HQP."""
@@ -264,6 +287,7 @@ class TaskJointLimits(_StateBounds):
             doc="(q − referenceInf)/(referenceSup − referenceInf) on the joints bounded")
         self._rows_key: tuple = ()
         self._rows_cache = np.zeros(0, dtype=int)
+        self._rows_i32 = np.zeros(0, dtype=np.int32)  # (the same joints, as the compiled kernel reads them)
         self._rows_index: slice | np.ndarray = self._rows_cache
         self._bounds_value: MultiBounds | None = None  # the bounds, written in place each tick
         self._tmp = np.zeros(0)
@@ -295,6 +319,7 @@ class TaskJointLimits(_StateBounds):
             rows = _selected(sel, q.size)
             rows = rows[np.isfinite(inf[rows]) | np.isfinite(sup[rows])]
             self._rows_cache = rows
+            self._rows_i32 = rows.astype(np.int32)
             # (a contiguous range of joints, the usual case, is read by slices: no copy)
             self._rows_index = slice(int(rows[0]), int(rows[-1]) + 1) \
                 if rows.size and rows[-1] - rows[0] + 1 == rows.size else rows
@@ -302,10 +327,13 @@ class TaskJointLimits(_StateBounds):
         return self._rows_cache
 
     def _compute_jacobian(self, t: int) -> np.ndarray:
-        rows = self._rows(t)
+        return self._selection_jacobian(self._rows(t), self.position.value.size)
+
+    def _selection_jacobian(self, rows: np.ndarray, n: int) -> np.ndarray:
+        """The identity rows of the joints bounded (kept while they are the same): the `jacobian` output's and the
+        compiled stack's kernel's."""
         if self._jac_key and self._jac_key[0] is self._rows_key:  # (the same rows as the last jacobian's)
             return self._jac
-        n = self.position.value.size
         key = (self._rows_key, n, rows.tobytes())
         if key[1:] != self._jac_key[1:]:
             J = np.zeros((rows.size, n))
@@ -320,6 +348,17 @@ class TaskJointLimits(_StateBounds):
         if inf.shape != q.shape or sup.shape != q.shape:
             self._limits(t)  # (raises, naming the sizes)
         rows = self._rows_of(q, inf, sup, t)
+        k, vmax = self._factors(t, q)
+        m = rows.size
+        b = self._bounds_value
+        if b is None or b.lo.shape != (m,):
+            b = self._bounds_value = MultiBounds(np.empty(m), np.empty(m))
+        self._fill_bounds(q, inf, sup, vmax, k, b.lo, b.hi)
+        return b
+
+    def _factors(self, t: int, q: np.ndarray) -> tuple[float, np.ndarray]:
+        """K = 1/(dt·controlGain) and the velocity limits (empty: none), checked (read by their values: pulled
+        already)."""
         gain = self.controlGain.value
         if gain == 0:
             raise ArgError(f"{self.name}.controlGain is 0: the bounds are (limit - q)/(dt·controlGain)")
@@ -328,14 +367,23 @@ class TaskJointLimits(_StateBounds):
         vmax = self.velocityLimit.value
         if vmax.size and vmax.shape != q.shape:
             raise ArgError(f"{self.name}.velocityLimit has size {vmax.size} but position has {q.size}")
-        # written in place into buffers kept from tick to tick (the same numbers as the expressions in the
-        # comments, operation for operation)
-        m = rows.size
-        b = self._bounds_value
-        if b is None or b.lo.shape != (m,):
-            b = self._bounds_value = MultiBounds(np.empty(m), np.empty(m))
-            self._tmp = np.empty(m)
-        lo, hi, tmp = b.lo, b.hi, self._tmp
+        return k, vmax
+
+    def _fill_bounds(self, q: np.ndarray, inf: np.ndarray, sup: np.ndarray, vmax: np.ndarray, k: float,
+                     lo: np.ndarray, hi: np.ndarray) -> None:
+        """The bounds of the joints `_rows_of` chose into lo and hi: by the compiled kernel
+        (control/compiled/bounds_kernel.c) where it can read the arrays, else by numpy, the same operations (the
+        expressions in the comments) in the same order: the same bits."""
+        kernel = compiled.bounds()
+        if kernel is not None:
+            try:
+                kernel.joint_bounds(q, inf, sup, vmax, self._rows_i32, k, ROUND_MARGIN, lo, hi)
+                return
+            except ValueError:
+                pass  # (an array it cannot read: numpy's path)
+        if self._tmp.shape != lo.shape:
+            self._tmp = np.empty(lo.shape)
+        tmp = self._tmp
         ix = self._rows_index
         qs = q[ix]
         np.subtract(inf[ix], qs, out=lo)  # lo = (inf - q)·k
@@ -354,13 +402,43 @@ class TaskJointLimits(_StateBounds):
         # also keep lo <= hi where the margin crossed them)
         np.minimum(lo, np.maximum(hi, 0.0, out=tmp), out=lo)  # lo = min(lo, max(hi, 0))
         np.maximum(hi, lo, out=hi)  # hi = max(hi, lo)
-        return b
+
+    def _own_kernel(self) -> bool:
+        return self._outputs_free() and keeps_methods(
+            self, TaskJointLimits, "_compute_bounds", "_compute_jacobian", "_selection_jacobian", "_fill_bounds",
+            "_factors", "_rows_of")
+
+    def bound_kernel(self, n: int) -> BoundKernel | None:
+        return _JointLimitRows(self) if self._own_kernel() else None
 
     def _normalized(self, t: int) -> np.ndarray:
         q, inf, sup = self._limits(t)
         rows = self._rows(t)
         with np.errstate(divide="ignore", invalid="ignore"):
             return (q[rows] - inf[rows]) / (sup[rows] - inf[rows])
+
+
+class _JointLimitRows(BoundKernel):
+    """TaskJointLimits in a compiled stack: the identity rows of its joints and their bounds, by the task's own
+    `_selection_jacobian` and `_fill_bounds`, from its inputs."""
+
+    __slots__ = ()
+
+    def __init__(self, task: TaskJointLimits) -> None:
+        super().__init__(task, task._rows_cache.size)  # (the joints of the last general tick)
+
+    def write(self, t: int) -> None:
+        f: TaskJointLimits = self.feature  # type: ignore[assignment]
+        q, inf, sup = f.position.value, f.referenceInf.value, f.referenceSup.value
+        n = self.J.shape[1]
+        if inf.shape != q.shape or sup.shape != q.shape or q.shape != (n,):
+            raise Stale  # (the general path names the sizes)
+        rows = f._rows_of(q, inf, sup, t)
+        if rows.size != self.rows:
+            raise Stale  # (other joints bounded: a new layout)
+        k, vmax = f._factors(t, q)
+        self.J[...] = f._selection_jacobian(rows, n)
+        f._fill_bounds(q, inf, sup, vmax, k, self.lo, self.hi)
 
 
 class TaskUnilateral(_StateBounds):

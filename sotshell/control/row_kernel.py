@@ -62,6 +62,36 @@ class RowKernel:
         return f.errordot.refresh(t)  # type: ignore[attr-defined]
 
 
+class BoundKernel(RowKernel):
+    """A bounded task's rows in a compiled stack (control/inequality.py): `write(t)` puts its Jacobian into the
+    stack's rows (`J`) and its bounds into `lo` and `hi` (the kernel's own, read by the stack's HQP), from the task's
+    inputs, by the task's own methods (those of its `jacobian` and `task` outputs: the same bits); no output
+    computed."""
+
+    __slots__ = ("lo", "hi")
+
+    def __init__(self, task: Entity, rows: int) -> None:
+        super().__init__(task, rows)
+        self.lo = np.full(rows, -np.inf)
+        self.hi = np.full(rows, np.inf)
+
+
+def inputs_of(entity: Entity, *outputs: Any) -> tuple[Any, ...]:
+    """What these outputs of an entity read, its own outputs replaced by what they read in turn: what a compiled
+    stack depends on when it computes the outputs' maths itself."""
+    out: dict[int, Any] = {}
+    seen: set[int] = set()
+    todo = [d for o in outputs for d in o.deps]
+    while todo:
+        d = todo.pop(0)
+        if d.is_input or d.entity is not entity:
+            out.setdefault(id(d), d)
+        elif id(d) not in seen:  # an output of the entity's own: what it reads
+            seen.add(id(d))
+            todo.extend(d.deps)
+    return tuple(out.values())
+
+
 def keeps_methods(obj: Any, cls: type, *names: str) -> bool:
     """Whether obj's class uses cls's own methods `names` (a subclass that overrides one computes something
     else: a kernel written for cls would not be its maths)."""

@@ -6,7 +6,8 @@ under the stack has stayed the same for a tick, `SOT` makes a `StackProgram` ins
 of each feature, by the feature's own `RowKernel` (control/row_kernel.py: its maths, written into the views of
 the buffer this program owns) or, for a feature without one, its outputs pulled and copied; then each level's
 law (`stacked.apply_laws`, the general path's own) and the solve: the equality solver, or the HQP
-(`hqp_stack.hqp_solve`) when a level gives bounds (a bounded task's Jacobian and bounds are its outputs, copied).
+(`hqp_stack.hqp_solve`) when a level gives bounds (a bounded task's Jacobian and bounds by its own `BoundKernel`
+from its inputs, or its outputs pulled and copied).
 The answer is the general path's to the bit (the same calls on the same values; tests/test_stack_program.py).
 
 What keeps it right: the SOT's `control` then depends on what the features read (`Feature.kernel_inputs`), not
@@ -146,8 +147,8 @@ class StackProgram:
         for constraint, task in [(True, c) for c in sot.constraints] + [(False, t) for t in sot.stack]:
             bounded = is_bounded(task)
             outputs_mode = not bounded and task._from_outputs()
-            if bounded:
-                kernels: list[RowKernel] = [_BoundRows(task)]
+            if bounded:  # (its own kernel from its inputs, else its outputs pulled)
+                kernels: list[RowKernel] = [task.bound_kernel(n) or _BoundRows(task)]
             elif outputs_mode:
                 kernels = [_OutputRows(task, task.jacobian, task.task)]
             else:
@@ -265,7 +266,7 @@ class StackProgram:
         r = 0
         for lv in self.levels:
             if lv.bounded and lv.rows:
-                k = lv.kernels[0]
+                k = lv.kernels[0]  # (a BoundKernel or _BoundRows)
                 lo[r : r + lv.rows] = k.lo  # type: ignore[attr-defined]
                 hi[r : r + lv.rows] = k.hi  # type: ignore[attr-defined]
             r += lv.rows
@@ -277,8 +278,16 @@ def program_inputs(sot: Entity) -> list | None:
     task of its stack cannot be compiled (the general path's dependencies stay)."""
     deps: list = []
     for task in sot.constraints + sot.stack:
-        if is_bounded(task):  # (its Jacobian and bounds: its outputs)
-            deps += task.stack_signals()
+        if is_bounded(task):  # (what its kernel reads, or its Jacobian and bounds: its outputs)
+            reads = task.kernel_inputs()
+            if reads is None:
+                deps += task.stack_signals()
+            else:
+                task.stack_signals()  # (keeps the task's mode)
+                for d in reads:
+                    src = inlined_source(d)
+                    deps += src.deps if src is not None else (d,)
+                deps.append(task.controlSelec)
             deps.append(task.damping)
             continue
         if not compilable(task):

@@ -33,7 +33,9 @@ from ..errors import ArgError
 from ..graph import types
 from ..graph.signal import Signal
 from ..language.multibound import MultiBounds
+from . import compiled
 from .inequality import BoundedTask
+from .row_kernel import BoundKernel, Stale, keeps_methods
 from .task import Task
 
 if TYPE_CHECKING:
@@ -116,7 +118,6 @@ class TaskSupportPolygon(BoundedTask):
         self._feet_now = np.zeros((0, 4))
         self._feet_diff = np.zeros((0, 4))
         self._nc = np.zeros(0)  # n_iᵀ c_xy of the last bounds
-        self._Jk = 0  # rows of the jacobian written by the last tick
         # the bounds, kept from tick to tick: the lower ones never change (-inf), the upper ones are written in
         # place (the rows of missing edges stay +inf)
         self._lo_b = np.full(ROWS, -math.inf)
@@ -155,10 +156,8 @@ class TaskSupportPolygon(BoundedTask):
             now = self._feet_now = np.empty((rows, 4))
             self._feet_diff = np.empty((rows, 4))
         np.concatenate(feet, out=now)
-        if self._hull is not None and self._feet.shape == now.shape:
-            diff = np.subtract(now, self._feet, out=self._feet_diff)
-            if np.abs(diff, out=diff).max() <= HULL_TOL:
-                return self._hull  # the feet have not moved (held): the same polygon
+        if self._hull is not None and self._feet.shape == now.shape and self._feet_held(now):
+            return self._hull  # the feet have not moved (held): the same polygon
         pts = [self._corners @ M[:2, :2].T + M[:2, 3] for M in feet]
         hull = convex_hull(np.vstack(pts))
         n, d = edges(hull)
@@ -166,6 +165,18 @@ class TaskSupportPolygon(BoundedTask):
         self._nc = np.empty(n.shape[0])
         self._hull, self._feet = hull, now.copy()
         return hull
+
+    def _feet_held(self, now: np.ndarray) -> bool:
+        """Whether every entry of the feet's poses is within HULL_TOL of the last polygon's (compiled where the
+        kernel can read the arrays: control/compiled/bounds_kernel.c)."""
+        kernel = compiled.bounds()
+        if kernel is not None:
+            try:
+                return kernel.feet_held(now, self._feet, HULL_TOL)
+            except ValueError:
+                pass
+        diff = np.subtract(now, self._feet, out=self._feet_diff)
+        return bool(np.abs(diff, out=diff).max() <= HULL_TOL)
 
     def _distance(self, t: int) -> float:
         c = self.com(t)
@@ -179,34 +190,97 @@ class TaskSupportPolygon(BoundedTask):
 
     def _compute_jacobian(self, t: int) -> np.ndarray:
         Jc = self.Jcom.value  # (a dependency, as the polygon: pulled already)
-        k = self._n.shape[0]
+        if Jc.ndim != 2 or Jc.shape[0] < 2:
+            raise ArgError(f"{self.name}.Jcom must be the CoM's 3 x nv Jacobian, got a matrix of shape {Jc.shape}")
         if self._J.shape != (ROWS, Jc.shape[1]):
             self._J = np.zeros((ROWS, Jc.shape[1]))
-            self._Jk = ROWS
-        if self._Jk > k:
-            self._J[k:] = 0.0
-        self._Jk = k
-        np.matmul(self._n, Jc[:2], out=self._J[:k])
+        self._jacobian_rows(Jc, self._J)
         return self._J
 
-    def _compute_bounds(self, t: int) -> MultiBounds:
-        c = self.com.value  # (a dependency, as the polygon, margin, dt and controlGain: pulled already)
-        n, nc = self._n, self._nc
+    def _jacobian_rows(self, Jc: np.ndarray, out: np.ndarray) -> None:
+        """n_iᵀ J_c,xy into the first rows of out (ROWS x nv), one per edge, 0 on the others: the `jacobian` output
+        and the compiled stack's kernel write through it. By the compiled kernel where it can read the arrays,
+        else by numpy: the same two products and sum (n_i0·J_c,x + n_i1·J_c,y), the same bits."""
+        n = self._n
         k = n.shape[0]
-        np.matmul(n, c[:2], out=nc)
-        hi = self._hi_b
-        row = hi[:k]
-        np.subtract(self._d, nc, out=row)  # the distance to each edge
-        self._track(float(row.min()))
-        np.subtract(self._d, self.margin.value, out=row)
-        row -= nc
-        dt = self.dt.value
-        row *= self.controlGain.value / (dt if dt > 0 and math.isfinite(dt) else self._dt(t))
-        hi[k:] = math.inf
+        nv = out.shape[1]
+        kernel = compiled.bounds()
+        if kernel is not None and Jc.shape[1] == nv:
+            try:
+                kernel.polygon_jacobian(n, k, Jc, nv, out)
+                return
+            except ValueError:
+                pass
+        rows = out[:k]
+        np.multiply(n[:, :1], Jc[0], out=rows)
+        rows += n[:, 1:2] * Jc[1]
+        out[k:] = 0.0
+
+    def _compute_bounds(self, t: int) -> MultiBounds:
+        # (every signal read here is a dependency, as the CoM, the polygon, margin and controlGain: pulled already)
+        self._upper_bounds(self.com.value, self.margin.value, self._scale(t), self._hi_b)
         return self._bounds_value
+
+    def _scale(self, t: int) -> float:
+        """K = controlGain/dt (dt checked)."""
+        dt = self.dt.value
+        return self.controlGain.value / (dt if dt > 0 and math.isfinite(dt) else self._dt(t))
+
+    def _upper_bounds(self, c: np.ndarray, margin: float, scale: float, hi: np.ndarray) -> None:
+        """(d_i − margin − n_iᵀ c_xy)·scale into hi's first rows (one per edge), +inf on the others, the CoM's
+        smallest distance to an edge tracked: the `task` output and the compiled stack's kernel write through
+        it. By the compiled kernel where it can read the arrays, else by numpy: the same operations in the same
+        order (n_iᵀ c = n_i0·c_x + n_i1·c_y), the same bits."""
+        if c.ndim != 1 or c.shape[0] < 2:
+            raise ArgError(f"{self.name}.com must be the CoM (a 3-vector), got a value of shape {c.shape}")
+        n, nc, d = self._n, self._nc, self._d
+        k = n.shape[0]
+        kernel = compiled.bounds()
+        if kernel is not None:
+            try:
+                self._track(kernel.polygon_upper(n, d, c, k, margin, scale, hi))
+                return
+            except ValueError:
+                pass
+        np.multiply(n[:, 0], c[0], out=nc)
+        nc += n[:, 1] * c[1]
+        row = hi[:k]
+        np.subtract(d, nc, out=row)  # the distance to each edge
+        self._track(float(row.min()))
+        np.subtract(d, margin, out=row)
+        row -= nc
+        row *= scale
+        hi[k:] = math.inf
+
+    def _own_kernel(self) -> bool:
+        return self._outputs_free() and keeps_methods(
+            self, TaskSupportPolygon, "_polygon", "_compute_jacobian", "_compute_bounds", "_jacobian_rows",
+            "_upper_bounds", "_scale")
+
+    def bound_kernel(self, n: int) -> BoundKernel | None:
+        return _PolygonRows(self) if self._own_kernel() else None
 
     def summary(self) -> dict[str, Any] | None:
         if not math.isfinite(self.min_distance):
             return None
         return {"support_polygon_min_margin_m": self.min_distance}
 
+
+
+class _PolygonRows(BoundKernel):
+    """TaskSupportPolygon in a compiled stack: the polygon of the feet (`_polygon`), its edges' rows
+    (`_jacobian_rows`) and upper bounds (`_upper_bounds`), the task's own, from its inputs."""
+
+    __slots__ = ()
+
+    def __init__(self, task: TaskSupportPolygon) -> None:
+        super().__init__(task, ROWS)
+
+    def write(self, t: int) -> None:
+        f: TaskSupportPolygon = self.feature  # type: ignore[assignment]
+        Jc = f.Jcom.value
+        if Jc.ndim != 2 or Jc.shape[0] < 2 or Jc.shape[1] != self.J.shape[1]:
+            raise Stale  # (the general path names the size)
+        f._polygon(t)
+        f._jacobian_rows(Jc, self.J)
+        f._upper_bounds(f.com.value, f.margin.value, f._scale(t), self.hi)

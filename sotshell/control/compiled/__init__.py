@@ -7,7 +7,8 @@ from C, through the function pointers scipy exports for Cython (its own LAPACK a
 routines the Python path calls), so a solve is one call: 1.6 times faster on the benchmark workloads' stacks
 (benchmarks/bench_kernel.py, in turns). `hqp_kernel.c` (issue 22) is the HQP's bookkeeping around DAQP in the same
 way: the turn of a level to rows of one norm, the unmet check and the warm start's senses, a few microseconds of
-arithmetic that cost tens through numpy's and Python's calls.
+arithmetic that cost tens through numpy's and Python's calls; `bounds_kernel.c` the bounded tasks' bounds (joint
+limits, the support polygon) likewise.
 
 Built and cached by `sotshell.native` (why at first use and not at install: there). Numba, measured for the same
 kernel, compiled for 6-23 s, was no faster than the Python path on one stack and 1.1 times on the other, and took
@@ -24,7 +25,7 @@ from typing import Any
 
 from ... import native
 
-__all__ = ["KERNELS", "hierarchy_fast", "hqp", "kernel", "status"]
+__all__ = ["KERNELS", "bounds", "hierarchy_fast", "hqp", "kernel", "status"]
 
 HERE = Path(__file__).parent
 
@@ -49,6 +50,7 @@ def _init_hqp(mod: ModuleType) -> None:
 KERNELS: dict[str, tuple[Path, Callable[[ModuleType], None]]] = {
     "hierarchy_fast": (HERE / "hierarchy_fast.c", _init_hierarchy),
     "hqp": (HERE / "hqp_kernel.c", _init_hqp),
+    "bounds": (HERE / "bounds_kernel.c", lambda mod: None),  # (plain arithmetic: no routine to hand it)
 }
 """Each kernel: its C source (module `_<name>`) and what hands it scipy's routines once loaded."""
 
@@ -75,3 +77,8 @@ def hqp() -> ModuleType | None:
     return kernel("hqp")
 
 
+
+
+def bounds() -> ModuleType | None:
+    """The bounded tasks' compiled arithmetic (control/inequality.py's TaskJointLimits, control/support_polygon.py)."""
+    return kernel("bounds")

@@ -24,7 +24,7 @@ from ...graph import Entity, types
 from ...graph.signal import Input, Signal
 from ...language.literals import Flags
 
-from ..row_kernel import RowKernel, Stale, keeps_methods
+from ..row_kernel import RowKernel, Stale, inputs_of, keeps_methods
 
 if TYPE_CHECKING:
     from ...graph.pool import Pool
@@ -126,17 +126,7 @@ class Feature(Entity):
 
     def inputs_of(self, *outputs: Signal) -> tuple[Signal, ...]:
         """What these outputs of the feature read, its own outputs replaced by what they read in turn."""
-        out: dict[int, Signal] = {}
-        seen: set[int] = set()
-        todo = [d for o in outputs for d in o.deps]  # type: ignore[attr-defined]
-        while todo:
-            d = todo.pop(0)
-            if d.is_input or d.entity is not self:
-                out.setdefault(id(d), d)
-            elif id(d) not in seen:  # an output of the feature's own: what it reads
-                seen.add(id(d))
-                todo.extend(d.deps)  # type: ignore[attr-defined]
-        return tuple(out.values())
+        return inputs_of(self, *outputs)
 
     # -- sdes ----------------------------------------------------------------------------------------------
     def _check_sdes(self, value: Any) -> Any:

@@ -52,12 +52,13 @@ DISTS = (
     "qpsolvers",
 )
 REACH = ROOT / "demos" / "reach.sot"
-ROUNDS = 10  # the timed steps of each engine are run in this many turns, interleaved with the other engines
+ROUNDS = 50  # the timed steps of each engine are run in this many turns, interleaved with the other engines (stop 48:
+# turns of 20 steps, not 100: the shared machine changes its speed 1.5-2x within seconds, benchmarks/bench_limits.py)
 SAMPLE_EVERY = 10  # task errors are sampled (untimed) every this many timed steps for the run's maximum
 CONVENTIONS = (
     "kinematic robot; step k aims at the references at t = (k+1) dt, dead-beat gain (pink/mink gain 1, "
     "SoT controlGain = rate); errors by one Pinocchio evaluator on the configuration each engine reaches; "
-    "engines run in one process, taking turns of steps/10 timed steps each (each keeps its own state), so "
+    "engines run in one process, taking turns of steps/50 timed steps each (each keeps its own state), so "
     "that a slow spell of the shared machine falls on all of them; step times are wall-clock per step "
     "(perf_counter_ns), after the warm-up, with Python's garbage collector left on"
 )

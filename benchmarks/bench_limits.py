@@ -6,7 +6,7 @@ Per engine: the time per step (median, p95, p99; the timed step as in `python -m
 after every step on the configuration reached (untimed, one Pinocchio evaluator): the largest joint-limit
 violation, the largest joint speed over its limit, the feet's largest error, the CoM's smallest margin in the
 support polygon (negative: outside), and the hand's distance to its (unreachable) target at the end. The
-engines take turns of steps/10 steps, so that a slow spell of the shared machine falls on all of them.
+engines take turns of steps/50 steps, so that a slow spell of the shared machine falls on all of them.
 
     python benchmarks/bench_limits.py [--quick] [--json FILE]    (also: python -m benchmarks --only talos-limits)
 """
@@ -35,7 +35,8 @@ from benchmarks.machine import machine, versions  # noqa: E402
 from benchmarks.workloads import POLYGON_MARGIN, TALOS_LIMITS, Reference, TaskEvaluator, Workload  # noqa: E402
 
 RESULTS = ROOT / "benchmarks" / "results"
-ROUNDS = 10
+ROUNDS = 50  # turns of 20 steps: the shared machine changes its speed 1.5-2x within seconds (turns of 100 steps
+# gave mink / sotshell 1.76-2.45 in four runs within ten minutes, turns of 20 steps 2.11-2.31)
 
 
 def _engine_turns(row: dict[str, Any], workload: Workload, robot, ref: Reference, chunk: int):

@@ -53,6 +53,8 @@ def _compiler() -> list[str] | None:
 
 def _key(cc: list[str], source: Path) -> str:
     h = hashlib.sha256(source.read_bytes())
+    for header in sorted(source.parent.glob("*.h")):  # (what a source includes from beside it: "buffers.h")
+        h.update(header.name.encode() + header.read_bytes())
     h.update(repr((FLAGS, sys.version, sys.platform, importlib.machinery.EXTENSION_SUFFIXES[0], cc)).encode())
     return h.hexdigest()[:20]
 

@@ -17,40 +17,11 @@ Built on first use by sotshell/control/compiled/__init__.py and kept in the disk
 #include <Python.h>
 #include <math.h>
 
+#include "buffers.h"
+
 /* numpy's maximum and minimum: the first argument when it is a NaN or wins, else the second */
 static inline double np_max(double a, double b) { return (a >= b || a != a) ? a : b; }
 static inline double np_min(double a, double b) { return (a <= b || a != a) ? a : b; }
-
-/* A C-contiguous buffer of float64 (fmt 'd') or int32 (fmt 'i') items, at least `need` of them, writable where
-   asked: its data into *out and its length into *len (items); -1 with a ValueError else. */
-static int get_data(PyObject *obj, Py_ssize_t need, const char *what, char fmt, int writable, void **out,
-                    Py_ssize_t *len) {
-    Py_buffer view;
-    int flags = PyBUF_FORMAT | PyBUF_C_CONTIGUOUS | (writable ? PyBUF_WRITABLE : 0);
-    if (PyObject_GetBuffer(obj, &view, flags) < 0) {
-        PyErr_Clear();
-        PyErr_Format(PyExc_ValueError, "%s: a%s C-contiguous %s array is needed", what, writable ? " writable" : "",
-                     fmt == 'd' ? "float64" : "int32");
-        return -1;
-    }
-    *out = view.buf;
-    Py_ssize_t size = fmt == 'd' ? 8 : 4;
-    const char *f = view.format;
-    int ok = view.itemsize == size && f != NULL &&
-             (f[0] == fmt || ((f[0] == '<' || f[0] == '=') && f[1] == fmt)) && f[f[0] == fmt ? 1 : 2] == '\0';
-    Py_ssize_t items = view.len / size;
-    PyBuffer_Release(&view); /* (the caller keeps the array alive) */
-    if (!ok) {
-        PyErr_Format(PyExc_ValueError, "%s: a %s array is needed", what, fmt == 'd' ? "float64" : "int32");
-        return -1;
-    }
-    if (items < need) {
-        PyErr_Format(PyExc_ValueError, "%s: %zd values, %zd needed", what, items, need);
-        return -1;
-    }
-    if (len != NULL) *len = items;
-    return 0;
-}
 
 /* joint_bounds(q, inf, sup, vmax, idx, k, margin, lo, hi): TaskJointLimits' bounds on the joints idx (int32, m of
    them) into lo and hi (m): lo = (inf - q) k, hi = (sup - q) k; clipped to -vmax, vmax unless vmax is empty; lo +=

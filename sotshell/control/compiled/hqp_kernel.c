@@ -28,6 +28,8 @@ Built on first use by sotshell/control/compiled/__init__.py and kept in the disk
 #include <stdlib.h>
 #include <string.h>
 
+#include "buffers.h"
+
 typedef void (*syrk_t)(char *, char *, int *, int *, double *, double *, int *, double *, double *, int *);
 typedef void (*gemv_t)(char *, int *, int *, double *, double *, int *, double *, int *, double *, double *, int *);
 typedef void (*gemm_t)(char *, char *, int *, int *, int *, double *, double *, int *, double *, int *, double *,
@@ -61,37 +63,6 @@ static PyObject *py_init(PyObject *self, PyObject *args) {
     dsyrk_ = (syrk_t)f[0]; dgemv_ = (gemv_t)f[1]; dgemm_ = (gemm_t)f[2]; dormqr_ = (ormqr_t)f[3];
     ready = 1;
     Py_RETURN_NONE;
-}
-
-/* A C-contiguous buffer of `itemsize`-byte items of format `fmt` ("d" float64, "i" int32), at least `need` of
-   them, writable where asked: its data into *out and its length into *len (items); -1 with a ValueError else. */
-static int get_data(PyObject *obj, Py_ssize_t need, const char *what, char fmt, int writable, void **out,
-                    Py_ssize_t *len) {
-    Py_buffer view;
-    int flags = PyBUF_FORMAT | PyBUF_C_CONTIGUOUS | (writable ? PyBUF_WRITABLE : 0);
-    if (PyObject_GetBuffer(obj, &view, flags) < 0) {
-        PyErr_Clear();
-        PyErr_Format(PyExc_ValueError, "%s: a%s C-contiguous %s array is needed", what, writable ? " writable" : "",
-                     fmt == 'd' ? "float64" : "int32");
-        return -1;
-    }
-    *out = view.buf;
-    Py_ssize_t size = fmt == 'd' ? 8 : 4;
-    const char *f = view.format;
-    int ok = view.itemsize == size && f != NULL &&
-             (f[0] == fmt || ((f[0] == '<' || f[0] == '=') && f[1] == fmt)) && f[f[0] == fmt ? 1 : 2] == '\0';
-    Py_ssize_t items = view.len / size;
-    PyBuffer_Release(&view);  /* (the caller keeps the array alive) */
-    if (!ok) {
-        PyErr_Format(PyExc_ValueError, "%s: a %s array is needed", what, fmt == 'd' ? "float64" : "int32");
-        return -1;
-    }
-    if (items < need) {
-        PyErr_Format(PyExc_ValueError, "%s: %zd values, %zd needed", what, items, need);
-        return -1;
-    }
-    if (len != NULL) *len = items;
-    return 0;
 }
 
 static int not_ready(void) {

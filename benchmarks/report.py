@@ -274,6 +274,13 @@ SECTIONS = [
             "steps) or its diagonals; the survivors' slip up to 11.1 cm (docs/push-map.md)",
             "sotshell sweep demos/walk-turn-push.sot --robot g1 --param pushtick=720:2470:125 "
             "--param angle=0:315:45 --param force=30 --workers 2 -o benchmarks/results/push-map-g1-turn.json"),
+    Section("push-map-g1-cycle-25ms", "Push recovery over a gait cycle every 25 ms, G1 at 30 N",
+            "demos/walk-push.sot, 30 N x 0.2 s at the chest, 16 instants 25 ms apart (issue 23's sampling) x 8 "
+            "directions, stop 48: 5 of 128 fall, 4 where the capture bound is under 30 N (26-29 N: toward the stance "
+            "foot as a swing begins) and 1 below it (870/225, bound 79 N: the stance ankle's pitch on its 35 N.m "
+            "limit, docs/push-map.md)",
+            "sotshell sweep demos/walk-push.sot --robot g1 --param pushtick=720:1095:25 --param angle=0:315:45 "
+            "--param force=30 --param aftertick=2100 --workers 2 -o benchmarks/results/push-map-g1-cycle-25ms.json"),
     Section("push-map-g1-pelvis-footroll", "Push recovery over a gait cycle at the pelvis, G1 at 30 N, the foot "
             "compliance about the pitch axis only",
             "stop 45's pelvis map (2 fell), with footroll 0 (stop 46): 1 falls",
@@ -655,6 +662,7 @@ RECORDED = {
     "push-map-g1-velocity-footroll": f"2026-12-25 13:26:14-13:29:30, {_EPYC}, alone on the machine (stop 46)",
     "push-map-g1-pelvis-footroll": f"2026-12-25 13:30:23-13:31:53, {_EPYC}, the parity test beside it (stop 46)",
     "push-map-g1-turn": f"2026-12-25 15:00:40-15:03:59, {_EPYC}, alone on the machine (stop 47)",
+    "push-map-g1-cycle-25ms": f"2026-12-25 16:56:49-16:59:40, {_EPYC}, alone on the machine (stop 48)",
     "push-map-g1-0.1s-footroll": f"2026-12-25 13:31:54-13:33:11, {_EPYC}, alone on the machine (stop 46)",
     "push-map-g1-0.4s-footroll": f"2026-12-25 13:33:12-13:34:33, {_EPYC}, alone on the machine (stop 46)",
     "walk-plans-g1-footroll": f"2026-12-25 13:29:31-13:30:22, {_EPYC}, alone on the machine (stop 46)",

@@ -255,6 +255,13 @@ def test_the_bounded_tasks_kernels_follow_every_set_and_name_the_general_paths_e
         _ticks_agree(a, b, 4, after=change)
         assert sa.program_ticks > before, change
     assert a.pool.entities["taskPolygon"].min_distance == b.pool.entities["taskPolygon"].min_distance
+    # the outputs the program no longer pulls, read between ticks: what the general path's tick left
+    for sig in ("taskLimits.jacobian", "taskPolygon.jacobian", "taskPolygon.polygon", "taskPolygon.distance"):
+        np.testing.assert_array_equal(a.value(sig), b.value(sig), err_msg=sig)
+    for name in ("taskLimits", "taskPolygon"):
+        ba, bb = (it.pool.entities[name].task.refresh(it.pool.time) for it in (a, b))
+        np.testing.assert_array_equal(ba.lo, bb.lo)
+        np.testing.assert_array_equal(ba.hi, bb.hi)
     for wrong, mend, named in [("set taskPolygon.dt 0", "set taskPolygon.dt 0.005", "taskPolygon.dt"),
                                ("set taskLimits.dt -1", "set taskLimits.dt 0.005", "taskLimits.dt"),
                                ("unplug taskLimits.referenceSup\nset taskLimits.referenceSup [3](1,2,3)",

@@ -71,6 +71,7 @@ def main(argv: list[str] | None = None) -> int:
     threads of its own ends with `os._exit` once everything is written (see `_exit_now`). A Ctrl-C that comes
     before a command handles its own (while the libraries load: a second or two) ends it with status 130 and a
     word, not a traceback; this module imports nothing heavy at its top for that reason."""
+    _quiet_float_warnings()
     try:
         status = _main(argv)
     except KeyboardInterrupt:
@@ -79,6 +80,16 @@ def main(argv: list[str] | None = None) -> int:
     if argv is None and _threads_left():
         _exit_now(status)
     return status
+
+
+def _quiet_float_warnings() -> None:
+    """numpy's floating-point RuntimeWarnings ("invalid value encountered in subtract", with a path into sotshell's
+    own files) are not shown at the prompt: the graph checks what is not finite itself and says where it comes from
+    (a located error naming the signal or the task), so the warning would only add a line of internals to it."""
+    import warnings
+
+    warnings.filterwarnings("ignore", category=RuntimeWarning,
+                            message=r"(invalid value|overflow|divide by zero|underflow) encountered")
 
 
 def _threads_left() -> bool:

@@ -54,6 +54,19 @@ def test_script_error_exit_status_and_message(tmp_path):
     assert "Traceback" not in r.stderr
 
 
+def test_an_infinite_bound_at_the_prompt_is_a_located_error_without_numpy_s_warning(tmp_path):
+    """The HQP's checks meet inf - inf (a margin set to inf makes an upper bound of -inf): the located error names
+    the task, and numpy's RuntimeWarning (a line with a path into sotshell's files) is not shown beside it."""
+    root = Path(__file__).resolve().parents[1]
+    script = (root / "benchmarks" / "scripts" / "talos-limits.sot").read_text()
+    f = tmp_path / "s.sot"
+    f.write_text(script + "OpenHRP.inc\nset taskPolygon.margin inf\nOpenHRP.inc\n")
+    r = sotshell(str(f))
+    assert r.returncode == 1
+    assert "error: OpenHRP: tick 2: sot: task taskPolygon: a lower bound of +inf or an upper bound of -inf" in r.stderr
+    assert "RuntimeWarning" not in r.stderr and "Traceback" not in r.stderr
+
+
 def test_lines_and_files_in_order(tmp_path):
     f = tmp_path / "a.sot"
     f.write_text("new VectorConstant v\nv.set [2](1,2)\n")

@@ -283,7 +283,6 @@ def program_inputs(sot: Entity) -> list | None:
             if reads is None:
                 deps += task.stack_signals()
             else:
-                task.stack_signals()  # (keeps the task's mode)
                 for d in reads:
                     src = inlined_source(d)
                     deps += src.deps if src is not None else (d,)

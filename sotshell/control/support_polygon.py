@@ -266,7 +266,6 @@ class TaskSupportPolygon(BoundedTask):
         return {"support_polygon_min_margin_m": self.min_distance}
 
 
-
 class _PolygonRows(BoundKernel):
     """TaskSupportPolygon in a compiled stack: the polygon of the feet (`_polygon`), its edges' rows
     (`_jacobian_rows`) and upper bounds (`_upper_bounds`), the task's own, from its inputs."""

@@ -60,10 +60,18 @@ def status(name: str = "hierarchy_fast") -> dict[str, Any]:
     return dict(native.loaded(name, *KERNELS[name]))
 
 
+_modules: dict[str, ModuleType | None] = {}
+"""Each kernel's module once loaded (None: not here): `kernel` is read on the tick's hot path, a lookup then."""
+
+
 def kernel(name: str) -> ModuleType | None:
     """The compiled kernel `name` (one of KERNELS), initialised with scipy's routines; None when it cannot be had
     here (`status(name)` says why)."""
-    return native.loaded(name, *KERNELS[name])["module"]
+    try:
+        return _modules[name]
+    except KeyError:
+        mod = _modules[name] = native.loaded(name, *KERNELS[name])["module"]  # (loaded once: native's lock)
+        return mod
 
 
 def hierarchy_fast() -> ModuleType | None:
@@ -75,8 +83,6 @@ def hqp() -> ModuleType | None:
     """The HQP's compiled helpers (sotshell/control/hqp.py): the DAQP engine's bookkeeping, the exact engine's
     checks of a warm start."""
     return kernel("hqp")
-
-
 
 
 def bounds() -> ModuleType | None:

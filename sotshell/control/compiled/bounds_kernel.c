@@ -8,9 +8,9 @@ the same order as the Python paths beside them (elementwise IEEE arithmetic, bui
 minimum and maximum numpy's, a NaN propagated), so the same bits (tests/test_compiled_bounds.py).
 
 Module `_bounds`: joint_bounds(q, inf, sup, vmax, idx, k, margin, lo, hi); polygon_upper(n, d, c, k, margin, scale,
-hi) -> the smallest distance to an edge; polygon_jacobian(n, k, Jc, out); feet_held(now, prev, tol) -> bool. Arrays
-it cannot read (a wrong dtype, layout or size) are refused with a ValueError, never misread: the caller then takes
-the Python path.
+hi) -> the smallest distance to an edge; polygon_jacobian(n, k, Jc, nv, out); feet_held(now, prev, tol) -> bool.
+Arrays it cannot read (a wrong dtype, layout or size) are refused with a ValueError, never misread: the caller then
+takes the Python path.
 Built on first use by sotshell/control/compiled/__init__.py and kept in the disk cache.
 */
 #define PY_SSIZE_T_CLEAN
@@ -96,7 +96,7 @@ static PyObject *py_polygon_upper(PyObject *self, PyObject *args) {
     return PyFloat_FromDouble(dist);
 }
 
-/* polygon_jacobian(n, k, Jc, out): out (rows x nv) row i = n_i0 Jc_0 + n_i1 Jc_1 for i < k (Jc: 2 or more rows of
+/* polygon_jacobian(n, k, Jc, nv, out): out (rows x nv) row i = n_i0 Jc_0 + n_i1 Jc_1 for i < k (Jc: 2 or more rows of
    nv), the other rows 0. */
 static PyObject *py_polygon_jacobian(PyObject *self, PyObject *args) {
     PyObject *no, *jo, *oo;

@@ -33,6 +33,7 @@ from benchmarks.machine import machine, versions  # noqa: E402
 from benchmarks.workloads import (  # noqa: E402
     FULL_TICK_TICKS,
     GRAPH_OVERHEAD_TICKS,
+    ROUNDS,
     WORKLOADS,
     Reference,
     TaskEvaluator,
@@ -52,8 +53,6 @@ DISTS = (
     "qpsolvers",
 )
 REACH = ROOT / "demos" / "reach.sot"
-ROUNDS = 50  # the timed steps of each engine are run in this many turns, interleaved with the other engines (stop 48:
-# turns of 20 steps, not 100: the shared machine changes its speed 1.5-2x within seconds, benchmarks/bench_limits.py)
 SAMPLE_EVERY = 10  # task errors are sampled (untimed) every this many timed steps for the run's maximum
 CONVENTIONS = (
     "kinematic robot; step k aims at the references at t = (k+1) dt, dead-beat gain (pink/mink gain 1, "

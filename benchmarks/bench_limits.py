@@ -32,11 +32,16 @@ if str(ROOT) not in sys.path:
 
 from benchmarks.engines import ENGINES, load_engine, missing  # noqa: E402
 from benchmarks.machine import machine, versions  # noqa: E402
-from benchmarks.workloads import POLYGON_MARGIN, TALOS_LIMITS, Reference, TaskEvaluator, Workload  # noqa: E402
+from benchmarks.workloads import (  # noqa: E402
+    POLYGON_MARGIN,
+    ROUNDS,
+    TALOS_LIMITS,
+    Reference,
+    TaskEvaluator,
+    Workload,
+)
 
 RESULTS = ROOT / "benchmarks" / "results"
-ROUNDS = 50  # turns of 20 steps: the shared machine changes its speed 1.5-2x within seconds (turns of 100 steps
-# gave mink / sotshell 1.76-2.45 in four runs within ten minutes, turns of 20 steps 2.11-2.31)
 
 
 def _engine_turns(row: dict[str, Any], workload: Workload, robot, ref: Reference, chunk: int):

@@ -249,6 +249,11 @@ WORKLOADS: dict[str, Workload | None] = {
 }
 GRAPH_OVERHEAD_TICKS = {"full": 3000, "quick": 300}
 FULL_TICK_TICKS = {"full": 2000, "quick": 200}
+ROUNDS = 50
+"""The timed steps of each engine of an IK workload are run in this many turns, interleaved with the other engines
+(`python -m benchmarks`, bench_limits.py): turns of 20 steps since stop 48, not 100, for the shared machine changes its
+speed 1.5-2x within seconds (talos-limits' mink / sotshell 1.76-2.45 in four runs within ten minutes in turns of 100
+steps, 2.11-2.31 in turns of 20)."""
 LIMIT_MARGIN = 0.01  # rad: the initial posture keeps this far from the joint limits
 
 

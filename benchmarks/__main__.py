@@ -57,7 +57,7 @@ SAMPLE_EVERY = 10  # task errors are sampled (untimed) every this many timed ste
 CONVENTIONS = (
     "kinematic robot; step k aims at the references at t = (k+1) dt, dead-beat gain (pink/mink gain 1, "
     "SoT controlGain = rate); errors by one Pinocchio evaluator on the configuration each engine reaches; "
-    "engines run in one process, taking turns of steps/50 timed steps each (each keeps its own state), so "
+    f"engines run in one process, taking turns of steps/{ROUNDS} timed steps each (each keeps its own state), so "
     "that a slow spell of the shared machine falls on all of them; step times are wall-clock per step "
     "(perf_counter_ns), after the warm-up, with Python's garbage collector left on"
 )
